@@ -1,0 +1,80 @@
+"""clarabel through its direct API: LP, QP and SOCP, with data updates."""
+
+from __future__ import annotations
+
+import time
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from ...errors import InvalidProblemError
+from ..result import Status, finish
+from .base import PreparedProblem
+
+_STATUS = {
+    "Solved": Status.OPTIMAL,
+    "AlmostSolved": Status.OPTIMAL_INACCURATE,
+    "PrimalInfeasible": Status.INFEASIBLE,
+    "AlmostPrimalInfeasible": Status.INFEASIBLE,
+    "DualInfeasible": Status.UNBOUNDED,
+    "AlmostDualInfeasible": Status.UNBOUNDED,
+    "MaxIterations": Status.LIMIT_REACHED,
+    "MaxTime": Status.LIMIT_REACHED,
+    "NumericalError": Status.NUMERICAL_ERROR,
+    "InsufficientProgress": Status.NUMERICAL_ERROR,
+}
+
+DEFAULTS = {"verbose": False, "presolve_enable": False, "input_sparse_dropzeros": False}
+
+
+class Prepared(PreparedProblem):
+    """A clarabel ``DefaultSolver`` kept alive between solves."""
+
+    warm = True
+
+    def _setup(self) -> None:
+        p = self.problem
+        P = sp.triu(p.P, format="csc") if p.P is not None else sp.csc_matrix((p.n, p.n))
+        cones = []
+        c = p.cones
+        if c.zero:
+            cones.append(clarabel.ZeroConeT(c.zero))
+        if c.nonneg:
+            cones.append(clarabel.NonnegativeConeT(c.nonneg))
+        cones += [clarabel.SecondOrderConeT(k) for k in c.soc]
+        st = clarabel.DefaultSettings()
+        for k, v in {**DEFAULTS, **self.settings}.items():
+            if not hasattr(st, k):
+                raise InvalidProblemError(f"clarabel has no setting {k!r}")
+            setattr(st, k, v)
+        if p.m == 0:  # clarabel needs at least one row: add the trivial 0 <= 1
+            self._pad = True
+            A = sp.csc_matrix((1, p.n))
+            cones = [clarabel.NonnegativeConeT(1)]
+            b = np.ones(1)
+        else:
+            self._pad = False
+            A, b = p.A, self.b
+        self._solver = clarabel.DefaultSolver(P, self.q, A, b, cones, st)
+
+    def _update(self, q, b) -> None:
+        if self._pad:
+            self._solver.update(q=self.q)
+        elif q is not None and b is not None:
+            self._solver.update(q=self.q, b=self.b)
+        elif q is not None:
+            self._solver.update(q=self.q)
+        else:
+            self._solver.update(b=self.b)
+
+    def _solve(self):
+        t0 = time.perf_counter()
+        sol = self._solver.solve()
+        dt = time.perf_counter() - t0
+        native = str(sol.status)
+        status = _STATUS.get(native, Status.NUMERICAL_ERROR)
+        z = None if self._pad else np.asarray(sol.z)
+        return finish(self.problem, self.solver, status, native, np.asarray(sol.x), z,
+                      iterations=int(sol.iterations), solve_time=dt, b=self.b, q=self.q,
+                      tol=self.tol)

@@ -1,0 +1,347 @@
+"""Typed solver results: one status enum, the native status kept, self-checks."""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .problem import ConicProblem
+
+__all__ = ["Status", "SolverResult", "Residuals", "residuals", "DEFAULT_TOL"]
+
+#: Relative tolerance on residuals for a solution to count as optimal.
+DEFAULT_TOL = 1e-6
+
+
+class Status(enum.Enum):
+    """Outcome of a solve, the same for every backend.
+
+    ``OPTIMAL`` is only reported for a solution whose primal (and, where the
+    backend gives duals, dual) residuals were checked by graspopt.
+    """
+
+    OPTIMAL = "optimal"
+    #: The backend claims success but a residual check failed, or the backend
+    #: itself reported reduced accuracy.
+    OPTIMAL_INACCURATE = "optimal_inaccurate"
+    INFEASIBLE = "infeasible"
+    UNBOUNDED = "unbounded"
+    #: Iteration or time limit reached.
+    LIMIT_REACHED = "limit_reached"
+    NUMERICAL_ERROR = "numerical_error"
+    #: The backend returned no solution and no certificate saying why (some
+    #: qpsolvers backends only report "not found").
+    NOT_SOLVED = "not_solved"
+
+    @property
+    def has_solution(self) -> bool:
+        """Whether ``x`` holds a (possibly inaccurate) solution."""
+        return self in (Status.OPTIMAL, Status.OPTIMAL_INACCURATE)
+
+
+@dataclass(frozen=True)
+class Residuals:
+    """Scaled residuals of a candidate primal-dual pair.
+
+    Attributes
+    ----------
+    primal : float
+        Largest violation of ``Ax + s = b, s in K``, relative to
+        ``1 + max(|b|, |Ax|)``.
+    dual : float
+        ``|Px + q + A'z|_inf`` relative to ``1 + |q|_inf``, plus the
+        violation of ``z in K*``; ``nan`` when no duals are known.
+    """
+
+    primal: float
+    dual: float
+
+    def ok(self, tol: float = DEFAULT_TOL) -> bool:
+        """Both residuals within ``tol`` (a missing dual counts as passing)."""
+        return self.primal <= tol and not (self.dual > tol)
+
+
+class _Checker:
+    """Residual check of one problem's structure, laid out once.
+
+    For small problems (those keeping a dense ``A``) the primal slack, the
+    stationarity residual and the duals come out of one product with the
+    stacked matrix ``[[-A, 0], [P, A'], [0, I]]`` and the linear parts of every
+    violation from one gather: re-solves of grasp-sized problems pay a few
+    microseconds for the check, not tens.
+    """
+
+    def __init__(self, problem: ConicProblem) -> None:
+        c = problem.cones
+        n, m = problem.n, problem.m
+        self.m, self.n = m, n
+        self.z, self.l = c.zero, c.nonneg
+        heads, tails, ids = [], [], []
+        a = c.zero + c.nonneg
+        for j, k in enumerate(c.soc):
+            heads.append(a)
+            tails.extend(range(a + 1, a + k))
+            ids.extend([j] * (k - 1))
+            a += k
+        self.heads = np.array(heads, dtype=np.intp)
+        self.tails = np.array(tails, dtype=np.intp)
+        self.ids = np.array(ids, dtype=np.intp)
+        self.k = len(heads)
+        self.A = problem.A_dense if problem.A_dense is not None else problem.A
+        self.AT = self.A.T
+        self.Anorm = float(abs(problem.A).max()) if problem.A.nnz else 0.0
+        self.P = problem.P
+        self.fused = problem.A_dense is not None and m > 0
+        if self.fused:
+            A = problem.A_dense
+            P = problem.P.toarray() if problem.P is not None else np.zeros((n, n))
+            # r = M @ (x, z, 1) = (s, g, z) with the last column holding (b, q, 0)
+            M = np.zeros((2 * m + n, n + m + 1))
+            M[:m, :n] = -A
+            M[m : m + n, :n] = P
+            M[m : m + n, n : n + m] = A.T
+            M[m + n :, n : n + m] = np.eye(m)
+            self.M = M
+            self._col = (None, None)
+            # Violations u = L r + sqrt(C (r*r)), rows ordered
+            # [primal: +s_0, -s_0, -s_+, -t_soc | dual: +g, -g, -z_+, -t_soc*]:
+            # L picks and signs entries of r, C sums the squared cone tails.
+            z, l, k = self.z, self.l, self.k
+            npri = 2 * z + l + k
+            rows = npri + 2 * n + l + k
+            L = np.zeros((rows, 2 * m + n))
+            C = np.zeros((rows, 2 * m + n))
+            i = 0
+            for j in range(z):
+                L[i + j, j] = 1.0
+                L[i + z + j, j] = -1.0
+            i += 2 * z
+            for j in range(l):
+                L[i + j, z + j] = -1.0
+            i += l
+            for base in (0, m + n):  # s lives in r[:m], the duals z in r[m+n:]
+                if base:
+                    for j in range(n):
+                        L[i + j, m + j] = 1.0
+                        L[i + n + j, m + j] = -1.0
+                    i += 2 * n
+                    for j in range(l):
+                        L[i + j, base + z + j] = -1.0
+                    i += l
+                for c_, h in enumerate(self.heads):
+                    L[i + c_, base + h] = -1.0
+                    C[i + c_, base + self.tails[self.ids == c_]] = 1.0
+                i += k
+            self.L = L
+            self.C = C if k else None
+            self.cut = np.array([0, npri], dtype=np.intp)
+            self.xzcut = np.array([0, n], dtype=np.intp)
+            self.bqcut = np.array([0, m], dtype=np.intp)
+            self.one = np.ones(1)
+
+    def _soc(self, v: np.ndarray) -> float:
+        t = v[self.tails]
+        norms = np.sqrt(np.bincount(self.ids, t * t, minlength=self.k))
+        return float((norms - v[self.heads]).max())
+
+    def _fused(self, x, z, b, q) -> tuple[float, float]:
+        M = self.M
+        if self._col[0] is not b or self._col[1] is not q:
+            m, n = self.m, self.n
+            M[:m, -1] = b
+            M[m : m + n, -1] = q
+            self._scales = np.maximum.reduceat(np.abs(M[: m + n, -1]), self.bqcut)
+            self._col = (b, q)
+        xz = np.concatenate((x, z, self.one))
+        r = M @ xz
+        u = self.L @ r
+        if self.C is not None:
+            u += np.sqrt(self.C @ (r * r))
+        pv, dv = np.maximum.reduceat(u, self.cut)
+        ax, az = np.maximum.reduceat(np.abs(xz[:-1]), self.xzcut)
+        if not math.isfinite(ax):
+            return float("nan"), float("nan")
+        if not math.isfinite(az):  # NaN duals poison the product: check the primal alone
+            return self.check(x, None, b, q)
+        sb, sq = self._scales
+        return (max(float(pv), 0.0) / (1.0 + max(sb, self.Anorm * ax)),
+                max(float(dv), 0.0) / (1.0 + max(sq, self.Anorm * az)))
+
+    def check(self, x, z, b, q) -> tuple[float, float]:
+        """Scaled (primal, dual) residuals; dual is ``nan`` when ``z`` is None."""
+        if self.m == 0:
+            if not math.isfinite(float(np.abs(x).max())):
+                return float("nan"), float("nan")
+            if z is None:
+                return 0.0, float("nan")
+            g = q + self.P @ x if self.P is not None else q
+            return 0.0, float(np.abs(g).max()) / (1.0 + float(np.abs(q).max()))
+        if self.fused and z is not None:
+            return self._fused(x, z, b, q)
+        ax = float(np.abs(x).max())
+        if not math.isfinite(ax):
+            return float("nan"), float("nan")
+        xs = 1.0 + max(float(np.abs(b).max()), self.Anorm * ax)
+        s = b - self.A @ x
+        pv = float(np.abs(s[: self.z]).max(initial=0.0))
+        if self.l:
+            pv = max(pv, -float(s[self.z : self.z + self.l].min()))
+        if self.k:
+            pv = max(pv, self._soc(s))
+        if z is None or not math.isfinite(float(np.abs(z).max())):
+            return pv / xs, float("nan")
+        g = q + self.AT @ z
+        if self.P is not None:
+            g = g + self.P @ x
+        dv = float(np.abs(g).max())
+        if self.l:
+            dv = max(dv, -float(z[self.z : self.z + self.l].min()))
+        if self.k:
+            dv = max(dv, self._soc(z))
+        zs = 1.0 + max(float(np.abs(q).max()), self.Anorm * float(np.abs(z).max()))
+        return pv / xs, dv / zs
+
+
+def _checker(problem: ConicProblem) -> _Checker:
+    ch = problem.__dict__.get("_checker")
+    if ch is None:
+        ch = _Checker(problem)
+        object.__setattr__(problem, "_checker", ch)
+    return ch
+
+
+def residuals(problem: ConicProblem, x: np.ndarray, z: np.ndarray | None = None,
+              b: np.ndarray | None = None, q: np.ndarray | None = None) -> Residuals:
+    """Residuals of ``x`` (and duals ``z``) for ``problem``.
+
+    The primal residual is the largest violation of ``Ax + s = b, s in K``
+    relative to ``1 + max(|b|, |A| |x|)``; the dual one that of
+    ``Px + q + A'z = 0, z in K*`` relative to ``1 + max(|q|, |A| |z|)``
+    (infinity norms).
+
+    Parameters
+    ----------
+    problem : ConicProblem
+        The problem (its structure; ``b`` and ``q`` may be overridden).
+    x : ndarray, shape (n,)
+        Primal candidate.
+    z : ndarray, shape (m,), optional
+        Dual candidate in the convention ``Px + q + A'z = 0``, ``z in K*``.
+    b, q : ndarray, optional
+        Current right-hand side and cost when they differ from the problem's
+        (re-solves).
+    """
+    b = problem.b if b is None else b
+    q = problem.q if q is None else q
+    return Residuals(*_checker(problem).check(x, z, b, q))
+
+
+@dataclass(frozen=True, eq=False)
+class SolverResult:
+    """What a backend returned, normalised.
+
+    Attributes
+    ----------
+    status : Status
+        One status for every backend.
+    x : ndarray, shape (n,) or None
+        Primal solution (``None`` unless ``status.has_solution``).
+    z : ndarray, shape (m,) or None
+        Duals in the convention ``Px + q + A'z = 0``, ``z in K*``, where the
+        backend gives them.
+    objective : float
+        ``1/2 x'Px + q'x`` at ``x`` (``nan`` without a solution).
+    solver : str
+        Backend name as given to ``solver=``.
+    native_status : str
+        The backend's own status, verbatim.
+    iterations : int
+        Iterations reported by the backend (-1 if unknown).
+    build_time : float
+        Seconds spent building the backend's problem (0 on re-solves).
+    solve_time : float
+        Seconds spent in the backend's solve call, as timed by graspopt.
+    residuals : Residuals or None
+        Residuals checked by graspopt (``None`` without a solution).
+    """
+
+    status: Status
+    x: np.ndarray | None
+    z: np.ndarray | None
+    objective: float
+    solver: str
+    native_status: str
+    iterations: int = -1
+    build_time: float = 0.0
+    solve_time: float = 0.0
+    residuals: Residuals | None = None
+
+    @property
+    def found(self) -> bool:
+        """Whether a solution (optimal or inaccurate) is available."""
+        return self.status.has_solution
+
+    @property
+    def optimal(self) -> bool:
+        """Whether the status is ``OPTIMAL`` (residuals checked)."""
+        return self.status is Status.OPTIMAL
+
+    def is_optimal(self, eps: float = DEFAULT_TOL) -> bool:
+        """Optimal with residuals at most ``eps``."""
+        return self.found and self.residuals is not None and self.residuals.ok(eps)
+
+    def primal_residual(self) -> float:
+        """Scaled primal residual (``inf`` without a solution)."""
+        return self.residuals.primal if self.residuals is not None else float("inf")
+
+    def dual_residual(self) -> float:
+        """Scaled dual residual (``nan`` without duals, ``inf`` without a solution)."""
+        return self.residuals.dual if self.residuals is not None else float("inf")
+
+
+def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z=None,
+           iterations: int = -1, build_time: float = 0.0, solve_time: float = 0.0,
+           b: np.ndarray | None = None, q: np.ndarray | None = None,
+           tol: float = DEFAULT_TOL) -> SolverResult:
+    """Assemble a :class:`SolverResult`, checking residuals of claimed solutions.
+
+    A backend's "solved" is downgraded to ``OPTIMAL_INACCURATE`` when the
+    residuals exceed ``tol``, and to ``NUMERICAL_ERROR`` when the solution
+    contains NaN.
+    """
+    res = None
+    objective = float("nan")
+    if status.has_solution:
+        x = np.asarray(x, dtype=float)
+        if x.shape != (problem.n,):
+            return _broken(solver, native, "solution missing", iterations, build_time, solve_time)
+        if z is not None:
+            z = np.asarray(z, dtype=float)
+            if z.shape != (problem.m,):
+                z = None
+        res = residuals(problem, x, z, b=b, q=q)
+        if res.primal != res.primal:  # NaN or inf in x
+            return _broken(solver, native, "solution not finite", iterations, build_time,
+                           solve_time)
+        if res.dual != res.dual and z is not None:  # NaN in the duals: drop them
+            z = None
+            res = Residuals(res.primal, float("nan"))
+        qq = problem.q if q is None else q
+        objective = float(qq @ x)
+        if problem.P is not None:
+            objective += 0.5 * float(x @ (problem.P @ x))
+        if status is Status.OPTIMAL and not res.ok(tol):
+            status = Status.OPTIMAL_INACCURATE
+    else:
+        x = None
+        z = None
+    return SolverResult(status, x, z, objective, solver, native, iterations, build_time,
+                        solve_time, res)
+
+
+def _broken(solver, native, why, iterations, build_time, solve_time) -> SolverResult:
+    return SolverResult(Status.NUMERICAL_ERROR, None, None, float("nan"), solver,
+                        f"{native} ({why})", iterations, build_time, solve_time, None)

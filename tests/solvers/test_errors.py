@@ -1,0 +1,102 @@
+"""Bad problem data and bad solver names raise clear errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.solvers import Cones, ConicProblem, available_solvers, prepare, solve
+
+LP = ConicProblem.from_blocks([1.0, 1.0], ineq=(-np.eye(2), np.zeros(2)))
+
+
+def test_available_solvers_lists_core_backends():
+    names = available_solvers()
+    for n in ("clarabel", "osqp", "highs", "daqp", "cvxpy"):
+        assert n in names
+    assert set(available_solvers("socp")) <= set(names)
+    assert "osqp" not in available_solvers("socp")
+    assert go.solvers.available_solvers is available_solvers
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"q": [1.0, 1.0], "A": np.eye(3), "b": [0, 0, 0], "cones": Cones(nonneg=3)}, "shape"),
+        ({"q": [1.0, np.nan], "A": np.eye(2), "b": [0, 0], "cones": Cones(nonneg=2)}, "NaN"),
+        ({"q": [1.0, 1.0], "A": np.eye(2), "b": [0, np.inf], "cones": Cones(nonneg=2)}, "NaN"),
+        ({"q": [1.0, 1.0], "A": np.eye(2), "b": [0, 0], "cones": Cones(nonneg=3)}, "cones cover"),
+        ({"q": [1.0, 1.0], "A": np.eye(2), "b": [0, 0], "cones": Cones(soc=(3,))}, "cones cover"),
+        ({"q": [1.0, 1.0], "A": np.eye(2), "b": [0, 0], "cones": Cones(nonneg=2),
+          "P": [[1, 1], [0, 1]]}, "symmetric"),
+        ({"q": [1.0, 1.0], "A": np.eye(2), "b": [0, 0], "cones": Cones(nonneg=2),
+          "P": np.eye(3)}, "shape"),
+        ({"q": [], "A": np.zeros((0, 0)), "b": [], "cones": Cones()}, "no variables"),
+    ],
+)
+def test_bad_problem_data(kwargs, match):
+    with pytest.raises(go.InvalidProblemError, match=match):
+        ConicProblem(**kwargs)
+
+
+def test_bad_cones():
+    with pytest.raises(go.InvalidProblemError, match="dimension"):
+        Cones(soc=(0,))
+    with pytest.raises(go.InvalidProblemError, match="non-negative"):
+        Cones(nonneg=-1)
+
+
+def test_unknown_solver_lists_known_ones():
+    with pytest.raises(go.SolverNotFoundError, match="known solvers: .*clarabel"):
+        solve(LP, solver="gurobi-please")
+
+
+def test_solver_without_the_kind_names_those_with_it():
+    socp = ConicProblem.from_blocks([1.0, 0.0], soc=[(-np.eye(2), [1.0, 0.0])])
+    with pytest.raises(go.SolverNotFoundError, match="cannot solve SOCP.*clarabel"):
+        solve(socp, solver="osqp")
+
+
+def test_uninstalled_solver_says_how_to_install():
+    missing = [n for n, b in go.solvers.BACKENDS.items() if not b.installed and "lp" in b.kinds]
+    if not missing:
+        pytest.skip("every known backend is installed here")
+    with pytest.raises(go.SolverNotFoundError, match="pip install"):
+        solve(LP, solver=missing[0])
+
+
+def test_resolve_checks_shapes():
+    prep = prepare(LP, solver="clarabel")
+    with pytest.raises(go.InvalidProblemError, match="shape"):
+        prep.solve(b=[1.0, 2.0, 3.0])
+    with pytest.raises(go.InvalidProblemError, match="NaN"):
+        prep.solve(q=[np.nan, 1.0])
+
+
+def test_bad_setting_is_an_error():
+    with pytest.raises(go.InvalidProblemError, match="setting"):
+        solve(LP, solver="clarabel", not_a_setting=3)
+
+
+def test_default_solver_per_kind_is_installed():
+    for kind in ("lp", "qp", "socp"):
+        assert go.solvers.default_solver(kind) in available_solvers(kind)
+    assert solve(LP).solver == go.solvers.default_solver("lp")
+
+
+def test_optimal_is_checked_not_trusted():
+    """A backend's 'solved' with a bad x is downgraded by graspopt's check."""
+    from graspopt.solvers.result import Status, finish
+
+    r = finish(LP, "fake", Status.OPTIMAL, "solved", np.array([-1.0, 0.0]))
+    assert r.status is Status.OPTIMAL_INACCURATE
+    r = finish(LP, "fake", Status.OPTIMAL, "solved", np.array([np.nan, 0.0]))
+    assert r.status is Status.NUMERICAL_ERROR and r.x is None
+
+
+def test_exception_hierarchy():
+    for cls in (go.InvalidObjectError, go.SolverNotFoundError, go.PlanningError,
+                go.SolverError, go.InvalidProblemError, go.KinematicsError):
+        assert issubclass(cls, go.GraspOptError)
+    assert issubclass(go.AccuracyWarning, go.GraspOptWarning)
