@@ -9,14 +9,22 @@ from .errors import (
     InvalidObjectError,
     InvalidProblemError,
     KinematicsError,
+    MethodError,
     PlanningError,
     SolverError,
     SolverNotFoundError,
 )
+from .geometry import Object2D, as_object
+from .mic import Contact, InscribedCircle, maximal_inscribed_circle
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Contact",
+    "InscribedCircle",
+    "Object2D",
+    "as_object",
+    "maximal_inscribed_circle",
     "AccuracyWarning",
     "GraspOptError",
     "GraspOptWarning",
@@ -24,6 +32,7 @@ __all__ = [
     "InvalidObjectError",
     "InvalidProblemError",
     "KinematicsError",
+    "MethodError",
     "PlanningError",
     "SolverError",
     "SolverNotFoundError",

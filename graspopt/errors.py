@@ -16,6 +16,7 @@ __all__ = [
     "SolverNotFoundError",
     "SolverError",
     "KinematicsError",
+    "MethodError",
     "PlanningError",
     "GraspOptWarning",
     "AccuracyWarning",
@@ -60,6 +61,10 @@ class SolverError(GraspOptError, RuntimeError):
         super().__init__(message)
         self.problem = problem
         self.result = result
+
+
+class MethodError(GraspOptError):
+    """A method cannot handle this input (the message names one that can)."""
 
 
 class KinematicsError(GraspOptError):

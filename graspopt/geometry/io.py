@@ -1,0 +1,141 @@
+"""Reading objects: arrays, shapely polygons, dicts, and JSON / GeoJSON / WKT files."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+import shapely.geometry
+import shapely.wkt
+
+from ..errors import InvalidObjectError
+from .objects import Object2D
+
+__all__ = ["as_object", "load_object", "object_to_dict", "UNITS"]
+
+#: Length units accepted in files (``"units"`` key), in metres.
+UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254}
+
+
+def _from_shapely(g: Any, name: str = "") -> Object2D:
+    if g.is_empty:
+        raise InvalidObjectError("empty geometry")
+    if g.geom_type == "MultiPolygon":
+        parts = list(g.geoms)
+        if len(parts) != 1:
+            raise InvalidObjectError(
+                f"a MultiPolygon of {len(parts)} parts: graspopt objects are one connected "
+                "region (pass one part)"
+            )
+        g = parts[0]
+    if g.geom_type != "Polygon":
+        raise InvalidObjectError(f"expected a Polygon, got a {g.geom_type}")
+    return Object2D(np.asarray(g.exterior.coords)[:, :2],
+                    tuple(np.asarray(h.coords)[:, :2] for h in g.interiors), name)
+
+
+def _from_dict(d: dict, name: str = "") -> Object2D:
+    scale = 1.0
+    if "units" in d:
+        try:
+            scale = UNITS[d["units"]]
+        except KeyError:
+            raise InvalidObjectError(
+                f"unknown units {d['units']!r}; use one of {sorted(UNITS)}"
+            ) from None
+    name = d.get("name", name)
+    if d.get("type") in ("Feature", "FeatureCollection", "Polygon", "MultiPolygon"):
+        if d["type"] == "FeatureCollection":
+            feats = d.get("features", [])
+            if len(feats) != 1:
+                raise InvalidObjectError(
+                    f"a FeatureCollection of {len(feats)} features: pass one polygon"
+                )
+            d = feats[0]
+        geom = d.get("geometry", d) if d.get("type") == "Feature" else d
+        try:
+            g = shapely.geometry.shape(geom)
+        except Exception as e:
+            raise InvalidObjectError(f"not a valid GeoJSON geometry: {e}") from e
+        obj = _from_shapely(g, name)
+    else:
+        ext = d.get("exterior", d.get("vertices"))
+        if ext is None:
+            raise InvalidObjectError(
+                "a dict object needs an 'exterior' (or 'vertices') list of [x, y] points; "
+                f"got keys {sorted(d)}"
+            )
+        obj = Object2D(ext, tuple(d.get("holes", ())), name)
+    if scale != 1.0:
+        obj = obj.transformed(scale=scale)
+    return obj
+
+
+def load_object(path: str | os.PathLike) -> Object2D:
+    """Read an object from a ``.json``, ``.geojson`` or ``.wkt`` file (coordinates in m
+    unless a JSON file says ``"units"``)."""
+    p = Path(path)
+    if not p.exists():
+        raise InvalidObjectError(f"no such object file: {p}")
+    suffix = p.suffix.lower()
+    text = p.read_text()
+    if suffix in (".json", ".geojson"):
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise InvalidObjectError(f"{p}: not valid JSON ({e})") from e
+        if isinstance(data, list):
+            return Object2D(data, (), p.stem)
+        if not isinstance(data, dict):
+            raise InvalidObjectError(f"{p}: expected a JSON object or a list of points")
+        return _from_dict(data, p.stem)
+    if suffix == ".wkt":
+        try:
+            g = shapely.wkt.loads(text)
+        except Exception as e:
+            raise InvalidObjectError(f"{p}: not valid WKT ({e})") from e
+        return _from_shapely(g, p.stem)
+    raise InvalidObjectError(f"{p}: unknown object file type {suffix!r}; use .json, .geojson "
+                             "or .wkt")
+
+
+def as_object(x: Any, name: str = "") -> Object2D:
+    """Turn ``x`` into a validated :class:`Object2D`.
+
+    Parameters
+    ----------
+    x : Object2D, array_like (N, 2), shapely Polygon, dict, str or PathLike
+        A vertex array (m, either orientation), a shapely polygon (holes
+        allowed), a dict ``{"exterior": [...], "holes": [[...], ...]}`` (or a
+        GeoJSON mapping), or the path of a ``.json``, ``.geojson`` or ``.wkt``
+        file.
+    name : str
+        Label for the object (files default to their stem).
+
+    Raises
+    ------
+    InvalidObjectError
+        For empty input, fewer than 3 distinct vertices, zero area, NaN or
+        inf, self-intersection, holes outside the exterior or overlapping.
+    """
+    if isinstance(x, Object2D):
+        return x
+    if isinstance(x, (str, os.PathLike)):
+        return load_object(x)
+    if isinstance(x, dict):
+        return _from_dict(x, name)
+    if isinstance(x, shapely.Geometry):
+        return _from_shapely(x, name)
+    if x is None:
+        raise InvalidObjectError("no object given (None)")
+    return Object2D(x, (), name)
+
+
+def object_to_dict(obj: Object2D) -> dict:
+    """A JSON-ready dict (``exterior``, ``holes``, ``name``; metres)."""
+    return {"name": obj.name, "units": "m", "exterior": obj.exterior.tolist(),
+            "holes": [h.tolist() for h in obj.holes]}

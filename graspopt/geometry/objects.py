@@ -1,0 +1,343 @@
+"""Planar objects: polygons with holes, validated and normalised.
+
+Conventions: coordinates in metres; the exterior ring is counter-clockwise
+and every hole clockwise, so that the object's interior lies to the *left*
+of every directed boundary edge and the inward unit normal of edge
+``a -> b`` is ``rot90(b - a) / |b - a|``. Rings are stored open (the first
+vertex is not repeated).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+from shapely.validation import explain_validity
+
+from ..errors import InvalidObjectError
+
+__all__ = ["Object2D", "Segments", "normalize_ring"]
+
+#: Relative tolerance (to the object's size) for merging vertices and
+#: dropping collinear ones.
+REL_TOL = 1e-12
+
+
+@dataclass(frozen=True)
+class Segments:
+    """The boundary as directed segments, laid out for vectorised distance queries.
+
+    Attributes
+    ----------
+    a : ndarray, shape (E, 2)
+        Start points (m).
+    d : ndarray, shape (E, 2)
+        ``b - a`` (m).
+    length2 : ndarray, shape (E,)
+        ``|d|^2`` (m^2).
+    normal : ndarray, shape (E, 2)
+        Inward unit normals.
+    ring : ndarray, shape (E,)
+        Ring index of each segment (0 the exterior, ``k`` the k-th hole).
+    next : ndarray of int, shape (E,)
+        Index of the segment that starts where each one ends.
+    """
+
+    a: np.ndarray
+    d: np.ndarray
+    length2: np.ndarray
+    normal: np.ndarray
+    ring: np.ndarray
+    next: np.ndarray
+
+    def closest(self, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Distances, closest points and segment parameters from a point.
+
+        Parameters
+        ----------
+        c : ndarray, shape (2,)
+            Query point (m).
+
+        Returns
+        -------
+        dist : ndarray, shape (E,)
+        point : ndarray, shape (E, 2)
+        t : ndarray, shape (E,)
+            Position of the closest point along each segment, in [0, 1].
+        """
+        w = c - self.a
+        t = np.clip((w[:, 0] * self.d[:, 0] + w[:, 1] * self.d[:, 1]) / self.length2, 0.0, 1.0)
+        p = self.a + t[:, None] * self.d
+        e = c - p
+        return np.sqrt(e[:, 0] ** 2 + e[:, 1] ** 2), p, t
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        """Unsigned distance from points ``(..., 2)`` to the boundary (m), shape ``(...)``."""
+        pts = np.asarray(pts, dtype=float)
+        flat = pts.reshape(-1, 2)
+        out = np.empty(flat.shape[0])
+        for i0 in range(0, flat.shape[0], 256):
+            q = flat[i0 : i0 + 256, None, :] - self.a[None]
+            t = np.clip(np.einsum("kej,ej->ke", q, self.d) / self.length2, 0.0, 1.0)
+            e = q - t[..., None] * self.d[None]
+            out[i0 : i0 + 256] = np.sqrt(np.min(np.einsum("kej,kej->ke", e, e), axis=1))
+        return out.reshape(pts.shape[:-1])
+
+
+def _next(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, -1, axis=0)``, without its overhead."""
+    return np.concatenate((a[1:], a[:1]))
+
+
+def _prev(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, 1, axis=0)``."""
+    return np.concatenate((a[-1:], a[:-1]))
+
+
+def _signed_area(ring: np.ndarray) -> float:
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * float(x[:-1] @ y[1:] - x[1:] @ y[:-1] + x[-1] * y[0] - x[0] * y[-1])
+
+
+def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.ndarray:
+    """Validate one ring's numbers and normalise its harmless defects.
+
+    Drops a repeated closing vertex, repeated consecutive vertices and
+    collinear vertices where the boundary runs straight on. Raises
+    :class:`InvalidObjectError` for NaN/inf, wrong shapes and fewer than
+    three distinct vertices.
+
+    Parameters
+    ----------
+    ring : array_like, shape (N, 2)
+        Vertices (m), either orientation.
+    what : str
+        Name used in messages ("exterior", "hole 2").
+    scale : float, optional
+        Size used for the relative tolerances (defaults to the ring's own).
+    """
+    try:
+        arr = np.asarray(ring, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise InvalidObjectError(f"{what}: vertices must be numbers, got {ring!r:.80}") from e
+    if arr.size == 0:
+        raise InvalidObjectError(f"{what}: no vertices (empty input)")
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise InvalidObjectError(f"{what}: vertices must have shape (N, 2), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
+    if scale is None:
+        span = arr.max(axis=0) - arr.min(axis=0)
+        scale = float(np.hypot(*span)) or 1.0
+    tol = REL_TOL * scale * 1e3  # 1e-9 of the size for coincident vertices
+    # repeated consecutive vertices (including the closing one)
+    e = arr - _prev(arr)
+    keep = (e * e).sum(axis=1) > tol * tol
+    arr = arr[keep] if keep.any() else arr[:1]
+    if len(arr) < 3:
+        raise InvalidObjectError(f"{what}: fewer than 3 distinct vertices ({len(arr)})")
+    # collinear vertices where the boundary runs straight on (spikes are kept:
+    # shapely reports them as self-intersections)
+    for _ in range(len(arr)):
+        u = arr - _prev(arr)
+        v = _next(u)
+        cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+        dot = (u * v).sum(axis=1)
+        uv = np.sqrt((u * u).sum(axis=1) * (v * v).sum(axis=1))
+        straight = (np.abs(cross) <= REL_TOL * 1e2 * uv + 1e-300) & (dot > 0)
+        if not straight.any():
+            break
+        arr = arr[~straight]
+        if len(arr) < 3:
+            raise InvalidObjectError(f"{what}: all vertices are collinear (zero area)")
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Object2D:
+    """A validated planar object: a simple polygon, possibly with holes.
+
+    Build one with :func:`graspopt.as_object`, which accepts arrays, shapely
+    polygons, dicts and files; the constructor expects already-normalised
+    rings (exterior CCW, holes CW, open) and checks them again.
+
+    Attributes
+    ----------
+    exterior : ndarray, shape (N, 2)
+        Counter-clockwise outer ring (m).
+    holes : tuple of ndarray, each shape (M_k, 2)
+        Clockwise inner rings (m).
+    name : str
+        Label.
+    """
+
+    exterior: np.ndarray
+    holes: tuple[np.ndarray, ...] = ()
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        ext = normalize_ring(self.exterior, "exterior")
+        span = ext.max(axis=0) - ext.min(axis=0)
+        size = float(np.hypot(*span))
+        if _signed_area(ext) < 0:
+            ext = ext[::-1].copy()
+        holes = []
+        for k, h in enumerate(self.holes):
+            hh = normalize_ring(h, f"hole {k}", scale=size)
+            if _signed_area(hh) > 0:
+                hh = hh[::-1].copy()
+            holes.append(hh)
+        ext.setflags(write=False)
+        for h in holes:
+            h.setflags(write=False)
+        object.__setattr__(self, "exterior", ext)
+        object.__setattr__(self, "holes", tuple(holes))
+        poly = self.polygon
+        if not poly.is_valid:
+            why = explain_validity(poly)
+            kind = "self-intersection" if "intersection" in why.lower() else "invalid polygon"
+            if "hole" in why.lower() and "outside" in why.lower():
+                kind = "hole outside the exterior"
+            elif "nested" in why.lower() or ("interior" in why.lower() and "disconnected"
+                                              in why.lower()):
+                kind = "holes overlap or nest"
+            elif "self-intersection" in why.lower() and holes:
+                kind = "self-intersection or overlapping rings"
+            raise InvalidObjectError(f"{kind}: {why}")
+        area = _signed_area(ext) + sum(_signed_area(h) for h in holes)
+        if not area > 1e-9 * size * size:
+            raise InvalidObjectError(
+                f"zero or near-zero area ({area:.3g} m^2 for a size of {size:.3g} m)"
+            )
+
+    # ------------------------------------------------------------- properties
+    @cached_property
+    def polygon(self) -> Polygon:
+        """The shapely polygon (for GEOS operations and plotting)."""
+        return Polygon(self.exterior, [h for h in self.holes])
+
+    @cached_property
+    def area(self) -> float:
+        """Area (m^2)."""
+        return _signed_area(self.exterior) + sum(_signed_area(h) for h in self.holes)
+
+    @cached_property
+    def centroid(self) -> np.ndarray:
+        """Area centroid (m), shape (2,)."""
+        c = self.polygon.centroid
+        return np.array([c.x, c.y])
+
+    @cached_property
+    def vertex_centroid(self) -> np.ndarray:
+        """Mean of the exterior vertices (m), shape (2,): the thesis's start point."""
+        return self.exterior.mean(axis=0)
+
+    @cached_property
+    def bounds(self) -> np.ndarray:
+        """``(xmin, ymin, xmax, ymax)`` (m)."""
+        lo, hi = self.exterior.min(axis=0), self.exterior.max(axis=0)
+        return np.array([lo[0], lo[1], hi[0], hi[1]])
+
+    @cached_property
+    def size(self) -> float:
+        """Diagonal of the bounding box (m): the scale of relative tolerances."""
+        b = self.bounds
+        return float(np.hypot(b[2] - b[0], b[3] - b[1]))
+
+    @property
+    def rings(self) -> tuple[np.ndarray, ...]:
+        """Exterior then holes."""
+        return (self.exterior, *self.holes)
+
+    @cached_property
+    def segments(self) -> Segments:
+        """All boundary edges, interior on their left."""
+        a, b, ring, nxt = [], [], [], []
+        off = 0
+        for k, r in enumerate(self.rings):
+            a.append(r)
+            b.append(_next(r))
+            ring.append(np.full(len(r), k))
+            nxt.append(off + (np.arange(len(r)) + 1) % len(r))
+            off += len(r)
+        A, B = np.vstack(a), np.vstack(b)
+        d = B - A
+        L2 = (d * d).sum(axis=1)
+        n = np.c_[-d[:, 1], d[:, 0]] / np.sqrt(L2)[:, None]
+        return Segments(A, d, L2, n, np.concatenate(ring), np.concatenate(nxt))
+
+    @cached_property
+    def is_convex(self) -> bool:
+        """Whether the object is a convex polygon (no holes, no reflex vertex)."""
+        return not self.holes and not self.reflex_vertices.size
+
+    @cached_property
+    def reflex_vertices(self) -> np.ndarray:
+        """Vertices where the interior angle exceeds pi, shape (R, 2) (m)."""
+        out = []
+        for r in self.rings:
+            u = r - _prev(r)
+            v = _next(u)
+            cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+            out.append(r[cross < 0])
+        return np.vstack(out) if out else np.zeros((0, 2))
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices over all rings."""
+        return sum(len(r) for r in self.rings)
+
+    # ----------------------------------------------------------------- queries
+    def contains(self, pts: object) -> np.ndarray:
+        """Whether points ``(..., 2)`` lie in the closed object, shape ``(...)``."""
+        p = np.asarray(pts, dtype=float)
+        flat = p.reshape(-1, 2)
+        inside = shapely.covers(self.polygon, shapely.points(flat))
+        return np.asarray(inside).reshape(p.shape[:-1])
+
+    def clearance(self, pts: object) -> np.ndarray:
+        """Signed distance to the boundary (m): positive inside, negative outside."""
+        p = np.asarray(pts, dtype=float)
+        d = self.segments.distance(p)
+        return np.where(self.contains(p), d, -d)
+
+    def transformed(self, rotation: float = 0.0, translation: object = (0.0, 0.0),
+                    scale: float = 1.0) -> Object2D:
+        """The object rotated by ``rotation`` (rad) about the origin, scaled, then
+        translated by ``translation`` (m)."""
+        c, s = np.cos(rotation), np.sin(rotation)
+        R = scale * np.array([[c, -s], [s, c]])
+        t = np.asarray(translation, dtype=float)
+        return Object2D(self.exterior @ R.T + t, tuple(h @ R.T + t for h in self.holes),
+                        self.name)
+
+    def sample_boundary(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+        """Points along the boundary at most ``spacing`` (m) apart, with inward normals.
+
+        Returns
+        -------
+        points : ndarray, shape (K, 2)
+        normals : ndarray, shape (K, 2)
+            Inward unit normals of the edge each point lies on (at a vertex,
+            the normal of the edge that starts there).
+        """
+        if not spacing > 0:
+            raise InvalidObjectError(f"spacing must be positive, got {spacing}")
+        seg = self.segments
+        L = np.sqrt(seg.length2)
+        k = np.maximum(1, np.ceil(L / spacing).astype(int))
+        idx = np.repeat(np.arange(len(L)), k)
+        frac = np.concatenate([np.arange(n) / n for n in k])
+        pts = seg.a[idx] + frac[:, None] * seg.d[idx]
+        return pts, seg.normal[idx]
+
+    def offset(self, distance: float) -> Object2D:
+        """The object grown (``distance > 0``) or shrunk (< 0) by ``distance`` (m), mitred."""
+        g = self.polygon.buffer(distance, join_style="mitre")
+        if g.is_empty or g.geom_type != "Polygon":
+            raise InvalidObjectError(f"offsetting by {distance} m does not leave one polygon")
+        return Object2D(np.asarray(g.exterior.coords)[:-1],
+                        tuple(np.asarray(h.coords)[:-1] for h in g.interiors), self.name)

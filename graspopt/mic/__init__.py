@@ -1,0 +1,64 @@
+"""The maximal inscribed circle (MIC) of a planar object, with its contacts.
+
+``maximal_inscribed_circle(obj, method)`` with ``method``:
+
+- ``"exact"`` (default): any polygon, holes included, to machine precision
+  (GEOS global search, then an exact local solve; :mod:`.exact`).
+- ``"thesis"``: the growth algorithm of the thesis's section 3.3 (reference).
+- ``"lp"``: the Chebyshev-centre LP, convex polygons only, ``solver=``.
+- ``"geos"``: shapely's ``maximum_inscribed_circle`` (baseline; ``tolerance=``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..errors import InvalidInputError
+from ..geometry import as_object
+from .chebyshev import build_chebyshev_lp, chebyshev_mic
+from .exact import exact_mic
+from .geos import geos_mic
+from .result import Contact, InscribedCircle, angular_gaps, classify, contacts_at
+from .thesis import thesis_mic
+
+__all__ = [
+    "METHODS",
+    "Contact",
+    "InscribedCircle",
+    "angular_gaps",
+    "build_chebyshev_lp",
+    "classify",
+    "contacts_at",
+    "maximal_inscribed_circle",
+]
+
+METHODS = {"exact": exact_mic, "thesis": thesis_mic, "lp": chebyshev_mic, "geos": geos_mic}
+
+
+def maximal_inscribed_circle(obj: Any, method: str = "exact", **options: Any) -> InscribedCircle:
+    """The maximal inscribed circle of ``obj`` and its contacts.
+
+    Parameters
+    ----------
+    obj : anything :func:`graspopt.as_object` accepts
+        The object (m).
+    method : {"exact", "thesis", "lp", "geos"}
+        See the module docstring.
+    **options
+        Passed to the method: ``solver=`` (``"lp"``), ``tolerance=``
+        (``"geos"``, m), ``global_tol=`` and ``prefer=`` (``"exact"``),
+        ``delta_factor=`` (``"thesis"``).
+
+    Returns
+    -------
+    InscribedCircle
+    """
+    if method not in METHODS:
+        raise InvalidInputError(f"unknown MIC method {method!r}; choose one of {sorted(METHODS)}")
+    o = as_object(obj)
+    try:
+        return METHODS[method](o, **options)
+    except TypeError as e:
+        if "unexpected keyword" in str(e):
+            raise InvalidInputError(f"MIC method {method!r}: {e}") from e
+        raise

@@ -1,0 +1,71 @@
+"""The Chebyshev-centre LP: the MIC of a convex polygon through the solver layer.
+
+.. math::
+
+    \\max_{c, r} \\; r \\quad \\text{s.t.} \\quad n_j^\\top (c - a_j) \\ge r
+    \\quad \\text{for every edge } j
+
+with ``n_j`` the inward unit normal and ``a_j`` a point of edge ``j``. Only
+for convex polygons: for a non-convex one the edge lines cut through the
+object and the LP answers a different question, so it is refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import MethodError, SolverError
+from ..geometry import Object2D
+from ..solvers import ConicProblem, Status, solve
+from .result import Contact, InscribedCircle, make_circle
+
+__all__ = ["build_chebyshev_lp", "chebyshev_mic"]
+
+
+def build_chebyshev_lp(obj: Object2D) -> ConicProblem:
+    """The LP in variables ``(cx, cy, r)`` (m): minimise ``-r`` subject to
+    ``-n_j . c + r <= -n_j . a_j``."""
+    if not obj.is_convex:
+        why = "it has holes" if obj.holes else f"it has {len(obj.reflex_vertices)} reflex vertices"
+        raise MethodError(
+            f"the Chebyshev-centre LP needs a convex polygon, and this object is not ({why}); "
+            "use method='exact'"
+        )
+    seg = obj.segments
+    n = seg.normal
+    G = np.c_[-n, np.ones(len(n))]
+    h = -(n * seg.a).sum(axis=1)
+    return ConicProblem.from_blocks([0.0, 0.0, -1.0], ineq=(G, h), name="chebyshev_mic")
+
+
+def chebyshev_mic(obj: Object2D, solver: str | None = None, **settings) -> InscribedCircle:
+    """Solve the Chebyshev LP with ``solver`` and read the contacts from its duals.
+
+    The contacts are the edges whose constraint has a positive multiplier
+    (the LP's own active set), projected from the centre; without duals, the
+    edges whose slack is within the solver tolerance.
+    """
+    prob = build_chebyshev_lp(obj)
+    res = solve(prob, solver=solver, **settings)
+    if res.status not in (Status.OPTIMAL, Status.OPTIMAL_INACCURATE):
+        raise SolverError(
+            f"the Chebyshev LP of a valid convex polygon must be solvable, but {res.solver} "
+            f"returned {res.status.value} ({res.native_status}); try another solver",
+            problem=prob, result=res,
+        )
+    c, r = res.x[:2], float(res.x[2])
+    seg = obj.segments
+    slack = prob.b - prob.A_dense @ res.x if prob.A_dense is not None else prob.b - prob.A @ res.x
+    tol = 1e-7 * obj.size
+    if res.z is not None:
+        zmax = float(res.z.max())
+        active = np.flatnonzero((res.z > 1e-7 * zmax) & (slack <= 1e3 * tol))
+    else:
+        active = np.flatnonzero(slack <= tol)
+    contacts = []
+    for j in active:
+        n = seg.normal[j]
+        pt = c - r * n
+        contacts.append(Contact(pt, n.copy(), "edge"))
+    return make_circle(c, r, contacts, "lp", solver_result=res,
+                       info={"solver": res.solver, "status": res.status.value})

@@ -1,0 +1,258 @@
+"""The exact maximal inscribed circle of any polygon, holes included.
+
+1. Global search: GEOS's branch-and-bound (``shapely.maximum_inscribed_circle``)
+   at a coarse tolerance finds the basin of the largest circle.
+2. Exact local solve: sequential linear programming in ``(c, r)``. The
+   distance to a segment ``S`` is bounded below by its tangent plane at the
+   current centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest
+   point and ``u`` the unit direction from ``p`` (``S`` is convex), so each
+   step's small LP (max r subject to these planes and a trust region)
+   yields a circle that really is inscribed, the radius grows monotonically,
+   and at the fixed point the planes are exact: the active edges (lines) and
+   reflex vertices (points) are equidistant to machine precision. The 3-
+   variable LP is solved by enumerating its vertices (Cramer's rule,
+   vectorised), so there is no solver tolerance in the answer.
+3. Ties: when the circle can slide between two antiparallel edges (a strip,
+   a long rectangle), both ends of the slide are computed exactly and the
+   documented rule picks one: prefer three contacts (the ends have them), then
+   the centre nearest the area centroid. The other end is kept in ``ties``.
+
+Known limit: two *separate* local maxima of equal radius (a symmetric
+object with two equal pockets) are not both found; the circle returned is
+the one in the basin GEOS's search lands in, exact there.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import shapely
+
+from ..geometry import Object2D
+from .result import GAP_TOL, InscribedCircle, angular_gaps, contacts_at, make_circle
+
+__all__ = ["exact_mic"]
+
+#: Above this many rows the step LP goes to HiGHS instead of vertex enumeration.
+ENUM_ROWS = 12
+
+
+def _triples(k: int) -> np.ndarray:
+    return np.array(list(itertools.combinations(range(k), 3)), dtype=np.intp).reshape(-1, 3)
+
+
+_TRIPLES = {k: _triples(k) for k in range(3, ENUM_ROWS + 1)}
+
+
+def _vertex(A, b, rows):
+    """The vertex defined by three rows, if it is feasible and optimal for max r."""
+    M = A[rows]
+    try:
+        x = np.linalg.solve(M, b[rows])
+        lam = np.linalg.solve(M.T, np.array([0.0, 0.0, 1.0]))
+    except np.linalg.LinAlgError:
+        return None
+    tol = 1e-12 * (1.0 + np.abs(b).max())
+    if (A @ x - b).max() > tol or lam.min() < -1e-12 * (1.0 + np.abs(lam).max()):
+        return None
+    return x
+
+
+def _enumerate(A, b, c_ref):
+    """max r s.t. A @ (x, y, r) <= b by vertex enumeration; ties: nearest ``c_ref``."""
+    T = _TRIPLES[A.shape[0]]
+    M = A[T]
+    det = np.linalg.det(M)
+    ok = np.abs(det) > 1e-13 * np.abs(M).max(axis=(1, 2)) ** 3
+    if not ok.any():
+        return None, None
+    T, M = T[ok], M[ok]
+    sol = np.linalg.solve(M, b[T][..., None])[..., 0]
+    feas = ((sol @ A.T - b) <= 1e-12 * (1.0 + np.abs(b).max())).all(axis=1)
+    if not feas.any():
+        return None, None
+    sol, T = sol[feas], T[feas]
+    rmax = sol[:, 2].max()
+    near = np.flatnonzero(sol[:, 2] >= rmax - 1e-15 * (1.0 + abs(rmax)))
+    j = near[np.argmin(np.hypot(*(sol[near, :2] - c_ref).T))]
+    return sol[j], T[j]
+
+
+def _highs(A, b):
+    from ..solvers import ConicProblem, Status, solve
+
+    res = solve(ConicProblem.from_blocks([0.0, 0.0, -1.0], ineq=(A, b)), solver="highs")
+    if res.status is not Status.OPTIMAL:
+        return None, None
+    rows = np.argsort(-res.z)[:3]
+    x = _vertex(A, b, rows)
+    return (x, rows) if x is not None else (res.x, None)
+
+
+def _step_lp(A, b, c_ref, warm_rows):
+    if warm_rows is not None and len(warm_rows) == 3:
+        x = _vertex(A, b, warm_rows)
+        if x is not None:
+            return x, warm_rows
+    if A.shape[0] <= ENUM_ROWS:
+        return _enumerate(A, b, c_ref)
+    return _highs(A, b)
+
+
+def _select(d, t, nxt, r, band):
+    """Features within ``band`` of the radius, nearest first, one per closest point
+    (two edges whose closest point is their shared vertex give the same plane)."""
+    idx = np.flatnonzero(d <= r + band)
+    idx = idx[np.argsort(d[idx], kind="stable")]
+    if len(idx) > 1:
+        ti = t[idx]
+        # key: the segment for interior points and starts; the next one for ends
+        key = np.where(ti >= 1.0, nxt[idx], idx) * 2 + ((ti > 0.0) & (ti < 1.0))
+        _, first = np.unique(key, return_index=True)
+        idx = idx[np.sort(first)]
+    return idx
+
+
+def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
+    seg = obj.segments
+    L = obj.size
+    c = np.asarray(c0, dtype=float).copy()
+    d, p, t = seg.closest(c)
+    r = float(d.min())
+    rho = rho0
+    warm: tuple | None = None  # feature ids / box ids of the last vertex
+    it = 0
+    while it < max_iter:
+        it += 1  # noqa: B007 (returned)
+        J = _select(d, t, seg.next, r, 3.0 * rho)
+        u = (c - p[J]) / d[J][:, None]
+        nJ = len(J)
+        A = np.zeros((nJ + 4, 3))
+        b = np.zeros(nJ + 4)
+        A[:nJ, :2] = -u
+        A[:nJ, 2] = 1.0
+        b[:nJ] = -(u * p[J]).sum(axis=1)
+        A[nJ:, :2] = [[1, 0], [-1, 0], [0, 1], [0, -1]]
+        b[nJ:] = [c[0] + rho, rho - c[0], c[1] + rho, rho - c[1]]
+        ids = [("f", int(j)) for j in J] + [("box", k) for k in range(4)]
+        rows = None
+        if warm is not None:
+            pos = {k: i for i, k in enumerate(ids)}
+            if all(w in pos for w in warm):
+                rows = np.array([pos[w] for w in warm])
+        elif nJ >= 3:
+            rows = np.arange(3)  # first guess: the three nearest features
+        v, vrows = _step_lp(A, b, c, rows)
+        if v is None:
+            rho *= 0.25
+            if rho < 1e-16 * L:
+                break
+            continue
+        warm = tuple(ids[i] for i in vrows) if vrows is not None else None
+        cn = v[:2]
+        dn, pn, tn = seg.closest(cn)
+        rn = float(dn.min())
+        step = float(np.abs(cn - c).max())
+        if rn < r - 1e-14 * L:  # numerical trouble: never go downhill
+            rho *= 0.25
+            warm = None
+            if rho < 1e-16 * L:
+                break
+            continue
+        hit_box = warm is not None and any(w[0] == "box" for w in warm)
+        c, d, p, t, r = cn, dn, pn, tn, rn
+        rho = 4.0 * rho if hit_box else max(4.0 * step, 1e-15 * L)
+        if step <= 1e-15 * L and not hit_box:
+            break
+    return c, r, it
+
+
+def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
+    """Largest t >= 0 with the disc (c + t e, r) still inside (analytic, all segments)."""
+    seg = obj.segments
+    rr = r * (1 - 1e-10)  # tangent edges stay at exactly r along the slide
+    t_hit = np.full(len(seg.a), np.inf)
+    for end in (seg.a, seg.a + seg.d):  # discs at the endpoints
+        w = c - end
+        we = w @ e
+        disc = we * we - ((w * w).sum(axis=1) - rr * rr)
+        ok = disc >= 0
+        t1 = -we - np.sqrt(np.where(ok, disc, 0.0))
+        t2 = -we + np.sqrt(np.where(ok, disc, 0.0))
+        t = np.where(t1 > 1e-15, t1, np.where(t2 > 1e-15, 0.0, np.inf))
+        t_hit = np.minimum(t_hit, np.where(ok, t, np.inf))
+    # the band |n . (x - a)| < rr over the segment's extent
+    n = seg.normal
+    ne = n @ e
+    h = ((c - seg.a) * n).sum(axis=1)
+    L = np.sqrt(seg.length2)
+    dirs = seg.d / L[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for target in (rr, -rr):
+            t = (target - h) / ne
+            x = c + t[:, None] * e
+            s = ((x - seg.a) * dirs).sum(axis=1)
+            inside_band = np.abs(h) < rr
+            valid = (t > 1e-15) & (s >= 0) & (s <= L) & ~inside_band & np.isfinite(t)
+            t_hit = np.minimum(t_hit, np.where(valid, t, np.inf))
+    return float(t_hit.min())
+
+
+def exact_mic(obj: Object2D, global_tol: float | None = None,
+              prefer: np.ndarray | None = None) -> InscribedCircle:
+    """The maximal inscribed circle to machine precision, with all its contacts.
+
+    Parameters
+    ----------
+    obj : Object2D
+        Any valid polygon, holes allowed.
+    global_tol : float, optional
+        GEOS tolerance of the global search (m); default ``1e-3 * size``.
+        The exact answer is global whenever no other local maximum is within
+        this tolerance of the largest one.
+    prefer : ndarray, shape (2,), optional
+        Tie-break point (default: the area centroid).
+    """
+    L = obj.size
+    gtol = 1e-3 * L if global_tol is None else float(global_tol)
+    line = shapely.maximum_inscribed_circle(obj.polygon, gtol)
+    c0 = np.asarray(line.coords[0], dtype=float)
+    c, r, iters = _slp(obj, c0, rho0=max(2.0 * gtol, 1e-9 * L))
+    contacts = contacts_at(obj, c, r)
+    prefer = obj.centroid if prefer is None else np.asarray(prefer, dtype=float)
+    ties: list[np.ndarray] = []
+    # a circle that can slide: two edge contacts with antiparallel normals bound a gap of pi
+    pts = np.array([k.point for k in contacts])
+    if len(contacts) >= 2:
+        order, gaps = angular_gaps(c, pts)
+        for i in np.flatnonzero(np.abs(gaps - np.pi) <= 1e3 * GAP_TOL):
+            a, bb = contacts[order[i]], contacts[order[(i + 1) % len(order)]]
+            if a.kind != "edge" or bb.kind != "edge" or a.normal @ bb.normal > -1 + 1e-12:
+                continue
+            # direction into the empty half: rotate a's outward direction by +90 deg
+            ua = a.point - c
+            e = np.array([-ua[1], ua[0]]) / np.hypot(*ua)
+            t = _slide_ends(obj, c, r, e)
+            if np.isfinite(t) and t > 1e-12 * L:
+                # polish the end exactly: the LP's vertex there has the third contact
+                end, _, _ = _slp(obj, c + t * e, rho0=1e-9 * L, max_iter=20)
+                ties.append(end)
+        if ties:
+            cands = [c] + ties if len(contacts) >= 3 else ties
+            if len(contacts) < 3 and len(ties) == 1:
+                cands = ties
+            dist = [np.hypot(*(q - prefer)) for q in cands]
+            best = int(np.argmin(dist))
+            new_c = cands[best]
+            others = [q for j, q in enumerate(cands) if j != best]
+            if len(contacts) < 3 and not np.allclose(new_c, c):
+                others = [q for q in others if not np.allclose(q, c)]
+            if not np.allclose(new_c, c):
+                c = new_c
+                d, _, _ = obj.segments.closest(c)
+                r = float(d.min())
+                contacts = contacts_at(obj, c, r)
+            ties = others
+    return make_circle(c, r, contacts, "exact", ties=ties,
+                       info={"iterations": iters, "global_tol": gtol})

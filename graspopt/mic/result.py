@@ -1,0 +1,169 @@
+"""The result of every MIC method: centre, radius, contacts, separation class."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry import Object2D
+
+__all__ = ["Contact", "InscribedCircle", "classify", "contacts_at", "angular_gaps"]
+
+#: Angular tolerance (rad) within which a largest gap counts as exactly pi.
+GAP_TOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Contact:
+    """A point where the circle touches the boundary.
+
+    Attributes
+    ----------
+    point : ndarray, shape (2,)
+        Contact point on the boundary (m).
+    normal : ndarray, shape (2,)
+        Unit normal pointing into the object (towards the circle's centre).
+    kind : str
+        ``"edge"`` (interior of an edge) or ``"vertex"`` (a reflex vertex, or
+        a boundary sample point for the thesis method).
+    """
+
+    point: np.ndarray
+    normal: np.ndarray
+    kind: str
+
+    def __repr__(self) -> str:
+        p, n = self.point, self.normal
+        return (f"Contact({self.kind}, point=({p[0]:.6g}, {p[1]:.6g}), "
+                f"normal=({n[0]:.4f}, {n[1]:.4f}))")
+
+
+@dataclass(frozen=True, eq=False)
+class InscribedCircle:
+    """A maximal inscribed circle and its contacts.
+
+    Attributes
+    ----------
+    center : ndarray, shape (2,)
+        Centre (m).
+    radius : float
+        Radius (m): the clearance of ``center`` to the boundary.
+    contacts : tuple of Contact
+        Contacts, sorted by angle about the centre.
+    separation : str
+        ``"inseparable"`` (no closed half-plane through the centre holds all
+        contacts: largest angular gap < pi), ``"improper"`` (they lie in a
+        closed half-plane: largest gap = pi, e.g. two antipodal contacts), or
+        ``"separable"`` (largest gap > pi: the circle is not maximal; only
+        approximate methods can return it).
+    max_gap : float
+        Largest angle between consecutive contact directions (rad). A value
+        just below pi flags a near-antipodal case on a smooth convex shape.
+    method : str
+        The method that produced it.
+    ties : tuple of ndarray
+        Other centres (each (2,)) whose circles have the same radius within
+        tolerance and were considered by the tie rule (e.g. the far end of a
+        strip along which the circle can slide).
+    solver_result : object or None
+        The solver result (``"lp"`` method).
+    info : dict
+        Method-specific diagnostics (iterations, tolerances, ...).
+    """
+
+    center: np.ndarray
+    radius: float
+    contacts: tuple[Contact, ...]
+    separation: str
+    max_gap: float
+    method: str
+    ties: tuple[np.ndarray, ...] = ()
+    solver_result: object = None
+    info: dict = field(default_factory=dict)
+
+    @property
+    def points(self) -> np.ndarray:
+        """Contact points, shape (k, 2) (m)."""
+        return np.array([c.point for c in self.contacts]).reshape(-1, 2)
+
+    @property
+    def normals(self) -> np.ndarray:
+        """Inward contact normals, shape (k, 2)."""
+        return np.array([c.normal for c in self.contacts]).reshape(-1, 2)
+
+    @property
+    def antipodal_margin(self) -> float:
+        """``pi - max_gap`` (rad): 0 for antipodal contacts, small for near-antipodal ones."""
+        return float(np.pi - self.max_gap)
+
+
+def angular_gaps(center: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sort contact directions by angle; return the order and the gaps after each.
+
+    Returns
+    -------
+    order : ndarray of int, shape (k,)
+    gaps : ndarray, shape (k,)
+        ``gaps[i]`` is the angle from contact ``order[i]`` to ``order[i+1]``
+        (cyclically), in (0, 2 pi].
+    """
+    v = np.asarray(points, dtype=float) - center
+    ang = np.arctan2(v[:, 1], v[:, 0])
+    order = np.argsort(ang)
+    a = ang[order]
+    gaps = np.diff(np.r_[a, a[0] + 2 * np.pi])
+    return order, gaps
+
+
+def classify(max_gap: float, tol: float = GAP_TOL) -> str:
+    """Separation class from the largest angular gap (rad)."""
+    if max_gap < np.pi - tol:
+        return "inseparable"
+    if max_gap <= np.pi + tol:
+        return "improper"
+    return "separable"
+
+
+def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
+                rel_tol: float = 1e-9) -> list[Contact]:
+    """The boundary points at distance ``radius`` from an *exact* centre.
+
+    A segment is in contact when its distance is within ``rel_tol * size``
+    of the radius; contacts at a shared vertex are merged into one of kind
+    ``"vertex"``. Meant for centres solved to machine precision; at an
+    approximate centre it would pick the wrong set.
+    """
+    seg = obj.segments
+    d, p, t = seg.closest(center)
+    tol = rel_tol * obj.size
+    idx = np.flatnonzero(d <= radius + tol)
+    eps = 1e-12
+    ti = t[idx]
+    interior = (ti > eps) & (ti < 1 - eps)
+    # a contact at a segment end is the vertex shared with the neighbour: one contact
+    vid = np.where(ti <= eps, idx, seg.next[idx])
+    out: list[Contact] = []
+    for j in idx[interior]:
+        out.append(Contact(p[j].copy(), seg.normal[j].copy(), "edge"))
+    _, first = np.unique(vid[~interior], return_index=True)
+    for j in idx[~interior][first]:
+        v = center - p[j]
+        out.append(Contact(p[j].copy(), v / np.hypot(*v), "vertex"))
+    return out
+
+
+def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
+                info=None) -> InscribedCircle:
+    """Sort contacts by angle, compute the gaps and the class, and freeze the result."""
+    center = np.asarray(center, dtype=float)
+    contacts = list(contacts)
+    if contacts:
+        order, gaps = angular_gaps(center, np.array([c.point for c in contacts]))
+        contacts = [contacts[i] for i in order]
+        max_gap = float(gaps.max()) if len(contacts) > 1 else 2 * np.pi
+    else:
+        max_gap = 2 * np.pi
+    center.setflags(write=False)
+    return InscribedCircle(center, float(radius), tuple(contacts), classify(max_gap), max_gap,
+                           method, tuple(ties), solver_result, dict(info or {}))

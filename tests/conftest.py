@@ -1,0 +1,26 @@
+"""Shared fixtures: the built-in object library."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+OBJECTS = sorted((ROOT / "problems" / "objects").glob("*.json"))
+
+
+def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:
+    """(name, data, path) of every library object, optionally only small ones."""
+    out = []
+    for p in OBJECTS:
+        d = json.loads(p.read_text())
+        if max_vertices is None or len(d["exterior"]) <= max_vertices:
+            out.append((d["name"], d, p))
+    return out
+
+
+@pytest.fixture(scope="session")
+def objects_dir() -> Path:
+    return ROOT / "problems" / "objects"
