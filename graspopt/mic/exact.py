@@ -35,7 +35,7 @@ from .result import GAP_TOL, InscribedCircle, angular_gaps, contacts_at, make_ci
 __all__ = ["exact_mic"]
 
 #: Above this many rows the step LP goes to HiGHS instead of vertex enumeration.
-ENUM_ROWS = 12
+ENUM_ROWS = 16
 
 
 def _triples(k: int) -> np.ndarray:
@@ -85,9 +85,12 @@ def _highs(A, b):
     res = solve(ConicProblem.from_blocks([0.0, 0.0, -1.0], ineq=(A, b)), solver="highs")
     if res.status is not Status.OPTIMAL:
         return None, None
-    rows = np.argsort(-res.z)[:3]
-    x = _vertex(A, b, rows)
-    return (x, rows) if x is not None else (res.x, None)
+    # HiGHS is feasible to ~1e-7 only: re-solve exactly on its most active rows
+    near = np.argsort(b - A @ res.x)[: ENUM_ROWS - 4]
+    x, rows = _enumerate(A[near], b[near], res.x[:2])
+    if x is None or (A @ x - b).max() > 1e-12 * (1.0 + np.abs(b).max()):
+        return None, None
+    return x, near[rows]
 
 
 def _step_lp(A, b, c_ref, warm_rows):
@@ -122,7 +125,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     r = float(d.min())
     rho = rho0
     warm: tuple | None = None  # feature ids / box ids of the last vertex
-    it = 0
+    it = stall = 0
     while it < max_iter:
         it += 1  # noqa: B007 (returned)
         J = _select(d, t, seg.next, r, 3.0 * rho)
@@ -161,9 +164,14 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
                 break
             continue
         hit_box = warm is not None and any(w[0] == "box" for w in warm)
+        gain = rn - r
         c, d, p, t, r = cn, dn, pn, tn, rn
         rho = 4.0 * rho if hit_box else max(4.0 * step, 1e-15 * L)
         if step <= 1e-15 * L and not hit_box:
+            break
+        # stalled at rounding level (the vertex sits inside a box of a few ulps)
+        stall = stall + 1 if (gain <= 1e-16 * L and step <= 1e-13 * L) else 0
+        if stall >= 3:
             break
     return c, r, it
 
@@ -216,9 +224,12 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     """
     L = obj.size
     gtol = 1e-3 * L if global_tol is None else float(global_tol)
+    if obj.is_convex and global_tol is None:
+        # the clearance of a convex polygon is concave: one basin, a rough start will do
+        gtol = 1e-2 * L
     line = shapely.maximum_inscribed_circle(obj.polygon, gtol)
-    c0 = np.asarray(line.coords[0], dtype=float)
-    c, r, iters = _slp(obj, c0, rho0=max(2.0 * gtol, 1e-9 * L))
+    c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
+    c, r, iters = _slp(obj, c0, rho0=rho0)
     contacts = contacts_at(obj, c, r)
     prefer = obj.centroid if prefer is None else np.asarray(prefer, dtype=float)
     ties: list[np.ndarray] = []

@@ -94,7 +94,8 @@ class _Checker:
         self.AT = self.A.T
         self.Anorm = float(abs(problem.A).max()) if problem.A.nnz else 0.0
         self.P = problem.P
-        self.fused = problem.A_dense is not None and m > 0
+        # the stacked matrix is O(m^2): only worth it for small problems
+        self.fused = problem.A_dense is not None and 0 < m and (2 * m + n) * (n + m + 1) <= 16384
         if self.fused:
             A = problem.A_dense
             P = problem.P.toarray() if problem.P is not None else np.zeros((n, n))
