@@ -1,6 +1,7 @@
 """graspopt: optimisation-centric grasp analysis for the Modular Dextrous Hand."""
 
 from . import solvers
+from .contacts import Grasp
 from .errors import (
     AccuracyWarning,
     GraspOptError,
@@ -15,11 +16,16 @@ from .errors import (
     SolverNotFoundError,
 )
 from .geometry import Object2D, as_object
+from .hand import MDH, IKSolution, solve_ik
 from .mic import Contact, InscribedCircle, maximal_inscribed_circle
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "MDH",
+    "Grasp",
+    "IKSolution",
+    "solve_ik",
     "Contact",
     "InscribedCircle",
     "Object2D",

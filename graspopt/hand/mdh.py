@@ -1,0 +1,183 @@
+"""The Modular Dextrous Hand (MDH): parameters, forward kinematics, Jacobians, torques.
+
+Convention (palm frame, metres, radians): the three joint axes stand at
+``b_i = R_b (cos beta_i, sin beta_i)`` with ``beta_i = pi/2 + 2 pi i / 3``
+(finger 0 on the +y axis, then counter-clockwise). Finger ``i`` is a crank
+of length ``l_f``: its fingertip centre is
+
+    c_i = b_i + l_f (cos A_i, sin A_i),     A_i = beta_i + theta_i,
+
+so ``theta_i = 0`` points the finger straight outward and ``theta_i = pi``
+at the palm centre; with the thesis's ``R_b = l_f`` all three fingertips
+coincide there at ``theta = (pi, pi, pi)``. The index pin sits at
+``theta = 0`` and occludes ``gamma``, so the joint range is
+``[gamma / 2, 2 pi - gamma / 2]``; the thesis's configuration cube is
+``q = theta - gamma / 2`` in ``[0, 2 pi - gamma]``.
+
+The contact on fingertip ``i`` at contact angle ``alpha_i`` (thesis eq. 4.6):
+
+    r_i = c_i + r_t n_i,   n_i = (-sin T_i, cos T_i),   T_i = A_i + alpha_i,
+
+where ``n_i`` is the unit normal along which the finger pushes the object
+(the object's inward normal) and ``t_i = (-cos T_i, -sin T_i)`` the tangent.
+The joint torque that balances a contact force ``f_i`` applied by the
+finger is its moment about the joint axis, ``tau_i = (r_i - b_i) x f_i``
+``= J_i . f_i`` with ``J_i = d r_i / d theta_i`` (alpha fixed to the link).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+__all__ = ["MDH", "INCH"]
+
+INCH = 0.0254
+
+
+def _angles(theta: object, name: str = "theta") -> np.ndarray:
+    t = np.asarray(theta, dtype=float)
+    if t.ndim == 0 or t.shape[-1] != 3:
+        raise InvalidInputError(f"{name} must have shape (..., 3) (one angle per finger, rad), "
+                                f"got {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise InvalidInputError(f"{name} contains NaN or inf")
+    return t
+
+
+@dataclass(frozen=True)
+class MDH:
+    """The hand's parameters (SI units).
+
+    Parameters
+    ----------
+    axis_radius : float
+        ``R_b``, distance from the palm centre to each joint axis (m).
+    crank_length : float
+        ``l_f``, horizontal lever from the axis to the fingertip tube (m).
+    tube_height : float
+        ``h``, height of the fingertip above the palm base (m).
+    tip_radius : float
+        ``r_t``, radius of the spherical fingertip (m).
+    torque_limit : float
+        ``tau_max``, largest joint torque (N m).
+    pin_occlusion : float
+        ``gamma``, angle occluded by the index pin at ``theta = 0`` (rad).
+    tube_radius : float
+        Radius of the fingertip tube (m).
+    """
+
+    axis_radius: float = 3.0 * INCH
+    crank_length: float = 3.0 * INCH
+    tube_height: float = 4.25 * INCH
+    tip_radius: float = 0.5 * INCH
+    torque_limit: float = 3.5
+    pin_occlusion: float = 0.797
+    tube_radius: float = 0.25 * INCH
+
+    def __post_init__(self) -> None:
+        for name in ("axis_radius", "crank_length", "tube_height", "tip_radius",
+                     "torque_limit", "tube_radius"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise InvalidInputError(f"MDH.{name} must be positive and finite, got {v!r}")
+        if not 0 <= self.pin_occlusion < 2 * np.pi:
+            raise InvalidInputError(f"MDH.pin_occlusion must be in [0, 2 pi), got "
+                                    f"{self.pin_occlusion!r}")
+
+    @classmethod
+    def thesis(cls) -> MDH:
+        """The thesis's hand: 3 in, 3 in, 4.25 in, 0.5 in, 3.5 N m, 0.797 rad, in SI."""
+        return cls()
+
+    # ------------------------------------------------------------- geometry
+    @property
+    def beta(self) -> np.ndarray:
+        """Directions of the joint axes from the palm centre (rad), shape (3,)."""
+        return np.pi / 2 + 2 * np.pi * np.arange(3) / 3
+
+    @property
+    def axes(self) -> np.ndarray:
+        """Joint axis positions ``b_i`` in the palm frame (m), shape (3, 2)."""
+        b = self.beta
+        return self.axis_radius * np.c_[np.cos(b), np.sin(b)]
+
+    @property
+    def joint_limits(self) -> tuple[float, float]:
+        """``(gamma / 2, 2 pi - gamma / 2)`` (rad)."""
+        g = self.pin_occlusion
+        return g / 2, 2 * np.pi - g / 2
+
+    @property
+    def tip_force_limit(self) -> float:
+        """Largest fingertip force with the crank perpendicular to it (N): tau_max / l_f."""
+        return self.torque_limit / self.crank_length
+
+    def in_range(self, theta: object) -> np.ndarray:
+        """Whether every joint of ``theta (..., 3)`` is inside its range, shape ``(...)``."""
+        t = np.mod(_angles(theta), 2 * np.pi)
+        lo, hi = self.joint_limits
+        eps = 1e-12
+        return np.all((t >= lo - eps) & (t <= hi + eps), axis=-1)
+
+    def to_cube(self, theta: object) -> np.ndarray:
+        """Thesis cube coordinates ``q = theta - gamma / 2`` (theta wrapped to [0, 2 pi))."""
+        return np.mod(_angles(theta), 2 * np.pi) - self.pin_occlusion / 2
+
+    def from_cube(self, q: object) -> np.ndarray:
+        """Joint angles from cube coordinates."""
+        return _angles(q, "q") + self.pin_occlusion / 2
+
+    # ----------------------------------------------------------- kinematics
+    def fingertip_centers(self, theta: object) -> np.ndarray:
+        """Fingertip centres ``c_i`` (m), shape ``(..., 3, 2)``."""
+        A = self.beta + _angles(theta)
+        return self.axes + self.crank_length * np.stack([np.cos(A), np.sin(A)], axis=-1)
+
+    def contact_normals(self, theta: object, alpha: object) -> np.ndarray:
+        """Unit normals ``n_i`` along which the fingers push, shape ``(..., 3, 2)``."""
+        T = self.beta + _angles(theta) + _angles(alpha, "alpha")
+        return np.stack([-np.sin(T), np.cos(T)], axis=-1)
+
+    def contact_tangents(self, theta: object, alpha: object) -> np.ndarray:
+        """Unit tangents ``t_i = (-cos T_i, -sin T_i)``, shape ``(..., 3, 2)``."""
+        T = self.beta + _angles(theta) + _angles(alpha, "alpha")
+        return np.stack([-np.cos(T), -np.sin(T)], axis=-1)
+
+    def contact_points(self, theta: object, alpha: object) -> np.ndarray:
+        """Contact points ``r_i = c_i + r_t n_i`` (m), shape ``(..., 3, 2)``."""
+        return self.fingertip_centers(theta) + self.tip_radius * self.contact_normals(theta,
+                                                                                      alpha)
+
+    def jacobians(self, theta: object, alpha: object) -> np.ndarray:
+        """``J_i = d r_i / d theta_i`` (m/rad), shape ``(..., 3, 2)``.
+
+        The contact point moves rigidly with its finger (alpha fixed to the
+        link), so ``J_i = rot90(r_i - b_i)``.
+        """
+        d = self.contact_points(theta, alpha) - self.axes
+        return np.stack([-d[..., 1], d[..., 0]], axis=-1)
+
+    def joint_torques(self, theta: object, alpha: object, forces: object) -> np.ndarray:
+        """Joint torques balancing contact forces (N m), shape ``(..., 3)``.
+
+        Parameters
+        ----------
+        theta, alpha : array_like, shape (..., 3)
+            Joint and contact angles (rad).
+        forces : array_like, shape (..., 3, 2)
+            Force each finger applies to the object at its contact (N), in
+            the palm frame.
+        """
+        f = np.asarray(forces, dtype=float)
+        if f.shape[-2:] != (3, 2):
+            raise InvalidInputError(f"forces must have shape (..., 3, 2), got {f.shape}")
+        J = self.jacobians(theta, alpha)
+        return (J * f).sum(axis=-1)
+
+    def torque_per_newton(self, theta: object, alpha: object) -> np.ndarray:
+        """Torque each joint needs per newton of pure squeeze ``n_i`` (N m / N), ``(..., 3)``."""
+        return (self.jacobians(theta, alpha) * self.contact_normals(theta, alpha)).sum(axis=-1)
