@@ -1,6 +1,7 @@
 """graspopt: optimisation-centric grasp analysis for the Modular Dextrous Hand."""
 
 from . import solvers
+from .closure import ClosureResult, ferrari_canny, force_closure, form_closure, select_grasp
 from .contacts import Grasp
 from .errors import (
     AccuracyWarning,
@@ -22,6 +23,11 @@ from .mic import Contact, InscribedCircle, maximal_inscribed_circle
 __version__ = "0.1.0"
 
 __all__ = [
+    "ClosureResult",
+    "ferrari_canny",
+    "force_closure",
+    "form_closure",
+    "select_grasp",
     "MDH",
     "Grasp",
     "IKSolution",
