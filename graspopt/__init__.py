@@ -16,6 +16,7 @@ from .errors import (
     SolverError,
     SolverNotFoundError,
 )
+from .forces import ForceDistribution, distribute_forces
 from .geometry import Object2D, as_object
 from .hand import MDH, IKSolution, solve_ik
 from .mic import Contact, InscribedCircle, maximal_inscribed_circle
@@ -23,6 +24,8 @@ from .mic import Contact, InscribedCircle, maximal_inscribed_circle
 __version__ = "0.1.0"
 
 __all__ = [
+    "ForceDistribution",
+    "distribute_forces",
     "ClosureResult",
     "ferrari_canny",
     "force_closure",

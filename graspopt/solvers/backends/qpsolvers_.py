@@ -40,6 +40,10 @@ class Prepared(PreparedProblem):
         if p.cones.soc:
             raise InvalidProblemError("qpsolvers backends cannot take second-order cones")
         self._name = self.solver.split(":", 1)[1]
+        if self._name == "highs":  # silence HiGHS's once-per-process banner
+            from .highs_ import _new_highs
+
+            _new_highs()
         dense = self._name in DENSE
         P = p.P if p.P is not None else sp.csc_matrix((p.n, p.n))
         A = p.A

@@ -1,0 +1,147 @@
+"""The grasp-force model shared by every formulation: variables, maps, limits.
+
+Variables: per contact ``k`` its contact-frame components ``(f_n, f_t)``
+(N), ``x = (f_n0, f_t0, f_n1, f_t1, ...)``; the Cartesian force the finger
+applies to the object is ``f_k = f_n n_k + f_t t_k`` (object frame).
+Wrenches are ``(f_x, f_y, m_z)`` about the object frame's origin (not the
+grasp's closure origin). Equilibrium with an external wrench ``w`` on the
+object: ``G x = -w``.
+
+With a hand configuration (an :class:`~graspopt.hand.IKSolution`), finger
+``i`` touches contact ``labeling[i]`` and needs the joint torque
+``tau_i = J_i . (R^T f_{labeling[i]})`` (palm frame), linear in ``x``:
+``tau = T x``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contacts import Grasp
+from ..errors import InvalidInputError
+from ..hand import MDH, IKSolution
+
+__all__ = ["ForceModel", "force_model", "Limits"]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Force and torque limits (SI).
+
+    Attributes
+    ----------
+    mu : ndarray, shape (k,)
+        Friction coefficients.
+    f_min : float
+        Smallest normal force at every contact (N), to keep contact.
+    f_max : float
+        Largest normal force (N): fragile objects, or the fingertip (``inf``
+        for none).
+    tau_max : float
+        Largest |joint torque| (N m), used when a hand configuration is given.
+    """
+
+    mu: np.ndarray
+    f_min: float = 0.0
+    f_max: float = np.inf
+    tau_max: float = np.inf
+
+
+@dataclass(frozen=True, eq=False)
+class ForceModel:
+    """Linear maps of one grasp (and hand configuration).
+
+    Attributes
+    ----------
+    G : ndarray, shape (3, 2k)
+        Components to the object wrench about the object origin.
+    T : ndarray, shape (3, 2k) or None
+        Components to joint torques (finger order), when a hand is given.
+    F : ndarray, shape (k, 2, 2)
+        Components to Cartesian forces per contact (object frame).
+    limits : Limits
+    grasp : Grasp
+    hand, ik : MDH and IKSolution, or None
+    """
+
+    G: np.ndarray
+    T: np.ndarray | None
+    F: np.ndarray
+    limits: Limits
+    grasp: Grasp
+    hand: MDH | None
+    ik: IKSolution | None
+
+    @property
+    def k(self) -> int:
+        return self.grasp.k
+
+    def forces(self, x: np.ndarray) -> np.ndarray:
+        """Cartesian contact forces (..., k, 2) from components (..., 2k)."""
+        c = np.asarray(x).reshape(*np.shape(x)[:-1], self.k, 2)
+        return np.einsum("kij,...kj->...ki", self.F, c)
+
+    def torques(self, x: np.ndarray) -> np.ndarray | None:
+        return None if self.T is None else np.asarray(x) @ self.T.T
+
+
+def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = None,
+                mu: object = None, f_min: float = 0.0, f_max: float | None = None,
+                tau_max: float | None = None) -> ForceModel:
+    """Build the :class:`ForceModel` of a planar grasp.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Contacts with friction (the frictionless model is treated as
+        ``mu = 0``).
+    hand, ik : MDH and IKSolution, optional
+        Both or neither: the configuration whose joint torques are limited.
+    mu : float or (k,), optional
+        Overrides the grasp's friction coefficients.
+    f_min, f_max : float
+        Normal force bounds (N); ``f_max=None`` for none.
+    tau_max : float, optional
+        Joint torque limit (N m); defaults to ``hand.torque_limit``.
+    """
+    if (hand is None) != (ik is None):
+        raise InvalidInputError("pass both hand= and ik= (an IKSolution) or neither")
+    k = grasp.k
+    mu_v = grasp.mu if mu is None else np.broadcast_to(np.asarray(mu, float), (k,)).copy()
+    if grasp.model == "frictionless":
+        mu_v = np.zeros(k)
+    if np.any(mu_v < 0) or not np.all(np.isfinite(mu_v)):
+        raise InvalidInputError(f"mu must be finite and >= 0, got {mu_v}")
+    fmax = np.inf if f_max is None else float(f_max)
+    if not (0 <= f_min < fmax):
+        raise InvalidInputError(f"need 0 <= f_min < f_max, got f_min={f_min}, f_max={f_max}")
+    n, t = grasp.normals, grasp.tangents
+    F = np.stack([n, t], axis=-1)  # (k, 2, 2): columns n, t
+    p = grasp.points
+    G = np.zeros((3, 2 * k))
+    for j in range(k):
+        for c in range(2):
+            f = F[j, :, c]
+            G[:2, 2 * j + c] = f
+            G[2, 2 * j + c] = p[j, 0] * f[1] - p[j, 1] * f[0]
+    T = None
+    tmax = np.inf
+    if hand is not None:
+        if k != 3 or len(ik.labeling) != 3:
+            raise InvalidInputError("a hand configuration needs a three-contact grasp")
+        tmax = hand.torque_limit if tau_max is None else float(tau_max)
+        x, y, phi = ik.palm_pose
+        R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+        if ik.mirrored:
+            R = R @ np.diag([1.0, -1.0])
+        J = hand.jacobians(ik.theta, ik.alpha)  # (3, 2) palm frame
+        T = np.zeros((3, 2 * k))
+        for i, j in enumerate(ik.labeling):
+            for c in range(2):
+                f_palm = R.T @ F[j, :, c]
+                T[i, 2 * j + c] = J[i] @ f_palm
+    elif tau_max is not None:
+        raise InvalidInputError("tau_max needs a hand configuration (hand= and ik=)")
+    return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik)

@@ -1,0 +1,112 @@
+"""Is a grasp stable for a task? Every task wrench checked, the limiter named.
+
+Stability as in the thesis: the grasp is stable with respect to a wrench
+if contact forces exist within the friction cones and the force and torque
+limits (no contact breaks). Each task wrench is solved as a maximum-margin
+problem (:mod:`.optimal` in the plane, :mod:`.spatial` otherwise): its
+optimal margin ``s*`` (N) is >= 0 exactly when the wrench is held, and the
+constraints binding at the optimum name the limiting contact or joint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contacts import Grasp
+from ..hand import MDH, IKSolution
+from ..solvers import Status, solve
+from .model import force_model
+from .optimal import _limiter, build_force_problem
+from .spatial import build_spatial_problem
+from .task import Task, planar, task_wrenches
+
+__all__ = ["TaskCheck", "check_task"]
+
+
+@dataclass(frozen=True, eq=False)
+class TaskCheck:
+    """Outcome of :func:`check_task`.
+
+    Attributes
+    ----------
+    stable : bool
+        Every task wrench is held.
+    wrenches : ndarray, shape (m, 6)
+    held : ndarray of bool, shape (m,)
+    margins : ndarray, shape (m,)
+        Optimal margins (N); negative for wrenches not held.
+    limiting : tuple of str
+        For each wrench, the binding constraints at its optimum.
+    worst : int
+        Index of the wrench with the smallest margin.
+    spatial : bool
+        Whether the 3-D (locally prismatic) analysis was used.
+    """
+
+    stable: bool
+    wrenches: np.ndarray
+    held: np.ndarray
+    margins: np.ndarray
+    limiting: tuple
+    worst: int
+    spatial: bool
+
+    @property
+    def message(self) -> str:
+        w = self.worst
+        state = "stable" if self.stable else "NOT stable"
+        return (f"{state}: worst wrench #{w} margin {self.margins[w]:.3g} N, limited by "
+                f"{self.limiting[w] or 'nothing binding'}")
+
+
+def _spatial_limiter(rows, res, k, d) -> str:
+    if res.z is None:
+        return ""
+    names = []
+    zeq = 6
+    z = res.z[zeq:]
+    a, b = rows.get("torque", (0, 0))
+    if b > a and z[a:b].max(initial=0) > 1e-9:
+        names.append(f"torque limit of joint {int(np.argmax(z[a:b])) % 3}")
+    soc_start = len(res.z) - zeq - d * k
+    heads = z[soc_start::d][:k]
+    if heads.size and heads.max() > 1e-9:
+        names.append(f"friction at contact {int(np.argmax(heads))}")
+    return ", ".join(names)
+
+
+def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution | None = None,
+               solver: str | None = None, soft_finger: bool = False, **limits) -> TaskCheck:
+    """Check every wrench of ``task`` on ``grasp``; see the module docstring.
+
+    The planar analysis is used when every task wrench lies in the grasp
+    plane (no ``f_z``, ``m_x``, ``m_y``), the locally prismatic 3-D one
+    otherwise (``solver`` must then take SOCPs).
+    """
+    W = task_wrenches(task)
+    spatial = bool(np.any(np.abs(W[:, [2, 3, 4]]) > 1e-12)) or soft_finger
+    margins, limiting = [], []
+    if not spatial:
+        model = force_model(grasp, hand, ik, **limits)
+        for w in planar(W):
+            fp = build_force_problem(model, w, "margin")
+            res = solve(fp.problem, solver=solver)
+            d = fp.read(res, w)
+            margins.append(d.objective if d.status != "unbounded" else np.inf)
+            limiting.append(_limiter(fp, res) if res.found else d.message)
+    else:
+        for w in W:
+            prob, model, d, rows = build_spatial_problem(grasp, w, hand, ik, soft_finger,
+                                                         objective="margin", **limits)
+            res = solve(prob, solver=solver)
+            if res.status is Status.INFEASIBLE or not res.found:
+                margins.append(-np.inf)
+                limiting.append(f"no solution ({res.status.value})")
+                continue
+            margins.append(float(res.x[-1]))
+            limiting.append(_spatial_limiter(rows, res, grasp.k, d))
+    m = np.array(margins)
+    held = m >= -1e-9
+    return TaskCheck(bool(held.all()), W, held, m, tuple(limiting), int(np.argmin(m)), spatial)

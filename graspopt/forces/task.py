@@ -1,0 +1,162 @@
+"""Task wrenches: static load, dynamic load, disturbances; and the stability check.
+
+The *external* wrench a task puts on the object (about the object origin,
+object frame), which the contact forces must balance:
+
+- static load: the weight ``m g`` along ``gravity`` at the centre of mass;
+- dynamic load (d'Alembert): ``-m a`` at the centre of mass and ``-I alpha``
+  for a planned linear acceleration ``a`` and angular acceleration
+  ``alpha`` (gyroscopic terms ignored: slow rotations);
+- disturbances: explicit wrenches, or a box of them (checked at its
+  vertices, which suffices: the withstandable set is convex).
+
+Every combination is listed: static + dynamic, plus each disturbance.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..geometry import Object2D
+
+__all__ = ["Task", "task_wrenches", "prism_inertia", "planar"]
+
+G0 = 9.81
+
+
+def _vec(v, n, name):
+    a = np.asarray(v, dtype=float)
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise InvalidInputError(f"{name} must be {n} finite numbers, got {v!r}")
+    return a
+
+
+def prism_inertia(obj: Object2D, thickness: float, mass: float) -> np.ndarray:
+    """Inertia tensor (kg m^2, about the centre of mass) of a uniform prism of the
+    cross-section ``obj`` (extruded symmetrically by ``thickness`` m) and ``mass`` kg."""
+    if not (thickness > 0 and mass > 0):
+        raise InvalidInputError("thickness (m) and mass (kg) must be positive")
+    Ixx = Iyy = Ixy = 0.0
+    for r in obj.rings:  # exterior CCW, holes CW: signed sums subtract the holes
+        x, y = r[:, 0], r[:, 1]
+        x1, y1 = np.roll(x, -1), np.roll(y, -1)
+        cr = x * y1 - x1 * y
+        Ixx += np.sum((y * y + y * y1 + y1 * y1) * cr) / 12.0  # int y^2 dA
+        Iyy += np.sum((x * x + x * x1 + x1 * x1) * cr) / 12.0  # int x^2 dA
+        Ixy += np.sum((x * y1 + 2 * x * y + 2 * x1 * y1 + x1 * y) * cr) / 24.0
+    A = obj.area
+    cx, cy = obj.centroid
+    Ixx -= A * cy * cy
+    Iyy -= A * cx * cx
+    Ixy -= A * cx * cy
+    rho_t = mass / A  # mass per area
+    T2 = mass * thickness**2 / 12.0
+    return np.array([[rho_t * Ixx + T2, -rho_t * Ixy, 0.0],
+                     [-rho_t * Ixy, rho_t * Iyy + T2, 0.0],
+                     [0.0, 0.0, rho_t * (Ixx + Iyy)]])
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a task does to the object (SI, object frame).
+
+    Parameters
+    ----------
+    mass : float
+        Object mass (kg).
+    com : array_like (3,)
+        Centre of mass (m); default the origin.
+    gravity : array_like (3,)
+        Direction of gravity in the object frame (normalised); default
+        ``(0, 0, -1)``: palm horizontal, weight along the finger tubes.
+    accel, ang_accel : array_like (3,)
+        Planned linear (m/s^2) and angular (rad/s^2) accelerations.
+    inertia : array_like (3, 3), optional
+        About the centre of mass (kg m^2); see :func:`prism_inertia`.
+    disturbances : sequence of (6,)
+        Explicit disturbance wrenches (N, N m).
+    box : pair of (6,), optional
+        Lower and upper corners of a box of disturbance wrenches.
+    g : float
+        Gravitational acceleration (m/s^2).
+    """
+
+    mass: float = 0.0
+    com: object = (0.0, 0.0, 0.0)
+    gravity: object = (0.0, 0.0, -1.0)
+    accel: object = (0.0, 0.0, 0.0)
+    ang_accel: object = (0.0, 0.0, 0.0)
+    inertia: object = None
+    disturbances: tuple = ()
+    box: object = None
+    g: float = G0
+    name: str = ""
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.mass) and self.mass >= 0):
+            raise InvalidInputError(f"mass must be >= 0 (kg), got {self.mass!r}")
+        com = np.asarray(self.com, dtype=float)
+        if com.shape == (2,):
+            com = np.r_[com, 0.0]
+        object.__setattr__(self, "com", _vec(com, 3, "com"))
+        gv = _vec(self.gravity, 3, "gravity")
+        if np.linalg.norm(gv) == 0:
+            raise InvalidInputError("gravity direction must be nonzero")
+        object.__setattr__(self, "gravity", gv / np.linalg.norm(gv))
+        object.__setattr__(self, "accel", _vec(self.accel, 3, "accel"))
+        object.__setattr__(self, "ang_accel", _vec(self.ang_accel, 3, "ang_accel"))
+        if self.inertia is not None:
+            I = np.asarray(self.inertia, dtype=float)
+            if I.shape != (3, 3):
+                raise InvalidInputError("inertia must be a 3x3 matrix (kg m^2)")
+            object.__setattr__(self, "inertia", I)
+        object.__setattr__(self, "disturbances",
+                           tuple(_vec(d, 6, "disturbance") for d in self.disturbances))
+        if self.box is not None:
+            lo, hi = (_vec(b, 6, "box corner") for b in self.box)
+            if np.any(lo > hi):
+                raise InvalidInputError("box: lower corner above upper corner")
+            object.__setattr__(self, "box", (lo, hi))
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Task:
+        """From a JSON-style dict with the field names."""
+        known = {f for f in cls.__dataclass_fields__}
+        bad = set(d) - known
+        if bad:
+            raise InvalidInputError(f"unknown task fields {sorted(bad)}; known: {sorted(known)}")
+        kw = dict(d)
+        if "disturbances" in kw:
+            kw["disturbances"] = tuple(kw["disturbances"])
+        return cls(**kw)
+
+
+def task_wrenches(task: Task) -> np.ndarray:
+    """The external wrenches of a task (about the object origin), shape (m, 6).
+
+    Row 0 is static + dynamic load; then that plus each disturbance and each
+    vertex of the disturbance box.
+    """
+    F = task.mass * (task.g * task.gravity - task.accel)
+    M = np.cross(task.com, F)
+    if task.inertia is not None:
+        M = M - task.inertia @ task.ang_accel
+    base = np.r_[F, M]
+    rows = [base]
+    rows += [base + d for d in task.disturbances]
+    if task.box is not None:
+        lo, hi = task.box
+        for corner in itertools.product(*zip(lo, hi, strict=True)):
+            rows.append(base + np.array(corner))
+    return np.array(rows)
+
+
+def planar(wrenches: np.ndarray) -> np.ndarray:
+    """The in-plane part ``(fx, fy, mz)`` of 6-D wrenches (..., 6) -> (..., 3)."""
+    w = np.asarray(wrenches, dtype=float)
+    return w[..., [0, 1, 5]]
