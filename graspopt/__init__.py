@@ -20,10 +20,15 @@ from .forces import ForceDistribution, distribute_forces
 from .geometry import Object2D, as_object
 from .hand import MDH, IKSolution, solve_ik
 from .mic import Contact, InscribedCircle, maximal_inscribed_circle
+from .withstand import WrenchSet, max_wrench_scale, withstands, wrench_set
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "WrenchSet",
+    "max_wrench_scale",
+    "withstands",
+    "wrench_set",
     "ForceDistribution",
     "distribute_forces",
     "ClosureResult",

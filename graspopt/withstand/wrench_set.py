@@ -1,0 +1,193 @@
+"""The whole set of wrenches a grasp withstands, built once, queried in bulk.
+
+With the planar contact model every limit is linear in the contact-frame
+components ``x``: ``P = {x : A x <= b}`` (friction cone edges, normal-force
+bounds, joint torque limits) is a polytope, and the withstandable external
+wrenches are its image ``S = {-G x : x in P}``, itself a polytope. It is
+built exactly: the vertices of ``P`` by enumerating every choice of ``n``
+active constraints (``n = 2k``, vectorised), their images, one convex hull.
+Queries are then one matrix product against the hull's facets:
+
+- membership (``contains``) and a signed margin (``margin``: distance to the
+  nearest facet plane, positive inside, in scaled wrench units
+  ``(f_x, f_y, m_z / L)``);
+- the largest scale along directions (``max_scale``), exactly;
+- volume, the largest origin-centred inscribed ball (a task-aware quality)
+  and the direction in which it touches (the worst direction).
+
+``P`` must be bounded: pass ``f_max`` when forces through a joint axis
+could grow without loading the joint.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from ..contacts import Grasp
+from ..errors import InvalidInputError
+from ..forces import build_force_problem, force_model
+from ..hand import MDH, IKSolution
+from ..solvers import ConicProblem, Status, solve
+
+__all__ = ["WrenchSet", "wrench_set"]
+
+#: Above this many active-set combinations, vertex enumeration is refused.
+MAX_COMBINATIONS = 400_000
+
+
+@dataclass(frozen=True, eq=False)
+class WrenchSet:
+    """The withstandable-wrench polytope of one grasp and configuration.
+
+    Attributes
+    ----------
+    vertices : ndarray, shape (v, 3)
+        Vertices (N, N, N m).
+    normals : ndarray, shape (f, 3)
+        Unit outward facet normals in scaled coordinates ``(f_x, f_y, m_z / L)``.
+    offsets : ndarray, shape (f,)
+        Facet offsets: ``normals @ w_scaled <= offsets`` inside.
+    length : float
+        The torque scale ``L`` (m).
+    empty : bool
+        No wrench is withstood (the limits admit no forces).
+    """
+
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    length: float
+    empty: bool = False
+    info: dict = field(default_factory=dict)
+
+    def _scaled(self, w: object) -> np.ndarray:
+        a = np.asarray(w, dtype=float)
+        if a.shape[-1] != 3:
+            raise InvalidInputError(f"wrenches must have shape (..., 3), got {a.shape}")
+        return a * np.array([1.0, 1.0, 1.0 / self.length])
+
+    def margin(self, wrenches: object, chunk: int = 200_000) -> np.ndarray:
+        """Signed distance to the nearest facet plane (scaled units), shape (...).
+
+        Positive inside (the distance to the boundary), negative outside (a
+        lower bound on the distance to the set).
+        """
+        ws = self._scaled(wrenches)
+        flat = ws.reshape(-1, 3)
+        out = np.empty(flat.shape[0])
+        if self.empty:
+            out[:] = -np.inf
+            return out.reshape(ws.shape[:-1])
+        NT = np.ascontiguousarray(self.normals.T)
+        for i in range(0, flat.shape[0], chunk):
+            out[i : i + chunk] = (self.offsets - flat[i : i + chunk] @ NT).min(axis=1)
+        return out.reshape(ws.shape[:-1])
+
+    def contains(self, wrenches: object, tol: float = 0.0) -> np.ndarray:
+        """Whether each wrench is withstood (``margin >= -tol``), shape (...)."""
+        return self.margin(wrenches) >= -tol
+
+    def max_scale(self, directions: object) -> np.ndarray:
+        """Largest ``s >= 0`` with ``s d`` in the set, shape (...) (``inf`` if unbounded;
+        0 when the origin itself is not inside)."""
+        ds = self._scaled(directions)
+        flat = ds.reshape(-1, 3)
+        if self.empty or np.any(self.offsets < 0):
+            return np.zeros(flat.shape[0]).reshape(ds.shape[:-1])
+        proj = flat @ self.normals.T  # (m, f)
+        with np.errstate(divide="ignore"):
+            s = np.where(proj > 1e-300, self.offsets / proj, np.inf)
+        return s.min(axis=1).reshape(ds.shape[:-1])
+
+    @property
+    def volume(self) -> float:
+        """Volume in scaled units (N^2 N m / m)."""
+        if self.empty:
+            return 0.0
+        return float(ConvexHull(self._scaled(self.vertices)).volume)
+
+    @property
+    def inscribed_radius(self) -> float:
+        """Radius of the largest origin-centred ball inside (scaled units); 0 if the
+        origin is not interior."""
+        if self.empty:
+            return 0.0
+        return float(max(0.0, self.offsets.min()))
+
+    @property
+    def worst_direction(self) -> np.ndarray:
+        """Unit direction (scaled units) in which the inscribed ball touches the boundary."""
+        return self.normals[int(np.argmin(self.offsets))]
+
+
+def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    m, n = A.shape
+    combos = np.array(list(itertools.combinations(range(m), n)), dtype=np.intp)
+    V = []
+    scale = 1.0 + np.abs(b).max()
+    for i in range(0, len(combos), 20000):
+        C = combos[i : i + 20000]
+        M = A[C]
+        det = np.linalg.det(M)
+        ok = np.abs(det) > 1e-10 * np.abs(M).max(axis=(1, 2)) ** n
+        if not ok.any():
+            continue
+        x = np.linalg.solve(M[ok], b[C[ok]][..., None])[..., 0]
+        feas = (x @ A.T - b <= 1e-9 * scale).all(axis=1)
+        V.append(x[feas])
+    return np.vstack(V) if V else np.zeros((0, n))
+
+
+def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = None,
+               length: float | None = None, **limits) -> WrenchSet:
+    """Build the :class:`WrenchSet` of ``grasp`` (and hand configuration).
+
+    Parameters
+    ----------
+    grasp : Grasp
+    hand, ik : optional
+        Hand configuration whose joint torque limits apply.
+    length : float, optional
+        Torque scale L (m) for margins and volumes; default the grasp's.
+    **limits
+        ``mu``, ``f_min``, ``f_max`` (N), ``tau_max`` (N m).
+    """
+    model = force_model(grasp, hand, ik, **limits)
+    fp = build_force_problem(model, np.zeros(3), "lp")
+    c = fp.problem.cones
+    A = fp.problem.dense_A()[c.zero :]
+    b = fp.problem.b[c.zero :]
+    n = A.shape[1]
+    # bounded? maximise the total squeeze over P
+    ray = solve(ConicProblem.from_blocks(-fp.problem.q, ineq=(A, b)), solver="highs")
+    if ray.status is Status.UNBOUNDED:
+        raise InvalidInputError(
+            "the withstandable set is unbounded: forces can grow without reaching a limit (for "
+            "example through a joint axis); pass f_max (N) to bound the normal forces")
+    if ray.status is Status.INFEASIBLE:
+        return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
+                         length or grasp.torque_scale, empty=True)
+    ncomb = int(np.prod(range(A.shape[0] - n + 1, A.shape[0] + 1)) //
+                np.prod(range(1, n + 1)))
+    if ncomb > MAX_COMBINATIONS:
+        raise InvalidInputError(f"vertex enumeration would try {ncomb} active sets; use "
+                                "withstands() / max_wrench_scale() (one LP per wrench) instead")
+    X = _vertices(A, b)
+    L = grasp.torque_scale if length is None else float(length)
+    W = -(X @ model.G.T)  # external wrenches that these forces balance
+    Ws = W * np.array([1.0, 1.0, 1.0 / L])
+    try:
+        hull = ConvexHull(Ws)
+    except QhullError as e:
+        raise InvalidInputError(f"the withstandable set is flat (no interior): {e}") from e
+    eq = hull.equations  # n . w + c <= 0 inside, |n| = 1
+    N, off = eq[:, :3], -eq[:, 3]
+    # merge coplanar facets (Qhull triangulates)
+    key = np.round(np.c_[N, off] / max(1e-300, np.abs(off).max() + 1.0) * 1e9)
+    _, first = np.unique(key, axis=0, return_index=True)
+    return WrenchSet(W[hull.vertices], N[first], off[first], L,
+                     info={"force_vertices": len(X), "combinations": ncomb})
