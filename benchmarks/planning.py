@@ -1,0 +1,162 @@
+"""Finger paths: planning time and path lengths against grid-search optima.
+
+Query set: the canonical pair (0, 0, 0) -> far corner of the cube (its
+straight line passes through the triple-collision point) and 50 random
+start/goal pairs out of collision (seed 0). For each method (graspopt's
+default, shortening the Euclidean or the time length, and the thesis's
+planner), the planning time (certification included), the Euclidean and the
+L-infinity length, as ratios to reference optima: a Dijkstra search on a
+48^3 grid of the cube (26-neighbour moves, nodes in collision removed), its
+path then shortened by certified line of sight in the same metric. The
+references are computed once and stored in
+``benchmarks/results/planning_reference.json``; ``--recompute`` redoes them.
+OMPL is not installed here (it is an optional benchmark dependency): its
+rows are absent.
+
+Run: ``python benchmarks/planning.py [--out FILE] [--recompute]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path as FsPath
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+import graspopt as go
+from graspopt.planning import CSpace
+from graspopt.planning.path import euclidean_length, linf_length
+from graspopt.planning.thesis import line_of_sight
+
+H = go.MDH.thesis()
+LO, HI = H.joint_limits
+REF = FsPath(__file__).parent / "results" / "planning_reference.json"
+
+
+def queries(k=50, seed=0):
+    rng = np.random.default_rng(seed)
+    out = [(np.full(3, LO), np.full(3, HI))]
+    while len(out) < k + 1:
+        a, b = rng.uniform(LO, HI, (2, 3))
+        if min(go.self_collision_clearance(H, a), go.self_collision_clearance(H, b)) > 2e-3:
+            out.append((a, b))
+    return out
+
+
+def grid_reference(pairs, n=48):
+    cs = CSpace(H)
+    g = np.linspace(LO, HI, n)
+    P = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    free = cs.clearance(P) > 0
+    idx = np.arange(n**3).reshape(n, n, n)
+    rows, cols, we, wl = [], [], [], []
+    for d in [(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+              if (i, j, k) > (0, 0, 0)]:
+        sl_a = tuple(slice(max(0, -x), n - max(0, x)) for x in d)
+        sl_b = tuple(slice(max(0, x), n - max(0, -x)) for x in d)
+        a, b = idx[sl_a].ravel(), idx[sl_b].ravel()
+        ok = free[a] & free[b]
+        # the segment's midpoint must be free too
+        ok &= cs.clearance(0.5 * (P[a] + P[b])) > 0
+        a, b = a[ok], b[ok]
+        step = np.abs(np.array(d)) * (g[1] - g[0])
+        rows += [a, b]
+        cols += [b, a]
+        we += [np.full(2 * len(a), np.linalg.norm(step))]
+        wl += [np.full(2 * len(a), step.max())]
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    out = []
+    for metric, w in (("euclidean", np.concatenate(we)), ("time", np.concatenate(wl))):
+        Gm = coo_matrix((w, (rows, cols)), shape=(n**3, n**3)).tocsr()
+        cost = euclidean_length if metric == "euclidean" else linf_length
+        for qi, (S, Gq) in enumerate(pairs):
+            near = lambda x: int(np.argmin(np.where(free, np.abs(P - x).max(1), np.inf)))  # noqa
+            s, t = near(S), near(Gq)
+            dist, pred = dijkstra(Gm, indices=s, return_predecessors=True)
+            path = [t]
+            while path[-1] != s and path[-1] >= 0:
+                path.append(pred[path[-1]])
+            W = [S] + [P[i] for i in path[::-1]] + [Gq]
+            W = line_of_sight(cs, W, 0.0)
+            if len(out) <= qi:
+                out.append({})
+            out[qi][metric] = cost(np.array(W))
+    return out
+
+
+def run(recompute: bool) -> str:
+    pairs = queries()
+    if recompute or not REF.exists():
+        t0 = time.perf_counter()
+        ref = grid_reference(pairs)
+        REF.write_text(json.dumps({"grid": 48, "seconds": time.perf_counter() - t0,
+                                   "queries": [{"start": a.tolist(), "goal": b.tolist(), **r}
+                                               for (a, b), r in zip(pairs, ref, strict=True)]},
+                                  indent=1))
+    ref = json.loads(REF.read_text())["queries"]
+    cs = CSpace(H)
+    blocked = [not go.planning.certify_path(cs, [a, b], 1e-4) for a, b in pairs]
+    rows = {"default, metric=euclidean": dict(method=None, metric="euclidean"),
+            "default, metric=time": dict(method=None, metric="time"),
+            "thesis": dict(method="thesis", metric="euclidean")}
+    lines = ["# Finger paths: planning time and lengths against grid optima", "",
+             f"python {platform.python_version()}, numpy {np.__version__}; {len(pairs)} queries "
+             f"(canonical + 50 random), {sum(blocked)} with a blocked straight line; reference "
+             "optima: 48^3 grid Dijkstra + certified line of sight, stored in "
+             "planning_reference.json.", "",
+             "| method | success | median ms (all) | median ms (blocked) | Euclidean / optimum "
+             "(median, max, blocked) | L-inf / time optimum (median, max, blocked) | "
+             "canonical: Euclidean, L-inf (rad) |", "|---|---|---|---|---|---|---|"]
+    for name, kw in rows.items():
+        t_all, t_bl, re, rl, ok = [], [], [], [], 0
+        canon = ("-", "-")
+        for qi, ((a, b), r) in enumerate(zip(pairs, ref, strict=True)):
+            t0 = time.perf_counter()
+            try:
+                p = go.plan_path(H, a, b, **kw)
+            except go.PlanningError:
+                continue
+            dt = time.perf_counter() - t0
+            ok += 1
+            t_all.append(dt)
+            if blocked[qi]:
+                t_bl.append(dt)
+                re.append(p.length / r["euclidean"])
+                rl.append(p.linf_length / r["time"])
+            if qi == 0:
+                canon = (f"{p.length:.3f}", f"{p.linf_length:.3f}")
+        lines.append(f"| {name} | {ok}/{len(pairs)} | {statistics.median(t_all) * 1e3:.2f} | "
+                     f"{statistics.median(t_bl) * 1e3:.1f} | {statistics.median(re):.3f}, "
+                     f"{max(re):.3f} | {statistics.median(rl):.3f}, {max(rl):.3f} | "
+                     f"{canon[0]}, {canon[1]} |")
+    c = ref[0]
+    lines += ["", f"Canonical pair references: Euclidean {c['euclidean']:.3f} rad, time "
+              f"{c['time']:.3f} rad (straight line: {np.linalg.norm(pairs[0][1] - pairs[0][0]):.3f}"
+              f", {np.abs(pairs[0][1] - pairs[0][0]).max():.3f}, through the obstacle).",
+              "Targets for the default method: 100% success, median planning time under 1 ms, "
+              "Euclidean within 5% and L-inf within 2% of the optima.", ""]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--recompute", action="store_true")
+    a = ap.parse_args(argv)
+    rep = run(a.recompute)
+    print(rep)
+    if a.out:
+        with open(a.out, "w") as f:
+            f.write(rep + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""Joint-space paths: lengths in the Euclidean and the time (L-infinity) metric."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+__all__ = ["Path", "euclidean_length", "linf_length"]
+
+
+def euclidean_length(W: np.ndarray) -> float:
+    """Sum of Euclidean segment lengths (rad)."""
+    return float(np.linalg.norm(np.diff(W, axis=0), axis=1).sum())
+
+
+def linf_length(W: np.ndarray) -> float:
+    """Sum of the largest joint travel per segment (rad): the traversal time at unit
+    joint speed when each joint moves independently."""
+    return float(np.abs(np.diff(W, axis=0)).max(axis=1).sum()) if len(W) > 1 else 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Path:
+    """A certified collision-free path of the three joints.
+
+    Attributes
+    ----------
+    waypoints : ndarray, shape (p, 3)
+        Joint angles (rad), start and goal included; straight segments between.
+    length : float
+        Euclidean length (rad).
+    linf_length : float
+        Sum of per-segment largest joint travel (rad).
+    method : str
+    metric : str
+        What the planner shortened (``"euclidean"`` or ``"time"``).
+    certified_margin : float
+        Clearance (m) every segment was proven to keep.
+    info : dict
+        Planner diagnostics (stage timings, recursion depth, ...).
+    """
+
+    waypoints: np.ndarray
+    length: float
+    linf_length: float
+    method: str
+    metric: str
+    certified_margin: float
+    info: dict = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, W, method, metric, margin, info=None) -> Path:
+        W = np.asarray(W, dtype=float)
+        W.setflags(write=False)
+        return cls(W, euclidean_length(W), linf_length(W), method, metric, margin,
+                   dict(info or {}))
+
+    def trajectory(self, vmax: object = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """Time stamps (s) of the waypoints at per-joint speed limits ``vmax`` (rad/s).
+
+        Each segment takes the time of its slowest joint, ``max_k |d_k| / v_k``;
+        every joint then moves at constant speed within the segment.
+
+        Returns
+        -------
+        t : ndarray, shape (p,)
+        velocities : ndarray, shape (p - 1, 3)
+            Joint velocities on each segment (rad/s).
+        """
+        v = np.broadcast_to(np.asarray(vmax, dtype=float), (3,))
+        if np.any(v <= 0):
+            raise InvalidInputError("joint speed limits must be positive (rad/s)")
+        D = np.diff(self.waypoints, axis=0)
+        dt = np.max(np.abs(D) / v, axis=1)
+        t = np.r_[0.0, np.cumsum(dt)]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            vel = np.where(dt[:, None] > 0, D / dt[:, None], 0.0)
+        return t, vel
+
+    def sample(self, n: int = 200) -> np.ndarray:
+        """Points spread along the path by arc length, shape (n, 3)."""
+        W = self.waypoints
+        seg = np.linalg.norm(np.diff(W, axis=0), axis=1)
+        s = np.r_[0.0, np.cumsum(seg)]
+        if s[-1] == 0:
+            return np.repeat(W[:1], n, axis=0)
+        q = np.linspace(0, s[-1], n)
+        return np.stack([np.interp(q, s, W[:, k]) for k in range(3)], axis=1)
