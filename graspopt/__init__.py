@@ -20,12 +20,15 @@ from .forces import ForceDistribution, distribute_forces
 from .geometry import Object2D, as_object
 from .hand import MDH, IKSolution, solve_ik
 from .mic import Contact, InscribedCircle, maximal_inscribed_circle
+from .pipeline import GraspReport, run_pipeline
 from .planning import Path, plan_path, self_collision_clearance
 from .withstand import WrenchSet, max_wrench_scale, withstands, wrench_set
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "GraspReport",
+    "run_pipeline",
     "Path",
     "plan_path",
     "self_collision_clearance",

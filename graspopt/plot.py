@@ -76,7 +76,7 @@ def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None
     if forces is not None:
         f = getattr(forces, "forces", forces)
         if f is not None and grasp is not None:
-            f = np.asarray(f)
+            f = np.asarray(f)[:, :2]
             s = L / max(np.linalg.norm(f, axis=1).max(), 1e-12)
             for k in range(len(f)):
                 ax.annotate("", grasp.points[k], grasp.points[k] - s * f[k],

@@ -79,9 +79,84 @@ WHICH_WRENCHES = [
 ]
 
 
+HEADER = ("from pathlib import Path\n\nimport matplotlib.pyplot as plt\nimport numpy as np\n\n"
+          "import graspopt as go\nfrom graspopt import plot\n\n"
+          "ROOT = Path.cwd() if (Path.cwd() / 'problems').exists() else Path.cwd().parent")
+
+GRASP_SELECTION = [
+    md("# Grasp selection from the maximal inscribed circle\n\nThe exact MIC and its "
+       "contacts on a gallery of the built-in objects, the grasp selected from it "
+       "(inseparable: three frictional contacts; improperly separated: a third contact or "
+       "closure by couples), and the thesis's growth algorithm beside the exact method on a "
+       "non-convex object where they differ."),
+    HEADER,
+    "names = ['triangle_345', 'L_shape', 'cross', 'rectangle_2x1', 'ellipse_64', 'star_5',\n"
+    "         'square_with_hole', 'noisy_star_100']\n"
+    "fig, axs = plt.subplots(2, 4, figsize=(16, 8))\n"
+    "for ax, name in zip(axs.ravel(), names):\n"
+    "    obj = go.as_object(ROOT / f'problems/objects/{name}.json')\n"
+    "    m = go.maximal_inscribed_circle(obj)\n"
+    "    g = go.select_grasp(obj, mu=0.5, mic=m)\n"
+    "    plot.plot_grasp(obj, g, m, ax=ax)\n"
+    "    ax.set_title(f\"{name}: {m.separation}, {g.info['construction']}\", fontsize=9)\n"
+    "    print(f\"{name:18s} r = {m.radius * 1e3:6.2f} mm  contacts {len(m.contacts)}  \"\n"
+    "          f\"closed {g.info['closure'].closed}\")",
+    md("A non-convex object whose boundary centroid lies in the long bar: the thesis's "
+       "growth (which starts there) finds the bar's circle, a local maximum; the exact "
+       "method finds the square's."),
+    "bar = go.as_object(np.array([[0, 0], [6, 0], [6, 1.5], [26, 1.5], [26, 4.5], [6, 4.5],\n"
+    "                             [6, 6], [0, 6]]) * 0.005, name='square_and_bar')\n"
+    "exact = go.maximal_inscribed_circle(bar, 'exact')\n"
+    "thesis = go.maximal_inscribed_circle(bar, 'thesis')\n"
+    "print('exact ', exact.center.round(4), round(exact.radius, 4))\n"
+    "print('thesis', thesis.center.round(4), round(thesis.radius, 4))\n"
+    "assert exact.radius > 1.5 * thesis.radius\n"
+    "fig, axs = plt.subplots(1, 2, figsize=(12, 3))\n"
+    "plot.plot_grasp(bar, mic=exact, ax=axs[0]); axs[0].set_title('exact')\n"
+    "plot.plot_grasp(bar, mic=thesis, ax=axs[1]); axs[1].set_title('thesis (section 3.3)');",
+    md("Frictionless four-contact closure (Theorem 1) on the same gallery:"),
+    "for name in names[:4]:\n"
+    "    g4 = go.select_grasp(ROOT / f'problems/objects/{name}.json', mu=0, fingers=4)\n"
+    "    print(f\"{name:16s} {g4.info['construction']:22s} closed {g4.info['closure'].closed}\")",
+]
+
+PATH_PLANNING = [
+    md("# Finger paths without self-collision\n\nThe canonical pair: all fingers from one "
+       "pin stop to the other. Its straight line passes through the triple-collision point "
+       "(all fingertips at the palm centre). The thesis's planner, and graspopt's paths "
+       "shortened for length and for time."),
+    HEADER,
+    "hand = go.MDH.thesis()\nlo, hi = hand.joint_limits\nS, G = np.full(3, lo), np.full(3, hi)\n"
+    "t = np.linspace(0, 1, 11)[:, None]\n"
+    "print('clearance along the straight line (mm):',\n"
+    "      (go.self_collision_clearance(hand, S + t * (G - S)) * 1e3).round(1))",
+    "paths = {'thesis': go.plan_path(hand, S, G, method='thesis'),\n"
+    "         'euclidean': go.plan_path(hand, S, G, metric='euclidean'),\n"
+    "         'time': go.plan_path(hand, S, G, metric='time')}\n"
+    "for k, p in paths.items():\n"
+    "    print(f'{k:10s} {len(p.waypoints):3d} waypoints  Euclidean {p.length:6.3f} rad  '\n"
+    "          f'time {p.linf_length:6.3f} rad')\n"
+    "print('straight line (blocked):', round(float(np.linalg.norm(G - S)), 3),\n"
+    "      round(float(np.abs(G - S).max()), 3))",
+    "plot.plot_cspace_path(hand, paths);",
+    md("Every returned path is certified: the clearance's Lipschitz bound proves each segment "
+       "free, and a dense check agrees."),
+    "from graspopt.planning import CSpace, certify_path\ncs = CSpace(hand)\n"
+    "for k, p in paths.items():\n"
+    "    dense = go.self_collision_clearance(hand, p.sample(20000)).min()\n"
+    "    print(k, certify_path(cs, p.waypoints, p.certified_margin), round(dense * 1e3, 3), 'mm')",
+    "t, v = paths['time'].trajectory(vmax=2.0)\n"
+    "print(f'traversal at 2 rad/s per joint: {t[-1]:.2f} s (thesis path: '\n"
+    "      f\"{paths['thesis'].trajectory(2.0)[0][-1]:.2f} s)\")",
+]
+
+
 def main() -> None:
-    nbf.write(nb(WHICH_WRENCHES), HERE / "which_wrenches.ipynb")
-    print("wrote", HERE / "which_wrenches.ipynb")
+    for name, cells in (("which_wrenches", WHICH_WRENCHES),
+                        ("grasp_selection", GRASP_SELECTION),
+                        ("path_planning", PATH_PLANNING)):
+        nbf.write(nb(cells), HERE / f"{name}.ipynb")
+        print("wrote", HERE / f"{name}.ipynb")
 
 
 if __name__ == "__main__":

@@ -62,9 +62,10 @@ class IKSolution:
     residual : float
         Largest fingertip-centre placement error (m).
     clearance : float
-        Smallest clearance of the fingers' footprints to the object (m);
-        0 for fingertips touching at their contacts, negative when a link
-        passes through the object, ``nan`` when no object was given.
+        Smallest clearance of the fingers' footprints to the object and of
+        the fingertips to each other (m); 0 for fingertips touching at their
+        contacts, negative when a link passes through the object or two
+        fingertips overlap (such solutions are dropped unless asked for).
     torque_per_newton : ndarray, shape (3,)
         Joint torque per newton of pure squeeze at each contact (N m / N).
     """
@@ -123,6 +124,13 @@ def _pose(c: np.ndarray, P: np.ndarray, mirrored: bool):
     return np.array([t[0], t[1], phi]), res, R
 
 
+def _self_clearance(hand: MDH, theta) -> float:
+    """Smallest fingertip-to-fingertip distance minus 2 r_t (m)."""
+    c = hand.fingertip_centers(theta)
+    d = [np.linalg.norm(c[i] - c[j]) for i, j in ((0, 1), (1, 2), (2, 0))]
+    return float(min(d) - 2 * hand.tip_radius)
+
+
 def _clearance(hand: MDH, sol_theta, pose_R, pose_t, obj: Object2D,
                object_height: float) -> float:
     """Smallest clearance of the fingers' footprints to the object (m).
@@ -134,6 +142,7 @@ def _clearance(hand: MDH, sol_theta, pose_R, pose_t, obj: Object2D,
     tips = hand.fingertip_centers(sol_theta) @ pose_R.T + pose_t  # object frame
     # a fingertip touches the object from outside: disc clearance = -(signed distance) - r_t
     clear = float(np.min(-obj.clearance(tips) - hand.tip_radius))
+    clear = min(clear, _self_clearance(hand, sol_theta))
     if object_height >= hand.tube_height:
         axes = hand.axes @ pose_R.T + pose_t
         s = np.linspace(0.0, 1.0, 65)[:, None]
@@ -217,10 +226,10 @@ def solve_ik(hand: MDH, grasp: Grasp, labelings: str | tuple = "cyclic", obj: ob
         alpha = np.mod(T - hand.beta - th + np.pi, 2 * np.pi) - np.pi
         in_range = bool(hand.in_range(th))
         clear = (_clearance(hand, th, Rm, pose[:2], obj, object_height) if obj is not None
-                 else float("nan"))
+                 else _self_clearance(hand, th))
         if not keep_out_of_range and not in_range:
             continue
-        if not keep_colliding and obj is not None and clear < -1e-7 * lf:
+        if not keep_colliding and clear < -1e-7 * lf:
             continue
         tpn = hand.torque_per_newton(th, alpha)
         out.append(IKSolution(th, alpha, tuple(sg), pose, mirrored, in_range, bool(dbl),

@@ -1,0 +1,97 @@
+"""The grasping process end to end, and the graspopt command."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.cli import main
+from graspopt.planning import CSpace, certify_path
+
+from .conftest import library
+
+TASK = "problems/tasks/lift_300g.json"
+H = go.MDH.thesis()
+
+
+@pytest.mark.parametrize(("name", "data", "path"), library(), ids=[n for n, _, _ in library()])
+def test_pipeline_on_the_library(name, data, path):
+    r = go.run_pipeline(path, task=TASK)
+    assert r.attempts
+    if not r.success:
+        assert r.failed_stage in ("closure", "analysis", "planning") and r.message
+        return
+    ob = r.objects
+    g, ik, obj = ob["grasp_obj"], ob["ik_obj"], ob["object"]
+    assert go.force_closure(g).closed
+    assert np.all(obj.segments.distance(g.points) < 1e-9 * obj.size)
+    sg = list(ik.labeling)
+    np.testing.assert_allclose(ik.palm_to_object(H.contact_points(ik.theta, ik.alpha)),
+                               g.points[sg], atol=1e-9)
+    assert r.stability["stable"] and min(r.stability["margins"]) >= -1e-9
+    assert np.all(np.abs(r.forces["torques"]) <= H.torque_limit + 1e-6)
+    assert certify_path(CSpace(H), r.path["waypoints"], r.path["certified_margin"])
+
+
+def test_most_of_the_library_succeeds():
+    ok = [go.run_pipeline(p, task=TASK).success for _, _, p in library(max_vertices=100)]
+    assert np.mean(ok) >= 0.6
+
+
+def test_report_round_trips_through_json():
+    r = go.run_pipeline("problems/objects/square.json", task=TASK)
+    d = json.loads(r.to_json())
+    again = go.GraspReport.from_dict(d)
+    assert again.to_dict() == d
+    assert d["success"] and d["path"]["n_waypoints"] >= 2
+
+
+def test_cli_grasp_json_and_plot(tmp_path, capsys):
+    out, fig = tmp_path / "r.json", tmp_path / "r.png"
+    rc = main(["grasp", "problems/objects/triangle_345.json", "--task", TASK, "--json",
+               str(out), "--plot", str(fig)])
+    assert rc == 0 and fig.stat().st_size > 10_000
+    d = json.loads(out.read_text())
+    assert d["success"] and d["object_name"] == "triangle_345"
+    assert "SUCCESS" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv", [
+    ["mic", "problems/objects/L_shape.json"],
+    ["mic", "problems/objects/square.json", "--method", "lp", "--solver", "highs"],
+    ["closure", "problems/objects/L_shape.json"],
+    ["ik", "problems/objects/triangle_345.json"],
+    ["forces", "problems/objects/triangle_345.json", "--wrench", "0,-2,0.01"],
+    ["withstand", "problems/objects/triangle_345.json", "--wrench", "0,-2,0"],
+    ["plan", "0.5,0.5,0.5", "5.8,5.8,5.8", "--metric", "euclidean"],
+    ["solvers"],
+])
+def test_cli_subcommands(argv):
+    assert main(argv) == 0
+
+
+def test_cli_json_to_stdout(capsys):
+    assert main(["mic", "problems/objects/square.json", "--json", "-"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["radius"] == pytest.approx(0.03)
+
+
+@pytest.mark.parametrize(("argv", "needle"), [
+    (["mic", "nofile.json"], "no such object file"),
+    (["grasp", "problems/objects/square.json", "--solver", "bogus"], "unknown solver"),
+    (["grasp", "problems/objects/square.json", "--task", "nofile.json"], "no such task file"),
+    (["mic", "BADFILE"], "object"),
+    (["plan", "1,1", "2,2,2"], "joint angles"),
+])
+def test_cli_bad_input_exit_code_2(argv, needle, capsys, tmp_path, monkeypatch):
+    if argv[-1] == "BADFILE":
+        bad = tmp_path / "bow.json"
+        bad.write_text(json.dumps({"exterior": [[0, 0], [1, 1], [1, 0], [0, 1]]}))
+        argv = ["mic", str(bad)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("graspopt: error:")
+    assert needle in err[0] or needle == "object"
