@@ -93,7 +93,7 @@ GRASP_SELECTION = [
     "names = ['triangle_345', 'L_shape', 'cross', 'rectangle_2x1', 'ellipse_64', 'star_5',\n"
     "         'square_with_hole', 'noisy_star_100']\n"
     "fig, axs = plt.subplots(2, 4, figsize=(16, 8))\n"
-    "for ax, name in zip(axs.ravel(), names):\n"
+    "for ax, name in zip(axs.ravel(), names, strict=True):\n"
     "    obj = go.as_object(ROOT / f'problems/objects/{name}.json')\n"
     "    m = go.maximal_inscribed_circle(obj)\n"
     "    g = go.select_grasp(obj, mu=0.5, mic=m)\n"

@@ -75,7 +75,7 @@ def _configured(name):
 
 # library objects whose MIC grasp has collision-free IK solutions
 CONFIGURED = ["triangle_345", "regular_5gon", "regular_6gon", "square", "triangle_equilateral",
-              "regular_8gon", "ellipse_64"]
+              "regular_8gon", "regular_12gon"]
 
 
 @pytest.mark.parametrize("name", CONFIGURED)

@@ -10,7 +10,7 @@ from graspopt import plot
 
 H = go.MDH.thesis()
 NAMES = ["triangle_345", "regular_5gon", "regular_6gon", "square", "triangle_equilateral",
-         "regular_8gon", "ellipse_64"]
+         "regular_8gon", "regular_12gon"]
 
 
 def configured(name):
@@ -22,7 +22,7 @@ def configured(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_set_equals_per_wrench_lp(name):
     _, g, ik = configured(name)
-    lim = {"f_max": 100.0}  # ellipse_64's best configuration squeezes through a joint axis
+    lim = {"f_max": 100.0}  # a bound keeps every set finite (squeezes through a joint axis)
     S = go.wrench_set(g, hand=H, ik=ik, **lim)
     rng = np.random.default_rng(sum(map(ord, name)))
     W = rng.uniform(-1, 1, (300, 3)) * [70, 70, 2.0]
