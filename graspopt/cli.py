@@ -175,6 +175,31 @@ def _plan(args) -> int:
     return 0
 
 
+def _bench(args) -> int:
+    import time
+    from pathlib import Path
+
+    from .bench import load_set, read_rows, run_benchmark, write_report
+
+    probs = load_set(args.set, limit=args.limit)
+    out = Path(args.out)
+    csv_path = out / f"{Path(args.set).stem}.csv"
+
+    def progress(done, total):
+        print(f"\r  {done}/{total} problems", end="", file=sys.stderr, flush=True)
+
+    t0 = time.perf_counter()
+    run_benchmark(probs, csv_path, stages=tuple(args.stages.split(",")), workers=args.workers,
+                  scheduler=args.scheduler, progress=progress)
+    dt = time.perf_counter() - t0
+    print(file=sys.stderr)
+    rows = read_rows(csv_path)
+    rep = write_report(rows, out / f"{Path(args.set).stem}.md",
+                       f"Benchmark: {args.set} ({len(probs)} problems)", wall_time=dt)
+    print(f"{len(rows)} rows in {csv_path}; report {rep} ({dt:.1f} s this run)")
+    return 0
+
+
 def _demo(args) -> int:
     """Solve a small grasp-force SOCP on every installed backend."""
     from .closure import select_grasp
@@ -244,6 +269,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--planner", default=None)
     p.add_argument("--metric", default="time")
     p.set_defaults(fn=_plan)
+    p = sub.add_parser("bench", help="benchmark solvers and formulations on a test set")
+    p.add_argument("set", help="builtin, ycb, ycb-prismatic, or a JSON file of sections")
+    p.add_argument("--out", default="bench-runs", help="directory for the CSV and the report")
+    p.add_argument("--workers", type=int, default=None, help="local processes")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address")
+    p.add_argument("--limit", type=int, default=None, help="first N problems only")
+    p.add_argument("--stages", default="mic,closure,forces,withstand")
+    p.set_defaults(fn=_bench, json=None)
     sub.add_parser("demo", help="a small force SOCP on every solver").set_defaults(fn=_demo)
     sub.add_parser("solvers", help="known solvers and whether they are installed"
                    ).set_defaults(fn=_solvers, json=None)

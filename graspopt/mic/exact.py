@@ -1,7 +1,10 @@
 """The exact maximal inscribed circle of any polygon, holes included.
 
 1. Global search: GEOS's branch-and-bound (``shapely.maximum_inscribed_circle``)
-   at a coarse tolerance finds the basin of the largest circle.
+   finds the basin of the largest circle: coarsely for convex polygons (one
+   basin), and for non-convex ones at 1e-6 of the size (or 1e-4 of the radius
+   for thin sections), since separate basins can nearly tie (measured on the
+   YCB sections: a 1e-3 search picked the wrong basin in 49 of 1,214).
 2. Exact local solve: sequential linear programming in ``(c, r)``. The
    distance to a segment ``S`` is bounded below by its tangent plane at the
    current centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest
@@ -17,9 +20,9 @@
    documented rule picks one: prefer three contacts (the ends have them), then
    the centre nearest the area centroid. The other end is kept in ``ties``.
 
-Known limit: two *separate* local maxima of equal radius (a symmetric
-object with two equal pockets) are not both found; the circle returned is
-the one in the basin GEOS's search lands in, exact there.
+Known limit: two *separate* local maxima whose radii differ by less than the
+global search's tolerance are not told apart (a symmetric object with two
+equal pockets); the circle returned is exact in the basin the search lands in.
 """
 
 from __future__ import annotations
@@ -216,17 +219,24 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     obj : Object2D
         Any valid polygon, holes allowed.
     global_tol : float, optional
-        GEOS tolerance of the global search (m); default ``1e-3 * size``.
-        The exact answer is global whenever no other local maximum is within
-        this tolerance of the largest one.
+        GEOS tolerance of the global search (m); default ``1e-2 * size`` for
+        convex polygons, else ``min(1e-6 * size, 1e-4 * radius)``. The answer
+        is global whenever no other local maximum is within this tolerance.
     prefer : ndarray, shape (2,), optional
         Tie-break point (default: the area centroid).
     """
     L = obj.size
-    gtol = 1e-3 * L if global_tol is None else float(global_tol)
     if obj.is_convex and global_tol is None:
         # the clearance of a convex polygon is concave: one basin, a rough start will do
         gtol = 1e-2 * L
+    elif global_tol is None:
+        # non-convex: several basins can nearly tie (thin walls, twin pockets), so the
+        # global search is as fine as the GEOS baseline: 1e-6 of the size, or 1e-4 of a
+        # coarse radius when that is finer (thin sections)
+        coarse = shapely.maximum_inscribed_circle(obj.polygon, 1e-2 * L).length
+        gtol = min(1e-6 * L, 1e-4 * max(coarse, 1e-12 * L))
+    else:
+        gtol = float(global_tol)
     line = shapely.maximum_inscribed_circle(obj.polygon, gtol)
     c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
     c, r, iters = _slp(obj, c0, rho0=rho0)

@@ -1,0 +1,182 @@
+"""The benchmarked stages: each formulation of each stage on one problem, timed.
+
+Rows: one per (problem, stage, formulation, solver), with time (s), status,
+objective, residual, agreement with the reference solve of that
+formulation, and the error text if it crashed.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+
+import numpy as np
+
+__all__ = ["STAGES", "run_problem", "row_key", "FIELDS"]
+
+FIELDS = ["problem", "klass", "stage", "formulation", "solver", "seconds", "status",
+          "objective", "residual", "agree", "error"]
+REF_SOLVER = "clarabel"
+WEIGHT = np.array([0.0, -0.3 * 9.81, 0.0])  # 0.3 kg in the grasp plane
+
+
+def row_key(r) -> tuple:
+    return (r["problem"], r["stage"], r["formulation"], r["solver"])
+
+
+def _row(p, stage, form, solver, seconds=np.nan, status="", objective=np.nan,
+         residual=np.nan, agree=None, error=""):
+    return {"problem": p.name, "klass": p.klass, "stage": stage, "formulation": form,
+            "solver": solver, "seconds": seconds, "status": status, "objective": objective,
+            "residual": residual, "agree": agree, "error": error}
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def _guard(rows, p, stage, form, solver, fn):
+    """Run fn; on any exception append an error row and return None (a crash is a row)."""
+    try:
+        return fn()
+    except Exception as e:  # noqa: BLE001
+        rows.append(_row(p, stage, form, solver, status="error",
+                         error=f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
+        return None
+
+
+def _stage_mic(p, ctx, solvers):
+    import graspopt as go
+
+    obj = ctx["obj"]
+    rows = []
+    (m, dt) = _timed(lambda: go.maximal_inscribed_circle(obj))
+    ctx["mic"] = m
+    rows.append(_row(p, "mic", "radius", "exact", dt, m.separation, m.radius, 0.0, True))
+    (g, dt) = _timed(lambda: go.maximal_inscribed_circle(obj, "geos", tolerance=1e-6 * obj.size))
+    rows.append(_row(p, "mic", "radius", "geos 1e-6", dt, g.separation, g.radius,
+                     abs(g.radius - m.radius) / m.radius,
+                     bool(abs(g.radius - m.radius) <= 2e-6 * obj.size)))
+    if obj.is_convex:
+        for s in solvers["lp"]:
+            out = _guard(rows, p, "mic", "radius", f"lp:{s}", lambda s=s: _timed(
+                lambda: go.maximal_inscribed_circle(obj, "lp", solver=s)))
+            if out is None:
+                continue
+            c, dt = out
+            rows.append(_row(p, "mic", "radius", f"lp:{s}", dt, c.separation, c.radius,
+                             abs(c.radius - m.radius) / m.radius,
+                             bool(abs(c.radius - m.radius) <= 1e-6 * m.radius)))
+    return rows
+
+
+def _grasp(ctx):
+    import graspopt as go
+
+    if "mic" not in ctx:
+        ctx["mic"] = go.maximal_inscribed_circle(ctx["obj"])
+    if "grasp" not in ctx:
+        ctx["grasp"] = go.select_grasp(ctx["obj"], mic=ctx["mic"])
+    return ctx["grasp"]
+
+
+def _stage_closure(p, ctx, solvers):
+    import graspopt as go
+
+    g = _grasp(ctx)
+    rows = []
+    ref = None
+    for s in [REF_SOLVER] + [x for x in solvers["lp"] if x != REF_SOLVER]:
+        out = _guard(rows, p, "closure", "lp", s,
+                     lambda s=s: _timed(lambda: go.force_closure(g, solver=s)))
+        if out is None:
+            continue
+        c, dt = out
+        if ref is None:
+            ref = c
+        rows.append(_row(p, "closure", "lp", s, dt, "closed" if c.closed else "open", c.margin,
+                         c.solver_result.primal_residual() if c.solver_result else np.nan,
+                         bool(c.closed == ref.closed and abs(c.margin - ref.margin) < 1e-6)))
+    return rows
+
+
+def _stage_forces(p, ctx, solvers):
+    import graspopt as go
+    from graspopt.forces import build_force_problem, force_model
+
+    g = _grasp(ctx)
+    model = force_model(g, f_max=45.9)
+    rows = []
+    for method in ("qp", "lp", "socp"):
+        kind = build_force_problem(model, WEIGHT, method).problem.kind
+        ref = None
+        for s in [REF_SOLVER] + [x for x in solvers[kind] if x != REF_SOLVER]:
+            out = _guard(rows, p, "forces", method, s, lambda s=s, method=method: _timed(
+                lambda: go.distribute_forces(g, WEIGHT, method=method, solver=s, f_max=45.9)))
+            if out is None:
+                continue
+            d, dt = out
+            if ref is None:
+                ref = d
+            ok = d.feasible == ref.feasible and (not d.feasible or abs(d.objective - ref.objective)
+                                                 <= 1e-6 * (1 + abs(ref.objective)))
+            res = d.solver_result.primal_residual() if d.solver_result is not None else np.nan
+            rows.append(_row(p, "forces", method, s, dt, d.status, d.objective, res, bool(ok)))
+        if method == "lp":
+            ctx["lp_feasible"] = ref.feasible
+    (d, dt) = _timed(lambda: go.distribute_forces(g, WEIGHT, method="thesis", f_max=45.9))
+    rows.append(_row(p, "forces", "thesis", "-", dt, "feasible" if d.feasible else "failed",
+                     d.squeeze if d.feasible else np.nan, np.nan,
+                     bool(d.feasible == ctx.get("lp_feasible"))))
+    return rows
+
+
+def _stage_withstand(p, ctx, solvers):
+    import graspopt as go
+
+    g = _grasp(ctx)
+    rng = np.random.default_rng(0)
+    W = rng.uniform(-1, 1, (200, 3)) * [40, 40, 40 * ctx["mic"].radius]
+    (S, dt_b) = _timed(lambda: go.wrench_set(g, f_max=45.9))
+    (inside, dt_q) = _timed(lambda: S.contains(W))
+    rows = [_row(p, "withstand", "set (200 wrenches)", "-", dt_b + dt_q, "built",
+                 float(inside.mean()), np.nan, None)]
+    away = np.abs(S.margin(W)) > 1e-6
+    for s in [REF_SOLVER] + [x for x in solvers["qp"] if x == "daqp"]:
+        (lp, dt) = _timed(lambda s=s: go.withstands(g, W, solver=s, f_max=45.9))
+        rows.append(_row(p, "withstand", "per-wrench (200 wrenches)", s, dt, "solved",
+                         float(lp.mean()), np.nan, bool(np.all(lp[away] == inside[away]))))
+    return rows
+
+
+STAGES = {"mic": _stage_mic, "closure": _stage_closure, "forces": _stage_forces,
+          "withstand": _stage_withstand}
+
+
+def run_problem(p, stages=tuple(STAGES), solvers=None, fail_solver: str | None = None):
+    """All rows of one problem. A crashing stage becomes an error row (and the stages
+    that need its output are skipped with a row saying so), never an exception."""
+    import graspopt as go
+
+    if solvers is None:
+        solvers = {k: go.solvers.available_solvers(k) for k in ("lp", "qp", "socp")}
+        solvers = {k: [s for s in v if not s.startswith("cvxpy:") and s != "qpsolvers:scs"]
+                   for k, v in solvers.items()}
+    if fail_solver:  # for tests: a solver that always fails
+        solvers = {k: v + [fail_solver] for k, v in solvers.items()}
+    rows = []
+    ctx = {}
+    try:
+        ctx["obj"] = p.obj()
+    except Exception as e:  # noqa: BLE001  (a crash is a row)
+        return [_row(p, "load", "-", "-", status="error", error=f"{type(e).__name__}: {e}")]
+    for st in stages:
+        try:
+            rows += STAGES[st](p, ctx, solvers)
+        except Exception as e:  # noqa: BLE001
+            rows.append(_row(p, st, "-", "-", status="error",
+                             error=f"{type(e).__name__}: {e} | "
+                                   f"{traceback.format_exc(limit=1).splitlines()[-1]}"))
+    return rows
