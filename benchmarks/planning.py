@@ -10,8 +10,10 @@ L-infinity length, as ratios to reference optima: a Dijkstra search on a
 path then shortened by certified line of sight in the same metric. The
 references are computed once and stored in
 ``benchmarks/results/planning_reference.json``; ``--recompute`` redoes them.
-OMPL is not installed here (it is an optional benchmark dependency): its
-rows are absent.
+OMPL (``pip install ompl``, an optional benchmark dependency) runs
+RRT-Connect and RRT* (0.5 s budget) with its path simplifier on the same
+queries when installed; its paths are then checked with graspopt's
+certifier (OMPL itself only samples motions).
 
 Run: ``python benchmarks/planning.py [--out FILE] [--recompute]``.
 """
@@ -91,6 +93,48 @@ def grid_reference(pairs, n=48):
     return out
 
 
+def ompl_planner(name: str, budget: float = 0.5):
+    """A function (S, G) -> waypoints or None, using OMPL's planner ``name``."""
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    try:
+        ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    except AttributeError:
+        pass
+    cs = CSpace(H)
+
+    def plan(S, G):
+        space = ob.RealVectorStateSpace(3)
+        b = ob.RealVectorBounds(3)
+        b.setLow(LO)
+        b.setHigh(HI)
+        space.setBounds(b)
+        ss = og.SimpleSetup(space)
+
+        def valid(st):
+            return bool(cs.clearance(np.array([st[0], st[1], st[2]])) > 1e-4)
+
+        try:
+            ss.setStateValidityChecker(ob.StateValidityCheckerFn(valid))
+        except AttributeError:
+            ss.setStateValidityChecker(valid)
+        a, g = space.allocState(), space.allocState()
+        for k in range(3):
+            a[k], g[k] = float(S[k]), float(G[k])
+        ss.setStartAndGoalStates(a, g)
+        si = ss.getSpaceInformation()
+        ss.setPlanner(og.RRTConnect(si) if name == "RRTConnect" else og.RRTstar(si))
+        if not ss.solve(budget):
+            return None
+        ss.simplifySolution()
+        p = ss.getSolutionPath()
+        return np.array([[p.getState(i)[k] for k in range(3)] for i in range(p.getStateCount())])
+
+    return plan
+
+
 def run(recompute: bool) -> str:
     pairs = queries()
     if recompute or not REF.exists():
@@ -136,6 +180,35 @@ def run(recompute: bool) -> str:
                      f"{statistics.median(t_bl) * 1e3:.1f} | {statistics.median(re):.3f}, "
                      f"{max(re):.3f} | {statistics.median(rl):.3f}, {max(rl):.3f} | "
                      f"{canon[0]}, {canon[1]} |")
+    try:
+        import ompl  # noqa: F401
+    except ImportError:
+        lines.append("| OMPL | not installed | | | | | |")
+    else:
+        for oname in ("RRTConnect", "RRTstar"):
+            plan = ompl_planner(oname)
+            t_all, t_bl, re, rl, ok, cert = [], [], [], [], 0, 0
+            canon = ("-", "-")
+            for qi, ((a, b), r) in enumerate(zip(pairs, ref, strict=True)):
+                t0 = time.perf_counter()
+                W = plan(a, b)
+                dt = time.perf_counter() - t0
+                if W is None:
+                    continue
+                ok += 1
+                cert += go.planning.certify_path(cs, W, 0.0)
+                t_all.append(dt)
+                if blocked[qi]:
+                    t_bl.append(dt)
+                    re.append(euclidean_length(W) / r["euclidean"])
+                    rl.append(linf_length(W) / r["time"])
+                if qi == 0:
+                    canon = (f"{euclidean_length(W):.3f}", f"{linf_length(W):.3f}")
+            lines.append(f"| OMPL {oname} + simplifier ({cert} certified) | {ok}/{len(pairs)} | "
+                         f"{statistics.median(t_all) * 1e3:.2f} | "
+                         f"{statistics.median(t_bl) * 1e3:.1f} | {statistics.median(re):.3f}, "
+                         f"{max(re):.3f} | {statistics.median(rl):.3f}, {max(rl):.3f} | "
+                         f"{canon[0]}, {canon[1]} |")
     c = ref[0]
     lines += ["", f"Canonical pair references: Euclidean {c['euclidean']:.3f} rad, time "
               f"{c['time']:.3f} rad (straight line: {np.linalg.norm(pairs[0][1] - pairs[0][0]):.3f}"

@@ -200,7 +200,7 @@ def plot_cspace_path(hand, paths, ax=None, obstacle_samples=40_000, seed=0):
     th = rng.uniform(lo, hi, (obstacle_samples, 3))
     bad = self_collision_clearance(hand, th) < 0
     q = hand.to_cube(th[bad])
-    ax.scatter(q[:, 0], q[:, 1], q[:, 2], s=1, c="#e74c3c", alpha=0.15)
+    ax.scatter(q[:, 0], q[:, 1], q[:, 2], s=2, c="#e74c3c", alpha=0.35, label="self-collision")
     if not isinstance(paths, dict):
         paths = {"path": paths}
     for name, p in paths.items():
@@ -211,3 +211,49 @@ def plot_cspace_path(hand, paths, ax=None, obstacle_samples=40_000, seed=0):
     ax.set_zlabel("q2 (rad)")
     ax.legend(fontsize=8)
     return fig
+
+
+def animate_path(hand, path, out, frames: int = 60, fps: int = 15):
+    """Write a GIF of the three fingers moving along ``path`` (palm view).
+
+    Parameters
+    ----------
+    hand : MDH
+    path : Path
+    out : str or PathLike
+        Output ``.gif`` file.
+    frames : int
+        Number of frames, spread along the path by time at unit joint speed.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.patches import Circle
+
+    W = path.waypoints
+    t, _ = path.trajectory(1.0)
+    ts = np.linspace(0, t[-1], frames) if t[-1] > 0 else np.zeros(frames)
+    TH = np.stack([np.interp(ts, t, W[:, k]) for k in range(3)], 1)
+    fig, ax = plt.subplots(figsize=(4, 4))
+    R = hand.axis_radius + hand.crank_length + hand.tip_radius
+    ax.set_xlim(-R, R)
+    ax.set_ylim(-R, R)
+    ax.set_aspect("equal")
+    ax.set_title("fingers along the path (palm view)")
+    axes = hand.axes
+    ax.plot(*np.vstack([axes, axes[:1]]).T, ":", color="#7f8c8d")
+    colors = ["#c0392b", "#27ae60", "#2980b9"]
+    cranks = [ax.plot([], [], "-", lw=3, color=c)[0] for c in colors]
+    tips = [ax.add_patch(Circle((0, 0), hand.tip_radius, fill=False, color=c, lw=1.5))
+            for c in colors]
+
+    def draw(i):
+        c = hand.fingertip_centers(TH[i])
+        for k in range(3):
+            cranks[k].set_data([axes[k, 0], c[k, 0]], [axes[k, 1], c[k, 1]])
+            tips[k].center = c[k]
+        return cranks + tips
+
+    anim = FuncAnimation(fig, draw, frames=frames, blit=True)
+    anim.save(str(out), writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return out

@@ -147,3 +147,13 @@ def test_trajectory_timing():
     t, v = p.trajectory(vmax=2.0)
     assert t[-1] == pytest.approx(p.linf_length / 2.0)
     assert np.abs(v).max() <= 2.0 + 1e-9
+
+
+def test_path_figures(tmp_path):
+    from graspopt.plot import animate_path, plot_cspace_path
+
+    p = go.plan_path(H, [1.0, 1.0, 1.0], [2.0, 3.0, 1.5])
+    fig = plot_cspace_path(H, p, obstacle_samples=2000)
+    assert fig.axes
+    out = animate_path(H, p, tmp_path / "p.gif", frames=6)
+    assert (tmp_path / "p.gif").stat().st_size > 1000 and out
