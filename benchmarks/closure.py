@@ -16,7 +16,6 @@ Run: ``python benchmarks/closure.py [--n 300] [--batch 20000] [--out FILE]``.
 
 from __future__ import annotations
 
-import argparse
 import glob
 import platform
 import statistics
@@ -25,6 +24,7 @@ import time
 
 import cvxpy as cp
 import numpy as np
+from common import script_main
 from scipy.spatial import ConvexHull
 
 import graspopt as go
@@ -129,17 +129,9 @@ def run(n: int, batch: int) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=300)
-    ap.add_argument("--batch", type=int, default=20000)
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args(argv)
-    rep = run(a.n, a.batch)
-    print(rep)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(rep + "\n")
-    return 0
+    options = [("--n", {"type": int, "default": 300}),
+               ("--batch", {"type": int, "default": 20000})]
+    return script_main(__doc__, run, options, argv)
 
 
 if __name__ == "__main__":

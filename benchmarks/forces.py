@@ -15,13 +15,13 @@ Run: ``python benchmarks/forces.py [--reps 200] [--out FILE]``.
 
 from __future__ import annotations
 
-import argparse
 import platform
 import statistics
 import sys
 import time
 
 import numpy as np
+from common import script_main
 
 import graspopt as go
 from graspopt.forces import build_force_problem, force_model, thesis_matrix, thesis_solve_batch
@@ -130,16 +130,7 @@ def run(reps: int) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--reps", type=int, default=200)
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args(argv)
-    rep = run(a.reps)
-    print(rep)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(rep + "\n")
-    return 0
+    return script_main(__doc__, run, [("--reps", {"type": int, "default": 200})], argv)
 
 
 if __name__ == "__main__":

@@ -13,13 +13,13 @@ Run: ``python benchmarks/ik.py [--sample 200] [--out FILE]``.
 
 from __future__ import annotations
 
-import argparse
 import platform
 import statistics
 import sys
 import time
 
 import numpy as np
+from common import script_main
 
 import graspopt as go
 from graspopt.contacts import Grasp
@@ -94,17 +94,9 @@ def run(sample: int, reps: int) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sample", type=int, default=200)
-    ap.add_argument("--reps", type=int, default=21)
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args(argv)
-    rep = run(a.sample, a.reps)
-    print(rep)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(rep + "\n")
-    return 0
+    options = [("--sample", {"type": int, "default": 200}),
+               ("--reps", {"type": int, "default": 21})]
+    return script_main(__doc__, run, options, argv)
 
 
 if __name__ == "__main__":

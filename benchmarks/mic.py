@@ -12,7 +12,6 @@ Run: ``python benchmarks/mic.py [--reps 7] [--out FILE]``.
 
 from __future__ import annotations
 
-import argparse
 import platform
 import statistics
 import sys
@@ -20,6 +19,7 @@ import time
 
 import numpy as np
 import shapely
+from common import script_main
 
 import graspopt as go
 
@@ -104,16 +104,7 @@ def run(reps: int, sizes=(10, 100, 1000, 10000)) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--reps", type=int, default=7)
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args(argv)
-    rep = run(a.reps)
-    print(rep)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(rep + "\n")
-    return 0
+    return script_main(__doc__, run, [("--reps", {"type": int, "default": 7})], argv)
 
 
 if __name__ == "__main__":

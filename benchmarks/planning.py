@@ -20,7 +20,6 @@ Run: ``python benchmarks/planning.py [--out FILE] [--recompute]``.
 
 from __future__ import annotations
 
-import argparse
 import json
 import platform
 import statistics
@@ -29,6 +28,7 @@ import time
 from pathlib import Path as FsPath
 
 import numpy as np
+from common import script_main
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -219,16 +219,7 @@ def run(recompute: bool) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=None)
-    ap.add_argument("--recompute", action="store_true")
-    a = ap.parse_args(argv)
-    rep = run(a.recompute)
-    print(rep)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(rep + "\n")
-    return 0
+    return script_main(__doc__, run, [("--recompute", {"action": "store_true"})], argv)
 
 
 if __name__ == "__main__":

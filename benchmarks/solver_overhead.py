@@ -13,7 +13,6 @@ Run: ``python benchmarks/solver_overhead.py [--reps 300] [--out FILE]``.
 
 from __future__ import annotations
 
-import argparse
 import platform
 import statistics
 import sys
@@ -26,6 +25,7 @@ import highspy
 import numpy as np
 import osqp
 import scipy.sparse as sp
+from common import script_main
 
 from graspopt import solvers
 from graspopt.solvers import ConicProblem
@@ -248,16 +248,7 @@ def run(reps: int) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--reps", type=int, default=300)
-    ap.add_argument("--out", default=None, help="also write the report here")
-    a = ap.parse_args(argv)
-    report = run(a.reps)
-    print(report)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(report + "\n")
-    return 0
+    return script_main(__doc__, run, [("--reps", {"type": int, "default": 300})], argv)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,6 @@ Run: ``python benchmarks/withstand.py [--out FILE]``.
 
 from __future__ import annotations
 
-import argparse
 import platform
 import statistics
 import sys
@@ -23,6 +22,7 @@ import time
 import clarabel
 import numpy as np
 import scipy.sparse as sp
+from common import script_main
 
 import graspopt as go
 from graspopt.forces import build_force_problem, force_model
@@ -109,15 +109,7 @@ def run_bench() -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args(argv)
-    rep = run_bench()
-    print(rep)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(rep + "\n")
-    return 0
+    return script_main(__doc__, run_bench, [], argv)
 
 
 if __name__ == "__main__":
