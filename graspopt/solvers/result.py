@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .problem import ConicProblem
+from .problem import DENSE_LIMIT, ConicProblem
 
 __all__ = ["Status", "SolverResult", "Residuals", "residuals", "DEFAULT_TOL"]
 
@@ -94,6 +94,9 @@ class _Checker:
         self.AT = self.A.T
         self.Anorm = float(abs(problem.A).max()) if problem.A.nnz else 0.0
         self.P = problem.P
+        # a dense copy of P for small problems: scipy's sparse product costs microseconds
+        self.Pd = (problem.P.toarray() if problem.P is not None and n * n <= DENSE_LIMIT
+                   else problem.P)
         # the stacked matrix is O(m^2): only worth it for small problems
         self.fused = problem.A_dense is not None and 0 < m and (2 * m + n) * (n + m + 1) <= 16384
         if self.fused:
@@ -333,7 +336,7 @@ def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z
         qq = problem.q if q is None else q
         objective = float(qq @ x)
         if problem.P is not None:
-            objective += 0.5 * float(x @ (problem.P @ x))
+            objective += 0.5 * float(x @ (_checker(problem).Pd @ x))
         if status is Status.OPTIMAL and not res.ok(tol):
             status = Status.OPTIMAL_INACCURATE
     else:
