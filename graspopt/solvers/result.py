@@ -111,11 +111,14 @@ class _Checker:
             self.M = M
             self._col = (None, None)
             # Violations u = L r + sqrt(C (r*r)), rows ordered
-            # [primal: +s_0, -s_0, -s_+, -t_soc | dual: +g, -g, -z_+, -t_soc*]:
-            # L picks and signs entries of r, C sums the squared cone tails.
-            z, l, k = self.z, self.l, self.k
-            npri = 2 * z + l + k
-            rows = npri + 2 * n + l + k
+            # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
+            # L picks and signs entries of r, C sums the squared cone tails. A cone of
+            # dimension 2 (|u| <= t: planar friction) is linear, two rows u - t, -u - t.
+            z, l = self.z, self.l
+            dims = [int((self.ids == c_).sum()) + 1 for c_ in range(self.k)]
+            ncone = sum(2 if d == 2 else 1 for d in dims)
+            npri = 2 * z + l + ncone
+            rows = npri + 2 * n + l + ncone
             L = np.zeros((rows, 2 * m + n))
             C = np.zeros((rows, 2 * m + n))
             i = 0
@@ -136,11 +139,18 @@ class _Checker:
                         L[i + j, base + z + j] = -1.0
                     i += l
                 for c_, h in enumerate(self.heads):
-                    L[i + c_, base + h] = -1.0
-                    C[i + c_, base + self.tails[self.ids == c_]] = 1.0
-                i += k
+                    tail = self.tails[self.ids == c_]
+                    if dims[c_] == 2:
+                        for sign in (1.0, -1.0):
+                            L[i, base + h] = -1.0
+                            L[i, base + tail[0]] = sign
+                            i += 1
+                    else:
+                        L[i, base + h] = -1.0
+                        C[i, base + tail] = 1.0
+                        i += 1
             self.L = L
-            self.C = C if k else None
+            self.C = C if any(d > 2 for d in dims) else None
             self.cut = np.array([0, npri], dtype=np.intp)
             self.xzcut = np.array([0, n], dtype=np.intp)
             self.bqcut = np.array([0, m], dtype=np.intp)
