@@ -313,6 +313,14 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     # candidate grasps in the order of Fig 4.1: the selection, marginal moves, other circles
     cands: list[tuple[str, Grasp]] = [("selected", g0),
                                       ("reachable", reachable(o, g0, hand.tip_radius))]
+    # closure by couples with fingertips apart: one contact, and two either side of its
+    # most nearly antipodal partner, at least a fingertip diameter from each other
+    N0 = m.normals
+    if len(N0) >= 2:
+        dots = N0 @ N0.T
+        ia, ib = np.unravel_index(np.argmin(dots), dots.shape)
+        for f in (1.1, 1.5, 2.2):
+            cands.append(("couples", (int(ia), int(ib), f * hand.tip_radius)))
     for frac in (0.1, 0.2, 0.35):
         for k in range(g0.k):
             for sgn in (1, -1):
@@ -331,13 +339,27 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     for kind, c in cands[:max_attempts]:
         if kind == "moved":
             k, ds = c
+            desc = f"move contact {k} by {ds * 1e3:+.1f} mm, fingertip-reachable"
             try:
-                g = _moved(o, g0, k, ds)
+                g = reachable(o, _moved(o, g0, k, ds), hand.tip_radius)
             except (GraspOptError, IndexError) as e:
-                attempts.append(Attempt("modify", f"move contact {k} by {ds * 1e3:+.1f} mm",
-                                        False, str(e)))
+                attempts.append(Attempt("modify", desc, False, str(e)))
                 continue
-            desc = f"move contact {k} by {ds * 1e3:+.1f} mm"
+        elif kind == "couples":
+            ia, ib, ds = c
+            desc = f"closure by couples, contacts {ds * 1e3:.1f} mm either side"
+            try:
+                j, t = _locate(o, m.points[ib])
+                p1, n1 = _slide(o, j, t, ds)
+                p2, n2 = _slide(o, j, t, -ds)
+                g = reachable(o, Grasp(np.array([m.points[ia], p1, p2]),
+                                       np.array([m.normals[ia], n1, n2]), mu=mu_,
+                                       origin=m.center, torque_scale=m.radius,
+                                       info={"construction": "closure by couples"}),
+                              hand.tip_radius)
+            except (GraspOptError, IndexError) as e:
+                attempts.append(Attempt("modify", desc, False, str(e)))
+                continue
         else:
             g, desc = c, c.info.get("construction", kind)
         cl = force_closure(g, solver=solver)
