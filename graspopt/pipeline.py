@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 
 from .closure import force_closure, select_grasp
-from .closure.select import _locate, _slide
 from .contacts import Grasp
 from .errors import GraspOptError, InvalidInputError, PlanningError
 from .forces import (
@@ -179,8 +178,8 @@ def _grasp_dict(g: Grasp) -> dict:
 
 
 def _moved(obj: Object2D, g: Grasp, k: int, ds: float) -> Grasp:
-    j, t = _locate(obj, g.points[k])
-    p, n = _slide(obj, j, t, ds)
+    j, t = obj.locate(g.points[k])
+    p, n = obj.walk(j, t, ds)
     P, N = g.points.copy(), g.normals.copy()
     P[k], N[k] = p, n
     return Grasp(P, N, mu=g.mu, model=g.model, origin=g.origin, torque_scale=g.torque_scale,
@@ -349,9 +348,9 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
             ia, ib, ds = c
             desc = f"closure by couples, contacts {ds * 1e3:.1f} mm either side"
             try:
-                j, t = _locate(o, m.points[ib])
-                p1, n1 = _slide(o, j, t, ds)
-                p2, n2 = _slide(o, j, t, -ds)
+                j, t = o.locate(m.points[ib])
+                p1, n1 = o.walk(j, t, ds)
+                p2, n2 = o.walk(j, t, -ds)
                 g = reachable(o, Grasp(np.array([m.points[ia], p1, p2]),
                                        np.array([m.normals[ia], n1, n2]), mu=mu_,
                                        origin=m.center, torque_scale=m.radius,

@@ -33,34 +33,7 @@ from ..geometry import Object2D, as_object
 from ..mic import InscribedCircle, angular_gaps, maximal_inscribed_circle
 from .closure import force_closure
 
-__all__ = ["select_grasp", "boundary_point"]
-
-
-def boundary_point(obj: Object2D, seg_index: int, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """Point at parameter ``t`` in [0, 1] of a boundary segment, and its inward normal."""
-    s = obj.segments
-    return s.a[seg_index] + t * s.d[seg_index], s.normal[seg_index].copy()
-
-
-def _locate(obj: Object2D, p: np.ndarray) -> tuple[int, float]:
-    d, _, t = obj.segments.closest(p)
-    j = int(np.argmin(d))
-    return j, float(t[j])
-
-
-def _slide(obj: Object2D, j: int, t: float, ds: float) -> tuple[np.ndarray, np.ndarray]:
-    """Move a distance ``ds`` (m, signed) along the boundary from (segment j, t)."""
-    s = obj.segments
-    L = np.sqrt(s.length2)
-    pos = t * L[j] + ds
-    while pos > L[j]:
-        pos -= L[j]
-        j = int(s.next[j])
-    while pos < 0:
-        prev = int(np.flatnonzero(s.next == j)[0])
-        j = prev
-        pos += L[j]
-    return boundary_point(obj, j, pos / L[j])
+__all__ = ["select_grasp"]
 
 
 def _best_three(m: InscribedCircle) -> list[int]:
@@ -96,11 +69,11 @@ def _couples(obj: Object2D, m: InscribedCircle, mu: float, solver) -> Grasp:
                     "point_friction", m, "mic_three_contacts", solver)
         if g.info["closure"].closed:
             return g
-    j, t = _locate(obj, pts[b])
+    j, t = obj.locate(pts[b])
     for frac in (0.25, 0.5, 0.75, 1.0, 0.125):
         ds = frac * m.radius
-        p1, n1 = _slide(obj, j, t, ds)
-        p2, n2 = _slide(obj, j, t, -ds)
+        p1, n1 = obj.walk(j, t, ds)
+        p2, n2 = obj.walk(j, t, -ds)
         r1, r2 = p1 - m.center, p2 - m.center
         m1 = r1[0] * n1[1] - r1[1] * n1[0]
         m2 = r2[0] * n2[1] - r2[1] * n2[0]
@@ -149,9 +122,9 @@ def _search_four(obj: Object2D, m: InscribedCircle, solver):
         base += [(c.point, c.normal) for c in contacts_at(obj, t, m.radius)]
     cand = []
     for p, _ in base:
-        j, t = _locate(obj, p)
+        j, t = obj.locate(p)
         for ds in (0.0, 0.3 * m.radius, -0.3 * m.radius, 0.6 * m.radius, -0.6 * m.radius):
-            cand.append(_slide(obj, j, t, ds) if ds else boundary_point(obj, j, t))
+            cand.append(obj.walk(j, t, ds) if ds else obj.boundary_point(j, t))
     P = np.array([c[0] for c in cand])
     N = np.array([c[1] for c in cand])
     subsets = np.array(list(itertools.combinations(range(len(cand)), 4)))
@@ -180,15 +153,15 @@ def _frictionless_four(obj: Object2D, m: InscribedCircle, solver) -> Grasp:
     # free edge around each contact: distance to its edge's nearer end
     cands = []
     for k in range(len(pts)):
-        j, t = _locate(obj, pts[k])
+        j, t = obj.locate(pts[k])
         room = min(t, 1 - t) * L[j]
         cands.append((room, k, j, t))
     cands.sort(reverse=True)
     for room, k, j, t in cands:
         for frac in (0.5, 0.25, 0.75, 0.1):
             ds = frac * min(room, m.radius) if room > 1e-9 * obj.size else frac * m.radius
-            p1, n1 = _slide(obj, j, t, ds)
-            p2, n2 = _slide(obj, j, t, -ds)
+            p1, n1 = obj.walk(j, t, ds)
+            p2, n2 = obj.walk(j, t, -ds)
             others = [i for i in range(len(pts)) if i != k][:2]
             P = [pts[others[0]], pts[others[1]], p1, p2]
             N = [nrm[others[0]], nrm[others[1]], n1, n2]

@@ -314,6 +314,34 @@ class Object2D:
         return Object2D(self.exterior @ R.T + t, tuple(h @ R.T + t for h in self.holes),
                         self.name)
 
+    def locate(self, p: object) -> tuple[int, float]:
+        """The boundary segment nearest to point ``p`` (m) and the parameter in [0, 1]
+        of the nearest point on it."""
+        d, _, t = self.segments.closest(np.asarray(p, dtype=float))
+        j = int(np.argmin(d))
+        return j, float(t[j])
+
+    def boundary_point(self, segment: int, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Point at parameter ``t`` of a boundary segment (m) and its inward unit normal."""
+        s = self.segments
+        return s.a[segment] + t * s.d[segment], s.normal[segment].copy()
+
+    def walk(self, segment: int, t: float, ds: float) -> tuple[np.ndarray, np.ndarray]:
+        """Move ``ds`` metres along the boundary (positive: the ring's direction, interior
+        on the left) from parameter ``t`` of ``segment``; point and inward normal."""
+        s = self.segments
+        L = np.sqrt(s.length2)
+        prev = np.empty_like(s.next)
+        prev[s.next] = np.arange(len(s.next))
+        j, pos = segment, t * L[segment] + ds
+        while pos > L[j]:
+            pos -= L[j]
+            j = int(s.next[j])
+        while pos < 0:
+            j = int(prev[j])
+            pos += L[j]
+        return self.boundary_point(j, pos / L[j])
+
     def sample_boundary(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
         """Points along the boundary at most ``spacing`` (m) apart, with inward normals.
 

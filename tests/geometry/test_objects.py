@@ -107,3 +107,16 @@ def test_queries():
     assert o.offset(0.1).area > o.area > o.offset(-0.1).area
     t = o.transformed(rotation=0.3, translation=(1, 2), scale=2.0)
     assert t.area == pytest.approx(4 * o.area)
+
+
+def test_boundary_walk():
+    o = go.as_object([[0, 0], [1, 0], [1, 1], [0, 1]])
+    j, t = o.locate([0.5, -0.2])
+    assert t == pytest.approx(0.5)
+    p, n = o.walk(j, t, 0.7)  # past the corner (1, 0), up the right side
+    np.testing.assert_allclose(p, [1.0, 0.2])
+    np.testing.assert_allclose(n, [-1.0, 0.0])
+    p, n = o.walk(j, t, -0.7)  # back past (0, 0), down the left side's end
+    np.testing.assert_allclose(p, [0.0, 0.2])
+    p, _ = o.walk(j, t, 4.0)  # once round
+    np.testing.assert_allclose(p, [0.5, 0.0], atol=1e-12)
