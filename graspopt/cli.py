@@ -104,14 +104,19 @@ def _ik(args) -> int:
     return 0 if sols else 1
 
 
-def _wrench(text: str) -> np.ndarray:
+def _triple(text: str, what: str) -> np.ndarray:
+    """Three comma-separated numbers, or InvalidInputError naming ``what`` they are."""
     try:
-        w = np.array([float(v) for v in text.split(",")])
+        v = np.array([float(x) for x in text.split(",")])
     except ValueError:
-        raise InvalidInputError(f"a wrench is 'fx,fy,mz' (N, N, N m), got {text!r}") from None
-    if w.shape != (3,):
-        raise InvalidInputError(f"a wrench is 'fx,fy,mz' (N, N, N m), got {text!r}")
-    return w
+        v = np.zeros(0)
+    if v.shape != (3,):
+        raise InvalidInputError(f"{what}, got {text!r}")
+    return v
+
+
+def _wrench(text: str) -> np.ndarray:
+    return _triple(text, "a wrench is 'fx,fy,mz' (N, N, N m)")
 
 
 def _forces(args) -> int:
@@ -157,13 +162,7 @@ def _plan(args) -> int:
     from .planning import plan_path
 
     def angles(t):
-        try:
-            a = np.array([float(v) for v in t.split(",")])
-        except ValueError:
-            raise InvalidInputError(f"joint angles are 't0,t1,t2' (rad), got {t!r}") from None
-        if a.shape != (3,):
-            raise InvalidInputError(f"joint angles are 't0,t1,t2' (rad), got {t!r}")
-        return a
+        return _triple(t, "joint angles are 't0,t1,t2' (rad)")
 
     p = plan_path(MDH.thesis(), angles(args.start), angles(args.goal), method=args.planner,
                   metric=args.metric)

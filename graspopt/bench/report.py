@@ -95,7 +95,8 @@ def write_report(rows: list[dict], out: str | os.PathLike, title: str,
         keys = sorted(k for k in groups if k[0] in ("closure", "forces"))
         data = [[r["seconds"] * 1e3 for r in groups[k] if not r["error"]] for k in keys]
         fig, ax = plt.subplots(figsize=(10, max(3, 0.3 * len(keys))))
-        ax.boxplot(data, vert=False, tick_labels=[f"{k[0]}/{k[1]}/{k[2]}" for k in keys])
+        labels = [f"{k[0]}/{k[1]}/{k[2]}" for k in keys]
+        ax.boxplot(data, orientation="horizontal", tick_labels=labels)
         ax.set_xscale("log")
         ax.set_xlabel("time per run (ms)")
         fig.tight_layout()

@@ -132,10 +132,7 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
         if k != 3 or len(ik.labeling) != 3:
             raise InvalidInputError("a hand configuration needs a three-contact grasp")
         tmax = hand.torque_limit if tau_max is None else float(tau_max)
-        x, y, phi = ik.palm_pose
-        R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
-        if ik.mirrored:
-            R = R @ np.diag([1.0, -1.0])
+        R = ik.rotation
         J = hand.jacobians(ik.theta, ik.alpha)  # (3, 2) palm frame
         T = np.zeros((3, 2 * k))
         for i, j in enumerate(ik.labeling):

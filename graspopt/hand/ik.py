@@ -88,23 +88,20 @@ class IKSolution:
         is better."""
         return float(np.max(np.abs(self.torque_per_newton)))
 
+    @property
+    def rotation(self) -> np.ndarray:
+        """The 2x2 map of palm-frame directions to the object frame, ``R(phi) M``."""
+        c, s = np.cos(self.palm_pose[2]), np.sin(self.palm_pose[2])
+        R = np.array([[c, -s], [s, c]])
+        return R @ _M if self.mirrored else R
+
     def palm_to_object(self, pts: object) -> np.ndarray:
         """Map palm-frame points ``(..., 2)`` to the object frame (m)."""
-        x, y, phi = self.palm_pose
-        c, s = np.cos(phi), np.sin(phi)
-        R = np.array([[c, -s], [s, c]])
-        if self.mirrored:
-            R = R @ _M
-        return np.asarray(pts, dtype=float) @ R.T + np.array([x, y])
+        return np.asarray(pts, dtype=float) @ self.rotation.T + self.palm_pose[:2]
 
     def object_to_palm(self, pts: object) -> np.ndarray:
         """Map object-frame points ``(..., 2)`` to the palm frame (m)."""
-        x, y, phi = self.palm_pose
-        c, s = np.cos(phi), np.sin(phi)
-        R = np.array([[c, -s], [s, c]])
-        if self.mirrored:
-            R = R @ _M
-        return (np.asarray(pts, dtype=float) - np.array([x, y])) @ R
+        return (np.asarray(pts, dtype=float) - self.palm_pose[:2]) @ self.rotation
 
 
 def fingertip_targets(hand: MDH, grasp: Grasp) -> np.ndarray:

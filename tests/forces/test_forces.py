@@ -92,14 +92,8 @@ def test_optimal_distributions_satisfy_every_constraint(name, method):
     assert np.all(d.cone_margin >= -tol)
     assert np.all(np.abs(d.torques) <= H.torque_limit + 1e-6)
     np.testing.assert_allclose(d.torques, H.joint_torques(
-        ik.theta, ik.alpha, np.linalg.solve(_palm_R(ik), d.forces[list(ik.labeling)].T).T),
+        ik.theta, ik.alpha, d.forces[list(ik.labeling)] @ ik.rotation),
         atol=1e-9)
-
-
-def _palm_R(ik):
-    phi = ik.palm_pose[2]
-    R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
-    return R @ np.diag([1.0, -1.0]) if ik.mirrored else R
 
 
 @pytest.mark.parametrize("method", ["qp", "lp", "socp", "margin"])
