@@ -35,6 +35,7 @@ from scipy.sparse.csgraph import dijkstra
 import graspopt as go
 from graspopt.planning import CSpace
 from graspopt.planning.path import euclidean_length, linf_length
+from graspopt.planning.roadmap import Roadmap, roadmap
 from graspopt.planning.thesis import line_of_sight
 
 H = go.MDH.thesis()
@@ -149,7 +150,15 @@ def run(recompute: bool) -> str:
     blocked = [not go.planning.certify_path(cs, [a, b], 1e-4) for a, b in pairs]
     rows = {"default, metric=euclidean": dict(method=None, metric="euclidean"),
             "default, metric=time": dict(method=None, metric="time"),
+            "roadmap only, metric=euclidean": dict(method="roadmap", metric="euclidean"),
+            "shortcut (thesis + relax + SCP), euclidean": dict(method="shortcut",
+                                                               metric="euclidean"),
+            "shortcut (thesis + relax + SCP), time": dict(method="shortcut", metric="time"),
             "thesis": dict(method="thesis", metric="euclidean")}
+    roadmap(H)  # built once per hand (timed below), not per query
+    t0 = time.perf_counter()
+    Roadmap(H)
+    t_road = time.perf_counter() - t0
     lines = ["# Finger paths: planning time and lengths against grid optima", "",
              f"python {platform.python_version()}, numpy {np.__version__}; {len(pairs)} queries "
              f"(canonical + 50 random), {sum(blocked)} with a blocked straight line; reference "
@@ -210,6 +219,8 @@ def run(recompute: bool) -> str:
                          f"{max(re):.3f} | {statistics.median(rl):.3f}, {max(rl):.3f} | "
                          f"{canon[0]}, {canon[1]} |")
     c = ref[0]
+    lines += ["", f"The default's roadmap (3,000 nodes, 16 neighbours, certified edges) is built "
+              f"once per hand in {t_road * 1e3:.0f} ms and cached."]
     lines += ["", f"Canonical pair references: Euclidean {c['euclidean']:.3f} rad, time "
               f"{c['time']:.3f} rad (straight line: {np.linalg.norm(pairs[0][1] - pairs[0][0]):.3f}"
               f", {np.abs(pairs[0][1] - pairs[0][0]).max():.3f}, through the obstacle).",

@@ -2,10 +2,15 @@
 
 ``plan_path(hand, start, goal, method=None, metric="euclidean")``:
 
-- ``method=None`` (default, ``"shortcut"``): the straight line when it is
-  certified free, otherwise the thesis's path relaxed into a taut
-  (``metric="euclidean"``) or time-optimal (``metric="time"``) path
-  (:mod:`.shorten`);
+- ``method=None`` (default, ``"best"``): the straight line when it is
+  certified free; otherwise a query of the hand's precomputed roadmap
+  (:mod:`.roadmap`, built once per hand in milliseconds), then polished: a
+  rubber-band relaxation for ``metric="euclidean"``, sequential convex
+  programming (LP) for ``metric="time"``. With objects in the workspace the
+  roadmap does not apply and ``"shortcut"`` is used;
+- ``method="roadmap"``: the roadmap query alone (fastest);
+- ``method="shortcut"``: the thesis's path (or a one-waypoint detour)
+  relaxed and optimised (:mod:`.shorten`, :mod:`.optimize`);
 - ``method="thesis"``: the thesis's planner as published (:mod:`.thesis`).
 
 Every returned path is certified collision-free (:mod:`.certify`); where
@@ -24,13 +29,14 @@ from .certify import certify_path, certify_segments
 from .cspace import CSpace, self_collision_clearance
 from .optimize import optimize_path
 from .path import Path, euclidean_length, linf_length
+from .roadmap import roadmap
 from .shorten import relax, via_point
 from .thesis import OCTANT_DIRECTIONS, thesis_plan
 
 __all__ = ["CSpace", "OCTANT_DIRECTIONS", "Path", "certify_path", "plan_path",
            "self_collision_clearance"]
 
-METHODS = ("shortcut", "thesis")
+METHODS = ("best", "roadmap", "shortcut", "thesis")
 METRICS = ("euclidean", "time")
 
 
@@ -59,8 +65,8 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     hand : MDH
     start, goal : array_like, shape (3,)
         Joint angles (rad) inside the joint range and out of collision.
-    method : {None, "shortcut", "thesis"}
-        See the module docstring; ``None`` is the best planner (``"shortcut"``).
+    method : {None, "best", "roadmap", "shortcut", "thesis"}
+        See the module docstring; ``None`` is the best planner (``"best"``).
     metric : {"euclidean", "time"}
         What the planner shortens (the thesis's planner ignores it).
     objects : sequence of polygons
@@ -78,7 +84,7 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     PlanningError
         Start or goal out of range or in collision, or no certified path.
     """
-    m = "shortcut" if method is None else method
+    m = "best" if method is None else method
     if m not in METHODS:
         raise InvalidInputError(f"unknown planner {method!r}; choose None or one of {METHODS}")
     if metric not in METRICS:
@@ -100,9 +106,28 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     if why:
         raise PlanningError(why)
     t0 = time.perf_counter()
-    if certify_segments(cs, S[None], G[None], margin)[0] and m == "shortcut":
+    if m != "thesis" and certify_segments(cs, S[None], G[None], margin)[0]:
         return Path.of([S, G], m, metric, margin, {"stage": "straight",
                                                    "time": time.perf_counter() - t0})
+    if m in ("best", "roadmap") and not cs.objects:
+        W = roadmap(hand).query(S, G, metric)
+        if W is not None:
+            info = {"stage": "roadmap"}
+            if m == "best" and len(W) > 2:
+                cost = euclidean_length if metric == "euclidean" else linf_length
+                if metric == "euclidean":
+                    W2 = relax(cs, W, metric, tau0, margin, iters=20)
+                else:
+                    W2 = optimize_path(cs, W, metric, tau0, margin, n=64, iters=40, rho=0.3)
+                if cost(np.asarray(W2)) < cost(np.asarray(W)):
+                    W = W2
+                    info["stage"] += " + " + ("relaxation" if metric == "euclidean" else "SCP")
+            W = np.asarray(W)
+            if certify_path(cs, W, margin):
+                info["time"] = time.perf_counter() - t0
+                return Path.of(W, m, metric, margin, info)
+    if m in ("best", "roadmap"):
+        m = "shortcut"  # objects in the workspace, or the roadmap could not connect
     W, info = thesis_plan(cs, S, G, tau0, tau1, margin)
     if m == "shortcut":
         cost = euclidean_length if metric == "euclidean" else linf_length

@@ -157,3 +157,13 @@ def test_path_figures(tmp_path):
     assert fig.axes
     out = animate_path(H, p, tmp_path / "p.gif", frames=6)
     assert (tmp_path / "p.gif").stat().st_size > 1000 and out
+
+
+def test_roadmap_method_and_fallback_with_objects():
+    S, G = np.full(3, LO), np.full(3, HI)
+    r = go.plan_path(H, S, G, method="roadmap")
+    assert r.info["stage"] == "roadmap" and dense_free(r.waypoints)
+    # with an object in the workspace the roadmap does not apply: the default falls back
+    wall = np.array([[0.3, 0.3], [0.31, 0.3], [0.31, 0.31], [0.3, 0.31]])
+    p = go.plan_path(H, S, G, objects=[wall])
+    assert p.method == "shortcut" and dense_free(p.waypoints)
