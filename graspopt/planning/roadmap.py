@@ -66,8 +66,10 @@ class Roadmap:
                           ("time", np.abs(D).max(axis=1))):
             self.graphs[metric] = (a, b, w)
 
-    def query(self, S: np.ndarray, G: np.ndarray, metric: str, k: int = 16):
-        """Waypoints from S to G (certified) or None."""
+    def query(self, S: np.ndarray, G: np.ndarray, metric: str, k: int = 16,
+              shorten: bool = True):
+        """Waypoints from S to G (certified) or None; ``shorten`` applies certified line
+        of sight (which favours the Euclidean length)."""
         n = len(self.nodes)
         ends = []
         for p in (S, G):
@@ -93,7 +95,7 @@ class Roadmap:
             path.append(pred[path[-1]])
         pts = np.vstack([self.nodes, S, G])
         W = [pts[i] for i in path[::-1]]
-        return line_of_sight(self.cs, W, self.margin)
+        return line_of_sight(self.cs, W, self.margin) if shorten else W
 
 
 @lru_cache(maxsize=4)
