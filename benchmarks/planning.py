@@ -35,7 +35,7 @@ from scipy.sparse.csgraph import dijkstra
 import graspopt as go
 from graspopt.planning import CSpace
 from graspopt.planning.path import euclidean_length, linf_length
-from graspopt.planning.roadmap import Roadmap, roadmap
+from graspopt.planning.roadmap import Roadmap, lattice_roadmap, roadmap
 from graspopt.planning.thesis import line_of_sight
 
 H = go.MDH.thesis()
@@ -156,9 +156,13 @@ def run(recompute: bool) -> str:
             "shortcut (thesis + relax + SCP), time": dict(method="shortcut", metric="time"),
             "thesis": dict(method="thesis", metric="euclidean")}
     roadmap(H)  # built once per hand (timed below), not per query
+    lattice_roadmap(H, 24)
     t0 = time.perf_counter()
     Roadmap(H)
     t_road = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    Roadmap(H, lattice=24)
+    t_lat = time.perf_counter() - t0
     lines = ["# Finger paths: planning time and lengths against grid optima", "",
              f"python {platform.python_version()}, numpy {np.__version__}; {len(pairs)} queries "
              f"(canonical + 50 random), {sum(blocked)} with a blocked straight line; reference "
@@ -219,8 +223,10 @@ def run(recompute: bool) -> str:
                          f"{max(re):.3f} | {statistics.median(rl):.3f}, {max(rl):.3f} | "
                          f"{canon[0]}, {canon[1]} |")
     c = ref[0]
-    lines += ["", f"The default's roadmap (3,000 nodes, 16 neighbours, certified edges) is built "
-              f"once per hand in {t_road * 1e3:.0f} ms and cached."]
+    lines += ["", f"The default's roadmaps are built once per hand and cached: 3,000 Halton "
+              f"nodes with 16 neighbours (Euclidean queries) in {t_road * 1e3:.0f} ms, a 24^3 "
+              f"lattice with 26 neighbours (time queries) in {t_lat * 1e3:.0f} ms; every edge "
+              "certified."]
     lines += ["", f"Canonical pair references: Euclidean {c['euclidean']:.3f} rad, time "
               f"{c['time']:.3f} rad (straight line: {np.linalg.norm(pairs[0][1] - pairs[0][0]):.3f}"
               f", {np.abs(pairs[0][1] - pairs[0][0]).max():.3f}, through the obstacle).",

@@ -3,10 +3,10 @@
 ``plan_path(hand, start, goal, method=None, metric="euclidean")``:
 
 - ``method=None`` (default, ``"best"``): the straight line when it is
-  certified free; otherwise a query of the hand's precomputed roadmap
-  (:mod:`.roadmap`, built once per hand in milliseconds), then polished: a
-  rubber-band relaxation for ``metric="euclidean"``, sequential convex
-  programming (LP) for ``metric="time"``. With objects in the workspace the
+  certified free; otherwise a query of a roadmap precomputed once per hand
+  (:mod:`.roadmap`), then polished: the Halton roadmap and a rubber-band
+  relaxation for ``metric="euclidean"``; the 26-neighbour lattice (24^3)
+  and sequential convex programming (an LP) for ``metric="time"``. With objects in the workspace the
   roadmap does not apply and ``"shortcut"`` is used;
 - ``method="roadmap"``: the roadmap query alone (fastest);
 - ``method="shortcut"``: the thesis's path (or a one-waypoint detour)
@@ -29,7 +29,7 @@ from .certify import certify_path, certify_segments
 from .cspace import CSpace, self_collision_clearance
 from .optimize import optimize_path
 from .path import Path, euclidean_length, linf_length
-from .roadmap import roadmap
+from .roadmap import lattice_roadmap, roadmap
 from .shorten import relax, via_point
 from .thesis import OCTANT_DIRECTIONS, thesis_plan
 
@@ -110,7 +110,12 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
         return Path.of([S, G], m, metric, margin, {"stage": "straight",
                                                    "time": time.perf_counter() - t0})
     if m in ("best", "roadmap") and not cs.objects:
-        W = roadmap(hand).query(S, G, metric)
+        if m == "best" and metric == "time":
+            # the 26-neighbour lattice is the L-infinity metric's natural graph: its paths
+            # seed the LP in the right homotopy (the Halton roadmap's do not, always)
+            W = lattice_roadmap(hand, 24).query(S, G, metric, shorten=False)
+        else:
+            W = roadmap(hand).query(S, G, metric)
         if W is not None:
             info = {"stage": "roadmap"}
             if m == "best" and len(W) > 2:
@@ -119,7 +124,8 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
                     W2 = relax(cs, W, metric, tau0, margin, iters=20)
                 else:
                     W2 = optimize_path(cs, W, metric, tau0, margin, n=64, iters=40, rho=0.3)
-                if cost(np.asarray(W2)) < cost(np.asarray(W)):
+                if cost(np.asarray(W2)) < cost(np.asarray(W)) or \
+                        not certify_path(cs, np.asarray(W), margin):
                     W = W2
                     info["stage"] += " + " + ("relaxation" if metric == "euclidean" else "SCP")
             W = np.asarray(W)

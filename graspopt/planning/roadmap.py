@@ -45,17 +45,37 @@ class Roadmap:
     """Nodes (k, 3) rad, and certified edges with Euclidean and L-infinity weights."""
 
     def __init__(self, hand: MDH, n: int = 3000, k: int = 16, tau: float = 1e-3,
-                 margin: float = 1e-4) -> None:
+                 margin: float = 1e-4, lattice: int | None = None) -> None:
         self.cs = CSpace(hand)
         lo, hi = self.cs.lower, self.cs.upper
-        P = lo + (hi - lo) * _halton(4 * n)
-        P = P[self.cs.clearance(P) > tau][:n]
+        if lattice is None:  # quasi-random nodes, k nearest neighbours
+            P = lo + (hi - lo) * _halton(4 * n)
+            P = P[self.cs.clearance(P) > tau][:n]
+            _, nb = cKDTree(P).query(P, k=k + 1)
+            a = np.repeat(np.arange(len(P)), k)
+            b = nb[:, 1:].reshape(-1)
+        else:  # a lattice with its 26 neighbours: the L-infinity metric's natural graph
+            g = np.linspace(lo[0], hi[0], lattice)
+            P = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+            idx = np.arange(lattice**3).reshape((lattice,) * 3)
+            a_, b_ = [], []
+            for d in [(i, j, k_) for i in (-1, 0, 1) for j in (-1, 0, 1) for k_ in (-1, 0, 1)
+                      if (i, j, k_) > (0, 0, 0)]:
+                sa = tuple(slice(max(0, -x), lattice - max(0, x)) for x in d)
+                sb = tuple(slice(max(0, x), lattice - max(0, -x)) for x in d)
+                a_.append(idx[sa].ravel())
+                b_.append(idx[sb].ravel())
+            a, b = np.concatenate(a_), np.concatenate(b_)
+            free = self.cs.clearance(P) > tau
+            keep_nodes = np.flatnonzero(free)
+            remap = -np.ones(len(P), dtype=np.intp)
+            remap[keep_nodes] = np.arange(len(keep_nodes))
+            ok_e = free[a] & free[b]
+            a, b = remap[a[ok_e]], remap[b[ok_e]]
+            P = P[keep_nodes]
         self.nodes = P
         self.tree = cKDTree(P)
-        _, nb = self.tree.query(P, k=k + 1)
-        a = np.repeat(np.arange(len(P)), k)
-        b = nb[:, 1:].reshape(-1)
-        keep = a < b
+        keep = a < b if lattice is None else np.ones(len(a), dtype=bool)
         a, b = a[keep], b[keep]
         ok = certify_segments(self.cs, P[a], P[b], margin)
         a, b = a[ok], b[ok]
@@ -102,3 +122,9 @@ class Roadmap:
 def roadmap(hand: MDH) -> Roadmap:
     """The cached roadmap of a hand (built on first use)."""
     return Roadmap(hand)
+
+
+@lru_cache(maxsize=4)
+def lattice_roadmap(hand: MDH, n: int = 20) -> Roadmap:
+    """The cached 26-neighbour lattice roadmap of a hand (seeds time-optimal paths)."""
+    return Roadmap(hand, lattice=n)
