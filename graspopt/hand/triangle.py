@@ -17,7 +17,9 @@ Given the side lengths of the fingertip-centre triangle (crank units,
    root with Newton's method on the full 3x3 side-length system.
 
 Everything is vectorised over a batch of triangles, so a sweep of 10^5
-triangles is one numpy computation in chunks.
+triangles is one numpy computation in chunks. The method is general in the
+ratio ``rho = R_b / l_f``: the thesis's hand (``rho = 1``) has at most 8
+solutions per labelling, other ratios more (12 seen at ``rho = 0.8``).
 """
 
 from __future__ import annotations

@@ -109,3 +109,22 @@ def test_bad_input():
     _, g3 = _mic_grasp("triangle_345")
     with pytest.raises(go.InvalidInputError, match="labelings"):
         solve_ik(H, g3, labelings="some")
+
+
+@pytest.mark.parametrize("rho", [0.8, 1.3])
+def test_other_hand_geometries(rho):
+    """Axis radius different from the crank: the solver is general (up to 12 solutions
+    seen at rho = 0.8, more than the thesis's 8)."""
+    rng = np.random.default_rng(4)
+    th = rng.uniform(0, 2 * np.pi, (60, 3))
+    c = fingertips_unit(th, rho)
+    L = np.stack([np.hypot(*(c[:, 0] - c[:, 1]).T), np.hypot(*(c[:, 1] - c[:, 2]).T),
+                  np.hypot(*(c[:, 2] - c[:, 0]).T)], -1)
+    S = solve_triangles(L, rho=rho)
+    assert S.residual.max() < 1e-12
+    counts = S.counts(len(L))
+    for i in range(len(L)):
+        d = np.abs(np.mod(S.theta[S.triangle == i] - th[i] + np.pi, 2 * np.pi) - np.pi)
+        assert d.max(axis=1).min() < 1e-8
+    for i in range(8):
+        assert counts[i] == dense_scan_count(L[i], rho=rho)
