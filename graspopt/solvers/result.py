@@ -50,7 +50,7 @@ class Residuals:
     ----------
     primal : float
         Largest violation of ``Ax + s = b, s in K``, relative to
-        ``1 + max(|b|, |Ax|)``.
+        ``1 + |A| |x|`` (infinity norms).
     dual : float
         ``|Px + q + A'z|_inf`` relative to ``1 + |q|_inf``, plus the
         violation of ``z in K*``; ``nan`` when no duals are known.
@@ -110,6 +110,7 @@ class _Checker:
             M[m + n :, n : n + m] = np.eye(m)
             self.M = M
             self._col = (None, None)
+            self._qscale = 0.0
             # Violations u = L r + sqrt(C (r*r)), rows ordered
             # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
             # L picks and signs entries of r, C sums the squared cone tails. A cone of
@@ -163,12 +164,13 @@ class _Checker:
 
     def _fused(self, x, z, b, q) -> tuple[float, float]:
         M = self.M
-        if self._col[0] is not b or self._col[1] is not q:
-            m, n = self.m, self.n
-            M[:m, -1] = b
-            M[m : m + n, -1] = q
-            self._scales = np.maximum.reduceat(np.abs(M[: m + n, -1]), self.bqcut)
-            self._col = (b, q)
+        if self._col[0] is not b:
+            M[: self.m, -1] = b
+            self._col = (b, self._col[1])
+        if self._col[1] is not q:
+            M[self.m : self.m + self.n, -1] = q
+            self._qscale = float(np.abs(q).max())
+            self._col = (self._col[0], q)
         xz = np.concatenate((x, z, self.one))
         r = M @ xz
         u = self.L @ r
@@ -180,9 +182,10 @@ class _Checker:
             return float("nan"), float("nan")
         if not math.isfinite(az):  # NaN duals poison the product: check the primal alone
             return self.check(x, None, b, q)
-        sb, sq = self._scales
-        return (max(float(pv), 0.0) / (1.0 + max(sb, self.Anorm * ax)),
-                max(float(dv), 0.0) / (1.0 + max(sq, self.Anorm * az)))
+        # primal scale from |A| |x| (|b| ~ |A x| at any near-feasible point), dual scale
+        # from |q| and |A| |z|, as in the unfused check
+        return (max(float(pv), 0.0) / (1.0 + self.Anorm * ax),
+                max(float(dv), 0.0) / (1.0 + max(self._qscale, self.Anorm * az)))
 
     def check(self, x, z, b, q) -> tuple[float, float]:
         """Scaled (primal, dual) residuals; dual is ``nan`` when ``z`` is None."""
@@ -198,7 +201,7 @@ class _Checker:
         ax = float(np.abs(x).max())
         if not math.isfinite(ax):
             return float("nan"), float("nan")
-        xs = 1.0 + max(float(np.abs(b).max()), self.Anorm * ax)
+        xs = 1.0 + self.Anorm * ax
         s = b - self.A @ x
         pv = float(np.abs(s[: self.z]).max(initial=0.0))
         if self.l:
@@ -232,9 +235,9 @@ def residuals(problem: ConicProblem, x: np.ndarray, z: np.ndarray | None = None,
     """Residuals of ``x`` (and duals ``z``) for ``problem``.
 
     The primal residual is the largest violation of ``Ax + s = b, s in K``
-    relative to ``1 + max(|b|, |A| |x|)``; the dual one that of
-    ``Px + q + A'z = 0, z in K*`` relative to ``1 + max(|q|, |A| |z|)``
-    (infinity norms).
+    relative to ``1 + |A| |x|`` (``|b|`` is ``|A x|`` up to the violation at
+    any near-feasible point); the dual one that of ``Px + q + A'z = 0,
+    z in K*`` relative to ``1 + max(|q|, |A| |z|)`` (infinity norms).
 
     Parameters
     ----------

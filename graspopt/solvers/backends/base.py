@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from abc import ABC, abstractmethod
 from typing import Any
@@ -94,7 +95,8 @@ def _check_vec(name: str, v: object, n: int) -> np.ndarray:
     a = np.asarray(v, dtype=float)
     if a.shape != (n,):
         raise InvalidProblemError(f"{name} must have shape ({n},), got {a.shape}")
-    if not np.isfinite(a).all():
+    t = float(a @ a)  # one reduction: NaN or inf in a make it non-finite
+    if not math.isfinite(t) and not np.isfinite(a).all():
         raise InvalidProblemError(f"{name} contains NaN or inf")
     return a
 
