@@ -24,7 +24,6 @@ __all__ = [
     "available_solvers",
     "backend_info",
     "default_solver",
-    "solvers_for",
     "prepare",
     "solve",
 ]
@@ -143,11 +142,6 @@ def available_solvers(kind: str | None = None) -> list[str]:
     if kind is not None and kind not in KINDS:
         raise SolverNotFoundError(f"unknown problem kind {kind!r}; choose one of {KINDS}")
     return [b.name for b in _TABLE if b.installed and (kind is None or kind in b.kinds)]
-
-
-def solvers_for(kind: str) -> list[str]:
-    """Alias of ``available_solvers(kind)``."""
-    return available_solvers(kind)
 
 
 def backend_info(name: str) -> BackendInfo:

@@ -154,7 +154,6 @@ class _Checker:
             self.C = C if any(d > 2 for d in dims) else None
             self.cut = np.array([0, npri], dtype=np.intp)
             self.xzcut = np.array([0, n], dtype=np.intp)
-            self.bqcut = np.array([0, m], dtype=np.intp)
             self.one = np.ones(1)
 
     def _soc(self, v: np.ndarray) -> float:

@@ -99,10 +99,3 @@ def _check_vec(name: str, v: object, n: int) -> np.ndarray:
     if not math.isfinite(t) and not np.isfinite(a).all():
         raise InvalidProblemError(f"{name} contains NaN or inf")
     return a
-
-
-def timed(fn, *args, **kwargs):
-    """Call ``fn`` and return ``(value, seconds)``."""
-    t0 = time.perf_counter()
-    out = fn(*args, **kwargs)
-    return out, time.perf_counter() - t0
