@@ -262,7 +262,7 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
                  start: object = None, selector: Callable | None = None,
                  force_method: str = "qp", planner: str | None = None,
                  path_metric: str = "time", solver: str | None = None,
-                 max_attempts: int = 40, opening: float = 0.005) -> GraspReport:
+                 max_attempts: int = 60, opening: float = 0.005) -> GraspReport:
     """Select, analyse, modify and reach a grasp; see the module docstring.
 
     Parameters
@@ -324,6 +324,13 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
         for k in range(g0.k):
             for sgn in (1, -1):
                 cands.append(("moved", (k, sgn * frac * m.radius)))
+    # other inscribed circles: the local maxima of the clearance (one growth per piece of a
+    # triangulation, the thesis's section 3.3.1), each as a grasp of its own
+    from .mic.exact import local_circles
+
+    for circ in local_circles(o):
+        if np.hypot(*(circ.center - m.center)) > 1e-6 * o.size and len(circ.contacts) >= 2:
+            cands.append(("local circle", circ))
     for tie in m.ties:
         from .mic import contacts_at
 
@@ -355,6 +362,15 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
                                        np.array([m.normals[ia], n1, n2]), mu=mu_,
                                        origin=m.center, torque_scale=m.radius,
                                        info={"construction": "closure by couples"}),
+                              hand.tip_radius)
+            except (GraspOptError, IndexError) as e:
+                attempts.append(Attempt("modify", desc, False, str(e)))
+                continue
+        elif kind == "local circle":
+            desc = f"inscribed circle of radius {c.radius * 1e3:.1f} mm at " \
+                   f"({c.center[0]:.4f}, {c.center[1]:.4f})"
+            try:
+                g = reachable(o, select_grasp(o, mu=mu_, mic=c, solver=solver),
                               hand.tip_radius)
             except (GraspOptError, IndexError) as e:
                 attempts.append(Attempt("modify", desc, False, str(e)))

@@ -277,3 +277,45 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
             ties = others
     return make_circle(c, r, contacts, "exact", ties=ties,
                        info={"iterations": iters, "global_tol": gtol})
+
+
+def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
+                  max_starts: int = 24) -> list[InscribedCircle]:
+    """Locally maximal inscribed circles other than the MIC, largest first.
+
+    The thesis's proposal for general polygons (section 3.3.1): one growth per
+    piece of a decomposition. Here the pieces are the triangles of a
+    constrained Delaunay triangulation; the exact local solve starts at the
+    incentres of the ``max_starts`` triangles with the largest incircles, and
+    distinct local maxima with a radius of at least ``min_ratio`` times the
+    largest are returned (each exact in its basin).
+    """
+    L = obj.size
+    tris = shapely.constrained_delaunay_triangles(obj.polygon)
+    T = np.array([np.asarray(t.exterior.coords)[:3] for t in getattr(tris, "geoms", [])])
+    if not len(T):
+        return []
+    a = np.linalg.norm(T[:, 1] - T[:, 2], axis=1)
+    b = np.linalg.norm(T[:, 0] - T[:, 2], axis=1)
+    c = np.linalg.norm(T[:, 0] - T[:, 1], axis=1)
+    per = np.maximum(a + b + c, 1e-300)
+    inc = (a[:, None] * T[:, 0] + b[:, None] * T[:, 1] + c[:, None] * T[:, 2]) / per[:, None]
+    # the triangles with the largest incircles (2 area / perimeter) start the growths
+    u, v = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    area = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    starts = inc[np.argsort(-2 * area / per)[:max_starts]]
+    found: list[tuple[float, np.ndarray]] = []
+    for s in starts:
+        c, r, _ = _slp(obj, s, rho0=0.05 * L, max_iter=60)
+        if all(np.hypot(*(c - q)) > 1e-6 * L for _, q in found):
+            found.append((r, c))
+    found.sort(key=lambda x: -x[0])
+    if not found:
+        return []
+    rmax = found[0][0]
+    out = []
+    for r, c in found[:max_circles]:
+        if r < min_ratio * rmax:
+            break
+        out.append(make_circle(c, r, contacts_at(obj, c, r), "local"))
+    return out

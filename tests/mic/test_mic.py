@@ -145,3 +145,17 @@ def test_invalid_object_never_gets_an_answer():
         for method in ("exact", "thesis", "lp", "geos"):
             with pytest.raises(go.InvalidObjectError):
                 go.maximal_inscribed_circle(bad, method)
+
+
+def test_local_circles_are_exact_local_maxima(objects_dir):
+    from graspopt.mic.exact import local_circles
+
+    obj = go.as_object(objects_dir / "L_shape.json")
+    cs = local_circles(obj)
+    assert len(cs) >= 2
+    assert cs[0].radius == pytest.approx(go.maximal_inscribed_circle(obj).radius, rel=1e-12)
+    for c in cs:  # each is inscribed (its clearance is its radius) and has >= 2 contacts
+        assert obj.clearance(c.center) == pytest.approx(c.radius, rel=1e-12)
+        assert len(c.contacts) >= 2
+    # the arms' ends: strips of width u = 0.03 m hold circles of radius u / 2
+    assert any(c.radius == pytest.approx(0.015, rel=1e-12) for c in cs[1:])
