@@ -41,6 +41,7 @@ from graspopt.planning.thesis import line_of_sight
 H = go.MDH.thesis()
 LO, HI = H.joint_limits
 REF = FsPath(__file__).parent / "results" / "planning_reference.json"
+REPEATS = 3  # runs per query; the per-query median is what is reported
 
 
 def queries(k=50, seed=0):
@@ -155,14 +156,21 @@ def run(recompute: bool) -> str:
                                                                metric="euclidean"),
             "shortcut (thesis + relax + SCP), time": dict(method="shortcut", metric="time"),
             "thesis": dict(method="thesis", metric="euclidean")}
-    roadmap(H)  # built once per hand (timed below), not per query
-    lattice_roadmap(H, 24)
+    # built once per hand (timed here), not per query
     t0 = time.perf_counter()
-    Roadmap(H)
+    fresh = Roadmap(H)
     t_road = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fresh.precompute("euclidean")
+    fresh.precompute("time")
+    t_apsp = time.perf_counter() - t0
     t0 = time.perf_counter()
     Roadmap(H, lattice=24)
     t_lat = time.perf_counter() - t0
+    del fresh
+    for metric in ("euclidean", "time"):
+        roadmap(H).precompute(metric)
+    lattice_roadmap(H, 24)
     lines = ["# Finger paths: planning time and lengths against grid optima", "",
              f"python {platform.python_version()}, numpy {np.__version__}; {len(pairs)} queries "
              f"(canonical + 50 random), {sum(blocked)} with a blocked straight line; reference "
@@ -175,12 +183,15 @@ def run(recompute: bool) -> str:
         t_all, t_bl, re, rl, ok = [], [], [], [], 0
         canon = ("-", "-")
         for qi, ((a, b), r) in enumerate(zip(pairs, ref, strict=True)):
-            t0 = time.perf_counter()
+            times = []
             try:
-                p = go.plan_path(H, a, b, **kw)
+                for _ in range(REPEATS):
+                    t0 = time.perf_counter()
+                    p = go.plan_path(H, a, b, **kw)
+                    times.append(time.perf_counter() - t0)
             except go.PlanningError:
                 continue
-            dt = time.perf_counter() - t0
+            dt = statistics.median(times)
             ok += 1
             t_all.append(dt)
             if blocked[qi]:
@@ -203,9 +214,12 @@ def run(recompute: bool) -> str:
             t_all, t_bl, re, rl, ok, cert = [], [], [], [], 0, 0
             canon = ("-", "-")
             for qi, ((a, b), r) in enumerate(zip(pairs, ref, strict=True)):
-                t0 = time.perf_counter()
-                W = plan(a, b)
-                dt = time.perf_counter() - t0
+                times = []
+                for _ in range(REPEATS if oname == "RRTConnect" else 1):
+                    t0 = time.perf_counter()
+                    W = plan(a, b)
+                    times.append(time.perf_counter() - t0)
+                dt = statistics.median(times)
                 if W is None:
                     continue
                 ok += 1
@@ -223,10 +237,12 @@ def run(recompute: bool) -> str:
                          f"{max(re):.3f} | {statistics.median(rl):.3f}, {max(rl):.3f} | "
                          f"{canon[0]}, {canon[1]} |")
     c = ref[0]
-    lines += ["", f"The default's roadmaps are built once per hand and cached: 3,000 Halton "
-              f"nodes with 16 neighbours (Euclidean queries) in {t_road * 1e3:.0f} ms, a 24^3 "
-              f"lattice with 26 neighbours (time queries) in {t_lat * 1e3:.0f} ms; every edge "
-              "certified."]
+    lines += ["", f"Times are per-query medians of {REPEATS} runs (RRT* once: it spends its "
+              "0.5 s budget), then the median over queries. The default's roadmaps are built "
+              f"once per hand and cached: 3,000 Halton nodes with 16 neighbours in "
+              f"{t_road * 1e3:.0f} ms, its all-pairs tables (both metrics) in {t_apsp:.1f} s on "
+              f"first use, and the 24^3 lattice with 26 neighbours (seeds for the time "
+              f"metric's SCP) in {t_lat * 1e3:.0f} ms; every edge certified."]
     lines += ["", f"Canonical pair references: Euclidean {c['euclidean']:.3f} rad, time "
               f"{c['time']:.3f} rad (straight line: {np.linalg.norm(pairs[0][1] - pairs[0][0]):.3f}"
               f", {np.abs(pairs[0][1] - pairs[0][0]).max():.3f}, through the obstacle).",

@@ -3,10 +3,14 @@
 ``plan_path(hand, start, goal, method=None, metric="euclidean")``:
 
 - ``method=None`` (default, ``"best"``): the straight line when it is
-  certified free; otherwise a query of a roadmap precomputed once per hand
-  (:mod:`.roadmap`), then polished: the Halton roadmap and a rubber-band
-  relaxation for ``metric="euclidean"``; the 26-neighbour lattice (24^3)
-  and sequential convex programming (an LP) for ``metric="time"``. With objects in the workspace the
+  certified free; otherwise a roadmap precomputed once per hand
+  (:mod:`.roadmap`: Halton nodes, an all-pairs table per metric), its path
+  shortened by certified shortcuts and rounds of bisection and coordinate
+  descent (:func:`.shorten.tighten`) until the length is proven within
+  ``tol`` of the optimum by the straight-line lower bound (three rounds at
+  most); for ``metric="time"`` paths still not proven within ``tol``,
+  sequential convex programming (an LP, :mod:`.optimize`) seeded by that
+  path and by a 26-neighbour lattice's. With objects in the workspace the
   roadmap does not apply and ``"shortcut"`` is used;
 - ``method="roadmap"``: the roadmap query alone (fastest);
 - ``method="shortcut"``: the thesis's path (or a one-waypoint detour)
@@ -30,7 +34,7 @@ from .cspace import CSpace, self_collision_clearance
 from .optimize import optimize_path
 from .path import Path, euclidean_length, linf_length
 from .roadmap import lattice_roadmap, roadmap
-from .shorten import relax, via_point
+from .shorten import bisect, relax, shortcut, tighten, via_point
 from .thesis import OCTANT_DIRECTIONS, thesis_plan
 
 __all__ = ["CSpace", "OCTANT_DIRECTIONS", "Path", "certify_path", "plan_path",
@@ -55,9 +59,50 @@ def _blocked_by_objects(cs: CSpace, S: np.ndarray, G: np.ndarray) -> str | None:
     return None
 
 
+def _polish(cs: CSpace, W: np.ndarray, metric: str, margin: float, tau0: float, tol: float,
+            info: dict):
+    """Shorten a certified roadmap path; returns a certified path and ``info``.
+
+    Shortcuts (:func:`.shorten.shortcut`), then rounds of bisection, coordinate
+    descent (:func:`.shorten.tighten`) and shortcuts until the length is proven within
+    ``tol`` of the optimum (against the straight-line lower bound), a round gains less
+    than 1% or three rounds are done; for the time metric, sequential convex
+    programming (seeded by this path and by the lattice's) when still not proven
+    within ``tol``. Screens keep ``tau0`` of clearance, so that nothing grazes the
+    obstacle and the proofs stay shallow.
+    """
+    S, G = W[0], W[-1]
+    cost = euclidean_length if metric == "euclidean" else linf_length
+    lower = float(np.linalg.norm(G - S) if metric == "euclidean" else np.abs(G - S).max())
+    W = shortcut(cs, W, metric, margin, tau0)
+    if W is None:
+        return None, info
+    rounds, before = 0, np.inf
+    while rounds < 3 and cost(W) > (1 + tol) * lower and cost(W) < (1 - 0.01) * before:
+        before = cost(W)
+        W2 = shortcut(cs, tighten(cs, bisect(W), metric, tau0), metric, margin, tau0)
+        rounds += 1
+        if W2 is None or cost(W2) >= before:
+            break
+        W = W2
+    info["stage"] += f" + shortcuts + {rounds} tightening round(s)"
+    if metric == "time" and cost(W) > (1 + tol) * lower:
+        seeds = [W, lattice_roadmap(cs.hand, 24).query(S, G, metric, shorten=False)]
+        for seed in seeds:
+            if seed is None:
+                continue
+            Wo = np.asarray(optimize_path(cs, seed, metric, tau0, margin, n=64, iters=40,
+                                          rho=0.3))
+            if cost(Wo) < cost(W) - 1e-12:  # optimize_path returns certified paths
+                W = Wo
+                info["stage"] = info["stage"].split(" + SCP")[0] + " + SCP"
+    info["bound"] = cost(W) / lower  # the length is at most this times the optimum
+    return W, info
+
+
 def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
               metric: str = "euclidean", objects=(), tau0: float = 1e-3, tau1: float = 2e-3,
-              margin: float = 1e-4, optimize: bool = True) -> Path:
+              margin: float = 1e-4, optimize: bool = True, tol: float | None = None) -> Path:
     """A certified collision-free path of the joints from ``start`` to ``goal``.
 
     Parameters
@@ -76,8 +121,13 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     margin : float
         Clearance (m) every returned segment is proven to keep.
     optimize : bool
-        Polish blocked-line paths by sequential convex programming (LP for
+        ``method="shortcut"``: polish by sequential convex programming (LP for
         the time metric, SOCP for the Euclidean one; :mod:`.optimize`).
+    tol : float, optional
+        The default planner stops shortening once the length is proven within
+        ``1 + tol`` of the optimum (by the straight-line lower bound); default
+        0.05 for the Euclidean metric, 0.02 for time. ``info["bound"]`` reports
+        the proven ratio.
 
     Raises
     ------
@@ -89,6 +139,10 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
         raise InvalidInputError(f"unknown planner {method!r}; choose None or one of {METHODS}")
     if metric not in METRICS:
         raise InvalidInputError(f"metric must be one of {METRICS}, got {metric!r}")
+    if tol is None:
+        tol = 0.05 if metric == "euclidean" else 0.02
+    if not tol >= 0:
+        raise InvalidInputError(f"tol must be >= 0, got {tol!r}")
     if not (0 <= margin < tau0 < tau1):
         raise InvalidInputError("need 0 <= margin < tau0 < tau1 (m)")
     cs = CSpace(hand, tuple(objects))
@@ -110,28 +164,24 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
         return Path.of([S, G], m, metric, margin, {"stage": "straight",
                                                    "time": time.perf_counter() - t0})
     if m in ("best", "roadmap") and not cs.objects:
-        if m == "best" and metric == "time":
-            # the 26-neighbour lattice is the L-infinity metric's natural graph: its paths
-            # seed the LP in the right homotopy (the Halton roadmap's do not, always)
-            W = lattice_roadmap(hand, 24).query(S, G, metric, shorten=False)
-        else:
-            W = roadmap(hand).query(S, G, metric)
-        if W is not None:
+        road = roadmap(hand)
+        if m == "best":  # the polish certifies the path it returns (or gives None)
             info = {"stage": "roadmap"}
-            if m == "best" and len(W) > 2:
-                cost = euclidean_length if metric == "euclidean" else linf_length
-                if metric == "euclidean":
-                    W2 = relax(cs, W, metric, tau0, margin, iters=20)
-                else:
-                    W2 = optimize_path(cs, W, metric, tau0, margin, n=64, iters=40, rho=0.3)
-                if cost(np.asarray(W2)) < cost(np.asarray(W)) or \
-                        not certify_path(cs, np.asarray(W), margin):
-                    W = W2
-                    info["stage"] += " + " + ("relaxation" if metric == "euclidean" else "SCP")
-            W = np.asarray(W)
-            if certify_path(cs, W, margin):
-                info["time"] = time.perf_counter() - t0
-                return Path.of(W, m, metric, margin, info)
+            W = road.query(S, G, metric, shorten=False, certify=False)
+            if W is not None:
+                W, info = _polish(cs, W, metric, margin, tau0, tol, info)
+            if W is None:  # a screened connection failed its proof: certify them all
+                W = road.query(S, G, metric, shorten=False)
+                if W is not None:
+                    W, info = _polish(cs, W, metric, margin, tau0, tol, info)
+        else:
+            W = road.query(S, G, metric)
+            if W is not None and not certify_path(cs, W, margin):
+                W = None  # the roadmap was certified at its own margin
+            info = {"stage": "roadmap"}
+        if W is not None:
+            info["time"] = time.perf_counter() - t0
+            return Path.of(W, m, metric, margin, info)
     if m in ("best", "roadmap"):
         m = "shortcut"  # objects in the workspace, or the roadmap could not connect
     W, info = thesis_plan(cs, S, G, tau0, tau1, margin)

@@ -1,12 +1,20 @@
 """Certified collision checks of straight joint-space segments.
 
 A segment ``a -> b`` is certified when its clearance is proven above a
-margin everywhere, not only at samples: on a piece ``[s0, s1]`` of the
-segment parameter with end clearances ``d0, d1`` and Lipschitz constant
-``L`` (:meth:`CSpace.lipschitz`), the clearance is at least
-``(d0 + d1) / 2 - L (s1 - s0) / 2``. Pieces that pass are done; pieces
-with an end at or below the margin fail the segment; the rest are split in
-two, all pieces of all segments at once, up to ``max_depth`` halvings.
+margin everywhere, not only at samples. Each channel of
+:meth:`CSpace.channels` (a fingertip distance ``D`` or an object
+clearance) on a piece ``[s0, s1]`` of the segment parameter, of length
+``h``, with end values ``D0, D1``, is bounded below by the larger of
+
+- ``(D0 + D1) / 2 - L h / 2`` (``L``: its Lipschitz constant), and
+- ``sqrt(min(D0^2, D1^2) - M h^2 / 8)`` (``-M``: a lower bound on ``Q''`` of
+  its square ``Q = D^2``, so that ``Q`` stays above its chord minus
+  ``M h^2 / 8``),
+
+(:meth:`CSpace.bounds`). Pieces whose every channel bound clears the
+margin are done; pieces with an end at or below the margin fail the
+segment; the rest are split in two, all pieces of all segments at once, up
+to ``max_depth`` halvings.
 """
 
 from __future__ import annotations
@@ -19,31 +27,58 @@ __all__ = ["certify_segments", "certify_path", "min_clearance_on"]
 
 
 def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0.0,
-                     max_depth: int = 30) -> np.ndarray:
-    """Whether each segment ``A[k] -> B[k]`` (n, 3) keeps clearance > ``margin`` (m)."""
+                     max_depth: int = 30, typical: float = 2e-3) -> np.ndarray:
+    """Whether each segment ``A[k] -> B[k]`` (n, 3) keeps clearance > ``margin`` (m).
+
+    Each segment starts split into as many pieces as the second-order bound needs
+    to prove a clearance of ``typical`` (m) in one pass (1 to 64), so that most
+    segments are decided in two or three rounds of halving.
+    """
     A = np.atleast_2d(np.asarray(A, dtype=float))
     B = np.atleast_2d(np.asarray(B, dtype=float))
     n = A.shape[0]
     ok = np.ones(n, dtype=bool)
-    L = cs.lipschitz(B - A)
-    seg = np.arange(n)
-    s0 = np.zeros(n)
-    s1 = np.ones(n)
-    d0 = cs.clearance(A)
-    d1 = cs.clearance(B)
+    if n == 0:
+        return ok
+    V = B - A
+    L, M = cs.bounds(V)
+    off = cs.offsets
+    need = off + margin
+    # initial pieces: M h^2 / 8 <= 2 D typical for the pairs' squared distances
+    k = np.ceil(np.sqrt(M[:, :3].max(axis=1) * (1.0 / (16.0 * max(off[0], 1e-9) * typical))))
+    k = np.clip(k, 1, 64).astype(np.intp)
+    seg = np.repeat(np.arange(n), k)
+    h = 1.0 / k[seg]
+    last = np.cumsum(k) - 1
+    s0 = (np.arange(len(seg)) - (last - k + 1)[seg]) * h
+    d = cs.channels(np.concatenate([A[seg] + s0[:, None] * V[seg], B]))
+    d0 = d[: len(seg)]
+    d1 = d[1: len(seg) + 1].copy()
+    d1[last] = d[len(seg):]
+    hL = (0.5 * h)[:, None] * L[seg]
+    hM = (0.125 * h * h)[:, None] * M[seg]
     for _ in range(max_depth + 1):
-        bad = (np.minimum(d0, d1) <= margin)
-        ok[seg[bad]] = False
-        lower = 0.5 * (d0 + d1) - 0.5 * L[seg] * (s1 - s0)
-        open_ = ~bad & (lower <= margin) & ok[seg]
+        dmin = np.minimum(d0, d1)
+        lower = np.maximum(0.5 * (d0 + d1) - hL, np.sqrt(np.maximum(dmin * dmin - hM, 0.0)))
+        open_ = (lower <= need).any(axis=1)
         if not open_.any():
             return ok
-        seg, s0, s1, d0, d1 = seg[open_], s0[open_], s1[open_], d0[open_], d1[open_]
-        sm = 0.5 * (s0 + s1)
-        dm = cs.clearance(A[seg] + sm[:, None] * (B[seg] - A[seg]))
-        seg = np.r_[seg, seg]
-        s0, s1 = np.r_[s0, sm], np.r_[sm, s1]
-        d0, d1 = np.r_[d0, dm], np.r_[dm, d1]
+        bad = open_ & (dmin <= need).any(axis=1)
+        if bad.any():
+            ok[seg[bad]] = False
+            open_ &= ok[seg]
+            if not open_.any():
+                return ok
+        seg, s0, h = seg[open_], s0[open_], 0.5 * h[open_]
+        d0, d1, hL, hM = d0[open_], d1[open_], 0.5 * hL[open_], 0.25 * hM[open_]
+        sm = s0 + h
+        dm = cs.channels(A[seg] + sm[:, None] * V[seg])
+        seg = np.concatenate((seg, seg))
+        s0 = np.concatenate((s0, sm))
+        h = np.concatenate((h, h))
+        hL = np.concatenate((hL, hL))
+        hM = np.concatenate((hM, hM))
+        d0, d1 = np.concatenate((d0, dm)), np.concatenate((dm, d1))
     ok[seg] = False  # could not be proven within max_depth
     return ok
 

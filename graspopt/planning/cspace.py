@@ -8,11 +8,16 @@ about ``theta_i + theta_j = 2 pi``. Padded obstacles: ``O'`` is clearance
 add obstacles per finger (its fingertip disc against the polygon), each
 depending on that finger's angle only.
 
-Lipschitz bound used by certification: fingertip ``i`` moves at ``l_f``
-per radian of ``theta_i``, so along a straight segment with joint
-increments ``v`` every pairwise clearance changes at most
-``l_f (|v_i| + |v_j|)`` per unit of the segment parameter, and an object
-clearance at most ``l_f |v_i|``.
+Bounds used by certification (:meth:`CSpace.bounds`), per *channel*: the
+three fingertip distances ``D_ij`` (centre to centre) and, with objects,
+each fingertip's clearance to them. Fingertip ``i`` moves at ``l_f`` per
+radian of ``theta_i``, so along a straight segment with joint increments
+``v`` a distance ``D_ij`` changes at most ``L = l_f (|v_i| + |v_j|)`` per
+unit of the segment parameter (an object clearance at most ``l_f |v_i|``),
+and its square ``Q = D_ij^2``, a trigonometric polynomial of the
+parameter, has ``Q'' = 2 |D'|^2 + 2 Delta . Delta'' >= -M`` with
+``M = 2 D_max l_f (v_i^2 + v_j^2)`` and ``D_max = |b_i - b_j| + 2 l_f``
+(``Delta = c_i - c_j``), which bounds it below between samples.
 """
 
 from __future__ import annotations
@@ -41,6 +46,9 @@ def self_collision_clearance(hand: MDH, theta: object) -> np.ndarray:
     return _pair_clearances(hand, np.asarray(theta, dtype=float)).min(axis=-1)
 
 
+_NEXT = np.array([1, 2, 0])  # PAIRS as (k, _NEXT[k])
+
+
 @dataclass(frozen=True, eq=False)
 class CSpace:
     """The joint cube with the self-collision obstacle and optional object obstacles.
@@ -60,6 +68,50 @@ class CSpace:
 
         objs = tuple(as_object(o) for o in self.objects)
         object.__setattr__(self, "objects", objs)
+        h = self.hand
+        ax = h.axes
+        d_axes = np.linalg.norm(ax - ax[_NEXT], axis=1)
+        object.__setattr__(self, "_k", (ax[:, 0].copy(), ax[:, 1].copy(), h.beta.copy(),
+                                        float(h.crank_length), 2.0 * float(h.tip_radius),
+                                        d_axes + 2 * h.crank_length))
+        off = np.full(3, 2.0 * float(h.tip_radius))
+        object.__setattr__(self, "_off", np.concatenate([off, np.zeros(3)]) if objs else off)
+
+    def tip_distances(self, theta: np.ndarray) -> np.ndarray:
+        """Fingertip centre distances ``D_01, D_12, D_20`` (m), shape ``(..., 3)``."""
+        ax, ay, beta, lf, _, _ = self._k
+        phi = np.asarray(theta, dtype=float) + beta
+        x = ax + lf * np.cos(phi)
+        y = ay + lf * np.sin(phi)
+        return np.hypot(x - x[..., _NEXT], y - y[..., _NEXT])
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """What each channel of :meth:`channels` must exceed (m): ``2 r_t`` for the
+        fingertip pairs, 0 for the object clearances; shape ``(C,)``."""
+        return self._off
+
+    def channels(self, theta: np.ndarray) -> np.ndarray:
+        """Certification channels at ``theta (..., 3)``, shape ``(..., C)`` (m): the
+        3 fingertip distances, then with objects the 3 fingertips' object clearances;
+        clearance = channel - :attr:`offsets`."""
+        D = self.tip_distances(theta)
+        if not self.objects:
+            return D
+        return np.concatenate([D, self.object_clearance(theta)], axis=-1)
+
+    def bounds(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per channel bounds along segments with joint increments ``v (n, 3)``: the
+        Lipschitz constant of the value and ``M`` with ``(value^2)'' >= -M`` (``inf``
+        for object channels), both ``(n, C)``, per unit segment parameter."""
+        a = np.abs(np.asarray(v, dtype=float))
+        _, _, _, lf, _, dmax = self._k
+        an = a[..., _NEXT]
+        L = lf * (a + an)
+        M = 2 * dmax * lf * (a * a + an * an)
+        if not self.objects:
+            return L, M
+        return np.concatenate([L, lf * a], -1), np.concatenate([M, np.full(a.shape, np.inf)], -1)
 
     @property
     def lower(self) -> np.ndarray:
@@ -86,22 +138,36 @@ class CSpace:
     def clearance(self, theta: object) -> np.ndarray:
         """Smallest clearance over self-collision and object obstacles (m), ``(...)``."""
         theta = np.asarray(theta, dtype=float)
-        d = _pair_clearances(self.hand, theta).min(axis=-1)
+        d = self.tip_distances(theta).min(axis=-1) - self._k[4]
         if self.objects:
             d = np.minimum(d, self.object_clearance(theta).min(axis=-1))
         return d
 
     def lipschitz(self, v: np.ndarray) -> np.ndarray:
         """Bound on |d clearance / d s| along segments with increments ``v`` (..., 3)."""
-        a = np.abs(np.asarray(v, dtype=float))
-        L = np.max(np.stack([a[..., i] + a[..., j] for i, j in PAIRS], -1), axis=-1)
-        if self.objects:
-            L = np.maximum(L, a.max(axis=-1))
-        return self.hand.crank_length * L
+        return self.bounds(np.atleast_2d(v))[0].max(axis=-1).reshape(np.shape(v)[:-1])
 
     def gradient(self, theta: np.ndarray, eps: float = 1e-7) -> np.ndarray:
-        """Gradient of :meth:`clearance` (m/rad) by central differences, ``(..., 3)``."""
+        """Gradient of :meth:`clearance` (m/rad), ``(..., 3)``: analytic (the closest
+        fingertip pair's) without objects, central differences with them."""
         theta = np.asarray(theta, dtype=float)
+        if not self.objects:
+            ax, ay, beta, lf, _, _ = self._k
+            phi = theta + beta
+            c, s_ = np.cos(phi), np.sin(phi)
+            x, y = ax + lf * c, ay + lf * s_
+            dx, dy = x - x[..., _NEXT], y - y[..., _NEXT]
+            D = np.hypot(dx, dy)
+            k = np.argmin(D, axis=-1)[..., None]
+            j = _NEXT[k]
+            pick = lambda a, i: np.take_along_axis(a, i, -1)[..., 0]  # noqa: E731
+            ddx, ddy, Dk = pick(dx, k), pick(dy, k), np.maximum(pick(D, k), 1e-300)
+            gi = lf * (-ddx * pick(s_, k) + ddy * pick(c, k)) / Dk
+            gj = -lf * (-ddx * pick(s_, j) + ddy * pick(c, j)) / Dk
+            g = np.zeros(theta.shape)
+            np.put_along_axis(g, k, gi[..., None], -1)
+            np.put_along_axis(g, j, gj[..., None], -1)
+            return g
         g = np.empty(theta.shape)
         for k in range(3):
             e = np.zeros(3)

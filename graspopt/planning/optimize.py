@@ -16,6 +16,7 @@ the best iterate whose segments are all certified is returned.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..solvers import ConicProblem, solve
 from .certify import certify_segments
@@ -58,6 +59,86 @@ def _cost(W, metric):
     return euclidean_length(W) if metric == "euclidean" else linf_length(W)
 
 
+def _assemble(cs: CSpace, X: np.ndarray, metric: str, tau: float, rho: float):
+    """The convex subproblem around waypoints X (n + 1, 3), as a ConicProblem.
+
+    Variables: the interior waypoints (3 (n - 1), row-major) then one bound ``t_s``
+    per segment; all rows are built as sparse triplets."""
+    n = len(X) - 1
+    m = n - 1
+    nv = 3 * m + n
+    lo, hi = cs.lower, cs.upper
+    col = np.full((n + 1, 3), -1)
+    col[1:-1] = np.arange(3 * m).reshape(m, 3)  # variable of each waypoint coordinate
+    fixed = col < 0
+    r, c, v, rhs = [], [], [], []
+    nrow = 0
+
+    def block(rows, cols, vals, b):
+        nonlocal nrow
+        keep = cols >= 0
+        r.append(rows[keep] + nrow)
+        c.append(cols[keep])
+        v.append(vals[keep])
+        rhs.append(b)
+        nrow += len(b)
+
+    seg = np.arange(n)
+    socs = []
+    if metric == "time":
+        # sign (X_b,k - X_a,k) - t_s <= 0, fixed ends on the right-hand side
+        for sign in (1.0, -1.0):
+            rows = np.arange(3 * n).reshape(n, 3)
+            cb, ca = col[1:], col[:-1]
+            const = sign * (np.where(fixed[1:], X[1:], 0) - np.where(fixed[:-1], X[:-1], 0))
+            block(np.concatenate([rows.ravel(), rows.ravel(), rows.ravel()]),
+                  np.concatenate([cb.ravel(), ca.ravel(), np.repeat(3 * m + seg, 3)]),
+                  np.concatenate([np.full(3 * n, sign), np.full(3 * n, -sign),
+                                  np.full(3 * n, -1.0)]), -const.ravel())
+    # linearised clearances d + g . dW >= tau at interior points and midpoints
+    act = 4 * tau + 2 * rho * 2 * cs.hand.crank_length
+    dP, gP = _pair_terms(cs, X[1:-1])
+    pi, qi = np.nonzero(dP < act)
+    g = gP[pi, qi]  # (k, 3)
+    rows = np.repeat(np.arange(len(pi)), 3)
+    block(rows, col[1 + pi].ravel(), -g.ravel(),
+          dP[pi, qi] - tau - (g * X[1 + pi]).sum(1))
+    dM, gM = _pair_terms(cs, 0.5 * (X[:-1] + X[1:]))
+    si, qi = np.nonzero(dM < act)
+    g = 0.5 * gM[si, qi]
+    rows = np.repeat(np.arange(len(si)), 3)
+    free_a, free_b = ~fixed[si], ~fixed[si + 1]
+    const = dM[si, qi] - tau - (g * X[si] * free_a).sum(1) - (g * X[si + 1] * free_b).sum(1)
+    block(np.concatenate([rows, rows]), np.concatenate([col[si].ravel(), col[si + 1].ravel()]),
+          np.concatenate([-g.ravel(), -g.ravel()]), const)
+    # trust region and joint range
+    idx = np.arange(3 * m)
+    Xi = X[1:-1].ravel()
+    block(idx, idx, np.ones(3 * m), np.minimum(np.tile(hi, m), Xi + rho))
+    block(idx, idx, -np.ones(3 * m), -np.maximum(np.tile(lo, m), Xi - rho))
+    G = sp.csc_matrix((np.concatenate(v), (np.concatenate(r), np.concatenate(c))),
+                      shape=(nrow, nv))
+    if metric == "euclidean":
+        for sgm in range(n):
+            A = np.zeros((4, nv))
+            bb = np.zeros(4)
+            A[0, 3 * m + sgm] = -1.0
+            for k in range(3):
+                if not fixed[sgm + 1, k]:
+                    A[1 + k, col[sgm + 1, k]] -= 1.0
+                else:
+                    bb[1 + k] += X[sgm + 1, k]
+                if not fixed[sgm, k]:
+                    A[1 + k, col[sgm, k]] += 1.0
+                else:
+                    bb[1 + k] -= X[sgm, k]
+            socs.append((A, bb))
+    q_obj = np.zeros(nv)
+    q_obj[3 * m:] = 1.0
+    return ConicProblem.from_blocks(q_obj, ineq=(G, np.concatenate(rhs)), soc=socs,
+                                    name=f"path_{metric}")
+
+
 def optimize_path(cs: CSpace, W, metric: str, tau: float, margin: float, n: int = 48,
                   iters: int = 15, rho: float = 0.4, solver: str | None = None):
     """Sequential convex optimisation of a certified path; returns certified waypoints."""
@@ -69,88 +150,10 @@ def optimize_path(cs: CSpace, W, metric: str, tau: float, margin: float, n: int 
     s = np.r_[0, np.cumsum(seg)]
     q = np.linspace(0, s[-1], n + 1)
     X = np.stack([np.interp(q, s, W[:, k]) for k in range(3)], 1)
-    lo, hi = cs.lower, cs.upper
     cur_cost = _cost(X, metric)
+    m = n - 1
     for _ in range(iters):
-        m = n - 1  # free interior points
-        nv = 3 * m + n  # waypoints, then t_s per segment
-        idx = lambda s_, k: 3 * (s_ - 1) + k  # noqa: E731  (s_ in 1..n-1)
-        rows: list = []
-        rhs: list = []
-
-        def add(coef: dict, b: float, rows=rows, rhs=rhs, nv=nv):
-            r = np.zeros(nv)
-            for key, v in coef.items():
-                r[key] += v
-            rows.append(r)
-            rhs.append(b)
-
-        soc = []
-        for sgm in range(n):
-            a, b = sgm, sgm + 1
-            tcol = 3 * m + sgm
-            if metric == "time":
-                for k in range(3):
-                    for sign in (1.0, -1.0):
-                        coef = {tcol: -1.0}
-                        const = 0.0
-                        if 1 <= b <= m:
-                            coef[idx(b, k)] = coef.get(idx(b, k), 0) + sign
-                        else:
-                            const += sign * X[b, k]
-                        if 1 <= a <= m:
-                            coef[idx(a, k)] = coef.get(idx(a, k), 0) - sign
-                        else:
-                            const -= sign * X[a, k]
-                        add(coef, -const)
-            else:
-                A = np.zeros((4, nv))
-                bb = np.zeros(4)
-                A[0, tcol] = -1.0
-                for k in range(3):
-                    if 1 <= b <= m:
-                        A[1 + k, idx(b, k)] -= 1.0
-                    else:
-                        bb[1 + k] += X[b, k]
-                    if 1 <= a <= m:
-                        A[1 + k, idx(a, k)] += 1.0
-                    else:
-                        bb[1 + k] -= X[a, k]
-                soc.append((A, bb))
-        # linearised clearances at interior points and segment midpoints
-        mids = 0.5 * (X[:-1] + X[1:])
-        dP, gP = _pair_terms(cs, X[1:-1])
-        dM, gM = _pair_terms(cs, mids)
-        act = 4 * tau + 2 * rho * 2 * cs.hand.crank_length
-        for s_ in range(1, n):
-            for q_ in range(dP.shape[1]):
-                if dP[s_ - 1, q_] < act:
-                    g = gP[s_ - 1, q_]
-                    coef = {idx(s_, k): -g[k] for k in range(3)}
-                    add(coef, dP[s_ - 1, q_] - tau - g @ X[s_])
-        for sgm in range(n):
-            for q_ in range(dM.shape[1]):
-                if dM[sgm, q_] < act:
-                    g = 0.5 * gM[sgm, q_]
-                    coef, const = {}, dM[sgm, q_] - tau
-                    for pt in (sgm, sgm + 1):
-                        if 1 <= pt <= m:
-                            for k in range(3):
-                                coef[idx(pt, k)] = coef.get(idx(pt, k), 0) - g[k]
-                            const -= g @ X[pt]
-                        else:
-                            const += 0.0  # fixed end: its term is a constant of zero change
-                    add(coef, const)
-        # trust region and joint range
-        for s_ in range(1, n):
-            for k in range(3):
-                add({idx(s_, k): 1.0}, min(hi[k], X[s_, k] + rho))
-                add({idx(s_, k): -1.0}, -max(lo[k], X[s_, k] - rho))
-        q_obj = np.zeros(nv)
-        q_obj[3 * m:] = 1.0
-        prob = ConicProblem.from_blocks(q_obj, ineq=(np.array(rows), np.array(rhs)), soc=soc,
-                                        name=f"path_{metric}")
-        res = solve(prob, solver=solver)
+        res = solve(_assemble(cs, X, metric, tau, rho), solver=solver)
         if not res.found:
             rho *= 0.5
             if rho < 1e-3:
@@ -165,8 +168,6 @@ def optimize_path(cs: CSpace, W, metric: str, tau: float, margin: float, n: int 
             X, cur_cost = Xn, c
             if certify_segments(cs, X[:-1], X[1:], margin).all() and c < best_cost:
                 best, best_cost = X.copy(), c
-            if abs(cur_cost - c) < 1e-6:
-                pass
         else:
             rho *= 0.5
             if rho < 1e-3:

@@ -26,7 +26,122 @@ from .cspace import CSpace
 from .path import euclidean_length, linf_length
 from .thesis import line_of_sight
 
-__all__ = ["relax", "densify", "via_point"]
+__all__ = ["relax", "densify", "via_point", "shortcut", "tighten", "bisect"]
+
+_COSTS = {"euclidean": lambda d: np.sqrt((d * d).sum(axis=-1)),
+          "time": lambda d: np.abs(d).max(axis=-1)}
+
+
+def _screen(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float, samples: int = 15):
+    """Sampled check (not a proof) that segments ``A[k] -> B[k]`` keep clearance > tau."""
+    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
+    return cs.clearance(A + s * (B - A)).min(axis=0) > tau
+
+
+def shortcut(cs: CSpace, W, metric: str, margin: float, tau: float,
+             max_rounds: int = 8) -> np.ndarray | None:
+    """The shortest certified path through a subsequence of the waypoints (p, 3).
+
+    Chords between non-consecutive waypoints are screened by sampling (clearance
+    above ``tau`` at 15 points); a dynamic programme picks the shortest path in
+    ``metric`` over the screened chords and the consecutive segments; that path's
+    segments, and only those, are then certified above ``margin`` (m). A failed
+    chord is dropped and the programme rerun. Returns a certified path, or None when
+    a consecutive segment itself fails (the input was not certified) or after
+    ``max_rounds`` reruns.
+    """
+    W = np.asarray(W, float)
+    m = len(W)
+    cost = _COSTS[metric]
+    C = np.full((m, m), np.inf)
+    k = np.arange(m - 1)
+    C[k, k + 1] = cost(W[1:] - W[:-1])
+    if m > 2:
+        i, j = np.triu_indices(m, 2)
+        free = _screen(cs, W[i], W[j], tau)
+        i, j = i[free], j[free]
+        C[i, j] = cost(W[j] - W[i])
+    known = np.zeros((m, m), dtype=bool)  # chords already certified
+    for _ in range(max_rounds):
+        best = np.full(m, np.inf)
+        best[0] = 0.0
+        prev = np.zeros(m, dtype=np.intp)
+        for t in range(1, m):
+            v = best[:t] + C[:t, t]
+            prev[t] = int(np.argmin(v))
+            best[t] = v[prev[t]]
+        if not np.isfinite(best[-1]):
+            return None
+        path = [m - 1]
+        while path[-1] != 0:
+            path.append(int(prev[path[-1]]))
+        path = np.array(path[::-1])
+        a, b = path[:-1], path[1:]
+        todo = ~known[a, b]
+        ok = certify_segments(cs, W[a[todo]], W[b[todo]], margin)
+        known[a[todo][ok], b[todo][ok]] = True
+        if ok.all():
+            return W[path]
+        fa, fb = a[todo][~ok], b[todo][~ok]
+        if np.any(fb == fa + 1):
+            return None
+        C[fa, fb] = np.inf
+    return None
+
+
+def bisect(W) -> np.ndarray:
+    """Insert the midpoint of every segment: (p, 3) -> (2p - 1, 3)."""
+    W = np.asarray(W, float)
+    out = np.empty((2 * len(W) - 1, 3))
+    out[0::2] = W
+    out[1::2] = 0.5 * (W[:-1] + W[1:])
+    return out
+
+
+def _local_optimum(a: np.ndarray, w: np.ndarray, b: np.ndarray, metric: str) -> np.ndarray:
+    """For each triple (rows), a point x near w minimising ``c(x - a) + c(b - x)``: the
+    nearest point of the chord ``a b`` (Euclidean); for L-infinity, w clipped into the
+    set where ``|x - a| + |b - x| = |b - a|`` (the dominant joint between its ends, the
+    others within reach of both ends at its pace)."""
+    d = b - a
+    if metric == "euclidean":
+        t = np.clip(((w - a) * d).sum(1) / np.maximum((d * d).sum(1), 1e-300), 0.0, 1.0)
+        return a + t[:, None] * d
+    r = np.arange(len(w))
+    k = np.abs(d).argmax(1)
+    D = np.abs(d)[r, k]
+    xk = np.clip(w[r, k], np.minimum(a[r, k], b[r, k]), np.maximum(a[r, k], b[r, k]))
+    t = np.abs(xk - a[r, k])[:, None]
+    x = np.clip(w, np.maximum(a - t, b - (D[:, None] - t)), np.minimum(a + t, b + (D[:, None] - t)))
+    x[r, k] = xk
+    return x
+
+
+def tighten(cs: CSpace, W, metric: str, tau: float, sweeps: int = 1,
+            steps=(1.0, 0.5, 0.25)) -> np.ndarray:
+    """Block coordinate descent on a path (p, 3): every other interior waypoint moves,
+    all at once, towards the point minimising its two segments' cost
+    (:func:`_local_optimum`), by the largest of ``steps`` whose two segments pass the
+    sampled screen at ``tau`` (m); then the other half. The cost is convex in each
+    waypoint, so every accepted move shortens the path. Not a proof: the caller
+    certifies the result (:func:`shortcut` does)."""
+    W = np.array(W, float)
+    ns = len(steps)
+    for _ in range(sweeps):
+        for parity in (1, 0):
+            idx = np.arange(2 - parity, len(W) - 1, 2)  # odd, then even, interior points
+            if not len(idx):
+                continue
+            X = _local_optimum(W[idx - 1], W[idx], W[idx + 1], metric)
+            C = np.concatenate([W[idx] + f * (X - W[idx]) for f in steps])
+            n = len(C)
+            ok = _screen(cs, np.concatenate([np.tile(W[idx - 1], (ns, 1)), C]),
+                         np.concatenate([C, np.tile(W[idx + 1], (ns, 1))]), tau)
+            ok = (ok[:n] & ok[n:]).reshape(ns, len(idx))
+            has = ok.any(0)
+            pick = C.reshape(ns, len(idx), 3)[np.argmax(ok, 0), np.arange(len(idx))]
+            W[idx[has]] = pick[has]
+    return W
 
 
 def via_point(cs: CSpace, S: np.ndarray, G: np.ndarray, metric: str, margin: float,
