@@ -179,6 +179,7 @@ def run(recompute: bool) -> str:
              "| method | success | median ms (all) | median ms (blocked) | Euclidean / optimum "
              "(median, max, blocked) | L-inf / time optimum (median, max, blocked) | "
              "canonical: Euclidean, L-inf (rad) |", "|---|---|---|---|---|---|---|"]
+    scp: dict = {}
     for name, kw in rows.items():
         t_all, t_bl, re, rl, ok = [], [], [], [], 0
         canon = ("-", "-")
@@ -196,6 +197,7 @@ def run(recompute: bool) -> str:
             t_all.append(dt)
             if blocked[qi]:
                 t_bl.append(dt)
+                scp.setdefault(name, []).append(("SCP" in p.info.get("stage", ""), dt))
                 re.append(p.length / r["euclidean"])
                 rl.append(p.linf_length / r["time"])
             if qi == 0:
@@ -237,11 +239,21 @@ def run(recompute: bool) -> str:
                          f"{max(re):.3f} | {statistics.median(rl):.3f}, {max(rl):.3f} | "
                          f"{canon[0]}, {canon[1]} |")
     c = ref[0]
+    for name in ("default, metric=euclidean", "default, metric=time"):
+        fast = [t for used, t in scp.get(name, []) if not used]
+        slow = [t for used, t in scp.get(name, []) if used]
+        part = f"{len(fast)} of {len(fast) + len(slow)} blocked queries without SCP"
+        if fast:
+            part += f" (median {statistics.median(fast) * 1e3:.2f} ms)"
+        if slow:
+            part += f", {len(slow)} with it (median {statistics.median(slow) * 1e3:.1f} ms)"
+        lines += ["", f"{name}: {part}."]
     lines += ["", f"Times are per-query medians of {REPEATS} runs (RRT* once: it spends its "
               "0.5 s budget), then the median over queries. The default's roadmaps are built "
               f"once per hand and cached: 3,000 Halton nodes with 16 neighbours in "
-              f"{t_road * 1e3:.0f} ms, its all-pairs tables (both metrics) in {t_apsp:.1f} s on "
-              f"first use, and the 24^3 lattice with 26 neighbours (seeds for the time "
+              f"{t_road * 1e3:.0f} ms, its all-pairs tables (both metrics) in {t_apsp:.1f} s "
+              "(built at a roadmap's 8th query in a metric, or by `precompute`; here before "
+              "timing), and the 24^3 lattice with 26 neighbours (seeds for the time "
               f"metric's SCP) in {t_lat * 1e3:.0f} ms; every edge certified."]
     lines += ["", f"Canonical pair references: Euclidean {c['euclidean']:.3f} rad, time "
               f"{c['time']:.3f} rad (straight line: {np.linalg.norm(pairs[0][1] - pairs[0][0]):.3f}"
