@@ -266,7 +266,7 @@ class Object2D:
         A, B = np.vstack(a), np.vstack(b)
         d = B - A
         L2 = (d * d).sum(axis=1)
-        n = np.c_[-d[:, 1], d[:, 0]] / np.sqrt(L2)[:, None]
+        n = np.stack((-d[:, 1], d[:, 0]), axis=1) / np.sqrt(L2)[:, None]
         return Segments(A, d, L2, n, np.concatenate(ring), np.concatenate(nxt))
 
     @cached_property

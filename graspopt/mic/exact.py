@@ -1,5 +1,9 @@
 """The exact maximal inscribed circle of any polygon, holes included.
 
+0. Small polygons (at most :data:`~graspopt.mic.brute.MAX_FEATURES` edges and
+   reflex vertices): every point equidistant from three features is
+   enumerated in closed form (:mod:`.brute`), which is global and exact with
+   no search; steps 1-2 are skipped.
 1. Global search: GEOS's branch-and-bound (``shapely.maximum_inscribed_circle``)
    finds the basin of the largest circle: coarsely for convex polygons (one
    basin), and for non-convex ones at 1e-6 of the size (or 1e-4 of the radius
@@ -33,6 +37,7 @@ import numpy as np
 import shapely
 
 from ..geometry import Object2D
+from .brute import brute_mic
 from .result import GAP_TOL, InscribedCircle, angular_gaps, contacts_at, make_circle
 
 __all__ = ["exact_mic"]
@@ -220,26 +225,31 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         Any valid polygon, holes allowed.
     global_tol : float, optional
         GEOS tolerance of the global search (m); default ``1e-2 * size`` for
-        convex polygons, else ``min(1e-6 * size, 1e-4 * radius)``. The answer
-        is global whenever no other local maximum is within this tolerance.
+        convex polygons, else ``min(1e-6 * size, 1e-4 * radius)``.
+        The answer is global whenever no other local maximum is within this
+        tolerance. Small polygons are enumerated instead (unless this is given).
     prefer : ndarray, shape (2,), optional
         Tie-break point (default: the area centroid).
     """
     L = obj.size
-    if obj.is_convex and global_tol is None:
-        # the clearance of a convex polygon is concave: one basin, a rough start will do
-        gtol = 1e-2 * L
-    elif global_tol is None:
-        # non-convex: several basins can nearly tie (thin walls, twin pockets), so the
-        # global search is as fine as the GEOS baseline: 1e-6 of the size, or 1e-4 of a
-        # coarse radius when that is finer (thin sections)
-        coarse = shapely.maximum_inscribed_circle(obj.polygon, 1e-2 * L).length
-        gtol = min(1e-6 * L, 1e-4 * max(coarse, 1e-12 * L))
+    found = brute_mic(obj) if global_tol is None else None
+    if found is not None:  # small polygon: every candidate enumerated, global and exact
+        (c, r), iters, gtol = found, 0, 0.0
     else:
-        gtol = float(global_tol)
-    line = shapely.maximum_inscribed_circle(obj.polygon, gtol)
-    c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
-    c, r, iters = _slp(obj, c0, rho0=rho0)
+        if obj.is_convex and global_tol is None:
+            # the clearance of a convex polygon is concave: one basin, a rough start will do
+            gtol = 1e-2 * L
+        elif global_tol is None:
+            # non-convex: several basins can nearly tie (thin walls, twin pockets), so the
+            # global search is as fine as the GEOS baseline: 1e-6 of the size, or 1e-4 of
+            # a coarse radius when that is finer (thin sections)
+            coarse = shapely.maximum_inscribed_circle(obj.polygon, 1e-2 * L).length
+            gtol = min(1e-6 * L, 1e-4 * max(coarse, 1e-12 * L))
+        else:
+            gtol = float(global_tol)
+        line = shapely.maximum_inscribed_circle(obj.polygon, gtol)
+        c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
+        c, r, iters = _slp(obj, c0, rho0=rho0)
     contacts = contacts_at(obj, c, r)
     prefer = obj.centroid if prefer is None else np.asarray(prefer, dtype=float)
     ties: list[np.ndarray] = []
@@ -276,7 +286,8 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
                 contacts = contacts_at(obj, c, r)
             ties = others
     return make_circle(c, r, contacts, "exact", ties=ties,
-                       info={"iterations": iters, "global_tol": gtol})
+                       info={"iterations": iters, "global_tol": gtol,
+                             "global": "enumeration" if found is not None else "geos"})
 
 
 def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,

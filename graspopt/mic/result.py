@@ -112,7 +112,7 @@ def angular_gaps(center: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np
     ang = np.arctan2(v[:, 1], v[:, 0])
     order = np.argsort(ang)
     a = ang[order]
-    gaps = np.diff(np.r_[a, a[0] + 2 * np.pi])
+    gaps = np.diff(np.concatenate((a, a[:1] + 2 * np.pi)))
     return order, gaps
 
 
