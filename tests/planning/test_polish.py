@@ -165,3 +165,15 @@ def test_tol_is_validated_and_zero_tol_still_returns_a_path():
         go.plan_path(H, S, G, tol=-1.0)
     p = go.plan_path(H, S, G, tol=0.0)
     assert certify_path(CS, p.waypoints, p.certified_margin)
+
+
+def test_a_larger_margin_is_proven_too():
+    for S, G in BLOCKED[:3]:
+        p = go.plan_path(H, S, G, margin=5e-4)
+        assert p.certified_margin == 5e-4
+        assert certify_path(CS, p.waypoints, 5e-4)
+        s = np.linspace(0, 1, 2001)[:, None]
+        W = p.waypoints
+        dense = min(CS.clearance(a + s * (b - a)).min() for a, b in zip(W[:-1], W[1:],
+                                                                          strict=True))
+        assert dense > 5e-4
