@@ -93,7 +93,8 @@ def _polish(cs: CSpace, W: np.ndarray, metric: str, margin: float, tau0: float, 
                 continue
             Wo = np.asarray(optimize_path(cs, seed, metric, tau0, margin, n=64, iters=40,
                                           rho=0.3))
-            if cost(Wo) < cost(W) - 1e-12:  # optimize_path returns certified paths
+            # the seed itself comes back when no step helps: prove it at this margin
+            if cost(Wo) < cost(W) - 1e-12 and certify_path(cs, Wo, margin):
                 W = Wo
                 info["stage"] = info["stage"].split(" + SCP")[0] + " + SCP"
     info["bound"] = cost(W) / lower  # the length is at most this times the optimum
