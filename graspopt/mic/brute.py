@@ -8,7 +8,8 @@ features, or lies on a slide between two parallel edges whose ends are
 again equidistant from three. So the candidates are the points equidistant
 from every triple of features, in closed form:
 
-- three lines: ``n_i . x - r = n_i . a_i``, a 3x3 linear system;
+- three lines: ``n_i . x - r = n_i . a_i``, a 3x3 linear system (its
+  differences, a 2x2 system for ``x``, by Cramer's rule);
 - with points: each line, and each pair of points (``2 (v_j - v_1) . x =
   |v_j|^2 - |v_1|^2``), is a linear equation in ``(x, y, r)``; two of them
   leave a line of solutions ``z0 + t w``, and ``|x - v_1|^2 = r^2`` is a
@@ -57,7 +58,9 @@ def _layout(E: int, R: int):
 def _line_of_solutions(R: np.ndarray, h: np.ndarray):
     """For two rows per problem ``R (k, 2, 3)``, ``h (k, 2)``: a point z0 and direction w
     of the solution line (w = R0 x R1), and which problems are not degenerate."""
-    w = np.cross(R[:, 0], R[:, 1])
+    p, q = R[:, 0], R[:, 1]
+    w = np.stack([p[:, 1] * q[:, 2] - p[:, 2] * q[:, 1], p[:, 2] * q[:, 0] - p[:, 0] * q[:, 2],
+                  p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0]], axis=1)
     G = np.einsum("kij,klj->kil", R, R)  # R R^T (k, 2, 2)
     det = G[:, 0, 0] * G[:, 1, 1] - G[:, 0, 1] * G[:, 1, 0]
     ok = np.abs(det) > 1e-24 * np.maximum((G * G).sum(axis=(1, 2)), 1e-300)
@@ -92,15 +95,18 @@ def _candidates(n: np.ndarray, a: np.ndarray, P: np.ndarray) -> np.ndarray:
     E, R = len(n), len(P)
     L3, f1, f2, q = _layout(E, R)
     out = []
-    if len(L3):  # three lines: n . x - r = n . a
-        M = np.empty((len(L3), 3, 3))
-        M[..., :2] = n[L3]
-        M[..., 2] = -1.0
-        h = (n[L3] * a[L3]).sum(axis=2)
-        det = np.linalg.det(M)
+    if len(L3):  # three lines n_i . x - r = c_i: differences give a 2x2 system for x
+        c = (n * a).sum(axis=1)
+        i0, i1, i2 = L3.T
+        u, w = n[i1] - n[i0], n[i2] - n[i0]
+        hu, hw = c[i1] - c[i0], c[i2] - c[i0]
+        det = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
         ok = np.abs(det) > 1e-12
-        if ok.any():
-            out.append(np.linalg.solve(M[ok], h[ok][..., None])[..., 0])
+        det = np.where(ok, det, 1.0)
+        x = (hu * w[:, 1] - hw * u[:, 1]) / det
+        y = (u[:, 0] * hw - w[:, 0] * hu) / det
+        r = n[i0, 0] * x + n[i0, 1] * y - c[i0]
+        out.append(np.stack([x, y, r], axis=1)[ok])
     if len(q):  # two linear rows, then |x - v|^2 = r^2 for the first point v
         v = P[q - E]
         # feature rows: a line's own; a point's difference with v

@@ -251,7 +251,6 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
         c, r, iters = _slp(obj, c0, rho0=rho0)
     contacts = contacts_at(obj, c, r)
-    prefer = obj.centroid if prefer is None else np.asarray(prefer, dtype=float)
     ties: list[np.ndarray] = []
     # a circle that can slide: two edge contacts with antiparallel normals bound a gap of pi
     pts = np.array([k.point for k in contacts])
@@ -273,7 +272,8 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
             cands = [c] + ties if len(contacts) >= 3 else ties
             if len(contacts) < 3 and len(ties) == 1:
                 cands = ties
-            dist = [np.hypot(*(q - prefer)) for q in cands]
+            ref = obj.centroid if prefer is None else np.asarray(prefer, dtype=float)
+            dist = [np.hypot(*(q - ref)) for q in cands]
             best = int(np.argmin(dist))
             new_c = cands[best]
             others = [q for j, q in enumerate(cands) if j != best]
