@@ -255,19 +255,28 @@ class Object2D:
     @cached_property
     def segments(self) -> Segments:
         """All boundary edges, interior on their left."""
-        a, b, ring, nxt = [], [], [], []
-        off = 0
-        for k, r in enumerate(self.rings):
-            a.append(r)
-            b.append(_next(r))
-            ring.append(np.full(len(r), k))
-            nxt.append(off + (np.arange(len(r)) + 1) % len(r))
-            off += len(r)
-        A, B = np.vstack(a), np.vstack(b)
-        d = B - A
-        L2 = (d * d).sum(axis=1)
+        if not self.holes:
+            A = self.exterior
+            n_ = len(A)
+            d = _next(A) - A
+            ring = np.zeros(n_, dtype=np.intp)
+            nxt = np.arange(1, n_ + 1)
+            nxt[-1] = 0
+        else:
+            a, b, rings, nxts = [], [], [], []
+            off = 0
+            for k, r in enumerate(self.rings):
+                a.append(r)
+                b.append(_next(r))
+                rings.append(np.full(len(r), k))
+                nxts.append(off + (np.arange(len(r)) + 1) % len(r))
+                off += len(r)
+            A = np.vstack(a)
+            d = np.vstack(b) - A
+            ring, nxt = np.concatenate(rings), np.concatenate(nxts)
+        L2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
         n = np.stack((-d[:, 1], d[:, 0]), axis=1) / np.sqrt(L2)[:, None]
-        return Segments(A, d, L2, n, np.concatenate(ring), np.concatenate(nxt))
+        return Segments(A, d, L2, n, ring, nxt)
 
     @cached_property
     def is_convex(self) -> bool:
@@ -281,9 +290,8 @@ class Object2D:
         for r in self.rings:
             u = r - _prev(r)
             v = _next(u)
-            cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-            out.append(r[cross < 0])
-        return np.vstack(out) if out else np.zeros((0, 2))
+            out.append(r[u[:, 0] * v[:, 1] < u[:, 1] * v[:, 0]])
+        return out[0] if len(out) == 1 else np.vstack(out)
 
     @property
     def n_vertices(self) -> int:

@@ -37,8 +37,8 @@ import numpy as np
 import shapely
 
 from ..geometry import Object2D
-from .brute import brute_mic
 from .result import GAP_TOL, InscribedCircle, angular_gaps, contacts_at, make_circle
+from .search import BNB_EPS, global_search
 
 __all__ = ["exact_mic"]
 
@@ -232,17 +232,19 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         Tie-break point (default: the area centroid).
     """
     L = obj.size
-    found = brute_mic(obj) if global_tol is None else None
-    if found is not None:  # small polygon: every candidate enumerated, global and exact
-        (c, r), iters, gtol = found, 0, 0.0
-    else:
+    c, r, info = global_search(obj) if global_tol is None else (None, np.nan, {})
+    iters, gtol = 0, 0.0
+    if c is None and "start" in info:  # the band was crowded: polish the search's point
+        gtol = BNB_EPS * L
+        c, r, iters = _slp(obj, info.pop("start"), rho0=max(1e3 * gtol, 1e-9 * L))
+    elif c is None:
+        info = {"global": "geos"}
         if obj.is_convex and global_tol is None:
             # the clearance of a convex polygon is concave: one basin, a rough start will do
             gtol = 1e-2 * L
         elif global_tol is None:
-            # non-convex: several basins can nearly tie (thin walls, twin pockets), so the
-            # global search is as fine as the GEOS baseline: 1e-6 of the size, or 1e-4 of
-            # a coarse radius when that is finer (thin sections)
+            # the compiled search ran out of budget: GEOS as fine as the baseline, 1e-6
+            # of the size, or 1e-4 of a coarse radius when that is finer (thin sections)
             coarse = shapely.maximum_inscribed_circle(obj.polygon, 1e-2 * L).length
             gtol = min(1e-6 * L, 1e-4 * max(coarse, 1e-12 * L))
         else:
@@ -253,9 +255,10 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     contacts = contacts_at(obj, c, r)
     ties: list[np.ndarray] = []
     # a circle that can slide: two edge contacts with antiparallel normals bound a gap of pi
-    pts = np.array([k.point for k in contacts])
+    sorted_ = None
     if len(contacts) >= 2:
-        order, gaps = angular_gaps(c, pts)
+        order, gaps = angular_gaps(c, np.array([k.point for k in contacts]))
+        sorted_ = (order, gaps)
         for i in np.flatnonzero(np.abs(gaps - np.pi) <= 1e3 * GAP_TOL):
             a, bb = contacts[order[i]], contacts[order[(i + 1) % len(order)]]
             if a.kind != "edge" or bb.kind != "edge" or a.normal @ bb.normal > -1 + 1e-12:
@@ -284,10 +287,10 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
                 d, _, _ = obj.segments.closest(c)
                 r = float(d.min())
                 contacts = contacts_at(obj, c, r)
+                sorted_ = None
             ties = others
-    return make_circle(c, r, contacts, "exact", ties=ties,
-                       info={"iterations": iters, "global_tol": gtol,
-                             "global": "enumeration" if found is not None else "geos"})
+    info.update(iterations=iters, global_tol=gtol)
+    return make_circle(c, r, contacts, "exact", ties=ties, info=info, sorted_=sorted_)
 
 
 def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,

@@ -143,23 +143,24 @@ def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
     interior = (ti > eps) & (ti < 1 - eps)
     # a contact at a segment end is the vertex shared with the neighbour: one contact
     vid = np.where(ti <= eps, idx, seg.next[idx])
-    out: list[Contact] = []
-    for j in idx[interior]:
-        out.append(Contact(p[j].copy(), seg.normal[j].copy(), "edge"))
-    _, first = np.unique(vid[~interior], return_index=True)
-    for j in idx[~interior][first]:
-        v = center - p[j]
-        out.append(Contact(p[j].copy(), v / np.hypot(*v), "vertex"))
+    out = [Contact(p[j].copy(), seg.normal[j].copy(), "edge") for j in idx[interior]]
+    if not interior.all():
+        _, first = np.unique(vid[~interior], return_index=True)
+        for j in idx[~interior][first]:
+            v = center - p[j]
+            out.append(Contact(p[j].copy(), v / np.hypot(*v), "vertex"))
     return out
 
 
 def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
-                info=None) -> InscribedCircle:
-    """Sort contacts by angle, compute the gaps and the class, and freeze the result."""
+                info=None, sorted_=None) -> InscribedCircle:
+    """Sort contacts by angle, compute the gaps and the class, and freeze the result
+    (``sorted_``: the contacts' :func:`angular_gaps`, when the caller has them)."""
     center = np.asarray(center, dtype=float)
     contacts = list(contacts)
     if contacts:
-        order, gaps = angular_gaps(center, np.array([c.point for c in contacts]))
+        order, gaps = sorted_ if sorted_ is not None else \
+            angular_gaps(center, np.array([c.point for c in contacts]))
         contacts = [contacts[i] for i in order]
         max_gap = float(gaps.max()) if len(contacts) > 1 else 2 * np.pi
     else:

@@ -1,0 +1,356 @@
+"""Compiled kernels of the exact MIC: a branch-and-bound global search and a local
+closed-form solve on the features near its answer (numba, cached on disk).
+
+Coordinates are local (the caller subtracts the bounding-box centre). Segments
+are ``a + t d`` (``t`` in [0, 1]) over all rings, the interior on their left.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import numpy as np
+from numba import njit
+
+SQRT2 = np.sqrt(2.0)
+
+
+@njit(cache=True, fastmath=False)
+def _seg_dist(x, y, ax, ay, dx, dy, l2):
+    wx = x - ax
+    wy = y - ay
+    t = (wx * dx + wy * dy) / l2
+    if t < 0.0:
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    ex = wx - t * dx
+    ey = wy - t * dy
+    return np.sqrt(ex * ex + ey * ey)
+
+
+@njit(cache=True)
+def clearance(x, y, A, D, L2, RS, NX, ALL, tmp):
+    """Signed clearance of a point (m): distance to the boundary, negative outside."""
+    return _nearest(x, y, A, D, L2, RS, NX, ALL, 0, A.shape[0], tmp)
+
+
+@njit(cache=True)
+def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
+    """Signed distance from a point to the listed segments ``buf[off:off + ln]``; the
+    distances go to ``tmp[:ln]``.
+
+    The sign comes from the nearest feature: left of a segment whose closest point is
+    interior, or a reflex vertex (``RS[q]``: segment q starts at a reflex vertex;
+    ``NX[q]``: the segment after q); a point nearest to a convex vertex is outside.
+    """
+    d2 = np.inf
+    qb = -1
+    tb = 0.0
+    for t_ in range(ln):
+        q = buf[off + t_]
+        wx = mx - A[q, 0]
+        wy = my - A[q, 1]
+        t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        ex = wx - t * D[q, 0]
+        ey = wy - t * D[q, 1]
+        v = ex * ex + ey * ey
+        tmp[t_] = v
+        if v < d2:
+            d2, qb, tb = v, q, t
+    d = np.sqrt(d2)
+    if qb < 0:
+        return -np.inf
+    if tb <= 0.0:
+        ins = RS[qb]
+    elif tb >= 1.0:
+        ins = RS[NX[qb]]
+    else:
+        ins = D[qb, 0] * (my - A[qb, 1]) - D[qb, 1] * (mx - A[qb, 0]) > 0.0
+    return d if ins else -d
+
+
+@njit(cache=True)
+def reflex_starts(D, NX):
+    """Whether each segment starts at a reflex vertex (its predecessor turns right)."""
+    E = D.shape[0]
+    out = np.zeros(E, dtype=np.bool_)
+    for q in range(E):
+        n = NX[q]
+        out[n] = D[q, 0] * D[n, 1] - D[q, 1] * D[n, 0] < 0.0
+    return out
+
+
+@njit(cache=True)
+def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
+                     max_cells):
+    """Largest signed clearance over the bounding box to within ``eps`` (m).
+
+    Cells are squares; a cell with centre ``m`` and half-diagonal ``h`` bounds the
+    clearance in it by ``d(m) + h``. Each cell keeps the segments that can be the
+    nearest for a point in it (``dist(s, m) <= d(m) + 2 h``), so deep cells test a few
+    segments only; the sign comes from the nearest feature (no crossing test).
+    Returns the best point and its clearance, an upper bound on the optimum, and the
+    number of cells evaluated; past ``max_cells`` evaluations it stops with the bound
+    reached so far.
+    """
+    E = A.shape[0]
+    cap = 1024
+    cx = np.empty(cap)
+    cy = np.empty(cap)
+    ch = np.empty(cap)  # half side
+    lst_off = np.empty(cap, dtype=np.int64)
+    lst_len = np.empty(cap, dtype=np.int64)
+    buf = np.empty(max(16 * E, 1024), dtype=np.int64)
+    buf[:E] = np.arange(E)
+    used = E
+    ncell = 0
+    best_x, best_y = seed_x, seed_y
+    tmp = np.empty(E)
+    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, 0, E, tmp)
+    evaluated = 1
+    heap = [(0.0, 0)]
+    heap.pop()
+    # the initial cells: squares of the bounding box's smaller side, all segments
+    w = hi_x - lo_x
+    hh = hi_y - lo_y
+    s = min(w, hh)
+    nx = int(np.ceil(w / s))
+    ny = int(np.ceil(hh / s))
+    n0 = nx * ny
+    px = np.empty(n0)
+    py = np.empty(n0)
+    for i in range(nx):
+        for j in range(ny):
+            px[i * ny + j] = lo_x + (i + 0.5) * s
+            py[i * ny + j] = lo_y + (j + 0.5) * s
+    parent = -1
+    while True:
+        # the cells to evaluate now: the initial grid, then the 4 children of a cell
+        if parent < 0:
+            m = n0
+            hs = 0.5 * s
+            off, ln = 0, E
+        else:
+            m = 4
+            hs = 0.5 * ch[parent]
+            off, ln = lst_off[parent], lst_len[parent]
+        hd = hs * SQRT2
+        for k in range(m):
+            if parent < 0:
+                mx, my = px[k], py[k]
+            else:
+                mx = cx[parent] + (hs if k & 1 else -hs)
+                my = cy[parent] + (hs if k & 2 else -hs)
+            ds = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
+            d = abs(ds)
+            evaluated += 1
+            if ds > best:
+                best, best_x, best_y = ds, mx, my
+            if ds + hd <= best + eps:
+                continue
+            lim = d + 2.0 * hd
+            lim2 = lim * lim
+            if used + ln > buf.shape[0]:
+                nb = np.empty(2 * buf.shape[0] + ln, dtype=np.int64)
+                nb[:used] = buf[:used]
+                buf = nb
+            start = used
+            for t in range(ln):
+                if tmp[t] <= lim2:
+                    buf[used] = buf[off + t]
+                    used += 1
+            if ncell >= cap:
+                cap *= 2
+                cx = _grow(cx, cap)
+                cy = _grow(cy, cap)
+                ch = _grow(ch, cap)
+                lst_off = _grow_i(lst_off, cap)
+                lst_len = _grow_i(lst_len, cap)
+            cx[ncell], cy[ncell], ch[ncell] = mx, my, hs
+            lst_off[ncell], lst_len[ncell] = start, used - start
+            heapq.heappush(heap, (-(ds + hd), ncell))
+            ncell += 1
+        # every cell dropped so far had a bound below best + eps (best only grows)
+        if len(heap) == 0:
+            bound = best + eps
+            break
+        negub, parent = heapq.heappop(heap)
+        if -negub <= best + eps or evaluated >= max_cells:
+            bound = max(best + eps, -negub)
+            break
+    return best_x, best_y, best, bound, evaluated
+
+
+@njit(cache=True)
+def _grow(a, cap):
+    b = np.empty(cap)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _grow_b(a, cap):
+    b = np.zeros(cap, dtype=np.bool_)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _grow_i(a, cap):
+    b = np.empty(cap, dtype=np.int64)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _feature_row(f, ns, N, C, V, vx, vy):
+    """Linear row (gx, gy, gr) and right-hand side of feature ``f`` against the point
+    ``v``: a line's own equation ``n . x - r = c``, or a point's difference with v."""
+    if f < ns:
+        return N[f, 0], N[f, 1], -1.0, C[f]
+    px, py = V[f - ns, 0], V[f - ns, 1]
+    return 2.0 * (px - vx), 2.0 * (py - vy), 0.0, px * px + py * py - vx * vx - vy * vy
+
+
+@njit(cache=True)
+def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
+    """The best point equidistant from three features near ``(x0, y0)``.
+
+    Features: the segments within ``d0 + band`` of the point (as lines) and the reflex
+    vertices ``P`` as near. Every triple's equidistant points are computed in closed
+    form; those with a radius above ``d0`` (less 1e-9 relative) and no band feature
+    closer are scored by their true signed clearance. Returns the best point, its
+    clearance and the number of features; the clearance is ``-inf`` when nothing beat
+    ``d0`` or there were more than ``max_features`` features (nothing was solved).
+    Candidates outside ``box`` (xmin, ymin, xmax, ymax) or with a radius above half its
+    smaller side cannot be inscribed centres and are skipped.
+    """
+    rmax = 0.5 * min(box[2] - box[0], box[3] - box[1]) * (1 + 1e-9)
+    E = A.shape[0]
+    lim = d0 + band
+    si = np.empty(E, dtype=np.int64)
+    ns = 0
+    for q in range(E):
+        if _seg_dist(x0, y0, A[q, 0], A[q, 1], D[q, 0], D[q, 1], L2[q]) <= lim:
+            si[ns] = q
+            ns += 1
+    vi = np.empty(P.shape[0], dtype=np.int64)
+    nv = 0
+    for q in range(P.shape[0]):
+        ex, ey = P[q, 0] - x0, P[q, 1] - y0
+        if np.sqrt(ex * ex + ey * ey) <= lim:
+            vi[nv] = q
+            nv += 1
+    nf = ns + nv
+    ALL = np.arange(E)
+    tmp = np.empty(E)
+    bx, by = x0, y0
+    best = d0 - 1e-9 * abs(d0) if np.isfinite(d0) else -np.inf  # the centre's own r >= d0
+    found = False
+    if nf < 2 or nf > max_features:
+        return bx, by, -np.inf, nf
+    Nl = np.empty((ns, 2))
+    Cl = np.empty(ns)
+    for t in range(ns):
+        q = si[t]
+        ln = np.sqrt(L2[q])
+        Nl[t, 0], Nl[t, 1] = -D[q, 1] / ln, D[q, 0] / ln
+        Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
+    Vl = np.empty((nv, 2))
+    for t in range(nv):
+        Vl[t, 0], Vl[t, 1] = P[vi[t], 0], P[vi[t], 1]
+    for i in range(nf):
+        for j in range(i + 1, nf):
+            for k in range(j + 1, nf):
+                npts = (i >= ns) + (j >= ns) + (k >= ns)
+                if npts == 0:
+                    ux, uy = Nl[j, 0] - Nl[i, 0], Nl[j, 1] - Nl[i, 1]
+                    wx, wy = Nl[k, 0] - Nl[i, 0], Nl[k, 1] - Nl[i, 1]
+                    hu, hw = Cl[j] - Cl[i], Cl[k] - Cl[i]
+                    det = ux * wy - uy * wx
+                    if abs(det) <= 1e-12:
+                        continue
+                    x = (hu * wy - hw * uy) / det
+                    y = (ux * hw - wx * hu) / det
+                    r = Nl[i, 0] * x + Nl[i, 1] * y - Cl[i]
+                    if r > best and r <= rmax and box[0] <= x <= box[2] and \
+                            box[1] <= y <= box[3] and _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
+                        dsg = clearance(x, y, A, D, L2, RS, NX, ALL, tmp)
+                        if dsg > best:
+                            bx, by, best, found = x, y, dsg, True
+                    continue
+                # the first point gives the quadratic; the other two give linear rows
+                if i >= ns:
+                    v, f1, f2 = i, j, k
+                elif j >= ns:
+                    v, f1, f2 = j, i, k
+                else:
+                    v, f1, f2 = k, i, j
+                vx, vy = Vl[v - ns, 0], Vl[v - ns, 1]
+                a0, a1, a2, h0 = _feature_row(f1, ns, Nl, Cl, Vl, vx, vy)
+                b0, b1, b2, h1 = _feature_row(f2, ns, Nl, Cl, Vl, vx, vy)
+                w0 = a1 * b2 - a2 * b1
+                w1 = a2 * b0 - a0 * b2
+                w2 = a0 * b1 - a1 * b0
+                g00 = a0 * a0 + a1 * a1 + a2 * a2
+                g01 = a0 * b0 + a1 * b1 + a2 * b2
+                g11 = b0 * b0 + b1 * b1 + b2 * b2
+                det = g00 * g11 - g01 * g01
+                if abs(det) <= 1e-24 * (g00 * g11 + 1e-300):
+                    continue
+                y0_ = (g11 * h0 - g01 * h1) / det
+                y1_ = (g00 * h1 - g01 * h0) / det
+                z0 = a0 * y0_ + b0 * y1_
+                z1 = a1 * y0_ + b1 * y1_
+                z2 = a2 * y0_ + b2 * y1_
+                dx, dy = z0 - vx, z1 - vy
+                qa = w0 * w0 + w1 * w1 - w2 * w2
+                qb = 2.0 * (dx * w0 + dy * w1 - z2 * w2)
+                qc = dx * dx + dy * dy - z2 * z2
+                disc = qb * qb - 4.0 * qa * qc
+                if disc < 0.0:
+                    continue
+                sq = np.sqrt(disc)
+                qq = -0.5 * (qb + (sq if qb >= 0 else -sq))
+                for root in range(2):
+                    if root == 0:
+                        if abs(qa) > 1e-300:
+                            tt = qq / qa
+                        elif abs(qb) > 1e-300:
+                            tt = -qc / qb
+                        else:
+                            continue
+                    else:
+                        if abs(qq) > 1e-300:
+                            tt = qc / qq
+                        else:
+                            continue
+                    x = z0 + tt * w0
+                    y = z1 + tt * w1
+                    r = z2 + tt * w2
+                    if r > best and r <= rmax and box[0] <= x <= box[2] and \
+                            box[1] <= y <= box[3] and _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
+                        dsg = clearance(x, y, A, D, L2, RS, NX, ALL, tmp)
+                        if dsg > best:
+                            bx, by, best, found = x, y, dsg, True
+    return bx, by, (best if found else -np.inf), nf
+
+
+@njit(cache=True)
+def _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
+    """No band feature is closer than r (a cheap necessary test before the full one)."""
+    tol = 1e-9 * abs(r)
+    for t in range(ns):
+        q = si[t]
+        if _seg_dist(x, y, A[q, 0], A[q, 1], D[q, 0], D[q, 1], L2[q]) < r - tol:
+            return False
+    for t in range(nv):
+        ex, ey = x - Vl[t, 0], y - Vl[t, 1]
+        if np.sqrt(ex * ex + ey * ey) < r - tol:
+            return False
+    return True

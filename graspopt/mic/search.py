@@ -1,0 +1,80 @@
+"""The global search of the exact MIC, compiled: enumeration or branch and bound.
+
+- Small polygons (at most :data:`MAX_ENUMERATED` edges and reflex vertices):
+  every point equidistant from three features is computed in closed form and
+  scored by its true clearance; the best is the MIC, with no tolerance.
+- Non-convex polygons: a branch and bound over squares of the bounding box
+  (:func:`._kernels.branch_and_bound`) to ``BNB_EPS`` of the size, which also
+  proves an upper bound on the radius; then the features within a band of its
+  answer are enumerated the same way (:func:`._kernels.local_solve`), which
+  gives the exact equidistant point. A band too narrow to hold the contacts
+  (nothing beats the search's point) is widened; one too crowded (a smooth
+  boundary, more than ``MAX_LOCAL`` features) leaves the polish to the caller.
+
+Convex polygons are left to the caller: their clearance is concave, a coarse
+start and the exact local solve suffice, and a branch and bound spends many
+cells on their flat maxima.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry import Object2D
+from . import _kernels as K
+
+__all__ = ["global_search", "MAX_ENUMERATED"]
+
+#: Polygons with at most this many features (edges + reflex vertices) are enumerated.
+MAX_ENUMERATED = 24
+#: Branch-and-bound tolerance, relative to the size.
+BNB_EPS = 1e-8
+#: At most this many features in the local band.
+MAX_LOCAL = 48
+#: Cell budget of the branch and bound (past it, the caller falls back to GEOS).
+MAX_CELLS = 200_000
+
+
+def _arrays(obj: Object2D):
+    seg = obj.segments
+    o = 0.5 * (obj.bounds[:2] + obj.bounds[2:])
+    A = np.ascontiguousarray(seg.a - o)
+    D = np.ascontiguousarray(seg.d)
+    NX = np.ascontiguousarray(seg.next)
+    P = np.ascontiguousarray(obj.reflex_vertices - o).reshape(-1, 2)
+    return o, A, D, np.ascontiguousarray(seg.length2), K.reflex_starts(D, NX), NX, P
+
+
+def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
+    """The exact MIC centre (m), radius (m) and a record (``info["global"]``).
+
+    The centre is None when the caller's own route should run: convex polygons
+    beyond enumeration, a branch and bound out of budget, or a local band too
+    crowded to enumerate (then ``info["start"]`` holds the search's point, within
+    ``BNB_EPS`` of the optimum in radius, for the caller's local solve).
+    """
+    o, A, D, L2, RS, NX, P = _arrays(obj)
+    nf = len(A) + len(P)
+    L = obj.size
+    b = obj.bounds - np.concatenate([o, o])
+    if nf <= MAX_ENUMERATED:
+        x, y, r, _ = K.local_solve(A, D, L2, RS, NX, P, 0.0, 0.0, 0.0, np.inf, nf, b)
+        if np.isfinite(r) and r > 0:
+            return np.array([x, y]) + o, float(r), {"global": "enumeration"}
+    if obj.is_convex:
+        return None, np.nan, {}
+    x0, y0, d0, bound, cells = K.branch_and_bound(A, D, L2, RS, NX, b[0], b[1], b[2], b[3],
+                                                  0.0, 0.0, BNB_EPS * L, MAX_CELLS)
+    info = {"global": "branch-and-bound", "cells": int(cells), "radius_bound": float(bound)}
+    if bound - d0 > 1e-6 * L or not d0 > 0:
+        return None, np.nan, {}  # out of budget before the GEOS baseline's precision
+    band = 1e-4 * L
+    while band <= L:
+        x, y, r, k = K.local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, MAX_LOCAL, b)
+        if np.isfinite(r):
+            return np.array([x, y]) + o, float(r), info
+        if k > MAX_LOCAL:
+            break
+        band *= 10.0
+    info["start"] = np.array([x0, y0]) + o
+    return None, float(d0), info

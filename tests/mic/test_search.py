@@ -1,0 +1,111 @@
+"""The compiled global search of the exact MIC against independent routes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+import graspopt as go
+from graspopt.mic import _kernels as K
+from graspopt.mic import search
+from graspopt.mic.brute import brute_mic
+from graspopt.mic.exact import exact_mic
+
+RNG = np.random.default_rng(21)
+
+
+def _star(n, seed, hole=False, noise=0.3):
+    rng = np.random.default_rng(seed)
+    a = np.sort(rng.uniform(0, 2 * np.pi, n))
+    r = 0.04 * (1 + noise * rng.uniform(-1, 1, n))
+    ext = np.c_[r * np.cos(a), r * np.sin(a)] + rng.normal(0, 0.5, 2)
+    if not hole:
+        return ext
+    c = ext.mean(axis=0) + rng.normal(0, 0.004, 2)
+    t = np.linspace(0, 2 * np.pi, int(rng.integers(3, 9)), endpoint=False)
+    return {"exterior": ext.tolist(),
+            "holes": [(c + 0.008 * np.c_[np.cos(t), np.sin(t)]).tolist()]}
+
+
+def _objects(k, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < k:
+        n = int(rng.integers(12, 400))
+        try:
+            out.append(go.as_object(_star(n, int(rng.integers(1 << 30)), hole=rng.random() < 0.3,
+                                          noise=rng.uniform(0.05, 0.45))))
+        except go.InvalidObjectError:
+            continue
+    return out
+
+
+OBJS = _objects(60, 3)
+
+
+def test_signed_clearance_kernel_matches_shapely():
+    """The nearest-feature sign rule against shapely's point-in-polygon and distance."""
+    for o in OBJS[:20]:
+        o_, A, D, L2, RS, NX, _ = search._arrays(o)
+        lo, hi = o.bounds[:2] - o_, o.bounds[2:] - o_
+        pts = RNG.uniform(lo - 0.01, hi + 0.01, (300, 2))
+        ALL, tmp = np.arange(len(A)), np.empty(len(A))
+        got = np.array([K.clearance(x, y, A, D, L2, RS, NX, ALL, tmp) for x, y in pts])
+        P = pts + o_
+        ref = shapely.distance(o.polygon.exterior, shapely.points(P))
+        for h in o.polygon.interiors:
+            ref = np.minimum(ref, shapely.distance(h, shapely.points(P)))
+        inside = shapely.contains_xy(o.polygon, P[:, 0], P[:, 1])
+        np.testing.assert_allclose(np.abs(got), ref, rtol=1e-12, atol=1e-15)
+        clear = ref > 1e-9 * o.size
+        assert np.array_equal((got > 0)[clear], inside[clear])
+
+
+def test_branch_and_bound_route_matches_the_geos_seeded_solve():
+    routes = set()
+    for o in OBJS:
+        m = exact_mic(o)
+        routes.add(m.info["global"])
+        ref = exact_mic(o, global_tol=1e-7 * o.size)  # GEOS basin search + SLP
+        assert m.radius >= ref.radius * (1 - 1e-12)
+        assert m.radius == pytest.approx(ref.radius, rel=1e-12)
+        assert float(o.segments.closest(m.center)[0].min()) == pytest.approx(m.radius, rel=1e-13)
+        assert o.contains(m.center[None])[0]
+        if "radius_bound" in m.info:  # the search proves an upper bound on the radius
+            assert m.radius <= m.info["radius_bound"] * (1 + 1e-12)
+            assert m.info["radius_bound"] - m.radius <= 1e-6 * o.size
+    assert "branch-and-bound" in routes
+
+
+def test_enumeration_route_matches_the_numpy_enumeration():
+    rng = np.random.default_rng(8)
+    done = 0
+    while done < 80:
+        n = int(rng.integers(3, 15))
+        try:
+            o = go.as_object(_star(n, int(rng.integers(1 << 30)), noise=rng.uniform(0, 0.5)))
+        except go.InvalidObjectError:
+            continue
+        if len(o.segments.a) + len(o.reflex_vertices) > search.MAX_ENUMERATED:
+            continue
+        m = exact_mic(o)
+        assert m.info["global"] == "enumeration"
+        found = brute_mic(o)
+        if found is not None:  # the numpy enumeration stops at 16 features
+            assert m.radius == pytest.approx(found[1], rel=1e-12)
+        done += 1
+
+
+def test_fallbacks_out_of_budget_and_crowded_bands(monkeypatch):
+    o = OBJS[0]
+    ref = exact_mic(o, global_tol=1e-7 * o.size)
+    monkeypatch.setattr(search, "MAX_ENUMERATED", 0)
+    monkeypatch.setattr(search, "MAX_LOCAL", 2)  # every band too crowded: SLP from the point
+    m = exact_mic(o)
+    assert m.info["global"] == "branch-and-bound" and m.info["iterations"] > 0
+    assert m.radius == pytest.approx(ref.radius, rel=1e-12)
+    monkeypatch.setattr(search, "MAX_CELLS", 5)  # out of budget: GEOS at the baseline's 1e-6
+    m = exact_mic(o)
+    assert m.info["global"] == "geos"
+    assert m.radius == pytest.approx(ref.radius, rel=1e-12)
