@@ -67,8 +67,10 @@ def exact_self_error(verts):
 def run(reps: int, sizes=(10, 100, 1000, 10000)) -> str:
     out = ["# MIC methods: time and accuracy, ratios to GEOS at 1e-6", "",
            f"python {platform.python_version()}, numpy {np.__version__}, shapely "
-           f"{shapely.__version__} (GEOS {shapely.geos_version_string}); median of {reps} runs "
-           "per cell, routes interleaved; times from a vertex array, validation included.", ""]
+           f"{shapely.__version__} (GEOS {shapely.geos_version_string}); per cell the median "
+           f"of {reps} batches (each of max(1, 2000 / n) back-to-back calls, the mean), routes "
+           "interleaved batch by batch after one warm-up call each; times from a vertex "
+           "array, validation included.", ""]
     for family, gen in (("noisy star", noisy_star), ("convex", convex)):
         out += [f"## {family}", "",
                 "| n | route | median ms | time / geos 1e-6 | radius / exact - 1 | contacts |",
@@ -80,12 +82,14 @@ def run(reps: int, sizes=(10, 100, 1000, 10000)) -> str:
                       if not (k.startswith("lp") and family != "convex")
                       and not (k.startswith("lp") and n > 1000)}
             times = {k: [] for k in routes}
-            radius = {}
+            radius = {k: f(verts) for k, f in routes.items()}  # warm-up (and JIT load)
+            batch = max(1, int(2000 / n))  # back-to-back calls per timed batch
             for _ in range(reps):
                 for k, f in routes.items():
                     t0 = time.perf_counter()
-                    radius[k] = f(verts)
-                    times[k].append(time.perf_counter() - t0)
+                    for _ in range(batch):
+                        f(verts)
+                    times[k].append((time.perf_counter() - t0) / batch)
             med = {k: statistics.median(v) * 1e3 for k, v in times.items()}
             for k in routes:
                 rel = radius[k] / m.radius - 1

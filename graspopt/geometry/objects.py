@@ -18,12 +18,15 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
+from ._simple import ring_is_simple
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
 #: Relative tolerance (to the object's size) for merging vertices and
 #: dropping collinear ones.
 REL_TOL = 1e-12
+#: Hole-free rings of at least this many vertices are checked by the compiled test.
+FAST_SIMPLE_MIN = 256
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,8 @@ class Segments:
         Ring index of each segment (0 the exterior, ``k`` the k-th hole).
     next : ndarray of int, shape (E,)
         Index of the segment that starts where each one ends.
+    reflex_start : ndarray of bool, shape (E,)
+        Whether each segment starts at a reflex vertex (interior angle above pi).
     """
 
     a: np.ndarray
@@ -52,6 +57,7 @@ class Segments:
     normal: np.ndarray
     ring: np.ndarray
     next: np.ndarray
+    reflex_start: np.ndarray
 
     def closest(self, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Distances, closest points and segment parameters from a point.
@@ -180,23 +186,30 @@ class Object2D:
 
     def __post_init__(self) -> None:
         ext = normalize_ring(self.exterior, "exterior")
-        span = ext.max(axis=0) - ext.min(axis=0)
-        size = float(np.hypot(*span))
-        if _signed_area(ext) < 0:
+        lo, hi = ext.min(axis=0), ext.max(axis=0)
+        size = float(np.hypot(hi[0] - lo[0], hi[1] - lo[1]))
+        area = _signed_area(ext)
+        if area < 0:
             ext = ext[::-1].copy()
+            area = -area
         holes = []
         for k, h in enumerate(self.holes):
             hh = normalize_ring(h, f"hole {k}", scale=size)
-            if _signed_area(hh) > 0:
+            ha = _signed_area(hh)
+            if ha > 0:
                 hh = hh[::-1].copy()
             holes.append(hh)
+            area -= abs(ha)
         ext.setflags(write=False)
         for h in holes:
             h.setflags(write=False)
         object.__setattr__(self, "exterior", ext)
         object.__setattr__(self, "holes", tuple(holes))
-        poly = self.polygon
-        if not poly.is_valid:
+        # large hole-free rings: a compiled one-sided simplicity test first (shapely's
+        # validity check takes 50 ms on a spiky 10^4-vertex ring); GEOS decides the rest
+        fast = not holes and len(ext) >= FAST_SIMPLE_MIN and ring_is_simple(ext)
+        if not fast and not self.polygon.is_valid:
+            poly = self.polygon
             why = explain_validity(poly)
             kind = "self-intersection" if "intersection" in why.lower() else "invalid polygon"
             if "hole" in why.lower() and "outside" in why.lower():
@@ -207,11 +220,14 @@ class Object2D:
             elif "self-intersection" in why.lower() and holes:
                 kind = "self-intersection or overlapping rings"
             raise InvalidObjectError(f"{kind}: {why}")
-        area = _signed_area(ext) + sum(_signed_area(h) for h in holes)
         if not area > 1e-9 * size * size:
             raise InvalidObjectError(
                 f"zero or near-zero area ({area:.3g} m^2 for a size of {size:.3g} m)"
             )
+        # what validation computed anyway, for the cached properties below
+        object.__setattr__(self, "bounds", np.array([lo[0], lo[1], hi[0], hi[1]]))
+        object.__setattr__(self, "size", size)
+        object.__setattr__(self, "area", float(area))
 
     # ------------------------------------------------------------- properties
     @cached_property
@@ -276,7 +292,11 @@ class Object2D:
             ring, nxt = np.concatenate(rings), np.concatenate(nxts)
         L2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
         n = np.stack((-d[:, 1], d[:, 0]), axis=1) / np.sqrt(L2)[:, None]
-        return Segments(A, d, L2, n, ring, nxt)
+        prev = np.empty_like(nxt)
+        prev[nxt] = np.arange(len(nxt))
+        dp = d[prev]
+        reflex = dp[:, 0] * d[:, 1] < dp[:, 1] * d[:, 0]  # the boundary turns right
+        return Segments(A, d, L2, n, ring, nxt, reflex)
 
     @cached_property
     def is_convex(self) -> bool:
@@ -286,12 +306,8 @@ class Object2D:
     @cached_property
     def reflex_vertices(self) -> np.ndarray:
         """Vertices where the interior angle exceeds pi, shape (R, 2) (m)."""
-        out = []
-        for r in self.rings:
-            u = r - _prev(r)
-            v = _next(u)
-            out.append(r[u[:, 0] * v[:, 1] < u[:, 1] * v[:, 0]])
-        return out[0] if len(out) == 1 else np.vstack(out)
+        seg = self.segments
+        return seg.a[seg.reflex_start]
 
     @property
     def n_vertices(self) -> int:

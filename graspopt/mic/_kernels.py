@@ -75,17 +75,6 @@ def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
 
 
 @njit(cache=True)
-def reflex_starts(D, NX):
-    """Whether each segment starts at a reflex vertex (its predecessor turns right)."""
-    E = D.shape[0]
-    out = np.zeros(E, dtype=np.bool_)
-    for q in range(E):
-        n = NX[q]
-        out[n] = D[q, 0] * D[n, 1] - D[q, 1] * D[n, 0] < 0.0
-    return out
-
-
-@njit(cache=True)
 def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
                      max_cells):
     """Largest signed clearance over the bounding box to within ``eps`` (m).
@@ -223,8 +212,10 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
 
     Features: the segments within ``d0 + band`` of the point (as lines) and the reflex
     vertices ``P`` as near. Every triple's equidistant points are computed in closed
-    form; those with a radius above ``d0`` (less 1e-9 relative) and no band feature
-    closer are scored by their true signed clearance. Returns the best point, its
+    form; those within ``band / 2`` of the point, with a radius between ``d0`` (less
+    1e-9 relative) and ``d0 + band / 2`` and no band feature closer, are scored by
+    their signed clearance (which the band decides there), by decreasing radius until
+    a radius falls below the best clearance. Returns the best point, its
     clearance and the number of features; the clearance is ``-inf`` when nothing beat
     ``d0`` or there were more than ``max_features`` features (nothing was solved).
     Candidates outside ``box`` (xmin, ymin, xmax, ymax) or with a radius above half its
@@ -247,13 +238,18 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
             vi[nv] = q
             nv += 1
     nf = ns + nv
-    ALL = np.arange(E)
     tmp = np.empty(E)
     bx, by = x0, y0
     best = d0 - 1e-9 * abs(d0) if np.isfinite(d0) else -np.inf  # the centre's own r >= d0
     found = False
     if nf < 2 or nf > max_features:
         return bx, by, -np.inf, nf
+    cand = np.empty((64, 3))
+    nc = 0
+    # a candidate within band / 2 of the start with r <= d0 + band / 2 has every feature
+    # nearer than r inside the band: the band alone decides its clearance
+    reach2 = (0.5 * band) ** 2
+    rcap = min(rmax, d0 + 0.5 * band)
     Nl = np.empty((ns, 2))
     Cl = np.empty(ns)
     for t in range(ns):
@@ -278,11 +274,13 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
                     x = (hu * wy - hw * uy) / det
                     y = (ux * hw - wx * hu) / det
                     r = Nl[i, 0] * x + Nl[i, 1] * y - Cl[i]
-                    if r > best and r <= rmax and box[0] <= x <= box[2] and \
-                            box[1] <= y <= box[3] and _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
-                        dsg = clearance(x, y, A, D, L2, RS, NX, ALL, tmp)
-                        if dsg > best:
-                            bx, by, best, found = x, y, dsg, True
+                    if r > best and r <= rcap and (x - x0) ** 2 + (y - y0) ** 2 <= reach2 and \
+                            box[0] <= x <= box[2] and box[1] <= y <= box[3] and \
+                            _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
+                        if nc == cand.shape[0]:
+                            cand = _grow2(cand)
+                        cand[nc, 0], cand[nc, 1], cand[nc, 2] = x, y, r
+                        nc += 1
                     continue
                 # the first point gives the quadratic; the other two give linear rows
                 if i >= ns:
@@ -333,12 +331,31 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
                     x = z0 + tt * w0
                     y = z1 + tt * w1
                     r = z2 + tt * w2
-                    if r > best and r <= rmax and box[0] <= x <= box[2] and \
-                            box[1] <= y <= box[3] and _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
-                        dsg = clearance(x, y, A, D, L2, RS, NX, ALL, tmp)
-                        if dsg > best:
-                            bx, by, best, found = x, y, dsg, True
+                    if r > best and r <= rcap and (x - x0) ** 2 + (y - y0) ** 2 <= reach2 and \
+                            box[0] <= x <= box[2] and box[1] <= y <= box[3] and \
+                            _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
+                        if nc == cand.shape[0]:
+                            cand = _grow2(cand)
+                        cand[nc, 0], cand[nc, 1], cand[nc, 2] = x, y, r
+                        nc += 1
+    # by decreasing radius: the optimum's own candidate has clearance = its radius, so
+    # once a radius falls below the best clearance found, nothing later can beat it
+    order = np.argsort(-cand[:nc, 2])
+    for t in range(nc):
+        x, y, r = cand[order[t], 0], cand[order[t], 1], cand[order[t], 2]
+        if r < best:
+            break
+        dsg = _nearest(x, y, A, D, L2, RS, NX, si, 0, ns, tmp)
+        if dsg > best:
+            bx, by, best, found = x, y, dsg, True
     return bx, by, (best if found else -np.inf), nf
+
+
+@njit(cache=True)
+def _grow2(a):
+    b = np.empty((2 * a.shape[0], a.shape[1]))
+    b[: a.shape[0]] = a
+    return b
 
 
 @njit(cache=True)

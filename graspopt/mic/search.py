@@ -42,7 +42,7 @@ def _arrays(obj: Object2D):
     D = np.ascontiguousarray(seg.d)
     NX = np.ascontiguousarray(seg.next)
     P = np.ascontiguousarray(obj.reflex_vertices - o).reshape(-1, 2)
-    return o, A, D, np.ascontiguousarray(seg.length2), K.reflex_starts(D, NX), NX, P
+    return o, A, D, np.ascontiguousarray(seg.length2), seg.reflex_start, NX, P
 
 
 def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:

@@ -1,0 +1,126 @@
+"""A compiled, conservative test that a ring is simple (no self-intersection).
+
+Segments are registered in the cells of a uniform grid that they pass through
+(column by column, padded), and pairs sharing a cell are tested with
+orientation predicates. The answer is one-sided: True means every pair was
+decided with a margin (no two non-adjacent edges meet, adjacent edges share
+only their vertex); False means an intersection *or* a case too close to call,
+and the caller then asks GEOS, which also explains what is wrong.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _orient(ax, ay, bx, by, cx, cy):
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+@njit(cache=True)
+def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, k):
+    """Append the grid cells the segment passes through (padded) to out[k:]."""
+    xa, xb = min(x0, x1), max(x0, x1)
+    c0 = max(0, min(G - 1, int((xa - pad - lox) / cw)))
+    c1 = max(0, min(G - 1, int((xb + pad - lox) / cw)))
+    for c in range(c0, c1 + 1):
+        # the segment's y-range over this column's x-range
+        sx0 = max(xa, lox + c * cw)
+        sx1 = min(xb, lox + (c + 1) * cw)
+        if x1 != x0:
+            ya = y0 + (sx0 - x0) / (x1 - x0) * (y1 - y0)
+            yb = y0 + (sx1 - x0) / (x1 - x0) * (y1 - y0)
+        else:
+            ya, yb = y0, y1
+        lo_y, hi_y = min(ya, yb), max(ya, yb)
+        r0 = max(0, min(G - 1, int((lo_y - pad - loy) / ch)))
+        r1 = max(0, min(G - 1, int((hi_y + pad - loy) / ch)))
+        for r in range(r0, r1 + 1):
+            if out is not None:
+                out[k] = c * G + r
+            k += 1
+    return k
+
+
+@njit(cache=True)
+def ring_is_simple(V: np.ndarray, rel_tol: float = 1e-10, grid: float = 1.0) -> bool:
+    """Whether the closed ring ``V (n, 2)`` is certainly simple (see the module doc)."""
+    n = V.shape[0]
+    if n < 3:
+        return False
+    lox, loy = V[:, 0].min(), V[:, 1].min()
+    w = V[:, 0].max() - lox
+    h = V[:, 1].max() - loy
+    size = np.sqrt(w * w + h * h)
+    if not size > 0:
+        return False
+    G = max(1, int(grid * np.sqrt(n)))
+    cw = max(w, 1e-300) / G * (1 + 1e-12)
+    ch = max(h, 1e-300) / G * (1 + 1e-12)
+    pad = 1e-9 * size
+    # two passes: count the registrations per cell, then fill them (CSR by cell)
+    count = np.zeros(G * G + 1, dtype=np.int64)
+    buf = np.empty(4 * G + 8, dtype=np.int64)
+    for i in range(n):
+        j = (i + 1) % n
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, None, 0)
+        if m > buf.shape[0]:
+            buf = np.empty(2 * m, dtype=np.int64)
+        _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, 0)
+        for t in range(m):
+            count[buf[t] + 1] += 1
+    for c in range(G * G):
+        count[c + 1] += count[c]
+    total = count[G * G]
+    seg = np.empty(total, dtype=np.int64)
+    fill = count[:-1].copy()
+    for i in range(n):
+        j = (i + 1) % n
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, 0)
+        for t in range(m):
+            seg[fill[buf[t]]] = i
+            fill[buf[t]] += 1
+    tol = rel_tol * size * size
+    for cc in range(G * G):
+        s, e = count[cc], count[cc + 1]
+        for p in range(s, e):
+            a = seg[p]
+            a1 = (a + 1) % n
+            for q in range(p + 1, e):
+                b = seg[q]
+                b1 = (b + 1) % n
+                if a == b:
+                    continue
+                if b == a1 or a == b1:  # adjacent: they must not fold back on each other
+                    if b == a1:
+                        sx, sy = V[a1, 0], V[a1, 1]
+                        px, py, qx, qy = V[a, 0], V[a, 1], V[b1, 0], V[b1, 1]
+                    else:
+                        sx, sy = V[b1, 0], V[b1, 1]
+                        px, py, qx, qy = V[b, 0], V[b, 1], V[a1, 0], V[a1, 1]
+                    cr = _orient(sx, sy, px, py, qx, qy)
+                    dt = (px - sx) * (qx - sx) + (py - sy) * (qy - sy)
+                    if abs(cr) <= tol and dt > 0:
+                        return False
+                    continue
+                ax, ay, bx, by = V[a, 0], V[a, 1], V[a1, 0], V[a1, 1]
+                cx, cy, dx, dy = V[b, 0], V[b, 1], V[b1, 0], V[b1, 1]
+                # bounding boxes apart (with a margin): no contact
+                if max(ax, bx) < min(cx, dx) - pad or max(cx, dx) < min(ax, bx) - pad or \
+                        max(ay, by) < min(cy, dy) - pad or max(cy, dy) < min(ay, by) - pad:
+                    continue
+                o1 = _orient(ax, ay, bx, by, cx, cy)
+                o2 = _orient(ax, ay, bx, by, dx, dy)
+                o3 = _orient(cx, cy, dx, dy, ax, ay)
+                o4 = _orient(cx, cy, dx, dy, bx, by)
+                if abs(o1) <= tol or abs(o2) <= tol or abs(o3) <= tol or abs(o4) <= tol:
+                    # too close to call (touching, collinear, or nearly): ask GEOS
+                    if (o1 > tol and o2 > tol) or (o1 < -tol and o2 < -tol) or \
+                            (o3 > tol and o4 > tol) or (o3 < -tol and o4 < -tol):
+                        continue  # clearly on one side of the other's line
+                    return False
+                if (o1 > 0) != (o2 > 0) and (o3 > 0) != (o4 > 0):
+                    return False  # a proper crossing
+    return True
