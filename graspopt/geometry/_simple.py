@@ -1,4 +1,4 @@
-"""A compiled, conservative test that a ring is simple (no self-intersection).
+"""Compiled ring kernels: normalisation, and a conservative test that a ring is simple.
 
 Segments are registered in the cells of a uniform grid that they pass through
 (column by column, padded), and pairs sharing a cell are tested with
@@ -45,8 +45,13 @@ def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, k):
 
 
 @njit(cache=True)
-def ring_is_simple(V: np.ndarray, rel_tol: float = 1e-10, grid: float = 1.0) -> bool:
-    """Whether the closed ring ``V (n, 2)`` is certainly simple (see the module doc)."""
+def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
+    """Whether the closed ring ``V (n, 2)`` is certainly simple (see the module doc).
+
+    ``rel_tol``: orientations below ``rel_tol * size^2`` are too close to call (1e-10);
+    ``grid``: cells per side over ``sqrt(n)`` (1). Pass both: numba's defaults cost
+    more than the test itself on small rings.
+    """
     n = V.shape[0]
     if n < 3:
         return False
@@ -124,3 +129,79 @@ def ring_is_simple(V: np.ndarray, rel_tol: float = 1e-10, grid: float = 1.0) -> 
                 if (o1 > 0) != (o2 > 0) and (o3 > 0) != (o4 > 0):
                     return False  # a proper crossing
     return True
+
+
+@njit(cache=True)
+def clean_ring(V, tol, rel):
+    """Drop repeated consecutive vertices (closer than ``tol``, the closing one too) and
+    then, repeatedly, vertices where the boundary runs straight on (``|u x v| <= rel
+    |u| |v|`` with ``u . v > 0``); spikes are kept. Returns the kept vertices."""
+    n = V.shape[0]
+    keep = np.empty(n, dtype=np.bool_)
+    m = 0
+    for i in range(n):
+        j = i - 1 if i > 0 else n - 1
+        ex, ey = V[i, 0] - V[j, 0], V[i, 1] - V[j, 1]
+        keep[i] = ex * ex + ey * ey > tol * tol
+        m += keep[i]
+    if m == 0:
+        return V[:1].copy(), 1
+    W = np.empty((m, 2))
+    k = 0
+    for i in range(n):
+        if keep[i]:
+            W[k, 0], W[k, 1] = V[i, 0], V[i, 1]
+            k += 1
+    distinct = m
+    if distinct < 3:
+        return W, distinct
+    while W.shape[0] >= 3:
+        m = W.shape[0]
+        straight = np.zeros(m, dtype=np.bool_)
+        any_ = False
+        for i in range(m):
+            p = i - 1 if i > 0 else m - 1
+            q = i + 1 if i < m - 1 else 0
+            ux, uy = W[i, 0] - W[p, 0], W[i, 1] - W[p, 1]
+            vx, vy = W[q, 0] - W[i, 0], W[q, 1] - W[i, 1]
+            cr = ux * vy - uy * vx
+            dt = ux * vx + uy * vy
+            uv = np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))
+            if abs(cr) <= rel * uv + 1e-300 and dt > 0:
+                straight[i] = True
+                any_ = True
+        if not any_:
+            break
+        W = W[~straight]
+    return W, distinct
+
+
+@njit(cache=True)
+def segment_arrays(V, starts):
+    """The boundary's segments from its rings stacked in ``V (E, 2)``, ring k being
+    ``V[starts[k]:starts[k + 1]]``: directions, squared lengths, inward normals (left),
+    ring ids, the next segment, and whether each starts at a reflex vertex."""
+    E = V.shape[0]
+    D = np.empty((E, 2))
+    L2 = np.empty(E)
+    N = np.empty((E, 2))
+    ring = np.empty(E, dtype=np.int64)
+    nxt = np.empty(E, dtype=np.int64)
+    reflex = np.empty(E, dtype=np.bool_)
+    for k in range(starts.shape[0] - 1):
+        s, e = starts[k], starts[k + 1]
+        for i in range(s, e):
+            j = i + 1 if i + 1 < e else s
+            dx, dy = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
+            D[i, 0], D[i, 1] = dx, dy
+            L2[i] = dx * dx + dy * dy
+            ln = np.sqrt(L2[i])
+            N[i, 0], N[i, 1] = -dy / ln, dx / ln
+            ring[i] = k
+            nxt[i] = j
+    for k in range(starts.shape[0] - 1):
+        s, e = starts[k], starts[k + 1]
+        for i in range(s, e):
+            p = i - 1 if i > s else e - 1
+            reflex[i] = D[p, 0] * D[i, 1] < D[p, 1] * D[i, 0]  # the boundary turns right
+    return D, L2, N, ring, nxt, reflex

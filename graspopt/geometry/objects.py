@@ -18,7 +18,7 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
-from ._simple import ring_is_simple
+from ._simple import clean_ring, ring_is_simple, segment_arrays
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
@@ -26,7 +26,7 @@ __all__ = ["Object2D", "Segments", "normalize_ring"]
 #: dropping collinear ones.
 REL_TOL = 1e-12
 #: Hole-free rings of at least this many vertices are checked by the compiled test.
-FAST_SIMPLE_MIN = 256
+FAST_SIMPLE_MIN = 3
 
 
 @dataclass(frozen=True)
@@ -139,26 +139,14 @@ def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.nd
         span = arr.max(axis=0) - arr.min(axis=0)
         scale = float(np.hypot(*span)) or 1.0
     tol = REL_TOL * scale * 1e3  # 1e-9 of the size for coincident vertices
-    # repeated consecutive vertices (including the closing one)
-    e = arr - _prev(arr)
-    keep = (e * e).sum(axis=1) > tol * tol
-    arr = arr[keep] if keep.any() else arr[:1]
+    # repeated consecutive vertices (including the closing one), then collinear vertices
+    # where the boundary runs straight on (spikes are kept: GEOS reports them as
+    # self-intersections); compiled: this runs on every object
+    arr, distinct = clean_ring(np.ascontiguousarray(arr), tol, REL_TOL * 1e2)
+    if distinct < 3:
+        raise InvalidObjectError(f"{what}: fewer than 3 distinct vertices ({distinct})")
     if len(arr) < 3:
-        raise InvalidObjectError(f"{what}: fewer than 3 distinct vertices ({len(arr)})")
-    # collinear vertices where the boundary runs straight on (spikes are kept:
-    # shapely reports them as self-intersections)
-    for _ in range(len(arr)):
-        u = arr - _prev(arr)
-        v = _next(u)
-        cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-        dot = (u * v).sum(axis=1)
-        uv = np.sqrt((u * u).sum(axis=1) * (v * v).sum(axis=1))
-        straight = (np.abs(cross) <= REL_TOL * 1e2 * uv + 1e-300) & (dot > 0)
-        if not straight.any():
-            break
-        arr = arr[~straight]
-        if len(arr) < 3:
-            raise InvalidObjectError(f"{what}: all vertices are collinear (zero area)")
+        raise InvalidObjectError(f"{what}: all vertices are collinear (zero area)")
     return arr
 
 
@@ -205,9 +193,9 @@ class Object2D:
             h.setflags(write=False)
         object.__setattr__(self, "exterior", ext)
         object.__setattr__(self, "holes", tuple(holes))
-        # large hole-free rings: a compiled one-sided simplicity test first (shapely's
-        # validity check takes 50 ms on a spiky 10^4-vertex ring); GEOS decides the rest
-        fast = not holes and len(ext) >= FAST_SIMPLE_MIN and ring_is_simple(ext)
+        # hole-free rings: a compiled one-sided simplicity test first (shapely's validity
+        # check takes 50 ms on a spiky 10^4-vertex ring); GEOS decides the rest
+        fast = not holes and len(ext) >= FAST_SIMPLE_MIN and ring_is_simple(ext, 1e-10, 1.0)
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)
@@ -273,29 +261,11 @@ class Object2D:
         """All boundary edges, interior on their left."""
         if not self.holes:
             A = self.exterior
-            n_ = len(A)
-            d = _next(A) - A
-            ring = np.zeros(n_, dtype=np.intp)
-            nxt = np.arange(1, n_ + 1)
-            nxt[-1] = 0
+            starts = np.array([0, len(A)])
         else:
-            a, b, rings, nxts = [], [], [], []
-            off = 0
-            for k, r in enumerate(self.rings):
-                a.append(r)
-                b.append(_next(r))
-                rings.append(np.full(len(r), k))
-                nxts.append(off + (np.arange(len(r)) + 1) % len(r))
-                off += len(r)
-            A = np.vstack(a)
-            d = np.vstack(b) - A
-            ring, nxt = np.concatenate(rings), np.concatenate(nxts)
-        L2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
-        n = np.stack((-d[:, 1], d[:, 0]), axis=1) / np.sqrt(L2)[:, None]
-        prev = np.empty_like(nxt)
-        prev[nxt] = np.arange(len(nxt))
-        dp = d[prev]
-        reflex = dp[:, 0] * d[:, 1] < dp[:, 1] * d[:, 0]  # the boundary turns right
+            A = np.vstack(self.rings)
+            starts = np.cumsum([0] + [len(r) for r in self.rings])
+        d, L2, n, ring, nxt, reflex = segment_arrays(A, starts)
         return Segments(A, d, L2, n, ring, nxt, reflex)
 
     @cached_property

@@ -7,8 +7,6 @@ are ``a + t d`` (``t`` in [0, 1]) over all rings, the interior on their left.
 
 from __future__ import annotations
 
-import heapq
-
 import numpy as np
 from numba import njit
 
@@ -102,8 +100,9 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     tmp = np.empty(E)
     best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, 0, E, tmp)
     evaluated = 1
-    heap = [(0.0, 0)]
-    heap.pop()
+    hk = np.empty(1024)  # a binary max-heap of the cells' bounds (keys) and ids
+    hv = np.empty(1024, dtype=np.int64)
+    hn = 0
     # the initial cells: squares of the bounding box's smaller side, all segments
     w = hi_x - lo_x
     hh = hi_y - lo_y
@@ -162,17 +161,56 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
                 lst_len = _grow_i(lst_len, cap)
             cx[ncell], cy[ncell], ch[ncell] = mx, my, hs
             lst_off[ncell], lst_len[ncell] = start, used - start
-            heapq.heappush(heap, (-(ds + hd), ncell))
+            if hn == hk.shape[0]:
+                hk = _grow(hk, 2 * hn)
+                hv = _grow_i(hv, 2 * hn)
+            hn = _push(hk, hv, hn, ds + hd, ncell)
             ncell += 1
         # every cell dropped so far had a bound below best + eps (best only grows)
-        if len(heap) == 0:
+        if hn == 0:
             bound = best + eps
             break
-        negub, parent = heapq.heappop(heap)
-        if -negub <= best + eps or evaluated >= max_cells:
-            bound = max(best + eps, -negub)
+        ub, parent = hk[0], hv[0]
+        hn = _pop(hk, hv, hn)
+        if ub <= best + eps or evaluated >= max_cells:
+            bound = max(best + eps, ub)
             break
     return best_x, best_y, best, bound, evaluated
+
+
+@njit(cache=True)
+def _push(hk, hv, n, key, val):
+    i = n
+    while i > 0:
+        p = (i - 1) >> 1
+        if hk[p] >= key:
+            break
+        hk[i], hv[i] = hk[p], hv[p]
+        i = p
+    hk[i], hv[i] = key, val
+    return n + 1
+
+
+@njit(cache=True)
+def _pop(hk, hv, n):
+    """Remove the top (the caller has read it); returns the new size."""
+    n -= 1
+    if n == 0:
+        return 0
+    key, val = hk[n], hv[n]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= n:
+            break
+        if c + 1 < n and hk[c + 1] > hk[c]:
+            c += 1
+        if hk[c] <= key:
+            break
+        hk[i], hv[i] = hk[c], hv[c]
+        i = c
+    hk[i], hv[i] = key, val
+    return n
 
 
 @njit(cache=True)
@@ -371,3 +409,45 @@ def _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
         if np.sqrt(ex * ex + ey * ey) < r - tol:
             return False
     return True
+
+
+@njit(cache=True)
+def contact_points(x, y, lim, A, D, L2, N, NX):
+    """The boundary points within ``lim`` (m) of a centre: one per edge whose closest
+    point is interior (normal: the edge's), one per vertex where such closest points
+    meet (normal: towards the centre). Returns points (k, 2), normals (k, 2) and
+    whether each is a vertex (k,)."""
+    E = A.shape[0]
+    pts = np.empty((E, 2))
+    nrm = np.empty((E, 2))
+    isv = np.zeros(E, dtype=np.bool_)
+    seen = np.zeros(E, dtype=np.bool_)  # vertices, by the segment starting there
+    eps = 1e-12
+    k = 0
+    for q in range(E):
+        wx = x - A[q, 0]
+        wy = y - A[q, 1]
+        t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        px = A[q, 0] + t * D[q, 0]
+        py = A[q, 1] + t * D[q, 1]
+        dd = np.sqrt((x - px) ** 2 + (y - py) ** 2)
+        if dd > lim:
+            continue
+        if eps < t < 1 - eps:
+            pts[k, 0], pts[k, 1] = px, py
+            nrm[k, 0], nrm[k, 1] = N[q, 0], N[q, 1]
+            k += 1
+            continue
+        v = q if t <= eps else NX[q]
+        if seen[v]:
+            continue
+        seen[v] = True
+        pts[k, 0], pts[k, 1] = px, py
+        nrm[k, 0], nrm[k, 1] = (x - px) / dd, (y - py) / dd
+        isv[k] = True
+        k += 1
+    return pts[:k], nrm[:k], isv[:k]

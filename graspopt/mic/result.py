@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import Object2D
+from ._kernels import contact_points
 
 __all__ = ["Contact", "InscribedCircle", "classify", "contacts_at", "angular_gaps"]
 
@@ -135,21 +136,10 @@ def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
     approximate centre it would pick the wrong set.
     """
     seg = obj.segments
-    d, p, t = seg.closest(center)
-    tol = rel_tol * obj.size
-    idx = np.flatnonzero(d <= radius + tol)
-    eps = 1e-12
-    ti = t[idx]
-    interior = (ti > eps) & (ti < 1 - eps)
-    # a contact at a segment end is the vertex shared with the neighbour: one contact
-    vid = np.where(ti <= eps, idx, seg.next[idx])
-    out = [Contact(p[j].copy(), seg.normal[j].copy(), "edge") for j in idx[interior]]
-    if not interior.all():
-        _, first = np.unique(vid[~interior], return_index=True)
-        for j in idx[~interior][first]:
-            v = center - p[j]
-            out.append(Contact(p[j].copy(), v / np.hypot(*v), "vertex"))
-    return out
+    c = np.asarray(center, dtype=float)
+    pts, nrm, isv = contact_points(float(c[0]), float(c[1]), float(radius + rel_tol * obj.size),
+                                   seg.a, seg.d, seg.length2, seg.normal, seg.next)
+    return [Contact(pts[k], nrm[k], "vertex" if isv[k] else "edge") for k in range(len(pts))]
 
 
 def make_circle(center, radius, contacts, method, ties=(), solver_result=None,

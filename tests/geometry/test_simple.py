@@ -35,7 +35,7 @@ def test_never_accepts_an_invalid_ring_and_accepts_clear_valid_ones():
             V = _star(max(n, 4), s)
             V = np.insert(V, 1, V[0] + 0.5 * (V[1] - V[0]), axis=0)
             V = np.insert(V, 2, V[0] + 0.2 * (V[1] - V[0]), axis=0)
-        ours = ring_is_simple(np.ascontiguousarray(V))
+        ours = ring_is_simple(np.ascontiguousarray(V), 1e-10, 1.0)
         geos = shapely.Polygon(V).is_valid
         assert not (ours and not geos), (s, kind)
         if kind == 1:  # plain stars: clearly simple (GEOS also accepts some folded
@@ -47,11 +47,11 @@ def test_never_accepts_an_invalid_ring_and_accepts_clear_valid_ones():
 @pytest.mark.parametrize("n", [300, 3000])
 def test_large_rings_take_the_fast_path_and_bad_ones_still_fail(n):
     V = _star(n, n)
-    assert ring_is_simple(V)
+    assert ring_is_simple(V, 1e-10, 1.0)
     o = go.as_object(V)
     assert o.polygon.is_valid
     bow = V.copy()
     bow[[10, n // 2]] = bow[[n // 2, 10]]  # two far vertices swapped: edges cross
-    assert not ring_is_simple(bow)
+    assert not ring_is_simple(bow, 1e-10, 1.0)
     with pytest.raises(go.InvalidObjectError, match="self-intersection"):
         go.as_object(bow)
