@@ -1,4 +1,7 @@
-"""The MIC of a small polygon by enumeration: global and exact, no search.
+"""The MIC of a small polygon by enumeration, in numpy: the tests' reference.
+
+The compiled search (:mod:`.search`) does the same enumeration in production;
+this vectorised version is kept as its independent check.
 
 The clearance of a polygon is the smallest distance to its *features*: the
 edges (as lines, where the closest point is inside the edge) and the reflex

@@ -1,32 +1,39 @@
 """The exact maximal inscribed circle of any polygon, holes included.
 
-0. Small polygons (at most :data:`~graspopt.mic.brute.MAX_FEATURES` edges and
-   reflex vertices): every point equidistant from three features is
-   enumerated in closed form (:mod:`.brute`), which is global and exact with
-   no search; steps 1-2 are skipped.
-1. Global search: GEOS's branch-and-bound (``shapely.maximum_inscribed_circle``)
-   finds the basin of the largest circle: coarsely for convex polygons (one
-   basin), and for non-convex ones at 1e-6 of the size (or 1e-4 of the radius
-   for thin sections), since separate basins can nearly tie (measured on the
-   YCB sections: a 1e-3 search picked the wrong basin in 49 of 1,214).
-2. Exact local solve: sequential linear programming in ``(c, r)``. The
-   distance to a segment ``S`` is bounded below by its tangent plane at the
-   current centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest
-   point and ``u`` the unit direction from ``p`` (``S`` is convex), so each
-   step's small LP (max r subject to these planes and a trust region)
-   yields a circle that really is inscribed, the radius grows monotonically,
-   and at the fixed point the planes are exact: the active edges (lines) and
-   reflex vertices (points) are equidistant to machine precision. The 3-
-   variable LP is solved by enumerating its vertices (Cramer's rule,
-   vectorised), so there is no solver tolerance in the answer.
+1. Global search (:mod:`.search`, compiled):
+
+   - small polygons (at most 24 edges and reflex vertices): every point
+     equidistant from three features is computed in closed form and scored
+     by its true clearance: global and exact, no search;
+   - other non-convex polygons: a branch and bound over squares of the
+     bounding box to 1e-7 of the size (``info["radius_bound"]`` is the
+     proven upper bound on the radius), then the same closed-form solve on
+     the features within a band of its answer;
+   - convex polygons (one basin: their clearance is concave): GEOS's search
+     at 1e-2 of the size, then step 2. GEOS at 1e-6 of the size (or 1e-4 of
+     the radius for thin sections) is also the fallback when the branch and
+     bound runs out of its cell budget.
+
+2. Exact local solve where step 1 leaves one (convex polygons, crowded
+   bands): sequential linear programming in ``(c, r)``. The distance to a
+   segment ``S`` is bounded below by its tangent plane at the current
+   centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest point and
+   ``u`` the unit direction from ``p`` (``S`` is convex), so each step's
+   small LP (max r subject to these planes and a trust region) yields a
+   circle that really is inscribed, the radius grows monotonically, and at
+   the fixed point the planes are exact: the active edges (lines) and reflex
+   vertices (points) are equidistant to machine precision. The 3-variable LP
+   is solved by enumerating its vertices (Cramer's rule, vectorised), so
+   there is no solver tolerance in the answer.
 3. Ties: when the circle can slide between two antiparallel edges (a strip,
    a long rectangle), both ends of the slide are computed exactly and the
    documented rule picks one: prefer three contacts (the ends have them), then
    the centre nearest the area centroid. The other end is kept in ``ties``.
 
 Known limit: two *separate* local maxima whose radii differ by less than the
-global search's tolerance are not told apart (a symmetric object with two
-equal pockets); the circle returned is exact in the basin the search lands in.
+global search's tolerance (1e-7 of the size; GEOS's for convex polygons,
+which have one basin) are not told apart; the circle returned is exact in
+its basin. ``info["global"]`` says which search ran.
 """
 
 from __future__ import annotations

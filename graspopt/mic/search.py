@@ -28,7 +28,7 @@ __all__ = ["global_search", "MAX_ENUMERATED"]
 #: Polygons with at most this many features (edges + reflex vertices) are enumerated.
 MAX_ENUMERATED = 24
 #: Branch-and-bound tolerance, relative to the size.
-BNB_EPS = 1e-8
+BNB_EPS = 1e-7
 #: At most this many features in the local band.
 MAX_LOCAL = 48
 #: Cell budget of the branch and bound (past it, the caller falls back to GEOS).
