@@ -205,3 +205,22 @@ def segment_arrays(V, starts):
             p = i - 1 if i > s else e - 1
             reflex[i] = D[p, 0] * D[i, 1] < D[p, 1] * D[i, 0]  # the boundary turns right
     return D, L2, N, ring, nxt, reflex
+
+
+@njit(cache=True)
+def ring_stats(V):
+    """One pass over a ring: all finite?, its bounding box and its signed area (m^2)."""
+    n = V.shape[0]
+    xmin = ymin = np.inf
+    xmax = ymax = -np.inf
+    finite = True
+    a2 = 0.0
+    for i in range(n):
+        x, y = V[i, 0], V[i, 1]
+        if not (np.isfinite(x) and np.isfinite(y)):
+            finite = False
+        xmin, xmax = min(xmin, x), max(xmax, x)
+        ymin, ymax = min(ymin, y), max(ymax, y)
+        j = i + 1 if i + 1 < n else 0
+        a2 += x * V[j, 1] - V[j, 0] * y
+    return finite, xmin, ymin, xmax, ymax, 0.5 * a2

@@ -18,7 +18,7 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
-from ._simple import clean_ring, ring_is_simple, segment_arrays
+from ._simple import clean_ring, ring_is_simple, ring_stats, segment_arrays
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
@@ -133,16 +133,17 @@ def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.nd
         raise InvalidObjectError(f"{what}: no vertices (empty input)")
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise InvalidObjectError(f"{what}: vertices must have shape (N, 2), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    arr = np.ascontiguousarray(arr)
+    finite, x0, y0, x1, y1, _ = ring_stats(arr)
+    if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
     if scale is None:
-        span = arr.max(axis=0) - arr.min(axis=0)
-        scale = float(np.hypot(*span)) or 1.0
+        scale = float(np.hypot(x1 - x0, y1 - y0)) or 1.0
     tol = REL_TOL * scale * 1e3  # 1e-9 of the size for coincident vertices
     # repeated consecutive vertices (including the closing one), then collinear vertices
     # where the boundary runs straight on (spikes are kept: GEOS reports them as
     # self-intersections); compiled: this runs on every object
-    arr, distinct = clean_ring(np.ascontiguousarray(arr), tol, REL_TOL * 1e2)
+    arr, distinct = clean_ring(arr, tol, REL_TOL * 1e2)
     if distinct < 3:
         raise InvalidObjectError(f"{what}: fewer than 3 distinct vertices ({distinct})")
     if len(arr) < 3:
@@ -174,9 +175,8 @@ class Object2D:
 
     def __post_init__(self) -> None:
         ext = normalize_ring(self.exterior, "exterior")
-        lo, hi = ext.min(axis=0), ext.max(axis=0)
-        size = float(np.hypot(hi[0] - lo[0], hi[1] - lo[1]))
-        area = _signed_area(ext)
+        _, x0, y0, x1, y1, area = ring_stats(ext)
+        size = float(np.hypot(x1 - x0, y1 - y0))
         if area < 0:
             ext = ext[::-1].copy()
             area = -area
@@ -213,7 +213,7 @@ class Object2D:
                 f"zero or near-zero area ({area:.3g} m^2 for a size of {size:.3g} m)"
             )
         # what validation computed anyway, for the cached properties below
-        object.__setattr__(self, "bounds", np.array([lo[0], lo[1], hi[0], hi[1]]))
+        object.__setattr__(self, "bounds", np.array([x0, y0, x1, y1]))
         object.__setattr__(self, "size", size)
         object.__setattr__(self, "area", float(area))
 
