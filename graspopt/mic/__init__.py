@@ -3,7 +3,8 @@
 ``maximal_inscribed_circle(obj, method)`` with ``method``:
 
 - ``"exact"`` (default): any polygon, holes included, to machine precision
-  (GEOS global search, then an exact local solve; :mod:`.exact`).
+  (a compiled global search: enumeration for small polygons, branch and bound
+  for non-convex ones, then a closed-form or SLP local solve; :mod:`.exact`).
 - ``"thesis"``: the growth algorithm of the thesis's section 3.3 (reference).
 - ``"lp"``: the Chebyshev-centre LP, convex polygons only, ``solver=``.
 - ``"geos"``: shapely's ``maximum_inscribed_circle`` (baseline; ``tolerance=``).

@@ -1,5 +1,6 @@
-"""Compiled kernels of the exact MIC: a branch-and-bound global search and a local
-closed-form solve on the features near its answer (numba, cached on disk).
+"""Compiled kernels of the exact MIC (numba, cached on disk): a branch-and-bound
+global search, the closed-form solve on the features near its answer (or all of
+them, for small polygons), and the contact points of a circle.
 
 Coordinates are local (the caller subtracts the bounding-box centre). Segments
 are ``a + t d`` (``t`` in [0, 1]) over all rings, the interior on their left.
@@ -13,7 +14,7 @@ from numba import njit
 SQRT2 = np.sqrt(2.0)
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True)
 def _seg_dist(x, y, ax, ay, dx, dy, l2):
     wx = x - ax
     wy = y - ay
@@ -216,13 +217,6 @@ def _pop(hk, hv, n):
 @njit(cache=True)
 def _grow(a, cap):
     b = np.empty(cap)
-    b[: a.shape[0]] = a
-    return b
-
-
-@njit(cache=True)
-def _grow_b(a, cap):
-    b = np.zeros(cap, dtype=np.bool_)
     b[: a.shape[0]] = a
     return b
 
