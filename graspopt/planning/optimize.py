@@ -10,7 +10,9 @@ subject to the fingertip-pair (and object) clearances linearised at the
 waypoints and at the segment midpoints, ``d + grad d . dW >= tau``, a trust
 region ``|dW|_inf <= rho`` and the joint range. A step is kept when the true
 clearances hold and the length drops, otherwise the trust region shrinks;
-the best iterate whose segments are all certified is returned.
+the iteration stops when the convex model predicts no decrease (or the trust
+region falls below 1e-3 rad), and the best iterate whose segments are all
+certified is returned.
 """
 
 from __future__ import annotations
@@ -159,6 +161,8 @@ def optimize_path(cs: CSpace, W, metric: str, tau: float, margin: float, n: int 
             if rho < 1e-3:
                 break
             continue
+        if res.objective >= cur_cost * (1 - 1e-7):
+            break  # the model predicts no decrease: converged
         Xn = X.copy()
         Xn[1:-1] = res.x[: 3 * m].reshape(m, 3)
         mids_n = 0.5 * (Xn[:-1] + Xn[1:])
