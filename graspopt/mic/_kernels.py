@@ -14,17 +14,23 @@ from numba import njit
 SQRT2 = np.sqrt(2.0)
 
 
-@njit(cache=True)
-def _seg_dist(x, y, ax, ay, dx, dy, l2):
-    wx = x - ax
-    wy = y - ay
-    t = (wx * dx + wy * dy) / l2
+@njit(cache=True, inline="always")
+def _closest(x, y, q, A, D, L2):
+    """Segment q's closest point to (x, y): its parameter t in [0, 1] and the offset
+    (ex, ey) from that point to (x, y)."""
+    wx = x - A[q, 0]
+    wy = y - A[q, 1]
+    t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]
     if t < 0.0:
         t = 0.0
     elif t > 1.0:
         t = 1.0
-    ex = wx - t * dx
-    ey = wy - t * dy
+    return t, wx - t * D[q, 0], wy - t * D[q, 1]
+
+
+@njit(cache=True, inline="always")
+def _seg_dist(x, y, q, A, D, L2):
+    _, ex, ey = _closest(x, y, q, A, D, L2)
     return np.sqrt(ex * ex + ey * ey)
 
 
@@ -48,15 +54,7 @@ def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
     tb = 0.0
     for t_ in range(ln):
         q = buf[off + t_]
-        wx = mx - A[q, 0]
-        wy = my - A[q, 1]
-        t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-        ex = wx - t * D[q, 0]
-        ey = wy - t * D[q, 1]
+        t, ex, ey = _closest(mx, my, q, A, D, L2)
         v = ex * ex + ey * ey
         tmp[t_] = v
         if v < d2:
@@ -259,7 +257,7 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
     si = np.empty(E, dtype=np.int64)
     ns = 0
     for q in range(E):
-        if _seg_dist(x0, y0, A[q, 0], A[q, 1], D[q, 0], D[q, 1], L2[q]) <= lim:
+        if _seg_dist(x0, y0, q, A, D, L2) <= lim:
             si[ns] = q
             ns += 1
     vi = np.empty(P.shape[0], dtype=np.int64)
@@ -396,7 +394,7 @@ def _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
     tol = 1e-9 * abs(r)
     for t in range(ns):
         q = si[t]
-        if _seg_dist(x, y, A[q, 0], A[q, 1], D[q, 0], D[q, 1], L2[q]) < r - tol:
+        if _seg_dist(x, y, q, A, D, L2) < r - tol:
             return False
     for t in range(nv):
         ex, ey = x - Vl[t, 0], y - Vl[t, 1]
@@ -419,16 +417,9 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
     eps = 1e-12
     k = 0
     for q in range(E):
-        wx = x - A[q, 0]
-        wy = y - A[q, 1]
-        t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-        px = A[q, 0] + t * D[q, 0]
-        py = A[q, 1] + t * D[q, 1]
-        dd = np.sqrt((x - px) ** 2 + (y - py) ** 2)
+        t, ex, ey = _closest(x, y, q, A, D, L2)
+        px, py = x - ex, y - ey
+        dd = np.sqrt(ex * ex + ey * ey)
         if dd > lim:
             continue
         if eps < t < 1 - eps:

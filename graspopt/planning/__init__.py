@@ -32,7 +32,7 @@ from ..hand import MDH
 from .certify import certify_path, certify_segments
 from .cspace import CSpace, self_collision_clearance
 from .optimize import optimize_path
-from .path import Path, euclidean_length, linf_length
+from .path import PATH_COST, SEGMENT_COST, Path, euclidean_length, linf_length
 from .roadmap import lattice_roadmap, roadmap
 from .shorten import bisect, relax, shortcut, tighten, via_point
 from .thesis import OCTANT_DIRECTIONS, thesis_plan
@@ -72,8 +72,8 @@ def _polish(cs: CSpace, W: np.ndarray, metric: str, margin: float, tau0: float, 
     obstacle and the proofs stay shallow.
     """
     S, G = W[0], W[-1]
-    cost = euclidean_length if metric == "euclidean" else linf_length
-    lower = float(np.linalg.norm(G - S) if metric == "euclidean" else np.abs(G - S).max())
+    cost = PATH_COST[metric]
+    lower = float(SEGMENT_COST[metric](G - S))
     W = shortcut(cs, W, metric, margin, tau0)
     if W is None:
         return None, info
@@ -187,7 +187,7 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
         m = "shortcut"  # objects in the workspace, or the roadmap could not connect
     W, info = thesis_plan(cs, S, G, tau0, tau1, margin)
     if m == "shortcut":
-        cost = euclidean_length if metric == "euclidean" else linf_length
+        cost = PATH_COST[metric]
         V = via_point(cs, S, G, metric, margin)
         cands = [] if W is None else [("thesis", W)]
         if V is not None:

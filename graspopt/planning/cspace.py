@@ -34,16 +34,10 @@ __all__ = ["self_collision_clearance", "CSpace", "PAIRS"]
 PAIRS = ((0, 1), (1, 2), (2, 0))
 
 
-def _pair_clearances(hand: MDH, theta: np.ndarray) -> np.ndarray:
-    c = hand.fingertip_centers(theta)
-    return np.stack([np.linalg.norm(c[..., i, :] - c[..., j, :], axis=-1) for i, j in PAIRS],
-                    axis=-1) - 2 * hand.tip_radius
-
-
 def self_collision_clearance(hand: MDH, theta: object) -> np.ndarray:
     """Smallest fingertip-to-fingertip distance minus ``2 r_t`` (m), shape ``(...)``;
     negative in collision."""
-    return _pair_clearances(hand, np.asarray(theta, dtype=float)).min(axis=-1)
+    return CSpace(hand).clearance(theta)
 
 
 _NEXT = np.array([1, 2, 0])  # PAIRS as (k, _NEXT[k])
@@ -142,10 +136,6 @@ class CSpace:
         if self.objects:
             d = np.minimum(d, self.object_clearance(theta).min(axis=-1))
         return d
-
-    def lipschitz(self, v: np.ndarray) -> np.ndarray:
-        """Bound on |d clearance / d s| along segments with increments ``v`` (..., 3)."""
-        return self.bounds(np.atleast_2d(v))[0].max(axis=-1).reshape(np.shape(v)[:-1])
 
     def gradient(self, theta: np.ndarray, eps: float = 1e-7) -> np.ndarray:
         """Gradient of :meth:`clearance` (m/rad), ``(..., 3)``: analytic (the closest

@@ -8,18 +8,32 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["Path", "euclidean_length", "linf_length"]
+__all__ = ["Path", "euclidean_length", "linf_length", "SEGMENT_COST", "PATH_COST", "path_cost"]
+
+#: Length of joint increments ``d (..., 3)`` (rad) in each metric, shape ``(...)``.
+SEGMENT_COST = {"euclidean": lambda d: np.sqrt((d * d).sum(axis=-1)),
+                "time": lambda d: np.abs(d).max(axis=-1)}
+
+
+def path_cost(W: np.ndarray, metric: str) -> float:
+    """Length of a waypoint sequence (p, 3) in ``metric`` (rad)."""
+    W = np.asarray(W, dtype=float)
+    return float(SEGMENT_COST[metric](np.diff(W, axis=0)).sum()) if len(W) > 1 else 0.0
 
 
 def euclidean_length(W: np.ndarray) -> float:
     """Sum of Euclidean segment lengths (rad)."""
-    return float(np.linalg.norm(np.diff(W, axis=0), axis=1).sum())
+    return path_cost(W, "euclidean")
 
 
 def linf_length(W: np.ndarray) -> float:
     """Sum of the largest joint travel per segment (rad): the traversal time at unit
     joint speed when each joint moves independently."""
-    return float(np.abs(np.diff(W, axis=0)).max(axis=1).sum()) if len(W) > 1 else 0.0
+    return path_cost(W, "time")
+
+
+#: Length of a waypoint sequence (p, 3) in each metric (rad).
+PATH_COST = {"euclidean": euclidean_length, "time": linf_length}
 
 
 @dataclass(frozen=True, eq=False)

@@ -25,14 +25,13 @@ from ..errors import InvalidInputError
 from ..hand import MDH
 from .certify import certify_segments
 from .cspace import CSpace
+from .path import SEGMENT_COST
 from .thesis import line_of_sight
 
 __all__ = ["Roadmap", "roadmap", "lattice_roadmap", "APSP_LIMIT"]
 
 APSP_LIMIT = 4000  # roadmaps up to this many nodes answer from an all-pairs table...
 TABLE_AFTER = 8  # ...built at their 8th query in a metric (Dijkstra per query before)
-_COSTS = {"euclidean": lambda d: np.linalg.norm(d, axis=-1),
-          "time": lambda d: np.abs(d).max(axis=-1)}
 
 
 def _halton(n: int, dim: int = 3) -> np.ndarray:
@@ -148,7 +147,7 @@ class Roadmap:
         if ends is None:
             return None
         iS, iG = ends
-        cost = _COSTS[metric]
+        cost = SEGMENT_COST[metric]
         cS, cG = cost(self.nodes[iS] - S), cost(self.nodes[iG] - G)
         self._queries[metric] = self._queries.get(metric, 0) + 1
         if metric in self._tables or (len(self.nodes) <= APSP_LIMIT and

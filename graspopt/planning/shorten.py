@@ -23,13 +23,11 @@ import numpy as np
 
 from .certify import certify_segments
 from .cspace import CSpace
-from .path import euclidean_length, linf_length
+from .path import PATH_COST, SEGMENT_COST
 from .thesis import line_of_sight
 
 __all__ = ["relax", "densify", "via_point", "shortcut", "tighten", "bisect"]
 
-_COSTS = {"euclidean": lambda d: np.sqrt((d * d).sum(axis=-1)),
-          "time": lambda d: np.abs(d).max(axis=-1)}
 
 
 def _screen(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float, samples: int = 15):
@@ -52,7 +50,7 @@ def shortcut(cs: CSpace, W, metric: str, margin: float, tau: float,
     """
     W = np.asarray(W, float)
     m = len(W)
-    cost = _COSTS[metric]
+    cost = SEGMENT_COST[metric]
     C = np.full((m, m), np.inf)
     k = np.arange(m - 1)
     C[k, k + 1] = cost(W[1:] - W[:-1])
@@ -206,7 +204,7 @@ def relax(cs: CSpace, W, metric: str, tau: float, margin: float, iters: int = 60
     """Rubber-band relaxation of a certified path; returns a certified waypoint list."""
     S, G = np.asarray(W[0], float), np.asarray(W[-1], float)
     P = densify(W, step)
-    cost = euclidean_length if metric == "euclidean" else linf_length
+    cost = PATH_COST[metric]
     best = [np.asarray(w, float) for w in W]
     best_cost = cost(np.array(best))
     d = G - S

@@ -11,8 +11,9 @@ from scipy.sparse.csgraph import dijkstra
 import graspopt as go
 from graspopt.planning import CSpace, certify_path
 from graspopt.planning.certify import certify_segments
+from graspopt.planning.path import SEGMENT_COST as _COSTS
 from graspopt.planning.roadmap import roadmap
-from graspopt.planning.shorten import _COSTS, _local_optimum, bisect, shortcut, tighten
+from graspopt.planning.shorten import _local_optimum, bisect, shortcut, tighten
 
 H = go.MDH.thesis()
 LO, HI = H.joint_limits
