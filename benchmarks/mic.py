@@ -101,7 +101,22 @@ def run(reps: int, sizes=(10, 100, 1000, 10000)) -> str:
                 out.append(f"| {n} | {k} | {med[k]:.3f} | {med[k] / med['geos 1e-6']:.2f} | "
                            f"{rel_s} | {cts} |")
         out.append("")
-    out += ["GEOS returns no contacts; `exact` returns all of them and the separation class.",
+    out += ["## validation alone (noisy stars)", "",
+            "| n | shapely Polygon + is_valid (ms) | graspopt as_object (ms) | ratio |",
+            "|---|---|---|---|"]
+    for n in sizes:
+        verts = noisy_star(n, n)
+        t_geos, t_ours = [], []
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            assert shapely.Polygon(verts).is_valid
+            t_geos.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            go.as_object(verts)
+            t_ours.append(time.perf_counter() - t0)
+        g, o = statistics.median(t_geos) * 1e3, statistics.median(t_ours) * 1e3
+        out.append(f"| {n} | {g:.3f} | {o:.3f} | {o / g:.2f} |")
+    out += ["", "GEOS returns no contacts; `exact` returns all of them and the separation class.",
             "`lp` is for convex polygons only (refused otherwise) and is skipped above 1000 "
             "vertices.", ""]
     return "\n".join(out)

@@ -103,11 +103,6 @@ def _prev(a: np.ndarray) -> np.ndarray:
     return np.concatenate((a[-1:], a[:-1]))
 
 
-def _signed_area(ring: np.ndarray) -> float:
-    x, y = ring[:, 0], ring[:, 1]
-    return 0.5 * float(x[:-1] @ y[1:] - x[1:] @ y[:-1] + x[-1] * y[0] - x[0] * y[-1])
-
-
 def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.ndarray:
     """Validate one ring's numbers and normalise its harmless defects.
 
@@ -183,7 +178,7 @@ class Object2D:
         holes = []
         for k, h in enumerate(self.holes):
             hh = normalize_ring(h, f"hole {k}", scale=size)
-            ha = _signed_area(hh)
+            ha = ring_stats(hh)[5]
             if ha > 0:
                 hh = hh[::-1].copy()
             holes.append(hh)
@@ -226,7 +221,7 @@ class Object2D:
     @cached_property
     def area(self) -> float:
         """Area (m^2)."""
-        return _signed_area(self.exterior) + sum(_signed_area(h) for h in self.holes)
+        return sum(ring_stats(r)[5] for r in self.rings)  # holes are clockwise
 
     @cached_property
     def centroid(self) -> np.ndarray:

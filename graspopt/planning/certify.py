@@ -23,7 +23,7 @@ import numpy as np
 
 from .cspace import CSpace
 
-__all__ = ["certify_segments", "certify_path", "min_clearance_on"]
+__all__ = ["certify_segments", "certify_path", "min_clearance_on", "screen_segments"]
 
 
 def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0.0,
@@ -81,6 +81,15 @@ def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0
         d0, d1 = np.concatenate((d0, dm)), np.concatenate((dm, d1))
     ok[seg] = False  # could not be proven within max_depth
     return ok
+
+
+def screen_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float,
+                    samples: int = 15) -> np.ndarray:
+    """Sampled check, *not* a proof, that segments ``A[k] -> B[k]`` (n, 3) keep
+    clearance > ``tau`` (m) at ``samples`` interior points: a cheap filter before
+    :func:`certify_segments`."""
+    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
+    return cs.clearance(A + s * (B - A)).min(axis=0) > tau
 
 
 def certify_path(cs: CSpace, waypoints: np.ndarray, margin: float = 0.0) -> bool:

@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 
 from ..errors import InvalidInputError
 from ..hand import MDH
-from .certify import certify_segments
+from .certify import certify_segments, screen_segments
 from .cspace import CSpace
 from .path import SEGMENT_COST
 from .thesis import line_of_sight
@@ -123,8 +123,7 @@ class Roadmap:
         if certify:
             ok = certify_segments(self.cs, A, B, self.margin)
         else:
-            s = np.linspace(0.0, 1.0, 17)[1:-1, None, None]
-            ok = self.cs.clearance(A + s * (B - A)).min(axis=0) > 2 * self.margin
+            ok = screen_segments(self.cs, A, B, 2 * self.margin)
         ok = ok.reshape(2, k)
         if not (ok[0].any() and ok[1].any()):
             return None

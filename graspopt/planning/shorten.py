@@ -21,19 +21,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .certify import certify_segments
+from .certify import certify_segments, screen_segments
 from .cspace import CSpace
 from .path import PATH_COST, SEGMENT_COST
 from .thesis import line_of_sight
 
 __all__ = ["relax", "densify", "via_point", "shortcut", "tighten", "bisect"]
 
-
-
-def _screen(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float, samples: int = 15):
-    """Sampled check (not a proof) that segments ``A[k] -> B[k]`` keep clearance > tau."""
-    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
-    return cs.clearance(A + s * (B - A)).min(axis=0) > tau
 
 
 def shortcut(cs: CSpace, W, metric: str, margin: float, tau: float,
@@ -56,7 +50,7 @@ def shortcut(cs: CSpace, W, metric: str, margin: float, tau: float,
     C[k, k + 1] = cost(W[1:] - W[:-1])
     if m > 2:
         i, j = np.triu_indices(m, 2)
-        free = _screen(cs, W[i], W[j], tau)
+        free = screen_segments(cs, W[i], W[j], tau)
         i, j = i[free], j[free]
         C[i, j] = cost(W[j] - W[i])
     known = np.zeros((m, m), dtype=bool)  # chords already certified
@@ -133,7 +127,7 @@ def tighten(cs: CSpace, W, metric: str, tau: float, sweeps: int = 1,
             X = _local_optimum(W[idx - 1], W[idx], W[idx + 1], metric)
             C = np.concatenate([W[idx] + f * (X - W[idx]) for f in steps])
             n = len(C)
-            ok = _screen(cs, np.concatenate([np.tile(W[idx - 1], (ns, 1)), C]),
+            ok = screen_segments(cs, np.concatenate([np.tile(W[idx - 1], (ns, 1)), C]),
                          np.concatenate([C, np.tile(W[idx + 1], (ns, 1))]), tau)
             ok = (ok[:n] & ok[n:]).reshape(ns, len(idx))
             has = ok.any(0)
@@ -163,9 +157,9 @@ def via_point(cs: CSpace, S: np.ndarray, G: np.ndarray, metric: str, margin: flo
     if not len(C):
         return None
     # cheap screen: sampled clearance along both legs, then certify the survivors
-    s = np.linspace(0, 1, 17)[1:-1, None, None]
-    legs = np.concatenate([S + s * (C - S), C + s * (G - C)])  # (30, c, 3)
-    C = C[cs.clearance(legs).min(axis=0) > 2 * margin][:tries]
+    Ss, Gs = np.broadcast_to(S, C.shape), np.broadcast_to(G, C.shape)
+    C = C[screen_segments(cs, Ss, C, 2 * margin) & screen_segments(cs, C, Gs, 2 * margin)]
+    C = C[:tries]
     if not len(C):
         return None
     ok = certify_segments(cs, np.repeat(S[None], len(C), 0), C, margin) & \
