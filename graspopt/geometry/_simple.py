@@ -209,12 +209,16 @@ def segment_arrays(V, starts):
 
 @njit(cache=True)
 def ring_stats(V):
-    """One pass over a ring: all finite?, its bounding box and its signed area (m^2)."""
+    """One pass over a ring: all finite?, its bounding box and its signed area (m^2).
+
+    The area is summed relative to the first vertex (a local origin), so that it keeps
+    its digits far from the global origin (a 10 cm square at 1e7 m)."""
     n = V.shape[0]
     xmin = ymin = np.inf
     xmax = ymax = -np.inf
     finite = True
     a2 = 0.0
+    ox, oy = V[0, 0], V[0, 1]
     for i in range(n):
         x, y = V[i, 0], V[i, 1]
         if not (np.isfinite(x) and np.isfinite(y)):
@@ -222,5 +226,5 @@ def ring_stats(V):
         xmin, xmax = min(xmin, x), max(xmax, x)
         ymin, ymax = min(ymin, y), max(ymax, y)
         j = i + 1 if i + 1 < n else 0
-        a2 += x * V[j, 1] - V[j, 0] * y
+        a2 += (x - ox) * (V[j, 1] - oy) - (V[j, 0] - ox) * (y - oy)
     return finite, xmin, ymin, xmax, ymax, 0.5 * a2

@@ -38,38 +38,56 @@ def _from_shapely(g: Any, name: str = "") -> Object2D:
                     tuple(np.asarray(h.coords)[:, :2] for h in g.interiors), name)
 
 
-def _from_dict(d: dict, name: str = "") -> Object2D:
-    scale = 1.0
-    if "units" in d:
-        try:
-            scale = UNITS[d["units"]]
-        except KeyError:
+def _units(d: dict) -> float:
+    u = d["units"]
+    if not isinstance(u, str) or u not in UNITS:
+        raise InvalidObjectError(f"units: unknown units {u!r}; use one of {sorted(UNITS)}")
+    return UNITS[u]
+
+
+def _from_geojson(d: dict, name: str) -> Object2D:
+    if d["type"] == "FeatureCollection":
+        feats = d.get("features", [])
+        if not isinstance(feats, list) or len(feats) != 1:
+            n = len(feats) if isinstance(feats, list) else type(feats).__name__
             raise InvalidObjectError(
-                f"unknown units {d['units']!r}; use one of {sorted(UNITS)}"
-            ) from None
+                f"features: a FeatureCollection needs a list of exactly one polygon feature, "
+                f"got {n}")
+        d = feats[0]
+        if not isinstance(d, dict):
+            raise InvalidObjectError(
+                f"features[0]: expected a GeoJSON Feature mapping, got {d!r:.60}")
+    geom = d.get("geometry", d) if d.get("type") == "Feature" else d
+    if not isinstance(geom, dict):
+        raise InvalidObjectError(f"geometry: expected a GeoJSON geometry mapping, got "
+                                 f"{geom!r:.60}")
+    try:
+        g = shapely.geometry.shape(geom)
+    except Exception as e:
+        raise InvalidObjectError(f"geometry: not a valid GeoJSON geometry: {e}") from e
+    return _from_shapely(g, name)
+
+
+def _from_dict(d: dict, name: str = "") -> Object2D:
+    scale = _units(d) if "units" in d else 1.0
     name = d.get("name", name)
+    if not isinstance(name, str):
+        raise InvalidObjectError(f"name: expected a string, got {name!r:.60}")
     if d.get("type") in ("Feature", "FeatureCollection", "Polygon", "MultiPolygon"):
-        if d["type"] == "FeatureCollection":
-            feats = d.get("features", [])
-            if len(feats) != 1:
-                raise InvalidObjectError(
-                    f"a FeatureCollection of {len(feats)} features: pass one polygon"
-                )
-            d = feats[0]
-        geom = d.get("geometry", d) if d.get("type") == "Feature" else d
-        try:
-            g = shapely.geometry.shape(geom)
-        except Exception as e:
-            raise InvalidObjectError(f"not a valid GeoJSON geometry: {e}") from e
-        obj = _from_shapely(g, name)
+        obj = _from_geojson(d, name)
     else:
         ext = d.get("exterior", d.get("vertices"))
         if ext is None:
             raise InvalidObjectError(
                 "a dict object needs an 'exterior' (or 'vertices') list of [x, y] points; "
-                f"got keys {sorted(d)}"
+                f"got keys {sorted(map(str, d))}"
             )
-        obj = Object2D(ext, tuple(d.get("holes", ())), name)
+        holes = d.get("holes", ())
+        if not isinstance(holes, (list, tuple)):
+            raise InvalidObjectError(
+                f"holes: expected a list of rings (each a list of [x, y] points), got "
+                f"{holes!r:.60}")
+        obj = Object2D(ext, tuple(holes), name)
     if scale != 1.0:
         obj = obj.transformed(scale=scale)
     return obj
@@ -78,16 +96,26 @@ def _from_dict(d: dict, name: str = "") -> Object2D:
 def load_object(path: str | os.PathLike) -> Object2D:
     """Read an object from a ``.json``, ``.geojson`` or ``.wkt`` file (coordinates in m
     unless a JSON file says ``"units"``)."""
+    if not str(path).strip():
+        raise InvalidObjectError("object file: empty path; pass a .json, .geojson or .wkt file")
     p = Path(path)
     if not p.exists():
         raise InvalidObjectError(f"no such object file: {p}")
+    if not p.is_file():
+        raise InvalidObjectError(f"object file {p} is not a file (a folder?); pass a .json, "
+                                 ".geojson or .wkt file")
     suffix = p.suffix.lower()
-    text = p.read_text()
+    try:
+        text = p.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise InvalidObjectError(f"{p}: cannot be read as text ({e})") from e
     if suffix in (".json", ".geojson"):
         try:
             data = json.loads(text)
         except json.JSONDecodeError as e:
             raise InvalidObjectError(f"{p}: not valid JSON ({e})") from e
+        except RecursionError as e:
+            raise InvalidObjectError(f"{p}: JSON nested too deeply to be an object") from e
         if isinstance(data, list):
             return Object2D(data, (), p.stem)
         if not isinstance(data, dict):
@@ -96,7 +124,7 @@ def load_object(path: str | os.PathLike) -> Object2D:
     if suffix == ".wkt":
         try:
             g = shapely.wkt.loads(text)
-        except Exception as e:
+        except (Exception, RecursionError) as e:
             raise InvalidObjectError(f"{p}: not valid WKT ({e})") from e
         return _from_shapely(g, p.stem)
     raise InvalidObjectError(f"{p}: unknown object file type {suffix!r}; use .json, .geojson "

@@ -27,6 +27,14 @@ __all__ = ["Object2D", "Segments", "normalize_ring"]
 REL_TOL = 1e-12
 #: Hole-free rings of at least this many vertices are checked by the compiled test.
 FAST_SIMPLE_MIN = 3
+#: Largest coordinate magnitude accepted (m): beyond it squared lengths in the
+#: geometric predicates approach overflow, and no graspable object is that far away.
+MAX_COORD = 1e12
+#: Smallest object size accepted (m): below it relative tolerances reach denormals.
+MIN_SIZE = 1e-9
+#: The object must span at least this many units in the last place of its largest
+#: coordinate (else its shape is lost to rounding: move the origin nearer).
+MIN_ULPS = 256
 
 
 @dataclass(frozen=True)
@@ -120,10 +128,23 @@ def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.nd
     scale : float, optional
         Size used for the relative tolerances (defaults to the ring's own).
     """
+    if isinstance(ring, (str, bytes, dict)) or ring is None:
+        raise InvalidObjectError(f"{what}: expected an (N, 2) list of [x, y] points, got "
+                                 f"{type(ring).__name__} {ring!r:.60}")
     try:
+        if np.iscomplexobj(ring):
+            raise InvalidObjectError(f"{what}: vertices are complex numbers; pass real "
+                                     "(N, 2) coordinates in metres")
         arr = np.asarray(ring, dtype=float)
+    except InvalidObjectError:
+        raise
     except (TypeError, ValueError) as e:
         raise InvalidObjectError(f"{what}: vertices must be numbers, got {ring!r:.80}") from e
+    except OverflowError as e:
+        raise InvalidObjectError(f"{what}: a coordinate is too large for a float "
+                                 f"(beyond 1.8e308); coordinates are in metres") from e
+    except RecursionError as e:
+        raise InvalidObjectError(f"{what}: nested too deeply to be (N, 2) points") from e
     if arr.size == 0:
         raise InvalidObjectError(f"{what}: no vertices (empty input)")
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -132,6 +153,11 @@ def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.nd
     finite, x0, y0, x1, y1, _ = ring_stats(arr)
     if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
+    big = max(-x0, -y0, x1, y1)
+    if big > MAX_COORD:
+        raise InvalidObjectError(
+            f"{what}: a coordinate of {big:.3g} m is beyond the supported {MAX_COORD:.0e} m; "
+            "express the object in metres about a nearby origin")
     if scale is None:
         scale = float(np.hypot(x1 - x0, y1 - y0)) or 1.0
     tol = REL_TOL * scale * 1e3  # 1e-9 of the size for coincident vertices
@@ -172,11 +198,27 @@ class Object2D:
         ext = normalize_ring(self.exterior, "exterior")
         _, x0, y0, x1, y1, area = ring_stats(ext)
         size = float(np.hypot(x1 - x0, y1 - y0))
-        if area < 0:
+        big = max(abs(x0), abs(y0), abs(x1), abs(y1))
+        if not size >= MIN_SIZE:
+            raise InvalidObjectError(
+                f"exterior: the object is {size:.3g} m across, below the supported "
+                f"{MIN_SIZE:.0e} m; coordinates are in metres")
+        if size < MIN_ULPS * np.spacing(big):
+            raise InvalidObjectError(
+                f"exterior: the object is {size:.3g} m across at {big:.3g} m from the origin, "
+                "too small for the precision of its coordinates; subtract a nearby origin")
+        if area < 0:  # the area is computed about a local origin: robust at any offset
             ext = ext[::-1].copy()
             area = -area
         holes = []
-        for k, h in enumerate(self.holes):
+        hole_list = self.holes
+        if hole_list is None or isinstance(hole_list, (str, bytes, dict)) or \
+                not hasattr(hole_list, "__iter__") or isinstance(hole_list, np.ndarray) and \
+                hole_list.ndim == 2:
+            raise InvalidObjectError(
+                f"holes: expected a list of rings (each an (M, 2) list of points), got "
+                f"{type(hole_list).__name__} {hole_list!r:.60}")
+        for k, h in enumerate(hole_list):
             hh = normalize_ring(h, f"hole {k}", scale=size)
             ha = ring_stats(hh)[5]
             if ha > 0:
@@ -190,7 +232,8 @@ class Object2D:
         object.__setattr__(self, "holes", tuple(holes))
         # hole-free rings: a compiled one-sided simplicity test first (shapely's validity
         # check takes 50 ms on a spiky 10^4-vertex ring); GEOS decides the rest
-        fast = not holes and len(ext) >= FAST_SIMPLE_MIN and ring_is_simple(ext, 1e-10, 1.0)
+        fast = not holes and len(ext) >= FAST_SIMPLE_MIN and \
+            ring_is_simple(ext - ext[0], 1e-10, 1.0)
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)
@@ -317,19 +360,30 @@ class Object2D:
 
     def walk(self, segment: int, t: float, ds: float) -> tuple[np.ndarray, np.ndarray]:
         """Move ``ds`` metres along the boundary (positive: the ring's direction, interior
-        on the left) from parameter ``t`` of ``segment``; point and inward normal."""
+        on the left) from parameter ``t`` of ``segment``; point and inward normal.
+
+        The walk stays on the segment's ring and wraps round it (any ``ds``, in
+        constant time); ``t`` must lie in [0, 1] and ``ds`` be finite."""
         s = self.segments
-        L = np.sqrt(s.length2)
-        prev = np.empty_like(s.next)
-        prev[s.next] = np.arange(len(s.next))
-        j, pos = segment, t * L[segment] + ds
-        while pos > L[j]:
-            pos -= L[j]
-            j = int(s.next[j])
-        while pos < 0:
-            j = int(prev[j])
-            pos += L[j]
-        return self.boundary_point(j, pos / L[j])
+        E = len(s.next)
+        if isinstance(segment, (bool, np.bool_)) or not isinstance(segment, (int, np.integer)) \
+                or not 0 <= segment < E:
+            raise InvalidObjectError(f"walk: segment must be an index in [0, {E}), got "
+                                     f"{segment!r}")
+        t, ds = float(t), float(ds)
+        if not 0.0 <= t <= 1.0:
+            raise InvalidObjectError(f"walk: t must lie in [0, 1], got {t}")
+        if not np.isfinite(ds):
+            raise InvalidObjectError(f"walk: ds must be a finite distance in metres, got {ds}")
+        ring = s.ring[segment]
+        lo = int(np.searchsorted(s.ring, ring, side="left"))
+        hi = int(np.searchsorted(s.ring, ring, side="right"))
+        L = np.sqrt(s.length2[lo:hi])
+        cum = np.concatenate(([0.0], np.cumsum(L)))
+        per = cum[-1]
+        pos = (cum[segment - lo] + t * L[segment - lo] + ds) % per
+        k = min(max(int(np.searchsorted(cum, pos, side="left")) - 1, 0), hi - lo - 1)
+        return self.boundary_point(lo + k, min(1.0, max(0.0, (pos - cum[k]) / L[k])))
 
     def sample_boundary(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
         """Points along the boundary at most ``spacing`` (m) apart, with inward normals.

@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import MethodError, SolverError
 from ..geometry import Object2D
 from ..solvers import ConicProblem, Status, solve
-from .result import Contact, InscribedCircle, make_circle
+from .result import InscribedCircle, contact_arrays, make_circle
 
 __all__ = ["build_chebyshev_lp", "chebyshev_mic"]
 
@@ -39,12 +39,10 @@ def build_chebyshev_lp(obj: Object2D) -> ConicProblem:
 
 
 def chebyshev_mic(obj: Object2D, solver: str | None = None, **settings) -> InscribedCircle:
-    """Solve the Chebyshev LP with ``solver`` and read the contacts from its duals.
-
-    The contacts are the edges whose constraint has a positive multiplier
-    (the LP's own active set), projected from the centre; without duals, the
-    edges whose slack is within the solver tolerance.
-    """
+    """Solve the Chebyshev LP with ``solver``; the contacts are read from the geometry
+    at its centre (:func:`.result.contact_arrays`, as for every method), within the
+    solver's accuracy (``1e-7`` of the size, or ten times the gap between the LP's
+    radius and the centre's true clearance)."""
     prob = build_chebyshev_lp(obj)
     res = solve(prob, solver=solver, **settings)
     if res.status not in (Status.OPTIMAL, Status.OPTIMAL_INACCURATE):
@@ -53,19 +51,12 @@ def chebyshev_mic(obj: Object2D, solver: str | None = None, **settings) -> Inscr
             f"returned {res.status.value} ({res.native_status}); try another solver",
             problem=prob, result=res,
         )
-    c, r = res.x[:2], float(res.x[2])
-    seg = obj.segments
-    slack = prob.b - prob.A_dense @ res.x if prob.A_dense is not None else prob.b - prob.A @ res.x
-    tol = 1e-7 * obj.size
-    if res.z is not None:
-        zmax = float(res.z.max())
-        active = np.flatnonzero((res.z > 1e-7 * zmax) & (slack <= 1e3 * tol))
-    else:
-        active = np.flatnonzero(slack <= tol)
-    contacts = []
-    for j in active:
-        n = seg.normal[j]
-        pt = c - r * n
-        contacts.append(Contact(pt, n.copy(), "edge"))
+    c = np.array(res.x[:2], dtype=float)
+    # the circle is the one at the LP's centre: its radius the centre's true clearance,
+    # its contacts read from the geometry there by the same routine as every method
+    # (to the solver's accuracy), not from the duals (degenerate at a square's centre)
+    r = float(obj.segments.closest(c)[0].min())
+    gap = abs(float(res.x[2]) - r)
+    contacts = contact_arrays(obj, c, r, rel_tol=max(1e-7, 10.0 * gap / obj.size))
     return make_circle(c, r, contacts, "lp", solver_result=res,
                        info={"solver": res.solver, "status": res.status.value})

@@ -44,7 +44,8 @@ import numpy as np
 import shapely
 
 from ..geometry import Object2D
-from .result import GAP_TOL, InscribedCircle, angular_gaps, contacts_at, make_circle
+from ._convex import convex_mic
+from .result import GAP_TOL, InscribedCircle, angular_gaps, contact_arrays, make_circle
 from .search import BNB_EPS, global_search
 
 __all__ = ["exact_mic"]
@@ -222,6 +223,23 @@ def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
     return float(t_hit.min())
 
 
+def _convex_route(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
+    """The dense cutting-plane LP of :mod:`._convex`, in coordinates about the bounding
+    box's centre; ``(None, nan, {})`` when it reports a failure."""
+    seg = obj.segments
+    b = obj.bounds
+    o = 0.5 * (b[:2] + b[2:])
+    N = seg.normal
+    A = seg.a - o
+    H = N[:, 0] * A[:, 0] + N[:, 1] * A[:, 1]
+    box = np.array([b[0] - o[0], b[1] - o[1], b[2] - o[0], b[3] - o[1]])
+    tol = 64.0 * np.finfo(float).eps * obj.size
+    x, y, r, steps, ok = convex_mic(N, H, box, tol)
+    if not ok or not r > 0:
+        return None, np.nan, {}
+    return np.array([x + o[0], y + o[1]]), float(r), {"global": "convex-lp", "steps": int(steps)}
+
+
 def exact_mic(obj: Object2D, global_tol: float | None = None,
               prefer: np.ndarray | None = None) -> InscribedCircle:
     """The maximal inscribed circle to machine precision, with all its contacts.
@@ -239,9 +257,14 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         Tie-break point (default: the area centroid).
     """
     L = obj.size
-    c, r, info = global_search(obj) if global_tol is None else (None, np.nan, {})
     iters, gtol = 0, 0.0
-    if c is None and "start" in info:  # the band was crowded: polish the search's point
+    c, r, info = (_convex_route(obj) if obj.is_convex else (None, np.nan, {})) \
+        if global_tol is None else (None, np.nan, {})
+    if c is None and global_tol is None and "global" not in info:
+        c, r, info = global_search(obj)
+    if c is not None:
+        pass
+    elif "start" in info:  # the band was crowded: polish the search's point
         gtol = BNB_EPS * L
         c, r, iters = _slp(obj, info.pop("start"), rho0=max(1e3 * gtol, 1e-9 * L))
     elif c is None:
@@ -259,45 +282,53 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         line = shapely.maximum_inscribed_circle(obj.polygon, gtol)
         c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
         c, r, iters = _slp(obj, c0, rho0=rho0)
-    contacts = contacts_at(obj, c, r)
+    arrays = contact_arrays(obj, c, r)
     ties: list[np.ndarray] = []
-    # a circle that can slide: two edge contacts with antiparallel normals bound a gap of pi
-    sorted_ = None
-    if len(contacts) >= 2:
-        order, gaps = angular_gaps(c, np.array([k.point for k in contacts]))
-        sorted_ = (order, gaps)
-        for i in np.flatnonzero(np.abs(gaps - np.pi) <= 1e3 * GAP_TOL):
-            a, bb = contacts[order[i]], contacts[order[(i + 1) % len(order)]]
-            if a.kind != "edge" or bb.kind != "edge" or a.normal @ bb.normal > -1 + 1e-12:
-                continue
-            # direction into the empty half: rotate a's outward direction by +90 deg
-            ua = a.point - c
-            e = np.array([-ua[1], ua[0]]) / np.hypot(*ua)
-            t = _slide_ends(obj, c, r, e)
-            if np.isfinite(t) and t > 1e-12 * L:
-                # polish the end exactly: the LP's vertex there has the third contact
-                end, _, _ = _slp(obj, c + t * e, rho0=1e-9 * L, max_iter=20)
-                ties.append(end)
-        if ties:
-            cands = [c] + ties if len(contacts) >= 3 else ties
-            if len(contacts) < 3 and len(ties) == 1:
-                cands = ties
-            ref = obj.centroid if prefer is None else np.asarray(prefer, dtype=float)
-            dist = [np.hypot(*(q - ref)) for q in cands]
-            best = int(np.argmin(dist))
-            new_c = cands[best]
-            others = [q for j, q in enumerate(cands) if j != best]
-            if len(contacts) < 3 and not np.allclose(new_c, c):
-                others = [q for q in others if not np.allclose(q, c)]
-            if not np.allclose(new_c, c):
-                c = new_c
-                d, _, _ = obj.segments.closest(c)
-                r = float(d.min())
-                contacts = contacts_at(obj, c, r)
-                sorted_ = None
-            ties = others
+    c, r, arrays, ties, sorted_ = _resolve_slide(obj, c, r, arrays, prefer)
     info.update(iterations=iters, global_tol=gtol)
-    return make_circle(c, r, contacts, "exact", ties=ties, info=info, sorted_=sorted_)
+    return make_circle(c, r, arrays, "exact", ties=ties, info=info, sorted_=sorted_)
+
+
+def _resolve_slide(obj, c, r, arrays, prefer):
+    """A circle that can slide (two edge contacts with antiparallel normals bound a gap
+    of pi): both ends are computed and the tie rule picks one (module docstring)."""
+    L = obj.size
+    P, Nrm, isv = arrays
+    ties: list[np.ndarray] = []
+    if len(P) < 2:
+        return c, r, arrays, ties, None
+    order, gaps = angular_gaps(c, P)
+    sorted_ = (order, gaps)
+    k = len(P)
+    for i in np.flatnonzero(np.abs(gaps - np.pi) <= 1e3 * GAP_TOL):
+        ia, ib = order[i], order[(i + 1) % k]
+        if isv[ia] or isv[ib] or Nrm[ia] @ Nrm[ib] > -1 + 1e-12:
+            continue
+        # direction into the empty half: rotate a's outward direction by +90 deg
+        ua = P[ia] - c
+        e = np.array([-ua[1], ua[0]]) / np.hypot(*ua)
+        t = _slide_ends(obj, c, r, e)
+        if np.isfinite(t) and t > 1e-12 * L:
+            # polish the end exactly: the LP's vertex there has the third contact
+            end, _, _ = _slp(obj, c + t * e, rho0=1e-9 * L, max_iter=20)
+            ties.append(end)
+    if not ties:
+        return c, r, arrays, ties, sorted_
+    cands = [c] + ties if k >= 3 else ties
+    if k < 3 and len(ties) == 1:
+        cands = ties
+    ref = obj.centroid if prefer is None else np.asarray(prefer, dtype=float)
+    best = int(np.argmin([np.hypot(*(q - ref)) for q in cands]))
+    new_c = cands[best]
+    others = [q for j, q in enumerate(cands) if j != best]
+    if k < 3 and not np.allclose(new_c, c):
+        others = [q for q in others if not np.allclose(q, c)]
+    if not np.allclose(new_c, c):
+        c = new_c
+        r = float(obj.segments.closest(c)[0].min())
+        arrays = contact_arrays(obj, c, r)
+        sorted_ = None
+    return c, r, arrays, others, sorted_
 
 
 def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
@@ -338,5 +369,5 @@ def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
     for r, c in found[:max_circles]:
         if r < min_ratio * rmax:
             break
-        out.append(make_circle(c, r, contacts_at(obj, c, r), "local"))
+        out.append(make_circle(c, r, contact_arrays(obj, c, r), "local"))
     return out

@@ -11,17 +11,30 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
+from ..errors import InvalidInputError
 from ..geometry import Object2D
-from .result import InscribedCircle, contacts_at, make_circle
+from .result import InscribedCircle, contact_arrays, make_circle
 
 __all__ = ["geos_mic"]
 
 
 def geos_mic(obj: Object2D, tolerance: float | None = None) -> InscribedCircle:
-    """GEOS's MIC at ``tolerance`` (m; default ``1e-6 * size``)."""
-    tol = 1e-6 * obj.size if tolerance is None else float(tolerance)
+    """GEOS's MIC at ``tolerance`` (m; default ``1e-6 * size``; must be positive and
+    finite: GEOS's search stops when its cells are smaller than it)."""
+    if tolerance is None:
+        tol = 1e-6 * obj.size
+    else:
+        try:
+            tol = float(tolerance)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"tolerance must be a distance in metres, got "
+                                    f"{tolerance!r:.40}") from None
+        if not (np.isfinite(tol) and tol > 0):
+            raise InvalidInputError(
+                f"tolerance must be a positive, finite distance in metres (e.g. "
+                f"{1e-6 * obj.size:.2g}, 1e-6 of the size), got {tolerance!r}")
     line = shapely.maximum_inscribed_circle(obj.polygon, tol)
     c = np.asarray(line.coords[0], dtype=float)
     r = float(line.length)
-    contacts = contacts_at(obj, c, r, rel_tol=2.0 * tol / obj.size)
+    contacts = contact_arrays(obj, c, r, rel_tol=2.0 * tol / obj.size)
     return make_circle(c, r, contacts, "geos", info={"tolerance": tol})

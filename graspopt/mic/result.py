@@ -3,19 +3,20 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ..geometry import Object2D
 from ._kernels import contact_points
 
-__all__ = ["Contact", "InscribedCircle", "classify", "contacts_at", "angular_gaps"]
+__all__ = ["Contact", "InscribedCircle", "classify", "contacts_at", "contact_arrays",
+           "angular_gaps"]
 
 #: Angular tolerance (rad) within which a largest gap counts as exactly pi.
 GAP_TOL = 1e-9
 
 
-@dataclass(frozen=True, eq=False)
 class Contact:
     """A point where the circle touches the boundary.
 
@@ -30,9 +31,15 @@ class Contact:
         a boundary sample point for the thesis method).
     """
 
-    point: np.ndarray
-    normal: np.ndarray
-    kind: str
+    __slots__ = ("point", "normal", "kind")
+
+    def __init__(self, point: np.ndarray, normal: np.ndarray, kind: str) -> None:
+        object.__setattr__(self, "point", point)
+        object.__setattr__(self, "normal", normal)
+        object.__setattr__(self, "kind", kind)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError("Contact is immutable")
 
     def __repr__(self) -> str:
         p, n = self.point, self.normal
@@ -51,7 +58,8 @@ class InscribedCircle:
     radius : float
         Radius (m): the clearance of ``center`` to the boundary.
     contacts : tuple of Contact
-        Contacts, sorted by angle about the centre.
+        Contacts, sorted by angle about the centre (a property over the three
+        ``contact_*`` arrays, which hold the same, shapes (k, 2), (k, 2), (k,)).
     separation : str
         ``"inseparable"`` (no closed half-plane through the centre holds all
         contacts: largest angular gap < pi), ``"improper"`` (they lie in a
@@ -75,7 +83,9 @@ class InscribedCircle:
 
     center: np.ndarray
     radius: float
-    contacts: tuple[Contact, ...]
+    contact_points: np.ndarray
+    contact_normals: np.ndarray
+    contact_is_vertex: np.ndarray
     separation: str
     max_gap: float
     method: str
@@ -83,15 +93,21 @@ class InscribedCircle:
     solver_result: object = None
     info: dict = field(default_factory=dict)
 
+    @cached_property
+    def contacts(self) -> tuple[Contact, ...]:
+        """Contacts, sorted by angle about the centre (built on first access)."""
+        P, N, V = self.contact_points, self.contact_normals, self.contact_is_vertex
+        return tuple(Contact(P[k], N[k], "vertex" if V[k] else "edge") for k in range(len(P)))
+
     @property
     def points(self) -> np.ndarray:
         """Contact points, shape (k, 2) (m)."""
-        return np.array([c.point for c in self.contacts]).reshape(-1, 2)
+        return self.contact_points
 
     @property
     def normals(self) -> np.ndarray:
         """Inward contact normals, shape (k, 2)."""
-        return np.array([c.normal for c in self.contacts]).reshape(-1, 2)
+        return self.contact_normals
 
     @property
     def antipodal_margin(self) -> float:
@@ -126,35 +142,55 @@ def classify(max_gap: float, tol: float = GAP_TOL) -> str:
     return "separable"
 
 
-def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
-                rel_tol: float = 1e-9) -> list[Contact]:
-    """The boundary points at distance ``radius`` from an *exact* centre.
+def contact_arrays(obj: Object2D, center: np.ndarray, radius: float,
+                   rel_tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The boundary points at distance ``radius`` from an *exact* centre, as arrays:
+    points (k, 2), inward normals (k, 2), and whether each is a vertex (k,).
 
-    A segment is in contact when its distance is within ``rel_tol * size``
-    of the radius; contacts at a shared vertex are merged into one of kind
-    ``"vertex"``. Meant for centres solved to machine precision; at an
-    approximate centre it would pick the wrong set.
+    A segment is in contact when its distance is within ``tol`` of the radius, where
+    ``tol = min(rel_tol * size, 1e-6 * radius)`` plus a few ulps of the largest
+    coordinate (the rounding of the centre itself); contacts at a shared vertex are
+    merged into one of kind ``"vertex"``. Meant for centres solved to machine
+    precision; at an approximate centre pass the centre's accuracy as ``rel_tol``.
     """
     seg = obj.segments
     c = np.asarray(center, dtype=float)
-    pts, nrm, isv = contact_points(float(c[0]), float(c[1]), float(radius + rel_tol * obj.size),
-                                   seg.a, seg.d, seg.length2, seg.normal, seg.next)
+    b = obj.bounds
+    ulps = 64.0 * np.spacing(max(abs(b[0]), abs(b[1]), abs(b[2]), abs(b[3]), obj.size))
+    tol = min(rel_tol * obj.size, max(1e-6 * radius, rel_tol * obj.size * 1e-3)) + ulps
+    return contact_points(float(c[0]), float(c[1]), float(radius + tol),
+                          seg.a, seg.d, seg.length2, seg.normal, seg.next)
+
+
+def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
+                rel_tol: float = 1e-9) -> list[Contact]:
+    """:func:`contact_arrays` as a list of :class:`Contact` (same tolerance)."""
+    pts, nrm, isv = contact_arrays(obj, center, radius, rel_tol)
     return [Contact(pts[k], nrm[k], "vertex" if isv[k] else "edge") for k in range(len(pts))]
 
 
 def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
                 info=None, sorted_=None) -> InscribedCircle:
-    """Sort contacts by angle, compute the gaps and the class, and freeze the result
-    (``sorted_``: the contacts' :func:`angular_gaps`, when the caller has them)."""
+    """Sort contacts by angle, compute the gaps and the class, and freeze the result.
+
+    ``contacts``: a list of :class:`Contact`, or the arrays of :func:`contact_arrays`;
+    ``sorted_``: their :func:`angular_gaps`, when the caller has them."""
     center = np.asarray(center, dtype=float)
-    contacts = list(contacts)
-    if contacts:
-        order, gaps = sorted_ if sorted_ is not None else \
-            angular_gaps(center, np.array([c.point for c in contacts]))
-        contacts = [contacts[i] for i in order]
-        max_gap = float(gaps.max()) if len(contacts) > 1 else 2 * np.pi
+    if isinstance(contacts, tuple) and len(contacts) == 3 and isinstance(contacts[0],
+                                                                         np.ndarray):
+        P, N, V = contacts
+    else:
+        cl = list(contacts)
+        P = np.array([c.point for c in cl], dtype=float).reshape(-1, 2)
+        N = np.array([c.normal for c in cl], dtype=float).reshape(-1, 2)
+        V = np.array([c.kind == "vertex" for c in cl], dtype=bool)
+    if len(P):
+        order, gaps = sorted_ if sorted_ is not None else angular_gaps(center, P)
+        P, N, V = P[order], N[order], V[order]
+        max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     else:
         max_gap = 2 * np.pi
-    center.setflags(write=False)
-    return InscribedCircle(center, float(radius), tuple(contacts), classify(max_gap), max_gap,
+    for a in (center, P, N, V):
+        a.setflags(write=False)
+    return InscribedCircle(center, float(radius), P, N, V, classify(max_gap), max_gap,
                            method, tuple(ties), solver_result, dict(info or {}))

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import MethodError
+from ..errors import InvalidInputError, MethodError
 from ..geometry import Object2D
 from .result import Contact, InscribedCircle, make_circle
 
@@ -55,6 +55,33 @@ def _gaps(c, pts, K):
     return order, gaps
 
 
+#: Most boundary points the densification may create (a few tens of MB).
+MAX_POINTS = 2_000_000
+
+
+def _check_options(obj: Object2D, delta_factor: object, rel_tol: object,
+                   max_iter: object) -> None:
+    """Refuse options that are not numbers in range (InvalidInputError naming them)."""
+    for name, v in (("delta_factor", delta_factor), ("rel_tol", rel_tol)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
+                or not (np.isfinite(v) and v > 0):
+            raise InvalidInputError(
+                f"thesis MIC: {name} must be a positive finite number (thesis: delta_factor "
+                f"0.05), got {v!r:.40}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) \
+            or max_iter < 1:
+        raise InvalidInputError(f"thesis MIC: max_iter must be a positive integer, got "
+                                f"{max_iter!r:.40}")
+    x0, y0, x1, y1 = obj.bounds
+    delta = float(delta_factor) * min(x1 - x0, y1 - y0)
+    n = float(np.sqrt(obj.segments.length2).sum() / delta) + len(obj.segments.a)
+    if n > MAX_POINTS:
+        raise InvalidInputError(
+            f"thesis MIC: delta_factor={delta_factor!r} would densify the boundary into "
+            f"{n:.3g} points (at most {MAX_POINTS:.0e}); use a larger delta_factor "
+            "(thesis: 0.05)")
+
+
 def thesis_mic(obj: Object2D, delta_factor: float = 0.05, rel_tol: float = 1e-9,
                max_iter: int = 10000) -> InscribedCircle:
     """The thesis's growth algorithm; see the module docstring.
@@ -68,6 +95,7 @@ def thesis_mic(obj: Object2D, delta_factor: float = 0.05, rel_tol: float = 1e-9,
     rel_tol : float
         Relative tolerance for "equidistant" (contacts) in the growth steps.
     """
+    _check_options(obj, delta_factor, rel_tol, max_iter)
     x0, y0, x1, y1 = obj.bounds
     delta = delta_factor * min(x1 - x0, y1 - y0)
     pts, is_vertex = densify(obj, delta)

@@ -54,10 +54,12 @@ def test_closed_forms_and_holes():
     assert r == pytest.approx(ref.radius, rel=1e-12)
 
 
-def test_exact_uses_enumeration_only_for_small_polygons():
+def test_exact_routes_convex_polygons_to_the_dense_lp():
     small = go.maximal_inscribed_circle([[0, 0], [3, 0], [0, 4]])
-    assert small.info["global"] == "enumeration" and small.radius == pytest.approx(1.0)
+    assert small.info["global"] == "convex-lp" and small.radius == pytest.approx(1.0)
     t = np.linspace(0, 2 * np.pi, 40, endpoint=False)
     big = go.as_object(np.c_[np.cos(t), 0.5 * np.sin(t)])
     assert brute_mic(big) is None
-    assert go.maximal_inscribed_circle(big).info["global"] == "geos"
+    assert go.maximal_inscribed_circle(big).info["global"] == "convex-lp"
+    notch = go.maximal_inscribed_circle([[0, 0], [3, 0], [3, 3], [1.5, 1], [0, 3]])
+    assert notch.info["global"] == "enumeration"

@@ -90,7 +90,7 @@ def test_enumeration_route_matches_the_numpy_enumeration():
         if len(o.segments.a) + len(o.reflex_vertices) > search.MAX_ENUMERATED:
             continue
         m = exact_mic(o)
-        assert m.info["global"] == "enumeration"
+        assert m.info["global"] == ("convex-lp" if o.is_convex else "enumeration")
         found = brute_mic(o)
         if found is not None:  # the numpy enumeration stops at 16 features
             assert m.radius == pytest.approx(found[1], rel=1e-12)
