@@ -250,6 +250,10 @@ class Object2D:
             raise InvalidObjectError(
                 f"zero or near-zero area ({area:.3g} m^2 for a size of {size:.3g} m)"
             )
+        if not area > MIN_ULPS * np.spacing(big) * size:
+            raise InvalidObjectError(
+                f"the object is {area / size:.3g} m thin at {big:.3g} m from the origin, "
+                "below the precision of its coordinates; subtract a nearby origin")
         # what validation computed anyway, for the cached properties below
         object.__setattr__(self, "bounds", np.array([x0, y0, x1, y1]))
         object.__setattr__(self, "size", size)

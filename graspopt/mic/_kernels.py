@@ -227,29 +227,100 @@ def _grow_i(a, cap):
 
 
 @njit(cache=True)
-def _feature_row(f, ns, N, C, V, vx, vy):
-    """Linear row (gx, gy, gr) and right-hand side of feature ``f`` against the point
-    ``v``: a line's own equation ``n . x - r = c``, or a point's difference with v."""
+def _row(f, ns, N, C, V, vx, vy):
+    """Linear row (gx, gy, gr) and right-hand side of feature ``f`` about the local
+    origin ``v`` (the triple's quadratic point): a line's own equation ``n . x - r = c
+    - n . v``, or a point's difference with v, ``2 p' . x = |p'|^2`` (``p' = p - v``)."""
     if f < ns:
-        return N[f, 0], N[f, 1], -1.0, C[f]
-    px, py = V[f - ns, 0], V[f - ns, 1]
-    return 2.0 * (px - vx), 2.0 * (py - vy), 0.0, px * px + py * py - vx * vx - vy * vy
+        return N[f, 0], N[f, 1], -1.0, C[f] - (N[f, 0] * vx + N[f, 1] * vy)
+    px, py = V[f - ns, 0] - vx, V[f - ns, 1] - vy
+    return 2.0 * px, 2.0 * py, 0.0, px * px + py * py
 
 
 @njit(cache=True)
-def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
+def _triple(i, j, k, ns, Nl, Cl, Vl, out):
+    """The points (x, y, r) equidistant from features i < j < k (lines ``0..ns-1``,
+    then points), written to ``out[:m]``; returns m (0 to 2).
+
+    With a point among them, the solve runs about that point (a local origin: a thin
+    sliver's centre sits within r of it), the two other features give linear rows, and
+    the point's own ``|x|^2 = r^2`` a quadratic along their line of solutions."""
+    if k < ns:  # three lines: Cramer on the differences of their equations
+        ux, uy = Nl[j, 0] - Nl[i, 0], Nl[j, 1] - Nl[i, 1]
+        wx, wy = Nl[k, 0] - Nl[i, 0], Nl[k, 1] - Nl[i, 1]
+        hu, hw = Cl[j] - Cl[i], Cl[k] - Cl[i]
+        det = ux * wy - uy * wx
+        if abs(det) <= 1e-12:
+            return 0
+        x = (hu * wy - hw * uy) / det
+        y = (ux * hw - wx * hu) / det
+        out[0, 0], out[0, 1], out[0, 2] = x, y, Nl[i, 0] * x + Nl[i, 1] * y - Cl[i]
+        return 1
+    # the first point (features are sorted: lines first) gives the quadratic
+    if i >= ns:
+        v, f1, f2 = i, j, k
+    elif j >= ns:
+        v, f1, f2 = j, i, k
+    else:
+        v, f1, f2 = k, i, j
+    vx, vy = Vl[v - ns, 0], Vl[v - ns, 1]
+    a0, a1, a2, h0 = _row(f1, ns, Nl, Cl, Vl, vx, vy)
+    b0, b1, b2, h1 = _row(f2, ns, Nl, Cl, Vl, vx, vy)
+    w0 = a1 * b2 - a2 * b1
+    w1 = a2 * b0 - a0 * b2
+    w2 = a0 * b1 - a1 * b0
+    g00 = a0 * a0 + a1 * a1 + a2 * a2
+    g01 = a0 * b0 + a1 * b1 + a2 * b2
+    g11 = b0 * b0 + b1 * b1 + b2 * b2
+    det = g00 * g11 - g01 * g01
+    if abs(det) <= 1e-24 * (g00 * g11 + 1e-300):
+        return 0
+    y0_ = (g11 * h0 - g01 * h1) / det
+    y1_ = (g00 * h1 - g01 * h0) / det
+    z0 = a0 * y0_ + b0 * y1_
+    z1 = a1 * y0_ + b1 * y1_
+    z2 = a2 * y0_ + b2 * y1_
+    qa = w0 * w0 + w1 * w1 - w2 * w2
+    qb = 2.0 * (z0 * w0 + z1 * w1 - z2 * w2)
+    qc = z0 * z0 + z1 * z1 - z2 * z2
+    disc = qb * qb - 4.0 * qa * qc
+    if disc < 0.0:
+        return 0
+    sq = np.sqrt(disc)
+    qq = -0.5 * (qb + (sq if qb >= 0 else -sq))
+    m = 0
+    for root in range(2):
+        if root == 0:
+            if abs(qa) > 1e-300:
+                tt = qq / qa
+            elif abs(qb) > 1e-300:
+                tt = -qc / qb
+            else:
+                continue
+        elif abs(qq) > 1e-300:
+            tt = qc / qq
+        else:
+            continue
+        out[m, 0], out[m, 1], out[m, 2] = vx + z0 + tt * w0, vy + z1 + tt * w1, z2 + tt * w2
+        m += 1
+    return m
+
+
+@njit(cache=True)
+def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
     """The best point equidistant from three features near ``(x0, y0)``.
 
     Features: the segments within ``d0 + band`` of the point (as lines) and the reflex
     vertices ``P`` as near. Every triple's equidistant points are computed in closed
-    form; those within ``band / 2`` of the point, with a radius between ``d0`` (less
-    1e-9 relative) and ``d0 + band / 2`` and no band feature closer, are scored by
-    their signed clearance (which the band decides there), by decreasing radius until
-    a radius falls below the best clearance. Returns the best point, its
-    clearance and the number of features; the clearance is ``-inf`` when nothing beat
-    ``d0`` or there were more than ``max_features`` features (nothing was solved).
-    Candidates outside ``box`` (xmin, ymin, xmax, ymax) or with a radius above half its
-    smaller side cannot be inscribed centres and are skipped.
+    form (:func:`_triple`); those within ``band / 2`` of the point, with a radius
+    between ``d0`` (less 1e-9 relative) and ``d0 + band / 2`` and no band feature
+    closer (to ``ctol``, the rounding of the coordinates, m), are scored by their signed
+    clearance (which the band decides there), by decreasing radius until a radius falls
+    below the best clearance. Returns the best point, its clearance and the number of
+    features; the clearance is ``-inf`` when nothing beat ``d0`` or there were more than
+    ``max_features`` features (nothing was solved). Candidates outside ``box`` (xmin,
+    ymin, xmax, ymax) or with a radius above half its smaller side cannot be inscribed
+    centres and are skipped.
     """
     rmax = 0.5 * min(box[2] - box[0], box[3] - box[1]) * (1 + 1e-9)
     E = A.shape[0]
@@ -268,10 +339,8 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
             vi[nv] = q
             nv += 1
     nf = ns + nv
-    tmp = np.empty(E)
     bx, by = x0, y0
-    best = d0 - 1e-9 * abs(d0) if np.isfinite(d0) else -np.inf  # the centre's own r >= d0
-    found = False
+    best = d0 - 1e-9 * abs(d0) - ctol if np.isfinite(d0) else -np.inf
     if nf < 2 or nf > max_features:
         return bx, by, -np.inf, nf
     cand = np.empty((64, 3))
@@ -290,86 +359,28 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box):
     Vl = np.empty((nv, 2))
     for t in range(nv):
         Vl[t, 0], Vl[t, 1] = P[vi[t], 0], P[vi[t], 1]
+    sol = np.empty((2, 3))
     for i in range(nf):
         for j in range(i + 1, nf):
             for k in range(j + 1, nf):
-                npts = (i >= ns) + (j >= ns) + (k >= ns)
-                if npts == 0:
-                    ux, uy = Nl[j, 0] - Nl[i, 0], Nl[j, 1] - Nl[i, 1]
-                    wx, wy = Nl[k, 0] - Nl[i, 0], Nl[k, 1] - Nl[i, 1]
-                    hu, hw = Cl[j] - Cl[i], Cl[k] - Cl[i]
-                    det = ux * wy - uy * wx
-                    if abs(det) <= 1e-12:
-                        continue
-                    x = (hu * wy - hw * uy) / det
-                    y = (ux * hw - wx * hu) / det
-                    r = Nl[i, 0] * x + Nl[i, 1] * y - Cl[i]
+                for s_ in range(_triple(i, j, k, ns, Nl, Cl, Vl, sol)):
+                    x, y, r = sol[s_, 0], sol[s_, 1], sol[s_, 2]
                     if r > best and r <= rcap and (x - x0) ** 2 + (y - y0) ** 2 <= reach2 and \
                             box[0] <= x <= box[2] and box[1] <= y <= box[3] and \
-                            _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
+                            _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
                         if nc == cand.shape[0]:
                             cand = _grow2(cand)
                         cand[nc, 0], cand[nc, 1], cand[nc, 2] = x, y, r
                         nc += 1
-                    continue
-                # the first point gives the quadratic; the other two give linear rows
-                if i >= ns:
-                    v, f1, f2 = i, j, k
-                elif j >= ns:
-                    v, f1, f2 = j, i, k
-                else:
-                    v, f1, f2 = k, i, j
-                vx, vy = Vl[v - ns, 0], Vl[v - ns, 1]
-                a0, a1, a2, h0 = _feature_row(f1, ns, Nl, Cl, Vl, vx, vy)
-                b0, b1, b2, h1 = _feature_row(f2, ns, Nl, Cl, Vl, vx, vy)
-                w0 = a1 * b2 - a2 * b1
-                w1 = a2 * b0 - a0 * b2
-                w2 = a0 * b1 - a1 * b0
-                g00 = a0 * a0 + a1 * a1 + a2 * a2
-                g01 = a0 * b0 + a1 * b1 + a2 * b2
-                g11 = b0 * b0 + b1 * b1 + b2 * b2
-                det = g00 * g11 - g01 * g01
-                if abs(det) <= 1e-24 * (g00 * g11 + 1e-300):
-                    continue
-                y0_ = (g11 * h0 - g01 * h1) / det
-                y1_ = (g00 * h1 - g01 * h0) / det
-                z0 = a0 * y0_ + b0 * y1_
-                z1 = a1 * y0_ + b1 * y1_
-                z2 = a2 * y0_ + b2 * y1_
-                dx, dy = z0 - vx, z1 - vy
-                qa = w0 * w0 + w1 * w1 - w2 * w2
-                qb = 2.0 * (dx * w0 + dy * w1 - z2 * w2)
-                qc = dx * dx + dy * dy - z2 * z2
-                disc = qb * qb - 4.0 * qa * qc
-                if disc < 0.0:
-                    continue
-                sq = np.sqrt(disc)
-                qq = -0.5 * (qb + (sq if qb >= 0 else -sq))
-                for root in range(2):
-                    if root == 0:
-                        if abs(qa) > 1e-300:
-                            tt = qq / qa
-                        elif abs(qb) > 1e-300:
-                            tt = -qc / qb
-                        else:
-                            continue
-                    else:
-                        if abs(qq) > 1e-300:
-                            tt = qc / qq
-                        else:
-                            continue
-                    x = z0 + tt * w0
-                    y = z1 + tt * w1
-                    r = z2 + tt * w2
-                    if r > best and r <= rcap and (x - x0) ** 2 + (y - y0) ** 2 <= reach2 and \
-                            box[0] <= x <= box[2] and box[1] <= y <= box[3] and \
-                            _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
-                        if nc == cand.shape[0]:
-                            cand = _grow2(cand)
-                        cand[nc, 0], cand[nc, 1], cand[nc, 2] = x, y, r
-                        nc += 1
-    # by decreasing radius: the optimum's own candidate has clearance = its radius, so
-    # once a radius falls below the best clearance found, nothing later can beat it
+    return _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf)
+
+
+@njit(cache=True)
+def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
+    """By decreasing radius: the optimum's own candidate has clearance = its radius, so
+    once a radius falls below the best clearance found, nothing later can beat it."""
+    tmp = np.empty(max(ns, 1))
+    found = False
     order = np.argsort(-cand[:nc, 2])
     for t in range(nc):
         x, y, r = cand[order[t], 0], cand[order[t], 1], cand[order[t], 2]
@@ -389,9 +400,11 @@ def _grow2(a):
 
 
 @njit(cache=True)
-def _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv):
-    """No band feature is closer than r (a cheap necessary test before the full one)."""
-    tol = 1e-9 * abs(r)
+def _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
+    """No band feature is closer than r (a cheap necessary test before the full one), to
+    1e-9 of r plus ``ctol``, the coordinates' rounding (m): at a sliver's optimum the
+    three distances agree only to that."""
+    tol = 1e-9 * abs(r) + ctol
     for t in range(ns):
         q = si[t]
         if _seg_dist(x, y, q, A, D, L2) < r - tol:
@@ -414,25 +427,26 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
     nrm = np.empty((E, 2))
     isv = np.zeros(E, dtype=np.bool_)
     seen = np.zeros(E, dtype=np.bool_)  # vertices, by the segment starting there
-    eps = 1e-12
     k = 0
     for q in range(E):
         t, ex, ey = _closest(x, y, q, A, D, L2)
-        px, py = x - ex, y - ey
         dd = np.sqrt(ex * ex + ey * ey)
         if dd > lim:
             continue
-        if eps < t < 1 - eps:
-            pts[k, 0], pts[k, 1] = px, py
+        if 0.0 < t < 1.0:  # the foot on the edge, from the edge (not from the centre)
+            pts[k, 0], pts[k, 1] = A[q, 0] + t * D[q, 0], A[q, 1] + t * D[q, 1]
             nrm[k, 0], nrm[k, 1] = N[q, 0], N[q, 1]
             k += 1
             continue
-        v = q if t <= eps else NX[q]
+        v = q if t <= 0.0 else NX[q]
         if seen[v]:
             continue
         seen[v] = True
-        pts[k, 0], pts[k, 1] = px, py
-        nrm[k, 0], nrm[k, 1] = (x - px) / dd, (y - py) / dd
+        pts[k, 0], pts[k, 1] = A[v, 0], A[v, 1]
+        if dd > 0.0:
+            nrm[k, 0], nrm[k, 1] = ex / dd, ey / dd
+        else:  # a centre on the vertex (a degenerate circle): the edge's normal
+            nrm[k, 0], nrm[k, 1] = N[q, 0], N[q, 1]
         isv[k] = True
         k += 1
     return pts[:k], nrm[:k], isv[:k]

@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import MethodError, SolverError
 from ..geometry import Object2D
 from ..solvers import ConicProblem, Status, solve
-from .result import InscribedCircle, contact_arrays, make_circle
+from .result import InscribedCircle, contact_arrays, gap_tolerance, make_circle
 
 __all__ = ["build_chebyshev_lp", "chebyshev_mic"]
 
@@ -59,4 +59,5 @@ def chebyshev_mic(obj: Object2D, solver: str | None = None, **settings) -> Inscr
     gap = abs(float(res.x[2]) - r)
     contacts = contact_arrays(obj, c, r, rel_tol=max(1e-7, 10.0 * gap / obj.size))
     return make_circle(c, r, contacts, "lp", solver_result=res,
-                       info={"solver": res.solver, "status": res.status.value})
+                       info={"solver": res.solver, "status": res.status.value},
+                       gap_tol=gap_tolerance(obj, r))

@@ -45,7 +45,14 @@ import shapely
 
 from ..geometry import Object2D
 from ._convex import convex_mic
-from .result import GAP_TOL, InscribedCircle, angular_gaps, contact_arrays, make_circle
+from .result import (
+    GAP_TOL,
+    InscribedCircle,
+    angular_gaps,
+    contact_arrays,
+    gap_tolerance,
+    make_circle,
+)
 from .search import BNB_EPS, global_search
 
 __all__ = ["exact_mic"]
@@ -286,7 +293,8 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     ties: list[np.ndarray] = []
     c, r, arrays, ties, sorted_ = _resolve_slide(obj, c, r, arrays, prefer)
     info.update(iterations=iters, global_tol=gtol)
-    return make_circle(c, r, arrays, "exact", ties=ties, info=info, sorted_=sorted_)
+    return make_circle(c, r, arrays, "exact", ties=ties, info=info, sorted_=sorted_,
+                       gap_tol=gap_tolerance(obj, r))
 
 
 def _resolve_slide(obj, c, r, arrays, prefer):

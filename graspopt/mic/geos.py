@@ -13,7 +13,7 @@ import shapely
 
 from ..errors import InvalidInputError
 from ..geometry import Object2D
-from .result import InscribedCircle, contact_arrays, make_circle
+from .result import InscribedCircle, contact_arrays, gap_tolerance, make_circle
 
 __all__ = ["geos_mic"]
 
@@ -37,4 +37,5 @@ def geos_mic(obj: Object2D, tolerance: float | None = None) -> InscribedCircle:
     c = np.asarray(line.coords[0], dtype=float)
     r = float(line.length)
     contacts = contact_arrays(obj, c, r, rel_tol=2.0 * tol / obj.size)
-    return make_circle(c, r, contacts, "geos", info={"tolerance": tol})
+    return make_circle(c, r, contacts, "geos", info={"tolerance": tol},
+                       gap_tol=gap_tolerance(obj, r))

@@ -169,12 +169,22 @@ def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
     return [Contact(pts[k], nrm[k], "vertex" if isv[k] else "edge") for k in range(len(pts))]
 
 
+def gap_tolerance(obj: Object2D, radius: float) -> float:
+    """Angular tolerance (rad) of the class: :data:`GAP_TOL`, or the angle that the
+    coordinates' rounding (a few ulps of the largest one) subtends at the radius, when
+    that is coarser (a sliver far from the origin)."""
+    b = obj.bounds
+    ulp = float(np.spacing(max(abs(b[0]), abs(b[1]), abs(b[2]), abs(b[3]), obj.size)))
+    return max(GAP_TOL, 64.0 * ulp / radius) if radius > 0 else GAP_TOL
+
+
 def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
-                info=None, sorted_=None) -> InscribedCircle:
+                info=None, sorted_=None, gap_tol=GAP_TOL) -> InscribedCircle:
     """Sort contacts by angle, compute the gaps and the class, and freeze the result.
 
     ``contacts``: a list of :class:`Contact`, or the arrays of :func:`contact_arrays`;
-    ``sorted_``: their :func:`angular_gaps`, when the caller has them."""
+    ``sorted_``: their :func:`angular_gaps`, when the caller has them; ``gap_tol``: the
+    class's angular tolerance (:func:`gap_tolerance`)."""
     center = np.asarray(center, dtype=float)
     if isinstance(contacts, tuple) and len(contacts) == 3 and isinstance(contacts[0],
                                                                          np.ndarray):
@@ -192,5 +202,5 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
         max_gap = 2 * np.pi
     for a in (center, P, N, V):
         a.setflags(write=False)
-    return InscribedCircle(center, float(radius), P, N, V, classify(max_gap), max_gap,
+    return InscribedCircle(center, float(radius), P, N, V, classify(max_gap, gap_tol), max_gap,
                            method, tuple(ties), solver_result, dict(info or {}))

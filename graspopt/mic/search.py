@@ -57,8 +57,10 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     nf = len(A) + len(P)
     L = obj.size
     b = obj.bounds - np.concatenate([o, o])
+    # the rounding of coordinates and distances: a few ulps of the largest coordinate
+    ctol = 16.0 * float(np.spacing(max(float(np.abs(obj.bounds).max()), L)))
     if nf <= MAX_ENUMERATED:
-        x, y, r, _ = K.local_solve(A, D, L2, RS, NX, P, 0.0, 0.0, 0.0, np.inf, nf, b)
+        x, y, r, _ = K.local_solve(A, D, L2, RS, NX, P, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
         if np.isfinite(r) and r > 0:
             return np.array([x, y]) + o, float(r), {"global": "enumeration"}
     if obj.is_convex:
@@ -70,7 +72,7 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
         return None, np.nan, {}  # out of budget before the GEOS baseline's precision
     band = 1e-4 * L
     while band <= L:
-        x, y, r, k = K.local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, MAX_LOCAL, b)
+        x, y, r, k = K.local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, MAX_LOCAL, b, ctol)
         if np.isfinite(r):
             return np.array([x, y]) + o, float(r), info
         if k > MAX_LOCAL:
