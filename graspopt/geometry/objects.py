@@ -112,6 +112,12 @@ def _prev(a: np.ndarray) -> np.ndarray:
 
 
 def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.ndarray:
+    """Validate one ring's numbers and normalise its harmless defects (see
+    :func:`_normalize`); returns the ring."""
+    return _normalize(ring, what, scale)[0]
+
+
+def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.ndarray, tuple]:
     """Validate one ring's numbers and normalise its harmless defects.
 
     Drops a repeated closing vertex, repeated consecutive vertices and
@@ -150,7 +156,8 @@ def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.nd
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise InvalidObjectError(f"{what}: vertices must have shape (N, 2), got {arr.shape}")
     arr = np.ascontiguousarray(arr)
-    finite, x0, y0, x1, y1, _ = ring_stats(arr)
+    stats = ring_stats(arr)
+    finite, x0, y0, x1, y1, _ = stats
     if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
     big = max(-x0, -y0, x1, y1)
@@ -169,7 +176,7 @@ def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.nd
         raise InvalidObjectError(f"{what}: fewer than 3 distinct vertices ({distinct})")
     if len(arr) < 3:
         raise InvalidObjectError(f"{what}: all vertices are collinear (zero area)")
-    return arr
+    return arr, stats
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,10 +202,11 @@ class Object2D:
     name: str = ""
 
     def __post_init__(self) -> None:
-        ext = normalize_ring(self.exterior, "exterior")
-        _, x0, y0, x1, y1, area = ring_stats(ext)
+        # bounds and area are those of the ring as given: dropping repeated and straight-on
+        # vertices changes neither
+        ext, (_, x0, y0, x1, y1, area) = _normalize(self.exterior, "exterior")
         size = float(np.hypot(x1 - x0, y1 - y0))
-        big = max(abs(x0), abs(y0), abs(x1), abs(y1))
+        big = max(-x0, -y0, x1, y1)
         if not size >= MIN_SIZE:
             raise InvalidObjectError(
                 f"exterior: the object is {size:.3g} m across, below the supported "
@@ -219,8 +227,7 @@ class Object2D:
                 f"holes: expected a list of rings (each an (M, 2) list of points), got "
                 f"{type(hole_list).__name__} {hole_list!r:.60}")
         for k, h in enumerate(hole_list):
-            hh = normalize_ring(h, f"hole {k}", scale=size)
-            ha = ring_stats(hh)[5]
+            hh, (_, _, _, _, _, ha) = _normalize(h, f"hole {k}", scale=size)
             if ha > 0:
                 hh = hh[::-1].copy()
             holes.append(hh)
@@ -232,8 +239,9 @@ class Object2D:
         object.__setattr__(self, "holes", tuple(holes))
         # hole-free rings: a compiled one-sided simplicity test first (shapely's validity
         # check takes 50 ms on a spiky 10^4-vertex ring); GEOS decides the rest
-        fast = not holes and len(ext) >= FAST_SIMPLE_MIN and \
-            ring_is_simple(ext - ext[0], 1e-10, 1.0)
+        # (three distinct vertices of non-zero area always make a simple ring)
+        fast = not holes and (len(ext) == 3 or len(ext) >= FAST_SIMPLE_MIN and
+                              ring_is_simple(ext - ext[0], 1e-10, 1.0))
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)

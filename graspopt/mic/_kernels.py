@@ -414,39 +414,3 @@ def _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
         if np.sqrt(ex * ex + ey * ey) < r - tol:
             return False
     return True
-
-
-@njit(cache=True)
-def contact_points(x, y, lim, A, D, L2, N, NX):
-    """The boundary points within ``lim`` (m) of a centre: one per edge whose closest
-    point is interior (normal: the edge's), one per vertex where such closest points
-    meet (normal: towards the centre). Returns points (k, 2), normals (k, 2) and
-    whether each is a vertex (k,)."""
-    E = A.shape[0]
-    pts = np.empty((E, 2))
-    nrm = np.empty((E, 2))
-    isv = np.zeros(E, dtype=np.bool_)
-    seen = np.zeros(E, dtype=np.bool_)  # vertices, by the segment starting there
-    k = 0
-    for q in range(E):
-        t, ex, ey = _closest(x, y, q, A, D, L2)
-        dd = np.sqrt(ex * ex + ey * ey)
-        if dd > lim:
-            continue
-        if 0.0 < t < 1.0:  # the foot on the edge, from the edge (not from the centre)
-            pts[k, 0], pts[k, 1] = A[q, 0] + t * D[q, 0], A[q, 1] + t * D[q, 1]
-            nrm[k, 0], nrm[k, 1] = N[q, 0], N[q, 1]
-            k += 1
-            continue
-        v = q if t <= 0.0 else NX[q]
-        if seen[v]:
-            continue
-        seen[v] = True
-        pts[k, 0], pts[k, 1] = A[v, 0], A[v, 1]
-        if dd > 0.0:
-            nrm[k, 0], nrm[k, 1] = ex / dd, ey / dd
-        else:  # a centre on the vertex (a degenerate circle): the edge's normal
-            nrm[k, 0], nrm[k, 1] = N[q, 0], N[q, 1]
-        isv[k] = True
-        k += 1
-    return pts[:k], nrm[:k], isv[:k]

@@ -48,7 +48,6 @@ from ._convex import convex_mic
 from .result import (
     GAP_TOL,
     InscribedCircle,
-    angular_gaps,
     contact_arrays,
     gap_tolerance,
     make_circle,
@@ -301,13 +300,13 @@ def _resolve_slide(obj, c, r, arrays, prefer):
     """A circle that can slide (two edge contacts with antiparallel normals bound a gap
     of pi): both ends are computed and the tie rule picks one (module docstring)."""
     L = obj.size
-    P, Nrm, isv = arrays
+    P, Nrm, isv, gaps = arrays
     ties: list[np.ndarray] = []
     if len(P) < 2:
         return c, r, arrays, ties, None
-    order, gaps = angular_gaps(c, P)
-    sorted_ = (order, gaps)
     k = len(P)
+    order = np.arange(k)
+    sorted_ = None
     for i in np.flatnonzero(np.abs(gaps - np.pi) <= 1e3 * GAP_TOL):
         ia, ib = order[i], order[(i + 1) % k]
         if isv[ia] or isv[ib] or Nrm[ia] @ Nrm[ib] > -1 + 1e-12:

@@ -8,7 +8,7 @@ from functools import cached_property
 import numpy as np
 
 from ..geometry import Object2D
-from ._kernels import contact_points
+from ._contacts import contact_points
 
 __all__ = ["Contact", "InscribedCircle", "classify", "contacts_at", "contact_arrays",
            "angular_gaps"]
@@ -143,9 +143,10 @@ def classify(max_gap: float, tol: float = GAP_TOL) -> str:
 
 
 def contact_arrays(obj: Object2D, center: np.ndarray, radius: float,
-                   rel_tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The boundary points at distance ``radius`` from an *exact* centre, as arrays:
-    points (k, 2), inward normals (k, 2), and whether each is a vertex (k,).
+                   rel_tol: float = 1e-9) -> tuple[np.ndarray, ...]:
+    """The boundary points at distance ``radius`` from an *exact* centre, as arrays
+    sorted by angle about it: points (k, 2), inward normals (k, 2), whether each is a
+    vertex (k,), and the angular gaps from each to the next (k,) (rad).
 
     A segment is in contact when its distance is within ``tol`` of the radius, where
     ``tol = min(rel_tol * size, 1e-6 * radius)`` plus a few ulps of the largest
@@ -165,7 +166,7 @@ def contact_arrays(obj: Object2D, center: np.ndarray, radius: float,
 def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
                 rel_tol: float = 1e-9) -> list[Contact]:
     """:func:`contact_arrays` as a list of :class:`Contact` (same tolerance)."""
-    pts, nrm, isv = contact_arrays(obj, center, radius, rel_tol)
+    pts, nrm, isv, _ = contact_arrays(obj, center, radius, rel_tol)
     return [Contact(pts[k], nrm[k], "vertex" if isv[k] else "edge") for k in range(len(pts))]
 
 
@@ -182,24 +183,25 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
                 info=None, sorted_=None, gap_tol=GAP_TOL) -> InscribedCircle:
     """Sort contacts by angle, compute the gaps and the class, and freeze the result.
 
-    ``contacts``: a list of :class:`Contact`, or the arrays of :func:`contact_arrays`;
+    ``contacts``: a list of :class:`Contact`, or the sorted arrays and gaps of
+    :func:`contact_arrays`;
     ``sorted_``: their :func:`angular_gaps`, when the caller has them; ``gap_tol``: the
     class's angular tolerance (:func:`gap_tolerance`)."""
     center = np.asarray(center, dtype=float)
-    if isinstance(contacts, tuple) and len(contacts) == 3 and isinstance(contacts[0],
+    if isinstance(contacts, tuple) and len(contacts) == 4 and isinstance(contacts[0],
                                                                          np.ndarray):
-        P, N, V = contacts
+        P, N, V, gaps = contacts  # already sorted, gaps known
+        max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     else:
         cl = list(contacts)
         P = np.array([c.point for c in cl], dtype=float).reshape(-1, 2)
         N = np.array([c.normal for c in cl], dtype=float).reshape(-1, 2)
         V = np.array([c.kind == "vertex" for c in cl], dtype=bool)
-    if len(P):
-        order, gaps = sorted_ if sorted_ is not None else angular_gaps(center, P)
-        P, N, V = P[order], N[order], V[order]
-        max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
-    else:
         max_gap = 2 * np.pi
+        if len(P):
+            order, gaps = sorted_ if sorted_ is not None else angular_gaps(center, P)
+            P, N, V = P[order], N[order], V[order]
+            max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     for a in (center, P, N, V):
         a.setflags(write=False)
     return InscribedCircle(center, float(radius), P, N, V, classify(max_gap, gap_tol), max_gap,
