@@ -5,12 +5,19 @@
 >>> solvers.solve(p, solver="clarabel").status
 <Status.OPTIMAL: 'optimal'>
 
+Constraint blocks can be named and read back by name::
+
+    p = solvers.ConicProblem.from_blocks(q, eq={"balance": (A, b)},
+                                         ineq={"torque": (G, h)})
+    r = solvers.solve(p)
+    p.rows("torque"), r.dual("torque"), r.slack("torque")
+
 See :mod:`graspopt.solvers.problem` for the form, :mod:`.registry` for the
 backends and their capabilities.
 """
 
 from .backends.base import PreparedProblem
-from .problem import Cones, ConicProblem
+from .problem import Block, Cones, ConicProblem
 from .registry import (
     BACKENDS,
     DEFAULT_SOLVERS,
@@ -21,13 +28,15 @@ from .registry import (
     prepare,
     solve,
 )
-from .result import DEFAULT_TOL, Residuals, SolverResult, Status, residuals
+from .result import DEFAULT_TOL, BlockValues, Residuals, SolverResult, Status, residuals
 
 __all__ = [
     "BACKENDS",
     "DEFAULT_SOLVERS",
     "DEFAULT_TOL",
     "BackendInfo",
+    "Block",
+    "BlockValues",
     "Cones",
     "ConicProblem",
     "PreparedProblem",

@@ -12,21 +12,35 @@ first ``zero`` equality rows, then ``nonneg`` inequality rows
 :math:`\\mathcal{Q}^k = \\{(t, u) : \\|u\\|_2 \\le t\\}`. This is clarabel's
 and SCS's form; the other backends translate from it.
 
+Rows are also *named*: :meth:`ConicProblem.from_blocks` takes the constraint
+blocks by name (``eq={"balance": (A, b)}``, ``ineq={"torque": (G, h)}``,
+``soc={"cone_0": (A0, b0)}``; dicts keep their order) and keeps a row map,
+:attr:`ConicProblem.blocks`. ``problem.rows("torque")`` is the slice of that
+block's rows in ``A``, ``b``, the duals ``z`` and the slacks;
+``result.dual("torque")`` / ``result.slack("torque")`` (or
+``problem.dual(result, "torque")``) read a solution by name, and re-solves
+(``prepare(p).solve(b=...)``, :meth:`ConicProblem.with_data`) keep the map.
+Unnamed blocks (``eq=(A, b)``, ``soc=[(A0, b0), ...]``) are called ``"eq"``,
+``"ineq"``, ``"soc_0"``, ``"soc_1"``, ...
+
+Every array is copied on the way in: changing the caller's ``b`` afterwards
+changes nothing here. ``P`` must be symmetric positive semidefinite (checked).
+
 The module imports nothing of graspopt but :mod:`graspopt.errors`, so other
 planners can use :mod:`graspopt.solvers` alone.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InvalidProblemError
+from .blocks import Block, as_matrix, as_vector, check_blocks, default_blocks, parse_blocks
 
-__all__ = ["Cones", "ConicProblem"]
+__all__ = ["Block", "Cones", "ConicProblem"]
 
 #: Problems with at most this many entries in ``A`` also keep a dense copy,
 #: which makes residual checks on small re-solved problems cheap.
@@ -53,8 +67,22 @@ class Cones:
     soc: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
-        soc = tuple(int(k) for k in self.soc)
+        try:
+            soc = tuple(self.soc)
+        except TypeError:
+            raise InvalidProblemError(f"Cones.soc must be a sequence of integers, got "
+                                      f"{self.soc!r}") from None
+        for k in soc:
+            if isinstance(k, bool) or not isinstance(k, (int, np.integer, float, np.floating)) \
+                    or k != int(k):
+                raise InvalidProblemError(f"every Cones.soc entry must be an integer cone "
+                                          f"dimension, got {k!r} in {soc}")
+        soc = tuple(int(k) for k in soc)
         object.__setattr__(self, "soc", soc)
+        for key in ("zero", "nonneg"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer, float, np.floating)):
+                raise InvalidProblemError(f"Cones.{key} must be a non-negative integer, got {v!r}")
         if int(self.zero) != self.zero or self.zero < 0:
             raise InvalidProblemError(
                 f"Cones.zero must be a non-negative integer, got {self.zero!r}"
@@ -74,34 +102,32 @@ class Cones:
         return self.zero + self.nonneg + sum(self.soc)
 
 
-def _as_matrix(name: str, M: object, shape: tuple[int, int] | None = None) -> sp.csc_matrix:
-    if sp.issparse(M):
-        out = sp.csc_matrix(M, dtype=float)
+def _check_psd(P: sp.csc_matrix) -> None:
+    """Refuse a ``P`` that is not positive semidefinite (beyond rounding)."""
+    d = P.diagonal()
+    scale = max(1.0, float(abs(P).max()))
+    if (d < -1e-9 * scale).any():
+        i = int(np.argmin(d))
+        raise InvalidProblemError(f"P must be positive semidefinite (a convex cost); P[{i},{i}]"
+                                  f" = {d[i]:.3g} < 0")
+    off = P - sp.diags(d)
+    if off.nnz == 0 or not np.any(off.data):
+        return
+    n = P.shape[0]
+    if n <= 3000:
+        Pd = P.toarray()
+        try:
+            np.linalg.cholesky(Pd + 1e-10 * scale * np.eye(n))
+            return
+        except np.linalg.LinAlgError:
+            lam = float(np.linalg.eigvalsh(Pd)[0])
     else:
-        arr = np.asarray(M, dtype=float)
-        if arr.ndim == 1 and shape is not None and shape[0] == 1:
-            arr = arr[None, :]
-        if arr.ndim != 2:
-            raise InvalidProblemError(f"{name} must be a 2-D matrix, got shape {arr.shape}")
-        out = sp.csc_matrix(arr)
-    if shape is not None and out.shape != shape:
-        raise InvalidProblemError(f"{name} must have shape {shape}, got {out.shape}")
-    if not np.all(np.isfinite(out.data)):
-        raise InvalidProblemError(f"{name} contains NaN or inf")
-    return out
+        from scipy.sparse.linalg import eigsh
 
-
-def _as_vector(name: str, v: object, n: int | None = None) -> np.ndarray:
-    arr = np.asarray(v, dtype=float)
-    if arr.ndim == 0 and n is not None:
-        arr = np.full(n, float(arr))
-    if arr.ndim != 1:
-        raise InvalidProblemError(f"{name} must be a vector, got shape {arr.shape}")
-    if n is not None and arr.shape[0] != n:
-        raise InvalidProblemError(f"{name} must have length {n}, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidProblemError(f"{name} contains NaN or inf")
-    return arr
+        lam = float(eigsh(P, k=1, which="SA", return_eigenvectors=False)[0])
+    if lam < -1e-9 * scale:
+        raise InvalidProblemError(f"P must be positive semidefinite (a convex cost); its "
+                                  f"smallest eigenvalue is {lam:.3g}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,6 +150,9 @@ class ConicProblem:
         a non-symmetric ``P`` is rejected.
     name : str
         Label used in messages and benchmark tables.
+    blocks : tuple of Block, optional
+        Row map (named blocks tiling the rows in order); by default one block
+        per cone kind, ``"eq"``, ``"ineq"``, ``"soc_0"``, ...
 
     Notes
     -----
@@ -139,17 +168,18 @@ class ConicProblem:
     P: sp.csc_matrix | None = None
     name: str = ""
     A_dense: np.ndarray | None = field(default=None, repr=False)
+    blocks: tuple[Block, ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.cones, Cones):
             raise InvalidProblemError(f"cones must be a Cones instance, got {type(self.cones)}")
-        q = _as_vector("q", self.q)
+        q = as_vector("q", self.q)
         n = q.shape[0]
         if n == 0:
             raise InvalidProblemError("the problem has no variables (q is empty)")
-        b = _as_vector("b", self.b)
+        b = as_vector("b", self.b)
         m = b.shape[0]
-        A = _as_matrix("A", np.zeros((0, n)) if m == 0 and self.A is None else self.A, (m, n))
+        A = as_matrix("A", np.zeros((0, n)) if m == 0 and self.A is None else self.A, (m, n))
         if self.cones.dim != m:
             raise InvalidProblemError(
                 f"the cones cover {self.cones.dim} rows (zero={self.cones.zero}, "
@@ -157,14 +187,22 @@ class ConicProblem:
             )
         P = None
         if self.P is not None:
-            P = _as_matrix("P", self.P, (n, n))
+            P = as_matrix("P", self.P, (n, n))
             asym = abs(P - P.T)
             if asym.nnz and asym.max() > 1e-9 * max(1.0, abs(P).max()):
                 raise InvalidProblemError(
                     "P must be symmetric (pass the full matrix, not a triangle)"
                 )
-            if P.nnz == 0:
+            if P.nnz == 0 or not np.any(P.data):
                 P = None
+            else:
+                _check_psd(P)
+        c = self.cones
+        if self.blocks:
+            check_blocks(tuple(self.blocks), c.zero, c.nonneg, c.soc)
+            object.__setattr__(self, "blocks", tuple(self.blocks))
+        else:
+            object.__setattr__(self, "blocks", default_blocks(c.zero, c.nonneg, c.soc))
         object.__setattr__(self, "q", q)
         object.__setattr__(self, "b", b)
         object.__setattr__(self, "A", A)
@@ -197,65 +235,98 @@ class ConicProblem:
         q: object,
         *,
         P: object = None,
-        eq: tuple[object, object] | None = None,
-        ineq: tuple[object, object] | None = None,
-        soc: Sequence[tuple[object, object]] = (),
+        eq: object = None,
+        ineq: object = None,
+        soc: object = (),
         name: str = "",
     ) -> ConicProblem:
-        """Build a problem from named constraint blocks.
+        """Build a problem from (named) constraint blocks, keeping the row map.
 
         Parameters
         ----------
         q : array_like, shape (n,)
             Linear cost.
         P : array_like, shape (n, n), optional
-            Quadratic cost.
-        eq : (A_eq, b_eq), optional
-            ``A_eq x = b_eq``.
-        ineq : (G, h), optional
-            ``G x <= h``.
-        soc : sequence of (A_k, b_k)
+            Quadratic cost (symmetric positive semidefinite).
+        eq : (A_eq, b_eq) or dict of name -> (A_eq, b_eq), optional
+            ``A_eq x = b_eq``. A bare pair is the block ``"eq"``.
+        ineq : (G, h) or dict of name -> (G, h), optional
+            ``G x <= h``. A bare pair is the block ``"ineq"``.
+        soc : sequence of (A_k, b_k), or dict of name -> (A_k, b_k) or name -> list of pairs
             ``b_k - A_k x`` in the second-order cone: ``||(b_k - A_k x)[1:]||
-            <= (b_k - A_k x)[0]``.
+            <= (b_k - A_k x)[0]``. A sequence gives blocks ``"soc_0"``,
+            ``"soc_1"``, ...; a dict value that is a list of pairs is one block
+            of several cones.
         name : str
             Label.
+
+        Returns
+        -------
+        ConicProblem
+            With :attr:`blocks` in the order given (dicts keep their order);
+            block names are unique across ``eq``, ``ineq`` and ``soc``.
+
+        Examples
+        --------
+        >>> p = ConicProblem.from_blocks([1.0, 1.0], ineq={"lower": (-np.eye(2), [0, 0])})
+        >>> p.rows("lower"), p.block_names
+        (slice(0, 2, None), ('lower',))
         """
-        qv = _as_vector("q", q)
-        n = qv.shape[0]
-        blocks: list[sp.csc_matrix] = []
-        rhs: list[np.ndarray] = []
-        sizes = {"zero": 0, "nonneg": 0}
-        for key, blk in (("zero", eq), ("nonneg", ineq)):
-            if blk is None:
-                continue
-            M, v = blk
-            v = _as_vector(f"{key} right-hand side", v)
-            M = _as_matrix(f"{key} matrix", M, (v.shape[0], n))
-            blocks.append(M)
-            rhs.append(v)
-            sizes[key] = v.shape[0]
-        soc_dims = []
-        for k, (M, v) in enumerate(soc):
-            v = _as_vector(f"soc[{k}] right-hand side", v)
-            M = _as_matrix(f"soc[{k}] matrix", M, (v.shape[0], n))
-            blocks.append(M)
-            rhs.append(v)
-            soc_dims.append(v.shape[0])
-        A = sp.vstack(blocks, format="csc") if blocks else sp.csc_matrix((0, n))
-        b = np.concatenate(rhs) if rhs else np.zeros(0)
-        return cls(q=qv, A=A, b=b, cones=Cones(sizes["zero"], sizes["nonneg"], tuple(soc_dims)),
-                   P=P, name=name)
+        qv = as_vector("q", q)
+        A, b, zero, nonneg, dims, blocks = parse_blocks(qv.shape[0], eq, ineq, soc)
+        return cls(q=qv, A=A, b=b, cones=Cones(zero, nonneg, dims), P=P, name=name,
+                   blocks=blocks)
+
+    # -------------------------------------------------------------- row map
+    @property
+    def block_names(self) -> tuple[str, ...]:
+        """Names of the constraint blocks, in row order."""
+        return tuple(b.name for b in self.blocks)
+
+    def block(self, name: str) -> Block:
+        """The :class:`Block` called ``name`` (kind, rows, cone sizes)."""
+        for b in self.blocks:
+            if b.name == name:
+                return b
+        raise InvalidProblemError(f"no constraint block named {name!r}; this problem's blocks "
+                                  f"are {', '.join(map(repr, self.block_names)) or 'none'}")
+
+    def rows(self, name: str) -> slice:
+        """The rows of block ``name`` in ``A``, ``b``, the duals ``z`` and the slacks."""
+        return self.block(name).rows
+
+    def dual(self, result: object, name: str) -> np.ndarray | None:
+        """The duals of block ``name`` in ``result`` (``None`` without duals)."""
+        rows = self.rows(name)
+        z = getattr(result, "z", None)
+        return None if z is None else z[rows]
+
+    def slack(self, result: object, name: str, b: object = None) -> np.ndarray | None:
+        """The slacks ``b - A x`` of block ``name`` at ``result.x`` (``None`` without ``x``).
+
+        ``b`` defaults to the right-hand side the result was solved with.
+        """
+        rows = self.rows(name)
+        x = getattr(result, "x", None)
+        if x is None:
+            return None
+        if b is None:
+            b = getattr(result, "b", None)
+        bb = self.b if b is None else np.asarray(b, dtype=float)
+        return bb[rows] - self.A[rows] @ x
 
     def with_data(self, q: object = None, b: object = None) -> ConicProblem:
-        """A copy with a new cost ``q`` and/or right-hand side ``b`` (same structure)."""
-        return ConicProblem(
-            q=self.q if q is None else q,
-            A=self.A,
-            b=self.b if b is None else b,
-            cones=self.cones,
-            P=self.P,
-            name=self.name,
-        )
+        """A copy with a new cost ``q`` and/or right-hand side ``b`` (same structure and blocks).
+
+        Only the new vectors are validated; ``A``, ``P`` and the row map are shared.
+        """
+        new = object.__new__(ConicProblem)
+        new.__dict__.update({k: v for k, v in self.__dict__.items() if not k.startswith("_")})
+        if q is not None:
+            object.__setattr__(new, "q", as_vector("q", q, self.n))
+        if b is not None:
+            object.__setattr__(new, "b", as_vector("b", b, self.m))
+        return new
 
     def dense_A(self) -> np.ndarray:
         """``A`` as a dense array (cached for small problems)."""

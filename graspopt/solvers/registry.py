@@ -110,9 +110,9 @@ _QPSOLVERS = [
     ("highs", _LPQP, "highspy"),
     ("osqp", _LPQP, "osqp"),
     ("scs", _LPQP, "scs"),
-    ("ecos", _LPQP, "ecos"),
+    ("ecos", "qp", "ecos"),  # qpsolvers turns the QP into an SOCP: P must be definite
     ("piqp", _LPQP, "piqp"),
-    ("proxqp", _LPQP, "proxsuite"),
+    ("proxqp", "qp", "proxsuite"),  # ProxQP fails on LPs (P = 0) of graspopt's size
     ("quadprog", "qp", "quadprog"),
     ("cvxopt", _LPQP, "cvxopt"),
     ("qpalm", _LPQP, "qpalm"),

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .problem import DENSE_LIMIT, ConicProblem
 
-__all__ = ["Status", "SolverResult", "Residuals", "residuals", "DEFAULT_TOL"]
+__all__ = ["BlockValues", "DEFAULT_TOL", "Residuals", "SolverResult", "Status", "residuals"]
 
 #: Relative tolerance on residuals for a solution to count as optimal.
 DEFAULT_TOL = 1e-6
@@ -282,6 +282,11 @@ class SolverResult:
         Seconds spent in the backend's solve call, as timed by graspopt.
     residuals : Residuals or None
         Residuals checked by graspopt (``None`` without a solution).
+    problem : ConicProblem or None
+        The problem solved (its row map names the blocks of ``z``).
+    b, q : ndarray or None
+        The right-hand side and cost this solve used (they differ from
+        ``problem.b``/``problem.q`` after a re-solve with new data).
     """
 
     status: Status
@@ -294,6 +299,9 @@ class SolverResult:
     build_time: float = 0.0
     solve_time: float = 0.0
     residuals: Residuals | None = None
+    problem: ConicProblem | None = field(default=None, repr=False)
+    b: np.ndarray | None = field(default=None, repr=False)
+    q: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def found(self) -> bool:
@@ -316,6 +324,53 @@ class SolverResult:
     def dual_residual(self) -> float:
         """Scaled dual residual (``nan`` without duals, ``inf`` without a solution)."""
         return self.residuals.dual if self.residuals is not None else float("inf")
+
+    # ------------------------------------------------------------ named blocks
+    def _problem(self) -> ConicProblem:
+        if self.problem is None:
+            from ..errors import InvalidProblemError
+
+            raise InvalidProblemError("this result carries no problem; read it with "
+                                      "problem.dual(result, name) instead")
+        return self.problem
+
+    def dual(self, name: str) -> np.ndarray | None:
+        """Duals ``z`` of the constraint block ``name`` (``None`` without duals)."""
+        return self._problem().dual(self, name)
+
+    def slack(self, name: str) -> np.ndarray | None:
+        """Slacks ``b - A x`` of the block ``name`` (``None`` without a solution)."""
+        return self._problem().slack(self, name, self.b)
+
+    def block(self, name: str) -> BlockValues:
+        """The block ``name`` with its rows, duals and slacks in this result."""
+        p = self._problem()
+        blk = p.block(name)
+        return BlockValues(blk.name, blk.kind, blk.rows, p.dual(self, name),
+                           p.slack(self, name, self.b))
+
+
+@dataclass(frozen=True)
+class BlockValues:
+    """A named constraint block read off a :class:`SolverResult`.
+
+    Attributes
+    ----------
+    name, kind : str
+        Block name and kind (``"eq"``, ``"ineq"``, ``"soc"``).
+    rows : slice
+        Its rows in ``A``, ``b`` and ``z``.
+    dual : ndarray or None
+        Its duals (``None`` when the backend gave none or there is no solution).
+    slack : ndarray or None
+        ``b - A x`` on its rows (``None`` without a solution).
+    """
+
+    name: str
+    kind: str
+    rows: slice
+    dual: np.ndarray | None
+    slack: np.ndarray | None
 
 
 def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z=None,
@@ -355,7 +410,8 @@ def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z
         x = None
         z = None
     return SolverResult(status, x, z, objective, solver, native, iterations, build_time,
-                        solve_time, res)
+                        solve_time, res, problem, problem.b if b is None else b,
+                        problem.q if q is None else q)
 
 
 def _broken(solver, native, why, iterations, build_time, solve_time) -> SolverResult:

@@ -11,8 +11,23 @@ from .battery import CASES
 
 PAIRS = [(c, s) for c in CASES for s in available_solvers(c.problem.kind)]
 
+#: Known weaknesses of routes through a reformulation, as data: ECOS solves a QP as an
+#: SOCP (epigraph of the cost), whose recovered equality duals are off by about 1e-5,
+#: so graspopt's dual check reports OPTIMAL_INACCURATE (x itself is exact).
+WEAK = {
+    ("qp_eq", "cvxpy:ECOS"): "QP via SOCP epigraph: duals about 1e-5 off",
+    ("qp_eq", "qpsolvers:ecos"): "QP via SOCP epigraph: duals about 1e-5 off",
+    ("qp_unbounded", "cvxpy:ECOS"): "the epigraph SOCP of a singular P fails",
+    ("qp_unbounded", "qpsolvers:ecos"): "qpsolvers' ECOS route needs a definite P",
+}
 
-@pytest.mark.parametrize(("case", "solver"), PAIRS, ids=[f"{c.name}-{s}" for c, s in PAIRS])
+
+def _param(c, s):
+    marks = [pytest.mark.xfail(reason=WEAK[c.name, s], strict=True)] if (c.name, s) in WEAK else []
+    return pytest.param(c, s, id=f"{c.name}-{s}", marks=marks)
+
+
+@pytest.mark.parametrize(("case", "solver"), [_param(c, s) for c, s in PAIRS])
 def test_known_answer(case, solver):
     res = solve(case.problem, solver=solver)
     assert res.solver == solver
@@ -36,8 +51,9 @@ def test_known_answer(case, solver):
 @pytest.mark.parametrize("solver", available_solvers())
 def test_resolve_matches_fresh_solve(solver):
     """Re-solving a prepared problem with new q and b equals solving anew."""
-    case = next(c for c in CASES if c.name == ("socp_disc" if "socp" in backend_info(solver).kinds
-                                                 else "lp_vertex"))
+    kinds = backend_info(solver).kinds
+    want = "socp_disc" if "socp" in kinds else "lp_vertex" if "lp" in kinds else "qp_active"
+    case = next(c for c in CASES if c.name == want)
     prep = prepare(case.problem, solver=solver)
     first = prep.solve()
     assert first.build_time > 0

@@ -32,6 +32,7 @@ DEFAULT_SOLVER = "CLARABEL"
 
 DEFAULTS: dict[str, dict] = {
     "SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200000},
+    "ECOS": {"abstol": 1e-10, "reltol": 1e-10, "feastol": 1e-10},
     "OSQP": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True, "max_iter": 200000},
 }
 

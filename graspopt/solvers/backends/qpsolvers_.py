@@ -26,6 +26,9 @@ DEFAULTS: dict[str, dict] = {
     "clarabel": {},
     "highs": {},
     "daqp": {},
+    "ecos": {"abstol": 1e-10, "reltol": 1e-10, "feastol": 1e-10},
+    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
+    "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
 }
 
 #: qpsolvers backends that want dense matrices.
