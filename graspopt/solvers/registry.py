@@ -198,7 +198,9 @@ def prepare(problem: ConicProblem, solver: str | None = None, *, tol: float = DE
         A name from :func:`available_solvers`; ``None`` takes
         :data:`DEFAULT_SOLVERS` for the problem's kind.
     tol : float
-        Relative residual tolerance of graspopt's own solution check.
+        Relative residual tolerance of graspopt's own solution check, in
+        (0, 1); anything else (0, negative, NaN, inf) raises
+        :class:`~graspopt.errors.InvalidProblemError`.
     **settings
         Backend-native settings, overriding graspopt's high-accuracy defaults.
 
@@ -207,6 +209,9 @@ def prepare(problem: ConicProblem, solver: str | None = None, *, tol: float = DE
     PreparedProblem
         Call ``.solve(q=None, b=None)`` on it.
     """
+    from .backends.base import check_tol
+
+    tol = check_tol(tol)
     info = _resolve(problem, solver)
     mod = importlib.import_module(f".backends.{info.module}", __package__)
     return mod.Prepared(problem, info.name, settings, tol)

@@ -1,4 +1,11 @@
-"""Typed solver results: one status enum, the native status kept, self-checks."""
+"""Typed solver results: one status enum, the native status kept, self-checks.
+
+The residual checker is laid out once per problem structure and holds no
+state that a check changes: one checker may serve many threads and
+re-solves (the right-hand side and cost are arguments, never cached).
+Residuals are measured on the row-equilibrated problem of
+:func:`.certify.row_scale`, so they do not depend on how a row is scaled.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +14,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
+from .certify import row_scale
 from .problem import DENSE_LIMIT, ConicProblem
 
 __all__ = ["BlockValues", "DEFAULT_TOL", "Residuals", "SolverResult", "Status", "residuals"]
@@ -77,6 +86,12 @@ class _Checker:
     def __init__(self, problem: ConicProblem) -> None:
         c = problem.cones
         n, m = problem.n, problem.m
+        self.D = D = row_scale(problem)
+        A_dense, A = problem.A_dense, problem.A
+        if D is not None:  # check the equilibrated problem: rows scaled by D (exact)
+            A = sp.csc_matrix(sp.diags(D) @ A)
+            A_dense = None if A_dense is None else D[:, None] * A_dense
+        self.Dinv = None if D is None else 1.0 / D
         self.m, self.n = m, n
         self.z, self.l = c.zero, c.nonneg
         heads, tails, ids = [], [], []
@@ -90,27 +105,25 @@ class _Checker:
         self.tails = np.array(tails, dtype=np.intp)
         self.ids = np.array(ids, dtype=np.intp)
         self.k = len(heads)
-        self.A = problem.A_dense if problem.A_dense is not None else problem.A
+        self.A = A_dense if A_dense is not None else A
         self.AT = self.A.T
-        self.Anorm = float(abs(problem.A).max()) if problem.A.nnz else 0.0
+        self.Anorm = float(abs(A).max()) if A.nnz else 0.0
         self.P = problem.P
         # a dense copy of P for small problems: scipy's sparse product costs microseconds
         self.Pd = (problem.P.toarray() if problem.P is not None and n * n <= DENSE_LIMIT
                    else problem.P)
         # the stacked matrix is O(m^2): only worth it for small problems
-        self.fused = problem.A_dense is not None and 0 < m and (2 * m + n) * (n + m + 1) <= 16384
+        self.fused = A_dense is not None and 0 < m and (2 * m + n) * (n + m) <= 16384
         if self.fused:
-            A = problem.A_dense
+            A = A_dense
             P = problem.P.toarray() if problem.P is not None else np.zeros((n, n))
-            # r = M @ (x, z, 1) = (s, g, z) with the last column holding (b, q, 0)
-            M = np.zeros((2 * m + n, n + m + 1))
+            # r = M @ (x, z) + (b, q, 0) = (s, g, z); M is never written after this
+            M = np.zeros((2 * m + n, n + m))
             M[:m, :n] = -A
             M[m : m + n, :n] = P
             M[m : m + n, n : n + m] = A.T
             M[m + n :, n : n + m] = np.eye(m)
             self.M = M
-            self._col = (None, None)
-            self._qscale = 0.0
             # Violations u = L r + sqrt(C (r*r)), rows ordered
             # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
             # L picks and signs entries of r, C sums the squared cone tails. A cone of
@@ -154,7 +167,6 @@ class _Checker:
             self.C = C if any(d > 2 for d in dims) else None
             self.cut = np.array([0, npri], dtype=np.intp)
             self.xzcut = np.array([0, n], dtype=np.intp)
-            self.one = np.ones(1)
 
     def _soc(self, v: np.ndarray) -> float:
         t = v[self.tails]
@@ -162,32 +174,39 @@ class _Checker:
         return float((norms - v[self.heads]).max())
 
     def _fused(self, x, z, b, q) -> tuple[float, float]:
-        M = self.M
-        if self._col[0] is not b:
-            M[: self.m, -1] = b
-            self._col = (b, self._col[1])
-        if self._col[1] is not q:
-            M[self.m : self.m + self.n, -1] = q
-            self._qscale = float(np.abs(q).max())
-            self._col = (self._col[0], q)
-        xz = np.concatenate((x, z, self.one))
-        r = M @ xz
+        m, n = self.m, self.n
+        xz = np.concatenate((x, z))
+        r = self.M @ xz
+        r[:m] += b
+        r[m : m + n] += q
         u = self.L @ r
         if self.C is not None:
             u += np.sqrt(self.C @ (r * r))
         pv, dv = np.maximum.reduceat(u, self.cut)
-        ax, az = np.maximum.reduceat(np.abs(xz[:-1]), self.xzcut)
+        ax, az = np.maximum.reduceat(np.abs(xz), self.xzcut)
         if not math.isfinite(ax):
             return float("nan"), float("nan")
         if not math.isfinite(az):  # NaN duals poison the product: check the primal alone
-            return self.check(x, None, b, q)
+            return self._plain(x, None, b, q)
         # primal scale from |A| |x| (|b| ~ |A x| at any near-feasible point), dual scale
         # from |q| and |A| |z|, as in the unfused check
         return (max(float(pv), 0.0) / (1.0 + self.Anorm * ax),
-                max(float(dv), 0.0) / (1.0 + max(self._qscale, self.Anorm * az)))
+                max(float(dv), 0.0) / (1.0 + max(float(np.abs(q).max()), self.Anorm * az)))
 
     def check(self, x, z, b, q) -> tuple[float, float]:
-        """Scaled (primal, dual) residuals; dual is ``nan`` when ``z`` is None."""
+        """Scaled (primal, dual) residuals; dual is ``nan`` when ``z`` is None.
+
+        ``z`` and ``b`` are in the caller's (unscaled) rows; the check scales them.
+        """
+        if self.D is not None:
+            b = self.D * b
+            if z is not None:
+                z = z * self.Dinv
+        if self.fused and z is not None:
+            return self._fused(x, z, b, q)
+        return self._plain(x, z, b, q)
+
+    def _plain(self, x, z, b, q) -> tuple[float, float]:
         if self.m == 0:
             if not math.isfinite(float(np.abs(x).max())):
                 return float("nan"), float("nan")
@@ -195,8 +214,6 @@ class _Checker:
                 return 0.0, float("nan")
             g = q + self.P @ x if self.P is not None else q
             return 0.0, float(np.abs(g).max()) / (1.0 + float(np.abs(q).max()))
-        if self.fused and z is not None:
-            return self._fused(x, z, b, q)
         ax = float(np.abs(x).max())
         if not math.isfinite(ax):
             return float("nan"), float("nan")
@@ -287,6 +304,13 @@ class SolverResult:
     b, q : ndarray or None
         The right-hand side and cost this solve used (they differ from
         ``problem.b``/``problem.q`` after a re-solve with new data).
+    certificate : ndarray or None
+        What proves an ``INFEASIBLE`` or ``UNBOUNDED`` status, checked by
+        :mod:`.certify`: the Farkas ray ``y`` (m,) of infeasibility, or the
+        improving ray ``d`` (n,) of unboundedness.
+    feasible_point : ndarray or None
+        For ``UNBOUNDED``: a checked feasible ``x0`` (n,); ``x0 + t d`` is
+        feasible for every ``t >= 0`` and its cost is unbounded below.
     """
 
     status: Status
@@ -302,6 +326,8 @@ class SolverResult:
     problem: ConicProblem | None = field(default=None, repr=False)
     b: np.ndarray | None = field(default=None, repr=False)
     q: np.ndarray | None = field(default=None, repr=False)
+    certificate: np.ndarray | None = field(default=None, repr=False)
+    feasible_point: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def found(self) -> bool:
@@ -376,44 +402,49 @@ class BlockValues:
 def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z=None,
            iterations: int = -1, build_time: float = 0.0, solve_time: float = 0.0,
            b: np.ndarray | None = None, q: np.ndarray | None = None,
-           tol: float = DEFAULT_TOL) -> SolverResult:
+           tol: float = DEFAULT_TOL, certificate: np.ndarray | None = None,
+           feasible_point: np.ndarray | None = None) -> SolverResult:
     """Assemble a :class:`SolverResult`, checking residuals of claimed solutions.
 
     A backend's "solved" is downgraded to ``OPTIMAL_INACCURATE`` when the
     residuals exceed ``tol``, and to ``NUMERICAL_ERROR`` when the solution
-    contains NaN.
+    contains NaN. Certificates of ``INFEASIBLE``/``UNBOUNDED`` are checked by
+    the caller (:class:`~.backends.base.PreparedProblem`) and stored as given.
     """
+    b = problem.b if b is None else b
+    q = problem.q if q is None else q
     res = None
     objective = float("nan")
     if status.has_solution:
-        x = np.asarray(x, dtype=float)
-        if x.shape != (problem.n,):
-            return _broken(solver, native, "solution missing", iterations, build_time, solve_time)
+        x = np.asarray(x, dtype=float) if x is not None else None
+        if x is None or x.shape != (problem.n,):
+            return _broken(problem, solver, native, "solution missing", iterations, build_time,
+                           solve_time, b, q)
         if z is not None:
             z = np.asarray(z, dtype=float)
             if z.shape != (problem.m,):
                 z = None
         res = residuals(problem, x, z, b=b, q=q)
         if res.primal != res.primal:  # NaN or inf in x
-            return _broken(solver, native, "solution not finite", iterations, build_time,
-                           solve_time)
+            return _broken(problem, solver, native, "solution not finite", iterations,
+                           build_time, solve_time, b, q)
         if res.dual != res.dual and z is not None:  # NaN in the duals: drop them
             z = None
             res = Residuals(res.primal, float("nan"))
-        qq = problem.q if q is None else q
-        objective = float(qq @ x)
+        objective = float(q @ x)
         if problem.P is not None:
             objective += 0.5 * float(x @ (_checker(problem).Pd @ x))
         if status is Status.OPTIMAL and not res.ok(tol):
             status = Status.OPTIMAL_INACCURATE
+        certificate = feasible_point = None
     else:
         x = None
         z = None
     return SolverResult(status, x, z, objective, solver, native, iterations, build_time,
-                        solve_time, res, problem, problem.b if b is None else b,
-                        problem.q if q is None else q)
+                        solve_time, res, problem, b, q, certificate, feasible_point)
 
 
-def _broken(solver, native, why, iterations, build_time, solve_time) -> SolverResult:
+def _broken(problem, solver, native, why, iterations, build_time, solve_time, b, q):
     return SolverResult(Status.NUMERICAL_ERROR, None, None, float("nan"), solver,
-                        f"{native} ({why})", iterations, build_time, solve_time, None)
+                        f"{native} ({why})", iterations, build_time, solve_time, None,
+                        problem, b, q)

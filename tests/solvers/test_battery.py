@@ -17,8 +17,6 @@ PAIRS = [(c, s) for c in CASES for s in available_solvers(c.problem.kind)]
 WEAK = {
     ("qp_eq", "cvxpy:ECOS"): "QP via SOCP epigraph: duals about 1e-5 off",
     ("qp_eq", "qpsolvers:ecos"): "QP via SOCP epigraph: duals about 1e-5 off",
-    ("qp_unbounded", "cvxpy:ECOS"): "the epigraph SOCP of a singular P fails",
-    ("qp_unbounded", "qpsolvers:ecos"): "qpsolvers' ECOS route needs a definite P",
 }
 
 

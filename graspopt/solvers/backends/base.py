@@ -1,4 +1,17 @@
-"""The interface every backend implements: prepare once, solve many times."""
+"""The interface every backend implements: prepare once, solve many times.
+
+:class:`PreparedProblem` also does what no backend is trusted with:
+
+- it equilibrates rows (:func:`..certify.row_scale`, exact powers of two)
+  before the backend sees the problem, and maps duals and certificates back;
+- it checks every ``INFEASIBLE``/``UNBOUNDED`` claim (:mod:`..certify`),
+  with the backend's own certificate when it gives one and otherwise with
+  certificates it computes by solving two small auxiliary problems on the
+  same backend (:mod:`.fallback`): a phase-1 problem (a feasible point, or a
+  Farkas ray from its duals) and a ray problem (an improving direction in a
+  box). A claim no certificate supports is reported ``NOT_SOLVED``; a
+  backend's "not found" (qpsolvers) is turned into a checked status the same way.
+"""
 
 from __future__ import annotations
 
@@ -9,11 +22,27 @@ from typing import Any
 
 import numpy as np
 
-from ...errors import InvalidProblemError
+from ...errors import GraspOptError, InvalidProblemError
+from ..certify import farkas_ok, ray_ok, row_scale
 from ..problem import ConicProblem
-from ..result import DEFAULT_TOL, SolverResult
+from ..result import DEFAULT_TOL, SolverResult, Status, finish, residuals
+from . import fallback
 
-__all__ = ["PreparedProblem"]
+__all__ = ["PreparedProblem", "check_tol"]
+
+#: Exceptions a backend raises for a setting it does not know or cannot take.
+_SETTING_ERRORS = (TypeError, ValueError, OverflowError, AttributeError)
+
+
+def check_tol(tol: object) -> float:
+    """``tol`` as a float in (0, 1); anything else raises :class:`InvalidProblemError`."""
+    try:
+        t = float(tol)
+    except (TypeError, ValueError):
+        raise InvalidProblemError(f"tol must be a number in (0, 1), got {tol!r}") from None
+    if not (0.0 < t < 1.0):
+        raise InvalidProblemError(f"tol must be a finite number in (0, 1) (e.g. 1e-6), got {tol!r}")
+    return t
 
 
 class PreparedProblem(ABC):
@@ -23,6 +52,8 @@ class PreparedProblem(ABC):
     same cones) reuses the backend's factorisation or workspace where the
     backend allows it (clarabel, osqp, HiGHS); otherwise the backend's
     problem is rebuilt internally, which is still correct, only slower.
+    Each prepared problem owns its backend workspace: two threads may solve
+    two prepared problems at once (one prepared problem is not for sharing).
 
     Parameters
     ----------
@@ -33,7 +64,14 @@ class PreparedProblem(ABC):
     settings : dict
         Backend-native settings overriding graspopt's defaults.
     tol : float
-        Relative residual tolerance of graspopt's own check.
+        Relative residual tolerance of graspopt's own check, in (0, 1).
+
+    Attributes
+    ----------
+    original : ConicProblem
+        The problem as given (results refer to it).
+    problem : ConicProblem
+        What the backend sees: ``original`` with rows scaled by ``row_scale``.
     """
 
     #: Whether re-solves reuse a factorisation/workspace (data, not a promise).
@@ -41,16 +79,31 @@ class PreparedProblem(ABC):
 
     def __init__(self, problem: ConicProblem, solver: str, settings: dict[str, Any],
                  tol: float = DEFAULT_TOL) -> None:
-        self.problem = problem
+        self.tol = check_tol(tol)
+        self.original = problem
         self.solver = solver
-        self.settings = settings
-        self.tol = tol
+        self.settings = dict(settings)
+        self.row_scale = row_scale(problem)
+        self.problem = problem if self.row_scale is None else _scaled(problem, self.row_scale)
         self.q = problem.q
-        self.b = problem.b
+        self.b_user = problem.b
+        self.b = self.problem.b
+        self.certify = True
         t0 = time.perf_counter()
-        self._setup()
+        try:
+            self._setup()
+        except GraspOptError:
+            raise
+        except _SETTING_ERRORS as e:
+            raise InvalidProblemError(self._rejected(e)) from e
         self.build_time = time.perf_counter() - t0
         self._first = True
+
+    def _rejected(self, e: Exception) -> str:
+        names = ", ".join(f"{k}={v!r}" for k, v in self.settings.items()) or "none"
+        return (f"solver {self.solver!r} rejected its settings or the problem ({type(e).__name__}:"
+                f" {e}); settings given: {names}; check their names and ranges in the "
+                "backend's documentation")
 
     @abstractmethod
     def _setup(self) -> None:
@@ -62,10 +115,12 @@ class PreparedProblem(ABC):
 
     @abstractmethod
     def _solve(self) -> SolverResult:
-        """Run the backend and return a finished result."""
+        """Run the backend and return a result built by :meth:`_finish`."""
 
     def solve(self, q: object = None, b: object = None) -> SolverResult:
         """Solve, optionally with a new cost ``q`` (n,) and/or right-hand side ``b`` (m,).
+
+        The vectors are copied: changing them afterwards changes nothing here.
 
         Returns
         -------
@@ -78,24 +133,105 @@ class PreparedProblem(ABC):
             if qn is not None:
                 self.q = qn
             if bn is not None:
-                self.b = bn
-            self._update(qn, bn)
-        res = self._solve()
+                self.b_user = bn
+                self.b = bn if self.row_scale is None else bn * self.row_scale
+            self._update(qn, None if bn is None else self.b)
+        try:
+            res = self._solve()
+        except GraspOptError:
+            raise
+        except _SETTING_ERRORS as e:
+            if not self.settings:
+                raise
+            raise InvalidProblemError(self._rejected(e)) from e
         if self._first:
             self._first = False
             object.__setattr__(res, "build_time", self.build_time)
         return res
+
+    # ---------------------------------------------------------------- results
+    def _finish(self, status: Status, native: str, x, z=None, *, iterations: int = -1,
+                solve_time: float = 0.0, cert=None, ray=None) -> SolverResult:
+        """Unscale, check and assemble a result from what the backend returned.
+
+        Parameters
+        ----------
+        status, native
+            The backend's verdict, mapped and verbatim.
+        x, z
+            Primal and dual solution of the backend's (scaled) problem.
+        cert : ndarray, shape (m,), optional
+            The backend's Farkas ray when it claims infeasibility (scaled rows).
+        ray : ndarray, shape (n,), optional
+            The backend's improving ray when it claims unboundedness.
+        """
+        D = self.row_scale
+        if D is not None:
+            if z is not None:
+                z = np.asarray(z, dtype=float) * D if np.shape(z) == (len(D),) else None
+            if cert is not None:
+                cert = np.asarray(cert, dtype=float) * D if np.shape(cert) == (len(D),) else None
+        point = None
+        if self.certify and status in (Status.INFEASIBLE, Status.UNBOUNDED, Status.NOT_SOLVED):
+            status, native, cert, point = self._verify(status, native, cert, ray)
+        elif status is not Status.INFEASIBLE:
+            cert = ray if status is Status.UNBOUNDED else None
+        return finish(self.original, self.solver, status, native, x, z, iterations=iterations,
+                      solve_time=solve_time, b=self.b_user, q=self.q, tol=self.tol,
+                      certificate=cert, feasible_point=point)
+
+    def _verify(self, status: Status, native: str, cert, ray):
+        """Check an infeasible/unbounded claim; compute certificates where none are given."""
+        p, b, q = self.original, self.b_user, self.q
+        if status is Status.INFEASIBLE and farkas_ok(p, cert, b):
+            return status, native, np.asarray(cert, dtype=float), None
+        x0, y = fallback.phase1(self)
+        if y is not None and farkas_ok(p, y, b):
+            return Status.INFEASIBLE, _note(native, status, Status.INFEASIBLE), y, None
+        if status is Status.INFEASIBLE or x0 is None \
+                or not residuals(p, x0, None, b=b, q=q).primal <= self.tol:
+            return Status.NOT_SOLVED, f"{native} (not verified: no certificate)", None, None
+        d = ray if ray_ok(p, ray, q) else fallback.improving_ray(self)
+        if d is not None and ray_ok(p, d, q):
+            return Status.UNBOUNDED, _note(native, status, Status.UNBOUNDED), \
+                np.asarray(d, dtype=float), x0
+        return Status.NOT_SOLVED, f"{native} (not verified: feasible, no improving ray)", \
+            None, None
 
     def __repr__(self) -> str:
         p = self.problem
         return f"<{type(self).__name__} {self.solver} {p.kind} n={p.n} m={p.m}>"
 
 
+def _note(native: str, claimed: Status, found: Status) -> str:
+    if claimed is found:
+        return f"{native} (certificate by graspopt)"
+    return f"{native} (graspopt certified {found.value})"
+
+
+def _scaled(problem: ConicProblem, D: np.ndarray) -> ConicProblem:
+    """``problem`` with row ``i`` of ``A`` and ``b`` multiplied by ``D[i]`` (no re-validation)."""
+    import scipy.sparse as sp
+
+    new = object.__new__(ConicProblem)
+    new.__dict__.update({k: v for k, v in problem.__dict__.items() if not k.startswith("_")})
+    object.__setattr__(new, "A", sp.csc_matrix(sp.diags(D) @ problem.A))
+    object.__setattr__(new, "b", problem.b * D)
+    if problem.A_dense is not None:
+        object.__setattr__(new, "A_dense", D[:, None] * problem.A_dense)
+    return new
+
+
 def _check_vec(name: str, v: object, n: int) -> np.ndarray:
-    a = np.asarray(v, dtype=float)
+    from ..blocks import as_vector
+
+    if isinstance(v, np.ndarray) and v.dtype == np.float64 and v.shape == (n,):
+        a = v.copy()
+        t = float(a @ a)  # one reduction: NaN or inf in a make it non-finite
+        if not math.isfinite(t) and not np.isfinite(a).all():
+            raise InvalidProblemError(f"{name} contains NaN or inf")
+        return a
+    a = as_vector(name, v)
     if a.shape != (n,):
         raise InvalidProblemError(f"{name} must have shape ({n},), got {a.shape}")
-    t = float(a @ a)  # one reduction: NaN or inf in a make it non-finite
-    if not math.isfinite(t) and not np.isfinite(a).all():
-        raise InvalidProblemError(f"{name} contains NaN or inf")
     return a

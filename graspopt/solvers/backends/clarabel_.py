@@ -9,7 +9,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ...errors import InvalidProblemError
-from ..result import Status, finish
+from ..result import Status
 from .base import PreparedProblem
 
 _STATUS = {
@@ -75,6 +75,8 @@ class Prepared(PreparedProblem):
         native = str(sol.status)
         status = _STATUS.get(native, Status.NUMERICAL_ERROR)
         z = None if self._pad else np.asarray(sol.z)
-        return finish(self.problem, self.solver, status, native, np.asarray(sol.x), z,
-                      iterations=int(sol.iterations), solve_time=dt, b=self.b, q=self.q,
-                      tol=self.tol)
+        x = np.asarray(sol.x)
+        # clarabel's certificates: z is the Farkas ray, x the improving ray
+        return self._finish(status, native, x, z, iterations=int(sol.iterations), solve_time=dt,
+                            cert=z if status is Status.INFEASIBLE else None,
+                            ray=x if status is Status.UNBOUNDED else None)

@@ -13,7 +13,7 @@ import cvxpy as cp
 import numpy as np
 
 from ...errors import SolverError
-from ..result import Status, finish
+from ..result import Status
 from .base import PreparedProblem
 
 _STATUS = {
@@ -105,8 +105,9 @@ class Prepared(PreparedProblem):
             self._prob.solve(solver=self._cvx_solver, **self._kw)
         except cp.error.SolverError as e:
             dt = time.perf_counter() - t0
-            return finish(self.problem, self.solver, Status.NUMERICAL_ERROR, f"SolverError: {e}",
-                          None, solve_time=dt)
+            return self._finish(Status.NOT_SOLVED, f"SolverError: {e}", None, solve_time=dt)
+        except (TypeError, OverflowError):
+            raise  # a bad setting: PreparedProblem names it
         except Exception as e:
             raise SolverError(f"cvxpy with {self._cvx_solver} failed: {e}",
                               problem=self.problem) from e
@@ -120,5 +121,4 @@ class Prepared(PreparedProblem):
                 z = self._duals()
             except (TypeError, ValueError):
                 z = None
-        return finish(self.problem, self.solver, status, native, x, z, solve_time=dt,
-                      b=self.b, q=self.q, tol=self.tol)
+        return self._finish(status, native, x, z, solve_time=dt)

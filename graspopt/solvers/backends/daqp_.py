@@ -12,7 +12,7 @@ import daqp
 import numpy as np
 
 from ...errors import InvalidProblemError
-from ..result import Status, finish
+from ..result import Status
 from .base import PreparedProblem
 
 _STATUS = {
@@ -62,6 +62,6 @@ class Prepared(PreparedProblem):
         dt = time.perf_counter() - t0
         status = _STATUS.get(int(flag), Status.NUMERICAL_ERROR)
         z = info.get("lam") if self.problem.m else None
-        return finish(self.problem, self.solver, status, _NAMES.get(int(flag), str(flag)), x, z,
-                      iterations=int(info.get("iterations", -1)), solve_time=dt, b=self.b,
-                      q=self.q, tol=self.tol)
+        cert = -np.asarray(z) if status is Status.INFEASIBLE and z is not None else None
+        return self._finish(status, _NAMES.get(int(flag), str(flag)), x, z,
+                            iterations=int(info.get("iterations", -1)), solve_time=dt, cert=cert)

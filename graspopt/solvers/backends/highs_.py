@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ...errors import InvalidProblemError
-from ..result import Status, finish
+from ..result import Status
 from .base import PreparedProblem
 
 _M = highspy.HighsModelStatus
@@ -94,12 +94,18 @@ class Prepared(PreparedProblem):
             ms = _M.kInfeasible if has_ray else ms
         dt = time.perf_counter() - t0
         status = _STATUS.get(ms, Status.NUMERICAL_ERROR)
-        x = z = None
+        x = z = cert = ray = None
         if status.has_solution:
             sol = h.getSolution()
             x = np.asarray(sol.col_value)
             z = -np.asarray(sol.row_dual) if self.problem.m else None
+        elif status is Status.INFEASIBLE and self.problem.m:
+            got = h.getDualRay()
+            cert = -np.asarray(got[2]) if got[1] else None
+        elif status is Status.UNBOUNDED:
+            got = h.getPrimalRay()
+            ray = np.asarray(got[2]) if got[1] else None
         info = h.getInfo()
-        return finish(self.problem, self.solver, status, h.modelStatusToString(ms), x, z,
-                      iterations=int(info.simplex_iteration_count), solve_time=dt,
-                      b=self.b, q=self.q, tol=self.tol)
+        return self._finish(status, h.modelStatusToString(ms), x, z,
+                            iterations=int(info.simplex_iteration_count), solve_time=dt,
+                            cert=cert, ray=ray)

@@ -9,7 +9,7 @@ import osqp
 import scipy.sparse as sp
 
 from ...errors import InvalidProblemError
-from ..result import Status, finish
+from ..result import Status
 from .base import PreparedProblem
 
 _S = osqp.SolverStatus
@@ -59,6 +59,9 @@ class Prepared(PreparedProblem):
             self._solver.setup(P, self.q, A, lo, up, **settings)
         except (TypeError, ValueError) as e:
             raise InvalidProblemError(f"osqp rejected the problem or a setting: {e}") from e
+        except Exception as e:  # OSQPException: its code says which datum it refused
+            raise InvalidProblemError(f"osqp refused the problem or a setting ("
+                                      f"{type(e).__name__}: {e}); settings: {self.settings}") from e
 
     def _update(self, q, b) -> None:
         kw = {}
@@ -82,7 +85,7 @@ class Prepared(PreparedProblem):
         except ValueError:
             code = None
         status = _STATUS.get(code, Status.NUMERICAL_ERROR)
-        return finish(self.problem, self.solver, status, str(r.info.status), r.x,
-                      None if self._pad else r.y,
-                      iterations=int(r.info.iter), solve_time=dt, b=self.b, q=self.q,
-                      tol=self.tol)
+        cert = None if self._pad or status is not Status.INFEASIBLE else r.prim_inf_cert
+        ray = r.dual_inf_cert if status is Status.UNBOUNDED else None
+        return self._finish(status, str(r.info.status), r.x, None if self._pad else r.y,
+                            iterations=int(r.info.iter), solve_time=dt, cert=cert, ray=ray)

@@ -15,8 +15,8 @@ import numpy as np
 import qpsolvers
 import scipy.sparse as sp
 
-from ...errors import InvalidProblemError, SolverError
-from ..result import Status, finish
+from ...errors import InvalidProblemError
+from ..result import Status
 from .base import PreparedProblem
 
 #: Accuracy settings per qpsolvers backend, so that graspopt's 1e-6 checks pass.
@@ -73,8 +73,12 @@ class Prepared(PreparedProblem):
                 # backends warn about their own non-optimal statuses: the status says it
                 warnings.simplefilter("ignore")
                 sol = qpsolvers.solve_problem(prob, solver=self._name, **self._kw)
-        except Exception as e:  # qpsolvers' backends raise their own types
-            raise SolverError(f"qpsolvers backend {self._name!r} failed: {e}", problem=p) from e
+        except (TypeError, OverflowError, AttributeError):
+            raise  # a bad setting: PreparedProblem names it
+        except Exception as e:  # qpsolvers' backends raise their own types: certify or not
+            dt = time.perf_counter() - t0
+            return self._finish(Status.NOT_SOLVED, f"error: {type(e).__name__}: {e}", None,
+                                solve_time=dt)
         dt = time.perf_counter() - t0
         if sol.found and sol.x is not None:
             duals = None
@@ -83,7 +87,5 @@ class Prepared(PreparedProblem):
                     np.asarray(sol.y, dtype=float).reshape(-1) if z else np.zeros(0),
                     np.asarray(sol.z, dtype=float).reshape(-1) if p.m > z else np.zeros(0),
                 ])
-            return finish(p, self.solver, Status.OPTIMAL, "found", sol.x, duals, solve_time=dt,
-                          b=self.b, q=self.q, tol=self.tol)
-        return finish(p, self.solver, Status.NOT_SOLVED, "not found", None, solve_time=dt,
-                      b=self.b, q=self.q, tol=self.tol)
+            return self._finish(Status.OPTIMAL, "found", sol.x, duals, solve_time=dt)
+        return self._finish(Status.NOT_SOLVED, "not found", None, solve_time=dt)

@@ -1,0 +1,184 @@
+"""Certificates of infeasibility and unboundedness, checked by graspopt.
+
+A backend's "infeasible" or "unbounded" is a claim, checked here as
+``OPTIMAL`` is checked by the residuals of :mod:`.result`:
+
+- ``INFEASIBLE`` carries a Farkas ray ``y`` (m,): ``A'y = 0``, ``y in K*``,
+  ``b'y < 0``. For any ``x``, ``y'(b - Ax) = b'y < 0`` while ``y's >= 0`` for
+  every ``s in K``: no ``x`` is feasible.
+- ``UNBOUNDED`` carries a feasible point ``x0`` (primal residual within
+  tolerance) and an improving ray ``d`` (n,): ``P d = 0``, ``-A d in K``,
+  ``q'd < 0``: ``x0 + t d`` stays feasible and its cost falls without bound.
+
+The tests are relative and invariant to scaling a row (or a cone) by a
+positive factor: ``|A'y|_j <= tol (|A|'|y|)_j`` per column (so a product that
+is small only because the rows are small is not mistaken for zero),
+``b'y <= -tol |b|'|y|``, and likewise for the ray. A claim that fails its
+check is reported ``NOT_SOLVED`` by the caller.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .problem import ConicProblem
+
+__all__ = ["CERT_TOL", "farkas_ok", "ray_ok", "row_scale"]
+
+#: Relative tolerance of the certificate checks (first-order backends such as
+#: OSQP stop their infeasibility detection at about 1e-6 relative).
+CERT_TOL = 1e-5
+
+#: Rows whose largest entry is below this fraction of the largest row's are
+#: numerically zero for :func:`row_scale` and are not scaled.
+ZERO_ROW = 1e-10
+
+
+def _soc_excess(v: np.ndarray, problem: ConicProblem) -> np.ndarray:
+    """Per cone, ``|tail| - head`` of ``v`` (positive outside the cone)."""
+    c = problem.cones
+    out = []
+    a = c.zero + c.nonneg
+    for k in c.soc:
+        out.append(float(np.linalg.norm(v[a + 1 : a + k])) - float(v[a]))
+        a += k
+    return np.array(out)
+
+
+def _soc_scale(w: np.ndarray, problem: ConicProblem) -> np.ndarray:
+    c = problem.cones
+    out = []
+    a = c.zero + c.nonneg
+    for k in c.soc:
+        out.append(float(w[a : a + k].max()))
+        a += k
+    return np.array(out)
+
+
+def _absA(problem: ConicProblem):
+    return np.abs(problem.A_dense) if problem.A_dense is not None else abs(problem.A)
+
+
+def farkas_ok(problem: ConicProblem, y: object, b: np.ndarray | None = None,
+              tol: float = CERT_TOL) -> bool:
+    """Whether ``y`` proves ``Ax + s = b, s in K`` infeasible.
+
+    Parameters
+    ----------
+    problem : ConicProblem
+        The problem (its ``A`` and cones).
+    y : array_like, shape (m,)
+        Candidate ray, in the dual convention of :class:`~.result.SolverResult`.
+    b : ndarray, optional
+        The right-hand side (default ``problem.b``).
+    tol : float
+        Relative tolerance.
+    """
+    if y is None or problem.m == 0:
+        return False
+    y = np.asarray(y, dtype=float)
+    if y.shape != (problem.m,) or not np.isfinite(y).all():
+        return False
+    ymax = float(np.abs(y).max())
+    if ymax == 0.0:
+        return False
+    y = y / ymax
+    b = problem.b if b is None else b
+    c = problem.cones
+    by = float(b @ y)
+    if not by < -tol * float(np.abs(b) @ np.abs(y)) or by >= 0.0:
+        return False
+    r = np.abs(problem.A.T @ y)
+    scale = _absA(problem).T @ np.abs(y)
+    if (r > tol * scale + 1e-300).any():
+        return False
+    lo = c.zero
+    if c.nonneg and float(y[lo : lo + c.nonneg].min()) < -tol:
+        return False
+    return not (c.soc and (_soc_excess(y, problem) > tol).any())
+
+
+def ray_ok(problem: ConicProblem, d: object, q: np.ndarray | None = None,
+           tol: float = CERT_TOL) -> bool:
+    """Whether ``d`` is an improving ray: ``P d = 0``, ``-A d in K``, ``q'd < 0``.
+
+    Parameters
+    ----------
+    problem : ConicProblem
+        The problem.
+    d : array_like, shape (n,)
+        Candidate direction.
+    q : ndarray, optional
+        The cost (default ``problem.q``).
+    tol : float
+        Relative tolerance.
+    """
+    if d is None:
+        return False
+    d = np.asarray(d, dtype=float)
+    if d.shape != (problem.n,) or not np.isfinite(d).all():
+        return False
+    dmax = float(np.abs(d).max())
+    if dmax == 0.0:
+        return False
+    d = d / dmax
+    q = problem.q if q is None else q
+    qd = float(q @ d)
+    if not qd < -tol * float(np.abs(q) @ np.abs(d)) or qd >= 0.0:
+        return False
+    if problem.P is not None:
+        Pd = np.abs(problem.P @ d)
+        if (Pd > tol * (abs(problem.P) @ np.abs(d)) + 1e-300).any():
+            return False
+    if problem.m == 0:
+        return True
+    c = problem.cones
+    u = problem.A @ d
+    w = _absA(problem) @ np.abs(d)  # per-row scale of u
+    z, ln = c.zero, c.nonneg
+    if z and (np.abs(u[:z]) > tol * w[:z] + 1e-300).any():
+        return False
+    if ln and (u[z : z + ln] > tol * w[z : z + ln] + 1e-300).any():
+        return False
+    # -u in the cone: |u_tail| <= -u_head
+    return not (c.soc and (_soc_excess(-u, problem) > tol * _soc_scale(w, problem)
+                           + 1e-300).any())
+
+
+def row_scale(problem: ConicProblem, band: float = 16.0) -> np.ndarray | None:
+    """Power-of-two row scaling that brings every row's largest entry near 1.
+
+    Rows (and second-order cones, scaled as one) whose largest ``|A_ij|`` lies
+    outside ``[1/band, band]`` get the power of two nearest its inverse; the
+    rest keep 1, and so do rows below ``ZERO_ROW`` times the largest row
+    (numerically zero rows, which scaling would turn into constraints).
+    Powers of two scale exactly: the scaled problem has the same solutions,
+    and its duals are the original ones divided by the factors.
+
+    Returns
+    -------
+    ndarray, shape (m,), or None
+        The factors, or ``None`` when every row is left alone.
+    """
+    m = problem.m
+    if m == 0:
+        return None
+    A = problem.A_dense if problem.A_dense is not None else problem.A
+    norms = np.asarray(abs(A).max(axis=1).todense()).ravel() if problem.A_dense is None \
+        else np.abs(A).max(axis=1)
+    c = problem.cones
+    a = c.zero + c.nonneg
+    norms = norms.copy()
+    for k in c.soc:
+        norms[a : a + k] = norms[a : a + k].max()
+        a += k
+    # rows that are numerically zero next to the others (a moment row of normals through
+    # the origin: entries ~1e-17) stay as they are: scaling them up would turn noise into
+    # a constraint
+    live = norms > ZERO_ROW * float(norms.max())
+    out = live & ((norms > band) | (norms < 1.0 / band))
+    if not out.any():
+        return None
+    D = np.ones(m)
+    D[out] = np.exp2(-np.round(np.log2(norms[out])))
+    return D

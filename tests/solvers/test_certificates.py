@@ -1,0 +1,203 @@
+"""Issue 16's solver-layer reproducers: no false certificate, no silent wrong answer.
+
+The independent references here are closed forms (the problems are 1-2 variable LPs
+whose optimum, infeasibility or unboundedness is evident by hand), and scipy's
+``linprog`` for the scaling sweep; none shares code with graspopt's checks.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+
+import graspopt as go
+from graspopt.solvers import Cones, ConicProblem, Status, available_solvers, prepare, solve
+from graspopt.solvers.certify import farkas_ok, ray_ok
+
+LP_SOLVERS = available_solvers("lp")
+QP_SOLVERS = available_solvers("qp")
+
+
+def _lower_bound(scale):
+    # x >= 1 with rows scaled by `scale`: optimum 2 at (1, 1)
+    return ConicProblem.from_blocks([1.0, 1.0], ineq=(-scale * np.eye(2), [-scale, -scale]))
+
+
+@pytest.mark.parametrize("solver", LP_SOLVERS)
+@pytest.mark.parametrize("scale", [1e-6, 1e-9, 1e6])
+def test_badly_scaled_rows_are_optimal(solver, scale):
+    r = solve(_lower_bound(scale), solver=solver)
+    assert r.status is Status.OPTIMAL, (r.status, r.native_status)
+    np.testing.assert_allclose(r.x, [1.0, 1.0], atol=1e-6)
+
+
+@pytest.mark.parametrize("solver", LP_SOLVERS)
+def test_infeasible_and_dual_infeasible_is_not_unbounded(solver):
+    # x0 >= 1, x0 <= 0, min -x1: infeasible (and has an improving ray): never UNBOUNDED
+    p = ConicProblem.from_blocks([0.0, -1.0], ineq=([[-1.0, 0.0], [1.0, 0.0]], [-1.0, 0.0]))
+    r = solve(p, solver=solver)
+    assert r.status in (Status.INFEASIBLE, Status.NOT_SOLVED), (r.status, r.native_status)
+    if r.status is Status.INFEASIBLE:
+        assert farkas_ok(p, r.certificate)
+        y = r.certificate  # independent check by hand: A'y = 0, y >= 0, b'y < 0
+        assert abs(y[0] - y[1]) <= 1e-6 * abs(y).max() and (y >= -1e-9).all()
+        assert float(p.b @ y) < 0
+
+
+@pytest.mark.parametrize("solver", LP_SOLVERS)
+def test_unconstrained_unbounded_lp_is_a_checked_result(solver):
+    p = ConicProblem.from_blocks([1.0, -1.0])  # no rows: min x0 - x1
+    r = solve(p, solver=solver)
+    assert r.status is Status.UNBOUNDED, (r.status, r.native_status)
+    d = r.certificate
+    assert float(p.q @ d) < 0 and r.feasible_point is not None
+
+
+@pytest.mark.parametrize("solver", LP_SOLVERS)
+def test_unbounded_carries_a_point_and_ray(solver):
+    # min -x0 s.t. x >= 0, x1 <= 1: ray (1, 0), any feasible point
+    p = ConicProblem.from_blocks([-1.0, 0.0], ineq=([[-1, 0], [0, -1], [0, 1]], [0, 0, 1]))
+    r = solve(p, solver=solver)
+    assert r.status is Status.UNBOUNDED, (r.status, r.native_status)
+    d, x0 = r.certificate, r.feasible_point
+    assert d[0] > 0 and abs(d[1]) <= 1e-6 * abs(d).max()
+    assert x0[0] >= -1e-6 and -1e-6 <= x0[1] <= 1 + 1e-6
+
+
+def test_a_false_certificate_is_refused():
+    p = _lower_bound(1e-9)
+    # the "certificate" osqp used to return: y >= 0 with A'y ~ 1e-9 y, b'y < 0
+    assert not farkas_ok(p, np.array([1.0, 1.0]))
+    assert not ray_ok(p, np.array([-1.0, -1.0]))  # improving, but leaves the feasible set
+    good = ConicProblem.from_blocks([1.0], ineq=([[1.0], [-1.0]], [-1.0, 0.0]))
+    assert farkas_ok(good, np.array([1.0, 1.0]))
+    assert not farkas_ok(good, np.array([1.0, 0.5]))
+
+
+def test_non_psd_P_is_refused():
+    with pytest.raises(go.InvalidProblemError, match="positive semidefinite"):
+        ConicProblem.from_blocks([0.0, 0.0], P=np.diag([-2.0, 2.0]),
+                                 ineq=(np.vstack([np.eye(2), -np.eye(2)]), np.ones(4)))
+    with pytest.raises(go.InvalidProblemError, match="eigenvalue"):
+        ConicProblem.from_blocks([0.0, 0.0], P=[[1.0, 2.0], [2.0, 1.0]])
+    ConicProblem.from_blocks([0.0, 0.0], P=[[1.0, 1.0], [1.0, 1.0]])  # PSD, singular: fine
+
+
+def test_in_place_change_of_b_is_not_missed():
+    b = np.array([-1.0, -1.0])
+    p = ConicProblem.from_blocks([1.0, 1.0], ineq=(-np.eye(2), b))
+    b[:] = 5.0  # copied on the way in: the problem keeps x >= 1
+    assert p.b.tolist() == [-1.0, -1.0]
+    prep = prepare(p, solver="clarabel")
+    nb = np.array([-2.0, -2.0])
+    r1 = prep.solve(b=nb)
+    nb[:] = -3.0
+    r2 = prep.solve(b=nb)  # the changed array is a new right-hand side, checked as such
+    np.testing.assert_allclose(r1.x, [2, 2], atol=1e-6)
+    np.testing.assert_allclose(r2.x, [3, 3], atol=1e-6)
+    assert r2.status is Status.OPTIMAL
+    # graspopt's residual against the b it was handed: x = (2, 2) violates x >= 3 by 1
+    res = go.solvers.residuals(p, np.array([2.0, 2.0]), b=nb)
+    assert res.primal == pytest.approx(1.0 / 3.0)
+
+
+def test_two_threads_get_their_own_answers():
+    def work(shift, out):
+        p = ConicProblem.from_blocks([1.0, 1.0], P=np.eye(2), ineq=(-np.eye(2), [-shift] * 2))
+        prep = prepare(p, solver="clarabel")
+        for k in range(60):
+            r = prep.solve(b=np.array([-(shift + k), -(shift + k)]))
+            out.append((shift + k, r.status, r.x.copy()))
+
+    outs = [[], []]
+    threads = [threading.Thread(target=work, args=(s, o))
+               for s, o in zip((1.0, 500.0), outs, strict=True)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for out in outs:
+        assert len(out) == 60
+        for lo, status, x in out:
+            assert status is Status.OPTIMAL
+            np.testing.assert_allclose(x, [lo, lo], rtol=1e-7)
+
+
+@pytest.mark.parametrize("tol", [-1.0, 0.0, float("nan"), float("inf"), 1.5, "x"])
+def test_bad_tol_is_refused(tol):
+    with pytest.raises(go.InvalidProblemError, match="tol"):
+        solve(_lower_bound(1.0), tol=tol)
+
+
+def test_fractional_cone_size_is_refused():
+    with pytest.raises(go.InvalidProblemError, match="integer"):
+        Cones(soc=(2.7,))
+    with pytest.raises(go.InvalidProblemError, match="integer"):
+        Cones(nonneg=1.5)
+    assert Cones(soc=(3.0,)).soc == (3,)
+
+
+@pytest.mark.parametrize(("solver", "setting"), [
+    ("daqp", {"not_a_setting": 1}),
+    ("clarabel", {"max_iter": -5}),
+    ("clarabel", {"nope": 1}),
+    ("osqp", {"nope": 1}),
+    ("highs", {"nope": 1}),
+])
+def test_bad_settings_name_the_setting(solver, setting):
+    name = next(iter(setting))
+    with pytest.raises(go.InvalidProblemError, match=name):
+        solve(_lower_bound(1.0), solver=solver, **setting)
+
+
+@pytest.mark.parametrize("data", [
+    {"q": [1.0, "a"]},
+    {"q": ["1", "2"]},
+    {"q": [[1.0, 2.0], [3.0]]},
+    {"q": [1.0 + 1j, 2.0]},
+    {"ineq": ([[1.0, 0.0], [0.0]], [1.0, 1.0])},
+    {"ineq": (np.eye(2), ["a", "b"])},
+])
+def test_ragged_or_string_data_is_refused(data):
+    kw = {"q": [1.0, 1.0], "ineq": (-np.eye(2), [0.0, 0.0]), **data}
+    with pytest.raises(go.InvalidProblemError):
+        ConicProblem.from_blocks(kw.pop("q"), **kw)
+
+
+def _sweep_case(seed, exps):
+    rng = np.random.default_rng(seed)
+    n, m = 3, 5
+    A = rng.normal(size=(m, n))
+    x_feas = rng.normal(size=n)
+    b = A @ x_feas + rng.uniform(0.0, 1.0, size=m) * rng.choice([1.0, -3.0], size=m)
+    q = rng.normal(size=n)
+    D = 10.0 ** np.asarray(exps, dtype=float)
+    return A, b, q, D
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), base=st.integers(-9, 9),
+       spread=st.lists(st.integers(-4, 4), min_size=5, max_size=5))
+def test_scaling_sweep_gives_no_false_certificate(seed, base, spread):
+    """Random LPs (feasible, infeasible or unbounded) with rows scaled by 1e-13..1e13 (at
+    most 1e8 apart); every installed LP backend agrees with scipy's HiGHS on the unscaled problem
+    or says NOT_SOLVED / NUMERICAL_ERROR / LIMIT_REACHED, never a wrong certificate."""
+    A, b, q, D = _sweep_case(seed, [base + e for e in spread])
+    ref = linprog(q, A_ub=A, b_ub=b, bounds=[(None, None)] * 3, method="highs")
+    truth = {0: Status.OPTIMAL, 2: Status.INFEASIBLE, 3: Status.UNBOUNDED}.get(ref.status)
+    if truth is None:
+        return
+    p = ConicProblem.from_blocks(q, ineq=(D[:, None] * A, D * b))
+    for s in LP_SOLVERS:
+        r = solve(p, solver=s)
+        if r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.UNBOUNDED):
+            assert r.status is truth, (s, r.status, truth, r.native_status)
+        if r.status is Status.OPTIMAL:
+            assert r.objective == pytest.approx(ref.fun, abs=1e-5, rel=1e-5), s
+        if r.status is Status.INFEASIBLE:
+            assert farkas_ok(p, r.certificate)
