@@ -23,7 +23,7 @@ import numpy as np
 
 from .problem import ConicProblem
 
-__all__ = ["CERT_TOL", "farkas_ok", "ray_ok", "row_scale"]
+__all__ = ["CERT_TOL", "farkas_ok", "ray_ok", "row_scale", "scale_rows"]
 
 #: Relative tolerance of the certificate checks (first-order backends such as
 #: OSQP stop their infeasibility detection at about 1e-6 relative).
@@ -145,7 +145,7 @@ def ray_ok(problem: ConicProblem, d: object, q: np.ndarray | None = None,
                            + 1e-300).any())
 
 
-def row_scale(problem: ConicProblem, band: float = 16.0) -> np.ndarray | None:
+def row_scale(problem: ConicProblem, band: float = 100.0) -> np.ndarray | None:
     """Power-of-two row scaling that brings every row's largest entry near 1.
 
     Rows (and second-order cones, scaled as one) whose largest ``|A_ij|`` lies
@@ -155,17 +155,35 @@ def row_scale(problem: ConicProblem, band: float = 16.0) -> np.ndarray | None:
     Powers of two scale exactly: the scaled problem has the same solutions,
     and its duals are the original ones divided by the factors.
 
+    The wide default band leaves grasp problems (moment arms of centimetres,
+    unit normals) as they are; it catches rows scaled by orders of magnitude
+    (a constraint written in micrometres, a row multiplied by 1e-9), which is
+    where first-order and active-set backends give false certificates.
+
     Returns
     -------
     ndarray, shape (m,), or None
-        The factors, or ``None`` when every row is left alone.
+        The factors, or ``None`` when every row is left alone. Cached on the
+        problem for the default band.
     """
+    if band == 100.0 and "_row_scale" in problem.__dict__:
+        return problem.__dict__["_row_scale"]
+    D = _row_scale(problem, band)
+    if band == 100.0:
+        object.__setattr__(problem, "_row_scale", D)
+    return D
+
+
+def _row_scale(problem: ConicProblem, band: float) -> np.ndarray | None:
     m = problem.m
     if m == 0:
         return None
-    A = problem.A_dense if problem.A_dense is not None else problem.A
-    norms = np.asarray(abs(A).max(axis=1).todense()).ravel() if problem.A_dense is None \
-        else np.abs(A).max(axis=1)
+    if problem.A_dense is not None:
+        norms = np.abs(problem.A_dense).max(axis=1)
+    else:
+        A = problem.A
+        norms = np.zeros(m)
+        np.maximum.at(norms, A.indices, np.abs(A.data))
     c = problem.cones
     a = c.zero + c.nonneg
     norms = norms.copy()
@@ -182,3 +200,10 @@ def row_scale(problem: ConicProblem, band: float = 16.0) -> np.ndarray | None:
     D = np.ones(m)
     D[out] = np.exp2(-np.round(np.log2(norms[out])))
     return D
+
+
+def scale_rows(A, D: np.ndarray):
+    """``diag(D) @ A`` for a CSC matrix ``A``, as a new CSC matrix (same pattern)."""
+    import scipy.sparse as sp
+
+    return sp.csc_matrix((A.data * D[A.indices], A.indices, A.indptr), shape=A.shape)

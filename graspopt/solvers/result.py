@@ -14,9 +14,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
-from .certify import row_scale
+from .certify import row_scale, scale_rows
 from .problem import DENSE_LIMIT, ConicProblem
 
 __all__ = ["BlockValues", "DEFAULT_TOL", "Residuals", "SolverResult", "Status", "residuals"]
@@ -89,8 +88,10 @@ class _Checker:
         self.D = D = row_scale(problem)
         A_dense, A = problem.A_dense, problem.A
         if D is not None:  # check the equilibrated problem: rows scaled by D (exact)
-            A = sp.csc_matrix(sp.diags(D) @ A)
-            A_dense = None if A_dense is None else D[:, None] * A_dense
+            if A_dense is None:
+                A = scale_rows(A, D)
+            else:
+                A_dense = D[:, None] * A_dense
         self.Dinv = None if D is None else 1.0 / D
         self.m, self.n = m, n
         self.z, self.l = c.zero, c.nonneg
@@ -107,7 +108,10 @@ class _Checker:
         self.k = len(heads)
         self.A = A_dense if A_dense is not None else A
         self.AT = self.A.T
-        self.Anorm = float(abs(A).max()) if A.nnz else 0.0
+        if A_dense is not None:
+            self.Anorm = float(np.abs(A_dense).max()) if A_dense.size else 0.0
+        else:
+            self.Anorm = float(abs(A).max()) if A.nnz else 0.0
         self.P = problem.P
         # a dense copy of P for small problems: scipy's sparse product costs microseconds
         self.Pd = (problem.P.toarray() if problem.P is not None and n * n <= DENSE_LIMIT
@@ -420,7 +424,9 @@ def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z
         if x is None or x.shape != (problem.n,):
             return _broken(problem, solver, native, "solution missing", iterations, build_time,
                            solve_time, b, q)
-        if z is not None:
+        if problem.m == 0:  # no rows: the duals are known (empty), stationarity is checked
+            z = np.zeros(0)
+        elif z is not None:
             z = np.asarray(z, dtype=float)
             if z.shape != (problem.m,):
                 z = None

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ...errors import GraspOptError, InvalidProblemError
-from ..certify import farkas_ok, ray_ok, row_scale
+from ..certify import farkas_ok, ray_ok, row_scale, scale_rows
 from ..problem import ConicProblem
 from ..result import DEFAULT_TOL, SolverResult, Status, finish, residuals
 from . import fallback
@@ -76,6 +76,10 @@ class PreparedProblem(ABC):
 
     #: Whether re-solves reuse a factorisation/workspace (data, not a promise).
     warm: bool = False
+    #: Whether the backend detects infeasibility and unboundedness itself. Without
+    #: (QOCO, ProxQP), an iteration limit or a "solved" that fails the residual check
+    #: is also put to graspopt's certificates before it is reported.
+    detects: bool = True
 
     def __init__(self, problem: ConicProblem, solver: str, settings: dict[str, Any],
                  tol: float = DEFAULT_TOL) -> None:
@@ -176,9 +180,18 @@ class PreparedProblem(ABC):
             status, native, cert, point = self._verify(status, native, cert, ray)
         elif status is not Status.INFEASIBLE:
             cert = ray if status is Status.UNBOUNDED else None
-        return finish(self.original, self.solver, status, native, x, z, iterations=iterations,
-                      solve_time=solve_time, b=self.b_user, q=self.q, tol=self.tol,
-                      certificate=cert, feasible_point=point)
+        res = finish(self.original, self.solver, status, native, x, z, iterations=iterations,
+                     solve_time=solve_time, b=self.b_user, q=self.q, tol=self.tol,
+                     certificate=cert, feasible_point=point)
+        if not self.detects and self.certify and res.status in (Status.LIMIT_REACHED,
+                                                                 Status.OPTIMAL_INACCURATE):
+            # no detection of its own: a limit or a failed "solved" may be a certificate's case
+            st, nat, cert, point = self._verify(Status.NOT_SOLVED, native, None, None)
+            if st is not Status.NOT_SOLVED:
+                res = finish(self.original, self.solver, st, nat, None, iterations=iterations,
+                             solve_time=solve_time, b=self.b_user, q=self.q, tol=self.tol,
+                             certificate=cert, feasible_point=point)
+        return res
 
     def _verify(self, status: Status, native: str, cert, ray):
         """Check an infeasible/unbounded claim; compute certificates where none are given."""
@@ -211,11 +224,9 @@ def _note(native: str, claimed: Status, found: Status) -> str:
 
 def _scaled(problem: ConicProblem, D: np.ndarray) -> ConicProblem:
     """``problem`` with row ``i`` of ``A`` and ``b`` multiplied by ``D[i]`` (no re-validation)."""
-    import scipy.sparse as sp
-
     new = object.__new__(ConicProblem)
     new.__dict__.update({k: v for k, v in problem.__dict__.items() if not k.startswith("_")})
-    object.__setattr__(new, "A", sp.csc_matrix(sp.diags(D) @ problem.A))
+    object.__setattr__(new, "A", scale_rows(problem.A, D))
     object.__setattr__(new, "b", problem.b * D)
     if problem.A_dense is not None:
         object.__setattr__(new, "A_dense", D[:, None] * problem.A_dense)
