@@ -57,6 +57,10 @@ def _solve(p: ConicProblem, name: str):
 def _prepare(p: ConicProblem, name: str):
     if name == "ecos":
         return ecos_route.Prepared(p, "ecos", {})
+    if name == "proxsuite" and p.kind == "lp":  # registered for QPs only: measure LPs anyway
+        from graspopt.solvers.backends import proxsuite_
+
+        return proxsuite_.Prepared(p, "proxsuite", {})
     return solvers.prepare(p, solver=name)
 
 
@@ -283,6 +287,8 @@ def battery(name: str) -> tuple[int, int]:
 def _can(name: str, p: ConicProblem) -> bool:
     if name == "ecos":
         return ecos_route is not None and p.P is None
+    if name == "proxsuite" and p.kind == "lp":
+        return solvers.backend_info(name).installed
     info = solvers.backend_info(name)
     return info.installed and p.kind in info.kinds
 
