@@ -7,7 +7,7 @@ small instances of graspopt's own problem kinds, built here with numpy:
   ``closure/closure.py`` (generators ``W``, variables ``(lambda, d)``);
 - MIC LP: the Chebyshev-centre LP of a regular 20-gon (``mic/chebyshev.py``);
 - scale LP: the largest multiple ``s`` of a wrench direction three contacts
-  hold under linearised friction and torque limits;
+  hold under linearised friction, torque and normal-force limits;
 - force QP: min ``|f|^2`` under equilibrium, linearised friction and torque
   limits (``benchmarks/solver_overhead.py``'s QP);
 - force SOCP: the same with planar friction cones (2-D second-order cones)
@@ -148,11 +148,14 @@ def scale_lp(seed: int) -> ConicProblem:
     G = _grasp_matrix(p)
     Jt, ht = _torque_rows(p, n)
     F = _friction_rows(n, t)
-    # max s s.t. G f + s u = 0, friction, torque limits, s >= 0
+    N = np.zeros((3, 6))  # normal forces at most 20 N
+    for i in range(3):
+        N[i, 2 * i : 2 * i + 2] = n[i]
+    # max s s.t. G f + s u = 0, friction, torque and normal-force limits, s >= 0
     A_eq = np.c_[G, u]
     A_in = np.vstack([np.c_[F, np.zeros(len(F))], np.c_[Jt, np.zeros(len(Jt))],
-                      np.r_[np.zeros(6), -1.0]])
-    h = np.r_[np.zeros(len(F)), ht, 0.0]
+                      np.c_[N, np.zeros(3)], np.r_[np.zeros(6), -1.0]])
+    h = np.r_[np.zeros(len(F)), ht, np.full(3, 20.0), 0.0]
     return ConicProblem.from_blocks(np.r_[np.zeros(6), -1.0], eq={"balance": (A_eq, np.zeros(3))},
                                     ineq={"limits": (A_in, h)})
 

@@ -62,14 +62,18 @@ class Residuals:
     dual : float
         ``|Px + q + A'z|_inf`` relative to ``1 + |q|_inf``, plus the
         violation of ``z in K*``; ``nan`` when no duals are known.
+    gap : float
+        Complementarity ``|s'z|`` (the duality gap of a feasible pair)
+        relative to ``1 + |q'x| + |b'z|``; ``nan`` when no duals are known.
     """
 
     primal: float
     dual: float
+    gap: float = float("nan")
 
     def ok(self, tol: float = DEFAULT_TOL) -> bool:
-        """Both residuals within ``tol`` (a missing dual counts as passing)."""
-        return self.primal <= tol and not (self.dual > tol)
+        """All residuals within ``tol`` (missing duals count as passing)."""
+        return self.primal <= tol and not (self.dual > tol) and not (self.gap > tol)
 
 
 class _Checker:
@@ -177,7 +181,7 @@ class _Checker:
         norms = np.sqrt(np.bincount(self.ids, t * t, minlength=self.k))
         return float((norms - v[self.heads]).max())
 
-    def _fused(self, x, z, b, q) -> tuple[float, float]:
+    def _fused(self, x, z, b, q) -> tuple[float, float, float]:
         m, n = self.m, self.n
         xz = np.concatenate((x, z))
         r = self.M @ xz
@@ -189,16 +193,18 @@ class _Checker:
         pv, dv = np.maximum.reduceat(u, self.cut)
         ax, az = np.maximum.reduceat(np.abs(xz), self.xzcut)
         if not math.isfinite(ax):
-            return float("nan"), float("nan")
+            return float("nan"), float("nan"), float("nan")
         if not math.isfinite(az):  # NaN duals poison the product: check the primal alone
             return self._plain(x, None, b, q)
         # primal scale from |A| |x| (|b| ~ |A x| at any near-feasible point), dual scale
         # from |q| and |A| |z|, as in the unfused check
+        zz = xz[n:]
         return (max(float(pv), 0.0) / (1.0 + self.Anorm * ax),
-                max(float(dv), 0.0) / (1.0 + max(float(np.abs(q).max()), self.Anorm * az)))
+                max(float(dv), 0.0) / (1.0 + max(float(np.abs(q).max()), self.Anorm * az)),
+                _gap(r[:m], zz, x, q, b))
 
-    def check(self, x, z, b, q) -> tuple[float, float]:
-        """Scaled (primal, dual) residuals; dual is ``nan`` when ``z`` is None.
+    def check(self, x, z, b, q) -> tuple[float, float, float]:
+        """Scaled (primal, dual, gap) residuals; dual and gap are ``nan`` when ``z`` is None.
 
         ``z`` and ``b`` are in the caller's (unscaled) rows; the check scales them.
         """
@@ -210,17 +216,18 @@ class _Checker:
             return self._fused(x, z, b, q)
         return self._plain(x, z, b, q)
 
-    def _plain(self, x, z, b, q) -> tuple[float, float]:
+    def _plain(self, x, z, b, q) -> tuple[float, float, float]:
+        nan = float("nan")
         if self.m == 0:
             if not math.isfinite(float(np.abs(x).max())):
-                return float("nan"), float("nan")
+                return nan, nan, nan
             if z is None:
-                return 0.0, float("nan")
+                return 0.0, nan, nan
             g = q + self.P @ x if self.P is not None else q
-            return 0.0, float(np.abs(g).max()) / (1.0 + float(np.abs(q).max()))
+            return 0.0, float(np.abs(g).max()) / (1.0 + float(np.abs(q).max())), 0.0
         ax = float(np.abs(x).max())
         if not math.isfinite(ax):
-            return float("nan"), float("nan")
+            return nan, nan, nan
         xs = 1.0 + self.Anorm * ax
         s = b - self.A @ x
         pv = float(np.abs(s[: self.z]).max(initial=0.0))
@@ -229,7 +236,7 @@ class _Checker:
         if self.k:
             pv = max(pv, self._soc(s))
         if z is None or not math.isfinite(float(np.abs(z).max())):
-            return pv / xs, float("nan")
+            return pv / xs, nan, nan
         g = q + self.AT @ z
         if self.P is not None:
             g = g + self.P @ x
@@ -239,7 +246,16 @@ class _Checker:
         if self.k:
             dv = max(dv, self._soc(z))
         zs = 1.0 + max(float(np.abs(q).max()), self.Anorm * float(np.abs(z).max()))
-        return pv / xs, dv / zs
+        return pv / xs, dv / zs, _gap(s, z, x, q, b)
+
+
+def _gap(s: np.ndarray, z: np.ndarray, x: np.ndarray, q: np.ndarray, b: np.ndarray) -> float:
+    """Complementarity ``|s'z|`` relative to ``1 + |q'x| + |b'z|``.
+
+    With primal and dual feasibility, ``s'z`` is the duality gap: a feasible
+    ``x`` with feasible duals is optimal exactly when it vanishes.
+    """
+    return abs(float(s @ z)) / (1.0 + abs(float(q @ x)) + abs(float(b @ z)))
 
 
 def _checker(problem: ConicProblem) -> _Checker:
@@ -436,7 +452,7 @@ def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z
                            build_time, solve_time, b, q)
         if res.dual != res.dual and z is not None:  # NaN in the duals: drop them
             z = None
-            res = Residuals(res.primal, float("nan"))
+            res = Residuals(res.primal, float("nan"), float("nan"))
         objective = float(q @ x)
         if problem.P is not None:
             objective += 0.5 * float(x @ (_checker(problem).Pd @ x))

@@ -188,9 +188,16 @@ def test_scaling_sweep_gives_no_false_certificate(seed, base, spread):
     most 1e8 apart); every installed LP backend agrees with scipy's HiGHS on the unscaled problem
     or says NOT_SOLVED / NUMERICAL_ERROR / LIMIT_REACHED, never a wrong certificate."""
     A, b, q, D = _sweep_case(seed, [base + e for e in spread])
-    ref = linprog(q, A_ub=A, b_ub=b, bounds=[(None, None)] * 3, method="highs")
-    truth = {0: Status.OPTIMAL, 2: Status.INFEASIBLE, 3: Status.UNBOUNDED}.get(ref.status)
-    if truth is None:
+    free = [(None, None)] * 3
+    # the reference decides feasibility first (HiGHS's presolve may call an unbounded LP
+    # "infeasible"), then optimality
+    feas = linprog(np.zeros(3), A_ub=A, b_ub=b, bounds=free, method="highs")
+    ref = linprog(q, A_ub=A, b_ub=b, bounds=free, method="highs")
+    if feas.status == 2:
+        truth = Status.INFEASIBLE
+    elif feas.status == 0:
+        truth = Status.OPTIMAL if ref.status == 0 else Status.UNBOUNDED
+    else:
         return
     p = ConicProblem.from_blocks(q, ineq=(D[:, None] * A, D * b))
     for s in LP_SOLVERS:

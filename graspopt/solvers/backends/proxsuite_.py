@@ -25,8 +25,10 @@ _STATUS = {
     _O.PROXQP_NOT_RUN: Status.NUMERICAL_ERROR,
 }
 
-#: High-accuracy defaults so that graspopt's 1e-6 checks pass.
-DEFAULTS = {"verbose": False, "eps_abs": 1e-10, "eps_rel": 0.0, "max_iter": 10000}
+#: High-accuracy defaults so that graspopt's 1e-6 checks pass; without the duality-gap
+#: test, ProxQP's warm re-solves stop with solutions about 1e-6 off.
+DEFAULTS = {"verbose": False, "eps_abs": 1e-10, "eps_rel": 0.0, "max_iter": 10000,
+            "check_duality_gap": True, "eps_duality_gap_abs": 1e-10, "eps_duality_gap_rel": 0.0}
 
 
 class Prepared(PreparedProblem):
