@@ -1,16 +1,24 @@
-"""Typed solver results: one status enum, the native status kept, self-checks."""
+"""Typed solver results: one status enum, the native status kept, self-checks.
+
+The residual checker is laid out once per problem structure and holds no
+state that a check changes: one checker may serve many threads and
+re-solves (the right-hand side and cost are arguments, never cached).
+Residuals are measured on the row-equilibrated problem of
+:func:`.certify.row_scale`, so they do not depend on how a row is scaled.
+"""
 
 from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from .certify import row_scale, scale_rows
 from .problem import DENSE_LIMIT, ConicProblem
 
-__all__ = ["Status", "SolverResult", "Residuals", "residuals", "DEFAULT_TOL"]
+__all__ = ["BlockValues", "DEFAULT_TOL", "Residuals", "SolverResult", "Status", "residuals"]
 
 #: Relative tolerance on residuals for a solution to count as optimal.
 DEFAULT_TOL = 1e-6
@@ -54,14 +62,18 @@ class Residuals:
     dual : float
         ``|Px + q + A'z|_inf`` relative to ``1 + |q|_inf``, plus the
         violation of ``z in K*``; ``nan`` when no duals are known.
+    gap : float
+        Complementarity ``|s'z|`` (the duality gap of a feasible pair)
+        relative to ``1 + |q'x| + |b'z|``; ``nan`` when no duals are known.
     """
 
     primal: float
     dual: float
+    gap: float = float("nan")
 
     def ok(self, tol: float = DEFAULT_TOL) -> bool:
-        """Both residuals within ``tol`` (a missing dual counts as passing)."""
-        return self.primal <= tol and not (self.dual > tol)
+        """All residuals within ``tol`` (missing duals count as passing)."""
+        return self.primal <= tol and not (self.dual > tol) and not (self.gap > tol)
 
 
 class _Checker:
@@ -77,6 +89,14 @@ class _Checker:
     def __init__(self, problem: ConicProblem) -> None:
         c = problem.cones
         n, m = problem.n, problem.m
+        self.D = D = row_scale(problem)
+        A_dense, A = problem.A_dense, problem.A
+        if D is not None:  # check the equilibrated problem: rows scaled by D (exact)
+            if A_dense is None:
+                A = scale_rows(A, D)
+            else:
+                A_dense = D[:, None] * A_dense
+        self.Dinv = None if D is None else 1.0 / D
         self.m, self.n = m, n
         self.z, self.l = c.zero, c.nonneg
         heads, tails, ids = [], [], []
@@ -90,27 +110,28 @@ class _Checker:
         self.tails = np.array(tails, dtype=np.intp)
         self.ids = np.array(ids, dtype=np.intp)
         self.k = len(heads)
-        self.A = problem.A_dense if problem.A_dense is not None else problem.A
+        self.A = A_dense if A_dense is not None else A
         self.AT = self.A.T
-        self.Anorm = float(abs(problem.A).max()) if problem.A.nnz else 0.0
+        if A_dense is not None:
+            self.Anorm = float(np.abs(A_dense).max()) if A_dense.size else 0.0
+        else:
+            self.Anorm = float(abs(A).max()) if A.nnz else 0.0
         self.P = problem.P
         # a dense copy of P for small problems: scipy's sparse product costs microseconds
         self.Pd = (problem.P.toarray() if problem.P is not None and n * n <= DENSE_LIMIT
                    else problem.P)
         # the stacked matrix is O(m^2): only worth it for small problems
-        self.fused = problem.A_dense is not None and 0 < m and (2 * m + n) * (n + m + 1) <= 16384
+        self.fused = A_dense is not None and 0 < m and (2 * m + n) * (n + m) <= 16384
         if self.fused:
-            A = problem.A_dense
+            A = A_dense
             P = problem.P.toarray() if problem.P is not None else np.zeros((n, n))
-            # r = M @ (x, z, 1) = (s, g, z) with the last column holding (b, q, 0)
-            M = np.zeros((2 * m + n, n + m + 1))
+            # r = M @ (x, z) + (b, q, 0) = (s, g, z); M is never written after this
+            M = np.zeros((2 * m + n, n + m))
             M[:m, :n] = -A
             M[m : m + n, :n] = P
             M[m : m + n, n : n + m] = A.T
             M[m + n :, n : n + m] = np.eye(m)
             self.M = M
-            self._col = (None, None)
-            self._qscale = 0.0
             # Violations u = L r + sqrt(C (r*r)), rows ordered
             # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
             # L picks and signs entries of r, C sums the squared cone tails. A cone of
@@ -154,52 +175,59 @@ class _Checker:
             self.C = C if any(d > 2 for d in dims) else None
             self.cut = np.array([0, npri], dtype=np.intp)
             self.xzcut = np.array([0, n], dtype=np.intp)
-            self.one = np.ones(1)
 
     def _soc(self, v: np.ndarray) -> float:
         t = v[self.tails]
         norms = np.sqrt(np.bincount(self.ids, t * t, minlength=self.k))
         return float((norms - v[self.heads]).max())
 
-    def _fused(self, x, z, b, q) -> tuple[float, float]:
-        M = self.M
-        if self._col[0] is not b:
-            M[: self.m, -1] = b
-            self._col = (b, self._col[1])
-        if self._col[1] is not q:
-            M[self.m : self.m + self.n, -1] = q
-            self._qscale = float(np.abs(q).max())
-            self._col = (self._col[0], q)
-        xz = np.concatenate((x, z, self.one))
-        r = M @ xz
+    def _fused(self, x, z, b, q) -> tuple[float, float, float]:
+        m, n = self.m, self.n
+        xz = np.concatenate((x, z))
+        r = self.M @ xz
+        r[:m] += b
+        r[m : m + n] += q
         u = self.L @ r
         if self.C is not None:
             u += np.sqrt(self.C @ (r * r))
         pv, dv = np.maximum.reduceat(u, self.cut)
-        ax, az = np.maximum.reduceat(np.abs(xz[:-1]), self.xzcut)
+        ax, az = np.maximum.reduceat(np.abs(xz), self.xzcut)
         if not math.isfinite(ax):
-            return float("nan"), float("nan")
+            return float("nan"), float("nan"), float("nan")
         if not math.isfinite(az):  # NaN duals poison the product: check the primal alone
-            return self.check(x, None, b, q)
+            return self._plain(x, None, b, q)
         # primal scale from |A| |x| (|b| ~ |A x| at any near-feasible point), dual scale
         # from |q| and |A| |z|, as in the unfused check
+        zz = xz[n:]
         return (max(float(pv), 0.0) / (1.0 + self.Anorm * ax),
-                max(float(dv), 0.0) / (1.0 + max(self._qscale, self.Anorm * az)))
+                max(float(dv), 0.0) / (1.0 + max(float(np.abs(q).max()), self.Anorm * az)),
+                _gap(r[:m], zz, x, q, b))
 
-    def check(self, x, z, b, q) -> tuple[float, float]:
-        """Scaled (primal, dual) residuals; dual is ``nan`` when ``z`` is None."""
-        if self.m == 0:
-            if not math.isfinite(float(np.abs(x).max())):
-                return float("nan"), float("nan")
-            if z is None:
-                return 0.0, float("nan")
-            g = q + self.P @ x if self.P is not None else q
-            return 0.0, float(np.abs(g).max()) / (1.0 + float(np.abs(q).max()))
+    def check(self, x, z, b, q) -> tuple[float, float, float]:
+        """Scaled (primal, dual, gap) residuals; dual and gap are ``nan`` when ``z`` is None.
+
+        ``z`` and ``b`` are in the caller's (unscaled) rows; the check scales them.
+        """
+        if self.D is not None:
+            b = self.D * b
+            if z is not None:
+                z = z * self.Dinv
         if self.fused and z is not None:
             return self._fused(x, z, b, q)
+        return self._plain(x, z, b, q)
+
+    def _plain(self, x, z, b, q) -> tuple[float, float, float]:
+        nan = float("nan")
+        if self.m == 0:
+            if not math.isfinite(float(np.abs(x).max())):
+                return nan, nan, nan
+            if z is None:
+                return 0.0, nan, nan
+            g = q + self.P @ x if self.P is not None else q
+            return 0.0, float(np.abs(g).max()) / (1.0 + float(np.abs(q).max())), 0.0
         ax = float(np.abs(x).max())
         if not math.isfinite(ax):
-            return float("nan"), float("nan")
+            return nan, nan, nan
         xs = 1.0 + self.Anorm * ax
         s = b - self.A @ x
         pv = float(np.abs(s[: self.z]).max(initial=0.0))
@@ -208,7 +236,7 @@ class _Checker:
         if self.k:
             pv = max(pv, self._soc(s))
         if z is None or not math.isfinite(float(np.abs(z).max())):
-            return pv / xs, float("nan")
+            return pv / xs, nan, nan
         g = q + self.AT @ z
         if self.P is not None:
             g = g + self.P @ x
@@ -218,7 +246,16 @@ class _Checker:
         if self.k:
             dv = max(dv, self._soc(z))
         zs = 1.0 + max(float(np.abs(q).max()), self.Anorm * float(np.abs(z).max()))
-        return pv / xs, dv / zs
+        return pv / xs, dv / zs, _gap(s, z, x, q, b)
+
+
+def _gap(s: np.ndarray, z: np.ndarray, x: np.ndarray, q: np.ndarray, b: np.ndarray) -> float:
+    """Complementarity ``|s'z|`` relative to ``1 + |q'x| + |b'z|``.
+
+    With primal and dual feasibility, ``s'z`` is the duality gap: a feasible
+    ``x`` with feasible duals is optimal exactly when it vanishes.
+    """
+    return abs(float(s @ z)) / (1.0 + abs(float(q @ x)) + abs(float(b @ z)))
 
 
 def _checker(problem: ConicProblem) -> _Checker:
@@ -282,6 +319,18 @@ class SolverResult:
         Seconds spent in the backend's solve call, as timed by graspopt.
     residuals : Residuals or None
         Residuals checked by graspopt (``None`` without a solution).
+    problem : ConicProblem or None
+        The problem solved (its row map names the blocks of ``z``).
+    b, q : ndarray or None
+        The right-hand side and cost this solve used (they differ from
+        ``problem.b``/``problem.q`` after a re-solve with new data).
+    certificate : ndarray or None
+        What proves an ``INFEASIBLE`` or ``UNBOUNDED`` status, checked by
+        :mod:`.certify`: the Farkas ray ``y`` (m,) of infeasibility, or the
+        improving ray ``d`` (n,) of unboundedness.
+    feasible_point : ndarray or None
+        For ``UNBOUNDED``: a checked feasible ``x0`` (n,); ``x0 + t d`` is
+        feasible for every ``t >= 0`` and its cost is unbounded below.
     """
 
     status: Status
@@ -294,6 +343,11 @@ class SolverResult:
     build_time: float = 0.0
     solve_time: float = 0.0
     residuals: Residuals | None = None
+    problem: ConicProblem | None = field(default=None, repr=False)
+    b: np.ndarray | None = field(default=None, repr=False)
+    q: np.ndarray | None = field(default=None, repr=False)
+    certificate: np.ndarray | None = field(default=None, repr=False)
+    feasible_point: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def found(self) -> bool:
@@ -317,47 +371,102 @@ class SolverResult:
         """Scaled dual residual (``nan`` without duals, ``inf`` without a solution)."""
         return self.residuals.dual if self.residuals is not None else float("inf")
 
+    # ------------------------------------------------------------ named blocks
+    def _problem(self) -> ConicProblem:
+        if self.problem is None:
+            from ..errors import InvalidProblemError
+
+            raise InvalidProblemError("this result carries no problem; read it with "
+                                      "problem.dual(result, name) instead")
+        return self.problem
+
+    def dual(self, name: str) -> np.ndarray | None:
+        """Duals ``z`` of the constraint block ``name`` (``None`` without duals)."""
+        return self._problem().dual(self, name)
+
+    def slack(self, name: str) -> np.ndarray | None:
+        """Slacks ``b - A x`` of the block ``name`` (``None`` without a solution)."""
+        return self._problem().slack(self, name, self.b)
+
+    def block(self, name: str) -> BlockValues:
+        """The block ``name`` with its rows, duals and slacks in this result."""
+        p = self._problem()
+        blk = p.block(name)
+        return BlockValues(blk.name, blk.kind, blk.rows, p.dual(self, name),
+                           p.slack(self, name, self.b))
+
+
+@dataclass(frozen=True)
+class BlockValues:
+    """A named constraint block read off a :class:`SolverResult`.
+
+    Attributes
+    ----------
+    name, kind : str
+        Block name and kind (``"eq"``, ``"ineq"``, ``"soc"``).
+    rows : slice
+        Its rows in ``A``, ``b`` and ``z``.
+    dual : ndarray or None
+        Its duals (``None`` when the backend gave none or there is no solution).
+    slack : ndarray or None
+        ``b - A x`` on its rows (``None`` without a solution).
+    """
+
+    name: str
+    kind: str
+    rows: slice
+    dual: np.ndarray | None
+    slack: np.ndarray | None
+
 
 def finish(problem: ConicProblem, solver: str, status: Status, native: str, x, z=None,
            iterations: int = -1, build_time: float = 0.0, solve_time: float = 0.0,
            b: np.ndarray | None = None, q: np.ndarray | None = None,
-           tol: float = DEFAULT_TOL) -> SolverResult:
+           tol: float = DEFAULT_TOL, certificate: np.ndarray | None = None,
+           feasible_point: np.ndarray | None = None) -> SolverResult:
     """Assemble a :class:`SolverResult`, checking residuals of claimed solutions.
 
     A backend's "solved" is downgraded to ``OPTIMAL_INACCURATE`` when the
     residuals exceed ``tol``, and to ``NUMERICAL_ERROR`` when the solution
-    contains NaN.
+    contains NaN. Certificates of ``INFEASIBLE``/``UNBOUNDED`` are checked by
+    the caller (:class:`~.backends.base.PreparedProblem`) and stored as given.
     """
+    b = problem.b if b is None else b
+    q = problem.q if q is None else q
     res = None
     objective = float("nan")
     if status.has_solution:
-        x = np.asarray(x, dtype=float)
-        if x.shape != (problem.n,):
-            return _broken(solver, native, "solution missing", iterations, build_time, solve_time)
-        if z is not None:
+        x = np.asarray(x, dtype=float) if x is not None else None
+        if x is None or x.shape != (problem.n,):
+            return _broken(problem, solver, native, "solution missing", iterations, build_time,
+                           solve_time, b, q)
+        if problem.m == 0:  # no rows: the duals are known (empty), stationarity is checked
+            z = np.zeros(0)
+        elif z is not None:
             z = np.asarray(z, dtype=float)
             if z.shape != (problem.m,):
                 z = None
         res = residuals(problem, x, z, b=b, q=q)
         if res.primal != res.primal:  # NaN or inf in x
-            return _broken(solver, native, "solution not finite", iterations, build_time,
-                           solve_time)
+            return _broken(problem, solver, native, "solution not finite", iterations,
+                           build_time, solve_time, b, q)
         if res.dual != res.dual and z is not None:  # NaN in the duals: drop them
             z = None
-            res = Residuals(res.primal, float("nan"))
-        qq = problem.q if q is None else q
-        objective = float(qq @ x)
+            res = Residuals(res.primal, float("nan"), float("nan"))
+        objective = float(q @ x)
         if problem.P is not None:
             objective += 0.5 * float(x @ (_checker(problem).Pd @ x))
         if status is Status.OPTIMAL and not res.ok(tol):
             status = Status.OPTIMAL_INACCURATE
+        certificate = feasible_point = None
     else:
         x = None
         z = None
     return SolverResult(status, x, z, objective, solver, native, iterations, build_time,
-                        solve_time, res)
+                        solve_time, res, problem, b, q, certificate, feasible_point)
 
 
-def _broken(solver, native, why, iterations, build_time, solve_time) -> SolverResult:
+def _broken(problem, solver, native, why, iterations, build_time, solve_time, b, q):
     return SolverResult(Status.NUMERICAL_ERROR, None, None, float("nan"), solver,
-                        f"{native} ({why})", iterations, build_time, solve_time, None)
+                        f"{native} ({why})", iterations, build_time, solve_time, None,
+                        problem, b, q)
