@@ -24,6 +24,7 @@ import numpy as np
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..geometry import Object2D
+from .clearance import self_collision_clearance
 from .mdh import MDH
 from .triangle import solve_triangles
 
@@ -123,9 +124,7 @@ def _pose(c: np.ndarray, P: np.ndarray, mirrored: bool):
 
 def _self_clearance(hand: MDH, theta) -> float:
     """Smallest fingertip-to-fingertip distance minus 2 r_t (m)."""
-    c = hand.fingertip_centers(theta)
-    d = [np.linalg.norm(c[i] - c[j]) for i, j in ((0, 1), (1, 2), (2, 0))]
-    return float(min(d) - 2 * hand.tip_radius)
+    return float(self_collision_clearance(hand, theta))
 
 
 def _clearance(hand: MDH, sol_theta, pose_R, pose_t, obj: Object2D,

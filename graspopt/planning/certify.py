@@ -28,7 +28,8 @@ __all__ = ["certify_segments", "certify_path", "min_clearance_on", "screen_segme
 
 def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0.0,
                      max_depth: int = 30, typical: float = 2e-3) -> np.ndarray:
-    """Whether each segment ``A[k] -> B[k]`` (n, 3) keeps clearance > ``margin`` (m).
+    """Whether each segment ``A[k] -> B[k]`` (n, 3) keeps clearance > ``margin`` (m)
+    and every joint in its range (:meth:`CSpace.segments_in_range`: no pin crossing).
 
     Each segment starts split into as many pieces as the second-order bound needs
     to prove a clearance of ``typical`` (m) in one pass (1 to 64), so that most
@@ -37,7 +38,7 @@ def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0
     A = np.atleast_2d(np.asarray(A, dtype=float))
     B = np.atleast_2d(np.asarray(B, dtype=float))
     n = A.shape[0]
-    ok = np.ones(n, dtype=bool)
+    ok = cs.segments_in_range(A, B)  # a segment across the index pin is never certified
     if n == 0:
         return ok
     V = B - A
@@ -96,7 +97,7 @@ def certify_path(cs: CSpace, waypoints: np.ndarray, margin: float = 0.0) -> bool
     """Every segment of a waypoint sequence (p, 3) certified above ``margin``."""
     W = np.asarray(waypoints, dtype=float)
     if len(W) < 2:
-        return bool(cs.clearance(W).min() > margin)
+        return bool(cs.clearance(W).min() > margin and cs.segments_in_range(W, W).all())
     return bool(certify_segments(cs, W[:-1], W[1:], margin).all())
 
 

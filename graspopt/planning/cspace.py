@@ -26,26 +26,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, PlanningError
 from ..hand import MDH
+from ..hand.clearance import PAIRS, TipKernel, self_collision_clearance
 
-__all__ = ["self_collision_clearance", "CSpace", "PAIRS"]
+__all__ = ["self_collision_clearance", "CSpace", "PAIRS", "RANGE_EPS"]
 
-PAIRS = ((0, 1), (1, 2), (2, 0))
-
-
-def self_collision_clearance(hand: MDH, theta: object) -> np.ndarray:
-    """Smallest fingertip-to-fingertip distance minus ``2 r_t`` (m), shape ``(...)``;
-    negative in collision."""
-    return CSpace(hand).clearance(theta)
-
-
-_NEXT = np.array([1, 2, 0])  # PAIRS as (k, _NEXT[k])
+RANGE_EPS = 1e-12  # joint-range slack (rad), as :meth:`MDH.in_range`
+_TWO_PI = 2 * np.pi
 
 
 @dataclass(frozen=True, eq=False)
 class CSpace:
     """The joint cube with the self-collision obstacle and optional object obstacles.
+
+    The cube is ``[gamma / 2, 2 pi - gamma / 2]^3`` (:attr:`MDH.joint_limits`): the
+    joint range, cut at the index pin. Angles outside it are taken modulo ``2 pi``
+    (:meth:`wrap`); a segment is a motion of the joints from one end to the other
+    and crosses the pin when some joint passes ``theta = 0`` (mod ``2 pi``)
+    (:meth:`segments_in_range`).
 
     Parameters
     ----------
@@ -60,24 +59,25 @@ class CSpace:
     def __post_init__(self) -> None:
         from ..geometry import as_object
 
-        objs = tuple(as_object(o) for o in self.objects)
+        if not isinstance(self.hand, MDH):
+            raise InvalidInputError(f"hand must be an MDH (graspopt.MDH.thesis()), got "
+                                    f"{type(self.hand).__name__}")
+        objs = self.objects
+        if objs is None or isinstance(objs, (str, bytes)) or not hasattr(objs, "__iter__"):
+            raise InvalidInputError(f"objects must be a sequence of polygons (m) in the palm "
+                                    f"frame, () for none; got {objs!r:.60}")
+        objs = tuple(as_object(o) for o in objs)
         object.__setattr__(self, "objects", objs)
-        h = self.hand
-        ax = h.axes
-        d_axes = np.linalg.norm(ax - ax[_NEXT], axis=1)
-        object.__setattr__(self, "_k", (ax[:, 0].copy(), ax[:, 1].copy(), h.beta.copy(),
-                                        float(h.crank_length), 2.0 * float(h.tip_radius),
-                                        d_axes + 2 * h.crank_length))
-        off = np.full(3, 2.0 * float(h.tip_radius))
+        kern = TipKernel.of(self.hand)
+        object.__setattr__(self, "kernel", kern)
+        lo, hi = self.hand.joint_limits
+        object.__setattr__(self, "_lim", (float(lo), float(hi)))
+        off = np.full(3, kern.contact)
         object.__setattr__(self, "_off", np.concatenate([off, np.zeros(3)]) if objs else off)
 
     def tip_distances(self, theta: np.ndarray) -> np.ndarray:
         """Fingertip centre distances ``D_01, D_12, D_20`` (m), shape ``(..., 3)``."""
-        ax, ay, beta, lf, _, _ = self._k
-        phi = np.asarray(theta, dtype=float) + beta
-        x = ax + lf * np.cos(phi)
-        y = ay + lf * np.sin(phi)
-        return np.hypot(x - x[..., _NEXT], y - y[..., _NEXT])
+        return self.kernel.distances(theta)
 
     @property
     def offsets(self) -> np.ndarray:
@@ -89,7 +89,7 @@ class CSpace:
         """Certification channels at ``theta (..., 3)``, shape ``(..., C)`` (m): the
         3 fingertip distances, then with objects the 3 fingertips' object clearances;
         clearance = channel - :attr:`offsets`."""
-        D = self.tip_distances(theta)
+        D = self.kernel.distances(theta)
         if not self.objects:
             return D
         return np.concatenate([D, self.object_clearance(theta)], axis=-1)
@@ -99,8 +99,8 @@ class CSpace:
         Lipschitz constant of the value and ``M`` with ``(value^2)'' >= -M`` (``inf``
         for object channels), both ``(n, C)``, per unit segment parameter."""
         a = np.abs(np.asarray(v, dtype=float))
-        _, _, _, lf, _, dmax = self._k
-        an = a[..., _NEXT]
+        lf, dmax = self.kernel.lf, self.kernel.dmax
+        an = a[..., [1, 2, 0]]
         L = lf * (a + an)
         M = 2 * dmax * lf * (a * a + an * an)
         if not self.objects:
@@ -109,14 +109,34 @@ class CSpace:
 
     @property
     def lower(self) -> np.ndarray:
-        return np.full(3, self.hand.joint_limits[0])
+        return np.full(3, self._lim[0])
 
     @property
     def upper(self) -> np.ndarray:
-        return np.full(3, self.hand.joint_limits[1])
+        return np.full(3, self._lim[1])
 
     def in_range(self, theta: np.ndarray) -> np.ndarray:
         return self.hand.in_range(theta)
+
+    def segments_in_range(self, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+        """Whether the motions ``A[k] -> B[k]`` (n, 3) keep every joint in its range,
+        i.e. never cross the index pin, shape ``(n,)``.
+
+        Each joint's motion is shifted by the multiple of ``2 pi`` that brings its start
+        into ``[gamma / 2, gamma / 2 + 2 pi)``; it then stays in range iff both ends lie
+        in ``[gamma / 2, 2 pi - gamma / 2]`` (the range is an interval shorter than
+        ``2 pi``, and a straight motion covers the interval between its ends).
+        """
+        lo, hi = self._lim
+        A = np.asarray(A, dtype=float)
+        B = np.asarray(B, dtype=float)
+        if (A >= lo - RANGE_EPS).all() and (A <= hi + RANGE_EPS).all() and \
+                (B >= lo - RANGE_EPS).all() and (B <= hi + RANGE_EPS).all():
+            return np.ones(A.shape[:-1], dtype=bool)  # the planners' case: no shift
+        shift = _TWO_PI * np.floor((A - (lo - RANGE_EPS)) / _TWO_PI)
+        a, b = A - shift, B - shift
+        ok = (a <= hi + RANGE_EPS) & (b >= lo - RANGE_EPS) & (b <= hi + RANGE_EPS)
+        return ok.all(axis=-1)
 
     def object_clearance(self, theta: np.ndarray) -> np.ndarray:
         """Per finger clearance of the fingertip discs to the objects (m), ``(..., 3)``."""
@@ -132,32 +152,38 @@ class CSpace:
     def clearance(self, theta: object) -> np.ndarray:
         """Smallest clearance over self-collision and object obstacles (m), ``(...)``."""
         theta = np.asarray(theta, dtype=float)
-        d = self.tip_distances(theta).min(axis=-1) - self._k[4]
+        d = self.kernel.clearance(theta)
         if self.objects:
             d = np.minimum(d, self.object_clearance(theta).min(axis=-1))
         return d
+
+    def channel_terms(self, P: np.ndarray, eps: float = 1e-7):
+        """Clearance of each channel and its gradient at points ``P (m, 3)``: ``(m, C)``
+        (m) and ``(m, C, 3)`` (m/rad). Fingertip pairs analytic
+        (:meth:`TipKernel.gradients`); object channels (each depending on its own
+        finger's angle) by central differences of step ``eps`` (rad)."""
+        P = np.asarray(P, dtype=float)
+        D, g = self.kernel.gradients(P)
+        d = D - self.kernel.contact
+        if not self.objects:
+            return d, g
+        oc = self.object_clearance(P)
+        og = np.zeros(P.shape + (3,))
+        for k in range(3):
+            e = np.zeros(3)
+            e[k] = eps
+            og[..., k, k] = (self.object_clearance(P + e)[..., k]
+                             - self.object_clearance(P - e)[..., k]) / (2 * eps)
+        return np.concatenate([d, oc], axis=-1), np.concatenate([g, og], axis=-2)
 
     def gradient(self, theta: np.ndarray, eps: float = 1e-7) -> np.ndarray:
         """Gradient of :meth:`clearance` (m/rad), ``(..., 3)``: analytic (the closest
         fingertip pair's) without objects, central differences with them."""
         theta = np.asarray(theta, dtype=float)
         if not self.objects:
-            ax, ay, beta, lf, _, _ = self._k
-            phi = theta + beta
-            c, s_ = np.cos(phi), np.sin(phi)
-            x, y = ax + lf * c, ay + lf * s_
-            dx, dy = x - x[..., _NEXT], y - y[..., _NEXT]
-            D = np.hypot(dx, dy)
-            k = np.argmin(D, axis=-1)[..., None]
-            j = _NEXT[k]
-            pick = lambda a, i: np.take_along_axis(a, i, -1)[..., 0]  # noqa: E731
-            ddx, ddy, Dk = pick(dx, k), pick(dy, k), np.maximum(pick(D, k), 1e-300)
-            gi = lf * (-ddx * pick(s_, k) + ddy * pick(c, k)) / Dk
-            gj = -lf * (-ddx * pick(s_, j) + ddy * pick(c, j)) / Dk
-            g = np.zeros(theta.shape)
-            np.put_along_axis(g, k, gi[..., None], -1)
-            np.put_along_axis(g, j, gj[..., None], -1)
-            return g
+            D, g = self.kernel.gradients(theta)
+            k = np.argmin(D, axis=-1)[..., None, None]
+            return np.take_along_axis(g, k, -2)[..., 0, :]
         g = np.empty(theta.shape)
         for k in range(3):
             e = np.zeros(3)
@@ -166,7 +192,33 @@ class CSpace:
         return g
 
     def check(self, theta: object, name: str) -> np.ndarray:
-        t = np.asarray(theta, dtype=float)
-        if t.shape != (3,) or not np.all(np.isfinite(t)):
-            raise InvalidInputError(f"{name} must be 3 finite joint angles (rad), got {theta!r}")
+        """``theta`` as 3 finite joint angles (rad), or InvalidInputError naming ``name``."""
+        try:
+            raw = np.asarray(theta)
+        except (TypeError, ValueError):  # ragged
+            raw = np.asarray(None)
+        ok = raw.dtype.kind in "iuf" and raw.shape == (3,)
+        t = raw.astype(float) if ok else None
+        if not ok or not np.all(np.isfinite(t)):
+            raise InvalidInputError(f"{name} must be 3 finite real joint angles (rad), got "
+                                    f"{theta!r:.80}")
         return t
+
+    def wrap(self, theta: object, name: str) -> np.ndarray:
+        """``theta`` (3,) taken modulo ``2 pi`` into the joint range
+        ``[gamma / 2, 2 pi - gamma / 2]`` (rad).
+
+        Raises
+        ------
+        InvalidInputError
+            Not 3 finite real angles.
+        PlanningError
+            A joint is behind the index pin (in ``(-gamma / 2, gamma / 2)`` mod ``2 pi``).
+        """
+        t = self.check(theta, name)
+        lo, hi = self._lim
+        w = (lo - RANGE_EPS) + np.mod(t - (lo - RANGE_EPS), _TWO_PI)
+        if np.any(w > hi + RANGE_EPS):
+            raise PlanningError(f"{name} {np.round(t, 4)} is outside the joint range "
+                                f"[{lo:.4f}, {hi:.4f}] rad (mod 2 pi; behind the index pin)")
+        return np.clip(w, lo, hi)

@@ -22,39 +22,10 @@ import scipy.sparse as sp
 
 from ..solvers import ConicProblem, solve
 from .certify import certify_segments
-from .cspace import PAIRS, CSpace
+from .cspace import CSpace
 from .path import euclidean_length, linf_length
 
 __all__ = ["optimize_path"]
-
-
-def _pair_terms(cs: CSpace, P: np.ndarray):
-    """Clearance of each pair and its gradient at points P (m, 3): (m, 3), (m, 3, 3)."""
-    h = cs.hand
-    c = h.fingertip_centers(P)
-    A = h.beta + P
-    J = h.crank_length * np.stack([-np.sin(A), np.cos(A)], axis=-1)  # (m, 3, 2)
-    d = np.zeros((len(P), len(PAIRS)))
-    g = np.zeros((len(P), len(PAIRS), 3))
-    for q, (i, j) in enumerate(PAIRS):
-        diff = c[:, i] - c[:, j]
-        nrm = np.maximum(np.linalg.norm(diff, axis=1), 1e-12)
-        u = diff / nrm[:, None]
-        d[:, q] = nrm - 2 * h.tip_radius
-        g[:, q, i] = (u * J[:, i]).sum(1)
-        g[:, q, j] = -(u * J[:, j]).sum(1)
-    if cs.objects:
-        oc = cs.object_clearance(P)
-        og = np.zeros((len(P), 3, 3))
-        eps = 1e-7
-        for k in range(3):
-            e = np.zeros(3)
-            e[k] = eps
-            og[:, k, k] = (cs.object_clearance(P + e)[:, k] - cs.object_clearance(P - e)[:, k]) \
-                / (2 * eps)
-        d = np.c_[d, oc]
-        g = np.concatenate([g, og], axis=1)
-    return d, g
 
 
 def _cost(W, metric):
@@ -99,13 +70,13 @@ def _assemble(cs: CSpace, X: np.ndarray, metric: str, tau: float, rho: float):
                                   np.full(3 * n, -1.0)]), -const.ravel())
     # linearised clearances d + g . dW >= tau at interior points and midpoints
     act = 4 * tau + 2 * rho * 2 * cs.hand.crank_length
-    dP, gP = _pair_terms(cs, X[1:-1])
+    dP, gP = cs.channel_terms(X[1:-1])
     pi, qi = np.nonzero(dP < act)
     g = gP[pi, qi]  # (k, 3)
     rows = np.repeat(np.arange(len(pi)), 3)
     block(rows, col[1 + pi].ravel(), -g.ravel(),
           dP[pi, qi] - tau - (g * X[1 + pi]).sum(1))
-    dM, gM = _pair_terms(cs, 0.5 * (X[:-1] + X[1:]))
+    dM, gM = cs.channel_terms(0.5 * (X[:-1] + X[1:]))
     si, qi = np.nonzero(dM < act)
     g = 0.5 * gM[si, qi]
     rows = np.repeat(np.arange(len(si)), 3)
@@ -164,7 +135,8 @@ def optimize_path(cs: CSpace, W, metric: str, tau: float, margin: float, n: int 
         if res.objective >= cur_cost * (1 - 1e-7):
             break  # the model predicts no decrease: converged
         Xn = X.copy()
-        Xn[1:-1] = res.x[: 3 * m].reshape(m, 3)
+        # the joint range holds to the solver's tolerance: clip onto it exactly
+        Xn[1:-1] = np.clip(res.x[: 3 * m].reshape(m, 3), cs.lower, cs.upper)
         mids_n = 0.5 * (Xn[:-1] + Xn[1:])
         ok = cs.clearance(Xn).min() > 0.5 * tau and cs.clearance(mids_n).min() > 0.25 * tau
         c = _cost(Xn, metric)

@@ -24,10 +24,25 @@ import numpy as np
 from .certify import certify_segments, screen_segments
 from .cspace import CSpace
 from .path import PATH_COST, SEGMENT_COST
-from .thesis import line_of_sight
 
-__all__ = ["relax", "densify", "via_point", "shortcut", "tighten", "bisect"]
+__all__ = ["relax", "densify", "via_point", "shortcut", "tighten", "bisect", "line_of_sight"]
 
+
+def line_of_sight(cs: CSpace, W, margin: float) -> list:
+    """Greedy shortening of a waypoint sequence (p, 3): from each kept point jump to
+    the farthest one it reaches by a segment certified above ``margin`` (m) (the next
+    one when none is); returns the kept points as a list."""
+    W = [np.asarray(w, float) for w in W]
+    out = [W[0]]
+    i = 0
+    while i < len(W) - 1:
+        cand = np.arange(len(W) - 1, i, -1)
+        ok = certify_segments(cs, np.repeat(W[i][None], len(cand), 0),
+                              np.array([W[j] for j in cand]), margin)
+        j = int(cand[np.argmax(ok)]) if ok.any() else i + 1
+        out.append(W[j])
+        i = j
+    return out
 
 
 def shortcut(cs: CSpace, W, metric: str, margin: float, tau: float,

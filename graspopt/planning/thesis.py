@@ -36,8 +36,9 @@ import numpy as np
 
 from .certify import certify_segments, min_clearance_on
 from .cspace import PAIRS, CSpace
+from .shorten import line_of_sight
 
-__all__ = ["OCTANT_DIRECTIONS", "thesis_plan", "octant"]
+__all__ = ["OCTANT_DIRECTIONS", "thesis_plan", "octant", "line_of_sight"]
 
 OCTANT_DIRECTIONS = {
     (-1, -1, -1): (-1, -1, -1),
@@ -204,21 +205,6 @@ def _augment(cs, W, tau0, tau1, depth=0, stats=None):
             out += left[1:] + right[1:]
         else:
             out.append(b)
-    return out
-
-
-def line_of_sight(cs: CSpace, W, margin: float, cost=None):
-    """Greedy shortening: from each kept point jump to the farthest visible one."""
-    W = [np.asarray(w, float) for w in W]
-    out = [W[0]]
-    i = 0
-    while i < len(W) - 1:
-        cand = np.arange(len(W) - 1, i, -1)
-        ok = certify_segments(cs, np.repeat(W[i][None], len(cand), 0),
-                              np.array([W[j] for j in cand]), margin)
-        j = int(cand[np.argmax(ok)]) if ok.any() else i + 1
-        out.append(W[j])
-        i = j
     return out
 
 

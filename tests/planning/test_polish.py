@@ -113,33 +113,46 @@ def test_shortcut_refuses_an_uncertified_input():
     assert shortcut(CS, W, "euclidean", 1e-4, 1e-3) is None
 
 
-def test_table_and_dijkstra_queries_agree():
-    """A fresh roadmap answers by Dijkstra until its table is built; same costs."""
-    from graspopt.planning.roadmap import TABLE_AFTER, Roadmap
+def test_answers_do_not_depend_on_history():
+    """A fresh roadmap with cold rows, one warmed by other queries, and one with its table
+    precomputed give bitwise the same routes; each route's cost is the graph optimum of
+    an independent Dijkstra search over the roadmap plus the start and goal links."""
+    from graspopt.planning.roadmap import Roadmap
 
-    R = Roadmap(H, n=600, k=12)
+    cold = Roadmap(H, n=600, k=12)
+    warm = Roadmap(H, n=600, k=12)
+    for S, G in BLOCKED[3:]:
+        warm.query(G, S, "euclidean", shorten=False)
+    full = Roadmap(H, n=600, k=12)
+    full.precompute("euclidean")
     c = _COSTS["euclidean"]
-    before = [R.query(S, G, "euclidean", shorten=False) for S, G in BLOCKED[:3]]
-    assert "euclidean" not in R._tables
-    R.precompute("euclidean")
-    after = [R.query(S, G, "euclidean", shorten=False) for S, G in BLOCKED[:3]]
-    for a, b in zip(before, after, strict=True):
-        assert (a is None) == (b is None)
-        if a is not None:
-            assert c(np.diff(a, axis=0)).sum() == pytest.approx(c(np.diff(b, axis=0)).sum(),
-                                                                rel=1e-6)
-    R2 = Roadmap(H, n=600, k=12)
-    for _ in range(TABLE_AFTER):
-        R2.query(*BLOCKED[0], "time")
-    assert "time" in R2._tables
+    for S, G in BLOCKED[:3]:
+        routes = [R.query(S, G, "euclidean", shorten=False) for R in (cold, warm, full)]
+        assert all((r is None) == (routes[0] is None) for r in routes)
+        if routes[0] is None:
+            continue
+        for r in routes[1:]:
+            np.testing.assert_array_equal(r, routes[0])
+        # the reference: the roadmap graph plus S and G linked to the same nodes
+        n = len(full.nodes)
+        a, b, w = full.graphs["euclidean"]
+        _, idx = full.tree.query(np.array([S, G]), k=16)
+        ok = certify_segments(CS, np.repeat([S, G], 16, 0), full.nodes[idx.ravel()], 1e-4)
+        iS, iG = idx[0][ok[:16]], idx[1][ok[16:]]
+        ea = np.r_[a, np.full(len(iS), n), np.full(len(iG), n + 1)]
+        eb = np.r_[b, iS, iG]
+        ew = np.r_[w, c(full.nodes[iS] - S), c(full.nodes[iG] - G)]
+        Mx = coo_matrix((ew, (ea, eb)), shape=(n + 2, n + 2)).tocsr()
+        ref = dijkstra(Mx, directed=False, indices=n)[n + 1]
+        assert c(np.diff(routes[0], axis=0)).sum() == pytest.approx(ref, rel=1e-6)
     with pytest.raises(go.InvalidInputError, match="metric"):
-        R2.precompute("fuel")
+        full.precompute("fuel")
 
 
 def test_all_pairs_table_matches_dijkstra():
     R = roadmap(H)
     for metric in ("euclidean", "time"):
-        D, _ = R._table(metric)
+        D, _ = R.table(metric)
         a, b, w = R.graphs[metric]
         n = len(R.nodes)
         Mx = coo_matrix((w, (a, b)), shape=(n, n)).tocsr()
