@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _kernels
 from .cspace import CSpace
 
-__all__ = ["certify_segments", "certify_path", "min_clearance_on", "screen_segments"]
+__all__ = ["certify_segments", "certify_path", "min_clearance_on", "screen_segments",
+           "screen_params"]
 
 
 def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0.0,
@@ -41,6 +43,18 @@ def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0
     ok = cs.segments_in_range(A, B)  # a segment across the index pin is never certified
     if n == 0:
         return ok
+    if not cs.objects:  # the compiled kernel: the same pieces and decisions
+        kn = cs.kernel
+        _kernels.certify_pairs(np.ascontiguousarray(A), np.ascontiguousarray(B), kn.ax,
+                               kn.ay, kn.beta, kn.lf, kn.contact, kn.dmax, float(margin),
+                               int(max_depth), float(typical), ok)
+        return ok
+    return _certify_arrays(cs, A, B, ok, margin, max_depth, typical)
+
+
+def _certify_arrays(cs: CSpace, A, B, ok, margin, max_depth, typical) -> np.ndarray:
+    """:func:`certify_segments` on arrays, breadth first over all pieces (any channels)."""
+    n = A.shape[0]
     V = B - A
     L, M = cs.bounds(V)
     off = cs.offsets
@@ -84,12 +98,27 @@ def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0
     return ok
 
 
+def screen_params(samples: int) -> np.ndarray:
+    """The ``samples`` interior parameters of the sampled screen, ``k / (samples + 1)``
+    (as ``np.linspace(0, 1, samples + 2)[1:-1]``)."""
+    return np.arange(1, samples + 1) * (1.0 / (samples + 1))
+
+
 def screen_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float,
                     samples: int = 15) -> np.ndarray:
     """Sampled check, *not* a proof, that segments ``A[k] -> B[k]`` (n, 3) keep
     clearance > ``tau`` (m) at ``samples`` interior points: a cheap filter before
     :func:`certify_segments`."""
-    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
+    s = screen_params(samples)
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    if not cs.objects and A.ndim == 2:
+        kn = cs.kernel
+        out = np.empty(len(A), dtype=bool)
+        _kernels.screen_pairs(np.ascontiguousarray(A), np.ascontiguousarray(B), s, kn.ax,
+                              kn.ay, kn.beta, kn.lf, kn.contact, float(tau), out)
+        return out
+    s = s[:, None, None]
     return cs.clearance(A + s * (B - A)).min(axis=0) > tau
 
 

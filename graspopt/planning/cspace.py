@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import InvalidInputError, PlanningError
 from ..hand import MDH
 from ..hand.clearance import PAIRS, TipKernel, self_collision_clearance
+from ._kernels import in_range
 
 __all__ = ["self_collision_clearance", "CSpace", "PAIRS", "RANGE_EPS"]
 
@@ -127,16 +128,13 @@ class CSpace:
         in ``[gamma / 2, 2 pi - gamma / 2]`` (the range is an interval shorter than
         ``2 pi``, and a straight motion covers the interval between its ends).
         """
-        lo, hi = self._lim
-        A = np.asarray(A, dtype=float)
-        B = np.asarray(B, dtype=float)
-        if (A >= lo - RANGE_EPS).all() and (A <= hi + RANGE_EPS).all() and \
-                (B >= lo - RANGE_EPS).all() and (B <= hi + RANGE_EPS).all():
-            return np.ones(A.shape[:-1], dtype=bool)  # the planners' case: no shift
-        shift = _TWO_PI * np.floor((A - (lo - RANGE_EPS)) / _TWO_PI)
-        a, b = A - shift, B - shift
-        ok = (a <= hi + RANGE_EPS) & (b >= lo - RANGE_EPS) & (b <= hi + RANGE_EPS)
-        return ok.all(axis=-1)
+        A = np.ascontiguousarray(A, dtype=float)
+        B = np.ascontiguousarray(B, dtype=float)
+        shape = A.shape[:-1]
+        A2, B2 = A.reshape(-1, 3), B.reshape(-1, 3)
+        out = np.empty(len(A2), dtype=bool)
+        in_range(A2, B2, self._lim[0], self._lim[1], RANGE_EPS, out)
+        return out.reshape(shape)
 
     def object_clearance(self, theta: np.ndarray) -> np.ndarray:
         """Per finger clearance of the fingertip discs to the objects (m), ``(..., 3)``."""

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .certify import certify_segments, screen_segments
+from . import _kernels
+from .certify import certify_segments, screen_params, screen_segments
 from .cspace import CSpace
 from .path import PATH_COST, SEGMENT_COST
 
@@ -57,32 +58,13 @@ def shortcut(cs: CSpace, W, metric: str, margin: float, tau: float,
     a consecutive segment itself fails (the input was not certified) or after
     ``max_rounds`` reruns.
     """
-    W = np.asarray(W, float)
-    m = len(W)
-    cost = SEGMENT_COST[metric]
-    C = np.full((m, m), np.inf)
-    k = np.arange(m - 1)
-    C[k, k + 1] = cost(W[1:] - W[:-1])
-    if m > 2:
-        i, j = np.triu_indices(m, 2)
-        free = screen_segments(cs, W[i], W[j], tau)
-        i, j = i[free], j[free]
-        C[i, j] = cost(W[j] - W[i])
-    known = np.zeros((m, m), dtype=bool)  # chords already certified
+    W = np.ascontiguousarray(W, dtype=float)
+    C = chord_costs(cs, W, metric, tau)
+    known = np.zeros(C.shape, dtype=bool)  # chords already certified
     for _ in range(max_rounds):
-        best = np.full(m, np.inf)
-        best[0] = 0.0
-        prev = np.zeros(m, dtype=np.intp)
-        for t in range(1, m):
-            v = best[:t] + C[:t, t]
-            prev[t] = int(np.argmin(v))
-            best[t] = v[prev[t]]
-        if not np.isfinite(best[-1]):
+        path, total = _kernels.cheapest_chain(C)
+        if not np.isfinite(total):
             return None
-        path = [m - 1]
-        while path[-1] != 0:
-            path.append(int(prev[path[-1]]))
-        path = np.array(path[::-1])
         a, b = path[:-1], path[1:]
         todo = ~known[a, b]
         ok = certify_segments(cs, W[a[todo]], W[b[todo]], margin)
@@ -94,6 +76,28 @@ def shortcut(cs: CSpace, W, metric: str, margin: float, tau: float,
             return None
         C[fa, fb] = np.inf
     return None
+
+
+def chord_costs(cs: CSpace, W: np.ndarray, metric: str, tau: float,
+                samples: int = 15) -> np.ndarray:
+    """Costs (m, m) in ``metric`` of the segments ``W[i] -> W[j]``, ``i < j``, of a
+    waypoint sequence (m, 3): every consecutive one, and the chords whose sampled
+    clearance (``samples`` interior points) stays above ``tau`` (m); ``inf`` elsewhere."""
+    m = len(W)
+    if not cs.objects:
+        kn = cs.kernel
+        return _kernels.chord_costs(W, metric == "euclidean", screen_params(samples), kn.ax,
+                                    kn.ay, kn.beta, kn.lf, kn.contact, float(tau))
+    cost = SEGMENT_COST[metric]
+    C = np.full((m, m), np.inf)
+    k = np.arange(m - 1)
+    C[k, k + 1] = cost(W[1:] - W[:-1])
+    if m > 2:
+        i, j = np.triu_indices(m, 2)
+        free = screen_segments(cs, W[i], W[j], tau, samples)
+        i, j = i[free], j[free]
+        C[i, j] = cost(W[j] - W[i])
+    return C
 
 
 def bisect(W) -> np.ndarray:
