@@ -11,6 +11,7 @@ is the one-call form (inverse kinematics, plots, users).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -49,10 +50,8 @@ class TipKernel:
 
     @classmethod
     def of(cls, hand: MDH) -> TipKernel:
-        a = hand.axes
-        return cls(a[:, 0].copy(), a[:, 1].copy(), hand.beta.copy(), float(hand.crank_length),
-                   2.0 * float(hand.tip_radius),
-                   np.linalg.norm(a - a[_NEXT], axis=1) + 2 * hand.crank_length)
+        """The kernel of ``hand`` (memoised by the hand's parameters; read-only)."""
+        return _kernel_of(hand)
 
     def _diffs(self, theta: np.ndarray):
         phi = np.asarray(theta, dtype=float) + self.beta
@@ -86,6 +85,16 @@ class TipKernel:
         g[..., q, q] = gi
         g[..., q, _NEXT] = gj
         return D, g
+
+
+@lru_cache(maxsize=16)
+def _kernel_of(hand: MDH) -> TipKernel:
+    a = hand.axes
+    arrays = (a[:, 0].copy(), a[:, 1].copy(), hand.beta.copy())
+    dmax = np.linalg.norm(a - a[_NEXT], axis=1) + 2 * hand.crank_length
+    for x in arrays + (dmax,):
+        x.setflags(write=False)
+    return TipKernel(*arrays, float(hand.crank_length), 2.0 * float(hand.tip_radius), dmax)
 
 
 def self_collision_clearance(hand: MDH, theta: object) -> np.ndarray:

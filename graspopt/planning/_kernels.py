@@ -229,3 +229,25 @@ def in_range(A, B, lo, hi, eps, out):
                     good = False
                     break
         out[q] = good
+
+
+@njit(cache=True)
+def move_points(W, idx, X, steps, s, ax, ay, beta, lf, contact, tau):
+    """Move each waypoint ``W[idx[q]]`` towards ``X[q]`` by the first fraction of
+    ``steps`` whose two segments pass the sampled screen at ``tau``, in place (the
+    moved points' neighbours are not moved: ``idx`` skips every other point)."""
+    d = np.empty(3)
+    c = np.empty(3)
+    for q in range(idx.shape[0]):
+        i = idx[q]
+        for f in steps:
+            for k in range(3):
+                c[k] = W[i, k] + f * (X[q, k] - W[i, k])
+            if _seg_free(W[i - 1, 0], W[i - 1, 1], W[i - 1, 2], c[0] - W[i - 1, 0],
+                         c[1] - W[i - 1, 1], c[2] - W[i - 1, 2], s, ax, ay, beta, lf,
+                         contact, tau, d) and \
+                    _seg_free(c[0], c[1], c[2], W[i + 1, 0] - c[0], W[i + 1, 1] - c[1],
+                              W[i + 1, 2] - c[2], s, ax, ay, beta, lf, contact, tau, d):
+                for k in range(3):
+                    W[i, k] = c[k]
+                break

@@ -141,20 +141,27 @@ class Roadmap:
         """Graph distances (float32) and predecessors (int16) from nodes ``idx``, shapes
         ``(len(idx), n)``: rows of the all-pairs table, computed (one Dijkstra search
         per row) where not yet known."""
+        D, P = self._table_with(metric, idx)
+        idx = np.asarray(idx, dtype=np.intp)
+        return D[idx], P[idx]
+
+    def _table_with(self, metric: str, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The all-pairs table ``(D, P)`` (n, n) with at least the rows ``idx`` filled."""
         self._check_metric(metric)
         if metric not in self._rows:
             n = len(self.nodes)
             self._rows[metric] = (np.zeros((n, n), np.float32), np.zeros((n, n), np.int16),
                                   np.zeros(n, dtype=bool))
         D, P, have = self._rows[metric]
-        idx = np.asarray(idx, dtype=np.intp)
-        todo = np.unique(idx[~have[idx]])
-        for chunk in np.array_split(todo, max(1, len(todo) // 256)) if len(todo) else ():
-            d, p = dijkstra(self._csr[metric], directed=True, indices=chunk,
-                            return_predecessors=True)
-            D[chunk], P[chunk] = d, p
-            have[chunk] = True
-        return D[idx], P[idx]
+        miss = ~have[idx]
+        if miss.any():
+            todo = np.unique(np.asarray(idx, dtype=np.intp)[miss])
+            for chunk in np.array_split(todo, max(1, len(todo) // 256)):
+                d, p = dijkstra(self._csr[metric], directed=True, indices=chunk,
+                                return_predecessors=True)
+                D[chunk], P[chunk] = d, p
+                have[chunk] = True
+        return D, P
 
     def precompute(self, metric: str) -> None:
         """Fill the all-pairs table of ``metric`` now (about 2 s for 3,000 nodes), so
@@ -191,12 +198,13 @@ class Roadmap:
         return idx[0][ok[0]], idx[1][ok[1]]
 
     def _route_table(self, S, G, iS, iG, cS, cG, metric):
-        D, P = self.rows(metric, iS)
-        tot = cS[:, None] + D[:, iG] + cG[None, :]
+        D, P = self._table_with(metric, iS)
+        tot = cS[:, None] + D[np.ix_(iS, iG)] + cG[None, :]
         u, v = np.unravel_index(int(np.argmin(tot)), tot.shape)
         if not np.isfinite(tot[u, v]):
             return None
-        pred, u, v = P[u], int(iS[u]), int(iG[v])
+        u, v = int(iS[u]), int(iG[v])
+        pred = P[u]
         path = [v]
         while path[-1] != u:
             path.append(int(pred[path[-1]]))

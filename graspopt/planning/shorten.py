@@ -144,6 +144,12 @@ def tighten(cs: CSpace, W, metric: str, tau: float, sweeps: int = 1,
             if not len(idx):
                 continue
             X = _local_optimum(W[idx - 1], W[idx], W[idx + 1], metric)
+            if not cs.objects:  # compiled: the same screens, in place
+                kn = cs.kernel
+                _kernels.move_points(W, idx, X, np.asarray(steps, dtype=float),
+                                     screen_params(15), kn.ax, kn.ay, kn.beta, kn.lf,
+                                     kn.contact, float(tau))
+                continue
             C = np.concatenate([W[idx] + f * (X - W[idx]) for f in steps])
             n = len(C)
             ok = screen_segments(cs, np.concatenate([np.tile(W[idx - 1], (ns, 1)), C]),

@@ -191,3 +191,59 @@ def test_a_larger_margin_is_proven_too():
         dense = min(CS.clearance(a + s * (b - a)).min() for a, b in zip(W[:-1], W[1:],
                                                                           strict=True))
         assert dense > 5e-4
+
+
+def test_compiled_certification_takes_the_array_codes_decisions():
+    """The compiled kernel and the breadth-first array code decide every segment alike
+    (at several margins and segment lengths), and both are sound under dense sampling."""
+    from graspopt.planning.certify import _certify_arrays
+
+    rng = np.random.default_rng(21)
+    for scale in (0.05, 0.5, 3.0):
+        A = rng.uniform(LO, HI, (3000, 3))
+        B = np.clip(A + rng.normal(0.0, scale, A.shape), LO, HI)
+        for margin in (0.0, 1e-4, 1e-3):
+            k = certify_segments(CS, A, B, margin)
+            r = _certify_arrays(CS, A, B, np.ones(len(A), bool), margin, 30, 2e-3)
+            np.testing.assert_array_equal(k, r)
+        s = np.linspace(0, 1, 400)[None, :, None]
+        dense = CS.clearance(A[k][:, None] + s * (B[k] - A[k])[:, None]).min(axis=1)
+        assert np.all(dense > 1e-3)
+
+
+def test_compiled_screens_and_chord_costs_match_sampling():
+    from graspopt.planning.shorten import chord_costs
+
+    rng = np.random.default_rng(22)
+    A = rng.uniform(LO, HI, (2000, 3))
+    B = np.clip(A + rng.normal(0.0, 0.6, A.shape), LO, HI)
+    from graspopt.planning.certify import screen_segments
+
+    s = np.arange(1, 16)[:, None, None] / 16.0
+    ref = CS.clearance(A + s * (B - A)).min(axis=0) > 2e-4
+    np.testing.assert_array_equal(screen_segments(CS, A, B, 2e-4), ref)
+    for metric in ("euclidean", "time"):
+        W = rng.uniform(LO, HI, (12, 3))
+        C = chord_costs(CS, W, metric, 1e-3)
+        for i in range(12):
+            for j in range(12):
+                free = j == i + 1 or (j > i + 1 and
+                                      CS.clearance(W[i] + s[:, 0] * (W[j] - W[i])).min() > 1e-3)
+                want = _COSTS[metric](W[j] - W[i]) if free else np.inf
+                assert C[i, j] == pytest.approx(want, rel=1e-12)
+
+
+def test_cheapest_chain_is_the_dag_shortest_path():
+    from graspopt.planning._kernels import cheapest_chain
+
+    rng = np.random.default_rng(23)
+    for _ in range(50):
+        m = int(rng.integers(2, 15))
+        C = np.where(rng.random((m, m)) < 0.4, rng.random((m, m)), np.inf)
+        C = np.triu(C, 1) + np.tril(np.full((m, m), np.inf))
+        C[np.arange(m - 1), np.arange(1, m)] = rng.random(m - 1)
+        path, total = cheapest_chain(C)
+        ref = dijkstra(np.where(np.isfinite(C), C, 0.0), directed=True, indices=0)[m - 1]
+        assert total == pytest.approx(ref)
+        assert path[0] == 0 and path[-1] == m - 1 and np.all(np.diff(path) > 0)
+        assert C[path[:-1], path[1:]].sum() == pytest.approx(total)
