@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from . import _kernels
 from .cspace import CSpace
 
@@ -123,8 +124,15 @@ def screen_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float,
 
 
 def certify_path(cs: CSpace, waypoints: np.ndarray, margin: float = 0.0) -> bool:
-    """Every segment of a waypoint sequence (p, 3) certified above ``margin``."""
-    W = np.asarray(waypoints, dtype=float)
+    """Every segment of a waypoint sequence (p, 3) certified above ``margin`` (m) and
+    inside the joint range (no pin crossing); non-finite waypoints are never certified."""
+    try:
+        W = np.asarray(waypoints, dtype=float)
+    except (TypeError, ValueError):
+        W = None
+    if W is None or W.ndim != 2 or W.shape[1] != 3 or len(W) == 0:
+        raise InvalidInputError(f"waypoints must be joint angles of shape (p, 3) (rad), got "
+                                f"{waypoints!r:.60}")
     if len(W) < 2:
         return bool(cs.clearance(W).min() > margin and cs.segments_in_range(W, W).all())
     return bool(certify_segments(cs, W[:-1], W[1:], margin).all())

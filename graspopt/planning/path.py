@@ -84,9 +84,13 @@ class Path:
         velocities : ndarray, shape (p - 1, 3)
             Joint velocities on each segment (rad/s).
         """
-        v = np.broadcast_to(np.asarray(vmax, dtype=float), (3,))
-        if np.any(v <= 0):
-            raise InvalidInputError("joint speed limits must be positive (rad/s)")
+        try:
+            v = np.broadcast_to(np.asarray(vmax, dtype=float), (3,))
+        except (TypeError, ValueError):
+            v = np.full(3, np.nan)
+        if not np.all(np.isfinite(v) & (v > 0)):
+            raise InvalidInputError(f"vmax must be a positive finite joint speed limit (rad/s), "
+                                    f"one or one per joint; got {vmax!r:.60}")
         D = np.diff(self.waypoints, axis=0)
         dt = np.max(np.abs(D) / v, axis=1)
         t = np.r_[0.0, np.cumsum(dt)]
@@ -96,6 +100,8 @@ class Path:
 
     def sample(self, n: int = 200) -> np.ndarray:
         """Points spread along the path by arc length, shape (n, 3)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise InvalidInputError(f"n must be a positive integer, got {n!r:.60}")
         W = self.waypoints
         seg = np.linalg.norm(np.diff(W, axis=0), axis=1)
         s = np.r_[0.0, np.cumsum(seg)]

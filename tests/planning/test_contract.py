@@ -220,3 +220,26 @@ def test_an_owned_roadmap_answers_the_same_whatever_came_before():
     again = [go.plan_path(H, a, b, roadmap=shared).waypoints for a, b in qs]
     for x, y in zip(first, again, strict=True):
         np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize("vmax", [0.0, -1.0, np.nan, np.inf, [1.0, 2.0], "fast"])
+def test_trajectory_refuses_bad_speed_limits(vmax):
+    p = go.plan_path(H, S0, G0)
+    with pytest.raises(go.InvalidInputError, match="vmax"):
+        p.trajectory(vmax)
+
+
+@pytest.mark.parametrize("n", [0, -3, 2.5, "10"])
+def test_sample_refuses_bad_counts(n):
+    with pytest.raises(go.InvalidInputError, match="n must"):
+        go.plan_path(H, S0, G0).sample(n)
+
+
+def test_certify_path_input():
+    with pytest.raises(go.InvalidInputError, match="waypoints"):
+        go.planning.certify_path(CS, [1.0, 2.0, 3.0])
+    with pytest.raises(go.InvalidInputError, match="waypoints"):
+        go.planning.certify_path(CS, "abc")
+    W = np.array([[1.0, 1.0, 1.0], [np.nan, 1.0, 1.0]])
+    assert not go.planning.certify_path(CS, W)  # never a certificate for NaN
+    assert not go.planning.certify_path(CS, [[1.0, 1.0, 1.0], [np.inf, 1.0, 1.0]])
