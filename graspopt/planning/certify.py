@@ -21,14 +21,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InvalidInputError
+from . import _kernels
 from .cspace import CSpace
 
-__all__ = ["certify_segments", "certify_path", "min_clearance_on", "screen_segments"]
+__all__ = ["certify_segments", "certify_path", "min_clearance_on", "screen_segments",
+           "screen_params"]
 
 
 def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0.0,
                      max_depth: int = 30, typical: float = 2e-3) -> np.ndarray:
-    """Whether each segment ``A[k] -> B[k]`` (n, 3) keeps clearance > ``margin`` (m).
+    """Whether each segment ``A[k] -> B[k]`` (n, 3) keeps clearance > ``margin`` (m)
+    and every joint in its range (:meth:`CSpace.segments_in_range`: no pin crossing).
 
     Each segment starts split into as many pieces as the second-order bound needs
     to prove a clearance of ``typical`` (m) in one pass (1 to 64), so that most
@@ -37,9 +41,21 @@ def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0
     A = np.atleast_2d(np.asarray(A, dtype=float))
     B = np.atleast_2d(np.asarray(B, dtype=float))
     n = A.shape[0]
-    ok = np.ones(n, dtype=bool)
+    ok = cs.segments_in_range(A, B)  # a segment across the index pin is never certified
     if n == 0:
         return ok
+    if not cs.objects:  # the compiled kernel: the same pieces and decisions
+        kn = cs.kernel
+        _kernels.certify_pairs(np.ascontiguousarray(A), np.ascontiguousarray(B), kn.ax,
+                               kn.ay, kn.beta, kn.lf, kn.contact, kn.dmax, float(margin),
+                               int(max_depth), float(typical), ok)
+        return ok
+    return _certify_arrays(cs, A, B, ok, margin, max_depth, typical)
+
+
+def _certify_arrays(cs: CSpace, A, B, ok, margin, max_depth, typical) -> np.ndarray:
+    """:func:`certify_segments` on arrays, breadth first over all pieces (any channels)."""
+    n = A.shape[0]
     V = B - A
     L, M = cs.bounds(V)
     off = cs.offsets
@@ -83,20 +99,42 @@ def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0
     return ok
 
 
+def screen_params(samples: int) -> np.ndarray:
+    """The ``samples`` interior parameters of the sampled screen, ``k / (samples + 1)``
+    (as ``np.linspace(0, 1, samples + 2)[1:-1]``)."""
+    return np.arange(1, samples + 1) * (1.0 / (samples + 1))
+
+
 def screen_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float,
                     samples: int = 15) -> np.ndarray:
     """Sampled check, *not* a proof, that segments ``A[k] -> B[k]`` (n, 3) keep
     clearance > ``tau`` (m) at ``samples`` interior points: a cheap filter before
     :func:`certify_segments`."""
-    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
+    s = screen_params(samples)
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    if not cs.objects and A.ndim == 2:
+        kn = cs.kernel
+        out = np.empty(len(A), dtype=bool)
+        _kernels.screen_pairs(np.ascontiguousarray(A), np.ascontiguousarray(B), s, kn.ax,
+                              kn.ay, kn.beta, kn.lf, kn.contact, float(tau), out)
+        return out
+    s = s[:, None, None]
     return cs.clearance(A + s * (B - A)).min(axis=0) > tau
 
 
 def certify_path(cs: CSpace, waypoints: np.ndarray, margin: float = 0.0) -> bool:
-    """Every segment of a waypoint sequence (p, 3) certified above ``margin``."""
-    W = np.asarray(waypoints, dtype=float)
+    """Every segment of a waypoint sequence (p, 3) certified above ``margin`` (m) and
+    inside the joint range (no pin crossing); non-finite waypoints are never certified."""
+    try:
+        W = np.asarray(waypoints, dtype=float)
+    except (TypeError, ValueError):
+        W = None
+    if W is None or W.ndim != 2 or W.shape[1] != 3 or len(W) == 0:
+        raise InvalidInputError(f"waypoints must be joint angles of shape (p, 3) (rad), got "
+                                f"{waypoints!r:.60}")
     if len(W) < 2:
-        return bool(cs.clearance(W).min() > margin)
+        return bool(cs.clearance(W).min() > margin and cs.segments_in_range(W, W).all())
     return bool(certify_segments(cs, W[:-1], W[1:], margin).all())
 
 

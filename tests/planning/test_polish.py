@@ -113,33 +113,46 @@ def test_shortcut_refuses_an_uncertified_input():
     assert shortcut(CS, W, "euclidean", 1e-4, 1e-3) is None
 
 
-def test_table_and_dijkstra_queries_agree():
-    """A fresh roadmap answers by Dijkstra until its table is built; same costs."""
-    from graspopt.planning.roadmap import TABLE_AFTER, Roadmap
+def test_answers_do_not_depend_on_history():
+    """A fresh roadmap with cold rows, one warmed by other queries, and one with its table
+    precomputed give bitwise the same routes; each route's cost is the graph optimum of
+    an independent Dijkstra search over the roadmap plus the start and goal links."""
+    from graspopt.planning.roadmap import Roadmap
 
-    R = Roadmap(H, n=600, k=12)
+    cold = Roadmap(H, n=600, k=12)
+    warm = Roadmap(H, n=600, k=12)
+    for S, G in BLOCKED[3:]:
+        warm.query(G, S, "euclidean", shorten=False)
+    full = Roadmap(H, n=600, k=12)
+    full.precompute("euclidean")
     c = _COSTS["euclidean"]
-    before = [R.query(S, G, "euclidean", shorten=False) for S, G in BLOCKED[:3]]
-    assert "euclidean" not in R._tables
-    R.precompute("euclidean")
-    after = [R.query(S, G, "euclidean", shorten=False) for S, G in BLOCKED[:3]]
-    for a, b in zip(before, after, strict=True):
-        assert (a is None) == (b is None)
-        if a is not None:
-            assert c(np.diff(a, axis=0)).sum() == pytest.approx(c(np.diff(b, axis=0)).sum(),
-                                                                rel=1e-6)
-    R2 = Roadmap(H, n=600, k=12)
-    for _ in range(TABLE_AFTER):
-        R2.query(*BLOCKED[0], "time")
-    assert "time" in R2._tables
+    for S, G in BLOCKED[:3]:
+        routes = [R.query(S, G, "euclidean", shorten=False) for R in (cold, warm, full)]
+        assert all((r is None) == (routes[0] is None) for r in routes)
+        if routes[0] is None:
+            continue
+        for r in routes[1:]:
+            np.testing.assert_array_equal(r, routes[0])
+        # the reference: the roadmap graph plus S and G linked to the same nodes
+        n = len(full.nodes)
+        a, b, w = full.graphs["euclidean"]
+        _, idx = full.tree.query(np.array([S, G]), k=16)
+        ok = certify_segments(CS, np.repeat([S, G], 16, 0), full.nodes[idx.ravel()], 1e-4)
+        iS, iG = idx[0][ok[:16]], idx[1][ok[16:]]
+        ea = np.r_[a, np.full(len(iS), n), np.full(len(iG), n + 1)]
+        eb = np.r_[b, iS, iG]
+        ew = np.r_[w, c(full.nodes[iS] - S), c(full.nodes[iG] - G)]
+        Mx = coo_matrix((ew, (ea, eb)), shape=(n + 2, n + 2)).tocsr()
+        ref = dijkstra(Mx, directed=False, indices=n)[n + 1]
+        assert c(np.diff(routes[0], axis=0)).sum() == pytest.approx(ref, rel=1e-6)
     with pytest.raises(go.InvalidInputError, match="metric"):
-        R2.precompute("fuel")
+        full.precompute("fuel")
 
 
 def test_all_pairs_table_matches_dijkstra():
     R = roadmap(H)
     for metric in ("euclidean", "time"):
-        D, _ = R._table(metric)
+        D, _ = R.table(metric)
         a, b, w = R.graphs[metric]
         n = len(R.nodes)
         Mx = coo_matrix((w, (a, b)), shape=(n, n)).tocsr()
@@ -178,3 +191,59 @@ def test_a_larger_margin_is_proven_too():
         dense = min(CS.clearance(a + s * (b - a)).min() for a, b in zip(W[:-1], W[1:],
                                                                           strict=True))
         assert dense > 5e-4
+
+
+def test_compiled_certification_takes_the_array_codes_decisions():
+    """The compiled kernel and the breadth-first array code decide every segment alike
+    (at several margins and segment lengths), and both are sound under dense sampling."""
+    from graspopt.planning.certify import _certify_arrays
+
+    rng = np.random.default_rng(21)
+    for scale in (0.05, 0.5, 3.0):
+        A = rng.uniform(LO, HI, (3000, 3))
+        B = np.clip(A + rng.normal(0.0, scale, A.shape), LO, HI)
+        for margin in (0.0, 1e-4, 1e-3):
+            k = certify_segments(CS, A, B, margin)
+            r = _certify_arrays(CS, A, B, np.ones(len(A), bool), margin, 30, 2e-3)
+            np.testing.assert_array_equal(k, r)
+        s = np.linspace(0, 1, 400)[None, :, None]
+        dense = CS.clearance(A[k][:, None] + s * (B[k] - A[k])[:, None]).min(axis=1)
+        assert np.all(dense > 1e-3)
+
+
+def test_compiled_screens_and_chord_costs_match_sampling():
+    from graspopt.planning.shorten import chord_costs
+
+    rng = np.random.default_rng(22)
+    A = rng.uniform(LO, HI, (2000, 3))
+    B = np.clip(A + rng.normal(0.0, 0.6, A.shape), LO, HI)
+    from graspopt.planning.certify import screen_segments
+
+    s = np.arange(1, 16)[:, None, None] / 16.0
+    ref = CS.clearance(A + s * (B - A)).min(axis=0) > 2e-4
+    np.testing.assert_array_equal(screen_segments(CS, A, B, 2e-4), ref)
+    for metric in ("euclidean", "time"):
+        W = rng.uniform(LO, HI, (12, 3))
+        C = chord_costs(CS, W, metric, 1e-3)
+        for i in range(12):
+            for j in range(12):
+                free = j == i + 1 or (j > i + 1 and
+                                      CS.clearance(W[i] + s[:, 0] * (W[j] - W[i])).min() > 1e-3)
+                want = _COSTS[metric](W[j] - W[i]) if free else np.inf
+                assert C[i, j] == pytest.approx(want, rel=1e-12)
+
+
+def test_cheapest_chain_is_the_dag_shortest_path():
+    from graspopt.planning._kernels import cheapest_chain
+
+    rng = np.random.default_rng(23)
+    for _ in range(50):
+        m = int(rng.integers(2, 15))
+        C = np.where(rng.random((m, m)) < 0.4, rng.random((m, m)), np.inf)
+        C = np.triu(C, 1) + np.tril(np.full((m, m), np.inf))
+        C[np.arange(m - 1), np.arange(1, m)] = rng.random(m - 1)
+        path, total = cheapest_chain(C)
+        ref = dijkstra(np.where(np.isfinite(C), C, 0.0), directed=True, indices=0)[m - 1]
+        assert total == pytest.approx(ref)
+        assert path[0] == 0 and path[-1] == m - 1 and np.all(np.diff(path) > 0)
+        assert C[path[:-1], path[1:]].sum() == pytest.approx(total)
