@@ -11,7 +11,7 @@ and the caller then asks GEOS, which also explains what is wrong.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 
 @njit(cache=True)

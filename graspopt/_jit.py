@@ -1,0 +1,135 @@
+"""numba's ``njit`` for graspopt's kernels, cached in a per-user folder.
+
+``numba.njit(cache=True)`` writes its cache beside the source, into the
+install folder (``site-packages/graspopt/*/__pycache__``), where pip's
+uninstall does not see it: the folder survives an uninstall without its
+``__init__.py`` and is then imported as a namespace package. graspopt's
+kernels use :func:`njit` from here instead. It compiles with numba as usual
+and caches the machine code in
+
+- ``$NUMBA_CACHE_DIR/graspopt/`` when ``NUMBA_CACHE_DIR`` is set,
+- otherwise the platform's user cache folder (``~/.cache/graspopt/numba`` on
+  Linux, ``~/Library/Caches/graspopt/numba`` on macOS,
+  ``%LOCALAPPDATA%\\graspopt\\Cache\\numba`` on Windows),
+
+and never in the install folder. Only graspopt's own functions get this
+cache (a locator of their own is attached to each dispatcher); numba's
+caching of the user's code is untouched. If the folder cannot be written the
+kernels are compiled in every process instead, never cached elsewhere.
+
+The first compilation in a process prints one line to standard error, so a
+pause of several seconds on first use is explained.
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import sys
+from pathlib import Path
+
+__all__ = ["njit", "cache_dir"]
+
+_noticed = False
+
+
+def cache_dir() -> Path:
+    """The folder graspopt's compiled kernels are cached in (see the module doc)."""
+    env = os.environ.get("NUMBA_CACHE_DIR")
+    if env:
+        return Path(env).expanduser() / "graspopt"
+    try:
+        from numba.misc.appdirs import AppDirs
+
+        base = Path(AppDirs(appname="graspopt", appauthor=False).user_cache_dir)
+    except ImportError:  # pragma: no cover - numba without its vendored appdirs
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "graspopt"
+    return base / "numba"
+
+
+def _notice(where: Path) -> None:
+    global _noticed
+    if not _noticed:
+        _noticed = True
+        print(f"graspopt: compiling numba kernels on first use (cached in {where}); "
+              "this takes a few seconds once", file=sys.stderr, flush=True)
+
+
+def _cache_classes():
+    """The locator and cache classes (built on first use: numba is imported lazily)."""
+    from numba.core.caching import (
+        CompileResultCacheImpl,
+        FunctionCache,
+        _CacheLocator,
+        _SourceFileBackedLocatorMixin,
+    )
+
+    class Locator(_SourceFileBackedLocatorMixin, _CacheLocator):
+        """graspopt's functions, cached under :func:`cache_dir`."""
+
+        def __init__(self, py_func, py_file):
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+            self._cache_path = str(cache_dir() / self.get_suitable_cache_subpath(py_file))
+
+        def get_cache_path(self):
+            return self._cache_path
+
+    class Impl(CompileResultCacheImpl):
+        # numba's own __init__ walks its list of locators (the first is the install
+        # folder's __pycache__); this one knows only the per-user locator.
+        def __init__(self, py_func):
+            self._lineno = py_func.__code__.co_firstlineno
+            source = inspect.getfile(py_func)
+            locator = Locator.from_function(py_func, source)
+            if locator is None:
+                raise OSError(f"cannot write numba's cache folder {cache_dir()}")
+            self._locator = locator
+            name = f"{os.path.splitext(os.path.basename(source))[0]}.{py_func.__qualname__}"
+            self._filename_base = self.get_filename_base(name, getattr(sys, "abiflags", ""))
+
+    class Cache(FunctionCache):
+        _impl_class = Impl
+
+        def load_overload(self, sig, target_context):
+            data = super().load_overload(sig, target_context)
+            if data is None:
+                _notice(cache_dir())
+            return data
+
+    return Cache
+
+
+_CACHE = None
+
+
+def _attach_cache(dispatcher) -> None:
+    global _CACHE
+    if not hasattr(dispatcher, "_cache"):  # NUMBA_DISABLE_JIT: a plain function
+        return
+    if _CACHE is None:
+        _CACHE = _cache_classes()
+    try:
+        dispatcher._cache = _CACHE(dispatcher.py_func)
+    except OSError:
+        pass  # not writable: compile in every process, write nothing anywhere
+
+
+def njit(*args, cache: bool = True, **options):
+    """``numba.njit`` with graspopt's per-user cache (``cache=False`` for none).
+
+    Used as ``@njit`` or ``@njit(inline="always", ...)``; the options are numba's.
+    """
+    import numba
+
+    def decorate(fn):
+        dispatcher = numba.njit(**options)(fn)
+        if cache:
+            _attach_cache(dispatcher)
+        return dispatcher
+
+    if args and callable(args[0]) and len(args) == 1:
+        return decorate(args[0])
+    if args:
+        raise TypeError("graspopt._jit.njit takes the function or keyword options only")
+    return decorate
