@@ -1,55 +1,104 @@
 """The benchmark runner: problems x stages x solvers, resumable, local or on Dask.
 
 Rows are appended to a CSV file as each problem finishes (one row per run,
-a crash included), so an interrupted run loses nothing: run it again and it
-skips the problems whose rows are all there. Work is spread over local
-processes (``workers``) or a Dask cluster (``scheduler`` address, or a
-``dask.distributed.Client``); there is no scheduler of graspopt's own.
+a crash included, then the problem's ``done`` row), so an interrupted run
+loses nothing: run it again and it first repairs the file (a line cut by the
+interruption and the rows of problems without their ``done`` row are
+dropped), then runs the problems that are not done. Work is spread over
+local processes (``workers``; they die with the parent process) or a Dask
+cluster (``scheduler`` address, or a ``dask.distributed.Client``); there is
+no scheduler of graspopt's own.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import os
+import signal
+import sys
+import threading
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
+from ..errors import InvalidInputError
 from .sets import Problem
 from .stages import FIELDS, run_problem
 
-__all__ = ["run_benchmark", "read_rows"]
+__all__ = ["run_benchmark", "read_rows", "repair"]
+
+
+def _parse(r: dict) -> dict:
+    for k in ("seconds", "objective", "residual"):
+        r[k] = float(r[k]) if r[k] not in ("", "nan", None) else float("nan")
+    r["agree"] = {"True": True, "False": False}.get(r["agree"])
+    return r
 
 
 def read_rows(path: str | os.PathLike) -> list[dict]:
-    """Rows of a results CSV (types restored: floats, bools, None)."""
+    """Rows of a results CSV (types restored: floats, bools, None), ``done`` rows included.
+
+    Rows cut short (fewer fields than the header) are skipped.
+    """
+    p = Path(path)
+    if not p.exists() or p.stat().st_size == 0:
+        return []
+    with open(p, newline="") as f:
+        return [_parse(r) for r in csv.DictReader(f) if None not in r.values()]
+
+
+def repair(path: str | os.PathLike) -> set[str]:
+    """Make a results CSV safe to append to; returns the problems that are done.
+
+    A last line cut by an interruption is dropped, and so are the rows of every
+    problem without its ``done`` row (they are run again); an empty file gets
+    its header back. The file is rewritten atomically, and only when needed.
+
+    Raises
+    ------
+    InvalidInputError
+        If the file exists but is not a results CSV (its header differs).
+    """
     p = Path(path)
     if not p.exists():
-        return []
-    out = []
-    with open(p, newline="") as f:
-        for r in csv.DictReader(f):
-            for k in ("seconds", "objective", "residual"):
-                r[k] = float(r[k]) if r[k] not in ("", "nan") else float("nan")
-            r["agree"] = {"True": True, "False": False}.get(r["agree"])
-            out.append(r)
-    return out
+        return set()
+    text = p.read_text()
+    if not text.strip():
+        p.unlink()
+        return set()
+    lines = text.splitlines(keepends=True)
+    if not lines[-1].endswith("\n"):
+        lines = lines[:-1]  # cut mid-line
+    if not lines or lines[0].rstrip("\r\n").split(",") != FIELDS:
+        raise InvalidInputError(f"{p} is not a graspopt results CSV (its header is not "
+                                f"{','.join(FIELDS)}): choose another output folder")
+    rows = list(csv.DictReader(io.StringIO("".join(lines))))
+    done = {r["problem"] for r in rows if r["stage"] == "done" and None not in r.values()}
+    keep = [r for r in rows if r["problem"] in done and None not in r.values()]
+    if len(keep) != len(rows) or len(lines) != len(text.splitlines()):
+        tmp = p.with_name(p.name + ".tmp")
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=FIELDS)
+            w.writeheader()
+            w.writerows(keep)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, p)
+    return done
 
 
 def _append(path: Path, rows: list[dict]) -> None:
-    new = not path.exists()
-    with open(path, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        if new:
-            w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k, "") for k in FIELDS})
+    new = not path.exists() or path.stat().st_size == 0
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=FIELDS)
+    if new:
+        w.writeheader()
+    for r in rows:
+        w.writerow({k: r.get(k, "") for k in FIELDS})
+    with open(path, "a", newline="") as f:  # one write per problem: a kill cuts at most it
+        f.write(buf.getvalue())
         f.flush()
         os.fsync(f.fileno())
-
-
-def _done_problems(path: Path) -> set[str]:
-    """Problems whose rows are complete (marked by the final 'done' row)."""
-    return {r["problem"] for r in read_rows(path) if r["stage"] == "done"}
 
 
 def _task(args):
@@ -58,6 +107,58 @@ def _task(args):
     rows.append({"problem": p.name, "klass": p.klass, "stage": "done", "formulation": "-",
                  "solver": "-", "seconds": float("nan"), "status": "done"})
     return rows
+
+
+def _worker_init(parent: int) -> None:
+    """In each worker process: die with the parent, leave Ctrl-C to the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watch():  # portable fallback: re-parented means orphaned
+        import time
+
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def _check_stages(stages) -> tuple:
+    from .stages import STAGES
+
+    st = tuple(stages)
+    bad = [s for s in st if s not in STAGES]
+    if bad or not st:
+        raise InvalidInputError(f"unknown stages {bad}: choose from {', '.join(STAGES)}"
+                                if bad else "stages: give at least one of " + ", ".join(STAGES))
+    return st
+
+
+def _run_local(args, n: int, record) -> None:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    ex = ProcessPoolExecutor(max_workers=n, initializer=_worker_init, initargs=(os.getpid(),))
+    try:
+        futs = [ex.submit(_task, a) for a in args]
+        for f in as_completed(futs):
+            record(f.result())
+    except BaseException:
+        procs = list(getattr(ex, "_processes", {}).values())
+        ex.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            proc.terminate()
+        raise
+    ex.shutdown()
 
 
 def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
@@ -70,8 +171,9 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
     Parameters
     ----------
     problems : iterable of Problem
+        Names must be unique (they identify rows when resuming).
     out : path
-        Results CSV (appended to; existing complete problems are skipped).
+        Results CSV (repaired, then appended to; complete problems are skipped).
     stages : tuple of str
         Stages of :mod:`graspopt.bench.stages`.
     workers : int, optional
@@ -81,16 +183,28 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
     fail_solver : str, optional
         A solver name added to every list (to test failure rows).
     progress : callable (done, total), optional
+        Called once with ``(0, total)``, then after each problem.
     stop_after : int, optional
         Stop after this many problems (to test resuming).
     """
+    stages = _check_stages(stages)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise InvalidInputError(f"workers must be a positive integer, got {workers!r}")
+    problems = list(problems)
+    names = [p.name for p in problems]
+    if len(set(names)) != len(names):
+        raise InvalidInputError("problem names must be unique (they identify rows on resume)")
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    done = _done_problems(path)
+    done = repair(path)
     todo = [p for p in problems if p.name not in done]
-    total = len(todo)
-    args = [(p, tuple(stages), fail_solver) for p in todo]
-    finished = 0
+    args = [(p, stages, fail_solver) for p in todo]
+    if stop_after is not None:
+        args = args[:stop_after]
+    total, finished = len(args), 0
+    if progress:
+        progress(0, total)
 
     def record(rows):
         nonlocal finished
@@ -99,28 +213,21 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
         if progress:
             progress(finished, total)
 
-    if stop_after is not None:
-        args = args[:stop_after]
     if scheduler is not None:
         from dask.distributed import Client, as_completed
 
         client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
-        futures = client.map(_task, args, pure=False)
-        for fut in as_completed(futures):
-            record(fut.result())
-        if not isinstance(scheduler, Client):
-            client.close()
+        try:
+            for fut in as_completed(client.map(_task, args, pure=False)):
+                record(fut.result())
+        finally:
+            if not isinstance(scheduler, Client):
+                client.close()
         return path
     n = workers if workers is not None else (os.cpu_count() or 1)
-    if n <= 1:
+    if n <= 1 or len(args) <= 1:
         for a in args:
             record(_task(a))
-        return path
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures import as_completed as done_
-
-    with ProcessPoolExecutor(max_workers=n) as ex:
-        futs = [ex.submit(_task, a) for a in args]
-        for f in done_(futs):
-            record(f.result())
+    else:
+        _run_local(args, min(n, len(args)), record)
     return path

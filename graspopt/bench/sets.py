@@ -6,11 +6,11 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..data import data_root
 from ..errors import InvalidInputError
 
 __all__ = ["Problem", "load_set", "SETS"]
 
-ROOT = Path(__file__).resolve().parents[2] / "problems"
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,8 @@ def _builtin(root: Path) -> list[Problem]:
 def _sections(root: Path, lib: str, klass: str, sample: int | None = None) -> list[Problem]:
     f = root / lib / "sections.json"
     if not f.exists():
-        raise InvalidInputError(f"{f} is missing: run problems/make_libraries.py")
+        raise InvalidInputError(f"{f} is missing: run problems/make_libraries.py in the "
+                                "repository, or reinstall graspopt")
     secs = json.loads(f.read_text())["sections"]
     if sample is not None and sample < len(secs):
         import numpy as np
@@ -55,7 +56,8 @@ def _sections(root: Path, lib: str, klass: str, sample: int | None = None) -> li
 def _ycb(root: Path, prismatic: bool) -> list[Problem]:
     f = root / "ycb" / "sections.json"
     if not f.exists():
-        raise InvalidInputError(f"{f} is missing: run problems/make_libraries.py")
+        raise InvalidInputError(f"{f} is missing: run problems/make_libraries.py in the "
+                                "repository, or reinstall graspopt")
     d = json.loads(f.read_text())
     return [Problem(s["name"], "ycb:prismatic" if s.get("prismatic") else "ycb",
                     tuple(map(tuple, s["exterior"])),
@@ -69,20 +71,71 @@ SETS = {"builtin": lambda r: _builtin(r), "ycb": lambda r: _ycb(r, False),
         "procedural-sample": lambda r: _sections(r, "procedural", "procedural", sample=500)}
 
 
+def _ring(v, what: str) -> tuple:
+    """A ring as a tuple of (x, y) float pairs, or InvalidInputError naming ``what``."""
+    try:
+        pts = tuple((float(x), float(y)) for x, y in v)
+    except (TypeError, ValueError):
+        pts = ()
+    if len(pts) < 3:
+        raise InvalidInputError(f"{what} must be a list of at least 3 [x, y] number pairs")
+    return pts
+
+
+def _file_set(p: Path) -> list[Problem]:
+    """The problems of a JSON set file, checked entry by entry."""
+    try:
+        d = json.loads(p.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+        raise InvalidInputError(f"test set {str(p)!r} is not readable JSON "
+                                f"({type(e).__name__}): give a JSON file of sections") from None
+    items = d.get("sections") if isinstance(d, dict) else d
+    if not isinstance(items, list) or not items:
+        raise InvalidInputError(f"test set {str(p)!r} must hold a non-empty list of objects, or "
+                                '{"sections": [...]}')
+    probs, seen = [], set()
+    for i, s in enumerate(items):
+        where = f"test set {str(p)!r}, entry {i}"
+        if not isinstance(s, dict) or not isinstance(s.get("name"), str) or not s["name"]:
+            raise InvalidInputError(f"{where}: each entry is an object with a string \"name\" "
+                                    'and an "exterior" ring')
+        if s["name"] in seen:
+            raise InvalidInputError(f"{where}: the name {s['name']!r} is used twice (names "
+                                    "identify rows when a run resumes)")
+        seen.add(s["name"])
+        holes = s.get("holes", [])
+        if not isinstance(holes, list):
+            raise InvalidInputError(f"{where}: \"holes\" must be a list of rings")
+        probs.append(Problem(s["name"], str(s.get("klass", p.stem)),
+                             _ring(s.get("exterior"), f"{where}: \"exterior\""),
+                             tuple(_ring(h, f"{where}: hole {j}") for j, h in enumerate(holes))))
+    return probs
+
+
 def load_set(name: str, root: Path | None = None, limit: int | None = None) -> list[Problem]:
-    """The problems of a named set (``builtin``, ``ycb``, ``ycb-prismatic``) or of a
-    JSON file holding ``{"sections": [...]}`` or a list of objects."""
-    r = ROOT if root is None else Path(root)
+    """The problems of a named set (``builtin``, ``ycb``, ``ycb-prismatic``,
+    ``procedural``, ``procedural-sample``) or of a JSON file holding
+    ``{"sections": [...]}`` or a list of objects (each with ``name``, ``exterior``
+    and optionally ``holes`` and ``klass``).
+
+    Parameters
+    ----------
+    name : str
+        A set name or a file path.
+    root : path, optional
+        The libraries' folder (default :func:`graspopt.data.data_root`).
+    limit : int, optional
+        The first ``limit`` problems only (>= 1).
+    """
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int)
+                              or limit < 1):
+        raise InvalidInputError(f"limit must be a positive integer, got {limit!r}")
     if name in SETS:
-        probs = SETS[name](r)
+        probs = SETS[name](data_root() if root is None else Path(root))
     else:
         p = Path(name)
-        if not p.exists():
-            raise InvalidInputError(f"unknown test set {name!r}: use one of {sorted(SETS)} or a "
-                                    "JSON file")
-        d = json.loads(p.read_text())
-        items = d["sections"] if isinstance(d, dict) else d
-        probs = [Problem(s["name"], s.get("klass", p.stem), tuple(map(tuple, s["exterior"])),
-                         tuple(tuple(map(tuple, h)) for h in s.get("holes", [])))
-                 for s in items]
+        if not p.is_file():
+            raise InvalidInputError(f"unknown test set {name!r}: use one of "
+                                    f"{', '.join(sorted(SETS))} or a JSON file")
+        probs = _file_set(p)
     return probs[:limit] if limit else probs

@@ -2,10 +2,24 @@
 
 from __future__ import annotations
 
+import csv
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from collections import Counter
+from pathlib import Path
+
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from graspopt.bench import load_set, read_rows, run_benchmark, write_report
-from graspopt.bench.stages import row_key
+from graspopt.bench.runner import repair
+from graspopt.bench.stages import FIELDS, row_key
+from graspopt.errors import InvalidInputError
 
 TINY = load_set("builtin")[:3]
 STAGES = ("mic", "closure", "forces")
@@ -19,8 +33,11 @@ def test_end_to_end_and_report(tmp_path):
     csv = run_benchmark(TINY, tmp_path / "r.csv", stages=STAGES, workers=1)
     rows = read_rows(csv)
     assert {r["problem"] for r in rows} == {p.name for p in TINY}
-    assert not [r for r in rows if r["error"]]
-    assert all(r["agree"] for r in rows if r["stage"] == "closure")
+    # third-party backends behind qpsolvers may crash or be inaccurate (rows say so); the
+    # backends graspopt wraps itself must not
+    own = [r for r in rows if not r["solver"].startswith("qpsolvers:")]
+    assert not [r for r in own if r["error"]]
+    assert all(r["agree"] for r in own if r["stage"] == "closure")
     rep = write_report(rows, tmp_path / "r.md", "tiny", plots=True)
     text = rep.read_text()
     assert "| closure | lp | clarabel |" in text and (tmp_path / "r_times.png").exists()
@@ -52,7 +69,7 @@ def test_dask_local_cluster(tmp_path):
         rows = read_rows(run_benchmark(TINY[:2], tmp_path / "d.csv", stages=("mic", "closure"),
                                        scheduler=client))
     assert {r["problem"] for r in rows} == {p.name for p in TINY[:2]}
-    assert not [r for r in rows if r["error"]]
+    assert not [r for r in rows if r["error"] and not r["solver"].startswith("qpsolvers:")]
 
 
 def test_failing_solver_gives_failure_rows_and_the_rest_continue(tmp_path):
@@ -62,3 +79,139 @@ def test_failing_solver_gives_failure_rows_and_the_rest_continue(tmp_path):
     assert bad and all("SolverNotFoundError" in r["error"] for r in bad)
     good = [r for r in rows if r["solver"] == "clarabel" and r["stage"] == "closure"]
     assert len(good) == 2 and not any(r["error"] for r in good)
+
+
+# -- resume: cut lines, empty files, unfinished problems, duplicates (issue 16 item 7) --
+
+MIC = ("mic",)
+
+
+@pytest.fixture(scope="module")
+def full_mic(tmp_path_factory):
+    path = tmp_path_factory.mktemp("full") / "full.csv"
+    run_benchmark(TINY, path, stages=MIC, workers=1)
+    return path.read_text()
+
+
+def _resume_equals_full(path, full_text):
+    run_benchmark(TINY, path, stages=MIC, workers=1)
+    got, want = read_rows(path), list(csv.DictReader(full_text.splitlines()))
+    assert Counter(map(row_key, got)) == Counter(map(row_key, want))  # nothing lost or doubled
+    assert path.read_text().splitlines()[0] == ",".join(FIELDS)
+    assert sum(1 for line in path.read_text().splitlines() if line.startswith("problem,")) == 1
+
+
+@settings(max_examples=12, deadline=None)
+@given(cut=st.floats(0.0, 1.0))
+def test_resume_after_the_file_is_cut_anywhere(tmp_path_factory, full_mic, cut):
+    """A kill can stop the file at any byte: resume drops the partial line and the rows of
+    unfinished problems, then gives exactly the uninterrupted run's rows."""
+    path = tmp_path_factory.mktemp("cut") / "r.csv"
+    path.write_text(full_mic[: int(cut * len(full_mic))])
+    _resume_equals_full(path, full_mic)
+
+
+def test_resume_on_an_empty_file_writes_the_header(tmp_path, full_mic):
+    path = tmp_path / "r.csv"
+    path.write_text("")
+    _resume_equals_full(path, full_mic)
+    run_benchmark(TINY, path, stages=MIC, workers=1)  # and a later run reads it fine
+    assert len(read_rows(path)) == len(list(csv.DictReader(full_mic.splitlines())))
+
+
+def test_rows_without_their_done_row_are_run_again_not_duplicated(tmp_path, full_mic):
+    lines = full_mic.splitlines(keepends=True)
+    first_done = next(i for i, line in enumerate(lines) if ",done," in line)
+    path = tmp_path / "r.csv"
+    path.write_text("".join(lines[: first_done + 1] + lines[first_done + 1: -1]))  # last done cut
+    done = repair(path)
+    assert len(done) == len(TINY) - 1
+    _resume_equals_full(path, full_mic)
+
+
+def test_a_file_that_is_not_a_results_csv_is_refused(tmp_path):
+    path = tmp_path / "r.csv"
+    path.write_text("a,b\n1,2\n")
+    with pytest.raises(InvalidInputError, match="not a graspopt results CSV"):
+        run_benchmark(TINY, path, stages=MIC, workers=1)
+
+
+@pytest.mark.parametrize("stages", [("bogus",), (), ("mic", "nope")])
+def test_unknown_stages_are_refused(tmp_path, stages):
+    with pytest.raises(InvalidInputError, match="stages"):
+        run_benchmark(TINY, tmp_path / "r.csv", stages=stages, workers=1)
+    assert not (tmp_path / "r.csv").exists()
+
+
+@pytest.mark.parametrize("text, match", [
+    ('{"sections": 5}', "non-empty list"),
+    ('[{"exterior": [[0, 0], [1, 0], [0, 1]]}]', "name"),
+    ('[{"name": "a", "exterior": 5}]', "exterior"),
+    ('[{"name": "a", "exterior": [[0, 0], [1, 0], [0, 1]], "holes": 5}]', "holes"),
+    ('[{"name": "a", "exterior": [[0, 0], [1, 0], [0, 1]]}, '
+     '{"name": "a", "exterior": [[0, 0], [1, 0], [0, 1]]}]', "twice"),
+    ("[" * 100000 + "]" * 100000, "JSON"),
+    ("not json", "JSON")])
+def test_bad_set_files_are_refused(tmp_path, text, match):
+    f = tmp_path / "set.json"
+    f.write_text(text)
+    with pytest.raises(InvalidInputError, match=match):
+        load_set(str(f))
+
+
+@pytest.mark.parametrize("limit", [0, -1, 1.5, True])
+def test_bad_limits_are_refused(limit):
+    with pytest.raises(InvalidInputError, match="limit"):
+        load_set("builtin", limit=limit)
+
+
+# -- workers die with their parent --
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+def test_workers_die_when_the_parent_is_killed(tmp_path):
+    script = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(Path(__file__).resolve().parents[2])!r})
+        from graspopt.bench import load_set, run_benchmark
+        run_benchmark(load_set("builtin") * 1, {str(tmp_path / "k.csv")!r},
+                      stages=("mic", "closure", "forces", "withstand"), workers=2)
+    """)
+    parent = subprocess.Popen([sys.executable, "-c", script])
+    kids: list[int] = []
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline and len(kids) < 2:
+            time.sleep(0.2)
+            kids = _children(parent.pid)
+        assert kids, "the pool's workers did not start"
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait()
+        deadline = time.time() + 10
+        while time.time() < deadline and any(_alive(k) for k in kids):
+            time.sleep(0.1)
+        assert not [k for k in kids if _alive(k)]
+    finally:
+        for k in kids:
+            if _alive(k):
+                os.kill(k, signal.SIGKILL)
