@@ -1,59 +1,142 @@
 """The ``graspopt`` command: the whole grasping process, and its parts.
 
-Exit codes: 0 success, 1 the process ran but a stage failed (the output says
-which and why), 2 bad input (a bad object or task file, an unknown solver or
-method), printed as one line without a traceback.
+Exit codes: 0 success; 1 the process ran but a stage failed (the output says
+which and why); 2 bad input (a bad object or task file, an unknown solver,
+method or option value), printed as one line without a traceback; 130
+interrupted (Ctrl-C); 141 standard output closed early (``| head``), quietly.
+
+Objects and tasks are files, or the names of bundled ones
+(``graspopt grasp triangle_345 --task lift_300g``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from . import solvers
+from ._cli_input import (
+    load_object,
+    load_task_file,
+    nonneg_float,
+    numbers,
+    positive_float,
+    positive_int,
+    solver_name,
+)
 from .errors import GraspOptError, InvalidInputError
 
 __all__ = ["main", "build_parser"]
 
+FORCE_METHODS = ("qp", "lp", "socp", "margin", "thesis")
+MIC_METHODS = ("exact", "thesis", "lp", "geos")
+PLANNERS = ("best", "roadmap", "shortcut", "thesis")
+METRICS = ("time", "euclidean")
+FIGURE_TYPES = (".png", ".pdf", ".svg")
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if np.isfinite(v) else str(v)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
 
 def _emit(args, human: str, data: dict) -> None:
-    from .pipeline import _jsonable
-
     if args.json:
         text = json.dumps(_jsonable(data), indent=1)
         if args.json == "-":
             print(text)
-        else:
-            with open(args.json, "w") as f:
-                f.write(text + "\n")
-            print(human)
-    else:
-        print(human)
+            return
+        with open(args.json, "w") as f:
+            f.write(text + "\n")
+    print(human)
+
+
+def _check_out(path: str | None, option: str, suffixes=None) -> None:
+    """An output file: its folder exists, it is not a folder, the suffix is known."""
+    if path is None or path == "-":
+        return
+    p = Path(path)
+    if p.is_dir() or not p.name or p.name.startswith("."):
+        raise InvalidInputError(f"{option}: {path!r} is a folder or has no file name; give a "
+                                "file such as report" + (suffixes[0] if suffixes else ".json"))
+    if not p.parent.is_dir() and str(p.parent) != "":
+        raise InvalidInputError(f"{option}: the folder {str(p.parent)!r} does not exist")
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise InvalidInputError(f"{option}: {path!r} must end in one of {', '.join(suffixes)}")
+
+
+def _units_hint(obj, hand) -> str:
+    """A hint when an object's size is far outside what the hand can hold."""
+    reach = 2 * (hand.axis_radius + hand.crank_length)
+    if obj.size > 3 * reach:
+        return (f"object {obj.name} is {obj.size:.3g} m across, the hand spans {reach:.2g} m: "
+                'if the file is in millimetres, add "units": "mm" to it')
+    if obj.size < hand.tip_radius:
+        return (f"object {obj.name} is {obj.size:.3g} m across, smaller than a fingertip "
+                f"({hand.tip_radius:.3g} m): are its coordinates in metres?")
+    return ""
 
 
 def _grasp(args) -> int:
-    from .pipeline import report_figure, run_pipeline
+    from .forces.task import Task, task_wrenches
+    from .hand import MDH
+    from .pipeline import run_pipeline
+    from .plot import report_figure
 
-    r = run_pipeline(args.object, task=args.task, mu=args.mu, solver=args.solver,
-                     force_method=args.method, planner=args.planner, path_metric=args.metric)
+    _check_out(args.plot, "--plot", FIGURE_TYPES)
+    obj = load_object(args.object)
+    task = load_task_file(args.task) if args.task else None
+    if args.method is not None:
+        t = Task.from_dict({k: v for k, v in (task or {}).items() if k != "limits"}) \
+            if task else Task(mass=0.2, gravity=(0.0, 0.0, -1.0))
+        if np.any(np.abs(task_wrenches(t)[0, 2:5]) > 1e-12):
+            raise InvalidInputError(
+                "--method applies to loads in the grasp plane only; this task's load leaves "
+                "the plane (the default task lifts along the tubes) and is analysed in 3-D "
+                "by the SOCP: drop --method, or give a task with gravity in the plane")
+    r = run_pipeline(obj, task=task, mu=args.mu, solver=args.solver,
+                     force_method=args.method or "qp",
+                     planner=None if args.planner == "best" else args.planner,
+                     path_metric=args.metric)
     _emit(args, r.summary(), r.to_dict())
+    if not r.success:
+        hint = _units_hint(obj, MDH.thesis())
+        if hint:
+            print(f"graspopt: hint: {hint}", file=sys.stderr)
     if args.plot:
         if r.success:
             report_figure(r).savefig(args.plot, dpi=110)
             print(f"figure written to {args.plot}")
         else:
-            print("no figure: the process did not complete", file=sys.stderr)
+            print("graspopt: no figure: the process did not complete", file=sys.stderr)
     return 0 if r.success else 1
 
 
 def _mic(args) -> int:
     from .mic import maximal_inscribed_circle
 
-    kw = {"solver": args.solver} if args.method == "lp" and args.solver else {}
-    m = maximal_inscribed_circle(args.object, method=args.method, **kw)
+    if args.solver and args.method != "lp":
+        raise InvalidInputError("--solver applies to --method lp only (the other methods "
+                                "solve no optimisation problem)")
+    kw = {"solver": args.solver} if args.solver else {}
+    m = maximal_inscribed_circle(load_object(args.object), method=args.method, **kw)
     human = (f"MIC ({m.method}): centre ({m.center[0]:.6g}, {m.center[1]:.6g}) m, radius "
              f"{m.radius:.6g} m, {len(m.contacts)} contacts, {m.separation}, largest gap "
              f"{np.degrees(m.max_gap):.3f} deg")
@@ -68,7 +151,14 @@ def _mic(args) -> int:
 def _closure(args) -> int:
     from .closure import ferrari_canny, select_grasp
 
-    g = select_grasp(args.object, mu=args.mu, fingers=args.fingers, solver=args.solver)
+    mu = args.mu if args.mu is not None else (0.0 if args.fingers == 4 else 0.5)
+    if args.fingers == 4 and mu != 0:
+        raise InvalidInputError("--fingers 4 is the frictionless construction: drop --mu or "
+                                "pass --mu 0")
+    if args.fingers == 3 and mu == 0:
+        raise InvalidInputError("--mu 0 needs --fingers 4 (three frictionless contacts never "
+                                "close a planar object)")
+    g = select_grasp(load_object(args.object), mu=mu, fingers=args.fingers, solver=args.solver)
     c = g.info["closure"]
     eps = ferrari_canny(g)
     human = (f"{g.info['construction']}: {g.k} contacts, closed {c.closed}, margin "
@@ -81,13 +171,16 @@ def _closure(args) -> int:
 
 def _select_ik(args):
     from .closure import select_grasp
-    from .geometry import as_object
     from .hand import MDH, solve_ik
 
-    obj = as_object(args.object)
+    obj = load_object(args.object)
     g = select_grasp(obj, mu=args.mu, solver=args.solver)
     hand = MDH.thesis()
     sols = solve_ik(hand, g, labelings=getattr(args, "labelings", "cyclic"), obj=obj)
+    if not sols:
+        hint = _units_hint(obj, hand)
+        print("graspopt: no collision-free IK solution for the MIC grasp"
+              + (f" ({hint})" if hint else ""), file=sys.stderr)
     return obj, g, hand, sols
 
 
@@ -104,29 +197,20 @@ def _ik(args) -> int:
     return 0 if sols else 1
 
 
-def _triple(text: str, what: str) -> np.ndarray:
-    """Three comma-separated numbers, or InvalidInputError naming ``what`` they are."""
-    try:
-        v = np.array([float(x) for x in text.split(",")])
-    except ValueError:
-        v = np.zeros(0)
-    if v.shape != (3,):
-        raise InvalidInputError(f"{what}, got {text!r}")
-    return v
-
-
 def _wrench(text: str) -> np.ndarray:
-    return _triple(text, "a wrench is 'fx,fy,mz' (N, N, N m)")
+    return numbers(text, 3, "--wrench is three finite numbers 'fx,fy,mz' (N, N, N m)")
 
 
 def _forces(args) -> int:
     from .forces import distribute_forces
 
+    w = _wrench(args.wrench)
+    if args.solver and args.method == "thesis":
+        raise InvalidInputError("--solver does not apply to --method thesis (a closed-form "
+                                "solve); choose qp, lp, socp or margin")
     _, g, hand, sols = _select_ik(args)
     if not sols:
-        print("no collision-free IK solution for the MIC grasp", file=sys.stderr)
         return 1
-    w = _wrench(args.wrench)
     d = distribute_forces(g, w, hand=hand, ik=sols[0], method=args.method, solver=args.solver)
     human = f"{d.method}: feasible {d.feasible} ({d.status}) {d.message}"
     if d.forces is not None:
@@ -141,18 +225,18 @@ def _forces(args) -> int:
 def _withstand(args) -> int:
     from .withstand import wrench_set
 
+    W = np.array([_wrench(t) for t in args.wrench]) if args.wrench else np.zeros((0, 3))
     _, g, hand, sols = _select_ik(args)
     if not sols:
-        print("no collision-free IK solution for the MIC grasp", file=sys.stderr)
         return 1
     S = wrench_set(g, hand=hand, ik=sols[0], f_max=args.f_max)
-    W = np.array([_wrench(t) for t in args.wrench]) if args.wrench else np.zeros((0, 3))
     held = S.contains(W) if len(W) else np.zeros(0, bool)
+    margin = S.margin(W) if len(W) else np.zeros(0)
     lines = [f"withstandable set: {len(S.vertices)} vertices, inscribed radius "
              f"{S.inscribed_radius:.4g}, volume {S.volume:.4g}"]
-    for w, h, mg in zip(W, held, S.margin(W) if len(W) else [], strict=True):
+    for w, h, mg in zip(W, held, margin, strict=True):
         lines.append(f"  {w.tolist()}: {'held' if h else 'NOT held'} (margin {mg:.4g})")
-    _emit(args, "\n".join(lines), {"held": held, "vertices": S.vertices,
+    _emit(args, "\n".join(lines), {"held": held, "margin": margin, "vertices": S.vertices,
                                    "inscribed_radius": S.inscribed_radius})
     return 0
 
@@ -161,41 +245,17 @@ def _plan(args) -> int:
     from .hand import MDH
     from .planning import plan_path
 
-    def angles(t):
-        return _triple(t, "joint angles are 't0,t1,t2' (rad)")
+    def angles(t, what):
+        return numbers(t, 3, f"{what} is three finite joint angles 't0,t1,t2' (rad)")
 
-    p = plan_path(MDH.thesis(), angles(args.start), angles(args.goal), method=args.planner,
-                  metric=args.metric)
+    start, goal = angles(args.start, "start"), angles(args.goal, "goal")
+    p = plan_path(MDH.thesis(), start, goal,
+                  method=None if args.planner == "best" else args.planner, metric=args.metric)
     human = (f"path ({p.method}, {p.metric}): {len(p.waypoints)} waypoints, Euclidean "
              f"{p.length:.4f} rad, time {p.linf_length:.4f} rad, certified margin "
              f"{p.certified_margin * 1e3:.2f} mm")
     _emit(args, human, {"waypoints": p.waypoints, "length": p.length,
                         "linf_length": p.linf_length})
-    return 0
-
-
-def _bench(args) -> int:
-    import time
-    from pathlib import Path
-
-    from .bench import load_set, read_rows, run_benchmark, write_report
-
-    probs = load_set(args.set, limit=args.limit)
-    out = Path(args.out)
-    csv_path = out / f"{Path(args.set).stem}.csv"
-
-    def progress(done, total):
-        print(f"\r  {done}/{total} problems", end="", file=sys.stderr, flush=True)
-
-    t0 = time.perf_counter()
-    run_benchmark(probs, csv_path, stages=tuple(args.stages.split(",")), workers=args.workers,
-                  scheduler=args.scheduler, progress=progress)
-    dt = time.perf_counter() - t0
-    print(file=sys.stderr)
-    rows = read_rows(csv_path)
-    rep = write_report(rows, out / f"{Path(args.set).stem}.md",
-                       f"Benchmark: {args.set} ({len(probs)} problems)", wall_time=dt)
-    print(f"{len(rows)} rows in {csv_path}; report {rep} ({dt:.1f} s this run)")
     return 0
 
 
@@ -221,81 +281,142 @@ def _solvers(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="graspopt", description=__doc__.splitlines()[0])
-    sub = ap.add_subparsers(dest="command", required=True)
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``graspopt <command>: error: ...`` and exit 2."""
 
-    def common(p, obj=True):
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _version() -> str:
+    from . import __version__
+
+    return f"graspopt {__version__}"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from ._cli_bench import add_bench_parser
+
+    ap = _Parser(prog="graspopt", description=__doc__.split("\n\n")[0],
+                 epilog=__doc__.split("\n\n", 1)[1],
+                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--version", action="version", version=_version())
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def common(p, obj=True, solver=True):
         if obj:
-            p.add_argument("object", help="object file (.json, .geojson, .wkt)")
-        p.add_argument("--solver", default=None, help="solver name (see 'graspopt solvers')")
+            p.add_argument("object", help="object file (.json, .geojson, .wkt) or the name of "
+                                          "a bundled object (e.g. triangle_345)")
+        if solver:
+            p.add_argument("--solver", default=None, type=solver_name,
+                           help="solver backend (default clarabel; 'graspopt solvers' lists them)")
         p.add_argument("--json", default=None, metavar="OUT",
-                       help="also write JSON to OUT ('-' for standard output instead)")
+                       help="also write the results as JSON to OUT ('-': JSON only, to stdout)")
         return p
 
-    p = common(sub.add_parser("grasp", help="the whole process: select, analyse, reach"))
-    p.add_argument("--task", default=None, help="task JSON (mass, com, gravity, ..., limits)")
-    p.add_argument("--mu", type=float, default=None, help="friction coefficient (default 0.5)")
-    p.add_argument("--method", default="qp", help="force method: qp, lp, socp, margin, thesis")
-    p.add_argument("--planner", default=None, help="path planner: default or 'thesis'")
-    p.add_argument("--metric", default="time", help="path metric: time or euclidean")
-    p.add_argument("--plot", default=None, metavar="OUT.png", help="write the report figure")
+    def mu(p, default=0.5):
+        p.add_argument("--mu", type=nonneg_float, default=default,
+                       help="friction coefficient (default "
+                            + ("0.5; 0 with --fingers 4)" if default is None else f"{default})"))
+
+    def cmd(name, text):
+        return sub.add_parser(name, help=text, description=text)
+
+    p = common(cmd("grasp", "the whole process: select, analyse, modify, reach"))
+    p.add_argument("--task", default=None,
+                   help="task JSON file or bundled task name (mass, com, gravity, accel, "
+                        "ang_accel, inertia, disturbances, box, limits); default: lift 0.2 kg "
+                        "with the palm horizontal at 1 m/s^2")
+    p.add_argument("--mu", type=nonneg_float, default=None,
+                   help="friction coefficient (default the task's limits.mu, else 0.5)")
+    p.add_argument("--method", default=None, choices=FORCE_METHODS,
+                   help="force method for loads in the grasp plane (default qp); loads "
+                        "leaving the plane (the default task) use the 3-D SOCP")
+    p.add_argument("--planner", default="best", choices=PLANNERS,
+                   help="path planner (default best: straight line or roadmap, shortened)")
+    p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
+    p.add_argument("--plot", default=None, metavar="OUT.png",
+                   help="write the report figure (.png, .pdf or .svg)")
     p.set_defaults(fn=_grasp)
-    p = common(sub.add_parser("mic", help="the maximal inscribed circle and its contacts"))
-    p.add_argument("--method", default="exact", help="exact, thesis, lp, geos")
+    p = common(cmd("mic", "the maximal inscribed circle and its contacts"))
+    p.add_argument("--method", default="exact", choices=MIC_METHODS,
+                   help="exact (default), thesis, lp (convex only; takes --solver), geos")
     p.set_defaults(fn=_mic)
-    p = common(sub.add_parser("closure", help="the MIC grasp and its closure"))
-    p.add_argument("--mu", type=float, default=0.5)
-    p.add_argument("--fingers", type=int, default=3)
+    p = common(cmd("closure", "the MIC grasp and its force closure"))
+    mu(p, None)
+    p.add_argument("--fingers", type=int, default=3, choices=(3, 4),
+                   help="3 frictional contacts (default), or 4 frictionless (needs --mu 0)")
     p.set_defaults(fn=_closure)
-    p = common(sub.add_parser("ik", help="all IK solutions of the MIC grasp"))
-    p.add_argument("--mu", type=float, default=0.5)
-    p.add_argument("--labelings", default="cyclic", help="cyclic or all")
+    p = common(cmd("ik", "all collision-free IK solutions of the MIC grasp"))
+    mu(p)
+    p.add_argument("--labelings", default="cyclic", choices=("cyclic", "all"),
+                   help="finger-to-contact assignments: cyclic (default) or all")
     p.set_defaults(fn=_ik)
-    p = common(sub.add_parser("forces", help="contact forces and torques for a wrench"))
-    p.add_argument("--mu", type=float, default=0.5)
-    p.add_argument("--wrench", default="0,-1.962,0", help="fx,fy,mz on the object (N, N m)")
-    p.add_argument("--method", default="qp")
+    p = common(cmd("forces", "contact forces and joint torques for a wrench"))
+    mu(p)
+    p.add_argument("--wrench", default="0,-1.962,0",
+                   help="fx,fy,mz on the object in its plane (N, N, N m); default 0.2 kg's weight")
+    p.add_argument("--method", default="qp", choices=FORCE_METHODS,
+                   help="qp (default: minimum norm), lp, socp, margin, thesis")
     p.set_defaults(fn=_forces)
-    p = common(sub.add_parser("withstand", help="the withstandable-wrench set"))
-    p.add_argument("--mu", type=float, default=0.5)
-    p.add_argument("--f-max", type=float, default=None, dest="f_max")
-    p.add_argument("--wrench", action="append", help="fx,fy,mz to test (repeatable)")
+    p = common(cmd("withstand", "the set of wrenches the MIC grasp withstands"))
+    mu(p)
+    p.add_argument("--f-max", type=positive_float, default=None, dest="f_max",
+                   help="largest normal force per contact (N); needed when the set is unbounded")
+    p.add_argument("--wrench", action="append", help="fx,fy,mz to test (N, N, N m; repeatable)")
     p.set_defaults(fn=_withstand)
-    p = common(sub.add_parser("plan", help="a certified finger path"), obj=False)
-    p.add_argument("start", help="t0,t1,t2 (rad)")
-    p.add_argument("goal", help="t0,t1,t2 (rad)")
-    p.add_argument("--planner", default=None)
-    p.add_argument("--metric", default="time")
+    p = common(cmd("plan", "a certified self-collision-free finger path"), obj=False,
+               solver=False)
+    p.add_argument("start", help="start joint angles t0,t1,t2 (rad)")
+    p.add_argument("goal", help="goal joint angles t0,t1,t2 (rad)")
+    p.add_argument("--planner", default="best", choices=PLANNERS,
+                   help="best (default), roadmap, shortcut or thesis")
+    p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
     p.set_defaults(fn=_plan)
-    p = sub.add_parser("bench", help="benchmark solvers and formulations on a test set")
-    p.add_argument("set", help="builtin, ycb, ycb-prismatic, or a JSON file of sections")
-    p.add_argument("--out", default="bench-runs", help="directory for the CSV and the report")
-    p.add_argument("--workers", type=int, default=None, help="local processes")
-    p.add_argument("--scheduler", default=None, help="Dask scheduler address")
-    p.add_argument("--limit", type=int, default=None, help="first N problems only")
-    p.add_argument("--stages", default="mic,closure,forces,withstand")
-    p.set_defaults(fn=_bench, json=None)
-    sub.add_parser("demo", help="a small force SOCP on every solver").set_defaults(fn=_demo)
-    sub.add_parser("solvers", help="known solvers and whether they are installed"
-                   ).set_defaults(fn=_solvers, json=None)
+    add_bench_parser(sub, positive_int)
+    cmd("demo", "a small force SOCP on every solver").set_defaults(fn=_demo, json=None)
+    cmd("solvers", "known solvers and whether they are installed"
+        ).set_defaults(fn=_solvers, json=None)
     return ap
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit code."""
-    args = build_parser().parse_args(argv)
-    if not hasattr(args, "json"):
-        args.json = None
+def _run(args) -> int:
     try:
+        if getattr(args, "json", None):
+            _check_out(args.json, "--json")
         return args.fn(args)
     except GraspOptError as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         print(f"graspopt: error: {msg}", file=sys.stderr)
         return 2
-    except (OSError, ValueError) as e:
-        print(f"graspopt: error: {e}", file=sys.stderr)
+    except OSError as e:
+        if isinstance(e, BrokenPipeError):
+            raise
+        print(f"graspopt: error: {e.strerror or e}"
+              + (f": {e.filename}" if e.filename else ""), file=sys.stderr)
         return 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code (see the module docstring)."""
+    try:
+        args = build_parser().parse_args(argv)
+        if not hasattr(args, "json"):
+            args.json = None
+        code = _run(args)
+        sys.stdout.flush()
+        return code
+    except KeyboardInterrupt:
+        print("\ngraspopt: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        # the reader went away (| head): say nothing, and keep Python's exit flush quiet
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 141
 
 
 if __name__ == "__main__":

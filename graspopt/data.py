@@ -96,15 +96,17 @@ def resolve(arg: str, kind: str = "objects") -> str:
     InvalidInputError
         If it is neither a file nor a bundled name (the message lists the names).
     """
-    if Path(arg).is_file():
-        return arg
     p = Path(arg)
+    if p.is_file():
+        return arg
+    what = "object" if kind == "objects" else "task"
+    if p.is_dir():
+        raise InvalidInputError(f"{what} file {arg!r} is a folder: give a file")
     if p.suffix in ("", ".json") and (p.parent == Path(".") or p.parent.name == kind):
         try:
             return str(_named(kind, p.name, object_names if kind == "objects" else task_names))
         except InvalidInputError:
             pass
-    what = "object" if kind == "objects" else "task"
     names = object_names if kind == "objects" else task_names
     raise InvalidInputError(f"{what} file {arg!r} not found: give a path, or one of the "
                             f"bundled {what}s: {', '.join(names())}")

@@ -10,7 +10,8 @@ import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["plot_grasp", "plot_wrench_slice", "plot_hand", "plot_cspace_path", "AXES"]
+__all__ = ["plot_grasp", "plot_wrench_slice", "plot_hand", "plot_cspace_path", "animate_path",
+           "report_figure", "AXES"]
 
 AXES = {"fx": 0, "fy": 1, "mz": 2}
 
@@ -38,31 +39,67 @@ def _draw_object(ax, obj, **kw):
                            edgecolor=kw.get("edgecolor", "#34495e"), lw=1.2))
 
 
-def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None):
+def _nice(x: float) -> float:
+    """A round number (1, 2 or 5 times a power of ten) near ``x`` > 0."""
+    e = np.floor(np.log10(x))
+    m = x / 10**e
+    return float((1 if m < 1.5 else 2 if m < 3.5 else 5 if m < 7.5 else 10) * 10**e)
+
+
+def _moved_flags(grasp, mic, tol: float) -> np.ndarray:
+    """True for each contact of ``grasp`` that is not at one of ``mic``'s contacts."""
+    if mic is None or not len(getattr(mic, "contacts", ())):
+        return np.zeros(grasp.k, bool)
+    mp = np.array([c.point for c in mic.contacts])
+    d = np.linalg.norm(grasp.points[:, None, :] - mp[None, :, :], axis=2).min(1)
+    return d > tol
+
+
+def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None,
+               legend: bool = True):
     """The object, its MIC, the grasp's contacts and friction cones, and contact forces.
+
+    Contacts at the MIC's contacts are drawn as red dots; contacts the grasp
+    moved elsewhere (reachable, couples, marginal moves) as purple diamonds,
+    with the MIC's own contacts left as hollow circles. Force arrows have a
+    common scale, drawn as a labelled bar in newtons.
 
     Parameters
     ----------
     obj : anything :func:`graspopt.as_object` takes
     grasp : Grasp, optional
     mic : InscribedCircle, optional
-    forces : ForceDistribution or ndarray (k, 2), optional
-        Forces the fingers apply (N), drawn as arrows into the object.
+    forces : ForceDistribution, SpatialDistribution or ndarray (k, 2) or (k, 3), optional
+        Forces the fingers apply (N), drawn as arrows into the object (for 3-D
+        forces, their part in the grasp plane).
     cone_length : float, optional
         Drawn length of the friction cones (m); default 40% of the MIC radius
         or 5% of the object size.
+    legend : bool
+        Draw a legend.
     """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Patch
+
     from .geometry import as_object
 
     o = as_object(obj)
     fig, ax = _ax(ax)
     _draw_object(ax, o)
+    handles = [Patch(facecolor="#dde5f0", edgecolor="#34495e", label="object")]
     if mic is not None:
-        ax.add_patch(__import__("matplotlib").patches.Circle(mic.center, mic.radius, fill=False,
-                                                             ls="--", color="#7f8c8d"))
+        ax.add_patch(Circle(mic.center, mic.radius, fill=False, ls="--", color="#7f8c8d"))
         ax.plot(*mic.center, "+", color="#7f8c8d")
+        handles.append(Line2D([], [], ls="--", color="#7f8c8d",
+                              label=f"MIC (r = {mic.radius * 1e3:.1f} mm)"))
     L = cone_length or (0.4 * mic.radius if mic is not None else 0.05 * o.size)
     if grasp is not None:
+        moved = _moved_flags(grasp, mic, 1e-6 * o.size)
+        if moved.any():
+            mp = np.array([c.point for c in mic.contacts])
+            ax.plot(mp[:, 0], mp[:, 1], "o", mfc="none", mec="#7f8c8d", ms=7)
+            handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="#7f8c8d",
+                                  label="MIC contact (not used)"))
         p, n, t = grasp.points, grasp.normals, grasp.tangents
         for k in range(grasp.k):
             mu = grasp.mu[k] if grasp.model != "frictionless" else 0.0
@@ -71,20 +108,45 @@ def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None
             e1, e2 = e1 / np.linalg.norm(e1), e2 / np.linalg.norm(e2)
             tri = np.array([p[k], p[k] + L * e1, p[k] + L * e2])
             ax.fill(tri[:, 0], tri[:, 1], color="#e67e22", alpha=0.35, lw=0)
-            ax.plot(*p[k], "o", color="#c0392b", ms=6)
+            if moved[k]:
+                ax.plot(*p[k], "D", color="#8e44ad", ms=6)
+            else:
+                ax.plot(*p[k], "o", color="#c0392b", ms=6)
             ax.annotate(str(k), p[k], textcoords="offset points", xytext=(5, 5), fontsize=8)
-    if forces is not None:
-        f = getattr(forces, "forces", forces)
-        if f is not None and grasp is not None:
-            f = np.asarray(f)[:, :2]
-            s = L / max(np.linalg.norm(f, axis=1).max(), 1e-12)
+        if grasp.model != "frictionless":
+            handles.append(Patch(color="#e67e22", alpha=0.35,
+                                 label=f"friction cone (mu = {float(np.max(grasp.mu)):g})"))
+        if (~moved).any():
+            handles.append(Line2D([], [], marker="o", ls="", color="#c0392b",
+                                  label="contact at the MIC"))
+        if moved.any():
+            handles.append(Line2D([], [], marker="D", ls="", color="#8e44ad",
+                                  label="moved contact"))
+    f = getattr(forces, "forces", forces)
+    if f is not None and grasp is not None:
+        f = np.asarray(f, dtype=float)[:, :2]
+        fmax = float(np.linalg.norm(f, axis=1).max())
+        if fmax > 0:
+            bar = _nice(fmax)
+            s = 1.2 * L / bar  # m per N: the scale bar's force is 1.2 cone lengths long
             for k in range(len(f)):
                 ax.annotate("", grasp.points[k], grasp.points[k] - s * f[k],
                             arrowprops={"arrowstyle": "->", "color": "#2c3e50", "lw": 1.5})
+            x0, y0, x1, y1 = np.asarray(o.bounds, dtype=float)
+            yb = y0 - 0.12 * (y1 - y0) - 0.3 * L
+            ax.annotate("", (x0 + s * bar, yb), (x0, yb),
+                        arrowprops={"arrowstyle": "->", "color": "#2c3e50", "lw": 1.5})
+            ax.text(x0 + 0.5 * s * bar, yb, f"{bar:g} N", ha="center", va="bottom", fontsize=8)
+            ax.plot([x0], [yb - 0.1 * L], alpha=0)  # keep the bar inside the limits
+            handles.append(Line2D([], [], color="#2c3e50", marker=">", ms=4,
+                                  label="contact force (scale bar below)"))
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    if legend:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
+                  frameon=False)
     return fig
 
 
@@ -153,9 +215,10 @@ def plot_wrench_slice(S, axes=("fx", "fy"), at=0.0, wrenches=None, ax=None):
     return fig
 
 
-def plot_hand(hand, ik, obj=None, grasp=None, ax=None):
+def plot_hand(hand, ik, obj=None, grasp=None, ax=None, legend: bool = True):
     """The hand at an IK configuration, in the object frame (palm view): joint axes,
     cranks, fingertips, over the object."""
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
 
     fig, ax = _ax(ax)
@@ -168,48 +231,129 @@ def plot_hand(hand, ik, obj=None, grasp=None, ax=None):
     centre = ik.palm_to_object(np.zeros(2))
     ax.plot(*np.vstack([axes, axes[:1]]).T, ":", color="#7f8c8d", lw=1)
     colors = ["#c0392b", "#27ae60", "#2980b9"]
+    handles = []
     for i in range(3):
         ax.plot([axes[i, 0], tips[i, 0]], [axes[i, 1], tips[i, 1]], "-", color=colors[i], lw=3)
         ax.add_patch(Circle(tips[i], hand.tip_radius, fill=False, color=colors[i], lw=1.5))
         ax.plot(*axes[i], "s", color=colors[i], ms=6)
+        handles.append(Line2D([], [], color=colors[i], lw=3,
+                              label=f"finger {i}: theta {ik.theta[i]:.2f} rad"))
     ax.plot(*centre, "k+")
+    handles += [Line2D([], [], marker="s", ls="", color="#7f8c8d", label="joint axis"),
+                Line2D([], [], marker="o", ls="", mfc="none", mec="#7f8c8d", ms=9,
+                       label="fingertip"),
+                Line2D([], [], marker="+", ls="", color="k", label="palm centre")]
     if grasp is not None:
         ax.plot(grasp.points[:, 0], grasp.points[:, 1], "ko", ms=4)
+        handles.append(Line2D([], [], marker="o", ls="", color="k", ms=4, label="contact"))
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.set_title("hand at its IK configuration (palm view)")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    if legend:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
+                  frameon=False)
     return fig
 
 
-def plot_cspace_path(hand, paths, ax=None, obstacle_samples=40_000, seed=0):
-    """Paths in the joint cube (thesis coordinates q) with sampled self-collision
-    obstacle points; ``paths`` is a Path or a dict name -> Path."""
-    import matplotlib.pyplot as plt
-
+def _obstacle_voxels(hand, grid: int) -> np.ndarray:
+    """(grid, grid, grid) bool: cells of the joint cube whose centre is in self-collision."""
     from .planning.cspace import self_collision_clearance
 
+    lo, hi = hand.joint_limits
+    c = lo + (np.arange(grid) + 0.5) * (hi - lo) / grid
+    T = np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3)
+    return (self_collision_clearance(hand, T) < 0).reshape(grid, grid, grid)
+
+
+def plot_cspace_path(hand, paths, ax=None, obstacle_samples=None, seed=0, grid: int = 20):
+    """Paths in the joint cube (thesis coordinates q = theta - gamma/2) over the
+    self-collision obstacle, drawn as the cells of a ``grid``^3 lattice whose
+    centre collides; ``paths`` is a Path or a dict name -> Path. Each path's
+    start is a dot and its end a square.
+
+    ``obstacle_samples`` (n) sets the lattice to about n cells when given;
+    ``seed`` is kept for compatibility (the lattice is deterministic).
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if obstacle_samples is not None:
+        grid = int(np.clip(round(obstacle_samples ** (1 / 3)), 6, 40))
     if ax is None:
-        fig = plt.figure(figsize=(6, 6))
-        ax = fig.add_subplot(projection="3d")
+        fig = plt.figure(figsize=(6.5, 6))
+        ax = fig.add_subplot(projection="3d", computed_zorder=False)
     else:
         fig = ax.figure
+        ax.computed_zorder = False
     lo, hi = hand.joint_limits
-    rng = np.random.default_rng(seed)
-    th = rng.uniform(lo, hi, (obstacle_samples, 3))
-    bad = self_collision_clearance(hand, th) < 0
-    q = hand.to_cube(th[bad])
-    ax.scatter(q[:, 0], q[:, 1], q[:, 2], s=2, c="#e74c3c", alpha=0.35, label="self-collision")
+    qlo, qhi = hand.to_cube(np.full(3, lo)), hand.to_cube(np.full(3, hi))
+    edges = [np.linspace(qlo[k], qhi[k], grid + 1) for k in range(3)]
+    X, Y, Z = np.meshgrid(*edges, indexing="ij")
+    ax.voxels(X, Y, Z, _obstacle_voxels(hand, grid), facecolors="#e74c3c30",
+              edgecolors="#c0392b40", linewidth=0.2)
+    handles = [Patch(facecolor="#e74c3c", alpha=0.4, label="self-collision")]
     if not isinstance(paths, dict):
         paths = {"path": paths}
-    for name, p in paths.items():
+    for i, (name, p) in enumerate(paths.items()):
         qq = hand.to_cube(p.waypoints)
-        ax.plot(qq[:, 0], qq[:, 1], qq[:, 2], "-o", ms=2, label=name)
+        (line,) = ax.plot(qq[:, 0], qq[:, 1], qq[:, 2], "-", lw=2.2, zorder=5)
+        col = line.get_color()
+        ax.scatter(*qq[0], s=45, color=col, edgecolors="k", zorder=6)
+        ax.scatter(*qq[-1], s=45, marker="s", color=col, edgecolors="k", zorder=6)
+        handles.append(Line2D([], [], color=col, lw=2.2, label=name))
+        if i == 0:
+            handles += [Line2D([], [], marker="o", ls="", color="#999", mec="k", label="start"),
+                        Line2D([], [], marker="s", ls="", color="#999", mec="k", label="end")]
+    ax.set_xlim(qlo[0], qhi[0])
+    ax.set_ylim(qlo[1], qhi[1])
+    ax.set_zlim(qlo[2], qhi[2])
     ax.set_xlabel("q0 (rad)")
     ax.set_ylabel("q1 (rad)")
-    ax.set_zlabel("q2 (rad)")
-    ax.legend(fontsize=8)
+    ax.set_zlabel("q2 (rad)", labelpad=2)
+    ax.set_box_aspect(None, zoom=0.82)  # room for the tick and axis labels
+    ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(-0.05, 0.98))
+    return fig
+
+
+def report_figure(report):
+    """The figure of a :class:`~graspopt.GraspReport`: the grasp with its cones and
+    forces (N, with a scale bar), the hand at its configuration (palm view), and the
+    path to the pre-grasp configuration in the joint cube.
+
+    Parameters
+    ----------
+    report : GraspReport
+        A report of :func:`graspopt.run_pipeline` (its live ``objects``: object,
+        MIC, grasp, IK solution, forces, path, hand).
+    """
+    import matplotlib.pyplot as plt
+
+    ob = getattr(report, "objects", None) or {}
+    if "object" not in ob:
+        raise InvalidInputError("report_figure needs a report of run_pipeline from this "
+                                "session (its live objects are not serialised)")
+    fig = plt.figure(figsize=(18, 5.6))
+    ax1 = fig.add_axes((0.045, 0.11, 0.2, 0.76))
+    ax2 = fig.add_axes((0.37, 0.11, 0.2, 0.76))
+    ax3 = fig.add_axes((0.69, 0.0, 0.3, 0.93), projection="3d", computed_zorder=False)
+    plot_grasp(ob["object"], ob.get("grasp_obj"), ob.get("mic_obj"), ob.get("forces_obj"),
+               ax=ax1)
+    f = getattr(ob.get("forces_obj"), "forces", None)
+    plane = " (in-plane part)" if f is not None and np.shape(f)[-1] == 3 else ""
+    ax1.set_title(f"{report.object_name}: grasp and contact forces{plane}", fontsize=10)
+    if "ik_obj" in ob:
+        plot_hand(ob["hand"], ob["ik_obj"], ob["object"], ob.get("grasp_obj"), ax=ax2)
+        ax2.set_title("hand at its IK configuration (palm view)", fontsize=10)
+    else:
+        ax2.set_axis_off()
+    if "path_obj" in ob:
+        plot_cspace_path(ob["hand"], {"path to the pre-grasp": ob["path_obj"]}, ax=ax3)
+        ax3.set_title("finger path in the joint cube", fontsize=10, y=0.98)
+    else:
+        ax3.set_axis_off()
     return fig
 
 

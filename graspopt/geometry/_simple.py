@@ -11,6 +11,7 @@ and the caller then asks GEOS, which also explains what is wrong.
 from __future__ import annotations
 
 import numpy as np
+
 from .._jit import njit
 
 

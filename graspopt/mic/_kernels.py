@@ -9,6 +9,7 @@ are ``a + t d`` (``t`` in [0, 1]) over all rings, the interior on their left.
 from __future__ import annotations
 
 import numpy as np
+
 from .._jit import njit
 
 SQRT2 = np.sqrt(2.0)

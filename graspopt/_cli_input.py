@@ -1,0 +1,228 @@
+"""Checked inputs of the command line: option values, object files and task files.
+
+Every check raises :class:`~graspopt.errors.InvalidInputError` (or argparse's
+``ArgumentTypeError`` for option values) with one line that names the option
+or field and says what is expected; :func:`graspopt.cli.main` prints it and
+exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .errors import GraspOptError, InvalidInputError
+
+__all__ = ["positive_float", "nonneg_float", "positive_int", "solver_name", "numbers",
+           "read_json", "load_object", "load_task_file", "TASK_FIELDS", "LIMIT_FIELDS"]
+
+
+# -- option values (argparse types: their errors become "argument --x: ...") --
+
+def _number(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+def positive_float(text: str) -> float:
+    v = _number(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return v
+
+
+def nonneg_float(text: str) -> float:
+    v = _number(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return v
+
+
+def positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return v
+
+
+def solver_name(text: str) -> str:
+    """A known and installed solver name."""
+    from . import solvers
+
+    info = solvers.BACKENDS.get(text)
+    if info is None:
+        raise argparse.ArgumentTypeError(
+            f"unknown solver {text!r}: choose one of {', '.join(solvers.available_solvers())} "
+            "('graspopt solvers' lists all)")
+    if not info.installed:
+        raise argparse.ArgumentTypeError(f"solver {text!r} is not installed: {info.install}")
+    return text
+
+
+def numbers(text: str, n: int, what: str) -> np.ndarray:
+    """``n`` comma-separated finite numbers, or InvalidInputError naming ``what``."""
+    try:
+        v = np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        v = np.zeros(0)
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        raise InvalidInputError(f"{what}, got {text!r}")
+    return v
+
+
+# -- files --
+
+def read_json(path: str, what: str):
+    """The parsed JSON of ``path`` (a file), or one line saying why not."""
+    p = Path(path)
+    if not p.is_file():
+        raise InvalidInputError(f"{what} {path!r} is not a file")
+    try:
+        return json.loads(p.read_text())
+    except UnicodeDecodeError:
+        raise InvalidInputError(f"{what} {path!r} is not a text (JSON) file") from None
+    except json.JSONDecodeError as e:
+        raise InvalidInputError(f"{what} {path!r} is not valid JSON ({e.msg} at line {e.lineno})"
+                                ) from None
+    except RecursionError:
+        raise InvalidInputError(f"{what} {path!r} is nested too deeply to be read") from None
+    except OSError as e:
+        raise InvalidInputError(f"{what} {path!r} cannot be read ({e.strerror})") from None
+
+
+def load_object(arg: str):
+    """An :class:`~graspopt.geometry.Object2D` from a path or a bundled object's name.
+
+    Any failure of the reader on a malformed file is reported as one line
+    naming the file (the geometry layer's own errors pass through unchanged).
+    """
+    from .data import resolve
+    from .geometry import as_object
+
+    path = resolve(arg, "objects")
+    if path.endswith((".json", ".geojson")):
+        read_json(path, "object file")  # readable, parseable, not absurdly nested
+    try:
+        return as_object(path)
+    except GraspOptError:
+        raise
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError, OverflowError,
+            RecursionError) as e:
+        detail = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise InvalidInputError(f"object file {path!r} is malformed ({type(e).__name__}: "
+                                f"{detail}): see the README's object format") from None
+
+
+# -- task files, field by field --
+
+#: field -> (shape, what) of the task file; shapes () for a number
+TASK_FIELDS = {"mass": ((), "kg, >= 0"), "com": ((3,), "m"), "gravity": ((3,), "a direction"),
+               "accel": ((3,), "m/s^2"), "ang_accel": ((3,), "rad/s^2"),
+               "inertia": ((3, 3), "kg m^2, symmetric positive semidefinite"),
+               "disturbances": ((None, 6), "6-D wrenches, N and N m"),
+               "box": ((2, 6), "two 6-D corners, lower <= upper"), "g": ((), "m/s^2, > 0")}
+#: limit -> (lower bound, strict) of the task file's "limits"
+LIMIT_FIELDS = {"mu": (0.0, False), "f_min": (0.0, False), "f_max": (0.0, True),
+                "tau_max": (0.0, True)}
+
+
+def _array(value, shape, where: str, what: str) -> np.ndarray:
+    if shape[:1] == (None,) and value == []:
+        return np.zeros((0,) + tuple(shape[1:]))
+    ok = not isinstance(value, (str, bytes, bool)) and value is not None
+    if ok:
+        try:
+            a = np.array(value, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            ok = False
+    if ok and np.iscomplexobj(value):
+        ok = False
+    if ok and (a.ndim != len(shape) or any(s is not None and s != n
+                                           for s, n in zip(shape, a.shape, strict=True))):
+        ok = False
+    if not ok or not np.all(np.isfinite(a)):
+        form = "a finite number" if shape == () else "an array of shape (" + ", ".join(
+            "n" if s is None else str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
+        form += "" if shape == () else " of finite numbers"
+        raise InvalidInputError(f"{where}: expected {form} ({what}), got "
+                                f"{json.dumps(value)[:60]}")
+    return a
+
+
+def _check_task_values(d: dict, where: str) -> None:
+    if "mass" in d and d["mass"] < 0:
+        raise InvalidInputError(f"{where} \"mass\": must be >= 0 (kg), got {d['mass']}")
+    if "g" in d and d["g"] <= 0:
+        raise InvalidInputError(f"{where} \"g\": must be > 0 (m/s^2), got {d['g']}")
+    if "gravity" in d and not np.any(d["gravity"]):
+        raise InvalidInputError(f"{where} \"gravity\": the direction must be nonzero")
+    if "inertia" in d:
+        I = d["inertia"]
+        if not np.allclose(I, I.T, atol=1e-12 * (1 + np.abs(I).max())) or \
+                np.linalg.eigvalsh(0.5 * (I + I.T)).min() < -1e-12 * (1 + np.abs(I).max()):
+            raise InvalidInputError(f"{where} \"inertia\": must be symmetric positive "
+                                    "semidefinite (kg m^2)")
+    if "box" in d and np.any(d["box"][0] > d["box"][1]):
+        raise InvalidInputError(f"{where} \"box\": the lower corner (first) must be <= the "
+                                "upper corner (second) in every coordinate")
+
+
+def _check_limits(lim, where: str) -> dict:
+    if not isinstance(lim, dict):
+        raise InvalidInputError(f"{where} \"limits\": expected an object such as "
+                                '{"mu": 0.5, "f_max": 20}, got ' + json.dumps(lim)[:40])
+    bad = sorted(set(lim) - set(LIMIT_FIELDS))
+    if bad:
+        raise InvalidInputError(f"{where} \"limits\": unknown {bad}; use "
+                                f"{', '.join(LIMIT_FIELDS)}")
+    out = {}
+    for k, v in lim.items():
+        x = float(_array(v, (), f"{where} \"limits.{k}\"", "N, N m or unitless"))
+        lo, strict = LIMIT_FIELDS[k]
+        if x < lo or (strict and x == lo):
+            raise InvalidInputError(f"{where} \"limits.{k}\": must be {'>' if strict else '>='} "
+                                    f"{lo:g}, got {x:g}")
+        out[k] = x
+    if "f_min" in out and "f_max" in out and out["f_min"] > out["f_max"]:
+        raise InvalidInputError(f"{where} \"limits\": f_min must be <= f_max")
+    return out
+
+
+def load_task_file(arg: str) -> dict:
+    """A task file (path or bundled name) checked field by field; the dict for
+    :func:`graspopt.run_pipeline`'s ``task`` (arrays as lists)."""
+    from .data import resolve
+
+    path = resolve(arg, "tasks")
+    raw = read_json(path, "task file")
+    where = f"task file {path!r}"
+    if not isinstance(raw, dict):
+        raise InvalidInputError(f"{where}: expected a JSON object of fields "
+                                f"({', '.join(TASK_FIELDS)}, name, limits)")
+    bad = sorted(set(raw) - set(TASK_FIELDS) - {"name", "limits"})
+    if bad:
+        raise InvalidInputError(f"{where}: unknown fields {bad}; known: "
+                                f"{', '.join(list(TASK_FIELDS) + ['name', 'limits'])}")
+    if "name" in raw and not isinstance(raw["name"], str):
+        raise InvalidInputError(f"{where} \"name\": expected a string")
+    vals = {k: _array(v, TASK_FIELDS[k][0], f"{where} \"{k}\"", TASK_FIELDS[k][1])
+            for k, v in raw.items() if k in TASK_FIELDS}
+    _check_task_values(vals, where)
+    out = {k: (float(v) if v.ndim == 0 else v.tolist()) for k, v in vals.items()}
+    if "name" in raw:
+        out["name"] = raw["name"]
+    if "limits" in raw:
+        out["limits"] = _check_limits(raw["limits"], where)
+    return out
