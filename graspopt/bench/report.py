@@ -86,13 +86,14 @@ def write_report(rows: list[dict], out: str | os.PathLike, title: str,
     if klass:
         lines += ["", "| object class | MIC grasps closed |", "|---|---|"]
         lines += [f"| {k} | {v[0]}/{v[1]} |" for k, v in sorted(klass.items())]
-    if plots:
+    plot_keys = sorted(k for k in groups if k[0] in ("closure", "forces"))
+    if plots and plot_keys:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        keys = sorted(k for k in groups if k[0] in ("closure", "forces"))
+        keys = plot_keys
         data = [[r["seconds"] * 1e3 for r in groups[k] if not r["error"]] for k in keys]
         fig, ax = plt.subplots(figsize=(10, max(3, 0.3 * len(keys))))
         labels = [f"{k[0]}/{k[1]}/{k[2]}" for k in keys]
@@ -102,6 +103,7 @@ def write_report(rows: list[dict], out: str | os.PathLike, title: str,
         fig.tight_layout()
         png = out.with_name(out.stem + "_times.png")
         fig.savefig(png, dpi=90)
+        plt.close(fig)
         lines += ["", f"![time distributions]({png.name})"]
     out.write_text("\n".join(lines) + "\n")
     return out
