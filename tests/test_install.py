@@ -1,0 +1,160 @@
+"""A new user's install: the README's two set-up commands, in a fresh virtual environment.
+
+A copy of the repository (tracked and new files, nothing ignored) is installed
+into a new ``venv --system-site-packages`` (the dependencies are found, not
+downloaded) with the README's command 1, then its command 2 (the suite itself
+only collected, not run: this test is part of it). After each, ``import
+graspopt`` and several subcommands run from a folder outside the repository.
+The checks that matter: nothing is written into the install folder beyond
+pip's own record (numba's cache goes to ``NUMBA_CACHE_DIR``), so the
+uninstall in command 2 leaves no ``site-packages/graspopt`` behind to be
+imported as a namespace package; the bundled libraries work from anywhere.
+
+The virtual environment lives at a fixed path so that numba's cache (keyed
+by the source's path and content) is reused from one run to the next.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BASE = Path(tempfile.gettempdir()) / f"graspopt-install-test-{os.getuid()}"
+OFFLINE = ("No matching distribution", "Could not find a version", "NewConnectionError",
+           "Temporary failure in name resolution", "Network is unreachable")
+
+pytestmark = pytest.mark.skipif(shutil.which("git") is None or os.name != "posix",
+                                reason="needs git and a POSIX shell")
+
+
+def readme_setup_commands() -> list[str]:
+    """The commands of the README's set-up block, in order."""
+    text = (ROOT / "README.md").read_text()
+    sec = text.split("## Set-up", 1)[1]
+    block = re.search(r"```bash\n(.*?)```", sec, re.S).group(1)
+    cmds = [ln.strip() for ln in block.splitlines() if ln.strip() and not ln.startswith("#")]
+    assert len(cmds) == 2, cmds
+    return cmds
+
+
+def _copy_repo(dst: Path) -> None:
+    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others",
+                            "--exclude-standard"], cwd=ROOT, capture_output=True,
+                           check=True).stdout.decode().split("\0")
+    for f in filter(None, files):
+        src = ROOT / f
+        if src.is_file():
+            (dst / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dst / f)
+
+
+def _sh(cmd: str, cwd: Path, env: dict, timeout: int = 600) -> subprocess.CompletedProcess:
+    p = subprocess.run(["bash", "-c", cmd], cwd=cwd, env=env, capture_output=True, text=True,
+                       timeout=timeout)
+    if p.returncode and any(s in p.stdout + p.stderr for s in OFFLINE):
+        pytest.skip("no package index reachable for the build backend")
+    assert p.returncode == 0, f"{cmd!r} exited {p.returncode}:\n{p.stdout[-3000:]}\n" \
+                              f"{p.stderr[-3000:]}"
+    return p
+
+
+def _site_packages(venv: Path) -> Path:
+    (sp,) = (venv / "lib").glob("python3*/site-packages")
+    return sp
+
+
+def _stray_files(sp: Path) -> list[str]:
+    """Files under site-packages/graspopt that pip did not record (its .pyc aside)."""
+    recs = list(sp.glob("graspopt-*.dist-info/RECORD"))
+    assert len(recs) == 1, recs
+    recorded = {ln.split(",")[0] for ln in recs[0].read_text().splitlines()}
+    out = []
+    for f in (sp / "graspopt").rglob("*"):
+        rel = f.relative_to(sp).as_posix()
+        if f.is_file() and rel not in recorded and f.suffix != ".pyc":
+            out.append(rel)
+    return out
+
+
+OUTSIDE = """
+import sys, graspopt as go
+from graspopt.cli import main
+assert go.__file__ is not None, "graspopt is a namespace package"
+print(go.__file__)
+assert abs(go.maximal_inscribed_circle(go.as_object([[0, 0], [0.08, 0], [0, 0.06]])).radius
+           - 0.02) < 1e-9
+for argv in BENCH:
+    assert main(argv) == 0, argv
+assert main(["mic", "no_such_object"]) == 2
+"""
+
+
+def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> None:
+    """import graspopt and run subcommands from a folder outside the repository (the
+    console script once, the rest in one interpreter through ``main``)."""
+    r = _sh("graspopt --version && graspopt grasp triangle_345 --task lift_300g --plot fig.png",
+            where, env)
+    assert "SUCCESS" in r.stdout and (where / "fig.png").exists()
+    r = _sh("python3 -c " + shlex.quote(OUTSIDE.replace("BENCH", repr(bench))), where, env)
+    first = r.stdout.splitlines()[0]
+    assert Path(first).resolve().is_relative_to(expect_in.resolve()), first
+    for argv in bench:
+        out = argv[argv.index("--out") + 1]
+        assert list((where / out).glob("*.md")), (argv, r.stdout)
+    shutil.rmtree(where)
+    where.mkdir()
+
+
+BENCH1 = [["bench", "builtin", "--limit", "2", "--stages", "mic,closure", "--workers", "1",
+           "--out", "b1"],
+          ["bench", "ycb", "--limit", "1", "--stages", "mic", "--workers", "1", "--out", "b2"]]
+BENCH2 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "1", "--out",
+           "b1"]]
+
+
+def test_readme_setup_commands_leave_a_working_tool():
+    cmd1, cmd2 = readme_setup_commands()
+    assert cmd2.endswith("python3 -m pytest"), cmd2
+    BASE.mkdir(exist_ok=True)
+    with open(BASE / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        for d in ("venv", "repo", "elsewhere"):
+            shutil.rmtree(BASE / d, ignore_errors=True)
+        venv, repo, elsewhere = BASE / "venv", BASE / "repo", BASE / "elsewhere"
+        subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
+                       check=True, timeout=300)
+        _copy_repo(repo)
+        elsewhere.mkdir()
+        env = {k: v for k, v in os.environ.items()
+               if k not in ("PYTHONPATH", "PYTHONHOME", "PIP_USER")}
+        env.update(PATH=f"{venv / 'bin'}:{env.get('PATH', '')}", VIRTUAL_ENV=str(venv),
+                   NUMBA_CACHE_DIR=str(BASE / "numba"), PIP_DISABLE_PIP_VERSION_CHECK="1",
+                   MPLBACKEND="Agg")
+        sp = _site_packages(venv)
+
+        _sh(cmd1, repo, env)  # 1. pip install . && the main job
+        assert (repo / "grasp_report.png").exists()
+        assert not _stray_files(sp), _stray_files(sp)
+        assert list((BASE / "numba").rglob("*.nbi")), "numba's cache is not in NUMBA_CACHE_DIR"
+        _outside_checks(env, elsewhere, sp, BENCH1)
+        assert not _stray_files(sp), _stray_files(sp)
+
+        # 2. the editable install; the suite is collected here (running it is the suite's job)
+        install2 = cmd2.removesuffix("python3 -m pytest").rstrip().removesuffix("&&").strip()
+        _sh(install2, repo, env)
+        assert not (sp / "graspopt").exists(), "pip left site-packages/graspopt behind"
+        r = _sh("python3 -m pytest --collect-only -q", repo, env)
+        assert re.search(r"\d+ tests? collected", r.stdout), r.stdout[-500:]
+        _outside_checks(env, elsewhere, repo, BENCH2)
+        for d in ("venv", "repo", "elsewhere"):
+            shutil.rmtree(BASE / d, ignore_errors=True)
