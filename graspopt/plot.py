@@ -56,7 +56,7 @@ def _moved_flags(grasp, mic, tol: float) -> np.ndarray:
 
 
 def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None,
-               legend: bool = True):
+               legend: bool | str = "best"):
     """The object, its MIC, the grasp's contacts and friction cones, and contact forces.
 
     Contacts at the MIC's contacts are drawn as red dots; contacts the grasp
@@ -75,8 +75,9 @@ def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None
     cone_length : float, optional
         Drawn length of the friction cones (m); default 40% of the MIC radius
         or 5% of the object size.
-    legend : bool
-        Draw a legend.
+    legend : bool or str
+        Where the legend goes: a matplotlib location inside the axes (default
+        ``"best"``), ``"outside"`` (right of the axes), or False for none.
     """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch
@@ -144,10 +145,19 @@ def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None
     ax.autoscale_view()
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    if legend:
+    _legend(ax, handles, legend)
+    return fig
+
+
+def _legend(ax, handles, where) -> None:
+    if where is False or where is None:
+        return
+    if where == "outside":
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
                   frameon=False)
-    return fig
+    else:
+        ax.legend(handles=handles, loc="best" if where is True else where, fontsize=7,
+                  framealpha=0.85)
 
 
 def _slice_polygon(S, i, j, k, at):
@@ -215,9 +225,9 @@ def plot_wrench_slice(S, axes=("fx", "fy"), at=0.0, wrenches=None, ax=None):
     return fig
 
 
-def plot_hand(hand, ik, obj=None, grasp=None, ax=None, legend: bool = True):
+def plot_hand(hand, ik, obj=None, grasp=None, ax=None, legend: bool | str = "best"):
     """The hand at an IK configuration, in the object frame (palm view): joint axes,
-    cranks, fingertips, over the object."""
+    cranks, fingertips, over the object; ``legend`` as in :func:`plot_grasp`."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
 
@@ -251,9 +261,7 @@ def plot_hand(hand, ik, obj=None, grasp=None, ax=None, legend: bool = True):
     ax.set_title("hand at its IK configuration (palm view)")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    if legend:
-        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
-                  frameon=False)
+    _legend(ax, handles, legend)
     return fig
 
 
@@ -340,12 +348,13 @@ def report_figure(report):
     ax2 = fig.add_axes((0.37, 0.11, 0.2, 0.76))
     ax3 = fig.add_axes((0.69, 0.0, 0.3, 0.93), projection="3d", computed_zorder=False)
     plot_grasp(ob["object"], ob.get("grasp_obj"), ob.get("mic_obj"), ob.get("forces_obj"),
-               ax=ax1)
+               ax=ax1, legend="outside")
     f = getattr(ob.get("forces_obj"), "forces", None)
     plane = " (in-plane part)" if f is not None and np.shape(f)[-1] == 3 else ""
     ax1.set_title(f"{report.object_name}: grasp and contact forces{plane}", fontsize=10)
     if "ik_obj" in ob:
-        plot_hand(ob["hand"], ob["ik_obj"], ob["object"], ob.get("grasp_obj"), ax=ax2)
+        plot_hand(ob["hand"], ob["ik_obj"], ob["object"], ob.get("grasp_obj"), ax=ax2,
+                  legend="outside")
         ax2.set_title("hand at its IK configuration (palm view)", fontsize=10)
     else:
         ax2.set_axis_off()
