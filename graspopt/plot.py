@@ -305,16 +305,15 @@ def plot_cspace_path(hand, paths, ax=None, obstacle_samples=None, seed=0, grid: 
     handles = [Patch(facecolor="#e74c3c", alpha=0.4, label="self-collision")]
     if not isinstance(paths, dict):
         paths = {"path": paths}
-    for i, (name, p) in enumerate(paths.items()):
+    for name, p in paths.items():
         qq = hand.to_cube(p.waypoints)
         (line,) = ax.plot(qq[:, 0], qq[:, 1], qq[:, 2], "-", lw=2.2, zorder=5)
         col = line.get_color()
         ax.scatter(*qq[0], s=45, color=col, edgecolors="k", zorder=6)
         ax.scatter(*qq[-1], s=45, marker="s", color=col, edgecolors="k", zorder=6)
         handles.append(Line2D([], [], color=col, lw=2.2, label=name))
-        if i == 0:
-            handles += [Line2D([], [], marker="o", ls="", color="#999", mec="k", label="start"),
-                        Line2D([], [], marker="s", ls="", color="#999", mec="k", label="end")]
+    handles += [Line2D([], [], marker="o", ls="", color="#999", mec="k", label="start"),
+                Line2D([], [], marker="s", ls="", color="#999", mec="k", label="end")]
     ax.set_xlim(qlo[0], qhi[0])
     ax.set_ylim(qlo[1], qhi[1])
     ax.set_zlim(qlo[2], qhi[2])

@@ -30,11 +30,11 @@ WHICH_WRENCHES = [
        "solve the hand's IK, build the set of withstandable wrenches once, then ask which of "
        "a task's wrenches are held and by what margin, and how the answer moves with mu, "
        "tau_max and the squeeze limit."),
-    "from pathlib import Path\n\nimport matplotlib.pyplot as plt\nimport numpy as np\n\n"
+    "import matplotlib.pyplot as plt\nimport numpy as np\n\n"
     "import graspopt as go\nfrom graspopt import plot\n"
-    "from graspopt.forces import Task, planar, task_wrenches\n\n"
-    "ROOT = Path.cwd() if (Path.cwd() / 'problems').exists() else Path.cwd().parent",
-    "obj = go.as_object(ROOT / 'problems/objects/regular_5gon.json')\n"
+    "from graspopt.data import object_path  # the bundled objects, from any folder\n"
+    "from graspopt.forces import Task, planar, task_wrenches",
+    "obj = go.as_object(object_path('regular_5gon'))\n"
     "hand = go.MDH.thesis()\n"
     "mic = go.maximal_inscribed_circle(obj)\n"
     "grasp = go.select_grasp(obj, mu=0.5, mic=mic)\n"
@@ -79,9 +79,9 @@ WHICH_WRENCHES = [
 ]
 
 
-HEADER = ("from pathlib import Path\n\nimport matplotlib.pyplot as plt\nimport numpy as np\n\n"
-          "import graspopt as go\nfrom graspopt import plot\n\n"
-          "ROOT = Path.cwd() if (Path.cwd() / 'problems').exists() else Path.cwd().parent")
+HEADER = ("import matplotlib.pyplot as plt\nimport numpy as np\n\n"
+          "import graspopt as go\nfrom graspopt import plot\n"
+          "from graspopt.data import object_path  # the bundled objects, from any folder")
 
 GRASP_SELECTION = [
     md("# Grasp selection from the maximal inscribed circle\n\nThe exact MIC and its "
@@ -94,7 +94,7 @@ GRASP_SELECTION = [
     "         'square_with_hole', 'noisy_star_100']\n"
     "fig, axs = plt.subplots(2, 4, figsize=(16, 8))\n"
     "for ax, name in zip(axs.ravel(), names, strict=True):\n"
-    "    obj = go.as_object(ROOT / f'problems/objects/{name}.json')\n"
+    "    obj = go.as_object(object_path(name))\n"
     "    m = go.maximal_inscribed_circle(obj)\n"
     "    g = go.select_grasp(obj, mu=0.5, mic=m)\n"
     "    plot.plot_grasp(obj, g, m, ax=ax)\n"
@@ -116,7 +116,7 @@ GRASP_SELECTION = [
     "plot.plot_grasp(bar, mic=thesis, ax=axs[1]); axs[1].set_title('thesis (section 3.3)');",
     md("Frictionless four-contact closure (Theorem 1) on the same gallery:"),
     "for name in names[:4]:\n"
-    "    g4 = go.select_grasp(ROOT / f'problems/objects/{name}.json', mu=0, fingers=4)\n"
+    "    g4 = go.select_grasp(object_path(name), mu=0, fingers=4)\n"
     "    print(f\"{name:16s} {g4.info['construction']:22s} closed {g4.info['closure'].closed}\")",
 ]
 
