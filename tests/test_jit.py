@@ -1,0 +1,83 @@
+"""graspopt._jit: numba's cache in a per-user folder, never beside the source; the user's
+own numba code untouched; one notice on first compilation."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+KERNEL = textwrap.dedent("""
+    from graspopt._jit import njit
+
+    @njit
+    def twice(x):
+        return 2.0 * x
+
+    @njit(cache=True, inline="never")
+    def thrice(x):
+        return 3.0 * x
+""")
+
+USER = textwrap.dedent("""
+    from numba import njit
+
+    @njit(cache=True)
+    def mine(x):
+        return x + 1.0
+""")
+
+RUN = "import kern, user; print(kern.twice(2.0), kern.thrice(1.0), user.mine(1.0))"
+
+
+def _run(tmp_path, cache):
+    env = {**os.environ, "PYTHONPATH": f"{tmp_path}{os.pathsep}{ROOT}",
+           "NUMBA_CACHE_DIR": str(cache)}
+    env.pop("NUMBA_DISABLE_JIT", None)
+    return subprocess.run([sys.executable, "-c", RUN], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_cache_goes_to_the_cache_folder_and_the_notice_is_printed_once(tmp_path):
+    (tmp_path / "kern.py").write_text(KERNEL)
+    (tmp_path / "user.py").write_text(USER)
+    cache = tmp_path / "cache"
+    first = _run(tmp_path, cache)
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.split() == ["4.0", "3.0", "2.0"]
+    notices = [ln for ln in first.stderr.splitlines() if "compiling numba kernels" in ln]
+    assert len(notices) == 1 and str(cache / "graspopt") in notices[0]
+    ours = list((cache / "graspopt").rglob("kern.*.nbi"))
+    assert len(ours) == 2  # both kernels cached in graspopt's folder
+    assert not list((tmp_path / "__pycache__").glob("kern.*.nb*"))  # never beside the source
+    # numba's own caching of the user's function is untouched (NUMBA_CACHE_DIR: its folder)
+    assert not list((cache / "graspopt").rglob("user.*"))
+    assert list(cache.rglob("user.mine-*.nbi"))
+    second = _run(tmp_path, cache)  # warm: loaded from the cache, no notice
+    assert second.returncode == 0 and "compiling numba kernels" not in second.stderr
+
+
+def test_default_folder_follows_platform_conventions(monkeypatch):
+    from graspopt import _jit
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    d = _jit.cache_dir()
+    assert d.name == "numba" and d.parent.name.lower() == "graspopt"
+    assert not d.resolve().is_relative_to(Path(_jit.__file__).resolve().parent)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "/some/where")
+    assert _jit.cache_dir() == Path("/some/where/graspopt")
+
+
+def test_the_package_kernels_use_it():
+    """Every @njit of the package comes from graspopt._jit (grep, no import)."""
+    offenders = []
+    for f in (ROOT / "graspopt").rglob("*.py"):
+        text = f.read_text()
+        if f.name != "_jit.py" and ("from numba import njit" in text or "numba.njit(" in text
+                                    or "@jit" in text):
+            offenders.append(str(f.relative_to(ROOT)))
+    assert not offenders, offenders
