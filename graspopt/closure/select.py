@@ -33,7 +33,7 @@ from ..geometry import Object2D, as_object
 from ..mic import InscribedCircle, angular_gaps, maximal_inscribed_circle
 from .closure import force_closure
 
-__all__ = ["select_grasp"]
+__all__ = ["select_grasp", "couple_contacts"]
 
 
 def _best_three(m: InscribedCircle) -> list[int]:
@@ -56,6 +56,19 @@ def _finish(points, normals, mu, model, m, construction, solver, extra=None) -> 
     return g.with_(info=info, torque_scale=m.radius)
 
 
+def couple_contacts(obj: Object2D, m: InscribedCircle, a: int, b: int, ds: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The contacts of closure by couples (Figs 3.8, 3.9): MIC contact ``a`` kept, two
+    contacts ``ds`` (m) either side of MIC contact ``b`` along the boundary.
+
+    Returns points (3, 2) (m) and inward normals (3, 2).
+    """
+    j, t = obj.locate(m.points[b])
+    p1, n1 = obj.walk(j, t, ds)
+    p2, n2 = obj.walk(j, t, -ds)
+    return np.array([m.points[a], p1, p2]), np.array([m.normals[a], n1, n2])
+
+
 def _couples(obj: Object2D, m: InscribedCircle, mu: float, solver) -> Grasp:
     """Two antipodal contacts: keep a, place two contacts around b with opposite moments."""
     pts, nrm = m.points, m.normals
@@ -69,18 +82,16 @@ def _couples(obj: Object2D, m: InscribedCircle, mu: float, solver) -> Grasp:
                     "point_friction", m, "mic_three_contacts", solver)
         if g.info["closure"].closed:
             return g
-    j, t = obj.locate(pts[b])
     for frac in (0.25, 0.5, 0.75, 1.0, 0.125):
         ds = frac * m.radius
-        p1, n1 = obj.walk(j, t, ds)
-        p2, n2 = obj.walk(j, t, -ds)
-        r1, r2 = p1 - m.center, p2 - m.center
-        m1 = r1[0] * n1[1] - r1[1] * n1[0]
-        m2 = r2[0] * n2[1] - r2[1] * n2[0]
+        P, N = couple_contacts(obj, m, a, b, ds)
+        r1, r2 = P[1] - m.center, P[2] - m.center
+        m1 = r1[0] * N[1, 1] - r1[1] * N[1, 0]
+        m2 = r2[0] * N[2, 1] - r2[1] * N[2, 0]
         if m1 * m2 >= 0:
             continue
-        g = _finish([pts[a], p1, p2], [nrm[a], n1, n2], mu, "point_friction", m,
-                    "closure_by_couples", solver, {"offset": ds})
+        g = _finish(P, N, mu, "point_friction", m, "closure_by_couples", solver,
+                    {"offset": ds})
         if g.info["closure"].closed:
             return g
     return _finish(pts[:3] if len(pts) >= 3 else np.vstack([pts, pts[:1]]),

@@ -5,10 +5,12 @@ from .optimal import METHODS, ForceProblem, build_force_problem, distribute_forc
 from .result import ForceDistribution
 from .spatial import SpatialDistribution, build_spatial_problem, distribute_forces_3d
 from .stability import TaskCheck, check_task
-from .task import Task, planar, prism_inertia, task_wrenches
+from .task import DEFAULT_TASK, Task, load_task, planar, prism_inertia, task_wrenches
 from .thesis import initial_squeeze, thesis_forces, thesis_matrix, thesis_solve_batch
 
 __all__ = [
+    "DEFAULT_TASK",
+    "load_task",
     "SpatialDistribution",
     "Task",
     "TaskCheck",

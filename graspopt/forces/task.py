@@ -16,14 +16,18 @@ Every combination is listed: static + dynamic, plus each disturbance.
 from __future__ import annotations
 
 import itertools
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..geometry import Object2D
 
-__all__ = ["Task", "task_wrenches", "prism_inertia", "planar"]
+__all__ = ["Task", "task_wrenches", "prism_inertia", "planar", "load_task", "DEFAULT_TASK",
+           "LIMIT_NAMES"]
 
 G0 = 9.81
 
@@ -160,3 +164,42 @@ def planar(wrenches: np.ndarray) -> np.ndarray:
     """The in-plane part ``(fx, fy, mz)`` of 6-D wrenches (..., 6) -> (..., 3)."""
     w = np.asarray(wrenches, dtype=float)
     return w[..., [0, 1, 5]]
+
+
+#: The default task: a 0.2 kg object lifted with the palm horizontal (weight along the tubes).
+DEFAULT_TASK = Task(mass=0.2, gravity=(0.0, 0.0, -1.0), accel=(0.0, 0.0, 1.0), name="lift")
+
+#: The force limits a task file may carry under ``"limits"``.
+LIMIT_NAMES = ("mu", "f_min", "f_max", "tau_max")
+
+
+def load_task(x: Any) -> tuple[Task, dict]:
+    """A task and its limits from a path to a JSON file, a dict, or a Task.
+
+    The JSON holds :class:`Task` fields and, optionally,
+    ``"limits": {"mu": ..., "f_min": ..., "f_max": ..., "tau_max": ...}``
+    (friction coefficient, N, N, N m). ``None`` gives :data:`DEFAULT_TASK`.
+    """
+    if x is None:
+        return DEFAULT_TASK, {}
+    if isinstance(x, Task):
+        return x, {}
+    if not isinstance(x, dict):
+        p = Path(x)
+        if not p.exists():
+            raise InvalidInputError(f"no such task file: {p}")
+        try:
+            x = json.loads(p.read_text())
+        except json.JSONDecodeError as e:
+            raise InvalidInputError(f"{p}: not valid JSON ({e})") from e
+    d = dict(x)
+    limits = d.pop("limits", {}) or {}
+    bad = set(limits) - set(LIMIT_NAMES)
+    if bad:
+        raise InvalidInputError(f"unknown limits {sorted(bad)}; use mu, f_min, f_max, tau_max")
+    for key in ("com", "gravity", "accel", "ang_accel"):
+        if key in d:
+            d[key] = tuple(d[key])
+    if "box" in d and d["box"] is not None:
+        d["box"] = tuple(tuple(v) for v in d["box"])
+    return Task.from_dict(d), dict(limits)

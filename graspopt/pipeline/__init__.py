@@ -1,0 +1,45 @@
+"""The grasping process of the thesis's Fig 4.1, end to end.
+
+object (+ task) -> MIC grasp -> closure check -> IK solutions ranked by the
+torques the forces need -> stability against the task -> if it fails, the
+Fig 4.1 modifications (contacts moved marginally along the boundary, other
+inscribed-circle candidates, other labellings), every attempt recorded ->
+a certified path from the hand's current configuration to the pre-grasp
+configuration -> one report.
+
+The pieces, each replaceable by the caller:
+
+- :mod:`.candidates`: small generators yielding typed
+  :class:`~.candidates.Candidate` grasps with their provenance;
+- :mod:`.stages`: closure, IK, forces, task check and path planning behind one
+  protocol ``stage(ctx, state) -> (state, reason)``, gathered in
+  :class:`~.stages.Stages`;
+- :mod:`.run`: the loop;
+- :mod:`.report` and :mod:`.encode`: the report, built from the typed results
+  with one JSON encoder per result type (:func:`encode`, also the command
+  line's).
+"""
+
+from ..forces.task import DEFAULT_TASK, load_task
+from .candidates import Candidate, Setting, reachable
+from .encode import encode
+from .report import Attempt, GraspReport, build_report
+from .run import run_pipeline
+from .stages import (
+    CheckClosure,
+    CheckTask,
+    Context,
+    PlanPath,
+    RankByForces,
+    SolveIK,
+    Stage,
+    Stages,
+    State,
+)
+
+#: Kept for callers of wave 1: the JSON encoder under its old private name.
+_jsonable = encode
+
+__all__ = ["Attempt", "Candidate", "CheckClosure", "CheckTask", "Context", "DEFAULT_TASK",
+           "GraspReport", "PlanPath", "RankByForces", "Setting", "SolveIK", "Stage", "Stages",
+           "State", "build_report", "encode", "load_task", "reachable", "run_pipeline"]

@@ -1,0 +1,99 @@
+"""One JSON encoder per typed result: the report and the command line both use these.
+
+:func:`encode` turns any result graspopt returns (:class:`~graspopt.mic.InscribedCircle`,
+:class:`~graspopt.contacts.Grasp`, :class:`~graspopt.closure.ClosureResult`,
+:class:`~graspopt.hand.IKSolution`, :class:`~graspopt.forces.ForceDistribution`,
+:class:`~graspopt.forces.TaskCheck`, :class:`~graspopt.planning.Path`), and any nesting
+of dicts, lists and numpy values around them, into plain JSON data: lists of floats,
+``"inf"`` / ``"nan"`` strings for non-finite numbers. Register an encoder for a new
+result type with ``@encode.register``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import singledispatch
+
+import numpy as np
+
+from ..closure import ClosureResult
+from ..contacts import Grasp
+from ..forces import ForceDistribution, Task, TaskCheck
+from ..hand import IKSolution
+from ..mic import InscribedCircle
+from ..planning import Path
+
+__all__ = ["encode"]
+
+
+@singledispatch
+def encode(x: object) -> object:
+    """Plain JSON data (dicts, lists, floats, str, bool, None) for ``x``."""
+    if isinstance(x, dict):
+        return {str(k): encode(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [encode(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return encode(x.tolist())
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        v = float(x)
+        return v if np.isfinite(v) else str(v)
+    return x
+
+
+@encode.register
+def _mic(m: InscribedCircle) -> dict:
+    return encode({"center": m.center, "radius": m.radius, "n_contacts": len(m.contacts),
+                   "separation": m.separation, "max_gap": m.max_gap, "method": m.method,
+                   "contacts": [{"point": c.point, "normal": c.normal, "kind": c.kind}
+                                for c in m.contacts]})
+
+
+@encode.register
+def _grasp(g: Grasp) -> dict:
+    return encode({"points": g.points, "normals": g.normals, "mu": float(g.mu[0]),
+                   "model": g.model, "construction": g.info.get("construction", "given")})
+
+
+@encode.register
+def _closure(c: ClosureResult) -> dict:
+    return encode({"closed": c.closed, "margin": c.margin, "rank": c.rank})
+
+
+@encode.register
+def _ik(s: IKSolution) -> dict:
+    return encode({"theta": s.theta, "alpha": s.alpha, "labeling": list(s.labeling),
+                   "palm_pose": s.palm_pose, "mirrored": s.mirrored, "in_range": s.in_range,
+                   "clearance": s.clearance, "residual": s.residual})
+
+
+@encode.register
+def _forces(d: ForceDistribution) -> dict:
+    return encode({"method": d.method, "feasible": d.feasible, "status": str(d.status),
+                   "message": d.message, "forces": d.forces, "torques": d.torques,
+                   "normal": d.normal, "tangential": d.tangential,
+                   "cone_margin": d.cone_margin, "objective": d.objective,
+                   "squeeze": d.squeeze, "peak_torque": d.peak_torque})
+
+
+@encode.register
+def _task_check(c: TaskCheck) -> dict:
+    return encode({"stable": c.stable, "spatial": c.spatial, "margins": c.margins,
+                   "held": c.held, "limiting": list(c.limiting), "worst": c.worst,
+                   "message": c.message})
+
+
+@encode.register
+def _path(p: Path) -> dict:
+    return encode({"waypoints": p.waypoints, "length": p.length, "linf_length": p.linf_length,
+                   "n_waypoints": len(p.waypoints), "method": p.method, "metric": p.metric,
+                   "certified_margin": p.certified_margin})
+
+
+@encode.register
+def _task(t: Task) -> dict:
+    return encode({f.name: getattr(t, f.name) for f in dataclasses.fields(t)})

@@ -1,0 +1,132 @@
+"""The pipeline's report, built from the typed results of the stages."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..closure import ClosureResult
+from ..contacts import Grasp
+from ..forces import planar, task_wrenches
+from ..forces.spatial import SpatialDistribution
+from ..mic import InscribedCircle
+from .encode import encode
+from .stages import Context, State
+
+__all__ = ["Attempt", "GraspReport", "build_report"]
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One try of the Fig 4.1 loop."""
+
+    stage: str
+    description: str
+    success: bool
+    reason: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class GraspReport:
+    """Everything the process found, serialisable to JSON (:meth:`to_dict`).
+
+    ``success`` is True when a closed grasp, a collision-free IK solution,
+    forces holding every task wrench and a certified path were found;
+    otherwise ``failed_stage`` and ``message`` say where and why. Each part
+    is the :func:`~graspopt.pipeline.encode` of its typed result (empty when
+    the process stopped before it); the typed results themselves are in
+    ``objects`` (not serialised).
+    """
+
+    object_name: str
+    success: bool
+    failed_stage: str
+    message: str
+    task: dict
+    mic: dict
+    grasp: dict
+    closure: dict
+    ik: dict
+    forces: dict
+    stability: dict
+    path: dict
+    attempts: tuple
+    # live objects for figures and further analysis (not serialised)
+    objects: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d.pop("objects")
+        d["attempts"] = [asdict(a) if not isinstance(a, dict) else a for a in self.attempts]
+        return encode(d)
+
+    def to_json(self, **kw) -> str:
+        return json.dumps(self.to_dict(), **({"indent": 1} | kw))
+
+    @classmethod
+    def from_dict(cls, d: dict) -> GraspReport:
+        d = dict(d)
+        d["attempts"] = tuple(Attempt(**a) for a in d["attempts"])
+        return cls(**d)
+
+    def summary(self) -> str:
+        """A few human-readable lines."""
+        lines = [f"object {self.object_name}: {'SUCCESS' if self.success else 'FAILED'}"
+                 + ("" if self.success else f" at {self.failed_stage}: {self.message}")]
+        if self.mic:
+            lines.append(f"  MIC: radius {self.mic['radius'] * 1e3:.2f} mm, "
+                         f"{self.mic['n_contacts']} contacts, {self.mic['separation']}")
+        if self.grasp:
+            lines.append(f"  grasp: {self.grasp['construction']}, mu {self.grasp['mu']}, "
+                         f"closed {self.closure.get('closed')} (margin "
+                         f"{self.closure.get('margin', float('nan')):.3g})")
+        if self.ik:
+            lines.append(f"  IK: {self.ik['n_solutions']} solutions; chosen theta "
+                         f"{np.round(self.ik['theta'], 3).tolist()} rad, labeling "
+                         f"{self.ik['labeling']}")
+        if self.forces:
+            lines.append(f"  forces ({self.forces['method']}): squeeze "
+                         f"{self.forces['squeeze']:.2f} N, peak torque "
+                         f"{self.forces['peak_torque']:.3f} N m")
+        if self.stability:
+            lines.append(f"  task: {self.stability['message']}")
+        if self.path:
+            lines.append(f"  path: {self.path['n_waypoints']} waypoints, "
+                         f"{self.path['length']:.3f} rad, time length "
+                         f"{self.path['linf_length']:.3f} rad")
+        lines.append(f"  attempts: {len(self.attempts)}")
+        return "\n".join(lines)
+
+
+def _forces_part(ctx: Context, d) -> dict:
+    w = task_wrenches(ctx.task)[0]
+    if isinstance(d, SpatialDistribution):  # 3-D (locally prismatic) distribution
+        return encode({"method": "socp (3-D, locally prismatic)", "wrench": w,
+                       "forces": d.forces, "torques": d.torques, "cone_margin": d.cone_margin,
+                       "squeeze": d.objective, "peak_torque": float(np.max(np.abs(d.torques)))})
+    return {**encode(d), "wrench": encode(planar(w))}
+
+
+def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,
+                 selected_closure: ClosureResult, attempts: list[Attempt],
+                 state: State | None, failed_stage: str = "", message: str = "") -> GraspReport:
+    """The report of one run: ``state`` is the chosen candidate's (None if none was)."""
+    parts = {"mic": encode(mic), "grasp": encode(selected),
+             "closure": encode(selected_closure)}
+    objects = {"object": ctx.obj, "hand": ctx.hand, "mic_obj": mic, "grasp_obj": selected}
+    if state is not None:
+        ik = {**encode(state.ik), "n_solutions": len(state.ik_solutions)}
+        parts.update(grasp=encode(state.grasp), closure=encode(state.closure), ik=ik,
+                     forces=_forces_part(ctx, state.forces), stability=encode(state.check))
+        objects.update(grasp_obj=state.grasp, ik_obj=state.ik, forces_obj=state.forces,
+                       check_obj=state.check, state=state)
+        if state.path is not None:
+            parts["path"] = {**encode(state.path), "pregrasp": encode(state.pregrasp),
+                             "start": encode(ctx.start)}
+            objects["path_obj"] = state.path
+    empty = {k: {} for k in ("ik", "forces", "stability", "path")}
+    return GraspReport(object_name=ctx.obj.name, success=not failed_stage,
+                       failed_stage=failed_stage, message=message, task=encode(ctx.task),
+                       **(empty | parts), attempts=tuple(attempts), objects=objects)

@@ -1,0 +1,113 @@
+"""The loop of Fig 4.1: candidates through the stages until one passes, then a path."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
+import numpy as np
+
+from ..closure import force_closure, select_grasp
+from ..forces import load_task
+from ..geometry import as_object
+from ..hand import MDH
+from ..mic import maximal_inscribed_circle
+from .candidates import DEFAULT_GENERATORS, Candidate, Setting, labellings
+from .report import Attempt, GraspReport, build_report
+from .stages import CheckTask, Context, PlanPath, RankByForces, SolveIK, Stages, State
+
+__all__ = ["run_pipeline"]
+
+#: The hand's joint angles (rad) before the grasp, when the caller gives none.
+DEFAULT_START = 1.2
+
+
+def _analyse(ctx: Context, stages: Stages, cand: Candidate, attempts: list[Attempt]
+             ) -> tuple[State | None, str]:
+    """Closure once, then the analysis stages per labelling; the first state to pass."""
+    state, reason = stages.closure(ctx, State(cand.grasp))
+    if reason:
+        attempts.append(Attempt("closure", cand.provenance, False, reason))
+        return None, ""
+    for variant in labellings(cand):
+        s = state.with_(labelings=variant.labelings)
+        for stage in stages.analysis:
+            s, reason = stage(ctx, s)
+            if reason:
+                break
+        attempts.append(Attempt("analyse", variant.provenance, not reason, reason))
+        if not reason:
+            return s, ""
+    return None, reason
+
+
+def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float | None = None,
+                 start: object = None, selector: Callable | None = None,
+                 force_method: str = "qp", planner: str | None = None,
+                 path_metric: str = "time", solver: str | None = None,
+                 max_attempts: int = 60, opening: float = 0.005, stages: Stages | None = None,
+                 generators: Iterable[Callable[[Setting], Iterator[Candidate]]] | None = None
+                 ) -> GraspReport:
+    """Select, analyse, modify and reach a grasp (the thesis's Fig 4.1).
+
+    Parameters
+    ----------
+    obj : anything :func:`graspopt.as_object` takes
+    task : Task, dict or path to a task JSON, optional
+        Default :data:`graspopt.forces.DEFAULT_TASK`; a task file may carry ``limits``.
+    hand : MDH, optional
+        Default the thesis's hand.
+    mu : float, optional
+        Friction coefficient (default 0.5, or the task file's ``limits.mu``).
+    start : array_like (3,), optional
+        The hand's current joint angles (rad); default all fingers at 1.2 rad.
+    selector : callable, optional
+        ``(obj, mu) -> Grasp``; default :func:`graspopt.select_grasp` on the exact MIC.
+    force_method, planner, path_metric, solver : str
+        Components by name (the default stages' settings).
+    max_attempts : int
+        Budget of candidate grasps.
+    opening : float
+        How far (m) the pre-grasp configuration opens each fingertip.
+    stages : Stages, optional
+        Replaces the closure, analysis and planning stages (see :mod:`.stages`).
+    generators : sequence of callables, optional
+        Candidate generators ``Setting -> Iterator[Candidate]``; default
+        :data:`~graspopt.pipeline.candidates.DEFAULT_GENERATORS`.
+    """
+    o = as_object(obj)
+    hand = hand or MDH.thesis()
+    task_, limits = load_task(task)
+    mu_ = float(limits.pop("mu", 0.5) if mu is None else mu)
+    limits.pop("mu", None)
+    th0 = np.full(3, DEFAULT_START) if start is None else np.asarray(start, dtype=float)
+    ctx = Context(o, hand, task_, limits, solver, th0)
+    if stages is None:
+        stages = Stages(analysis=(SolveIK(), RankByForces(force_method), CheckTask()),
+                        plan=PlanPath(planner, path_metric, opening))
+    m = maximal_inscribed_circle(o)
+    g0 = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=m, solver=solver)))(o, mu_)
+    cl0 = g0.info.get("closure")
+    cl0 = cl0 if cl0 is not None else force_closure(g0, solver=solver)
+    attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
+                        "" if cl0.closed else "not force-closed")]
+    setting = Setting(o, hand, m, g0, mu_, solver)
+    cands = itertools.chain.from_iterable(gen(setting) for gen in
+                                          (generators or DEFAULT_GENERATORS))
+    chosen, reason = None, ""
+    for cand in itertools.islice(cands, max_attempts):
+        if cand.grasp is None:
+            attempts.append(Attempt("modify", cand.provenance, False, cand.error))
+            continue
+        chosen, why = _analyse(ctx, stages, cand, attempts)
+        reason = why or reason
+        if chosen is not None:
+            break
+    if chosen is None:
+        stage = "closure" if all(a.stage == "closure" for a in attempts[1:]) else "analysis"
+        return build_report(ctx, m, g0, cl0, attempts, None, stage,
+                            reason or "no candidate grasp closed")
+    chosen, why = stages.plan(ctx, chosen)
+    attempts.append(Attempt("plan", "path to the pre-grasp configuration", not why, why))
+    return build_report(ctx, m, g0, cl0, attempts, chosen, "planning" if why else "", why)

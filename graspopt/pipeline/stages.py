@@ -1,0 +1,182 @@
+"""The stages of the Fig 4.1 loop behind one small protocol.
+
+A stage is any callable ``stage(ctx, state) -> (state, reason)``: it reads
+what earlier stages put into the frozen :class:`State`, returns a new state
+with its own result filled in, and an empty ``reason`` on success or a
+sentence saying why the candidate fails here. Not holding a load, not being
+stable or finding no path is such a reason, never an exception. The thesis's
+support programs map onto them: the IK (:class:`SolveIK`), the analyser
+(:class:`RankByForces`, :class:`CheckTask`) and the planner
+(:class:`PlanPath`); a simulator is one more stage. :class:`Stages` holds
+the four the pipeline runs; replace any with ``dataclasses.replace`` or by
+passing your own callables.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from ..closure import ClosureResult, force_closure
+from ..contacts import Grasp
+from ..errors import PlanningError
+from ..forces import (
+    ForceDistribution,
+    Task,
+    TaskCheck,
+    check_task,
+    distribute_forces,
+    distribute_forces_3d,
+    task_wrenches,
+)
+from ..geometry import Object2D
+from ..hand import MDH, IKSolution, solve_ik
+from ..planning import Path, plan_path
+
+__all__ = ["Context", "State", "Stage", "Stages", "CheckClosure", "SolveIK", "RankByForces",
+           "CheckTask", "PlanPath", "pregrasp"]
+
+#: How many IK solutions (best first) the force stage ranks.
+MAX_RANKED = 8
+
+
+@dataclass(frozen=True, eq=False)
+class Context:
+    """What stays fixed during one run (SI units)."""
+
+    obj: Object2D
+    hand: MDH
+    task: Task
+    limits: dict
+    solver: str | None = None
+    start: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class State:
+    """What the stages found for one candidate so far."""
+
+    grasp: Grasp
+    labelings: str = "cyclic"
+    closure: ClosureResult | None = None
+    ik_solutions: tuple[IKSolution, ...] = ()
+    ik: IKSolution | None = None
+    forces: ForceDistribution | None = None
+    check: TaskCheck | None = None
+    pregrasp: np.ndarray | None = None
+    path: Path | None = None
+    info: dict = field(default_factory=dict)
+
+    def with_(self, **changes) -> State:
+        return dataclasses.replace(self, **changes)
+
+
+class Stage(Protocol):
+    """``stage(ctx, state) -> (state, reason)``; ``reason == ""`` means it passed."""
+
+    def __call__(self, ctx: Context, state: State) -> tuple[State, str]: ...
+
+
+@dataclass(frozen=True)
+class CheckClosure:
+    """Force closure of the candidate (:func:`graspopt.force_closure`)."""
+
+    def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        cl = force_closure(state.grasp, solver=ctx.solver)
+        return state.with_(closure=cl), "" if cl.closed else "not force-closed"
+
+
+@dataclass(frozen=True)
+class SolveIK:
+    """Every collision-free hand configuration for the candidate's labellings."""
+
+    def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        sols = solve_ik(ctx.hand, state.grasp, labelings=state.labelings, obj=ctx.obj)
+        if not sols:
+            return state, "no collision-free IK solution"
+        return state.with_(ik_solutions=tuple(sols), ik=sols[0]), ""
+
+
+@dataclass(frozen=True)
+class RankByForces:
+    """The IK solution whose forces for the task's load need the smallest peak torque.
+
+    The load is the task's first wrench; when it leaves the grasp plane the
+    locally prismatic 3-D distribution is used, else the planar ``method``.
+    """
+
+    method: str = "qp"
+
+    def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        w = task_wrenches(ctx.task)[0]
+        spatial = bool(np.any(np.abs(w[[2, 3, 4]]) > 1e-12))
+        ranked = []
+        for s in state.ik_solutions[:MAX_RANKED]:
+            if spatial:  # the load leaves the grasp plane: the locally prismatic analysis
+                d = distribute_forces_3d(state.grasp, w, hand=ctx.hand, ik=s,
+                                         solver=ctx.solver, **ctx.limits)
+            else:
+                d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
+                                      method=self.method, solver=ctx.solver, **ctx.limits)
+            if d.feasible:
+                ranked.append((float(np.max(np.abs(d.torques))), s, d))
+        if not ranked:
+            return state, "no IK configuration holds the task's load"
+        _, s, d = min(ranked, key=lambda r: r[0])
+        return state.with_(ik=s, forces=d), ""
+
+
+@dataclass(frozen=True)
+class CheckTask:
+    """Every task wrench held at the chosen configuration (:func:`graspopt.check_task`)."""
+
+    def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        chk = check_task(state.grasp, ctx.task, hand=ctx.hand, ik=state.ik, solver=ctx.solver,
+                         **ctx.limits)
+        state = state.with_(check=chk)
+        return state, "" if chk.stable else f"not stable for the task: {chk.message}"
+
+
+def pregrasp(hand: MDH, g: Grasp, ik: IKSolution, opening: float) -> np.ndarray:
+    """The configuration (rad) with every fingertip ``opening`` (m) back along its normal,
+    nearest to ``ik`` in the same labelling (``ik.theta`` when none exists)."""
+    back = Grasp(g.points - opening * g.normals, g.normals, mu=g.mu)
+    sols = solve_ik(hand, back, labelings=[ik.labeling])
+    if not sols:
+        return ik.theta
+    d = [np.abs(np.mod(s.theta - ik.theta + np.pi, 2 * np.pi) - np.pi).max() for s in sols]
+    return sols[int(np.argmin(d))].theta
+
+
+@dataclass(frozen=True)
+class PlanPath:
+    """A certified path from ``ctx.start`` to the pre-grasp configuration."""
+
+    method: str | None = None
+    metric: str = "time"
+    opening: float = 0.005
+
+    def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        try:
+            pre = pregrasp(ctx.hand, state.grasp, state.ik, self.opening)
+            state = state.with_(pregrasp=pre)
+            p = plan_path(ctx.hand, ctx.start, pre, method=self.method, metric=self.metric)
+        except PlanningError as e:
+            return state, str(e)
+        return state.with_(path=p), ""
+
+
+@dataclass(frozen=True)
+class Stages:
+    """The stages one run uses, each replaceable.
+
+    ``closure`` runs once per candidate grasp, ``analysis`` (in order) once
+    per labelling, ``plan`` once for the chosen grasp.
+    """
+
+    closure: Stage = CheckClosure()
+    analysis: tuple[Stage, ...] = (SolveIK(), RankByForces(), CheckTask())
+    plan: Stage = PlanPath()
