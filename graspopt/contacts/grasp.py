@@ -23,11 +23,15 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import as_array, as_per_contact, as_scalar
 from ..errors import InvalidInputError
 
 __all__ = ["Grasp", "MODELS"]
 
 MODELS = ("frictionless", "point_friction", "soft_finger")
+
+#: Shortest normal (before normalisation) accepted as a direction.
+NORMAL_TOL = 1e-12
 
 
 def _rot90(v: np.ndarray) -> np.ndarray:
@@ -67,28 +71,22 @@ class Grasp:
     info: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        p = np.asarray(self.points, dtype=float)
-        n = np.asarray(self.normals, dtype=float)
-        if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 1:
-            raise InvalidInputError(f"points must have shape (k, 2), got {p.shape}")
+        p = as_array("points", self.points, (None, 2))
+        n = as_array("normals", self.normals, (None, 2))
+        if p.shape[0] < 1:
+            raise InvalidInputError("points must have shape (k, 2) with k >= 1 contacts")
         if n.shape != p.shape:
             raise InvalidInputError(f"normals must have the shape of points {p.shape}, got "
                                     f"{n.shape}")
-        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(n))):
-            raise InvalidInputError("points and normals must be finite")
         nn = np.linalg.norm(n, axis=1)
-        if np.any(nn < 1e-12):
+        if np.any(nn < NORMAL_TOL):
             raise InvalidInputError("every contact needs a nonzero normal")
         n = n / nn[:, None]
         if self.model not in MODELS:
             raise InvalidInputError(f"unknown contact model {self.model!r}; choose one of "
                                     f"{MODELS}")
-        mu = np.broadcast_to(np.asarray(self.mu, dtype=float), (p.shape[0],)).copy()
-        if np.any(~np.isfinite(mu)) or np.any(mu < 0):
-            raise InvalidInputError(f"friction coefficients must be finite and >= 0, got {mu}")
-        o = np.asarray(self.origin, dtype=float)
-        if o.shape != (2,):
-            raise InvalidInputError(f"origin must have shape (2,), got {o.shape}")
+        mu = as_per_contact("mu (friction coefficient)", self.mu, p.shape[0], low=0.0)
+        o = as_array("origin", self.origin, (2,))
         for a in (p, n, mu, o):
             a.setflags(write=False)
         object.__setattr__(self, "points", p)
@@ -98,9 +96,8 @@ class Grasp:
         ts = self.torque_scale
         if ts is None:
             ts = float(np.max(np.linalg.norm(p - o, axis=1))) or 1.0
-        if not (np.isfinite(ts) and ts > 0):
-            raise InvalidInputError(f"torque_scale must be positive, got {ts}")
-        object.__setattr__(self, "torque_scale", float(ts))
+        ts = as_scalar("torque_scale", ts, low=0.0, strict_low=True, unit="m")
+        object.__setattr__(self, "torque_scale", ts)
 
     # ------------------------------------------------------------------ sizes
     @property

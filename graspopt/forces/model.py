@@ -19,11 +19,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_per_contact, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, IKSolution
 
-__all__ = ["ForceModel", "force_model", "Limits"]
+__all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "IK_MATCH_TOL"]
+
+#: Largest distance (m) between an IK solution's fingertip contacts and the grasp's points
+#: for the solution to count as one of this grasp.
+IK_MATCH_TOL = 1e-6
+
+
+def check_ik_matches(hand: MDH, grasp: Grasp, ik: IKSolution) -> None:
+    """Refuse an IK solution whose contacts are not ``grasp``'s (InvalidInputError)."""
+    if not isinstance(ik, IKSolution):
+        raise InvalidInputError(f"ik must be an IKSolution (from solve_ik), got "
+                                f"{type(ik).__name__}")
+    lab = list(ik.labeling)
+    if sorted(lab) != list(range(grasp.k)):
+        raise InvalidInputError(f"ik.labeling {tuple(lab)} is not a labelling of this "
+                                f"{grasp.k}-contact grasp")
+    placed = ik.palm_to_object(hand.contact_points(ik.theta, ik.alpha))
+    err = float(np.max(np.linalg.norm(placed - grasp.points[lab], axis=1)))
+    if not err <= IK_MATCH_TOL:
+        raise InvalidInputError(
+            f"ik is not a solution of this grasp: its fingertips touch {err * 1e3:.3g} mm away "
+            "from the grasp's contacts; pass an IKSolution that solve_ik(hand, grasp) returned")
 
 
 @dataclass(frozen=True)
@@ -106,16 +128,18 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     tau_max : float, optional
         Joint torque limit (N m); defaults to ``hand.torque_limit``.
     """
+    if not isinstance(grasp, Grasp):
+        raise InvalidInputError(f"grasp must be a graspopt Grasp, got {type(grasp).__name__}")
     if (hand is None) != (ik is None):
         raise InvalidInputError("pass both hand= and ik= (an IKSolution) or neither")
     k = grasp.k
-    mu_v = grasp.mu if mu is None else np.broadcast_to(np.asarray(mu, float), (k,)).copy()
+    mu_v = grasp.mu if mu is None else as_per_contact("mu (friction coefficient)", mu, k, 0.0)
     if grasp.model == "frictionless":
         mu_v = np.zeros(k)
-    if np.any(mu_v < 0) or not np.all(np.isfinite(mu_v)):
-        raise InvalidInputError(f"mu must be finite and >= 0, got {mu_v}")
-    fmax = np.inf if f_max is None else float(f_max)
-    if not (0 <= f_min < fmax):
+    f_min = as_scalar("f_min", f_min, low=0.0, unit="N")
+    fmax = np.inf if f_max is None else as_scalar("f_max", f_max, low=0.0, allow_inf=True,
+                                                  unit="N")
+    if not f_min < fmax:
         raise InvalidInputError(f"need 0 <= f_min < f_max, got f_min={f_min}, f_max={f_max}")
     n, t = grasp.normals, grasp.tangents
     F = np.stack([n, t], axis=-1)  # (k, 2, 2): columns n, t
@@ -131,7 +155,9 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     if hand is not None:
         if k != 3 or len(ik.labeling) != 3:
             raise InvalidInputError("a hand configuration needs a three-contact grasp")
-        tmax = hand.torque_limit if tau_max is None else float(tau_max)
+        check_ik_matches(hand, grasp, ik)
+        tmax = hand.torque_limit if tau_max is None else as_scalar(
+            "tau_max", tau_max, low=0.0, allow_inf=True, unit="N m")
         R = ik.rotation
         J = hand.jacobians(ik.theta, ik.alpha)  # (3, 2) palm frame
         T = np.zeros((3, 2 * k))
