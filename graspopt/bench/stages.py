@@ -123,7 +123,8 @@ def _stage_forces(p, ctx, solvers):
             ok = d.feasible == ref.feasible and (not d.feasible or abs(d.objective - ref.objective)
                                                  <= 1e-6 * (1 + abs(ref.objective)))
             res = d.solver_result.primal_residual() if d.solver_result is not None else np.nan
-            rows.append(_row(p, "forces", method, s, dt, d.status, d.objective, res, bool(ok)))
+            rows.append(_row(p, "forces", method, s, dt, d.status.value, d.objective, res,
+                             bool(ok)))
         if method == "lp":
             ctx["lp_feasible"] = ref.feasible
     (d, dt) = _timed(lambda: go.distribute_forces(g, WEIGHT, method="thesis", f_max=45.9))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_array
 from ..errors import InvalidInputError
 
 __all__ = ["contact_frames", "pyramid_edges", "grasp_matrix_3d", "wrench_generators_3d",
@@ -54,16 +55,21 @@ def _moment(r: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 def grasp_matrix_3d(points: object, normals: object, model: str = "point_friction",
-                    origin: object = (0.0, 0.0, 0.0)) -> np.ndarray:
+                    origin: object = (0.0, 0.0, 0.0), frames: object = None) -> np.ndarray:
     """The 3-D grasp matrix, shape (6, c d): contact-frame components to the wrench.
 
     ``d`` is 1 (frictionless: ``f_n``), 3 (``f_n, f_1, f_2``) or 4 (soft
-    finger: also the torsional moment ``m_n``).
+    finger: also the torsional moment ``m_n``). ``frames`` (c, 3, 3), rows
+    ``(n, t1, t2)``, replaces :func:`contact_frames` (for example the exact
+    frames ``(n, rot90(n), z)`` of in-plane normals).
     """
     if model not in MODELS_3D:
         raise InvalidInputError(f"unknown model {model!r}; choose one of {sorted(MODELS_3D)}")
-    p = np.asarray(points, dtype=float)
-    F = contact_frames(normals)
+    p = as_array("points", points, (None, 3))
+    if frames is None:
+        F = contact_frames(normals)
+    else:
+        F = as_array("frames", frames, (p.shape[0], 3, 3))
     r = p - np.asarray(origin, dtype=float)
     cols = []
     for i in range(p.shape[0]):

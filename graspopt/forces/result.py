@@ -1,4 +1,4 @@
-"""The result of every force-distribution method."""
+"""The result of every force-distribution method, planar and 3-D."""
 
 from __future__ import annotations
 
@@ -6,7 +6,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["ForceDistribution"]
+from ..solvers import Status
+
+__all__ = ["ForceDistribution", "SpatialDistribution"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -18,18 +20,20 @@ class ForceDistribution:
     feasible : bool
         Whether forces exist within every limit (for ``"thesis"``: whether
         its M iteration found such forces).
-    status : str
-        ``"optimal"``, ``"infeasible"``, ``"unbounded"`` (a formulation
-        with no finite optimum: no limit binds, say which in ``message``),
-        ``"failed"`` (thesis: no M works) or the solver's status.
-    forces : ndarray, shape (k, 2) or None
-        Cartesian force each finger applies to the object (N, object frame).
+    status : Status
+        ``OPTIMAL``; ``INFEASIBLE``; ``UNBOUNDED`` (a formulation with no
+        finite optimum: no limit binds, ``message`` says which to add);
+        ``NOT_SOLVED`` (thesis: no M works); or the solver's status.
+    forces : ndarray, shape (k, 2) or (k, 3), or None
+        Cartesian force each finger applies to the object (N, object frame);
+        three components in the locally prismatic 3-D analysis (``dim == 6``).
     torques : ndarray, shape (3,) or None
         Joint torques (N m, finger order), with a hand configuration.
     normal, tangential : ndarray, shape (k,) or None
-        Components along the inward normal and the tangent ``rot90(n)`` (N).
+        Components along the inward normal and the in-plane tangent ``rot90(n)`` (N).
     cone_margin : ndarray, shape (k,) or None
-        ``mu f_n - |f_t|`` (N): >= 0 inside the friction cone.
+        ``mu f_n - |f_t|`` (N; 3-D: ``mu f_n - |(f_t, f_z[, m_n / rho])|``):
+        >= 0 inside the friction cone.
     angle : ndarray, shape (k,) or None
         Angle of each force to its normal (rad), to compare with ``atan(mu)``.
     torque_margin : ndarray, shape (3,) or None
@@ -41,10 +45,15 @@ class ForceDistribution:
         Why, when not feasible or not optimal (limiting contact or joint).
     solver_result : object
         The solver's result, or the thesis's iteration record.
+    info : dict
+    torsion : ndarray, shape (k,) or None
+        Soft fingers' torsional moments about the normals (N m).
+    dim : {3, 6}
+        Dimension of the wrench balanced.
     """
 
     feasible: bool
-    status: str
+    status: Status
     forces: np.ndarray | None
     torques: np.ndarray | None
     normal: np.ndarray | None
@@ -57,6 +66,8 @@ class ForceDistribution:
     message: str = ""
     solver_result: object = None
     info: dict = field(default_factory=dict)
+    torsion: np.ndarray | None = None
+    dim: int = 3
 
     @property
     def squeeze(self) -> float:
@@ -69,20 +80,31 @@ class ForceDistribution:
         return float(np.max(np.abs(self.torques))) if self.torques is not None else float("nan")
 
 
+#: The 3-D analysis returns the same type (the name of wave 1 kept for imports).
+SpatialDistribution = ForceDistribution
+
+
 def describe(model, x, feasible, status, objective, method, message="", solver_result=None,
-             info=None) -> ForceDistribution:
-    """Fill a :class:`ForceDistribution` from components ``x`` (2k,) or None."""
+             info=None, dim=3, parts=None) -> ForceDistribution:
+    """Fill a :class:`ForceDistribution` from planar components ``x`` (2k,) or None.
+
+    ``parts`` (from the 3-D reader) overrides the Cartesian forces, the
+    tangential magnitudes of the cone margins and the torsions.
+    """
     if x is None:
         return ForceDistribution(feasible, status, None, None, None, None, None, None, None,
-                                 objective, method, message, solver_result, dict(info or {}))
+                                 objective, method, message, solver_result, dict(info or {}),
+                                 None, dim)
     x = np.asarray(x, dtype=float)
     c = x.reshape(model.k, 2)
     fn, ft = c[:, 0], c[:, 1]
-    forces = model.forces(x)
-    tau = model.torques(x)
     lim = model.limits
+    forces, tang, torsion = model.forces(x), np.abs(ft), None
+    if parts is not None:
+        forces, tang, torsion = parts["forces"], parts["tang"], parts["torsion"]
+    tau = model.torques(x)
     tm = None if tau is None else lim.tau_max - np.abs(tau)
-    ang = np.arctan2(np.abs(ft), fn)
-    return ForceDistribution(feasible, status, forces, tau, fn, ft, lim.mu * fn - np.abs(ft),
-                             ang, tm, objective, method, message, solver_result,
-                             dict(info or {}))
+    ang = np.arctan2(tang, fn)
+    return ForceDistribution(feasible, status, forces, tau, fn, ft, lim.mu * fn - tang, ang, tm,
+                             objective, method, message, solver_result, dict(info or {}),
+                             torsion, dim)

@@ -18,7 +18,8 @@ from ..contacts import Grasp
 from ..hand import MDH, IKSolution
 from ..solvers import Status, solve
 from .model import force_model
-from .optimal import _limiter, build_force_problem
+from .optimal import build_force_problem
+from .problem import MARGIN_TOL
 from .spatial import build_spatial_problem
 from .task import Task, planar, task_wrenches
 
@@ -61,22 +62,6 @@ class TaskCheck:
                 f"{self.limiting[w] or 'nothing binding'}")
 
 
-def _spatial_limiter(rows, res, k, d) -> str:
-    if res.z is None:
-        return ""
-    names = []
-    zeq = 6
-    z = res.z[zeq:]
-    a, b = rows.get("torque", (0, 0))
-    if b > a and z[a:b].max(initial=0) > 1e-9:
-        names.append(f"torque limit of joint {int(np.argmax(z[a:b])) % 3}")
-    soc_start = len(res.z) - zeq - d * k
-    heads = z[soc_start::d][:k]
-    if heads.size and heads.max() > 1e-9:
-        names.append(f"friction at contact {int(np.argmax(heads))}")
-    return ", ".join(names)
-
-
 def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution | None = None,
                solver: str | None = None, soft_finger: bool = False, **limits) -> TaskCheck:
     """Check every wrench of ``task`` on ``grasp``; see the module docstring.
@@ -88,25 +73,21 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
     W = task_wrenches(task)
     spatial = bool(np.any(np.abs(W[:, [2, 3, 4]]) > 1e-12)) or soft_finger
     margins, limiting = [], []
-    if not spatial:
-        model = force_model(grasp, hand, ik, **limits)
-        for w in planar(W):
-            fp = build_force_problem(model, w, "margin")
-            res = solve(fp.problem, solver=solver)
-            d = fp.read(res, w)
-            margins.append(d.objective if d.status != "unbounded" else np.inf)
-            limiting.append(_limiter(fp, res) if res.found else d.message)
-    else:
-        for w in W:
-            prob, model, d, rows = build_spatial_problem(grasp, w, hand, ik, soft_finger,
-                                                         objective="margin", **limits)
-            res = solve(prob, solver=solver)
-            if res.status is Status.INFEASIBLE or not res.found:
-                margins.append(-np.inf)
-                limiting.append(f"no solution ({res.status.value})")
-                continue
-            margins.append(float(res.x[-1]))
-            limiting.append(_spatial_limiter(rows, res, grasp.k, d))
+    model = force_model(grasp, hand, ik, **limits) if not spatial else None
+    for w in W:
+        if spatial:
+            fp = build_spatial_problem(grasp, w, hand, ik, soft_finger, objective="margin",
+                                       **limits)
+        else:
+            fp = build_force_problem(model, planar(w), "margin")
+        res = solve(fp.problem, solver=solver)
+        if spatial and not res.found:
+            margins.append(-np.inf)
+            limiting.append(f"no solution ({res.status.value})")
+            continue
+        d = fp.read(res)
+        margins.append(d.objective if d.status is not Status.UNBOUNDED else np.inf)
+        limiting.append(fp.limiter(res) if res.found else d.message)
     m = np.array(margins)
-    held = m >= -1e-9
+    held = m >= -MARGIN_TOL
     return TaskCheck(bool(held.all()), W, held, m, tuple(limiting), int(np.argmin(m)), spatial)

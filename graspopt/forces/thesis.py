@@ -26,7 +26,9 @@ import numpy as np
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, IKSolution
+from ..solvers import Status
 from .model import force_model
+from .problem import check_wrench
 from .result import ForceDistribution, describe
 
 __all__ = ["thesis_matrix", "thesis_solve_batch", "thesis_forces", "initial_squeeze"]
@@ -75,9 +77,7 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
                   M0: float | None = None, max_iter: int = 100, step: float = 1.25
                   ) -> ForceDistribution:
     """The thesis's 6x6 solve with its M iteration; see the module docstring."""
-    w = np.asarray(wrench, dtype=float)
-    if w.shape != (3,) or not np.all(np.isfinite(w)):
-        raise InvalidInputError(f"wrench must be 3 finite numbers, got {wrench!r}")
+    w = check_wrench(wrench, 3)
     model = force_model(grasp, hand, ik, mu=mu, f_min=f_min, f_max=f_max, tau_max=tau_max)
     lim = model.limits
     mu_min = float(lim.mu.min())
@@ -85,7 +85,7 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
         raise InvalidInputError("the thesis's solve needs friction (mu > 0)")
     A = thesis_matrix(grasp)
     if abs(np.linalg.det(A)) < 1e-12 * np.abs(A).max() ** 6:
-        return describe(model, None, False, "failed", float("nan"), "thesis",
+        return describe(model, None, False, Status.NOT_SOLVED, float("nan"), "thesis",
                         "the 6x6 system is singular for this grasp")
     M = initial_squeeze(grasp, w, mu_min) if M0 is None else float(M0)
     M = max(M, 3 * lim.f_min + 1e-9)
@@ -103,7 +103,7 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
         cone = bool(np.any(np.abs(ft) > lim.mu * fn)) or bool(np.any(fn <= lim.f_min))
         history.append((M, over_t or over_f, cone))
         if not (over_t or over_f or cone):
-            return describe(model, x, True, "optimal", M, "thesis", f"M = {M:.4g} N",
+            return describe(model, x, True, Status.OPTIMAL, M, "thesis", f"M = {M:.4g} N",
                             history, {"M": M, "iterations": len(history)})
         if (over_t or over_f) and cone:
             why = "a force leaves its friction cone while a joint torque or force limit is "
@@ -118,5 +118,5 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
         M = M * step if direction > 0 else M / step
     else:
         why = f"no admissible M within {max_iter} steps"
-    return describe(model, x, False, "failed", M, "thesis", why, history,
+    return describe(model, x, False, Status.NOT_SOLVED, M, "thesis", why, history,
                     {"M": M, "iterations": len(history)})

@@ -12,6 +12,7 @@ result type with ``@encode.register``.
 from __future__ import annotations
 
 import dataclasses
+import enum
 from functools import singledispatch
 
 import numpy as np
@@ -35,6 +36,8 @@ def encode(x: object) -> object:
         return [encode(v) for v in x]
     if isinstance(x, np.ndarray):
         return encode(x.tolist())
+    if isinstance(x, enum.Enum):
+        return encode(x.value)
     if isinstance(x, (bool, np.bool_)):
         return bool(x)
     if isinstance(x, (np.integer,)):
@@ -73,9 +76,9 @@ def _ik(s: IKSolution) -> dict:
 
 @encode.register
 def _forces(d: ForceDistribution) -> dict:
-    return encode({"method": d.method, "feasible": d.feasible, "status": str(d.status),
+    return encode({"method": d.method, "feasible": d.feasible, "status": d.status,
                    "message": d.message, "forces": d.forces, "torques": d.torques,
-                   "normal": d.normal, "tangential": d.tangential,
+                   "normal": d.normal, "tangential": d.tangential, "torsion": d.torsion,
                    "cone_margin": d.cone_margin, "objective": d.objective,
                    "squeeze": d.squeeze, "peak_torque": d.peak_torque})
 

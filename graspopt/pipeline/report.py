@@ -9,8 +9,7 @@ import numpy as np
 
 from ..closure import ClosureResult
 from ..contacts import Grasp
-from ..forces import planar, task_wrenches
-from ..forces.spatial import SpatialDistribution
+from ..forces import ForceDistribution, planar, task_wrenches
 from ..mic import InscribedCircle
 from .encode import encode
 from .stages import Context, State
@@ -100,13 +99,9 @@ class GraspReport:
         return "\n".join(lines)
 
 
-def _forces_part(ctx: Context, d) -> dict:
+def _forces_part(ctx: Context, d: ForceDistribution) -> dict:
     w = task_wrenches(ctx.task)[0]
-    if isinstance(d, SpatialDistribution):  # 3-D (locally prismatic) distribution
-        return encode({"method": "socp (3-D, locally prismatic)", "wrench": w,
-                       "forces": d.forces, "torques": d.torques, "cone_margin": d.cone_margin,
-                       "squeeze": d.objective, "peak_torque": float(np.max(np.abs(d.torques)))})
-    return {**encode(d), "wrench": encode(planar(w))}
+    return {**encode(d), "wrench": encode(w if d.dim == 6 else planar(w))}
 
 
 def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,

@@ -17,6 +17,7 @@ from graspopt.forces import (
     thesis_matrix,
     thesis_solve_batch,
 )
+from graspopt.solvers import Status
 
 from ..conftest import library
 
@@ -114,7 +115,7 @@ def test_backends_agree(method):
 def test_infeasible_is_a_result():
     g, ik = _configured("triangle_345")
     d = go.distribute_forces(g, [0, -500.0, 0], hand=H, ik=ik, method="lp")
-    assert not d.feasible and d.status == "infeasible" and d.forces is None
+    assert not d.feasible and d.status is Status.INFEASIBLE and d.forces is None
     m = go.distribute_forces(g, [0, -500.0, 0], hand=H, ik=ik, method="margin")
     assert not m.feasible and m.objective < 0 and "limited by" in m.message
 
@@ -122,7 +123,7 @@ def test_infeasible_is_a_result():
 def test_unbounded_margin_is_reported():
     g = circle_grasp()  # no hand, no f_max: the squeeze can grow for ever
     d = go.distribute_forces(g, [0, -1.0, 0], method="margin")
-    assert d.status == "unbounded" and not d.feasible and d.forces is None
+    assert d.status is Status.UNBOUNDED and not d.feasible and d.forces is None
 
 
 def test_optimum_never_worse_than_the_thesis():

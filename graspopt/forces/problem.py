@@ -1,0 +1,292 @@
+"""One force problem: planar or locally prismatic 3-D, named constraint blocks, one reader.
+
+A :class:`ForceProblem` is fixed by three choices:
+
+- ``dim``: 3 (planar wrenches ``(fx, fy, mz)``; per contact ``(f_n, f_t)``)
+  or 6 (locally prismatic, thesis section 4.2: wrenches ``(f, m)``; per
+  contact ``(f_n, f_t, f_z)`` and, for a soft finger, the torsion ``m_n``);
+- ``contact``: ``"point_friction"`` or ``"soft_finger"`` (6-D only), with the
+  friction cone as its two exact planar edges (``cone="edges"``, linear) or
+  as second-order cones (``cone="soc"``, the only form in 6-D);
+- ``objective``: ``"norm"`` (``min sum |f|^2``), ``"squeeze"`` (``min sum
+  f_n``) or ``"margin"`` (``max s`` with ``|f_t| + s <= mu f_n`` and
+  ``|tau| + s l_f <= tau_max``).
+
+The constraints are named blocks of the :class:`~graspopt.solvers.ConicProblem`:
+``"equilibrium"`` (``G x = -w``), ``"friction"`` (edges or cones),
+``"fmin"``, ``"fmax"``, ``"torque"`` and, for the 6-D margin, ``"margin_cap"``.
+Re-solving with a new wrench, reading forces and naming the limiting
+contact or joint all look rows up by these names, never by offsets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_array
+from ..contacts import grasp_matrix_3d
+from ..errors import InvalidInputError, SolverError
+from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepare
+from .model import ForceModel
+from .result import ForceDistribution, describe
+
+__all__ = ["ForceProblem", "build", "check_wrench", "FORMULATIONS", "DUAL_TOL", "MARGIN_TOL",
+           "MARGIN_CAP"]
+
+#: The planar methods as (objective, cone form).
+FORMULATIONS = {"qp": ("norm", "edges"), "lp": ("squeeze", "edges"),
+                "socp": ("squeeze", "soc"), "margin": ("margin", "edges")}
+#: A multiplier counts as binding above this fraction of the largest (or of 1).
+DUAL_TOL = 1e-9
+#: A margin above ``-MARGIN_TOL`` (N) means the wrench is held.
+MARGIN_TOL = 1e-9
+#: Upper bound on the 6-D margin (N) when no ``f_max`` bounds it.
+MARGIN_CAP = 1e3
+
+
+@dataclass(frozen=True, eq=False)
+class ForceProblem:
+    """A built force formulation: the conic problem and how to read it.
+
+    Attributes
+    ----------
+    problem : ConicProblem
+        With named blocks (see the module docstring), built for one wrench.
+    model : ForceModel
+    method : str
+        ``"qp"``, ``"lp"``, ``"socp"``, ``"margin"`` (planar) or
+        ``"socp (3-D, locally prismatic)"``, ``"margin (3-D, locally prismatic)"``.
+    dim : {3, 6}
+        Wrench dimension.
+    contact : {"point_friction", "soft_finger"}
+    objective : {"norm", "squeeze", "margin"}
+    cone : {"edges", "soc"}
+    d : int
+        Force components per contact (2, 3 or 4).
+    torsion_radius : float
+        Soft finger torsion length (m).
+    """
+
+    problem: ConicProblem
+    model: ForceModel
+    method: str
+    dim: int = 3
+    contact: str = "point_friction"
+    objective: str = "norm"
+    cone: str = "edges"
+    d: int = 2
+    torsion_radius: float = 0.005
+
+    @property
+    def rows(self) -> dict[str, tuple[int, int]]:
+        """Row ranges of the inequality and cone blocks, counted from the first row after
+        the equilibrium (wave 1's layout), by name."""
+        z0 = self.problem.rows("equilibrium").stop
+        return {b.name: (b.start - z0, b.stop - z0) for b in self.problem.blocks
+                if b.name != "equilibrium"}
+
+    def check_wrench(self, wrench: object) -> np.ndarray:
+        """``wrench`` as a finite array of this problem's dimension."""
+        return check_wrench(wrench, self.dim)
+
+    def rhs(self, wrench: object) -> np.ndarray:
+        """The right-hand side ``b`` for another wrench."""
+        b = self.problem.b.copy()
+        b[self.problem.rows("equilibrium")] = -self.check_wrench(wrench)
+        return b
+
+    def prepare(self, solver: str | None = None, **settings) -> PreparedProblem:
+        """Hand the problem to a backend for repeated solves (``.solve(b=self.rhs(w))``)."""
+        return prepare(self.problem, solver=solver, **settings)
+
+    def read(self, res: SolverResult, wrench: object = None) -> ForceDistribution:
+        """Interpret a solver result as a :class:`ForceDistribution`."""
+        return _read(self, res)
+
+    def limiter(self, res: SolverResult) -> str:
+        """The binding constraints at the optimum, named (contact or joint)."""
+        if res.z is None:
+            return ""
+        return _limiter_cones(self, res) if self.dim == 6 else _limiter_edges(self, res)
+
+
+def check_wrench(wrench: object, dim: int = 3, name: str = "wrench") -> np.ndarray:
+    """A planar ``(fx, fy, mz)`` (``dim=3``) or spatial (``dim=6``) wrench, finite (N, N m)."""
+    what = "(fx, fy, mz)" if dim == 3 else "(fx, fy, fz, mx, my, mz)"
+    return as_array(f"{name} {what}", wrench, (dim,))
+
+
+def _named(name: str, j: int, k: int) -> str:
+    return {"friction": f"friction at contact {j % k}", "torque": f"torque limit of joint {j % 3}",
+            "fmax": f"normal force limit at contact {j}",
+            "fmin": f"minimum normal force at contact {j}"}.get(name, "")
+
+
+def _limiter_edges(fp: ForceProblem, res: SolverResult) -> str:
+    """The (up to three) linear constraints with the largest multipliers."""
+    p = fp.problem
+    names = [b.name for b in p.blocks if b.kind == "ineq"]
+    z = np.concatenate([p.dual(res, n) for n in names] + [
+        p.dual(res, b.name) for b in p.blocks if b.kind == "soc"])
+    owner = [(n, j) for n in names for j in range(p.rows(n).stop - p.rows(n).start)]
+    out: list[str] = []
+    for i in np.argsort(-z)[:3]:
+        if z[i] <= DUAL_TOL * max(1.0, z.max()):
+            break
+        if i < len(owner):
+            label = _named(owner[i][0], owner[i][1], fp.model.k)
+            if label and label not in out:
+                out.append(label)
+    return ", ".join(out)
+
+
+def _limiter_cones(fp: ForceProblem, res: SolverResult) -> str:
+    """The most loaded joint torque limit and friction cone."""
+    p, names = fp.problem, []
+    if "torque" in p.block_names:
+        zt = p.dual(res, "torque")
+        if zt.max(initial=0) > DUAL_TOL:
+            names.append(_named("torque", int(np.argmax(zt)), fp.model.k))
+    heads = p.dual(res, "friction")[:: fp.d]
+    if heads.size and heads.max() > DUAL_TOL:
+        names.append(_named("friction", int(np.argmax(heads)), fp.model.k))
+    return ", ".join(names)
+
+
+def _equilibrium(model: ForceModel, dim: int, contact: str, nx: int) -> np.ndarray:
+    g = model.grasp
+    if dim == 3:
+        G = model.G
+    else:  # the 3-D contact frames of in-plane normals are (n, rot90(n), z)
+        z = np.zeros(g.k)
+        frames = np.stack([np.c_[g.normals, z], np.c_[g.tangents, z],
+                           np.tile([0.0, 0.0, 1.0], (g.k, 1))], axis=1)
+        G = grasp_matrix_3d(np.c_[g.points, z], frames[:, 0], contact, frames=frames)
+    return np.c_[G, np.zeros((dim, nx - G.shape[1]))]
+
+
+def _cones(model: ForceModel, d: int, nx: int, margin: bool, torsion_radius: float) -> list:
+    """One second-order cone per contact: ``(mu f_n [- s], f_t[, f_z[, m_n / rho]])``."""
+    out = []
+    for j in range(model.k):
+        A = np.zeros((d, nx))
+        A[0, d * j] = -model.limits.mu[j]
+        for c in range(1, d):
+            A[c, d * j + c] = -1.0
+        if d == 4:
+            A[3, d * j + 3] = -1.0 / torsion_radius
+        if margin:
+            A[0, -1] = 1.0
+        out.append((A, np.zeros(d)))
+    return out
+
+
+def _inequalities(model: ForceModel, d: int, nx: int, margin: bool, edges: bool,
+                  spatial: bool) -> dict:
+    k, lim = model.k, model.limits
+    sel = np.eye(nx)[: d * k]
+    fn, ft = sel[0::d], sel[1::d]
+    blocks = {}
+    if edges:
+        M = np.vstack([ft - lim.mu[:, None] * fn, -ft - lim.mu[:, None] * fn])
+        if margin:
+            M[:, -1] = 1.0
+        blocks["friction"] = (M, np.zeros(2 * k))
+    blocks["fmin"] = (-fn, np.full(k, -lim.f_min))
+    if np.isfinite(lim.f_max):
+        blocks["fmax"] = (fn, np.full(k, lim.f_max))
+    if model.T is not None:
+        T = np.zeros((3, nx))
+        T[:, 0 : d * k : d] = model.T[:, 0::2]
+        T[:, 1 : d * k : d] = model.T[:, 1::2]
+        M = np.vstack([T, -T])
+        if margin:
+            M[:, -1] = model.hand.crank_length
+        blocks["torque"] = (M, np.full(6, lim.tau_max))
+    if margin and spatial:  # keep the margin bounded: at most the largest normal force bound
+        cap = np.zeros((1, nx))
+        cap[0, -1] = 1.0
+        blocks["margin_cap"] = (cap, [MARGIN_CAP if not np.isfinite(lim.f_max) else lim.f_max])
+    return blocks
+
+
+def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point_friction",
+          objective: str = "norm", cone: str = "edges", torsion_radius: float = 0.005,
+          method: str | None = None) -> ForceProblem:
+    """The force problem of ``model`` for ``wrench`` (N, N m); see the module docstring."""
+    if dim not in (3, 6):
+        raise InvalidInputError(f"dim must be 3 (planar) or 6 (locally prismatic), got {dim}")
+    if objective not in ("norm", "squeeze", "margin"):
+        raise InvalidInputError(f"objective must be 'norm', 'squeeze' or 'margin', got "
+                                f"{objective!r}")
+    if contact not in ("point_friction", "soft_finger") or (contact == "soft_finger"
+                                                             and dim == 3):
+        raise InvalidInputError(f"contact must be 'point_friction' (or 'soft_finger' in 3-D), "
+                                f"got {contact!r}")
+    if dim == 6 and cone != "soc":
+        raise InvalidInputError("the 3-D friction cones are second-order cones: cone='soc'")
+    d = 2 if dim == 3 else (4 if contact == "soft_finger" else 3)
+    margin = objective == "margin"
+    nx = d * model.k + int(margin)
+    q = np.zeros(nx)
+    P = 2.0 * np.eye(nx) if objective == "norm" else None
+    if margin:
+        q[-1] = -1.0
+    elif objective == "squeeze":
+        q[0 : d * model.k : d] = 1.0
+    w = check_wrench(wrench, dim)
+    soc = {"friction": _cones(model, d, nx, margin, torsion_radius)} if cone == "soc" else {}
+    prob = ConicProblem.from_blocks(
+        q, P=P, eq={"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
+        ineq=_inequalities(model, d, nx, margin, cone == "edges", dim == 6), soc=soc,
+        name=f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
+    return ForceProblem(prob, model, method or objective, dim, contact, objective, cone, d,
+                        torsion_radius)
+
+
+def _components(fp: ForceProblem, x: np.ndarray) -> dict:
+    """Forces, torques and cone margins from the solution ``x``."""
+    k, d, lim = fp.model.k, fp.d, fp.model.limits
+    c = x[: d * k].reshape(k, d)
+    planar_x = c[:, :2].reshape(-1)
+    forces = fp.model.forces(planar_x)
+    torsion = None
+    if d >= 3:
+        forces = np.c_[forces, c[:, 2]]
+    tang = np.abs(c[:, 1])
+    if d == 3:
+        tang = np.linalg.norm(c[:, 1:], axis=1)
+    elif d == 4:
+        torsion = c[:, 3]
+        tang = np.linalg.norm(np.c_[c[:, 1:3], c[:, 3] / fp.torsion_radius], axis=1)
+    return {"x": planar_x, "forces": forces, "torsion": torsion, "tang": tang,
+            "cone_margin": lim.mu * c[:, 0] - tang}
+
+
+def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
+    model, method = fp.model, fp.method
+    if res.status is Status.INFEASIBLE or (res.status is Status.NOT_SOLVED
+                                           and fp.objective != "margin"):
+        return describe(model, None, False, Status.INFEASIBLE, float("nan"), method,
+                        "no contact forces hold this wrench within the limits", res,
+                        dim=fp.dim)
+    if res.status is Status.UNBOUNDED:
+        return describe(model, None, False, Status.UNBOUNDED, float("nan"), method,
+                        "no limit bounds the margin: the squeeze can grow without loading any "
+                        "joint (add f_max or a hand configuration)", res, dim=fp.dim)
+    if not res.found:
+        raise SolverError(f"{res.solver} returned {res.status.value} ({res.native_status}) on "
+                          f"the {method} force problem; try another solver", problem=fp.problem,
+                          result=res)
+    parts = _components(fp, np.asarray(res.x, dtype=float))
+    status = Status.OPTIMAL if res.optimal else res.status
+    feasible, msg, obj = True, "", res.objective
+    if fp.objective == "margin":
+        obj = float(res.x[-1])
+        feasible = obj >= -MARGIN_TOL
+        msg = f"limited by {fp.limiter(res)}" if feasible else (
+            f"short by {-obj:.3g} N; limited by {fp.limiter(res)}")
+    return describe(model, parts["x"], feasible, status, obj, method, msg, res, dim=fp.dim,
+                    parts=parts)
