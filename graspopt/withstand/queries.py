@@ -11,58 +11,56 @@ largest ``s >= 0`` with ``s d`` withstood,
     \\max_{x, s} s \\quad \\text{s.t.} \\quad G x + s d = 0,
     \\quad x \\in \\text{limits}, \\quad s \\ge 0,
 
-``inf`` where unbounded. For millions of wrenches, build the set once
-(:class:`graspopt.withstand.WrenchSet`).
+``inf`` where unbounded. For many wrenches ``withstands`` builds the set
+once (:class:`graspopt.withstand.WrenchSet`) and asks the LP only about the
+wrenches on its boundary.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_array
 from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..forces import build_force_problem, force_model
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, backend_info, default_solver, prepare
 
-__all__ = ["withstands", "max_wrench_scale", "build_scale_problem"]
+__all__ = ["withstands", "max_wrench_scale", "build_scale_problem", "SET_ROUTE_MIN",
+           "BOUNDARY_BAND"]
+
+
+#: From this many wrenches on, ``withstands(method="auto")`` builds the wrench set once.
+SET_ROUTE_MIN = 256
+#: Wrenches within this margin (scaled units, relative to the set's size) of the set's
+#: boundary are decided by their LP, so the routed answers equal the per-wrench ones.
+BOUNDARY_BAND = 1e-6
 
 
 def _wrenches(w: object, name: str = "wrenches") -> np.ndarray:
-    a = np.asarray(w, dtype=float)
-    if a.ndim == 1:
-        a = a[None]
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise InvalidInputError(f"{name} must have shape (m, 3) = (fx, fy, mz), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise InvalidInputError(f"{name} contain NaN or inf")
-    return a
+    return as_array(f"{name} (fx, fy, mz)", w, (None, 3), allow_vector=True)
 
 
-def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
-               ik: IKSolution | None = None, solver: str | None = None, **limits) -> np.ndarray:
-    """Whether each external wrench (m, 3) is withstood, shape (m,) bool.
+def _directions(d: object) -> np.ndarray:
+    D = _wrenches(d, "directions")
+    zero = ~np.any(D != 0, axis=1)
+    if zero.any():
+        raise InvalidInputError(f"directions must be nonzero; rows {np.flatnonzero(zero)[:5]} "
+                                "are zero (a scale along no direction is undefined)")
+    return D
 
-    Parameters
-    ----------
-    grasp : Grasp
-    wrenches : array_like, shape (m, 3) or (3,)
-        External wrenches on the object (N, N, N m) about the object origin.
-    hand, ik : optional
-        Hand configuration whose joint torque limits apply.
-    solver : str, optional
-        LP backend; default clarabel.
-    **limits
-        ``mu``, ``f_min``, ``f_max``, ``tau_max`` (see :func:`graspopt.forces.force_model`).
-    """
-    W = _wrenches(wrenches)
-    model = force_model(grasp, hand, ik, **limits)
+
+def _per_wrench(model, W: np.ndarray, solver: str | None) -> np.ndarray:
+    """One prepared feasibility problem re-solved per wrench."""
+    out = np.zeros(len(W), dtype=bool)
+    if not len(W):
+        return out
     # feasibility through the strongly convex minimum-norm QP where the backend takes QPs:
     # first-order methods (osqp) converge on it, and crawl on the LP
     kind = "qp" if "qp" in backend_info(solver or default_solver("qp")).kinds else "lp"
     fp = build_force_problem(model, W[0], kind)
     prep = prepare(fp.problem, solver=solver)
-    out = np.zeros(len(W), dtype=bool)
     for i, w in enumerate(W):
         r = prep.solve(b=fp.rhs(w))
         if r.status is Status.INFEASIBLE or r.status is Status.NOT_SOLVED:
@@ -74,20 +72,77 @@ def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
     return out
 
 
+def _through_set(grasp, model, W, hand, ik, solver, limits) -> np.ndarray | None:
+    """Answers from the wrench set, the LP deciding the boundary band; None if no set."""
+    from .wrench_set import wrench_set
+
+    try:
+        S = wrench_set(grasp, hand=hand, ik=ik, **limits)
+    except InvalidInputError:  # unbounded, flat or too many vertices: no set to route through
+        return None
+    m = S.margin(W)
+    band = BOUNDARY_BAND * (1.0 + (np.abs(S.offsets).max() if len(S.offsets) else 0.0))
+    out = m > band
+    near = np.abs(m) <= band
+    out[near] = _per_wrench(model, W[near], solver)
+    return out
+
+
+def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
+               ik: IKSolution | None = None, solver: str | None = None, method: str = "auto",
+               **limits) -> np.ndarray:
+    """Whether each external wrench (m, 3) is withstood, shape (m,) bool.
+
+    Parameters
+    ----------
+    grasp : Grasp
+    wrenches : array_like, shape (m, 3) or (3,)
+        External wrenches on the object (N, N, N m) about the object origin.
+    hand, ik : optional
+        Hand configuration whose joint torque limits apply.
+    solver : str, optional
+        LP backend; default clarabel.
+    method : {"auto", "lp", "set"}
+        ``"lp"``: one prepared problem re-solved per wrench. ``"set"``: the
+        exact wrench set built once, the wrenches within ``BOUNDARY_BAND`` of
+        its boundary decided by their LP (the same answers). ``"auto"``: the
+        set from :data:`SET_ROUTE_MIN` wrenches on, when the set can be
+        built (bounded, few enough vertices), else the LPs.
+    **limits
+        ``mu``, ``f_min``, ``f_max``, ``tau_max`` (see :func:`graspopt.forces.force_model`).
+    """
+    if method not in ("auto", "lp", "set"):
+        raise InvalidInputError(f"method must be 'auto', 'lp' or 'set', got {method!r}")
+    W = _wrenches(wrenches)
+    model = force_model(grasp, hand, ik, **limits)
+    if method == "set" or (method == "auto" and len(W) >= SET_ROUTE_MIN):
+        out = _through_set(grasp, model, W, hand, ik, solver, limits)
+        if out is not None:
+            return out
+        if method == "set":
+            raise InvalidInputError("this grasp's wrench set cannot be built (unbounded, flat "
+                                    "or too many vertices); use method='lp'")
+    return _per_wrench(model, W, solver)
+
+
 def build_scale_problem(model, direction: object) -> ConicProblem:
-    """The LP of :func:`max_wrench_scale` for one direction; variables ``(x, s)``."""
-    d = np.asarray(direction, dtype=float)
+    """The LP of :func:`max_wrench_scale` for one direction; variables ``(x, s)``.
+
+    Blocks: ``"equilibrium"`` (``G x + s d = 0``), the force problem's
+    inequality blocks (friction, normal-force and torque limits) and
+    ``"scale"`` (``s >= 0``).
+    """
+    d = as_array("direction (fx, fy, mz)", direction, (3,))
     base = build_force_problem(model, np.zeros(3), "lp").problem
-    A = base.A.toarray()
-    n = base.n
-    A = np.c_[A, np.zeros(A.shape[0])]
-    A[:3, -1] = d  # G x + s d = 0
-    G2 = np.r_[np.zeros(n), -1.0]  # -s <= 0
-    c = base.cones
-    q = np.r_[np.zeros(n), -1.0]
-    return ConicProblem.from_blocks(
-        q, eq=(A[: c.zero], base.b[: c.zero] * 0),
-        ineq=(np.vstack([A[c.zero:], G2]), np.r_[base.b[c.zero:], 0.0]), name="max_scale")
+    A = np.c_[base.dense_A(), np.zeros(base.m)]
+    eq = base.rows("equilibrium")
+    A[eq, -1] = d  # G x + s d = 0
+    ineq = {blk.name: (A[blk.rows], base.b[blk.rows]) for blk in base.blocks
+            if blk.kind == "ineq"}
+    ineq["scale"] = (np.r_[np.zeros(base.n), -1.0][None], [0.0])  # -s <= 0
+    q = np.r_[np.zeros(base.n), -1.0]
+    return ConicProblem.from_blocks(q, eq={"equilibrium": (A[eq], np.zeros(3))}, ineq=ineq,
+                                    name="max_scale")
 
 
 def max_wrench_scale(grasp: Grasp, directions: object, hand: MDH | None = None,
@@ -95,7 +150,7 @@ def max_wrench_scale(grasp: Grasp, directions: object, hand: MDH | None = None,
                      **limits) -> np.ndarray:
     """Largest ``s >= 0`` with ``s * direction`` withstood, per direction, shape (m,);
     ``inf`` where unbounded (the grasp withstands that direction at any magnitude)."""
-    D = _wrenches(directions, "directions")
+    D = _directions(directions)
     model = force_model(grasp, hand, ik, **limits)
     out = np.empty(len(D))
     for i, d in enumerate(D):

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from .._validate import as_array, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..forces import build_force_problem, force_model
@@ -64,10 +65,11 @@ class WrenchSet:
     empty: bool = False
     info: dict = field(default_factory=dict)
 
-    def _scaled(self, w: object) -> np.ndarray:
-        a = np.asarray(w, dtype=float)
-        if a.shape[-1] != 3:
-            raise InvalidInputError(f"wrenches must have shape (..., 3), got {a.shape}")
+    def _scaled(self, w: object, name: str = "wrenches") -> np.ndarray:
+        a = as_array(f"{name} (fx, fy, mz)", w)
+        if a.ndim == 0 or a.shape[-1] != 3:
+            raise InvalidInputError(f"{name} must have shape (..., 3) = (fx, fy, mz), got "
+                                    f"{a.shape}")
         return a * np.array([1.0, 1.0, 1.0 / self.length])
 
     def margin(self, wrenches: object, chunk: int = 200_000) -> np.ndarray:
@@ -89,13 +91,17 @@ class WrenchSet:
 
     def contains(self, wrenches: object, tol: float = 0.0) -> np.ndarray:
         """Whether each wrench is withstood (``margin >= -tol``), shape (...)."""
+        tol = as_scalar("tol", tol, low=0.0)
         return self.margin(wrenches) >= -tol
 
     def max_scale(self, directions: object) -> np.ndarray:
         """Largest ``s >= 0`` with ``s d`` in the set, shape (...) (``inf`` if unbounded;
         0 when the origin itself is not inside)."""
-        ds = self._scaled(directions)
+        ds = self._scaled(directions, "directions")
         flat = ds.reshape(-1, 3)
+        if np.any(~np.any(flat != 0, axis=1)):
+            raise InvalidInputError("directions must be nonzero (a scale along no direction is "
+                                    "undefined)")
         if self.empty or np.any(self.offsets < 0):
             return np.zeros(flat.shape[0]).reshape(ds.shape[:-1])
         proj = flat @ self.normals.T  # (m, f)
@@ -157,6 +163,8 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
         ``mu``, ``f_min``, ``f_max`` (N), ``tau_max`` (N m).
     """
     model = force_model(grasp, hand, ik, **limits)
+    L = grasp.torque_scale if length is None else as_scalar(
+        "length", length, low=0.0, strict_low=True, unit="m")
     fp = build_force_problem(model, np.zeros(3), "lp")
     c = fp.problem.cones
     A = fp.problem.dense_A()[c.zero :]
@@ -170,14 +178,13 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
             "example through a joint axis); pass f_max (N) to bound the normal forces")
     if ray.status is Status.INFEASIBLE:
         return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
-                         length or grasp.torque_scale, empty=True)
+                         L, empty=True)
     ncomb = int(np.prod(range(A.shape[0] - n + 1, A.shape[0] + 1)) //
                 np.prod(range(1, n + 1)))
     if ncomb > MAX_COMBINATIONS:
         raise InvalidInputError(f"vertex enumeration would try {ncomb} active sets; use "
                                 "withstands() / max_wrench_scale() (one LP per wrench) instead")
     X = _vertices(A, b)
-    L = grasp.torque_scale if length is None else float(length)
     W = -(X @ model.G.T)  # external wrenches that these forces balance
     Ws = W * np.array([1.0, 1.0, 1.0 / L])
     try:

@@ -27,7 +27,7 @@ def test_set_equals_per_wrench_lp(name):
     rng = np.random.default_rng(sum(map(ord, name)))
     W = rng.uniform(-1, 1, (300, 3)) * [70, 70, 2.0]
     m = S.margin(W)
-    lp = go.withstands(g, W, hand=H, ik=ik, **lim)
+    lp = go.withstands(g, W, hand=H, ik=ik, method="lp", **lim)
     away = np.abs(m) > 1e-6
     np.testing.assert_array_equal(S.contains(W)[away], lp[away])
     assert 0.05 < lp.mean() < 0.95  # both answers are exercised
