@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 from ..geometry import Object2D
 
@@ -33,10 +34,7 @@ G0 = 9.81
 
 
 def _vec(v, n, name):
-    a = np.asarray(v, dtype=float)
-    if a.shape != (n,) or not np.all(np.isfinite(a)):
-        raise InvalidInputError(f"{name} must be {n} finite numbers, got {v!r}")
-    return a
+    return as_array(name, v, (n,))
 
 
 def prism_inertia(obj: Object2D, thickness: float, mass: float) -> np.ndarray:
@@ -102,9 +100,9 @@ class Task:
     info: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.mass) and self.mass >= 0):
-            raise InvalidInputError(f"mass must be >= 0 (kg), got {self.mass!r}")
-        com = np.asarray(self.com, dtype=float)
+        object.__setattr__(self, "mass", as_scalar("mass", self.mass, low=0.0, unit="kg"))
+        object.__setattr__(self, "g", as_scalar("g", self.g, low=0.0, unit="m/s^2"))
+        com = as_array("com", self.com)
         if com.shape == (2,):
             com = np.r_[com, 0.0]
         object.__setattr__(self, "com", _vec(com, 3, "com"))
@@ -115,14 +113,14 @@ class Task:
         object.__setattr__(self, "accel", _vec(self.accel, 3, "accel"))
         object.__setattr__(self, "ang_accel", _vec(self.ang_accel, 3, "ang_accel"))
         if self.inertia is not None:
-            I = np.asarray(self.inertia, dtype=float)
-            if I.shape != (3, 3):
-                raise InvalidInputError("inertia must be a 3x3 matrix (kg m^2)")
+            I = as_array("inertia (kg m^2)", self.inertia, (3, 3))
             object.__setattr__(self, "inertia", I)
-        object.__setattr__(self, "disturbances",
-                           tuple(_vec(d, 6, "disturbance") for d in self.disturbances))
+        dist = as_array("disturbances", self.disturbances if len(self.disturbances) else
+                        np.zeros((0, 6)), (None, 6))
+        object.__setattr__(self, "disturbances", tuple(dist))
         if self.box is not None:
-            lo, hi = (_vec(b, 6, "box corner") for b in self.box)
+            box = as_array("box (two 6-D corners)", self.box, (2, 6))
+            lo, hi = box[0], box[1]
             if np.any(lo > hi):
                 raise InvalidInputError("box: lower corner above upper corner")
             object.__setattr__(self, "box", (lo, hi))
@@ -130,6 +128,9 @@ class Task:
     @classmethod
     def from_dict(cls, d: dict) -> Task:
         """From a JSON-style dict with the field names."""
+        if not isinstance(d, dict):
+            raise InvalidInputError(f"a task is a JSON object (dict) of Task fields, got "
+                                    f"{type(d).__name__}")
         known = {f for f in cls.__dataclass_fields__}
         bad = set(d) - known
         if bad:
@@ -184,7 +185,7 @@ def load_task(x: Any) -> tuple[Task, dict]:
         return DEFAULT_TASK, {}
     if isinstance(x, Task):
         return x, {}
-    if not isinstance(x, dict):
+    if isinstance(x, (str, Path)):
         p = Path(x)
         if not p.exists():
             raise InvalidInputError(f"no such task file: {p}")
@@ -192,14 +193,25 @@ def load_task(x: Any) -> tuple[Task, dict]:
             x = json.loads(p.read_text())
         except json.JSONDecodeError as e:
             raise InvalidInputError(f"{p}: not valid JSON ({e})") from e
+    if not isinstance(x, dict):
+        raise InvalidInputError(f"a task is a JSON object (dict) of Task fields and 'limits', "
+                                f"got {type(x).__name__}")
     d = dict(x)
     limits = d.pop("limits", {}) or {}
+    if not isinstance(limits, dict):
+        raise InvalidInputError(f"task limits must be an object like {{\"mu\": 0.5, "
+                                f"\"tau_max\": 1.0}}, got {limits!r}")
     bad = set(limits) - set(LIMIT_NAMES)
     if bad:
         raise InvalidInputError(f"unknown limits {sorted(bad)}; use mu, f_min, f_max, tau_max")
+    units = {"f_min": "N", "f_max": "N", "tau_max": "N m"}
+    for key, unit in units.items():
+        if key in limits and limits[key] is not None:
+            limits[key] = as_scalar(f"limits.{key}", limits[key], low=0.0,
+                                    allow_inf=key != "f_min", unit=unit)
+    if "mu" in limits and not isinstance(limits["mu"], (list, tuple)):
+        limits["mu"] = as_scalar("limits.mu", limits["mu"], low=0.0)
     for key in ("com", "gravity", "accel", "ang_accel"):
         if key in d:
-            d[key] = tuple(d[key])
-    if "box" in d and d["box"] is not None:
-        d["box"] = tuple(tuple(v) for v in d["box"])
+            d[key] = tuple(as_array(key, d[key]))
     return Task.from_dict(d), dict(limits)
