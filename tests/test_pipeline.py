@@ -120,3 +120,59 @@ def test_cli_bad_input_exit_code_2(argv, needle, capsys, tmp_path, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("graspopt: error:")
     assert needle in err[0] or needle == "object"
+
+
+@pytest.mark.parametrize(("kw", "needle"), [
+    ({"mu": "0.5"}, "mu"), ({"mu": -1.0}, "mu"), ({"start": [1.0, 2.0]}, "start"),
+    ({"max_attempts": 0}, "max_attempts"), ({"opening": np.nan}, "opening"),
+    ({"task": [1, 2]}, "task"), ({"task": {"mass": 0.1, "limits": {"tau_max": -3}}}, "tau_max"),
+])
+def test_pipeline_refuses_bad_arguments(kw, needle):
+    with pytest.raises(go.InvalidInputError, match=needle):
+        go.run_pipeline("problems/objects/square.json", **kw)
+
+
+def test_a_mic_of_another_object_is_refused():
+    square = go.as_object("problems/objects/square.json")
+    other = go.maximal_inscribed_circle("problems/objects/triangle_345.json")
+    with pytest.raises(go.InvalidInputError, match="not a circle of this object"):
+        go.select_grasp(square, mic=other)
+    with pytest.raises(go.InvalidInputError, match="InscribedCircle"):
+        go.select_grasp(square, mic="x")
+
+
+def test_stages_are_replaceable():
+    """A caller's stage runs in place of the default: here a force stage that holds nothing,
+    so every candidate fails at analysis with the caller's reason."""
+    from graspopt.pipeline import CheckTask, SolveIK, Stages
+
+    def refuse(ctx, state):
+        return state, "caller's force stage says no"
+
+    r = go.run_pipeline("problems/objects/square.json", task=TASK, max_attempts=3,
+                        stages=Stages(analysis=(SolveIK(), refuse, CheckTask())))
+    assert not r.success and r.failed_stage == "analysis"
+    assert r.message == "caller's force stage says no"
+    assert [a.stage for a in r.attempts] == ["select"] + ["analyse"] * 6
+
+
+def test_candidate_generators_are_replaceable():
+    from graspopt.pipeline import Candidate
+
+    def only_the_mic(setting):
+        yield Candidate(setting.selected, "the caller's only candidate")
+
+    r = go.run_pipeline("problems/objects/square.json", task=TASK, generators=[only_the_mic])
+    assert r.success and r.attempts[1].description.startswith("the caller's only candidate")
+
+
+def test_report_parts_are_the_encoders_of_the_typed_results():
+    from graspopt.pipeline import encode
+
+    r = _report(Path("problems/objects/square.json").resolve())
+    ob = r.objects
+    assert r.mic == encode(ob["mic_obj"])
+    assert r.stability == encode(ob["check_obj"])
+    assert {k: v for k, v in r.path.items() if k not in ("pregrasp", "start")} == \
+        encode(ob["path_obj"])
+    json.dumps(encode(ob["forces_obj"]))  # plain JSON, statuses included

@@ -193,6 +193,26 @@ def _frictionless_four(obj: Object2D, m: InscribedCircle, solver) -> Grasp:
                          "exception": "fig3_6" if exception else None})
 
 
+#: Largest distance of a given MIC's contacts from the object's boundary, relative to its size.
+MIC_ON_OBJECT_TOL = 1e-6
+
+
+def _check_mic(obj: Object2D, mic: object) -> InscribedCircle:
+    """Refuse a MIC that is not an InscribedCircle of ``obj`` (InvalidInputError)."""
+    if not isinstance(mic, InscribedCircle):
+        raise InvalidInputError(f"mic must be an InscribedCircle (maximal_inscribed_circle(obj))"
+                                f", got {type(mic).__name__}")
+    if len(mic.contacts) == 0:
+        raise InvalidInputError("mic has no contacts; compute it with a method that extracts "
+                                "them (maximal_inscribed_circle(obj))")
+    off = float(np.max(obj.segments.distance(mic.points)))
+    if not off <= MIC_ON_OBJECT_TOL * obj.size or not bool(obj.contains(mic.center)):
+        raise InvalidInputError(f"mic is not a circle of this object: its contacts lie up to "
+                                f"{off * 1e3:.3g} mm off the boundary; pass "
+                                "maximal_inscribed_circle(obj) of the same object")
+    return mic
+
+
 def select_grasp(obj: Any, mu: float = 0.5, fingers: int = 3, solver: str | None = None,
                  mic: InscribedCircle | None = None) -> Grasp:
     """The thesis's MIC grasp for ``obj``.
@@ -226,7 +246,7 @@ def select_grasp(obj: Any, mu: float = 0.5, fingers: int = 3, solver: str | None
     if fingers == 3 and not mu > 0:
         raise InvalidInputError("three contacts need friction (mu > 0) to close a planar "
                                 "object; use fingers=4 with mu=0 for frictionless closure")
-    m = mic if mic is not None else maximal_inscribed_circle(o)
+    m = maximal_inscribed_circle(o) if mic is None else _check_mic(o, mic)
     if fingers == 4:
         return _frictionless_four(o, m, solver)
     if m.separation == "inseparable":

@@ -8,7 +8,9 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import as_array, as_scalar
 from ..closure import force_closure, select_grasp
+from ..errors import InvalidInputError
 from ..forces import load_task
 from ..geometry import as_object
 from ..hand import MDH
@@ -79,9 +81,12 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     o = as_object(obj)
     hand = hand or MDH.thesis()
     task_, limits = load_task(task)
-    mu_ = float(limits.pop("mu", 0.5) if mu is None else mu)
+    mu_ = as_scalar("mu", limits.pop("mu", 0.5) if mu is None else mu, low=0.0)
     limits.pop("mu", None)
-    th0 = np.full(3, DEFAULT_START) if start is None else np.asarray(start, dtype=float)
+    th0 = np.full(3, DEFAULT_START) if start is None else as_array("start (rad)", start, (3,))
+    if isinstance(max_attempts, bool) or not isinstance(max_attempts, int) or max_attempts < 1:
+        raise InvalidInputError(f"max_attempts must be a positive integer, got {max_attempts!r}")
+    opening = as_scalar("opening", opening, low=0.0, unit="m")
     ctx = Context(o, hand, task_, limits, solver, th0)
     if stages is None:
         stages = Stages(analysis=(SolveIK(), RankByForces(force_method), CheckTask()),
