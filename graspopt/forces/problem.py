@@ -212,10 +212,7 @@ def _inequalities(model: ForceModel, d: int, nx: int, margin: bool, edges: bool,
     return blocks
 
 
-def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point_friction",
-          objective: str = "norm", cone: str = "edges", torsion_radius: float = 0.005,
-          method: str | None = None) -> ForceProblem:
-    """The force problem of ``model`` for ``wrench`` (N, N m); see the module docstring."""
+def _check_choices(dim: int, contact: str, objective: str, cone: str) -> None:
     if dim not in (3, 6):
         raise InvalidInputError(f"dim must be 3 (planar) or 6 (locally prismatic), got {dim}")
     if objective not in ("norm", "squeeze", "margin"):
@@ -225,8 +222,15 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
                                                              and dim == 3):
         raise InvalidInputError(f"contact must be 'point_friction' (or 'soft_finger' in 3-D), "
                                 f"got {contact!r}")
-    if dim == 6 and cone != "soc":
-        raise InvalidInputError("the 3-D friction cones are second-order cones: cone='soc'")
+    if cone not in ("edges", "soc") or (dim == 6 and cone != "soc"):
+        raise InvalidInputError(f"cone must be 'edges' or 'soc' (3-D: 'soc'), got {cone!r}")
+
+
+def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point_friction",
+          objective: str = "norm", cone: str = "edges", torsion_radius: float = 0.005,
+          method: str | None = None) -> ForceProblem:
+    """The force problem of ``model`` for ``wrench`` (N, N m); see the module docstring."""
+    _check_choices(dim, contact, objective, cone)
     d = 2 if dim == 3 else (4 if contact == "soft_finger" else 3)
     margin = objective == "margin"
     nx = d * model.k + int(margin)

@@ -174,6 +174,18 @@ DEFAULT_TASK = Task(mass=0.2, gravity=(0.0, 0.0, -1.0), accel=(0.0, 0.0, 1.0), n
 LIMIT_NAMES = ("mu", "f_min", "f_max", "tau_max")
 
 
+def _check_limits(limits: dict) -> dict:
+    """The limits of a task file, each a number in its range."""
+    out = dict(limits)
+    for key, unit in {"f_min": "N", "f_max": "N", "tau_max": "N m"}.items():
+        if out.get(key) is not None:
+            out[key] = as_scalar(f"limits.{key}", out[key], low=0.0, allow_inf=key != "f_min",
+                                 unit=unit)
+    if "mu" in out and not isinstance(out["mu"], (list, tuple)):
+        out["mu"] = as_scalar("limits.mu", out["mu"], low=0.0)
+    return out
+
+
 def load_task(x: Any) -> tuple[Task, dict]:
     """A task and its limits from a path to a JSON file, a dict, or a Task.
 
@@ -204,13 +216,7 @@ def load_task(x: Any) -> tuple[Task, dict]:
     bad = set(limits) - set(LIMIT_NAMES)
     if bad:
         raise InvalidInputError(f"unknown limits {sorted(bad)}; use mu, f_min, f_max, tau_max")
-    units = {"f_min": "N", "f_max": "N", "tau_max": "N m"}
-    for key, unit in units.items():
-        if key in limits and limits[key] is not None:
-            limits[key] = as_scalar(f"limits.{key}", limits[key], low=0.0,
-                                    allow_inf=key != "f_min", unit=unit)
-    if "mu" in limits and not isinstance(limits["mu"], (list, tuple)):
-        limits["mu"] = as_scalar("limits.mu", limits["mu"], low=0.0)
+    limits = _check_limits(limits)
     for key in ("com", "gravity", "accel", "ang_accel"):
         if key in d:
             d[key] = tuple(as_array(key, d[key]))

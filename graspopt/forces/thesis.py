@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, IKSolution
@@ -32,6 +33,11 @@ from .problem import check_wrench
 from .result import ForceDistribution, describe
 
 __all__ = ["thesis_matrix", "thesis_solve_batch", "thesis_forces", "initial_squeeze"]
+
+#: The 6x6 system counts as singular below this relative determinant.
+SINGULAR_TOL = 1e-12
+#: The squeeze starts at least this far (N) above three times f_min.
+M_FLOOR = 1e-9
 
 
 def thesis_matrix(grasp: Grasp) -> np.ndarray:
@@ -77,18 +83,24 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
                   M0: float | None = None, max_iter: int = 100, step: float = 1.25
                   ) -> ForceDistribution:
     """The thesis's 6x6 solve with its M iteration; see the module docstring."""
+    # one loop with the three exits of the published iteration (held, crossed demands,
+    # reversal): kept together so it reads as the thesis's section 4.1.3.3
     w = check_wrench(wrench, 3)
+    M0 = None if M0 is None else as_scalar("M0", M0, low=0.0, strict_low=True, unit="N")
+    step = as_scalar("step", step, low=1.0, strict_low=True)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+        raise InvalidInputError(f"max_iter must be a positive integer, got {max_iter!r}")
     model = force_model(grasp, hand, ik, mu=mu, f_min=f_min, f_max=f_max, tau_max=tau_max)
     lim = model.limits
     mu_min = float(lim.mu.min())
     if mu_min <= 0:
         raise InvalidInputError("the thesis's solve needs friction (mu > 0)")
     A = thesis_matrix(grasp)
-    if abs(np.linalg.det(A)) < 1e-12 * np.abs(A).max() ** 6:
+    if abs(np.linalg.det(A)) < SINGULAR_TOL * np.abs(A).max() ** 6:
         return describe(model, None, False, Status.NOT_SOLVED, float("nan"), "thesis",
                         "the 6x6 system is singular for this grasp")
     M = initial_squeeze(grasp, w, mu_min) if M0 is None else float(M0)
-    M = max(M, 3 * lim.f_min + 1e-9)
+    M = max(M, 3 * lim.f_min + M_FLOOR)
     n, t = grasp.normals, grasp.tangents
     history = []
     last = 0

@@ -44,6 +44,14 @@ def _analyse(ctx: Context, stages: Stages, cand: Candidate, attempts: list[Attem
     return None, reason
 
 
+def _context(obj, task, hand, mu, start, solver) -> tuple[Context, float]:
+    """The run's fixed inputs, checked, and the friction coefficient."""
+    task_, limits = load_task(task)
+    mu_ = as_scalar("mu", limits.pop("mu", 0.5) if mu is None else mu, low=0.0)
+    th0 = np.full(3, DEFAULT_START) if start is None else as_array("start (rad)", start, (3,))
+    return Context(as_object(obj), hand or MDH.thesis(), task_, limits, solver, th0), mu_
+
+
 def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float | None = None,
                  start: object = None, selector: Callable | None = None,
                  force_method: str = "qp", planner: str | None = None,
@@ -78,19 +86,14 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
         Candidate generators ``Setting -> Iterator[Candidate]``; default
         :data:`~graspopt.pipeline.candidates.DEFAULT_GENERATORS`.
     """
-    o = as_object(obj)
-    hand = hand or MDH.thesis()
-    task_, limits = load_task(task)
-    mu_ = as_scalar("mu", limits.pop("mu", 0.5) if mu is None else mu, low=0.0)
-    limits.pop("mu", None)
-    th0 = np.full(3, DEFAULT_START) if start is None else as_array("start (rad)", start, (3,))
+    ctx, mu_ = _context(obj, task, hand, mu, start, solver)
     if isinstance(max_attempts, bool) or not isinstance(max_attempts, int) or max_attempts < 1:
         raise InvalidInputError(f"max_attempts must be a positive integer, got {max_attempts!r}")
-    opening = as_scalar("opening", opening, low=0.0, unit="m")
-    ctx = Context(o, hand, task_, limits, solver, th0)
     if stages is None:
         stages = Stages(analysis=(SolveIK(), RankByForces(force_method), CheckTask()),
-                        plan=PlanPath(planner, path_metric, opening))
+                        plan=PlanPath(planner, path_metric,
+                                      as_scalar("opening", opening, low=0.0, unit="m")))
+    o, hand = ctx.obj, ctx.hand
     m = maximal_inscribed_circle(o)
     g0 = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=m, solver=solver)))(o, mu_)
     cl0 = g0.info.get("closure")
