@@ -71,8 +71,9 @@ def run_bench() -> str:
              f"{clarabel.__version__}; set: {len(S.vertices)} vertices, {len(S.normals)} facets, "
              f"built in {t_build * 1e3:.2f} ms (median of 21).", "",
              "| wrenches | bare clarabel per wrench (s) | graspopt per wrench (s) | set build + "
-             "query (s) | query only (s) | speed-up vs bare | answers identical |",
-             "|---|---|---|---|---|---|---|"]
+             "query (s) | query only (s) | speed-up vs bare | answers identical | withstands "
+             "auto (s) | auto = per-wrench LP |",
+             "|---|---|---|---|---|---|---|---|---|"]
     per_bare = per_go = None
     for e in range(2, 7):
         m = 10**e
@@ -85,7 +86,7 @@ def run_bench() -> str:
             lp_bare = np.array([bare(w) for w in W])
             tb = time.perf_counter() - t0
             t0 = time.perf_counter()
-            lp = go.withstands(g, W, hand=H, ik=ik)
+            lp = go.withstands(g, W, hand=H, ik=ik, method="lp")
             tg = time.perf_counter() - t0
             per_bare, per_go = tb / m, tg / m
             away = np.abs(S.margin(W)) > 1e-6
@@ -94,8 +95,12 @@ def run_bench() -> str:
         else:
             tb, tg = per_bare * m, per_go * m
             tb_s, tg_s, same_s = f"~{tb:.0f} (extrapolated)", f"~{tg:.0f} (extrapolated)", "-"
+        t0 = time.perf_counter()
+        auto = go.withstands(g, W, hand=H, ik=ik)
+        ta = time.perf_counter() - t0
+        auto_same = str(bool(np.all(auto == lp))) if m <= 10**4 else "-"
         lines.append(f"| 10^{e} | {tb_s} | {tg_s} | {t_build + tq:.4f} | {tq:.4f} | "
-                     f"{tb / (t_build + tq):,.0f} | {same_s} |")
+                     f"{tb / (t_build + tq):,.0f} | {same_s} | {ta:.4f} | {auto_same} |")
     Wc = rng.uniform(-1, 1, (200, 3)) * [80, 80, 2.0]
     t0 = time.perf_counter()
     go.withstands(g, Wc, hand=H, ik=ik, solver="cvxpy:CLARABEL")
