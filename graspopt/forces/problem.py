@@ -6,8 +6,10 @@ A :class:`ForceProblem` is fixed by three choices:
   or 6 (locally prismatic, thesis section 4.2: wrenches ``(f, m)``; per
   contact ``(f_n, f_t, f_z)`` and, for a soft finger, the torsion ``m_n``);
 - ``contact``: ``"point_friction"`` or ``"soft_finger"`` (6-D only), with the
-  friction cone as its two exact planar edges (``cone="edges"``, linear) or
-  as second-order cones (``cone="soc"``, the only form in 6-D);
+  friction cone as its two exact planar edges (``cone="edges"``, linear), as
+  second-order cones (``cone="soc"``), or, in 6-D, as the inscribed k-edge
+  pyramid of :func:`graspopt.contacts.pyramid_edges` (``cone="pyramid"``:
+  an LP, conservative by at most a factor ``cos(pi / k)`` on friction);
 - ``objective``: ``"norm"`` (``min sum |f|^2``), ``"squeeze"`` (``min sum
   f_n``) or ``"margin"`` (``max s`` with ``|f_t| + s <= mu f_n`` and
   ``|tau| + s l_f <= tau_max``).
@@ -26,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import as_array
-from ..contacts import grasp_matrix_3d
+from ..contacts import grasp_matrix_3d, pyramid_edges
 from ..errors import InvalidInputError, SolverError
 from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepare
 from .model import ForceModel
@@ -62,11 +64,13 @@ class ForceProblem:
         Wrench dimension.
     contact : {"point_friction", "soft_finger"}
     objective : {"norm", "squeeze", "margin"}
-    cone : {"edges", "soc"}
+    cone : {"edges", "soc", "pyramid"}
     d : int
         Force components per contact (2, 3 or 4).
     torsion_radius : float
         Soft finger torsion length (m).
+    edges : int
+        Edges of the friction pyramids (``cone="pyramid"``), else 0.
     """
 
     problem: ConicProblem
@@ -78,6 +82,7 @@ class ForceProblem:
     cone: str = "edges"
     d: int = 2
     torsion_radius: float = 0.005
+    edges: int = 0
 
     @property
     def rows(self) -> dict[str, tuple[int, int]]:
@@ -149,7 +154,8 @@ def _limiter_cones(fp: ForceProblem, res: SolverResult) -> str:
         zt = p.dual(res, "torque")
         if zt.max(initial=0) > DUAL_TOL:
             names.append(_named("torque", int(np.argmax(zt)), fp.model.k))
-    heads = p.dual(res, "friction")[:: fp.d]
+    zf = p.dual(res, "friction")
+    heads = zf.reshape(fp.model.k, fp.edges).sum(axis=1) if fp.cone == "pyramid" else zf[:: fp.d]
     if heads.size and heads.max() > DUAL_TOL:
         names.append(_named("friction", int(np.argmax(heads)), fp.model.k))
     return ", ".join(names)
@@ -160,10 +166,9 @@ def _equilibrium(model: ForceModel, dim: int, contact: str, nx: int) -> np.ndarr
     if dim == 3:
         G = model.G
     else:  # the 3-D contact frames of in-plane normals are (n, rot90(n), z)
-        z = np.zeros(g.k)
-        frames = np.stack([np.c_[g.normals, z], np.c_[g.tangents, z],
-                           np.tile([0.0, 0.0, 1.0], (g.k, 1))], axis=1)
-        G = grasp_matrix_3d(np.c_[g.points, z], frames[:, 0], contact, frames=frames)
+        frames = _exact_frames(g)
+        G = grasp_matrix_3d(np.c_[g.points, np.zeros(g.k)], frames[:, 0], contact,
+                            frames=frames)
     return np.c_[G, np.zeros((dim, nx - G.shape[1]))]
 
 
@@ -183,13 +188,46 @@ def _cones(model: ForceModel, d: int, nx: int, margin: bool, torsion_radius: flo
     return out
 
 
-def _inequalities(model: ForceModel, d: int, nx: int, margin: bool, edges: bool,
-                  spatial: bool) -> dict:
+def _exact_frames(g) -> np.ndarray:
+    """Rows ``(n, rot90(n), z)`` per contact: the 3-D frames of in-plane normals (k, 3, 3)."""
+    z = np.zeros(g.k)
+    return np.stack([np.c_[g.normals, z], np.c_[g.tangents, z],
+                     np.tile([0.0, 0.0, 1.0], (g.k, 1))], axis=1)
+
+
+def _pyramid_rows(model: ForceModel, nx: int, n_edges: int, margin: bool) -> np.ndarray:
+    """Facets of the inscribed pyramids: ``u . (f_t, f_z) [+ s] <= mu cos(pi/k) f_n``.
+
+    The facet normals come from consecutive edges of unit-friction pyramids
+    (:func:`~graspopt.contacts.pyramid_edges`) in contact coordinates, their
+    tangential parts made unit (so a margin ``s`` is in N) and the normal part
+    scaled by each contact's ``mu``.
+    """
+    g, k = model.grasp, model.k
+    frames = _exact_frames(g)
+    E = pyramid_edges(frames[:, 0], 1.0, n_edges)  # (k, e, 3), object frame
+    rows = np.zeros((k * n_edges, nx))
+    for j in range(k):
+        C = E[j] @ frames[j].T  # edges in (f_n, f_t, f_z) coordinates
+        c = np.cross(C, np.roll(C, -1, axis=0))
+        c *= np.sign(c[:, :1])  # inward: the normal axis inside
+        c /= np.linalg.norm(c[:, 1:], axis=1)[:, None]
+        c[:, 0] *= model.limits.mu[j]
+        rows[j * n_edges:(j + 1) * n_edges, 3 * j:3 * j + 3] = -c
+    if margin:
+        rows[:, -1] = 1.0
+    return rows
+
+
+def _inequalities(model: ForceModel, d: int, nx: int, margin: bool, cone: str,
+                  spatial: bool, n_edges: int = 0) -> dict:
     k, lim = model.k, model.limits
     sel = np.eye(nx)[: d * k]
     fn, ft = sel[0::d], sel[1::d]
     blocks = {}
-    if edges:
+    if cone == "pyramid":
+        blocks["friction"] = (_pyramid_rows(model, nx, n_edges, margin), np.zeros(k * n_edges))
+    if cone == "edges":
         M = np.vstack([ft - lim.mu[:, None] * fn, -ft - lim.mu[:, None] * fn])
         if margin:
             M[:, -1] = 1.0
@@ -212,7 +250,7 @@ def _inequalities(model: ForceModel, d: int, nx: int, margin: bool, edges: bool,
     return blocks
 
 
-def _check_choices(dim: int, contact: str, objective: str, cone: str) -> None:
+def _check_choices(dim: int, contact: str, objective: str, cone: str, edges: int) -> None:
     if dim not in (3, 6):
         raise InvalidInputError(f"dim must be 3 (planar) or 6 (locally prismatic), got {dim}")
     if objective not in ("norm", "squeeze", "margin"):
@@ -222,15 +260,21 @@ def _check_choices(dim: int, contact: str, objective: str, cone: str) -> None:
                                                              and dim == 3):
         raise InvalidInputError(f"contact must be 'point_friction' (or 'soft_finger' in 3-D), "
                                 f"got {contact!r}")
-    if cone not in ("edges", "soc") or (dim == 6 and cone != "soc"):
-        raise InvalidInputError(f"cone must be 'edges' or 'soc' (3-D: 'soc'), got {cone!r}")
+    if cone not in (("edges", "soc") if dim == 3 else ("soc", "pyramid")):
+        raise InvalidInputError(f"cone must be 'edges' or 'soc' (3-D: 'soc' or 'pyramid'), got "
+                                f"{cone!r}")
+    if cone == "pyramid" and (contact != "point_friction" or isinstance(edges, bool)
+                              or not isinstance(edges, int) or edges < 3):
+        raise InvalidInputError(f"a friction pyramid needs point contacts and an integer "
+                                f"edges >= 3, got contact={contact!r}, edges={edges!r}")
 
 
 def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point_friction",
           objective: str = "norm", cone: str = "edges", torsion_radius: float = 0.005,
-          method: str | None = None) -> ForceProblem:
+          method: str | None = None, edges: int = 8) -> ForceProblem:
     """The force problem of ``model`` for ``wrench`` (N, N m); see the module docstring."""
-    _check_choices(dim, contact, objective, cone)
+    _check_choices(dim, contact, objective, cone, edges)
+    edges = edges if cone == "pyramid" else 0
     d = 2 if dim == 3 else (4 if contact == "soft_finger" else 3)
     margin = objective == "margin"
     nx = d * model.k + int(margin)
@@ -244,10 +288,10 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
     soc = {"friction": _cones(model, d, nx, margin, torsion_radius)} if cone == "soc" else {}
     prob = ConicProblem.from_blocks(
         q, P=P, eq={"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
-        ineq=_inequalities(model, d, nx, margin, cone == "edges", dim == 6), soc=soc,
+        ineq=_inequalities(model, d, nx, margin, cone, dim == 6, edges), soc=soc,
         name=f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
     return ForceProblem(prob, model, method or objective, dim, contact, objective, cone, d,
-                        torsion_radius)
+                        torsion_radius, edges)
 
 
 def _components(fp: ForceProblem, x: np.ndarray) -> dict:

@@ -33,26 +33,32 @@ def build_spatial_problem(grasp: Grasp, wrench: object, hand: MDH | None = None,
                           ik: IKSolution | None = None, soft_finger: bool = False,
                           torsion_radius: float = 0.005, mu: object = None,
                           f_min: float = 0.0, f_max: float | None = None,
-                          tau_max: float | None = None, objective: str = "squeeze"
-                          ) -> ForceProblem:
+                          tau_max: float | None = None, objective: str = "squeeze",
+                          cone: str = "soc", edges: int = 8) -> ForceProblem:
     """The SOCP: min total normal force (``objective="squeeze"``) or max margin ``s``
     (N; ``"margin"``: ``|(f_t, f_z)| + s <= mu f_n``, ``|tau| + s l_f <= tau_max``)
-    subject to 6-D equilibrium and the limits: a :class:`ForceProblem` with ``dim=6``."""
+    subject to 6-D equilibrium and the limits: a :class:`ForceProblem` with ``dim=6``.
+    ``cone="pyramid"`` replaces each Coulomb cone by its inscribed ``edges``-edge
+    pyramid (an LP; point contacts)."""
     if objective not in METHODS_3D:
         raise InvalidInputError(f"objective must be 'squeeze' or 'margin', got {objective!r}")
     if not torsion_radius > 0:
         raise InvalidInputError("torsion_radius must be positive (m)")
     model = force_model(grasp, hand, ik, mu=mu, f_min=f_min, f_max=f_max, tau_max=tau_max)
     return build(model, wrench, dim=6, contact="soft_finger" if soft_finger else "point_friction",
-                 objective=objective, cone="soc", torsion_radius=torsion_radius,
-                 method=METHODS_3D[objective])
+                 objective=objective, cone=cone, torsion_radius=torsion_radius,
+                 method=METHODS_3D[objective] if cone == "soc" else
+                 METHODS_3D[objective].replace("socp", "lp").replace("3-D", f"3-D, {edges}-edge "
+                                                                        "pyramids"),
+                 edges=edges)
 
 
 def distribute_forces_3d(grasp: Grasp, wrench: object, hand: MDH | None = None,
                          ik: IKSolution | None = None, soft_finger: bool = False,
                          torsion_radius: float = 0.005, solver: str | None = None,
-                         **limits) -> ForceDistribution:
+                         cone: str = "soc", edges: int = 8, **limits) -> ForceDistribution:
     """Minimum-squeeze 3-D contact forces balancing a 6-D ``wrench`` (N, N m); see the
-    module docstring. ``solver`` must take SOCPs."""
-    fp = build_spatial_problem(grasp, wrench, hand, ik, soft_finger, torsion_radius, **limits)
+    module docstring. ``solver`` must take SOCPs (LPs with ``cone="pyramid"``)."""
+    fp = build_spatial_problem(grasp, wrench, hand, ik, soft_finger, torsion_radius,
+                               cone=cone, edges=edges, **limits)
     return fp.read(fp.prepare(solver).solve())

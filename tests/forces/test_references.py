@@ -169,3 +169,23 @@ def test_limiter_names_follow_the_blocks():
     assert "torque limit of joint" in tight.message
     fp = go.forces.build_force_problem(go.forces.force_model(g, H, ik), [0, -1.0, 0], "margin")
     assert set(fp.problem.block_names) == {"equilibrium", "friction", "fmin", "torque"}
+
+
+@SETTINGS
+@given(g=grasps, mass=st.floats(0.05, 1.0), edges=st.integers(3, 16),
+       lateral=st.tuples(st.floats(-2, 2), st.floats(-2, 2)))
+def test_pyramid_squeeze_is_bracketed_by_the_cone(g, mass, edges, lateral):
+    """The inscribed k-edge pyramid is inside the Coulomb cone and contains the cone shrunk by
+    cos(pi / k): SOC optimum <= pyramid optimum <= SOC optimum / cos(pi / k)."""
+    W = task_wrenches(Task(mass=mass))[0] + np.r_[lateral, 0, 0, 0, 0]
+    soc = distribute_forces_3d(g, W, f_max=1e3)
+    pyr = distribute_forces_3d(g, W, f_max=1e3, cone="pyramid", edges=edges, solver="highs")
+    assume(soc.feasible)
+    shrunk = distribute_forces_3d(g, W, f_max=1e3, mu=g.mu * np.cos(np.pi / edges))
+    assert pyr.feasible or not shrunk.feasible
+    if pyr.feasible:
+        assert pyr.objective >= soc.objective * (1 - 1e-6) - 1e-7
+        assert np.all(pyr.cone_margin >= -1e-6 * (1 + pyr.squeeze))  # inside the true cone
+        if shrunk.feasible:
+            assert pyr.objective <= shrunk.objective * (1 + 1e-6) + 1e-7
+        np.testing.assert_allclose(pyr.forces.sum(0), -W[:3], atol=1e-6)
