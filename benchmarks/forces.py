@@ -53,17 +53,19 @@ def part1(reps: int) -> list[str]:
         names = [s for s in names if s != "cvxpy"]
         preps = {s: fp.prepare(s) for s in names}
         times = {s: [] for s in names}
+        failed = {s: 0 for s in names}
         for w in W:
             b = fp.rhs(w)
             for s, p in preps.items():
                 t0 = time.perf_counter()
                 r = p.solve(b=b)
                 times[s].append(time.perf_counter() - t0)
-                assert r.found, (method, s, r.status)
+                failed[s] += not r.found
         med = {s: statistics.median(v) * 1e6 for s, v in times.items()}
         for s in names:
-            lines.append(f"| {method} | {s} | {med[s]:.0f} | {med[s] / med['clarabel']:.2f} | "
-                         f"{med['cvxpy:CLARABEL'] / med[s]:.1f} |")
+            note = f" ({failed[s]} of {len(W)} not solved)" if failed[s] else ""
+            lines.append(f"| {method} | {s}{note} | {med[s]:.0f} | "
+                         f"{med[s] / med['clarabel']:.2f} | {med['cvxpy:CLARABEL'] / med[s]:.1f} |")
     A = thesis_matrix(g)
     t_single = []
     for w in W:
