@@ -20,6 +20,11 @@ __all__ = ["contact_frames", "pyramid_edges", "grasp_matrix_3d", "wrench_generat
 
 MODELS_3D = {"frictionless": 1, "point_friction": 3, "soft_finger": 4}
 
+#: Shortest normal accepted as a direction.
+NORMAL_TOL = 1e-12
+#: Above this |n_z| the frame is built from the x axis instead of z.
+HELPER_SWITCH = 0.9
+
 
 def contact_frames(normals: object) -> np.ndarray:
     """Orthonormal frames ``(n, t1, t2)`` per contact, shape (k, 3, 3) (rows)."""
@@ -27,11 +32,11 @@ def contact_frames(normals: object) -> np.ndarray:
     if n.ndim != 2 or n.shape[1] != 3:
         raise InvalidInputError(f"normals must have shape (k, 3), got {n.shape}")
     nn = np.linalg.norm(n, axis=1)
-    if np.any(nn < 1e-12):
+    if np.any(nn < NORMAL_TOL):
         raise InvalidInputError("every contact needs a nonzero normal")
     n = n / nn[:, None]
     # a helper axis not parallel to n
-    helper = np.where(np.abs(n[:, 2:3]) < 0.9, np.array([[0.0, 0.0, 1.0]]),
+    helper = np.where(np.abs(n[:, 2:3]) < HELPER_SWITCH, np.array([[0.0, 0.0, 1.0]]),
                       np.array([[1.0, 0.0, 0.0]]))
     t1 = np.cross(helper, n)
     t1 /= np.linalg.norm(t1, axis=1)[:, None]

@@ -21,7 +21,7 @@ from .model import force_model
 from .optimal import build_force_problem
 from .problem import MARGIN_TOL
 from .spatial import build_spatial_problem
-from .task import Task, planar, task_wrenches
+from .task import Task, is_spatial, planar, task_wrenches
 
 __all__ = ["TaskCheck", "check_task"]
 
@@ -71,7 +71,7 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
     otherwise (``solver`` must then take SOCPs).
     """
     W = task_wrenches(task)
-    spatial = bool(np.any(np.abs(W[:, [2, 3, 4]]) > 1e-12)) or soft_finger
+    spatial = is_spatial(W) or soft_finger
     margins, limiting = [], []
     model = force_model(grasp, hand, ik, **limits) if not spatial else None
     for w in W:

@@ -31,6 +31,13 @@ __all__ = ["Task", "task_wrenches", "prism_inertia", "planar", "load_task", "DEF
            "LIMIT_NAMES"]
 
 G0 = 9.81
+#: A wrench component below this (N, N m) counts as zero (in-plane test).
+PLANE_TOL = 1e-12
+
+
+def is_spatial(wrenches: np.ndarray) -> bool:
+    """Whether any 6-D wrench (..., 6) leaves the grasp plane (f_z, m_x or m_y nonzero)."""
+    return bool(np.any(np.abs(np.asarray(wrenches)[..., [2, 3, 4]]) > PLANE_TOL))
 
 
 def _vec(v, n, name):

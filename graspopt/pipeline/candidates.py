@@ -39,6 +39,8 @@ MOVE_FRACTIONS = (0.1, 0.2, 0.35)
 #: Fixed-point iterations and relative step tolerance of :func:`reachable`.
 REACH_ITERATIONS = 50
 REACH_TOL = 1e-12
+#: A local circle whose centre is within this (relative to the object size) is the MIC.
+SAME_CIRCLE_TOL = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,7 +177,7 @@ def other_local_circles(s: Setting) -> Iterator[Candidate]:
     the thesis's section 3.3.1), each selected as a grasp of its own."""
     m, o = s.mic, s.obj
     for c in local_circles(o):
-        if np.hypot(*(c.center - m.center)) <= 1e-6 * o.size or len(c.contacts) < 2:
+        if np.hypot(*(c.center - m.center)) <= SAME_CIRCLE_TOL * o.size or len(c.contacts) < 2:
             continue
         desc = (f"inscribed circle of radius {c.radius * 1e3:.1f} mm at "
                 f"({c.center[0]:.4f}, {c.center[1]:.4f})")

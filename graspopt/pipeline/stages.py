@@ -32,6 +32,7 @@ from ..forces import (
     distribute_forces_3d,
     task_wrenches,
 )
+from ..forces.task import is_spatial
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution, solve_ik
 from ..planning import Path, plan_path
@@ -112,7 +113,7 @@ class RankByForces:
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
         w = task_wrenches(ctx.task)[0]
-        spatial = bool(np.any(np.abs(w[[2, 3, 4]]) > 1e-12))
+        spatial = is_spatial(w)
         ranked = []
         for s in state.ik_solutions[:MAX_RANKED]:
             if spatial:  # the load leaves the grasp plane: the locally prismatic analysis

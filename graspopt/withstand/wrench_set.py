@@ -38,6 +38,14 @@ __all__ = ["WrenchSet", "wrench_set"]
 
 #: Above this many active-set combinations, vertex enumeration is refused.
 MAX_COMBINATIONS = 400_000
+#: An active set is a vertex when its relative determinant exceeds this.
+VERTEX_DET_TOL = 1e-10
+#: A vertex is feasible when no constraint is violated by more than this (relative).
+VERTEX_FEAS_TOL = 1e-9
+#: Facets whose (normal, offset) agree to this relative precision are merged.
+FACET_MERGE_TOL = 1e-9
+#: A direction counts as leaving through a facet when its projection exceeds this.
+TINY = 1e-300
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,7 +114,7 @@ class WrenchSet:
             return np.zeros(flat.shape[0]).reshape(ds.shape[:-1])
         proj = flat @ self.normals.T  # (m, f)
         with np.errstate(divide="ignore"):
-            s = np.where(proj > 1e-300, self.offsets / proj, np.inf)
+            s = np.where(proj > TINY, self.offsets / proj, np.inf)
         return s.min(axis=1).reshape(ds.shape[:-1])
 
     @property
@@ -139,11 +147,11 @@ def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         C = combos[i : i + 20000]
         M = A[C]
         det = np.linalg.det(M)
-        ok = np.abs(det) > 1e-10 * np.abs(M).max(axis=(1, 2)) ** n
+        ok = np.abs(det) > VERTEX_DET_TOL * np.abs(M).max(axis=(1, 2)) ** n
         if not ok.any():
             continue
         x = np.linalg.solve(M[ok], b[C[ok]][..., None])[..., 0]
-        feas = (x @ A.T - b <= 1e-9 * scale).all(axis=1)
+        feas = (x @ A.T - b <= VERTEX_FEAS_TOL * scale).all(axis=1)
         V.append(x[feas])
     return np.vstack(V) if V else np.zeros((0, n))
 
@@ -194,7 +202,7 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
     eq = hull.equations  # n . w + c <= 0 inside, |n| = 1
     N, off = eq[:, :3], -eq[:, 3]
     # merge coplanar facets (Qhull triangulates)
-    key = np.round(np.c_[N, off] / max(1e-300, np.abs(off).max() + 1.0) * 1e9)
+    key = np.round(np.c_[N, off] / max(TINY, np.abs(off).max() + 1.0) / FACET_MERGE_TOL)
     _, first = np.unique(key, axis=0, return_index=True)
     return WrenchSet(W[hull.vertices], N[first], off[first], L,
                      info={"force_vertices": len(X), "combinations": ncomb})
