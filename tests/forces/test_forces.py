@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 import graspopt as go
 from graspopt.forces import (
@@ -42,19 +47,23 @@ def test_thesis_solve_by_hand():
     np.testing.assert_allclose(ft, 0.0, atol=1e-12)
 
 
-def test_thesis_satisfies_its_own_equations():
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        p = rng.normal(size=(3, 2)) * 0.03
-        g = go.Grasp(p, -p + rng.normal(scale=0.01, size=(3, 2)), mu=0.5)
-        w = rng.normal(size=3) * [3, 3, 0.05]
-        M = 10.0
-        f = thesis_solve_batch(thesis_matrix(g), w, M)
-        np.testing.assert_allclose(f.sum(0), -w[:2], atol=1e-9)
-        np.testing.assert_allclose(g.moments(f).sum(), -w[2], atol=1e-9)
-        tang = ((f * g.tangents).sum(1)[:, None] * g.tangents).sum(0)
-        np.testing.assert_allclose(tang, 0.0, atol=1e-9)
-        assert (f * g.normals).sum() == pytest.approx(M)
+@settings(max_examples=30, deadline=None)
+@given(p=arrays(float, (3, 2), elements=st.floats(-0.06, 0.06)),
+       tilt=arrays(float, (3, 2), elements=st.floats(-0.01, 0.01)),
+       w=st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-0.05, 0.05)),
+       M=st.floats(1.0, 30.0))
+def test_thesis_satisfies_its_own_equations(p, tilt, w, M):
+    assume(np.all(np.linalg.norm(-p + tilt, axis=1) > 1e-3))
+    g = go.Grasp(p, -p + tilt, mu=0.5)
+    A = thesis_matrix(g)
+    assume(abs(np.linalg.det(A)) > 1e-6 * np.abs(A).max() ** 6)
+    f = thesis_solve_batch(A, np.asarray(w), M)
+    scale = 1 + np.abs(f).max()
+    np.testing.assert_allclose(f.sum(0), -np.asarray(w[:2]), atol=1e-9 * scale)
+    np.testing.assert_allclose(g.moments(f).sum(), -w[2], atol=1e-9 * scale)
+    tang = ((f * g.tangents).sum(1)[:, None] * g.tangents).sum(0)
+    np.testing.assert_allclose(tang, 0.0, atol=1e-9 * scale)
+    assert (f * g.normals).sum() == pytest.approx(M)
 
 
 def test_thesis_batch_matches_single():
@@ -67,6 +76,7 @@ def test_thesis_batch_matches_single():
         np.testing.assert_allclose(fb[i], thesis_solve_batch(A, w[i], M[i]), atol=1e-12)
 
 
+@functools.cache
 def _configured(name):
     obj = go.as_object(f"problems/objects/{name}.json")
     g = go.select_grasp(obj)
@@ -126,17 +136,16 @@ def test_unbounded_margin_is_reported():
     assert d.status is Status.UNBOUNDED and not d.feasible and d.forces is None
 
 
-def test_optimum_never_worse_than_the_thesis():
-    rng = np.random.default_rng(3)
-    for name in CONFIGURED:
-        g, ik = _configured(name)
-        for _ in range(10):
-            w = rng.normal(size=3) * [4, 4, 0.05]
-            t = go.distribute_forces(g, w, hand=H, ik=ik, method="thesis")
-            o = go.distribute_forces(g, w, hand=H, ik=ik, method="lp")
-            if t.feasible:  # the optimum exists wherever the thesis's forces do, and is lower
-                assert o.feasible
-                assert o.squeeze <= t.squeeze + 1e-6
+@settings(max_examples=40, deadline=None)
+@given(name=st.sampled_from(CONFIGURED),
+       w=st.tuples(st.floats(-12, 12), st.floats(-12, 12), st.floats(-0.15, 0.15)))
+def test_optimum_never_worse_than_the_thesis(name, w):
+    g, ik = _configured(name)
+    t = go.distribute_forces(g, w, hand=H, ik=ik, method="thesis")
+    o = go.distribute_forces(g, w, hand=H, ik=ik, method="lp")
+    if t.feasible:  # the optimum exists wherever the thesis's forces do, and is lower
+        assert o.feasible
+        assert o.squeeze <= t.squeeze + 1e-6
 
 
 def test_lifting_case_is_carried_by_friction():
