@@ -12,12 +12,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_array
 from ..errors import InvalidInputError
 
 __all__ = ["contact_frames", "pyramid_edges", "grasp_matrix_3d", "wrench_generators_3d",
            "MODELS_3D"]
 
 MODELS_3D = {"frictionless": 1, "point_friction": 3, "soft_finger": 4}
+
+#: Shortest normal accepted as a direction.
+NORMAL_TOL = 1e-12
+#: Above this |n_z| the frame is built from the x axis instead of z.
+HELPER_SWITCH = 0.9
 
 
 def contact_frames(normals: object) -> np.ndarray:
@@ -26,11 +32,11 @@ def contact_frames(normals: object) -> np.ndarray:
     if n.ndim != 2 or n.shape[1] != 3:
         raise InvalidInputError(f"normals must have shape (k, 3), got {n.shape}")
     nn = np.linalg.norm(n, axis=1)
-    if np.any(nn < 1e-12):
+    if np.any(nn < NORMAL_TOL):
         raise InvalidInputError("every contact needs a nonzero normal")
     n = n / nn[:, None]
     # a helper axis not parallel to n
-    helper = np.where(np.abs(n[:, 2:3]) < 0.9, np.array([[0.0, 0.0, 1.0]]),
+    helper = np.where(np.abs(n[:, 2:3]) < HELPER_SWITCH, np.array([[0.0, 0.0, 1.0]]),
                       np.array([[1.0, 0.0, 0.0]]))
     t1 = np.cross(helper, n)
     t1 /= np.linalg.norm(t1, axis=1)[:, None]
@@ -54,16 +60,21 @@ def _moment(r: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 def grasp_matrix_3d(points: object, normals: object, model: str = "point_friction",
-                    origin: object = (0.0, 0.0, 0.0)) -> np.ndarray:
+                    origin: object = (0.0, 0.0, 0.0), frames: object = None) -> np.ndarray:
     """The 3-D grasp matrix, shape (6, c d): contact-frame components to the wrench.
 
     ``d`` is 1 (frictionless: ``f_n``), 3 (``f_n, f_1, f_2``) or 4 (soft
-    finger: also the torsional moment ``m_n``).
+    finger: also the torsional moment ``m_n``). ``frames`` (c, 3, 3), rows
+    ``(n, t1, t2)``, replaces :func:`contact_frames` (for example the exact
+    frames ``(n, rot90(n), z)`` of in-plane normals).
     """
     if model not in MODELS_3D:
         raise InvalidInputError(f"unknown model {model!r}; choose one of {sorted(MODELS_3D)}")
-    p = np.asarray(points, dtype=float)
-    F = contact_frames(normals)
+    p = as_array("points", points, (None, 3))
+    if frames is None:
+        F = contact_frames(normals)
+    else:
+        F = as_array("frames", frames, (p.shape[0], 3, 3))
     r = p - np.asarray(origin, dtype=float)
     cols = []
     for i in range(p.shape[0]):

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from .._validate import as_array, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..forces import build_force_problem, force_model
@@ -37,6 +38,14 @@ __all__ = ["WrenchSet", "wrench_set"]
 
 #: Above this many active-set combinations, vertex enumeration is refused.
 MAX_COMBINATIONS = 400_000
+#: An active set is a vertex when its relative determinant exceeds this.
+VERTEX_DET_TOL = 1e-10
+#: A vertex is feasible when no constraint is violated by more than this (relative).
+VERTEX_FEAS_TOL = 1e-9
+#: Facets whose (normal, offset) agree to this relative precision are merged.
+FACET_MERGE_TOL = 1e-9
+#: A direction counts as leaving through a facet when its projection exceeds this.
+TINY = 1e-300
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,10 +73,11 @@ class WrenchSet:
     empty: bool = False
     info: dict = field(default_factory=dict)
 
-    def _scaled(self, w: object) -> np.ndarray:
-        a = np.asarray(w, dtype=float)
-        if a.shape[-1] != 3:
-            raise InvalidInputError(f"wrenches must have shape (..., 3), got {a.shape}")
+    def _scaled(self, w: object, name: str = "wrenches") -> np.ndarray:
+        a = as_array(f"{name} (fx, fy, mz)", w)
+        if a.ndim == 0 or a.shape[-1] != 3:
+            raise InvalidInputError(f"{name} must have shape (..., 3) = (fx, fy, mz), got "
+                                    f"{a.shape}")
         return a * np.array([1.0, 1.0, 1.0 / self.length])
 
     def margin(self, wrenches: object, chunk: int = 200_000) -> np.ndarray:
@@ -89,18 +99,22 @@ class WrenchSet:
 
     def contains(self, wrenches: object, tol: float = 0.0) -> np.ndarray:
         """Whether each wrench is withstood (``margin >= -tol``), shape (...)."""
+        tol = as_scalar("tol", tol, low=0.0)
         return self.margin(wrenches) >= -tol
 
     def max_scale(self, directions: object) -> np.ndarray:
         """Largest ``s >= 0`` with ``s d`` in the set, shape (...) (``inf`` if unbounded;
         0 when the origin itself is not inside)."""
-        ds = self._scaled(directions)
+        ds = self._scaled(directions, "directions")
         flat = ds.reshape(-1, 3)
+        if np.any(~np.any(flat != 0, axis=1)):
+            raise InvalidInputError("directions must be nonzero (a scale along no direction is "
+                                    "undefined)")
         if self.empty or np.any(self.offsets < 0):
             return np.zeros(flat.shape[0]).reshape(ds.shape[:-1])
         proj = flat @ self.normals.T  # (m, f)
         with np.errstate(divide="ignore"):
-            s = np.where(proj > 1e-300, self.offsets / proj, np.inf)
+            s = np.where(proj > TINY, self.offsets / proj, np.inf)
         return s.min(axis=1).reshape(ds.shape[:-1])
 
     @property
@@ -133,11 +147,11 @@ def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         C = combos[i : i + 20000]
         M = A[C]
         det = np.linalg.det(M)
-        ok = np.abs(det) > 1e-10 * np.abs(M).max(axis=(1, 2)) ** n
+        ok = np.abs(det) > VERTEX_DET_TOL * np.abs(M).max(axis=(1, 2)) ** n
         if not ok.any():
             continue
         x = np.linalg.solve(M[ok], b[C[ok]][..., None])[..., 0]
-        feas = (x @ A.T - b <= 1e-9 * scale).all(axis=1)
+        feas = (x @ A.T - b <= VERTEX_FEAS_TOL * scale).all(axis=1)
         V.append(x[feas])
     return np.vstack(V) if V else np.zeros((0, n))
 
@@ -157,6 +171,8 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
         ``mu``, ``f_min``, ``f_max`` (N), ``tau_max`` (N m).
     """
     model = force_model(grasp, hand, ik, **limits)
+    L = grasp.torque_scale if length is None else as_scalar(
+        "length", length, low=0.0, strict_low=True, unit="m")
     fp = build_force_problem(model, np.zeros(3), "lp")
     c = fp.problem.cones
     A = fp.problem.dense_A()[c.zero :]
@@ -170,14 +186,13 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
             "example through a joint axis); pass f_max (N) to bound the normal forces")
     if ray.status is Status.INFEASIBLE:
         return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
-                         length or grasp.torque_scale, empty=True)
+                         L, empty=True)
     ncomb = int(np.prod(range(A.shape[0] - n + 1, A.shape[0] + 1)) //
                 np.prod(range(1, n + 1)))
     if ncomb > MAX_COMBINATIONS:
         raise InvalidInputError(f"vertex enumeration would try {ncomb} active sets; use "
                                 "withstands() / max_wrench_scale() (one LP per wrench) instead")
     X = _vertices(A, b)
-    L = grasp.torque_scale if length is None else float(length)
     W = -(X @ model.G.T)  # external wrenches that these forces balance
     Ws = W * np.array([1.0, 1.0, 1.0 / L])
     try:
@@ -187,7 +202,7 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
     eq = hull.equations  # n . w + c <= 0 inside, |n| = 1
     N, off = eq[:, :3], -eq[:, 3]
     # merge coplanar facets (Qhull triangulates)
-    key = np.round(np.c_[N, off] / max(1e-300, np.abs(off).max() + 1.0) * 1e9)
+    key = np.round(np.c_[N, off] / max(TINY, np.abs(off).max() + 1.0) / FACET_MERGE_TOL)
     _, first = np.unique(key, axis=0, return_index=True)
     return WrenchSet(W[hull.vertices], N[first], off[first], L,
                      info={"force_vertices": len(X), "combinations": ncomb})
