@@ -12,8 +12,16 @@ positive combination of them vanishes:
     \\; \\textstyle\\sum_i \\lambda_i = 1, \\; \\lambda_i \\ge d .
 
 Closed iff ``rank W = 3`` and ``d* > tol``; ``margin = d*`` (at most
-``1/g``) is positive exactly for closed grasps. Frictionless contacts give
-form closure by the same test.
+``1/g``) for full-rank grasps and ``min(d*, 0)`` for rank-deficient ones
+(their generators may positively span a plane or a line, ``d* > 0``, and
+still not close), so ``margin > 0`` exactly for closed grasps. Frictionless
+contacts give form closure by the same test.
+
+With ``solver=None`` the LP is solved exactly by vertex enumeration
+(:mod:`._exact`, compiled) for grasps of 4 to 10 generators whose equality
+block has full rank, the planner's case (tens of microseconds, against
+about half a millisecond for one interior-point solve); every other grasp,
+and any ``solver=`` named, goes through the solver layer.
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ import numpy as np
 from ..contacts import Grasp
 from ..errors import SolverError
 from ..solvers import ConicProblem, SolverResult, Status, solve
+from ._exact import MAX_GENERATORS, closure_lp_vertices
 
 __all__ = ["ClosureResult", "build_closure_lp", "force_closure", "form_closure", "CLOSURE_TOL"]
 
@@ -42,11 +51,11 @@ class ClosureResult:
         Whether the contact wrenches positively span the wrench space.
     margin : float
         ``d*`` of the LP (``> 0`` iff closed; ``<= 0`` otherwise; rank-
-        deficient grasps are given their ``d*`` but ``closed`` is False).
+        deficient grasps get ``min(d*, 0)``).
     rank : int
         Rank of the primitive-wrench matrix.
-    solver_result : SolverResult
-        The LP's result.
+    solver_result : SolverResult or None
+        The LP's result (None when the exact vertex enumeration answered).
     """
 
     closed: bool
@@ -78,8 +87,17 @@ def build_closure_lp(W: np.ndarray) -> ConicProblem:
 
 def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
                           tol: float = CLOSURE_TOL) -> ClosureResult:
-    """Closure test on explicit generators ``W`` (3 or 6, g)."""
-    W = np.asarray(W, dtype=float)
+    """Closure test on explicit generators ``W`` (3 or 6, g).
+
+    ``solver=None`` tries the exact vertex enumeration first (planar
+    generators, 4 to :data:`._exact.MAX_GENERATORS` of them); otherwise, or
+    when it does not apply, the LP through the solver layer.
+    """
+    W = np.ascontiguousarray(W, dtype=float)
+    if solver is None and W.shape[0] == 3 and 4 <= W.shape[1] <= MAX_GENERATORS:
+        status, d, rank = closure_lp_vertices(W)
+        if status == 1:
+            return _result(float(d), int(rank), W.shape[0], tol, None)
     rank = int(np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max())))
     res = solve(build_closure_lp(W), solver=solver)
     if res.status is Status.INFEASIBLE:
@@ -88,8 +106,14 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
         raise SolverError(f"the closure LP is always feasible or infeasible, but {res.solver} "
                           f"returned {res.status.value} ({res.native_status}); try another "
                           "solver", result=res)
-    margin = float(res.x[-1])
-    return ClosureResult(bool(rank == W.shape[0] and margin > tol), margin, rank, res)
+    return _result(float(res.x[-1]), rank, W.shape[0], tol, res)
+
+
+def _result(d: float, rank: int, dim: int, tol: float, res: SolverResult | None
+            ) -> ClosureResult:
+    """Closed iff full rank and ``d > tol``; a rank-deficient grasp's margin is capped at 0."""
+    full = rank == dim
+    return ClosureResult(bool(full and d > tol), d if full else min(d, 0.0), rank, res)
 
 
 def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_TOL
@@ -102,7 +126,9 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
         The grasp; its contact model decides the cones (frictionless: the
         normals; with friction: the two planar cone edges per contact).
     solver : str, optional
-        Any LP backend of :func:`graspopt.solvers.available_solvers`.
+        Any LP backend of :func:`graspopt.solvers.available_solvers`; default
+        the exact vertex enumeration where it applies (see the module
+        docstring), else the solver layer's default LP backend.
     tol : float
         Margin below which the grasp is reported not closed.
     """

@@ -48,12 +48,14 @@ def _best_three(m: InscribedCircle) -> list[int]:
 
 
 def _finish(points, normals, mu, model, m, construction, solver, extra=None) -> Grasp:
+    info: dict = {}
     g = Grasp(np.array(points), np.array(normals), mu=mu, model=model, origin=m.center,
-              torque_scale=m.radius)
-    res = force_closure(g, solver=solver)
-    info = {"closure": res, "mic": m, "construction": construction}
+              torque_scale=m.radius, info=info)
+    # the grasp owns ``info``, filled here once its check is known
+    info.update({"closure": force_closure(g, solver=solver), "mic": m,
+                 "construction": construction})
     info.update(extra or {})
-    return g.with_(info=info, torque_scale=m.radius)
+    return g
 
 
 def _couples(obj: Object2D, m: InscribedCircle, mu: float, solver) -> Grasp:

@@ -1,0 +1,89 @@
+"""The exact (vertex-enumeration) closure path against the LP, and issue 16.5's margins."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import graspopt as go
+from graspopt.closure import force_closure
+from graspopt.closure._exact import closure_lp_vertices
+
+LP = go.solvers.available_solvers("lp")
+
+
+@st.composite
+def grasps(draw):
+    k = draw(st.integers(2, 5))
+    model = draw(st.sampled_from(["frictionless", "point_friction", "soft_finger"]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    ang = rng.uniform(0, 2 * np.pi, k)
+    p = np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.01, 2.0) + rng.normal(size=2)
+    c = p.mean(0)
+    n = (c - p) + rng.normal(scale=draw(st.sampled_from([0.05, 0.4, 1.5])), size=(k, 2))
+    n[np.linalg.norm(n, axis=1) < 1e-6] = [1.0, 0.0]
+    mu = rng.uniform(0.02, 1.0, k) if draw(st.booleans()) else float(rng.uniform(0.02, 1.0))
+    return go.Grasp(p, n, mu=mu, model=model, origin=c)
+
+
+@settings(max_examples=150, deadline=None)
+@given(grasps())
+def test_fast_path_equals_the_lp(g):
+    fast = force_closure(g)
+    for solver in ("clarabel", "highs"):
+        lp = force_closure(g, solver=solver)
+        assert lp.solver_result is not None
+        assert fast.closed == lp.closed
+        assert fast.rank == lp.rank
+        if np.isinf(lp.margin):
+            assert fast.margin == lp.margin
+        else:
+            assert fast.margin == pytest.approx(lp.margin, abs=2e-7, rel=1e-6)
+    assert (fast.margin > 0) == fast.closed
+
+
+def test_vertex_enumeration_is_used_and_matches_a_dense_lp():
+    """The kernel answers full-rank cases; scipy's simplex (shares no code) agrees."""
+    from scipy.optimize import linprog
+
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        g_ = int(rng.integers(4, 11))
+        W = rng.normal(size=(3, g_))
+        status, d, rank = closure_lp_vertices(W)
+        assert status == 1 and rank == 3
+        A_eq = np.r_[np.c_[W, np.zeros(3)], [np.r_[np.ones(g_), 0.0]]]
+        A_ub = np.r_[np.c_[-np.eye(g_), np.ones(g_)], [np.r_[np.zeros(g_), 1.0]]]
+        r = linprog(np.r_[np.zeros(g_), -1.0], A_ub=A_ub, b_ub=np.r_[np.zeros(g_), 1.0],
+                    A_eq=A_eq, b_eq=np.r_[0, 0, 0, 1.0], bounds=(None, None), method="highs")
+        assert r.status == 0
+        assert d == pytest.approx(-r.fun, abs=1e-9)
+
+
+def _rank_deficient_grasps():
+    m = go.maximal_inscribed_circle([[0, 0], [0.08, 0], [0, 0.06]])
+    inc = go.Grasp(m.points, m.normals, model="frictionless", origin=m.center)
+    anti = go.Grasp([[0, -1.0], [0, 1.0]], [[0, 1.0], [0, -1.0]], model="frictionless")
+    rect = go.Grasp([[1, 0], [0, 0.5], [-1, 0], [0, -0.5]],
+                    [[-1, 0], [0, -1], [1, 0], [0, 1]], model="frictionless")
+    doubled = go.Grasp([[0, -1], [0, 1], [0, -1], [0, 1]], [[0, 1], [0, -1], [0, 1], [0, -1]],
+                       model="frictionless")
+    square3 = go.Grasp([[1, 0], [-1, 0], [0, 1]], [[-1, 0], [1, 0], [0, -1]],
+                       model="frictionless")
+    return {"incircle": inc, "antipodal": anti, "rectangle_midpoints": rect,
+            "doubled_pair": doubled, "three_midpoints": square3}
+
+
+@pytest.mark.parametrize("name", list(_rank_deficient_grasps()))
+@pytest.mark.parametrize("solver", [None, "clarabel", "highs", "daqp"])
+def test_frictionless_rank_deficient_margin_is_not_positive(name, solver):
+    """Issue 16.5: closed=False came with margin 0.17 to 0.5; margin > 0 iff closed."""
+    if solver is not None and solver not in LP:
+        pytest.skip(f"{solver} not installed")
+    r = force_closure(_rank_deficient_grasps()[name], solver=solver)
+    assert not r.closed
+    assert r.rank < 3
+    assert r.margin <= 0.0
