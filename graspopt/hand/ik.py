@@ -23,11 +23,11 @@ import numpy as np
 
 from ..contacts import Grasp
 from ..errors import InvalidInputError
-from ..geometry import Object2D
+from .assemble import PlacedSolutions, place_solutions
 from .mdh import MDH
 from .triangle import solve_triangles
 
-__all__ = ["IKSolution", "solve_ik", "fingertip_targets", "LABELINGS"]
+__all__ = ["IKSolution", "solve_ik", "solutions_of", "fingertip_targets", "LABELINGS"]
 
 CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 LABELINGS = {"cyclic": CYCLIC, "all": tuple(itertools.permutations(range(3)))}
@@ -109,44 +109,11 @@ def fingertip_targets(hand: MDH, grasp: Grasp) -> np.ndarray:
     return grasp.points - hand.tip_radius * grasp.normals
 
 
-def _pose(c: np.ndarray, P: np.ndarray, mirrored: bool):
-    """Rigid placement of palm points c (3, 2) onto P (3, 2): (x, y, phi), residual."""
-    cc = c @ _M if mirrored else c
-    a, b = cc - cc.mean(0), P - P.mean(0)
-    H = a.T @ b
-    phi = np.arctan2(H[0, 1] - H[1, 0], H[0, 0] + H[1, 1])
-    R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
-    t = P.mean(0) - R @ cc.mean(0)
-    res = float(np.max(np.linalg.norm(cc @ R.T + t - P, axis=1)))
-    return np.array([t[0], t[1], phi]), res, R
-
-
 def _self_clearance(hand: MDH, theta) -> float:
     """Smallest fingertip-to-fingertip distance minus 2 r_t (m)."""
     c = hand.fingertip_centers(theta)
     d = [np.linalg.norm(c[i] - c[j]) for i, j in ((0, 1), (1, 2), (2, 0))]
     return float(min(d) - 2 * hand.tip_radius)
-
-
-def _clearance(hand: MDH, sol_theta, pose_R, pose_t, obj: Object2D,
-               object_height: float) -> float:
-    """Smallest clearance of the fingers' footprints to the object (m).
-
-    Fingertip spheres (their tubes stand inside the same footprint) at the
-    grasp plane; the cranks, ``tube_height`` above it, only when the object
-    reaches that high (``object_height >= tube_height``).
-    """
-    tips = hand.fingertip_centers(sol_theta) @ pose_R.T + pose_t  # object frame
-    # a fingertip touches the object from outside: disc clearance = -(signed distance) - r_t
-    clear = float(np.min(-obj.clearance(tips) - hand.tip_radius))
-    clear = min(clear, _self_clearance(hand, sol_theta))
-    if object_height >= hand.tube_height:
-        axes = hand.axes @ pose_R.T + pose_t
-        s = np.linspace(0.0, 1.0, 65)[:, None]
-        for i in range(3):
-            pts = axes[i] + s * (tips[i] - axes[i])
-            clear = min(clear, float(np.min(-obj.clearance(pts))) - hand.tube_radius)
-    return clear
 
 
 def solve_ik(hand: MDH, grasp: Grasp, labelings: str | tuple = "cyclic", obj: object = None,
@@ -179,57 +146,73 @@ def solve_ik(hand: MDH, grasp: Grasp, labelings: str | tuple = "cyclic", obj: ob
         Ranked by :attr:`IKSolution.advantage` (smallest torque per newton of
         squeeze first).
     """
-    if grasp.k != 3:
-        raise InvalidInputError(f"the MDH has three fingers; the grasp has {grasp.k} contacts")
-    if isinstance(labelings, str):
-        if labelings not in LABELINGS:
-            raise InvalidInputError(f"labelings must be one of {sorted(LABELINGS)} or a list of "
-                                    f"permutations, got {labelings!r}")
-        perms = LABELINGS[labelings]
-        allow_mirror = labelings == "all"
-    else:
-        perms = tuple(tuple(int(i) for i in p) for p in labelings)
-        if any(sorted(p) != [0, 1, 2] for p in perms):
-            raise InvalidInputError(f"each labeling must be a permutation of (0, 1, 2): {perms}")
-        allow_mirror = True
+    _check_inputs(hand, grasp, object_height)
+    perms, allow_mirror = _labelings(labelings)
     if obj is not None:
         from ..geometry import as_object
 
         obj = as_object(obj)
     P = fingertip_targets(hand, grasp)
-    lf = hand.crank_length
-    rho = hand.axis_radius / lf
-    Ls = []
-    for sg in perms:
-        Q = P[list(sg)]
-        Ls.append([np.hypot(*(Q[0] - Q[1])), np.hypot(*(Q[1] - Q[2])), np.hypot(*(Q[2] - Q[0]))])
-    S = solve_triangles(np.array(Ls) / lf, rho=rho)
-    out: list[IKSolution] = []
-    for j, th, dbl in zip(S.triangle, S.theta, S.double, strict=True):
-        sg = perms[j]
-        Q = P[list(sg)]
-        c = hand.fingertip_centers(th)
-        for mirrored in (False, True):
-            pose, res, R = _pose(c, Q, mirrored)
-            if res <= 1e-7 * lf:
-                break
-        else:
-            continue
-        if mirrored and not allow_mirror:
-            continue
-        Rm = R @ _M if mirrored else R
-        n_palm = grasp.normals[list(sg)] @ Rm  # object-frame normal -> palm frame
-        T = np.arctan2(-n_palm[:, 0], n_palm[:, 1])
-        alpha = np.mod(T - hand.beta - th + np.pi, 2 * np.pi) - np.pi
-        in_range = bool(hand.in_range(th))
-        clear = (_clearance(hand, th, Rm, pose[:2], obj, object_height) if obj is not None
-                 else _self_clearance(hand, th))
-        if not keep_out_of_range and not in_range:
-            continue
-        if not keep_colliding and clear < -1e-7 * lf:
-            continue
-        tpn = hand.torque_per_newton(th, alpha)
-        out.append(IKSolution(th, alpha, tuple(sg), pose, mirrored, in_range, bool(dbl),
-                              bool(S.continuum[j]), res, clear, tpn))
-    out.sort(key=lambda s: s.advantage)
-    return out
+    S = solve_triangles(_sides(P, perms) / hand.crank_length,
+                        rho=hand.axis_radius / hand.crank_length)
+    X = place_solutions(hand, P[None], grasp.normals[None], perms, S, allow_mirror, obj,
+                        object_height, keep_out_of_range, keep_colliding)
+    return solutions_of(X)
+
+
+def solutions_of(X: PlacedSolutions, select: np.ndarray | None = None) -> list[IKSolution]:
+    """The IKSolution objects of placed solutions (all, or the rows ``select``)."""
+    rows = np.arange(len(X.grasp)) if select is None else np.asarray(select, dtype=np.intp)
+    lab = [tuple(v) for v in X.labeling[rows].tolist()]
+    flags = np.stack([X.mirrored[rows], X.in_range[rows], X.double[rows],
+                      X.continuum[rows]], 1).tolist()
+    res, clear = X.residual[rows].tolist(), X.clearance[rows].tolist()
+    return [IKSolution(X.theta[s], X.alpha[s], lab[i], X.pose[s], *flags[i], res[i], clear[i],
+                       X.torque_per_newton[s]) for i, s in enumerate(rows.tolist())]
+
+
+def _check_inputs(hand: object, grasp: object, object_height: object) -> None:
+    if not isinstance(hand, MDH):
+        raise InvalidInputError(f"hand must be an MDH (e.g. go.MDH.thesis()), got "
+                                f"{type(hand).__name__}")
+    if not isinstance(grasp, Grasp):
+        raise InvalidInputError(f"grasp must be a Grasp (e.g. go.select_grasp(obj)), got "
+                                f"{type(grasp).__name__}")
+    if grasp.k != 3:
+        raise InvalidInputError(f"the MDH has three fingers; the grasp has {grasp.k} contacts")
+    try:
+        h = float(object_height)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"object_height must be a number (m), got "
+                                f"{object_height!r}") from None
+    if not (np.isfinite(h) and h >= 0):
+        raise InvalidInputError(f"object_height must be finite and >= 0 (m, how far the "
+                                f"object extends towards the palm), got {object_height!r}")
+
+
+def _labelings(labelings: object) -> tuple[tuple, bool]:
+    """The permutations to try and whether the mirrored hand is allowed."""
+    if isinstance(labelings, str):
+        if labelings not in LABELINGS:
+            raise InvalidInputError(f"labelings must be one of {sorted(LABELINGS)} or a list of "
+                                    f"permutations, got {labelings!r}")
+        return LABELINGS[labelings], labelings == "all"
+    try:
+        perms = tuple(tuple(int(i) for i in p) for p in labelings)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"labelings must be 'cyclic', 'all' or a list of permutations "
+                                f"of (0, 1, 2), got {labelings!r}") from None
+    if not perms:
+        raise InvalidInputError("labelings is empty: pass 'cyclic', 'all' or at least one "
+                                "permutation of (0, 1, 2)")
+    if any(sorted(p) != [0, 1, 2] for p in perms):
+        raise InvalidInputError(f"each labeling must be a permutation of (0, 1, 2): {perms}")
+    return perms, True
+
+
+def _sides(P: np.ndarray, perms: tuple) -> np.ndarray:
+    """Side lengths (l01, l12, l20) of the targets ``P (..., 3, 2)`` under each labelling,
+    shape (..., len(perms), 3) (m)."""
+    Q = P[..., np.asarray(perms), :]  # (..., n, 3, 2)
+    d = Q - Q[..., [1, 2, 0], :]
+    return np.hypot(d[..., 0], d[..., 1]).reshape(*P.shape[:-2], len(perms), 3)

@@ -36,6 +36,9 @@ from ..errors import InvalidInputError
 __all__ = ["MDH", "INCH"]
 
 INCH = 0.0254
+_BETA = np.pi / 2 + 2 * np.pi * np.arange(3) / 3
+_AXIS_DIRECTIONS = np.c_[np.cos(_BETA), np.sin(_BETA)]
+_AXIS_DIRECTIONS.setflags(write=False)
 
 
 def _angles(theta: object, name: str = "theta") -> np.ndarray:
@@ -97,13 +100,12 @@ class MDH:
     @property
     def beta(self) -> np.ndarray:
         """Directions of the joint axes from the palm centre (rad), shape (3,)."""
-        return np.pi / 2 + 2 * np.pi * np.arange(3) / 3
+        return _BETA.copy()
 
     @property
     def axes(self) -> np.ndarray:
         """Joint axis positions ``b_i`` in the palm frame (m), shape (3, 2)."""
-        b = self.beta
-        return self.axis_radius * np.c_[np.cos(b), np.sin(b)]
+        return self.axis_radius * _AXIS_DIRECTIONS
 
     @property
     def joint_limits(self) -> tuple[float, float]:
@@ -134,17 +136,24 @@ class MDH:
     # ----------------------------------------------------------- kinematics
     def fingertip_centers(self, theta: object) -> np.ndarray:
         """Fingertip centres ``c_i`` (m), shape ``(..., 3, 2)``."""
-        A = self.beta + _angles(theta)
+        A = _BETA + _angles(theta)
         return self.axes + self.crank_length * np.stack([np.cos(A), np.sin(A)], axis=-1)
+
+    def self_clearance(self, theta: object) -> np.ndarray:
+        """Smallest fingertip-to-fingertip distance minus ``2 r_t`` (m), shape ``(...)``;
+        negative when two fingertips overlap."""
+        c = self.fingertip_centers(theta)
+        d = np.linalg.norm(c - c[..., [1, 2, 0], :], axis=-1)  # pairs (0,1), (1,2), (2,0)
+        return d.min(axis=-1) - 2 * self.tip_radius
 
     def contact_normals(self, theta: object, alpha: object) -> np.ndarray:
         """Unit normals ``n_i`` along which the fingers push, shape ``(..., 3, 2)``."""
-        T = self.beta + _angles(theta) + _angles(alpha, "alpha")
+        T = _BETA + _angles(theta) + _angles(alpha, "alpha")
         return np.stack([-np.sin(T), np.cos(T)], axis=-1)
 
     def contact_tangents(self, theta: object, alpha: object) -> np.ndarray:
         """Unit tangents ``t_i = (-cos T_i, -sin T_i)``, shape ``(..., 3, 2)``."""
-        T = self.beta + _angles(theta) + _angles(alpha, "alpha")
+        T = _BETA + _angles(theta) + _angles(alpha, "alpha")
         return np.stack([-np.cos(T), -np.sin(T)], axis=-1)
 
     def contact_points(self, theta: object, alpha: object) -> np.ndarray:

@@ -30,6 +30,9 @@ __all__ = ["TriangleSolutions", "solve_triangles", "fingertips_unit"]
 
 BETA = np.pi / 2 + 2 * np.pi * np.arange(3) / 3
 K_SAMPLES = 32
+#: Up to this many triangles the compiled kernel is the default (interpreter overhead
+#: dominates numpy's version there).
+SMALL = 64
 TWO_PI = 2 * np.pi
 
 
@@ -209,8 +212,18 @@ def residuals(theta, L, rho):
     return np.max(np.abs(np.stack([e01, e12, e20], -1)), axis=-1)
 
 
+def _solve_compiled(L: np.ndarray, rho: float, k: int) -> TriangleSolutions:
+    """The same solve through the compiled kernel (:mod:`._triangle_jit`)."""
+    from ._triangle_jit import polish_small, roots_small
+
+    L = np.ascontiguousarray(L)
+    roots, cont = roots_small(L, float(rho), int(k))
+    tri, th, dbl, resid = polish_small(L, float(rho), roots)
+    return TriangleSolutions(tri, th, dbl, resid, cont)
+
+
 def solve_triangles(L: np.ndarray, rho: float = 1.0, k: int = K_SAMPLES,
-                    chunk: int = 4096) -> TriangleSolutions:
+                    chunk: int = 4096, compiled: bool | None = None) -> TriangleSolutions:
     """All joint solutions for triangles with side lengths ``L`` (N, 3) = (l01, l12, l20).
 
     Parameters
@@ -223,8 +236,16 @@ def solve_triangles(L: np.ndarray, rho: float = 1.0, k: int = K_SAMPLES,
         Samples per arc of theta_0.
     chunk : int
         Triangles per vectorised block (memory).
+    compiled : bool, optional
+        Use the compiled kernel of :mod:`._triangle_jit` (the same algorithm,
+        for the few triangles of one grasp) instead of the vectorised numpy
+        one; default: compiled for at most :data:`SMALL` triangles.
     """
     L = np.atleast_2d(np.asarray(L, dtype=float))
+    if compiled is None:
+        compiled = L.shape[0] <= SMALL
+    if compiled:
+        return _solve_compiled(L, rho, k)
     parts = []
     offset = 0
     conts = []
@@ -324,9 +345,12 @@ def _solve_chunk(L, rho, k):
         keep(mi, th0[mi, first], bi, False)
     if not out_t:
         return empty
-    tri = np.concatenate(out_t)
-    th = np.concatenate(out_th)
-    dbl = np.concatenate(out_d)
+    return _polish(L, rho, np.concatenate(out_t), np.concatenate(out_th),
+                   np.concatenate(out_d), cont)
+
+
+def _polish(L, rho, tri, th, dbl, cont):
+    """Newton on the simple roots, wrap, residuals, sort and deduplicate."""
     # Newton polishes simple roots; at a double root its Jacobian is singular and the
     # extremum search is already as accurate as it gets
     simple = ~dbl

@@ -1,0 +1,376 @@
+"""The triangle solver of :mod:`.triangle` for a few triangles, compiled (numba, cached).
+
+The same algorithm, step for step, as the vectorised ``_solve_chunk``:
+arcs of ``theta_0`` from the two four-bar problems, Chebyshev-Lobatto
+samples of the four branches of ``g``, sign changes refined by 26
+bisections, extrema towards zero by 40 golden-section steps (double roots,
+or a pair of close simple roots bisected apart), one representative per
+continuum stretch, Newton polish of the simple roots. numpy's version pays
+about 100 array operations of interpreter overhead per call however few the
+triangles; this one runs the loops compiled, so one grasp's three (or six)
+triangles take microseconds. Both return the roots before polishing and
+deduplication, which :func:`.triangle.solve_triangles` does for both.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["roots_small"]
+
+_BETA = np.pi / 2 + 2 * np.pi * np.arange(3) / 3
+_TWO_PI = 2 * np.pi
+# numpy's values of the constant trigonometry (compile-time constants of the kernels)
+_C0, _C1, _C2 = (float(v) for v in np.cos(_BETA))
+_S0, _S1, _S2 = (float(v) for v in np.sin(_BETA))
+_B0, _B1, _B2 = (float(v) for v in _BETA)
+_B12X = float(np.cos(_BETA[1]) - np.cos(_BETA[2]))
+_B12Y = float(np.sin(_BETA[1]) - np.sin(_BETA[2]))
+
+
+@njit(cache=True)
+def _arcs(l, j, rho, out):
+    """theta_0 intervals of four-bar ``j`` into ``out`` (4, 2) (nan when empty)."""
+    b0x, b0y = np.cos(_BETA[0]), np.sin(_BETA[0])
+    wx = rho * (b0x - np.cos(_BETA[j]))
+    wy = rho * (b0y - np.sin(_BETA[j]))
+    wn = np.hypot(wx, wy)
+    phi = np.arctan2(wy, wx) - _BETA[0]
+    lo = ((l - 1) ** 2 - wn**2 - 1) / (2 * wn)
+    hi = ((l + 1) ** 2 - wn**2 - 1) / (2 * wn)
+    a = np.arccos(min(max(hi, -1.0), 1.0))
+    b = np.arccos(min(max(lo, -1.0), 1.0))
+    empty = (lo > 1) or (hi < -1)
+    st0, st1 = phi + a, phi - b
+    ln0, ln1 = b - a, b - a
+    m0 = a <= 0
+    if m0:
+        st0, st1 = phi - b, np.nan
+        ln0 = 2 * b
+    if (b >= np.pi) and not m0:
+        st0, st1 = phi + a, np.nan
+        ln0 = _TWO_PI - 2 * a
+    if m0 and (b >= np.pi):
+        st0, st1 = 0.0, np.nan
+        ln0 = _TWO_PI
+    if empty:
+        st0, st1 = np.nan, np.nan
+    if ln0 <= 0:
+        st0 = np.nan
+    if ln1 <= 0:
+        st1 = np.nan
+    starts = (st0, st1)
+    lens = (ln0, ln1)
+    for p in range(2):
+        if np.isnan(starts[p]):  # numpy's nan propagation, spelled out
+            out[p, 0] = out[p, 1] = out[p + 2, 0] = out[p + 2, 1] = np.nan
+            continue
+        s0 = np.mod(starts[p], _TWO_PI)
+        e0 = s0 + lens[p]
+        out[p, 0] = s0
+        out[p, 1] = min(e0, _TWO_PI)
+        if e0 > _TWO_PI:
+            out[p + 2, 0] = 0.0
+            out[p + 2, 1] = e0 - _TWO_PI
+        else:
+            out[p + 2, 0] = np.nan
+            out[p + 2, 1] = np.nan
+
+
+@njit(cache=True, inline="always")
+def _branch(ca0, sa0, l, cj, sj, bj, rho, sign):
+    """One four-bar solution theta_j from ``cos, sin`` of ``beta_0 + theta_0``."""
+    cx = rho * _C0 + ca0 - rho * cj
+    cy = rho * _S0 + sa0 - rho * sj
+    d2 = cx * cx + cy * cy
+    ca = min(max((d2 + 1 - l * l) / (2 * np.sqrt(d2) + 1e-300), -1.0), 1.0)
+    return np.arctan2(cy, cx) + sign * np.arccos(ca) - bj
+
+
+@njit(cache=True)
+def _g(theta0, l0, l1, l2, rho, br):
+    """g on branch ``br`` (s1 = br // 2, s2 = br % 2; 0: +, 1: -) and the partners."""
+    s1, s2 = br // 2, br % 2
+    a0 = _B0 + theta0
+    ca0, sa0 = np.cos(a0), np.sin(a0)
+    t1 = _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, 1.0 - 2.0 * s1)
+    t2 = _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, 1.0 - 2.0 * s2)
+    a1, a2 = _B1 + t1, _B2 + t2
+    dx = rho * _B12X + np.cos(a1) - np.cos(a2)
+    dy = rho * _B12Y + np.sin(a1) - np.sin(a2)
+    return np.hypot(dx, dy) - l1, t1, t2
+
+
+@njit(cache=True)
+def _g_all(theta0, l0, l1, l2, rho, out):
+    """g on the four branches into ``out`` (4,), sharing the partners' trigonometry."""
+    a0 = _B0 + theta0
+    ca0, sa0 = np.cos(a0), np.sin(a0)
+    c1 = np.empty(2)
+    s1 = np.empty(2)
+    c2 = np.empty(2)
+    s2 = np.empty(2)
+    for q in range(2):
+        sign = 1.0 - 2.0 * q
+        a1 = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, sign)
+        a2 = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, sign)
+        c1[q], s1[q], c2[q], s2[q] = np.cos(a1), np.sin(a1), np.cos(a2), np.sin(a2)
+    for p in range(2):
+        for q in range(2):
+            dx = rho * _B12X + c1[p] - c2[q]
+            dy = rho * _B12Y + s1[p] - s2[q]
+            out[2 * p + q] = np.hypot(dx, dy) - l1
+
+
+@njit(cache=True)
+def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
+    for _ in range(26):
+        mid = 0.5 * (lo + hi)
+        gm = _g(mid, l0, l1, l2, rho, br)[0]
+        if np.sign(gm) == np.sign(glo):
+            lo, glo = mid, gm
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@njit(cache=True)
+def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
+    """Roots of one arc [s, e] appended to ``out`` rows (tri, th0, th1, th2, double)."""
+    th0 = 0.5 * (s + e) + 0.5 * (e - s) * x
+    g = np.empty((k, 4))
+    for i in range(k):
+        _g_all(th0[i], l0, l1, l2, rho, g[i])
+    zeroth = 1e-9 * sc
+    for br in range(4):
+        first = -1
+        for i in range(k - 2):
+            if abs(g[i, br]) < zeroth and abs(g[i + 1, br]) < zeroth \
+                    and abs(g[i + 2, br]) < zeroth:
+                first = i
+                break
+        if first >= 0:  # a continuum: one representative where the zero run starts
+            cont[tri] = True
+            r = th0[first + 1]
+            _, t1, t2 = _g(r, l0, l1, l2, rho, br)
+            n = _put(out, n, tri, r, t1, t2, 0.0, 3)
+            continue
+        for i in range(k - 1):
+            ga, gb = g[i, br], g[i + 1, br]
+            if np.sign(ga) * np.sign(gb) < 0 or (gb == 0 and ga != 0):
+                r = _bisect(th0[i], th0[i + 1], ga, l0, l1, l2, rho, br)
+                _, t1, t2 = _g(r, l0, l1, l2, rho, br)
+                n = _put(out, n, tri, r, t1, t2, 0.0, 0)
+        for i in range(1, k - 1):
+            ab, sg = abs(g[i, br]), np.sign(g[i, br])
+            if not (ab < abs(g[i - 1, br]) and ab <= abs(g[i + 1, br])):
+                continue
+            if not (np.sign(g[i - 1, br]) == sg and np.sign(g[i + 1, br]) == sg):
+                continue
+            if not ab < 0.2 * sc:
+                continue
+            n = _extremum(th0[i - 1], th0[i + 1], g[i - 1, br], g[i + 1, br], sg, l0, l1,
+                          l2, rho, br, sc, out, n, tri)
+    return n
+
+
+@njit(cache=True)
+def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
+    gr = (np.sqrt(5) - 1) / 2
+    lo, hi = a, b
+    for _ in range(40):
+        c = hi - gr * (hi - lo)
+        d = lo + gr * (hi - lo)
+        if sgn * _g(c, l0, l1, l2, rho, br)[0] < sgn * _g(d, l0, l1, l2, rho, br)[0]:
+            hi = d
+        else:
+            lo = c
+    tm = 0.5 * (lo + hi)
+    gm = _g(tm, l0, l1, l2, rho, br)[0]
+    tol = 1e-10 * sc
+    if abs(gm) <= tol:
+        _, t1, t2 = _g(tm, l0, l1, l2, rho, br)
+        n = _put(out, n, tri, tm, t1, t2, 1.0, 1)
+    elif sgn * gm < -tol:
+        r1 = _bisect(a, tm, glo, l0, l1, l2, rho, br)
+        r2 = _bisect(b, tm, ghi, l0, l1, l2, rho, br)
+        _, t1, t2 = _g(r1, l0, l1, l2, rho, br)
+        n = _put(out, n, tri, r1, t1, t2, 0.0, 2)
+        _, t1, t2 = _g(r2, l0, l1, l2, rho, br)
+        n = _put(out, n, tri, r2, t1, t2, 0.0, 2)
+    return n
+
+
+@njit(cache=True)
+def _put(out, n, tri, r, t1, t2, dbl, kind):
+    if n >= out.shape[0]:
+        return n  # cannot happen: at most 3 k roots per branch of each of 16 arcs
+    out[n, 0] = tri
+    out[n, 1] = r
+    out[n, 2] = t1
+    out[n, 3] = t2
+    out[n, 4] = dbl
+    out[n, 5] = kind
+    return n + 1
+
+
+@njit(cache=True)
+def roots_small(L: np.ndarray, rho: float, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unpolished roots of triangles ``L`` (N, 3) in crank units.
+
+    Returns
+    -------
+    roots : ndarray, shape (S, 6)
+        ``(triangle, theta_0, theta_1, theta_2, double, kind)`` per root,
+        kind 0 sign change, 1 double root, 2 one of a close pair, 3 continuum.
+    continuum : ndarray of bool, shape (N,)
+    """
+    N = L.shape[0]
+    x = -np.cos(np.pi * np.arange(k) / (k - 1))
+    out = np.empty((max(N, 1) * 64, 6))
+    cont = np.zeros(N, dtype=np.bool_)
+    A = np.empty((4, 2))
+    B = np.empty((4, 2))
+    n = 0
+    for t in range(N):
+        l0, l1, l2 = L[t, 0], L[t, 1], L[t, 2]
+        sc = 1.0 + max(l0, max(l1, l2))
+        _arcs(l0, 1, rho, A)
+        _arcs(l2, 2, rho, B)
+        for i in range(4):
+            for j in range(4):
+                if np.isnan(A[i, 0]) or np.isnan(B[j, 0]):
+                    continue
+                s = max(A[i, 0], B[j, 0])
+                e = min(A[i, 1], B[j, 1])
+                if e > s:
+                    n = _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, t, cont)
+    return out[:n], cont
+
+
+@njit(cache=True)
+def _tips(th, rho, c):
+    """Fingertip centres (crank units) of ``th`` (3,) into ``c`` (3, 2)."""
+    c[0, 0] = rho * _C0 + np.cos(_B0 + th[0])
+    c[0, 1] = rho * _S0 + np.sin(_B0 + th[0])
+    c[1, 0] = rho * _C1 + np.cos(_B1 + th[1])
+    c[1, 1] = rho * _S1 + np.sin(_B1 + th[1])
+    c[2, 0] = rho * _C2 + np.cos(_B2 + th[2])
+    c[2, 1] = rho * _S2 + np.sin(_B2 + th[2])
+
+
+@njit(cache=True)
+def _newton(th, l, rho):
+    """Four clipped Newton steps on |c_i - c_j|^2 = l_ij^2, in place (as ``triangle``)."""
+    beta = (_B0, _B1, _B2)
+    c = np.empty((3, 2))
+    J = np.empty((3, 3))
+    F = np.empty(3)
+    for _ in range(4):
+        _tips(th, rho, c)
+        J[:] = 0.0
+        for row in range(3):
+            i, j = row, (row + 1) % 3
+            dx, dy = c[i, 0] - c[j, 0], c[i, 1] - c[j, 1]
+            F[row] = dx * dx + dy * dy - l[row] ** 2
+            ai, aj = beta[i] + th[i], beta[j] + th[j]
+            J[row, i] = 2 * (dx * -np.sin(ai) + dy * np.cos(ai))
+            J[row, j] = -2 * (dx * -np.sin(aj) + dy * np.cos(aj))
+        det = (J[0, 0] * (J[1, 1] * J[2, 2] - J[1, 2] * J[2, 1])
+               - J[0, 1] * (J[1, 0] * J[2, 2] - J[1, 2] * J[2, 0])
+               + J[0, 2] * (J[1, 0] * J[2, 1] - J[1, 1] * J[2, 0]))
+        if abs(det) > 1e-12:
+            ok, step = _solve3(J, F)
+            if ok:
+                for q in range(3):
+                    th[q] -= min(max(step[q], -1e-3), 1e-3)
+
+
+@njit(cache=True)
+def _solve3(A, b):
+    """3x3 solve by partial pivoting."""
+    M = A.copy()
+    x = b.copy()
+    for col in range(3):
+        p = col
+        for r in range(col + 1, 3):
+            if abs(M[r, col]) > abs(M[p, col]):
+                p = r
+        if M[p, col] == 0.0:
+            return False, x
+        if p != col:
+            for q in range(3):
+                M[col, q], M[p, q] = M[p, q], M[col, q]
+            x[col], x[p] = x[p], x[col]
+        for r in range(col + 1, 3):
+            f = M[r, col] / M[col, col]
+            for q in range(col, 3):
+                M[r, q] -= f * M[col, q]
+            x[r] -= f * x[col]
+    for col in range(2, -1, -1):
+        acc = x[col]
+        for q in range(col + 1, 3):
+            acc -= M[col, q] * x[q]
+        x[col] = acc / M[col, col]
+    return True, x
+
+
+@njit(cache=True)
+def _before(a, b):
+    """Lexicographic order on (triangle, theta_0, theta_1, theta_2)."""
+    for q in range(4):
+        if a[q] < b[q]:
+            return True
+        if a[q] > b[q]:
+            return False
+    return False
+
+
+@njit(cache=True)
+def polish_small(L: np.ndarray, rho: float, roots: np.ndarray):
+    """Newton on the simple roots, wrap to [0, 2 pi), residuals, sort, deduplicate.
+
+    The steps of :func:`.triangle._polish`; returns ``(triangle, theta, double,
+    residual)`` arrays.
+    """
+    S = roots.shape[0]
+    R = roots[:, :5].copy()  # tri, th0, th1, th2, double
+    c = np.empty((3, 2))
+    resid = np.empty(S)
+    for r in range(S):
+        t = int(R[r, 0])
+        th = R[r, 1:4].copy()
+        if R[r, 4] < 0.5:
+            _newton(th, L[t], rho)
+        for q in range(3):
+            th[q] = np.mod(th[q], _TWO_PI)
+            R[r, 1 + q] = th[q]
+        _tips(th, rho, c)
+        e = 0.0
+        for row in range(3):
+            i, j = row, (row + 1) % 3
+            e = max(e, abs(np.hypot(c[i, 0] - c[j, 0], c[i, 1] - c[j, 1]) - L[t, row]))
+        resid[r] = e
+    # stable insertion sort (numpy's lexsort is stable too)
+    order = np.arange(S)
+    for a in range(1, S):
+        v = order[a]
+        b = a - 1
+        while b >= 0 and _before(R[v], R[order[b]]):
+            order[b + 1] = order[b]
+            b -= 1
+        order[b + 1] = v
+    keep = np.ones(S, dtype=np.bool_)
+    for a in range(1, S):
+        p, q = order[a - 1], order[a]
+        if R[p, 0] != R[q, 0]:
+            continue
+        d = 0.0
+        for z in range(1, 4):
+            dz = abs(R[q, z] - R[p, z])
+            d = max(d, min(dz, _TWO_PI - dz))
+        if d < 1e-7:
+            keep[a] = False
+    idx = order[keep]
+    return (R[idx, 0].astype(np.intp), R[idx, 1:4].copy(), R[idx, 4] > 0.5, resid[idx])
