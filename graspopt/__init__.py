@@ -1,6 +1,7 @@
 """graspopt: optimisation-centric grasp analysis for the Modular Dextrous Hand."""
 
 from . import solvers
+from .batch import GraspScores, score_grasps
 from .closure import ClosureResult, ferrari_canny, force_closure, form_closure, select_grasp
 from .contacts import Grasp
 from .errors import (
@@ -27,6 +28,8 @@ from .withstand import WrenchSet, max_wrench_scale, withstands, wrench_set
 __version__ = "0.1.0"
 
 __all__ = [
+    "GraspScores",
+    "score_grasps",
     "GraspReport",
     "run_pipeline",
     "Path",

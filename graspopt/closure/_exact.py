@@ -6,11 +6,14 @@ feasible set (no line: a direction ``(v, delta)`` kept in both senses has
 ``v_i = delta`` and ``delta = 0``) and a bounded objective, so when the
 equality block ``E = [W 0; 1' 0]`` has full row rank 4 the optimum is
 attained at a vertex: ``g - 3`` of the ``g + 1`` inequalities active and the
-``(g+1) x (g+1)`` system of those with ``E`` nonsingular. For the small
-grasps a planner scores (``g <= 10`` generators: up to five frictional
-contacts) enumerating those ``C(g+1, g-3)`` bases is cheaper than one call
-of an interior-point solver, and exact to rounding. Rank-deficient equality
-blocks (and larger ``g``) are left to the LP; the caller decides.
+``(g+1) x (g+1)`` system of those with ``E`` nonsingular. A rank-deficient
+``E`` (collinear contacts, parallel normals) is replaced by an orthogonal
+basis of its row space (rank ``r``, then ``g + 1 - r`` active
+inequalities), after checking that ``E x = e_4`` is consistent (otherwise
+the LP is infeasible: ``d* = -inf``). For the small grasps a planner scores
+(``g <= 10`` generators: up to five frictional contacts) enumerating those
+bases is cheaper than one call of an interior-point solver, and exact to
+rounding. Larger ``g`` is left to the LP.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["closure_lp_vertices", "MAX_GENERATORS"]
+__all__ = ["closure_lp_vertices", "closure_lp_vertices_batch", "MAX_GENERATORS"]
 
 #: Largest number of generators the vertex enumeration takes (C(11, 7) = 330 bases).
 MAX_GENERATORS = 10
@@ -59,13 +62,13 @@ def _solve_square(A: np.ndarray, b: np.ndarray, tiny: float) -> tuple[bool, np.n
 
 @njit(cache=True)
 def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
-    """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 4 <= g <= 10.
+    """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 2 <= g <= 10.
 
     Returns
     -------
     status : int
-        1: solved (``d*`` is the optimum); 0: not applicable (the equality
-        block is rank-deficient, or no basis passed the feasibility check):
+        1: solved (``d*`` is the optimum, ``-inf`` when the equalities have
+        no solution); 0: no basis passed the feasibility check (rounding):
         use the LP.
     d : float
         ``d*`` when ``status == 1``.
@@ -84,27 +87,38 @@ def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
     for v in svw:
         if v > 1e-10 * scale:
             rank += 1
-    sv = np.linalg.svd(E[:, :g])[1]
-    if sv[3] <= 1e-10 * scale * sv[0]:
-        return 0, np.nan, rank
-    s = g - 3  # active inequalities per basis
+    U, sv, Vt = np.linalg.svd(E[:, :g])
+    r = 0
+    for v in sv:
+        if v > 1e-10 * scale * sv[0]:
+            r += 1
     A = np.zeros((n, n))
     rhs = np.zeros(n)
-    A[:4] = E
-    rhs[3] = 1.0
+    if r == 4:
+        A[:4] = E
+        rhs[3] = 1.0
+    else:  # dependent rows: keep an orthogonal basis of the row space, check consistency
+        ub = U[3, :r].copy()  # U_r' e4
+        miss = 1.0 - np.sum(ub * ub)  # |e4 - U_r U_r' e4|^2
+        if miss > 1e-14:
+            return 1, -np.inf, rank  # W lambda = 0, sum lambda = 1 has no solution
+        for i in range(r):
+            A[i, :g] = sv[i] * Vt[i]
+            rhs[i] = ub[i]
+    s = n - r  # active inequalities per basis
     idx = np.arange(s)
     tiny = 1e-12 * scale
     feas_tol = 1e-9 * scale
     best = -np.inf
     found = False
     while True:
-        for r in range(s):
-            A[4 + r, :] = 0.0
-            k = idx[r]
+        for q in range(s):
+            A[r + q, :] = 0.0
+            k = idx[q]
             if k < g:  # d - lambda_k = 0
-                A[4 + r, k] = -1.0
-            A[4 + r, g] = 1.0  # k == g: d = 1
-            rhs[4 + r] = 1.0 if k == g else 0.0
+                A[r + q, k] = -1.0
+            A[r + q, g] = 1.0  # k == g: d = 1
+            rhs[r + q] = 1.0 if k == g else 0.0
         ok, x = _solve_square(A, rhs, tiny)
         if ok:
             d = x[g]
@@ -114,25 +128,37 @@ def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
                     feasible = False
                     break
             if feasible:
-                # equality residual: reject bases solved inaccurately
-                for r in range(4):
-                    acc = -rhs[r]
+                # equality residual on the original rows: reject inaccurate bases
+                for q in range(4):
+                    acc = -1.0 if q == 3 else 0.0
                     for j in range(g):
-                        acc += E[r, j] * x[j]
+                        acc += E[q, j] * x[j]
                     if abs(acc) > feas_tol:
                         feasible = False
                 if feasible and d > best:
                     best = d
                     found = True
         # next combination of s out of g + 1
-        r = s - 1
-        while r >= 0 and idx[r] == g + 1 - s + r:
-            r -= 1
-        if r < 0:
+        q = s - 1
+        while q >= 0 and idx[q] == g + 1 - s + q:
+            q -= 1
+        if q < 0:
             break
-        idx[r] += 1
-        for j in range(r + 1, s):
+        idx[q] += 1
+        for j in range(q + 1, s):
             idx[j] = idx[j - 1] + 1
     if not found:
         return 0, np.nan, rank
     return 1, min(best, 1.0), rank
+
+
+@njit(cache=True)
+def closure_lp_vertices_batch(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`closure_lp_vertices` of each ``W[i]`` (B, 3, g): status, d, rank arrays (B,)."""
+    B = W.shape[0]
+    status = np.zeros(B, dtype=np.int64)
+    d = np.full(B, np.nan)
+    rank = np.zeros(B, dtype=np.int64)
+    for i in range(B):
+        status[i], d[i], rank[i] = closure_lp_vertices(np.ascontiguousarray(W[i]))
+    return status, d, rank

@@ -18,8 +18,8 @@ still not close), so ``margin > 0`` exactly for closed grasps. Frictionless
 contacts give form closure by the same test.
 
 With ``solver=None`` the LP is solved exactly by vertex enumeration
-(:mod:`._exact`, compiled) for grasps of 4 to 10 generators whose equality
-block has full rank, the planner's case (tens of microseconds, against
+(:mod:`._exact`, compiled) for grasps of 2 to 10 generators, the planner's
+case (tens of microseconds, against
 about half a millisecond for one interior-point solve); every other grasp,
 and any ``solver=`` named, goes through the solver layer.
 """
@@ -90,11 +90,11 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
     """Closure test on explicit generators ``W`` (3 or 6, g).
 
     ``solver=None`` tries the exact vertex enumeration first (planar
-    generators, 4 to :data:`._exact.MAX_GENERATORS` of them); otherwise, or
+    generators, 2 to :data:`._exact.MAX_GENERATORS` of them); otherwise, or
     when it does not apply, the LP through the solver layer.
     """
     W = np.ascontiguousarray(W, dtype=float)
-    if solver is None and W.shape[0] == 3 and 4 <= W.shape[1] <= MAX_GENERATORS:
+    if solver is None and W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
         status, d, rank = closure_lp_vertices(W)
         if status == 1:
             return _result(float(d), int(rank), W.shape[0], tol, None)

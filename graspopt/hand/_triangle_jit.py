@@ -205,7 +205,7 @@ def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
 @njit(cache=True)
 def _put(out, n, tri, r, t1, t2, dbl, kind):
     if n >= out.shape[0]:
-        return n  # cannot happen: at most 3 k roots per branch of each of 16 arcs
+        return n  # full: reported, the caller retries with the bound
     out[n, 0] = tri
     out[n, 1] = r
     out[n, 2] = t1
@@ -216,7 +216,8 @@ def _put(out, n, tri, r, t1, t2, dbl, kind):
 
 
 @njit(cache=True)
-def roots_small(L: np.ndarray, rho: float, k: int) -> tuple[np.ndarray, np.ndarray]:
+def roots_small(L: np.ndarray, rho: float, k: int, cap: int) -> tuple[np.ndarray, np.ndarray,
+                                                                      bool]:
     """Unpolished roots of triangles ``L`` (N, 3) in crank units.
 
     Returns
@@ -225,10 +226,13 @@ def roots_small(L: np.ndarray, rho: float, k: int) -> tuple[np.ndarray, np.ndarr
         ``(triangle, theta_0, theta_1, theta_2, double, kind)`` per root,
         kind 0 sign change, 1 double root, 2 one of a close pair, 3 continuum.
     continuum : ndarray of bool, shape (N,)
+    full : bool
+        The buffer of ``cap`` roots per triangle filled up (call again with
+        ``cap = 16 * 4 * 3 * k``, the bound: at most 3 k roots per branch and arc).
     """
     N = L.shape[0]
     x = -np.cos(np.pi * np.arange(k) / (k - 1))
-    out = np.empty((max(N, 1) * 64, 6))
+    out = np.empty((max(N, 1) * cap, 6))
     cont = np.zeros(N, dtype=np.bool_)
     A = np.empty((4, 2))
     B = np.empty((4, 2))
@@ -246,7 +250,7 @@ def roots_small(L: np.ndarray, rho: float, k: int) -> tuple[np.ndarray, np.ndarr
                 e = min(A[i, 1], B[j, 1])
                 if e > s:
                     n = _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, t, cont)
-    return out[:n], cont
+    return out[:n], cont, n >= out.shape[0]
 
 
 @njit(cache=True)

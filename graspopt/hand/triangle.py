@@ -217,7 +217,9 @@ def _solve_compiled(L: np.ndarray, rho: float, k: int) -> TriangleSolutions:
     from ._triangle_jit import polish_small, roots_small
 
     L = np.ascontiguousarray(L)
-    roots, cont = roots_small(L, float(rho), int(k))
+    roots, cont, full = roots_small(L, float(rho), int(k), 64)
+    if full:  # more than 64 roots of some triangle before deduplication: the bound
+        roots, cont, full = roots_small(L, float(rho), int(k), 16 * 4 * 3 * int(k))
     tri, th, dbl, resid = polish_small(L, float(rho), roots)
     return TriangleSolutions(tri, th, dbl, resid, cont)
 

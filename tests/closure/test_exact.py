@@ -22,14 +22,22 @@ def grasps(draw):
     rng = np.random.default_rng(seed)
     ang = rng.uniform(0, 2 * np.pi, k)
     p = np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.01, 2.0) + rng.normal(size=2)
-    c = p.mean(0)
-    n = (c - p) + rng.normal(scale=draw(st.sampled_from([0.05, 0.4, 1.5])), size=(k, 2))
+    n = (p.mean(0) - p) + rng.normal(scale=draw(st.sampled_from([0.05, 0.4, 1.5])), size=(k, 2))
     n[np.linalg.norm(n, axis=1) < 1e-6] = [1.0, 0.0]
+    degenerate = draw(st.sampled_from([None, None, "parallel", "collinear", "repeated"]))
+    if degenerate == "parallel":  # every normal the same: rank-deficient equalities
+        n[:] = n[0]
+    elif degenerate == "collinear":  # contacts on one line, normals across it
+        p = p[0] + np.outer(rng.uniform(-1, 1, k), rng.normal(size=2))
+        n[:] = [[-p[1, 1] + p[0, 1], p[1, 0] - p[0, 0]]] * np.sign(rng.normal(size=(k, 1)))
+    elif degenerate == "repeated" and k >= 2:
+        p[1], n[1] = p[0], n[0]
+    c = p.mean(0)
     mu = rng.uniform(0.02, 1.0, k) if draw(st.booleans()) else float(rng.uniform(0.02, 1.0))
     return go.Grasp(p, n, mu=mu, model=model, origin=c)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(grasps())
 def test_fast_path_equals_the_lp(g):
     fast = force_closure(g)

@@ -1,0 +1,232 @@
+"""Score many candidate grasps of one object in one call: the planner's entry point.
+
+:func:`score_grasps` answers, for each candidate, what the one-at-a-time
+calls answer: :func:`graspopt.force_closure` (closed, margin),
+:func:`graspopt.solve_ik` (how many hand configurations, the best one by
+torque per newton of squeeze), and optionally
+:func:`graspopt.max_wrench_scale` along given directions or
+:func:`graspopt.forces.check_task` for a task, with the best configuration's
+torque limits. The closure LPs of all candidates are solved by one compiled
+loop of exact vertex enumerations; the IK of all candidates is one compiled
+triangle solve and one vectorised placement (clearance against the object
+included); the withstand LPs are solved for the candidates that passed
+closure and IK only (the others get ``nan``), one prepared problem per
+direction and candidate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .closure import force_closure
+from .closure._exact import MAX_GENERATORS, closure_lp_vertices_batch
+from .closure.closure import CLOSURE_TOL, ClosureResult, _result
+from .contacts import Grasp
+from .errors import InvalidInputError
+from .geometry import as_object
+from .hand import MDH, IKSolution
+from .hand.assemble import place_solutions
+from .hand.ik import _check_inputs, _labelings, _sides, solutions_of
+from .hand.triangle import solve_triangles
+
+__all__ = ["GraspScores", "score_grasps"]
+
+
+@dataclass(frozen=True, eq=False)
+class GraspScores:
+    """Scores of ``N`` candidate grasps (arrays indexed like the candidates).
+
+    Attributes
+    ----------
+    closed : ndarray of bool, shape (N,)
+        :func:`graspopt.force_closure` ``.closed``.
+    margin : ndarray, shape (N,)
+        Its ``margin`` (``> 0`` iff closed).
+    n_ik : ndarray of int, shape (N,)
+        Number of IK solutions :func:`graspopt.solve_ik` returns (0 without a
+        hand, or for candidates of other than 3 contacts).
+    advantage : ndarray, shape (N,)
+        The best solution's largest joint torque per newton of squeeze
+        (N m / N; lower is better); ``inf`` without a solution.
+    best_ik : tuple of (IKSolution or None)
+        The first solution :func:`graspopt.solve_ik` returns, per candidate.
+    scale : ndarray, shape (N, m) or None
+        :func:`graspopt.max_wrench_scale` along each direction (N, N m per
+        unit of direction) with the best solution's torque limits; ``nan``
+        where not evaluated (not closed, or no IK solution when a hand is given).
+    task_stable : ndarray of bool, shape (N,) or None
+        :func:`graspopt.forces.check_task` ``.stable`` (False where not evaluated).
+    task_margin : ndarray, shape (N,) or None
+        The task's smallest margin (N), ``nan`` where not evaluated.
+    closure : tuple of ClosureResult
+        The closure results themselves.
+    with_hand : bool
+        Whether a hand was given (IK was part of the score).
+    """
+
+    closed: np.ndarray
+    margin: np.ndarray
+    n_ik: np.ndarray
+    advantage: np.ndarray
+    best_ik: tuple
+    scale: np.ndarray | None
+    task_stable: np.ndarray | None
+    task_margin: np.ndarray | None
+    closure: tuple
+    with_hand: bool
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """Closed and (when a hand was given) reachable, shape (N,)."""
+        return self.closed & (self.n_ik > 0) if self.with_hand else self.closed.copy()
+
+    def ranking(self) -> np.ndarray:
+        """Candidate indices, best first: feasible ones by advantage, then by margin."""
+        key_adv = np.where(self.n_ik > 0, self.advantage, np.inf)
+        return np.lexsort((-self.margin, key_adv, ~self.closed))
+
+
+def _candidates(candidates: object) -> list[Grasp]:
+    if isinstance(candidates, Grasp):
+        return [candidates]
+    if not isinstance(candidates, Sequence) or isinstance(candidates, str):
+        try:
+            candidates = list(candidates)  # any iterable of Grasp
+        except TypeError:
+            raise InvalidInputError("candidates must be a sequence of Grasp objects, got "
+                                    f"{type(candidates).__name__}") from None
+    out = list(candidates)
+    bad = [i for i, g in enumerate(out) if not isinstance(g, Grasp)]
+    if bad:
+        raise InvalidInputError(f"candidates must all be Grasp objects; candidate {bad[0]} is "
+                                f"a {type(out[bad[0]]).__name__}")
+    return out
+
+
+def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
+    """force_closure of every candidate: one compiled loop where the exact path applies."""
+    out: list[Any] = [None] * len(grasps)
+    Ws = [g.primitive_wrenches(scaled=True) for g in grasps]
+    by_g: dict[int, list[int]] = {}
+    for i, W in enumerate(Ws):
+        if W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
+            by_g.setdefault(W.shape[1], []).append(i)
+    for idx in by_g.values():
+        W = np.stack([Ws[i] for i in idx])
+        status, d, rank = closure_lp_vertices_batch(np.ascontiguousarray(W))
+        for j, i in enumerate(idx):
+            if status[j] == 1:
+                out[i] = _result(float(d[j]), int(rank[j]), 3, tol, None)
+    for i, g in enumerate(grasps):
+        if out[i] is None:  # rank-deficient or large: the LP, as force_closure does
+            out[i] = force_closure(g, tol=tol)
+    return out
+
+
+def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
+    """solve_ik of every 3-contact candidate at once: counts and best solutions."""
+    N = len(grasps)
+    n_ik = np.zeros(N, dtype=np.intp)
+    adv = np.full(N, np.inf)
+    best: list[IKSolution | None] = [None] * N
+    three = [i for i, g in enumerate(grasps) if g.k == 3]
+    if not three:
+        return n_ik, adv, best
+    perms, allow_mirror = _labelings(labelings)
+    for i in three:
+        _check_inputs(hand, grasps[i], object_height)
+    pts = np.stack([grasps[i].points for i in three])
+    nrm = np.stack([grasps[i].normals for i in three])
+    P = pts - hand.tip_radius * nrm
+    L = _sides(P, perms).reshape(-1, 3) / hand.crank_length
+    S = solve_triangles(L, rho=hand.axis_radius / hand.crank_length, compiled=True)
+    X = place_solutions(hand, P, nrm, perms, S, allow_mirror, obj, object_height)
+    counts = np.bincount(X.grasp, minlength=len(three))
+    first = np.r_[0, np.cumsum(counts)[:-1]]
+    has = np.flatnonzero(counts)
+    sols = solutions_of(X, first[has])
+    for j, s in zip(has, sols, strict=True):
+        best[three[j]] = s
+    n_ik[three] = counts
+    adv[np.asarray(three)[has]] = X.advantage[first[has]]
+    return n_ik, adv, best
+
+
+def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
+                 directions: object = None, task: object = None,
+                 labelings: str | tuple = "cyclic", object_height: float = 0.0,
+                 tol: float = CLOSURE_TOL, solver: str | None = None,
+                 **limits: Any) -> GraspScores:
+    """Score ``N`` candidate grasps of one object in one call.
+
+    Parameters
+    ----------
+    obj : anything :func:`graspopt.as_object` takes
+        The object (m); the fingers' clearance is checked against it.
+    candidates : sequence of Grasp
+        The candidates (contacts on ``obj``, inward normals, m).
+    hand : MDH, optional
+        With a hand, every 3-contact candidate gets its IK solutions
+        (``solve_ik(hand, g, labelings, obj=obj, object_height=...)``) and
+        the withstand queries use the best one's torque limits.
+    directions : array_like, shape (m, 3), optional
+        Wrench directions (fx, fy, mz; N, N, N m) for
+        :func:`graspopt.max_wrench_scale`.
+    task : graspopt.forces.Task, optional
+        A task whose wrenches :func:`graspopt.forces.check_task` checks.
+    labelings, object_height
+        As in :func:`graspopt.solve_ik`.
+    tol : float
+        Closure margin tolerance, as in :func:`graspopt.force_closure`.
+    solver : str, optional
+        LP backend of the withstand and task queries.
+    **limits
+        ``mu``, ``f_min``, ``f_max``, ``tau_max`` of the withstand and task queries.
+
+    Returns
+    -------
+    GraspScores
+        Each entry equal to the one-at-a-time call's answer.
+    """
+    o = as_object(obj)
+    grasps = _candidates(candidates)
+    if hand is not None and not isinstance(hand, MDH):
+        raise InvalidInputError(f"hand must be an MDH or None, got {type(hand).__name__}")
+    D = None
+    if directions is not None:
+        D = np.asarray(directions, dtype=float)
+        D = D[None] if D.ndim == 1 else D
+        if D.ndim != 2 or D.shape[1] != 3 or not np.all(np.isfinite(D)):
+            raise InvalidInputError(f"directions must be a finite (m, 3) array (fx, fy, mz), "
+                                    f"got shape {D.shape}")
+    cl = _closures(grasps, tol)
+    closed = np.array([c.closed for c in cl], dtype=bool)
+    N = len(grasps)
+    if hand is not None:
+        n_ik, adv, best = _ik(hand, grasps, labelings, o, object_height)
+        go_on = closed & (n_ik > 0)
+    else:
+        n_ik, adv, best = np.zeros(N, np.intp), np.full(N, np.inf), [None] * N
+        go_on = closed
+    scale = task_stable = task_margin = None
+    if D is not None:
+        from .withstand import max_wrench_scale
+
+        scale = np.full((N, len(D)), np.nan)
+        for i in np.flatnonzero(go_on):
+            kw = {"hand": hand, "ik": best[i]} if hand is not None else {}
+            scale[i] = max_wrench_scale(grasps[i], D, solver=solver, **kw, **limits)
+    if task is not None:
+        from .forces import check_task
+
+        task_stable, task_margin = np.zeros(N, bool), np.full(N, np.nan)
+        for i in np.flatnonzero(go_on):
+            kw = {"hand": hand, "ik": best[i]} if hand is not None else {}
+            chk = check_task(grasps[i], task, solver=solver, **kw, **limits)
+            task_stable[i], task_margin[i] = chk.stable, float(np.min(chk.margins))
+    return GraspScores(closed, np.array([c.margin for c in cl]), n_ik, adv, tuple(best),
+                       scale, task_stable, task_margin, tuple(cl), hand is not None)
