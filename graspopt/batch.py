@@ -117,7 +117,7 @@ def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
             by_g.setdefault(W.shape[1], []).append(i)
     for idx in by_g.values():
         W = np.stack([Ws[i] for i in idx])
-        status, d, rank = closure_lp_vertices_batch(np.ascontiguousarray(W))
+        status, d, rank = closure_lp_vertices_batch(np.array(W, order="C"))
         for j, i in enumerate(idx):
             if status[j] == 1:
                 out[i] = _result(float(d[j]), int(rank[j]), 3, tol, None)

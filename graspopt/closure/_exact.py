@@ -23,8 +23,10 @@ from numba import njit
 
 __all__ = ["closure_lp_vertices", "closure_lp_vertices_batch", "MAX_GENERATORS"]
 
-#: Largest number of generators the vertex enumeration takes (C(11, 7) = 330 bases).
-MAX_GENERATORS = 10
+#: Largest number of generators the vertex enumeration takes (four frictional contacts:
+#: C(9, 4) = 126 bases, still a few times faster than one interior-point solve; at 10
+#: generators the 330 bases cost about what the LP does).
+MAX_GENERATORS = 8
 
 
 @njit(cache=True)

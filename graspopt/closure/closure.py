@@ -18,7 +18,7 @@ still not close), so ``margin > 0`` exactly for closed grasps. Frictionless
 contacts give form closure by the same test.
 
 With ``solver=None`` the LP is solved exactly by vertex enumeration
-(:mod:`._exact`, compiled) for grasps of 2 to 10 generators, the planner's
+(:mod:`._exact`, compiled) for grasps of 2 to 8 generators, the planner's
 case (tens of microseconds, against
 about half a millisecond for one interior-point solve); every other grasp,
 and any ``solver=`` named, goes through the solver layer.
@@ -93,9 +93,10 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
     generators, 2 to :data:`._exact.MAX_GENERATORS` of them); otherwise, or
     when it does not apply, the LP through the solver layer.
     """
-    W = np.ascontiguousarray(W, dtype=float)
-    if solver is None and W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
-        status, d, rank = closure_lp_vertices(W)
+    W = np.asarray(W, dtype=float)
+    if solver is None and W.ndim == 2 and W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
+        # a writeable C-ordered copy: one compiled signature (a read-only array is another)
+        status, d, rank = closure_lp_vertices(np.array(W, order="C"))
         if status == 1:
             return _result(float(d), int(rank), W.shape[0], tol, None)
     rank = int(np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max())))

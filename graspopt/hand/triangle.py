@@ -216,7 +216,7 @@ def _solve_compiled(L: np.ndarray, rho: float, k: int) -> TriangleSolutions:
     """The same solve through the compiled kernel (:mod:`._triangle_jit`)."""
     from ._triangle_jit import polish_small, roots_small
 
-    L = np.ascontiguousarray(L)
+    L = np.array(L, dtype=float, order="C")  # writeable: one compiled signature
     roots, cont, full = roots_small(L, float(rho), int(k), 64)
     if full:  # more than 64 roots of some triangle before deduplication: the bound
         roots, cont, full = roots_small(L, float(rho), int(k), 16 * 4 * 3 * int(k))
