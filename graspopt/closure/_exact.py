@@ -1,0 +1,166 @@
+"""The closure LP solved exactly by vertex enumeration, compiled (numba, cached on disk).
+
+The LP of :mod:`.closure`, ``max d s.t. W lambda = 0, 1' lambda = 1,
+lambda_i >= d, d <= 1`` over ``x = (lambda, d)`` in R^(g+1), has a pointed
+feasible set (no line: a direction ``(v, delta)`` kept in both senses has
+``v_i = delta`` and ``delta = 0``) and a bounded objective, so when the
+equality block ``E = [W 0; 1' 0]`` has full row rank 4 the optimum is
+attained at a vertex: ``g - 3`` of the ``g + 1`` inequalities active and the
+``(g+1) x (g+1)`` system of those with ``E`` nonsingular. A rank-deficient
+``E`` (collinear contacts, parallel normals) is replaced by an orthogonal
+basis of its row space (rank ``r``, then ``g + 1 - r`` active
+inequalities), after checking that ``E x = e_4`` is consistent (otherwise
+the LP is infeasible: ``d* = -inf``). For the small grasps a planner scores
+(``g <= 10`` generators: up to five frictional contacts) enumerating those
+bases is cheaper than one call of an interior-point solver, and exact to
+rounding. Larger ``g`` is left to the LP.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["closure_lp_vertices", "closure_lp_vertices_batch", "MAX_GENERATORS"]
+
+#: Largest number of generators the vertex enumeration takes (four frictional contacts:
+#: C(9, 4) = 126 bases, still a few times faster than one interior-point solve; at 10
+#: generators the 330 bases cost about what the LP does).
+MAX_GENERATORS = 8
+
+
+@njit(cache=True)
+def _solve_square(A: np.ndarray, b: np.ndarray, tiny: float) -> tuple[bool, np.ndarray]:
+    """Gaussian elimination with partial pivoting; ``False`` when a pivot is below ``tiny``."""
+    n = A.shape[0]
+    M = A.copy()
+    x = b.copy()
+    for c in range(n):
+        p = c
+        best = abs(M[c, c])
+        for r in range(c + 1, n):
+            if abs(M[r, c]) > best:
+                best = abs(M[r, c])
+                p = r
+        if best <= tiny:
+            return False, x
+        if p != c:
+            for j in range(n):
+                M[c, j], M[p, j] = M[p, j], M[c, j]
+            x[c], x[p] = x[p], x[c]
+        for r in range(c + 1, n):
+            f = M[r, c] / M[c, c]
+            if f != 0.0:
+                for j in range(c, n):
+                    M[r, j] -= f * M[c, j]
+                x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        s = x[c]
+        for j in range(c + 1, n):
+            s -= M[c, j] * x[j]
+        x[c] = s / M[c, c]
+    return True, x
+
+
+@njit(cache=True)
+def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
+    """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 2 <= g <= 10.
+
+    Returns
+    -------
+    status : int
+        1: solved (``d*`` is the optimum, ``-inf`` when the equalities have
+        no solution); 0: no basis passed the feasibility check (rounding):
+        use the LP.
+    d : float
+        ``d*`` when ``status == 1``.
+    rank : int
+        Rank of ``W`` (singular values above ``1e-10 max(1, max |W|)``, as
+        ``numpy.linalg.matrix_rank`` with that tolerance).
+    """
+    g = W.shape[1]
+    n = g + 1
+    E = np.zeros((4, n))
+    E[:3, :g] = W
+    E[3, :g] = 1.0
+    scale = max(1.0, np.abs(W).max())
+    svw = np.linalg.svd(W)[1]
+    rank = 0
+    for v in svw:
+        if v > 1e-10 * scale:
+            rank += 1
+    U, sv, Vt = np.linalg.svd(E[:, :g])
+    r = 0
+    for v in sv:
+        if v > 1e-10 * scale * sv[0]:
+            r += 1
+    A = np.zeros((n, n))
+    rhs = np.zeros(n)
+    if r == 4:
+        A[:4] = E
+        rhs[3] = 1.0
+    else:  # dependent rows: keep an orthogonal basis of the row space, check consistency
+        ub = U[3, :r].copy()  # U_r' e4
+        miss = 1.0 - np.sum(ub * ub)  # |e4 - U_r U_r' e4|^2
+        if miss > 1e-14:
+            return 1, -np.inf, rank  # W lambda = 0, sum lambda = 1 has no solution
+        for i in range(r):
+            A[i, :g] = sv[i] * Vt[i]
+            rhs[i] = ub[i]
+    s = n - r  # active inequalities per basis
+    idx = np.arange(s)
+    tiny = 1e-12 * scale
+    feas_tol = 1e-9 * scale
+    best = -np.inf
+    found = False
+    while True:
+        for q in range(s):
+            A[r + q, :] = 0.0
+            k = idx[q]
+            if k < g:  # d - lambda_k = 0
+                A[r + q, k] = -1.0
+            A[r + q, g] = 1.0  # k == g: d = 1
+            rhs[r + q] = 1.0 if k == g else 0.0
+        ok, x = _solve_square(A, rhs, tiny)
+        if ok:
+            d = x[g]
+            feasible = d <= 1.0 + feas_tol
+            for i in range(g):
+                if x[i] < d - feas_tol:
+                    feasible = False
+                    break
+            if feasible:
+                # equality residual on the original rows: reject inaccurate bases
+                for q in range(4):
+                    acc = -1.0 if q == 3 else 0.0
+                    for j in range(g):
+                        acc += E[q, j] * x[j]
+                    if abs(acc) > feas_tol:
+                        feasible = False
+                if feasible and d > best:
+                    best = d
+                    found = True
+        # next combination of s out of g + 1
+        q = s - 1
+        while q >= 0 and idx[q] == g + 1 - s + q:
+            q -= 1
+        if q < 0:
+            break
+        idx[q] += 1
+        for j in range(q + 1, s):
+            idx[j] = idx[j - 1] + 1
+    if not found:
+        return 0, np.nan, rank
+    return 1, min(best, 1.0), rank
+
+
+@njit(cache=True)
+def closure_lp_vertices_batch(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`closure_lp_vertices` of each ``W[i]`` (B, 3, g): status, d, rank arrays (B,)."""
+    B = W.shape[0]
+    status = np.zeros(B, dtype=np.int64)
+    d = np.full(B, np.nan)
+    rank = np.zeros(B, dtype=np.int64)
+    for i in range(B):
+        status[i], d[i], rank[i] = closure_lp_vertices(np.ascontiguousarray(W[i]))
+    return status, d, rank
