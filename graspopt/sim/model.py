@@ -1,0 +1,278 @@
+"""The MDH and a prism of an :class:`~graspopt.geometry.Object2D` as a MuJoCo model.
+
+World frame = object frame: the grasp plane is ``z = 0``, the object's
+planar coordinates are ``(x, y)``. The hand is welded to the world at an
+:class:`~graspopt.hand.IKSolution`'s palm pose. In the hand's own frame the
+joint axes are vertical lines through ``b_i`` (:attr:`MDH.axes`); finger
+``i`` is a body on a hinge about its axis with
+
+- a crank: a capsule from the axis to the tube, ``tube_height`` above the
+  grasp plane, of horizontal length ``crank_length`` along ``beta_i + theta_i``;
+- a tube: a capsule of ``tube_radius`` from the crank's end down to the grasp plane;
+- a fingertip: a sphere of ``tip_radius`` centred in the grasp plane,
+
+so the sphere's centre is ``MDH.fingertip_centers(theta)`` (tested). The
+hinge's ``qpos`` is ``theta_i``; its range is the index-pin range
+``[gamma / 2, 2 pi - gamma / 2]`` (the pin itself is drawn, not collided:
+the range is the pin). Each joint has a torque motor limited to
+``+-tau_max`` (``ctrlrange`` and ``forcerange``). A mirrored IK solution
+(palm on the other side of the grasp plane) is the hand turned by ``pi``
+about its x axis, which is the reflection ``diag(1, -1)`` in the plane.
+
+Contact settings (:data:`CONTACT`, chosen by the test in
+``tests/sim/test_contact_settings.py``): MuJoCo's defaults (pyramidal
+cones, ``impratio = 1``, 2 ms step, ``solref = 0.02``) let friction
+constraints yield, and a grasped object creeps at mm/s under no load.
+Here: elliptic cones (the exact Coulomb cone of the analysis), ``impratio
+= 100`` (friction as stiff as the normal constraint), 1 ms step, stiff
+contacts (``solref = 0.004 1``, ``solimp = 0.95 0.99 0.001``), the implicit
+integrator for the joint damping, and point contacts with sliding friction
+only (``condim = 3``: the analysis's point contact with friction).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..forces import prism_inertia
+from ..geometry import Object2D
+from ..hand import MDH, IKSolution
+
+__all__ = ["CONTACT", "DEFAULT_CONTACT", "SimModel", "build_model", "convex_pieces",
+           "hand_mjcf", "object_mjcf"]
+
+#: The contact and solver settings graspopt uses (see the module docstring).
+CONTACT = {"timestep": 0.001, "cone": "elliptic", "impratio": 100.0, "noslip_iterations": 0,
+           "solref": (0.004, 1.0), "solimp": (0.95, 0.99, 0.001), "integrator": "implicitfast",
+           "iterations": 200, "tolerance": 1e-10}
+#: MuJoCo's defaults, for comparison (the creep test).
+DEFAULT_CONTACT = {"timestep": 0.002, "cone": "pyramidal", "impratio": 1.0,
+                   "noslip_iterations": 0, "solref": (0.02, 1.0),
+                   "solimp": (0.9, 0.95, 0.001), "integrator": "Euler", "iterations": 100,
+                   "tolerance": 1e-8}
+
+#: Link masses (kg): crank, tube, fingertip; the palm is welded (mass irrelevant).
+LINK_MASS = (0.040, 0.025, 0.015)
+
+
+def _f(v) -> str:
+    return " ".join(f"{float(x):.9g}" for x in np.atleast_1d(v))
+
+
+def convex_pieces(obj: Object2D) -> list[np.ndarray]:
+    """Convex polygons (each ``(n, 2)``, CCW, m) whose union is the object.
+
+    A constrained Delaunay triangulation (shapely), merged greedily across
+    its internal edges (longest first) while the union stays convex
+    (Hertel-Mehlhorn): at most four times the optimal number of pieces.
+    Holes are respected (no triangle covers a hole).
+    """
+    import shapely
+
+    poly = obj.polygon
+    if obj.is_convex and not obj.holes:
+        return [np.asarray(obj.exterior, dtype=float)]
+    tris = [t for t in shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+            if t.area > 1e-14 * obj.area]
+    pieces = {i: t for i, t in enumerate(tris)}
+    owner = list(range(len(tris)))
+
+    def find(i):
+        while owner[i] != i:
+            owner[i] = owner[owner[i]]
+            i = owner[i]
+        return i
+
+    key = lambda p: (round(p[0], 12), round(p[1], 12))  # noqa: E731
+    edges: dict = {}
+    for i, t in enumerate(tris):
+        c = list(t.exterior.coords)[:-1]
+        for a, b in zip(c, c[1:] + c[:1], strict=True):
+            edges.setdefault(tuple(sorted((key(a), key(b)))), []).append(i)
+    internal = [(np.hypot(e[0][0] - e[1][0], e[0][1] - e[1][1]), v) for e, v in edges.items()
+                if len(v) == 2]
+    internal.sort(key=lambda r: -r[0])
+    for _, (i, j) in internal:
+        a, b = find(i), find(j)
+        if a == b:
+            continue
+        u = pieces[a].union(pieces[b])
+        if u.geom_type != "Polygon" or u.convex_hull.area - u.area > 1e-9 * u.area:
+            continue
+        pieces[a] = u.simplify(0.0)
+        del pieces[b]
+        owner[b] = a
+    out = []
+    for p in pieces.values():
+        q = shapely.geometry.polygon.orient(p, 1.0)
+        out.append(np.asarray(q.exterior.coords, dtype=float)[:-1])
+    return out
+
+
+def _quat_z(angle: float) -> np.ndarray:
+    return np.array([np.cos(angle / 2), 0.0, 0.0, np.sin(angle / 2)])
+
+
+def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = False,
+              mu: float = 0.5) -> str:
+    """MJCF ``<body>`` of the hand at ``palm_pose = (x, y, phi)`` (m, m, rad)."""
+    x, y, phi = (float(v) for v in np.asarray(palm_pose, dtype=float))
+    q = _quat_z(phi)
+    if mirrored:  # R_z(phi) R_x(pi)
+        q = np.array([0.0, np.cos(phi / 2), np.sin(phi / 2), 0.0])
+    h, lf, rt, rtube = hand.tube_height, hand.crank_length, hand.tip_radius, hand.tube_radius
+    lo, hi = hand.joint_limits
+    mc, mt, ms = LINK_MASS
+    fr = f'friction="{mu:.6g} 0.005 0.0001"'
+    parts = [f'<body name="palm" pos="{x:.9g} {y:.9g} 0" quat="{_f(q)}">',
+             f'<geom name="palm_plate" type="cylinder" size="{1.6 * hand.axis_radius:.6g} '
+             f'{0.25 * rtube:.6g}" pos="0 0 {h + 2 * rtube:.6g}" contype="0" conaffinity="0" '
+             'rgba="0.35 0.35 0.4 1"/>']
+    for i, (b, beta) in enumerate(zip(hand.axes, hand.beta, strict=True)):
+        pin = np.array([np.cos(beta), np.sin(beta)]) * 0.8 * lf + b
+        parts.append(f'<geom name="pin{i}" type="cylinder" size="{0.5 * rtube:.6g} '
+                     f'{rtube:.6g}" pos="{pin[0]:.9g} {pin[1]:.9g} {h + rtube:.6g}" '
+                     'contype="0" conaffinity="0" rgba="0.8 0.2 0.2 1"/>')
+        parts.append(
+            f'<body name="finger{i}" pos="{b[0]:.9g} {b[1]:.9g} 0" quat="{_f(_quat_z(beta))}">'
+            f'<joint name="j{i}" type="hinge" axis="0 0 1" limited="true" '
+            f'range="{lo:.9g} {hi:.9g}" damping="0.02" armature="1e-4"/>'
+            f'<geom name="crank{i}" type="capsule" fromto="0 0 {h:.9g} {lf:.9g} 0 {h:.9g}" '
+            f'size="{rtube:.6g}" mass="{mc}" {fr} rgba="0.6 0.6 0.65 1"/>'
+            f'<geom name="tube{i}" type="capsule" fromto="{lf:.9g} 0 {h:.9g} {lf:.9g} 0 '
+            f'{rt:.9g}" size="{rtube:.6g}" mass="{mt}" {fr} rgba="0.6 0.6 0.65 1"/>'
+            f'<geom name="tip{i}" type="sphere" pos="{lf:.9g} 0 0" size="{rt:.9g}" '
+            f'mass="{ms}" {fr} rgba="0.9 0.5 0.1 1"/>'
+            f'<site name="tipc{i}" pos="{lf:.9g} 0 0" size="0.001"/></body>')
+    parts.append("</body>")
+    return "\n".join(parts)
+
+
+def object_mjcf(obj: Object2D, mass: float, thickness: float, mu: float = 0.5,
+                free: bool = True) -> tuple[str, str]:
+    """MJCF ``(asset, body)`` of the prism of ``obj`` (convex pieces as meshes)."""
+    assets, geoms = [], []
+    for k, p in enumerate(convex_pieces(obj)):
+        v = np.r_[np.c_[p, np.full(len(p), -thickness / 2)],
+                  np.c_[p, np.full(len(p), thickness / 2)]]
+        assets.append(f'<mesh name="piece{k}" vertex="{_f(v.ravel())}"/>')
+        geoms.append(f'<geom name="obj{k}" type="mesh" mesh="piece{k}" '
+                     f'friction="{mu:.6g} 0.005 0.0001" rgba="0.2 0.5 0.8 1"/>')
+    com = obj.centroid
+    I = prism_inertia(obj, thickness, mass)
+    full = _f([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
+    body = ('<body name="object" pos="0 0 0">' + ('<freejoint name="object_free"/>' if free
+                                                  else "")
+            + f'<inertial pos="{com[0]:.9g} {com[1]:.9g} 0" mass="{mass:.9g}" '
+              f'fullinertia="{full}"/>' + "".join(geoms) + "</body>")
+    return "\n".join(assets), body
+
+
+@dataclass(frozen=True, eq=False)
+class SimModel:
+    """A compiled MuJoCo model of the hand and the object, with its indices."""
+
+    model: object
+    xml: str
+    hand: MDH
+    obj: Object2D
+    settings: dict
+    mass: float
+    thickness: float
+    joint_qpos: np.ndarray  # qpos addresses of the three hinges
+    object_qpos: int  # qpos address of the free joint (-1 when fixed)
+    tip_geoms: np.ndarray
+    link_geoms: np.ndarray  # crank and tube geoms
+    object_geoms: np.ndarray
+    info: dict = field(default_factory=dict)
+
+    def data(self, theta: object | None = None):
+        """A fresh ``MjData`` with the joints at ``theta`` (rad) and ``mj_forward`` run."""
+        import mujoco
+
+        d = mujoco.MjData(self.model)
+        if theta is not None:
+            d.qpos[self.joint_qpos] = np.asarray(theta, dtype=float)
+        mujoco.mj_forward(self.model, d)
+        return d
+
+
+def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: float = 0.5,
+                mass: float = 0.2, thickness: float | None = None,
+                gravity: object = (0.0, 0.0, 0.0), settings: dict | None = None,
+                free: bool = True) -> SimModel:
+    """Compile the hand (at ``ik``'s palm pose) and the prism of ``obj``.
+
+    Parameters
+    ----------
+    hand : MDH
+    obj : Object2D
+        Cross-section in the object frame (m).
+    ik : IKSolution, optional
+        Palm pose; default the palm frame at the object origin, not mirrored.
+    mu : float
+        Friction coefficient of every contact (MuJoCo takes the larger of two
+        geoms'; both carry ``mu``).
+    mass : float
+        Object mass (kg).
+    thickness : float, optional
+        Prism height (m), centred on the grasp plane; default ``tube_height``
+        (it stays clear of the cranks).
+    gravity : array_like (3,)
+        Gravity in the object frame (m/s^2); default none (planar tests).
+    settings : dict, optional
+        Overrides of :data:`CONTACT`.
+    free : bool
+        The object on a free joint (False: welded to the world).
+    """
+    import mujoco
+
+    if not (np.isfinite(mu) and mu >= 0):
+        raise InvalidInputError(f"mu must be finite and >= 0, got {mu!r}")
+    if not (np.isfinite(mass) and mass > 0):
+        raise InvalidInputError(f"mass must be positive (kg), got {mass!r}")
+    th = hand.tube_height if thickness is None else float(thickness)
+    if not (0 < th < 2 * (hand.tube_height - hand.tube_radius)):
+        raise InvalidInputError(f"thickness must be in (0, {2 * hand.tube_height:.3g}) m so "
+                                f"the prism stays clear of the cranks, got {thickness!r}")
+    s = {**CONTACT, **(settings or {})}
+    bad = set(s) - set(CONTACT)
+    if bad:
+        raise InvalidInputError(f"unknown settings {sorted(bad)}; known: {sorted(CONTACT)}")
+    g = np.asarray(gravity, dtype=float)
+    pose = (0.0, 0.0, 0.0) if ik is None else ik.palm_pose
+    mirrored = False if ik is None else bool(ik.mirrored)
+    asset, body = object_mjcf(obj, mass, th, mu, free)
+    xml = f"""<mujoco model="mdh_{obj.name or 'object'}">
+<compiler angle="radian" autolimits="true"/>
+<option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
+ noslip_iterations="{s['noslip_iterations']}" integrator="{s['integrator']}"
+ iterations="{s['iterations']}" tolerance="{s['tolerance']}" gravity="{_f(g)}"/>
+<default><geom condim="3" solref="{_f(s['solref'])}" solimp="{_f(s['solimp'])}"/></default>
+<asset>{asset}</asset>
+<worldbody>
+<light pos="0 0 1" dir="0 0 -1" directional="true"/>
+{hand_mjcf(hand, pose, mirrored, mu)}
+{body}
+</worldbody>
+<actuator>
+""" + "".join(f'<motor name="m{i}" joint="j{i}" gear="1" ctrlrange="{-hand.torque_limit:.9g} '
+              f'{hand.torque_limit:.9g}" forcerange="{-hand.torque_limit:.9g} '
+              f'{hand.torque_limit:.9g}"/>' for i in range(3)) + "\n</actuator>\n</mujoco>"
+    m = mujoco.MjModel.from_xml_string(xml)
+    gid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
+    jq = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"j{i}")]
+                   for i in range(3)])
+    oq = (int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "object_free")])
+          if free else -1)
+    ob = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")
+    objg = np.flatnonzero(m.geom_bodyid == ob)
+    return SimModel(model=m, xml=xml, hand=hand, obj=obj, settings=s, mass=float(mass),
+                    thickness=th, joint_qpos=jq, object_qpos=oq,
+                    tip_geoms=np.array([gid(f"tip{i}") for i in range(3)]),
+                    link_geoms=np.array([gid(f"{n}{i}") for i in range(3)
+                                         for n in ("crank", "tube")]),
+                    object_geoms=objg, info={"n_pieces": len(objg)})

@@ -1,0 +1,106 @@
+"""Slip tests: a ramped load along a wrench direction until the grasp lets go.
+
+Two torque laws, each against its own prediction:
+
+- ``"fixed"``: the joints hold fixed torques (default the max-margin
+  squeeze); prediction :func:`~graspopt.sim.predict.fixed_torque_scale`.
+- ``"scheduled"``: the torques follow the straight line from the squeeze
+  to the torques of :func:`graspopt.max_wrench_scale`'s optimum for that
+  direction, in step with the load (``tau(s) = tau_sq + (s / s*) (tau* -
+  tau_sq)``, clipped at ``tau_max``). Every point of that line up to ``s*``
+  is feasible (the withstandable set is convex), none beyond it is, so the
+  simulated slip load is ``max_wrench_scale``'s answer if the model is right.
+
+Slip is recorded when the object has moved ``slip_distance`` (default 1 mm,
+a rotation counts as the arc at the object's half-size) from where it
+settled, or a fingertip slides faster than ``slip_speed`` (default 5 mm/s)
+for ``slip_steps`` consecutive steps; the load at the first sample of that
+episode is the simulated threshold. The ramp is fast to 60 % of the
+predicted load and slow (``slow_rate`` of it per second) beyond.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .run import apply_wrench, contacts, object_pose, settle, tip_sliding_speed
+
+__all__ = ["SlipResult", "slip_test", "SLIP_DEFAULTS"]
+
+SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_speed": 5e-3, "slip_steps": 20,
+                 "settle": 0.3, "fast": 0.3, "slow_rate": 0.25, "stop": 1.6}
+
+
+@dataclass(frozen=True)
+class SlipResult:
+    """One ramp: the load scale at which the grasp let go (``inf``: held to the end)."""
+
+    direction: np.ndarray
+    law: str
+    predicted: float
+    simulated: float
+    trigger: str  # "object motion", "fingertip sliding", "none" (held), "at rest"
+    settled_motion: float  # object drift (m) during the unloaded settle
+    max_load: float
+
+    @property
+    def error(self) -> float:
+        """``simulated / predicted - 1`` (nan where undefined)."""
+        if not (np.isfinite(self.predicted) and self.predicted > 0
+                and np.isfinite(self.simulated)):
+            return float("nan")
+        return self.simulated / self.predicted - 1.0
+
+
+def _torques(law, s, s_pred, tau_sq, tau_star, tau_max):
+    if law == "fixed" or tau_star is None or not np.isfinite(s_pred) or s_pred <= 0:
+        return tau_sq
+    return np.clip(tau_sq + (s / s_pred) * (tau_star - tau_sq), -tau_max, tau_max)
+
+
+def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
+              tau_sq: np.ndarray, tau_star: np.ndarray | None = None, law: str = "fixed",
+              scale_hint: float | None = None, **opts) -> SlipResult:
+    """Ramp the load ``s * direction`` (planar wrench about the object origin, world axes)."""
+    o = {**SLIP_DEFAULTS, **opts}
+    d = sm.data(theta)
+    dvec = np.asarray(direction, dtype=float)
+    tmax = sm.hand.torque_limit
+    d.ctrl[:] = tau_sq
+    settle(sm, d, o["settle"])
+    p0 = object_pose(sm, d)
+    half = 0.5 * sm.obj.size
+    ref = predicted if np.isfinite(predicted) and predicted > 0 else (scale_hint or 10.0)
+    s_fast = 0.6 * ref
+    dt = sm.model.opt.timestep
+    n_fast = int(round(o["fast"] / dt))
+    s, k, run, first = 0.0, 0, 0, None
+    trigger = "none"
+    s_stop = o["stop"] * ref
+    while s <= s_stop:
+        s = s_fast * min(1.0, k / n_fast) if k <= n_fast else \
+            s_fast + (k - n_fast) * dt * o["slow_rate"] * ref
+        d.ctrl[:] = _torques(law, s, predicted, tau_sq, tau_star, tmax)
+        apply_wrench(sm, d, s * dvec)
+        settle(sm, d, dt)
+        k += 1
+        p = object_pose(sm, d)
+        moved = float(np.hypot(*(p[:2] - p0[:2])) + half * abs(p[2] - p0[2]))
+        if moved > o["slip_distance"]:
+            trigger = "object motion"
+            break
+        if k % 5 == 0:
+            v = tip_sliding_speed(sm, d, contacts(sm, d))
+            if v > o["slip_speed"]:
+                run += 5
+                first = s if first is None else first
+                if run >= o["slip_steps"]:
+                    trigger = "fingertip sliding"
+                    break
+            else:
+                run, first = 0, None
+    sim = np.inf if trigger == "none" else (first if first is not None else s)
+    return SlipResult(direction=dvec, law=law, predicted=float(predicted), simulated=float(sim),
+                      trigger=trigger, settled_motion=0.0, max_load=float(s))
