@@ -26,6 +26,14 @@ from .withstand import WrenchSet, max_wrench_scale, withstands, wrench_set
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str):  # lazy: a plain install never imports MuJoCo
+    if name in ("simulate", "SimReport"):
+        from .sim import simulate as _s
+
+        return getattr(_s, name)
+    raise AttributeError(f"module 'graspopt' has no attribute {name!r}")
+
 __all__ = [
     "GraspReport",
     "run_pipeline",

@@ -276,6 +276,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", type=int, default=None, help="first N problems only")
     p.add_argument("--stages", default="mic,closure,forces,withstand")
     p.set_defaults(fn=_bench, json=None)
+    from .sim.cli import add_parser as _add_simulate  # imports no MuJoCo
+
+    _add_simulate(sub)
     sub.add_parser("demo", help="a small force SOCP on every solver").set_defaults(fn=_demo)
     sub.add_parser("solvers", help="known solvers and whether they are installed"
                    ).set_defaults(fn=_solvers, json=None)

@@ -47,12 +47,12 @@ __all__ = ["CONTACT", "DEFAULT_CONTACT", "SimModel", "build_model", "convex_piec
 #: The contact and solver settings graspopt uses (see the module docstring).
 CONTACT = {"timestep": 0.001, "cone": "elliptic", "impratio": 100.0, "noslip_iterations": 0,
            "solref": (0.004, 1.0), "solimp": (0.95, 0.99, 0.001), "integrator": "implicitfast",
-           "iterations": 200, "tolerance": 1e-10}
+           "iterations": 200, "tolerance": 1e-10, "margin": 0.0}
 #: MuJoCo's defaults, for comparison (the creep test).
 DEFAULT_CONTACT = {"timestep": 0.002, "cone": "pyramidal", "impratio": 1.0,
                    "noslip_iterations": 0, "solref": (0.02, 1.0),
                    "solimp": (0.9, 0.95, 0.001), "integrator": "Euler", "iterations": 100,
-                   "tolerance": 1e-8}
+                   "tolerance": 1e-8, "margin": 0.0}
 
 #: Link masses (kg): crank, tube, fingertip; the palm is welded (mass irrelevant).
 LINK_MASS = (0.040, 0.025, 0.015)
@@ -130,7 +130,7 @@ def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = F
     parts = [f'<body name="palm" pos="{x:.9g} {y:.9g} 0" quat="{_f(q)}">',
              f'<geom name="palm_plate" type="cylinder" size="{1.6 * hand.axis_radius:.6g} '
              f'{0.25 * rtube:.6g}" pos="0 0 {h + 2 * rtube:.6g}" contype="0" conaffinity="0" '
-             'rgba="0.35 0.35 0.4 1"/>']
+             'rgba="0.35 0.35 0.4 0.35"/>']
     for i, (b, beta) in enumerate(zip(hand.axes, hand.beta, strict=True)):
         pin = np.array([np.cos(beta), np.sin(beta)]) * 0.8 * lf + b
         parts.append(f'<geom name="pin{i}" type="cylinder" size="{0.5 * rtube:.6g} '
@@ -226,7 +226,9 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     settings : dict, optional
         Overrides of :data:`CONTACT`.
     free : bool
-        The object on a free joint (False: welded to the world).
+        The object on a free joint (False: part of the world). A free object
+        has an equality constraint ``support`` welding it where it starts:
+        inactive by default, switched on while the fingers close.
     """
     import mujoco
 
@@ -251,13 +253,16 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
  noslip_iterations="{s['noslip_iterations']}" integrator="{s['integrator']}"
  iterations="{s['iterations']}" tolerance="{s['tolerance']}" gravity="{_f(g)}"/>
-<default><geom condim="3" solref="{_f(s['solref'])}" solimp="{_f(s['solimp'])}"/></default>
+<default><geom condim="3" solref="{_f(s['solref'])}" solimp="{_f(s['solimp'])}"
+ margin="{s['margin']}"/></default>
 <asset>{asset}</asset>
 <worldbody>
 <light pos="0 0 1" dir="0 0 -1" directional="true"/>
+<light pos="0.3 0.3 -0.5" dir="-0.3 -0.3 0.5" directional="true" diffuse="0.4 0.4 0.4"/>
 {hand_mjcf(hand, pose, mirrored, mu)}
 {body}
 </worldbody>
+{'<equality><weld name="support" body1="object" active="false"/></equality>' if free else ''}
 <actuator>
 """ + "".join(f'<motor name="m{i}" joint="j{i}" gear="1" ctrlrange="{-hand.torque_limit:.9g} '
               f'{hand.torque_limit:.9g}" forcerange="{-hand.torque_limit:.9g} '

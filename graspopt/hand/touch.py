@@ -1,0 +1,72 @@
+"""Every place a fingertip touches the object, not only the intended contact.
+
+A fingertip is a disc of radius ``r_t`` in the grasp plane. It touches the
+object wherever the boundary comes within ``r_t + tol`` of its centre; the
+boundary points of those segments (their closest points to the centre),
+merged when closer than ``separation``, are the touches. A fingertip pushed
+into a reflex corner, or within a fraction of a millimetre of a second
+feature, touches twice: the one-contact-per-finger model of the analysis
+is then wrong (the simulation holds more, or less).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contacts import Grasp
+from ..geometry import Object2D
+from .ik import IKSolution
+from .mdh import MDH
+
+__all__ = ["Touch", "fingertip_touches", "secondary_touches"]
+
+
+@dataclass(frozen=True)
+class Touch:
+    """One place fingertip ``finger`` touches the object (object frame, m)."""
+
+    finger: int
+    point: np.ndarray
+    normal: np.ndarray  # inward normal of the object there (unit)
+    gap: float  # distance from the disc to the boundary (m, <= tol)
+    intended: bool
+
+
+def fingertip_touches(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
+                      tol: float = 2e-4, separation: float = 1e-3) -> list[Touch]:
+    """Every touch of every fingertip at the IK configuration (see the module docstring).
+
+    Parameters
+    ----------
+    tol : float
+        A boundary within ``tol`` (m) of a fingertip counts as touching.
+    separation : float
+        Touches closer than this (m) along the plane are one.
+    """
+    centers = ik.palm_to_object(hand.fingertip_centers(ik.theta))
+    seg = obj.segments
+    out: list[Touch] = []
+    for i, c in enumerate(centers):
+        d, pts, _ = seg.closest(c)
+        near = np.flatnonzero(d < hand.tip_radius + tol)
+        target = grasp.points[ik.labeling[i]]
+        groups: list[tuple[np.ndarray, float, int]] = []
+        for j in near[np.argsort(d[near])]:
+            p = pts[j]
+            if all(np.hypot(*(p - q)) > separation for q, _, _ in groups):
+                groups.append((p, float(d[j] - hand.tip_radius), int(j)))
+        for p, gap, _ in groups:
+            v = p - c
+            nv = -v / max(np.hypot(*v), 1e-15)
+            out.append(Touch(i, p, -nv if obj.contains(c) else nv, gap,
+                             bool(np.hypot(*(p - target)) <= separation)))
+    return out
+
+
+def secondary_touches(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
+                      tol: float = 2e-4, separation: float = 1e-3) -> list[Touch]:
+    """The touches that are not the intended contacts (empty for a clean grasp)."""
+    return [t for t in fingertip_touches(hand, obj, grasp, ik, tol, separation)
+            if not t.intended]

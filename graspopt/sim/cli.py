@@ -1,0 +1,42 @@
+"""``graspopt simulate OBJ``: the pipeline's grasp executed and checked in MuJoCo.
+
+Registration (in :mod:`graspopt.cli`): ``add_parser(subparsers)``; it
+imports nothing of MuJoCo, so the command list works on a plain install.
+"""
+
+from __future__ import annotations
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers) -> None:
+    """Add the ``simulate`` subcommand to an argparse ``subparsers`` object."""
+    p = subparsers.add_parser("simulate", help="execute the grasp in MuJoCo and check the "
+                              "predictions (needs graspopt[sim])")
+    p.add_argument("object", help="object file (.json, .geojson, .wkt)")
+    p.add_argument("--task", default=None, help="task JSON (mass, com, gravity, ..., limits)")
+    p.add_argument("--mu", type=float, default=None, help="friction coefficient (default 0.5)")
+    p.add_argument("--directions", type=int, default=6,
+                   help="slip tests along this many planar force directions (0: none)")
+    p.add_argument("--laws", default="scheduled,fixed",
+                   help="torque laws of the slip tests: scheduled, fixed or both")
+    p.add_argument("--image", default=None, metavar="OUT.png",
+                   help="write a picture (needs EGL or OSMesa; MUJOCO_GL=egl)")
+    p.add_argument("--solver", default=None, help="solver name (see 'graspopt solvers')")
+    p.add_argument("--json", default=None, metavar="OUT",
+                   help="also write JSON to OUT ('-' for standard output instead)")
+    p.set_defaults(fn=run)
+
+
+def run(args) -> int:
+    """Run the subcommand; exit code 0 held and every check passed, 1 otherwise."""
+    from ..cli import _emit
+    from .simulate import simulate
+
+    laws = tuple(s.strip() for s in args.laws.split(",") if s.strip())
+    r = simulate(args.object, task=args.task, mu=args.mu, directions=args.directions,
+                 laws=laws, image=args.image, solver=args.solver)
+    _emit(args, r.summary(), r.to_dict())
+    if args.image and r.success:
+        print(f"picture written to {args.image}")
+    return 0 if r.success and r.execution.get("held") else 1

@@ -1,0 +1,214 @@
+"""Experiments on a grasp: geometry checks, execution of the task, slip along directions.
+
+:func:`geometry_check` places the hand at the IK configuration (object
+fixed) and lists every place a fingertip or link is within ``margin`` of
+the object: the intended contacts (against the predicted points), second
+touches of a fingertip, link collisions, fingertips touching each other.
+:func:`execute` follows the planned path to the pre-grasp configuration
+(kinematically, checking the swept configurations for contact), closes the
+fingers with the chosen torques while the object rests on a support (a
+weld), removes the support and applies the task (gravity in the object
+frame, the planned acceleration as a d'Alembert force), and says whether
+the object stays. :func:`slip_tests` ramps loads along wrench directions
+(:mod:`graspopt.sim.slip`) and compares with the predictions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contacts import Grasp
+from ..forces import Task, force_model
+from ..geometry import Object2D
+from ..hand import MDH, IKSolution
+from ..withstand import max_wrench_scale
+from .model import build_model
+from .predict import fixed_torque_scale, max_margin_squeeze, scale_lp
+from .run import contacts, object_pose, settle
+from .slip import SlipResult, slip_test
+
+__all__ = ["GeometryCheck", "Execution", "geometry_check", "execute", "slip_tests",
+           "planar_directions"]
+
+
+@dataclass(frozen=True)
+class GeometryCheck:
+    """Where the hand touches the object at the IK configuration.
+
+    Attributes
+    ----------
+    contact_error : ndarray (3,)
+        Distance (m) from each finger's simulated contact to the predicted one
+        (``inf`` when the fingertip does not touch).
+    secondary : list of dict
+        Second touches of a fingertip (``finger``, ``pos``, ``dist`` in m), more than
+        ``separation`` from the intended contact.
+    link_collisions : list of dict
+        Cranks or tubes within ``margin`` of the object.
+    hand_collisions : int
+        Fingertip/link pairs of different fingers touching each other.
+    """
+
+    contact_error: np.ndarray
+    secondary: list
+    link_collisions: list
+    hand_collisions: int
+
+    @property
+    def ok(self) -> bool:
+        return (bool(np.all(self.contact_error < 1e-4)) and not self.secondary
+                and not self.link_collisions and self.hand_collisions == 0)
+
+
+def geometry_check(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
+                   margin: float = 2e-4, separation: float = 1e-3) -> GeometryCheck:
+    """Every place the hand is within ``margin`` (m) of the object at ``ik.theta``."""
+    sm = build_model(hand, obj, ik, mu=float(grasp.mu[0]), free=False,
+                     settings={"margin": margin})
+    d = sm.data(ik.theta)
+    cons = contacts(sm, d)
+    err = np.full(3, np.inf)
+    pts = [[] for _ in range(3)]
+    for c in cons:
+        if c["kind"] == "tip-object":
+            pts[c["finger"]].append(c)
+    secondary = []
+    for i in range(3):
+        target = grasp.points[ik.labeling[i]]
+        for c in pts[i]:
+            # MuJoCo's contact point is midway between the surfaces
+            e = float(np.hypot(*(c["pos"][:2] - target)))
+            err[i] = min(err[i], e)
+        for c in pts[i]:
+            if np.hypot(*(c["pos"][:2] - target)) > separation:
+                secondary.append({"finger": i, "pos": c["pos"][:2], "dist": c["dist"]})
+    links = [{"finger": c["finger"], "pos": c["pos"], "dist": c["dist"]} for c in cons
+             if c["kind"] == "link-object"]
+    return GeometryCheck(err, secondary, links, sum(c["kind"] == "hand-hand" for c in cons))
+
+
+@dataclass(frozen=True)
+class Execution:
+    """The task carried out: whether the object stayed in the hand.
+
+    ``held``: object moved less than ``tolerance`` (m, rotation as the arc at the
+    half-size) while the load was on; ``motion`` is that motion; ``path_contacts``
+    counts swept configurations of the path that touch the object; ``forces`` are
+    the simulated normal forces at the intended contacts (N) against ``predicted``.
+    """
+
+    held: bool
+    motion: float
+    path_contacts: int
+    closed: bool
+    forces: np.ndarray
+    predicted: np.ndarray
+    n_contacts: int
+
+
+def _sweep(sm, path: np.ndarray, samples: int) -> int:
+    """Configurations along the path (piecewise linear, ``samples`` per segment) whose
+    hand touches the object."""
+    import mujoco
+
+    d = sm.data()
+    hits = 0
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        for t in np.linspace(0.0, 1.0, samples, endpoint=False):
+            d.qpos[sm.joint_qpos] = a + t * (b - a)
+            mujoco.mj_forward(sm.model, d)
+            hits += any(c["kind"] in ("tip-object", "link-object") and c["dist"] < 0
+                        for c in contacts(sm, d))
+    return hits
+
+
+def execute(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution, torques: object,
+            task: Task | None = None, pregrasp: object = None, path: object = None,
+            thickness: float | None = None, close_time: float = 0.4, load_time: float = 0.3,
+            hold_time: float = 0.7, tolerance: float = 2e-3) -> Execution:
+    """Follow the path, close with ``torques`` (N m, (3,)), apply the task, report."""
+    task = task or Task()
+    mass = task.mass if task.mass > 0 else 0.2
+    sm = build_model(hand, obj, ik, mu=float(grasp.mu[0]), mass=mass, thickness=thickness)
+    path_hits = 0 if path is None else _sweep(sm, np.asarray(path, dtype=float), 8)
+    pre = ik.theta if pregrasp is None else np.asarray(pregrasp, dtype=float)
+    d = sm.data(pre)
+    d.eq_active[0] = 1
+    d.ctrl[:] = np.asarray(torques, dtype=float)
+    settle(sm, d, close_time)
+    cons = [c for c in contacts(sm, d) if c["kind"] == "tip-object"]
+    closed = len({c["finger"] for c in cons}) == 3
+    d.eq_active[0] = 0
+    p0 = object_pose(sm, d)
+    g_vec = task.g * np.asarray(task.gravity, dtype=float) if task.mass > 0 else np.zeros(3)
+    inertial = -mass * np.asarray(task.accel, dtype=float)
+    import mujoco
+
+    b = mujoco.mj_name2id(sm.model, mujoco.mjtObj.mjOBJ_BODY, "object")
+    dt = sm.model.opt.timestep
+    n_load = int(round(load_time / dt))
+    worst = 0.0
+    for k in range(n_load + int(round(hold_time / dt))):
+        f = min(1.0, k / n_load)
+        sm.model.opt.gravity[:] = f * g_vec
+        d.xfrc_applied[b] = np.r_[f * inertial, 0.0, 0.0, 0.0]
+        mujoco.mj_step(sm.model, d)
+        p = object_pose(sm, d)
+        z = d.qpos[sm.object_qpos + 2]
+        worst = max(worst, float(np.hypot(*(p[:2] - p0[:2])) + abs(z)
+                                 + 0.5 * obj.size * abs(p[2] - p0[2])))
+    fn = np.zeros(3)
+    for c in contacts(sm, d):
+        if c["kind"] == "tip-object":
+            fn[c["finger"]] += c["force"]
+    fm = force_model(grasp, hand, ik)
+    x = np.linalg.solve(np.r_[fm.G, fm.T], np.r_[np.zeros(3), np.asarray(torques, float)])
+    pred = np.array([x[2 * ik.labeling[i]] for i in range(3)])
+    return Execution(held=bool(worst < tolerance), motion=worst, path_contacts=path_hits,
+                     closed=closed, forces=fn, predicted=pred, n_contacts=d.ncon)
+
+
+def planar_directions(n: int = 6, moment_arm: float = 0.0) -> np.ndarray:
+    """``n`` unit force directions in the plane, ``(cos a, sin a, 0)``; with a
+    ``moment_arm`` (m) the odd ones carry the moment ``+-moment_arm`` per newton."""
+    a = 2 * np.pi * np.arange(n) / n
+    D = np.c_[np.cos(a), np.sin(a), np.zeros(n)]
+    if moment_arm:
+        D[1::2, 2] = moment_arm * np.where(np.arange(n)[1::2] % 4 == 1, 1.0, -1.0)
+    return D
+
+
+def slip_tests(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution, directions: object,
+               laws: tuple = ("scheduled", "fixed"), f_max: float | None = None,
+               tau_squeeze: object = None, solver: str | None = None, **opts) -> list[dict]:
+    """Per direction and torque law: predicted and simulated slip loads.
+
+    ``f_max`` (N) bounds the normal forces of the prediction (default the
+    hand's fingertip force ``tau_max / l_f``); ``tau_squeeze`` the unloaded torques
+    (default the max-margin squeeze). Each row: ``direction``, ``max_wrench_scale``
+    (graspopt's answer), ``lp`` (scipy's, an independent check), and per law a
+    :class:`~graspopt.sim.slip.SlipResult`.
+    """
+    fmax = hand.tip_force_limit if f_max is None else f_max
+    fm = force_model(grasp, hand, ik, f_max=fmax)
+    tau_sq = fm.T @ max_margin_squeeze(fm) if tau_squeeze is None else np.asarray(tau_squeeze)
+    sm = build_model(hand, obj, ik, mu=float(grasp.mu[0]))
+    D = np.atleast_2d(np.asarray(directions, dtype=float))
+    mws = max_wrench_scale(grasp, D, hand=hand, ik=ik, solver=solver, f_max=fmax)
+    rows = []
+    for dvec, s_go in zip(D, mws, strict=True):
+        s_lp, x = scale_lp(fm, dvec)
+        row: dict = {"direction": dvec, "max_wrench_scale": float(s_go), "lp": s_lp}
+        for law in laws:
+            if law == "fixed":
+                pred, _ = fixed_torque_scale(fm, tau_sq, dvec)
+                res: SlipResult = slip_test(sm, ik.theta, dvec, pred, tau_sq, **opts)
+            else:
+                star = None if x is None else fm.T @ x
+                res = slip_test(sm, ik.theta, dvec, s_go, tau_sq, star, law="scheduled",
+                                **opts)
+            row[law] = res
+        rows.append(row)
+    return rows

@@ -1,0 +1,159 @@
+"""``graspopt.simulate``: run the pipeline (or take its report) and check it in physics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError, SolverNotFoundError
+from ..hand.touch import secondary_touches
+from ..withstand.conditioning import conditioning, default_normal_force_limit
+
+__all__ = ["SimReport", "simulate", "require_mujoco"]
+
+
+def require_mujoco():
+    """Import MuJoCo or raise :class:`~graspopt.errors.SolverNotFoundError` saying how."""
+    try:
+        import mujoco
+    except ImportError as e:
+        raise SolverNotFoundError("graspopt.sim needs MuJoCo: pip install 'graspopt[sim]' "
+                                  "(or pip install 'mujoco>=3.2,<5')") from e
+    return mujoco
+
+
+@dataclass(frozen=True, eq=False)
+class SimReport:
+    """What physics says about a grasp (see :func:`simulate`)."""
+
+    object_name: str
+    success: bool
+    message: str
+    geometry: dict
+    conditioning: dict
+    execution: dict
+    slip: list
+    objects: dict = field(default_factory=dict, repr=False)
+
+    def to_dict(self) -> dict:
+        from ..pipeline import _jsonable
+
+        return _jsonable({k: getattr(self, k) for k in ("object_name", "success", "message",
+                                                          "geometry", "conditioning",
+                                                          "execution", "slip")})
+
+    def summary(self) -> str:
+        if not self.success:
+            return f"object {self.object_name}: not simulated: {self.message}"
+        g, e, c = self.geometry, self.execution, self.conditioning
+        lines = [f"object {self.object_name}: task {'HELD' if e['held'] else 'DROPPED'} "
+                 f"(object moved {e['motion'] * 1e3:.3f} mm)",
+                 f"  geometry: contacts within {max(g['contact_error']) * 1e3:.2g} mm of the "
+                 f"prediction, {len(g['secondary'])} second touches, "
+                 f"{len(g['link_collisions'])} link collisions",
+                 f"  conditioning: {c['message']}",
+                 f"  squeeze forces: simulated {np.round(e['forces'], 2).tolist()} N, "
+                 f"predicted {np.round(e['predicted'], 2).tolist()} N"]
+        for r in self.slip:
+            parts = []
+            for law in ("scheduled", "fixed"):
+                if law in r:
+                    s = r[law]
+                    parts.append(f"{law} {s['simulated']:.3g}/{s['predicted']:.3g}")
+            lines.append(f"  slip along {np.round(r['direction'], 3).tolist()}: "
+                         + ", ".join(parts) + " (simulated/predicted)")
+        return "\n".join(lines)
+
+
+def _slip_dict(rows) -> list:
+    out = []
+    for r in rows:
+        d = {k: v for k, v in r.items() if k not in ("scheduled", "fixed")}
+        for law in ("scheduled", "fixed"):
+            if law in r:
+                s = r[law]
+                d[law] = {"predicted": s.predicted, "simulated": s.simulated,
+                          "error": s.error, "trigger": s.trigger}
+        out.append(d)
+    return out
+
+
+def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6,
+             laws: tuple = ("scheduled", "fixed"), mu: float | None = None,
+             hand: Any = None, image: str | None = None, **pipeline_kw) -> SimReport:
+    """Execute graspopt's grasp of ``obj`` in MuJoCo and check its predictions.
+
+    Parameters
+    ----------
+    obj : anything :func:`graspopt.as_object` takes
+    task : Task, dict or task file, optional
+        The task (default the pipeline's lift).
+    report : GraspReport, optional
+        A pipeline report to check (default: run :func:`graspopt.run_pipeline`).
+    directions : int or array_like (m, 3)
+        Planar wrench directions of the slip tests (an int: that many force
+        directions around the plane; 0 for none).
+    laws : tuple of str
+        Torque laws of the slip tests: ``"scheduled"`` (against
+        :func:`graspopt.max_wrench_scale`) and/or ``"fixed"`` (fixed squeeze torques).
+    image : str, optional
+        Write a picture of the held grasp there (PNG; needs an offscreen GL backend).
+    """
+    require_mujoco()
+    from ..pipeline import load_task, run_pipeline
+    from .experiments import execute, geometry_check, planar_directions, slip_tests
+
+    bad = set(laws) - {"scheduled", "fixed"}
+    if bad:
+        raise InvalidInputError(f"unknown laws {sorted(bad)}; use 'scheduled' and/or 'fixed'")
+    r = report if report is not None else run_pipeline(obj, task=task, mu=mu, hand=hand,
+                                                       **pipeline_kw)
+    if not r.success:
+        return SimReport(r.object_name, False, f"the pipeline failed at {r.failed_stage}: "
+                         f"{r.message}", {}, {}, {}, [], {"report": r})
+    ob = r.objects
+    o, g, ik, hnd = ob["object"], ob["grasp_obj"], ob["ik_obj"], ob["hand"]
+    task_, _ = load_task(task)
+    if isinstance(directions, (int, np.integer)):
+        D = planar_directions(int(directions)) if directions > 0 else np.zeros((0, 3))
+    else:
+        D = np.atleast_2d(np.asarray(directions, dtype=float))
+        if D.shape[1] != 3 or not np.all(np.isfinite(D)):
+            raise InvalidInputError("directions must be an int or an (m, 3) array of "
+                                    "finite planar wrenches (fx, fy, mz)")
+    gc = geometry_check(hnd, o, g, ik)
+    sec = secondary_touches(hnd, o, g, ik)
+    cond = conditioning(g, hnd, ik)
+    ex = execute(hnd, o, g, ik, r.forces["torques"], task_, r.path.get("pregrasp"),
+                 r.path.get("waypoints"))
+    rows = slip_tests(hnd, o, g, ik, D, laws=laws) if len(D) else []
+    geom = {"contact_error": gc.contact_error, "secondary": gc.secondary,
+            "secondary_geometric": [{"finger": t.finger, "point": t.point, "gap": t.gap}
+                                    for t in sec],
+            "link_collisions": gc.link_collisions, "hand_collisions": gc.hand_collisions,
+            "ok": gc.ok}
+    cd = {"rcond": cond.rcond, "well_conditioned": cond.well_conditioned,
+          "torque_per_newton": cond.torque_per_newton, "message": cond.message,
+          "normal_force_limit": default_normal_force_limit(hnd)}
+    exd = {"held": ex.held, "motion": ex.motion, "closed": ex.closed, "forces": ex.forces,
+           "predicted": ex.predicted, "path_contacts": ex.path_contacts}
+    out = SimReport(r.object_name, True, "", geom, cd, exd, _slip_dict(rows), {"report": r})
+    if image:
+        _picture(hnd, o, g, ik, r.forces["torques"], image)
+    return out
+
+
+def _picture(hand, o, g, ik, torques, path: str) -> None:
+    import matplotlib.pyplot as plt
+
+    from .model import build_model
+    from .render import render
+    from .run import settle
+
+    sm = build_model(hand, o, ik, mu=float(g.mu[0]))
+    d = sm.data(ik.theta)
+    d.ctrl[:] = torques
+    settle(sm, d, 0.2)
+    plt.imsave(path, render(sm, d))

@@ -1,0 +1,30 @@
+"""Why graspopt's contact settings: under no load MuJoCo's defaults let a grasped
+object creep out (soft friction constraints, pyramidal cones); ours hold it."""
+
+import numpy as np
+
+import graspopt as go
+from graspopt.forces import force_model
+from graspopt.sim.model import CONTACT, DEFAULT_CONTACT, build_model
+from graspopt.sim.predict import max_margin_squeeze
+from graspopt.sim.run import object_pose, settle
+
+OBJ = str(__import__("pathlib").Path(__file__).resolve().parents[2] / "problems" / "objects") + "/"
+
+
+def _drift(settings_, r):
+    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
+    fm = force_model(g, h, ik)
+    sm = build_model(h, r.objects["object"], ik, mu=0.5, settings=settings_)
+    d = sm.data(ik.theta)
+    d.ctrl[:] = 0.5 * (fm.T @ max_margin_squeeze(fm))
+    settle(sm, d, 0.2)
+    p0 = object_pose(sm, d)
+    settle(sm, d, 0.5)
+    return float(np.hypot(*(object_pose(sm, d)[:2] - p0[:2])))
+
+
+def test_defaults_creep_ours_hold():
+    r = go.run_pipeline(OBJ + "square.json")
+    assert _drift(DEFAULT_CONTACT, r) > 1e-2  # more than 10 mm in half a second
+    assert _drift(CONTACT, r) < 1e-4  # less than 0.1 mm
