@@ -1,9 +1,10 @@
 """Every place a fingertip touches the object, not only the intended contact.
 
 A fingertip is a disc of radius ``r_t`` in the grasp plane. It touches the
-object wherever the boundary comes within ``r_t + tol`` of its centre; the
-boundary points of those segments (their closest points to the centre),
-merged when closer than ``separation``, are the touches. A fingertip pushed
+object at every local minimum of the distance from its centre to the
+boundary (a segment's interior foot point, or a vertex nearer than both
+its segments' other points) that lies within ``r_t + tol``; minima closer
+than ``separation`` are one touch. A fingertip pushed
 into a reflex corner, or within a fraction of a millimetre of a second
 feature, touches twice: the one-contact-per-finger model of the analysis
 is then wrong (the simulation holds more, or less).
@@ -49,8 +50,9 @@ def fingertip_touches(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
     seg = obj.segments
     out: list[Touch] = []
     for i, c in enumerate(centers):
-        d, pts, _ = seg.closest(c)
-        near = np.flatnonzero(d < hand.tip_radius + tol)
+        d, pts, t = seg.closest(c)
+        local = ((t > 0) & (t < 1)) | ((t >= 1) & (t[seg.next] <= 0))
+        near = np.flatnonzero(local & (d < hand.tip_radius + tol))
         target = grasp.points[ik.labeling[i]]
         groups: list[tuple[np.ndarray, float, int]] = []
         for j in near[np.argsort(d[near])]:

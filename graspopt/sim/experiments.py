@@ -131,7 +131,9 @@ def execute(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution, torques: obj
     """Follow the path, close with ``torques`` (N m, (3,)), apply the task, report."""
     task = task or Task()
     mass = task.mass if task.mass > 0 else 0.2
-    sm = build_model(hand, obj, ik, mu=float(grasp.mu[0]), mass=mass, thickness=thickness)
+    # the centre of mass where the task says (the predicted torques assume it)
+    sm = build_model(hand, obj, ik, mu=float(grasp.mu[0]), mass=mass, thickness=thickness,
+                     com=task.com)
     path_hits = 0 if path is None else _sweep(sm, np.asarray(path, dtype=float), 8)
     pre = ik.theta if pregrasp is None else np.asarray(pregrasp, dtype=float)
     d = sm.data(pre)
@@ -170,14 +172,13 @@ def execute(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution, torques: obj
                      closed=closed, forces=fn, predicted=pred, n_contacts=d.ncon)
 
 
-def planar_directions(n: int = 6, moment_arm: float = 0.0) -> np.ndarray:
-    """``n`` unit force directions in the plane, ``(cos a, sin a, 0)``; with a
-    ``moment_arm`` (m) the odd ones carry the moment ``+-moment_arm`` per newton."""
+def planar_directions(n: int = 6, point: object = (0.0, 0.0)) -> np.ndarray:
+    """``n`` unit forces in the plane, ``(cos a, sin a)`` at ``a = 2 pi k / n``, acting at
+    ``point`` (m, e.g. the centre of mass), as wrenches about the object origin, (n, 3)."""
     a = 2 * np.pi * np.arange(n) / n
-    D = np.c_[np.cos(a), np.sin(a), np.zeros(n)]
-    if moment_arm:
-        D[1::2, 2] = moment_arm * np.where(np.arange(n)[1::2] % 4 == 1, 1.0, -1.0)
-    return D
+    f = np.c_[np.cos(a), np.sin(a)]
+    p = np.asarray(point, dtype=float)
+    return np.c_[f, p[0] * f[:, 1] - p[1] * f[:, 0]]
 
 
 def slip_tests(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution, directions: object,

@@ -152,8 +152,9 @@ def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = F
 
 
 def object_mjcf(obj: Object2D, mass: float, thickness: float, mu: float = 0.5,
-                free: bool = True) -> tuple[str, str]:
-    """MJCF ``(asset, body)`` of the prism of ``obj`` (convex pieces as meshes)."""
+                free: bool = True, com: object = None) -> tuple[str, str]:
+    """MJCF ``(asset, body)`` of the prism of ``obj`` (convex pieces as meshes); the centre
+    of mass at ``com`` (m, (2,) or (3,); default the centroid)."""
     assets, geoms = [], []
     for k, p in enumerate(convex_pieces(obj)):
         v = np.r_[np.c_[p, np.full(len(p), -thickness / 2)],
@@ -161,12 +162,13 @@ def object_mjcf(obj: Object2D, mass: float, thickness: float, mu: float = 0.5,
         assets.append(f'<mesh name="piece{k}" vertex="{_f(v.ravel())}"/>')
         geoms.append(f'<geom name="obj{k}" type="mesh" mesh="piece{k}" '
                      f'friction="{mu:.6g} 0.005 0.0001" rgba="0.2 0.5 0.8 1"/>')
-    com = obj.centroid
+    c = np.asarray(obj.centroid if com is None else com, dtype=float)
+    c = np.r_[c, 0.0] if c.shape == (2,) else c
     I = prism_inertia(obj, thickness, mass)
     full = _f([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
     body = ('<body name="object" pos="0 0 0">' + ('<freejoint name="object_free"/>' if free
                                                   else "")
-            + f'<inertial pos="{com[0]:.9g} {com[1]:.9g} 0" mass="{mass:.9g}" '
+            + f'<inertial pos="{_f(c)}" mass="{mass:.9g}" '
               f'fullinertia="{full}"/>' + "".join(geoms) + "</body>")
     return "\n".join(assets), body
 
@@ -203,7 +205,7 @@ class SimModel:
 def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: float = 0.5,
                 mass: float = 0.2, thickness: float | None = None,
                 gravity: object = (0.0, 0.0, 0.0), settings: dict | None = None,
-                free: bool = True) -> SimModel:
+                free: bool = True, com: object = None) -> SimModel:
     """Compile the hand (at ``ik``'s palm pose) and the prism of ``obj``.
 
     Parameters
@@ -225,6 +227,8 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
         Gravity in the object frame (m/s^2); default none (planar tests).
     settings : dict, optional
         Overrides of :data:`CONTACT`.
+    com : array_like (2,) or (3,), optional
+        Centre of mass (m, object frame); default the centroid (a uniform prism).
     free : bool
         The object on a free joint (False: part of the world). A free object
         has an equality constraint ``support`` welding it where it starts:
@@ -247,7 +251,7 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     g = np.asarray(gravity, dtype=float)
     pose = (0.0, 0.0, 0.0) if ik is None else ik.palm_pose
     mirrored = False if ik is None else bool(ik.mirrored)
-    asset, body = object_mjcf(obj, mass, th, mu, free)
+    asset, body = object_mjcf(obj, mass, th, mu, free, com)
     xml = f"""<mujoco model="mdh_{obj.name or 'object'}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"

@@ -94,7 +94,7 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
         A pipeline report to check (default: run :func:`graspopt.run_pipeline`).
     directions : int or array_like (m, 3)
         Planar wrench directions of the slip tests (an int: that many force
-        directions around the plane; 0 for none).
+        directions around the plane, acting at the centroid; 0 for none).
     laws : tuple of str
         Torque laws of the slip tests: ``"scheduled"`` (against
         :func:`graspopt.max_wrench_scale`) and/or ``"fixed"`` (fixed squeeze torques).
@@ -117,7 +117,8 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     o, g, ik, hnd = ob["object"], ob["grasp_obj"], ob["ik_obj"], ob["hand"]
     task_, _ = load_task(task)
     if isinstance(directions, (int, np.integer)):
-        D = planar_directions(int(directions)) if directions > 0 else np.zeros((0, 3))
+        D = (planar_directions(int(directions), o.centroid) if directions > 0
+             else np.zeros((0, 3)))
     else:
         D = np.atleast_2d(np.asarray(directions, dtype=float))
         if D.shape[1] != 3 or not np.all(np.isfinite(D)):
@@ -125,6 +126,7 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
                                     "finite planar wrenches (fx, fy, mz)")
     gc = geometry_check(hnd, o, g, ik)
     sec = secondary_touches(hnd, o, g, ik)
+    near = secondary_touches(hnd, o, g, ik, tol=1e-3)
     cond = conditioning(g, hnd, ik)
     ex = execute(hnd, o, g, ik, r.forces["torques"], task_, r.path.get("pregrasp"),
                  r.path.get("waypoints"))
@@ -132,10 +134,13 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     geom = {"contact_error": gc.contact_error, "secondary": gc.secondary,
             "secondary_geometric": [{"finger": t.finger, "point": t.point, "gap": t.gap}
                                     for t in sec],
+            "near_secondary": [{"finger": t.finger, "point": t.point, "gap": t.gap}
+                               for t in near],
             "link_collisions": gc.link_collisions, "hand_collisions": gc.hand_collisions,
             "ok": gc.ok}
     cd = {"rcond": cond.rcond, "well_conditioned": cond.well_conditioned,
           "torque_per_newton": cond.torque_per_newton, "message": cond.message,
+          "through_axis": list(cond.through_axis),
           "normal_force_limit": default_normal_force_limit(hnd)}
     exd = {"held": ex.held, "motion": ex.motion, "closed": ex.closed, "forces": ex.forces,
            "predicted": ex.predicted, "path_contacts": ex.path_contacts}

@@ -16,7 +16,8 @@ a rotation counts as the arc at the object's half-size) from where it
 settled, or a fingertip slides faster than ``slip_speed`` (default 5 mm/s)
 for ``slip_steps`` consecutive steps; the load at the first sample of that
 episode is the simulated threshold. The ramp is fast to 60 % of the
-predicted load and slow (``slow_rate`` of it per second) beyond.
+predicted load and slow (``slow_rate`` of it per second) beyond, up to
+``stop`` (2.5) times the prediction.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from .run import apply_wrench, contacts, object_pose, settle, tip_sliding_speed
 __all__ = ["SlipResult", "slip_test", "SLIP_DEFAULTS"]
 
 SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_speed": 5e-3, "slip_steps": 20,
-                 "settle": 0.3, "fast": 0.3, "slow_rate": 0.25, "stop": 1.6}
+                 "settle": 0.3, "fast": 0.3, "slow_rate": 0.25, "stop": 2.5}
 
 
 @dataclass(frozen=True)
@@ -47,9 +48,9 @@ class SlipResult:
 
     @property
     def error(self) -> float:
-        """``simulated / predicted - 1`` (nan where undefined)."""
-        if not (np.isfinite(self.predicted) and self.predicted > 0
-                and np.isfinite(self.simulated)):
+        """``simulated / predicted - 1``; ``inf`` when it held to the end of the ramp
+        (``stop`` times the prediction), nan where the prediction is 0 or unbounded."""
+        if not (np.isfinite(self.predicted) and self.predicted > 0):
             return float("nan")
         return self.simulated / self.predicted - 1.0
 

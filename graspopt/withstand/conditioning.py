@@ -11,12 +11,16 @@ change the forces a lot, and the slip load with them.
 
 The measure is the reciprocal condition number of the matrix made
 dimensionless (moments over the grasp's torque scale, torques over the
-crank length): ``1`` perfectly conditioned, ``0`` a mechanism. A second
+crank length; moments about the contacts' centroid, over their mean
+distance from it, so that the measure does not depend on the object frame):
+``1`` perfectly conditioned, ``0`` a mechanism. A second
 flag: the forces of the prediction against the fingertip's rated force
 ``tau_max / l_f`` (a force through a joint axis costs no torque, so a
 prediction can rest on forces far beyond what the finger structure is
-rated for). :data:`WELL_CONDITIONED` is the threshold the physics
-benchmark supports (``benchmarks/results/physics.md``).
+rated for), and a finger whose normal passes within ``THROUGH_AXIS l_f``
+of its own joint axis is flagged as well: its normal force is not set by
+its torque. :data:`WELL_CONDITIONED` and :data:`THROUGH_AXIS` are the
+thresholds the physics benchmark supports (``benchmarks/results/physics.md``).
 """
 
 from __future__ import annotations
@@ -30,10 +34,14 @@ from ..errors import InvalidInputError
 from ..forces import force_model
 from ..hand import MDH, IKSolution
 
-__all__ = ["Conditioning", "conditioning", "default_normal_force_limit", "WELL_CONDITIONED"]
+__all__ = ["Conditioning", "conditioning", "default_normal_force_limit", "WELL_CONDITIONED",
+           "THROUGH_AXIS"]
 
 #: Reciprocal condition number below which a grasp is flagged ill-conditioned.
-WELL_CONDITIONED = 0.05
+WELL_CONDITIONED = 0.1
+#: Torque per newton of squeeze over ``l_f`` below which a finger pushes (nearly) through
+#: its own joint axis.
+THROUGH_AXIS = 0.05
 
 
 def default_normal_force_limit(hand: MDH) -> float:
@@ -58,36 +66,54 @@ class Conditioning:
         ``|joint torque|`` per newton of squeeze at each finger over ``l_f`` (1: the
         crank perpendicular to the normal; 0: the normal through the joint axis).
     well_conditioned : bool
-        ``rcond >= WELL_CONDITIONED``.
+        ``rcond >= WELL_CONDITIONED`` and no finger through its axis.
+    through_axis : tuple of int
+        Fingers whose ``torque_per_newton < THROUGH_AXIS``.
     """
 
     rcond: float
     singular_direction: np.ndarray
     torque_per_newton: np.ndarray
     well_conditioned: bool
+    through_axis: tuple = ()
 
     @property
     def message(self) -> str:
         if self.well_conditioned:
             return f"well conditioned (rcond {self.rcond:.3g})"
-        return (f"near a mechanism under torque control (rcond {self.rcond:.3g} < "
-                f"{WELL_CONDITIONED}): the forces the torques produce are sensitive to the "
-                "geometry; prefer another grasp or configuration")
+        why = []
+        if self.through_axis:
+            why.append(f"finger(s) {list(self.through_axis)} push through their joint axis")
+        if self.rcond < WELL_CONDITIONED:
+            why.append(f"rcond {self.rcond:.3g} < {WELL_CONDITIONED}")
+        return ("near a mechanism under torque control (" + "; ".join(why) + "): the forces "
+                "the torques produce are sensitive to the geometry; prefer another grasp or "
+                "configuration")
 
 
 def conditioning(grasp: Grasp, hand: MDH, ik: IKSolution,
-                 threshold: float = WELL_CONDITIONED) -> Conditioning:
+                 threshold: float = WELL_CONDITIONED,
+                 through_axis: float = THROUGH_AXIS) -> Conditioning:
     """The :class:`Conditioning` of ``grasp`` held by ``hand`` at ``ik``."""
     if grasp.k != 3:
         raise InvalidInputError(f"conditioning needs a three-contact grasp, got {grasp.k}")
     fm = force_model(grasp, hand, ik)
-    scale = float(grasp.torque_scale) if np.isfinite(grasp.torque_scale) and \
-        grasp.torque_scale > 0 else float(hand.crank_length)
+    # moments about the contacts' centroid, over their mean distance from it: the measure
+    # does not depend on where the object frame is
+    c = grasp.points.mean(0)
+    scale = float(np.mean(np.hypot(*(grasp.points - c).T)))
     G = fm.G.copy()
+    F = fm.F  # (k, 2, 2): Cartesian force per component
+    for j in range(grasp.k):
+        for col in range(2):
+            f = F[j, :, col]
+            G[2, 2 * j + col] = (grasp.points[j, 0] - c[0]) * f[1] - \
+                (grasp.points[j, 1] - c[1]) * f[0]
     G[2] /= scale
     A = np.r_[G, fm.T / hand.crank_length]
     _, s, Vt = np.linalg.svd(A)
     rc = float(s[-1] / s[0]) if s[0] > 0 else 0.0
     tpn = np.abs(hand.torque_per_newton(ik.theta, ik.alpha)) / hand.crank_length
+    axis = tuple(int(i) for i in np.flatnonzero(tpn < through_axis))
     return Conditioning(rcond=rc, singular_direction=Vt[-1], torque_per_newton=tpn,
-                        well_conditioned=bool(rc >= threshold))
+                        well_conditioned=bool(rc >= threshold and not axis), through_axis=axis)

@@ -75,14 +75,21 @@ def test_geometry_check_against_dense_boundary_sampling():
     h, o, g, ik = ob["hand"], ob["object"], ob["grasp_obj"], ob["ik_obj"]
     gc = geometry_check(h, o, g, ik)
     geo = secondary_touches(h, o, g, ik)
-    pts, _ = o.sample_boundary(2e-5)
+    pts, _ = o.sample_boundary(2e-5)  # the exterior, in order (no holes here)
     c = ik.palm_to_object(h.fingertip_centers(ik.theta))
     dense = []
     for i in range(3):
-        dist = np.hypot(*(pts - c[i]).T)
-        near = pts[(dist < h.tip_radius + 2e-4)
-                   & (np.hypot(*(pts - g.points[ik.labeling[i]]).T) > 1e-3)]
-        if len(near):
+        # runs of consecutive samples within the tolerance: one touch each
+        near = np.hypot(*(pts - c[i]).T) < h.tip_radius + 2e-4
+        starts = np.flatnonzero(near & ~np.roll(near, 1))
+        runs = []
+        for s0 in starts:
+            e = s0
+            while near[(e + 1) % len(near)] and (e + 1) % len(near) != s0:
+                e += 1
+            runs.append(pts[np.arange(s0, e + 1) % len(pts)])
+        target = g.points[ik.labeling[i]]
+        if any(np.min(np.hypot(*(r - target).T)) > 1e-3 for r in runs):
             dense.append(i)
     assert sorted({s["finger"] for s in gc.secondary}) == dense
     assert sorted({t.finger for t in geo}) == dense

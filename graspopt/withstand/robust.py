@@ -1,0 +1,209 @@
+"""Robust quality: a grasp's capacity under small perturbations of the model.
+
+The capacity along a direction ``d`` is the largest load ``s d`` the grasp
+withstands (:func:`graspopt.max_wrench_scale`). Here it is recomputed for
+perturbed grasps:
+
+- each contact moved ``shift`` (default 3 mm) either way along the boundary;
+- the friction coefficient scaled by ``1 +- mu_rel`` (default 20 %);
+- the palm pose off by ``pose_error = (dx, dy, dphi)`` (default 1 mm, 1 mm,
+  0.01 rad) either way: the contacts move rigidly with the hand and land on
+  the nearest boundary points;
+
+with the hand's IK re-solved for each moved grasp (same labelling, the
+solution nearest the nominal joints; none: capacity 0). The robust
+capacity is the worst over the perturbations, per direction.
+
+Each grasp's capacities along all directions come from one prepared
+problem re-solved with a new right-hand side (the solver layer's warm
+re-solves): the homogeneous form
+
+.. math::
+
+    \\min_{x, t} t \\quad \\text{s.t.} \\quad G x = -d, \\quad |f_t| \\le \\mu f_n,
+    \\quad 0 \\le f_n \\le t f_{max}, \\quad |T x| \\le t \\tau_{max}
+
+gives ``s = 1 / t`` (``inf`` at ``t = 0``, 0 when infeasible), the same
+number as the scale LP with ``f_min = 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contacts import Grasp
+from ..errors import InvalidInputError, SolverError
+from ..forces import force_model
+from ..geometry import Object2D
+from ..hand import MDH, IKSolution, solve_ik
+from ..solvers import ConicProblem, Status, prepare
+from .conditioning import default_normal_force_limit
+
+__all__ = ["RobustCapacity", "robust_capacity", "capacities", "perturbed_grasps"]
+
+
+@dataclass(frozen=True)
+class RobustCapacity:
+    """Capacities (N per unit direction) of the nominal and perturbed grasps.
+
+    Attributes
+    ----------
+    nominal : ndarray (m,)
+    perturbed : ndarray (P, m)
+        One row per perturbation, labelled by ``labels``.
+    labels : tuple of str
+    worst : ndarray (m,)
+        ``min(nominal, perturbed.min(0))``.
+    """
+
+    nominal: np.ndarray
+    perturbed: np.ndarray
+    labels: tuple
+    worst: np.ndarray
+
+    @property
+    def quality(self) -> float:
+        """The robust quality: the smallest worst-case capacity over the directions."""
+        return float(np.min(self.worst))
+
+    @property
+    def retained(self) -> float:
+        """Smallest ``worst / nominal`` over the directions with a finite nominal."""
+        ok = np.isfinite(self.nominal) & (self.nominal > 0)
+        return float(np.min(self.worst[ok] / self.nominal[ok])) if ok.any() else float("nan")
+
+
+def _homogeneous(model) -> tuple[ConicProblem, int]:
+    lim = model.limits
+    k, n = model.k, 2 * model.k
+    rows, rhs = [], []
+    for j in range(k):  # friction: -mu f_n +- f_t <= 0, and f_n >= f_min
+        for sgn in (1.0, -1.0):
+            r = np.zeros(n + 1)
+            r[2 * j], r[2 * j + 1] = -lim.mu[j], sgn
+            rows.append(r)
+        r = np.zeros(n + 1)
+        r[2 * j] = -1.0
+        rows.append(r)
+        if np.isfinite(lim.f_max):
+            r = np.zeros(n + 1)
+            r[2 * j], r[-1] = 1.0, -lim.f_max
+            rows.append(r)
+    if model.T is not None and np.isfinite(lim.tau_max):
+        for sgn in (1.0, -1.0):
+            rows.extend(np.c_[sgn * model.T, -np.full(3, lim.tau_max)])
+    r = np.zeros(n + 1)
+    r[-1] = -1.0
+    rows.append(r)
+    rhs = np.zeros(len(rows))
+    q = np.zeros(n + 1)
+    q[-1] = 1.0
+    prob = ConicProblem.from_blocks(q, eq=(np.c_[model.G, np.zeros(3)], np.zeros(3)),
+                                    ineq=(np.array(rows), rhs), name="capacity")
+    return prob, 3
+
+
+def capacities(grasp: Grasp, directions: np.ndarray, hand: MDH, ik: IKSolution,
+               solver: str | None = None, **limits) -> np.ndarray:
+    """Capacity along each direction (m,), one prepared problem re-solved per direction."""
+    model = force_model(grasp, hand, ik, **limits)
+    prob, n_eq = _homogeneous(model)
+    prep = prepare(prob, solver=solver)
+    out = np.empty(len(directions))
+    for i, d in enumerate(directions):
+        b = prob.b.copy()
+        b[:n_eq] = -d
+        r = prep.solve(b=b)
+        if r.status is Status.INFEASIBLE:
+            out[i] = 0.0
+        elif r.found:
+            t = float(r.x[-1])
+            out[i] = np.inf if t <= 1e-9 * max(1.0, np.abs(r.x[:-1]).max()) else 1.0 / t
+        else:
+            raise SolverError(f"{r.solver} returned {r.status.value} on direction {i}",
+                              problem=prob, result=r)
+    return out
+
+
+def _moved(obj: Object2D, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    P, N = [], []
+    for p in pts:
+        j, t = obj.locate(p)
+        q, n = obj.boundary_point(j, t)
+        P.append(q)
+        N.append(n)
+    return np.array(P), np.array(N)
+
+
+def perturbed_grasps(obj: Object2D, grasp: Grasp, shift: float = 3e-3,
+                     mu_rel: float = 0.2, pose_error: object = (1e-3, 1e-3, 0.01)):
+    """``(label, grasp)`` pairs of the perturbations (see the module docstring)."""
+    if not (shift >= 0 and 0 <= mu_rel < 1):
+        raise InvalidInputError("need shift >= 0 (m) and 0 <= mu_rel < 1")
+    pe = np.asarray(pose_error, dtype=float)
+    if pe.shape != (3,) or np.any(pe < 0):
+        raise InvalidInputError("pose_error must be (dx, dy, dphi) >= 0 (m, m, rad)")
+    kw = dict(model=grasp.model, origin=grasp.origin, torque_scale=grasp.torque_scale)
+    out = []
+    for k in range(grasp.k):
+        for sgn in (1, -1):
+            if shift == 0:
+                continue
+            j, t = obj.locate(grasp.points[k])
+            p, n = obj.walk(j, t, sgn * shift)
+            P, N = grasp.points.copy(), grasp.normals.copy()
+            P[k], N[k] = p, n
+            out.append((f"contact {k} {sgn * shift * 1e3:+.1f} mm", Grasp(P, N, mu=grasp.mu,
+                                                                            **kw)))
+    for f in (1 - mu_rel, 1 + mu_rel):
+        if mu_rel:
+            out.append((f"mu x{f:.2f}", Grasp(grasp.points, grasp.normals, mu=grasp.mu * f,
+                                              **kw)))
+    c = grasp.points.mean(0)
+    for axis in range(3):
+        for sgn in (1, -1):
+            if pe[axis] == 0:
+                continue
+            dx = np.zeros(3)
+            dx[axis] = sgn * pe[axis]
+            R = np.array([[np.cos(dx[2]), -np.sin(dx[2])], [np.sin(dx[2]), np.cos(dx[2])]])
+            moved = (grasp.points - c) @ R.T + c + dx[:2]
+            P, N = _moved(obj, moved)
+            out.append((f"palm {'xyz'[axis] if axis < 2 else 'phi'} {sgn:+d}",
+                        Grasp(P, N, mu=grasp.mu, **kw)))
+    return out
+
+
+def _nearest_ik(hand, g, ik):
+    sols = solve_ik(hand, g, labelings=[ik.labeling])
+    if not sols:
+        return None
+    d = [np.abs(np.mod(s.theta - ik.theta + np.pi, 2 * np.pi) - np.pi).max() for s in sols]
+    return sols[int(np.argmin(d))]
+
+
+def robust_capacity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
+                    directions: object, shift: float = 3e-3, mu_rel: float = 0.2,
+                    pose_error: object = (1e-3, 1e-3, 0.01), f_max: float | None = None,
+                    solver: str | None = None) -> RobustCapacity:
+    """Worst capacity over the perturbations of :func:`perturbed_grasps`.
+
+    ``f_max`` (N) defaults to the hand's normal-force limit
+    (:func:`~graspopt.withstand.conditioning.default_normal_force_limit`).
+    """
+    D = np.atleast_2d(np.asarray(directions, dtype=float))
+    if D.shape[1] != 3 or not np.all(np.isfinite(D)):
+        raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
+    fmax = default_normal_force_limit(hand) if f_max is None else float(f_max)
+    nominal = capacities(grasp, D, hand, ik, solver, f_max=fmax)
+    labels, rows = [], []
+    for label, g in perturbed_grasps(obj, grasp, shift, mu_rel, pose_error):
+        s = _nearest_ik(hand, g, ik) if not label.startswith("mu") else ik
+        rows.append(np.zeros(len(D)) if s is None else capacities(g, D, hand, s, solver,
+                                                                  f_max=fmax))
+        labels.append(label)
+    P = np.array(rows) if rows else np.zeros((0, len(D)))
+    worst = np.minimum(nominal, P.min(0)) if len(P) else nominal.copy()
+    return RobustCapacity(nominal, P, tuple(labels), worst)
