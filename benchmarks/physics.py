@@ -47,7 +47,7 @@ from graspopt.hand.touch import secondary_touches
 from graspopt.pipeline import DEFAULT_TASK
 from graspopt.sim.experiments import execute, geometry_check, planar_directions, slip_tests
 from graspopt.withstand.conditioning import THROUGH_AXIS, WELL_CONDITIONED, conditioning
-from graspopt.withstand.robust import robust_capacity
+from graspopt.withstand.robust import physics_rank, robust_capacity
 
 ROOT = Path(__file__).resolve().parents[1]
 NEAR = 1e-3  # a second feature within 1 mm of a fingertip: the pre-slip motion reaches it
@@ -92,7 +92,21 @@ def one(o) -> dict:
             "held": ex.held, "held2": ex2.held,
             "ferr": float(np.max(np.abs(ex.forces / ex.predicted - 1))),
             "err": err, "mws": [row["max_wrench_scale"] for row in rows],
-            "time": time.perf_counter() - t0}
+            "ranked": ranked(o, g, h, ik), "time": time.perf_counter() - t0}
+
+
+def ranked(o, g, h, ik) -> dict:
+    """The physics-aware choice among the grasp's IK solutions (graspopt.withstand.robust
+    .physics_rank) against the pipeline's (fewest joint torque), each slip-tested."""
+    sols = [s for s in go.solve_ik(h, g, labelings="all", obj=o) if s.in_range][:8]
+    D = planar_directions(6, o.centroid)
+    best = physics_rank(o, g, h, sols, D)[0] if sols else None
+    if best is None or (np.allclose(best[1].theta, ik.theta) and
+                        best[1].labeling == ik.labeling and best[1].mirrored == ik.mirrored):
+        return {"changed": False}
+    rows = slip_tests(h, o, g, best[1], D, laws=("scheduled",))
+    return {"changed": True, "flagged": bool(best[0][0]),
+            "err": [row["scheduled"].error for row in rows]}
 
 
 def _fmt(v):
@@ -154,6 +168,16 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
         lines.append(f"- {law} torques against {what}: clean grasps "
                      + _stats([e for r in clean for e in r["err"][law]])
                      + "; flagged grasps " + _stats([e for r in flagged for e in r["err"][law]]))
+    ch = [r for r in ok if r["ranked"]["changed"]]
+    before = [r for r in ch if r in flagged]
+    fixed = [r for r in before if not r["ranked"]["flagged"]]
+    lines.append(f"- physics-aware choice of configuration (unflagged first, then robust quality) "
+                 f"differs from the pipeline's on {len(ch)} grasps; of the {len(before)} of "
+                 f"them the pipeline's choice was flagged on, {len(fixed)} became clean; "
+                 "scheduled ramps of the changed grasps: pipeline's configuration "
+                 + _stats([e for r in ch for e in r["err"]["scheduled"]])
+                 + "; physics-aware configuration "
+                 + _stats([e for r in ch for e in r["ranked"]["err"]]))
     worst = [max(abs(e) for e in r["err"]["scheduled"] if not np.isnan(e)) for r in clean
              if any(not np.isnan(e) for e in r["err"]["scheduled"])]
     if worst:

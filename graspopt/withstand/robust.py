@@ -207,3 +207,29 @@ def robust_capacity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
     P = np.array(rows) if rows else np.zeros((0, len(D)))
     worst = np.minimum(nominal, P.min(0)) if len(P) else nominal.copy()
     return RobustCapacity(nominal, P, tuple(labels), worst)
+
+
+def physics_rank(obj: Object2D, grasp: Grasp, hand: MDH, solutions: list,
+                 directions: object, touch_tol: float = 1e-3,
+                 solver: str | None = None) -> list[tuple[tuple, IKSolution, dict]]:
+    """Hand configurations of one grasp ordered by what physics rewards.
+
+    The key, smallest first: flagged (ill-conditioned, a finger through its axis or a
+    fingertip within ``touch_tol`` (m) of a second feature), then the robust quality
+    (largest first). Returns ``(key, ik, info)`` triples; ``info`` holds the
+    :class:`~graspopt.withstand.conditioning.Conditioning`, the second touches and the
+    :class:`RobustCapacity`.
+    """
+    from ..hand.touch import secondary_touches
+    from .conditioning import conditioning
+
+    out = []
+    for s in solutions:
+        c = conditioning(grasp, hand, s)
+        t = secondary_touches(hand, obj, grasp, s, tol=touch_tol)
+        rc = robust_capacity(obj, grasp, hand, s, directions, solver=solver)
+        flagged = (not c.well_conditioned) or bool(t)
+        out.append(((int(flagged), -rc.quality), s, {"conditioning": c, "touches": t,
+                                                     "robust": rc}))
+    out.sort(key=lambda r: r[0])
+    return out

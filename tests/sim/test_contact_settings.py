@@ -28,3 +28,20 @@ def test_defaults_creep_ours_hold():
     r = go.run_pipeline(OBJ + "square.json")
     assert _drift(DEFAULT_CONTACT, r) > 1e-2  # more than 10 mm in half a second
     assert _drift(CONTACT, r) < 1e-4  # less than 0.1 mm
+
+
+def test_slip_load_does_not_depend_on_the_ramp_rate():
+    """With these settings a 4x slower ramp finds the same slip load (no creep)."""
+    from graspopt.sim.predict import fixed_torque_scale
+    from graspopt.sim.slip import slip_test
+
+    r = go.run_pipeline(OBJ + "triangle_345.json")
+    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
+    fm = force_model(g, h, ik)
+    tau = fm.T @ max_margin_squeeze(fm)
+    sm = build_model(h, r.objects["object"], ik, mu=0.5)
+    d = np.array([-1.0, 0.0, 0.0])
+    pred, _ = fixed_torque_scale(fm, tau, d)
+    fast = slip_test(sm, ik.theta, d, pred, tau, slow_rate=0.4).simulated
+    slow = slip_test(sm, ik.theta, d, pred, tau, slow_rate=0.1).simulated
+    assert abs(fast / slow - 1) < 0.01
