@@ -374,6 +374,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
     p.set_defaults(fn=_plan)
     add_bench_parser(sub, positive_int)
+    from .sim.cli import add_parser as _add_simulate  # imports no MuJoCo
+
+    _add_simulate(sub)
     cmd("demo", "a small force SOCP on every solver").set_defaults(fn=_demo, json=None)
     cmd("solvers", "known solvers and whether they are installed"
         ).set_defaults(fn=_solvers, json=None)
