@@ -1,0 +1,197 @@
+"""Planar sections of a mesh: the slice plane's frame and the section as an Object2D.
+
+A slice plane is a :class:`PlaneFrame`: an origin ``o`` (m) and orthonormal
+axes, rows ``(u, v, n)`` with ``n`` the plane normal (the approach
+direction). Plane coordinates ``(x, y, z)`` map to the mesh frame by
+``p = o + x u + y v + z n``; a section lies at ``z = 0`` and its polygon is
+in ``(x, y)``. The frame is right-handed (``u x v = n``), so the 2-D
+pipeline's conventions (moments ``m_z`` about ``n``, the palm on the
+``-n`` side for the non-mirrored hand) carry over unchanged.
+
+trimesh cuts the mesh (``section_multiplane``, all heights in one call);
+the closed loops are assembled into polygons with holes by the even-odd
+rule (shapely), simplified, and the region kept is the largest one.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInputError, InvalidObjectError
+from .io import as_object
+from .mesh import Object3D
+from .objects import Object2D
+
+__all__ = ["PlaneFrame", "Section", "plane_frame", "slice_mesh"]
+
+
+@dataclass(frozen=True)
+class PlaneFrame:
+    """A plane in the mesh frame: ``origin`` (3,) (m) and ``axes`` (3, 3), rows u, v, n."""
+
+    origin: np.ndarray
+    axes: np.ndarray
+
+    @property
+    def normal(self) -> np.ndarray:
+        return self.axes[2]
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """Columns ``(u, v, n)``: plane coordinates to mesh-frame directions."""
+        return self.axes.T
+
+    def to_mesh(self, local: object) -> np.ndarray:
+        """Plane coordinates ``(..., 2)`` (z = 0) or ``(..., 3)`` to mesh-frame points (m)."""
+        a = np.asarray(local, dtype=float)
+        if a.shape[-1] == 2:
+            a = np.concatenate([a, np.zeros(a.shape[:-1] + (1,))], axis=-1)
+        return self.origin + a @ self.axes
+
+    def to_plane(self, points: object) -> np.ndarray:
+        """Mesh-frame points ``(..., 3)`` to plane coordinates ``(..., 3)``."""
+        return (np.asarray(points, dtype=float) - self.origin) @ self.axes.T
+
+    def vectors_to_plane(self, v: object) -> np.ndarray:
+        return np.asarray(v, dtype=float) @ self.axes.T
+
+    def vectors_to_mesh(self, v: object) -> np.ndarray:
+        return np.asarray(v, dtype=float) @ self.axes
+
+    def shifted(self, dz: float) -> PlaneFrame:
+        return PlaneFrame(self.origin + dz * self.normal, self.axes)
+
+
+def plane_frame(normal: object, origin: object = (0.0, 0.0, 0.0),
+                x_axis: object = None) -> PlaneFrame:
+    """A right-handed :class:`PlaneFrame` with normal ``n``; ``u`` along ``x_axis``
+    projected into the plane (default: the mesh axis least aligned with ``n``)."""
+    n = np.asarray(normal, dtype=float)
+    if n.shape != (3,) or not np.all(np.isfinite(n)) or np.linalg.norm(n) < 1e-12:
+        raise InvalidInputError(f"a plane normal must be 3 finite numbers, not zero: {normal!r}")
+    n = n / np.linalg.norm(n)
+    if x_axis is None:
+        e = np.eye(3)[int(np.argmin(np.abs(n)))]
+    else:
+        e = np.asarray(x_axis, dtype=float)
+    u = e - (e @ n) * n
+    if np.linalg.norm(u) < 1e-9:
+        raise InvalidInputError("x_axis is parallel to the plane normal")
+    u /= np.linalg.norm(u)
+    o = np.asarray(origin, dtype=float)
+    if o.shape != (3,) or not np.all(np.isfinite(o)):
+        raise InvalidInputError(f"a plane origin must be 3 finite numbers (m): {origin!r}")
+    return PlaneFrame(o, np.array([u, np.cross(n, u), n]))
+
+
+@dataclass(frozen=True, eq=False)
+class Section:
+    """One planar section of a mesh.
+
+    Attributes
+    ----------
+    frame : PlaneFrame
+        The slice plane (the section at plane ``z = 0``).
+    height : float
+        Signed distance of the plane along the normal from the slicing origin (m).
+    obj : Object2D or None
+        The region kept (the largest), in plane coordinates; None when the plane
+        misses the mesh or the cut does not close.
+    n_regions : int
+        Number of separate regions in the cut.
+    area_fraction : float
+        The kept region's share of the cut's area.
+    """
+
+    frame: PlaneFrame
+    height: float
+    obj: Object2D | None
+    n_regions: int = 0
+    area_fraction: float = 0.0
+    info: dict = field(default_factory=dict)
+
+
+def _regions(path, to3d: np.ndarray, frame: PlaneFrame, tolerance: float):
+    import shapely
+    from shapely.geometry import Polygon
+
+    loops = []
+    for P in path.polygons_closed:
+        if P is None or P.is_empty:
+            continue
+        xy = np.asarray(P.exterior.coords)[:, :2]
+        h = np.c_[xy, np.zeros(len(xy)), np.ones(len(xy))] @ to3d.T
+        loc = frame.to_plane(h[:, :3])[:, :2]
+        q = Polygon(loc)
+        if not q.is_valid:
+            q = q.buffer(0)
+        if not q.is_empty:
+            loops.append(q)
+    if not loops:
+        return []
+    whole = functools.reduce(lambda a, b: a.symmetric_difference(b), loops)
+    geoms = [g for g in getattr(whole, "geoms", [whole]) if g.geom_type == "Polygon"]
+    if tolerance > 0:
+        geoms = [shapely.simplify(g, tolerance, preserve_topology=True) for g in geoms]
+    return sorted((g for g in geoms if g.is_valid and not g.is_empty and g.area > 0),
+                  key=lambda g: -g.area)
+
+
+def slice_mesh(mesh: Object3D, normal: object, heights: object, origin: object = None,
+               x_axis: object = None, tolerance: float = 3e-4, min_area: float = 1e-6,
+               largest: bool = True) -> list[Section]:
+    """Sections of ``mesh`` by the planes ``origin + h n`` for each height ``h`` (m).
+
+    Parameters
+    ----------
+    mesh : Object3D
+    normal : array_like (3,)
+        Plane normal (approach direction), normalised here.
+    heights : array_like (h,)
+        Offsets along the normal from ``origin`` (m).
+    origin : array_like (3,), optional
+        Default: the mesh's bounding-box centre.
+    x_axis : array_like (3,), optional
+        In-plane x direction (see :func:`plane_frame`).
+    tolerance : float
+        Simplification tolerance of the section polygons (m); 0 for none.
+    min_area : float
+        Regions smaller than this (m^2) are dropped.
+    largest : bool
+        Keep only the largest region (the others counted in ``n_regions``).
+
+    Returns
+    -------
+    list of Section
+        One per height, ``obj=None`` where the plane misses the mesh.
+    """
+    if not isinstance(mesh, Object3D):
+        raise InvalidInputError("slice_mesh needs an Object3D (graspopt.as_mesh)")
+    hs = np.atleast_1d(np.asarray(heights, dtype=float))
+    if hs.ndim != 1 or not np.all(np.isfinite(hs)):
+        raise InvalidInputError("heights must be a 1-D array of finite offsets (m)")
+    o = mesh.bounds.mean(0) if origin is None else np.asarray(origin, dtype=float)
+    base = plane_frame(normal, o, x_axis)
+    paths = mesh.trimesh.section_multiplane(base.origin, base.normal, hs)
+    out = []
+    for h, p in zip(hs, paths, strict=True):
+        fr = base.shifted(float(h))
+        if p is None:
+            out.append(Section(fr, float(h), None))
+            continue
+        to3d = np.asarray(p.metadata["to_3D"], dtype=float)
+        regs = [g for g in _regions(p, to3d, fr, tolerance) if g.area >= min_area]
+        if not regs:
+            out.append(Section(fr, float(h), None))
+            continue
+        total = float(sum(g.area for g in regs))
+        try:
+            obj = as_object(regs[0], name=f"{mesh.name}@{h * 1e3:+.1f}mm")
+        except InvalidObjectError as e:
+            out.append(Section(fr, float(h), None, len(regs), 0.0, {"error": str(e)}))
+            continue
+        out.append(Section(fr, float(h), obj, len(regs), regs[0].area / total))
+    return out
