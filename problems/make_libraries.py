@@ -38,57 +38,10 @@ ATTRIBUTION = ("YCB Object and Model Set (B. Calli, A. Walsman, A. Singh, S. Sri
 
 
 def sections(mesh, name, fractions=FRACTIONS, source=ATTRIBUTION, licence="CC BY 4.0"):
-    import shapely
-    from shapely.geometry import Polygon
+    """Library records of the horizontal sections (graspopt.closure.plane.library_sections)."""
+    from graspopt.closure.plane import library_sections
 
-    import graspopt as go
-
-    z0, z1 = mesh.bounds[0, 2], mesh.bounds[1, 2]
-    out = []
-    for f in fractions:
-        z = z0 + f * (z1 - z0)
-        sec = mesh.section(plane_origin=[0, 0, z], plane_normal=[0, 0, 1])
-        if sec is None:
-            continue
-        planar, T = sec.to_planar()
-        polys = planar.polygons_full
-        if len(polys) != 1:
-            continue
-        P = polys[0]
-
-        def back(xy, T=T, z=z):
-            xy = np.asarray(xy)[:, :2]
-            h = np.c_[xy, np.zeros(len(xy)), np.ones(len(xy))] @ T.T
-            return h[:, :2]
-
-        poly = Polygon(back(P.exterior.coords), [back(h.coords) for h in P.interiors])
-        poly = shapely.simplify(poly, 3e-4, preserve_topology=True)
-        if poly.is_empty or poly.geom_type != "Polygon" or not poly.is_valid or \
-                poly.area < 1e-4:
-            continue
-        try:
-            obj = go.as_object(poly, name=f"{name}@{f:.3f}")
-            m = go.maximal_inscribed_circle(obj)
-        except go.GraspOptError:
-            continue
-        out.append({"name": obj.name, "mesh": name, "height_fraction": round(float(f), 3),
-                    "z": float(z), "units": "m", "exterior": obj.exterior.tolist(),
-                    "holes": [h.tolist() for h in obj.holes], "source": source,
-                    "licence": licence,
-                    "mic": {"radius": m.radius, "center": m.center.tolist()}})
-    # near-prismatic: neighbours with nearly the same MIC
-    for i, s in enumerate(out):
-        flags = []
-        for j in (i - 1, i + 1):
-            step = fractions[1] - fractions[0]
-            if 0 <= j < len(out) and \
-                    abs(out[j]["height_fraction"] - s["height_fraction"]) < 1.2 * step:
-                a, b = s["mic"], out[j]["mic"]
-                dr = abs(a["radius"] - b["radius"]) / a["radius"]
-                dc = np.hypot(*(np.array(a["center"]) - b["center"])) / a["radius"]
-                flags.append(dr < 0.05 and dc < 0.05)
-        s["prismatic"] = bool(flags) and all(flags)
-    return out
+    return library_sections(mesh, name, fractions, source, licence)
 
 
 def procedural() -> None:

@@ -281,7 +281,9 @@ def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair"
     V, F = _validated(V, F, nm)
     V = V * MESH_UNITS[units]
     closed = True
-    if watertight != "ignore":
+    if watertight == "ignore":
+        closed = bool(_trimesh().Trimesh(V, F, process=True).is_watertight)
+    else:
         tm = _trimesh()
         m = tm.Trimesh(V, F, process=True)
         if not m.is_watertight:

@@ -25,7 +25,7 @@ from .io import as_object
 from .mesh import Object3D
 from .objects import Object2D
 
-__all__ = ["PlaneFrame", "Section", "plane_frame", "slice_mesh"]
+__all__ = ["PlaneFrame", "Section", "flip_section", "plane_frame", "slice_mesh"]
 
 
 @dataclass(frozen=True)
@@ -195,3 +195,15 @@ def slice_mesh(mesh: Object3D, normal: object, heights: object, origin: object =
             continue
         out.append(Section(fr, float(h), obj, len(regs), regs[0].area / total))
     return out
+
+
+def flip_section(s: Section) -> Section:
+    """The same section seen from the other side: axes ``(u, -v, -n)`` (right-handed),
+    the polygon reflected ``y -> -y``."""
+    fr = PlaneFrame(s.frame.origin, s.frame.axes * np.array([[1.0], [-1.0], [-1.0]]))
+    obj = None
+    if s.obj is not None:
+        M = np.array([1.0, -1.0])
+        obj = Object2D(s.obj.exterior * M, tuple(h * M for h in s.obj.holes), s.obj.name)
+    return Section(fr, -s.height, obj, s.n_regions, s.area_fraction,
+                   {**s.info, "flipped": True})

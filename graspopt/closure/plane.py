@@ -1,0 +1,409 @@
+"""Grasp-plane selection: slice a mesh, score each section by what the hand needs.
+
+The thesis grasps a 3-D object in a plane where successive slices have
+nearly the same maximal inscribed circle (the object is locally prismatic
+there, section 3.3.2) and, when the analysis fails, tries another plane.
+Here that rule is made quantitative:
+
+1. Candidate approach directions ``n`` (the plane normal, pointing from the
+   palm to the object): the mesh's stable resting poses on a table (the palm
+   must then come from above: ``n`` points down), its principal axes, or the
+   caller's.
+2. Along each, planes every ``step`` (default half a fingertip radius) at
+   heights the hand reaches: the fingertip sphere inside the object's extent
+   (``r_t`` from either end, or from the table) and the object's extent
+   towards the palm shorter than the tube (``tube_height``), on the side the
+   palm may take.
+3. Each section (the largest region of the cut) is scored by
+   - **reach**: the MIC radius with the fingertip, ``r + r_t``, within the
+     fingertips' reach ``R_b + l_f``;
+   - **prismatic band**: how far above and below the plane the MIC radius
+     and centre stay within ``tol`` (5%) of the plane's, ``band_below`` and
+     ``band_above`` (m); the plane is *prismatic* when both reach a fingertip
+     radius (the band covers the fingertip's diameter, centred on it);
+   - **closure**: the MIC grasp's force-closure margin;
+   - **task capacity**: the largest multiple of the task's wrench the MIC
+     grasp holds in the locally prismatic 3-D model with the fingertip force
+     limit ``tau_max / l_f`` (one SOCP; for the best candidates only).
+4. Ranking: reachable and closed first, then prismatic, then holding the
+   task (capacity >= 1), then the centred band height, then the capacity;
+   planes closer than a fingertip radius to a better one along the same
+   direction are dropped (the next plane to try should differ).
+
+:func:`library_sections` is the fixed-height slicing that builds
+``problems/ycb/sections.json`` (horizontal planes at given fractions of the
+height, single-region sections, neighbours flagging near-prismatic ones).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from ..contacts import Grasp
+from ..errors import GraspOptError, InvalidInputError
+from ..forces.stability3d import max_wrench_scale_6d
+from ..forces.task import Task, task_wrenches
+from ..geometry.mesh import Object3D, as_mesh
+from ..geometry.slicing import Section, flip_section, slice_mesh
+from ..hand import MDH
+from ..mic import maximal_inscribed_circle
+from .select import select_grasp
+
+__all__ = ["GraspPlane", "candidate_directions", "select_grasp_plane", "prismatic_bands",
+           "library_sections", "task_in_plane", "task_for_plane"]
+
+
+@dataclass(frozen=True, eq=False)
+class GraspPlane:
+    """One candidate grasp plane and its scores (SI).
+
+    Attributes
+    ----------
+    section : Section
+        The plane (``section.frame``) and its section (``section.obj``, plane coordinates).
+    source : str
+        Where its direction came from ("stable pose 0 (p 0.41)", "principal axis 2", "given 0").
+    palm_side : {"minus", "plus", "both"}
+        Where the palm may be: ``"minus"`` the ``-n`` side (the non-mirrored hand),
+        ``"plus"`` the other (mirrored), ``"both"``.
+    mic_radius : float
+        MIC radius (m); ``mic_center`` (3,) in the mesh frame.
+    reach : float
+        ``(r + r_t) / (R_b + l_f)``; reachable when <= 1.
+    band_below, band_above : float
+        Extent of the prismatic band below and above the plane (m).
+    prismatic : bool
+        Both at least a fingertip radius.
+    closed : bool
+        closure_margin : float.
+    capacity : float
+        Largest multiple of the task wrench held (nan when not evaluated).
+    grasp : Grasp or None
+        The MIC grasp in plane coordinates.
+    """
+
+    section: Section
+    source: str
+    palm_side: str
+    mic_radius: float
+    mic_center: np.ndarray
+    reach: float
+    band_below: float
+    band_above: float
+    prismatic: bool
+    closed: bool
+    closure_margin: float
+    capacity: float = float("nan")
+    grasp: Grasp | None = None
+    info: dict = field(default_factory=dict)
+
+    @property
+    def frame(self):
+        return self.section.frame
+
+    @property
+    def normal(self) -> np.ndarray:
+        return self.section.frame.normal
+
+    @property
+    def band(self) -> float:
+        """Centred band height: twice the smaller side (m)."""
+        return 2.0 * min(self.band_below, self.band_above)
+
+    @property
+    def usable(self) -> bool:
+        return self.reach <= 1.0 and self.closed
+
+    def key(self) -> tuple:
+        cap = self.capacity if np.isfinite(self.capacity) else -1.0
+        return (self.usable, self.prismatic, cap >= 1.0, round(self.band, 9), cap)
+
+    def describe(self) -> str:
+        n = np.round(self.normal, 3).tolist()
+        return (f"{self.source}: n {n}, height {self.section.height * 1e3:+.1f} mm, MIC "
+                f"{self.mic_radius * 1e3:.1f} mm, band {self.band * 1e3:.1f} mm"
+                f"{' (prismatic)' if self.prismatic else ''}, capacity {self.capacity:.3g}")
+
+
+def _lines_dedup(dirs: list[tuple], cos_tol: float) -> list[tuple]:
+    out: list[tuple] = []
+    for d in dirs:
+        if all(abs(d[0] @ e[0]) < cos_tol for e in out):
+            out.append(d)
+    return out
+
+
+def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4,
+                         min_probability: float = 0.05, principal: bool = True,
+                         angle_tol: float = 10.0) -> list[tuple]:
+    """``(n, source, palm_side, pose)`` per candidate approach direction (``pose``: the
+    rotation (3, 3) putting the mesh in its resting pose, or None); see the module docstring.
+
+    ``directions``: ``None`` (stable poses and principal axes), ``"stable"``,
+    ``"principal"``, or an array (d, 3) of given directions (palm either side).
+    Directions within ``angle_tol`` degrees of an earlier one are dropped.
+    """
+    out: list[tuple] = []
+    if directions is not None and not isinstance(directions, str):
+        D = np.atleast_2d(np.asarray(directions, dtype=float))
+        if D.shape[1] != 3 or not np.all(np.isfinite(D)) or np.any(
+                np.linalg.norm(D, axis=1) < 1e-12):
+            raise InvalidInputError("directions must be nonzero finite 3-vectors, shape (d, 3)")
+        out = [(d / np.linalg.norm(d), f"given {i}", "both", None) for i, d in enumerate(D)]
+        return _lines_dedup(out, np.cos(np.radians(angle_tol)))
+    if directions not in (None, "stable", "principal"):
+        raise InvalidInputError(f"directions must be None, 'stable', 'principal' or an array "
+                                f"(d, 3), got {directions!r}")
+    if directions in (None, "stable") and stable > 0:
+        com = mesh.center_mass(hull=not mesh.watertight)
+        T, p = mesh.trimesh.compute_stable_poses(center_mass=com)
+        for i, (Ti, pi) in enumerate(zip(T[:stable], p[:stable], strict=False)):
+            if pi < min_probability:
+                break
+            up = np.asarray(Ti)[2, :3]  # R^T e_z: the table normal in the mesh frame
+            out.append((-up / np.linalg.norm(up), f"stable pose {i} (p {pi:.2f})", "minus",
+                        np.asarray(Ti)[:3, :3]))
+    if directions in (None, "principal") and principal:
+        for i, a in enumerate(mesh.principal_axes()):
+            out.append((a / np.linalg.norm(a), f"principal axis {i}", "both", None))
+    return _lines_dedup(out, np.cos(np.radians(angle_tol)))
+
+
+def prismatic_bands(heights: np.ndarray, radii: np.ndarray, centers: np.ndarray,
+                    tol: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+    """Extent (m) below and above each slice over which the MIC stays within ``tol``.
+
+    Parameters
+    ----------
+    heights : (h,) increasing slice heights (m); ``radii (h,)`` MIC radii (m, nan where
+    the slice has no section); ``centers (h, 3)`` MIC centres projected on the plane (m).
+    A neighbour ``j`` continues the band of ``i`` while ``|r_j - r_i| <= tol r_i`` and
+    ``|c_j - c_i| <= tol r_i``, contiguously.
+    """
+    h = len(heights)
+    below, above = np.zeros(h), np.zeros(h)
+    for i in range(h):
+        if not np.isfinite(radii[i]):
+            continue
+        for sgn, out in ((-1, below), (1, above)):
+            j = i
+            while 0 <= j + sgn < h and np.isfinite(radii[j + sgn]) and \
+                    abs(radii[j + sgn] - radii[i]) <= tol * radii[i] and \
+                    np.linalg.norm(centers[j + sgn] - centers[i]) <= tol * radii[i]:
+                j += sgn
+            out[i] = abs(heights[j] - heights[i])
+    return below, above
+
+
+def task_in_plane(task: Task, frame) -> Task:
+    """The mesh-frame ``task`` expressed in the plane frame (rotated, about its origin)."""
+    R = frame.axes  # rows: mesh -> plane directions
+    I = None if task.inertia is None else R @ np.asarray(task.inertia) @ R.T
+    # a wrench (f, m) about the mesh origin -> about the plane origin o, in plane axes
+    o = frame.origin
+
+    def w(x):
+        x = np.asarray(x, dtype=float)
+        f, m = x[:3], x[3:] - np.cross(o, x[:3])
+        return np.r_[R @ f, R @ m]
+
+    box = None
+    if task.box is not None:
+        raise InvalidInputError("a disturbance box does not rotate into a box; list the "
+                                "disturbances explicitly for 3-D tasks")
+    return Task(task.mass, tuple(frame.to_plane(task.com)), tuple(R @ task.gravity),
+                tuple(R @ task.accel), tuple(R @ task.ang_accel), I,
+                tuple(w(d) for d in task.disturbances), box, task.g, task.name,
+                dict(task.info))
+
+
+def _heights(mesh: Object3D, n: np.ndarray, side: str, hand: MDH, step: float, max_h: int):
+    proj = mesh.vertices @ n
+    lo, hi = float(proj.min()), float(proj.max())
+    r = hand.tip_radius
+    hs = np.arange(lo + r, hi - r + 1e-12, step)
+    if len(hs) == 0:
+        hs = np.array([(lo + hi) / 2])
+    if len(hs) > max_h:
+        hs = np.linspace(hs[0], hs[-1], max_h)
+    minus = hs - lo < hand.tube_height  # palm on the -n side: object below the plane
+    plus = hi - hs < hand.tube_height
+    ok = {"minus": minus, "plus": plus, "both": minus | plus}[side]
+    return hs, ok, minus, plus
+
+
+def task_for_plane(task: Task, plane: GraspPlane) -> Task:
+    """The task of ``plane`` in the mesh frame: for a stable-pose plane the task's
+    gravity, accelerations and disturbances are read in the resting pose (the table's
+    frame) and turned into the mesh frame; otherwise the task as given."""
+    R = plane.info.get("pose")
+    if R is None:
+        return task
+    Rt = np.asarray(R).T  # world (resting pose) -> mesh frame
+
+    def w(d):
+        return np.r_[Rt @ d[:3], Rt @ d[3:]]
+
+    return Task(task.mass, task.com, tuple(Rt @ task.gravity), tuple(Rt @ task.accel),
+                tuple(Rt @ task.ang_accel), None if task.inertia is None else
+                Rt @ np.asarray(task.inertia) @ Rt.T, tuple(w(d) for d in task.disturbances),
+                None, task.g, task.name, dict(task.info))
+
+
+def _direction_planes(mesh, n, src, side, pose, hand, mu, step, max_heights, tol, solver):
+    hs, ok, minus, plus = _heights(mesh, n, side, hand, step, max_heights)
+    secs = slice_mesh(mesh, n, hs, origin=np.zeros(3))
+    radii = np.full(len(hs), np.nan)
+    cents = np.zeros((len(hs), 3))
+    mics = [None] * len(hs)
+    for i, s in enumerate(secs):
+        if s.obj is None:
+            continue
+        try:
+            m = maximal_inscribed_circle(s.obj)
+        except GraspOptError:
+            continue
+        mics[i] = m
+        radii[i] = m.radius
+        c3 = s.frame.to_mesh(m.center)
+        cents[i] = c3 - (c3 @ n) * n
+    below, above = prismatic_bands(hs, radii, cents, tol)
+    out = []
+    reach_max = hand.axis_radius + hand.crank_length
+    for i, s in enumerate(secs):
+        if mics[i] is None or not ok[i]:
+            continue
+        m = mics[i]
+        pside = side if side != "both" else ("both" if minus[i] and plus[i] else
+                                             "minus" if minus[i] else "plus")
+        sec, srci = s, src
+        if pside == "plus":  # palm on the far side: flip the frame, the hand stays unmirrored
+            sec, pside, srci = flip_section(s), "minus", src + ", flipped"
+            m = maximal_inscribed_circle(sec.obj)
+        try:
+            g = select_grasp(sec.obj, mu=mu, mic=m, solver=solver)
+            cl = g.info.get("closure")
+            closed, margin = bool(cl.closed), float(cl.margin)
+        except GraspOptError:
+            g, closed, margin = None, False, float("nan")
+        out.append(GraspPlane(sec, srci, pside, m.radius, sec.frame.to_mesh(m.center),
+                              (m.radius + hand.tip_radius) / reach_max, below[i], above[i],
+                              bool(min(below[i], above[i]) >= hand.tip_radius * (1 - 1e-9)),
+                              closed, margin, grasp=g, info={"pose": pose}))
+    return out
+
+
+def _with_capacity(p: GraspPlane, task: Task, hand: MDH, solver) -> GraspPlane:
+    from ..contacts.contacts3d import Grasp3D
+
+    g = p.grasp
+    g3 = Grasp3D(np.c_[g.points, np.zeros(g.k)], np.c_[g.normals, np.zeros(g.k)], mu=g.mu)
+    w = task_wrenches(task_in_plane(task_for_plane(task, p), p.frame))[0]
+    if not np.any(w):
+        cap = np.inf
+    else:
+        cap = float(max_wrench_scale_6d(g3, w[None], solver=solver,
+                                        f_max=hand.tip_force_limit)[0])
+    return replace(p, capacity=cap)
+
+
+def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = None,
+                       directions: Any = None, mu: float = 0.5, step: float | None = None,
+                       max_heights: int = 40, tol: float = 0.05, n_capacity: int = 12,
+                       distinct: bool = True, solver: str | None = None) -> list[GraspPlane]:
+    """Ranked grasp planes of ``mesh`` for ``hand`` (best first); see the module docstring.
+
+    Parameters
+    ----------
+    mesh : anything :func:`graspopt.as_mesh` takes
+    hand : MDH, optional
+        Default the thesis's hand.
+    task : Task, optional
+        In the mesh frame (gravity, centre of mass about the mesh origin); scores capacity.
+    directions : None, "stable", "principal" or array (d, 3)
+        Candidate approach directions (:func:`candidate_directions`).
+    mu : float
+        Friction coefficient for closure and capacity.
+    step : float, optional
+        Slice spacing (m); default half the fingertip radius.
+    max_heights : int
+        At most this many slices per direction.
+    tol : float
+        Relative MIC change allowed within a prismatic band.
+    n_capacity : int
+        How many of the best candidates get the capacity SOCP.
+    distinct : bool
+        Drop planes within a fingertip radius of a better one along the same direction.
+    """
+    mesh = as_mesh(mesh)
+    hand = hand or MDH.thesis()
+    stp = float(step or hand.tip_radius / 2)
+    if not stp > 0:
+        raise InvalidInputError("step must be positive (m)")
+    planes: list[GraspPlane] = []
+    for n, src, side, pose in candidate_directions(mesh, directions):
+        planes += _direction_planes(mesh, n, src, side, pose, hand, mu, stp, max_heights, tol,
+                                    solver)
+    planes.sort(key=lambda p: p.key(), reverse=True)
+    if task is not None:
+        best = [_with_capacity(p, task, hand, solver) if p.usable and i < n_capacity else p
+                for i, p in enumerate(planes)]
+        planes = sorted(best, key=lambda p: p.key(), reverse=True)
+    if distinct:
+        kept: list[GraspPlane] = []
+        for p in planes:
+            if all(abs(p.normal @ q.normal) < 0.999 or
+                   abs(p.section.height - q.section.height) >= hand.tip_radius for q in kept):
+                kept.append(p)
+        planes = kept
+    return planes
+
+
+def library_sections(mesh: Any, name: str, fractions: object, source: str,
+                     licence: str) -> list[dict]:
+    """Horizontal sections at ``fractions`` of the mesh's height, as library records.
+
+    A section is kept when the cut is one clean region (holes allowed) of at
+    least 1 cm^2 (simplified to 0.3 mm); ``prismatic`` flags sections whose
+    neighbour slices have MICs within 5% in radius and centre.
+    """
+    m = as_mesh(mesh, name=name, watertight="ignore")
+    fr = np.asarray(fractions, dtype=float)
+    z0, z1 = m.bounds[0, 2], m.bounds[1, 2]
+    zs = z0 + fr * (z1 - z0)
+    secs = slice_mesh(m, [0, 0, 1], zs, origin=np.zeros(3), x_axis=[1, 0, 0], min_area=0.0)
+    out = []
+    for f, z, s in zip(fr, zs, secs, strict=True):
+        if s.obj is None or s.n_regions != 1 or s.obj.area < 1e-4:
+            continue
+        try:
+            obj = _renamed(s.obj, f"{name}@{f:.3f}")
+            c = maximal_inscribed_circle(obj)
+        except GraspOptError:
+            continue
+        out.append({"name": obj.name, "mesh": name, "height_fraction": round(float(f), 3),
+                    "z": float(z), "units": "m", "exterior": obj.exterior.tolist(),
+                    "holes": [h.tolist() for h in obj.holes], "source": source,
+                    "licence": licence,
+                    "mic": {"radius": c.radius, "center": c.center.tolist()}})
+    step = fr[1] - fr[0] if len(fr) > 1 else 1.0
+    for i, s in enumerate(out):
+        flags = []
+        for j in (i - 1, i + 1):
+            if 0 <= j < len(out) and \
+                    abs(out[j]["height_fraction"] - s["height_fraction"]) < 1.2 * step:
+                a, b = s["mic"], out[j]["mic"]
+                dr = abs(a["radius"] - b["radius"]) / a["radius"]
+                dc = np.hypot(*(np.array(a["center"]) - b["center"])) / a["radius"]
+                flags.append(dr < 0.05 and dc < 0.05)
+        s["prismatic"] = bool(flags) and all(flags)
+    return out
+
+
+def _renamed(obj, name: str):
+    from ..geometry import Object2D
+
+    return Object2D(obj.exterior, obj.holes, name)
