@@ -2,6 +2,7 @@
 
 from . import solvers
 from .closure import ClosureResult, ferrari_canny, force_closure, form_closure, select_grasp
+from .closure.plane import GraspPlane, select_grasp_plane
 from .contacts import Grasp
 from .errors import (
     AccuracyWarning,
@@ -18,15 +19,24 @@ from .errors import (
 )
 from .forces import ForceDistribution, distribute_forces
 from .geometry import Object2D, as_object
+from .geometry.mesh import Object3D, as_mesh
 from .hand import MDH, IKSolution, solve_ik
 from .mic import Contact, InscribedCircle, maximal_inscribed_circle
 from .pipeline import GraspReport, run_pipeline
+from .pipeline3d import MeshGraspReport, grasp_mesh, run_pipeline_3d
 from .planning import Path, plan_path, self_collision_clearance
 from .withstand import WrenchSet, max_wrench_scale, withstands, wrench_set
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "GraspPlane",
+    "MeshGraspReport",
+    "Object3D",
+    "as_mesh",
+    "grasp_mesh",
+    "run_pipeline_3d",
+    "select_grasp_plane",
     "GraspReport",
     "run_pipeline",
     "Path",

@@ -1,0 +1,314 @@
+"""From a 3-D mesh to a grasp: plane selection, the 2-D pipeline, true 3-D contacts, 6-D stability.
+
+The thesis's Fig 4.1 loop, with its "try a new grasp plane" made explicit:
+
+1. :func:`graspopt.closure.plane.select_grasp_plane` ranks the candidate planes;
+2. for each, the 2-D pipeline (:func:`graspopt.run_pipeline`) on its section
+   with the task expressed in the plane frame (MIC grasp, closure, IK,
+   locally prismatic stability, path);
+3. the fingertip spheres of the chosen IK solution are seated against the
+   mesh (:func:`graspopt.contacts.contacts3d.seat_fingertips`): the true
+   contacts and their tilted normals; where a tip moved, the IK is solved
+   again for the moved fingertip centres (same labelling, same palm side);
+4. the fingers' tubes and the palm are checked against the mesh;
+5. the task is checked in 6-D with the true contacts and the joint torques
+   from the 3-D geometry (:func:`graspopt.forces.stability3d.check_task_6d`);
+
+and the next plane is tried when any step fails, every attempt recorded.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .closure.plane import GraspPlane, select_grasp_plane, task_for_plane, task_in_plane
+from .contacts import Grasp
+from .contacts.contacts3d import Grasp3D, fingertip_contacts, seat_fingertips, tilt_angles
+from .errors import GraspOptError
+from .forces import Task
+from .forces.stability3d import HandAxes, check_task_6d, distribute_forces_6d, hand_axes
+from .geometry.mesh import Object3D, as_mesh
+from .hand import MDH, IKSolution, solve_ik
+from .pipeline import GraspReport, load_task, run_pipeline
+
+__all__ = ["Attempt3D", "MeshGraspReport", "grasp_mesh", "run_pipeline_3d", "lift_task",
+           "contacts_3d", "Contacts3DResult"]
+
+
+def lift_task(mesh: Object3D, mass: float = 0.2, accel: float = 1.0) -> Task:
+    """Lift ``mesh`` (mesh frame, z up): weight ``mass g`` down at its centre of mass
+    (of the hull when the mesh is open) and an upward acceleration (m/s^2)."""
+    return Task(mass=mass, com=tuple(mesh.center_mass(hull=not mesh.watertight)),
+                gravity=(0.0, 0.0, -1.0), accel=(0.0, 0.0, accel), name="lift")
+
+
+@dataclass(frozen=True)
+class Attempt3D:
+    """One plane tried: which, what happened, how long (s)."""
+
+    plane: int
+    description: str
+    success: bool
+    stage: str = ""
+    reason: str = ""
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Contacts3DResult:
+    """True contacts of one IK solution: ``grasp (Grasp3D)`` in finger-contact order of the
+    2-D grasp, ``centers (3, 3)`` fingertip centres (m, mesh frame), ``offsets (3,)`` how far
+    each tip moved out along the section normal (m), ``tilt (3,)`` normal angle out of the
+    plane (rad), ``ik`` the (re-solved) IK, ``axes``, ``clearance`` (m, tubes and palm)."""
+
+    ok: bool
+    reason: str
+    grasp: Grasp3D | None = None
+    centers: np.ndarray | None = None
+    offsets: np.ndarray | None = None
+    tilt: np.ndarray | None = None
+    ik: IKSolution | None = None
+    axes: HandAxes | None = None
+    clearance: float = float("nan")
+    gap_residual: float = float("nan")
+
+
+def _tips(hand: MDH, ik: IKSolution, frame) -> np.ndarray:
+    """Fingertip centres of ``ik`` in the mesh frame, rows by contact index."""
+    c2 = ik.palm_to_object(hand.fingertip_centers(ik.theta))  # finger order
+    C = np.zeros((3, 3))
+    for i, j in enumerate(ik.labeling):
+        C[j] = frame.to_mesh(c2[i])
+    return C
+
+
+def _clearance(mesh: Object3D, hand: MDH, C: np.ndarray, ik: IKSolution, frame) -> float:
+    """Smallest clearance of the tubes (from the tip sphere to the palm) and of the palm's
+    disc at ``tube_height`` to the mesh (m)."""
+    a = frame.normal * (-1.0 if ik.mirrored else 1.0)  # palm -> object
+    s = np.linspace(hand.tip_radius, hand.tube_height, 12)
+    tube = (C[:, None, :] - s[None, :, None] * a).reshape(-1, 3)
+    _, d, _ = mesh.closest_points(tube)
+    clear = float(d.min() - hand.tube_radius)
+    loc = frame.to_plane(mesh.vertices)
+    z = loc[:, 2] * (-1.0 if ik.mirrored else 1.0)  # + towards the object
+    palm = ik.palm_to_object(np.zeros((1, 2)))[0]
+    near = np.hypot(*(loc[:, :2] - palm).T) <= hand.axis_radius + hand.crank_length
+    if near.any():
+        clear = min(clear, float((z[near] + hand.tube_height).min()))
+    return clear
+
+
+def contacts_3d(mesh: Object3D, hand: MDH, grasp: Grasp, ik: IKSolution, frame,
+                mu: float = 0.5, tol: float = 1e-7, tau_max: float | None = None,
+                max_offset: float | None = None) -> Contacts3DResult:
+    """Seat the fingertips of ``ik`` on ``mesh`` and re-solve the IK; see the module docstring.
+
+    ``grasp`` is the 2-D grasp (plane coordinates) the IK realises; ``frame`` the plane.
+    A tip that must move more than ``max_offset`` (m; default the fingertip radius) meets
+    the mesh far from its section contact (the object is not prismatic within the
+    fingertip's reach there): refused.
+    """
+    C0 = _tips(hand, ik, frame)
+    D = frame.vectors_to_mesh(np.c_[grasp.normals, np.zeros(3)])
+    C, t = seat_fingertips(mesh, C0, D, hand.tip_radius, tol=tol / 10)
+    lim = hand.tip_radius if max_offset is None else float(max_offset)
+    if np.max(np.abs(t)) > lim:
+        return Contacts3DResult(False, f"a fingertip meets the mesh {np.max(np.abs(t)) * 1e3:.1f}"
+                                " mm from its section contact", offsets=t)
+    if np.max(np.abs(t)) > tol:
+        c2 = frame.to_plane(C)[:, :2]
+        g2 = Grasp(c2 + hand.tip_radius * grasp.normals, grasp.normals, mu=grasp.mu)
+        sols = [s for s in solve_ik(hand, g2, labelings=[ik.labeling]) if
+                s.mirrored == ik.mirrored]
+        if not sols:
+            return Contacts3DResult(False, "no IK solution for the seated fingertips",
+                                    offsets=t)
+        dth = [np.abs(np.mod(s.theta - ik.theta + np.pi, 2 * np.pi) - np.pi).max()
+               for s in sols]
+        ik = sols[int(np.argmin(dth))]
+        C = _tips(hand, ik, frame)
+    P, N, gap = fingertip_contacts(mesh, C, hand.tip_radius)
+    clear = _clearance(mesh, hand, C, ik, frame)
+    g3 = Grasp3D(P, N, mu=mu, info={"gap": gap})
+    ax = hand_axes(hand, ik, frame, tau_max)
+    res = float(np.abs(gap).max())
+    ok = res <= 1e-6 and clear >= -1e-6
+    why = "" if ok else ("a finger's tube or the palm hits the mesh" if clear < -1e-6 else
+                         f"fingertips not seated (gap {res:.2e} m)")
+    return Contacts3DResult(ok, why, g3, C, t, tilt_angles(N, frame.normal), ik, ax, clear,
+                            res)
+
+
+@dataclass(frozen=True, eq=False)
+class MeshGraspReport:
+    """What :func:`grasp_mesh` found (SI). ``success``: some plane gave a 2-D grasp whose
+    true 3-D contacts hold every task wrench; ``plane``, ``report`` (the 2-D
+    :class:`GraspReport`), ``contacts``, ``stability``, ``forces`` describe it; ``attempts``
+    records every plane tried; ``planes`` is the full ranking."""
+
+    mesh_name: str
+    success: bool
+    message: str
+    plane: GraspPlane | None
+    plane_index: int
+    report: GraspReport | None
+    contacts: Contacts3DResult | None
+    stability: object
+    forces: object
+    attempts: tuple
+    planes: tuple = field(repr=False, default=())
+    seconds: dict = field(default_factory=dict)
+    mesh: Object3D | None = field(repr=False, default=None)
+    hand: MDH | None = field(repr=False, default=None)
+
+    def summary(self) -> str:
+        lines = [f"mesh {self.mesh_name}: {'SUCCESS' if self.success else 'FAILED'}"
+                 + ("" if self.success else f": {self.message}"),
+                 f"  planes ranked: {len(self.planes)}, tried: {len(self.attempts)}"]
+        if self.plane is not None and self.success:
+            lines.append(f"  plane #{self.plane_index}: {self.plane.describe()}")
+            c = self.contacts
+            lines.append(f"  3-D contacts: tilt {np.round(np.degrees(c.tilt), 2).tolist()} deg,"
+                         f" tip offsets {np.round(c.offsets * 1e3, 3).tolist()} mm, clearance "
+                         f"{c.clearance * 1e3:.1f} mm")
+            lines.append(f"  task (6-D): {self.stability.message}")
+            if self.forces is not None and self.forces.feasible:
+                lines.append(f"  forces: squeeze {self.forces.objective:.2f} N, torques "
+                             f"{np.round(self.forces.torques, 3).tolist()} N m")
+        for a in self.attempts:
+            lines.append(f"    [{a.plane}] {'ok ' if a.success else 'no '} {a.description}"
+                         + (f" -- {a.stage}: {a.reason}" if a.reason else ""))
+        lines.append("  time: " + ", ".join(f"{k} {v:.2f} s" for k, v in self.seconds.items()))
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        from .pipeline import _jsonable
+
+        p = self.plane
+        d = {"mesh": self.mesh_name, "success": self.success, "message": self.message,
+             "plane_index": self.plane_index, "seconds": self.seconds,
+             "attempts": [a.__dict__ for a in self.attempts]}
+        if p is not None:
+            d["plane"] = {"source": p.source, "normal": p.normal, "origin": p.frame.origin,
+                          "axes": p.frame.axes, "height": p.section.height,
+                          "mic_radius": p.mic_radius, "band": p.band,
+                          "prismatic": p.prismatic, "capacity": p.capacity}
+        if self.contacts is not None and self.contacts.grasp is not None:
+            c = self.contacts
+            d["contacts"] = {"points": c.grasp.points, "normals": c.grasp.normals,
+                             "tilt": c.tilt, "offsets": c.offsets, "clearance": c.clearance,
+                             "theta": c.ik.theta, "labeling": list(c.ik.labeling)}
+        if self.stability is not None:
+            d["stability"] = {"stable": self.stability.stable,
+                              "margins": self.stability.margins}
+        return _jsonable(d)
+
+
+def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
+                    mu: float | None = None, directions: Any = None, max_planes: int = 6,
+                    verify_3d: bool = True, solver: str | None = None,
+                    planes: list[GraspPlane] | None = None, **pipeline_options
+                    ) -> MeshGraspReport:
+    """Grasp a mesh; see the module docstring.
+
+    Parameters
+    ----------
+    mesh : anything :func:`graspopt.as_mesh` takes
+    task : Task, dict or task JSON path, optional
+        In the mesh frame; default :func:`lift_task`. A task file's ``limits``
+        (``mu``, ``f_min``, ``f_max``, ``tau_max``) apply to both analyses.
+    hand : MDH, optional
+    mu : float, optional
+        Friction coefficient (default 0.5 or the task file's).
+    directions : see :func:`graspopt.closure.plane.select_grasp_plane`
+    max_planes : int
+        How many ranked planes to try.
+    verify_3d : bool
+        Seat the fingertips on the mesh and check the task in 6-D (False: the
+        2-D-section route, trusting the locally prismatic analysis).
+    planes : list of GraspPlane, optional
+        A ranking computed before (skips the selection).
+    **pipeline_options
+        Passed to :func:`graspopt.run_pipeline` (``planner``, ``force_method``, ...).
+    """
+    t0 = time.perf_counter()
+    m = as_mesh(mesh)
+    hand = hand or MDH.thesis()
+    if task is None:
+        task_, limits = lift_task(m), {}
+    else:
+        task_, limits = load_task(task)
+    mu_ = float(limits.pop("mu", 0.5) if mu is None else mu)
+    limits.pop("mu", None)
+    ranked = planes if planes is not None else select_grasp_plane(
+        m, hand, task_, directions, mu=mu_, solver=solver)
+    t_sel = time.perf_counter() - t0
+    attempts: list[Attempt3D] = []
+    out = dict(mesh_name=m.name, planes=tuple(ranked), mesh=m, hand=hand)
+    tau = limits.get("tau_max")
+    lim3 = {k: v for k, v in limits.items() if k in ("f_min", "f_max")}
+    for i, p in enumerate([q for q in ranked if q.usable][:max_planes]):
+        ta = time.perf_counter()
+        tp = task_for_plane(task_, p)
+        desc = p.describe()
+
+        def note(ok, stage="", reason="", i=i, ta=ta, desc=desc):
+            attempts.append(Attempt3D(i, desc, ok, stage, reason, time.perf_counter() - ta))
+
+        try:
+            rep = run_pipeline(p.section.obj, task={**_task_dict(task_in_plane(tp, p.frame)),
+                                                    "limits": limits | {"mu": mu_}},
+                               hand=hand, solver=solver, **pipeline_options)
+        except GraspOptError as e:
+            note(False, "2-D pipeline", str(e))
+            continue
+        if not rep.success:
+            note(False, f"2-D {rep.failed_stage}", rep.message)
+            continue
+        if not verify_3d:
+            note(True)
+            return MeshGraspReport(**out, success=True, message="", plane=p, plane_index=i,
+                                   report=rep, contacts=None, stability=None, forces=None,
+                                   attempts=tuple(attempts), seconds=_secs(t0, t_sel))
+        ob = rep.objects
+        c3 = contacts_3d(m, hand, ob["grasp_obj"], ob["ik_obj"], p.frame, mu=mu_, tau_max=tau)
+        if not c3.ok:
+            note(False, "3-D contacts", c3.reason)
+            continue
+        chk = check_task_6d(c3.grasp, tp, c3.axes, solver=solver, **lim3)
+        if not chk.stable:
+            note(False, "3-D stability", chk.message)
+            continue
+        fd = distribute_forces_6d(c3.grasp, chk.wrenches[0], c3.axes, solver=solver, **lim3)
+        note(True)
+        return MeshGraspReport(**out, success=True, message="", plane=p, plane_index=i,
+                               report=rep, contacts=c3, stability=chk, forces=fd,
+                               attempts=tuple(attempts), seconds=_secs(t0, t_sel))
+    msg = "no usable grasp plane" if not attempts else \
+        f"none of the {len(attempts)} planes tried gave a grasp that holds the task"
+    return MeshGraspReport(**out, success=False, message=msg, plane=None, plane_index=-1,
+                           report=None, contacts=None, stability=None, forces=None,
+                           attempts=tuple(attempts), seconds=_secs(t0, t_sel))
+
+
+#: The short name.
+grasp_mesh = run_pipeline_3d
+
+
+def _secs(t0: float, t_sel: float) -> dict:
+    total = time.perf_counter() - t0
+    return {"select": t_sel, "grasp": total - t_sel, "total": total}
+
+
+def _task_dict(t: Task) -> dict:
+    d = {"mass": t.mass, "com": tuple(t.com), "gravity": tuple(t.gravity),
+         "accel": tuple(t.accel), "ang_accel": tuple(t.ang_accel), "g": t.g, "name": t.name,
+         "disturbances": tuple(tuple(x) for x in t.disturbances)}
+    if t.inertia is not None:
+        d["inertia"] = np.asarray(t.inertia).tolist()
+    return d
