@@ -36,6 +36,10 @@ def _emit(args, human: str, data: dict) -> None:
 
 def _grasp(args) -> int:
     from .pipeline import report_figure, run_pipeline
+    from .pipeline3d import is_mesh_argument, main_grasp_mesh
+
+    if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
+        return main_grasp_mesh(args)
 
     r = run_pipeline(args.object, task=args.task, mu=args.mu, solver=args.solver,
                      force_method=args.method, planner=args.planner, path_metric=args.metric)
@@ -227,7 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     def common(p, obj=True):
         if obj:
-            p.add_argument("object", help="object file (.json, .geojson, .wkt)")
+            p.add_argument("object", help="object file (.json, .geojson, .wkt; grasp: also a "
+                           "mesh .stl/.obj/.ply/.glb or a YCB name)")
         p.add_argument("--solver", default=None, help="solver name (see 'graspopt solvers')")
         p.add_argument("--json", default=None, metavar="OUT",
                        help="also write JSON to OUT ('-' for standard output instead)")

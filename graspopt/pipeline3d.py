@@ -312,3 +312,62 @@ def _task_dict(t: Task) -> dict:
     if t.inertia is not None:
         d["inertia"] = np.asarray(t.inertia).tolist()
     return d
+
+
+#: File endings the ``graspopt grasp`` command treats as meshes.
+MESH_SUFFIXES = (".stl", ".obj", ".ply", ".glb", ".gltf", ".off")
+
+
+def is_mesh_argument(text: str) -> bool:
+    """Whether a command-line object names a mesh (a mesh file or a YCB name)."""
+    from .geometry.mesh import ycb_names
+
+    s = str(text)
+    return s.lower().endswith(MESH_SUFFIXES) or s.startswith("ycb:") or s in ycb_names()
+
+
+def _mesh_task(arg: Any, mesh: Object3D) -> Any:
+    """A task argument for a mesh: a JSON file or dict; without a ``com``, the mesh's."""
+    if arg is None:
+        return None
+    t, limits = load_task(arg)
+    d = _task_dict(t)
+    import json
+    from pathlib import Path
+
+    raw = json.loads(Path(arg).read_text()) if not isinstance(arg, dict) else arg
+    if "com" not in raw:
+        d["com"] = tuple(mesh.center_mass(hull=not mesh.watertight))
+    return {**d, "limits": limits}
+
+
+def main_grasp_mesh(args) -> int:
+    """``graspopt grasp MESH``: the 3-D pipeline, its summary, JSON and figure; exit code."""
+    import sys
+
+    m = as_mesh(args.object)
+    r = run_pipeline_3d(m, task=_mesh_task(args.task, m), mu=args.mu, solver=args.solver,
+                        force_method=args.method, planner=args.planner,
+                        path_metric=args.metric)
+    text = r.summary()
+    if args.json:
+        import json
+
+        from .pipeline import _jsonable
+
+        js = json.dumps(_jsonable(r.to_dict()), indent=1)
+        if args.json == "-":
+            text = js
+        else:
+            with open(args.json, "w") as f:
+                f.write(js + "\n")
+    print(text)
+    if args.plot:
+        if r.success:
+            from .plot3d import mesh_grasp_figure
+
+            mesh_grasp_figure(r).savefig(args.plot, dpi=110)
+            print(f"figure written to {args.plot}")
+        else:
+            print("no figure: no plane gave a grasp", file=sys.stderr)
+    return 0 if r.success else 1
