@@ -1,0 +1,62 @@
+"""Meshes with known geometry for the mesh tests (built here, not by the code under test)."""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+import trimesh
+from shapely.geometry import Polygon
+
+
+def prism(xy, height: float, z0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """A right prism over the simple polygon ``xy`` (CCW or CW), from z0 to z0 + height."""
+    P = Polygon(xy)
+    tris = shapely.constrained_delaunay_triangles(P)
+    ring = np.asarray(P.exterior.coords)[:-1]
+    if not P.exterior.is_ccw:
+        ring = ring[::-1]
+    n = len(ring)
+    V = np.r_[np.c_[ring, np.full(n, z0)], np.c_[ring, np.full(n, z0 + height)]]
+    index = {tuple(np.round(p, 12)): i for i, p in enumerate(ring)}
+    F = []
+    for t in tris.geoms:
+        c = np.asarray(t.exterior.coords)[:3]
+        ids = [index[tuple(np.round(p, 12))] for p in c]
+        if Polygon(c).exterior.is_ccw:
+            ids = ids[::-1]
+        F.append(ids)  # bottom, facing down
+        F.append([i + n for i in ids[::-1]])  # top, facing up
+    for i in range(n):
+        j = (i + 1) % n
+        F += [[i, j, j + n], [i, j + n, i + n]]
+    return V, np.array(F)
+
+
+def cone(radius: float = 0.04, height: float = 0.1, sections: int = 512):
+    """Apex up at (0, 0, height), base radius ``radius`` at z = 0."""
+    m = trimesh.creation.cone(radius, height, sections=sections)
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+def sphere(radius: float = 0.04):
+    m = trimesh.creation.icosphere(subdivisions=5, radius=radius)
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+def banded(sections: int = 96):
+    """A solid of revolution: cone out from r 20 mm at z 0 to r 35 mm at z 30 mm, a cylinder
+    of r 35 mm up to z 70 mm (the one prismatic band), a cone back to r 20 mm at z 100 mm."""
+    prof = np.array([[0, 0], [0.02, 0], [0.035, 0.03], [0.035, 0.07], [0.02, 0.10],
+                     [0, 0.10]])
+    m = trimesh.creation.revolve(prof, sections=sections)
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+def rotation(a: np.ndarray) -> np.ndarray:
+    """Rotation matrix of the rotation vector ``a`` (Rodrigues)."""
+    th = float(np.linalg.norm(a))
+    if th < 1e-12:
+        return np.eye(3)
+    k = a / th
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K
