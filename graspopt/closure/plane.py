@@ -21,7 +21,8 @@ Here that rule is made quantitative:
      and centre stay within ``tol`` (5%) of the plane's, ``band_below`` and
      ``band_above`` (m); the plane is *prismatic* when both reach a fingertip
      radius (the band covers the fingertip's diameter, centred on it);
-   - **closure**: the MIC grasp's force-closure margin;
+   - **closure**: the MIC grasp's force-closure margin (for the ``n_evaluate``
+     geometrically best planes: the MIC grasp is the costly step);
    - **task capacity**: the largest multiple of the task's wrench the MIC
      grasp holds in the locally prismatic 3-D model with the fingertip force
      limit ``tau_max / l_f`` (one SOCP; for the best candidates only).
@@ -253,9 +254,9 @@ def task_for_plane(task: Task, plane: GraspPlane) -> Task:
                 None, task.g, task.name, dict(task.info))
 
 
-def _direction_planes(mesh, n, src, side, pose, hand, mu, step, max_heights, tol, solver):
+def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, tolerance):
     hs, ok, minus, plus = _heights(mesh, n, side, hand, step, max_heights)
-    secs = slice_mesh(mesh, n, hs, origin=np.zeros(3))
+    secs = slice_mesh(mesh, n, hs, origin=np.zeros(3), tolerance=tolerance)
     radii = np.full(len(hs), np.nan)
     cents = np.zeros((len(hs), 3))
     mics = [None] * len(hs)
@@ -283,17 +284,28 @@ def _direction_planes(mesh, n, src, side, pose, hand, mu, step, max_heights, tol
         if pside == "plus":  # palm on the far side: flip the frame, the hand stays unmirrored
             sec, pside, srci = flip_section(s), "minus", src + ", flipped"
             m = maximal_inscribed_circle(sec.obj)
-        try:
-            g = select_grasp(sec.obj, mu=mu, mic=m, solver=solver)
-            cl = g.info.get("closure")
-            closed, margin = bool(cl.closed), float(cl.margin)
-        except GraspOptError:
-            g, closed, margin = None, False, float("nan")
         out.append(GraspPlane(sec, srci, pside, m.radius, sec.frame.to_mesh(m.center),
                               (m.radius + hand.tip_radius) / reach_max, below[i], above[i],
                               bool(min(below[i], above[i]) >= hand.tip_radius * (1 - 1e-9)),
-                              closed, margin, grasp=g, info={"pose": pose}))
+                              False, float("nan"), info={"pose": pose, "mic": m,
+                                                         "evaluated": False}))
     return out
+
+
+def _with_closure(p: GraspPlane, mu: float, solver) -> GraspPlane:
+    """The MIC grasp of the plane's section and its closure margin."""
+    try:
+        g = select_grasp(p.section.obj, mu=mu, mic=p.info["mic"], solver=solver)
+        cl = g.info.get("closure")
+        closed, margin = bool(cl.closed), float(cl.margin)
+    except GraspOptError:
+        g, closed, margin = None, False, float("nan")
+    return replace(p, closed=closed, closure_margin=margin, grasp=g,
+                   info={**p.info, "evaluated": True})
+
+
+def _geometric_key(p: GraspPlane) -> tuple:
+    return (p.reach <= 1.0, p.prismatic, round(p.band, 9), -p.reach)
 
 
 def _with_capacity(p: GraspPlane, task: Task, hand: MDH, solver) -> GraspPlane:
@@ -312,8 +324,9 @@ def _with_capacity(p: GraspPlane, task: Task, hand: MDH, solver) -> GraspPlane:
 
 def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = None,
                        directions: Any = None, mu: float = 0.5, step: float | None = None,
-                       max_heights: int = 40, tol: float = 0.05, n_capacity: int = 12,
-                       distinct: bool = True, solver: str | None = None) -> list[GraspPlane]:
+                       max_heights: int = 40, tol: float = 0.05, n_evaluate: int = 16,
+                       n_capacity: int = 12, distinct: bool = True, tolerance: float = 3e-4,
+                       solver: str | None = None) -> list[GraspPlane]:
     """Ranked grasp planes of ``mesh`` for ``hand`` (best first); see the module docstring.
 
     Parameters
@@ -333,10 +346,15 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
         At most this many slices per direction.
     tol : float
         Relative MIC change allowed within a prismatic band.
+    n_evaluate : int
+        How many of the geometrically best candidates (reach, prismatic band) get
+        the MIC grasp and its closure test; the others stay unevaluated (not usable).
     n_capacity : int
-        How many of the best candidates get the capacity SOCP.
+        How many of the best evaluated candidates get the capacity SOCP.
     distinct : bool
         Drop planes within a fingertip radius of a better one along the same direction.
+    tolerance : float
+        Simplification of the sections (m; :func:`~graspopt.geometry.slicing.slice_mesh`).
     """
     mesh = as_mesh(mesh)
     hand = hand or MDH.thesis()
@@ -345,8 +363,12 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
         raise InvalidInputError("step must be positive (m)")
     planes: list[GraspPlane] = []
     for n, src, side, pose in candidate_directions(mesh, directions):
-        planes += _direction_planes(mesh, n, src, side, pose, hand, mu, stp, max_heights, tol,
-                                    solver)
+        planes += _direction_planes(mesh, n, src, side, pose, hand, stp, max_heights, tol,
+                                    tolerance)
+    # closure (the MIC grasp) for the geometrically best n_evaluate, then the task capacity
+    planes.sort(key=_geometric_key, reverse=True)
+    planes = [_with_closure(p, mu, solver) if i < n_evaluate and p.reach <= 1.0 else p
+              for i, p in enumerate(planes)]
     planes.sort(key=lambda p: p.key(), reverse=True)
     if task is not None:
         best = [_with_capacity(p, task, hand, solver) if p.usable and i < n_capacity else p

@@ -43,13 +43,15 @@ def sphere(radius: float = 0.04):
     return np.asarray(m.vertices), np.asarray(m.faces)
 
 
-def banded(sections: int = 96):
-    """A solid of revolution: cone out from r 20 mm at z 0 to r 35 mm at z 30 mm, a cylinder
-    of r 35 mm up to z 70 mm (the one prismatic band), a cone back to r 20 mm at z 100 mm."""
+def banded(sections: int = 64, stretch: float = 1.3):
+    """A solid of revolution stretched by ``stretch`` along x: a cone out from r 20 mm at
+    z 0 to r 35 mm at z 30 mm, a cylinder of r 35 mm up to z 70 mm (the one prismatic band),
+    a cone back to r 20 mm at z 100 mm. The elliptic sections keep the MIC (radius 35 mm,
+    the minor half-axis) to two contacts."""
     prof = np.array([[0, 0], [0.02, 0], [0.035, 0.03], [0.035, 0.07], [0.02, 0.10],
                      [0, 0.10]])
     m = trimesh.creation.revolve(prof, sections=sections)
-    return np.asarray(m.vertices), np.asarray(m.faces)
+    return np.asarray(m.vertices) * [stretch, 1.0, 1.0], np.asarray(m.faces)
 
 
 def rotation(a: np.ndarray) -> np.ndarray:
