@@ -3,6 +3,7 @@
 from . import solvers
 from .batch import GraspScores, score_grasps
 from .closure import ClosureResult, ferrari_canny, force_closure, form_closure, select_grasp
+from .closure.plane import GraspPlane, select_grasp_plane
 from .contacts import Grasp
 from .errors import (
     AccuracyWarning,
@@ -19,9 +20,11 @@ from .errors import (
 )
 from .forces import ForceDistribution, distribute_forces
 from .geometry import Object2D, as_object
+from .geometry.mesh import Object3D, as_mesh
 from .hand import MDH, IKSolution, solve_ik
 from .mic import Contact, InscribedCircle, maximal_inscribed_circle
 from .pipeline import GraspReport, run_pipeline
+from .pipeline3d import MeshGraspReport, grasp_mesh, run_pipeline_3d
 from .planning import Path, plan_path, self_collision_clearance
 from .withstand import WrenchSet, max_wrench_scale, withstands, wrench_set
 
@@ -38,6 +41,13 @@ def __getattr__(name: str):  # lazy: a plain install never imports MuJoCo
 __all__ = [
     "GraspScores",
     "score_grasps",
+    "GraspPlane",
+    "MeshGraspReport",
+    "Object3D",
+    "as_mesh",
+    "grasp_mesh",
+    "run_pipeline_3d",
+    "select_grasp_plane",
     "GraspReport",
     "run_pipeline",
     "Path",

@@ -99,6 +99,10 @@ def _grasp(args) -> int:
     from .hand import MDH
     from .pipeline import run_pipeline
     from .plot import report_figure
+    from .pipeline3d import is_mesh_argument, main_grasp_mesh
+
+    if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
+        return main_grasp_mesh(args)
 
     _check_out(args.plot, "--plot", FIGURE_TYPES)
     obj = load_object(args.object)
@@ -305,8 +309,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     def common(p, obj=True, solver=True):
         if obj:
-            p.add_argument("object", help="object file (.json, .geojson, .wkt) or the name of "
-                                          "a bundled object (e.g. triangle_345)")
+            p.add_argument("object", help="object file (.json, .geojson, .wkt), the name of "
+                                          "a bundled object (e.g. triangle_345); grasp: also "
+                                          "a mesh (.stl, .obj, .ply, .glb) or a YCB name")
         if solver:
             p.add_argument("--solver", default=None, type=solver_name,
                            help="solver backend (default clarabel; 'graspopt solvers' lists them)")
