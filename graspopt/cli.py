@@ -98,8 +98,8 @@ def _grasp(args) -> int:
     from .forces.task import Task, task_wrenches
     from .hand import MDH
     from .pipeline import run_pipeline
-    from .plot import report_figure
     from .pipeline3d import is_mesh_argument, main_grasp_mesh
+    from .plot import report_figure
 
     if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
         return main_grasp_mesh(args)
