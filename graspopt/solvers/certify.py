@@ -11,9 +11,10 @@ A backend's "infeasible" or "unbounded" is a claim, checked here as
   ``q'd < 0``: ``x0 + t d`` stays feasible and its cost falls without bound.
 
 The tests are relative and invariant to scaling a row (or a cone) by a
-positive factor: ``|A'y|_j <= tol (|A|'|y|)_j`` per column (so a product that
+positive factor: ``|A'y|_inf <= tol max_j (|A|'|y|)_j`` (so a product that
 is small only because the rows are small is not mistaken for zero),
-``b'y <= -tol |b|'|y|``, and likewise for the ray. A claim that fails its
+``b'y <= -tol |b|'|y|``; for the ray ``(A d)_i`` against ``(|A| |d|)_i``
+row by row, ``q'd <= -tol |q|'|d|``. A claim that fails its
 check is reported ``NOT_SOLVED`` by the caller.
 """
 
@@ -89,8 +90,10 @@ def farkas_ok(problem: ConicProblem, y: object, b: np.ndarray | None = None,
     if not by < -tol * float(np.abs(b) @ np.abs(y)) or by >= 0.0:
         return False
     r = np.abs(problem.A.T @ y)
-    scale = _absA(problem).T @ np.abs(y)
-    if (r > tol * scale + 1e-300).any():
+    # relative to the largest column of |A|'|y|: invariant to scaling rows (y scales
+    # inversely), and a product small only because the rows are small is not zero
+    scale = float((_absA(problem).T @ np.abs(y)).max())
+    if not float(r.max()) <= tol * scale:
         return False
     lo = c.zero
     if c.nonneg and float(y[lo : lo + c.nonneg].min()) < -tol:
@@ -128,13 +131,14 @@ def ray_ok(problem: ConicProblem, d: object, q: np.ndarray | None = None,
         return False
     if problem.P is not None:
         Pd = np.abs(problem.P @ d)
-        if (Pd > tol * (abs(problem.P) @ np.abs(d)) + 1e-300).any():
+        if not float(Pd.max()) <= tol * float((abs(problem.P) @ np.abs(d)).max()):
             return False
     if problem.m == 0:
         return True
     c = problem.cones
     u = problem.A @ d
-    w = _absA(problem) @ np.abs(d)  # per-row scale of u
+    w = _absA(problem) @ np.abs(d)  # per-row scale of u (invariant to scaling a row)
+    w = np.maximum(w, ZERO_ROW * float(w.max(initial=0.0)))  # numerically zero rows
     z, ln = c.zero, c.nonneg
     if z and (np.abs(u[:z]) > tol * w[:z] + 1e-300).any():
         return False

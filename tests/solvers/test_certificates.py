@@ -208,3 +208,24 @@ def test_scaling_sweep_gives_no_false_certificate(seed, base, spread):
             assert r.objective == pytest.approx(ref.fun, abs=1e-5, rel=1e-5), s
         if r.status is Status.INFEASIBLE:
             assert farkas_ok(p, r.certificate)
+
+
+def test_closure_lp_with_repeated_rows_is_certified_infeasible():
+    """The closure LP of a grasp whose generators repeat a row (seen in the pipeline on
+    square_with_hole): rows 1 and 3 both say sum(lambda) but ask 0 and 1. Infeasible by
+    hand; the certificate's last column is only the noise of near-zero duals."""
+    A = np.array([[-0.5, 0.5, -0.5, 0.5, -0.5, 0.5, 0.0],
+                  [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0],
+                  [-0.5, 0.5, 1.6513, 0.2614, 1.6513, 0.2614, 0.0],
+                  [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]])
+    G = np.vstack([np.c_[-np.eye(6), np.ones(6)], np.r_[np.zeros(6), 1.0]])
+    p = ConicProblem.from_blocks(np.r_[np.zeros(6), -1.0], eq=(A, [0, 0, 0, 1.0]),
+                                 ineq=(G, np.r_[np.zeros(6), 1.0]))
+    for s in ("clarabel", "highs"):
+        r = solve(p, solver=s)
+        assert r.status is Status.INFEASIBLE, (s, r.native_status)
+        y = r.certificate / np.abs(r.certificate).max()
+        assert float(p.b @ y) < -0.5 and np.abs(p.A.T @ y).max() < 1e-6
+    for s in LP_SOLVERS:
+        assert solve(p, solver=s).status in (Status.INFEASIBLE, Status.NOT_SOLVED,
+                                             Status.NUMERICAL_ERROR), s
