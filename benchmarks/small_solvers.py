@@ -14,6 +14,10 @@ small instances of graspopt's own problem kinds, built here with numpy:
   and the quadratic cost (the force problem's exact form);
 - force SOCP 3-D: three contacts with 3-D friction cones, six equilibrium rows.
 
+QOCO is a registered backend; ECOS, PIQP and ProxSuite are measured through
+the classes of ``benchmarks/extra_backends.py`` (same base class, same check)
+and not registered: that module says why.
+
 "cold" times ``solve(problem)`` on a fresh problem each repetition (prepare and
 solve: what ``force_closure`` and the MIC pay per call); "warm" re-solves one
 prepared problem with a new right-hand side (a new external wrench, a
@@ -44,10 +48,13 @@ from graspopt import solvers  # noqa: E402
 from graspopt.solvers import ConicProblem, Status  # noqa: E402
 from tests.solvers.battery import CASES  # noqa: E402
 
-try:  # ECOS is measured through a benchmark-local backend class (not registered)
-    import ecos_route
+try:  # ECOS, PIQP, ProxSuite: measured through benchmark-local classes (not registered)
+    import extra_backends
 except ImportError:
-    ecos_route = None
+    extra_backends = None
+
+SOLVERS = ["clarabel", "daqp", "qoco", "piqp", "proxsuite", "ecos"]
+EXTRA = ("ecos", "piqp", "proxsuite")
 
 
 def _solve(p: ConicProblem, name: str):
@@ -55,21 +62,17 @@ def _solve(p: ConicProblem, name: str):
 
 
 def _prepare(p: ConicProblem, name: str):
-    if name == "ecos":
-        return ecos_route.Prepared(p, "ecos", {})
-    if name == "proxsuite" and p.kind == "lp":  # registered for QPs only: measure LPs anyway
-        from graspopt.solvers.backends import proxsuite_
-
-        return proxsuite_.Prepared(p, "proxsuite", {})
+    if name in EXTRA:
+        return extra_backends.CLASSES[name](p, name, {})
     return solvers.prepare(p, solver=name)
 
 
 def _installed(name: str) -> bool:
-    if name == "ecos":
-        return ecos_route is not None
+    if name in EXTRA:
+        return extra_backends is not None
     return solvers.backend_info(name).installed
 
-SOLVERS = ["clarabel", "daqp", "qoco", "piqp", "proxsuite", "ecos"]
+
 MU, TAU = 0.5, 2.0
 
 
@@ -289,9 +292,9 @@ def battery(name: str) -> tuple[int, int]:
 
 def _can(name: str, p: ConicProblem) -> bool:
     if name == "ecos":
-        return ecos_route is not None and p.P is None
-    if name == "proxsuite" and p.kind == "lp":
-        return solvers.backend_info(name).installed
+        return _installed(name) and p.P is None
+    if name in EXTRA:
+        return _installed(name) and not p.cones.soc
     info = solvers.backend_info(name)
     return info.installed and p.kind in info.kinds
 

@@ -94,10 +94,6 @@ _TABLE = [
     _b("highs", "lp", "highspy", "highs_", "sparse", True, "pip install highspy"),
     _b("daqp", _LPQP, "daqp", "daqp_", "dense", False, "pip install daqp"),
     _b("qoco", _ALL, "qoco", "qoco_", "sparse", True, "pip install qoco"),
-    _b("piqp", _LPQP, "piqp", "piqp_", "dense", True, "pip install piqp"),
-    # ProxQP calls feasible LPs of graspopt's (closure, scale, force LPs) infeasible or
-    # stops at its limit (benchmarks/results/small_solvers.md): QPs only
-    _b("proxsuite", "qp", "proxsuite", "proxsuite_", "dense", True, "pip install proxsuite"),
     _b("cvxpy", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:CLARABEL", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:SCS", _ALL, "cvxpy scs", "cvxpy_", "sparse", True, "pip install cvxpy scs"),
