@@ -146,7 +146,7 @@ def _stage_withstand(p, ctx, solvers):
                  float(inside.mean()), np.nan, None)]
     away = np.abs(S.margin(W)) > 1e-6
     for s in [REF_SOLVER] + [x for x in solvers["qp"] if x == "daqp"]:
-        (lp, dt) = _timed(lambda s=s: go.withstands(g, W, solver=s, f_max=45.9))
+        (lp, dt) = _timed(lambda s=s: go.withstands(g, W, solver=s, method="lp", f_max=45.9))
         rows.append(_row(p, "withstand", "per-wrench (200 wrenches)", s, dt, "solved",
                          float(lp.mean()), np.nan, bool(np.all(lp[away] == inside[away]))))
     return rows

@@ -44,6 +44,21 @@ def _analyse(ctx: Context, stages: Stages, cand: Candidate, attempts: list[Attem
     return None, reason
 
 
+def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate], attempts: list[Attempt]
+            ) -> tuple[State | None, str]:
+    """The first candidate that passes every stage, or None and the last analysis reason."""
+    reason = ""
+    for cand in cands:
+        if cand.grasp is None:
+            attempts.append(Attempt("modify", cand.provenance, False, cand.error))
+            continue
+        chosen, why = _analyse(ctx, stages, cand, attempts)
+        reason = why or reason
+        if chosen is not None:
+            return chosen, ""
+    return None, reason
+
+
 def _context(obj, task, hand, mu, start, solver) -> tuple[Context, float]:
     """The run's fixed inputs, checked, and the friction coefficient."""
     task_, limits = load_task(task)
@@ -103,15 +118,7 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     setting = Setting(o, hand, m, g0, mu_, solver)
     cands = itertools.chain.from_iterable(gen(setting) for gen in
                                           (generators or DEFAULT_GENERATORS))
-    chosen, reason = None, ""
-    for cand in itertools.islice(cands, max_attempts):
-        if cand.grasp is None:
-            attempts.append(Attempt("modify", cand.provenance, False, cand.error))
-            continue
-        chosen, why = _analyse(ctx, stages, cand, attempts)
-        reason = why or reason
-        if chosen is not None:
-            break
+    chosen, reason = _search(ctx, stages, itertools.islice(cands, max_attempts), attempts)
     if chosen is None:
         stage = "closure" if all(a.stage == "closure" for a in attempts[1:]) else "analysis"
         return build_report(ctx, m, g0, cl0, attempts, None, stage,
