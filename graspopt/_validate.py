@@ -63,7 +63,8 @@ def as_array(name: str, x: object, shape: Sequence[int | None] | None = None,
         ok = a.ndim == len(shape) and all(
             s is None or s == n for s, n in zip(shape, a.shape, strict=False))
         if not ok:
-            want = "(" + ", ".join("m" if s is None else str(s) for s in shape) + ")"
+            want = "(" + ", ".join("m" if s is None else str(s) for s in shape) + (
+                ",)" if len(shape) == 1 else ")")
             raise InvalidInputError(f"{name} must have shape {want}, got {a.shape}")
     if finite and not np.all(np.isfinite(a)):
         raise InvalidInputError(f"{name} must be finite (no NaN or inf)")

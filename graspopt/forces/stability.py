@@ -44,6 +44,9 @@ class TaskCheck:
         Index of the wrench with the smallest margin.
     spatial : bool
         Whether the 3-D (locally prismatic) analysis was used.
+    distributions : tuple of ForceDistribution or None
+        The maximum-margin distribution of each wrench (None where the solver
+        gave no solution).
     """
 
     stable: bool
@@ -53,6 +56,7 @@ class TaskCheck:
     limiting: tuple
     worst: int
     spatial: bool
+    distributions: tuple = ()
 
     @property
     def message(self) -> str:
@@ -72,7 +76,7 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
     """
     W = task_wrenches(task)
     spatial = is_spatial(W) or soft_finger
-    margins, limiting = [], []
+    margins, limiting, dists = [], [], []
     model = force_model(grasp, hand, ik, **limits) if not spatial else None
     for w in W:
         if spatial:
@@ -84,10 +88,13 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
         if spatial and not res.found:
             margins.append(-np.inf)
             limiting.append(f"no solution ({res.status.value})")
+            dists.append(None)
             continue
         d = fp.read(res)
+        dists.append(d)
         margins.append(d.objective if d.status is not Status.UNBOUNDED else np.inf)
         limiting.append(fp.limiter(res) if res.found else d.message)
     m = np.array(margins)
     held = m >= -MARGIN_TOL
-    return TaskCheck(bool(held.all()), W, held, m, tuple(limiting), int(np.argmin(m)), spatial)
+    return TaskCheck(bool(held.all()), W, held, m, tuple(limiting), int(np.argmin(m)), spatial,
+                     tuple(dists))
