@@ -152,3 +152,23 @@ def _torque_map(g, ik):
         T[i, 2 * j] = dc @ (R.T @ n)
         T[i, 2 * j + 1] = dc @ (R.T @ t)
     return T
+
+
+@settings(max_examples=12, deadline=None)
+@given(tau=st.floats(0.2, 3.0), f_max=st.floats(5.0, 80.0), mu=st.floats(0.2, 1.0),
+       seed=st.integers(0, 2**16))
+def test_routing_gives_the_per_wrench_answers_for_any_limits(configured, tau, f_max, mu, seed):
+    g, ik = configured
+    lim = {"tau_max": tau, "f_max": f_max, "mu": mu}
+    S = go.wrench_set(g, hand=H, ik=ik, **lim)
+    rng = np.random.default_rng(seed)
+    W = rng.uniform(-1, 1, (SET_ROUTE_MIN, 3)) * [60, 60, 1.5] * min(1.0, tau)
+    D = rng.normal(size=(8, 3)) * [1, 1, 0.02]
+    W = np.r_[W, S.max_scale(D)[:, None] * D]  # on the boundary
+    np.testing.assert_array_equal(go.withstands(g, W, hand=H, ik=ik, **lim),
+                                  go.withstands(g, W, hand=H, ik=ik, method="lp", **lim))
+
+
+def test_max_wrench_scale_on_no_directions(configured):
+    g, ik = configured
+    assert go.max_wrench_scale(g, np.zeros((0, 3)), hand=H, ik=ik).shape == (0,)
