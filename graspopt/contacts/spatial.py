@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import as_array
+from .._validate import as_array, as_per_contact
 from ..errors import InvalidInputError
 
 __all__ = ["contact_frames", "pyramid_edges", "grasp_matrix_3d", "wrench_generators_3d",
@@ -28,9 +28,7 @@ HELPER_SWITCH = 0.9
 
 def contact_frames(normals: object) -> np.ndarray:
     """Orthonormal frames ``(n, t1, t2)`` per contact, shape (k, 3, 3) (rows)."""
-    n = np.asarray(normals, dtype=float)
-    if n.ndim != 2 or n.shape[1] != 3:
-        raise InvalidInputError(f"normals must have shape (k, 3), got {n.shape}")
+    n = as_array("normals", normals, (None, 3))
     nn = np.linalg.norm(n, axis=1)
     if np.any(nn < NORMAL_TOL):
         raise InvalidInputError("every contact needs a nonzero normal")
@@ -46,10 +44,10 @@ def contact_frames(normals: object) -> np.ndarray:
 
 def pyramid_edges(normals: object, mu: object, k: int) -> np.ndarray:
     """Edges of the inscribed k-edge friction pyramids, shape (c, k, 3), normal part 1."""
-    if k < 3:
-        raise InvalidInputError(f"a friction pyramid needs k >= 3 edges, got {k}")
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 3:
+        raise InvalidInputError(f"a friction pyramid needs an integer k >= 3 edges, got {k!r}")
     F = contact_frames(normals)
-    mu = np.broadcast_to(np.asarray(mu, dtype=float), (F.shape[0],))
+    mu = as_per_contact("mu (friction coefficient)", mu, F.shape[0], low=0.0)
     a = 2 * np.pi * np.arange(k) / k
     dirs = np.cos(a)[:, None, None] * F[None, :, 1] + np.sin(a)[:, None, None] * F[None, :, 2]
     return np.transpose(F[None, :, 0] + mu[None, :, None] * dirs, (1, 0, 2))
@@ -75,7 +73,7 @@ def grasp_matrix_3d(points: object, normals: object, model: str = "point_frictio
         F = contact_frames(normals)
     else:
         F = as_array("frames", frames, (p.shape[0], 3, 3))
-    r = p - np.asarray(origin, dtype=float)
+    r = p - as_array("origin", origin, (3,))
     cols = []
     for i in range(p.shape[0]):
         axes = F[i, :1] if model == "frictionless" else F[i]
@@ -91,8 +89,10 @@ def wrench_generators_3d(points: object, normals: object, mu: object, k: int = 8
                          origin: object = (0.0, 0.0, 0.0)) -> np.ndarray:
     """Unit-normal-force wrench generators (6, g) of k-edge pyramids (and, for soft
     fingers, the torsional extremes ``+- torsion`` per edge)."""
-    p = np.asarray(points, dtype=float)
-    r = p - np.asarray(origin, dtype=float)
+    if model not in MODELS_3D:
+        raise InvalidInputError(f"unknown model {model!r}; choose one of {sorted(MODELS_3D)}")
+    p = as_array("points", points, (None, 3))
+    r = p - as_array("origin", origin, (3,))
     if model == "frictionless":
         F = contact_frames(normals)[:, 0][:, None, :]
     else:
