@@ -176,3 +176,12 @@ def test_report_parts_are_the_encoders_of_the_typed_results():
     assert {k: v for k, v in r.path.items() if k not in ("pregrasp", "start")} == \
         encode(ob["path_obj"])
     json.dumps(encode(ob["forces_obj"]))  # plain JSON, statuses included
+
+
+def test_the_callers_task_dict_is_not_changed():
+    """Wave 1 popped ``limits.mu`` out of the caller's dict: a second run got mu 0.5."""
+    task = {"mass": 0.3, "gravity": [0, -1, 0], "limits": {"mu": 0.4}}
+    a = go.run_pipeline("problems/objects/square.json", task=task, max_attempts=3)
+    b = go.run_pipeline("problems/objects/square.json", task=task, max_attempts=3)
+    assert task["limits"] == {"mu": 0.4}
+    assert a.grasp["mu"] == b.grasp["mu"] == 0.4
