@@ -93,6 +93,11 @@ _TABLE = [
     _b("osqp", _LPQP, "osqp", "osqp_", "sparse", True, "pip install osqp"),
     _b("highs", "lp", "highspy", "highs_", "sparse", True, "pip install highspy"),
     _b("daqp", _LPQP, "daqp", "daqp_", "dense", False, "pip install daqp"),
+    _b("qoco", _ALL, "qoco", "qoco_", "sparse", True, "pip install qoco"),
+    _b("piqp", _LPQP, "piqp", "piqp_", "dense", True, "pip install piqp"),
+    # ProxQP calls feasible LPs of graspopt's (closure, scale, force LPs) infeasible or
+    # stops at its limit (benchmarks/results/small_solvers.md): QPs only
+    _b("proxsuite", "qp", "proxsuite", "proxsuite_", "dense", True, "pip install proxsuite"),
     _b("cvxpy", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:CLARABEL", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:SCS", _ALL, "cvxpy scs", "cvxpy_", "sparse", True, "pip install cvxpy scs"),
@@ -198,7 +203,9 @@ def prepare(problem: ConicProblem, solver: str | None = None, *, tol: float = DE
         A name from :func:`available_solvers`; ``None`` takes
         :data:`DEFAULT_SOLVERS` for the problem's kind.
     tol : float
-        Relative residual tolerance of graspopt's own solution check.
+        Relative residual tolerance of graspopt's own solution check, in
+        (0, 1); anything else (0, negative, NaN, inf) raises
+        :class:`~graspopt.errors.InvalidProblemError`.
     **settings
         Backend-native settings, overriding graspopt's high-accuracy defaults.
 
@@ -207,6 +214,9 @@ def prepare(problem: ConicProblem, solver: str | None = None, *, tol: float = DE
     PreparedProblem
         Call ``.solve(q=None, b=None)`` on it.
     """
+    from .backends.base import check_tol
+
+    tol = check_tol(tol)
     info = _resolve(problem, solver)
     mod = importlib.import_module(f".backends.{info.module}", __package__)
     return mod.Prepared(problem, info.name, settings, tol)
