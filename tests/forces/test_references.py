@@ -139,7 +139,10 @@ def test_lifting_squeeze_closed_form(k, radius, mu, mass, rot):
     d = distribute_forces_3d(g, W)
     assert d.feasible and d.dim == 6
     assert d.objective == pytest.approx(mass * 9.81 / mu, rel=1e-6)
-    np.testing.assert_allclose(d.forces[:, 2], mass * 9.81 / k, rtol=1e-5)
+    assert d.forces[:, 2].sum() == pytest.approx(mass * 9.81, rel=1e-6)
+    assert np.all(d.cone_margin >= -1e-6 * mass)
+    if k == 3:  # unique: three equal shares (k >= 4 admits a family of optimal shares)
+        np.testing.assert_allclose(d.forces[:, 2], mass * 9.81 / 3, rtol=1e-5)
     soft = distribute_forces_3d(g, W, soft_finger=True)
     assert soft.objective == pytest.approx(d.objective, rel=1e-6)  # no torsion needed
 
