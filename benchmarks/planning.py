@@ -24,6 +24,7 @@ Run: ``python benchmarks/planning.py [--out FILE] [--recompute] [--seed N]``.
 from __future__ import annotations
 
 import json
+import os
 import platform
 import statistics
 import sys
@@ -255,8 +256,10 @@ def run(recompute: bool, seed: int | None) -> str:
     cs = CSpace(H)
     blocked = [not go.planning.certify_path(cs, [a, b], 1e-4) for a, b in pairs]
     t_road, t_apsp, t_lat = build_times()
+    load = os.getloadavg()[0]
     lines = ["# Finger paths: planning time and lengths against grid optima", "",
-             f"python {platform.python_version()}, numpy {np.__version__}; fixed set: "
+             f"python {platform.python_version()}, numpy {np.__version__}, {os.cpu_count()} "
+             f"cores, load average {load:.1f} at the start; fixed set: "
              f"{len(pairs)} queries (canonical + 50 random), {sum(blocked)} with a blocked "
              "straight line; reference optima: 48^3 grid Dijkstra + certified line of sight, "
              "stored in planning_reference.json.", "", *HEADER]
@@ -278,6 +281,8 @@ def run(recompute: bool, seed: int | None) -> str:
                              len(pairs)))
     lines += scp_lines(results)
     lines += fresh_set(seed)
+    lines += ["", f"Load average {os.getloadavg()[0]:.1f} at the end: on a busy machine every time "
+              "above grows, the solver-bound rows (SCP) most."]
     c = ref[0]
     lines += ["", f"Times are per-query medians of {REPEATS} runs (RRT* once: it spends its "
               "0.5 s budget), then the median over queries. The default's roadmaps are built "

@@ -251,3 +251,32 @@ def move_points(W, idx, X, steps, s, ax, ay, beta, lf, contact, tau):
                 for k in range(3):
                     W[i, k] = c[k]
                 break
+
+
+@njit(cache=True)
+def best_route(D, P, iS, iG, cS, cG):
+    """The cheapest ``cS[a] + D[iS[a], iG[b]] + cG[b]`` (ties: the first in row-major
+    order) and its node chain iS[a] -> ... -> iG[b] along the predecessors ``P[iS[a]]``;
+    an empty chain when nothing is finite."""
+    bu, bv = 0, 0
+    best = np.inf
+    for a in range(iS.shape[0]):
+        for b in range(iG.shape[0]):
+            t = (cS[a] + np.float64(D[iS[a], iG[b]])) + cG[b]
+            if t < best:
+                best = t
+                bu, bv = a, b
+    if not np.isfinite(best):
+        return np.empty(0, np.int64)
+    u, v = iS[bu], iG[bv]
+    n = 1
+    q = v
+    while q != u:
+        q = P[u, q]
+        n += 1
+    out = np.empty(n, np.int64)
+    q = v
+    for k in range(n - 1, -1, -1):
+        out[k] = q
+        q = P[u, q]
+    return out

@@ -102,7 +102,13 @@ def _certify_arrays(cs: CSpace, A, B, ok, margin, max_depth, typical) -> np.ndar
 def screen_params(samples: int) -> np.ndarray:
     """The ``samples`` interior parameters of the sampled screen, ``k / (samples + 1)``
     (as ``np.linspace(0, 1, samples + 2)[1:-1]``)."""
+    if samples == 15:
+        return _SCREEN_15
     return np.arange(1, samples + 1) * (1.0 / (samples + 1))
+
+
+_SCREEN_15 = np.arange(1, 16) * (1.0 / 16)  # the default screen's parameters (constant)
+_SCREEN_15.setflags(write=False)
 
 
 def screen_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, tau: float,

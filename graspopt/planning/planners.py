@@ -53,15 +53,18 @@ def _tighten_rounds(cs: CSpace, W: np.ndarray, s: PlannerSettings, lower: float)
     is within ``1 + tol`` of ``lower``, a round gains less than ``polish_min_gain`` or
     ``polish_rounds`` are done; returns (certified waypoints, rounds)."""
     cost = PATH_COST[s.metric]
-    rounds, before = 0, np.inf
-    while rounds < s.polish_rounds and cost(W) > (1 + s.tol) * lower \
-            and cost(W) < (1 - s.polish_min_gain) * before:
-        before = cost(W)
+    rounds, before, c = 0, np.inf, cost(W)
+    while rounds < s.polish_rounds and c > (1 + s.tol) * lower \
+            and c < (1 - s.polish_min_gain) * before:
+        before = c
         W2 = shortcut(cs, tighten(cs, bisect(W), s.metric, s.tau0), s.metric, s.margin, s.tau0)
         rounds += 1
-        if W2 is None or cost(W2) >= before:
+        if W2 is None:
             break
-        W = W2
+        c2 = cost(W2)
+        if c2 >= before:
+            break
+        W, c = W2, c2
     return W, rounds
 
 

@@ -30,6 +30,7 @@ from scipy.spatial import cKDTree
 
 from ..errors import InvalidInputError
 from ..hand import MDH
+from . import _kernels
 from .certify import certify_segments, screen_segments
 from .cspace import CSpace
 from .path import SEGMENT_COST
@@ -199,16 +200,11 @@ class Roadmap:
 
     def _route_table(self, S, G, iS, iG, cS, cG, metric):
         D, P = self._table_with(metric, iS)
-        tot = cS[:, None] + D[np.ix_(iS, iG)] + cG[None, :]
-        u, v = np.unravel_index(int(np.argmin(tot)), tot.shape)
-        if not np.isfinite(tot[u, v]):
+        path = _kernels.best_route(D, P, np.asarray(iS, np.int64), np.asarray(iG, np.int64),
+                                   cS, cG)
+        if not len(path):
             return None
-        u, v = int(iS[u]), int(iG[v])
-        pred = P[u]
-        path = [v]
-        while path[-1] != u:
-            path.append(int(pred[path[-1]]))
-        return np.vstack([S, self.nodes[path[::-1]], G])
+        return np.vstack([S, self.nodes[path], G])
 
     def _route_dijkstra(self, S, G, iS, iG, cS, cG, metric):
         n = len(self.nodes)
