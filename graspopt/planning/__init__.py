@@ -42,14 +42,13 @@ from .cspace import CSpace, self_collision_clearance
 from .path import Path, euclidean_length, linf_length
 from .planners import PLANNERS, Plan
 from .roadmap import Roadmap, RoadmapCache
-from .settings import PlannerSettings, Schedule
+from .settings import METRICS, PlannerSettings, Schedule  # noqa: F401 (METRICS: kept here)
 from .thesis import OCTANT_DIRECTIONS
 
 __all__ = ["CSpace", "OCTANT_DIRECTIONS", "Path", "PlannerSettings", "Roadmap", "RoadmapCache",
            "Schedule", "certify_path", "plan_path", "self_collision_clearance"]
 
 METHODS = tuple(PLANNERS)
-METRICS = ("euclidean", "time")
 
 
 def _blocked_by_objects(cs: CSpace, S: np.ndarray, G: np.ndarray) -> str | None:

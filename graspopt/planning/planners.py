@@ -112,7 +112,7 @@ class DefaultPlanner:
     def plan(self, cs: CSpace, S, G, s: PlannerSettings, road: Roadmap | None) -> Plan | None:
         if cs.objects:
             return None
-        road = road or DEFAULT_ROADMAPS.get(cs.hand)
+        road = DEFAULT_ROADMAPS.get(cs.hand) if road is None else road
         # screened connections first; when one fails its proof, certify them all
         for certify in (False, True):
             W = road.query(S, G, s.metric, k=s.neighbours, shorten=False, certify=certify)
@@ -134,7 +134,7 @@ class RoadmapPlanner:
     def plan(self, cs: CSpace, S, G, s: PlannerSettings, road: Roadmap | None) -> Plan | None:
         if cs.objects:
             return None
-        road = road or DEFAULT_ROADMAPS.get(cs.hand)
+        road = DEFAULT_ROADMAPS.get(cs.hand) if road is None else road
         W = road.query(S, G, s.metric, k=s.neighbours)
         if W is None or not certify_path(cs, W, s.margin):
             return None  # the roadmap was certified at its own margin

@@ -243,3 +243,16 @@ def test_certify_path_input():
     W = np.array([[1.0, 1.0, 1.0], [np.nan, 1.0, 1.0]])
     assert not go.planning.certify_path(CS, W)  # never a certificate for NaN
     assert not go.planning.certify_path(CS, [[1.0, 1.0, 1.0], [np.inf, 1.0, 1.0]])
+
+
+def test_wrapped_angles_with_an_object_in_the_workspace():
+    """The shortcut planner (objects present) also plans from wrapped angles, in range."""
+    wall = np.array([[0.3, 0.3], [0.31, 0.3], [0.31, 0.31], [0.3, 0.31]])
+    start, goal = np.array([TWO_PI + 1.0, 3.0, 5.0]), np.array([5.0, 3.0, 1.0 - TWO_PI])
+    p = go.plan_path(H, start, goal, objects=[wall])
+    assert p.method == "shortcut"
+    np.testing.assert_allclose(p.waypoints[[0, -1]], [wrapped(start), wrapped(goal)],
+                               atol=1e-12)
+    assert raw_in_range(p.waypoints) and dense_clearance(p.waypoints) > 0.0
+    cs = CSpace(H, (wall,))
+    assert go.planning.certify_path(cs, p.waypoints, p.certified_margin)
