@@ -39,7 +39,7 @@ from scipy.sparse.csgraph import dijkstra
 import graspopt as go
 from graspopt.planning import CSpace
 from graspopt.planning.path import euclidean_length, linf_length
-from graspopt.planning.roadmap import Roadmap, lattice_roadmap, roadmap
+from graspopt.planning.roadmap import TABLE_AFTER, Roadmap, lattice_roadmap, roadmap
 from graspopt.planning.shorten import line_of_sight
 
 H = go.MDH.thesis()
@@ -288,8 +288,9 @@ def run(recompute: bool, seed: int | None) -> str:
               "0.5 s budget), then the median over queries. The default's roadmaps are built "
               f"once per hand and cached: 3,000 Halton nodes with 16 neighbours in "
               f"{t_road * 1e3:.0f} ms, its all-pairs tables (both metrics) in {t_apsp:.1f} s "
-              "(rows computed as queries need them, or all at once by `precompute`: here "
-              "before timing; answers do not depend on it), and the 24^3 lattice with 26 "
+              "(rows computed as queries need them, all at once by `precompute` or at the "
+              f"{TABLE_AFTER}th query needing rows: here before timing except on the new "
+              "roadmap's row; answers do not depend on it), and the 24^3 lattice with 26 "
               f"neighbours (seeds for the time metric's SCP) in {t_lat * 1e3:.0f} ms; every "
               "edge certified."]
     lines += ["", f"Canonical pair references: Euclidean {c['euclidean']:.3f} rad, time "
@@ -318,7 +319,16 @@ def fresh_set(seed: int | None) -> list:
     for name in FRESH_ROWS:
         results[name] = measure(pairs, ref, blocked, graspopt_plan(ROWS[name]))
         lines.append(row(name, results[name], len(pairs), canonical=False))
-    return lines + scp_lines(results)
+    # a caller without precompute: a new roadmap, each query timed on its first run
+    cold = Roadmap(H)
+    m = measure(pairs, ref, blocked, graspopt_plan(dict(metric="euclidean", roadmap=cold)), 1)
+    lines.append(row("default, metric=euclidean, new roadmap, first run of each query", m,
+                     len(pairs), canonical=False))
+    slow = sorted(m["all"])[-3:]
+    return lines + scp_lines(results) + [
+        "", "New roadmap: its rows are computed as queries need them and the "
+        f"{TABLE_AFTER}th query needing rows fills the table; the three slowest first runs "
+        f"took {', '.join(f'{t * 1e3:.0f}' for t in slow)} ms."]
 
 
 def main(argv=None) -> int:

@@ -9,11 +9,12 @@ certified segments and picks the cheapest combination ``c(S, u) + D(u, v)
 ``D`` the graph distances from ``u``: rows of an all-pairs table (float32
 distances, int16 predecessors), each row computed by one Dijkstra search
 the first time a query needs it and kept (:meth:`Roadmap.precompute` fills
-the table up front, about 2 s per metric for 3,000 nodes). A row is the same
-whenever it is computed, so a query's answer does not depend on which
-queries came before: only its time does (a few ms with cold rows, about
-0.1 ms warm). Lattice roadmaps (too large for a table) run one Dijkstra
-search per query.
+the table up front, about 2 s per metric for 3,000 nodes; the
+``TABLE_AFTER``-th query in a metric that needs new rows does the same, so
+that frequent callers stop paying for rows). A row is the same whenever it
+is computed, so a query's answer does not depend on which queries came
+before: only its time does (about 10 ms with cold rows, 0.1 ms warm).
+Lattice roadmaps (too large for a table) run one Dijkstra search per query.
 
 :class:`RoadmapCache` keeps one roadmap per hand (by value) for callers that
 do not own one; :data:`DEFAULT_ROADMAPS` is the cache :func:`graspopt.plan_path`
@@ -37,9 +38,10 @@ from .path import SEGMENT_COST
 from .shorten import line_of_sight
 
 __all__ = ["Roadmap", "RoadmapCache", "DEFAULT_ROADMAPS", "roadmap", "lattice_roadmap",
-           "APSP_LIMIT"]
+           "APSP_LIMIT", "TABLE_AFTER"]
 
 APSP_LIMIT = 4000  # roadmaps up to this many nodes answer from all-pairs rows
+TABLE_AFTER = 8  # the 8th query in a metric that needs new rows fills the whole table
 
 
 def _halton(n: int, dim: int = 3) -> np.ndarray:
@@ -122,6 +124,7 @@ class Roadmap:
         self.graphs = {}
         self._csr = {}
         self._rows: dict = {}
+        self._cold: dict = {}  # queries per metric that needed new rows (timing only)
         self._lattices: dict = {}
         m = len(P)
         for metric, w in (("euclidean", np.linalg.norm(D, axis=1)),
@@ -156,7 +159,11 @@ class Roadmap:
         D, P, have = self._rows[metric]
         miss = ~have[idx]
         if miss.any():
-            todo = np.unique(np.asarray(idx, dtype=np.intp)[miss])
+            self._cold[metric] = self._cold.get(metric, 0) + 1
+            if self._cold[metric] >= TABLE_AFTER:  # frequent caller: fill the table now
+                todo = np.flatnonzero(~have)
+            else:
+                todo = np.unique(np.asarray(idx, dtype=np.intp)[miss])
             for chunk in np.array_split(todo, max(1, len(todo) // 256)):
                 d, p = dijkstra(self._csr[metric], directed=True, indices=chunk,
                                 return_predecessors=True)

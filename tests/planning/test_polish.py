@@ -117,7 +117,7 @@ def test_answers_do_not_depend_on_history():
     """A fresh roadmap with cold rows, one warmed by other queries, and one with its table
     precomputed give bitwise the same routes; each route's cost is the graph optimum of
     an independent Dijkstra search over the roadmap plus the start and goal links."""
-    from graspopt.planning.roadmap import Roadmap
+    from graspopt.planning.roadmap import TABLE_AFTER, Roadmap
 
     cold = Roadmap(H, n=600, k=12)
     warm = Roadmap(H, n=600, k=12)
@@ -125,9 +125,16 @@ def test_answers_do_not_depend_on_history():
         warm.query(G, S, "euclidean", shorten=False)
     full = Roadmap(H, n=600, k=12)
     full.precompute("euclidean")
+    auto = Roadmap(H, n=600, k=12)  # fills its table itself at the TABLE_AFTER-th cold query
+    for _ in range(10 * TABLE_AFTER):
+        a, b = RNG.uniform(LO, HI, (2, 3))
+        auto.query(a, b, "euclidean", shorten=False)
+        if "euclidean" in auto._rows and auto._rows["euclidean"][2].all():
+            break
+    assert auto._rows["euclidean"][2].all()
     c = _COSTS["euclidean"]
     for S, G in BLOCKED[:3]:
-        routes = [R.query(S, G, "euclidean", shorten=False) for R in (cold, warm, full)]
+        routes = [R.query(S, G, "euclidean", shorten=False) for R in (cold, warm, full, auto)]
         assert all((r is None) == (routes[0] is None) for r in routes)
         if routes[0] is None:
             continue
