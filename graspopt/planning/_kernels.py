@@ -32,11 +32,94 @@ def _dists(t0, t1, t2, ax, ay, beta, lf, out):
     out[2] = math.hypot(x2 - x0, y2 - y0)
 
 
+@njit(cache=True, inline="always")
+def _piece_count(V, lf, dmax, contact, typical, L, M):
+    """Fill the bounds L, M of a segment with increments V; return its initial pieces:
+    as many as the second-order bound needs to prove ``typical`` in one pass (1 to 64)."""
+    mmax = 0.0
+    for c in range(3):
+        a = abs(V[c])
+        an = abs(V[_NX[c]])
+        L[c] = lf * (a + an)
+        M[c] = 2 * dmax[c] * lf * (a * a + an * an)
+        mmax = max(mmax, M[c])
+    kf = math.ceil(math.sqrt(mmax * (1.0 / (16.0 * max(contact, 1e-9) * typical))))
+    return int(min(max(kf, 1.0), 64.0))
+
+
+@njit(cache=True, inline="always")
+def _push_pieces(a, V, dB, k, L, M, ax, ay, beta, lf, st_s, st_h, st_dep, st_hL, st_hM,
+                 st_d0, st_d1):
+    """Push the k equal pieces of a segment (the first on top); return the stack size."""
+    h = 1.0 / k
+    top = 0
+    for i in range(k - 1, -1, -1):  # pushed in reverse: popped in order
+        s = i * h
+        _dists(a[0] + s * V[0], a[1] + s * V[1], a[2] + s * V[2], ax, ay, beta, lf,
+               st_d0[top])
+        st_s[top] = s
+        st_h[top] = h
+        st_dep[top] = 0
+        for c in range(3):
+            st_hL[top, c] = (0.5 * h) * L[c]
+            st_hM[top, c] = (0.125 * h * h) * M[c]
+            st_d1[top, c] = dB[c] if i == k - 1 else 0.0
+        top += 1
+    for j in range(top - 1):  # piece i ends where piece i + 1 starts
+        for c in range(3):
+            st_d1[j + 1, c] = st_d0[j, c]
+    return top
+
+
+@njit(cache=True, inline="always")
+def _piece_state(top, need, st_hL, st_hM, st_d0, st_d1):
+    """(open: some channel's lower bound <= need, bad: some end value <= need)."""
+    is_open = False
+    bad = False
+    for c in range(3):
+        d0 = st_d0[top, c]
+        d1 = st_d1[top, c]
+        dmin = min(d0, d1)
+        lower = max(0.5 * (d0 + d1) - st_hL[top, c],
+                    math.sqrt(max(dmin * dmin - st_hM[top, c], 0.0)))
+        if lower <= need:
+            is_open = True
+        if dmin <= need:
+            bad = True
+    return is_open, bad
+
+
+@njit(cache=True, inline="always")
+def _split_piece(top, a, V, ax, ay, beta, lf, dm, st_s, st_h, st_dep, st_hL, st_hM, st_d0,
+                 st_d1):
+    """Replace the piece at ``top`` by its halves, the left one on top."""
+    hh = 0.5 * st_h[top]
+    sm = st_s[top] + hh
+    _dists(a[0] + sm * V[0], a[1] + sm * V[1], a[2] + sm * V[2], ax, ay, beta, lf, dm)
+    dep = st_dep[top] + 1
+    st_s[top + 1] = sm
+    st_h[top + 1] = hh
+    st_dep[top + 1] = dep
+    st_h[top] = hh
+    st_dep[top] = dep
+    for c in range(3):
+        hL = 0.5 * st_hL[top, c]
+        hM = 0.25 * st_hM[top, c]
+        st_hL[top + 1, c] = hL
+        st_hM[top + 1, c] = hM
+        st_hL[top, c] = hL
+        st_hM[top, c] = hM
+        st_d0[top + 1, c] = dm[c]
+        st_d1[top + 1, c] = st_d1[top, c]
+        st_d1[top, c] = dm[c]
+
+
 @njit(cache=True)
 def certify_pairs(A, B, ax, ay, beta, lf, contact, dmax, margin, max_depth, typical, ok):
     """``ok[k] &= segment A[k] -> B[k] keeps every pair distance > contact + margin``
-    (see :func:`.certify.certify_segments` for the bounds)."""
-    n = A.shape[0]
+    (see :func:`.certify.certify_segments` for the bounds): the pieces of a segment
+    depth first, the segment failing at its first piece with an end at or below the
+    margin or still open at ``max_depth`` halvings."""
     cap = 64 + 2 * (max_depth + 2)
     st_s = np.empty(cap)
     st_h = np.empty(cap)
@@ -47,86 +130,30 @@ def certify_pairs(A, B, ax, ay, beta, lf, contact, dmax, margin, max_depth, typi
     st_d1 = np.empty((cap, 3))
     dm = np.empty(3)
     dB = np.empty(3)
-    need = contact + margin
     V = np.empty(3)
     L = np.empty(3)
     M = np.empty(3)
-    for q in range(n):
+    need = contact + margin
+    for q in range(A.shape[0]):
         if not ok[q]:
             continue
         for c in range(3):
             V[c] = B[q, c] - A[q, c]
-        mmax = 0.0
-        for c in range(3):
-            a = abs(V[c])
-            an = abs(V[_NX[c]])
-            L[c] = lf * (a + an)
-            M[c] = 2 * dmax[c] * lf * (a * a + an * an)
-            mmax = max(mmax, M[c])
-        kf = math.ceil(math.sqrt(mmax * (1.0 / (16.0 * max(contact, 1e-9) * typical))))
-        k = int(min(max(kf, 1.0), 64.0))
-        h = 1.0 / k
+        k = _piece_count(V, lf, dmax, contact, typical, L, M)
         _dists(B[q, 0], B[q, 1], B[q, 2], ax, ay, beta, lf, dB)
-        top = 0
-        for i in range(k - 1, -1, -1):  # pushed in reverse: popped in order
-            s = i * h
-            _dists(A[q, 0] + s * V[0], A[q, 1] + s * V[1], A[q, 2] + s * V[2],
-                   ax, ay, beta, lf, st_d0[top])
-            st_s[top] = s
-            st_h[top] = h
-            st_dep[top] = 0
-            for c in range(3):
-                st_hL[top, c] = (0.5 * h) * L[c]
-                st_hM[top, c] = (0.125 * h * h) * M[c]
-                st_d1[top, c] = dB[c] if i == k - 1 else 0.0
-            top += 1
-        for j in range(top - 1):  # piece i ends where piece i + 1 starts
-            for c in range(3):
-                st_d1[j + 1, c] = st_d0[j, c]
-        good = True
-        while top > 0 and good:
+        top = _push_pieces(A[q], V, dB, k, L, M, ax, ay, beta, lf, st_s, st_h, st_dep,
+                           st_hL, st_hM, st_d0, st_d1)
+        while top > 0:
             top -= 1
-            is_open = False
-            bad = False
-            for c in range(3):
-                d0 = st_d0[top, c]
-                d1 = st_d1[top, c]
-                dmin = min(d0, d1)
-                lower = max(0.5 * (d0 + d1) - st_hL[top, c],
-                            math.sqrt(max(dmin * dmin - st_hM[top, c], 0.0)))
-                if lower <= need:
-                    is_open = True
-                if dmin <= need:
-                    bad = True
+            is_open, bad = _piece_state(top, need, st_hL, st_hM, st_d0, st_d1)
             if not is_open:
                 continue
             if bad or st_dep[top] >= max_depth:
-                good = False
+                ok[q] = False
                 break
-            s0 = st_s[top]
-            hh = 0.5 * st_h[top]
-            sm = s0 + hh
-            _dists(A[q, 0] + sm * V[0], A[q, 1] + sm * V[1], A[q, 2] + sm * V[2],
-                   ax, ay, beta, lf, dm)
-            dep = st_dep[top] + 1
-            # right child [sm, s1] (at top + 1), then left [s0, sm] (at top): left first
-            st_s[top + 1] = sm
-            st_h[top + 1] = hh
-            st_dep[top + 1] = dep
-            st_h[top] = hh
-            st_dep[top] = dep
-            for c in range(3):
-                hL = 0.5 * st_hL[top, c]
-                hM = 0.25 * st_hM[top, c]
-                st_hL[top + 1, c] = hL
-                st_hM[top + 1, c] = hM
-                st_hL[top, c] = hL
-                st_hM[top, c] = hM
-                st_d0[top + 1, c] = dm[c]
-                st_d1[top + 1, c] = st_d1[top, c]
-                st_d1[top, c] = dm[c]
+            _split_piece(top, A[q], V, ax, ay, beta, lf, dm, st_s, st_h, st_dep, st_hL,
+                         st_hM, st_d0, st_d1)
             top += 2
-        ok[q] = good
 
 
 @njit(cache=True)
