@@ -256,3 +256,24 @@ def test_wrapped_angles_with_an_object_in_the_workspace():
     assert raw_in_range(p.waypoints) and dense_clearance(p.waypoints) > 0.0
     cs = CSpace(H, (wall,))
     assert go.planning.certify_path(cs, p.waypoints, p.certified_margin)
+
+
+@settings(max_examples=200, deadline=None)
+@given(t=st.tuples(angle, angle, angle), k=st.tuples(turns, turns, turns))
+def test_wrap_is_the_angle_mod_two_pi_in_range(t, k):
+    t = np.array(t)
+    w = CS.wrap(t + TWO_PI * np.array(k), "start")
+    np.testing.assert_allclose(w, t, atol=1e-9)
+    assert np.all((w >= LO) & (w <= HI))
+
+
+def test_self_collision_clearance_refuses_nan_and_bad_shapes():
+    with pytest.raises(go.InvalidInputError, match="theta"):
+        go.self_collision_clearance(H, [np.nan, 1.0, 1.0])
+    with pytest.raises(go.InvalidInputError, match="theta"):
+        go.self_collision_clearance(H, [1.0, 1.0])
+    th = np.random.default_rng(5).uniform(LO, HI, (50, 3))
+    c = tips(th)
+    ref = np.min([np.linalg.norm(c[:, i] - c[:, j], axis=1)
+                  for i, j in ((0, 1), (1, 2), (2, 0))], axis=0) - 2 * H.tip_radius
+    np.testing.assert_allclose(go.self_collision_clearance(H, th), ref, rtol=1e-12)
