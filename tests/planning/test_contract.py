@@ -243,3 +243,37 @@ def test_certify_path_input():
     W = np.array([[1.0, 1.0, 1.0], [np.nan, 1.0, 1.0]])
     assert not go.planning.certify_path(CS, W)  # never a certificate for NaN
     assert not go.planning.certify_path(CS, [[1.0, 1.0, 1.0], [np.inf, 1.0, 1.0]])
+
+
+def test_wrapped_angles_with_an_object_in_the_workspace():
+    """The shortcut planner (objects present) also plans from wrapped angles, in range."""
+    wall = np.array([[0.3, 0.3], [0.31, 0.3], [0.31, 0.31], [0.3, 0.31]])
+    start, goal = np.array([TWO_PI + 1.0, 3.0, 5.0]), np.array([5.0, 3.0, 1.0 - TWO_PI])
+    p = go.plan_path(H, start, goal, objects=[wall])
+    assert p.method == "shortcut"
+    np.testing.assert_allclose(p.waypoints[[0, -1]], [wrapped(start), wrapped(goal)],
+                               atol=1e-12)
+    assert raw_in_range(p.waypoints) and dense_clearance(p.waypoints) > 0.0
+    cs = CSpace(H, (wall,))
+    assert go.planning.certify_path(cs, p.waypoints, p.certified_margin)
+
+
+@settings(max_examples=200, deadline=None)
+@given(t=st.tuples(angle, angle, angle), k=st.tuples(turns, turns, turns))
+def test_wrap_is_the_angle_mod_two_pi_in_range(t, k):
+    t = np.array(t)
+    w = CS.wrap(t + TWO_PI * np.array(k), "start")
+    np.testing.assert_allclose(w, t, atol=1e-9)
+    assert np.all((w >= LO) & (w <= HI))
+
+
+def test_self_collision_clearance_refuses_nan_and_bad_shapes():
+    with pytest.raises(go.InvalidInputError, match="theta"):
+        go.self_collision_clearance(H, [np.nan, 1.0, 1.0])
+    with pytest.raises(go.InvalidInputError, match="theta"):
+        go.self_collision_clearance(H, [1.0, 1.0])
+    th = np.random.default_rng(5).uniform(LO, HI, (50, 3))
+    c = tips(th)
+    ref = np.min([np.linalg.norm(c[:, i] - c[:, j], axis=1)
+                  for i, j in ((0, 1), (1, 2), (2, 0))], axis=0) - 2 * H.tip_radius
+    np.testing.assert_allclose(go.self_collision_clearance(H, th), ref, rtol=1e-12)
