@@ -85,8 +85,9 @@ def bench(args) -> int:
 
 
 def add_bench_parser(sub, positive_int) -> None:
+    doc = __doc__.replace("``", "'").split("\n\n")
     p = sub.add_parser("bench", help="benchmark solvers and formulations on a test set",
-                       description=__doc__.split("\n\n")[0] + " " + __doc__.split("\n\n")[1])
+                       description=doc[0].split(": ", 1)[1] + " " + doc[1])
     p.add_argument("set", help="builtin, ycb, ycb-prismatic, procedural, procedural-sample, or "
                                "a JSON file of sections")
     p.add_argument("--out", default=None, metavar="DIR",

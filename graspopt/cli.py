@@ -297,8 +297,9 @@ def _version() -> str:
 def build_parser() -> argparse.ArgumentParser:
     from ._cli_bench import add_bench_parser
 
-    ap = _Parser(prog="graspopt", description=__doc__.split("\n\n")[0],
-                 epilog=__doc__.split("\n\n", 1)[1],
+    doc = __doc__.replace("``", "'")
+    ap = _Parser(prog="graspopt", description=doc.split("\n\n")[0],
+                 epilog=doc.split("\n\n", 1)[1],
                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=_version())
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
