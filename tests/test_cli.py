@@ -338,3 +338,56 @@ def test_a_closed_pipe_exits_quietly():
                        capture_output=True, text=True, timeout=120)
     assert p.stdout.count("\n") == 1
     assert p.stderr == ""
+
+
+# -- random files and values: a checked answer or exit 2 with one line, never a traceback --
+
+_COORD = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
+                   st.integers(-10**400, 10**400), st.text(max_size=2), st.none())
+_RING = st.one_of(st.lists(st.lists(_COORD, min_size=0, max_size=3), max_size=6), _COORD)
+_OBJ = st.one_of(
+    st.fixed_dictionaries({"exterior": _RING},
+                          optional={"holes": st.one_of(st.lists(_RING, max_size=2), _COORD),
+                                    "units": st.one_of(st.sampled_from(["mm", "cm", "in", "m",
+                                                                        "furlong"]), _COORD,
+                                                       st.lists(st.text(max_size=2),
+                                                                max_size=2)),
+                                    "name": _COORD}),
+    st.fixed_dictionaries({"type": st.sampled_from(["FeatureCollection", "Feature",
+                                                    "Polygon"])},
+                          optional={"features": st.lists(_COORD, max_size=2),
+                                    "coordinates": st.lists(_RING, max_size=2),
+                                    "geometry": _COORD}),
+    _RING)
+
+
+@settings(max_examples=50, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(obj=_OBJ)
+def test_random_object_files(obj, tmp_path, capsys):
+    path = tmp_path / "o.json"
+    path.write_text(json.dumps(obj))
+    code, out, err = run(["mic", path], capsys)
+    assert code in (0, 2), err
+    if code == 2:
+        one_line_error(err)
+    else:
+        assert out.startswith("MIC (exact)")
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=st.one_of(st.text(max_size=12),
+                      st.lists(st.one_of(st.floats(-1e3, 1e3), st.just(float("nan")),
+                                         st.just(float("inf"))), min_size=1, max_size=4
+                               ).map(lambda v: ",".join(map(str, v)))))
+def test_random_values_of_numeric_options(text, capsys):
+    """--wrench, --mu and plan's angles: any text gives an answer or one line, exit 2."""
+    for argv in (["withstand", "triangle_345", "--wrench", text],
+                 ["ik", "triangle_345", "--mu", text],
+                 ["plan", text, "3,3,3"]):
+        code, _, err = run(argv, capsys)
+        assert code in (0, 1, 2), (argv, err)
+        assert "Traceback" not in err
+        if code == 2:
+            one_line_error(err)
