@@ -138,24 +138,25 @@ LIMIT_FIELDS = {"mu": (0.0, False), "f_min": (0.0, False), "f_max": (0.0, True),
                 "tau_max": (0.0, True)}
 
 
+def _shape_ok(a: np.ndarray, shape) -> bool:
+    return a.ndim == len(shape) and all(s is None or s == n
+                                        for s, n in zip(shape, a.shape, strict=True))
+
+
 def _array(value, shape, where: str, what: str) -> np.ndarray:
+    """``value`` as a finite float array of ``shape`` (None: any length), or one line."""
     if shape[:1] == (None,) and value == []:
         return np.zeros((0,) + tuple(shape[1:]))
-    ok = not isinstance(value, (str, bytes, bool)) and value is not None
-    if ok:
+    a = None
+    if not isinstance(value, (str, bytes, bool)) and value is not None:
         try:
             a = np.array(value, dtype=float)
         except (TypeError, ValueError, OverflowError):
-            ok = False
-    if ok and np.iscomplexobj(value):
-        ok = False
-    if ok and (a.ndim != len(shape) or any(s is not None and s != n
-                                           for s, n in zip(shape, a.shape, strict=True))):
-        ok = False
-    if not ok or not np.all(np.isfinite(a)):
+            a = None
+    if a is None or not _shape_ok(a, shape) or not np.all(np.isfinite(a)):
         form = "a finite number" if shape == () else "an array of shape (" + ", ".join(
-            "n" if s is None else str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
-        form += "" if shape == () else " of finite numbers"
+            "n" if s is None else str(s) for s in shape) + (",)" if len(shape) == 1 else ")") \
+            + " of finite numbers"
         raise InvalidInputError(f"{where}: expected {form} ({what}), got "
                                 f"{json.dumps(value)[:60]}")
     return a

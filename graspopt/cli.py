@@ -294,6 +294,45 @@ def _version() -> str:
     return f"graspopt {__version__}"
 
 
+def _add_part_parsers(cmd, common, mu) -> None:
+    """The subcommands for the parts of the process (mic ... plan)."""
+    p = common(cmd("mic", "the maximal inscribed circle and its contacts"))
+    p.add_argument("--method", default="exact", choices=MIC_METHODS,
+                   help="exact (default), thesis, lp (convex only; takes --solver), geos")
+    p.set_defaults(fn=_mic)
+    p = common(cmd("closure", "the MIC grasp and its force closure"))
+    mu(p, None)
+    p.add_argument("--fingers", type=int, default=3, choices=(3, 4),
+                   help="3 frictional contacts (default), or 4 frictionless (needs --mu 0)")
+    p.set_defaults(fn=_closure)
+    p = common(cmd("ik", "all collision-free IK solutions of the MIC grasp"))
+    mu(p)
+    p.add_argument("--labelings", default="cyclic", choices=("cyclic", "all"),
+                   help="finger-to-contact assignments: cyclic (default) or all")
+    p.set_defaults(fn=_ik)
+    p = common(cmd("forces", "contact forces and joint torques for a wrench"))
+    mu(p)
+    p.add_argument("--wrench", default="0,-1.962,0",
+                   help="fx,fy,mz on the object in its plane (N, N, N m); default 0.2 kg's weight")
+    p.add_argument("--method", default="qp", choices=FORCE_METHODS,
+                   help="qp (default: minimum norm), lp, socp, margin, thesis")
+    p.set_defaults(fn=_forces)
+    p = common(cmd("withstand", "the set of wrenches the MIC grasp withstands"))
+    mu(p)
+    p.add_argument("--f-max", type=positive_float, default=None, dest="f_max",
+                   help="largest normal force per contact (N); needed when the set is unbounded")
+    p.add_argument("--wrench", action="append", help="fx,fy,mz to test (N, N, N m; repeatable)")
+    p.set_defaults(fn=_withstand)
+    p = common(cmd("plan", "a certified self-collision-free finger path"), obj=False,
+               solver=False)
+    p.add_argument("start", help="start joint angles t0,t1,t2 (rad)")
+    p.add_argument("goal", help="goal joint angles t0,t1,t2 (rad)")
+    p.add_argument("--planner", default="best", choices=PLANNERS,
+                   help="best (default), roadmap, shortcut or thesis")
+    p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
+    p.set_defaults(fn=_plan)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from ._cli_bench import add_bench_parser
 
@@ -339,41 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default=None, metavar="OUT.png",
                    help="write the report figure (.png, .pdf or .svg)")
     p.set_defaults(fn=_grasp)
-    p = common(cmd("mic", "the maximal inscribed circle and its contacts"))
-    p.add_argument("--method", default="exact", choices=MIC_METHODS,
-                   help="exact (default), thesis, lp (convex only; takes --solver), geos")
-    p.set_defaults(fn=_mic)
-    p = common(cmd("closure", "the MIC grasp and its force closure"))
-    mu(p, None)
-    p.add_argument("--fingers", type=int, default=3, choices=(3, 4),
-                   help="3 frictional contacts (default), or 4 frictionless (needs --mu 0)")
-    p.set_defaults(fn=_closure)
-    p = common(cmd("ik", "all collision-free IK solutions of the MIC grasp"))
-    mu(p)
-    p.add_argument("--labelings", default="cyclic", choices=("cyclic", "all"),
-                   help="finger-to-contact assignments: cyclic (default) or all")
-    p.set_defaults(fn=_ik)
-    p = common(cmd("forces", "contact forces and joint torques for a wrench"))
-    mu(p)
-    p.add_argument("--wrench", default="0,-1.962,0",
-                   help="fx,fy,mz on the object in its plane (N, N, N m); default 0.2 kg's weight")
-    p.add_argument("--method", default="qp", choices=FORCE_METHODS,
-                   help="qp (default: minimum norm), lp, socp, margin, thesis")
-    p.set_defaults(fn=_forces)
-    p = common(cmd("withstand", "the set of wrenches the MIC grasp withstands"))
-    mu(p)
-    p.add_argument("--f-max", type=positive_float, default=None, dest="f_max",
-                   help="largest normal force per contact (N); needed when the set is unbounded")
-    p.add_argument("--wrench", action="append", help="fx,fy,mz to test (N, N, N m; repeatable)")
-    p.set_defaults(fn=_withstand)
-    p = common(cmd("plan", "a certified self-collision-free finger path"), obj=False,
-               solver=False)
-    p.add_argument("start", help="start joint angles t0,t1,t2 (rad)")
-    p.add_argument("goal", help="goal joint angles t0,t1,t2 (rad)")
-    p.add_argument("--planner", default="best", choices=PLANNERS,
-                   help="best (default), roadmap, shortcut or thesis")
-    p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
-    p.set_defaults(fn=_plan)
+    _add_part_parsers(cmd, common, mu)
     add_bench_parser(sub, positive_int)
     cmd("demo", "a small force SOCP on every solver").set_defaults(fn=_demo, json=None)
     cmd("solvers", "known solvers and whether they are installed"

@@ -55,6 +55,62 @@ def _moved_flags(grasp, mic, tol: float) -> np.ndarray:
     return d > tol
 
 
+def _draw_contacts(ax, grasp, mic, L: float, moved: np.ndarray) -> list:
+    """Contacts (at the MIC: red dots; moved: purple diamonds) and friction cones of
+    drawn length ``L`` (m); returns the legend handles."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = []
+    if moved.any():
+        mp = np.array([c.point for c in mic.contacts])
+        ax.plot(mp[:, 0], mp[:, 1], "o", mfc="none", mec="#7f8c8d", ms=7)
+        handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="#7f8c8d",
+                              label="MIC contact (not used)"))
+    p, n, t = grasp.points, grasp.normals, grasp.tangents
+    for k in range(grasp.k):
+        mu = grasp.mu[k] if grasp.model != "frictionless" else 0.0
+        e1, e2 = n[k] + mu * t[k], n[k] - mu * t[k]
+        e1, e2 = e1 / np.linalg.norm(e1), e2 / np.linalg.norm(e2)
+        tri = np.array([p[k], p[k] + L * e1, p[k] + L * e2])
+        ax.fill(tri[:, 0], tri[:, 1], color="#e67e22", alpha=0.35, lw=0)
+        ax.plot(*p[k], "D" if moved[k] else "o", color="#8e44ad" if moved[k] else "#c0392b",
+                ms=6)
+        ax.annotate(str(k), p[k], textcoords="offset points", xytext=(5, 5), fontsize=8)
+    if grasp.model != "frictionless":
+        handles.append(Patch(color="#e67e22", alpha=0.35,
+                             label=f"friction cone (mu = {float(np.max(grasp.mu)):g})"))
+    if (~moved).any():
+        handles.append(Line2D([], [], marker="o", ls="", color="#c0392b",
+                              label="contact at the MIC"))
+    if moved.any():
+        handles.append(Line2D([], [], marker="D", ls="", color="#8e44ad", label="moved contact"))
+    return handles
+
+
+def _draw_forces(ax, grasp, f: np.ndarray, L: float, bounds) -> list:
+    """Force arrows (N) into the contacts, one scale for all, and a labelled scale bar
+    below the object; returns the legend handles."""
+    from matplotlib.lines import Line2D
+
+    fmax = float(np.linalg.norm(f, axis=1).max()) if len(f) else 0.0
+    if not fmax > 0:
+        return []
+    bar = _nice(fmax)
+    s = 1.2 * L / bar  # m per N: the scale bar's force is 1.2 cone lengths long
+    for k in range(len(f)):
+        ax.annotate("", grasp.points[k], grasp.points[k] - s * f[k],
+                    arrowprops={"arrowstyle": "->", "color": "#2c3e50", "lw": 1.5})
+    x0, y0, x1, y1 = np.asarray(bounds, dtype=float)
+    yb = y0 - 0.12 * (y1 - y0) - 0.3 * L
+    ax.annotate("", (x0 + s * bar, yb), (x0, yb),
+                arrowprops={"arrowstyle": "->", "color": "#2c3e50", "lw": 1.5})
+    ax.text(x0 + 0.5 * s * bar, yb, f"{bar:g} N", ha="center", va="bottom", fontsize=8)
+    ax.plot([x0], [yb - 0.1 * L], alpha=0)  # keep the bar inside the limits
+    return [Line2D([], [], color="#2c3e50", marker=">", ms=4,
+                   label="contact force (scale bar below)")]
+
+
 def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None,
                legend: bool | str = "best"):
     """The object, its MIC, the grasp's contacts and friction cones, and contact forces.
@@ -95,52 +151,10 @@ def plot_grasp(obj, grasp=None, mic=None, forces=None, ax=None, cone_length=None
                               label=f"MIC (r = {mic.radius * 1e3:.1f} mm)"))
     L = cone_length or (0.4 * mic.radius if mic is not None else 0.05 * o.size)
     if grasp is not None:
-        moved = _moved_flags(grasp, mic, 1e-6 * o.size)
-        if moved.any():
-            mp = np.array([c.point for c in mic.contacts])
-            ax.plot(mp[:, 0], mp[:, 1], "o", mfc="none", mec="#7f8c8d", ms=7)
-            handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="#7f8c8d",
-                                  label="MIC contact (not used)"))
-        p, n, t = grasp.points, grasp.normals, grasp.tangents
-        for k in range(grasp.k):
-            mu = grasp.mu[k] if grasp.model != "frictionless" else 0.0
-            e1 = n[k] + mu * t[k]
-            e2 = n[k] - mu * t[k]
-            e1, e2 = e1 / np.linalg.norm(e1), e2 / np.linalg.norm(e2)
-            tri = np.array([p[k], p[k] + L * e1, p[k] + L * e2])
-            ax.fill(tri[:, 0], tri[:, 1], color="#e67e22", alpha=0.35, lw=0)
-            if moved[k]:
-                ax.plot(*p[k], "D", color="#8e44ad", ms=6)
-            else:
-                ax.plot(*p[k], "o", color="#c0392b", ms=6)
-            ax.annotate(str(k), p[k], textcoords="offset points", xytext=(5, 5), fontsize=8)
-        if grasp.model != "frictionless":
-            handles.append(Patch(color="#e67e22", alpha=0.35,
-                                 label=f"friction cone (mu = {float(np.max(grasp.mu)):g})"))
-        if (~moved).any():
-            handles.append(Line2D([], [], marker="o", ls="", color="#c0392b",
-                                  label="contact at the MIC"))
-        if moved.any():
-            handles.append(Line2D([], [], marker="D", ls="", color="#8e44ad",
-                                  label="moved contact"))
+        handles += _draw_contacts(ax, grasp, mic, L, _moved_flags(grasp, mic, 1e-6 * o.size))
     f = getattr(forces, "forces", forces)
     if f is not None and grasp is not None:
-        f = np.asarray(f, dtype=float)[:, :2]
-        fmax = float(np.linalg.norm(f, axis=1).max())
-        if fmax > 0:
-            bar = _nice(fmax)
-            s = 1.2 * L / bar  # m per N: the scale bar's force is 1.2 cone lengths long
-            for k in range(len(f)):
-                ax.annotate("", grasp.points[k], grasp.points[k] - s * f[k],
-                            arrowprops={"arrowstyle": "->", "color": "#2c3e50", "lw": 1.5})
-            x0, y0, x1, y1 = np.asarray(o.bounds, dtype=float)
-            yb = y0 - 0.12 * (y1 - y0) - 0.3 * L
-            ax.annotate("", (x0 + s * bar, yb), (x0, yb),
-                        arrowprops={"arrowstyle": "->", "color": "#2c3e50", "lw": 1.5})
-            ax.text(x0 + 0.5 * s * bar, yb, f"{bar:g} N", ha="center", va="bottom", fontsize=8)
-            ax.plot([x0], [yb - 0.1 * L], alpha=0)  # keep the bar inside the limits
-            handles.append(Line2D([], [], color="#2c3e50", marker=">", ms=4,
-                                  label="contact force (scale bar below)"))
+        handles += _draw_forces(ax, grasp, np.asarray(f, dtype=float)[:, :2], L, o.bounds)
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.set_xlabel("x (m)")

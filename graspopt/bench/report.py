@@ -34,6 +34,58 @@ def _versions() -> str:
     return ", ".join(out)
 
 
+def _plot_times(groups: dict, out: Path) -> Path | None:
+    """Box plots of the closure and forces times; None when there are none."""
+    keys = sorted(k for k in groups if k[0] in ("closure", "forces"))
+    data = [[r["seconds"] * 1e3 for r in groups[k] if not r["error"]] for k in keys]
+    keys = [k for k, d in zip(keys, data, strict=True) if d]
+    data = [d for d in data if d]
+    if not keys:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(10, max(3, 0.3 * len(keys))))
+    ax.boxplot(data, orientation="horizontal", tick_labels=[f"{a}/{b}/{c}" for a, b, c in keys])
+    ax.set_xscale("log")
+    ax.set_xlabel("time per run (ms)")
+    fig.tight_layout()
+    png = out.with_name(out.stem + "_times.png")
+    fig.savefig(png, dpi=90)
+    plt.close(fig)
+    return png
+
+
+def _baseline_lines(rows: list[dict]) -> list[str]:
+    """The thesis baseline's failure rate against the optimum's."""
+    th = [r for r in rows if r["stage"] == "forces" and r["formulation"] == "thesis"]
+    lp = {r["problem"]: r for r in rows if r["stage"] == "forces" and r["formulation"] == "lp"
+          and r["solver"] == "clarabel"}
+    if not th:
+        return []
+    opt_ok = sum(1 for r in th if r["problem"] in lp and lp[r["problem"]]["status"] == "optimal")
+    th_ok = sum(1 for r in th if r["status"] == "feasible")
+    return ["", f"Thesis baseline (0.3 kg weight in the plane, f_max 45.9 N, no hand): the "
+            f"thesis's solve finds forces on {th_ok} of {len(th)} problems, the optimum on "
+            f"{opt_ok}; failure rates {1 - th_ok / len(th):.3f} against "
+            f"{1 - opt_ok / len(th):.3f}."]
+
+
+def _class_lines(rows: list[dict]) -> list[str]:
+    """MIC grasps closed per object class."""
+    klass = defaultdict(lambda: [0, 0])
+    for r in rows:
+        if r["stage"] == "closure" and r["solver"] == "clarabel":
+            klass[r["klass"]][0] += r["status"] == "closed"
+            klass[r["klass"]][1] += 1
+    if not klass:
+        return []
+    return (["", "| object class | MIC grasps closed |", "|---|---|"]
+            + [f"| {k} | {v[0]}/{v[1]} |" for k, v in sorted(klass.items())])
+
+
 def write_report(rows: list[dict], out: str | os.PathLike, title: str,
                  wall_time: float | None = None, plots: bool = True) -> Path:
     """Write ``out`` (Markdown) and, with ``plots``, ``out`` stem + ``_times.png``."""
@@ -67,43 +119,10 @@ def write_report(rows: list[dict], out: str | os.PathLike, title: str,
         lines.append(f"| {st} | {fo} | {so} | {len(rs)} | {errs} | "
                      f"{(np.mean(agr) if agr else float('nan')):.3f} | {t * 1e3:.3f} | "
                      f"{ratio:.2f} |")
-    th = [r for r in rows if r["stage"] == "forces" and r["formulation"] == "thesis"]
-    lp = {r["problem"]: r for r in rows if r["stage"] == "forces" and r["formulation"] == "lp"
-          and r["solver"] == "clarabel"}
-    if th:
-        opt_ok = sum(1 for r in th if r["problem"] in lp and lp[r["problem"]]["status"]
-                     == "optimal")
-        th_ok = sum(1 for r in th if r["status"] == "feasible")
-        lines += ["", f"Thesis baseline (0.3 kg weight in the plane, f_max 45.9 N, no hand): the "
-                  f"thesis's solve finds forces on {th_ok} of {len(th)} problems, the optimum on "
-                  f"{opt_ok}; failure rates {1 - th_ok / len(th):.3f} against "
-                  f"{1 - opt_ok / len(th):.3f}."]
-    klass = defaultdict(lambda: [0, 0])
-    for r in rows:
-        if r["stage"] == "closure" and r["solver"] == "clarabel":
-            klass[r["klass"]][0] += r["status"] == "closed"
-            klass[r["klass"]][1] += 1
-    if klass:
-        lines += ["", "| object class | MIC grasps closed |", "|---|---|"]
-        lines += [f"| {k} | {v[0]}/{v[1]} |" for k, v in sorted(klass.items())]
-    plot_keys = sorted(k for k in groups if k[0] in ("closure", "forces"))
-    if plots and plot_keys:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        keys = plot_keys
-        data = [[r["seconds"] * 1e3 for r in groups[k] if not r["error"]] for k in keys]
-        fig, ax = plt.subplots(figsize=(10, max(3, 0.3 * len(keys))))
-        labels = [f"{k[0]}/{k[1]}/{k[2]}" for k in keys]
-        ax.boxplot(data, orientation="horizontal", tick_labels=labels)
-        ax.set_xscale("log")
-        ax.set_xlabel("time per run (ms)")
-        fig.tight_layout()
-        png = out.with_name(out.stem + "_times.png")
-        fig.savefig(png, dpi=90)
-        plt.close(fig)
-        lines += ["", f"![time distributions]({png.name})"]
+    lines += _baseline_lines(rows) + _class_lines(rows)
+    if plots:
+        png = _plot_times(groups, out)
+        if png is not None:
+            lines += ["", f"![time distributions]({png.name})"]
     out.write_text("\n".join(lines) + "\n")
     return out

@@ -144,6 +144,17 @@ def _check_stages(stages) -> tuple:
     return st
 
 
+def _check_problems(problems, workers) -> list:
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise InvalidInputError(f"workers must be a positive integer, got {workers!r}")
+    problems = list(problems)
+    names = [p.name for p in problems]
+    if len(set(names)) != len(names):
+        raise InvalidInputError("problem names must be unique (they identify rows on resume)")
+    return problems
+
+
 def _run_local(args, n: int, record) -> None:
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -188,13 +199,7 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
         Stop after this many problems (to test resuming).
     """
     stages = _check_stages(stages)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
-        raise InvalidInputError(f"workers must be a positive integer, got {workers!r}")
-    problems = list(problems)
-    names = [p.name for p in problems]
-    if len(set(names)) != len(names):
-        raise InvalidInputError("problem names must be unique (they identify rows on resume)")
+    problems = _check_problems(problems, workers)
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
     done = repair(path)
