@@ -282,10 +282,11 @@ def _solvers(args) -> int:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors: ``graspopt <command>: error: ...`` and exit 2."""
+    """argparse with one-line errors: ``graspopt: error: ...`` (as every other bad input)
+    and exit 2."""
 
     def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+        self.exit(2, f"graspopt: error: {message} (see '{self.prog} --help')\n")
 
 
 def _version() -> str:
@@ -406,7 +407,10 @@ def _run(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (see the module docstring)."""
     try:
-        args = build_parser().parse_args(argv)
+        try:
+            args = build_parser().parse_args(argv)
+        except SystemExit as e:  # --help, --version (0) and usage errors (2): a return value
+            return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
         if not hasattr(args, "json"):
             args.json = None
         code = _run(args)

@@ -108,5 +108,5 @@ def resolve(arg: str, kind: str = "objects") -> str:
         except InvalidInputError:
             pass
     names = object_names if kind == "objects" else task_names
-    raise InvalidInputError(f"{what} file {arg!r} not found: give a path, or one of the "
+    raise InvalidInputError(f"no such {what} file: {arg!r}; give a path, or one of the "
                             f"bundled {what}s: {', '.join(names())}")
