@@ -69,7 +69,10 @@ def repair(path: str | os.PathLike) -> set[str]:
     lines = text.splitlines(keepends=True)
     if not lines[-1].endswith("\n"):
         lines = lines[:-1]  # cut mid-line
-    if not lines or lines[0].rstrip("\r\n").split(",") != FIELDS:
+    if not lines:  # cut inside the header: nothing was recorded
+        p.unlink()
+        return set()
+    if lines[0].rstrip("\r\n").split(",") != FIELDS:
         raise InvalidInputError(f"{p} is not a graspopt results CSV (its header is not "
                                 f"{','.join(FIELDS)}): choose another output folder")
     rows = list(csv.DictReader(io.StringIO("".join(lines))))

@@ -102,7 +102,7 @@ def _resume_equals_full(path, full_text):
 
 
 @settings(max_examples=12, deadline=None)
-@given(cut=st.floats(0.0, 1.0))
+@given(cut=st.one_of(st.floats(0.0, 1.0), st.sampled_from([0.01, 0.05, 0.0625])))
 def test_resume_after_the_file_is_cut_anywhere(tmp_path_factory, full_mic, cut):
     """A kill can stop the file at any byte: resume drops the partial line and the rows of
     unfinished problems, then gives exactly the uninterrupted run's rows."""
