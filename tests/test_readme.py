@@ -96,38 +96,37 @@ def test_the_readme_refers_only_to_files_of_the_repository():
 # -- measured numbers --------------------------------------------------------------------
 
 #: Numbers in README sentences that cite a results file but are not measurements:
-#: parameters, settings and counts of the set-up. Each needs its reason.
-NOT_MEASURED = {
-    "1e-6": "the residual tolerance of the solver layer",
-    "1e-7": "the closure threshold / the search tolerance",
-    "24": "the compiled enumeration's size limit (edges and reflex vertices)",
-    "10": "vertex counts of the noisy stars and convex polygons (10 to 10,000)",
-    "10,000": "vertex counts of the noisy stars and convex polygons (10 to 10,000)",
-    "3,000": "roadmap nodes (a setting)",
-    "16": "roadmap neighbours (a setting)",
-    "8th": "the query from which the roadmap table answers (a setting)",
-    "5%": "the Euclidean shortening tolerance (a setting)",
-    "2%": "the time shortening tolerance (a setting)",
-    "1/128": "the thesis's sweep step",
-    "0.05": "the thesis's densification factor",
-    "0.3": "the benchmark's load in kg (a setting)",
-    "45.9": "the fingertip force limit of the thesis hand (3.5 N m / 0.0762 m)",
-    "2": "the second of the set-up commands / 2-D",
-    "3": "three fingers / three contacts",
-    "6": "6-D wrenches",
-    "78": "the YCB scans (a data-set count)",
-    "21": "the slicing heights of the YCB scans (a data-set setting)",
-    "1,000": "pybullet's random meshes (a data-set count)",
-    "144": "wrenches per object in the force benchmark (a setting, printed by it too)",
-}
+#: parameters, settings and counts of the set-up, each matched in its context (a regex
+#: over the prose that must cover the number) and given its reason.
+NOT_MEASURED = [
+    (r"relative 1e-6|to 1e-6|1e-7 of the size|d > 1e-7|GEOS needs\s+for a 1e-6",
+     "tolerances (settings)"),
+    (r"up to 24 edges", "the compiled enumeration's size limit"),
+    (r"10 to 10,000 vertices|10,000-vertex", "sizes of the benchmark's polygons"),
+    (r"3,000 Halton nodes, 16 neighbours|its 8th query", "roadmap settings"),
+    (r"5% Euclidean, 2% time|within 2% go", "shortening tolerances (settings)"),
+    (r"steps of 1/128", "the thesis's sweep step"),
+    (r"delta = 0\.05", "the thesis's densification factor"),
+    (r"On 51 queries", "the benchmark's query count (printed by it too)"),
+    (r"five of the\s+eight octants|other three", "counts of a derivation (tested)"),
+    (r"78 YCB scans at 21 heights|pybullet's 1,000 random meshes", "data-set counts"),
+    (r"144 wrenches on each", "wrenches per object (a setting, printed too)"),
+    (r"rank W = 3|3 frictional|fingers=4|Theorem 1", "three or four fingers"),
+    (r"6-D", "the dimension of spatial wrenches"),
+    (r"\(\d+ ms, 1\.\d+x", "unused"),
+]
 
 RESULTS = re.compile(r"benchmarks/results/[\w./-]+")
-NUMBER = re.compile(r"(?<![\w.^/-])(\d{1,3}(?:,\d{3})+|\d+(?:\.\d+)?(?:e-?\d+)?)"
-                    r"(%|x|th|st|nd|rd)?(?![\w.]*\d)")
+_NUM = r"(\d{1,3}(?:,\d{3})+|\d+(?:\.\d+)?(?:e-?\d+)?)"
+#: a unit after a number: physical ones must match the file's (or its table's header)
+_UNIT = r"(?:\s?(ms|us|s|N m|N|rad|mm|%|x|times)(?![\w]))?"
+NUMBER = re.compile(rf"(?<![\w.^/-]){_NUM}(th|st|nd|rd)?(?![\w.]*\d){_UNIT}")
+FILE_NUMBER = re.compile(rf"(?<![\w.-]){_NUM}(?![\w.]*\d|-[a-z]){_UNIT}")
+PHYSICAL = {"ms", "us", "s", "N m", "N", "rad", "mm", "%"}
 
 
 def _paragraphs(text: str) -> list[str]:
-    """Prose paragraphs and list items, code blocks and code spans removed."""
+    """Prose paragraphs and list items, code blocks removed."""
     text = re.sub(r"^```.*?^```", "", text, flags=re.S | re.M)
     out = []
     for para in re.split(r"\n\s*\n", text):
@@ -135,20 +134,28 @@ def _paragraphs(text: str) -> list[str]:
     return out
 
 
-def _file_numbers(paths: list[Path]) -> list[str]:
+def _file_numbers(paths: list[Path]) -> list[tuple[str, str, bool]]:
+    """(number, unit after it, whether in a table row) of every number a file printed,
+    not counting parts of names, versions or hyphenated words ("2-core")."""
     out = []
     for p in paths:
-        out += re.findall(r"\d+(?:\.\d+)?(?:e-?\d+)?", p.read_text().replace(",", ""))
+        for line in p.read_text().splitlines():
+            table = line.lstrip().startswith("|")
+            out += [(m.group(1).replace(",", ""), m.group(2) or "", table)
+                    for m in FILE_NUMBER.finditer(line)]
     return out
 
 
-def _printed(value: str, file_numbers: list[str]) -> bool:
-    """Whether ``value`` (as the README writes it) is one the file printed: equal, or the
-    file's number rounded to the README's digits."""
+def _printed(value: str, unit: str, file_numbers) -> bool:
+    """Whether ``value`` (as the README writes it, with ``unit``) is one the file printed:
+    equal, or the file's number rounded to the README's digits; a physical unit must be
+    the file's too (or the number sits in a table, whose header carries the unit)."""
     v = value.replace(",", "")
     dec = len(v.split(".")[1]) if "." in v and "e" not in v else 0
     x = float(v)
-    for f in file_numbers:
+    for f, funit, table in file_numbers:
+        if unit in PHYSICAL and not (funit == unit or table):
+            continue
         y = float(f)
         if f == v or (dec and round(y, dec) == x) or (not dec and "e" not in v and
                                                        "." not in f and y == x):
@@ -158,8 +165,13 @@ def _printed(value: str, file_numbers: list[str]) -> bool:
     return False
 
 
-def claims() -> list[tuple[str, str, list[Path]]]:
-    """(number, paragraph, cited files) for each number of a paragraph citing results."""
+def _exempt_spans(prose: str) -> list[tuple[int, int]]:
+    return [m.span() for pat, _ in NOT_MEASURED for m in re.finditer(pat, prose)]
+
+
+def claims() -> list[tuple[str, str, str, list[Path]]]:
+    """(number, unit, paragraph, cited files) for each number of a paragraph citing
+    results files (code spans, powers of ten and exempt contexts left out)."""
     out = []
     for para in _paragraphs(README):
         cited = RESULTS.findall(para)
@@ -169,18 +181,20 @@ def claims() -> list[tuple[str, str, list[Path]]]:
         for c in cited:
             p = ROOT / c.rstrip(".`):,")
             files += sorted(p.rglob("*.md")) if p.is_dir() else [p]
-        prose = re.sub(r"`[^`]*`", " ", para)  # code spans: names, not numbers
+        prose = " ".join(re.sub(r"`[^`]*`", " ", para).split())  # code spans: names
         prose = re.sub(r"10\^-?\d+", " ", prose)  # powers of ten: sizes chosen, not measured
         prose = re.sub(r"(\d)-(\d)", r"\1 to \2", prose)  # ranges: both ends are claims
         prose = re.sub(r"(Figs?|section|Theorem|eq\.?|Table)\s+[\d.a-z]+(\s+to\s+[\d.a-z]+)?",
                        " ", prose)
+        spans = _exempt_spans(prose)
         for m in NUMBER.finditer(prose):
-            out.append((m.group(1) + (m.group(2) or ""), para, files))
+            if not any(a <= m.start() and m.end() <= b for a, b in spans):
+                out.append((m.group(1), m.group(3) or "", para, files))
     return out
 
 
 def test_cited_results_files_exist():
-    missing = sorted({c for _, para, _ in claims() for c in RESULTS.findall(para)
+    missing = sorted({c for _, _, para, _ in claims() for c in RESULTS.findall(para)
                       if not (ROOT / c.rstrip(".`):,")).exists()})
     assert not missing, missing
 
@@ -190,18 +204,19 @@ def test_every_number_quoted_beside_a_results_file_is_in_that_file():
     the cited file printed (to the README's rounding), unless whitelisted above as not
     a measurement."""
     bad = []
-    for value, para, files in claims():
-        if value in NOT_MEASURED or value.rstrip("%x") in NOT_MEASURED:
-            continue
-        nums = _file_numbers([f for f in files if f.exists()])
-        if not _printed(value.rstrip("%x").rstrip("thsndr") or value, nums):
-            bad.append(f"{value!r} in: {' '.join(para.split())[:90]}...")
+    for value, unit, para, files in claims():
+        if not _printed(value, unit, _file_numbers([f for f in files if f.exists()])):
+            bad.append(f"{value} {unit}".strip() + f" in: {' '.join(para.split())[:80]}...")
     assert not bad, "README numbers not in the results they cite:\n" + "\n".join(bad)
 
 
-def test_the_number_check_can_fail(tmp_path):
-    assert _printed("0.29", ["0.291"]) and _printed("1,008", ["1008"])
-    assert not _printed("0.4", ["0.29"]) and not _printed("34", ["10.6"])
+def test_the_number_check_can_fail():
+    assert _printed("0.29", "s", [("0.291", "s", False)])
+    assert _printed("1,008", "", [("1008", "", False)])
+    assert _printed("0.67", "ms", [("0.67", "", True)])  # a table cell: unit in the header
+    assert not _printed("0.4", "s", [("0.29", "s", False)])
+    assert not _printed("34", "x", [("10.6", "x", False)])
+    assert not _printed("2", "s", [("2", "%", False)])  # "about 2 s" is not "within 2%"
 
 
 @pytest.mark.skipif(os.environ.get("GRASPOPT_README_ONLY") == "1", reason="quick mode")
