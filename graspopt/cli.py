@@ -73,7 +73,7 @@ def _check_out(path: str | None, option: str, suffixes=None) -> None:
     if path is None or path == "-":
         return
     p = Path(path)
-    if p.is_dir() or not p.name or p.name.startswith("."):
+    if p.is_dir() or not p.name or p.name.lower() in (*FIGURE_TYPES, ".json"):
         raise InvalidInputError(f"{option}: {path!r} is a folder or has no file name; give a "
                                 "file such as report" + (suffixes[0] if suffixes else ".json"))
     if not p.parent.is_dir() and str(p.parent) != "":

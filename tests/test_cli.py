@@ -139,6 +139,11 @@ BAD_ARGV = [
     ["grasp", "triangle_345", "--planner", "rrt"],
     ["grasp", "triangle_345", "--metric", "manhattan"],
     ["grasp", "triangle_345", "--task", "no_such_task"],
+    ["grasp", "triangle_345", "--plot", "."],
+    ["grasp", "triangle_345", "--plot", ".png"],
+    ["grasp", "triangle_345", "--plot", "report.txt"],
+    ["grasp", "triangle_345", "--plot", "nodir/report.png"],
+    ["mic", "triangle_345", "--json", "nodir/r.json"],
     ["mic", "triangle_345", "--method", "bogus"],
     ["mic", "triangle_345", "--solver", "highs"],  # applies to --method lp only
     ["closure", "triangle_345", "--fingers", "5"],

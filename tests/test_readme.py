@@ -113,7 +113,6 @@ NOT_MEASURED = [
     (r"144 wrenches on each", "wrenches per object (a setting, printed too)"),
     (r"rank W = 3|3 frictional|fingers=4|Theorem 1", "three or four fingers"),
     (r"6-D", "the dimension of spatial wrenches"),
-    (r"\(\d+ ms, 1\.\d+x", "unused"),
 ]
 
 RESULTS = re.compile(r"benchmarks/results/[\w./-]+")
