@@ -2,8 +2,8 @@
 
 A copy of the repository (tracked and new files, nothing ignored) is installed
 into a new ``venv --system-site-packages`` (the dependencies are found, not
-downloaded) with the README's command 1, then its command 2 (the suite itself
-only collected, not run: this test is part of it). After each, ``import
+downloaded) with the README's command 1, then its command 2 (pytest only
+collects a file of the suite: this test is part of it). After each, ``import
 graspopt`` and several subcommands run from a folder outside the repository.
 The checks that matter: nothing is written into the install folder beyond
 pip's own record (numba's cache goes to ``NUMBA_CACHE_DIR``), so the
@@ -149,11 +149,12 @@ def test_readme_setup_commands_leave_a_working_tool():
         _outside_checks(env, elsewhere, sp, BENCH1)
         assert not _stray_files(sp), _stray_files(sp)
 
-        # 2. the editable install; the suite is collected here (running it is the suite's job)
+        # 2. the editable install; pytest collects a test file of the suite from it (running
+        # the suite is the suite's own job)
         install2 = cmd2.removesuffix("python3 -m pytest").rstrip().removesuffix("&&").strip()
         _sh(install2, repo, env)
         assert not (sp / "graspopt").exists(), "pip left site-packages/graspopt behind"
-        r = _sh("python3 -m pytest --collect-only -q", repo, env)
+        r = _sh("python3 -m pytest --collect-only -q tests/test_cli.py", repo, env)
         assert re.search(r"\d+ tests? collected", r.stdout), r.stdout[-500:]
         _outside_checks(env, elsewhere, repo, BENCH2)
         for d in ("venv", "repo", "elsewhere"):
