@@ -214,8 +214,10 @@ def load_task_file(arg: str) -> dict:
                                 f"({', '.join(TASK_FIELDS)}, name, limits)")
     bad = sorted(set(raw) - set(TASK_FIELDS) - {"name", "limits"})
     if bad:
-        raise InvalidInputError(f"{where}: unknown fields {bad}; known: "
-                                f"{', '.join(list(TASK_FIELDS) + ['name', 'limits'])}")
+        lim = [b for b in bad if b in LIMIT_FIELDS]
+        raise InvalidInputError(f"{where}: unknown fields {bad}; " + (
+            f"{', '.join(lim)} go under \"limits\"" if lim else
+            "known: " + ", ".join(list(TASK_FIELDS) + ["name", "limits"])))
     if "name" in raw and not isinstance(raw["name"], str):
         raise InvalidInputError(f"{where} \"name\": expected a string")
     vals = {k: _array(v, TASK_FIELDS[k][0], f"{where} \"{k}\"", TASK_FIELDS[k][1])

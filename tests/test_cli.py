@@ -229,7 +229,7 @@ BAD_TASKS = [
     ({"inertia": [[1, 2, 3], [0, 1, 0], [0, 0, 1]]}, "inertia"),
     ({"box": [[1, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]]}, "box"),
     ({"disturbances": [[1, 2, 3]]}, "disturbances"), ({"colour": "red"}, "colour"),
-    ({"name": 5}, "name"), ({"g": 0}, "g"),
+    ({"name": 5}, "name"), ({"g": 0}, "g"), ({"tau_max": -3}, 'go under "limits"'),
 ]
 
 
