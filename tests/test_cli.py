@@ -35,8 +35,11 @@ def run(argv, capsys):
     return code, out, err
 
 
+NOTICE = "graspopt: compiling numba kernels"  # once per install, on a cold cache
+
+
 def one_line_error(err: str) -> str:
-    lines = [x for x in err.splitlines() if x.strip()]
+    lines = [x for x in err.splitlines() if x.strip() and not x.startswith(NOTICE)]
     assert len(lines) == 1, err
     assert lines[0].startswith("graspopt") and "error" in lines[0], err
     assert "Traceback" not in err
@@ -342,7 +345,7 @@ def test_a_closed_pipe_exits_quietly():
     p = subprocess.run(f"{sys.executable} -c \"{code}\" | head -1", shell=True, env=ENV,
                        capture_output=True, text=True, timeout=120)
     assert p.stdout.count("\n") == 1
-    assert p.stderr == ""
+    assert [ln for ln in p.stderr.splitlines() if not ln.startswith(NOTICE)] == []
 
 
 # -- random files and values: a checked answer or exit 2 with one line, never a traceback --
