@@ -74,10 +74,13 @@ def test_default_folder_follows_platform_conventions(monkeypatch):
 
 def test_the_package_kernels_use_it():
     """Every @njit of the package comes from graspopt._jit (grep, no import)."""
+    import re
+
+    numba_cache = re.compile(r"@(numba\.)?(g?u?vectorize|jit|cfunc|stencil)\(.*cache\s*=\s*True")
     offenders = []
     for f in (ROOT / "graspopt").rglob("*.py"):
         text = f.read_text()
         if f.name != "_jit.py" and ("from numba import njit" in text or "numba.njit(" in text
-                                    or "@jit" in text):
+                                    or "@jit" in text or numba_cache.search(text)):
             offenders.append(str(f.relative_to(ROOT)))
     assert not offenders, offenders
