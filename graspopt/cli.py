@@ -268,7 +268,11 @@ def _demo(args) -> int:
     fp = build_force_problem(force_model(g), [0, -9.81 * 0.2, 0], "socp")
     print("min total squeeze holding 0.2 kg in the grasp plane, mu = 0.5 (SOCP):")
     for name in solvers.available_solvers("socp"):
-        r = solvers.solve(fp.problem, solver=name)
+        try:
+            r = solvers.solve(fp.problem, solver=name)
+        except GraspOptError as e:  # a backend that fails is a row, not the end of the demo
+            print(f"  {name:18s} failed: {str(e).splitlines()[0] if str(e) else type(e).__name__}")
+            continue
         print(f"  {name:18s} {r.status.value:18s} squeeze {r.objective:9.5f} N   residual "
               f"{r.primal_residual():.1e}   {r.solve_time * 1e3:7.2f} ms")
     return 0

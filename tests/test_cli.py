@@ -100,6 +100,7 @@ def test_grasp_planar_task_reads_the_method(tmp_path, capsys):
     (["plan", "1,2,3", "3,2,1", "--metric", "euclidean"], 0),
     (["plan", "1.2,1.2,1.2", "5,5,5", "--planner", "thesis"], 0),
     (["solvers"], 0),
+    (["demo"], 0),
 ])
 def test_subcommands_on_good_input(argv, code, capsys):
     got, out, err = run(argv, capsys)
