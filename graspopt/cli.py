@@ -73,7 +73,7 @@ def _check_out(path: str | None, option: str, suffixes=None) -> None:
     if path is None or path == "-":
         return
     p = Path(path)
-    if p.is_dir() or not p.name or p.name.startswith("."):
+    if p.is_dir() or not p.name or p.name.lower() in (*FIGURE_TYPES, ".json"):
         raise InvalidInputError(f"{option}: {path!r} is a folder or has no file name; give a "
                                 "file such as report" + (suffixes[0] if suffixes else ".json"))
     if not p.parent.is_dir() and str(p.parent) != "":
@@ -272,7 +272,11 @@ def _demo(args) -> int:
     fp = build_force_problem(force_model(g), [0, -9.81 * 0.2, 0], "socp")
     print("min total squeeze holding 0.2 kg in the grasp plane, mu = 0.5 (SOCP):")
     for name in solvers.available_solvers("socp"):
-        r = solvers.solve(fp.problem, solver=name)
+        try:
+            r = solvers.solve(fp.problem, solver=name)
+        except GraspOptError as e:  # a backend that fails is a row, not the end of the demo
+            print(f"  {name:18s} failed: {str(e).splitlines()[0] if str(e) else type(e).__name__}")
+            continue
         print(f"  {name:18s} {r.status.value:18s} squeeze {r.objective:9.5f} N   residual "
               f"{r.primal_residual():.1e}   {r.solve_time * 1e3:7.2f} ms")
     return 0
@@ -286,10 +290,11 @@ def _solvers(args) -> int:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors: ``graspopt <command>: error: ...`` and exit 2."""
+    """argparse with one-line errors: ``graspopt: error: ...`` (as every other bad input)
+    and exit 2."""
 
     def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+        self.exit(2, f"graspopt: error: {message} (see '{self.prog} --help')\n")
 
 
 def _version() -> str:
@@ -298,11 +303,51 @@ def _version() -> str:
     return f"graspopt {__version__}"
 
 
+def _add_part_parsers(cmd, common, mu) -> None:
+    """The subcommands for the parts of the process (mic ... plan)."""
+    p = common(cmd("mic", "the maximal inscribed circle and its contacts"))
+    p.add_argument("--method", default="exact", choices=MIC_METHODS,
+                   help="exact (default), thesis, lp (convex only; takes --solver), geos")
+    p.set_defaults(fn=_mic)
+    p = common(cmd("closure", "the MIC grasp and its force closure"))
+    mu(p, None)
+    p.add_argument("--fingers", type=int, default=3, choices=(3, 4),
+                   help="3 frictional contacts (default), or 4 frictionless (needs --mu 0)")
+    p.set_defaults(fn=_closure)
+    p = common(cmd("ik", "all collision-free IK solutions of the MIC grasp"))
+    mu(p)
+    p.add_argument("--labelings", default="cyclic", choices=("cyclic", "all"),
+                   help="finger-to-contact assignments: cyclic (default) or all")
+    p.set_defaults(fn=_ik)
+    p = common(cmd("forces", "contact forces and joint torques for a wrench"))
+    mu(p)
+    p.add_argument("--wrench", default="0,-1.962,0",
+                   help="fx,fy,mz on the object in its plane (N, N, N m); default 0.2 kg's weight")
+    p.add_argument("--method", default="qp", choices=FORCE_METHODS,
+                   help="qp (default: minimum norm), lp, socp, margin, thesis")
+    p.set_defaults(fn=_forces)
+    p = common(cmd("withstand", "the set of wrenches the MIC grasp withstands"))
+    mu(p)
+    p.add_argument("--f-max", type=positive_float, default=None, dest="f_max",
+                   help="largest normal force per contact (N); needed when the set is unbounded")
+    p.add_argument("--wrench", action="append", help="fx,fy,mz to test (N, N, N m; repeatable)")
+    p.set_defaults(fn=_withstand)
+    p = common(cmd("plan", "a certified self-collision-free finger path"), obj=False,
+               solver=False)
+    p.add_argument("start", help="start joint angles t0,t1,t2 (rad)")
+    p.add_argument("goal", help="goal joint angles t0,t1,t2 (rad)")
+    p.add_argument("--planner", default="best", choices=PLANNERS,
+                   help="best (default), roadmap, shortcut or thesis")
+    p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
+    p.set_defaults(fn=_plan)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from ._cli_bench import add_bench_parser
 
-    ap = _Parser(prog="graspopt", description=__doc__.split("\n\n")[0],
-                 epilog=__doc__.split("\n\n", 1)[1],
+    doc = __doc__.replace("``", "'")
+    ap = _Parser(prog="graspopt", description=doc.split("\n\n")[0],
+                 epilog=doc.split("\n\n", 1)[1],
                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=_version())
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -343,41 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default=None, metavar="OUT.png",
                    help="write the report figure (.png, .pdf or .svg)")
     p.set_defaults(fn=_grasp)
-    p = common(cmd("mic", "the maximal inscribed circle and its contacts"))
-    p.add_argument("--method", default="exact", choices=MIC_METHODS,
-                   help="exact (default), thesis, lp (convex only; takes --solver), geos")
-    p.set_defaults(fn=_mic)
-    p = common(cmd("closure", "the MIC grasp and its force closure"))
-    mu(p, None)
-    p.add_argument("--fingers", type=int, default=3, choices=(3, 4),
-                   help="3 frictional contacts (default), or 4 frictionless (needs --mu 0)")
-    p.set_defaults(fn=_closure)
-    p = common(cmd("ik", "all collision-free IK solutions of the MIC grasp"))
-    mu(p)
-    p.add_argument("--labelings", default="cyclic", choices=("cyclic", "all"),
-                   help="finger-to-contact assignments: cyclic (default) or all")
-    p.set_defaults(fn=_ik)
-    p = common(cmd("forces", "contact forces and joint torques for a wrench"))
-    mu(p)
-    p.add_argument("--wrench", default="0,-1.962,0",
-                   help="fx,fy,mz on the object in its plane (N, N, N m); default 0.2 kg's weight")
-    p.add_argument("--method", default="qp", choices=FORCE_METHODS,
-                   help="qp (default: minimum norm), lp, socp, margin, thesis")
-    p.set_defaults(fn=_forces)
-    p = common(cmd("withstand", "the set of wrenches the MIC grasp withstands"))
-    mu(p)
-    p.add_argument("--f-max", type=positive_float, default=None, dest="f_max",
-                   help="largest normal force per contact (N); needed when the set is unbounded")
-    p.add_argument("--wrench", action="append", help="fx,fy,mz to test (N, N, N m; repeatable)")
-    p.set_defaults(fn=_withstand)
-    p = common(cmd("plan", "a certified self-collision-free finger path"), obj=False,
-               solver=False)
-    p.add_argument("start", help="start joint angles t0,t1,t2 (rad)")
-    p.add_argument("goal", help="goal joint angles t0,t1,t2 (rad)")
-    p.add_argument("--planner", default="best", choices=PLANNERS,
-                   help="best (default), roadmap, shortcut or thesis")
-    p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
-    p.set_defaults(fn=_plan)
+    _add_part_parsers(cmd, common, mu)
     add_bench_parser(sub, positive_int)
     from .sim.cli import add_parser as _add_simulate  # imports no MuJoCo
 
@@ -408,7 +419,10 @@ def _run(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (see the module docstring)."""
     try:
-        args = build_parser().parse_args(argv)
+        try:
+            args = build_parser().parse_args(argv)
+        except SystemExit as e:  # --help, --version (0) and usage errors (2): a return value
+            return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
         if not hasattr(args, "json"):
             args.json = None
         code = _run(args)

@@ -69,7 +69,10 @@ def repair(path: str | os.PathLike) -> set[str]:
     lines = text.splitlines(keepends=True)
     if not lines[-1].endswith("\n"):
         lines = lines[:-1]  # cut mid-line
-    if not lines or lines[0].rstrip("\r\n").split(",") != FIELDS:
+    if not lines:  # cut inside the header: nothing was recorded
+        p.unlink()
+        return set()
+    if lines[0].rstrip("\r\n").split(",") != FIELDS:
         raise InvalidInputError(f"{p} is not a graspopt results CSV (its header is not "
                                 f"{','.join(FIELDS)}): choose another output folder")
     rows = list(csv.DictReader(io.StringIO("".join(lines))))
@@ -144,6 +147,17 @@ def _check_stages(stages) -> tuple:
     return st
 
 
+def _check_problems(problems, workers) -> list:
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise InvalidInputError(f"workers must be a positive integer, got {workers!r}")
+    problems = list(problems)
+    names = [p.name for p in problems]
+    if len(set(names)) != len(names):
+        raise InvalidInputError("problem names must be unique (they identify rows on resume)")
+    return problems
+
+
 def _run_local(args, n: int, record) -> None:
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -188,13 +202,7 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
         Stop after this many problems (to test resuming).
     """
     stages = _check_stages(stages)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
-        raise InvalidInputError(f"workers must be a positive integer, got {workers!r}")
-    problems = list(problems)
-    names = [p.name for p in problems]
-    if len(set(names)) != len(names):
-        raise InvalidInputError("problem names must be unique (they identify rows on resume)")
+    problems = _check_problems(problems, workers)
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
     done = repair(path)
