@@ -20,8 +20,9 @@ def _orient(ax, ay, bx, by, cx, cy):
 
 
 @njit(cache=True)
-def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, k):
-    """Append the grid cells the segment passes through (padded) to out[k:]."""
+def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, write, k):
+    """Append the grid cells the segment passes through (padded) to out[k:] (only
+    count them unless ``write``: one compiled signature for both passes)."""
     xa, xb = min(x0, x1), max(x0, x1)
     c0 = max(0, min(G - 1, int((xa - pad - lox) / cw)))
     c1 = max(0, min(G - 1, int((xb + pad - lox) / cw)))
@@ -38,7 +39,7 @@ def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, k):
         r0 = max(0, min(G - 1, int((lo_y - pad - loy) / ch)))
         r1 = max(0, min(G - 1, int((hi_y + pad - loy) / ch)))
         for r in range(r0, r1 + 1):
-            if out is not None:
+            if write:
                 out[k] = c * G + r
             k += 1
     return k
@@ -55,9 +56,12 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     n = V.shape[0]
     if n < 3:
         return False
-    lox, loy = V[:, 0].min(), V[:, 1].min()
-    w = V[:, 0].max() - lox
-    h = V[:, 1].max() - loy
+    lox, loy, hix, hiy = np.inf, np.inf, -np.inf, -np.inf
+    for i in range(n):  # loops, not .min(): numba's reductions compile for seconds
+        lox, loy = min(lox, V[i, 0]), min(loy, V[i, 1])
+        hix, hiy = max(hix, V[i, 0]), max(hiy, V[i, 1])
+    w = hix - lox
+    h = hiy - loy
     size = np.sqrt(w * w + h * h)
     if not size > 0:
         return False
@@ -70,20 +74,23 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     buf = np.empty(4 * G + 8, dtype=np.int64)
     for i in range(n):
         j = (i + 1) % n
-        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, None, 0)
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, False, 0)
         if m > buf.shape[0]:
             buf = np.empty(2 * m, dtype=np.int64)
-        _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, 0)
+        _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, True, 0)
         for t in range(m):
             count[buf[t] + 1] += 1
     for c in range(G * G):
         count[c + 1] += count[c]
     total = count[G * G]
     seg = np.empty(total, dtype=np.int64)
-    fill = count[:-1].copy()
+    fill = np.empty(G * G, dtype=np.int64)
+    for c in range(G * G):
+        fill[c] = count[c]
     for i in range(n):
         j = (i + 1) % n
-        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, 0)
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, True,
+                      0)
         for t in range(m):
             seg[fill[buf[t]]] = i
             fill[buf[t]] += 1
@@ -145,7 +152,9 @@ def clean_ring(V, tol, rel):
         keep[i] = ex * ex + ey * ey > tol * tol
         m += keep[i]
     if m == 0:
-        return V[:1].copy(), 1
+        W = np.empty((1, 2))
+        W[0, 0], W[0, 1] = V[0, 0], V[0, 1]
+        return W, 1
     W = np.empty((m, 2))
     k = 0
     for i in range(n):
@@ -172,7 +181,12 @@ def clean_ring(V, tol, rel):
                 any_ = True
         if not any_:
             break
-        W = W[~straight]
+        k = 0
+        for i in range(m):  # compact in place (no boolean indexing: slow to compile)
+            if not straight[i]:
+                W[k, 0], W[k, 1] = W[i, 0], W[i, 1]
+                k += 1
+        W = W[:k]
     return W, distinct
 
 

@@ -309,8 +309,8 @@ class Object2D:
     @cached_property
     def segments(self) -> Segments:
         """All boundary edges, interior on their left."""
-        if not self.holes:
-            A = self.exterior
+        if not self.holes:  # a writable copy: one compiled signature for every kernel
+            A = self.exterior.copy()
             starts = np.array([0, len(A)])
         else:
             A = np.vstack(self.rings)
@@ -321,7 +321,7 @@ class Object2D:
     @cached_property
     def is_convex(self) -> bool:
         """Whether the object is a convex polygon (no holes, no reflex vertex)."""
-        return not self.holes and not self.reflex_vertices.size
+        return not self.holes and not self.segments.reflex_start.any()
 
     @cached_property
     def reflex_vertices(self) -> np.ndarray:

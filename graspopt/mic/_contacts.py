@@ -7,6 +7,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ._sort import argsort
+
 
 @njit(cache=True)
 def contact_points(x, y, lim, A, D, L2, N, NX):
@@ -49,7 +51,7 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
     ang = np.empty(k)
     for i in range(k):
         ang[i] = np.arctan2(-nrm[i, 1], -nrm[i, 0])
-    order = np.argsort(ang)
+    order = argsort(ang)
     P = np.empty((k, 2))
     Q = np.empty((k, 2))
     V = np.empty(k, dtype=np.bool_)

@@ -19,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ._contacts import contact_points
+
 #: Working-set capacity (rows); the cutting-plane loop stops (failure) beyond it.
 MAX_ROWS = 96
 
@@ -122,3 +124,28 @@ def convex_mic(N, H, box, tol):
         if not ok:  # rounding left the plane's vertices infeasible: enumerate them all
             x, y, r, ok = _best_vertex(G, b, k, -1, tol)
     return x, y, r, steps, False
+
+
+@njit(cache=True)
+def convex_circle(A, D, L2, N, NX, ox, oy, box, tol, ctol_abs, ulps):
+    """:func:`convex_mic` and the contacts of its circle in one call (planners call
+    the MIC in loops: one dispatch instead of several). ``A (E, 2)`` are the segment
+    starts in absolute coordinates, ``(ox, oy)`` the local origin, ``box`` local;
+    contacts within ``min(ctol_abs, max(1e-6 r, 1e-3 ctol_abs)) + ulps`` (m) of the
+    radius (:func:`graspopt.mic.result.contact_arrays`'s rule).
+
+    Returns x, y (absolute), r, steps, ok, and the sorted contact points, normals,
+    vertex flags and gaps (empty when not ok).
+    """
+    E = A.shape[0]
+    H = np.empty(E)
+    for j in range(E):
+        H[j] = N[j, 0] * (A[j, 0] - ox) + N[j, 1] * (A[j, 1] - oy)
+    x, y, r, steps, ok = convex_mic(N, H, box, tol)
+    if not ok or not r > 0:
+        return x, y, r, steps, False, np.empty((0, 2)), np.empty((0, 2)), \
+            np.empty(0, dtype=np.bool_), np.empty(0)
+    cx, cy = x + ox, y + oy
+    lim = r + min(ctol_abs, max(1e-6 * r, 1e-3 * ctol_abs)) + ulps
+    P, Q, V, gaps = contact_points(cx, cy, lim, A, D, L2, N, NX)
+    return cx, cy, r, steps, True, P, Q, V, gaps

@@ -11,10 +11,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ._sort import argsort
+
 SQRT2 = np.sqrt(2.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _closest(x, y, q, A, D, L2):
     """Segment q's closest point to (x, y): its parameter t in [0, 1] and the offset
     (ex, ey) from that point to (x, y)."""
@@ -28,7 +30,7 @@ def _closest(x, y, q, A, D, L2):
     return t, wx - t * D[q, 0], wy - t * D[q, 1]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _seg_dist(x, y, q, A, D, L2):
     _, ex, ey = _closest(x, y, q, A, D, L2)
     return np.sqrt(ex * ex + ey * ey)
@@ -92,7 +94,8 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     lst_off = np.empty(cap, dtype=np.int64)
     lst_len = np.empty(cap, dtype=np.int64)
     buf = np.empty(max(16 * E, 1024), dtype=np.int64)
-    buf[:E] = np.arange(E)
+    for q in range(E):
+        buf[q] = q
     used = E
     ncell = 0
     best_x, best_y = seed_x, seed_y
@@ -144,7 +147,8 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             lim2 = lim * lim
             if used + ln > buf.shape[0]:
                 nb = np.empty(2 * buf.shape[0] + ln, dtype=np.int64)
-                nb[:used] = buf[:used]
+                for q in range(used):
+                    nb[q] = buf[q]
                 buf = nb
             start = used
             for t in range(ln):
@@ -215,14 +219,16 @@ def _pop(hk, hv, n):
 @njit(cache=True)
 def _grow(a, cap):
     b = np.empty(cap)
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):
+        b[i] = a[i]
     return b
 
 
 @njit(cache=True)
 def _grow_i(a, cap):
     b = np.empty(cap, dtype=np.int64)
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):
+        b[i] = a[i]
     return b
 
 
@@ -381,7 +387,7 @@ def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
     once a radius falls below the best clearance found, nothing later can beat it."""
     tmp = np.empty(max(ns, 1))
     found = False
-    order = np.argsort(-cand[:nc, 2])
+    order = argsort(-cand[:nc, 2])
     for t in range(nc):
         x, y, r = cand[order[t], 0], cand[order[t], 1], cand[order[t], 2]
         if r < best:
@@ -395,7 +401,9 @@ def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
 @njit(cache=True)
 def _grow2(a):
     b = np.empty((2 * a.shape[0], a.shape[1]))
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):  # loops: a slice assignment compiles for seconds
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
     return b
 
 

@@ -44,7 +44,7 @@ import numpy as np
 import shapely
 
 from ..geometry import Object2D
-from ._convex import convex_mic
+from ._convex import convex_circle
 from .result import (
     GAP_TOL,
     InscribedCircle,
@@ -55,6 +55,8 @@ from .result import (
 from .search import BNB_EPS, global_search
 
 __all__ = ["exact_mic"]
+
+EPS = float(np.finfo(float).eps)
 
 #: Above this many rows the step LP goes to HiGHS instead of vertex enumeration.
 ENUM_ROWS = 16
@@ -229,21 +231,22 @@ def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
     return float(t_hit.min())
 
 
-def _convex_route(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
-    """The dense cutting-plane LP of :mod:`._convex`, in coordinates about the bounding
-    box's centre; ``(None, nan, {})`` when it reports a failure."""
+def _convex_route(obj: Object2D):
+    """The dense cutting-plane LP of :mod:`._convex` in coordinates about the bounding
+    box's centre, with the contacts of its circle; None when it reports a failure."""
     seg = obj.segments
     b = obj.bounds
-    o = 0.5 * (b[:2] + b[2:])
-    N = seg.normal
-    A = seg.a - o
-    H = N[:, 0] * A[:, 0] + N[:, 1] * A[:, 1]
-    box = np.array([b[0] - o[0], b[1] - o[1], b[2] - o[0], b[3] - o[1]])
-    tol = 64.0 * np.finfo(float).eps * obj.size
-    x, y, r, steps, ok = convex_mic(N, H, box, tol)
-    if not ok or not r > 0:
-        return None, np.nan, {}
-    return np.array([x + o[0], y + o[1]]), float(r), {"global": "convex-lp", "steps": int(steps)}
+    ox, oy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
+    box = np.array([b[0] - ox, b[1] - oy, b[2] - ox, b[3] - oy])
+    L = obj.size
+    ulps = 64.0 * float(np.spacing(max(-b[0], -b[1], b[2], b[3], L)))
+    x, y, r, steps, ok, P, Q, V, gaps = convex_circle(
+        seg.a, seg.d, seg.length2, seg.normal, seg.next, ox, oy, box, 64.0 * EPS * L,
+        1e-9 * L, ulps)
+    if not ok:
+        return None
+    return np.array([x, y]), float(r), (P, Q, V, gaps), {"global": "convex-lp",
+                                                        "steps": int(steps)}
 
 
 def exact_mic(obj: Object2D, global_tol: float | None = None,
@@ -264,9 +267,15 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     """
     L = obj.size
     iters, gtol = 0, 0.0
-    c, r, info = (_convex_route(obj) if obj.is_convex else (None, np.nan, {})) \
-        if global_tol is None else (None, np.nan, {})
-    if c is None and global_tol is None and "global" not in info:
+    fast = _convex_route(obj) if obj.is_convex and global_tol is None else None
+    if fast is not None:
+        c, r, arrays, info = fast
+        if arrays[3].max() < np.pi - 1e3 * GAP_TOL:  # no slide possible: done
+            info.update(iterations=0, global_tol=0.0)
+            return make_circle(c, r, arrays, "exact", info=info, gap_tol=gap_tolerance(obj, r))
+    elif global_tol is not None or obj.is_convex:  # given tolerance, or the LP failed
+        c, r, info = None, np.nan, {}
+    else:
         c, r, info = global_search(obj)
     if c is not None:
         pass
@@ -289,7 +298,6 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
         c, r, iters = _slp(obj, c0, rho0=rho0)
     arrays = contact_arrays(obj, c, r)
-    ties: list[np.ndarray] = []
     c, r, arrays, ties, sorted_ = _resolve_slide(obj, c, r, arrays, prefer)
     info.update(iterations=iters, global_tol=gtol)
     return make_circle(c, r, arrays, "exact", ties=ties, info=info, sorted_=sorted_,
