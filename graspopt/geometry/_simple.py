@@ -69,15 +69,17 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     cw = max(w, 1e-300) / G * (1 + 1e-12)
     ch = max(h, 1e-300) / G * (1 + 1e-12)
     pad = 1e-9 * size
-    # two passes: count the registrations per cell, then fill them (CSR by cell)
+    # two passes: count the registrations per cell, then fill them (CSR by cell); typed
+    # flags and zero, not literals, so that _cells_of compiles once
+    no, yes, zero = n < 0, n >= 0, np.int64(0)
     count = np.zeros(G * G + 1, dtype=np.int64)
     buf = np.empty(4 * G + 8, dtype=np.int64)
     for i in range(n):
         j = (i + 1) % n
-        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, False, 0)
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, no, zero)
         if m > buf.shape[0]:
             buf = np.empty(2 * m, dtype=np.int64)
-        _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, True, 0)
+        _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, yes, zero)
         for t in range(m):
             count[buf[t] + 1] += 1
     for c in range(G * G):
@@ -89,8 +91,8 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
         fill[c] = count[c]
     for i in range(n):
         j = (i + 1) % n
-        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, True,
-                      0)
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, yes,
+                      zero)
         for t in range(m):
             seg[fill[buf[t]]] = i
             fill[buf[t]] += 1
@@ -145,7 +147,7 @@ def clean_ring(V, tol, rel):
     |u| |v|`` with ``u . v > 0``); spikes are kept. Returns the kept vertices."""
     n = V.shape[0]
     keep = np.empty(n, dtype=np.bool_)
-    m = 0
+    m = np.int64(0)
     for i in range(n):
         j = i - 1 if i > 0 else n - 1
         ex, ey = V[i, 0] - V[j, 0], V[i, 1] - V[j, 1]
@@ -156,7 +158,7 @@ def clean_ring(V, tol, rel):
         W[0, 0], W[0, 1] = V[0, 0], V[0, 1]
         return W, 1
     W = np.empty((m, 2))
-    k = 0
+    k = np.int64(0)
     for i in range(n):
         if keep[i]:
             W[k, 0], W[k, 1] = V[i, 0], V[i, 1]
@@ -167,7 +169,7 @@ def clean_ring(V, tol, rel):
     while W.shape[0] >= 3:
         m = W.shape[0]
         straight = np.zeros(m, dtype=np.bool_)
-        any_ = False
+        any_ = np.bool_(False)
         for i in range(m):
             p = i - 1 if i > 0 else m - 1
             q = i + 1 if i < m - 1 else 0
@@ -178,10 +180,10 @@ def clean_ring(V, tol, rel):
             uv = np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))
             if abs(cr) <= rel * uv + 1e-300 and dt > 0:
                 straight[i] = True
-                any_ = True
+                any_ = np.bool_(True)
         if not any_:
             break
-        k = 0
+        k = np.int64(0)
         for i in range(m):  # compact in place (no boolean indexing: slow to compile)
             if not straight[i]:
                 W[k, 0], W[k, 1] = W[i, 0], W[i, 1]
@@ -230,13 +232,13 @@ def ring_stats(V):
     n = V.shape[0]
     xmin = ymin = np.inf
     xmax = ymax = -np.inf
-    finite = True
+    finite = np.bool_(True)
     a2 = 0.0
     ox, oy = V[0, 0], V[0, 1]
     for i in range(n):
         x, y = V[i, 0], V[i, 1]
         if not (np.isfinite(x) and np.isfinite(y)):
-            finite = False
+            finite = np.bool_(False)
         xmin, xmax = min(xmin, x), max(xmax, x)
         ymin, ymax = min(ymin, y), max(ymax, y)
         j = i + 1 if i + 1 < n else 0

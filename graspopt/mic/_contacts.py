@@ -23,7 +23,7 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
     nrm = np.empty((E, 2))
     isv = np.zeros(E, dtype=np.bool_)
     seen = np.zeros(E, dtype=np.bool_)  # vertices, by the segment starting there
-    k = 0
+    k = np.int64(0)
     for q in range(E):
         wx, wy = x - A[q, 0], y - A[q, 1]
         t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]

@@ -51,7 +51,7 @@ def _best_vertex(G, b, k, fixed, tol):
     vertices on that row's plane). Returns x, y, r and whether one was feasible."""
     bx = by = 0.0
     br = -np.inf
-    found = False
+    found = np.bool_(False)
     for i in range(k):
         if fixed >= 0 and i != fixed:
             continue
@@ -65,10 +65,10 @@ def _best_vertex(G, b, k, fixed, tol):
                 x, y, r, ok = _solve3(G, b, i, j, m)
                 if not ok or r <= br:
                     continue
-                feas = True
+                feas = np.bool_(True)
                 for q in range(k):
                     if G[q, 0] * x + G[q, 1] * y + G[q, 2] * r > b[q] + tol:
-                        feas = False
+                        feas = np.bool_(False)
                         break
                 if feas:
                     bx, by, br, found = x, y, r, True
@@ -93,7 +93,7 @@ def convex_mic(N, H, box, tol):
     G[1, 0], G[1, 1], G[1, 2], b[1] = -1.0, 0.0, 0.0, -box[0]
     G[2, 0], G[2, 1], G[2, 2], b[2] = 0.0, 1.0, 0.0, box[3]
     G[3, 0], G[3, 1], G[3, 2], b[3] = 0.0, -1.0, 0.0, -box[1]
-    k = 4
+    k = np.int64(4)
     for t in range(8):
         ca, sa = np.cos(0.25 * np.pi * t), np.sin(0.25 * np.pi * t)
         jb, vb = 0, -np.inf
@@ -105,8 +105,9 @@ def convex_mic(N, H, box, tol):
             inset[jb] = True
             G[k, 0], G[k, 1], G[k, 2], b[k] = -N[jb, 0], -N[jb, 1], 1.0, -H[jb]
             k += 1
-    x, y, r, ok = _best_vertex(G, b, k, -1, tol)
-    steps = 0
+    anyrow = np.int64(-1)  # a typed value: a literal -1 compiles _best_vertex once more
+    x, y, r, ok = _best_vertex(G, b, k, anyrow, tol)
+    steps = np.int64(0)
     while ok:
         steps += 1
         jm, sm = -1, np.inf
@@ -122,7 +123,7 @@ def convex_mic(N, H, box, tol):
         k += 1
         x, y, r, ok = _best_vertex(G, b, k, k - 1, tol)
         if not ok:  # rounding left the plane's vertices infeasible: enumerate them all
-            x, y, r, ok = _best_vertex(G, b, k, -1, tol)
+            x, y, r, ok = _best_vertex(G, b, k, anyrow, tol)
     return x, y, r, steps, False
 
 

@@ -39,7 +39,7 @@ def _seg_dist(x, y, q, A, D, L2):
 @njit(cache=True)
 def clearance(x, y, A, D, L2, RS, NX, ALL, tmp):
     """Signed clearance of a point (m): distance to the boundary, negative outside."""
-    return _nearest(x, y, A, D, L2, RS, NX, ALL, 0, A.shape[0], tmp)
+    return _nearest(x, y, A, D, L2, RS, NX, ALL, np.int64(0), A.shape[0], tmp)
 
 
 @njit(cache=True)
@@ -52,7 +52,7 @@ def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
     ``NX[q]``: the segment after q); a point nearest to a convex vertex is outside.
     """
     d2 = np.inf
-    qb = -1
+    qb = np.int64(-1)
     tb = 0.0
     for t_ in range(ln):
         q = buf[off + t_]
@@ -87,7 +87,7 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     reached so far.
     """
     E = A.shape[0]
-    cap = 1024
+    cap = np.int64(1024)
     cx = np.empty(cap)
     cy = np.empty(cap)
     ch = np.empty(cap)  # half side
@@ -97,14 +97,14 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     for q in range(E):
         buf[q] = q
     used = E
-    ncell = 0
+    ncell = np.int64(0)
     best_x, best_y = seed_x, seed_y
     tmp = np.empty(E)
-    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, 0, E, tmp)
-    evaluated = 1
+    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)
+    evaluated = np.int64(1)
     hk = np.empty(1024)  # a binary max-heap of the cells' bounds (keys) and ids
     hv = np.empty(1024, dtype=np.int64)
-    hn = 0
+    hn = np.int64(0)
     # the initial cells: squares of the bounding box's smaller side, all segments
     w = hi_x - lo_x
     hh = hi_y - lo_y
@@ -118,7 +118,7 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
         for j in range(ny):
             px[i * ny + j] = lo_x + (i + 0.5) * s
             py[i * ny + j] = lo_y + (j + 0.5) * s
-    parent = -1
+    parent = np.int64(-1)
     while True:
         # the cells to evaluate now: the initial grid, then the 4 children of a cell
         if parent < 0:
@@ -126,7 +126,7 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             hs = 0.5 * s
             off, ln = 0, E
         else:
-            m = 4
+            m = np.int64(4)
             hs = 0.5 * ch[parent]
             off, ln = lst_off[parent], lst_len[parent]
         hd = hs * SQRT2
@@ -201,7 +201,7 @@ def _pop(hk, hv, n):
     if n == 0:
         return 0
     key, val = hk[n], hv[n]
-    i = 0
+    i = np.int64(0)
     while True:
         c = 2 * i + 1
         if c >= n:
@@ -294,7 +294,7 @@ def _triple(i, j, k, ns, Nl, Cl, Vl, out):
         return 0
     sq = np.sqrt(disc)
     qq = -0.5 * (qb + (sq if qb >= 0 else -sq))
-    m = 0
+    m = np.int64(0)
     for root in range(2):
         if root == 0:
             if abs(qa) > 1e-300:
@@ -332,13 +332,13 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
     E = A.shape[0]
     lim = d0 + band
     si = np.empty(E, dtype=np.int64)
-    ns = 0
+    ns = np.int64(0)
     for q in range(E):
         if _seg_dist(x0, y0, q, A, D, L2) <= lim:
             si[ns] = q
             ns += 1
     vi = np.empty(P.shape[0], dtype=np.int64)
-    nv = 0
+    nv = np.int64(0)
     for q in range(P.shape[0]):
         ex, ey = P[q, 0] - x0, P[q, 1] - y0
         if np.sqrt(ex * ex + ey * ey) <= lim:
@@ -350,7 +350,7 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
     if nf < 2 or nf > max_features:
         return bx, by, -np.inf, nf
     cand = np.empty((64, 3))
-    nc = 0
+    nc = np.int64(0)  # typed (not a literal): one compiled signature of _score
     # a candidate within band / 2 of the start with r <= d0 + band / 2 has every feature
     # nearer than r inside the band: the band alone decides its clearance
     reach2 = (0.5 * band) ** 2
@@ -386,13 +386,13 @@ def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
     """By decreasing radius: the optimum's own candidate has clearance = its radius, so
     once a radius falls below the best clearance found, nothing later can beat it."""
     tmp = np.empty(max(ns, 1))
-    found = False
+    found = np.bool_(False)
     order = argsort(-cand[:nc, 2])
     for t in range(nc):
         x, y, r = cand[order[t], 0], cand[order[t], 1], cand[order[t], 2]
         if r < best:
             break
-        dsg = _nearest(x, y, A, D, L2, RS, NX, si, 0, ns, tmp)
+        dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)
         if dsg > best:
             bx, by, best, found = x, y, dsg, True
     return bx, by, (best if found else -np.inf), nf

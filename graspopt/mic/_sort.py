@@ -16,9 +16,10 @@ def argsort(key):
     # heapify (max-heap on key), then move the largest to the end, repeatedly
     for start in range(n // 2 - 1, -1, -1):
         _sift(key, idx, start, n)
+    root = np.int64(0)  # typed: a literal 0 would compile _sift a second time
     for end in range(n - 1, 0, -1):
         idx[0], idx[end] = idx[end], idx[0]
-        _sift(key, idx, 0, end)
+        _sift(key, idx, root, end)
     return idx
 
 
