@@ -22,6 +22,7 @@ import numpy as np
 
 from ..geometry import Object2D
 from . import _kernels as K
+from ._grid import grid_branch_and_bound
 
 __all__ = ["global_search", "MAX_ENUMERATED"]
 
@@ -31,6 +32,9 @@ MAX_ENUMERATED = 24
 BNB_EPS = 1e-7
 #: At most this many features in the local band.
 MAX_LOCAL = 48
+#: From this many segments the branch and bound reads clearances from a grid index
+#: (:mod:`._grid`) instead of per-cell segment lists.
+GRID_MIN = 256
 #: Cell budget of the branch and bound (past it, the caller falls back to GEOS).
 MAX_CELLS = 200_000
 
@@ -65,8 +69,12 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
             return np.array([x, y]) + o, float(r), {"global": "enumeration"}
     if obj.is_convex:
         return None, np.nan, {}
-    x0, y0, d0, bound, cells = K.branch_and_bound(A, D, L2, RS, NX, b[0], b[1], b[2], b[3],
-                                                  0.0, 0.0, BNB_EPS * L, MAX_CELLS)
+    args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
+    cells = -1
+    if len(A) >= GRID_MIN:
+        x0, y0, d0, bound, cells = grid_branch_and_bound(*args)
+    if cells < 0:  # small, or the grid is not selective (long edges)
+        x0, y0, d0, bound, cells = K.branch_and_bound(*args)
     info = {"global": "branch-and-bound", "cells": int(cells), "radius_bound": float(bound)}
     if bound - d0 > 1e-6 * L or not d0 > 0:
         return None, np.nan, {}  # out of budget before the GEOS baseline's precision

@@ -1,0 +1,195 @@
+"""A uniform-grid index of the boundary segments, for the branch and bound of large
+polygons (compiled): the signed clearance of a point in about constant time instead
+of a pass over every segment.
+
+Segments are registered in every cell their bounding box overlaps (CSR by cell). A
+query scans the square rings of cells around the point's cell outwards and stops
+once the nearest distance found is within the rings scanned (any segment not seen
+lies wholly beyond them, at least ``k`` cell sides away after ring ``k``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._kernels import SQRT2, _grow, _pop, _push
+
+#: Average cells per segment above which the grid is not used.
+MAX_SPREAD = 6
+
+
+@njit(cache=True)
+def build_grid(A, D, lox, loy, w, h):
+    """The grid: columns, rows, cell side (m), and the CSR arrays (start, segs)."""
+    E = A.shape[0]
+    cs = max(w, h, 1e-300) / max(1.0, np.sqrt(E))
+    gx = max(1, int(w / cs) + 1)
+    gy = max(1, int(h / cs) + 1)
+    count = np.zeros(gx * gy + 1, dtype=np.int64)
+    for q in range(E):
+        i0, i1, j0, j1 = _span(A, D, q, lox, loy, cs, gx, gy)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                count[i * gy + j + 1] += 1
+    for c in range(gx * gy):
+        count[c + 1] += count[c]
+    segs = np.empty(count[gx * gy], dtype=np.int64)
+    fill = np.empty(gx * gy, dtype=np.int64)
+    for c in range(gx * gy):
+        fill[c] = count[c]
+    for q in range(E):
+        i0, i1, j0, j1 = _span(A, D, q, lox, loy, cs, gx, gy)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                segs[fill[i * gy + j]] = q
+                fill[i * gy + j] += 1
+    return gx, gy, cs, count, segs
+
+
+@njit(cache=True)
+def _span(A, D, q, lox, loy, cs, gx, gy):
+    xa, xb = min(A[q, 0], A[q, 0] + D[q, 0]), max(A[q, 0], A[q, 0] + D[q, 0])
+    ya, yb = min(A[q, 1], A[q, 1] + D[q, 1]), max(A[q, 1], A[q, 1] + D[q, 1])
+    i0 = min(gx - 1, max(0, int((xa - lox) / cs)))
+    i1 = min(gx - 1, max(0, int((xb - lox) / cs)))
+    j0 = min(gy - 1, max(0, int((ya - loy) / cs)))
+    j1 = min(gy - 1, max(0, int((yb - loy) / cs)))
+    return i0, i1, j0, j1
+
+
+@njit(cache=True)
+def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb):
+    """Signed distance from (x, y) to the boundary (m): negative outside (the sign
+    from the nearest feature, as :func:`._kernels._nearest`). ``lb``: a lower bound on
+    the distance (m; 0 if none): the rings of cells wholly nearer are skipped."""
+    ci = int((x - lox) / cs)
+    cj = int((y - loy) / cs)
+    inside = 0 <= ci < gx and 0 <= cj < gy
+    d2 = np.inf
+    qb = np.int64(-1)
+    tb = 0.0
+    kmax = max(gx, gy) if inside else np.int64(0)
+    # ring k's points lie within (k + 1) sqrt(2) cs of the point: skip the rings nearer
+    # than the lower bound (they hold no segment)
+    k0 = min(kmax, max(0, int(lb / (SQRT2 * cs)) - 2))
+    for k in range(k0, kmax + 1):
+        for i in range(ci - k, ci + k + 1):
+            if i < 0 or i >= gx:
+                continue
+            step = 1 if (i == ci - k or i == ci + k) else 2 * k
+            j = cj - k
+            while j <= cj + k:
+                if 0 <= j < gy:
+                    c = i * gy + j
+                    for p in range(start[c], start[c + 1]):
+                        q = segs[p]
+                        wx, wy = x - A[q, 0], y - A[q, 1]
+                        t = min(1.0, max(0.0, (wx * D[q, 0] + wy * D[q, 1]) / L2[q]))
+                        ex, ey = wx - t * D[q, 0], wy - t * D[q, 1]
+                        v = ex * ex + ey * ey
+                        if v < d2:
+                            d2, qb, tb = v, q, t
+                j += max(step, 1)
+        if qb >= 0 and np.sqrt(d2) <= k * cs:
+            break
+    if not inside:  # outside the grid: every segment
+        for q in range(A.shape[0]):
+            wx, wy = x - A[q, 0], y - A[q, 1]
+            t = min(1.0, max(0.0, (wx * D[q, 0] + wy * D[q, 1]) / L2[q]))
+            ex, ey = wx - t * D[q, 0], wy - t * D[q, 1]
+            v = ex * ex + ey * ey
+            if v < d2:
+                d2, qb, tb = v, q, t
+    d = np.sqrt(d2)
+    if tb <= 0.0:
+        ins = RS[qb]
+    elif tb >= 1.0:
+        ins = RS[NX[qb]]
+    else:
+        ins = D[qb, 0] * (y - A[qb, 1]) - D[qb, 1] * (x - A[qb, 0]) > 0.0
+    return d if ins else -d
+
+
+@njit(cache=True)
+def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
+                          max_cells):
+    """:func:`._kernels.branch_and_bound` with the clearance from the grid index (same
+    cells, bounds and answer; no per-cell segment lists). When the grid is not
+    selective (long edges: more than ``MAX_SPREAD`` cells per segment on average) it
+    returns at once with ``evaluated = -1`` and the caller uses the lists."""
+    gx, gy, cs, start, segs = build_grid(A, D, lo_x, lo_y, hi_x - lo_x, hi_y - lo_y)
+    if segs.shape[0] > MAX_SPREAD * A.shape[0]:
+        return seed_x, seed_y, -np.inf, np.inf, np.int64(-1)
+    cap = np.int64(1024)
+    cx = np.empty(cap)
+    cy = np.empty(cap)
+    ch = np.empty(cap)
+    cd = np.empty(cap)  # |clearance| at the centre
+    best_x, best_y = seed_x, seed_y
+    best = grid_clearance(seed_x, seed_y, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
+                          segs, 0.0)
+    evaluated = np.int64(1)
+    ncell = np.int64(0)
+    hk = np.empty(1024)
+    hv = np.empty(1024, dtype=np.int64)
+    hn = np.int64(0)
+    w = hi_x - lo_x
+    hh = hi_y - lo_y
+    s = min(w, hh)
+    nx = int(np.ceil(w / s))
+    ny = int(np.ceil(hh / s))
+    parent = np.int64(-1)
+    while True:
+        if parent < 0:
+            m = nx * ny
+            hs = 0.5 * s
+            lb = 0.0
+        else:
+            m = np.int64(4)
+            hs = 0.5 * ch[parent]
+            # a child's centre is hs sqrt(2) from its parent's: a 1-Lipschitz bound
+            lb = max(0.0, cd[parent] - hs * SQRT2)
+        hd = hs * SQRT2
+        for k in range(m):
+            if parent < 0:
+                mx, my = lo_x + (k // ny + 0.5) * s, lo_y + (k % ny + 0.5) * s
+            else:
+                mx = cx[parent] + (hs if k & 1 else -hs)
+                my = cy[parent] + (hs if k & 2 else -hs)
+            ds = grid_clearance(mx, my, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
+                                segs, lb)
+            evaluated += 1
+            if ds > best:
+                best, best_x, best_y = ds, mx, my
+            if ds + hd <= best + eps:
+                continue
+            if ncell >= cap:
+                cap *= 2
+                cx = _grow(cx, cap)
+                cy = _grow(cy, cap)
+                ch = _grow(ch, cap)
+                cd = _grow(cd, cap)
+            cx[ncell], cy[ncell], ch[ncell], cd[ncell] = mx, my, hs, abs(ds)
+            if hn == hk.shape[0]:
+                hk = _grow(hk, 2 * hn)
+                hv = _grow_i(hv, 2 * hn)
+            hn = _push(hk, hv, hn, ds + hd, ncell)
+            ncell += 1
+        if hn == 0:
+            bound = best + eps
+            break
+        ub, parent = hk[0], hv[0]
+        hn = _pop(hk, hv, hn)
+        if ub <= best + eps or evaluated >= max_cells:
+            bound = max(best + eps, ub)
+            break
+    return best_x, best_y, best, bound, evaluated
+
+
+@njit(cache=True)
+def _grow_i(a, cap):
+    b = np.empty(cap, dtype=np.int64)
+    for i in range(a.shape[0]):
+        b[i] = a[i]
+    return b
