@@ -9,6 +9,7 @@ vertex is not repeated).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -27,6 +28,7 @@ __all__ = ["Object2D", "Segments", "normalize_ring"]
 REL_TOL = 1e-12
 #: Hole-free rings of at least this many vertices are checked by the compiled test.
 FAST_SIMPLE_MIN = 3
+EPS = 2.220446049250313e-16
 #: Largest coordinate magnitude accepted (m): beyond it squared lengths in the
 #: geometric predicates approach overflow, and no graspable object is that far away.
 MAX_COORD = 1e12
@@ -137,20 +139,25 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
     if isinstance(ring, (str, bytes, dict)) or ring is None:
         raise InvalidObjectError(f"{what}: expected an (N, 2) list of [x, y] points, got "
                                  f"{type(ring).__name__} {ring!r:.60}")
-    try:
-        if np.iscomplexobj(ring):
-            raise InvalidObjectError(f"{what}: vertices are complex numbers; pass real "
-                                     "(N, 2) coordinates in metres")
-        arr = np.asarray(ring, dtype=float)
-    except InvalidObjectError:
-        raise
-    except (TypeError, ValueError) as e:
-        raise InvalidObjectError(f"{what}: vertices must be numbers, got {ring!r:.80}") from e
-    except OverflowError as e:
-        raise InvalidObjectError(f"{what}: a coordinate is too large for a float "
-                                 f"(beyond 1.8e308); coordinates are in metres") from e
-    except RecursionError as e:
-        raise InvalidObjectError(f"{what}: nested too deeply to be (N, 2) points") from e
+    if type(ring) is np.ndarray and ring.dtype == np.float64:
+        arr = ring  # the common case, without a conversion
+    else:
+        try:
+            arr = np.asarray(ring)
+            if arr.dtype.kind == "c":
+                raise InvalidObjectError(f"{what}: vertices are complex numbers; pass real "
+                                         "(N, 2) coordinates in metres")
+            arr = arr.astype(np.float64, copy=False)
+        except InvalidObjectError:
+            raise
+        except (TypeError, ValueError) as e:
+            raise InvalidObjectError(f"{what}: vertices must be numbers, got "
+                                     f"{ring!r:.80}") from e
+        except OverflowError as e:
+            raise InvalidObjectError(f"{what}: a coordinate is too large for a float "
+                                     f"(beyond 1.8e308); coordinates are in metres") from e
+        except RecursionError as e:
+            raise InvalidObjectError(f"{what}: nested too deeply to be (N, 2) points") from e
     if arr.size == 0:
         raise InvalidObjectError(f"{what}: no vertices (empty input)")
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -166,7 +173,7 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
             f"{what}: a coordinate of {big:.3g} m is beyond the supported {MAX_COORD:.0e} m; "
             "express the object in metres about a nearby origin")
     if scale is None:
-        scale = float(np.hypot(x1 - x0, y1 - y0)) or 1.0
+        scale = math.hypot(x1 - x0, y1 - y0) or 1.0
     tol = REL_TOL * scale * 1e3  # 1e-9 of the size for coincident vertices
     # repeated consecutive vertices (including the closing one), then collinear vertices
     # where the boundary runs straight on (spikes are kept: GEOS reports them as
@@ -205,13 +212,14 @@ class Object2D:
         # bounds and area are those of the ring as given: dropping repeated and straight-on
         # vertices changes neither
         ext, (_, x0, y0, x1, y1, area) = _normalize(self.exterior, "exterior")
-        size = float(np.hypot(x1 - x0, y1 - y0))
+        size = math.hypot(x1 - x0, y1 - y0)
         big = max(-x0, -y0, x1, y1)
+        ulp = big * EPS  # within a factor 2 of np.spacing(big)
         if not size >= MIN_SIZE:
             raise InvalidObjectError(
                 f"exterior: the object is {size:.3g} m across, below the supported "
                 f"{MIN_SIZE:.0e} m; coordinates are in metres")
-        if size < MIN_ULPS * np.spacing(big):
+        if size < MIN_ULPS * ulp:
             raise InvalidObjectError(
                 f"exterior: the object is {size:.3g} m across at {big:.3g} m from the origin, "
                 "too small for the precision of its coordinates; subtract a nearby origin")
@@ -258,7 +266,7 @@ class Object2D:
             raise InvalidObjectError(
                 f"zero or near-zero area ({area:.3g} m^2 for a size of {size:.3g} m)"
             )
-        if not area > MIN_ULPS * np.spacing(big) * size:
+        if not area > MIN_ULPS * ulp * size:
             raise InvalidObjectError(
                 f"the object is {area / size:.3g} m thin at {big:.3g} m from the origin, "
                 "below the precision of its coordinates; subtract a nearby origin")

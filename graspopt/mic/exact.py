@@ -235,11 +235,11 @@ def _convex_route(obj: Object2D):
     """The dense cutting-plane LP of :mod:`._convex` in coordinates about the bounding
     box's centre, with the contacts of its circle; None when it reports a failure."""
     seg = obj.segments
-    b = obj.bounds
+    b = obj.bounds.tolist()
     ox, oy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
     box = np.array([b[0] - ox, b[1] - oy, b[2] - ox, b[3] - oy])
     L = obj.size
-    ulps = 64.0 * float(np.spacing(max(-b[0], -b[1], b[2], b[3], L)))
+    ulps = 128.0 * EPS * max(-b[0], -b[1], b[2], b[3], L)  # >= 64 ulps
     x, y, r, steps, ok, P, Q, V, gaps = convex_circle(
         seg.a, seg.d, seg.length2, seg.normal, seg.next, ox, oy, box, 64.0 * EPS * L,
         1e-9 * L, ulps)

@@ -174,8 +174,8 @@ def gap_tolerance(obj: Object2D, radius: float) -> float:
     """Angular tolerance (rad) of the class: :data:`GAP_TOL`, or the angle that the
     coordinates' rounding (a few ulps of the largest one) subtends at the radius, when
     that is coarser (a sliver far from the origin)."""
-    b = obj.bounds
-    ulp = float(np.spacing(max(abs(b[0]), abs(b[1]), abs(b[2]), abs(b[3]), obj.size)))
+    b = obj.bounds.tolist()
+    ulp = 2.220446049250313e-16 * max(-b[0], -b[1], b[2], b[3], obj.size)
     return max(GAP_TOL, 64.0 * ulp / radius) if radius > 0 else GAP_TOL
 
 
@@ -188,8 +188,7 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
     ``sorted_``: their :func:`angular_gaps`, when the caller has them; ``gap_tol``: the
     class's angular tolerance (:func:`gap_tolerance`)."""
     center = np.asarray(center, dtype=float)
-    if isinstance(contacts, tuple) and len(contacts) == 4 and isinstance(contacts[0],
-                                                                         np.ndarray):
+    if type(contacts) is tuple and len(contacts) == 4 and type(contacts[0]) is np.ndarray:
         P, N, V, gaps = contacts  # already sorted, gaps known
         max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     else:
@@ -205,4 +204,4 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
     for a in (center, P, N, V):
         a.setflags(write=False)
     return InscribedCircle(center, float(radius), P, N, V, classify(max_gap, gap_tol), max_gap,
-                           method, tuple(ties), solver_result, dict(info or {}))
+                           method, tuple(ties), solver_result, info if info else {})
