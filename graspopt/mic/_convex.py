@@ -150,3 +150,52 @@ def convex_circle(A, D, L2, N, NX, ox, oy, box, tol, ctol_abs, ulps):
     lim = r + min(ctol_abs, max(1e-6 * r, 1e-3 * ctol_abs)) + ulps
     P, Q, V, gaps = contact_points(cx, cy, lim, A, D, L2, N, NX)
     return cx, cy, r, steps, True, P, Q, V, gaps
+
+
+@njit(cache=True)
+def convex_ring_circle(V, prm):
+    """:func:`convex_circle` straight from a hole-free ring ``V (n, 2)`` (CCW, absolute
+    coordinates), for the latency of small polygons: one call with two arrays in and
+    one out (numba's argument and result conversions cost more than the solve).
+
+    ``prm``: local origin x, y, then box (4, local), tol, ctol_abs, ulps. Returns
+    ``out (k + 1, 6)``: row 0 is ``(x, y, r, steps, ok * convex, max_gap)``; rows 1.. the
+    contacts ``(px, py, nx, ny, is_vertex, gap)`` sorted by angle. ``ok * convex`` is 0
+    when the ring has a reflex vertex (then nothing was solved) or the LP failed.
+    """
+    n = V.shape[0]
+    D = np.empty((n, 2))
+    L2 = np.empty(n)
+    N = np.empty((n, 2))
+    NX = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        dx, dy = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
+        D[i, 0], D[i, 1] = dx, dy
+        L2[i] = dx * dx + dy * dy
+        ln = np.sqrt(L2[i])
+        N[i, 0], N[i, 1] = -dy / ln, dx / ln
+        NX[i] = j
+    for i in range(n):
+        p = i - 1 if i > 0 else n - 1
+        if D[p, 0] * D[i, 1] < D[p, 1] * D[i, 0]:  # a reflex vertex: not convex
+            out = np.zeros((1, 6))
+            return out
+    box = np.empty(4)
+    for t in range(4):
+        box[t] = prm[2 + t]
+    x, y, r, steps, ok, P, Q, W, gaps = convex_circle(V, D, L2, N, NX, prm[0], prm[1], box,
+                                                      prm[6], prm[7], prm[8])
+    k = P.shape[0]
+    out = np.empty((k + 1, 6))
+    out[0, 0], out[0, 1], out[0, 2], out[0, 3] = x, y, r, steps
+    out[0, 4], out[0, 5] = 1.0 if ok else 0.0, 2.0 * np.pi
+    if k > 1:
+        out[0, 5] = 0.0
+        for i in range(k):
+            out[0, 5] = max(out[0, 5], gaps[i])
+    for i in range(k):
+        out[i + 1, 0], out[i + 1, 1], out[i + 1, 2], out[i + 1, 3] = P[i, 0], P[i, 1], \
+            Q[i, 0], Q[i, 1]
+        out[i + 1, 4], out[i + 1, 5] = 1.0 if W[i] else 0.0, gaps[i]
+    return out

@@ -44,7 +44,7 @@ import numpy as np
 import shapely
 
 from ..geometry import Object2D
-from ._convex import convex_circle
+from ._convex import convex_circle, convex_ring_circle
 from .result import (
     GAP_TOL,
     InscribedCircle,
@@ -249,6 +249,27 @@ def _convex_route(obj: Object2D):
                                                         "steps": int(steps)}
 
 
+def _ring_route(obj: Object2D) -> InscribedCircle | None:
+    """The convex route for a hole-free ring in one compiled call (:func:`._convex.
+    convex_ring_circle`): the circle when the ring is convex, the LP succeeded and no
+    slide is possible (no gap of pi), else None (the general route decides)."""
+    b = obj.bounds.tolist()
+    ox, oy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
+    L = obj.size
+    prm = np.array([ox, oy, b[0] - ox, b[1] - oy, b[2] - ox, b[3] - oy, 64.0 * EPS * L,
+                    1e-9 * L, 128.0 * EPS * max(-b[0], -b[1], b[2], b[3], L)])
+    out = convex_ring_circle(obj.exterior, prm)
+    out.setflags(write=False)  # the views below inherit it
+    x, y, r, steps, ok, max_gap = out[0].tolist()
+    if ok == 0.0 or len(out) < 2 or max_gap >= np.pi - 1e3 * GAP_TOL:
+        return None
+    C = out[1:]
+    arrays = (C[:, 0:2], C[:, 2:4], C[:, 4] > 0.5, C[:, 5])
+    info = {"global": "convex-lp", "steps": int(steps), "iterations": 0, "global_tol": 0.0}
+    return make_circle(np.array([x, y]), r, arrays, "exact", info=info,
+                       gap_tol=gap_tolerance(obj, r), max_gap=max_gap)
+
+
 def exact_mic(obj: Object2D, global_tol: float | None = None,
               prefer: np.ndarray | None = None) -> InscribedCircle:
     """The maximal inscribed circle to machine precision, with all its contacts.
@@ -267,6 +288,10 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     """
     L = obj.size
     iters, gtol = 0, 0.0
+    if not obj.holes and global_tol is None:
+        done = _ring_route(obj)
+        if done is not None:
+            return done
     fast = _convex_route(obj) if obj.is_convex and global_tol is None else None
     if fast is not None:
         c, r, arrays, info = fast

@@ -174,23 +174,26 @@ def gap_tolerance(obj: Object2D, radius: float) -> float:
     """Angular tolerance (rad) of the class: :data:`GAP_TOL`, or the angle that the
     coordinates' rounding (a few ulps of the largest one) subtends at the radius, when
     that is coarser (a sliver far from the origin)."""
-    b = obj.bounds.tolist()
-    ulp = 2.220446049250313e-16 * max(-b[0], -b[1], b[2], b[3], obj.size)
+    x0, y0, x1, y1 = obj.bounds.tolist()
+    ulp = 2.220446049250313e-16 * max(-x0, -y0, x1, y1, obj.size)
     return max(GAP_TOL, 64.0 * ulp / radius) if radius > 0 else GAP_TOL
 
 
 def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
-                info=None, sorted_=None, gap_tol=GAP_TOL) -> InscribedCircle:
+                info=None, sorted_=None, gap_tol=GAP_TOL,
+                max_gap: float | None = None) -> InscribedCircle:
     """Sort contacts by angle, compute the gaps and the class, and freeze the result.
 
     ``contacts``: a list of :class:`Contact`, or the sorted arrays and gaps of
     :func:`contact_arrays`;
     ``sorted_``: their :func:`angular_gaps`, when the caller has them; ``gap_tol``: the
-    class's angular tolerance (:func:`gap_tolerance`)."""
+    class's angular tolerance (:func:`gap_tolerance`); ``max_gap``: the largest of the
+    sorted arrays' gaps, when the caller has it."""
     center = np.asarray(center, dtype=float)
     if type(contacts) is tuple and len(contacts) == 4 and type(contacts[0]) is np.ndarray:
         P, N, V, gaps = contacts  # already sorted, gaps known
-        max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
+        if max_gap is None:
+            max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     else:
         cl = list(contacts)
         P = np.array([c.point for c in cl], dtype=float).reshape(-1, 2)
@@ -202,6 +205,7 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
             P, N, V = P[order], N[order], V[order]
             max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     for a in (center, P, N, V):
-        a.setflags(write=False)
+        if a.flags.writeable:
+            a.setflags(write=False)
     return InscribedCircle(center, float(radius), P, N, V, classify(max_gap, gap_tol), max_gap,
                            method, tuple(ties), solver_result, info if info else {})
