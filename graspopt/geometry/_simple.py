@@ -244,3 +244,21 @@ def ring_stats(V):
         j = i + 1 if i + 1 < n else 0
         a2 += (x - ox) * (V[j, 1] - oy) - (V[j, 0] - ox) * (y - oy)
     return finite, xmin, ymin, xmax, ymax, 0.5 * a2
+
+
+@njit(cache=True)
+def prepare_ring(V, scale, max_coord, rel_coincident, rel_straight):
+    """:func:`ring_stats` then, when the ring is finite and within ``max_coord``,
+    :func:`clean_ring` with ``tol = rel_coincident * scale`` (``scale <= 0``: the ring's
+    own size) and ``rel = rel_straight``: one call for the common path. Returns the
+    stats and the cleaned ring with its count of distinct vertices (the ring itself
+    and -1 when it was not cleaned)."""
+    finite, x0, y0, x1, y1, area = ring_stats(V)
+    if not finite or max(-x0, -y0, x1, y1) > max_coord:
+        return finite, x0, y0, x1, y1, area, V, np.int64(-1)
+    if not scale > 0:
+        scale = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+        if not scale > 0:
+            scale = 1.0
+    W, distinct = clean_ring(V, rel_coincident * scale, rel_straight)
+    return finite, x0, y0, x1, y1, area, W, distinct

@@ -150,6 +150,8 @@ def as_object(x: Any, name: str = "") -> Object2D:
         For empty input, fewer than 3 distinct vertices, zero area, NaN or
         inf, self-intersection, holes outside the exterior or overlapping.
     """
+    if type(x) is np.ndarray:  # the common case first (the ABC checks below cost us)
+        return Object2D(x, (), name)
     if isinstance(x, Object2D):
         return x
     if isinstance(x, (str, os.PathLike)):

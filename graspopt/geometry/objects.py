@@ -19,7 +19,7 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
-from ._simple import clean_ring, ring_is_simple, ring_stats, segment_arrays
+from ._simple import prepare_ring, ring_is_simple, ring_stats, segment_arrays
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
@@ -163,8 +163,12 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise InvalidObjectError(f"{what}: vertices must have shape (N, 2), got {arr.shape}")
     arr = np.ascontiguousarray(arr)
-    stats = ring_stats(arr)
-    finite, x0, y0, x1, y1, _ = stats
+    # compiled, one call: bounds, area, then repeated consecutive vertices (the closing
+    # one too, within 1e-9 of the size) and collinear vertices where the boundary runs
+    # straight on are dropped (spikes are kept: GEOS reports them as self-intersections)
+    finite, x0, y0, x1, y1, area, arr, distinct = prepare_ring(
+        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, REL_TOL * 1e2)
+    stats = (finite, x0, y0, x1, y1, area)
     if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
     big = max(-x0, -y0, x1, y1)
@@ -172,13 +176,6 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
         raise InvalidObjectError(
             f"{what}: a coordinate of {big:.3g} m is beyond the supported {MAX_COORD:.0e} m; "
             "express the object in metres about a nearby origin")
-    if scale is None:
-        scale = math.hypot(x1 - x0, y1 - y0) or 1.0
-    tol = REL_TOL * scale * 1e3  # 1e-9 of the size for coincident vertices
-    # repeated consecutive vertices (including the closing one), then collinear vertices
-    # where the boundary runs straight on (spikes are kept: GEOS reports them as
-    # self-intersections); compiled: this runs on every object
-    arr, distinct = clean_ring(arr, tol, REL_TOL * 1e2)
     if distinct < 3:
         raise InvalidObjectError(f"{what}: fewer than 3 distinct vertices ({distinct})")
     if len(arr) < 3:

@@ -153,23 +153,26 @@ def convex_circle(A, D, L2, N, NX, ox, oy, box, tol, ctol_abs, ulps):
 
 
 @njit(cache=True)
-def convex_ring_circle(V, prm):
+def convex_ring_circle(V):
     """:func:`convex_circle` straight from a hole-free ring ``V (n, 2)`` (CCW, absolute
-    coordinates), for the latency of small polygons: one call with two arrays in and
-    one out (numba's argument and result conversions cost more than the solve).
+    coordinates), for the latency of small polygons: one array in, one out (numba's
+    argument and result conversions cost more than the solve). The local origin is
+    the bounding box's centre; tolerances as in :func:`graspopt.mic.exact.exact_mic`.
 
-    ``prm``: local origin x, y, then box (4, local), tol, ctol_abs, ulps. Returns
-    ``out (k + 1, 6)``: row 0 is ``(x, y, r, steps, ok * convex, max_gap)``; rows 1.. the
-    contacts ``(px, py, nx, ny, is_vertex, gap)`` sorted by angle. ``ok * convex`` is 0
-    when the ring has a reflex vertex (then nothing was solved) or the LP failed.
+    Returns ``out (k + 1, 7)``: row 0 is ``(x, y, r, steps, ok, max_gap, gap_tol)``;
+    rows 1.. the contacts ``(px, py, nx, ny, is_vertex, gap, 0)`` sorted by angle.
+    ``ok`` is 0 when the ring has a reflex vertex (nothing was solved) or the LP failed.
     """
     n = V.shape[0]
     D = np.empty((n, 2))
     L2 = np.empty(n)
     N = np.empty((n, 2))
     NX = np.empty(n, dtype=np.int64)
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
     for i in range(n):
         j = i + 1 if i + 1 < n else 0
+        x0, y0 = min(x0, V[i, 0]), min(y0, V[i, 1])
+        x1, y1 = max(x1, V[i, 0]), max(y1, V[i, 1])
         dx, dy = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
         D[i, 0], D[i, 1] = dx, dy
         L2[i] = dx * dx + dy * dy
@@ -179,17 +182,22 @@ def convex_ring_circle(V, prm):
     for i in range(n):
         p = i - 1 if i > 0 else n - 1
         if D[p, 0] * D[i, 1] < D[p, 1] * D[i, 0]:  # a reflex vertex: not convex
-            out = np.zeros((1, 6))
-            return out
+            return np.zeros((1, 7))
+    ox, oy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    L = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+    eps = 2.220446049250313e-16
+    big = max(-x0, -y0, x1, y1, L)
     box = np.empty(4)
-    for t in range(4):
-        box[t] = prm[2 + t]
-    x, y, r, steps, ok, P, Q, W, gaps = convex_circle(V, D, L2, N, NX, prm[0], prm[1], box,
-                                                      prm[6], prm[7], prm[8])
+    box[0], box[1], box[2], box[3] = x0 - ox, y0 - oy, x1 - ox, y1 - oy
+    x, y, r, steps, ok, P, Q, W, gaps = convex_circle(V, D, L2, N, NX, ox, oy, box,
+                                                      64.0 * eps * L, 1e-9 * L,
+                                                      128.0 * eps * big)
     k = P.shape[0]
-    out = np.empty((k + 1, 6))
+    out = np.zeros((k + 1, 7))
     out[0, 0], out[0, 1], out[0, 2], out[0, 3] = x, y, r, steps
     out[0, 4], out[0, 5] = 1.0 if ok else 0.0, 2.0 * np.pi
+    # the class's angular tolerance (graspopt.mic.result.gap_tolerance)
+    out[0, 6] = max(1e-9, 64.0 * eps * big / r) if r > 0 else 1e-9
     if k > 1:
         out[0, 5] = 0.0
         for i in range(k):

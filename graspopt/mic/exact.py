@@ -253,21 +253,16 @@ def _ring_route(obj: Object2D) -> InscribedCircle | None:
     """The convex route for a hole-free ring in one compiled call (:func:`._convex.
     convex_ring_circle`): the circle when the ring is convex, the LP succeeded and no
     slide is possible (no gap of pi), else None (the general route decides)."""
-    b = obj.bounds.tolist()
-    ox, oy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
-    L = obj.size
-    prm = np.array([ox, oy, b[0] - ox, b[1] - oy, b[2] - ox, b[3] - oy, 64.0 * EPS * L,
-                    1e-9 * L, 128.0 * EPS * max(-b[0], -b[1], b[2], b[3], L)])
-    out = convex_ring_circle(obj.exterior, prm)
+    out = convex_ring_circle(obj.exterior)
     out.setflags(write=False)  # the views below inherit it
-    x, y, r, steps, ok, max_gap = out[0].tolist()
+    x, y, r, steps, ok, max_gap, gap_tol = out[0].tolist()
     if ok == 0.0 or len(out) < 2 or max_gap >= np.pi - 1e3 * GAP_TOL:
         return None
     C = out[1:]
     arrays = (C[:, 0:2], C[:, 2:4], C[:, 4] > 0.5, C[:, 5])
     info = {"global": "convex-lp", "steps": int(steps), "iterations": 0, "global_tol": 0.0}
-    return make_circle(np.array([x, y]), r, arrays, "exact", info=info,
-                       gap_tol=gap_tolerance(obj, r), max_gap=max_gap)
+    return make_circle(np.array([x, y]), r, arrays, "exact", info=info, gap_tol=gap_tol,
+                       max_gap=max_gap)
 
 
 def exact_mic(obj: Object2D, global_tol: float | None = None,
