@@ -46,6 +46,25 @@ def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, write, k):
 
 
 @njit(cache=True)
+def _convex_once(V, rel_tol):
+    """Whether the ring turns left at every vertex, each turn clearly (``|u x v| >
+    rel_tol |u| |v|``), and turns once in all (total 2 pi): then it is a simple convex
+    polygon (an O(n) test before the grid; a pentagram turns twice)."""
+    n = V.shape[0]
+    total = 0.0
+    for i in range(n):
+        p = i - 1 if i > 0 else n - 1
+        q = i + 1 if i < n - 1 else 0
+        ux, uy = V[i, 0] - V[p, 0], V[i, 1] - V[p, 1]
+        vx, vy = V[q, 0] - V[i, 0], V[q, 1] - V[i, 1]
+        cr = ux * vy - uy * vx
+        if not cr > rel_tol * np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy)):
+            return False
+        total += np.arctan2(cr, ux * vx + uy * vy)
+    return abs(total - 2.0 * np.pi) < 1e-6
+
+
+@njit(cache=True)
 def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     """Whether the closed ring ``V (n, 2)`` is certainly simple (see the module doc).
 
@@ -56,6 +75,8 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     n = V.shape[0]
     if n < 3:
         return False
+    if _convex_once(V, rel_tol):
+        return True
     lox, loy, hix, hiy = np.inf, np.inf, -np.inf, -np.inf
     for i in range(n):  # loops, not .min(): numba's reductions compile for seconds
         lox, loy = min(lox, V[i, 0]), min(loy, V[i, 1])

@@ -3,10 +3,12 @@
 ``maximal_inscribed_circle(obj, method)`` with ``method``:
 
 - ``"exact"`` (default): any polygon, holes included, to machine precision
-  (a compiled global search: enumeration for small polygons, branch and bound
-  for non-convex ones, then a closed-form or SLP local solve; :mod:`.exact`).
+  (compiled: a dense cutting-plane LP for convex polygons; enumeration for
+  small non-convex ones; a branch and bound then a closed-form or SLP local
+  solve for the others; :mod:`.exact`).
 - ``"thesis"``: the growth algorithm of the thesis's section 3.3 (reference).
-- ``"lp"``: the Chebyshev-centre LP, convex polygons only, ``solver=``.
+- ``"lp"``: the Chebyshev-centre LP through the solver layer, convex polygons
+  only, ``solver=``; contacts read from the geometry at its centre.
 - ``"geos"``: shapely's ``maximum_inscribed_circle`` (baseline; ``tolerance=``).
 """
 

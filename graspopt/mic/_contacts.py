@@ -51,7 +51,19 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
     ang = np.empty(k)
     for i in range(k):
         ang[i] = np.arctan2(-nrm[i, 1], -nrm[i, 0])
-    order = argsort(ang)
+    # a convex ring gives its contacts in angular order already, up to a rotation: O(k)
+    descents = 0
+    first = 0
+    for i in range(k):
+        if ang[i] < ang[i - 1 if i > 0 else k - 1]:
+            descents += 1
+            first = i
+    if descents <= 1:
+        order = np.empty(k, dtype=np.int64)
+        for i in range(k):
+            order[i] = (first + i) % k
+    else:
+        order = argsort(ang)
     P = np.empty((k, 2))
     Q = np.empty((k, 2))
     V = np.empty(k, dtype=np.bool_)

@@ -1,39 +1,46 @@
 """The exact maximal inscribed circle of any polygon, holes included.
 
-1. Global search (:mod:`.search`, compiled):
+1. Convex polygons (``info["global"] == "convex-lp"``): the Chebyshev LP in
+   ``(c, r)`` by the dense cutting-plane method of :mod:`._convex` (compiled;
+   the bounding box and the edges extreme in 8 directions, then the most
+   violated edge at a time, each optimum on its plane by vertex enumeration).
+   The answer is the vertex of three edge lines, to machine precision; a
+   hole-free ring takes it in one compiled call with its contacts.
+2. Other polygons, global search (:mod:`.search`, compiled):
 
-   - small polygons (at most 24 edges and reflex vertices): every point
-     equidistant from three features is computed in closed form and scored
-     by its true clearance: global and exact, no search;
-   - other non-convex polygons: a branch and bound over squares of the
-     bounding box to 1e-7 of the size (``info["radius_bound"]`` is the
-     proven upper bound on the radius), then the same closed-form solve on
-     the features within a band of its answer;
-   - convex polygons (one basin: their clearance is concave): GEOS's search
-     at 1e-2 of the size, then step 2. GEOS at 1e-6 of the size (or 1e-4 of
-     the radius for thin sections) is also the fallback when the branch and
-     bound runs out of its cell budget.
+   - small ones (at most 24 edges and reflex vertices): every point
+     equidistant from three features is computed in closed form (about a
+     vertex of the triple: slivers keep their digits) and scored by its true
+     clearance: global and exact, no search (``"enumeration"``);
+   - larger ones: a branch and bound over squares of the bounding box to 1e-7
+     of the size (``info["radius_bound"]`` is the proven upper bound on the
+     radius; clearances from a grid index of the segments for large polygons,
+     :mod:`._grid`), then the same closed-form solve on the features within a
+     band of its answer (``"branch-and-bound"``). GEOS at 1e-6 of the size (or
+     1e-4 of the radius for thin sections) is the fallback when the branch and
+     bound runs out of its cell budget (``"geos"``).
 
-2. Exact local solve where step 1 leaves one (convex polygons, crowded
-   bands): sequential linear programming in ``(c, r)``. The distance to a
-   segment ``S`` is bounded below by its tangent plane at the current
-   centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest point and
-   ``u`` the unit direction from ``p`` (``S`` is convex), so each step's
-   small LP (max r subject to these planes and a trust region) yields a
-   circle that really is inscribed, the radius grows monotonically, and at
-   the fixed point the planes are exact: the active edges (lines) and reflex
-   vertices (points) are equidistant to machine precision. The 3-variable LP
-   is solved by enumerating its vertices (Cramer's rule, vectorised), so
-   there is no solver tolerance in the answer.
-3. Ties: when the circle can slide between two antiparallel edges (a strip,
+3. Exact local solve where step 2 leaves one (crowded bands, the GEOS
+   fallback, a failed convex LP): sequential linear programming in ``(c, r)``.
+   The distance to a segment ``S`` is bounded below by its tangent plane at
+   the current centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest
+   point and ``u`` the unit direction from ``p`` (``S`` is convex), so each
+   step's small LP (max r subject to these planes and a trust region) yields
+   a circle that really is inscribed, the radius grows monotonically, and at
+   the fixed point the planes are exact.
+4. Ties: when the circle can slide between two antiparallel edges (a strip,
    a long rectangle), both ends of the slide are computed exactly and the
    documented rule picks one: prefer three contacts (the ends have them), then
    the centre nearest the area centroid. The other end is kept in ``ties``.
 
+Tolerances are tied to the coordinates' rounding (a few ulps of the largest
+coordinate), never to the radius alone: far from the origin and on thin
+slivers the radius is exact to the coordinates' own precision, and the
+separation class uses the angle that rounding subtends at the radius.
+
 Known limit: two *separate* local maxima whose radii differ by less than the
-global search's tolerance (1e-7 of the size; GEOS's for convex polygons,
-which have one basin) are not told apart; the circle returned is exact in
-its basin. ``info["global"]`` says which search ran.
+global search's tolerance (1e-7 of the size) are not told apart; the circle
+returned is exact in its basin. ``info["global"]`` says which route ran.
 """
 
 from __future__ import annotations
