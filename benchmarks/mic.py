@@ -17,6 +17,7 @@ Run: ``python benchmarks/mic.py [--reps 7] [--out FILE]``.
 
 from __future__ import annotations
 
+import gc
 import json
 import platform
 import statistics
@@ -113,14 +114,19 @@ def _time(routes, x, reps):
     t0 = time.perf_counter()
     routes["geos 1e-6"](x)
     one = max(time.perf_counter() - t0, 1e-6)
-    batch = max(1, int(2e-3 / one))
+    batch = max(1, int(5e-3 / one))
     times = {k: [] for k in routes}
-    for _ in range(reps):
-        for k, f in routes.items():
-            t0 = time.perf_counter()
-            for _ in range(batch):
-                f(x)
-            times[k].append((time.perf_counter() - t0) / batch)
+    gc.collect()
+    gc.disable()  # as timeit does: a collection mid-batch would land on one route
+    try:
+        for _ in range(reps):
+            for k, f in routes.items():
+                t0 = time.perf_counter()
+                for _ in range(batch):
+                    f(x)
+                times[k].append((time.perf_counter() - t0) / batch)
+    finally:
+        gc.enable()
     return {k: statistics.median(v) for k, v in times.items()}
 
 
@@ -145,9 +151,9 @@ def run(reps: int) -> str:
     out = ["# MIC: the exact method against GEOS at 1e-6 of the size", "",
            f"python {platform.python_version()}, numpy {np.__version__}, shapely "
            f"{shapely.__version__} (GEOS {shapely.geos_version_string}); per case the median "
-           f"of {reps} batches (each ~2 ms of back-to-back calls), the routes interleaved; "
+           f"of {reps} batches (each ~5 ms of back-to-back calls), the routes interleaved; "
            "times from a vertex array, object construction and validation included on both "
-           "sides.", "",
+           "sides; the garbage collector paused while timing, as `timeit` does.", "",
            f"- import graspopt: {t_import:.2f} s; first calls (compile or load the kernels "
            f"from numba's cache: convex, star, holed): {t_first:.2f} s", ""]
     worst = {}

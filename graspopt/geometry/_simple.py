@@ -65,8 +65,11 @@ def _convex_once(V, rel_tol):
 
 
 @njit(cache=True)
-def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
-    """Whether the closed ring ``V (n, 2)`` is certainly simple (see the module doc).
+def rings_are_simple(V: np.ndarray, NX: np.ndarray, rel_tol: float, grid: float) -> bool:
+    """Whether the closed rings stacked in ``V (n, 2)`` (``NX[i]``: the vertex after
+    ``i`` on its ring) are certainly simple and apart from each other: no two
+    segments meet but consecutive ones of a ring, at their shared vertex (see the
+    module doc).
 
     ``rel_tol``: orientations below ``rel_tol * size^2`` are too close to call (1e-10);
     ``grid``: cells per side over ``sqrt(n)`` (1). Pass both: numba's defaults cost
@@ -75,8 +78,6 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     n = V.shape[0]
     if n < 3:
         return False
-    if _convex_once(V, rel_tol):
-        return True
     lox, loy, hix, hiy = np.inf, np.inf, -np.inf, -np.inf
     for i in range(n):  # loops, not .min(): numba's reductions compile for seconds
         lox, loy = min(lox, V[i, 0]), min(loy, V[i, 1])
@@ -96,7 +97,7 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     count = np.zeros(G * G + 1, dtype=np.int64)
     buf = np.empty(4 * G + 8, dtype=np.int64)
     for i in range(n):
-        j = (i + 1) % n
+        j = NX[i]
         m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, no, zero)
         if m > buf.shape[0]:
             buf = np.empty(2 * m, dtype=np.int64)
@@ -111,7 +112,7 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     for c in range(G * G):
         fill[c] = count[c]
     for i in range(n):
-        j = (i + 1) % n
+        j = NX[i]
         m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, yes,
                       zero)
         for t in range(m):
@@ -122,10 +123,10 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
         s, e = count[cc], count[cc + 1]
         for p in range(s, e):
             a = seg[p]
-            a1 = (a + 1) % n
+            a1 = NX[a]
             for q in range(p + 1, e):
                 b = seg[q]
-                b1 = (b + 1) % n
+                b1 = NX[b]
                 if a == b:
                     continue
                 if b == a1 or a == b1:  # adjacent: they must not fold back on each other
@@ -159,6 +160,21 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
                 if (o1 > 0) != (o2 > 0) and (o3 > 0) != (o4 > 0):
                     return False  # a proper crossing
     return True
+
+
+@njit(cache=True)
+def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
+    """Whether the closed ring ``V (n, 2)`` is certainly simple: the O(n) convex test,
+    else :func:`rings_are_simple` on the one ring."""
+    n = V.shape[0]
+    if n < 3:
+        return False
+    if _convex_once(V, rel_tol):
+        return True
+    NX = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        NX[i] = i + 1 if i + 1 < n else 0
+    return rings_are_simple(V, NX, rel_tol, grid)
 
 
 @njit(cache=True)

@@ -242,11 +242,12 @@ class Object2D:
             h.setflags(write=False)
         object.__setattr__(self, "exterior", ext)
         object.__setattr__(self, "holes", tuple(holes))
-        # hole-free rings: a compiled one-sided simplicity test first (shapely's validity
-        # check takes 50 ms on a spiky 10^4-vertex ring); GEOS decides the rest
-        # (three distinct vertices of non-zero area always make a simple ring)
-        fast = not holes and (len(ext) == 3 or len(ext) >= FAST_SIMPLE_MIN and
-                              ring_is_simple(ext - ext[0], 1e-10, 1.0))
+        # a compiled one-sided test first (shapely's validity check takes 50 ms on a
+        # spiky 10^4-vertex ring); GEOS decides (and explains) the rest (three distinct
+        # vertices of non-zero area always make a simple ring)
+        # (holes: GEOS, whose check is quick on them; the compiled test measured no gain
+        # on real lakes, whose rings touch at points and need GEOS anyway)
+        fast = not holes and (len(ext) == 3 or ring_is_simple(ext - ext[0], 1e-10, 1.0))
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)
