@@ -1,5 +1,5 @@
 """Compiled contact extraction: the boundary points at the radius from a centre,
-sorted by angle about it, with the angular gaps between them (one small kernel).
+with their angles about it (one small kernel).
 """
 
 from __future__ import annotations
@@ -7,17 +7,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._sort import argsort
-
 
 @njit(cache=True)
 def contact_points(x, y, lim, A, D, L2, N, NX):
     """The boundary points within ``lim`` (m) of a centre: one per edge whose closest
     point is interior (normal: the edge's), one per vertex where such closest points
     meet (normal: towards the centre). Returns points (k, 2), normals (k, 2), whether
-    each is a vertex (k,), all sorted by the angle of the direction from the centre
-    (``-normal``, exact for an edge), and the gaps (k,) from each to the next (rad,
-    cyclically; a single contact has a gap of 2 pi)."""
+    each is a vertex (k,), the gaps (k,) from each to the next (rad, cyclically; a
+    single contact has a gap of 2 pi) and True, all sorted by the angle of the
+    direction from the centre (``-normal``, exact for an edge), when the boundary
+    order is the angular order up to a rotation (a convex ring; O(k)); otherwise the
+    same unsorted, the angles in place of the gaps, and False (the caller sorts: a
+    compiled sort costs seconds of first compilation)."""
     E = A.shape[0]
     pts = np.empty((E, 2))
     nrm = np.empty((E, 2))
@@ -58,12 +59,9 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
         if ang[i] < ang[i - 1 if i > 0 else k - 1]:
             descents += 1
             first = i
-    if descents <= 1:
-        order = np.empty(k, dtype=np.int64)
-        for i in range(k):
-            order[i] = (first + i) % k
-    else:
-        order = argsort(ang)
+    order = np.empty(k, dtype=np.int64)
+    for i in range(k):
+        order[i] = (first + i) % k if descents <= 1 else i
     P = np.empty((k, 2))
     Q = np.empty((k, 2))
     V = np.empty(k, dtype=np.bool_)
@@ -73,5 +71,5 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
         P[i, 0], P[i, 1], V[i] = pts[o, 0], pts[o, 1], isv[o]
         Q[i, 0], Q[i, 1] = nrm[o, 0], nrm[o, 1]
         nxt = ang[order[i + 1]] if i + 1 < k else ang[order[0]] + 2.0 * np.pi
-        gaps[i] = nxt - ang[o]
-    return P, Q, V, gaps
+        gaps[i] = nxt - ang[o] if descents <= 1 else ang[o]
+    return P, Q, V, gaps, descents <= 1

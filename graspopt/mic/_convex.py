@@ -128,36 +128,14 @@ def convex_mic(N, H, box, tol):
 
 
 @njit(cache=True)
-def convex_circle(A, D, L2, N, NX, ox, oy, box, tol, ctol_abs, ulps):
-    """:func:`convex_mic` and the contacts of its circle in one call (planners call
-    the MIC in loops: one dispatch instead of several). ``A (E, 2)`` are the segment
-    starts in absolute coordinates, ``(ox, oy)`` the local origin, ``box`` local;
-    contacts within ``min(ctol_abs, max(1e-6 r, 1e-3 ctol_abs)) + ulps`` (m) of the
-    radius (:func:`graspopt.mic.result.contact_arrays`'s rule).
-
-    Returns x, y (absolute), r, steps, ok, and the sorted contact points, normals,
-    vertex flags and gaps (empty when not ok).
-    """
-    E = A.shape[0]
-    H = np.empty(E)
-    for j in range(E):
-        H[j] = N[j, 0] * (A[j, 0] - ox) + N[j, 1] * (A[j, 1] - oy)
-    x, y, r, steps, ok = convex_mic(N, H, box, tol)
-    if not ok or not r > 0:
-        return x, y, r, steps, False, np.empty((0, 2)), np.empty((0, 2)), \
-            np.empty(0, dtype=np.bool_), np.empty(0)
-    cx, cy = x + ox, y + oy
-    lim = r + min(ctol_abs, max(1e-6 * r, 1e-3 * ctol_abs)) + ulps
-    P, Q, V, gaps = contact_points(cx, cy, lim, A, D, L2, N, NX)
-    return cx, cy, r, steps, True, P, Q, V, gaps
-
-
-@njit(cache=True)
 def convex_ring_circle(V):
-    """:func:`convex_circle` straight from a hole-free ring ``V (n, 2)`` (CCW, absolute
-    coordinates), for the latency of small polygons: one array in, one out (numba's
-    argument and result conversions cost more than the solve). The local origin is
-    the bounding box's centre; tolerances as in :func:`graspopt.mic.exact.exact_mic`.
+    """:func:`convex_mic` and the contacts of its circle, straight from a hole-free ring
+    ``V (n, 2)`` (CCW, absolute coordinates): one array in, one out (planners call the
+    MIC in loops, and numba's argument and result conversions cost more than the
+    solve). The local origin is the bounding box's centre; the LP's tolerance is 64
+    ulps of the size, contacts are within ``min(1e-9 size, max(1e-6 r, 1e-12 size))``
+    plus 128 ulps of the largest coordinate (:func:`graspopt.mic.result.
+    contact_arrays`'s rule).
 
     Returns ``out (k + 1, 7)``: row 0 is ``(x, y, r, steps, ok, max_gap, gap_tol)``;
     rows 1.. the contacts ``(px, py, nx, ny, is_vertex, gap, 0)`` sorted by angle.
@@ -189,9 +167,18 @@ def convex_ring_circle(V):
     big = max(-x0, -y0, x1, y1, L)
     box = np.empty(4)
     box[0], box[1], box[2], box[3] = x0 - ox, y0 - oy, x1 - ox, y1 - oy
-    x, y, r, steps, ok, P, Q, W, gaps = convex_circle(V, D, L2, N, NX, ox, oy, box,
-                                                      64.0 * eps * L, 1e-9 * L,
-                                                      128.0 * eps * big)
+    H = np.empty(n)
+    for j in range(n):
+        H[j] = N[j, 0] * (V[j, 0] - ox) + N[j, 1] * (V[j, 1] - oy)
+    x, y, r, steps, ok = convex_mic(N, H, box, 64.0 * eps * L)
+    ok = ok and r > 0
+    if not ok:
+        return np.zeros((1, 7))
+    x, y = x + ox, y + oy
+    lim = r + min(1e-9 * L, max(1e-6 * r, 1e-12 * L)) + 128.0 * eps * big
+    P, Q, W, gaps, ordered = contact_points(x, y, lim, V, D, L2, N, NX)
+    if not ordered:  # cannot happen for a convex ring with its centre inside
+        return np.zeros((1, 7))
     k = P.shape[0]
     out = np.zeros((k + 1, 7))
     out[0, 0], out[0, 1], out[0, 2], out[0, 3] = x, y, r, steps

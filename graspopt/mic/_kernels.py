@@ -11,8 +11,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._sort import argsort
-
 SQRT2 = np.sqrt(2.0)
 
 
@@ -387,9 +385,14 @@ def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
     once a radius falls below the best clearance found, nothing later can beat it."""
     tmp = np.empty(max(ns, 1))
     found = np.bool_(False)
-    order = argsort(-cand[:nc, 2])
-    for t in range(nc):
-        x, y, r = cand[order[t], 0], cand[order[t], 1], cand[order[t], 2]
+    done = np.zeros(nc, dtype=np.bool_)
+    for _ in range(nc):  # selection by decreasing radius (usually a few rounds)
+        t = -1
+        for u in range(nc):
+            if not done[u] and (t < 0 or cand[u, 2] > cand[t, 2]):
+                t = u
+        done[t] = True
+        x, y, r = cand[t, 0], cand[t, 1], cand[t, 2]
         if r < best:
             break
         dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)

@@ -51,7 +51,7 @@ import numpy as np
 import shapely
 
 from ..geometry import Object2D
-from ._convex import convex_circle, convex_ring_circle
+from ._convex import convex_ring_circle
 from .result import (
     GAP_TOL,
     InscribedCircle,
@@ -238,38 +238,24 @@ def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
     return float(t_hit.min())
 
 
-def _convex_route(obj: Object2D):
-    """The dense cutting-plane LP of :mod:`._convex` in coordinates about the bounding
-    box's centre, with the contacts of its circle; None when it reports a failure."""
-    seg = obj.segments
-    b = obj.bounds.tolist()
-    ox, oy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
-    box = np.array([b[0] - ox, b[1] - oy, b[2] - ox, b[3] - oy])
-    L = obj.size
-    ulps = 128.0 * EPS * max(-b[0], -b[1], b[2], b[3], L)  # >= 64 ulps
-    x, y, r, steps, ok, P, Q, V, gaps = convex_circle(
-        seg.a, seg.d, seg.length2, seg.normal, seg.next, ox, oy, box, 64.0 * EPS * L,
-        1e-9 * L, ulps)
-    if not ok:
-        return None
-    return np.array([x, y]), float(r), (P, Q, V, gaps), {"global": "convex-lp",
-                                                        "steps": int(steps)}
-
-
-def _ring_route(obj: Object2D) -> InscribedCircle | None:
-    """The convex route for a hole-free ring in one compiled call (:func:`._convex.
-    convex_ring_circle`): the circle when the ring is convex, the LP succeeded and no
-    slide is possible (no gap of pi), else None (the general route decides)."""
-    out = convex_ring_circle(obj.exterior)
+def _ring_route(obj: Object2D):
+    """The convex route in one compiled call (:func:`._convex.convex_ring_circle`):
+    ``(circle, None)`` when the ring is convex, the LP succeeded and no slide is
+    possible; ``(None, (c, r, arrays, info))`` when a slide is possible (a gap of pi);
+    ``(None, None)`` when the general route must decide (a reflex vertex, a failure)."""
+    # a writable copy: the same compiled contact kernel as the general route's arrays
+    out = convex_ring_circle(obj.exterior.copy())
     out.setflags(write=False)  # the views below inherit it
     x, y, r, steps, ok, max_gap, gap_tol = out[0].tolist()
-    if ok == 0.0 or len(out) < 2 or max_gap >= np.pi - 1e3 * GAP_TOL:
-        return None
+    if ok == 0.0 or len(out) < 2:
+        return None, None
     C = out[1:]
     arrays = (C[:, 0:2], C[:, 2:4], C[:, 4] > 0.5, C[:, 5])
     info = {"global": "convex-lp", "steps": int(steps), "iterations": 0, "global_tol": 0.0}
+    if max_gap >= np.pi - 1e3 * GAP_TOL:
+        return None, (np.array([x, y]), r, arrays, info)
     return make_circle(np.array([x, y]), r, arrays, "exact", info=info, gap_tol=gap_tol,
-                       max_gap=max_gap)
+                       max_gap=max_gap), None
 
 
 def exact_mic(obj: Object2D, global_tol: float | None = None,
@@ -290,17 +276,14 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     """
     L = obj.size
     iters, gtol = 0, 0.0
+    slide = None
     if not obj.holes and global_tol is None:
-        done = _ring_route(obj)
+        done, slide = _ring_route(obj)
         if done is not None:
             return done
-    fast = _convex_route(obj) if obj.is_convex and global_tol is None else None
-    if fast is not None:
-        c, r, arrays, info = fast
-        if arrays[3].max() < np.pi - 1e3 * GAP_TOL:  # no slide possible: done
-            info.update(iterations=0, global_tol=0.0)
-            return make_circle(c, r, arrays, "exact", info=info, gap_tol=gap_tolerance(obj, r))
-    elif global_tol is not None or obj.is_convex:  # given tolerance, or the LP failed
+    if slide is not None:
+        c, r, arrays, info = slide
+    elif global_tol is not None:
         c, r, info = None, np.nan, {}
     else:
         c, r, info = global_search(obj)

@@ -159,8 +159,13 @@ def contact_arrays(obj: Object2D, center: np.ndarray, radius: float,
     b = obj.bounds
     ulps = 64.0 * np.spacing(max(abs(b[0]), abs(b[1]), abs(b[2]), abs(b[3]), obj.size))
     tol = min(rel_tol * obj.size, max(1e-6 * radius, rel_tol * obj.size * 1e-3)) + ulps
-    return contact_points(float(c[0]), float(c[1]), float(radius + tol),
-                          seg.a, seg.d, seg.length2, seg.normal, seg.next)
+    P, N, V, g, ordered = contact_points(float(c[0]), float(c[1]), float(radius + tol),
+                                         seg.a, seg.d, seg.length2, seg.normal, seg.next)
+    if not ordered:  # g holds the angles
+        order = np.argsort(g, kind="stable")
+        P, N, V, a = P[order], N[order], V[order], g[order]
+        g = np.diff(np.concatenate((a, a[:1] + 2 * np.pi)))
+    return P, N, V, g
 
 
 def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
