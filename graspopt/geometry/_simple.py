@@ -21,8 +21,9 @@ def _orient(ax, ay, bx, by, cx, cy):
 
 
 @njit(cache=True)
-def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, k):
-    """Append the grid cells the segment passes through (padded) to out[k:]."""
+def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, write, k):
+    """Append the grid cells the segment passes through (padded) to out[k:] (only
+    count them unless ``write``: one compiled signature for both passes)."""
     xa, xb = min(x0, x1), max(x0, x1)
     c0 = max(0, min(G - 1, int((xa - pad - lox) / cw)))
     c1 = max(0, min(G - 1, int((xb + pad - lox) / cw)))
@@ -39,15 +40,37 @@ def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, k):
         r0 = max(0, min(G - 1, int((lo_y - pad - loy) / ch)))
         r1 = max(0, min(G - 1, int((hi_y + pad - loy) / ch)))
         for r in range(r0, r1 + 1):
-            if out is not None:
+            if write:
                 out[k] = c * G + r
             k += 1
     return k
 
 
 @njit(cache=True)
-def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
-    """Whether the closed ring ``V (n, 2)`` is certainly simple (see the module doc).
+def _convex_once(V, rel_tol):
+    """Whether the ring turns left at every vertex, each turn clearly (``|u x v| >
+    rel_tol |u| |v|``), and turns once in all (total 2 pi): then it is a simple convex
+    polygon (an O(n) test before the grid; a pentagram turns twice)."""
+    n = V.shape[0]
+    total = 0.0
+    for i in range(n):
+        p = i - 1 if i > 0 else n - 1
+        q = i + 1 if i < n - 1 else 0
+        ux, uy = V[i, 0] - V[p, 0], V[i, 1] - V[p, 1]
+        vx, vy = V[q, 0] - V[i, 0], V[q, 1] - V[i, 1]
+        cr = ux * vy - uy * vx
+        if not cr > rel_tol * np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy)):
+            return False
+        total += np.arctan2(cr, ux * vx + uy * vy)
+    return abs(total - 2.0 * np.pi) < 1e-6
+
+
+@njit(cache=True)
+def rings_are_simple(V: np.ndarray, NX: np.ndarray, rel_tol: float, grid: float) -> bool:
+    """Whether the closed rings stacked in ``V (n, 2)`` (``NX[i]``: the vertex after
+    ``i`` on its ring) are certainly simple and apart from each other: no two
+    segments meet but consecutive ones of a ring, at their shared vertex (see the
+    module doc).
 
     ``rel_tol``: orientations below ``rel_tol * size^2`` are too close to call (1e-10);
     ``grid``: cells per side over ``sqrt(n)`` (1). Pass both: numba's defaults cost
@@ -56,9 +79,12 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     n = V.shape[0]
     if n < 3:
         return False
-    lox, loy = V[:, 0].min(), V[:, 1].min()
-    w = V[:, 0].max() - lox
-    h = V[:, 1].max() - loy
+    lox, loy, hix, hiy = np.inf, np.inf, -np.inf, -np.inf
+    for i in range(n):  # loops, not .min(): numba's reductions compile for seconds
+        lox, loy = min(lox, V[i, 0]), min(loy, V[i, 1])
+        hix, hiy = max(hix, V[i, 0]), max(hiy, V[i, 1])
+    w = hix - lox
+    h = hiy - loy
     size = np.sqrt(w * w + h * h)
     if not size > 0:
         return False
@@ -66,25 +92,30 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     cw = max(w, 1e-300) / G * (1 + 1e-12)
     ch = max(h, 1e-300) / G * (1 + 1e-12)
     pad = 1e-9 * size
-    # two passes: count the registrations per cell, then fill them (CSR by cell)
+    # two passes: count the registrations per cell, then fill them (CSR by cell); typed
+    # flags and zero, not literals, so that _cells_of compiles once
+    no, yes, zero = n < 0, n >= 0, np.int64(0)
     count = np.zeros(G * G + 1, dtype=np.int64)
     buf = np.empty(4 * G + 8, dtype=np.int64)
     for i in range(n):
-        j = (i + 1) % n
-        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, None, 0)
+        j = NX[i]
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, no, zero)
         if m > buf.shape[0]:
             buf = np.empty(2 * m, dtype=np.int64)
-        _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, 0)
+        _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, yes, zero)
         for t in range(m):
             count[buf[t] + 1] += 1
     for c in range(G * G):
         count[c + 1] += count[c]
     total = count[G * G]
     seg = np.empty(total, dtype=np.int64)
-    fill = count[:-1].copy()
+    fill = np.empty(G * G, dtype=np.int64)
+    for c in range(G * G):
+        fill[c] = count[c]
     for i in range(n):
-        j = (i + 1) % n
-        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, 0)
+        j = NX[i]
+        m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, yes,
+                      zero)
         for t in range(m):
             seg[fill[buf[t]]] = i
             fill[buf[t]] += 1
@@ -93,10 +124,10 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
         s, e = count[cc], count[cc + 1]
         for p in range(s, e):
             a = seg[p]
-            a1 = (a + 1) % n
+            a1 = NX[a]
             for q in range(p + 1, e):
                 b = seg[q]
-                b1 = (b + 1) % n
+                b1 = NX[b]
                 if a == b:
                     continue
                 if b == a1 or a == b1:  # adjacent: they must not fold back on each other
@@ -133,22 +164,39 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
 
 
 @njit(cache=True)
+def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
+    """Whether the closed ring ``V (n, 2)`` is certainly simple: the O(n) convex test,
+    else :func:`rings_are_simple` on the one ring."""
+    n = V.shape[0]
+    if n < 3:
+        return False
+    if _convex_once(V, rel_tol):
+        return True
+    NX = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        NX[i] = i + 1 if i + 1 < n else 0
+    return rings_are_simple(V, NX, rel_tol, grid)
+
+
+@njit(cache=True)
 def clean_ring(V, tol, rel):
     """Drop repeated consecutive vertices (closer than ``tol``, the closing one too) and
     then, repeatedly, vertices where the boundary runs straight on (``|u x v| <= rel
     |u| |v|`` with ``u . v > 0``); spikes are kept. Returns the kept vertices."""
     n = V.shape[0]
     keep = np.empty(n, dtype=np.bool_)
-    m = 0
+    m = np.int64(0)
     for i in range(n):
         j = i - 1 if i > 0 else n - 1
         ex, ey = V[i, 0] - V[j, 0], V[i, 1] - V[j, 1]
         keep[i] = ex * ex + ey * ey > tol * tol
         m += keep[i]
     if m == 0:
-        return V[:1].copy(), 1
+        W = np.empty((1, 2))
+        W[0, 0], W[0, 1] = V[0, 0], V[0, 1]
+        return W, 1
     W = np.empty((m, 2))
-    k = 0
+    k = np.int64(0)
     for i in range(n):
         if keep[i]:
             W[k, 0], W[k, 1] = V[i, 0], V[i, 1]
@@ -159,7 +207,7 @@ def clean_ring(V, tol, rel):
     while W.shape[0] >= 3:
         m = W.shape[0]
         straight = np.zeros(m, dtype=np.bool_)
-        any_ = False
+        any_ = np.bool_(False)
         for i in range(m):
             p = i - 1 if i > 0 else m - 1
             q = i + 1 if i < m - 1 else 0
@@ -170,10 +218,15 @@ def clean_ring(V, tol, rel):
             uv = np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))
             if abs(cr) <= rel * uv + 1e-300 and dt > 0:
                 straight[i] = True
-                any_ = True
+                any_ = np.bool_(True)
         if not any_:
             break
-        W = W[~straight]
+        k = np.int64(0)
+        for i in range(m):  # compact in place (no boolean indexing: slow to compile)
+            if not straight[i]:
+                W[k, 0], W[k, 1] = W[i, 0], W[i, 1]
+                k += 1
+        W = W[:k]
     return W, distinct
 
 
@@ -217,15 +270,33 @@ def ring_stats(V):
     n = V.shape[0]
     xmin = ymin = np.inf
     xmax = ymax = -np.inf
-    finite = True
+    finite = np.bool_(True)
     a2 = 0.0
     ox, oy = V[0, 0], V[0, 1]
     for i in range(n):
         x, y = V[i, 0], V[i, 1]
         if not (np.isfinite(x) and np.isfinite(y)):
-            finite = False
+            finite = np.bool_(False)
         xmin, xmax = min(xmin, x), max(xmax, x)
         ymin, ymax = min(ymin, y), max(ymax, y)
         j = i + 1 if i + 1 < n else 0
         a2 += (x - ox) * (V[j, 1] - oy) - (V[j, 0] - ox) * (y - oy)
     return finite, xmin, ymin, xmax, ymax, 0.5 * a2
+
+
+@njit(cache=True)
+def prepare_ring(V, scale, max_coord, rel_coincident, rel_straight):
+    """:func:`ring_stats` then, when the ring is finite and within ``max_coord``,
+    :func:`clean_ring` with ``tol = rel_coincident * scale`` (``scale <= 0``: the ring's
+    own size) and ``rel = rel_straight``: one call for the common path. Returns the
+    stats and the cleaned ring with its count of distinct vertices (the ring itself
+    and -1 when it was not cleaned)."""
+    finite, x0, y0, x1, y1, area = ring_stats(V)
+    if not finite or max(-x0, -y0, x1, y1) > max_coord:
+        return finite, x0, y0, x1, y1, area, V, np.int64(-1)
+    if not scale > 0:
+        scale = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+        if not scale > 0:
+            scale = 1.0
+    W, distinct = clean_ring(V, rel_coincident * scale, rel_straight)
+    return finite, x0, y0, x1, y1, area, W, distinct

@@ -9,6 +9,7 @@ vertex is not repeated).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -18,7 +19,7 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
-from ._simple import clean_ring, ring_is_simple, ring_stats, segment_arrays
+from ._simple import prepare_ring, ring_is_simple, ring_stats, segment_arrays
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
@@ -27,6 +28,7 @@ __all__ = ["Object2D", "Segments", "normalize_ring"]
 REL_TOL = 1e-12
 #: Hole-free rings of at least this many vertices are checked by the compiled test.
 FAST_SIMPLE_MIN = 3
+EPS = 2.220446049250313e-16
 #: Largest coordinate magnitude accepted (m): beyond it squared lengths in the
 #: geometric predicates approach overflow, and no graspable object is that far away.
 MAX_COORD = 1e12
@@ -137,27 +139,36 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
     if isinstance(ring, (str, bytes, dict)) or ring is None:
         raise InvalidObjectError(f"{what}: expected an (N, 2) list of [x, y] points, got "
                                  f"{type(ring).__name__} {ring!r:.60}")
-    try:
-        if np.iscomplexobj(ring):
-            raise InvalidObjectError(f"{what}: vertices are complex numbers; pass real "
-                                     "(N, 2) coordinates in metres")
-        arr = np.asarray(ring, dtype=float)
-    except InvalidObjectError:
-        raise
-    except (TypeError, ValueError) as e:
-        raise InvalidObjectError(f"{what}: vertices must be numbers, got {ring!r:.80}") from e
-    except OverflowError as e:
-        raise InvalidObjectError(f"{what}: a coordinate is too large for a float "
-                                 f"(beyond 1.8e308); coordinates are in metres") from e
-    except RecursionError as e:
-        raise InvalidObjectError(f"{what}: nested too deeply to be (N, 2) points") from e
+    if type(ring) is np.ndarray and ring.dtype == np.float64:
+        arr = ring  # the common case, without a conversion
+    else:
+        try:
+            arr = np.asarray(ring)
+            if arr.dtype.kind == "c":
+                raise InvalidObjectError(f"{what}: vertices are complex numbers; pass real "
+                                         "(N, 2) coordinates in metres")
+            arr = arr.astype(np.float64, copy=False)
+        except InvalidObjectError:
+            raise
+        except (TypeError, ValueError) as e:
+            raise InvalidObjectError(f"{what}: vertices must be numbers, got "
+                                     f"{ring!r:.80}") from e
+        except OverflowError as e:
+            raise InvalidObjectError(f"{what}: a coordinate is too large for a float "
+                                     f"(beyond 1.8e308); coordinates are in metres") from e
+        except RecursionError as e:
+            raise InvalidObjectError(f"{what}: nested too deeply to be (N, 2) points") from e
     if arr.size == 0:
         raise InvalidObjectError(f"{what}: no vertices (empty input)")
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise InvalidObjectError(f"{what}: vertices must have shape (N, 2), got {arr.shape}")
     arr = np.ascontiguousarray(arr)
-    stats = ring_stats(arr)
-    finite, x0, y0, x1, y1, _ = stats
+    # compiled, one call: bounds, area, then repeated consecutive vertices (the closing
+    # one too, within 1e-9 of the size) and collinear vertices where the boundary runs
+    # straight on are dropped (spikes are kept: GEOS reports them as self-intersections)
+    finite, x0, y0, x1, y1, area, arr, distinct = prepare_ring(
+        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, REL_TOL * 1e2)
+    stats = (finite, x0, y0, x1, y1, area)
     if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
     big = max(-x0, -y0, x1, y1)
@@ -165,13 +176,6 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
         raise InvalidObjectError(
             f"{what}: a coordinate of {big:.3g} m is beyond the supported {MAX_COORD:.0e} m; "
             "express the object in metres about a nearby origin")
-    if scale is None:
-        scale = float(np.hypot(x1 - x0, y1 - y0)) or 1.0
-    tol = REL_TOL * scale * 1e3  # 1e-9 of the size for coincident vertices
-    # repeated consecutive vertices (including the closing one), then collinear vertices
-    # where the boundary runs straight on (spikes are kept: GEOS reports them as
-    # self-intersections); compiled: this runs on every object
-    arr, distinct = clean_ring(arr, tol, REL_TOL * 1e2)
     if distinct < 3:
         raise InvalidObjectError(f"{what}: fewer than 3 distinct vertices ({distinct})")
     if len(arr) < 3:
@@ -205,13 +209,14 @@ class Object2D:
         # bounds and area are those of the ring as given: dropping repeated and straight-on
         # vertices changes neither
         ext, (_, x0, y0, x1, y1, area) = _normalize(self.exterior, "exterior")
-        size = float(np.hypot(x1 - x0, y1 - y0))
+        size = math.hypot(x1 - x0, y1 - y0)
         big = max(-x0, -y0, x1, y1)
+        ulp = big * EPS  # within a factor 2 of np.spacing(big)
         if not size >= MIN_SIZE:
             raise InvalidObjectError(
                 f"exterior: the object is {size:.3g} m across, below the supported "
                 f"{MIN_SIZE:.0e} m; coordinates are in metres")
-        if size < MIN_ULPS * np.spacing(big):
+        if size < MIN_ULPS * ulp:
             raise InvalidObjectError(
                 f"exterior: the object is {size:.3g} m across at {big:.3g} m from the origin, "
                 "too small for the precision of its coordinates; subtract a nearby origin")
@@ -237,11 +242,12 @@ class Object2D:
             h.setflags(write=False)
         object.__setattr__(self, "exterior", ext)
         object.__setattr__(self, "holes", tuple(holes))
-        # hole-free rings: a compiled one-sided simplicity test first (shapely's validity
-        # check takes 50 ms on a spiky 10^4-vertex ring); GEOS decides the rest
-        # (three distinct vertices of non-zero area always make a simple ring)
-        fast = not holes and (len(ext) == 3 or len(ext) >= FAST_SIMPLE_MIN and
-                              ring_is_simple(ext - ext[0], 1e-10, 1.0))
+        # a compiled one-sided test first (shapely's validity check takes 50 ms on a
+        # spiky 10^4-vertex ring); GEOS decides (and explains) the rest (three distinct
+        # vertices of non-zero area always make a simple ring)
+        # (holes: GEOS, whose check is quick on them; the compiled test measured no gain
+        # on real lakes, whose rings touch at points and need GEOS anyway)
+        fast = not holes and (len(ext) == 3 or ring_is_simple(ext - ext[0], 1e-10, 1.0))
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)
@@ -258,7 +264,7 @@ class Object2D:
             raise InvalidObjectError(
                 f"zero or near-zero area ({area:.3g} m^2 for a size of {size:.3g} m)"
             )
-        if not area > MIN_ULPS * np.spacing(big) * size:
+        if not area > MIN_ULPS * ulp * size:
             raise InvalidObjectError(
                 f"the object is {area / size:.3g} m thin at {big:.3g} m from the origin, "
                 "below the precision of its coordinates; subtract a nearby origin")
@@ -309,8 +315,8 @@ class Object2D:
     @cached_property
     def segments(self) -> Segments:
         """All boundary edges, interior on their left."""
-        if not self.holes:
-            A = self.exterior
+        if not self.holes:  # a writable copy: one compiled signature for every kernel
+            A = self.exterior.copy()
             starts = np.array([0, len(A)])
         else:
             A = np.vstack(self.rings)
@@ -321,7 +327,7 @@ class Object2D:
     @cached_property
     def is_convex(self) -> bool:
         """Whether the object is a convex polygon (no holes, no reflex vertex)."""
-        return not self.holes and not self.reflex_vertices.size
+        return not self.holes and not self.segments.reflex_start.any()
 
     @cached_property
     def reflex_vertices(self) -> np.ndarray:

@@ -1,39 +1,46 @@
 """The exact maximal inscribed circle of any polygon, holes included.
 
-1. Global search (:mod:`.search`, compiled):
+1. Convex polygons (``info["global"] == "convex-lp"``): the Chebyshev LP in
+   ``(c, r)`` by the dense cutting-plane method of :mod:`._convex` (compiled;
+   the bounding box and the edges extreme in 8 directions, then the most
+   violated edge at a time, each optimum on its plane by vertex enumeration).
+   The answer is the vertex of three edge lines, to machine precision; a
+   hole-free ring takes it in one compiled call with its contacts.
+2. Other polygons, global search (:mod:`.search`, compiled):
 
-   - small polygons (at most 24 edges and reflex vertices): every point
-     equidistant from three features is computed in closed form and scored
-     by its true clearance: global and exact, no search;
-   - other non-convex polygons: a branch and bound over squares of the
-     bounding box to 1e-7 of the size (``info["radius_bound"]`` is the
-     proven upper bound on the radius), then the same closed-form solve on
-     the features within a band of its answer;
-   - convex polygons (one basin: their clearance is concave): GEOS's search
-     at 1e-2 of the size, then step 2. GEOS at 1e-6 of the size (or 1e-4 of
-     the radius for thin sections) is also the fallback when the branch and
-     bound runs out of its cell budget.
+   - small ones (at most 24 edges and reflex vertices): every point
+     equidistant from three features is computed in closed form (about a
+     vertex of the triple: slivers keep their digits) and scored by its true
+     clearance: global and exact, no search (``"enumeration"``);
+   - larger ones: a branch and bound over squares of the bounding box to 1e-7
+     of the size (``info["radius_bound"]`` is the proven upper bound on the
+     radius; clearances from a grid index of the segments for large polygons,
+     :mod:`._grid`), then the same closed-form solve on the features within a
+     band of its answer (``"branch-and-bound"``). GEOS at 1e-6 of the size (or
+     1e-4 of the radius for thin sections) is the fallback when the branch and
+     bound runs out of its cell budget (``"geos"``).
 
-2. Exact local solve where step 1 leaves one (convex polygons, crowded
-   bands): sequential linear programming in ``(c, r)``. The distance to a
-   segment ``S`` is bounded below by its tangent plane at the current
-   centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest point and
-   ``u`` the unit direction from ``p`` (``S`` is convex), so each step's
-   small LP (max r subject to these planes and a trust region) yields a
-   circle that really is inscribed, the radius grows monotonically, and at
-   the fixed point the planes are exact: the active edges (lines) and reflex
-   vertices (points) are equidistant to machine precision. The 3-variable LP
-   is solved by enumerating its vertices (Cramer's rule, vectorised), so
-   there is no solver tolerance in the answer.
-3. Ties: when the circle can slide between two antiparallel edges (a strip,
+3. Exact local solve where step 2 leaves one (crowded bands, the GEOS
+   fallback, a failed convex LP): sequential linear programming in ``(c, r)``.
+   The distance to a segment ``S`` is bounded below by its tangent plane at
+   the current centre, ``dist(c', S) >= u . (c' - p)`` with ``p`` the closest
+   point and ``u`` the unit direction from ``p`` (``S`` is convex), so each
+   step's small LP (max r subject to these planes and a trust region) yields
+   a circle that really is inscribed, the radius grows monotonically, and at
+   the fixed point the planes are exact.
+4. Ties: when the circle can slide between two antiparallel edges (a strip,
    a long rectangle), both ends of the slide are computed exactly and the
    documented rule picks one: prefer three contacts (the ends have them), then
    the centre nearest the area centroid. The other end is kept in ``ties``.
 
+Tolerances are tied to the coordinates' rounding (a few ulps of the largest
+coordinate), never to the radius alone: far from the origin and on thin
+slivers the radius is exact to the coordinates' own precision, and the
+separation class uses the angle that rounding subtends at the radius.
+
 Known limit: two *separate* local maxima whose radii differ by less than the
-global search's tolerance (1e-7 of the size; GEOS's for convex polygons,
-which have one basin) are not told apart; the circle returned is exact in
-its basin. ``info["global"]`` says which search ran.
+global search's tolerance (1e-7 of the size) are not told apart; the circle
+returned is exact in its basin. ``info["global"]`` says which route ran.
 """
 
 from __future__ import annotations
@@ -44,7 +51,7 @@ import numpy as np
 import shapely
 
 from ..geometry import Object2D
-from ._convex import convex_mic
+from ._convex import convex_ring_circle
 from .result import (
     GAP_TOL,
     InscribedCircle,
@@ -55,6 +62,8 @@ from .result import (
 from .search import BNB_EPS, global_search
 
 __all__ = ["exact_mic"]
+
+EPS = float(np.finfo(float).eps)
 
 #: Above this many rows the step LP goes to HiGHS instead of vertex enumeration.
 ENUM_ROWS = 16
@@ -229,21 +238,24 @@ def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
     return float(t_hit.min())
 
 
-def _convex_route(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
-    """The dense cutting-plane LP of :mod:`._convex`, in coordinates about the bounding
-    box's centre; ``(None, nan, {})`` when it reports a failure."""
-    seg = obj.segments
-    b = obj.bounds
-    o = 0.5 * (b[:2] + b[2:])
-    N = seg.normal
-    A = seg.a - o
-    H = N[:, 0] * A[:, 0] + N[:, 1] * A[:, 1]
-    box = np.array([b[0] - o[0], b[1] - o[1], b[2] - o[0], b[3] - o[1]])
-    tol = 64.0 * np.finfo(float).eps * obj.size
-    x, y, r, steps, ok = convex_mic(N, H, box, tol)
-    if not ok or not r > 0:
-        return None, np.nan, {}
-    return np.array([x + o[0], y + o[1]]), float(r), {"global": "convex-lp", "steps": int(steps)}
+def _ring_route(obj: Object2D):
+    """The convex route in one compiled call (:func:`._convex.convex_ring_circle`):
+    ``(circle, None)`` when the ring is convex, the LP succeeded and no slide is
+    possible; ``(None, (c, r, arrays, info))`` when a slide is possible (a gap of pi);
+    ``(None, None)`` when the general route must decide (a reflex vertex, a failure)."""
+    # a writable copy: the same compiled contact kernel as the general route's arrays
+    out = convex_ring_circle(obj.exterior.copy())
+    out.setflags(write=False)  # the views below inherit it
+    x, y, r, steps, ok, max_gap, gap_tol = out[0].tolist()
+    if ok == 0.0 or len(out) < 2:
+        return None, None
+    C = out[1:]
+    arrays = (C[:, 0:2], C[:, 2:4], C[:, 4] > 0.5, C[:, 5])
+    info = {"global": "convex-lp", "steps": int(steps), "iterations": 0, "global_tol": 0.0}
+    if max_gap >= np.pi - 1e3 * GAP_TOL:
+        return None, (np.array([x, y]), r, arrays, info)
+    return make_circle(np.array([x, y]), r, arrays, "exact", info=info, gap_tol=gap_tol,
+                       max_gap=max_gap), None
 
 
 def exact_mic(obj: Object2D, global_tol: float | None = None,
@@ -264,9 +276,16 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     """
     L = obj.size
     iters, gtol = 0, 0.0
-    c, r, info = (_convex_route(obj) if obj.is_convex else (None, np.nan, {})) \
-        if global_tol is None else (None, np.nan, {})
-    if c is None and global_tol is None and "global" not in info:
+    slide = None
+    if not obj.holes and global_tol is None:
+        done, slide = _ring_route(obj)
+        if done is not None:
+            return done
+    if slide is not None:
+        c, r, arrays, info = slide
+    elif global_tol is not None:
+        c, r, info = None, np.nan, {}
+    else:
         c, r, info = global_search(obj)
     if c is not None:
         pass
@@ -289,7 +308,6 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         c0, rho0 = np.asarray(line.coords[0], dtype=float), max(2.0 * gtol, 1e-9 * L)
         c, r, iters = _slp(obj, c0, rho0=rho0)
     arrays = contact_arrays(obj, c, r)
-    ties: list[np.ndarray] = []
     c, r, arrays, ties, sorted_ = _resolve_slide(obj, c, r, arrays, prefer)
     info.update(iterations=iters, global_tol=gtol)
     return make_circle(c, r, arrays, "exact", ties=ties, info=info, sorted_=sorted_,

@@ -159,8 +159,13 @@ def contact_arrays(obj: Object2D, center: np.ndarray, radius: float,
     b = obj.bounds
     ulps = 64.0 * np.spacing(max(abs(b[0]), abs(b[1]), abs(b[2]), abs(b[3]), obj.size))
     tol = min(rel_tol * obj.size, max(1e-6 * radius, rel_tol * obj.size * 1e-3)) + ulps
-    return contact_points(float(c[0]), float(c[1]), float(radius + tol),
-                          seg.a, seg.d, seg.length2, seg.normal, seg.next)
+    P, N, V, g, ordered = contact_points(float(c[0]), float(c[1]), float(radius + tol),
+                                         seg.a, seg.d, seg.length2, seg.normal, seg.next)
+    if not ordered:  # g holds the angles
+        order = np.argsort(g, kind="stable")
+        P, N, V, a = P[order], N[order], V[order], g[order]
+        g = np.diff(np.concatenate((a, a[:1] + 2 * np.pi)))
+    return P, N, V, g
 
 
 def contacts_at(obj: Object2D, center: np.ndarray, radius: float,
@@ -174,24 +179,26 @@ def gap_tolerance(obj: Object2D, radius: float) -> float:
     """Angular tolerance (rad) of the class: :data:`GAP_TOL`, or the angle that the
     coordinates' rounding (a few ulps of the largest one) subtends at the radius, when
     that is coarser (a sliver far from the origin)."""
-    b = obj.bounds
-    ulp = float(np.spacing(max(abs(b[0]), abs(b[1]), abs(b[2]), abs(b[3]), obj.size)))
+    x0, y0, x1, y1 = obj.bounds.tolist()
+    ulp = 2.220446049250313e-16 * max(-x0, -y0, x1, y1, obj.size)
     return max(GAP_TOL, 64.0 * ulp / radius) if radius > 0 else GAP_TOL
 
 
 def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
-                info=None, sorted_=None, gap_tol=GAP_TOL) -> InscribedCircle:
+                info=None, sorted_=None, gap_tol=GAP_TOL,
+                max_gap: float | None = None) -> InscribedCircle:
     """Sort contacts by angle, compute the gaps and the class, and freeze the result.
 
     ``contacts``: a list of :class:`Contact`, or the sorted arrays and gaps of
     :func:`contact_arrays`;
     ``sorted_``: their :func:`angular_gaps`, when the caller has them; ``gap_tol``: the
-    class's angular tolerance (:func:`gap_tolerance`)."""
+    class's angular tolerance (:func:`gap_tolerance`); ``max_gap``: the largest of the
+    sorted arrays' gaps, when the caller has it."""
     center = np.asarray(center, dtype=float)
-    if isinstance(contacts, tuple) and len(contacts) == 4 and isinstance(contacts[0],
-                                                                         np.ndarray):
+    if type(contacts) is tuple and len(contacts) == 4 and type(contacts[0]) is np.ndarray:
         P, N, V, gaps = contacts  # already sorted, gaps known
-        max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
+        if max_gap is None:
+            max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     else:
         cl = list(contacts)
         P = np.array([c.point for c in cl], dtype=float).reshape(-1, 2)
@@ -203,6 +210,7 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
             P, N, V = P[order], N[order], V[order]
             max_gap = float(gaps.max()) if len(P) > 1 else 2 * np.pi
     for a in (center, P, N, V):
-        a.setflags(write=False)
+        if a.flags.writeable:
+            a.setflags(write=False)
     return InscribedCircle(center, float(radius), P, N, V, classify(max_gap, gap_tol), max_gap,
-                           method, tuple(ties), solver_result, dict(info or {}))
+                           method, tuple(ties), solver_result, info if info else {})
