@@ -52,8 +52,10 @@ class BackendInfo:
     install : str
         What to install to get it.
     certifies : bool
-        Whether it tells infeasible from unbounded (qpsolvers' backends only
-        say "not found": ``Status.NOT_SOLVED``).
+        Whether the backend itself tells infeasible from unbounded (qpsolvers'
+        backends only say "not found", QOCO has no detection). For the others
+        graspopt computes and checks certificates on the same backend
+        (docs/solvers.md), and reports ``Status.NOT_SOLVED`` when it cannot.
     """
 
     name: str
@@ -93,7 +95,7 @@ _TABLE = [
     _b("osqp", _LPQP, "osqp", "osqp_", "sparse", True, "pip install osqp"),
     _b("highs", "lp", "highspy", "highs_", "sparse", True, "pip install highspy"),
     _b("daqp", _LPQP, "daqp", "daqp_", "dense", False, "pip install daqp"),
-    _b("qoco", _ALL, "qoco", "qoco_", "sparse", True, "pip install qoco"),
+    _b("qoco", _ALL, "qoco", "qoco_", "sparse", True, "pip install qoco", certifies=False),
     _b("cvxpy", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:CLARABEL", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:SCS", _ALL, "cvxpy scs", "cvxpy_", "sparse", True, "pip install cvxpy scs"),

@@ -123,58 +123,64 @@ class _Checker:
         # the stacked matrix is O(m^2): only worth it for small problems
         self.fused = A_dense is not None and 0 < m and (2 * m + n) * (n + m) <= 16384
         if self.fused:
-            A = A_dense
-            P = problem.P.toarray() if problem.P is not None else np.zeros((n, n))
-            # r = M @ (x, z) + (b, q, 0) = (s, g, z); M is never written after this
-            M = np.zeros((2 * m + n, n + m))
-            M[:m, :n] = -A
-            M[m : m + n, :n] = P
-            M[m : m + n, n : n + m] = A.T
-            M[m + n :, n : n + m] = np.eye(m)
-            self.M = M
-            # Violations u = L r + sqrt(C (r*r)), rows ordered
-            # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
-            # L picks and signs entries of r, C sums the squared cone tails. A cone of
-            # dimension 2 (|u| <= t: planar friction) is linear, two rows u - t, -u - t.
-            z, l = self.z, self.l
-            dims = [int((self.ids == c_).sum()) + 1 for c_ in range(self.k)]
-            ncone = sum(2 if d == 2 else 1 for d in dims)
-            npri = 2 * z + l + ncone
-            rows = npri + 2 * n + l + ncone
-            L = np.zeros((rows, 2 * m + n))
-            C = np.zeros((rows, 2 * m + n))
-            i = 0
-            for j in range(z):
-                L[i + j, j] = 1.0
-                L[i + z + j, j] = -1.0
-            i += 2 * z
-            for j in range(l):
-                L[i + j, z + j] = -1.0
-            i += l
-            for base in (0, m + n):  # s lives in r[:m], the duals z in r[m+n:]
-                if base:
-                    for j in range(n):
-                        L[i + j, m + j] = 1.0
-                        L[i + n + j, m + j] = -1.0
-                    i += 2 * n
-                    for j in range(l):
-                        L[i + j, base + z + j] = -1.0
-                    i += l
-                for c_, h in enumerate(self.heads):
-                    tail = self.tails[self.ids == c_]
-                    if dims[c_] == 2:
-                        for sign in (1.0, -1.0):
-                            L[i, base + h] = -1.0
-                            L[i, base + tail[0]] = sign
-                            i += 1
-                    else:
+            self._lay_out_fused(A_dense, problem.P)
+
+    def _lay_out_fused(self, A_dense: np.ndarray, P_sparse) -> None:
+        """The stacked matrix ``M`` and the gathers ``L``, ``C`` of the fused check."""
+        n, m = self.n, self.m
+        A = A_dense
+        P = P_sparse.toarray() if P_sparse is not None else np.zeros((n, n))
+        # r = M @ (x, z) + (b, q, 0) = (s, g, z); M is never written after this
+        M = np.zeros((2 * m + n, n + m))
+        M[:m, :n] = -A
+        M[m : m + n, :n] = P
+        M[m : m + n, n : n + m] = A.T
+        M[m + n :, n : n + m] = np.eye(m)
+        self.M = M
+        # Violations u = L r + sqrt(C (r*r)), rows ordered
+        # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
+        # L picks and signs entries of r, C sums the squared cone tails. A cone of
+        # dimension 2 (|u| <= t: planar friction) is linear, two rows u - t, -u - t.
+        z, l = self.z, self.l
+        dims = [int((self.ids == c_).sum()) + 1 for c_ in range(self.k)]
+        ncone = sum(2 if d == 2 else 1 for d in dims)
+        npri = 2 * z + l + ncone
+        rows = npri + 2 * n + l + ncone
+        L = np.zeros((rows, 2 * m + n))
+        C = np.zeros((rows, 2 * m + n))
+        i = 0
+        for j in range(z):
+            L[i + j, j] = 1.0
+            L[i + z + j, j] = -1.0
+        i += 2 * z
+        for j in range(l):
+            L[i + j, z + j] = -1.0
+        i += l
+        for base in (0, m + n):  # s lives in r[:m], the duals z in r[m+n:]
+            if base:
+                for j in range(n):
+                    L[i + j, m + j] = 1.0
+                    L[i + n + j, m + j] = -1.0
+                i += 2 * n
+                for j in range(l):
+                    L[i + j, base + z + j] = -1.0
+                i += l
+            for c_, h in enumerate(self.heads):
+                tail = self.tails[self.ids == c_]
+                if dims[c_] == 2:
+                    for sign in (1.0, -1.0):
                         L[i, base + h] = -1.0
-                        C[i, base + tail] = 1.0
+                        L[i, base + tail[0]] = sign
                         i += 1
-            self.L = L
-            self.C = C if any(d > 2 for d in dims) else None
-            self.cut = np.array([0, npri], dtype=np.intp)
-            self.xzcut = np.array([0, n], dtype=np.intp)
+                else:
+                    L[i, base + h] = -1.0
+                    C[i, base + tail] = 1.0
+                    i += 1
+        self.L = L
+        self.C = C if any(d > 2 for d in dims) else None
+        self.cut = np.array([0, npri], dtype=np.intp)
+        self.xzcut = np.array([0, n], dtype=np.intp)
+
 
     def _soc(self, v: np.ndarray) -> float:
         t = v[self.tails]

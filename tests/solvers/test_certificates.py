@@ -106,10 +106,12 @@ def test_in_place_change_of_b_is_not_missed():
     assert res.primal == pytest.approx(1.0 / 3.0)
 
 
-def test_two_threads_get_their_own_answers():
+@pytest.mark.parametrize("solver", [s for s in ("clarabel", "osqp", "daqp", "qoco")
+                                    if s in QP_SOLVERS])
+def test_two_threads_get_their_own_answers(solver):
     def work(shift, out):
         p = ConicProblem.from_blocks([1.0, 1.0], P=np.eye(2), ineq=(-np.eye(2), [-shift] * 2))
-        prep = prepare(p, solver="clarabel")
+        prep = prepare(p, solver=solver)
         for k in range(60):
             r = prep.solve(b=np.array([-(shift + k), -(shift + k)]))
             out.append((shift + k, r.status, r.x.copy()))
