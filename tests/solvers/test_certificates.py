@@ -149,6 +149,8 @@ def test_fractional_cone_size_is_refused():
     ("clarabel", {"max_iter": -5}),
     ("clarabel", {"nope": 1}),
     ("osqp", {"nope": 1}),
+    ("osqp", {"max_iter": -5}),  # OSQPException from the C library
+    ("osqp", {"eps_abs": "x"}),
     ("highs", {"nope": 1}),
 ])
 def test_bad_settings_name_the_setting(solver, setting):
@@ -231,3 +233,26 @@ def test_closure_lp_with_repeated_rows_is_certified_infeasible():
     for s in LP_SOLVERS:
         assert solve(p, solver=s).status in (Status.INFEASIBLE, Status.NOT_SOLVED,
                                              Status.NUMERICAL_ERROR), s
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), base=st.integers(-9, 9),
+       spread=st.lists(st.integers(-4, 4), min_size=5, max_size=5))
+def test_qp_scaling_sweep_gives_no_false_certificate(seed, base, spread):
+    """The sweep's problems with a definite quadratic cost (never unbounded) on every QP
+    backend: INFEASIBLE exactly when scipy finds no feasible point, and every OPTIMAL
+    point feasible by scipy-free arithmetic on the unscaled rows."""
+    A, b, q, D = _sweep_case(seed, [base + e for e in spread])
+    feas = linprog(np.zeros(3), A_ub=A, b_ub=b, bounds=[(None, None)] * 3, method="highs")
+    if feas.status not in (0, 2):
+        return
+    p = ConicProblem.from_blocks(q, P=0.1 * np.eye(3), ineq=(D[:, None] * A, D * b))
+    for s in QP_SOLVERS:
+        r = solve(p, solver=s)
+        if r.status is Status.INFEASIBLE:
+            assert feas.status == 2, (s, r.native_status)
+        if r.status is Status.OPTIMAL:
+            assert feas.status == 0, s
+            viol = float((A @ r.x - b).max())
+            assert viol <= 1e-5 * (1 + np.abs(A).max() * np.abs(r.x).max()), (s, viol)
+        assert r.status is not Status.UNBOUNDED, s

@@ -8,6 +8,7 @@ overhead (about 1 ms), which is what graspopt's direct backends avoid.
 from __future__ import annotations
 
 import time
+import warnings
 
 import cvxpy as cp
 import numpy as np
@@ -102,7 +103,10 @@ class Prepared(PreparedProblem):
     def _solve(self):
         t0 = time.perf_counter()
         try:
-            self._prob.solve(solver=self._cvx_solver, **self._kw)
+            with warnings.catch_warnings():
+                # "solution may be inaccurate": the status (checked by graspopt) says it
+                warnings.simplefilter("ignore", UserWarning)
+                self._prob.solve(solver=self._cvx_solver, **self._kw)
         except cp.error.SolverError as e:
             dt = time.perf_counter() - t0
             return self._finish(Status.NOT_SOLVED, f"SolverError: {e}", None, solve_time=dt)

@@ -58,7 +58,8 @@ class Prepared(PreparedProblem):
         try:
             self._solver.setup(P, self.q, A, lo, up, **settings)
         except (TypeError, ValueError) as e:
-            raise InvalidProblemError(f"osqp rejected the problem or a setting: {e}") from e
+            raise InvalidProblemError(f"osqp rejected the problem or a setting: {e}; settings "
+                                      f"given: {self.settings}") from e
         except Exception as e:  # OSQPException: its code says which datum it refused
             raise InvalidProblemError(f"osqp refused the problem or a setting ("
                                       f"{type(e).__name__}: {e}); settings: {self.settings}") from e
