@@ -27,7 +27,8 @@ import scipy.sparse as sp
 
 from ..errors import InvalidProblemError
 
-__all__ = ["Block", "as_matrix", "as_vector", "default_blocks", "parse_blocks"]
+__all__ = ["Block", "as_dense_or_sparse", "as_matrix", "as_vector", "default_blocks",
+           "parse_blocks"]
 
 #: The three block kinds, in the order their rows appear in ``A``.
 KINDS = ("eq", "ineq", "soc")
@@ -87,26 +88,36 @@ def _float_array(name: str, v: object) -> np.ndarray:
         raise InvalidProblemError(f"{name} must be a numeric array, got {e}") from None
 
 
-def as_matrix(name: str, M: object, shape: tuple[int, int] | None = None) -> sp.csc_matrix:
-    """``M`` as a new CSC float matrix of ``shape``; bad data raise :class:`InvalidProblemError`."""
+def as_dense_or_sparse(name: str, M: object, shape: tuple[int, int] | None = None):
+    """``M`` validated and copied: a float ndarray for dense input, a CSC matrix for sparse.
+
+    Bad data (shape, NaN/inf, strings, complex, ragged) raise :class:`InvalidProblemError`.
+    """
     if sp.issparse(M):
         if np.iscomplexobj(M.data):
             raise InvalidProblemError(f"{name} must be real, got complex data")
         out = sp.csc_matrix(M, dtype=float, copy=True)
+        data = out.data
     else:
-        arr = _float_array(name, M)
-        if arr.ndim == 1 and shape is not None and shape[0] == 1:
-            arr = arr[None, :]
-        if arr.ndim == 2 and arr.size == 0 and shape is not None:
-            arr = arr.reshape(shape) if shape[0] * shape[1] == 0 else arr
-        if arr.ndim != 2:
-            raise InvalidProblemError(f"{name} must be a 2-D matrix, got shape {arr.shape}")
-        out = sp.csc_matrix(arr)
+        out = _float_array(name, M)
+        if out.ndim == 1 and shape is not None and shape[0] == 1:
+            out = out[None, :]
+        if out.ndim == 2 and out.size == 0 and shape is not None and shape[0] * shape[1] == 0:
+            out = out.reshape(shape)
+        if out.ndim != 2:
+            raise InvalidProblemError(f"{name} must be a 2-D matrix, got shape {out.shape}")
+        data = out
     if shape is not None and out.shape != shape:
         raise InvalidProblemError(f"{name} must have shape {shape}, got {out.shape}")
-    if not np.all(np.isfinite(out.data)):
+    if data.size and not np.isfinite(data).all():
         raise InvalidProblemError(f"{name} contains NaN or inf")
     return out
+
+
+def as_matrix(name: str, M: object, shape: tuple[int, int] | None = None) -> sp.csc_matrix:
+    """``M`` as a new CSC float matrix of ``shape``; bad data raise :class:`InvalidProblemError`."""
+    out = as_dense_or_sparse(name, M, shape)
+    return out if sp.issparse(out) else sp.csc_matrix(out)
 
 
 def as_vector(name: str, v: object, n: int | None = None) -> np.ndarray:
@@ -183,7 +194,8 @@ def parse_blocks(n: int, eq: object, ineq: object, soc: object):
 
     Returns
     -------
-    A : csc_matrix, shape (m, n)
+    A : ndarray or csc_matrix, shape (m, n)
+        Dense when every block was dense.
     b : ndarray, shape (m,)
     zero, nonneg : int
     soc_dims : tuple of int
@@ -206,7 +218,7 @@ def parse_blocks(n: int, eq: object, ineq: object, soc: object):
                 v = as_vector(f"{label} right-hand side", v)
                 if kind == "soc" and v.shape[0] == 0:
                     raise InvalidProblemError(f"{label} is an empty cone; give it >= 1 row")
-                mats.append(as_matrix(f"{label} matrix", M, (v.shape[0], n)))
+                mats.append(as_dense_or_sparse(f"{label} matrix", M, (v.shape[0], n)))
                 rhs.append(v)
                 dims.append(v.shape[0])
             size = sum(dims)
@@ -217,7 +229,12 @@ def parse_blocks(n: int, eq: object, ineq: object, soc: object):
                 soc_dims.extend(dims)
             else:
                 sizes[kind] += size
-    A = sp.vstack(mats, format="csc") if mats else sp.csc_matrix((0, n))
+    if not mats:
+        A = np.zeros((0, n))
+    elif any(sp.issparse(M) for M in mats):
+        A = sp.vstack(mats, format="csc")
+    else:  # dense blocks stay dense: one sparse conversion later, in ConicProblem
+        A = np.vstack(mats)
     b = np.concatenate(rhs) if rhs else np.zeros(0)
     return A, b, sizes["eq"], sizes["ineq"], tuple(soc_dims), tuple(blocks)
 

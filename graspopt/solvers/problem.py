@@ -38,7 +38,15 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InvalidProblemError
-from .blocks import Block, as_matrix, as_vector, check_blocks, default_blocks, parse_blocks
+from .blocks import (
+    Block,
+    as_dense_or_sparse,
+    as_matrix,
+    as_vector,
+    check_blocks,
+    default_blocks,
+    parse_blocks,
+)
 
 __all__ = ["Block", "Cones", "ConicProblem"]
 
@@ -179,7 +187,11 @@ class ConicProblem:
             raise InvalidProblemError("the problem has no variables (q is empty)")
         b = as_vector("b", self.b)
         m = b.shape[0]
-        A = as_matrix("A", np.zeros((0, n)) if m == 0 and self.A is None else self.A, (m, n))
+        A = as_dense_or_sparse("A", np.zeros((0, n)) if m == 0 and self.A is None else self.A,
+                               (m, n))
+        dense = None
+        if not sp.issparse(A):
+            dense, A = A, sp.csc_matrix(A)
         if self.cones.dim != m:
             raise InvalidProblemError(
                 f"the cones cover {self.cones.dim} rows (zero={self.cones.zero}, "
@@ -208,7 +220,9 @@ class ConicProblem:
         object.__setattr__(self, "A", A)
         object.__setattr__(self, "P", P)
         if m * n <= DENSE_LIMIT:
-            object.__setattr__(self, "A_dense", A.toarray())
+            object.__setattr__(self, "A_dense", dense if dense is not None else A.toarray())
+        else:
+            object.__setattr__(self, "A_dense", None)
 
     # ------------------------------------------------------------------ sizes
     @property
