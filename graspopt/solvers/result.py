@@ -279,7 +279,10 @@ def residuals(problem: ConicProblem, x: np.ndarray, z: np.ndarray | None = None,
     The primal residual is the largest violation of ``Ax + s = b, s in K``
     relative to ``1 + |A| |x|`` (``|b|`` is ``|A x|`` up to the violation at
     any near-feasible point); the dual one that of ``Px + q + A'z = 0,
-    z in K*`` relative to ``1 + max(|q|, |A| |z|)`` (infinity norms).
+    z in K*`` relative to ``1 + max(|q|, |A| |z|)`` (infinity norms); the gap
+    ``|s'z|`` relative to ``1 + |q'x| + |b'z|``. All three are measured on the
+    problem with its rows equilibrated (:func:`.certify.row_scale`), so
+    scaling a row by a constant does not change them.
 
     Parameters
     ----------

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import graspopt as go
 from graspopt.solvers import Cones, ConicProblem, available_solvers, prepare, solve
@@ -100,3 +102,33 @@ def test_exception_hierarchy():
                 go.SolverError, go.InvalidProblemError, go.KinematicsError):
         assert issubclass(cls, go.GraspOptError)
     assert issubclass(go.AccuracyWarning, go.GraspOptWarning)
+
+
+_GARBAGE = st.one_of(
+    st.text(max_size=3),
+    st.just([[1.0, 2.0], [3.0]]),
+    st.just([1.0, float("nan")]),
+    st.just([1.0, float("inf")]),
+    st.just([1j, 1.0]),
+    st.just(None),
+    st.just({"a": 1}),
+    st.lists(st.floats(allow_nan=False, allow_infinity=False, width=32), min_size=3,
+             max_size=4),
+    st.just(np.zeros((2, 2, 2))),
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(field=st.sampled_from(["q", "G", "h", "A", "b", "P"]), value=_GARBAGE)
+def test_garbage_problem_data_is_an_invalid_problem_error(field, value):
+    """Random bad data in any argument: an InvalidProblemError, never another exception."""
+    data = {"q": [1.0, 1.0], "G": -np.eye(2), "h": [0.0, 0.0], "A": [[1.0, 1.0]], "b": [1.0],
+            "P": np.eye(2)}
+    data[field] = value
+    try:
+        p = ConicProblem.from_blocks(data["q"], P=data["P"], eq=(data["A"], data["b"]),
+                                     ineq=(data["G"], data["h"]))
+    except go.InvalidProblemError:
+        return
+    # only a well-formed value may get through, and then the problem solves
+    assert solve(p).status in tuple(go.solvers.Status)
