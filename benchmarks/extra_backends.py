@@ -4,15 +4,15 @@ ECOS, PIQP and ProxSuite were measured on graspopt's own problems against
 clarabel and daqp (benchmarks/results/small_solvers.md) and none won on any
 kind or gave warm re-solves the registered backends lack:
 
-- ECOS (LP and SOCP, no quadratic cost, no workspace): about clarabel's time
-  or slower (0.97-1.32x in the committed run);
-- PIQP (dense LP/QP): faster than clarabel cold (0.46-0.78x) but slower than
-  daqp on every kind, warm re-solves no faster than clarabel's (0.98-1.25x),
+- ECOS (LP and SOCP, no quadratic cost, no workspace): slower than clarabel
+  on every kind it takes (1.20x-1.29x in the committed run);
+- PIQP (dense LP/QP): faster than clarabel cold (0.48x-0.81x) but slower than
+  daqp on every kind, warm re-solves no faster than clarabel's (0.92x-1.05x),
   and on a closure LP with repeated rows (the pipeline on square_with_hole)
   its "infeasible" comes with no certificate;
-- ProxSuite (dense QP): calls graspopt's feasible LPs infeasible and, warm,
-  55 of 200 feasible force QPs in one run, which graspopt's certificate check
-  refuses (NOT_SOLVED).
+- ProxSuite (dense QP): on graspopt's feasible LPs and on warm force QPs
+  (55 of 200) it claims infeasibility or stops, which graspopt's certificate
+  check refuses (NOT_SOLVED); on LPs it is also slower than clarabel.
 
 They stay usable through qpsolvers (``qpsolvers:piqp``, ``qpsolvers:proxqp``,
 ``qpsolvers:ecos``) and cvxpy (``cvxpy:ECOS``). The classes follow

@@ -244,30 +244,30 @@ def _checked(res, ref_obj):
 
 def _time_cold(problems, names):
     times = {s: [] for s in names}
-    ok = dict.fromkeys(names, True)
+    bad = dict.fromkeys(names, 0)
     for p in problems:
         ref = solvers.solve(p, solver="clarabel").objective
         for s in names:
             t0 = time.perf_counter()
             r = _solve(p, s)
             times[s].append(time.perf_counter() - t0)
-            ok[s] &= _checked(r, ref)
-    return times, ok
+            bad[s] += not _checked(r, ref)
+    return times, bad
 
 
 def _time_warm(base, bs, names):
     preps = {s: _prepare(base, s) for s in names}
     ref = solvers.prepare(base, solver="clarabel")
     times = {s: [] for s in names}
-    ok = dict.fromkeys(names, True)
+    bad = dict.fromkeys(names, 0)
     for b in bs:
         robj = ref.solve(b=b).objective
         for s in names:
             t0 = time.perf_counter()
             r = preps[s].solve(b=b)
             times[s].append(time.perf_counter() - t0)
-            ok[s] &= _checked(r, robj)
-    return times, ok
+            bad[s] += not _checked(r, robj)
+    return times, bad
 
 
 def battery(name: str) -> tuple[int, int]:
@@ -306,7 +306,7 @@ def run(reps: int) -> str:
              f"python {platform.python_version()}, numpy {np.__version__}, {vers}, "
              f"{platform.machine()}; {reps} solves per route, interleaved; medians in us "
              "(residual check included); x = ratio to clarabel; `-` = cannot take the kind; "
-             "`FAIL` = some solve not checked OPTIMAL at clarabel's objective.", ""]
+             "`FAIL k/N` = k of the N solves not checked OPTIMAL at clarabel's objective.", ""]
     lines += ["| problem | mode | " + " | ".join(names) + " |",
               "|---|---|" + "---|" * len(names)]
     for kind, (cold, base, bs) in kinds(reps).items():
@@ -317,14 +317,14 @@ def run(reps: int) -> str:
         if base is not None:
             modes.append(("warm", _time_warm(base, bs, can)))
         p = cold[0]
-        for mode, (times, ok) in modes:
+        for mode, (times, bad) in modes:
             med = {s: statistics.median(v) * 1e6 for s, v in times.items()}
             cells = []
             for s in names:
                 if s not in med:
                     cells.append("-")
-                elif not ok[s]:
-                    cells.append(f"FAIL ({med[s]:.0f})")
+                elif bad[s]:
+                    cells.append(f"FAIL {bad[s]}/{len(times[s])} ({med[s]:.0f})")
                 else:
                     cells.append(f"{med[s]:.0f} ({med[s] / med['clarabel']:.2f}x)")
             lines.append(f"| {kind} n={p.n} m={p.m} | {mode} | " + " | ".join(cells) + " |")
