@@ -128,10 +128,13 @@ for _name, _kinds, _mod in _QPSOLVERS:
 #: Every backend graspopt knows, by name.
 BACKENDS: dict[str, BackendInfo] = {b.name: b for b in _TABLE}
 
-#: The default backend per problem kind (``solver=None``). clarabel is the one
-#: backend that solves every kind, certifies infeasibility and re-solves warm;
-#: benchmarks/solver_overhead.py measures the alternatives.
-DEFAULT_SOLVERS: dict[str, str] = {"lp": "clarabel", "qp": "clarabel", "socp": "clarabel"}
+#: The default backend per problem kind (``solver=None``), chosen by
+#: benchmarks/small_solvers.py on graspopt's own problems: daqp is the fastest
+#: checked backend on QPs (about 0.3x clarabel's time cold, 0.66x warm) and passes the
+#: known-answer battery; on LPs it is fastest too, but on degenerate LPs its active set
+#: differs from an interior-point method's and changes reported answers (MIC contacts),
+#: so LPs stay on clarabel, which also takes every SOCP.
+DEFAULT_SOLVERS: dict[str, str] = {"lp": "clarabel", "qp": "daqp", "socp": "clarabel"}
 
 
 def available_solvers(kind: str | None = None) -> list[str]:
