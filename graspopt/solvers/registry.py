@@ -136,6 +136,13 @@ BACKENDS: dict[str, BackendInfo] = {b.name: b for b in _TABLE}
 #: so LPs stay on clarabel, which also takes every SOCP.
 DEFAULT_SOLVERS: dict[str, str] = {"lp": "clarabel", "qp": "daqp", "socp": "clarabel"}
 
+#: A dense default backend (daqp) is used only for problems with at most this many
+#: entries in ``A`` (rows times variables); larger ones go to :data:`LARGE_DEFAULT`.
+DENSE_DEFAULT_LIMIT = 100_000
+
+#: The default for problems too large for a dense default backend.
+LARGE_DEFAULT = "clarabel"
+
 
 def available_solvers(kind: str | None = None) -> list[str]:
     """Names of the backends installed here, optionally only those solving ``kind``.
@@ -162,7 +169,12 @@ def backend_info(name: str) -> BackendInfo:
 
 
 def default_solver(kind: str) -> str:
-    """The documented default backend for a problem kind."""
+    """The documented default backend for a problem kind.
+
+    A dense default (daqp for QPs) applies to problems with at most
+    :data:`DENSE_DEFAULT_LIMIT` entries in ``A``; larger ones use
+    :data:`LARGE_DEFAULT`.
+    """
     if kind not in DEFAULT_SOLVERS:
         raise SolverNotFoundError(f"unknown problem kind {kind!r}; choose one of {KINDS}")
     return DEFAULT_SOLVERS[kind]
@@ -173,6 +185,9 @@ def _resolve(problem: ConicProblem, solver: str | None) -> BackendInfo:
         raise TypeError(f"expected a ConicProblem, got {type(problem).__name__}")
     kind = problem.kind
     name = default_solver(kind) if solver is None else solver
+    if solver is None and BACKENDS[name].matrices == "dense" \
+            and problem.m * problem.n > DENSE_DEFAULT_LIMIT:
+        name = LARGE_DEFAULT  # a dense default is for small problems only
     if not isinstance(name, str):
         raise SolverNotFoundError(f"solver must be a name (str) or None, got {name!r}")
     info = backend_info(name)

@@ -132,3 +132,17 @@ def test_garbage_problem_data_is_an_invalid_problem_error(field, value):
         return
     # only a well-formed value may get through, and then the problem solves
     assert solve(p).status in tuple(go.solvers.Status)
+
+
+def test_large_qps_leave_the_dense_default():
+    from graspopt.solvers.registry import DENSE_DEFAULT_LIMIT, LARGE_DEFAULT
+
+    small = ConicProblem.from_blocks([1.0, 1.0], P=np.eye(2), ineq=(-np.eye(2), [-1.0, -1.0]))
+    assert solve(small).solver == go.solvers.default_solver("qp")
+    n = 40
+    m = DENSE_DEFAULT_LIMIT // n + 1
+    rng = np.random.default_rng(0)
+    G = rng.normal(size=(m, n))
+    big = ConicProblem.from_blocks(np.ones(n), P=np.eye(n), ineq=(G, np.ones(m)))
+    r = solve(big)
+    assert r.solver == LARGE_DEFAULT and r.status is go.solvers.Status.OPTIMAL
