@@ -204,10 +204,12 @@ class PreparedProblem(ABC):
         if status is Status.INFEASIBLE or x0 is None \
                 or not residuals(p, x0, None, b=b, q=q).primal <= self.tol:
             return Status.NOT_SOLVED, f"{native} (not verified: no certificate)", None, None
-        d = ray if ray_ok(p, ray, q) else fallback.improving_ray(self)
+        own = ray_ok(p, ray, q)
+        d = ray if own else fallback.improving_ray(self)
         if d is not None and ray_ok(p, d, q):
-            return Status.UNBOUNDED, _note(native, status, Status.UNBOUNDED), \
-                np.asarray(d, dtype=float), x0
+            note = (f"{native} (checked: its ray, graspopt's feasible point)" if own
+                    else _note(native, status, Status.UNBOUNDED))
+            return Status.UNBOUNDED, note, np.asarray(d, dtype=float), x0
         return Status.NOT_SOLVED, f"{native} (not verified: feasible, no improving ray)", \
             None, None
 
