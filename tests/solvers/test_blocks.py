@@ -138,3 +138,20 @@ def test_row_map_tiles_the_rows(sizes, seed):
     # kinds come in cone order: eq rows, then ineq, then soc
     kinds = [p.block(nm).kind for nm in p.block_names]
     assert kinds == sorted(kinds, key=["eq", "ineq", "soc"].index)
+
+
+def test_readme_solver_snippet_runs():
+    """The README's solver-layer example runs as written and says what it claims."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = text[text.index("## The solver layer"):]
+    code = section[section.index("```python") + len("```python"):]
+    code = code[: code.index("```")]
+    ns: dict = {}
+    exec(compile(code, "README.md", "exec"), ns)  # noqa: S102 - the README's own code
+    p, r = ns["p"], ns["r"]
+    assert p.block_names == ("balance", "lower", "torque", "cone")
+    assert p.rows("torque") == slice(4, 5)
+    assert r.dual("torque")[0] == pytest.approx(1.0, abs=1e-5)
+    np.testing.assert_allclose(r.slack("torque"), [0.0], atol=1e-6)
