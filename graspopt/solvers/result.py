@@ -122,11 +122,15 @@ class _Checker:
                    else problem.P)
         # the stacked matrix is O(m^2): only worth it for small problems
         self.fused = A_dense is not None and 0 < m and (2 * m + n) * (n + m) <= 16384
-        if self.fused:
-            self._lay_out_fused(A_dense, problem.P)
+        # laid out at the second check (a re-solve): a one-off solve pays only the plain
+        # check; the layout is one tuple, assigned at once (threads see all or nothing)
+        self._src = (A_dense, problem.P) if self.fused else None
+        self._layout = None
+        self._checks = 0
 
-    def _lay_out_fused(self, A_dense: np.ndarray, P_sparse) -> None:
+    def _lay_out_fused(self) -> None:
         """The stacked matrix ``M`` and the gathers ``L``, ``C`` of the fused check."""
+        A_dense, P_sparse = self._src
         n, m = self.n, self.m
         A = A_dense
         P = P_sparse.toarray() if P_sparse is not None else np.zeros((n, n))
@@ -136,7 +140,6 @@ class _Checker:
         M[m : m + n, :n] = P
         M[m : m + n, n : n + m] = A.T
         M[m + n :, n : n + m] = np.eye(m)
-        self.M = M
         # Violations u = L r + sqrt(C (r*r)), rows ordered
         # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
         # L picks and signs entries of r, C sums the squared cone tails. A cone of
@@ -176,11 +179,8 @@ class _Checker:
                     L[i, base + h] = -1.0
                     C[i, base + tail] = 1.0
                     i += 1
-        self.L = L
-        self.C = C if any(d > 2 for d in dims) else None
-        self.cut = np.array([0, npri], dtype=np.intp)
-        self.xzcut = np.array([0, n], dtype=np.intp)
-
+        self._layout = (M, L, C if any(d > 2 for d in dims) else None,
+                        np.array([0, npri], dtype=np.intp), np.array([0, n], dtype=np.intp))
 
     def _soc(self, v: np.ndarray) -> float:
         t = v[self.tails]
@@ -189,15 +189,16 @@ class _Checker:
 
     def _fused(self, x, z, b, q) -> tuple[float, float, float]:
         m, n = self.m, self.n
+        M, L, C, cut, xzcut = self._layout
         xz = np.concatenate((x, z))
-        r = self.M @ xz
+        r = M @ xz
         r[:m] += b
         r[m : m + n] += q
-        u = self.L @ r
-        if self.C is not None:
-            u += np.sqrt(self.C @ (r * r))
-        pv, dv = np.maximum.reduceat(u, self.cut)
-        ax, az = np.maximum.reduceat(np.abs(xz), self.xzcut)
+        u = L @ r
+        if C is not None:
+            u += np.sqrt(C @ (r * r))
+        pv, dv = np.maximum.reduceat(u, cut)
+        ax, az = np.maximum.reduceat(np.abs(xz), xzcut)
         if not math.isfinite(ax):
             return float("nan"), float("nan"), float("nan")
         if not math.isfinite(az):  # NaN duals poison the product: check the primal alone
@@ -219,7 +220,12 @@ class _Checker:
             if z is not None:
                 z = z * self.Dinv
         if self.fused and z is not None:
-            return self._fused(x, z, b, q)
+            if self._layout is not None:
+                return self._fused(x, z, b, q)
+            self._checks += 1
+            if self._checks > 1:
+                self._lay_out_fused()
+                return self._fused(x, z, b, q)
         return self._plain(x, z, b, q)
 
     def _plain(self, x, z, b, q) -> tuple[float, float, float]:

@@ -146,3 +146,31 @@ def test_large_qps_leave_the_dense_default():
     big = ConicProblem.from_blocks(np.ones(n), P=np.eye(n), ineq=(G, np.ones(m)))
     r = solve(big)
     assert r.solver == LARGE_DEFAULT and r.status is go.solvers.Status.OPTIMAL
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), z=st.integers(0, 2), ln=st.integers(0, 3),
+       soc=st.lists(st.integers(1, 4), max_size=3), quad=st.booleans())
+def test_fused_check_equals_plain_check(seed, z, ln, soc, quad):
+    """The fused residual check (re-solves) gives the plain check's numbers."""
+    from graspopt.solvers.result import _Checker
+
+    rng = np.random.default_rng(seed)
+    n = 3
+    m = z + ln + sum(soc)
+    if m == 0:
+        return
+    P = None
+    if quad:
+        F = rng.normal(size=(n, n))
+        P = F @ F.T
+    p = ConicProblem(q=rng.normal(size=n), A=rng.normal(size=(m, n)), b=rng.normal(size=m),
+                     cones=Cones(z, ln, tuple(soc)), P=P)
+    ch = _Checker(p)
+    x, y = rng.normal(size=n), rng.normal(size=m)
+    plain = ch.check(x, y, p.b, p.q)  # first check: plain
+    assert ch._layout is None
+    fused = ch.check(x, y, p.b, p.q)  # second: laid out and fused
+    assert ch._layout is not None
+    np.testing.assert_allclose(fused, plain, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ch._plain(x, y, p.b, p.q), plain, rtol=1e-12)
