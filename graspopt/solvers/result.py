@@ -152,21 +152,18 @@ class _Checker:
         L = np.zeros((rows, 2 * m + n))
         C = np.zeros((rows, 2 * m + n))
         i = 0
-        for j in range(z):
-            L[i + j, j] = 1.0
-            L[i + z + j, j] = -1.0
+        jz, jl, jn = np.arange(z), np.arange(l), np.arange(n)
+        L[jz, jz] = 1.0
+        L[z + jz, jz] = -1.0
         i += 2 * z
-        for j in range(l):
-            L[i + j, z + j] = -1.0
+        L[i + jl, z + jl] = -1.0
         i += l
         for base in (0, m + n):  # s lives in r[:m], the duals z in r[m+n:]
             if base:
-                for j in range(n):
-                    L[i + j, m + j] = 1.0
-                    L[i + n + j, m + j] = -1.0
+                L[i + jn, m + jn] = 1.0
+                L[i + n + jn, m + jn] = -1.0
                 i += 2 * n
-                for j in range(l):
-                    L[i + j, base + z + j] = -1.0
+                L[i + jl, base + z + jl] = -1.0
                 i += l
             for c_, h in enumerate(self.heads):
                 tail = self.tails[self.ids == c_]
