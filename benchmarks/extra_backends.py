@@ -4,10 +4,10 @@ ECOS, PIQP and ProxSuite were measured on graspopt's own problems against
 clarabel and daqp (benchmarks/results/small_solvers.md) and none won on any
 kind or gave warm re-solves the registered backends lack:
 
-- ECOS (LP and SOCP, no quadratic cost, no workspace): slower than clarabel
-  on every kind it takes (1.20x-1.29x in the committed run);
-- PIQP (dense LP/QP): faster than clarabel cold (0.48x-0.81x) but slower than
-  daqp on every kind, warm re-solves no faster than clarabel's (0.92x-1.05x),
+- ECOS (LP and SOCP, no quadratic cost, no workspace): at best clarabel's
+  time (0.99x-1.23x in the committed run), no warm re-solves;
+- PIQP (dense LP/QP): faster than clarabel cold (0.54x-0.81x) but slower than
+  daqp on every kind, warm re-solves no faster than clarabel's (0.93x-1.06x),
   and on a closure LP with repeated rows (the pipeline on square_with_hole)
   its "infeasible" comes with no certificate;
 - ProxSuite (dense QP): on graspopt's feasible LPs and on warm force QPs

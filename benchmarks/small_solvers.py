@@ -246,10 +246,11 @@ def _time_cold(problems, names):
     times = {s: [] for s in names}
     bad = dict.fromkeys(names, 0)
     for p in problems:
-        ref = solvers.solve(p, solver="clarabel").objective
+        ref = solvers.solve(p.with_data(), solver="clarabel").objective
+        fresh = {s: p.with_data() for s in names}  # a new problem each: nothing cached
         for s in names:
             t0 = time.perf_counter()
-            r = _solve(p, s)
+            r = _solve(fresh[s], s)
             times[s].append(time.perf_counter() - t0)
             bad[s] += not _checked(r, ref)
     return times, bad

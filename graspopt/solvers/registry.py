@@ -130,7 +130,7 @@ BACKENDS: dict[str, BackendInfo] = {b.name: b for b in _TABLE}
 
 #: The default backend per problem kind (``solver=None``), chosen by
 #: benchmarks/small_solvers.py on graspopt's own problems: daqp is the fastest
-#: checked backend on QPs (about 0.3x clarabel's time cold, 0.66x warm) and passes the
+#: checked backend on QPs (about 0.4x clarabel's time cold, 0.66x warm) and passes the
 #: known-answer battery; on LPs it is fastest too, but on degenerate LPs its active set
 #: differs from an interior-point method's and changes reported answers (MIC contacts),
 #: so LPs stay on clarabel, which also takes every SOCP.
