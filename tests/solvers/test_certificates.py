@@ -256,3 +256,39 @@ def test_qp_scaling_sweep_gives_no_false_certificate(seed, base, spread):
             viol = float((A @ r.x - b).max())
             assert viol <= 1e-5 * (1 + np.abs(A).max() * np.abs(r.x).max()), (s, viol)
         assert r.status is not Status.UNBOUNDED, s
+
+
+SOCP_SOLVERS = available_solvers("socp")
+
+
+@settings(max_examples=15, deadline=None)
+@given(exp_cone=st.integers(-8, 8), exp_half=st.integers(-8, 8),
+       center=st.lists(st.floats(-5, 5), min_size=3, max_size=3),
+       radius=st.floats(0.1, 3.0), c=st.lists(st.floats(-2, 2), min_size=3, max_size=3),
+       infeasible=st.booleans())
+def test_socp_scaling_sweep_against_closed_form(exp_cone, exp_half, center, radius, c,
+                                                infeasible):
+    """min c'x over a ball |x - x0| <= r (its cone rows scaled by 10^k), optionally cut by
+    a halfspace beyond the ball (scaled by 10^j): the optimum c'x0 - r|c| in closed form, or
+    infeasible. Every SOCP backend agrees or says it did not solve; none is UNBOUNDED."""
+    x0, c = np.array(center), np.array(c)
+    if np.linalg.norm(c) < 1e-3:
+        return
+    s, t = 10.0 ** exp_cone, 10.0 ** exp_half
+    # b - A x = s (r, x - x0): A = s [0; -I], b = s (r, -x0)
+    A = s * np.vstack([np.zeros(3), -np.eye(3)])
+    b = s * np.r_[radius, -x0]
+    ineq = None
+    if infeasible:  # x_0 >= x0_0 + r + 1, written -t x_0 <= -t (x0_0 + r + 1)
+        ineq = (t * np.array([[-1.0, 0.0, 0.0]]), [-t * (x0[0] + radius + 1.0)])
+    p = ConicProblem.from_blocks(c, ineq=ineq, soc=[(A, b)])
+    best = float(c @ x0) - radius * float(np.linalg.norm(c))
+    for name in SOCP_SOLVERS:
+        r = solve(p, solver=name)
+        assert r.status is not Status.UNBOUNDED, name
+        if infeasible:
+            assert r.status is not Status.OPTIMAL, (name, r.native_status)
+        elif r.status is Status.OPTIMAL:
+            assert r.objective == pytest.approx(best, abs=1e-5 * (1 + abs(best))), name
+        if r.status is Status.INFEASIBLE:
+            assert infeasible, (name, r.native_status)
