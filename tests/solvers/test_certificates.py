@@ -107,7 +107,7 @@ def test_in_place_change_of_b_is_not_missed():
 
 
 @pytest.mark.parametrize("solver", [s for s in ("clarabel", "osqp", "daqp", "qoco")
-                                    if s in QP_SOLVERS])
+                                    if s in QP_SOLVERS])  # those installed
 def test_two_threads_get_their_own_answers(solver):
     def work(shift, out):
         p = ConicProblem.from_blocks([1.0, 1.0], P=np.eye(2), ineq=(-np.eye(2), [-shift] * 2))
@@ -151,9 +151,13 @@ def test_fractional_cone_size_is_refused():
     ("osqp", {"nope": 1}),
     ("osqp", {"max_iter": -5}),  # OSQPException from the C library
     ("osqp", {"eps_abs": "x"}),
+    ("qoco", {"nope": 1}),
+    ("qoco", {"max_iters": -5}),
     ("highs", {"nope": 1}),
 ])
 def test_bad_settings_name_the_setting(solver, setting):
+    if solver not in available_solvers():
+        pytest.skip(f"{solver} is not installed here")
     name = next(iter(setting))
     with pytest.raises(go.InvalidProblemError, match=name):
         solve(_lower_bound(1.0), solver=solver, **setting)

@@ -16,6 +16,7 @@ import numpy as np
 import qoco
 import scipy.sparse as sp
 
+from ...errors import InvalidProblemError
 from ..result import Status
 from .base import PreparedProblem
 
@@ -49,6 +50,10 @@ class Prepared(PreparedProblem):
         G = sp.csc_matrix((1, p.n)) if self._pad else A[z:]
         h = np.ones(1) if self._pad else self.b[z:]
         self._s = qoco.QOCO()
+        known = self._s.ext.QOCOSettings()
+        for k in self.settings:  # QOCO itself ignores names it does not know
+            if not hasattr(known, k):
+                raise InvalidProblemError(f"qoco has no setting {k!r}")
         settings = {**DEFAULTS, **self.settings}
         self._s.setup(p.n, G.shape[0], z, p.P, self.q, A[:z] if z else None,
                       self.b[:z] if z else None, G, h,
