@@ -52,8 +52,10 @@ class BackendInfo:
     install : str
         What to install to get it.
     certifies : bool
-        Whether it tells infeasible from unbounded (qpsolvers' backends only
-        say "not found": ``Status.NOT_SOLVED``).
+        Whether the backend itself tells infeasible from unbounded (qpsolvers'
+        backends only say "not found", QOCO has no detection). For the others
+        graspopt computes and checks certificates on the same backend
+        (docs/solvers.md), and reports ``Status.NOT_SOLVED`` when it cannot.
     """
 
     name: str
@@ -93,7 +95,7 @@ _TABLE = [
     _b("osqp", _LPQP, "osqp", "osqp_", "sparse", True, "pip install osqp"),
     _b("highs", "lp", "highspy", "highs_", "sparse", True, "pip install highspy"),
     _b("daqp", _LPQP, "daqp", "daqp_", "dense", False, "pip install daqp"),
-    _b("qoco", _ALL, "qoco", "qoco_", "sparse", True, "pip install qoco"),
+    _b("qoco", _ALL, "qoco", "qoco_", "sparse", True, "pip install qoco", certifies=False),
     _b("cvxpy", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:CLARABEL", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:SCS", _ALL, "cvxpy scs", "cvxpy_", "sparse", True, "pip install cvxpy scs"),
@@ -126,10 +128,20 @@ for _name, _kinds, _mod in _QPSOLVERS:
 #: Every backend graspopt knows, by name.
 BACKENDS: dict[str, BackendInfo] = {b.name: b for b in _TABLE}
 
-#: The default backend per problem kind (``solver=None``). clarabel is the one
-#: backend that solves every kind, certifies infeasibility and re-solves warm;
-#: benchmarks/solver_overhead.py measures the alternatives.
-DEFAULT_SOLVERS: dict[str, str] = {"lp": "clarabel", "qp": "clarabel", "socp": "clarabel"}
+#: The default backend per problem kind (``solver=None``), chosen by
+#: benchmarks/small_solvers.py on graspopt's own problems: daqp is the fastest
+#: checked backend on QPs (about 0.4x clarabel's time cold, 0.66x warm) and passes the
+#: known-answer battery; on LPs it is fastest too, but on degenerate LPs its active set
+#: differs from an interior-point method's and changes reported answers (MIC contacts),
+#: so LPs stay on clarabel, which also takes every SOCP.
+DEFAULT_SOLVERS: dict[str, str] = {"lp": "clarabel", "qp": "daqp", "socp": "clarabel"}
+
+#: A dense default backend (daqp) is used only for problems with at most this many
+#: entries in ``A`` (rows times variables); larger ones go to :data:`LARGE_DEFAULT`.
+DENSE_DEFAULT_LIMIT = 100_000
+
+#: The default for problems too large for a dense default backend.
+LARGE_DEFAULT = "clarabel"
 
 
 def available_solvers(kind: str | None = None) -> list[str]:
@@ -157,7 +169,12 @@ def backend_info(name: str) -> BackendInfo:
 
 
 def default_solver(kind: str) -> str:
-    """The documented default backend for a problem kind."""
+    """The documented default backend for a problem kind.
+
+    A dense default (daqp for QPs) applies to problems with at most
+    :data:`DENSE_DEFAULT_LIMIT` entries in ``A``; larger ones use
+    :data:`LARGE_DEFAULT`.
+    """
     if kind not in DEFAULT_SOLVERS:
         raise SolverNotFoundError(f"unknown problem kind {kind!r}; choose one of {KINDS}")
     return DEFAULT_SOLVERS[kind]
@@ -168,6 +185,9 @@ def _resolve(problem: ConicProblem, solver: str | None) -> BackendInfo:
         raise TypeError(f"expected a ConicProblem, got {type(problem).__name__}")
     kind = problem.kind
     name = default_solver(kind) if solver is None else solver
+    if solver is None and BACKENDS[name].matrices == "dense" \
+            and problem.m * problem.n > DENSE_DEFAULT_LIMIT:
+        name = LARGE_DEFAULT  # a dense default is for small problems only
     if not isinstance(name, str):
         raise SolverNotFoundError(f"solver must be a name (str) or None, got {name!r}")
     info = backend_info(name)

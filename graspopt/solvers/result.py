@@ -122,59 +122,62 @@ class _Checker:
                    else problem.P)
         # the stacked matrix is O(m^2): only worth it for small problems
         self.fused = A_dense is not None and 0 < m and (2 * m + n) * (n + m) <= 16384
-        if self.fused:
-            A = A_dense
-            P = problem.P.toarray() if problem.P is not None else np.zeros((n, n))
-            # r = M @ (x, z) + (b, q, 0) = (s, g, z); M is never written after this
-            M = np.zeros((2 * m + n, n + m))
-            M[:m, :n] = -A
-            M[m : m + n, :n] = P
-            M[m : m + n, n : n + m] = A.T
-            M[m + n :, n : n + m] = np.eye(m)
-            self.M = M
-            # Violations u = L r + sqrt(C (r*r)), rows ordered
-            # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
-            # L picks and signs entries of r, C sums the squared cone tails. A cone of
-            # dimension 2 (|u| <= t: planar friction) is linear, two rows u - t, -u - t.
-            z, l = self.z, self.l
-            dims = [int((self.ids == c_).sum()) + 1 for c_ in range(self.k)]
-            ncone = sum(2 if d == 2 else 1 for d in dims)
-            npri = 2 * z + l + ncone
-            rows = npri + 2 * n + l + ncone
-            L = np.zeros((rows, 2 * m + n))
-            C = np.zeros((rows, 2 * m + n))
-            i = 0
-            for j in range(z):
-                L[i + j, j] = 1.0
-                L[i + z + j, j] = -1.0
-            i += 2 * z
-            for j in range(l):
-                L[i + j, z + j] = -1.0
-            i += l
-            for base in (0, m + n):  # s lives in r[:m], the duals z in r[m+n:]
-                if base:
-                    for j in range(n):
-                        L[i + j, m + j] = 1.0
-                        L[i + n + j, m + j] = -1.0
-                    i += 2 * n
-                    for j in range(l):
-                        L[i + j, base + z + j] = -1.0
-                    i += l
-                for c_, h in enumerate(self.heads):
-                    tail = self.tails[self.ids == c_]
-                    if dims[c_] == 2:
-                        for sign in (1.0, -1.0):
-                            L[i, base + h] = -1.0
-                            L[i, base + tail[0]] = sign
-                            i += 1
-                    else:
+        # laid out at the second check (a re-solve): a one-off solve pays only the plain
+        # check; the layout is one tuple, assigned at once (threads see all or nothing)
+        self._src = (A_dense, problem.P) if self.fused else None
+        self._layout = None
+        self._checks = 0
+
+    def _lay_out_fused(self) -> None:
+        """The stacked matrix ``M`` and the gathers ``L``, ``C`` of the fused check."""
+        A_dense, P_sparse = self._src
+        n, m = self.n, self.m
+        A = A_dense
+        P = P_sparse.toarray() if P_sparse is not None else np.zeros((n, n))
+        # r = M @ (x, z) + (b, q, 0) = (s, g, z); M is never written after this
+        M = np.zeros((2 * m + n, n + m))
+        M[:m, :n] = -A
+        M[m : m + n, :n] = P
+        M[m : m + n, n : n + m] = A.T
+        M[m + n :, n : n + m] = np.eye(m)
+        # Violations u = L r + sqrt(C (r*r)), rows ordered
+        # [primal: +s_0, -s_0, -s_+, cones | dual: +g, -g, -z_+, cones*]:
+        # L picks and signs entries of r, C sums the squared cone tails. A cone of
+        # dimension 2 (|u| <= t: planar friction) is linear, two rows u - t, -u - t.
+        z, l = self.z, self.l
+        dims = [int((self.ids == c_).sum()) + 1 for c_ in range(self.k)]
+        ncone = sum(2 if d == 2 else 1 for d in dims)
+        npri = 2 * z + l + ncone
+        rows = npri + 2 * n + l + ncone
+        L = np.zeros((rows, 2 * m + n))
+        C = np.zeros((rows, 2 * m + n))
+        i = 0
+        jz, jl, jn = np.arange(z), np.arange(l), np.arange(n)
+        L[jz, jz] = 1.0
+        L[z + jz, jz] = -1.0
+        i += 2 * z
+        L[i + jl, z + jl] = -1.0
+        i += l
+        for base in (0, m + n):  # s lives in r[:m], the duals z in r[m+n:]
+            if base:
+                L[i + jn, m + jn] = 1.0
+                L[i + n + jn, m + jn] = -1.0
+                i += 2 * n
+                L[i + jl, base + z + jl] = -1.0
+                i += l
+            for c_, h in enumerate(self.heads):
+                tail = self.tails[self.ids == c_]
+                if dims[c_] == 2:
+                    for sign in (1.0, -1.0):
                         L[i, base + h] = -1.0
-                        C[i, base + tail] = 1.0
+                        L[i, base + tail[0]] = sign
                         i += 1
-            self.L = L
-            self.C = C if any(d > 2 for d in dims) else None
-            self.cut = np.array([0, npri], dtype=np.intp)
-            self.xzcut = np.array([0, n], dtype=np.intp)
+                else:
+                    L[i, base + h] = -1.0
+                    C[i, base + tail] = 1.0
+                    i += 1
+        self._layout = (M, L, C if any(d > 2 for d in dims) else None,
+                        np.array([0, npri], dtype=np.intp), np.array([0, n], dtype=np.intp))
 
     def _soc(self, v: np.ndarray) -> float:
         t = v[self.tails]
@@ -183,15 +186,16 @@ class _Checker:
 
     def _fused(self, x, z, b, q) -> tuple[float, float, float]:
         m, n = self.m, self.n
+        M, L, C, cut, xzcut = self._layout
         xz = np.concatenate((x, z))
-        r = self.M @ xz
+        r = M @ xz
         r[:m] += b
         r[m : m + n] += q
-        u = self.L @ r
-        if self.C is not None:
-            u += np.sqrt(self.C @ (r * r))
-        pv, dv = np.maximum.reduceat(u, self.cut)
-        ax, az = np.maximum.reduceat(np.abs(xz), self.xzcut)
+        u = L @ r
+        if C is not None:
+            u += np.sqrt(C @ (r * r))
+        pv, dv = np.maximum.reduceat(u, cut)
+        ax, az = np.maximum.reduceat(np.abs(xz), xzcut)
         if not math.isfinite(ax):
             return float("nan"), float("nan"), float("nan")
         if not math.isfinite(az):  # NaN duals poison the product: check the primal alone
@@ -213,7 +217,12 @@ class _Checker:
             if z is not None:
                 z = z * self.Dinv
         if self.fused and z is not None:
-            return self._fused(x, z, b, q)
+            if self._layout is not None:
+                return self._fused(x, z, b, q)
+            self._checks += 1
+            if self._checks > 1:
+                self._lay_out_fused()
+                return self._fused(x, z, b, q)
         return self._plain(x, z, b, q)
 
     def _plain(self, x, z, b, q) -> tuple[float, float, float]:
@@ -273,7 +282,10 @@ def residuals(problem: ConicProblem, x: np.ndarray, z: np.ndarray | None = None,
     The primal residual is the largest violation of ``Ax + s = b, s in K``
     relative to ``1 + |A| |x|`` (``|b|`` is ``|A x|`` up to the violation at
     any near-feasible point); the dual one that of ``Px + q + A'z = 0,
-    z in K*`` relative to ``1 + max(|q|, |A| |z|)`` (infinity norms).
+    z in K*`` relative to ``1 + max(|q|, |A| |z|)`` (infinity norms); the gap
+    ``|s'z|`` relative to ``1 + |q'x| + |b'z|``. All three are measured on the
+    problem with its rows equilibrated (:func:`.certify.row_scale`), so
+    scaling a row by a constant does not change them.
 
     Parameters
     ----------

@@ -106,10 +106,12 @@ def test_in_place_change_of_b_is_not_missed():
     assert res.primal == pytest.approx(1.0 / 3.0)
 
 
-def test_two_threads_get_their_own_answers():
+@pytest.mark.parametrize("solver", [s for s in ("clarabel", "osqp", "daqp", "qoco")
+                                    if s in QP_SOLVERS])  # those installed
+def test_two_threads_get_their_own_answers(solver):
     def work(shift, out):
         p = ConicProblem.from_blocks([1.0, 1.0], P=np.eye(2), ineq=(-np.eye(2), [-shift] * 2))
-        prep = prepare(p, solver="clarabel")
+        prep = prepare(p, solver=solver)
         for k in range(60):
             r = prep.solve(b=np.array([-(shift + k), -(shift + k)]))
             out.append((shift + k, r.status, r.x.copy()))
@@ -147,9 +149,15 @@ def test_fractional_cone_size_is_refused():
     ("clarabel", {"max_iter": -5}),
     ("clarabel", {"nope": 1}),
     ("osqp", {"nope": 1}),
+    ("osqp", {"max_iter": -5}),  # OSQPException from the C library
+    ("osqp", {"eps_abs": "x"}),
+    ("qoco", {"nope": 1}),
+    ("qoco", {"max_iters": -5}),
     ("highs", {"nope": 1}),
 ])
 def test_bad_settings_name_the_setting(solver, setting):
+    if solver not in available_solvers():
+        pytest.skip(f"{solver} is not installed here")
     name = next(iter(setting))
     with pytest.raises(go.InvalidProblemError, match=name):
         solve(_lower_bound(1.0), solver=solver, **setting)
@@ -229,3 +237,62 @@ def test_closure_lp_with_repeated_rows_is_certified_infeasible():
     for s in LP_SOLVERS:
         assert solve(p, solver=s).status in (Status.INFEASIBLE, Status.NOT_SOLVED,
                                              Status.NUMERICAL_ERROR), s
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), base=st.integers(-9, 9),
+       spread=st.lists(st.integers(-4, 4), min_size=5, max_size=5))
+def test_qp_scaling_sweep_gives_no_false_certificate(seed, base, spread):
+    """The sweep's problems with a definite quadratic cost (never unbounded) on every QP
+    backend: INFEASIBLE exactly when scipy finds no feasible point, and every OPTIMAL
+    point feasible by scipy-free arithmetic on the unscaled rows."""
+    A, b, q, D = _sweep_case(seed, [base + e for e in spread])
+    feas = linprog(np.zeros(3), A_ub=A, b_ub=b, bounds=[(None, None)] * 3, method="highs")
+    if feas.status not in (0, 2):
+        return
+    p = ConicProblem.from_blocks(q, P=0.1 * np.eye(3), ineq=(D[:, None] * A, D * b))
+    for s in QP_SOLVERS:
+        r = solve(p, solver=s)
+        if r.status is Status.INFEASIBLE:
+            assert feas.status == 2, (s, r.native_status)
+        if r.status is Status.OPTIMAL:
+            assert feas.status == 0, s
+            viol = float((A @ r.x - b).max())
+            assert viol <= 1e-5 * (1 + np.abs(A).max() * np.abs(r.x).max()), (s, viol)
+        assert r.status is not Status.UNBOUNDED, s
+
+
+SOCP_SOLVERS = available_solvers("socp")
+
+
+@settings(max_examples=15, deadline=None)
+@given(exp_cone=st.integers(-8, 8), exp_half=st.integers(-8, 8),
+       center=st.lists(st.floats(-5, 5), min_size=3, max_size=3),
+       radius=st.floats(0.1, 3.0), c=st.lists(st.floats(-2, 2), min_size=3, max_size=3),
+       infeasible=st.booleans())
+def test_socp_scaling_sweep_against_closed_form(exp_cone, exp_half, center, radius, c,
+                                                infeasible):
+    """min c'x over a ball |x - x0| <= r (its cone rows scaled by 10^k), optionally cut by
+    a halfspace beyond the ball (scaled by 10^j): the optimum c'x0 - r|c| in closed form, or
+    infeasible. Every SOCP backend agrees or says it did not solve; none is UNBOUNDED."""
+    x0, c = np.array(center), np.array(c)
+    if np.linalg.norm(c) < 1e-3:
+        return
+    s, t = 10.0 ** exp_cone, 10.0 ** exp_half
+    # b - A x = s (r, x - x0): A = s [0; -I], b = s (r, -x0)
+    A = s * np.vstack([np.zeros(3), -np.eye(3)])
+    b = s * np.r_[radius, -x0]
+    ineq = None
+    if infeasible:  # x_0 >= x0_0 + r + 1, written -t x_0 <= -t (x0_0 + r + 1)
+        ineq = (t * np.array([[-1.0, 0.0, 0.0]]), [-t * (x0[0] + radius + 1.0)])
+    p = ConicProblem.from_blocks(c, ineq=ineq, soc=[(A, b)])
+    best = float(c @ x0) - radius * float(np.linalg.norm(c))
+    for name in SOCP_SOLVERS:
+        r = solve(p, solver=name)
+        assert r.status is not Status.UNBOUNDED, name
+        if infeasible:
+            assert r.status is not Status.OPTIMAL, (name, r.native_status)
+        elif r.status is Status.OPTIMAL:
+            assert r.objective == pytest.approx(best, abs=1e-5 * (1 + abs(best))), name
+        if r.status is Status.INFEASIBLE:
+            assert infeasible, (name, r.native_status)
