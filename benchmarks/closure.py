@@ -4,7 +4,8 @@ the "one QP per hull facet" method.
 Candidate grasps: three random boundary points (with their inward normals,
 mu = 0.5) on the objects of problems/objects. Routes:
 
-- decision: graspopt's LP (clarabel, highs), the same LP written in cvxpy
+- decision: graspopt's LP (clarabel, highs), the same LP solved exactly by
+  vertex enumeration (``force_closure``'s default), the same LP written in cvxpy
   and solved anew per grasp (the generic route), and the batched exact test
   (``closure_batch``) on thousands of grasps at once;
 - epsilon (L1): one Qhull hull's facet offsets (``ferrari_canny``), the
@@ -84,6 +85,8 @@ def run(n: int, batch: int) -> str:
              "objects; medians per grasp.", ""]
     routes = {
         "graspopt LP (clarabel)": lambda g: force_closure(g, solver="clarabel").closed,
+        "force_closure default: the LP by exact vertex enumeration (compiled)":
+            lambda g: force_closure(g).closed,
         "graspopt LP (highs)": lambda g: force_closure(g, solver="highs").closed,
         "cvxpy LP, built per grasp": cvxpy_closure,
         "batched exact test, one grasp": lambda g: bool(

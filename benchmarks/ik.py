@@ -44,11 +44,15 @@ def run(sample: int, reps: int) -> str:
     m = go.maximal_inscribed_circle(obj)
     g = Grasp(m.points, m.normals)
     one = np.array([[1.2, 1.5, 1.9]])
-    t_tri, t_ik, t_ik_all = [], [], []
+    t_tri, t_tri_np, t_ik, t_ik_all = [], [], [], []
+    solve_triangles(one)
     for _ in range(reps):
         t0 = time.perf_counter()
         solve_triangles(one)
         t_tri.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        solve_triangles(one, compiled=False)
+        t_tri_np.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         solve_ik(hand, g, obj=obj)
         t_ik.append(time.perf_counter() - t0)
@@ -56,7 +60,10 @@ def run(sample: int, reps: int) -> str:
         solve_ik(hand, g, "all", obj=obj)
         t_ik_all.append(time.perf_counter() - t0)
     out += ["## Single solves (median)", "", "| call | ms |", "|---|---|",
-            f"| one triangle, all solutions | {statistics.median(t_tri) * 1e3:.2f} |",
+            f"| one triangle, all solutions (compiled kernel, the default for <= 64) | "
+            f"{statistics.median(t_tri) * 1e3:.3f} |",
+            f"| one triangle, all solutions (the vectorised numpy path of the sweep) | "
+            f"{statistics.median(t_tri_np) * 1e3:.2f} |",
             f"| solve_ik, 3 cyclic labellings, clearance | {statistics.median(t_ik) * 1e3:.2f} |",
             f"| solve_ik, 6 labellings + mirrored, clearance | "
             f"{statistics.median(t_ik_all) * 1e3:.2f} |", ""]

@@ -63,6 +63,47 @@ def _solve_square(A: np.ndarray, b: np.ndarray, tiny: float) -> tuple[bool, np.n
 
 
 @njit(cache=True)
+def _gram_certifies_full_rank(M: np.ndarray, abs_tol: float, rel_tol: float = 0.0) -> bool:
+    """Whether ``M`` (p, q), p <= 4 <= q, certainly has every singular value above
+    ``abs_tol`` and above ``rel_tol`` times the largest.
+
+    With ``K = M M'`` (eigenvalues ``l_1 >= ... >= l_p``, trace ``T``):
+    ``det K <= l_p l_1^(p-1) <= l_p T^(p-1)``, so ``sigma_min^2 >= det K / T^(p-1)``
+    and ``sigma_max^2 <= T``. The bound is used only when ``det K`` is far above its
+    rounding error (``1e-9 T^p``); otherwise the caller computes the singular values.
+    """
+    p = M.shape[0]
+    K = M @ M.T
+    T = 0.0
+    for i in range(p):
+        T += K[i, i]
+    if T <= 0.0:
+        return False
+    # determinant by elimination with partial pivoting (K is symmetric PSD)
+    det = 1.0
+    for c in range(p):
+        q = c
+        for r in range(c + 1, p):
+            if abs(K[r, c]) > abs(K[q, c]):
+                q = r
+        if K[q, c] == 0.0:
+            return False
+        if q != c:
+            for j in range(p):
+                K[c, j], K[q, j] = K[q, j], K[c, j]
+            det = -det
+        det *= K[c, c]
+        for r in range(c + 1, p):
+            f = K[r, c] / K[c, c]
+            for j in range(c, p):
+                K[r, j] -= f * K[c, j]
+    if not det > 1e-9 * T**p:
+        return False
+    smin2 = det / T ** (p - 1)
+    return smin2 > 4.0 * abs_tol * abs_tol and smin2 > 4.0 * rel_tol * rel_tol * T
+
+
+@njit(cache=True)
 def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
     """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 2 <= g <= 10.
 
@@ -84,18 +125,27 @@ def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
     E[:3, :g] = W
     E[3, :g] = 1.0
     scale = max(1.0, np.abs(W).max())
-    svw = np.linalg.svd(W)[1]
-    rank = 0
-    for v in svw:
-        if v > 1e-10 * scale:
-            rank += 1
-    U, sv, Vt = np.linalg.svd(E[:, :g])
-    r = 0
-    for v in sv:
-        if v > 1e-10 * scale * sv[0]:
-            r += 1
+    tw = 1e-10 * scale
+    # full rank certified by a Gram determinant well above rounding (the usual grasp) or,
+    # when that is inconclusive, decided by the singular values as matrix_rank does
+    if _gram_certifies_full_rank(W, tw):
+        rank = 3
+    else:
+        rank = 0
+        for v in np.linalg.svd(W)[1]:
+            if v > tw:
+                rank += 1
     A = np.zeros((n, n))
     rhs = np.zeros(n)
+    Eg = E[:, :g].copy()
+    if g >= 4 and _gram_certifies_full_rank(Eg, 0.0, 1e-10 * scale):
+        r = 4
+    else:
+        U, sv, Vt = np.linalg.svd(Eg)
+        r = 0
+        for v in sv:
+            if v > 1e-10 * scale * sv[0]:
+                r += 1
     if r == 4:
         A[:4] = E
         rhs[3] = 1.0

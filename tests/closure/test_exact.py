@@ -95,3 +95,16 @@ def test_frictionless_rank_deficient_margin_is_not_positive(name, solver):
     assert not r.closed
     assert r.rank < 3
     assert r.margin <= 0.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 8), st.floats(-14, 1))
+def test_rank_equals_matrix_rank_near_the_threshold(seed, g, log_smin):
+    """The Gram-determinant shortcut never changes the rank numpy would report."""
+    rng = np.random.default_rng(seed)
+    U, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    V, _ = np.linalg.qr(rng.normal(size=(g, 3)))
+    s = np.array([rng.uniform(0.5, 3.0), rng.uniform(0.01, 1.0), 10.0**log_smin])
+    W = (U * s) @ V.T
+    _, _, rank = closure_lp_vertices(np.array(W, order="C"))
+    assert rank == np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max()))
