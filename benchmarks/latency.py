@@ -287,7 +287,13 @@ def run_batch(sc: Scene) -> list[str]:
                        f"{dt * 1e3:.0f} | {one:.2f} |")
         out.append(f"| | ({int(s.closed.sum())} closed, {int(s.feasible.sum())} closed and "
                    "reachable) | | | |")
-    return out + ["", "Budget: 1,000 candidates in under 1 s.", ""]
+    out += ["", "Budget: 1,000 candidates in under 1 s.", ""]
+    ang = np.linspace(0, 2 * np.pi, 20, endpoint=False)
+    P = np.c_[np.cos(ang), np.sin(ang)]
+    g20 = go.Grasp(P, -P, mu=0.5)
+    med, _ = time_calls(lambda g: go.ferrari_canny(g, "linf"), [g20], 5)
+    return out + [f"ferrari_canny(g, 'linf') of 20 frictional contacts on a circle (3^20 "
+                  f"sums in full; issue 16.6): {med * 1e3:.0f} ms, median of 5.", ""]
 
 
 def run_pipeline_stats() -> list[str]:

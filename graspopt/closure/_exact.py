@@ -214,3 +214,36 @@ def closure_lp_vertices_batch(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     for i in range(B):
         status[i], d[i], rank[i] = closure_lp_vertices(np.ascontiguousarray(W[i]))
     return status, d, rank
+
+
+@njit(cache=True)
+def contact_wrenches(points: np.ndarray, normals: np.ndarray, mu: np.ndarray,
+                     origin: np.ndarray, scale: float, frictionless: bool) -> np.ndarray:
+    """:meth:`graspopt.Grasp.primitive_wrenches` ``(scaled=True)`` compiled, shape (3, g):
+    the same operations in the same order (``n``, or ``n + mu t`` then ``n - mu t`` per
+    contact with ``t = rot90(n)``; moment ``r_x f_y - r_y f_x`` divided by ``scale``)."""
+    k = points.shape[0]
+    per = 1 if frictionless else 2
+    W = np.empty((3, k * per))
+    for j in range(k):
+        nx, ny = normals[j, 0], normals[j, 1]
+        rx, ry = points[j, 0] - origin[0], points[j, 1] - origin[1]
+        for e in range(per):
+            if frictionless:
+                fx, fy = nx, ny
+            else:
+                sg = 1.0 if e == 0 else -1.0
+                tx, ty = -ny, nx
+                fx, fy = nx + sg * mu[j] * tx, ny + sg * mu[j] * ty
+            c = j * per + e
+            W[0, c] = fx
+            W[1, c] = fy
+            W[2, c] = (rx * fy - ry * fx) / scale
+    return W
+
+
+@njit(cache=True)
+def closure_of_contacts(points, normals, mu, origin, scale, frictionless):
+    """:func:`closure_lp_vertices` of :func:`contact_wrenches` (one compiled call)."""
+    return closure_lp_vertices(contact_wrenches(points, normals, mu, origin, scale,
+                                                frictionless))

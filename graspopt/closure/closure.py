@@ -33,7 +33,7 @@ import numpy as np
 from ..contacts import Grasp
 from ..errors import SolverError
 from ..solvers import ConicProblem, SolverResult, Status, solve
-from ._exact import MAX_GENERATORS, closure_lp_vertices
+from ._exact import MAX_GENERATORS, closure_lp_vertices, closure_of_contacts
 
 __all__ = ["ClosureResult", "build_closure_lp", "force_closure", "form_closure", "CLOSURE_TOL"]
 
@@ -133,6 +133,12 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
     tol : float
         Margin below which the grasp is reported not closed.
     """
+    per = 1 if grasp.d == 1 else 2
+    if solver is None and 2 <= grasp.k * per <= MAX_GENERATORS:
+        status, d, rank = closure_of_contacts(grasp.points, grasp.normals, grasp.mu,
+                                              grasp.origin, grasp.torque_scale, per == 1)
+        if status == 1:
+            return _result(float(d), int(rank), 3, tol, None)
     return closure_from_wrenches(grasp.primitive_wrenches(scaled=True), solver, tol)
 
 

@@ -108,3 +108,13 @@ def test_rank_equals_matrix_rank_near_the_threshold(seed, g, log_smin):
     W = (U * s) @ V.T
     _, _, rank = closure_lp_vertices(np.array(W, order="C"))
     assert rank == np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max()))
+
+
+@settings(max_examples=100, deadline=None)
+@given(grasps())
+def test_compiled_wrenches_are_the_grasps_own(g):
+    """The compiled generators are bit for bit Grasp.primitive_wrenches(scaled=True)."""
+    from graspopt.closure._exact import contact_wrenches
+
+    W = contact_wrenches(g.points, g.normals, g.mu, g.origin, g.torque_scale, g.d == 1)
+    np.testing.assert_array_equal(W, g.primitive_wrenches(scaled=True))
