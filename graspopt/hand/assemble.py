@@ -78,9 +78,10 @@ def _fit(c: np.ndarray, Q: np.ndarray):
     return np.concatenate([t, phi[:, None]], axis=1), res, R
 
 
-def _object_clearance(hand: MDH, theta, Rm, t, obj, object_height: float) -> np.ndarray:
-    """Smallest clearance of fingertip discs (and cranks, for tall objects) (m), (S,)."""
-    tips = np.einsum("ski,sji->skj", hand.fingertip_centers(theta), Rm) + t[:, None]
+def _object_clearance(hand: MDH, c, Rm, t, obj, object_height: float) -> np.ndarray:
+    """Smallest clearance of fingertip discs (and cranks, for tall objects) (m), (S,);
+    ``c`` the fingertip centres (S, 3, 2) in the palm frame."""
+    tips = np.einsum("ski,sji->skj", c, Rm) + t[:, None]
     clear = np.min(-obj.clearance(tips) - hand.tip_radius, axis=1)
     if object_height >= hand.tube_height:
         axes = np.einsum("ki,sji->skj", hand.axes, Rm) + t[:, None]
@@ -131,16 +132,20 @@ def place_solutions(hand: MDH, targets: np.ndarray, normals: np.ndarray, perms: 
     T = np.arctan2(-n_palm[..., 0], n_palm[..., 1])
     alpha = np.mod(T - hand.beta - th + np.pi, 2 * np.pi) - np.pi
     in_range = hand.in_range(th) if len(th) else np.zeros(0, bool)
-    clear = hand.self_clearance(th) if len(th) else np.zeros(0)
+    # MDH.self_clearance and MDH.torque_per_newton, on the centres computed once
+    clear = np.linalg.norm(c - c[..., [1, 2, 0], :], axis=-1).min(axis=-1) - 2 * hand.tip_radius
     if obj is not None and len(th):
-        clear = np.minimum(_object_clearance(hand, th, Rm, pose[:, :2], obj, object_height),
+        clear = np.minimum(_object_clearance(hand, c, Rm, pose[:, :2], obj, object_height),
                            clear)
     if not keep_out_of_range:
         ok &= in_range
     if not keep_colliding:
         ok &= ~(clear < -1e-7 * lf)
     k = np.flatnonzero(ok)
-    tpn = hand.torque_per_newton(th[k], alpha[k]) if k.size else np.zeros((0, 3))
+    T = hand.beta + th[k] + alpha[k]
+    n = np.stack([-np.sin(T), np.cos(T)], axis=-1)  # MDH.contact_normals
+    d = (c[k] + hand.tip_radius * n) - hand.axes  # contact points about the joint axes
+    tpn = (np.stack([-d[..., 1], d[..., 0]], axis=-1) * n).sum(axis=-1)  # J_i . n_i
     adv = np.max(np.abs(tpn), axis=1) if k.size else np.zeros(0)
     order = np.lexsort((adv, gi[k]))  # by grasp, then advantage (stable: solver order)
     k, tpn, adv = k[order], tpn[order], adv[order]
