@@ -107,20 +107,17 @@ def _g_all(theta0, l0, l1, l2, rho, out):
     """g on the four branches into ``out`` (4,), sharing the partners' trigonometry."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
-    c1 = np.empty(2)
-    s1 = np.empty(2)
-    c2 = np.empty(2)
-    s2 = np.empty(2)
-    for q in range(2):
-        sign = 1.0 - 2.0 * q
-        a1 = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, sign)
-        a2 = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, sign)
-        c1[q], s1[q], c2[q], s2[q] = np.cos(a1), np.sin(a1), np.cos(a2), np.sin(a2)
-    for p in range(2):
-        for q in range(2):
-            dx = rho * _B12X + c1[p] - c2[q]
-            dy = rho * _B12Y + s1[p] - s2[q]
-            out[2 * p + q] = np.hypot(dx, dy) - l1
+    a1p = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, 1.0)
+    a1m = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, -1.0)
+    a2p = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, 1.0)
+    a2m = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, -1.0)
+    c1p, s1p, c1m, s1m = np.cos(a1p), np.sin(a1p), np.cos(a1m), np.sin(a1m)
+    c2p, s2p, c2m, s2m = np.cos(a2p), np.sin(a2p), np.cos(a2m), np.sin(a2m)
+    bx, by = rho * _B12X, rho * _B12Y
+    out[0] = np.hypot(bx + c1p - c2p, by + s1p - s2p) - l1
+    out[1] = np.hypot(bx + c1p - c2m, by + s1p - s2m) - l1
+    out[2] = np.hypot(bx + c1m - c2p, by + s1m - s2p) - l1
+    out[3] = np.hypot(bx + c1m - c2m, by + s1m - s2m) - l1
 
 
 @njit(cache=True)
