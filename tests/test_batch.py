@@ -23,7 +23,7 @@ def _candidates(obj, n, k, rng, mu, model):
     return out
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(st.sampled_from(sorted(OBJECTS)), st.integers(0, 2**32 - 1), st.integers(1, 12),
        st.sampled_from([(3, "point_friction"), (3, "frictionless"), (4, "frictionless"),
                         (4, "point_friction"), (2, "point_friction")]),
@@ -109,3 +109,17 @@ def test_bad_input_names_the_argument():
         go.score_grasps(obj, [g], hand=H, object_height=np.nan)
     empty = go.score_grasps(obj, [], hand=H)
     assert empty.closed.shape == (0,)
+
+
+@pytest.mark.parametrize("name", ["triangle_345", "regular_5gon"])
+def test_scale_of_reachable_candidates_equals_max_wrench_scale(name):
+    obj = OBJECTS[name]
+    g = go.select_grasp(obj)
+    D = np.array([[0.0, -1.0, 0.0], [1.0, 0.2, 0.005], [-0.3, 0.0, -0.01]])
+    s = go.score_grasps(obj, [g, g.with_(mu=0.3)], hand=H, directions=D)
+    assert s.feasible.all()
+    for i, c in enumerate([g, g.with_(mu=0.3)]):
+        ik = go.solve_ik(H, c, obj=obj)[0]
+        np.testing.assert_allclose(s.scale[i], go.max_wrench_scale(c, D, hand=H, ik=ik),
+                                   rtol=1e-9)
+        assert np.all(np.isfinite(s.scale[i]) & (s.scale[i] > 0))

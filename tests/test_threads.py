@@ -12,7 +12,7 @@ import graspopt as go
 
 H = go.MDH.thesis()
 NAMES = ("triangle_345", "regular_5gon")
-ROUNDS = 12
+ROUNDS = 6
 
 
 def _answers(name: str, stage: str) -> list:

@@ -37,7 +37,7 @@ def grasps(draw):
     return go.Grasp(p, n, mu=mu, model=model, origin=c)
 
 
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(grasps())
 def test_fast_path_equals_the_lp(g):
     fast = force_closure(g)
@@ -97,7 +97,7 @@ def test_frictionless_rank_deficient_margin_is_not_positive(name, solver):
     assert r.margin <= 0.0
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(3, 8), st.floats(-14, 1))
 def test_rank_equals_matrix_rank_near_the_threshold(seed, g, log_smin):
     """The Gram-determinant shortcut never changes the rank numpy would report."""

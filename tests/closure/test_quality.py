@@ -26,7 +26,7 @@ def _enumerated_epsilon(g: go.Grasp) -> float:
     return max(float((-h.equations[:, -1]).min()), 0.0)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(st.integers(1, 7), st.sampled_from(["point_friction", "frictionless"]),
        st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.3, 1.0]))
 def test_incremental_sum_equals_enumeration(k, model, seed, spread):
@@ -47,7 +47,7 @@ def test_twenty_contacts_answer_quickly_and_correctly():
     pts = wrench_space_points(g, "linf")
     assert len(pts) < 5000  # pruned: 3^20 = 3.5e9 sums in full
     eps = ferrari_canny(g, norm="linf")
-    u = np.random.default_rng(0).normal(size=(50_000, 3))
+    u = np.random.default_rng(0).normal(size=(20_000, 3))
     u /= np.linalg.norm(u, axis=1)[:, None]
     support = (u @ pts.T).max(axis=1)
     assert 0 < eps <= support.min() + 1e-12

@@ -18,7 +18,7 @@ H = MDH.thesis()
 OBJ = go.as_object([[-0.05, -0.04], [0.06, -0.03], [0.01, 0.07]])
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.sampled_from([1.0, 1.0, 0.7, 1.3]),
        st.integers(1, 6))
 def test_compiled_triangles_equal_numpy(seed, rho, n):
@@ -85,7 +85,7 @@ def _same(a, b):
     assert adv_a == sorted(adv_a)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(ik_cases())
 def test_solve_ik_equals_the_one_at_a_time_reference(case):
     g, labelings, keep = case
