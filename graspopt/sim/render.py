@@ -25,13 +25,17 @@ def _renderer(model, height: int, width: int):
 
 def gl_available() -> bool:
     """Whether an offscreen OpenGL context can be made (tries the current ``MUJOCO_GL``)."""
+    import warnings
+
     try:
         import mujoco
 
-        m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='.1'/></worldbody>"
-                                           "</mujoco>")
-        r = _renderer(m, 16, 16)
-        r.close()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='.1'/>"
+                                               "</worldbody></mujoco>")
+            r = _renderer(m, 16, 16)
+            r.close()
         return True
     except Exception:  # noqa: BLE001 - any GL failure means no backend
         return False

@@ -114,6 +114,10 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
         return SimReport(r.object_name, False, f"the pipeline failed at {r.failed_stage}: "
                          f"{r.message}", {}, {}, {}, [], {"report": r})
     ob = r.objects
+    if not all(k in ob for k in ("object", "grasp_obj", "ik_obj", "hand")):
+        raise InvalidInputError("report must be a GraspReport from run_pipeline in this "
+                                "session (one read back from JSON has no live objects); or "
+                                "pass the object and let simulate run the pipeline")
     o, g, ik, hnd = ob["object"], ob["grasp_obj"], ob["ik_obj"], ob["hand"]
     task_, _ = load_task(task)
     if isinstance(directions, (int, np.integer)):

@@ -113,3 +113,24 @@ def test_simulate_and_cli(tmp_path):
 def test_plain_import_does_not_load_mujoco():
     subprocess.run([sys.executable, "-c", "import graspopt.cli, sys; "
                     "assert 'mujoco' not in sys.modules"], check=True)
+
+
+def test_simulate_refuses_a_report_without_live_objects():
+    r = go.run_pipeline(OBJ + "triangle_345.json")
+    r2 = go.GraspReport.from_dict(r.to_dict())
+    with pytest.raises(go.InvalidInputError, match="live objects"):
+        go.simulate(None, report=r2)
+
+
+def test_offscreen_picture_where_gl_exists(tmp_path):
+    from graspopt.sim.render import gl_available, render
+
+    if not gl_available():
+        pytest.skip("no offscreen OpenGL backend (set MUJOCO_GL=egl or osmesa)")
+    from graspopt.sim.model import build_model
+
+    h = go.MDH.thesis()
+    r = go.run_pipeline(OBJ + "triangle_345.json")
+    sm = build_model(h, r.objects["object"], r.objects["ik_obj"])
+    img = render(sm, sm.data(r.objects["ik_obj"].theta), width=64, height=48)
+    assert img.shape == (48, 64, 3) and img.std() > 0  # not a blank frame
