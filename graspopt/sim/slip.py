@@ -43,7 +43,7 @@ class SlipResult:
     predicted: float
     simulated: float
     trigger: str  # "object motion", "fingertip sliding", "none" (held), "at rest"
-    settled_motion: float  # object drift (m) during the unloaded settle
+    settled_motion: float  # object motion (m) while the squeeze settled, before the load
     max_load: float
 
     @property
@@ -70,9 +70,11 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     dvec = np.asarray(direction, dtype=float)
     tmax = sm.hand.torque_limit
     d.ctrl[:] = tau_sq
+    start = object_pose(sm, d)
     settle(sm, d, o["settle"])
     p0 = object_pose(sm, d)
     half = 0.5 * sm.obj.size
+    drift = float(np.hypot(*(p0[:2] - start[:2])) + half * abs(p0[2] - start[2]))
     ref = predicted if np.isfinite(predicted) and predicted > 0 else (scale_hint or 10.0)
     s_fast = 0.6 * ref
     dt = sm.model.opt.timestep
@@ -104,4 +106,4 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
                 run, first = 0, None
     sim = np.inf if trigger == "none" else (first if first is not None else s)
     return SlipResult(direction=dvec, law=law, predicted=float(predicted), simulated=float(sim),
-                      trigger=trigger, settled_motion=0.0, max_load=float(s))
+                      trigger=trigger, settled_motion=drift, max_load=float(s))
