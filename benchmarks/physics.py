@@ -1,7 +1,8 @@
 """Physics in the loop: graspopt's grasps executed in MuJoCo, predicted against simulated slip.
 
-For each object (the bundled objects of problems/objects and one mid-height
-section of each of ``--ycb`` YCB meshes): the pipeline's grasp, IK and task
+For each object (every bundled object of problems/objects, and one mid-height
+section of each of ``--ycb`` (default 16) of the 76 YCB meshes, evenly spaced
+in name order: a subset of problems/ycb's 1,214 sections): the pipeline's grasp, IK and task
 torques; the geometry check (contacts against the prediction, second
 touches by MuJoCo and by graspopt.hand.touch, link collisions); the task
 executed (closed with the pipeline's torques, and with twice them, lifted:
@@ -14,6 +15,11 @@ laws:
   tau_max / l_f);
 - fixed: the max-margin squeeze held fixed (the prediction is the
   fixed-torque closed form of graspopt.sim.predict).
+
+Where a fingertip touches a second feature at rest, the scheduled ramps are
+repeated against the every-touch model (graspopt.withstand.touching); and the
+physics-aware choice of configuration (graspopt.withstand.robust.physics_rank)
+is slip-tested beside the pipeline's where they differ.
 
 Error = simulated / predicted - 1 ("held": no slip up to 2.5 times the prediction).
 Columns: rcond (graspopt.withstand.conditioning), robust (the smallest share of
@@ -45,7 +51,13 @@ from common import script_main
 import graspopt as go
 from graspopt.hand.touch import secondary_touches
 from graspopt.pipeline import DEFAULT_TASK
-from graspopt.sim.experiments import execute, geometry_check, planar_directions, slip_tests
+from graspopt.sim.experiments import (
+    execute,
+    geometry_check,
+    planar_directions,
+    slip_tests,
+    slip_tests_touching,
+)
 from graspopt.withstand.conditioning import THROUGH_AXIS, WELL_CONDITIONED, conditioning
 from graspopt.withstand.robust import physics_rank, robust_capacity
 
@@ -54,8 +66,7 @@ NEAR = 1e-3  # a second feature within 1 mm of a fingertip: the pre-slip motion 
 
 
 def objects(n_ycb: int) -> list:
-    out = [go.as_object(p) for p in sorted(glob.glob(str(ROOT / "problems/objects/*.json")))
-           if "noisy_star_1000" not in p]  # 10^3 and 10^4 vertices: hundreds of pieces
+    out = [go.as_object(p) for p in sorted(glob.glob(str(ROOT / "problems/objects/*.json")))]
     secs = json.loads((ROOT / "problems/ycb/sections.json").read_text())["sections"]
     meshes = sorted({s["mesh"] for s in secs})
     pick = [meshes[int(i)] for i in np.linspace(0, len(meshes) - 1, n_ycb)] if n_ycb else []
@@ -92,7 +103,17 @@ def one(o) -> dict:
             "held": ex.held, "held2": ex2.held,
             "ferr": float(np.max(np.abs(ex.forces / ex.predicted - 1))),
             "err": err, "mws": [row["max_wrench_scale"] for row in rows],
-            "ranked": ranked(o, g, h, ik), "time": time.perf_counter() - t0}
+            "ranked": ranked(o, g, h, ik), "touching": touching(o, g, h, ik),
+            "time": time.perf_counter() - t0}
+
+
+def touching(o, g, h, ik):
+    """Where a fingertip touches twice at rest (0.2 mm): the scheduled ramps against the
+    every-touch model (graspopt.withstand.touching); None elsewhere."""
+    if not secondary_touches(h, o, g, ik):
+        return None
+    rows = slip_tests_touching(h, o, g, ik, planar_directions(6, o.centroid))
+    return [row["scheduled"].error for row in rows]
 
 
 def ranked(o, g, h, ik) -> dict:
@@ -168,6 +189,13 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
         lines.append(f"- {law} torques against {what}: clean grasps "
                      + _stats([e for r in clean for e in r["err"][law]])
                      + "; flagged grasps " + _stats([e for r in flagged for e in r["err"][law]]))
+    tw = [r for r in ok if r["touching"] is not None]
+    lines.append(f"- {len(tw)} grasps touch a second feature at rest (0.2 mm): scheduled ramps "
+                 "against max_wrench_scale (one contact per fingertip) "
+                 + _stats([e for r in tw for e in r["err"]["scheduled"]])
+                 + "; against the every-touch model (graspopt.withstand.touching) "
+                 + _stats([e for r in tw for e in r["touching"]]) + " ("
+                 + ", ".join(r["name"] for r in tw) + ")")
     ch = [r for r in ok if r["ranked"]["changed"]]
     before = [r for r in ch if r in flagged]
     fixed = [r for r in before if not r["ranked"]["flagged"]]

@@ -60,8 +60,8 @@ def fingertip_touches(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
             if all(np.hypot(*(p - q)) > separation for q, _, _ in groups):
                 groups.append((p, float(d[j] - hand.tip_radius), int(j)))
         for p, gap, _ in groups:
-            v = p - c
-            nv = -v / max(np.hypot(*v), 1e-15)
+            v = p - c  # from the fingertip centre to the boundary: into the object
+            nv = v / max(np.hypot(*v), 1e-15)
             out.append(Touch(i, p, -nv if obj.contains(c) else nv, gap,
                              bool(np.hypot(*(p - target)) <= separation)))
     return out

@@ -30,6 +30,7 @@ from .run import contacts, object_pose, settle
 from .slip import SlipResult, slip_test
 
 __all__ = ["GeometryCheck", "Execution", "geometry_check", "execute", "slip_tests",
+           "slip_tests_touching",
            "planar_directions"]
 
 
@@ -212,4 +213,24 @@ def slip_tests(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution, direction
                                 **opts)
             row[law] = res
         rows.append(row)
+    return rows
+
+
+def slip_tests_touching(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
+                        directions: object, tol: float = 2e-4, **opts) -> list[dict]:
+    """Scheduled-torque slip tests against the prediction with every touch modelled
+    (:func:`graspopt.withstand.touching.max_wrench_scale_touching`): the torques move
+    towards that LP's optimum. Rows: ``direction``, ``predicted``, ``scheduled``."""
+    from ..withstand.touching import max_wrench_scale_touching
+
+    fm = force_model(grasp, hand, ik)
+    tau_sq = fm.T @ max_margin_squeeze(fm)
+    D = np.atleast_2d(np.asarray(directions, dtype=float))
+    s, X, tm = max_wrench_scale_touching(obj, grasp, hand, ik, D, tol=tol, return_forces=True)
+    sm = build_model(hand, obj, ik, mu=float(grasp.mu[0]))
+    rows = []
+    for dvec, s_d, x in zip(D, s, X, strict=True):
+        star = None if not np.all(np.isfinite(x)) else tm.T @ x
+        res = slip_test(sm, ik.theta, dvec, s_d, tau_sq, star, law="scheduled", **opts)
+        rows.append({"direction": dvec, "predicted": float(s_d), "scheduled": res})
     return rows

@@ -100,4 +100,31 @@ def test_touches_of_a_disc_in_a_corner():
     assert len(t0) == 2
     pts = sorted(tuple(np.round(t.point, 9)) for t in t0)
     np.testing.assert_allclose(pts, [[0.04, 0.04 + rt], [0.04 + rt, 0.04]], atol=1e-12)
+    for t in t0:  # inward normals: from the fingertip centre towards the object
+        np.testing.assert_allclose(t.normal, (t.point - corner) / rt, atol=1e-9)
     assert sum(t.intended for t in t0) == 1
+
+
+def test_touching_model():
+    """Every touch modelled: the intended contacts' torque map equals graspopt's (moments
+    about the axes against the Jacobians), no second touch gives max_wrench_scale, and
+    extra contacts never lower the capacity (their forces may be zero)."""
+    from graspopt.withstand.touching import max_wrench_scale_touching, touch_model
+
+    for name, extra in (("triangle_345", 0), ("cross", 3), ("fig3_2a_arcs", 2)):
+        r = go.run_pipeline(OBJ + f"{name}.json")
+        h, o, g, ik = (r.objects[k] for k in ("hand", "object", "grasp_obj", "ik_obj"))
+        tm = touch_model(o, g, h, ik)
+        assert tm.n_contacts == 3 + extra
+        fm = force_model(g, h, ik)
+        for i in range(3):
+            j = ik.labeling[i]
+            np.testing.assert_allclose(tm.T[:, 2 * i:2 * i + 2], fm.T[:, 2 * j:2 * j + 2],
+                                       atol=1e-12)
+        one = go.max_wrench_scale(g, D, hand=h, ik=ik, f_max=h.tip_force_limit)
+        every = max_wrench_scale_touching(o, g, h, ik, D)
+        if extra == 0:
+            np.testing.assert_allclose(every, one, rtol=1e-6)
+        assert np.all(every >= one * (1 - 1e-6))
+        if extra:
+            assert np.any(every > one * 1.05)
