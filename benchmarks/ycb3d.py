@@ -63,7 +63,7 @@ def one(name: str, hand, max_planes: int) -> dict:
            "verified2": v, "planes3": len(r3.planes)}
     if r3.success:
         p = r3.plane
-        row.update(source=p.source.split(" (")[0].rstrip("0123456789 ").strip(),
+        row.update(source=p.source.split(" ")[0] + (" (flipped)" if "flipped" in p.source else ""),
                    src=p.source, prismatic=p.prismatic, band=p.band, height=p.section.height,
                    tilt=float(np.degrees(np.abs(r3.contacts.tilt)).max()),
                    offset=float(np.abs(r3.contacts.offsets).max()),

@@ -211,7 +211,7 @@ class MeshGraspReport:
 
 def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                     mu: float | None = None, directions: Any = None, max_planes: int = 6,
-                    verify_3d: bool = True, solver: str | None = None,
+                    verify_3d: bool = True, max_ik: int = 4, solver: str | None = None,
                     planes: list[GraspPlane] | None = None, **pipeline_options
                     ) -> MeshGraspReport:
     """Grasp a mesh; see the module docstring.
@@ -231,6 +231,10 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
     verify_3d : bool
         Seat the fingertips on the mesh and check the task in 6-D (False: the
         2-D-section route, trusting the locally prismatic analysis).
+    max_ik : int
+        When the 2-D pipeline's IK solution fails in 3-D (a tube or the palm hits
+        the mesh, a tip cannot be seated, the palm on the wrong side, the task not
+        held), up to this many other IK solutions of the same grasp are tried.
     planes : list of GraspPlane, optional
         A ranking computed before (skips the selection).
     **pipeline_options
@@ -276,13 +280,9 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                                    report=rep, contacts=None, stability=None, forces=None,
                                    attempts=tuple(attempts), seconds=_secs(t0, t_sel))
         ob = rep.objects
-        c3 = contacts_3d(m, hand, ob["grasp_obj"], ob["ik_obj"], p.frame, mu=mu_, tau_max=tau)
-        if not c3.ok:
-            note(False, "3-D contacts", c3.reason)
-            continue
-        chk = check_task_6d(c3.grasp, tp, c3.axes, solver=solver, **lim3)
-        if not chk.stable:
-            note(False, "3-D stability", chk.message)
+        c3, chk, why = _verify(m, hand, ob, p, tp, mu_, tau, lim3, solver, max_ik)
+        if c3 is None:
+            note(False, *why)
             continue
         fd = distribute_forces_6d(c3.grasp, chk.wrenches[0], c3.axes, solver=solver, **lim3)
         note(True)
@@ -298,6 +298,29 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
 
 #: The short name.
 grasp_mesh = run_pipeline_3d
+
+
+def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik):
+    """The 3-D check of a 2-D pipeline result: its IK solution first, then the grasp's
+    other IK solutions (palm on the plane's allowed side). Returns (contacts, check, why)
+    with ``contacts=None`` and ``why=(stage, reason)`` when none holds."""
+    g, ik0 = ob["grasp_obj"], ob["ik_obj"]
+    others = solve_ik(hand, g, labelings="all", obj=ob["object"])
+    cands = [ik0] + [s for s in others if not (np.allclose(s.theta, ik0.theta) and
+                                                s.mirrored == ik0.mirrored)]
+    why = ("3-D contacts", "no IK solution with the palm on the allowed side")
+    for ik in cands[: max_ik + 1]:
+        if p.palm_side == "minus" and ik.mirrored:
+            continue  # the palm would be under the table (or on the forbidden side)
+        c3 = contacts_3d(m, hand, g, ik, p.frame, mu=mu, tau_max=tau)
+        if not c3.ok:
+            why = ("3-D contacts", c3.reason)
+            continue
+        chk = check_task_6d(c3.grasp, tp, c3.axes, solver=solver, **lim3)
+        if chk.stable:
+            return c3, chk, None
+        why = ("3-D stability", chk.message)
+    return None, None, why
 
 
 def _secs(t0: float, t_sel: float) -> dict:

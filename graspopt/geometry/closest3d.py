@@ -1,10 +1,11 @@
 """Closest points on a triangle mesh: exact, vectorised, no spatial index needed.
 
-For each query point and each triangle, the closest point of the triangle
-(Ericson, *Real-Time Collision Detection*, 5.1.5: the Voronoi region of a
-vertex, an edge or the face), then the nearest over the triangles. The cost
-is ``points x faces`` flops in chunks, a few milliseconds for a handful of
-fingertips against the 16,384 faces of a YCB mesh.
+For each query point, the faces whose bounding box is nearer than the
+nearest face corner (a lower and an upper bound on the distance) are kept, and
+on each the exact closest point of the triangle (Ericson, *Real-Time
+Collision Detection*, 5.1.5: the Voronoi region of a vertex, an edge or the
+face); the nearest over them is the answer. About a millisecond per point
+against the 16,384 faces of a YCB mesh, no spatial index needed.
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ def closest_on_triangles(p: np.ndarray, T: np.ndarray) -> np.ndarray:
     return out
 
 
-def closest_points(mesh, points: object, chunk: int = 400_000
+def closest_points(mesh, points: object, chunk: int = 50_000
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The closest surface point of ``mesh`` to each point.
 
@@ -73,7 +74,7 @@ def closest_points(mesh, points: object, chunk: int = 400_000
     points : array_like, shape (..., 3)
         Query points (m).
     chunk : int
-        Largest ``points x faces`` block evaluated at once.
+        Largest number of candidate faces evaluated at once.
 
     Returns
     -------
@@ -89,19 +90,27 @@ def closest_points(mesh, points: object, chunk: int = 400_000
         raise InvalidInputError(f"points must be finite with shape (..., 3), got {p.shape}")
     flat = p.reshape(-1, 3)
     T = mesh.triangles
-    F = T.shape[0]
+    lo, hi = T.min(axis=1), T.max(axis=1)  # face bounding boxes
+    V = T[:, 0]  # a corner of every face: on the surface (unreferenced vertices are not)
     best = np.full(flat.shape[0], np.inf)
     arg = np.zeros(flat.shape[0], dtype=np.int64)
     pts = np.zeros_like(flat)
-    rows = max(1, chunk // F)
-    for i in range(0, flat.shape[0], rows):
-        q = flat[i : i + rows]
-        C = closest_on_triangles(q, T)
-        d2 = ((C - q[:, None]) ** 2).sum(-1)
-        j = np.argmin(d2, axis=1)
-        r = np.arange(len(q))
-        best[i : i + rows] = d2[r, j]
-        arg[i : i + rows] = j
-        pts[i : i + rows] = C[r, j]
+    rows = max(1, 300_000 // len(T))
+    for i0 in range(0, len(flat), rows):
+        Q = flat[i0 : i0 + rows]
+        # prune: the nearest corner bounds the distance from above, each face's box below
+        ub = np.sqrt(np.min(((V[None] - Q[:, None]) ** 2).sum(-1), axis=1))
+        gap = np.maximum(0.0, np.maximum(lo[None] - Q[:, None], Q[:, None] - hi[None]))
+        lb = np.sqrt((gap**2).sum(-1))
+        for r, q in enumerate(Q):
+            i = i0 + r
+            cand = np.flatnonzero(lb[r] <= ub[r] * (1 + 1e-12) + 1e-15)
+            for k in range(0, len(cand), max(1, chunk)):
+                c = cand[k : k + chunk]
+                C = closest_on_triangles(q[None], T[c])[0]
+                d2 = ((C - q) ** 2).sum(-1)
+                j = int(np.argmin(d2))
+                if d2[j] < best[i]:
+                    best[i], arg[i], pts[i] = d2[j], c[j], C[j]
     shp = p.shape[:-1]
     return pts.reshape(*shp, 3), np.sqrt(best).reshape(shp), arg.reshape(shp)
