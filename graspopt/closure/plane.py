@@ -7,8 +7,8 @@ Here that rule is made quantitative:
 
 1. Candidate approach directions ``n`` (the plane normal, pointing from the
    palm to the object): the mesh's stable resting poses on a table (the palm
-   must then come from above: ``n`` points down), its principal axes, or the
-   caller's.
+   must then come from above: ``n`` points down; computed on the hull of at
+   most 256 hull vertices), its principal axes, or the caller's.
 2. Along each, planes every ``step`` (default half a fingertip radius) at
    heights the hand reaches: the fingertip sphere inside the object's extent
    (``r_t`` from either end, or from the table) and the object's extent
@@ -160,7 +160,7 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
                                 f"(d, 3), got {directions!r}")
     if directions in (None, "stable") and stable > 0:
         com = mesh.center_mass(hull=not mesh.watertight)
-        T, p = mesh.trimesh.compute_stable_poses(center_mass=com)
+        T, p = _stable_poses(mesh, com)
         for i, (Ti, pi) in enumerate(zip(T[:stable], p[:stable], strict=False)):
             if pi < min_probability:
                 break
@@ -171,6 +171,21 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
         for i, a in enumerate(mesh.principal_axes()):
             out.append((a / np.linalg.norm(a), f"principal axis {i}", "both", None))
     return _lines_dedup(out, np.cos(np.radians(angle_tol)))
+
+
+def _stable_poses(mesh: Object3D, com: np.ndarray, max_points: int = 256):
+    """trimesh's stable poses (quasi-static toppling over the convex hull) of the hull of
+    at most ``max_points`` of the hull's vertices (a seeded subsample): the poses belong to
+    the hull, and its topple graph grows with the hull's facets (seconds for a scanned fruit).
+    """
+    import trimesh
+
+    hull = mesh.trimesh.convex_hull
+    V = np.asarray(hull.vertices)
+    if len(V) > max_points:
+        idx = np.random.default_rng(0).choice(len(V), max_points, replace=False)
+        hull = trimesh.convex.convex_hull(V[idx])
+    return hull.compute_stable_poses(center_mass=com)
 
 
 def prismatic_bands(heights: np.ndarray, radii: np.ndarray, centers: np.ndarray,
