@@ -3,29 +3,45 @@
 from __future__ import annotations
 
 import numpy as np
-import shapely
 import trimesh
 from shapely.geometry import Polygon
 
 
+def _ears(ring: np.ndarray) -> list[list[int]]:
+    """Ear-clipping triangulation of a simple CCW polygon (indices into ``ring``)."""
+    idx = list(range(len(ring)))
+    out = []
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    while len(idx) > 3:
+        for k in range(len(idx)):
+            i, j, l = idx[k - 1], idx[k], idx[(k + 1) % len(idx)]
+            a, b, c = ring[i], ring[j], ring[l]
+            if cross(a, b, c) <= 0:
+                continue  # reflex
+            if any(cross(a, b, ring[m]) > 0 and cross(b, c, ring[m]) > 0 and
+                   cross(c, a, ring[m]) > 0 for m in idx if m not in (i, j, l)):
+                continue  # another vertex inside
+            out.append([i, j, l])
+            idx.pop(k)
+            break
+    out.append(idx)
+    return out
+
+
 def prism(xy, height: float, z0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """A right prism over the simple polygon ``xy`` (CCW or CW), from z0 to z0 + height."""
-    P = Polygon(xy)
-    tris = shapely.constrained_delaunay_triangles(P)
-    ring = np.asarray(P.exterior.coords)[:-1]
-    if not P.exterior.is_ccw:
+    ring = np.asarray(xy, dtype=float)
+    if not Polygon(ring).exterior.is_ccw:
         ring = ring[::-1]
     n = len(ring)
     V = np.r_[np.c_[ring, np.full(n, z0)], np.c_[ring, np.full(n, z0 + height)]]
-    index = {tuple(np.round(p, 12)): i for i, p in enumerate(ring)}
     F = []
-    for t in tris.geoms:
-        c = np.asarray(t.exterior.coords)[:3]
-        ids = [index[tuple(np.round(p, 12))] for p in c]
-        if Polygon(c).exterior.is_ccw:
-            ids = ids[::-1]
-        F.append(ids)  # bottom, facing down
-        F.append([i + n for i in ids[::-1]])  # top, facing up
+    for ids in _ears(ring):
+        F.append(ids[::-1])  # bottom, facing down
+        F.append([i + n for i in ids])  # top, facing up
     for i in range(n):
         j = (i + 1) % n
         F += [[i, j, j + n], [i, j + n, i + n]]
