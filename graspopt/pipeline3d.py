@@ -2,7 +2,8 @@
 
 The thesis's Fig 4.1 loop, with its "try a new grasp plane" made explicit:
 
-1. :func:`graspopt.closure.plane.select_grasp_plane` ranks the candidate planes;
+1. :func:`graspopt.closure.plane.select_grasp_plane` ranks the candidate planes,
+   tried round robin over their directions (best direction first);
 2. for each, the 2-D pipeline (:func:`graspopt.run_pipeline`) on its section
    with the task expressed in the plane frame (MIC grasp, closure, IK,
    locally prismatic stability, path);
@@ -256,7 +257,7 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
     out = dict(mesh_name=m.name, planes=tuple(ranked), mesh=m, hand=hand)
     tau = limits.get("tau_max")
     lim3 = {k: v for k, v in limits.items() if k in ("f_min", "f_max")}
-    for i, p in enumerate([q for q in ranked if q.usable][:max_planes]):
+    for i, p in enumerate(_try_order(ranked)[:max_planes]):
         ta = time.perf_counter()
         tp = task_for_plane(task_, p)
         desc = p.describe()
@@ -298,6 +299,21 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
 
 #: The short name.
 grasp_mesh = run_pipeline_3d
+
+
+def _try_order(ranked: list[GraspPlane]) -> list[GraspPlane]:
+    """Usable planes in the order to try: round robin over the directions (ordered by
+    their best plane), each direction's planes in rank order, so that a failure caused by
+    the direction (a wall too thin, a tube against the object) moves to another one."""
+    groups: dict[str, list[GraspPlane]] = {}
+    for p in ranked:
+        if p.usable:
+            groups.setdefault(p.source.split(",")[0], []).append(p)
+    out, k = [], 0
+    while any(len(g) > k for g in groups.values()):
+        out += [g[k] for g in groups.values() if len(g) > k]
+        k += 1
+    return out
 
 
 def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik):

@@ -8,7 +8,8 @@ Here that rule is made quantitative:
 1. Candidate approach directions ``n`` (the plane normal, pointing from the
    palm to the object): the mesh's stable resting poses on a table (the palm
    must then come from above: ``n`` points down; computed on the hull of at
-   most 256 hull vertices), its principal axes, or the caller's.
+   most 256 hull vertices), its z axis as placed, its principal axes, or the
+   caller's.
 2. Along each, planes every ``step`` (default half a fingertip radius) at
    heights the hand reaches: the fingertip sphere inside the object's extent
    (``r_t`` from either end, or from the table) and the object's extent
@@ -143,7 +144,8 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
     """``(n, source, palm_side, pose)`` per candidate approach direction (``pose``: the
     rotation (3, 3) putting the mesh in its resting pose, or None); see the module docstring.
 
-    ``directions``: ``None`` (stable poses and principal axes), ``"stable"``,
+    ``directions``: ``None`` (stable poses, the mesh's z axis as placed, principal
+    axes), ``"stable"``,
     ``"principal"``, or an array (d, 3) of given directions (palm either side).
     Directions within ``angle_tol`` degrees of an earlier one are dropped.
     """
@@ -167,6 +169,8 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
             up = np.asarray(Ti)[2, :3]  # R^T e_z: the table normal in the mesh frame
             out.append((-up / np.linalg.norm(up), f"stable pose {i} (p {pi:.2f})", "minus",
                         np.asarray(Ti)[:3, :3]))
+    if directions is None:  # the mesh as placed: its z axis, the palm either side
+        out.append((np.array([0.0, 0.0, 1.0]), "mesh z", "both", None))
     if directions in (None, "principal") and principal:
         for i, a in enumerate(mesh.principal_axes()):
             out.append((a / np.linalg.norm(a), f"principal axis {i}", "both", None))
