@@ -188,8 +188,6 @@ class MeshGraspReport:
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
-        from .pipeline import _jsonable
-
         p = self.plane
         d = {"mesh": self.mesh_name, "success": self.success, "message": self.message,
              "plane_index": self.plane_index, "seconds": self.seconds,
@@ -339,6 +337,19 @@ def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik):
     return None, None, why
 
 
+def _jsonable(x):
+    """Plain JSON types from numpy values (non-finite floats as strings)."""
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_jsonable(v) for v in (x.tolist() if isinstance(x, np.ndarray) else x)]
+    if isinstance(x, (float, np.floating)):
+        return float(x) if np.isfinite(x) else str(float(x))
+    if isinstance(x, (np.integer, np.bool_)):
+        return x.item()
+    return x
+
+
 def _secs(t0: float, t_sel: float) -> dict:
     total = time.perf_counter() - t0
     return {"select": t_sel, "grasp": total - t_sel, "total": total}
@@ -392,9 +403,7 @@ def main_grasp_mesh(args) -> int:
     if args.json:
         import json
 
-        from .pipeline import _jsonable
-
-        js = json.dumps(_jsonable(r.to_dict()), indent=1)
+        js = json.dumps(r.to_dict(), indent=1)
         if args.json == "-":
             text = js
         else:
