@@ -102,6 +102,19 @@ def test_cone_capacity_from_the_mesh(cone_mesh):
     assert np.isclose(got, 3 * fmax * (mu * np.cos(psi) - np.sin(psi)), rtol=3e-3)
 
 
+def test_sphere_capacity_from_the_mesh(sphere_mesh):
+    """Below the equator the normals tilt up: the weight is held by the wedge and friction,
+    3 f_max (sin psi + mu cos psi) with sin psi = -s / (R + r_t)."""
+    R, s, mu, fmax = 0.04, -0.015, 0.5, 6.0
+    rho = np.sqrt(R**2 - s**2)
+    C, _ = seat_fingertips(sphere_mesh, (rho + RT) * RHAT + s * EZ, -RHAT, RT)
+    P, N, _ = fingertip_contacts(sphere_mesh, C, RT)
+    psi = np.arcsin(-s / (R + RT))
+    got = max_wrench_scale_6d(Grasp3D(P, N, mu=mu), [[0, 0, -1, 0, 0, 0]], f_max=fmax)[0]
+    # the icosphere's facets tilt the normals by up to about 1 deg
+    assert np.isclose(got, 3 * fmax * (np.sin(psi) + mu * np.cos(psi)), rtol=0.03)
+
+
 def test_soft_finger_torsion_closed_form():
     """Two antipodal contacts: a moment about their line needs torsion, 2 mu rho f_max."""
     P = np.array([[0.03, 0, 0], [-0.03, 0, 0]])
