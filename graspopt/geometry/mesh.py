@@ -145,11 +145,27 @@ class Object3D:
 
         return closest_points(self, points)
 
-    def contains(self, points: object) -> np.ndarray:
-        """Whether points (m, (..., 3)) are inside the closed surface (ray parity)."""
-        self.require_watertight("an inside test")
+    def winding_number(self, points: object) -> np.ndarray:
+        """Generalised winding number of the surface about each point, shape (...): 1
+        inside a closed outward-oriented surface, 0 outside (the solid angles of the
+        triangles, Van Oosterom and Strackee, summed over 4 pi)."""
         p = np.asarray(points, dtype=float)
-        return np.asarray(self.trimesh.contains(p.reshape(-1, 3))).reshape(p.shape[:-1])
+        flat = p.reshape(-1, 3)
+        T = self.triangles
+        out = np.empty(len(flat))
+        for i, q in enumerate(flat):
+            a, b, c = (T[:, k] - q for k in range(3))
+            la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
+            det = np.einsum("ij,ij->i", a, np.cross(b, c))
+            den = (la * lb * lc + np.einsum("ij,ij->i", a, b) * lc +
+                   np.einsum("ij,ij->i", b, c) * la + np.einsum("ij,ij->i", c, a) * lb)
+            out[i] = np.arctan2(det, den).sum() / (2 * np.pi)
+        return out.reshape(p.shape[:-1])
+
+    def contains(self, points: object) -> np.ndarray:
+        """Whether points (m, (..., 3)) are inside the closed surface (winding number > 1/2)."""
+        self.require_watertight("an inside test")
+        return self.winding_number(points) > 0.5
 
 
 # ------------------------------------------------------------------ input
@@ -294,9 +310,9 @@ def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair"
             V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
         elif watertight == "require":
             raise InvalidObjectError(f"mesh {nm!r} is not watertight (open edges) and trimesh "
-                                     "could not fill its holes; repair it or pass "
-                                     "watertight='repair'")
-        elif m.is_volume or len(m.faces):
+                                     "could not fill its holes; repair it (e.g. in MeshLab) or "
+                                     "pass watertight='repair'")
+        else:  # open: keep trimesh's merged vertices and consistent winding
             V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
     return Object3D(V, F, nm, closed, meta.get("source", ""), meta.get("licence", ""),
                     {"units_in": units})

@@ -122,3 +122,13 @@ def test_plane_frame_is_right_handed_and_rejects_bad_input():
     assert np.allclose(fr.to_plane(fr.to_mesh(x)), x)
     with pytest.raises(go.InvalidInputError):
         plane_frame([0, 0, 0])
+
+
+def test_contains_by_winding_number():
+    m = go.as_mesh(BOX)
+    q = np.random.default_rng(5).uniform(-0.07, 0.07, (300, 3))
+    half = np.array([0.02, 0.03, 0.05])
+    inside = np.all(np.abs(q) < half, axis=1)
+    margin = np.min(np.abs(np.abs(q) - half), axis=1) > 1e-6
+    assert (m.contains(q)[margin] == inside[margin]).all()
+    assert np.allclose(m.winding_number([[0, 0, 0], [1, 1, 1]]), [1.0, 0.0], atol=1e-9)
