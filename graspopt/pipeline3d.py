@@ -2,7 +2,8 @@
 
 The thesis's Fig 4.1 loop, with its "try a new grasp plane" made explicit:
 
-1. :func:`graspopt.closure.plane.select_grasp_plane` ranks the candidate planes;
+1. :func:`graspopt.closure.plane.select_grasp_plane` ranks the candidate planes,
+   tried round robin over their directions (best direction first);
 2. for each, the 2-D pipeline (:func:`graspopt.run_pipeline`) on its section
    with the task expressed in the plane frame (MIC grasp, closure, IK,
    locally prismatic stability, path);
@@ -187,8 +188,6 @@ class MeshGraspReport:
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
-        from .pipeline import _jsonable
-
         p = self.plane
         d = {"mesh": self.mesh_name, "success": self.success, "message": self.message,
              "plane_index": self.plane_index, "seconds": self.seconds,
@@ -211,7 +210,7 @@ class MeshGraspReport:
 
 def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                     mu: float | None = None, directions: Any = None, max_planes: int = 6,
-                    verify_3d: bool = True, solver: str | None = None,
+                    verify_3d: bool = True, max_ik: int = 4, solver: str | None = None,
                     planes: list[GraspPlane] | None = None, **pipeline_options
                     ) -> MeshGraspReport:
     """Grasp a mesh; see the module docstring.
@@ -231,6 +230,10 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
     verify_3d : bool
         Seat the fingertips on the mesh and check the task in 6-D (False: the
         2-D-section route, trusting the locally prismatic analysis).
+    max_ik : int
+        When the 2-D pipeline's IK solution fails in 3-D (a tube or the palm hits
+        the mesh, a tip cannot be seated, the palm on the wrong side, the task not
+        held), up to this many other IK solutions of the same grasp are tried.
     planes : list of GraspPlane, optional
         A ranking computed before (skips the selection).
     **pipeline_options
@@ -252,7 +255,7 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
     out = dict(mesh_name=m.name, planes=tuple(ranked), mesh=m, hand=hand)
     tau = limits.get("tau_max")
     lim3 = {k: v for k, v in limits.items() if k in ("f_min", "f_max")}
-    for i, p in enumerate([q for q in ranked if q.usable][:max_planes]):
+    for i, p in enumerate(_try_order(ranked)[:max_planes]):
         ta = time.perf_counter()
         tp = task_for_plane(task_, p)
         desc = p.describe()
@@ -276,13 +279,9 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                                    report=rep, contacts=None, stability=None, forces=None,
                                    attempts=tuple(attempts), seconds=_secs(t0, t_sel))
         ob = rep.objects
-        c3 = contacts_3d(m, hand, ob["grasp_obj"], ob["ik_obj"], p.frame, mu=mu_, tau_max=tau)
-        if not c3.ok:
-            note(False, "3-D contacts", c3.reason)
-            continue
-        chk = check_task_6d(c3.grasp, tp, c3.axes, solver=solver, **lim3)
-        if not chk.stable:
-            note(False, "3-D stability", chk.message)
+        c3, chk, why = _verify(m, hand, ob, p, tp, mu_, tau, lim3, solver, max_ik)
+        if c3 is None:
+            note(False, *why)
             continue
         fd = distribute_forces_6d(c3.grasp, chk.wrenches[0], c3.axes, solver=solver, **lim3)
         note(True)
@@ -298,6 +297,57 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
 
 #: The short name.
 grasp_mesh = run_pipeline_3d
+
+
+def _try_order(ranked: list[GraspPlane]) -> list[GraspPlane]:
+    """Usable planes in the order to try: round robin over the directions (ordered by
+    their best plane), each direction's planes in rank order, so that a failure caused by
+    the direction (a wall too thin, a tube against the object) moves to another one."""
+    groups: dict[str, list[GraspPlane]] = {}
+    for p in ranked:
+        if p.usable:
+            groups.setdefault(p.source.split(",")[0], []).append(p)
+    out, k = [], 0
+    while any(len(g) > k for g in groups.values()):
+        out += [g[k] for g in groups.values() if len(g) > k]
+        k += 1
+    return out
+
+
+def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik):
+    """The 3-D check of a 2-D pipeline result: its IK solution first, then the grasp's
+    other IK solutions (palm on the plane's allowed side). Returns (contacts, check, why)
+    with ``contacts=None`` and ``why=(stage, reason)`` when none holds."""
+    g, ik0 = ob["grasp_obj"], ob["ik_obj"]
+    others = solve_ik(hand, g, labelings="all", obj=ob["object"])
+    cands = [ik0] + [s for s in others if not (np.allclose(s.theta, ik0.theta) and
+                                                s.mirrored == ik0.mirrored)]
+    why = ("3-D contacts", "no IK solution with the palm on the allowed side")
+    for ik in cands[: max_ik + 1]:
+        if p.palm_side == "minus" and ik.mirrored:
+            continue  # the palm would be under the table (or on the forbidden side)
+        c3 = contacts_3d(m, hand, g, ik, p.frame, mu=mu, tau_max=tau)
+        if not c3.ok:
+            why = ("3-D contacts", c3.reason)
+            continue
+        chk = check_task_6d(c3.grasp, tp, c3.axes, solver=solver, **lim3)
+        if chk.stable:
+            return c3, chk, None
+        why = ("3-D stability", chk.message)
+    return None, None, why
+
+
+def _jsonable(x):
+    """Plain JSON types from numpy values (non-finite floats as strings)."""
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_jsonable(v) for v in (x.tolist() if isinstance(x, np.ndarray) else x)]
+    if isinstance(x, (float, np.floating)):
+        return float(x) if np.isfinite(x) else str(float(x))
+    if isinstance(x, (np.integer, np.bool_)):
+        return x.item()
+    return x
 
 
 def _secs(t0: float, t_sel: float) -> dict:
@@ -353,9 +403,7 @@ def main_grasp_mesh(args) -> int:
     if args.json:
         import json
 
-        from .pipeline import _jsonable
-
-        js = json.dumps(_jsonable(r.to_dict()), indent=1)
+        js = json.dumps(r.to_dict(), indent=1)
         if args.json == "-":
             text = js
         else:

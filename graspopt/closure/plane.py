@@ -7,7 +7,8 @@ Here that rule is made quantitative:
 
 1. Candidate approach directions ``n`` (the plane normal, pointing from the
    palm to the object): the mesh's stable resting poses on a table (the palm
-   must then come from above: ``n`` points down), its principal axes, or the
+   must then come from above: ``n`` points down; computed on the hull of at
+   most 256 hull vertices), its z axis as placed, its principal axes, or the
    caller's.
 2. Along each, planes every ``step`` (default half a fingertip radius) at
    heights the hand reaches: the fingertip sphere inside the object's extent
@@ -143,7 +144,8 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
     """``(n, source, palm_side, pose)`` per candidate approach direction (``pose``: the
     rotation (3, 3) putting the mesh in its resting pose, or None); see the module docstring.
 
-    ``directions``: ``None`` (stable poses and principal axes), ``"stable"``,
+    ``directions``: ``None`` (stable poses, the mesh's z axis as placed, principal
+    axes), ``"stable"``,
     ``"principal"``, or an array (d, 3) of given directions (palm either side).
     Directions within ``angle_tol`` degrees of an earlier one are dropped.
     """
@@ -160,17 +162,34 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
                                 f"(d, 3), got {directions!r}")
     if directions in (None, "stable") and stable > 0:
         com = mesh.center_mass(hull=not mesh.watertight)
-        T, p = mesh.trimesh.compute_stable_poses(center_mass=com)
+        T, p = _stable_poses(mesh, com)
         for i, (Ti, pi) in enumerate(zip(T[:stable], p[:stable], strict=False)):
             if pi < min_probability:
                 break
             up = np.asarray(Ti)[2, :3]  # R^T e_z: the table normal in the mesh frame
             out.append((-up / np.linalg.norm(up), f"stable pose {i} (p {pi:.2f})", "minus",
                         np.asarray(Ti)[:3, :3]))
+    if directions is None:  # the mesh as placed: its z axis, the palm either side
+        out.append((np.array([0.0, 0.0, 1.0]), "mesh z", "both", None))
     if directions in (None, "principal") and principal:
         for i, a in enumerate(mesh.principal_axes()):
             out.append((a / np.linalg.norm(a), f"principal axis {i}", "both", None))
     return _lines_dedup(out, np.cos(np.radians(angle_tol)))
+
+
+def _stable_poses(mesh: Object3D, com: np.ndarray, max_points: int = 256):
+    """trimesh's stable poses (quasi-static toppling over the convex hull) of the hull of
+    at most ``max_points`` of the hull's vertices (a seeded subsample): the poses belong to
+    the hull, and its topple graph grows with the hull's facets (seconds for a scanned fruit).
+    """
+    import trimesh
+
+    hull = mesh.trimesh.convex_hull
+    V = np.asarray(hull.vertices)
+    if len(V) > max_points:
+        idx = np.random.default_rng(0).choice(len(V), max_points, replace=False)
+        hull = trimesh.convex.convex_hull(V[idx])
+    return hull.compute_stable_poses(center_mass=com)
 
 
 def prismatic_bands(heights: np.ndarray, radii: np.ndarray, centers: np.ndarray,
