@@ -63,28 +63,45 @@ class GeometryCheck:
                 and not self.link_collisions and self.hand_collisions == 0)
 
 
+def _same_touch(obj: Object2D, p: np.ndarray, q: np.ndarray, eps: float = 1e-6) -> bool:
+    """Two contacts of one fingertip are one touch when the chord between them does not
+    leave the object (by more than ``eps`` m): MuJoCo reports a touch once per convex
+    piece of the prism it reaches, and a piece's corner on the same face is not a second
+    feature; a dip of the boundary between them is."""
+    from shapely.geometry import LineString
+
+    if np.hypot(*(p - q)) < 1e-12:
+        return True
+    return LineString([p, q]).difference(obj.polygon.buffer(eps)).length < 1e-9
+
+
 def geometry_check(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
                    margin: float = 2e-4, separation: float = 1e-3) -> GeometryCheck:
-    """Every place the hand is within ``margin`` (m) of the object at ``ik.theta``."""
+    """Every place the hand is within ``margin`` (m) of the object at ``ik.theta``.
+
+    MuJoCo adds the two geoms' margins, so each carries half. A fingertip contact more
+    than ``separation`` (m) from the intended one counts as a second touch unless the
+    chord between them stays in the object (the same touch reaching another convex
+    piece of the prism).
+    """
     sm = build_model(hand, obj, ik, mu=float(grasp.mu[0]), free=False,
-                     settings={"margin": margin})
+                     settings={"margin": margin / 2})
     d = sm.data(ik.theta)
     cons = contacts(sm, d)
     err = np.full(3, np.inf)
-    pts = [[] for _ in range(3)]
-    for c in cons:
-        if c["kind"] == "tip-object":
-            pts[c["finger"]].append(c)
-    secondary = []
+    secondary: list[dict] = []
     for i in range(3):
         target = grasp.points[ik.labeling[i]]
-        for c in pts[i]:
+        mine = [c for c in cons if c["kind"] == "tip-object" and c["finger"] == i]
+        for c in mine:
             # MuJoCo's contact point is midway between the surfaces
-            e = float(np.hypot(*(c["pos"][:2] - target)))
-            err[i] = min(err[i], e)
-        for c in pts[i]:
-            if np.hypot(*(c["pos"][:2] - target)) > separation:
-                secondary.append({"finger": i, "pos": c["pos"][:2], "dist": c["dist"]})
+            err[i] = min(err[i], float(np.hypot(*(c["pos"][:2] - target))))
+        for c in mine:
+            p = c["pos"][:2]
+            if np.hypot(*(p - target)) > separation and not _same_touch(obj, target, p):
+                if all(not _same_touch(obj, s["pos"], p) for s in secondary
+                       if s["finger"] == i):
+                    secondary.append({"finger": i, "pos": p, "dist": c["dist"]})
     links = [{"finger": c["finger"], "pos": c["pos"], "dist": c["dist"]} for c in cons
              if c["kind"] == "link-object"]
     return GeometryCheck(err, secondary, links, sum(c["kind"] == "hand-hand" for c in cons))
