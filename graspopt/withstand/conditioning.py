@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contacts import Grasp
-from ..errors import InvalidInputError
+from ..errors import GraspOptWarning, InvalidInputError
 from ..forces import force_model
 from ..hand import MDH, IKSolution
 
@@ -93,8 +93,9 @@ class Conditioning:
 
 def conditioning(grasp: Grasp, hand: MDH, ik: IKSolution,
                  threshold: float = WELL_CONDITIONED,
-                 through_axis: float = THROUGH_AXIS) -> Conditioning:
-    """The :class:`Conditioning` of ``grasp`` held by ``hand`` at ``ik``."""
+                 through_axis: float = THROUGH_AXIS, warn: bool = False) -> Conditioning:
+    """The :class:`Conditioning` of ``grasp`` held by ``hand`` at ``ik``; with ``warn``, a
+    :class:`~graspopt.errors.GraspOptWarning` carrying the message when ill-conditioned."""
     if grasp.k != 3:
         raise InvalidInputError(f"conditioning needs a three-contact grasp, got {grasp.k}")
     fm = force_model(grasp, hand, ik)
@@ -115,5 +116,10 @@ def conditioning(grasp: Grasp, hand: MDH, ik: IKSolution,
     rc = float(s[-1] / s[0]) if s[0] > 0 else 0.0
     tpn = np.abs(hand.torque_per_newton(ik.theta, ik.alpha)) / hand.crank_length
     axis = tuple(int(i) for i in np.flatnonzero(tpn < through_axis))
-    return Conditioning(rcond=rc, singular_direction=Vt[-1], torque_per_newton=tpn,
-                        well_conditioned=bool(rc >= threshold and not axis), through_axis=axis)
+    out = Conditioning(rcond=rc, singular_direction=Vt[-1], torque_per_newton=tpn,
+                       well_conditioned=bool(rc >= threshold and not axis), through_axis=axis)
+    if warn and not out.well_conditioned:
+        import warnings
+
+        warnings.warn(out.message, GraspOptWarning, stacklevel=2)
+    return out

@@ -71,8 +71,9 @@ def test_ill_conditioned_grasp_has_a_torque_free_internal_force():
     (nearly) an internal force needing no torque, checked on graspopt's force maps."""
     r = go.run_pipeline(OBJ + "L_shape.json")
     h, g, ik = r.objects["hand"], r.objects["grasp_obj"], r.objects["ik_obj"]
-    c = conditioning(g, h, ik)
-    assert not c.well_conditioned and "mechanism" in c.message
+    with pytest.warns(go.GraspOptWarning, match="mechanism"):
+        c = conditioning(g, h, ik, warn=True)
+    assert not c.well_conditioned and c.through_axis
     fm = force_model(g, h, ik)
     x = c.singular_direction
     assert np.linalg.norm(fm.T @ x) / h.crank_length < 0.05
