@@ -106,13 +106,16 @@ def _clearance(mesh: Object3D, hand: MDH, C: np.ndarray, ik: IKSolution, frame) 
 
 def contacts_3d(mesh: Object3D, hand: MDH, grasp: Grasp, ik: IKSolution, frame,
                 mu: float = 0.5, tol: float = 1e-7, tau_max: float | None = None,
-                max_offset: float | None = None) -> Contacts3DResult:
+                max_offset: float | None = None, model: str = "point_friction",
+                torsion_radius: float = 0.005) -> Contacts3DResult:
     """Seat the fingertips of ``ik`` on ``mesh`` and re-solve the IK; see the module docstring.
 
     ``grasp`` is the 2-D grasp (plane coordinates) the IK realises; ``frame`` the plane.
     A tip that must move more than ``max_offset`` (m; default the fingertip radius) meets
     the mesh far from its section contact (the object is not prismatic within the
-    fingertip's reach there): refused.
+    fingertip's reach there): refused. ``model`` and ``torsion_radius`` (m) are those of
+    the :class:`~graspopt.contacts.contacts3d.Grasp3D` built (``"soft_finger"`` adds
+    torsion about each normal).
     """
     C0 = _tips(hand, ik, frame)
     D = frame.vectors_to_mesh(np.c_[grasp.normals, np.zeros(3)])
@@ -135,7 +138,7 @@ def contacts_3d(mesh: Object3D, hand: MDH, grasp: Grasp, ik: IKSolution, frame,
         C = _tips(hand, ik, frame)
     P, N, gap = fingertip_contacts(mesh, C, hand.tip_radius)
     clear = _clearance(mesh, hand, C, ik, frame)
-    g3 = Grasp3D(P, N, mu=mu, info={"gap": gap})
+    g3 = Grasp3D(P, N, mu=mu, model=model, torsion_radius=torsion_radius, info={"gap": gap})
     ax = hand_axes(hand, ik, frame, tau_max)
     res = float(np.abs(gap).max())
     ok = res <= 1e-6 and clear >= -1e-6
@@ -210,7 +213,8 @@ class MeshGraspReport:
 
 def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                     mu: float | None = None, directions: Any = None, max_planes: int = 6,
-                    verify_3d: bool = True, max_ik: int = 4, solver: str | None = None,
+                    verify_3d: bool = True, max_ik: int = 4, soft_finger: bool = False,
+                    solver: str | None = None,
                     planes: list[GraspPlane] | None = None, **pipeline_options
                     ) -> MeshGraspReport:
     """Grasp a mesh; see the module docstring.
@@ -234,6 +238,9 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
         When the 2-D pipeline's IK solution fails in 3-D (a tube or the palm hits
         the mesh, a tip cannot be seated, the palm on the wrong side, the task not
         held), up to this many other IK solutions of the same grasp are tried.
+    soft_finger : bool
+        The 6-D check with soft-finger contacts (torsion about the normals, torsion
+        length 5 mm) instead of point contacts with friction.
     planes : list of GraspPlane, optional
         A ranking computed before (skips the selection).
     **pipeline_options
@@ -279,7 +286,8 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                                    report=rep, contacts=None, stability=None, forces=None,
                                    attempts=tuple(attempts), seconds=_secs(t0, t_sel))
         ob = rep.objects
-        c3, chk, why = _verify(m, hand, ob, p, tp, mu_, tau, lim3, solver, max_ik)
+        c3, chk, why = _verify(m, hand, ob, p, tp, mu_, tau, lim3, solver, max_ik,
+                               "soft_finger" if soft_finger else "point_friction")
         if c3 is None:
             note(False, *why)
             continue
@@ -314,7 +322,7 @@ def _try_order(ranked: list[GraspPlane]) -> list[GraspPlane]:
     return out
 
 
-def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik):
+def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik, model):
     """The 3-D check of a 2-D pipeline result: its IK solution first, then the grasp's
     other IK solutions (palm on the plane's allowed side). Returns (contacts, check, why)
     with ``contacts=None`` and ``why=(stage, reason)`` when none holds."""
@@ -326,7 +334,7 @@ def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik):
     for ik in cands[: max_ik + 1]:
         if p.palm_side == "minus" and ik.mirrored:
             continue  # the palm would be under the table (or on the forbidden side)
-        c3 = contacts_3d(m, hand, g, ik, p.frame, mu=mu, tau_max=tau)
+        c3 = contacts_3d(m, hand, g, ik, p.frame, mu=mu, tau_max=tau, model=model)
         if not c3.ok:
             why = ("3-D contacts", c3.reason)
             continue

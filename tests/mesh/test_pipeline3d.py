@@ -89,3 +89,10 @@ def test_cli_grasp_mesh(tmp_path, capsys):
     assert main(["grasp", str(p), "--plot", str(png)]) == 0
     assert png.exists() and "SUCCESS" in capsys.readouterr().out
     assert main(["grasp", str(tmp_path / "missing.stl")]) == 2
+
+
+def test_soft_fingers_hold_at_least_as_much(prism_run):
+    m, task, r = prism_run
+    s = go.grasp_mesh(m, task=task, directions=[[0, 0, 1]], max_planes=1, soft_finger=True)
+    assert s.success and s.contacts.grasp.model == "soft_finger"
+    assert np.all(s.stability.margins >= r.stability.margins - 1e-7)
