@@ -26,12 +26,13 @@ and any ``solver=`` named, goes through the solver layer.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..contacts import Grasp
-from ..errors import SolverError
+from ..errors import InvalidInputError, SolverError
 from ..solvers import ConicProblem, SolverResult, Status, solve
 from ._exact import MAX_GENERATORS, closure_lp_vertices, closure_of_contacts
 
@@ -133,6 +134,11 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
     tol : float
         Margin below which the grasp is reported not closed.
     """
+    if not isinstance(grasp, Grasp):
+        raise InvalidInputError(f"grasp must be a Grasp (e.g. go.select_grasp(obj)), got "
+                                f"{type(grasp).__name__}")
+    if not (isinstance(tol, numbers.Real) and np.isfinite(tol) and tol >= 0):
+        raise InvalidInputError(f"tol must be a finite margin >= 0, got {tol!r}")
     per = 1 if grasp.d == 1 else 2
     if solver is None and 2 <= grasp.k * per <= MAX_GENERATORS:
         status, d, rank = closure_of_contacts(grasp.points, grasp.normals, grasp.mu,

@@ -24,6 +24,8 @@ __all__ = ["ferrari_canny", "wrench_space_points"]
 def wrench_space_points(grasp: Grasp, norm: str = "l1") -> np.ndarray:
     """Points whose hull is the grasp wrench space, shape (m, 3) (moments scaled); for
     ``"linf"`` the vertices of the Minkowski sum (and for a flat sum, its extreme points)."""
+    if not isinstance(grasp, Grasp):
+        raise InvalidInputError(f"grasp must be a Grasp, got {type(grasp).__name__}")
     W = grasp.primitive_wrenches(scaled=True).T  # (g, 3)
     if norm == "l1":
         return W

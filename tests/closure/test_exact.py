@@ -118,3 +118,14 @@ def test_compiled_wrenches_are_the_grasps_own(g):
 
     W = contact_wrenches(g.points, g.normals, g.mu, g.origin, g.torque_scale, g.d == 1)
     np.testing.assert_array_equal(W, g.primitive_wrenches(scaled=True))
+
+
+def test_bad_arguments_name_themselves():
+    g = _rank_deficient_grasps()["antipodal"]
+    with pytest.raises(go.InvalidInputError, match="grasp"):
+        force_closure(None)
+    with pytest.raises(go.InvalidInputError, match="grasp"):
+        go.ferrari_canny(g.points)
+    for bad in (np.nan, -1.0, "x"):
+        with pytest.raises(go.InvalidInputError, match="tol"):
+            force_closure(g, tol=bad)
