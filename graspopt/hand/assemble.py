@@ -16,13 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._place_jit import place_core
 from .mdh import MDH
 from .triangle import TriangleSolutions
 
 __all__ = ["PlacedSolutions", "place_solutions"]
-
-_M = np.diag([1.0, -1.0])
-
 
 @dataclass(frozen=True, eq=False)
 class PlacedSolutions:
@@ -60,22 +58,6 @@ class PlacedSolutions:
     clearance: np.ndarray
     torque_per_newton: np.ndarray
     advantage: np.ndarray
-
-
-def _fit(c: np.ndarray, Q: np.ndarray):
-    """Rigid placements of palm points c (S, 3, 2) onto Q (S, 3, 2): pose, residual, R."""
-    a = c - c.mean(axis=1, keepdims=True)
-    qm = Q.mean(axis=1)
-    b = Q - qm[:, None]
-    H = np.einsum("ski,skj->sij", a, b)
-    phi = np.arctan2(H[:, 0, 1] - H[:, 1, 0], H[:, 0, 0] + H[:, 1, 1])
-    cs, sn = np.cos(phi), np.sin(phi)
-    R = np.empty((len(phi), 2, 2))
-    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1] = cs, -sn, sn, cs
-    t = qm - np.einsum("sij,sj->si", R, c.mean(axis=1))
-    placed = np.einsum("ski,sji->skj", c, R) + t[:, None]
-    res = np.max(np.linalg.norm(placed - Q, axis=-1), axis=1)
-    return np.concatenate([t, phi[:, None]], axis=1), res, R
 
 
 def _object_clearance(hand: MDH, c, Rm, t, obj, object_height: float) -> np.ndarray:
@@ -117,23 +99,13 @@ def place_solutions(hand: MDH, targets: np.ndarray, normals: np.ndarray, perms: 
     Q = targets[gi[:, None], lab]  # (S, 3, 2)
     th = S.theta
     c = hand.fingertip_centers(th) if len(th) else np.zeros((0, 3, 2))
-    n = len(th)
-    pose01, res01, R01 = _fit(np.concatenate([c, c @ _M]), np.concatenate([Q, Q]))
-    pose0, res0, R0 = pose01[:n], res01[:n], R01[:n]
-    pose1, res1, R1 = pose01[n:], res01[n:], R01[n:]
-    tol = 1e-7 * lf
-    proper = res0 <= tol
-    mirrored = ~proper & (res1 <= tol)
-    ok = proper | (mirrored & allow_mirror)
-    pose = np.where(proper[:, None], pose0, pose1)
-    res = np.where(proper, res0, res1)
-    Rm = np.where(proper[:, None, None], R0, R1 @ _M)
-    n_palm = np.einsum("ski,sij->skj", normals[gi[:, None], lab], Rm)
-    T = np.arctan2(-n_palm[..., 0], n_palm[..., 1])
-    alpha = np.mod(T - hand.beta - th + np.pi, 2 * np.pi) - np.pi
+    fits, pose, res, Rm, alpha, clear, tpn_all = place_core(
+        np.ascontiguousarray(c), np.ascontiguousarray(Q),
+        np.ascontiguousarray(normals[gi[:, None], lab]), np.array(th, order="C"),
+        hand.beta, np.array(hand.axes), float(hand.tip_radius), 1e-7 * lf)
+    mirrored = fits == 1
+    ok = (fits == 0) | (mirrored & allow_mirror)
     in_range = hand.in_range(th) if len(th) else np.zeros(0, bool)
-    # MDH.self_clearance and MDH.torque_per_newton, on the centres computed once
-    clear = np.linalg.norm(c - c[..., [1, 2, 0], :], axis=-1).min(axis=-1) - 2 * hand.tip_radius
     if obj is not None and len(th):
         clear = np.minimum(_object_clearance(hand, c, Rm, pose[:, :2], obj, object_height),
                            clear)
@@ -142,10 +114,7 @@ def place_solutions(hand: MDH, targets: np.ndarray, normals: np.ndarray, perms: 
     if not keep_colliding:
         ok &= ~(clear < -1e-7 * lf)
     k = np.flatnonzero(ok)
-    T = hand.beta + th[k] + alpha[k]
-    n = np.stack([-np.sin(T), np.cos(T)], axis=-1)  # MDH.contact_normals
-    d = (c[k] + hand.tip_radius * n) - hand.axes  # contact points about the joint axes
-    tpn = (np.stack([-d[..., 1], d[..., 0]], axis=-1) * n).sum(axis=-1)  # J_i . n_i
+    tpn = tpn_all[k]
     adv = np.max(np.abs(tpn), axis=1) if k.size else np.zeros(0)
     order = np.lexsort((adv, gi[k]))  # by grasp, then advantage (stable: solver order)
     k, tpn, adv = k[order], tpn[order], adv[order]
