@@ -177,9 +177,14 @@ def warm_cases(sc: Scene) -> list[tuple]:
     cases.append(("hand", "solve_ik(hand, g)", 3, lambda g: go.solve_ik(HAND, g), sc.grasps,
                   "score_grasps (closure + IK), 1000 candidates (per grasp)",
                   lambda _: go.score_grasps(sc.obj, cand, hand=HAND), [0], 500, 1000))
+    sys.path.insert(0, os.getcwd())
+    from tests.hand.ik_reference import solve_ik_reference  # the former code, frozen
+
     cases.append(("hand", "solve_ik(hand, g, obj=obj)", 3,
                   lambda i: go.solve_ik(HAND, sc.grasps[i], obj=sc.objs[i]), [0, 1, 2],
-                  None, None, None, 500))
+                  "the former solve_ik (numpy, one solution at a time)",
+                  lambda i: solve_ik_reference(HAND, sc.grasps[i], obj=sc.objs[i]), [0, 1, 2],
+                  500))
     cases.append(("hand", "solve_ik(hand, g, labelings='all')", 3,
                   lambda g: go.solve_ik(HAND, g, labelings="all"), sc.grasps, None, None,
                   None, None))
