@@ -120,7 +120,7 @@ def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
         status, d, rank = closure_lp_vertices_batch(np.array(W, order="C"))
         for j, i in enumerate(idx):
             if status[j] == 1:
-                out[i] = _result(float(d[j]), int(rank[j]), 3, tol, None)
+                out[i] = _result(float(d[j]), int(rank[j]), 3, tol, None, W[j])
     for i, g in enumerate(grasps):
         if out[i] is None:  # rank-deficient or large: the LP, as force_closure does
             out[i] = force_closure(g, tol=tol)

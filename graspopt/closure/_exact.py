@@ -244,6 +244,8 @@ def contact_wrenches(points: np.ndarray, normals: np.ndarray, mu: np.ndarray,
 
 @njit(cache=True)
 def closure_of_contacts(points, normals, mu, origin, scale, frictionless):
-    """:func:`closure_lp_vertices` of :func:`contact_wrenches` (one compiled call)."""
-    return closure_lp_vertices(contact_wrenches(points, normals, mu, origin, scale,
-                                                frictionless))
+    """:func:`closure_lp_vertices` of :func:`contact_wrenches` (one compiled call):
+    status, d, rank and the generators W."""
+    W = contact_wrenches(points, normals, mu, origin, scale, frictionless)
+    status, d, rank = closure_lp_vertices(W)
+    return status, d, rank, W

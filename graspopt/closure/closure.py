@@ -27,7 +27,7 @@ and any ``solver=`` named, goes through the solver layer.
 from __future__ import annotations
 
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -56,13 +56,27 @@ class ClosureResult:
     rank : int
         Rank of the primitive-wrench matrix.
     solver_result : SolverResult or None
-        The LP's result (None when the exact vertex enumeration answered).
+        The LP's result. When the exact vertex enumeration answered, the LP
+        (the solver layer's default backend) is solved on first access: the
+        decision did not need it, a caller who inspects it gets the real one.
     """
 
     closed: bool
     margin: float
     rank: int
-    solver_result: SolverResult | None
+    _solver_result: SolverResult | None = field(default=None, repr=False)
+    _generators: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def solver_result(self) -> SolverResult | None:
+        if self._solver_result is None and self._generators is not None:
+            object.__setattr__(self, "_solver_result", solve(build_closure_lp(self._generators)))
+        return self._solver_result
+
+    @property
+    def exact(self) -> bool:
+        """Whether the vertex enumeration (not a solver) decided."""
+        return self._generators is not None
 
     def __bool__(self) -> bool:
         return self.closed
@@ -97,9 +111,10 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
     W = np.asarray(W, dtype=float)
     if solver is None and W.ndim == 2 and W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
         # a writeable C-ordered copy: one compiled signature (a read-only array is another)
-        status, d, rank = closure_lp_vertices(np.array(W, order="C"))
+        Wc = np.array(W, order="C")
+        status, d, rank = closure_lp_vertices(Wc)
         if status == 1:
-            return _result(float(d), int(rank), W.shape[0], tol, None)
+            return _result(float(d), int(rank), W.shape[0], tol, None, Wc)
     rank = int(np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max())))
     res = solve(build_closure_lp(W), solver=solver)
     if res.status is Status.INFEASIBLE:
@@ -111,11 +126,13 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
     return _result(float(res.x[-1]), rank, W.shape[0], tol, res)
 
 
-def _result(d: float, rank: int, dim: int, tol: float, res: SolverResult | None
-            ) -> ClosureResult:
-    """Closed iff full rank and ``d > tol``; a rank-deficient grasp's margin is capped at 0."""
+def _result(d: float, rank: int, dim: int, tol: float, res: SolverResult | None,
+            generators: np.ndarray | None = None) -> ClosureResult:
+    """Closed iff full rank and ``d > tol``; a rank-deficient grasp's margin is capped at 0.
+    ``generators``: for an exact answer, the W whose LP ``solver_result`` solves lazily."""
     full = rank == dim
-    return ClosureResult(bool(full and d > tol), d if full else min(d, 0.0), rank, res)
+    return ClosureResult(bool(full and d > tol), d if full else min(d, 0.0), rank, res,
+                         generators)
 
 
 def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_TOL
@@ -141,10 +158,10 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
         raise InvalidInputError(f"tol must be a finite margin >= 0, got {tol!r}")
     per = 1 if grasp.d == 1 else 2
     if solver is None and 2 <= grasp.k * per <= MAX_GENERATORS:
-        status, d, rank = closure_of_contacts(grasp.points, grasp.normals, grasp.mu,
-                                              grasp.origin, grasp.torque_scale, per == 1)
+        status, d, rank, W = closure_of_contacts(grasp.points, grasp.normals, grasp.mu,
+                                                 grasp.origin, grasp.torque_scale, per == 1)
         if status == 1:
-            return _result(float(d), int(rank), 3, tol, None)
+            return _result(float(d), int(rank), 3, tol, None, W)
     return closure_from_wrenches(grasp.primitive_wrenches(scaled=True), solver, tol)
 
 

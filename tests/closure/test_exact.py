@@ -129,3 +129,15 @@ def test_bad_arguments_name_themselves():
     for bad in (np.nan, -1.0, "x"):
         with pytest.raises(go.InvalidInputError, match="tol"):
             force_closure(g, tol=bad)
+
+
+def test_exact_answer_carries_the_lp_on_demand():
+    g = go.select_grasp("problems/objects/triangle_345.json")
+    r = force_closure(g)
+    assert r.exact and r._solver_result is None  # the decision needed no solver
+    res = r.solver_result  # solved on first access, the solver layer's default
+    assert res is not None and res.found
+    assert float(res.x[-1]) == pytest.approx(r.margin, abs=1e-7)
+    assert r.solver_result is res
+    lp = force_closure(g, solver="highs")
+    assert not lp.exact and lp.solver_result.solver == "highs"
