@@ -8,8 +8,8 @@ torque per newton of squeeze), and optionally
 :func:`graspopt.forces.check_task` for a task, with the best configuration's
 torque limits. The closure LPs of all candidates are solved by one compiled
 loop of exact vertex enumerations; the IK of all candidates is one compiled
-triangle solve and one vectorised placement (clearance against the object
-included); the withstand LPs are solved for the candidates that passed
+triangle solve and one compiled placement (clearance against the object
+vectorised); the withstand LPs are solved for the candidates that passed
 closure and IK only (the others get ``nan``), one prepared problem per
 direction and candidate.
 """

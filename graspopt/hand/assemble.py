@@ -5,9 +5,10 @@
 solution of every (grasp, labelling) triangle, the rigid palm placement
 (proper, else mirrored), the contact angles, the pin range, the clearance
 against the object and the fingertips' mutual clearance, and the torque per
-newton of squeeze, all as array operations over the whole set of solutions
-(no Python loop per solution), then the same filters and ranking as the
-one-solution-at-a-time construction this replaced.
+newton of squeeze, in one compiled loop over the whole set of solutions
+(:mod:`._place_jit`; the clearance against the object vectorised), then
+the same filters and ranking as the one-solution-at-a-time construction
+this replaced.
 """
 
 from __future__ import annotations
