@@ -19,7 +19,8 @@ rounding. Larger ``g`` is left to the LP.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .._jit import njit
 
 __all__ = ["closure_lp_vertices", "closure_lp_vertices_batch", "MAX_GENERATORS"]
 

@@ -15,7 +15,8 @@ deduplication, which :func:`.triangle.solve_triangles` does for both.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .._jit import njit
 
 __all__ = ["roots_small"]
 
