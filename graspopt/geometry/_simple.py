@@ -46,10 +46,11 @@ def _cells_of(x0, y0, x1, y1, lox, loy, cw, ch, G, pad, out, write, k):
 
 
 @njit(cache=True)
-def _convex_once(V, rel_tol):
+def convex_once(V, rel_tol):
     """Whether the ring turns left at every vertex, each turn clearly (``|u x v| >
     rel_tol |u| |v|``), and turns once in all (total 2 pi): then it is a simple convex
-    polygon (an O(n) test before the grid; a pentagram turns twice)."""
+    polygon (an O(n) test before the grid; a pentagram turns twice). A kernel of its
+    own: convex objects never compile the grid test."""
     n = V.shape[0]
     total = 0.0
     for i in range(n):
@@ -164,13 +165,11 @@ def rings_are_simple(V: np.ndarray, NX: np.ndarray, rel_tol: float, grid: float)
 
 @njit(cache=True)
 def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
-    """Whether the closed ring ``V (n, 2)`` is certainly simple: the O(n) convex test,
-    else :func:`rings_are_simple` on the one ring."""
+    """Whether the closed ring ``V (n, 2)`` is certainly simple: :func:`rings_are_simple`
+    on the one ring (callers try :func:`convex_once` first)."""
     n = V.shape[0]
     if n < 3:
         return False
-    if _convex_once(V, rel_tol):
-        return True
     NX = np.empty(n, dtype=np.int64)
     for i in range(n):
         NX[i] = i + 1 if i + 1 < n else 0

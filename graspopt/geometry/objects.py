@@ -19,7 +19,7 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
-from ._simple import prepare_ring, ring_is_simple, ring_stats, segment_arrays
+from ._simple import convex_once, prepare_ring, ring_is_simple, ring_stats, segment_arrays
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
@@ -247,7 +247,11 @@ class Object2D:
         # vertices of non-zero area always make a simple ring)
         # (holes: GEOS, whose check is quick on them; the compiled test measured no gain
         # on real lakes, whose rings touch at points and need GEOS anyway)
-        fast = not holes and (len(ext) == 3 or ring_is_simple(ext - ext[0], 1e-10, 1.0))
+        if not holes:
+            loc = ext - ext[0]
+            fast = len(ext) == 3 or convex_once(loc, 1e-10) or ring_is_simple(loc, 1e-10, 1.0)
+        else:
+            fast = False
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)

@@ -55,3 +55,23 @@ def test_large_rings_take_the_fast_path_and_bad_ones_still_fail(n):
     assert not ring_is_simple(bow, 1e-10, 1.0)
     with pytest.raises(go.InvalidObjectError, match="self-intersection"):
         go.as_object(bow)
+
+
+def test_convex_once_is_never_wrong():
+    """The O(n) convex test says True only for simple convex rings (shapely decides),
+    and says False for a pentagram (left turns, two windings)."""
+    import shapely
+
+    from graspopt.geometry._simple import convex_once
+
+    a = np.linspace(0, 2 * np.pi, 5, endpoint=False)
+    assert not convex_once(np.c_[np.cos(2 * a), np.sin(2 * a)], 1e-10)
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        n = int(rng.integers(3, 12))
+        ang = np.cumsum(rng.uniform(0.1, 2.5, n))  # left turns, any total
+        V = np.cumsum(np.c_[np.cos(ang), np.sin(ang)], axis=0)
+        V -= V.mean(axis=0)
+        if convex_once(np.ascontiguousarray(V), 1e-10):
+            P = shapely.Polygon(V)
+            assert P.is_valid and abs(P.convex_hull.area - P.area) <= 1e-9 * P.area
