@@ -18,6 +18,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -64,14 +65,29 @@ def _run(cache: str) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
+def _cli(cache: str, obj: str) -> tuple[float, int]:
+    """Wall time (s) and exit code of ``graspopt grasp obj`` in a fresh interpreter."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(ROOT))
+    t0 = time.perf_counter()
+    rc = subprocess.run([sys.executable, "-m", "graspopt.cli", "grasp", obj], cwd=ROOT,
+                        env=env, capture_output=True, timeout=600).returncode
+    return time.perf_counter() - t0, rc
+
+
 def run() -> str:
     with tempfile.TemporaryDirectory() as cache:
         cold = _run(cache)
         warm = _run(cache)
+    cli = {}
+    for obj in ("problems/objects/square.json", "problems/objects/L_shape.json"):
+        with tempfile.TemporaryDirectory() as cache:
+            cli[obj] = (_cli(cache, obj), _cli(cache, obj))
     lines = ["# Cold start: numba compile per kernel, empty cache", "",
              f"python {platform.python_version()}, numba "
              f"{__import__('numba').__version__}; a fresh interpreter with an empty "
-             "`NUMBA_CACHE_DIR`, then a second one on the cache the first wrote.", "",
+             "`NUMBA_CACHE_DIR`, then a second one on the cache the first wrote. Load "
+             f"average at the start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores "
+             "(the machine is shared: compile times scale with it).", "",
              "| step | empty cache (s) | cache loaded (s) |", "|---|---|---|",
              f"| import graspopt | {cold['import']:.2f} | {warm['import']:.2f} |"]
     for k, v in cold["steps"].items():
@@ -84,7 +100,13 @@ def run() -> str:
     top = sorted([r for r in cold["kernels"] if r[2] == 0], key=lambda r: -r[1])
     for name, t, _ in top:
         lines.append(f"| `{name}` | {t:.2f} |")
-    lines += [f"| **sum** | **{sum(r[1] for r in top):.2f}** |", ""]
+    lines += [f"| **sum** | **{sum(r[1] for r in top):.2f}** |", "",
+              "The whole command line, `graspopt grasp OBJECT` (wall time of the process, "
+              "empty cache, then on its cache):", "",
+              "| object | empty cache (s) | cache loaded (s) | exit |", "|---|---|---|---|"]
+    for obj, ((tc_, rc), (tw_, _)) in cli.items():
+        lines.append(f"| `{obj}` | {tc_:.2f} | {tw_:.2f} | {rc} |")
+    lines.append("")
     return "\n".join(lines)
 
 

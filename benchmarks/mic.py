@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import gc
 import json
+import os
 import platform
 import statistics
 import sys
@@ -154,6 +155,9 @@ def run(reps: int) -> str:
            f"of {reps} batches (each ~5 ms of back-to-back calls), the routes interleaved; "
            "times from a vertex array, object construction and validation included on both "
            "sides; the garbage collector paused while timing, as `timeit` does.", "",
+           f"- load average at the start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} "
+           "cores (a shared machine: absolute times scale with it, the interleaved ratios "
+           "much less)",
            f"- import graspopt: {t_import:.2f} s; first calls (compile or load the kernels "
            f"from numba's cache: convex, star, holed): {t_first:.2f} s", ""]
     worst = {}

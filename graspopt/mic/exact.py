@@ -50,6 +50,7 @@ import itertools
 import numpy as np
 import shapely
 
+from ..errors import InvalidInputError
 from ..geometry import Object2D
 from ._convex import convex_ring_circle
 from .result import (
@@ -258,6 +259,25 @@ def _ring_route(obj: Object2D):
                        max_gap=max_gap), None
 
 
+def _check_options(global_tol: object, prefer: object) -> None:
+    if global_tol is not None:
+        try:
+            g = float(global_tol)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            g = float("nan")
+        if not (np.isfinite(g) and g > 0):
+            raise InvalidInputError(f"exact MIC: global_tol must be a positive, finite "
+                                    f"distance in metres, got {global_tol!r:.40}")
+    if prefer is not None:
+        try:
+            p = np.asarray(prefer, dtype=float)
+        except (TypeError, ValueError):
+            p = np.full(1, np.nan)
+        if p.shape != (2,) or not np.isfinite(p).all():
+            raise InvalidInputError(f"exact MIC: prefer must be a point (x, y) in metres, "
+                                    f"got {prefer!r:.40}")
+
+
 def exact_mic(obj: Object2D, global_tol: float | None = None,
               prefer: np.ndarray | None = None) -> InscribedCircle:
     """The maximal inscribed circle to machine precision, with all its contacts.
@@ -274,6 +294,7 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     prefer : ndarray, shape (2,), optional
         Tie-break point (default: the area centroid).
     """
+    _check_options(global_tol, prefer)
     L = obj.size
     iters, gtol = 0, 0.0
     slide = None

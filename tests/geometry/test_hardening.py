@@ -121,3 +121,11 @@ def test_walk_matches_arc_length(ds, t, j):
     k = min(int(np.searchsorted(cum, s, side="right")) - 1, 3)
     q = corners[k] + (s - cum[k]) / (cum[k + 1] - cum[k]) * (corners[k + 1] - corners[k])
     np.testing.assert_allclose(p, q, atol=1e-9)
+
+
+@pytest.mark.parametrize("opts", [{"global_tol": 0}, {"global_tol": float("nan")},
+                                  {"global_tol": "x"}, {"prefer": [1.0]},
+                                  {"prefer": [np.nan, 0]}, {"prefer": "ab"}])
+def test_exact_options_are_checked(opts):
+    with pytest.raises(go.InvalidInputError, match=next(iter(opts))):
+        go.maximal_inscribed_circle(TRI, **opts)
