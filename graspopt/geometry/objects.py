@@ -26,6 +26,10 @@ __all__ = ["Object2D", "Segments", "normalize_ring"]
 #: Relative tolerance (to the object's size) for merging vertices and
 #: dropping collinear ones.
 REL_TOL = 1e-12
+#: A vertex is dropped as straight-on when its turn is below this (relative: sine of
+#: the angle), a few ulps: dropping it moves the boundary by no more than rounding
+#: (a looser 1e-10 shrank a hull by 9e-13 m and its MIC radius by 2e-12 relative).
+STRAIGHT_TOL = 16 * 2.220446049250313e-16
 #: Hole-free rings of at least this many vertices are checked by the compiled test.
 FAST_SIMPLE_MIN = 3
 EPS = 2.220446049250313e-16
@@ -167,7 +171,7 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
     # one too, within 1e-9 of the size) and collinear vertices where the boundary runs
     # straight on are dropped (spikes are kept: GEOS reports them as self-intersections)
     finite, x0, y0, x1, y1, area, arr, distinct = prepare_ring(
-        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, REL_TOL * 1e2)
+        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, STRAIGHT_TOL)
     stats = (finite, x0, y0, x1, y1, area)
     if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")

@@ -178,6 +178,9 @@ def test_convex_hulls(pts, tf):
     x, y = hull[:, 0], hull[:, 1]
     if 0.5 * abs(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)) < 1e-3:
         return
+    edges = np.hypot(*(np.roll(hull, -1, axis=0) - hull).T)
+    if edges.min() < 1e-8 * np.hypot(*np.ptp(hull, axis=0)):
+        return  # vertices within 1e-9 of the size are merged by design (docs/mic.md)
     check_against_reference(_transform(hull, *tf))
 
 
