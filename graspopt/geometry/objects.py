@@ -203,6 +203,9 @@ class Object2D:
         Clockwise inner rings (m).
     name : str
         Label.
+    convex_ring : bool
+        Set by validation: hole-free and certainly convex (left turns only, one
+        winding); the MIC then takes its one-call convex route.
     """
 
     exterior: np.ndarray
@@ -251,11 +254,13 @@ class Object2D:
         # vertices of non-zero area always make a simple ring)
         # (holes: GEOS, whose check is quick on them; the compiled test measured no gain
         # on real lakes, whose rings touch at points and need GEOS anyway)
+        convex = False
         if not holes:
             loc = ext - ext[0]
-            fast = len(ext) == 3 or convex_once(loc, 1e-10) or ring_is_simple(loc, 1e-10, 1.0)
-        else:
-            fast = False
+            convex = len(ext) == 3 or convex_once(loc, 0.0)
+        # read by the MIC: a convex ring takes its one-call route, others never compile it
+        object.__setattr__(self, "convex_ring", convex)
+        fast = convex or (not holes and ring_is_simple(loc, 1e-10, 1.0))
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)

@@ -298,7 +298,7 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     L = obj.size
     iters, gtol = 0, 0.0
     slide = None
-    if not obj.holes and global_tol is None:
+    if getattr(obj, "convex_ring", False) and global_tol is None:
         done, slide = _ring_route(obj)
         if done is not None:
             return done

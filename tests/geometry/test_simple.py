@@ -72,6 +72,7 @@ def test_convex_once_is_never_wrong():
         ang = np.cumsum(rng.uniform(0.1, 2.5, n))  # left turns, any total
         V = np.cumsum(np.c_[np.cos(ang), np.sin(ang)], axis=0)
         V -= V.mean(axis=0)
-        if convex_once(np.ascontiguousarray(V), 1e-10):
+        if convex_once(np.ascontiguousarray(V), 1e-10) or convex_once(
+                np.ascontiguousarray(V), 0.0):
             P = shapely.Polygon(V)
             assert P.is_valid and abs(P.convex_hull.area - P.area) <= 1e-9 * P.area
