@@ -80,7 +80,10 @@ def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb
             step = 1 if (i == ci - k or i == ci + k) else 2 * k
             j = cj - k
             while j <= cj + k:
-                if 0 <= j < gy:
+                # the cell's nearest point to (x, y): skip it when no closer than the best
+                ux = max(0.0, abs(x - (lox + (i + 0.5) * cs)) - 0.5 * cs)
+                uy = max(0.0, abs(y - (loy + (j + 0.5) * cs)) - 0.5 * cs)
+                if 0 <= j < gy and ux * ux + uy * uy < d2:
                     c = i * gy + j
                     for p in range(start[c], start[c + 1]):
                         q = segs[p]
