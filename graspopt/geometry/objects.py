@@ -19,13 +19,17 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
-from ._simple import prepare_ring, ring_is_simple, ring_stats, segment_arrays
+from ._simple import convex_once, prepare_ring, ring_is_simple, ring_stats, segment_arrays
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
 #: Relative tolerance (to the object's size) for merging vertices and
 #: dropping collinear ones.
 REL_TOL = 1e-12
+#: A vertex is dropped as straight-on when its turn is below this (relative: sine of
+#: the angle), a few ulps: dropping it moves the boundary by no more than rounding
+#: (a looser 1e-10 shrank a hull by 9e-13 m and its MIC radius by 2e-12 relative).
+STRAIGHT_TOL = 16 * 2.220446049250313e-16
 #: Hole-free rings of at least this many vertices are checked by the compiled test.
 FAST_SIMPLE_MIN = 3
 EPS = 2.220446049250313e-16
@@ -167,7 +171,7 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
     # one too, within 1e-9 of the size) and collinear vertices where the boundary runs
     # straight on are dropped (spikes are kept: GEOS reports them as self-intersections)
     finite, x0, y0, x1, y1, area, arr, distinct = prepare_ring(
-        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, REL_TOL * 1e2)
+        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, STRAIGHT_TOL)
     stats = (finite, x0, y0, x1, y1, area)
     if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
@@ -199,6 +203,9 @@ class Object2D:
         Clockwise inner rings (m).
     name : str
         Label.
+    convex_ring : bool
+        Set by validation: hole-free and certainly convex (left turns only, one
+        winding); the MIC then takes its one-call convex route.
     """
 
     exterior: np.ndarray
@@ -247,7 +254,13 @@ class Object2D:
         # vertices of non-zero area always make a simple ring)
         # (holes: GEOS, whose check is quick on them; the compiled test measured no gain
         # on real lakes, whose rings touch at points and need GEOS anyway)
-        fast = not holes and (len(ext) == 3 or ring_is_simple(ext - ext[0], 1e-10, 1.0))
+        convex = False
+        if not holes:
+            loc = ext - ext[0]
+            convex = len(ext) == 3 or convex_once(loc, 0.0)
+        # read by the MIC: a convex ring takes its one-call route, others never compile it
+        object.__setattr__(self, "convex_ring", convex)
+        fast = convex or (not holes and ring_is_simple(loc, 1e-10, 1.0))
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)
