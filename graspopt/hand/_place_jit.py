@@ -12,7 +12,8 @@ one loop.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .._jit import njit
 
 __all__ = ["place_core"]
 

@@ -5,7 +5,8 @@ with their angles about it (one small kernel).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .._jit import njit
 
 
 @njit(cache=True)

@@ -17,8 +17,8 @@ three edge lines, equidistant to machine precision.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .._jit import njit
 from ._contacts import contact_points
 
 #: Working-set capacity (rows); the cutting-plane loop stops (failure) beyond it.

@@ -11,8 +11,8 @@ lies wholly beyond them, at least ``k`` cell sides away after ring ``k``).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .._jit import njit
 from ._kernels import SQRT2, _grow, _pop, _push
 
 #: Average cells per segment above which the grid is not used.
