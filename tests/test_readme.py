@@ -113,6 +113,10 @@ NOT_MEASURED = [
     (r"144 wrenches on each", "wrenches per object (a setting, printed too)"),
     (r"rank W = 3|3 frictional|fingers=4|Theorem 1", "three or four fingers"),
     (r"6-D", "the dimension of spatial wrenches"),
+    (r"256-gon", "a library object's name"),
+    (r"of 3,000 to 4,000 vertices", "sizes of polylabel's lake fixtures"),
+    (r"from 256 wrenches on", "the routing threshold (a setting)"),
+    (r"up to 8 generators|20 contacts|3\^20 sums", "grasp sizes chosen (settings)"),
 ]
 
 RESULTS = re.compile(r"benchmarks/results/[\w./-]+")
