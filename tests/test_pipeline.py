@@ -103,9 +103,10 @@ def test_cli_json_to_stdout(capsys):
 
 
 @pytest.mark.parametrize(("argv", "needle"), [
-    (["mic", "nofile.json"], "no such object file"),
+    (["mic", "nofile.json"], "object file 'nofile.json' not found"),
     (["grasp", "problems/objects/square.json", "--solver", "bogus"], "unknown solver"),
-    (["grasp", "problems/objects/square.json", "--task", "nofile.json"], "no such task file"),
+    (["grasp", "problems/objects/square.json", "--task", "nofile.json"],
+     "task file 'nofile.json' not found"),
     (["mic", "BADFILE"], "object"),
     (["plan", "1,1", "2,2,2"], "joint angles"),
 ])
@@ -116,9 +117,16 @@ def test_cli_bad_input_exit_code_2(argv, needle, capsys, tmp_path, monkeypatch):
         bad = tmp_path / "bow.json"
         bad.write_text(json.dumps({"exterior": [[0, 0], [1, 1], [1, 0], [0, 1]]}))
         argv = ["mic", str(bad)]
-    assert main(argv) == 2
+    # the CLI's contract (graspopt/cli.py): bad input exits 2 with one line on stderr; an
+    # argparse usage error (an option's value refused by its type) exits through SystemExit(2)
+    try:
+        code = main(argv)
+    except SystemExit as e:
+        code = e.code
+    assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("graspopt: error:")
+    # "graspopt: error: ..." or, from argparse, "graspopt <command>: error: ..."
+    assert len(err) == 1 and err[0].startswith("graspopt") and ": error: " in err[0]
     assert needle in err[0] or needle == "object"
 
 
