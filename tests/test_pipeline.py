@@ -193,3 +193,27 @@ def test_the_callers_task_dict_is_not_changed():
     b = go.run_pipeline("problems/objects/square.json", task=task, max_attempts=3)
     assert task["limits"] == {"mu": 0.4}
     assert a.grasp["mu"] == b.grasp["mu"] == 0.4
+
+
+@pytest.mark.parametrize("name", ["L_shape", "C_shape", "fig3_6_parallel_arcs", "cross",
+                                  "star_5"])
+def test_couples_pair_is_not_decided_by_rounding(name):
+    # a tie between equally antipodal pairs (the L's corner against both outer sides) must
+    # not be broken by the last bits of the normals; at a reflex corner the corner is split
+    import dataclasses
+
+    from graspopt.pipeline.candidates import _couple_pair
+
+    obj = go.as_object(f"problems/objects/{name}.json")
+    m = go.maximal_inscribed_circle(obj)
+    a, b = _couple_pair(obj, m)
+    dots = m.normals @ m.normals.T
+    assert a != b and dots[a, b] <= min(dots[i, j] for i in range(len(dots))
+                                        for j in range(i + 1, len(dots))) + 1e-9
+    if name in ("L_shape", "C_shape"):  # the reflex corner (0.03, 0.03) is split
+        np.testing.assert_allclose(m.points[b], [0.03, 0.03], atol=1e-12)
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        n = m.normals + 1e-13 * rng.standard_normal(m.normals.shape)
+        mp = dataclasses.replace(m, contact_normals=n / np.linalg.norm(n, axis=1)[:, None])
+        assert _couple_pair(obj, mp) == (a, b)

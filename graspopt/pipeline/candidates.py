@@ -34,6 +34,8 @@ __all__ = ["Candidate", "Setting", "reachable", "mic_grasp", "reachable_contacts
 
 #: Offsets of the couples either side of the antipodal partner, in fingertip radii.
 COUPLE_OFFSETS = (1.1, 1.5, 2.2)
+#: Two MIC contact pairs whose normals' dot products differ by less than this are tied.
+TIE_TOL = 1e-9
 #: Marginal moves along the boundary, as fractions of the MIC radius.
 MOVE_FRACTIONS = (0.1, 0.2, 0.35)
 #: Fixed-point iterations and relative step tolerance of :func:`reachable`.
@@ -129,14 +131,35 @@ def reachable_contacts(s: Setting) -> Iterator[Candidate]:
     yield Candidate(g, g.info.get("construction", "reachable"))
 
 
+def _couple_pair(obj: Object2D, m: InscribedCircle) -> tuple[int, int]:
+    """(kept, split): the most nearly antipodal pair of MIC contacts, not decided by rounding.
+
+    Pairs within ``TIE_TOL`` of the most antipodal are ties (the L's reflex corner is
+    equally antipodal to both outer sides); of those the contact at a reflex vertex is
+    the one split (a fingertip cannot sit on the corner, so keeping it would only move it
+    off), then the pair first in the MIC's contact order (by angle about the centre).
+    """
+    dots = m.normals @ m.normals.T
+    k = len(m.normals)
+    best = float(min(dots[i, j] for i in range(k) for j in range(i + 1, k)))
+    reflex = obj.reflex_vertices
+    tol = 1e-9 * obj.size
+
+    def at_reflex(i: int) -> bool:
+        return bool(reflex.size) and float(np.min(np.hypot(*(reflex - m.points[i]).T))) <= tol
+
+    ties = [(a, b) for i in range(k) for j in range(i + 1, k) if dots[i, j] <= best + TIE_TOL
+            for a, b in ((i, j), (j, i))]
+    return min(ties, key=lambda ab: (not at_reflex(ab[1]), at_reflex(ab[0])))
+
+
 def couples(s: Setting) -> Iterator[Candidate]:
     """Closure by couples with fingertips apart: one contact of the most nearly antipodal
     MIC pair, and two either side of its partner, at least a fingertip diameter apart."""
     m = s.mic
     if len(m.normals) < 2:
         return
-    dots = m.normals @ m.normals.T
-    ia, ib = (int(i) for i in np.unravel_index(np.argmin(dots), dots.shape))
+    ia, ib = _couple_pair(s.obj, m)
     for f in COUPLE_OFFSETS:
         ds = f * s.hand.tip_radius
 
