@@ -102,7 +102,10 @@ class ForceModel:
 
     def forces(self, x: np.ndarray) -> np.ndarray:
         """Cartesian contact forces (..., k, 2) from components (..., 2k)."""
-        c = np.asarray(x).reshape(*np.shape(x)[:-1], self.k, 2)
+        x = np.asarray(x)
+        if x.ndim == 1:  # one solution: the short path of a re-solve
+            return np.einsum("kij,kj->ki", self.F, x.reshape(-1, 2))
+        c = x.reshape(*x.shape[:-1], self.k, 2)
         return np.einsum("kij,...kj->...ki", self.F, c)
 
     def torques(self, x: np.ndarray) -> np.ndarray | None:

@@ -23,7 +23,9 @@ contact or joint all look rows up by these names, never by offsets.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -34,8 +36,8 @@ from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepa
 from .model import ForceModel
 from .result import ForceDistribution, describe
 
-__all__ = ["ForceProblem", "build", "check_wrench", "FORMULATIONS", "DUAL_TOL", "MARGIN_TOL",
-           "MARGIN_CAP"]
+__all__ = ["ForceProblem", "build", "check_wrench", "planar_limits", "FORMULATIONS", "DUAL_TOL",
+           "MARGIN_TOL", "MARGIN_CAP"]
 
 #: The planar methods as (objective, cone form).
 FORMULATIONS = {"qp": ("norm", "edges"), "lp": ("squeeze", "edges"),
@@ -96,10 +98,18 @@ class ForceProblem:
         """``wrench`` as a finite array of this problem's dimension."""
         return check_wrench(wrench, self.dim)
 
+    @cached_property
+    def _eq_rows(self) -> slice:
+        return self.problem.rows("equilibrium")
+
     def rhs(self, wrench: object) -> np.ndarray:
         """The right-hand side ``b`` for another wrench."""
         b = self.problem.b.copy()
-        b[self.problem.rows("equilibrium")] = -self.check_wrench(wrench)
+        w = wrench
+        if not (type(w) is np.ndarray and w.dtype == np.float64 and w.shape == (self.dim,)
+                and math.isfinite(float(w @ w))):  # the common case checked in one product
+            w = self.check_wrench(wrench)
+        b[self._eq_rows] = -w
         return b
 
     def prepare(self, solver: str | None = None, **settings) -> PreparedProblem:
@@ -250,6 +260,16 @@ def _inequalities(model: ForceModel, d: int, nx: int, margin: bool, cone: str,
     return blocks
 
 
+def planar_limits(model: ForceModel) -> tuple[np.ndarray, np.ndarray]:
+    """The planar limits ``A x <= b`` on the components ``x`` (2k,) as dense rows, in the
+    order of the force problem's inequality blocks (friction edges, ``fmin``, ``fmax``,
+    ``torque``): what :func:`graspopt.withstand.wrench_set` enumerates, without building a
+    conic problem."""
+    blocks = _inequalities(model, 2, 2 * model.k, False, "edges", False)
+    return (np.vstack([M for M, _ in blocks.values()]),
+            np.concatenate([np.asarray(v, dtype=float) for _, v in blocks.values()]))
+
+
 def _check_choices(dim: int, contact: str, objective: str, cone: str, edges: int) -> None:
     if dim not in (3, 6):
         raise InvalidInputError(f"dim must be 3 (planar) or 6 (locally prismatic), got {dim}")
@@ -328,7 +348,10 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
         raise SolverError(f"{res.solver} returned {res.status.value} ({res.native_status}) on "
                           f"the {method} force problem; try another solver", problem=fp.problem,
                           result=res)
-    parts = _components(fp, np.asarray(res.x, dtype=float))
+    x = np.asarray(res.x, dtype=float)
+    # planar: the components are (f_n, f_t) per contact, which describe() reads itself
+    parts = _components(fp, x) if fp.dim == 6 else {"x": x[: 2 * model.k]}
+    parts_arg = parts if fp.dim == 6 else None
     status = Status.OPTIMAL if res.optimal else res.status
     feasible, msg, obj = True, "", res.objective
     if fp.objective == "margin":
@@ -337,4 +360,4 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
         msg = f"limited by {fp.limiter(res)}" if feasible else (
             f"short by {-obj:.3g} N; limited by {fp.limiter(res)}")
     return describe(model, parts["x"], feasible, status, obj, method, msg, res, dim=fp.dim,
-                    parts=parts)
+                    parts=parts_arg)

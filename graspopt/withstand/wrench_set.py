@@ -21,16 +21,19 @@ could grow without loading the joint.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError
 
 from .._validate import as_array, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
-from ..forces import build_force_problem, force_model
+from ..forces import force_model
+from ..forces.problem import planar_limits
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, solve
 
@@ -44,6 +47,8 @@ VERTEX_DET_TOL = 1e-10
 VERTEX_FEAS_TOL = 1e-9
 #: Facets whose (normal, offset) agree to this relative precision are merged.
 FACET_MERGE_TOL = 1e-9
+#: A polygon block is unbounded when its rows' directions leave a gap within this of pi.
+BOUNDED_ANGLE_TOL = 1e-12
 #: A direction counts as leaving through a facet when its projection exceeds this.
 TINY = 1e-300
 
@@ -138,22 +143,103 @@ class WrenchSet:
         return self.normals[int(np.argmin(self.offsets))]
 
 
-def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    m, n = A.shape
-    combos = np.array(list(itertools.combinations(range(m), n)), dtype=np.intp)
-    V = []
-    scale = 1.0 + np.abs(b).max()
+@functools.lru_cache(maxsize=32)
+def _all_combinations(m: int, n: int) -> np.ndarray:
+    """Every choice of ``n`` of ``m`` rows in lexicographic order, shape (c, n); cached
+    (a grasp of k contacts has the same ``m, n`` every time)."""
+    combos = np.array(list(itertools.combinations(range(m), n)), dtype=np.intp).reshape(-1, n)
+    combos.flags.writeable = False
+    return combos
+
+
+def _blocks(A: np.ndarray) -> list[np.ndarray]:
+    """The columns of ``A`` split into independent blocks: no row touches two blocks
+    (the planar model's rows are per contact unless a joint is loaded by two contacts)."""
+    S = A != 0
+    n = A.shape[1]
+    if n % 2 == 0:  # the usual case: each row within one contact's (f_n, f_t)
+        touch = S[:, 0::2] | S[:, 1::2]
+        if (touch.sum(axis=1) <= 1).all() and touch.any(axis=0).all():
+            return [np.array([2 * j, 2 * j + 1]) for j in range(n // 2)]
+    _, label = connected_components(S.T.astype(float) @ S > 0, directed=False)
+    return [np.flatnonzero(label == r) for r in range(label.max() + 1)]
+
+
+def _enumerate(A: np.ndarray, b: np.ndarray, scale: float) -> list[np.ndarray]:
+    """Vertices of each ``{x : A[j] x <= b[j]}`` (``A`` (B, m, n), ``b`` (B, m)): every
+    choice of ``n`` active rows that is regular and feasible (to ``VERTEX_FEAS_TOL *
+    scale``), in lexicographic order of the choices; all B polytopes in one batch."""
+    nb, m, n = A.shape
+    if m < n:
+        return [np.zeros((0, n)) for _ in range(nb)]
+    combos = _all_combinations(m, n)
+    V: list[list[np.ndarray]] = [[] for _ in range(nb)]
     for i in range(0, len(combos), 20000):
         C = combos[i : i + 20000]
-        M = A[C]
+        M = A[:, C]  # (B, c, n, n)
         det = np.linalg.det(M)
-        ok = np.abs(det) > VERTEX_DET_TOL * np.abs(M).max(axis=(1, 2)) ** n
+        ok = np.abs(det) > VERTEX_DET_TOL * np.abs(M).max(axis=(2, 3)) ** n
         if not ok.any():
             continue
-        x = np.linalg.solve(M[ok], b[C[ok]][..., None])[..., 0]
-        feas = (x @ A.T - b <= VERTEX_FEAS_TOL * scale).all(axis=1)
-        V.append(x[feas])
-    return np.vstack(V) if V else np.zeros((0, n))
+        jb, jc = np.nonzero(ok)
+        x = np.linalg.solve(M[jb, jc], b[jb[:, None], C[jc]][..., None])[..., 0]
+        feas = (np.einsum("vmn,vn->vm", A[jb], x) - b[jb] <= VERTEX_FEAS_TOL * scale).all(axis=1)
+        for j in range(nb):
+            V[j].append(x[feas & (jb == j)])
+    return [np.vstack(v) if v else np.zeros((0, n)) for v in V]
+
+
+def _split(A: np.ndarray, b: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """(columns, A_block, b_block) of each independent block (rows touching it)."""
+    out = []
+    for cols in _blocks(A):
+        rows = np.flatnonzero((A[:, cols] != 0).any(axis=1))
+        out.append((cols, A[np.ix_(rows, cols)], b[rows]))
+    return out
+
+
+def _polygons_bounded(parts) -> bool | None:
+    """Whether every block is bounded, when all are 2-D (each contact's (f_n, f_t)):
+    a polygon ``{x : a_i x <= b_i}`` is bounded exactly when the rows' directions leave
+    no angular gap of pi or more. ``None`` when a block is not 2-D (ask an LP)."""
+    for _, Ab, _ in parts:
+        if Ab.shape[1] != 2:
+            return None
+        ang = np.sort(np.arctan2(Ab[:, 1], Ab[:, 0]))
+        gaps = np.diff(np.r_[ang, ang[0] + 2 * np.pi])
+        if len(ang) < 3 or gaps.max() >= np.pi - BOUNDED_ANGLE_TOL:
+            return False
+    return True
+
+
+def _vertices(A: np.ndarray, b: np.ndarray, parts=None) -> np.ndarray:
+    """Vertices of the bounded polytope ``{x : A x <= b}``, shape (v, n).
+
+    When the columns split into independent blocks (each contact's limits touch only
+    its own components), the polytope is the product of the blocks' polygons and its
+    vertices are every combination of theirs: a 3-contact grasp needs three
+    enumerations of C(5, 2) pairs (in one batch) instead of one of C(15, 6).
+    """
+    m, n = A.shape
+    scale = 1.0 + np.abs(b).max()
+    parts = _split(A, b) if parts is None else parts
+    if len(parts) == 1:
+        return _enumerate(A[None], b[None], scale)[0]
+    if np.any(b[~(A != 0).any(axis=1)] < -VERTEX_FEAS_TOL * scale):
+        return np.zeros((0, n))  # a violated row of zeros: empty
+    shapes = {Ab.shape for _, Ab, _ in parts}
+    if len(shapes) == 1:  # the usual case: every contact has the same limits
+        Vs = _enumerate(np.stack([Ab for _, Ab, _ in parts]),
+                        np.stack([bb for _, _, bb in parts]), scale)
+    else:
+        Vs = [_enumerate(Ab[None], bb[None], scale)[0] for _, Ab, bb in parts]
+    if any(not len(Vb) for Vb in Vs):
+        return np.zeros((0, n))
+    idx = np.meshgrid(*[np.arange(len(Vb)) for Vb in Vs], indexing="ij")
+    X = np.zeros((idx[0].size, n))
+    for (cols, _, _), Vb, ix in zip(parts, Vs, idx, strict=True):
+        X[:, cols] = Vb[ix.ravel()]
+    return X
 
 
 def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = None,
@@ -173,26 +259,29 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
     model = force_model(grasp, hand, ik, **limits)
     L = grasp.torque_scale if length is None else as_scalar(
         "length", length, low=0.0, strict_low=True, unit="m")
-    fp = build_force_problem(model, np.zeros(3), "lp")
-    c = fp.problem.cones
-    A = fp.problem.dense_A()[c.zero :]
-    b = fp.problem.b[c.zero :]
+    A, b = planar_limits(model)
     n = A.shape[1]
-    # bounded? maximise the total squeeze over P
-    ray = solve(ConicProblem.from_blocks(-fp.problem.q, ineq=(A, b)), solver="highs")
-    if ray.status is Status.UNBOUNDED:
+    parts = _split(A, b)
+    bounded = _polygons_bounded(parts)
+    if bounded is None:  # not per-contact polygons: maximise the total squeeze over P
+        q = np.zeros(n)
+        q[0::2] = -1.0
+        ray = solve(ConicProblem.from_blocks(q, ineq=(A, b)), solver="highs")
+        bounded = ray.status is not Status.UNBOUNDED
+        if ray.status is Status.INFEASIBLE:
+            return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), L, empty=True)
+    if not bounded:
         raise InvalidInputError(
             "the withstandable set is unbounded: forces can grow without reaching a limit (for "
             "example through a joint axis); pass f_max (N) to bound the normal forces")
-    if ray.status is Status.INFEASIBLE:
-        return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
-                         L, empty=True)
     ncomb = int(np.prod(range(A.shape[0] - n + 1, A.shape[0] + 1)) //
                 np.prod(range(1, n + 1)))
     if ncomb > MAX_COMBINATIONS:
         raise InvalidInputError(f"vertex enumeration would try {ncomb} active sets; use "
                                 "withstands() / max_wrench_scale() (one LP per wrench) instead")
-    X = _vertices(A, b)
+    X = _vertices(A, b, parts)
+    if not len(X):  # bounded and no vertex: no forces satisfy the limits
+        return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), L, empty=True)
     W = -(X @ model.G.T)  # external wrenches that these forces balance
     Ws = W * np.array([1.0, 1.0, 1.0 / L])
     try:
