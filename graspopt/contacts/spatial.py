@@ -74,14 +74,11 @@ def grasp_matrix_3d(points: object, normals: object, model: str = "point_frictio
     else:
         F = as_array("frames", frames, (p.shape[0], 3, 3))
     r = p - as_array("origin", origin, (3,))
-    cols = []
-    for i in range(p.shape[0]):
-        axes = F[i, :1] if model == "frictionless" else F[i]
-        for ax in axes:
-            cols.append(np.r_[ax, _moment(r[i], ax)])
-        if model == "soft_finger":
-            cols.append(np.r_[np.zeros(3), F[i, 0]])
-    return np.array(cols).T
+    axes = F[:, :1] if model == "frictionless" else F  # (c, d, 3)
+    cols = np.concatenate([axes, _moment(r[:, None, :], axes)], axis=2)  # (c, d, 6)
+    if model == "soft_finger":
+        cols = np.concatenate([cols, np.c_[np.zeros((len(F), 3)), F[:, 0]][:, None]], axis=1)
+    return np.ascontiguousarray(cols.reshape(-1, 6).T)
 
 
 def wrench_generators_3d(points: object, normals: object, mu: object, k: int = 8,

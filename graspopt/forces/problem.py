@@ -353,11 +353,12 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
     parts = _components(fp, x) if fp.dim == 6 else {"x": x[: 2 * model.k]}
     parts_arg = parts if fp.dim == 6 else None
     status = Status.OPTIMAL if res.optimal else res.status
-    feasible, msg, obj = True, "", res.objective
+    feasible, msg, obj, info = True, "", res.objective, None
     if fp.objective == "margin":
         obj = float(res.x[-1])
         feasible = obj >= -MARGIN_TOL
-        msg = f"limited by {fp.limiter(res)}" if feasible else (
-            f"short by {-obj:.3g} N; limited by {fp.limiter(res)}")
-    return describe(model, parts["x"], feasible, status, obj, method, msg, res, dim=fp.dim,
-                    parts=parts_arg)
+        lim = fp.limiter(res)
+        info = {"limiter": lim}  # check_task reads it instead of asking again
+        msg = f"limited by {lim}" if feasible else f"short by {-obj:.3g} N; limited by {lim}"
+    return describe(model, parts["x"], feasible, status, obj, method, msg, res, info=info,
+                    dim=fp.dim, parts=parts_arg)

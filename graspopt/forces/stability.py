@@ -16,7 +16,7 @@ import numpy as np
 
 from ..contacts import Grasp
 from ..hand import MDH, IKSolution
-from ..solvers import Status, solve
+from ..solvers import Status
 from .model import force_model
 from .optimal import build_force_problem
 from .problem import MARGIN_TOL
@@ -78,13 +78,17 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
     spatial = is_spatial(W) or soft_finger
     margins, limiting, dists = [], [], []
     model = force_model(grasp, hand, ik, **limits) if not spatial else None
+    fp = prep = None
     for w in W:
-        if spatial:
-            fp = build_spatial_problem(grasp, w, hand, ik, soft_finger, objective="margin",
-                                       **limits)
+        wv = w if spatial else planar(w)
+        if fp is None:  # one problem for the task: built and prepared once, re-solved per wrench
+            fp = (build_spatial_problem(grasp, w, hand, ik, soft_finger, objective="margin",
+                                        **limits) if spatial
+                  else build_force_problem(model, wv, "margin"))
+            prep = fp.prepare(solver)
+            res = prep.solve()
         else:
-            fp = build_force_problem(model, planar(w), "margin")
-        res = solve(fp.problem, solver=solver)
+            res = prep.solve(b=fp.rhs(wv))
         if spatial and not res.found:
             margins.append(-np.inf)
             limiting.append(f"no solution ({res.status.value})")
@@ -93,7 +97,8 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
         d = fp.read(res)
         dists.append(d)
         margins.append(d.objective if d.status is not Status.UNBOUNDED else np.inf)
-        limiting.append(fp.limiter(res) if res.found else d.message)
+        limiting.append((d.info["limiter"] if "limiter" in d.info else fp.limiter(res))
+                        if res.found else d.message)
     m = np.array(margins)
     held = m >= -MARGIN_TOL
     return TaskCheck(bool(held.all()), W, held, m, tuple(limiting), int(np.argmin(m)), spatial,
