@@ -20,6 +20,7 @@ __all__ = [
     "PlanningError",
     "GraspOptWarning",
     "AccuracyWarning",
+    "UnboundedForcesWarning",
 ]
 
 
@@ -81,3 +82,9 @@ class GraspOptWarning(UserWarning):
 
 class AccuracyWarning(GraspOptWarning):
     """A result is usable but less accurate than requested."""
+
+
+class UnboundedForcesWarning(GraspOptWarning):
+    """The limits do not bound the contact forces (no hand and no ``f_max``, or
+    ``f_max=inf`` with a finger pushing through its joint axis): an answer rests on
+    forces that can grow without reaching any limit."""

@@ -24,8 +24,14 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, IKSolution
 
-__all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "IK_MATCH_TOL"]
+__all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "default_f_max",
+           "IK_MATCH_TOL", "F_MAX_FACTOR"]
 
+#: With a hand, the default normal-force limit is this multiple of the fingertip's rated
+#: force ``tau_max / l_f`` (45.9 N for the thesis's hand): a force through a joint axis
+#: costs no torque, so without it predictions can rest on forces the torque limit never
+#: bounds (issue 18: such grasps slipped early in physics). ``f_max=np.inf`` turns it off.
+F_MAX_FACTOR = 1.0
 #: Largest distance (m) between an IK solution's fingertip contacts and the grasp's points
 #: for the solution to count as one of this grasp.
 IK_MATCH_TOL = 1e-6
@@ -112,6 +118,15 @@ class ForceModel:
         return None if self.T is None else np.asarray(x) @ self.T.T
 
 
+def default_f_max(hand: MDH, tau_max: float | None = None) -> float:
+    """The default normal-force limit with ``hand`` (N): ``F_MAX_FACTOR tau_max / l_f``,
+    the force the joint motor produces at the fingertip with the crank perpendicular to
+    it (``tau_max`` defaults to the hand's torque limit). Every force and withstand query
+    with a hand configuration uses it unless ``f_max`` is given."""
+    t = hand.torque_limit if tau_max is None else float(tau_max)
+    return F_MAX_FACTOR * t / hand.crank_length
+
+
 def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = None,
                 mu: object = None, f_min: float = 0.0, f_max: float | None = None,
                 tau_max: float | None = None) -> ForceModel:
@@ -127,7 +142,8 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     mu : float or (k,), optional
         Overrides the grasp's friction coefficients.
     f_min, f_max : float
-        Normal force bounds (N); ``f_max=None`` for none.
+        Normal force bounds (N). ``f_max=None``: with a hand, :func:`default_f_max`
+        (``F_MAX_FACTOR tau_max / l_f``); without one, no bound. ``np.inf``: no bound.
     tau_max : float, optional
         Joint torque limit (N m); defaults to ``hand.torque_limit``.
     """
@@ -142,8 +158,6 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     f_min = as_scalar("f_min", f_min, low=0.0, unit="N")
     fmax = np.inf if f_max is None else as_scalar("f_max", f_max, low=0.0, allow_inf=True,
                                                   unit="N")
-    if not f_min < fmax:
-        raise InvalidInputError(f"need 0 <= f_min < f_max, got f_min={f_min}, f_max={f_max}")
     n, t = grasp.normals, grasp.tangents
     F = np.stack([n, t], axis=-1)  # (k, 2, 2): columns n, t
     p = grasp.points
@@ -168,6 +182,12 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
             for c in range(2):
                 f_palm = R.T @ F[j, :, c]
                 T[i, 2 * j + c] = J[i] @ f_palm
+        if f_max is None:  # the hand's rated fingertip force (see default_f_max)
+            fmax = F_MAX_FACTOR * tmax / hand.crank_length
     elif tau_max is not None:
         raise InvalidInputError("tau_max needs a hand configuration (hand= and ik=)")
+    if not f_min < fmax:
+        raise InvalidInputError(f"need 0 <= f_min < f_max, got f_min={f_min}, f_max={fmax}"
+                                + (" (the hand's default f_max; pass f_max=)" if f_max is None
+                                   else ""))
     return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik)

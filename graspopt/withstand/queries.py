@@ -18,11 +18,13 @@ wrenches on its boundary.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .._validate import as_array
 from ..contacts import Grasp
-from ..errors import InvalidInputError, SolverError
+from ..errors import InvalidInputError, SolverError, UnboundedForcesWarning
 from ..forces import build_force_problem, force_model
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, backend_info, default_solver, prepare
@@ -88,6 +90,14 @@ def _through_set(grasp, model, W, hand, ik, solver, limits) -> np.ndarray | None
     return out
 
 
+def _warn_unbounded(model, what: str) -> None:
+    """The same sentence wrench_set refuses with, as a warning (one consistent answer)."""
+    from .wrench_set import UNBOUNDED, forces_unbounded
+
+    if forces_unbounded(model):
+        warnings.warn(f"{what}: {UNBOUNDED}", UnboundedForcesWarning, stacklevel=3)
+
+
 def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
                ik: IKSolution | None = None, solver: str | None = None, method: str = "auto",
                **limits) -> np.ndarray:
@@ -115,6 +125,7 @@ def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
         raise InvalidInputError(f"method must be 'auto', 'lp' or 'set', got {method!r}")
     W = _wrenches(wrenches)
     model = force_model(grasp, hand, ik, **limits)
+    _warn_unbounded(model, "withstands")
     if method == "set" or (method == "auto" and len(W) >= SET_ROUTE_MIN):
         out = _through_set(grasp, model, W, hand, ik, solver, limits)
         if out is not None:
@@ -152,6 +163,7 @@ def max_wrench_scale(grasp: Grasp, directions: object, hand: MDH | None = None,
     ``inf`` where unbounded (the grasp withstands that direction at any magnitude)."""
     D = _directions(directions)
     model = force_model(grasp, hand, ik, **limits)
+    _warn_unbounded(model, "max_wrench_scale")
     out = np.empty(len(D))
     for i, d in enumerate(D):
         # the direction enters the matrix, not the right-hand side: one problem each

@@ -152,6 +152,25 @@ def _all_combinations(m: int, n: int) -> np.ndarray:
     return combos
 
 
+#: What wrench_set's refusal and the queries' warning say when the forces are unbounded.
+UNBOUNDED = ("forces can grow without reaching a limit (no hand and no f_max, or f_max=inf "
+             "with a force through a joint axis); pass f_max (N) to bound the normal forces "
+             "(with a hand the default is its rated fingertip force tau_max / l_f)")
+
+
+def forces_unbounded(model) -> bool:
+    """Whether the planar limits of ``model`` leave the contact forces unbounded (exact
+    for per-contact limits; otherwise one LP)."""
+    A, b = planar_limits(model)
+    bounded = _polygons_bounded(_split(A, b))
+    if bounded is None:
+        q = np.zeros(A.shape[1])
+        q[0::2] = -1.0
+        bounded = solve(ConicProblem.from_blocks(q, ineq=(A, b)),
+                        solver="highs").status is not Status.UNBOUNDED
+    return not bounded
+
+
 def _blocks(A: np.ndarray) -> list[np.ndarray]:
     """The columns of ``A`` split into independent blocks: no row touches two blocks
     (the planar model's rows are per contact unless a joint is loaded by two contacts)."""
@@ -271,9 +290,7 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
         if ray.status is Status.INFEASIBLE:
             return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), L, empty=True)
     if not bounded:
-        raise InvalidInputError(
-            "the withstandable set is unbounded: forces can grow without reaching a limit (for "
-            "example through a joint axis); pass f_max (N) to bound the normal forces")
+        raise InvalidInputError(f"the withstandable set is unbounded: {UNBOUNDED}")
     ncomb = int(np.prod(range(A.shape[0] - n + 1, A.shape[0] + 1)) //
                 np.prod(range(1, n + 1)))
     if ncomb > MAX_COMBINATIONS:

@@ -169,10 +169,12 @@ def test_limiter_names_follow_the_blocks():
     ik = go.solve_ik(H, g, obj=obj)[0]
     d = go.distribute_forces(g, [0, -300.0, 0], hand=H, ik=ik, method="margin")
     assert not d.feasible and "limited by" in d.message
-    tight = go.distribute_forces(g, [0, -1.0, 0], hand=H, ik=ik, method="margin", tau_max=1e-3)
+    tight = go.distribute_forces(g, [0, -1.0, 0], hand=H, ik=ik, method="margin", tau_max=1e-3,
+                                 f_max=np.inf)  # the default f_max would follow tau_max down
     assert "torque limit of joint" in tight.message
     fp = go.forces.build_force_problem(go.forces.force_model(g, H, ik), [0, -1.0, 0], "margin")
-    assert set(fp.problem.block_names) == {"equilibrium", "friction", "fmin", "torque"}
+    # with a hand the default normal-force limit tau_max / l_f adds the fmax block
+    assert set(fp.problem.block_names) == {"equilibrium", "friction", "fmin", "fmax", "torque"}
 
 
 @SETTINGS

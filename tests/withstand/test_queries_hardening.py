@@ -100,9 +100,9 @@ def test_large_batches_route_through_the_set_with_the_same_answers(configured, w
     assert 0.05 < routed.mean() < 0.95
 
 
-def _linprog_feasible(g, w, T, tau_max):
-    """Feasibility of G x = -w with |f_t| <= mu f_n, f_n >= 0, |T x| <= tau_max, by HiGHS
-    through scipy (no graspopt problem code)."""
+def _linprog_feasible(g, w, T, tau_max, f_max=None):
+    """Feasibility of G x = -w with |f_t| <= mu f_n, 0 <= f_n <= f_max, |T x| <= tau_max,
+    by HiGHS through scipy (no graspopt problem code)."""
     k = g.k
     G = np.zeros((3, 2 * k))
     for j in range(k):
@@ -118,7 +118,7 @@ def _linprog_feasible(g, w, T, tau_max):
             rhs.append(0.0)
     rows += list(T) + list(-T)
     rhs += [tau_max] * 6
-    bounds = [(0, None) if i % 2 == 0 else (None, None) for i in range(2 * k)]
+    bounds = [(0, f_max) if i % 2 == 0 else (None, None) for i in range(2 * k)]
     r = linprog(np.zeros(2 * k), A_ub=np.array(rows), b_ub=rhs, A_eq=G, b_eq=-np.asarray(w),
                 bounds=bounds, method="highs")
     return r.status == 0
@@ -132,7 +132,9 @@ def test_withstands_agrees_with_scipy_linprog(configured, wset, u):
     if abs(wset.margin(w[None])[0]) < 1e-4:
         return  # on the boundary both answers are within tolerance of either
     T = _torque_map(g, ik)
-    assert go.withstands(g, w, hand=H, ik=ik)[0] == _linprog_feasible(g, w, T, H.torque_limit)
+    # with a hand the default normal-force limit is the rated fingertip force tau_max / l_f
+    assert go.withstands(g, w, hand=H, ik=ik)[0] == _linprog_feasible(
+        g, w, T, H.torque_limit, H.torque_limit / H.crank_length)
 
 
 def _torque_map(g, ik):

@@ -100,7 +100,8 @@ def test_set_with_hand_equals_brute_force(name):
     # the torque map is graspopt's (tests/forces checks it against finite differences);
     # what is checked here is the enumeration of the set
     T = go.forces.force_model(g, H, ik).T
-    A, b = _limits(g, np.full(g.k, 0.5), 0.0, None, T, H.torque_limit)
+    # the documented default normal-force limit with a hand: tau_max / l_f
+    A, b = _limits(g, np.full(g.k, 0.5), 0.0, H.torque_limit / H.crank_length, T, H.torque_limit)
     _same_polytope(S, _brute_wrench_vertices(A, b, _grasp_matrix(g)), g.torque_scale)
 
 
