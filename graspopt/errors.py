@@ -21,6 +21,7 @@ __all__ = [
     "GraspOptWarning",
     "AccuracyWarning",
     "UnboundedForcesWarning",
+    "PhysicsWarning",
 ]
 
 
@@ -88,3 +89,9 @@ class UnboundedForcesWarning(GraspOptWarning):
     """The limits do not bound the contact forces (no hand and no ``f_max``, or
     ``f_max=inf`` with a finger pushing through its joint axis): an answer rests on
     forces that can grow without reaching any limit."""
+
+
+class PhysicsWarning(GraspOptWarning):
+    """The chosen grasp configuration is one physics may not follow: near a mechanism
+    under torque control, a finger pushing through its joint axis, or a fingertip
+    touching the object at a second place (issue 18)."""

@@ -217,3 +217,58 @@ def test_couples_pair_is_not_decided_by_rounding(name):
         n = m.normals + 1e-13 * rng.standard_normal(m.normals.shape)
         mp = dataclasses.replace(m, contact_normals=n / np.linalg.norm(n, axis=1)[:, None])
         assert _couple_pair(obj, mp) == (a, b)
+
+
+def test_report_records_conditioning_and_every_fingertip_touch():
+    r = _report(Path("problems/objects/triangle_345.json").resolve())
+    ph = r.to_dict()["physics"]
+    assert ph["conditioning"]["well_conditioned"] and not ph["flags"]
+    assert 0 < ph["conditioning"]["rcond"] <= 1
+    # every finger touches at its intended contact, nowhere else
+    intended = [t for t in ph["touches"] if t["intended"]]
+    assert sorted(t["finger"] for t in intended) == [0, 1, 2] and ph["secondary_touches"] == 0
+    g, ik = r.objects["grasp_obj"], r.objects["ik_obj"]
+    for t in intended:  # the touch is the contact the IK put that finger on
+        np.testing.assert_allclose(t["point"], g.points[ik.labeling[t["finger"]]], atol=1e-6)
+    # the fingertip disc is tangent there: its centre r_t from the point, along the normal
+    centres = ik.palm_to_object(H.fingertip_centers(ik.theta))
+    for t in intended:
+        c = centres[t["finger"]]
+        assert abs(np.hypot(*(c - np.array(t["point"]))) - H.tip_radius) < 1e-6
+    assert json.loads(r.to_json())["physics"] == ph
+
+
+def test_a_flagged_choice_warns_and_is_reported():
+    with pytest.warns(go.errors.PhysicsWarning, match="mechanism|touch"):
+        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK)
+    assert r.physics["flags"] and "WARNING" in r.summary()
+
+
+def test_flagged_configurations_rank_after_clean_ones():
+    from graspopt.pipeline.stages import RankByForces
+
+    class Probe(RankByForces):
+        seen: list = []
+
+        def _measure(self, ctx, g, s):
+            m = super()._measure(ctx, g, s)
+            Probe.seen.append((g, m))
+            return m
+
+    with pytest.warns(go.errors.PhysicsWarning):
+        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, stages=go.pipeline.Stages(
+            analysis=(go.pipeline.stages.SolveIK(), Probe(), go.pipeline.stages.CheckTask())))
+    st = r.objects["state"]
+    mine = [m for g, m in Probe.seen if g is st.grasp]
+    assert mine
+    clean = [m for m in mine if m["conditioning"].well_conditioned
+             and all(t.intended for t in m["touches"])]
+    if clean:  # a clean configuration of the chosen grasp exists: it must be the one chosen
+        assert not st.flags
+
+
+def test_robust_ranking_is_opt_in():
+    r = go.run_pipeline("problems/objects/triangle_345.json", task=TASK, robust=True)
+    rob = r.physics["robust"]
+    assert r.success and rob and rob["quality"] > 0 and 0 < rob["retained"] <= 1 + 1e-9
+    assert not _report(Path("problems/objects/triangle_345.json").resolve()).physics["robust"]

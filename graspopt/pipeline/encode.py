@@ -3,7 +3,10 @@
 :func:`encode` turns any result graspopt returns (:class:`~graspopt.mic.InscribedCircle`,
 :class:`~graspopt.contacts.Grasp`, :class:`~graspopt.closure.ClosureResult`,
 :class:`~graspopt.hand.IKSolution`, :class:`~graspopt.forces.ForceDistribution`,
-:class:`~graspopt.forces.TaskCheck`, :class:`~graspopt.planning.Path`), and any nesting
+:class:`~graspopt.forces.TaskCheck`, :class:`~graspopt.planning.Path`, the physics
+measures :class:`~graspopt.withstand.conditioning.Conditioning`,
+:class:`~graspopt.hand.touch.Touch` and :class:`~graspopt.withstand.robust.RobustCapacity`),
+and any nesting
 of dicts, lists and numpy values around them, into plain JSON data: lists of floats,
 ``"inf"`` / ``"nan"`` strings for non-finite numbers. Register an encoder for a new
 result type with ``@encode.register``.
@@ -21,8 +24,11 @@ from ..closure import ClosureResult
 from ..contacts import Grasp
 from ..forces import ForceDistribution, Task, TaskCheck
 from ..hand import IKSolution
+from ..hand.touch import Touch
 from ..mic import InscribedCircle
 from ..planning import Path
+from ..withstand.conditioning import Conditioning
+from ..withstand.robust import RobustCapacity
 
 __all__ = ["encode"]
 
@@ -100,3 +106,22 @@ def _path(p: Path) -> dict:
 @encode.register
 def _task(t: Task) -> dict:
     return encode({f.name: getattr(t, f.name) for f in dataclasses.fields(t)})
+
+
+@encode.register
+def _conditioning(c: Conditioning) -> dict:
+    return encode({"rcond": c.rcond, "well_conditioned": c.well_conditioned,
+                   "through_axis": list(c.through_axis), "torque_per_newton": c.torque_per_newton,
+                   "message": c.message})
+
+
+@encode.register
+def _touch(t: Touch) -> dict:
+    return encode({"finger": t.finger, "point": t.point, "normal": t.normal, "gap": t.gap,
+                   "intended": t.intended})
+
+
+@encode.register
+def _robust(r: RobustCapacity) -> dict:
+    return encode({"quality": r.quality, "retained": r.retained, "nominal": r.nominal,
+                   "worst": r.worst, "perturbations": list(r.labels)})

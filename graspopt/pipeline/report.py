@@ -33,7 +33,12 @@ class GraspReport:
 
     ``success`` is True when a closed grasp, a collision-free IK solution,
     forces holding every task wrench and a certified path were found;
-    otherwise ``failed_stage`` and ``message`` say where and why. Each part
+    otherwise ``failed_stage`` and ``message`` say where and why. ``physics``
+    holds the chosen configuration's conditioning under torque control, every
+    place a fingertip touches the object, the robust quality when it was
+    ranked by it, and ``flags``: the reasons physics may not follow the
+    prediction (empty for none; each also issued as a
+    :class:`~graspopt.errors.PhysicsWarning`). Each part
     is the :func:`~graspopt.pipeline.encode` of its typed result (empty when
     the process stopped before it); the typed results themselves are in
     ``objects`` (not serialised).
@@ -52,6 +57,7 @@ class GraspReport:
     stability: dict
     path: dict
     attempts: tuple
+    physics: dict = field(default_factory=dict)
     # live objects for figures and further analysis (not serialised)
     objects: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -91,6 +97,8 @@ class GraspReport:
                          f"{self.forces['peak_torque']:.3f} N m")
         if self.stability:
             lines.append(f"  task: {self.stability['message']}")
+        for f in self.physics.get("flags", ()):  # only what physics may not follow
+            lines.append(f"  WARNING: {f}")
         if self.path:
             lines.append(f"  path: {self.path['n_waypoints']} waypoints, "
                          f"{self.path['length']:.3f} rad, time length "
@@ -117,6 +125,12 @@ def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,
                      forces=_forces_part(ctx, state.forces), stability=encode(state.check))
         objects.update(grasp_obj=state.grasp, ik_obj=state.ik, forces_obj=state.forces,
                        check_obj=state.check, state=state)
+        if state.conditioning is not None or state.touches or state.robust is not None:
+            parts["physics"] = {"conditioning": encode(state.conditioning),
+                                "touches": encode(list(state.touches)),
+                                "secondary_touches": sum(not t.intended for t in state.touches),
+                                "robust": encode(state.robust) if state.robust else {},
+                                "flags": list(state.flags)}
         if state.path is not None:
             parts["path"] = {**encode(state.path), "pregrasp": encode(state.pregrasp),
                              "start": encode(ctx.start)}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
@@ -10,7 +11,7 @@ import numpy as np
 
 from .._validate import as_array, as_scalar
 from ..closure import force_closure, select_grasp
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, PhysicsWarning
 from ..forces import load_task
 from ..geometry import as_object
 from ..hand import MDH
@@ -72,8 +73,8 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
                  force_method: str = "qp", planner: str | None = None,
                  path_metric: str = "time", solver: str | None = None,
                  max_attempts: int = 60, opening: float = 0.005, stages: Stages | None = None,
-                 generators: Iterable[Callable[[Setting], Iterator[Candidate]]] | None = None
-                 ) -> GraspReport:
+                 generators: Iterable[Callable[[Setting], Iterator[Candidate]]] | None = None,
+                 robust: bool = False) -> GraspReport:
     """Select, analyse, modify and reach a grasp (the thesis's Fig 4.1).
 
     Parameters
@@ -100,12 +101,20 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     generators : sequence of callables, optional
         Candidate generators ``Setting -> Iterator[Candidate]``; default
         :data:`~graspopt.pipeline.candidates.DEFAULT_GENERATORS`.
+    robust : bool
+        Rank each candidate's hand configurations by robust quality (capacity under
+        contacts moved 3 mm, mu +-20 % and palm pose error; see
+        :class:`~graspopt.pipeline.stages.RankByForces`). Off by default: it costs
+        tens of ms per configuration. The conditioning and the fingertip touches are
+        always measured, ranked on and reported (``report.physics``); a flagged choice
+        is also a :class:`~graspopt.errors.PhysicsWarning`.
     """
     ctx, mu_ = _context(obj, task, hand, mu, start, solver)
     if isinstance(max_attempts, bool) or not isinstance(max_attempts, int) or max_attempts < 1:
         raise InvalidInputError(f"max_attempts must be a positive integer, got {max_attempts!r}")
     if stages is None:
-        stages = Stages(analysis=(SolveIK(), RankByForces(force_method), CheckTask()),
+        stages = Stages(analysis=(SolveIK(), RankByForces(force_method, robust=bool(robust)),
+                                  CheckTask()),
                         plan=PlanPath(planner, path_metric,
                                       as_scalar("opening", opening, low=0.0, unit="m")))
     o, hand = ctx.obj, ctx.hand
@@ -123,6 +132,8 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
         stage = "closure" if all(a.stage == "closure" for a in attempts[1:]) else "analysis"
         return build_report(ctx, m, g0, cl0, attempts, None, stage,
                             reason or "no candidate grasp closed")
+    for flag in chosen.flags:
+        warnings.warn(f"{ctx.obj.name}: {flag}", PhysicsWarning, stacklevel=2)
     chosen, why = stages.plan(ctx, chosen)
     attempts.append(Attempt("plan", "path to the pre-grasp configuration", not why, why))
     return build_report(ctx, m, g0, cl0, attempts, chosen, "planning" if why else "", why)

@@ -35,10 +35,13 @@ from ..forces import (
 from ..forces.task import is_spatial
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution, solve_ik
+from ..hand.touch import Touch, fingertip_touches
 from ..planning import Path, plan_path
+from ..withstand.conditioning import Conditioning, conditioning
+from ..withstand.robust import RobustCapacity, robust_capacity
 
 __all__ = ["Context", "State", "Stage", "Stages", "CheckClosure", "SolveIK", "RankByForces",
-           "CheckTask", "PlanPath", "pregrasp"]
+           "CheckTask", "PlanPath", "pregrasp", "robust_directions"]
 
 #: How many IK solutions (best first) the force stage ranks.
 MAX_RANKED = 8
@@ -69,7 +72,23 @@ class State:
     check: TaskCheck | None = None
     pregrasp: np.ndarray | None = None
     path: Path | None = None
+    conditioning: Conditioning | None = None
+    touches: tuple[Touch, ...] = ()
+    robust: RobustCapacity | None = None
     info: dict = field(default_factory=dict)
+
+    @property
+    def flags(self) -> tuple[str, ...]:
+        """Why physics may not follow the chosen configuration (empty: no reason)."""
+        out = []
+        if self.conditioning is not None and not self.conditioning.well_conditioned:
+            out.append(self.conditioning.message)
+        second = [t for t in self.touches if not t.intended]
+        if second:
+            out.append(f"fingertip(s) {sorted({t.finger for t in second})} also touch the "
+                       f"object away from their contact ({len(second)} place(s)): the "
+                       "one-contact-per-finger model does not hold there")
+        return tuple(out)
 
     def with_(self, **changes) -> State:
         return dataclasses.replace(self, **changes)
@@ -101,15 +120,46 @@ class SolveIK:
         return state.with_(ik_solutions=tuple(sols), ik=sols[0]), ""
 
 
+def robust_directions(grasp: Grasp) -> np.ndarray:
+    """The load directions robust quality is measured along: +-x, +-y (N) and +-m_z (N m,
+    over the grasp's torque scale), shape (6, 3)."""
+    L = grasp.torque_scale
+    return np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, L], [0, 0, -L]],
+                    dtype=float)
+
+
 @dataclass(frozen=True)
 class RankByForces:
-    """The IK solution whose forces for the task's load need the smallest peak torque.
+    """The IK solution physics favours, then the one whose forces for the task's load need
+    the smallest peak torque.
 
     The load is the task's first wrench; when it leaves the grasp plane the
     locally prismatic 3-D distribution is used, else the planar ``method``.
+    With ``physics`` (default) each configuration holding the load is also
+    measured: its :func:`~graspopt.withstand.conditioning.conditioning` and
+    every place a fingertip touches the object
+    (:func:`~graspopt.hand.touch.fingertip_touches`); configurations with a flag
+    (ill-conditioned, a finger through its axis, a second touch) rank after the
+    others. With ``robust`` (opt-in: it re-solves the IK for 14 perturbations of
+    every configuration, tens of ms each) the robust quality
+    (:func:`~graspopt.withstand.robust.robust_capacity` along
+    :func:`robust_directions`, largest first) ranks before the torque.
     """
 
     method: str = "qp"
+    physics: bool = True
+    robust: bool = False
+
+    def _measure(self, ctx: Context, g: Grasp, s: IKSolution) -> dict:
+        out: dict = {}
+        if self.physics:
+            out["conditioning"] = conditioning(g, ctx.hand, s)
+            out["touches"] = tuple(fingertip_touches(ctx.hand, ctx.obj, g, s))
+        if self.robust:
+            f_max = ctx.limits.get("f_max")
+            out["robust"] = robust_capacity(ctx.obj, g, ctx.hand, s, robust_directions(g),
+                                            f_max=f_max, solver=ctx.solver)
+        return out
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
         w = task_wrenches(ctx.task)[0]
@@ -123,11 +173,15 @@ class RankByForces:
                 d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
                                       method=self.method, solver=ctx.solver, **ctx.limits)
             if d.feasible:
-                ranked.append((float(np.max(np.abs(d.torques))), s, d))
+                m = self._measure(ctx, state.grasp, s)
+                flagged = bool(State(state.grasp, conditioning=m.get("conditioning"),
+                                     touches=m.get("touches", ())).flags)
+                quality = m["robust"].quality if "robust" in m else 0.0
+                ranked.append(((flagged, -quality, float(np.max(np.abs(d.torques)))), s, d, m))
         if not ranked:
             return state, "no IK configuration holds the task's load"
-        _, s, d = min(ranked, key=lambda r: r[0])
-        return state.with_(ik=s, forces=d), ""
+        _, s, d, m = min(ranked, key=lambda r: r[0])
+        return state.with_(ik=s, forces=d, **m), ""
 
 
 @dataclass(frozen=True)
