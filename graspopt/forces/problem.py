@@ -28,11 +28,12 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import scipy.sparse as sp
 
 from .._validate import as_array
 from ..contacts import grasp_matrix_3d, pyramid_edges
 from ..errors import InvalidInputError, SolverError
-from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepare
+from ..solvers import Block, Cones, ConicProblem, PreparedProblem, SolverResult, Status, prepare
 from .model import ForceModel
 from .result import ForceDistribution, describe
 
@@ -306,12 +307,38 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
         q[0 : d * model.k : d] = 1.0
     w = check_wrench(wrench, dim)
     soc = {"friction": _cones(model, d, nx, margin, torsion_radius)} if cone == "soc" else {}
-    prob = ConicProblem.from_blocks(
-        q, P=P, eq={"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
-        ineq=_inequalities(model, d, nx, margin, cone, dim == 6, edges), soc=soc,
-        name=f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
+    prob = _stack(q, P, {"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
+                  _inequalities(model, d, nx, margin, cone, dim == 6, edges), soc,
+                  f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
     return ForceProblem(prob, model, method or objective, dim, contact, objective, cone, d,
                         torsion_radius, edges)
+
+
+def _stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str) -> ConicProblem:
+    """The problem ``ConicProblem.from_blocks`` would build from these dense, finite blocks
+    (the same matrix, right-hand side, cones and row map), stacked in one step: the
+    general parser converts every block to a sparse matrix of its own, which was most of
+    the time of a force problem's build."""
+    mats, rhs, blocks, row = [], [], [], 0
+    soc_dims: list[int] = []
+    for kind, group in (("eq", eq), ("ineq", ineq), ("soc", soc)):
+        for bname, pairs in group.items():
+            pairs = pairs if kind == "soc" else [pairs]
+            dims = []
+            for M, v in pairs:
+                v = np.asarray(v, dtype=float).reshape(-1)
+                mats.append(np.asarray(M, dtype=float).reshape(len(v), len(q)))
+                rhs.append(v)
+                dims.append(len(v))
+            blocks.append(Block(bname, kind, row, row + sum(dims),
+                                tuple(dims) if kind == "soc" else ()))
+            row += sum(dims)
+            soc_dims += dims if kind == "soc" else []
+    n_eq = sum(b.size for b in blocks if b.kind == "eq")
+    n_in = sum(b.size for b in blocks if b.kind == "ineq")
+    return ConicProblem(q=q, A=sp.csc_matrix(np.vstack(mats)), b=np.concatenate(rhs),
+                        cones=Cones(n_eq, n_in, tuple(soc_dims)), P=P, name=name,
+                        blocks=tuple(blocks))
 
 
 def _components(fp: ForceProblem, x: np.ndarray) -> dict:
