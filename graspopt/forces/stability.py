@@ -79,7 +79,10 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
     margins, limiting, dists = [], [], []
     model = force_model(grasp, hand, ik, **limits) if not spatial else None
     fp = prep = None
-    for w in W:
+    # a box's corners repeat along its zero-width sides: solve each distinct wrench once
+    _, first, back = np.unique(W, axis=0, return_index=True, return_inverse=True)
+    order = np.sort(first)  # distinct wrenches in the task's order
+    for w in W[order]:
         wv = w if spatial else planar(w)
         if fp is None:  # one problem for the task: built and prepared once, re-solved per wrench
             fp = (build_spatial_problem(grasp, w, hand, ik, soft_finger, objective="margin",
@@ -99,7 +102,11 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
         margins.append(d.objective if d.status is not Status.UNBOUNDED else np.inf)
         limiting.append((d.info["limiter"] if "limiter" in d.info else fp.limiter(res))
                         if res.found else d.message)
-    m = np.array(margins)
+    # back to every task wrench: position i of the task is distinct wrench back[i]
+    slot = np.empty(len(first), dtype=int)
+    slot[np.argsort(first)] = np.arange(len(first))  # unique index -> position in `order`
+    pick = slot[np.ravel(back)]
+    m = np.array(margins)[pick]
     held = m >= -MARGIN_TOL
-    return TaskCheck(bool(held.all()), W, held, m, tuple(limiting), int(np.argmin(m)), spatial,
-                     tuple(dists))
+    return TaskCheck(bool(held.all()), W, held, m, tuple(limiting[i] for i in pick),
+                     int(np.argmin(m)), spatial, tuple(dists[i] for i in pick))

@@ -116,3 +116,28 @@ def test_random_valid_inputs_give_checked_answers(configured, mu, tau, w):
 def test_bad_task_data(task, needle):
     with pytest.raises(go.InvalidInputError, match=needle):
         load_task(task)
+
+
+def test_check_task_solves_repeated_box_corners_once_with_per_wrench_answers():
+    """A box with zero-width sides repeats corners; check_task solves each distinct wrench
+    once and gives every task wrench the answer of its own fresh margin problem."""
+    import graspopt as go
+    from graspopt.forces import check_task, task_wrenches
+    from graspopt.forces.spatial import build_spatial_problem
+    from graspopt.forces.task import load_task
+    from graspopt.solvers import solve
+
+    H = go.MDH.thesis()
+    obj = go.as_object("problems/objects/triangle_345.json")
+    g = go.select_grasp(obj)
+    ik = go.solve_ik(H, g, obj=obj)[0]
+    task, lim = load_task("problems/tasks/lift_300g.json")
+    W = task_wrenches(task)
+    assert len(np.unique(W, axis=0)) < len(W)  # the case this is about
+    chk = check_task(g, task, hand=H, ik=ik, **lim)
+    assert chk.wrenches.shape == W.shape and len(chk.margins) == len(W)
+    for i, w in enumerate(W):
+        fp = build_spatial_problem(g, w, H, ik, objective="margin", **lim)
+        d = fp.read(solve(fp.problem))
+        np.testing.assert_allclose(chk.margins[i], d.objective, rtol=1e-6, atol=1e-7)
+        assert chk.limiting[i] == d.info["limiter"]
