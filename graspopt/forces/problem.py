@@ -140,19 +140,34 @@ def _named(name: str, j: int, k: int) -> str:
             "fmin": f"minimum normal force at contact {j}"}.get(name, "")
 
 
+def _edge_rows(fp: ForceProblem) -> tuple[np.ndarray, list[str]]:
+    """The rows of the inequality blocks, then of the cone blocks, and each inequality
+    row's label (cached on the problem: a task re-reads the same map per wrench)."""
+    cache = fp.__dict__.get("_edge_rows")
+    if cache is None:
+        p = fp.problem
+        ineq = [b for b in p.blocks if b.kind == "ineq"]
+        rows = [np.arange(b.start, b.stop) for b in ineq] + [
+            np.arange(b.start, b.stop) for b in p.blocks if b.kind == "soc"]
+        labels = [_named(b.name, j, fp.model.k) for b in ineq for j in range(b.size)]
+        cache = (np.concatenate(rows) if rows else np.zeros(0, dtype=int), labels)
+        fp.__dict__["_edge_rows"] = cache
+    return cache
+
+
 def _limiter_edges(fp: ForceProblem, res: SolverResult) -> str:
     """The (up to three) linear constraints with the largest multipliers."""
-    p = fp.problem
-    names = [b.name for b in p.blocks if b.kind == "ineq"]
-    z = np.concatenate([p.dual(res, n) for n in names] + [
-        p.dual(res, b.name) for b in p.blocks if b.kind == "soc"])
-    owner = [(n, j) for n in names for j in range(p.rows(n).stop - p.rows(n).start)]
+    rows, labels = _edge_rows(fp)
+    z = np.asarray(res.z)[rows]
     out: list[str] = []
+    if not z.size:
+        return ""
+    cut = DUAL_TOL * max(1.0, z.max())
     for i in np.argsort(-z)[:3]:
-        if z[i] <= DUAL_TOL * max(1.0, z.max()):
+        if z[i] <= cut:
             break
-        if i < len(owner):
-            label = _named(owner[i][0], owner[i][1], fp.model.k)
+        if i < len(labels):
+            label = labels[i]
             if label and label not in out:
                 out.append(label)
     return ", ".join(out)
