@@ -20,6 +20,8 @@ __all__ = [
     "PlanningError",
     "GraspOptWarning",
     "AccuracyWarning",
+    "UnboundedForcesWarning",
+    "PhysicsWarning",
 ]
 
 
@@ -81,3 +83,15 @@ class GraspOptWarning(UserWarning):
 
 class AccuracyWarning(GraspOptWarning):
     """A result is usable but less accurate than requested."""
+
+
+class UnboundedForcesWarning(GraspOptWarning):
+    """The limits do not bound the contact forces (no hand and no ``f_max``, or
+    ``f_max=inf`` with a finger pushing through its joint axis): an answer rests on
+    forces that can grow without reaching any limit."""
+
+
+class PhysicsWarning(GraspOptWarning):
+    """The chosen grasp configuration is one physics may not follow: near a mechanism
+    under torque control, a finger pushing through its joint axis, or a fingertip
+    touching the object at a second place (issue 18)."""

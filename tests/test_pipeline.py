@@ -103,9 +103,10 @@ def test_cli_json_to_stdout(capsys):
 
 
 @pytest.mark.parametrize(("argv", "needle"), [
-    (["mic", "nofile.json"], "no such object file"),
+    (["mic", "nofile.json"], "object file 'nofile.json' not found"),
     (["grasp", "problems/objects/square.json", "--solver", "bogus"], "unknown solver"),
-    (["grasp", "problems/objects/square.json", "--task", "nofile.json"], "no such task file"),
+    (["grasp", "problems/objects/square.json", "--task", "nofile.json"],
+     "task file 'nofile.json' not found"),
     (["mic", "BADFILE"], "object"),
     (["plan", "1,1", "2,2,2"], "joint angles"),
 ])
@@ -116,9 +117,16 @@ def test_cli_bad_input_exit_code_2(argv, needle, capsys, tmp_path, monkeypatch):
         bad = tmp_path / "bow.json"
         bad.write_text(json.dumps({"exterior": [[0, 0], [1, 1], [1, 0], [0, 1]]}))
         argv = ["mic", str(bad)]
-    assert main(argv) == 2
+    # the CLI's contract (graspopt/cli.py): bad input exits 2 with one line on stderr; an
+    # argparse usage error (an option's value refused by its type) exits through SystemExit(2)
+    try:
+        code = main(argv)
+    except SystemExit as e:
+        code = e.code
+    assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("graspopt: error:")
+    # "graspopt: error: ..." or, from argparse, "graspopt <command>: error: ..."
+    assert len(err) == 1 and err[0].startswith("graspopt") and ": error: " in err[0]
     assert needle in err[0] or needle == "object"
 
 
@@ -185,3 +193,82 @@ def test_the_callers_task_dict_is_not_changed():
     b = go.run_pipeline("problems/objects/square.json", task=task, max_attempts=3)
     assert task["limits"] == {"mu": 0.4}
     assert a.grasp["mu"] == b.grasp["mu"] == 0.4
+
+
+@pytest.mark.parametrize("name", ["L_shape", "C_shape", "fig3_6_parallel_arcs", "cross",
+                                  "star_5"])
+def test_couples_pair_is_not_decided_by_rounding(name):
+    # a tie between equally antipodal pairs (the L's corner against both outer sides) must
+    # not be broken by the last bits of the normals; at a reflex corner the corner is split
+    import dataclasses
+
+    from graspopt.pipeline.candidates import _couple_pair
+
+    obj = go.as_object(f"problems/objects/{name}.json")
+    m = go.maximal_inscribed_circle(obj)
+    a, b = _couple_pair(obj, m)
+    dots = m.normals @ m.normals.T
+    assert a != b and dots[a, b] <= min(dots[i, j] for i in range(len(dots))
+                                        for j in range(i + 1, len(dots))) + 1e-9
+    if name in ("L_shape", "C_shape"):  # the reflex corner (0.03, 0.03) is split
+        np.testing.assert_allclose(m.points[b], [0.03, 0.03], atol=1e-12)
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        n = m.normals + 1e-13 * rng.standard_normal(m.normals.shape)
+        mp = dataclasses.replace(m, contact_normals=n / np.linalg.norm(n, axis=1)[:, None])
+        assert _couple_pair(obj, mp) == (a, b)
+
+
+def test_report_records_conditioning_and_every_fingertip_touch():
+    r = _report(Path("problems/objects/triangle_345.json").resolve())
+    ph = r.to_dict()["physics"]
+    assert ph["conditioning"]["well_conditioned"] and not ph["flags"]
+    assert 0 < ph["conditioning"]["rcond"] <= 1
+    # every finger touches at its intended contact, nowhere else
+    intended = [t for t in ph["touches"] if t["intended"]]
+    assert sorted(t["finger"] for t in intended) == [0, 1, 2] and ph["secondary_touches"] == 0
+    g, ik = r.objects["grasp_obj"], r.objects["ik_obj"]
+    for t in intended:  # the touch is the contact the IK put that finger on
+        np.testing.assert_allclose(t["point"], g.points[ik.labeling[t["finger"]]], atol=1e-6)
+    # the fingertip disc is tangent there: its centre r_t from the point, along the normal
+    centres = ik.palm_to_object(H.fingertip_centers(ik.theta))
+    for t in intended:
+        c = centres[t["finger"]]
+        assert abs(np.hypot(*(c - np.array(t["point"]))) - H.tip_radius) < 1e-6
+    assert json.loads(r.to_json())["physics"] == ph
+
+
+def test_a_flagged_choice_warns_and_is_reported():
+    with pytest.warns(go.errors.PhysicsWarning, match="mechanism|touch"):
+        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK)
+    assert r.physics["flags"] and "WARNING" in r.summary()
+
+
+def test_flagged_configurations_rank_after_clean_ones():
+    from graspopt.pipeline.stages import RankByForces
+
+    class Probe(RankByForces):
+        seen: list = []
+
+        def _measure(self, ctx, g, s):
+            m = super()._measure(ctx, g, s)
+            Probe.seen.append((g, m))
+            return m
+
+    with pytest.warns(go.errors.PhysicsWarning):
+        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, stages=go.pipeline.Stages(
+            analysis=(go.pipeline.stages.SolveIK(), Probe(), go.pipeline.stages.CheckTask())))
+    st = r.objects["state"]
+    mine = [m for g, m in Probe.seen if g is st.grasp]
+    assert mine
+    clean = [m for m in mine if m["conditioning"].well_conditioned
+             and all(t.intended for t in m["touches"])]
+    if clean:  # a clean configuration of the chosen grasp exists: it must be the one chosen
+        assert not st.flags
+
+
+def test_robust_ranking_is_opt_in():
+    r = go.run_pipeline("problems/objects/triangle_345.json", task=TASK, robust=True)
+    rob = r.physics["robust"]
+    assert r.success and rob and rob["quality"] > 0 and 0 < rob["retained"] <= 1 + 1e-9
+    assert not _report(Path("problems/objects/triangle_345.json").resolve()).physics["robust"]

@@ -23,19 +23,22 @@ contact or joint all look rows up by these names, never by offsets.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+import scipy.sparse as sp
 
 from .._validate import as_array
 from ..contacts import grasp_matrix_3d, pyramid_edges
 from ..errors import InvalidInputError, SolverError
-from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepare
+from ..solvers import Block, Cones, ConicProblem, PreparedProblem, SolverResult, Status, prepare
 from .model import ForceModel
 from .result import ForceDistribution, describe
 
-__all__ = ["ForceProblem", "build", "check_wrench", "FORMULATIONS", "DUAL_TOL", "MARGIN_TOL",
-           "MARGIN_CAP"]
+__all__ = ["ForceProblem", "build", "check_wrench", "planar_limits", "FORMULATIONS", "DUAL_TOL",
+           "MARGIN_TOL", "MARGIN_CAP"]
 
 #: The planar methods as (objective, cone form).
 FORMULATIONS = {"qp": ("norm", "edges"), "lp": ("squeeze", "edges"),
@@ -96,10 +99,18 @@ class ForceProblem:
         """``wrench`` as a finite array of this problem's dimension."""
         return check_wrench(wrench, self.dim)
 
+    @cached_property
+    def _eq_rows(self) -> slice:
+        return self.problem.rows("equilibrium")
+
     def rhs(self, wrench: object) -> np.ndarray:
         """The right-hand side ``b`` for another wrench."""
         b = self.problem.b.copy()
-        b[self.problem.rows("equilibrium")] = -self.check_wrench(wrench)
+        w = wrench
+        if not (type(w) is np.ndarray and w.dtype == np.float64 and w.shape == (self.dim,)
+                and math.isfinite(float(w @ w))):  # the common case checked in one product
+            w = self.check_wrench(wrench)
+        b[self._eq_rows] = -w
         return b
 
     def prepare(self, solver: str | None = None, **settings) -> PreparedProblem:
@@ -129,19 +140,34 @@ def _named(name: str, j: int, k: int) -> str:
             "fmin": f"minimum normal force at contact {j}"}.get(name, "")
 
 
+def _edge_rows(fp: ForceProblem) -> tuple[np.ndarray, list[str]]:
+    """The rows of the inequality blocks, then of the cone blocks, and each inequality
+    row's label (cached on the problem: a task re-reads the same map per wrench)."""
+    cache = fp.__dict__.get("_edge_rows")
+    if cache is None:
+        p = fp.problem
+        ineq = [b for b in p.blocks if b.kind == "ineq"]
+        rows = [np.arange(b.start, b.stop) for b in ineq] + [
+            np.arange(b.start, b.stop) for b in p.blocks if b.kind == "soc"]
+        labels = [_named(b.name, j, fp.model.k) for b in ineq for j in range(b.size)]
+        cache = (np.concatenate(rows) if rows else np.zeros(0, dtype=int), labels)
+        fp.__dict__["_edge_rows"] = cache
+    return cache
+
+
 def _limiter_edges(fp: ForceProblem, res: SolverResult) -> str:
     """The (up to three) linear constraints with the largest multipliers."""
-    p = fp.problem
-    names = [b.name for b in p.blocks if b.kind == "ineq"]
-    z = np.concatenate([p.dual(res, n) for n in names] + [
-        p.dual(res, b.name) for b in p.blocks if b.kind == "soc"])
-    owner = [(n, j) for n in names for j in range(p.rows(n).stop - p.rows(n).start)]
+    rows, labels = _edge_rows(fp)
+    z = np.asarray(res.z)[rows]
     out: list[str] = []
+    if not z.size:
+        return ""
+    cut = DUAL_TOL * max(1.0, z.max())
     for i in np.argsort(-z)[:3]:
-        if z[i] <= DUAL_TOL * max(1.0, z.max()):
+        if z[i] <= cut:
             break
-        if i < len(owner):
-            label = _named(owner[i][0], owner[i][1], fp.model.k)
+        if i < len(labels):
+            label = labels[i]
             if label and label not in out:
                 out.append(label)
     return ", ".join(out)
@@ -250,6 +276,16 @@ def _inequalities(model: ForceModel, d: int, nx: int, margin: bool, cone: str,
     return blocks
 
 
+def planar_limits(model: ForceModel) -> tuple[np.ndarray, np.ndarray]:
+    """The planar limits ``A x <= b`` on the components ``x`` (2k,) as dense rows, in the
+    order of the force problem's inequality blocks (friction edges, ``fmin``, ``fmax``,
+    ``torque``): what :func:`graspopt.withstand.wrench_set` enumerates, without building a
+    conic problem."""
+    blocks = _inequalities(model, 2, 2 * model.k, False, "edges", False)
+    return (np.vstack([M for M, _ in blocks.values()]),
+            np.concatenate([np.asarray(v, dtype=float) for _, v in blocks.values()]))
+
+
 def _check_choices(dim: int, contact: str, objective: str, cone: str, edges: int) -> None:
     if dim not in (3, 6):
         raise InvalidInputError(f"dim must be 3 (planar) or 6 (locally prismatic), got {dim}")
@@ -286,12 +322,38 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
         q[0 : d * model.k : d] = 1.0
     w = check_wrench(wrench, dim)
     soc = {"friction": _cones(model, d, nx, margin, torsion_radius)} if cone == "soc" else {}
-    prob = ConicProblem.from_blocks(
-        q, P=P, eq={"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
-        ineq=_inequalities(model, d, nx, margin, cone, dim == 6, edges), soc=soc,
-        name=f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
+    prob = _stack(q, P, {"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
+                  _inequalities(model, d, nx, margin, cone, dim == 6, edges), soc,
+                  f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
     return ForceProblem(prob, model, method or objective, dim, contact, objective, cone, d,
                         torsion_radius, edges)
+
+
+def _stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str) -> ConicProblem:
+    """The problem ``ConicProblem.from_blocks`` would build from these dense, finite blocks
+    (the same matrix, right-hand side, cones and row map), stacked in one step: the
+    general parser converts every block to a sparse matrix of its own, which was most of
+    the time of a force problem's build."""
+    mats, rhs, blocks, row = [], [], [], 0
+    soc_dims: list[int] = []
+    for kind, group in (("eq", eq), ("ineq", ineq), ("soc", soc)):
+        for bname, pairs in group.items():
+            pairs = pairs if kind == "soc" else [pairs]
+            dims = []
+            for M, v in pairs:
+                v = np.asarray(v, dtype=float).reshape(-1)
+                mats.append(np.asarray(M, dtype=float).reshape(len(v), len(q)))
+                rhs.append(v)
+                dims.append(len(v))
+            blocks.append(Block(bname, kind, row, row + sum(dims),
+                                tuple(dims) if kind == "soc" else ()))
+            row += sum(dims)
+            soc_dims += dims if kind == "soc" else []
+    n_eq = sum(b.size for b in blocks if b.kind == "eq")
+    n_in = sum(b.size for b in blocks if b.kind == "ineq")
+    return ConicProblem(q=q, A=sp.csc_matrix(np.vstack(mats)), b=np.concatenate(rhs),
+                        cones=Cones(n_eq, n_in, tuple(soc_dims)), P=P, name=name,
+                        blocks=tuple(blocks))
 
 
 def _components(fp: ForceProblem, x: np.ndarray) -> dict:
@@ -328,13 +390,17 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
         raise SolverError(f"{res.solver} returned {res.status.value} ({res.native_status}) on "
                           f"the {method} force problem; try another solver", problem=fp.problem,
                           result=res)
-    parts = _components(fp, np.asarray(res.x, dtype=float))
+    x = np.asarray(res.x, dtype=float)
+    # planar: the components are (f_n, f_t) per contact, which describe() reads itself
+    parts = _components(fp, x) if fp.dim == 6 else {"x": x[: 2 * model.k]}
+    parts_arg = parts if fp.dim == 6 else None
     status = Status.OPTIMAL if res.optimal else res.status
-    feasible, msg, obj = True, "", res.objective
+    feasible, msg, obj, info = True, "", res.objective, None
     if fp.objective == "margin":
         obj = float(res.x[-1])
         feasible = obj >= -MARGIN_TOL
-        msg = f"limited by {fp.limiter(res)}" if feasible else (
-            f"short by {-obj:.3g} N; limited by {fp.limiter(res)}")
-    return describe(model, parts["x"], feasible, status, obj, method, msg, res, dim=fp.dim,
-                    parts=parts)
+        lim = fp.limiter(res)
+        info = {"limiter": lim}  # check_task reads it instead of asking again
+        msg = f"limited by {lim}" if feasible else f"short by {-obj:.3g} N; limited by {lim}"
+    return describe(model, parts["x"], feasible, status, obj, method, msg, res, info=info,
+                    dim=fp.dim, parts=parts_arg)
