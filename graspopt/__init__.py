@@ -14,9 +14,11 @@ from .errors import (
     InvalidProblemError,
     KinematicsError,
     MethodError,
+    PhysicsWarning,
     PlanningError,
     SolverError,
     SolverNotFoundError,
+    UnboundedForcesWarning,
 )
 from .forces import ForceDistribution, distribute_forces
 from .geometry import Object2D, as_object
@@ -81,8 +83,10 @@ __all__ = [
     "InvalidProblemError",
     "KinematicsError",
     "MethodError",
+    "PhysicsWarning",
     "PlanningError",
     "SolverError",
     "SolverNotFoundError",
+    "UnboundedForcesWarning",
     "solvers",
 ]

@@ -15,6 +15,7 @@ import argparse
 import json
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -416,6 +417,12 @@ def _run(args) -> int:
         return 2
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings on the command line: one line, ``graspopt: warning: ...``."""
+    text = " ".join(str(message).split())
+    print(f"graspopt: warning: {text} ({category.__name__})", file=file or sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (see the module docstring)."""
     try:
@@ -425,7 +432,9 @@ def main(argv: list[str] | None = None) -> int:
             return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
         if not hasattr(args, "json"):
             args.json = None
-        code = _run(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _one_line_warning
+            code = _run(args)
         sys.stdout.flush()
         return code
     except KeyboardInterrupt:
