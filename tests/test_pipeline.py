@@ -103,10 +103,10 @@ def test_cli_json_to_stdout(capsys):
 
 
 @pytest.mark.parametrize(("argv", "needle"), [
-    (["mic", "nofile.json"], "object file 'nofile.json' not found"),
+    (["mic", "nofile.json"], "no such object file: 'nofile.json'"),
     (["grasp", "problems/objects/square.json", "--solver", "bogus"], "unknown solver"),
     (["grasp", "problems/objects/square.json", "--task", "nofile.json"],
-     "task file 'nofile.json' not found"),
+     "no such task file: 'nofile.json'"),
     (["mic", "BADFILE"], "object"),
     (["plan", "1,1", "2,2,2"], "joint angles"),
 ])

@@ -115,6 +115,7 @@ NOT_MEASURED = [
     (r"6-D", "the dimension of spatial wrenches"),
     (r"256-gon", "a library object's name"),
     (r"of 3,000 to 4,000 vertices", "sizes of polylabel's lake fixtures"),
+    (r"45\.9 N for the thesis's hand", "tau_max / l_f of the thesis's hand (a parameter)"),
     (r"from 256 wrenches on", "the routing threshold (a setting)"),
     (r"up to 8 generators|20 contacts|3\^20 sums", "grasp sizes chosen (settings)"),
 ]
