@@ -42,9 +42,11 @@ _WATERTIGHT = ("repair", "require", "ignore")
 
 def _trimesh():
     try:
+        import networkx  # noqa: F401  (trimesh's sections and stable poses need it)
         import trimesh
-    except ImportError as e:  # pragma: no cover - trimesh is a test dependency
-        raise InvalidInputError("meshes need trimesh: pip install 'graspopt[mesh]'") from e
+    except ImportError as e:  # pragma: no cover - both come with the mesh extra
+        raise InvalidInputError(f"meshes need trimesh and networkx ({e.name} is missing): "
+                                "pip install 'graspopt[mesh]'") from e
     return trimesh
 
 
