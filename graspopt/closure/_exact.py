@@ -31,6 +31,32 @@ MAX_GENERATORS = 8
 
 
 @njit(cache=True)
+def _abs_max(W: np.ndarray) -> float:
+    """``np.abs(W).max()`` of a non-empty 2-D array, as a loop (cheaper to compile)."""
+    m = 0.0
+    for i in range(W.shape[0]):
+        for j in range(W.shape[1]):
+            v = abs(W[i, j])
+            if v > m or v != v:
+                m = v
+    return m
+
+
+@njit(cache=True)
+def _equalities(W: np.ndarray) -> np.ndarray:
+    """``E = [W 0; 1' 0]`` (4, g + 1), element by element: numba's slice copy
+    compiles a formatted error message (seconds of cold start)."""
+    g = W.shape[1]
+    E = np.zeros((4, g + 1))
+    for j in range(g):
+        E[0, j] = W[0, j]
+        E[1, j] = W[1, j]
+        E[2, j] = W[2, j]
+        E[3, j] = 1.0
+    return E
+
+
+@njit(cache=True)
 def _solve_square(A: np.ndarray, b: np.ndarray, tiny: float) -> tuple[bool, np.ndarray]:
     """Gaussian elimination with partial pivoting; ``False`` when a pivot is below ``tiny``."""
     n = A.shape[0]
@@ -73,8 +99,14 @@ def _gram_certifies_full_rank(M: np.ndarray, abs_tol: float, rel_tol: float = 0.
     and ``sigma_max^2 <= T``. The bound is used only when ``det K`` is far above its
     rounding error (``1e-9 T^p``); otherwise the caller computes the singular values.
     """
-    p = M.shape[0]
-    K = M @ M.T
+    p, q = M.shape
+    K = np.empty((p, p))  # M M' by explicit sums (numba's BLAS binding is slow to compile)
+    for i in range(p):
+        for j in range(p):
+            acc = 0.0
+            for c in range(q):
+                acc += M[i, c] * M[j, c]
+            K[i, j] = acc
     T = 0.0
     for i in range(p):
         T += K[i, i]
@@ -105,59 +137,11 @@ def _gram_certifies_full_rank(M: np.ndarray, abs_tol: float, rel_tol: float = 0.
 
 
 @njit(cache=True)
-def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
-    """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 2 <= g <= 10.
-
-    Returns
-    -------
-    status : int
-        1: solved (``d*`` is the optimum, ``-inf`` when the equalities have
-        no solution); 0: no basis passed the feasibility check (rounding):
-        use the LP.
-    d : float
-        ``d*`` when ``status == 1``.
-    rank : int
-        Rank of ``W`` (singular values above ``1e-10 max(1, max |W|)``, as
-        ``numpy.linalg.matrix_rank`` with that tolerance).
-    """
-    g = W.shape[1]
+def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
+                 scale: float, rank: int) -> tuple[int, float, int]:
+    """The best feasible basis: ``A``'s first ``r`` rows (and ``rhs``) hold the
+    equalities, the other ``n - r`` rows each active-inequality combination in turn."""
     n = g + 1
-    E = np.zeros((4, n))
-    E[:3, :g] = W
-    E[3, :g] = 1.0
-    scale = max(1.0, np.abs(W).max())
-    tw = 1e-10 * scale
-    # full rank certified by a Gram determinant well above rounding (the usual grasp) or,
-    # when that is inconclusive, decided by the singular values as matrix_rank does
-    if _gram_certifies_full_rank(W, tw):
-        rank = 3
-    else:
-        rank = 0
-        for v in np.linalg.svd(W)[1]:
-            if v > tw:
-                rank += 1
-    A = np.zeros((n, n))
-    rhs = np.zeros(n)
-    Eg = E[:, :g].copy()
-    if g >= 4 and _gram_certifies_full_rank(Eg, 0.0, 1e-10 * scale):
-        r = 4
-    else:
-        U, sv, Vt = np.linalg.svd(Eg)
-        r = 0
-        for v in sv:
-            if v > 1e-10 * scale * sv[0]:
-                r += 1
-    if r == 4:
-        A[:4] = E
-        rhs[3] = 1.0
-    else:  # dependent rows: keep an orthogonal basis of the row space, check consistency
-        ub = U[3, :r].copy()  # U_r' e4
-        miss = 1.0 - np.sum(ub * ub)  # |e4 - U_r U_r' e4|^2
-        if miss > 1e-14:
-            return 1, -np.inf, rank  # W lambda = 0, sum lambda = 1 has no solution
-        for i in range(r):
-            A[i, :g] = sv[i] * Vt[i]
-            rhs[i] = ub[i]
     s = n - r  # active inequalities per basis
     idx = np.arange(s)
     tiny = 1e-12 * scale
@@ -206,6 +190,112 @@ def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
 
 
 @njit(cache=True)
+def _lp_vertices_full(W: np.ndarray) -> tuple[int, float, int]:
+    """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 2 <= g <= 10.
+
+    Returns
+    -------
+    status : int
+        1: solved (``d*`` is the optimum, ``-inf`` when the equalities have
+        no solution); 0: no basis passed the feasibility check (rounding):
+        use the LP.
+    d : float
+        ``d*`` when ``status == 1``.
+    rank : int
+        Rank of ``W`` (singular values above ``1e-10 max(1, max |W|)``, as
+        ``numpy.linalg.matrix_rank`` with that tolerance).
+    """
+    g = W.shape[1]
+    n = g + 1
+    E = _equalities(W)
+    scale = max(1.0, _abs_max(W))
+    tw = 1e-10 * scale
+    # full rank certified by a Gram determinant well above rounding (the usual grasp) or,
+    # when that is inconclusive, decided by the singular values as matrix_rank does
+    if _gram_certifies_full_rank(W, tw, 0.0):
+        rank = 3
+    else:
+        rank = 0
+        for v in np.linalg.svd(W)[1]:
+            if v > tw:
+                rank += 1
+    A = np.zeros((n, n))
+    rhs = np.zeros(n)
+    Eg = E[:, :g].copy()
+    if g >= 4 and _gram_certifies_full_rank(Eg, 0.0, 1e-10 * scale):
+        r = 4
+    else:
+        U, sv, Vt = np.linalg.svd(Eg)
+        r = 0
+        for v in sv:
+            if v > 1e-10 * scale * sv[0]:
+                r += 1
+    if r == 4:
+        for q in range(4):  # element-wise: numba's slice copy compiles an error message
+            for j in range(n):
+                A[q, j] = E[q, j]
+        rhs[3] = 1.0
+    else:  # dependent rows: keep an orthogonal basis of the row space, check consistency
+        ub = U[3, :r].copy()  # U_r' e4
+        miss = 1.0 - np.sum(ub * ub)  # |e4 - U_r U_r' e4|^2
+        if miss > 1e-14:
+            return 1, -np.inf, rank  # W lambda = 0, sum lambda = 1 has no solution
+        for i in range(r):
+            for j in range(g):
+                A[i, j] = sv[i] * Vt[i, j]
+            rhs[i] = ub[i]
+    return _best_vertex(A, rhs, E, g, r, scale, rank)
+
+
+@njit(cache=True)
+def _lp_vertices_fast(W: np.ndarray) -> tuple[int, float, int]:
+    """:func:`closure_lp_vertices` when both Gram certificates hold (the usual grasp),
+    else status 2 (the caller runs the full kernel): no SVD, so the default path
+    does not compile numba's LAPACK bindings (seconds of cold start)."""
+    g = W.shape[1]
+    n = g + 1
+    scale = max(1.0, _abs_max(W))
+    if g < 4 or not _gram_certifies_full_rank(W, 1e-10 * scale, 0.0):
+        return 2, np.nan, 0
+    E = _equalities(W)
+    Eg = E[:, :g].copy()
+    if not _gram_certifies_full_rank(Eg, 0.0, 1e-10 * scale):
+        return 2, np.nan, 0
+    A = np.zeros((n, n))
+    rhs = np.zeros(n)
+    for q in range(4):
+        for j in range(n):
+            A[q, j] = E[q, j]
+    rhs[3] = 1.0
+    return _best_vertex(A, rhs, E, g, 4, scale, 3)
+
+
+def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
+    """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 2 <= g <= 10,
+    C-ordered and writeable.
+
+    The compiled fast path where the Gram determinants certify full rank, else
+    the full kernel (singular values; compiled on first need only).
+
+    Returns
+    -------
+    status : int
+        1: solved (``d*`` is the optimum, ``-inf`` when the equalities have
+        no solution); 0: no basis passed the feasibility check (rounding):
+        use the LP.
+    d : float
+        ``d*`` when ``status == 1``.
+    rank : int
+        Rank of ``W`` (singular values above ``1e-10 max(1, max |W|)``, as
+        ``numpy.linalg.matrix_rank`` with that tolerance).
+    """
+    status, d, rank = _lp_vertices_fast(W)
+    if status == 2:
+        return _lp_vertices_full(W)
+    return status, d, rank
+
+
+@njit(cache=True)
 def closure_lp_vertices_batch(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`closure_lp_vertices` of each ``W[i]`` (B, 3, g): status, d, rank arrays (B,)."""
     B = W.shape[0]
@@ -213,7 +303,7 @@ def closure_lp_vertices_batch(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     d = np.full(B, np.nan)
     rank = np.zeros(B, dtype=np.int64)
     for i in range(B):
-        status[i], d[i], rank[i] = closure_lp_vertices(np.ascontiguousarray(W[i]))
+        status[i], d[i], rank[i] = _lp_vertices_full(np.ascontiguousarray(W[i]))
     return status, d, rank
 
 
@@ -244,9 +334,17 @@ def contact_wrenches(points: np.ndarray, normals: np.ndarray, mu: np.ndarray,
 
 
 @njit(cache=True)
-def closure_of_contacts(points, normals, mu, origin, scale, frictionless):
-    """:func:`closure_lp_vertices` of :func:`contact_wrenches` (one compiled call):
-    status, d, rank and the generators W."""
+def _closure_of_contacts_fast(points, normals, mu, origin, scale, frictionless):
     W = contact_wrenches(points, normals, mu, origin, scale, frictionless)
-    status, d, rank = closure_lp_vertices(W)
+    status, d, rank = _lp_vertices_fast(W)
+    return status, d, rank, W
+
+
+def closure_of_contacts(points, normals, mu, origin, scale, frictionless):
+    """:func:`closure_lp_vertices` of :func:`contact_wrenches` (one compiled call on
+    the usual grasp): status, d, rank and the generators W."""
+    status, d, rank, W = _closure_of_contacts_fast(points, normals, mu, origin, scale,
+                                                   frictionless)
+    if status == 2:
+        status, d, rank = _lp_vertices_full(W)
     return status, d, rank, W
