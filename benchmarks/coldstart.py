@@ -65,6 +65,16 @@ def _run(cache: str) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
+# the whole command line in-process, numba's compile events recorded per kernel
+CLI_CHILD = CHILD.split("import numpy as np")[0] + r"""
+import contextlib, io
+from graspopt import cli
+with contextlib.redirect_stdout(io.StringIO()):
+    rc = cli.main(["grasp", sys.argv[1]])
+print(json.dumps({"rc": rc, "kernels": records}))
+"""
+
+
 def _cli(cache: str, obj: str) -> tuple[float, int]:
     """Wall time (s) and exit code of ``graspopt grasp obj`` in a fresh interpreter."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(ROOT))
@@ -72,6 +82,17 @@ def _cli(cache: str, obj: str) -> tuple[float, int]:
     rc = subprocess.run([sys.executable, "-m", "graspopt.cli", "grasp", obj], cwd=ROOT,
                         env=env, capture_output=True, timeout=600).returncode
     return time.perf_counter() - t0, rc
+
+
+def _cli_kernels(obj: str) -> list:
+    """Top-level compiles (name, s) of one ``graspopt grasp obj`` on an empty cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(ROOT))
+        out = subprocess.run([sys.executable, "-c", CLI_CHILD, obj], cwd=ROOT, env=env,
+                             check=True, capture_output=True, text=True,
+                             timeout=600).stdout
+    recs = json.loads(out.strip().splitlines()[-1])["kernels"]
+    return sorted([(r[0], r[1]) for r in recs if r[2] == 0], key=lambda r: -r[1])
 
 
 def run() -> str:
@@ -106,6 +127,19 @@ def run() -> str:
               "| object | empty cache (s) | cache loaded (s) | exit |", "|---|---|---|---|"]
     for obj, ((tc_, rc), (tw_, _)) in cli.items():
         lines.append(f"| `{obj}` | {tc_:.2f} | {tw_:.2f} | {rc} |")
+    kern = {obj: dict(_cli_kernels(obj)) for obj in cli}
+    names = sorted(set().union(*kern.values()), key=lambda k: -max(v.get(k, 0.0)
+                                                                   for v in kern.values()))
+    lines += ["", "Per kernel of the whole `graspopt grasp OBJECT` (a separate run with an "
+              "empty cache and numba's compile events; top-level compiles, nested ones "
+              "counted in their caller):", "",
+              "| kernel | " + " | ".join(f"`{Path(o).stem}` (s)" for o in kern) + " |",
+              "|---|" + "---|" * len(kern)]
+    for k in names:
+        lines.append(f"| `{k}` | " + " | ".join(
+            f"{v[k]:.2f}" if k in v else "-" for v in kern.values()) + " |")
+    lines.append("| **sum** | " + " | ".join(f"**{sum(v.values()):.2f}**"
+                                              for v in kern.values()) + " |")
     lines.append("")
     return "\n".join(lines)
 

@@ -234,12 +234,14 @@ def roots_small(L: np.ndarray, rho: float, k: int, cap: int) -> tuple[np.ndarray
     cont = np.zeros(N, dtype=np.bool_)
     A = np.empty((4, 2))
     B = np.empty((4, 2))
-    n = 0
+    # counters and branch indices as run-time integers, not constants: numba compiles
+    # a callee once per literal argument value otherwise (cold start)
+    n = cap - cap
     for t in range(N):
         l0, l1, l2 = L[t, 0], L[t, 1], L[t, 2]
         sc = 1.0 + max(l0, max(l1, l2))
-        _arcs(l0, 1, rho, A)
-        _arcs(l2, 2, rho, B)
+        for j in range(1, 3):
+            _arcs(l0 if j == 1 else l2, j, rho, A if j == 1 else B)
         for i in range(4):
             for j in range(4):
                 if np.isnan(A[i, 0]) or np.isnan(B[j, 0]):
