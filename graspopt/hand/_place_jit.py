@@ -74,13 +74,14 @@ def place_core(c, Q, N, th, beta, axes, tip_radius, tol):
     alpha = np.zeros((S, 3))
     clear = np.zeros(S)
     tpn = np.zeros((S, 3))
+    plain = S < 0  # False as a run-time value: one compiled _fit, not one per literal
     for s in range(S):
-        tx, ty, phi, res, cs, sn = _fit(c[s], Q[s], False)
+        tx, ty, phi, res, cs, sn = _fit(c[s], Q[s], plain)
         if res <= tol:
             fits[s] = 0
             Rm[s, 0, 0], Rm[s, 0, 1], Rm[s, 1, 0], Rm[s, 1, 1] = cs, -sn, sn, cs
         else:
-            tx, ty, phi, res, cs, sn = _fit(c[s], Q[s], True)
+            tx, ty, phi, res, cs, sn = _fit(c[s], Q[s], not plain)
             if res <= tol:
                 fits[s] = 1
             Rm[s, 0, 0], Rm[s, 0, 1], Rm[s, 1, 0], Rm[s, 1, 1] = cs, sn, sn, -cs  # R M
