@@ -247,19 +247,20 @@ class Object2D:
         ext.setflags(write=False)
         for h in holes:
             h.setflags(write=False)
-        object.__setattr__(self, "exterior", ext)
-        object.__setattr__(self, "holes", tuple(holes))
+        # frozen: fields set through the instance dict (one update, not one
+        # object.__setattr__ per field: a microsecond per object for planners)
+        self.__dict__.update(exterior=ext, holes=tuple(holes))
         # a compiled one-sided test first (shapely's validity check takes 50 ms on a
         # spiky 10^4-vertex ring); GEOS decides (and explains) the rest (three distinct
         # vertices of non-zero area always make a simple ring)
         # (holes: GEOS, whose check is quick on them; the compiled test measured no gain
         # on real lakes, whose rings touch at points and need GEOS anyway)
-        convex = False
-        if not holes:
+        convex = not holes and len(ext) == 3
+        if not holes and not convex:
             loc = ext - ext[0]
-            convex = len(ext) == 3 or convex_once(loc, 0.0)
+            convex = convex_once(loc, 0.0)
         # read by the MIC: a convex ring takes its one-call route, others never compile it
-        object.__setattr__(self, "convex_ring", convex)
+        self.__dict__["convex_ring"] = convex
         fast = convex or (not holes and ring_is_simple(loc, 1e-10, 1.0))
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
@@ -282,9 +283,7 @@ class Object2D:
                 f"the object is {area / size:.3g} m thin at {big:.3g} m from the origin, "
                 "below the precision of its coordinates; subtract a nearby origin")
         # what validation computed anyway, for the cached properties below
-        object.__setattr__(self, "bounds", np.array([x0, y0, x1, y1]))
-        object.__setattr__(self, "size", size)
-        object.__setattr__(self, "area", float(area))
+        self.__dict__.update(bounds=np.array([x0, y0, x1, y1]), size=size, area=float(area))
 
     # ------------------------------------------------------------- properties
     @cached_property

@@ -93,6 +93,18 @@ class InscribedCircle:
     solver_result: object = None
     info: dict = field(default_factory=dict)
 
+    @classmethod
+    def _build(cls, center, radius, P, N, V, separation, max_gap, method, ties,
+               solver_result, info) -> InscribedCircle:
+        """The same instance as the constructor's, without the frozen dataclass's
+        per-field ``object.__setattr__`` (a microsecond per call for planners)."""
+        self = object.__new__(cls)
+        self.__dict__.update(center=center, radius=radius, contact_points=P,
+                             contact_normals=N, contact_is_vertex=V, separation=separation,
+                             max_gap=max_gap, method=method, ties=ties,
+                             solver_result=solver_result, info=info)
+        return self
+
     @cached_property
     def contacts(self) -> tuple[Contact, ...]:
         """Contacts, sorted by angle about the centre (built on first access)."""
@@ -212,5 +224,6 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
     for a in (center, P, N, V):
         if a.flags.writeable:
             a.setflags(write=False)
-    return InscribedCircle(center, float(radius), P, N, V, classify(max_gap, gap_tol), max_gap,
-                           method, tuple(ties), solver_result, info if info else {})
+    return InscribedCircle._build(center, float(radius), P, N, V, classify(max_gap, gap_tol),
+                                  max_gap, method, tuple(ties), solver_result,
+                                  info if info else {})
