@@ -58,6 +58,19 @@ print(json.dumps({"import": t_import, "steps": steps, "kernels": records}))
 """
 
 
+CUTS = """What was cut (measured one kernel at a time, empty cache, same load):
+the closure kernel's default path no longer compiles numba's SVD (LAPACK) binding,
+slice copies (numba compiles a formatted shape-mismatch message for each,
+`raise_with_shape_context`: 4 s) nor `np.abs(W).max()`: the full kernel with the
+singular values compiles only when the Gram certificates fail (13.5 -> 4.2 s at load
+2.7); the IK triangle kernel passes its branch index and root counter as run-time
+integers and the placement its mirror flag as a run-time bool (numba compiled a
+callee once per literal value: `roots_small` 4.0 -> 3.1 s). Not reached: the 5 s
+target. What remains is spread over some twenty kernels of 0.1 to 3 s each, mostly
+numba's own typing and lowering (turning LLVM's vectorisers off or `NUMBA_OPT=1`
+measured no gain)."""
+
+
 def _run(cache: str) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(ROOT))
     out = subprocess.run([sys.executable, "-c", CHILD], cwd=ROOT, env=env, check=True,
@@ -140,7 +153,7 @@ def run() -> str:
             f"{v[k]:.2f}" if k in v else "-" for v in kern.values()) + " |")
     lines.append("| **sum** | " + " | ".join(f"**{sum(v.values()):.2f}**"
                                               for v in kern.values()) + " |")
-    lines.append("")
+    lines += ["", CUTS, ""]
     return "\n".join(lines)
 
 
