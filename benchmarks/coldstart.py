@@ -58,11 +58,34 @@ print(json.dumps({"import": t_import, "steps": steps, "kernels": records}))
 """
 
 
+CUTS = """What was cut (measured one kernel at a time, empty cache, same load):
+the closure kernel's default path no longer compiles numba's SVD (LAPACK) binding,
+slice copies (numba compiles a formatted shape-mismatch message for each,
+`raise_with_shape_context`: 4 s) nor `np.abs(W).max()`: the full kernel with the
+singular values compiles only when the Gram certificates fail (13.5 -> 4.2 s at load
+2.7); the IK triangle kernel passes its branch index and root counter as run-time
+integers and the placement its mirror flag as a run-time bool (numba compiled a
+callee once per literal value: `roots_small` 4.0 -> 3.1 s). Not reached: the 5 s
+target. What remains is spread over some twenty kernels of 0.1 to 3 s each, mostly
+numba's own typing and lowering (turning LLVM's vectorisers off or `NUMBA_OPT=1`
+measured no gain)."""
+
+
 def _run(cache: str) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(ROOT))
     out = subprocess.run([sys.executable, "-c", CHILD], cwd=ROOT, env=env, check=True,
                          capture_output=True, text=True, timeout=600).stdout
     return json.loads(out.strip().splitlines()[-1])
+
+
+# the whole command line in-process, numba's compile events recorded per kernel
+CLI_CHILD = CHILD.split("import numpy as np")[0] + r"""
+import contextlib, io
+from graspopt import cli
+with contextlib.redirect_stdout(io.StringIO()):
+    rc = cli.main(["grasp", sys.argv[1]])
+print(json.dumps({"rc": rc, "kernels": records}))
+"""
 
 
 def _cli(cache: str, obj: str) -> tuple[float, int]:
@@ -72,6 +95,17 @@ def _cli(cache: str, obj: str) -> tuple[float, int]:
     rc = subprocess.run([sys.executable, "-m", "graspopt.cli", "grasp", obj], cwd=ROOT,
                         env=env, capture_output=True, timeout=600).returncode
     return time.perf_counter() - t0, rc
+
+
+def _cli_kernels(obj: str) -> list:
+    """Top-level compiles (name, s) of one ``graspopt grasp obj`` on an empty cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(ROOT))
+        out = subprocess.run([sys.executable, "-c", CLI_CHILD, obj], cwd=ROOT, env=env,
+                             check=True, capture_output=True, text=True,
+                             timeout=600).stdout
+    recs = json.loads(out.strip().splitlines()[-1])["kernels"]
+    return sorted([(r[0], r[1]) for r in recs if r[2] == 0], key=lambda r: -r[1])
 
 
 def run() -> str:
@@ -106,7 +140,20 @@ def run() -> str:
               "| object | empty cache (s) | cache loaded (s) | exit |", "|---|---|---|---|"]
     for obj, ((tc_, rc), (tw_, _)) in cli.items():
         lines.append(f"| `{obj}` | {tc_:.2f} | {tw_:.2f} | {rc} |")
-    lines.append("")
+    kern = {obj: dict(_cli_kernels(obj)) for obj in cli}
+    names = sorted(set().union(*kern.values()), key=lambda k: -max(v.get(k, 0.0)
+                                                                   for v in kern.values()))
+    lines += ["", "Per kernel of the whole `graspopt grasp OBJECT` (a separate run with an "
+              "empty cache and numba's compile events; top-level compiles, nested ones "
+              "counted in their caller):", "",
+              "| kernel | " + " | ".join(f"`{Path(o).stem}` (s)" for o in kern) + " |",
+              "|---|" + "---|" * len(kern)]
+    for k in names:
+        lines.append(f"| `{k}` | " + " | ".join(
+            f"{v[k]:.2f}" if k in v else "-" for v in kern.values()) + " |")
+    lines.append("| **sum** | " + " | ".join(f"**{sum(v.values()):.2f}**"
+                                              for v in kern.values()) + " |")
+    lines += ["", CUTS, ""]
     return "\n".join(lines)
 
 
