@@ -9,20 +9,39 @@ from __future__ import annotations
 __all__ = ["add_parser", "run"]
 
 
+def _count(text: str) -> int:
+    """A whole number >= 0 (argparse type)."""
+    import argparse
+
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return n
+
+
 def add_parser(subparsers) -> None:
     """Add the ``simulate`` subcommand to an argparse ``subparsers`` object."""
+    from .._cli_input import nonneg_float, solver_name
+
     p = subparsers.add_parser("simulate", help="execute the grasp in MuJoCo and check the "
                               "predictions (needs graspopt[sim])")
-    p.add_argument("object", help="object file (.json, .geojson, .wkt)")
-    p.add_argument("--task", default=None, help="task JSON (mass, com, gravity, ..., limits)")
-    p.add_argument("--mu", type=float, default=None, help="friction coefficient (default 0.5)")
-    p.add_argument("--directions", type=int, default=6,
+    p.add_argument("object", help="object file (.json, .geojson, .wkt) or the name of a "
+                                  "bundled object (e.g. triangle_345)")
+    p.add_argument("--task", default=None, help="task file or the name of a bundled task "
+                                                "(e.g. lift_300g; default the pipeline's lift)")
+    p.add_argument("--mu", type=nonneg_float, default=None,
+                   help="friction coefficient (default 0.5)")
+    p.add_argument("--directions", type=_count, default=6,
                    help="slip tests along this many planar force directions (0: none)")
     p.add_argument("--laws", default="scheduled,fixed",
                    help="torque laws of the slip tests: scheduled, fixed or both")
     p.add_argument("--image", default=None, metavar="OUT.png",
                    help="write a picture (needs EGL or OSMesa; MUJOCO_GL=egl)")
-    p.add_argument("--solver", default=None, help="solver name (see 'graspopt solvers')")
+    p.add_argument("--solver", default=None, type=solver_name,
+                   help="solver backend (see 'graspopt solvers')")
     p.add_argument("--json", default=None, metavar="OUT",
                    help="also write JSON to OUT ('-' for standard output instead)")
     p.set_defaults(fn=run)
@@ -30,11 +49,16 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Run the subcommand; exit code 0 held and every check passed, 1 otherwise."""
+    from .._cli_input import load_object, load_task_file
     from ..cli import _emit
+    from ..data import resolve
     from .simulate import simulate
 
     laws = tuple(s.strip() for s in args.laws.split(",") if s.strip())
-    r = simulate(args.object, task=args.task, mu=args.mu, directions=args.directions,
+    load_object(args.object)  # checked here: a bad file is one line, exit 2
+    task = load_task_file(args.task) if args.task else None
+    r = simulate(resolve(args.object, "objects"), task=task, mu=args.mu,
+                 directions=args.directions,
                  laws=laws, image=args.image, solver=args.solver)
     _emit(args, r.summary(), r.to_dict())
     if args.image and r.success:
