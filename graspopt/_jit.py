@@ -52,7 +52,7 @@ def _notice(where: Path) -> None:
     if not _noticed:
         _noticed = True
         print(f"graspopt: compiling numba kernels on first use (cached in {where}); "
-              "this takes a few seconds once", file=sys.stderr, flush=True)
+              "a first run compiles for up to half a minute, once", file=sys.stderr, flush=True)
 
 
 def _cache_classes():
