@@ -40,7 +40,7 @@ from .task import Task, task_wrenches
 
 __all__ = ["HandAxes", "hand_axes", "Stability3D", "build_stability_problem",
            "distribute_forces_6d", "withstands_6d", "max_wrench_scale_6d", "check_task_6d",
-           "TaskCheck6D"]
+           "TaskCheck6D", "wrench_scale_optimum_6d", "max_margin_torques_6d"]
 
 OBJECTIVES = ("squeeze", "margin", "scale")
 
@@ -261,6 +261,38 @@ def max_wrench_scale_6d(g: Grasp3D, directions: object, axes: HandAxes | None = 
             raise SolverError(f"{res.solver} returned {res.status.value} on the 6-D scale "
                               "SOCP; try another solver", problem=prob, result=res)
     return out
+
+
+def wrench_scale_optimum_6d(g: Grasp3D, direction: object, axes: HandAxes,
+                            solver: str | None = None, **limits
+                            ) -> tuple[float, np.ndarray | None]:
+    """:func:`max_wrench_scale_6d` for one direction (6,) with the joint torques (3,) (N m)
+    of its optimum: ``(s, tau)``; ``tau`` is None where ``s`` is 0 or unbounded.
+    These are the torques towards which a physical test schedules the joints."""
+    d = _wrench_rows(direction)[0]
+    prob, dim, _ = build_stability_problem(g, d, axes, "scale", **limits)
+    res = prepare(prob, solver).solve()
+    if res.status is Status.UNBOUNDED:
+        return np.inf, None
+    if not res.found:
+        if res.status is not Status.INFEASIBLE:
+            raise SolverError(f"{res.solver} returned {res.status.value} on the 6-D scale "
+                              "SOCP; try another solver", problem=prob, result=res)
+        return 0.0, None
+    return max(0.0, float(res.x[-1])), torque_rows(g, axes) @ res.x[: dim * g.k]
+
+
+def max_margin_torques_6d(g: Grasp3D, axes: HandAxes, solver: str | None = None,
+                          **limits) -> np.ndarray:
+    """Joint torques (3,) (N m) of the unloaded maximum-margin squeeze (the ``"margin"``
+    problem with no external wrench); raises :class:`InvalidInputError` when the grasp
+    cannot squeeze within its limits."""
+    prob, dim, _ = build_stability_problem(g, np.zeros(6), axes, "margin", **limits)
+    res = prepare(prob, solver).solve()
+    if not res.found or res.x[-1] <= 0:
+        raise InvalidInputError("no internal force with a positive margin within the "
+                                "limits: the grasp cannot squeeze")
+    return torque_rows(g, axes) @ res.x[: dim * g.k]
 
 
 @dataclass(frozen=True, eq=False)

@@ -117,24 +117,32 @@ def _quat_z(angle: float) -> np.ndarray:
 
 
 def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = False,
-              mu: float = 0.5) -> str:
-    """MJCF ``<body>`` of the hand at ``palm_pose = (x, y, phi)`` (m, m, rad)."""
+              mu: float = 0.5, palm_side: int = 1) -> str:
+    """MJCF ``<body>`` of the hand at ``palm_pose = (x, y, phi)`` (m, m, rad).
+
+    ``palm_side`` +1: the palm, cranks and tubes on the ``+z`` side of the fingertips
+    (this module's hand); -1: on the ``-z`` side with the same hinge axes (``+z``), the
+    convention of the mesh route (:mod:`graspopt.pipeline3d`: the non-mirrored palm on the
+    ``-n`` side, the joint axes along ``+n``), its mirror image through the grasp plane.
+    """
+    sz = 1.0 if palm_side >= 0 else -1.0
     x, y, phi = (float(v) for v in np.asarray(palm_pose, dtype=float))
     q = _quat_z(phi)
     if mirrored:  # R_z(phi) R_x(pi)
         q = np.array([0.0, np.cos(phi / 2), np.sin(phi / 2), 0.0])
-    h, lf, rt, rtube = hand.tube_height, hand.crank_length, hand.tip_radius, hand.tube_radius
+    h, lf, rtube = sz * hand.tube_height, hand.crank_length, hand.tube_radius
+    rt = sz * hand.tip_radius
     lo, hi = hand.joint_limits
     mc, mt, ms = LINK_MASS
     fr = f'friction="{mu:.6g} 0.005 0.0001"'
     parts = [f'<body name="palm" pos="{x:.9g} {y:.9g} 0" quat="{_f(q)}">',
              f'<geom name="palm_plate" type="cylinder" size="{1.6 * hand.axis_radius:.6g} '
-             f'{0.25 * rtube:.6g}" pos="0 0 {h + 2 * rtube:.6g}" contype="0" conaffinity="0" '
+             f'{0.25 * rtube:.6g}" pos="0 0 {h + sz * 2 * rtube:.6g}" contype="0" conaffinity="0" '
              'rgba="0.35 0.35 0.4 0.35"/>']
     for i, (b, beta) in enumerate(zip(hand.axes, hand.beta, strict=True)):
         pin = np.array([np.cos(beta), np.sin(beta)]) * 0.8 * lf + b
         parts.append(f'<geom name="pin{i}" type="cylinder" size="{0.5 * rtube:.6g} '
-                     f'{rtube:.6g}" pos="{pin[0]:.9g} {pin[1]:.9g} {h + rtube:.6g}" '
+                     f'{rtube:.6g}" pos="{pin[0]:.9g} {pin[1]:.9g} {h + sz * rtube:.6g}" '
                      'contype="0" conaffinity="0" rgba="0.8 0.2 0.2 1"/>')
         parts.append(
             f'<body name="finger{i}" pos="{b[0]:.9g} {b[1]:.9g} 0" quat="{_f(_quat_z(beta))}">'
@@ -144,7 +152,7 @@ def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = F
             f'size="{rtube:.6g}" mass="{mc}" {fr} rgba="0.6 0.6 0.65 1"/>'
             f'<geom name="tube{i}" type="capsule" fromto="{lf:.9g} 0 {h:.9g} {lf:.9g} 0 '
             f'{rt:.9g}" size="{rtube:.6g}" mass="{mt}" {fr} rgba="0.6 0.6 0.65 1"/>'
-            f'<geom name="tip{i}" type="sphere" pos="{lf:.9g} 0 0" size="{rt:.9g}" '
+            f'<geom name="tip{i}" type="sphere" pos="{lf:.9g} 0 0" size="{hand.tip_radius:.9g}" '
             f'mass="{ms}" {fr} rgba="0.9 0.5 0.1 1"/>'
             f'<site name="tipc{i}" pos="{lf:.9g} 0 0" size="0.001"/></body>')
     parts.append("</body>")
@@ -205,7 +213,8 @@ class SimModel:
 def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: float = 0.5,
                 mass: float = 0.2, thickness: float | None = None,
                 gravity: object = (0.0, 0.0, 0.0), settings: dict | None = None,
-                free: bool = True, com: object = None) -> SimModel:
+                free: bool = True, com: object = None,
+                object_xml: tuple | None = None, palm_side: int = 1) -> SimModel:
     """Compile the hand (at ``ik``'s palm pose) and the prism of ``obj``.
 
     Parameters
@@ -233,6 +242,13 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
         The object on a free joint (False: part of the world). A free object
         has an equality constraint ``support`` welding it where it starts:
         inactive by default, switched on while the fingers close.
+    object_xml : (str, str), optional
+        MJCF ``(asset, body)`` of another object model (a body named ``object``
+        with a free joint ``object_free`` when ``free``), used instead of the
+        prism of ``obj`` (:mod:`graspopt.sim.mesh3d`: a mesh's convex pieces);
+        ``obj`` then only names the model and gives its size.
+    palm_side : int
+        +1 (default) or -1: see :func:`hand_mjcf`.
     """
     import mujoco
 
@@ -251,7 +267,8 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     g = np.asarray(gravity, dtype=float)
     pose = (0.0, 0.0, 0.0) if ik is None else ik.palm_pose
     mirrored = False if ik is None else bool(ik.mirrored)
-    asset, body = object_mjcf(obj, mass, th, mu, free, com)
+    asset, body = object_mjcf(obj, mass, th, mu, free, com) if object_xml is None \
+        else object_xml
     xml = f"""<mujoco model="mdh_{obj.name or 'object'}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
@@ -263,7 +280,7 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
 <worldbody>
 <light pos="0 0 1" dir="0 0 -1" directional="true"/>
 <light pos="0.3 0.3 -0.5" dir="-0.3 -0.3 0.5" directional="true" diffuse="0.4 0.4 0.4"/>
-{hand_mjcf(hand, pose, mirrored, mu)}
+{hand_mjcf(hand, pose, mirrored, mu, palm_side)}
 {body}
 </worldbody>
 {'<equality><weld name="support" body1="object" active="false"/></equality>' if free else ''}

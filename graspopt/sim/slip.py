@@ -61,20 +61,40 @@ def _torques(law, s, s_pred, tau_sq, tau_star, tau_max):
     return np.clip(tau_sq + (s / s_pred) * (tau_star - tau_sq), -tau_max, tau_max)
 
 
+def _moved(p: np.ndarray, p0: np.ndarray, half: float) -> float:
+    """Motion (m) between two poses: planar ``(x, y, yaw)`` or spatial ``(position,
+    rotation vector)``; a rotation counts as the arc at ``half``."""
+    if len(p) == 3:
+        return float(np.hypot(*(p[:2] - p0[:2])) + half * abs(p[2] - p0[2]))
+    from scipy.spatial.transform import Rotation
+
+    rel = Rotation.from_rotvec(p[3:]) * Rotation.from_rotvec(p0[3:]).inv()
+    return float(np.linalg.norm(p[:3] - p0[:3]) + half * rel.magnitude())
+
+
 def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
               tau_sq: np.ndarray, tau_star: np.ndarray | None = None, law: str = "fixed",
-              scale_hint: float | None = None, **opts) -> SlipResult:
-    """Ramp the load ``s * direction`` (planar wrench about the object origin, world axes)."""
+              scale_hint: float | None = None, pose=None, load=None, **opts) -> SlipResult:
+    """Ramp the load ``s * direction`` (planar wrench about the object origin, world axes).
+
+    ``pose(sm, d)`` and ``load(sm, d, wrench)`` replace the planar
+    :func:`~graspopt.sim.run.object_pose` (``(x, y, yaw)``) and
+    :func:`~graspopt.sim.run.apply_wrench`: a pose ``(position (3,), rotation
+    vector (3,))`` (6,) is measured as the translation plus the arc at the half-size
+    (:mod:`graspopt.sim.mesh3d`'s 6-D loads).
+    """
     o = {**SLIP_DEFAULTS, **opts}
+    object_pose_ = object_pose if pose is None else pose
+    apply_wrench_ = apply_wrench if load is None else load
     d = sm.data(theta)
     dvec = np.asarray(direction, dtype=float)
     tmax = sm.hand.torque_limit
     d.ctrl[:] = tau_sq
-    start = object_pose(sm, d)
+    start = object_pose_(sm, d)
     settle(sm, d, o["settle"])
-    p0 = object_pose(sm, d)
+    p0 = object_pose_(sm, d)
     half = 0.5 * sm.obj.size
-    drift = float(np.hypot(*(p0[:2] - start[:2])) + half * abs(p0[2] - start[2]))
+    drift = _moved(p0, start, half)
     ref = predicted if np.isfinite(predicted) and predicted > 0 else (scale_hint or 10.0)
     s_fast = 0.6 * ref
     dt = sm.model.opt.timestep
@@ -86,11 +106,10 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
         s = s_fast * min(1.0, k / n_fast) if k <= n_fast else \
             s_fast + (k - n_fast) * dt * o["slow_rate"] * ref
         d.ctrl[:] = _torques(law, s, predicted, tau_sq, tau_star, tmax)
-        apply_wrench(sm, d, s * dvec)
+        apply_wrench_(sm, d, s * dvec)
         settle(sm, d, dt)
         k += 1
-        p = object_pose(sm, d)
-        moved = float(np.hypot(*(p[:2] - p0[:2])) + half * abs(p[2] - p0[2]))
+        moved = _moved(object_pose_(sm, d), p0, half)
         if moved > o["slip_distance"]:
             trigger = "object motion"
             break

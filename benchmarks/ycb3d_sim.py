@@ -1,0 +1,113 @@
+"""YCB meshes the 3-D route grasps, in MuJoCo: predicted 6-D capacity against simulated slip.
+
+For each mesh (default 12 the 3-D route grasps in ``results/ycb3d.md``): the
+mesh pipeline (:func:`graspopt.run_pipeline_3d`, lift task, mu 0.5, the
+thesis's MDH), then :mod:`graspopt.sim.mesh3d`: the mesh as slab convex
+pieces in the plane frame, the fingertips at the seated IK; the simulated
+contacts against the mesh route's (points, normals); and scheduled-torque
+slip ramps along 6 wrench directions (the weight direction, its opposite,
+4 pushes in the grasp plane, forces at the centre of mass) against
+:func:`graspopt.forces.stability3d.max_wrench_scale_6d`.
+
+Run: ``python benchmarks/ycb3d_sim.py [--names a,b,...] [--out FILE]``.
+"""
+
+from __future__ import annotations
+
+import platform
+import statistics
+import time
+
+import numpy as np
+from common import script_main
+
+import graspopt as go
+from graspopt.sim.mesh3d import geometry_check_3d, slip_tests_6d
+
+DEFAULT = ("002_master_chef_can,003_cracker_box,005_tomato_soup_can,009_gelatin_box,"
+           "010_potted_meat_can,011_banana,013_apple,021_bleach_cleanser,"
+           "022_windex_bottle,036_wood_block,040_large_marker,026_sponge")
+LABELS = ("weight", "up", "push +u", "push +v", "push -u", "push -v")
+
+
+def one(name: str) -> dict:
+    t0 = time.perf_counter()
+    r = go.run_pipeline_3d(f"ycb:{name}", max_planes=4)
+    if not r.success:
+        return {"name": name, "ok": False, "why": r.message,
+                "s": time.perf_counter() - t0}
+    try:
+        g = geometry_check_3d(r)
+        rows = slip_tests_6d(r)
+    except go.GraspOptError as e:
+        return {"name": name, "ok": False, "why": f"simulation: {e}",
+                "s": time.perf_counter() - t0}
+    err = [x["scheduled"].error for x in rows]
+    return {"name": name, "ok": True, "plane": r.plane.describe().split(",")[0],
+            "tilt": float(np.degrees(np.abs(r.contacts.tilt).max())),
+            "pieces": g.n_pieces, "cerr": float(g.contact_error.max()),
+            "nerr": float(np.degrees(g.normal_error.max())), "links": g.link_collisions,
+            "pred": [x["predicted"] for x in rows], "sim": [x["scheduled"].simulated
+                                                            for x in rows],
+            "err": err, "trig": [x["scheduled"].trigger for x in rows],
+            "s": time.perf_counter() - t0}
+
+
+def run(names: str = DEFAULT) -> str:
+    t0 = time.perf_counter()
+    rows = [one(n) for n in names.split(",")]
+    return report(rows, time.perf_counter() - t0)
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:+.1f}" if np.isfinite(x) else str(x)
+
+
+def report(rows: list[dict], wall: float) -> str:
+    ok = [r for r in rows if r["ok"]]
+    allerr = [abs(e) for r in ok for e in r["err"]]
+    worst = [max(abs(e) for e in r["err"]) for r in ok]
+    med = [statistics.median(abs(e) for e in r["err"]) for r in ok]
+    out = ["# YCB meshes in MuJoCo: predicted 6-D capacity against simulated slip", "",
+           f"python {platform.python_version()}, numpy {np.__version__}, "
+           f"{platform.machine()}, 2 cores shared with other jobs. Whole run {wall:.0f} s.",
+           "",
+           f"{len(ok)} of {len(rows)} meshes grasped by the 3-D route (lift task, mu 0.5, "
+           "thesis MDH); each simulated as slab convex pieces (4 mm) of the mesh within "
+           "the tube height of the grasp plane; 6 scheduled-torque ramps per grasp "
+           "(weight, up, 4 in-plane pushes at the centre of mass) against "
+           "max_wrench_scale_6d (torque limits and Coulomb cones; no normal-force bound).",
+           "",
+           f"- contacts: simulated within {max(r['cerr'] for r in ok) * 1e3:.2g} mm of the "
+           f"mesh route's (worst), normals within {max(r['nerr'] for r in ok):.2g} deg; "
+           f"link collisions {sum(r['links'] for r in ok)}",
+           f"- slip load error |sim / pred - 1| over {len(allerr)} ramps: median "
+           f"{100 * statistics.median(allerr):.2f} %, worst {100 * max(allerr):.1f} %, "
+           f"within 10 %: {sum(e <= 0.1 for e in allerr)} / {len(allerr)}",
+           f"- per object: median of the objects' median errors "
+           f"{100 * statistics.median(med):.2f} %, objects entirely within 10 %: "
+           f"{sum(w <= 0.1 for w in worst)} / {len(ok)}",
+           "", "| mesh | plane | tilt deg | pieces | contact err mm | normal err deg | "
+           + " | ".join(f"{lab} %" for lab in LABELS) + " | median % | worst % | s |",
+           "|---|---|---|---|---|---|" + "---|" * len(LABELS) + "---|---|---|"]
+    for r in rows:
+        if not r["ok"]:
+            out.append(f"| {r['name']} | not grasped: {r['why']} |" + " |" * 13)
+            continue
+        e = np.abs(r["err"])
+        out.append(f"| {r['name']} | {r['plane']} | {r['tilt']:.1f} | {r['pieces']} | "
+                   f"{r['cerr'] * 1e3:.2g} | {r['nerr']:.2g} | "
+                   + " | ".join(_pct(x) for x in r["err"])
+                   + f" | {100 * np.median(e):.1f} | {100 * e.max():.1f} | {r['s']:.0f} |")
+    out += ["", "Errors are simulated / predicted - 1 (positive: the simulated grasp held "
+            "more). Predicted loads (N, per direction) and triggers:", ""]
+    for r in ok:
+        out.append(f"- {r['name']}: " + ", ".join(
+            f"{lab} {p:.1f}/{s:.1f} ({t})" for lab, p, s, t in
+            zip(LABELS, r["pred"], r["sim"], r["trig"], strict=True)))
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    raise SystemExit(script_main(__doc__, run, [
+        ("--names", {"default": DEFAULT, "help": "comma-separated YCB names"})]))

@@ -1,0 +1,307 @@
+"""The mesh route's grasps in MuJoCo: the object as a mesh, 6-D slip loads.
+
+World frame = the grasp plane's frame (``z`` along the plane normal, as the
+prism model of :mod:`graspopt.sim.model`): the hand is the mesh route's hand
+(the non-mirrored palm on the ``-n`` side, the joint axes along ``+n``, as
+:func:`graspopt.pipeline3d.contacts_3d` checks its clearance and
+:func:`graspopt.forces.stability3d.hand_axes` its torques: ``palm_side=-1`` of
+:func:`graspopt.sim.model.hand_mjcf`) at the same palm pose (its
+``contacts.ik``, the IK re-solved for the seated fingertips), the object
+is the mesh itself, mapped into the plane
+frame, within the band ``|z| <= thickness / 2`` of the grasp plane (as the
+prism: default ``tube_height``, so the cranks stay clear; the analysis's
+contacts are the fingertip spheres', which lie in the plane).
+
+Convex pieces (MuJoCo collides the convex hull of each mesh geom): the
+band is cut into slabs ``slab`` thick (default 4 mm) along the normal; a
+slab whose mid-section is convex (hull area within 0.1 % of the area) is
+one piece, its hull; a non-convex one is clipped by the half-spaces of each
+convex piece of its mid-section (:func:`graspopt.sim.model.convex_pieces`,
+Hertel-Mehlhorn), and each clipped part's hull is a piece. This keeps the
+surface's tilt along the normal (a cone's or a bottle shoulder's slope is
+piecewise linear in slabs) and its concavities in the plane; a slab's hull
+does fill concavities that open only along the normal within one slab.
+(No CoACD or V-HACD: trimesh's ``convex_decomposition`` needs a binary not
+installed here; slabs are exact for prismatic bands and the contacts are
+checked against the mesh route's: :func:`geometry_check_3d`.)
+
+Contacts are MuJoCo's ``condim = 3`` point contacts with the contact
+settings of the prism model (:data:`graspopt.sim.model.CONTACT`).
+
+Slip tests (:func:`slip_tests_6d`): 6-D wrench directions (force at the
+centre of mass plus moment, about the mesh origin, mesh frame) ramped with
+:func:`graspopt.sim.slip.slip_test`, the scheduled torque law: from the
+6-D max-margin squeeze (:func:`~graspopt.forces.stability3d.max_margin_torques_6d`)
+towards the torques of :func:`~graspopt.forces.stability3d.max_wrench_scale_6d`'s
+optimum (:func:`~graspopt.forces.stability3d.wrench_scale_optimum_6d`);
+the prediction is that optimum, with the normal-force limit ``tau_max / l_f``
+as the 2-D comparison. Motion is the translation plus the rotation's arc at
+the half-size, in 3-D.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..forces.stability3d import max_margin_torques_6d, max_wrench_scale_6d, wrench_scale_optimum_6d
+from ..geometry import Object2D
+from .model import _f, build_model, convex_pieces
+from .run import contacts
+from .slip import slip_test
+
+__all__ = ["mesh_pieces", "contact_core", "build_mesh_model", "geometry_check_3d", "slip_tests_6d",
+           "task_directions_6d", "pose_6d", "apply_wrench_6d", "GeometryCheck3D"]
+
+
+def _trimesh(V: np.ndarray, F: np.ndarray):
+    import trimesh
+
+    return trimesh.Trimesh(V, F, process=False)
+
+
+def _section_polygons(tm, z: float, min_area: float) -> list:
+    """Shapely polygons (with holes) of the section ``z`` (plane coordinates), those below
+    ``min_area`` (m^2) dropped (trimesh's section, its vertices merged)."""
+    sec = tm.section(plane_normal=[0.0, 0.0, 1.0], plane_origin=[0.0, 0.0, z])
+    if sec is None:
+        return []
+    T = np.eye(4)
+    T[2, 3] = -z
+    planar, _ = sec.to_2D(to_2D=T)
+    return [p for p in planar.polygons_full if p is not None and p.area > min_area]
+
+
+def _hull(points: np.ndarray) -> np.ndarray | None:
+    from scipy.spatial import ConvexHull, QhullError
+
+    if len(points) < 4:
+        return None
+    try:
+        h = ConvexHull(points)
+    except QhullError:
+        return None
+    return points[h.vertices] if h.volume > 1e-12 else None
+
+
+def _slab_edges(lo: float, hi: float, core: tuple, slab: float) -> np.ndarray:
+    """Slab boundaries: one slab ``core = (z0, z1)`` about the grasp plane (no boundary
+    within the fingertips' reach), ``slab`` thick ones outwards, clipped to ``[lo, hi]``."""
+    up = np.arange(core[1], hi + slab, slab)
+    down = np.arange(core[0], lo - slab, -slab)
+    z = np.r_[down[::-1], up]
+    z = np.unique(np.clip(z, lo, hi))
+    return z if len(z) > 1 else np.array([lo, hi])
+
+
+def mesh_pieces(V: np.ndarray, F: np.ndarray, half_height: float, slab: float = 4e-3,
+                core: object = 0.0127) -> list[np.ndarray]:
+    """Convex pieces (vertex arrays ``(n, 3)``, m) of the mesh ``(V, F)`` (plane frame)
+    within ``|z| <= half_height``; see the module docstring. ``core`` (m): the slab about
+    the grasp plane, ``(z0, z1)`` or a half-thickness (default the thesis's fingertip
+    radius: MuJoCo sees one piece where a fingertip touches)."""
+    from ..errors import GraspOptError
+
+    tm = _trimesh(V, F)
+    lo, hi = max(-half_height, V[:, 2].min()), min(half_height, V[:, 2].max())
+    if hi <= lo:
+        raise InvalidInputError("the mesh does not cross the grasp plane's band")
+    c = (-float(core), float(core)) if np.ndim(core) == 0 else tuple(map(float, core))
+    zs = _slab_edges(lo, hi, (max(c[0], lo), min(c[1], hi)), slab)
+    out = []
+    for z0, z1 in zip(zs[:-1], zs[1:], strict=True):
+        part = tm.slice_plane([0, 0, z0], [0, 0, 1]).slice_plane([0, 0, z1], [0, 0, -1])
+        if len(part.vertices) < 4:
+            continue
+        polys = _section_polygons(tm, 0.5 * (z0 + z1), 1e-8)
+        if len(polys) <= 1 and all(p.convex_hull.area - p.area <= 1e-3 * p.area
+                                   for p in polys):
+            h = _hull(np.asarray(part.vertices))
+            out += [] if h is None else [h]
+            continue
+        for p in polys:
+            try:
+                ob = Object2D(np.asarray(p.exterior.coords)[:-1],
+                              tuple(np.asarray(r.coords)[:-1] for r in p.interiors))
+                rings = convex_pieces(ob)
+            except GraspOptError:  # a sliver the 2-D validation refuses: its hull
+                rings = [np.asarray(p.convex_hull.exterior.coords)[:-1]]
+            for ring in rings:
+                out += _clip_prism(part, ring)
+    return out
+
+
+def _clip_prism(part, ring: np.ndarray) -> list[np.ndarray]:
+    """Hull of ``part`` clipped to the prism over the convex CCW ``ring``."""
+    cut = part
+    for a, b in zip(ring, np.roll(ring, -1, axis=0), strict=True):
+        e = b - a
+        inward = np.array([-e[1], e[0], 0.0]) / np.hypot(*e)
+        cut = cut.slice_plane([a[0], a[1], 0.0], inward)
+        if len(cut.vertices) < 4:
+            return []
+    h = _hull(np.asarray(cut.vertices))
+    return [] if h is None else [h]
+
+
+def _object_xml(pieces, mass, com, inertia, mu) -> tuple[str, str]:
+    assets = [f'<mesh name="piece{k}" vertex="{_f(p.ravel())}"/>'
+              for k, p in enumerate(pieces)]
+    geoms = [f'<geom name="obj{k}" type="mesh" mesh="piece{k}" friction="{mu:.6g} 0.005 '
+             f'0.0001" rgba="0.2 0.5 0.8 1"/>' for k in range(len(pieces))]
+    full = _f([inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
+               inertia[1, 2]])
+    body = ('<body name="object" pos="0 0 0"><freejoint name="object_free"/>'
+            f'<inertial pos="{_f(com)}" mass="{mass:.9g}" fullinertia="{full}"/>'
+            + "".join(geoms) + "</body>")
+    return "\n".join(assets), body
+
+
+def contact_core(report, gap: float = 1e-3) -> tuple[float, float]:
+    """The core slab ``(z0, z1)`` (m, plane frame): the predicted contacts' heights widened
+    by the reach ``sqrt(2 r gap)`` at which a slab boundary stays ``gap`` (m) clear of a
+    fingertip of radius ``r`` on a prismatic surface."""
+    z = report.plane.frame.to_plane(report.contacts.grasp.points)[:, 2]
+    reach = float(np.sqrt(2 * report.hand.tip_radius * gap))
+    return float(z.min() - reach), float(z.max() + reach)
+
+
+def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
+                     thickness: float | None = None, slab: float = 4e-3,
+                     core: object = None, settings: dict | None = None):
+    """A :class:`~graspopt.sim.model.SimModel` of a successful
+    :class:`~graspopt.pipeline3d.MeshGraspReport`: its hand at the seated IK, the mesh's
+    convex pieces in the plane frame (world), the centre of mass and inertia of the mesh
+    (of its hull where open) for ``mass`` (kg). ``info`` holds ``frame`` and ``n_pieces``."""
+    if not getattr(report, "success", False) or report.contacts is None:
+        raise InvalidInputError("report must be a successful MeshGraspReport of "
+                                "grasp_mesh with its 3-D contacts (verify_3d=True)")
+    m, hand, fr, c3 = report.mesh, report.hand, report.plane.frame, report.contacts
+    mu_ = float(c3.grasp.mu[0]) if mu is None else float(mu)
+    th = hand.tube_height if thickness is None else float(thickness)
+    V = fr.to_plane(m.vertices)
+    pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab,
+                         contact_core(report) if core is None else core)
+    tm = m.trimesh if m.watertight else m.trimesh.convex_hull
+    R = fr.axes  # mesh -> plane rotation (rows)
+    com = fr.to_plane(m.center_mass(hull=not m.watertight))
+    I = R @ (np.asarray(tm.moment_inertia) * (mass / max(tm.mass, 1e-12))) @ R.T
+    xml = _object_xml(pieces, mass, com, I, mu_)
+    sec = report.plane.section.obj
+    # the mesh route's hand: palm on the -n side when not mirrored, joint axes along +n
+    sm = build_model(hand, sec, c3.ik, mu=mu_, mass=mass, thickness=th, settings=settings,
+                     object_xml=xml, palm_side=-1)
+    sm.info.update(frame=fr, n_pieces=len(pieces), mesh=m.name)
+    return sm
+
+
+def pose_6d(sm, d) -> np.ndarray:
+    """Object pose: position (3,) and rotation vector (3,) (m, rad), world axes."""
+    from scipy.spatial.transform import Rotation
+
+    q = d.qpos[sm.object_qpos:sm.object_qpos + 7]
+    w, x, y, z = q[3:]
+    return np.r_[q[:3], Rotation.from_quat([x, y, z, w]).as_rotvec()]
+
+
+def apply_wrench_6d(sm, d, wrench: np.ndarray) -> None:
+    """Put the 6-D wrench ``(f, m)`` about the world origin (the plane origin) on the
+    object, its moment carried to the centre of mass where MuJoCo applies it."""
+    import mujoco
+
+    b = mujoco.mj_name2id(sm.model, mujoco.mjtObj.mjOBJ_BODY, "object")
+    f, mo = np.asarray(wrench[:3], float), np.asarray(wrench[3:], float)
+    d.xfrc_applied[b] = np.r_[f, mo - np.cross(d.xipos[b], f)]
+
+
+@dataclass(frozen=True)
+class GeometryCheck3D:
+    """Simulated fingertip contacts against the mesh route's: ``contact_error (3,)`` (m,
+    ``inf`` where a finger does not touch), ``normal_error (3,)`` (rad),
+    ``link_collisions`` (count), ``n_pieces``."""
+
+    contact_error: np.ndarray
+    normal_error: np.ndarray
+    link_collisions: int
+    n_pieces: int
+
+    @property
+    def ok(self) -> bool:
+        return bool(np.all(self.contact_error < 5e-4) and self.link_collisions == 0)
+
+
+def geometry_check_3d(report, margin: float = 2e-4, **model_kw) -> GeometryCheck3D:
+    """MuJoCo's contacts at the seated IK against
+    :func:`graspopt.pipeline3d.contacts_3d`'s points and normals (plane frame)."""
+    sm = build_mesh_model(report, settings={"margin": margin / 2}, **model_kw)
+    c3, fr = report.contacts, report.plane.frame
+    P = fr.to_plane(c3.grasp.points)
+    N = fr.vectors_to_plane(c3.grasp.normals)
+    d = sm.data(c3.ik.theta)
+    d.qpos[sm.object_qpos:sm.object_qpos + 7] = [0, 0, 0, 1, 0, 0, 0]
+    import mujoco
+
+    mujoco.mj_forward(sm.model, d)
+    cons = contacts(sm, d)
+    err, nerr = np.full(3, np.inf), np.full(3, np.inf)
+    for i, j in enumerate(c3.ik.labeling):
+        for c in cons:
+            if c["kind"] == "tip-object" and c["finger"] == i:
+                e = float(np.linalg.norm(c["pos"] - P[j]))
+                if e < err[i]:
+                    # MuJoCo's normal points from geom1 to geom2
+                    n = c["normal"] * (1 if c["geoms"][0] == sm.tip_geoms[i] else -1)
+                    err[i], nerr[i] = e, float(np.arccos(np.clip(abs(n @ N[j]), -1, 1)))
+    links = sum(c["kind"] == "link-object" for c in cons)
+    return GeometryCheck3D(err, nerr, links, sm.info["n_pieces"])
+
+
+def task_directions_6d(report, lateral: int = 4) -> np.ndarray:
+    """Unit wrench directions (about the mesh origin, mesh frame), forces at the centre of
+    mass: the weight direction (the mesh's -z), its opposite, and ``lateral`` pushes in
+    the grasp plane, (2 + lateral, 6)."""
+    m, fr = report.mesh, report.plane.frame
+    c = m.center_mass(hull=not m.watertight)
+    a = 2 * np.pi * np.arange(lateral) / max(lateral, 1)
+    F = np.r_[[[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]],
+              fr.vectors_to_mesh(np.c_[np.cos(a), np.sin(a), np.zeros(lateral)])]
+    return np.c_[F, np.cross(c, F)]
+
+
+def slip_tests_6d(report, directions: object = None, mass: float = 0.2,
+                  f_max: float | None = None, solver: str | None = None,
+                  **opts) -> list[dict]:
+    """Scheduled-torque slip ramps along 6-D wrench directions (mesh frame, about the
+    mesh origin; default :func:`task_directions_6d`) against
+    :func:`~graspopt.forces.stability3d.max_wrench_scale_6d`. Rows: ``direction``,
+    ``predicted``, ``scheduled`` (a :class:`~graspopt.sim.slip.SlipResult`).
+
+    ``f_max`` (N) bounds the normal forces of the prediction; default none: the simulated
+    hand's only limits are its motors (``tau_max``) and friction, and the scheduled
+    torques run on past the optimum (clipped at ``tau_max``), so an analysis limit the
+    motors do not enforce (``tau_max / l_f``, binding for loads along the plane normal
+    held by friction alone) would be exceeded (measured: +16 % on a cylinder's weight).
+    """
+    D = task_directions_6d(report) if directions is None else \
+        np.atleast_2d(np.asarray(directions, dtype=float))
+    if D.ndim != 2 or D.shape[1] != 6 or not np.all(np.isfinite(D)):
+        raise InvalidInputError("directions must be an (m, 6) array of finite wrenches "
+                                "(fx, fy, fz, mx, my, mz) in the mesh frame")
+    c3, fr = report.contacts, report.plane.frame
+    fmax = f_max
+    tau_sq = max_margin_torques_6d(c3.grasp, c3.axes, solver=solver, f_max=fmax)
+    sm = build_mesh_model(report, mass=mass)
+    pred = max_wrench_scale_6d(c3.grasp, D, c3.axes, solver=solver, f_max=fmax)
+    rows = []
+    for dvec, s_p in zip(D, pred, strict=True):
+        s, tau = wrench_scale_optimum_6d(c3.grasp, dvec, c3.axes, solver=solver, f_max=fmax)
+        # the world is the plane frame: the wrench about the plane origin, plane axes
+        f, mo = fr.vectors_to_plane(dvec[:3]), dvec[3:] + np.cross(-fr.origin, dvec[:3])
+        w = np.r_[f, fr.vectors_to_plane(mo)]
+        res = slip_test(sm, c3.ik.theta, w, s_p, tau_sq, tau, law="scheduled",
+                        pose=pose_6d, load=apply_wrench_6d, **opts)
+        rows.append({"direction": dvec, "predicted": float(s_p), "optimum": s,
+                     "scheduled": res})
+    return rows
