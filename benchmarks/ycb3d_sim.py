@@ -9,7 +9,9 @@ slip ramps along 6 wrench directions (the weight direction, its opposite,
 4 pushes in the grasp plane, forces at the centre of mass) against
 :func:`graspopt.forces.stability3d.max_wrench_scale_6d`.
 
-Run: ``python benchmarks/ycb3d_sim.py [--names a,b,...] [--out FILE]``.
+Run: ``python benchmarks/ycb3d_sim.py [--names a,b,...] [--patches 0|1] [--out FILE]``
+(committed: ``results/ycb3d_sim.md`` the hulls, the default; ``results/ycb3d_sim_patches.md``
+with the mesh's own triangles where the fingertips touch).
 """
 
 from __future__ import annotations
@@ -30,15 +32,15 @@ DEFAULT = ("002_master_chef_can,003_cracker_box,005_tomato_soup_can,009_gelatin_
 LABELS = ("weight", "up", "push +u", "push +v", "push -u", "push -v")
 
 
-def one(name: str) -> dict:
+def one(name: str, patches: bool) -> dict:
     t0 = time.perf_counter()
     r = go.run_pipeline_3d(f"ycb:{name}", max_planes=4)
     if not r.success:
         return {"name": name, "ok": False, "why": r.message,
                 "s": time.perf_counter() - t0}
     try:
-        g = geometry_check_3d(r)
-        rows = slip_tests_6d(r)
+        g = geometry_check_3d(r, patches=patches)
+        rows = slip_tests_6d(r, model={"patches": patches})
     except go.GraspOptError as e:
         return {"name": name, "ok": False, "why": f"simulation: {e}",
                 "s": time.perf_counter() - t0}
@@ -53,17 +55,17 @@ def one(name: str) -> dict:
             "s": time.perf_counter() - t0}
 
 
-def run(names: str = DEFAULT) -> str:
+def run(names: str = DEFAULT, patches: int = 0) -> str:
     t0 = time.perf_counter()
-    rows = [one(n) for n in names.split(",")]
-    return report(rows, time.perf_counter() - t0)
+    rows = [one(n, bool(patches)) for n in names.split(",")]
+    return report(rows, time.perf_counter() - t0, bool(patches))
 
 
 def _pct(x: float) -> str:
     return f"{100 * x:+.1f}" if np.isfinite(x) else str(x)
 
 
-def report(rows: list[dict], wall: float) -> str:
+def report(rows: list[dict], wall: float, patches: bool) -> str:
     ok = [r for r in rows if r["ok"]]
     allerr = [abs(e) for r in ok for e in r["err"]]
     worst = [max(abs(e) for e in r["err"]) for r in ok]
@@ -73,8 +75,11 @@ def report(rows: list[dict], wall: float) -> str:
            f"{platform.machine()}, 2 cores shared with other jobs. Whole run {wall:.0f} s.",
            "",
            f"{len(ok)} of {len(rows)} meshes grasped by the 3-D route (lift task, mu 0.5, "
-           "thesis MDH); each simulated as slab convex pieces (4 mm) of the mesh within "
-           "the tube height of the grasp plane; 6 scheduled-torque ramps per grasp "
+           "thesis MDH); each simulated as slab convex pieces of the mesh within the tube "
+           "height of the grasp plane (4 mm slabs, one about the contacts), "
+           + ("with the mesh's own triangles where the fingertips touch (contact patches)"
+              if patches else "hulls only (no contact patches)")
+           + "; 6 scheduled-torque ramps per grasp "
            "(weight, up, 4 in-plane pushes at the centre of mass) against "
            "max_wrench_scale_6d (torque limits and Coulomb cones; no normal-force bound).",
            "",
@@ -110,4 +115,6 @@ def report(rows: list[dict], wall: float) -> str:
 
 if __name__ == "__main__":
     raise SystemExit(script_main(__doc__, run, [
-        ("--names", {"default": DEFAULT, "help": "comma-separated YCB names"})]))
+        ("--names", {"default": DEFAULT, "help": "comma-separated YCB names"}),
+        ("--patches", {"type": int, "default": 0,
+                       "help": "1: the mesh's triangles where the fingertips touch; 0: hulls"})]))

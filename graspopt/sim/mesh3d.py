@@ -52,7 +52,8 @@ from .model import _f, build_model, convex_pieces
 from .run import contacts
 from .slip import slip_test
 
-__all__ = ["mesh_pieces", "contact_core", "build_mesh_model", "geometry_check_3d", "slip_tests_6d",
+__all__ = ["mesh_pieces", "contact_core", "contact_patches", "build_mesh_model",
+           "geometry_check_3d", "slip_tests_6d",
            "task_directions_6d", "pose_6d", "apply_wrench_6d", "GeometryCheck3D"]
 
 
@@ -63,15 +64,23 @@ def _trimesh(V: np.ndarray, F: np.ndarray):
 
 
 def _section_polygons(tm, z: float, min_area: float) -> list:
-    """Shapely polygons (with holes) of the section ``z`` (plane coordinates), those below
-    ``min_area`` (m^2) dropped (trimesh's section, its vertices merged)."""
-    sec = tm.section(plane_normal=[0.0, 0.0, 1.0], plane_origin=[0.0, 0.0, z])
-    if sec is None:
+    """Shapely polygons (holes by the even-odd rule) of the section ``z`` (plane
+    coordinates), those below ``min_area`` (m^2) dropped."""
+    import shapely
+    from trimesh.intersections import mesh_plane
+
+    seg = mesh_plane(tm, [0.0, 0.0, 1.0], [0.0, 0.0, z])
+    if len(seg) == 0:
         return []
-    T = np.eye(4)
-    T[2, 3] = -z
-    planar, _ = sec.to_2D(to_2D=T)
-    return [p for p in planar.polygons_full if p is not None and p.area > min_area]
+    # the triangles sharing an edge cut it at the same point up to rounding: a 1 nm grid
+    xy = np.round(np.asarray(seg)[:, :, :2] * 1e9) * 1e-9
+    xy = xy[np.any(xy[:, 0] != xy[:, 1], axis=1)]
+    lines = shapely.node(shapely.multilinestrings(xy))
+    acc = shapely.geometry.Polygon()
+    for p in shapely.get_parts(shapely.polygonize(shapely.get_parts(lines))):
+        acc = acc.symmetric_difference(p)
+    return [p for p in shapely.get_parts(acc.buffer(0)) if p.geom_type == "Polygon"
+            and p.area > min_area]
 
 
 def _hull(points: np.ndarray) -> np.ndarray | None:
@@ -168,13 +177,76 @@ def contact_core(report, gap: float = 1e-3) -> tuple[float, float]:
     return float(z.min() - reach), float(z.max() + reach)
 
 
+def _cut(piece: np.ndarray, n: np.ndarray, p: np.ndarray, delta: float) -> np.ndarray | None:
+    """The convex ``piece`` without its cap ``n . (x - p) > -delta``."""
+    h = _trimesh(piece, _hull_faces(piece)).slice_plane(p - delta * n, -n)
+    return _hull(np.asarray(h.vertices)) if len(h.vertices) >= 4 else None
+
+
+def _hull_faces(points: np.ndarray) -> np.ndarray:
+    from scipy.spatial import ConvexHull
+
+    h = ConvexHull(points)
+    F = h.simplices.copy()
+    c = points.mean(axis=0)
+    for k, f in enumerate(F):  # outward
+        a, b, d = points[f]
+        if np.cross(b - a, d - a) @ (a - c) < 0:
+            F[k] = f[::-1]
+    return F
+
+
+def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndarray,
+                    points: np.ndarray, radius: float,
+                    reach: float = 3e-3, depth: float = 2e-3, delta: float = 1e-3) -> list:
+    """The mesh itself where the fingertips touch: ``pieces`` (convex, plane frame) with
+    the cap within ``delta`` (m) of each contact's tangent plane cut off, and every mesh
+    triangle within ``radius + reach`` of a fingertip centre as a convex piece of its own
+    (the triangle extruded ``depth`` away from the fingertip). MuJoCo then touches the
+    triangles the mesh route's contact is on (their normals, scan noise included),
+    not the hull over them."""
+    from trimesh.triangles import closest_point
+
+    out = list(pieces)
+    for c, p in zip(centers, points, strict=True):
+        n = (c - p) / np.linalg.norm(c - p)  # outward at the contact
+        nxt = []
+        for q in out:
+            if np.max((q - p) @ n) > -delta and np.min(np.linalg.norm(q - c, axis=1)) < \
+                    radius + reach + np.ptp(q, axis=0).max():
+                cut = _cut(q, n, p, delta)
+                nxt += [] if cut is None else [cut]
+            else:
+                nxt.append(q)
+        out = nxt
+    T = V[F]
+    for c in centers:
+        near = np.linalg.norm(closest_point(T, np.repeat(c[None], len(T), axis=0)) - c,
+                              axis=1) < radius + reach
+        for tri in T[near]:
+            fn = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+            if np.linalg.norm(fn) < 1e-14:
+                continue
+            fn /= np.linalg.norm(fn)
+            fn *= 1.0 if fn @ (c - tri.mean(axis=0)) > 0 else -1.0
+            out.append(np.r_[tri, tri - depth * fn])
+    return out
+
+
 def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
                      thickness: float | None = None, slab: float = 4e-3,
-                     core: object = None, settings: dict | None = None):
+                     core: object = None, patches: bool = False,
+                     settings: dict | None = None):
     """A :class:`~graspopt.sim.model.SimModel` of a successful
     :class:`~graspopt.pipeline3d.MeshGraspReport`: its hand at the seated IK, the mesh's
     convex pieces in the plane frame (world), the centre of mass and inertia of the mesh
-    (of its hull where open) for ``mass`` (kg). ``info`` holds ``frame`` and ``n_pieces``."""
+    (of its hull where open) for ``mass`` (kg). ``info`` holds ``frame`` and ``n_pieces``.
+
+    ``slab`` (m) and ``core`` (``(z0, z1)``, m; default :func:`contact_core`) as in
+    :func:`mesh_pieces`; ``patches``: the mesh's own triangles where the fingertips touch
+    (:func:`contact_patches`; off by default: on the YCB scans it brings the simulated
+    contacts closer to the mesh route's but not the slip loads,
+    ``benchmarks/results/ycb3d_sim_patches.md``)."""
     if not getattr(report, "success", False) or report.contacts is None:
         raise InvalidInputError("report must be a successful MeshGraspReport of "
                                 "grasp_mesh with its 3-D contacts (verify_3d=True)")
@@ -184,6 +256,9 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     V = fr.to_plane(m.vertices)
     pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab,
                          contact_core(report) if core is None else core)
+    if patches:
+        pieces = contact_patches(V, np.asarray(m.faces), pieces, fr.to_plane(c3.centers),
+                                 fr.to_plane(c3.grasp.points), hand.tip_radius)
     tm = m.trimesh if m.watertight else m.trimesh.convex_hull
     R = fr.axes  # mesh -> plane rotation (rows)
     com = fr.to_plane(m.center_mass(hull=not m.watertight))
@@ -272,13 +347,15 @@ def task_directions_6d(report, lateral: int = 4) -> np.ndarray:
 
 def slip_tests_6d(report, directions: object = None, mass: float = 0.2,
                   f_max: float | None = None, solver: str | None = None,
-                  **opts) -> list[dict]:
+                  model: dict | None = None, **opts) -> list[dict]:
     """Scheduled-torque slip ramps along 6-D wrench directions (mesh frame, about the
     mesh origin; default :func:`task_directions_6d`) against
     :func:`~graspopt.forces.stability3d.max_wrench_scale_6d`. Rows: ``direction``,
     ``predicted``, ``scheduled`` (a :class:`~graspopt.sim.slip.SlipResult`).
 
-    ``f_max`` (N) bounds the normal forces of the prediction; default none: the simulated
+    ``model``: options of :func:`build_mesh_model` (``patches``, ``slab``, ``core``);
+    ``opts``: of :func:`graspopt.sim.slip.slip_test`. ``f_max`` (N) bounds the normal
+    forces of the prediction; default none: the simulated
     hand's only limits are its motors (``tau_max``) and friction, and the scheduled
     torques run on past the optimum (clipped at ``tau_max``), so an analysis limit the
     motors do not enforce (``tau_max / l_f``, binding for loads along the plane normal
@@ -292,7 +369,7 @@ def slip_tests_6d(report, directions: object = None, mass: float = 0.2,
     c3, fr = report.contacts, report.plane.frame
     fmax = f_max
     tau_sq = max_margin_torques_6d(c3.grasp, c3.axes, solver=solver, f_max=fmax)
-    sm = build_mesh_model(report, mass=mass)
+    sm = build_mesh_model(report, mass=mass, **(model or {}))
     pred = max_wrench_scale_6d(c3.grasp, D, c3.axes, solver=solver, f_max=fmax)
     rows = []
     for dvec, s_p in zip(D, pred, strict=True):
