@@ -61,6 +61,14 @@ def run(names: str = DEFAULT, patches: int = 0) -> str:
     return report(rows, time.perf_counter() - t0, bool(patches))
 
 
+def _med(x: list) -> str:
+    return f"{100 * statistics.median(x):.2f}" if x else "-"
+
+
+def _mx(x: list) -> str:
+    return f"{100 * max(x):.1f}" if x else "-"
+
+
 def _pct(x: float) -> str:
     return f"{100 * x:+.1f}" if np.isfinite(x) else str(x)
 
@@ -70,6 +78,9 @@ def report(rows: list[dict], wall: float, patches: bool) -> str:
     allerr = [abs(e) for r in ok for e in r["err"]]
     worst = [max(abs(e) for e in r["err"]) for r in ok]
     med = [statistics.median(abs(e) for e in r["err"]) for r in ok]
+    clean = [r for r in ok if r["cerr"] <= 5e-4 and r["nerr"] <= 2.0]
+    cerr = [abs(e) for r in clean for e in r["err"]]
+    ferr = [abs(e) for r in ok if r not in clean for e in r["err"]]
     out = ["# YCB meshes in MuJoCo: predicted 6-D capacity against simulated slip", "",
            f"python {platform.python_version()}, numpy {np.__version__}, "
            f"{platform.machine()}, 2 cores shared with other jobs. Whole run {wall:.0f} s.",
@@ -92,6 +103,11 @@ def report(rows: list[dict], wall: float, patches: bool) -> str:
            f"- per object: median of the objects' median errors "
            f"{100 * statistics.median(med):.2f} %, objects entirely within 10 %: "
            f"{sum(w <= 0.1 for w in worst)} / {len(ok)}",
+           f"- grasps whose simulated contacts agree with the mesh route's (within 0.5 mm and "
+           f"2 deg): {len(clean)} / {len(ok)}; their {len(cerr)} ramps: median "
+           f"{_med(cerr)} %, worst {_mx(cerr)} %, within 10 %: "
+           f"{sum(e <= 0.1 for e in cerr)} / {len(cerr)}; the others' {len(ferr)}: median "
+           f"{_med(ferr)} %, worst {_mx(ferr)} %",
            "", "| mesh | plane | tilt deg | pieces | contact err mm | normal err deg | "
            + " | ".join(f"{lab} %" for lab in LABELS) + " | median % | worst % | s |",
            "|---|---|---|---|---|---|" + "---|" * len(LABELS) + "---|---|---|"]
