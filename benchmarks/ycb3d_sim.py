@@ -10,8 +10,8 @@ slip ramps along 6 wrench directions (the weight direction, its opposite,
 :func:`graspopt.forces.stability3d.max_wrench_scale_6d`.
 
 Run: ``python benchmarks/ycb3d_sim.py [--names a,b,...] [--patches 0|1] [--out FILE]``
-(committed: ``results/ycb3d_sim.md`` the hulls, the default; ``results/ycb3d_sim_patches.md``
-with the mesh's own triangles where the fingertips touch).
+(committed: ``results/ycb3d_sim.md`` with the mesh's own triangles where the fingertips
+touch, the default; ``results/ycb3d_sim_hulls.md`` the convex pieces only).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def one(name: str, patches: bool) -> dict:
             "s": time.perf_counter() - t0}
 
 
-def run(names: str = DEFAULT, patches: int = 0) -> str:
+def run(names: str = DEFAULT, patches: int = 1) -> str:
     t0 = time.perf_counter()
     rows = [one(n, bool(patches)) for n in names.split(",")]
     return report(rows, time.perf_counter() - t0, bool(patches))
@@ -132,5 +132,5 @@ def report(rows: list[dict], wall: float, patches: bool) -> str:
 if __name__ == "__main__":
     raise SystemExit(script_main(__doc__, run, [
         ("--names", {"default": DEFAULT, "help": "comma-separated YCB names"}),
-        ("--patches", {"type": int, "default": 0,
+        ("--patches", {"type": int, "default": 1,
                        "help": "1: the mesh's triangles where the fingertips touch; 0: hulls"})]))

@@ -223,7 +223,13 @@ def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndar
     for c in centers:
         near = np.linalg.norm(closest_point(T, np.repeat(c[None], len(T), axis=0)) - c,
                               axis=1) < radius + reach
-        for tri in T[near]:
+        if not near.any():
+            continue
+        # long triangles (a cylinder's sides) cut to the fingertip's height range
+        sub = _trimesh(T[near].reshape(-1, 3), np.arange(3 * near.sum()).reshape(-1, 3))
+        lo, hi = c[2] - radius - reach, c[2] + radius + reach
+        sub = sub.slice_plane([0, 0, lo], [0, 0, 1]).slice_plane([0, 0, hi], [0, 0, -1])
+        for tri in np.asarray(sub.vertices)[np.asarray(sub.faces)]:
             fn = np.cross(tri[1] - tri[0], tri[2] - tri[0])
             if np.linalg.norm(fn) < 1e-14:
                 continue
@@ -235,7 +241,7 @@ def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndar
 
 def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
                      thickness: float | None = None, slab: float = 4e-3,
-                     core: object = None, patches: bool = False,
+                     core: object = None, patches: bool = True,
                      settings: dict | None = None):
     """A :class:`~graspopt.sim.model.SimModel` of a successful
     :class:`~graspopt.pipeline3d.MeshGraspReport`: its hand at the seated IK, the mesh's
@@ -244,9 +250,8 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
 
     ``slab`` (m) and ``core`` (``(z0, z1)``, m; default :func:`contact_core`) as in
     :func:`mesh_pieces`; ``patches``: the mesh's own triangles where the fingertips touch
-    (:func:`contact_patches`; off by default: on the YCB scans it brings the simulated
-    contacts closer to the mesh route's but not the slip loads,
-    ``benchmarks/results/ycb3d_sim_patches.md``)."""
+    (:func:`contact_patches`, default; False: the convex pieces only, which on scanned
+    meshes smooth over the facet a contact is on: ``benchmarks/results/ycb3d_sim_hulls.md``)."""
     if not getattr(report, "success", False) or report.contacts is None:
         raise InvalidInputError("report must be a successful MeshGraspReport of "
                                 "grasp_mesh with its 3-D contacts (verify_3d=True)")
