@@ -21,9 +21,11 @@ Hertel-Mehlhorn), and each clipped part's hull is a piece. This keeps the
 surface's tilt along the normal (a cone's or a bottle shoulder's slope is
 piecewise linear in slabs) and its concavities in the plane; a slab's hull
 does fill concavities that open only along the normal within one slab.
-(No CoACD or V-HACD: trimesh's ``convex_decomposition`` needs a binary not
-installed here; slabs are exact for prismatic bands and the contacts are
-checked against the mesh route's: :func:`geometry_check_3d`.)
+(Not trimesh's ``convex_decomposition``: it needs V-HACD, not installed; CoACD
+from PyPI was not added: another compiled dependency, and its pieces too
+would span a scan's bumps. Slabs are exact for prismatic bands, and where the
+fingertips touch :func:`contact_patches` puts the mesh's own triangles, so
+the simulated contacts are the mesh route's: :func:`geometry_check_3d`.)
 
 Contacts are MuJoCo's ``condim = 3`` point contacts with the contact
 settings of the prism model (:data:`graspopt.sim.model.CONTACT`).
