@@ -15,6 +15,7 @@ import itertools
 
 import numpy as np
 
+from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 
 __all__ = ["closure_batch"]
@@ -37,9 +38,11 @@ def closure_batch(W: object, tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]
         Distance from the origin to the nearest facet of the hull of the
         generators (0 for grasps that are not closed).
     """
-    W = np.asarray(W, dtype=float)
+    W = as_array("W (primitive wrenches per grasp)", W)
     if W.ndim != 3 or W.shape[1] != 3:
         raise InvalidInputError(f"W must have shape (B, 3, g), got {W.shape}")
+    if not (type(tol) is float and 0.0 <= tol < np.inf):  # fast path: a plain float
+        tol = as_scalar("tol (relative facet tolerance)", tol, low=0.0)
     B, _, g = W.shape
     if g < 4:
         return np.zeros(B, bool), np.zeros(B)

@@ -26,11 +26,11 @@ and any ``solver=`` named, goes through the solver layer.
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..solvers import ConicProblem, SolverResult, Status, solve
@@ -154,8 +154,8 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
     if not isinstance(grasp, Grasp):
         raise InvalidInputError(f"grasp must be a Grasp (e.g. go.select_grasp(obj)), got "
                                 f"{type(grasp).__name__}")
-    if not (isinstance(tol, numbers.Real) and np.isfinite(tol) and tol >= 0):
-        raise InvalidInputError(f"tol must be a finite margin >= 0, got {tol!r}")
+    if not (type(tol) is float and 0.0 <= tol < np.inf):  # fast path: a plain float
+        tol = as_scalar("tol (the closure margin)", tol, low=0.0)
     per = 1 if grasp.d == 1 else 2
     if solver is None and 2 <= grasp.k * per <= MAX_GENERATORS:
         status, d, rank, W = closure_of_contacts(grasp.points, grasp.normals, grasp.mu,
@@ -168,4 +168,7 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
 def form_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_TOL
                  ) -> ClosureResult:
     """Form closure: the same test with the contacts taken frictionless."""
+    if not isinstance(grasp, Grasp):
+        raise InvalidInputError(f"grasp must be a Grasp (e.g. go.select_grasp(obj)), got "
+                                f"{type(grasp).__name__}")
     return force_closure(grasp.with_(model="frictionless"), solver, tol)

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..geometry import Object2D, as_object
@@ -243,6 +244,7 @@ def select_grasp(obj: Any, mu: float = 0.5, fingers: int = 3, solver: str | None
     o = as_object(obj)
     if fingers not in (3, 4):
         raise InvalidInputError(f"fingers must be 3 or 4, got {fingers}")
+    mu = as_scalar("mu (the friction coefficient)", mu, low=0.0)
     if fingers == 4 and mu != 0:
         raise InvalidInputError("fingers=4 is the frictionless construction: pass mu=0")
     if fingers == 3 and not mu > 0:

@@ -190,8 +190,6 @@ def test_closure_grasp_refused(bad):
         _raises("grasp", lambda fn=fn: fn(bad))
 
 
-@pytest.mark.xfail(strict=True, reason="form_closure(None) raises a raw AttributeError "
-                   "(grasp.with_ before the type check)")
 @pytest.mark.parametrize("bad", [None, 5, "g", P3])
 def test_form_closure_grasp_refused(bad):
     _raises("grasp", lambda: go.form_closure(bad))
@@ -202,7 +200,6 @@ def test_force_closure_tol_refused(bad):
     _raises("tol", lambda: go.force_closure(G3, tol=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="force_closure accepts tol=True (bool as number)")
 def test_force_closure_tol_bool_refused():
     _raises("tol", lambda: go.force_closure(G3, tol=True))
 
@@ -222,18 +219,12 @@ def test_closure_batch_shape_refused(bad):
     _raises("W", lambda: closure_batch(bad))
 
 
-@pytest.mark.parametrize("bad", [
-    pytest.param("abc", marks=pytest.mark.xfail(strict=True, reason="raw ValueError")),
-    pytest.param(np.full((1, 3, 4), np.nan),
-                 marks=pytest.mark.xfail(strict=True, reason="NaN accepted: not closed")),
-    pytest.param(np.ones((1, 3, 4)) * 1j,
-                 marks=pytest.mark.xfail(strict=True, reason="complex silently truncated")),
-])
+@pytest.mark.parametrize("bad", ["abc", np.full((1, 3, 4), np.nan), np.ones((1, 3, 4)) * 1j,
+                                 [[[0.0] * 4] * 3, [[0.0] * 4]]])
 def test_closure_batch_values_refused(bad):
     _raises("W", lambda: closure_batch(bad))
 
 
-@pytest.mark.xfail(strict=True, reason="closure_batch accepts tol=-1 and tol=nan silently")
 @pytest.mark.parametrize("bad", [-1.0, np.nan])
 def test_closure_batch_tol_refused(bad):
     _raises("tol", lambda: closure_batch(np.random.default_rng(0).normal(size=(1, 3, 5)),
@@ -245,7 +236,6 @@ def test_select_grasp_mu_refused(bad):
     _raises("mu", lambda: go.select_grasp(TRI, mu=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="select_grasp(mu='0.5' or a list): raw TypeError")
 @pytest.mark.parametrize("bad", ["0.5", [0.5, 0.5]])
 def test_select_grasp_mu_type_refused(bad):
     _raises("mu", lambda: go.select_grasp(TRI, mu=bad))
