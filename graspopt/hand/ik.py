@@ -17,6 +17,7 @@ counts up to 8 solutions per labelling, 24 or 48 in all.
 from __future__ import annotations
 
 import itertools
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -184,6 +185,17 @@ def _check_inputs(hand: object, grasp: object, object_height: object) -> None:
                                 f"object extends towards the palm), got {object_height!r}")
 
 
+def _index(i: object) -> int:
+    """A finger index: an integer (or an integral float), never a bool or 0.5."""
+    if isinstance(i, (bool, np.bool_)):
+        raise TypeError(i)
+    if isinstance(i, numbers.Integral):
+        return int(i)
+    if isinstance(i, numbers.Real) and float(i).is_integer():
+        return int(i)
+    raise TypeError(i)
+
+
 def _labelings(labelings: object) -> tuple[tuple, bool]:
     """The permutations to try and whether the mirrored hand is allowed."""
     if isinstance(labelings, str):
@@ -192,7 +204,7 @@ def _labelings(labelings: object) -> tuple[tuple, bool]:
                                     f"permutations, got {labelings!r}")
         return LABELINGS[labelings], labelings == "all"
     try:
-        perms = tuple(tuple(int(i) for i in p) for p in labelings)
+        perms = tuple(tuple(_index(i) for i in p) for p in labelings)
     except (TypeError, ValueError):
         raise InvalidInputError(f"labelings must be 'cyclic', 'all' or a list of permutations "
                                 f"of (0, 1, 2), got {labelings!r}") from None

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 
 __all__ = ["MDH", "INCH"]
@@ -42,13 +43,52 @@ _AXIS_DIRECTIONS.setflags(write=False)
 
 
 def _angles(theta: object, name: str = "theta") -> np.ndarray:
-    t = np.asarray(theta, dtype=float)
+    """``theta`` as a float array of shape ``(..., 3)`` (rad), finite.
+
+    The common case (a float64 ndarray of the right shape) costs one finiteness
+    test; anything else goes through :func:`graspopt._validate.as_array`.
+    """
+    if type(theta) is np.ndarray and theta.dtype == np.float64:
+        t = theta
+    else:
+        t = as_array(f"{name} (rad)", theta, finite=False)
     if t.ndim == 0 or t.shape[-1] != 3:
         raise InvalidInputError(f"{name} must have shape (..., 3) (one angle per finger, rad), "
                                 f"got {t.shape}")
-    if not np.all(np.isfinite(t)):
+    if not np.isfinite(t).all():
         raise InvalidInputError(f"{name} contains NaN or inf")
     return t
+
+
+def _pair(theta: object, alpha: object) -> tuple[np.ndarray, np.ndarray]:
+    """Validated ``theta`` and ``alpha`` whose batch shapes broadcast."""
+    t, a = _angles(theta), _angles(alpha, "alpha")
+    if t.shape != a.shape:
+        try:
+            np.broadcast_shapes(t.shape, a.shape)
+        except ValueError:
+            raise InvalidInputError(f"alpha {a.shape} and theta {t.shape} must have the same "
+                                    "(or broadcastable) batch shape") from None
+    return t, a
+
+
+def _forces(forces: object, shape: tuple) -> np.ndarray:
+    """Validated ``forces (..., 3, 2)`` (N) broadcastable with the contacts' ``shape``."""
+    if type(forces) is np.ndarray and forces.dtype == np.float64:
+        f = forces
+    else:
+        f = as_array("forces (N)", forces, finite=False)
+    if f.shape[-2:] != (3, 2):
+        raise InvalidInputError(f"forces must have shape (..., 3, 2), got {f.shape}")
+    if not np.isfinite(f).all():
+        raise InvalidInputError("forces contains NaN or inf: pass finite forces (N)")
+    if f.shape != shape:
+        try:
+            np.broadcast_shapes(f.shape, shape)
+        except ValueError:
+            raise InvalidInputError(f"forces {f.shape} must match the contacts' batch shape "
+                                    f"{shape}") from None
+    return f
 
 
 @dataclass(frozen=True)
@@ -82,14 +122,17 @@ class MDH:
     tube_radius: float = 0.25 * INCH
 
     def __post_init__(self) -> None:
+        units = {"torque_limit": "N m"}
         for name in ("axis_radius", "crank_length", "tube_height", "tip_radius",
                      "torque_limit", "tube_radius"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
+            v = as_scalar(f"MDH.{name}", getattr(self, name), unit=units.get(name, "m"))
+            if not v > 0:
                 raise InvalidInputError(f"MDH.{name} must be positive and finite, got {v!r}")
-        if not 0 <= self.pin_occlusion < 2 * np.pi:
-            raise InvalidInputError(f"MDH.pin_occlusion must be in [0, 2 pi), got "
-                                    f"{self.pin_occlusion!r}")
+            object.__setattr__(self, name, v)
+        g = as_scalar("MDH.pin_occlusion", self.pin_occlusion, low=0.0, unit="rad")
+        if not g < 2 * np.pi:
+            raise InvalidInputError(f"MDH.pin_occlusion must be in [0, 2 pi) rad, got {g!r}")
+        object.__setattr__(self, "pin_occlusion", g)
 
     @classmethod
     def thesis(cls) -> MDH:
@@ -136,8 +179,7 @@ class MDH:
     # ----------------------------------------------------------- kinematics
     def fingertip_centers(self, theta: object) -> np.ndarray:
         """Fingertip centres ``c_i`` (m), shape ``(..., 3, 2)``."""
-        A = _BETA + _angles(theta)
-        return self.axes + self.crank_length * np.stack([np.cos(A), np.sin(A)], axis=-1)
+        return self._centers(_angles(theta))
 
     def self_clearance(self, theta: object) -> np.ndarray:
         """Smallest fingertip-to-fingertip distance minus ``2 r_t`` (m), shape ``(...)``;
@@ -148,18 +190,17 @@ class MDH:
 
     def contact_normals(self, theta: object, alpha: object) -> np.ndarray:
         """Unit normals ``n_i`` along which the fingers push, shape ``(..., 3, 2)``."""
-        T = _BETA + _angles(theta) + _angles(alpha, "alpha")
-        return np.stack([-np.sin(T), np.cos(T)], axis=-1)
+        return self._normals(*_pair(theta, alpha))
 
     def contact_tangents(self, theta: object, alpha: object) -> np.ndarray:
         """Unit tangents ``t_i = (-cos T_i, -sin T_i)``, shape ``(..., 3, 2)``."""
-        T = _BETA + _angles(theta) + _angles(alpha, "alpha")
+        t, a = _pair(theta, alpha)
+        T = _BETA + t + a
         return np.stack([-np.cos(T), -np.sin(T)], axis=-1)
 
     def contact_points(self, theta: object, alpha: object) -> np.ndarray:
         """Contact points ``r_i = c_i + r_t n_i`` (m), shape ``(..., 3, 2)``."""
-        return self.fingertip_centers(theta) + self.tip_radius * self.contact_normals(theta,
-                                                                                      alpha)
+        return self._points(*_pair(theta, alpha))
 
     def jacobians(self, theta: object, alpha: object) -> np.ndarray:
         """``J_i = d r_i / d theta_i`` (m/rad), shape ``(..., 3, 2)``.
@@ -167,8 +208,7 @@ class MDH:
         The contact point moves rigidly with its finger (alpha fixed to the
         link), so ``J_i = rot90(r_i - b_i)``.
         """
-        d = self.contact_points(theta, alpha) - self.axes
-        return np.stack([-d[..., 1], d[..., 0]], axis=-1)
+        return self._jacobians(*_pair(theta, alpha))
 
     def joint_torques(self, theta: object, alpha: object, forces: object) -> np.ndarray:
         """Joint torques balancing contact forces (N m), shape ``(..., 3)``.
@@ -181,12 +221,28 @@ class MDH:
             Force each finger applies to the object at its contact (N), in
             the palm frame.
         """
-        f = np.asarray(forces, dtype=float)
-        if f.shape[-2:] != (3, 2):
-            raise InvalidInputError(f"forces must have shape (..., 3, 2), got {f.shape}")
-        J = self.jacobians(theta, alpha)
-        return (J * f).sum(axis=-1)
+        t, a = _pair(theta, alpha)
+        batch = t.shape if t.shape == a.shape else np.broadcast_shapes(t.shape, a.shape)
+        f = _forces(forces, batch[:-1] + (3, 2))
+        return (self._jacobians(t, a) * f).sum(axis=-1)
 
     def torque_per_newton(self, theta: object, alpha: object) -> np.ndarray:
         """Torque each joint needs per newton of pure squeeze ``n_i`` (N m / N), ``(..., 3)``."""
-        return (self.jacobians(theta, alpha) * self.contact_normals(theta, alpha)).sum(axis=-1)
+        t, a = _pair(theta, alpha)
+        return (self._jacobians(t, a) * self._normals(t, a)).sum(axis=-1)
+
+    # ------------------------------------------- unchecked forms (validated inputs)
+    def _centers(self, t: np.ndarray) -> np.ndarray:
+        A = _BETA + t
+        return self.axes + self.crank_length * np.stack([np.cos(A), np.sin(A)], axis=-1)
+
+    def _normals(self, t: np.ndarray, a: np.ndarray) -> np.ndarray:
+        T = _BETA + t + a
+        return np.stack([-np.sin(T), np.cos(T)], axis=-1)
+
+    def _points(self, t: np.ndarray, a: np.ndarray) -> np.ndarray:
+        return self._centers(t) + self.tip_radius * self._normals(t, a)
+
+    def _jacobians(self, t: np.ndarray, a: np.ndarray) -> np.ndarray:
+        d = self._points(t, a) - self.axes
+        return np.stack([-d[..., 1], d[..., 0]], axis=-1)

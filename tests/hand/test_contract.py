@@ -4,7 +4,7 @@ Valid random inputs are checked independently: Jacobians against central finite
 differences of contact_points, joint torques against virtual work, self_clearance against
 the pairwise distances of fingertip_centers, solve_ik's solutions against the forward
 kinematics and the palm pose. Invalid inputs must raise a GraspOptError naming the
-argument; raw exceptions and silently accepted nonsense are strict xfails.
+argument (never a raw numpy exception, never silently accepted nonsense).
 """
 
 from __future__ import annotations
@@ -123,13 +123,11 @@ def test_mdh_parameters_refused(field, bad):
     _raises(field, lambda: go.MDH(**{field: bad}))
 
 
-@pytest.mark.xfail(strict=True, reason="MDH(axis_radius='a' | 1j | [0.1]): raw TypeError")
 @pytest.mark.parametrize("bad", ["a", 1j, [0.1]])
 def test_mdh_parameter_types_refused(bad):
     _raises("axis_radius", lambda: go.MDH(axis_radius=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="MDH(axis_radius=True) accepted as 1 m")
 def test_mdh_parameter_bool_refused():
     _raises("axis_radius", lambda: go.MDH(axis_radius=True))
 
@@ -139,7 +137,6 @@ def test_mdh_pin_occlusion_refused(bad):
     _raises("pin_occlusion", lambda: go.MDH(pin_occlusion=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="MDH(pin_occlusion='a'): raw TypeError")
 def test_mdh_pin_occlusion_type_refused():
     _raises("pin_occlusion", lambda: go.MDH(pin_occlusion="a"))
 
@@ -152,38 +149,41 @@ KIN = {
     "joint_torques": lambda t: H.joint_torques(t, AL, np.zeros((3, 2))),
     "in_range": lambda t: H.in_range(t),
 }
-RAW = pytest.mark.xfail(strict=True, reason="raw numpy ValueError or silent complex truncation")
 
 
 @pytest.mark.parametrize("fn", sorted(KIN))
 @pytest.mark.parametrize("bad", [[1.0, 2.0], [], 5.0, [1.0, np.nan, 0.0], [np.inf] * 3,
-                                 np.zeros((2, 4)),
-                                 pytest.param("abc", marks=RAW),
-                                 pytest.param([1j, 0, 0], marks=RAW),
-                                 pytest.param([[1, 2, 3], [1]], marks=RAW)])
+                                 np.zeros((2, 4)), "abc", [1j, 0, 0], [[1, 2, 3], [1]],
+                                 True, None])
 def test_kinematics_theta_refused(fn, bad):
     _raises("theta", lambda: KIN[fn](bad))
 
 
-@pytest.mark.parametrize("bad", [[1.0], [np.nan, 0, 0], pytest.param("abc", marks=RAW),
-                                 pytest.param([1j, 0, 0], marks=RAW)])
+@pytest.mark.parametrize("bad", [[1.0], [np.nan, 0, 0], "abc", [1j, 0, 0], [[0, 0, 0], [0]]])
 def test_kinematics_alpha_refused(bad):
     for f in (H.contact_points, H.jacobians, H.contact_normals):
         _raises("alpha", lambda f=f: f(TH, bad))
 
 
 @pytest.mark.parametrize("bad", [np.zeros((3, 3)), 5.0, np.zeros(6),
-                                 pytest.param("ab", marks=RAW),
-                                 pytest.param(np.ones((3, 2)) * 1j, marks=RAW),
-                                 pytest.param(np.full((3, 2), np.nan), marks=pytest.mark.xfail(
-                                     strict=True, reason="NaN forces give NaN torques silently"))])
+                                 "ab", np.ones((3, 2)) * 1j, np.full((3, 2), np.nan),
+                                 np.zeros((5, 3, 2))])
 def test_joint_torques_forces_refused(bad):
-    _raises("forces", lambda: H.joint_torques(TH, AL, bad))
+    _raises("forces", lambda: H.joint_torques(np.zeros((2, 3)) + TH, AL, bad))
 
 
-@pytest.mark.xfail(strict=True, reason="theta (2, 3) with alpha (5, 3): raw broadcast error")
-def test_kinematics_batch_mismatch_refused():
-    _raises("alpha", lambda: H.contact_points(np.zeros((2, 3)), np.zeros((5, 3))))
+@pytest.mark.parametrize("fn", ["contact_points", "contact_normals", "contact_tangents",
+                                "jacobians", "torque_per_newton"])
+def test_kinematics_batch_mismatch_refused(fn):
+    _raises("alpha", lambda: getattr(H, fn)(np.zeros((2, 3)), np.zeros((5, 3))))
+
+
+def test_kinematics_batch_broadcast_kept():
+    """One alpha for a batch of theta broadcasts (the planners rely on it)."""
+    t = np.array([[2.0, 3.0, 4.0], [2.5, 3.0, 3.5]])
+    P = H.contact_points(t, AL)
+    assert P.shape == (2, 3, 2)
+    assert np.allclose(P[1], H.contact_points(t[1], AL))
 
 
 P3 = np.array([[0.03, 0.0], [-0.015, 0.026], [-0.015, -0.026]])
@@ -217,7 +217,6 @@ def test_solve_ik_labelings_refused(bad):
     _raises("labeling", lambda: go.solve_ik(H, G3, labelings=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="labelings=[(0.5, 1, 2)] truncated to (0, 1, 2)")
 def test_solve_ik_labelings_float_refused():
     _raises("labeling", lambda: go.solve_ik(H, G3, labelings=[(0.5, 1, 2)]))
 
