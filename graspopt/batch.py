@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ._validate import as_array, as_scalar
 from .closure import force_closure
 from .closure._exact import MAX_GENERATORS, closure_lp_vertices_batch
 from .closure.closure import CLOSURE_TOL, ClosureResult, _result
@@ -105,6 +106,36 @@ def _candidates(candidates: object) -> list[Grasp]:
         raise InvalidInputError(f"candidates must all be Grasp objects; candidate {bad[0]} is "
                                 f"a {type(out[bad[0]]).__name__}")
     return out
+
+
+LIMITS = ("mu", "f_min", "f_max", "tau_max")
+
+
+def _check_options(directions, task, labelings, object_height, tol, limits):
+    """score_grasps' options checked once, before any candidate is scored:
+    the closure ``tol`` as a float and the directions as an (m, 3) array (or None)."""
+    bad = sorted(set(limits) - set(LIMITS))
+    if bad:
+        raise InvalidInputError(f"unknown keyword argument(s) {', '.join(bad)} of score_grasps: "
+                                f"the limits are {', '.join(LIMITS)}")
+    tol = as_scalar("tol (the closure margin)", tol, low=0.0)
+    _labelings(labelings)  # refused with or without a hand
+    as_scalar("object_height (m, how far the object extends towards the palm)",
+              object_height, low=0.0)
+    if task is not None:
+        from .forces.task import Task
+
+        if not isinstance(task, Task):
+            raise InvalidInputError(f"task must be a graspopt.forces.Task or None, got "
+                                    f"{type(task).__name__}")
+    D = None
+    if directions is not None:
+        D = as_array("directions (fx, fy, mz)", directions, finite=False)
+        D = D[None] if D.ndim == 1 else D
+        if D.ndim != 2 or D.shape[1] != 3 or not np.all(np.isfinite(D)):
+            raise InvalidInputError(f"directions must be a finite (m, 3) array (fx, fy, mz), "
+                                    f"got shape {D.shape}")
+    return tol, D
 
 
 def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
@@ -196,13 +227,7 @@ def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
     grasps = _candidates(candidates)
     if hand is not None and not isinstance(hand, MDH):
         raise InvalidInputError(f"hand must be an MDH or None, got {type(hand).__name__}")
-    D = None
-    if directions is not None:
-        D = np.asarray(directions, dtype=float)
-        D = D[None] if D.ndim == 1 else D
-        if D.ndim != 2 or D.shape[1] != 3 or not np.all(np.isfinite(D)):
-            raise InvalidInputError(f"directions must be a finite (m, 3) array (fx, fy, mz), "
-                                    f"got shape {D.shape}")
+    tol, D = _check_options(directions, task, labelings, object_height, tol, limits)
     cl = _closures(grasps, tol)
     closed = np.array([c.closed for c in cl], dtype=bool)
     N = len(grasps)

@@ -3,8 +3,8 @@
 Valid random candidates: ``closed`` agrees with scipy's linprog on the closure LP written
 here, ``margin > 0`` iff closed, ``n_ik`` equals solve_ik's count one at a time, and the
 best solution puts the fingertips on the targets (forward kinematics + palm pose).
-Invalid inputs must raise a GraspOptError naming the argument; raw exceptions and silently
-accepted nonsense are strict xfails.
+Invalid inputs must raise a GraspOptError naming the argument: never a raw numpy
+exception, never silently accepted nonsense.
 """
 
 from __future__ import annotations
@@ -103,11 +103,7 @@ def test_score_grasps_hand_refused(bad):
 
 
 @pytest.mark.parametrize("bad", [[np.nan, 0, 0], [1, 0], np.zeros((2, 4)), [np.inf, 0, 0],
-                                 [0, 0, 0],
-                                 pytest.param("ab", marks=pytest.mark.xfail(
-                                     strict=True, reason="raw ValueError")),
-                                 pytest.param([1j, 0, 0], marks=pytest.mark.xfail(
-                                     strict=True, reason="raw TypeError"))])
+                                 [0, 0, 0], "ab", [1j, 0, 0], [[1, 0, 0], [1]]])
 def test_score_grasps_directions_refused(bad):
     _raises("directions", lambda: go.score_grasps(SQ, [G3], directions=bad))
 
@@ -117,27 +113,24 @@ def test_score_grasps_object_height_refused(bad):
     _raises("object_height", lambda: go.score_grasps(SQ, [G3], hand=H, object_height=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="tol=nan, tol=-1 accepted (tol=-1 reports closed for "
-                   "any full-rank candidate); tol='a' raw TypeError; force_closure refuses all")
-@pytest.mark.parametrize("bad", [np.nan, -1.0, "a"])
+@pytest.mark.parametrize("bad", [np.nan, -1.0, "a", True, np.inf])
 def test_score_grasps_tol_refused(bad):
     _raises("tol", lambda: go.score_grasps(SQ, [G3], tol=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="unknown limit keyword: raw TypeError from force_model")
-def test_score_grasps_unknown_limit_refused():
-    _raises("bogus", lambda: go.score_grasps(SQ, [G3], directions=[1, 0, 0], bogus=3))
+@pytest.mark.parametrize("directions", [None, [1, 0, 0]])
+def test_score_grasps_unknown_limit_refused(directions):
+    _raises("bogus", lambda: go.score_grasps(SQ, [G3], directions=directions, bogus=3))
 
 
-@pytest.mark.xfail(strict=True, reason="task=5: raw AttributeError")
-def test_score_grasps_task_refused():
-    _raises("task", lambda: go.score_grasps(SQ, [G3], task=5))
+@pytest.mark.parametrize("bad", [5, "lift", {"mass": 1.0}])
+def test_score_grasps_task_refused(bad):
+    _raises("task", lambda: go.score_grasps(SQ, [G3], task=bad))
 
 
-@pytest.mark.xfail(strict=True, reason="without a hand, labelings/object_height are not "
-                   "validated: labelings='bogus' accepted silently")
 def test_score_grasps_labelings_refused_without_hand():
     _raises("labelings", lambda: go.score_grasps(SQ, [G3], labelings="bogus"))
+    _raises("object_height", lambda: go.score_grasps(SQ, [G3], object_height=-1.0))
 
 
 def test_score_grasps_obj_refused():

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from .assemble import PlacedSolutions, place_solutions
@@ -175,14 +176,8 @@ def _check_inputs(hand: object, grasp: object, object_height: object) -> None:
                                 f"{type(grasp).__name__}")
     if grasp.k != 3:
         raise InvalidInputError(f"the MDH has three fingers; the grasp has {grasp.k} contacts")
-    try:
-        h = float(object_height)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"object_height must be a number (m), got "
-                                f"{object_height!r}") from None
-    if not (np.isfinite(h) and h >= 0):
-        raise InvalidInputError(f"object_height must be finite and >= 0 (m, how far the "
-                                f"object extends towards the palm), got {object_height!r}")
+    as_scalar("object_height (m, how far the object extends towards the palm)", object_height,
+              low=0.0)
 
 
 def _index(i: object) -> int:

@@ -2,8 +2,8 @@
 
 Invalid inputs must raise a GraspOptError naming the argument; valid random inputs must
 give answers that agree with an independent check (scipy's linprog on the closure LP
-written here, a dense sampling of the support function). Cases where the package
-raises a raw exception or accepts nonsense are strict xfails (docs/contract_closure_hand.md).
+written here, a dense sampling of the support function). No case may raise a raw
+exception or accept nonsense (docs/contract_closure_hand.md).
 """
 
 from __future__ import annotations

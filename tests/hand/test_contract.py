@@ -207,7 +207,7 @@ def test_solve_ik_four_contacts_refused():
     _raises("contacts", lambda: go.solve_ik(H, go.Grasp(P, -P)))
 
 
-@pytest.mark.parametrize("bad", [np.nan, np.inf, -1.0, "a", 1j, None])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -1.0, "a", "0.01", True, 1j, None])
 def test_solve_ik_object_height_refused(bad):
     _raises("object_height", lambda: go.solve_ik(H, G3, object_height=bad))
 
