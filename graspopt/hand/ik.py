@@ -144,6 +144,10 @@ def solve_ik(hand: MDH, grasp: Grasp, labelings: str | tuple = "cyclic", obj: ob
     """
     _check_inputs(hand, grasp, object_height)
     perms, allow_mirror = _labelings(labelings)
+    for name, flag in (("keep_out_of_range", keep_out_of_range),
+                       ("keep_colliding", keep_colliding)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise InvalidInputError(f"{name} must be True or False, got {flag!r}")
     if obj is not None:
         from ..geometry import as_object
 

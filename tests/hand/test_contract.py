@@ -217,6 +217,12 @@ def test_solve_ik_labelings_refused(bad):
     _raises("labeling", lambda: go.solve_ik(H, G3, labelings=bad))
 
 
+@pytest.mark.parametrize("flag", ["keep_out_of_range", "keep_colliding"])
+@pytest.mark.parametrize("bad", ["no", 1, None])
+def test_solve_ik_flags_refused(flag, bad):
+    _raises(flag, lambda: go.solve_ik(H, G3, **{flag: bad}))
+
+
 def test_solve_ik_labelings_float_refused():
     _raises("labeling", lambda: go.solve_ik(H, G3, labelings=[(0.5, 1, 2)]))
 
