@@ -17,10 +17,12 @@ counts up to 8 solutions per labelling, 24 or 48 in all.
 from __future__ import annotations
 
 import itertools
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from .assemble import PlacedSolutions, place_solutions
@@ -142,6 +144,10 @@ def solve_ik(hand: MDH, grasp: Grasp, labelings: str | tuple = "cyclic", obj: ob
     """
     _check_inputs(hand, grasp, object_height)
     perms, allow_mirror = _labelings(labelings)
+    for name, flag in (("keep_out_of_range", keep_out_of_range),
+                       ("keep_colliding", keep_colliding)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise InvalidInputError(f"{name} must be True or False, got {flag!r}")
     if obj is not None:
         from ..geometry import as_object
 
@@ -174,14 +180,19 @@ def _check_inputs(hand: object, grasp: object, object_height: object) -> None:
                                 f"{type(grasp).__name__}")
     if grasp.k != 3:
         raise InvalidInputError(f"the MDH has three fingers; the grasp has {grasp.k} contacts")
-    try:
-        h = float(object_height)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"object_height must be a number (m), got "
-                                f"{object_height!r}") from None
-    if not (np.isfinite(h) and h >= 0):
-        raise InvalidInputError(f"object_height must be finite and >= 0 (m, how far the "
-                                f"object extends towards the palm), got {object_height!r}")
+    as_scalar("object_height (m, how far the object extends towards the palm)", object_height,
+              low=0.0)
+
+
+def _index(i: object) -> int:
+    """A finger index: an integer (or an integral float), never a bool or 0.5."""
+    if isinstance(i, (bool, np.bool_)):
+        raise TypeError(i)
+    if isinstance(i, numbers.Integral):
+        return int(i)
+    if isinstance(i, numbers.Real) and float(i).is_integer():
+        return int(i)
+    raise TypeError(i)
 
 
 def _labelings(labelings: object) -> tuple[tuple, bool]:
@@ -192,7 +203,7 @@ def _labelings(labelings: object) -> tuple[tuple, bool]:
                                     f"permutations, got {labelings!r}")
         return LABELINGS[labelings], labelings == "all"
     try:
-        perms = tuple(tuple(int(i) for i in p) for p in labelings)
+        perms = tuple(tuple(_index(i) for i in p) for p in labelings)
     except (TypeError, ValueError):
         raise InvalidInputError(f"labelings must be 'cyclic', 'all' or a list of permutations "
                                 f"of (0, 1, 2), got {labelings!r}") from None
