@@ -211,6 +211,8 @@ class MeshGraspReport:
         return _jsonable(d)
 
 
+# Long by design (about 90 lines): the thesis's Fig 4.1 loop over ranked planes, each
+# attempt recorded in order; its steps are the functions above.
 def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                     mu: float | None = None, directions: Any = None, max_planes: int = 6,
                     verify_3d: bool = True, max_ik: int = 4, soft_finger: bool = False,

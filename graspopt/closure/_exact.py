@@ -136,6 +136,8 @@ def _gram_certifies_full_rank(M: np.ndarray, abs_tol: float, rel_tol: float = 0.
     return smin2 > 4.0 * abs_tol * abs_tol and smin2 > 4.0 * rel_tol * rel_tol * T
 
 
+# Long by design: one compiled loop over the bases of the vertex enumeration; split
+# into calls it compiles and runs slower (issue 15.3 measured every extra kernel).
 @njit(cache=True)
 def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
                  scale: float, rank: int) -> tuple[int, float, int]:

@@ -263,6 +263,8 @@ def solve_triangles(L: np.ndarray, rho: float = 1.0, k: int = K_SAMPLES,
     return TriangleSolutions(tri, th, dbl, resid, np.concatenate(conts))
 
 
+# Long by design: the four branches of Loncaric's four-bar solve, vectorised over one
+# chunk of triangles (a few branches; splitting would copy the chunk's arrays).
 def _solve_chunk(L, rho, k):
     N = L.shape[0]
     arcs = _intersect(_arcs(L[:, 0], 1, rho), _arcs(L[:, 2], 2, rho)).reshape(-1, 2)

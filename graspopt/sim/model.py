@@ -210,6 +210,8 @@ class SimModel:
         return d
 
 
+# Long by design: one MJCF document written top to bottom (options, hand, object,
+# actuators, sensors), each part a few lines of XML.
 def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: float = 0.5,
                 mass: float = 0.2, thickness: float | None = None,
                 gravity: object = (0.0, 0.0, 0.0), settings: dict | None = None,
