@@ -305,9 +305,10 @@ def run_pipeline_stats() -> list[str]:
     import glob
 
     import graspopt.pipeline as pl
+    import graspopt.pipeline.stages as stages  # the PlanPath stage's planner, timed apart
 
     path_time = [0.0]
-    real = pl.plan_path
+    real = stages.plan_path
 
     def timed_plan(*a, **k):
         t0 = time.perf_counter()
@@ -317,7 +318,7 @@ def run_pipeline_stats() -> list[str]:
             path_time[0] += time.perf_counter() - t0
 
     totals, nopath = [], []
-    pl.plan_path = timed_plan
+    stages.plan_path = timed_plan
     try:
         files = sorted(glob.glob("problems/objects/*.json"))
         pl.run_pipeline(files[0])
@@ -330,7 +331,7 @@ def run_pipeline_stats() -> list[str]:
             nopath.append(dt - path_time[0])
         prof = profile(lambda: pl.run_pipeline("problems/objects/triangle_345.json"), 3, 10)
     finally:
-        pl.plan_path = real
+        stages.plan_path = real
     return ["## run_pipeline over the bundled objects (default task)", "",
             f"- {len(totals)} objects; median {np.median(totals) * 1e3:.0f} ms, max "
             f"{np.max(totals) * 1e3:.0f} ms with the path stage",

@@ -9,6 +9,13 @@ from pathlib import Path
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest
+from hypothesis import settings
+
+# CI (CI=true) draws hypothesis's examples from a fixed seed, so a run is reproducible;
+# elsewhere every run draws new ones and keeps finding what the fixed draw cannot.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parents[1]
 OBJECTS = sorted((ROOT / "problems" / "objects").glob("*.json"))

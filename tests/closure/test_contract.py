@@ -86,7 +86,7 @@ def test_force_closure_agrees_with_linprog(g):
     assert r.closed == bool(rank == 3 and d > CLOSURE_TOL)
     assert (r.margin > 0) == r.closed
     if rank == 3 and np.isfinite(d):
-        assert r.margin == pytest.approx(d, abs=1e-7)
+        assert r.margin == pytest.approx(d, rel=1e-8, abs=1e-7)
     rf = go.form_closure(g)
     Wf = generators(g.points, g.normals, g.mu, "frictionless", g.origin, g.torque_scale)
     df = lp_margin(Wf)
