@@ -56,6 +56,7 @@ from ._convex import convex_ring_circle
 from .result import (
     GAP_TOL,
     InscribedCircle,
+    classify,
     contact_arrays,
     gap_tolerance,
     make_circle,
@@ -246,17 +247,23 @@ def _ring_route(obj: Object2D):
     ``(None, None)`` when the general route must decide (a reflex vertex, a failure)."""
     # a writable copy: the same compiled contact kernel as the general route's arrays
     out = convex_ring_circle(obj.exterior.copy())
-    out.setflags(write=False)  # the views below inherit it
-    x, y, r, steps, ok, max_gap, gap_tol = out[0].tolist()
-    if ok == 0.0 or len(out) < 2:
+    if len(out) < 2:
         return None, None
-    C = out[1:]
-    arrays = (C[:, 0:2], C[:, 2:4], C[:, 4] > 0.5, C[:, 5])
+    x, y, r, steps, ok, max_gap, gap_tol = out[0].tolist()
+    if ok == 0.0:
+        return None, None
+    V = out[1:, 4] > 0.5
+    V.setflags(write=False)
+    out.setflags(write=False)  # the views below inherit it
+    arrays = (out[1:, 0:2], out[1:, 2:4], V, out[1:, 5])
     info = {"global": "convex-lp", "steps": int(steps), "iterations": 0, "global_tol": 0.0}
     if max_gap >= np.pi - 1e3 * GAP_TOL:
         return None, (np.array([x, y]), r, arrays, info)
-    return make_circle(np.array([x, y]), r, arrays, "exact", info=info, gap_tol=gap_tol,
-                       max_gap=max_gap), None
+    # make_circle's result, built directly (every array is read-only already; planners
+    # call this in loops, and the generic path's checks cost microseconds)
+    return InscribedCircle._build(out[0, 0:2], r, arrays[0], arrays[1], V,
+                                  classify(max_gap, gap_tol), max_gap, "exact", (), None,
+                                  info), None
 
 
 def _check_options(global_tol: object, prefer: object) -> None:
