@@ -232,7 +232,9 @@ class Object2D:
             area = -area
         holes = []
         hole_list = self.holes
-        if hole_list is None or isinstance(hole_list, (str, bytes, dict)) or \
+        if type(hole_list) is tuple and not hole_list:
+            pass  # the common case, without the checks below
+        elif hole_list is None or isinstance(hole_list, (str, bytes, dict)) or \
                 not hasattr(hole_list, "__iter__") or isinstance(hole_list, np.ndarray) and \
                 hole_list.ndim == 2:
             raise InvalidObjectError(
@@ -283,7 +285,8 @@ class Object2D:
                 f"the object is {area / size:.3g} m thin at {big:.3g} m from the origin, "
                 "below the precision of its coordinates; subtract a nearby origin")
         # what validation computed anyway, for the cached properties below
-        self.__dict__.update(bounds=np.array([x0, y0, x1, y1]), size=size, area=float(area))
+        # (the bounds as numbers: their array is built on first use, see ``bounds``)
+        self.__dict__.update(_bounds=(x0, y0, x1, y1), size=size, area=float(area))
 
     # ------------------------------------------------------------- properties
     @cached_property
@@ -310,6 +313,8 @@ class Object2D:
     @cached_property
     def bounds(self) -> np.ndarray:
         """``(xmin, ymin, xmax, ymax)`` (m)."""
+        if "_bounds" in self.__dict__:  # validation's, from the ring as given
+            return np.array(self.__dict__["_bounds"])
         lo, hi = self.exterior.min(axis=0), self.exterior.max(axis=0)
         return np.array([lo[0], lo[1], hi[0], hi[1]])
 
