@@ -56,6 +56,8 @@ def maximal_inscribed_circle(obj: Any, method: str = "exact", **options: Any) ->
     -------
     InscribedCircle
     """
+    if method == "exact" and not options:  # the common call, without the dispatch
+        return exact_mic(as_object(obj))
     if method not in METHODS:
         raise InvalidInputError(f"unknown MIC method {method!r}; choose one of {sorted(METHODS)}")
     o = as_object(obj)

@@ -138,7 +138,8 @@ def convex_ring_circle(V):
     contact_arrays`'s rule).
 
     Returns ``out (k + 1, 7)``: row 0 is ``(x, y, r, steps, ok, max_gap, gap_tol)``;
-    rows 1.. the contacts ``(px, py, nx, ny, is_vertex, gap, 0)`` sorted by angle.
+    rows 1.. the contacts ``(px, py, nx, ny, is_vertex, gap, 0)`` sorted by angle,
+    except that ``out[1, 6]`` holds the number of vertex contacts.
     ``ok`` is 0 when the ring has a reflex vertex (nothing was solved) or the LP failed.
     """
     n = V.shape[0]
@@ -193,4 +194,5 @@ def convex_ring_circle(V):
         out[i + 1, 0], out[i + 1, 1], out[i + 1, 2], out[i + 1, 3] = P[i, 0], P[i, 1], \
             Q[i, 0], Q[i, 1]
         out[i + 1, 4], out[i + 1, 5] = 1.0 if W[i] else 0.0, gaps[i]
+        out[1, 6] += 1.0 if W[i] else 0.0  # the count of vertex contacts
     return out

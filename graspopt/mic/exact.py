@@ -240,6 +240,22 @@ def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
     return float(t_hit.min())
 
 
+_NO_VERTEX: dict[int, np.ndarray] = {}
+
+
+def _no_vertex(k: int) -> np.ndarray:
+    """A read-only ``zeros(k, bool)``, one per ``k`` (shared by results: it cannot be
+    written, and building it costs as much as the rest of a triangle's result)."""
+    a = _NO_VERTEX.get(k)
+    if a is None:
+        base = np.zeros(k, dtype=bool)
+        base.setflags(write=False)
+        a = base[:]  # a view of a read-only base: its flag cannot be set back to writable
+        if k <= 256:
+            _NO_VERTEX[k] = a
+    return a
+
+
 def _ring_route(obj: Object2D):
     """The convex route in one compiled call (:func:`._convex.convex_ring_circle`):
     ``(circle, None)`` when the ring is convex, the LP succeeded and no slide is
@@ -252,10 +268,14 @@ def _ring_route(obj: Object2D):
     x, y, r, steps, ok, max_gap, gap_tol = out[0].tolist()
     if ok == 0.0:
         return None, None
-    V = out[1:, 4] > 0.5
-    V.setflags(write=False)
+    C = out[1:]
+    if C[0, 6] == 0.0:  # no vertex contact: a shared read-only array of False
+        V = _no_vertex(len(C))
+    else:
+        V = C[:, 4] > 0.5
+        V.setflags(write=False)
     out.setflags(write=False)  # the views below inherit it
-    arrays = (out[1:, 0:2], out[1:, 2:4], V, out[1:, 5])
+    arrays = (C[:, 0:2], C[:, 2:4], V, C[:, 5])
     info = {"global": "convex-lp", "steps": int(steps), "iterations": 0, "global_tol": 0.0}
     if max_gap >= np.pi - 1e3 * GAP_TOL:
         return None, (np.array([x, y]), r, arrays, info)
@@ -301,7 +321,8 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
     prefer : ndarray, shape (2,), optional
         Tie-break point (default: the area centroid).
     """
-    _check_options(global_tol, prefer)
+    if global_tol is not None or prefer is not None:
+        _check_options(global_tol, prefer)
     L = obj.size
     iters, gtol = 0, 0.0
     slide = None
