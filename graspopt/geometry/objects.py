@@ -259,11 +259,11 @@ class Object2D:
         # on real lakes, whose rings touch at points and need GEOS anyway)
         convex = not holes and len(ext) == 3
         if not holes and not convex:
-            loc = ext - ext[0]
-            convex = convex_once(loc, 0.0)
+            # differences only: the absolute coordinates' are the correctly rounded ones
+            convex = convex_once(ext, 0.0)
         # read by the MIC: a convex ring takes its one-call route, others never compile it
         self.__dict__["convex_ring"] = convex
-        fast = convex or (not holes and ring_is_simple(loc, 1e-10, 1.0))
+        fast = convex or (not holes and ring_is_simple(ext - ext[0], 1e-10, 1.0))
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)
