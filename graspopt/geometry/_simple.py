@@ -284,12 +284,14 @@ def ring_stats(V):
 
 
 @njit(cache=True)
-def prepare_ring(V, scale, max_coord, rel_coincident, rel_straight):
+def prepare_ring(V, scale, max_coord, rel_coincident, rel_straight, orient=0.0):
     """:func:`ring_stats` then, when the ring is finite and within ``max_coord``,
     :func:`clean_ring` with ``tol = rel_coincident * scale`` (``scale <= 0``: the ring's
     own size) and ``rel = rel_straight``: one call for the common path. Returns the
     stats and the cleaned ring with its count of distinct vertices (the ring itself
-    and -1 when it was not cleaned)."""
+    and -1 when it was not cleaned). ``orient`` 1 (-1): the cleaned ring is reversed
+    when its signed area is negative (positive), so that it comes out counter-clockwise
+    (clockwise); the area returned is the ring's as given."""
     finite, x0, y0, x1, y1, area = ring_stats(V)
     if not finite or max(-x0, -y0, x1, y1) > max_coord:
         return finite, x0, y0, x1, y1, area, V, np.int64(-1)
@@ -298,4 +300,11 @@ def prepare_ring(V, scale, max_coord, rel_coincident, rel_straight):
         if not scale > 0:
             scale = 1.0
     W, distinct = clean_ring(V, rel_coincident * scale, rel_straight)
+    if orient * area < 0.0:
+        m = W.shape[0]
+        for i in range(m // 2):  # in place: W is the cleaning's own array, never V
+            j = m - 1 - i
+            ax, ay = W[i, 0], W[i, 1]
+            W[i, 0], W[i, 1] = W[j, 0], W[j, 1]
+            W[j, 0], W[j, 1] = ax, ay
     return finite, x0, y0, x1, y1, area, W, distinct

@@ -123,7 +123,8 @@ def normalize_ring(ring: object, what: str, scale: float | None = None) -> np.nd
     return _normalize(ring, what, scale)[0]
 
 
-def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.ndarray, tuple]:
+def _normalize(ring: object, what: str, scale: float | None = None,
+               orient: float = 0.0) -> tuple[np.ndarray, tuple]:
     """Validate one ring's numbers and normalise its harmless defects.
 
     Drops a repeated closing vertex, repeated consecutive vertices and
@@ -139,6 +140,9 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
         Name used in messages ("exterior", "hole 2").
     scale : float, optional
         Size used for the relative tolerances (defaults to the ring's own).
+    orient : float
+        1 (-1): the ring returned is counter-clockwise (clockwise); 0: as given. The
+        stats are those of the ring as given (its signed area).
     """
     if isinstance(ring, (str, bytes, dict)) or ring is None:
         raise InvalidObjectError(f"{what}: expected an (N, 2) list of [x, y] points, got "
@@ -171,7 +175,8 @@ def _normalize(ring: object, what: str, scale: float | None = None) -> tuple[np.
     # one too, within 1e-9 of the size) and collinear vertices where the boundary runs
     # straight on are dropped (spikes are kept: GEOS reports them as self-intersections)
     finite, x0, y0, x1, y1, area, arr, distinct = prepare_ring(
-        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, STRAIGHT_TOL)
+        arr, -1.0 if scale is None else float(scale), MAX_COORD, REL_TOL * 1e3, STRAIGHT_TOL,
+        orient)
     stats = (finite, x0, y0, x1, y1, area)
     if not finite:
         raise InvalidObjectError(f"{what}: vertices contain NaN or inf")
@@ -215,7 +220,7 @@ class Object2D:
     def __post_init__(self) -> None:
         # bounds and area are those of the ring as given: dropping repeated and straight-on
         # vertices changes neither
-        ext, (_, x0, y0, x1, y1, area) = _normalize(self.exterior, "exterior")
+        ext, (_, x0, y0, x1, y1, area) = _normalize(self.exterior, "exterior", None, 1.0)
         size = math.hypot(x1 - x0, y1 - y0)
         big = max(-x0, -y0, x1, y1)
         ulp = big * EPS  # within a factor 2 of np.spacing(big)
@@ -228,8 +233,7 @@ class Object2D:
                 f"exterior: the object is {size:.3g} m across at {big:.3g} m from the origin, "
                 "too small for the precision of its coordinates; subtract a nearby origin")
         if area < 0:  # the area is computed about a local origin: robust at any offset
-            ext = ext[::-1].copy()
-            area = -area
+            area = -area  # (and the ring came out reversed: counter-clockwise)
         holes = []
         hole_list = self.holes
         if type(hole_list) is tuple and not hole_list:
@@ -241,9 +245,7 @@ class Object2D:
                 f"holes: expected a list of rings (each an (M, 2) list of points), got "
                 f"{type(hole_list).__name__} {hole_list!r:.60}")
         for k, h in enumerate(hole_list):
-            hh, (_, _, _, _, _, ha) = _normalize(h, f"hole {k}", scale=size)
-            if ha > 0:
-                hh = hh[::-1].copy()
+            hh, (_, _, _, _, _, ha) = _normalize(h, f"hole {k}", size, -1.0)  # clockwise
             holes.append(hh)
             area -= abs(ha)
         ext.setflags(write=False)
