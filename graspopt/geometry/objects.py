@@ -144,11 +144,11 @@ def _normalize(ring: object, what: str, scale: float | None = None,
         1 (-1): the ring returned is counter-clockwise (clockwise); 0: as given. The
         stats are those of the ring as given (its signed area).
     """
-    if isinstance(ring, (str, bytes, dict)) or ring is None:
-        raise InvalidObjectError(f"{what}: expected an (N, 2) list of [x, y] points, got "
-                                 f"{type(ring).__name__} {ring!r:.60}")
     if type(ring) is np.ndarray and ring.dtype == np.float64:
         arr = ring  # the common case, without a conversion
+    elif isinstance(ring, (str, bytes, dict)) or ring is None:
+        raise InvalidObjectError(f"{what}: expected an (N, 2) list of [x, y] points, got "
+                                 f"{type(ring).__name__} {ring!r:.60}")
     else:
         try:
             arr = np.asarray(ring)
