@@ -227,3 +227,16 @@ def test_the_number_check_can_fail():
 def test_notebooks_named_by_the_readme_exist():
     for name in re.findall(r"notebooks/[\w_]+\.ipynb", README):
         assert (ROOT / name).exists(), name
+
+
+def test_the_pipeline_count_the_readme_quotes_is_the_pinned_one():
+    """"N of the M built-in objects complete" equals the pinned outcomes
+    (tests/data/pipeline_outcomes.json, which tests/test_pipeline.py checks)."""
+    import json
+
+    m = re.search(r"(\d+) of the (\d+) built-in objects complete", README)
+    assert m, "the README no longer quotes the pipeline's count"
+    pinned = json.loads((ROOT / "tests" / "data" / "pipeline_outcomes.json").read_text())
+    outcomes = pinned["objects"]
+    assert int(m.group(2)) == len(outcomes)
+    assert int(m.group(1)) == sum(o["success"] for o in outcomes.values())
