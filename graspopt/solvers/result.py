@@ -24,11 +24,14 @@ __all__ = ["BlockValues", "DEFAULT_TOL", "Residuals", "SolverResult", "Status", 
 DEFAULT_TOL = 1e-6
 
 
-class Status(enum.Enum):
+class Status(str, enum.Enum):  # noqa: UP042 (str() and f-strings stay "Status.X")
     """Outcome of a solve, the same for every backend.
 
     ``OPTIMAL`` is only reported for a solution whose primal (and, where the
     backend gives duals, dual) residuals were checked by graspopt.
+
+    A ``str`` enum: a member equals its value (``Status.OPTIMAL == "optimal"``),
+    so code written against the string statuses of earlier versions keeps working.
     """
 
     OPTIMAL = "optimal"
