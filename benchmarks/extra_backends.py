@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from proxsuite import proxqp
 
 from graspopt.errors import InvalidProblemError
-from graspopt.solvers.backends.base import PreparedProblem
+from graspopt.solvers.backends.base import PreparedProblem, apply_settings
 from graspopt.solvers.result import Status
 
 _ECOS_STATUS = {
@@ -122,10 +122,7 @@ class Piqp(PreparedProblem):
         A = p.dense_A()
         P = p.P.toarray() if p.P is not None else np.zeros((p.n, p.n))
         s = piqp.DenseSolver()
-        for k, v in {**PIQP_DEFAULTS, **self.settings}.items():
-            if not hasattr(s.settings, k):
-                raise InvalidProblemError(f"piqp has no setting {k!r}")
-            setattr(s.settings, k, v)
+        apply_settings(s.settings, PIQP_DEFAULTS, self.settings, "piqp")
         self._z = z
         eq = np.asfortranarray(A[:z]) if z else None
         G = np.asfortranarray(A[z:]) if p.m > z else None
@@ -193,10 +190,7 @@ class Proxsuite(PreparedProblem):
         A = p.dense_A()
         P = p.P.toarray() if p.P is not None else np.zeros((p.n, p.n))
         qp = proxqp.dense.QP(p.n, z, n_in)
-        for k, v in {**PROX_DEFAULTS, **self.settings}.items():
-            if not hasattr(qp.settings, k):
-                raise InvalidProblemError(f"proxsuite has no setting {k!r}")
-            setattr(qp.settings, k, v)
+        apply_settings(qp.settings, PROX_DEFAULTS, self.settings, "proxsuite")
         self._z = z
         self._low = np.full(n_in, -1e30)
         qp.init(P, self.q, A[:z] if z else None, self.b[:z] if z else None,

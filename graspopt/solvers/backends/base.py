@@ -235,6 +235,16 @@ def _scaled(problem: ConicProblem, D: np.ndarray) -> ConicProblem:
     return new
 
 
+def apply_settings(target: Any, defaults: dict[str, Any], settings: dict[str, Any],
+                   solver: str) -> None:
+    """Set ``{**defaults, **settings}`` as attributes of a backend's settings object,
+    refusing a name it does not have (backends that ignore unknown names silently)."""
+    for k, v in {**defaults, **settings}.items():
+        if not hasattr(target, k):
+            raise InvalidProblemError(f"{solver} has no setting {k!r}")
+        setattr(target, k, v)
+
+
 def _check_vec(name: str, v: object, n: int) -> np.ndarray:
     from ..blocks import as_vector
 

@@ -8,9 +8,8 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
-from ...errors import InvalidProblemError
 from ..result import Status
-from .base import PreparedProblem
+from .base import PreparedProblem, apply_settings
 
 _STATUS = {
     "Solved": Status.OPTIMAL,
@@ -44,10 +43,7 @@ class Prepared(PreparedProblem):
             cones.append(clarabel.NonnegativeConeT(c.nonneg))
         cones += [clarabel.SecondOrderConeT(k) for k in c.soc]
         st = clarabel.DefaultSettings()
-        for k, v in {**DEFAULTS, **self.settings}.items():
-            if not hasattr(st, k):
-                raise InvalidProblemError(f"clarabel has no setting {k!r}")
-            setattr(st, k, v)
+        apply_settings(st, DEFAULTS, self.settings, "clarabel")
         if p.m == 0:  # clarabel needs at least one row: add the trivial 0 <= 1
             self._pad = True
             A = sp.csc_matrix((1, p.n))
