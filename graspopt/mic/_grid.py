@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
-from ._kernels import SQRT2, _grow, _pop, _push
+from ._kernels import SQRT2, _grow, _grow_i, _pop, _push
 
 #: Average cells per segment above which the grid is not used.
 MAX_SPREAD = 6
@@ -188,11 +188,3 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
             bound = max(best + eps, ub)
             break
     return best_x, best_y, best, bound, evaluated
-
-
-@njit(cache=True)
-def _grow_i(a, cap):
-    b = np.empty(cap, dtype=np.int64)
-    for i in range(a.shape[0]):
-        b[i] = a[i]
-    return b
