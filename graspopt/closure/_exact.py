@@ -193,20 +193,8 @@ def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
 
 @njit(cache=True)
 def _lp_vertices_full(W: np.ndarray) -> tuple[int, float, int]:
-    """Optimal ``d*`` of the closure LP for generators ``W`` (3, g), 2 <= g <= 10.
-
-    Returns
-    -------
-    status : int
-        1: solved (``d*`` is the optimum, ``-inf`` when the equalities have
-        no solution); 0: no basis passed the feasibility check (rounding):
-        use the LP.
-    d : float
-        ``d*`` when ``status == 1``.
-    rank : int
-        Rank of ``W`` (singular values above ``1e-10 max(1, max |W|)``, as
-        ``numpy.linalg.matrix_rank`` with that tolerance).
-    """
+    """:func:`closure_lp_vertices` with the rank from singular values (any ``W``);
+    same returns."""
     g = W.shape[1]
     n = g + 1
     E = _equalities(W)
