@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import importlib
 import json
 from pathlib import Path
 
@@ -64,15 +63,7 @@ def test_report_round_trips_through_json():
     assert d["success"] and d["path"]["n_waypoints"] >= 2
 
 
-def _skip_until_cli_uses_plot_report_figure():
-    # report_figure left graspopt.pipeline (plot must not be imported by the pipeline layer);
-    # graspopt.plot.report_figure and the CLI that calls it come from another branch
-    if not hasattr(importlib.import_module("graspopt.plot"), "report_figure"):
-        pytest.skip("graspopt.plot.report_figure and its CLI come with another branch")
-
-
 def test_cli_grasp_json_and_plot(tmp_path, capsys):
-    _skip_until_cli_uses_plot_report_figure()
     out, fig = tmp_path / "r.json", tmp_path / "r.png"
     rc = main(["grasp", "problems/objects/triangle_345.json", "--task", TASK, "--json",
                str(out), "--plot", str(fig)])
@@ -111,8 +102,6 @@ def test_cli_json_to_stdout(capsys):
     (["plan", "1,1", "2,2,2"], "joint angles"),
 ])
 def test_cli_bad_input_exit_code_2(argv, needle, capsys, tmp_path, monkeypatch):
-    if argv[0] == "grasp":
-        _skip_until_cli_uses_plot_report_figure()
     if argv[-1] == "BADFILE":
         bad = tmp_path / "bow.json"
         bad.write_text(json.dumps({"exterior": [[0, 0], [1, 1], [1, 0], [0, 1]]}))
