@@ -41,26 +41,11 @@ METRICS = ("time", "euclidean")
 FIGURE_TYPES = (".png", ".pdf", ".svg")
 
 
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if np.isfinite(v) else str(v)
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
-
-
 def _emit(args, human: str, data: dict) -> None:
     if args.json:
-        text = json.dumps(_jsonable(data), indent=1)
+        from .pipeline import encode  # the one JSON encoder (report and CLI agree)
+
+        text = json.dumps(encode(data), indent=1)
         if args.json == "-":
             print(text)
             return

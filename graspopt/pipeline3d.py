@@ -34,7 +34,7 @@ from .forces import Task
 from .forces.stability3d import HandAxes, check_task_6d, distribute_forces_6d, hand_axes
 from .geometry.mesh import Object3D, as_mesh
 from .hand import MDH, IKSolution, solve_ik
-from .pipeline import GraspReport, load_task, run_pipeline
+from .pipeline import GraspReport, encode, load_task, run_pipeline
 
 __all__ = ["Attempt3D", "MeshGraspReport", "grasp_mesh", "run_pipeline_3d", "lift_task",
            "contacts_3d", "Contacts3DResult"]
@@ -208,7 +208,7 @@ class MeshGraspReport:
         if self.stability is not None:
             d["stability"] = {"stable": self.stability.stable,
                               "margins": self.stability.margins}
-        return _jsonable(d)
+        return encode(d)
 
 
 # Long by design (about 90 lines): the thesis's Fig 4.1 loop over ranked planes, each
@@ -345,19 +345,6 @@ def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik, model):
             return c3, chk, None
         why = ("3-D stability", chk.message)
     return None, None, why
-
-
-def _jsonable(x):
-    """Plain JSON types from numpy values (non-finite floats as strings)."""
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple, np.ndarray)):
-        return [_jsonable(v) for v in (x.tolist() if isinstance(x, np.ndarray) else x)]
-    if isinstance(x, (float, np.floating)):
-        return float(x) if np.isfinite(x) else str(float(x))
-    if isinstance(x, (np.integer, np.bool_)):
-        return x.item()
-    return x
 
 
 def _secs(t0: float, t_sel: float) -> dict:

@@ -37,9 +37,6 @@ from .stages import (
     State,
 )
 
-#: Kept for callers of wave 1: the JSON encoder under its old private name.
-_jsonable = encode
-
 __all__ = ["Attempt", "Candidate", "CheckClosure", "CheckTask", "Context", "DEFAULT_TASK",
            "GraspReport", "PlanPath", "RankByForces", "Setting", "SolveIK", "Stage", "Stages",
            "State", "build_report", "encode", "load_task", "reachable", "run_pipeline"]

@@ -38,9 +38,9 @@ class SimReport:
     objects: dict = field(default_factory=dict, repr=False)
 
     def to_dict(self) -> dict:
-        from ..pipeline import _jsonable
+        from ..pipeline import encode
 
-        return _jsonable({k: getattr(self, k) for k in ("object_name", "success", "message",
+        return encode({k: getattr(self, k) for k in ("object_name", "success", "message",
                                                           "geometry", "conditioning",
                                                           "execution", "slip")})
 
