@@ -15,6 +15,7 @@ Every combination is listed: static + dynamic, plus each disturbance.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 from dataclasses import dataclass, field
@@ -77,8 +78,12 @@ class Task:
     ----------
     mass : float
         Object mass (kg).
-    com : array_like (3,)
-        Centre of mass (m); default the origin.
+    com : array_like (3,) or (2,), or None
+        Centre of mass (m, object frame); default the origin. ``None`` means the
+        centroid of the object's cross-section (the centre of mass of a uniform
+        prism), resolved by :meth:`at` (or ``task_wrenches(task, obj)``) where the
+        object is known: :func:`graspopt.run_pipeline` and the simulator do, and
+        :data:`DEFAULT_TASK` uses it.
     gravity : array_like (3,)
         Direction of gravity in the object frame (normalised); default
         ``(0, 0, -1)``: palm horizontal, weight along the finger tubes.
@@ -109,10 +114,11 @@ class Task:
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", as_scalar("mass", self.mass, low=0.0, unit="kg"))
         object.__setattr__(self, "g", as_scalar("g", self.g, low=0.0, unit="m/s^2"))
-        com = as_array("com", self.com)
-        if com.shape == (2,):
-            com = np.r_[com, 0.0]
-        object.__setattr__(self, "com", _vec(com, 3, "com"))
+        if self.com is not None:
+            com = as_array("com (m)", self.com)
+            if com.shape == (2,):
+                com = np.r_[com, 0.0]
+            object.__setattr__(self, "com", _vec(com, 3, "com (m)"))
         gv = _vec(self.gravity, 3, "gravity")
         if np.linalg.norm(gv) == 0:
             raise InvalidInputError("gravity direction must be nonzero")
@@ -132,6 +138,17 @@ class Task:
                 raise InvalidInputError("box: lower corner above upper corner")
             object.__setattr__(self, "box", (lo, hi))
 
+    def at(self, obj: Object2D) -> Task:
+        """This task with a ``com`` of ``None`` resolved to the centroid of ``obj``'s
+        section (m, in the grasp plane ``z = 0``); an explicit ``com`` is kept."""
+        if self.com is not None:
+            return self
+        if not isinstance(obj, Object2D):
+            raise InvalidInputError(f"obj must be an Object2D to resolve com=None (its "
+                                    f"centroid), got {type(obj).__name__}")
+        c = obj.centroid
+        return dataclasses.replace(self, com=(float(c[0]), float(c[1]), 0.0))
+
     @classmethod
     def from_dict(cls, d: dict) -> Task:
         """From a JSON-style dict with the field names."""
@@ -148,12 +165,19 @@ class Task:
         return cls(**kw)
 
 
-def task_wrenches(task: Task) -> np.ndarray:
+def task_wrenches(task: Task, obj: Object2D | None = None) -> np.ndarray:
     """The external wrenches of a task (about the object origin), shape (m, 6).
 
     Row 0 is static + dynamic load; then that plus each disturbance and each
-    vertex of the disturbance box.
+    vertex of the disturbance box. ``obj`` resolves a ``com`` of ``None`` (the
+    centroid of its section, :meth:`Task.at`); without it such a task is refused.
     """
+    if task.com is None:
+        if obj is None:
+            raise InvalidInputError(
+                "task.com is None (the centroid of the object's section): pass the object, "
+                "task_wrenches(task, obj), or resolve it with task.at(obj)")
+        task = task.at(obj)
     F = task.mass * (task.g * task.gravity - task.accel)
     M = np.cross(task.com, F)
     if task.inertia is not None:
@@ -174,8 +198,11 @@ def planar(wrenches: np.ndarray) -> np.ndarray:
     return w[..., [0, 1, 5]]
 
 
-#: The default task: a 0.2 kg object lifted with the palm horizontal (weight along the tubes).
-DEFAULT_TASK = Task(mass=0.2, gravity=(0.0, 0.0, -1.0), accel=(0.0, 0.0, 1.0), name="lift")
+#: The default task: a 0.2 kg object lifted at 1 m/s^2 with the palm horizontal (weight
+#: along the tubes), its centre of mass at the centroid of the section (``com=None``: a
+#: uniform prism; resolved by :meth:`Task.at` where the object is known).
+DEFAULT_TASK = Task(mass=0.2, com=None, gravity=(0.0, 0.0, -1.0), accel=(0.0, 0.0, 1.0),
+                    name="lift")
 
 #: The force limits a task file may carry under ``"limits"``.
 LIMIT_NAMES = ("mu", "f_min", "f_max", "tau_max")
@@ -198,7 +225,8 @@ def load_task(x: Any) -> tuple[Task, dict]:
 
     The JSON holds :class:`Task` fields and, optionally,
     ``"limits": {"mu": ..., "f_min": ..., "f_max": ..., "tau_max": ...}``
-    (friction coefficient, N, N, N m). ``None`` gives :data:`DEFAULT_TASK`.
+    (friction coefficient, N, N, N m). ``None`` gives :data:`DEFAULT_TASK`. An explicit
+    ``"com"`` (m) is kept as given; ``"com": null`` is the centroid (:meth:`Task.at`).
     """
     if x is None:
         return DEFAULT_TASK, {}
@@ -225,6 +253,6 @@ def load_task(x: Any) -> tuple[Task, dict]:
         raise InvalidInputError(f"unknown limits {sorted(bad)}; use mu, f_min, f_max, tau_max")
     limits = _check_limits(limits)
     for key in ("com", "gravity", "accel", "ang_accel"):
-        if key in d:
+        if key in d and not (key == "com" and d[key] is None):  # com None: the centroid
             d[key] = tuple(as_array(key, d[key]))
     return Task.from_dict(d), dict(limits)

@@ -11,7 +11,8 @@ The pieces, each replaceable by the caller:
 
 - :mod:`.candidates`: small generators yielding typed
   :class:`~.candidates.Candidate` grasps with their provenance;
-- :mod:`.stages`: closure, IK, forces, task check and path planning behind one
+- :mod:`.stages`: closure, IK, forces, task check, the torques to command (with a
+  safety factor) and path planning behind one
   protocol ``stage(ctx, state) -> (state, reason)``, gathered in
   :class:`~.stages.Stages`;
 - :mod:`.run`: the loop;
@@ -28,6 +29,7 @@ from .run import run_pipeline
 from .stages import (
     CheckClosure,
     CheckTask,
+    ChooseTorques,
     Context,
     PlanPath,
     RankByForces,
@@ -37,6 +39,7 @@ from .stages import (
     State,
 )
 
-__all__ = ["Attempt", "Candidate", "CheckClosure", "CheckTask", "Context", "DEFAULT_TASK",
-           "GraspReport", "PlanPath", "RankByForces", "Setting", "SolveIK", "Stage", "Stages",
-           "State", "build_report", "encode", "load_task", "reachable", "run_pipeline"]
+__all__ = ["Attempt", "Candidate", "CheckClosure", "CheckTask", "ChooseTorques", "Context",
+           "DEFAULT_TASK", "GraspReport", "PlanPath", "RankByForces", "Setting", "SolveIK",
+           "Stage", "Stages", "State", "build_report", "encode", "load_task", "reachable",
+           "run_pipeline"]

@@ -5,7 +5,8 @@
 :class:`~graspopt.hand.IKSolution`, :class:`~graspopt.forces.ForceDistribution`,
 :class:`~graspopt.forces.TaskCheck`, :class:`~graspopt.planning.Path`, the physics
 measures :class:`~graspopt.withstand.conditioning.Conditioning`,
-:class:`~graspopt.hand.touch.Touch` and :class:`~graspopt.withstand.robust.RobustCapacity`),
+:class:`~graspopt.hand.touch.Touch` and :class:`~graspopt.withstand.robust.RobustCapacity`,
+the chosen torques :class:`~graspopt.forces.torques.TaskTorques`),
 and any nesting
 of dicts, lists and numpy values around them, into plain JSON data: lists of floats,
 ``"inf"`` / ``"nan"`` strings for non-finite numbers. Register an encoder for a new
@@ -23,6 +24,7 @@ import numpy as np
 from ..closure import ClosureResult
 from ..contacts import Grasp
 from ..forces import ForceDistribution, Task, TaskCheck
+from ..forces.torques import TaskTorques
 from ..hand import IKSolution
 from ..hand.touch import Touch
 from ..mic import InscribedCircle
@@ -125,3 +127,10 @@ def _touch(t: Touch) -> dict:
 def _robust(r: RobustCapacity) -> dict:
     return encode({"quality": r.quality, "retained": r.retained, "nominal": r.nominal,
                    "worst": r.worst, "perturbations": list(r.labels)})
+
+
+@encode.register
+def _task_torques(t: TaskTorques) -> dict:
+    return encode({"torques": t.torques, "safety": t.safety, "achieved": t.achieved,
+                   "max_factor": t.max_factor, "status": t.status, "message": t.message,
+                   "spatial": t.spatial, "n_wrenches": len(t.wrenches)})

@@ -10,6 +10,7 @@ import numpy as np
 from ..closure import ClosureResult
 from ..contacts import Grasp
 from ..forces import ForceDistribution, planar, task_wrenches
+from ..forces.torques import TaskTorques
 from ..mic import InscribedCircle
 from .encode import encode
 from .stages import Context, State
@@ -25,6 +26,9 @@ class Attempt:
     description: str
     success: bool
     reason: str = ""
+    #: The robust quality (N per unit direction) of a candidate that passed, when the
+    #: run ranked by it (``run_pipeline(robust=True)``); else None.
+    quality: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,6 +99,11 @@ class GraspReport:
             lines.append(f"  forces ({self.forces['method']}): squeeze "
                          f"{self.forces['squeeze']:.2f} N, peak torque "
                          f"{self.forces['peak_torque']:.3f} N m")
+            if "achieved_safety" in self.forces:
+                lines.append(f"  torques: {self.forces['torque_status']}, safety factor "
+                             f"{self.forces['achieved_safety']:.3g} (asked "
+                             f"{self.forces['safety']:g}); baseline peak torque "
+                             f"{self.forces['baseline']['peak_torque']:.3f} N m")
         if self.stability:
             lines.append(f"  task: {self.stability['message']}")
         for f in self.physics.get("flags", ()):  # only what physics may not follow
@@ -107,9 +116,19 @@ class GraspReport:
         return "\n".join(lines)
 
 
-def _forces_part(ctx: Context, d: ForceDistribution) -> dict:
+def _forces_part(ctx: Context, d: ForceDistribution, tt: TaskTorques | None = None) -> dict:
+    """The forces part: with torques chosen for a safety factor, the forces those torques
+    give under the task's first wrench, the factor achieved and the baseline (the
+    distribution that just balances the load); else the baseline alone."""
     w = task_wrenches(ctx.task)[0]
-    return {**encode(d), "wrench": encode(w if d.dim == 6 else planar(w))}
+    wrench = encode(w if d.dim == 6 else planar(w))
+    if tt is None or tt.forces is None:
+        return {**encode(d), "wrench": wrench}
+    return {**encode(tt.forces), "wrench": wrench, "safety": tt.safety,
+            "achieved_safety": tt.achieved, "max_safety": tt.max_factor,
+            "torque_status": tt.status, "torque_message": tt.message,
+            "baseline": {"method": d.method, "torques": encode(d.torques),
+                         "peak_torque": d.peak_torque, "squeeze": d.squeeze}}
 
 
 def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,
@@ -122,10 +141,15 @@ def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,
     if state is not None:
         ik = {**encode(state.ik), "n_solutions": len(state.ik_solutions)}
         parts.update(grasp=encode(state.grasp), closure=encode(state.closure), ik=ik,
-                     forces=_forces_part(ctx, state.forces), stability=encode(state.check))
-        objects.update(grasp_obj=state.grasp, ik_obj=state.ik, forces_obj=state.forces,
-                       check_obj=state.check, state=state)
-        if state.conditioning is not None or state.touches or state.robust is not None:
+                     forces=_forces_part(ctx, state.forces, state.torques),
+                     stability=encode(state.check))
+        tt = state.torques
+        objects.update(grasp_obj=state.grasp, ik_obj=state.ik,
+                       forces_obj=tt.forces if tt is not None and tt.forces is not None
+                       else state.forces, baseline_forces_obj=state.forces,
+                       torques_obj=tt, check_obj=state.check, state=state)
+        if state.conditioning is not None or state.touches or state.robust is not None \
+                or state.flags:
             parts["physics"] = {"conditioning": encode(state.conditioning),
                                 "touches": encode(list(state.touches)),
                                 "secondary_touches": sum(not t.intended for t in state.touches),

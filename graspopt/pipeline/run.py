@@ -13,17 +13,32 @@ from .._validate import as_array, as_scalar
 from ..closure import force_closure, select_grasp
 from ..errors import InvalidInputError, PhysicsWarning
 from ..forces import load_task
+from ..forces.torques import DEFAULT_SAFETY, _check_safety
 from ..geometry import as_object
 from ..hand import MDH
 from ..mic import maximal_inscribed_circle
 from .candidates import DEFAULT_GENERATORS, Candidate, Setting, labellings
 from .report import Attempt, GraspReport, build_report
-from .stages import CheckTask, Context, PlanPath, RankByForces, SolveIK, Stages, State
+from .stages import (
+    CheckTask,
+    ChooseTorques,
+    Context,
+    PlanPath,
+    RankByForces,
+    SolveIK,
+    Stages,
+    State,
+)
 
 __all__ = ["run_pipeline"]
 
 #: The hand's joint angles (rad) before the grasp, when the caller gives none.
 DEFAULT_START = 1.2
+#: With ``robust=True``: how many candidates that pass every analysis stage are compared
+#: by robust quality (the first ones the generators yield, in their order).
+ROBUST_CANDIDATES = 4
+#: Robust qualities within this fraction of the best are tied (the earlier candidate wins).
+QUALITY_TIE = 1e-6
 
 
 def _analyse(ctx: Context, stages: Stages, cand: Candidate, attempts: list[Attempt]
@@ -39,16 +54,24 @@ def _analyse(ctx: Context, stages: Stages, cand: Candidate, attempts: list[Attem
             s, reason = stage(ctx, s)
             if reason:
                 break
-        attempts.append(Attempt("analyse", variant.provenance, not reason, reason))
+        q = s.robust.quality if not reason and s.robust is not None else None
+        attempts.append(Attempt("analyse", variant.provenance, not reason, reason, q))
         if not reason:
             return s, ""
     return None, reason
 
 
-def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate], attempts: list[Attempt]
-            ) -> tuple[State | None, str]:
-    """The first candidate that passes every stage, or None and the last analysis reason."""
-    reason = ""
+def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate], attempts: list[Attempt],
+            compare: int = 1) -> tuple[State | None, str]:
+    """The first candidate that passes every stage, or None and the last analysis reason.
+
+    With ``compare > 1`` the first ``compare`` candidates that pass are compared by
+    their robust quality (``state.robust``): among the unflagged ones
+    (:attr:`State.flags`; all when every one is flagged) the largest quality, ties
+    (within :data:`QUALITY_TIE`) to the earliest; the comparison is recorded as an
+    attempt.
+    """
+    reason, passed = "", []
     for cand in cands:
         if cand.grasp is None:
             attempts.append(Attempt("modify", cand.provenance, False, cand.error))
@@ -56,8 +79,27 @@ def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate], attempts: 
         chosen, why = _analyse(ctx, stages, cand, attempts)
         reason = why or reason
         if chosen is not None:
-            return chosen, ""
-    return None, reason
+            passed.append((chosen, attempts[-1].description))
+            if len(passed) >= compare:
+                break
+    if not passed:
+        return None, reason
+    if compare <= 1:
+        return passed[0][0], ""
+
+    def quality(i: int) -> float:
+        st = passed[i][0]
+        return st.robust.quality if st.robust is not None else -np.inf
+
+    group = [i for i in range(len(passed)) if not passed[i][0].flags] or list(range(len(passed)))
+    top = max(quality(i) for i in group)
+    # qualities within QUALITY_TIE (relative) of the best are ties: the earliest wins
+    best = next(i for i in group if quality(i) >= top - QUALITY_TIE * abs(top))
+    st, desc = passed[best]
+    q = st.robust.quality if st.robust is not None else None
+    attempts.append(Attempt("rank", f"robust quality: candidate {best + 1} of {len(passed)} "
+                            f"that passed ({desc})", True, "", q))
+    return st, ""
 
 
 def _context(obj, task, hand, mu, start, solver) -> tuple[Context, float]:
@@ -65,7 +107,9 @@ def _context(obj, task, hand, mu, start, solver) -> tuple[Context, float]:
     task_, limits = load_task(task)
     mu_ = as_scalar("mu", limits.pop("mu", 0.5) if mu is None else mu, low=0.0)
     th0 = np.full(3, DEFAULT_START) if start is None else as_array("start (rad)", start, (3,))
-    return Context(as_object(obj), hand or MDH.thesis(), task_, limits, solver, th0), mu_
+    o = as_object(obj)
+    # com=None (DEFAULT_TASK's): the centroid of this object's section
+    return Context(o, hand or MDH.thesis(), task_.at(o), limits, solver, th0), mu_
 
 
 def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float | None = None,
@@ -74,7 +118,8 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
                  path_metric: str = "time", solver: str | None = None,
                  max_attempts: int = 60, opening: float = 0.005, stages: Stages | None = None,
                  generators: Iterable[Callable[[Setting], Iterator[Candidate]]] | None = None,
-                 robust: bool = False) -> GraspReport:
+                 robust: bool = False, safety: float | None = DEFAULT_SAFETY,
+                 robust_candidates: int = ROBUST_CANDIDATES) -> GraspReport:
     """Select, analyse, modify and reach a grasp (the thesis's Fig 4.1).
 
     Parameters
@@ -102,19 +147,41 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
         Candidate generators ``Setting -> Iterator[Candidate]``; default
         :data:`~graspopt.pipeline.candidates.DEFAULT_GENERATORS`.
     robust : bool
-        Rank each candidate's hand configurations by robust quality (capacity under
-        contacts moved 3 mm, mu +-20 % and palm pose error; see
-        :class:`~graspopt.pipeline.stages.RankByForces`). Off by default: it costs
-        tens of ms per configuration. The conditioning and the fingertip touches are
-        always measured, ranked on and reported (``report.physics``); a flagged choice
-        is also a :class:`~graspopt.errors.PhysicsWarning`.
+        Rank by robust quality (the smallest capacity under contacts moved 3 mm, mu
+        +-20 % and palm pose error, along +-x, +-y, +-m_z; see
+        :func:`~graspopt.withstand.robust.robust_capacity`): each candidate's hand
+        configurations (:class:`~graspopt.pipeline.stages.RankByForces`), and across
+        candidates: the first ``robust_candidates`` candidates that pass every
+        analysis stage (closure, IK, forces, task, torques), in the generators' order,
+        are compared and the one with the best robust quality is returned (unflagged
+        ones first, ties to the earlier); each passing candidate's quality is in its
+        attempt (``Attempt.quality``, N per unit direction) and the comparison is an
+        attempt of stage ``"rank"``. Off by default: it costs tens of ms per
+        configuration and analyses more candidates. The conditioning and the fingertip
+        touches are always measured, ranked on and reported (``report.physics``); a
+        flagged choice is also a :class:`~graspopt.errors.PhysicsWarning`.
+    safety : float or None
+        Safety factor (unitless, >= 1) on every task wrench for the joint torques the
+        report gives (``report.forces["torques"]``, N m): the minimum-norm fixed torques
+        that hold ``safety`` times each task wrench
+        (:func:`~graspopt.forces.torques.task_torques`; default
+        :data:`~graspopt.forces.torques.DEFAULT_SAFETY` = 2), capped by ``tau_max`` and
+        ``f_max``; when not achievable the largest factor that is, with
+        ``forces["torque_status"]`` ``"reduced"`` or ``"insufficient"``, a flag and a
+        :class:`~graspopt.errors.PhysicsWarning`. ``forces["achieved_safety"]`` is the
+        factor achieved, ``forces["baseline"]`` the ``force_method`` distribution that
+        just balances the load. ``None``: report the baseline's torques (no margin).
+    robust_candidates : int
+        With ``robust=True``, how many passing candidates are compared (default
+        :data:`ROBUST_CANDIDATES`).
     """
     ctx, mu_ = _context(obj, task, hand, mu, start, solver)
     if isinstance(max_attempts, bool) or not isinstance(max_attempts, int) or max_attempts < 1:
         raise InvalidInputError(f"max_attempts must be a positive integer, got {max_attempts!r}")
+    safety = None if safety is None else _check_safety(safety)
     if stages is None:
         stages = Stages(analysis=(SolveIK(), RankByForces(force_method, robust=bool(robust)),
-                                  CheckTask()),
+                                  CheckTask(), ChooseTorques(safety)),
                         plan=PlanPath(planner, path_metric,
                                       as_scalar("opening", opening, low=0.0, unit="m")))
     o, hand = ctx.obj, ctx.hand
@@ -127,7 +194,15 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     setting = Setting(o, hand, m, g0, mu_, solver)
     cands = itertools.chain.from_iterable(gen(setting) for gen in
                                           (generators or DEFAULT_GENERATORS))
-    chosen, reason = _search(ctx, stages, itertools.islice(cands, max_attempts), attempts)
+    compare = 1
+    if robust:
+        if isinstance(robust_candidates, bool) or not isinstance(robust_candidates, int) \
+                or robust_candidates < 1:
+            raise InvalidInputError(f"robust_candidates must be a positive integer, got "
+                                    f"{robust_candidates!r}")
+        compare = robust_candidates
+    chosen, reason = _search(ctx, stages, itertools.islice(cands, max_attempts), attempts,
+                             compare)
     if chosen is None:
         stage = "closure" if all(a.stage == "closure" for a in attempts[1:]) else "analysis"
         return build_report(ctx, m, g0, cl0, attempts, None, stage,

@@ -33,15 +33,16 @@ from ..forces import (
     task_wrenches,
 )
 from ..forces.task import is_spatial
+from ..forces.torques import DEFAULT_SAFETY, TaskTorques, task_torques
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution, solve_ik
 from ..hand.touch import Touch, fingertip_touches
-from ..planning import Path, plan_path
+from ..planning import CSpace, Path, plan_path
 from ..withstand.conditioning import Conditioning, conditioning
 from ..withstand.robust import RobustCapacity, robust_capacity
 
 __all__ = ["Context", "State", "Stage", "Stages", "CheckClosure", "SolveIK", "RankByForces",
-           "CheckTask", "PlanPath", "pregrasp", "robust_directions"]
+           "CheckTask", "ChooseTorques", "PlanPath", "pregrasp", "robust_directions"]
 
 #: How many IK solutions (best first) the force stage ranks.
 MAX_RANKED = 8
@@ -75,6 +76,7 @@ class State:
     conditioning: Conditioning | None = None
     touches: tuple[Touch, ...] = ()
     robust: RobustCapacity | None = None
+    torques: TaskTorques | None = None
     info: dict = field(default_factory=dict)
 
     @property
@@ -88,6 +90,8 @@ class State:
             out.append(f"fingertip(s) {sorted({t.finger for t in second})} also touch the "
                        f"object away from their contact ({len(second)} place(s)): the "
                        "one-contact-per-finger model does not hold there")
+        if self.torques is not None and self.torques.status != "achieved":
+            out.append(f"joint torques: {self.torques.message}")
         return tuple(out)
 
     def with_(self, **changes) -> State:
@@ -195,6 +199,32 @@ class CheckTask:
         return state, "" if chk.stable else f"not stable for the task: {chk.message}"
 
 
+@dataclass(frozen=True)
+class ChooseTorques:
+    """The joint torques to command: the minimum-norm fixed torques that hold ``safety``
+    times every task wrench (:func:`~graspopt.forces.torques.task_torques`; unitless
+    factor >= 1, capped by ``tau_max`` and ``f_max``: when not achievable, the largest
+    factor that is, with the status ``"reduced"`` or ``"insufficient"`` and a flag).
+
+    The chosen configuration's force distribution (the ``method`` of
+    :class:`RankByForces`, which just balances the load) stays in ``state.forces``
+    as the baseline; the report's ``forces`` are the ones these torques give.
+    ``safety=None`` skips the stage (the baseline's torques are reported).
+    """
+
+    safety: float | None = DEFAULT_SAFETY
+
+    def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        if self.safety is None:
+            return state, ""
+        W = task_wrenches(ctx.task)
+        tt = task_torques(state.grasp, W, ctx.hand, state.ik, safety=self.safety,
+                          solver=ctx.solver, warn=False, **ctx.limits)
+        if tt.torques is None:
+            return state.with_(torques=tt), f"no joint torques: {tt.message}"
+        return state.with_(torques=tt), ""
+
+
 def pregrasp(hand: MDH, g: Grasp, ik: IKSolution, opening: float) -> np.ndarray:
     """The configuration (rad) with every fingertip ``opening`` (m) back along its normal,
     nearest to ``ik`` in the same labelling (``ik.theta`` when none exists)."""
@@ -215,13 +245,18 @@ class PlanPath:
     opening: float = 0.005
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        pre = pregrasp(ctx.hand, state.grasp, state.ik, self.opening)
+        try:  # the angles the path ends at: modulo 2 pi into the joint range
+            pre = CSpace(ctx.hand).wrap(pre, "pre-grasp configuration")
+        except PlanningError as e:  # behind the index pin: no path can end there
+            return state.with_(pregrasp=pre), str(e)
+        state = state.with_(pregrasp=pre)
         try:
-            pre = pregrasp(ctx.hand, state.grasp, state.ik, self.opening)
-            state = state.with_(pregrasp=pre)
             p = plan_path(ctx.hand, ctx.start, pre, method=self.method, metric=self.metric)
         except PlanningError as e:
             return state, str(e)
-        return state.with_(path=p), ""
+        # the report's pre-grasp is the path's end, exactly
+        return state.with_(path=p, pregrasp=np.array(p.waypoints[-1], dtype=float)), ""
 
 
 @dataclass(frozen=True)
@@ -233,5 +268,5 @@ class Stages:
     """
 
     closure: Stage = CheckClosure()
-    analysis: tuple[Stage, ...] = (SolveIK(), RankByForces(), CheckTask())
+    analysis: tuple[Stage, ...] = (SolveIK(), RankByForces(), CheckTask(), ChooseTorques())
     plan: Stage = PlanPath()
