@@ -18,7 +18,8 @@ import numpy as np
 from .errors import GraspOptError, InvalidInputError
 
 __all__ = ["positive_float", "nonneg_float", "positive_int", "solver_name", "numbers",
-           "read_json", "load_object", "load_task_file", "TASK_FIELDS", "LIMIT_FIELDS"]
+           "read_json", "load_object", "load_task_file", "TASK_FIELDS", "LIMIT_FIELDS",
+           "safety_factor"]
 
 
 # -- option values (argparse types: their errors become "argument --x: ...") --
@@ -44,6 +45,17 @@ def nonneg_float(text: str) -> float:
     v = _number(text)
     if v < 0:
         raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return v
+
+
+def safety_factor(text: str) -> float | None:
+    """``--safety``: a factor >= 1 on the task wrenches, or ``none`` (no margin)."""
+    if text.strip().lower() == "none":
+        return None
+    v = _number(text)
+    if not (v >= 1 and np.isfinite(v)):
+        raise argparse.ArgumentTypeError(f"expected a finite factor >= 1 or 'none', got "
+                                         f"{text!r}")
     return v
 
 
@@ -128,7 +140,8 @@ def load_object(arg: str):
 # -- task files, field by field --
 
 #: field -> (shape, what) of the task file; shapes () for a number
-TASK_FIELDS = {"mass": ((), "kg, >= 0"), "com": ((3,), "m"), "gravity": ((3,), "a direction"),
+TASK_FIELDS = {"mass": ((), "kg, >= 0"), "com": ((3,), "m, or null: the section's centroid"),
+               "gravity": ((3,), "a direction"),
                "accel": ((3,), "m/s^2"), "ang_accel": ((3,), "rad/s^2"),
                "inertia": ((3, 3), "kg m^2, symmetric positive semidefinite"),
                "disturbances": ((None, 6), "6-D wrenches, N and N m"),
@@ -220,10 +233,13 @@ def load_task_file(arg: str) -> dict:
             "known: " + ", ".join(list(TASK_FIELDS) + ["name", "limits"])))
     if "name" in raw and not isinstance(raw["name"], str):
         raise InvalidInputError(f"{where} \"name\": expected a string")
+    # "com": null is the centroid of the object's section (graspopt.forces.Task.at)
     vals = {k: _array(v, TASK_FIELDS[k][0], f"{where} \"{k}\"", TASK_FIELDS[k][1])
-            for k, v in raw.items() if k in TASK_FIELDS}
+            for k, v in raw.items() if k in TASK_FIELDS and not (k == "com" and v is None)}
     _check_task_values(vals, where)
     out = {k: (float(v) if v.ndim == 0 else v.tolist()) for k, v in vals.items()}
+    if "com" in raw and raw["com"] is None:
+        out["com"] = None
     if "name" in raw:
         out["name"] = raw["name"]
     if "limits" in raw:

@@ -28,6 +28,7 @@ from ._cli_input import (
     numbers,
     positive_float,
     positive_int,
+    safety_factor,
     solver_name,
 )
 from .errors import GraspOptError, InvalidInputError
@@ -38,6 +39,9 @@ FORCE_METHODS = ("qp", "lp", "socp", "margin", "thesis")
 MIC_METHODS = ("exact", "thesis", "lp", "geos")
 PLANNERS = ("best", "roadmap", "shortcut", "thesis")
 METRICS = ("time", "euclidean")
+#: ``grasp --safety``'s default: graspopt.forces.torques.DEFAULT_SAFETY (not imported here,
+#: to keep the parser light; tests/pipeline/test_safety_robust.py checks they agree).
+GRASP_SAFETY = 2.0
 FIGURE_TYPES = (".png", ".pdf", ".svg")
 
 
@@ -104,7 +108,7 @@ def _grasp(args) -> int:
     r = run_pipeline(obj, task=task, mu=args.mu, solver=args.solver,
                      force_method=args.method or "qp",
                      planner=None if args.planner == "best" else args.planner,
-                     path_metric=args.metric)
+                     path_metric=args.metric, safety=args.safety, robust=args.robust)
     _emit(args, r.summary(), r.to_dict())
     if not r.success:
         hint = _units_hint(obj, MDH.thesis())
@@ -371,6 +375,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--planner", default="best", choices=PLANNERS,
                    help="path planner (default best: straight line or roadmap, shortened)")
     p.add_argument("--metric", default="time", choices=METRICS, help="path metric (default time)")
+    p.add_argument("--safety", type=safety_factor, default=GRASP_SAFETY, metavar="FACTOR",
+                   help="joint torques that hold FACTOR (>= 1) times every task wrench "
+                        f"(default {GRASP_SAFETY:g}; 'none': the torques that just balance "
+                        "the load)")
+    p.add_argument("--robust", action="store_true",
+                   help="rank configurations and candidates by robust quality (slower)")
     p.add_argument("--plot", default=None, metavar="OUT.png",
                    help="write the report figure (.png, .pdf or .svg)")
     p.set_defaults(fn=_grasp)

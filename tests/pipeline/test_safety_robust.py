@@ -1,0 +1,122 @@
+"""The pipeline's torques with margin, its robust choice across candidates, the default
+task's centre of mass and the pre-grasp configuration it reports."""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import warnings
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.errors import PhysicsWarning
+from graspopt.forces import load_task, task_wrenches
+from graspopt.pipeline import stages
+from graspopt.pipeline.candidates import couples, mic_grasp
+
+from ..forces.test_torques import _holds
+
+TRI = "problems/objects/triangle_345.json"
+TASK = "problems/tasks/lift_300g.json"
+H = go.MDH.thesis()
+
+
+@functools.cache
+def _run(**kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)
+        return go.run_pipeline(TRI, task=TASK, **kw)
+
+
+def test_the_reported_torques_hold_the_safety_factor():
+    r = _run()
+    f = r.forces
+    assert f["safety"] == 2.0 and f["achieved_safety"] == 2.0 and f["torque_status"] == "achieved"
+    ob = r.objects
+    task, _ = load_task(TASK)
+    W = task_wrenches(task)
+    tau = np.asarray(f["torques"])
+    # an independent check: the fixed torques keep 2x every task wrench in the cones
+    assert _holds(ob["grasp_obj"], ob["ik_obj"], tau, W, 2.0)
+    base = np.asarray(f["baseline"]["torques"])
+    assert not _holds(ob["grasp_obj"], ob["ik_obj"], base, W, 2.0)
+    assert np.all(np.abs(tau) <= H.torque_limit + 1e-9)
+    # safety=None: the baseline's torques, as before
+    r0 = _run(safety=None)
+    np.testing.assert_allclose(r0.forces["torques"], base, atol=1e-9)
+    assert "achieved_safety" not in r0.forces
+
+
+def test_an_unreachable_factor_is_reported_and_flagged():
+    with pytest.warns(PhysicsWarning, match="largest factor"):
+        r = go.run_pipeline(TRI, task=TASK, safety=500.0)
+    assert r.success and r.forces["torque_status"] == "reduced"
+    assert 1.0 <= r.forces["achieved_safety"] < 500.0
+    assert any("joint torques" in f for f in r.physics["flags"])
+    ob = r.objects
+    task, _ = load_task(TASK)
+    assert _holds(ob["grasp_obj"], ob["ik_obj"], np.asarray(r.forces["torques"]),
+                  task_wrenches(task), r.forces["achieved_safety"] * (1 - 1e-4))
+
+
+def _fragile_first(s):
+    """A candidate with no robust margin (closure by couples, contacts 14 mm apart on the
+    triangle: quality 0 under the perturbations), then the MIC grasp."""
+    yield from itertools.islice(couples(s), 1)
+    yield from mic_grasp(s)
+
+
+def test_robust_picks_the_candidate_with_the_best_robust_quality():
+    plain = _run(generators=(_fragile_first,))
+    assert plain.grasp["construction"].startswith("closure by couples")
+    r = _run(generators=(_fragile_first,), robust=True)
+    passed = [a for a in r.attempts if a.stage == "analyse" and a.success]
+    assert len(passed) == 2 and all(a.quality is not None for a in passed)
+    q = [a.quality for a in passed]
+    assert q[0] < q[1]  # the first is the fragile one
+    assert r.grasp["construction"] == "mic_inseparable"
+    assert r.physics["robust"]["quality"] == pytest.approx(max(q))
+    rank = [a for a in r.attempts if a.stage == "rank"]
+    assert len(rank) == 1 and "candidate 2 of 2" in rank[0].description
+    # the report still round-trips with the qualities
+    again = go.GraspReport.from_dict(r.to_dict())
+    assert [a.quality for a in again.attempts] == [a.quality for a in r.attempts]
+    # robust_candidates=1: the first passing candidate, as without robust
+    one = _run(generators=(_fragile_first,), robust=True, robust_candidates=1)
+    assert one.grasp["construction"].startswith("closure by couples")
+
+
+def test_default_task_com_is_the_objects_centroid():
+    o = go.as_object(TRI)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)
+        r = go.run_pipeline(o)
+    np.testing.assert_allclose(r.task["com"], [*o.centroid, 0.0], atol=1e-12)
+    # triangle (0,0), (0.08,0), (0,0.06): centroid (0.08/3, 0.02), not the origin
+    np.testing.assert_allclose(o.centroid, [0.08 / 3, 0.02], atol=1e-12)
+    # a task file's explicit com stays
+    assert _run().task["com"] == [0.0, 0.0, 0.0]
+
+
+def test_pregrasp_is_the_paths_end(monkeypatch):
+    r = _run()
+    np.testing.assert_array_equal(r.path["pregrasp"], r.path["waypoints"][-1])
+    # a pre-grasp IK answer 2 pi off the joint range: the report gives the wrapped angles,
+    # the path's end, not the raw ones
+    raw = stages.pregrasp
+    monkeypatch.setattr(stages, "pregrasp", lambda *a: raw(*a) - 2 * np.pi)
+    ob = r.objects
+    ctx = stages.Context(ob["object"], H, load_task(TASK)[0], {}, None, np.full(3, 1.2))
+    st, why = stages.PlanPath()(ctx, ob["state"])
+    assert not why
+    np.testing.assert_array_equal(st.pregrasp, st.path.waypoints[-1])
+    assert np.all(H.in_range(st.pregrasp)) and np.all(st.pregrasp > 0)
+
+
+def test_cli_safety_default_is_the_librarys():
+    from graspopt.cli import GRASP_SAFETY
+    from graspopt.forces import DEFAULT_SAFETY
+
+    assert GRASP_SAFETY == DEFAULT_SAFETY
