@@ -124,7 +124,9 @@ def _forces_part(ctx: Context, d: ForceDistribution, tt: TaskTorques | None = No
     wrench = encode(w if d.dim == 6 else planar(w))
     if tt is None or tt.forces is None:
         return {**encode(d), "wrench": wrench}
-    return {**encode(tt.forces), "wrench": wrench, "safety": tt.safety,
+    # the method names both: the baseline that ranked the configurations, then the torques
+    return {**encode(tt.forces), "method": f"{d.method} + fixed torques for safety "
+            f"{tt.safety:g}", "wrench": wrench, "safety": tt.safety,
             "achieved_safety": tt.achieved, "max_safety": tt.max_factor,
             "torque_status": tt.status, "torque_message": tt.message,
             "baseline": {"method": d.method, "torques": encode(d.torques),
