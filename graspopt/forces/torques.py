@@ -173,12 +173,12 @@ def _problem(tpl: dict, W: np.ndarray, factor: float | None) -> ConicProblem:
     if "torque" in tpl:
         A, bb = tpl["torque"][1]
         ineq["torque"] = (at(A, 0), bb)
-    cap = np.zeros((2, N))
-    cap[0, -1], cap[1, -1] = -1.0, 1.0
-    ineq["factor_range"] = (cap, [0.0, FACTOR_CAP])
     q = np.zeros(N)
     P = None
-    if factor is None:
+    if factor is None:  # 0 <= s <= FACTOR_CAP
+        cap = np.zeros((2, N))
+        cap[0, -1], cap[1, -1] = -1.0, 1.0
+        ineq["factor_range"] = (cap, [0.0, FACTOR_CAP])
         q[-1] = -1.0
     else:
         P = np.zeros((N, N))
@@ -290,6 +290,8 @@ def task_torques(grasp: Grasp, wrenches: object, hand: MDH, ik: IKSolution,
         return TaskTorques(None, s0, 0.0, 0.0, "infeasible", msg, None, None, Wd, spatial)
     smax = float(rm.x[-1])
     s = smax * FALLBACK_SHRINK
+    if smax >= FACTOR_CAP * FALLBACK_SHRINK:  # nothing bounds the factor below the cap
+        smax = float("inf")
     rn = _solve(_problem(tpl, Wd, s), solver) if s > 0 else None
     status = "reduced" if s >= 1.0 - 1e-9 else "insufficient"
     lim = model.limits
