@@ -1,29 +1,37 @@
 """YCB meshes the 3-D route grasps, in MuJoCo: predicted 6-D capacity against simulated slip.
 
-For each mesh (default 12 the 3-D route grasps in ``results/ycb3d.md``): the
-mesh pipeline (:func:`graspopt.run_pipeline_3d`, lift task, mu 0.5, the
-thesis's MDH), then :mod:`graspopt.sim.mesh3d`: the mesh as slab convex
-pieces in the plane frame, the fingertips at the seated IK; the simulated
-contacts against the mesh route's (points, normals); and scheduled-torque
-slip ramps along 6 wrench directions (the weight direction, its opposite,
-4 pushes in the grasp plane, forces at the centre of mass) against
+For each mesh (default: every YCB mesh; those the 3-D route grasps are
+simulated): the mesh pipeline (:func:`graspopt.run_pipeline_3d`, lift task,
+mu 0.5, the thesis's MDH, contact normals over the fingertip's patch), then
+:mod:`graspopt.sim.mesh3d`: the mesh as slab convex pieces in the plane
+frame, the fingertips at the seated IK; the simulated contacts against the
+mesh route's (points, normals); and scheduled-torque slip ramps along 6
+wrench directions (the weight direction, its opposite, 4 pushes in the grasp
+plane, forces at the centre of mass) against
 :func:`graspopt.forces.stability3d.max_wrench_scale_6d`.
 
-Run: ``python benchmarks/ycb3d_sim.py [--names a,b,...] [--patches 0|1] [--out FILE]``
-(committed: ``results/ycb3d_sim.md`` with the mesh's own triangles where the fingertips
-touch, the default; ``results/ycb3d_sim_hulls.md`` the convex pieces only).
+Run: ``python benchmarks/ycb3d_sim.py [--names all|a,b,...] [--patches tangent|mesh|none]
+[--patch-depth M] [--log FILE.jsonl] [--out FILE]`` (committed: ``results/ycb3d_sim.md``,
+the defaults: every mesh, the analysis's tangent plane where the fingertips touch,
+normals over a 1 mm indentation. ``results/ycb3d_sim_mesh.md`` (12 meshes, ``--patches
+mesh --patch-depth 0``: each contact's facet normal, the mesh's own triangles) and
+``results/ycb3d_sim_hulls.md`` (``--patches none --patch-depth 0``) are the earlier
+runs that located the misses).
 """
 
 from __future__ import annotations
 
+import json
 import platform
 import statistics
+import sys
 import time
 
 import numpy as np
 from common import script_main
 
 import graspopt as go
+from graspopt.geometry.mesh import ycb_names
 from graspopt.sim.mesh3d import geometry_check_3d, slip_tests_6d
 
 DEFAULT = ("002_master_chef_can,003_cracker_box,005_tomato_soup_can,009_gelatin_box,"
@@ -32,9 +40,9 @@ DEFAULT = ("002_master_chef_can,003_cracker_box,005_tomato_soup_can,009_gelatin_
 LABELS = ("weight", "up", "push +u", "push +v", "push -u", "push -v")
 
 
-def one(name: str, patches: bool) -> dict:
+def one(name: str, patches: str, patch_depth: float = 1e-3) -> dict:
     t0 = time.perf_counter()
-    r = go.run_pipeline_3d(f"ycb:{name}", max_planes=4)
+    r = go.run_pipeline_3d(f"ycb:{name}", max_planes=4, patch_depth=patch_depth)
     if not r.success:
         return {"name": name, "ok": False, "why": r.message,
                 "s": time.perf_counter() - t0}
@@ -55,10 +63,19 @@ def one(name: str, patches: bool) -> dict:
             "s": time.perf_counter() - t0}
 
 
-def run(names: str = DEFAULT, patches: int = 1) -> str:
+def run(names: str = "all", patches: str = "tangent", patch_depth: float = 1e-3,
+        log: str | None = None) -> str:
     t0 = time.perf_counter()
-    rows = [one(n, bool(patches)) for n in names.split(",")]
-    return report(rows, time.perf_counter() - t0, bool(patches))
+    todo = ycb_names() if names == "all" else names.split(",")
+    rows = []
+    for n in todo:
+        rows.append(one(n, patches, patch_depth))
+        line = json.dumps({k: v for k, v in rows[-1].items()}, default=float)
+        print(line, file=sys.stderr, flush=True)
+        if log:
+            with open(log, "a") as f:
+                f.write(line + "\n")
+    return report(rows, time.perf_counter() - t0, patches, patch_depth)
 
 
 def _med(x: list) -> str:
@@ -73,7 +90,12 @@ def _pct(x: float) -> str:
     return f"{100 * x:+.1f}" if np.isfinite(x) else str(x)
 
 
-def report(rows: list[dict], wall: float, patches: bool) -> str:
+_SURF = {"tangent": "the analysis's tangent plane at each fingertip contact (a plate)",
+         "mesh": "the mesh's own triangles where the fingertips touch (contact patches)",
+         "none": "hulls only (no contact patches)"}
+
+
+def report(rows: list[dict], wall: float, patches: str, patch_depth: float) -> str:
     ok = [r for r in rows if r["ok"]]
     allerr = [abs(e) for r in ok for e in r["err"]]
     worst = [max(abs(e) for e in r["err"]) for r in ok]
@@ -86,11 +108,12 @@ def report(rows: list[dict], wall: float, patches: bool) -> str:
            f"{platform.machine()}, 2 cores shared with other jobs. Whole run {wall:.0f} s.",
            "",
            f"{len(ok)} of {len(rows)} meshes grasped by the 3-D route (lift task, mu 0.5, "
-           "thesis MDH); each simulated as slab convex pieces of the mesh within the tube "
+           "thesis MDH; contact normals "
+           + (f"over the fingertip's patch at {patch_depth * 1e3:g} mm indentation"
+              if patch_depth > 0 else "of the facet each contact is on")
+           + "); each simulated as slab convex pieces of the mesh within the tube "
            "height of the grasp plane (4 mm slabs, one about the contacts), "
-           + ("with the mesh's own triangles where the fingertips touch (contact patches)"
-              if patches else "hulls only (no contact patches)")
-           + "; 6 scheduled-torque ramps per grasp "
+           + _SURF[patches] + "; 6 scheduled-torque ramps per grasp "
            "(weight, up, 4 in-plane pushes at the centre of mass) against "
            "max_wrench_scale_6d (torque limits and Coulomb cones; no normal-force bound).",
            "",
@@ -111,15 +134,17 @@ def report(rows: list[dict], wall: float, patches: bool) -> str:
            "", "| mesh | plane | tilt deg | pieces | contact err mm | normal err deg | "
            + " | ".join(f"{lab} %" for lab in LABELS) + " | median % | worst % | s |",
            "|---|---|---|---|---|---|" + "---|" * len(LABELS) + "---|---|---|"]
-    for r in rows:
-        if not r["ok"]:
-            out.append(f"| {r['name']} | not grasped: {r['why']} |" + " |" * 13)
-            continue
+    for r in ok:
         e = np.abs(r["err"])
         out.append(f"| {r['name']} | {r['plane']} | {r['tilt']:.1f} | {r['pieces']} | "
                    f"{r['cerr'] * 1e3:.2g} | {r['nerr']:.2g} | "
                    + " | ".join(_pct(x) for x in r["err"])
                    + f" | {100 * np.median(e):.1f} | {100 * e.max():.1f} | {r['s']:.0f} |")
+    bad = [r for r in rows if not r["ok"]]
+    if bad:
+        out += ["", f"Not simulated ({len(bad)}: the 3-D route found no grasp, or the "
+                "simulation failed): " + ", ".join(
+                    f"{r['name']} ({r['why'][:60]})" for r in bad)]
     out += ["", "Errors are simulated / predicted - 1 (positive: the simulated grasp held "
             "more). Predicted loads (N, per direction) and triggers:", ""]
     for r in ok:
@@ -131,6 +156,11 @@ def report(rows: list[dict], wall: float, patches: bool) -> str:
 
 if __name__ == "__main__":
     raise SystemExit(script_main(__doc__, run, [
-        ("--names", {"default": DEFAULT, "help": "comma-separated YCB names"}),
-        ("--patches", {"type": int, "default": 1,
-                       "help": "1: the mesh's triangles where the fingertips touch; 0: hulls"})]))
+        ("--names", {"default": "all", "help": "'all' or comma-separated YCB names (the "
+                     "12 of the earlier runs: " + DEFAULT + ")"}),
+        ("--patches", {"default": "tangent", "choices": ["tangent", "mesh", "none"],
+                       "help": "what the fingertips touch in the simulation"}),
+        ("--patch-depth", {"type": float, "default": 1e-3, "dest": "patch_depth",
+                           "help": "fingertip indentation (m) the contact normals are "
+                           "averaged over; 0: each contact's facet normal"}),
+        ("--log", {"default": None, "help": "append each object's row (JSON) here"})]))

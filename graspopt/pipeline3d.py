@@ -107,7 +107,7 @@ def _clearance(mesh: Object3D, hand: MDH, C: np.ndarray, ik: IKSolution, frame) 
 def contacts_3d(mesh: Object3D, hand: MDH, grasp: Grasp, ik: IKSolution, frame,
                 mu: float = 0.5, tol: float = 1e-7, tau_max: float | None = None,
                 max_offset: float | None = None, model: str = "point_friction",
-                torsion_radius: float = 0.005) -> Contacts3DResult:
+                torsion_radius: float = 0.005, patch_depth: float = 1e-3) -> Contacts3DResult:
     """Seat the fingertips of ``ik`` on ``mesh`` and re-solve the IK; see the module docstring.
 
     ``grasp`` is the 2-D grasp (plane coordinates) the IK realises; ``frame`` the plane.
@@ -115,7 +115,10 @@ def contacts_3d(mesh: Object3D, hand: MDH, grasp: Grasp, ik: IKSolution, frame,
     the mesh far from its section contact (the object is not prismatic within the
     fingertip's reach there): refused. ``model`` and ``torsion_radius`` (m) are those of
     the :class:`~graspopt.contacts.contacts3d.Grasp3D` built (``"soft_finger"`` adds
-    torsion about each normal).
+    torsion about each normal). ``patch_depth`` (m): the contact normals over the patch each
+    fingertip covers pressed that deep (:func:`~graspopt.contacts.contacts3d.patch_normals`;
+    the points where the spheres touch those normals' tangent planes): a scan's facet
+    noise averaged out; 0: the closest point's facet normal.
     """
     C0 = _tips(hand, ik, frame)
     D = frame.vectors_to_mesh(np.c_[grasp.normals, np.zeros(3)])
@@ -136,7 +139,7 @@ def contacts_3d(mesh: Object3D, hand: MDH, grasp: Grasp, ik: IKSolution, frame,
                for s in sols]
         ik = sols[int(np.argmin(dth))]
         C = _tips(hand, ik, frame)
-    P, N, gap = fingertip_contacts(mesh, C, hand.tip_radius)
+    P, N, gap = fingertip_contacts(mesh, C, hand.tip_radius, patch_depth)
     clear = _clearance(mesh, hand, C, ik, frame)
     g3 = Grasp3D(P, N, mu=mu, model=model, torsion_radius=torsion_radius, info={"gap": gap})
     ax = hand_axes(hand, ik, frame, tau_max)
@@ -216,7 +219,7 @@ class MeshGraspReport:
 def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                     mu: float | None = None, directions: Any = None, max_planes: int = 6,
                     verify_3d: bool = True, max_ik: int = 4, soft_finger: bool = False,
-                    solver: str | None = None,
+                    solver: str | None = None, patch_depth: float = 1e-3,
                     planes: list[GraspPlane] | None = None, **pipeline_options
                     ) -> MeshGraspReport:
     """Grasp a mesh; see the module docstring.
@@ -243,6 +246,10 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
     soft_finger : bool
         The 6-D check with soft-finger contacts (torsion about the normals, torsion
         length 5 mm) instead of point contacts with friction.
+    patch_depth : float
+        Fingertip indentation (m) over which the true contact normals are averaged
+        (:func:`contacts_3d`; default 1 mm, a 5 mm patch for the thesis's fingertip; 0:
+        each contact's facet normal).
     planes : list of GraspPlane, optional
         A ranking computed before (skips the selection).
     **pipeline_options
@@ -289,7 +296,8 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                                    attempts=tuple(attempts), seconds=_secs(t0, t_sel))
         ob = rep.objects
         c3, chk, why = _verify(m, hand, ob, p, tp, mu_, tau, lim3, solver, max_ik,
-                               "soft_finger" if soft_finger else "point_friction")
+                               "soft_finger" if soft_finger else "point_friction",
+                               patch_depth)
         if c3 is None:
             note(False, *why)
             continue
@@ -324,7 +332,7 @@ def _try_order(ranked: list[GraspPlane]) -> list[GraspPlane]:
     return out
 
 
-def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik, model):
+def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik, model, patch_depth=1e-3):
     """The 3-D check of a 2-D pipeline result: its IK solution first, then the grasp's
     other IK solutions (palm on the plane's allowed side). Returns (contacts, check, why)
     with ``contacts=None`` and ``why=(stage, reason)`` when none holds."""
@@ -336,7 +344,8 @@ def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik, model):
     for ik in cands[: max_ik + 1]:
         if p.palm_side == "minus" and ik.mirrored:
             continue  # the palm would be under the table (or on the forbidden side)
-        c3 = contacts_3d(m, hand, g, ik, p.frame, mu=mu, tau_max=tau, model=model)
+        c3 = contacts_3d(m, hand, g, ik, p.frame, mu=mu, tau_max=tau, model=model,
+                         patch_depth=patch_depth)
         if not c3.ok:
             why = ("3-D contacts", c3.reason)
             continue

@@ -11,6 +11,31 @@ section's boundary) penetrates the surface. :func:`seat_fingertips` moves
 each centre within the plane, along the section's outward normal, until
 the sphere just touches (Newton on the gap with the exact derivative
 ``d gap / dt = n . n_2d``, safeguarded by bisection).
+
+Scanned meshes (the YCB scans) are noisy at the scale of a facet: a can's side
+has facets tilted up to 9 deg from its axis, and the closest-point normal is
+the one facet's. A fingertip does not resolve that: it covers a patch.
+:func:`patch_normals` (``patch_depth > 0`` in :func:`fingertip_contacts`)
+is the contact normal of the sphere pressed ``delta`` into the surface with
+a pressure proportional to the indentation (an elastic-foundation contact):
+the sum of the inward face normals over the surface within ``delta`` of the
+sphere, each area element weighted by ``delta - gap``,
+
+    n = normalise( sum_faces  int_face (delta - gap(x))_+ n_face dA ),
+
+``gap(x) = |x - c| - r_t``; the integral is a quadrature on each face
+subdivided into sub-triangles well below the patch radius
+``a = sqrt(2 r_t delta + delta^2)`` (5.1 mm for the thesis's 12.7 mm tip at
+``delta = 1 mm``). The contact point is then where the sphere touches the
+plane of that normal, ``c + r_t n``: the force passes through the sphere's
+centre, as a sphere's contact force does, and the surface the analysis uses
+at each fingertip is that tangent plane (what :mod:`graspopt.sim.mesh3d`
+builds there). On a flat face the normal is the face's; on a smooth curved
+surface it is the closest-point normal up to the curvature over the patch
+(a sphere: exact by symmetry; a cone's 21.8 deg tilt grows by 0.03 to
+0.06 deg at 36 and 30 mm radius with the thesis's tip: the normals around
+the patch lean further); within ``a`` of a sharp edge it leans towards the
+other face, as a soft fingertip pressed there does.
 """
 
 from __future__ import annotations
@@ -21,7 +46,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["Grasp3D", "fingertip_contacts", "seat_fingertips", "tilt_angles"]
+__all__ = ["Grasp3D", "fingertip_contacts", "patch_normals", "seat_fingertips", "tilt_angles"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,7 +108,7 @@ class Grasp3D:
                        self.torsion_radius, dict(self.info))
 
 
-def fingertip_contacts(mesh, centers: object, tip_radius: float
+def fingertip_contacts(mesh, centers: object, tip_radius: float, patch_depth: float = 0.0
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Contact of each fingertip sphere with ``mesh``.
 
@@ -94,21 +119,112 @@ def fingertip_contacts(mesh, centers: object, tip_radius: float
         Fingertip centres (m, mesh frame).
     tip_radius : float
         ``r_t`` (m).
+    patch_depth : float
+        ``delta`` (m). 0 (default): the closest point and its normal
+        ``(p - c) / |p - c|``, the facet's. Positive: the normal over the patch the
+        sphere pressed ``delta`` in covers (:func:`patch_normals`) and the point
+        ``c + r_t n`` where the sphere touches the plane of that normal.
 
     Returns
     -------
     points : ndarray (k, 3)
-        The mesh's closest points (m).
+        Contact points (m): the mesh's closest points, or ``c + r_t n``.
     normals : ndarray (k, 3)
-        Inward unit normals ``(p - c) / |p - c|``.
+        Inward unit normals.
     gap : ndarray (k,)
-        ``|p - c| - r_t`` (m): 0 touching, negative penetrating.
+        ``|p - c| - r_t`` (m) to the mesh's closest point ``p``: 0 touching, negative
+        penetrating.
     """
     c = np.asarray(centers, dtype=float)
     p, d, _ = mesh.closest_points(c)
     if np.any(d < 1e-12):
         raise InvalidInputError("a fingertip centre lies on the mesh surface: no normal")
-    return p, (p - c) / d[:, None], d - tip_radius
+    n = (p - c) / d[:, None]
+    if not patch_depth > 0:
+        if patch_depth != 0:
+            raise InvalidInputError(f"patch_depth must be >= 0 (m), got {patch_depth}")
+        return p, n, d - tip_radius
+    n = patch_normals(mesh, c, tip_radius, patch_depth, fallback=n)
+    return c + tip_radius * n, n, d - tip_radius
+
+
+def _subdivision_points(n: int) -> np.ndarray:
+    """Barycentric centroids of the ``n^2`` equal sub-triangles of a triangle, (n^2, 3)."""
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    up = (i + j <= n - 1)
+    dn = (i + j <= n - 2)
+    u = np.r_[(i[up] + 1 / 3), (i[dn] + 2 / 3)] / n
+    v = np.r_[(j[up] + 1 / 3), (j[dn] + 2 / 3)] / n
+    return np.c_[1 - u - v, u, v]
+
+
+def patch_normals(mesh, centers: object, tip_radius: float, depth: float = 1e-3,
+                  fallback: object = None, max_subdivision: int = 64) -> np.ndarray:
+    """Contact normal of each fingertip sphere over the patch it covers pressed ``depth`` in.
+
+    Parameters
+    ----------
+    mesh : Object3D
+    centers : array_like, shape (k, 3)
+        Fingertip centres (m, mesh frame), touching the mesh (gap about 0).
+    tip_radius : float
+        ``r_t`` (m).
+    depth : float
+        ``delta`` (m): the indentation; the patch is the surface within ``delta`` of the
+        sphere (radius about ``sqrt(2 r_t delta)`` on a flat face).
+    fallback : array_like (k, 3), optional
+        Normals returned where no surface lies within ``delta`` (default: the closest
+        point's).
+    max_subdivision : int
+        Largest number of sub-triangles along a face's edge in the quadrature.
+
+    Returns
+    -------
+    ndarray, shape (k, 3)
+        Inward unit normals: ``normalise(sum (delta - gap)_+ n_face dA)``, each face's
+        normal oriented away from the sphere's centre (see the module docstring).
+    """
+    from ..geometry.closest3d import closest_on_triangles
+
+    C = np.atleast_2d(np.asarray(centers, dtype=float))
+    r, dl = float(tip_radius), float(depth)
+    if C.shape[1:] != (3,) or not np.all(np.isfinite(C)):
+        raise InvalidInputError(f"centers must be finite with shape (k, 3), got {C.shape}")
+    if not (r > 0 and dl > 0):
+        raise InvalidInputError(f"tip_radius and depth must be positive (m), got {r}, {dl}")
+    if fallback is None:
+        p, d, _ = mesh.closest_points(C)
+        fallback = (p - C) / np.maximum(d, 1e-300)[:, None]
+    out = np.array(fallback, dtype=float, copy=True)
+    T = mesh.triangles
+    lo, hi = T.min(axis=1), T.max(axis=1)
+    fn = np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0])
+    area2 = np.linalg.norm(fn, axis=1)
+    a = np.sqrt(2 * r * dl + dl * dl)  # the patch radius on a flat face
+    for k, c in enumerate(C):
+        box = np.maximum(0.0, np.maximum(lo - c, c - hi))
+        cand = np.flatnonzero((np.linalg.norm(box, axis=1) <= r + dl) & (area2 > 0))
+        if len(cand):
+            q = closest_on_triangles(c[None], T[cand])[0]
+            cand = cand[np.linalg.norm(q - c, axis=1) <= r + dl]
+        acc = np.zeros(3)
+        for f in cand:
+            tri = T[f]
+            edge = max(np.linalg.norm(tri[1] - tri[0]), np.linalg.norm(tri[2] - tri[1]),
+                       np.linalg.norm(tri[0] - tri[2]))
+            m = int(np.clip(np.ceil(8 * edge / a), 1, max_subdivision))
+            x = _subdivision_points(m) @ tri
+            w = np.maximum(0.0, dl - (np.linalg.norm(x - c, axis=1) - r))
+            if not np.any(w > 0):
+                continue
+            nf = fn[f] / area2[f]
+            # inward: away from the centre (the sample-weighted mean position decides)
+            sgn = 1.0 if nf @ (w @ x / w.sum() - c) >= 0 else -1.0
+            acc += sgn * nf * (0.5 * area2[f] / (m * m)) * w.sum()
+        nrm = np.linalg.norm(acc)
+        if nrm > 0:
+            out[k] = acc / nrm
+    return out
 
 
 def seat_fingertips(mesh, centers: object, directions: object, tip_radius: float,

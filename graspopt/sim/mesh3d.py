@@ -24,8 +24,18 @@ does fill concavities that open only along the normal within one slab.
 (Not trimesh's ``convex_decomposition``: it needs V-HACD, not installed; CoACD
 from PyPI was not added: another compiled dependency, and its pieces too
 would span a scan's bumps. Slabs are exact for prismatic bands, and where the
-fingertips touch :func:`contact_patches` puts the mesh's own triangles, so
+fingertips touch :func:`contact_patches` puts the surface the analysis uses, so
 the simulated contacts are the mesh route's: :func:`geometry_check_3d`.)
+
+Where the fingertips touch (``patches`` of :func:`build_mesh_model`): by default
+(``"tangent"``) a plate tangent to each fingertip sphere at the analysis's contact,
+with its normal: the mesh route averages a scan's facet normals over the patch the
+fingertip covers (:func:`graspopt.contacts.contacts3d.patch_normals`) and analyses
+the sphere against that tangent plane, and the simulated object has the same
+surface there (the mesh's convex pieces cut back behind it). ``"mesh"``: the mesh's
+own triangles there instead (the scan's facets, noise included: the fingertip
+slides from facet to facet as the object moves, which the single-normal analysis
+does not see); ``"none"``: the convex pieces only.
 
 Contacts are MuJoCo's ``condim = 3`` point contacts with the contact
 settings of the prism model (:data:`graspopt.sim.model.CONTACT`).
@@ -200,15 +210,23 @@ def _hull_faces(points: np.ndarray) -> np.ndarray:
 
 def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndarray,
                     points: np.ndarray, radius: float,
-                    reach: float = 3e-3, depth: float = 2e-3, delta: float = 1e-3) -> list:
-    """The mesh itself where the fingertips touch: ``pieces`` (convex, plane frame) with
-    the cap within ``delta`` (m) of each contact's tangent plane cut off, and every mesh
-    triangle within ``radius + reach`` of a fingertip centre as a convex piece of its own
-    (the triangle extruded ``depth`` away from the fingertip). MuJoCo then touches the
-    triangles the mesh route's contact is on (their normals, scan noise included),
-    not the hull over them."""
+                    reach: float = 3e-3, depth: float = 2e-3, delta: float = 1e-3,
+                    surface: str = "mesh", half_size: float = 8e-3) -> list:
+    """The analysis's surface where the fingertips touch: ``pieces`` (convex, plane frame)
+    with the cap within ``delta`` (m) of each contact's tangent plane (normal
+    ``centre - point``) cut off, and there
+
+    - ``surface="mesh"``: every mesh triangle within ``radius + reach`` of a fingertip
+      centre as a convex piece of its own (the triangle extruded ``depth`` away from the
+      fingertip): MuJoCo touches the triangles the contact is on (scan noise included);
+    - ``surface="tangent"``: a square plate ``2 half_size`` wide and ``depth`` thick in
+      the tangent plane at each contact point (the sphere touches it there, with the
+      analysis's normal, e.g. :func:`~graspopt.contacts.contacts3d.patch_normals`).
+    """
     from trimesh.triangles import closest_point
 
+    if surface not in ("mesh", "tangent"):
+        raise InvalidInputError(f"surface must be 'mesh' or 'tangent', got {surface!r}")
     out = list(pieces)
     for c, p in zip(centers, points, strict=True):
         n = (c - p) / np.linalg.norm(c - p)  # outward at the contact
@@ -221,6 +239,15 @@ def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndar
             else:
                 nxt.append(q)
         out = nxt
+    if surface == "tangent":
+        for c, p in zip(centers, points, strict=True):
+            n = (p - c) / np.linalg.norm(c - p)  # into the object
+            t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+            t1 /= np.linalg.norm(t1)
+            t2 = np.cross(n, t1)
+            sq = np.array([p + half_size * (a * t1 + b * t2) for a in (-1, 1) for b in (-1, 1)])
+            out.append(np.r_[sq, sq + depth * n])
+        return out
     T = V[F]
     for c in centers:
         near = np.linalg.norm(closest_point(T, np.repeat(c[None], len(T), axis=0)) - c,
@@ -243,7 +270,7 @@ def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndar
 
 def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
                      thickness: float | None = None, slab: float = 4e-3,
-                     core: object = None, patches: bool = True,
+                     core: object = None, patches: object = "tangent",
                      settings: dict | None = None):
     """A :class:`~graspopt.sim.model.SimModel` of a successful
     :class:`~graspopt.pipeline3d.MeshGraspReport`: its hand at the seated IK, the mesh's
@@ -251,9 +278,13 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     (of its hull where open) for ``mass`` (kg). ``info`` holds ``frame`` and ``n_pieces``.
 
     ``slab`` (m) and ``core`` (``(z0, z1)``, m; default :func:`contact_core`) as in
-    :func:`mesh_pieces`; ``patches``: the mesh's own triangles where the fingertips touch
-    (:func:`contact_patches`, default; False: the convex pieces only, which on scanned
-    meshes smooth over the facet a contact is on: ``benchmarks/results/ycb3d_sim_hulls.md``)."""
+    :func:`mesh_pieces`; ``patches`` what the fingertips touch (:func:`contact_patches`):
+    ``"tangent"`` (default) the analysis's tangent plane at each contact, ``"mesh"`` (or
+    True) the mesh's own triangles, ``"none"`` (or False) the convex pieces only
+    (``benchmarks/results/ycb3d_sim_mesh.md``, ``ycb3d_sim_hulls.md``)."""
+    mode = ("mesh" if patches else "none") if isinstance(patches, bool) else patches
+    if mode not in ("tangent", "mesh", "none"):
+        raise InvalidInputError(f"patches must be 'tangent', 'mesh' or 'none', got {patches!r}")
     if not getattr(report, "success", False) or report.contacts is None:
         raise InvalidInputError("report must be a successful MeshGraspReport of "
                                 "grasp_mesh with its 3-D contacts (verify_3d=True)")
@@ -263,9 +294,10 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     V = fr.to_plane(m.vertices)
     pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab,
                          contact_core(report) if core is None else core)
-    if patches:
+    if mode != "none":
         pieces = contact_patches(V, np.asarray(m.faces), pieces, fr.to_plane(c3.centers),
-                                 fr.to_plane(c3.grasp.points), hand.tip_radius)
+                                 fr.to_plane(c3.grasp.points), hand.tip_radius,
+                                 surface=mode)
     tm = m.trimesh if m.watertight else m.trimesh.convex_hull
     R = fr.axes  # mesh -> plane rotation (rows)
     com = fr.to_plane(m.center_mass(hull=not m.watertight))
