@@ -37,6 +37,7 @@ from graspopt.sim.mesh3d import geometry_check_3d, slip_tests_6d
 DEFAULT = ("002_master_chef_can,003_cracker_box,005_tomato_soup_can,009_gelatin_box,"
            "010_potted_meat_can,011_banana,013_apple,021_bleach_cleanser,"
            "022_windex_bottle,036_wood_block,040_large_marker,026_sponge")
+SMALL = 1.0  # N: a predicted capacity below this is "barely held"
 LABELS = ("weight", "up", "push +u", "push +v", "push -u", "push -v")
 
 
@@ -100,6 +101,12 @@ def report(rows: list[dict], wall: float, patches: str, patch_depth: float) -> s
     allerr = [abs(e) for r in ok for e in r["err"]]
     worst = [max(abs(e) for e in r["err"]) for r in ok]
     med = [statistics.median(abs(e) for e in r["err"]) for r in ok]
+    small = [(r["name"], p, q) for r in ok for p, q in zip(r["pred"], r["sim"], strict=True)
+             if p < SMALL]
+    big = [abs(e) for r in ok for e, p in zip(r["err"], r["pred"], strict=True) if p >= SMALL]
+    okb = [r for r in ok if min(r["pred"]) >= SMALL]
+    worstb = [max(abs(e) for e in r["err"]) for r in okb]
+    medb = [statistics.median(abs(e) for e in r["err"]) for r in okb]
     clean = [r for r in ok if r["cerr"] <= 5e-4 and r["nerr"] <= 2.0]
     cerr = [abs(e) for r in clean for e in r["err"]]
     ferr = [abs(e) for r in ok if r not in clean for e in r["err"]]
@@ -125,7 +132,17 @@ def report(rows: list[dict], wall: float, patches: str, patch_depth: float) -> s
            f"within 10 %: {sum(e <= 0.1 for e in allerr)} / {len(allerr)}",
            f"- per object: median of the objects' median errors "
            f"{100 * statistics.median(med):.2f} %, objects entirely within 10 %: "
-           f"{sum(w <= 0.1 for w in worst)} / {len(ok)}",
+           f"{sum(w <= 0.1 for w in worst)} / {len(ok)}, objects whose median error is "
+           f"within 10 %: {sum(m <= 0.1 for m in med)} / {len(ok)}",
+           f"- ramps the analysis predicts under {SMALL:g} N (the grasp barely resists that "
+           f"direction; a relative error means little there): {len(small)}, on "
+           f"{len({n for n, _, _ in small})} objects ("
+           + ", ".join(sorted({n for n, _, _ in small})) + "); their largest |sim - pred| "
+           + (f"{max(abs(q - p) for _, p, q in small):.2f} N" if small else "-"),
+           f"- the other ramps ({len(big)}): median {_med(big)} %, worst {_mx(big)} %, within "
+           f"10 %: {sum(e <= 0.1 for e in big)} / {len(big)}; the objects without such a ramp "
+           f"({len(okb)}): entirely within 10 %: {sum(w <= 0.1 for w in worstb)} / {len(okb)}, "
+           f"median error within 10 %: {sum(m <= 0.1 for m in medb)} / {len(okb)}",
            f"- grasps whose simulated contacts agree with the mesh route's (within 0.5 mm and "
            f"2 deg): {len(clean)} / {len(ok)}; their {len(cerr)} ramps: median "
            f"{_med(cerr)} %, worst {_mx(cerr)} %, within 10 %: "

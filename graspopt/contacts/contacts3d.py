@@ -33,7 +33,7 @@ at each fingertip is that tangent plane (what :mod:`graspopt.sim.mesh3d`
 builds there). On a flat face the normal is the face's; on a smooth curved
 surface it is the closest-point normal up to the curvature over the patch
 (a sphere: exact by symmetry; a cone's 21.8 deg tilt grows by 0.03 to
-0.06 deg at 36 and 30 mm radius with the thesis's tip: the normals around
+0.06 deg at 32 and 20 mm radius with the thesis's tip: the normals around
 the patch lean further); within ``a`` of a sharp edge it leans towards the
 other face, as a soft fingertip pressed there does.
 """

@@ -14,9 +14,10 @@ contacts are the fingertip spheres', which lie in the plane).
 
 Convex pieces (MuJoCo collides the convex hull of each mesh geom): the
 band is cut into slabs ``slab`` thick (default 4 mm) along the normal; a
-slab whose mid-section is convex (hull area within 0.1 % of the area) is
-one piece, its hull; a non-convex one is clipped by the half-spaces of each
-convex piece of its mid-section (:func:`graspopt.sim.model.convex_pieces`,
+slab whose mid-section is convex up to a scan's noise (hull area within
+``convex_tol``, default 1 %, of the area) is one piece, its hull; a
+non-convex one (its outline simplified to 0.3 mm) is clipped by the
+half-spaces of each convex piece of its mid-section (:func:`graspopt.sim.model.convex_pieces`,
 Hertel-Mehlhorn), and each clipped part's hull is a piece. This keeps the
 surface's tilt along the normal (a cone's or a bottle shoulder's slope is
 piecewise linear in slabs) and its concavities in the plane; a slab's hull
@@ -118,11 +119,18 @@ def _slab_edges(lo: float, hi: float, core: tuple, slab: float) -> np.ndarray:
 
 
 def mesh_pieces(V: np.ndarray, F: np.ndarray, half_height: float, slab: float = 4e-3,
-                core: object = 0.0127) -> list[np.ndarray]:
+                core: object = 0.0127, convex_tol: float = 0.01,
+                simplify: float = 3e-4) -> list[np.ndarray]:
     """Convex pieces (vertex arrays ``(n, 3)``, m) of the mesh ``(V, F)`` (plane frame)
     within ``|z| <= half_height``; see the module docstring. ``core`` (m): the slab about
     the grasp plane, ``(z0, z1)`` or a half-thickness (default the thesis's fingertip
-    radius: MuJoCo sees one piece where a fingertip touches)."""
+    radius: MuJoCo sees one piece where a fingertip touches). ``convex_tol``: a slab whose
+    mid-section's hull exceeds its area by at most this fraction is one piece (a scan's
+    section is never exactly convex: 0.1 % cut the YCB cracker box into 2,400 pieces, 1 %
+    into far fewer at the same contacts, the fingertips touching the contact surface of
+    :func:`contact_patches`). ``simplify`` (m): a non-convex section's outline is
+    simplified to this tolerance before its convex decomposition (a scan's outline has a
+    vertex every millimetre or so, each a reflex vertex splitting a piece)."""
     from ..errors import GraspOptError
 
     tm = _trimesh(V, F)
@@ -137,12 +145,15 @@ def mesh_pieces(V: np.ndarray, F: np.ndarray, half_height: float, slab: float = 
         if len(part.vertices) < 4:
             continue
         polys = _section_polygons(tm, 0.5 * (z0 + z1), 1e-8)
-        if len(polys) <= 1 and all(p.convex_hull.area - p.area <= 1e-3 * p.area
+        if len(polys) <= 1 and all(p.convex_hull.area - p.area <= convex_tol * p.area
                                    for p in polys):
             h = _hull(np.asarray(part.vertices))
             out += [] if h is None else [h]
             continue
         for p in polys:
+            if simplify > 0:
+                q = p.simplify(simplify, preserve_topology=True)
+                p = q if q.geom_type == "Polygon" and q.is_valid and q.area > 0 else p
             try:
                 ob = Object2D(np.asarray(p.exterior.coords)[:-1],
                               tuple(np.asarray(r.coords)[:-1] for r in p.interiors))
@@ -268,6 +279,9 @@ def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndar
     return out
 
 
+_PIECES: dict = {}
+
+
 def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
                      thickness: float | None = None, slab: float = 4e-3,
                      core: object = None, patches: object = "tangent",
@@ -291,13 +305,18 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     m, hand, fr, c3 = report.mesh, report.hand, report.plane.frame, report.contacts
     mu_ = float(c3.grasp.mu[0]) if mu is None else float(mu)
     th = hand.tube_height if thickness is None else float(thickness)
-    V = fr.to_plane(m.vertices)
-    pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab,
-                         contact_core(report) if core is None else core)
-    if mode != "none":
-        pieces = contact_patches(V, np.asarray(m.faces), pieces, fr.to_plane(c3.centers),
-                                 fr.to_plane(c3.grasp.points), hand.tip_radius,
-                                 surface=mode)
+    core_ = contact_core(report) if core is None else core
+    key = (id(report), th, slab, str(core_), mode)
+    pieces = _PIECES.get(key)
+    if pieces is None:
+        V = fr.to_plane(m.vertices)
+        pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab, core_)
+        if mode != "none":
+            pieces = contact_patches(V, np.asarray(m.faces), pieces, fr.to_plane(c3.centers),
+                                     fr.to_plane(c3.grasp.points), hand.tip_radius,
+                                     surface=mode)
+        _PIECES.clear()  # one report's pieces: the geometry check and the slip ramps
+        _PIECES[key] = pieces
     tm = m.trimesh if m.watertight else m.trimesh.convex_hull
     R = fr.axes  # mesh -> plane rotation (rows)
     com = fr.to_plane(m.center_mass(hull=not m.watertight))

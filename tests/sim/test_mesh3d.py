@@ -116,3 +116,27 @@ def test_bad_input(cylinder):
     fail = go.grasp_mesh(go.as_mesh(trimesh.creation.box((0.5, 0.5, 0.5))), max_planes=1)
     with pytest.raises(InvalidInputError, match="report"):
         geometry_check_3d(fail)
+
+
+def test_tangent_plate_touches_the_sphere_at_the_contact():
+    """contact_patches(surface="tangent"): a plate whose outer face is the tangent plane
+    at the given contact (normal centre -> point), the sphere touching it only there, and
+    the convex pieces cut back behind that plane."""
+    from graspopt.sim.mesh3d import contact_patches
+
+    V, F = prism(np.array([[-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [-0.03, 0.03]]),
+                 0.06, -0.03)
+    piece = V.copy()  # the box is one convex piece
+    r = 0.0127
+    n = np.array([np.cos(0.3), 0.0, np.sin(0.3)])  # into the object, tilted 17 deg
+    p = np.array([0.03, 0.0, 0.0])
+    c = p - r * n
+    out = contact_patches(V, F, [piece], c[None], p[None], r, surface="tangent")
+    plate = out[-1]
+    h = (plate - p) @ n  # 0 on the outer face, up to depth inside
+    assert np.allclose(np.sort(h)[:4], 0.0, atol=1e-12) and np.all(h >= -1e-12)
+    assert np.linalg.norm(plate - c, axis=1).min() > r  # corners outside the sphere
+    # the box piece no longer reaches the tangent plane (cut 1 mm behind it)
+    assert np.max((out[0] - p) @ -n) <= -1e-3 + 1e-9
+    with pytest.raises(InvalidInputError, match="surface"):
+        contact_patches(V, F, [piece], c[None], p[None], r, surface="bogus")
