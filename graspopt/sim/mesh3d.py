@@ -4,8 +4,8 @@ World frame = the grasp plane's frame (``z`` along the plane normal, as the
 prism model of :mod:`graspopt.sim.model`): the hand is the mesh route's hand
 (the non-mirrored palm on the ``-n`` side, the joint axes along ``+n``, as
 :func:`graspopt.pipeline3d.contacts_3d` checks its clearance and
-:func:`graspopt.forces.stability3d.hand_axes` its torques: ``palm_side=-1`` of
-:func:`graspopt.sim.model.hand_mjcf`) at the same palm pose (its
+:func:`graspopt.forces.stability3d.hand_axes` its torques: the one convention
+of :func:`graspopt.sim.model.hand_mjcf`) at the same palm pose (its
 ``contacts.ik``, the IK re-solved for the seated fingertips), the object
 is the mesh itself, mapped into the plane
 frame, within the band ``|z| <= thickness / 2`` of the grasp plane (as the
@@ -323,9 +323,9 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     I = R @ (np.asarray(tm.moment_inertia) * (mass / max(tm.mass, 1e-12))) @ R.T
     xml = _object_xml(pieces, mass, com, I, mu_)
     sec = report.plane.section.obj
-    # the mesh route's hand: palm on the -n side when not mirrored, joint axes along +n
+    # the hand of the prism model: palm on the -n side when not mirrored, axes along +n
     sm = build_model(hand, sec, c3.ik, mu=mu_, mass=mass, thickness=th, settings=settings,
-                     object_xml=xml, palm_side=-1)
+                     object_xml=xml)
     sm.info.update(frame=fr, n_pieces=len(pieces), mesh=m.name)
     return sm
 

@@ -6,18 +6,28 @@ planar coordinates are ``(x, y)``. The hand is welded to the world at an
 joint axes are vertical lines through ``b_i`` (:attr:`MDH.axes`); finger
 ``i`` is a body on a hinge about its axis with
 
-- a crank: a capsule from the axis to the tube, ``tube_height`` above the
-  grasp plane, of horizontal length ``crank_length`` along ``beta_i + theta_i``;
-- a tube: a capsule of ``tube_radius`` from the crank's end down to the grasp plane;
+- a crank: a capsule from the axis to the tube, ``tube_height`` from the
+  grasp plane on the palm's side, of horizontal length ``crank_length`` along
+  ``beta_i + theta_i``;
+- a tube: a capsule of ``tube_radius`` from the crank's end to the grasp plane;
 - a fingertip: a sphere of ``tip_radius`` centred in the grasp plane,
 
 so the sphere's centre is ``MDH.fingertip_centers(theta)`` (tested). The
 hinge's ``qpos`` is ``theta_i``; its range is the index-pin range
 ``[gamma / 2, 2 pi - gamma / 2]`` (the pin itself is drawn, not collided:
 the range is the pin). Each joint has a torque motor limited to
-``+-tau_max`` (``ctrlrange`` and ``forcerange``). A mirrored IK solution
-(palm on the other side of the grasp plane) is the hand turned by ``pi``
-about its x axis, which is the reflection ``diag(1, -1)`` in the plane.
+``+-tau_max`` (``ctrlrange`` and ``forcerange``).
+
+The palm side (one convention with the mesh route, ``docs/mesh.md``): the
+hand approaches along ``+z`` (the grasp plane's normal ``n``, palm towards
+the object), so the non-mirrored palm, cranks and tubes are on the ``-z``
+side at ``z = -tube_height``, the joint axes along ``+z``; a mirrored IK
+solution (palm on the other side of the grasp plane) is the hand turned by
+``pi`` about its x axis, which is the reflection ``diag(1, -1)`` in the
+plane. This is :func:`graspopt.pipeline3d.contacts_3d`'s clearance check
+and :func:`graspopt.forces.stability3d.hand_axes`' torques; fingertip
+positions and joint torques do not depend on the side, only where the
+palm, tubes and cranks are.
 
 Contact settings (:data:`CONTACT`, chosen by the test in
 ``tests/sim/test_contact_settings.py``): MuJoCo's defaults (pyramidal
@@ -117,15 +127,11 @@ def _quat_z(angle: float) -> np.ndarray:
 
 
 def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = False,
-              mu: float = 0.5, palm_side: int = 1) -> str:
-    """MJCF ``<body>`` of the hand at ``palm_pose = (x, y, phi)`` (m, m, rad).
-
-    ``palm_side`` +1: the palm, cranks and tubes on the ``+z`` side of the fingertips
-    (this module's hand); -1: on the ``-z`` side with the same hinge axes (``+z``), the
-    convention of the mesh route (:mod:`graspopt.pipeline3d`: the non-mirrored palm on the
-    ``-n`` side, the joint axes along ``+n``), its mirror image through the grasp plane.
-    """
-    sz = 1.0 if palm_side >= 0 else -1.0
+              mu: float = 0.5) -> str:
+    """MJCF ``<body>`` of the hand at ``palm_pose = (x, y, phi)`` (m, m, rad): the palm,
+    cranks and tubes on the ``-z`` side of the fingertips (``+z`` when ``mirrored``), the
+    hinge axes along ``+z`` (``-z``); see the module docstring."""
+    sz = -1.0  # the palm side, in the palm's frame
     x, y, phi = (float(v) for v in np.asarray(palm_pose, dtype=float))
     q = _quat_z(phi)
     if mirrored:  # R_z(phi) R_x(pi)
@@ -216,7 +222,7 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
                 mass: float = 0.2, thickness: float | None = None,
                 gravity: object = (0.0, 0.0, 0.0), settings: dict | None = None,
                 free: bool = True, com: object = None,
-                object_xml: tuple | None = None, palm_side: int = 1) -> SimModel:
+                object_xml: tuple | None = None) -> SimModel:
     """Compile the hand (at ``ik``'s palm pose) and the prism of ``obj``.
 
     Parameters
@@ -249,8 +255,6 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
         with a free joint ``object_free`` when ``free``), used instead of the
         prism of ``obj`` (:mod:`graspopt.sim.mesh3d`: a mesh's convex pieces);
         ``obj`` then only names the model and gives its size.
-    palm_side : int
-        +1 (default) or -1: see :func:`hand_mjcf`.
     """
     import mujoco
 
@@ -282,7 +286,7 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
 <worldbody>
 <light pos="0 0 1" dir="0 0 -1" directional="true"/>
 <light pos="0.3 0.3 -0.5" dir="-0.3 -0.3 0.5" directional="true" diffuse="0.4 0.4 0.4"/>
-{hand_mjcf(hand, pose, mirrored, mu, palm_side)}
+{hand_mjcf(hand, pose, mirrored, mu)}
 {body}
 </worldbody>
 {'<equality><weld name="support" body1="object" active="false"/></equality>' if free else ''}

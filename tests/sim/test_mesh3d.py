@@ -140,3 +140,27 @@ def test_tangent_plate_touches_the_sphere_at_the_contact():
     assert np.max((out[0] - p) @ -n) <= -1e-3 + 1e-9
     with pytest.raises(InvalidInputError, match="surface"):
         contact_patches(V, F, [piece], c[None], p[None], r, surface="bogus")
+
+
+def test_prism_and_mesh_models_put_the_palm_on_the_same_side(cylinder):
+    """A cylinder is a prism: the mesh route's model and the prism model of its section at
+    the same IK have the hand in the same place (palm, cranks, tubes, tips), the palm on
+    the side pipeline3d's clearance check assumes (-n unless mirrored)."""
+    import mujoco
+
+    from graspopt.sim.mesh3d import build_mesh_model
+    from graspopt.sim.model import build_model
+
+    r = cylinder
+    ik = r.contacts.ik
+    sm3 = build_mesh_model(r, patches="none")
+    sm2 = build_model(r.hand, r.plane.section.obj, ik)
+    names = ["palm_plate"] + [f"{k}{i}" for k in ("crank", "tube", "tip") for i in range(3)]
+    pos = []
+    for sm in (sm3, sm2):
+        d = sm.data(ik.theta)
+        mujoco.mj_forward(sm.model, d)
+        pos.append(np.array([d.geom_xpos[sm.model.geom(n).id] for n in names]))
+    np.testing.assert_allclose(pos[0], pos[1], atol=1e-9)
+    side = 1.0 if ik.mirrored else -1.0
+    assert side * pos[0][0, 2] > r.hand.tube_height  # the palm plate beyond the cranks

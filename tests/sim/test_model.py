@@ -78,3 +78,22 @@ def test_bad_input():
         build_model(HAND, SQUARE, mass=-1)
     with pytest.raises(go.InvalidInputError, match="unknown settings"):
         build_model(HAND, SQUARE, settings={"bogus": 1})
+
+
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_palm_on_the_approach_side(mirrored):
+    """The hand approaches along +z (the grasp plane's normal n, palm towards the object):
+    the non-mirrored palm, cranks and tubes are on the -z side (docs/mesh.md), the mirrored
+    ones on +z; the fingertips stay in the plane."""
+    import mujoco
+
+    sm = build_model(HAND, SQUARE, _ik((0.0, 0.0, 0.3), mirrored))
+    d = sm.data(np.array([2.0, 2.5, 3.0]))
+    mujoco.mj_forward(sm.model, d)
+    z = {n: d.geom_xpos[sm.model.geom(n).id][2] for n in
+         ["palm_plate"] + [f"{k}{i}" for k in ("crank", "tube") for i in range(3)]}
+    side = 1.0 if mirrored else -1.0
+    assert all(side * v > 0 for v in z.values()), z
+    np.testing.assert_allclose([side * z[f"crank{i}"] for i in range(3)], HAND.tube_height,
+                               atol=1e-9)
+    np.testing.assert_allclose(d.site_xpos[:3, 2], 0.0, atol=1e-9)
