@@ -11,12 +11,12 @@ plane, forces at the centre of mass) against
 :func:`graspopt.forces.stability3d.max_wrench_scale_6d`.
 
 Run: ``python benchmarks/ycb3d_sim.py [--names all|a,b,...] [--patches tangent|mesh|none]
-[--patch-depth M] [--log FILE.jsonl] [--out FILE]`` (committed: ``results/ycb3d_sim.md``,
-the defaults: every mesh, the analysis's tangent plane where the fingertips touch,
-normals over a 1 mm indentation. ``results/ycb3d_sim_mesh.md`` (12 meshes, ``--patches
-mesh --patch-depth 0``: each contact's facet normal, the mesh's own triangles) and
-``results/ycb3d_sim_hulls.md`` (``--patches none --patch-depth 0``) are the earlier
-runs that located the misses).
+[--patch-depth M] [--log FILE.jsonl] [--from-log FILE.jsonl] [--diagnose K] [--out FILE]``
+(committed: ``results/ycb3d_sim.md``, the defaults: every mesh, the analysis's
+tangent plane where the fingertips touch, normals over a 1 mm indentation.
+``results/ycb3d_sim_mesh.md`` (12 meshes, ``--patches mesh --patch-depth 0``: each
+contact's facet normal, the mesh's own triangles) and ``results/ycb3d_sim_hulls.md``
+(``--patches none --patch-depth 0``) are the earlier runs that located the misses).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from common import script_main
 
 import graspopt as go
 from graspopt.geometry.mesh import ycb_names
-from graspopt.sim.mesh3d import geometry_check_3d, slip_tests_6d
+from graspopt.sim.mesh3d import geometry_check_3d, slip_tests_6d, task_directions_6d
 
 DEFAULT = ("002_master_chef_can,003_cracker_box,005_tomato_soup_can,009_gelatin_box,"
            "010_potted_meat_can,011_banana,013_apple,021_bleach_cleanser,"
@@ -61,14 +61,51 @@ def one(name: str, patches: str, patch_depth: float = 1e-3) -> dict:
             "pred": [x["predicted"] for x in rows], "sim": [x["scheduled"].simulated
                                                             for x in rows],
             "err": err, "trig": [x["scheduled"].trigger for x in rows],
+            "settle": [x["scheduled"].settled_motion for x in rows],
             "s": time.perf_counter() - t0}
 
 
+def diagnose(rows: list[dict], k: int, patches: str, patch_depth: float) -> list[str]:
+    """The ``k`` objects with the largest error on a ramp predicted >= SMALL: that ramp
+    again with a 3 mm motion threshold (1 mm in the run) and with a 5 times slower ramp,
+    and the object's motion while the squeeze settled (before any load)."""
+    cand = []
+    for r in rows:
+        if r["ok"]:
+            e = [abs(x) if p >= SMALL else 0.0 for x, p in zip(r["err"], r["pred"],
+                                                                 strict=True)]
+            cand.append((max(e), int(np.argmax(e)), r))
+    cand.sort(key=lambda c: -c[0])
+    out = []
+    for worst, j, r in cand[:k]:
+        if worst <= 0.1:
+            break
+        g = go.run_pipeline_3d(f"ycb:{r['name']}", max_planes=4, patch_depth=patch_depth)
+        D = task_directions_6d(g)[j:j + 1]
+        a = slip_tests_6d(g, directions=D, model={"patches": patches})[0]
+        b = slip_tests_6d(g, directions=D, model={"patches": patches},
+                          slip_distance=3e-3)[0]
+        c = slip_tests_6d(g, directions=D, model={"patches": patches}, slow_rate=0.05)[0]
+        sa, sb, sc = a["scheduled"], b["scheduled"], c["scheduled"]
+        out.append(f"- {r['name']}, {LABELS[j]}: predicted {a['predicted']:.2f} N, simulated "
+                   f"{sa.simulated:.2f} N ({_pct(sa.error)} %, {sa.trigger}); the object "
+                   f"moved {sa.settled_motion * 1e3:.2f} mm while the squeeze settled (no "
+                   f"load); 3 mm motion threshold: {sb.simulated:.2f} N ({_pct(sb.error)} "
+                   f"%, {sb.trigger}); ramp 5 times slower: {sc.simulated:.2f} N "
+                   f"({_pct(sc.error)} %, {sc.trigger}); least predicted capacity over "
+                   f"its 6 ramps {min(r['pred']):.2f} N")
+    return out
+
+
 def run(names: str = "all", patches: str = "tangent", patch_depth: float = 1e-3,
-        log: str | None = None) -> str:
+        log: str | None = None, from_log: str | None = None, diagnose_worst: int = 4) -> str:
     t0 = time.perf_counter()
     todo = ycb_names() if names == "all" else names.split(",")
     rows = []
+    if from_log:  # the rows of an earlier run (its log), only the diagnosis run here
+        with open(from_log) as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+        todo = []
     for n in todo:
         rows.append(one(n, patches, patch_depth))
         line = json.dumps({k: v for k, v in rows[-1].items()}, default=float)
@@ -76,7 +113,15 @@ def run(names: str = "all", patches: str = "tangent", patch_depth: float = 1e-3,
         if log:
             with open(log, "a") as f:
                 f.write(line + "\n")
-    return report(rows, time.perf_counter() - t0, patches, patch_depth)
+    wall = time.perf_counter() - t0 if not from_log else sum(r["s"] for r in rows)
+    td = time.perf_counter()
+    diag = diagnose(rows, diagnose_worst, patches, patch_depth)
+    txt = report(rows, wall, patches, patch_depth)
+    if diag:
+        txt += ("\n\nThe worst objects (largest error on a ramp predicted >= "
+                f"{SMALL:g} N), that ramp again ({time.perf_counter() - td:.0f} s):\n\n"
+                + "\n".join(diag))
+    return txt
 
 
 def _med(x: list) -> str:
@@ -180,4 +225,8 @@ if __name__ == "__main__":
         ("--patch-depth", {"type": float, "default": 1e-3, "dest": "patch_depth",
                            "help": "fingertip indentation (m) the contact normals are "
                            "averaged over; 0: each contact's facet normal"}),
-        ("--log", {"default": None, "help": "append each object's row (JSON) here"})]))
+        ("--log", {"default": None, "help": "append each object's row (JSON) here"}),
+        ("--from-log", {"default": None, "dest": "from_log",
+                        "help": "report the rows of an earlier run's --log (no re-run)"}),
+        ("--diagnose", {"type": int, "default": 4, "dest": "diagnose_worst",
+                        "help": "re-run the worst ramp of this many worst objects"})]))
