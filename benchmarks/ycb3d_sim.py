@@ -16,7 +16,9 @@ Run: ``python benchmarks/ycb3d_sim.py [--names all|a,b,...] [--patches tangent|m
 tangent plane where the fingertips touch, normals over a 1 mm indentation.
 ``results/ycb3d_sim_mesh.md`` (12 meshes, ``--patches mesh --patch-depth 0``: each
 contact's facet normal, the mesh's own triangles) and ``results/ycb3d_sim_hulls.md``
-(``--patches none --patch-depth 0``) are the earlier runs that located the misses).
+(``--patches none --patch-depth 0``) are the earlier runs that located the misses;
+``results/ycb3d_sim_mesh_patch.md`` the patch normals against the mesh's triangles,
+``--patches mesh --diagnose 0`` on those 12).
 """
 
 from __future__ import annotations
