@@ -307,7 +307,9 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     th = hand.tube_height if thickness is None else float(thickness)
     core_ = contact_core(report) if core is None else core
     key = (id(report), th, slab, str(core_), mode)
-    pieces = _PIECES.get(key)
+    hit = _PIECES.get(key)
+    # the entry holds the report itself: its id cannot be reused while it is cached
+    pieces = hit[1] if hit is not None and hit[0] is report else None
     if pieces is None:
         V = fr.to_plane(m.vertices)
         pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab, core_)
@@ -316,7 +318,7 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
                                      fr.to_plane(c3.grasp.points), hand.tip_radius,
                                      surface=mode)
         _PIECES.clear()  # one report's pieces: the geometry check and the slip ramps
-        _PIECES[key] = pieces
+        _PIECES[key] = (report, pieces)
     tm = m.trimesh if m.watertight else m.trimesh.convex_hull
     R = fr.axes  # mesh -> plane rotation (rows)
     com = fr.to_plane(m.center_mass(hull=not m.watertight))
