@@ -4,8 +4,8 @@ World frame = the grasp plane's frame (``z`` along the plane normal, as the
 prism model of :mod:`graspopt.sim.model`): the hand is the mesh route's hand
 (the non-mirrored palm on the ``-n`` side, the joint axes along ``+n``, as
 :func:`graspopt.pipeline3d.contacts_3d` checks its clearance and
-:func:`graspopt.forces.stability3d.hand_axes` its torques: ``palm_side=-1`` of
-:func:`graspopt.sim.model.hand_mjcf`) at the same palm pose (its
+:func:`graspopt.forces.stability3d.hand_axes` its torques: the one convention
+of :func:`graspopt.sim.model.hand_mjcf`) at the same palm pose (its
 ``contacts.ik``, the IK re-solved for the seated fingertips), the object
 is the mesh itself, mapped into the plane
 frame, within the band ``|z| <= thickness / 2`` of the grasp plane (as the
@@ -14,9 +14,10 @@ contacts are the fingertip spheres', which lie in the plane).
 
 Convex pieces (MuJoCo collides the convex hull of each mesh geom): the
 band is cut into slabs ``slab`` thick (default 4 mm) along the normal; a
-slab whose mid-section is convex (hull area within 0.1 % of the area) is
-one piece, its hull; a non-convex one is clipped by the half-spaces of each
-convex piece of its mid-section (:func:`graspopt.sim.model.convex_pieces`,
+slab whose mid-section is convex up to a scan's noise (hull area within
+``convex_tol``, default 1 %, of the area) is one piece, its hull; a
+non-convex one (its outline simplified to 0.3 mm) is clipped by the
+half-spaces of each convex piece of its mid-section (:func:`graspopt.sim.model.convex_pieces`,
 Hertel-Mehlhorn), and each clipped part's hull is a piece. This keeps the
 surface's tilt along the normal (a cone's or a bottle shoulder's slope is
 piecewise linear in slabs) and its concavities in the plane; a slab's hull
@@ -24,8 +25,18 @@ does fill concavities that open only along the normal within one slab.
 (Not trimesh's ``convex_decomposition``: it needs V-HACD, not installed; CoACD
 from PyPI was not added: another compiled dependency, and its pieces too
 would span a scan's bumps. Slabs are exact for prismatic bands, and where the
-fingertips touch :func:`contact_patches` puts the mesh's own triangles, so
+fingertips touch :func:`contact_patches` puts the surface the analysis uses, so
 the simulated contacts are the mesh route's: :func:`geometry_check_3d`.)
+
+Where the fingertips touch (``patches`` of :func:`build_mesh_model`): by default
+(``"tangent"``) a plate tangent to each fingertip sphere at the analysis's contact,
+with its normal: the mesh route averages a scan's facet normals over the patch the
+fingertip covers (:func:`graspopt.contacts.contacts3d.patch_normals`) and analyses
+the sphere against that tangent plane, and the simulated object has the same
+surface there (the mesh's convex pieces cut back behind it). ``"mesh"``: the mesh's
+own triangles there instead (the scan's facets, noise included: the fingertip
+slides from facet to facet as the object moves, which the single-normal analysis
+does not see); ``"none"``: the convex pieces only.
 
 Contacts are MuJoCo's ``condim = 3`` point contacts with the contact
 settings of the prism model (:data:`graspopt.sim.model.CONTACT`).
@@ -108,11 +119,18 @@ def _slab_edges(lo: float, hi: float, core: tuple, slab: float) -> np.ndarray:
 
 
 def mesh_pieces(V: np.ndarray, F: np.ndarray, half_height: float, slab: float = 4e-3,
-                core: object = 0.0127) -> list[np.ndarray]:
+                core: object = 0.0127, convex_tol: float = 0.01,
+                simplify: float = 3e-4) -> list[np.ndarray]:
     """Convex pieces (vertex arrays ``(n, 3)``, m) of the mesh ``(V, F)`` (plane frame)
     within ``|z| <= half_height``; see the module docstring. ``core`` (m): the slab about
     the grasp plane, ``(z0, z1)`` or a half-thickness (default the thesis's fingertip
-    radius: MuJoCo sees one piece where a fingertip touches)."""
+    radius: MuJoCo sees one piece where a fingertip touches). ``convex_tol``: a slab whose
+    mid-section's hull exceeds its area by at most this fraction is one piece (a scan's
+    section is never exactly convex: 0.1 % cut the YCB cracker box into 2,400 pieces, 1 %
+    into far fewer at the same contacts, the fingertips touching the contact surface of
+    :func:`contact_patches`). ``simplify`` (m): a non-convex section's outline is
+    simplified to this tolerance before its convex decomposition (a scan's outline has a
+    vertex every millimetre or so, each a reflex vertex splitting a piece)."""
     from ..errors import GraspOptError
 
     tm = _trimesh(V, F)
@@ -127,12 +145,15 @@ def mesh_pieces(V: np.ndarray, F: np.ndarray, half_height: float, slab: float = 
         if len(part.vertices) < 4:
             continue
         polys = _section_polygons(tm, 0.5 * (z0 + z1), 1e-8)
-        if len(polys) <= 1 and all(p.convex_hull.area - p.area <= 1e-3 * p.area
+        if len(polys) <= 1 and all(p.convex_hull.area - p.area <= convex_tol * p.area
                                    for p in polys):
             h = _hull(np.asarray(part.vertices))
             out += [] if h is None else [h]
             continue
         for p in polys:
+            if simplify > 0:
+                q = p.simplify(simplify, preserve_topology=True)
+                p = q if q.geom_type == "Polygon" and q.is_valid and q.area > 0 else p
             try:
                 ob = Object2D(np.asarray(p.exterior.coords)[:-1],
                               tuple(np.asarray(r.coords)[:-1] for r in p.interiors))
@@ -200,15 +221,23 @@ def _hull_faces(points: np.ndarray) -> np.ndarray:
 
 def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndarray,
                     points: np.ndarray, radius: float,
-                    reach: float = 3e-3, depth: float = 2e-3, delta: float = 1e-3) -> list:
-    """The mesh itself where the fingertips touch: ``pieces`` (convex, plane frame) with
-    the cap within ``delta`` (m) of each contact's tangent plane cut off, and every mesh
-    triangle within ``radius + reach`` of a fingertip centre as a convex piece of its own
-    (the triangle extruded ``depth`` away from the fingertip). MuJoCo then touches the
-    triangles the mesh route's contact is on (their normals, scan noise included),
-    not the hull over them."""
+                    reach: float = 3e-3, depth: float = 2e-3, delta: float = 1e-3,
+                    surface: str = "mesh", half_size: float = 8e-3) -> list:
+    """The analysis's surface where the fingertips touch: ``pieces`` (convex, plane frame)
+    with the cap within ``delta`` (m) of each contact's tangent plane (normal
+    ``centre - point``) cut off, and there
+
+    - ``surface="mesh"``: every mesh triangle within ``radius + reach`` of a fingertip
+      centre as a convex piece of its own (the triangle extruded ``depth`` away from the
+      fingertip): MuJoCo touches the triangles the contact is on (scan noise included);
+    - ``surface="tangent"``: a square plate ``2 half_size`` wide and ``depth`` thick in
+      the tangent plane at each contact point (the sphere touches it there, with the
+      analysis's normal, e.g. :func:`~graspopt.contacts.contacts3d.patch_normals`).
+    """
     from trimesh.triangles import closest_point
 
+    if surface not in ("mesh", "tangent"):
+        raise InvalidInputError(f"surface must be 'mesh' or 'tangent', got {surface!r}")
     out = list(pieces)
     for c, p in zip(centers, points, strict=True):
         n = (c - p) / np.linalg.norm(c - p)  # outward at the contact
@@ -221,6 +250,15 @@ def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndar
             else:
                 nxt.append(q)
         out = nxt
+    if surface == "tangent":
+        for c, p in zip(centers, points, strict=True):
+            n = (p - c) / np.linalg.norm(c - p)  # into the object
+            t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+            t1 /= np.linalg.norm(t1)
+            t2 = np.cross(n, t1)
+            sq = np.array([p + half_size * (a * t1 + b * t2) for a in (-1, 1) for b in (-1, 1)])
+            out.append(np.r_[sq, sq + depth * n])
+        return out
     T = V[F]
     for c in centers:
         near = np.linalg.norm(closest_point(T, np.repeat(c[None], len(T), axis=0)) - c,
@@ -241,9 +279,12 @@ def contact_patches(V: np.ndarray, F: np.ndarray, pieces: list, centers: np.ndar
     return out
 
 
+_PIECES: dict = {}
+
+
 def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
                      thickness: float | None = None, slab: float = 4e-3,
-                     core: object = None, patches: bool = True,
+                     core: object = None, patches: object = "tangent",
                      settings: dict | None = None):
     """A :class:`~graspopt.sim.model.SimModel` of a successful
     :class:`~graspopt.pipeline3d.MeshGraspReport`: its hand at the seated IK, the mesh's
@@ -251,30 +292,42 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     (of its hull where open) for ``mass`` (kg). ``info`` holds ``frame`` and ``n_pieces``.
 
     ``slab`` (m) and ``core`` (``(z0, z1)``, m; default :func:`contact_core`) as in
-    :func:`mesh_pieces`; ``patches``: the mesh's own triangles where the fingertips touch
-    (:func:`contact_patches`, default; False: the convex pieces only, which on scanned
-    meshes smooth over the facet a contact is on: ``benchmarks/results/ycb3d_sim_hulls.md``)."""
+    :func:`mesh_pieces`; ``patches`` what the fingertips touch (:func:`contact_patches`):
+    ``"tangent"`` (default) the analysis's tangent plane at each contact, ``"mesh"`` (or
+    True) the mesh's own triangles, ``"none"`` (or False) the convex pieces only
+    (``benchmarks/results/ycb3d_sim_mesh.md``, ``ycb3d_sim_hulls.md``)."""
+    mode = ("mesh" if patches else "none") if isinstance(patches, bool) else patches
+    if mode not in ("tangent", "mesh", "none"):
+        raise InvalidInputError(f"patches must be 'tangent', 'mesh' or 'none', got {patches!r}")
     if not getattr(report, "success", False) or report.contacts is None:
         raise InvalidInputError("report must be a successful MeshGraspReport of "
                                 "grasp_mesh with its 3-D contacts (verify_3d=True)")
     m, hand, fr, c3 = report.mesh, report.hand, report.plane.frame, report.contacts
     mu_ = float(c3.grasp.mu[0]) if mu is None else float(mu)
     th = hand.tube_height if thickness is None else float(thickness)
-    V = fr.to_plane(m.vertices)
-    pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab,
-                         contact_core(report) if core is None else core)
-    if patches:
-        pieces = contact_patches(V, np.asarray(m.faces), pieces, fr.to_plane(c3.centers),
-                                 fr.to_plane(c3.grasp.points), hand.tip_radius)
+    core_ = contact_core(report) if core is None else core
+    key = (id(report), th, slab, str(core_), mode)
+    hit = _PIECES.get(key)
+    # the entry holds the report itself: its id cannot be reused while it is cached
+    pieces = hit[1] if hit is not None and hit[0] is report else None
+    if pieces is None:
+        V = fr.to_plane(m.vertices)
+        pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab, core_)
+        if mode != "none":
+            pieces = contact_patches(V, np.asarray(m.faces), pieces, fr.to_plane(c3.centers),
+                                     fr.to_plane(c3.grasp.points), hand.tip_radius,
+                                     surface=mode)
+        _PIECES.clear()  # one report's pieces: the geometry check and the slip ramps
+        _PIECES[key] = (report, pieces)
     tm = m.trimesh if m.watertight else m.trimesh.convex_hull
     R = fr.axes  # mesh -> plane rotation (rows)
     com = fr.to_plane(m.center_mass(hull=not m.watertight))
     I = R @ (np.asarray(tm.moment_inertia) * (mass / max(tm.mass, 1e-12))) @ R.T
     xml = _object_xml(pieces, mass, com, I, mu_)
     sec = report.plane.section.obj
-    # the mesh route's hand: palm on the -n side when not mirrored, joint axes along +n
+    # the hand of the prism model: palm on the -n side when not mirrored, axes along +n
     sm = build_model(hand, sec, c3.ik, mu=mu_, mass=mass, thickness=th, settings=settings,
-                     object_xml=xml, palm_side=-1)
+                     object_xml=xml)
     sm.info.update(frame=fr, n_pieces=len(pieces), mesh=m.name)
     return sm
 
