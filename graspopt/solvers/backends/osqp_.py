@@ -1,15 +1,34 @@
-"""OSQP through its direct API: LP and QP, with vector updates."""
+"""OSQP through its direct API: LP and QP, with vector updates.
+
+ADMM converges slowly on graspopt's degenerate and nearly degenerate LPs: a
+force LP whose optimal vertex has one more active row than it needs (one of
+them with a zero multiplier), a Chebyshev (MIC) LP whose fourth edge almost
+touches the circle (near-circles, near-rectangles). A single solve at
+``eps = 1e-9`` ran out of its 200,000 iterations on 66 YCB force LPs and 94
+YCB MIC LPs, where a polish (osqp's active-set solve, run only once ADMM
+meets ``eps``) would give the exact vertex. graspopt's default therefore
+solves in stages, ``eps = 1e-3, 1e-4, ..., 1e-9``, in one workspace, each
+stage warm-started from the last and all sharing one ``max_iter`` budget,
+and returns the first answer that osqp polished and graspopt's residual
+check passed (``OPTIMAL``), or the last stage's if it passes unpolished.
+Otherwise the stage with the smallest residuals is returned with the check's
+status (``OPTIMAL_INACCURATE`` when it fails). A loose stage's bare ADMM
+iterate is never taken as the answer while later stages may improve it: it
+is only as accurate as its ``eps``.
+"""
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import replace
 
 import numpy as np
 import osqp
 import scipy.sparse as sp
 
 from ...errors import InvalidProblemError
-from ..result import Status
+from ..result import SolverResult, Status
 from .base import PreparedProblem
 
 _S = osqp.SolverStatus
@@ -37,6 +56,11 @@ DEFAULTS = {
     "polish_refine_iter": 10,
 }
 
+#: The staged solve's tolerances (``eps_abs = eps_rel``), loosest first, ending at
+#: ``DEFAULTS["eps_abs"]``. Given ``eps_abs``/``eps_rel`` or ``polishing=False``,
+#: osqp solves once with the settings given.
+STAGES = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
+
 
 class Prepared(PreparedProblem):
     """An ``osqp.OSQP`` workspace kept alive between solves."""
@@ -55,6 +79,9 @@ class Prepared(PreparedProblem):
             if self._pad else (p.A, self._lower, self.b)
         self._solver = osqp.OSQP()
         settings = {**DEFAULTS, **self.settings}
+        self._staged = settings["polishing"] is True and not (
+            {"eps_abs", "eps_rel"} & self.settings.keys())
+        self._max_iter = settings["max_iter"]
         try:
             self._solver.setup(P, self.q, A, lo, up, **settings)
         except (TypeError, ValueError) as e:
@@ -77,9 +104,43 @@ class Prepared(PreparedProblem):
             self._solver.update(**kw)
 
     def _solve(self):
+        if not self._staged:
+            return self._result(self._run(), 0, 0.0, "")
+        # stages share one iteration budget; each warm-starts from the last iterate
+        iters, dt, best, best_err = 0, 0.0, None, math.inf
+        for k, eps in enumerate(STAGES):
+            left = self._max_iter - iters
+            if left <= 0:
+                break
+            self._solver.update_settings(eps_abs=eps, eps_rel=eps, max_iter=left)
+            r, t = self._run()
+            polished = r.info.status_polish == 1
+            note = f" (stage eps {eps:g}, {k + 1} of {len(STAGES)}" \
+                   f"{', polished' if polished else ''})"
+            res = self._result((r, t), iters, dt, note)
+            iters, dt = res.iterations, res.solve_time
+            if res.status is Status.OPTIMAL and (polished or k == len(STAGES) - 1):
+                # a loose stage counts only through its polish (an exact active-set
+                # solve): its bare ADMM iterate is no more accurate than its eps
+                return res
+            if not res.status.has_solution:
+                # a checked infeasible/unbounded verdict stands; after a stop (limit,
+                # failure) an earlier stage's answer is still the best there is
+                if best is None or res.status in (Status.INFEASIBLE, Status.UNBOUNDED):
+                    return res
+                break
+            err = max(res.residuals.primal, _num(res.residuals.dual), _num(res.residuals.gap))
+            if best is None or err < best_err:
+                best, best_err = res, err
+        return _relabel(best, res, iters, dt)
+
+    def _run(self):
         t0 = time.perf_counter()
         r = self._solver.solve(raise_error=False)
-        dt = time.perf_counter() - t0
+        return r, time.perf_counter() - t0
+
+    def _result(self, run, iters0: int, dt0: float, note: str):
+        r, dt = run
         sv = r.info.status_val
         try:
             code = _S(sv)
@@ -88,5 +149,23 @@ class Prepared(PreparedProblem):
         status = _STATUS.get(code, Status.NUMERICAL_ERROR)
         cert = None if self._pad or status is not Status.INFEASIBLE else r.prim_inf_cert
         ray = r.dual_inf_cert if status is Status.UNBOUNDED else None
-        return self._finish(status, str(r.info.status), r.x, None if self._pad else r.y,
-                            iterations=int(r.info.iter), solve_time=dt, cert=cert, ray=ray)
+        return self._finish(status, str(r.info.status) + note, r.x,
+                            None if self._pad else r.y, iterations=iters0 + int(r.info.iter),
+                            solve_time=dt0 + dt, cert=cert, ray=ray)
+
+
+def _num(v: float) -> float:
+    """A residual for ranking stages: NaN (no duals) ranks as 0."""
+    return 0.0 if v != v else v
+
+
+def _relabel(best: SolverResult, last: SolverResult, iters: int, dt: float) -> SolverResult:
+    """The answer of the stage with the smallest largest residual, with the whole
+    solve's iterations and time and the last stage's verdict in ``native_status``.
+    Its status is the check's: ``OPTIMAL`` only if it passed graspopt's residual check
+    (an unpolished loose stage that met ``tol`` anyway), else ``OPTIMAL_INACCURATE``."""
+    native = best.native_status if last is best else \
+        f"{best.native_status}; last stage: {last.native_status}"
+    if best.status is not Status.OPTIMAL:
+        native += "; no stage passed graspopt's residual check"
+    return replace(best, iterations=iters, solve_time=dt, native_status=native)

@@ -1,0 +1,107 @@
+"""OSQP on graspopt's nearly degenerate YCB LPs: the staged solve (docs/solvers.md).
+
+A single osqp solve at ``eps = 1e-9`` stopped at its 200,000-iteration limit on 94
+YCB Chebyshev (MIC) LPs and 66 force LPs, since the first library benchmark (it
+polishes only once it converges). The sections below are some of them. The
+independent references are the exact MIC method (graspopt's geometric route, no
+LP) and scipy's ``linprog`` (HiGHS, through scipy, on the problem's arrays).
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+import graspopt as go
+from graspopt.bench.sets import load_set
+from graspopt.forces import build_force_problem, force_model
+from graspopt.mic.chebyshev import build_chebyshev_lp
+from graspopt.solvers import Status, solve
+
+WEIGHT = np.array([0.0, -0.3 * 9.81, 0.0])  # the library benchmark's wrench (N, N, N m)
+MIC_SECTIONS = ["002_master_chef_can@0.275", "003_cracker_box@0.095",
+                "004_sugar_box@0.050", "005_tomato_soup_can@0.185"]
+FORCE_SECTIONS = ["013_apple@0.140", "015_peach@0.770", "024_bowl@0.095"]
+
+
+@cache
+def _sections() -> dict:
+    return {p.name: p for p in load_set("ycb")}
+
+
+def _obj(name: str):
+    return _sections()[name].obj()
+
+
+def _force_lp(name: str):
+    obj = _obj(name)
+    g = go.select_grasp(obj, mic=go.maximal_inscribed_circle(obj))
+    return g, build_force_problem(force_model(g, f_max=45.9), WEIGHT, "lp").problem
+
+
+def _linprog(prob) -> float:
+    """The optimum by scipy's HiGHS on ``A x + s = b``, ``s`` zero then non-negative."""
+    A, b, z = prob.A.toarray(), prob.b, prob.cones.zero
+    r = linprog(prob.q, A_ub=A[z:], b_ub=b[z:], A_eq=A[:z] if z else None,
+                b_eq=b[:z] if z else None, bounds=[(None, None)] * prob.n, method="highs")
+    assert r.status == 0, r.message
+    return float(r.fun)
+
+
+@pytest.mark.parametrize("name", MIC_SECTIONS)
+def test_mic_lp_by_osqp_is_certified(name):
+    obj = _obj(name)
+    c = go.maximal_inscribed_circle(obj, method="lp", solver="osqp")
+    res = c.solver_result
+    assert res.status is Status.OPTIMAL, res.native_status
+    assert res.residuals.ok(1e-6)
+    exact = go.maximal_inscribed_circle(obj)
+    assert abs(c.radius - exact.radius) <= 1e-6 * exact.radius
+
+
+@pytest.mark.parametrize("name", FORCE_SECTIONS)
+def test_force_lp_by_osqp_is_certified(name):
+    g, prob = _force_lp(name)
+    d = go.distribute_forces(g, WEIGHT, method="lp", solver="osqp", f_max=45.9)
+    assert d.solver_result.status is Status.OPTIMAL, d.solver_result.native_status
+    ref = _linprog(prob)
+    assert abs(d.solver_result.objective - ref) <= 1e-6 * (1 + abs(ref))
+
+
+def test_every_optimal_answer_is_accurate():
+    """Over 60 convex YCB sections: whatever osqp calls OPTIMAL has the reference's
+    optimum to 1e-6 (a loose stage counts only through a polish), and nothing else
+    is called a solution without residuals above the tolerance."""
+    names = [n for n in list(_sections())[:120] if _obj(n).is_convex][:60]
+    assert len(names) == 60
+    n_opt = 0
+    for n in names:
+        prob = build_chebyshev_lp(_obj(n))
+        r = solve(prob, solver="osqp")
+        assert r.status in (Status.OPTIMAL, Status.OPTIMAL_INACCURATE, Status.LIMIT_REACHED), \
+            (n, r.status)
+        if r.status is Status.OPTIMAL:
+            n_opt += 1
+            ref = _linprog(prob)
+            assert abs(r.objective - ref) <= 1e-6 * abs(ref), (n, r.native_status)
+        elif r.status is Status.OPTIMAL_INACCURATE:
+            assert not r.residuals.ok(1e-6)
+    assert n_opt >= 50  # the staged solve: 54; a single 1e-9 solve: 27 (33 at its limit)
+
+
+def test_stages_share_the_iteration_budget():
+    prob = build_chebyshev_lp(_obj("002_master_chef_can@0.275"))
+    r = solve(prob, solver="osqp", max_iter=150)
+    assert 0 < r.iterations <= 150
+    assert r.status is not Status.OPTIMAL or r.residuals.ok(1e-6)
+
+
+def test_given_tolerances_solve_once():
+    prob = build_chebyshev_lp(_obj("003_cracker_box@0.095"))
+    r = solve(prob, solver="osqp", eps_abs=1e-4, eps_rel=1e-4)
+    assert "stage" not in r.native_status
+    staged = solve(prob, solver="osqp")
+    assert "stage eps" in staged.native_status
