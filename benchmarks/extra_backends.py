@@ -84,9 +84,7 @@ class Ecos(PreparedProblem):
         dt = time.perf_counter() - t0
         flag = int(r["info"]["exitFlag"])
         status = _ECOS_STATUS.get(flag, Status.NUMERICAL_ERROR)
-        y = np.asarray(r["y"], dtype=float)[:z]
-        zz = np.zeros(0) if self._pad else np.asarray(r["z"], dtype=float)
-        duals = np.concatenate([y, zz]) if self.problem.m else None
+        duals = self._stack_duals(r["y"], r["z"])
         x = np.asarray(r["x"], dtype=float)
         return self._finish(status, r["info"]["infostring"], x, duals,
                             iterations=int(r["info"]["iter"]), solve_time=dt,
@@ -116,14 +114,12 @@ class Piqp(PreparedProblem):
 
     def _setup(self) -> None:
         p = self.problem
-        if p.cones.soc:
-            raise InvalidProblemError("piqp cannot take second-order cones")
+        self._refuse_soc()
         z = p.cones.zero
         A = p.dense_A()
         P = p.P.toarray() if p.P is not None else np.zeros((p.n, p.n))
         s = piqp.DenseSolver()
         apply_settings(s.settings, PIQP_DEFAULTS, self.settings, "piqp")
-        self._z = z
         eq = np.asfortranarray(A[:z]) if z else None
         G = np.asfortranarray(A[z:]) if p.m > z else None
         s.setup(np.asfortranarray(P), self.q, eq, self.b[:z] if z else None, G,
@@ -131,15 +127,7 @@ class Piqp(PreparedProblem):
         self._s = s
 
     def _update(self, q, b) -> None:
-        z, m = self._z, self.problem.m
-        kw = {}
-        if q is not None:
-            kw["c"] = self.q
-        if b is not None:
-            if z:
-                kw["b"] = self.b[:z]
-            if m > z:
-                kw["h_u"] = self.b[z:]
+        kw = self._vector_kwargs(q, b, "c", "b", "h_u")
         if kw:
             self._s.update(**kw)
 
@@ -149,12 +137,7 @@ class Piqp(PreparedProblem):
         dt = time.perf_counter() - t0
         r = self._s.result
         status = _PIQP_STATUS.get(st, Status.NUMERICAL_ERROR)
-        m, z = self.problem.m, self._z
-        duals = None
-        if m:
-            duals = np.concatenate([np.asarray(r.y, dtype=float)[:z],
-                                    np.asarray(r.z_u, dtype=float) - np.asarray(r.z_l, dtype=float)
-                                    if m > z else np.zeros(0)])
+        duals = self._stack_duals(r.y, np.asarray(r.z_u, dtype=float) - r.z_l)
         return self._finish(status, st.name, np.asarray(r.x), duals,
                             iterations=int(r.info.iter), solve_time=dt)
 
@@ -183,15 +166,13 @@ class Proxsuite(PreparedProblem):
 
     def _setup(self) -> None:
         p = self.problem
-        if p.cones.soc:
-            raise InvalidProblemError("proxsuite cannot take second-order cones")
+        self._refuse_soc()
         z = p.cones.zero
         n_in = p.m - z
         A = p.dense_A()
         P = p.P.toarray() if p.P is not None else np.zeros((p.n, p.n))
         qp = proxqp.dense.QP(p.n, z, n_in)
         apply_settings(qp.settings, PROX_DEFAULTS, self.settings, "proxsuite")
-        self._z = z
         self._low = np.full(n_in, -1e30)
         qp.init(P, self.q, A[:z] if z else None, self.b[:z] if z else None,
                 A[z:] if n_in else None, self._low if n_in else None,
@@ -200,15 +181,7 @@ class Proxsuite(PreparedProblem):
         self._warm = False
 
     def _update(self, q, b) -> None:
-        z, m = self._z, self.problem.m
-        kw = {}
-        if q is not None:
-            kw["g"] = self.q
-        if b is not None:
-            if z:
-                kw["b"] = self.b[:z]
-            if m > z:
-                kw["u"] = self.b[z:]
+        kw = self._vector_kwargs(q, b, "g", "b", "u")
         if kw:
             self._qp.update(**kw)
 
@@ -221,12 +194,8 @@ class Proxsuite(PreparedProblem):
             self._warm = True
         r = self._qp.results
         status = _PROX_STATUS.get(r.info.status, Status.NUMERICAL_ERROR)
-        m, z = self.problem.m, self._z
-        duals = None
-        if m:
-            duals = np.concatenate([np.asarray(r.y, dtype=float)[:z],
-                                    np.asarray(r.z, dtype=float) if m > z else np.zeros(0)])
-        return self._finish(status, r.info.status.name, np.asarray(r.x), duals,
+        return self._finish(status, r.info.status.name, np.asarray(r.x),
+                            self._stack_duals(r.y, r.z),
                             iterations=int(r.info.iter), solve_time=dt)
 
 

@@ -213,6 +213,40 @@ class PreparedProblem(ABC):
         return Status.NOT_SOLVED, f"{native} (not verified: feasible, no improving ray)", \
             None, None
 
+    # ------------------------------------------------- helpers for the backends
+    def _refuse_soc(self) -> None:
+        """Raise :class:`InvalidProblemError` if the problem has second-order cones
+        (for the backends that take only linear rows)."""
+        if self.problem.cones.soc:
+            raise InvalidProblemError(f"{self.solver} cannot take second-order cones")
+
+    def _vector_kwargs(self, q, b, cost: str, eq: str, ineq: str) -> dict[str, np.ndarray]:
+        """Keyword arguments for a backend's vector update after :meth:`solve` set
+        ``self.q``/``self.b``: the cost as ``cost`` when ``q`` is new, and when ``b`` is
+        new its zero-cone rows as ``eq`` and its other rows as ``ineq`` (only the parts
+        the problem has)."""
+        z, m = self.problem.cones.zero, self.problem.m
+        kw = {}
+        if q is not None:
+            kw[cost] = self.q
+        if b is not None:
+            if z:
+                kw[eq] = self.b[:z]
+            if m > z:
+                kw[ineq] = self.b[z:]
+        return kw
+
+    def _stack_duals(self, y, z) -> np.ndarray | None:
+        """Duals in graspopt's row order, shape (m,), from a backend's equality
+        multipliers ``y`` (its first ``cones.zero`` entries are used) and its
+        multipliers ``z`` of the other rows (ignored when there are none, e.g. a
+        padding row); ``None`` for a problem without rows."""
+        m, nz = self.problem.m, self.problem.cones.zero
+        if not m:
+            return None
+        eq = np.asarray(y, dtype=float)[:nz] if nz else np.zeros(0)
+        return np.concatenate([eq, np.asarray(z, dtype=float) if m > nz else np.zeros(0)])
+
     def __repr__(self) -> str:
         p = self.problem
         return f"<{type(self).__name__} {self.solver} {p.kind} n={p.n} m={p.m}>"

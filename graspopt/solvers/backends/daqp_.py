@@ -11,7 +11,6 @@ import time
 import daqp
 import numpy as np
 
-from ...errors import InvalidProblemError
 from ..result import Status
 from .base import PreparedProblem
 
@@ -35,8 +34,7 @@ class Prepared(PreparedProblem):
 
     def _setup(self) -> None:
         p = self.problem
-        if p.cones.soc:
-            raise InvalidProblemError("daqp cannot take second-order cones")
+        self._refuse_soc()
         self._H = np.ascontiguousarray(p.P.toarray() if p.P is not None else np.zeros((p.n, p.n)))
         self._A = np.ascontiguousarray(p.dense_A())
         self._sense = np.zeros(p.m, dtype=np.int32)

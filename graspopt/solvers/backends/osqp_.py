@@ -69,8 +69,7 @@ class Prepared(PreparedProblem):
 
     def _setup(self) -> None:
         p = self.problem
-        if p.cones.soc:
-            raise InvalidProblemError("osqp cannot take second-order cones")
+        self._refuse_soc()
         P = sp.triu(p.P, format="csc") if p.P is not None else sp.csc_matrix((p.n, p.n))
         self._lower = np.full(p.m, -np.inf)
         self._lower[: p.cones.zero] = self.b[: p.cones.zero]

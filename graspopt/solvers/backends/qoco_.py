@@ -45,7 +45,6 @@ class Prepared(PreparedProblem):
         c = p.cones
         z = c.zero
         A = sp.csc_matrix(p.A)
-        self._z = z
         self._pad = p.m == z  # QOCO wants a cone row: add the trivial 0 <= 1
         G = sp.csc_matrix((1, p.n)) if self._pad else A[z:]
         h = np.ones(1) if self._pad else self.b[z:]
@@ -61,15 +60,7 @@ class Prepared(PreparedProblem):
                       **settings)
 
     def _update(self, q, b) -> None:
-        z = self._z
-        kw = {}
-        if q is not None:
-            kw["c"] = self.q
-        if b is not None:
-            if z:
-                kw["b"] = self.b[:z]
-            if not self._pad:
-                kw["h"] = self.b[z:]
+        kw = self._vector_kwargs(q, b, "c", "b", "h")
         if kw:
             self._s.update_vector_data(**kw)
 
@@ -78,10 +69,5 @@ class Prepared(PreparedProblem):
         r = self._s.solve()
         dt = time.perf_counter() - t0
         status = _STATUS.get(r.status, Status.NUMERICAL_ERROR)
-        z = self._z
-        duals = None
-        if self.problem.m:
-            duals = np.concatenate([np.asarray(r.y, dtype=float)[:z],
-                                    np.zeros(0) if self._pad else np.asarray(r.z, dtype=float)])
-        return self._finish(status, r.status, np.asarray(r.x), duals, iterations=int(r.iters),
-                            solve_time=dt)
+        return self._finish(status, r.status, np.asarray(r.x), self._stack_duals(r.y, r.z),
+                            iterations=int(r.iters), solve_time=dt)

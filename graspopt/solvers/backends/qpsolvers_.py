@@ -11,11 +11,9 @@ from __future__ import annotations
 import time
 import warnings
 
-import numpy as np
 import qpsolvers
 import scipy.sparse as sp
 
-from ...errors import InvalidProblemError
 from ..result import Status
 from .base import PreparedProblem
 
@@ -40,8 +38,7 @@ class Prepared(PreparedProblem):
 
     def _setup(self) -> None:
         p = self.problem
-        if p.cones.soc:
-            raise InvalidProblemError("qpsolvers backends cannot take second-order cones")
+        self._refuse_soc()
         self._name = self.solver.split(":", 1)[1]
         if self._name == "highs":  # silence HiGHS's once-per-process banner
             from .highs_ import _new_highs
@@ -83,9 +80,6 @@ class Prepared(PreparedProblem):
         if sol.found and sol.x is not None:
             duals = None
             if (z == 0 or sol.y is not None) and (p.m == z or sol.z is not None):
-                duals = np.concatenate([
-                    np.asarray(sol.y, dtype=float).reshape(-1) if z else np.zeros(0),
-                    np.asarray(sol.z, dtype=float).reshape(-1) if p.m > z else np.zeros(0),
-                ])
+                duals = self._stack_duals(sol.y, sol.z)
             return self._finish(Status.OPTIMAL, "found", sol.x, duals, solve_time=dt)
         return self._finish(Status.NOT_SOLVED, "not found", None, solve_time=dt)
