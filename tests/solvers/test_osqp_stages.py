@@ -2,7 +2,8 @@
 
 A single osqp solve at ``eps = 1e-9`` stopped at its 200,000-iteration limit on 94
 YCB Chebyshev (MIC) LPs and 66 force LPs, since the first library benchmark (it
-polishes only once it converges). The sections below are some of them. The
+polishes only once it converges; on a few force LPs its adaptive rho stalls). The
+sections below are some of them. The
 independent references are the exact MIC method (graspopt's geometric route, no
 LP) and scipy's ``linprog`` (HiGHS, through scipy, on the problem's arrays).
 """
@@ -24,7 +25,8 @@ from graspopt.solvers import Status, solve
 WEIGHT = np.array([0.0, -0.3 * 9.81, 0.0])  # the library benchmark's wrench (N, N, N m)
 MIC_SECTIONS = ["002_master_chef_can@0.275", "003_cracker_box@0.095",
                 "004_sugar_box@0.050", "005_tomato_soup_can@0.185"]
-FORCE_SECTIONS = ["013_apple@0.140", "015_peach@0.770", "024_bowl@0.095"]
+FORCE_SECTIONS = ["013_apple@0.140", "015_peach@0.770", "024_bowl@0.095",
+                  "007_tuna_fish_can@0.050"]  # the last: adaptive rho stalls at eps 1e-3
 
 
 @cache
@@ -73,8 +75,7 @@ def test_force_lp_by_osqp_is_certified(name):
 
 def test_every_optimal_answer_is_accurate():
     """Over 60 convex YCB sections: whatever osqp calls OPTIMAL has the reference's
-    optimum to 1e-6 (a loose stage counts only through a polish), and nothing else
-    is called a solution without residuals above the tolerance."""
+    optimum to 1e-6 of the radius (a loose stage counts only through a polish)."""
     names = [n for n in list(_sections())[:120] if _obj(n).is_convex][:60]
     assert len(names) == 60
     n_opt = 0
@@ -87,16 +88,27 @@ def test_every_optimal_answer_is_accurate():
             n_opt += 1
             ref = _linprog(prob)
             assert abs(r.objective - ref) <= 1e-6 * abs(ref), (n, r.native_status)
-        elif r.status is Status.OPTIMAL_INACCURATE:
-            assert not r.residuals.ok(1e-6)
-    assert n_opt >= 50  # the staged solve: 54; a single 1e-9 solve: 27 (33 at its limit)
+        elif r.status is Status.OPTIMAL_INACCURATE:  # failed the check, or a loose iterate
+            assert not r.residuals.ok(1e-6) or "unpolished" in r.native_status
+    assert n_opt >= 55  # staged: 59; a single 1e-9 solve: 27 (33 at its iteration limit)
 
 
 def test_stages_share_the_iteration_budget():
     prob = build_chebyshev_lp(_obj("002_master_chef_can@0.275"))
     r = solve(prob, solver="osqp", max_iter=150)
-    assert 0 < r.iterations <= 150
+    assert 0 < r.iterations <= 2 * 150  # two passes (adaptive, then fixed rho) of 150
     assert r.status is not Status.OPTIMAL or r.residuals.ok(1e-6)
+
+
+def test_fixed_rho_pass_after_a_stalled_adaptive_one():
+    _, prob = _force_lp("007_tuna_fish_can@0.050")
+    r = solve(prob, solver="osqp")
+    assert r.status is Status.OPTIMAL and "fixed rho" in r.native_status
+    ref = _linprog(prob)
+    assert abs(r.objective - ref) <= 1e-6 * (1 + abs(ref))
+    # asked for adaptive rho explicitly: one pass, which stalls
+    one = solve(prob, solver="osqp", adaptive_rho=True)
+    assert one.status is Status.LIMIT_REACHED and "fixed rho" not in one.native_status
 
 
 def test_given_tolerances_solve_once():

@@ -11,15 +11,18 @@ solves in stages, ``eps = 1e-3, 1e-4, ..., 1e-9``, in one workspace, each
 stage warm-started from the last and all sharing one ``max_iter`` budget,
 and returns the first answer that osqp polished and graspopt's residual
 check passed (``OPTIMAL``), or the last stage's if it passes unpolished.
-Otherwise the stage with the smallest residuals is returned with the check's
-status (``OPTIMAL_INACCURATE`` when it fails). A loose stage's bare ADMM
-iterate is never taken as the answer while later stages may improve it: it
-is only as accurate as its ``eps``.
+
+On a few force LPs osqp's adaptive rho stalls instead (the primal residual
+stays near 1): when the staged pass ends without an answer, a second staged
+pass runs with a fixed rho (osqp's ``adaptive_rho=False``, a fresh workspace,
+its own ``max_iter``). Fixed rho is not the default: on the MIC LPs it needs
+tens of thousands of iterations. Without an accepted answer the stage with
+the smallest residuals is returned ``OPTIMAL_INACCURATE``: a loose stage's
+bare ADMM iterate is only as accurate as its ``eps``, whatever its residuals.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import replace
 
@@ -70,25 +73,33 @@ class Prepared(PreparedProblem):
     def _setup(self) -> None:
         p = self.problem
         self._refuse_soc()
-        P = sp.triu(p.P, format="csc") if p.P is not None else sp.csc_matrix((p.n, p.n))
+        self._P = sp.triu(p.P, format="csc") if p.P is not None else sp.csc_matrix((p.n, p.n))
         self._lower = np.full(p.m, -np.inf)
         self._lower[: p.cones.zero] = self.b[: p.cones.zero]
         self._pad = p.m == 0  # osqp needs a row: add the vacuous -inf <= 0 <= inf
-        A, lo, up = (sp.csc_matrix((1, p.n)), np.full(1, -np.inf), np.full(1, np.inf)) \
-            if self._pad else (p.A, self._lower, self.b)
-        self._solver = osqp.OSQP()
         settings = {**DEFAULTS, **self.settings}
         self._staged = settings["polishing"] is True and not (
             {"eps_abs", "eps_rel"} & self.settings.keys())
+        # the fixed-rho pass only where graspopt chose adaptive rho (osqp's default)
+        self._retry = self._staged and "adaptive_rho" not in self.settings
         self._max_iter = settings["max_iter"]
+        self._solver = self._workspace(settings)
+
+    def _workspace(self, settings: dict) -> osqp.OSQP:
+        """A new ``osqp.OSQP`` set up with the current data and ``settings``."""
+        p = self.problem
+        A, lo, up = (sp.csc_matrix((1, p.n)), np.full(1, -np.inf), np.full(1, np.inf)) \
+            if self._pad else (p.A, self._lower, self.b)
+        solver = osqp.OSQP()
         try:
-            self._solver.setup(P, self.q, A, lo, up, **settings)
+            solver.setup(self._P, self.q, A, lo, up, **settings)
         except (TypeError, ValueError) as e:
             raise InvalidProblemError(f"osqp rejected the problem or a setting: {e}; settings "
                                       f"given: {self.settings}") from e
         except Exception as e:  # OSQPException: its code says which datum it refused
             raise InvalidProblemError(f"osqp refused the problem or a setting ("
                                       f"{type(e).__name__}: {e}); settings: {self.settings}") from e
+        return solver
 
     def _update(self, q, b) -> None:
         kw = {}
@@ -104,38 +115,55 @@ class Prepared(PreparedProblem):
 
     def _solve(self):
         if not self._staged:
-            return self._result(self._run(), 0, 0.0, "")
-        # stages share one iteration budget; each warm-starts from the last iterate
-        iters, dt, best, best_err = 0, 0.0, None, math.inf
+            return self._result(self._run(self._solver), 0, 0.0, "")
+        done, last, best = self._stages(self._solver, 0, 0.0, "")
+        if done is None and self._retry:
+            # adaptive rho can stall ADMM (on some force LPs its primal residual stays
+            # near 1 for 200,000 iterations): a second pass with osqp's fixed rho, in a
+            # workspace of its own (adaptive_rho is a setup-time setting), cold
+            fixed = self._workspace({**DEFAULTS, **self.settings, "adaptive_rho": False})
+            done, last, best2 = self._stages(fixed, last.iterations, last.solve_time,
+                                             ", fixed rho")
+            if best is None or (best2 is not None and best2[1] < best[1]):
+                best = best2
+        if done is not None:
+            return done
+        return last if best is None else _relabel(best[0], last)
+
+    def _stages(self, solver, iters: int, dt: float, tag: str):
+        """One staged pass on ``solver``: ``(answer, last, best)`` with ``answer`` the
+        result to return (accepted, or a checked verdict) or ``None``, ``last`` the last
+        stage's result and ``best`` ``(result, largest residual)`` of the stage with a
+        solution and the smallest residuals (or ``None``)."""
+        best, start, res = None, iters, None
         for k, eps in enumerate(STAGES):
-            left = self._max_iter - iters
+            left = self._max_iter - (iters - start)
             if left <= 0:
                 break
-            self._solver.update_settings(eps_abs=eps, eps_rel=eps, max_iter=left)
-            r, t = self._run()
+            solver.update_settings(eps_abs=eps, eps_rel=eps, max_iter=left)
+            r, t = self._run(solver)
             polished = r.info.status_polish == 1
             note = f" (stage eps {eps:g}, {k + 1} of {len(STAGES)}" \
-                   f"{', polished' if polished else ''})"
+                   f"{', polished' if polished else ''}{tag})"
             res = self._result((r, t), iters, dt, note)
             iters, dt = res.iterations, res.solve_time
             if res.status is Status.OPTIMAL and (polished or k == len(STAGES) - 1):
                 # a loose stage counts only through its polish (an exact active-set
                 # solve): its bare ADMM iterate is no more accurate than its eps
-                return res
+                return res, res, best
             if not res.status.has_solution:
-                # a checked infeasible/unbounded verdict stands; after a stop (limit,
-                # failure) an earlier stage's answer is still the best there is
-                if best is None or res.status in (Status.INFEASIBLE, Status.UNBOUNDED):
-                    return res
-                break
+                # a checked infeasible/unbounded verdict stands; a stop (limit,
+                # failure) ends the pass
+                done = res if res.status in (Status.INFEASIBLE, Status.UNBOUNDED) else None
+                return done, res, best
             err = max(res.residuals.primal, _num(res.residuals.dual), _num(res.residuals.gap))
-            if best is None or err < best_err:
-                best, best_err = res, err
-        return _relabel(best, res, iters, dt)
+            if best is None or err < best[1]:
+                best = (res, err)
+        return None, res, best
 
-    def _run(self):
+    def _run(self, solver):
         t0 = time.perf_counter()
-        r = self._solver.solve(raise_error=False)
+        r = solver.solve(raise_error=False)
         return r, time.perf_counter() - t0
 
     def _result(self, run, iters0: int, dt0: float, note: str):
@@ -158,13 +186,15 @@ def _num(v: float) -> float:
     return 0.0 if v != v else v
 
 
-def _relabel(best: SolverResult, last: SolverResult, iters: int, dt: float) -> SolverResult:
-    """The answer of the stage with the smallest largest residual, with the whole
-    solve's iterations and time and the last stage's verdict in ``native_status``.
-    Its status is the check's: ``OPTIMAL`` only if it passed graspopt's residual check
-    (an unpolished loose stage that met ``tol`` anyway), else ``OPTIMAL_INACCURATE``."""
+def _relabel(best: SolverResult, last: SolverResult) -> SolverResult:
+    """The answer of the stage with the smallest largest residual, ``OPTIMAL_INACCURATE``,
+    with the whole solve's iterations and time and the last stage's verdict in
+    ``native_status``. Such an answer is an unpolished iterate of a loose stage (any
+    other that passed the check was returned): even when its residuals meet ``tol``
+    it is only as accurate as that stage's ``eps``, so it is not called ``OPTIMAL``."""
     native = best.native_status if last is best else \
         f"{best.native_status}; last stage: {last.native_status}"
-    if best.status is not Status.OPTIMAL:
-        native += "; no stage passed graspopt's residual check"
-    return replace(best, iterations=iters, solve_time=dt, native_status=native)
+    native += ("; unpolished, only as accurate as its eps" if best.status is Status.OPTIMAL
+               else "; no stage passed graspopt's residual check")
+    return replace(best, status=Status.OPTIMAL_INACCURATE, iterations=last.iterations,
+                   solve_time=last.solve_time, native_status=native)
