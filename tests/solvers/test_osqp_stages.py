@@ -20,7 +20,7 @@ import graspopt as go
 from graspopt.bench.sets import load_set
 from graspopt.forces import build_force_problem, force_model
 from graspopt.mic.chebyshev import build_chebyshev_lp
-from graspopt.solvers import Status, solve
+from graspopt.solvers import Status, prepare, solve
 
 WEIGHT = np.array([0.0, -0.3 * 9.81, 0.0])  # the library benchmark's wrench (N, N, N m)
 MIC_SECTIONS = ["002_master_chef_can@0.275", "003_cracker_box@0.095",
@@ -111,9 +111,26 @@ def test_fixed_rho_pass_after_a_stalled_adaptive_one():
     assert one.status is Status.LIMIT_REACHED and "fixed rho" not in one.native_status
 
 
+def test_resolves_keep_the_pass_that_worked():
+    """Re-solves with new wrenches: answers from the updated data, and the fixed-rho
+    pass that solved the first goes first (no second 200,000-iteration stall)."""
+    _, prob = _force_lp("007_tuna_fish_can@0.050")
+    prep = prepare(prob, solver="osqp")
+    assert prep.solve().status is Status.OPTIMAL
+    for f in (1.2, 0.7, 1.0):
+        b = prob.b.copy()
+        b[:3] = -f * WEIGHT
+        r = prep.solve(b=b)
+        ref = _linprog(prob.with_data(b=b))
+        assert r.status is Status.OPTIMAL and abs(r.objective - ref) <= 1e-6 * (1 + abs(ref))
+        assert r.iterations < 100000, r.native_status
+
+
 def test_given_tolerances_solve_once():
     prob = build_chebyshev_lp(_obj("003_cracker_box@0.095"))
     r = solve(prob, solver="osqp", eps_abs=1e-4, eps_rel=1e-4)
     assert "stage" not in r.native_status
+    unpolished = solve(prob, solver="osqp", polishing=False, max_iter=2000)
+    assert "stage" not in unpolished.native_status and unpolished.iterations <= 2000
     staged = solve(prob, solver="osqp")
     assert "stage eps" in staged.native_status

@@ -14,8 +14,9 @@ check passed (``OPTIMAL``), or the last stage's if it passes unpolished.
 
 On a few force LPs osqp's adaptive rho stalls instead (the primal residual
 stays near 1): when the staged pass ends without an answer, a second staged
-pass runs with a fixed rho (osqp's ``adaptive_rho=False``, a fresh workspace,
-its own ``max_iter``). Fixed rho is not the default: on the MIC LPs it needs
+pass runs with a fixed rho (osqp's ``adaptive_rho=False``, a workspace of its
+own, its own ``max_iter``; re-solves update both workspaces and try first the
+pass that gave the last answer). Fixed rho is not the default: on the MIC LPs it needs
 tens of thousands of iterations. Without an accepted answer the stage with
 the smallest residuals is returned ``OPTIMAL_INACCURATE``: a loose stage's
 bare ADMM iterate is only as accurate as its ``eps``, whatever its residuals.
@@ -78,12 +79,17 @@ class Prepared(PreparedProblem):
         self._lower[: p.cones.zero] = self.b[: p.cones.zero]
         self._pad = p.m == 0  # osqp needs a row: add the vacuous -inf <= 0 <= inf
         settings = {**DEFAULTS, **self.settings}
-        self._staged = settings["polishing"] is True and not (
+        self._staged = bool(settings["polishing"]) and not (
             {"eps_abs", "eps_rel"} & self.settings.keys())
         # the fixed-rho pass only where graspopt chose adaptive rho (osqp's default)
         self._retry = self._staged and "adaptive_rho" not in self.settings
         self._max_iter = settings["max_iter"]
         self._solver = self._workspace(settings)
+        # the passes in the order tried: (workspace or None until first needed, settings,
+        # tag); the pass that last gave the answer goes first on the next solve
+        self._passes = [[self._solver, settings, ""]]
+        if self._retry:
+            self._passes.append([None, {**settings, "adaptive_rho": False}, ", fixed rho"])
 
     def _workspace(self, settings: dict) -> osqp.OSQP:
         """A new ``osqp.OSQP`` set up with the current data and ``settings``."""
@@ -111,23 +117,28 @@ class Prepared(PreparedProblem):
             kw["l"] = self._lower
             kw["u"] = self.b
         if kw:
-            self._solver.update(**kw)
+            for ws, _, _ in self._passes:
+                if ws is not None:
+                    ws.update(**kw)
 
     def _solve(self):
         if not self._staged:
             return self._result(self._run(self._solver), 0, 0.0, "")
-        done, last, best = self._stages(self._solver, 0, 0.0, "")
-        if done is None and self._retry:
-            # adaptive rho can stall ADMM (on some force LPs its primal residual stays
-            # near 1 for 200,000 iterations): a second pass with osqp's fixed rho, in a
-            # workspace of its own (adaptive_rho is a setup-time setting), cold
-            fixed = self._workspace({**DEFAULTS, **self.settings, "adaptive_rho": False})
-            done, last, best2 = self._stages(fixed, last.iterations, last.solve_time,
-                                             ", fixed rho")
-            if best is None or (best2 is not None and best2[1] < best[1]):
-                best = best2
-        if done is not None:
-            return done
+        # adaptive rho can stall ADMM (on some force LPs its primal residual stays near 1
+        # for 200,000 iterations): then a pass with osqp's fixed rho, in a workspace of
+        # its own (adaptive_rho is a setup-time setting); re-solves keep both warm
+        iters, dt, last, best = 0, 0.0, None, None
+        for k, entry in enumerate(self._passes):
+            if entry[0] is None:
+                entry[0] = self._workspace(entry[1])
+            done, last, cand = self._stages(entry[0], iters, dt, entry[2])
+            if done is not None:
+                if k:  # the pass that worked is tried first next time
+                    self._passes.insert(0, self._passes.pop(k))
+                return done
+            iters, dt = last.iterations, last.solve_time
+            if cand is not None and (best is None or cand[1] < best[1]):
+                best = cand
         return last if best is None else _relabel(best[0], last)
 
     def _stages(self, solver, iters: int, dt: float, tag: str):
