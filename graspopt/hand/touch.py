@@ -21,7 +21,7 @@ from ..geometry import Object2D
 from .ik import IKSolution
 from .mdh import MDH
 
-__all__ = ["Touch", "fingertip_touches", "secondary_touches"]
+__all__ = ["Touch", "disc_touches", "fingertip_touches", "secondary_touches"]
 
 
 @dataclass(frozen=True)
@@ -33,6 +33,44 @@ class Touch:
     normal: np.ndarray  # inward normal of the object there (unit)
     gap: float  # distance from the disc to the boundary (m, <= tol)
     intended: bool
+
+
+def disc_touches(obj: Object2D, center: object, radius: float, tol: float = 2e-4,
+                 separation: float = 1e-3) -> list[tuple[np.ndarray, float, int]]:
+    """Every place a disc of ``radius`` (m) centred at ``center`` touches the object.
+
+    The local minima of the distance from the centre to the boundary within
+    ``radius + tol``, nearest first, minima closer than ``separation`` (m) to a
+    nearer one merged into it (the module docstring's rule; the one home of it,
+    shared by :func:`fingertip_touches` and the pipeline's contact moves).
+
+    Parameters
+    ----------
+    obj : Object2D
+    center : array_like, shape (2,)
+        The disc's centre (m, object frame).
+    radius : float
+        Its radius (m).
+    tol, separation : float
+        As in :func:`fingertip_touches` (m).
+
+    Returns
+    -------
+    list of (point, gap, segment)
+        The boundary point (2,) (m), its gap ``distance - radius`` (m, < ``tol``)
+        and the boundary segment it lies on, nearest first.
+    """
+    c = np.asarray(center, dtype=float)
+    seg = obj.segments
+    d, pts, t = seg.closest(c)
+    local = ((t > 0) & (t < 1)) | ((t >= 1) & (t[seg.next] <= 0))
+    near = np.flatnonzero(local & (d < radius + tol))
+    groups: list[tuple[np.ndarray, float, int]] = []
+    for j in near[np.argsort(d[near], kind="stable")]:
+        p = pts[j]
+        if all(np.hypot(*(p - q)) > separation for q, _, _ in groups):
+            groups.append((p, float(d[j] - radius), int(j)))
+    return groups
 
 
 def fingertip_touches(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
@@ -47,19 +85,10 @@ def fingertip_touches(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
         Touches closer than this (m) along the plane are one.
     """
     centers = ik.palm_to_object(hand.fingertip_centers(ik.theta))
-    seg = obj.segments
     out: list[Touch] = []
     for i, c in enumerate(centers):
-        d, pts, t = seg.closest(c)
-        local = ((t > 0) & (t < 1)) | ((t >= 1) & (t[seg.next] <= 0))
-        near = np.flatnonzero(local & (d < hand.tip_radius + tol))
         target = grasp.points[ik.labeling[i]]
-        groups: list[tuple[np.ndarray, float, int]] = []
-        for j in near[np.argsort(d[near])]:
-            p = pts[j]
-            if all(np.hypot(*(p - q)) > separation for q, _, _ in groups):
-                groups.append((p, float(d[j] - hand.tip_radius), int(j)))
-        for p, gap, _ in groups:
+        for p, gap, _ in disc_touches(obj, c, hand.tip_radius, tol, separation):
             v = p - c  # from the fingertip centre to the boundary: into the object
             nv = v / max(np.hypot(*v), 1e-15)
             out.append(Touch(i, p, -nv if obj.contains(c) else nv, gap,

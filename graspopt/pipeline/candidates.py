@@ -9,6 +9,17 @@ A construction that fails (a walk off a short boundary, a circle with too
 few contacts) yields a candidate with ``grasp=None`` and the reason, so it
 is recorded, not hidden. :func:`labellings` varies the finger labelling of
 one candidate.
+
+Every contact move ends in :func:`touch_once`: a fingertip must touch the
+object at its contact only, clearing every other feature by
+:data:`CLEARANCE`, and stay :data:`END_MARGIN` from the ends of its edge
+(the rolling before slip must not carry it over a vertex); a contact that
+breaks either is slid along the boundary to the nearest place that keeps
+both, and a candidate with a contact no such place exists for is dropped,
+recorded with the reason. Only when every touch-once candidate fails are the
+same constructions tried without the rule (:func:`touching_fallbacks`): their
+second touches are then measured, modelled
+(:mod:`graspopt.withstand.touching`) and flagged as before.
 """
 
 from __future__ import annotations
@@ -25,12 +36,14 @@ from ..contacts import Grasp
 from ..errors import GraspOptError
 from ..geometry import Object2D
 from ..hand import MDH
+from ..hand.touch import disc_touches
 from ..mic import InscribedCircle, contacts_at
 from ..mic.exact import local_circles
 
-__all__ = ["Candidate", "Setting", "reachable", "mic_grasp", "reachable_contacts", "couples",
-           "marginal_moves", "other_local_circles", "slide_ends", "labellings",
-           "DEFAULT_GENERATORS"]
+__all__ = ["Candidate", "Setting", "reachable", "touch_once", "contact_fault", "mic_grasp",
+           "reachable_contacts", "couples", "marginal_moves", "other_local_circles",
+           "slide_ends", "touching_fallbacks", "labellings", "DEFAULT_GENERATORS",
+           "CLEARANCE", "END_MARGIN", "SMOOTH_TURN"]
 
 #: Offsets of the couples either side of the antipodal partner, in fingertip radii.
 COUPLE_OFFSETS = (1.1, 1.5, 2.2)
@@ -43,6 +56,26 @@ REACH_ITERATIONS = 50
 REACH_TOL = 1e-12
 #: A local circle whose centre is within this (relative to the object size) is the MIC.
 SAME_CIRCLE_TOL = 1e-6
+#: A fingertip at a contact must clear every other feature of the object by this (m): the
+#: object's motion before the simulator calls it slip (graspopt.sim.slip's slip_distance,
+#: 1 mm), so the grasp cannot roll into a second touch before it lets go; the same 1 mm the
+#: physics benchmark's geometric second-touch flag uses (benchmarks/physics.py).
+CLEARANCE = 1e-3
+#: A contact must lie this far (m) from both ends of its boundary edge: under load the
+#: fingertip rolls on the object by up to the motion before slip (the same 1 mm), and a
+#: contact nearer a vertex rolls over it (073-c_lego_duplo's did, at 0.26 mm from a vertex
+#: where the simulator's convex pieces meet: -11.4 % on one ramp). Waived on an edge
+#: shorter than twice this whose end vertices are convex-smooth (:data:`SMOOTH_TURN`): a
+#: finely sampled curve, where rolling across a vertex turns the normal by less than that.
+END_MARGIN = 1e-3
+#: A convex vertex whose edges turn by less than this (rad) is smooth (10 degrees).
+SMOOTH_TURN = float(np.radians(10.0))
+#: Touches of one fingertip closer than this (m) are one (graspopt.hand.touch's default).
+TOUCH_SEPARATION = 1e-3
+#: The farthest :func:`touch_once` slides a contact along the boundary, in fingertip radii.
+MAX_SHIFT = 1.0
+#: Numerical margin (m) on the clearance, so a cleared contact is not a tie with the flag.
+_CLEARANCE_EPS = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,6 +112,29 @@ class Setting:
     info: dict = field(default_factory=dict)
 
 
+def _reach_point(obj: Object2D, p: np.ndarray, n: np.ndarray, tip_radius: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The contact (point, inward normal) of the admissible fingertip centre nearest to
+    ``p - tip_radius n`` (the fixed point of :func:`reachable`)."""
+    seg = obj.segments
+    c = p - tip_radius * n
+    for _ in range(REACH_ITERATIONS):
+        d, pts, _ = seg.closest(c)
+        j = int(np.argmin(d))
+        p = pts[j]
+        v = c - p
+        dist = float(np.hypot(*v))
+        inside = bool(obj.contains(c))
+        if dist < REACH_TOL:
+            v, dist = -seg.normal[j], 1.0
+        out = -v / dist if inside else v / dist
+        c_new = p + tip_radius * out
+        if np.hypot(*(c_new - c)) < REACH_TOL * obj.size:
+            break
+        c = c_new
+    return p.copy(), -out
+
+
 def reachable(obj: Object2D, g: Grasp, tip_radius: float) -> Grasp:
     """Move each contact to where a fingertip sphere of ``tip_radius`` (m) can touch.
 
@@ -86,30 +142,126 @@ def reachable(obj: Object2D, g: Grasp, tip_radius: float) -> Grasp:
     Starting from the ideal centre ``p - r_t n``, the centre is moved to the
     tip radius from its nearest boundary point until that point stops
     changing: a contact at a reflex vertex (or in a notch narrower than the
-    tip) becomes the contact of the nearest admissible centre.
+    tip) becomes the contact of the nearest admissible centre. The fingertip
+    may then touch a second feature (a reflex corner's other side):
+    :func:`touch_once` moves it clear.
     """
     P, N = g.points.copy(), g.normals.copy()
-    seg = obj.segments
     for k in range(g.k):
-        c = g.points[k] - tip_radius * g.normals[k]
-        for _ in range(REACH_ITERATIONS):
-            d, pts, _ = seg.closest(c)
-            j = int(np.argmin(d))
-            p = pts[j]
-            v = c - p
-            dist = float(np.hypot(*v))
-            inside = bool(obj.contains(c))
-            if dist < REACH_TOL:
-                v, dist = -seg.normal[j], 1.0
-            out = -v / dist if inside else v / dist
-            c_new = p + tip_radius * out
-            if np.hypot(*(c_new - c)) < REACH_TOL * obj.size:
-                break
-            c = c_new
-        P[k], N[k] = p, -out
+        P[k], N[k] = _reach_point(obj, g.points[k], g.normals[k], tip_radius)
     return Grasp(P, N, mu=g.mu, model=g.model, origin=g.origin, torque_scale=g.torque_scale,
                  info={**g.info, "construction": g.info.get("construction", "") +
                        " + fingertip-reachable contacts"})
+
+
+def _turn(obj: Object2D, a: int) -> float:
+    """Signed turn (rad) at the vertex where segment ``a`` ends: positive convex."""
+    seg = obj.segments
+    da, db = seg.d[a], seg.d[int(seg.next[a])]
+    return float(np.arctan2(da[0] * db[1] - da[1] * db[0], da @ db))
+
+
+def contact_fault(obj: Object2D, point: object, normal: object, tip_radius: float,
+                  clearance: float = CLEARANCE, end_margin: float = END_MARGIN) -> str:
+    """Why a fingertip at this contact would not touch the object once ("" when it does).
+
+    The fingertip is the disc of ``tip_radius`` (m) centred at ``point - tip_radius
+    normal``. It must not cut into the object, must clear every feature other than
+    its contact by ``clearance`` (m; measured as :func:`graspopt.hand.touch.disc_touches`
+    measures a touch), and its contact must lie ``end_margin`` (m) from both ends of
+    its edge, except on an edge shorter than ``2 end_margin`` between convex-smooth
+    vertices (turn below :data:`SMOOTH_TURN`).
+
+    Parameters
+    ----------
+    obj : Object2D
+    point, normal : array_like, shape (2,)
+        The contact (m) and the object's inward unit normal there.
+    tip_radius, clearance, end_margin : float
+        Metres.
+    """
+    p = np.asarray(point, dtype=float)
+    c = p - tip_radius * np.asarray(normal, dtype=float)
+    seg = obj.segments
+    d, _, _ = seg.closest(c)
+    if bool(obj.contains(c)) or float(d.min()) < tip_radius * (1 - 1e-9):
+        return "the fingertip would cut into the object"
+    for q, gap, _ in disc_touches(obj, c, tip_radius, clearance + _CLEARANCE_EPS,
+                                  TOUCH_SEPARATION):
+        if np.hypot(*(q - p)) > TOUCH_SEPARATION:
+            return (f"the fingertip would also touch the object at ({q[0]:.4f}, {q[1]:.4f}) "
+                    f"m, {gap * 1e3:.2f} mm away (clearance {clearance * 1e3:.1f} mm)")
+    j, t = obj.locate(p)
+    L = float(np.sqrt(seg.length2[j]))
+    prev = int(np.flatnonzero(seg.next == j)[0])
+    for gap_end, vertex_of in ((t * L, prev), ((1 - t) * L, j)):
+        if gap_end >= end_margin:
+            continue
+        turn = _turn(obj, vertex_of)
+        if L < 2 * end_margin and 0.0 <= turn < SMOOTH_TURN:
+            continue
+        return (f"the contact is {gap_end * 1e3:.2f} mm from a vertex of its edge (turn "
+                f"{np.degrees(turn):.1f} deg; at least {end_margin * 1e3:.1f} mm needed)")
+    return ""
+
+
+def _shifts(max_shift: float) -> np.ndarray:
+    """Trial slides (m) along the boundary, smallest first, both ways."""
+    a = np.concatenate((np.arange(1, 20) * 1e-4, np.arange(2e-3, max_shift + 1e-12, 5e-4)))
+    a = a[a <= max_shift]
+    return np.ravel(np.column_stack((a, -a)))
+
+
+def touch_once(obj: Object2D, g: Grasp, tip_radius: float, clearance: float = CLEARANCE,
+               end_margin: float = END_MARGIN, max_shift: float | None = None) -> Grasp:
+    """The grasp with every contact where its fingertip touches the object once.
+
+    A contact with a :func:`contact_fault` (a second touch within ``clearance``,
+    or within ``end_margin`` of a vertex of its edge) is slid along the boundary
+    (0.1 mm steps to 2 mm, then 0.5 mm, nearest first, either way), each trial
+    made fingertip-reachable, to the first place without a fault.
+
+    Parameters
+    ----------
+    obj : Object2D
+    g : Grasp
+    tip_radius, clearance, end_margin : float
+        Metres.
+    max_shift : float, optional
+        Farthest slide (m); default :data:`MAX_SHIFT` fingertip radii.
+
+    Returns
+    -------
+    Grasp
+        Contacts moved where needed (``info["construction"]`` says which and how far).
+
+    Raises
+    ------
+    GraspOptError
+        A contact no place within ``max_shift`` frees (the reason names it).
+    """
+    max_shift = MAX_SHIFT * tip_radius if max_shift is None else float(max_shift)
+    P, N = g.points.copy(), g.normals.copy()
+    moved = []
+    for k in range(g.k):
+        why = contact_fault(obj, P[k], N[k], tip_radius, clearance, end_margin)
+        if not why:
+            continue
+        j, t = obj.locate(P[k])
+        for ds in _shifts(max_shift):
+            p, n = _reach_point(obj, *obj.walk(j, t, ds), tip_radius)
+            if not contact_fault(obj, p, n, tip_radius, clearance, end_margin):
+                P[k], N[k] = p, n
+                moved.append(f"contact {k} slid {ds * 1e3:+.1f} mm")
+                break
+        else:
+            raise GraspOptError(f"contact {k}: {why}, and no place within "
+                                f"{max_shift * 1e3:.1f} mm along the boundary is clear")
+    if not moved:
+        return g
+    return Grasp(P, N, mu=g.mu, model=g.model, origin=g.origin, torque_scale=g.torque_scale,
+                 info={**g.info, "construction": g.info.get("construction", "") +
+                       " + touch-once (" + ", ".join(moved) + ")"})
 
 
 def _built(desc: str, build: Callable[[], Grasp]) -> Candidate:
@@ -120,15 +272,46 @@ def _built(desc: str, build: Callable[[], Grasp]) -> Candidate:
         return Candidate(None, desc, error=str(e))
 
 
+def _fault(s: Setting, g: Grasp) -> str:
+    """The first contact of ``g`` whose fingertip would not touch once, and why ("")."""
+    for k in range(g.k):
+        why = contact_fault(s.obj, g.points[k], g.normals[k], s.hand.tip_radius)
+        if why:
+            return f"contact {k}: {why}"
+    return ""
+
+
+def _once(s: Setting) -> Callable[[Grasp], Grasp]:
+    """Made fingertip-reachable, then touch-once (the default placement of a move)."""
+    r = s.hand.tip_radius
+    return lambda g: touch_once(s.obj, reachable(s.obj, g, r), r)
+
+
+def _reach(s: Setting) -> Callable[[Grasp], Grasp]:
+    """Made fingertip-reachable only (:func:`touching_fallbacks`)."""
+    return lambda g: reachable(s.obj, g, s.hand.tip_radius)
+
+
 def mic_grasp(s: Setting) -> Iterator[Candidate]:
-    """The selected grasp itself."""
-    yield Candidate(s.selected, s.selected.info.get("construction", "selected"))
+    """The selected grasp itself, when every fingertip touches it once (else the reason is
+    recorded and the next candidates move its contacts)."""
+    desc = s.selected.info.get("construction", "selected")
+    why = _fault(s, s.selected)
+    yield Candidate(None, desc, error=why) if why else Candidate(s.selected, desc)
+
+
+def _reachable_contacts(s: Setting, place: Callable[[Grasp], Grasp]) -> Iterator[Candidate]:
+    try:
+        g = place(s.selected)
+    except GraspOptError as e:
+        yield Candidate(None, "fingertip-reachable contacts", error=str(e))
+        return
+    yield Candidate(g, g.info.get("construction", "reachable"))
 
 
 def reachable_contacts(s: Setting) -> Iterator[Candidate]:
-    """The selected grasp with every contact moved to where a fingertip can touch."""
-    g = reachable(s.obj, s.selected, s.hand.tip_radius)
-    yield Candidate(g, g.info.get("construction", "reachable"))
+    """The selected grasp with every contact moved to where a fingertip can touch, once."""
+    yield from _reachable_contacts(s, _once(s))
 
 
 def _couple_pair(obj: Object2D, m: InscribedCircle) -> tuple[int, int]:
@@ -153,9 +336,7 @@ def _couple_pair(obj: Object2D, m: InscribedCircle) -> tuple[int, int]:
     return min(ties, key=lambda ab: (not at_reflex(ab[1]), at_reflex(ab[0])))
 
 
-def couples(s: Setting) -> Iterator[Candidate]:
-    """Closure by couples with fingertips apart: one contact of the most nearly antipodal
-    MIC pair, and two either side of its partner, at least a fingertip diameter apart."""
+def _couples(s: Setting, place: Callable[[Grasp], Grasp]) -> Iterator[Candidate]:
     m = s.mic
     if len(m.normals) < 2:
         return
@@ -167,9 +348,15 @@ def couples(s: Setting) -> Iterator[Candidate]:
             P, N = couple_contacts(s.obj, m, ia, ib, ds)
             g = Grasp(P, N, mu=s.mu, origin=m.center, torque_scale=m.radius,
                       info={"construction": "closure by couples"})
-            return reachable(s.obj, g, s.hand.tip_radius)
+            return place(g)
 
         yield _built(f"closure by couples, contacts {ds * 1e3:.1f} mm either side", build)
+
+
+def couples(s: Setting) -> Iterator[Candidate]:
+    """Closure by couples with fingertips apart: one contact of the most nearly antipodal
+    MIC pair, and two either side of its partner, at least a fingertip diameter apart."""
+    yield from _couples(s, _once(s))
 
 
 def _moved(obj: Object2D, g: Grasp, k: int, ds: float) -> Grasp:
@@ -182,34 +369,37 @@ def _moved(obj: Object2D, g: Grasp, k: int, ds: float) -> Grasp:
                        f" + contact {k} moved {ds * 1e3:+.1f} mm"})
 
 
-def marginal_moves(s: Setting) -> Iterator[Candidate]:
-    """Each contact of the selected grasp moved along the boundary, both ways, by growing
-    fractions of the MIC radius, then made fingertip-reachable."""
+def _marginal_moves(s: Setting, place: Callable[[Grasp], Grasp]) -> Iterator[Candidate]:
     g0 = s.selected
     for frac in MOVE_FRACTIONS:
         for k in range(g0.k):
             for sgn in (1, -1):
                 ds = sgn * frac * s.mic.radius
                 yield _built(f"move contact {k} by {ds * 1e3:+.1f} mm, fingertip-reachable",
-                             lambda k=k, ds=ds: reachable(s.obj, _moved(s.obj, g0, k, ds),
-                                                          s.hand.tip_radius))
+                             lambda k=k, ds=ds: place(_moved(s.obj, g0, k, ds)))
+
+
+def marginal_moves(s: Setting) -> Iterator[Candidate]:
+    """Each contact of the selected grasp moved along the boundary, both ways, by growing
+    fractions of the MIC radius, then made fingertip-reachable and touch-once."""
+    yield from _marginal_moves(s, _once(s))
 
 
 def other_local_circles(s: Setting) -> Iterator[Candidate]:
     """The other local maxima of the clearance (one growth per piece of a triangulation,
     the thesis's section 3.3.1), each selected as a grasp of its own."""
     m, o = s.mic, s.obj
+    place = _once(s)
     for c in local_circles(o):
         if np.hypot(*(c.center - m.center)) <= SAME_CIRCLE_TOL * o.size or len(c.contacts) < 2:
             continue
         desc = (f"inscribed circle of radius {c.radius * 1e3:.1f} mm at "
                 f"({c.center[0]:.4f}, {c.center[1]:.4f})")
-        yield _built(desc, lambda c=c: reachable(
-            o, select_grasp(o, mu=s.mu, mic=c, solver=s.solver), s.hand.tip_radius))
+        yield _built(desc, lambda c=c: place(select_grasp(o, mu=s.mu, mic=c, solver=s.solver)))
 
 
 def slide_ends(s: Setting) -> Iterator[Candidate]:
-    """The MIC's contacts at the other end(s) of its slide (tied centres)."""
+    """The MIC's contacts at the other end(s) of its slide (tied centres), touch-once."""
     m = s.mic
     for tie in m.ties:
         cs = contacts_at(s.obj, tie, m.radius)
@@ -217,7 +407,30 @@ def slide_ends(s: Setting) -> Iterator[Candidate]:
             g = Grasp(np.array([c.point for c in cs[:3]]), np.array([c.normal for c in cs[:3]]),
                       mu=s.mu, origin=tie, torque_scale=m.radius,
                       info={"construction": "MIC slide end"})
-            yield Candidate(g, "MIC slide end")
+            why = _fault(s, g)
+            yield _built("MIC slide end",
+                         lambda g=g, why=why: touch_once(s.obj, g, s.hand.tip_radius)
+                         if why else g)
+
+
+def touching_fallbacks(s: Setting) -> Iterator[Candidate]:
+    """Last resort, when no touch-once candidate passed: the selected grasp, its
+    fingertip-reachable version, the couples and the marginal moves that
+    :func:`touch_once` had to drop, made fingertip-reachable only. A fingertip may
+    then touch twice: the pipeline measures, ranks after and flags it
+    (:class:`~graspopt.pipeline.stages.RankByForces`, ``PhysicsWarning``)."""
+    r = s.hand.tip_radius
+    note = ", touching twice (no touch-once place)"
+    if _fault(s, s.selected):
+        yield Candidate(s.selected, s.selected.info.get("construction", "selected") + note)
+    for gen in (_reachable_contacts, _couples, _marginal_moves):
+        for c in gen(s, _reach(s)):
+            if c.grasp is None:
+                continue
+            try:
+                touch_once(s.obj, c.grasp, r)
+            except GraspOptError:
+                yield dataclasses.replace(c, provenance=c.provenance + note)
 
 
 def labellings(c: Candidate, which: tuple[str, ...] = ("cyclic", "all")) -> Iterator[Candidate]:
@@ -228,4 +441,5 @@ def labellings(c: Candidate, which: tuple[str, ...] = ("cyclic", "all")) -> Iter
 
 #: The generators of Fig 4.1, in the order they are tried.
 DEFAULT_GENERATORS: tuple[Callable[[Setting], Iterator[Candidate]], ...] = (
-    mic_grasp, reachable_contacts, couples, marginal_moves, other_local_circles, slide_ends)
+    mic_grasp, reachable_contacts, couples, marginal_moves, other_local_circles, slide_ends,
+    touching_fallbacks)

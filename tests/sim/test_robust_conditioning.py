@@ -112,7 +112,9 @@ def test_touching_model():
     extra contacts never lower the capacity (their forces may be zero)."""
     from graspopt.withstand.touching import max_wrench_scale_touching, touch_model
 
-    for name, extra in (("triangle_345", 0), ("cross", 3), ("fig3_2a_arcs", 2)):
+    # the noisy stars' fingertips rest on spike tips: no touch-once place exists, so the
+    # pipeline keeps (and flags) their second touches (cross and fig3_2a_arcs: moved clear)
+    for name, extra in (("triangle_345", 0), ("noisy_star_100", 1), ("noisy_star_10000", 2)):
         r = go.run_pipeline(OBJ + f"{name}.json")
         h, o, g, ik = (r.objects[k] for k in ("hand", "object", "grasp_obj", "ik_obj"))
         tm = touch_model(o, g, h, ik)
