@@ -16,6 +16,11 @@ laws:
 - fixed: the max-margin squeeze held fixed (the prediction is the
   fixed-torque closed form of graspopt.sim.predict).
 
+The pipeline's contact moves keep every fingertip touching once where they
+can (graspopt.pipeline.candidates.touch_once: 1 mm clear of every other
+feature and of its edge's ends); the summary counts the grasps they moved
+and those no touch-once candidate passed for (the last resort: the
+reachable-only constructions, second touches flagged).
 Where a fingertip touches a second feature at rest, the scheduled ramps are
 repeated against the every-touch model (graspopt.withstand.touching); and the
 physics-aware choice of configuration (graspopt.withstand.robust.physics_rank)
@@ -51,6 +56,7 @@ from common import script_main
 import graspopt as go
 from graspopt.hand.touch import secondary_touches
 from graspopt.pipeline import DEFAULT_TASK
+from graspopt.pipeline.candidates import FALLBACK
 from graspopt.sim.experiments import (
     execute,
     geometry_check,
@@ -104,6 +110,9 @@ def one(o) -> dict:
             "ferr": float(np.max(np.abs(ex.forces / ex.predicted - 1))),
             "err": err, "mws": [row["max_wrench_scale"] for row in rows],
             "ranked": ranked(o, g, h, ik), "touching": touching(o, g, h, ik),
+            "construction": r.grasp.get("construction", ""),
+            "fallback": any(FALLBACK in a.description for a in r.attempts
+                            if a.stage == "analyse" and a.success),
             "time": time.perf_counter() - t0}
 
 
@@ -189,6 +198,13 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
         lines.append(f"- {law} torques against {what}: clean grasps "
                      + _stats([e for r in clean for e in r["err"][law]])
                      + "; flagged grasps " + _stats([e for r in flagged for e in r["err"][law]]))
+    once = [r for r in ok if "touch-once" in r["construction"]]
+    fb = [r for r in ok if r["fallback"]]
+    lines.append(f"- contact moves (graspopt.pipeline.candidates.touch_once, 1 mm clearance and "
+                 f"end margin) slid contacts of {len(once)} grasps ("
+                 + ", ".join(r["name"] for r in once) + f"); {len(fb)} grasps are a "
+                 "last-resort reachable-only candidate (no touch-once candidate passed: "
+                 + ", ".join(r["name"] for r in fb) + ")")
     tw = [r for r in ok if r["touching"] is not None]
     lines.append(f"- {len(tw)} grasps touch a second feature at rest (0.2 mm): scheduled ramps "
                  "against max_wrench_scale (one contact per fingertip) "

@@ -43,7 +43,7 @@ from ..mic.exact import local_circles
 __all__ = ["Candidate", "Setting", "reachable", "touch_once", "contact_fault", "mic_grasp",
            "reachable_contacts", "couples", "marginal_moves", "other_local_circles",
            "slide_ends", "touching_fallbacks", "labellings", "DEFAULT_GENERATORS",
-           "CLEARANCE", "END_MARGIN", "SMOOTH_TURN"]
+           "CLEARANCE", "END_MARGIN", "SMOOTH_TURN", "FALLBACK"]
 
 #: Offsets of the couples either side of the antipodal partner, in fingertip radii.
 COUPLE_OFFSETS = (1.1, 1.5, 2.2)
@@ -56,24 +56,28 @@ REACH_ITERATIONS = 50
 REACH_TOL = 1e-12
 #: A local circle whose centre is within this (relative to the object size) is the MIC.
 SAME_CIRCLE_TOL = 1e-6
-#: A fingertip at a contact must clear every other feature of the object by this (m): the
-#: object's motion before the simulator calls it slip (graspopt.sim.slip's slip_distance,
-#: 1 mm), so the grasp cannot roll into a second touch before it lets go; the same 1 mm the
-#: physics benchmark's geometric second-touch flag uses (benchmarks/physics.py).
-CLEARANCE = 1e-3
+#: A fingertip at a contact must clear every other feature of the object by this (m):
+#: twice the object's motion before the simulator calls it slip (graspopt.sim.slip's
+#: slip_distance, 1 mm of translation plus the rotation's arc at the half-size; the arc at
+#: a fingertip farther out is up to twice that), so the grasp cannot roll into a second
+#: touch before it lets go. At 1 mm the cross's fingertips caught the other arm of their
+#: reflex corner under load and held up to 47 % more than predicted.
+CLEARANCE = 2e-3
 #: A contact must lie this far (m) from both ends of its boundary edge: under load the
-#: fingertip rolls on the object by up to the motion before slip (the same 1 mm), and a
-#: contact nearer a vertex rolls over it (073-c_lego_duplo's did, at 0.26 mm from a vertex
-#: where the simulator's convex pieces meet: -11.4 % on one ramp). Waived on an edge
-#: shorter than twice this whose end vertices are convex-smooth (:data:`SMOOTH_TURN`): a
-#: finely sampled curve, where rolling across a vertex turns the normal by less than that.
-END_MARGIN = 1e-3
+#: fingertip rolls on the object by up to the same motion before slip, and a contact
+#: nearer a vertex rolls over it (073-c_lego_duplo's did, at 0.26 mm from a vertex where
+#: the simulator's convex pieces meet: -11.4 % on one ramp). Waived at a convex-smooth
+#: vertex (:data:`SMOOTH_TURN`) between two edges shorter than twice this: a finely
+#: sampled curve, where rolling across a vertex turns the normal by less than that.
+END_MARGIN = 2e-3
 #: A convex vertex whose edges turn by less than this (rad) is smooth (10 degrees).
 SMOOTH_TURN = float(np.radians(10.0))
 #: Touches of one fingertip closer than this (m) are one (graspopt.hand.touch's default).
 TOUCH_SEPARATION = 1e-3
 #: The farthest :func:`touch_once` slides a contact along the boundary, in fingertip radii.
 MAX_SHIFT = 1.0
+#: How :func:`touching_fallbacks` marks its candidates' provenance.
+FALLBACK = "reachable only (last resort: a fingertip may touch twice)"
 #: Numerical margin (m) on the clearance, so a cleared contact is not a tie with the flag.
 _CLEARANCE_EPS = 1e-6
 
@@ -169,8 +173,8 @@ def contact_fault(obj: Object2D, point: object, normal: object, tip_radius: floa
     normal``. It must not cut into the object, must clear every feature other than
     its contact by ``clearance`` (m; measured as :func:`graspopt.hand.touch.disc_touches`
     measures a touch), and its contact must lie ``end_margin`` (m) from both ends of
-    its edge, except on an edge shorter than ``2 end_margin`` between convex-smooth
-    vertices (turn below :data:`SMOOTH_TURN`).
+    its edge, except from a convex-smooth vertex (turn below :data:`SMOOTH_TURN`) both
+    of whose edges are shorter than ``2 end_margin`` (a finely sampled curve).
 
     Parameters
     ----------
@@ -194,11 +198,13 @@ def contact_fault(obj: Object2D, point: object, normal: object, tip_radius: floa
     j, t = obj.locate(p)
     L = float(np.sqrt(seg.length2[j]))
     prev = int(np.flatnonzero(seg.next == j)[0])
-    for gap_end, vertex_of in ((t * L, prev), ((1 - t) * L, j)):
+    nxt = int(seg.next[j])
+    for gap_end, (ea, eb) in ((t * L, (prev, j)), ((1 - t) * L, (j, nxt))):
         if gap_end >= end_margin:
             continue
-        turn = _turn(obj, vertex_of)
-        if L < 2 * end_margin and 0.0 <= turn < SMOOTH_TURN:
+        turn = _turn(obj, ea)  # the vertex where edge ea ends and eb starts
+        longest = float(np.sqrt(max(seg.length2[ea], seg.length2[eb])))
+        if longest < 2 * end_margin and 0.0 <= turn < SMOOTH_TURN:
             continue
         return (f"the contact is {gap_end * 1e3:.2f} mm from a vertex of its edge (turn "
                 f"{np.degrees(turn):.1f} deg; at least {end_margin * 1e3:.1f} mm needed)")
@@ -207,7 +213,7 @@ def contact_fault(obj: Object2D, point: object, normal: object, tip_radius: floa
 
 def _shifts(max_shift: float) -> np.ndarray:
     """Trial slides (m) along the boundary, smallest first, both ways."""
-    a = np.concatenate((np.arange(1, 20) * 1e-4, np.arange(2e-3, max_shift + 1e-12, 5e-4)))
+    a = np.concatenate((np.arange(1, 30) * 1e-4, np.arange(3e-3, max_shift + 1e-12, 5e-4)))
     a = a[a <= max_shift]
     return np.ravel(np.column_stack((a, -a)))
 
@@ -218,7 +224,7 @@ def touch_once(obj: Object2D, g: Grasp, tip_radius: float, clearance: float = CL
 
     A contact with a :func:`contact_fault` (a second touch within ``clearance``,
     or within ``end_margin`` of a vertex of its edge) is slid along the boundary
-    (0.1 mm steps to 2 mm, then 0.5 mm, nearest first, either way), each trial
+    (0.1 mm steps to 3 mm, then 0.5 mm, nearest first, either way), each trial
     made fingertip-reachable, to the first place without a fault.
 
     Parameters
@@ -385,17 +391,21 @@ def marginal_moves(s: Setting) -> Iterator[Candidate]:
     yield from _marginal_moves(s, _once(s))
 
 
-def other_local_circles(s: Setting) -> Iterator[Candidate]:
-    """The other local maxima of the clearance (one growth per piece of a triangulation,
-    the thesis's section 3.3.1), each selected as a grasp of its own."""
+def _other_local_circles(s: Setting, place: Callable[[Grasp], Grasp]
+                         ) -> Iterator[Candidate]:
     m, o = s.mic, s.obj
-    place = _once(s)
     for c in local_circles(o):
         if np.hypot(*(c.center - m.center)) <= SAME_CIRCLE_TOL * o.size or len(c.contacts) < 2:
             continue
         desc = (f"inscribed circle of radius {c.radius * 1e3:.1f} mm at "
                 f"({c.center[0]:.4f}, {c.center[1]:.4f})")
         yield _built(desc, lambda c=c: place(select_grasp(o, mu=s.mu, mic=c, solver=s.solver)))
+
+
+def other_local_circles(s: Setting) -> Iterator[Candidate]:
+    """The other local maxima of the clearance (one growth per piece of a triangulation,
+    the thesis's section 3.3.1), each selected as a grasp of its own, touch-once."""
+    yield from _other_local_circles(s, _once(s))
 
 
 def slide_ends(s: Setting) -> Iterator[Candidate]:
@@ -415,21 +425,24 @@ def slide_ends(s: Setting) -> Iterator[Candidate]:
 
 def touching_fallbacks(s: Setting) -> Iterator[Candidate]:
     """Last resort, when no touch-once candidate passed: the selected grasp, its
-    fingertip-reachable version, the couples and the marginal moves that
-    :func:`touch_once` had to drop, made fingertip-reachable only. A fingertip may
-    then touch twice: the pipeline measures, ranks after and flags it
+    fingertip-reachable version, the couples, the marginal moves and the other local
+    circles whose contacts :func:`touch_once` had to move or drop, made
+    fingertip-reachable only (as they were before the touch-once rule). A fingertip may then
+    touch twice: the pipeline measures, ranks after and flags it
     (:class:`~graspopt.pipeline.stages.RankByForces`, ``PhysicsWarning``)."""
     r = s.hand.tip_radius
-    note = ", touching twice (no touch-once place)"
+    note = f", {FALLBACK}"
     if _fault(s, s.selected):
         yield Candidate(s.selected, s.selected.info.get("construction", "selected") + note)
-    for gen in (_reachable_contacts, _couples, _marginal_moves):
+    for gen in (_reachable_contacts, _couples, _marginal_moves, _other_local_circles):
         for c in gen(s, _reach(s)):
             if c.grasp is None:
                 continue
             try:
-                touch_once(s.obj, c.grasp, r)
+                same = touch_once(s.obj, c.grasp, r) is c.grasp
             except GraspOptError:
+                same = False
+            if not same:
                 yield dataclasses.replace(c, provenance=c.provenance + note)
 
 

@@ -75,6 +75,12 @@ def _same_touch(obj: Object2D, p: np.ndarray, q: np.ndarray, eps: float = 1e-6) 
     return LineString([p, q]).difference(obj.polygon.buffer(eps)).length < 1e-9
 
 
+def _on_boundary(obj: Object2D, p: np.ndarray) -> np.ndarray:
+    """The boundary point nearest to ``p`` (m)."""
+    d, pts, _ = obj.segments.closest(np.asarray(p, dtype=float))
+    return pts[int(np.argmin(d))]
+
+
 def geometry_check(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
                    margin: float = 2e-4, separation: float = 1e-3) -> GeometryCheck:
     """Every place the hand is within ``margin`` (m) of the object at ``ik.theta``.
@@ -97,7 +103,10 @@ def geometry_check(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
             # MuJoCo's contact point is midway between the surfaces
             err[i] = min(err[i], float(np.hypot(*(c["pos"][:2] - target))))
         for c in mine:
-            p = c["pos"][:2]
+            # midway between the surfaces, so up to margin/2 outside the object: on the
+            # boundary (nearest point) before the chord test, or a convex turn between a
+            # contact and a piece's corner on the same face would read as a dip
+            p = _on_boundary(obj, c["pos"][:2])
             if np.hypot(*(p - target)) > separation and not _same_touch(obj, target, p):
                 if all(not _same_touch(obj, s["pos"], p) for s in secondary
                        if s["finger"] == i):

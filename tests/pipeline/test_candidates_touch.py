@@ -21,6 +21,7 @@ from graspopt.errors import GraspOptError
 from graspopt.pipeline.candidates import (
     CLEARANCE,
     END_MARGIN,
+    FALLBACK,
     contact_fault,
     reachable,
     touch_once,
@@ -109,7 +110,7 @@ def test_the_reference_sees_the_old_wedge():
         # moved along its edge: the same edge line, the same normal
         np.testing.assert_allclose(new.normals[k], old.normals[k], atol=1e-12)
         assert abs((new.points[k] - old.points[k]) @ old.normals[k]) < 1e-12
-        assert np.hypot(*(new.points[k] - old.points[k])) < 2e-3
+        assert np.hypot(*(new.points[k] - old.points[k])) < CLEARANCE + 1e-3
 
 
 def _ends(obj, p):
@@ -172,4 +173,4 @@ def test_an_unavoidable_second_touch_is_still_flagged():
     # pipeline falls back to the reachable grasp and flags (and models) the second touch
     with pytest.warns(go.errors.PhysicsWarning, match="touch"):
         r = go.run_pipeline(ROOT / "problems/objects/noisy_star_100.json")
-    assert r.success and "touching twice" in r.attempts[-2].description
+    assert r.success and FALLBACK in r.attempts[-2].description
