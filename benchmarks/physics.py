@@ -17,7 +17,7 @@ laws:
   fixed-torque closed form of graspopt.sim.predict).
 
 The pipeline's contact moves keep every fingertip touching once where they
-can (graspopt.pipeline.candidates.touch_once: 1 mm clear of every other
+can (graspopt.pipeline.candidates.touch_once: 2 mm clear of every other
 feature and of its edge's ends); the summary counts the grasps they moved
 and those no touch-once candidate passed for (the last resort: the
 reachable-only constructions, second touches flagged).
@@ -56,7 +56,7 @@ from common import script_main
 import graspopt as go
 from graspopt.hand.touch import secondary_touches
 from graspopt.pipeline import DEFAULT_TASK
-from graspopt.pipeline.candidates import FALLBACK
+from graspopt.pipeline.candidates import CLEARANCE, END_MARGIN, FALLBACK
 from graspopt.sim.experiments import (
     execute,
     geometry_check,
@@ -200,8 +200,10 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
                      + "; flagged grasps " + _stats([e for r in flagged for e in r["err"][law]]))
     once = [r for r in ok if "touch-once" in r["construction"]]
     fb = [r for r in ok if r["fallback"]]
-    lines.append(f"- contact moves (graspopt.pipeline.candidates.touch_once, 1 mm clearance and "
-                 f"end margin) slid contacts of {len(once)} grasps ("
+    lines.append("- contact moves (graspopt.pipeline.candidates.touch_once: "
+                 f"{CLEARANCE * 1e3:g} mm clearance, {END_MARGIN * 1e3:g} mm from an edge's "
+                 "ends) slid contacts of "
+                 f"{len(once)} grasps ("
                  + ", ".join(r["name"] for r in once) + f"); {len(fb)} grasps are a "
                  "last-resort reachable-only candidate (no touch-once candidate passed: "
                  + ", ".join(r["name"] for r in fb) + ")")
