@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..closure import select_grasp
 from ..closure.select import couple_contacts
 from ..contacts import Grasp
@@ -246,7 +247,11 @@ def touch_once(obj: Object2D, g: Grasp, tip_radius: float, clearance: float = CL
     GraspOptError
         A contact no place within ``max_shift`` frees (the reason names it).
     """
-    max_shift = MAX_SHIFT * tip_radius if max_shift is None else float(max_shift)
+    tip_radius = as_scalar("tip_radius", tip_radius, low=0.0, strict_low=True, unit="m")
+    clearance = as_scalar("clearance", clearance, low=0.0, unit="m")
+    end_margin = as_scalar("end_margin", end_margin, low=0.0, unit="m")
+    max_shift = MAX_SHIFT * tip_radius if max_shift is None else \
+        as_scalar("max_shift", max_shift, low=0.0, unit="m")
     P, N = g.points.copy(), g.normals.copy()
     moved = []
     for k in range(g.k):

@@ -174,3 +174,16 @@ def test_an_unavoidable_second_touch_is_still_flagged():
     with pytest.warns(go.errors.PhysicsWarning, match="touch"):
         r = go.run_pipeline(ROOT / "problems/objects/noisy_star_100.json")
     assert r.success and FALLBACK in r.attempts[-2].description
+
+
+@pytest.mark.parametrize(("kw", "name"), [({"tip_radius": 0.0}, "tip_radius"),
+                                          ({"clearance": -1e-3}, "clearance"),
+                                          ({"end_margin": float("nan")}, "end_margin"),
+                                          ({"max_shift": "far"}, "max_shift")])
+def test_bad_settings_are_refused_by_name(kw, name):
+    sq = go.Object2D([[0, 0], [0.06, 0], [0.06, 0.06], [0, 0.06]])
+    g = go.Grasp(np.array([[0.03, 0.0], [0.06, 0.03], [0.0, 0.03]]),
+                 np.array([[0, 1], [-1, 0], [1, 0]], float), mu=0.5)
+    args = {"tip_radius": H.tip_radius, **kw}
+    with pytest.raises(go.InvalidInputError, match=name):
+        touch_once(sq, g, **args)
