@@ -43,6 +43,7 @@ Run from the repository root: ``PYTHONPATH=. python benchmarks/physics.py [--ycb
 from __future__ import annotations
 
 import glob
+import inspect
 import json
 import platform
 import statistics
@@ -139,6 +140,16 @@ def ranked(o, g, h, ik) -> dict:
             "err": [row["scheduled"].error for row in rows]}
 
 
+def _robust_settings() -> str:
+    """The perturbations of the robust column (robust_capacity's defaults)."""
+    par = inspect.signature(robust_capacity).parameters
+    shift, mu_rel = par["shift"].default, par["mu_rel"].default
+    pose = par["pose_error"].default
+    return (f"robust: the share of the capacity kept under contacts moved {shift * 1e3:g} mm "
+            f"either way along the boundary, mu {100 * mu_rel:g}% up or down, palm pose off by "
+            f"{pose[0] * 1e3:g} mm / {pose[2]:g} rad")
+
+
 def _fmt(v):
     return "held" if v == np.inf else ("n/a" if not np.isfinite(v) else f"{100 * v:+.1f}%")
 
@@ -159,6 +170,7 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
     lines = ["# Physics in the loop: predicted against simulated slip (MuJoCo)", "",
              f"python {platform.python_version()}, mujoco {__import__('mujoco').__version__}, "
              f"{platform.machine()}; {len(objs)} objects; 6 directions x 2 torque laws", "",
+             _robust_settings(), "",
              "| object | rcond | robust | flags | held (1x, 2x torques) | contact err (mm) "
              "| squeeze force err | scheduled: sim/pred - 1 (6 dirs) "
              "| fixed: sim/pred - 1 (6 dirs) | s |",
