@@ -16,6 +16,11 @@ laws:
 - fixed: the max-margin squeeze held fixed (the prediction is the
   fixed-torque closed form of graspopt.sim.predict).
 
+The pipeline's contact moves keep every fingertip touching once where they
+can (graspopt.pipeline.candidates.touch_once: 2 mm clear of every other
+feature and of its edge's ends); the summary counts the grasps they moved
+and those no touch-once candidate passed for (the last resort: the
+reachable-only constructions, second touches flagged).
 Where a fingertip touches a second feature at rest, the scheduled ramps are
 repeated against the every-touch model (graspopt.withstand.touching); and the
 physics-aware choice of configuration (graspopt.withstand.robust.physics_rank)
@@ -38,6 +43,7 @@ Run from the repository root: ``PYTHONPATH=. python benchmarks/physics.py [--ycb
 from __future__ import annotations
 
 import glob
+import inspect
 import json
 import platform
 import statistics
@@ -51,6 +57,7 @@ from common import script_main
 import graspopt as go
 from graspopt.hand.touch import secondary_touches
 from graspopt.pipeline import DEFAULT_TASK
+from graspopt.pipeline.candidates import CLEARANCE, END_MARGIN, FALLBACK
 from graspopt.sim.experiments import (
     execute,
     geometry_check,
@@ -104,6 +111,9 @@ def one(o) -> dict:
             "ferr": float(np.max(np.abs(ex.forces / ex.predicted - 1))),
             "err": err, "mws": [row["max_wrench_scale"] for row in rows],
             "ranked": ranked(o, g, h, ik), "touching": touching(o, g, h, ik),
+            "construction": r.grasp.get("construction", ""),
+            "fallback": any(FALLBACK in a.description for a in r.attempts
+                            if a.stage == "analyse" and a.success),
             "time": time.perf_counter() - t0}
 
 
@@ -130,6 +140,16 @@ def ranked(o, g, h, ik) -> dict:
             "err": [row["scheduled"].error for row in rows]}
 
 
+def _robust_settings() -> str:
+    """The perturbations of the robust column (robust_capacity's defaults)."""
+    par = inspect.signature(robust_capacity).parameters
+    shift, mu_rel = par["shift"].default, par["mu_rel"].default
+    pose = par["pose_error"].default
+    return (f"robust: the share of the capacity kept under contacts moved {shift * 1e3:g} mm "
+            f"either way along the boundary, mu {100 * mu_rel:g}% up or down, palm pose off by "
+            f"{pose[0] * 1e3:g} mm / {pose[2]:g} rad")
+
+
 def _fmt(v):
     return "held" if v == np.inf else ("n/a" if not np.isfinite(v) else f"{100 * v:+.1f}%")
 
@@ -150,6 +170,7 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
     lines = ["# Physics in the loop: predicted against simulated slip (MuJoCo)", "",
              f"python {platform.python_version()}, mujoco {__import__('mujoco').__version__}, "
              f"{platform.machine()}; {len(objs)} objects; 6 directions x 2 torque laws", "",
+             _robust_settings(), "",
              "| object | rcond | robust | flags | held (1x, 2x torques) | contact err (mm) "
              "| squeeze force err | scheduled: sim/pred - 1 (6 dirs) "
              "| fixed: sim/pred - 1 (6 dirs) | s |",
@@ -189,6 +210,15 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
         lines.append(f"- {law} torques against {what}: clean grasps "
                      + _stats([e for r in clean for e in r["err"][law]])
                      + "; flagged grasps " + _stats([e for r in flagged for e in r["err"][law]]))
+    once = [r for r in ok if "touch-once" in r["construction"]]
+    fb = [r for r in ok if r["fallback"]]
+    lines.append("- contact moves (graspopt.pipeline.candidates.touch_once: "
+                 f"{CLEARANCE * 1e3:g} mm clearance, {END_MARGIN * 1e3:g} mm from an edge's "
+                 "ends) slid contacts of "
+                 f"{len(once)} grasps ("
+                 + ", ".join(r["name"] for r in once) + f"); {len(fb)} grasps are a "
+                 "last-resort reachable-only candidate (no touch-once candidate passed: "
+                 + ", ".join(r["name"] for r in fb) + ")")
     tw = [r for r in ok if r["touching"] is not None]
     lines.append(f"- {len(tw)} grasps touch a second feature at rest (0.2 mm): scheduled ramps "
                  "against max_wrench_scale (one contact per fingertip) "
