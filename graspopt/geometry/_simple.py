@@ -67,11 +67,15 @@ def convex_once(V, rel_tol):
 
 
 @njit(cache=True)
-def rings_are_simple(V: np.ndarray, NX: np.ndarray, rel_tol: float, grid: float) -> bool:
+def rings_are_valid(V: np.ndarray, NX: np.ndarray, RG: np.ndarray, nring: int,
+                    rel_tol: float, grid: float) -> bool:
     """Whether the closed rings stacked in ``V (n, 2)`` (``NX[i]``: the vertex after
-    ``i`` on its ring) are certainly simple and apart from each other: no two
-    segments meet but consecutive ones of a ring, at their shared vertex (see the
-    module doc).
+    ``i`` on its ring; ``RG[i]``: its ring, 0 the exterior, ``nring`` rings) are
+    certainly a valid polygon (see the module doc): every ring simple; two rings meet
+    only at shared vertices (exactly equal coordinates), where they touch without
+    crossing; every hole inside the exterior and outside the other holes; and the
+    interior connected (the rings touch as a forest: no two rings joined twice, directly
+    or through others). False: invalid *or* too close to call (the caller asks GEOS).
 
     ``rel_tol``: orientations below ``rel_tol * size^2`` are too close to call (1e-10);
     ``grid``: cells per side over ``sqrt(n)`` (1). Pass both: numba's defaults cost
@@ -121,6 +125,14 @@ def rings_are_simple(V: np.ndarray, NX: np.ndarray, rel_tol: float, grid: float)
             seg[fill[buf[t]]] = i
             fill[buf[t]] += 1
     tol = rel_tol * size * size
+    # rings touching at shared vertices: a union-find over the rings (a second join of
+    # two joined rings closes a loop that cuts the interior, or is too close to call)
+    PV = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        PV[NX[i]] = i
+    uf = np.empty(max(nring, 1), dtype=np.int64)
+    for k in range(uf.shape[0]):
+        uf[k] = k
     for cc in range(G * G):
         s, e = count[cc], count[cc + 1]
         for p in range(s, e):
@@ -149,6 +161,45 @@ def rings_are_simple(V: np.ndarray, NX: np.ndarray, rel_tol: float, grid: float)
                 if max(ax, bx) < min(cx, dx) - pad or max(cx, dx) < min(ax, bx) - pad or \
                         max(ay, by) < min(cy, dy) - pad or max(cy, dy) < min(ay, by) - pad:
                     continue
+                if nring > 1 and RG[a] != RG[b]:
+                    # segments of two rings sharing one end exactly: they meet there only
+                    # unless they run on along each other
+                    sa = -1
+                    if ax == cx and ay == cy:
+                        sa, sb = a, b
+                    elif ax == dx and ay == dy:
+                        sa, sb = a, b1
+                    elif bx == cx and by == cy:
+                        sa, sb = a1, b
+                    elif bx == dx and by == dy:
+                        sa, sb = a1, b1
+                    if sa >= 0:
+                        pa = a1 if sa == a else a
+                        pb = b1 if sb == b else b
+                        if V[pa, 0] == V[pb, 0] and V[pa, 1] == V[pb, 1]:
+                            return False  # the same segment in two rings
+                        sx, sy = V[sa, 0], V[sa, 1]
+                        cr = _orient(sx, sy, V[pa, 0], V[pa, 1], V[pb, 0], V[pb, 1])
+                        dt = (V[pa, 0] - sx) * (V[pb, 0] - sx) + (V[pa, 1] - sy) * \
+                            (V[pb, 1] - sy)
+                        if abs(cr) <= tol and dt > 0:
+                            return False
+                        ci = max(0, min(G - 1, int((sx - lox) / cw)))
+                        cj = max(0, min(G - 1, int((sy - loy) / ch)))
+                        if sa == a and sb == b and cc == ci * G + cj:
+                            # the shared vertex, once (a and b start there; in its own
+                            # cell): the rings must not cross there, and join once
+                            if not _touch_ok(V, a, b, PV, NX):
+                                return False
+                            ra, rb = RG[a], RG[b]
+                            while uf[ra] != ra:
+                                ra = uf[ra]
+                            while uf[rb] != rb:
+                                rb = uf[rb]
+                            if ra == rb:
+                                return False
+                            uf[ra] = rb
+                        continue
                 o1 = _orient(ax, ay, bx, by, cx, cy)
                 o2 = _orient(ax, ay, bx, by, dx, dy)
                 o3 = _orient(cx, cy, dx, dy, ax, ay)
@@ -161,12 +212,67 @@ def rings_are_simple(V: np.ndarray, NX: np.ndarray, rel_tol: float, grid: float)
                     return False
                 if (o1 > 0) != (o2 > 0) and (o3 > 0) != (o4 > 0):
                     return False  # a proper crossing
+    if nring <= 1:
+        return True
+    # no crossings: each hole lies wholly inside or outside each other ring. A ray to +x
+    # from the middle of each hole's first edge counts the crossings of every ring (a
+    # parity per ring; the grid row of the ray only, each segment once)
+    par = np.zeros(nring, dtype=np.int64)
+    stamp = np.full(n, -1, dtype=np.int64)
+    first = np.full(nring, -1, dtype=np.int64)
+    for i in range(n):
+        if first[RG[i]] < 0:
+            first[RG[i]] = i
+    for k in range(1, nring):
+        i0 = first[k]
+        if i0 < 0:
+            return False
+        i1 = NX[i0]
+        px, py = 0.5 * (V[i0, 0] + V[i1, 0]), 0.5 * (V[i0, 1] + V[i1, 1])
+        for r in range(nring):
+            par[r] = 0
+        ci = max(0, min(G - 1, int((px - lox) / cw)))
+        rj = max(0, min(G - 1, int((py - loy) / ch)))
+        for c in range(ci, G):
+            cc = c * G + rj
+            for p in range(count[cc], count[cc + 1]):
+                a = seg[p]
+                if stamp[a] == k or RG[a] == k:
+                    continue
+                stamp[a] = k
+                a1 = NX[a]
+                ya, yb = V[a, 1], V[a1, 1]
+                if (ya > py) == (yb > py):
+                    continue
+                # the edge crosses the ray's line: right of the point? (orientation)
+                o = _orient(V[a, 0], V[a, 1], V[a1, 0], V[a1, 1], px, py)
+                if abs(o) <= tol:
+                    return False
+                if (o > 0) == (yb > ya):
+                    par[RG[a]] += 1
+        if par[0] % 2 == 0:
+            return False  # outside the exterior
+        for r in range(1, nring):
+            if r != k and par[r] % 2 == 1:
+                return False  # inside another hole
     return True
 
 
 @njit(cache=True)
+def _touch_ok(V, a, b, PV, NX):
+    """Two rings through the vertex ``V[a] == V[b]`` touch without crossing: b's two
+    edges there lie in the same one of the two sectors that a's edges bound."""
+    sx, sy = V[a, 0], V[a, 1]
+    al = np.arctan2(V[PV[a], 1] - sy, V[PV[a], 0] - sx)
+    t2 = (np.arctan2(V[NX[a], 1] - sy, V[NX[a], 0] - sx) - al) % (2.0 * np.pi)
+    u1 = (np.arctan2(V[PV[b], 1] - sy, V[PV[b], 0] - sx) - al) % (2.0 * np.pi)
+    u2 = (np.arctan2(V[NX[b], 1] - sy, V[NX[b], 0] - sx) - al) % (2.0 * np.pi)
+    return (u1 < t2) == (u2 < t2) and u1 > 0.0 and u2 > 0.0
+
+
+@njit(cache=True)
 def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
-    """Whether the closed ring ``V (n, 2)`` is certainly simple: :func:`rings_are_simple`
+    """Whether the closed ring ``V (n, 2)`` is certainly simple: :func:`rings_are_valid`
     on the one ring (callers try :func:`convex_once` first)."""
     n = V.shape[0]
     if n < 3:
@@ -174,7 +280,7 @@ def ring_is_simple(V: np.ndarray, rel_tol: float, grid: float) -> bool:
     NX = np.empty(n, dtype=np.int64)
     for i in range(n):
         NX[i] = i + 1 if i + 1 < n else 0
-    return rings_are_simple(V, NX, rel_tol, grid)
+    return rings_are_valid(V, NX, NX, 1, rel_tol, grid)
 
 
 @njit(cache=True)

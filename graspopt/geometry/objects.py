@@ -19,7 +19,14 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from ..errors import InvalidObjectError
-from ._simple import convex_once, prepare_ring, ring_is_simple, ring_stats, segment_arrays
+from ._simple import (
+    convex_once,
+    prepare_ring,
+    ring_is_simple,
+    ring_stats,
+    rings_are_valid,
+    segment_arrays,
+)
 
 __all__ = ["Object2D", "Segments", "normalize_ring"]
 
@@ -192,6 +199,23 @@ def _normalize(ring: object, what: str, scale: float | None = None,
     return arr, stats
 
 
+def _stacked(ext: np.ndarray, holes: list[np.ndarray]):
+    """The rings stacked about a local origin (the exterior's first vertex) for
+    :func:`rings_are_valid`: vertices, the next vertex on each one's ring, the ring of
+    each, and the number of rings."""
+    V = np.vstack([ext, *holes]) - ext[0]
+    sizes = [len(ext)] + [len(h) for h in holes]
+    n = len(V)
+    NX = np.arange(1, n + 1)
+    RG = np.empty(n, dtype=np.int64)
+    s = 0
+    for k, m in enumerate(sizes):
+        NX[s + m - 1] = s
+        RG[s:s + m] = k
+        s += m
+    return V, NX, RG, len(sizes)
+
+
 @dataclass(frozen=True, eq=False)
 class Object2D:
     """A validated planar object: a simple polygon, possibly with holes.
@@ -257,15 +281,20 @@ class Object2D:
         # a compiled one-sided test first (shapely's validity check takes 50 ms on a
         # spiky 10^4-vertex ring); GEOS decides (and explains) the rest (three distinct
         # vertices of non-zero area always make a simple ring)
-        # (holes: GEOS, whose check is quick on them; the compiled test measured no gain
-        # on real lakes, whose rings touch at points and need GEOS anyway)
+        # (with holes, the compiled test of the rings together: holes inside, apart or
+        # touching at shared vertices without crossing, the interior connected)
         convex = not holes and len(ext) == 3
         if not holes and not convex:
             # differences only: the absolute coordinates' are the correctly rounded ones
             convex = convex_once(ext, 0.0)
         # read by the MIC: a convex ring takes its one-call route, others never compile it
         self.__dict__["convex_ring"] = convex
-        fast = convex or (not holes and ring_is_simple(ext - ext[0], 1e-10, 1.0))
+        if convex:
+            fast = True
+        elif not holes:
+            fast = ring_is_simple(ext - ext[0], 1e-10, 1.0)
+        else:  # the rings together (touching at shared vertices as lakes' islands do)
+            fast = rings_are_valid(*_stacked(ext, holes), 1e-10, 1.0)
         if not fast and not self.polygon.is_valid:
             poly = self.polygon
             why = explain_validity(poly)
