@@ -2,7 +2,7 @@
 polygons (compiled): the signed clearance of a point in about constant time instead
 of a pass over every segment.
 
-Segments are registered in every cell their bounding box overlaps (CSR by cell). A
+Segments are registered in the cells they pass through (CSR by cell). A
 query scans the square rings of cells around the point's cell outwards and stops
 once the nearest distance found is within the rings scanned (any segment not seen
 lies wholly beyond them, at least ``k`` cell sides away after ring ``k``).
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
-from ._kernels import SQRT2, _grow, _grow_i, _pop, _push
+from ._kernels import SQRT2, _grow, _grow_i, _nearest, _pop, _push
 
 #: Average cells per segment above which the grid is not used.
 MAX_SPREAD = 6
@@ -21,41 +21,52 @@ MAX_SPREAD = 6
 
 @njit(cache=True)
 def build_grid(A, D, lox, loy, w, h):
-    """The grid: columns, rows, cell side (m), and the CSR arrays (start, segs)."""
+    """The grid: columns, rows, cell side (m), and the CSR arrays (start, segs).
+
+    A segment is registered in the cells it passes through, column by column (padded by
+    1e-9 of the extent against rounding), not in every cell of its bounding box: long
+    oblique edges (spiky stars) stay in a few cells."""
     E = A.shape[0]
-    cs = max(w, h, 1e-300) / max(1.0, np.sqrt(E))
+    ext = max(w, h, 1e-300)
+    cs = ext / max(1.0, np.sqrt(E))
     gx = max(1, int(w / cs) + 1)
     gy = max(1, int(h / cs) + 1)
+    pad = 1e-9 * ext
     count = np.zeros(gx * gy + 1, dtype=np.int64)
-    for q in range(E):
-        i0, i1, j0, j1 = _span(A, D, q, lox, loy, cs, gx, gy)
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                count[i * gy + j + 1] += 1
-    for c in range(gx * gy):
-        count[c + 1] += count[c]
-    segs = np.empty(count[gx * gy], dtype=np.int64)
+    segs = np.empty(0, dtype=np.int64)
     fill = np.empty(gx * gy, dtype=np.int64)
-    for c in range(gx * gy):
-        fill[c] = count[c]
-    for q in range(E):
-        i0, i1, j0, j1 = _span(A, D, q, lox, loy, cs, gx, gy)
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                segs[fill[i * gy + j]] = q
-                fill[i * gy + j] += 1
+    for pass_ in range(2):  # count, then fill (CSR by cell)
+        for q in range(E):
+            x0, y0 = A[q, 0], A[q, 1]
+            x1, y1 = x0 + D[q, 0], y0 + D[q, 1]
+            xa, xb = min(x0, x1), max(x0, x1)
+            i0 = min(gx - 1, max(0, int((xa - pad - lox) / cs)))
+            i1 = min(gx - 1, max(0, int((xb + pad - lox) / cs)))
+            for i in range(i0, i1 + 1):
+                # the segment's y-range over this column's x-range
+                if x1 != x0:
+                    sa = max(xa, lox + i * cs)
+                    sb = min(xb, lox + (i + 1) * cs)
+                    ya = y0 + (sa - x0) / (x1 - x0) * (y1 - y0)
+                    yb = y0 + (sb - x0) / (x1 - x0) * (y1 - y0)
+                else:
+                    ya, yb = y0, y1
+                j0 = min(gy - 1, max(0, int((min(ya, yb) - pad - loy) / cs)))
+                j1 = min(gy - 1, max(0, int((max(ya, yb) + pad - loy) / cs)))
+                for j in range(j0, j1 + 1):
+                    c = i * gy + j
+                    if pass_ == 0:
+                        count[c + 1] += 1
+                    else:
+                        segs[fill[c]] = q
+                        fill[c] += 1
+        if pass_ == 0:
+            for c in range(gx * gy):
+                count[c + 1] += count[c]
+            segs = np.empty(count[gx * gy], dtype=np.int64)
+            for c in range(gx * gy):
+                fill[c] = count[c]
     return gx, gy, cs, count, segs
-
-
-@njit(cache=True)
-def _span(A, D, q, lox, loy, cs, gx, gy):
-    xa, xb = min(A[q, 0], A[q, 0] + D[q, 0]), max(A[q, 0], A[q, 0] + D[q, 0])
-    ya, yb = min(A[q, 1], A[q, 1] + D[q, 1]), max(A[q, 1], A[q, 1] + D[q, 1])
-    i0 = min(gx - 1, max(0, int((xa - lox) / cs)))
-    i1 = min(gx - 1, max(0, int((xb - lox) / cs)))
-    j0 = min(gy - 1, max(0, int((ya - loy) / cs)))
-    j1 = min(gy - 1, max(0, int((yb - loy) / cs)))
-    return i0, i1, j0, j1
 
 
 @njit(cache=True)
@@ -116,19 +127,33 @@ def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb
 
 @njit(cache=True)
 def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
-                          max_cells):
+                          max_cells, list_frac, list_max):
     """:func:`._kernels.branch_and_bound` with the clearance from the grid index (same
-    cells, bounds and answer; no per-cell segment lists). When the grid is not
-    selective (long edges: more than ``MAX_SPREAD`` cells per segment on average) it
-    returns at once with ``evaluated = -1`` and the caller uses the lists."""
+    cells, bounds and answer). Coarse cells query the grid; a cell small beside its
+    clearance (half-diagonal ``<= list_frac`` times it) collects from the grid the
+    segments that can be nearest in it (within ``d + 2 h`` of its centre; at most
+    ``list_max``, else it keeps querying the grid), and its descendants test only their
+    parent's list, as the list search does: the deep cells about the optimum cost a few
+    segments each, not a scan of the grid out to the radius. When the grid is not
+    selective (more than ``MAX_SPREAD`` cells per segment on average) it returns at
+    once with ``evaluated = -1`` and the caller uses the lists."""
     gx, gy, cs, start, segs = build_grid(A, D, lo_x, lo_y, hi_x - lo_x, hi_y - lo_y)
-    if segs.shape[0] > MAX_SPREAD * A.shape[0]:
+    E = A.shape[0]
+    if segs.shape[0] > MAX_SPREAD * E:
         return seed_x, seed_y, -np.inf, np.inf, np.int64(-1)
     cap = np.int64(1024)
     cx = np.empty(cap)
     cy = np.empty(cap)
     ch = np.empty(cap)
     cd = np.empty(cap)  # |clearance| at the centre
+    lst_off = np.empty(cap, dtype=np.int64)
+    lst_len = np.empty(cap, dtype=np.int64)  # -1: no list, query the grid
+    buf = np.empty(max(4 * E, 1024), dtype=np.int64)
+    used = np.int64(0)
+    stamp = np.empty(E, dtype=np.int64)
+    for q in range(E):
+        stamp[q] = -1
+    tmp = np.empty(max(E, 1))
     best_x, best_y = seed_x, seed_y
     best = grid_clearance(seed_x, seed_y, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
                           segs, 0.0)
@@ -148,11 +173,13 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
             m = nx * ny
             hs = 0.5 * s
             lb = 0.0
+            off, ln = np.int64(0), np.int64(-1)
         else:
             m = np.int64(4)
             hs = 0.5 * ch[parent]
             # a child's centre is hs sqrt(2) from its parent's: a 1-Lipschitz bound
             lb = max(0.0, cd[parent] - hs * SQRT2)
+            off, ln = lst_off[parent], lst_len[parent]
         hd = hs * SQRT2
         for k in range(m):
             if parent < 0:
@@ -160,20 +187,76 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
             else:
                 mx = cx[parent] + (hs if k & 1 else -hs)
                 my = cy[parent] + (hs if k & 2 else -hs)
-            ds = grid_clearance(mx, my, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
-                                segs, lb)
+            if ln >= 0:
+                ds = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
+            else:
+                ds = grid_clearance(mx, my, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
+                                    segs, lb)
             evaluated += 1
             if ds > best:
                 best, best_x, best_y = ds, mx, my
             if ds + hd <= best + eps:
                 continue
+            d = abs(ds)
+            lim = d + 2.0 * hd
+            lim2 = lim * lim
+            nl = np.int64(-1)
+            if ln >= 0 or hd <= list_frac * d:
+                if used + max(ln, E) > buf.shape[0]:
+                    nb = np.empty(2 * buf.shape[0] + max(ln, E), dtype=np.int64)
+                    for q in range(used):
+                        nb[q] = buf[q]
+                    buf = nb
+            nstart = used
+            if ln >= 0:  # the parent's list, filtered by this cell's reach
+                for t in range(ln):
+                    if tmp[t] <= lim2:
+                        buf[used] = buf[off + t]
+                        used += 1
+                nl = used - nstart
+            elif hd <= list_frac * d:
+                # from the grid: the cells within lim of the centre that reach beyond d
+                # (none is nearer than d); each segment once (stamped with this cell)
+                i0 = max(0, int((mx - lim - lo_x) / cs))
+                i1 = min(gx - 1, int((mx + lim - lo_x) / cs))
+                j0 = max(0, int((my - lim - lo_y) / cs))
+                j1 = min(gy - 1, int((my + lim - lo_y) / cs))
+                for i in range(i0, i1 + 1):
+                    ax = abs(mx - (lo_x + (i + 0.5) * cs))
+                    ux = max(0.0, ax - 0.5 * cs)
+                    fx = ax + 0.5 * cs
+                    for j in range(j0, j1 + 1):
+                        ay = abs(my - (lo_y + (j + 0.5) * cs))
+                        uy = max(0.0, ay - 0.5 * cs)
+                        fy = ay + 0.5 * cs
+                        if ux * ux + uy * uy > lim2 or fx * fx + fy * fy < d * d * 0.999:
+                            continue
+                        c = i * gy + j
+                        for p in range(start[c], start[c + 1]):
+                            q = segs[p]
+                            if stamp[q] == ncell:
+                                continue
+                            stamp[q] = ncell
+                            wx, wy = mx - A[q, 0], my - A[q, 1]
+                            t_ = min(1.0, max(0.0, (wx * D[q, 0] + wy * D[q, 1]) / L2[q]))
+                            ex, ey = wx - t_ * D[q, 0], wy - t_ * D[q, 1]
+                            if ex * ex + ey * ey <= lim2:
+                                buf[used] = q
+                                used += 1
+                nl = used - nstart
+                if nl > list_max:
+                    used = nstart
+                    nl = np.int64(-1)
             if ncell >= cap:
                 cap *= 2
                 cx = _grow(cx, cap)
                 cy = _grow(cy, cap)
                 ch = _grow(ch, cap)
                 cd = _grow(cd, cap)
-            cx[ncell], cy[ncell], ch[ncell], cd[ncell] = mx, my, hs, abs(ds)
+                lst_off = _grow_i(lst_off, cap)
+                lst_len = _grow_i(lst_len, cap)
+            cx[ncell], cy[ncell], ch[ncell], cd[ncell] = mx, my, hs, d
+            lst_off[ncell], lst_len[ncell] = nstart, nl
             if hn == hk.shape[0]:
                 hk = _grow(hk, 2 * hn)
                 hv = _grow_i(hv, 2 * hn)

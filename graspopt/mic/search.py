@@ -35,6 +35,10 @@ MAX_LOCAL = 48
 #: From this many segments the branch and bound reads clearances from a grid index
 #: (:mod:`._grid`) instead of per-cell segment lists.
 GRID_MIN = 256
+#: The grid search's cells switch to segment lists from a half-diagonal of this
+#: fraction of their clearance, with at most :data:`LIST_MAX` segments.
+LIST_FRAC = 0.25
+LIST_MAX = 256
 #: Cell budget of the branch and bound (past it, the caller falls back to GEOS).
 MAX_CELLS = 200_000
 
@@ -72,7 +76,7 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
     cells = -1
     if len(A) >= GRID_MIN:
-        x0, y0, d0, bound, cells = grid_branch_and_bound(*args)
+        x0, y0, d0, bound, cells = grid_branch_and_bound(*args, LIST_FRAC, LIST_MAX)
     if cells < 0:  # small, or the grid is not selective (long edges)
         x0, y0, d0, bound, cells = K.branch_and_bound(*args)
     info = {"global": "branch-and-bound", "cells": int(cells), "radius_bound": float(bound)}

@@ -141,6 +141,6 @@ def test_grid_clearance_matches_shapely_and_the_list_search():
         if abs(d) > 1e-9 * o.size:
             assert (d > 0) == poly.contains(q)
     args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, 1e-7 * o.size, 200_000)
-    g = grid_branch_and_bound(*args)
+    g = grid_branch_and_bound(*args, 0.25, 256)
     k = K.branch_and_bound(*args)
     assert g[4] > 0 and g[2] == pytest.approx(k[2], rel=1e-12)
