@@ -13,15 +13,13 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
-from ._kernels import SQRT2, _grow, _grow_i, _nearest, _pop, _push
-
-#: Average cells per segment above which the grid is not used.
-MAX_SPREAD = 6
+from ._kernels import SQRT2, _grow, _grow_i, _nearest, _pop, _push, cell_bound
 
 
 @njit(cache=True)
-def build_grid(A, D, lox, loy, w, h):
-    """The grid: columns, rows, cell side (m), and the CSR arrays (start, segs).
+def build_grid(A, D, lox, loy, w, h, max_spread):
+    """The grid: columns, rows, cell side (m), and the CSR arrays (start, segs); segs
+    empty when the segments would fill more than ``max_spread`` cells each on average.
 
     A segment is registered in the cells it passes through, column by column (padded by
     1e-9 of the extent against rounding), not in every cell of its bounding box: long
@@ -32,16 +30,31 @@ def build_grid(A, D, lox, loy, w, h):
     gx = max(1, int(w / cs) + 1)
     gy = max(1, int(h / cs) + 1)
     pad = 1e-9 * ext
+    inv = 1.0 / cs
     count = np.zeros(gx * gy + 1, dtype=np.int64)
     segs = np.empty(0, dtype=np.int64)
     fill = np.empty(gx * gy, dtype=np.int64)
+    one = np.empty(E, dtype=np.int64)  # the cell of a segment within one cell, else -1
     for pass_ in range(2):  # count, then fill (CSR by cell)
         for q in range(E):
+            if pass_ == 1 and one[q] >= 0:
+                c = one[q]
+                segs[fill[c]] = q
+                fill[c] += 1
+                continue
             x0, y0 = A[q, 0], A[q, 1]
             x1, y1 = x0 + D[q, 0], y0 + D[q, 1]
             xa, xb = min(x0, x1), max(x0, x1)
-            i0 = min(gx - 1, max(0, int((xa - pad - lox) / cs)))
-            i1 = min(gx - 1, max(0, int((xb + pad - lox) / cs)))
+            i0 = min(gx - 1, max(0, int((xa - pad - lox) * inv)))
+            i1 = min(gx - 1, max(0, int((xb + pad - lox) * inv)))
+            if pass_ == 0:
+                j0 = min(gy - 1, max(0, int((min(y0, y1) - pad - loy) * inv)))
+                j1 = min(gy - 1, max(0, int((max(y0, y1) + pad - loy) * inv)))
+                if i0 == i1 and j0 == j1:  # most segments of a fine boundary
+                    one[q] = i0 * gy + j0
+                    count[one[q] + 1] += 1
+                    continue
+                one[q] = -1
             for i in range(i0, i1 + 1):
                 # the segment's y-range over this column's x-range
                 if x1 != x0:
@@ -51,8 +64,8 @@ def build_grid(A, D, lox, loy, w, h):
                     yb = y0 + (sb - x0) / (x1 - x0) * (y1 - y0)
                 else:
                     ya, yb = y0, y1
-                j0 = min(gy - 1, max(0, int((min(ya, yb) - pad - loy) / cs)))
-                j1 = min(gy - 1, max(0, int((max(ya, yb) + pad - loy) / cs)))
+                j0 = min(gy - 1, max(0, int((min(ya, yb) - pad - loy) * inv)))
+                j1 = min(gy - 1, max(0, int((max(ya, yb) + pad - loy) * inv)))
                 for j in range(j0, j1 + 1):
                     c = i * gy + j
                     if pass_ == 0:
@@ -63,6 +76,8 @@ def build_grid(A, D, lox, loy, w, h):
         if pass_ == 0:
             for c in range(gx * gy):
                 count[c + 1] += count[c]
+            if count[gx * gy] > max_spread * E:  # not selective: the caller's lists
+                break
             segs = np.empty(count[gx * gy], dtype=np.int64)
             for c in range(gx * gy):
                 fill[c] = count[c]
@@ -72,7 +87,8 @@ def build_grid(A, D, lox, loy, w, h):
 @njit(cache=True)
 def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb):
     """Signed distance from (x, y) to the boundary (m): negative outside (the sign
-    from the nearest feature, as :func:`._kernels._nearest`). ``lb``: a lower bound on
+    from the nearest feature), and ``|ex| + |ey|`` of the offset from the nearest
+    point, as :func:`._kernels._nearest`. ``lb``: a lower bound on
     the distance (m; 0 if none): the rings of cells wholly nearer are skipped."""
     ci = int((x - lox) / cs)
     cj = int((y - loy) / cs)
@@ -80,6 +96,7 @@ def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb
     d2 = np.inf
     qb = np.int64(-1)
     tb = 0.0
+    eb = 0.0
     kmax = max(gx, gy) if inside else np.int64(0)
     # ring k's points lie within (k + 1) sqrt(2) cs of the point: skip the rings nearer
     # than the lower bound (they hold no segment)
@@ -103,7 +120,7 @@ def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb
                         ex, ey = wx - t * D[q, 0], wy - t * D[q, 1]
                         v = ex * ex + ey * ey
                         if v < d2:
-                            d2, qb, tb = v, q, t
+                            d2, qb, tb, eb = v, q, t, abs(ex) + abs(ey)
                 j += max(step, 1)
         if qb >= 0 and np.sqrt(d2) <= k * cs:
             break
@@ -114,7 +131,7 @@ def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb
             ex, ey = wx - t * D[q, 0], wy - t * D[q, 1]
             v = ex * ex + ey * ey
             if v < d2:
-                d2, qb, tb = v, q, t
+                d2, qb, tb, eb = v, q, t, abs(ex) + abs(ey)
     d = np.sqrt(d2)
     if tb <= 0.0:
         ins = RS[qb]
@@ -122,12 +139,12 @@ def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb
         ins = RS[NX[qb]]
     else:
         ins = D[qb, 0] * (y - A[qb, 1]) - D[qb, 1] * (x - A[qb, 0]) > 0.0
-    return d if ins else -d
+    return (d if ins else -d), eb
 
 
 @njit(cache=True)
 def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
-                          max_cells, list_frac, list_max):
+                          max_cells, list_frac, list_max, max_spread):
     """:func:`._kernels.branch_and_bound` with the clearance from the grid index (same
     cells, bounds and answer). Coarse cells query the grid; a cell small beside its
     clearance (half-diagonal ``<= list_frac`` times it) collects from the grid the
@@ -135,11 +152,12 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
     ``list_max``, else it keeps querying the grid), and its descendants test only their
     parent's list, as the list search does: the deep cells about the optimum cost a few
     segments each, not a scan of the grid out to the radius. When the grid is not
-    selective (more than ``MAX_SPREAD`` cells per segment on average) it returns at
+    selective (more than ``max_spread`` cells per segment on average) it returns at
     once with ``evaluated = -1`` and the caller uses the lists."""
-    gx, gy, cs, start, segs = build_grid(A, D, lo_x, lo_y, hi_x - lo_x, hi_y - lo_y)
+    gx, gy, cs, start, segs = build_grid(A, D, lo_x, lo_y, hi_x - lo_x, hi_y - lo_y,
+                                         max_spread)
     E = A.shape[0]
-    if segs.shape[0] > MAX_SPREAD * E:
+    if segs.shape[0] == 0:
         return seed_x, seed_y, -np.inf, np.inf, np.int64(-1)
     cap = np.int64(1024)
     cx = np.empty(cap)
@@ -156,7 +174,7 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
     tmp = np.empty(max(E, 1))
     best_x, best_y = seed_x, seed_y
     best = grid_clearance(seed_x, seed_y, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
-                          segs, 0.0)
+                          segs, 0.0)[0]
     evaluated = np.int64(1)
     ncell = np.int64(0)
     hk = np.empty(1024)
@@ -188,17 +206,19 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
                 mx = cx[parent] + (hs if k & 1 else -hs)
                 my = cy[parent] + (hs if k & 2 else -hs)
             if ln >= 0:
-                ds = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
+                ds, e1 = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
             else:
-                ds = grid_clearance(mx, my, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
-                                    segs, lb)
+                ds, e1 = grid_clearance(mx, my, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy,
+                                        start, segs, lb)
             evaluated += 1
             if ds > best:
                 best, best_x, best_y = ds, mx, my
-            if ds + hd <= best + eps:
+            ub = cell_bound(ds, e1, hs)
+            if ub <= best + eps:
                 continue
             d = abs(ds)
-            lim = d + 2.0 * hd
+            # every point of the cell is within sqrt(...) of m's nearest point
+            lim = np.sqrt(d * d + 2.0 * hs * e1 + 2.0 * hs * hs) + hd
             lim2 = lim * lim
             nl = np.int64(-1)
             if ln >= 0 or hd <= list_frac * d:
@@ -260,7 +280,7 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
             if hn == hk.shape[0]:
                 hk = _grow(hk, 2 * hn)
                 hv = _grow_i(hv, 2 * hn)
-            hn = _push(hk, hv, hn, ds + hd, ncell)
+            hn = _push(hk, hv, hn, ub, ncell)
             ncell += 1
         if hn == 0:
             bound = best + eps

@@ -38,13 +38,14 @@ def _seg_dist(x, y, q, A, D, L2):
 @njit(cache=True)
 def clearance(x, y, A, D, L2, RS, NX, ALL, tmp):
     """Signed clearance of a point (m): distance to the boundary, negative outside."""
-    return _nearest(x, y, A, D, L2, RS, NX, ALL, np.int64(0), A.shape[0], tmp)
+    return _nearest(x, y, A, D, L2, RS, NX, ALL, np.int64(0), A.shape[0], tmp)[0]
 
 
 @njit(cache=True)
 def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
-    """Signed distance from a point to the listed segments ``buf[off:off + ln]``; the
-    distances go to ``tmp[:ln]``.
+    """Signed distance from a point to the listed segments ``buf[off:off + ln]``, and
+    ``|ex| + |ey|`` of the offset ``e`` from the nearest point to it (m, for
+    :func:`cell_bound`); the squared distances go to ``tmp[:ln]``.
 
     The sign comes from the nearest feature: left of a segment whose closest point is
     interior, or a reflex vertex (``RS[q]``: segment q starts at a reflex vertex;
@@ -53,23 +54,36 @@ def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
     d2 = np.inf
     qb = np.int64(-1)
     tb = 0.0
+    eb = 0.0
     for t_ in range(ln):
         q = buf[off + t_]
         t, ex, ey = _closest(mx, my, q, A, D, L2)
         v = ex * ex + ey * ey
         tmp[t_] = v
         if v < d2:
-            d2, qb, tb = v, q, t
+            d2, qb, tb, eb = v, q, t, abs(ex) + abs(ey)
     d = np.sqrt(d2)
     if qb < 0:
-        return -np.inf
+        return -np.inf, 0.0
     if tb <= 0.0:
         ins = RS[qb]
     elif tb >= 1.0:
         ins = RS[NX[qb]]
     else:
         ins = D[qb, 0] * (my - A[qb, 1]) - D[qb, 1] * (mx - A[qb, 0]) > 0.0
-    return d if ins else -d
+    return (d if ins else -d), eb
+
+
+@njit(cache=True)
+def cell_bound(ds, e1, hs):
+    """An upper bound on the signed clearance over a square cell of half side ``hs``
+    (m) whose centre has clearance ``ds`` with ``e1 = |ex| + |ey|`` of the offset from
+    its nearest boundary point ``p``: the clearance anywhere is at most the distance to
+    ``p``, largest at a corner, ``sqrt(d^2 + 2 hs e1 + 2 hs^2)`` (at most ``d + hs
+    sqrt(2)``, the Lipschitz bound, and near ``d + hs`` when ``e`` is along an axis)."""
+    if ds <= 0.0:
+        return ds + hs * SQRT2
+    return min(np.sqrt(ds * ds + 2.0 * hs * e1 + 2.0 * hs * hs), ds + hs * SQRT2)
 
 
 @njit(cache=True)
@@ -78,7 +92,8 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     """Largest signed clearance over the bounding box to within ``eps`` (m).
 
     Cells are squares; a cell with centre ``m`` and half-diagonal ``h`` bounds the
-    clearance in it by ``d(m) + h``. Each cell keeps the segments that can be the
+    clearance in it by the distance to ``m``'s nearest boundary point
+    (:func:`cell_bound`, at most ``d(m) + h``). Each cell keeps the segments that can be the
     nearest for a point in it (``dist(s, m) <= d(m) + 2 h``), so deep cells test a few
     segments only; the sign comes from the nearest feature (no crossing test).
     Returns the best point and its clearance, an upper bound on the optimum, and the
@@ -99,7 +114,7 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     ncell = np.int64(0)
     best_x, best_y = seed_x, seed_y
     tmp = np.empty(E)
-    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)
+    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)[0]
     evaluated = np.int64(1)
     hk = np.empty(1024)  # a binary max-heap of the cells' bounds (keys) and ids
     hv = np.empty(1024, dtype=np.int64)
@@ -135,14 +150,16 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             else:
                 mx = cx[parent] + (hs if k & 1 else -hs)
                 my = cy[parent] + (hs if k & 2 else -hs)
-            ds = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
+            ds, e1 = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
             d = abs(ds)
             evaluated += 1
             if ds > best:
                 best, best_x, best_y = ds, mx, my
-            if ds + hd <= best + eps:
+            ub = cell_bound(ds, e1, hs)
+            if ub <= best + eps:
                 continue
-            lim = d + 2.0 * hd
+            # every point of the cell is within sqrt(...) of m's nearest point
+            lim = np.sqrt(d * d + 2.0 * hs * e1 + 2.0 * hs * hs) + hd
             lim2 = lim * lim
             if used + ln > buf.shape[0]:
                 nb = np.empty(2 * buf.shape[0] + ln, dtype=np.int64)
@@ -166,7 +183,7 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             if hn == hk.shape[0]:
                 hk = _grow(hk, 2 * hn)
                 hv = _grow_i(hv, 2 * hn)
-            hn = _push(hk, hv, hn, ds + hd, ncell)
+            hn = _push(hk, hv, hn, ub, ncell)
             ncell += 1
         # every cell dropped so far had a bound below best + eps (best only grows)
         if hn == 0:
@@ -396,7 +413,7 @@ def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
         x, y, r = cand[t, 0], cand[t, 1], cand[t, 2]
         if r < best:
             break
-        dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)
+        dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)[0]
         if dsg > best:
             bx, by, best, found = x, y, dsg, True
     return bx, by, (best if found else -np.inf), nf

@@ -34,11 +34,13 @@ BNB_EPS = 1e-7
 MAX_LOCAL = 48
 #: From this many segments the branch and bound reads clearances from a grid index
 #: (:mod:`._grid`) instead of per-cell segment lists.
-GRID_MIN = 256
+GRID_MIN = 64
 #: The grid search's cells switch to segment lists from a half-diagonal of this
 #: fraction of their clearance, with at most :data:`LIST_MAX` segments.
-LIST_FRAC = 0.25
-LIST_MAX = 256
+LIST_FRAC = 0.1
+LIST_MAX = 1024
+#: Average cells per segment above which the grid is not used.
+MAX_SPREAD = 16
 #: Cell budget of the branch and bound (past it, the caller falls back to GEOS).
 MAX_CELLS = 200_000
 
@@ -76,7 +78,7 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
     cells = -1
     if len(A) >= GRID_MIN:
-        x0, y0, d0, bound, cells = grid_branch_and_bound(*args, LIST_FRAC, LIST_MAX)
+        x0, y0, d0, bound, cells = grid_branch_and_bound(*args, LIST_FRAC, LIST_MAX, MAX_SPREAD)
     if cells < 0:  # small, or the grid is not selective (long edges)
         x0, y0, d0, bound, cells = K.branch_and_bound(*args)
     info = {"global": "branch-and-bound", "cells": int(cells), "radius_bound": float(bound)}

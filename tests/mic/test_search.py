@@ -127,13 +127,13 @@ def test_grid_clearance_matches_shapely_and_the_list_search():
     o = go.as_object({"exterior": rings[0], "holes": rings[1:]})
     oo, A, D, L2, RS, NX, _ = _arrays(o)
     b = o.bounds - np.r_[oo, oo]
-    gx, gy, cs, start, segs = build_grid(A, D, b[0], b[1], b[2] - b[0], b[3] - b[1])
+    gx, gy, cs, start, segs = build_grid(A, D, b[0], b[1], b[2] - b[0], b[3] - b[1], 6)
     rng = np.random.default_rng(3)
     pts = rng.uniform(b[:2], b[2:], (300, 2))
     poly = o.polygon
     for p in pts:
         d = grid_clearance(p[0], p[1], A, D, L2, RS, NX, b[0], b[1], cs, gx, gy, start, segs,
-                           0.0)
+                           0.0)[0]
         q = shapely.Point(p + oo)
         ref = poly.exterior.distance(q)
         ref = min([ref] + [h.distance(q) for h in poly.interiors])
@@ -141,6 +141,6 @@ def test_grid_clearance_matches_shapely_and_the_list_search():
         if abs(d) > 1e-9 * o.size:
             assert (d > 0) == poly.contains(q)
     args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, 1e-7 * o.size, 200_000)
-    g = grid_branch_and_bound(*args, 0.25, 256)
+    g = grid_branch_and_bound(*args, 0.1, 1024, 6)
     k = K.branch_and_bound(*args)
     assert g[4] > 0 and g[2] == pytest.approx(k[2], rel=1e-12)
