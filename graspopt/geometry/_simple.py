@@ -102,8 +102,20 @@ def rings_are_valid(V: np.ndarray, NX: np.ndarray, RG: np.ndarray, nring: int,
     no, yes, zero = n < 0, n >= 0, np.int64(0)
     count = np.zeros(G * G + 1, dtype=np.int64)
     buf = np.empty(4 * G + 8, dtype=np.int64)
+    one = np.empty(n, dtype=np.int64)  # the cell of a segment within one cell, else -1
+    icw, ich = 1.0 / cw, 1.0 / ch
     for i in range(n):
         j = NX[i]
+        # most segments of a fine boundary lie in one cell, padding included
+        c0 = max(0, min(G - 1, int((min(V[i, 0], V[j, 0]) - pad - lox) * icw)))
+        c1 = max(0, min(G - 1, int((max(V[i, 0], V[j, 0]) + pad - lox) * icw)))
+        r0 = max(0, min(G - 1, int((min(V[i, 1], V[j, 1]) - pad - loy) * ich)))
+        r1 = max(0, min(G - 1, int((max(V[i, 1], V[j, 1]) + pad - loy) * ich)))
+        if c0 == c1 and r0 == r1:
+            one[i] = c0 * G + r0
+            count[one[i] + 1] += 1
+            continue
+        one[i] = -1
         m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, no, zero)
         if m > buf.shape[0]:
             buf = np.empty(2 * m, dtype=np.int64)
@@ -118,6 +130,10 @@ def rings_are_valid(V: np.ndarray, NX: np.ndarray, RG: np.ndarray, nring: int,
     for c in range(G * G):
         fill[c] = count[c]
     for i in range(n):
+        if one[i] >= 0:
+            seg[fill[one[i]]] = i
+            fill[one[i]] += 1
+            continue
         j = NX[i]
         m = _cells_of(V[i, 0], V[i, 1], V[j, 0], V[j, 1], lox, loy, cw, ch, G, pad, buf, yes,
                       zero)

@@ -329,12 +329,12 @@ def _triple(i, j, k, ns, Nl, Cl, Vl, out):
 
 
 @njit(cache=True)
-def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
+def local_solve(A, D, L2, RS, NX, x0, y0, d0, band, max_features, box, ctol):
     """The best point equidistant from three features near ``(x0, y0)``.
 
     Features: the segments within ``d0 + band`` of the point (as lines) and the reflex
-    vertices ``P`` as near. Every triple's equidistant points are computed in closed
-    form (:func:`_triple`); those within ``band / 2`` of the point, with a radius
+    vertices (``A[q]`` where ``RS[q]``) as near. Every triple's equidistant points are
+    computed in closed form (:func:`_triple`); those within ``band / 2`` of the point, with a radius
     between ``d0`` (less 1e-9 relative) and ``d0 + band / 2`` and no band feature
     closer (to ``ctol``, the rounding of the coordinates, m), are scored by their signed
     clearance (which the band decides there), by decreasing radius until a radius falls
@@ -347,19 +347,22 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
     rmax = 0.5 * min(box[2] - box[0], box[3] - box[1]) * (1 + 1e-9)
     E = A.shape[0]
     lim = d0 + band
+    lim2 = lim * lim
     si = np.empty(E, dtype=np.int64)
+    vi = np.empty(E, dtype=np.int64)
     ns = np.int64(0)
-    for q in range(E):
-        if _seg_dist(x0, y0, q, A, D, L2) <= lim:
-            si[ns] = q
-            ns += 1
-    vi = np.empty(P.shape[0], dtype=np.int64)
     nv = np.int64(0)
-    for q in range(P.shape[0]):
-        ex, ey = P[q, 0] - x0, P[q, 1] - y0
-        if np.sqrt(ex * ex + ey * ey) <= lim:
+    for q in range(E):  # squared distances: no root per segment
+        wx, wy = x0 - A[q, 0], y0 - A[q, 1]
+        if RS[q] and wx * wx + wy * wy <= lim2:
             vi[nv] = q
             nv += 1
+        t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]
+        t = min(1.0, max(0.0, t))
+        ex, ey = wx - t * D[q, 0], wy - t * D[q, 1]
+        if ex * ex + ey * ey <= lim2:
+            si[ns] = q
+            ns += 1
     nf = ns + nv
     bx, by = x0, y0
     best = d0 - 1e-9 * abs(d0) - ctol if np.isfinite(d0) else -np.inf
@@ -380,7 +383,7 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
         Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
     Vl = np.empty((nv, 2))
     for t in range(nv):
-        Vl[t, 0], Vl[t, 1] = P[vi[t], 0], P[vi[t], 1]
+        Vl[t, 0], Vl[t, 1] = A[vi[t], 0], A[vi[t], 1]
     sol = np.empty((2, 3))
     for i in range(nf):
         for j in range(i + 1, nf):

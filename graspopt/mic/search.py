@@ -51,8 +51,8 @@ def _arrays(obj: Object2D):
     A = np.ascontiguousarray(seg.a - o)
     D = np.ascontiguousarray(seg.d)
     NX = np.ascontiguousarray(seg.next)
-    P = np.ascontiguousarray(obj.reflex_vertices - o).reshape(-1, 2)
-    return o, A, D, np.ascontiguousarray(seg.length2), seg.reflex_start, NX, P
+    return o, A, D, np.ascontiguousarray(seg.length2), seg.reflex_start, NX, \
+        int(np.count_nonzero(seg.reflex_start))
 
 
 def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
@@ -63,14 +63,14 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     crowded to enumerate (then ``info["start"]`` holds the search's point, within
     ``BNB_EPS`` of the optimum in radius, for the caller's local solve).
     """
-    o, A, D, L2, RS, NX, P = _arrays(obj)
-    nf = len(A) + len(P)
+    o, A, D, L2, RS, NX, n_reflex = _arrays(obj)
+    nf = len(A) + n_reflex
     L = obj.size
     b = obj.bounds - np.concatenate([o, o])
     # the rounding of coordinates and distances: a few ulps of the largest coordinate
     ctol = 16.0 * float(np.spacing(max(float(np.abs(obj.bounds).max()), L)))
     if nf <= MAX_ENUMERATED:
-        x, y, r, _ = K.local_solve(A, D, L2, RS, NX, P, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
+        x, y, r, _ = K.local_solve(A, D, L2, RS, NX, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
         if np.isfinite(r) and r > 0:
             return np.array([x, y]) + o, float(r), {"global": "enumeration"}
     if obj.is_convex:
@@ -86,7 +86,7 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
         return None, np.nan, {}  # out of budget before the GEOS baseline's precision
     band = 1e-4 * L
     while band <= L:
-        x, y, r, k = K.local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, MAX_LOCAL, b, ctol)
+        x, y, r, k = K.local_solve(A, D, L2, RS, NX, x0, y0, d0, band, MAX_LOCAL, b, ctol)
         if np.isfinite(r):
             return np.array([x, y]) + o, float(r), info
         if k > MAX_LOCAL:
