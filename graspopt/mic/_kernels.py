@@ -391,31 +391,35 @@ def local_solve(A, D, L2, RS, NX, x0, y0, d0, band, max_features, box, ctol):
                 for s_ in range(_triple(i, j, k, ns, Nl, Cl, Vl, sol)):
                     x, y, r = sol[s_, 0], sol[s_, 1], sol[s_, 2]
                     if r > best and r <= rcap and (x - x0) ** 2 + (y - y0) ** 2 <= reach2 and \
-                            box[0] <= x <= box[2] and box[1] <= y <= box[3] and \
-                            _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
+                            box[0] <= x <= box[2] and box[1] <= y <= box[3]:
                         if nc == cand.shape[0]:
                             cand = _grow2(cand)
                         cand[nc, 0], cand[nc, 1], cand[nc, 2] = x, y, r
                         nc += 1
-    return _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf)
+    return _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf, Vl, nv, ctol)
 
 
 @njit(cache=True)
-def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
-    """By decreasing radius: the optimum's own candidate has clearance = its radius, so
-    once a radius falls below the best clearance found, nothing later can beat it."""
+def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf, Vl, nv, ctol):
+    """By decreasing radius (a heap): a candidate with no band feature closer than its
+    radius (:func:`_band_ok`) is scored by its signed clearance; the optimum's own
+    candidate has clearance = its radius, so once a radius falls below the best
+    clearance found, nothing later can beat it (most candidates are never tested)."""
     tmp = np.empty(max(ns, 1))
     found = np.bool_(False)
-    done = np.zeros(nc, dtype=np.bool_)
-    for _ in range(nc):  # selection by decreasing radius (usually a few rounds)
-        t = -1
-        for u in range(nc):
-            if not done[u] and (t < 0 or cand[u, 2] > cand[t, 2]):
-                t = u
-        done[t] = True
+    hk = np.empty(max(nc, 1))
+    hv = np.empty(max(nc, 1), dtype=np.int64)
+    hn = np.int64(0)
+    for u in range(nc):
+        hn = _push(hk, hv, hn, cand[u, 2], u)
+    while hn > 0:
+        t = hv[0]
+        hn = _pop(hk, hv, hn)
         x, y, r = cand[t, 0], cand[t, 1], cand[t, 2]
         if r < best:
             break
+        if not _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
+            continue
         dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)[0]
         if dsg > best:
             bx, by, best, found = x, y, dsg, True
