@@ -236,3 +236,38 @@ def test_slivers(aspect, tf):
     dart = np.array([[0, 0], [0.5, 1], [1, 0], [0.5, 1 - h]])
     for ring in (tri, dart):
         check_against_reference(_transform(ring, *tf))
+
+
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(30, 400), seed=st.integers(0, 2**31), noise=st.floats(0.02, 0.45),
+       n_holes=st.integers(0, 3), tf=transforms)
+def test_branch_and_bound_finds_the_global_basin(n, seed, noise, n_holes, tf):
+    """Noisy stars of 30 to 400 vertices, with up to three holes (the list and the grid
+    branch and bound): the radius is at least GEOS's at 1e-7 of the size (a lower bound
+    on the optimum, computed about a local origin), the centre's clearance (computed
+    here) is the radius, and the centre is inside."""
+    rng = np.random.default_rng(seed)
+    a = np.sort(rng.uniform(0, 2 * np.pi, n))
+    r = 1.0 + noise * rng.uniform(-1, 1, n)
+    ext = np.c_[r * np.cos(a), r * np.sin(a)]
+    holes = []
+    for _ in range(n_holes):
+        c = rng.uniform(-0.35, 0.35, 2)
+        h = c + 0.06 * np.array([[-1, -1], [-1, 1], [1, 1], [1, -1]])
+        if shapely.Polygon(ext, holes + [h]).is_valid:
+            holes.append(h)
+    if not shapely.Polygon(ext, holes).is_valid:
+        return
+    full = _transform(np.vstack([ext, *holes]), *tf)
+    ext_t = full[:n]
+    holes_t = [full[n + 4 * k:n + 4 * k + 4] for k in range(len(holes))]
+    m = go.maximal_inscribed_circle({"exterior": ext_t, "holes": holes_t})
+    o = ext_t[0]
+    poly = shapely.Polygon(ext_t - o, [h - o for h in holes_t])
+    size = float(np.hypot(*np.ptp(ext_t, axis=0)))
+    r_geos = shapely.maximum_inscribed_circle(poly, 1e-7 * size).length
+    tol = _tol([ext_t, *holes_t], m.radius)
+    assert m.radius >= r_geos - tol, (m.radius, r_geos, m.info)
+    assert m.radius <= r_geos + 1e-7 * size + tol
+    assert clearance(ext_t, holes_t, m.center) == pytest.approx(m.radius, abs=tol)
+    assert poly.covers(shapely.Point(m.center - o))
