@@ -13,7 +13,17 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
-from ._kernels import SQRT2, _grow, _grow_i, _nearest, _pop, _push, cell_bound
+from ._kernels import (
+    SQRT2,
+    _grow,
+    _grow_i,
+    _in_disc,
+    _nearest,
+    _pop,
+    _push,
+    cell_bound,
+    cell_optimum,
+)
 
 
 @njit(cache=True)
@@ -169,6 +179,7 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
     buf = np.empty(max(4 * E, 1024), dtype=np.int64)
     used = np.int64(0)
     stamp = np.empty(E, dtype=np.int64)
+    visit = np.int64(-1)
     for q in range(E):
         stamp[q] = -1
     tmp = np.empty(max(E, 1))
@@ -176,6 +187,8 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
     best = grid_clearance(seed_x, seed_y, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy, start,
                           segs, 0.0)[0]
     evaluated = np.int64(1)
+    cert = np.zeros(4)  # the certificate disc of :func:`._kernels.cell_optimum`
+    cert[2] = -np.inf
     ncell = np.int64(0)
     hk = np.empty(1024)
     hv = np.empty(1024, dtype=np.int64)
@@ -214,6 +227,8 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
             if ds > best:
                 best, best_x, best_y = ds, mx, my
             ub = cell_bound(ds, e1, hs)
+            if _in_disc(mx, my, hs, cert):
+                ub = min(ub, cert[2])
             if ub <= best + eps:
                 continue
             d = abs(ds)
@@ -236,7 +251,8 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
                 nl = used - nstart
             elif hd <= list_frac * d:
                 # from the grid: the cells within lim of the centre that reach beyond d
-                # (none is nearer than d); each segment once (stamped with this cell)
+                # (none is nearer than d); each segment once (stamped with this visit)
+                visit += 1
                 i0 = max(0, int((mx - lim - lo_x) / cs))
                 i1 = min(gx - 1, int((mx + lim - lo_x) / cs))
                 j0 = max(0, int((my - lim - lo_y) / cs))
@@ -254,9 +270,9 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
                         c = i * gy + j
                         for p in range(start[c], start[c + 1]):
                             q = segs[p]
-                            if stamp[q] == ncell:
+                            if stamp[q] == visit:
                                 continue
-                            stamp[q] = ncell
+                            stamp[q] = visit
                             wx, wy = mx - A[q, 0], my - A[q, 1]
                             t_ = min(1.0, max(0.0, (wx * D[q, 0] + wy * D[q, 1]) / L2[q]))
                             ex, ey = wx - t_ * D[q, 0], wy - t_ * D[q, 1]
@@ -267,6 +283,18 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
                 if nl > list_max:
                     used = nstart
                     nl = np.int64(-1)
+            if 0 <= nl <= 6:  # three features may decide the cell (and beyond)
+                xt, yt, dt, rt, rho = cell_optimum(buf, nstart, nl, A, D, L2, RS, NX, mx, my,
+                                                   hs, tmp)
+                if dt > best:
+                    best, best_x, best_y = dt, xt, yt
+                if rho > 0.0 and dt >= cert[2]:
+                    cert[0], cert[1], cert[2], cert[3] = xt, yt, rt, rho
+                if _in_disc(mx, my, hs, cert):
+                    ub = min(ub, cert[2])
+                if ub <= best + eps:
+                    used = nstart
+                    continue
             if ncell >= cap:
                 cap *= 2
                 cx = _grow(cx, cap)

@@ -116,6 +116,10 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     tmp = np.empty(E)
     best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)[0]
     evaluated = np.int64(1)
+    # a disc where the clearance is proven at most a bound (cell_optimum): x, y, bound,
+    # radius (none yet)
+    cert = np.zeros(4)
+    cert[2] = -np.inf
     hk = np.empty(1024)  # a binary max-heap of the cells' bounds (keys) and ids
     hv = np.empty(1024, dtype=np.int64)
     hn = np.int64(0)
@@ -156,6 +160,8 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             if ds > best:
                 best, best_x, best_y = ds, mx, my
             ub = cell_bound(ds, e1, hs)
+            if _in_disc(mx, my, hs, cert):
+                ub = min(ub, cert[2])
             if ub <= best + eps:
                 continue
             # every point of the cell is within sqrt(...) of m's nearest point
@@ -171,6 +177,18 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
                 if tmp[t] <= lim2:
                     buf[used] = buf[off + t]
                     used += 1
+            if used - start <= 6:  # three features may decide the cell (and beyond)
+                xt, yt, dt, rt, rho = cell_optimum(buf, start, used - start, A, D, L2, RS,
+                                                   NX, mx, my, hs, tmp)
+                if dt > best:
+                    best, best_x, best_y = dt, xt, yt
+                if rho > 0.0 and dt >= cert[2]:
+                    cert[0], cert[1], cert[2], cert[3] = xt, yt, rt, rho
+                if _in_disc(mx, my, hs, cert):
+                    ub = min(ub, cert[2])
+                if ub <= best + eps:
+                    used = start
+                    continue
             if ncell >= cap:
                 cap *= 2
                 cx = _grow(cx, cap)
@@ -195,6 +213,119 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             bound = max(best + eps, ub)
             break
     return best_x, best_y, best, bound, evaluated
+
+
+@njit(cache=True)
+def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
+    """The optimum of a cell decided by three features, with its certificate.
+
+    The cell (centre m, half side ``hs``) lists ``ln`` segments ``buf[off:off + ln]``
+    (those that can be nearest in it). When, at all four corners, each one's foot is
+    inside it (an edge) or at the same reflex end (a vertex), and that makes three
+    features, their equidistant points (:func:`_triple`) inside the cell are scored by
+    their clearance over the list (exact in the cell). For the best, ``c`` with radius
+    ``r`` and contact points ``p_i`` (boundary points at ``r``) whose largest angular
+    gap ``g`` is below pi: the clearance is at most ``min_i |x - p_i| <= r`` on the
+    convex hull of the ``p_i``, hence on the disc about ``c`` of radius ``r cos(g /
+    2)``. Returns ``x, y`` (m), the clearance, the bound ``r`` on the disc (with a
+    rounding margin) and the disc's radius (0 when nothing applies; clearance -inf)."""
+    fail = (0.0, 0.0, -np.inf, np.inf, 0.0)
+    if ln < 2 or ln > 6:
+        return fail
+    lines = np.empty(3, dtype=np.int64)
+    verts = np.empty(3, dtype=np.int64)
+    ns = np.int64(0)
+    nv = np.int64(0)
+    for i in range(ln):
+        q = buf[off + i]
+        lo, hi = np.inf, -np.inf
+        for k in range(4):
+            px = mx + (hs if k & 1 else -hs)
+            py = my + (hs if k & 2 else -hs)
+            t = ((px - A[q, 0]) * D[q, 0] + (py - A[q, 1]) * D[q, 1]) / L2[q]
+            lo, hi = min(lo, t), max(hi, t)
+        if lo > 0.0 and hi < 1.0:
+            if ns + nv == 3:
+                return fail
+            lines[ns] = q
+            ns += 1
+            continue
+        if hi <= 0.0:
+            v = q
+        elif lo >= 1.0:
+            v = NX[q]
+        else:
+            return fail
+        if not RS[v]:
+            continue  # nearest to a convex vertex: outside, never the optimum's feature
+        dup = False
+        for u in range(nv):
+            dup = dup or verts[u] == v
+        if dup:
+            continue
+        if ns + nv == 3:
+            return fail
+        verts[nv] = v
+        nv += 1
+    if ns + nv != 3:
+        return fail
+    Nl = np.empty((ns, 2))
+    Cl = np.empty(ns)
+    for t in range(ns):
+        q = lines[t]
+        ln_ = np.sqrt(L2[q])
+        Nl[t, 0], Nl[t, 1] = -D[q, 1] / ln_, D[q, 0] / ln_
+        Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
+    Vl = np.empty((nv, 2))
+    for t in range(nv):
+        Vl[t, 0], Vl[t, 1] = A[verts[t], 0], A[verts[t], 1]
+    sol = np.empty((2, 3))
+    out = fail
+    ang = np.empty(3)
+    for s_ in range(_triple(0, 1, 2, ns, Nl, Cl, Vl, sol)):
+        x, y, r = sol[s_, 0], sol[s_, 1], sol[s_, 2]
+        if not (r > 0.0 and abs(x - mx) <= hs and abs(y - my) <= hs):
+            continue
+        dt = _nearest(x, y, A, D, L2, RS, NX, buf, off, ln, tmp)[0]
+        if not dt > out[2]:
+            continue
+        # the contact points: the feet on the edges, the vertices
+        rmin, rmax = np.inf, 0.0
+        ok = True
+        for f in range(3):
+            if f < ns:
+                q = lines[f]
+                t = ((x - A[q, 0]) * D[q, 0] + (y - A[q, 1]) * D[q, 1]) / L2[q]
+                ok = ok and 0.0 <= t <= 1.0
+                px, py = A[q, 0] + t * D[q, 0], A[q, 1] + t * D[q, 1]
+            else:
+                px, py = Vl[f - ns, 0], Vl[f - ns, 1]
+            dd = np.sqrt((x - px) ** 2 + (y - py) ** 2)
+            rmin, rmax = min(rmin, dd), max(rmax, dd)
+            ang[f] = np.arctan2(py - y, px - x)
+        if not ok:
+            continue
+        a0, a1, a2 = ang[0], ang[1], ang[2]  # sorted by hand: no compiled sort
+        if a0 > a1:
+            a0, a1 = a1, a0
+        if a1 > a2:
+            a1, a2 = a2, a1
+        if a0 > a1:
+            a0, a1 = a1, a0
+        gap = max(a1 - a0, a2 - a1, 2.0 * np.pi - (a2 - a0))
+        rho = 0.0
+        if gap < np.pi - 1e-6 and rmax <= dt * (1.0 + 1e-9):
+            rho = rmin * np.cos(0.5 * gap) * (1.0 - 1e-9)
+        out = (x, y, dt, rmax * (1.0 + 1e-12) + 1e-12 * (abs(x) + abs(y)), rho)
+    return out
+
+
+@njit(cache=True)
+def _in_disc(mx, my, hs, cert):
+    """Whether the cell (centre m, half side hs) lies in the certificate's disc."""
+    ex = abs(mx - cert[0]) + hs
+    ey = abs(my - cert[1]) + hs
+    return cert[3] > 0.0 and ex * ex + ey * ey <= cert[3] * cert[3]
 
 
 @njit(cache=True)

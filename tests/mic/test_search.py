@@ -144,3 +144,29 @@ def test_grid_clearance_matches_shapely_and_the_list_search():
     g = grid_branch_and_bound(*args, 0.1, 1024, 6)
     k = K.branch_and_bound(*args)
     assert g[4] > 0 and g[2] == pytest.approx(k[2], rel=1e-12)
+
+
+def test_grid_and_list_searches_agree_and_report_true_clearances():
+    """On 150 random stars (holed or not, 12 to 400 vertices) both branch and bounds
+    (grid index with segment lists and certificate discs; per-cell lists) return a
+    point whose clearance (shapely's) is the value they report, within the search
+    tolerance of each other, with a bound above both."""
+    from graspopt.mic._grid import grid_branch_and_bound
+    from graspopt.mic.search import _arrays
+
+    for o in OBJS + _objects(90, 11):
+        oo, A, D, L2, RS, NX, _ = _arrays(o)
+        b = o.bounds - np.r_[oo, oo]
+        eps = 1e-7 * o.size
+        args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, eps, 200_000)
+        k = K.branch_and_bound(*args)
+        g = grid_branch_and_bound(*args, 0.1, 1024, 16)
+        results = [k] if g[4] < 0 else [k, g]
+        for x, y, d, _, _ in results:
+            p = shapely.Point(x + oo[0], y + oo[1])
+            ref = min([o.polygon.exterior.distance(p)] +
+                      [h.distance(p) for h in o.polygon.interiors])
+            assert d == pytest.approx(ref, rel=1e-9) and o.polygon.contains(p)
+        for _, _, d, _, _ in results:
+            assert all(d <= bound * (1 + 1e-12) for _, _, _, bound, _ in results)
+            assert all(abs(d - r[2]) <= eps * 1.01 for r in results)
