@@ -223,12 +223,15 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
     (those that can be nearest in it). When, at all four corners, each one's foot is
     inside it (an edge) or at the same reflex end (a vertex), and that makes three
     features, their equidistant points (:func:`_triple`) inside the cell are scored by
-    their clearance over the list (exact in the cell). For the best, ``c`` with radius
-    ``r`` and contact points ``p_i`` (boundary points at ``r``) whose largest angular
-    gap ``g`` is below pi: the clearance is at most ``min_i |x - p_i| <= r`` on the
-    convex hull of the ``p_i``, hence on the disc about ``c`` of radius ``r cos(g /
-    2)``. Returns ``x, y`` (m), the clearance, the bound ``r`` on the disc (with a
-    rounding margin) and the disc's radius (0 when nothing applies; clearance -inf)."""
+    their clearance over the list (exact in the cell). For the best, ``c``, with its
+    contact points ``p_i`` (boundary points at distances ``r_i`` from ``c``, between
+    ``r_min`` and ``r_max``) whose largest angular gap ``g`` is below pi: a point ``x
+    = c + e`` is within ``g / 2`` of the direction of some ``p_i``, so ``|x - p_i|^2
+    <= r_i^2 - 2 |e| r_i cos(g / 2) + |e|^2 <= r_max^2`` for ``|e| <= 2 r_min cos(g /
+    2)``: on that disc the clearance (at most the distance to any boundary point) is at
+    most ``r_max``. Returns ``x, y`` (m), the clearance, the bound ``r_max`` on the disc
+    (with a rounding margin) and the disc's radius (0 when nothing applies; clearance
+    -inf)."""
     fail = (0.0, 0.0, -np.inf, np.inf, 0.0)
     if ln < 2 or ln > 6:
         return fail
@@ -315,7 +318,7 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
         gap = max(a1 - a0, a2 - a1, 2.0 * np.pi - (a2 - a0))
         rho = 0.0
         if gap < np.pi - 1e-6 and rmax <= dt * (1.0 + 1e-9):
-            rho = rmin * np.cos(0.5 * gap) * (1.0 - 1e-9)
+            rho = 2.0 * rmin * np.cos(0.5 * gap) * (1.0 - 1e-9)
         out = (x, y, dt, rmax * (1.0 + 1e-12) + 1e-12 * (abs(x) + abs(y)), rho)
     return out
 
