@@ -14,9 +14,13 @@
      clearance: global and exact, no search (``"enumeration"``);
    - larger ones: a branch and bound over squares of the bounding box to 1e-7
      of the size (``info["radius_bound"]`` is the proven upper bound on the
-     radius; clearances from a grid index of the segments for large polygons,
-     :mod:`._grid`), then the same closed-form solve on the features within a
-     band of its answer (``"branch-and-bound"``). GEOS at 1e-6 of the size (or
+     radius; a cell's bound is the distance from its corners to its centre's
+     nearest boundary point; clearances from a grid index of the segments from
+     64 of them, :mod:`._grid`, and from per-cell segment lists in small cells;
+     a cell decided by three features is solved in closed form, and the
+     optimum found certifies a disc about it where no cell needs splitting),
+     then the same closed-form solve on the features within a band of its
+     answer (``"branch-and-bound"``). GEOS at 1e-6 of the size (or
      1e-4 of the radius for thin sections) is the fallback when the branch and
      bound runs out of its cell budget (``"geos"``).
 

@@ -4,12 +4,16 @@
   every point equidistant from three features is computed in closed form and
   scored by its true clearance; the best is the MIC, with no tolerance.
 - Non-convex polygons: a branch and bound over squares of the bounding box
-  (:func:`._kernels.branch_and_bound`) to ``BNB_EPS`` of the size, which also
-  proves an upper bound on the radius; then the features within a band of its
-  answer are enumerated the same way (:func:`._kernels.local_solve`), which
-  gives the exact equidistant point. A band too narrow to hold the contacts
-  (nothing beats the search's point) is widened; one too crowded (a smooth
-  boundary, more than ``MAX_LOCAL`` features) leaves the polish to the caller.
+  (:func:`._kernels.branch_and_bound`; from ``GRID_MIN`` segments
+  :func:`._grid.grid_branch_and_bound`, the same search reading clearances from a
+  grid index) to ``BNB_EPS`` of the size, which also proves an upper bound on the
+  radius (cells bounded by :func:`._kernels.cell_bound`; a cell decided by three
+  features solved and certified by :func:`._kernels.cell_optimum`); then the
+  features within a band of its answer are enumerated the same way
+  (:func:`._kernels.local_solve`), which gives the exact equidistant point. A
+  band too narrow to hold the contacts (nothing beats the search's point) is
+  widened; one too crowded (a smooth boundary, more than ``MAX_LOCAL`` features)
+  leaves the polish to the caller.
 
 Convex polygons are left to the caller: their clearance is concave, a coarse
 start and the exact local solve suffice, and a branch and bound spends many
