@@ -22,7 +22,6 @@ from ..errors import InvalidObjectError
 from ._simple import (
     convex_once,
     prepare_ring,
-    ring_is_simple,
     ring_stats,
     rings_are_valid,
     segment_arrays,
@@ -203,6 +202,11 @@ def _stacked(ext: np.ndarray, holes: list[np.ndarray]):
     """The rings stacked about a local origin (the exterior's first vertex) for
     :func:`rings_are_valid`: vertices, the next vertex on each one's ring, the ring of
     each, and the number of rings."""
+    if not holes:  # one ring: its rolled indices, all of ring 0
+        n = len(ext)
+        NX = np.arange(1, n + 1)
+        NX[n - 1] = 0
+        return ext - ext[0], NX, np.zeros(n, dtype=np.int64), 1
     V = np.vstack([ext, *holes]) - ext[0]
     sizes = [len(ext)] + [len(h) for h in holes]
     n = len(V)
@@ -291,9 +295,8 @@ class Object2D:
         self.__dict__["convex_ring"] = convex
         if convex:
             fast = True
-        elif not holes:
-            fast = ring_is_simple(ext - ext[0], 1e-10, 1.0)
-        else:  # the rings together (touching at shared vertices as lakes' islands do)
+        else:  # the rings together (touching at shared vertices as lakes' islands do);
+            # one ring too: one compiled signature for both
             fast = rings_are_valid(*_stacked(ext, holes), 1e-10, 1.0)
         if not fast and not self.polygon.is_valid:
             poly = self.polygon

@@ -4,9 +4,9 @@
   every point equidistant from three features is computed in closed form and
   scored by its true clearance; the best is the MIC, with no tolerance.
 - Non-convex polygons: a branch and bound over squares of the bounding box
-  (:func:`._kernels.branch_and_bound`; from ``GRID_MIN`` segments
-  :func:`._grid.grid_branch_and_bound`, the same search reading clearances from a
-  grid index) to ``BNB_EPS`` of the size, which also proves an upper bound on the
+  (:func:`._grid.grid_branch_and_bound`, clearances from a grid index and
+  per-cell segment lists; :func:`._kernels.branch_and_bound`, lists only, when the
+  grid is not selective) to ``BNB_EPS`` of the size, which also proves an upper bound on the
   radius (cells bounded by :func:`._kernels.cell_bound`; a cell decided by three
   features solved and certified by :func:`._kernels.cell_optimum`); then the
   features within a band of its answer are enumerated the same way
@@ -37,8 +37,10 @@ BNB_EPS = 1e-7
 #: At most this many features in the local band.
 MAX_LOCAL = 48
 #: From this many segments the branch and bound reads clearances from a grid index
-#: (:mod:`._grid`) instead of per-cell segment lists.
-GRID_MIN = 64
+#: (:mod:`._grid`, with per-cell segment lists in small cells) instead of per-cell
+#: segment lists only; 0: always (as fast on small polygons, and one kernel to compile
+#: instead of two; the list search remains for grids that are not selective).
+GRID_MIN = 0
 #: The grid search's cells switch to segment lists from a half-diagonal of this
 #: fraction of their clearance, with at most :data:`LIST_MAX` segments.
 LIST_FRAC = 0.1
