@@ -234,9 +234,12 @@ def rings_are_valid(V: np.ndarray, NX: np.ndarray, RG: np.ndarray, nring: int,
     # from the middle of each hole's first edge counts the crossings of every ring (a
     # parity per ring; the grid row of the ray only, each segment once)
     par = np.zeros(nring, dtype=np.int64)
-    stamp = np.full(n, -1, dtype=np.int64)
-    first = np.full(nring, -1, dtype=np.int64)
+    stamp = np.empty(n, dtype=np.int64)  # loops, not np.full: quicker to compile
+    first = np.empty(nring, dtype=np.int64)
+    for k in range(nring):
+        first[k] = -1
     for i in range(n):
+        stamp[i] = -1
         if first[RG[i]] < 0:
             first[RG[i]] = i
     for k in range(1, nring):
