@@ -8,7 +8,7 @@
    hole-free ring takes it in one compiled call with its contacts.
 2. Other polygons, global search (:mod:`.search`, compiled):
 
-   - small ones (at most 24 edges and reflex vertices): every point
+   - small ones (at most 10 edges and reflex vertices): every point
      equidistant from three features is computed in closed form (about a
      vertex of the triple: slivers keep their digits) and scored by its true
      clearance: global and exact, no search (``"enumeration"``);

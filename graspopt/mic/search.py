@@ -31,7 +31,7 @@ from ._grid import grid_branch_and_bound
 __all__ = ["global_search", "MAX_ENUMERATED"]
 
 #: Polygons with at most this many features (edges + reflex vertices) are enumerated.
-MAX_ENUMERATED = 24
+MAX_ENUMERATED = 10
 #: Branch-and-bound tolerance, relative to the size.
 BNB_EPS = 1e-7
 #: At most this many features in the local band.
