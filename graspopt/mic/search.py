@@ -22,6 +22,8 @@ cells on their flat maxima.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..geometry import Object2D
@@ -52,12 +54,13 @@ MAX_CELLS = 200_000
 
 
 def _arrays(obj: Object2D):
+    """The kernels' arrays about the bounding box's centre ``o``: ``o``, segment starts,
+    directions, squared lengths, reflex flags, next segments, and the reflex count (the
+    segments' arrays are contiguous: built by a kernel)."""
     seg = obj.segments
-    o = 0.5 * (obj.bounds[:2] + obj.bounds[2:])
-    A = np.ascontiguousarray(seg.a - o)
-    D = np.ascontiguousarray(seg.d)
-    NX = np.ascontiguousarray(seg.next)
-    return o, A, D, np.ascontiguousarray(seg.length2), seg.reflex_start, NX, \
+    x0, y0, x1, y1 = obj.bounds.tolist()
+    o = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+    return o, seg.a - o, seg.d, seg.length2, seg.reflex_start, seg.next, \
         int(np.count_nonzero(seg.reflex_start))
 
 
@@ -72,16 +75,19 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     o, A, D, L2, RS, NX, n_reflex = _arrays(obj)
     nf = len(A) + n_reflex
     L = obj.size
-    b = obj.bounds - np.concatenate([o, o])
+    x0, y0, x1, y1 = obj.bounds.tolist()
+    ox, oy = o.tolist()
+    bl = (x0 - ox, y0 - oy, x1 - ox, y1 - oy)
+    b = np.array(bl)
     # the rounding of coordinates and distances: a few ulps of the largest coordinate
-    ctol = 16.0 * float(np.spacing(max(float(np.abs(obj.bounds).max()), L)))
+    ctol = 16.0 * math.ulp(max(abs(x0), abs(y0), abs(x1), abs(y1), L))
     if nf <= MAX_ENUMERATED:
         x, y, r, _ = K.local_solve(A, D, L2, RS, NX, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
         if np.isfinite(r) and r > 0:
-            return np.array([x, y]) + o, float(r), {"global": "enumeration"}
+            return np.array([x + ox, y + oy]), float(r), {"global": "enumeration"}
     if obj.is_convex:
         return None, np.nan, {}
-    args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
+    args = (A, D, L2, RS, NX, *bl, 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
     cells = -1
     if len(A) >= GRID_MIN:
         x0, y0, d0, bound, cells = grid_branch_and_bound(*args, LIST_FRAC, LIST_MAX, MAX_SPREAD)
@@ -94,7 +100,7 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     while band <= L:
         x, y, r, k = K.local_solve(A, D, L2, RS, NX, x0, y0, d0, band, MAX_LOCAL, b, ctol)
         if np.isfinite(r):
-            return np.array([x, y]) + o, float(r), info
+            return np.array([x + ox, y + oy]), float(r), info
         if k > MAX_LOCAL:
             break
         band *= 10.0
