@@ -236,7 +236,7 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
     if ln < 2 or ln > 6:
         return fail
     lines = np.empty(3, dtype=np.int64)
-    verts = np.empty(3, dtype=np.int64)
+    verts = np.empty(6, dtype=np.int64)
     ns = np.int64(0)
     nv = np.int64(0)
     for i in range(ln):
@@ -248,7 +248,7 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
             t = ((px - A[q, 0]) * D[q, 0] + (py - A[q, 1]) * D[q, 1]) / L2[q]
             lo, hi = min(lo, t), max(hi, t)
         if lo > 0.0 and hi < 1.0:
-            if ns + nv == 3:
+            if ns == 3:
                 return fail
             lines[ns] = q
             ns += 1
@@ -266,10 +266,21 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
             dup = dup or verts[u] == v
         if dup:
             continue
-        if ns + nv == 3:
+        if nv == 6:
             return fail
         verts[nv] = v
         nv += 1
+    # a vertex ending an edge of the list is never nearer than that edge: redundant
+    k = np.int64(0)
+    for u in range(nv):
+        v = verts[u]
+        red = False
+        for t in range(ns):
+            red = red or lines[t] == v or NX[lines[t]] == v
+        if not red:
+            verts[k] = v
+            k += 1
+    nv = k
     if ns + nv != 3:
         return fail
     Nl = np.empty((ns, 2))
