@@ -85,7 +85,7 @@ def families():
         "quadrilateral": [(f"seed {s}", _quad(s)) for s in range(3)],
         "regular n-gon": [(f"n={n}", _ngon(n)) for n in (8, 20, 100, 160, 1000, 10000)],
         "convex hull": [(f"{n} points", _hull(n, n)) for n in (10, 100, 1000, 10000)],
-        "noisy star": [(f"n={n}", _star(n, n)) for n in (10, 100, 1000, 10000)],
+        "noisy star": [(f"n={n}", _star(n, n)) for n in (10, 14, 100, 1000, 10000)],
         "holed": [(f"n={n}+12", _holed(n, n)) for n in (20, 200, 2000)],
         "real (polylabel)": [(k, _lake(f"polylabel_{k}")) for k in ("water1", "water2")],
     }
@@ -108,8 +108,11 @@ def geos_route(x, rel_tol=1e-6):
     return shapely.maximum_inscribed_circle(P, rel_tol * size).length
 
 
-def _time(routes, x, reps):
-    """Median seconds per call of each route, interleaved batch by batch."""
+def _time(routes, x, reps, paired=None):
+    """Median seconds per call of each route, interleaved batch by batch; with
+    ``paired=(a, b)`` also the median over the batches of the ratio of route a's batch
+    to route b's batch run right after it (the two share the machine's state: a slow
+    spell of a shared machine moves both)."""
     for f in routes.values():
         f(x)
     t0 = time.perf_counter()
@@ -128,7 +131,11 @@ def _time(routes, x, reps):
                 times[k].append((time.perf_counter() - t0) / batch)
     finally:
         gc.enable()
-    return {k: statistics.median(v) for k, v in times.items()}
+    med = {k: statistics.median(v) for k, v in times.items()}
+    if paired is not None:
+        a, b = paired
+        med["ratio"] = statistics.median(u / v for u, v in zip(times[a], times[b], strict=True))
+    return med
 
 
 def _radius_of(method):
@@ -152,7 +159,9 @@ def run(reps: int) -> str:
     out = ["# MIC: the exact method against GEOS at 1e-6 of the size", "",
            f"python {platform.python_version()}, numpy {np.__version__}, shapely "
            f"{shapely.__version__} (GEOS {shapely.geos_version_string}); per case the median "
-           f"of {reps} batches (each ~5 ms of back-to-back calls), the routes interleaved; "
+           f"of {reps} batches (each ~5 ms of back-to-back calls), the routes interleaved, and "
+           "the ratio the median of the per-batch ratios (each exact batch over the GEOS "
+           "batch right after it); "
            "times from a vertex array, object construction and validation included on both "
            "sides; the garbage collector paused while timing, as `timeit` does.", "",
            f"- load average at the start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} "
@@ -170,8 +179,8 @@ def run(reps: int) -> str:
             d = np.hypot(*(m.points - m.center).T)
             clear = float(obj.segments.closest(m.center)[0].min())
             err = max(float(np.abs(d - m.radius).max()), abs(clear - m.radius)) / m.radius
-            med = _time(routes, x, reps)
-            ratio = med["exact"] / med["geos 1e-6"]
+            med = _time(routes, x, reps, paired=("exact", "geos 1e-6"))
+            ratio = med["ratio"]
             if ratio > worst.get(fam, (0.0, ""))[0]:
                 worst[fam] = (ratio, label)
             rel = m.radius / geos_route(x) - 1
