@@ -38,13 +38,14 @@ def _seg_dist(x, y, q, A, D, L2):
 @njit(cache=True)
 def clearance(x, y, A, D, L2, RS, NX, ALL, tmp):
     """Signed clearance of a point (m): distance to the boundary, negative outside."""
-    return _nearest(x, y, A, D, L2, RS, NX, ALL, np.int64(0), A.shape[0], tmp)
+    return _nearest(x, y, A, D, L2, RS, NX, ALL, np.int64(0), A.shape[0], tmp)[0]
 
 
 @njit(cache=True)
 def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
-    """Signed distance from a point to the listed segments ``buf[off:off + ln]``; the
-    distances go to ``tmp[:ln]``.
+    """Signed distance from a point to the listed segments ``buf[off:off + ln]``, and
+    ``|ex| + |ey|`` of the offset ``e`` from the nearest point to it (m, for
+    :func:`cell_bound`); the squared distances go to ``tmp[:ln]``.
 
     The sign comes from the nearest feature: left of a segment whose closest point is
     interior, or a reflex vertex (``RS[q]``: segment q starts at a reflex vertex;
@@ -53,23 +54,36 @@ def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
     d2 = np.inf
     qb = np.int64(-1)
     tb = 0.0
+    eb = 0.0
     for t_ in range(ln):
         q = buf[off + t_]
         t, ex, ey = _closest(mx, my, q, A, D, L2)
         v = ex * ex + ey * ey
         tmp[t_] = v
         if v < d2:
-            d2, qb, tb = v, q, t
+            d2, qb, tb, eb = v, q, t, abs(ex) + abs(ey)
     d = np.sqrt(d2)
     if qb < 0:
-        return -np.inf
+        return -np.inf, 0.0
     if tb <= 0.0:
         ins = RS[qb]
     elif tb >= 1.0:
         ins = RS[NX[qb]]
     else:
         ins = D[qb, 0] * (my - A[qb, 1]) - D[qb, 1] * (mx - A[qb, 0]) > 0.0
-    return d if ins else -d
+    return (d if ins else -d), eb
+
+
+@njit(cache=True)
+def cell_bound(ds, e1, hs):
+    """An upper bound on the signed clearance over a square cell of half side ``hs``
+    (m) whose centre has clearance ``ds`` with ``e1 = |ex| + |ey|`` of the offset from
+    its nearest boundary point ``p``: the clearance anywhere is at most the distance to
+    ``p``, largest at a corner, ``sqrt(d^2 + 2 hs e1 + 2 hs^2)`` (at most ``d + hs
+    sqrt(2)``, the Lipschitz bound, and near ``d + hs`` when ``e`` is along an axis)."""
+    if ds <= 0.0:
+        return ds + hs * SQRT2
+    return min(np.sqrt(ds * ds + 2.0 * hs * e1 + 2.0 * hs * hs), ds + hs * SQRT2)
 
 
 @njit(cache=True)
@@ -78,7 +92,8 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     """Largest signed clearance over the bounding box to within ``eps`` (m).
 
     Cells are squares; a cell with centre ``m`` and half-diagonal ``h`` bounds the
-    clearance in it by ``d(m) + h``. Each cell keeps the segments that can be the
+    clearance in it by the distance to ``m``'s nearest boundary point
+    (:func:`cell_bound`, at most ``d(m) + h``). Each cell keeps the segments that can be the
     nearest for a point in it (``dist(s, m) <= d(m) + 2 h``), so deep cells test a few
     segments only; the sign comes from the nearest feature (no crossing test).
     Returns the best point and its clearance, an upper bound on the optimum, and the
@@ -99,8 +114,12 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     ncell = np.int64(0)
     best_x, best_y = seed_x, seed_y
     tmp = np.empty(E)
-    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)
+    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)[0]
     evaluated = np.int64(1)
+    # a disc where the clearance is proven at most a bound (cell_optimum): x, y, bound,
+    # radius (none yet)
+    cert = np.zeros(4)
+    cert[2] = -np.inf
     hk = np.empty(1024)  # a binary max-heap of the cells' bounds (keys) and ids
     hv = np.empty(1024, dtype=np.int64)
     hn = np.int64(0)
@@ -135,14 +154,18 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             else:
                 mx = cx[parent] + (hs if k & 1 else -hs)
                 my = cy[parent] + (hs if k & 2 else -hs)
-            ds = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
+            ds, e1 = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
             d = abs(ds)
             evaluated += 1
             if ds > best:
                 best, best_x, best_y = ds, mx, my
-            if ds + hd <= best + eps:
+            ub = cell_bound(ds, e1, hs)
+            if _in_disc(mx, my, hs, cert):
+                ub = min(ub, cert[2])
+            if ub <= best + eps:
                 continue
-            lim = d + 2.0 * hd
+            # every point of the cell is within sqrt(...) of m's nearest point
+            lim = np.sqrt(d * d + 2.0 * hs * e1 + 2.0 * hs * hs) + hd
             lim2 = lim * lim
             if used + ln > buf.shape[0]:
                 nb = np.empty(2 * buf.shape[0] + ln, dtype=np.int64)
@@ -154,6 +177,18 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
                 if tmp[t] <= lim2:
                     buf[used] = buf[off + t]
                     used += 1
+            if used - start <= 6:  # three features may decide the cell (and beyond)
+                xt, yt, dt, rt, rho = cell_optimum(buf, start, used - start, A, D, L2, RS,
+                                                   NX, mx, my, hs, tmp)
+                if dt > best:
+                    best, best_x, best_y = dt, xt, yt
+                if rho > 0.0 and dt >= cert[2]:
+                    cert[0], cert[1], cert[2], cert[3] = xt, yt, rt, rho
+                if _in_disc(mx, my, hs, cert):
+                    ub = min(ub, cert[2])
+                if ub <= best + eps:
+                    used = start
+                    continue
             if ncell >= cap:
                 cap *= 2
                 cx = _grow(cx, cap)
@@ -166,7 +201,7 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             if hn == hk.shape[0]:
                 hk = _grow(hk, 2 * hn)
                 hv = _grow_i(hv, 2 * hn)
-            hn = _push(hk, hv, hn, ds + hd, ncell)
+            hn = _push(hk, hv, hn, ub, ncell)
             ncell += 1
         # every cell dropped so far had a bound below best + eps (best only grows)
         if hn == 0:
@@ -178,6 +213,133 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             bound = max(best + eps, ub)
             break
     return best_x, best_y, best, bound, evaluated
+
+
+@njit(cache=True)
+def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
+    """The optimum of a cell decided by three features, with its certificate.
+
+    The cell (centre m, half side ``hs``) lists ``ln`` segments ``buf[off:off + ln]``
+    (those that can be nearest in it). When, at all four corners, each one's foot is
+    inside it (an edge) or at the same reflex end (a vertex), and that makes three
+    features, their equidistant points (:func:`_triple`) inside the cell are scored by
+    their clearance over the list (exact in the cell). For the best, ``c``, with its
+    contact points ``p_i`` (boundary points at distances ``r_i`` from ``c``, between
+    ``r_min`` and ``r_max``) whose largest angular gap ``g`` is below pi: a point ``x
+    = c + e`` is within ``g / 2`` of the direction of some ``p_i``, so ``|x - p_i|^2
+    <= r_i^2 - 2 |e| r_i cos(g / 2) + |e|^2 <= r_max^2`` for ``|e| <= 2 r_min cos(g /
+    2)``: on that disc the clearance (at most the distance to any boundary point) is at
+    most ``r_max``. Returns ``x, y`` (m), the clearance, the bound ``r_max`` on the disc
+    (with a rounding margin) and the disc's radius (0 when nothing applies; clearance
+    -inf)."""
+    fail = (0.0, 0.0, -np.inf, np.inf, 0.0)
+    if ln < 2 or ln > 6:
+        return fail
+    lines = np.empty(3, dtype=np.int64)
+    verts = np.empty(6, dtype=np.int64)
+    ns = np.int64(0)
+    nv = np.int64(0)
+    for i in range(ln):
+        q = buf[off + i]
+        lo, hi = np.inf, -np.inf
+        for k in range(4):
+            px = mx + (hs if k & 1 else -hs)
+            py = my + (hs if k & 2 else -hs)
+            t = ((px - A[q, 0]) * D[q, 0] + (py - A[q, 1]) * D[q, 1]) / L2[q]
+            lo, hi = min(lo, t), max(hi, t)
+        if lo > 0.0 and hi < 1.0:
+            if ns == 3:
+                return fail
+            lines[ns] = q
+            ns += 1
+            continue
+        if hi <= 0.0:
+            v = q
+        elif lo >= 1.0:
+            v = NX[q]
+        else:
+            return fail
+        if not RS[v]:
+            continue  # nearest to a convex vertex: outside, never the optimum's feature
+        dup = False
+        for u in range(nv):
+            dup = dup or verts[u] == v
+        if dup:
+            continue
+        if nv == 6:
+            return fail
+        verts[nv] = v
+        nv += 1
+    # a vertex ending an edge of the list is never nearer than that edge: redundant
+    k = np.int64(0)
+    for u in range(nv):
+        v = verts[u]
+        red = False
+        for t in range(ns):
+            red = red or lines[t] == v or NX[lines[t]] == v
+        if not red:
+            verts[k] = v
+            k += 1
+    nv = k
+    if ns + nv != 3:
+        return fail
+    Nl = np.empty((ns, 2))
+    Cl = np.empty(ns)
+    for t in range(ns):
+        q = lines[t]
+        ln_ = np.sqrt(L2[q])
+        Nl[t, 0], Nl[t, 1] = -D[q, 1] / ln_, D[q, 0] / ln_
+        Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
+    Vl = np.empty((nv, 2))
+    for t in range(nv):
+        Vl[t, 0], Vl[t, 1] = A[verts[t], 0], A[verts[t], 1]
+    sol = np.empty((2, 3))
+    out = fail
+    ang = np.empty(3)
+    for s_ in range(_triple(0, 1, 2, ns, Nl, Cl, Vl, sol)):
+        x, y, r = sol[s_, 0], sol[s_, 1], sol[s_, 2]
+        if not (r > 0.0 and abs(x - mx) <= hs and abs(y - my) <= hs):
+            continue
+        dt = _nearest(x, y, A, D, L2, RS, NX, buf, off, ln, tmp)[0]
+        if not dt > out[2]:
+            continue
+        # the contact points: the feet on the edges, the vertices
+        rmin, rmax = np.inf, 0.0
+        ok = True
+        for f in range(3):
+            if f < ns:
+                q = lines[f]
+                t = ((x - A[q, 0]) * D[q, 0] + (y - A[q, 1]) * D[q, 1]) / L2[q]
+                ok = ok and 0.0 <= t <= 1.0
+                px, py = A[q, 0] + t * D[q, 0], A[q, 1] + t * D[q, 1]
+            else:
+                px, py = Vl[f - ns, 0], Vl[f - ns, 1]
+            dd = np.sqrt((x - px) ** 2 + (y - py) ** 2)
+            rmin, rmax = min(rmin, dd), max(rmax, dd)
+            ang[f] = np.arctan2(py - y, px - x)
+        if not ok:
+            continue
+        a0, a1, a2 = ang[0], ang[1], ang[2]  # sorted by hand: no compiled sort
+        if a0 > a1:
+            a0, a1 = a1, a0
+        if a1 > a2:
+            a1, a2 = a2, a1
+        if a0 > a1:
+            a0, a1 = a1, a0
+        gap = max(a1 - a0, a2 - a1, 2.0 * np.pi - (a2 - a0))
+        rho = 0.0
+        if gap < np.pi - 1e-6 and rmax <= dt * (1.0 + 1e-9):
+            rho = 2.0 * rmin * np.cos(0.5 * gap) * (1.0 - 1e-9)
+        out = (x, y, dt, rmax * (1.0 + 1e-12) + 1e-12 * (abs(x) + abs(y)), rho)
+    return out
+
+
+@njit(cache=True)
+def _in_disc(mx, my, hs, cert):
+    """Whether the cell (centre m, half side hs) lies in the certificate's disc."""
+    ex = abs(mx - cert[0]) + hs
+    ey = abs(my - cert[1]) + hs
+    return cert[3] > 0.0 and ex * ex + ey * ey <= cert[3] * cert[3]
 
 
 @njit(cache=True)
@@ -312,12 +474,12 @@ def _triple(i, j, k, ns, Nl, Cl, Vl, out):
 
 
 @njit(cache=True)
-def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
+def local_solve(A, D, L2, RS, NX, x0, y0, d0, band, max_features, box, ctol):
     """The best point equidistant from three features near ``(x0, y0)``.
 
     Features: the segments within ``d0 + band`` of the point (as lines) and the reflex
-    vertices ``P`` as near. Every triple's equidistant points are computed in closed
-    form (:func:`_triple`); those within ``band / 2`` of the point, with a radius
+    vertices (``A[q]`` where ``RS[q]``) as near. Every triple's equidistant points are
+    computed in closed form (:func:`_triple`); those within ``band / 2`` of the point, with a radius
     between ``d0`` (less 1e-9 relative) and ``d0 + band / 2`` and no band feature
     closer (to ``ctol``, the rounding of the coordinates, m), are scored by their signed
     clearance (which the band decides there), by decreasing radius until a radius falls
@@ -330,19 +492,22 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
     rmax = 0.5 * min(box[2] - box[0], box[3] - box[1]) * (1 + 1e-9)
     E = A.shape[0]
     lim = d0 + band
+    lim2 = lim * lim
     si = np.empty(E, dtype=np.int64)
+    vi = np.empty(E, dtype=np.int64)
     ns = np.int64(0)
-    for q in range(E):
-        if _seg_dist(x0, y0, q, A, D, L2) <= lim:
-            si[ns] = q
-            ns += 1
-    vi = np.empty(P.shape[0], dtype=np.int64)
     nv = np.int64(0)
-    for q in range(P.shape[0]):
-        ex, ey = P[q, 0] - x0, P[q, 1] - y0
-        if np.sqrt(ex * ex + ey * ey) <= lim:
+    for q in range(E):  # squared distances: no root per segment
+        wx, wy = x0 - A[q, 0], y0 - A[q, 1]
+        if RS[q] and wx * wx + wy * wy <= lim2:
             vi[nv] = q
             nv += 1
+        t = (wx * D[q, 0] + wy * D[q, 1]) / L2[q]
+        t = min(1.0, max(0.0, t))
+        ex, ey = wx - t * D[q, 0], wy - t * D[q, 1]
+        if ex * ex + ey * ey <= lim2:
+            si[ns] = q
+            ns += 1
     nf = ns + nv
     bx, by = x0, y0
     best = d0 - 1e-9 * abs(d0) - ctol if np.isfinite(d0) else -np.inf
@@ -363,7 +528,7 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
         Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
     Vl = np.empty((nv, 2))
     for t in range(nv):
-        Vl[t, 0], Vl[t, 1] = P[vi[t], 0], P[vi[t], 1]
+        Vl[t, 0], Vl[t, 1] = A[vi[t], 0], A[vi[t], 1]
     sol = np.empty((2, 3))
     for i in range(nf):
         for j in range(i + 1, nf):
@@ -371,32 +536,36 @@ def local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, max_features, box, ctol):
                 for s_ in range(_triple(i, j, k, ns, Nl, Cl, Vl, sol)):
                     x, y, r = sol[s_, 0], sol[s_, 1], sol[s_, 2]
                     if r > best and r <= rcap and (x - x0) ** 2 + (y - y0) ** 2 <= reach2 and \
-                            box[0] <= x <= box[2] and box[1] <= y <= box[3] and \
-                            _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
+                            box[0] <= x <= box[2] and box[1] <= y <= box[3]:
                         if nc == cand.shape[0]:
                             cand = _grow2(cand)
                         cand[nc, 0], cand[nc, 1], cand[nc, 2] = x, y, r
                         nc += 1
-    return _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf)
+    return _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf, Vl, nv, ctol)
 
 
 @njit(cache=True)
-def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf):
-    """By decreasing radius: the optimum's own candidate has clearance = its radius, so
-    once a radius falls below the best clearance found, nothing later can beat it."""
+def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf, Vl, nv, ctol):
+    """By decreasing radius (a heap): a candidate with no band feature closer than its
+    radius (:func:`_band_ok`) is scored by its signed clearance; the optimum's own
+    candidate has clearance = its radius, so once a radius falls below the best
+    clearance found, nothing later can beat it (most candidates are never tested)."""
     tmp = np.empty(max(ns, 1))
     found = np.bool_(False)
-    done = np.zeros(nc, dtype=np.bool_)
-    for _ in range(nc):  # selection by decreasing radius (usually a few rounds)
-        t = -1
-        for u in range(nc):
-            if not done[u] and (t < 0 or cand[u, 2] > cand[t, 2]):
-                t = u
-        done[t] = True
+    hk = np.empty(max(nc, 1))
+    hv = np.empty(max(nc, 1), dtype=np.int64)
+    hn = np.int64(0)
+    for u in range(nc):
+        hn = _push(hk, hv, hn, cand[u, 2], u)
+    while hn > 0:
+        t = hv[0]
+        hn = _pop(hk, hv, hn)
         x, y, r = cand[t, 0], cand[t, 1], cand[t, 2]
         if r < best:
             break
-        dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)
+        if not _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
+            continue
+        dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)[0]
         if dsg > best:
             bx, by, best, found = x, y, dsg, True
     return bx, by, (best if found else -np.inf), nf

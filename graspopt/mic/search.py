@@ -4,12 +4,16 @@
   every point equidistant from three features is computed in closed form and
   scored by its true clearance; the best is the MIC, with no tolerance.
 - Non-convex polygons: a branch and bound over squares of the bounding box
-  (:func:`._kernels.branch_and_bound`) to ``BNB_EPS`` of the size, which also
-  proves an upper bound on the radius; then the features within a band of its
-  answer are enumerated the same way (:func:`._kernels.local_solve`), which
-  gives the exact equidistant point. A band too narrow to hold the contacts
-  (nothing beats the search's point) is widened; one too crowded (a smooth
-  boundary, more than ``MAX_LOCAL`` features) leaves the polish to the caller.
+  (:func:`._grid.grid_branch_and_bound`, clearances from a grid index and
+  per-cell segment lists; :func:`._kernels.branch_and_bound`, lists only, when the
+  grid is not selective) to ``BNB_EPS`` of the size, which also proves an upper bound on the
+  radius (cells bounded by :func:`._kernels.cell_bound`; a cell decided by three
+  features solved and certified by :func:`._kernels.cell_optimum`); then the
+  features within a band of its answer are enumerated the same way
+  (:func:`._kernels.local_solve`), which gives the exact equidistant point. A
+  band too narrow to hold the contacts (nothing beats the search's point) is
+  widened; one too crowded (a smooth boundary, more than ``MAX_LOCAL`` features)
+  leaves the polish to the caller.
 
 Convex polygons are left to the caller: their clearance is concave, a coarse
 start and the exact local solve suffice, and a branch and bound spends many
@@ -17,6 +21,8 @@ cells on their flat maxima.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -27,26 +33,35 @@ from ._grid import grid_branch_and_bound
 __all__ = ["global_search", "MAX_ENUMERATED"]
 
 #: Polygons with at most this many features (edges + reflex vertices) are enumerated.
-MAX_ENUMERATED = 24
+MAX_ENUMERATED = 10
 #: Branch-and-bound tolerance, relative to the size.
 BNB_EPS = 1e-7
 #: At most this many features in the local band.
 MAX_LOCAL = 48
 #: From this many segments the branch and bound reads clearances from a grid index
-#: (:mod:`._grid`) instead of per-cell segment lists.
-GRID_MIN = 256
+#: (:mod:`._grid`, with per-cell segment lists in small cells) instead of per-cell
+#: segment lists only; 0: always (as fast on small polygons, and one kernel to compile
+#: instead of two; the list search remains for grids that are not selective).
+GRID_MIN = 0
+#: The grid search's cells switch to segment lists from a half-diagonal of this
+#: fraction of their clearance, with at most :data:`LIST_MAX` segments.
+LIST_FRAC = 0.1
+LIST_MAX = 1024
+#: Average cells per segment above which the grid is not used.
+MAX_SPREAD = 16
 #: Cell budget of the branch and bound (past it, the caller falls back to GEOS).
 MAX_CELLS = 200_000
 
 
 def _arrays(obj: Object2D):
+    """The kernels' arrays about the bounding box's centre ``o``: ``o``, segment starts,
+    directions, squared lengths, reflex flags, next segments, and the reflex count (the
+    segments' arrays are contiguous: built by a kernel)."""
     seg = obj.segments
-    o = 0.5 * (obj.bounds[:2] + obj.bounds[2:])
-    A = np.ascontiguousarray(seg.a - o)
-    D = np.ascontiguousarray(seg.d)
-    NX = np.ascontiguousarray(seg.next)
-    P = np.ascontiguousarray(obj.reflex_vertices - o).reshape(-1, 2)
-    return o, A, D, np.ascontiguousarray(seg.length2), seg.reflex_start, NX, P
+    x0, y0, x1, y1 = obj.bounds.tolist()
+    o = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+    return o, seg.a - o, seg.d, seg.length2, seg.reflex_start, seg.next, \
+        int(np.count_nonzero(seg.reflex_start))
 
 
 def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
@@ -57,22 +72,25 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     crowded to enumerate (then ``info["start"]`` holds the search's point, within
     ``BNB_EPS`` of the optimum in radius, for the caller's local solve).
     """
-    o, A, D, L2, RS, NX, P = _arrays(obj)
-    nf = len(A) + len(P)
+    o, A, D, L2, RS, NX, n_reflex = _arrays(obj)
+    nf = len(A) + n_reflex
     L = obj.size
-    b = obj.bounds - np.concatenate([o, o])
+    x0, y0, x1, y1 = obj.bounds.tolist()
+    ox, oy = o.tolist()
+    bl = (x0 - ox, y0 - oy, x1 - ox, y1 - oy)
+    b = np.array(bl)
     # the rounding of coordinates and distances: a few ulps of the largest coordinate
-    ctol = 16.0 * float(np.spacing(max(float(np.abs(obj.bounds).max()), L)))
+    ctol = 16.0 * math.ulp(max(abs(x0), abs(y0), abs(x1), abs(y1), L))
     if nf <= MAX_ENUMERATED:
-        x, y, r, _ = K.local_solve(A, D, L2, RS, NX, P, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
+        x, y, r, _ = K.local_solve(A, D, L2, RS, NX, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
         if np.isfinite(r) and r > 0:
-            return np.array([x, y]) + o, float(r), {"global": "enumeration"}
+            return np.array([x + ox, y + oy]), float(r), {"global": "enumeration"}
     if obj.is_convex:
         return None, np.nan, {}
-    args = (A, D, L2, RS, NX, b[0], b[1], b[2], b[3], 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
+    args = (A, D, L2, RS, NX, *bl, 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
     cells = -1
     if len(A) >= GRID_MIN:
-        x0, y0, d0, bound, cells = grid_branch_and_bound(*args)
+        x0, y0, d0, bound, cells = grid_branch_and_bound(*args, LIST_FRAC, LIST_MAX, MAX_SPREAD)
     if cells < 0:  # small, or the grid is not selective (long edges)
         x0, y0, d0, bound, cells = K.branch_and_bound(*args)
     info = {"global": "branch-and-bound", "cells": int(cells), "radius_bound": float(bound)}
@@ -80,9 +98,9 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
         return None, np.nan, {}  # out of budget before the GEOS baseline's precision
     band = 1e-4 * L
     while band <= L:
-        x, y, r, k = K.local_solve(A, D, L2, RS, NX, P, x0, y0, d0, band, MAX_LOCAL, b, ctol)
+        x, y, r, k = K.local_solve(A, D, L2, RS, NX, x0, y0, d0, band, MAX_LOCAL, b, ctol)
         if np.isfinite(r):
-            return np.array([x, y]) + o, float(r), info
+            return np.array([x + ox, y + oy]), float(r), info
         if k > MAX_LOCAL:
             break
         band *= 10.0
