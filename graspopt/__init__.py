@@ -1,44 +1,88 @@
-"""graspopt: optimisation-centric grasp analysis for the Modular Dextrous Hand."""
+"""graspopt: optimisation-centric grasp analysis for the Modular Dextrous Hand.
 
-from . import solvers
-from .batch import GraspScores, score_grasps
-from .closure import ClosureResult, ferrari_canny, force_closure, form_closure, select_grasp
-from .closure.plane import GraspPlane, select_grasp_plane
-from .contacts import Grasp
-from .errors import (
-    AccuracyWarning,
-    GraspOptError,
-    GraspOptWarning,
-    InvalidInputError,
-    InvalidObjectError,
-    InvalidProblemError,
-    KinematicsError,
-    MethodError,
-    PhysicsWarning,
-    PlanningError,
-    SolverError,
-    SolverNotFoundError,
-    UnboundedForcesWarning,
-)
-from .forces import ForceDistribution, distribute_forces
-from .geometry import Object2D, as_object
-from .geometry.mesh import Object3D, as_mesh
-from .hand import MDH, IKSolution, solve_ik
-from .mic import Contact, InscribedCircle, maximal_inscribed_circle
-from .pipeline import GraspReport, run_pipeline
-from .pipeline3d import MeshGraspReport, grasp_mesh, run_pipeline_3d
-from .planning import Path, plan_path, self_collision_clearance
-from .withstand import WrenchSet, max_wrench_scale, withstands, wrench_set
+The public names (``__all__``) are imported on first use (PEP 562): ``import
+graspopt`` itself imports neither numba nor the kernels, so the ``graspopt``
+command can choose how to run them (:mod:`graspopt._jit`) before any is
+imported, and a plain install never imports MuJoCo. ``go.X``, ``from graspopt
+import X``, ``dir(graspopt)`` and the subpackages (``go.mic``, ...) work as with
+eager imports.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
 
 __version__ = "0.1.0"
 
+#: public name -> the module it lives in
+_LAZY = {
+    "GraspScores": ".batch",
+    "score_grasps": ".batch",
+    "ClosureResult": ".closure",
+    "ferrari_canny": ".closure",
+    "force_closure": ".closure",
+    "form_closure": ".closure",
+    "select_grasp": ".closure",
+    "GraspPlane": ".closure.plane",
+    "select_grasp_plane": ".closure.plane",
+    "Grasp": ".contacts",
+    "AccuracyWarning": ".errors",
+    "GraspOptError": ".errors",
+    "GraspOptWarning": ".errors",
+    "InvalidInputError": ".errors",
+    "InvalidObjectError": ".errors",
+    "InvalidProblemError": ".errors",
+    "KinematicsError": ".errors",
+    "MethodError": ".errors",
+    "PhysicsWarning": ".errors",
+    "PlanningError": ".errors",
+    "SolverError": ".errors",
+    "SolverNotFoundError": ".errors",
+    "UnboundedForcesWarning": ".errors",
+    "ForceDistribution": ".forces",
+    "distribute_forces": ".forces",
+    "Object2D": ".geometry",
+    "as_object": ".geometry",
+    "Object3D": ".geometry.mesh",
+    "as_mesh": ".geometry.mesh",
+    "MDH": ".hand",
+    "IKSolution": ".hand",
+    "solve_ik": ".hand",
+    "Contact": ".mic",
+    "InscribedCircle": ".mic",
+    "maximal_inscribed_circle": ".mic",
+    "GraspReport": ".pipeline",
+    "run_pipeline": ".pipeline",
+    "MeshGraspReport": ".pipeline3d",
+    "grasp_mesh": ".pipeline3d",
+    "run_pipeline_3d": ".pipeline3d",
+    "Path": ".planning",
+    "plan_path": ".planning",
+    "self_collision_clearance": ".planning",
+    "WrenchSet": ".withstand",
+    "max_wrench_scale": ".withstand",
+    "withstands": ".withstand",
+    "wrench_set": ".withstand",
+    "simulate": ".sim.simulate",
+    "SimReport": ".sim.simulate",
+}
 
-def __getattr__(name: str):  # lazy: a plain install never imports MuJoCo
-    if name in ("simulate", "SimReport"):
-        from .sim import simulate as _s
 
-        return getattr(_s, name)
+def __getattr__(name: str):
+    mod = _LAZY.get(name)
+    if mod is not None:
+        value = getattr(importlib.import_module(mod, __name__), name)
+        globals()[name] = value
+        return value
+    if not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
+        return importlib.import_module(f"{__name__}.{name}")  # a subpackage: go.mic, ...
     raise AttributeError(f"module 'graspopt' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "GraspScores",

@@ -19,6 +19,19 @@ kernels are compiled in every process instead, never cached elsewhere.
 
 The first compilation in a process prints one line to standard error, so a
 pause of several seconds on first use is explained.
+
+Compiled or interpreted. The kernels are plain Python that numba compiles;
+they also run as they are, uncompiled (what ``NUMBA_DISABLE_JIT=1`` does),
+with the same results, slower in loops but without the compile. The mode is
+taken once per process, when the first kernel is decorated:
+
+- ``GRASPOPT_JIT=compile``: compile (and cache) every kernel a call needs;
+- ``GRASPOPT_JIT=interpret``: run the kernels uncompiled (numba is not
+  imported);
+- ``GRASPOPT_JIT=auto`` or unset: compile, unless the ``graspopt`` command
+  chose otherwise before any kernel was imported (:func:`select`; see
+  :mod:`graspopt._warm`: a one-shot command on a cold cache runs
+  uncompiled while a background process fills the cache).
 """
 
 from __future__ import annotations
@@ -28,9 +41,51 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["njit", "cache_dir"]
+__all__ = ["njit", "cache_dir", "jit_mode", "select", "MODES"]
+
+#: the values of ``GRASPOPT_JIT``
+MODES = ("auto", "compile", "interpret")
 
 _noticed = False
+_mode: str | None = None  # "compile" or "interpret" once the first kernel is decorated
+_chosen: str | None = None  # what select() asked for before that
+
+
+def _env_mode() -> str:
+    v = os.environ.get("GRASPOPT_JIT", "auto").strip().lower() or "auto"
+    if v not in MODES:
+        raise ValueError(f"GRASPOPT_JIT={v!r}: choose one of {', '.join(MODES)}")
+    return v
+
+
+def jit_mode() -> str:
+    """``"compile"`` or ``"interpret"``: how this process runs graspopt's kernels.
+
+    Fixed when the first kernel is decorated; before that, what it would be.
+    """
+    if _mode is not None:
+        return _mode
+    env = _env_mode()
+    if env != "auto":
+        return env
+    return _chosen or "compile"
+
+
+def select(mode: str) -> bool:
+    """Ask for ``mode`` (``"compile"`` or ``"interpret"``) for ``GRASPOPT_JIT=auto``.
+
+    Returns
+    -------
+    bool
+        True when this process will run in ``mode``: no kernel has been decorated
+        yet and ``GRASPOPT_JIT`` does not say otherwise.
+    """
+    global _chosen
+    if mode not in ("compile", "interpret"):
+        raise ValueError(f"mode must be 'compile' or 'interpret', got {mode!r}")
+    if _mode is None:
+        _chosen = mode
+    return jit_mode() == mode
 
 
 def cache_dir() -> Path:
@@ -119,10 +174,17 @@ def njit(*args, cache: bool = True, **options):
     """``numba.njit`` with graspopt's per-user cache (``cache=False`` for none).
 
     Used as ``@njit`` or ``@njit(inline="always", ...)``; the options are numba's.
+    In the interpreted mode (:func:`jit_mode`) the function is returned as it is.
     """
-    import numba
+    global _mode
+    if _mode is None:
+        _mode = jit_mode()
 
     def decorate(fn):
+        if _mode == "interpret":
+            return fn
+        import numba
+
         dispatcher = numba.njit(**options)(fn)
         if cache:
             _attach_cache(dispatcher)

@@ -7,6 +7,12 @@ interrupted (Ctrl-C); 141 standard output closed early (``| head``), quietly.
 
 Objects and tasks are files, or the names of bundled ones
 (``graspopt grasp triangle_345 --task lift_300g``).
+
+Compiled kernels: on a fresh install (numba's cache empty) a one-shot command
+runs its kernels uncompiled, says so in one line, and compiles them for later
+runs in a low-priority background process. GRASPOPT_JIT=compile compiles in the
+command itself, GRASPOPT_JIT=interpret never compiles, auto (the default) as
+above; ``bench`` always compiles.
 """
 
 from __future__ import annotations
@@ -18,19 +24,25 @@ import sys
 import warnings
 from pathlib import Path
 
-import numpy as np
+try:  # Ctrl-C while the command starts (numpy, scipy): exit 130 with one line, as in main
+    import numpy as np
 
-from . import solvers
-from ._cli_input import (
-    load_object,
-    load_task_file,
-    nonneg_float,
-    numbers,
-    positive_float,
-    positive_int,
-    solver_name,
-)
-from .errors import GraspOptError, InvalidInputError
+    from . import solvers
+    from ._cli_input import (
+        load_object,
+        load_task_file,
+        nonneg_float,
+        numbers,
+        positive_float,
+        positive_int,
+        solver_name,
+    )
+    from .errors import GraspOptError, InvalidInputError
+except KeyboardInterrupt:
+    if __name__ != "__main__" and Path(sys.argv[0]).stem != "graspopt":
+        raise  # imported by a program of the user's: its Ctrl-C
+    print("\ngraspopt: interrupted", file=sys.stderr)
+    raise SystemExit(130) from None
 
 __all__ = ["main", "build_parser"]
 
@@ -417,10 +429,23 @@ def main(argv: list[str] | None = None) -> int:
             return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
         if not hasattr(args, "json"):
             args.json = None
+        if argv is None:  # the command itself (not a call from Python): choose how the
+            # kernels run before any is imported (uncompiled on a cold cache: graspopt._warm)
+            from ._warm import choose
+
+            try:
+                choose(args.command)
+            except ValueError as e:  # GRASPOPT_JIT=nonsense
+                print(f"graspopt: error: {e}", file=sys.stderr)
+                return 2
         with warnings.catch_warnings():
             warnings.showwarning = _one_line_warning
             code = _run(args)
         sys.stdout.flush()
+        if argv is None:
+            from ._warm import start_pending
+
+            start_pending()  # the background compile choose() asked for, if any
         return code
     except KeyboardInterrupt:
         print("\ngraspopt: interrupted", file=sys.stderr)

@@ -10,6 +10,10 @@ pip's own record (numba's cache goes to ``NUMBA_CACHE_DIR``), so the
 uninstall in command 2 leaves no ``site-packages/graspopt`` behind to be
 imported as a namespace package; the bundled libraries work from anywhere.
 
+A command that finds numba's cache cold runs uncompiled and leaves a
+background compile (graspopt._warm); the test waits for it before it
+replaces or deletes the install it imports from.
+
 The virtual environment lives at a fixed path so that numba's cache (keyed
 by the source's path and content) is reused from one run to the next.
 """
@@ -24,6 +28,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -99,6 +104,30 @@ assert main(["mic", "no_such_object"]) == 2
 """
 
 
+def _wait_for_warm_up(timeout: float = 900.0) -> None:
+    """Until the background warm-up a cold command started (graspopt._warm) is done: its
+    marker is newer than the last attempt and nobody holds its lock (none is left running
+    while the install it imports from is replaced or deleted)."""
+    cache = BASE / "numba" / "graspopt"
+    attempts, marker, lock = (cache / n for n in ("warm.attempts.json", "warm.json",
+                                                   "warm.lock"))
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        done = not attempts.exists() or (
+            marker.exists() and marker.stat().st_mtime_ns >= attempts.stat().st_mtime_ns)
+        if done:
+            if not lock.exists():
+                return
+            with open(lock, "a") as f:
+                try:
+                    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    return
+                except OSError:
+                    pass
+        time.sleep(0.5)
+    pytest.fail("the background warm-up did not finish")
+
+
 def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> None:
     """import graspopt and run subcommands from a folder outside the repository (the
     console script once, the rest in one interpreter through ``main``)."""
@@ -111,6 +140,7 @@ def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> Non
     for argv in bench:
         out = argv[argv.index("--out") + 1]
         assert list((where / out).glob("*.md")), (argv, r.stdout)
+    _wait_for_warm_up()
     shutil.rmtree(where)
     where.mkdir()
 
@@ -136,13 +166,15 @@ def test_readme_setup_commands_leave_a_working_tool():
         _copy_repo(repo)
         elsewhere.mkdir()
         env = {k: v for k, v in os.environ.items()
-               if k not in ("PYTHONPATH", "PYTHONHOME", "PIP_USER")}
+               if k not in ("PYTHONPATH", "PYTHONHOME", "PIP_USER", "GRASPOPT_JIT",
+                            "NUMBA_DISABLE_JIT")}
         env.update(PATH=f"{venv / 'bin'}:{env.get('PATH', '')}", VIRTUAL_ENV=str(venv),
                    NUMBA_CACHE_DIR=str(BASE / "numba"), PIP_DISABLE_PIP_VERSION_CHECK="1",
                    MPLBACKEND="Agg")
         sp = _site_packages(venv)
 
-        _sh(cmd1, repo, env)  # 1. pip install . && the main job
+        _sh(cmd1, repo, env)  # 1. pip install . && the main job (uncompiled on a cold cache)
+        _wait_for_warm_up()  # the background compile it started
         assert (repo / "grasp_report.png").exists()
         assert not _stray_files(sp), _stray_files(sp)
         assert list((BASE / "numba").rglob("*.nbi")), "numba's cache is not in NUMBA_CACHE_DIR"

@@ -180,8 +180,19 @@ class RankByForces:
                 ranked.append(((flagged, -quality, float(np.max(np.abs(d.torques)))), s, d, m))
         if not ranked:
             return state, "no IK configuration holds the task's load"
-        _, s, d, m = min(ranked, key=lambda r: r[0])
+        _, s, d, m = _first_best(ranked)
         return state.with_(ik=s, forces=d, **m), ""
+
+
+def _first_best(ranked: list) -> tuple:
+    """The best of ``ranked`` (key, solution, forces, measures) by its key (flagged,
+    -quality, largest torque in N m), torques within 1e-6 (relative) of the smallest
+    counted as equal: a tie (a symmetric object's equivalent configurations, equal up
+    to the solver's rounding) goes to the first in IK order, not to rounding noise."""
+    head = min(r[0][:2] for r in ranked)
+    group = [r for r in ranked if r[0][:2] == head]
+    low = min(r[0][2] for r in group)
+    return next(r for r in group if r[0][2] <= low + 1e-6 * max(low, 1e-3))
 
 
 @dataclass(frozen=True)

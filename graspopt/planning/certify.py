@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._jit import jit_mode
 from ..errors import InvalidInputError
 from . import _kernels
 from .cspace import CSpace
@@ -44,7 +45,7 @@ def certify_segments(cs: CSpace, A: np.ndarray, B: np.ndarray, margin: float = 0
     ok = cs.segments_in_range(A, B)  # a segment across the index pin is never certified
     if n == 0:
         return ok
-    if not cs.objects:  # the compiled kernel: the same pieces and decisions
+    if not cs.objects and jit_mode() == "compile":  # the kernel: the same pieces, decisions
         kn = cs.kernel
         _kernels.certify_pairs(np.ascontiguousarray(A), np.ascontiguousarray(B), kn.ax,
                                kn.ay, kn.beta, kn.lf, kn.contact, kn.dmax, float(margin),

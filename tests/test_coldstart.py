@@ -1,0 +1,231 @@
+"""Cold start (graspopt._warm): a one-shot command on a cold cache runs its kernels
+uncompiled, with the same results as compiled, says so once, and leaves a background
+warm-up that writes its marker; GRASPOPT_JIT overrides; Ctrl-C while the command starts
+is one line and exit 130."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from graspopt import _jit, _warm
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTICE = "graspopt: first run:"
+
+#: command lines compared compiled and uncompiled (JSON output): bundled objects through
+#: the whole process, a non-convex MIC and a certified path
+COMPARED = [["grasp", "triangle_345", "--task", "lift_300g"], ["grasp", "square"],
+            ["grasp", "L_shape"], ["mic", "noisy_star_100"], ["plan", "1,2,3", "2,3,4"]]
+
+RUN_ALL = """
+import contextlib, io, json, sys
+from graspopt import _jit
+from graspopt.cli import main
+out = []
+for argv in json.loads(sys.argv[1]):
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(io.StringIO()):
+        code = main(argv + ["--json", "-"])
+    out.append([code, buf.getvalue()])
+print(json.dumps({"mode": _jit.jit_mode(), "out": out}))
+"""
+
+
+def _env(cache: Path | None = None, **extra) -> dict:
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("GRASPOPT_JIT", "NUMBA_DISABLE_JIT", "GRASPOPT_WARM_WORKLOAD")}
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    if cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(cache)
+    env.update(extra)
+    return env
+
+
+def _py(code: str, *args: str, env: dict, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", code, *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def _cli(*args: str, env: dict) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "graspopt.cli", *args], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_uncompiled_results_equal_compiled_ones():
+    """The same command lines' JSON, byte for byte: in this (compiled) process and in a
+    process that runs every kernel uncompiled."""
+    import contextlib
+    import io
+
+    from graspopt.cli import main
+
+    if _jit.jit_mode() != "compile":
+        pytest.skip("the suite itself runs uncompiled (GRASPOPT_JIT)")
+    r = _py(RUN_ALL, json.dumps(COMPARED), env=_env(GRASPOPT_JIT="interpret"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    got = json.loads(r.stdout.splitlines()[-1])
+    assert got["mode"] == "interpret"
+    for argv, (code, text) in zip(COMPARED, got["out"], strict=True):
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(io.StringIO()):
+            want = main([*argv, "--json", "-"])
+        assert code == want == 0, argv
+        assert text == buf.getvalue(), argv
+
+
+def _wait_for_warm_up(cache: Path, timeout: float = 120.0) -> None:
+    """Until no warm-up holds the lock in ``cache`` (none is left writing into a deleted
+    temporary folder)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if (cache / "graspopt" / "warm.json").exists() and not _warm._running(cache / "graspopt"):
+            return
+        time.sleep(0.1)
+    pytest.fail("the background warm-up did not finish")
+
+
+def test_cold_run_is_uncompiled_says_so_once_and_the_warm_up_writes_the_marker(tmp_path):
+    cache = tmp_path / "cache"
+    env = _env(cache, GRASPOPT_WARM_WORKLOAD="[]")  # the mechanism, not numba's compile
+    first = _cli("mic", "triangle_345", env=env)
+    assert first.returncode == 0, first.stderr
+    assert "MIC (exact)" in first.stdout
+    notices = [ln for ln in first.stderr.splitlines() if ln.startswith(NOTICE)]
+    assert len(notices) == 1 and str(cache / "graspopt") in notices[0], first.stderr
+    assert "compiling numba kernels" not in first.stderr  # nothing compiled in the command
+    _wait_for_warm_up(cache)
+    marker = json.loads((cache / "graspopt" / "warm.json").read_text())
+    assert marker["failures"] == [] and marker["key"]["kernels"]
+    second = _cli("mic", "triangle_345", env=env)
+    assert second.returncode == 0 and NOTICE not in second.stderr
+    assert second.stdout == first.stdout
+    # the marker is what a later command goes by: compiled now
+    probe = "from graspopt import _warm; print(_warm.choose('grasp'), _warm._pending)"
+    assert _py(probe, env=env).stdout.split() == ["compile", "None"]
+
+
+def test_the_marker_follows_the_kernel_sources(tmp_path, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    (tmp_path / "graspopt").mkdir()
+    k = _warm.key()
+    _warm.marker_path().write_text(json.dumps({"key": k}))
+    assert _warm.is_warm()
+    assert not _warm.is_warm({**k, "kernels": "0" * 64})  # another source: not warm
+    assert not _warm.is_warm({**k, "numba": "0.0"})
+    _warm.marker_path().write_text("{not json")  # a torn marker is no marker
+    assert not _warm.is_warm()
+
+
+def test_the_kernel_module_list_is_complete():
+    """Every file that decorates kernels is in the marker's key (grep, no import)."""
+    found = {f.relative_to(ROOT / "graspopt").as_posix()
+             for f in (ROOT / "graspopt").rglob("*.py")
+             if "_jit import njit" in f.read_text()}
+    assert found == set(_warm.KERNEL_MODULES)
+
+
+@pytest.fixture
+def fresh_mode(monkeypatch, tmp_path):
+    """This process as if no kernel were imported yet (restored after), a cold cache."""
+    monkeypatch.setattr(_jit, "_mode", None)
+    monkeypatch.setattr(_jit, "_chosen", None)
+    monkeypatch.setattr(_warm, "_pending", None)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("GRASPOPT_JIT", raising=False)
+    spawned = []
+    monkeypatch.setattr(_warm, "_spawn", spawned.append)
+    return spawned
+
+
+def test_choose_on_a_cold_cache(fresh_mode, capsys, tmp_path):
+    assert _warm.choose("grasp") == "interpret"
+    assert capsys.readouterr().err.count(NOTICE) == 1
+    assert _warm.start_pending() and fresh_mode == [tmp_path / "graspopt"]
+    assert not _warm.start_pending()  # once
+    assert _warm.choose("mic") == "interpret"  # the warm-up did not finish: again, quietly
+    assert NOTICE not in capsys.readouterr().err
+    _warm.start_pending()
+    _warm.choose("mic")
+    _warm.start_pending()
+    assert len(fresh_mode) == _warm.ATTEMPTS
+    assert _warm.choose("mic") == "interpret" and not _warm.start_pending()  # gave up
+
+
+def test_choose_while_a_warm_up_runs(fresh_mode, capsys, tmp_path):
+    (tmp_path / "graspopt").mkdir()
+    with _warm._lock(tmp_path / "graspopt" / "warm.lock") as got:
+        assert got
+        assert _warm.choose("grasp") == "interpret"
+        assert not _warm.start_pending() and not fresh_mode
+    assert NOTICE not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("env", "command", "mode"), [
+    ("compile", "grasp", "compile"), ("interpret", "grasp", "interpret"),
+    ("interpret", "bench", "interpret"), (None, "bench", "compile"),
+    (None, "solvers", "compile")])
+def test_choose_honours_the_override_and_the_command(fresh_mode, monkeypatch, capsys, env,
+                                                    command, mode):
+    if env:
+        monkeypatch.setenv("GRASPOPT_JIT", env)
+    assert _warm.choose(command) == mode
+    assert not _warm.start_pending() and not fresh_mode  # no warm-up
+    assert NOTICE not in capsys.readouterr().err
+
+
+def test_choose_after_kernels_were_imported_changes_nothing(monkeypatch, tmp_path):
+    monkeypatch.setattr(_jit, "_mode", "compile")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("GRASPOPT_JIT", raising=False)
+    assert _warm.choose("grasp") == "compile"
+    assert not (tmp_path / "graspopt").exists()
+
+
+def test_a_bad_override_is_one_line_and_exit_2(tmp_path):
+    r = _cli("mic", "triangle_345", env=_env(tmp_path, GRASPOPT_JIT="fast"))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1
+    assert "GRASPOPT_JIT" in r.stderr and "interpret" in r.stderr
+
+
+def test_a_second_warm_up_exits_at_once(tmp_path):
+    """Two warm-ups never write at once: the one that finds the lock held leaves."""
+    (tmp_path / "graspopt").mkdir()
+    env = _env(tmp_path, GRASPOPT_JIT="compile")
+    code = "import sys; from graspopt._warm import main; sys.exit(main(background=True))"
+    with _warm._lock(tmp_path / "graspopt" / "warm.lock") as got:
+        assert got
+        r = _py(code, env=env, cwd=tmp_path)
+    assert r.returncode == 0 and not (tmp_path / "graspopt" / "warm.json").exists()
+
+
+def test_the_library_compiles_by_default(tmp_path):
+    """``import graspopt`` imports no kernel; a kernel imported by the library compiles."""
+    code = ("import sys, graspopt as go; assert 'numba' not in sys.modules; "
+            "import graspopt.cli; assert 'numba' not in sys.modules; "
+            "from graspopt.planning import _kernels; from graspopt import _jit; "
+            "print(_jit.jit_mode(), hasattr(_kernels.certify_pairs, 'py_func'))")
+    r = _py(code, env=_env(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["compile", "True"]
+
+
+def test_ctrl_c_while_the_command_starts_is_one_line_and_exit_130(tmp_path):
+    """KeyboardInterrupt during the command's imports (here: numpy's)."""
+    code = ("import sys\n"
+            "class Stop:\n"
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name == 'numpy':\n"
+            "            raise KeyboardInterrupt\n"
+            "sys.meta_path.insert(0, Stop())\n"
+            "sys.argv = ['graspopt', 'grasp', 'triangle_345']\n"
+            "from graspopt.cli import main\n")
+    r = _py(code, env=_env(tmp_path))
+    assert r.returncode == 130, r.stderr
+    assert r.stderr.strip() == "graspopt: interrupted"
