@@ -229,3 +229,26 @@ def test_ctrl_c_while_the_command_starts_is_one_line_and_exit_130(tmp_path):
     r = _py(code, env=_env(tmp_path))
     assert r.returncode == 130, r.stderr
     assert r.stderr.strip() == "graspopt: interrupted"
+
+
+def test_every_public_name_is_reachable_lazily():
+    """``go.X``, ``from graspopt import X``, ``dir()`` and the subpackages, in a fresh
+    process (names are imported on first use)."""
+    code = ("import graspopt as go\n"
+            "names = list(go.__all__)\n"
+            "assert all(n in dir(go) for n in names), set(names) - set(dir(go))\n"
+            "ns = {}\n"
+            "exec('from graspopt import *', ns)\n"
+            "assert set(names) <= set(ns)\n"
+            "assert go.mic.maximal_inscribed_circle is go.maximal_inscribed_circle\n"
+            "assert go.solvers.available_solvers and go.simulate and go.SimReport\n"
+            "try:\n"
+            "    go.no_such_name\n"
+            "except AttributeError as e:\n"
+            "    assert 'no_such_name' in str(e)\n"
+            "else:\n"
+            "    raise SystemExit('no AttributeError')\n"
+            "print(len(names))\n")
+    r = _py(code, env=_env())
+    assert r.returncode == 0, r.stderr
+    assert int(r.stdout) == len(__import__("graspopt").__all__)

@@ -9,6 +9,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 KERNEL = textwrap.dedent("""
@@ -84,3 +86,37 @@ def test_the_package_kernels_use_it():
                                     or "@jit" in text or numba_cache.search(text)):
             offenders.append(str(f.relative_to(ROOT)))
     assert not offenders, offenders
+
+
+def test_interpreted_mode_returns_the_plain_functions_and_imports_no_numba(tmp_path):
+    (tmp_path / "kern.py").write_text(KERNEL)
+    code = ("import sys, kern; from graspopt import _jit; "
+            "print(_jit.jit_mode(), type(kern.twice).__name__, kern.twice(2.0), "
+            "'numba' in sys.modules)")
+    env = {**os.environ, "PYTHONPATH": f"{tmp_path}{os.pathsep}{ROOT}",
+           "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "GRASPOPT_JIT": "interpret"}
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["interpret", "function", "4.0", "False"]
+    assert "compiling numba kernels" not in r.stderr
+    assert not (tmp_path / "cache").exists()
+
+
+def test_the_mode_is_fixed_by_the_first_kernel(monkeypatch):
+    from graspopt import _jit
+
+    monkeypatch.setattr(_jit, "_mode", None)
+    monkeypatch.setattr(_jit, "_chosen", None)
+    monkeypatch.delenv("GRASPOPT_JIT", raising=False)
+    assert _jit.jit_mode() == "compile"  # library use: compile
+    assert _jit.select("interpret") and _jit.jit_mode() == "interpret"
+    plain = _jit.njit(lambda x: x)  # the first kernel fixes it
+    assert not hasattr(plain, "py_func")
+    assert not _jit.select("compile") and _jit.jit_mode() == "interpret"
+    monkeypatch.setattr(_jit, "_mode", None)
+    monkeypatch.setenv("GRASPOPT_JIT", "compile")  # the variable wins over select()
+    assert not _jit.select("interpret") and _jit.jit_mode() == "compile"
+    monkeypatch.setenv("GRASPOPT_JIT", "fast")
+    with pytest.raises(ValueError, match="GRASPOPT_JIT"):
+        _jit.jit_mode()
