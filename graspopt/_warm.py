@@ -137,16 +137,19 @@ def _write_atomic(path: Path, data: dict) -> None:
 @contextlib.contextmanager
 def _lock(path: Path, blocking: bool = False):
     """An exclusive lock on ``path`` (yields False when another process holds it)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        fcntl = None
     f = open(path, "a+")  # noqa: SIM115 - held for the block
     try:
         try:
-            import fcntl
+            if fcntl is not None:
+                fcntl.flock(f, fcntl.LOCK_EX | (0 if blocking else fcntl.LOCK_NB))
+            else:  # pragma: no cover - Windows
+                import msvcrt
 
-            fcntl.flock(f, fcntl.LOCK_EX | (0 if blocking else fcntl.LOCK_NB))
-        except ImportError:  # pragma: no cover - Windows
-            import msvcrt
-
-            msvcrt.locking(f.fileno(), msvcrt.LK_LOCK if blocking else msvcrt.LK_NBLCK, 1)
+                msvcrt.locking(f.fileno(), msvcrt.LK_LOCK if blocking else msvcrt.LK_NBLCK, 1)
         except OSError:
             yield False
             return
