@@ -12,7 +12,11 @@ and caches the machine code in
   Linux, ``~/Library/Caches/graspopt/numba`` on macOS,
   ``%LOCALAPPDATA%\\graspopt\\Cache\\numba`` on Windows),
 
-and never in the install folder. Only graspopt's own functions get this
+and never in the install folder; within it, in a subfolder ``k-<digest>`` named by
+a digest of every kernel module's source (:func:`sources_digest`), since numba
+notices an edit of a kernel's own file but not of a callee's in another file.
+The warm-up (:mod:`graspopt._warm`) removes the subfolders of other digests.
+Only graspopt's own functions get this
 cache (a locator of their own is attached to each dispatcher); numba's
 caching of the user's code is untouched. If the folder cannot be written the
 kernels are compiled in every process instead, never cached elsewhere.
@@ -41,7 +45,7 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["njit", "cache_dir", "jit_mode", "select", "MODES"]
+__all__ = ["njit", "cache_dir", "jit_mode", "select", "MODES", "KERNEL_MODULES", "sources_digest"]
 
 #: the values of ``GRASPOPT_JIT``
 MODES = ("auto", "compile", "interpret")
@@ -88,6 +92,46 @@ def select(mode: str) -> bool:
     return jit_mode() == mode
 
 
+#: the kernel modules (the files that define graspopt's numba kernels), package-relative
+KERNEL_MODULES = (
+    "closure/_exact.py",
+    "geometry/_simple.py",
+    "hand/_place_jit.py",
+    "hand/_triangle_jit.py",
+    "mic/_contacts.py",
+    "mic/_convex.py",
+    "mic/_grid.py",
+    "mic/_kernels.py",
+    "planning/_kernels.py",
+)
+
+_digest: str | None = None
+
+
+def sources_digest() -> str:
+    """A digest of every kernel module's source (16 hex digits), computed once per process.
+
+    numba invalidates a cached kernel when its own file changes, not when a kernel it
+    calls in another file does: a caller cached before an edit of its callee's file would
+    run the old callee's machine code. The compiled kernels are therefore cached in a
+    folder named by this digest (``cache_dir() / "k-<digest>"``): any change to any kernel
+    module starts a fresh folder.
+    """
+    global _digest
+    if _digest is None:
+        import hashlib
+
+        h = hashlib.sha256()
+        package = Path(__file__).resolve().parent
+        for rel in KERNEL_MODULES:
+            try:
+                h.update(rel.encode() + b"\0" + (package / rel).read_bytes())
+            except OSError:
+                h.update(rel.encode() + b"\0missing")
+        _digest = h.hexdigest()[:16]
+    return _digest
+
+
 def cache_dir() -> Path:
     """The folder graspopt's compiled kernels are cached in (see the module doc)."""
     env = os.environ.get("NUMBA_CACHE_DIR")
@@ -125,7 +169,8 @@ def _cache_classes():
         def __init__(self, py_func, py_file):
             self._py_file = py_file
             self._lineno = py_func.__code__.co_firstlineno
-            self._cache_path = str(cache_dir() / self.get_suitable_cache_subpath(py_file))
+            self._cache_path = str(cache_dir() / f"k-{sources_digest()}"
+                                   / self.get_suitable_cache_subpath(py_file))
 
         def get_cache_path(self):
             return self._cache_path

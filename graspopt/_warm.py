@@ -54,18 +54,8 @@ __all__ = ["ONE_SHOT", "WORKLOAD", "choose", "is_warm", "key", "main", "marker_p
 ONE_SHOT = frozenset({"grasp", "mic", "closure", "ik", "forces", "withstand", "plan", "demo",
                       "simulate"})
 
-#: the kernel modules (the files that define graspopt's numba kernels), package-relative
-KERNEL_MODULES = (
-    "closure/_exact.py",
-    "geometry/_simple.py",
-    "hand/_place_jit.py",
-    "hand/_triangle_jit.py",
-    "mic/_contacts.py",
-    "mic/_convex.py",
-    "mic/_grid.py",
-    "mic/_kernels.py",
-    "planning/_kernels.py",
-)
+#: the kernel modules (see :data:`graspopt._jit.KERNEL_MODULES`)
+KERNEL_MODULES = _jit.KERNEL_MODULES
 
 #: the command lines the warm-up runs (through :func:`graspopt.cli.main`)
 WORKLOAD = (
@@ -318,9 +308,21 @@ def main(background: bool = False) -> int:
         _write_atomic(marker_path(), {"key": k, "seconds": round(time.perf_counter() - t0, 2),
                                       "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
                                       "failures": failures})
+    _prune(cache)
     for f in failures:
         print(f"graspopt: warm-up: {f}", file=sys.stderr)
     return 1 if failures else 0
+
+
+def _prune(cache: Path) -> None:
+    """Remove the compiled kernels of other sources (``k-<digest>`` folders of another
+    digest: an upgrade or an edit left them; nothing loads them again)."""
+    import shutil
+
+    keep = f"k-{_jit.sources_digest()}"
+    for d in cache.glob("k-*"):
+        if d.is_dir() and d.name != keep:
+            shutil.rmtree(d, ignore_errors=True)
 
 
 if __name__ == "__main__":

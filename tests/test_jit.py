@@ -120,3 +120,37 @@ def test_the_mode_is_fixed_by_the_first_kernel(monkeypatch):
     monkeypatch.setenv("GRASPOPT_JIT", "fast")
     with pytest.raises(ValueError, match="GRASPOPT_JIT"):
         _jit.jit_mode()
+
+
+def test_cache_folder_named_by_every_kernel_source(tmp_path, monkeypatch):
+    """An edit of any kernel module moves the cache to a new folder: numba alone would
+    keep a caller compiled against the old version of a callee in another file."""
+    from graspopt import _jit
+
+    monkeypatch.setattr(_jit, "_digest", None)
+    a = _jit.sources_digest()
+    assert len(a) == 16 and a == _jit.sources_digest()
+    pkg = tmp_path / "graspopt"
+    for rel in _jit.KERNEL_MODULES:
+        f = pkg / rel
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_bytes((Path(_jit.__file__).parent / rel).read_bytes())
+    (pkg / "_jit.py").write_bytes(Path(_jit.__file__).read_bytes())
+    monkeypatch.setattr(_jit, "__file__", str(pkg / "_jit.py"))
+    monkeypatch.setattr(_jit, "_digest", None)
+    assert _jit.sources_digest() == a  # same sources, same folder
+    callee = pkg / _jit.KERNEL_MODULES[-1]
+    callee.write_bytes(callee.read_bytes() + b"\n# edited\n")
+    monkeypatch.setattr(_jit, "_digest", None)
+    assert _jit.sources_digest() != a
+    monkeypatch.setattr(_jit, "_digest", None)
+
+
+def test_warm_up_prunes_other_digests(tmp_path, monkeypatch):
+    from graspopt import _jit, _warm
+
+    (tmp_path / "k-0000000000000000").mkdir()
+    keep = tmp_path / f"k-{_jit.sources_digest()}"
+    keep.mkdir()
+    _warm._prune(tmp_path)
+    assert [d.name for d in tmp_path.iterdir()] == [keep.name]
