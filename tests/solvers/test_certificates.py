@@ -11,7 +11,7 @@ import threading
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 
@@ -278,6 +278,9 @@ def test_socp_scaling_sweep_against_closed_form(exp_cone, exp_half, center, radi
     x0, c = np.array(center), np.array(c)
     if np.linalg.norm(c) < 1e-3:
         return
+    # a row below ZERO_ROW (1e-10) of the largest is numerically zero by contract
+    # (certify.row_scale): at 10^-8 against 10^2 the cut (or the cone) is no constraint
+    assume(abs(exp_half - exp_cone) <= 9)
     s, t = 10.0 ** exp_cone, 10.0 ** exp_half
     # b - A x = s (r, x - x0): A = s [0; -I], b = s (r, -x0)
     A = s * np.vstack([np.zeros(3), -np.eye(3)])
