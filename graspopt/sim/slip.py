@@ -15,7 +15,10 @@ Slip is recorded when the object has moved ``slip_distance`` (default 1 mm,
 a rotation counts as the arc at the object's half-size) from where it
 settled, or a fingertip slides faster than ``slip_speed`` (default 5 mm/s)
 for ``slip_steps`` consecutive steps; the load at the first sample of that
-episode is the simulated threshold. The ramp is fast to 60 % of the
+episode is the simulated threshold. Before the load, the squeeze
+torques are ramped in over ``close`` (0.1 s) and held until ``settle``
+(0.3 s): a squeeze switched on at once strikes the object, which settles
+displaced and slips early. The ramp is fast to 60 % of the
 predicted load and slow (``slow_rate`` of it per second) beyond, up to
 ``stop`` (2.5) times the prediction.
 """
@@ -31,7 +34,7 @@ from .run import apply_wrench, contacts, object_pose, settle, tip_sliding_speed
 __all__ = ["SlipResult", "slip_test", "SLIP_DEFAULTS"]
 
 SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_speed": 5e-3, "slip_steps": 20,
-                 "settle": 0.3, "fast": 0.3, "slow_rate": 0.25, "stop": 2.5}
+                 "settle": 0.3, "close": 0.1, "fast": 0.3, "slow_rate": 0.25, "stop": 2.5}
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,23 @@ def _moved(p: np.ndarray, p0: np.ndarray, half: float) -> float:
     return float(np.linalg.norm(p[:3] - p0[:3]) + half * rel.magnitude())
 
 
+def _close(sm, d, tau_sq: np.ndarray, seconds: float, ramp: float) -> None:
+    """Settle for ``seconds`` with the squeeze torques ramped from 0 over ``ramp`` (s).
+
+    Switched on at once (``ramp = 0``), the torques make the fingertips strike the
+    free object: they slide, and it settles displaced (a Lego Duplo section 1.2
+    degrees turned, 1.9 mm off), and the ramp then measures the grasp at that pose
+    (10 % early there). Ramped over 0.1 s it settles within 0.1 degrees.
+    """
+    import mujoco
+
+    dt = sm.model.opt.timestep
+    for k in range(int(round(seconds / dt))):
+        d.ctrl[:] = tau_sq * (1.0 if ramp <= 0 else min(1.0, (k + 1) * dt / ramp))
+        mujoco.mj_step(sm.model, d)
+    d.ctrl[:] = tau_sq
+
+
 def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
               tau_sq: np.ndarray, tau_star: np.ndarray | None = None, law: str = "fixed",
               scale_hint: float | None = None, pose=None, load=None, **opts) -> SlipResult:
@@ -89,9 +109,8 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     d = sm.data(theta)
     dvec = np.asarray(direction, dtype=float)
     tmax = sm.hand.torque_limit
-    d.ctrl[:] = tau_sq
     start = object_pose_(sm, d)
-    settle(sm, d, o["settle"])
+    _close(sm, d, tau_sq, o["settle"], o["close"])
     p0 = object_pose_(sm, d)
     half = 0.5 * sm.obj.size
     drift = _moved(p0, start, half)

@@ -45,3 +45,21 @@ def test_slip_load_does_not_depend_on_the_ramp_rate():
     fast = slip_test(sm, ik.theta, d, pred, tau, slow_rate=0.4).simulated
     slow = slip_test(sm, ik.theta, d, pred, tau, slow_rate=0.1).simulated
     assert abs(fast / slow - 1) < 0.01
+
+
+def test_squeeze_ramped_in_leaves_the_object_where_it_was():
+    """A squeeze switched on at once strikes the free object, which settles displaced
+    (and the ramp then measures the grasp at that pose); ramped in over 0.1 s (the
+    default ``close``) it moves several times less."""
+    from graspopt.sim.slip import SLIP_DEFAULTS, slip_test
+
+    assert SLIP_DEFAULTS["close"] == 0.1
+    r = go.run_pipeline(OBJ + "triangle_345.json")
+    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
+    fm = force_model(g, h, ik)
+    tau = fm.T @ max_margin_squeeze(fm)
+    sm = build_model(h, r.objects["object"], ik, mu=0.5)
+    d = np.array([-1.0, 0.0, 0.0])
+    step = slip_test(sm, ik.theta, d, 1.0, tau, close=0.0, stop=0.01).settled_motion
+    ramped = slip_test(sm, ik.theta, d, 1.0, tau, stop=0.01).settled_motion
+    assert ramped < 0.5 * step, (ramped, step)
