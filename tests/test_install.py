@@ -158,7 +158,7 @@ def test_readme_setup_commands_leave_a_working_tool():
     BASE.mkdir(exist_ok=True)
     with open(BASE / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        for d in ("venv", "repo", "elsewhere"):
+        for d in ("venv", "repo", "elsewhere", "parent"):
             shutil.rmtree(BASE / d, ignore_errors=True)
         venv, repo, elsewhere = BASE / "venv", BASE / "repo", BASE / "elsewhere"
         subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
@@ -189,5 +189,15 @@ def test_readme_setup_commands_leave_a_working_tool():
         r = _sh("python3 -m pytest --collect-only -q tests/test_cli.py", repo, env)
         assert re.search(r"\d+ tests? collected", r.stdout), r.stdout[-500:]
         _outside_checks(env, elsewhere, repo, BENCH2)
-        for d in ("venv", "repo", "elsewhere"):
+        # a clone named graspopt in the folder Python starts in must not shadow the editable
+        # install as an empty namespace package (pypa/setuptools#3537; pyproject's
+        # package-dir makes the editable install a path entry, which a regular package wins)
+        parent = BASE / "parent"
+        shutil.rmtree(parent, ignore_errors=True)
+        parent.mkdir()
+        (parent / "graspopt").symlink_to(repo, target_is_directory=True)
+        r = _sh("python3 -c 'import graspopt as go; print(go.__file__); "
+                "print(go.maximal_inscribed_circle)'", parent, env)
+        assert Path(r.stdout.splitlines()[0]).resolve().is_relative_to(repo.resolve()), r.stdout
+        for d in ("venv", "repo", "elsewhere", "parent"):
             shutil.rmtree(BASE / d, ignore_errors=True)
