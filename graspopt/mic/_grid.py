@@ -22,7 +22,7 @@ from ._kernels import (
     _pop,
     _push,
     cell_bound,
-    cell_optimum,
+    decide_cell,
 )
 
 
@@ -284,14 +284,9 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
                     used = nstart
                     nl = np.int64(-1)
             if 0 <= nl <= 6:  # three features may decide the cell (and beyond)
-                xt, yt, dt, rt, rho = cell_optimum(buf, nstart, nl, A, D, L2, RS, NX, mx, my,
-                                                   hs, tmp)
-                if dt > best:
-                    best, best_x, best_y = dt, xt, yt
-                if rho > 0.0 and dt >= cert[2]:
-                    cert[0], cert[1], cert[2], cert[3] = xt, yt, rt, rho
-                if _in_disc(mx, my, hs, cert):
-                    ub = min(ub, cert[2])
+                best, best_x, best_y, ub = decide_cell(buf, nstart, nl, A, D, L2, RS, NX, mx,
+                                                       my, hs, tmp, cert, best, best_x,
+                                                       best_y, ub)
                 if ub <= best + eps:
                     used = nstart
                     continue

@@ -178,14 +178,9 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
                     buf[used] = buf[off + t]
                     used += 1
             if used - start <= 6:  # three features may decide the cell (and beyond)
-                xt, yt, dt, rt, rho = cell_optimum(buf, start, used - start, A, D, L2, RS,
-                                                   NX, mx, my, hs, tmp)
-                if dt > best:
-                    best, best_x, best_y = dt, xt, yt
-                if rho > 0.0 and dt >= cert[2]:
-                    cert[0], cert[1], cert[2], cert[3] = xt, yt, rt, rho
-                if _in_disc(mx, my, hs, cert):
-                    ub = min(ub, cert[2])
+                best, best_x, best_y, ub = decide_cell(buf, start, used - start, A, D, L2,
+                                                       RS, NX, mx, my, hs, tmp, cert, best,
+                                                       best_x, best_y, ub)
                 if ub <= best + eps:
                     used = start
                     continue
@@ -283,16 +278,7 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
     nv = k
     if ns + nv != 3:
         return fail
-    Nl = np.empty((ns, 2))
-    Cl = np.empty(ns)
-    for t in range(ns):
-        q = lines[t]
-        ln_ = np.sqrt(L2[q])
-        Nl[t, 0], Nl[t, 1] = -D[q, 1] / ln_, D[q, 0] / ln_
-        Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
-    Vl = np.empty((nv, 2))
-    for t in range(nv):
-        Vl[t, 0], Vl[t, 1] = A[verts[t], 0], A[verts[t], 1]
+    Nl, Cl, Vl = _feature_frames(lines, ns, verts, nv, A, D, L2)
     sol = np.empty((2, 3))
     out = fail
     ang = np.empty(3)
@@ -332,6 +318,41 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
             rho = 2.0 * rmin * np.cos(0.5 * gap) * (1.0 - 1e-9)
         out = (x, y, dt, rmax * (1.0 + 1e-12) + 1e-12 * (abs(x) + abs(y)), rho)
     return out
+
+
+@njit(cache=True)
+def _feature_frames(lines, ns, verts, nv, A, D, L2):
+    """The features :func:`_triple` solves over: each edge ``lines[:ns]`` as its inward
+    unit normal ``Nl`` (ns, 2) and offset ``Cl`` (ns,) (the line ``Nl . p = Cl``), each
+    reflex vertex ``verts[:nv]`` as its point ``Vl`` (nv, 2) (m)."""
+    Nl = np.empty((ns, 2))
+    Cl = np.empty(ns)
+    for t in range(ns):
+        q = lines[t]
+        ln = np.sqrt(L2[q])
+        Nl[t, 0], Nl[t, 1] = -D[q, 1] / ln, D[q, 0] / ln
+        Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
+    Vl = np.empty((nv, 2))
+    for t in range(nv):
+        Vl[t, 0], Vl[t, 1] = A[verts[t], 0], A[verts[t], 1]
+    return Nl, Cl, Vl
+
+
+@njit(cache=True)
+def decide_cell(buf, start, n, A, D, L2, RS, NX, mx, my, hs, tmp, cert, best, best_x,
+                best_y, ub):
+    """A cell whose features ``buf[start:start + n]`` (three may decide it) solved by
+    :func:`cell_optimum`: the incumbent ``(best, best_x, best_y)`` improved, the
+    certified disc ``cert`` (x, y, r, rho) updated in place, and the upper bound ``ub``
+    (m) lowered when the cell lies in that disc. Returns ``(best, best_x, best_y, ub)``."""
+    xt, yt, dt, rt, rho = cell_optimum(buf, start, n, A, D, L2, RS, NX, mx, my, hs, tmp)
+    if dt > best:
+        best, best_x, best_y = dt, xt, yt
+    if rho > 0.0 and dt >= cert[2]:
+        cert[0], cert[1], cert[2], cert[3] = xt, yt, rt, rho
+    if _in_disc(mx, my, hs, cert):
+        ub = min(ub, cert[2])
+    return best, best_x, best_y, ub
 
 
 @njit(cache=True)
@@ -519,16 +540,7 @@ def local_solve(A, D, L2, RS, NX, x0, y0, d0, band, max_features, box, ctol):
     # nearer than r inside the band: the band alone decides its clearance
     reach2 = (0.5 * band) ** 2
     rcap = min(rmax, d0 + 0.5 * band)
-    Nl = np.empty((ns, 2))
-    Cl = np.empty(ns)
-    for t in range(ns):
-        q = si[t]
-        ln = np.sqrt(L2[q])
-        Nl[t, 0], Nl[t, 1] = -D[q, 1] / ln, D[q, 0] / ln
-        Cl[t] = Nl[t, 0] * A[q, 0] + Nl[t, 1] * A[q, 1]
-    Vl = np.empty((nv, 2))
-    for t in range(nv):
-        Vl[t, 0], Vl[t, 1] = A[vi[t], 0], A[vi[t], 1]
+    Nl, Cl, Vl = _feature_frames(si, ns, vi, nv, A, D, L2)
     sol = np.empty((2, 3))
     for i in range(nf):
         for j in range(i + 1, nf):
