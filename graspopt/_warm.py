@@ -84,14 +84,14 @@ def marker_path() -> Path:
 
 def key() -> dict:
     """What the compiled cache depends on: numba's cache is keyed by each kernel file's
-    path, size and modification time; a new graspopt, numba or Python invalidates it."""
-    h = hashlib.sha256()
+    path, size and modification time, graspopt's folder by the sources' digest
+    (:func:`graspopt._jit.sources_digest`); a new graspopt, numba or Python invalidates it."""
+    h = hashlib.sha256(_jit.sources_digest().encode())
     for rel in KERNEL_MODULES:
         f = PACKAGE / rel
         try:
             st = f.stat()
             h.update(f"{f}\0{st.st_size}\0{st.st_mtime_ns}\0".encode())
-            h.update(f.read_bytes())
         except OSError:
             h.update(f"{f}\0missing\0".encode())
     try:
