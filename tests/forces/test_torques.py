@@ -44,9 +44,9 @@ def _torque_rows(g, ik, eps=1e-7):
     return J
 
 
-def _forces_at(g, ik, tau, w):
-    """Cartesian forces (3, 3) each contact gets with the joint torques ``tau`` fixed and
-    the external 6-D wrench ``w`` (about the origin): planar 6x6 then the z 3x3."""
+def _planar_statics(g, ik):
+    """The planar statics (6, 6): rows fx, fy, mz of the contact forces (fx, fy per
+    contact), then the three joint torques (torque rows by finite differences)."""
     J = _torque_rows(g, ik)
     p = g.points
     A = np.zeros((6, 6))
@@ -55,6 +55,14 @@ def _forces_at(g, ik, tau, w):
         A[2, 2 * j:2 * j + 2] = [-p[j, 1], p[j, 0]]
     for i, j in enumerate(ik.labeling):
         A[3 + i, 2 * j:2 * j + 2] = J[i]
+    return A
+
+
+def _forces_at(g, ik, tau, w):
+    """Cartesian forces (3, 3) each contact gets with the joint torques ``tau`` fixed and
+    the external 6-D wrench ``w`` (about the origin): planar 6x6 then the z 3x3."""
+    A = _planar_statics(g, ik)
+    p = g.points
     fxy = np.linalg.solve(A, np.r_[-w[0], -w[1], -w[5], tau]).reshape(3, 2)
     Z = np.array([np.ones(3), p[:, 1], -p[:, 0]])  # fz, mx, my rows
     fz = np.linalg.solve(Z, -np.asarray(w)[[2, 3, 4]])
@@ -75,14 +83,7 @@ def _holds(g, ik, tau, W, s, mu=0.5, f_max=np.inf):
 def _max_factor_lp(g, ik, W, mu=0.5, tau_max=H.torque_limit, f_max=np.inf):
     """Largest s with fixed torques holding s w for every planar w, by HiGHS over (tau, s):
     the forces are B [-s w; tau], linear in both."""
-    J = _torque_rows(g, ik)
-    p = g.points
-    A = np.zeros((6, 6))
-    for j in range(3):
-        A[0, 2 * j], A[1, 2 * j + 1] = 1.0, 1.0
-        A[2, 2 * j:2 * j + 2] = [-p[j, 1], p[j, 0]]
-    for i, j in enumerate(ik.labeling):
-        A[3 + i, 2 * j:2 * j + 2] = J[i]
+    A = _planar_statics(g, ik)
     B = np.linalg.inv(A)
     rows, rhs = [], []
     for w in [np.zeros(3)] + list(W):

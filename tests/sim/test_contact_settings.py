@@ -24,6 +24,15 @@ def _drift(settings_, r):
     return float(np.hypot(*(object_pose(sm, d)[:2] - p0[:2])))
 
 
+def _triangle():
+    """triangle_345's pipeline grasp: force model, max-margin squeeze (N m), sim model, IK."""
+    r = go.run_pipeline(OBJ + "triangle_345.json")
+    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
+    fm = force_model(g, h, ik)
+    return fm, fm.T @ max_margin_squeeze(fm), build_model(h, r.objects["object"], ik,
+                                                         mu=0.5), ik
+
+
 def test_defaults_creep_ours_hold():
     r = go.run_pipeline(OBJ + "square.json")
     assert _drift(DEFAULT_CONTACT, r) > 1e-2  # more than 10 mm in half a second
@@ -35,11 +44,7 @@ def test_slip_load_does_not_depend_on_the_ramp_rate():
     from graspopt.sim.predict import fixed_torque_scale
     from graspopt.sim.slip import slip_test
 
-    r = go.run_pipeline(OBJ + "triangle_345.json")
-    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
-    fm = force_model(g, h, ik)
-    tau = fm.T @ max_margin_squeeze(fm)
-    sm = build_model(h, r.objects["object"], ik, mu=0.5)
+    fm, tau, sm, ik = _triangle()
     d = np.array([-1.0, 0.0, 0.0])
     pred, _ = fixed_torque_scale(fm, tau, d)
     fast = slip_test(sm, ik.theta, d, pred, tau, slow_rate=0.4).simulated
@@ -54,11 +59,7 @@ def test_squeeze_ramped_in_leaves_the_object_where_it_was():
     from graspopt.sim.slip import SLIP_DEFAULTS, slip_test
 
     assert SLIP_DEFAULTS["close"] == 0.1
-    r = go.run_pipeline(OBJ + "triangle_345.json")
-    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
-    fm = force_model(g, h, ik)
-    tau = fm.T @ max_margin_squeeze(fm)
-    sm = build_model(h, r.objects["object"], ik, mu=0.5)
+    fm, tau, sm, ik = _triangle()
     d = np.array([-1.0, 0.0, 0.0])
     step = slip_test(sm, ik.theta, d, 1.0, tau, close=0.0, stop=0.01).settled_motion
     ramped = slip_test(sm, ik.theta, d, 1.0, tau, stop=0.01).settled_motion
