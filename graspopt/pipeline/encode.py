@@ -5,7 +5,8 @@
 :class:`~graspopt.hand.IKSolution`, :class:`~graspopt.forces.ForceDistribution`,
 :class:`~graspopt.forces.TaskCheck`, :class:`~graspopt.planning.Path`, the physics
 measures :class:`~graspopt.withstand.conditioning.Conditioning`,
-:class:`~graspopt.hand.touch.Touch` and :class:`~graspopt.withstand.robust.RobustCapacity`,
+:class:`~graspopt.hand.touch.Touch`, :class:`~graspopt.withstand.robust.RobustCapacity` and
+:class:`~graspopt.withstand.sensitivity.Sensitivity`,
 the chosen torques :class:`~graspopt.forces.torques.TaskTorques`),
 and any nesting
 of dicts, lists and numpy values around them, into plain JSON data: lists of floats,
@@ -31,6 +32,7 @@ from ..mic import InscribedCircle
 from ..planning import Path
 from ..withstand.conditioning import Conditioning
 from ..withstand.robust import RobustCapacity
+from ..withstand.sensitivity import Sensitivity
 
 __all__ = ["encode"]
 
@@ -127,6 +129,14 @@ def _touch(t: Touch) -> dict:
 def _robust(r: RobustCapacity) -> dict:
     return encode({"quality": r.quality, "retained": r.retained, "nominal": r.nominal,
                    "worst": r.worst, "perturbations": list(r.labels)})
+
+
+@encode.register
+def _sensitivity(s: Sensitivity) -> dict:
+    label, d = s.worst
+    return encode({"per_mm": s.per_mm, "sensitive": s.sensitive, "threshold": s.threshold,
+                   "shift": s.shift, "nominal": s.nominal, "worst": label,
+                   "worst_direction": d, "message": s.message})
 
 
 @encode.register

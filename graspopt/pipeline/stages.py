@@ -40,6 +40,7 @@ from ..hand.touch import Touch, fingertip_touches
 from ..planning import CSpace, Path, plan_path
 from ..withstand.conditioning import Conditioning, conditioning
 from ..withstand.robust import RobustCapacity, robust_capacity
+from ..withstand.sensitivity import Sensitivity, contact_sensitivity
 
 __all__ = ["Context", "State", "Stage", "Stages", "CheckClosure", "SolveIK", "RankByForces",
            "CheckTask", "ChooseTorques", "PlanPath", "pregrasp", "robust_directions"]
@@ -76,6 +77,7 @@ class State:
     conditioning: Conditioning | None = None
     touches: tuple[Touch, ...] = ()
     robust: RobustCapacity | None = None
+    sensitivity: Sensitivity | None = None
     torques: TaskTorques | None = None
     info: dict = field(default_factory=dict)
 
@@ -85,6 +87,8 @@ class State:
         out = []
         if self.conditioning is not None and not self.conditioning.well_conditioned:
             out.append(self.conditioning.message)
+        if self.sensitivity is not None and self.sensitivity.sensitive:
+            out.append(self.sensitivity.message)
         second = [t for t in self.touches if not t.intended]
         if second:
             out.append(f"fingertip(s) {sorted({t.finger for t in second})} also touch the "
@@ -142,10 +146,14 @@ class RankByForces:
     With ``physics`` (default) each configuration holding the load is also
     measured: its :func:`~graspopt.withstand.conditioning.conditioning` and
     every place a fingertip touches the object
-    (:func:`~graspopt.hand.touch.fingertip_touches`); configurations with a flag
-    (ill-conditioned, a finger through its axis, a second touch) rank after the
-    others. With ``robust`` (opt-in: it re-solves the IK for 14 perturbations of
-    every configuration, tens of ms each) the robust quality
+    (:func:`~graspopt.hand.touch.fingertip_touches`), and the configuration that
+    ranks first its :func:`~graspopt.withstand.sensitivity.contact_sensitivity`
+    along :func:`robust_directions` (about 6 ms, so only for the one about to be
+    chosen: a sensitive one is flagged and the ranking taken again, until the
+    first has been measured); configurations with a flag (ill-conditioned, a
+    finger through its axis, a second touch, a capacity sensitive to the contact
+    positions) rank after the others. With ``robust`` (opt-in: it re-solves the IK for
+    14 perturbations of every configuration, tens of ms each) the robust quality
     (:func:`~graspopt.withstand.robust.robust_capacity` along
     :func:`robust_directions`, largest first) ranks before the torque.
     """
@@ -184,6 +192,17 @@ class RankByForces:
                 ranked.append(((flagged, -quality, float(np.max(np.abs(d.torques)))), s, d, m))
         if not ranked:
             return state, "no IK configuration holds the task's load"
+        while self.physics:  # measure the sensitivity of the one about to be chosen
+            i = ranked.index(_first_best(ranked))
+            key, s, d, m = ranked[i]
+            if "sensitivity" in m:
+                break
+            m["sensitivity"] = contact_sensitivity(ctx.obj, state.grasp, ctx.hand, s,
+                                                   robust_directions(state.grasp),
+                                                   f_max=ctx.limits.get("f_max"),
+                                                   solver=ctx.solver)
+            if m["sensitivity"].sensitive:
+                ranked[i] = ((True, *key[1:]), s, d, m)
         _, s, d, m = _first_best(ranked)
         return state.with_(ik=s, forces=d, **m), ""
 

@@ -41,7 +41,8 @@ from ..hand import MDH, IKSolution, solve_ik
 from ..solvers import ConicProblem, Status, prepare
 from .conditioning import default_normal_force_limit
 
-__all__ = ["RobustCapacity", "robust_capacity", "capacities", "perturbed_grasps"]
+__all__ = ["RobustCapacity", "robust_capacity", "capacities", "perturbed_grasps",
+           "perturbed_capacities"]
 
 
 @dataclass(frozen=True)
@@ -198,15 +199,24 @@ def robust_capacity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
         raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
     fmax = default_normal_force_limit(hand) if f_max is None else float(f_max)
     nominal = capacities(grasp, D, hand, ik, solver, f_max=fmax)
-    labels, rows = [], []
-    for label, g in perturbed_grasps(obj, grasp, shift, mu_rel, pose_error):
-        s = _nearest_ik(hand, g, ik) if not label.startswith("mu") else ik
-        rows.append(np.zeros(len(D)) if s is None else capacities(g, D, hand, s, solver,
-                                                                  f_max=fmax))
-        labels.append(label)
-    P = np.array(rows) if rows else np.zeros((0, len(D)))
+    labels, P = perturbed_capacities(perturbed_grasps(obj, grasp, shift, mu_rel, pose_error),
+                                     D, hand, ik, solver, fmax)
     worst = np.minimum(nominal, P.min(0)) if len(P) else nominal.copy()
-    return RobustCapacity(nominal, P, tuple(labels), worst)
+    return RobustCapacity(nominal, P, labels, worst)
+
+
+def perturbed_capacities(pairs: list, directions: np.ndarray, hand: MDH, ik: IKSolution,
+                         solver: str | None, f_max: float) -> tuple[tuple, np.ndarray]:
+    """``(labels, capacities (P, m))`` of :func:`perturbed_grasps`' ``(label, grasp)``
+    pairs, each held at the IK solution nearest ``ik`` (capacity 0 where none exists; a
+    friction perturbation keeps ``ik``)."""
+    labels, rows = [], []
+    for label, g in pairs:
+        s = _nearest_ik(hand, g, ik) if not label.startswith("mu") else ik
+        rows.append(np.zeros(len(directions)) if s is None else
+                    capacities(g, directions, hand, s, solver, f_max=f_max))
+        labels.append(label)
+    return tuple(labels), np.array(rows) if rows else np.zeros((0, len(directions)))
 
 
 def physics_rank(obj: Object2D, grasp: Grasp, hand: MDH, solutions: list,
@@ -214,22 +224,27 @@ def physics_rank(obj: Object2D, grasp: Grasp, hand: MDH, solutions: list,
                  solver: str | None = None) -> list[tuple[tuple, IKSolution, dict]]:
     """Hand configurations of one grasp ordered by what physics rewards.
 
-    The key, smallest first: flagged (ill-conditioned, a finger through its axis or a
-    fingertip within ``touch_tol`` (m) of a second feature), then the robust quality
-    (largest first). Returns ``(key, ik, info)`` triples; ``info`` holds the
-    :class:`~graspopt.withstand.conditioning.Conditioning`, the second touches and the
+    The key, smallest first: flagged (ill-conditioned, a finger through its axis, a
+    capacity sensitive to the contact positions
+    (:func:`~graspopt.withstand.sensitivity.contact_sensitivity`) or a fingertip within
+    ``touch_tol`` (m) of a second feature), then the robust quality (largest first).
+    Returns ``(key, ik, info)`` triples; ``info`` holds the
+    :class:`~graspopt.withstand.conditioning.Conditioning`, the
+    :class:`~graspopt.withstand.sensitivity.Sensitivity`, the second touches and the
     :class:`RobustCapacity`.
     """
     from ..hand.touch import secondary_touches
     from .conditioning import conditioning
+    from .sensitivity import contact_sensitivity
 
     out = []
     for s in solutions:
         c = conditioning(grasp, hand, s)
         t = secondary_touches(hand, obj, grasp, s, tol=touch_tol)
         rc = robust_capacity(obj, grasp, hand, s, directions, solver=solver)
-        flagged = (not c.well_conditioned) or bool(t)
+        sen = contact_sensitivity(obj, grasp, hand, s, directions, solver=solver)
+        flagged = (not c.well_conditioned) or sen.sensitive or bool(t)
         out.append(((int(flagged), -rc.quality), s, {"conditioning": c, "touches": t,
-                                                     "robust": rc}))
+                                                     "robust": rc, "sensitivity": sen}))
     out.sort(key=lambda r: r[0])
     return out

@@ -1,0 +1,163 @@
+"""How much a grasp's capacity changes when its contacts roll a little.
+
+Under load, before a grasp lets go, the object moves on the fingertips: in
+MuJoCo by up to the slip detector's 1 mm (:data:`graspopt.sim.slip`'s
+``slip_distance``), on a real hand by what the contact compliance allows.
+The contacts roll along the boundary by about that much, so a prediction
+can only be as good as the capacity is steady over such a move. The
+measure here is the largest relative change of the capacity
+(:func:`graspopt.withstand.robust.capacities`, the largest load along a
+direction, N per unit direction) when one contact is moved ``shift``
+(default 1 mm) either way along the boundary, with the hand's IK re-solved
+(the solution nearest the nominal one), per millimetre of the move:
+
+.. math::
+
+    S = \\max_{k, \\pm, d} \\frac{|c_{k\\pm}(d) / c(d) - 1|}{\\text{shift in mm}}
+
+over the directions ``d`` whose nominal capacity is finite and positive. A
+grasp with ``S >= SENSITIVE`` (10 % per mm) is flagged: its capacity moves by
+more than a 10 % error over the motion before slip. On the physics benchmark
+(``benchmarks/results/physics.md``) the two well-conditioned grasps with such a
+measure are the ones physics did not follow on every ramp otherwise
+(fig3_2a_arcs, contacts on arcs, 0.22 per mm: the simulation held up to
+30.6 % more; the notched square, 0.17 per mm: fixed-torque ramps off by up
+to 74 %), while every other clean grasp stays at 0.10 or below.
+
+It is a conditioning measure of the grasp's geometry (how steep the capacity
+is in the contact positions), beside the torque-control conditioning of
+:mod:`graspopt.withstand.conditioning`, and the pipeline ranks and flags on
+both.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_scalar
+from ..contacts import Grasp
+from ..errors import InvalidInputError
+from ..geometry import Object2D
+from ..hand import MDH, IKSolution
+from .conditioning import default_normal_force_limit
+from .robust import capacities, perturbed_capacities, perturbed_grasps
+
+__all__ = ["Sensitivity", "contact_sensitivity", "SENSITIVE", "SENSITIVITY_SHIFT",
+           "SENSITIVITY_SOLVER"]
+
+#: Relative capacity change per millimetre of contact motion at which a grasp is flagged.
+SENSITIVE = 0.10
+#: How far (m) each contact is moved: the motion before slip of graspopt.sim.slip.
+SENSITIVITY_SHIFT = 1e-3
+#: The backend of the capacity LPs when none is named: the dense active-set daqp (a core
+#: dependency). Only the optimal value is used, which is unique, so the solver layer's
+#: reason to keep LPs on clarabel (which optimal vertex) does not apply; daqp re-solves
+#: these 7-variable LPs in a third less time.
+SENSITIVITY_SOLVER = "daqp"
+
+
+@dataclass(frozen=True)
+class Sensitivity:
+    """Relative capacity changes under contact moves.
+
+    Attributes
+    ----------
+    per_mm : float
+        The measure ``S``: the largest ``|c_moved / c - 1|`` per mm of the move
+        (unitless per mm; ``inf`` when a move loses the grasp's IK or makes a finite
+        capacity unbounded; 0 when no direction has a finite positive capacity).
+    change : ndarray (P, m)
+        ``|c_moved / c - 1|`` per perturbation (rows, ``labels``) and direction
+        (``nan`` where the nominal capacity is 0 or infinite).
+    labels : tuple of str
+    nominal : ndarray (m,)
+        The capacities (N per unit direction) of the grasp as given.
+    shift : float
+        The move (m).
+    threshold : float
+        The flag's threshold (per mm).
+    """
+
+    per_mm: float
+    change: np.ndarray
+    labels: tuple
+    nominal: np.ndarray
+    shift: float
+    threshold: float = SENSITIVE
+
+    @property
+    def sensitive(self) -> bool:
+        """``per_mm >= threshold``."""
+        return bool(self.per_mm >= self.threshold)
+
+    @property
+    def worst(self) -> tuple[str, int]:
+        """(the perturbation, the direction index) of the largest change."""
+        if self.change.size == 0 or np.isnan(self.change).all():
+            return "", -1
+        c = np.where(np.isnan(self.change), -1.0, self.change)
+        i, j = np.unravel_index(int(np.argmax(c)), c.shape)
+        return self.labels[i], int(j)
+
+    @property
+    def message(self) -> str:
+        label, d = self.worst
+        head = (f"capacity sensitive to the contact positions ({self.per_mm:.3g} per mm "
+                f">= {self.threshold:g}" if self.sensitive else
+                f"capacity steady in the contact positions ({self.per_mm:.3g} per mm "
+                f"< {self.threshold:g}")
+        where = f"; worst: {label}, direction {d}" if label else ""
+        tail = ("): the contacts' rolling before slip changes what the grasp holds by "
+                "more than the prediction's tolerance; prefer another grasp"
+                if self.sensitive else ")")
+        return head + where + tail
+
+
+def contact_sensitivity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
+                        directions: object, shift: float = SENSITIVITY_SHIFT,
+                        threshold: float = SENSITIVE, f_max: float | None = None,
+                        solver: str | None = None) -> Sensitivity:
+    """The :class:`Sensitivity` of ``grasp`` held at ``ik`` along ``directions``.
+
+    Parameters
+    ----------
+    obj : Object2D
+        The object whose boundary the contacts move along.
+    grasp : Grasp
+    hand : MDH
+    ik : IKSolution
+        The configuration; each moved grasp is held at the IK solution of the same
+        labelling nearest it.
+    directions : array_like, shape (m, 3)
+        Load directions ``(fx, fy, mz)`` (N, N, N m per unit), as for
+        :func:`~graspopt.withstand.robust.capacities`.
+    shift : float
+        How far (m, > 0) each contact is moved, either way (default 1 mm).
+    threshold : float
+        The flag's threshold (per mm, > 0; default :data:`SENSITIVE`).
+    f_max : float, optional
+        Normal-force limit (N); default the hand's
+        (:func:`~graspopt.withstand.conditioning.default_normal_force_limit`).
+    solver : str, optional
+        Backend for the capacity LPs (default :data:`SENSITIVITY_SOLVER`).
+    """
+    D = np.atleast_2d(np.asarray(directions, dtype=float))
+    if D.ndim != 2 or D.shape[1] != 3 or not np.all(np.isfinite(D)):
+        raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
+    shift = as_scalar("shift", shift, low=0.0, strict_low=True, unit="m")
+    threshold = as_scalar("threshold", threshold, low=0.0, strict_low=True)
+    fmax = default_normal_force_limit(hand) if f_max is None else \
+        as_scalar("f_max", f_max, low=0.0, strict_low=True, unit="N")
+    solver = SENSITIVITY_SOLVER if solver is None else solver
+    nominal = capacities(grasp, D, hand, ik, solver, f_max=fmax)
+    labels, P = perturbed_capacities(perturbed_grasps(obj, grasp, shift, 0.0, (0.0, 0.0, 0.0)),
+                                     D, hand, ik, solver, fmax)
+    ok = np.isfinite(nominal) & (nominal > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(np.isfinite(P), np.abs(P / nominal - 1.0), np.inf)
+    change = np.where(ok, rel, np.nan)
+    worst = float(np.max(change[:, ok])) if ok.any() and len(P) else 0.0
+    return Sensitivity(per_mm=worst / (shift * 1e3), change=change, labels=labels,
+                       nominal=nominal, shift=shift, threshold=threshold)

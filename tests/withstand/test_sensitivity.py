@@ -1,0 +1,131 @@
+"""The contact-position sensitivity of a grasp's capacity (graspopt.withstand.sensitivity).
+
+The independent reference recomputes each moved grasp's capacity with
+``max_wrench_scale`` (the scale LP, not the homogeneous re-solves the measure uses),
+at the IK solution of the same labelling nearest the nominal one.
+"""
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.contacts import Grasp
+from graspopt.errors import InvalidInputError
+from graspopt.pipeline.stages import robust_directions
+from graspopt.withstand.sensitivity import SENSITIVE, contact_sensitivity
+
+OBJ = Path(__file__).resolve().parents[2] / "problems" / "objects"
+
+
+def _chosen(name: str):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = go.run_pipeline(OBJ / f"{name}.json", planner=None)
+    ob = r.objects
+    return r, ob["object"], ob["grasp_obj"], ob["ik_obj"], ob["hand"]
+
+
+def _reference(o, g, ik, h, D, shift):
+    """max over contacts, both ways and directions of |c_moved / c - 1|, per mm."""
+    fmax = h.tip_force_limit
+    c0 = go.max_wrench_scale(g, D, hand=h, ik=ik, f_max=fmax)
+    ok = np.isfinite(c0) & (c0 > 0)
+    worst = 0.0
+    for k in range(g.k):
+        for sgn in (1, -1):
+            j, t = o.locate(g.points[k])
+            p, n = o.walk(j, t, sgn * shift)
+            P, N = g.points.copy(), g.normals.copy()
+            P[k], N[k] = p, n
+            gm = Grasp(P, N, mu=g.mu, origin=g.origin, torque_scale=g.torque_scale)
+            sols = go.solve_ik(h, gm, labelings=[ik.labeling])
+            if not sols:
+                return np.inf
+            dist = [np.abs(np.angle(np.exp(1j * (s.theta - ik.theta)))).max() for s in sols]
+            s = sols[int(np.argmin(dist))]
+            c = go.max_wrench_scale(gm, D, hand=h, ik=s, f_max=fmax)
+            worst = max(worst, float(np.max(np.abs(c[ok] / c0[ok] - 1))))
+    return worst / (shift * 1e3)
+
+
+@pytest.mark.parametrize("name", ["fig3_2a_arcs", "triangle_345", "notched_square",
+                                  "ellipse_64", "regular_5gon"])
+def test_measure_equals_an_independent_recomputation(name):
+    _, o, g, ik, h = _chosen(name)
+    D = robust_directions(g)
+    s = contact_sensitivity(o, g, h, ik, D)
+    assert s.per_mm == pytest.approx(_reference(o, g, ik, h, D, 1e-3), rel=1e-4, abs=1e-6)
+    assert s.change.shape == (6, 6) and len(s.labels) == 6
+
+
+def test_arcs_and_the_notch_are_flagged_flat_grasps_are_not():
+    """The benchmark's finding: the two clean grasps physics did not follow are steep."""
+    for name, flagged in (("fig3_2a_arcs", True), ("notched_square", True),
+                          ("triangle_345", False), ("regular_6gon", False),
+                          ("rectangle_2x1", False)):
+        _, o, g, ik, h = _chosen(name)
+        s = contact_sensitivity(o, g, h, ik, robust_directions(g))
+        assert s.sensitive is flagged, (name, s.per_mm)
+        assert ("sensitive" in s.message) is flagged
+
+
+def test_a_smaller_move_gives_the_same_slope_on_a_smooth_grasp():
+    """Per mm is a slope: on the arcs (smooth in the contact position) halving the move
+    halves the change."""
+    _, o, g, ik, h = _chosen("fig3_2a_arcs")
+    D = robust_directions(g)
+    a = contact_sensitivity(o, g, h, ik, D, shift=1e-3).per_mm
+    b = contact_sensitivity(o, g, h, ik, D, shift=5e-4).per_mm
+    assert b == pytest.approx(a, rel=0.15)
+    assert contact_sensitivity(o, g, h, ik, D, threshold=a * 1.01).sensitive is False
+
+
+def test_pipeline_flags_warns_and_reports_it():
+    with pytest.warns(go.errors.PhysicsWarning, match="sensitive to the contact positions"):
+        r = go.run_pipeline(OBJ / "fig3_2a_arcs.json", planner=None)
+    sen = r.physics["sensitivity"]
+    assert sen["sensitive"] and sen["per_mm"] >= SENSITIVE and sen["threshold"] == SENSITIVE
+    assert any("sensitive" in f for f in r.physics["flags"]) and "WARNING" in r.summary()
+    import json
+
+    assert json.loads(r.to_json())["physics"]["sensitivity"]["worst"] == sen["worst"]
+    r2, *_ = _chosen("triangle_345")
+    assert not r2.physics["sensitivity"]["sensitive"] and not r2.physics["flags"]
+
+
+def test_a_sensitive_first_configuration_ranks_after_a_steady_one(monkeypatch):
+    """The stage measures the configuration about to be chosen; flagged, the next is."""
+    import graspopt.pipeline.stages as stages
+    from graspopt.withstand import sensitivity as sens
+
+    base, *_ = _chosen("regular_6gon")
+    seen: list = []
+
+    def fake(obj, grasp, hand, ik, directions, **kw):
+        real = sens.contact_sensitivity(obj, grasp, hand, ik, directions, **kw)
+        seen.append(ik)  # the first one measured is made sensitive, the others steady
+        return sens.Sensitivity(real.per_mm, real.change, real.labels, real.nominal,
+                                real.shift, threshold=1e-300 if len(seen) == 1 else np.inf)
+
+    monkeypatch.setattr(stages, "contact_sensitivity", fake)
+    r, *_ = _chosen("regular_6gon")
+    st = r.objects["state"]
+    assert len(st.ik_solutions) >= 2 and len(seen) == 2
+    np.testing.assert_allclose(seen[0].theta, base.objects["state"].ik.theta)
+    assert st.ik is seen[1] and not st.flags
+    assert not np.allclose(st.ik.theta, seen[0].theta) or st.ik.labeling != seen[0].labeling
+
+
+def test_bad_input_is_refused():
+    _, o, g, ik, h = _chosen("triangle_345")
+    D = robust_directions(g)
+    for kw in ({"shift": 0.0}, {"shift": -1e-3}, {"threshold": 0.0}, {"f_max": -1.0}):
+        with pytest.raises(InvalidInputError):
+            contact_sensitivity(o, g, h, ik, D, **kw)
+    with pytest.raises(InvalidInputError, match="directions"):
+        contact_sensitivity(o, g, h, ik, np.ones((2, 2)))
+    with pytest.raises(InvalidInputError, match="directions"):
+        contact_sensitivity(o, g, h, ik, [[np.nan, 0, 0]])
