@@ -41,8 +41,8 @@ from ..hand import MDH, IKSolution, solve_ik
 from ..solvers import ConicProblem, Status, prepare
 from .conditioning import default_normal_force_limit
 
-__all__ = ["RobustCapacity", "robust_capacity", "capacities", "perturbed_grasps",
-           "perturbed_capacities"]
+__all__ = ["RobustCapacity", "robust_capacity", "capacities", "model_capacities",
+           "perturbed_grasps", "perturbed_capacities"]
 
 
 @dataclass(frozen=True)
@@ -76,10 +76,12 @@ class RobustCapacity:
         return float(np.min(self.worst[ok] / self.nominal[ok])) if ok.any() else float("nan")
 
 
-def _homogeneous(model) -> tuple[ConicProblem, int]:
+def _rows(model) -> tuple[np.ndarray, np.ndarray]:
+    """The homogeneous capacity LP of one force model: ``(A_eq (3, n + 1), G (r, n + 1))``
+    over ``(x, t)``, with ``A_eq (x, t) = -d`` and ``G (x, t) <= 0``."""
     lim = model.limits
     k, n = model.k, 2 * model.k
-    rows, rhs = [], []
+    rows = []
     for j in range(k):  # friction: -mu f_n +- f_t <= 0, and f_n >= f_min
         for sgn in (1.0, -1.0):
             r = np.zeros(n + 1)
@@ -98,34 +100,69 @@ def _homogeneous(model) -> tuple[ConicProblem, int]:
     r = np.zeros(n + 1)
     r[-1] = -1.0
     rows.append(r)
-    rhs = np.zeros(len(rows))
-    q = np.zeros(n + 1)
-    q[-1] = 1.0
-    prob = ConicProblem.from_blocks(q, eq=(np.c_[model.G, np.zeros(3)], np.zeros(3)),
-                                    ineq=(np.array(rows), rhs), name="capacity")
-    return prob, 3
+    return np.c_[model.G, np.zeros(3)], np.array(rows)
+
+
+def _batch(models: list) -> tuple[ConicProblem, list[slice]]:
+    """One LP holding every model's homogeneous problem as a block of its own, the cost the
+    sum of their ``t``: separable, so its optimum has every block at its own optimum."""
+    parts = [_rows(m) for m in models]
+    widths = [eq.shape[1] for eq, _ in parts]
+    cols = np.cumsum([0, *widths])
+    n = int(cols[-1])
+    Aeq = np.zeros((3 * len(parts), n))
+    G = np.zeros((sum(g.shape[0] for _, g in parts), n))
+    q = np.zeros(n)
+    r0 = 0
+    for b, (eq, g) in enumerate(parts):
+        c = slice(int(cols[b]), int(cols[b + 1]))
+        Aeq[3 * b:3 * b + 3, c] = eq
+        G[r0:r0 + g.shape[0], c] = g
+        r0 += g.shape[0]
+        q[c.stop - 1] = 1.0
+    prob = ConicProblem.from_blocks(q, eq=(Aeq, np.zeros(len(Aeq))), ineq=(G, np.zeros(len(G))),
+                                    name="capacity")
+    return prob, [slice(int(cols[b]), int(cols[b + 1])) for b in range(len(parts))]
+
+
+def model_capacities(models: list, directions: np.ndarray, solver: str | None = None
+                     ) -> np.ndarray:
+    """Capacity of each force model along each direction, shape (len(models), m).
+
+    All models go into one LP (:func:`_batch`), prepared once and re-solved per
+    direction with a new right-hand side; a direction some model cannot resist at all
+    (the joint LP infeasible) is solved model by model, that model's capacity 0.
+    """
+    D = np.atleast_2d(np.asarray(directions, dtype=float))
+    out = np.empty((len(models), len(D)))
+    if not models:
+        return out
+    prob, cols = _batch(models)
+    prep = prepare(prob, solver=solver)
+    n_eq = 3 * len(models)
+    for i, d in enumerate(D):
+        b = prob.b.copy()
+        b[:n_eq] = np.tile(-d, len(models))
+        r = prep.solve(b=b)
+        if r.found:
+            for k, c in enumerate(cols):
+                x = r.x[c]
+                t = float(x[-1])
+                out[k, i] = np.inf if t <= 1e-9 * max(1.0, np.abs(x[:-1]).max()) else 1.0 / t
+        elif r.status is Status.INFEASIBLE and len(models) > 1:
+            out[:, i] = [model_capacities([m], d[None], solver)[0, 0] for m in models]
+        elif r.status is Status.INFEASIBLE:
+            out[0, i] = 0.0
+        else:
+            raise SolverError(f"{r.solver} returned {r.status.value} on direction {i}",
+                              problem=prob, result=r)
+    return out
 
 
 def capacities(grasp: Grasp, directions: np.ndarray, hand: MDH, ik: IKSolution,
                solver: str | None = None, **limits) -> np.ndarray:
     """Capacity along each direction (m,), one prepared problem re-solved per direction."""
-    model = force_model(grasp, hand, ik, **limits)
-    prob, n_eq = _homogeneous(model)
-    prep = prepare(prob, solver=solver)
-    out = np.empty(len(directions))
-    for i, d in enumerate(directions):
-        b = prob.b.copy()
-        b[:n_eq] = -d
-        r = prep.solve(b=b)
-        if r.status is Status.INFEASIBLE:
-            out[i] = 0.0
-        elif r.found:
-            t = float(r.x[-1])
-            out[i] = np.inf if t <= 1e-9 * max(1.0, np.abs(r.x[:-1]).max()) else 1.0 / t
-        else:
-            raise SolverError(f"{r.solver} returned {r.status.value} on direction {i}",
-                              problem=prob, result=r)
-    return out
+    return model_capacities([force_model(grasp, hand, ik, **limits)], directions, solver)[0]
 
 
 def _moved(obj: Object2D, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -198,25 +235,29 @@ def robust_capacity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
     if D.shape[1] != 3 or not np.all(np.isfinite(D)):
         raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
     fmax = default_normal_force_limit(hand) if f_max is None else float(f_max)
-    nominal = capacities(grasp, D, hand, ik, solver, f_max=fmax)
-    labels, P = perturbed_capacities(perturbed_grasps(obj, grasp, shift, mu_rel, pose_error),
-                                     D, hand, ik, solver, fmax)
+    pairs = perturbed_grasps(obj, grasp, shift, mu_rel, pose_error)
+    nominal, P = perturbed_capacities(grasp, pairs, D, hand, ik, solver, fmax)
     worst = np.minimum(nominal, P.min(0)) if len(P) else nominal.copy()
-    return RobustCapacity(nominal, P, labels, worst)
+    return RobustCapacity(nominal, P, tuple(label for label, _ in pairs), worst)
 
 
-def perturbed_capacities(pairs: list, directions: np.ndarray, hand: MDH, ik: IKSolution,
-                         solver: str | None, f_max: float) -> tuple[tuple, np.ndarray]:
-    """``(labels, capacities (P, m))`` of :func:`perturbed_grasps`' ``(label, grasp)``
-    pairs, each held at the IK solution nearest ``ik`` (capacity 0 where none exists; a
-    friction perturbation keeps ``ik``)."""
-    labels, rows = [], []
+def perturbed_capacities(grasp: Grasp, pairs: list, directions: np.ndarray, hand: MDH,
+                         ik: IKSolution, solver: str | None, f_max: float
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """``(nominal (m,), perturbed (P, m))``: the capacities of ``grasp`` at ``ik`` and of
+    :func:`perturbed_grasps`' ``(label, grasp)`` pairs, each held at the IK solution
+    nearest ``ik`` (capacity 0 where none exists; a friction perturbation keeps ``ik``),
+    all in one batch (:func:`model_capacities`)."""
+    models, where = [force_model(grasp, hand, ik, f_max=f_max)], []
     for label, g in pairs:
         s = _nearest_ik(hand, g, ik) if not label.startswith("mu") else ik
-        rows.append(np.zeros(len(directions)) if s is None else
-                    capacities(g, directions, hand, s, solver, f_max=f_max))
-        labels.append(label)
-    return tuple(labels), np.array(rows) if rows else np.zeros((0, len(directions)))
+        where.append(None if s is None else len(models))
+        if s is not None:
+            models.append(force_model(g, hand, s, f_max=f_max))
+    C = model_capacities(models, directions, solver)
+    P = np.array([np.zeros(len(C[0])) if w is None else C[w] for w in where]) if where \
+        else np.zeros((0, len(C[0])))
+    return C[0], P
 
 
 def physics_rank(obj: Object2D, grasp: Grasp, hand: MDH, solutions: list,

@@ -42,7 +42,7 @@ from ..errors import InvalidInputError
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution
 from .conditioning import default_normal_force_limit
-from .robust import capacities, perturbed_capacities, perturbed_grasps
+from .robust import perturbed_capacities, perturbed_grasps
 
 __all__ = ["Sensitivity", "contact_sensitivity", "SENSITIVE", "SENSITIVITY_SHIFT",
            "SENSITIVITY_SOLVER"]
@@ -151,9 +151,9 @@ def contact_sensitivity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
     fmax = default_normal_force_limit(hand) if f_max is None else \
         as_scalar("f_max", f_max, low=0.0, strict_low=True, unit="N")
     solver = SENSITIVITY_SOLVER if solver is None else solver
-    nominal = capacities(grasp, D, hand, ik, solver, f_max=fmax)
-    labels, P = perturbed_capacities(perturbed_grasps(obj, grasp, shift, 0.0, (0.0, 0.0, 0.0)),
-                                     D, hand, ik, solver, fmax)
+    pairs = perturbed_grasps(obj, grasp, shift, 0.0, (0.0, 0.0, 0.0))
+    nominal, P = perturbed_capacities(grasp, pairs, D, hand, ik, solver, fmax)
+    labels = tuple(label for label, _ in pairs)
     ok = np.isfinite(nominal) & (nominal > 0)
     with np.errstate(divide="ignore", invalid="ignore"):
         rel = np.where(np.isfinite(P), np.abs(P / nominal - 1.0), np.inf)

@@ -129,3 +129,25 @@ def test_bad_input_is_refused():
         contact_sensitivity(o, g, h, ik, np.ones((2, 2)))
     with pytest.raises(InvalidInputError, match="directions"):
         contact_sensitivity(o, g, h, ik, [[np.nan, 0, 0]])
+
+
+def test_batched_capacities_equal_one_lp_per_model_and_direction():
+    """One joint LP per direction (separable blocks) against max_wrench_scale per model;
+    a frictionless grasp cannot resist some directions at all: the joint LP is then
+    infeasible and each model is solved alone (its capacity 0, the others' unchanged)."""
+    from graspopt.forces import force_model
+    from graspopt.withstand.robust import model_capacities
+
+    _, o, g, ik, h = _chosen("triangle_345")
+    g0 = Grasp(g.points, g.normals, mu=0.0, origin=g.origin, torque_scale=g.torque_scale)
+    rng = np.random.default_rng(3)
+    D = np.r_[robust_directions(g), rng.standard_normal((6, 3))]
+    models = [force_model(g, h, ik, f_max=30.0), force_model(g0, h, ik, f_max=30.0),
+              force_model(g, h, ik, f_max=10.0)]
+    C = model_capacities(models, D)
+    ref = [go.max_wrench_scale(g, D, hand=h, ik=ik, f_max=30.0),
+           go.max_wrench_scale(g0, D, hand=h, ik=ik, f_max=30.0),
+           go.max_wrench_scale(g, D, hand=h, ik=ik, f_max=10.0)]
+    np.testing.assert_allclose(C, np.array(ref), rtol=1e-5, atol=1e-9)
+    assert (C[1] == 0).any() and (C[0] > 0).all()
+    assert model_capacities([], D).shape == (0, len(D))
