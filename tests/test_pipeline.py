@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -229,8 +230,34 @@ def test_report_records_conditioning_and_every_fingertip_touch():
 
 def test_a_flagged_choice_warns_and_is_reported():
     with pytest.warns(go.errors.PhysicsWarning, match="mechanism|touch"):
-        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK)
+        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, clean_search=0)
     assert r.physics["flags"] and "WARNING" in r.summary()
+
+
+def test_a_flagged_first_choice_gives_way_to_the_first_clean_candidate():
+    """The L's first passing candidate pushes a finger through its axis; the search goes on
+    and returns the first candidate that passes unflagged, saying so in a rank attempt."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", go.errors.PhysicsWarning)  # the choice is clean
+        r = go.run_pipeline("problems/objects/L_shape.json")
+    assert r.success and not r.physics["flags"]
+    rank = [a for a in r.attempts if a.stage == "rank"]
+    assert len(rank) == 1 and "passed unflagged" in rank[0].description
+    passed = [a for a in r.attempts if a.stage == "analyse" and a.success]
+    assert len(passed) >= 2 and passed[-1].description in rank[0].description
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", go.errors.PhysicsWarning)
+        first = go.run_pipeline("problems/objects/L_shape.json", clean_search=0)
+        # a budget of 0 or too few more candidates keeps the flagged first one
+        short = go.run_pipeline("problems/objects/L_shape.json", clean_search=1)
+    assert first.physics["flags"] and not np.allclose(first.grasp["points"], r.grasp["points"])
+    assert [a.description for a in first.attempts if a.stage == "analyse" and a.success] == \
+        [passed[0].description]
+    if len(passed) == 2:  # the clean one came right after the flagged one
+        np.testing.assert_allclose(short.grasp["points"], r.grasp["points"])
+    for bad in (-1, 1.5, True, "3"):
+        with pytest.raises(go.InvalidInputError, match="clean_search"):
+            go.run_pipeline("problems/objects/L_shape.json", clean_search=bad)
 
 
 def test_flagged_configurations_rank_after_clean_ones():
@@ -245,8 +272,10 @@ def test_flagged_configurations_rank_after_clean_ones():
             return m
 
     with pytest.warns(go.errors.PhysicsWarning):
-        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, stages=go.pipeline.Stages(
-            analysis=(go.pipeline.stages.SolveIK(), Probe(), go.pipeline.stages.CheckTask())))
+        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, clean_search=0,
+                            stages=go.pipeline.Stages(analysis=(
+                                go.pipeline.stages.SolveIK(), Probe(),
+                                go.pipeline.stages.CheckTask())))
     st = r.objects["state"]
     mine = [m for g, m in Probe.seen if g is st.grasp]
     assert mine

@@ -39,6 +39,9 @@ DEFAULT_START = 1.2
 ROBUST_CANDIDATES = 4
 #: Robust qualities within this fraction of the best are tied (the earlier candidate wins).
 QUALITY_TIE = 1e-6
+#: When the first candidate to pass is flagged (:attr:`State.model_flags`), how many more
+#: candidates are tried for one that passes unflagged (``run_pipeline(clean_search=...)``).
+CLEAN_SEARCH = 12
 
 
 def _analyse(ctx: Context, stages: Stages, cand: Candidate, attempts: list[Attempt]
@@ -62,17 +65,25 @@ def _analyse(ctx: Context, stages: Stages, cand: Candidate, attempts: list[Attem
 
 
 def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate], attempts: list[Attempt],
-            compare: int = 1) -> tuple[State | None, str]:
+            compare: int = 1, clean_search: int = 0) -> tuple[State | None, str]:
     """The first candidate that passes every stage, or None and the last analysis reason.
 
     With ``compare > 1`` the first ``compare`` candidates that pass are compared by
     their robust quality (``state.robust``): among the unflagged ones
     (:attr:`State.flags`; all when every one is flagged) the largest quality, ties
     (within :data:`QUALITY_TIE`) to the earliest; the comparison is recorded as an
-    attempt.
+    attempt. With ``compare == 1`` and the first candidate to pass flagged by the model
+    checks (:attr:`State.model_flags`), up to
+    ``clean_search`` more candidates are tried and the first to pass unflagged is
+    taken instead (recorded as an attempt of stage ``"rank"``); when none does, the
+    first one stays.
     """
-    reason, passed = "", []
+    reason, passed, extra = "", [], None
     for cand in cands:
+        if extra is not None:
+            if extra >= clean_search:
+                break
+            extra += 1
         if cand.grasp is None:
             attempts.append(Attempt("modify", cand.provenance, False, cand.error))
             continue
@@ -80,12 +91,20 @@ def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate], attempts: 
         reason = why or reason
         if chosen is not None:
             passed.append((chosen, attempts[-1].description))
-            if len(passed) >= compare:
+            if len(passed) >= compare and (compare > 1 or not chosen.model_flags):
                 break
+            if compare == 1 and extra is None:
+                extra = 0  # flagged: look further for a clean one
     if not passed:
         return None, reason
     if compare <= 1:
-        return passed[0][0], ""
+        st, desc = passed[-1] if not passed[-1][0].model_flags else passed[0]
+        if len(passed) > 1 or extra:
+            which = (f"the first candidate that passed unflagged ({desc}), after "
+                     f"{len(passed) - 1} flagged" if st is not passed[0][0] else
+                     f"no unflagged candidate in {extra} more: the first that passed ({desc})")
+            attempts.append(Attempt("rank", which, True, ""))
+        return st, ""
 
     def quality(i: int) -> float:
         st = passed[i][0]
@@ -119,7 +138,8 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
                  max_attempts: int = 60, opening: float = 0.005, stages: Stages | None = None,
                  generators: Iterable[Callable[[Setting], Iterator[Candidate]]] | None = None,
                  robust: bool = False, safety: float | None = DEFAULT_SAFETY,
-                 robust_candidates: int = ROBUST_CANDIDATES) -> GraspReport:
+                 robust_candidates: int = ROBUST_CANDIDATES,
+                 clean_search: int = CLEAN_SEARCH) -> GraspReport:
     """Select, analyse, modify and reach a grasp (the thesis's Fig 4.1).
 
     Parameters
@@ -174,6 +194,15 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     robust_candidates : int
         With ``robust=True``, how many passing candidates are compared (default
         :data:`ROBUST_CANDIDATES`).
+    clean_search : int
+        When the first candidate to pass is flagged as one the rigid
+        one-contact-per-finger model may not predict (ill-conditioned, its capacity
+        sensitive to the contact positions, a second touch; torques short of the
+        safety factor are flagged but do not count here: they are the task's weight
+        against the hand's strength), how many more candidates are tried for one that
+        passes without such a flag; the first such is returned (an attempt of stage
+        ``"rank"`` says so), else the first that passed. Default :data:`CLEAN_SEARCH`; 0 returns
+        the first that passes, flagged or not.
     """
     ctx, mu_ = _context(obj, task, hand, mu, start, solver)
     if isinstance(max_attempts, bool) or not isinstance(max_attempts, int) or max_attempts < 1:
@@ -201,8 +230,11 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
             raise InvalidInputError(f"robust_candidates must be a positive integer, got "
                                     f"{robust_candidates!r}")
         compare = robust_candidates
+    if isinstance(clean_search, bool) or not isinstance(clean_search, int) or clean_search < 0:
+        raise InvalidInputError(f"clean_search must be a non-negative integer, got "
+                                f"{clean_search!r}")
     chosen, reason = _search(ctx, stages, itertools.islice(cands, max_attempts), attempts,
-                             compare)
+                             compare, clean_search)
     if chosen is None:
         stage = "closure" if all(a.stage == "closure" for a in attempts[1:]) else "analysis"
         return build_report(ctx, m, g0, cl0, attempts, None, stage,

@@ -83,7 +83,17 @@ class State:
 
     @property
     def flags(self) -> tuple[str, ...]:
-        """Why physics may not follow the chosen configuration (empty: no reason)."""
+        """Why physics may not follow the chosen configuration (empty: no reason): the
+        :attr:`model_flags`, and joint torques short of the safety factor."""
+        out = list(self.model_flags)
+        if self.torques is not None and self.torques.status != "achieved":
+            out.append(f"joint torques: {self.torques.message}")
+        return tuple(out)
+
+    @property
+    def model_flags(self) -> tuple[str, ...]:
+        """Why the one-contact-per-finger rigid model may not predict the physics:
+        ill-conditioned, a capacity sensitive to the contact positions, a second touch."""
         out = []
         if self.conditioning is not None and not self.conditioning.well_conditioned:
             out.append(self.conditioning.message)
@@ -94,8 +104,6 @@ class State:
             out.append(f"fingertip(s) {sorted({t.finger for t in second})} also touch the "
                        f"object away from their contact ({len(second)} place(s)): the "
                        "one-contact-per-finger model does not hold there")
-        if self.torques is not None and self.torques.status != "achieved":
-            out.append(f"joint torques: {self.torques.message}")
         return tuple(out)
 
     def with_(self, **changes) -> State:

@@ -94,11 +94,15 @@ class Sensitivity:
 
     @property
     def worst(self) -> tuple[str, int]:
-        """(the perturbation, the direction index) of the largest change."""
+        """(the perturbation, the direction index) of the largest change; changes within
+        1e-9 (relative) of it are ties, and the first (perturbation, then direction)
+        wins, so a symmetric grasp's answer does not hang on rounding."""
         if self.change.size == 0 or np.isnan(self.change).all():
             return "", -1
         c = np.where(np.isnan(self.change), -1.0, self.change)
-        i, j = np.unravel_index(int(np.argmax(c)), c.shape)
+        top = float(c.max())
+        tie = top - 1e-9 * abs(top) if np.isfinite(top) else top
+        i, j = np.unravel_index(int(np.flatnonzero(c.ravel() >= tie)[0]), c.shape)
         return self.labels[i], int(j)
 
     @property

@@ -69,8 +69,15 @@ def _fragile_first(s):
 
 
 def test_robust_picks_the_candidate_with_the_best_robust_quality():
-    plain = _run(generators=(_fragile_first,))
+    plain = _run(generators=(_fragile_first,), clean_search=0)
     assert plain.grasp["construction"].startswith("closure by couples")
+    # the fragile candidate is flagged (near a mechanism): by default the search goes on
+    # to the first candidate that passes unflagged
+    assert plain.physics["flags"]
+    default = _run(generators=(_fragile_first,))
+    assert default.grasp["construction"] == "mic_inseparable" and not default.physics["flags"]
+    rank = [a for a in default.attempts if a.stage == "rank"]
+    assert len(rank) == 1 and "passed unflagged" in rank[0].description
     r = _run(generators=(_fragile_first,), robust=True)
     passed = [a for a in r.attempts if a.stage == "analyse" and a.success]
     assert len(passed) == 2 and all(a.quality is not None for a in passed)
@@ -84,7 +91,7 @@ def test_robust_picks_the_candidate_with_the_best_robust_quality():
     again = go.GraspReport.from_dict(r.to_dict())
     assert [a.quality for a in again.attempts] == [a.quality for a in r.attempts]
     # robust_candidates=1: the first passing candidate, as without robust
-    one = _run(generators=(_fragile_first,), robust=True, robust_candidates=1)
+    one = _run(generators=(_fragile_first,), robust=True, robust_candidates=1, clean_search=0)
     assert one.grasp["construction"].startswith("closure by couples")
 
 

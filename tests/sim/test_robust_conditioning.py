@@ -69,7 +69,7 @@ def test_conditioning_ignores_the_object_frame(tri, phi, x, y):
 def test_ill_conditioned_grasp_has_a_torque_free_internal_force():
     """L_shape: one finger pushes through its own joint axis; the singular direction is
     (nearly) an internal force needing no torque, checked on graspopt's force maps."""
-    r = go.run_pipeline(OBJ + "L_shape.json")
+    r = go.run_pipeline(OBJ + "L_shape.json", clean_search=0)
     h, g, ik = r.objects["hand"], r.objects["grasp_obj"], r.objects["ik_obj"]
     with pytest.warns(go.GraspOptWarning, match="mechanism"):
         c = conditioning(g, h, ik, warn=True)

@@ -20,10 +20,11 @@ from graspopt.withstand.sensitivity import SENSITIVE, contact_sensitivity
 OBJ = Path(__file__).resolve().parents[2] / "problems" / "objects"
 
 
-def _chosen(name: str):
+def _chosen(name: str, clean_search: int = 0):
+    """The pipeline's first passing candidate (``clean_search=0``: flagged or not)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        r = go.run_pipeline(OBJ / f"{name}.json", planner=None)
+        r = go.run_pipeline(OBJ / f"{name}.json", planner=None, clean_search=clean_search)
     ob = r.objects
     return r, ob["object"], ob["grasp_obj"], ob["ik_obj"], ob["hand"]
 
