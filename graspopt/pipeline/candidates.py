@@ -40,6 +40,7 @@ from ..hand import MDH
 from ..hand.touch import disc_touches
 from ..mic import InscribedCircle, contacts_at
 from ..mic.exact import local_circles
+from ._slide import clear_candidates, reach_many, walk_many
 
 __all__ = ["Candidate", "Setting", "reachable", "touch_once", "contact_fault", "mic_grasp",
            "reachable_contacts", "couples", "marginal_moves", "other_local_circles",
@@ -104,6 +105,24 @@ class Candidate:
     error: str = ""
 
 
+class _Memo:
+    """Contact checks and slides already done for one object (one run's :class:`Setting`).
+
+    Keys are a contact's exact bits and the parameters; the object is fixed by the
+    owner (a Setting's ``obj``), so no entry can answer for another object.
+    """
+
+    def __init__(self) -> None:
+        self.fault: dict[tuple, str] = {}
+        self.slide: dict[tuple, tuple[np.ndarray, np.ndarray, float] | None] = {}
+        self.reach: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self.circles: list[InscribedCircle] | None = None
+
+
+def _key(p: np.ndarray, n: np.ndarray, *args: float) -> tuple:
+    return (np.asarray(p, dtype=float).tobytes(), np.asarray(n, dtype=float).tobytes(), *args)
+
+
 @dataclass(frozen=True, eq=False)
 class Setting:
     """What every generator may look at: the object, its MIC, the selected grasp."""
@@ -115,29 +134,28 @@ class Setting:
     mu: float
     solver: str | None = None
     info: dict = field(default_factory=dict)
+    #: The run's memo of contact checks and slides (:class:`_Memo`): every generator
+    #: shares it, and it lives and dies with this Setting (so with its object).
+    _memo: _Memo = field(init=False, repr=False, default_factory=lambda: _Memo())
 
 
-def _reach_point(obj: Object2D, p: np.ndarray, n: np.ndarray, tip_radius: float
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """The contact (point, inward normal) of the admissible fingertip centre nearest to
-    ``p - tip_radius n`` (the fixed point of :func:`reachable`)."""
-    seg = obj.segments
-    c = p - tip_radius * n
-    for _ in range(REACH_ITERATIONS):
-        d, pts, _ = seg.closest(c)
-        j = int(np.argmin(d))
-        p = pts[j]
-        v = c - p
-        dist = float(np.hypot(*v))
-        inside = bool(obj.contains(c))
-        if dist < REACH_TOL:
-            v, dist = -seg.normal[j], 1.0
-        out = -v / dist if inside else v / dist
-        c_new = p + tip_radius * out
-        if np.hypot(*(c_new - c)) < REACH_TOL * obj.size:
-            break
-        c = c_new
-    return p.copy(), -out
+def _reachable(obj: Object2D, g: Grasp, tip_radius: float, memo: _Memo | None) -> Grasp:
+    """:func:`reachable`, each contact's fixed point looked up in ``memo`` when given."""
+    P, N = g.points.copy(), g.normals.copy()
+    keys = [_key(P[k], N[k], tip_radius) for k in range(g.k)]
+    todo = [k for k in range(g.k) if memo is None or keys[k] not in memo.reach]
+    if todo:
+        Pr, Nr = reach_many(obj, P[todo], N[todo], tip_radius, REACH_ITERATIONS, REACH_TOL)
+        for i, k in enumerate(todo):
+            if memo is not None:
+                memo.reach[keys[k]] = (Pr[i].copy(), Nr[i].copy())
+            P[k], N[k] = Pr[i], Nr[i]
+    for k in range(g.k):
+        if k not in todo:
+            P[k], N[k] = memo.reach[keys[k]]
+    return Grasp(P, N, mu=g.mu, model=g.model, origin=g.origin, torque_scale=g.torque_scale,
+                 info={**g.info, "construction": g.info.get("construction", "") +
+                       " + fingertip-reachable contacts"})
 
 
 def reachable(obj: Object2D, g: Grasp, tip_radius: float) -> Grasp:
@@ -151,12 +169,7 @@ def reachable(obj: Object2D, g: Grasp, tip_radius: float) -> Grasp:
     may then touch a second feature (a reflex corner's other side):
     :func:`touch_once` moves it clear.
     """
-    P, N = g.points.copy(), g.normals.copy()
-    for k in range(g.k):
-        P[k], N[k] = _reach_point(obj, g.points[k], g.normals[k], tip_radius)
-    return Grasp(P, N, mu=g.mu, model=g.model, origin=g.origin, torque_scale=g.torque_scale,
-                 info={**g.info, "construction": g.info.get("construction", "") +
-                       " + fingertip-reachable contacts"})
+    return _reachable(obj, g, tip_radius, None)
 
 
 def _turn(obj: Object2D, a: int) -> float:
@@ -247,27 +260,79 @@ def touch_once(obj: Object2D, g: Grasp, tip_radius: float, clearance: float = CL
     GraspOptError
         A contact no place within ``max_shift`` frees (the reason names it).
     """
+    return _touch_once(obj, g, *_touch_args(tip_radius, clearance, end_margin, max_shift),
+                       _Memo())
+
+
+def _touch_args(tip_radius: float, clearance: float, end_margin: float,
+                max_shift: float | None) -> tuple[float, float, float, float]:
+    """:func:`touch_once`'s lengths (m), checked, the default ``max_shift`` filled in."""
     tip_radius = as_scalar("tip_radius", tip_radius, low=0.0, strict_low=True, unit="m")
     clearance = as_scalar("clearance", clearance, low=0.0, unit="m")
     end_margin = as_scalar("end_margin", end_margin, low=0.0, unit="m")
     max_shift = MAX_SHIFT * tip_radius if max_shift is None else \
         as_scalar("max_shift", max_shift, low=0.0, unit="m")
+    return tip_radius, clearance, end_margin, max_shift
+
+
+def _fault_of(obj: Object2D, p: np.ndarray, n: np.ndarray, tip_radius: float,
+              clearance: float, end_margin: float, memo: _Memo) -> str:
+    """:func:`contact_fault`, looked up in (or added to) ``memo``."""
+    key = _key(p, n, tip_radius, clearance, end_margin)
+    why = memo.fault.get(key)
+    if why is None:
+        why = memo.fault[key] = contact_fault(obj, p, n, tip_radius, clearance, end_margin)
+    return why
+
+
+#: Trials of :func:`_slide` evaluated together: the nearest first (most contacts clear
+#: within a few tenths of a millimetre), then the rest.
+_BATCHES = (8, 32)
+
+
+def _slide(obj: Object2D, p: np.ndarray, tip_radius: float, clearance: float,
+           end_margin: float, max_shift: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The first trial of :func:`touch_once`'s slide from contact ``p`` without a fault:
+    its contact, normal and slide (m), or None.
+
+    The trials (:func:`_shifts`, in order) are walked, made reachable and prefiltered by
+    a necessary condition for no fault in batches; the survivors are checked by
+    :func:`contact_fault` in order, so the answer is the first trial it accepts.
+    """
+    j, t = obj.locate(p)
+    shifts = _shifts(max_shift)
+    edges = [0, *(b for b in _BATCHES if b < len(shifts)), len(shifts)]
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        ds = shifts[lo:hi]
+        W, Nw = walk_many(obj, j, t, ds)
+        P, N = reach_many(obj, W, Nw, tip_radius, REACH_ITERATIONS, REACH_TOL)
+        ok = clear_candidates(obj, P, N, tip_radius, clearance + _CLEARANCE_EPS, end_margin,
+                              TOUCH_SEPARATION, SMOOTH_TURN)
+        for i in np.flatnonzero(ok):
+            if not contact_fault(obj, P[i], N[i], tip_radius, clearance, end_margin):
+                return P[i].copy(), N[i].copy(), float(ds[i])
+    return None
+
+
+def _touch_once(obj: Object2D, g: Grasp, tip_radius: float, clearance: float,
+                end_margin: float, max_shift: float, memo: _Memo) -> Grasp:
+    """:func:`touch_once` on checked lengths, each contact's check and slide in ``memo``
+    (a contact's slide depends only on it and the lengths)."""
     P, N = g.points.copy(), g.normals.copy()
     moved = []
     for k in range(g.k):
-        why = contact_fault(obj, P[k], N[k], tip_radius, clearance, end_margin)
+        why = _fault_of(obj, P[k], N[k], tip_radius, clearance, end_margin, memo)
         if not why:
             continue
-        j, t = obj.locate(P[k])
-        for ds in _shifts(max_shift):
-            p, n = _reach_point(obj, *obj.walk(j, t, ds), tip_radius)
-            if not contact_fault(obj, p, n, tip_radius, clearance, end_margin):
-                P[k], N[k] = p, n
-                moved.append(f"contact {k} slid {ds * 1e3:+.1f} mm")
-                break
-        else:
+        key = _key(P[k], N[k], tip_radius, clearance, end_margin, max_shift)
+        if key not in memo.slide:
+            memo.slide[key] = _slide(obj, P[k], tip_radius, clearance, end_margin, max_shift)
+        found = memo.slide[key]
+        if found is None:
             raise GraspOptError(f"contact {k}: {why}, and no place within "
                                 f"{max_shift * 1e3:.1f} mm along the boundary is clear")
+        P[k], N[k], ds = found
+        moved.append(f"contact {k} slid {ds * 1e3:+.1f} mm")
     if not moved:
         return g
     return Grasp(P, N, mu=g.mu, model=g.model, origin=g.origin, torque_scale=g.torque_scale,
@@ -286,7 +351,8 @@ def _built(desc: str, build: Callable[[], Grasp]) -> Candidate:
 def _fault(s: Setting, g: Grasp) -> str:
     """The first contact of ``g`` whose fingertip would not touch once, and why ("")."""
     for k in range(g.k):
-        why = contact_fault(s.obj, g.points[k], g.normals[k], s.hand.tip_radius)
+        why = _fault_of(s.obj, g.points[k], g.normals[k], s.hand.tip_radius, CLEARANCE,
+                        END_MARGIN, s._memo)
         if why:
             return f"contact {k}: {why}"
     return ""
@@ -294,13 +360,13 @@ def _fault(s: Setting, g: Grasp) -> str:
 
 def _once(s: Setting) -> Callable[[Grasp], Grasp]:
     """Made fingertip-reachable, then touch-once (the default placement of a move)."""
-    r = s.hand.tip_radius
-    return lambda g: touch_once(s.obj, reachable(s.obj, g, r), r)
+    args = _touch_args(s.hand.tip_radius, CLEARANCE, END_MARGIN, None)
+    return lambda g: _touch_once(s.obj, _reachable(s.obj, g, args[0], s._memo), *args, s._memo)
 
 
 def _reach(s: Setting) -> Callable[[Grasp], Grasp]:
     """Made fingertip-reachable only (:func:`touching_fallbacks`)."""
-    return lambda g: reachable(s.obj, g, s.hand.tip_radius)
+    return lambda g: _reachable(s.obj, g, s.hand.tip_radius, s._memo)
 
 
 def mic_grasp(s: Setting) -> Iterator[Candidate]:
@@ -399,7 +465,9 @@ def marginal_moves(s: Setting) -> Iterator[Candidate]:
 def _other_local_circles(s: Setting, place: Callable[[Grasp], Grasp]
                          ) -> Iterator[Candidate]:
     m, o = s.mic, s.obj
-    for c in local_circles(o):
+    if s._memo.circles is None:
+        s._memo.circles = local_circles(o)
+    for c in s._memo.circles:
         if np.hypot(*(c.center - m.center)) <= SAME_CIRCLE_TOL * o.size or len(c.contacts) < 2:
             continue
         desc = (f"inscribed circle of radius {c.radius * 1e3:.1f} mm at "
@@ -424,8 +492,9 @@ def slide_ends(s: Setting) -> Iterator[Candidate]:
                       info={"construction": "MIC slide end"})
             why = _fault(s, g)
             yield _built("MIC slide end",
-                         lambda g=g, why=why: touch_once(s.obj, g, s.hand.tip_radius)
-                         if why else g)
+                         lambda g=g, why=why: _touch_once(
+                             s.obj, g, *_touch_args(s.hand.tip_radius, CLEARANCE, END_MARGIN,
+                                                    None), s._memo) if why else g)
 
 
 def touching_fallbacks(s: Setting) -> Iterator[Candidate]:
@@ -435,19 +504,14 @@ def touching_fallbacks(s: Setting) -> Iterator[Candidate]:
     fingertip-reachable only (as they were before the touch-once rule). A fingertip may then
     touch twice: the pipeline measures, ranks after and flags it
     (:class:`~graspopt.pipeline.stages.RankByForces`, ``PhysicsWarning``)."""
-    r = s.hand.tip_radius
     note = f", {FALLBACK}"
     if _fault(s, s.selected):
         yield Candidate(s.selected, s.selected.info.get("construction", "selected") + note)
     for gen in (_reachable_contacts, _couples, _marginal_moves, _other_local_circles):
         for c in gen(s, _reach(s)):
-            if c.grasp is None:
-                continue
-            try:
-                same = touch_once(s.obj, c.grasp, r) is c.grasp
-            except GraspOptError:
-                same = False
-            if not same:
+            # touch_once would return the grasp itself exactly when no contact has a fault
+            # (else it moves one or raises)
+            if c.grasp is not None and _fault(s, c.grasp):
                 yield dataclasses.replace(c, provenance=c.provenance + note)
 
 
