@@ -65,14 +65,22 @@ def walk_many(obj: Object2D, segment: int, t: float, ds: np.ndarray
 
 def reach_many(obj: Object2D, P: np.ndarray, N: np.ndarray, tip_radius: float,
                iterations: int, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """``candidates._reach_point`` for every row of ``P``, ``N`` (K, 2): contacts, normals."""
+    """``candidates._reach_point`` for every row of ``P``, ``N`` (K, 2): contacts, normals.
+
+    A row whose centre comes back, bit for bit, to where it was two iterations
+    before cycles with period 2 (the iteration is a function of the centre alone):
+    its answer after ``iterations`` is then known from the parity of what is left,
+    and the row stops early (a fingertip in a hole narrower than it oscillates so).
+    """
     seg = obj.segments
     C = P - tip_radius * N
     K = len(C)
     Pout, Out = np.empty((K, 2)), np.empty((K, 2))
+    # the previous iteration's centre and answer of each row (period-2 cycles)
+    Cb, Pb, Ob = np.full((K, 2), np.nan), np.empty((K, 2)), np.empty((K, 2))
     active = np.arange(K)
     stop = tol * obj.size
-    for _ in range(iterations):
+    for it in range(iterations):
         c = C[active]
         d, t = closest_many(obj, c)
         j = np.argmin(d, axis=1)
@@ -88,6 +96,13 @@ def reach_many(obj: Object2D, P: np.ndarray, N: np.ndarray, tip_radius: float,
         step = c_new - c
         done = np.hypot(step[:, 0], step[:, 1]) < stop
         Pout[active], Out[active] = p, out
+        cyc = ~done & np.all(c_new == Cb[active], axis=1)
+        if cyc.any() and (iterations - 1 - it) % 2:
+            # the last iteration would start from the previous centre: its answer
+            rows = active[cyc]
+            Pout[rows], Out[rows] = Pb[rows], Ob[rows]
+        done |= cyc
+        Cb[active], Pb[active], Ob[active] = c, p, out
         C[active[~done]] = c_new[~done]
         active = active[~done]
         if not active.size:
