@@ -117,6 +117,7 @@ class _Memo:
         self.slide: dict[tuple, tuple[np.ndarray, np.ndarray, float] | None] = {}
         self.reach: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self.circles: list[InscribedCircle] | None = None
+        self.selected: dict[int, Grasp | GraspOptError] = {}
 
 
 def _key(p: np.ndarray, n: np.ndarray, *args: float) -> tuple:
@@ -467,12 +468,26 @@ def _other_local_circles(s: Setting, place: Callable[[Grasp], Grasp]
     m, o = s.mic, s.obj
     if s._memo.circles is None:
         s._memo.circles = local_circles(o)
-    for c in s._memo.circles:
+    for i, c in enumerate(s._memo.circles):
         if np.hypot(*(c.center - m.center)) <= SAME_CIRCLE_TOL * o.size or len(c.contacts) < 2:
             continue
         desc = (f"inscribed circle of radius {c.radius * 1e3:.1f} mm at "
                 f"({c.center[0]:.4f}, {c.center[1]:.4f})")
-        yield _built(desc, lambda c=c: place(select_grasp(o, mu=s.mu, mic=c, solver=s.solver)))
+        yield _built(desc, lambda i=i, c=c: place(_selected_at(s, i, c)))
+
+
+def _selected_at(s: Setting, i: int, c: InscribedCircle) -> Grasp:
+    """``select_grasp`` at local circle ``i`` (``c``), once per run (the fallbacks ask again)."""
+    got = s._memo.selected.get(i)
+    if got is None:
+        try:
+            got = select_grasp(s.obj, mu=s.mu, mic=c, solver=s.solver)
+        except GraspOptError as e:
+            got = e
+        s._memo.selected[i] = got
+    if isinstance(got, GraspOptError):
+        raise got
+    return got
 
 
 def other_local_circles(s: Setting) -> Iterator[Candidate]:
