@@ -20,6 +20,7 @@ import pytest
 import graspopt as go
 from graspopt.errors import GraspOptError
 from graspopt.mic import maximal_inscribed_circle
+from graspopt.pipeline import _slide as slide
 from graspopt.pipeline._slide import clear_candidates
 from graspopt.pipeline.candidates import (
     DEFAULT_GENERATORS,
@@ -153,10 +154,27 @@ def _starts(obj, k=6):
 @pytest.mark.parametrize("name", ["noisy_star_100", "square_with_hole", "cross", "C_shape",
                                   "arc_notch"])
 def test_touch_once_equals_the_trial_loop_to_the_last_bit(name, motion):
+    _check_against_the_loop(name, motion)
+
+
+@pytest.mark.parametrize("name", ["noisy_star_100", "square_with_hole", "C_shape",
+                                  "noisy_star_1000"])
+def test_the_boxed_queries_of_large_boundaries_change_no_bit(name, monkeypatch):
+    # boundaries of PRUNE_MIN segments or more are searched through blocks' bounding
+    # boxes: forced on small ones here (noisy_star_1000 takes them by itself)
+    if name != "noisy_star_1000":
+        monkeypatch.setattr(slide, "PRUNE_MIN", 0)
+    else:
+        assert len(go.as_object(ROOT / f"problems/objects/{name}.json").segments.a) >= \
+            slide.PRUNE_MIN
+    _check_against_the_loop(name, MOTIONS[1], 6)
+
+
+def _check_against_the_loop(name, motion, k=12):
     rot, shift, scale = motion
     obj = (arc_notch() if name == "arc_notch" else
            go.as_object(ROOT / f"problems/objects/{name}.json")).transformed(rot, shift, scale)
-    P, N = _starts(obj, 12)
+    P, N = _starts(obj, k)
     g = go.Grasp(P, N, mu=0.5)
     rg = reachable(obj, g, R)
     outcomes = []
@@ -244,10 +262,14 @@ def test_the_run_memo_does_not_leak_across_objects():
     assert _candidates(sa) == first_a  # a Setting's memo answers as the first pass did
 
 
+@pytest.mark.parametrize("boxed", [False, True])
 @pytest.mark.parametrize(("clearance", "end_margin"), [(CLEAR, MARGIN), (1e-3, 0.0)])
 @pytest.mark.parametrize("name", ["shallow_dent", "arc_notch", "noisy_star_100",
                                   "square_with_hole"])
-def test_the_prefilter_never_rejects_a_clear_contact(name, clearance, end_margin):
+def test_the_prefilter_never_rejects_a_clear_contact(name, clearance, end_margin, boxed,
+                                                     monkeypatch):
+    if boxed:
+        monkeypatch.setattr(slide, "PRUNE_MIN", 0)
     # the batched search checks only the trials clear_candidates keeps: every contact the
     # reference calls clear must be kept (and, with the end margin, some faulty ones are
     # not: else it saves nothing)
