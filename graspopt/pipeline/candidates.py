@@ -20,6 +20,11 @@ recorded with the reason. Only when every touch-once candidate fails are the
 same constructions tried without the rule (:func:`touching_fallbacks`): their
 second touches are then measured, modelled
 (:mod:`graspopt.withstand.touching`) and flagged as before.
+
+Within one run (one :class:`Setting`) every contact's check, reachable point and
+slide is done once and remembered, and a slide's trials are evaluated in batches
+(:mod:`graspopt.pipeline._slide`): the answers are those of one trial at a time, to
+the last bit.
 """
 
 from __future__ import annotations
@@ -304,6 +309,8 @@ def _slide(obj: Object2D, p: np.ndarray, tip_radius: float, clearance: float,
     shifts = _shifts(max_shift)
     edges = [0, *(b for b in _BATCHES if b < len(shifts)), len(shifts)]
     for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        if hi <= lo:
+            continue
         ds = shifts[lo:hi]
         W, Nw = walk_many(obj, j, t, ds)
         P, N = reach_many(obj, W, Nw, tip_radius, REACH_ITERATIONS, REACH_TOL)
