@@ -151,17 +151,20 @@ class RankByForces:
 
     The load is the task's first wrench; when it leaves the grasp plane the
     locally prismatic 3-D distribution is used, else the planar ``method``.
-    With ``physics`` (default) each configuration holding the load is also
-    measured: its :func:`~graspopt.withstand.conditioning.conditioning` and
-    every place a fingertip touches the object
-    (:func:`~graspopt.hand.touch.fingertip_touches`), and the configuration that
-    ranks first its :func:`~graspopt.withstand.sensitivity.contact_sensitivity`
-    along :func:`robust_directions` (about 6 ms, so only for the one about to be
-    chosen: a sensitive one is flagged and the ranking taken again, until the
-    first has been measured); configurations with a flag (ill-conditioned, a
+    With ``physics`` (default) the configurations holding the load are also
+    measured: their :func:`~graspopt.withstand.conditioning.conditioning`, every
+    place a fingertip touches the object
+    (:func:`~graspopt.hand.touch.fingertip_touches`) and, when neither flags them,
+    their :func:`~graspopt.withstand.sensitivity.contact_sensitivity` along
+    :func:`robust_directions`; a configuration with a flag (ill-conditioned, a
     finger through its axis, a second touch, a capacity sensitive to the contact
-    positions) rank after the others. With ``robust`` (opt-in: it re-solves the IK for
-    14 perturbations of every configuration, tens of ms each) the robust quality
+    positions) ranks after the others. The measures are taken lazily, in order of
+    peak torque, until the first unflagged configuration (and its ties) is
+    found: the answer is the one measuring every configuration would give, at the
+    cost of one or two. The chosen one's sensitivity is measured even when it is
+    flagged otherwise (for the report). With ``robust`` (opt-in: it re-solves the
+    IK for 14 perturbations of every configuration, tens of ms each) every
+    configuration is measured and the robust quality
     (:func:`~graspopt.withstand.robust.robust_capacity` along
     :func:`robust_directions`, largest first) ranks before the torque.
     """
@@ -184,7 +187,7 @@ class RankByForces:
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
         w = task_wrenches(ctx.task)[0]
         spatial = is_spatial(w)
-        ranked = []
+        items = []  # (solution, forces, peak torque) of the configurations holding the load
         for s in state.ik_solutions[:MAX_RANKED]:
             if spatial:  # the load leaves the grasp plane: the locally prismatic analysis
                 d = distribute_forces_3d(state.grasp, w, hand=ctx.hand, ik=s,
@@ -193,30 +196,60 @@ class RankByForces:
                 d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
                                       method=self.method, solver=ctx.solver, **ctx.limits)
             if d.feasible:
-                m = self._measure(ctx, state.grasp, s)
-                flagged = bool(State(state.grasp, conditioning=m.get("conditioning"),
-                                     touches=m.get("touches", ())).flags)
-                quality = m["robust"].quality if "robust" in m else 0.0
-                ranked.append(((flagged, -quality, float(np.max(np.abs(d.torques)))), s, d, m))
-        if not ranked:
+                items.append((s, d, float(np.max(np.abs(d.torques)))))
+        if not items:
             return state, "no IK configuration holds the task's load"
-        while self.physics:  # measure the sensitivity of the one about to be chosen
-            i = ranked.index(_first_best(ranked))
-            key, s, d, m = ranked[i]
-            if "sensitivity" in m:
-                break
-            m["sensitivity"] = contact_sensitivity(ctx.obj, state.grasp, ctx.hand, s,
-                                                   robust_directions(state.grasp),
-                                                   f_max=ctx.limits.get("f_max"),
-                                                   solver=ctx.solver)
-            if m["sensitivity"].sensitive:
-                ranked[i] = ((True, *key[1:]), s, d, m)
-        _, s, d, m = _first_best(ranked)
+        measures: dict[int, dict] = {}
+
+        def flagged(i: int) -> bool:
+            """Configuration ``i`` flagged (its measures taken once, the sensitivity only
+            when nothing else flags it)."""
+            if i not in measures:
+                measures[i] = self._measure(ctx, state.grasp, items[i][0])
+            m = measures[i]
+            if State(state.grasp, conditioning=m.get("conditioning"),
+                     touches=m.get("touches", ())).flags:
+                return True
+            if not self.physics:
+                return False
+            if "sensitivity" not in m:
+                m["sensitivity"] = self._sensitivity(ctx, state.grasp, items[i][0])
+            return m["sensitivity"].sensitive
+
+        if self.robust:  # the quality orders every configuration: measure them all
+            order = range(len(items))
+        else:  # least torque first: the first unflagged one, and its ties, decide
+            order = sorted(range(len(items)), key=lambda i: items[i][2])
+        first = None
+        for i in order:
+            if not flagged(i) and first is None:
+                first = i
+                if not self.robust:
+                    break
+        if first is not None and not self.robust:  # its ties within 1e-6, earlier in IK order
+            low = items[first][2]
+            for i in range(first):
+                if items[i][2] <= low + 1e-6 * max(low, 1e-3):
+                    flagged(i)
+
+        def key(i: int) -> tuple:
+            m = measures.get(i)
+            quality = m["robust"].quality if m is not None and "robust" in m else 0.0
+            return (True if m is None else flagged(i), -quality, items[i][2])
+
+        ranked = [(key(i), *items[i], measures.get(i, {})) for i in range(len(items))]
+        _, s, d, _, m = _first_best(ranked)
+        if self.physics and "sensitivity" not in m:  # flagged anyway: reported all the same
+            m["sensitivity"] = self._sensitivity(ctx, state.grasp, s)
         return state.with_(ik=s, forces=d, **m), ""
+
+    def _sensitivity(self, ctx: Context, g: Grasp, s: IKSolution) -> Sensitivity:
+        return contact_sensitivity(ctx.obj, g, ctx.hand, s, robust_directions(g),
+                                   f_max=ctx.limits.get("f_max"), solver=ctx.solver)
 
 
 def _first_best(ranked: list) -> tuple:
-    """The best of ``ranked`` (key, solution, forces, measures) by its key (flagged,
+    """The best of ``ranked`` (key, solution, forces, ..., measures) by its key (flagged,
     -quality, largest torque in N m), torques within 1e-6 (relative) of the smallest
     counted as equal: a tie (a symmetric object's equivalent configurations, equal up
     to the solver's rounding) goes to the first in IK order, not to rounding noise."""

@@ -1,0 +1,68 @@
+"""RankByForces measures configurations lazily; its choice must be the one measuring
+every configuration gives. The reference below measures them all and applies the
+documented rule: unflagged first, then the least peak torque, ties within 1e-6 to the
+first in IK order."""
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.forces import distribute_forces_3d, task_wrenches
+from graspopt.hand.touch import fingertip_touches
+from graspopt.pipeline.run import _context
+from graspopt.pipeline.stages import MAX_RANKED, RankByForces, State, robust_directions
+from graspopt.withstand.conditioning import conditioning
+from graspopt.withstand.sensitivity import contact_sensitivity
+
+ROOT = Path(__file__).resolve().parents[2]
+TASK = ROOT / "problems/tasks/lift_300g.json"
+NAMES = ["L_shape", "rectangle_4x1", "cross", "star_5", "regular_6gon", "fig3_2a_arcs",
+         "notched_square", "triangle_345", "ellipse_64", "noisy_star_100"]
+
+
+def _eager(ctx, grasp, sols):
+    w = task_wrenches(ctx.task)[0]
+    rows = []
+    for i, s in enumerate(sols[:MAX_RANKED]):
+        d = distribute_forces_3d(grasp, w, hand=ctx.hand, ik=s, **ctx.limits)
+        if not d.feasible:
+            continue
+        c = conditioning(grasp, ctx.hand, s)
+        second = [t for t in fingertip_touches(ctx.hand, ctx.obj, grasp, s) if not t.intended]
+        sen = contact_sensitivity(ctx.obj, grasp, ctx.hand, s, robust_directions(grasp))
+        bad = (not c.well_conditioned) or bool(second) or sen.sensitive
+        rows.append((bad, float(np.max(np.abs(d.torques))), i, s))
+    head = min(r[0] for r in rows)
+    group = [r for r in rows if r[0] == head]
+    low = min(r[1] for r in group)
+    return next(r for r in group if r[1] <= low + 1e-6 * max(low, 1e-3))[3]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_lazy_choice_equals_measuring_every_configuration(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ctx, _ = _context(ROOT / f"problems/objects/{name}.json", TASK, None, None, None, None)
+        r = go.run_pipeline(ctx.obj, task=TASK, planner=None, clean_search=0)
+    assert r.success, r.message
+    grasp = r.objects["grasp_obj"]
+    sols = list(r.objects["state"].ik_solutions)
+    counted: list = []
+
+    class Counting(RankByForces):
+        def _measure(self, ctx, g, s):
+            counted.append(s)
+            return super()._measure(ctx, g, s)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        st, why = Counting()(ctx, State(grasp, ik_solutions=tuple(sols)))
+    assert not why
+    want = _eager(ctx, grasp, sols)
+    np.testing.assert_array_equal(st.ik.theta, want.theta)
+    assert st.ik.labeling == want.labeling and st.ik.mirrored == want.mirrored
+    assert st.sensitivity is not None  # the chosen one's is measured, flagged or not
+    assert len(counted) <= min(len(sols), MAX_RANKED)
