@@ -55,7 +55,7 @@ __all__ = ["CONTACT", "DEFAULT_CONTACT", "SimModel", "build_model", "convex_piec
            "hand_mjcf", "object_mjcf"]
 
 #: The contact and solver settings graspopt uses (see the module docstring).
-CONTACT = {"timestep": 0.001, "cone": "elliptic", "impratio": 100.0, "noslip_iterations": 0,
+CONTACT = {"timestep": 0.001, "cone": "elliptic", "impratio": 100.0, "noslip_iterations": 10,
            "solref": (0.004, 1.0), "solimp": (0.95, 0.99, 0.001), "integrator": "implicitfast",
            "iterations": 200, "tolerance": 1e-10, "margin": 0.0}
 #: MuJoCo's defaults, for comparison (the creep test).

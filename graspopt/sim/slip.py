@@ -13,9 +13,19 @@ Two torque laws, each against its own prediction:
 
 Slip is recorded when the object has moved ``slip_distance`` (default 1 mm,
 a rotation counts as the arc at the object's half-size) from where it
-settled, or a fingertip slides faster than ``slip_speed`` (default 5 mm/s)
-for ``slip_steps`` consecutive steps; the load at the first sample of that
-episode is the simulated threshold. Before the load, the squeeze
+settled, or when it slides: for ``slip_steps`` (20) consecutive steps a
+fingertip slides on the object, or the object moves over the last
+``slip_steps``, by more than ``slip_slide`` (3 mm) per predicted load added
+(at the slow ramp's default 25 % of the prediction per second: 0.75 mm/s).
+The load at the first sample of that episode is the simulated threshold.
+The slide is measured per unit of load, not per second: past its limit a
+grasp often slides in step with the load (a stable slide: 065-a_cups'
+fixed-torque ramp along +x moves the object 5.5 mm per predicted load, 0.14
+mm before), at a speed proportional to the ramp rate, so a fixed speed
+threshold found it at fast ramps and only at 1 mm of motion (18 % late
+there) at slow ones; per unit of load the answer does not depend on the
+ramp rate (``tests/sim/test_contact_settings.py``, triangle_345: 0.4, 0.1
+and 0.025 predicted loads per second agree within 0.4 %). Before the load, the squeeze
 torques are ramped in over ``close`` (0.1 s) and held until ``settle``
 (0.3 s): a squeeze switched on at once strikes the object, which settles
 displaced and slips early. The ramp is fast to 60 % of the
@@ -29,11 +39,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from .run import apply_wrench, contacts, object_pose, settle, tip_sliding_speed
 
 __all__ = ["SlipResult", "slip_test", "SLIP_DEFAULTS"]
 
-SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_speed": 5e-3, "slip_steps": 20,
+SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_slide": 3e-3, "slip_steps": 20,
                  "settle": 0.3, "close": 0.1, "fast": 0.3, "slow_rate": 0.25, "stop": 2.5}
 
 
@@ -103,7 +114,14 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     vector (3,))`` (6,) is measured as the translation plus the arc at the half-size
     (:mod:`graspopt.sim.mesh3d`'s 6-D loads).
     """
+    bad = set(opts) - set(SLIP_DEFAULTS)
+    if bad:
+        raise InvalidInputError(f"unknown slip_test options {sorted(bad)}; known: "
+                                f"{sorted(SLIP_DEFAULTS)}")
     o = {**SLIP_DEFAULTS, **opts}
+    for key in ("slip_distance", "slip_slide", "slow_rate", "stop"):
+        if not (np.isfinite(o[key]) and o[key] > 0):
+            raise InvalidInputError(f"{key} must be finite and > 0, got {o[key]!r}")
     object_pose_ = object_pose if pose is None else pose
     apply_wrench_ = apply_wrench if load is None else load
     d = sm.data(theta)
@@ -118,7 +136,9 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     s_fast = 0.6 * ref
     dt = sm.model.opt.timestep
     n_fast = int(round(o["fast"] / dt))
+    fast_rate = s_fast / (n_fast * dt) / ref  # predicted loads per second
     s, k, run, first = 0.0, 0, 0, None
+    window: list = []  # (load, pose) at the last checks, slip_steps apart at most
     trigger = "none"
     s_stop = o["stop"] * ref
     while s <= s_stop:
@@ -134,11 +154,17 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
             break
         if k % 5 == 0:
             v = tip_sliding_speed(sm, d, contacts(sm, d))
-            if v > o["slip_speed"]:
+            rate = fast_rate if k <= n_fast else o["slow_rate"]
+            p = object_pose_(sm, d)
+            window = (window + [(s, p)])[-(o["slip_steps"] // 5 + 1):]
+            s_a, p_a = window[0]
+            tip = v > o["slip_slide"] * rate
+            obj = s > s_a and _moved(p, p_a, half) > o["slip_slide"] * (s - s_a) / ref
+            if tip or obj:
                 run += 5
                 first = s if first is None else first
                 if run >= o["slip_steps"]:
-                    trigger = "fingertip sliding"
+                    trigger = "fingertip sliding" if tip else "object sliding"
                     break
             else:
                 run, first = 0, None
