@@ -16,7 +16,11 @@ a rotation counts as the arc at the object's half-size) from where it
 settled, or when it slides: for ``slip_steps`` (20) consecutive steps a
 fingertip slides on the object, or the object moves over the last
 ``slip_steps``, by more than ``slip_slide`` (3 mm) per predicted load added
-(at the slow ramp's default 25 % of the prediction per second: 0.75 mm/s).
+(at the slow ramp's default 25 % of the prediction per second: 0.75 mm/s);
+the object's motion must also exceed ``slip_elastic`` (5) times its motion
+per load so far, since a compliant grasp under a large load moves in step
+with it without sliding (a wood block's 3-D grasp predicted to hold 528 N:
+5.7 mm per predicted load, no fingertip sliding).
 The load at the first sample of that episode is the simulated threshold.
 The slide is measured per unit of load, not per second: past its limit a
 grasp often slides in step with the load (a stable slide: 065-a_cups'
@@ -44,7 +48,8 @@ from .run import apply_wrench, contacts, object_pose, settle, tip_sliding_speed
 
 __all__ = ["SlipResult", "slip_test", "SLIP_DEFAULTS"]
 
-SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_slide": 3e-3, "slip_steps": 20,
+SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_slide": 3e-3, "slip_elastic": 5.0,
+                 "slip_steps": 20,
                  "settle": 0.3, "close": 0.1, "fast": 0.3, "slow_rate": 0.25, "stop": 2.5}
 
 
@@ -119,7 +124,7 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
         raise InvalidInputError(f"unknown slip_test options {sorted(bad)}; known: "
                                 f"{sorted(SLIP_DEFAULTS)}")
     o = {**SLIP_DEFAULTS, **opts}
-    for key in ("slip_distance", "slip_slide", "slow_rate", "stop"):
+    for key in ("slip_distance", "slip_slide", "slip_elastic", "slow_rate", "stop"):
         if not (np.isfinite(o[key]) and o[key] > 0):
             raise InvalidInputError(f"{key} must be finite and > 0, got {o[key]!r}")
     object_pose_ = object_pose if pose is None else pose
@@ -159,7 +164,12 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
             window = (window + [(s, p)])[-(o["slip_steps"] // 5 + 1):]
             s_a, p_a = window[0]
             tip = v > o["slip_slide"] * rate
-            obj = s > s_a and _moved(p, p_a, half) > o["slip_slide"] * (s - s_a) / ref
+            # the object's motion per load over the window, against the floor and
+            # slip_elastic times its motion per load so far (a compliant grasp under a
+            # large load moves in step with it without sliding)
+            elastic = o["slip_elastic"] * moved / (s / ref) if s > 0 else 0.0
+            obj = s > s_a and (_moved(p, p_a, half)
+                               > max(o["slip_slide"], elastic) * (s - s_a) / ref)
             if tip or obj:
                 run += 5
                 first = s if first is None else first
