@@ -34,7 +34,10 @@ Contact settings (:data:`CONTACT`, chosen by the test in
 cones, ``impratio = 1``, 2 ms step, ``solref = 0.02``) let friction
 constraints yield, and a grasped object creeps at mm/s under no load.
 Here: elliptic cones (the exact Coulomb cone of the analysis), ``impratio
-= 100`` (friction as stiff as the normal constraint), 1 ms step, stiff
+= 100`` (friction as stiff as the normal constraint), the noslip post-solve
+(``noslip_iterations = 10``: without it a held object still creeps under
+load, 0.27 mm in a second at 90 % of triangle_345's slip load, and a slow
+ramp slips early), 1 ms step, stiff
 contacts (``solref = 0.004 1``, ``solimp = 0.95 0.99 0.001``), the implicit
 integrator for the joint damping, and point contacts with sliding friction
 only (``condim = 3``: the analysis's point contact with friction).
