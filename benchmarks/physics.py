@@ -27,17 +27,16 @@ physics-aware choice of configuration (graspopt.withstand.robust.physics_rank)
 is slip-tested beside the pipeline's where they differ.
 
 Error = simulated / predicted - 1 ("held": no slip up to 2.5 times the prediction).
-Columns: rcond (graspopt.withstand.conditioning), sens/mm (the pipeline's
-graspopt.withstand.sensitivity: the largest relative capacity change per mm of one
-contact's move along the boundary), robust (the smallest share of
+Columns: rcond (graspopt.withstand.conditioning), sens/mm
+(graspopt.withstand.sensitivity along the 6 directions: the largest relative
+capacity change per mm of one contact's move along the boundary; not a flag: the
+summary compares the clean grasps' errors above and below 0.1), robust (the smallest share of
 the capacity kept under the perturbations of graspopt.withstand.robust:
 contacts +-3 mm, mu +-20 %, palm pose +-1 mm / 0.01 rad). Flags per grasp:
 ill-conditioned (rcond < 0.1 or a finger pushing through its joint axis),
-sensitive (sens/mm >= 0.1: the capacity moves by more than 10 % over the motion
-before slip),
 second touch (MuJoCo's contacts within 0.2 mm; graspopt.hand.touch within
 1 mm, the motion before slip). Summary: the
-errors of clean grasps (well-conditioned, steady, no second touch) against the
+errors of clean grasps (well-conditioned, no second touch) against the
 flagged ones.
 
 Run from the repository root: ``PYTHONPATH=. python benchmarks/physics.py [--ycb 16]
@@ -71,7 +70,7 @@ from graspopt.sim.experiments import (
 )
 from graspopt.withstand.conditioning import THROUGH_AXIS, WELL_CONDITIONED, conditioning
 from graspopt.withstand.robust import physics_rank, robust_capacity
-from graspopt.withstand.sensitivity import SENSITIVE
+from graspopt.withstand.sensitivity import SENSITIVE, contact_sensitivity
 
 ROOT = Path(__file__).resolve().parents[1]
 NEAR = 1e-3  # a second feature within 1 mm of a fingertip: the pre-slip motion reaches it
@@ -107,9 +106,9 @@ def one(o) -> dict:
                   r.path["pregrasp"])
     rows = slip_tests(h, o, g, ik, planar_directions(6, o.centroid))
     err = {law: [row[law].error for row in rows] for law in ("scheduled", "fixed")}
-    sens = r.physics["sensitivity"]
+    sens = contact_sensitivity(o, g, h, ik, planar_directions(6, o.centroid))
     return {"name": o.name, "ok": True, "rcond": cond.rcond, "well": cond.well_conditioned,
-            "sens": float(sens["per_mm"]), "sensitive": bool(sens["sensitive"]),
+            "sens": sens.per_mm, "sensitive": sens.sensitive,
             "axis": cond.through_axis, "robust": rob.retained,
             "gap": min([t.gap for t in sec], default=np.inf),
             "touch_sim": len(gc.secondary), "touch_geo": len(sec),
@@ -191,8 +190,6 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
         if not r["well"]:
             flags.append("ill-conditioned" + (f" (finger {list(r['axis'])} through its axis)"
                                               if r["axis"] else ""))
-        if r["sensitive"]:
-            flags.append("sensitive")
         if r["touch_sim"] or r["touch_geo"]:
             flags.append(f"second touch (MuJoCo at 0.2 mm: {r['touch_sim']}, geometry at "
                          f"1 mm: {r['touch_geo']}, gap {r['gap'] * 1e3:.2f} mm)")
@@ -206,17 +203,14 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
             + " ".join(_fmt(e) for e in r["err"]["scheduled"]) + " | "
             + " ".join(_fmt(e) for e in r["err"]["fixed"]) + f" | {r['time']:.1f} |")
     ok = [r for r in res if r["ok"]]
-    clean = [r for r in ok if r["well"] and not r["sensitive"] and not r["touch_sim"]
-             and not r["touch_geo"]]
+    clean = [r for r in ok if r["well"] and not r["touch_sim"] and not r["touch_geo"]]
     flagged = [r for r in ok if r not in clean]
     lines += ["", "## Summary", "",
               f"- pipeline succeeded on {len(ok)} of {len(res)} objects; the lift task held "
               f"on {sum(r['held'] for r in ok)} of {len(ok)} with the pipeline's torques, on "
               f"{sum(r['held2'] for r in ok)} with twice them",
               f"- well-conditioned (rcond >= {WELL_CONDITIONED}, no finger through its axis: "
-              f"torque per newton >= {THROUGH_AXIS} l_f), capacity steady in the contact "
-              f"positions (the pipeline's sensitivity < {SENSITIVE} per mm) and no second "
-              "touch: "
+              f"torque per newton >= {THROUGH_AXIS} l_f) and no second touch: "
               f"{len(clean)} grasps; flagged: {len(flagged)}"]
     for law, what in (("scheduled", "max_wrench_scale"), ("fixed", "fixed-torque prediction")):
         lines.append(f"- {law} torques against {what}: clean grasps "
@@ -248,6 +242,12 @@ def run(ycb: int = 16, limit: int | None = None) -> str:
                  + _stats([e for r in ch for e in r["err"]["scheduled"]])
                  + "; physics-aware configuration "
                  + _stats([e for r in ch for e in r["ranked"]["err"]]))
+    steep = [r for r in clean if r["sensitive"]]
+    lines.append(f"- contact sensitivity >= {SENSITIVE} per mm on {len(steep)} clean grasps ("
+                 + ", ".join(f"{r['name']} {r['sens']:.3f}" for r in steep) + "): scheduled "
+                 + _stats([e for r in steep for e in r["err"]["scheduled"]])
+                 + "; the other clean grasps "
+                 + _stats([e for r in clean if r not in steep for e in r["err"]["scheduled"]]))
     worst = [max(abs(e) for e in r["err"]["scheduled"] if not np.isnan(e)) for r in clean
              if any(not np.isnan(e) for e in r["err"]["scheduled"])]
     if worst:

@@ -151,14 +151,11 @@ def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,
                        else state.forces, baseline_forces_obj=state.forces,
                        torques_obj=tt, check_obj=state.check, state=state)
         if state.conditioning is not None or state.touches or state.robust is not None \
-                or state.sensitivity is not None \
                 or state.flags:
             parts["physics"] = {"conditioning": encode(state.conditioning),
                                 "touches": encode(list(state.touches)),
                                 "secondary_touches": sum(not t.intended for t in state.touches),
                                 "robust": encode(state.robust) if state.robust else {},
-                                "sensitivity": encode(state.sensitivity)
-                                if state.sensitivity is not None else {},
                                 "flags": list(state.flags)}
         if state.path is not None:
             parts["path"] = {**encode(state.path), "pregrasp": encode(state.pregrasp),

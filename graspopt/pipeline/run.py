@@ -196,12 +196,12 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
         :data:`ROBUST_CANDIDATES`).
     clean_search : int
         When the first candidate to pass is flagged as one the rigid
-        one-contact-per-finger model may not predict (ill-conditioned, its capacity
-        sensitive to the contact positions, a second touch; torques short of the
-        safety factor are flagged but do not count here: they are the task's weight
-        against the hand's strength), how many more candidates are tried for one that
-        passes without such a flag; the first such is returned (an attempt of stage
-        ``"rank"`` says so), else the first that passed. Default :data:`CLEAN_SEARCH`; 0 returns
+        one-contact-per-finger model may not predict (ill-conditioned under torque
+        control, a second touch; torques short of the safety factor are flagged but
+        do not count here: they are the task's weight against the hand's strength),
+        how many more candidates are tried for one that passes without such a flag;
+        the first such is returned (an attempt of stage ``"rank"`` says so), else the
+        first that passed. Default :data:`CLEAN_SEARCH`; 0 returns
         the first that passes, flagged or not.
     """
     ctx, mu_ = _context(obj, task, hand, mu, start, solver)

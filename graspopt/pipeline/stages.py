@@ -40,7 +40,6 @@ from ..hand.touch import Touch, fingertip_touches
 from ..planning import CSpace, Path, plan_path
 from ..withstand.conditioning import Conditioning, conditioning
 from ..withstand.robust import RobustCapacity, robust_capacity
-from ..withstand.sensitivity import Sensitivity, contact_sensitivity
 
 __all__ = ["Context", "State", "Stage", "Stages", "CheckClosure", "SolveIK", "RankByForces",
            "CheckTask", "ChooseTorques", "PlanPath", "pregrasp", "robust_directions"]
@@ -77,7 +76,6 @@ class State:
     conditioning: Conditioning | None = None
     touches: tuple[Touch, ...] = ()
     robust: RobustCapacity | None = None
-    sensitivity: Sensitivity | None = None
     torques: TaskTorques | None = None
     info: dict = field(default_factory=dict)
 
@@ -93,12 +91,10 @@ class State:
     @property
     def model_flags(self) -> tuple[str, ...]:
         """Why the one-contact-per-finger rigid model may not predict the physics:
-        ill-conditioned, a capacity sensitive to the contact positions, a second touch."""
+        ill-conditioned under torque control, or a second touch."""
         out = []
         if self.conditioning is not None and not self.conditioning.well_conditioned:
             out.append(self.conditioning.message)
-        if self.sensitivity is not None and self.sensitivity.sensitive:
-            out.append(self.sensitivity.message)
         second = [t for t in self.touches if not t.intended]
         if second:
             out.append(f"fingertip(s) {sorted({t.finger for t in second})} also touch the "
@@ -152,17 +148,14 @@ class RankByForces:
     The load is the task's first wrench; when it leaves the grasp plane the
     locally prismatic 3-D distribution is used, else the planar ``method``.
     With ``physics`` (default) the configurations holding the load are also
-    measured: their :func:`~graspopt.withstand.conditioning.conditioning`, every
+    measured: their :func:`~graspopt.withstand.conditioning.conditioning` and every
     place a fingertip touches the object
-    (:func:`~graspopt.hand.touch.fingertip_touches`) and, when neither flags them,
-    their :func:`~graspopt.withstand.sensitivity.contact_sensitivity` along
-    :func:`robust_directions`; a configuration with a flag (ill-conditioned, a
-    finger through its axis, a second touch, a capacity sensitive to the contact
-    positions) ranks after the others. The measures are taken lazily, in order of
-    peak torque, until the first unflagged configuration (and its ties) is
-    found: the answer is the one measuring every configuration would give, at the
-    cost of one or two. The chosen one's sensitivity is measured even when it is
-    flagged otherwise (for the report). With ``robust`` (opt-in: it re-solves the
+    (:func:`~graspopt.hand.touch.fingertip_touches`); a configuration with a flag
+    (ill-conditioned, a finger through its axis, a second touch) ranks after the
+    others. The measures are taken lazily, in order of peak torque, until the first
+    unflagged configuration (and its ties) is found: the answer is the one
+    measuring every configuration would give, at the cost of one or two. With
+    ``robust`` (opt-in: it re-solves the
     IK for 14 perturbations of every configuration, tens of ms each) every
     configuration is measured and the robust quality
     (:func:`~graspopt.withstand.robust.robust_capacity` along
@@ -202,19 +195,12 @@ class RankByForces:
         measures: dict[int, dict] = {}
 
         def flagged(i: int) -> bool:
-            """Configuration ``i`` flagged (its measures taken once, the sensitivity only
-            when nothing else flags it)."""
+            """Configuration ``i`` flagged (its measures taken once)."""
             if i not in measures:
                 measures[i] = self._measure(ctx, state.grasp, items[i][0])
             m = measures[i]
-            if State(state.grasp, conditioning=m.get("conditioning"),
-                     touches=m.get("touches", ())).flags:
-                return True
-            if not self.physics:
-                return False
-            if "sensitivity" not in m:
-                m["sensitivity"] = self._sensitivity(ctx, state.grasp, items[i][0])
-            return m["sensitivity"].sensitive
+            return bool(State(state.grasp, conditioning=m.get("conditioning"),
+                              touches=m.get("touches", ())).flags)
 
         if self.robust:  # the quality orders every configuration: measure them all
             order = range(len(items))
@@ -239,13 +225,7 @@ class RankByForces:
 
         ranked = [(key(i), *items[i], measures.get(i, {})) for i in range(len(items))]
         _, s, d, _, m = _first_best(ranked)
-        if self.physics and "sensitivity" not in m:  # flagged anyway: reported all the same
-            m["sensitivity"] = self._sensitivity(ctx, state.grasp, s)
         return state.with_(ik=s, forces=d, **m), ""
-
-    def _sensitivity(self, ctx: Context, g: Grasp, s: IKSolution) -> Sensitivity:
-        return contact_sensitivity(ctx.obj, g, ctx.hand, s, robust_directions(g),
-                                   f_max=ctx.limits.get("f_max"), solver=ctx.solver)
 
 
 def _first_best(ranked: list) -> tuple:

@@ -1,11 +1,9 @@
-"""How much a grasp's capacity changes when its contacts roll a little.
+"""How much a grasp's capacity changes when its contacts move a little.
 
-Under load, before a grasp lets go, the object moves on the fingertips: in
-MuJoCo by up to the slip detector's 1 mm (:data:`graspopt.sim.slip`'s
-``slip_distance``), on a real hand by what the contact compliance allows.
-The contacts roll along the boundary by about that much, so a prediction
-can only be as good as the capacity is steady over such a move. The
-measure here is the largest relative change of the capacity
+A real hand places its fingertips to about a millimetre, and under load the
+object rolls on them by what the contact compliance allows, so a capacity is
+only as useful as it is steady over such a move. The measure here is the
+largest relative change of the capacity
 (:func:`graspopt.withstand.robust.capacities`, the largest load along a
 direction, N per unit direction) when one contact is moved ``shift``
 (default 1 mm) either way along the boundary, with the hand's IK re-solved
@@ -15,19 +13,19 @@ direction, N per unit direction) when one contact is moved ``shift``
 
     S = \\max_{k, \\pm, d} \\frac{|c_{k\\pm}(d) / c(d) - 1|}{\\text{shift in mm}}
 
-over the directions ``d`` whose nominal capacity is finite and positive. A
-grasp with ``S >= SENSITIVE`` (10 % per mm) is flagged: its capacity moves by
-more than a 10 % error over the motion before slip. On the physics benchmark
-(``benchmarks/results/physics.md``) the two well-conditioned grasps with such a
-measure are the ones physics did not follow on every ramp otherwise
-(fig3_2a_arcs, contacts on arcs, 0.22 per mm: the simulation held up to
-30.6 % more; the notched square, 0.17 per mm: fixed-torque ramps off by up
-to 74 %), while every other clean grasp stays at 0.10 or below.
+over the directions ``d`` whose nominal capacity is finite and positive.
+``sensitive`` marks ``S >= SENSITIVE`` (10 % per mm: the capacity moves by more
+than a 10 % error over a 1 mm placement error).
 
-It is a conditioning measure of the grasp's geometry (how steep the capacity
-is in the contact positions), beside the torque-control conditioning of
-:mod:`graspopt.withstand.conditioning`, and the pipeline ranks and flags on
-both.
+It is a robustness measure, not a flag of the pipeline: in MuJoCo, with the
+hand placed exactly, physics follows steep grasps as well as flat ones
+(``benchmarks/results/physics.md``: fig3_2a_arcs, 0.22 per mm, and the notched
+square's first candidate, 0.17, slip within 5.1 % and 2.4 % of the prediction
+with noslip and the per-load slip detector; an earlier +30.6 % on the arcs was
+the old detector catching a steady slide late). What a steep capacity costs is
+margin against placement error, which robust quality
+(:func:`graspopt.withstand.robust.robust_capacity`, contacts moved 3 mm) already
+ranks on with ``run_pipeline(robust=True)``.
 """
 
 from __future__ import annotations
@@ -49,7 +47,7 @@ __all__ = ["Sensitivity", "contact_sensitivity", "SENSITIVE", "SENSITIVITY_SHIFT
 
 #: Relative capacity change per millimetre of contact motion at which a grasp is flagged.
 SENSITIVE = 0.10
-#: How far (m) each contact is moved: the motion before slip of graspopt.sim.slip.
+#: How far (m) each contact is moved: a fingertip placement error of a millimetre.
 SENSITIVITY_SHIFT = 1e-3
 #: The backend of the capacity LPs when none is named: the dense active-set daqp (a core
 #: dependency). Only the optimal value is used, which is unique, so the solver layer's
@@ -113,9 +111,8 @@ class Sensitivity:
                 f"capacity steady in the contact positions ({self.per_mm:.3g} per mm "
                 f"< {self.threshold:g}")
         where = f"; worst: {label}, direction {d}" if label else ""
-        tail = ("): the contacts' rolling before slip changes what the grasp holds by "
-                "more than the prediction's tolerance; prefer another grasp"
-                if self.sensitive else ")")
+        tail = ("): a placement error of a millimetre changes what the grasp holds by "
+                f"more than {100 * self.threshold:g} %" if self.sensitive else ")")
         return head + where + tail
 
 

@@ -172,7 +172,7 @@ def test_an_unavoidable_second_touch_is_still_flagged():
     # noisy_star_100's fingertips rest on spike tips: no touch-once place exists, so the
     # pipeline falls back to the reachable grasp and flags (and models) the second touch
     with pytest.warns(go.errors.PhysicsWarning, match="touch"):
-        r = go.run_pipeline(ROOT / "problems/objects/noisy_star_100.json")
+        r = go.run_pipeline(ROOT / "problems/objects/noisy_star_100.json", clean_search=0)
     assert r.success and FALLBACK in r.attempts[-2].description
 
 

@@ -13,9 +13,8 @@ import graspopt as go
 from graspopt.forces import distribute_forces_3d, task_wrenches
 from graspopt.hand.touch import fingertip_touches
 from graspopt.pipeline.run import _context
-from graspopt.pipeline.stages import MAX_RANKED, RankByForces, State, robust_directions
+from graspopt.pipeline.stages import MAX_RANKED, RankByForces, State
 from graspopt.withstand.conditioning import conditioning
-from graspopt.withstand.sensitivity import contact_sensitivity
 
 ROOT = Path(__file__).resolve().parents[2]
 TASK = ROOT / "problems/tasks/lift_300g.json"
@@ -32,8 +31,7 @@ def _eager(ctx, grasp, sols):
             continue
         c = conditioning(grasp, ctx.hand, s)
         second = [t for t in fingertip_touches(ctx.hand, ctx.obj, grasp, s) if not t.intended]
-        sen = contact_sensitivity(ctx.obj, grasp, ctx.hand, s, robust_directions(grasp))
-        bad = (not c.well_conditioned) or bool(second) or sen.sensitive
+        bad = (not c.well_conditioned) or bool(second)
         rows.append((bad, float(np.max(np.abs(d.torques))), i, s))
     head = min(r[0] for r in rows)
     group = [r for r in rows if r[0] == head]
@@ -64,5 +62,4 @@ def test_lazy_choice_equals_measuring_every_configuration(name):
     want = _eager(ctx, grasp, sols)
     np.testing.assert_array_equal(st.ik.theta, want.theta)
     assert st.ik.labeling == want.labeling and st.ik.mirrored == want.mirrored
-    assert st.sensitivity is not None  # the chosen one's is measured, flagged or not
     assert len(counted) <= min(len(sols), MAX_RANKED)

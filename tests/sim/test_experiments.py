@@ -70,7 +70,7 @@ def test_geometry_check_against_dense_boundary_sampling():
     touch finder (graspopt.hand.touch) agree with a dense sampling of the boundary."""
     from graspopt.hand.touch import secondary_touches
 
-    r = go.run_pipeline(OBJ + "noisy_star_100.json")
+    r = go.run_pipeline(OBJ + "noisy_star_100.json", clean_search=0)
     ob = r.objects
     h, o, g, ik = ob["hand"], ob["object"], ob["grasp_obj"], ob["ik_obj"]
     gc = geometry_check(h, o, g, ik)

@@ -115,7 +115,7 @@ def test_touching_model():
     # the noisy stars' fingertips rest on spike tips: no touch-once place exists, so the
     # pipeline keeps (and flags) their second touches (cross and fig3_2a_arcs: moved clear)
     for name, extra in (("triangle_345", 0), ("noisy_star_100", 1), ("noisy_star_10000", 2)):
-        r = go.run_pipeline(OBJ + f"{name}.json")
+        r = go.run_pipeline(OBJ + f"{name}.json", clean_search=0)
         h, o, g, ik = (r.objects[k] for k in ("hand", "object", "grasp_obj", "ik_obj"))
         tm = touch_model(o, g, h, ik)
         assert tm.n_contacts == 3 + extra

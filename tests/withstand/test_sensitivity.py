@@ -15,7 +15,7 @@ import graspopt as go
 from graspopt.contacts import Grasp
 from graspopt.errors import InvalidInputError
 from graspopt.pipeline.stages import robust_directions
-from graspopt.withstand.sensitivity import SENSITIVE, contact_sensitivity
+from graspopt.withstand.sensitivity import contact_sensitivity
 
 OBJ = Path(__file__).resolve().parents[2] / "problems" / "objects"
 
@@ -62,15 +62,15 @@ def test_measure_equals_an_independent_recomputation(name):
     assert s.change.shape == (6, 6) and len(s.labels) == 6
 
 
-def test_arcs_and_the_notch_are_flagged_flat_grasps_are_not():
-    """The benchmark's finding: the two clean grasps physics did not follow are steep."""
-    for name, flagged in (("fig3_2a_arcs", True), ("notched_square", True),
-                          ("triangle_345", False), ("regular_6gon", False),
-                          ("rectangle_2x1", False)):
+def test_arcs_and_the_notch_are_steep_flat_grasps_are_not():
+    """The values the physics benchmark reports (its first candidates)."""
+    for name, steep in (("fig3_2a_arcs", True), ("notched_square", True),
+                        ("triangle_345", False), ("regular_6gon", False),
+                        ("rectangle_2x1", False)):
         _, o, g, ik, h = _chosen(name)
         s = contact_sensitivity(o, g, h, ik, robust_directions(g))
-        assert s.sensitive is flagged, (name, s.per_mm)
-        assert ("sensitive" in s.message) is flagged
+        assert s.sensitive is steep, (name, s.per_mm)
+        assert ("sensitive" in s.message) is steep
 
 
 def test_a_smaller_move_gives_the_same_slope_on_a_smooth_grasp():
@@ -84,40 +84,12 @@ def test_a_smaller_move_gives_the_same_slope_on_a_smooth_grasp():
     assert contact_sensitivity(o, g, h, ik, D, threshold=a * 1.01).sensitive is False
 
 
-def test_pipeline_flags_warns_and_reports_it():
-    with pytest.warns(go.errors.PhysicsWarning, match="sensitive to the contact positions"):
+def test_the_pipeline_does_not_flag_on_it():
+    """Physics follows steep grasps (benchmarks/results/physics.md): not a flag."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", go.errors.PhysicsWarning)
         r = go.run_pipeline(OBJ / "fig3_2a_arcs.json", planner=None)
-    sen = r.physics["sensitivity"]
-    assert sen["sensitive"] and sen["per_mm"] >= SENSITIVE and sen["threshold"] == SENSITIVE
-    assert any("sensitive" in f for f in r.physics["flags"]) and "WARNING" in r.summary()
-    import json
-
-    assert json.loads(r.to_json())["physics"]["sensitivity"]["worst"] == sen["worst"]
-    r2, *_ = _chosen("triangle_345")
-    assert not r2.physics["sensitivity"]["sensitive"] and not r2.physics["flags"]
-
-
-def test_a_sensitive_first_configuration_ranks_after_a_steady_one(monkeypatch):
-    """The stage measures the configuration about to be chosen; flagged, the next is."""
-    import graspopt.pipeline.stages as stages
-    from graspopt.withstand import sensitivity as sens
-
-    base, *_ = _chosen("regular_6gon")
-    seen: list = []
-
-    def fake(obj, grasp, hand, ik, directions, **kw):
-        real = sens.contact_sensitivity(obj, grasp, hand, ik, directions, **kw)
-        seen.append(ik)  # the first one measured is made sensitive, the others steady
-        return sens.Sensitivity(real.per_mm, real.change, real.labels, real.nominal,
-                                real.shift, threshold=1e-300 if len(seen) == 1 else np.inf)
-
-    monkeypatch.setattr(stages, "contact_sensitivity", fake)
-    r, *_ = _chosen("regular_6gon")
-    st = r.objects["state"]
-    assert len(st.ik_solutions) >= 2 and len(seen) == 2
-    np.testing.assert_allclose(seen[0].theta, base.objects["state"].ik.theta)
-    assert st.ik is seen[1] and not st.flags
-    assert not np.allclose(st.ik.theta, seen[0].theta) or st.ik.labeling != seen[0].labeling
+    assert r.success and not r.physics["flags"]
 
 
 def test_bad_input_is_refused():
