@@ -164,7 +164,8 @@ def _stats(errs):
     a = np.abs([e for e in errs if not np.isnan(e)])  # inf: held to 2.5x the prediction
     if not len(a):
         return "n/a"
-    return (f"median {100 * statistics.median(a):.2f}%, worst {100 * a.max():.1f}%, "
+    worst = "held to 2.5x" if np.isinf(a.max()) else f"{100 * a.max():.1f}%"
+    return (f"median {100 * statistics.median(a):.2f}%, worst {worst}, "
             f"within 2%: {np.mean(a <= 0.02):.0%}, within 10%: {np.mean(a <= 0.10):.0%} "
             f"({len(a)} ramps)")
 
