@@ -10,7 +10,8 @@ where the time goes.
    enumeration of every active set of the whole force polytope (the method before the
    per-contact product), with its parts. Budget 1 ms.
 3. ``run_pipeline`` without the path stage, per bundled object (lift_300g), with the
-   time of each stage. Budget 20 ms at the median.
+   time of each stage: each object's median of 9 rounds over all objects. Budget 20 ms
+   at the median.
 
 Medians of warm calls (after a warm-up) on a shared 2-core machine: compare numbers
 of one run, not across runs.
@@ -157,21 +158,25 @@ def _no_path(ctx, state):
 
 
 def pipeline(reps: int) -> list[str]:
+    """Each object's median over ``n`` rounds; a round runs every object once, so a slow
+    spell of the shared machine spreads over the objects instead of hitting one."""
     objs = sorted(Path("problems/objects").glob("*.json"))
-    n = 3 if reps >= 100 else 1
-    rows, totals = [], []
+    n = 9 if reps >= 100 else 1
     for p in objs:
         go.run_pipeline(p, task=TASK, stages=Stages(plan=_no_path))
-        runs = []
-        for _ in range(n):
+    runs: dict = {p: [] for p in objs}
+    for _ in range(n):
+        for p in objs:
             st = [_Timed("closure", CheckClosure()), _Timed("ik", SolveIK()),
                   _Timed("rank", RankByForces()), _Timed("task", CheckTask())]
             stages = Stages(closure=st[0], analysis=tuple(st[1:]), plan=_no_path)
             t0 = time.perf_counter()
             r = go.run_pipeline(p, task=TASK, stages=stages)
-            runs.append((time.perf_counter() - t0, [s.t for s in st], len(r.attempts)))
-        runs.sort(key=lambda x: x[0])
-        t, parts, att = runs[len(runs) // 2]
+            runs[p].append((time.perf_counter() - t0, [s.t for s in st], len(r.attempts)))
+    rows, totals = [], []
+    for p in objs:
+        rs = sorted(runs[p], key=lambda x: x[0])
+        t, parts, att = rs[len(rs) // 2]
         totals.append(t)
         other = t - sum(parts)
         rows.append(f"| {p.stem} | {att} | {t * 1e3:.1f} | " + " | ".join(
