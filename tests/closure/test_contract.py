@@ -79,6 +79,10 @@ def grasps(draw, model=None):
 @given(grasps())
 def test_force_closure_agrees_with_linprog(g):
     W = generators(g.points, g.normals, g.mu, g.model, g.origin, g.torque_scale)
+    # wrenches within 1e-6 of spanning only a plane: the reference LP's own tolerance
+    # (HiGHS, 1e-7) decides feasibility there, so neither answer is a reference
+    sv = np.linalg.svd(W, compute_uv=False)
+    assume(len(sv) < 3 or not 1e-12 < sv[2] / sv[0] < 1e-6)
     d = lp_margin(W)
     rank = np.linalg.matrix_rank(W, tol=1e-9)
     assume(not np.isfinite(d) or abs(d) > 1e-6)
