@@ -46,6 +46,10 @@ __all__ = ["Context", "State", "Stage", "Stages", "CheckClosure", "SolveIK", "Ra
 
 #: How many IK solutions (best first) the force stage ranks.
 MAX_RANKED = 8
+#: The least normal force (N) every fingertip keeps under the torques the pipeline
+#: commands (:class:`ChooseTorques`): about 1 % of the thesis hand's rated fingertip
+#: force (45.9 N), enough to keep every contact closed.
+PRESS_MIN = 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -257,6 +261,13 @@ class ChooseTorques:
     factor >= 1, capped by ``tau_max`` and ``f_max``: when not achievable, the largest
     factor that is, with the status ``"reduced"`` or ``"insufficient"`` and a flag).
 
+    Every fingertip presses at least ``f_min`` (N, default :data:`PRESS_MIN`) in the
+    unloaded squeeze and under every task wrench, unless the task's limits set
+    ``f_min`` themselves: the minimum-norm torques otherwise leave a contact the load
+    does not need at 0 N, free to leave, and two point contacts let the object turn
+    about the line through them (the square's lift in MuJoCo: the third fingertip at
+    0 N, the object pitched 7 mm; at 0.5 N it stays put).
+
     The chosen configuration's force distribution (the ``method`` of
     :class:`RankByForces`, which just balances the load) stays in ``state.forces``
     as the baseline; the report's ``forces`` are the ones these torques give.
@@ -264,13 +275,15 @@ class ChooseTorques:
     """
 
     safety: float | None = DEFAULT_SAFETY
+    f_min: float = PRESS_MIN
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
         if self.safety is None:
             return state, ""
         W = task_wrenches(ctx.task)
+        limits = {"f_min": self.f_min, **ctx.limits}
         tt = task_torques(state.grasp, W, ctx.hand, state.ik, safety=self.safety,
-                          solver=ctx.solver, warn=False, **ctx.limits)
+                          solver=ctx.solver, warn=False, **limits)
         if tt.torques is None:
             return state.with_(torques=tt), f"no joint torques: {tt.message}"
         return state.with_(torques=tt), ""

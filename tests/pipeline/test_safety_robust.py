@@ -127,3 +127,43 @@ def test_cli_safety_default_is_the_librarys():
     from graspopt.forces import DEFAULT_SAFETY
 
     assert GRASP_SAFETY == DEFAULT_SAFETY
+
+
+def _normal_forces(g, ik, tau, W, s):
+    """Normal force (N) at each contact, unloaded and under s times each wrench (rows)."""
+    from ..forces.test_torques import _forces_at
+
+    out = []
+    for w in [np.zeros(6)] + [s * np.asarray(w) for w in W]:
+        f = _forces_at(g, ik, tau, w)
+        out.append(np.einsum("kj,kj->k", f[:, :2], g.normals))
+    return np.array(out)
+
+
+def test_every_fingertip_presses_under_the_commanded_torques():
+    """The square's lift: the minimum-norm torques left the third fingertip at 0 N (in
+    MuJoCo the object pitched about the line through the other two); the pipeline keeps
+    every contact at PRESS_MIN or more, unloaded and under twice every task wrench."""
+    from graspopt.pipeline import DEFAULT_TASK
+
+    o = go.as_object("problems/objects/square.json")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)
+        r = go.run_pipeline(o)
+    ob = r.objects
+    g, ik, tau = ob["grasp_obj"], ob["ik_obj"], np.asarray(r.forces["torques"])
+    W = task_wrenches(DEFAULT_TASK.at(o))
+    fn = _normal_forces(g, ik, tau, W, r.forces["achieved_safety"])
+    assert r.forces["torque_status"] == "achieved"
+    assert fn.min() >= stages.PRESS_MIN - 1e-6, fn
+    assert _holds(g, ik, tau, W, 2.0)
+    # without the floor (the task's own f_min wins): a contact the load does not need
+    # is left at (about) zero
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)
+        r0 = go.run_pipeline(o, task={"mass": DEFAULT_TASK.mass, "accel": DEFAULT_TASK.accel,
+                                      "com": None, "limits": {"f_min": 0.0}})
+    ob0 = r0.objects
+    assert np.allclose(ob0["grasp_obj"].points, g.points)  # the same grasp, only f_min
+    tau0 = np.asarray(r0.forces["torques"])
+    assert _normal_forces(ob0["grasp_obj"], ob0["ik_obj"], tau0, W, 2.0).min() < 1e-3
