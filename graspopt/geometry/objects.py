@@ -444,15 +444,21 @@ class Object2D:
             raise InvalidObjectError(f"walk: t must lie in [0, 1], got {t}")
         if not np.isfinite(ds):
             raise InvalidObjectError(f"walk: ds must be a finite distance in metres, got {ds}")
+        lo, hi, L, cum = self.ring_arcs(segment)
+        pos = (cum[segment - lo] + t * L[segment - lo] + ds) % cum[-1]
+        k = min(max(int(np.searchsorted(cum, pos, side="left")) - 1, 0), hi - lo - 1)
+        return self.boundary_point(lo + k, min(1.0, max(0.0, (pos - cum[k]) / L[k])))
+
+    def ring_arcs(self, segment: int) -> tuple[int, int, np.ndarray, np.ndarray]:
+        """The ring of boundary segment ``segment``: ``(lo, hi, L, cum)``, its segments'
+        index range ``[lo, hi)``, their lengths ``L`` (m) and the arc length ``cum`` (m,
+        ``hi - lo + 1`` values from 0 to the ring's perimeter) at each one's start."""
+        s = self.segments
         ring = s.ring[segment]
         lo = int(np.searchsorted(s.ring, ring, side="left"))
         hi = int(np.searchsorted(s.ring, ring, side="right"))
         L = np.sqrt(s.length2[lo:hi])
-        cum = np.concatenate(([0.0], np.cumsum(L)))
-        per = cum[-1]
-        pos = (cum[segment - lo] + t * L[segment - lo] + ds) % per
-        k = min(max(int(np.searchsorted(cum, pos, side="left")) - 1, 0), hi - lo - 1)
-        return self.boundary_point(lo + k, min(1.0, max(0.0, (pos - cum[k]) / L[k])))
+        return lo, hi, L, np.concatenate(([0.0], np.cumsum(L)))
 
     def sample_boundary(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
         """Points along the boundary at most ``spacing`` (m) apart, with inward normals.

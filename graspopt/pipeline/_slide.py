@@ -185,13 +185,8 @@ def walk_many(obj: Object2D, segment: int, t: float, ds: np.ndarray
     points, normals : ndarray, shape (K, 2)
     """
     s = obj.segments
-    ring = s.ring[segment]
-    lo = int(np.searchsorted(s.ring, ring, side="left"))
-    hi = int(np.searchsorted(s.ring, ring, side="right"))
-    L = np.sqrt(s.length2[lo:hi])
-    cum = np.concatenate(([0.0], np.cumsum(L)))
-    per = cum[-1]
-    pos = (cum[segment - lo] + float(t) * L[segment - lo] + ds) % per
+    lo, hi, L, cum = obj.ring_arcs(segment)
+    pos = (cum[segment - lo] + float(t) * L[segment - lo] + ds) % cum[-1]
     k = np.minimum(np.maximum(np.searchsorted(cum, pos, side="left") - 1, 0), hi - lo - 1)
     tt = np.minimum(1.0, np.maximum(0.0, (pos - cum[k]) / L[k]))
     return s.a[lo + k] + tt[:, None] * s.d[lo + k], s.normal[lo + k].copy()
