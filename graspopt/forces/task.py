@@ -234,8 +234,10 @@ def load_task(x: Any) -> tuple[Task, dict]:
         return x, {}
     if isinstance(x, (str, Path)):
         p = Path(x)
-        if not p.exists():
-            raise InvalidInputError(f"no such task file: {p}")
+        if not p.exists():  # a bundled task's name ("lift_300g"), or the message listing them
+            from ..data import resolve
+
+            p = Path(resolve(str(x), "tasks"))
         try:
             x = json.loads(p.read_text())
         except json.JSONDecodeError as e:

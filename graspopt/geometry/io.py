@@ -12,7 +12,7 @@ import shapely
 import shapely.geometry
 import shapely.wkt
 
-from ..errors import InvalidObjectError
+from ..errors import InvalidInputError, InvalidObjectError
 from .objects import Object2D
 
 __all__ = ["as_object", "load_object", "object_to_dict", "UNITS"]
@@ -95,12 +95,18 @@ def _from_dict(d: dict, name: str = "") -> Object2D:
 
 def load_object(path: str | os.PathLike) -> Object2D:
     """Read an object from a ``.json``, ``.geojson`` or ``.wkt`` file (coordinates in m
-    unless a JSON file says ``"units"``)."""
+    unless a JSON file says ``"units"``), or a bundled object by name (``"triangle_345"``,
+    :func:`graspopt.data.object_path`) when no such file exists."""
     if not str(path).strip():
         raise InvalidObjectError("object file: empty path; pass a .json, .geojson or .wkt file")
     p = Path(path)
-    if not p.exists():
-        raise InvalidObjectError(f"no such object file: {p}")
+    if not p.exists():  # a bundled object's name ("triangle_345"), or the names listed
+        from ..data import resolve
+
+        try:
+            p = Path(resolve(str(path), "objects"))
+        except InvalidInputError as e:
+            raise InvalidObjectError(str(e)) from None
     if not p.is_file():
         raise InvalidObjectError(f"object file {p} is not a file (a folder?); pass a .json, "
                                  ".geojson or .wkt file")

@@ -20,7 +20,7 @@ def require_mujoco():
         import mujoco
     except ImportError as e:
         raise SolverNotFoundError("graspopt.sim needs MuJoCo: pip install 'graspopt[sim]' "
-                                  "(or pip install 'mujoco>=3.2,<5')") from e
+                                  "(or pip install 'mujoco>=4.0,<5')") from e
     return mujoco
 
 

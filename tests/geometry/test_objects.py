@@ -120,3 +120,25 @@ def test_boundary_walk():
     np.testing.assert_allclose(p, [0.0, 0.2])
     p, _ = o.walk(j, t, 4.0)  # once round
     np.testing.assert_allclose(p, [0.5, 0.0], atol=1e-12)
+
+
+def test_bundled_objects_and_tasks_go_by_name_in_python_too():
+    """From any folder: a bare name that is no file is the bundled object or task; an
+    unknown one lists the names."""
+    import os
+
+    import graspopt as go
+
+    here = os.getcwd()
+    try:
+        os.chdir(os.path.dirname(here) or "/")  # outside the repository root
+        o = go.as_object("triangle_345")
+        assert o.name == "triangle_345" and len(o.exterior) == 3
+        task, _ = go.forces.load_task("lift_300g")
+        assert task.mass == pytest.approx(0.3)
+        with pytest.raises(go.InvalidInputError, match="bundled objects: .*triangle_345"):
+            go.as_object("no_such_object")
+        with pytest.raises(go.InvalidInputError, match="bundled tasks: .*lift_300g"):
+            go.forces.load_task("no_such_task")
+    finally:
+        os.chdir(here)
