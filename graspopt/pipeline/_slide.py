@@ -2,7 +2,8 @@
 
 Each function evaluates, for many query points at once, exactly the floating-point
 operations its one-point counterpart performs (:meth:`Segments.closest`,
-:meth:`Object2D.walk`, ``candidates._reach_point``), element by element in the same
+:meth:`Object2D.walk`, the fixed point of
+:func:`graspopt.pipeline.placement.reachable`), element by element in the same
 order, so every row is bit-identical to the one-point result; only the Python
 overhead per point is gone. :func:`clear_candidates` is a necessary condition for
 :func:`~graspopt.pipeline.candidates.contact_fault` to return ``""``: it never rejects a
@@ -194,7 +195,8 @@ def walk_many(obj: Object2D, segment: int, t: float, ds: np.ndarray
 
 def reach_many(obj: Object2D, P: np.ndarray, N: np.ndarray, tip_radius: float,
                iterations: int, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """``candidates._reach_point`` for every row of ``P``, ``N`` (K, 2): contacts, normals.
+    """The fixed point of :func:`graspopt.pipeline.placement.reachable` for every row of
+    ``P``, ``N`` (K, 2): contacts, normals.
 
     A row whose centre comes back, bit for bit, to where it was two iterations
     before cycles with period 2 (the iteration is a function of the centre alone):
