@@ -133,13 +133,10 @@ def _robust(r: RobustCapacity) -> dict:
 
 @encode.register
 def _sensitivity(s: Sensitivity) -> dict:
-    # a finite-difference slope, meaningful to a few digits: 6 significant ones, so that
-    # the last bits of the moved grasps' IK (compiled or not) do not show in the report
     label, d = s.worst
-    per_mm = float(f"{s.per_mm:.6g}") if np.isfinite(s.per_mm) else s.per_mm
-    return encode({"per_mm": per_mm, "sensitive": s.sensitive, "threshold": s.threshold,
-                   "shift": s.shift, "worst": label, "worst_direction": d,
-                   "message": s.message})
+    return encode({"per_mm": s.per_mm, "sensitive": s.sensitive, "threshold": s.threshold,
+                   "shift": s.shift, "nominal": s.nominal, "worst": label,
+                   "worst_direction": d, "message": s.message})
 
 
 @encode.register

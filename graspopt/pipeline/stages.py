@@ -207,20 +207,16 @@ class RankByForces:
                               touches=m.get("touches", ())).flags)
 
         if self.robust:  # the quality orders every configuration: measure them all
-            order = range(len(items))
+            for i in range(len(items)):
+                flagged(i)
         else:  # least torque first: the first unflagged one, and its ties, decide
             order = sorted(range(len(items)), key=lambda i: items[i][2])
-        first = None
-        for i in order:
-            if not flagged(i) and first is None:
-                first = i
-                if not self.robust:
-                    break
-        if first is not None and not self.robust:  # its ties within 1e-6, earlier in IK order
-            low = items[first][2]
-            for i in range(first):
-                if items[i][2] <= low + 1e-6 * max(low, 1e-3):
-                    flagged(i)
+            first = next((i for i in order if not flagged(i)), None)
+            if first is not None:  # its ties within 1e-6 earlier in IK order
+                low = items[first][2]
+                for i in range(first):
+                    if items[i][2] <= low + 1e-6 * max(low, 1e-3):
+                        flagged(i)
 
         def key(i: int) -> tuple:
             m = measures.get(i)

@@ -265,27 +265,22 @@ def physics_rank(obj: Object2D, grasp: Grasp, hand: MDH, solutions: list,
                  solver: str | None = None) -> list[tuple[tuple, IKSolution, dict]]:
     """Hand configurations of one grasp ordered by what physics rewards.
 
-    The key, smallest first: flagged (ill-conditioned, a finger through its axis, a
-    capacity sensitive to the contact positions
-    (:func:`~graspopt.withstand.sensitivity.contact_sensitivity`) or a fingertip within
-    ``touch_tol`` (m) of a second feature), then the robust quality (largest first).
-    Returns ``(key, ik, info)`` triples; ``info`` holds the
-    :class:`~graspopt.withstand.conditioning.Conditioning`, the
-    :class:`~graspopt.withstand.sensitivity.Sensitivity`, the second touches and the
-    :class:`RobustCapacity`.
+    The key, smallest first: flagged (ill-conditioned, a finger through its axis or a
+    fingertip within ``touch_tol`` (m) of a second feature: the pipeline's model flags),
+    then the robust quality (largest first). Returns ``(key, ik, info)`` triples;
+    ``info`` holds the :class:`~graspopt.withstand.conditioning.Conditioning`, the
+    second touches and the :class:`RobustCapacity`.
     """
     from ..hand.touch import secondary_touches
     from .conditioning import conditioning
-    from .sensitivity import contact_sensitivity
 
     out = []
     for s in solutions:
         c = conditioning(grasp, hand, s)
         t = secondary_touches(hand, obj, grasp, s, tol=touch_tol)
         rc = robust_capacity(obj, grasp, hand, s, directions, solver=solver)
-        sen = contact_sensitivity(obj, grasp, hand, s, directions, solver=solver)
-        flagged = (not c.well_conditioned) or sen.sensitive or bool(t)
+        flagged = (not c.well_conditioned) or bool(t)
         out.append(((int(flagged), -rc.quality), s, {"conditioning": c, "touches": t,
-                                                     "robust": rc, "sensitivity": sen}))
+                                                     "robust": rc}))
     out.sort(key=lambda r: r[0])
     return out

@@ -16,10 +16,14 @@ from graspopt.pipeline.run import _context
 from graspopt.pipeline.stages import MAX_RANKED, RankByForces, State
 from graspopt.withstand.conditioning import conditioning
 
+from ..conftest import library
+
 ROOT = Path(__file__).resolve().parents[2]
 TASK = ROOT / "problems/tasks/lift_300g.json"
-NAMES = ["L_shape", "rectangle_4x1", "cross", "star_5", "regular_6gon", "fig3_2a_arcs",
-         "notched_square", "triangle_345", "ellipse_64", "noisy_star_100"]
+# every library object small enough to run quickly, and some in other poses and sizes
+CASES = [(n, 0.0, 1.0) for n, _, _ in library(max_vertices=300)] + [
+    ("L_shape", 2.1, 0.5), ("cross", -0.7, 3.0), ("star_5", 1.3, 1.7),
+    ("fig3_2a_arcs", 0.4, 2.0), ("regular_6gon", 0.9, 0.8)]
 
 
 def _eager(ctx, grasp, sols):
@@ -39,13 +43,17 @@ def _eager(ctx, grasp, sols):
     return next(r for r in group if r[1] <= low + 1e-6 * max(low, 1e-3))[3]
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_lazy_choice_equals_measuring_every_configuration(name):
+@pytest.mark.parametrize(("name", "turn", "scale"), CASES)
+def test_lazy_choice_equals_measuring_every_configuration(name, turn, scale):
+    obj = go.as_object(ROOT / f"problems/objects/{name}.json").transformed(
+        turn, (0.01, -0.02), scale)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ctx, _ = _context(ROOT / f"problems/objects/{name}.json", TASK, None, None, None, None)
+        ctx, _ = _context(obj, TASK, None, None, None, None)
         r = go.run_pipeline(ctx.obj, task=TASK, planner=None, clean_search=0)
-    assert r.success, r.message
+    if not r.success:  # nothing to rank (no collision-free IK at this size or pose)
+        assert r.failed_stage == "analysis"
+        return
     grasp = r.objects["grasp_obj"]
     sols = list(r.objects["state"].ik_solutions)
     counted: list = []

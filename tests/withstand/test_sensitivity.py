@@ -124,3 +124,16 @@ def test_batched_capacities_equal_one_lp_per_model_and_direction():
     np.testing.assert_allclose(C, np.array(ref), rtol=1e-5, atol=1e-9)
     assert (C[1] == 0).any() and (C[0] > 0).all()
     assert model_capacities([], D).shape == (0, len(D))
+
+
+def test_a_sensitivity_encodes_to_json():
+    import json
+
+    from graspopt.pipeline.encode import encode
+
+    _, o, g, ik, h = _chosen("fig3_2a_arcs")
+    s = contact_sensitivity(o, g, h, ik, robust_directions(g))
+    d = json.loads(json.dumps(encode(s)))
+    assert d["per_mm"] == pytest.approx(s.per_mm) and d["sensitive"] is True
+    assert d["worst"] == s.worst[0] and d["worst_direction"] == s.worst[1]
+    np.testing.assert_allclose(d["nominal"], s.nominal)
