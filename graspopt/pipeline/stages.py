@@ -261,8 +261,8 @@ class ChooseTorques:
     unloaded squeeze and under every task wrench, unless the task's limits set
     ``f_min`` themselves: the minimum-norm torques otherwise leave a contact the load
     does not need at 0 N, free to leave, and two point contacts let the object turn
-    about the line through them (the square's lift in MuJoCo: the third fingertip at
-    0 N, the object pitched 7 mm; at 0.5 N it stays put).
+    about the line through them (the square's lift in MuJoCo: with the third fingertip
+    at 0 N the object pitched out of the hand; at 0.5 N it stays put, tested).
 
     The chosen configuration's force distribution (the ``method`` of
     :class:`RankByForces`, which just balances the load) stays in ``state.forces``
