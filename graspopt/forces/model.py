@@ -3,9 +3,13 @@
 Variables: per contact ``k`` its contact-frame components ``(f_n, f_t)``
 (N), ``x = (f_n0, f_t0, f_n1, f_t1, ...)``; the Cartesian force the finger
 applies to the object is ``f_k = f_n n_k + f_t t_k`` (object frame).
-Wrenches are ``(f_x, f_y, m_z)`` about the object frame's origin (not the
-grasp's closure origin). Equilibrium with an external wrench ``w`` on the
-object: ``G x = -w``.
+Wrenches a caller passes are ``(f_x, f_y, m_z)`` about the object frame's
+origin (not the grasp's closure origin). The force problems take moments about
+a local point instead, the contacts' centroid ``c`` (:attr:`ForceModel.center`):
+``G_c x = -w_c`` with ``w_c = (f, m_z - c x f)`` (:meth:`ForceModel.to_local`),
+so an object 10 km from its frame's origin poses the same, well-scaled problem
+as one at the origin (the moment arms stay the object's size) and every answer
+is the same wherever the object is.
 
 With a hand configuration (an :class:`~graspopt.hand.IKSolution`), finger
 ``i`` touches contact ``labeling[i]`` and needs the joint torque
@@ -15,7 +19,7 @@ With a hand configuration (an :class:`~graspopt.hand.IKSolution`), finger
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -25,7 +29,7 @@ from ..errors import InvalidInputError
 from ..hand import MDH, IKSolution
 
 __all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "default_f_max",
-           "IK_MATCH_TOL", "F_MAX_FACTOR"]
+           "IK_MATCH_TOL", "F_MAX_FACTOR", "about", "about_6d", "MU_CAP"]
 
 #: With a hand, the default normal-force limit is this multiple of the fingertip's rated
 #: force ``tau_max / l_f`` (45.9 N for the thesis's hand): a force through a joint axis
@@ -35,6 +39,31 @@ F_MAX_FACTOR = 1.0
 #: Largest distance (m) between an IK solution's fingertip contacts and the grasp's points
 #: for the solution to count as one of this grasp.
 IK_MATCH_TOL = 1e-6
+
+
+#: Friction coefficients above this are this (unitless): a cone this wide is already
+#: infinite friction to double precision (the tangential force it allows exceeds any
+#: normal force by 1e8), and a wider one loses the friction row's ``f_t`` coefficient
+#: next to ``mu f_n`` when a solver equilibrates the row (``mu=1e300`` gave OPTIMAL
+#: with a contact outside its cone).
+MU_CAP = 1e8
+
+
+def about(wrenches: object, point: object) -> np.ndarray:
+    """Planar wrenches (..., 3) about the object origin moved to be about ``point``
+    (2,) (m): ``(f_x, f_y, m_z - (p_x f_y - p_y f_x))`` (N, N, N m)."""
+    w = np.array(wrenches, dtype=float)
+    p = np.asarray(point, dtype=float)
+    w[..., 2] -= p[0] * w[..., 1] - p[1] * w[..., 0]
+    return w
+
+
+def about_6d(wrenches: object, point: object) -> np.ndarray:
+    """6-D wrenches (..., 6) ``(f, m)`` about the origin, about ``point`` (3,) (m):
+    ``(f, m - p x f)``."""
+    w = np.array(wrenches, dtype=float)
+    w[..., 3:] -= np.cross(np.asarray(point, dtype=float), w[..., :3])
+    return w
 
 
 def check_ik_matches(hand: MDH, grasp: Grasp, ik: IKSolution) -> None:
@@ -92,6 +121,11 @@ class ForceModel:
     limits : Limits
     grasp : Grasp
     hand, ik : MDH and IKSolution, or None
+    center : ndarray, shape (2,)
+        The local point moments are taken about in the force problems (m, object
+        frame): the contacts' centroid.
+    G_local : ndarray, shape (3, 2k)
+        Components to the object wrench about :attr:`center` (what the problems use).
     """
 
     G: np.ndarray
@@ -101,6 +135,18 @@ class ForceModel:
     grasp: Grasp
     hand: MDH | None
     ik: IKSolution | None
+    center: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    G_local: np.ndarray | None = None
+
+    def to_local(self, wrenches: object) -> np.ndarray:
+        """Wrenches (..., 3) ``(f_x, f_y, m_z)`` about the object origin (N, N m), about
+        :attr:`center` instead: ``m_z - (c_x f_y - c_y f_x)``."""
+        return about(wrenches, self.center)
+
+    def to_local_6d(self, wrenches: object) -> np.ndarray:
+        """6-D wrenches (..., 6) ``(f, m)`` about the object origin, about :attr:`center`
+        (in the grasp plane ``z = 0``): ``m - c x f``."""
+        return about_6d(wrenches, np.r_[self.center, 0.0])
 
     @property
     def k(self) -> int:
@@ -160,13 +206,9 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
                                                   unit="N")
     n, t = grasp.normals, grasp.tangents
     F = np.stack([n, t], axis=-1)  # (k, 2, 2): columns n, t
-    p = grasp.points
-    G = np.zeros((3, 2 * k))
-    for j in range(k):
-        for c in range(2):
-            f = F[j, :, c]
-            G[:2, 2 * j + c] = f
-            G[2, 2 * j + c] = p[j, 0] * f[1] - p[j, 1] * f[0]
+    G = _grasp_map(grasp.points, F)
+    center = grasp.points.mean(axis=0)
+    G_local = _grasp_map(grasp.points - center, F)
     T = None
     tmax = np.inf
     if hand is not None:
@@ -190,4 +232,14 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
         raise InvalidInputError(f"need 0 <= f_min < f_max, got f_min={f_min}, f_max={fmax}"
                                 + (" (the hand's default f_max; pass f_max=)" if f_max is None
                                    else ""))
-    return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik)
+    return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik,
+                      center, G_local)
+
+
+def _grasp_map(p: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Components (2k) to the wrench (3,) about the point the positions ``p`` (k, 2) are
+    taken from (m); ``F`` (k, 2, 2) the Cartesian force of each component."""
+    G = np.zeros((3, 2 * len(p)))
+    G[:2] = F.transpose(1, 0, 2).reshape(2, -1)
+    G[2] = (p[:, :1] * F[:, 1] - p[:, 1:] * F[:, 0]).reshape(-1)
+    return G

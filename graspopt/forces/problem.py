@@ -110,8 +110,14 @@ class ForceProblem:
         if not (type(w) is np.ndarray and w.dtype == np.float64 and w.shape == (self.dim,)
                 and math.isfinite(float(w @ w))):  # the common case checked in one product
             w = self.check_wrench(wrench)
-        b[self._eq_rows] = -w
+        b[self._eq_rows] = -self.local(w)
         return b
+
+    def local(self, wrench: np.ndarray) -> np.ndarray:
+        """A wrench (or direction) about the object origin, about the model's
+        :attr:`~graspopt.forces.model.ForceModel.center`: what the equilibrium rows hold."""
+        m = self.model
+        return m.to_local(wrench) if self.dim == 3 else m.to_local_6d(wrench)
 
     def prepare(self, solver: str | None = None, **settings) -> PreparedProblem:
         """Hand the problem to a backend for repeated solves (``.solve(b=self.rhs(w))``)."""
@@ -189,12 +195,12 @@ def _limiter_cones(fp: ForceProblem, res: SolverResult) -> str:
 
 def _equilibrium(model: ForceModel, dim: int, contact: str, nx: int) -> np.ndarray:
     g = model.grasp
-    if dim == 3:
-        G = model.G
+    if dim == 3:  # moments about the contacts' centroid (model.center), not the origin
+        G = model.G_local
     else:  # the 3-D contact frames of in-plane normals are (n, rot90(n), z)
         frames = _exact_frames(g)
-        G = grasp_matrix_3d(np.c_[g.points, np.zeros(g.k)], frames[:, 0], contact,
-                            frames=frames)
+        G = grasp_matrix_3d(np.c_[g.points - model.center, np.zeros(g.k)], frames[:, 0],
+                            contact, frames=frames)
     return np.c_[G, np.zeros((dim, nx - G.shape[1]))]
 
 
@@ -321,6 +327,7 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
     elif objective == "squeeze":
         q[0 : d * model.k : d] = 1.0
     w = check_wrench(wrench, dim)
+    w = model.to_local(w) if dim == 3 else model.to_local_6d(w)
     soc = {"friction": _cones(model, d, nx, margin, torsion_radius)} if cone == "soc" else {}
     prob = _stack(q, P, {"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
                   _inequalities(model, d, nx, margin, cone, dim == 6, edges), soc,

@@ -36,6 +36,7 @@ from ..contacts.contacts3d import Grasp3D
 from ..errors import InvalidInputError, SolverError
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, prepare
+from .model import about_6d
 from .task import Task, task_wrenches
 
 __all__ = ["HandAxes", "hand_axes", "Stability3D", "build_stability_problem",
@@ -90,16 +91,26 @@ def torque_rows(g: Grasp3D, axes: HandAxes) -> np.ndarray:
     return T
 
 
+def local_point(g: Grasp3D) -> np.ndarray:
+    """The point (3,) (m) the 6-D problems take moments about: the contacts' centroid."""
+    return g.points.mean(axis=0)
+
+
 def build_stability_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = None,
                             objective: str = "squeeze", f_min: float = 0.0,
                             f_max: float | None = None, origin: object = (0.0, 0.0, 0.0)):
-    """The SOCP of one wrench (N, N m; a direction for ``"scale"``); see the module
-    docstring. Returns ``(problem, d, rows)`` with ``rows`` naming the inequality blocks."""
+    """The SOCP of one wrench (N, N m, about ``origin``; a direction for ``"scale"``); see
+    the module docstring. Its equilibrium takes moments about :func:`local_point` (the
+    wrench moved there). Returns ``(problem, d, rows)`` with ``rows`` naming the
+    inequality blocks."""
     if objective not in OBJECTIVES:
         raise InvalidInputError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
     w = np.asarray(wrench, dtype=float)
     if w.shape != (6,) or not np.all(np.isfinite(w)):
         raise InvalidInputError(f"a 6-D wrench is (fx, fy, fz, mx, my, mz): got {wrench!r}")
+    # moments about the contacts' centroid: the same problem wherever the grasp is
+    c = local_point(g)
+    w = about_6d(w, c - np.asarray(origin, dtype=float))
     fmax = np.inf if f_max is None else float(f_max)
     if not 0 <= f_min < fmax:
         raise InvalidInputError(f"need 0 <= f_min < f_max, got {f_min}, {f_max}")
@@ -107,7 +118,7 @@ def build_stability_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = 
     extra = 0 if objective == "squeeze" else 1
     nx = d * k + extra
     G = np.zeros((6, nx))
-    G[:, : d * k] = grasp_matrix_3d(g.points, g.normals, g.model, origin)
+    G[:, : d * k] = grasp_matrix_3d(g.points, g.normals, g.model, c)
     rows_G, h = [], []
     for j in range(k):
         r = np.zeros(nx)
@@ -232,7 +243,7 @@ def withstands_6d(g: Grasp3D, wrenches: object, axes: HandAxes | None = None,
     prob, _, _ = build_stability_problem(g, W[0], axes, "squeeze", **limits)
     prep = prepare(prob, solver)
     out = np.zeros(len(W), dtype=bool)
-    for i, w in enumerate(W):
+    for i, w in enumerate(about_6d(W, local_point(g))):  # as the problem's rows take them
         res = prep.solve(b=_rhs(prob, -w))
         out[i] = res.found
     return out

@@ -40,11 +40,12 @@ SINGULAR_TOL = 1e-12
 M_FLOOR = 1e-9
 
 
-def thesis_matrix(grasp: Grasp) -> np.ndarray:
-    """The 6x6 matrix of the three-contact system (rows as in the module docstring)."""
+def thesis_matrix(grasp: Grasp, center: object = (0.0, 0.0)) -> np.ndarray:
+    """The 6x6 matrix of the three-contact system (rows as in the module docstring), its
+    moment row about ``center`` (m; default the object origin)."""
     if grasp.k != 3:
         raise InvalidInputError(f"the thesis's solve is for three contacts, got {grasp.k}")
-    p, n, t = grasp.points, grasp.normals, grasp.tangents
+    p, n, t = grasp.points - np.asarray(center, dtype=float), grasp.normals, grasp.tangents
     A = np.zeros((6, 6))
     for i in range(3):
         c = slice(2 * i, 2 * i + 2)
@@ -95,7 +96,9 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
     mu_min = float(lim.mu.min())
     if mu_min <= 0:
         raise InvalidInputError("the thesis's solve needs friction (mu > 0)")
-    A = thesis_matrix(grasp)
+    # moments about the contacts' centroid: the same equations, well scaled anywhere
+    A = thesis_matrix(grasp, model.center)
+    w_local = model.to_local(w)
     if abs(np.linalg.det(A)) < SINGULAR_TOL * np.abs(A).max() ** 6:
         return describe(model, None, False, Status.NOT_SOLVED, float("nan"), "thesis",
                         "the 6x6 system is singular for this grasp")
@@ -106,7 +109,7 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
     last = 0
     x = None
     for _ in range(max_iter):
-        f = thesis_solve_batch(A, w, M)
+        f = thesis_solve_batch(A, w_local, M)
         x = np.stack([(f * n).sum(1), (f * t).sum(1)], axis=1).reshape(-1)
         fn, ft = x[0::2], x[1::2]
         tau = model.torques(x)

@@ -135,7 +135,8 @@ def _template(model: ForceModel, dim: int) -> dict:
 
 def _problem(tpl: dict, W: np.ndarray, factor: float | None) -> ConicProblem:
     """Loads 0 (none) .. m (``s W[j-1]``) sharing the torques; ``factor`` fixes ``s``
-    (minimum-norm torques), ``None`` maximises it."""
+    (minimum-norm torques), ``None`` maximises it. ``W`` about the template's local
+    point (:meth:`~graspopt.forces.problem.ForceProblem.local`)."""
     nx, L = tpl["nx"], len(W) + 1
     N = L * nx + 1
 
@@ -265,6 +266,8 @@ def task_torques(grasp: Grasp, wrenches: object, hand: MDH, ik: IKSolution,
     model = force_model(grasp, hand, ik, **limits)
     tpl = _template(model, dim)
     nx = tpl["nx"]
+    # the problems take moments about the contacts' centroid (the template's equilibrium)
+    Wl = tpl["fp"].local(Wd)
     method = f"fixed torques, safety {s0:g} ({'SOCP, 3-D' if spatial else 'QP'})"
 
     def result(r, s: float, status: str, msg: str, smax: float) -> TaskTorques:
@@ -279,10 +282,10 @@ def task_torques(grasp: Grasp, wrenches: object, hand: MDH, ik: IKSolution,
         return TaskTorques(tau, s0, s, smax, status, msg, d, unl, Wd, spatial,
                            {"solver": r.solver})
 
-    r = _solve(_problem(tpl, Wd, s0), solver)
+    r = _solve(_problem(tpl, Wl, s0), solver)
     if r is not None:
         return result(r, s0, "achieved", f"holds {s0:g} x every task wrench", float("nan"))
-    rm = _solve(_problem(tpl, Wd, None), solver)
+    rm = _solve(_problem(tpl, Wl, None), solver)
     if rm is None:
         msg = "no joint torques within the limits hold even the unloaded squeeze"
         if warn:
@@ -292,7 +295,7 @@ def task_torques(grasp: Grasp, wrenches: object, hand: MDH, ik: IKSolution,
     s = smax * FALLBACK_SHRINK
     if smax >= FACTOR_CAP * FALLBACK_SHRINK:  # nothing bounds the factor below the cap
         smax = float("inf")
-    rn = _solve(_problem(tpl, Wd, s), solver) if s > 0 else None
+    rn = _solve(_problem(tpl, Wl, s), solver) if s > 0 else None
     status = "reduced" if s >= 1.0 - 1e-9 else "insufficient"
     lim = model.limits
     msg = (f"safety {s0:g} is not achievable within tau_max {lim.tau_max:g} N m and f_max "

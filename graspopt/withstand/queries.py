@@ -139,7 +139,9 @@ def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
 def build_scale_problem(model, direction: object) -> ConicProblem:
     """The LP of :func:`max_wrench_scale` for one direction; variables ``(x, s)``.
 
-    Blocks: ``"equilibrium"`` (``G x + s d = 0``), the force problem's
+    Blocks: ``"equilibrium"`` (``G x + s d = 0``, moments about the contacts' centroid
+    :attr:`~graspopt.forces.model.ForceModel.center`; ``d`` about the origin), the force
+    problem's
     inequality blocks (friction, normal-force and torque limits) and
     ``"scale"`` (``s >= 0``).
     """
@@ -147,7 +149,7 @@ def build_scale_problem(model, direction: object) -> ConicProblem:
     base = build_force_problem(model, np.zeros(3), "lp").problem
     A = np.c_[base.dense_A(), np.zeros(base.m)]
     eq = base.rows("equilibrium")
-    A[eq, -1] = d  # G x + s d = 0
+    A[eq, -1] = model.to_local(d)  # G x + s d = 0, moments about the model's centre
     ineq = {blk.name: (A[blk.rows], base.b[blk.rows]) for blk in base.blocks
             if blk.kind == "ineq"}
     ineq["scale"] = (np.r_[np.zeros(base.n), -1.0][None], [0.0])  # -s <= 0

@@ -100,7 +100,7 @@ def _rows(model) -> tuple[np.ndarray, np.ndarray]:
     r = np.zeros(n + 1)
     r[-1] = -1.0
     rows.append(r)
-    return np.c_[model.G, np.zeros(3)], np.array(rows)
+    return np.c_[model.G_local, np.zeros(3)], np.array(rows)  # moments about model.center
 
 
 def _batch(models: list) -> tuple[ConicProblem, list[slice]]:
@@ -141,8 +141,8 @@ def model_capacities(models: list, directions: np.ndarray, solver: str | None = 
     prep = prepare(prob, solver=solver)
     n_eq = 3 * len(models)
     for i, d in enumerate(D):
-        b = prob.b.copy()
-        b[:n_eq] = np.tile(-d, len(models))
+        b = prob.b.copy()  # each model's direction about its own centre (its G_local)
+        b[:n_eq] = -np.concatenate([m.to_local(d) for m in models])
         r = prep.solve(b=b)
         if r.found:
             for k, c in enumerate(cols):

@@ -33,6 +33,7 @@ from .._validate import as_array, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..forces import force_model
+from ..forces.model import about
 from ..forces.problem import planar_limits
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, solve
@@ -69,6 +70,13 @@ class WrenchSet:
         The torque scale ``L`` (m).
     empty : bool
         No wrench is withstood (the limits admit no forces).
+    center : ndarray, shape (2,)
+        The local point (m, the contacts' centroid) the set is built and queried about:
+        wrenches are moved there before any product, so a grasp far from the origin
+        gives the same answers as at the origin.
+    local_normals, local_offsets : ndarray
+        The facets in the scaled coordinates ``(f_x, f_y, m_z / L)`` about ``center``;
+        ``normals``/``offsets`` are the same facets about the origin.
     """
 
     vertices: np.ndarray
@@ -77,13 +85,29 @@ class WrenchSet:
     length: float
     empty: bool = False
     info: dict = field(default_factory=dict)
+    center: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    local_normals: np.ndarray | None = None
+    local_offsets: np.ndarray | None = None
 
-    def _scaled(self, w: object, name: str = "wrenches") -> np.ndarray:
+    def _array(self, w: object, name: str) -> np.ndarray:
         a = as_array(f"{name} (fx, fy, mz)", w)
         if a.ndim == 0 or a.shape[-1] != 3:
             raise InvalidInputError(f"{name} must have shape (..., 3) = (fx, fy, mz), got "
                                     f"{a.shape}")
-        return a * np.array([1.0, 1.0, 1.0 / self.length])
+        return a
+
+    def _scaled(self, w: object, name: str = "wrenches") -> np.ndarray:
+        """Wrenches about the origin in the scaled coordinates about :attr:`center`."""
+        return about(self._array(w, name), self.center) * np.array([1.0, 1.0,
+                                                                     1.0 / self.length])
+
+    def _facets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The local facets ``(normals, offsets)`` and, per facet, the factor turning a
+        local distance to its plane into the distance about the origin (``1 / |S' n|``
+        for the shear ``S`` between the two coordinates)."""
+        if self.local_normals is None:  # built by hand about the origin
+            return self.normals, self.offsets, np.ones(len(self.offsets))
+        return self.local_normals, self.local_offsets, self.info["facet_factor"]
 
     def margin(self, wrenches: object, chunk: int = 200_000) -> np.ndarray:
         """Signed distance to the nearest facet plane (scaled units), shape (...).
@@ -97,9 +121,10 @@ class WrenchSet:
         if self.empty:
             out[:] = -np.inf
             return out.reshape(ws.shape[:-1])
-        NT = np.ascontiguousarray(self.normals.T)
+        N, off, f = self._facets()  # the distances about the origin, from local products
+        NT = np.ascontiguousarray(N.T)
         for i in range(0, flat.shape[0], chunk):
-            out[i : i + chunk] = (self.offsets - flat[i : i + chunk] @ NT).min(axis=1)
+            out[i : i + chunk] = ((off - flat[i : i + chunk] @ NT) * f).min(axis=1)
         return out.reshape(ws.shape[:-1])
 
     def contains(self, wrenches: object, tol: float = 0.0) -> np.ndarray:
@@ -117,16 +142,19 @@ class WrenchSet:
                                     "undefined)")
         if self.empty or np.any(self.offsets < 0):
             return np.zeros(flat.shape[0]).reshape(ds.shape[:-1])
-        proj = flat @ self.normals.T  # (m, f)
+        # about the centre (as a wrench is), local facets: the scale is a ratio, the same
+        # in either coordinates
+        N, off, _ = self._facets()
+        proj = flat @ N.T  # (m, f)
         with np.errstate(divide="ignore"):
-            s = np.where(proj > TINY, self.offsets / proj, np.inf)
+            s = np.where(proj > TINY, off / proj, np.inf)
         return s.min(axis=1).reshape(ds.shape[:-1])
 
     @property
     def volume(self) -> float:
         """Volume in scaled units (N^2 N m / m)."""
         if self.empty:
-            return 0.0
+            return 0.0  # the shear to the local coordinates keeps volumes (determinant 1)
         return float(ConvexHull(self._scaled(self.vertices)).volume)
 
     @property
@@ -299,7 +327,8 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
     X = _vertices(A, b, parts)
     if not len(X):  # bounded and no vertex: no forces satisfy the limits
         return WrenchSet(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), L, empty=True)
-    W = -(X @ model.G.T)  # external wrenches that these forces balance
+    # external wrenches that these forces balance, about the contacts' centroid
+    W = -(X @ model.G_local.T)
     Ws = W * np.array([1.0, 1.0, 1.0 / L])
     try:
         hull = ConvexHull(Ws)
@@ -310,5 +339,21 @@ def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = No
     # merge coplanar facets (Qhull triangulates)
     key = np.round(np.c_[N, off] / max(TINY, np.abs(off).max() + 1.0) / FACET_MERGE_TOL)
     _, first = np.unique(key, axis=0, return_index=True)
-    return WrenchSet(W[hull.vertices], N[first], off[first], L,
-                     info={"force_vertices": len(X), "combinations": ncomb})
+    N, off = N[first], off[first]
+    No, factor = _about_origin(N, model.center, L)
+    return WrenchSet(about(W[hull.vertices], -model.center), No, off * factor, L,
+                     info={"force_vertices": len(X), "combinations": ncomb,
+                           "facet_factor": factor},
+                     center=model.center, local_normals=N, local_offsets=off)
+
+
+def _about_origin(N: np.ndarray, c: np.ndarray, L: float) -> tuple[np.ndarray, np.ndarray]:
+    """Unit facet normals (f, 3) in the scaled coordinates about ``c`` (m) as unit normals
+    about the origin, and the factor per facet that turns an offset (or a distance) about
+    ``c`` into one about the origin: ``y_c = S y_o`` with ``S`` the shear adding
+    ``(c_y f_x - c_x f_y) / L`` to the moment, so ``n . y_c = (S' n) . y_o``."""
+    No = N.copy()
+    No[:, 0] += N[:, 2] * c[1] / L
+    No[:, 1] -= N[:, 2] * c[0] / L
+    nn = np.linalg.norm(No, axis=1)
+    return No / nn[:, None], 1.0 / nn
