@@ -126,6 +126,10 @@ class ForceModel:
         frame): the contacts' centroid.
     G_local : ndarray, shape (3, 2k)
         Components to the object wrench about :attr:`center` (what the problems use).
+    length : float
+        The power of two nearest the contacts' mean distance from :attr:`center` (m):
+        the force problems write their moment rows over it (``m / length``, N), so
+        the same grasp in millimetres or kilometres poses the same problem.
     """
 
     G: np.ndarray
@@ -137,6 +141,7 @@ class ForceModel:
     ik: IKSolution | None
     center: np.ndarray = field(default_factory=lambda: np.zeros(2))
     G_local: np.ndarray | None = None
+    length: float = 1.0
 
     def to_local(self, wrenches: object) -> np.ndarray:
         """Wrenches (..., 3) ``(f_x, f_y, m_z)`` about the object origin (N, N m), about
@@ -209,6 +214,8 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     G = _grasp_map(grasp.points, F)
     center = grasp.points.mean(axis=0)
     G_local = _grasp_map(grasp.points - center, F)
+    r = float(np.mean(np.linalg.norm(grasp.points - center, axis=1)))
+    length = float(2.0 ** np.round(np.log2(r))) if r > 0 else 1.0  # exact to divide by
     T = None
     tmax = np.inf
     if hand is not None:
@@ -233,7 +240,7 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
                                 + (" (the hand's default f_max; pass f_max=)" if f_max is None
                                    else ""))
     return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik,
-                      center, G_local)
+                      center, G_local, length)
 
 
 def _grasp_map(p: np.ndarray, F: np.ndarray) -> np.ndarray:

@@ -15,7 +15,8 @@ A :class:`ForceProblem` is fixed by three choices:
   ``|tau| + s l_f <= tau_max``).
 
 The constraints are named blocks of the :class:`~graspopt.solvers.ConicProblem`:
-``"equilibrium"`` (``G x = -w``), ``"friction"`` (edges or cones),
+``"equilibrium"`` (``G x = -w``, moments about the contacts' centroid and over a
+length, :meth:`ForceProblem.local`), ``"friction"`` (edges or cones),
 ``"fmin"``, ``"fmax"``, ``"torque"`` and, for the 6-D margin, ``"margin_cap"``.
 Re-solving with a new wrench, reading forces and naming the limiting
 contact or joint all look rows up by these names, never by offsets.
@@ -32,8 +33,9 @@ import scipy.sparse as sp
 
 from .._validate import as_array
 from ..contacts import grasp_matrix_3d, pyramid_edges
-from ..errors import InvalidInputError, SolverError
+from ..errors import InvalidInputError
 from ..solvers import Block, Cones, ConicProblem, PreparedProblem, SolverResult, Status, prepare
+from ..solvers.certify import FEAS_TOL, decides_feasible, primal_violation
 from .model import ForceModel
 from .result import ForceDistribution, describe
 
@@ -110,14 +112,14 @@ class ForceProblem:
         if not (type(w) is np.ndarray and w.dtype == np.float64 and w.shape == (self.dim,)
                 and math.isfinite(float(w @ w))):  # the common case checked in one product
             w = self.check_wrench(wrench)
-        b[self._eq_rows] = -self.local(w)
+        b[self._eq_rows] = -_local(self.model, w, self.dim)
         return b
 
     def local(self, wrench: np.ndarray) -> np.ndarray:
-        """A wrench (or direction) about the object origin, about the model's
-        :attr:`~graspopt.forces.model.ForceModel.center`: what the equilibrium rows hold."""
-        m = self.model
-        return m.to_local(wrench) if self.dim == 3 else m.to_local_6d(wrench)
+        """A wrench (or direction) (..., dim) about the object origin as the equilibrium
+        rows hold it: about the model's :attr:`~graspopt.forces.model.ForceModel.center`,
+        its moments over the model's ``length`` (N)."""
+        return _local(self.model, wrench, self.dim)
 
     def prepare(self, solver: str | None = None, **settings) -> PreparedProblem:
         """Hand the problem to a backend for repeated solves (``.solve(b=self.rhs(w))``)."""
@@ -138,6 +140,13 @@ def check_wrench(wrench: object, dim: int = 3, name: str = "wrench") -> np.ndarr
     """A planar ``(fx, fy, mz)`` (``dim=3``) or spatial (``dim=6``) wrench, finite (N, N m)."""
     what = "(fx, fy, mz)" if dim == 3 else "(fx, fy, fz, mx, my, mz)"
     return as_array(f"{name} {what}", wrench, (dim,))
+
+
+def _local(model: ForceModel, wrench: object, dim: int) -> np.ndarray:
+    """``wrench`` about ``model.center``, moments over ``model.length`` (N, N, N)."""
+    w = model.to_local(wrench) if dim == 3 else model.to_local_6d(wrench)
+    w[..., dim // 2 if dim == 6 else 2:] /= model.length
+    return w
 
 
 def _named(name: str, j: int, k: int) -> str:
@@ -196,11 +205,13 @@ def _limiter_cones(fp: ForceProblem, res: SolverResult) -> str:
 def _equilibrium(model: ForceModel, dim: int, contact: str, nx: int) -> np.ndarray:
     g = model.grasp
     if dim == 3:  # moments about the contacts' centroid (model.center), not the origin
-        G = model.G_local
+        G = model.G_local.copy()
+        G[2] /= model.length  # moments over a length: the same rows in any unit
     else:  # the 3-D contact frames of in-plane normals are (n, rot90(n), z)
         frames = _exact_frames(g)
         G = grasp_matrix_3d(np.c_[g.points - model.center, np.zeros(g.k)], frames[:, 0],
                             contact, frames=frames)
+        G[3:] /= model.length
     return np.c_[G, np.zeros((dim, nx - G.shape[1]))]
 
 
@@ -326,8 +337,7 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
         q[-1] = -1.0
     elif objective == "squeeze":
         q[0 : d * model.k : d] = 1.0
-    w = check_wrench(wrench, dim)
-    w = model.to_local(w) if dim == 3 else model.to_local_6d(w)
+    w = _local(model, check_wrench(wrench, dim), dim)
     soc = {"friction": _cones(model, d, nx, margin, torsion_radius)} if cone == "soc" else {}
     prob = _stack(q, P, {"equilibrium": (_equilibrium(model, dim, contact, nx), -w)},
                   _inequalities(model, d, nx, margin, cone, dim == 6, edges), soc,
@@ -393,16 +403,26 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
         return describe(model, None, False, Status.UNBOUNDED, float("nan"), method,
                         "no limit bounds the margin: the squeeze can grow without loading any "
                         "joint (add f_max or a hand configuration)", res, dim=fp.dim)
-    if not res.found:
-        raise SolverError(f"{res.solver} returned {res.status.value} ({res.native_status}) on "
-                          f"the {method} force problem; try another solver", problem=fp.problem,
-                          result=res)
+    if not res.found:  # an iteration limit or a numerical failure: a status, no answer
+        return describe(model, None, False, res.status, float("nan"), method,
+                        f"undecided: {res.solver} returned {res.status.value} "
+                        f"({res.native_status}) on the {method} force problem: neither held "
+                        "nor refused; try another solver", res, info={"undecided": True},
+                        dim=fp.dim)
     x = np.asarray(res.x, dtype=float)
     # planar: the components are (f_n, f_t) per contact, which describe() reads itself
     parts = _components(fp, x) if fp.dim == 6 else {"x": x[: 2 * model.k]}
     parts_arg = parts if fp.dim == 6 else None
     status = Status.OPTIMAL if res.optimal else res.status
     feasible, msg, obj, info = True, "", res.objective, None
+    # an inaccurate answer is no yes: its point must satisfy the problem itself, and an
+    # inaccurate margin below zero is no no either (the optimum may lie above it)
+    if not res.optimal and (decides_feasible(res) is not True or (
+            fp.objective == "margin" and float(x[-1]) < -MARGIN_TOL)):
+        v = primal_violation(fp.problem, x, res.b)
+        return describe(model, parts["x"], False, status, float("nan"), method,
+                        undecided(res, v), res, info={"undecided": True}, dim=fp.dim,
+                        parts=parts_arg)
     if fp.objective == "margin":
         obj = float(res.x[-1])
         feasible = obj >= -MARGIN_TOL
@@ -411,3 +431,10 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
         msg = f"limited by {lim}" if feasible else f"short by {-obj:.3g} N; limited by {lim}"
     return describe(model, parts["x"], feasible, status, obj, method, msg, res, info=info,
                     dim=fp.dim, parts=parts_arg)
+
+
+def undecided(res: SolverResult, violation: float) -> str:
+    """Why an inaccurate answer decides nothing (the message of an undecided result)."""
+    return (f"undecided: {res.solver} returned {res.status.value} ({res.native_status}) and "
+            f"its forces violate the problem by {violation:.3g} (relative, above "
+            f"{FEAS_TOL:g}): neither held nor refused; try another solver")

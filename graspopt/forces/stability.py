@@ -37,7 +37,8 @@ class TaskCheck:
     wrenches : ndarray, shape (m, 6)
     held : ndarray of bool, shape (m,)
     margins : ndarray, shape (m,)
-        Optimal margins (N); negative for wrenches not held.
+        Optimal margins (N); negative for wrenches not held; ``nan`` where the solver's
+        answer was inaccurate and decided nothing (not held, ``limiting`` says so).
     limiting : tuple of str
         For each wrench, the binding constraints at its optimum.
     worst : int
@@ -92,13 +93,17 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
             res = prep.solve()
         else:
             res = prep.solve(b=fp.rhs(wv))
-        if spatial and not res.found:
+        if spatial and res.status in (Status.INFEASIBLE, Status.NOT_SOLVED):
             margins.append(-np.inf)
             limiting.append(f"no solution ({res.status.value})")
             dists.append(None)
             continue
         d = fp.read(res)
         dists.append(d)
+        if d.info.get("undecided"):  # an inaccurate answer: neither held nor refused
+            margins.append(np.nan)
+            limiting.append(d.message)
+            continue
         margins.append(d.objective if d.status is not Status.UNBOUNDED else np.inf)
         limiting.append((d.info["limiter"] if "limiter" in d.info else fp.limiter(res))
                         if res.found else d.message)
@@ -108,5 +113,7 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution
     pick = slot[np.ravel(back)]
     m = np.array(margins)[pick]
     held = m >= -MARGIN_TOL
+    worst = int(np.nanargmin(m)) if not np.isnan(m).any() else int(np.flatnonzero(
+        np.isnan(m))[0])  # an undecided wrench is the worst: nothing is known of it
     return TaskCheck(bool(held.all()), W, held, m, tuple(limiting[i] for i in pick),
-                     int(np.argmin(m)), spatial, tuple(dists[i] for i in pick))
+                     worst, spatial, tuple(dists[i] for i in pick))

@@ -36,6 +36,7 @@ from ..contacts.contacts3d import Grasp3D
 from ..errors import InvalidInputError, SolverError
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, prepare
+from ..solvers.certify import decides_feasible
 from .model import about_6d
 from .task import Task, task_wrenches
 
@@ -221,6 +222,10 @@ def distribute_forces_6d(g: Grasp3D, wrench: object, axes: HandAxes | None = Non
     res = prepare(prob, solver).solve()
     if res.status is Status.INFEASIBLE:
         return Stability3D(False, "infeasible", solver_result=res)
+    if res.found and not res.optimal and decides_feasible(res) is not True:
+        return Stability3D(False, "undecided", solver_result=res, info={
+            "message": f"{res.solver} returned {res.status.value} and its point violates the "
+                       "problem: neither held nor refused; try another solver"})
     if not res.found:
         raise SolverError(f"{res.solver} returned {res.status.value} on the 6-D force SOCP; "
                           "try another solver", problem=prob, result=res)
@@ -245,7 +250,12 @@ def withstands_6d(g: Grasp3D, wrenches: object, axes: HandAxes | None = None,
     out = np.zeros(len(W), dtype=bool)
     for i, w in enumerate(about_6d(W, local_point(g))):  # as the problem's rows take them
         res = prep.solve(b=_rhs(prob, -w))
-        out[i] = res.found
+        yes = decides_feasible(res)  # a yes needs a point satisfying the problem itself
+        if yes is None and res.status is not Status.NOT_SOLVED:
+            raise SolverError(f"{res.solver} returned {res.status.value} on wrench {i} and "
+                              "its answer decides nothing; try another solver", problem=prob,
+                              result=res)
+        out[i] = bool(yes)
     return out
 
 
@@ -266,7 +276,7 @@ def max_wrench_scale_6d(g: Grasp3D, directions: object, axes: HandAxes | None = 
         res = prepare(prob, solver).solve()
         if res.status is Status.UNBOUNDED:
             out[i] = np.inf
-        elif res.found:
+        elif res.optimal or (res.found and decides_feasible(res)):
             out[i] = max(0.0, float(res.x[-1]))
         elif res.status is not Status.INFEASIBLE:
             raise SolverError(f"{res.solver} returned {res.status.value} on the 6-D scale "
@@ -333,5 +343,7 @@ def check_task_6d(g: Grasp3D, task: Task, axes: HandAxes | None = None,
         prob, _, _ = build_stability_problem(g, w, axes, "margin", **limits)
         res = prepare(prob, solver).solve()
         m[i] = float(res.x[-1]) if res.found else -np.inf
+        if res.found and not res.optimal and not (decides_feasible(res) and m[i] >= -1e-9):
+            m[i] = np.nan  # an inaccurate answer: neither held nor refused
     held = m >= -1e-9
     return TaskCheck6D(bool(held.all()), W, held, m, int(np.argmin(m)))

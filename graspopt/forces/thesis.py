@@ -69,11 +69,14 @@ def thesis_solve_batch(A: np.ndarray, wrenches: np.ndarray, M: np.ndarray) -> np
     return f.reshape(*f.shape[:-1], 3, 2)
 
 
-def initial_squeeze(grasp: Grasp, wrench: np.ndarray, mu: float) -> float:
-    """Eq. 4.24: ``M0 = 3 |f_p| + |n_c| / (mu r)`` (N)."""
+def initial_squeeze(grasp: Grasp, wrench: np.ndarray, mu: float,
+                    about: object = (0.0, 0.0)) -> float:
+    """Eq. 4.24: ``M0 = 3 |f_p| + |n_c| / (mu r)`` (N), for ``wrench`` (N, N, N m) about
+    the point ``about`` (m; default the object origin)."""
     c = grasp.origin
     w = np.asarray(wrench, dtype=float)
-    n_c = w[2] - (c[0] * w[1] - c[1] * w[0])
+    d = c - np.asarray(about, dtype=float)  # small when the wrench is about a nearby point
+    n_c = w[2] - (d[0] * w[1] - d[1] * w[0])
     r = float(np.mean(np.linalg.norm(grasp.points - c, axis=1)))
     return 3.0 * float(np.hypot(w[0], w[1])) + abs(n_c) / (mu * r)
 
@@ -102,7 +105,7 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
     if abs(np.linalg.det(A)) < SINGULAR_TOL * np.abs(A).max() ** 6:
         return describe(model, None, False, Status.NOT_SOLVED, float("nan"), "thesis",
                         "the 6x6 system is singular for this grasp")
-    M = initial_squeeze(grasp, w, mu_min) if M0 is None else float(M0)
+    M = initial_squeeze(grasp, w_local, mu_min, model.center) if M0 is None else float(M0)
     M = max(M, 3 * lim.f_min + M_FLOOR)
     n, t = grasp.normals, grasp.tangents
     history = []

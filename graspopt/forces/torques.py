@@ -36,7 +36,7 @@ from .._validate import as_array, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError, PhysicsWarning, SolverError
 from ..hand import MDH, IKSolution
-from ..solvers import ConicProblem, Status, prepare
+from ..solvers import ConicProblem, Status, default_solver, prepare
 from .model import ForceModel, force_model
 from .problem import _components, build
 from .result import ForceDistribution, describe
@@ -192,8 +192,20 @@ def _problem(tpl: dict, W: np.ndarray, factor: float | None) -> ConicProblem:
                                     name="task_torques_" + ("max" if factor is None else "norm"))
 
 
+#: Clarabel's tolerances for the torque problems: the minimum-norm torques are an
+#: argmin, accurate to about the square root of the duality gap, so the default 1e-8
+#: leaves them 1e-5 (relative) off and different for the same grasp turned in the plane.
+TIGHT_CLARABEL = {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12}
+
+
 def _solve(prob: ConicProblem, solver: str | None):
-    r = prepare(prob, solver=solver).solve()
+    r = None
+    if (solver or default_solver(prob.kind)) == "clarabel":
+        r = prepare(prob, solver=solver, **TIGHT_CLARABEL).solve()
+    # clarabel calls a gap of 1e-12 "almost solved" when it stalls near it; graspopt's own
+    # residual check (is_optimal) decides, else the default tolerances
+    if r is None or not (r.is_optimal() or r.status is Status.INFEASIBLE):
+        r = prepare(prob, solver=solver).solve()
     if r.status is Status.INFEASIBLE:
         return None
     if not r.found:

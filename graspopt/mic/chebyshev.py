@@ -12,19 +12,28 @@ object and the LP answers a different question, so it is refused.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from ..errors import MethodError, SolverError
+from ..errors import AccuracyWarning, MethodError, SolverError
 from ..geometry import Object2D
-from ..solvers import ConicProblem, Status, solve
+from ..solvers import ConicProblem, Status, default_solver, solve
 from .result import InscribedCircle, contact_arrays, gap_tolerance, make_circle
 
 __all__ = ["build_chebyshev_lp", "chebyshev_mic"]
 
 
+def local_origin(obj: Object2D) -> np.ndarray:
+    """The point (m) the LP's centre is measured from: the centre of the bounding box, so
+    the LP of an object far from its frame's origin is that of the object at the origin."""
+    x0, y0, x1, y1 = obj.bounds
+    return np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+
+
 def build_chebyshev_lp(obj: Object2D) -> ConicProblem:
-    """The LP in variables ``(cx, cy, r)`` (m): minimise ``-r`` subject to
-    ``-n_j . c + r <= -n_j . a_j``."""
+    """The LP in variables ``(cx, cy, r)`` (m, the centre from :func:`local_origin`):
+    minimise ``-r`` subject to ``-n_j . c + r <= -n_j . (a_j - o)``."""
     if not obj.is_convex:
         why = "it has holes" if obj.holes else f"it has {len(obj.reflex_vertices)} reflex vertices"
         raise MethodError(
@@ -34,7 +43,7 @@ def build_chebyshev_lp(obj: Object2D) -> ConicProblem:
     seg = obj.segments
     n = seg.normal
     G = np.c_[-n, np.ones(len(n))]
-    h = -(n * seg.a).sum(axis=1)
+    h = -(n * (seg.a - local_origin(obj))).sum(axis=1)
     return ConicProblem.from_blocks([0.0, 0.0, -1.0], ineq=(G, h), name="chebyshev_mic")
 
 
@@ -45,13 +54,23 @@ def chebyshev_mic(obj: Object2D, solver: str | None = None, **settings) -> Inscr
     radius and the centre's true clearance)."""
     prob = build_chebyshev_lp(obj)
     res = solve(prob, solver=solver, **settings)
+    if res.status is Status.OPTIMAL_INACCURATE and solver not in (None, default_solver("lp")):
+        # the requested backend's answer is not accurate: say so, and solve it right
+        name = default_solver("lp")
+        warnings.warn(f"Chebyshev LP: {res.solver} returned {res.status.value} "
+                      f"({res.native_status}); solved again with {name}", AccuracyWarning,
+                      stacklevel=3)
+        res = solve(prob, solver=name)
     if res.status not in (Status.OPTIMAL, Status.OPTIMAL_INACCURATE):
         raise SolverError(
             f"the Chebyshev LP of a valid convex polygon must be solvable, but {res.solver} "
             f"returned {res.status.value} ({res.native_status}); try another solver",
             problem=prob, result=res,
         )
-    c = np.array(res.x[:2], dtype=float)
+    if res.status is Status.OPTIMAL_INACCURATE:
+        warnings.warn(f"Chebyshev LP: {res.solver} returned {res.status.value}: the radius "
+                      "may be below the largest", AccuracyWarning, stacklevel=3)
+    c = np.array(res.x[:2], dtype=float) + local_origin(obj)
     # the circle is the one at the LP's centre: its radius the centre's true clearance,
     # its contacts read from the geometry there by the same routine as every method
     # (to the solver's accuracy), not from the duals (degenerate at a square's centre)

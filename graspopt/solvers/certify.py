@@ -24,7 +24,8 @@ import numpy as np
 
 from .problem import ConicProblem
 
-__all__ = ["CERT_TOL", "farkas_ok", "ray_ok", "row_scale", "scale_rows"]
+__all__ = ["CERT_TOL", "FEAS_TOL", "farkas_ok", "ray_ok", "row_scale", "scale_rows",
+           "primal_violation", "decides_feasible"]
 
 #: Relative tolerance of the certificate checks (first-order backends such as
 #: OSQP stop their infeasibility detection at about 1e-6 relative).
@@ -147,6 +148,66 @@ def ray_ok(problem: ConicProblem, d: object, q: np.ndarray | None = None,
     # -u in the cone: |u_tail| <= -u_head
     return not (c.soc and (_soc_excess(-u, problem) > tol * _soc_scale(w, problem)
                            + 1e-300).any())
+
+
+#: A point certifies feasibility when no row (over its own largest entry) is violated by
+#: more than this times ``1 + |x|_inf``: a yes needs a point that satisfies the problem
+#: itself, whatever the backend said about its accuracy.
+FEAS_TOL = 1e-6
+
+
+def primal_violation(problem: ConicProblem, x: object, b: np.ndarray | None = None) -> float:
+    """The largest violation of ``Ax + s = b, s in K`` by ``x``, each row (each cone) over
+    its own largest ``|A_ij|``, relative to ``1 + |x|_inf``: the same number for a
+    constraint written in any unit (``inf`` for a point that is not finite).
+
+    Parameters
+    ----------
+    problem : ConicProblem
+    x : array_like, shape (n,)
+    b : ndarray, optional
+        The right-hand side (default ``problem.b``).
+    """
+    x = np.asarray(x, dtype=float)
+    if x.shape != (problem.n,) or not np.isfinite(x).all():
+        return float("inf")
+    if problem.m == 0:
+        return 0.0
+    b = problem.b if b is None else b
+    A = problem.A_dense if problem.A_dense is not None else problem.A
+    s = b - A @ x
+    norms = _absA(problem).max(axis=1)
+    norms = np.asarray(norms.toarray() if hasattr(norms, "toarray") else norms,
+                       dtype=float).ravel()
+    c = problem.cones
+    a = c.zero + c.nonneg
+    for k in c.soc:
+        norms[a : a + k] = norms[a : a + k].max()
+        a += k
+    v = s / np.where(norms > 0, norms, 1.0)
+    out = float(np.abs(v[: c.zero]).max(initial=0.0))
+    if c.nonneg:
+        out = max(out, -float(v[c.zero : c.zero + c.nonneg].min()))
+    if c.soc:
+        out = max(out, float(_soc_excess(v, problem).max()))
+    return out / (1.0 + float(np.abs(x).max()))
+
+
+def decides_feasible(result) -> bool | None:
+    """What a solve says about feasibility, certified: ``True`` when it holds a point that
+    satisfies the problem (:func:`primal_violation` within :data:`FEAS_TOL`, whatever the
+    status: an ``OPTIMAL_INACCURATE`` point that passes counts, one that fails does not),
+    ``False`` for ``INFEASIBLE`` (whose Farkas ray the backend layer checked), ``None``
+    when the solve decides nothing (an inaccurate point that violates the problem, an
+    iteration limit, an unverified claim)."""
+    st = result.status.value
+    if st == "infeasible":
+        return False
+    if result.x is None or result.problem is None or st not in ("optimal",
+                                                                  "optimal_inaccurate"):
+        return None
+    v = primal_violation(result.problem, result.x, result.b)
+    return True if v <= FEAS_TOL else None
 
 
 def row_scale(problem: ConicProblem, band: float = 100.0) -> np.ndarray | None:

@@ -24,10 +24,11 @@ import numpy as np
 
 from .._validate import as_array
 from ..contacts import Grasp
-from ..errors import InvalidInputError, SolverError, UnboundedForcesWarning
+from ..errors import AccuracyWarning, InvalidInputError, SolverError, UnboundedForcesWarning
 from ..forces import build_force_problem, force_model
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, backend_info, default_solver, prepare
+from ..solvers.certify import decides_feasible
 
 __all__ = ["withstands", "max_wrench_scale", "build_scale_problem", "SET_ROUTE_MIN",
            "BOUNDARY_BAND"]
@@ -54,7 +55,9 @@ def _directions(d: object) -> np.ndarray:
 
 
 def _per_wrench(model, W: np.ndarray, solver: str | None) -> np.ndarray:
-    """One prepared feasibility problem re-solved per wrench."""
+    """One prepared feasibility problem re-solved per wrench; a wrench its answer does not
+    decide (an inaccurate point that violates the limits, an iteration limit) is decided
+    by the default backend (:func:`_redecide`)."""
     out = np.zeros(len(W), dtype=bool)
     if not len(W):
         return out
@@ -63,15 +66,36 @@ def _per_wrench(model, W: np.ndarray, solver: str | None) -> np.ndarray:
     kind = "qp" if "qp" in backend_info(solver or default_solver("qp")).kinds else "lp"
     fp = build_force_problem(model, W[0], kind)
     prep = prepare(fp.problem, solver=solver)
+    open_ = []
     for i, w in enumerate(W):
         r = prep.solve(b=fp.rhs(w))
-        if r.status is Status.INFEASIBLE or r.status is Status.NOT_SOLVED:
+        if r.status is Status.NOT_SOLVED:
             continue
-        if not r.found:
-            raise SolverError(f"{r.solver} returned {r.status.value} on wrench {i}; try another "
-                              "solver", problem=fp.problem, result=r)
-        out[i] = True
+        yes = decides_feasible(r)  # a yes needs a point satisfying the problem itself
+        if yes is None:
+            open_.append((i, r))
+        else:
+            out[i] = yes
+    if open_:
+        out[[i for i, _ in open_]] = _redecide(model, W, open_, solver)
     return out
+
+
+def _redecide(model, W: np.ndarray, open_: list, solver: str | None) -> np.ndarray:
+    """The wrenches ``open_`` ((index, result) pairs) whose answers decided nothing,
+    decided by the default LP backend, with an :class:`~graspopt.errors.AccuracyWarning`
+    naming them; raises :class:`~graspopt.errors.SolverError` when that backend is the one
+    that could not decide, or cannot either."""
+    i0, r0 = open_[0]
+    name = default_solver("lp")
+    if solver is None or solver == name:
+        raise SolverError(f"{r0.solver} returned {r0.status.value} on wrench {i0} and its "
+                          "answer decides nothing (no point within the limits); "
+                          "try another solver", problem=r0.problem, result=r0)
+    warnings.warn(f"withstands: {r0.solver} could not decide {len(open_)} wrench(es) (first "
+                  f"#{i0}: {r0.status.value}, no point within the limits); decided by "
+                  f"{name}", AccuracyWarning, stacklevel=4)
+    return _per_wrench(model, W[[i for i, _ in open_]], name)
 
 
 def _through_set(grasp, model, W, hand, ik, solver, limits) -> np.ndarray | None:
@@ -146,10 +170,11 @@ def build_scale_problem(model, direction: object) -> ConicProblem:
     ``"scale"`` (``s >= 0``).
     """
     d = as_array("direction (fx, fy, mz)", direction, (3,))
-    base = build_force_problem(model, np.zeros(3), "lp").problem
+    fp = build_force_problem(model, np.zeros(3), "lp")
+    base = fp.problem
     A = np.c_[base.dense_A(), np.zeros(base.m)]
     eq = base.rows("equilibrium")
-    A[eq, -1] = model.to_local(d)  # G x + s d = 0, moments about the model's centre
+    A[eq, -1] = fp.local(d)  # G x + s d = 0 as the rows hold it (about the model's centre)
     ineq = {blk.name: (A[blk.rows], base.b[blk.rows]) for blk in base.blocks
             if blk.kind == "ineq"}
     ineq["scale"] = (np.r_[np.zeros(base.n), -1.0][None], [0.0])  # -s <= 0
@@ -171,9 +196,15 @@ def max_wrench_scale(grasp: Grasp, directions: object, hand: MDH | None = None,
         # the direction enters the matrix, not the right-hand side: one problem each
         prob = build_scale_problem(model, d)
         r = prepare(prob, solver=solver).solve()
+        if r.found and not r.optimal and solver not in (None, default_solver("lp")):
+            # an inaccurate largest scale is no answer: the default backend decides it
+            warnings.warn(f"max_wrench_scale: {r.solver} returned {r.status.value} on "
+                          f"direction {i}; decided by {default_solver('lp')}",
+                          AccuracyWarning, stacklevel=2)
+            r = prepare(prob, solver=default_solver("lp")).solve()
         if r.status is Status.UNBOUNDED:
             out[i] = np.inf
-        elif r.found:
+        elif r.optimal or (r.found and decides_feasible(r)):  # a held scale, certified
             out[i] = max(0.0, float(r.x[-1]))
         elif r.status is Status.INFEASIBLE:
             out[i] = 0.0  # not even the zero wrench: the limits exclude every force

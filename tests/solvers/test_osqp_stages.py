@@ -44,6 +44,24 @@ def _force_lp(name: str):
     return g, build_force_problem(force_model(g, f_max=45.9), WEIGHT, "lp").problem
 
 
+def _force_lp_about_origin(name: str):
+    """The force LP as it was built before moments were taken about the contacts'
+    centroid (issue 31): its equilibrium's moment row about the object origin, the YCB
+    section's coordinates as they are (the formulation on which osqp's adaptive rho
+    stalls)."""
+    from graspopt.solvers import ConicProblem
+
+    obj = _obj(name)
+    g = go.select_grasp(obj, mic=go.maximal_inscribed_circle(obj))
+    model = force_model(g, f_max=45.9)
+    p = build_force_problem(model, WEIGHT, "lp").problem
+    A = p.A.toarray()
+    A[:3, :model.G.shape[1]] = model.G
+    b = p.b.copy()
+    b[:3] = -WEIGHT
+    return ConicProblem(q=p.q, A=A, b=b, cones=p.cones, P=p.P, name=p.name, blocks=p.blocks)
+
+
 def _linprog(prob) -> float:
     """The optimum by scipy's HiGHS on ``A x + s = b``, ``s`` zero then non-negative."""
     A, b, z = prob.A.toarray(), prob.b, prob.cones.zero
@@ -101,7 +119,7 @@ def test_stages_share_the_iteration_budget():
 
 
 def test_fixed_rho_pass_after_a_stalled_adaptive_one():
-    _, prob = _force_lp("007_tuna_fish_can@0.050")
+    prob = _force_lp_about_origin("007_tuna_fish_can@0.050")
     r = solve(prob, solver="osqp")
     assert r.status is Status.OPTIMAL and "fixed rho" in r.native_status
     ref = _linprog(prob)
@@ -114,7 +132,7 @@ def test_fixed_rho_pass_after_a_stalled_adaptive_one():
 def test_resolves_keep_the_pass_that_worked():
     """Re-solves with new wrenches: answers from the updated data, and the fixed-rho
     pass that solved the first goes first (no second 200,000-iteration stall)."""
-    _, prob = _force_lp("007_tuna_fish_can@0.050")
+    prob = _force_lp_about_origin("007_tuna_fish_can@0.050")
     prep = prepare(prob, solver="osqp")
     assert prep.solve().status is Status.OPTIMAL
     for f in (1.2, 0.7, 1.0):
