@@ -41,12 +41,13 @@ F_MAX_FACTOR = 1.0
 IK_MATCH_TOL = 1e-6
 
 
-#: Friction coefficients above this are this (unitless): a cone this wide is already
-#: infinite friction to double precision (the tangential force it allows exceeds any
-#: normal force by 1e8), and a wider one loses the friction row's ``f_t`` coefficient
-#: next to ``mu f_n`` when a solver equilibrates the row (``mu=1e300`` gave OPTIMAL
-#: with a contact outside its cone).
-MU_CAP = 1e8
+#: Friction coefficients above this are taken as this (unitless): a cone this wide is
+#: infinite friction for any grasp (the tangential force may be 1e4 times the normal),
+#: and a wider one loses the friction row's ``f_t`` coefficient next to ``mu f_n`` when
+#: a solver equilibrates the row (``mu=1e300`` gave OPTIMAL with a contact outside its
+#: cone: a tangential force on a normal force of 0) while the residual check, relative to
+#: the row, lets ``mu`` times the solver's tolerance through.
+MU_CAP = 1e4
 
 
 def about(wrenches: object, point: object) -> np.ndarray:
@@ -191,7 +192,8 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     hand, ik : MDH and IKSolution, optional
         Both or neither: the configuration whose joint torques are limited.
     mu : float or (k,), optional
-        Overrides the grasp's friction coefficients.
+        Overrides the grasp's friction coefficients (unitless; above :data:`MU_CAP`
+        taken as :data:`MU_CAP`, infinite friction for any grasp).
     f_min, f_max : float
         Normal force bounds (N). ``f_max=None``: with a hand, :func:`default_f_max`
         (``F_MAX_FACTOR tau_max / l_f``); without one, no bound. ``np.inf``: no bound.
@@ -206,6 +208,7 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     mu_v = grasp.mu if mu is None else as_per_contact("mu (friction coefficient)", mu, k, 0.0)
     if grasp.model == "frictionless":
         mu_v = np.zeros(k)
+    mu_v = np.minimum(mu_v, MU_CAP)  # wider cones are infinite friction (see MU_CAP)
     f_min = as_scalar("f_min", f_min, low=0.0, unit="N")
     fmax = np.inf if f_max is None else as_scalar("f_max", f_max, low=0.0, allow_inf=True,
                                                   unit="N")

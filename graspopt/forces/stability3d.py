@@ -37,7 +37,7 @@ from ..errors import InvalidInputError, SolverError
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, prepare
 from ..solvers.certify import decides_feasible
-from .model import about_6d
+from .model import MU_CAP, about_6d
 from .task import Task, task_wrenches
 
 __all__ = ["HandAxes", "hand_axes", "Stability3D", "build_stability_problem",
@@ -160,7 +160,7 @@ def build_stability_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = 
     if d > 1:
         for j in range(k):
             A = np.zeros((d, nx))
-            A[0, d * j] = -g.mu[j]
+            A[0, d * j] = -min(float(g.mu[j]), MU_CAP)  # wider cones: infinite friction
             A[1, d * j + 1] = -1.0
             A[2, d * j + 2] = -1.0
             if d == 4:
@@ -209,7 +209,7 @@ def _read(g: Grasp3D, x: np.ndarray, d: int, axes: HandAxes | None):
         axial = np.array([axes.direction @ forces[j] for j in axes.labeling])
         bend = np.array([np.cross(g.points[j] - axes.points[i], forces[j]) -
                          tau[i] * axes.direction for i, j in enumerate(axes.labeling)])
-    return forces, tors, tau, axial, bend, g.mu * X[:, 0] - tang
+    return forces, tors, tau, axial, bend, np.minimum(g.mu, MU_CAP) * X[:, 0] - tang
 
 
 def distribute_forces_6d(g: Grasp3D, wrench: object, axes: HandAxes | None = None,
