@@ -29,7 +29,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, MethodError
 from ..geometry import Object2D
-from .result import Contact, InscribedCircle, make_circle
+from .result import Contact, InscribedCircle, gap_tolerance, make_circle
 
 __all__ = ["thesis_mic", "densify"]
 
@@ -97,6 +97,9 @@ def thesis_mic(obj: Object2D, delta_factor: float = 0.05, rel_tol: float = 1e-9,
     """
     _check_options(obj, delta_factor, rel_tol, max_iter)
     x0, y0, x1, y1 = obj.bounds
+    o = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+    if float(np.abs(o).max()) > obj.size:  # far from its frame's origin: grow about o
+        return _far(obj, o, delta_factor, rel_tol, max_iter)
     delta = delta_factor * min(x1 - x0, y1 - y0)
     pts, is_vertex = densify(obj, delta)
     c = pts.mean(axis=0)
@@ -164,3 +167,16 @@ def thesis_mic(obj: Object2D, delta_factor: float = 0.05, rel_tol: float = 1e-9,
         info={"point_radius": r, "delta": delta, "n_points": len(pts), "steps": steps},
     )
     return circle
+
+
+def _far(obj: Object2D, o: np.ndarray, delta_factor: float, rel_tol: float,
+         max_iter: int) -> InscribedCircle:
+    """The growth algorithm on ``obj`` moved by ``-o`` (m, its bounding box's centre),
+    the circle moved back: the growth's squared distances and bisectors lose every
+    digit of a sliver's size at 1e6 m (GEOS's thin quad at (1.16e6, 6.14e6) grew to a
+    radius of 4e9 m)."""
+    loc = thesis_mic(obj.transformed(translation=-o), delta_factor, rel_tol, max_iter)
+    contacts = [Contact(c.point + o, c.normal, c.kind) for c in loc.contacts]
+    return make_circle(loc.center + o, loc.radius, contacts, "thesis",
+                       info=dict(loc.info, local_origin=o),
+                       gap_tol=gap_tolerance(obj, loc.radius))
