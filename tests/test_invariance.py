@@ -271,6 +271,42 @@ def test_withstand_any_placement(theta, angle, log_t):
     assert S2.volume == pytest.approx(S1.volume * (S1.length / S2.length), rel=tol * 100)
 
 
+@FEW
+@given(theta=angles, angle=angles, log_t=far, lam=units)
+def test_withstand_no_hand_any_placement(theta, angle, log_t, lam):
+    _, g, _ = _triangle()
+    P = Placed(theta, angle, log_t, lam)
+    assume(P.representable(0.03))
+    c = g.points.mean(0)
+    tol = rel_tol(P.offset, lam * 0.03)
+    D = np.random.default_rng(1).standard_normal((10, 3)) * [1.0, 1.0, 0.03]
+    s1 = go.max_wrench_scale(g, D, f_max=20.0)
+    g2, D2 = P.grasp(g), P.wrench(D, c)
+    np.testing.assert_allclose(go.max_wrench_scale(g2, D2, f_max=20.0), s1, rtol=tol * 10)
+    expect = np.r_[np.ones(10, bool), np.zeros(10, bool)]
+    W2 = P.wrench(np.r_[0.9 * s1[:, None] * D, 1.1 * s1[:, None] * D], c)
+    assert (go.withstands(g2, W2, f_max=20.0, method="lp") == expect).all()
+    S2 = go.wrench_set(g2, f_max=20.0)
+    assert (S2.contains(W2) == expect).all()
+    np.testing.assert_allclose(S2.max_scale(D2), s1, rtol=tol * 10)
+
+
+def test_planar_task_any_rotation():
+    """check_task's planar route (gravity in the grasp plane, turned with the object)."""
+    o, g, ik = _triangle()
+    for theta, log_t in ((0.8, 4.0), (2.5, 6.0)):
+        P = Placed(theta, 0.3, log_t)
+        _, g2, ik2 = _moved_ik(P)
+        t1 = Task(mass=0.3, com=np.r_[o.centroid, 0.0], gravity=(0.3, -1.0, 0.0))
+        R3 = np.eye(3)
+        R3[:2, :2] = P.R
+        t2 = Task(mass=0.3, com=np.r_[P.point(o.centroid), 0.0],
+                  gravity=R3 @ np.array([0.3, -1.0, 0.0]))
+        c1, c2 = check_task(g, t1, H, ik), check_task(g2, t2, H, ik2)
+        assert not c1.spatial and not c2.spatial and c1.held[0] == c2.held[0]
+        assert c2.margins[0] == pytest.approx(c1.margins[0], abs=10 * rel_tol(P.offset, 0.03))
+
+
 @settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(theta=angles, angle=angles, log_t=st.floats(-3.0, 6.0))
 def test_robust_capacity_any_placement(theta, angle, log_t):
