@@ -36,6 +36,7 @@ from graspopt.forces.stability3d import (
     withstands_6d,
 )
 from graspopt.withstand.robust import robust_capacity
+from graspopt.withstand.touching import max_wrench_scale_touching
 
 H = go.MDH.thesis()
 EPS = np.finfo(float).eps
@@ -249,7 +250,7 @@ def test_torques_far_reproducer():
 def test_withstand_any_placement(theta, angle, log_t):
     o, g, ik = _triangle()
     P = Placed(theta, angle, log_t)
-    _, g2, ik2 = _moved_ik(P)
+    o2, g2, ik2 = _moved_ik(P)
     c = g.points.mean(0)
     tol = rel_tol(P.offset, 0.03)
     rng = np.random.default_rng(0)
@@ -265,6 +266,9 @@ def test_withstand_any_placement(theta, angle, log_t):
     Wt2 = P.wrench(Wt, c)
     for method in ("lp", "set"):
         assert (go.withstands(g2, Wt2, hand=H, ik=ik2, method=method) == expect).all()
+    t1 = max_wrench_scale_touching(o, g, H, ik, D)
+    t2 = max_wrench_scale_touching(o2, g2, H, ik2, D2)
+    np.testing.assert_allclose(t2, t1, rtol=tol * 10)
     S1, S2 = go.wrench_set(g, hand=H, ik=ik), go.wrench_set(g2, hand=H, ik=ik2)
     assert (S2.contains(Wt2) == expect).all() and (S1.contains(Wt) == expect).all()
     np.testing.assert_allclose(S2.max_scale(D2), s1, rtol=tol * 10)

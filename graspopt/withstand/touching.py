@@ -26,6 +26,7 @@ import numpy as np
 
 from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
+from ..forces.model import about
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution
 from ..hand.touch import fingertip_touches
@@ -38,7 +39,9 @@ __all__ = ["TouchModel", "touch_model", "max_wrench_scale_touching"]
 @dataclass(frozen=True, eq=False)
 class TouchModel:
     """Linear maps of every touch: ``G (3, 2c)`` to the object wrench about the origin,
-    ``T (3, 2c)`` to joint torques; ``finger (c,)``, ``points``/``normals (c, 2)``, ``mu (c,)``."""
+    ``T (3, 2c)`` to joint torques; ``finger (c,)``, ``points``/``normals (c, 2)``, ``mu (c,)``;
+    ``G_local`` the wrench about ``center`` (m, the grasp's contact centroid), what the
+    capacity LP uses (the same LP wherever the object is)."""
 
     G: np.ndarray
     T: np.ndarray
@@ -46,6 +49,8 @@ class TouchModel:
     points: np.ndarray
     normals: np.ndarray
     mu: np.ndarray
+    G_local: np.ndarray | None = None
+    center: np.ndarray | None = None
 
     @property
     def n_contacts(self) -> int:
@@ -79,15 +84,18 @@ def touch_model(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
     P, N = np.array(P), np.array(N)
     c = len(P)
     G, T = np.zeros((3, 2 * c)), np.zeros((3, 2 * c))
+    ctr = grasp.points.mean(axis=0)
+    Gl = np.zeros((3, 2 * c))
     R = ik.rotation
     for k in range(c):
         tang = np.array([-N[k, 1], N[k, 0]])
         r_palm = ik.object_to_palm(P[k])
         for col, f in enumerate((N[k], tang)):
-            G[:2, 2 * k + col] = f
+            G[:2, 2 * k + col] = Gl[:2, 2 * k + col] = f
             G[2, 2 * k + col] = _cross(P[k], f)
+            Gl[2, 2 * k + col] = _cross(P[k] - ctr, f)
             T[fingers[k], 2 * k + col] = _cross(r_palm - hand.axes[fingers[k]], R.T @ f)
-    return TouchModel(G, T, np.array(fingers), P, N, np.array(mu, dtype=float))
+    return TouchModel(G, T, np.array(fingers), P, N, np.array(mu, dtype=float), Gl, ctr)
 
 
 def max_wrench_scale_touching(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
@@ -126,8 +134,8 @@ def max_wrench_scale_touching(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolu
     q = np.zeros(n + 1)
     q[-1] = -1.0
     out, X = np.empty(len(D)), np.full((len(D), n), np.nan)
-    for m, d in enumerate(D):
-        prob = ConicProblem.from_blocks(q, eq=(np.c_[tm.G, d], np.zeros(3)), ineq=(Gi, h),
+    for m, d in enumerate(about(D, tm.center)):  # about the grasp's centre, as G_local
+        prob = ConicProblem.from_blocks(q, eq=(np.c_[tm.G_local, d], np.zeros(3)), ineq=(Gi, h),
                                         name="max_scale_touching")
         res = prepare(prob, solver=solver).solve()
         if res.status is Status.UNBOUNDED:
