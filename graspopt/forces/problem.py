@@ -144,6 +144,10 @@ def check_wrench(wrench: object, dim: int = 3, name: str = "wrench") -> np.ndarr
 
 def _local(model: ForceModel, wrench: object, dim: int) -> np.ndarray:
     """``wrench`` about ``model.center``, moments over ``model.length`` (N, N, N)."""
+    if dim == 3 and type(wrench) is np.ndarray and wrench.shape == (3,):  # a re-solve
+        cx, cy = model.center
+        fx, fy, m = wrench
+        return np.array([fx, fy, (m - (cx * fy - cy * fx)) / model.length])
     w = model.to_local(wrench) if dim == 3 else model.to_local_6d(wrench)
     w[..., dim // 2 if dim == 6 else 2:] /= model.length
     return w

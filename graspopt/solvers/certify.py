@@ -194,17 +194,18 @@ def primal_violation(problem: ConicProblem, x: object, b: np.ndarray | None = No
 
 
 def decides_feasible(result) -> bool | None:
-    """What a solve says about feasibility, certified: ``True`` when it holds a point that
-    satisfies the problem (:func:`primal_violation` within :data:`FEAS_TOL`, whatever the
-    status: an ``OPTIMAL_INACCURATE`` point that passes counts, one that fails does not),
+    """What a solve says about feasibility, certified: ``True`` for ``OPTIMAL`` (its
+    residuals checked) and for an ``OPTIMAL_INACCURATE`` point that satisfies the problem
+    itself (:func:`primal_violation` within :data:`FEAS_TOL`; one that fails does not),
     ``False`` for ``INFEASIBLE`` (whose Farkas ray the backend layer checked), ``None``
     when the solve decides nothing (an inaccurate point that violates the problem, an
     iteration limit, an unverified claim)."""
     st = result.status.value
     if st == "infeasible":
         return False
-    if result.x is None or result.problem is None or st not in ("optimal",
-                                                                  "optimal_inaccurate"):
+    if st == "optimal":  # its residuals were checked by graspopt (result.finish)
+        return True
+    if result.x is None or result.problem is None or st != "optimal_inaccurate":
         return None
     v = primal_violation(result.problem, result.x, result.b)
     return True if v <= FEAS_TOL else None

@@ -83,12 +83,13 @@ def _per_wrench(model, W: np.ndarray, solver: str | None) -> np.ndarray:
 
 def _redecide(model, W: np.ndarray, open_: list, solver: str | None) -> np.ndarray:
     """The wrenches ``open_`` ((index, result) pairs) whose answers decided nothing,
-    decided by the default LP backend, with an :class:`~graspopt.errors.AccuracyWarning`
-    naming them; raises :class:`~graspopt.errors.SolverError` when that backend is the one
-    that could not decide, or cannot either."""
+    decided by the default LP backend (clarabel), with an
+    :class:`~graspopt.errors.AccuracyWarning` naming them; raises
+    :class:`~graspopt.errors.SolverError` when that backend is the one that could not
+    decide, or cannot either."""
     i0, r0 = open_[0]
     name = default_solver("lp")
-    if solver is None or solver == name:
+    if r0.solver == name or solver == name:
         raise SolverError(f"{r0.solver} returned {r0.status.value} on wrench {i0} and its "
                           "answer decides nothing (no point within the limits); "
                           "try another solver", problem=r0.problem, result=r0)
