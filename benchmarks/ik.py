@@ -17,6 +17,7 @@ import platform
 import statistics
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from common import script_main
@@ -24,7 +25,9 @@ from common import script_main
 import graspopt as go
 from graspopt.contacts import Grasp
 from graspopt.hand import MDH, solve_ik, solve_triangles
-from graspopt.hand.reference import dense_scan_count
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests' reference
+from tests.references.ik_count import dense_scan_count  # noqa: E402
 
 
 def sweep_triangles(steps: int = 128) -> np.ndarray:

@@ -1,4 +1,16 @@
-"""Shared fixtures: the built-in object library."""
+"""Shared fixtures and the hypothesis profiles.
+
+Profiles (``HYPOTHESIS_PROFILE``):
+
+- ``default`` (what ``python3 -m pytest`` runs): derandomised, so every run of the
+  suite draws the same examples on every machine and a failure is reproducible;
+- ``explore``: fresh random draws, three times as many examples, and a local example
+  database, for ``HYPOTHESIS_PROFILE=explore python3 -m pytest -m property``. Run it
+  before every stop; every failure it finds becomes a fixed regression example (an
+  ``@example`` or a plain test) in the module that found it.
+
+Every hypothesis test is marked ``property`` here, so ``-m property`` selects them all.
+"""
 
 from __future__ import annotations
 
@@ -10,15 +22,31 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest
 from hypothesis import settings
+from hypothesis.database import DirectoryBasedExampleDatabase
 
-# CI (CI=true) draws hypothesis's examples from a fixed seed, so a run is reproducible;
-# elsewhere every run draws new ones and keeps finding what the fixed draw cannot.
-settings.register_profile("ci", derandomize=True, print_blob=True)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+settings.register_profile("default", derandomize=True, database=None, print_blob=True)
+# "ci" is the name CI used before the default became derandomised; kept as an alias
+settings.register_profile("ci", parent=settings.get_profile("default"))
+settings.register_profile(
+    "explore", derandomize=False, print_blob=True,
+    max_examples=3 * settings.get_profile("default").max_examples,
+    database=DirectoryBasedExampleDatabase(str(Path(__file__).resolve().parents[1]
+                                               / ".hypothesis" / "examples")))
+_profile = os.environ.get("HYPOTHESIS_PROFILE", "default")
+if _profile not in ("default", "ci", "explore"):
+    raise ValueError(f"HYPOTHESIS_PROFILE={_profile!r}: choose default, ci or explore")
+settings.load_profile(_profile)
 
 ROOT = Path(__file__).resolve().parents[1]
 OBJECTS = sorted((ROOT / "problems" / "objects").glob("*.json"))
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every hypothesis test ``property`` (selected by ``-m property``)."""
+    for item in items:
+        fn = getattr(item, "obj", None)
+        if getattr(fn, "is_hypothesis_test", False) or hasattr(fn, "hypothesis"):
+            item.add_marker(pytest.mark.property)
 
 
 def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:

@@ -1,8 +1,11 @@
 """A new user's install: the README's two set-up commands, in a fresh virtual environment.
 
 A copy of the repository (tracked and new files, nothing ignored) is installed
-into a new ``venv --system-site-packages`` (the dependencies are found, not
-downloaded) with the README's command 1, then its command 2 (pytest only
+into a new virtual environment that sees the running one's packages (the
+dependencies are found, not downloaded: ``--system-site-packages`` where the suite
+runs in the system's Python, a path file naming the running virtual environment's
+packages, graspopt's own left out, where it runs in one, as ``.ci/run`` does) with
+the README's command 1, then its command 2 (pytest only
 collects a file of the suite: this test is part of it). After each, ``import
 graspopt`` and several subcommands run from a folder outside the repository.
 The checks that matter: nothing is written into the install folder beyond
@@ -71,6 +74,29 @@ def _sh(cmd: str, cwd: Path, env: dict, timeout: int = 600) -> subprocess.Comple
     assert p.returncode == 0, f"{cmd!r} exited {p.returncode}:\n{p.stdout[-3000:]}\n" \
                               f"{p.stderr[-3000:]}"
     return p
+
+
+def _make_venv(venv: Path) -> None:
+    """A new virtual environment that finds the running interpreter's packages."""
+    inside = sys.prefix != sys.base_prefix
+    subprocess.run([sys.executable, "-m", "venv", *([] if inside else
+                                                    ["--system-site-packages"]), str(venv)],
+                   check=True, timeout=300)
+    if not inside:
+        return
+    # python -m venv from a virtual environment bases the new one on the system's Python,
+    # whose site-packages lacks the dependencies: name the running environment's packages
+    # in a path file instead, through a folder of links without graspopt's own (pip must
+    # see the dependencies installed, and no graspopt but the one it installs)
+    parent = next(Path(p) for p in sys.path if p.endswith("site-packages")
+                  and Path(p).resolve().is_relative_to(Path(sys.prefix).resolve()))
+    links = venv / "parent-site-packages"
+    links.mkdir()
+    for entry in parent.iterdir():
+        if not entry.name.lower().startswith(("graspopt", "__editable__.graspopt",
+                                              "__editable___graspopt")):
+            (links / entry.name).symlink_to(entry)
+    (_site_packages(venv) / "_parent_env.pth").write_text(f"{links}\n")
 
 
 def _site_packages(venv: Path) -> Path:
@@ -152,6 +178,7 @@ BENCH2 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "
            "b1"]]
 
 
+@pytest.mark.slow
 def test_readme_setup_commands_leave_a_working_tool():
     cmd1, cmd2 = readme_setup_commands()
     assert cmd2.endswith("python3 -m pytest"), cmd2
@@ -161,8 +188,7 @@ def test_readme_setup_commands_leave_a_working_tool():
         for d in ("venv", "repo", "elsewhere", "parent"):
             shutil.rmtree(BASE / d, ignore_errors=True)
         venv, repo, elsewhere = BASE / "venv", BASE / "repo", BASE / "elsewhere"
-        subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
-                       check=True, timeout=300)
+        _make_venv(venv)
         _copy_repo(repo)
         elsewhere.mkdir()
         env = {k: v for k, v in os.environ.items()

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.optimize import linear_sum_assignment
 
 import graspopt as go
 from graspopt.cli import main
@@ -31,15 +32,67 @@ def _report(path):
 def test_every_library_object_is_pinned():
     assert sorted(PINNED["objects"]) == sorted(n for n, _, _ in library())
     assert PINNED["task"] == TASK
+    # every pinned outcome carries the reason a reader can check, written by hand
+    assert all(len(pin["why"]) > 40 for pin in PINNED["objects"].values())
+
+
+def _same_contacts(got_mm, pinned_mm, tol_mm):
+    """True when the two contact sets match point for point within ``tol_mm`` (any order:
+    configurations tied by the hand's symmetry relabel the same contacts)."""
+    got, pin = np.asarray(got_mm, float), np.asarray(pinned_mm, float)
+    if got.shape != pin.shape:
+        return False
+    d = np.linalg.norm(got[:, None, :] - pin[None, :, :], axis=2)
+    return all(d[i, j] <= tol_mm for i, j in zip(*linear_sum_assignment(d), strict=True))
+
+
+def _incircle(data):
+    """The maximal inscribed circle of a triangle or a regular polygon in closed form (the
+    incentre and inradius from the vertices alone), or None for other shapes."""
+    V = np.asarray(data["exterior"], float) * {"mm": 1e-3, "cm": 1e-2, "m": 1.0}[
+        data.get("units", "m")]
+    if len(V) == 3:
+        a, b, c = (np.linalg.norm(V[(i + 1) % 3] - V[(i + 2) % 3]) for i in range(3))
+        centre = (a * V[0] + b * V[1] + c * V[2]) / (a + b + c)
+        area = 0.5 * abs(np.cross(V[1] - V[0], V[2] - V[0]))
+        return centre, 2 * area / (a + b + c)
+    sides = np.linalg.norm(np.roll(V, -1, axis=0) - V, axis=1)
+    centre = V.mean(axis=0)
+    radii = np.linalg.norm(V - centre, axis=1)
+    if np.ptp(sides) > 1e-9 * sides.max() or np.ptp(radii) > 1e-9 * radii.max():
+        return None  # not regular
+    return centre, radii[0] * np.cos(np.pi / len(V))
+
+
+def test_the_closed_form_incircle_explains_the_pinned_mic_grasps():
+    """Where the pin file says the chosen grasp is the MIC's, on triangles and regular
+    polygons the pinned contacts lie on the closed-form incircle (a reference that shares
+    nothing with the package: the incentre and inradius from the vertices)."""
+    checked = 0
+    for name, data, _ in library():
+        pin, ic = PINNED["objects"][name], _incircle(data)
+        if ic is None or not pin["success"] or not pin["why"].startswith("MIC grasp"):
+            continue
+        centre, radius = ic
+        d = np.linalg.norm(1e-3 * np.asarray(pin["contacts_mm"]) - centre, axis=1)
+        np.testing.assert_allclose(d, radius, atol=1e-4 * radius + 2e-5, err_msg=name)
+        checked += 1
+    assert checked >= 6
 
 
 @pytest.mark.parametrize(("name", "data", "path"), library(), ids=[n for n, _, _ in library()])
 def test_pipeline_on_the_library(name, data, path):
     r = _report(path)
     pin = PINNED["objects"][name]
-    got = {"success": r.success, "failed_stage": r.failed_stage,
-           "construction": r.grasp.get("construction", ""), "attempts": len(r.attempts)}
-    assert got == pin, f"{name}: the pipeline's outcome changed (pinned {pin}, got {got})"
+    got = {"success": r.success, "failed_stage": r.failed_stage}
+    want = {"success": pin["success"], "failed_stage": pin["failed_stage"]}
+    assert got == want, f"{name}: the pipeline's outcome changed (pinned {want}, got {got}; " \
+                        f"why pinned: {pin['why']})"
+    if r.success:
+        got_mm = 1e3 * np.asarray(r.grasp["points"])
+        assert _same_contacts(got_mm, pin["contacts_mm"], PINNED["tolerance_mm"]), \
+            f"{name}: the chosen contacts moved (pinned {pin['contacts_mm']} mm, got " \
+            f"{np.round(got_mm, 2).tolist()} mm)"
     assert r.attempts and r.attempts[0].stage == "select"
     if not r.success:
         assert r.message and not r.path
@@ -99,7 +152,7 @@ def test_cli_json_to_stdout(capsys):
     (["grasp", "problems/objects/square.json", "--solver", "bogus"], "unknown solver"),
     (["grasp", "problems/objects/square.json", "--task", "nofile.json"],
      "no such task file: 'nofile.json'"),
-    (["mic", "BADFILE"], "object"),
+    (["mic", "BADFILE"], "self-intersection"),
     (["plan", "1,1", "2,2,2"], "joint angles"),
 ])
 def test_cli_bad_input_exit_code_2(argv, needle, capsys, tmp_path, monkeypatch):
@@ -117,7 +170,7 @@ def test_cli_bad_input_exit_code_2(argv, needle, capsys, tmp_path, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     # "graspopt: error: ..." or, from argparse, "graspopt <command>: error: ..."
     assert len(err) == 1 and err[0].startswith("graspopt") and ": error: " in err[0]
-    assert needle in err[0] or needle == "object"
+    assert needle in err[0], err[0]
 
 
 @pytest.mark.parametrize(("kw", "needle"), [

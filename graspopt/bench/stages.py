@@ -54,7 +54,8 @@ def _stage_mic(p, ctx, solvers):
     rows = []
     (m, dt) = _timed(lambda: go.maximal_inscribed_circle(obj))
     ctx["mic"] = m
-    rows.append(_row(p, "mic", "radius", "exact", dt, m.separation, m.radius, 0.0, True))
+    # the reference row: agreement with itself is not a measurement (agree None)
+    rows.append(_row(p, "mic", "radius", "exact", dt, m.separation, m.radius, 0.0, None))
     (g, dt) = _timed(lambda: go.maximal_inscribed_circle(obj, "geos", tolerance=1e-6 * obj.size))
     rows.append(_row(p, "mic", "radius", "geos 1e-6", dt, g.separation, g.radius,
                      abs(g.radius - m.radius) / m.radius,
@@ -94,11 +95,14 @@ def _stage_closure(p, ctx, solvers):
         if out is None:
             continue
         c, dt = out
-        if ref is None:
+        if ref is None:  # the reference row: agree None
             ref = c
+            agree = None
+        else:
+            agree = bool(c.closed == ref.closed and abs(c.margin - ref.margin) < 1e-6)
         rows.append(_row(p, "closure", "lp", s, dt, "closed" if c.closed else "open", c.margin,
                          c.solver_result.primal_residual() if c.solver_result else np.nan,
-                         bool(c.closed == ref.closed and abs(c.margin - ref.margin) < 1e-6)))
+                         agree))
     return rows
 
 
@@ -118,13 +122,15 @@ def _stage_forces(p, ctx, solvers):
             if out is None:
                 continue
             d, dt = out
-            if ref is None:
+            if ref is None:  # the reference row: agree None
                 ref = d
-            ok = d.feasible == ref.feasible and (not d.feasible or abs(d.objective - ref.objective)
-                                                 <= 1e-6 * (1 + abs(ref.objective)))
+                ok = None
+            else:
+                ok = bool(d.feasible == ref.feasible and (
+                    not d.feasible or abs(d.objective - ref.objective)
+                    <= 1e-6 * (1 + abs(ref.objective))))
             res = d.solver_result.primal_residual() if d.solver_result is not None else np.nan
-            rows.append(_row(p, "forces", method, s, dt, d.status.value, d.objective, res,
-                             bool(ok)))
+            rows.append(_row(p, "forces", method, s, dt, d.status.value, d.objective, res, ok))
         if method == "lp":
             ctx["lp_feasible"] = ref.feasible
     (d, dt) = _timed(lambda: go.distribute_forces(g, WEIGHT, method="thesis", f_max=45.9))

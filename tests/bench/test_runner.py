@@ -37,7 +37,14 @@ def test_end_to_end_and_report(tmp_path):
     # backends graspopt wraps itself must not
     own = [r for r in rows if not r["solver"].startswith("qpsolvers:")]
     assert not [r for r in own if r["error"]]
-    assert all(r["agree"] for r in own if r["stage"] == "closure")
+    # a reference row is not compared with itself (agree None); every other row is compared
+    # with its stage's reference and agrees
+    closure = [r for r in own if r["stage"] == "closure"]
+    per_problem = {r["problem"] for r in closure}
+    assert sum(r["agree"] is None for r in closure) == len(per_problem)
+    assert [r for r in closure if r["agree"] is not None]
+    assert all(r["agree"] for r in closure if r["agree"] is not None)
+    assert all(r["agree"] is None for r in rows if r["solver"] == "exact")
     rep = write_report(rows, tmp_path / "r.md", "tiny", plots=True)
     text = rep.read_text()
     assert "| closure | lp | clarabel |" in text and (tmp_path / "r_times.png").exists()

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
-from scipy.optimize import linprog
 
 import graspopt as go
 from graspopt.closure import CLOSURE_TOL, closure_batch
+
+from ..oracles import closure_oracle, generators
 
 FAST = settings(max_examples=40, deadline=None)
 P3 = np.array([[1.0, 0.0], [-0.5, 0.8], [-0.5, -0.8]])
@@ -33,32 +34,7 @@ def _raises(name, fn):
 
 
 # ------------------------------------------------------------------ independent LP
-def generators(points, normals, mu, model, origin, ts):
-    """Primitive wrenches written from the contact model, not the package's code."""
-    cols = []
-    for p, n, m in zip(points, normals, mu, strict=True):
-        n = n / np.hypot(*n)
-        t = np.array([-n[1], n[0]])
-        dirs = [n] if model == "frictionless" else [n + m * t, n - m * t]
-        for f in dirs:
-            r = p - origin
-            cols.append([f[0], f[1], (r[0] * f[1] - r[1] * f[0]) / ts])
-    return np.array(cols).T
-
-
-def lp_margin(W):
-    """d* of max d s.t. W lam = 0, sum lam = 1, lam_i >= d, d <= 1 (scipy HiGHS)."""
-    g = W.shape[1]
-    c = np.r_[np.zeros(g), -1.0]
-    A_eq = np.vstack([np.c_[W, np.zeros(3)], np.r_[np.ones(g), 0.0]])
-    b_eq = np.r_[np.zeros(3), 1.0]
-    A_ub = np.c_[-np.eye(g), np.ones(g)]
-    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(g), A_eq=A_eq, b_eq=b_eq,
-                  bounds=[(None, None)] * g + [(None, 1.0)], method="highs")
-    if res.status == 2:
-        return -np.inf
-    assert res.status == 0, res.message
-    return -res.fun
+# generators, lp_margin and the undecidable band: tests/oracles.py (shared by every suite)
 
 
 @st.composite
@@ -79,26 +55,18 @@ def grasps(draw, model=None):
 @given(grasps())
 def test_force_closure_agrees_with_linprog(g):
     W = generators(g.points, g.normals, g.mu, g.model, g.origin, g.torque_scale)
-    # wrenches within 1e-6 of spanning only a plane: the reference LP's own tolerance
-    # (HiGHS, 1e-7) decides feasibility there, so neither answer is a reference
-    sv = np.linalg.svd(W, compute_uv=False)
-    assume(len(sv) < 3 or not 1e-12 < sv[2] / sv[0] < 1e-6)
-    d = lp_margin(W)
-    rank = np.linalg.matrix_rank(W, tol=1e-9)
-    assume(not np.isfinite(d) or abs(d) > 1e-6)
-    # |d| of 1e3 or more needs multipliers of that size: wrenches a hair from dependent
-    # (a random run found normals 1e-7 apart, d = -1.8e7), where 1e-8 agreement is luck
-    assume(not np.isfinite(d) or abs(d) < 1e3)
+    verdict, d, rank = closure_oracle(W, tol=CLOSURE_TOL)
+    assume(verdict is not None)
     r = go.force_closure(g)
-    assert r.closed == bool(rank == 3 and d > CLOSURE_TOL)
+    assert r.closed == verdict
     assert (r.margin > 0) == r.closed
     if rank == 3 and np.isfinite(d):
         assert r.margin == pytest.approx(d, rel=1e-8, abs=1e-7)
     rf = go.form_closure(g)
     Wf = generators(g.points, g.normals, g.mu, "frictionless", g.origin, g.torque_scale)
-    df = lp_margin(Wf)
-    assume(not np.isfinite(df) or abs(df) > 1e-6)
-    assert rf.closed == bool(np.linalg.matrix_rank(Wf, tol=1e-9) == 3 and df > 1e-7)
+    verdict_f, _, _ = closure_oracle(Wf, tol=CLOSURE_TOL)
+    assume(verdict_f is not None)
+    assert rf.closed == verdict_f
 
 
 @FAST
@@ -116,14 +84,39 @@ def test_ferrari_canny_inside_every_support_plane(g, norm):
         h = sum(np.maximum(0.0, (u @ W[:, i * per:(i + 1) * per]).max(1)) for i in range(g.k))
     # the eps-ball lies inside the wrench space: no support value below eps
     assert eps <= max(h.min(), 0.0) + 1e-9
-    d = lp_margin(W)
-    assume(not np.isfinite(d) or abs(d) > 1e-6)
+    verdict, _, _ = closure_oracle(W)
+    assume(verdict is not None)
     # eps > 0 iff the generators positively span R^3 (the LP's closure)
-    assert (eps > 1e-12) == bool(np.linalg.matrix_rank(W, tol=1e-9) == 3 and d > 0)
+    assert (eps > 1e-12) == verdict
+
+
+def _radial_with_one_normal_off(off: float, back: float = 0.0) -> go.Grasp:
+    """Five frictionless contacts with radial normals (moments all zero: rank 2), one
+    normal turned by ``off`` rad (and another by ``-back``): the draw a fresh run found
+    at 1e-12."""
+    ang = np.linspace(0.0, 2 * np.pi, 5, endpoint=False)
+    P = 0.05 * np.c_[np.cos(ang), np.sin(ang)]
+    tilt = np.r_[off, 0.0, -back, 0.0, 0.0]
+    return go.Grasp(P, -np.c_[np.cos(ang + tilt), np.sin(ang + tilt)], model="frictionless")
+
+
+def test_the_oracle_leaves_near_degenerate_draws_undecided():
+    """The regression of a fresh draw (one normal 1e-12 off): undecidable, not a verdict;
+    with two normals turned 0.1 rad either way it is decided, and closed (the moments now
+    take both signs)."""
+    for off in (1e-12, 1e-9):
+        g = _radial_with_one_normal_off(off)
+        W = generators(g.points, g.normals, g.mu, g.model, g.origin, g.torque_scale)
+        assert closure_oracle(W)[0] is None
+    g = _radial_with_one_normal_off(0.1, back=0.1)
+    W = generators(g.points, g.normals, g.mu, g.model, g.origin, g.torque_scale)
+    assert closure_oracle(W)[0] is True
+    assert closure_batch(W[None])[0][0]
 
 
 @FAST
 @given(st.lists(grasps(model="frictionless"), min_size=1, max_size=5))
+@example([_radial_with_one_normal_off(1e-12)])
 def test_closure_batch_agrees_with_linprog(gs):
     k = gs[0].k
     gs = [g for g in gs if g.k == k]
@@ -132,10 +125,10 @@ def test_closure_batch_agrees_with_linprog(gs):
     closed, eps = closure_batch(W)
     assert closed.shape == eps.shape == (len(gs),)
     for Wi, c, e in zip(W, closed, eps, strict=True):
-        d = lp_margin(Wi)
-        if np.isfinite(d) and abs(d) < 1e-6:
+        verdict, _, _ = closure_oracle(Wi)
+        if verdict is None:
             continue
-        assert c == bool(np.linalg.matrix_rank(Wi, tol=1e-9) == 3 and d > 0)
+        assert c == verdict
         assert (e > 0) == c
 
 
@@ -153,10 +146,9 @@ def test_select_grasp_closed_is_checked(n, mu, seed):
     g = go.select_grasp(obj, mu=mu)
     assert obj.segments.distance(g.points).max() < 1e-9  # contacts on the boundary
     W = generators(g.points, g.normals, g.mu, g.model, g.origin, g.torque_scale)
-    d = lp_margin(W)
-    if abs(d) > 1e-6:
-        assert g.info["closure"].closed == bool(np.linalg.matrix_rank(W, tol=1e-9) == 3
-                                                and d > 0)
+    verdict, _, _ = closure_oracle(W)
+    if verdict is not None:
+        assert g.info["closure"].closed == verdict
 
 
 # ------------------------------------------------------------------ invalid: named

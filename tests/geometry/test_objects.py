@@ -80,8 +80,10 @@ def test_inputs_agree(tmp_path):
         o = go.as_object(x)
         assert o.area == pytest.approx(ref.area)
         assert len(o.holes) == 1
-    assert go.as_object(tmp_path / "o.json").area == pytest.approx(ref.area * 1e-4 * 1e4 / 1e4
-                                                                     * 1e4 * 1e-4 * 1e4)
+    # 400 cm = 4 m: the file in centimetres is the 4 x 4 square with its 1 x 1 hole, in m
+    cm = go.as_object(tmp_path / "o.json")
+    assert cm.area == pytest.approx(16.0 - 1.0) and ref.area == pytest.approx(16.0 - 1.0)
+    assert cm.size == pytest.approx(ref.size)
 
 
 def test_bad_files(tmp_path):

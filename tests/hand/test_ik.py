@@ -8,8 +8,9 @@ import pytest
 import graspopt as go
 from graspopt.contacts import Grasp
 from graspopt.hand import MDH, solve_ik, solve_triangles
-from graspopt.hand.reference import dense_scan_count
 from graspopt.hand.triangle import fingertips_unit
+
+from ..references.ik_count import dense_scan_count
 
 H = MDH.thesis()
 

@@ -7,8 +7,9 @@ import pytest
 import shapely
 
 import graspopt as go
-from graspopt.mic.brute import MAX_FEATURES, brute_mic
 from graspopt.mic.exact import exact_mic
+
+from ..references.brute_mic import MAX_FEATURES, brute_mic
 
 
 def _small_polygons(k, seed):

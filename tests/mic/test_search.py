@@ -9,8 +9,9 @@ import shapely
 import graspopt as go
 from graspopt.mic import _kernels as K
 from graspopt.mic import search
-from graspopt.mic.brute import brute_mic
 from graspopt.mic.exact import exact_mic
+
+from ..references.brute_mic import brute_mic
 
 RNG = np.random.default_rng(21)
 

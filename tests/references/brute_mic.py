@@ -33,7 +33,7 @@ from functools import lru_cache
 import numpy as np
 import shapely
 
-from ..geometry import Object2D
+from graspopt.geometry import Object2D
 
 __all__ = ["brute_mic", "MAX_FEATURES"]
 
