@@ -42,11 +42,14 @@ OBJECTS = sorted((ROOT / "problems" / "objects").glob("*.json"))
 
 
 def pytest_collection_modifyitems(config, items):
-    """Mark every hypothesis test ``property`` (selected by ``-m property``)."""
+    """Mark every hypothesis test ``property`` (selected by ``-m property``), and run the
+    ``slow`` ones first, so that under pytest-xdist one worker starts the install test
+    at once while the other runs the rest."""
     for item in items:
         fn = getattr(item, "obj", None)
         if getattr(fn, "is_hypothesis_test", False) or hasattr(fn, "hypothesis"):
             item.add_marker(pytest.mark.property)
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
 
 
 def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:
