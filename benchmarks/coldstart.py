@@ -4,7 +4,7 @@ First the command line as a new user runs it (the README's main command exactly,
 and ``graspopt grasp`` on the square and the L shape), each in a fresh process
 with a new empty ``NUMBA_CACHE_DIR``: the first run (the default
 ``GRASPOPT_JIT=auto``: the kernels run uncompiled and a background process
-compiles them after it, :mod:`graspopt._warm`), the time from its exit until
+compiles them after it, :mod:`graspopt.cli.warm`), the time from its exit until
 that background warm-up is done, a later run on the cache it filled, and the
 first run when it compiles in the command (``GRASPOPT_JIT=compile``, the
 behaviour before). The first run's output is compared with the later run's
@@ -81,11 +81,11 @@ branch index and root counter as run-time integers and the placement its mirror
 flag as a run-time bool (`roots_small` 4.0 -> 3.1 s); turning LLVM's vectorisers
 off or `NUMBA_OPT=1` measured no gain.
 
-So a first run does not compile (graspopt/_warm.py): a one-shot command on a cold
+So a first run does not compile (graspopt/cli/warm.py): a one-shot command on a cold
 cache runs the same kernels uncompiled (plain Python, what `NUMBA_DISABLE_JIT=1`
 does, numba not imported) and, when it exits, starts a detached background
 process at nice 10 that compiles them into the cache by running a small workload
-(`graspopt._warm.WORKLOAD`), then writes a marker keyed by the kernel sources,
+(`graspopt.cli.warm.WORKLOAD`), then writes a marker keyed by the kernel sources,
 graspopt's, numba's and Python's versions; later commands find the marker and
 load the compiled kernels. The package import is lazy (PEP 562), so the command
 chooses before any kernel is imported. The uncompiled run's one slow loop, the
@@ -138,12 +138,12 @@ def _command(argv: list[str], cache: str, tmp: str, **extra) -> tuple[float, int
 def _warm_up_done(cache: str, timeout: float = 900.0) -> float:
     """Seconds until the background warm-up has written its marker and let go of its lock."""
     sys.path.insert(0, str(ROOT))
-    from graspopt import _warm
+    from graspopt.cli import warm as _warm
 
     folder = Path(cache) / "graspopt"
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < timeout:
-        if (folder / "warm.json").exists() and not _warm._running(folder):
+        if (folder / "warm.json").exists() and not _warm.running(folder):
             return time.perf_counter() - t0
         time.sleep(0.05)
     raise RuntimeError("the background warm-up did not finish")
@@ -226,7 +226,7 @@ def run(repeats: int = 3) -> str:
     lines += ["", "The README's command: `graspopt grasp problems/objects/triangle_345.json "
               "--task problems/tasks/lift_300g.json --plot grasp_report.png` (the figure "
               "into a temporary folder). First run: the default `GRASPOPT_JIT=auto`, the "
-              "kernels uncompiled; the warm-up (`graspopt._warm`, nice 10) starts when it "
+              "kernels uncompiled; the warm-up (`graspopt.cli.warm`, nice 10) starts when it "
               "exits and compiles the kernels by running its workload; the later run loads "
               "them. Exit codes seen: " + ", ".join(map(str, rcs)) + f"; the one-line notice "
               f"printed on {notices} of {total} first runs. Over all first runs the median "

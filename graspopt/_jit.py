@@ -15,7 +15,7 @@ and caches the machine code in
 and never in the install folder; within it, in a subfolder ``k-<digest>`` named by
 a digest of every kernel module's source (:func:`sources_digest`), since numba
 notices an edit of a kernel's own file but not of a callee's in another file.
-The warm-up (:mod:`graspopt._warm`) removes the subfolders of other digests.
+The warm-up (:mod:`graspopt.cli.warm`) removes the subfolders of other digests.
 Only graspopt's own functions get this
 cache (a locator of their own is attached to each dispatcher); numba's
 caching of the user's code is untouched. If the folder cannot be written the
@@ -34,7 +34,7 @@ taken once per process, when the first kernel is decorated:
   imported);
 - ``GRASPOPT_JIT=auto`` or unset: compile, unless the ``graspopt`` command
   chose otherwise before any kernel was imported (:func:`select`; see
-  :mod:`graspopt._warm`: a one-shot command on a cold cache runs
+  :mod:`graspopt.cli.warm`: a one-shot command on a cold cache runs
   uncompiled while a background process fills the cache).
 """
 
@@ -45,7 +45,8 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["njit", "cache_dir", "jit_mode", "select", "MODES", "KERNEL_MODULES", "sources_digest"]
+__all__ = ["njit", "cache_dir", "jit_mode", "select", "MODES", "KERNEL_MODULES", "sources_digest",
+           "env_mode", "decided"]
 
 #: the values of ``GRASPOPT_JIT``
 MODES = ("auto", "compile", "interpret")
@@ -55,11 +56,21 @@ _mode: str | None = None  # "compile" or "interpret" once the first kernel is de
 _chosen: str | None = None  # what select() asked for before that
 
 
-def _env_mode() -> str:
+def env_mode() -> str:
+    """What ``GRASPOPT_JIT`` asks for (one of :data:`MODES`; ``ValueError`` naming them
+    when it is something else)."""
     v = os.environ.get("GRASPOPT_JIT", "auto").strip().lower() or "auto"
     if v not in MODES:
         raise ValueError(f"GRASPOPT_JIT={v!r}: choose one of {', '.join(MODES)}")
     return v
+
+
+_env_mode = env_mode  # the name the module used before
+
+
+def decided() -> bool:
+    """True once the first kernel is decorated: :func:`jit_mode` is fixed from then on."""
+    return _mode is not None
 
 
 def jit_mode() -> str:
@@ -69,7 +80,7 @@ def jit_mode() -> str:
     """
     if _mode is not None:
         return _mode
-    env = _env_mode()
+    env = env_mode()
     if env != "auto":
         return env
     return _chosen or "compile"

@@ -37,7 +37,7 @@ from .hand import MDH, IKSolution, solve_ik
 from .pipeline import GraspReport, encode, load_task, run_pipeline
 
 __all__ = ["Attempt3D", "MeshGraspReport", "grasp_mesh", "run_pipeline_3d", "lift_task",
-           "contacts_3d", "Contacts3DResult"]
+           "contacts_3d", "Contacts3DResult", "task_dict"]
 
 
 def lift_task(mesh: Object3D, mass: float = 0.2, accel: float = 1.0) -> Task:
@@ -280,7 +280,7 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
             attempts.append(Attempt3D(i, desc, ok, stage, reason, time.perf_counter() - ta))
 
         try:
-            rep = run_pipeline(p.section.obj, task={**_task_dict(task_in_plane(tp, p.frame)),
+            rep = run_pipeline(p.section.obj, task={**task_dict(task_in_plane(tp, p.frame)),
                                                     "limits": limits | {"mu": mu_}},
                                hand=hand, solver=solver, **pipeline_options)
         except GraspOptError as e:
@@ -361,67 +361,11 @@ def _secs(t0: float, t_sel: float) -> dict:
     return {"select": t_sel, "grasp": total - t_sel, "total": total}
 
 
-def _task_dict(t: Task) -> dict:
+def task_dict(t: Task) -> dict:
+    """The fields of ``t`` as a task dict (tuples and lists), as a task file holds them."""
     d = {"mass": t.mass, "com": tuple(t.com), "gravity": tuple(t.gravity),
          "accel": tuple(t.accel), "ang_accel": tuple(t.ang_accel), "g": t.g, "name": t.name,
          "disturbances": tuple(tuple(x) for x in t.disturbances)}
     if t.inertia is not None:
         d["inertia"] = np.asarray(t.inertia).tolist()
     return d
-
-
-#: File endings the ``graspopt grasp`` command treats as meshes.
-MESH_SUFFIXES = (".stl", ".obj", ".ply", ".glb", ".gltf", ".off")
-
-
-def is_mesh_argument(text: str) -> bool:
-    """Whether a command-line object names a mesh (a mesh file or a YCB name)."""
-    from .geometry.mesh import ycb_names
-
-    s = str(text)
-    return s.lower().endswith(MESH_SUFFIXES) or s.startswith("ycb:") or s in ycb_names()
-
-
-def _mesh_task(arg: Any, mesh: Object3D) -> Any:
-    """A task argument for a mesh: a JSON file or dict; without a ``com``, the mesh's."""
-    if arg is None:
-        return None
-    t, limits = load_task(arg)
-    d = _task_dict(t)
-    import json
-    from pathlib import Path
-
-    raw = json.loads(Path(arg).read_text()) if not isinstance(arg, dict) else arg
-    if "com" not in raw:
-        d["com"] = tuple(mesh.center_mass(hull=not mesh.watertight))
-    return {**d, "limits": limits}
-
-
-def main_grasp_mesh(args) -> int:
-    """``graspopt grasp MESH``: the 3-D pipeline, its summary, JSON and figure; exit code."""
-    import sys
-
-    m = as_mesh(args.object)
-    r = run_pipeline_3d(m, task=_mesh_task(args.task, m), mu=args.mu, solver=args.solver,
-                        force_method=args.method, planner=args.planner,
-                        path_metric=args.metric)
-    text = r.summary()
-    if args.json:
-        import json
-
-        js = json.dumps(r.to_dict(), indent=1)
-        if args.json == "-":
-            text = js
-        else:
-            with open(args.json, "w") as f:
-                f.write(js + "\n")
-    print(text)
-    if args.plot:
-        if r.success:
-            from .plot3d import mesh_grasp_figure
-
-            mesh_grasp_figure(r).savefig(args.plot, dpi=110)
-            print(f"figure written to {args.plot}")
-        else:
-            print("no figure: no plane gave a grasp", file=sys.stderr)
-    return 0 if r.success else 1

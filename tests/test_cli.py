@@ -259,7 +259,7 @@ _FIELDS = ["mass", "com", "gravity", "accel", "ang_accel", "inertia", "disturban
                                              min_size=1, max_size=4)))
 def test_random_task_files_are_checked_before_anything_runs(task, tmp_path, capsys):
     """Any JSON: either a valid task (the checked dict builds a Task) or exit 2, one line."""
-    from graspopt._cli_input import load_task_file
+    from graspopt.cli.inputs import load_task_file
     from graspopt.errors import InvalidInputError
     from graspopt.forces.task import Task
 
@@ -336,12 +336,12 @@ def test_ctrl_c_exits_130_with_one_line(tmp_path):
 def test_a_closed_pipe_exits_quietly():
     code = ("import sys; sys.argv = ['graspopt', 'solvers']\n"
             "from graspopt.cli import main\n"
-            "import graspopt.cli as c\n"
-            "orig = c._solvers\n"
+            "import graspopt.cli.parts as c\n"
+            "orig = c.run_solvers\n"
             "def many(args):\n"
             "    for _ in range(2000): orig(args)\n"
             "    return 0\n"
-            "c._solvers = many\n"
+            "c.run_solvers = many\n"
             "sys.exit(main())")
     p = subprocess.run(f"{sys.executable} -c \"{code}\" | head -1", shell=True, env=ENV,
                        capture_output=True, text=True, timeout=120)

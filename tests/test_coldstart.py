@@ -1,4 +1,4 @@
-"""Cold start (graspopt._warm): a one-shot command on a cold cache runs its kernels
+"""Cold start (graspopt.cli.warm): a one-shot command on a cold cache runs its kernels
 uncompiled, with the same results as compiled, says so once, and leaves a background
 warm-up that writes its marker; GRASPOPT_JIT overrides; Ctrl-C while the command starts
 is one line and exit 130."""
@@ -14,7 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from graspopt import _jit, _warm
+from graspopt import _jit
+from graspopt.cli import warm as _warm
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTICE = "graspopt: first run:"
@@ -85,7 +86,7 @@ def _wait_for_warm_up(cache: Path, timeout: float = 120.0) -> None:
     temporary folder)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        if (cache / "graspopt" / "warm.json").exists() and not _warm._running(cache / "graspopt"):
+        if (cache / "graspopt" / "warm.json").exists() and not _warm.running(cache / "graspopt"):
             return
         time.sleep(0.1)
     pytest.fail("the background warm-up did not finish")
@@ -107,7 +108,7 @@ def test_cold_run_is_uncompiled_says_so_once_and_the_warm_up_writes_the_marker(t
     assert second.returncode == 0 and NOTICE not in second.stderr
     assert second.stdout == first.stdout
     # the marker is what a later command goes by: compiled now
-    probe = "from graspopt import _warm; print(_warm.choose('grasp'), _warm._pending)"
+    probe = "from graspopt.cli import warm as _warm; print(_warm.choose('grasp'), _warm._pending)"
     assert _py(probe, env=env).stdout.split() == ["compile", "None"]
 
 
@@ -198,7 +199,7 @@ def test_a_second_warm_up_exits_at_once(tmp_path):
     """Two warm-ups never write at once: the one that finds the lock held leaves."""
     (tmp_path / "graspopt").mkdir()
     env = _env(tmp_path, GRASPOPT_JIT="compile")
-    code = "import sys; from graspopt._warm import main; sys.exit(main(background=True))"
+    code = "import sys; from graspopt.cli.warmup import run; sys.exit(run(background=True))"
     with _warm._lock(tmp_path / "graspopt" / "warm.lock") as got:
         assert got
         r = _py(code, env=env, cwd=tmp_path)

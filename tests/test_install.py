@@ -11,7 +11,7 @@ uninstall in command 2 leaves no ``site-packages/graspopt`` behind to be
 imported as a namespace package; the bundled libraries work from anywhere.
 
 A command that finds numba's cache cold runs uncompiled and leaves a
-background compile (graspopt._warm); the test waits for it before it
+background compile (graspopt.cli.warm); the test waits for it before it
 replaces or deletes the install it imports from.
 
 The virtual environment lives at a fixed path so that numba's cache (keyed
@@ -105,7 +105,7 @@ assert main(["mic", "no_such_object"]) == 2
 
 
 def _wait_for_warm_up(timeout: float = 900.0) -> None:
-    """Until the background warm-up a cold command started (graspopt._warm) is done: its
+    """Until the background warm-up a cold command started (graspopt.cli.warm) is done: its
     marker is newer than the last attempt and nobody holds its lock (none is left running
     while the install it imports from is replaced or deleted)."""
     cache = BASE / "numba" / "graspopt"

@@ -147,7 +147,8 @@ def test_cache_folder_named_by_every_kernel_source(tmp_path, monkeypatch):
 
 
 def test_warm_up_prunes_other_digests(tmp_path, monkeypatch):
-    from graspopt import _jit, _warm
+    from graspopt import _jit
+    from graspopt.cli import warm as _warm
 
     (tmp_path / "k-0000000000000000").mkdir()
     keep = tmp_path / f"k-{_jit.sources_digest()}"

@@ -29,7 +29,7 @@ from ..errors import InvalidInputError
 from ..geometry import Object2D
 
 __all__ = ["Task", "task_wrenches", "prism_inertia", "planar", "load_task", "DEFAULT_TASK",
-           "LIMIT_NAMES"]
+           "LIMIT_NAMES", "LIMIT_FIELDS", "TASK_FIELDS"]
 
 G0 = 9.81
 #: A wrench component below this (N, N m) counts as zero (in-plane test).
@@ -204,15 +204,31 @@ def planar(wrenches: np.ndarray) -> np.ndarray:
 DEFAULT_TASK = Task(mass=0.2, com=None, gravity=(0.0, 0.0, -1.0), accel=(0.0, 0.0, 1.0),
                     name="lift")
 
-#: The force limits a task file may carry under ``"limits"``.
-LIMIT_NAMES = ("mu", "f_min", "f_max", "tau_max")
+#: The task file's fields: field -> (shape, what) (shape ``()`` a number, ``None`` any
+#: length); a file may also carry ``"name"`` and ``"limits"`` (:data:`LIMIT_FIELDS`).
+TASK_FIELDS = {"mass": ((), "kg, >= 0"), "com": ((3,), "m, or null: the section's centroid"),
+               "gravity": ((3,), "a direction"),
+               "accel": ((3,), "m/s^2"), "ang_accel": ((3,), "rad/s^2"),
+               "inertia": ((3, 3), "kg m^2, symmetric positive semidefinite"),
+               "disturbances": ((None, 6), "6-D wrenches, N and N m"),
+               "box": ((2, 6), "two 6-D corners, lower <= upper"), "g": ((), "m/s^2, > 0")}
+
+#: The force limits a task file may carry under ``"limits"``: limit -> (lower bound,
+#: strict, unit). The one table of them: :func:`load_task` and the command's task-file
+#: check (:func:`graspopt.cli.inputs.load_task_file`, which also asks ``f_max`` and
+#: ``tau_max`` to be finite and above their bound) read it.
+LIMIT_FIELDS = {"mu": (0.0, False, ""), "f_min": (0.0, False, "N"), "f_max": (0.0, True, "N"),
+                "tau_max": (0.0, True, "N m")}
+
+#: The names of :data:`LIMIT_FIELDS`.
+LIMIT_NAMES = tuple(LIMIT_FIELDS)
 
 
 def _check_limits(limits: dict) -> dict:
     """The limits of a task file, each a number in its range."""
     out = dict(limits)
-    for key, unit in {"f_min": "N", "f_max": "N", "tau_max": "N m"}.items():
-        if out.get(key) is not None:
+    for key, (_, _, unit) in LIMIT_FIELDS.items():
+        if key != "mu" and out.get(key) is not None:
             out[key] = as_scalar(f"limits.{key}", out[key], low=0.0, allow_inf=key != "f_min",
                                  unit=unit)
     if "mu" in out and not isinstance(out["mu"], (list, tuple)):
@@ -252,7 +268,7 @@ def load_task(x: Any) -> tuple[Task, dict]:
                                 f"\"tau_max\": 1.0}}, got {limits!r}")
     bad = set(limits) - set(LIMIT_NAMES)
     if bad:
-        raise InvalidInputError(f"unknown limits {sorted(bad)}; use mu, f_min, f_max, tau_max")
+        raise InvalidInputError(f"unknown limits {sorted(bad)}; use {', '.join(LIMIT_NAMES)}")
     limits = _check_limits(limits)
     for key in ("com", "gravity", "accel", "ang_accel"):
         if key in d and not (key == "com" and d[key] is None):  # com None: the centroid

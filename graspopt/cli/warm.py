@@ -28,9 +28,11 @@ marker atomically (a temporary file renamed over it) and numba writes its own
 index and data files. A warm-up that dies is started again by a later run, at
 most :data:`ATTEMPTS` times per key.
 
-Run ``python -m graspopt._warm`` to warm the cache in the foreground (exit 0
-when the marker is written). ``GRASPOPT_WARM_WORKLOAD`` (a JSON list of
-argument lists) replaces :data:`WORKLOAD`, for tests.
+The warm-up runs the command through the entry point it is given
+(:func:`main`'s ``entry``, :func:`graspopt.cli.main`): this module imports
+nothing of the command's. Run ``python -m graspopt.cli.warmup`` to warm the cache
+in the foreground (exit 0 when the marker is written). ``GRASPOPT_WARM_WORKLOAD``
+(a JSON list of argument lists) replaces :data:`WORKLOAD`, for tests.
 """
 
 from __future__ import annotations
@@ -43,12 +45,13 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
-from . import _jit
+from .. import _jit
 
 __all__ = ["ONE_SHOT", "WORKLOAD", "choose", "is_warm", "key", "main", "marker_path",
-           "start_pending"]
+           "running", "start_pending"]
 
 #: the subcommands that run uncompiled on a cold cache (bench always compiles)
 ONE_SHOT = frozenset({"grasp", "mic", "closure", "ik", "forces", "withstand", "plan", "demo",
@@ -57,7 +60,7 @@ ONE_SHOT = frozenset({"grasp", "mic", "closure", "ik", "forces", "withstand", "p
 #: the kernel modules (see :data:`graspopt._jit.KERNEL_MODULES`)
 KERNEL_MODULES = _jit.KERNEL_MODULES
 
-#: the command lines the warm-up runs (through :func:`graspopt.cli.main`)
+#: the command lines the warm-up runs (through its entry point, :func:`graspopt.cli.main`)
 WORKLOAD = (
     ["grasp", "triangle_345", "--task", "lift_300g"],
     ["grasp", "square"],
@@ -74,7 +77,7 @@ WORKLOAD = (
 #: warm-ups started per key before the command stops trying (and stays uncompiled)
 ATTEMPTS = 3
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]
 
 
 def marker_path() -> Path:
@@ -100,7 +103,7 @@ def key() -> dict:
         numba_version = version("numba")
     except Exception:  # noqa: BLE001 - numba missing or unreadable metadata: a key anyway
         numba_version = "?"
-    from . import __version__
+    from .. import __version__
 
     return {"graspopt": __version__, "numba": numba_version, "python": sys.version,
             "kernels": h.hexdigest()}
@@ -148,8 +151,8 @@ def _lock(path: Path, blocking: bool = False):
         f.close()  # releases the lock
 
 
-def _running(cache: Path) -> bool:
-    """True when a warm-up holds the lock now."""
+def running(cache: Path) -> bool:
+    """True when a warm-up holds the lock of the cache folder ``cache`` now."""
     lock = cache / "warm.lock"
     if not lock.exists():
         return False
@@ -163,7 +166,7 @@ def _spawn(cache: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"}
     env["GRASPOPT_JIT"] = "compile"
     code = (f"import sys; sys.path.insert(0, {str(PACKAGE.parent)!r}); "
-            "from graspopt._warm import main; sys.exit(main(background=True))")
+            "from graspopt.cli.warmup import run; sys.exit(run(background=True))")
     kw: dict = {"stdin": subprocess.DEVNULL, "stdout": subprocess.DEVNULL,
                 "stderr": subprocess.DEVNULL, "cwd": str(cache), "env": env, "close_fds": True}
     if os.name == "posix":
@@ -177,12 +180,13 @@ def _spawn(cache: Path) -> None:
 _pending: Path | None = None  # the cache folder a warm-up is to be started for
 
 
-def choose(command: str) -> str:
+def choose(command: str | None) -> str:
     """How the command ``command`` runs its kernels (call before any kernel is imported).
 
     On a cold cache a one-shot command runs uncompiled, prints the notice (on the
     first such run only) and leaves the warm-up to :func:`start_pending`, called
     when the command is done (so the compile does not slow the command down).
+    ``None`` (``--help``, ``--version``: no kernel runs) is uncompiled.
 
     Returns
     -------
@@ -191,8 +195,11 @@ def choose(command: str) -> str:
         after the call).
     """
     global _pending
-    env = _jit._env_mode()
-    if env != "auto" or _jit._mode is not None:  # overridden, or kernels already imported
+    env = _jit.env_mode()
+    if env != "auto" or _jit.decided():  # overridden, or kernels already imported
+        return _jit.jit_mode()
+    if command is None:
+        _jit.select("interpret")
         return _jit.jit_mode()
     if command not in ONE_SHOT:
         _jit.select("compile")
@@ -205,7 +212,7 @@ def choose(command: str) -> str:
     cache = _jit.cache_dir()
     try:
         cache.mkdir(parents=True, exist_ok=True)
-        if _running(cache):
+        if running(cache):
             return _jit.jit_mode()
         attempts = cache / "warm.attempts.json"
         seen = _read(attempts)
@@ -249,10 +256,8 @@ def _first_notice() -> bool:
     return first
 
 
-def _run_workload() -> list[str]:
-    """Run :data:`WORKLOAD`; the command lines that exited 2 or raised."""
-    from .cli import main as cli_main
-
+def _run_workload(entry: Callable[[list[str]], int]) -> list[str]:
+    """Run :data:`WORKLOAD` through ``entry``; the command lines that exited 2 or raised."""
     work = WORKLOAD
     if os.environ.get("GRASPOPT_WARM_WORKLOAD"):
         work = json.loads(os.environ["GRASPOPT_WARM_WORKLOAD"])
@@ -261,7 +266,7 @@ def _run_workload() -> list[str]:
         out = io.StringIO()
         try:
             with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
-                code = cli_main(list(argv))
+                code = entry(list(argv))
         except Exception as e:  # noqa: BLE001 - one failing command does not stop the warm-up
             code = f"{type(e).__name__}: {e}"
         if code not in (0, 1):
@@ -269,8 +274,12 @@ def _run_workload() -> list[str]:
     return failures
 
 
-def main(background: bool = False) -> int:
+def main(entry: Callable[[list[str]], int], background: bool = False) -> int:
     """Compile the kernels into the cache and write the marker.
+
+    ``entry`` runs one command line and returns its exit code (the command's
+    :func:`graspopt.cli.main`); ``background``: at low priority, and leave at once when
+    another warm-up holds the lock.
 
     The marker is written once the workload has run, also when a command of it
     failed (the failures are listed in it: a later run then compiles what is missing
@@ -284,7 +293,7 @@ def main(background: bool = False) -> int:
         written.
     """
     os.environ["GRASPOPT_JIT"] = "compile"
-    if _jit._mode == "interpret":
+    if _jit.decided() and _jit.jit_mode() == "interpret":
         print("graspopt: the kernels were imported uncompiled in this process",
               file=sys.stderr)
         return 1
@@ -304,7 +313,7 @@ def main(background: bool = False) -> int:
         if is_warm(k):
             return 0
         t0 = time.perf_counter()
-        failures = _run_workload()
+        failures = _run_workload(entry)
         _write_atomic(marker_path(), {"key": k, "seconds": round(time.perf_counter() - t0, 2),
                                       "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
                                       "failures": failures})
@@ -323,7 +332,3 @@ def _prune(cache: Path) -> None:
     for d in cache.glob("k-*"):
         if d.is_dir() and d.name != keep:
             shutil.rmtree(d, ignore_errors=True)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -3,7 +3,8 @@
 Every check raises :class:`~graspopt.errors.InvalidInputError` (or argparse's
 ``ArgumentTypeError`` for option values) with one line that names the option
 or field and says what is expected; :func:`graspopt.cli.main` prints it and
-exits 2.
+exits 2. The task file's fields and limits are those of the task layer
+(:data:`graspopt.forces.task.TASK_FIELDS`, :data:`graspopt.forces.task.LIMIT_FIELDS`).
 """
 
 from __future__ import annotations
@@ -15,11 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import GraspOptError, InvalidInputError
+from ..errors import GraspOptError, InvalidInputError
 
 __all__ = ["positive_float", "nonneg_float", "positive_int", "solver_name", "numbers",
-           "read_json", "load_object", "load_task_file", "TASK_FIELDS", "LIMIT_FIELDS",
-           "safety_factor"]
+           "read_json", "load_object", "load_task_file", "safety_factor", "units_hint"]
 
 
 # -- option values (argparse types: their errors become "argument --x: ...") --
@@ -71,7 +71,7 @@ def positive_int(text: str) -> int:
 
 def solver_name(text: str) -> str:
     """A known and installed solver name."""
-    from . import solvers
+    from .. import solvers
 
     info = solvers.BACKENDS.get(text)
     if info is None:
@@ -120,8 +120,8 @@ def load_object(arg: str):
     Any failure of the reader on a malformed file is reported as one line
     naming the file (the geometry layer's own errors pass through unchanged).
     """
-    from .data import resolve
-    from .geometry import as_object
+    from ..data import resolve
+    from ..geometry import as_object
 
     path = resolve(arg, "objects")
     if path.endswith((".json", ".geojson")):
@@ -138,18 +138,6 @@ def load_object(arg: str):
 
 
 # -- task files, field by field --
-
-#: field -> (shape, what) of the task file; shapes () for a number
-TASK_FIELDS = {"mass": ((), "kg, >= 0"), "com": ((3,), "m, or null: the section's centroid"),
-               "gravity": ((3,), "a direction"),
-               "accel": ((3,), "m/s^2"), "ang_accel": ((3,), "rad/s^2"),
-               "inertia": ((3, 3), "kg m^2, symmetric positive semidefinite"),
-               "disturbances": ((None, 6), "6-D wrenches, N and N m"),
-               "box": ((2, 6), "two 6-D corners, lower <= upper"), "g": ((), "m/s^2, > 0")}
-#: limit -> (lower bound, strict) of the task file's "limits"
-LIMIT_FIELDS = {"mu": (0.0, False), "f_min": (0.0, False), "f_max": (0.0, True),
-                "tau_max": (0.0, True)}
-
 
 def _shape_ok(a: np.ndarray, shape) -> bool:
     return a.ndim == len(shape) and all(s is None or s == n
@@ -194,6 +182,8 @@ def _check_task_values(d: dict, where: str) -> None:
 
 
 def _check_limits(lim, where: str) -> dict:
+    from ..forces.task import LIMIT_FIELDS
+
     if not isinstance(lim, dict):
         raise InvalidInputError(f"{where} \"limits\": expected an object such as "
                                 '{"mu": 0.5, "f_max": 20}, got ' + json.dumps(lim)[:40])
@@ -204,7 +194,7 @@ def _check_limits(lim, where: str) -> dict:
     out = {}
     for k, v in lim.items():
         x = float(_array(v, (), f"{where} \"limits.{k}\"", "N, N m or unitless"))
-        lo, strict = LIMIT_FIELDS[k]
+        lo, strict, _ = LIMIT_FIELDS[k]
         if x < lo or (strict and x == lo):
             raise InvalidInputError(f"{where} \"limits.{k}\": must be {'>' if strict else '>='} "
                                     f"{lo:g}, got {x:g}")
@@ -217,7 +207,8 @@ def _check_limits(lim, where: str) -> dict:
 def load_task_file(arg: str) -> dict:
     """A task file (path or bundled name) checked field by field; the dict for
     :func:`graspopt.run_pipeline`'s ``task`` (arrays as lists)."""
-    from .data import resolve
+    from ..data import resolve
+    from ..forces.task import LIMIT_FIELDS, TASK_FIELDS
 
     path = resolve(arg, "tasks")
     raw = read_json(path, "task file")
@@ -245,3 +236,16 @@ def load_task_file(arg: str) -> dict:
     if "limits" in raw:
         out["limits"] = _check_limits(raw["limits"], where)
     return out
+
+
+def units_hint(obj, hand) -> str:
+    """A hint when an object's size is far outside what the hand can hold (a file in
+    millimetres, or not in metres); ``""`` otherwise."""
+    reach = 2 * (hand.axis_radius + hand.crank_length)
+    if obj.size > 3 * reach:
+        return (f"object {obj.name} is {obj.size:.3g} m across, the hand spans {reach:.2g} m: "
+                'if the file is in millimetres, add "units": "mm" to it')
+    if obj.size < hand.tip_radius:
+        return (f"object {obj.name} is {obj.size:.3g} m across, smaller than a fingertip "
+                f"({hand.tip_radius:.3g} m): are its coordinates in metres?")
+    return ""

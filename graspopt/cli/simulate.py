@@ -1,6 +1,6 @@
 """``graspopt simulate OBJ``: the pipeline's grasp executed and checked in MuJoCo.
 
-Registration (in :mod:`graspopt.cli`): ``add_parser(subparsers)``; it
+Registration (in :func:`graspopt.cli.build_parser`): ``add_parser(subparsers)``; it
 imports nothing of MuJoCo, so the command list works on a plain install.
 """
 
@@ -24,7 +24,7 @@ def _count(text: str) -> int:
 
 def add_parser(subparsers) -> None:
     """Add the ``simulate`` subcommand to an argparse ``subparsers`` object."""
-    from .._cli_input import nonneg_float, solver_name
+    from .inputs import nonneg_float, solver_name
 
     p = subparsers.add_parser("simulate", help="execute the grasp in MuJoCo and check the "
                               "predictions (needs graspopt[sim])")
@@ -49,10 +49,10 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Run the subcommand; exit code 0 held and every check passed, 1 otherwise."""
-    from .._cli_input import load_object, load_task_file
-    from ..cli import _emit
     from ..data import resolve
-    from .simulate import simulate
+    from ..sim.simulate import simulate
+    from .inputs import load_object, load_task_file
+    from .output import emit
 
     laws = tuple(s.strip() for s in args.laws.split(",") if s.strip())
     load_object(args.object)  # checked here: a bad file is one line, exit 2
@@ -60,7 +60,7 @@ def run(args) -> int:
     r = simulate(resolve(args.object, "objects"), task=task, mu=args.mu,
                  directions=args.directions,
                  laws=laws, image=args.image, solver=args.solver)
-    _emit(args, r.summary(), r.to_dict())
+    emit(args, r.summary(), r.to_dict())
     if args.image and r.success:
         print(f"picture written to {args.image}")
     return 0 if r.success and r.execution.get("held") else 1

@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from .errors import InvalidInputError
+from ..errors import InvalidInputError
 
 __all__ = ["add_bench_parser", "bench"]
 
@@ -37,7 +37,7 @@ def _progress_bar(desc: str):
 
 
 def bench(args) -> int:
-    from .bench import STAGES, load_set, read_rows, run_benchmark, write_report
+    from ..bench import STAGES, load_set, read_rows, run_benchmark, write_report
 
     stages = tuple(s.strip() for s in args.stages.split(",") if s.strip())
     bad = [s for s in stages if s not in STAGES]

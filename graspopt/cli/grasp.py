@@ -1,0 +1,88 @@
+"""``graspopt grasp OBJECT``: the whole process (select, analyse, modify, reach) on a
+section, or on a mesh (:mod:`graspopt.cli.mesh`); its summary, JSON and figure."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from . import names
+from .inputs import load_object, load_task_file, nonneg_float, safety_factor, units_hint
+from .output import FIGURE_TYPES, check_out, emit
+
+__all__ = ["add_grasp_parser", "run_grasp"]
+
+
+def _check_method(args, task: dict | None) -> None:
+    """``--method`` applies to loads in the grasp plane only."""
+    from ..forces.task import Task, task_wrenches
+
+    t = Task.from_dict({k: v for k, v in (task or {}).items() if k != "limits"}) \
+        if task else Task(mass=0.2, gravity=(0.0, 0.0, -1.0))
+    if np.any(np.abs(task_wrenches(t)[0, 2:5]) > 1e-12):
+        raise InvalidInputError(
+            "--method applies to loads in the grasp plane only; this task's load leaves "
+            "the plane (the default task lifts along the tubes) and is analysed in 3-D "
+            "by the SOCP: drop --method, or give a task with gravity in the plane")
+
+
+def run_grasp(args) -> int:
+    from ..hand import MDH
+    from ..pipeline import run_pipeline
+    from ..plot import report_figure
+    from .mesh import is_mesh_argument, run_grasp_mesh
+
+    if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
+        return run_grasp_mesh(args)
+
+    check_out(args.plot, "--plot", FIGURE_TYPES)
+    obj = load_object(args.object)
+    task = load_task_file(args.task) if args.task else None
+    if args.method is not None:
+        _check_method(args, task)
+    r = run_pipeline(obj, task=task, mu=args.mu, solver=args.solver,
+                     force_method=args.method or "qp",
+                     planner=None if args.planner == "best" else args.planner,
+                     path_metric=args.metric, safety=args.safety, robust=args.robust)
+    emit(args, r.summary(), r.to_dict())
+    if not r.success:
+        hint = units_hint(obj, MDH.thesis())
+        if hint:
+            print(f"graspopt: hint: {hint}", file=sys.stderr)
+    if args.plot:
+        if r.success:
+            report_figure(r).savefig(args.plot, dpi=110)
+            print(f"figure written to {args.plot}")
+        else:
+            print("graspopt: no figure: the process did not complete", file=sys.stderr)
+    return 0 if r.success else 1
+
+
+def add_grasp_parser(cmd, common) -> None:
+    """Register ``grasp`` (``cmd`` and ``common`` as in :func:`.parts.add_part_parsers`)."""
+    safety = names.grasp_safety()
+    p = common(cmd("grasp", "the whole process: select, analyse, modify, reach"))
+    p.add_argument("--task", default=None,
+                   help="task JSON file or bundled task name (mass, com, gravity, accel, "
+                        "ang_accel, inertia, disturbances, box, limits); default: lift 0.2 kg "
+                        "with the palm horizontal at 1 m/s^2")
+    p.add_argument("--mu", type=nonneg_float, default=None,
+                   help="friction coefficient (default the task's limits.mu, else 0.5)")
+    p.add_argument("--method", default=None, choices=names.force_methods(),
+                   help="force method for loads in the grasp plane (default qp); loads "
+                        "leaving the plane (the default task) use the 3-D SOCP")
+    p.add_argument("--planner", default="best", choices=names.planners(),
+                   help="path planner (default best: straight line or roadmap, shortened)")
+    p.add_argument("--metric", default=names.DEFAULT_METRIC, choices=names.metrics(),
+                   help="path metric (default time)")
+    p.add_argument("--safety", type=safety_factor, default=safety, metavar="FACTOR",
+                   help="joint torques that hold FACTOR (>= 1) times every task wrench "
+                        f"(default {safety:g}; 'none': the torques that just balance "
+                        "the load)")
+    p.add_argument("--robust", action="store_true",
+                   help="rank configurations and candidates by robust quality (slower)")
+    p.add_argument("--plot", default=None, metavar="OUT.png",
+                   help="write the report figure (.png, .pdf or .svg)")
+    p.set_defaults(fn=run_grasp)
