@@ -12,10 +12,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .mdh import MDH, _angles
+from .angles import as_angles
+
+if TYPE_CHECKING:  # annotations only: the hand model imports this module, not the reverse
+    from .mdh import MDH
 
 __all__ = ["PAIRS", "TipKernel", "self_collision_clearance"]
 
@@ -107,4 +111,4 @@ def self_collision_clearance(hand: MDH, theta: object) -> np.ndarray:
     theta : array_like, shape (..., 3)
         Joint angles (rad).
     """
-    return TipKernel.of(hand).clearance(_angles(theta))
+    return TipKernel.of(hand).clearance(as_angles(theta))

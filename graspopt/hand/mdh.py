@@ -33,6 +33,8 @@ import numpy as np
 
 from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
+from .angles import as_angles
+from .clearance import self_collision_clearance
 
 __all__ = ["MDH", "INCH"]
 
@@ -42,27 +44,9 @@ _AXIS_DIRECTIONS = np.c_[np.cos(_BETA), np.sin(_BETA)]
 _AXIS_DIRECTIONS.setflags(write=False)
 
 
-def _angles(theta: object, name: str = "theta") -> np.ndarray:
-    """``theta`` as a float array of shape ``(..., 3)`` (rad), finite.
-
-    The common case (a float64 ndarray of the right shape) costs one finiteness
-    test; anything else goes through :func:`graspopt._validate.as_array`.
-    """
-    if type(theta) is np.ndarray and theta.dtype == np.float64:
-        t = theta
-    else:
-        t = as_array(f"{name} (rad)", theta, finite=False)
-    if t.ndim == 0 or t.shape[-1] != 3:
-        raise InvalidInputError(f"{name} must have shape (..., 3) (one angle per finger, rad), "
-                                f"got {t.shape}")
-    if not np.isfinite(t).all():
-        raise InvalidInputError(f"{name} contains NaN or inf")
-    return t
-
-
 def _pair(theta: object, alpha: object) -> tuple[np.ndarray, np.ndarray]:
     """Validated ``theta`` and ``alpha`` whose batch shapes broadcast."""
-    t, a = _angles(theta), _angles(alpha, "alpha")
+    t, a = as_angles(theta), as_angles(alpha, "alpha")
     if t.shape != a.shape:
         try:
             np.broadcast_shapes(t.shape, a.shape)
@@ -163,30 +147,28 @@ class MDH:
 
     def in_range(self, theta: object) -> np.ndarray:
         """Whether every joint of ``theta (..., 3)`` is inside its range, shape ``(...)``."""
-        t = np.mod(_angles(theta), 2 * np.pi)
+        t = np.mod(as_angles(theta), 2 * np.pi)
         lo, hi = self.joint_limits
         eps = 1e-12
         return np.all((t >= lo - eps) & (t <= hi + eps), axis=-1)
 
     def to_cube(self, theta: object) -> np.ndarray:
         """Thesis cube coordinates ``q = theta - gamma / 2`` (theta wrapped to [0, 2 pi))."""
-        return np.mod(_angles(theta), 2 * np.pi) - self.pin_occlusion / 2
+        return np.mod(as_angles(theta), 2 * np.pi) - self.pin_occlusion / 2
 
     def from_cube(self, q: object) -> np.ndarray:
         """Joint angles from cube coordinates."""
-        return _angles(q, "q") + self.pin_occlusion / 2
+        return as_angles(q, "q") + self.pin_occlusion / 2
 
     # ----------------------------------------------------------- kinematics
     def fingertip_centers(self, theta: object) -> np.ndarray:
         """Fingertip centres ``c_i`` (m), shape ``(..., 3, 2)``."""
-        return self._centers(_angles(theta))
+        return self._centers(as_angles(theta))
 
     def self_clearance(self, theta: object) -> np.ndarray:
         """Smallest fingertip-to-fingertip distance minus ``2 r_t`` (m), shape ``(...)``;
         negative when two fingertips overlap."""
-        from .clearance import self_collision_clearance  # the formula's one home
-
-        return self_collision_clearance(self, theta)
+        return self_collision_clearance(self, theta)  # the formula's one home
 
     def contact_normals(self, theta: object, alpha: object) -> np.ndarray:
         """Unit normals ``n_i`` along which the fingers push, shape ``(..., 3, 2)``."""

@@ -235,7 +235,7 @@ def prepare(problem: ConicProblem, solver: str | None = None, *, tol: float = DE
     tol = check_tol(tol)
     info = _resolve(problem, solver)
     mod = importlib.import_module(f".backends.{info.module}", __package__)
-    return mod.Prepared(problem, info.name, settings, tol)
+    return mod.Prepared(problem, info.name, settings, tol, info=info)  # the record: its kinds
 
 
 def solve(problem: ConicProblem, solver: str | None = None, *, tol: float = DEFAULT_TOL,

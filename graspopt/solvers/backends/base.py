@@ -7,7 +7,7 @@
 - it checks every ``INFEASIBLE``/``UNBOUNDED`` claim (:mod:`..certify`),
   with the backend's own certificate when it gives one and otherwise with
   certificates it computes by solving two small auxiliary problems on the
-  same backend (:mod:`.fallback`): a phase-1 problem (a feasible point, or a
+  same backend (:mod:`..fallback`): a phase-1 problem (a feasible point, or a
   Farkas ray from its duals) and a ray problem (an improving direction in a
   box). A claim no certificate supports is reported ``NOT_SOLVED``; a
   backend's "not found" (qpsolvers) is turned into a checked status the same way.
@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 
 from ...errors import GraspOptError, InvalidProblemError
+from .. import fallback
 from ..certify import farkas_ok, ray_ok, row_scale, scale_rows
 from ..problem import ConicProblem
 from ..result import DEFAULT_TOL, SolverResult, Status, finish, residuals
-from . import fallback
 
 __all__ = ["PreparedProblem", "check_tol"]
 
@@ -65,6 +65,10 @@ class PreparedProblem(ABC):
         Backend-native settings overriding graspopt's defaults.
     tol : float
         Relative residual tolerance of graspopt's own check, in (0, 1).
+    info : BackendInfo, optional
+        The registry's record of the backend (its problem kinds), handed over by
+        :func:`graspopt.solvers.prepare`; the certificates' auxiliary problems read
+        it (:mod:`graspopt.solvers.fallback`) instead of looking the registry up.
 
     Attributes
     ----------
@@ -82,10 +86,11 @@ class PreparedProblem(ABC):
     detects: bool = True
 
     def __init__(self, problem: ConicProblem, solver: str, settings: dict[str, Any],
-                 tol: float = DEFAULT_TOL) -> None:
+                 tol: float = DEFAULT_TOL, info: Any = None) -> None:
         self.tol = check_tol(tol)
         self.original = problem
         self.solver = solver
+        self.info = info
         self.settings = dict(settings)
         self.row_scale = row_scale(problem)
         self.problem = problem if self.row_scale is None else _scaled(problem, self.row_scale)

@@ -29,7 +29,7 @@ DEFAULTS = {"output_flag": False, "presolve": "off"}
 _banner_shown = False
 
 
-def _new_highs() -> highspy.Highs:
+def new_highs() -> highspy.Highs:
     """A ``Highs`` instance; the first one's copyright banner (printed by the C++
     library on standard output, once per process) is silenced."""
     global _banner_shown
@@ -56,7 +56,7 @@ class Prepared(PreparedProblem):
         p = self.problem
         if p.kind != "lp":
             raise InvalidProblemError(f"the highs backend solves LPs only, not {p.kind}")
-        h = _new_highs()
+        h = new_highs()
         for k, v in {**DEFAULTS, **self.settings}.items():
             st = h.setOptionValue(k, v)
             if st != highspy.HighsStatus.kOk:

@@ -4,7 +4,7 @@ QOCO's form, ``Ax = b, Gx <=_K h`` with a non-negative part and second-order
 cones, is graspopt's; the solver is set up once and re-solves pass new
 vectors to ``update_vector_data``. QOCO has no infeasibility detection: a
 problem without a solution ends at its iteration limit and graspopt's
-certificates (:mod:`.fallback`) decide whether it is infeasible or
+certificates (:mod:`..fallback`) decide whether it is infeasible or
 unbounded.
 """
 

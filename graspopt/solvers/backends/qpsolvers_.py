@@ -41,9 +41,9 @@ class Prepared(PreparedProblem):
         self._refuse_soc()
         self._name = self.solver.split(":", 1)[1]
         if self._name == "highs":  # silence HiGHS's once-per-process banner
-            from .highs_ import _new_highs
+            from .highs_ import new_highs
 
-            _new_highs()
+            new_highs()
         dense = self._name in DENSE
         P = p.P if p.P is not None else sp.csc_matrix((p.n, p.n))
         A = p.A

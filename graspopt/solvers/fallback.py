@@ -2,7 +2,10 @@
 
 Both auxiliary problems are solved by the same backend as the problem they
 certify (with its settings), and what they return is only a *candidate*:
-:mod:`..certify` checks it against the original problem.
+:mod:`.certify` checks it against the original problem. They sit beside
+:mod:`.certify` (the checks) and below the backends, which call them; the
+backend's capabilities come from the registry's record the adapter was given
+(``prepared.info``), so nothing here reaches up into the registry.
 
 - Phase 1: ``min t  s.t.  A x + s = b + t e, s in K, t >= -1`` with ``e`` the
   cone's unit (1 on inequality rows, 1 on each cone's head, 0 on
@@ -17,17 +20,15 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ...errors import GraspOptError
-from ..problem import Cones, ConicProblem
+from ..errors import GraspOptError
+from .problem import Cones, ConicProblem
 
 __all__ = ["improving_ray", "phase1"]
 
 
 def _aux(prep, problem: ConicProblem):
     """Solve ``problem`` on ``prep``'s backend without certifying (no recursion)."""
-    from ..registry import BACKENDS
-
-    info = BACKENDS.get(prep.solver)
+    info = prep.info
     if info is not None and problem.kind not in info.kinds:
         # a QP-only backend: a tiny definite P keeps it a QP (candidates are checked anyway)
         problem = ConicProblem(q=problem.q, A=problem.A, b=problem.b, cones=problem.cones,
@@ -35,7 +36,7 @@ def _aux(prep, problem: ConicProblem):
         if problem.kind not in info.kinds:
             return None
     try:
-        inner = type(prep)(problem, prep.solver, prep.settings, prep.tol)
+        inner = type(prep)(problem, prep.solver, prep.settings, prep.tol, info=info)
         inner.certify = False
         return inner.solve()
     except (GraspOptError, ArithmeticError, ValueError, RuntimeError):
