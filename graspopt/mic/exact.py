@@ -65,7 +65,7 @@ from .result import (
     gap_tolerance,
     make_circle,
 )
-from .search import BNB_EPS, global_search
+from .search import BNB_EPS, Route, Search, global_search
 
 __all__ = ["exact_mic"]
 
@@ -285,7 +285,7 @@ def _ring_route(obj: Object2D):
         return None, (np.array([x, y]), r, arrays, info)
     # make_circle's result, built directly (every array is read-only already; planners
     # call this in loops, and the generic path's checks cost microseconds)
-    return InscribedCircle._build(out[0, 0:2], r, arrays[0], arrays[1], V,
+    return InscribedCircle.from_arrays(out[0, 0:2], r, arrays[0], arrays[1], V,
                                   classify(max_gap, gap_tol), max_gap, "exact", (), None,
                                   info), None
 
@@ -334,18 +334,17 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         done, slide = _ring_route(obj)
         if done is not None:
             return done
-    if slide is not None:
-        c, r, arrays, info = slide
-    elif global_tol is not None:
-        c, r, info = None, np.nan, {}
+    if slide is not None:  # the convex LP's circle, to slide along its gap of pi
+        found = Search(Route.FOUND, slide[0], slide[1], info=slide[3])
+    elif global_tol is not None:  # the caller's tolerance: the GEOS route
+        found = Search(Route.GEOS)
     else:
-        c, r, info = global_search(obj)
-    if c is not None:
-        pass
-    elif "start" in info:  # the band was crowded: polish the search's point
+        found = global_search(obj)
+    c, r, info = found.center, found.radius, dict(found.info)
+    if found.route is Route.POLISH:  # the band was crowded: polish the search's point
         gtol = BNB_EPS * L
-        c, r, iters = _slp(obj, info.pop("start"), rho0=max(1e3 * gtol, 1e-9 * L))
-    elif c is None:
+        c, r, iters = _slp(obj, found.start, rho0=max(1e3 * gtol, 1e-9 * L))
+    elif found.route is Route.GEOS:
         info = {"global": "geos"}
         if obj.is_convex and global_tol is None:
             # the clearance of a convex polygon is concave: one basin, a rough start will do

@@ -94,7 +94,7 @@ class InscribedCircle:
     info: dict = field(default_factory=dict)
 
     @classmethod
-    def _build(cls, center, radius, P, N, V, separation, max_gap, method, ties,
+    def from_arrays(cls, center, radius, P, N, V, separation, max_gap, method, ties,
                solver_result, info) -> InscribedCircle:
         """The same instance as the constructor's, without the frozen dataclass's
         per-field ``object.__setattr__`` (a microsecond per call for planners)."""
@@ -224,6 +224,6 @@ def make_circle(center, radius, contacts, method, ties=(), solver_result=None,
     for a in (center, P, N, V):
         if a.flags.writeable:
             a.setflags(write=False)
-    return InscribedCircle._build(center, float(radius), P, N, V, classify(max_gap, gap_tol),
+    return InscribedCircle.from_arrays(center, float(radius), P, N, V, classify(max_gap, gap_tol),
                                   max_gap, method, tuple(ties), solver_result,
                                   info if info else {})

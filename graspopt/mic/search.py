@@ -22,7 +22,9 @@ cells on their flat maxima.
 
 from __future__ import annotations
 
+import enum
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -30,7 +32,7 @@ from ..geometry import Object2D
 from . import _kernels as K
 from ._grid import grid_branch_and_bound
 
-__all__ = ["global_search", "MAX_ENUMERATED"]
+__all__ = ["global_search", "MAX_ENUMERATED", "Route", "Search"]
 
 #: Polygons with at most this many features (edges + reflex vertices) are enumerated.
 MAX_ENUMERATED = 10
@@ -64,13 +66,37 @@ def _arrays(obj: Object2D):
         int(np.count_nonzero(seg.reflex_start))
 
 
-def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
-    """The exact MIC centre (m), radius (m) and a record (``info["global"]``).
+class Route(enum.Enum):
+    """What the caller of :func:`global_search` does with its answer."""
 
-    The centre is None when the caller's own route should run: convex polygons
-    beyond enumeration, a branch and bound out of budget, or a local band too
-    crowded to enumerate (then ``info["start"]`` holds the search's point, within
-    ``BNB_EPS`` of the optimum in radius, for the caller's local solve).
+    #: ``Search.center`` and ``Search.radius`` are the MIC (enumeration, branch and bound)
+    FOUND = "found"
+    #: the local band was too crowded to enumerate: polish ``Search.start`` (within
+    #: ``BNB_EPS`` of the optimum in radius) with a local solve
+    POLISH = "polish"
+    #: the caller's own route (GEOS, then a local solve): a convex polygon beyond
+    #: enumeration, or a branch and bound out of budget
+    GEOS = "geos"
+
+
+@dataclass(frozen=True, eq=False)
+class Search:
+    """The answer of :func:`global_search`: the ``route`` to take, the centre (m) and
+    radius (m) where found, the start point (m) to polish, and the record for the
+    circle's ``info`` (``info["global"]``: which search ran)."""
+
+    route: Route
+    center: np.ndarray | None = None
+    radius: float = math.nan
+    start: np.ndarray | None = None
+    info: dict = field(default_factory=dict)
+
+
+def global_search(obj: Object2D) -> Search:
+    """The exact MIC by enumeration or branch and bound, or the route the caller takes
+    (:class:`Route`): ``FOUND`` with the centre (m) and radius (m); ``POLISH`` with the
+    search's point to polish; ``GEOS`` when the caller's own route should run (convex
+    polygons beyond enumeration, a branch and bound out of budget).
     """
     o, A, D, L2, RS, NX, n_reflex = _arrays(obj)
     nf = len(A) + n_reflex
@@ -84,9 +110,10 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
     if nf <= MAX_ENUMERATED:
         x, y, r, _ = K.local_solve(A, D, L2, RS, NX, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
         if np.isfinite(r) and r > 0:
-            return np.array([x + ox, y + oy]), float(r), {"global": "enumeration"}
+            return Search(Route.FOUND, np.array([x + ox, y + oy]), float(r),
+                          info={"global": "enumeration"})
     if obj.is_convex:
-        return None, np.nan, {}
+        return Search(Route.GEOS)
     args = (A, D, L2, RS, NX, *bl, 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
     cells = -1
     if len(A) >= GRID_MIN:
@@ -95,14 +122,13 @@ def global_search(obj: Object2D) -> tuple[np.ndarray | None, float, dict]:
         x0, y0, d0, bound, cells = K.branch_and_bound(*args)
     info = {"global": "branch-and-bound", "cells": int(cells), "radius_bound": float(bound)}
     if bound - d0 > 1e-6 * L or not d0 > 0:
-        return None, np.nan, {}  # out of budget before the GEOS baseline's precision
+        return Search(Route.GEOS)  # out of budget before the GEOS baseline's precision
     band = 1e-4 * L
     while band <= L:
         x, y, r, k = K.local_solve(A, D, L2, RS, NX, x0, y0, d0, band, MAX_LOCAL, b, ctol)
         if np.isfinite(r):
-            return np.array([x + ox, y + oy]), float(r), info
+            return Search(Route.FOUND, np.array([x + ox, y + oy]), float(r), info=info)
         if k > MAX_LOCAL:
             break
         band *= 10.0
-    info["start"] = np.array([x0, y0]) + o
-    return None, float(d0), info
+    return Search(Route.POLISH, radius=float(d0), start=np.array([x0, y0]) + o, info=info)
