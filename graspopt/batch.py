@@ -24,14 +24,19 @@ import numpy as np
 
 from ._validate import as_array, as_scalar
 from .closure import force_closure
-from .closure._exact import MAX_GENERATORS, closure_lp_vertices_batch
-from .closure.closure import CLOSURE_TOL, ClosureResult, _result
+from .closure.closure import (
+    CLOSURE_TOL,
+    MAX_GENERATORS,
+    ClosureResult,
+    closure_lp_vertices_batch,
+    closure_result,
+)
 from .contacts import Grasp
 from .errors import InvalidInputError
 from .geometry import as_object
 from .hand import MDH, IKSolution
 from .hand.assemble import place_solutions
-from .hand.ik import _check_inputs, _labelings, _sides, solutions_of
+from .hand.ik import check_ik_inputs, labelled_sides, parse_labelings, solutions_of
 from .hand.triangle import solve_triangles
 
 __all__ = ["GraspScores", "score_grasps"]
@@ -119,7 +124,7 @@ def _check_options(directions, task, labelings, object_height, tol, limits):
         raise InvalidInputError(f"unknown keyword argument(s) {', '.join(bad)} of score_grasps: "
                                 f"the limits are {', '.join(LIMITS)}")
     tol = as_scalar("tol (the closure margin)", tol, low=0.0)
-    _labelings(labelings)  # refused with or without a hand
+    parse_labelings(labelings)  # refused with or without a hand
     as_scalar("object_height (m, how far the object extends towards the palm)",
               object_height, low=0.0)
     if task is not None:
@@ -151,7 +156,7 @@ def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
         status, d, rank = closure_lp_vertices_batch(np.array(W, order="C"))
         for j, i in enumerate(idx):
             if status[j] == 1:
-                out[i] = _result(float(d[j]), int(rank[j]), 3, tol, None, W[j])
+                out[i] = closure_result(float(d[j]), int(rank[j]), 3, tol, None, W[j])
     for i, g in enumerate(grasps):
         if out[i] is None:  # rank-deficient or large: the LP, as force_closure does
             out[i] = force_closure(g, tol=tol)
@@ -167,13 +172,13 @@ def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
     three = [i for i, g in enumerate(grasps) if g.k == 3]
     if not three:
         return n_ik, adv, best
-    perms, allow_mirror = _labelings(labelings)
+    perms, allow_mirror = parse_labelings(labelings)
     for i in three:
-        _check_inputs(hand, grasps[i], object_height)
+        check_ik_inputs(hand, grasps[i], object_height)
     pts = np.stack([grasps[i].points for i in three])
     nrm = np.stack([grasps[i].normals for i in three])
     P = pts - hand.tip_radius * nrm
-    L = _sides(P, perms).reshape(-1, 3) / hand.crank_length
+    L = labelled_sides(P, perms).reshape(-1, 3) / hand.crank_length
     S = solve_triangles(L, rho=hand.axis_radius / hand.crank_length, compiled=True)
     X = place_solutions(hand, P, nrm, perms, S, allow_mirror, obj, object_height)
     counts = np.bincount(X.grasp, minlength=len(three))

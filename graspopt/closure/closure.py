@@ -34,9 +34,17 @@ from .._validate import as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..solvers import ConicProblem, SolverResult, Status, solve
-from ._exact import MAX_GENERATORS, closure_lp_vertices, closure_of_contacts
+from ._exact import (
+    MAX_GENERATORS,
+    closure_lp_vertices,
+    closure_lp_vertices_batch,
+    closure_of_contacts,
+)
 
-__all__ = ["ClosureResult", "build_closure_lp", "force_closure", "form_closure", "CLOSURE_TOL"]
+__all__ = ["ClosureResult", "build_closure_lp", "closure_result", "force_closure", "form_closure",
+           "CLOSURE_TOL", "MAX_GENERATORS", "closure_lp_vertices_batch"]
+# MAX_GENERATORS and closure_lp_vertices_batch (the compiled vertex enumeration of
+# :mod:`._exact`, for a batch of grasps) are the exact route's public face
 
 #: Margin below which a grasp counts as not closed.
 CLOSURE_TOL = 1e-7
@@ -114,7 +122,7 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
         Wc = np.array(W, order="C")
         status, d, rank = closure_lp_vertices(Wc)
         if status == 1:
-            return _result(float(d), int(rank), W.shape[0], tol, None, Wc)
+            return closure_result(float(d), int(rank), W.shape[0], tol, None, Wc)
     rank = int(np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max())))
     res = solve(build_closure_lp(W), solver=solver)
     if res.status is Status.INFEASIBLE:
@@ -123,10 +131,10 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
         raise SolverError(f"the closure LP is always feasible or infeasible, but {res.solver} "
                           f"returned {res.status.value} ({res.native_status}); try another "
                           "solver", result=res)
-    return _result(float(res.x[-1]), rank, W.shape[0], tol, res)
+    return closure_result(float(res.x[-1]), rank, W.shape[0], tol, res)
 
 
-def _result(d: float, rank: int, dim: int, tol: float, res: SolverResult | None,
+def closure_result(d: float, rank: int, dim: int, tol: float, res: SolverResult | None,
             generators: np.ndarray | None = None) -> ClosureResult:
     """Closed iff full rank and ``d > tol``; a rank-deficient grasp's margin is capped at 0.
     ``generators``: for an exact answer, the W whose LP ``solver_result`` solves lazily."""
@@ -161,7 +169,7 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
         status, d, rank, W = closure_of_contacts(grasp.points, grasp.normals, grasp.mu,
                                                  grasp.origin, grasp.torque_scale, per == 1)
         if status == 1:
-            return _result(float(d), int(rank), 3, tol, None, W)
+            return closure_result(float(d), int(rank), 3, tol, None, W)
     return closure_from_wrenches(grasp.primitive_wrenches(scaled=True), solver, tol)
 
 

@@ -37,7 +37,8 @@ from ..solvers import Block, Cones, ConicProblem, PreparedProblem, SolverResult,
 from .model import ForceModel
 from .result import ForceDistribution, describe
 
-__all__ = ["ForceProblem", "build", "check_wrench", "planar_limits", "FORMULATIONS", "DUAL_TOL",
+__all__ = ["ForceProblem", "build", "check_wrench", "read_components", "planar_limits",
+           "FORMULATIONS", "DUAL_TOL",
            "MARGIN_TOL", "MARGIN_CAP"]
 
 #: The planar methods as (objective, cone form).
@@ -356,7 +357,7 @@ def _stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str) -> Coni
                         blocks=tuple(blocks))
 
 
-def _components(fp: ForceProblem, x: np.ndarray) -> dict:
+def read_components(fp: ForceProblem, x: np.ndarray) -> dict:
     """Forces, torques and cone margins from the solution ``x``."""
     k, d, lim = fp.model.k, fp.d, fp.model.limits
     c = x[: d * k].reshape(k, d)
@@ -392,7 +393,7 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
                           result=res)
     x = np.asarray(res.x, dtype=float)
     # planar: the components are (f_n, f_t) per contact, which describe() reads itself
-    parts = _components(fp, x) if fp.dim == 6 else {"x": x[: 2 * model.k]}
+    parts = read_components(fp, x) if fp.dim == 6 else {"x": x[: 2 * model.k]}
     parts_arg = parts if fp.dim == 6 else None
     status = Status.OPTIMAL if res.optimal else res.status
     feasible, msg, obj, info = True, "", res.objective, None

@@ -38,11 +38,12 @@ from ..errors import InvalidInputError, PhysicsWarning, SolverError
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, prepare
 from .model import ForceModel, force_model
-from .problem import _components, build
+from .problem import build, read_components
 from .result import ForceDistribution, describe
 from .task import is_spatial
 
-__all__ = ["TaskTorques", "task_torques", "DEFAULT_SAFETY", "FACTOR_CAP", "TORQUE_STATUSES"]
+__all__ = ["TaskTorques", "task_torques", "check_safety", "DEFAULT_SAFETY", "FACTOR_CAP",
+           "TORQUE_STATUSES"]
 
 #: The default safety factor: the chosen torques hold twice every task wrench.
 DEFAULT_SAFETY = 2.0
@@ -106,7 +107,9 @@ class TaskTorques:
         return self.status in ("achieved", "reduced")
 
 
-def _check_safety(safety: object) -> float:
+def check_safety(safety: object) -> float:
+    """A safety factor on the task wrenches: a number >= 1 (finite), or the message
+    saying what it must be (:class:`~graspopt.errors.InvalidInputError`)."""
     s = as_scalar("safety (factor on the task wrenches)", safety, low=1.0)
     if not np.isfinite(s):
         raise InvalidInputError(f"safety must be a finite factor >= 1, got {safety!r}")
@@ -206,7 +209,7 @@ def _distribution(tpl: dict, x_load: np.ndarray, x0: np.ndarray, s: float, dim: 
     """The forces of the first task wrench at 1x: ``x0 + (x_s - x0) / s`` (affine in s)."""
     fp = tpl["fp"]
     x = x0 + (x_load - x0) / s if s > 0 else x0
-    parts = _components(fp, x) if dim == 6 else {"x": x}
+    parts = read_components(fp, x) if dim == 6 else {"x": x}
     ok = bool(np.all(fp.model.limits.mu * parts["x"][0::2] - np.abs(parts["x"][1::2])
                      >= -1e-7)) if dim == 3 else bool(np.all(parts["cone_margin"] >= -1e-7))
     return describe(fp.model, parts["x"], ok, Status.OPTIMAL, float("nan"), method,
@@ -246,7 +249,7 @@ def task_torques(grasp: Grasp, wrenches: object, hand: MDH, ik: IKSolution,
     TaskTorques
         The torques, the factor achieved and a status (see the module docstring).
     """
-    s0 = _check_safety(safety)
+    s0 = check_safety(safety)
     if hand is None or ik is None:
         raise InvalidInputError("task_torques needs the hand configuration (hand= and ik=)")
     W = np.atleast_2d(np.asarray(wrenches, dtype=float))
@@ -273,7 +276,7 @@ def task_torques(grasp: Grasp, wrenches: object, hand: MDH, ik: IKSolution,
         tau = model.T @ _planar(x0, dim)
         xl = x[(1 + j0) * nx:(2 + j0) * nx]
         d = _distribution(tpl, xl, x0, s, dim, method)
-        unl = _components(tpl["fp"], x0)["forces"] if dim == 6 else model.forces(x0)
+        unl = read_components(tpl["fp"], x0)["forces"] if dim == 6 else model.forces(x0)
         if warn and status != "achieved":
             warnings.warn(f"task torques: {msg}", PhysicsWarning, stacklevel=3)
         return TaskTorques(tau, s0, s, smax, status, msg, d, unl, Wd, spatial,

@@ -29,7 +29,8 @@ from .assemble import PlacedSolutions, place_solutions
 from .mdh import MDH
 from .triangle import solve_triangles
 
-__all__ = ["IKSolution", "solve_ik", "solutions_of", "fingertip_targets", "LABELINGS"]
+__all__ = ["IKSolution", "solve_ik", "solutions_of", "fingertip_targets", "LABELINGS",
+           "check_ik_inputs", "parse_labelings", "labelled_sides"]
 
 CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 LABELINGS = {"cyclic": CYCLIC, "all": tuple(itertools.permutations(range(3)))}
@@ -142,8 +143,8 @@ def solve_ik(hand: MDH, grasp: Grasp, labelings: str | tuple = "cyclic", obj: ob
         Ranked by :attr:`IKSolution.advantage` (smallest torque per newton of
         squeeze first).
     """
-    _check_inputs(hand, grasp, object_height)
-    perms, allow_mirror = _labelings(labelings)
+    check_ik_inputs(hand, grasp, object_height)
+    perms, allow_mirror = parse_labelings(labelings)
     for name, flag in (("keep_out_of_range", keep_out_of_range),
                        ("keep_colliding", keep_colliding)):
         if not isinstance(flag, (bool, np.bool_)):
@@ -153,7 +154,7 @@ def solve_ik(hand: MDH, grasp: Grasp, labelings: str | tuple = "cyclic", obj: ob
 
         obj = as_object(obj)
     P = fingertip_targets(hand, grasp)
-    S = solve_triangles(_sides(P, perms) / hand.crank_length,
+    S = solve_triangles(labelled_sides(P, perms) / hand.crank_length,
                         rho=hand.axis_radius / hand.crank_length)
     X = place_solutions(hand, P[None], grasp.normals[None], perms, S, allow_mirror, obj,
                         object_height, keep_out_of_range, keep_colliding)
@@ -171,7 +172,9 @@ def solutions_of(X: PlacedSolutions, select: np.ndarray | None = None) -> list[I
                        X.torque_per_newton[s]) for i, s in enumerate(rows.tolist())]
 
 
-def _check_inputs(hand: object, grasp: object, object_height: object) -> None:
+def check_ik_inputs(hand: object, grasp: object, object_height: object) -> None:
+    """Refuse what :func:`solve_ik` cannot take: a hand that is not an MDH, a grasp that
+    is not a three-contact :class:`~graspopt.contacts.Grasp`, a negative height (m)."""
     if not isinstance(hand, MDH):
         raise InvalidInputError(f"hand must be an MDH (e.g. go.MDH.thesis()), got "
                                 f"{type(hand).__name__}")
@@ -195,7 +198,7 @@ def _index(i: object) -> int:
     raise TypeError(i)
 
 
-def _labelings(labelings: object) -> tuple[tuple, bool]:
+def parse_labelings(labelings: object) -> tuple[tuple, bool]:
     """The permutations to try and whether the mirrored hand is allowed."""
     if isinstance(labelings, str):
         if labelings not in LABELINGS:
@@ -215,7 +218,7 @@ def _labelings(labelings: object) -> tuple[tuple, bool]:
     return perms, True
 
 
-def _sides(P: np.ndarray, perms: tuple) -> np.ndarray:
+def labelled_sides(P: np.ndarray, perms: tuple) -> np.ndarray:
     """Side lengths (l01, l12, l20) of the targets ``P (..., 3, 2)`` under each labelling,
     shape (..., len(perms), 3) (m)."""
     Q = P[..., np.asarray(perms), :]  # (..., n, 3, 2)

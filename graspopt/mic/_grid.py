@@ -15,14 +15,14 @@ import numpy as np
 from .._jit import njit
 from ._kernels import (
     SQRT2,
-    _grow,
-    _grow_i,
-    _in_disc,
-    _nearest,
-    _pop,
-    _push,
     cell_bound,
     decide_cell,
+    grow,
+    grow_i,
+    heap_pop,
+    heap_push,
+    in_disc,
+    nearest_features,
 )
 
 
@@ -98,7 +98,7 @@ def build_grid(A, D, lox, loy, w, h, max_spread):
 def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb):
     """Signed distance from (x, y) to the boundary (m): negative outside (the sign
     from the nearest feature), and ``|ex| + |ey|`` of the offset from the nearest
-    point, as :func:`._kernels._nearest`. ``lb``: a lower bound on
+    point, as :func:`._kernels.nearest_features`. ``lb``: a lower bound on
     the distance (m; 0 if none): the rings of cells wholly nearer are skipped."""
     ci = int((x - lox) / cs)
     cj = int((y - loy) / cs)
@@ -219,7 +219,7 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
                 mx = cx[parent] + (hs if k & 1 else -hs)
                 my = cy[parent] + (hs if k & 2 else -hs)
             if ln >= 0:
-                ds, e1 = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
+                ds, e1 = nearest_features(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
             else:
                 ds, e1 = grid_clearance(mx, my, A, D, L2, RS, NX, lo_x, lo_y, cs, gx, gy,
                                         start, segs, lb)
@@ -227,7 +227,7 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
             if ds > best:
                 best, best_x, best_y = ds, mx, my
             ub = cell_bound(ds, e1, hs)
-            if _in_disc(mx, my, hs, cert):
+            if in_disc(mx, my, hs, cert):
                 ub = min(ub, cert[2])
             if ub <= best + eps:
                 continue
@@ -292,24 +292,24 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
                     continue
             if ncell >= cap:
                 cap *= 2
-                cx = _grow(cx, cap)
-                cy = _grow(cy, cap)
-                ch = _grow(ch, cap)
-                cd = _grow(cd, cap)
-                lst_off = _grow_i(lst_off, cap)
-                lst_len = _grow_i(lst_len, cap)
+                cx = grow(cx, cap)
+                cy = grow(cy, cap)
+                ch = grow(ch, cap)
+                cd = grow(cd, cap)
+                lst_off = grow_i(lst_off, cap)
+                lst_len = grow_i(lst_len, cap)
             cx[ncell], cy[ncell], ch[ncell], cd[ncell] = mx, my, hs, d
             lst_off[ncell], lst_len[ncell] = nstart, nl
             if hn == hk.shape[0]:
-                hk = _grow(hk, 2 * hn)
-                hv = _grow_i(hv, 2 * hn)
-            hn = _push(hk, hv, hn, ub, ncell)
+                hk = grow(hk, 2 * hn)
+                hv = grow_i(hv, 2 * hn)
+            hn = heap_push(hk, hv, hn, ub, ncell)
             ncell += 1
         if hn == 0:
             bound = best + eps
             break
         ub, parent = hk[0], hv[0]
-        hn = _pop(hk, hv, hn)
+        hn = heap_pop(hk, hv, hn)
         if ub <= best + eps or evaluated >= max_cells:
             bound = max(best + eps, ub)
             break

@@ -38,11 +38,11 @@ def _seg_dist(x, y, q, A, D, L2):
 @njit(cache=True)
 def clearance(x, y, A, D, L2, RS, NX, ALL, tmp):
     """Signed clearance of a point (m): distance to the boundary, negative outside."""
-    return _nearest(x, y, A, D, L2, RS, NX, ALL, np.int64(0), A.shape[0], tmp)[0]
+    return nearest_features(x, y, A, D, L2, RS, NX, ALL, np.int64(0), A.shape[0], tmp)[0]
 
 
 @njit(cache=True)
-def _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
+def nearest_features(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
     """Signed distance from a point to the listed segments ``buf[off:off + ln]``, and
     ``|ex| + |ey|`` of the offset ``e`` from the nearest point to it (m, for
     :func:`cell_bound`); the squared distances go to ``tmp[:ln]``.
@@ -114,7 +114,7 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
     ncell = np.int64(0)
     best_x, best_y = seed_x, seed_y
     tmp = np.empty(E)
-    best = _nearest(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)[0]
+    best = nearest_features(seed_x, seed_y, A, D, L2, RS, NX, buf, np.int64(0), E, tmp)[0]
     evaluated = np.int64(1)
     # a disc where the clearance is proven at most a bound (cell_optimum): x, y, bound,
     # radius (none yet)
@@ -154,13 +154,13 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             else:
                 mx = cx[parent] + (hs if k & 1 else -hs)
                 my = cy[parent] + (hs if k & 2 else -hs)
-            ds, e1 = _nearest(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
+            ds, e1 = nearest_features(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp)
             d = abs(ds)
             evaluated += 1
             if ds > best:
                 best, best_x, best_y = ds, mx, my
             ub = cell_bound(ds, e1, hs)
-            if _in_disc(mx, my, hs, cert):
+            if in_disc(mx, my, hs, cert):
                 ub = min(ub, cert[2])
             if ub <= best + eps:
                 continue
@@ -186,24 +186,24 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
                     continue
             if ncell >= cap:
                 cap *= 2
-                cx = _grow(cx, cap)
-                cy = _grow(cy, cap)
-                ch = _grow(ch, cap)
-                lst_off = _grow_i(lst_off, cap)
-                lst_len = _grow_i(lst_len, cap)
+                cx = grow(cx, cap)
+                cy = grow(cy, cap)
+                ch = grow(ch, cap)
+                lst_off = grow_i(lst_off, cap)
+                lst_len = grow_i(lst_len, cap)
             cx[ncell], cy[ncell], ch[ncell] = mx, my, hs
             lst_off[ncell], lst_len[ncell] = start, used - start
             if hn == hk.shape[0]:
-                hk = _grow(hk, 2 * hn)
-                hv = _grow_i(hv, 2 * hn)
-            hn = _push(hk, hv, hn, ub, ncell)
+                hk = grow(hk, 2 * hn)
+                hv = grow_i(hv, 2 * hn)
+            hn = heap_push(hk, hv, hn, ub, ncell)
             ncell += 1
         # every cell dropped so far had a bound below best + eps (best only grows)
         if hn == 0:
             bound = best + eps
             break
         ub, parent = hk[0], hv[0]
-        hn = _pop(hk, hv, hn)
+        hn = heap_pop(hk, hv, hn)
         if ub <= best + eps or evaluated >= max_cells:
             bound = max(best + eps, ub)
             break
@@ -286,7 +286,7 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
         x, y, r = sol[s_, 0], sol[s_, 1], sol[s_, 2]
         if not (r > 0.0 and abs(x - mx) <= hs and abs(y - my) <= hs):
             continue
-        dt = _nearest(x, y, A, D, L2, RS, NX, buf, off, ln, tmp)[0]
+        dt = nearest_features(x, y, A, D, L2, RS, NX, buf, off, ln, tmp)[0]
         if not dt > out[2]:
             continue
         # the contact points: the feet on the edges, the vertices
@@ -350,13 +350,13 @@ def decide_cell(buf, start, n, A, D, L2, RS, NX, mx, my, hs, tmp, cert, best, be
         best, best_x, best_y = dt, xt, yt
     if rho > 0.0 and dt >= cert[2]:
         cert[0], cert[1], cert[2], cert[3] = xt, yt, rt, rho
-    if _in_disc(mx, my, hs, cert):
+    if in_disc(mx, my, hs, cert):
         ub = min(ub, cert[2])
     return best, best_x, best_y, ub
 
 
 @njit(cache=True)
-def _in_disc(mx, my, hs, cert):
+def in_disc(mx, my, hs, cert):
     """Whether the cell (centre m, half side hs) lies in the certificate's disc."""
     ex = abs(mx - cert[0]) + hs
     ey = abs(my - cert[1]) + hs
@@ -364,7 +364,8 @@ def _in_disc(mx, my, hs, cert):
 
 
 @njit(cache=True)
-def _push(hk, hv, n, key, val):
+def heap_push(hk, hv, n, key, val):
+    """Add ``(key, val)`` to the binary max-heap of size ``n``; returns the new size."""
     i = n
     while i > 0:
         p = (i - 1) >> 1
@@ -377,7 +378,7 @@ def _push(hk, hv, n, key, val):
 
 
 @njit(cache=True)
-def _pop(hk, hv, n):
+def heap_pop(hk, hv, n):
     """Remove the top (the caller has read it); returns the new size."""
     n -= 1
     if n == 0:
@@ -399,7 +400,8 @@ def _pop(hk, hv, n):
 
 
 @njit(cache=True)
-def _grow(a, cap):
+def grow(a, cap):
+    """A float array of ``cap`` entries starting with ``a``'s."""
     b = np.empty(cap)
     for i in range(a.shape[0]):
         b[i] = a[i]
@@ -407,7 +409,8 @@ def _grow(a, cap):
 
 
 @njit(cache=True)
-def _grow_i(a, cap):
+def grow_i(a, cap):
+    """An int64 array of ``cap`` entries starting with ``a``'s."""
     b = np.empty(cap, dtype=np.int64)
     for i in range(a.shape[0]):
         b[i] = a[i]
@@ -568,16 +571,16 @@ def _score(cand, nc, best, bx, by, A, D, L2, RS, NX, si, ns, nf, Vl, nv, ctol):
     hv = np.empty(max(nc, 1), dtype=np.int64)
     hn = np.int64(0)
     for u in range(nc):
-        hn = _push(hk, hv, hn, cand[u, 2], u)
+        hn = heap_push(hk, hv, hn, cand[u, 2], u)
     while hn > 0:
         t = hv[0]
-        hn = _pop(hk, hv, hn)
+        hn = heap_pop(hk, hv, hn)
         x, y, r = cand[t, 0], cand[t, 1], cand[t, 2]
         if r < best:
             break
         if not _band_ok(x, y, r, A, D, L2, si, ns, Vl, nv, ctol):
             continue
-        dsg = _nearest(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)[0]
+        dsg = nearest_features(x, y, A, D, L2, RS, NX, si, np.int64(0), ns, tmp)[0]
         if dsg > best:
             bx, by, best, found = x, y, dsg, True
     return bx, by, (best if found else -np.inf), nf

@@ -47,14 +47,14 @@ from .placement import (
     CLEARANCE,
     END_MARGIN,
     SMOOTH_TURN,
-    _fault_of,
-    _Memo,
-    _reachable,
-    _touch_args,
-    _touch_once,
+    PlacementMemo,
     contact_fault,
+    memo_fault,
     reachable,
+    reachable_memo,
+    touch_lengths,
     touch_once,
+    touch_once_memo,
 )
 
 __all__ = ["Candidate", "Setting", "reachable", "touch_once", "contact_fault", "mic_grasp",
@@ -106,9 +106,9 @@ class Setting:
     mu: float
     solver: str | None = None
     info: dict = field(default_factory=dict)
-    #: The run's memo of contact checks and slides (:class:`_Memo`): every generator
+    #: The run's memo of contact checks and slides (:class:`PlacementMemo`): every generator
     #: shares it, and it lives and dies with this Setting (so with its object).
-    _memo: _Memo = field(init=False, repr=False, default_factory=lambda: _Memo())
+    _memo: PlacementMemo = field(init=False, repr=False, default_factory=lambda: PlacementMemo())
 
 
 def _built(desc: str, build: Callable[[], Grasp]) -> Candidate:
@@ -122,7 +122,7 @@ def _built(desc: str, build: Callable[[], Grasp]) -> Candidate:
 def _fault(s: Setting, g: Grasp) -> str:
     """The first contact of ``g`` whose fingertip would not touch once, and why ("")."""
     for k in range(g.k):
-        why = _fault_of(s.obj, g.points[k], g.normals[k], s.hand.tip_radius, CLEARANCE,
+        why = memo_fault(s.obj, g.points[k], g.normals[k], s.hand.tip_radius, CLEARANCE,
                         END_MARGIN, s._memo)
         if why:
             return f"contact {k}: {why}"
@@ -131,13 +131,14 @@ def _fault(s: Setting, g: Grasp) -> str:
 
 def _once(s: Setting) -> Callable[[Grasp], Grasp]:
     """Made fingertip-reachable, then touch-once (the default placement of a move)."""
-    args = _touch_args(s.hand.tip_radius, CLEARANCE, END_MARGIN, None)
-    return lambda g: _touch_once(s.obj, _reachable(s.obj, g, args[0], s._memo), *args, s._memo)
+    args = touch_lengths(s.hand.tip_radius, CLEARANCE, END_MARGIN, None)
+    return lambda g: touch_once_memo(s.obj, reachable_memo(s.obj, g, args[0], s._memo), *args,
+                                     s._memo)
 
 
 def _reach(s: Setting) -> Callable[[Grasp], Grasp]:
     """Made fingertip-reachable only (:func:`touching_fallbacks`)."""
-    return lambda g: _reachable(s.obj, g, s.hand.tip_radius, s._memo)
+    return lambda g: reachable_memo(s.obj, g, s.hand.tip_radius, s._memo)
 
 
 def mic_grasp(s: Setting) -> Iterator[Candidate]:
@@ -277,8 +278,8 @@ def slide_ends(s: Setting) -> Iterator[Candidate]:
                       info={"construction": "MIC slide end"})
             why = _fault(s, g)
             yield _built("MIC slide end",
-                         lambda g=g, why=why: _touch_once(
-                             s.obj, g, *_touch_args(s.hand.tip_radius, CLEARANCE, END_MARGIN,
+                         lambda g=g, why=why: touch_once_memo(
+                             s.obj, g, *touch_lengths(s.hand.tip_radius, CLEARANCE, END_MARGIN,
                                                     None), s._memo) if why else g)
 
 

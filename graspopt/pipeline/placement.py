@@ -6,7 +6,7 @@ also touch another feature, or sit too near a vertex of its edge
 (:func:`contact_fault`), along the boundary to the nearest place without
 either. The candidate generators of :mod:`graspopt.pipeline.candidates` end
 every contact move here. Within one run every contact's check, reachable point
-and slide is done once and remembered (:class:`_Memo`, owned by the run's
+and slide is done once and remembered (:class:`PlacementMemo`, owned by the run's
 ``Setting``), and a slide's trials are evaluated in batches
 (:mod:`graspopt.pipeline._slide`): the answers are those of one trial at a time,
 to the last bit.
@@ -24,7 +24,8 @@ from ..hand.touch import disc_touches
 from ..mic import InscribedCircle
 from ._slide import clear_candidates, reach_many, walk_many
 
-__all__ = ["reachable", "touch_once", "contact_fault", "CLEARANCE", "END_MARGIN",
+__all__ = ["reachable", "touch_once", "contact_fault", "PlacementMemo", "reachable_memo",
+           "touch_once_memo", "touch_lengths", "memo_fault", "CLEARANCE", "END_MARGIN",
            "SMOOTH_TURN", "TOUCH_SEPARATION", "MAX_SHIFT", "REACH_ITERATIONS", "REACH_TOL"]
 
 #: Fixed-point iterations and relative step tolerance of :func:`reachable`.
@@ -55,7 +56,7 @@ _CLEARANCE_EPS = 1e-6
 
 
 
-class _Memo:
+class PlacementMemo:
     """Contact checks and slides already done for one object (one run's :class:`Setting`).
 
     Keys are a contact's exact bits and the parameters; the object is fixed by the
@@ -74,7 +75,7 @@ def _key(p: np.ndarray, n: np.ndarray, *args: float) -> tuple:
     return (np.asarray(p, dtype=float).tobytes(), np.asarray(n, dtype=float).tobytes(), *args)
 
 
-def _reachable(obj: Object2D, g: Grasp, tip_radius: float, memo: _Memo | None) -> Grasp:
+def reachable_memo(obj: Object2D, g: Grasp, tip_radius: float, memo: PlacementMemo | None) -> Grasp:
     """:func:`reachable`, each contact's fixed point looked up in ``memo`` when given."""
     P, N = g.points.copy(), g.normals.copy()
     keys = [_key(P[k], N[k], tip_radius) for k in range(g.k)]
@@ -104,7 +105,7 @@ def reachable(obj: Object2D, g: Grasp, tip_radius: float) -> Grasp:
     may then touch a second feature (a reflex corner's other side):
     :func:`touch_once` moves it clear.
     """
-    return _reachable(obj, g, tip_radius, None)
+    return reachable_memo(obj, g, tip_radius, None)
 
 
 def _turn(obj: Object2D, a: int) -> float:
@@ -195,11 +196,11 @@ def touch_once(obj: Object2D, g: Grasp, tip_radius: float, clearance: float = CL
     GraspOptError
         A contact no place within ``max_shift`` frees (the reason names it).
     """
-    return _touch_once(obj, g, *_touch_args(tip_radius, clearance, end_margin, max_shift),
-                       _Memo())
+    return touch_once_memo(obj, g, *touch_lengths(tip_radius, clearance, end_margin, max_shift),
+                       PlacementMemo())
 
 
-def _touch_args(tip_radius: float, clearance: float, end_margin: float,
+def touch_lengths(tip_radius: float, clearance: float, end_margin: float,
                 max_shift: float | None) -> tuple[float, float, float, float]:
     """:func:`touch_once`'s lengths (m), checked, the default ``max_shift`` filled in."""
     tip_radius = as_scalar("tip_radius", tip_radius, low=0.0, strict_low=True, unit="m")
@@ -210,8 +211,8 @@ def _touch_args(tip_radius: float, clearance: float, end_margin: float,
     return tip_radius, clearance, end_margin, max_shift
 
 
-def _fault_of(obj: Object2D, p: np.ndarray, n: np.ndarray, tip_radius: float,
-              clearance: float, end_margin: float, memo: _Memo) -> str:
+def memo_fault(obj: Object2D, p: np.ndarray, n: np.ndarray, tip_radius: float,
+              clearance: float, end_margin: float, memo: PlacementMemo) -> str:
     """:func:`contact_fault`, looked up in (or added to) ``memo``."""
     key = _key(p, n, tip_radius, clearance, end_margin)
     why = memo.fault.get(key)
@@ -251,14 +252,14 @@ def _slide(obj: Object2D, p: np.ndarray, tip_radius: float, clearance: float,
     return None
 
 
-def _touch_once(obj: Object2D, g: Grasp, tip_radius: float, clearance: float,
-                end_margin: float, max_shift: float, memo: _Memo) -> Grasp:
+def touch_once_memo(obj: Object2D, g: Grasp, tip_radius: float, clearance: float,
+                end_margin: float, max_shift: float, memo: PlacementMemo) -> Grasp:
     """:func:`touch_once` on checked lengths, each contact's check and slide in ``memo``
     (a contact's slide depends only on it and the lengths)."""
     P, N = g.points.copy(), g.normals.copy()
     moved = []
     for k in range(g.k):
-        why = _fault_of(obj, P[k], N[k], tip_radius, clearance, end_margin, memo)
+        why = memo_fault(obj, P[k], N[k], tip_radius, clearance, end_margin, memo)
         if not why:
             continue
         key = _key(P[k], N[k], tip_radius, clearance, end_margin, max_shift)

@@ -13,7 +13,8 @@ from .._validate import as_array, as_scalar
 from ..closure import force_closure, select_grasp
 from ..errors import InvalidInputError, PhysicsWarning
 from ..forces import load_task
-from ..forces.torques import DEFAULT_SAFETY, _check_safety
+from ..forces.torques import DEFAULT_SAFETY
+from ..forces.torques import check_safety as _check_safety
 from ..geometry import as_object
 from ..hand import MDH
 from ..mic import maximal_inscribed_circle

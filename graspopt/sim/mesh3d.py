@@ -61,7 +61,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..forces.stability3d import max_margin_torques_6d, max_wrench_scale_6d, wrench_scale_optimum_6d
 from ..geometry import Object2D
-from .model import _f, build_model, convex_pieces
+from .model import build_model, convex_pieces, xml_numbers
 from .run import contacts
 from .slip import slip_test
 
@@ -179,14 +179,14 @@ def _clip_prism(part, ring: np.ndarray) -> list[np.ndarray]:
 
 
 def _object_xml(pieces, mass, com, inertia, mu) -> tuple[str, str]:
-    assets = [f'<mesh name="piece{k}" vertex="{_f(p.ravel())}"/>'
+    assets = [f'<mesh name="piece{k}" vertex="{xml_numbers(p.ravel())}"/>'
               for k, p in enumerate(pieces)]
     geoms = [f'<geom name="obj{k}" type="mesh" mesh="piece{k}" friction="{mu:.6g} 0.005 '
              f'0.0001" rgba="0.2 0.5 0.8 1"/>' for k in range(len(pieces))]
-    full = _f([inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
+    full = xml_numbers([inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
                inertia[1, 2]])
     body = ('<body name="object" pos="0 0 0"><freejoint name="object_free"/>'
-            f'<inertial pos="{_f(com)}" mass="{mass:.9g}" fullinertia="{full}"/>'
+            f'<inertial pos="{xml_numbers(com)}" mass="{mass:.9g}" fullinertia="{full}"/>'
             + "".join(geoms) + "</body>")
     return "\n".join(assets), body
 

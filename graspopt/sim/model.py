@@ -54,7 +54,7 @@ from ..forces import prism_inertia
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution
 
-__all__ = ["CONTACT", "DEFAULT_CONTACT", "SimModel", "build_model", "convex_pieces",
+__all__ = ["xml_numbers", "CONTACT", "DEFAULT_CONTACT", "SimModel", "build_model", "convex_pieces",
            "hand_mjcf", "object_mjcf"]
 
 #: The contact and solver settings graspopt uses (see the module docstring).
@@ -71,7 +71,8 @@ DEFAULT_CONTACT = {"timestep": 0.002, "cone": "pyramidal", "impratio": 1.0,
 LINK_MASS = (0.040, 0.025, 0.015)
 
 
-def _f(v) -> str:
+def xml_numbers(v) -> str:
+    """Numbers as an MJCF attribute value: space-separated, 9 significant digits."""
     return " ".join(f"{float(x):.9g}" for x in np.atleast_1d(v))
 
 
@@ -144,7 +145,7 @@ def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = F
     lo, hi = hand.joint_limits
     mc, mt, ms = LINK_MASS
     fr = f'friction="{mu:.6g} 0.005 0.0001"'
-    parts = [f'<body name="palm" pos="{x:.9g} {y:.9g} 0" quat="{_f(q)}">',
+    parts = [f'<body name="palm" pos="{x:.9g} {y:.9g} 0" quat="{xml_numbers(q)}">',
              f'<geom name="palm_plate" type="cylinder" size="{1.6 * hand.axis_radius:.6g} '
              f'{0.25 * rtube:.6g}" pos="0 0 {h + sz * 2 * rtube:.6g}" contype="0" conaffinity="0" '
              'rgba="0.35 0.35 0.4 0.35"/>']
@@ -154,7 +155,8 @@ def hand_mjcf(hand: MDH, palm_pose: object = (0.0, 0.0, 0.0), mirrored: bool = F
                      f'{rtube:.6g}" pos="{pin[0]:.9g} {pin[1]:.9g} {h + sz * rtube:.6g}" '
                      'contype="0" conaffinity="0" rgba="0.8 0.2 0.2 1"/>')
         parts.append(
-            f'<body name="finger{i}" pos="{b[0]:.9g} {b[1]:.9g} 0" quat="{_f(_quat_z(beta))}">'
+            f'<body name="finger{i}" pos="{b[0]:.9g} {b[1]:.9g} 0" '
+            f'quat="{xml_numbers(_quat_z(beta))}">'
             f'<joint name="j{i}" type="hinge" axis="0 0 1" limited="true" '
             f'range="{lo:.9g} {hi:.9g}" damping="0.02" armature="1e-4"/>'
             f'<geom name="crank{i}" type="capsule" fromto="0 0 {h:.9g} {lf:.9g} 0 {h:.9g}" '
@@ -176,16 +178,16 @@ def object_mjcf(obj: Object2D, mass: float, thickness: float, mu: float = 0.5,
     for k, p in enumerate(convex_pieces(obj)):
         v = np.r_[np.c_[p, np.full(len(p), -thickness / 2)],
                   np.c_[p, np.full(len(p), thickness / 2)]]
-        assets.append(f'<mesh name="piece{k}" vertex="{_f(v.ravel())}"/>')
+        assets.append(f'<mesh name="piece{k}" vertex="{xml_numbers(v.ravel())}"/>')
         geoms.append(f'<geom name="obj{k}" type="mesh" mesh="piece{k}" '
                      f'friction="{mu:.6g} 0.005 0.0001" rgba="0.2 0.5 0.8 1"/>')
     c = np.asarray(obj.centroid if com is None else com, dtype=float)
     c = np.r_[c, 0.0] if c.shape == (2,) else c
     I = prism_inertia(obj, thickness, mass)
-    full = _f([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
+    full = xml_numbers([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
     body = ('<body name="object" pos="0 0 0">' + ('<freejoint name="object_free"/>' if free
                                                   else "")
-            + f'<inertial pos="{_f(c)}" mass="{mass:.9g}" '
+            + f'<inertial pos="{xml_numbers(c)}" mass="{mass:.9g}" '
               f'fullinertia="{full}"/>' + "".join(geoms) + "</body>")
     return "\n".join(assets), body
 
@@ -282,8 +284,8 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
  noslip_iterations="{s['noslip_iterations']}" integrator="{s['integrator']}"
- iterations="{s['iterations']}" tolerance="{s['tolerance']}" gravity="{_f(g)}"/>
-<default><geom condim="3" solref="{_f(s['solref'])}" solimp="{_f(s['solimp'])}"
+ iterations="{s['iterations']}" tolerance="{s['tolerance']}" gravity="{xml_numbers(g)}"/>
+<default><geom condim="3" solref="{xml_numbers(s['solref'])}" solimp="{xml_numbers(s['solimp'])}"
  margin="{s['margin']}"/></default>
 <asset>{asset}</asset>
 <worldbody>
