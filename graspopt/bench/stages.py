@@ -48,21 +48,21 @@ def _guard(rows, p, stage, form, solver, fn):
 
 
 def _stage_mic(p, ctx, solvers):
-    import graspopt as go
+    from ..mic import maximal_inscribed_circle
 
     obj = ctx["obj"]
     rows = []
-    (m, dt) = _timed(lambda: go.maximal_inscribed_circle(obj))
+    (m, dt) = _timed(lambda: maximal_inscribed_circle(obj))
     ctx["mic"] = m
     rows.append(_row(p, "mic", "radius", "exact", dt, m.separation, m.radius, 0.0, True))
-    (g, dt) = _timed(lambda: go.maximal_inscribed_circle(obj, "geos", tolerance=1e-6 * obj.size))
+    (g, dt) = _timed(lambda: maximal_inscribed_circle(obj, "geos", tolerance=1e-6 * obj.size))
     rows.append(_row(p, "mic", "radius", "geos 1e-6", dt, g.separation, g.radius,
                      abs(g.radius - m.radius) / m.radius,
                      bool(abs(g.radius - m.radius) <= 2e-6 * obj.size)))
     if obj.is_convex:
         for s in solvers["lp"]:
             out = _guard(rows, p, "mic", "radius", f"lp:{s}", lambda s=s: _timed(
-                lambda: go.maximal_inscribed_circle(obj, "lp", solver=s)))
+                lambda: maximal_inscribed_circle(obj, "lp", solver=s)))
             if out is None:
                 continue
             c, dt = out
@@ -73,24 +73,25 @@ def _stage_mic(p, ctx, solvers):
 
 
 def _grasp(ctx):
-    import graspopt as go
+    from ..closure import select_grasp
+    from ..mic import maximal_inscribed_circle
 
     if "mic" not in ctx:
-        ctx["mic"] = go.maximal_inscribed_circle(ctx["obj"])
+        ctx["mic"] = maximal_inscribed_circle(ctx["obj"])
     if "grasp" not in ctx:
-        ctx["grasp"] = go.select_grasp(ctx["obj"], mic=ctx["mic"])
+        ctx["grasp"] = select_grasp(ctx["obj"], mic=ctx["mic"])
     return ctx["grasp"]
 
 
 def _stage_closure(p, ctx, solvers):
-    import graspopt as go
+    from ..closure import force_closure
 
     g = _grasp(ctx)
     rows = []
     ref = None
     for s in [REF_SOLVER] + [x for x in solvers["lp"] if x != REF_SOLVER]:
         out = _guard(rows, p, "closure", "lp", s,
-                     lambda s=s: _timed(lambda: go.force_closure(g, solver=s)))
+                     lambda s=s: _timed(lambda: force_closure(g, solver=s)))
         if out is None:
             continue
         c, dt = out
@@ -103,8 +104,7 @@ def _stage_closure(p, ctx, solvers):
 
 
 def _stage_forces(p, ctx, solvers):
-    import graspopt as go
-    from graspopt.forces import build_force_problem, force_model
+    from ..forces import build_force_problem, distribute_forces, force_model
 
     g = _grasp(ctx)
     model = force_model(g, f_max=45.9)
@@ -114,7 +114,7 @@ def _stage_forces(p, ctx, solvers):
         ref = None
         for s in [REF_SOLVER] + [x for x in solvers[kind] if x != REF_SOLVER]:
             out = _guard(rows, p, "forces", method, s, lambda s=s, method=method: _timed(
-                lambda: go.distribute_forces(g, WEIGHT, method=method, solver=s, f_max=45.9)))
+                lambda: distribute_forces(g, WEIGHT, method=method, solver=s, f_max=45.9)))
             if out is None:
                 continue
             d, dt = out
@@ -127,7 +127,7 @@ def _stage_forces(p, ctx, solvers):
                              bool(ok)))
         if method == "lp":
             ctx["lp_feasible"] = ref.feasible
-    (d, dt) = _timed(lambda: go.distribute_forces(g, WEIGHT, method="thesis", f_max=45.9))
+    (d, dt) = _timed(lambda: distribute_forces(g, WEIGHT, method="thesis", f_max=45.9))
     rows.append(_row(p, "forces", "thesis", "-", dt, "feasible" if d.feasible else "failed",
                      d.squeeze if d.feasible else np.nan, np.nan,
                      bool(d.feasible == ctx.get("lp_feasible"))))
@@ -135,18 +135,18 @@ def _stage_forces(p, ctx, solvers):
 
 
 def _stage_withstand(p, ctx, solvers):
-    import graspopt as go
+    from ..withstand import withstands, wrench_set
 
     g = _grasp(ctx)
     rng = np.random.default_rng(0)
     W = rng.uniform(-1, 1, (200, 3)) * [40, 40, 40 * ctx["mic"].radius]
-    (S, dt_b) = _timed(lambda: go.wrench_set(g, f_max=45.9))
+    (S, dt_b) = _timed(lambda: wrench_set(g, f_max=45.9))
     (inside, dt_q) = _timed(lambda: S.contains(W))
     rows = [_row(p, "withstand", "set (200 wrenches)", "-", dt_b + dt_q, "built",
                  float(inside.mean()), np.nan, None)]
     away = np.abs(S.margin(W)) > 1e-6
     for s in [REF_SOLVER] + [x for x in solvers["qp"] if x == "daqp"]:
-        (lp, dt) = _timed(lambda s=s: go.withstands(g, W, solver=s, method="lp", f_max=45.9))
+        (lp, dt) = _timed(lambda s=s: withstands(g, W, solver=s, method="lp", f_max=45.9))
         rows.append(_row(p, "withstand", "per-wrench (200 wrenches)", s, dt, "solved",
                          float(lp.mean()), np.nan, bool(np.all(lp[away] == inside[away]))))
     return rows
@@ -159,10 +159,10 @@ STAGES = {"mic": _stage_mic, "closure": _stage_closure, "forces": _stage_forces,
 def run_problem(p, stages=tuple(STAGES), solvers=None, fail_solver: str | None = None):
     """All rows of one problem. A crashing stage becomes an error row (and the stages
     that need its output are skipped with a row saying so), never an exception."""
-    import graspopt as go
+    from ..solvers import available_solvers
 
     if solvers is None:
-        solvers = {k: go.solvers.available_solvers(k) for k in ("lp", "qp", "socp")}
+        solvers = {k: available_solvers(k) for k in ("lp", "qp", "socp")}
         solvers = {k: [s for s in v if not s.startswith("cvxpy:") and s != "qpsolvers:scs"]
                    for k, v in solvers.items()}
     if fail_solver:  # for tests: a solver that always fails
