@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..errors import InvalidInputError
 
-__all__ = ["add_bench_parser", "bench"]
+__all__ = ["BENCH_HELP", "BENCH_DESCRIPTION", "fill_bench", "bench"]
 
 
 def _progress_bar(desc: str):
@@ -84,10 +84,19 @@ def bench(args) -> int:
     return 0
 
 
-def add_bench_parser(sub, positive_int) -> None:
-    doc = __doc__.replace("``", "'").split("\n\n")
-    p = sub.add_parser("bench", help="benchmark solvers and formulations on a test set",
-                       description=doc[0].split(": ", 1)[1] + " " + doc[1])
+def _doc() -> list[str]:
+    return __doc__.replace("``", "'").split("\n\n")
+
+
+#: ``bench``'s line in ``--help``, and its description
+BENCH_HELP = "benchmark solvers and formulations on a test set"
+BENCH_DESCRIPTION = _doc()[0].split(": ", 1)[1] + " " + _doc()[1]
+
+
+def fill_bench(p) -> None:
+    """``bench``'s arguments."""
+    from .inputs import positive_int
+
     p.add_argument("set", help="builtin, ycb, ycb-prismatic, procedural, procedural-sample, or "
                                "a JSON file of sections")
     p.add_argument("--out", default=None, metavar="DIR",

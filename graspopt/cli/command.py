@@ -24,10 +24,10 @@ import warnings
 
 from ..errors import GraspOptError
 from . import warm
-from .inputs import nonneg_float, positive_int, solver_name
+from .inputs import nonneg_float, solver_name
 from .output import check_out, one_line_warning
 
-__all__ = ["main", "build_parser", "command_of"]
+__all__ = ["main", "build_parser", "command_of", "ALL"]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -64,37 +64,50 @@ def _mu(p, default=0.5):
                         + ("0.5; 0 with --fingers 4)" if default is None else f"{default})"))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The command's parser; reading the options' choices imports the layers
-    (:mod:`graspopt.cli.names`)."""
-    from .bench import add_bench_parser
-    from .grasp import add_grasp_parser
-    from .parts import add_part_parsers, add_solver_parsers
-    from .simulate import add_parser as add_simulate_parser  # imports no MuJoCo
+#: ``build_parser``'s default: every subcommand with its arguments
+ALL = "*"
 
+
+def _subcommands() -> dict:
+    """name -> (help, description, ``fill(parser)``), in the order ``--help`` lists them;
+    ``fill`` adds the subcommand's arguments (and reads the layers' registries)."""
+    from .bench import BENCH_DESCRIPTION, BENCH_HELP, fill_bench
+    from .grasp import GRASP_HELP, fill_grasp
+    from .parts import PARTS, SOLVER_PARTS
+    from .simulate import SIMULATE_HELP, fill_simulate  # imports no MuJoCo
+
+    def part(fill):
+        return lambda p: fill(p, _common, _mu)
+
+    table = {"grasp": (GRASP_HELP, GRASP_HELP, lambda p: fill_grasp(p, _common))}
+    table |= {name: (text, text, part(fill)) for name, (text, fill) in PARTS.items()}
+    table["bench"] = (BENCH_HELP, BENCH_DESCRIPTION, fill_bench)
+    table["simulate"] = (SIMULATE_HELP, None, fill_simulate)
+    table |= {name: (text, text, part(fill)) for name, (text, fill) in SOLVER_PARTS.items()}
+    return table
+
+
+def build_parser(command: str | None = ALL) -> argparse.ArgumentParser:
+    """The command's parser, with the arguments of ``command`` (default :data:`ALL`: of
+    every subcommand; another name or None: of that one, or none, which is all that
+    ``--help``, ``--version`` or that subcommand need). Adding a subcommand's arguments
+    reads the layers' registries (:mod:`graspopt.cli.names`)."""
     doc = __doc__.replace("``", "'")
     ap = _Parser(prog="graspopt", description=doc.split("\n\n")[0],
                  epilog=doc.split("\n\n", 1)[1],
                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=_version())
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
-    def cmd(name, text):
-        return sub.add_parser(name, help=text, description=text)
-
-    add_grasp_parser(cmd, _common)
-    add_part_parsers(cmd, _common, _mu)
-    add_bench_parser(sub, positive_int)
-    add_simulate_parser(sub)
-    add_solver_parsers(cmd)
+    for name, (text, description, fill) in _subcommands().items():
+        p = sub.add_parser(name, help=text, description=description)
+        if command in (ALL, name):
+            fill(p)
     return ap
 
 
 def command_of(argv: list[str]) -> str | None:
-    """The subcommand an argument list asks for (the first positional argument: the
-    command's own options take no values), or None for ``--help`` and ``--version``."""
-    if "-h" in argv or "--help" in argv:
-        return None
+    """The subcommand an argument list names: its first positional argument (the
+    command's own options take no values), or None."""
     return next((a for a in argv if not a.startswith("-")), None)
 
 
@@ -116,15 +129,20 @@ def _run(args) -> int:
 
 
 def _parse_and_run(argv: list[str] | None) -> int:
+    command = ALL
     if argv is None:  # the command itself (not a call from Python): choose how the kernels
-        # run before the parser imports any layer (uncompiled on a cold cache: .warm)
+        # run before the parser imports any layer (uncompiled on a cold cache: .warm), and
+        # build only the arguments of the subcommand named
+        command = command_of(sys.argv[1:])
+        helps = "-h" in sys.argv or "--help" in sys.argv
         try:
-            warm.choose(command_of(sys.argv[1:]))
-        except ValueError as e:  # GRASPOPT_JIT=nonsense
-            print(f"graspopt: error: {e}", file=sys.stderr)
-            return 2
+            warm.choose(None if helps else command)  # None: nothing runs, uncompiled
+        except ValueError as e:  # GRASPOPT_JIT=nonsense (--help, --version import no layer)
+            if command is not None:
+                print(f"graspopt: error: {e}", file=sys.stderr)
+                return 2
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser(command).parse_args(argv)
     except SystemExit as e:  # --help, --version (0) and usage errors (2): a return value
         return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
     if not hasattr(args, "json"):

@@ -12,7 +12,10 @@ from . import names
 from .inputs import load_object, load_task_file, nonneg_float, safety_factor, units_hint
 from .output import FIGURE_TYPES, check_out, emit
 
-__all__ = ["add_grasp_parser", "run_grasp"]
+__all__ = ["GRASP_HELP", "fill_grasp", "run_grasp"]
+
+#: ``grasp``'s line in ``--help``
+GRASP_HELP = "the whole process: select, analyse, modify, reach"
 
 
 def _check_method(args, task: dict | None) -> None:
@@ -60,10 +63,10 @@ def run_grasp(args) -> int:
     return 0 if r.success else 1
 
 
-def add_grasp_parser(cmd, common) -> None:
-    """Register ``grasp`` (``cmd`` and ``common`` as in :func:`.parts.add_part_parsers`)."""
+def fill_grasp(p, common) -> None:
+    """``grasp``'s arguments (``common`` as in :data:`.parts.PARTS`)."""
     safety = names.grasp_safety()
-    p = common(cmd("grasp", "the whole process: select, analyse, modify, reach"))
+    common(p)
     p.add_argument("--task", default=None,
                    help="task JSON file or bundled task name (mass, com, gravity, accel, "
                         "ang_accel, inertia, disturbances, box, limits); default: lift 0.2 kg "

@@ -2,7 +2,7 @@
 ``forces``, ``withstand``, ``plan``, and the two about solvers (``demo``, ``solvers``).
 
 Each ``run_*`` takes the parsed arguments and returns the exit code (0 done, 1 the
-part ran and failed); :func:`add_part_parsers` registers them.
+part ran and failed); :data:`PARTS` and :data:`SOLVER_PARTS` register them.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from . import names
 from .inputs import load_object, numbers, positive_float, units_hint
 from .output import emit
 
-__all__ = ["add_part_parsers", "add_solver_parsers", "run_mic", "run_closure", "run_ik",
+__all__ = ["PARTS", "SOLVER_PARTS", "run_mic", "run_closure", "run_ik",
            "run_forces", "run_withstand", "run_plan", "run_demo", "run_solvers", "select_ik"]
 
 
@@ -179,39 +179,50 @@ def run_solvers(args) -> int:
     return 0
 
 
-def add_part_parsers(cmd, common, mu) -> None:
-    """The subcommands for the parts of the process (mic ... plan). ``cmd(name, text)``
-    adds a subparser, ``common(p, obj, solver)`` the object, ``--solver`` and ``--json``,
-    ``mu(p, default)`` the friction coefficient."""
-    p = common(cmd("mic", "the maximal inscribed circle and its contacts"))
+def _fill_mic(p, common, mu) -> None:
+    common(p)
     p.add_argument("--method", default="exact", choices=names.mic_methods(),
                    help="exact (default), thesis, lp (convex only; takes --solver), geos")
     p.set_defaults(fn=run_mic)
-    p = common(cmd("closure", "the MIC grasp and its force closure"))
+
+
+def _fill_closure(p, common, mu) -> None:
+    common(p)
     mu(p, None)
     p.add_argument("--fingers", type=int, default=3, choices=(3, 4),
                    help="3 frictional contacts (default), or 4 frictionless (needs --mu 0)")
     p.set_defaults(fn=run_closure)
-    p = common(cmd("ik", "all collision-free IK solutions of the MIC grasp"))
+
+
+def _fill_ik(p, common, mu) -> None:
+    common(p)
     mu(p)
     p.add_argument("--labelings", default="cyclic", choices=("cyclic", "all"),
                    help="finger-to-contact assignments: cyclic (default) or all")
     p.set_defaults(fn=run_ik)
-    p = common(cmd("forces", "contact forces and joint torques for a wrench"))
+
+
+def _fill_forces(p, common, mu) -> None:
+    common(p)
     mu(p)
     p.add_argument("--wrench", default="0,-1.962,0",
                    help="fx,fy,mz on the object in its plane (N, N, N m); default 0.2 kg's weight")
     p.add_argument("--method", default="qp", choices=names.force_methods(),
                    help="qp (default: minimum norm), lp, socp, margin, thesis")
     p.set_defaults(fn=run_forces)
-    p = common(cmd("withstand", "the set of wrenches the MIC grasp withstands"))
+
+
+def _fill_withstand(p, common, mu) -> None:
+    common(p)
     mu(p)
     p.add_argument("--f-max", type=positive_float, default=None, dest="f_max",
                    help="largest normal force per contact (N); needed when the set is unbounded")
     p.add_argument("--wrench", action="append", help="fx,fy,mz to test (N, N, N m; repeatable)")
     p.set_defaults(fn=run_withstand)
-    p = common(cmd("plan", "a certified self-collision-free finger path"), obj=False,
-               solver=False)
+
+
+def _fill_plan(p, common, mu) -> None:
+    common(p, obj=False, solver=False)
     p.add_argument("start", help="start joint angles t0,t1,t2 (rad)")
     p.add_argument("goal", help="goal joint angles t0,t1,t2 (rad)")
     p.add_argument("--planner", default="best", choices=names.planners(),
@@ -221,8 +232,29 @@ def add_part_parsers(cmd, common, mu) -> None:
     p.set_defaults(fn=run_plan)
 
 
-def add_solver_parsers(cmd) -> None:
-    """``demo`` and ``solvers`` (no object, no JSON)."""
-    cmd("demo", "a small force SOCP on every solver").set_defaults(fn=run_demo, json=None)
-    cmd("solvers", "known solvers and whether they are installed"
-        ).set_defaults(fn=run_solvers, json=None)
+def _fill_demo(p, common, mu) -> None:
+    p.set_defaults(fn=run_demo, json=None)
+
+
+def _fill_solvers(p, common, mu) -> None:
+    p.set_defaults(fn=run_solvers, json=None)
+
+
+#: The subcommands for the parts of the process, in the order ``--help`` lists them:
+#: name -> (help, ``fill(parser, common, mu)``). ``fill`` adds the arguments (reading the
+#: layers' registries, :mod:`.names`); ``common(p, obj, solver)`` adds the object,
+#: ``--solver`` and ``--json``, ``mu(p, default)`` the friction coefficient.
+PARTS = {
+    "mic": ("the maximal inscribed circle and its contacts", _fill_mic),
+    "closure": ("the MIC grasp and its force closure", _fill_closure),
+    "ik": ("all collision-free IK solutions of the MIC grasp", _fill_ik),
+    "forces": ("contact forces and joint torques for a wrench", _fill_forces),
+    "withstand": ("the set of wrenches the MIC grasp withstands", _fill_withstand),
+    "plan": ("a certified self-collision-free finger path", _fill_plan),
+}
+
+#: ``demo`` and ``solvers`` (no object, no JSON), as :data:`PARTS`.
+SOLVER_PARTS = {
+    "demo": ("a small force SOCP on every solver", _fill_demo),
+    "solvers": ("known solvers and whether they are installed", _fill_solvers),
+}

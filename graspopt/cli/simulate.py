@@ -1,12 +1,13 @@
 """``graspopt simulate OBJ``: the pipeline's grasp executed and checked in MuJoCo.
 
-Registration (in :func:`graspopt.cli.build_parser`): ``add_parser(subparsers)``; it
-imports nothing of MuJoCo, so the command list works on a plain install.
+Registration (in :func:`graspopt.cli.build_parser`): :data:`SIMULATE_HELP` and
+:func:`fill_simulate`; they import nothing of MuJoCo, so the command list works on a
+plain install.
 """
 
 from __future__ import annotations
 
-__all__ = ["add_parser", "run"]
+__all__ = ["SIMULATE_HELP", "fill_simulate", "run"]
 
 
 def _count(text: str) -> int:
@@ -22,12 +23,14 @@ def _count(text: str) -> int:
     return n
 
 
-def add_parser(subparsers) -> None:
-    """Add the ``simulate`` subcommand to an argparse ``subparsers`` object."""
+#: ``simulate``'s line in ``--help``
+SIMULATE_HELP = "execute the grasp in MuJoCo and check the predictions (needs graspopt[sim])"
+
+
+def fill_simulate(p) -> None:
+    """``simulate``'s arguments."""
     from .inputs import nonneg_float, solver_name
 
-    p = subparsers.add_parser("simulate", help="execute the grasp in MuJoCo and check the "
-                              "predictions (needs graspopt[sim])")
     p.add_argument("object", help="object file (.json, .geojson, .wkt) or the name of a "
                                   "bundled object (e.g. triangle_345)")
     p.add_argument("--task", default=None, help="task file or the name of a bundled task "
