@@ -6,8 +6,9 @@
 :mod:`.inputs` (checked option values, object and task files), :mod:`.names`
 (the options' choices, read from the layers' registries), :mod:`.parts` (the
 subcommands for the parts of the process), :mod:`.grasp` and :mod:`.mesh` (the
-whole process on a section and on a mesh), :mod:`.bench`, :mod:`.simulate` and
-:mod:`.warm` (the cold-start warm-up, which is given its entry point).
+whole process on a section and on a mesh), :mod:`.bench`, :mod:`.simulate`,
+:mod:`.warm` (the cold-start warm-up, which is given its entry point) and
+:mod:`.warmup` (that warm-up in the foreground: ``python -m graspopt.cli.warmup``).
 
 Nothing below this package imports it. Importing it imports neither numba nor
 the kernels: the layers are imported when the parser is built, after the
