@@ -29,7 +29,6 @@ def _contracts() -> list[dict]:
 def test_the_import_contracts_are_kept():
     """``lint-imports`` from this interpreter on this checkout: every contract kept, or
     the test fails with import-linter's report of the broken one."""
-    pytest.importorskip("importlinter", reason="import-linter (the test extra) checks them")
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     r = subprocess.run([sys.executable, "-c", LINT, "--no-cache", "--no-logo"], cwd=ROOT,
                        env=env, capture_output=True, text=True, timeout=300)
