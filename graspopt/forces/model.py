@@ -58,23 +58,35 @@ def check_ik_matches(hand: MDH, grasp: Grasp, ik: IKSolution) -> None:
 class Limits:
     """Force and torque limits (SI).
 
+    A :class:`ForceModel`'s limits are resolved numbers. A run's limits (a task file's
+    ``"limits"``, :attr:`graspopt.pipeline.Context.limits`) may leave any of them at
+    ``None``: not given, so each force and withstand call applies its own default (the
+    grasp's friction; with a hand, ``f_max`` the rated fingertip force and ``tau_max``
+    the hand's torque limit); :meth:`keywords` gives the ones that are set.
+
     Attributes
     ----------
-    mu : ndarray, shape (k,)
-        Friction coefficients.
-    f_min : float
+    mu : ndarray, shape (k,), float or None
+        Friction coefficients (a run's: one for every contact, or None).
+    f_min : float or None
         Smallest normal force at every contact (N), to keep contact.
-    f_max : float
+    f_max : float or None
         Largest normal force (N): fragile objects, or the fingertip (``inf``
         for none).
-    tau_max : float
+    tau_max : float or None
         Largest |joint torque| (N m), used when a hand configuration is given.
     """
 
-    mu: np.ndarray
-    f_min: float = 0.0
-    f_max: float = np.inf
-    tau_max: float = np.inf
+    mu: np.ndarray | float | None
+    f_min: float | None = 0.0
+    f_max: float | None = np.inf
+    tau_max: float | None = np.inf
+
+    def keywords(self) -> dict:
+        """The limits that are set (not None) as keyword arguments of the force and
+        withstand calls: ``mu``, ``f_min`` (N), ``f_max`` (N), ``tau_max`` (N m)."""
+        return {k: v for k in ("mu", "f_min", "f_max", "tau_max")
+                if (v := getattr(self, k)) is not None}
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,6 +15,8 @@ The pieces, each replaceable by the caller:
   safety factor) and path planning behind one
   protocol ``stage(ctx, state) -> (state, reason)``, gathered in
   :class:`~.stages.Stages`;
+- :mod:`.search`: which candidate is taken (:class:`~.search.SearchPolicy`: the
+  budget, the robust comparison, the clean search);
 - :mod:`.run`: the loop;
 - :mod:`.report` and :mod:`.encode`: the report, built from the typed results
   with one JSON encoder per result type (:func:`encode`, also the command
@@ -24,8 +26,9 @@ The pieces, each replaceable by the caller:
 from ..forces.task import DEFAULT_TASK, load_task
 from .candidates import Candidate, Setting, reachable
 from .encode import encode
-from .report import Attempt, GraspReport, build_report
+from .report import Attempt, GraspReport, ReportNotLiveError, RunResults, build_report
 from .run import run_pipeline
+from .search import SearchPolicy
 from .stages import (
     CheckClosure,
     CheckTask,
@@ -40,6 +43,6 @@ from .stages import (
 )
 
 __all__ = ["Attempt", "Candidate", "CheckClosure", "CheckTask", "ChooseTorques", "Context",
-           "DEFAULT_TASK", "GraspReport", "PlanPath", "RankByForces", "Setting", "SolveIK",
-           "Stage", "Stages", "State", "build_report", "encode", "load_task", "reachable",
-           "run_pipeline"]
+           "DEFAULT_TASK", "GraspReport", "PlanPath", "RankByForces", "ReportNotLiveError",
+           "RunResults", "SearchPolicy", "Setting", "SolveIK", "Stage", "Stages", "State",
+           "build_report", "encode", "load_task", "reachable", "run_pipeline"]

@@ -1,21 +1,51 @@
-"""The pipeline's report, built from the typed results of the stages."""
+"""The pipeline's report: the typed results of one run, and their JSON.
+
+A :class:`GraspReport` of :func:`~graspopt.run_pipeline` holds the typed results
+(:attr:`~GraspReport.context`, :attr:`~GraspReport.circle`,
+:attr:`~GraspReport.selected` and :attr:`~GraspReport.selected_closure`, the chosen
+:attr:`~GraspReport.state`, the attempts). Its JSON parts (``mic``, ``grasp``,
+``closure``, ``ik``, ``forces``, ``stability``, ``path``, ``physics``, ``task``) are
+dict views derived from them, each the :func:`~graspopt.pipeline.encode` of its typed
+result; :meth:`GraspReport.to_dict` gives the record of :data:`REPORT_FIELDS` and
+:meth:`GraspReport.from_dict` reads one back (without live objects).
+"""
 
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ..closure import ClosureResult
 from ..contacts import Grasp
-from ..forces import ForceDistribution, planar, task_wrenches
+from ..errors import InvalidInputError
+from ..forces import ForceDistribution, planar
 from ..forces.torques import TaskTorques
 from ..mic import InscribedCircle
 from .encode import encode
 from .stages import Context, State
 
-__all__ = ["Attempt", "GraspReport", "build_report"]
+__all__ = ["Attempt", "GraspReport", "RunResults", "ReportNotLiveError", "REPORT_FIELDS",
+           "PARTS", "build_report"]
+
+#: The JSON parts of a report, each a dict (empty when the run stopped before it).
+PARTS = ("task", "mic", "grasp", "closure", "ik", "forces", "stability", "path", "physics")
+#: The fields of a report's JSON record (:meth:`GraspReport.to_dict`), in order:
+#: ``object_name`` (str), ``success`` (bool), ``failed_stage`` (str, ``""``,
+#: ``"closure"``, ``"analysis"`` or ``"planning"``), ``message`` (str), the parts
+#: ``task`` ... ``path`` (dicts of plain JSON data, SI units), ``attempts`` (a list of
+#: :class:`Attempt` fields) and ``physics`` (a dict). Non-finite numbers are the strings
+#: ``"inf"``, ``"-inf"``, ``"nan"``.
+REPORT_FIELDS = ("object_name", "success", "failed_stage", "message", "task", "mic",
+                 "grasp", "closure", "ik", "forces", "stability", "path", "attempts",
+                 "physics")
+
+
+class ReportNotLiveError(InvalidInputError, AttributeError):
+    """A typed result was asked of a report read back from JSON (it holds none)."""
 
 
 @dataclass(frozen=True)
@@ -32,43 +62,167 @@ class Attempt:
 
 
 @dataclass(frozen=True, eq=False)
-class GraspReport:
-    """Everything the process found, serialisable to JSON (:meth:`to_dict`).
+class RunResults:
+    """The typed results of one run (live objects of this session).
 
-    ``success`` is True when a closed grasp, a collision-free IK solution,
-    forces holding every task wrench and a certified path were found;
-    otherwise ``failed_stage`` and ``message`` say where and why. ``physics``
-    holds the chosen configuration's conditioning under torque control, every
-    place a fingertip touches the object, the robust quality when it was
-    ranked by it, and ``flags``: the reasons physics may not follow the
-    prediction (empty for none; each also issued as a
-    :class:`~graspopt.errors.PhysicsWarning`). Each part
-    is the :func:`~graspopt.pipeline.encode` of its typed result (empty when
-    the process stopped before it); the typed results themselves are in
-    ``objects`` (not serialised).
+    Attributes
+    ----------
+    context : Context
+        The run's fixed inputs: object, hand, task, limits, solver, start.
+    circle : InscribedCircle
+        The object's maximal inscribed circle (m).
+    selected : Grasp
+        The grasp the selector chose from it (before any modification).
+    selected_closure : ClosureResult
+        Its force closure.
+    state : State or None
+        The chosen candidate's state (None when no candidate passed the analysis).
+    """
+
+    context: Context
+    circle: InscribedCircle
+    selected: Grasp
+    selected_closure: ClosureResult
+    state: State | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class GraspReport:
+    """Everything the process found: typed results, and their JSON (:meth:`to_dict`).
+
+    ``success`` is True when a closed grasp, a collision-free IK solution, forces
+    holding every task wrench and a certified path were found; otherwise
+    ``failed_stage`` and ``message`` say where and why.
+
+    The typed results (live objects of this session; a report read back with
+    :meth:`from_dict` has none, and asking for one raises
+    :class:`ReportNotLiveError`): :attr:`context`, :attr:`circle`, :attr:`selected`,
+    :attr:`selected_closure` and the chosen :attr:`state` (``r.state.grasp``,
+    ``r.state.ik``, ``r.state.forces``, ``r.state.torques``, ``r.state.check``,
+    ``r.state.path``, ...; None when the run stopped before a candidate passed).
+
+    The JSON parts, dict views of those results (:data:`PARTS`; empty when the process
+    stopped before them): ``mic``, ``grasp`` and ``closure`` (the chosen grasp's, else
+    the selected one's), ``ik`` (with ``n_solutions``), ``forces`` (the forces the
+    commanded torques give, with ``torques`` in N m, ``torque_status``,
+    ``achieved_safety`` and the ``baseline`` distribution), ``stability``, ``path``
+    (with ``pregrasp`` and ``start``, rad), ``physics`` (the chosen configuration's
+    conditioning under torque control, every place a fingertip touches the object,
+    the robust quality when ranked by it, and ``flags``: the reasons physics may not
+    follow the prediction, each also issued as a
+    :class:`~graspopt.errors.PhysicsWarning`) and ``task``.
     """
 
     object_name: str
     success: bool
     failed_stage: str
     message: str
-    task: dict
-    mic: dict
-    grasp: dict
-    closure: dict
-    ik: dict
-    forces: dict
-    stability: dict
-    path: dict
-    attempts: tuple
-    physics: dict = field(default_factory=dict)
-    # live objects for figures and further analysis (not serialised)
-    objects: dict = field(default_factory=dict, repr=False, compare=False)
+    attempts: tuple[Attempt, ...]
+    #: The typed results; None in a report read back from JSON.
+    results: RunResults | None = field(default=None, repr=False)
+    #: The JSON parts of a report read back from JSON (None: derived from ``results``).
+    record: dict | None = field(default=None, repr=False)
 
+    # -- the typed results ------------------------------------------------------------
+    def _live(self) -> RunResults:
+        if self.results is None:
+            raise ReportNotLiveError(
+                f"this report of {self.object_name!r} was read back from JSON: it has no "
+                "live objects (context, circle, selected grasp, state); use its JSON parts "
+                "(r.grasp, r.ik, r.forces, ...) or run run_pipeline in this session")
+        return self.results
+
+    @property
+    def context(self) -> Context:
+        """The run's fixed inputs (:class:`~graspopt.pipeline.Context`)."""
+        return self._live().context
+
+    @property
+    def circle(self) -> InscribedCircle:
+        """The object's maximal inscribed circle (m)."""
+        return self._live().circle
+
+    @property
+    def selected(self) -> Grasp:
+        """The grasp the selector chose from the circle (before any modification)."""
+        return self._live().selected
+
+    @property
+    def selected_closure(self) -> ClosureResult:
+        """The force closure of :attr:`selected`."""
+        return self._live().selected_closure
+
+    @property
+    def state(self) -> State | None:
+        """The chosen candidate's :class:`~graspopt.pipeline.State` (None if none was)."""
+        return self._live().state
+
+    # -- the JSON parts ---------------------------------------------------------------
+    @cached_property
+    def _parts(self) -> dict:
+        """Every part of :data:`PARTS`: the record's, or derived once from the results."""
+        if self.record is not None:
+            return self.record
+        return _parts(self.results)
+
+    @property
+    def task(self) -> dict:
+        return self._parts["task"]
+
+    @property
+    def mic(self) -> dict:
+        return self._parts["mic"]
+
+    @property
+    def grasp(self) -> dict:
+        return self._parts["grasp"]
+
+    @property
+    def closure(self) -> dict:
+        return self._parts["closure"]
+
+    @property
+    def ik(self) -> dict:
+        return self._parts["ik"]
+
+    @property
+    def forces(self) -> dict:
+        return self._parts["forces"]
+
+    @property
+    def stability(self) -> dict:
+        return self._parts["stability"]
+
+    @property
+    def path(self) -> dict:
+        return self._parts["path"]
+
+    @property
+    def physics(self) -> dict:
+        return self._parts["physics"]
+
+    @property
+    def objects(self) -> dict:
+        """Deprecated: the typed results by the string keys of earlier releases
+        (``"object"``, ``"hand"``, ``"mic_obj"``, ``"grasp_obj"``, ``"ik_obj"``,
+        ``"forces_obj"``, ``"baseline_forces_obj"``, ``"torques_obj"``, ``"check_obj"``,
+        ``"state"``, ``"path_obj"``); empty for a report read back from JSON. Use the
+        attributes (``r.context.obj``, ``r.state.ik``, ...)."""
+        warnings.warn("GraspReport.objects is deprecated: use the attributes (r.context.obj, "
+                      "r.context.hand, r.circle, r.state.grasp, r.state.ik, "
+                      "r.state.commanded_forces, r.state.path, ...)", DeprecationWarning,
+                      stacklevel=2)
+        return {} if self.results is None else _objects(self.results)
+
+    # -- JSON -------------------------------------------------------------------------
     def to_dict(self) -> dict:
-        d = asdict(self)
-        d.pop("objects")
-        d["attempts"] = [asdict(a) if not isinstance(a, dict) else a for a in self.attempts]
+        """The JSON record (:data:`REPORT_FIELDS`): plain data, SI units."""
+        head = {"object_name": self.object_name, "success": self.success,
+                "failed_stage": self.failed_stage, "message": self.message}
+        parts = self._parts
+        d = {**head, **{k: parts[k] for k in PARTS if k != "physics"},
+             "attempts": [asdict(a) if not isinstance(a, dict) else a for a in self.attempts],
+             "physics": parts["physics"]}
         return encode(d)
 
     def to_json(self, **kw) -> str:
@@ -76,9 +230,19 @@ class GraspReport:
 
     @classmethod
     def from_dict(cls, d: dict) -> GraspReport:
-        d = dict(d)
-        d["attempts"] = tuple(Attempt(**a) for a in d["attempts"])
-        return cls(**d)
+        """A report from its JSON record (:meth:`to_dict`): the same parts, no live
+        objects (:attr:`state` and the other typed results raise
+        :class:`ReportNotLiveError`). ``physics`` may be missing (records before it)."""
+        if not isinstance(d, dict):
+            raise InvalidInputError(f"a report record is a dict, got {type(d).__name__}")
+        missing = [k for k in REPORT_FIELDS if k not in d and k != "physics"]
+        unknown = sorted(set(d) - set(REPORT_FIELDS))
+        if missing or unknown:
+            raise InvalidInputError(f"not a report record: missing {missing}, unknown "
+                                    f"{unknown} (the fields are {list(REPORT_FIELDS)})")
+        record = {k: d.get(k, {}) for k in PARTS}
+        return cls(d["object_name"], d["success"], d["failed_stage"], d["message"],
+                   tuple(Attempt(**a) for a in d["attempts"]), record=record)
 
     def summary(self) -> str:
         """A few human-readable lines."""
@@ -95,15 +259,7 @@ class GraspReport:
             lines.append(f"  IK: {self.ik['n_solutions']} solutions; chosen theta "
                          f"{np.round(self.ik['theta'], 3).tolist()} rad, labeling "
                          f"{self.ik['labeling']}")
-        if self.forces:
-            lines.append(f"  forces ({self.forces['method']}): squeeze "
-                         f"{self.forces['squeeze']:.2f} N, peak torque "
-                         f"{self.forces['peak_torque']:.3f} N m")
-            if "achieved_safety" in self.forces:
-                lines.append(f"  torques: {self.forces['torque_status']}, safety factor "
-                             f"{self.forces['achieved_safety']:.3g} (asked "
-                             f"{self.forces['safety']:g}); baseline peak torque "
-                             f"{self.forces['baseline']['peak_torque']:.3f} N m")
+        lines += _forces_lines(self.forces)
         if self.stability:
             lines.append(f"  task: {self.stability['message']}")
         for f in self.physics.get("flags", ()):  # only what physics may not follow
@@ -116,11 +272,24 @@ class GraspReport:
         return "\n".join(lines)
 
 
+def _forces_lines(forces: dict) -> list[str]:
+    """The summary's lines of the forces part (none when it is empty)."""
+    if not forces:
+        return []
+    lines = [f"  forces ({forces['method']}): squeeze {forces['squeeze']:.2f} N, peak "
+             f"torque {forces['peak_torque']:.3f} N m"]
+    if "achieved_safety" in forces:
+        lines.append(f"  torques: {forces['torque_status']}, safety factor "
+                     f"{forces['achieved_safety']:.3g} (asked {forces['safety']:g}); "
+                     f"baseline peak torque {forces['baseline']['peak_torque']:.3f} N m")
+    return lines
+
+
 def _forces_part(ctx: Context, d: ForceDistribution, tt: TaskTorques | None = None) -> dict:
     """The forces part: with torques chosen for a safety factor, the forces those torques
     give under the task's first wrench, the factor achieved and the baseline (the
     distribution that just balances the load); else the baseline alone."""
-    w = task_wrenches(ctx.task)[0]
+    w = ctx.wrenches[0]
     wrench = encode(w if d.dim == 6 else planar(w))
     if tt is None or tt.forces is None:
         return {**encode(d), "wrench": wrench}
@@ -133,35 +302,53 @@ def _forces_part(ctx: Context, d: ForceDistribution, tt: TaskTorques | None = No
                          "peak_torque": d.peak_torque, "squeeze": d.squeeze}}
 
 
+def _physics_part(state: State) -> dict:
+    """The chosen state's physics measures (empty when none was taken)."""
+    if state.conditioning is None and not state.touches and state.robust is None \
+            and not state.flags:
+        return {}
+    return {"conditioning": encode(state.conditioning),
+            "touches": encode(list(state.touches)),
+            "secondary_touches": sum(not t.intended for t in state.touches),
+            "robust": encode(state.robust) if state.robust else {},
+            "flags": list(state.flags)}
+
+
+def _parts(res: RunResults) -> dict:
+    """Every JSON part of :data:`PARTS`, each the encoding of its typed result."""
+    ctx, state = res.context, res.state
+    parts = {"task": encode(ctx.task), "mic": encode(res.circle), "grasp": encode(res.selected),
+             "closure": encode(res.selected_closure),
+             **{k: {} for k in ("ik", "forces", "stability", "path", "physics")}}
+    if state is None:
+        return parts
+    parts.update(grasp=encode(state.grasp), closure=encode(state.closure),
+                 ik={**encode(state.ik), "n_solutions": len(state.ik_solutions)},
+                 forces=_forces_part(ctx, state.forces, state.torques),
+                 stability=encode(state.check), physics=_physics_part(state))
+    if state.path is not None:
+        parts["path"] = {**encode(state.path), "pregrasp": encode(state.pregrasp),
+                         "start": encode(ctx.start)}
+    return parts
+
+
+def _objects(res: RunResults) -> dict:
+    """The deprecated ``objects`` dict of :class:`GraspReport`."""
+    ctx, state = res.context, res.state
+    out = {"object": ctx.obj, "hand": ctx.hand, "mic_obj": res.circle,
+           "grasp_obj": res.selected}
+    if state is not None:
+        out.update(grasp_obj=state.grasp, ik_obj=state.ik, forces_obj=state.commanded_forces,
+                   baseline_forces_obj=state.forces, torques_obj=state.torques,
+                   check_obj=state.check, state=state)
+        if state.path is not None:
+            out["path_obj"] = state.path
+    return out
+
+
 def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,
                  selected_closure: ClosureResult, attempts: list[Attempt],
                  state: State | None, failed_stage: str = "", message: str = "") -> GraspReport:
     """The report of one run: ``state`` is the chosen candidate's (None if none was)."""
-    parts = {"mic": encode(mic), "grasp": encode(selected),
-             "closure": encode(selected_closure)}
-    objects = {"object": ctx.obj, "hand": ctx.hand, "mic_obj": mic, "grasp_obj": selected}
-    if state is not None:
-        ik = {**encode(state.ik), "n_solutions": len(state.ik_solutions)}
-        parts.update(grasp=encode(state.grasp), closure=encode(state.closure), ik=ik,
-                     forces=_forces_part(ctx, state.forces, state.torques),
-                     stability=encode(state.check))
-        tt = state.torques
-        objects.update(grasp_obj=state.grasp, ik_obj=state.ik,
-                       forces_obj=tt.forces if tt is not None and tt.forces is not None
-                       else state.forces, baseline_forces_obj=state.forces,
-                       torques_obj=tt, check_obj=state.check, state=state)
-        if state.conditioning is not None or state.touches or state.robust is not None \
-                or state.flags:
-            parts["physics"] = {"conditioning": encode(state.conditioning),
-                                "touches": encode(list(state.touches)),
-                                "secondary_touches": sum(not t.intended for t in state.touches),
-                                "robust": encode(state.robust) if state.robust else {},
-                                "flags": list(state.flags)}
-        if state.path is not None:
-            parts["path"] = {**encode(state.path), "pregrasp": encode(state.pregrasp),
-                             "start": encode(ctx.start)}
-            objects["path_obj"] = state.path
-    empty = {k: {} for k in ("ik", "forces", "stability", "path")}
-    return GraspReport(object_name=ctx.obj.name, success=not failed_stage,
-                       failed_stage=failed_stage, message=message, task=encode(ctx.task),
-                       **(empty | parts), attempts=tuple(attempts), objects=objects)
+    return GraspReport(ctx.obj.name, not failed_stage, failed_stage, message, tuple(attempts),
+                       results=RunResults(ctx, mic, selected, selected_closure, state))

@@ -15,11 +15,15 @@ passing your own callables.
 from __future__ import annotations
 
 import dataclasses
+import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..closure import ClosureResult, force_closure
 from ..contacts import Grasp
 from ..errors import PlanningError
@@ -32,8 +36,9 @@ from ..forces import (
     distribute_forces_3d,
     task_wrenches,
 )
+from ..forces.model import Limits
 from ..forces.task import is_spatial
-from ..forces.torques import DEFAULT_SAFETY, TaskTorques, task_torques
+from ..forces.torques import DEFAULT_SAFETY, TaskTorques, _check_safety, task_torques
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution, solve_ik
 from ..hand.touch import Touch, fingertip_touches
@@ -54,14 +59,54 @@ PRESS_MIN = 0.5
 
 @dataclass(frozen=True, eq=False)
 class Context:
-    """What stays fixed during one run (SI units)."""
+    """What stays fixed during one run (SI units).
+
+    Attributes
+    ----------
+    obj : Object2D
+        The object (m).
+    hand : MDH
+        The hand.
+    task : Task
+        The task, its centre of mass resolved for ``obj``.
+    limits : Limits
+        The force limits of every analysis: ``f_min`` (N), ``f_max`` (N), ``tau_max``
+        (N m) as the task file gives them, None where it gives none (each call's
+        default; :meth:`~graspopt.forces.Limits.keywords` gives the ones that are set);
+        ``mu`` None (the grasps' own friction), except the task file's ``limits.mu``
+        when the caller's ``mu`` chose the grasps (the analyses then use the task's, as
+        they always have). A dict of those names is still taken, with a
+        DeprecationWarning.
+    solver : str or None
+        The solver of every optimisation (None: each call's default).
+    start : ndarray, shape (3,), or None
+        The hand's joint angles before the grasp (rad).
+    """
 
     obj: Object2D
     hand: MDH
     task: Task
-    limits: dict
+    limits: Limits
     solver: str | None = None
     start: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.limits, Mapping):  # the plain dict of earlier releases
+            warnings.warn("Context.limits takes a graspopt.forces.Limits; a dict is "
+                          "deprecated", DeprecationWarning, stacklevel=3)
+            d = self.limits
+            # a normalisation at construction, before anyone reads the field
+            object.__setattr__(self, "limits", Limits(d.get("mu"), d.get("f_min"),
+                                                      d.get("f_max"), d.get("tau_max")))
+
+    @cached_property
+    def wrenches(self) -> np.ndarray:
+        """The task's external wrenches on the object, shape (m, 6) (N, N m about the
+        object origin; :func:`~graspopt.forces.task_wrenches`), computed once per run
+        and read-only: row 0 is the load the stages rank by."""
+        W = task_wrenches(self.task, self.obj)
+        W.setflags(write=False)
+        return W
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,6 +150,14 @@ class State:
                        f"object away from their contact ({len(second)} place(s)): the "
                        "one-contact-per-finger model does not hold there")
         return tuple(out)
+
+    @property
+    def commanded_forces(self) -> ForceDistribution | None:
+        """The contact forces under the joint torques to command: those the torques chosen
+        for the safety factor give (:attr:`torques`), else the baseline :attr:`forces`
+        (whose torques are then the ones to command)."""
+        tt = self.torques
+        return tt.forces if tt is not None and tt.forces is not None else self.forces
 
     def with_(self, **changes) -> State:
         return dataclasses.replace(self, **changes)
@@ -176,22 +229,22 @@ class RankByForces:
             out["conditioning"] = conditioning(g, ctx.hand, s)
             out["touches"] = tuple(fingertip_touches(ctx.hand, ctx.obj, g, s))
         if self.robust:
-            f_max = ctx.limits.get("f_max")
             out["robust"] = robust_capacity(ctx.obj, g, ctx.hand, s, robust_directions(g),
-                                            f_max=f_max, solver=ctx.solver)
+                                            f_max=ctx.limits.f_max, solver=ctx.solver)
         return out
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
-        w = task_wrenches(ctx.task)[0]
+        w = ctx.wrenches[0]
         spatial = is_spatial(w)
+        limits = ctx.limits.keywords()
         items = []  # (solution, forces, peak torque) of the configurations holding the load
         for s in state.ik_solutions[:MAX_RANKED]:
             if spatial:  # the load leaves the grasp plane: the locally prismatic analysis
                 d = distribute_forces_3d(state.grasp, w, hand=ctx.hand, ik=s,
-                                         solver=ctx.solver, **ctx.limits)
+                                         solver=ctx.solver, **limits)
             else:
                 d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
-                                      method=self.method, solver=ctx.solver, **ctx.limits)
+                                      method=self.method, solver=ctx.solver, **limits)
             if d.feasible:
                 items.append((s, d, float(np.max(np.abs(d.torques)))))
         if not items:
@@ -245,7 +298,7 @@ class CheckTask:
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
         chk = check_task(state.grasp, ctx.task, hand=ctx.hand, ik=state.ik, solver=ctx.solver,
-                         **ctx.limits)
+                         **ctx.limits.keywords())
         state = state.with_(check=chk)
         return state, "" if chk.stable else f"not stable for the task: {chk.message}"
 
@@ -276,9 +329,8 @@ class ChooseTorques:
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
         if self.safety is None:
             return state, ""
-        W = task_wrenches(ctx.task)
-        limits = {"f_min": self.f_min, **ctx.limits}
-        tt = task_torques(state.grasp, W, ctx.hand, state.ik, safety=self.safety,
+        limits = {"f_min": self.f_min, **ctx.limits.keywords()}
+        tt = task_torques(state.grasp, ctx.wrenches, ctx.hand, state.ik, safety=self.safety,
                           solver=ctx.solver, warn=False, **limits)
         if tt.torques is None:
             return state.with_(torques=tt), f"no joint torques: {tt.message}"
@@ -330,3 +382,31 @@ class Stages:
     closure: Stage = CheckClosure()
     analysis: tuple[Stage, ...] = (SolveIK(), RankByForces(), CheckTask(), ChooseTorques())
     plan: Stage = PlanPath()
+
+    @classmethod
+    def default(cls, force_method: str = "qp", planner: str | None = None,
+                path_metric: str = "time", opening: float = 0.005, robust: bool = False,
+                safety: float | None = DEFAULT_SAFETY) -> Stages:
+        """The default stages with the options of :func:`~graspopt.run_pipeline` that
+        belong to them (checked here).
+
+        Parameters
+        ----------
+        force_method : str
+            The planar force distribution that ranks the configurations
+            (:class:`RankByForces`).
+        planner, path_metric : str or None, str
+            :func:`~graspopt.plan_path`'s ``method`` and ``metric`` (:class:`PlanPath`).
+        opening : float
+            How far (m) the pre-grasp configuration opens each fingertip.
+        robust : bool
+            Rank the configurations by robust quality first (:class:`RankByForces`).
+        safety : float or None
+            Factor (unitless, >= 1) on every task wrench for the commanded torques
+            (:class:`ChooseTorques`); None skips that stage.
+        """
+        safety = None if safety is None else _check_safety(safety)
+        return cls(analysis=(SolveIK(), RankByForces(force_method, robust=bool(robust)),
+                             CheckTask(), ChooseTorques(safety)),
+                   plan=PlanPath(planner, path_metric,
+                                 as_scalar("opening", opening, low=0.0, unit="m")))

@@ -30,7 +30,7 @@ def _eager(ctx, grasp, sols):
     w = task_wrenches(ctx.task)[0]
     rows = []
     for i, s in enumerate(sols[:MAX_RANKED]):
-        d = distribute_forces_3d(grasp, w, hand=ctx.hand, ik=s, **ctx.limits)
+        d = distribute_forces_3d(grasp, w, hand=ctx.hand, ik=s, **ctx.limits.keywords())
         if not d.feasible:
             continue
         c = conditioning(grasp, ctx.hand, s)
@@ -54,8 +54,8 @@ def test_lazy_choice_equals_measuring_every_configuration(name, turn, scale):
     if not r.success:  # nothing to rank (no collision-free IK at this size or pose)
         assert r.failed_stage == "analysis"
         return
-    grasp = r.objects["grasp_obj"]
-    sols = list(r.objects["state"].ik_solutions)
+    grasp = r.state.grasp
+    sols = list(r.state.ik_solutions)
     counted: list = []
 
     class Counting(RankByForces):
