@@ -95,8 +95,7 @@ def one(o) -> dict:
     if not r.success:
         return {"name": o.name, "ok": False, "why": f"{r.failed_stage}: {r.message}",
                 "time": time.perf_counter() - t0}
-    ob = r.objects
-    h, g, ik = ob["hand"], ob["grasp_obj"], ob["ik_obj"]
+    h, g, ik = r.context.hand, r.state.grasp, r.state.ik
     gc = geometry_check(h, o, g, ik)
     sec = secondary_touches(h, o, g, ik, tol=NEAR)
     cond = conditioning(g, h, ik)

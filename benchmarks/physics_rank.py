@@ -71,8 +71,7 @@ def slip_margin(h, o, g, ik, tau, pre, task) -> tuple[bool, float]:
 
 
 def _choice(o, r, task) -> dict:
-    ob = r.objects
-    h, g, ik = ob["hand"], ob["grasp_obj"], ob["ik_obj"]
+    h, g, ik = r.context.hand, r.state.grasp, r.state.ik
     held, margin = slip_margin(h, o, g, ik, np.asarray(r.forces["torques"]), r.path["pregrasp"],
                                task)
     q = (r.physics.get("robust") or {}).get("quality")
@@ -98,7 +97,7 @@ def one(o) -> dict:
         out["time"] = time.perf_counter() - t0
         return out
     d, r = _choice(o, rd, task), _choice(o, rr, task)
-    h = rd.objects["hand"]
+    h = rd.context.hand
     base_held, base_margin = slip_margin(h, o, d["g"], d["ik"], d["baseline"], d["pre"], task)
     same = (d["construction"] == r["construction"]
             and np.allclose(d["ik"].theta, r["ik"].theta) and d["ik"].labeling == r["ik"].labeling)

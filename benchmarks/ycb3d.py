@@ -41,8 +41,7 @@ from graspopt.pipeline3d import contacts_3d, lift_task, run_pipeline_3d
 
 def verify(r, m, hand) -> str:
     """Check a 2-D-route grasp with the true contacts: 'yes', or the failing stage."""
-    ob = r.report.objects
-    c3 = contacts_3d(m, hand, ob["grasp_obj"], ob["ik_obj"], r.plane.frame)
+    c3 = contacts_3d(m, hand, r.report.state.grasp, r.report.state.ik, r.plane.frame)
     if not c3.ok:
         return "contacts: " + c3.reason
     chk = check_task_6d(c3.grasp, task_for_plane(lift_task(m), r.plane), c3.axes)

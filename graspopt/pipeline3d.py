@@ -294,8 +294,7 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
             return MeshGraspReport(**out, success=True, message="", plane=p, plane_index=i,
                                    report=rep, contacts=None, stability=None, forces=None,
                                    attempts=tuple(attempts), seconds=_secs(t0, t_sel))
-        ob = rep.objects
-        c3, chk, why = _verify(m, hand, ob, p, tp, mu_, tau, lim3, solver, max_ik,
+        c3, chk, why = _verify(m, hand, rep, p, tp, mu_, tau, lim3, solver, max_ik,
                                "soft_finger" if soft_finger else "point_friction",
                                patch_depth)
         if c3 is None:
@@ -332,12 +331,13 @@ def _try_order(ranked: list[GraspPlane]) -> list[GraspPlane]:
     return out
 
 
-def _verify(m, hand, ob, p, tp, mu, tau, lim3, solver, max_ik, model, patch_depth=1e-3):
-    """The 3-D check of a 2-D pipeline result: its IK solution first, then the grasp's
-    other IK solutions (palm on the plane's allowed side). Returns (contacts, check, why)
-    with ``contacts=None`` and ``why=(stage, reason)`` when none holds."""
-    g, ik0 = ob["grasp_obj"], ob["ik_obj"]
-    others = solve_ik(hand, g, labelings="all", obj=ob["object"])
+def _verify(m, hand, rep, p, tp, mu, tau, lim3, solver, max_ik, model, patch_depth=1e-3):
+    """The 3-D check of a successful 2-D pipeline report ``rep``: its IK solution first,
+    then the grasp's other IK solutions (palm on the plane's allowed side). Returns
+    (contacts, check, why) with ``contacts=None`` and ``why=(stage, reason)`` when none
+    holds."""
+    g, ik0 = rep.state.grasp, rep.state.ik
+    others = solve_ik(hand, g, labelings="all", obj=rep.context.obj)
     cands = [ik0] + [s for s in others if not (np.allclose(s.theta, ik0.theta) and
                                                 s.mirrored == ik0.mirrored)]
     why = ("3-D contacts", "no IK solution with the palm on the allowed side")

@@ -347,32 +347,32 @@ def report_figure(report):
     Parameters
     ----------
     report : GraspReport
-        A report of :func:`graspopt.run_pipeline` (its live ``objects``: object,
-        MIC, grasp, IK solution, forces, path, hand).
+        A report of :func:`graspopt.run_pipeline` in this session (its typed results:
+        object, hand, MIC, grasp, IK solution, forces, path).
     """
     import matplotlib.pyplot as plt
 
-    ob = getattr(report, "objects", None) or {}
-    if "object" not in ob:
+    if getattr(report, "results", None) is None:
         raise InvalidInputError("report_figure needs a report of run_pipeline from this "
                                 "session (its live objects are not serialised)")
+    ctx, st = report.context, report.state
+    grasp = st.grasp if st is not None else report.selected
+    forces = st.commanded_forces if st is not None else None
     fig = plt.figure(figsize=(18, 5.6))
     ax1 = fig.add_axes((0.045, 0.11, 0.2, 0.76))
     ax2 = fig.add_axes((0.37, 0.11, 0.2, 0.76))
     ax3 = fig.add_axes((0.69, 0.0, 0.3, 0.93), projection="3d", computed_zorder=False)
-    plot_grasp(ob["object"], ob.get("grasp_obj"), ob.get("mic_obj"), ob.get("forces_obj"),
-               ax=ax1, legend="outside")
-    f = getattr(ob.get("forces_obj"), "forces", None)
+    plot_grasp(ctx.obj, grasp, report.circle, forces, ax=ax1, legend="outside")
+    f = getattr(forces, "forces", None)
     plane = " (in-plane part)" if f is not None and np.shape(f)[-1] == 3 else ""
     ax1.set_title(f"{report.object_name}: grasp and contact forces{plane}", fontsize=10)
-    if "ik_obj" in ob:
-        plot_hand(ob["hand"], ob["ik_obj"], ob["object"], ob.get("grasp_obj"), ax=ax2,
-                  legend="outside")
+    if st is not None:
+        plot_hand(ctx.hand, st.ik, ctx.obj, grasp, ax=ax2, legend="outside")
         ax2.set_title("hand at its IK configuration (palm view)", fontsize=10)
     else:
         ax2.set_axis_off()
-    if "path_obj" in ob:
-        plot_cspace_path(ob["hand"], {"path to the pre-grasp": ob["path_obj"]}, ax=ax3)
+    if st is not None and st.path is not None:
+        plot_cspace_path(ctx.hand, {"path to the pre-grasp": st.path}, ax=ax3)
         ax3.set_title("finger path in the joint cube", fontsize=10, y=0.98)
     else:
         ax3.set_axis_off()

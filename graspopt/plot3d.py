@@ -73,14 +73,16 @@ def mesh_grasp_figure(report):
     ax1 = fig.add_subplot(1, 3, 1, projection="3d")
     plot_mesh_grasp(report, ax=ax1)
     ax1.set_title(f"{report.mesh_name}: plane #{report.plane_index}")
-    ob = report.report.objects
+    rep = report.report
+    st = rep.state
+    grasp = st.grasp if st is not None else rep.selected
     ax2 = fig.add_subplot(1, 3, 2)
-    plot.plot_grasp(ob["object"], ob.get("grasp_obj"), ob.get("mic_obj"), ob.get("forces_obj"),
-                    ax=ax2)
+    plot.plot_grasp(rep.context.obj, grasp, rep.circle,
+                    st.commanded_forces if st is not None else None, ax=ax2)
     ax2.set_title("section: MIC grasp and forces")
     ax3 = fig.add_subplot(1, 3, 3)
-    ik = report.contacts.ik if report.contacts is not None else ob["ik_obj"]
-    plot.plot_hand(report.hand, ik, ob["object"], ob.get("grasp_obj"), ax=ax3)
+    ik = report.contacts.ik if report.contacts is not None else st.ik
+    plot.plot_hand(report.hand, ik, rep.context.obj, grasp, ax=ax3)
     ax3.set_title("hand in the grasp plane")
     fig.tight_layout()
     return fig

@@ -168,12 +168,11 @@ def test_report_parts_are_the_encoders_of_the_typed_results():
     from graspopt.pipeline import encode
 
     r = _report(Path("problems/objects/square.json").resolve())
-    ob = r.objects
-    assert r.mic == encode(ob["mic_obj"])
-    assert r.stability == encode(ob["check_obj"])
+    assert r.mic == encode(r.circle)
+    assert r.stability == encode(r.state.check)
     assert {k: v for k, v in r.path.items() if k not in ("pregrasp", "start")} == \
-        encode(ob["path_obj"])
-    json.dumps(encode(ob["forces_obj"]))  # plain JSON, statuses included
+        encode(r.state.path)
+    json.dumps(encode(r.state.commanded_forces))  # plain JSON, statuses included
 
 
 def test_the_callers_task_dict_is_not_changed():
@@ -217,7 +216,7 @@ def test_report_records_conditioning_and_every_fingertip_touch():
     # every finger touches at its intended contact, nowhere else
     intended = [t for t in ph["touches"] if t["intended"]]
     assert sorted(t["finger"] for t in intended) == [0, 1, 2] and ph["secondary_touches"] == 0
-    g, ik = r.objects["grasp_obj"], r.objects["ik_obj"]
+    g, ik = r.state.grasp, r.state.ik
     for t in intended:  # the touch is the contact the IK put that finger on
         np.testing.assert_allclose(t["point"], g.points[ik.labeling[t["finger"]]], atol=1e-6)
     # the fingertip disc is tangent there: its centre r_t from the point, along the normal
@@ -276,7 +275,7 @@ def test_flagged_configurations_rank_after_clean_ones():
                             stages=go.pipeline.Stages(analysis=(
                                 go.pipeline.stages.SolveIK(), Probe(),
                                 go.pipeline.stages.CheckTask())))
-    st = r.objects["state"]
+    st = r.state
     mine = [m for g, m in Probe.seen if g is st.grasp]
     assert mine
     clean = [m for m in mine if m["conditioning"].well_conditioned

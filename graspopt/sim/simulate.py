@@ -113,12 +113,11 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     if not r.success:
         return SimReport(r.object_name, False, f"the pipeline failed at {r.failed_stage}: "
                          f"{r.message}", {}, {}, {}, [], {"report": r})
-    ob = r.objects
-    if not all(k in ob for k in ("object", "grasp_obj", "ik_obj", "hand")):
+    if getattr(r, "results", None) is None or r.state is None:
         raise InvalidInputError("report must be a GraspReport from run_pipeline in this "
                                 "session (one read back from JSON has no live objects); or "
                                 "pass the object and let simulate run the pipeline")
-    o, g, ik, hnd = ob["object"], ob["grasp_obj"], ob["ik_obj"], ob["hand"]
+    o, g, ik, hnd = r.context.obj, r.state.grasp, r.state.ik, r.context.hand
     task_, _ = load_task(task)
     if isinstance(directions, (int, np.integer)):
         D = (planar_directions(int(directions), o.centroid) if directions > 0

@@ -87,7 +87,7 @@ def test_the_pipeline_grasp_touches_once_where_the_old_move_wedged_a_fingertip(n
         warnings.simplefilter("ignore", go.errors.PhysicsWarning)
         r = go.run_pipeline(obj)
     assert r.success
-    h, g, ik = r.objects["hand"], r.objects["grasp_obj"], r.objects["ik_obj"]
+    h, g, ik = r.context.hand, r.state.grasp, r.state.ik
     c = _centres(h, ik)
     for i in range(3):
         assert touches_once(obj, c[i], g.points[ik.labeling[i]]), (name, i)
@@ -146,7 +146,7 @@ def test_the_lego_duplo_contact_no_longer_rolls_over_a_vertex():
     obj = go.as_object({"exterior": s["exterior"], "holes": s["holes"]}, name="lego")
     r = go.run_pipeline(obj)
     assert r.success
-    g = r.objects["grasp_obj"]
+    g = r.state.grasp
     for k in range(g.k):
         assert min(_ends(obj, g.points[k])) >= END_MARGIN - 1e-9, k
 

@@ -12,7 +12,7 @@ import pytest
 
 import graspopt as go
 from graspopt.errors import PhysicsWarning
-from graspopt.forces import load_task, task_wrenches
+from graspopt.forces import Limits, load_task, task_wrenches
 from graspopt.pipeline import stages
 from graspopt.pipeline.candidates import couples, mic_grasp
 
@@ -34,14 +34,13 @@ def test_the_reported_torques_hold_the_safety_factor():
     r = _run()
     f = r.forces
     assert f["safety"] == 2.0 and f["achieved_safety"] == 2.0 and f["torque_status"] == "achieved"
-    ob = r.objects
     task, _ = load_task(TASK)
     W = task_wrenches(task)
     tau = np.asarray(f["torques"])
     # an independent check: the fixed torques keep 2x every task wrench in the cones
-    assert _holds(ob["grasp_obj"], ob["ik_obj"], tau, W, 2.0)
+    assert _holds(r.state.grasp, r.state.ik, tau, W, 2.0)
     base = np.asarray(f["baseline"]["torques"])
-    assert not _holds(ob["grasp_obj"], ob["ik_obj"], base, W, 2.0)
+    assert not _holds(r.state.grasp, r.state.ik, base, W, 2.0)
     assert np.all(np.abs(tau) <= H.torque_limit + 1e-9)
     # safety=None: the baseline's torques, as before
     r0 = _run(safety=None)
@@ -55,9 +54,8 @@ def test_an_unreachable_factor_is_reported_and_flagged():
     assert r.success and r.forces["torque_status"] == "reduced"
     assert 1.0 <= r.forces["achieved_safety"] < 500.0
     assert any("joint torques" in f for f in r.physics["flags"])
-    ob = r.objects
     task, _ = load_task(TASK)
-    assert _holds(ob["grasp_obj"], ob["ik_obj"], np.asarray(r.forces["torques"]),
+    assert _holds(r.state.grasp, r.state.ik, np.asarray(r.forces["torques"]),
                   task_wrenches(task), r.forces["achieved_safety"] * (1 - 1e-4))
 
 
@@ -114,9 +112,9 @@ def test_pregrasp_is_the_paths_end(monkeypatch):
     # the path's end, not the raw ones
     raw = stages.pregrasp
     monkeypatch.setattr(stages, "pregrasp", lambda *a: raw(*a) - 2 * np.pi)
-    ob = r.objects
-    ctx = stages.Context(ob["object"], H, load_task(TASK)[0], {}, None, np.full(3, 1.2))
-    st, why = stages.PlanPath()(ctx, ob["state"])
+    ctx = stages.Context(r.context.obj, H, load_task(TASK)[0], Limits(None, None, None, None),
+                         None, np.full(3, 1.2))
+    st, why = stages.PlanPath()(ctx, r.state)
     assert not why
     np.testing.assert_array_equal(st.pregrasp, st.path.waypoints[-1])
     assert np.all(H.in_range(st.pregrasp)) and np.all(st.pregrasp > 0)
@@ -150,8 +148,7 @@ def test_every_fingertip_presses_under_the_commanded_torques():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhysicsWarning)
         r = go.run_pipeline(o)
-    ob = r.objects
-    g, ik, tau = ob["grasp_obj"], ob["ik_obj"], np.asarray(r.forces["torques"])
+    g, ik, tau = r.state.grasp, r.state.ik, np.asarray(r.forces["torques"])
     W = task_wrenches(DEFAULT_TASK.at(o))
     fn = _normal_forces(g, ik, tau, W, r.forces["achieved_safety"])
     assert r.forces["torque_status"] == "achieved"
@@ -163,7 +160,6 @@ def test_every_fingertip_presses_under_the_commanded_torques():
         warnings.simplefilter("ignore", PhysicsWarning)
         r0 = go.run_pipeline(o, task={"mass": DEFAULT_TASK.mass, "accel": DEFAULT_TASK.accel,
                                       "com": None, "limits": {"f_min": 0.0}})
-    ob0 = r0.objects
-    assert np.allclose(ob0["grasp_obj"].points, g.points)  # the same grasp, only f_min
+    assert np.allclose(r0.state.grasp.points, g.points)  # the same grasp, only f_min
     tau0 = np.asarray(r0.forces["torques"])
-    assert _normal_forces(ob0["grasp_obj"], ob0["ik_obj"], tau0, W, 2.0).min() < 1e-3
+    assert _normal_forces(r0.state.grasp, r0.state.ik, tau0, W, 2.0).min() < 1e-3

@@ -15,9 +15,9 @@ OBJ = str(__import__("pathlib").Path(__file__).resolve().parents[2] / "problems"
 
 
 def _drift(settings_, r):
-    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
+    g, ik, h = r.state.grasp, r.state.ik, r.context.hand
     fm = force_model(g, h, ik)
-    sm = build_model(h, r.objects["object"], ik, mu=0.5, settings=settings_)
+    sm = build_model(h, r.context.obj, ik, mu=0.5, settings=settings_)
     d = sm.data(ik.theta)
     d.ctrl[:] = 0.5 * (fm.T @ max_margin_squeeze(fm))
     settle(sm, d, 0.2)
@@ -29,9 +29,9 @@ def _drift(settings_, r):
 def _triangle(settings_=None):
     """triangle_345's pipeline grasp: force model, max-margin squeeze (N m), sim model, IK."""
     r = go.run_pipeline(OBJ + "triangle_345.json")
-    g, ik, h = r.objects["grasp_obj"], r.objects["ik_obj"], r.objects["hand"]
+    g, ik, h = r.state.grasp, r.state.ik, r.context.hand
     fm = force_model(g, h, ik)
-    return fm, fm.T @ max_margin_squeeze(fm), build_model(h, r.objects["object"], ik,
+    return fm, fm.T @ max_margin_squeeze(fm), build_model(h, r.context.obj, ik,
                                                          mu=0.5, settings=settings_), ik
 
 

@@ -17,8 +17,7 @@ OBJ = str(__import__("pathlib").Path(__file__).resolve().parents[2] / "problems"
 @pytest.fixture(scope="module")
 def tri():
     r = go.run_pipeline(OBJ + "triangle_345.json")
-    ob = r.objects
-    return r, ob["hand"], ob["object"], ob["grasp_obj"], ob["ik_obj"]
+    return r, r.context.hand, r.context.obj, r.state.grasp, r.state.ik
 
 
 def test_slip_agrees_with_max_wrench_scale(tri):
@@ -71,8 +70,7 @@ def test_geometry_check_against_dense_boundary_sampling():
     from graspopt.hand.touch import secondary_touches
 
     r = go.run_pipeline(OBJ + "noisy_star_100.json", clean_search=0)
-    ob = r.objects
-    h, o, g, ik = ob["hand"], ob["object"], ob["grasp_obj"], ob["ik_obj"]
+    h, o, g, ik = r.context.hand, r.context.obj, r.state.grasp, r.state.ik
     gc = geometry_check(h, o, g, ik)
     geo = secondary_touches(h, o, g, ik)
     pts, _ = o.sample_boundary(2e-5)  # the exterior, in order (no holes here)
@@ -131,6 +129,6 @@ def test_offscreen_picture_where_gl_exists(tmp_path):
 
     h = go.MDH.thesis()
     r = go.run_pipeline(OBJ + "triangle_345.json")
-    sm = build_model(h, r.objects["object"], r.objects["ik_obj"])
-    img = render(sm, sm.data(r.objects["ik_obj"].theta), width=64, height=48)
+    sm = build_model(h, r.context.obj, r.state.ik)
+    img = render(sm, sm.data(r.state.ik.theta), width=64, height=48)
     assert img.shape == (48, 64, 3) and img.std() > 0  # not a blank frame

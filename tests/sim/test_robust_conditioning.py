@@ -19,8 +19,7 @@ OBJ = str(__import__("pathlib").Path(__file__).resolve().parents[2] / "problems"
 @pytest.fixture(scope="module")
 def tri():
     r = go.run_pipeline(OBJ + "triangle_345.json")
-    ob = r.objects
-    return ob["hand"], ob["object"], ob["grasp_obj"], ob["ik_obj"]
+    return r.context.hand, r.context.obj, r.state.grasp, r.state.ik
 
 
 D = np.array([[1, 0, 0], [0, 1, 0], [-1, -1, 0.01], [0, 0, 0.5], [0.3, -0.2, -0.02]], float)
@@ -70,7 +69,7 @@ def test_ill_conditioned_grasp_has_a_torque_free_internal_force():
     """L_shape: one finger pushes through its own joint axis; the singular direction is
     (nearly) an internal force needing no torque, checked on graspopt's force maps."""
     r = go.run_pipeline(OBJ + "L_shape.json", clean_search=0)
-    h, g, ik = r.objects["hand"], r.objects["grasp_obj"], r.objects["ik_obj"]
+    h, g, ik = r.context.hand, r.state.grasp, r.state.ik
     with pytest.warns(go.GraspOptWarning, match="mechanism"):
         c = conditioning(g, h, ik, warn=True)
     assert not c.well_conditioned and c.through_axis
@@ -78,8 +77,8 @@ def test_ill_conditioned_grasp_has_a_torque_free_internal_force():
     x = c.singular_direction
     assert np.linalg.norm(fm.T @ x) / h.crank_length < 0.05
     assert np.linalg.norm(fm.G[:2] @ x) < 0.05
-    sq = conditioning(*[go.run_pipeline(OBJ + "square.json").objects[k]
-                        for k in ("grasp_obj", "hand", "ik_obj")])
+    sq_r = go.run_pipeline(OBJ + "square.json")
+    sq = conditioning(sq_r.state.grasp, sq_r.context.hand, sq_r.state.ik)
     assert sq.well_conditioned
 
 
@@ -116,7 +115,7 @@ def test_touching_model():
     # pipeline keeps (and flags) their second touches (cross and fig3_2a_arcs: moved clear)
     for name, extra in (("triangle_345", 0), ("noisy_star_100", 1), ("noisy_star_10000", 2)):
         r = go.run_pipeline(OBJ + f"{name}.json", clean_search=0)
-        h, o, g, ik = (r.objects[k] for k in ("hand", "object", "grasp_obj", "ik_obj"))
+        h, o, g, ik = r.context.hand, r.context.obj, r.state.grasp, r.state.ik
         tm = touch_model(o, g, h, ik)
         assert tm.n_contacts == 3 + extra
         fm = force_model(g, h, ik)

@@ -27,7 +27,7 @@ def cups():
             key=lambda s: abs(s["height_fraction"] - 0.5))
     o = go.as_object({"exterior": s["exterior"], "holes": s["holes"]}, name="065-a_cups")
     r = go.run_pipeline(o)
-    h, g, ik = r.objects["hand"], r.objects["grasp_obj"], r.objects["ik_obj"]
+    h, g, ik = r.context.hand, r.state.grasp, r.state.ik
     fm = force_model(g, h, ik, f_max=h.tip_force_limit)
     sm = build_model(h, o, ik, mu=float(g.mu[0]))
     return fm, fm.T @ max_margin_squeeze(fm), sm, ik, planar_directions(6, o.centroid)

@@ -25,8 +25,7 @@ def _chosen(name: str, clean_search: int = 0):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = go.run_pipeline(OBJ / f"{name}.json", planner=None, clean_search=clean_search)
-    ob = r.objects
-    return r, ob["object"], ob["grasp_obj"], ob["ik_obj"], ob["hand"]
+    return r, r.context.obj, r.state.grasp, r.state.ik, r.context.hand
 
 
 def _reference(o, g, ik, h, D, shift):
