@@ -27,6 +27,7 @@ and any ``solver=`` named, goes through the solver layer.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -67,10 +68,11 @@ class ClosureResult:
     _solver_result: SolverResult | None = field(default=None, repr=False)
     _generators: np.ndarray | None = field(default=None, repr=False)
 
-    @property
+    @cached_property
     def solver_result(self) -> SolverResult | None:
+        """The LP's result: the one given, else (an exact answer) solved on first access."""
         if self._solver_result is None and self._generators is not None:
-            object.__setattr__(self, "_solver_result", solve(build_closure_lp(self._generators)))
+            return solve(build_closure_lp(self._generators))
         return self._solver_result
 
     @property

@@ -23,6 +23,7 @@ parameter, has ``Q'' = 2 |D'|^2 + 2 Delta . Delta'' >= -M`` with
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -67,14 +68,25 @@ class CSpace:
         if objs is None or isinstance(objs, (str, bytes)) or not hasattr(objs, "__iter__"):
             raise InvalidInputError(f"objects must be a sequence of polygons (m) in the palm "
                                     f"frame, () for none; got {objs!r:.60}")
-        objs = tuple(as_object(o) for o in objs)
-        object.__setattr__(self, "objects", objs)
-        kern = TipKernel.of(self.hand)
-        object.__setattr__(self, "kernel", kern)
+        object.__setattr__(self, "objects", tuple(as_object(o) for o in objs))
+
+    @cached_property
+    def kernel(self) -> TipKernel:
+        """The compiled fingertip-distance kernel of the hand."""
+        return TipKernel.of(self.hand)
+
+    @cached_property
+    def _lim(self) -> tuple[float, float]:
+        """The joint range ``(lo, hi)`` (rad)."""
         lo, hi = self.hand.joint_limits
-        object.__setattr__(self, "_lim", (float(lo), float(hi)))
-        off = np.full(3, kern.contact)
-        object.__setattr__(self, "_off", np.concatenate([off, np.zeros(3)]) if objs else off)
+        return float(lo), float(hi)
+
+    @cached_property
+    def _off(self) -> np.ndarray:
+        """The contact distances (m) the clearances are measured from: the fingertips'
+        (3,), then zeros for the object obstacles (6,) when there are any."""
+        off = np.full(3, self.kernel.contact)
+        return np.concatenate([off, np.zeros(3)]) if self.objects else off
 
     def tip_distances(self, theta: np.ndarray) -> np.ndarray:
         """Fingertip centre distances ``D_01, D_12, D_20`` (m), shape ``(..., 3)``."""

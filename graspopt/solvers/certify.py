@@ -20,6 +20,8 @@ check is reported ``NOT_SOLVED`` by the caller.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from .problem import ConicProblem
@@ -149,6 +151,12 @@ def ray_ok(problem: ConicProblem, d: object, q: np.ndarray | None = None,
                            + 1e-300).any())
 
 
+#: The default band's row scaling of each problem, computed once (a problem is frozen and
+#: compared by identity; an entry goes with its problem). The solver layer's values derived
+#: from a problem it does not own are kept this way, never written onto the problem.
+_ROW_SCALES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def row_scale(problem: ConicProblem, band: float = 100.0) -> np.ndarray | None:
     """Power-of-two row scaling that brings every row's largest entry near 1.
 
@@ -167,15 +175,16 @@ def row_scale(problem: ConicProblem, band: float = 100.0) -> np.ndarray | None:
     Returns
     -------
     ndarray, shape (m,), or None
-        The factors, or ``None`` when every row is left alone. Cached on the
-        problem for the default band.
+        The factors, or ``None`` when every row is left alone. Computed once per
+        problem for the default band (kept in :data:`_ROW_SCALES`).
     """
-    if band == 100.0 and "_row_scale" in problem.__dict__:
-        return problem.__dict__["_row_scale"]
-    D = _row_scale(problem, band)
-    if band == 100.0:
-        object.__setattr__(problem, "_row_scale", D)
-    return D
+    if band != 100.0:
+        return _row_scale(problem, band)
+    try:
+        return _ROW_SCALES[problem]
+    except KeyError:
+        D = _ROW_SCALES[problem] = _row_scale(problem, band)
+        return D
 
 
 def _row_scale(problem: ConicProblem, band: float) -> np.ndarray | None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import enum
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -270,12 +271,17 @@ def _gap(s: np.ndarray, z: np.ndarray, x: np.ndarray, q: np.ndarray, b: np.ndarr
     return abs(float(s @ z)) / (1.0 + abs(float(q @ x)) + abs(float(b @ z)))
 
 
+#: The residual checker of each problem, laid out once (kept beside the problem, as
+#: :data:`~graspopt.solvers.certify._ROW_SCALES` keeps its row scaling).
+_CHECKERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def _checker(problem: ConicProblem) -> _Checker:
-    ch = problem.__dict__.get("_checker")
-    if ch is None:
-        ch = _Checker(problem)
-        object.__setattr__(problem, "_checker", ch)
-    return ch
+    try:
+        return _CHECKERS[problem]
+    except KeyError:
+        ch = _CHECKERS[problem] = _Checker(problem)
+        return ch
 
 
 def residuals(problem: ConicProblem, x: np.ndarray, z: np.ndarray | None = None,

@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from abc import ABC, abstractmethod
@@ -150,7 +151,7 @@ class PreparedProblem(ABC):
             raise InvalidProblemError(self._rejected(e)) from e
         if self._first:
             self._first = False
-            object.__setattr__(res, "build_time", self.build_time)
+            res = dataclasses.replace(res, build_time=self.build_time)
         return res
 
     # ---------------------------------------------------------------- results
