@@ -18,6 +18,7 @@ __all__ = [
     "KinematicsError",
     "MethodError",
     "PlanningError",
+    "ReportNotLiveError",
     "GraspOptWarning",
     "AccuracyWarning",
     "UnboundedForcesWarning",
@@ -75,6 +76,11 @@ class KinematicsError(GraspOptError):
 
 class PlanningError(GraspOptError):
     """No certified collision-free path was found, or the request is invalid."""
+
+
+class ReportNotLiveError(InvalidInputError, AttributeError):
+    """A typed result (the context, the state, ...) was asked of a report read back from
+    JSON, which holds none: use its JSON parts, or a report of this session."""
 
 
 class GraspOptWarning(UserWarning):

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..closure import ClosureResult
 from ..contacts import Grasp
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, ReportNotLiveError
 from ..forces import ForceDistribution, planar
 from ..forces.torques import TaskTorques
 from ..mic import InscribedCircle
@@ -42,10 +42,6 @@ PARTS = ("task", "mic", "grasp", "closure", "ik", "forces", "stability", "path",
 REPORT_FIELDS = ("object_name", "success", "failed_stage", "message", "task", "mic",
                  "grasp", "closure", "ik", "forces", "stability", "path", "attempts",
                  "physics")
-
-
-class ReportNotLiveError(InvalidInputError, AttributeError):
-    """A typed result was asked of a report read back from JSON (it holds none)."""
 
 
 @dataclass(frozen=True)
