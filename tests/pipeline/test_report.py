@@ -178,3 +178,14 @@ def test_the_search_policy_is_one_object():
 
 def test_every_part_is_in_the_record():
     assert set(PARTS) <= set(REPORT_FIELDS)
+
+
+def test_the_clean_search_counts_candidates_after_a_flagged_first():
+    from graspopt.pipeline.search import CleanSearch
+
+    c = CleanSearch(2)
+    assert all(c.admits_another() for _ in range(5)) and c.tried == 0  # not started
+    c.started = True
+    assert [c.admits_another() for _ in range(3)] == [True, True, False] and c.tried == 2
+    z = CleanSearch(0, started=True)
+    assert not z.admits_another()  # clean_search=0: the first that passed is taken
