@@ -15,6 +15,7 @@ With a hand configuration (an :class:`~graspopt.hand.IKSolution`), finger
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,6 +88,22 @@ class Limits:
         withstand calls: ``mu``, ``f_min`` (N), ``f_max`` (N), ``tau_max`` (N m)."""
         return {k: v for k in ("mu", "f_min", "f_max", "tau_max")
                 if (v := getattr(self, k)) is not None}
+
+    # Read as the dict a run's limits were before they were typed (``**ctx.limits``,
+    # ``ctx.limits.get("f_max")``): the set ones, with a DeprecationWarning.
+    def _as_dict(self) -> dict:
+        warnings.warn("a run's limits are a graspopt.forces.Limits: read its fields, or "
+                      "unpack limits.keywords()", DeprecationWarning, stacklevel=3)
+        return self.keywords()
+
+    def keys(self):
+        return self._as_dict().keys()
+
+    def __getitem__(self, name: str):
+        return self._as_dict()[name]
+
+    def get(self, name: str, default: object = None):
+        return self._as_dict().get(name, default)
 
 
 @dataclass(frozen=True, eq=False)

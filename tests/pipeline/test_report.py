@@ -189,3 +189,15 @@ def test_the_clean_search_counts_candidates_after_a_flagged_first():
     assert [c.admits_another() for _ in range(3)] == [True, True, False] and c.tried == 2
     z = CleanSearch(0, started=True)
     assert not z.admits_another()  # clean_search=0: the first that passed is taken
+
+
+def test_a_stage_that_unpacks_the_limits_as_a_dict_still_works():
+    lim = Limits(None, f_min=None, f_max=20.0, tau_max=None)
+
+    def call(**kw):
+        return kw
+
+    with pytest.warns(DeprecationWarning, match="keywords"):
+        assert call(**lim) == {"f_max": 20.0}
+    with pytest.warns(DeprecationWarning):
+        assert lim.get("f_max") == 20.0 and lim.get("f_min") is None
