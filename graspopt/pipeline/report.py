@@ -163,38 +163,47 @@ class GraspReport:
 
     @property
     def task(self) -> dict:
+        """The task (JSON): mass (kg), centre of mass (m), gravity, accelerations, disturbances."""
         return self._parts["task"]
 
     @property
     def mic(self) -> dict:
+        """The maximal inscribed circle (JSON): centre and radius (m), contacts, separation."""
         return self._parts["mic"]
 
     @property
     def grasp(self) -> dict:
+        """The chosen grasp (JSON; else the selected one): points (m), normals, mu, construction."""
         return self._parts["grasp"]
 
     @property
     def closure(self) -> dict:
+        """Its force closure (JSON): closed, margin, rank."""
         return self._parts["closure"]
 
     @property
     def ik(self) -> dict:
+        """The chosen IK solution (JSON): theta (rad), alpha, labeling, palm pose; n_solutions."""
         return self._parts["ik"]
 
     @property
     def forces(self) -> dict:
+        """The forces (JSON) under the commanded torques (N, N m), with the baseline."""
         return self._parts["forces"]
 
     @property
     def stability(self) -> dict:
+        """The task check (JSON): stable, margins (N) per task wrench, limiting."""
         return self._parts["stability"]
 
     @property
     def path(self) -> dict:
+        """The certified path (JSON): waypoints, lengths (rad), pregrasp and start (rad)."""
         return self._parts["path"]
 
     @property
     def physics(self) -> dict:
+        """The physics measures (JSON): conditioning, touches, robust quality, flags."""
         return self._parts["physics"]
 
     @property
