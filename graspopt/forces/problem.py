@@ -439,7 +439,11 @@ def _read(fp: ForceProblem, res: SolverResult) -> ForceDistribution:
 
 
 def undecided(res: SolverResult, violation: float) -> str:
-    """Why an inaccurate answer decides nothing (the message of an undecided result)."""
+    """Why an inaccurate answer decides nothing (the message of an undecided result): its
+    point violates the problem by ``violation`` (relative), or, within it, carries a
+    margin below zero that is no proof (the optimum may lie above)."""
+    why = (f"its forces violate the problem by {violation:.3g} (relative, above "
+           f"{FEAS_TOL:g})" if violation > FEAS_TOL else
+           f"its margin {float(res.x[-1]):.3g} N is below zero but not optimal")
     return (f"undecided: {res.solver} returned {res.status.value} ({res.native_status}) and "
-            f"its forces violate the problem by {violation:.3g} (relative, above "
-            f"{FEAS_TOL:g}): neither held nor refused; try another solver")
+            f"{why}: neither held nor refused; try another solver")

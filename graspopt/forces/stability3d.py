@@ -295,6 +295,10 @@ def wrench_scale_optimum_6d(g: Grasp3D, direction: object, axes: HandAxes,
     res = prepare(prob, solver).solve()
     if res.status is Status.UNBOUNDED:
         return np.inf, None
+    if res.found and not (res.optimal or decides_feasible(res)):
+        raise SolverError(f"{res.solver} returned {res.status.value} on the 6-D scale SOCP "
+                          "and its point violates the problem; try another solver",
+                          problem=prob, result=res)
     if not res.found:
         if res.status is not Status.INFEASIBLE:
             raise SolverError(f"{res.solver} returned {res.status.value} on the 6-D scale "
