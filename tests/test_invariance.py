@@ -361,6 +361,28 @@ def test_distribute_forces_3d_any_placement(theta, angle, log_t, lam):
     assert d.squeeze == pytest.approx(ref.squeeze, rel=3 * rel_tol(P.offset, lam * 0.03))
 
 
+@FEW
+@given(theta=angles, angle=angles, log_t=far, lam=units)
+def test_check_task_no_hand_any_placement(theta, angle, log_t, lam):
+    """The lift (weight along the tubes: the 3-D analysis) and an in-plane push, about
+    the object origin from the task's centre of mass, wherever the object is."""
+    o, g, _ = _triangle()
+    P = Placed(theta, angle, log_t, lam)
+    assume(P.representable(0.03))
+    R3 = np.eye(3)
+    R3[:2, :2] = P.R
+    com = np.r_[o.centroid, 0.0]
+    for grav in ((0.0, 0.0, -1.0), (0.4, -1.0, 0.0)):
+        t1 = Task(mass=0.2, com=com, gravity=grav, accel=(0.0, 0.0, 0.5))
+        t2 = Task(mass=0.2, com=np.r_[P.point(com[:2]), 0.0], gravity=R3 @ np.array(grav),
+                  accel=(0.0, 0.0, 0.5))
+        c1 = check_task(g, t1, f_max=20.0)
+        c2 = check_task(P.grasp(g), t2, f_max=20.0)
+        assert c1.spatial == c2.spatial and (c1.held == c2.held).all()
+        assert c2.margins[0] == pytest.approx(c1.margins[0],
+                                              abs=10 * rel_tol(P.offset, lam * 0.03) * 20.0)
+
+
 def _rotation3(a, b, c) -> np.ndarray:
     """A rotation from three angles (z, y, z), rad."""
     def rz(t):
