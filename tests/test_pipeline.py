@@ -54,7 +54,8 @@ def _incircle(data):
     if len(V) == 3:
         a, b, c = (np.linalg.norm(V[(i + 1) % 3] - V[(i + 2) % 3]) for i in range(3))
         centre = (a * V[0] + b * V[1] + c * V[2]) / (a + b + c)
-        area = 0.5 * abs(np.cross(V[1] - V[0], V[2] - V[0]))
+        (ux, uy), (vx, vy) = V[1] - V[0], V[2] - V[0]
+        area = 0.5 * abs(ux * vy - uy * vx)
         return centre, 2 * area / (a + b + c)
     sides = np.linalg.norm(np.roll(V, -1, axis=0) - V, axis=1)
     centre = V.mean(axis=0)
@@ -97,8 +98,7 @@ def test_pipeline_on_the_library(name, data, path):
     if not r.success:
         assert r.message and not r.path
         return
-    ob = r.objects
-    g, ik, obj = ob["grasp_obj"], ob["ik_obj"], ob["object"]
+    g, ik, obj = r.state.grasp, r.state.ik, r.context.obj
     assert go.force_closure(g).closed
     assert np.all(obj.segments.distance(g.points) < 1e-9 * obj.size)
     sg = list(ik.labeling)
