@@ -51,29 +51,49 @@ def chebyshev_mic(obj: Object2D, solver: str | None = None, **settings) -> Inscr
     """Solve the Chebyshev LP with ``solver``; the contacts are read from the geometry
     at its centre (:func:`.result.contact_arrays`, as for every method), within the
     solver's accuracy (``1e-7`` of the size, or ten times the gap between the LP's
-    radius and the centre's true clearance)."""
+    radius and the centre's true clearance).
+
+    An answer is right only when its contacts hold the circle in place (not
+    ``"separable"``: the KKT condition of the LP, read off the geometry) and the backend
+    calls it optimal; otherwise the LP is solved again with the default backend, with an
+    :class:`~graspopt.errors.AccuracyWarning` (or, from the default backend, the warning
+    alone: the radius may be below the largest)."""
     prob = build_chebyshev_lp(obj)
-    res = solve(prob, solver=solver, **settings)
-    if res.status is Status.OPTIMAL_INACCURATE and solver not in (None, default_solver("lp")):
-        # the requested backend's answer is not accurate: say so, and solve it right
-        name = default_solver("lp")
-        warnings.warn(f"Chebyshev LP: {res.solver} returned {res.status.value} "
-                      f"({res.native_status}); solved again with {name}", AccuracyWarning,
-                      stacklevel=3)
-        res = solve(prob, solver=name)
+    circle = _circle(obj, prob, solve(prob, solver=solver, **settings))
+    why = _doubt(circle)
+    name = default_solver("lp")
+    if why and solver not in (None, name):  # say so, and solve it right
+        warnings.warn(f"Chebyshev LP: {circle.solver_result.solver} {why}; solved again "
+                      f"with {name}", AccuracyWarning, stacklevel=3)
+        circle = _circle(obj, prob, solve(prob, solver=name))
+        why = _doubt(circle)
+    if why:
+        warnings.warn(f"Chebyshev LP: {circle.solver_result.solver} {why}: the radius may be "
+                      "below the largest", AccuracyWarning, stacklevel=3)
+    return circle
+
+
+def _doubt(circle: InscribedCircle) -> str:
+    """Why an LP circle may not be the largest (empty: no reason)."""
+    res = circle.solver_result
+    if res.status is not Status.OPTIMAL:
+        return f"returned {res.status.value} ({res.native_status})"
+    if circle.separation == "separable":  # the contacts let the circle move and grow
+        return "returned a centre whose contacts do not hold the circle (separable)"
+    return ""
+
+
+def _circle(obj: Object2D, prob: ConicProblem, res) -> InscribedCircle:
+    """The circle at the LP's centre: its radius the centre's true clearance, its contacts
+    read from the geometry there by the same routine as every method (to the solver's
+    accuracy), not from the duals (degenerate at a square's centre)."""
     if res.status not in (Status.OPTIMAL, Status.OPTIMAL_INACCURATE):
         raise SolverError(
             f"the Chebyshev LP of a valid convex polygon must be solvable, but {res.solver} "
             f"returned {res.status.value} ({res.native_status}); try another solver",
             problem=prob, result=res,
         )
-    if res.status is Status.OPTIMAL_INACCURATE:
-        warnings.warn(f"Chebyshev LP: {res.solver} returned {res.status.value}: the radius "
-                      "may be below the largest", AccuracyWarning, stacklevel=3)
     c = np.array(res.x[:2], dtype=float) + local_origin(obj)
-    # the circle is the one at the LP's centre: its radius the centre's true clearance,
-    # its contacts read from the geometry there by the same routine as every method
-    # (to the solver's accuracy), not from the duals (degenerate at a square's centre)
     r = float(obj.segments.closest(c)[0].min())
     gap = abs(float(res.x[2]) - r)
     contacts = contact_arrays(obj, c, r, rel_tol=max(1e-7, 10.0 * gap / obj.size))

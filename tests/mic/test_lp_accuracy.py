@@ -64,3 +64,33 @@ def test_lp_default_at_offset(offset):
     assert m.radius == pytest.approx(_reference_radius(np.asarray(o.exterior)),
                                      abs=1e-8 * o.size)
     assert m.info["status"] == "optimal"
+
+
+def test_a_centre_that_does_not_hold_is_no_answer(monkeypatch):
+    """A backend's OPTIMAL whose centre is off (its contacts let the circle move: the
+    LP's KKT condition fails on the geometry) is solved again and said so."""
+    import graspopt.mic.chebyshev as C
+    from graspopt.solvers.result import finish
+
+    sq = go.as_object([[0, 0], [1, 0], [1, 1], [0, 1]])
+    real = C.solve
+    calls = []
+
+    def off_centre(prob, solver=None, **kw):
+        calls.append(solver)
+        r = real(prob, solver=solver, **kw)
+        if len(calls) > 1:
+            return r
+        x = np.array(r.x, dtype=float)
+        x[:2] += [0.1, 0.0]  # towards one side: the circle touches that side only
+        x[2] = 0.4
+        return finish(prob, r.solver, go.solvers.Status.OPTIMAL, "shifted", x)
+
+    monkeypatch.setattr(C, "solve", off_centre)
+    with pytest.warns(AccuracyWarning, match="separable"):
+        m = go.maximal_inscribed_circle(sq, method="lp", solver="highs")
+    assert m.radius == pytest.approx(0.5, abs=1e-9) and len(calls) == 2
+    calls.clear()
+    with pytest.warns(AccuracyWarning, match="may be below"):
+        m = go.maximal_inscribed_circle(sq, method="lp")
+    assert m.radius == pytest.approx(0.4, abs=1e-9)
