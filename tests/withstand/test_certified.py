@@ -83,6 +83,7 @@ def test_osqp_inside_still_yes():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", AccuracyWarning)
         assert go.withstands(g, W, method="lp", solver="osqp", f_max=F_MAX).all()
+    assert all(go.distribute_forces(g, w, solver="osqp", f_max=F_MAX).feasible for w in W)
     sc = go.max_wrench_scale(g, DIRS, solver="osqp", f_max=F_MAX)
     np.testing.assert_allclose(sc, s, rtol=1e-6)
 
