@@ -367,6 +367,8 @@ def _task_dict(t: Task) -> dict:
          "disturbances": tuple(tuple(x) for x in t.disturbances)}
     if t.inertia is not None:
         d["inertia"] = np.asarray(t.inertia).tolist()
+    if t.box is not None:
+        d["box"] = [np.asarray(c).tolist() for c in t.box]
     return d
 
 

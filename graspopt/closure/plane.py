@@ -39,6 +39,7 @@ height, single-region sections, neighbours flagging near-prismatic ones).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -230,14 +231,25 @@ def task_in_plane(task: Task, frame) -> Task:
         f, m = x[:3], x[3:] - np.cross(o, x[:3])
         return np.r_[R @ f, R @ m]
 
-    box = None
-    if task.box is not None:
-        raise InvalidInputError("a disturbance box does not rotate into a box; list the "
-                                "disturbances explicitly for 3-D tasks")
     return Task(task.mass, tuple(frame.to_plane(task.com)), tuple(R @ task.gravity),
                 tuple(R @ task.accel), tuple(R @ task.ang_accel), I,
-                tuple(w(d) for d in task.disturbances), box, task.g, task.name,
+                tuple(w(d) for d in _all_disturbances(task)), None, task.g, task.name,
                 dict(task.info))
+
+
+def _all_disturbances(task: Task) -> tuple:
+    """The explicit disturbances, then the disturbance box's corners as explicit ones.
+
+    A box does not rotate into a box, but its corners rotate exactly and the
+    withstandable set is convex, so checking the rotated corners checks the rotated box;
+    :func:`~graspopt.forces.task.task_wrenches` lists the same wrenches in the same order
+    for the task and for its rotated copy (one row per corner, 64 for a 6-D box).
+    """
+    d = [np.asarray(x, dtype=float) for x in task.disturbances]
+    if task.box is not None:
+        W = task_wrenches(dataclasses.replace(task, disturbances=(), com=(0.0, 0.0, 0.0)))
+        d += list(W[1:] - W[0])
+    return tuple(d)
 
 
 def _heights(mesh: Object3D, n: np.ndarray, side: str, hand: MDH, step: float, max_h: int):
@@ -269,8 +281,9 @@ def task_for_plane(task: Task, plane: GraspPlane) -> Task:
 
     return Task(task.mass, task.com, tuple(Rt @ task.gravity), tuple(Rt @ task.accel),
                 tuple(Rt @ task.ang_accel), None if task.inertia is None else
-                Rt @ np.asarray(task.inertia) @ Rt.T, tuple(w(d) for d in task.disturbances),
-                None, task.g, task.name, dict(task.info))
+                Rt @ np.asarray(task.inertia) @ Rt.T,
+                tuple(w(d) for d in _all_disturbances(task)), None, task.g, task.name,
+                dict(task.info))
 
 
 def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, tolerance):
