@@ -195,8 +195,8 @@ def _load_file(path: Path):
     tm = _trimesh()
     if not path.exists():
         raise InvalidObjectError(f"no such mesh file: {path}")
-    try:
-        m = tm.load(path, force="mesh")
+    try:  # unprocessed: trimesh's processing drops NaN vertices and their faces silently
+        m = tm.load(path, force="mesh", process=False)
     except Exception as e:  # trimesh raises many kinds on bad files
         raise InvalidObjectError(f"{path}: trimesh cannot read it as a mesh ({e})") from e
     return m
@@ -222,52 +222,52 @@ def _arrays(x: Any) -> tuple[np.ndarray, np.ndarray, dict]:
             x = _load_file(Path(s))
             meta = {"name": Path(s).stem, "source": str(s)}
     if hasattr(x, "vertices") and hasattr(x, "faces"):
-        return np.asarray(x.vertices), np.asarray(x.faces), meta
+        return x.vertices, x.faces, meta
     if isinstance(x, dict) and "vertices" in x and "faces" in x:
-        return np.asarray(x["vertices"]), np.asarray(x["faces"]), meta
+        return x["vertices"], x["faces"], meta
     if isinstance(x, (tuple, list)) and len(x) == 2:
-        try:
-            return np.asarray(x[0], dtype=float), np.asarray(x[1]), meta
-        except (TypeError, ValueError) as e:
-            raise InvalidObjectError(f"vertices and faces must be numeric arrays ({e})") from e
+        return x[0], x[1], meta
     raise InvalidObjectError(
         f"cannot make a mesh from {type(x).__name__}; pass a mesh file path, a YCB name, "
         "(vertices (V, 3), faces (F, 3)), a dict with 'vertices' and 'faces', or a trimesh")
 
 
-def _validated(V: np.ndarray, F: np.ndarray, name: str) -> tuple[np.ndarray, np.ndarray]:
+def _validated(V: object, F: object, name: str, units: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (m) and faces checked as numbers and indices (see
+    :mod:`graspopt.geometry.mesh_repair`); degenerate faces are dropped later."""
+    from .mesh_repair import face_array, vertex_array
+
     lab = f"mesh {name!r}" if name else "mesh"
-    if V.size == 0 or F.size == 0:
-        raise InvalidObjectError(f"{lab} is empty (no vertices or no faces)")
-    try:
-        V = np.asarray(V, dtype=float)
-    except (TypeError, ValueError) as e:
-        raise InvalidObjectError(f"{lab}: vertices must be numbers ({e})") from e
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise InvalidObjectError(f"{lab}: vertices must have shape (V, 3), got {V.shape}")
-    if not np.all(np.isfinite(V)):
-        raise InvalidObjectError(f"{lab}: vertices contain NaN or inf")
-    Fa = np.asarray(F)
-    if Fa.ndim != 2 or Fa.shape[1] != 3:
-        raise InvalidObjectError(f"{lab}: faces must have shape (F, 3) (triangles), got "
-                                 f"{Fa.shape}")
-    if not np.issubdtype(Fa.dtype, np.integer):
-        if not (np.all(np.isfinite(Fa)) and np.all(Fa == np.round(Fa))):
-            raise InvalidObjectError(f"{lab}: faces must be integer vertex indices")
-    Fa = Fa.astype(np.int64)
-    if Fa.min() < 0 or Fa.max() >= len(V):
-        raise InvalidObjectError(f"{lab}: faces index vertices outside 0..{len(V) - 1}")
+    V = vertex_array(vertex_array(V, lab) * MESH_UNITS[units], lab)  # the bound in m
+    Fa = face_array(F, len(V), lab)
     ext = np.ptp(V, axis=0)
     scale = float(ext.max())
     if scale == 0 or ext.min() <= 1e-9 * scale:
         raise InvalidObjectError(f"{lab} is flat (extent {ext.tolist()} m): a solid needs "
                                  "thickness along every axis")
-    T = V[Fa]
-    area2 = np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
-    keep = area2 > 1e-12 * scale**2
-    if not keep.any():
-        raise InvalidObjectError(f"{lab}: every face is degenerate (zero area)")
-    return V, Fa[keep]
+    return V, Fa
+
+
+def _repaired(V: np.ndarray, F: np.ndarray, nm: str, watertight: str):
+    """The merged, cleaned, consistently oriented trimesh and whether it is closed."""
+    from .mesh_repair import drop_bad_faces, orient, resolve_bodies
+
+    lab = f"mesh {nm!r}" if nm else "mesh"
+    tm = _trimesh()
+    m = tm.Trimesh(V, F, process=True)
+    drop_bad_faces(m, lab)
+    if watertight == "ignore":
+        return m, bool(m.is_watertight)
+    if not m.is_watertight:
+        tm.repair.fill_holes(m)
+    resolve_bodies(m, lab)
+    orient(m)
+    closed = bool(m.is_watertight)
+    if watertight == "require" and not closed:
+        raise InvalidObjectError(f"mesh {nm!r} is not watertight (open edges) and trimesh "
+                                 "could not fill its holes; repair it (e.g. in MeshLab) or "
+                                 "pass watertight='repair'")
+    return m, closed
 
 
 def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair") -> Object3D:
@@ -294,33 +294,23 @@ def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair"
         Empty, NaN/inf, bad face indices, all faces degenerate, flat, or
         (``watertight="require"``) open.
     """
-    if units not in MESH_UNITS:
+    if not isinstance(units, str) or units not in MESH_UNITS:
         raise InvalidInputError(f"units must be one of {sorted(MESH_UNITS)}, got {units!r}")
-    if watertight not in _WATERTIGHT:
+    if not isinstance(name, str):
+        raise InvalidInputError(f"name must be a string, got {name!r}")
+    if not isinstance(watertight, str) or watertight not in _WATERTIGHT:
         raise InvalidInputError(f"watertight must be one of {_WATERTIGHT}, got {watertight!r}")
     if isinstance(x, Object3D) and units == "m" and not name:
         return x
     V, F, meta = _arrays(x)
     nm = name or meta.get("name", "")
-    V, F = _validated(V, F, nm)
-    V = V * MESH_UNITS[units]
-    closed = True
-    if watertight == "ignore":
-        closed = bool(_trimesh().Trimesh(V, F, process=True).is_watertight)
+    V, F = _validated(V, F, nm, units)
+    m, closed = _repaired(V, F, nm, watertight)
+    if watertight == "ignore":  # the surface as given, less its zero-area faces
+        T = V[F]
+        area2 = np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
+        F = F[area2 > 1e-12 * float(np.ptp(V, axis=0).max()) ** 2]
     else:
-        tm = _trimesh()
-        m = tm.Trimesh(V, F, process=True)
-        if not m.is_watertight:
-            tm.repair.fill_holes(m)
-            tm.repair.fix_normals(m)
-        closed = bool(m.is_watertight)
-        if closed:
-            V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
-        elif watertight == "require":
-            raise InvalidObjectError(f"mesh {nm!r} is not watertight (open edges) and trimesh "
-                                     "could not fill its holes; repair it (e.g. in MeshLab) or "
-                                     "pass watertight='repair'")
-        else:  # open: keep trimesh's merged vertices and consistent winding
-            V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
+        V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
     return Object3D(V, F, nm, closed, meta.get("source", ""), meta.get("licence", ""),
                     {"units_in": units})

@@ -1,0 +1,217 @@
+"""Mesh input that cannot be trusted, refused or repaired: numbers, faces, winding, bodies.
+
+:func:`as_mesh <graspopt.geometry.mesh.as_mesh>` calls these in order:
+
+- :func:`vertex_array` and :func:`face_array`: real finite numbers of shape (V, 3)
+  within :data:`MAX_COORDINATE` (m), integer faces (F, 3) indexing existing vertices;
+  complex, string, boolean, ragged or non-integer input is refused, never coerced;
+- :func:`drop_bad_faces`: degenerate (zero-area) and duplicate faces (the same three
+  vertices after merging, either orientation) removed while they are at most
+  :data:`MAX_BAD_FACE_SHARE` of the faces, refused beyond (the YCB scans have under
+  0.05 %);
+- :func:`resolve_bodies`: several closed bodies: one nested in another with the
+  opposite orientation in the input is a cavity (kept); nested with the same
+  orientation is a solid inside a solid (dropped: their union is the outer one); two
+  bodies whose surfaces cross are refused (no boolean engine here to union them,
+  and the even-odd rule of slicing would cut their overlap out);
+- :func:`orient`: the winding made consistent in each body (trimesh's
+  ``fix_winding``) and each closed body turned outward (positive signed volume), or
+  inward when nested in an odd number of others (a cavity), so a reversed triangle
+  or a mesh turned inside out gives the volume and centre of mass of the solid.
+
+Every refusal is an :class:`~graspopt.errors.InvalidObjectError` naming the defect.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidObjectError
+
+__all__ = ["MAX_COORDINATE", "MAX_BAD_FACE_SHARE", "vertex_array", "face_array",
+           "drop_bad_faces", "orient", "resolve_bodies"]
+
+#: Largest coordinate magnitude accepted (m; the placements graspopt documents).
+MAX_COORDINATE = 1e12
+#: Largest share of degenerate plus duplicate faces repaired (removed); beyond, refused.
+MAX_BAD_FACE_SHARE = 0.05
+
+
+def _kind(lab: str, what: str, x: object) -> np.ndarray:
+    if isinstance(x, (str, bytes)):
+        raise InvalidObjectError(f"{lab}: {what} must be numbers, got the string {x!r}"[:200])
+    try:
+        a = np.asarray(x)
+    except (ValueError, TypeError) as e:  # ragged nesting
+        raise InvalidObjectError(f"{lab}: {what} must be a rectangular array of numbers "
+                                 f"(ragged rows?): {e}"[:300]) from e
+    if a.dtype == object:
+        raise InvalidObjectError(f"{lab}: {what} must be a rectangular array of numbers "
+                                 "(ragged rows or non-numbers)")
+    if a.dtype.kind == "c":
+        raise InvalidObjectError(f"{lab}: {what} must be real numbers, got complex values "
+                                 "(the imaginary part is not dropped)")
+    if a.dtype.kind not in "iuf":
+        raise InvalidObjectError(f"{lab}: {what} must be numbers, got dtype {a.dtype}")
+    return a
+
+
+def vertex_array(V: object, lab: str) -> np.ndarray:
+    """Vertices as a float (V, 3) array: real, finite, within :data:`MAX_COORDINATE` (m)."""
+    a = _kind(lab, "vertices", V)
+    if a.size == 0:
+        raise InvalidObjectError(f"{lab} is empty (no vertices)")
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise InvalidObjectError(f"{lab}: vertices must have shape (V, 3), got {a.shape}")
+    a = a.astype(float)
+    bad = ~np.isfinite(a)
+    if bad.any():
+        i = int(np.flatnonzero(bad.any(axis=1))[0])
+        what = "NaN" if np.isnan(a).any() else "inf"
+        raise InvalidObjectError(f"{lab}: {int(bad.any(axis=1).sum())} vertices are not "
+                                 f"finite ({what}), the first vertex {i}: {a[i].tolist()}")
+    big = float(np.abs(a).max()) if a.size else 0.0
+    if big > MAX_COORDINATE:
+        raise InvalidObjectError(f"{lab}: coordinates up to {big:.3g} m; at most "
+                                 f"{MAX_COORDINATE:g} m in magnitude are accepted (wrong "
+                                 "units?)")
+    return a
+
+
+def face_array(F: object, n_vertices: int, lab: str) -> np.ndarray:
+    """Faces as an int (F, 3) array of indices into ``n_vertices`` vertices."""
+    a = _kind(lab, "faces", F)
+    if a.size == 0:
+        raise InvalidObjectError(f"{lab} is empty (no faces)")
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise InvalidObjectError(f"{lab}: faces must have shape (F, 3) (triangles), got "
+                                 f"{a.shape}")
+    if a.dtype.kind == "f" and not (np.all(np.isfinite(a)) and np.all(a == np.round(a))):
+        raise InvalidObjectError(f"{lab}: faces must be integer vertex indices")
+    if a.size and (a.min() < 0 or a.max() >= n_vertices):
+        raise InvalidObjectError(f"{lab}: faces index vertices outside 0..{n_vertices - 1} "
+                                 f"(missing vertices; got indices {int(a.min())}.."
+                                 f"{int(a.max())})")
+    return a.astype(np.int64)
+
+
+def drop_bad_faces(m, lab: str) -> None:
+    """Remove degenerate and duplicate faces of the (merged) trimesh ``m`` in place, or
+    refuse when they are more than :data:`MAX_BAD_FACE_SHARE` of the faces."""
+    F = np.asarray(m.faces)
+    T = np.asarray(m.vertices)[F]
+    scale = float(np.ptp(np.asarray(m.vertices), axis=0).max())
+    area2 = np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
+    good = area2 > 1e-12 * scale**2
+    if not good.any():
+        raise InvalidObjectError(f"{lab}: every face is degenerate (zero area)")
+    _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+    unique = np.zeros(len(F), bool)
+    unique[first] = True
+    keep = good & unique
+    n_deg, n_dup = int((~good).sum()), int((good & ~unique).sum())
+    if n_deg + n_dup > MAX_BAD_FACE_SHARE * len(F):
+        raise InvalidObjectError(
+            f"{lab}: {n_deg} degenerate and {n_dup} duplicate faces of {len(F)} "
+            f"({(n_deg + n_dup) / len(F):.1%}); at most {MAX_BAD_FACE_SHARE:.0%} are "
+            "repaired (removed): clean the mesh (e.g. in MeshLab)")
+    if not keep.all():
+        m.update_faces(keep)
+        m.remove_unreferenced_vertices()
+
+
+def _body_faces(m) -> list[np.ndarray]:
+    """Face indices of each connected body (shared edges)."""
+    import trimesh
+
+    return [np.asarray(c) for c in trimesh.graph.connected_components(
+        m.face_adjacency, nodes=np.arange(len(m.faces)), min_len=1)]
+
+
+def _signed_volume(V: np.ndarray, F: np.ndarray) -> float:
+    T = V[F]
+    return float(np.einsum("ij,ij->i", T[:, 0], np.cross(T[:, 1], T[:, 2])).sum() / 6.0)
+
+
+def _winding(V: np.ndarray, F: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """Generalised winding numbers of the surface (V, F) about points P (n, 3)."""
+    T = V[F]
+    out = np.empty(len(P))
+    for i, q in enumerate(P):
+        a, b, c = (T[:, k] - q for k in range(3))
+        la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
+        det = np.einsum("ij,ij->i", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("ij,ij->i", a, b) * lc +
+               np.einsum("ij,ij->i", b, c) * la + np.einsum("ij,ij->i", c, a) * lb)
+        out[i] = np.arctan2(det, den).sum() / (2 * np.pi)
+    return out
+
+
+def _inside_share(V, Fi, Fj, max_points: int = 200) -> float:
+    """Share of body j's vertices (a seeded sample of at most ``max_points``) inside the
+    closed surface of body i (absolute winding number above 1/2)."""
+    vj = np.unique(Fj)
+    if len(vj) > max_points:
+        vj = np.random.default_rng(0).choice(vj, max_points, replace=False)
+    return float(np.mean(np.abs(_winding(V, Fi, V[vj])) > 0.5))
+
+
+def resolve_bodies(m, lab: str, max_bodies: int = 32) -> None:
+    """Several closed bodies of ``m`` (winding consistent per body): drop solids nested
+    in a solid, record cavities, refuse bodies that overlap; see the module docstring."""
+    import trimesh
+
+    trimesh.repair.fix_winding(m)
+    bodies = _body_faces(m)
+    if len(bodies) < 2 or len(bodies) > max_bodies:
+        return
+    V, F = np.asarray(m.vertices), np.asarray(m.faces)
+    closed = [trimesh.Trimesh(V, F[b], process=False).is_watertight for b in bodies]
+    vol = [_signed_volume(V, F[b]) for b in bodies]
+    box = [(V[np.unique(F[b])].min(0), V[np.unique(F[b])].max(0)) for b in bodies]
+    drop: set[int] = set()
+    for i in range(len(bodies)):
+        for j in range(len(bodies)):
+            if i == j or not (closed[i] and closed[j]) or abs(vol[j]) > abs(vol[i]):
+                continue
+            if np.any(box[j][0] > box[i][1]) or np.any(box[j][1] < box[i][0]):
+                continue
+            share = _inside_share(V, F[bodies[i]], F[bodies[j]])
+            if 0.0 < share < 1.0:
+                raise InvalidObjectError(
+                    f"{lab}: two of its {len(bodies)} bodies overlap ({share:.0%} of the "
+                    "smaller one's vertices inside the larger): slicing would cut the "
+                    "overlap out; union them first (e.g. trimesh.boolean.union with "
+                    "manifold3d, or MeshLab)")
+            if share == 1.0 and vol[i] * vol[j] > 0:  # a solid in a solid; else a cavity
+                drop.add(j)
+    if drop:
+        keep = np.ones(len(F), bool)
+        for j in drop:
+            keep[bodies[j]] = False
+        m.update_faces(keep)
+        m.remove_unreferenced_vertices()
+
+
+def orient(m, max_bodies: int = 32) -> None:
+    """Consistent winding in each body, and each closed body oriented by its nesting
+    depth: outward (positive signed volume) at even depth, inward (a cavity) at odd."""
+    import trimesh
+
+    trimesh.repair.fix_winding(m)
+    bodies = _body_faces(m)
+    V, F = np.asarray(m.vertices), np.asarray(m.faces).copy()
+    many = len(bodies) > max_bodies
+    changed = False
+    for k, b in enumerate(bodies):
+        if not trimesh.Trimesh(V, F[b], process=False).is_watertight:
+            continue
+        p = V[F[b[0], 0]][None]
+        depth = 0 if many else sum(abs(_winding(V, F[c], p)[0]) > 0.5
+                                   for i, c in enumerate(bodies) if i != k)
+        want = -1.0 if depth % 2 else 1.0
+        if _signed_volume(V, F[b]) * want < 0:
+            F[b] = F[b][:, ::-1]
+            changed = True
+    if changed:
+        m.faces = F
