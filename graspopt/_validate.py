@@ -20,7 +20,8 @@ import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["as_array", "as_scalar", "as_per_contact"]
+__all__ = ["as_array", "as_scalar", "as_per_contact", "as_count", "as_choice", "as_flag",
+           "as_solver", "as_instance"]
 
 
 def _numeric(name: str, x: object) -> np.ndarray:
@@ -30,6 +31,9 @@ def _numeric(name: str, x: object) -> np.ndarray:
         a = np.asarray(x)
     except (ValueError, TypeError) as e:  # ragged nesting
         raise InvalidInputError(f"{name} must be a rectangular array of numbers ({e})") from e
+    except RecursionError:
+        raise InvalidInputError(f"{name} is nested too deeply to be an array of numbers") \
+            from None
     if a.dtype == object:
         raise InvalidInputError(f"{name} must be a rectangular array of numbers, got {x!r}"[:200])
     if a.dtype.kind == "c":
@@ -105,3 +109,64 @@ def as_per_contact(name: str, x: object, k: int, low: float | None = None) -> np
     if low is not None and np.any(a < low):
         raise InvalidInputError(f"{name} must be >= {low:g}, got {a}")
     return a
+
+
+def as_count(name: str, x: object, low: int = 0, high: int | None = None) -> int:
+    """``x`` as a whole number within ``[low, high]`` (a bool or 2.5 is refused)."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        if isinstance(x, (float, np.floating)) and np.isfinite(x) and float(x).is_integer():
+            x = int(x)
+        else:
+            raise InvalidInputError(f"{name} must be a whole number, got {x!r}"[:200])
+    v = int(x)
+    if v < low or (high is not None and v > high):
+        rng = f">= {low}" if high is None else f"in {low}..{high}"
+        raise InvalidInputError(f"{name} must be a whole number {rng}, got {v}")
+    return v
+
+
+def as_choice(name: str, x: object, choices: Sequence[str]) -> str:
+    """``x`` as one of the strings ``choices``."""
+    if not isinstance(x, str) or x not in choices:
+        raise InvalidInputError(f"{name} must be one of {', '.join(map(repr, choices))}, "
+                                f"got {x!r}"[:200])
+    return x
+
+
+def as_flag(name: str, x: object) -> bool:
+    """``x`` as a bool (True/False, numpy's too; not 0, 1 or a string)."""
+    if not isinstance(x, (bool, np.bool_)):
+        raise InvalidInputError(f"{name} must be True or False, got {x!r}"[:200])
+    return bool(x)
+
+
+def as_solver(name: str, x: object, kind: str | None = None) -> str | None:
+    """``None`` (the documented default) or the name of a known, installed backend
+    (:class:`~graspopt.errors.SolverNotFoundError` otherwise, naming the argument)."""
+    if x is None:
+        return None
+    from .errors import SolverNotFoundError
+    from .solvers.registry import BACKENDS, available_solvers
+
+    if not isinstance(x, str) or x not in BACKENDS:
+        raise SolverNotFoundError(f"{name}: unknown solver {x!r}; installed here: "
+                                  f"{', '.join(available_solvers(kind))}"[:300])
+    info = BACKENDS[x]
+    if not info.installed:
+        raise SolverNotFoundError(f"{name}: solver {x!r} is not installed here; install it "
+                                  f"with `{info.install}`")
+    if kind is not None and kind not in info.kinds:
+        raise SolverNotFoundError(f"{name}: solver {x!r} cannot solve {kind.upper()} "
+                                  f"problems; use one of {', '.join(available_solvers(kind))}")
+    return x
+
+
+def as_instance(name: str, x: object, cls: type | tuple, allow_none: bool = True,
+                what: str = "") -> object:
+    """``x`` itself when it is an instance of ``cls`` (or ``None`` when allowed)."""
+    if (x is None and allow_none) or isinstance(x, cls):
+        return x
+    want = what or (cls.__name__ if isinstance(cls, type) else " or ".join(
+        c.__name__ for c in cls))
+    raise InvalidInputError(f"{name} must be {want}{' or None' if allow_none else ''}, got "
+                            f"{type(x).__name__} {x!r}"[:200])

@@ -111,13 +111,38 @@ def _candidates(candidates: object) -> list[Grasp]:
 LIMITS = ("mu", "f_min", "f_max", "tau_max")
 
 
-def _check_options(directions, task, labelings, object_height, tol, limits):
-    """score_grasps' options checked once, before any candidate is scored:
-    the closure ``tol`` as a float and the directions as an (m, 3) array (or None)."""
+def _check_limits(limits: dict, with_hand: bool) -> None:
+    """The withstand and task limits (mu, f_min, f_max, tau_max), each in its range."""
     bad = sorted(set(limits) - set(LIMITS))
     if bad:
         raise InvalidInputError(f"unknown keyword argument(s) {', '.join(bad)} of score_grasps: "
                                 f"the limits are {', '.join(LIMITS)}")
+    mu = limits.get("mu")
+    if mu is not None:
+        if np.ndim(mu) == 0:
+            as_scalar("mu (friction coefficient)", mu, low=0.0)
+        elif np.any(as_array("mu (one friction coefficient per contact)", mu, (None,)) < 0):
+            raise InvalidInputError(f"mu must be >= 0, got {mu!r}")
+    f_min = as_scalar("f_min", limits.get("f_min", 0.0), low=0.0, unit="N")
+    if limits.get("f_max") is not None:
+        f_max = as_scalar("f_max", limits["f_max"], low=0.0, allow_inf=True, unit="N")
+        if not f_min < f_max:
+            raise InvalidInputError(f"need f_min < f_max (N), got f_min={f_min:g}, "
+                                    f"f_max={f_max:g}")
+    if limits.get("tau_max") is not None:
+        as_scalar("tau_max", limits["tau_max"], low=0.0, allow_inf=True, unit="N m")
+        if not with_hand:
+            raise InvalidInputError("tau_max (N m) limits joint torques: it needs hand=")
+
+
+def _check_options(directions, task, labelings, object_height, tol, limits, hand=None,
+                   solver=None):
+    """score_grasps' options checked once, before any candidate is scored:
+    the closure ``tol`` as a float and the directions as an (m, 3) array (or None)."""
+    from ._validate import as_solver
+
+    _check_limits(limits, hand is not None)
+    as_solver("solver", solver)
     tol = as_scalar("tol (the closure margin)", tol, low=0.0)
     _labelings(labelings)  # refused with or without a hand
     as_scalar("object_height (m, how far the object extends towards the palm)",
@@ -208,7 +233,9 @@ def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
         Wrench directions (fx, fy, mz; N, N, N m) for
         :func:`graspopt.max_wrench_scale`.
     task : graspopt.forces.Task, optional
-        A task whose wrenches :func:`graspopt.forces.check_task` checks.
+        A task whose wrenches :func:`graspopt.forces.check_task` checks; a ``com`` of
+        ``None`` (:data:`~graspopt.forces.DEFAULT_TASK`'s) is the centroid of ``obj``'s
+        section, as in :func:`graspopt.run_pipeline`.
     labelings, object_height
         As in :func:`graspopt.solve_ik`.
     tol : float
@@ -227,7 +254,10 @@ def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
     grasps = _candidates(candidates)
     if hand is not None and not isinstance(hand, MDH):
         raise InvalidInputError(f"hand must be an MDH or None, got {type(hand).__name__}")
-    tol, D = _check_options(directions, task, labelings, object_height, tol, limits)
+    tol, D = _check_options(directions, task, labelings, object_height, tol, limits, hand,
+                            solver)
+    if task is not None:
+        task = task.at(o)  # com=None (the default task's): the centroid of obj's section
     cl = _closures(grasps, tol)
     closed = np.array([c.closed for c in cl], dtype=bool)
     N = len(grasps)

@@ -21,15 +21,22 @@ and the next plane is tried when any step fails, every attempt recorded.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from .closure.plane import GraspPlane, select_grasp_plane, task_for_plane, task_in_plane
+from ._validate import as_count, as_flag, as_instance, as_scalar, as_solver
+from .closure.plane import (
+    GraspPlane,
+    check_planes,
+    select_grasp_plane,
+    task_for_plane,
+    task_in_plane,
+)
 from .contacts import Grasp
 from .contacts.contacts3d import Grasp3D, fingertip_contacts, seat_fingertips, tilt_angles
-from .errors import GraspOptError
+from .errors import GraspOptError, InvalidInputError, InvalidObjectError, SolverNotFoundError
 from .forces import Task
 from .forces.stability3d import HandAxes, check_task_6d, distribute_forces_6d, hand_axes
 from .geometry.mesh import Object3D, as_mesh
@@ -235,7 +242,7 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
         Friction coefficient (default 0.5 or the task file's).
     directions : see :func:`graspopt.closure.plane.select_grasp_plane`
     max_planes : int
-        How many ranked planes to try.
+        How many ranked planes to try (>= 1).
     verify_3d : bool
         Seat the fingertips on the mesh and check the task in 6-D (False: the
         2-D-section route, trusting the locally prismatic analysis).
@@ -256,15 +263,20 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
         Passed to :func:`graspopt.run_pipeline` (``planner``, ``force_method``, ...).
     """
     t0 = time.perf_counter()
+    hand, max_planes, max_ik, patch_depth = _options_3d(hand, mu, max_planes, verify_3d,
+                                                        max_ik, soft_finger, solver,
+                                                        patch_depth, pipeline_options)
     m = as_mesh(mesh)
-    hand = hand or MDH.thesis()
     if task is None:
         task_, limits = lift_task(m), {}
     else:
         task_, limits = load_task(task)
-    mu_ = float(limits.pop("mu", 0.5) if mu is None else mu)
+        if task_.com is None:  # the mesh's centre of mass, as the lift task's
+            task_ = replace(task_, com=lift_task(m).com)
+    mu_ = as_scalar("mu (friction coefficient)", limits.pop("mu", 0.5) if mu is None
+                    else mu, low=0.0)
     limits.pop("mu", None)
-    ranked = planes if planes is not None else select_grasp_plane(
+    ranked = check_planes(planes, m) if planes is not None else select_grasp_plane(
         m, hand, task_, directions, mu=mu_, solver=solver)
     t_sel = time.perf_counter() - t0
     attempts: list[Attempt3D] = []
@@ -284,6 +296,9 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                                                     "limits": limits | {"mu": mu_}},
                                hand=hand, solver=solver, **pipeline_options)
         except GraspOptError as e:
+            if isinstance(e, (InvalidInputError, SolverNotFoundError)) and \
+                    not isinstance(e, InvalidObjectError):
+                raise  # a bad option of the 2-D pipeline, not this plane's failure
             note(False, "2-D pipeline", str(e))
             continue
         if not rep.success:
@@ -315,6 +330,29 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
 
 #: The short name.
 grasp_mesh = run_pipeline_3d
+
+
+def _options_3d(hand, mu, max_planes, verify_3d, max_ik, soft_finger, solver, patch_depth,
+                pipeline_options):
+    """run_pipeline_3d's own options checked once, before the mesh is loaded: the hand
+    (default the thesis's), ``max_planes``, ``max_ik`` and ``patch_depth`` (m); the
+    names of the 2-D pipeline's options."""
+    import inspect
+
+    known = set(inspect.signature(run_pipeline).parameters) - {"obj", "task", "hand", "mu",
+                                                               "solver"}
+    bad = sorted(set(pipeline_options) - known)
+    if bad:
+        raise InvalidInputError(f"unknown option(s) {', '.join(bad)} of run_pipeline_3d; the "
+                                f"2-D pipeline's are {', '.join(sorted(known))}")
+    hand = as_instance("hand", hand, MDH, what="an MDH (e.g. MDH.thesis())") or MDH.thesis()
+    if mu is not None:
+        as_scalar("mu (friction coefficient)", mu, low=0.0)
+    as_flag("verify_3d", verify_3d)
+    as_flag("soft_finger", soft_finger)
+    as_solver("solver", solver)
+    return (hand, as_count("max_planes", max_planes, low=1), as_count("max_ik", max_ik),
+            as_scalar("patch_depth", patch_depth, low=0.0, unit="m"))
 
 
 def _try_order(ranked: list[GraspPlane]) -> list[GraspPlane]:

@@ -56,7 +56,8 @@ from ..mic import maximal_inscribed_circle
 from .select import select_grasp
 
 __all__ = ["GraspPlane", "candidate_directions", "select_grasp_plane", "prismatic_bands",
-           "library_sections", "task_in_plane", "task_for_plane"]
+           "library_sections", "task_in_plane", "task_for_plane", "mesh_key", "check_planes",
+           "plane_options"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -256,11 +257,13 @@ def _heights(mesh: Object3D, n: np.ndarray, side: str, hand: MDH, step: float, m
     proj = mesh.vertices @ n
     lo, hi = float(proj.min()), float(proj.max())
     r = hand.tip_radius
-    hs = np.arange(lo + r, hi - r + 1e-12, step)
-    if len(hs) == 0:
+    count = int(np.floor((hi - lo - 2 * r + 1e-12) / step)) + 1 if hi - lo > 2 * r else 0
+    if count == 0:
         hs = np.array([(lo + hi) / 2])
-    if len(hs) > max_h:
-        hs = np.linspace(hs[0], hs[-1], max_h)
+    elif count > max_h:  # never the whole arange of a tiny step
+        hs = np.linspace(lo + r, lo + r + (count - 1) * step, max_h)
+    else:
+        hs = lo + r + step * np.arange(count)
     minus = hs - lo < hand.tube_height  # palm on the -n side: object below the plane
     plus = hi - hs < hand.tube_height
     ok = {"minus": minus, "plus": plus, "both": minus | plus}[side]
@@ -286,7 +289,8 @@ def task_for_plane(task: Task, plane: GraspPlane) -> Task:
                 dict(task.info))
 
 
-def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, tolerance):
+def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, tolerance,
+                      key=""):
     hs, ok, minus, plus = _heights(mesh, n, side, hand, step, max_heights)
     secs = slice_mesh(mesh, n, hs, origin=np.zeros(3), tolerance=tolerance)
     radii = np.full(len(hs), np.nan)
@@ -320,7 +324,7 @@ def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, to
                               (m.radius + hand.tip_radius) / reach_max, below[i], above[i],
                               bool(min(below[i], above[i]) >= hand.tip_radius * (1 - 1e-9)),
                               False, float("nan"), info={"pose": pose, "mic": m,
-                                                         "evaluated": False}))
+                                                         "evaluated": False, "mesh_key": key}))
     return out
 
 
@@ -354,6 +358,55 @@ def _with_capacity(p: GraspPlane, task: Task, hand: MDH, solver) -> GraspPlane:
     return replace(p, capacity=cap)
 
 
+def mesh_key(mesh: Object3D) -> str:
+    """A fingerprint of a mesh's vertices and faces (which mesh a ranking belongs to)."""
+    import hashlib
+
+    h = hashlib.sha1(np.ascontiguousarray(mesh.vertices, dtype=float).tobytes())
+    h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    return h.hexdigest()
+
+
+def check_planes(planes: object, mesh: Object3D) -> list[GraspPlane]:
+    """``planes`` as a list of :class:`GraspPlane` ranked for ``mesh`` by
+    :func:`select_grasp_plane` (another mesh's ranking, or anything else, refused)."""
+    if isinstance(planes, (str, bytes, GraspPlane)) or not hasattr(planes, "__iter__"):
+        raise InvalidInputError(f"planes must be a list of GraspPlane from "
+                                f"select_grasp_plane(mesh), got {type(planes).__name__}")
+    out = list(planes)
+    key = mesh_key(mesh)
+    for i, p in enumerate(out):
+        if not isinstance(p, GraspPlane):
+            raise InvalidInputError(f"planes[{i}] must be a GraspPlane, got "
+                                    f"{type(p).__name__}")
+        if p.info.get("mesh_key") != key:
+            raise InvalidInputError(f"planes[{i}] was not ranked for this mesh "
+                                    f"({mesh.name or 'unnamed'}): pass "
+                                    "planes=select_grasp_plane(mesh) of the same mesh")
+    return out
+
+
+def plane_options(hand, task, mu, step, max_heights, tol, n_evaluate, n_capacity, distinct,
+                  tolerance, solver) -> tuple:
+    """select_grasp_plane's options checked once, before any slicing: ``(hand, mu, step,
+    max_heights, tol, n_evaluate, n_capacity, tolerance)`` with the defaults resolved."""
+    from .._validate import as_count, as_flag, as_instance, as_scalar, as_solver
+
+    hand = as_instance("hand", hand, MDH, what="an MDH (e.g. MDH.thesis())") or MDH.thesis()
+    as_instance("task", task, Task, what="a graspopt.forces.Task in the mesh frame (for a "
+                "task file or name: graspopt.forces.load_task(...)[0])")
+    mu = as_scalar("mu (friction coefficient)", mu, low=0.0)
+    stp = hand.tip_radius / 2 if step is None else as_scalar("step", step, low=0.0,
+                                                               strict_low=True, unit="m")
+    out = (hand, mu, stp, as_count("max_heights", max_heights, low=1),
+           as_scalar("tol (relative MIC change)", tol, low=0.0),
+           as_count("n_evaluate", n_evaluate), as_count("n_capacity", n_capacity),
+           as_scalar("tolerance", tolerance, low=0.0, unit="m"))
+    as_flag("distinct", distinct)
+    as_solver("solver", solver)
+    return out
+
+
 def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = None,
                        directions: Any = None, mu: float = 0.5, step: float | None = None,
                        max_heights: int = 40, tol: float = 0.05, n_evaluate: int = 16,
@@ -373,7 +426,7 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     mu : float
         Friction coefficient for closure and capacity.
     step : float, optional
-        Slice spacing (m); default half the fingertip radius.
+        Slice spacing (m, > 0); default half the fingertip radius.
     max_heights : int
         At most this many slices per direction.
     tol : float
@@ -388,15 +441,15 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     tolerance : float
         Simplification of the sections (m; :func:`~graspopt.geometry.slicing.slice_mesh`).
     """
+    hand, mu, stp, max_heights, tol, n_evaluate, n_capacity, tolerance = plane_options(
+        hand, task, mu, step, max_heights, tol, n_evaluate, n_capacity, distinct, tolerance,
+        solver)
     mesh = as_mesh(mesh)
-    hand = hand or MDH.thesis()
-    stp = float(step or hand.tip_radius / 2)
-    if not stp > 0:
-        raise InvalidInputError("step must be positive (m)")
+    key = mesh_key(mesh)
     planes: list[GraspPlane] = []
     for n, src, side, pose in candidate_directions(mesh, directions):
         planes += _direction_planes(mesh, n, src, side, pose, hand, stp, max_heights, tol,
-                                    tolerance)
+                                    tolerance, key)
     # closure (the MIC grasp) for the geometrically best n_evaluate, then the task capacity
     planes.sort(key=_geometric_key, reverse=True)
     planes = [_with_closure(p, mu, solver) if i < n_evaluate and p.reach <= 1.0 else p

@@ -214,9 +214,20 @@ def _check_limits(limits: dict) -> dict:
     for key, unit in {"f_min": "N", "f_max": "N", "tau_max": "N m"}.items():
         if out.get(key) is not None:
             out[key] = as_scalar(f"limits.{key}", out[key], low=0.0, allow_inf=key != "f_min",
-                                 unit=unit)
-    if "mu" in out and not isinstance(out["mu"], (list, tuple)):
-        out["mu"] = as_scalar("limits.mu", out["mu"], low=0.0)
+                                 strict_low=key == "f_max", unit=unit)
+    if out.get("f_min") is not None and out.get("f_max") is not None and \
+            not out["f_min"] < out["f_max"]:
+        raise InvalidInputError(f"limits: need f_min < f_max (N), got f_min={out['f_min']:g}, "
+                                f"f_max={out['f_max']:g}")
+    if "mu" in out:
+        if isinstance(out["mu"], (list, tuple)):
+            mu = as_array("limits.mu (one friction coefficient per contact)", out["mu"],
+                          (None,))
+            if np.any(mu < 0):
+                raise InvalidInputError(f"limits.mu must be >= 0, got {mu.tolist()}")
+            out["mu"] = mu.tolist()
+        else:
+            out["mu"] = as_scalar("limits.mu", out["mu"], low=0.0)
     return out
 
 
@@ -242,6 +253,10 @@ def load_task(x: Any) -> tuple[Task, dict]:
             x = json.loads(p.read_text())
         except json.JSONDecodeError as e:
             raise InvalidInputError(f"{p}: not valid JSON ({e})") from e
+        except RecursionError:
+            raise InvalidInputError(f"{p}: JSON nested too deeply to be a task") from None
+        except (UnicodeDecodeError, OSError) as e:
+            raise InvalidInputError(f"{p}: cannot read it as a JSON task file ({e})") from e
     if not isinstance(x, dict):
         raise InvalidInputError(f"a task is a JSON object (dict) of Task fields and 'limits', "
                                 f"got {type(x).__name__}")
