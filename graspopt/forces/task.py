@@ -51,15 +51,16 @@ def prism_inertia(obj: Object2D, thickness: float, mass: float) -> np.ndarray:
     if not (thickness > 0 and mass > 0):
         raise InvalidInputError("thickness (m) and mass (kg) must be positive")
     Ixx = Iyy = Ixy = 0.0
+    c0 = np.asarray(obj.centroid, dtype=float)  # sums about it: no cancellation far out
     for r in obj.rings:  # exterior CCW, holes CW: signed sums subtract the holes
-        x, y = r[:, 0], r[:, 1]
+        x, y = r[:, 0] - c0[0], r[:, 1] - c0[1]
         x1, y1 = np.roll(x, -1), np.roll(y, -1)
         cr = x * y1 - x1 * y
         Ixx += np.sum((y * y + y * y1 + y1 * y1) * cr) / 12.0  # int y^2 dA
         Iyy += np.sum((x * x + x * x1 + x1 * x1) * cr) / 12.0  # int x^2 dA
         Ixy += np.sum((x * y1 + 2 * x * y + 2 * x1 * y1 + x1 * y) * cr) / 24.0
     A = obj.area
-    cx, cy = obj.centroid
+    cx, cy = np.asarray(obj.centroid, dtype=float) - c0  # 0 up to rounding
     Ixx -= A * cy * cy
     Iyy -= A * cx * cx
     Ixy -= A * cx * cy

@@ -27,7 +27,7 @@ from ..withstand import max_wrench_scale
 from .model import build_model
 from .predict import fixed_torque_scale, max_margin_squeeze, scale_lp
 from .run import contacts, object_pose, settle
-from .slip import SlipResult, slip_test
+from .slip import SlipResult, _moved, slip_test
 
 __all__ = ["GeometryCheck", "Execution", "geometry_check", "execute", "slip_tests",
            "slip_tests_touching",
@@ -120,9 +120,10 @@ def geometry_check(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution,
 class Execution:
     """The task carried out: whether the object stayed in the hand.
 
-    ``held``: object moved less than ``tolerance`` (m, rotation as the arc at the
-    half-size) while the load was on; ``motion`` is that motion; ``path_contacts``
-    counts swept configurations of the path that touch the object; ``forces`` are
+    ``held``: object moved less than ``tolerance`` (m: its centre of mass's
+    displacement plus the rotation's angle as the arc at the half-size, so the same
+    wherever the object is placed) while the load was on; ``motion`` is that motion;
+    ``path_contacts`` counts swept configurations of the path that touch the object; ``forces`` are
     the simulated normal forces at the intended contacts (N) against ``predicted``.
     """
 
@@ -184,10 +185,7 @@ def execute(hand: MDH, obj: Object2D, grasp: Grasp, ik: IKSolution, torques: obj
         sm.model.opt.gravity[:] = f * g_vec
         d.xfrc_applied[b] = np.r_[f * inertial, 0.0, 0.0, 0.0]
         mujoco.mj_step(sm.model, d)
-        p = object_pose(sm, d)
-        z = d.qpos[sm.object_qpos + 2]
-        worst = max(worst, float(np.hypot(*(p[:2] - p0[:2])) + abs(z)
-                                 + 0.5 * obj.size * abs(p[2] - p0[2])))
+        worst = max(worst, _moved(object_pose(sm, d), p0, 0.5 * obj.size))
     fn = np.zeros(3)
     for c in contacts(sm, d):
         if c["kind"] == "tip-object":

@@ -1,7 +1,10 @@
 """The MDH and a prism of an :class:`~graspopt.geometry.Object2D` as a MuJoCo model.
 
-World frame = object frame: the grasp plane is ``z = 0``, the object's
-planar coordinates are ``(x, y)``. The hand is welded to the world at an
+World frame = object frame moved to a local origin: the grasp plane is ``z = 0``,
+the object's planar coordinates less its section's centroid are ``(x, y)``
+(``SimModel.info["origin"]``, m; :mod:`graspopt.sim.run` reports positions, takes
+wrenches and measures motion in the object frame), so the model is the same wherever
+the object is placed. The hand is welded to the world at an
 :class:`~graspopt.hand.IKSolution`'s palm pose. In the hand's own frame the
 joint axes are vertical lines through ``b_i`` (:attr:`MDH.axes`); finger
 ``i`` is a body on a hinge about its axis with
@@ -274,10 +277,20 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     if bad:
         raise InvalidInputError(f"unknown settings {sorted(bad)}; known: {sorted(CONTACT)}")
     g = np.asarray(gravity, dtype=float)
-    pose = (0.0, 0.0, 0.0) if ik is None else ik.palm_pose
+    # a local origin (the section's centroid; none for a caller's object_xml): MuJoCo's
+    # world is the object frame moved by -origin, so an object 1 km out is modelled
+    # where double precision and MuJoCo's checks are at home; run.py moves answers back
+    origin = np.zeros(3) if object_xml is not None else np.r_[obj.centroid, 0.0]
+    pose = np.zeros(3) if ik is None else np.asarray(ik.palm_pose, dtype=float)
+    pose = pose - np.r_[origin[:2], 0.0]
     mirrored = False if ik is None else bool(ik.mirrored)
-    asset, body = object_mjcf(obj, mass, th, mu, free, com) if object_xml is None \
-        else object_xml
+    if object_xml is None:
+        c = None if com is None else np.asarray(com, dtype=float)
+        c = None if c is None else c - origin[:len(c)]
+        asset, body = object_mjcf(obj.transformed(translation=-origin[:2]), mass, th, mu,
+                                  free, c)
+    else:
+        asset, body = object_xml
     xml = f"""<mujoco model="mdh_{obj.name or 'object'}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
@@ -310,4 +323,4 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
                     tip_geoms=np.array([gid(f"tip{i}") for i in range(3)]),
                     link_geoms=np.array([gid(f"{n}{i}") for i in range(3)
                                          for n in ("crank", "tube")]),
-                    object_geoms=objg, info={"n_pieces": len(objg)})
+                    object_geoms=objg, info={"n_pieces": len(objg), "origin": origin})

@@ -7,32 +7,49 @@ import numpy as np
 __all__ = ["object_pose", "apply_wrench", "contacts", "tip_sliding_speed", "settle"]
 
 
+def _origin(sm) -> np.ndarray:
+    """The model's local origin in the object frame (m, (3,)); see :func:`build_model`."""
+    return np.asarray(sm.info.get("origin", np.zeros(3)), dtype=float)
+
+
 def object_pose(sm, d) -> np.ndarray:
-    """``(x, y, yaw)`` of the object frame in the world (m, m, rad)."""
+    """The object's centre of mass (m, (3,), object frame) and its orientation as a
+    rotation vector (rad, (3,)), shape (6,): motion measured there (and by the rotation's
+    angle) reads the same wherever the object is placed, where the object frame's origin
+    moves by the rotation times its distance from the object."""
     if sm.object_qpos < 0:
-        return np.zeros(3)
-    q = d.qpos[sm.object_qpos:sm.object_qpos + 7]
-    w, x, y, z = q[3:]
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.array([q[0], q[1], yaw])
+        return np.zeros(6)
+    import mujoco
+    from scipy.spatial.transform import Rotation
+
+    b = mujoco.mj_name2id(sm.model, mujoco.mjtObj.mjOBJ_BODY, "object")
+    w, x, y, z = d.qpos[sm.object_qpos + 3:sm.object_qpos + 7]
+    return np.r_[d.xipos[b] + _origin(sm), Rotation.from_quat([x, y, z, w]).as_rotvec()]
 
 
 def apply_wrench(sm, d, wrench: np.ndarray, extra_force: np.ndarray | None = None) -> None:
-    """Put the planar wrench ``(fx, fy, mz)`` about the object's origin (world axes) and an
-    optional extra 3-D force at the centre of mass on the object."""
+    """Put the planar wrench ``(fx, fy, mz)`` about the object frame's origin where the
+    object started (a point fixed in the world; world axes) and an optional extra 3-D
+    force at the centre of mass on the object.
+
+    About a point fixed in the world, not one moving with the object: a load's moment
+    about a point of the object 30 m from it would turn with the object's rotation (a
+    rotation of 1e-4 rad and 50 N: 0.15 N m), and the answer would depend on placement.
+    """
     import mujoco
 
     b = mujoco.mj_name2id(sm.model, mujoco.mjtObj.mjOBJ_BODY, "object")
     f = np.array([wrench[0], wrench[1], 0.0])
     if extra_force is not None:
         f = f + extra_force
-    r = d.xipos[b] - d.xpos[b]  # com relative to the object origin
+    r = d.xipos[b] + _origin(sm)  # com relative to the object origin (object frame)
     mz = wrench[2] - (r[0] * wrench[1] - r[1] * wrench[0])
     d.xfrc_applied[b] = np.r_[f, 0.0, 0.0, mz]
 
 
 def contacts(sm, d) -> list[dict]:
-    """Every active contact: kind, finger, world position, normal force (N), distance (m)."""
+    """Every active contact: kind, finger, position (``pos``, m, object frame; ``pos_model``
+    in the model's world), normal force (N), distance (m)."""
     import mujoco
 
     out = []
@@ -53,7 +70,8 @@ def contacts(sm, d) -> list[dict]:
         else:
             kind, finger = "other", -1
         mujoco.mj_contactForce(sm.model, d, c, f6)
-        out.append({"kind": kind, "finger": finger, "pos": np.array(con.pos),
+        out.append({"kind": kind, "finger": finger, "pos": np.array(con.pos) + _origin(sm),
+                    "pos_model": np.array(con.pos),
                     "normal": np.array(con.frame[:3]), "force": float(f6[0]),
                     "tangential": float(np.hypot(f6[1], f6[2])), "dist": float(con.dist),
                     "geoms": (g1, g2)})
@@ -72,9 +90,9 @@ def tip_sliding_speed(sm, d, cons: list[dict]) -> float:
         if c["kind"] != "tip-object":
             continue
         fb = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"finger{c['finger']}")
-        mujoco.mj_jac(m, d, jp, None, c["pos"], fb)
+        mujoco.mj_jac(m, d, jp, None, c["pos_model"], fb)
         v1 = jp @ d.qvel
-        mujoco.mj_jac(m, d, jp, None, c["pos"], ob)
+        mujoco.mj_jac(m, d, jp, None, c["pos_model"], ob)
         v = v1 - jp @ d.qvel
         v = v - (v @ c["normal"]) * c["normal"]
         best = max(best, float(np.linalg.norm(v)))

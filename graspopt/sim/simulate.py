@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import as_array, as_count, as_instance
 from ..errors import InvalidInputError, SolverNotFoundError
 from ..hand.touch import secondary_touches
 from ..withstand.conditioning import conditioning, default_normal_force_limit
@@ -96,18 +97,20 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
         Planar wrench directions of the slip tests (an int: that many force
         directions around the plane, acting at the centroid; 0 for none).
     laws : tuple of str
-        Torque laws of the slip tests: ``"scheduled"`` (against
+        Torque laws of the slip tests (at least one): ``"scheduled"`` (against
         :func:`graspopt.max_wrench_scale`) and/or ``"fixed"`` (fixed squeeze torques).
     image : str, optional
-        Write a picture of the held grasp there (PNG; needs an offscreen GL backend).
+        Write a picture of the held grasp there (PNG; needs an offscreen GL backend);
+        its folder must exist (checked before the simulation).
+
+    Every option is checked before the pipeline or the simulation runs; a ``report``
+    must be a live :class:`~graspopt.GraspReport` of ``obj`` (when both are given).
     """
     require_mujoco()
     from ..pipeline import load_task, run_pipeline
     from .experiments import execute, geometry_check, planar_directions, slip_tests
 
-    bad = set(laws) - {"scheduled", "fixed"}
-    if bad:
-        raise InvalidInputError(f"unknown laws {sorted(bad)}; use 'scheduled' and/or 'fixed'")
+    _check_options(obj, report, directions, laws, hand, image)
     r = report if report is not None else run_pipeline(obj, task=task, mu=mu, hand=hand,
                                                        **pipeline_kw)
     if not r.success:
@@ -124,10 +127,7 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
         D = (planar_directions(int(directions), o.centroid) if directions > 0
              else np.zeros((0, 3)))
     else:
-        D = np.atleast_2d(np.asarray(directions, dtype=float))
-        if D.shape[1] != 3 or not np.all(np.isfinite(D)):
-            raise InvalidInputError("directions must be an int or an (m, 3) array of "
-                                    "finite planar wrenches (fx, fy, mz)")
+        D = as_array("directions (fx, fy, mz)", directions, (None, 3), allow_vector=True)
     gc = geometry_check(hnd, o, g, ik)
     sec = secondary_touches(hnd, o, g, ik)
     near = secondary_touches(hnd, o, g, ik, tol=1e-3)
@@ -152,6 +152,51 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     if image:
         _picture(hnd, o, g, ik, r.forces["torques"], image)
     return out
+
+
+def _check_options(obj, report, directions, laws, hand, image) -> None:
+    """simulate's options checked once, before the pipeline and the simulation."""
+    from pathlib import Path
+
+    from ..geometry import as_object
+    from ..hand import MDH
+
+    if isinstance(laws, str) or not isinstance(laws, (tuple, list)) or not laws:
+        raise InvalidInputError(f"laws must name at least one torque law ('scheduled' "
+                                f"and/or 'fixed'), got {laws!r}")
+    bad = set(laws) - {"scheduled", "fixed"}
+    if bad:
+        raise InvalidInputError(f"unknown laws {sorted(map(str, bad))}; use 'scheduled' "
+                                "and/or 'fixed'")
+    if isinstance(directions, (bool, np.bool_)):
+        raise InvalidInputError(f"directions must be a whole number >= 0 or an (m, 3) array "
+                                f"of planar wrenches, got {directions!r}")
+    if isinstance(directions, (int, np.integer)):
+        as_count("directions (how many slip directions)", directions)
+    elif directions is not None:
+        as_array("directions (fx, fy, mz)", directions, (None, 3), allow_vector=True)
+    as_instance("hand", hand, MDH, what="an MDH (e.g. MDH.thesis())")
+    if image is not None:
+        if not isinstance(image, (str, Path)):
+            raise InvalidInputError(f"image must be a file path, got {image!r}")
+        folder = Path(image).expanduser().resolve().parent
+        if not folder.is_dir():
+            raise InvalidInputError(f"image: no folder {folder} to write {image} in")
+    if report is None:
+        return
+    if isinstance(report, dict) or not hasattr(report, "objects"):
+        raise InvalidInputError("report must be a GraspReport from run_pipeline in this "
+                                "session (one read back from JSON has no live objects); or "
+                                "pass the object and let simulate run the pipeline")
+    ro = report.objects.get("object")
+    if obj is not None and ro is not None:
+        o = as_object(obj)
+        diff = o.polygon.symmetric_difference(ro.polygon).area
+        if diff > 1e-9 * max(o.area, ro.area):
+            raise InvalidInputError(
+                f"report is of another object ({report.object_name!r}, area "
+                f"{ro.area:.4g} m^2) than obj ({o.name!r}, area {o.area:.4g} m^2; they "
+                f"differ by {diff:.3g} m^2): pass the report's object, or obj=None")
 
 
 def _picture(hand, o, g, ik, torques, path: str) -> None:

@@ -114,7 +114,7 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     """Ramp the load ``s * direction`` (planar wrench about the object origin, world axes).
 
     ``pose(sm, d)`` and ``load(sm, d, wrench)`` replace the planar
-    :func:`~graspopt.sim.run.object_pose` (``(x, y, yaw)``) and
+    :func:`~graspopt.sim.run.object_pose` (the centre of mass and a rotation vector) and
     :func:`~graspopt.sim.run.apply_wrench`: a pose ``(position (3,), rotation
     vector (3,))`` (6,) is measured as the translation plus the arc at the half-size
     (:mod:`graspopt.sim.mesh3d`'s 6-D loads).
