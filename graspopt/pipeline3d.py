@@ -431,6 +431,10 @@ def _mesh_task(arg: Any, mesh: Object3D) -> Any:
     import json
     from pathlib import Path
 
+    if not isinstance(arg, dict) and not Path(arg).exists():  # a bundled task's name
+        from .data import resolve
+
+        arg = resolve(str(arg), "tasks")
     raw = json.loads(Path(arg).read_text()) if not isinstance(arg, dict) else arg
     if "com" not in raw:
         d["com"] = tuple(mesh.center_mass(hull=not mesh.watertight))

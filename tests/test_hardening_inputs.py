@@ -179,3 +179,31 @@ def test_cli_mesh_task_file_with_bad_limits(tmp_path, capsys):
     tf.write_text(json.dumps({"mass": 0.2, "limits": {"f_min": 3, "f_max": 1}}))
     assert main(["grasp", str(stl), "--task", str(tf)]) == 2
     assert "f_min < f_max" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("d", [[["a", "b", "c"]], True, [[1.0, 0.0]], [[np.nan, 0, 1]]])
+def test_select_grasp_plane_bad_directions(d):
+    with pytest.raises(go.InvalidInputError, match="directions"):
+        go.select_grasp_plane(BOX, directions=d)
+
+
+def test_cli_mesh_with_a_bundled_task_name(tmp_path, capsys):
+    """"No such file or directory: lift_300g" before; its box is checked (65 wrenches)."""
+    from graspopt.cli import main
+
+    stl = tmp_path / "box.stl"
+    BOX.trimesh.export(stl)
+    assert main(["grasp", str(stl), "--task", "lift_300g", "--json", "-"]) == 0
+    out = capsys.readouterr().out
+    assert len(json.loads(out[out.index("{"):])["stability"]["margins"]) == 65
+
+
+def test_prism_inertia_far_from_the_origin():
+    """Summed about the origin, 1 km out the parallel-axis subtraction cancelled to a
+    tensor without positive eigenvalues (MuJoCo refused the simulation's model)."""
+    from graspopt.forces import prism_inertia
+
+    I0 = prism_inertia(TRI, 0.02, 0.2)
+    for off in (1e3, 1e6):
+        I1 = prism_inertia(go.as_object(TRI.exterior + off), 0.02, 0.2)
+        np.testing.assert_allclose(I1, I0, rtol=1e-6, atol=1e-6 * np.abs(I0).max())

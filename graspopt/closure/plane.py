@@ -153,8 +153,10 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
     """
     out: list[tuple] = []
     if directions is not None and not isinstance(directions, str):
-        D = np.atleast_2d(np.asarray(directions, dtype=float))
-        if D.shape[1] != 3 or not np.all(np.isfinite(D)) or np.any(
+        from .._validate import as_array
+
+        D = as_array("directions", directions, (None, 3), finite=True, allow_vector=True)
+        if np.any(
                 np.linalg.norm(D, axis=1) < 1e-12):
             raise InvalidInputError("directions must be nonzero finite 3-vectors, shape (d, 3)")
         out = [(d / np.linalg.norm(d), f"given {i}", "both", None) for i, d in enumerate(D)]
