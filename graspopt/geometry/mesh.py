@@ -108,34 +108,47 @@ class Object3D:
                 "has holes trimesh could not fill; repair it (e.g. in MeshLab) or pass "
                 "hull=True to use its convex hull")
 
+    @property
+    def _local(self):
+        """``(trimesh about the bounding box's centre, that centre (m))``: volume, centre
+        of mass and inertia summed there keep their precision wherever the mesh is."""
+        if "local" not in self._cache:
+            c = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
+            self._cache["local"] = (_trimesh().Trimesh(self.vertices - c, self.faces,
+                                                       process=False), c)
+        return self._cache["local"]
+
     def volume(self, hull: bool = False) -> float:
         """Enclosed volume (m^3); ``hull=True``: of the convex hull (works for open meshes)."""
+        tm, _ = self._local
         if hull:
-            return float(self.trimesh.convex_hull.volume)
+            return float(tm.convex_hull.volume)
         self.require_watertight("the volume")
-        return float(abs(self.trimesh.volume))
+        return float(abs(tm.volume))
 
     def center_mass(self, hull: bool = False) -> np.ndarray:
         """Centre of mass of the uniform solid (m), shape (3,)."""
+        tm, c = self._local
         if hull:
-            return np.asarray(self.trimesh.convex_hull.center_mass, dtype=float)
+            return np.asarray(tm.convex_hull.center_mass, dtype=float) + c
         self.require_watertight("the centre of mass")
-        return np.asarray(self.trimesh.center_mass, dtype=float)
+        return np.asarray(tm.center_mass, dtype=float) + c
 
     def principal_axes(self) -> np.ndarray:
         """Principal axes of inertia of the (hull of the, when open) solid, rows (3, 3)."""
-        tm = self.trimesh if self.watertight else self.trimesh.convex_hull
+        tm, _ = self._local
+        tm = tm if self.watertight else tm.convex_hull
         return np.asarray(tm.principal_inertia_vectors, dtype=float)
 
     def transformed(self, rotation: object = None, translation: object = (0.0, 0.0, 0.0),
                     name: str | None = None) -> Object3D:
         """The mesh moved rigidly: ``R v + t`` (``rotation`` a 3x3 rotation matrix)."""
-        R = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
-        if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-9):
+        from .._validate import as_array
+
+        R = np.eye(3) if rotation is None else as_array("rotation", rotation, (3, 3))
+        if not np.allclose(R @ R.T, np.eye(3), atol=1e-9):
             raise InvalidInputError("rotation must be a 3x3 orthogonal matrix")
-        t = np.asarray(translation, dtype=float)
-        if t.shape != (3,) or not np.all(np.isfinite(t)):
-            raise InvalidInputError("translation must be 3 finite numbers (m)")
+        t = as_array("translation (m)", translation, (3,))
         faces = self.faces if np.linalg.det(R) > 0 else self.faces[:, ::-1]
         return Object3D(self.vertices @ R.T + t, faces.copy(), self.name if name is None
                         else name, self.watertight, self.source, self.licence, dict(self.info))
@@ -254,15 +267,19 @@ def _repaired(V: np.ndarray, F: np.ndarray, nm: str, watertight: str):
 
     lab = f"mesh {nm!r}" if nm else "mesh"
     tm = _trimesh()
-    m = tm.Trimesh(V, F, process=True)
+    # about the bounding box's centre: trimesh merges vertices on an absolute grid, which
+    # far from the origin collapses faces (a 6 cm box 1e11 m out: "every face degenerate")
+    c = 0.5 * (V.min(axis=0) + V.max(axis=0))
+    m = tm.Trimesh(V - c, F, process=True)
     drop_bad_faces(m, lab)
     if watertight == "ignore":
-        return m, bool(m.is_watertight)
+        return m, bool(m.is_watertight)  # its arrays are not used (the input's are)
     if not m.is_watertight:
         tm.repair.fill_holes(m)
     resolve_bodies(m, lab)
     orient(m)
     closed = bool(m.is_watertight)
+    m.apply_translation(c)
     if watertight == "require" and not closed:
         raise InvalidObjectError(f"mesh {nm!r} is not watertight (open edges) and trimesh "
                                  "could not fill its holes; repair it (e.g. in MeshLab) or "

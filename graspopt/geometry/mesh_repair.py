@@ -12,7 +12,8 @@
 - :func:`resolve_bodies`: several closed bodies: one nested in another with the
   opposite orientation in the input is a cavity (kept); nested with the same
   orientation is a solid inside a solid (dropped: their union is the outer one); two
-  bodies whose surfaces cross are refused (no boolean engine here to union them,
+  bodies whose surfaces cross (a vertex of one inside the other and one outside, or an
+  edge of one through a face of the other) are refused (no boolean engine here to union them,
   and the even-odd rule of slicing would cut their overlap out);
 - :func:`orient`: the winding made consistent in each body (trimesh's
   ``fix_winding``) and each closed body turned outward (positive signed volume), or
@@ -149,11 +150,56 @@ def _winding(V: np.ndarray, F: np.ndarray, P: np.ndarray) -> np.ndarray:
 
 def _inside_share(V, Fi, Fj, max_points: int = 200) -> float:
     """Share of body j's vertices (a seeded sample of at most ``max_points``) inside the
-    closed surface of body i (absolute winding number above 1/2)."""
+    closed surface of body i: absolute winding number above 3/4 inside, below 1/4
+    outside; those between (on the surface: touching bodies) are not counted."""
     vj = np.unique(Fj)
     if len(vj) > max_points:
         vj = np.random.default_rng(0).choice(vj, max_points, replace=False)
-    return float(np.mean(np.abs(_winding(V, Fi, V[vj])) > 0.5))
+    # nudged towards body j's centre: a vertex exactly on body i's surface (touching
+    # bodies) has no winding number; moved 1e-6 of j's size it is off the surface
+    P = V[vj]
+    cj = V[np.unique(Fj)].mean(axis=0)
+    P = P + 1e-6 * (cj - P)
+    w = np.abs(_winding(V, Fi, P))
+    n_in, n_out = int(np.sum(w > 0.75)), int(np.sum(w < 0.25))
+    return n_in / (n_in + n_out) if n_in + n_out else 0.0
+
+
+def _edges_cross(V: np.ndarray, Fa: np.ndarray, Fb: np.ndarray, lo: np.ndarray,
+                 hi: np.ndarray, max_pairs: float = 4e6) -> bool | None:
+    """Whether an edge of surface ``Fa`` crosses a triangle of ``Fb`` strictly inside both
+    (Moller-Trumbore; touching and coplanar contact are not crossings), among those in the
+    box ``[lo, hi]`` (m); None when there are more than ``max_pairs`` pairs to test."""
+    T = V[Fb]
+    T = T[np.all(T.max(axis=1) >= lo, axis=1) & np.all(T.min(axis=1) <= hi, axis=1)]
+    E = np.unique(np.sort(Fa[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    P0, P1 = V[E[:, 0]], V[E[:, 1]]
+    inbox = np.all(np.maximum(P0, P1) >= lo, axis=1) & np.all(np.minimum(P0, P1) <= hi,
+                                                              axis=1)
+    P0, P1 = P0[inbox], P1[inbox]
+    if len(T) == 0 or len(P0) == 0:
+        return False
+    if len(T) * len(P0) > max_pairs:
+        return None
+    A, e1, e2 = T[:, 0], T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    eps = 1e-9
+    step = max(1, int(2e5 // len(T)))
+    for k in range(0, len(P0), step):
+        d = (P1[k:k + step] - P0[k:k + step])[:, None, :]
+        h = np.cross(d, e2[None])
+        a = np.einsum("ijk,jk->ij", h, e1)
+        ok = np.abs(a) > eps * np.linalg.norm(d, axis=2) * np.linalg.norm(e1, axis=1) * \
+            np.linalg.norm(e2, axis=1)
+        f = np.where(ok, 1.0 / np.where(ok, a, 1.0), 0.0)
+        sv = P0[k:k + step][:, None, :] - A[None]
+        u = f * np.einsum("ijk,ijk->ij", sv, h)
+        q = np.cross(sv, e1[None])
+        v = f * np.einsum("ijk,ijk->ij", d, q)
+        t = f * np.einsum("jk,ijk->ij", e2, q)
+        hit = ok & (u > eps) & (v > eps) & (u + v < 1 - eps) & (t > eps) & (t < 1 - eps)
+        if hit.any():
+            return True
+    return False
 
 
 def resolve_bodies(m, lab: str, max_bodies: int = 32) -> None:
@@ -177,12 +223,16 @@ def resolve_bodies(m, lab: str, max_bodies: int = 32) -> None:
             if np.any(box[j][0] > box[i][1]) or np.any(box[j][1] < box[i][0]):
                 continue
             share = _inside_share(V, F[bodies[i]], F[bodies[j]])
+            if share in (0.0, 1.0):  # no vertex (or every one) inside: do surfaces cross?
+                lo, hi = np.maximum(box[i][0], box[j][0]), np.minimum(box[i][1], box[j][1])
+                if _edges_cross(V, F[bodies[j]], F[bodies[i]], lo, hi) or \
+                        _edges_cross(V, F[bodies[i]], F[bodies[j]], lo, hi):
+                    share = 0.5 if share == 0.0 else 0.999
             if 0.0 < share < 1.0:
                 raise InvalidObjectError(
-                    f"{lab}: two of its {len(bodies)} bodies overlap ({share:.0%} of the "
-                    "smaller one's vertices inside the larger): slicing would cut the "
-                    "overlap out; union them first (e.g. trimesh.boolean.union with "
-                    "manifold3d, or MeshLab)")
+                    f"{lab}: two of its {len(bodies)} bodies overlap (their surfaces "
+                    "cross): slicing would cut the overlap out; union them first (e.g. "
+                    "trimesh.boolean.union with manifold3d, or MeshLab)")
             if share == 1.0 and vol[i] * vol[j] > 0:  # a solid in a solid; else a cavity
                 drop.add(j)
     if drop:
@@ -206,7 +256,8 @@ def orient(m, max_bodies: int = 32) -> None:
     for k, b in enumerate(bodies):
         if not trimesh.Trimesh(V, F[b], process=False).is_watertight:
             continue
-        p = V[F[b[0], 0]][None]
+        p = V[F[b[0], 0]] + 1e-6 * (V[np.unique(F[b])].mean(axis=0) - V[F[b[0], 0]])
+        p = p[None]  # a vertex nudged off the surface (another body may touch it there)
         depth = 0 if many else sum(abs(_winding(V, F[c], p)[0]) > 0.5
                                    for i, c in enumerate(bodies) if i != k)
         want = -1.0 if depth % 2 else 1.0

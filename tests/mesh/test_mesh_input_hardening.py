@@ -123,3 +123,35 @@ def test_disjoint_bodies_kept():
     u = trimesh.util.concatenate([BOX, b2])
     m = go.as_mesh((u.vertices, u.faces[::-1]))
     assert m.volume() == pytest.approx(2 * 0.04 * 0.06 * 0.1, rel=1e-9)
+
+
+def test_crossing_bars_refused():
+    """A plus sign of two bars: no vertex of either inside the other, the surfaces cross."""
+    a = trimesh.creation.box((0.1, 0.02, 0.02))
+    b = trimesh.creation.box((0.02, 0.1, 0.02))
+    u = trimesh.util.concatenate([a, b])
+    with pytest.raises(go.InvalidObjectError, match="overlap"):
+        go.as_mesh((u.vertices, u.faces))
+
+
+def test_touching_boxes_kept():
+    """Two boxes sharing a face do not overlap (the even-odd slice is right there)."""
+    b2 = trimesh.creation.box((0.04, 0.03, 0.05))  # no shared vertices
+    b2.apply_translation([0.04, 0.0, 0.0])
+    u = trimesh.util.concatenate([BOX, b2])
+    m = go.as_mesh((u.vertices, u.faces))
+    assert m.volume() == pytest.approx(0.04 * 0.06 * 0.1 + 0.04 * 0.03 * 0.05, rel=1e-9)
+
+
+def test_far_mesh_is_not_collapsed():
+    """Merged on trimesh's absolute grid 1e11 m out, every face was "degenerate"."""
+    m = go.as_mesh((V + 1e11, F))
+    assert m.watertight and len(m.faces) == 12
+
+
+def test_transformed_refuses_strings():
+    m = go.as_mesh((V, F))
+    with pytest.raises(go.InvalidInputError, match="translation"):
+        m.transformed(np.eye(3), ["a", "b", "c"])
+    with pytest.raises(go.InvalidInputError, match="rotation"):
+        m.transformed("x")
