@@ -221,8 +221,8 @@ class MeshGraspReport:
         return encode(d)
 
 
-# Long by design (about 90 lines): the thesis's Fig 4.1 loop over ranked planes, each
-# attempt recorded in order; its steps are the functions above.
+# Long by design (about 95 lines with its docstring): the thesis's Fig 4.1 loop over
+# ranked planes, each attempt recorded in order; its steps are the functions above.
 def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                     mu: float | None = None, directions: Any = None, max_planes: int = 6,
                     verify_3d: bool = True, max_ik: int = 4, soft_finger: bool = False,
@@ -267,15 +267,7 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
                                                         max_ik, soft_finger, solver,
                                                         patch_depth, pipeline_options)
     m = as_mesh(mesh)
-    if task is None:
-        task_, limits = lift_task(m), {}
-    else:
-        task_, limits = load_task(task)
-        if task_.com is None:  # the mesh's centre of mass, as the lift task's
-            task_ = replace(task_, com=lift_task(m).com)
-    mu_ = as_scalar("mu (friction coefficient)", limits.pop("mu", 0.5) if mu is None
-                    else mu, low=0.0)
-    limits.pop("mu", None)
+    task_, limits, mu_ = _task_of(task, m, mu)
     ranked = check_planes(planes, m) if planes is not None else select_grasp_plane(
         m, hand, task_, directions, mu=mu_, solver=solver)
     t_sel = time.perf_counter() - t0
@@ -330,6 +322,21 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
 
 #: The short name.
 grasp_mesh = run_pipeline_3d
+
+
+def _task_of(task: Any, m: Object3D, mu: float | None) -> tuple[Task, dict, float]:
+    """The task (default :func:`lift_task`; a ``com`` of None: the mesh's centre of mass),
+    its limits less ``mu``, and the friction coefficient (``mu``, the task's, or 0.5)."""
+    if task is None:
+        task_, limits = lift_task(m), {}
+    else:
+        task_, limits = load_task(task)
+        if task_.com is None:  # the mesh's centre of mass, as the lift task's
+            task_ = replace(task_, com=lift_task(m).com)
+    mu_ = as_scalar("mu (friction coefficient)", limits.pop("mu", 0.5) if mu is None
+                    else mu, low=0.0)
+    limits.pop("mu", None)
+    return task_, limits, mu_
 
 
 def _options_3d(hand, mu, max_planes, verify_3d, max_ik, soft_finger, solver, patch_depth,

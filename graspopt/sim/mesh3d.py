@@ -62,7 +62,7 @@ from ..errors import InvalidInputError
 from ..forces.stability3d import max_margin_torques_6d, max_wrench_scale_6d, wrench_scale_optimum_6d
 from ..geometry import Object2D
 from .model import _f, build_model, convex_pieces
-from .run import contacts
+from .run import contacts, object_pose
 from .slip import slip_test
 
 __all__ = ["mesh_pieces", "contact_core", "contact_patches", "build_mesh_model",
@@ -310,21 +310,23 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
     hit = _PIECES.get(key)
     # the entry holds the report itself: its id cannot be reused while it is cached
     pieces = hit[1] if hit is not None and hit[0] is report else None
-    if pieces is None:
-        V = fr.to_plane(m.vertices)
+    sec = report.plane.section.obj
+    o = np.r_[sec.centroid, 0.0]  # build_model's local origin (plane frame)
+    if pieces is None:  # about the local origin: the same pieces wherever the mesh is
+        V = fr.to_plane(m.vertices) - o
         pieces = mesh_pieces(V, np.asarray(m.faces), th / 2, slab, core_)
         if mode != "none":
-            pieces = contact_patches(V, np.asarray(m.faces), pieces, fr.to_plane(c3.centers),
-                                     fr.to_plane(c3.grasp.points), hand.tip_radius,
+            pieces = contact_patches(V, np.asarray(m.faces), pieces,
+                                     fr.to_plane(c3.centers) - o,
+                                     fr.to_plane(c3.grasp.points) - o, hand.tip_radius,
                                      surface=mode)
         _PIECES.clear()  # one report's pieces: the geometry check and the slip ramps
         _PIECES[key] = (report, pieces)
     tm = m.trimesh if m.watertight else m.trimesh.convex_hull
     R = fr.axes  # mesh -> plane rotation (rows)
-    com = fr.to_plane(m.center_mass(hull=not m.watertight))
+    com = fr.to_plane(m.center_mass(hull=not m.watertight)) - o
     I = R @ (np.asarray(tm.moment_inertia) * (mass / max(tm.mass, 1e-12))) @ R.T
     xml = _object_xml(pieces, mass, com, I, mu_)
-    sec = report.plane.section.obj
     # the hand of the prism model: palm on the -n side when not mirrored, axes along +n
     sm = build_model(hand, sec, c3.ik, mu=mu_, mass=mass, thickness=th, settings=settings,
                      object_xml=xml)
@@ -333,22 +335,21 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
 
 
 def pose_6d(sm, d) -> np.ndarray:
-    """Object pose: position (3,) and rotation vector (3,) (m, rad), world axes."""
-    from scipy.spatial.transform import Rotation
-
-    q = d.qpos[sm.object_qpos:sm.object_qpos + 7]
-    w, x, y, z = q[3:]
-    return np.r_[q[:3], Rotation.from_quat([x, y, z, w]).as_rotvec()]
+    """Object pose: its centre of mass (3,, m, plane frame) and rotation vector (3,, rad),
+    as :func:`graspopt.sim.run.object_pose`."""
+    return object_pose(sm, d)
 
 
 def apply_wrench_6d(sm, d, wrench: np.ndarray) -> None:
-    """Put the 6-D wrench ``(f, m)`` about the world origin (the plane origin) on the
-    object, its moment carried to the centre of mass where MuJoCo applies it."""
+    """Put the 6-D wrench ``(f, m)`` about the plane origin (a point fixed in the world;
+    plane axes) on the object, its moment carried to the centre of mass where MuJoCo
+    applies it."""
     import mujoco
 
     b = mujoco.mj_name2id(sm.model, mujoco.mjtObj.mjOBJ_BODY, "object")
     f, mo = np.asarray(wrench[:3], float), np.asarray(wrench[3:], float)
-    d.xfrc_applied[b] = np.r_[f, mo - np.cross(d.xipos[b], f)]
+    com = d.xipos[b] + np.asarray(sm.info.get("origin", np.zeros(3)), dtype=float)
+    d.xfrc_applied[b] = np.r_[f, mo - np.cross(com, f)]
 
 
 @dataclass(frozen=True)

@@ -259,8 +259,9 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     object_xml : (str, str), optional
         MJCF ``(asset, body)`` of another object model (a body named ``object``
         with a free joint ``object_free`` when ``free``), used instead of the
-        prism of ``obj`` (:mod:`graspopt.sim.mesh3d`: a mesh's convex pieces);
-        ``obj`` then only names the model and gives its size.
+        prism of ``obj`` (:mod:`graspopt.sim.mesh3d`: a mesh's convex pieces), in
+        coordinates about ``obj``'s centroid (the model's local origin); ``obj`` then
+        only names the model, gives its size and that origin.
     """
     import mujoco
 
@@ -277,10 +278,10 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     if bad:
         raise InvalidInputError(f"unknown settings {sorted(bad)}; known: {sorted(CONTACT)}")
     g = np.asarray(gravity, dtype=float)
-    # a local origin (the section's centroid; none for a caller's object_xml): MuJoCo's
+    # a local origin (the section's centroid; a caller's object_xml is about it): MuJoCo's
     # world is the object frame moved by -origin, so an object 1 km out is modelled
     # where double precision and MuJoCo's checks are at home; run.py moves answers back
-    origin = np.zeros(3) if object_xml is not None else np.r_[obj.centroid, 0.0]
+    origin = np.r_[obj.centroid, 0.0]
     pose = np.zeros(3) if ik is None else np.asarray(ik.palm_pose, dtype=float)
     pose = pose - np.r_[origin[:2], 0.0]
     mirrored = False if ik is None else bool(ik.mirrored)

@@ -107,3 +107,29 @@ def test_cli_no_law_refused(capsys):
 
     assert main(["simulate", "problems/objects/triangle_345.json", "--laws", ","]) == 2
     assert "laws" in capsys.readouterr().err
+
+
+def test_mesh_model_the_same_1_km_out():
+    """The mesh route's model was in the plane frame about the plane origin (the mesh
+    origin's projection): 1 km out the simulated contacts were 2e-5 m off and the weight
+    ramp slipped at 1 % of the prediction (30 m: 9 %). Now about the section's centroid:
+    contacts within 1e-8 m, slip loads within 0.1 % of the origin's."""
+    import trimesh
+
+    from graspopt.forces import Task
+    from graspopt.sim.mesh3d import geometry_check_3d, slip_tests_6d
+
+    c = trimesh.creation.cylinder(0.035, 0.15, sections=64)
+    out = []
+    for off in (0.0, 1000.0):
+        t = np.array([off, -0.5 * off, 0.0])
+        m = go.as_mesh((c.vertices + t, c.faces), name="cylinder")
+        task = Task(mass=0.2, com=tuple(t), gravity=(0, 0, -1), accel=(0, 0, 1))
+        r = go.grasp_mesh(m, task=task, directions=[[0, 0, 1]], max_planes=1)
+        assert r.success, r.summary()
+        g = geometry_check_3d(r)
+        D = np.r_[[0.0, 0.0, -1.0], np.cross(t, [0.0, 0.0, -1.0])][None]
+        row = slip_tests_6d(r, D)[0]
+        out.append((g.contact_error, row["scheduled"].simulated / row["predicted"]))
+    assert np.all(out[1][0] < 1e-8)
+    assert out[1][1] == pytest.approx(out[0][1], rel=SLIP_RTOL)
