@@ -155,3 +155,15 @@ def test_transformed_refuses_strings():
         m.transformed(np.eye(3), ["a", "b", "c"])
     with pytest.raises(go.InvalidInputError, match="rotation"):
         m.transformed("x")
+
+
+def test_cli_nan_mesh_is_one_line_exit_2(tmp_path, capsys):
+    """issue 27: `graspopt grasp` reported SUCCESS on the cube with a NaN corner."""
+    from graspopt.cli import main
+
+    V_ = V.copy()
+    V_[3] = np.nan
+    p = _file(tmp_path, "stl", V_)
+    assert main(["grasp", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert "NaN" in err and len(err.strip().splitlines()) == 1
