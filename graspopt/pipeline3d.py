@@ -30,6 +30,7 @@ from ._validate import as_count, as_flag, as_instance, as_scalar, as_solver
 from .closure.plane import (
     GraspPlane,
     check_planes,
+    plane_options,
     select_grasp_plane,
     task_for_plane,
     task_in_plane,
@@ -260,16 +261,22 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
     planes : list of GraspPlane, optional
         A ranking computed before (skips the selection).
     **pipeline_options
-        Passed to :func:`graspopt.run_pipeline` (``planner``, ``force_method``, ...).
+        :func:`~graspopt.closure.plane.select_grasp_plane`'s ``step``, ``max_heights``,
+        ``tol``, ``n_evaluate``, ``n_capacity``, ``distinct`` and ``tolerance`` go to
+        the plane selection; the others to :func:`graspopt.run_pipeline` (``planner``,
+        ``force_method``, ...). Unknown names are refused before any work.
     """
     t0 = time.perf_counter()
     hand, max_planes, max_ik, patch_depth = _options_3d(hand, mu, max_planes, verify_3d,
                                                         max_ik, soft_finger, solver,
                                                         patch_depth, pipeline_options)
+    plane_kw = {k: pipeline_options.pop(k) for k in PLANE_OPTIONS if k in pipeline_options}
+    if planes is None:  # checked before the mesh is loaded (mu here: the resolved one)
+        plane_options(hand, None, 0.5, **{**_PLANE_DEFAULTS, **plane_kw}, solver=solver)
     m = as_mesh(mesh)
     task_, limits, mu_ = _task_of(task, m, mu)
     ranked = check_planes(planes, m) if planes is not None else select_grasp_plane(
-        m, hand, task_, directions, mu=mu_, solver=solver)
+        m, hand, task_, directions, mu=mu_, solver=solver, **plane_kw)
     t_sel = time.perf_counter() - t0
     attempts: list[Attempt3D] = []
     out = dict(mesh_name=m.name, planes=tuple(ranked), mesh=m, hand=hand)
@@ -324,6 +331,12 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
 grasp_mesh = run_pipeline_3d
 
 
+#: select_grasp_plane's options run_pipeline_3d passes on (with their defaults).
+_PLANE_DEFAULTS = {"step": None, "max_heights": 40, "tol": 0.05, "n_evaluate": 16,
+                   "n_capacity": 12, "distinct": True, "tolerance": 3e-4}
+PLANE_OPTIONS = tuple(_PLANE_DEFAULTS)
+
+
 def _task_of(task: Any, m: Object3D, mu: float | None) -> tuple[Task, dict, float]:
     """The task (default :func:`lift_task`; a ``com`` of None: the mesh's centre of mass),
     its limits less ``mu``, and the friction coefficient (``mu``, the task's, or 0.5)."""
@@ -348,10 +361,11 @@ def _options_3d(hand, mu, max_planes, verify_3d, max_ik, soft_finger, solver, pa
 
     known = set(inspect.signature(run_pipeline).parameters) - {"obj", "task", "hand", "mu",
                                                                "solver"}
-    bad = sorted(set(pipeline_options) - known)
+    bad = sorted(set(pipeline_options) - known - set(PLANE_OPTIONS))
     if bad:
         raise InvalidInputError(f"unknown option(s) {', '.join(bad)} of run_pipeline_3d; the "
-                                f"2-D pipeline's are {', '.join(sorted(known))}")
+                                f"plane selection's are {', '.join(PLANE_OPTIONS)}, the 2-D "
+                                f"pipeline's {', '.join(sorted(known))}")
     hand = as_instance("hand", hand, MDH, what="an MDH (e.g. MDH.thesis())") or MDH.thesis()
     if mu is not None:
         as_scalar("mu (friction coefficient)", mu, low=0.0)

@@ -207,3 +207,25 @@ def test_prism_inertia_far_from_the_origin():
     for off in (1e3, 1e6):
         I1 = prism_inertia(go.as_object(TRI.exterior + off), 0.02, 0.2)
         np.testing.assert_allclose(I1, I0, rtol=1e-6, atol=1e-6 * np.abs(I0).max())
+
+
+@pytest.mark.parametrize("kw", [{"max_heights": -3}, {"max_heights": 2.5}, {"step": 0},
+                                {"n_evaluate": -1}, {"tolerance": -1.0}])
+def test_run_pipeline_3d_plane_options_checked(kw):
+    """select_grasp_plane's options given to run_pipeline_3d: raw errors before."""
+    t = time.perf_counter()
+    with pytest.raises(go.InvalidInputError, match=next(iter(kw))):
+        go.run_pipeline_3d(BOX, **kw)
+    assert time.perf_counter() - t < FAST
+
+
+def test_run_pipeline_3d_passes_plane_options_on():
+    import inspect
+
+    from graspopt.pipeline3d import _PLANE_DEFAULTS
+
+    sig = inspect.signature(go.select_grasp_plane).parameters
+    assert all(sig[k].default == v for k, v in _PLANE_DEFAULTS.items())
+    r = go.run_pipeline_3d(BOX, directions="stable", max_heights=3, n_evaluate=3,
+                           max_planes=1)
+    assert r.success and len(r.planes) <= 3 * 4
