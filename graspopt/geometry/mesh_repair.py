@@ -13,7 +13,8 @@
   opposite orientation in the input is a cavity (kept); nested with the same
   orientation is a solid inside a solid (dropped: their union is the outer one); two
   bodies whose surfaces cross (a vertex of one inside the other and one outside, or an
-  edge of one through a face of the other) are refused (no boolean engine here to union them,
+  edge of one through a face of the other) are refused (meshes of up to 32 bodies; the
+  vertex test samples at most 200 vertices of a body) (no boolean engine here to union them,
   and the even-odd rule of slicing would cut their overlap out);
 - :func:`orient`: the winding made consistent in each body (trimesh's
   ``fix_winding``) and each closed body turned outward (positive signed volume), or
@@ -203,8 +204,9 @@ def _edges_cross(V: np.ndarray, Fa: np.ndarray, Fb: np.ndarray, lo: np.ndarray,
 
 
 def resolve_bodies(m, lab: str, max_bodies: int = 32) -> None:
-    """Several closed bodies of ``m`` (winding consistent per body): drop solids nested
-    in a solid, record cavities, refuse bodies that overlap; see the module docstring."""
+    """Several closed bodies of ``m`` (winding made consistent per body): drop solids
+    nested in a solid, keep cavities, refuse bodies that overlap; see the module
+    docstring. Meshes of more than ``max_bodies`` bodies are left as they are."""
     import trimesh
 
     trimesh.repair.fix_winding(m)
@@ -252,14 +254,15 @@ def orient(m, max_bodies: int = 32) -> None:
     bodies = _body_faces(m)
     V, F = np.asarray(m.vertices), np.asarray(m.faces).copy()
     many = len(bodies) > max_bodies
+    closed = [trimesh.Trimesh(V, F[b], process=False).is_watertight for b in bodies]
     changed = False
     for k, b in enumerate(bodies):
-        if not trimesh.Trimesh(V, F[b], process=False).is_watertight:
+        if not closed[k]:
             continue
         p = V[F[b[0], 0]] + 1e-6 * (V[np.unique(F[b])].mean(axis=0) - V[F[b[0], 0]])
         p = p[None]  # a vertex nudged off the surface (another body may touch it there)
         depth = 0 if many else sum(abs(_winding(V, F[c], p)[0]) > 0.5
-                                   for i, c in enumerate(bodies) if i != k)
+                                   for i, c in enumerate(bodies) if i != k and closed[i])
         want = -1.0 if depth % 2 else 1.0
         if _signed_volume(V, F[b]) * want < 0:
             F[b] = F[b][:, ::-1]
