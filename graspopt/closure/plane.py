@@ -259,13 +259,16 @@ def _heights(mesh: Object3D, n: np.ndarray, side: str, hand: MDH, step: float, m
     proj = mesh.vertices @ n
     lo, hi = float(proj.min()), float(proj.max())
     r = hand.tip_radius
-    count = int(np.floor((hi - lo - 2 * r + 1e-12) / step)) + 1 if hi - lo > 2 * r else 0
-    if count == 0:
+    start, stop = lo + r, hi - r + 1e-12
+    count = max(0, int(np.ceil((stop - start) / step)))  # np.arange's length
+    if count <= max(max_h, 10_000):
+        hs = np.arange(start, stop, step)
+    else:  # never the whole arange of a tiny step: its first and last as np.arange has them
+        hs = np.array([start, start + (count - 1) * ((start + step) - start)])
+    if len(hs) == 0:
         hs = np.array([(lo + hi) / 2])
-    elif count > max_h:  # never the whole arange of a tiny step
-        hs = np.linspace(lo + r, lo + r + (count - 1) * step, max_h)
-    else:
-        hs = lo + r + step * np.arange(count)
+    if count > max_h:
+        hs = np.linspace(hs[0], hs[-1], max_h)
     minus = hs - lo < hand.tube_height  # palm on the -n side: object below the plane
     plus = hi - hs < hand.tube_height
     ok = {"minus": minus, "plus": plus, "both": minus | plus}[side]

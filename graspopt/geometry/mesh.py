@@ -110,10 +110,11 @@ class Object3D:
 
     @property
     def _local(self):
-        """``(trimesh about the bounding box's centre, that centre (m))``: volume, centre
-        of mass and inertia summed there keep their precision wherever the mesh is."""
+        """``(trimesh about a local origin, that origin (m))``: far out (beyond
+        :data:`FAR`) the bounding box's centre, so volume, centre of mass and inertia keep
+        their precision wherever the mesh is; nearer, the mesh frame's origin."""
         if "local" not in self._cache:
-            c = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
+            c = _local_origin(self.vertices)
             self._cache["local"] = (_trimesh().Trimesh(self.vertices - c, self.faces,
                                                        process=False), c)
         return self._cache["local"]
@@ -204,6 +205,18 @@ def _ycb_dir() -> Path | None:
     return Path(next(iter(spec.submodule_search_locations))) / "stl_files"
 
 
+#: Beyond this coordinate magnitude (m) meshes are processed about their bounding box's
+#: centre; nearer, as given (bit for bit the same vertices and sums as before).
+FAR = 1e4
+
+
+def _local_origin(V: np.ndarray) -> np.ndarray:
+    """The bounding box's centre (m) for a mesh beyond :data:`FAR`, else the origin."""
+    if V.size and float(np.abs(V).max()) > FAR:
+        return 0.5 * (V.min(axis=0) + V.max(axis=0))
+    return np.zeros(3)
+
+
 def _load_file(path: Path):
     tm = _trimesh()
     if not path.exists():
@@ -267,9 +280,9 @@ def _repaired(V: np.ndarray, F: np.ndarray, nm: str, watertight: str):
 
     lab = f"mesh {nm!r}" if nm else "mesh"
     tm = _trimesh()
-    # about the bounding box's centre: trimesh merges vertices on an absolute grid, which
-    # far from the origin collapses faces (a 6 cm box 1e11 m out: "every face degenerate")
-    c = 0.5 * (V.min(axis=0) + V.max(axis=0))
+    # far out, about the bounding box's centre: trimesh merges vertices on an absolute
+    # grid, which collapses faces there (a 6 cm box 1e11 m out: "every face degenerate")
+    c = _local_origin(V)
     m = tm.Trimesh(V - c, F, process=True)
     drop_bad_faces(m, lab)
     if watertight == "ignore":
