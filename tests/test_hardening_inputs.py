@@ -229,3 +229,12 @@ def test_run_pipeline_3d_passes_plane_options_on():
     r = go.run_pipeline_3d(BOX, directions="stable", max_heights=3, n_evaluate=3,
                            max_planes=1)
     assert r.success and len(r.planes) <= 3 * 4
+
+
+def test_select_grasp_plane_default_task_takes_the_mesh_centre():
+    """DEFAULT_TASK (com None) was "com (m) must be finite"."""
+    from graspopt.pipeline3d import lift_task
+
+    a = go.select_grasp_plane(BOX, task=DEFAULT_TASK, n_evaluate=2, directions="stable")
+    b = go.select_grasp_plane(BOX, task=lift_task(BOX), n_evaluate=2, directions="stable")
+    assert a[0].capacity == pytest.approx(b[0].capacity, rel=1e-12)

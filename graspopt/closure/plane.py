@@ -425,7 +425,8 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     hand : MDH, optional
         Default the thesis's hand.
     task : Task, optional
-        In the mesh frame (gravity, centre of mass about the mesh origin); scores capacity.
+        In the mesh frame (gravity, centre of mass about the mesh origin; ``com=None``:
+        the mesh's centre of mass); scores capacity.
     directions : None, "stable", "principal" or array (d, 3)
         Candidate approach directions (:func:`candidate_directions`).
     mu : float
@@ -450,6 +451,8 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
         hand, task, mu, step, max_heights, tol, n_evaluate, n_capacity, distinct, tolerance,
         solver)
     mesh = as_mesh(mesh)
+    if task is not None and task.com is None:  # the mesh's centre of mass (DEFAULT_TASK's)
+        task = replace(task, com=tuple(mesh.center_mass(hull=not mesh.watertight)))
     key = mesh_key(mesh)
     planes: list[GraspPlane] = []
     for n, src, side, pose in candidate_directions(mesh, directions):

@@ -324,12 +324,11 @@ def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair"
         Empty, NaN/inf, bad face indices, all faces degenerate, flat, or
         (``watertight="require"``) open.
     """
-    if not isinstance(units, str) or units not in MESH_UNITS:
-        raise InvalidInputError(f"units must be one of {sorted(MESH_UNITS)}, got {units!r}")
-    if not isinstance(name, str):
-        raise InvalidInputError(f"name must be a string, got {name!r}")
-    if not isinstance(watertight, str) or watertight not in _WATERTIGHT:
-        raise InvalidInputError(f"watertight must be one of {_WATERTIGHT}, got {watertight!r}")
+    from .._validate import as_choice, as_instance
+
+    as_choice("units", units, tuple(MESH_UNITS))
+    as_instance("name", name, str, allow_none=False, what="a string")
+    as_choice("watertight", watertight, _WATERTIGHT)
     if isinstance(x, Object3D) and units == "m" and not name:
         return x
     V, F, meta = _arrays(x)
