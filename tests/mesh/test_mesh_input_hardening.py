@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 
 import graspopt as go
 
@@ -167,3 +169,30 @@ def test_cli_nan_mesh_is_one_line_exit_2(tmp_path, capsys):
     assert main(["grasp", str(p)]) == 2
     err = capsys.readouterr().err
     assert "NaN" in err and len(err.strip().splitlines()) == 1
+
+
+_ATOMS = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10, 10),
+                   st.just("a"), st.just(None), st.booleans(),
+                   st.complex_numbers(max_magnitude=1.0), st.floats(1e100, 1e300))
+
+
+_ROWS3 = st.lists(st.lists(_ATOMS, min_size=3, max_size=3), min_size=1, max_size=6)
+
+
+@settings(max_examples=150, deadline=None)
+@example(V.tolist(), [[1, 2, "a"]])
+@example(V.tolist(), [[1, 2, None]])
+@example(V.tolist(), [[0, 1, 2], [0, 1]])
+@example((V * 1e200).tolist(), F.tolist())
+@given(st.one_of(st.lists(st.lists(_ATOMS, max_size=4), max_size=6), _ATOMS, _ROWS3,
+                 st.just(V.tolist())),
+       st.one_of(st.lists(st.lists(_ATOMS, max_size=4), max_size=6), _ATOMS, _ROWS3,
+                 st.just(F.tolist()), st.lists(st.lists(st.integers(-2, 9), min_size=3,
+                                                         max_size=3), max_size=14)))
+def test_any_arrays_give_a_mesh_or_a_graspopt_error(vertices, faces):
+    """No raw TypeError, ValueError or OverflowError from numpy or trimesh."""
+    try:
+        m = go.as_mesh((vertices, faces))
+    except go.GraspOptError:
+        return
+    assert np.all(np.isfinite(m.vertices)) and len(m.faces) > 0
