@@ -311,7 +311,11 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
 """ + "".join(f'<motor name="m{i}" joint="j{i}" gear="1" ctrlrange="{-hand.torque_limit:.9g} '
               f'{hand.torque_limit:.9g}" forcerange="{-hand.torque_limit:.9g} '
               f'{hand.torque_limit:.9g}"/>' for i in range(3)) + "\n</actuator>\n</mujoco>"
-    m = mujoco.MjModel.from_xml_string(xml)
+    try:
+        m = mujoco.MjModel.from_xml_string(xml)
+    except ValueError as e:  # MuJoCo's compiler: one line naming what it refused
+        raise InvalidInputError(f"MuJoCo refused the model of {obj.name or 'the object'}: "
+                                f"{str(e).splitlines()[0]}") from e
     gid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
     jq = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"j{i}")]
                    for i in range(3)])

@@ -188,6 +188,10 @@ def _check_options(obj, report, directions, laws, hand, image) -> None:
         raise InvalidInputError("report must be a GraspReport from run_pipeline in this "
                                 "session (one read back from JSON has no live objects); or "
                                 "pass the object and let simulate run the pipeline")
+    rh = report.objects.get("hand")
+    if hand is not None and rh is not None and hand != rh:
+        raise InvalidInputError("hand differs from the report's hand: the report's grasp "
+                                "and torques are for its own hand; pass hand=None")
     ro = report.objects.get("object")
     if obj is not None and ro is not None:
         o = as_object(obj)

@@ -133,3 +133,16 @@ def test_mesh_model_the_same_1_km_out():
         out.append((g.contact_error, row["scheduled"].simulated / row["predicted"]))
     assert np.all(out[1][0] < 1e-8)
     assert out[1][1] == pytest.approx(out[0][1], rel=SLIP_RTOL)
+
+
+def test_report_with_another_hand_refused(report, no_physics):
+    other = dataclasses.replace(go.MDH.thesis(), tip_radius=0.01)
+    with pytest.raises(go.InvalidInputError, match="hand"):
+        go.simulate(TRI, report=report, hand=other)
+
+
+def test_mujoco_refusal_is_one_clear_error():
+    from graspopt.sim.model import build_model
+
+    with pytest.raises(go.InvalidInputError, match="MuJoCo refused"):
+        build_model(go.MDH.thesis(), TRI, mass=1e-300)
