@@ -4,8 +4,11 @@
 ``.glb``, ...), a ``(vertices, faces)`` pair, a trimesh object or a YCB name
 into an :class:`Object3D` in metres. Validation raises
 :class:`~graspopt.errors.InvalidObjectError` naming the defect: empty input,
-NaN or inf, faces indexing missing vertices, every face degenerate, a flat
-mesh (zero extent along some axis). Open (not watertight) meshes are
+NaN or inf (files are read unprocessed, so trimesh cannot drop such vertices),
+complex, string or ragged arrays, coordinates beyond 1e12 m, faces indexing
+missing vertices, degenerate or duplicate faces beyond 5 %, overlapping bodies, a
+flat mesh (zero extent along some axis); reversed faces are repaired
+(:mod:`graspopt.geometry.mesh_repair`). Open (not watertight) meshes are
 repaired where trimesh can fill the holes; quantities that need a closed
 surface (volume, centre of mass) raise for a mesh that stays open, unless
 the caller asks for the convex hull's instead.
@@ -321,8 +324,9 @@ def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair"
     Raises
     ------
     InvalidObjectError
-        Empty, NaN/inf, bad face indices, all faces degenerate, flat, or
-        (``watertight="require"``) open.
+        Empty, NaN/inf, complex or non-numeric, coordinates beyond 1e12 m, bad face
+        indices, degenerate plus duplicate faces beyond 5 %, overlapping bodies, flat,
+        or (``watertight="require"``) open.
     """
     from .._validate import as_choice, as_instance
 
