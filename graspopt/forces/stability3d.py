@@ -4,8 +4,9 @@ Contacts anywhere in space with any normals (:class:`~graspopt.contacts.contacts
 Per contact the components ``x_k = (f_n, f_1, f_2[, m_n])`` in the frame
 ``(n, t1, t2)`` of :func:`~graspopt.contacts.contact_frames`; the exact cone
 ``|(f_1, f_2[, m_n / rho])| <= mu f_n`` (an SOC); equilibrium ``G x = -w``
-with ``G`` the 3-D grasp matrix about the mesh origin and ``w = (f, m)`` the
-external wrench (N, N m).
+with ``w = (f, m)`` the external wrench (N, N m) about the mesh origin, written
+about the contacts' centre (``G`` the 3-D grasp matrix about it, the wrench's
+moment moved there), so the answers do not depend on where the mesh is placed.
 
 Joint torques (``hand=``, ``ik=``, ``frame=``): finger ``i`` turns about the
 axis through ``b_i`` (its joint, mapped by the palm pose and the plane frame)
@@ -90,6 +91,18 @@ def torque_rows(g: Grasp3D, axes: HandAxes) -> np.ndarray:
     return T
 
 
+def _local_point(g: Grasp3D) -> np.ndarray:
+    """The point (m) the equilibrium rows are written about: the contacts' centre."""
+    return np.asarray(g.points, dtype=float).mean(axis=0)
+
+
+def _moved_wrench(w: np.ndarray, frm: object, to: np.ndarray) -> np.ndarray:
+    """The wrench ``w = (f, m)`` about ``frm`` expressed about ``to`` (m)."""
+    w = np.asarray(w, dtype=float)
+    r = np.asarray(to, dtype=float) - np.asarray(frm, dtype=float)
+    return np.r_[w[:3], w[3:] - np.cross(r, w[:3])]
+
+
 def build_stability_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = None,
                             objective: str = "squeeze", f_min: float = 0.0,
                             f_max: float | None = None, origin: object = (0.0, 0.0, 0.0)):
@@ -106,8 +119,14 @@ def build_stability_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = 
     d, k = _dims(g), g.k
     extra = 0 if objective == "squeeze" else 1
     nx = d * k + extra
+    # equilibrium about the contacts' centre, the wrench moved there from `origin`: about a
+    # far origin the moment rows are huge beside the force rows and the solver's relative
+    # tolerances pass answers wrong for the physical problem (1e5 m out a prism's squeeze
+    # fell from 10.85 to 9.38 N)
+    c = _local_point(g)
+    w = _moved_wrench(w, origin, c)
     G = np.zeros((6, nx))
-    G[:, : d * k] = grasp_matrix_3d(g.points, g.normals, g.model, origin)
+    G[:, : d * k] = grasp_matrix_3d(g.points, g.normals, g.model, c)
     rows_G, h = [], []
     for j in range(k):
         r = np.zeros(nx)
@@ -232,8 +251,9 @@ def withstands_6d(g: Grasp3D, wrenches: object, axes: HandAxes | None = None,
     prob, _, _ = build_stability_problem(g, W[0], axes, "squeeze", **limits)
     prep = prepare(prob, solver)
     out = np.zeros(len(W), dtype=bool)
+    c = _local_point(g)  # the problem's equilibrium rows are about it
     for i, w in enumerate(W):
-        res = prep.solve(b=_rhs(prob, -w))
+        res = prep.solve(b=_rhs(prob, -_moved_wrench(w, np.zeros(3), c)))
         out[i] = res.found
     return out
 
