@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validate import as_array
 from ..contacts import contact_frames, grasp_matrix_3d
 from ..contacts.contacts3d import Grasp3D
 from ..errors import InvalidInputError, SolverError
@@ -110,9 +111,7 @@ def build_stability_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = 
     docstring. Returns ``(problem, d, rows)`` with ``rows`` naming the inequality blocks."""
     if objective not in OBJECTIVES:
         raise InvalidInputError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
-    w = np.asarray(wrench, dtype=float)
-    if w.shape != (6,) or not np.all(np.isfinite(w)):
-        raise InvalidInputError(f"a 6-D wrench is (fx, fy, fz, mx, my, mz): got {wrench!r}")
+    w = as_array("wrench (fx, fy, fz, mx, my, mz; N, N m)", wrench, (6,))
     fmax = np.inf if f_max is None else float(f_max)
     if not 0 <= f_min < fmax:
         raise InvalidInputError(f"need 0 <= f_min < f_max, got {f_min}, {f_max}")
@@ -237,11 +236,7 @@ def distribute_forces_6d(g: Grasp3D, wrench: object, axes: HandAxes | None = Non
 
 
 def _wrench_rows(w: object) -> np.ndarray:
-    a = np.asarray(w, dtype=float)
-    a = a[None] if a.ndim == 1 else a
-    if a.ndim != 2 or a.shape[1] != 6 or not np.all(np.isfinite(a)):
-        raise InvalidInputError(f"wrenches must be finite with shape (m, 6), got {a.shape}")
-    return a
+    return as_array("wrenches (m, 6)", w, (None, 6), allow_vector=True)
 
 
 def withstands_6d(g: Grasp3D, wrenches: object, axes: HandAxes | None = None,

@@ -31,8 +31,13 @@ def _grasp(off):
     return r, t
 
 
-def test_squeeze_margins_and_capacity_the_same_1e5_m_out():
-    r0, _ = _grasp(0.0)
+@pytest.fixture(scope="module")
+def origin_grasp():
+    return _grasp(0.0)
+
+
+def test_squeeze_margins_and_capacity_the_same_1e5_m_out(origin_grasp):
+    r0, _ = origin_grasp
     r1, t = _grasp(1e5)
     np.testing.assert_allclose(r1.contacts.grasp.points - t, r0.contacts.grasp.points,
                                atol=1e-9)
@@ -60,3 +65,13 @@ def test_squeeze_margins_and_capacity_the_same_1e5_m_out():
     f1 = distribute_forces_6d(g1, 2 * w1, a1)
     np.testing.assert_allclose(f1.forces, f0.forces, rtol=RTOL, atol=RTOL)
     np.testing.assert_allclose(f1.torques, f0.torques, rtol=RTOL, atol=RTOL)
+
+
+@pytest.mark.parametrize("w", ["abc", [["a"] * 6], [1.0] * 5, [np.nan] * 6, [1j] * 6])
+def test_6d_wrenches_through_the_normaliser(w, origin_grasp):
+    r, _ = origin_grasp
+    g, a = r.contacts.grasp, r.contacts.axes
+    with pytest.raises(go.InvalidInputError, match="wrench"):
+        distribute_forces_6d(g, w, a)
+    with pytest.raises(go.InvalidInputError, match="wrench"):
+        withstands_6d(g, w, a)
