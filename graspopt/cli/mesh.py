@@ -32,6 +32,10 @@ def mesh_task(arg: Any, mesh) -> Any:
         return None
     t, limits = load_task(arg)
     d = task_dict(t)
+    if not isinstance(arg, dict) and not Path(arg).exists():  # a bundled task's name
+        from ..data import resolve
+
+        arg = resolve(str(arg), "tasks")
     raw = json.loads(Path(arg).read_text()) if not isinstance(arg, dict) else arg
     if "com" not in raw:
         d["com"] = tuple(mesh.center_mass(hull=not mesh.watertight))

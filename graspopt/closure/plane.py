@@ -39,6 +39,7 @@ height, single-region sections, neighbours flagging near-prismatic ones).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -55,7 +56,8 @@ from ..mic import maximal_inscribed_circle
 from .select import select_grasp
 
 __all__ = ["GraspPlane", "candidate_directions", "select_grasp_plane", "prismatic_bands",
-           "library_sections", "task_in_plane", "task_for_plane"]
+           "library_sections", "task_in_plane", "task_for_plane", "mesh_key", "check_planes",
+           "plane_options"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -151,8 +153,10 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
     """
     out: list[tuple] = []
     if directions is not None and not isinstance(directions, str):
-        D = np.atleast_2d(np.asarray(directions, dtype=float))
-        if D.shape[1] != 3 or not np.all(np.isfinite(D)) or np.any(
+        from .._validate import as_array
+
+        D = as_array("directions", directions, (None, 3), finite=True, allow_vector=True)
+        if np.any(
                 np.linalg.norm(D, axis=1) < 1e-12):
             raise InvalidInputError("directions must be nonzero finite 3-vectors, shape (d, 3)")
         out = [(d / np.linalg.norm(d), f"given {i}", "both", None) for i, d in enumerate(D)]
@@ -230,24 +234,40 @@ def task_in_plane(task: Task, frame) -> Task:
         f, m = x[:3], x[3:] - np.cross(o, x[:3])
         return np.r_[R @ f, R @ m]
 
-    box = None
-    if task.box is not None:
-        raise InvalidInputError("a disturbance box does not rotate into a box; list the "
-                                "disturbances explicitly for 3-D tasks")
     return Task(task.mass, tuple(frame.to_plane(task.com)), tuple(R @ task.gravity),
                 tuple(R @ task.accel), tuple(R @ task.ang_accel), I,
-                tuple(w(d) for d in task.disturbances), box, task.g, task.name,
+                tuple(w(d) for d in _all_disturbances(task)), None, task.g, task.name,
                 dict(task.info))
+
+
+def _all_disturbances(task: Task) -> tuple:
+    """The explicit disturbances, then the disturbance box's corners as explicit ones.
+
+    A box does not rotate into a box, but its corners rotate exactly and the
+    withstandable set is convex, so checking the rotated corners checks the rotated box;
+    :func:`~graspopt.forces.task.task_wrenches` lists the same wrenches in the same order
+    for the task and for its rotated copy (one row per corner, 64 for a 6-D box).
+    """
+    d = [np.asarray(x, dtype=float) for x in task.disturbances]
+    if task.box is not None:
+        W = task_wrenches(dataclasses.replace(task, disturbances=(), com=(0.0, 0.0, 0.0)))
+        d += list(W[1:] - W[0])
+    return tuple(d)
 
 
 def _heights(mesh: Object3D, n: np.ndarray, side: str, hand: MDH, step: float, max_h: int):
     proj = mesh.vertices @ n
     lo, hi = float(proj.min()), float(proj.max())
     r = hand.tip_radius
-    hs = np.arange(lo + r, hi - r + 1e-12, step)
+    start, stop = lo + r, hi - r + 1e-12
+    count = max(0, int(np.ceil((stop - start) / step)))  # np.arange's length
+    if count <= max(max_h, 10_000):
+        hs = np.arange(start, stop, step)
+    else:  # never the whole arange of a tiny step: its first and last as np.arange has them
+        hs = np.array([start, start + (count - 1) * ((start + step) - start)])
     if len(hs) == 0:
         hs = np.array([(lo + hi) / 2])
-    if len(hs) > max_h:
+    if count > max_h:
         hs = np.linspace(hs[0], hs[-1], max_h)
     minus = hs - lo < hand.tube_height  # palm on the -n side: object below the plane
     plus = hi - hs < hand.tube_height
@@ -269,11 +289,13 @@ def task_for_plane(task: Task, plane: GraspPlane) -> Task:
 
     return Task(task.mass, task.com, tuple(Rt @ task.gravity), tuple(Rt @ task.accel),
                 tuple(Rt @ task.ang_accel), None if task.inertia is None else
-                Rt @ np.asarray(task.inertia) @ Rt.T, tuple(w(d) for d in task.disturbances),
-                None, task.g, task.name, dict(task.info))
+                Rt @ np.asarray(task.inertia) @ Rt.T,
+                tuple(w(d) for d in _all_disturbances(task)), None, task.g, task.name,
+                dict(task.info))
 
 
-def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, tolerance):
+def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, tolerance,
+                      key=""):
     hs, ok, minus, plus = _heights(mesh, n, side, hand, step, max_heights)
     secs = slice_mesh(mesh, n, hs, origin=np.zeros(3), tolerance=tolerance)
     radii = np.full(len(hs), np.nan)
@@ -307,7 +329,7 @@ def _direction_planes(mesh, n, src, side, pose, hand, step, max_heights, tol, to
                               (m.radius + hand.tip_radius) / reach_max, below[i], above[i],
                               bool(min(below[i], above[i]) >= hand.tip_radius * (1 - 1e-9)),
                               False, float("nan"), info={"pose": pose, "mic": m,
-                                                         "evaluated": False}))
+                                                         "evaluated": False, "mesh_key": key}))
     return out
 
 
@@ -341,6 +363,55 @@ def _with_capacity(p: GraspPlane, task: Task, hand: MDH, solver) -> GraspPlane:
     return replace(p, capacity=cap)
 
 
+def mesh_key(mesh: Object3D) -> str:
+    """A fingerprint of a mesh's vertices and faces (which mesh a ranking belongs to)."""
+    import hashlib
+
+    h = hashlib.sha1(np.ascontiguousarray(mesh.vertices, dtype=float).tobytes())
+    h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    return h.hexdigest()
+
+
+def check_planes(planes: object, mesh: Object3D) -> list[GraspPlane]:
+    """``planes`` as a list of :class:`GraspPlane` ranked for ``mesh`` by
+    :func:`select_grasp_plane` (another mesh's ranking, or anything else, refused)."""
+    if isinstance(planes, (str, bytes, GraspPlane)) or not hasattr(planes, "__iter__"):
+        raise InvalidInputError(f"planes must be a list of GraspPlane from "
+                                f"select_grasp_plane(mesh), got {type(planes).__name__}")
+    out = list(planes)
+    key = mesh_key(mesh)
+    for i, p in enumerate(out):
+        if not isinstance(p, GraspPlane):
+            raise InvalidInputError(f"planes[{i}] must be a GraspPlane, got "
+                                    f"{type(p).__name__}")
+        if p.info.get("mesh_key") != key:
+            raise InvalidInputError(f"planes[{i}] was not ranked for this mesh "
+                                    f"({mesh.name or 'unnamed'}): pass "
+                                    "planes=select_grasp_plane(mesh) of the same mesh")
+    return out
+
+
+def plane_options(hand, task, mu, step, max_heights, tol, n_evaluate, n_capacity, distinct,
+                  tolerance, solver) -> tuple:
+    """select_grasp_plane's options checked once, before any slicing: ``(hand, mu, step,
+    max_heights, tol, n_evaluate, n_capacity, tolerance)`` with the defaults resolved."""
+    from .._validate import as_count, as_flag, as_instance, as_scalar, as_solver
+
+    hand = as_instance("hand", hand, MDH, what="an MDH (e.g. MDH.thesis())") or MDH.thesis()
+    as_instance("task", task, Task, what="a graspopt.forces.Task in the mesh frame (for a "
+                "task file or name: graspopt.forces.load_task(...)[0])")
+    mu = as_scalar("mu (friction coefficient)", mu, low=0.0)
+    stp = hand.tip_radius / 2 if step is None else as_scalar("step", step, low=0.0,
+                                                               strict_low=True, unit="m")
+    out = (hand, mu, stp, as_count("max_heights", max_heights, low=1),
+           as_scalar("tol (relative MIC change)", tol, low=0.0),
+           as_count("n_evaluate", n_evaluate), as_count("n_capacity", n_capacity),
+           as_scalar("tolerance", tolerance, low=0.0, unit="m"))
+    as_flag("distinct", distinct)
+    as_solver("solver", solver)
+    return out
+
+
 def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = None,
                        directions: Any = None, mu: float = 0.5, step: float | None = None,
                        max_heights: int = 40, tol: float = 0.05, n_evaluate: int = 16,
@@ -354,13 +425,14 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     hand : MDH, optional
         Default the thesis's hand.
     task : Task, optional
-        In the mesh frame (gravity, centre of mass about the mesh origin); scores capacity.
+        In the mesh frame (gravity, centre of mass about the mesh origin; ``com=None``:
+        the mesh's centre of mass); scores capacity.
     directions : None, "stable", "principal" or array (d, 3)
         Candidate approach directions (:func:`candidate_directions`).
     mu : float
         Friction coefficient for closure and capacity.
     step : float, optional
-        Slice spacing (m); default half the fingertip radius.
+        Slice spacing (m, > 0); default half the fingertip radius.
     max_heights : int
         At most this many slices per direction.
     tol : float
@@ -375,15 +447,17 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     tolerance : float
         Simplification of the sections (m; :func:`~graspopt.geometry.slicing.slice_mesh`).
     """
+    hand, mu, stp, max_heights, tol, n_evaluate, n_capacity, tolerance = plane_options(
+        hand, task, mu, step, max_heights, tol, n_evaluate, n_capacity, distinct, tolerance,
+        solver)
     mesh = as_mesh(mesh)
-    hand = hand or MDH.thesis()
-    stp = float(step or hand.tip_radius / 2)
-    if not stp > 0:
-        raise InvalidInputError("step must be positive (m)")
+    if task is not None and task.com is None:  # the mesh's centre of mass (DEFAULT_TASK's)
+        task = replace(task, com=tuple(mesh.center_mass(hull=not mesh.watertight)))
+    key = mesh_key(mesh)
     planes: list[GraspPlane] = []
     for n, src, side, pose in candidate_directions(mesh, directions):
         planes += _direction_planes(mesh, n, src, side, pose, hand, stp, max_heights, tol,
-                                    tolerance)
+                                    tolerance, key)
     # closure (the MIC grasp) for the geometrically best n_evaluate, then the task capacity
     planes.sort(key=_geometric_key, reverse=True)
     planes = [_with_closure(p, mu, solver) if i < n_evaluate and p.reach <= 1.0 else p

@@ -51,15 +51,16 @@ def prism_inertia(obj: Object2D, thickness: float, mass: float) -> np.ndarray:
     if not (thickness > 0 and mass > 0):
         raise InvalidInputError("thickness (m) and mass (kg) must be positive")
     Ixx = Iyy = Ixy = 0.0
+    c0 = np.asarray(obj.centroid, dtype=float)  # sums about it: no cancellation far out
     for r in obj.rings:  # exterior CCW, holes CW: signed sums subtract the holes
-        x, y = r[:, 0], r[:, 1]
+        x, y = r[:, 0] - c0[0], r[:, 1] - c0[1]
         x1, y1 = np.roll(x, -1), np.roll(y, -1)
         cr = x * y1 - x1 * y
         Ixx += np.sum((y * y + y * y1 + y1 * y1) * cr) / 12.0  # int y^2 dA
         Iyy += np.sum((x * x + x * x1 + x1 * x1) * cr) / 12.0  # int x^2 dA
         Ixy += np.sum((x * y1 + 2 * x * y + 2 * x1 * y1 + x1 * y) * cr) / 24.0
     A = obj.area
-    cx, cy = obj.centroid
+    cx, cy = np.asarray(obj.centroid, dtype=float) - c0  # 0 up to rounding
     Ixx -= A * cy * cy
     Iyy -= A * cx * cx
     Ixy -= A * cx * cy
@@ -230,9 +231,20 @@ def _check_limits(limits: dict) -> dict:
     for key, (_, _, unit) in LIMIT_FIELDS.items():
         if key != "mu" and out.get(key) is not None:
             out[key] = as_scalar(f"limits.{key}", out[key], low=0.0, allow_inf=key != "f_min",
-                                 unit=unit)
-    if "mu" in out and not isinstance(out["mu"], (list, tuple)):
-        out["mu"] = as_scalar("limits.mu", out["mu"], low=0.0)
+                                 strict_low=key == "f_max", unit=unit)
+    if out.get("f_min") is not None and out.get("f_max") is not None and \
+            not out["f_min"] < out["f_max"]:
+        raise InvalidInputError(f"limits: need f_min < f_max (N), got f_min={out['f_min']:g}, "
+                                f"f_max={out['f_max']:g}")
+    if "mu" in out:
+        if isinstance(out["mu"], (list, tuple)):
+            mu = as_array("limits.mu (one friction coefficient per contact)", out["mu"],
+                          (None,))
+            if np.any(mu < 0):
+                raise InvalidInputError(f"limits.mu must be >= 0, got {mu.tolist()}")
+            out["mu"] = mu.tolist()
+        else:
+            out["mu"] = as_scalar("limits.mu", out["mu"], low=0.0)
     return out
 
 
@@ -258,6 +270,10 @@ def load_task(x: Any) -> tuple[Task, dict]:
             x = json.loads(p.read_text())
         except json.JSONDecodeError as e:
             raise InvalidInputError(f"{p}: not valid JSON ({e})") from e
+        except RecursionError:
+            raise InvalidInputError(f"{p}: JSON nested too deeply to be a task") from None
+        except (UnicodeDecodeError, OSError) as e:
+            raise InvalidInputError(f"{p}: cannot read it as a JSON task file ({e})") from e
     if not isinstance(x, dict):
         raise InvalidInputError(f"a task is a JSON object (dict) of Task fields and 'limits', "
                                 f"got {type(x).__name__}")

@@ -4,8 +4,11 @@
 ``.glb``, ...), a ``(vertices, faces)`` pair, a trimesh object or a YCB name
 into an :class:`Object3D` in metres. Validation raises
 :class:`~graspopt.errors.InvalidObjectError` naming the defect: empty input,
-NaN or inf, faces indexing missing vertices, every face degenerate, a flat
-mesh (zero extent along some axis). Open (not watertight) meshes are
+NaN or inf (files are read unprocessed, so trimesh cannot drop such vertices),
+complex, string or ragged arrays, coordinates beyond 1e12 m, faces indexing
+missing vertices, degenerate or duplicate faces beyond 5 %, overlapping bodies, a
+flat mesh (zero extent along some axis); reversed faces are repaired
+(:mod:`graspopt.geometry.mesh_repair`). Open (not watertight) meshes are
 repaired where trimesh can fill the holes; quantities that need a closed
 surface (volume, centre of mass) raise for a mesh that stays open, unless
 the caller asks for the convex hull's instead.
@@ -108,34 +111,48 @@ class Object3D:
                 "has holes trimesh could not fill; repair it (e.g. in MeshLab) or pass "
                 "hull=True to use its convex hull")
 
+    @property
+    def _local(self):
+        """``(trimesh about a local origin, that origin (m))``: far out (beyond
+        :data:`FAR`) the bounding box's centre, so volume, centre of mass and inertia keep
+        their precision wherever the mesh is; nearer, the mesh frame's origin."""
+        if "local" not in self._cache:
+            c = _local_origin(self.vertices)
+            self._cache["local"] = (_trimesh().Trimesh(self.vertices - c, self.faces,
+                                                       process=False), c)
+        return self._cache["local"]
+
     def volume(self, hull: bool = False) -> float:
         """Enclosed volume (m^3); ``hull=True``: of the convex hull (works for open meshes)."""
+        tm, _ = self._local
         if hull:
-            return float(self.trimesh.convex_hull.volume)
+            return float(tm.convex_hull.volume)
         self.require_watertight("the volume")
-        return float(abs(self.trimesh.volume))
+        return float(abs(tm.volume))
 
     def center_mass(self, hull: bool = False) -> np.ndarray:
         """Centre of mass of the uniform solid (m), shape (3,)."""
+        tm, c = self._local
         if hull:
-            return np.asarray(self.trimesh.convex_hull.center_mass, dtype=float)
+            return np.asarray(tm.convex_hull.center_mass, dtype=float) + c
         self.require_watertight("the centre of mass")
-        return np.asarray(self.trimesh.center_mass, dtype=float)
+        return np.asarray(tm.center_mass, dtype=float) + c
 
     def principal_axes(self) -> np.ndarray:
         """Principal axes of inertia of the (hull of the, when open) solid, rows (3, 3)."""
-        tm = self.trimesh if self.watertight else self.trimesh.convex_hull
+        tm, _ = self._local
+        tm = tm if self.watertight else tm.convex_hull
         return np.asarray(tm.principal_inertia_vectors, dtype=float)
 
     def transformed(self, rotation: object = None, translation: object = (0.0, 0.0, 0.0),
                     name: str | None = None) -> Object3D:
         """The mesh moved rigidly: ``R v + t`` (``rotation`` a 3x3 rotation matrix)."""
-        R = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
-        if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-9):
+        from .._validate import as_array
+
+        R = np.eye(3) if rotation is None else as_array("rotation", rotation, (3, 3))
+        if not np.allclose(R @ R.T, np.eye(3), atol=1e-9):
             raise InvalidInputError("rotation must be a 3x3 orthogonal matrix")
-        t = np.asarray(translation, dtype=float)
-        if t.shape != (3,) or not np.all(np.isfinite(t)):
-            raise InvalidInputError("translation must be 3 finite numbers (m)")
+        t = as_array("translation (m)", translation, (3,))
         faces = self.faces if np.linalg.det(R) > 0 else self.faces[:, ::-1]
         return Object3D(self.vertices @ R.T + t, faces.copy(), self.name if name is None
                         else name, self.watertight, self.source, self.licence, dict(self.info))
@@ -191,12 +208,24 @@ def _ycb_dir() -> Path | None:
     return Path(next(iter(spec.submodule_search_locations))) / "stl_files"
 
 
+#: Beyond this coordinate magnitude (m) meshes are processed about their bounding box's
+#: centre; nearer, as given (bit for bit the same vertices and sums as before).
+FAR = 1e4
+
+
+def _local_origin(V: np.ndarray) -> np.ndarray:
+    """The bounding box's centre (m) for a mesh beyond :data:`FAR`, else the origin."""
+    if V.size and float(np.abs(V).max()) > FAR:
+        return 0.5 * (V.min(axis=0) + V.max(axis=0))
+    return np.zeros(3)
+
+
 def _load_file(path: Path):
     tm = _trimesh()
     if not path.exists():
         raise InvalidObjectError(f"no such mesh file: {path}")
-    try:
-        m = tm.load(path, force="mesh")
+    try:  # unprocessed: trimesh's processing drops NaN vertices and their faces silently
+        m = tm.load(path, force="mesh", process=False)
     except Exception as e:  # trimesh raises many kinds on bad files
         raise InvalidObjectError(f"{path}: trimesh cannot read it as a mesh ({e})") from e
     return m
@@ -222,52 +251,56 @@ def _arrays(x: Any) -> tuple[np.ndarray, np.ndarray, dict]:
             x = _load_file(Path(s))
             meta = {"name": Path(s).stem, "source": str(s)}
     if hasattr(x, "vertices") and hasattr(x, "faces"):
-        return np.asarray(x.vertices), np.asarray(x.faces), meta
+        return x.vertices, x.faces, meta
     if isinstance(x, dict) and "vertices" in x and "faces" in x:
-        return np.asarray(x["vertices"]), np.asarray(x["faces"]), meta
+        return x["vertices"], x["faces"], meta
     if isinstance(x, (tuple, list)) and len(x) == 2:
-        try:
-            return np.asarray(x[0], dtype=float), np.asarray(x[1]), meta
-        except (TypeError, ValueError) as e:
-            raise InvalidObjectError(f"vertices and faces must be numeric arrays ({e})") from e
+        return x[0], x[1], meta
     raise InvalidObjectError(
         f"cannot make a mesh from {type(x).__name__}; pass a mesh file path, a YCB name, "
         "(vertices (V, 3), faces (F, 3)), a dict with 'vertices' and 'faces', or a trimesh")
 
 
-def _validated(V: np.ndarray, F: np.ndarray, name: str) -> tuple[np.ndarray, np.ndarray]:
+def _validated(V: object, F: object, name: str, units: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (m) and faces checked as numbers and indices (see
+    :mod:`graspopt.geometry.mesh_repair`); degenerate faces are dropped later."""
+    from .mesh_repair import face_array, vertex_array
+
     lab = f"mesh {name!r}" if name else "mesh"
-    if V.size == 0 or F.size == 0:
-        raise InvalidObjectError(f"{lab} is empty (no vertices or no faces)")
-    try:
-        V = np.asarray(V, dtype=float)
-    except (TypeError, ValueError) as e:
-        raise InvalidObjectError(f"{lab}: vertices must be numbers ({e})") from e
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise InvalidObjectError(f"{lab}: vertices must have shape (V, 3), got {V.shape}")
-    if not np.all(np.isfinite(V)):
-        raise InvalidObjectError(f"{lab}: vertices contain NaN or inf")
-    Fa = np.asarray(F)
-    if Fa.ndim != 2 or Fa.shape[1] != 3:
-        raise InvalidObjectError(f"{lab}: faces must have shape (F, 3) (triangles), got "
-                                 f"{Fa.shape}")
-    if not np.issubdtype(Fa.dtype, np.integer):
-        if not (np.all(np.isfinite(Fa)) and np.all(Fa == np.round(Fa))):
-            raise InvalidObjectError(f"{lab}: faces must be integer vertex indices")
-    Fa = Fa.astype(np.int64)
-    if Fa.min() < 0 or Fa.max() >= len(V):
-        raise InvalidObjectError(f"{lab}: faces index vertices outside 0..{len(V) - 1}")
+    V = vertex_array(vertex_array(V, lab) * MESH_UNITS[units], lab)  # the bound in m
+    Fa = face_array(F, len(V), lab)
     ext = np.ptp(V, axis=0)
     scale = float(ext.max())
     if scale == 0 or ext.min() <= 1e-9 * scale:
         raise InvalidObjectError(f"{lab} is flat (extent {ext.tolist()} m): a solid needs "
                                  "thickness along every axis")
-    T = V[Fa]
-    area2 = np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
-    keep = area2 > 1e-12 * scale**2
-    if not keep.any():
-        raise InvalidObjectError(f"{lab}: every face is degenerate (zero area)")
-    return V, Fa[keep]
+    return V, Fa
+
+
+def _repaired(V: np.ndarray, F: np.ndarray, nm: str, watertight: str):
+    """The merged, cleaned, consistently oriented trimesh and whether it is closed."""
+    from .mesh_repair import drop_bad_faces, orient, resolve_bodies
+
+    lab = f"mesh {nm!r}" if nm else "mesh"
+    tm = _trimesh()
+    # far out, about the bounding box's centre: trimesh merges vertices on an absolute
+    # grid, which collapses faces there (a 6 cm box 1e11 m out: "every face degenerate")
+    c = _local_origin(V)
+    m = tm.Trimesh(V - c, F, process=True)
+    drop_bad_faces(m, lab)
+    if watertight == "ignore":
+        return m, bool(m.is_watertight)  # its arrays are not used (the input's are)
+    if not m.is_watertight:
+        tm.repair.fill_holes(m)
+    resolve_bodies(m, lab)
+    orient(m)
+    closed = bool(m.is_watertight)
+    m.apply_translation(c)
+    if watertight == "require" and not closed:
+        raise InvalidObjectError(f"mesh {nm!r} is not watertight (open edges) and trimesh "
+                                 "could not fill its holes; repair it (e.g. in MeshLab) or "
+                                 "pass watertight='repair'")
+    return m, closed
 
 
 def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair") -> Object3D:
@@ -291,36 +324,26 @@ def as_mesh(x: Any, units: str = "m", name: str = "", watertight: str = "repair"
     Raises
     ------
     InvalidObjectError
-        Empty, NaN/inf, bad face indices, all faces degenerate, flat, or
-        (``watertight="require"``) open.
+        Empty, NaN/inf, complex or non-numeric, coordinates beyond 1e12 m, bad face
+        indices, degenerate plus duplicate faces beyond 5 %, overlapping bodies, flat,
+        or (``watertight="require"``) open.
     """
-    if units not in MESH_UNITS:
-        raise InvalidInputError(f"units must be one of {sorted(MESH_UNITS)}, got {units!r}")
-    if watertight not in _WATERTIGHT:
-        raise InvalidInputError(f"watertight must be one of {_WATERTIGHT}, got {watertight!r}")
+    from .._validate import as_choice, as_instance
+
+    as_choice("units", units, tuple(MESH_UNITS))
+    as_instance("name", name, str, allow_none=False, what="a string")
+    as_choice("watertight", watertight, _WATERTIGHT)
     if isinstance(x, Object3D) and units == "m" and not name:
         return x
     V, F, meta = _arrays(x)
     nm = name or meta.get("name", "")
-    V, F = _validated(V, F, nm)
-    V = V * MESH_UNITS[units]
-    closed = True
-    if watertight == "ignore":
-        closed = bool(_trimesh().Trimesh(V, F, process=True).is_watertight)
+    V, F = _validated(V, F, nm, units)
+    m, closed = _repaired(V, F, nm, watertight)
+    if watertight == "ignore":  # the surface as given, less its zero-area faces
+        T = V[F]
+        area2 = np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
+        F = F[area2 > 1e-12 * float(np.ptp(V, axis=0).max()) ** 2]
     else:
-        tm = _trimesh()
-        m = tm.Trimesh(V, F, process=True)
-        if not m.is_watertight:
-            tm.repair.fill_holes(m)
-            tm.repair.fix_normals(m)
-        closed = bool(m.is_watertight)
-        if closed:
-            V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
-        elif watertight == "require":
-            raise InvalidObjectError(f"mesh {nm!r} is not watertight (open edges) and trimesh "
-                                     "could not fill its holes; repair it (e.g. in MeshLab) or "
-                                     "pass watertight='repair'")
-        else:  # open: keep trimesh's merged vertices and consistent winding
-            V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
+        V, F = np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
     return Object3D(V, F, nm, closed, meta.get("source", ""), meta.get("licence", ""),
                     {"units_in": units})

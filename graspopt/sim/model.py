@@ -1,7 +1,10 @@
 """The MDH and a prism of an :class:`~graspopt.geometry.Object2D` as a MuJoCo model.
 
-World frame = object frame: the grasp plane is ``z = 0``, the object's
-planar coordinates are ``(x, y)``. The hand is welded to the world at an
+World frame = object frame moved to a local origin: the grasp plane is ``z = 0``,
+the object's planar coordinates less its section's centroid are ``(x, y)``
+(``SimModel.info["origin"]``, m; :mod:`graspopt.sim.run` reports positions, takes
+wrenches and measures motion in the object frame), so the model is the same wherever
+the object is placed. The hand is welded to the world at an
 :class:`~graspopt.hand.IKSolution`'s palm pose. In the hand's own frame the
 joint axes are vertical lines through ``b_i`` (:attr:`MDH.axes`); finger
 ``i`` is a body on a hinge about its axis with
@@ -258,8 +261,9 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     object_xml : (str, str), optional
         MJCF ``(asset, body)`` of another object model (a body named ``object``
         with a free joint ``object_free`` when ``free``), used instead of the
-        prism of ``obj`` (:mod:`graspopt.sim.mesh3d`: a mesh's convex pieces);
-        ``obj`` then only names the model and gives its size.
+        prism of ``obj`` (:mod:`graspopt.sim.mesh3d`: a mesh's convex pieces), in
+        coordinates about ``obj``'s centroid (the model's local origin); ``obj`` then
+        only names the model, gives its size and that origin.
     """
     import mujoco
 
@@ -276,10 +280,20 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     if bad:
         raise InvalidInputError(f"unknown settings {sorted(bad)}; known: {sorted(CONTACT)}")
     g = np.asarray(gravity, dtype=float)
-    pose = (0.0, 0.0, 0.0) if ik is None else ik.palm_pose
+    # a local origin (the section's centroid; a caller's object_xml is about it): MuJoCo's
+    # world is the object frame moved by -origin, so an object 1 km out is modelled
+    # where double precision and MuJoCo's checks are at home; run.py moves answers back
+    origin = np.r_[obj.centroid, 0.0]
+    pose = np.zeros(3) if ik is None else np.asarray(ik.palm_pose, dtype=float)
+    pose = pose - np.r_[origin[:2], 0.0]
     mirrored = False if ik is None else bool(ik.mirrored)
-    asset, body = object_mjcf(obj, mass, th, mu, free, com) if object_xml is None \
-        else object_xml
+    if object_xml is None:
+        c = None if com is None else np.asarray(com, dtype=float)
+        c = None if c is None else c - origin[:len(c)]
+        asset, body = object_mjcf(obj.transformed(translation=-origin[:2]), mass, th, mu,
+                                  free, c)
+    else:
+        asset, body = object_xml
     xml = f"""<mujoco model="mdh_{obj.name or 'object'}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
@@ -299,7 +313,11 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
 """ + "".join(f'<motor name="m{i}" joint="j{i}" gear="1" ctrlrange="{-hand.torque_limit:.9g} '
               f'{hand.torque_limit:.9g}" forcerange="{-hand.torque_limit:.9g} '
               f'{hand.torque_limit:.9g}"/>' for i in range(3)) + "\n</actuator>\n</mujoco>"
-    m = mujoco.MjModel.from_xml_string(xml)
+    try:
+        m = mujoco.MjModel.from_xml_string(xml)
+    except ValueError as e:  # MuJoCo's compiler: one line naming what it refused
+        raise InvalidInputError(f"MuJoCo refused the model of {obj.name or 'the object'}: "
+                                f"{str(e).splitlines()[0]}") from e
     gid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
     jq = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"j{i}")]
                    for i in range(3)])
@@ -312,4 +330,4 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
                     tip_geoms=np.array([gid(f"tip{i}") for i in range(3)]),
                     link_geoms=np.array([gid(f"{n}{i}") for i in range(3)
                                          for n in ("crank", "tube")]),
-                    object_geoms=objg, info={"n_pieces": len(objg)})
+                    object_geoms=objg, info={"n_pieces": len(objg), "origin": origin})
