@@ -198,10 +198,15 @@ def prismatic_bands(heights: np.ndarray, radii: np.ndarray, centers: np.ndarray,
 
     Parameters
     ----------
-    heights : (h,) increasing slice heights (m); ``radii (h,)`` MIC radii (m, nan where
-    the slice has no section); ``centers (h, 3)`` MIC centres projected on the plane (m).
-    A neighbour ``j`` continues the band of ``i`` while ``|r_j - r_i| <= tol r_i`` and
-    ``|c_j - c_i| <= tol r_i``, contiguously.
+    heights : (h,) ndarray
+        Increasing slice heights (m).
+    radii : (h,) ndarray
+        MIC radii (m, nan where the slice has no section).
+    centers : (h, 3) ndarray
+        MIC centres projected on the plane (m).
+    tol : float
+        A neighbour ``j`` continues the band of ``i`` while ``|r_j - r_i| <= tol r_i``
+        and ``|c_j - c_i| <= tol r_i``, contiguously.
     """
     h = len(heights)
     below, above = np.zeros(h), np.zeros(h)
