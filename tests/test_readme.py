@@ -1,6 +1,9 @@
-"""The README is true: its snippets run as written, in order; the main job prints what
-it shows; it refers only to files of the repository; its measured numbers are in
-the results files it cites.
+"""The README is true: the main job prints what it shows; it refers only to files of the
+repository; the numbers it quotes beside a results file are in that file.
+
+The same checks for every page of the documentation site, and the code blocks of the
+README and the pages run on their own, are in ``tests/test_docs.py``, which reuses the
+machinery here (each function takes the text it checks).
 """
 
 from __future__ import annotations
@@ -17,29 +20,10 @@ ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
 
 
-def code_blocks(lang: str) -> list[tuple[int, str]]:
-    """(line number, source) of every fenced ``lang`` block, in order."""
-    return [(README[: m.start()].count("\n") + 2, m.group(1))
-            for m in re.finditer(rf"^```{lang}\n(.*?)^```", README, re.S | re.M)]
-
-
-def test_every_python_snippet_runs_in_order(monkeypatch):
-    """One namespace, top to bottom, from the repository root, as a reader would paste them."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    monkeypatch.chdir(ROOT)
-    blocks = code_blocks("python")
-    assert len(blocks) >= 7
-    ns: dict = {"__name__": "__readme__"}
-    for line, src in blocks:
-        try:
-            exec(compile(src, f"README.md:{line}", "exec"), ns)  # noqa: S102
-        except Exception as e:  # noqa: BLE001
-            pytest.fail(f"README snippet at line {line} fails: {type(e).__name__}: {e}")
-    # the running example goes all the way: grasp, IK, forces
-    assert ns["g"].info["closure"].closed
-    assert len(ns["sols"]) > 0 and ns["d"].feasible
+def code_blocks(lang: str, text: str = README) -> list[tuple[int, str]]:
+    """(line number, source) of every fenced ``lang`` block of ``text``, in order."""
+    return [(text[: m.start()].count("\n") + 2, m.group(1))
+            for m in re.finditer(rf"^```{lang}\n(.*?)^```", text, re.S | re.M)]
 
 
 def _numbers(text: str) -> list[float]:
@@ -81,15 +65,22 @@ PATH = re.compile(rf"(?<![\w./~-])(\.\./[\w./-]+|/(?:work|home|tmp)/[\w./-]+|{TO
                   r"|\]\(([^)\s]+)\)")
 
 
+def named_paths(text: str) -> list[tuple[str, bool]]:
+    """(path, whether a Markdown link target) of every repository path ``text`` names,
+    anchors (``#...``) dropped; URLs, command outputs and placeholders left out."""
+    out = []
+    for m in PATH.finditer(text):
+        path = (m.group(1) or m.group(2)).rstrip(".,:;")
+        if "://" in path or path in OUTPUTS or "<" in path or path.startswith("#"):
+            continue
+        out.append((path.split("#", 1)[0], m.group(2) is not None))
+    return out
+
+
 def test_the_readme_refers_only_to_files_of_the_repository():
     """Every repository path the README names exists; none points outside (``../``)."""
-    bad = []
-    for m in PATH.finditer(README):
-        path = (m.group(1) or m.group(2)).rstrip(".,:;")
-        if "://" in path or path in OUTPUTS or "<" in path:
-            continue
-        if path.startswith(("../", "/")) or not list(ROOT.glob(path.rstrip("/"))):
-            bad.append(path)
+    bad = [path for path, _ in named_paths(README)
+           if path.startswith(("../", "/")) or not list(ROOT.glob(path.rstrip("/")))]
     assert not bad, f"README names files that are not in the repository: {sorted(set(bad))}"
 
 
@@ -173,11 +164,11 @@ def _exempt_spans(prose: str) -> list[tuple[int, int]]:
     return [m.span() for pat, _ in NOT_MEASURED for m in re.finditer(pat, prose)]
 
 
-def claims() -> list[tuple[str, str, str, list[Path]]]:
-    """(number, unit, paragraph, cited files) for each number of a paragraph citing
-    results files (code spans, powers of ten and exempt contexts left out)."""
+def claims(text: str = README) -> list[tuple[str, str, str, list[Path]]]:
+    """(number, unit, paragraph, cited files) for each number of a paragraph of ``text``
+    citing results files (code spans, powers of ten and exempt contexts left out)."""
     out = []
-    for para in _paragraphs(README):
+    for para in _paragraphs(text):
         cited = RESULTS.findall(para)
         if not cited:
             continue
@@ -227,16 +218,3 @@ def test_the_number_check_can_fail():
 def test_notebooks_named_by_the_readme_exist():
     for name in re.findall(r"notebooks/[\w_]+\.ipynb", README):
         assert (ROOT / name).exists(), name
-
-
-def test_the_pipeline_count_the_readme_quotes_is_the_pinned_one():
-    """"N of the M built-in objects complete" equals the pinned outcomes
-    (tests/data/pipeline_outcomes.json, which tests/test_pipeline.py checks)."""
-    import json
-
-    m = re.search(r"(\d+) of the (\d+) built-in objects complete", README)
-    assert m, "the README no longer quotes the pipeline's count"
-    pinned = json.loads((ROOT / "tests" / "data" / "pipeline_outcomes.json").read_text())
-    outcomes = pinned["objects"]
-    assert int(m.group(2)) == len(outcomes)
-    assert int(m.group(1)) == sum(o["success"] for o in outcomes.values())

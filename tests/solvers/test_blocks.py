@@ -141,15 +141,16 @@ def test_row_map_tiles_the_rows(sizes, seed):
 
 
 def test_readme_solver_snippet_runs():
-    """The README's solver-layer example runs as written and says what it claims."""
+    """The solver-layer example (moved from the README to docs/guide/solvers.md) runs as
+    written and says what it claims."""
     from pathlib import Path
 
-    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    text = (Path(__file__).resolve().parents[2] / "docs" / "guide" / "solvers.md").read_text()
     section = text[text.index("## The solver layer"):]
     code = section[section.index("```python") + len("```python"):]
     code = code[: code.index("```")]
     ns: dict = {}
-    exec(compile(code, "README.md", "exec"), ns)  # noqa: S102 - the README's own code
+    exec(compile(code, "docs/guide/solvers.md", "exec"), ns)  # noqa: S102 - the page's code
     p, r = ns["p"], ns["r"]
     assert p.block_names == ("balance", "lower", "torque", "cone")
     assert p.rows("torque") == slice(4, 5)
