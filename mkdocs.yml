@@ -1,7 +1,5 @@
 site_name: graspopt
 site_description: Optimisation-centric grasp analysis for the Modular Dextrous Hand
-repo_url: https://github.com/graspopt/graspopt
-edit_uri: ""
 docs_dir: docs
 site_dir: site
 strict: true

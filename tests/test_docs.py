@@ -63,7 +63,7 @@ def test_the_site_builds_strictly(site):
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):  # the tutorials, rendered
         html = site / "notebooks" / nb.stem / "index.html"
         assert html.exists(), nb.name
-        assert "jp-Notebook" in html.read_text() or "jupyter" in html.read_text().lower()
+        assert "jp-Cell" in html.read_text(), f"{nb.name}: not rendered as a notebook"
 
 
 def _ids(html: Path) -> set[str]:
