@@ -167,6 +167,13 @@ def test_every_python_block_runs_on_its_own(page, monkeypatch):
             plt.close("all")
 
 
+def test_a_fragment_continues_the_block_above(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("```python\nx = 1\n```\n\nprose\n\n" + FRAGMENT +
+                    "\n```python\nassert x == 1\n```\n\n```python\ny = 2\n```\n")
+    assert [f for _, _, f in _python_blocks(page)] == [False, True, False]
+
+
 def test_the_readme_example_is_self_contained_and_short():
     blocks = code_blocks("python", README.read_text())
     assert len(blocks) == 1, "the README has one Python example (the rest are in docs/)"
