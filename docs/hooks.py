@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+import ast
+import functools
 import re
 from pathlib import Path
 
@@ -30,13 +32,24 @@ def on_files(files, config):
     return files
 
 
+@functools.cache
+def _lazy() -> dict[str, str]:
+    """graspopt's public name -> its module (``_LAZY`` of ``graspopt/__init__.py``, read
+    from the source: the build needs no installed graspopt)."""
+    tree = ast.parse((ROOT / "graspopt" / "__init__.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.AnnAssign | ast.Assign):
+            targets = [node.target] if isinstance(node, ast.AnnAssign) else node.targets
+            if any(isinstance(t, ast.Name) and t.id == "_LAZY" for t in targets):
+                return ast.literal_eval(node.value)
+    return {}
+
+
 def _identifier(name: str) -> str:
     """``graspopt.X`` of a lazy public name -> where its entry is (``graspopt.mic.X``)."""
-    from graspopt import _LAZY  # the names only: importing graspopt imports no layer
-
     head, _, rest = name.removeprefix("graspopt.").partition(".")
-    if name.startswith("graspopt.") and head in _LAZY:
-        return f"graspopt{_LAZY[head]}.{head}" + (f".{rest}" if rest else "")
+    if name.startswith("graspopt.") and head in _lazy():
+        return f"graspopt{_lazy()[head]}.{head}" + (f".{rest}" if rest else "")
     return name
 
 
