@@ -56,7 +56,7 @@ nav:
       - Maximal inscribed circle: guide/mic.md
       - Closure: guide/closure.md
       - Hand: guide/hand.md
-      - Forces: guide/forces.md
+      - Forces and torques: guide/forces.md
       - Withstand: guide/withstand.md
       - Planning: guide/planning.md
       - Pipeline: guide/pipeline.md

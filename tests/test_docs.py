@@ -210,8 +210,9 @@ def test_every_anchor_the_readme_links_exists():
     bad = []
     for m in re.finditer(r"\]\(([\w./-]+\.md)#([\w-]+)\)", README.read_text()):
         target = ROOT / m.group(1)
-        heads = re.findall(r"^#{1,6} (.+)$", target.read_text(), re.M)
-        if m.group(2) not in {_slug(h) for h in heads}:
+        text = re.sub(r"^```.*?^```", "", target.read_text(), flags=re.S | re.M)
+        slugs = [_slug(h) for h in re.findall(r"^#{1,6} (.+)$", text, re.M)]
+        if slugs.count(m.group(2)) != 1:  # absent, or two headings of that name
             bad.append(f"{m.group(1)}#{m.group(2)}")
     assert not bad, bad
 
