@@ -128,7 +128,6 @@ PY_PAGES = [p for p in PAGES if _python_blocks(p)]
 #: defects of the contract pages (edited by their layers' owners, not moved here) that
 #: these checks found when they were first applied to them: expected to fail until fixed
 KNOWN = {
-    ("paths", "docs/solvers.md"): "names graspopt/solvers/backends/fallback.py, not in the tree",
     ("numbers", "docs/solvers.md"): "counts and tolerances (200,000, 377, 3e-6, ...) beside "
                                     "benchmarks/results/bench/ycb.md, which does not print them",
     ("numbers", "docs/mic.md"): "10.4 us and 12.8 beside benchmarks/results/mic.md, not in it",
@@ -140,7 +139,7 @@ KNOWN = {
 
 def _pages(check: str) -> list:
     return [pytest.param(p, id=_name(p), marks=pytest.mark.xfail(
-                reason=KNOWN[check, _name(p)], strict=False))
+                reason=KNOWN[check, _name(p)], strict=True))
             if (check, _name(p)) in KNOWN else pytest.param(p, id=_name(p)) for p in PAGES]
 
 
