@@ -103,6 +103,7 @@ KERNEL_MODULES = (
     "mic/_grid.py",
     "mic/_kernels.py",
     "planning/_kernels.py",
+    "planning/_query.py",
 )
 
 _digest: str | None = None

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, PlanningError
 from ..hand import MDH
+from . import _fast
 from .certify import certify_path, certify_segments
 from .cspace import CSpace, self_collision_clearance
 from .path import Path, euclidean_length, linf_length
@@ -153,6 +154,18 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     PlanningError
         Start or goal behind the index pin or in collision, or no certified path.
     """
+    s = _fast.settings_of(metric, tau0, tau1, margin, optimize, tol, settings)
+    p = _fast.plan_fast(hand, start, goal, method, s, objects, roadmap)
+    if p is not None:
+        return p
+    return _plan_general(hand, start, goal, method, metric, objects, tau0, tau1, margin,
+                         optimize, tol, roadmap, settings)
+
+
+def _plan_general(hand, start, goal, method, metric, objects, tau0, tau1, margin, optimize,
+                  tol, roadmap, settings) -> Path:
+    """:func:`plan_path` by the strategies of :mod:`.planners` (any query; validates
+    every argument)."""
     if method is not None and (not isinstance(method, str) or method not in METHODS):
         raise InvalidInputError(f"unknown planner {method!r:.60}; choose None or one of "
                                 f"{METHODS}")

@@ -116,45 +116,54 @@ def _split_piece(top, a, V, ax, ay, beta, lf, dm, st_s, st_h, st_dep, st_hL, st_
 
 
 @njit(cache=True)
+def certify_work(max_depth):
+    """The work arrays of :func:`segment_certified` for ``max_depth`` halvings: a tuple
+    (piece stack of parameters, lengths, depths, half Lipschitz and second-order terms,
+    start and end distances; then 3-vectors for a midpoint's and the end's distances,
+    the increments and the two bounds)."""
+    cap = 64 + 2 * (max_depth + 2)
+    return (np.empty(cap), np.empty(cap), np.empty(cap, np.int64), np.empty((cap, 3)),
+            np.empty((cap, 3)), np.empty((cap, 3)), np.empty((cap, 3)), np.empty(3),
+            np.empty(3), np.empty(3), np.empty(3), np.empty(3))
+
+
+@njit(cache=True, inline="always")
+def segment_certified(a, b, ax, ay, beta, lf, contact, dmax, need, max_depth, typical, work):
+    """Whether the segment ``a -> b`` (3,) keeps every pair distance > ``need`` (m):
+    its pieces depth first, failing at the first piece with an end at or below ``need``
+    or still open at ``max_depth`` halvings (``work``: :func:`certify_work`)."""
+    st_s, st_h, st_dep, st_hL, st_hM, st_d0, st_d1, dm, dB, V, L, M = work
+    for c in range(3):
+        V[c] = b[c] - a[c]
+    k = _piece_count(V, lf, dmax, contact, typical, L, M)
+    _dists(b[0], b[1], b[2], ax, ay, beta, lf, dB)
+    top = _push_pieces(a, V, dB, k, L, M, ax, ay, beta, lf, st_s, st_h, st_dep, st_hL, st_hM,
+                       st_d0, st_d1)
+    while top > 0:
+        top -= 1
+        is_open, bad = _piece_state(top, need, st_hL, st_hM, st_d0, st_d1)
+        if not is_open:
+            continue
+        if bad or st_dep[top] >= max_depth:
+            return False
+        _split_piece(top, a, V, ax, ay, beta, lf, dm, st_s, st_h, st_dep, st_hL, st_hM, st_d0,
+                     st_d1)
+        top += 2
+    return True
+
+
+@njit(cache=True)
 def certify_pairs(A, B, ax, ay, beta, lf, contact, dmax, margin, max_depth, typical, ok):
     """``ok[k] &= segment A[k] -> B[k] keeps every pair distance > contact + margin``
     (see :func:`.certify.certify_segments` for the bounds): the pieces of a segment
     depth first, the segment failing at its first piece with an end at or below the
     margin or still open at ``max_depth`` halvings."""
-    cap = 64 + 2 * (max_depth + 2)
-    st_s = np.empty(cap)
-    st_h = np.empty(cap)
-    st_dep = np.empty(cap, np.int64)
-    st_hL = np.empty((cap, 3))
-    st_hM = np.empty((cap, 3))
-    st_d0 = np.empty((cap, 3))
-    st_d1 = np.empty((cap, 3))
-    dm = np.empty(3)
-    dB = np.empty(3)
-    V = np.empty(3)
-    L = np.empty(3)
-    M = np.empty(3)
+    work = certify_work(max_depth)
     need = contact + margin
     for q in range(A.shape[0]):
-        if not ok[q]:
-            continue
-        for c in range(3):
-            V[c] = B[q, c] - A[q, c]
-        k = _piece_count(V, lf, dmax, contact, typical, L, M)
-        _dists(B[q, 0], B[q, 1], B[q, 2], ax, ay, beta, lf, dB)
-        top = _push_pieces(A[q], V, dB, k, L, M, ax, ay, beta, lf, st_s, st_h, st_dep,
-                           st_hL, st_hM, st_d0, st_d1)
-        while top > 0:
-            top -= 1
-            is_open, bad = _piece_state(top, need, st_hL, st_hM, st_d0, st_d1)
-            if not is_open:
-                continue
-            if bad or st_dep[top] >= max_depth:
-                ok[q] = False
-                break
-            _split_piece(top, A[q], V, ax, ay, beta, lf, dm, st_s, st_h, st_dep, st_hL,
-                         st_hM, st_d0, st_d1)
-            top += 2
+        if ok[q]:
+            ok[q] = segment_certified(A[q], B[q], ax, ay, beta, lf, contact, dmax, need,
+                                      max_depth, typical, work)
 
 
 @njit(cache=True)

@@ -262,17 +262,25 @@ class RoadmapCache:
     def __init__(self, maxsize: int = 4) -> None:
         self.maxsize = maxsize
         self._maps: dict = {}
+        self._last: tuple = (None, None)  # the last hand object asked for and its roadmap
 
     def get(self, hand: MDH) -> Roadmap:
         """The roadmap of ``hand`` (built now if not cached)."""
+        last, road = self._last
+        if hand is last:  # the same (frozen) hand object: no hashing of its parameters
+            return road
         if hand not in self._maps:
             if len(self._maps) >= self.maxsize:
                 self._maps.pop(next(iter(self._maps)))
+                self._last = (None, None)
             self._maps[hand] = Roadmap(hand)
-        return self._maps[hand]
+        road = self._maps[hand]
+        self._last = (hand, road)
+        return road
 
     def clear(self) -> None:
         self._maps.clear()
+        self._last = (None, None)
 
 
 #: The cache :func:`graspopt.plan_path` uses when it is not given a ``roadmap``.

@@ -1,0 +1,178 @@
+"""The default planner's fast path: plain queries answered by one compiled call.
+
+:func:`plan_fast` answers a :func:`graspopt.plan_path` query with the default
+method, no objects and a tabled roadmap (the hand's default one) by
+:func:`._query.plan_query`, and returns None whenever the general code must
+answer (anything else, a start or goal out of range or in collision, no roadmap
+route, the time metric's SCP polish, interpreted kernels); the general code
+then gives the answer and raises the errors. The answers are the general
+code's (the same waypoints; tested). :func:`plan_batch` does the same for many
+queries in one compiled call.
+
+Per-call Python work is kept small: the settings built from plain keyword
+values are kept by value (:data:`_SETTINGS`), the roadmap's compiled form (its
+nodes sorted into a grid for the nearest-neighbour search) is kept on the
+roadmap, and a plain float array skips conversion.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .._jit import jit_mode
+from ..errors import InvalidInputError
+from ..hand import MDH
+from . import _query
+from .certify import screen_params
+from .path import Path
+from .roadmap import DEFAULT_ROADMAPS, Roadmap
+from .settings import PlannerSettings
+
+__all__ = ["plan_fast", "roadmap_constants", "settings_of", "query_params"]
+
+_COMPILED = jit_mode() == "compile"
+_S15 = np.ascontiguousarray(screen_params(15))
+_SETTINGS: dict = {}  # plain keyword values -> (PlannerSettings, query parameters)
+_SETTINGS_MAX = 64
+_LAST: list = [None, None, None]  # the last settings object, its parameters, roadmap
+_FLOAT_OR_NONE = (float, type(None))
+
+
+def query_params(s: PlannerSettings, road: Roadmap) -> np.ndarray:
+    """The kernel's settings ``qp`` (see :mod:`._query`) of ``s`` and ``road``."""
+    return np.array([s.metric == "euclidean", s.margin, s.tau0, s.tol, s.polish_min_gain,
+                     s.polish_rounds, s.neighbours, road.margin], dtype=float)
+
+
+def settings_of(metric, tau0, tau1, margin, optimize, tol, settings):
+    """The PlannerSettings of a call, or None when the keyword values are not plain
+    or not valid (the general code then validates them and raises)."""
+    if settings is not None:
+        return settings if type(settings) is PlannerSettings else None
+    if not (type(metric) is str and type(tau0) is float and type(tau1) is float
+            and type(margin) is float and type(optimize) is bool
+            and type(tol) in _FLOAT_OR_NONE):
+        return None
+    key = (metric, tau0, tau1, margin, optimize, tol)
+    s = _SETTINGS.get(key)
+    if s is None:
+        try:
+            s = PlannerSettings(metric=metric, tau0=tau0, tau1=tau1, margin=margin, tol=tol,
+                                optimize=optimize)
+        except InvalidInputError:
+            return None  # the general code raises it, after its own checks
+        if len(_SETTINGS) >= _SETTINGS_MAX:
+            _SETTINGS.clear()
+        _SETTINGS[key] = s
+    return s
+
+
+def roadmap_constants(road: Roadmap) -> tuple:
+    """The compiled form of a roadmap (built once, kept on it): the constants ``rk``
+    (see :mod:`._query`), its nodes (n, 3) and a grid of them for the nearest
+    neighbours (cell starts (g^3 + 1,), nodes by cell (n,))."""
+    got = getattr(road, "_compiled", None)
+    if got is not None:
+        return got
+    kn, (lo, hi) = road.cs.kernel, road.cs._lim
+    nodes = np.ascontiguousarray(road.nodes, dtype=float)
+    g = max(1, min(64, round((len(nodes) / 6.0) ** (1 / 3))))
+    h = (hi - lo) / g
+    cell = np.clip(((nodes - lo) / h).astype(np.int64), 0, g - 1)
+    flat = (cell[:, 0] * g + cell[:, 1]) * g + cell[:, 2]
+    order = np.argsort(flat, kind="stable").astype(np.int64)
+    start = np.searchsorted(flat[order], np.arange(g**3 + 1)).astype(np.int64)
+    rk = np.concatenate([kn.ax, kn.ay, kn.beta, [kn.lf, kn.contact], kn.dmax,
+                         [lo, hi, h, g]]).astype(float)
+    got = (rk, nodes, start, order)
+    road._compiled = got
+    return got
+
+
+def _roadmap(hand: MDH, road) -> Roadmap | None:
+    if road is None:
+        return DEFAULT_ROADMAPS.get(hand)
+    if type(road) is not Roadmap or not road.tabled:
+        return None
+    if road.hand is not hand and road.hand != hand:
+        return None  # the general code refuses it
+    return road
+
+
+def _angles(x) -> np.ndarray | None:
+    """``x`` as a float array (3,), or None (the general code then checks it)."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (3,):
+        return x
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError):
+        return None
+    if a.dtype.kind not in "iuf" or a.shape != (3,):
+        return None
+    return a.astype(float)
+
+
+def _prepared(hand, method, objects, s, road):
+    """(settings, roadmap, tables, qp) for the fast path, or None."""
+    if not _COMPILED or type(hand) is not MDH or s is None:
+        return None
+    if not (method is None or (type(method) is str and method == "best")):
+        return None
+    if type(objects) not in (tuple, list) or objects:
+        return None
+    road = _roadmap(hand, road)
+    if road is None:
+        return None
+    rows = road._rows.get(s.metric)
+    if rows is None:
+        rows = road._table_with(s.metric, np.empty(0, np.intp))
+        rows = road._rows[s.metric]
+    qp = _LAST[1] if _LAST[0] is s and _LAST[2] is road else None
+    if qp is None:
+        qp = query_params(s, road)
+        _LAST[:] = [s, qp, road]
+    return road, rows, qp
+
+
+def _info(status: int, rounds: int, bound: float, seconds: float) -> dict:
+    if status == _query.STRAIGHT:
+        return {"stage": "straight", "time": seconds}
+    return {"stage": f"roadmap + shortcuts + {rounds} tightening round(s)", "bound": bound,
+            "time": seconds}
+
+
+def plan_fast(hand, start, goal, method, s, objects, road) -> Path | None:
+    """The default planner's answer by one compiled call, or None (see the module doc).
+
+    Parameters
+    ----------
+    hand : MDH
+    start, goal : array_like, shape (3,)
+        Joint angles (rad).
+    method : str or None
+    s : PlannerSettings or None
+        From :func:`settings_of`; None: not a plain call.
+    objects : sequence
+    road : Roadmap or None
+    """
+    prep = _prepared(hand, method, objects, s, road)
+    if prep is None:
+        return None
+    S, G = _angles(start), _angles(goal)
+    if S is None or G is None:
+        return None
+    road, (D, P, have), qp = prep
+    rk, nodes, cstart, corder = roadmap_constants(road)
+    t0 = time.perf_counter()
+    out = _query.plan_query(S, G, rk, qp, nodes, cstart, corder, D, P, have, _S15)
+    if out[0] == _query.NEED_ROWS:  # rows computed as the general code computes them
+        road._table_with(s.metric, out[6])
+        out = _query.plan_query(S, G, rk, qp, nodes, cstart, corder, D, P, have, _S15)
+    status, W, rounds, bound, le, li, _ = out
+    if status > _query.ROADMAP:
+        return None
+    W.setflags(write=False)
+    return Path(W, le, li, "best", s.metric, s.margin,
+                _info(status, rounds, bound, time.perf_counter() - t0))

@@ -1,0 +1,531 @@
+"""The default planner's whole query in compiled kernels (numba, cached on disk).
+
+:func:`plan_queries` answers start/goal pairs as :class:`.planners.DefaultPlanner`
+does without objects (wrap, end clearances, the certified straight line, the
+roadmap's connections and route, certified shortcuts and tightening rounds),
+taking the same decisions with the same arithmetic, in one call and without
+Python in between. Two of its steps are lazier than the array code's and give
+the same answers:
+
+- the roadmap connections: the array code screens (or certifies) all ``k`` of
+  the start's and the goal's and then picks the cheapest combination; here the
+  combinations are taken cheapest first (ties in row-major order, as
+  :func:`._kernels.best_route`) and only the connections they use are checked;
+- the shortcut's dynamic programme: each chord is screened only when it would
+  improve the node it ends at (cheapest candidate first, ties to the lowest
+  predecessor, as :func:`._kernels.cheapest_chain`), instead of all chords up
+  front (:func:`._kernels.chord_costs`).
+
+Lengths are summed as NumPy sums (pairwise, :func:`_np_sum`), so that the
+reported lengths and the stopping tests equal the array code's bit for bit.
+What the kernels do not cover (objects, another method, a start or goal out of
+range or in collision, no roadmap route, the time metric's SCP polish) they
+report by a status, and :mod:`._fast` hands the query to the general code.
+
+Constants ``rk`` (one array per roadmap, :func:`._fast.roadmap_constants`):
+``ax (3), ay (3), beta (3), lf, contact, dmax (3), lo, hi, grid cell (rad),
+grid cells per axis``. Settings ``qp``: ``euclid (1/0), margin, tau0, tol,
+polish_min_gain, polish_rounds, neighbours, roadmap margin``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import njit
+from ._kernels import _dists, _seg_free, certify_work, segment_certified
+
+#: status of a query: answered by the straight line, by the roadmap; to be handed to
+#: the general code; waiting for all-pairs rows (of the start's neighbours)
+STRAIGHT, ROADMAP, GENERAL, NEED_ROWS = 0, 1, 2, 3
+
+_RANGE_EPS = 1e-12  # as cspace.RANGE_EPS
+_TWO_PI = 2 * np.pi
+_MAX_DEPTH = 30  # certify_segments' defaults
+_TYPICAL = 2e-3
+_ROUNDS = 8  # shortcut's max_rounds
+
+
+@njit(cache=True, inline="always")
+def _block_sum(a, lo, n):
+    """NumPy's sum of at most 128 numbers: sequential below 8, else 8 running sums."""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - (n % 8):
+        r0 += a[lo + i]
+        r1 += a[lo + i + 1]
+        r2 += a[lo + i + 2]
+        r3 += a[lo + i + 3]
+        r4 += a[lo + i + 4]
+        r5 += a[lo + i + 5]
+        r6 += a[lo + i + 6]
+        r7 += a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def _np_sum(a, lo, n):
+    """``a[lo:lo + n].sum()`` as NumPy sums it: blocks of at most 128 (:func:`_block_sum`),
+    longer runs split in two at a multiple of 8 and the halves added (an explicit stack:
+    numba's cache cannot hold recursive functions)."""
+    if n <= 128:
+        return _block_sum(a, lo, n)
+    los = np.empty(64, np.int64)
+    ns = np.empty(64, np.int64)
+    phase = np.zeros(64, np.int64)
+    vals = np.empty(64)
+    top, vtop = 0, 0
+    los[0], ns[0] = lo, n
+    while top >= 0:
+        m = ns[top]
+        if m <= 128:
+            vals[vtop] = _block_sum(a, los[top], m)
+            vtop += 1
+            top -= 1
+            continue
+        n2 = m // 2
+        n2 -= n2 % 8
+        if phase[top] < 2:
+            first = phase[top] == 0
+            phase[top] += 1
+            los[top + 1] = los[top] if first else los[top] + n2
+            ns[top + 1] = n2 if first else m - n2
+            phase[top + 1] = 0
+            top += 1
+        else:
+            vtop -= 1
+            vals[vtop - 1] = vals[vtop - 1] + vals[vtop]
+            top -= 1
+    return vals[0]
+
+
+@njit(cache=True, inline="always")
+def _cost(a, b, euclid):
+    """Segment cost a -> b (rad) in the metric, as :data:`.path.SEGMENT_COST`."""
+    v0 = b[0] - a[0]
+    v1 = b[1] - a[1]
+    v2 = b[2] - a[2]
+    if euclid:
+        return math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    return max(abs(v0), max(abs(v1), abs(v2)))
+
+
+@njit(cache=True)
+def _path_cost(W, m, euclid, buf):
+    """:func:`.path.path_cost` of ``W[:m]`` (NumPy's summation; ``buf`` (>= m,))."""
+    if m < 2:
+        return 0.0
+    for i in range(m - 1):
+        buf[i] = _cost(W[i], W[i + 1], euclid)
+    return _np_sum(buf, 0, m - 1)
+
+
+@njit(cache=True, inline="always")
+def _screen(a, b, s, rk, tau, d):
+    """The sampled screen of :func:`.certify.screen_segments` on one segment."""
+    return _seg_free(a[0], a[1], a[2], b[0] - a[0], b[1] - a[1], b[2] - a[2], s, rk[0:3],
+                     rk[3:6], rk[6:9], rk[9], rk[10], tau, d)
+
+
+@njit(cache=True, inline="always")
+def _certified(a, b, rk, margin, work):
+    """:func:`.certify.certify_segments` on one segment whose ends lie in the joint
+    range (so that it never crosses the pin)."""
+    return segment_certified(a, b, rk[0:3], rk[3:6], rk[6:9], rk[9], rk[10], rk[11:14],
+                             rk[10] + margin, _MAX_DEPTH, _TYPICAL, work)
+
+
+@njit(cache=True)
+def _wrap(t, rk, out):
+    """:meth:`.cspace.CSpace.wrap` into ``out``; False when finite-less or behind the pin."""
+    lo, hi = rk[14], rk[15]
+    base = lo - _RANGE_EPS
+    for c in range(3):
+        if not math.isfinite(t[c]):
+            return False
+        w = base + (t[c] - base) % _TWO_PI
+        if w > hi + _RANGE_EPS:
+            return False
+        out[c] = min(max(w, lo), hi)
+    return True
+
+
+@njit(cache=True)
+def _free_end(p, rk, margin, d):
+    """The end ``p`` has self-collision clearance above ``margin`` (m)."""
+    _dists(p[0], p[1], p[2], rk[0:3], rk[3:6], rk[6:9], rk[9], d)
+    return min(d[0], min(d[1], d[2])) - rk[10] > margin
+
+
+@njit(cache=True)
+def _knn(x, k, nodes, cstart, corder, rk, bi, bd):
+    """The ``k`` nearest nodes of ``x`` into ``bi`` (ascending distance, ties by index),
+    as ``cKDTree.query``: grid cells around ``x`` in growing blocks until the k-th
+    distance is inside the block."""
+    lo, h, g = rk[14], rk[16], int(rk[17])
+    cell = np.empty(3, np.int64)
+    for c in range(3):
+        cell[c] = min(max(int((x[c] - lo) / h), 0), g - 1)
+    for r in range(1, g + 1):
+        cnt = 0
+        rad = np.inf
+        i0 = np.empty(3, np.int64)
+        i1 = np.empty(3, np.int64)
+        for c in range(3):
+            i0[c] = max(cell[c] - r, 0)
+            i1[c] = min(cell[c] + r, g - 1)
+            if i0[c] > 0:
+                rad = min(rad, x[c] - (lo + i0[c] * h))
+            if i1[c] < g - 1:
+                rad = min(rad, lo + (i1[c] + 1) * h - x[c])
+        for u in range(i0[0], i1[0] + 1):
+            for v in range(i0[1], i1[1] + 1):
+                for w in range(i0[2], i1[2] + 1):
+                    q = (u * g + v) * g + w
+                    for j in range(cstart[q], cstart[q + 1]):
+                        i = corder[j]
+                        e0 = x[0] - nodes[i, 0]
+                        e1 = x[1] - nodes[i, 1]
+                        e2 = x[2] - nodes[i, 2]
+                        dd = e0 * e0 + e1 * e1 + e2 * e2
+                        if cnt == k and (dd > bd[k - 1] or (dd == bd[k - 1] and i > bi[k - 1])):
+                            continue
+                        p = cnt if cnt < k else k - 1
+                        while p > 0 and (bd[p - 1] > dd or (bd[p - 1] == dd and bi[p - 1] > i)):
+                            bd[p] = bd[p - 1]
+                            bi[p] = bi[p - 1]
+                            p -= 1
+                        bd[p] = dd
+                        bi[p] = i
+                        cnt = min(cnt + 1, k)
+        rad -= 1e-9  # a node on a cell's face may sit in either cell
+        if cnt == k and (rad == np.inf or (rad > 0 and bd[k - 1] < rad * rad)):
+            return True
+    return cnt == k
+
+
+@njit(cache=True)
+def _connection_ok(e, node, certify, rk, rmargin, s, work, d):
+    """A roadmap connection ``e -> node``: certified at the roadmap's margin, or with
+    ``certify=False`` screened at twice it (:meth:`.roadmap.Roadmap._ends`)."""
+    if certify:
+        return _certified(e, node, rk, rmargin, work)
+    return _screen(e, node, s, rk, 2 * rmargin, d)
+
+
+@njit(cache=True)
+def _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, rmargin, s, work, d):
+    """The cheapest ``c(S, u) + D(u, v) + c(v, G)`` over the connections that pass
+    (:meth:`.roadmap.Roadmap.query` and :func:`._kernels.best_route`), checking
+    connections only as the cheapest remaining combination needs them: (a, b) indices
+    into ``iS, iG``, or (-1, -1)."""
+    k = iS.shape[0]
+    cS = np.empty(k)
+    cG = np.empty(k)
+    for a in range(k):
+        cS[a] = _cost(S, nodes[iS[a]], euclid)
+        cG[a] = _cost(G, nodes[iG[a]], euclid)
+    T = np.empty((k, k))
+    for a in range(k):
+        for b in range(k):
+            T[a, b] = (cS[a] + np.float64(D[iS[a], iG[b]])) + cG[b]
+    okS = np.zeros(k, np.int8)  # 0 unknown, 1 passes, 2 fails
+    okG = np.zeros(k, np.int8)
+    while True:
+        best = np.inf
+        ba, bb = -1, -1
+        for a in range(k):
+            if okS[a] == 2:
+                continue
+            for b in range(k):
+                if okG[b] != 2 and T[a, b] < best:
+                    best = T[a, b]
+                    ba, bb = a, b
+        if ba < 0:
+            return -1, -1
+        if okS[ba] == 0:
+            okS[ba] = 1 if _connection_ok(S, nodes[iS[ba]], certify, rk, rmargin, s, work,
+                                          d) else 2
+        if okG[bb] == 0:
+            okG[bb] = 1 if _connection_ok(G, nodes[iG[bb]], certify, rk, rmargin, s, work,
+                                          d) else 2
+        if okS[ba] == 1 and okG[bb] == 1:
+            return ba, bb
+
+
+@njit(cache=True)
+def _chain(S, G, u, v, nodes, P):
+    """Waypoints S, the node chain u -> ... -> v along the predecessors ``P[u]``, G."""
+    n = 1
+    q = v
+    while q != u:
+        q = P[u, q]
+        n += 1
+    W = np.empty((n + 2, 3))
+    q = v
+    for j in range(n, 0, -1):
+        W[j] = nodes[q]
+        q = P[u, q]
+    W[0] = S
+    W[n + 1] = G
+    return W
+
+
+@njit(cache=True)
+def _cheapest_pred(W, t, best, vals, euclid, cert, screened, s, rk, tau, d):
+    """The cheapest predecessor of node ``t`` over the consecutive segment and the
+    chords that pass the screen (screened on demand, results kept in ``screened``) and
+    have not failed certification: (index, cost to t); ties to the lowest index."""
+    for u in range(t):
+        vals[u] = best[u] + _cost(W[u], W[t], euclid)
+    while True:
+        bu = -1
+        bv = np.inf
+        for u in range(t):
+            if vals[u] < bv:
+                bv = vals[u]
+                bu = u
+        if bu == t - 1:
+            return bu, bv
+        if cert[bu, t] != 2:
+            if screened[bu, t] == 0:
+                screened[bu, t] = 1 if _screen(W[bu], W[t], s, rk, tau, d) else 2
+            if screened[bu, t] == 1:
+                return bu, bv
+        vals[bu] = np.inf
+
+
+@njit(cache=True)
+def _shortcut(W, euclid, margin, tau, rk, s, work, d):
+    """:func:`.shorten.shortcut` (8 rounds): the certified cheapest chain through a
+    subsequence of ``W (m, 3)``, or an empty array."""
+    m = W.shape[0]
+    screened = np.zeros((m, m), np.int8)  # chords: 0 unknown, 1 pass, 2 fail the screen
+    cert = np.zeros((m, m), np.int8)  # segments: 0 unknown, 1 certified, 2 failed
+    best = np.empty(m)
+    prev = np.zeros(m, np.int64)
+    vals = np.empty(m)
+    for _ in range(_ROUNDS):
+        best[0] = 0.0
+        for t in range(1, m):
+            prev[t], best[t] = _cheapest_pred(W, t, best, vals, euclid, cert, screened, s, rk,
+                                              tau, d)
+        n = 1
+        q = m - 1
+        while q != 0:
+            q = prev[q]
+            n += 1
+        path = np.empty(n, np.int64)
+        q = m - 1
+        for j in range(n - 1, -1, -1):
+            path[j] = q
+            q = prev[q]
+        failed = False
+        for j in range(n - 1):
+            a, b = path[j], path[j + 1]
+            if cert[a, b] == 0:
+                cert[a, b] = 1 if _certified(W[a], W[b], rk, margin, work) else 2
+                if cert[a, b] == 2:
+                    if b == a + 1:
+                        return np.empty((0, 3))
+                    failed = True
+        if not failed:
+            out = np.empty((n, 3))
+            for j in range(n):
+                out[j] = W[path[j]]
+            return out
+    return np.empty((0, 3))
+
+
+@njit(cache=True)
+def _local_optimum(a, w, b, euclid, x):
+    """:func:`.shorten._local_optimum` of one triple, into ``x``."""
+    if euclid:
+        d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+        num = (w[0] - a[0]) * d0 + (w[1] - a[1]) * d1 + (w[2] - a[2]) * d2
+        t = min(max(num / max(d0 * d0 + d1 * d1 + d2 * d2, 1e-300), 0.0), 1.0)
+        x[0] = a[0] + t * d0
+        x[1] = a[1] + t * d1
+        x[2] = a[2] + t * d2
+        return
+    k = 0
+    D = abs(b[0] - a[0])
+    for c in range(1, 3):
+        if abs(b[c] - a[c]) > D:
+            D = abs(b[c] - a[c])
+            k = c
+    xk = min(max(w[k], min(a[k], b[k])), max(a[k], b[k]))
+    t = abs(xk - a[k])
+    for c in range(3):
+        x[c] = min(max(w[c], max(a[c] - t, b[c] - (D - t))), min(a[c] + t, b[c] + (D - t)))
+    x[k] = xk
+
+
+@njit(cache=True)
+def _tighten(W, euclid, tau, rk, s, d):
+    """:func:`.shorten.tighten` (one sweep, steps 1, 1/2, 1/4) of ``W`` in place."""
+    x = np.empty(3)
+    c = np.empty(3)
+    m = W.shape[0]
+    for parity in (1, 0):
+        for i in range(2 - parity, m - 1, 2):
+            _local_optimum(W[i - 1], W[i], W[i + 1], euclid, x)
+            for f in (1.0, 0.5, 0.25):
+                for j in range(3):
+                    c[j] = W[i, j] + f * (x[j] - W[i, j])
+                if _screen(W[i - 1], c, s, rk, tau, d) and _screen(c, W[i + 1], s, rk, tau, d):
+                    W[i] = c
+                    break
+
+
+@njit(cache=True)
+def _bisect(W):
+    """:func:`.shorten.bisect`: every segment's midpoint inserted."""
+    m = W.shape[0]
+    out = np.empty((2 * m - 1, 3))
+    for i in range(m):
+        out[2 * i] = W[i]
+    for i in range(m - 1):
+        for j in range(3):
+            out[2 * i + 1, j] = 0.5 * (W[i, j] + W[i + 1, j])
+    return out
+
+
+@njit(cache=True)
+def _polish(W, lower, qp, rk, s, work, d):
+    """:meth:`.planners.DefaultPlanner._polish` up to the SCP test: (waypoints or an
+    empty array, tightening rounds)."""
+    euclid = qp[0] > 0.5
+    margin, tau, tol, gain, max_rounds = qp[1], qp[2], qp[3], qp[4], int(qp[5])
+    W = _shortcut(W, euclid, margin, tau, rk, s, work, d)
+    if W.shape[0] == 0:
+        return W, 0
+    buf = np.empty(2 * W.shape[0] + 2)
+    rounds, before, c = 0, np.inf, _path_cost(W, W.shape[0], euclid, buf)
+    while rounds < max_rounds and c > (1 + tol) * lower and c < (1 - gain) * before:
+        before = c
+        W2 = _bisect(W)
+        _tighten(W2, euclid, tau, rk, s, d)
+        W2 = _shortcut(W2, euclid, margin, tau, rk, s, work, d)
+        rounds += 1
+        if W2.shape[0] == 0:
+            break
+        if W2.shape[0] > buf.shape[0]:
+            buf = np.empty(2 * W2.shape[0])
+        c2 = _path_cost(W2, W2.shape[0], euclid, buf)
+        if c2 >= before:
+            break
+        W, c = W2, c2
+    return W, rounds
+
+
+@njit(cache=True)
+def _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have, s, work, need):
+    """One query: (status, waypoints (p, 3), tightening rounds, bound); with
+    ``NEED_ROWS`` the start's neighbours are in ``need``."""
+    none = np.empty((0, 3))
+    S = np.empty(3)
+    G = np.empty(3)
+    d = np.empty(3)
+    margin = qp[1]
+    if not (_wrap(start, rk, S) and _wrap(goal, rk, G) and _free_end(S, rk, margin, d)
+            and _free_end(G, rk, margin, d)):
+        return GENERAL, none, 0, 0.0
+    if _certified(S, G, rk, margin, work):
+        W = np.empty((2, 3))
+        W[0] = S
+        W[1] = G
+        return STRAIGHT, W, 0, 0.0
+    k = int(qp[6])
+    if k > nodes.shape[0]:
+        return GENERAL, none, 0, 0.0
+    iS = np.empty(k, np.int64)
+    iG = np.empty(k, np.int64)
+    bd = np.empty(k)
+    _knn(S, k, nodes, cstart, corder, rk, iS, bd)
+    _knn(G, k, nodes, cstart, corder, rk, iG, bd)
+    for a in range(k):
+        if not have[iS[a]]:
+            need[:k] = iS
+            return NEED_ROWS, none, 0, 0.0
+    euclid = qp[0] > 0.5
+    lower = _cost(S, G, euclid)
+    for certify in (False, True):
+        a, b = _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, qp[7], s, work, d)
+        if a < 0:
+            continue
+        W, rounds = _polish(_chain(S, G, iS[a], iG[b], nodes, P), lower, qp, rk, s, work, d)
+        if W.shape[0] == 0:
+            continue
+        buf = np.empty(W.shape[0])
+        c = _path_cost(W, W.shape[0], euclid, buf)
+        if not euclid and c > (1 + qp[3]) * lower:
+            return GENERAL, none, 0, 0.0  # the time metric's SCP polish
+        return ROADMAP, W, rounds, c / lower
+    return GENERAL, none, 0, 0.0
+
+
+@njit(cache=True)
+def _lengths(W, buf):
+    """(Euclidean, L-infinity) length of ``W`` as :class:`.path.Path` sums them."""
+    m = W.shape[0]
+    return _path_cost(W, m, True, buf), _path_cost(W, m, False, buf)
+
+
+@njit(cache=True)
+def plan_query(start, goal, rk, qp, nodes, cstart, corder, D, P, have, s):
+    """One query (:func:`_plan_one`): (status, waypoints (p, 3), rounds, bound,
+    Euclidean and L-infinity lengths (rad), the start's neighbours (k,) for
+    ``NEED_ROWS``)."""
+    work = certify_work(_MAX_DEPTH)
+    need = np.empty(int(qp[6]), np.int64)
+    st, W, rounds, bound = _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have,
+                                     s, work, need)
+    buf = np.empty(max(W.shape[0], 1))
+    le, li = _lengths(W, buf)
+    return st, W, rounds, bound, le, li, need
+
+
+@njit(cache=True)
+def plan_queries(starts, goals, rk, qp, nodes, cstart, corder, D, P, have, s):
+    """Many queries (n, 3) at once: (status (n,), waypoints of all (sum p, 3), offsets
+    (n + 1,) into them, rounds (n,), bounds (n,), lengths (n, 2), neighbours (n, k))."""
+    n = starts.shape[0]
+    k = int(qp[6])
+    work = certify_work(_MAX_DEPTH)
+    status = np.empty(n, np.int64)
+    rounds = np.zeros(n, np.int64)
+    bound = np.zeros(n)
+    lens = np.zeros((n, 2))
+    need = np.zeros((n, k), np.int64)
+    off = np.zeros(n + 1, np.int64)
+    out = np.empty((8 * n + 8, 3))
+    buf = np.empty(16)
+    for q in range(n):
+        st, W, r, b = _plan_one(starts[q], goals[q], rk, qp, nodes, cstart, corder, D, P,
+                                have, s, work, need[q])
+        status[q], rounds[q], bound[q] = st, r, b
+        p = W.shape[0]
+        if off[q] + p > out.shape[0]:
+            grown = np.empty((2 * out.shape[0] + p, 3))
+            grown[:off[q]] = out[:off[q]]
+            out = grown
+        out[off[q]:off[q] + p] = W
+        off[q + 1] = off[q] + p
+        if p > buf.shape[0]:
+            buf = np.empty(2 * p)
+        lens[q, 0], lens[q, 1] = _lengths(W, buf)
+    return status, out[:off[n]], off, rounds, bound, lens, need
