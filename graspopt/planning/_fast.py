@@ -25,7 +25,6 @@ from .._jit import jit_mode
 from ..errors import InvalidInputError
 from ..hand import MDH
 from . import _query
-from .certify import screen_params
 from .path import Path
 from .roadmap import DEFAULT_ROADMAPS, Roadmap
 from .settings import PlannerSettings
@@ -33,11 +32,13 @@ from .settings import PlannerSettings
 __all__ = ["plan_fast", "roadmap_constants", "settings_of", "query_params"]
 
 _COMPILED = jit_mode() == "compile"
-_S15 = np.ascontiguousarray(screen_params(15))
+_OUT_ROWS = 64  # waypoints a query's output buffer holds before it is made larger
 _SETTINGS: dict = {}  # plain keyword values -> (PlannerSettings, query parameters)
 _SETTINGS_MAX = 64
 _LAST: list = [None, None, None]  # the last settings object, its parameters, roadmap
 _FLOAT_OR_NONE = (float, type(None))
+_F64 = np.dtype(np.float64)
+_STAGES = tuple(f"roadmap + shortcuts + {r} tightening round(s)" for r in range(8))
 
 
 def query_params(s: PlannerSettings, road: Roadmap) -> np.ndarray:
@@ -71,8 +72,8 @@ def settings_of(metric, tau0, tau1, margin, optimize, tol, settings):
 
 def roadmap_constants(road: Roadmap) -> tuple:
     """The compiled form of a roadmap (built once, kept on it): the constants ``rk``
-    (see :mod:`._query`), its nodes (n, 3) and a grid of them for the nearest
-    neighbours (cell starts (g^3 + 1,), nodes by cell (n,))."""
+    (18,) (see :mod:`._query`), its nodes (n, 3) and a grid of them for the nearest
+    neighbours (int64: cell starts (g^3 + 1) then the nodes by cell (n))."""
     got = getattr(road, "_compiled", None)
     if got is not None:
         return got
@@ -86,7 +87,7 @@ def roadmap_constants(road: Roadmap) -> tuple:
     start = np.searchsorted(flat[order], np.arange(g**3 + 1)).astype(np.int64)
     rk = np.concatenate([kn.ax, kn.ay, kn.beta, [kn.lf, kn.contact], kn.dmax,
                          [lo, hi, h, g]]).astype(float)
-    got = (rk, nodes, start, order)
+    got = (rk, nodes, np.concatenate([start, order]))
     road._compiled = got
     return got
 
@@ -102,8 +103,9 @@ def _roadmap(hand: MDH, road) -> Roadmap | None:
 
 
 def _angles(x) -> np.ndarray | None:
-    """``x`` as a float array (3,), or None (the general code then checks it)."""
-    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (3,):
+    """``x`` as a contiguous float array (3,), or None (the general code then checks
+    it)."""
+    if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (3,) and x.flags.c_contiguous:
         return x
     try:
         a = np.asarray(x)
@@ -115,7 +117,7 @@ def _angles(x) -> np.ndarray | None:
 
 
 def _prepared(hand, method, objects, s, road):
-    """(settings, roadmap, tables, qp) for the fast path, or None."""
+    """(roadmap, its rows of the metric, packed parameters) for the fast path, or None."""
     if not _COMPILED or type(hand) is not MDH or s is None:
         return None
     if not (method is None or (type(method) is str and method == "best")):
@@ -126,21 +128,24 @@ def _prepared(hand, method, objects, s, road):
     if road is None:
         return None
     rows = road._rows.get(s.metric)
-    if rows is None:
-        rows = road._table_with(s.metric, np.empty(0, np.intp))
+    if rows is None:  # the table's arrays, as the general code's first query makes them
+        road._table_with(s.metric, np.empty(0, np.intp))
         rows = road._rows[s.metric]
-    qp = _LAST[1] if _LAST[0] is s and _LAST[2] is road else None
-    if qp is None:
-        qp = query_params(s, road)
-        _LAST[:] = [s, qp, road]
-    return road, rows, qp
+    if _LAST[0] is s and _LAST[2] is road:
+        par = _LAST[1]
+    else:
+        par = np.concatenate([roadmap_constants(road)[0], query_params(s, road)])
+        _LAST[:] = [s, par, road]
+    return road, rows, par
 
 
 def _info(status: int, rounds: int, bound: float, seconds: float) -> dict:
+    """``Path.info`` as the general code writes it."""
     if status == _query.STRAIGHT:
         return {"stage": "straight", "time": seconds}
-    return {"stage": f"roadmap + shortcuts + {rounds} tightening round(s)", "bound": bound,
-            "time": seconds}
+    stage = _STAGES[rounds] if rounds < len(_STAGES) else \
+        f"roadmap + shortcuts + {rounds} tightening round(s)"
+    return {"stage": stage, "bound": bound, "time": seconds}
 
 
 def plan_fast(hand, start, goal, method, s, objects, road) -> Path | None:
@@ -163,16 +168,21 @@ def plan_fast(hand, start, goal, method, s, objects, road) -> Path | None:
     S, G = _angles(start), _angles(goal)
     if S is None or G is None:
         return None
-    road, (D, P, have), qp = prep
-    rk, nodes, cstart, corder = roadmap_constants(road)
+    road, (D, P, have), par = prep
+    _, nodes, grid = roadmap_constants(road)
     t0 = time.perf_counter()
-    out = _query.plan_query(S, G, rk, qp, nodes, cstart, corder, D, P, have, _S15)
-    if out[0] == _query.NEED_ROWS:  # rows computed as the general code computes them
-        road._table_with(s.metric, out[6])
-        out = _query.plan_query(S, G, rk, qp, nodes, cstart, corder, D, P, have, _S15)
-    status, W, rounds, bound, le, li, _ = out
+    out = np.empty((_OUT_ROWS, 3))
+    res = np.empty(8 + s.neighbours)
+    status = _query.plan_query(S, G, par, nodes, grid, D, P, have, out, res)
+    if status == _query.NEED_ROWS:  # rows computed as the general code computes them
+        road._table_with(s.metric, res[8:].astype(np.intp))
+        status = _query.plan_query(S, G, par, nodes, grid, D, P, have, out, res)
+    if status == _query.NEED_SPACE:
+        out = np.empty((int(res[0]), 3))
+        status = _query.plan_query(S, G, par, nodes, grid, D, P, have, out, res)
     if status > _query.ROADMAP:
         return None
+    W = out[:int(res[0])]
     W.setflags(write=False)
-    return Path(W, le, li, "best", s.metric, s.margin,
-                _info(status, rounds, bound, time.perf_counter() - t0))
+    return Path._made(W, float(res[3]), float(res[4]), "best", s.metric, s.margin,
+                      _info(status, int(res[1]), float(res[2]), time.perf_counter() - t0))

@@ -120,11 +120,18 @@ def certify_work(max_depth):
     """The work arrays of :func:`segment_certified` for ``max_depth`` halvings: a tuple
     (piece stack of parameters, lengths, depths, half Lipschitz and second-order terms,
     start and end distances; then 3-vectors for a midpoint's and the end's distances,
-    the increments and the two bounds)."""
+    the increments and the two bounds), views of two allocations."""
     cap = 64 + 2 * (max_depth + 2)
-    return (np.empty(cap), np.empty(cap), np.empty(cap, np.int64), np.empty((cap, 3)),
-            np.empty((cap, 3)), np.empty((cap, 3)), np.empty((cap, 3)), np.empty(3),
-            np.empty(3), np.empty(3), np.empty(3), np.empty(3))
+    f = np.empty(14 * cap + 15)
+    dep = np.empty(cap, np.int64)
+    c3 = 3 * cap
+    hL = f[2 * cap:2 * cap + c3].reshape((cap, 3))
+    hM = f[2 * cap + c3:2 * cap + 2 * c3].reshape((cap, 3))
+    d0 = f[2 * cap + 2 * c3:2 * cap + 3 * c3].reshape((cap, 3))
+    d1 = f[2 * cap + 3 * c3:2 * cap + 4 * c3].reshape((cap, 3))
+    v = 14 * cap
+    return (f[0:cap], f[cap:2 * cap], dep, hL, hM, d0, d1, f[v:v + 3], f[v + 3:v + 6],
+            f[v + 6:v + 9], f[v + 9:v + 12], f[v + 12:v + 15])
 
 
 @njit(cache=True, inline="always")

@@ -22,10 +22,10 @@ What the kernels do not cover (objects, another method, a start or goal out of
 range or in collision, no roadmap route, the time metric's SCP polish) they
 report by a status, and :mod:`._fast` hands the query to the general code.
 
-Constants ``rk`` (one array per roadmap, :func:`._fast.roadmap_constants`):
+Constants ``rk`` (18; one array per roadmap, :func:`._fast.roadmap_constants`):
 ``ax (3), ay (3), beta (3), lf, contact, dmax (3), lo, hi, grid cell (rad),
-grid cells per axis``. Settings ``qp``: ``euclid (1/0), margin, tau0, tol,
-polish_min_gain, polish_rounds, neighbours, roadmap margin``.
+grid cells per axis``. Settings ``qp`` (8): ``euclid (1/0), margin, tau0, tol,
+polish_min_gain, polish_rounds, neighbours, roadmap margin`` (m and rad).
 """
 
 from __future__ import annotations
@@ -38,14 +38,16 @@ from .._jit import njit
 from ._kernels import _dists, _seg_free, certify_work, segment_certified
 
 #: status of a query: answered by the straight line, by the roadmap; to be handed to
-#: the general code; waiting for all-pairs rows (of the start's neighbours)
-STRAIGHT, ROADMAP, GENERAL, NEED_ROWS = 0, 1, 2, 3
+#: the general code; waiting for all-pairs rows (of the start's neighbours); its
+#: waypoints do not fit the output buffer
+STRAIGHT, ROADMAP, GENERAL, NEED_ROWS, NEED_SPACE = 0, 1, 2, 3, 4
 
 _RANGE_EPS = 1e-12  # as cspace.RANGE_EPS
 _TWO_PI = 2 * np.pi
 _MAX_DEPTH = 30  # certify_segments' defaults
 _TYPICAL = 2e-3
 _ROUNDS = 8  # shortcut's max_rounds
+_S15 = np.arange(1, 16) * (1.0 / 16)  # the screen's parameters (screen_params(15))
 
 
 @njit(cache=True, inline="always")
@@ -134,10 +136,76 @@ def _path_cost(W, m, euclid, buf):
 
 
 @njit(cache=True, inline="always")
-def _screen(a, b, s, rk, tau, d):
+def _screen_exact(a, b, s, rk, tau, d):
     """The sampled screen of :func:`.certify.screen_segments` on one segment."""
     return _seg_free(a[0], a[1], a[2], b[0] - a[0], b[1] - a[1], b[2] - a[2], s, rk[0:3],
                      rk[3:6], rk[6:9], rk[9], rk[10], tau, d)
+
+
+@njit(cache=True, inline="always")
+def _trig(p, rk, out):
+    """``cos, sin`` of each finger's ``p[i] + beta[i]`` into ``out`` (6,)."""
+    for i in range(3):
+        phi = p[i] + rk[6 + i]
+        out[2 * i] = math.cos(phi)
+        out[2 * i + 1] = math.sin(phi)
+
+
+@njit(cache=True, inline="always")
+def _small_sincos(x):
+    """``(cos x, sin x)`` for ``|x| <= 0.4`` by their Taylor polynomials (the first term
+    left out is below 1e-18), else by the library."""
+    if abs(x) > 0.4:
+        return math.cos(x), math.sin(x)
+    x2 = x * x
+    c = 1.0 + x2 * (-1 / 2 + x2 * (1 / 24 + x2 * (-1 / 720 + x2 * (1 / 40320 + x2 * (
+        -1 / 3628800 + x2 * (1 / 479001600 + x2 * (-1 / 87178291200)))))))
+    sn = x * (1.0 + x2 * (-1 / 6 + x2 * (1 / 120 + x2 * (-1 / 5040 + x2 * (1 / 362880 + x2 * (
+        -1 / 39916800 + x2 * (1 / 6227020800 + x2 * (-1 / 1307674368000))))))))
+    return c, sn
+
+
+@njit(cache=True)
+def _screen(o, e, to, rev, s, rk, tau, d):
+    """:func:`_screen_exact`'s decision on the segment ``o -> e`` (``rev``: ``e -> o``),
+    faster: its 15 samples are reached by rotating each fingertip from ``o`` (``to``:
+    :func:`_trig` of ``o``) in equal steps, and a sample's squared distances decide it
+    where they are farther than ``band`` from the threshold (the rotation's rounding is
+    below 1e-12 of the crank); a sample within the band is evaluated exactly, by the
+    exact screen's formula. The same decision as the exact screen at every sample, so
+    for the segment (tested)."""
+    thr = rk[10] + tau
+    band = 1e-9 + 1e-8 * rk[9]
+    hi2 = (thr + band) * (thr + band)
+    lo2 = (thr - band) * (thr - band) if thr > band else -1.0
+    ax, ay, lf = rk[0:3], rk[3:6], rk[9]
+    c0, s0, c1, s1, c2, s2 = to[0], to[1], to[2], to[3], to[4], to[5]
+    k0, n0 = _small_sincos((e[0] - o[0]) * 0.0625)
+    k1, n1 = _small_sincos((e[1] - o[1]) * 0.0625)
+    k2, n2 = _small_sincos((e[2] - o[2]) * 0.0625)
+    for j in range(15):
+        c0, s0 = c0 * k0 - s0 * n0, s0 * k0 + c0 * n0
+        c1, s1 = c1 * k1 - s1 * n1, s1 * k1 + c1 * n1
+        c2, s2 = c2 * k2 - s2 * n2, s2 * k2 + c2 * n2
+        x0, y0 = ax[0] + lf * c0, ay[0] + lf * s0
+        x1, y1 = ax[1] + lf * c1, ay[1] + lf * s1
+        x2, y2 = ax[2] + lf * c2, ay[2] + lf * s2
+        q = min((x0 - x1) * (x0 - x1) + (y0 - y1) * (y0 - y1),
+                min((x1 - x2) * (x1 - x2) + (y1 - y2) * (y1 - y2),
+                    (x2 - x0) * (x2 - x0) + (y2 - y0) * (y2 - y0)))
+        if q > hi2:
+            continue
+        if q < lo2:
+            return False
+        if rev:
+            a, b, t = e, o, s[14 - j]
+        else:
+            a, b, t = o, e, s[j]
+        _dists(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]),
+               ax, ay, rk[6:9], lf, d)
+        if min(d[0], min(d[1], d[2])) - rk[10] <= tau:
+            return False
+    return True
 
 
 @njit(cache=True, inline="always")
@@ -218,12 +286,13 @@ def _knn(x, k, nodes, cstart, corder, rk, bi, bd):
 
 
 @njit(cache=True)
-def _connection_ok(e, node, certify, rk, rmargin, s, work, d):
-    """A roadmap connection ``e -> node``: certified at the roadmap's margin, or with
-    ``certify=False`` screened at twice it (:meth:`.roadmap.Roadmap._ends`)."""
+def _connection_ok(e, te, node, certify, rk, rmargin, s, work, d):
+    """A roadmap connection ``e -> node`` (``te``: :func:`_trig` of ``e``): certified at
+    the roadmap's margin, or with ``certify=False`` screened at twice it
+    (:meth:`.roadmap.Roadmap._ends`)."""
     if certify:
         return _certified(e, node, rk, rmargin, work)
-    return _screen(e, node, s, rk, 2 * rmargin, d)
+    return _screen(e, node, te, False, s, rk, 2 * rmargin, d)
 
 
 @njit(cache=True)
@@ -244,6 +313,10 @@ def _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, rmargin, s, work, d)
             T[a, b] = (cS[a] + np.float64(D[iS[a], iG[b]])) + cG[b]
     okS = np.zeros(k, np.int8)  # 0 unknown, 1 passes, 2 fails
     okG = np.zeros(k, np.int8)
+    tS = np.empty(6)
+    tG = np.empty(6)
+    _trig(S, rk, tS)
+    _trig(G, rk, tG)
     while True:
         best = np.inf
         ba, bb = -1, -1
@@ -257,11 +330,11 @@ def _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, rmargin, s, work, d)
         if ba < 0:
             return -1, -1
         if okS[ba] == 0:
-            okS[ba] = 1 if _connection_ok(S, nodes[iS[ba]], certify, rk, rmargin, s, work,
-                                          d) else 2
+            okS[ba] = 1 if _connection_ok(S, tS, nodes[iS[ba]], certify, rk, rmargin, s,
+                                          work, d) else 2
         if okG[bb] == 0:
-            okG[bb] = 1 if _connection_ok(G, nodes[iG[bb]], certify, rk, rmargin, s, work,
-                                          d) else 2
+            okG[bb] = 1 if _connection_ok(G, tG, nodes[iG[bb]], certify, rk, rmargin, s,
+                                          work, d) else 2
         if okS[ba] == 1 and okG[bb] == 1:
             return ba, bb
 
@@ -285,10 +358,11 @@ def _chain(S, G, u, v, nodes, P):
 
 
 @njit(cache=True)
-def _cheapest_pred(W, t, best, vals, euclid, cert, screened, s, rk, tau, d):
+def _cheapest_pred(W, TW, t, best, vals, euclid, cert, screened, s, rk, tau, d):
     """The cheapest predecessor of node ``t`` over the consecutive segment and the
     chords that pass the screen (screened on demand, results kept in ``screened``) and
-    have not failed certification: (index, cost to t); ties to the lowest index."""
+    have not failed certification: (index, cost to t); ties to the lowest index
+    (``TW``: :func:`_trig` of every waypoint)."""
     for u in range(t):
         vals[u] = best[u] + _cost(W[u], W[t], euclid)
     while True:
@@ -302,7 +376,8 @@ def _cheapest_pred(W, t, best, vals, euclid, cert, screened, s, rk, tau, d):
             return bu, bv
         if cert[bu, t] != 2:
             if screened[bu, t] == 0:
-                screened[bu, t] = 1 if _screen(W[bu], W[t], s, rk, tau, d) else 2
+                screened[bu, t] = 1 if _screen(W[bu], W[t], TW[bu], False, s, rk, tau,
+                                                d) else 2
             if screened[bu, t] == 1:
                 return bu, bv
         vals[bu] = np.inf
@@ -318,11 +393,14 @@ def _shortcut(W, euclid, margin, tau, rk, s, work, d):
     best = np.empty(m)
     prev = np.zeros(m, np.int64)
     vals = np.empty(m)
+    TW = np.empty((m, 6))
+    for i in range(m):
+        _trig(W[i], rk, TW[i])
     for _ in range(_ROUNDS):
         best[0] = 0.0
         for t in range(1, m):
-            prev[t], best[t] = _cheapest_pred(W, t, best, vals, euclid, cert, screened, s, rk,
-                                              tau, d)
+            prev[t], best[t] = _cheapest_pred(W, TW, t, best, vals, euclid, cert, screened, s,
+                                              rk, tau, d)
         n = 1
         q = m - 1
         while q != 0:
@@ -376,18 +454,25 @@ def _local_optimum(a, w, b, euclid, x):
 
 @njit(cache=True)
 def _tighten(W, euclid, tau, rk, s, d):
-    """:func:`.shorten.tighten` (one sweep, steps 1, 1/2, 1/4) of ``W`` in place."""
+    """:func:`.shorten.tighten` (one sweep, steps 1, 1/2, 1/4) of ``W`` in place; the
+    two screened segments ``W[i - 1] -> c -> W[i + 1]`` of a move are rotated from
+    their fixed ends (:func:`_screen`)."""
     x = np.empty(3)
     c = np.empty(3)
     m = W.shape[0]
+    TW = np.empty((m, 6))
+    for i in range(m):
+        _trig(W[i], rk, TW[i])
     for parity in (1, 0):
         for i in range(2 - parity, m - 1, 2):
             _local_optimum(W[i - 1], W[i], W[i + 1], euclid, x)
             for f in (1.0, 0.5, 0.25):
                 for j in range(3):
                     c[j] = W[i, j] + f * (x[j] - W[i, j])
-                if _screen(W[i - 1], c, s, rk, tau, d) and _screen(c, W[i + 1], s, rk, tau, d):
+                if _screen(W[i - 1], c, TW[i - 1], False, s, rk, tau, d) and \
+                        _screen(W[i + 1], c, TW[i + 1], True, s, rk, tau, d):
                     W[i] = c
+                    _trig(W[i], rk, TW[i])
                     break
 
 
@@ -433,13 +518,13 @@ def _polish(W, lower, qp, rk, s, work, d):
 
 
 @njit(cache=True)
-def _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have, s, work, need):
+def _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have, work, need):
     """One query: (status, waypoints (p, 3), tightening rounds, bound); with
     ``NEED_ROWS`` the start's neighbours are in ``need``."""
     none = np.empty((0, 3))
-    S = np.empty(3)
-    G = np.empty(3)
-    d = np.empty(3)
+    small = np.empty(9)
+    S, G, d = small[0:3], small[3:6], small[6:9]
+    s = _S15
     margin = qp[1]
     if not (_wrap(start, rk, S) and _wrap(goal, rk, G) and _free_end(S, rk, margin, d)
             and _free_end(G, rk, margin, d)):
@@ -485,24 +570,64 @@ def _lengths(W, buf):
     return _path_cost(W, m, True, buf), _path_cost(W, m, False, buf)
 
 
+@njit(cache=True, inline="always")
+def _unpack(par, grid):
+    """The constants ``rk``, the settings ``qp`` and the grid's cell starts and nodes by
+    cell, out of the packed arrays of :func:`plan_query`."""
+    g = int(par[17])
+    ncell = g * g * g + 1
+    return par[0:18], par[18:26], grid[0:ncell], grid[ncell:]
+
+
 @njit(cache=True)
-def plan_query(start, goal, rk, qp, nodes, cstart, corder, D, P, have, s):
-    """One query (:func:`_plan_one`): (status, waypoints (p, 3), rounds, bound,
-    Euclidean and L-infinity lengths (rad), the start's neighbours (k,) for
-    ``NEED_ROWS``)."""
+def plan_query(start, goal, par, nodes, grid, D, P, have, out, res):
+    """One query (:func:`_plan_one`); returns its status.
+
+    Parameters
+    ----------
+    start, goal : ndarray, shape (3,)
+        Joint angles (rad).
+    par : ndarray, shape (26,)
+        ``rk`` then ``qp`` (module doc).
+    nodes : ndarray, shape (n, 3)
+    grid : ndarray of int64
+        The grid's cell starts (g^3 + 1) then the nodes by cell (n).
+    D, P, have : ndarray
+        The roadmap's all-pairs rows (float32, int16) and which are filled.
+    out : ndarray, shape (cap, 3)
+        Receives the waypoints (rad); ``NEED_SPACE`` when more than ``cap``.
+    res : ndarray, shape (8 + k,)
+        Receives the waypoint count, tightening rounds, bound, Euclidean and
+        L-infinity lengths (rad), then with ``NEED_ROWS`` the start's k neighbours.
+    """
+    rk, qp, cstart, corder = _unpack(par, grid)
     work = certify_work(_MAX_DEPTH)
-    need = np.empty(int(qp[6]), np.int64)
+    k = int(qp[6])
+    need = np.empty(k, np.int64)
     st, W, rounds, bound = _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have,
-                                     s, work, need)
-    buf = np.empty(max(W.shape[0], 1))
-    le, li = _lengths(W, buf)
-    return st, W, rounds, bound, le, li, need
+                                     work, need)
+    p = W.shape[0]
+    res[0] = p
+    if st == NEED_ROWS:
+        for j in range(k):
+            res[8 + j] = need[j]
+        return st
+    if st == GENERAL:
+        return st
+    if p > out.shape[0]:
+        return NEED_SPACE
+    out[:p] = W
+    buf = np.empty(max(p, 1))
+    res[1], res[2] = rounds, bound
+    res[3], res[4] = _lengths(W, buf)
+    return st
 
 
 @njit(cache=True)
-def plan_queries(starts, goals, rk, qp, nodes, cstart, corder, D, P, have, s):
+def plan_queries(starts, goals, par, nodes, grid, D, P, have):
     """Many queries (n, 3) at once: (status (n,), waypoints of all (sum p, 3), offsets
     (n + 1,) into them, rounds (n,), bounds (n,), lengths (n, 2), neighbours (n, k))."""
+    rk, qp, cstart, corder = _unpack(par, grid)
     n = starts.shape[0]
     k = int(qp[6])
     work = certify_work(_MAX_DEPTH)
@@ -516,7 +641,7 @@ def plan_queries(starts, goals, rk, qp, nodes, cstart, corder, D, P, have, s):
     buf = np.empty(16)
     for q in range(n):
         st, W, r, b = _plan_one(starts[q], goals[q], rk, qp, nodes, cstart, corder, D, P,
-                                have, s, work, need[q])
+                                have, work, need[q])
         status[q], rounds[q], bound[q] = st, r, b
         p = W.shape[0]
         if off[q] + p > out.shape[0]:

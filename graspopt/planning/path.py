@@ -72,6 +72,16 @@ class Path:
         return cls(W, euclidean_length(W), linf_length(W), method, metric, margin,
                    dict(info or {}))
 
+    @classmethod
+    def _made(cls, W, length, linf, method, metric, margin, info) -> Path:
+        """A Path of fields already computed (``W`` read-only (p, 3), lengths as
+        :meth:`of` computes them), without the dataclass's per-field checks: the fast
+        planner's constructor."""
+        p = object.__new__(cls)
+        p.__dict__.update(waypoints=W, length=length, linf_length=linf, method=method,
+                          metric=metric, certified_margin=margin, info=info)
+        return p
+
     def trajectory(self, vmax: object = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """Time stamps (s) of the waypoints at per-joint speed limits ``vmax`` (rad/s).
 
