@@ -47,7 +47,7 @@ from .settings import METRICS, PlannerSettings, Schedule  # noqa: F401 (METRICS:
 from .thesis import OCTANT_DIRECTIONS
 
 __all__ = ["CSpace", "OCTANT_DIRECTIONS", "Path", "PlannerSettings", "Roadmap", "RoadmapCache",
-           "Schedule", "certify_path", "plan_path", "self_collision_clearance"]
+           "Schedule", "certify_path", "plan_path", "plan_paths", "self_collision_clearance"]
 
 METHODS = tuple(PLANNERS)
 
@@ -160,6 +160,79 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
         return p
     return _plan_general(hand, start, goal, method, metric, objects, tau0, tau1, margin,
                          optimize, tol, roadmap, settings)
+
+
+def _pairs(x: object, name: str) -> np.ndarray:
+    """``x`` as contiguous finite float joint angles (n, 3) (rad), or InvalidInputError."""
+    try:
+        raw = np.asarray(x)
+    except (TypeError, ValueError):  # ragged
+        raw = np.asarray(None)
+    if raw.dtype.kind not in "iuf" or raw.ndim != 2 or raw.shape[1] != 3:
+        raise InvalidInputError(f"{name} must be joint angles of shape (n, 3) (rad), got "
+                                f"{x!r:.80}")
+    a = np.ascontiguousarray(raw, dtype=float)
+    if not np.isfinite(a).all():
+        raise InvalidInputError(f"{name} must be finite joint angles (rad)")
+    return a
+
+
+def plan_paths(hand: MDH, starts: object, goals: object, method: str | None = None,
+               metric: str = "euclidean", objects=(), tau0: float = 1e-3, tau1: float = 2e-3,
+               margin: float = 1e-4, optimize: bool = True, tol: float | None = None,
+               roadmap: Roadmap | None = None, settings: PlannerSettings | None = None,
+               errors: str = "raise") -> list:
+    """Certified paths for many start/goal pairs in one call: ``plan_path`` of each.
+
+    Each path equals ``plan_path(hand, starts[i], goals[i], ...)`` with the same
+    arguments (the same waypoints, lengths, method and stage; ``info["time"]`` is the
+    query's share of the call). Plain default-planner queries are answered together
+    by one compiled call; the others (objects, another method, the time metric's SCP
+    polish, ...) one at a time by the general code.
+
+    Parameters
+    ----------
+    hand : MDH
+    starts, goals : array_like, shape (n, 3)
+        Joint angles (rad), finite; each row as ``start`` and ``goal`` of
+        :func:`plan_path`.
+    method, metric, objects, tau0, tau1, margin, optimize, tol, roadmap, settings
+        As :func:`plan_path`, for every query.
+    errors : {"raise", "none"}
+        A query without a certified path (or with a start or goal in collision or
+        behind the index pin): raise its ``PlanningError`` (naming the query), or put
+        None in its place.
+
+    Returns
+    -------
+    list of Path (or None with ``errors="none"``), length n
+
+    Raises
+    ------
+    InvalidInputError
+        Malformed arguments (as :func:`plan_path`; ``starts``, ``goals`` not finite
+        (n, 3) arrays of the same n; ``errors`` not one of the two).
+    PlanningError
+        With ``errors="raise"``: the first query without a certified path.
+    """
+    if not isinstance(errors, str) or errors not in ("raise", "none"):
+        raise InvalidInputError(f"errors must be 'raise' or 'none', got {errors!r:.60}")
+    A, B = _pairs(starts, "starts"), _pairs(goals, "goals")
+    if A.shape != B.shape:
+        raise InvalidInputError(f"starts and goals must have the same shape, got {A.shape} "
+                                f"and {B.shape}")
+    s = _fast.settings_of(metric, tau0, tau1, margin, optimize, tol, settings)
+    paths = _fast.plan_batch(hand, A, B, method, s, objects, roadmap) or [None] * len(A)
+    for q, p in enumerate(paths):
+        if p is not None:
+            continue
+        try:
+            paths[q] = _plan_general(hand, A[q], B[q], method, metric, objects, tau0, tau1,
+                                     margin, optimize, tol, roadmap, settings)
+        except PlanningError as e:
+            if errors == "raise":
+                raise PlanningError(f"query {q}: {e}") from e
+    return paths
 
 
 def _plan_general(hand, start, goal, method, metric, objects, tau0, tau1, margin, optimize,

@@ -29,7 +29,7 @@ from .path import Path
 from .roadmap import DEFAULT_ROADMAPS, Roadmap
 from .settings import PlannerSettings
 
-__all__ = ["plan_fast", "roadmap_constants", "settings_of", "query_params"]
+__all__ = ["plan_fast", "plan_batch", "roadmap_constants", "settings_of", "query_params"]
 
 _COMPILED = jit_mode() == "compile"
 _OUT_ROWS = 64  # waypoints a query's output buffer holds before it is made larger
@@ -186,3 +186,49 @@ def plan_fast(hand, start, goal, method, s, objects, road) -> Path | None:
     W.setflags(write=False)
     return Path._made(W, float(res[3]), float(res[4]), "best", s.metric, s.margin,
                       _info(status, int(res[1]), float(res[2]), time.perf_counter() - t0))
+
+
+def _batch_paths(got, idx, paths, s, seconds) -> None:
+    """Fill ``paths[idx[j]]`` from :func:`._query.plan_queries`' answers ``got``."""
+    status, out, off, rounds, bound, lens, _ = got
+    for j, q in enumerate(idx):
+        st = status[j]
+        if st > _query.ROADMAP:
+            continue
+        W = out[off[j]:off[j + 1]]
+        W.setflags(write=False)
+        paths[q] = Path._made(W, float(lens[j, 0]), float(lens[j, 1]), "best", s.metric,
+                              s.margin, _info(st, int(rounds[j]), float(bound[j]), seconds))
+
+
+def plan_batch(hand, starts, goals, method, s, objects, road) -> list | None:
+    """:func:`plan_fast` of many queries in one compiled call: a list with a Path or
+    None (the general code must answer) per query, or None when the fast path does not
+    apply to the call.
+
+    Parameters
+    ----------
+    starts, goals : ndarray, shape (n, 3)
+        Contiguous float joint angles (rad).
+    """
+    prep = _prepared(hand, method, objects, s, road)
+    if prep is None:
+        return None
+    road, (D, P, have), par = prep
+    _, nodes, grid = roadmap_constants(road)
+    n = len(starts)
+    t0 = time.perf_counter()
+    got = _query.plan_queries(starts, goals, par, nodes, grid, D, P, have)
+    redo = np.flatnonzero(got[0] == _query.NEED_ROWS)
+    again = None
+    if len(redo):  # the rows the general code would compute, then those queries again
+        road._table_with(s.metric, np.unique(got[6][redo]).astype(np.intp))
+        again = _query.plan_queries(np.ascontiguousarray(starts[redo]),
+                                    np.ascontiguousarray(goals[redo]), par, nodes, grid,
+                                    D, P, have)
+    seconds = (time.perf_counter() - t0) / max(n, 1)  # each query's share of the call
+    paths = [None] * n
+    _batch_paths(got, range(n), paths, s, seconds)
+    if again is not None:
+        _batch_paths(again, redo, paths, s, seconds)
+    return paths
