@@ -154,8 +154,12 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     PlanningError
         Start or goal behind the index pin or in collision, or no certified path.
     """
-    s = _fast.settings_of(metric, tau0, tau1, margin, optimize, tol, settings)
-    p = _fast.plan_fast(hand, start, goal, method, s, objects, roadmap)
+    if method is None and roadmap is None and settings is None and type(objects) is tuple \
+            and not objects:  # the plain call: the leanest fast path
+        p = _fast.plan_plain(hand, start, goal, metric, tau0, tau1, margin, optimize, tol)
+    else:
+        s = _fast.settings_of(metric, tau0, tau1, margin, optimize, tol, settings)
+        p = _fast.plan_fast(hand, start, goal, method, s, objects, roadmap)
     if p is not None:
         return p
     return _plan_general(hand, start, goal, method, metric, objects, tau0, tau1, margin,

@@ -29,13 +29,13 @@ from .path import Path
 from .roadmap import DEFAULT_ROADMAPS, Roadmap
 from .settings import PlannerSettings
 
-__all__ = ["plan_fast", "plan_batch", "roadmap_constants", "settings_of", "query_params"]
+__all__ = ["plan_fast", "plan_plain", "plan_batch", "roadmap_constants", "settings_of",
+           "query_params"]
 
 _COMPILED = jit_mode() == "compile"
 _OUT_ROWS = 64  # waypoints a query's output buffer holds before it is made larger
 _SETTINGS: dict = {}  # plain keyword values -> (PlannerSettings, query parameters)
 _SETTINGS_MAX = 64
-_LAST: list = [None, None, None]  # the last settings object, its parameters, roadmap
 _FLOAT_OR_NONE = (float, type(None))
 _F64 = np.dtype(np.float64)
 _STAGES = tuple(f"roadmap + shortcuts + {r} tightening round(s)" for r in range(8))
@@ -117,7 +117,8 @@ def _angles(x) -> np.ndarray | None:
 
 
 def _prepared(hand, method, objects, s, road):
-    """(roadmap, its rows of the metric, packed parameters) for the fast path, or None."""
+    """(roadmap, its rows of the metric, the kernels' ``cst``) for the fast path, or
+    None."""
     if not _COMPILED or type(hand) is not MDH or s is None:
         return None
     if not (method is None or (type(method) is str and method == "best")):
@@ -131,12 +132,14 @@ def _prepared(hand, method, objects, s, road):
     if rows is None:  # the table's arrays, as the general code's first query makes them
         road._table_with(s.metric, np.empty(0, np.intp))
         rows = road._rows[s.metric]
-    if _LAST[0] is s and _LAST[2] is road:
-        par = _LAST[1]
-    else:
-        par = np.concatenate([roadmap_constants(road)[0], query_params(s, road)])
-        _LAST[:] = [s, par, road]
-    return road, rows, par
+    kept = road.__dict__.setdefault("_fast_params", {})  # kept on the roadmap, not here
+    got = kept.get(id(s))
+    if got is None or got[0] is not s:
+        if len(kept) >= _SETTINGS_MAX:
+            kept.clear()
+        rk, nodes, _ = roadmap_constants(road)
+        got = kept[id(s)] = (s, np.concatenate([rk, query_params(s, road), nodes.ravel()]))
+    return road, rows, got[1]
 
 
 def _info(status: int, rounds: int, bound: float, seconds: float) -> dict:
@@ -168,24 +171,36 @@ def plan_fast(hand, start, goal, method, s, objects, road) -> Path | None:
     S, G = _angles(start), _angles(goal)
     if S is None or G is None:
         return None
-    road, (D, P, have), par = prep
-    _, nodes, grid = roadmap_constants(road)
+    road, (D, P, have), cst = prep
+    grid = roadmap_constants(road)[2]
     t0 = time.perf_counter()
-    out = np.empty((_OUT_ROWS, 3))
-    res = np.empty(8 + s.neighbours)
-    status = _query.plan_query(S, G, par, nodes, grid, D, P, have, out, res)
+    h = (10 + s.neighbours) // 3
+    io = np.empty((h + _OUT_ROWS, 3))
+    status = _query.plan_query(S, G, cst, grid, D, P, have, io)
     if status == _query.NEED_ROWS:  # rows computed as the general code computes them
-        road._table_with(s.metric, res[8:].astype(np.intp))
-        status = _query.plan_query(S, G, par, nodes, grid, D, P, have, out, res)
+        road._table_with(s.metric, io[:h].ravel()[8:8 + s.neighbours].astype(np.intp))
+        status = _query.plan_query(S, G, cst, grid, D, P, have, io)
     if status == _query.NEED_SPACE:
-        out = np.empty((int(res[0]), 3))
-        status = _query.plan_query(S, G, par, nodes, grid, D, P, have, out, res)
+        io = np.empty((h + int(io[0, 0]), 3))
+        status = _query.plan_query(S, G, cst, grid, D, P, have, io)
     if status > _query.ROADMAP:
         return None
-    W = out[:int(res[0])]
-    W.setflags(write=False)
-    return Path._made(W, float(res[3]), float(res[4]), "best", s.metric, s.margin,
-                      _info(status, int(res[1]), float(res[2]), time.perf_counter() - t0))
+    return _path(io, h, status, s, time.perf_counter() - t0)
+
+
+def _path(io, h, status, s, seconds) -> Path:
+    """The Path of :func:`._query.plan_query`'s output ``io`` (``h`` header rows)."""
+    (p, rounds, bound), (le, li, _) = io[:2].tolist()
+    W = io[h:h + int(p)]
+    W.flags.writeable = False
+    if status == _query.STRAIGHT:
+        info = {"stage": "straight", "time": seconds}
+    else:
+        r = int(rounds)
+        info = {"stage": _STAGES[r] if r < len(_STAGES) else
+                f"roadmap + shortcuts + {r} tightening round(s)", "bound": bound,
+                "time": seconds}
+    return Path._made(W, le, li, "best", s.metric, s.margin, info)
 
 
 def _batch_paths(got, idx, paths, s, seconds) -> None:
@@ -201,6 +216,47 @@ def _batch_paths(got, idx, paths, s, seconds) -> None:
                               s.margin, _info(st, int(rounds[j]), float(bound[j]), seconds))
 
 
+def _plain_entry(hand, metric, tau0, tau1, margin, optimize, tol):
+    """What :func:`plan_plain` needs of a plain call, kept in ``DEFAULT_ROADMAPS.memo``
+    (so that clearing the cache frees it), or None."""
+    s = settings_of(metric, tau0, tau1, margin, optimize, tol, None)
+    prep = _prepared(hand, None, (), s, None)
+    if prep is None:
+        return None
+    road, (D, P, have), cst = prep
+    return (hand, s, cst, roadmap_constants(road)[2], D, P, have, (10 + s.neighbours) // 3)
+
+
+def plan_plain(hand, start, goal, metric, tau0, tau1, margin, optimize, tol) -> Path | None:
+    """:func:`plan_fast` of a call with the default method, no objects, roadmap or
+    settings, with as little Python as possible; None: the general code answers."""
+    if not (type(metric) is str and type(tau0) is float and type(tau1) is float
+            and type(margin) is float and type(optimize) is bool
+            and type(tol) in _FLOAT_OR_NONE):
+        return None
+    memo = DEFAULT_ROADMAPS.memo
+    key = (id(hand), metric, tau0, tau1, margin, optimize, tol)
+    e = memo.get(key)
+    if e is None or e[0] is not hand:
+        e = _plain_entry(hand, metric, tau0, tau1, margin, optimize, tol)
+        if e is None:
+            return None
+        memo[key] = e
+    _, s, cst, grid, D, P, have, h = e
+    S = start if (type(start) is np.ndarray and start.dtype is _F64 and start.shape == (3,)
+                  and start.flags.c_contiguous) else _angles(start)
+    G = goal if (type(goal) is np.ndarray and goal.dtype is _F64 and goal.shape == (3,)
+                 and goal.flags.c_contiguous) else _angles(goal)
+    if S is None or G is None:
+        return None
+    t0 = time.perf_counter()
+    io = np.empty((h + _OUT_ROWS, 3))
+    status = _query.plan_query(S, G, cst, grid, D, P, have, io)
+    if status > _query.ROADMAP:
+        return plan_fast(hand, S, G, None, s, (), None)  # rows, space or the general code
+    return _path(io, h, status, s, time.perf_counter() - t0)
+
+
 def plan_batch(hand, starts, goals, method, s, objects, road) -> list | None:
     """:func:`plan_fast` of many queries in one compiled call: a list with a Path or
     None (the general code must answer) per query, or None when the fast path does not
@@ -214,18 +270,18 @@ def plan_batch(hand, starts, goals, method, s, objects, road) -> list | None:
     prep = _prepared(hand, method, objects, s, road)
     if prep is None:
         return None
-    road, (D, P, have), par = prep
-    _, nodes, grid = roadmap_constants(road)
+    road, (D, P, have), cst = prep
+    grid = roadmap_constants(road)[2]
     n = len(starts)
     t0 = time.perf_counter()
-    got = _query.plan_queries(starts, goals, par, nodes, grid, D, P, have)
+    got = _query.plan_queries(starts, goals, cst, grid, D, P, have)
     redo = np.flatnonzero(got[0] == _query.NEED_ROWS)
     again = None
     if len(redo):  # the rows the general code would compute, then those queries again
         road._table_with(s.metric, np.unique(got[6][redo]).astype(np.intp))
         again = _query.plan_queries(np.ascontiguousarray(starts[redo]),
-                                    np.ascontiguousarray(goals[redo]), par, nodes, grid,
-                                    D, P, have)
+                                    np.ascontiguousarray(goals[redo]), cst, grid, D, P,
+                                    have)
     seconds = (time.perf_counter() - t0) / max(n, 1)  # each query's share of the call
     paths = [None] * n
     _batch_paths(got, range(n), paths, s, seconds)

@@ -573,36 +573,39 @@ def _lengths(W, buf):
 @njit(cache=True, inline="always")
 def _unpack(par, grid):
     """The constants ``rk``, the settings ``qp`` and the grid's cell starts and nodes by
-    cell, out of the packed arrays of :func:`plan_query`."""
+    cell, out of the packed arrays of :func:`plan_query` (views)."""
     g = int(par[17])
     ncell = g * g * g + 1
     return par[0:18], par[18:26], grid[0:ncell], grid[ncell:]
 
 
 @njit(cache=True)
-def plan_query(start, goal, par, nodes, grid, D, P, have, out, res):
+def plan_query(start, goal, cst, grid, D, P, have, io):
     """One query (:func:`_plan_one`); returns its status.
 
     Parameters
     ----------
     start, goal : ndarray, shape (3,)
         Joint angles (rad).
-    par : ndarray, shape (26,)
-        ``rk`` then ``qp`` (module doc).
-    nodes : ndarray, shape (n, 3)
+    cst : ndarray
+        ``rk`` (18), ``qp`` (8) (module doc), then the roadmap's nodes (n, 3) raveled.
     grid : ndarray of int64
         The grid's cell starts (g^3 + 1) then the nodes by cell (n).
     D, P, have : ndarray
         The roadmap's all-pairs rows (float32, int16) and which are filled.
-    out : ndarray, shape (cap, 3)
-        Receives the waypoints (rad); ``NEED_SPACE`` when more than ``cap``.
-    res : ndarray, shape (8 + k,)
-        Receives the waypoint count, tightening rounds, bound, Euclidean and
-        L-infinity lengths (rad), then with ``NEED_ROWS`` the start's k neighbours.
+    io : ndarray, shape (h + cap, 3)
+        Receives in its first ``h = (10 + k) // 3`` rows (raveled) the waypoint count,
+        tightening rounds, bound, Euclidean and L-infinity lengths (rad), then with
+        ``NEED_ROWS`` the start's k neighbours; in the rest the waypoints (rad)
+        (``NEED_SPACE`` when more than ``cap``).
     """
-    rk, qp, cstart, corder = _unpack(par, grid)
-    work = certify_work(_MAX_DEPTH)
+    rk, qp, cstart, corder = _unpack(cst, grid)
+    nodes = cst[26:].reshape((-1, 3))
     k = int(qp[6])
+    h = (10 + k) // 3
+    res = io[:h].reshape(-1)
+    out = io[h:]
+    work = certify_work(_MAX_DEPTH)
     need = np.empty(k, np.int64)
     st, W, rounds, bound = _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have,
                                      work, need)
@@ -624,10 +627,12 @@ def plan_query(start, goal, par, nodes, grid, D, P, have, out, res):
 
 
 @njit(cache=True)
-def plan_queries(starts, goals, par, nodes, grid, D, P, have):
-    """Many queries (n, 3) at once: (status (n,), waypoints of all (sum p, 3), offsets
-    (n + 1,) into them, rounds (n,), bounds (n,), lengths (n, 2), neighbours (n, k))."""
-    rk, qp, cstart, corder = _unpack(par, grid)
+def plan_queries(starts, goals, cst, grid, D, P, have):
+    """Many queries (n, 3) at once (arguments as :func:`plan_query`'s): (status (n,),
+    waypoints of all (sum p, 3), offsets (n + 1,) into them, rounds (n,), bounds (n,),
+    lengths (n, 2), neighbours (n, k))."""
+    rk, qp, cstart, corder = _unpack(cst, grid)
+    nodes = cst[26:].reshape((-1, 3))
     n = starts.shape[0]
     k = int(qp[6])
     work = certify_work(_MAX_DEPTH)

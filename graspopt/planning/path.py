@@ -78,8 +78,10 @@ class Path:
         :meth:`of` computes them), without the dataclass's per-field checks: the fast
         planner's constructor."""
         p = object.__new__(cls)
-        p.__dict__.update(waypoints=W, length=length, linf_length=linf, method=method,
-                          metric=metric, certified_margin=margin, info=info)
+        object.__setattr__(p, "__dict__", {"waypoints": W, "length": length,
+                                           "linf_length": linf, "method": method,
+                                           "metric": metric, "certified_margin": margin,
+                                           "info": info})
         return p
 
     def trajectory(self, vmax: object = 1.0) -> tuple[np.ndarray, np.ndarray]:

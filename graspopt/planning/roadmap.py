@@ -263,6 +263,7 @@ class RoadmapCache:
         self.maxsize = maxsize
         self._maps: dict = {}
         self._last: tuple = (None, None)  # the last hand object asked for and its roadmap
+        self.memo: dict = {}  # what callers derive from the cached roadmaps (emptied with them)
 
     def get(self, hand: MDH) -> Roadmap:
         """The roadmap of ``hand`` (built now if not cached)."""
@@ -273,6 +274,7 @@ class RoadmapCache:
             if len(self._maps) >= self.maxsize:
                 self._maps.pop(next(iter(self._maps)))
                 self._last = (None, None)
+                self.memo.clear()
             self._maps[hand] = Roadmap(hand)
         road = self._maps[hand]
         self._last = (hand, road)
@@ -281,6 +283,7 @@ class RoadmapCache:
     def clear(self) -> None:
         self._maps.clear()
         self._last = (None, None)
+        self.memo.clear()
 
 
 #: The cache :func:`graspopt.plan_path` uses when it is not given a ``roadmap``.
