@@ -183,7 +183,8 @@ def batch_lines(n: int) -> list:
         old_plan("euclidean")(a, b)
     t_old = (time.perf_counter() - t0) / k
     same = all(np.array_equal(p.waypoints, q.waypoints) for p, q in zip(P, one, strict=False))
-    dense = sum(dense_ok(p) for p in P[:1000])
+    nd = min(n, 1000)
+    dense = sum(dense_ok(p) for p in P[:nd])
     rate = n / tb
     return ["", "## Batched query", "",
             f"{n} random pairs out of collision (seed 1; {blocked} of the first 500 with a "
@@ -196,7 +197,7 @@ def batch_lines(n: int) -> list:
             f"| today's code one at a time (first {k}) | {1 / t_old:,.0f} | "
             f"{1 / t_old / ANCHOR_RATE:.2f} |", "",
             f"Batched answers equal the one-at-a-time ones on the first {m}: {same}; "
-            f"{dense}/1000 of the first 1000 batched paths pass the independent dense check."]
+            f"{dense}/{nd} of the first {nd} batched paths pass the independent dense check."]
 
 
 def run(batch: int) -> str:

@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from .._jit import njit
-from ._kernels import _dists, _seg_free, certify_work, segment_certified
+from ._kernels import _dists, _piece_count, _seg_free, certify_work, segment_certified
 
 #: status of a query: answered by the straight line, by the roadmap; to be handed to
 #: the general code; waiting for all-pairs rows (of the start's neighbours); its
@@ -209,11 +209,160 @@ def _screen(o, e, to, rev, s, rk, tau, d):
 
 
 @njit(cache=True, inline="always")
-def _certified(a, b, rk, margin, work):
+def _certified_exact(a, b, rk, margin, work):
     """:func:`.certify.certify_segments` on one segment whose ends lie in the joint
     range (so that it never crosses the pin)."""
     return segment_certified(a, b, rk[0:3], rk[3:6], rk[6:9], rk[9], rk[10], rk[11:14],
                              rk[10] + margin, _MAX_DEPTH, _TYPICAL, work)
+
+
+def rotation_work():
+    """The extra work arrays of :func:`_certified_rotated`: each stacked piece's
+    rotation state at its start (cap, 6), each level's rotation step (levels, 6) and
+    whether it is known (levels,)."""
+    cap = 64 + 2 * (_MAX_DEPTH + 2)
+    return np.empty((cap, 6)), np.empty((_MAX_DEPTH + 3, 6)), np.zeros(_MAX_DEPTH + 3,
+                                                                         np.int64)
+
+
+rotation_work = njit(cache=True)(rotation_work)
+
+
+@njit(cache=True, inline="always")
+def _rotate(r, q, out):
+    """Each finger's (cos, sin) of ``r`` (6,) turned by the (cos, sin) of ``q``."""
+    for i in range(3):
+        c, sn = r[2 * i], r[2 * i + 1]
+        out[2 * i] = c * q[2 * i] - sn * q[2 * i + 1]
+        out[2 * i + 1] = sn * q[2 * i] + c * q[2 * i + 1]
+
+
+@njit(cache=True, inline="always")
+def _rot_dists(r, rk, out):
+    """Fingertip distances D_01, D_12, D_20 from each finger's (cos, sin) ``r``."""
+    ax, ay, lf = rk[0:3], rk[3:6], rk[9]
+    x0, y0 = ax[0] + lf * r[0], ay[0] + lf * r[1]
+    x1, y1 = ax[1] + lf * r[2], ay[1] + lf * r[3]
+    x2, y2 = ax[2] + lf * r[4], ay[2] + lf * r[5]
+    out[0] = math.sqrt((x0 - x1) * (x0 - x1) + (y0 - y1) * (y0 - y1))
+    out[1] = math.sqrt((x1 - x2) * (x1 - x2) + (y1 - y2) * (y1 - y2))
+    out[2] = math.sqrt((x2 - x0) * (x2 - x0) + (y2 - y0) * (y2 - y0))
+
+
+@njit(cache=True, inline="always")
+def _sure_state(top, need, band, st_hL, st_hM, st_d0, st_d1):
+    """:func:`._kernels._piece_state` on approximate distances (within ``band`` of the
+    exact ones): (open, bad, sure); ``sure`` False when the exact values could decide
+    otherwise."""
+    need2 = need * need
+    opens, closed, bads, fine = False, True, False, True
+    for c in range(3):
+        d0, d1 = st_d0[top, c], st_d1[top, c]
+        dmin = min(d0, d1)
+        t1 = 0.5 * (d0 + d1) - st_hL[top, c] - need
+        t2 = dmin * dmin - st_hM[top, c] - need2
+        b2 = 2.0 * (dmin + band) * band + 1e-15 * need2
+        if t1 > band or t2 > b2:
+            pass  # lower > need: this channel is closed
+        elif t1 < -band and t2 < -b2:
+            opens = True
+            closed = False
+        else:
+            closed = False
+        if dmin - need <= -band:
+            bads = True
+        elif dmin - need <= band:
+            fine = False
+    return opens, bads, opens or closed, fine or bads
+
+
+@njit(cache=True)
+def _certified_rotated(a, b, ta, rk, margin, work, rw):
+    """:func:`_certified_exact` with the piece ends reached by rotating the fingertips
+    (``ta``: :func:`_trig` of ``a``) instead of the library's sine and cosine: 1
+    (certified), 0 (not), or -1 when some decision was within the rotation's error
+    band of its threshold (then only the exact proof decides). A segment fails when
+    any of its pieces fails, whatever the order they are visited in, so sure decisions
+    give the exact proof's answer."""
+    st_s, st_h, st_dep, st_hL, st_hM, st_d0, st_d1, dm, dB, V, L, M = work
+    st_r, lev, lev_ok = rw
+    lf, contact = rk[9], rk[10]
+    need = contact + margin
+    band = 1e-9 + 1e-8 * lf
+    for c in range(3):
+        V[c] = b[c] - a[c]
+    k = _piece_count(V, lf, rk[11:14], contact, _TYPICAL, L, M)
+    h = 1.0 / k
+    lev_ok[:] = 0
+    for c in range(3):
+        lev[0, 2 * c], lev[0, 2 * c + 1] = _small_sincos(h * V[c])
+    lev_ok[0] = 1
+    for i in range(6):
+        st_r[k - 1, i] = ta[i]  # piece i's start state at stack index k - 1 - i
+    for i in range(1, k + 1):
+        src = st_r[k - i]
+        dst = st_r[k - 1 - i] if i < k else dm
+        _rotate(src, lev[0], dst)
+    _rot_dists(dm, rk, dB)  # the end, rotated k times
+    for top in range(k):
+        _rot_dists(st_r[top], rk, st_d0[top])
+        st_s[top] = (k - 1 - top) * h
+        st_h[top] = h
+        st_dep[top] = 0
+        for c in range(3):
+            st_hL[top, c] = (0.5 * h) * L[c]
+            st_hM[top, c] = (0.125 * h * h) * M[c]
+            st_d1[top, c] = dB[c] if top == 0 else st_d0[top - 1, c]
+    top = k
+    while top > 0:
+        top -= 1
+        is_open, bad, sure, sure_bad = _sure_state(top, need, band, st_hL, st_hM, st_d0,
+                                                  st_d1)
+        if not sure:
+            return -1
+        if not is_open:
+            continue
+        if st_dep[top] >= _MAX_DEPTH:
+            return 0
+        if not sure_bad:
+            return -1
+        if bad:
+            return 0
+        lv = st_dep[top] + 1
+        if lev_ok[lv] == 0:
+            hl = h * 0.5 ** lv
+            for c in range(3):
+                lev[lv, 2 * c], lev[lv, 2 * c + 1] = _small_sincos(hl * V[c])
+            lev_ok[lv] = 1
+        _rotate(st_r[top], lev[lv], st_r[top + 1])  # the midpoint: the right half's start
+        _rot_dists(st_r[top + 1], rk, dm)
+        st_s[top + 1] = st_s[top] + 0.5 * st_h[top]
+        st_h[top + 1] = 0.5 * st_h[top]
+        st_h[top] = st_h[top + 1]
+        st_dep[top + 1] = lv
+        st_dep[top] = lv
+        for c in range(3):
+            hL = 0.5 * st_hL[top, c]
+            hM = 0.25 * st_hM[top, c]
+            st_hL[top + 1, c] = hL
+            st_hM[top + 1, c] = hM
+            st_hL[top, c] = hL
+            st_hM[top, c] = hM
+            st_d0[top + 1, c] = dm[c]
+            st_d1[top + 1, c] = st_d1[top, c]
+            st_d1[top, c] = dm[c]
+        top += 2
+    return 1
+
+
+@njit(cache=True)
+def _certified(a, b, ta, rk, margin, work, rw):
+    """:func:`_certified_exact`'s answer: by :func:`_certified_rotated` where its every
+    decision is sure, else by the exact proof."""
+    r = _certified_rotated(a, b, ta, rk, margin, work, rw)
+    if r < 0:
+        return _certified_exact(a, b, rk, margin, work)
+    return r == 1
 
 
 @njit(cache=True)
@@ -286,17 +435,17 @@ def _knn(x, k, nodes, cstart, corder, rk, bi, bd):
 
 
 @njit(cache=True)
-def _connection_ok(e, te, node, certify, rk, rmargin, s, work, d):
+def _connection_ok(e, te, node, certify, rk, rmargin, s, work, rw, d):
     """A roadmap connection ``e -> node`` (``te``: :func:`_trig` of ``e``): certified at
     the roadmap's margin, or with ``certify=False`` screened at twice it
     (:meth:`.roadmap.Roadmap._ends`)."""
     if certify:
-        return _certified(e, node, rk, rmargin, work)
+        return _certified(e, node, te, rk, rmargin, work, rw)
     return _screen(e, node, te, False, s, rk, 2 * rmargin, d)
 
 
 @njit(cache=True)
-def _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, rmargin, s, work, d):
+def _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, rmargin, s, work, rw, d):
     """The cheapest ``c(S, u) + D(u, v) + c(v, G)`` over the connections that pass
     (:meth:`.roadmap.Roadmap.query` and :func:`._kernels.best_route`), checking
     connections only as the cheapest remaining combination needs them: (a, b) indices
@@ -331,10 +480,10 @@ def _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, rmargin, s, work, d)
             return -1, -1
         if okS[ba] == 0:
             okS[ba] = 1 if _connection_ok(S, tS, nodes[iS[ba]], certify, rk, rmargin, s,
-                                          work, d) else 2
+                                          work, rw, d) else 2
         if okG[bb] == 0:
             okG[bb] = 1 if _connection_ok(G, tG, nodes[iG[bb]], certify, rk, rmargin, s,
-                                          work, d) else 2
+                                          work, rw, d) else 2
         if okS[ba] == 1 and okG[bb] == 1:
             return ba, bb
 
@@ -384,7 +533,7 @@ def _cheapest_pred(W, TW, t, best, vals, euclid, cert, screened, s, rk, tau, d):
 
 
 @njit(cache=True)
-def _shortcut(W, euclid, margin, tau, rk, s, work, d):
+def _shortcut(W, euclid, margin, tau, rk, s, work, rw, d):
     """:func:`.shorten.shortcut` (8 rounds): the certified cheapest chain through a
     subsequence of ``W (m, 3)``, or an empty array."""
     m = W.shape[0]
@@ -415,7 +564,7 @@ def _shortcut(W, euclid, margin, tau, rk, s, work, d):
         for j in range(n - 1):
             a, b = path[j], path[j + 1]
             if cert[a, b] == 0:
-                cert[a, b] = 1 if _certified(W[a], W[b], rk, margin, work) else 2
+                cert[a, b] = 1 if _certified(W[a], W[b], TW[a], rk, margin, work, rw) else 2
                 if cert[a, b] == 2:
                     if b == a + 1:
                         return np.empty((0, 3))
@@ -490,12 +639,12 @@ def _bisect(W):
 
 
 @njit(cache=True)
-def _polish(W, lower, qp, rk, s, work, d):
+def _polish(W, lower, qp, rk, s, work, rw, d):
     """:meth:`.planners.DefaultPlanner._polish` up to the SCP test: (waypoints or an
     empty array, tightening rounds)."""
     euclid = qp[0] > 0.5
     margin, tau, tol, gain, max_rounds = qp[1], qp[2], qp[3], qp[4], int(qp[5])
-    W = _shortcut(W, euclid, margin, tau, rk, s, work, d)
+    W = _shortcut(W, euclid, margin, tau, rk, s, work, rw, d)
     if W.shape[0] == 0:
         return W, 0
     buf = np.empty(2 * W.shape[0] + 2)
@@ -504,7 +653,7 @@ def _polish(W, lower, qp, rk, s, work, d):
         before = c
         W2 = _bisect(W)
         _tighten(W2, euclid, tau, rk, s, d)
-        W2 = _shortcut(W2, euclid, margin, tau, rk, s, work, d)
+        W2 = _shortcut(W2, euclid, margin, tau, rk, s, work, rw, d)
         rounds += 1
         if W2.shape[0] == 0:
             break
@@ -518,18 +667,19 @@ def _polish(W, lower, qp, rk, s, work, d):
 
 
 @njit(cache=True)
-def _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have, work, need):
+def _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have, work, rw, need):
     """One query: (status, waypoints (p, 3), tightening rounds, bound); with
     ``NEED_ROWS`` the start's neighbours are in ``need``."""
     none = np.empty((0, 3))
-    small = np.empty(9)
-    S, G, d = small[0:3], small[3:6], small[6:9]
+    small = np.empty(15)
+    S, G, d, tS = small[0:3], small[3:6], small[6:9], small[9:15]
     s = _S15
     margin = qp[1]
     if not (_wrap(start, rk, S) and _wrap(goal, rk, G) and _free_end(S, rk, margin, d)
             and _free_end(G, rk, margin, d)):
         return GENERAL, none, 0, 0.0
-    if _certified(S, G, rk, margin, work):
+    _trig(S, rk, tS)
+    if _certified(S, G, tS, rk, margin, work, rw):
         W = np.empty((2, 3))
         W[0] = S
         W[1] = G
@@ -549,10 +699,12 @@ def _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have, work, need
     euclid = qp[0] > 0.5
     lower = _cost(S, G, euclid)
     for certify in (False, True):
-        a, b = _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, qp[7], s, work, d)
+        a, b = _best_pair(S, G, iS, iG, nodes, D, certify, euclid, rk, qp[7], s, work, rw,
+                          d)
         if a < 0:
             continue
-        W, rounds = _polish(_chain(S, G, iS[a], iG[b], nodes, P), lower, qp, rk, s, work, d)
+        W, rounds = _polish(_chain(S, G, iS[a], iG[b], nodes, P), lower, qp, rk, s, work,
+                            rw, d)
         if W.shape[0] == 0:
             continue
         buf = np.empty(W.shape[0])
@@ -608,7 +760,7 @@ def plan_query(start, goal, cst, grid, D, P, have, io):
     work = certify_work(_MAX_DEPTH)
     need = np.empty(k, np.int64)
     st, W, rounds, bound = _plan_one(start, goal, rk, qp, nodes, cstart, corder, D, P, have,
-                                     work, need)
+                                     work, rotation_work(), need)
     p = W.shape[0]
     res[0] = p
     if st == NEED_ROWS:
@@ -636,6 +788,7 @@ def plan_queries(starts, goals, cst, grid, D, P, have):
     n = starts.shape[0]
     k = int(qp[6])
     work = certify_work(_MAX_DEPTH)
+    rw = rotation_work()
     status = np.empty(n, np.int64)
     rounds = np.zeros(n, np.int64)
     bound = np.zeros(n)
@@ -646,7 +799,7 @@ def plan_queries(starts, goals, cst, grid, D, P, have):
     buf = np.empty(16)
     for q in range(n):
         st, W, r, b = _plan_one(starts[q], goals[q], rk, qp, nodes, cstart, corder, D, P,
-                                have, work, need[q])
+                                have, work, rw, need[q])
         status[q], rounds[q], bound[q] = st, r, b
         p = W.shape[0]
         if off[q] + p > out.shape[0]:

@@ -212,3 +212,37 @@ def test_lengths_are_summed_as_numpy_sums():
     for n in list(range(0, 300)) + [1000, 4097]:
         v = rng.random(n) * rng.random(n) * 100
         assert _query._np_sum(v, 0, n) == v.sum()
+
+
+@compiled
+def test_rotated_certification_gives_the_exact_proofs_answer():
+    """Piece ends by rotation, decisions only where sure: the exact proof's answer on
+    random segments, and on margins put at a segment's own piece-end clearances (where
+    decisions fall inside the band and the exact proof takes over)."""
+    from graspopt.planning import _kernels
+    from graspopt.planning.certify import certify_segments
+
+    rng = np.random.default_rng(40)
+    rk = _fast.roadmap_constants(roadmap(H))[0]
+    work, rw, t = _kernels.certify_work(30), _query.rotation_work(), np.empty(6)
+    for scale in (0.05, 0.5, 3.0):
+        A = rng.uniform(LO, HI, (1500, 3))
+        B = np.clip(A + rng.normal(0.0, scale, A.shape), LO, HI)
+        for margin in (0.0, 1e-4, 1e-3):
+            ref = certify_segments(CS, A, B, margin)
+            for a, b, r in zip(A, B, ref, strict=True):
+                _query._trig(a, rk, t)
+                assert _query._certified(a, b, t, rk, margin, work, rw) == r
+                got = _query._certified_rotated(a, b, t, rk, margin, work, rw)
+                assert got < 0 or (got == 1) == r
+    unsure = 0
+    A = rng.uniform(LO, HI, (400, 3))
+    B = np.clip(A + rng.normal(0.0, 0.3, A.shape), LO, HI)
+    for a, b in zip(A, B, strict=True):
+        ends = a + np.linspace(0.0, 1.0, 9)[:, None] * (b - a)
+        for margin in np.unique(np.clip(CS.clearance(ends), 0.0, 1.9e-3))[:3]:
+            ref = certify_segments(CS, a[None], b[None], margin)[0]
+            _query._trig(a, rk, t)
+            assert _query._certified(a, b, t, rk, margin, work, rw) == ref
+            unsure += _query._certified_rotated(a, b, t, rk, margin, work, rw) < 0
+    assert unsure > 0  # the band was met, and the exact proof decided
