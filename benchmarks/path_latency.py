@@ -9,11 +9,12 @@ anchors, measured in one run.
 
 Query set: the fixed set of ``benchmarks/planning.py`` (the canonical pair and 50
 random pairs, seed 0), free and blocked straight lines. Two codes in one process,
-alternated query by query: today's code (``graspopt.planning._plan_general``, the
+side by side query by query (each in its own block of runs, the blocks' order
+alternated from query to query): today's code (``graspopt.planning._plan_general``, the
 strategies of ``planners.py`` that ``plan_path`` ran before the fast path; the
 one code every query not covered by the fast path still takes) and
 ``plan_path`` (the compiled fast path of ``_fast.py`` / ``_query.py``). For each
-query the median of ``REPEATS`` runs of each; then the median over queries.
+query the median of its block of ``REPEATS`` runs; then the median over queries.
 Both answer with the same waypoints (checked here: lengths compared, and every
 new path passes an independent dense check: fingertip centres from the hand's
 parameters, every segment sampled every 0.5 mrad). Where the time goes: the
@@ -105,21 +106,26 @@ def timed(f, a, b):
     return time.perf_counter() - t0, out
 
 
+def block(f, a, b):
+    """The median of ``REPEATS`` consecutive runs of ``f(a, b)`` (s), and its answer."""
+    ts = []
+    for _ in range(REPEATS):
+        dt, out = timed(f, a, b)
+        ts.append(dt)
+    return statistics.median(ts), out
+
+
 def measure(pairs, metric):
     """Per-query medians (s) of the old code, the new one and the compiled call alone,
-    alternated, and the two answers."""
-    old, new, ker = old_plan(metric), new_plan(metric), kernel_call(metric)
+    each in its own block of runs, the blocks' order alternated from query to query;
+    and the two answers."""
+    codes = (old_plan(metric), new_plan(metric), kernel_call(metric))
     rows = []
-    for a, b in pairs:
-        to, tn, tk = [], [], []
-        for _ in range(REPEATS):
-            dt, po = timed(old, a, b)
-            to.append(dt)
-            dt, pn = timed(new, a, b)
-            tn.append(dt)
-            tk.append(timed(ker, a, b)[0])
-        rows.append((statistics.median(to), statistics.median(tn), statistics.median(tk),
-                     po, pn))
+    for q, (a, b) in enumerate(pairs):
+        got = {}
+        for i in ((0, 1, 2) if q % 2 == 0 else (2, 1, 0)):
+            got[i] = block(codes[i], a, b)
+        rows.append((got[0][0], got[1][0], got[2][0], got[0][1], got[1][1]))
     return rows
 
 
@@ -216,8 +222,9 @@ def run(batch: int) -> str:
              f"python {platform.python_version()}, numpy {np.__version__}, {os.cpu_count()} "
              f"cores, load average {load:.1f} at the start; fixed set of "
              f"`benchmarks/planning.py`: {len(pairs)} queries, {sum(blocked)} with a blocked "
-             f"straight line; per-query medians of {REPEATS} alternated runs, then the median "
-             "over queries.", "",
+             f"straight line; per query the median of a block of {REPEATS} runs of each code (the "
+             "blocks' order alternated from query to query), then the median over queries.",
+             "",
              "| metric | queries | today's code (us) | new `plan_path` (us) | compiled call "
              "alone (us) | speed-up | new / anchor |", "|---|---|---|---|---|---|---|"]
     notes = []
@@ -234,7 +241,7 @@ def run(batch: int) -> str:
     lines += batch_lines(batch)
     lines += ["", f"Load average {os.getloadavg()[0]:.1f} at the end (2 cores shared with "
               "other work: every absolute time above is inflated by it; the old and new "
-              "codes were alternated query by query so that the ratios are not)."]
+              "codes were measured side by side, query by query, so that the ratios are not)."]
     return "\n".join(lines)
 
 

@@ -241,6 +241,8 @@ def plan_plain(hand, start, goal, metric, tau0, tau1, margin, optimize, tol) -> 
         e = _plain_entry(hand, metric, tau0, tau1, margin, optimize, tol)
         if e is None:
             return None
+        if len(memo) >= _SETTINGS_MAX:  # e.g. a new hand object per call
+            memo.clear()
         memo[key] = e
     _, s, cst, grid, D, P, have, h = e
     S = start if (type(start) is np.ndarray and start.dtype is _F64 and start.shape == (3,)
