@@ -1,18 +1,23 @@
 """The default planner's fast path: plain queries answered by one compiled call.
 
 :func:`plan_fast` answers a :func:`graspopt.plan_path` query with the default
-method, no objects and a tabled roadmap (the hand's default one) by
-:func:`._query.plan_query`, and returns None whenever the general code must
-answer (anything else, a start or goal out of range or in collision, no roadmap
-route, the time metric's SCP polish, interpreted kernels); the general code
-then gives the answer and raises the errors. The answers are the general
-code's (the same waypoints; tested). :func:`plan_batch` does the same for many
-queries in one compiled call.
+method, no objects and a tabled roadmap (the hand's default one or an owned
+one) by :func:`._query.plan_query`, and returns None whenever the general code
+must answer (anything else, a start or goal out of range or in collision, no
+roadmap route, the time metric's SCP polish, interpreted kernels); the general
+code then gives the answer and raises the errors. The answers are the general
+code's (the same waypoints, lengths, stage and bound; tested).
+:func:`plan_plain` is the same for the plainest call (keyword settings only),
+with the least Python; :func:`plan_batch` answers many queries in one compiled
+call.
 
 Per-call Python work is kept small: the settings built from plain keyword
-values are kept by value (:data:`_SETTINGS`), the roadmap's compiled form (its
-nodes sorted into a grid for the nearest-neighbour search) is kept on the
-roadmap, and a plain float array skips conversion.
+values are kept by value (:data:`_SETTINGS`); the roadmap's compiled form (its
+nodes sorted into a grid for the nearest-neighbour search) and the packed
+parameters are kept on the roadmap; what a plain call needs is kept in
+``DEFAULT_ROADMAPS.memo`` (emptied with the cache, so that clearing it frees
+the roadmap); a plain float array skips conversion. All of it is a cache of
+values: no answer depends on it.
 """
 
 from __future__ import annotations
@@ -34,8 +39,8 @@ __all__ = ["plan_fast", "plan_plain", "plan_batch", "roadmap_constants", "settin
 
 _COMPILED = jit_mode() == "compile"
 _OUT_ROWS = 64  # waypoints a query's output buffer holds before it is made larger
-_SETTINGS: dict = {}  # plain keyword values -> (PlannerSettings, query parameters)
-_SETTINGS_MAX = 64
+_SETTINGS: dict = {}  # plain keyword values -> PlannerSettings
+_SETTINGS_MAX = 64  # entries kept in each of the caches here before they are emptied
 _FLOAT_OR_NONE = (float, type(None))
 _F64 = np.dtype(np.float64)
 _STAGES = tuple(f"roadmap + shortcuts + {r} tightening round(s)" for r in range(8))

@@ -16,8 +16,14 @@ the same answers:
   predecessor, as :func:`._kernels.cheapest_chain`), instead of all chords up
   front (:func:`._kernels.chord_costs`).
 
-Lengths are summed as NumPy sums (pairwise, :func:`_np_sum`), so that the
-reported lengths and the stopping tests equal the array code's bit for bit.
+Fingertip positions along a segment are reached by rotating each fingertip
+in steps (:func:`_screen`, :func:`_certified_rotated`) instead of calling the
+library's sine and cosine at every point; a decision is taken on them only
+where it is sure (the values farther than an error band, about 10^4 times the
+rotation's rounding, from the threshold), else by the exact formula, so every
+decision is the exact code's. Lengths are summed as NumPy sums (pairwise,
+:func:`_np_sum`), so that the reported lengths and the stopping tests equal the
+array code's bit for bit.
 What the kernels do not cover (objects, another method, a start or goal out of
 range or in collision, no roadmap route, the time metric's SCP polish) they
 report by a status, and :mod:`._fast` hands the query to the general code.
@@ -216,6 +222,7 @@ def _certified_exact(a, b, rk, margin, work):
                              rk[10] + margin, _MAX_DEPTH, _TYPICAL, work)
 
 
+@njit(cache=True)
 def rotation_work():
     """The extra work arrays of :func:`_certified_rotated`: each stacked piece's
     rotation state at its start (cap, 6), each level's rotation step (levels, 6) and
@@ -223,9 +230,6 @@ def rotation_work():
     cap = 64 + 2 * (_MAX_DEPTH + 2)
     return np.empty((cap, 6)), np.empty((_MAX_DEPTH + 3, 6)), np.zeros(_MAX_DEPTH + 3,
                                                                          np.int64)
-
-
-rotation_work = njit(cache=True)(rotation_work)
 
 
 @njit(cache=True, inline="always")
