@@ -34,8 +34,8 @@ taken once per process, when the first kernel is decorated:
   imported);
 - ``GRASPOPT_JIT=auto`` or unset: compile, unless the ``graspopt`` command
   chose otherwise before any kernel was imported (:func:`select`; see
-  :mod:`graspopt.cli.warm`: a one-shot command on a cold cache runs
-  uncompiled while a background process fills the cache).
+  :mod:`graspopt.cli.warm`: a one-shot command runs uncompiled, which is
+  faster for one run).
 """
 
 from __future__ import annotations

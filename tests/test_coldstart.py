@@ -1,7 +1,8 @@
-"""Cold start (graspopt.cli.warm): a one-shot command on a cold cache runs its kernels
-uncompiled, with the same results as compiled, says so once, and leaves a background
-warm-up that writes its marker; GRASPOPT_JIT overrides; Ctrl-C while the command starts
-is one line and exit 130."""
+"""Cold start (graspopt.cli.warm): a one-shot command runs its kernels uncompiled (faster
+for one run, benchmarks/results/first_run.md), with the same results as compiled, says
+nothing and starts no background process; a large object compiles, loading what library
+use compiled; the foreground warm-up writes one marker per installation; GRASPOPT_JIT
+overrides; Ctrl-C while the command starts is one line and exit 130."""
 
 from __future__ import annotations
 
@@ -18,7 +19,8 @@ from graspopt import _jit
 from graspopt.cli import warm as _warm
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTICE = "graspopt: first run:"
+NOTICE = "graspopt: first run:"  # the notice of the background compile, gone
+COMPILING = "graspopt: compiling numba kernels"  # graspopt._jit, on a cache miss
 
 #: command lines compared compiled and uncompiled (JSON output): bundled objects through
 #: the whole process, a non-convex MIC and a certified path
@@ -81,47 +83,60 @@ def test_uncompiled_results_equal_compiled_ones():
         assert text == buf.getvalue(), argv
 
 
-def _wait_for_warm_up(cache: Path, timeout: float = 120.0) -> None:
-    """Until no warm-up holds the lock in ``cache`` (none is left writing into a deleted
-    temporary folder)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if (cache / "graspopt" / "warm.json").exists() and not _warm.running(cache / "graspopt"):
-            return
-        time.sleep(0.1)
-    pytest.fail("the background warm-up did not finish")
-
-
-def test_cold_run_is_uncompiled_says_so_once_and_the_warm_up_writes_the_marker(tmp_path):
+def test_a_cold_one_shot_command_is_uncompiled_quiet_and_leaves_nothing(tmp_path):
     cache = tmp_path / "cache"
-    env = _env(cache, GRASPOPT_WARM_WORKLOAD="[]")  # the mechanism, not numba's compile
+    env = _env(cache)
     first = _cli("mic", "triangle_345", env=env)
     assert first.returncode == 0, first.stderr
     assert "MIC (exact)" in first.stdout
-    notices = [ln for ln in first.stderr.splitlines() if ln.startswith(NOTICE)]
-    assert len(notices) == 1 and str(cache / "graspopt") in notices[0], first.stderr
-    assert "compiling numba kernels" not in first.stderr  # nothing compiled in the command
-    _wait_for_warm_up(cache)
-    marker = json.loads((cache / "graspopt" / "warm.json").read_text())
-    assert marker["failures"] == [] and marker["key"]["kernels"]
+    assert first.stderr == ""  # no notice, nothing compiled
+    time.sleep(0.5)
+    assert not cache.exists() or not list(cache.rglob("*"))  # no background compile
     second = _cli("mic", "triangle_345", env=env)
-    assert second.returncode == 0 and NOTICE not in second.stderr
-    assert second.stdout == first.stdout
-    # the marker is what a later command goes by: compiled now
-    probe = "from graspopt.cli import warm as _warm; print(_warm.choose('grasp'), _warm._pending)"
-    assert _py(probe, env=env).stdout.split() == ["compile", "None"]
+    assert second.returncode == 0 and second.stdout == first.stdout and second.stderr == ""
+
+
+def test_a_large_object_compiles_and_finds_what_library_use_compiled(tmp_path):
+    """``mic noisy_star_10000`` (462 kB) runs compiled by default; after library use
+    compiled its kernels into the cache, it loads them (numba's compile notice only
+    appears on a cache miss)."""
+    cache = tmp_path / "cache"
+    env = _env(cache)
+    lib = _py("import graspopt as go; from graspopt._jit import jit_mode; "
+              "m = go.maximal_inscribed_circle('problems/objects/noisy_star_10000.json'); "
+              "print(jit_mode())", env=env)
+    assert lib.returncode == 0 and lib.stdout.split() == ["compile"], lib.stderr
+    assert COMPILING in lib.stderr
+    probe = "from graspopt.cli import warm; print(warm.compiled_kernels())"
+    assert int(_py(probe, env=env).stdout) > 0
+    r = _cli("mic", "noisy_star_10000", env=env)
+    assert r.returncode == 0 and "MIC (exact)" in r.stdout, r.stderr
+    assert COMPILING not in r.stderr and NOTICE not in r.stderr
 
 
 def test_the_marker_follows_the_kernel_sources(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     (tmp_path / "graspopt").mkdir()
     k = _warm.key()
-    _warm.marker_path().write_text(json.dumps({"key": k}))
+    _warm.marker_path(k).write_text(json.dumps({"key": k}))
     assert _warm.is_warm()
     assert not _warm.is_warm({**k, "kernels": "0" * 64})  # another source: not warm
     assert not _warm.is_warm({**k, "numba": "0.0"})
-    _warm.marker_path().write_text("{not json")  # a torn marker is no marker
+    _warm.marker_path(k).write_text("{not json")  # a torn marker is no marker
     assert not _warm.is_warm()
+
+
+def test_one_marker_per_installation(tmp_path, monkeypatch):
+    """Two installations sharing the cache folder (keys differ by the kernels' paths) keep
+    a marker each: warming one does not unwarm the other."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    (tmp_path / "graspopt").mkdir()
+    a, b = _warm.key(), {**_warm.key(), "kernels": "1" * 64}
+    assert _warm.marker_path(a) != _warm.marker_path(b)
+    assert _warm.marker_path(a).parent == _warm.marker_path(b).parent == _jit.cache_dir()
+    for k in (a, b):
+        _warm.marker_path(k).write_text(json.dumps({"key": k}))
+    assert _warm.is_warm(a) and _warm.is_warm(b)
 
 
 def test_the_kernel_module_list_is_complete():
@@ -137,48 +152,40 @@ def fresh_mode(monkeypatch, tmp_path):
     """This process as if no kernel were imported yet (restored after), a cold cache."""
     monkeypatch.setattr(_jit, "_mode", None)
     monkeypatch.setattr(_jit, "_chosen", None)
-    monkeypatch.setattr(_warm, "_pending", None)
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     monkeypatch.delenv("GRASPOPT_JIT", raising=False)
     spawned = []
-    monkeypatch.setattr(_warm, "_spawn", spawned.append)
+    monkeypatch.setattr(subprocess, "Popen", lambda *a, **k: spawned.append(a))
     return spawned
 
 
-def test_choose_on_a_cold_cache(fresh_mode, capsys, tmp_path):
-    assert _warm.choose("grasp") == "interpret"
-    assert capsys.readouterr().err.count(NOTICE) == 1
-    assert _warm.start_pending() and fresh_mode == [tmp_path / "graspopt"]
-    assert not _warm.start_pending()  # once
-    assert _warm.choose("mic") == "interpret"  # the warm-up did not finish: again, quietly
-    assert NOTICE not in capsys.readouterr().err
-    _warm.start_pending()
-    _warm.choose("mic")
-    _warm.start_pending()
-    assert len(fresh_mode) == _warm.ATTEMPTS
-    assert _warm.choose("mic") == "interpret" and not _warm.start_pending()  # gave up
+@pytest.mark.parametrize(("argv", "mode"), [
+    (["grasp", "triangle_345", "--task", "lift_300g"], "interpret"),
+    (["grasp", "ycb:013_apple"], "interpret"),  # a mesh: uncompiled is faster too
+    (["mic", "noisy_star_1000"], "interpret"),  # 46 kB
+    (["mic", "noisy_star_10000"], "compile"),  # 462 kB: compiled
+    (["mic", "problems/objects/noisy_star_10000.json"], "compile"),
+    (["plan", "1,2,3", "2,3,4"], "interpret"),
+    (["bench", "builtin"], "compile"), (["solvers"], "compile")])
+def test_choose_by_command_and_object(fresh_mode, capsys, tmp_path, argv, mode, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    assert _warm.choose(argv[0], argv) == mode
+    assert capsys.readouterr().err == ""  # says nothing
+    assert not fresh_mode and not list(tmp_path.iterdir())  # starts and writes nothing
 
 
-def test_choose_while_a_warm_up_runs(fresh_mode, capsys, tmp_path):
-    (tmp_path / "graspopt").mkdir()
-    with _warm._lock(tmp_path / "graspopt" / "warm.lock") as got:
-        assert got
-        assert _warm.choose("grasp") == "interpret"
-        assert not _warm.start_pending() and not fresh_mode
-    assert NOTICE not in capsys.readouterr().err
+def test_choose_without_a_command_is_uncompiled(fresh_mode):
+    assert _warm.choose(None) == "interpret"
 
 
 @pytest.mark.parametrize(("env", "command", "mode"), [
     ("compile", "grasp", "compile"), ("interpret", "grasp", "interpret"),
-    ("interpret", "bench", "interpret"), (None, "bench", "compile"),
-    (None, "solvers", "compile")])
-def test_choose_honours_the_override_and_the_command(fresh_mode, monkeypatch, capsys, env,
-                                                    command, mode):
-    if env:
-        monkeypatch.setenv("GRASPOPT_JIT", env)
-    assert _warm.choose(command) == mode
-    assert not _warm.start_pending() and not fresh_mode  # no warm-up
-    assert NOTICE not in capsys.readouterr().err
+    ("interpret", "bench", "interpret"), ("compile", "mic", "compile")])
+def test_choose_honours_the_override(fresh_mode, monkeypatch, capsys, env, command, mode):
+    monkeypatch.setenv("GRASPOPT_JIT", env)
+    assert _warm.choose(command, [command, "noisy_star_10000"]) == mode
+    assert not fresh_mode
+    assert capsys.readouterr().err == ""
 
 
 def test_choose_after_kernels_were_imported_changes_nothing(monkeypatch, tmp_path):
@@ -203,7 +210,16 @@ def test_a_second_warm_up_exits_at_once(tmp_path):
     with _warm._lock(tmp_path / "graspopt" / "warm.lock") as got:
         assert got
         r = _py(code, env=env, cwd=tmp_path)
-    assert r.returncode == 0 and not (tmp_path / "graspopt" / "warm.json").exists()
+    assert r.returncode == 0 and not list((tmp_path / "graspopt").glob("warm-*.json"))
+
+
+def test_the_foreground_warm_up_writes_this_installations_marker(tmp_path):
+    env = _env(tmp_path, GRASPOPT_WARM_WORKLOAD='[["solvers"]]')
+    r = _py("import sys; from graspopt.cli.warmup import run; sys.exit(run())", env=env)
+    assert r.returncode == 0, r.stderr
+    probe = "from graspopt.cli import warm; print(warm.is_warm(), warm.marker_path().name)"
+    warm, name = _py(probe, env=env).stdout.split()
+    assert warm == "True" and [p.name for p in (tmp_path / "graspopt").glob("warm-*")] == [name]
 
 
 def test_the_library_compiles_by_default(tmp_path):

@@ -13,9 +13,9 @@ pip's own record (numba's cache goes to ``NUMBA_CACHE_DIR``), so the
 uninstall in command 2 leaves no ``site-packages/graspopt`` behind to be
 imported as a namespace package; the bundled libraries work from anywhere.
 
-A command that finds numba's cache cold runs uncompiled and leaves a
-background compile (graspopt.cli.warm); the test waits for it before it
-replaces or deletes the install it imports from.
+A one-shot command runs its kernels uncompiled and starts no background
+process (graspopt.cli.warm): nothing is left running when the test replaces or
+deletes the install it imports from; ``bench`` compiles into ``NUMBA_CACHE_DIR``.
 
 The virtual environment lives at a fixed path so that numba's cache (keyed
 by the source's path and content) is reused from one run to the next.
@@ -31,7 +31,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import pytest
@@ -130,30 +129,6 @@ assert main(["mic", "no_such_object"]) == 2
 """
 
 
-def _wait_for_warm_up(timeout: float = 900.0) -> None:
-    """Until the background warm-up a cold command started (graspopt.cli.warm) is done: its
-    marker is newer than the last attempt and nobody holds its lock (none is left running
-    while the install it imports from is replaced or deleted)."""
-    cache = BASE / "numba" / "graspopt"
-    attempts, marker, lock = (cache / n for n in ("warm.attempts.json", "warm.json",
-                                                   "warm.lock"))
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        done = not attempts.exists() or (
-            marker.exists() and marker.stat().st_mtime_ns >= attempts.stat().st_mtime_ns)
-        if done:
-            if not lock.exists():
-                return
-            with open(lock, "a") as f:
-                try:
-                    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                    return
-                except OSError:
-                    pass
-        time.sleep(0.5)
-    pytest.fail("the background warm-up did not finish")
-
-
 def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> None:
     """import graspopt and run subcommands from a folder outside the repository (the
     console script once, the rest in one interpreter through ``main``)."""
@@ -166,7 +141,6 @@ def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> Non
     for argv in bench:
         out = argv[argv.index("--out") + 1]
         assert list((where / out).glob("*.md")), (argv, r.stdout)
-    _wait_for_warm_up()
     shutil.rmtree(where)
     where.mkdir()
 
@@ -199,12 +173,11 @@ def test_readme_setup_commands_leave_a_working_tool():
                    MPLBACKEND="Agg")
         sp = _site_packages(venv)
 
-        _sh(cmd1, repo, env)  # 1. pip install . && the main job (uncompiled on a cold cache)
-        _wait_for_warm_up()  # the background compile it started
+        _sh(cmd1, repo, env)  # 1. pip install . && the main job (uncompiled)
         assert (repo / "grasp_report.png").exists()
         assert not _stray_files(sp), _stray_files(sp)
+        _outside_checks(env, elsewhere, sp, BENCH1)  # bench compiles
         assert list((BASE / "numba").rglob("*.nbi")), "numba's cache is not in NUMBA_CACHE_DIR"
-        _outside_checks(env, elsewhere, sp, BENCH1)
         assert not _stray_files(sp), _stray_files(sp)
 
         # 2. the editable install; pytest collects a test file of the suite from it (running

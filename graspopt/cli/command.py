@@ -8,11 +8,11 @@ interrupted (Ctrl-C); 141 standard output closed early (``| head``), quietly.
 Objects and tasks are files, or the names of bundled ones
 (``graspopt grasp triangle_345 --task lift_300g``).
 
-Compiled kernels: on a fresh install (numba's cache empty) a one-shot command
-runs its kernels uncompiled, says so in one line, and compiles them for later
-runs in a low-priority background process. GRASPOPT_JIT=compile compiles in the
-command itself, GRASPOPT_JIT=interpret never compiles, auto (the default) as
-above; ``bench`` always compiles.
+Compiled kernels: a one-shot command runs its kernels uncompiled (faster for one
+run: numba's import and cache cost more than they save), a large object file
+(over 200 kB) compiled; ``bench`` compiles. GRASPOPT_JIT=compile compiles in every
+command (cached for later runs), GRASPOPT_JIT=interpret never compiles, auto (the
+default) as above. Units printed: lengths mm, forces N, torques N m, angles rad.
 """
 
 from __future__ import annotations
@@ -131,12 +131,12 @@ def _run(args) -> int:
 def _parse_and_run(argv: list[str] | None) -> int:
     command = ALL
     if argv is None:  # the command itself (not a call from Python): choose how the kernels
-        # run before the parser imports any layer (uncompiled on a cold cache: .warm), and
-        # build only the arguments of the subcommand named
+        # run before the parser imports any layer (one-shot commands uncompiled: .warm),
+        # and build only the arguments of the subcommand named
         command = command_of(sys.argv[1:])
         helps = "-h" in sys.argv or "--help" in sys.argv
         try:
-            warm.choose(None if helps else command)  # None: nothing runs, uncompiled
+            warm.choose(None if helps else command, sys.argv[1:])  # None: uncompiled
         except ValueError as e:  # GRASPOPT_JIT=nonsense (--help, --version import no layer)
             if command is not None:
                 print(f"graspopt: error: {e}", file=sys.stderr)
@@ -151,8 +151,6 @@ def _parse_and_run(argv: list[str] | None) -> int:
         warnings.showwarning = one_line_warning
         code = _run(args)
     sys.stdout.flush()
-    if argv is None:
-        warm.start_pending()  # the background compile choose() asked for, if any
     return code
 
 

@@ -1,38 +1,36 @@
-"""Cold start of the ``graspopt`` command: run uncompiled now, compile in the background.
+"""How the ``graspopt`` command runs its kernels, and the warm-up of numba's cache.
 
-numba compiles graspopt's kernels on first use, some twenty of them, for 20 s or
-more on a small machine, while the same kernels run uncompiled (as plain
-Python, same results) through a one-shot command in a few seconds. So a
-one-shot command (``grasp``, ``mic``, ``closure``, ``ik``, ``forces``,
-``withstand``, ``plan``, ``demo``, ``simulate``) that finds the kernel cache
-cold (:func:`is_warm`):
+graspopt's kernels (some twenty of them) run compiled by numba or uncompiled, as
+plain Python with the same results (:mod:`graspopt._jit`). Measured on the bundled
+objects and a YCB mesh (``benchmarks/first_run.py``, results in
+``benchmarks/results/first_run.md``), a one-shot command is faster uncompiled even
+when numba's cache is warm: importing numba and loading the machine code costs
+more than the kernels save on inputs of a few hundred vertices. Compiled kernels
+win on large inputs, in batches and benchmarks and in long library use. So, for
+``GRASPOPT_JIT=auto`` (the default), :func:`choose`:
 
-1. runs its kernels uncompiled (:func:`graspopt._jit.select`);
-2. when it is done, starts one detached, low-priority background process (``nice`` 10, its own
-   session, output to the null device) that compiles the kernels into the
-   cache by running a small representative workload (:data:`WORKLOAD`), then
-   writes the marker :func:`marker_path`, keyed by what invalidates numba's
-   cache (:func:`key`: graspopt's and numba's versions, Python, the kernel
-   sources' paths, sizes, times and contents);
-3. prints one line to standard error saying so (on that first run only).
+- runs a one-shot command (:data:`ONE_SHOT`) uncompiled, except on a large
+  planar object (a file of more than :data:`LARGE_OBJECT_BYTES`), which it runs
+  compiled (loading what the cache holds, compiling the rest into it);
+- compiles for ``graspopt bench`` (and library use compiles: ``import graspopt``);
+- starts no background process and prints nothing.
 
-Later runs find the marker and load the compiled kernels. ``graspopt bench``
-and library use (``import graspopt``) always compile, as does any process in
-which a kernel was imported before the command chose. ``GRASPOPT_JIT``
-overrides: ``compile`` (always compile, the command waits for it), ``interpret``
-(never compile), ``auto`` (the default: as above).
+The compiled kernels are cached per user (:func:`graspopt._jit.cache_dir`), shared
+by library use, ``bench`` and the commands that compile: a command finds what any
+of them compiled (:func:`compiled_kernels`). ``GRASPOPT_JIT=compile`` compiles in
+every command, ``GRASPOPT_JIT=interpret`` never compiles.
 
-Only one warm-up runs at a time: it holds an exclusive lock on
-``warm.lock`` in the cache folder (a second one exits at once), writes the
-marker atomically (a temporary file renamed over it) and numba writes its own
-index and data files. A warm-up that dies is started again by a later run, at
-most :data:`ATTEMPTS` times per key.
-
-The warm-up runs the command through the entry point it is given
-(:func:`main`'s ``entry``, :func:`graspopt.cli.main`): this module imports
-nothing of the command's. Run ``python -m graspopt.cli.warmup`` to warm the cache
-in the foreground (exit 0 when the marker is written). ``GRASPOPT_WARM_WORKLOAD``
-(a JSON list of argument lists) replaces :data:`WORKLOAD`, for tests.
+``python -m graspopt.cli.warmup`` compiles every kernel into the cache in the
+foreground (for benchmarks and library use, before a timed run) by running a small
+workload (:data:`WORKLOAD`) through the entry point it is given (:func:`main`'s
+``entry``, :func:`graspopt.cli.main`: this module imports nothing of the command's),
+then writes its marker :func:`marker_path`: one per installation, named by what
+invalidates numba's cache (:func:`key`: graspopt's and numba's versions, Python,
+the kernel sources' paths, sizes, times and contents), so two installations that
+share the cache folder keep one marker each. Only one warm-up runs at a time (an
+exclusive lock on ``warm.lock`` in the cache folder; the marker is written
+atomically). ``GRASPOPT_WARM_WORKLOAD`` (a JSON list of argument lists) replaces
+:data:`WORKLOAD`, for tests.
 """
 
 from __future__ import annotations
@@ -42,7 +40,6 @@ import hashlib
 import io
 import json
 import os
-import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -50,10 +47,10 @@ from pathlib import Path
 
 from .. import _jit
 
-__all__ = ["ONE_SHOT", "WORKLOAD", "choose", "is_warm", "key", "main", "marker_path",
-           "running", "start_pending"]
+__all__ = ["ONE_SHOT", "WORKLOAD", "LARGE_OBJECT_BYTES", "choose", "compiled_kernels",
+           "is_warm", "key", "main", "marker_path", "running"]
 
-#: the subcommands that run uncompiled on a cold cache (bench always compiles)
+#: the subcommands that run uncompiled under ``GRASPOPT_JIT=auto`` (bench compiles)
 ONE_SHOT = frozenset({"grasp", "mic", "closure", "ik", "forces", "withstand", "plan", "demo",
                       "simulate"})
 
@@ -74,15 +71,21 @@ WORKLOAD = (
     ["plan", "1,2,3", "2,3,4"],
 )
 
-#: warm-ups started per key before the command stops trying (and stays uncompiled)
-ATTEMPTS = 3
+#: a planar object file larger than this (bytes; some 4,000 vertices in JSON) runs its
+#: one-shot command compiled: ``mic noisy_star_10000`` takes 30 s uncompiled, 4 s compiled
+#: (``benchmarks/results/first_run.md``), ``grasp noisy_star_1000`` (46 kB) is faster
+#: uncompiled
+LARGE_OBJECT_BYTES = 200_000
 
 PACKAGE = Path(__file__).resolve().parents[1]
 
 
-def marker_path() -> Path:
-    """The marker a completed warm-up writes: ``warm.json`` in :func:`graspopt._jit.cache_dir`."""
-    return _jit.cache_dir() / "warm.json"
+def marker_path(k: dict | None = None) -> Path:
+    """The marker a completed warm-up writes for this installation (``k``: :func:`key`):
+    ``warm-<digest>.json`` in :func:`graspopt._jit.cache_dir`, the digest of the key, so
+    that installations sharing the cache folder keep one marker each."""
+    digest = hashlib.sha256(json.dumps(k or key(), sort_keys=True).encode()).hexdigest()
+    return _jit.cache_dir() / f"warm-{digest[:16]}.json"
 
 
 def key() -> dict:
@@ -117,8 +120,20 @@ def _read(path: Path) -> dict:
 
 
 def is_warm(k: dict | None = None) -> bool:
-    """True when a warm-up for the current :func:`key` completed (the marker holds it)."""
-    return _read(marker_path()).get("key") == (k or key())
+    """True when a warm-up for the current :func:`key` completed (its marker holds it)."""
+    k = k or key()
+    return _read(marker_path(k)).get("key") == k
+
+
+def compiled_kernels() -> int:
+    """How many compiled kernels of these sources numba's cache holds (index files in
+    ``k-<digest>`` of :func:`graspopt._jit.cache_dir`, whoever compiled them: library use,
+    ``bench``, a warm-up or a compiling command)."""
+    folder = _jit.cache_dir() / f"k-{_jit.sources_digest()}"
+    try:
+        return sum(1 for _ in folder.rglob("*.nbi"))
+    except OSError:
+        return 0
 
 
 def _write_atomic(path: Path, data: dict) -> None:
@@ -160,33 +175,39 @@ def running(cache: Path) -> bool:
         return not got
 
 
-def _spawn(cache: Path) -> None:
-    """Start the warm-up: detached, low priority, output to the null device, the same
-    graspopt as this process (its folder first on the path), compiling."""
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"}
-    env["GRASPOPT_JIT"] = "compile"
-    code = (f"import sys; sys.path.insert(0, {str(PACKAGE.parent)!r}); "
-            "from graspopt.cli.warmup import run; sys.exit(run(background=True))")
-    kw: dict = {"stdin": subprocess.DEVNULL, "stdout": subprocess.DEVNULL,
-                "stderr": subprocess.DEVNULL, "cwd": str(cache), "env": env, "close_fds": True}
-    if os.name == "posix":
-        kw["start_new_session"] = True
-    else:  # pragma: no cover - Windows
-        kw["creationflags"] = (subprocess.CREATE_NEW_PROCESS_GROUP | subprocess.DETACHED_PROCESS
-                               | subprocess.BELOW_NORMAL_PRIORITY_CLASS)
-    subprocess.Popen([sys.executable, "-c", code], **kw)
+def _large_object(argv: list[str] | None) -> bool:
+    """Whether the object a command line names (its first argument after the subcommand:
+    a file or a bundled name) is a planar object file of more than
+    :data:`LARGE_OBJECT_BYTES`. Reads no file and imports no layer: a file's size only."""
+    pos = [a for a in (argv or []) if not a.startswith("-")]
+    if len(pos) < 2:
+        return False
+    arg = pos[1]
+    p = Path(arg)
+    if not p.suffix:  # a bundled object's name
+        try:
+            from ..data import data_root
+
+            p = data_root() / "objects" / f"{arg}.json"
+        except Exception:  # noqa: BLE001 - no bundled libraries: the command will say so
+            return False
+    if p.suffix.lower() not in (".json", ".geojson", ".wkt"):
+        return False  # meshes: uncompiled is faster (first_run.md)
+    try:
+        return p.stat().st_size > LARGE_OBJECT_BYTES
+    except OSError:
+        return False
 
 
-_pending: Path | None = None  # the cache folder a warm-up is to be started for
+def choose(command: str | None, argv: list[str] | None = None) -> str:
+    """How the command ``command`` (its arguments ``argv``, the subcommand first) runs
+    its kernels; call before any kernel is imported.
 
-
-def choose(command: str | None) -> str:
-    """How the command ``command`` runs its kernels (call before any kernel is imported).
-
-    On a cold cache a one-shot command runs uncompiled, prints the notice (on the
-    first such run only) and leaves the warm-up to :func:`start_pending`, called
-    when the command is done (so the compile does not slow the command down).
-    ``None`` (``--help``, ``--version``: no kernel runs) is uncompiled.
+    Under ``GRASPOPT_JIT=auto``: a one-shot command (:data:`ONE_SHOT`) runs uncompiled
+    (faster for one run, cache warm or cold), unless its object is a large planar file
+    (:data:`LARGE_OBJECT_BYTES`), which runs compiled; ``bench`` and the other
+    subcommands compile; ``None`` (``--help``, ``--version``: no kernel runs) is
+    uncompiled. Another ``GRASPOPT_JIT``, or kernels already imported, decide instead.
 
     Returns
     -------
@@ -194,66 +215,16 @@ def choose(command: str | None) -> str:
         ``"compile"`` or ``"interpret"`` (what :func:`graspopt._jit.jit_mode` reports
         after the call).
     """
-    global _pending
-    env = _jit.env_mode()
-    if env != "auto" or _jit.decided():  # overridden, or kernels already imported
+    if _jit.env_mode() != "auto" or _jit.decided():  # overridden, or kernels imported
         return _jit.jit_mode()
     if command is None:
-        _jit.select("interpret")
-        return _jit.jit_mode()
-    if command not in ONE_SHOT:
-        _jit.select("compile")
-        return _jit.jit_mode()
-    k = key()
-    if is_warm(k):
-        _jit.select("compile")
-        return _jit.jit_mode()
-    _jit.select("interpret")
-    cache = _jit.cache_dir()
-    try:
-        cache.mkdir(parents=True, exist_ok=True)
-        if running(cache):
-            return _jit.jit_mode()
-        attempts = cache / "warm.attempts.json"
-        seen = _read(attempts)
-        n = seen.get("n", 0) if seen.get("key") == k else 0
-        if n >= ATTEMPTS:
-            return _jit.jit_mode()
-        _write_atomic(attempts, {"key": k, "n": n + 1, "time": time.time()})
-    except OSError as e:  # the cache folder is not writable: stay uncompiled
-        if _first_notice():
-            print(f"graspopt: running uncompiled: numba's cache folder {cache} is not "
-                  f"writable ({e.strerror or e}); set NUMBA_CACHE_DIR", file=sys.stderr)
-        return _jit.jit_mode()
-    _pending = cache
-    if n == 0:
-        print("graspopt: first run: the kernels run uncompiled; numba compiles them in the "
-              f"background after this command (into {cache}) for later runs "
-              "(GRASPOPT_JIT=compile compiles them now)", file=sys.stderr, flush=True)
+        mode = "interpret"
+    elif command not in ONE_SHOT:
+        mode = "compile"
+    else:
+        mode = "compile" if _large_object(argv) else "interpret"
+    _jit.select(mode)
     return _jit.jit_mode()
-
-
-def start_pending() -> bool:
-    """Start the warm-up :func:`choose` left pending, if any; True when started."""
-    global _pending
-    cache, _pending = _pending, None
-    if cache is None:
-        return False
-    try:
-        _spawn(cache)
-    except OSError:
-        return False
-    return True
-
-
-_said = False
-
-
-def _first_notice() -> bool:
-    """True the first time it is called in a process."""
-    global _said
-    first, _said = not _said, True
-    return first
 
 
 def _run_workload(entry: Callable[[list[str]], int]) -> list[str]:
@@ -314,7 +285,7 @@ def main(entry: Callable[[list[str]], int], background: bool = False) -> int:
             return 0
         t0 = time.perf_counter()
         failures = _run_workload(entry)
-        _write_atomic(marker_path(), {"key": k, "seconds": round(time.perf_counter() - t0, 2),
+        _write_atomic(marker_path(k), {"key": k, "seconds": round(time.perf_counter() - t0, 2),
                                       "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
                                       "failures": failures})
     _prune(cache)
