@@ -180,7 +180,7 @@ class MeshGraspReport:
         if self.plane is not None and self.success:
             lines.append(f"  plane #{self.plane_index}: {self.plane.describe()}")
             c = self.contacts
-            lines.append(f"  3-D contacts: tilt {np.round(np.degrees(c.tilt), 2).tolist()} deg,"
+            lines.append(f"  3-D contacts: tilt {np.round(c.tilt, 4).tolist()} rad,"
                          f" tip offsets {np.round(c.offsets * 1e3, 3).tolist()} mm, clearance "
                          f"{c.clearance * 1e3:.1f} mm")
             lines.append(f"  task (6-D): {self.stability.message}")
@@ -192,6 +192,10 @@ class MeshGraspReport:
                          + (f" -- {a.stage}: {a.reason}" if a.reason else ""))
         lines.append("  time: " + ", ".join(f"{k} {v:.2f} s" for k, v in self.seconds.items()))
         return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        """The summary (a report at a prompt prints its lines, not its planes)."""
+        return f"<MeshGraspReport\n{self.summary()}\n>"
 
     def to_dict(self) -> dict:
         p = self.plane
@@ -268,7 +272,7 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
         m, hand, task_, directions, mu=mu_, solver=solver)
     t_sel = time.perf_counter() - t0
     attempts: list[Attempt3D] = []
-    out = dict(mesh_name=m.name, planes=tuple(ranked), mesh=m, hand=hand)
+    out = dict(mesh_name=m.name or "mesh", planes=tuple(ranked), mesh=m, hand=hand)
     tau = limits.get("tau_max")
     lim3 = {k: v for k, v in limits.items() if k in ("f_min", "f_max")}
     for i, p in enumerate(_try_order(ranked)[:max_planes]):

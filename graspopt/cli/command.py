@@ -74,7 +74,7 @@ def _subcommands() -> dict:
     from .bench import BENCH_DESCRIPTION, BENCH_HELP, fill_bench
     from .grasp import GRASP_HELP, fill_grasp
     from .parts import PARTS, SOLVER_PARTS
-    from .simulate import SIMULATE_HELP, fill_simulate  # imports no MuJoCo
+    from .simulate import SIMULATE_DESCRIPTION, SIMULATE_HELP, fill_simulate  # no MuJoCo
 
     def part(fill):
         return lambda p: fill(p, _common, _mu)
@@ -82,7 +82,7 @@ def _subcommands() -> dict:
     table = {"grasp": (GRASP_HELP, GRASP_HELP, lambda p: fill_grasp(p, _common))}
     table |= {name: (text, text, part(fill)) for name, (text, fill) in PARTS.items()}
     table["bench"] = (BENCH_HELP, BENCH_DESCRIPTION, fill_bench)
-    table["simulate"] = (SIMULATE_HELP, None, fill_simulate)
+    table["simulate"] = (SIMULATE_HELP, SIMULATE_DESCRIPTION, fill_simulate)
     table |= {name: (text, text, part(fill)) for name, (text, fill) in SOLVER_PARTS.items()}
     return table
 

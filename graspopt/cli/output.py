@@ -14,7 +14,25 @@ from pathlib import Path
 
 from ..errors import InvalidInputError
 
-__all__ = ["FIGURE_TYPES", "emit", "check_out", "one_line_warning", "write_json"]
+__all__ = ["FIGURE_TYPES", "UNITS", "emit", "check_out", "one_line_warning", "write_json",
+           "mm", "plain"]
+
+#: The unit the command prints for each kind of quantity (the same in every subcommand;
+#: docs/cli_units.md is this table). JSON output stays SI: m, N, N m, rad.
+UNITS = {"length": "mm", "force": "N", "torque": "N m", "angle": "rad",
+         "torque per force": "N m/N", "scaled wrench (withstand)": "N",
+         "volume of the scaled wrench set": "N^3", "mass": "kg", "time": "s",
+         "friction, closure margin, epsilon, safety factor, capacity": "dimensionless"}
+
+
+def mm(metres: float) -> str:
+    """A length (m) as the command prints it: millimetres, two decimals."""
+    return f"{float(metres) * 1e3:.2f}"
+
+
+def plain(value) -> str:
+    """An enum by its value (``Status.OPTIMAL`` -> ``optimal``), anything else by ``str``."""
+    return str(getattr(value, "value", value))
 
 #: the figure files ``--plot`` writes
 FIGURE_TYPES = (".png", ".pdf", ".svg")

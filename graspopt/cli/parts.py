@@ -15,7 +15,7 @@ from .. import solvers
 from ..errors import GraspOptError, InvalidInputError
 from . import names
 from .inputs import load_object, numbers, positive_float, units_hint
-from .output import emit
+from .output import emit, mm, plain
 
 __all__ = ["PARTS", "SOLVER_PARTS", "run_mic", "run_closure", "run_ik",
            "run_forces", "run_withstand", "run_plan", "run_demo", "run_solvers", "select_ik"]
@@ -29,9 +29,9 @@ def run_mic(args) -> int:
                                 "solve no optimisation problem)")
     kw = {"solver": args.solver} if args.solver else {}
     m = maximal_inscribed_circle(load_object(args.object), method=args.method, **kw)
-    human = (f"MIC ({m.method}): centre ({m.center[0]:.6g}, {m.center[1]:.6g}) m, radius "
-             f"{m.radius:.6g} m, {len(m.contacts)} contacts, {m.separation}, largest gap "
-             f"{np.degrees(m.max_gap):.3f} deg")
+    human = (f"MIC ({m.method}): centre ({mm(m.center[0])}, {mm(m.center[1])}) mm, radius "
+             f"{mm(m.radius)} mm, {len(m.contacts)} contacts, {m.separation}, largest gap "
+             f"{m.max_gap:.4f} rad")
     data = {"center": m.center, "radius": m.radius, "separation": m.separation,
             "max_gap": m.max_gap, "method": m.method,
             "contacts": [{"point": c.point, "normal": c.normal, "kind": c.kind}
@@ -54,7 +54,7 @@ def run_closure(args) -> int:
     c = g.info["closure"]
     eps = ferrari_canny(g)
     human = (f"{g.info['construction']}: {g.k} contacts, closed {c.closed}, margin "
-             f"{c.margin:.4g}, epsilon (L1) {eps:.4g}")
+             f"{c.margin:.4g}, epsilon (L1) {eps:.4g} (both dimensionless)")
     emit(args, human, {"points": g.points, "normals": g.normals, "closed": c.closed,
                        "margin": c.margin, "epsilon_l1": eps,
                        "construction": g.info["construction"]})
@@ -106,7 +106,8 @@ def run_forces(args) -> int:
     if not sols:
         return 1
     d = distribute_forces(g, w, hand=hand, ik=sols[0], method=args.method, solver=args.solver)
-    human = f"{d.method}: feasible {d.feasible} ({d.status}) {d.message}"
+    human = f"{d.method}: feasible {d.feasible} ({plain(d.status)})" + (
+        f" {d.message}" if d.message else "")
     if d.forces is not None:
         human += (f"\n  normal {np.round(d.normal, 4).tolist()} N, tangential "
                   f"{np.round(d.tangential, 4).tolist()} N\n  torques "
@@ -127,11 +128,14 @@ def run_withstand(args) -> int:
     held = S.contains(W) if len(W) else np.zeros(0, bool)
     margin = S.margin(W) if len(W) else np.zeros(0)
     lines = [f"withstandable set: {len(S.vertices)} vertices, inscribed radius "
-             f"{S.inscribed_radius:.4g}, volume {S.volume:.4g}"]
+             f"{S.inscribed_radius:.4g} N, volume {S.volume:.4g} N^3 (wrenches scaled "
+             f"to (fx, fy, mz / L) N, L = {mm(S.length)} mm)"]
     for w, h, mg in zip(W, held, margin, strict=True):
-        lines.append(f"  {w.tolist()}: {'held' if h else 'NOT held'} (margin {mg:.4g})")
+        lines.append(f"  {w.tolist()} (N, N, N m): {'held' if h else 'NOT held'} (margin "
+                     f"{mg:.4g} N)")
     emit(args, "\n".join(lines), {"held": held, "margin": margin, "vertices": S.vertices,
-                                  "inscribed_radius": S.inscribed_radius})
+                                  "inscribed_radius": S.inscribed_radius,
+                                  "volume": S.volume, "length": S.length})
     return 0
 
 

@@ -1,4 +1,4 @@
-"""``graspopt simulate OBJ``: the pipeline's grasp executed and checked in MuJoCo.
+"""``graspopt simulate OBJECT``: the pipeline's grasp executed and checked in MuJoCo.
 
 Registration (in :func:`graspopt.cli.build_parser`): :data:`SIMULATE_HELP` and
 :func:`fill_simulate`; they import nothing of MuJoCo, so the command list works on a
@@ -7,7 +7,7 @@ plain install.
 
 from __future__ import annotations
 
-__all__ = ["SIMULATE_HELP", "fill_simulate", "run"]
+__all__ = ["SIMULATE_HELP", "SIMULATE_DESCRIPTION", "fill_simulate", "run"]
 
 
 def _count(text: str) -> int:
@@ -25,6 +25,16 @@ def _count(text: str) -> int:
 
 #: ``simulate``'s line in ``--help``
 SIMULATE_HELP = "execute the grasp in MuJoCo and check the predictions (needs graspopt[sim])"
+#: ``simulate --help``'s description
+SIMULATE_DESCRIPTION = (
+    "Run the pipeline on OBJECT (as 'graspopt grasp' does), then execute its grasp in "
+    "MuJoCo with the thesis's hand: close the fingers with the commanded torques, apply the "
+    "task's load, and compare what the simulation does with what the analysis predicted "
+    "(contact places, squeeze forces, whether the object is held), then load it along "
+    "--directions planar directions until it slips and compare that load with the "
+    "predicted largest one, under each torque law of --laws. Exit 0 when the object is "
+    "held and every check passes, 1 otherwise. Needs the optional extra: pip install "
+    "'graspopt[sim]'. Units printed: lengths mm, forces N.")
 
 
 def fill_simulate(p) -> None:

@@ -127,7 +127,8 @@ class GraspPlane:
         n = np.round(self.normal, 3).tolist()
         return (f"{self.source}: n {n}, height {self.section.height * 1e3:+.1f} mm, MIC "
                 f"{self.mic_radius * 1e3:.1f} mm, band {self.band * 1e3:.1f} mm"
-                f"{' (prismatic)' if self.prismatic else ''}, capacity {self.capacity:.3g}")
+                f"{' (prismatic)' if self.prismatic else ''}, capacity {self.capacity:.3g} "
+                "x the task")
 
 
 def _lines_dedup(dirs: list[tuple], cos_tol: float) -> list[tuple]:

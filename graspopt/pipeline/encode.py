@@ -9,9 +9,10 @@ measures :class:`~graspopt.withstand.conditioning.Conditioning`,
 :class:`~graspopt.withstand.sensitivity.Sensitivity`,
 the chosen torques :class:`~graspopt.forces.torques.TaskTorques`),
 and any nesting
-of dicts, lists and numpy values around them, into plain JSON data: lists of floats,
-``"inf"`` / ``"nan"`` strings for non-finite numbers. Register an encoder for a new
-result type with ``@encode.register``.
+of dicts, lists and numpy values around them, into plain JSON data: numbers as
+numbers, enums by their value, and ``None`` (JSON ``null``) for a non-finite number (a
+missing value: not computed, or unbounded). Register an encoder for a new result type
+with ``@encode.register``.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ def encode(x: object) -> object:
         return int(x)
     if isinstance(x, (float, np.floating)):
         v = float(x)
-        return v if np.isfinite(v) else str(v)
+        return v if np.isfinite(v) else None
     return x
 
 

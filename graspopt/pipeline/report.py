@@ -37,8 +37,9 @@ PARTS = ("task", "mic", "grasp", "closure", "ik", "forces", "stability", "path",
 #: ``object_name`` (str), ``success`` (bool), ``failed_stage`` (str, ``""``,
 #: ``"closure"``, ``"analysis"`` or ``"planning"``), ``message`` (str), the parts
 #: ``task`` ... ``path`` (dicts of plain JSON data, SI units), ``attempts`` (a list of
-#: :class:`Attempt` fields) and ``physics`` (a dict). Non-finite numbers are the strings
-#: ``"inf"``, ``"-inf"``, ``"nan"``.
+#: :class:`Attempt` fields) and ``physics`` (a dict). Numbers are JSON numbers; a
+#: missing or non-finite one (not computed, unbounded) is ``null`` (None), and reads back
+#: as None (:meth:`GraspReport.from_dict`).
 REPORT_FIELDS = ("object_name", "success", "failed_stage", "message", "task", "mic",
                  "grasp", "closure", "ik", "forces", "stability", "path", "attempts",
                  "physics")
@@ -250,16 +251,16 @@ class GraspReport:
                    tuple(Attempt(**a) for a in d["attempts"]), record=record)
 
     def summary(self) -> str:
-        """A few human-readable lines."""
+        """A few human-readable lines (lengths mm, forces N, torques N m, angles rad)."""
         lines = [f"object {self.object_name}: {'SUCCESS' if self.success else 'FAILED'}"
                  + ("" if self.success else f" at {self.failed_stage}: {self.message}")]
         if self.mic:
-            lines.append(f"  MIC: radius {self.mic['radius'] * 1e3:.2f} mm, "
+            lines.append(f"  MIC: radius {_num(self.mic['radius'], '.2f', 1e3)} mm, "
                          f"{self.mic['n_contacts']} contacts, {self.mic['separation']}")
         if self.grasp:
             lines.append(f"  grasp: {self.grasp['construction']}, mu {self.grasp['mu']}, "
                          f"closed {self.closure.get('closed')} (margin "
-                         f"{self.closure.get('margin', float('nan')):.3g})")
+                         f"{_num(self.closure.get('margin'), '.3g')})")
         if self.ik:
             lines.append(f"  IK: {self.ik['n_solutions']} solutions; chosen theta "
                          f"{np.round(self.ik['theta'], 3).tolist()} rad, labeling "
@@ -271,22 +272,35 @@ class GraspReport:
             lines.append(f"  WARNING: {f}")
         if self.path:
             lines.append(f"  path: {self.path['n_waypoints']} waypoints, "
-                         f"{self.path['length']:.3f} rad, time length "
-                         f"{self.path['linf_length']:.3f} rad")
+                         f"{_num(self.path['length'], '.3f')} rad, time length "
+                         f"{_num(self.path['linf_length'], '.3f')} rad")
         lines.append(f"  attempts: {len(self.attempts)}")
         return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        """The summary (a report at a prompt prints its few lines, not its parts)."""
+        return f"<GraspReport\n{self.summary()}\n>"
+
+
+def _num(x, spec: str, scale: float = 1.0) -> str:
+    """A JSON number formatted by ``spec`` (times ``scale``); ``n/a`` for a missing one
+    (None: not computed or non-finite)."""
+    if x is None or not np.isfinite(x):
+        return "n/a"
+    return format(x * scale, spec)
 
 
 def _forces_lines(forces: dict) -> list[str]:
     """The summary's lines of the forces part (none when it is empty)."""
     if not forces:
         return []
-    lines = [f"  forces ({forces['method']}): squeeze {forces['squeeze']:.2f} N, peak "
-             f"torque {forces['peak_torque']:.3f} N m"]
+    lines = [f"  forces ({forces['method']}): squeeze {_num(forces['squeeze'], '.2f')} N, "
+             f"peak torque {_num(forces['peak_torque'], '.3f')} N m"]
     if "achieved_safety" in forces:
         lines.append(f"  torques: {forces['torque_status']}, safety factor "
-                     f"{forces['achieved_safety']:.3g} (asked {forces['safety']:g}); "
-                     f"baseline peak torque {forces['baseline']['peak_torque']:.3f} N m")
+                     f"{_num(forces['achieved_safety'], '.3g')} (asked "
+                     f"{_num(forces['safety'], 'g')}); baseline peak torque "
+                     f"{_num(forces['baseline']['peak_torque'], '.3f')} N m")
     return lines
 
 
