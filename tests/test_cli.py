@@ -329,7 +329,12 @@ def test_ctrl_c_exits_130_with_one_line(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
     assert "Traceback" not in err
-    assert err.strip().splitlines()[-1] == "graspopt: interrupted"
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert lines[-1] == "graspopt: interrupted"
+    # the command to continue the run, with its folder
+    assert lines[-2].strip() == f"graspopt bench builtin --out {tmp_path / 'o'} --resume " \
+                                "--workers 2", err
+    assert lines[-3].startswith("graspopt: the finished problems are in ")
 
 
 @pytest.mark.skipif(os.name != "posix", reason="POSIX pipes")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import os
 import platform
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -86,6 +86,28 @@ def _class_lines(rows: list[dict]) -> list[str]:
             + [f"| {k} | {v[0]}/{v[1]} |" for k, v in sorted(klass.items())])
 
 
+#: how many distinct error messages the report lists per solver
+TOP_ERRORS = 3
+
+
+def _error_lines(rows: list[dict], top: int = TOP_ERRORS) -> list[str]:
+    """The most frequent error messages per solver (a table; none when no row failed)."""
+    errs = defaultdict(Counter)
+    for r in rows:
+        if r["error"]:
+            text = " ".join(str(r["error"]).split())
+            errs[r["solver"]][text[:160] + ("..." if len(text) > 160 else "")] += 1
+    if not errs:
+        return []
+    lines = ["", f"Most frequent errors per solver (the {top} most frequent messages, with "
+             "their counts):", "", "| solver | errors | message | count |", "|---|---|---|---|"]
+    for solver in sorted(errs, key=lambda s: (-sum(errs[s].values()), s)):
+        for i, (msg, n) in enumerate(errs[solver].most_common(top)):
+            head = f"| {solver} | {sum(errs[solver].values())} |" if i == 0 else "| | |"
+            lines.append(f"{head} {msg.replace('|', '/')} | {n} |")
+    return lines
+
+
 def write_report(rows: list[dict], out: str | os.PathLike, title: str,
                  wall_time: float | None = None, plots: bool = True) -> Path:
     """Write ``out`` (Markdown) and, with ``plots``, ``out`` stem + ``_times.png``."""
@@ -119,7 +141,7 @@ def write_report(rows: list[dict], out: str | os.PathLike, title: str,
         lines.append(f"| {st} | {fo} | {so} | {len(rs)} | {errs} | "
                      f"{(np.mean(agr) if agr else float('nan')):.3f} | {t * 1e3:.3f} | "
                      f"{ratio:.2f} |")
-    lines += _baseline_lines(rows) + _class_lines(rows)
+    lines += _error_lines(rows) + _baseline_lines(rows) + _class_lines(rows)
     if plots:
         png = _plot_times(groups, out)
         if png is not None:

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from ..errors import InvalidInputError
 from .sets import Problem
-from .stages import FIELDS, run_problem
+from .stages import FIELDS, run_problem, solvers_by_kind
 
 __all__ = ["run_benchmark", "read_rows", "repair"]
 
@@ -105,8 +105,8 @@ def _append(path: Path, rows: list[dict]) -> None:
 
 
 def _task(args):
-    p, stages, fail_solver = args
-    rows = run_problem(p, stages, fail_solver=fail_solver)
+    p, stages, fail_solver, solvers = args
+    rows = run_problem(p, stages, solvers=solvers, fail_solver=fail_solver)
     rows.append({"problem": p.name, "klass": p.klass, "stage": "done", "formulation": "-",
                  "solver": "-", "seconds": float("nan"), "status": "done"})
     return rows
@@ -179,7 +179,7 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
                   stages: tuple = ("mic", "closure", "forces", "withstand"),
                   workers: int | None = None, scheduler=None, fail_solver: str | None = None,
                   progress: Callable[[int, int], None] | None = None,
-                  stop_after: int | None = None) -> Path:
+                  stop_after: int | None = None, solvers=None) -> Path:
     """Run (or resume) a benchmark; returns the CSV path.
 
     Parameters
@@ -200,14 +200,20 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
         Called once with ``(0, total)``, then after each problem.
     stop_after : int, optional
         Stop after this many problems (to test resuming).
+    solvers : list of str, optional
+        Run only these installed solvers (each on the problem kinds it solves; the
+        reference, clarabel, runs as well); default every installed backend
+        (:func:`graspopt.bench.stages.solvers_by_kind`). A run resumed with other
+        solvers keeps the rows already written.
     """
     stages = _check_stages(stages)
+    by_kind = solvers_by_kind(solvers)
     problems = _check_problems(problems, workers)
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
     done = repair(path)
     todo = [p for p in problems if p.name not in done]
-    args = [(p, stages, fail_solver) for p in todo]
+    args = [(p, stages, fail_solver, by_kind) for p in todo]
     if stop_after is not None:
         args = args[:stop_after]
     total, finished = len(args), 0

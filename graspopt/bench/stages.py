@@ -12,7 +12,7 @@ import traceback
 
 import numpy as np
 
-__all__ = ["STAGES", "run_problem", "row_key", "FIELDS"]
+__all__ = ["STAGES", "run_problem", "row_key", "FIELDS", "solvers_by_kind"]
 
 FIELDS = ["problem", "klass", "stage", "formulation", "solver", "seconds", "status",
           "objective", "residual", "agree", "error"]
@@ -162,15 +162,41 @@ STAGES = {"mic": _stage_mic, "closure": _stage_closure, "forces": _stage_forces,
           "withstand": _stage_withstand}
 
 
+def solvers_by_kind(names=None) -> dict:
+    """The solvers a benchmark runs, per problem kind: ``names`` (installed solver names)
+    split by the kinds each solves; None: every installed backend but cvxpy's
+    sub-solvers and qpsolvers' SCS (slow or inaccurate at the benchmark's tolerance).
+    The reference solver (clarabel) runs as well, whatever ``names`` says.
+
+    Raises
+    ------
+    InvalidInputError
+        If a name is not an installed solver (the message lists those that are).
+    """
+    from ..errors import InvalidInputError
+    from ..solvers import BACKENDS, available_solvers
+
+    kinds = ("lp", "qp", "socp")
+    if names is None:
+        return {k: [s for s in available_solvers(k) if not s.startswith("cvxpy:")
+                    and s != "qpsolvers:scs"] for k in kinds}
+    if isinstance(names, str):
+        names = [n.strip() for n in names.split(",") if n.strip()]
+    names = list(dict.fromkeys(names))
+    bad = [n for n in names if n not in available_solvers()]
+    if bad or not names:
+        raise InvalidInputError(f"solvers: {', '.join(map(repr, bad)) or 'none given'} "
+                                "not installed here; choose from "
+                                f"{', '.join(available_solvers())}")
+    return {k: [n for n in names if k in BACKENDS[n].kinds] for k in kinds}
+
+
 def run_problem(p, stages=tuple(STAGES), solvers=None, fail_solver: str | None = None):
     """All rows of one problem. A crashing stage becomes an error row (and the stages
-    that need its output are skipped with a row saying so), never an exception."""
-    from ..solvers import available_solvers
-
-    if solvers is None:
-        solvers = {k: available_solvers(k) for k in ("lp", "qp", "socp")}
-        solvers = {k: [s for s in v if not s.startswith("cvxpy:") and s != "qpsolvers:scs"]
-                   for k, v in solvers.items()}
+    that need its output are skipped with a row saying so), never an exception.
+    ``solvers``: per kind (:func:`solvers_by_kind`), or a list of names."""
+    if not isinstance(solvers, dict):
+        solvers = solvers_by_kind(solvers)
     if fail_solver:  # for tests: a solver that always fails
         solvers = {k: v + [fail_solver] for k, v in solvers.items()}
     rows = []

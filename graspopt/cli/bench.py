@@ -9,31 +9,75 @@ report's (``done`` markers are not counted as rows).
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
 
 from ..errors import InvalidInputError
 
-__all__ = ["BENCH_HELP", "BENCH_DESCRIPTION", "fill_bench", "bench"]
+__all__ = ["BENCH_HELP", "BENCH_DESCRIPTION", "DEFAULT_STAGES", "PLAIN_EVERY", "fill_bench",
+           "bench", "resume_command"]
+
+#: the stages ``bench`` runs by default
+DEFAULT_STAGES = "mic,closure,forces,withstand"
+
+
+#: seconds between two plain progress lines (standard error not a terminal)
+PLAIN_EVERY = 5.0
+
+
+def _plain_progress(desc: str):
+    """A progress line on standard error every :data:`PLAIN_EVERY` seconds (and at the
+    start and the end): for logs and pipes, where a bar would be noise or nothing."""
+    state = {"t0": time.monotonic(), "last": -math.inf}
+
+    def progress(done: int, total: int) -> None:
+        now = time.monotonic()
+        if now - state["last"] < PLAIN_EVERY and 0 < done < total:
+            return
+        state["last"] = now
+        dt = now - state["t0"]
+        left = f", about {dt / done * (total - done):.0f} s left" if 0 < done < total else ""
+        print(f"{desc}: {done}/{total} problems done, {dt:.0f} s{left}", file=sys.stderr,
+              flush=True)
+
+    return progress
 
 
 def _progress_bar(desc: str):
-    """A tqdm bar (rate, time left) on standard error, or None when not a terminal."""
+    """A tqdm bar (rate, time left) on standard error when it is a terminal, else plain
+    lines every few seconds (:func:`_plain_progress`)."""
     state = {}
+    if not sys.stderr.isatty():
+        return _plain_progress(desc), state
 
     def progress(done: int, total: int) -> None:
         if "bar" not in state:
             from tqdm import tqdm
 
             state["bar"] = tqdm(total=total, desc=desc, unit="problem", file=sys.stderr,
-                                dynamic_ncols=True, disable=None, mininterval=0.5)
+                                dynamic_ncols=True, mininterval=0.5)
         bar = state["bar"]
         bar.update(done - bar.n)
         if done >= total:
             bar.close()
 
     return progress, state
+
+
+def resume_command(args, out: Path) -> str:
+    """The command line that continues this run (``--out`` the run's folder, ``--resume``,
+    the options that chose its problems and solvers)."""
+    import shlex
+
+    parts = ["graspopt", "bench", args.set, "--out", str(out), "--resume"]
+    for flag, value in (("--limit", args.limit), ("--stages", args.stages),
+                        ("--solvers", ",".join(args.solvers) if args.solvers else None),
+                        ("--workers", args.workers), ("--scheduler", args.scheduler)):
+        if value is not None and not (flag == "--stages" and value == DEFAULT_STAGES):
+            parts += [flag, str(value)]
+    return " ".join(shlex.quote(p) for p in parts)
 
 
 def bench(args) -> int:
@@ -63,7 +107,13 @@ def bench(args) -> int:
     t0 = time.perf_counter()
     try:
         run_benchmark(probs, csv_path, stages=stages, workers=args.workers,
-                      scheduler=args.scheduler, progress=progress)
+                      scheduler=args.scheduler, progress=progress, solvers=args.solvers)
+    except KeyboardInterrupt:
+        if "bar" in state:
+            state["bar"].close()
+        print(f"\ngraspopt: the finished problems are in {csv_path}; continue with:\n  "
+              f"{resume_command(args, out)}", file=sys.stderr, flush=True)
+        raise
     finally:
         if "bar" in state:
             state["bar"].close()
@@ -95,7 +145,7 @@ BENCH_DESCRIPTION = _doc()[0].split(": ", 1)[1] + " " + _doc()[1]
 
 def fill_bench(p) -> None:
     """``bench``'s arguments."""
-    from .inputs import positive_int
+    from .inputs import positive_int, solver_list
 
     p.add_argument("set", help="builtin, ycb, ycb-prismatic, procedural, procedural-sample, or "
                                "a JSON file of sections")
@@ -110,6 +160,10 @@ def fill_bench(p) -> None:
                    help="run on this Dask scheduler (tcp://host:port) instead")
     p.add_argument("--limit", type=positive_int, default=None, metavar="N",
                    help="the first N problems only")
-    p.add_argument("--stages", default="mic,closure,forces,withstand",
-                   help="comma-separated stages (default mic,closure,forces,withstand)")
+    p.add_argument("--stages", default=DEFAULT_STAGES,
+                   help=f"comma-separated stages (default {DEFAULT_STAGES})")
+    p.add_argument("--solvers", type=solver_list, default=None, metavar="A,B",
+                   help="comma-separated solvers to run (each on the problem kinds it "
+                        "solves; the reference, clarabel, runs too); default every "
+                        "installed backend ('graspopt solvers' lists them)")
     p.set_defaults(fn=bench, json=None)

@@ -9,22 +9,40 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from . import names
-from .inputs import load_object, load_task_file, nonneg_float, safety_factor, units_hint
+from .inputs import (
+    check_solver,
+    load_object,
+    load_task_file,
+    nonneg_float,
+    safety_factor,
+    units_hint,
+)
 from .output import FIGURE_TYPES, check_out, emit
 
-__all__ = ["GRASP_HELP", "fill_grasp", "run_grasp"]
+__all__ = ["GRASP_HELP", "fill_grasp", "grasp_kinds", "run_grasp"]
 
 #: ``grasp``'s line in ``--help``
 GRASP_HELP = "the whole process: select, analyse, modify, reach"
 
 
-def _check_method(args, task: dict | None) -> None:
-    """``--method`` applies to loads in the grasp plane only."""
+def _planar(task: dict | None) -> bool:
+    """Whether a task's load stays in the grasp plane (the default task's does not)."""
     from ..forces.task import Task, task_wrenches
 
     t = Task.from_dict({k: v for k, v in (task or {}).items() if k != "limits"}) \
         if task else Task(mass=0.2, gravity=(0.0, 0.0, -1.0))
-    if np.any(np.abs(task_wrenches(t)[0, 2:5]) > 1e-12):
+    return not np.any(np.abs(task_wrenches(t)[0, 2:5]) > 1e-12)
+
+
+def grasp_kinds(task: dict | None, method: str | None) -> list[str]:
+    """The problem kinds the whole process solves: the closure's LP, and the forces' SOCP
+    (a load leaving the plane) or the kind of the planar ``method`` (default qp)."""
+    return ["lp", names.FORCE_KINDS[method or "qp"] if _planar(task) else "socp"]
+
+
+def _check_method(args, task: dict | None) -> None:
+    """``--method`` applies to loads in the grasp plane only."""
+    if not _planar(task):
         raise InvalidInputError(
             "--method applies to loads in the grasp plane only; this task's load leaves "
             "the plane (the default task lifts along the tubes) and is analysed in 3-D "
@@ -45,6 +63,8 @@ def run_grasp(args) -> int:
     task = load_task_file(args.task) if args.task else None
     if args.method is not None:
         _check_method(args, task)
+    check_solver(args.solver, grasp_kinds(task, args.method),
+                 "grasp" + ("" if _planar(task) else " (its task leaves the grasp plane)"))
     r = run_pipeline(obj, task=task, mu=args.mu, solver=args.solver,
                      force_method=args.method or "qp",
                      planner=None if args.planner == "best" else args.planner,

@@ -18,7 +18,8 @@ import numpy as np
 
 from ..errors import GraspOptError, InvalidInputError
 
-__all__ = ["positive_float", "nonneg_float", "positive_int", "solver_name", "numbers",
+__all__ = ["positive_float", "nonneg_float", "positive_int", "solver_name", "check_solver",
+           "solver_list", "numbers",
            "read_json", "load_object", "load_task_file", "safety_factor", "units_hint"]
 
 
@@ -81,6 +82,35 @@ def solver_name(text: str) -> str:
     if not info.installed:
         raise argparse.ArgumentTypeError(f"solver {text!r} is not installed: {info.install}")
     return text
+
+
+def check_solver(solver: str | None, kinds, what: str) -> None:
+    """``--solver`` against the problem kinds (``"lp"``, ``"qp"``, ``"socp"``) a subcommand
+    solves: InvalidInputError, one line listing the installed solvers that solve them all,
+    when ``solver`` cannot solve one of them. ``what`` says which problems (for the line)."""
+    from .. import solvers
+
+    kinds = [k for k in dict.fromkeys(kinds) if k]
+    if solver is None or not kinds:
+        return
+    info = solvers.BACKENDS[solver]
+    missing = [k for k in kinds if k not in info.kinds]
+    if missing:
+        can = [s for s in solvers.available_solvers()
+               if all(k in solvers.BACKENDS[s].kinds for k in kinds)]
+        raise InvalidInputError(
+            f"--solver {solver} cannot solve {'/'.join(k.upper() for k in missing)} problems; "
+            f"{what} solves {'/'.join(k.upper() for k in kinds)} problems, which these "
+            f"installed solvers can: {', '.join(can) or 'none'}")
+
+
+def solver_list(text: str) -> list[str]:
+    """``bench --solvers a,b``: comma-separated installed solver names (argparse type)."""
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("name at least one solver ('graspopt solvers' "
+                                         "lists them)")
+    return [solver_name(n) for n in names]
 
 
 def numbers(text: str, n: int, what: str) -> np.ndarray:

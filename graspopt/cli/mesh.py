@@ -42,8 +42,10 @@ def run_grasp_mesh(args) -> int:
     """``graspopt grasp MESH``: the 3-D pipeline, its summary, JSON and figure; exit code."""
     from ..geometry.mesh import as_mesh
     from ..pipeline3d import run_pipeline_3d
+    from .inputs import check_solver
     from .output import write_json
 
+    check_solver(args.solver, ["lp", "socp"], "grasp MESH (6-D forces)")
     m = as_mesh(args.object)
     r = run_pipeline_3d(m, task=mesh_task(args.task, m), mu=args.mu, solver=args.solver,
                         force_method=args.method, planner=args.planner,

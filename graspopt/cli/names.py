@@ -8,7 +8,11 @@ layer. Each function returns the names in the order ``--help`` lists them.
 from __future__ import annotations
 
 __all__ = ["force_methods", "mic_methods", "planners", "metrics", "grasp_safety",
-           "DEFAULT_METRIC"]
+           "DEFAULT_METRIC", "FORCE_KINDS"]
+
+#: the problem kind each planar force method solves (``thesis``: none, a closed form);
+#: tests/test_cli_solvers.py checks it against the problems the force layer builds
+FORCE_KINDS = {"qp": "qp", "lp": "lp", "socp": "socp", "margin": "lp", "thesis": None}
 
 #: the command's path metric (the library's :func:`graspopt.plan_path` defaults to
 #: ``"euclidean"``; the command plans for time)

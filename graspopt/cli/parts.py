@@ -14,7 +14,7 @@ import numpy as np
 from .. import solvers
 from ..errors import GraspOptError, InvalidInputError
 from . import names
-from .inputs import load_object, numbers, positive_float, units_hint
+from .inputs import check_solver, load_object, numbers, positive_float, units_hint
 from .output import emit, mm, plain
 
 __all__ = ["PARTS", "SOLVER_PARTS", "run_mic", "run_closure", "run_ik",
@@ -27,6 +27,7 @@ def run_mic(args) -> int:
     if args.solver and args.method != "lp":
         raise InvalidInputError("--solver applies to --method lp only (the other methods "
                                 "solve no optimisation problem)")
+    check_solver(args.solver, ["lp"], "mic --method lp")
     kw = {"solver": args.solver} if args.solver else {}
     m = maximal_inscribed_circle(load_object(args.object), method=args.method, **kw)
     human = (f"MIC ({m.method}): centre ({mm(m.center[0])}, {mm(m.center[1])}) mm, radius "
@@ -50,6 +51,7 @@ def run_closure(args) -> int:
     if args.fingers == 3 and mu == 0:
         raise InvalidInputError("--mu 0 needs --fingers 4 (three frictionless contacts never "
                                 "close a planar object)")
+    check_solver(args.solver, ["lp"], "closure")
     g = select_grasp(load_object(args.object), mu=mu, fingers=args.fingers, solver=args.solver)
     c = g.info["closure"]
     eps = ferrari_canny(g)
@@ -67,6 +69,8 @@ def select_ik(args):
     from ..closure import select_grasp
     from ..hand import MDH, solve_ik
 
+    command = getattr(args, "command", None) or "this command"
+    check_solver(args.solver, ["lp"], f"{command} (the grasp's closure)")
     obj = load_object(args.object)
     g = select_grasp(obj, mu=args.mu, solver=args.solver)
     hand = MDH.thesis()
@@ -102,6 +106,8 @@ def run_forces(args) -> int:
     if args.solver and args.method == "thesis":
         raise InvalidInputError("--solver does not apply to --method thesis (a closed-form "
                                 "solve); choose qp, lp, socp or margin")
+    check_solver(args.solver, ["lp", names.FORCE_KINDS[args.method]],
+                 f"forces --method {args.method}")
     _, g, hand, sols = select_ik(args)
     if not sols:
         return 1

@@ -64,12 +64,14 @@ def run(args) -> int:
     """Run the subcommand; exit code 0 held and every check passed, 1 otherwise."""
     from ..data import resolve
     from ..sim.simulate import simulate
-    from .inputs import load_object, load_task_file
+    from .grasp import grasp_kinds
+    from .inputs import check_solver, load_object, load_task_file
     from .output import emit
 
     laws = tuple(s.strip() for s in args.laws.split(",") if s.strip())
     load_object(args.object)  # checked here: a bad file is one line, exit 2
     task = load_task_file(args.task) if args.task else None
+    check_solver(args.solver, grasp_kinds(task, None), "simulate (the grasp's process)")
     r = simulate(resolve(args.object, "objects"), task=task, mu=args.mu,
                  directions=args.directions,
                  laws=laws, image=args.image, solver=args.solver)
