@@ -97,8 +97,8 @@ def test_a_cold_one_shot_command_is_uncompiled_quiet_and_leaves_nothing(tmp_path
 
 
 def test_a_large_object_compiles_and_finds_what_library_use_compiled(tmp_path):
-    """``mic noisy_star_10000`` (462 kB) runs compiled by default; after library use
-    compiled its kernels into the cache, it loads them (numba's compile notice only
+    """``mic noisy_star_10000`` (462 kB) runs compiled by default once numba's cache holds
+    kernels: after library use compiled them, it loads them (numba's compile notice only
     appears on a cache miss)."""
     cache = tmp_path / "cache"
     env = _env(cache)
@@ -163,8 +163,6 @@ def fresh_mode(monkeypatch, tmp_path):
     (["grasp", "triangle_345", "--task", "lift_300g"], "interpret"),
     (["grasp", "ycb:013_apple"], "interpret"),  # a mesh: uncompiled is faster too
     (["mic", "noisy_star_1000"], "interpret"),  # 46 kB
-    (["mic", "noisy_star_10000"], "compile"),  # 462 kB: compiled
-    (["mic", "problems/objects/noisy_star_10000.json"], "compile"),
     (["plan", "1,2,3", "2,3,4"], "interpret"),
     (["bench", "builtin"], "compile"), (["solvers"], "compile")])
 def test_choose_by_command_and_object(fresh_mode, capsys, tmp_path, argv, mode, monkeypatch):
@@ -172,6 +170,22 @@ def test_choose_by_command_and_object(fresh_mode, capsys, tmp_path, argv, mode, 
     assert _warm.choose(argv[0], argv) == mode
     assert capsys.readouterr().err == ""  # says nothing
     assert not fresh_mode and not list(tmp_path.iterdir())  # starts and writes nothing
+
+
+@pytest.mark.parametrize("obj", ["noisy_star_10000", "problems/objects/noisy_star_10000.json"])
+def test_a_large_object_compiles_only_on_a_cache_holding_kernels(fresh_mode, capsys, tmp_path,
+                                                                 monkeypatch, obj):
+    monkeypatch.chdir(ROOT)
+    assert _warm.choose("mic", ["mic", obj]) == "interpret"  # an empty cache: uncompiled
+    (hint,) = capsys.readouterr().err.splitlines()
+    assert "uncompiled" in hint and "graspopt.cli.warmup" in hint
+    index = tmp_path / "graspopt" / f"k-{_jit.sources_digest()}" / "mic" / "k.nbi"
+    index.parent.mkdir(parents=True)
+    index.write_text("")  # a kernel library use compiled
+    monkeypatch.setattr(_jit, "_chosen", None)
+    assert _warm.compiled_kernels() == 1
+    assert _warm.choose("mic", ["mic", obj]) == "compile"
+    assert capsys.readouterr().err == "" and not fresh_mode
 
 
 def test_choose_without_a_command_is_uncompiled(fresh_mode):

@@ -10,9 +10,11 @@ Objects and tasks are files, or the names of bundled ones
 
 Compiled kernels: a one-shot command runs its kernels uncompiled (faster for one
 run: numba's import and cache cost more than they save), a large object file
-(over 200 kB) compiled; ``bench`` compiles. GRASPOPT_JIT=compile compiles in every
-command (cached for later runs), GRASPOPT_JIT=interpret never compiles, auto (the
-default) as above. Units printed: lengths mm, forces N, torques N m, angles rad.
+(over 200 kB) compiled when numba's cache holds the kernels (library use, ``bench``
+or ``python -m graspopt.cli.warmup`` compiled them); ``bench`` compiles.
+GRASPOPT_JIT=compile compiles in every command (cached for later runs),
+GRASPOPT_JIT=interpret never compiles, auto (the default) as above. Units printed:
+lengths mm, forces N, torques N m, angles rad.
 """
 
 from __future__ import annotations

@@ -10,10 +10,13 @@ win on large inputs, in batches and benchmarks and in long library use. So, for
 ``GRASPOPT_JIT=auto`` (the default), :func:`choose`:
 
 - runs a one-shot command (:data:`ONE_SHOT`) uncompiled, except on a large
-  planar object (a file of more than :data:`LARGE_OBJECT_BYTES`), which it runs
-  compiled (loading what the cache holds, compiling the rest into it);
+  planar object (a file of more than :data:`LARGE_OBJECT_BYTES`) when numba's
+  cache holds compiled kernels (library use, ``bench`` or a warm-up put them
+  there), which it runs compiled, loading them (and compiling any missing one);
+  on an empty cache a large object runs uncompiled too (compiling first costs
+  more) and one line says how to compile the kernels once;
 - compiles for ``graspopt bench`` (and library use compiles: ``import graspopt``);
-- starts no background process and prints nothing.
+- starts no background process.
 
 The compiled kernels are cached per user (:func:`graspopt._jit.cache_dir`), shared
 by library use, ``bench`` and the commands that compile: a command finds what any
@@ -205,8 +208,11 @@ def choose(command: str | None, argv: list[str] | None = None) -> str:
 
     Under ``GRASPOPT_JIT=auto``: a one-shot command (:data:`ONE_SHOT`) runs uncompiled
     (faster for one run, cache warm or cold), unless its object is a large planar file
-    (:data:`LARGE_OBJECT_BYTES`), which runs compiled; ``bench`` and the other
-    subcommands compile; ``None`` (``--help``, ``--version``: no kernel runs) is
+    (:data:`LARGE_OBJECT_BYTES`) and numba's cache holds compiled kernels
+    (:func:`compiled_kernels`, or this installation's warm-up marker): then it runs
+    compiled, loading them (a large object on an empty cache runs uncompiled, faster
+    than compiling first, and says in one line how to compile once). ``bench`` and the
+    other subcommands compile; ``None`` (``--help``, ``--version``: no kernel runs) is
     uncompiled. Another ``GRASPOPT_JIT``, or kernels already imported, decide instead.
 
     Returns
@@ -221,8 +227,15 @@ def choose(command: str | None, argv: list[str] | None = None) -> str:
         mode = "interpret"
     elif command not in ONE_SHOT:
         mode = "compile"
-    else:
-        mode = "compile" if _large_object(argv) else "interpret"
+    elif not _large_object(argv):
+        mode = "interpret"
+    elif compiled_kernels() > 0 or is_warm():
+        mode = "compile"  # what library use, bench or a warm-up compiled: loaded
+    else:  # compiling them here costs more than the uncompiled run (first_run.md)
+        mode = "interpret"
+        print("graspopt: a large object runs uncompiled on an empty kernel cache; "
+              "'python -m graspopt.cli.warmup' compiles the kernels once for later runs "
+              "(GRASPOPT_JIT=interpret: never)", file=sys.stderr, flush=True)
     _jit.select(mode)
     return _jit.jit_mode()
 
