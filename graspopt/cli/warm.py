@@ -234,8 +234,8 @@ def choose(command: str | None, argv: list[str] | None = None) -> str:
     else:  # compiling them here costs more than the uncompiled run (first_run.md)
         mode = "interpret"
         print("graspopt: a large object runs uncompiled on an empty kernel cache; "
-              "'python -m graspopt.cli.warmup' compiles the kernels once for later runs "
-              "(GRASPOPT_JIT=interpret: never)", file=sys.stderr, flush=True)
+              "'python -m graspopt.cli.warmup' (or GRASPOPT_JIT=compile on one run) compiles "
+              "the kernels once for later runs", file=sys.stderr, flush=True)
     _jit.select(mode)
     return _jit.jit_mode()
 
