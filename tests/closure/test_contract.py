@@ -61,7 +61,10 @@ def test_force_closure_agrees_with_linprog(g):
     assert r.closed == verdict
     assert (r.margin > 0) == r.closed
     if rank == 3 and np.isfinite(d):
-        assert r.margin == pytest.approx(d, rel=1e-8, abs=1e-7)
+        # rel 1e-7, not tighter: the reference is scipy's HiGHS LP, whose primal/dual
+        # feasibility tolerance is 1e-7, so its d* is itself only good to about 1e-7
+        # relative (a draw with |d*| ~ 12 differed by 1.1e-8 relative, both answers right)
+        assert r.margin == pytest.approx(d, rel=1e-7, abs=1e-7)
     rf = go.form_closure(g)
     Wf = generators(g.points, g.normals, g.mu, "frictionless", g.origin, g.torque_scale)
     verdict_f, _, _ = closure_oracle(Wf, tol=CLOSURE_TOL)
