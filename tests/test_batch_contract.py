@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 import graspopt as go
+from graspopt.closure.closure import CLOSURE_TOL
 
 H = go.MDH.thesis()
 SQ = 0.03 * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float)
@@ -72,7 +73,9 @@ def test_score_grasps_checked(cands):
     N = len(cands)
     assert S.closed.shape == S.margin.shape == S.n_ik.shape == S.advantage.shape == (N,)
     assert len(S.best_ik) == len(S.closure) == N and S.with_hand
-    assert np.array_equal(S.margin > 0, S.closed)
+    # closed iff the margin exceeds the closure tolerance, not 0: a grasp on the boundary
+    # (true margin 0) may come back with a margin of a few 1e-16 and rightly not closed
+    assert np.array_equal(S.margin > CLOSURE_TOL, S.closed)
     for i, g in enumerate(cands):
         d, full = lp_closed(g)
         if not (np.isfinite(d) and abs(d) < 1e-6):
