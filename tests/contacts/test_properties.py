@@ -26,10 +26,13 @@ def rot(a):
 
 
 @SETTINGS
-@given(p=vecs(4), n=vecs(4), o=arrays(float, 2, elements=coords),
-       comp=arrays(float, 8, elements=st.floats(-10, 10)))
-def test_grasp_matrix_is_the_sum_of_forces_and_moments(p, n, o, comp):
-    assume(np.all(np.linalg.norm(n, axis=1) > 1e-3))
+@given(p=vecs(4), a=arrays(float, 4, elements=st.floats(0, 2 * np.pi)),
+       length=arrays(float, 4, elements=st.floats(1e-2, 1.0)),
+       o=arrays(float, 2, elements=coords), comp=arrays(float, 8, elements=st.floats(-10, 10)))
+def test_grasp_matrix_is_the_sum_of_forces_and_moments(p, a, length, o, comp):
+    # normals of any length from angles, not vectors filtered for a tiny norm: that
+    # filter failed hypothesis's filter_too_much health check under its derandomised draws
+    n = length[:, None] * np.c_[np.cos(a), np.sin(a)]
     g = go.Grasp(p, n, origin=o)
     nn = n / np.linalg.norm(n, axis=1)[:, None]
     t = np.c_[-nn[:, 1], nn[:, 0]]

@@ -47,14 +47,25 @@ def test_thesis_solve_by_hand():
     np.testing.assert_allclose(ft, 0.0, atol=1e-12)
 
 
+def _unit(a):
+    return np.c_[np.cos(a), np.sin(a)]
+
+
 @settings(max_examples=30, deadline=None)
-@given(p=arrays(float, (3, 2), elements=st.floats(-0.06, 0.06)),
-       tilt=arrays(float, (3, 2), elements=st.floats(-0.01, 0.01)),
+@given(r=arrays(float, 3, elements=st.floats(0.005, 0.06)),
+       spread=arrays(float, 3, elements=st.floats(-0.8, 0.8)),
+       tilt=arrays(float, 3, elements=st.floats(-0.3, 0.3)),
+       turn=st.floats(0.0, 2 * np.pi),
        w=st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-0.05, 0.05)),
        M=st.floats(1.0, 30.0))
-def test_thesis_satisfies_its_own_equations(p, tilt, w, M):
-    assume(np.all(np.linalg.norm(-p + tilt, axis=1) > 1e-3))
-    g = go.Grasp(p, -p + tilt, mu=0.5)
+def test_thesis_satisfies_its_own_equations(r, spread, tilt, turn, w, M):
+    # contacts around the centre, roughly a third of a turn apart, with roughly inward
+    # unit normals (turned by up to 0.3 rad) built from angles: no draw has a zero normal
+    # or coincident contacts for an assume to throw away (filtering those failed
+    # hypothesis's filter_too_much health check under its derandomised draws)
+    ang = turn + 2 * np.pi * np.arange(3) / 3 + spread
+    p = r[:, None] * _unit(ang)
+    g = go.Grasp(p, _unit(ang + np.pi + tilt), mu=0.5)
     A = thesis_matrix(g)
     assume(abs(np.linalg.det(A)) > 1e-6 * np.abs(A).max() ** 6)
     f = thesis_solve_batch(A, np.asarray(w), M)
