@@ -432,13 +432,16 @@ def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
     # the triangles with the largest incircles (2 area / perimeter) start the growths
     u, v = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
     area = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-    starts = inc[np.argsort(-2 * area / per)[:max_starts]]
+    starts = inc[np.argsort(-2 * area / per, kind="stable")[:max_starts]]
     found: list[tuple[float, np.ndarray]] = []
     for s in starts:
         c, r, _ = _slp(obj, s, rho0=0.05 * L, max_iter=60)
         if all(np.hypot(*(c - q)) > 1e-6 * L for _, q in found):
             found.append((r, c))
-    found.sort(key=lambda x: -x[0])
+    # largest first; equal radii (the two legs of an L) lowest centre first, then leftmost:
+    # the order of the starts among equal incircles is numpy's argsort's and changed with
+    # numpy 2.0, so ties are broken here, not by it
+    found.sort(key=lambda x: (-round(x[0] / L, 9), round(x[1][1] / L, 9), round(x[1][0] / L, 9)))
     if not found:
         return []
     rmax = found[0][0]
