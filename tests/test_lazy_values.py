@@ -20,10 +20,11 @@ from graspopt.solvers.result import _CHECKERS
 
 PACKAGE = Path(__file__).resolve().parents[1] / "graspopt"
 #: Functions that build an object may set its fields (``__post_init__``, ``__init__``);
-#: these two fill a fresh copy of a problem.
-BUILDERS = {"__init__", "__post_init__", "with_data", "_scaled"}
-#: Being moved elsewhere; not under this rule yet.
-ELSEWHERE = {"mic/brute.py", "hand/reference.py"}
+#: ``with_data`` and ``_scaled`` fill a fresh copy of a problem, ``Path._made`` a fresh
+#: ``object.__new__`` path (the compiled planner's constructor).
+BUILDERS = {"__init__", "__post_init__", "with_data", "_scaled", "_made"}
+#: Modules not under this rule (none: the test references left the package).
+ELSEWHERE: set[str] = set()
 
 
 def _setattr_sites():
