@@ -168,18 +168,10 @@ class Object3D:
         """Generalised winding number of the surface about each point, shape (...): 1
         inside a closed outward-oriented surface, 0 outside (the solid angles of the
         triangles, Van Oosterom and Strackee, summed over 4 pi)."""
+        from .mesh_repair import winding_numbers
+
         p = np.asarray(points, dtype=float)
-        flat = p.reshape(-1, 3)
-        T = self.triangles
-        out = np.empty(len(flat))
-        for i, q in enumerate(flat):
-            a, b, c = (T[:, k] - q for k in range(3))
-            la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
-            det = np.einsum("ij,ij->i", a, np.cross(b, c))
-            den = (la * lb * lc + np.einsum("ij,ij->i", a, b) * lc +
-                   np.einsum("ij,ij->i", b, c) * la + np.einsum("ij,ij->i", c, a) * lb)
-            out[i] = np.arctan2(det, den).sum() / (2 * np.pi)
-        return out.reshape(p.shape[:-1])
+        return winding_numbers(self.triangles, p.reshape(-1, 3)).reshape(p.shape[:-1])
 
     def contains(self, points: object) -> np.ndarray:
         """Whether points (m, (..., 3)) are inside the closed surface (winding number > 1/2)."""

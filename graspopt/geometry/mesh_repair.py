@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import InvalidObjectError
 
-__all__ = ["MAX_COORDINATE", "MAX_BAD_FACE_SHARE", "vertex_array", "face_array",
+__all__ = ["MAX_COORDINATE", "MAX_BAD_FACE_SHARE", "vertex_array", "face_array", "winding_numbers",
            "drop_bad_faces", "orient", "resolve_bodies"]
 
 #: Largest coordinate magnitude accepted (m; the placements graspopt documents).
@@ -135,9 +135,10 @@ def _signed_volume(V: np.ndarray, F: np.ndarray) -> float:
     return float(np.einsum("ij,ij->i", T[:, 0], np.cross(T[:, 1], T[:, 2])).sum() / 6.0)
 
 
-def _winding(V: np.ndarray, F: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """Generalised winding numbers of the surface (V, F) about points P (n, 3)."""
-    T = V[F]
+def winding_numbers(T: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """Generalised winding numbers ``(n,)`` of the triangles ``T`` (f, 3, 3) (m) about
+    the points ``P`` (n, 3) (m): 1 inside a closed outward surface, 0 outside (the
+    solid angles of the triangles, Van Oosterom and Strackee, summed over 4 pi)."""
     out = np.empty(len(P))
     for i, q in enumerate(P):
         a, b, c = (T[:, k] - q for k in range(3))
@@ -147,6 +148,11 @@ def _winding(V: np.ndarray, F: np.ndarray, P: np.ndarray) -> np.ndarray:
                np.einsum("ij,ij->i", b, c) * la + np.einsum("ij,ij->i", c, a) * lb)
         out[i] = np.arctan2(det, den).sum() / (2 * np.pi)
     return out
+
+
+def _winding(V: np.ndarray, F: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """Generalised winding numbers of the surface (V, F) about points P (n, 3)."""
+    return winding_numbers(V[F], P)
 
 
 def _inside_share(V, Fi, Fj, max_points: int = 200) -> float:
