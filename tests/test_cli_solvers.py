@@ -50,7 +50,9 @@ def test_grasp_takes_every_solver_of_its_problems(solver, capsys):
 @pytest.mark.parametrize("solver", _can("lp", "qp"))
 def test_forces_qp_takes_every_solver_of_its_problems(solver, capsys):
     code, out, err = run(["forces", "triangle_345", "--solver", solver], capsys)
-    assert code in (0, 1) and "error" not in err, err  # 1: a solver's inaccurate answer
+    # 1: a solver's inaccurate answer; a backend's own warning may mention "raise_error"
+    # (osqp 1.0 through cvxpy 1.6), so only the command's error line counts
+    assert code in (0, 1) and "graspopt: error" not in err, err
     assert out.startswith("qp: feasible")
 
 
