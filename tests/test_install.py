@@ -189,7 +189,10 @@ def test_readme_setup_commands_leave_a_working_tool():
         assert not (sp / "graspopt").exists(), "pip left site-packages/graspopt behind"
         r = _sh("python3 -m pytest --collect-only -q tests/test_cli.py", repo, env)
         assert re.search(r"\d+ tests? collected", r.stdout), r.stdout[-500:]
-        _outside_checks(env, elsewhere, repo, BENCH2)
+        # the editable install's kernels sit at another path, so numba's cache (keyed by
+        # the source's path) would compile them all again: command 1 already checked that
+        # bench compiles into NUMBA_CACHE_DIR, so this bench runs them uncompiled
+        _outside_checks({**env, "GRASPOPT_JIT": "interpret"}, elsewhere, repo, BENCH2)
         # a clone named graspopt in the folder Python starts in must not shadow the editable
         # install as an empty namespace package (pypa/setuptools#3537; pyproject's
         # package-dir makes the editable install a path entry, which a regular package wins)
