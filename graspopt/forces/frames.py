@@ -15,7 +15,9 @@ conic problem of one objective over them, every constraint a named block:
   the inscribed ``edges``-edge pyramids (``"pyramid"``, 3-D point contacts, linear:
   conservative by at most ``cos(pi / edges)`` on friction); none for frictionless contacts;
 - ``"fmin"``, ``"fmax"``: the normal-force bounds (N; ``fmax`` only when finite);
-- ``"torque"``: ``|T x| <= tau_max`` (N m), with a hand configuration;
+- ``"torque"``: ``|T x| <= tau_max`` (N m), with a hand configuration: the MDH's three
+  joints under one limit, or any hand's joints each under its own (one row pair per joint
+  with a finite limit);
 - ``"margin_cap"`` (``objective="margin"``, 3-D): ``s <= f_max`` (or :data:`MARGIN_CAP`
   N), which keeps the margin bounded; ``"scale"`` (``objective="scale"``): ``s >= 0``.
 
@@ -37,6 +39,7 @@ from ..contacts import grasp_matrix_3d, pyramid_edges
 from ..contacts.spatial import MODELS_3D
 from ..errors import InvalidInputError
 from ..solvers import Block, Cones, ConicProblem
+from .joint_map import torque_rows
 from .model import about, about_6d
 
 __all__ = ["ContactFrames", "build_conic", "limit_blocks", "OBJECTIVES", "CONES",
@@ -78,12 +81,17 @@ class ContactFrames:
         Moment rows are written over it (m).
     torsion_radius : float
         Soft finger torsion length ``rho`` (m).
-    torques : ndarray, shape (3, k d), or None
-        Components to joint torques (N m per N), with a hand configuration.
-    crank_length : float
-        ``l_f`` (m): the margin's weight on the torque rows.
-    f_min, f_max, tau_max : float
-        Normal-force bounds (N; ``f_max`` may be ``inf``) and the joint torque limit (N m).
+    torques : ndarray, shape (n_joints, k d), or None
+        Components to joint torques (N m per N), with a hand configuration (the MDH's
+        three joints, or any hand's).
+    crank_length : float or ndarray, shape (n_joints,)
+        ``l_f`` (m): the margin's weight on the torque rows (any hand: one per joint,
+        :func:`~graspopt.forces.joint_map.joint_levers`).
+    f_min, f_max : float
+        Normal-force bounds (N; ``f_max`` may be ``inf``).
+    tau_max : float or ndarray, shape (n_joints,)
+        The joint torque limit (N m): one number for the MDH's three joints, one per joint
+        for any other hand (``inf``: that joint has no rows).
     """
 
     points: np.ndarray
@@ -94,10 +102,10 @@ class ContactFrames:
     length: float = 1.0
     torsion_radius: float = 0.005
     torques: np.ndarray | None = None
-    crank_length: float = 0.0
+    crank_length: float | np.ndarray = 0.0
     f_min: float = 0.0
     f_max: float = np.inf
-    tau_max: float = np.inf
+    tau_max: float | np.ndarray = np.inf
 
     @property
     def k(self) -> int:
@@ -200,12 +208,9 @@ def limit_blocks(c: ContactFrames, nx: int, objective: str = "squeeze", cone: st
     if np.isfinite(c.f_max):
         blocks["fmax"] = (fn, np.full(k, c.f_max))
     if c.torques is not None:
-        T = np.zeros((3, nx))
-        T[:, : d * k] = c.torques
-        M = np.vstack([T, -T])
-        if margin:
-            M[:, -1] = c.crank_length
-        blocks["torque"] = (M, np.full(6, c.tau_max))
+        M, b = (_mdh_torques if np.ndim(c.tau_max) == 0 else _joint_torques)(c, nx, margin)
+        if len(b):
+            blocks["torque"] = (M, b)
     if margin and c.dim == 6:  # keep the margin bounded: at most the largest normal force
         cap = np.zeros((1, nx))
         cap[0, -1] = 1.0
@@ -215,6 +220,31 @@ def limit_blocks(c: ContactFrames, nx: int, objective: str = "squeeze", cone: st
         low[0, -1] = -1.0
         blocks["scale"] = (low, [0.0])  # -s <= 0
     return blocks
+
+
+def _mdh_torques(c: ContactFrames, nx: int, margin: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The MDH's ``torque`` rows ``+-T x [+ s l_f] <= tau_max``: three single-joint
+    fingers, one limit (a scalar ``tau_max`` chooses it)."""
+    T = np.zeros((3, nx))
+    T[:, : c.d * c.k] = c.torques
+    M = np.vstack([T, -T])
+    if margin:
+        M[:, -1] = c.crank_length
+    return M, np.full(6, c.tau_max)
+
+
+def _joint_torques(c: ContactFrames, nx: int, margin: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Any hand's ``torque`` rows ``+-T_i x [+ s l_i] <= tau_max_i``, one pair per joint with
+    a finite limit (:func:`~graspopt.forces.joint_map.torque_rows`; a per-joint
+    ``tau_max`` chooses it)."""
+    T = np.zeros((len(c.torques), nx))
+    T[:, : c.d * c.k] = c.torques
+    M, b = torque_rows(T, c.tau_max)
+    if margin:
+        lev = np.broadcast_to(np.asarray(c.crank_length, dtype=float), (len(T),))
+        lev = lev[np.isfinite(np.asarray(c.tau_max, dtype=float))]
+        M[:, -1] = np.r_[lev, lev]
+    return M, b
 
 
 def _check(c: ContactFrames, objective: str, cone: str, edges: int) -> None:

@@ -13,15 +13,16 @@ with ``J_j`` the hand's contact Jacobian ``(3, n_joints)`` at the physical conta
 the force problem's ``torque`` block is ``+-T x <= tau_max`` with one limit per joint
 (:func:`torque_rows`; a joint with no limit has no rows). :func:`contact_torque_map` is
 the same map for contacts anywhere in space with any force basis per contact (3-D
-contacts' ``(f_n, f_t1, f_t2)`` frames, a soft finger's components).
+contacts' ``(f_n, f_t1, f_t2)`` frames, a soft finger's components); both live in
+:mod:`graspopt.forces.joint_map` and are exported here too.
 
 :func:`hand_load_factor` is the analysis these rows make for any hand: the largest factor
 ``s`` such that forces within the friction cones, the normal-force bounds and every joint's
 torque limit balance ``s w`` (an LP through the solver layer, the moments about the
 contacts' centroid over :attr:`~graspopt.forces.ForceModel.length` as the force problems
-write them). The MDH's own force calls (``distribute_forces(grasp, w, hand, ik)``) are
-unchanged: the single-joint fingers of :mod:`graspopt.forces.problem` (three joints, one
-torque limit) are the MDH's.
+write them). The force calls themselves (``distribute_forces(grasp, w, hand, ik)``,
+``check_task``, ``withstands``, ...) take any hand with a Placement as ``ik`` and write
+the same rows into the force problem's ``torque`` block (:func:`graspopt.forces.force_model`).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..hand import Hand, Placement
 from ..solvers import ConicProblem, Status, prepare
+from .joint_map import contact_torque_map, torque_rows
 from .model import force_model
 from .torques import FACTOR_CAP
 
@@ -43,63 +45,6 @@ __all__ = ["hand_torque_map", "contact_torque_map", "torque_rows", "hand_load_fa
 
 #: A joint whose |torque| is within this fraction of its limit is binding.
 BINDING_TOL = 1e-6
-
-
-def _pose(placement: Placement | None, q: object, fingers: object, palm: object, k: int):
-    if placement is not None:
-        if not isinstance(placement, Placement):
-            raise InvalidInputError(f"placement must be a graspopt Placement (from "
-                                    f"place_contacts), got {type(placement).__name__}")
-        return placement.q, list(placement.fingers), placement.rotation, placement.translation
-    if q is None:
-        raise InvalidInputError("pass placement= or the joints q= (and fingers=, palm=)")
-    fi = list(range(k)) if fingers is None else [int(f) for f in fingers]
-    if len(fi) != k:
-        raise InvalidInputError(f"fingers must name one finger per contact ({k}), got {fingers!r}")
-    if palm is None:
-        return q, fi, np.eye(3), np.zeros(3)
-    try:
-        R = as_array("palm rotation", palm[0], (3, 3))
-        t = as_array("palm translation (m)", palm[1], (3,))
-    except (TypeError, IndexError):
-        raise InvalidInputError("palm must be (rotation (3, 3), translation (3,))") from None
-    return q, fi, R, t
-
-
-def contact_torque_map(hand: Hand, points: object, basis: object,
-                       placement: Placement | None = None, *, q: object = None,
-                       fingers: object = None, palm: object = None) -> np.ndarray:
-    """The map ``T`` ``(n_joints, d k)`` of contact-force components to joint torques, for
-    contacts anywhere in space (3-D contacts, soft fingers: any force basis).
-
-    Parameters
-    ----------
-    hand : Hand
-    points : array_like (k, 3)
-        Contact points (m, object frame), on the fingertips' surfaces.
-    basis : array_like (k, 3, d)
-        Column ``c`` of ``basis[j]`` is the force (N per unit component, object frame) that
-        component ``c`` of contact ``j`` applies to the object: ``f_j = basis[j] x_j``.
-    placement, q, fingers, palm
-        The configuration (see :func:`hand_torque_map`).
-
-    Returns
-    -------
-    ndarray (n_joints, d k)
-        ``tau = T x`` with ``x = (x_0, x_1, ...)`` contact by contact.
-    """
-    if not isinstance(hand, Hand):
-        raise InvalidInputError(f"hand must be a graspopt Hand, got {type(hand).__name__}")
-    p = as_array("points (m)", points)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise InvalidInputError(f"points must have shape (k, 3) (m), got {p.shape}")
-    B = as_array("basis (N per component)", basis)
-    if B.ndim != 3 or B.shape[:2] != (len(p), 3):
-        raise InvalidInputError(f"basis must have shape ({len(p)}, 3, d), got {B.shape}")
-    qv, fi, R, t = _pose(placement, q, fingers, palm, len(p))
-    J = hand.contact_jacobian(qv, (p - t) @ R, fi).reshape(len(p), 3, -1)  # at R^T (p - t)
-    Bh = np.einsum("ji,kjc->kic", R, B)  # R^T B: hand frame
-    return np.einsum("kin,kic->nkc", J, Bh).reshape(J.shape[2], -1)
 
 
 def hand_torque_map(hand: Hand, grasp: Grasp, placement: Placement | None = None, *,
@@ -131,28 +76,6 @@ def hand_torque_map(hand: Hand, grasp: Grasp, placement: Placement | None = None
     F3 = np.concatenate([F, np.zeros((grasp.k, 1, 2))], axis=1)  # (k, 3, 2), object frame
     return contact_torque_map(hand, np.c_[grasp.points, np.zeros(grasp.k)], F3, placement,
                               q=q, fingers=fingers, palm=palm)
-
-
-def torque_rows(T: np.ndarray, tau_max: object) -> tuple[np.ndarray, np.ndarray]:
-    """The ``torque`` block ``+-T x <= tau_max`` (rows of the joints with a finite limit).
-
-    Parameters
-    ----------
-    T : ndarray (n_joints, m)
-        Components to joint torques (:func:`hand_torque_map`).
-    tau_max : float or array_like (n_joints,)
-        Torque limit per joint (N m; ``inf``: no rows).
-
-    Returns
-    -------
-    (M, b) : ndarray (2 n', m), ndarray (2 n',)
-    """
-    T = np.asarray(T, dtype=float)
-    lim = np.broadcast_to(np.asarray(tau_max, dtype=float), (T.shape[0],))
-    if np.any(np.isnan(lim)) or np.any(lim < 0):
-        raise InvalidInputError(f"tau_max must be >= 0 (N m) per joint, got {lim.tolist()}")
-    keep = np.isfinite(lim)
-    return np.vstack([T[keep], -T[keep]]), np.r_[lim[keep], lim[keep]]
 
 
 @dataclass(frozen=True, eq=False)

@@ -14,7 +14,10 @@ is the same wherever the object is.
 With a hand configuration (an :class:`~graspopt.hand.IKSolution`), finger
 ``i`` touches contact ``labeling[i]`` and needs the joint torque
 ``tau_i = J_i . (R^T f_{labeling[i]})`` (palm frame), linear in ``x``:
-``tau = T x``.
+``tau = T x``. Any other :class:`~graspopt.hand.Hand` takes a
+:class:`~graspopt.hand.Placement` as its configuration: ``T`` ``(n_joints, 2 k)`` is
+``J(q)^T R^T f`` at the physical contact points (:mod:`graspopt.forces.joint_map`),
+limited per joint (``tau_max`` ``(n_joints,)``, default ``hand.torque_limits``).
 """
 
 from __future__ import annotations
@@ -24,10 +27,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_per_contact, as_scalar
+from .._validate import as_array, as_per_contact, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
-from ..hand import MDH, IKSolution
+from ..hand import MDH, Hand, IKSolution, Placement
+from .joint_map import check_placement, contact_torque_map, joint_levers
 
 __all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "default_f_max",
            "IK_MATCH_TOL", "F_MAX_FACTOR", "about", "about_6d", "MU_CAP"]
@@ -104,8 +108,9 @@ class Limits:
     f_max : float or None
         Largest normal force (N): fragile objects, or the fingertip (``inf``
         for none).
-    tau_max : float or None
-        Largest |joint torque| (N m), used when a hand configuration is given.
+    tau_max : float, ndarray of shape (n_joints,), or None
+        Largest |joint torque| (N m), used when a hand configuration is given: one for
+        the MDH's three joints, one per joint for any other hand (N for a slide joint).
     """
 
     mu: np.ndarray | float | None
@@ -144,13 +149,14 @@ class ForceModel:
     ----------
     G : ndarray, shape (3, 2k)
         Components to the object wrench about the object origin.
-    T : ndarray, shape (3, 2k) or None
-        Components to joint torques (finger order), when a hand is given.
+    T : ndarray, shape (n_joints, 2k) or None
+        Components to joint torques (the MDH's: finger order, 3 joints), when a hand
+        is given.
     F : ndarray, shape (k, 2, 2)
         Components to Cartesian forces per contact (object frame).
     limits : Limits
     grasp : Grasp
-    hand, ik : MDH and IKSolution, or None
+    hand, ik : MDH and IKSolution, any Hand and Placement, or None
     center : ndarray, shape (2,)
         The local point moments are taken about in the force problems (m, object
         frame): the contacts' centroid.
@@ -160,6 +166,13 @@ class ForceModel:
         The power of two nearest the contacts' mean distance from :attr:`center` (m):
         the force problems write their moment rows over it (``m / length``, N), so
         the same grasp in millimetres or kilometres poses the same problem.
+    levers : ndarray, shape (n_joints,), or None
+        Any hand but the MDH: each joint's largest moment arm over the contacts (m;
+        :func:`~graspopt.forces.joint_map.joint_levers`), the margin's weight on its
+        torque rows (the MDH's is its crank length).
+    T3 : ndarray, shape (n_joints, 3k), or None
+        Any hand but the MDH: components ``(f_n, f_t, f_z)`` per contact to joint torques,
+        for the locally prismatic 3-D problem (the MDH's ``f_z`` runs along its axes).
     """
 
     G: np.ndarray
@@ -167,11 +180,13 @@ class ForceModel:
     F: np.ndarray
     limits: Limits
     grasp: Grasp
-    hand: MDH | None
-    ik: IKSolution | None
+    hand: MDH | Hand | None
+    ik: IKSolution | Placement | None
     center: np.ndarray = field(default_factory=lambda: np.zeros(2))
     G_local: np.ndarray | None = None
     length: float = 1.0
+    levers: np.ndarray | None = None
+    T3: np.ndarray | None = None
 
     def to_local(self, wrenches: object) -> np.ndarray:
         """Wrenches (..., 3) ``(f_x, f_y, m_z)`` about the object origin (N, N m), about
@@ -196,7 +211,18 @@ class ForceModel:
         return np.einsum("kij,...kj->...ki", self.F, c)
 
     def torques(self, x: np.ndarray) -> np.ndarray | None:
+        """Joint torques (..., n_joints) (N m) of components (..., 2k); None without a hand."""
         return None if self.T is None else np.asarray(x) @ self.T.T
+
+    @property
+    def torque_joints(self) -> tuple[int, ...]:
+        """The joints whose torque rows the force problem's ``torque`` block holds, in its
+        order (the MDH's three; any other hand's with a finite limit)."""
+        if self.T is None:
+            return ()
+        if np.ndim(self.limits.tau_max) == 0:
+            return tuple(range(len(self.T)))
+        return tuple(int(i) for i in np.flatnonzero(np.isfinite(self.limits.tau_max)))
 
 
 def default_f_max(hand: MDH, tau_max: float | None = None) -> float:
@@ -209,9 +235,10 @@ def default_f_max(hand: MDH, tau_max: float | None = None) -> float:
 
 
 # size: every contact model and limit normalised in one place, a branch per option
-def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = None,
-                mu: object = None, f_min: float = 0.0, f_max: float | None = None,
-                tau_max: float | None = None) -> ForceModel:
+def force_model(grasp: Grasp, hand: MDH | Hand | None = None,
+                ik: IKSolution | Placement | None = None, mu: object = None,
+                f_min: float = 0.0, f_max: float | None = None,
+                tau_max: object = None) -> ForceModel:
     """Build the :class:`ForceModel` of a planar grasp.
 
     Parameters
@@ -219,21 +246,30 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     grasp : Grasp
         Contacts with friction (the frictionless model is treated as
         ``mu = 0``).
-    hand, ik : MDH and IKSolution, optional
-        Both or neither: the configuration whose joint torques are limited.
+    hand, ik : MDH and IKSolution, or any Hand and a Placement, optional
+        Both or neither: the configuration whose joint torques are limited. Any hand's
+        placement (:func:`~graspopt.hand.place_contacts`) must put its fingertips on the
+        grasp's contacts (else InvalidInputError naming ``ik``); the MDH takes its
+        placements too (their ``info["ik"]``).
     mu : float or (k,), optional
         Overrides the grasp's friction coefficients (unitless; above :data:`MU_CAP`
         taken as :data:`MU_CAP`, infinite friction for any grasp).
     f_min, f_max : float
-        Normal force bounds (N). ``f_max=None``: with a hand, :func:`default_f_max`
-        (``F_MAX_FACTOR tau_max / l_f``); without one, no bound. ``np.inf``: no bound.
-    tau_max : float, optional
-        Joint torque limit (N m); defaults to ``hand.torque_limit``.
+        Normal force bounds (N). ``f_max=None``: with the MDH, :func:`default_f_max`
+        (``F_MAX_FACTOR tau_max / l_f``); with any other hand or none, no bound (the other
+        hand's torque rows bound every force its joints feel). ``np.inf``: no bound.
+    tau_max : float or array_like (n_joints,), optional
+        Joint torque limit (N m); defaults to ``hand.torque_limit`` (the MDH) or
+        ``hand.torque_limits`` (any other hand, one per joint; N for a slide joint). For
+        any other hand a number is every joint's limit and an array one per joint
+        (``inf``: that joint unlimited); the MDH takes a number only.
     """
     if not isinstance(grasp, Grasp):
         raise InvalidInputError(f"grasp must be a graspopt Grasp, got {type(grasp).__name__}")
     if (hand is None) != (ik is None):
         raise InvalidInputError("pass both hand= and ik= (an IKSolution) or neither")
+    if isinstance(hand, MDH) and isinstance(ik, Placement) and "ik" in ik.info:
+        ik = ik.info["ik"]  # the MDH's placements are its exact IK solutions
     k = grasp.k
     mu_v = grasp.mu if mu is None else as_per_contact("mu (friction coefficient)", mu, k, 0.0)
     if grasp.model == "frictionless":
@@ -249,9 +285,11 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
     G_local = _grasp_map(grasp.points - center, F)
     r = float(np.mean(np.linalg.norm(grasp.points - center, axis=1)))
     length = float(2.0 ** np.round(np.log2(r))) if r > 0 else 1.0  # exact to divide by
-    T = None
+    T = levers = T3 = None
     tmax = np.inf
-    if hand is not None:
+    if hand is not None and not isinstance(hand, MDH):
+        T, T3, levers, tmax = _any_hand(grasp, hand, ik, tau_max)
+    elif hand is not None:
         if k != 3 or len(ik.labeling) != 3:
             raise InvalidInputError("a hand configuration needs a three-contact grasp")
         check_ik_matches(hand, grasp, ik)
@@ -273,7 +311,33 @@ def force_model(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = N
                                 + (" (the hand's default f_max; pass f_max=)" if f_max is None
                                    else ""))
     return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik,
-                      center, G_local, length)
+                      center, G_local, length, levers, T3)
+
+
+def _any_hand(grasp: Grasp, hand: object, ik: object, tau_max: object) -> tuple:
+    """``(T (n, 2k), T3 (n, 3k), levers (n,), tau_max (n,))`` of any hand but the MDH at
+    the placement ``ik`` (checked against the grasp's contacts)."""
+    if not isinstance(hand, Hand):
+        raise InvalidInputError(f"hand must be a graspopt Hand (go.MDH, go.load_hand(...)), "
+                                f"got {type(hand).__name__}")
+    k = grasp.k
+    p = np.c_[grasp.points, np.zeros(k)]
+    n3 = np.c_[grasp.normals, np.zeros(k)]
+    check_placement(hand, p, n3, ik)
+    basis = np.stack([n3, np.c_[grasp.tangents, np.zeros(k)],
+                      np.tile([0.0, 0.0, 1.0], (k, 1))], axis=-1)  # (k, 3, 3): n, t, z
+    T3 = contact_torque_map(hand, p, basis, ik)
+    T = T3.reshape(-1, k, 3)[:, :, :2].reshape(len(T3), -1)
+    n = hand.n_joints
+    if tau_max is None:
+        lim = np.asarray(hand.torque_limits, dtype=float).reshape(n)
+    elif np.ndim(tau_max) == 0:
+        lim = np.full(n, as_scalar("tau_max", tau_max, low=0.0, allow_inf=True, unit="N m"))
+    else:
+        lim = as_array("tau_max (N m, one per joint)", tau_max, (n,), finite=False)
+        if np.any(np.isnan(lim)) or np.any(lim < 0):
+            raise InvalidInputError(f"tau_max must be >= 0 (N m) per joint, got {lim.tolist()}")
+    return T, T3, joint_levers(hand, p, ik), lim
 
 
 def _grasp_map(p: np.ndarray, F: np.ndarray) -> np.ndarray:

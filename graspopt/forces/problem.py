@@ -118,7 +118,8 @@ class ForceProblem:
         ineq = [b for b in p.blocks if b.kind == "ineq"]
         rows = [np.arange(b.start, b.stop) for b in ineq] + [
             np.arange(b.start, b.stop) for b in p.blocks if b.kind == "soc"]
-        labels = [_named(b.name, j, self.model.k) for b in ineq for j in range(b.size)]
+        joints = self.model.torque_joints
+        labels = [_named(b.name, j, self.model.k, joints) for b in ineq for j in range(b.size)]
         return (np.concatenate(rows) if rows else np.zeros(0, dtype=int), labels)
 
     def rhs(self, wrench: object) -> np.ndarray:
@@ -169,8 +170,10 @@ def _local(model: ForceModel, wrench: object, dim: int) -> np.ndarray:
     return w
 
 
-def _named(name: str, j: int, k: int) -> str:
-    return {"friction": f"friction at contact {j % k}", "torque": f"torque limit of joint {j % 3}",
+def _named(name: str, j: int, k: int, joints: tuple = (0, 1, 2)) -> str:
+    """The label of row ``j`` of block ``name`` (``joints``: the torque rows' joints)."""
+    joint = joints[j % len(joints)] if joints else j
+    return {"friction": f"friction at contact {j % k}", "torque": f"torque limit of joint {joint}",
             "fmax": f"normal force limit at contact {j}",
             "fmin": f"minimum normal force at contact {j}"}.get(name, "")
 
@@ -199,7 +202,8 @@ def _limiter_cones(fp: ForceProblem, res: SolverResult) -> str:
     if "torque" in p.block_names:
         zt = p.dual(res, "torque")
         if zt.max(initial=0) > DUAL_TOL:
-            names.append(_named("torque", int(np.argmax(zt)), fp.model.k))
+            names.append(_named("torque", int(np.argmax(zt)), fp.model.k,
+                                fp.model.torque_joints))
     zf = p.dual(res, "friction")
     heads = zf.reshape(fp.model.k, fp.edges).sum(axis=1) if fp.cone == "pyramid" else zf[:: fp.d]
     if heads.size and heads.max() > DUAL_TOL:
@@ -220,15 +224,18 @@ def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_fri
     frames ``(n, rot90(n))`` (``dim=3``) or the locally prismatic 3-D frames
     ``(n, rot90(n), z)`` in the grasp plane ``z = 0`` (``dim=6``), about the model's
     :attr:`~graspopt.forces.model.ForceModel.center` and over its ``length``; joint
-    torques from the in-plane components only (the vertical ``f_z`` runs along the
-    joint axes)."""
+    torques from the in-plane components only for the MDH (the vertical ``f_z`` runs
+    along its joint axes), from all three for any other hand (``model.T3``; a soft
+    finger's torsion loads no joint: the protocol's Jacobian is translational)."""
     g, lim, k = model.grasp, model.limits, model.k
     d = 2 if dim == 3 else (4 if contact == "soft_finger" else 3)
     T = None
     if model.T is not None:
-        T = np.zeros((3, d * k))
+        T = np.zeros((len(model.T), d * k))
         T[:, 0::d] = model.T[:, 0::2]
         T[:, 1::d] = model.T[:, 1::2]
+        if d >= 3 and model.T3 is not None:  # any hand: f_z need not run along its axes
+            T[:, 2::d] = model.T3[:, 2::3]
     if dim == 3:
         frames = np.stack([g.normals, g.tangents], axis=1)
         points, center = g.points - model.center, model.center
@@ -236,7 +243,8 @@ def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_fri
         frames = _exact_frames(g)
         points = np.c_[g.points - model.center, np.zeros(k)]
         center = np.r_[model.center, 0.0]
-    crank = model.hand.crank_length if model.hand is not None else 0.0
+    crank = (model.levers if model.levers is not None else model.hand.crank_length
+             if model.hand is not None else 0.0)
     return ContactFrames(points, frames, lim.mu, contact, center, model.length,
                          torsion_radius, T, crank, lim.f_min, lim.f_max, lim.tau_max)
 
