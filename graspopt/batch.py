@@ -38,7 +38,7 @@ from .closure.closure import (
 from .contacts import Grasp
 from .errors import InvalidInputError
 from .geometry import as_object
-from .hand import MDH, IKSolution
+from .hand import MDH, Hand, IKSolution
 from .hand.assemble import place_solutions
 from .hand.ik import (
     check_ik_inputs,
@@ -145,7 +145,11 @@ def _check_limits(limits: dict, with_hand: bool) -> None:
             raise InvalidInputError(f"need f_min < f_max (N), got f_min={f_min:g}, "
                                     f"f_max={f_max:g}")
     if limits.get("tau_max") is not None:
-        as_scalar("tau_max", limits["tau_max"], low=0.0, allow_inf=True, unit="N m")
+        if np.ndim(limits["tau_max"]) == 0:
+            as_scalar("tau_max", limits["tau_max"], low=0.0, allow_inf=True, unit="N m")
+        elif np.any(as_array("tau_max (N m, one per joint)", limits["tau_max"], (None,),
+                             finite=False) < 0):  # any hand: force_model checks the count
+            raise InvalidInputError(f"tau_max must be >= 0 (N m), got {limits['tau_max']!r}")
         if not with_hand:
             raise InvalidInputError("tau_max (N m) limits joint torques: it needs hand=")
 
@@ -251,6 +255,43 @@ def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
     return n_ik, adv, best
 
 
+#: Seeds of :func:`~graspopt.hand.place_contacts` per candidate with any hand but the MDH.
+PLACE_SEEDS = 4
+
+
+def _placed(hand: Hand, grasps: list[Grasp], placements: object):
+    """Any hand's placements of every candidate (``place_contacts``, or the caller's
+    ``placements``: one Placement, list of them or None per candidate): counts of the
+    reachable ones, the best one's joint torque per newton of squeeze (N m / N: the
+    largest ``|T x|`` over the joints for 1 N along every normal, over ``k``), the best."""
+    from .forces.joint_map import check_placement, contact_torque_map
+    from .hand import Placement, place_contacts
+
+    N = len(grasps)
+    if placements is not None and (isinstance(placements, (str, Placement))
+                                   or len(placements) != N):
+        raise InvalidInputError(f"placements must hold one entry per candidate ({N}): a "
+                                "Placement, a list of them, or None")
+    n_ik, adv, best = np.zeros(N, dtype=np.intp), np.full(N, np.inf), [None] * N
+    for i, g in enumerate(grasps):
+        p3, n3 = np.c_[g.points, np.zeros(g.k)], np.c_[g.normals, np.zeros(g.k)]
+        if placements is not None:
+            got = placements[i]
+            sols = [] if got is None else [got] if isinstance(got, Placement) else list(got)
+            for s in sols:
+                check_placement(hand, p3, n3, s)
+        elif g.k <= hand.n_fingers:
+            sols = place_contacts(hand, g, seeds=PLACE_SEEDS)
+        else:
+            sols = []
+        sols = [s for s in sols if s.reachable]
+        if sols:
+            n_ik[i], best[i] = len(sols), sols[0]
+            tau = contact_torque_map(hand, p3, n3[:, :, None], sols[0]).sum(axis=1)
+            adv[i] = float(np.abs(tau).max()) / g.k
+    return n_ik, adv, best
+
+
 def _scales(grasps: list[Grasp], idx: np.ndarray, D: np.ndarray, hand: MDH | None,
             best: list, solver: str | None, limits: dict) -> np.ndarray:
     """max_wrench_scale of the candidates ``idx`` along ``D`` (nan elsewhere): with the
@@ -271,11 +312,12 @@ def _scales(grasps: list[Grasp], idx: np.ndarray, D: np.ndarray, hand: MDH | Non
     return scale
 
 
-def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
+# size: the options, then closure, IK (or placement), scales and task, each a branch
+def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None,
                  directions: object = None, task: object = None,
                  labelings: str | tuple = "cyclic", object_height: float = 0.0,
                  tol: float = CLOSURE_TOL, solver: str | None = None,
-                 **limits: Any) -> GraspScores:
+                 placements: object = None, **limits: Any) -> GraspScores:
     """Score ``N`` candidate grasps of one object in one call.
 
     Parameters
@@ -284,10 +326,16 @@ def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
         The object (m); the fingers' clearance is checked against it.
     candidates : sequence of Grasp
         The candidates (contacts on ``obj``, inward normals, m).
-    hand : MDH, optional
-        With a hand, every 3-contact candidate gets its IK solutions
+    hand : MDH or any Hand, optional
+        With the MDH, every 3-contact candidate gets its IK solutions
         (``solve_ik(hand, g, labelings, obj=obj, object_height=...)``) and
-        the withstand queries use the best one's torque limits.
+        the withstand queries use the best one's torque limits. With any other
+        :class:`~graspopt.hand.Hand` (``go.load_hand(...)``), every candidate of at most
+        ``n_fingers`` contacts is placed by :func:`~graspopt.hand.place_contacts`
+        (:data:`PLACE_SEEDS` seeds; the palm against the object is not checked): ``n_ik``
+        counts its reachable placements, ``best_ik`` is the first (a Placement),
+        ``advantage`` its largest joint torque per newton of squeeze (N m / N), and the
+        withstand and task queries use its joints' limits.
     directions : array_like, shape (m, 3), optional
         Wrench directions (fx, fy, mz; N, N, N m) for
         :func:`graspopt.max_wrench_scale`.
@@ -301,8 +349,13 @@ def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
         Closure margin tolerance, as in :func:`graspopt.force_closure`.
     solver : str, optional
         LP backend of the withstand and task queries.
+    placements : sequence, optional
+        Any hand but the MDH: precomputed placements instead of ``place_contacts``, one
+        entry per candidate (a Placement, a list of them, or None), each checked against
+        its candidate's contacts.
     **limits
-        ``mu``, ``f_min``, ``f_max``, ``tau_max`` of the withstand and task queries.
+        ``mu``, ``f_min``, ``f_max``, ``tau_max`` of the withstand and task queries
+        (with any hand but the MDH ``tau_max`` may be one limit per joint).
 
     Returns
     -------
@@ -311,8 +364,12 @@ def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
     """
     o = as_object(obj)
     grasps = _candidates(candidates)
-    if hand is not None and not isinstance(hand, MDH):
-        raise InvalidInputError(f"hand must be an MDH or None, got {type(hand).__name__}")
+    if hand is not None and not isinstance(hand, Hand):
+        raise InvalidInputError(f"hand must be an MDH, any graspopt Hand or None, got "
+                                f"{type(hand).__name__}")
+    if placements is not None and (hand is None or isinstance(hand, MDH)):
+        raise InvalidInputError("placements= are for a hand other than the MDH (whose "
+                                "candidates score_grasps solves exactly)")
     tol, D = _check_options(directions, task, labelings, object_height, tol, limits, hand,
                             solver)
     if task is not None:
@@ -320,8 +377,11 @@ def score_grasps(obj: object, candidates: object, hand: MDH | None = None,
     cl = _closures(grasps, tol)
     closed = np.array([c.closed for c in cl], dtype=bool)
     N = len(grasps)
-    if hand is not None:
+    if isinstance(hand, MDH):
         n_ik, adv, best = _ik(hand, grasps, labelings, o, object_height)
+        go_on = closed & (n_ik > 0)
+    elif hand is not None:
+        n_ik, adv, best = _placed(hand, grasps, placements)
         go_on = closed & (n_ik > 0)
     else:
         n_ik, adv, best = np.zeros(N, np.intp), np.full(N, np.inf), [None] * N

@@ -215,6 +215,12 @@ class ForceModel:
         return None if self.T is None else np.asarray(x) @ self.T.T
 
     @property
+    def any_hand(self) -> bool:
+        """Whether the hand is any :class:`~graspopt.hand.Hand` but the MDH (its torque
+        limits per joint, ``T`` ``(n_joints, 2k)``)."""
+        return self.levers is not None
+
+    @property
     def torque_joints(self) -> tuple[int, ...]:
         """The joints whose torque rows the force problem's ``torque`` block holds, in its
         order (the MDH's three; any other hand's with a finite limit)."""

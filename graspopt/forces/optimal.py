@@ -36,7 +36,7 @@ import numpy as np
 
 from ..contacts import Grasp
 from ..errors import InvalidInputError
-from ..hand import MDH, IKSolution
+from ..hand import MDH, Hand, IKSolution, Placement
 from .model import ForceModel, force_model
 from .problem import FORMULATIONS, ForceProblem, build
 from .result import ForceDistribution
@@ -55,8 +55,8 @@ def build_force_problem(model: ForceModel, wrench: object, method: str = "qp") -
     return build(model, wrench, dim=3, objective=objective, cone=cone, method=method)
 
 
-def distribute_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
-                      ik: IKSolution | None = None, method: str = "qp",
+def distribute_forces(grasp: Grasp, wrench: object, hand: MDH | Hand | None = None,
+                      ik: IKSolution | Placement | None = None, method: str = "qp",
                       solver: str | None = None, **limits) -> ForceDistribution:
     """Contact forces that balance ``wrench`` on the object.
 
@@ -67,8 +67,13 @@ def distribute_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
     wrench : array_like, shape (3,)
         External wrench on the object ``(fx, fy, mz)`` (N, N, N m) about the
         object frame's origin; the contact forces balance it.
-    hand, ik : MDH and IKSolution, optional
-        The configuration whose joint torques are computed and limited.
+    hand, ik : MDH and IKSolution, or any Hand and a Placement, optional
+        The configuration whose joint torques are computed and limited: the MDH's three
+        joints, or any hand's (``go.load_hand(...)``, placed by
+        :func:`~graspopt.hand.place_contacts`) with ``tau = J(q)^T f`` bounded per joint
+        in the ``torque`` block (``tau_max`` default ``hand.torque_limits``; a number is
+        every joint's limit, an array ``(n_joints,)`` one per joint). The result's
+        ``torques`` are ``(n_joints,)``.
     method : {"qp", "lp", "socp", "margin", "thesis"}
         See the module docstring; ``"thesis"`` is the 6x6 solve with its M
         iteration (:func:`graspopt.forces.thesis.thesis_forces`).
@@ -81,6 +86,10 @@ def distribute_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
     """
     if method == "thesis":
         from .thesis import thesis_forces
+
+        if hand is not None and not isinstance(hand, MDH):
+            raise InvalidInputError("method='thesis' is the MDH's 6x6 solve; with another "
+                                    "hand choose one of 'qp', 'lp', 'socp', 'margin'")
 
         return thesis_forces(grasp, wrench, hand=hand, ik=ik, **limits)
     if method not in METHODS:
@@ -104,7 +113,7 @@ def _value_key(v: object) -> tuple:
     return (type(v), v)
 
 
-def problem_key(hand: MDH | None, ik: IKSolution | None, method: object,
+def problem_key(hand: MDH | Hand | None, ik: IKSolution | Placement | None, method: object,
                 limits: dict) -> tuple | None:
     """What a grasp's force problem of ``method`` (any hashable label of the formulation)
     depends on besides the grasp (whose arrays are read-only) and the wrench; None when
@@ -131,8 +140,8 @@ def _with_b(fp: ForceProblem, b: np.ndarray) -> ForceProblem:
     return out
 
 
-def force_problem_for(grasp: Grasp, wrench: object, hand: MDH | None, ik: IKSolution | None,
-                      method: str, limits: dict) -> ForceProblem:
+def force_problem_for(grasp: Grasp, wrench: object, hand: MDH | Hand | None,
+                      ik: IKSolution | Placement | None, method: str, limits: dict) -> ForceProblem:
     """``build_force_problem(force_model(grasp, hand, ik, **limits), wrench, method)``, the
     same problem, its wrench-independent part built once (:func:`cached_problem`)."""
     if method not in FORMULATIONS:

@@ -27,8 +27,9 @@ class ForceDistribution:
     forces : ndarray, shape (k, 2) or (k, 3), or None
         Cartesian force each finger applies to the object (N, object frame);
         three components in the locally prismatic 3-D analysis (``dim == 6``).
-    torques : ndarray, shape (3,) or None
-        Joint torques (N m, finger order), with a hand configuration.
+    torques : ndarray, shape (n_joints,) or None
+        Joint torques (N m; N for a slide joint), with a hand configuration: the MDH's
+        three in finger order, any other hand's in its joint order.
     normal, tangential : ndarray, shape (k,) or None
         Components along the inward normal and the in-plane tangent ``rot90(n)`` (N).
     cone_margin : ndarray, shape (k,) or None
@@ -36,8 +37,8 @@ class ForceDistribution:
         >= 0 inside the friction cone.
     angle : ndarray, shape (k,) or None
         Angle of each force to its normal (rad), to compare with ``atan(mu)``.
-    torque_margin : ndarray, shape (3,) or None
-        ``tau_max - |tau_i|`` (N m).
+    torque_margin : ndarray, shape (n_joints,) or None
+        ``tau_max - |tau_i|`` (N m; ``inf`` for an unlimited joint).
     objective : float
         The formulation's optimal value (N, N^2 or margin), ``nan`` if none.
     method : str

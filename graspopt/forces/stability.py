@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contacts import Grasp
-from ..hand import MDH, IKSolution
+from ..hand import MDH, Hand, IKSolution, Placement
 from ..solvers import Status
 from .optimal import cached_problem, force_problem_for, problem_key
 from .problem import MARGIN_TOL
@@ -66,8 +66,9 @@ class TaskCheck:
                 f"{self.limiting[w] or 'nothing binding'}")
 
 
-def check_task(grasp: Grasp, task: Task, hand: MDH | None = None, ik: IKSolution | None = None,
-               solver: str | None = None, soft_finger: bool = False, **limits) -> TaskCheck:
+def check_task(grasp: Grasp, task: Task, hand: MDH | Hand | None = None,
+               ik: IKSolution | Placement | None = None, solver: str | None = None,
+               soft_finger: bool = False, **limits) -> TaskCheck:
     """Check every wrench of ``task`` on ``grasp``; see the module docstring.
 
     The planar analysis is used when every task wrench lies in the grasp

@@ -46,7 +46,8 @@ def scales_of(grasps: list[Grasp], directions: object, kws: list[dict],
     directions : array_like, shape (m, 3)
         Wrench directions (fx, fy, mz; N, N, N m), nonzero.
     kws : list of dict
-        Per grasp ``{"hand": MDH, "ik": IKSolution}`` or ``{}``.
+        Per grasp ``{"hand": MDH, "ik": IKSolution}``, ``{"hand": Hand, "ik": Placement}``
+        (any other hand: its LPs by :func:`graspopt.max_wrench_scale`) or ``{}``.
     limits : dict
         ``mu``, ``f_min``, ``f_max``, ``tau_max`` as in :func:`graspopt.max_wrench_scale`.
     """
@@ -60,6 +61,9 @@ def scales_of(grasps: list[Grasp], directions: object, kws: list[dict],
         models.append(m)
     groups: dict[tuple, list[int]] = {}
     for i, m in enumerate(models):
+        if m.any_hand:  # limits per joint, not the kernel's one: the LPs themselves
+            out[i] = max_wrench_scale(grasps[i], D, **kws[i], **limits)
+            continue
         groups.setdefault((m.k, m.T is not None), []).append(i)
     for idx in groups.values():
         s, st = scale_lps(*_inputs([models[i] for i in idx], D))

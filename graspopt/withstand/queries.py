@@ -26,7 +26,7 @@ from .._validate import as_array
 from ..contacts import Grasp
 from ..errors import AccuracyWarning, InvalidInputError, SolverError, UnboundedForcesWarning
 from ..forces import build_force_problem, force_model
-from ..hand import MDH, IKSolution
+from ..hand import MDH, Hand, IKSolution, Placement
 from ..solvers import ConicProblem, Status, backend_info, default_solver, prepare
 from ..solvers.certify import decides_feasible
 
@@ -125,9 +125,9 @@ def _warn_unbounded(model, what: str) -> None:
         warnings.warn(f"{what}: {UNBOUNDED}", UnboundedForcesWarning, stacklevel=3)
 
 
-def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
-               ik: IKSolution | None = None, solver: str | None = None, method: str = "auto",
-               **limits) -> np.ndarray:
+def withstands(grasp: Grasp, wrenches: object, hand: MDH | Hand | None = None,
+               ik: IKSolution | Placement | None = None, solver: str | None = None,
+               method: str = "auto", **limits) -> np.ndarray:
     """Whether each external wrench (m, 3) is withstood, shape (m,) bool.
 
     Parameters
@@ -136,6 +136,8 @@ def withstands(grasp: Grasp, wrenches: object, hand: MDH | None = None,
     wrenches : array_like, shape (m, 3) or (3,)
         External wrenches on the object (N, N, N m) about the object origin.
     hand, ik : optional
+        The MDH and an IKSolution, or any Hand and a Placement (its joints' torques
+        ``J(q)^T f`` bounded per joint; see :func:`graspopt.distribute_forces`).
         Hand configuration whose joint torque limits apply.
     solver : str, optional
         LP backend; default clarabel.
@@ -186,8 +188,8 @@ def build_scale_problem(model, direction: object) -> ConicProblem:
                                     name="max_scale")
 
 
-def max_wrench_scale(grasp: Grasp, directions: object, hand: MDH | None = None,
-                     ik: IKSolution | None = None, solver: str | None = None,
+def max_wrench_scale(grasp: Grasp, directions: object, hand: MDH | Hand | None = None,
+                     ik: IKSolution | Placement | None = None, solver: str | None = None,
                      **limits) -> np.ndarray:
     """Largest ``s >= 0`` with ``s * direction`` withstood, per direction, shape (m,);
     ``inf`` where unbounded (the grasp withstands that direction at any magnitude)."""

@@ -37,7 +37,7 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..forces import force_model
 from ..geometry import Object2D
-from ..hand import MDH, IKSolution, solve_ik
+from ..hand import MDH, Hand, IKSolution, Placement, solve_ik
 from ..solvers import ConicProblem, Status, prepare
 from .conditioning import default_normal_force_limit
 
@@ -94,9 +94,13 @@ def _rows(model) -> tuple[np.ndarray, np.ndarray]:
             r = np.zeros(n + 1)
             r[2 * j], r[-1] = 1.0, -lim.f_max
             rows.append(r)
-    if model.T is not None and np.isfinite(lim.tau_max):
+    if model.T is not None and np.ndim(lim.tau_max) == 0 and np.isfinite(lim.tau_max):
         for sgn in (1.0, -1.0):
             rows.extend(np.c_[sgn * model.T, -np.full(3, lim.tau_max)])
+    elif model.T is not None and np.ndim(lim.tau_max) == 1:  # any hand: a limit per joint
+        keep = np.isfinite(lim.tau_max)
+        for sgn in (1.0, -1.0):
+            rows.extend(np.c_[sgn * model.T[keep], -lim.tau_max[keep]])
     r = np.zeros(n + 1)
     r[-1] = -1.0
     rows.append(r)
@@ -214,7 +218,27 @@ def perturbed_grasps(obj: Object2D, grasp: Grasp, shift: float = 3e-3,
     return out
 
 
+#: Seeds of the contact placement that re-places any hand on a perturbed grasp.
+PLACE_SEEDS = 4
+
+
+def _nearest_placement(hand, g, ik):
+    """The reachable placement of ``hand`` on ``g`` (same fingers) nearest ``ik``'s joints
+    and palm, or None."""
+    from ..hand import place_contacts
+
+    sols = [p for p in place_contacts(hand, g, fingers=ik.fingers, seeds=PLACE_SEEDS)
+            if p.reachable]
+    if not sols:
+        return None
+    d = [max(np.abs(p.q - ik.q).max(), np.abs(p.rotation - ik.rotation).max(),
+             np.abs(p.translation - ik.translation).max()) for p in sols]
+    return sols[int(np.argmin(d))]
+
+
 def _nearest_ik(hand, g, ik):
+    if not isinstance(hand, MDH):
+        return _nearest_placement(hand, g, ik)
     sols = solve_ik(hand, g, labelings=[ik.labeling])
     if not sols:
         return None
@@ -222,19 +246,25 @@ def _nearest_ik(hand, g, ik):
     return sols[int(np.argmin(d))]
 
 
-def robust_capacity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
+def robust_capacity(obj: Object2D, grasp: Grasp, hand: MDH | Hand,
+                    ik: IKSolution | Placement,
                     directions: object, shift: float = 3e-3, mu_rel: float = 0.2,
                     pose_error: object = (1e-3, 1e-3, 0.01), f_max: float | None = None,
                     solver: str | None = None) -> RobustCapacity:
     """Worst capacity over the perturbations of :func:`perturbed_grasps`.
 
     ``f_max`` (N) defaults to the hand's normal-force limit
-    (:func:`~graspopt.withstand.conditioning.default_normal_force_limit`).
+    (:func:`~graspopt.withstand.conditioning.default_normal_force_limit`); with any other
+    :class:`~graspopt.hand.Hand` (``ik`` a :class:`~graspopt.hand.Placement`) to none (its
+    joints' limits bound the forces), each perturbed grasp held at the reachable
+    placement nearest ``ik`` (:func:`~graspopt.hand.place_contacts` with the same fingers,
+    :data:`PLACE_SEEDS` seeds; capacity 0 where none is reachable).
     """
     D = np.atleast_2d(np.asarray(directions, dtype=float))
     if D.shape[1] != 3 or not np.all(np.isfinite(D)):
         raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
-    fmax = default_normal_force_limit(hand) if f_max is None else float(f_max)
+    fmax = (float(f_max) if f_max is not None else default_normal_force_limit(hand)
+            if isinstance(hand, MDH) else np.inf)
     pairs = perturbed_grasps(obj, grasp, shift, mu_rel, pose_error)
     nominal, P = perturbed_capacities(grasp, pairs, D, hand, ik, solver, fmax)
     worst = np.minimum(nominal, P.min(0)) if len(P) else nominal.copy()

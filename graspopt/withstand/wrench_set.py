@@ -35,7 +35,7 @@ from ..errors import InvalidInputError
 from ..forces import force_model
 from ..forces.model import about
 from ..forces.problem import planar_limits
-from ..hand import MDH, IKSolution
+from ..hand import MDH, Hand, IKSolution, Placement
 from ..solvers import ConicProblem, Status, solve
 
 __all__ = ["WrenchSet", "wrench_set"]
@@ -289,14 +289,17 @@ def _vertices(A: np.ndarray, b: np.ndarray, parts=None) -> np.ndarray:
     return X
 
 
-def wrench_set(grasp: Grasp, hand: MDH | None = None, ik: IKSolution | None = None,
-               length: float | None = None, **limits) -> WrenchSet:
+def wrench_set(grasp: Grasp, hand: MDH | Hand | None = None,
+               ik: IKSolution | Placement | None = None, length: float | None = None,
+               **limits) -> WrenchSet:
     """Build the :class:`WrenchSet` of ``grasp`` (and hand configuration).
 
     Parameters
     ----------
     grasp : Grasp
     hand, ik : optional
+        The MDH and an IKSolution, or any Hand and a Placement (its joints' torques
+        ``J(q)^T f`` bounded per joint; see :func:`graspopt.distribute_forces`).
         Hand configuration whose joint torque limits apply.
     length : float, optional
         Torque scale L (m) for margins and volumes; default the grasp's.
