@@ -14,12 +14,16 @@ three and the finger on each contact):
 limit has no rows); :func:`joint_levers` is each joint's largest moment arm over the
 contacts (the margin's weight on its torque rows); :func:`check_placement` refuses a
 placement that does not put this hand's fingertips on these contacts (another hand's, a
-wrong joint count, another grasp's). These are what :func:`graspopt.forces.force_model`
-builds the ``torque`` block of any hand from; :mod:`graspopt.forces.hand_torques` exports
-them too.
+wrong joint count, another grasp's); :func:`torsion_torque_map` is a soft finger's
+torsion's share; :class:`HandJoints` (:func:`hand_joints`) is any hand's configuration
+for the mesh-contact problems, as the MDH's :class:`~graspopt.forces.mesh_axes.HandAxes`.
+These are what :func:`graspopt.forces.force_model` builds the ``torque`` block of any hand
+from; :mod:`graspopt.forces.hand_torques` exports them too.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -28,7 +32,8 @@ from ..errors import InvalidInputError
 from ..hand import Hand, Placement
 
 __all__ = ["contact_torque_map", "torque_rows", "joint_levers", "check_placement",
-           "placement_pose", "PLACEMENT_TOL"]
+           "placement_pose", "torsion_torque_map", "HandJoints", "hand_joints",
+           "PLACEMENT_TOL"]
 
 #: Largest distance (m) between a placement's fingertip centres and the contacts' sphere
 #: centres ``p_j - r n_j`` for the placement to count as one of this grasp (ten times
@@ -180,3 +185,83 @@ def check_placement(hand: Hand, points: np.ndarray, normals: np.ndarray,
             f"ik does not place the {name} hand on this grasp: its fingertips are "
             f"{err * 1e3:.3g} mm from the contacts' (m); pass a reachable Placement that "
             "place_contacts(hand, grasp) returned")
+
+
+def torsion_torque_map(hand: Hand, points: object, frames: object,
+                       placement: Placement) -> np.ndarray:
+    """Joint torques ``(n_joints, k)`` per unit torsional moment ``m_n`` (N m) a soft finger
+    applies about each contact's normal: ``tau_i = omega_i . n`` (``omega_i`` the fingertip's
+    angular velocity per unit joint velocity, hand frame).
+
+    The protocol's Jacobian is translational; a rigid body's velocity field is affine in
+    the point, so ``omega . n = (v(p + t1) - v(p)) . t2`` exactly (``frames`` rows
+    ``(n, t1, t2)``, right-handed: ``n = t1 x t2``; any step along ``t1``, here 1 mm).
+
+    Parameters
+    ----------
+    hand : Hand
+    points : array_like (k, 3)
+        Contact points (m, object frame).
+    frames : array_like (k, 3, 3)
+        Rows ``(n, t1, t2)`` per contact (object frame, orthonormal).
+    placement : Placement
+    """
+    p = as_array("points (m)", points)
+    F = as_array("frames", frames, (len(p), 3, 3))
+    step = 1e-3  # m: exact for any step (the velocity field is affine)
+    pose = placement_pose(placement, None, None, None, len(p))
+    J0 = _jacobians(hand, p, pose)
+    J1 = _jacobians(hand, p + step * F[:, 1], pose)
+    t2h = F[:, 2] @ pose[2]  # R^T t2 per contact: hand frame
+    return np.einsum("kin,ki->nk", J1 - J0, t2h) / step
+
+
+@dataclass(frozen=True, eq=False)
+class HandJoints:
+    """Any hand's configuration for the mesh-contact problems (the any-hand counterpart
+    of the MDH's :class:`~graspopt.forces.mesh_axes.HandAxes`).
+
+    Attributes
+    ----------
+    hand : Hand
+    placement : Placement
+        Joints, fingers and palm pose (object frame, m).
+    tau_max : ndarray (n_joints,)
+        Torque limit per joint (N m; N for slides; ``inf``: no rows).
+    """
+
+    hand: Hand
+    placement: Placement
+    tau_max: np.ndarray
+
+    def torque_map(self, points: np.ndarray, frames: np.ndarray, d: int) -> np.ndarray:
+        """``T (n_joints, k d)``: components ``(f_n[, f_1, f_2[, m_n]])`` (N; N m) in the
+        frames' rows ``(n, t1, t2)`` to joint torques (N m)."""
+        k = len(points)
+        B = np.transpose(frames[:, : min(d, 3)], (0, 2, 1))  # (k, 3, c): columns n, t1, t2
+        T = contact_torque_map(self.hand, points, B, self.placement).reshape(-1, k, min(d, 3))
+        if d == 4:
+            tors = torsion_torque_map(self.hand, points, frames, self.placement)
+            T = np.concatenate([T, tors[:, :, None]], axis=2)
+        return T.reshape(len(T), -1)
+
+
+def hand_joints(hand: Hand, placement: Placement, tau_max: object = None) -> HandJoints:
+    """:class:`HandJoints` of ``hand`` at ``placement`` (checked against each grasp's
+    contacts when a problem is built); ``tau_max`` (N m) a number for every joint or one
+    per joint, default ``hand.torque_limits``."""
+    if not isinstance(hand, Hand):
+        raise InvalidInputError(f"hand must be a graspopt Hand, got {type(hand).__name__}")
+    if not isinstance(placement, Placement):
+        raise InvalidInputError(f"ik must be a Placement (from place_contacts), got "
+                                f"{type(placement).__name__}")
+    n = hand.n_joints
+    if tau_max is None:
+        lim = np.asarray(hand.torque_limits, dtype=float).reshape(n)
+    else:
+        lim = np.broadcast_to(as_array("tau_max (N m)", tau_max, finite=False), (n,)) \
+            if np.ndim(tau_max) == 0 else as_array("tau_max (N m, one per joint)", tau_max,
+                                                   (n,), finite=False)
+        if np.any(np.isnan(lim)) or np.any(lim < 0):
+            raise InvalidInputError(f"tau_max must be >= 0 (N m) per joint, got {tau_max!r}")
+    return HandJoints(hand, placement, np.array(lim, dtype=float))

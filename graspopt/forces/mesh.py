@@ -34,25 +34,29 @@ import numpy as np
 from .._validate import as_array, as_choice, as_scalar
 from ..contacts import contact_frames
 from ..contacts.contacts3d import Grasp3D
+from ..contacts.spatial import MODELS_3D
 from ..errors import InvalidInputError, SolverError
 from ..solvers import Block, Cones, ConicProblem, PreparedProblem, SolverResult, Status, prepare
 from ..solvers.certify import decides_feasible
 from .frames import ContactFrames, build_conic, moment_length
+from .joint_map import HandJoints, check_placement, hand_joints, joint_levers
 from .mesh_axes import HandAxes, local_point, torque_rows
 from .model import MU_CAP, about_6d
 
 __all__ = ["MeshForceProblem", "MeshForceDistribution", "build_mesh_problem",
-           "mesh_contact_frames", "distribute_forces_mesh", "MESH_OBJECTIVES"]
+           "mesh_contact_frames", "distribute_forces_mesh", "with_hand", "MESH_OBJECTIVES"]
 
 #: The objectives of the mesh-contact problems.
 MESH_OBJECTIVES = ("squeeze", "margin", "scale")
 
 
-def mesh_contact_frames(g: Grasp3D, axes: HandAxes | None = None, f_min: float = 0.0,
-                        f_max: float | None = None) -> ContactFrames:
+def mesh_contact_frames(g: Grasp3D, axes: HandAxes | HandJoints | None = None,
+                        f_min: float = 0.0, f_max: float | None = None) -> ContactFrames:
     """The contacts of ``g`` as the force builder takes them: about their centroid,
     friction above :data:`~graspopt.forces.model.MU_CAP` taken as it, the joint torques
-    of ``axes``; ``f_min``, ``f_max`` (N; ``None``: no upper bound)."""
+    of ``axes`` (the MDH's :class:`HandAxes`, or any hand's
+    :class:`~graspopt.forces.joint_map.HandJoints`, its placement checked against the
+    contacts); ``f_min``, ``f_max`` (N; ``None``: no upper bound)."""
     if not isinstance(g, Grasp3D):
         raise InvalidInputError(f"grasp must be a Grasp3D, got {type(g).__name__}")
     f_min = as_scalar("f_min", f_min, unit="N")
@@ -62,11 +66,17 @@ def mesh_contact_frames(g: Grasp3D, axes: HandAxes | None = None, f_min: float =
     c = local_point(g)
     points = g.points - c
     F = contact_frames(g.normals)
-    T = None if axes is None else torque_rows(g, axes, F)
+    if isinstance(axes, HandJoints):  # any hand: J(q)^T f per joint, one limit each
+        check_placement(axes.hand, g.points, F[:, 0], axes.placement)
+        T = axes.torque_map(g.points, F, MODELS_3D[g.model])
+        lever, tau = joint_levers(axes.hand, g.points, axes.placement), axes.tau_max
+    elif axes is not None:
+        T, lever, tau = torque_rows(g, axes, F), axes.crank_length, axes.tau_max
+    else:
+        T, lever, tau = None, 0.0, np.inf
     return ContactFrames(points, F, np.minimum(g.mu, MU_CAP), g.model,
-                         c, moment_length(g.points), g.torsion_radius, T,
-                         0.0 if axes is None else axes.crank_length, float(f_min), fmax,
-                         np.inf if axes is None else axes.tau_max)
+                         c, moment_length(g.points), g.torsion_radius, T, lever,
+                         float(f_min), fmax, tau)
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,8 +163,9 @@ def build_mesh_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = None,
     wrench : array_like, shape (6,)
         External wrench ``(f, m)`` (N, N m) about ``origin``; for ``"scale"`` the
         direction whose largest held multiple is sought.
-    axes : HandAxes, optional
-        The hand configuration whose joint torques are limited.
+    axes : HandAxes or HandJoints, optional
+        The hand configuration whose joint torques are limited (the MDH's joint axes, or
+        any hand at a placement: :func:`~graspopt.forces.joint_map.hand_joints`).
     objective : {"squeeze", "margin", "scale"}
     f_min, f_max : float
         Normal-force bounds (N); ``f_max=None``: none.
@@ -174,6 +185,19 @@ def build_mesh_problem(g: Grasp3D, wrench: object, axes: HandAxes | None = None,
     return MeshForceProblem(prob, c, g, axes, objective, o)
 
 
+def with_hand(axes: object, hand: object, ik: object, limits: dict) -> object:
+    """``axes``, or any hand's :class:`~graspopt.forces.joint_map.HandJoints` from ``hand``
+    and ``ik`` (``tau_max`` popped from ``limits``)."""
+    if hand is None and ik is None:
+        if "tau_max" in limits:
+            raise InvalidInputError("tau_max (N m) needs hand= and ik= (or axes= its own)")
+        return axes
+    if axes is not None or hand is None or ik is None:
+        raise InvalidInputError("pass axes= (the MDH's HandAxes) or hand= and ik= (any Hand "
+                                "and a Placement), not both")
+    return hand_joints(hand, ik, limits.pop("tau_max", None))
+
+
 def _local(c: ContactFrames, w: np.ndarray, origin: np.ndarray) -> np.ndarray:
     """``w`` (..., 6) about ``origin`` (m) as the rows of ``c`` hold it."""
     if np.any(origin):
@@ -186,8 +210,10 @@ class MeshForceDistribution:
     """A force distribution at mesh contacts (``"squeeze"``).
 
     ``forces (k, 3)`` Cartesian forces the fingers apply (N); ``torsion (k,)``
-    (N m, soft fingers); ``torques (3,)`` joint torques (N m); ``axial (3,)``
-    and ``bending (3, 3)``: what each finger's structure carries (N, N m);
+    (N m, soft fingers); ``torques (3,)`` joint torques (N m; any hand's
+    :class:`~graspopt.forces.joint_map.HandJoints`: ``(n_joints,)``); ``axial (3,)``
+    and ``bending (3, 3)``: what each of the MDH's fingers' structure carries (N, N m;
+    None for any other hand);
     ``cone_margin (k,)`` (N); ``objective`` total normal force (N).
     """
 
@@ -214,7 +240,9 @@ def read_forces(fp: MeshForceProblem, x: np.ndarray) -> tuple:
     tang = np.zeros(g.k) if d == 1 else np.linalg.norm(
         np.c_[X[:, 1:3], X[:, 3:4] / g.torsion_radius] if d == 4 else X[:, 1:3], axis=1)
     tau = axial = bend = None
-    if axes is not None:
+    if isinstance(axes, HandJoints):
+        tau = fp.torques(x)
+    elif axes is not None:
         tau = fp.torques(x)
         axial = np.array([axes.direction @ forces[j] for j in axes.labeling])
         bend = np.array([np.cross(g.points[j] - axes.points[i], forces[j]) -
@@ -223,12 +251,18 @@ def read_forces(fp: MeshForceProblem, x: np.ndarray) -> tuple:
 
 
 def distribute_forces_mesh(g: Grasp3D, wrench: object, axes: HandAxes | None = None,
-                           solver: str | None = None, **limits) -> MeshForceDistribution:
+                           solver: str | None = None, *, hand: object = None,
+                           ik: object = None, **limits) -> MeshForceDistribution:
     """Minimum-squeeze contact forces holding the external ``wrench`` (6,) (N, N m, about
     the origin).
 
-    ``limits``: ``f_min``, ``f_max`` (N). Infeasible is a result (``feasible=False``).
+    ``limits``: ``f_min``, ``f_max`` (N), and with ``hand``/``ik`` ``tau_max`` (N m, a
+    number or one per joint). ``hand``, ``ik``: any :class:`~graspopt.hand.Hand` and a
+    :class:`~graspopt.hand.Placement` in place of ``axes``
+    (:func:`~graspopt.forces.joint_map.hand_joints`; ``torques`` then ``(n_joints,)``, no
+    ``axial``/``bending``). Infeasible is a result (``feasible=False``).
     """
+    axes = with_hand(axes, hand, ik, limits)
     fp = build_mesh_problem(g, wrench, axes, "squeeze", **limits)
     res = fp.prepare(solver).solve()
     if res.status is Status.INFEASIBLE:

@@ -18,7 +18,7 @@ from ..contacts.contacts3d import Grasp3D
 from ..errors import InvalidInputError, SolverError
 from ..solvers import Status
 from ..solvers.certify import decides_feasible
-from .mesh import build_mesh_problem
+from .mesh import build_mesh_problem, with_hand
 from .mesh_axes import HandAxes
 from .task import Task, task_wrenches
 
@@ -34,10 +34,13 @@ def _wrench_rows(w: object) -> np.ndarray:
 
 
 def withstands_mesh(g: Grasp3D, wrenches: object, axes: HandAxes | None = None,
-                    solver: str | None = None, **limits) -> np.ndarray:
+                    solver: str | None = None, *, hand: object = None, ik: object = None,
+                    **limits) -> np.ndarray:
     """Whether contact forces hold each external wrench (m, 6) (N, N m), shape (m,) bool;
-    ``limits``: ``f_min``, ``f_max`` (N). Raises :class:`SolverError` where the backend's
+    ``limits``: ``f_min``, ``f_max`` (N) (``tau_max`` with ``hand``/``ik``: any Hand and a
+    Placement in place of ``axes``). Raises :class:`SolverError` where the backend's
     answer decides nothing."""
+    axes = with_hand(axes, hand, ik, limits)
     W = _wrench_rows(wrenches)
     fp = build_mesh_problem(g, W[0], axes, "squeeze", **limits)
     prep = fp.prepare(solver)
@@ -54,10 +57,12 @@ def withstands_mesh(g: Grasp3D, wrenches: object, axes: HandAxes | None = None,
 
 
 def max_wrench_scale_mesh(g: Grasp3D, directions: object, axes: HandAxes | None = None,
-                          solver: str | None = None, **limits) -> np.ndarray:
+                          solver: str | None = None, *, hand: object = None,
+                          ik: object = None, **limits) -> np.ndarray:
     """Largest ``s >= 0`` with ``s d`` held, per direction (m, 6) (N, N m), shape (m,);
     ``inf`` if unbounded, 0 when not even the zero wrench is held (e.g. ``f_min`` against
-    torque limits)."""
+    torque limits). ``hand``, ``ik``: any Hand and a Placement in place of ``axes``."""
+    axes = with_hand(axes, hand, ik, limits)
     D = _wrench_rows(directions)
     out = np.zeros(len(D))
     for i, dvec in enumerate(D):
@@ -141,9 +146,13 @@ class MeshTaskCheck:
 
 
 def check_task_mesh(g: Grasp3D, task: Task, axes: HandAxes | None = None,
-                    solver: str | None = None, **limits) -> MeshTaskCheck:
+                    solver: str | None = None, *, hand: object = None, ik: object = None,
+                    **limits) -> MeshTaskCheck:
     """The maximum-margin SOCP for each wrench of ``task`` (mesh frame, about the origin;
-    N, N m); ``limits``: ``f_min``, ``f_max`` (N)."""
+    N, N m); ``limits``: ``f_min``, ``f_max`` (N), and with ``hand``/``ik`` (any Hand and a
+    Placement in place of ``axes``, as in :func:`~graspopt.forces.distribute_forces_mesh`)
+    ``tau_max`` (N m, a number or one per joint)."""
+    axes = with_hand(axes, hand, ik, limits)
     W = task_wrenches(task)
     # one problem for the task, prepared once and re-posed per distinct wrench (a box's
     # corners repeat along its zero-width sides)

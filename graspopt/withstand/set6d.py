@@ -39,6 +39,7 @@ from ..contacts.contacts3d import Grasp3D
 from ..errors import InvalidInputError
 from ..forces import HandAxes, build_mesh_problem, withstands_mesh
 from ..forces.deprecation import renamed
+from ..forces.mesh import with_hand
 from ..forces.mesh_axes import local_point
 from ..forces.model import about_6d
 from ..solvers import Status, prepare
@@ -174,14 +175,19 @@ def _outer_volume(U: np.ndarray, h: np.ndarray, interior: np.ndarray) -> float:
 def wrench_set_mesh(g: Grasp3D, axes: HandAxes | None = None, f_max: float | None = None,
                     f_min: float = 0.0, length: float | None = None, n_directions: int = 120,
                     refine: int = 3, outer_halfspaces: int = 30, solver: str | None = None,
-                    seed: int = 0) -> MeshWrenchSet:
+                    seed: int = 0, *, hand: object = None, ik: object = None,
+                    tau_max: object = None) -> MeshWrenchSet:
     """Bracket the 6-D withstandable set; see the module docstring.
 
     Parameters
     ----------
     g : Grasp3D
     axes : HandAxes, optional
-        Joint torque limits of a hand configuration.
+        Joint torque limits of a hand configuration (the MDH's).
+    hand, ik, tau_max : optional
+        Any :class:`~graspopt.hand.Hand` at a :class:`~graspopt.hand.Placement` in place
+        of ``axes``, its joints' limits ``tau_max`` (N m, a number or one per joint;
+        default ``hand.torque_limits``).
     f_max : float
         Normal-force bound (N); required (the set must be bounded).
     f_min : float
@@ -201,6 +207,7 @@ def wrench_set_mesh(g: Grasp3D, axes: HandAxes | None = None, f_max: float | Non
     if f_max is None or not np.isfinite(f_max):
         raise InvalidInputError("wrench_set_mesh needs a finite f_max (N): with exact cones "
                                 "the set is bounded only when every normal force is")
+    axes = with_hand(axes, hand, ik, {} if tau_max is None else {"tau_max": tau_max})
     # the limits alone (cones, force bounds, torques), without equilibrium: w = -G x is free
     fp = build_mesh_problem(g, np.zeros(6), axes, "squeeze", f_min, f_max)
     sub = fp.limits_only()
