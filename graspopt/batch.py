@@ -145,11 +145,10 @@ def _check_limits(limits: dict, with_hand: bool) -> None:
             raise InvalidInputError(f"need f_min < f_max (N), got f_min={f_min:g}, "
                                     f"f_max={f_max:g}")
     if limits.get("tau_max") is not None:
-        if np.ndim(limits["tau_max"]) == 0:
-            as_scalar("tau_max", limits["tau_max"], low=0.0, allow_inf=True, unit="N m")
-        elif np.any(as_array("tau_max (N m, one per joint)", limits["tau_max"], (None,),
-                             finite=False) < 0):  # any hand: force_model checks the count
-            raise InvalidInputError(f"tau_max must be >= 0 (N m), got {limits['tau_max']!r}")
+        from .forces.joint_map import as_joint_limits
+
+        # a number, or (any hand but the MDH) one per joint: force_model checks the count
+        as_joint_limits(limits["tau_max"], max(1, np.size(limits["tau_max"])))
         if not with_hand:
             raise InvalidInputError("tau_max (N m) limits joint torques: it needs hand=")
 

@@ -27,13 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_array
+from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 from ..hand import Hand, Placement
 
 __all__ = ["contact_torque_map", "torque_rows", "joint_levers", "check_placement",
            "placement_pose", "torsion_torque_map", "HandJoints", "hand_joints",
-           "PLACEMENT_TOL"]
+           "as_joint_limits", "PLACEMENT_TOL"]
 
 #: Largest distance (m) between a placement's fingertip centres and the contacts' sphere
 #: centres ``p_j - r n_j`` for the placement to count as one of this grasp (ten times
@@ -142,9 +142,7 @@ def torque_rows(T: np.ndarray, tau_max: object) -> tuple[np.ndarray, np.ndarray]
         The rows of the ``n'`` joints with a finite limit, ``+T`` first.
     """
     T = np.asarray(T, dtype=float)
-    lim = np.broadcast_to(np.asarray(tau_max, dtype=float), (T.shape[0],))
-    if np.any(np.isnan(lim)) or np.any(lim < 0):
-        raise InvalidInputError(f"tau_max must be >= 0 (N m) per joint, got {lim.tolist()}")
+    lim = as_joint_limits(tau_max, T.shape[0])
     keep = np.isfinite(lim)
     return np.vstack([T[keep], -T[keep]]), np.r_[lim[keep], lim[keep]]
 
@@ -255,13 +253,16 @@ def hand_joints(hand: Hand, placement: Placement, tau_max: object = None) -> Han
     if not isinstance(placement, Placement):
         raise InvalidInputError(f"ik must be a Placement (from place_contacts), got "
                                 f"{type(placement).__name__}")
-    n = hand.n_joints
-    if tau_max is None:
-        lim = np.asarray(hand.torque_limits, dtype=float).reshape(n)
-    else:
-        lim = np.broadcast_to(as_array("tau_max (N m)", tau_max, finite=False), (n,)) \
-            if np.ndim(tau_max) == 0 else as_array("tau_max (N m, one per joint)", tau_max,
-                                                   (n,), finite=False)
-        if np.any(np.isnan(lim)) or np.any(lim < 0):
-            raise InvalidInputError(f"tau_max must be >= 0 (N m) per joint, got {tau_max!r}")
-    return HandJoints(hand, placement, np.array(lim, dtype=float))
+    lim = as_joint_limits(hand.torque_limits if tau_max is None else tau_max, hand.n_joints)
+    return HandJoints(hand, placement, lim)
+
+
+def as_joint_limits(tau_max: object, n: int) -> np.ndarray:
+    """``tau_max`` as one limit per joint ``(n,)`` (N m; N for slides; ``inf``: none): a
+    number for every joint or an array of ``n``, each ``>= 0`` (InvalidInputError naming
+    ``tau_max`` otherwise)."""
+    if np.ndim(tau_max) == 0:
+        return np.full(n, as_scalar("tau_max", tau_max, low=0.0, allow_inf=True, unit="N m"))
+    v = as_array("tau_max (N m, one per joint)", tau_max, (n,), finite=False)
+    return np.array([as_scalar(f"tau_max[{i}]", x, low=0.0, allow_inf=True, unit="N m")
+                     for i, x in enumerate(v)])

@@ -10,7 +10,9 @@ moment rows over a length (:func:`~graspopt.forces.frames.moment_length`): the s
 problem wherever the grasp is and in any unit.
 
 Joint torques (``axes=``, :class:`~graspopt.forces.mesh_axes.HandAxes`) are limited by
-``|tau_i| <= tau_max`` (see :mod:`graspopt.forces.mesh_axes`). For contacts in the
+``|tau_i| <= tau_max`` (see :mod:`graspopt.forces.mesh_axes`); any other hand's
+(``hand=``, ``ik=`` a Placement: :class:`~graspopt.forces.joint_map.HandJoints`) by
+``|J(q)^T f|_i <= tau_max_i`` per joint. For contacts in the
 grasp plane with in-plane normals this is exactly the locally prismatic model of
 :mod:`graspopt.forces.spatial`, which it reproduces.
 
@@ -127,7 +129,9 @@ class MeshForceProblem:
         return prepare(self.problem, solver=solver, **settings)
 
     def torques(self, x: np.ndarray) -> np.ndarray | None:
-        """Joint torques (3,) (N m) of the solution ``x``; None without axes."""
+        """Joint torques (N m) of the solution ``x``: ``(3,)`` (the MDH's axes) or
+        ``(n_joints,)`` (any hand's :class:`~graspopt.forces.joint_map.HandJoints`); None
+        without a hand."""
         T = self.contacts.torques
         return None if T is None else T @ np.asarray(x)[: T.shape[1]]
 

@@ -27,11 +27,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_array, as_per_contact, as_scalar
+from .._validate import as_per_contact, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, Hand, IKSolution, Placement
-from .joint_map import check_placement, contact_torque_map, joint_levers
+from .joint_map import as_joint_limits, check_placement, contact_torque_map, joint_levers
 
 __all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "default_f_max",
            "IK_MATCH_TOL", "F_MAX_FACTOR", "about", "about_6d", "MU_CAP"]
@@ -334,15 +334,7 @@ def _any_hand(grasp: Grasp, hand: object, ik: object, tau_max: object) -> tuple:
                       np.tile([0.0, 0.0, 1.0], (k, 1))], axis=-1)  # (k, 3, 3): n, t, z
     T3 = contact_torque_map(hand, p, basis, ik)
     T = T3.reshape(-1, k, 3)[:, :, :2].reshape(len(T3), -1)
-    n = hand.n_joints
-    if tau_max is None:
-        lim = np.asarray(hand.torque_limits, dtype=float).reshape(n)
-    elif np.ndim(tau_max) == 0:
-        lim = np.full(n, as_scalar("tau_max", tau_max, low=0.0, allow_inf=True, unit="N m"))
-    else:
-        lim = as_array("tau_max (N m, one per joint)", tau_max, (n,), finite=False)
-        if np.any(np.isnan(lim)) or np.any(lim < 0):
-            raise InvalidInputError(f"tau_max must be >= 0 (N m) per joint, got {lim.tolist()}")
+    lim = as_joint_limits(hand.torque_limits if tau_max is None else tau_max, hand.n_joints)
     return T, T3, joint_levers(hand, p, ik), lim
 
 
