@@ -31,7 +31,13 @@ from .._validate import as_per_contact, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, Hand, IKSolution, Placement
-from .joint_map import as_joint_limits, check_placement, contact_torque_map, joint_levers
+from .joint_map import (
+    as_joint_limits,
+    check_placement,
+    contact_torque_map,
+    joint_levers,
+    torsion_torque_map,
+)
 
 __all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "default_f_max",
            "IK_MATCH_TOL", "F_MAX_FACTOR", "about", "about_6d", "MU_CAP"]
@@ -170,9 +176,11 @@ class ForceModel:
         Any hand but the MDH: each joint's largest moment arm over the contacts (m;
         :func:`~graspopt.forces.joint_map.joint_levers`), the margin's weight on its
         torque rows (the MDH's is its crank length).
-    T3 : ndarray, shape (n_joints, 3k), or None
-        Any hand but the MDH: components ``(f_n, f_t, f_z)`` per contact to joint torques,
-        for the locally prismatic 3-D problem (the MDH's ``f_z`` runs along its axes).
+    T_spatial : ndarray, shape (n_joints, 4k), or None
+        Any hand but the MDH: components ``(f_n, f_t, f_z, m_n)`` per contact (N; N m for
+        a soft finger's torsion ``m_n`` about the normal) to joint torques, for the locally
+        prismatic 3-D problem (the MDH's ``f_z`` runs along its axes, and its torsion
+        loads none of them).
     """
 
     G: np.ndarray
@@ -186,7 +194,7 @@ class ForceModel:
     G_local: np.ndarray | None = None
     length: float = 1.0
     levers: np.ndarray | None = None
-    T3: np.ndarray | None = None
+    T_spatial: np.ndarray | None = None
 
     def to_local(self, wrenches: object) -> np.ndarray:
         """Wrenches (..., 3) ``(f_x, f_y, m_z)`` about the object origin (N, N m), about
@@ -291,10 +299,10 @@ def force_model(grasp: Grasp, hand: MDH | Hand | None = None,
     G_local = _grasp_map(grasp.points - center, F)
     r = float(np.mean(np.linalg.norm(grasp.points - center, axis=1)))
     length = float(2.0 ** np.round(np.log2(r))) if r > 0 else 1.0  # exact to divide by
-    T = levers = T3 = None
+    T = levers = T_spatial = None
     tmax = np.inf
     if hand is not None and not isinstance(hand, MDH):
-        T, T3, levers, tmax = _any_hand(grasp, hand, ik, tau_max)
+        T, T_spatial, levers, tmax = _any_hand(grasp, hand, ik, tau_max)
     elif hand is not None:
         if k != 3 or len(ik.labeling) != 3:
             raise InvalidInputError("a hand configuration needs a three-contact grasp")
@@ -317,11 +325,11 @@ def force_model(grasp: Grasp, hand: MDH | Hand | None = None,
                                 + (" (the hand's default f_max; pass f_max=)" if f_max is None
                                    else ""))
     return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik,
-                      center, G_local, length, levers, T3)
+                      center, G_local, length, levers, T_spatial)
 
 
 def _any_hand(grasp: Grasp, hand: object, ik: object, tau_max: object) -> tuple:
-    """``(T (n, 2k), T3 (n, 3k), levers (n,), tau_max (n,))`` of any hand but the MDH at
+    """``(T (n, 2k), T_spatial (n, 4k), levers (n,), tau_max (n,))`` of any hand but the MDH at
     the placement ``ik`` (checked against the grasp's contacts)."""
     if not isinstance(hand, Hand):
         raise InvalidInputError(f"hand must be a graspopt Hand (go.MDH, go.load_hand(...)), "
@@ -332,10 +340,12 @@ def _any_hand(grasp: Grasp, hand: object, ik: object, tau_max: object) -> tuple:
     check_placement(hand, p, n3, ik)
     basis = np.stack([n3, np.c_[grasp.tangents, np.zeros(k)],
                       np.tile([0.0, 0.0, 1.0], (k, 1))], axis=-1)  # (k, 3, 3): n, t, z
-    T3 = contact_torque_map(hand, p, basis, ik)
-    T = T3.reshape(-1, k, 3)[:, :, :2].reshape(len(T3), -1)
+    T3 = contact_torque_map(hand, p, basis, ik).reshape(-1, k, 3)
+    tors = torsion_torque_map(hand, p, np.transpose(basis, (0, 2, 1)), ik)  # rows n, t, z
+    T_spatial = np.concatenate([T3, tors[:, :, None]], axis=2).reshape(len(T3), -1)
+    T = T3[:, :, :2].reshape(len(T3), -1)
     lim = as_joint_limits(hand.torque_limits if tau_max is None else tau_max, hand.n_joints)
-    return T, T3, joint_levers(hand, p, ik), lim
+    return T, T_spatial, joint_levers(hand, p, ik), lim
 
 
 def _grasp_map(p: np.ndarray, F: np.ndarray) -> np.ndarray:

@@ -225,8 +225,8 @@ def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_fri
     ``(n, rot90(n), z)`` in the grasp plane ``z = 0`` (``dim=6``), about the model's
     :attr:`~graspopt.forces.model.ForceModel.center` and over its ``length``; joint
     torques from the in-plane components only for the MDH (the vertical ``f_z`` runs
-    along its joint axes), from all three for any other hand (``model.T3``; a soft
-    finger's torsion loads no joint: the protocol's Jacobian is translational)."""
+    along its joint axes), from every component for any other hand
+    (``model.T_spatial``: ``f_z`` and a soft finger's torsion too)."""
     g, lim, k = model.grasp, model.limits, model.k
     d = 2 if dim == 3 else (4 if contact == "soft_finger" else 3)
     T = None
@@ -234,8 +234,10 @@ def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_fri
         T = np.zeros((len(model.T), d * k))
         T[:, 0::d] = model.T[:, 0::2]
         T[:, 1::d] = model.T[:, 1::2]
-        if d >= 3 and model.T3 is not None:  # any hand: f_z need not run along its axes
-            T[:, 2::d] = model.T3[:, 2::3]
+        if d >= 3 and model.T_spatial is not None:  # any hand: f_z (and m_n) load joints
+            T[:, 2::d] = model.T_spatial[:, 2::4]
+            if d == 4:
+                T[:, 3::d] = model.T_spatial[:, 3::4]
     if dim == 3:
         frames = np.stack([g.normals, g.tangents], axis=1)
         points, center = g.points - model.center, model.center

@@ -160,12 +160,12 @@ def test_margin_weights_each_joint_by_its_moment_arm(hands, cases, name, seed):
 
 
 def test_locally_prismatic_torques_include_the_out_of_plane_force(hands, cases):
-    """T3's f_z columns (the 3-D check's) are J^T R^T e_z of the FD Jacobian."""
+    """The 3-D check's f_z columns are J^T R^T e_z of the FD Jacobian."""
     hand = hands["barrett"]
     grasp, pl, J, R = cases["barrett", 0]
     m = go.forces.force_model(grasp, hand, pl)
     ref = np.stack([J[j].T @ (R.T @ [0.0, 0.0, 1.0]) for j in range(grasp.k)], axis=1)
-    assert np.allclose(m.T3[:, 2::3], ref, atol=1e-7)
+    assert np.allclose(m.T_spatial[:, 2::4], ref, atol=1e-7)
     assert np.abs(ref).max() > 1e-3  # it matters for this hand (the MDH's is zero)
     chk = go.forces.check_task(grasp, go.forces.Task(mass=0.05, com=(*grasp.points.mean(0),
                                                                       0.0)), hand, pl)
