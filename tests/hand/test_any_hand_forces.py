@@ -263,6 +263,10 @@ def test_score_grasps_and_robust_capacity_take_any_hand(hands, cases):
     assert s.n_ik.tolist() == [1, 0] and s.best_ik[0] is pl
     assert np.allclose(s.scale[0], go.max_wrench_scale(g, D, jaw, pl), rtol=1e-9)
     assert np.isnan(s.scale[1]).all()
+    placed = go.score_grasps(box, [g], jaw, directions=D)  # placed by place_contacts
+    assert placed.n_ik[0] >= 1 and placed.best_ik[0].reachable
+    assert np.allclose(placed.scale[0], go.max_wrench_scale(g, D, jaw, placed.best_ik[0]),
+                       rtol=1e-9)
     rc = robust_capacity(box, g, jaw, pl, D, shift=0.0, pose_error=(0.0, 0.0, 0.0))
     assert np.allclose(rc.nominal, go.max_wrench_scale(g, D, jaw, pl), rtol=1e-6)
     assert rc.labels == ("mu x0.80", "mu x1.20") and np.all(rc.worst <= rc.nominal + 1e-9)
