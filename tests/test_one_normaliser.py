@@ -26,10 +26,11 @@ NUMERIC = {"isfinite", "isnan", "isinf", "integer", "floating", "Real", "Integra
            "bool_", "int", "float", "bool"}
 FINITE = {"isfinite", "isnan", "isinf"}
 
-#: The solver layer sits below ``_validate`` (it imports nothing else of graspopt, so other
-#: planners can use it alone; ``_validate.as_solver`` asks its registry): it keeps its own
-#: checks of problem data and options.
-BELOW_THE_NORMALISER = ("solvers/",)
+#: The normaliser itself: ``_normalise.py`` (registry-free, below the solver layer, which
+#: checks its data and options through it) and ``_validate.py`` (its face for the layers
+#: above the solver layer, adding ``as_solver``). Every other module, ``solvers/``
+#: included, is scanned.
+THE_NORMALISER = ("_normalise.py", "_validate.py")
 
 #: Hand-made checks that remain, per module (files other engineers own this wave; the
 #: kernels' and references' data checks). Lower a count when a module moves over.
@@ -47,7 +48,8 @@ KNOWN = {
     "withstand/touching.py": 1,
 }
 #: Modules moved to the normaliser: none may come back.
-CLEAN = ("pipeline/", "planning/", "hand/ik.py", "geometry/objects.py", "geometry/io.py",
+CLEAN = ("solvers/", "pipeline/", "planning/", "hand/ik.py", "geometry/objects.py",
+         "geometry/io.py",
          "geometry/mesh.py", "forces/task.py")
 
 
@@ -80,7 +82,7 @@ def hand_made_checks(source: str, tree: ast.AST | None = None) -> list[int]:
 def _counts() -> Counter:
     c: Counter = Counter()
     for rel, (text, tree) in package_sources().items():
-        if rel == "_validate.py" or rel.startswith(BELOW_THE_NORMALISER):
+        if rel in THE_NORMALISER:
             continue
         c[rel] = len(hand_made_checks(text, tree))
     return +c

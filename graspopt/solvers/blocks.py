@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .._normalise import as_array
 from ..errors import InvalidProblemError
 
 __all__ = ["Block", "as_dense_or_sparse", "as_matrix", "as_vector", "default_blocks",
@@ -69,48 +70,26 @@ class Block:
         return self.stop - self.start
 
 
-def _float_array(name: str, v: object) -> np.ndarray:
-    """``v`` as a new float array; ragged, string or complex data are refused."""
-    try:
-        raw = v if isinstance(v, np.ndarray) else np.asarray(v)
-    except (TypeError, ValueError) as e:
-        raise InvalidProblemError(
-            f"{name} must be a numeric array (not ragged), got {type(v).__name__}: {e}"
-        ) from None
-    kind = raw.dtype.kind
-    if kind == "c":
-        raise InvalidProblemError(f"{name} must be real, got complex data")
-    if kind in "USV":
-        raise InvalidProblemError(f"{name} must be numeric, got {raw.dtype} data (strings?)")
-    try:
-        return np.array(raw, dtype=float)
-    except (TypeError, ValueError) as e:
-        raise InvalidProblemError(f"{name} must be a numeric array, got {e}") from None
-
-
 def as_dense_or_sparse(name: str, M: object, shape: tuple[int, int] | None = None):
     """``M`` validated and copied: a float ndarray for dense input, a CSC matrix for sparse.
 
-    Bad data (shape, NaN/inf, strings, complex, ragged) raise :class:`InvalidProblemError`.
+    Bad data (shape, NaN/inf, strings, complex, ragged) raise :class:`InvalidProblemError`
+    (the normaliser's checks, :func:`graspopt._normalise.as_array`).
     """
     if sp.issparse(M):
-        if np.iscomplexobj(M.data):
-            raise InvalidProblemError(f"{name} must be real, got complex data")
+        as_array(name, M.data, finite=False, error=InvalidProblemError)  # real numbers
         out = sp.csc_matrix(M, dtype=float, copy=True)
-        data = out.data
+        as_array(name, out.data, error=InvalidProblemError)  # finite once summed
     else:
-        out = _float_array(name, M)
+        out = as_array(name, M, error=InvalidProblemError)
         if out.ndim == 1 and shape is not None and shape[0] == 1:
             out = out[None, :]
         if out.ndim == 2 and out.size == 0 and shape is not None and shape[0] * shape[1] == 0:
             out = out.reshape(shape)
         if out.ndim != 2:
             raise InvalidProblemError(f"{name} must be a 2-D matrix, got shape {out.shape}")
-        data = out
     if shape is not None and out.shape != shape:
         raise InvalidProblemError(f"{name} must have shape {shape}, got {out.shape}")
-    if data.size and not np.isfinite(data).all():
-        raise InvalidProblemError(f"{name} contains NaN or inf")
     return out
 
 
@@ -121,16 +100,15 @@ def as_matrix(name: str, M: object, shape: tuple[int, int] | None = None) -> sp.
 
 
 def as_vector(name: str, v: object, n: int | None = None) -> np.ndarray:
-    """``v`` as a new 1-D float array (of length ``n``), or :class:`InvalidProblemError`."""
-    arr = _float_array(name, v)
+    """``v`` as a new 1-D float array (of length ``n``; a scalar is ``n`` copies of it), or
+    :class:`InvalidProblemError` (the normaliser's checks, then the length)."""
+    arr = as_array(name, v, error=InvalidProblemError)
     if arr.ndim == 0 and n is not None:
         arr = np.full(n, float(arr))
     if arr.ndim != 1:
         raise InvalidProblemError(f"{name} must be a vector, got shape {arr.shape}")
     if n is not None and arr.shape[0] != n:
         raise InvalidProblemError(f"{name} must have length {n}, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidProblemError(f"{name} contains NaN or inf")
     return arr
 
 

@@ -26,8 +26,9 @@ Unnamed blocks (``eq=(A, b)``, ``soc=[(A0, b0), ...]``) are called ``"eq"``,
 Every array is copied on the way in: changing the caller's ``b`` afterwards
 changes nothing here. ``P`` must be symmetric positive semidefinite (checked).
 
-The module imports nothing of graspopt but :mod:`graspopt.errors`, so other
-planners can use :mod:`graspopt.solvers` alone.
+The module imports nothing of graspopt but :mod:`graspopt.errors` and the registry-free
+input normaliser :mod:`graspopt._normalise` (which checks its data and cone sizes), so
+other planners can use :mod:`graspopt.solvers` alone.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from .._normalise import as_count, as_instance
 from ..errors import InvalidProblemError
 from .blocks import (
     Block,
@@ -80,29 +82,13 @@ class Cones:
         except TypeError:
             raise InvalidProblemError(f"Cones.soc must be a sequence of integers, got "
                                       f"{self.soc!r}") from None
-        for k in soc:
-            if isinstance(k, bool) or not isinstance(k, (int, np.integer, float, np.floating)) \
-                    or k != int(k):
-                raise InvalidProblemError(f"every Cones.soc entry must be an integer cone "
-                                          f"dimension, got {k!r} in {soc}")
-        soc = tuple(int(k) for k in soc)
+        soc = tuple(as_count(f"Cones.soc[{i}] (a second-order cone's integer dimension)", k,
+                             low=1, error=InvalidProblemError) for i, k in enumerate(soc))
         object.__setattr__(self, "soc", soc)
         for key in ("zero", "nonneg"):
-            v = getattr(self, key)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer, float, np.floating)):
-                raise InvalidProblemError(f"Cones.{key} must be a non-negative integer, got {v!r}")
-        if int(self.zero) != self.zero or self.zero < 0:
-            raise InvalidProblemError(
-                f"Cones.zero must be a non-negative integer, got {self.zero!r}"
-            )
-        if int(self.nonneg) != self.nonneg or self.nonneg < 0:
-            raise InvalidProblemError(
-                f"Cones.nonneg must be a non-negative integer, got {self.nonneg!r}"
-            )
-        if any(k < 1 for k in soc):
-            raise InvalidProblemError(f"every second-order cone needs dimension >= 1, got {soc}")
-        object.__setattr__(self, "zero", int(self.zero))
-        object.__setattr__(self, "nonneg", int(self.nonneg))
+            object.__setattr__(self, key, as_count(
+                f"Cones.{key} (a non-negative integer)", getattr(self, key),
+                error=InvalidProblemError))
 
     @property
     def dim(self) -> int:
@@ -179,8 +165,8 @@ class ConicProblem:
     blocks: tuple[Block, ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.cones, Cones):
-            raise InvalidProblemError(f"cones must be a Cones instance, got {type(self.cones)}")
+        as_instance("cones", self.cones, Cones, allow_none=False, what="a Cones instance",
+                    error=InvalidProblemError)
         q = as_vector("q", self.q)
         n = q.shape[0]
         if n == 0:

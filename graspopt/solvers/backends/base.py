@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ..._normalise import as_scalar
 from ...errors import GraspOptError, InvalidProblemError
 from .. import fallback
 from ..certify import farkas_ok, ray_ok, row_scale, scale_rows
@@ -36,14 +37,10 @@ _SETTING_ERRORS = (TypeError, ValueError, OverflowError, AttributeError)
 
 
 def check_tol(tol: object) -> float:
-    """``tol`` as a float in (0, 1); anything else raises :class:`InvalidProblemError`."""
-    try:
-        t = float(tol)
-    except (TypeError, ValueError):
-        raise InvalidProblemError(f"tol must be a number in (0, 1), got {tol!r}") from None
-    if not (0.0 < t < 1.0):
-        raise InvalidProblemError(f"tol must be a finite number in (0, 1) (e.g. 1e-6), got {tol!r}")
-    return t
+    """``tol`` as a float in (0, 1) (a relative tolerance, e.g. 1e-6); anything else (a
+    string, a bool, NaN, inf, 0, 1 or beyond) raises :class:`InvalidProblemError`."""
+    return as_scalar("tol", tol, low=0.0, high=1.0, strict_low=True, strict_high=True,
+                     error=InvalidProblemError)
 
 
 class PreparedProblem(ABC):
@@ -290,11 +287,9 @@ def _check_vec(name: str, v: object, n: int) -> np.ndarray:
 
     if isinstance(v, np.ndarray) and v.dtype == np.float64 and v.shape == (n,):
         a = v.copy()
-        t = float(a @ a)  # one reduction: NaN or inf in a make it non-finite
-        if not math.isfinite(t) and not np.isfinite(a).all():
-            raise InvalidProblemError(f"{name} contains NaN or inf")
-        return a
-    a = as_vector(name, v)
+        if math.isfinite(float(a @ a)):  # one reduction: NaN or inf in a make it non-finite
+            return a
+    a = as_vector(name, v)  # the full check (and its message) when the fast one cannot tell
     if a.shape != (n,):
         raise InvalidProblemError(f"{name} must have shape ({n},), got {a.shape}")
     return a
