@@ -37,6 +37,7 @@ from .closure.closure import (
 )
 from .contacts import Grasp
 from .errors import InvalidInputError
+from .forces.task import LIMIT_NAMES
 from .geometry import as_object
 from .hand import MDH, IKSolution
 from .hand.assemble import place_solutions
@@ -123,7 +124,9 @@ def _candidates(candidates: object) -> list[Grasp]:
     return out
 
 
-LIMITS = ("mu", "f_min", "f_max", "tau_max")
+#: The limits ``score_grasps`` takes as keywords: the task file's (one table, owned by
+#: :data:`graspopt.forces.task.LIMIT_NAMES`).
+LIMITS = LIMIT_NAMES
 
 
 def _check_limits(limits: dict, with_hand: bool) -> None:

@@ -112,29 +112,67 @@ def test_the_scan_finds_a_hand_made_check(src, n):
     assert len(hand_made_checks(src)) == n
 
 
-#: Copies of the limits' names that remain (files other engineers own this wave; each
-#: should read :data:`graspopt.forces.task.LIMIT_NAMES`): ``batch.LIMITS`` and
-#: ``forces.model.Limits.keywords``'s tuple.
-KNOWN_TABLES = {"batch.py", "forces/model.py"}
+#: The limits' names, written out here (the reference the package's table is checked by).
+NAMES = ("mu", "f_min", "f_max", "tau_max")
+
+
+def limit_literals(tree: ast.AST) -> list[int]:
+    """Lines of the dict, tuple, list or set literals of ``tree`` that hold three or more
+    of the limits' names."""
+    out = []
+    for n in ast.walk(tree):
+        if isinstance(n, (ast.Dict, ast.Tuple, ast.List, ast.Set)):
+            keys = n.keys if isinstance(n, ast.Dict) else n.elts
+            if len(set(NAMES) & {k.value for k in keys if isinstance(k, ast.Constant)}) >= 3:
+                out.append(n.lineno)
+    return out
+
+
+def _limit_tables() -> list[str]:
+    """Every literal of the package holding three or more of the limits' names, as
+    ``module:line``."""
+    return [f"{rel}:{line}" for rel, (_, tree) in package_sources().items()
+            for line in limit_literals(tree)]
 
 
 def test_one_table_of_task_file_fields():
     """Only forces/task.py spells the task file's limits out (``LIMIT_FIELDS``, and
-    ``LIMIT_NAMES`` its names); every other module reads that table (but the known
-    copies of :data:`KNOWN_TABLES`)."""
+    ``LIMIT_NAMES`` its names); every other module (``batch.LIMITS``,
+    ``forces.model.Limits.keywords``, the command's task-file check) reads that table: a
+    literal copy of three or more of the names anywhere else fails."""
     from graspopt.forces.task import LIMIT_FIELDS, LIMIT_NAMES
 
     assert LIMIT_NAMES == tuple(LIMIT_FIELDS)
-    want = set(LIMIT_NAMES)
-    tables = []
-    for rel, (_, tree) in package_sources().items():
-        for n in ast.walk(tree):
-            if isinstance(n, (ast.Dict, ast.Tuple, ast.List, ast.Set)):
-                keys = n.keys if isinstance(n, ast.Dict) else n.elts
-                strs = {k.value for k in keys if isinstance(k, ast.Constant)}
-                if len(want & strs) >= 3:
-                    tables.append(f"{rel}:{n.lineno}")
+    tables = _limit_tables()
     task = [t for t in tables if t.startswith("forces/task.py:")]
-    others = {t.split(":")[0] for t in tables} - {"forces/task.py"}
+    others = [t for t in tables if not t.startswith("forces/task.py:")]
     assert len(task) == 1, tables
-    assert others <= KNOWN_TABLES, f"a new copy of the task file's limits: {tables}"
+    assert not others, f"a copy of the task file's limits (read forces.task.LIMIT_NAMES): {others}"
+
+
+def test_the_limits_read_the_one_table():
+    """``Limits``' fields, ``batch.LIMITS`` and ``Limits.keywords`` are the table's names, in
+    its order (a reference written out here, not read from the package)."""
+    import dataclasses
+
+    from graspopt import batch
+    from graspopt.forces.model import Limits
+    from graspopt.forces.task import LIMIT_NAMES
+
+    names = ("mu", "f_min", "f_max", "tau_max")
+    assert LIMIT_NAMES == names
+    assert tuple(f.name for f in dataclasses.fields(Limits)) == names
+    assert batch.LIMITS is LIMIT_NAMES
+    lim = Limits(mu=0.5, f_min=None, f_max=3.0, tau_max=0.2)
+    assert list(lim.keywords()) == ["mu", "f_max", "tau_max"]
+
+
+@pytest.mark.parametrize(("src", "lines"), [
+    ('X = ("mu", "f_min", "f_max")\nY = ("mu", "f_min")\n', [1]),
+    ('def f():\n    return {"f_max": 1, "tau_max": 2, "f_min": 0}\n', [2]),
+    ('for k in ["tau_max", "mu", "f_max", "f_min"]:\n    pass\n', [1]),
+    ('X = LIMIT_NAMES\n', []),
+])
+def test_the_table_scan_finds_a_copy(src, lines):
+    """The scan finds a literal copy of the names, wherever it stands (it can fail)."""
+    assert limit_literals(ast.parse(src)) == lines

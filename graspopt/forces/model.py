@@ -28,6 +28,7 @@ from .._validate import as_per_contact, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, IKSolution
+from .task import LIMIT_NAMES
 
 __all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "default_f_max",
            "IK_MATCH_TOL", "F_MAX_FACTOR", "about", "about_6d", "MU_CAP"]
@@ -116,8 +117,7 @@ class Limits:
     def keywords(self) -> dict:
         """The limits that are set (not None) as keyword arguments of the force and
         withstand calls: ``mu``, ``f_min`` (N), ``f_max`` (N), ``tau_max`` (N m)."""
-        return {k: v for k in ("mu", "f_min", "f_max", "tau_max")
-                if (v := getattr(self, k)) is not None}
+        return {k: v for k in LIMIT_NAMES if (v := getattr(self, k)) is not None}
 
     # Read as the dict a run's limits were before they were typed (``**ctx.limits``,
     # ``ctx.limits.get("f_max")``): the set ones, with a DeprecationWarning.
