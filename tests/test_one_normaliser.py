@@ -1,6 +1,7 @@
 """One input normaliser (#26): numbers and arrays from a caller are checked by
-:mod:`graspopt._validate` (``as_scalar``, ``as_count``, ``as_array``, ``as_flag``, ...),
-not by hand, and the task file has one table of fields (``forces/task.py``).
+:mod:`graspopt._validate` (``as_scalar``, ``as_count``, ``as_array``, ``as_flag``, ...;
+in the solver layer, below it, by the same checks of :mod:`graspopt._normalise`), not by
+hand, and the task file has one table of fields (``forces/task.py``).
 
 A *hand-made check* is an ``if`` whose test asks a value's numeric type (``isinstance``
 with ``int``/``float``/``bool``/``numbers.*``/``np.integer``/``np.floating``/``np.bool_``)
@@ -32,25 +33,28 @@ FINITE = {"isfinite", "isnan", "isinf"}
 #: included, is scanned.
 THE_NORMALISER = ("_normalise.py", "_validate.py")
 
-#: Hand-made checks that remain, per module (files other engineers own this wave; the
-#: kernels' and references' data checks). Lower a count when a module moves over.
+#: Hand-made checks that remain, per module, each with its reason. Lower a count when a
+#: module moves over. Every one left is a caller's option in a module another engineer
+#: owns this wave (moved when it is free):
+#: - ``batch.py`` (``directions``: its option checks are being reworked by another engineer);
+#: - ``forces/hand_torques.py``, ``geometry/mesh_repair.py`` (a mesh file's vertices),
+#:   ``mic/exact.py``, ``mic/geos.py``, ``mic/thesis.py``, ``sim/*``, ``withstand/*``: owned
+#:   by other engineers this wave;
+#: - ``hand/protocol.py`` (``as_contact_points``' ``finger_of_point``): outside this wave's
+#:   edits.
 KNOWN = {
-    "batch.py": 1, "bench/runner.py": 1, "bench/sets.py": 1, "cli/inputs.py": 2,
-    "contacts/contacts3d.py": 3, "contacts/spatial.py": 1, "forces/frames.py": 1,
-    "forces/hand_torques.py": 1, "forces/thesis.py": 1, "forces/torques.py": 1,
-    "geometry/closest3d.py": 1,
-    "geometry/mesh_repair.py": 1, "geometry/slicing.py": 3, "hand/angles.py": 1,
-    "hand/mdh.py": 1, "hand/protocol.py": 1, "mic/exact.py": 2,
-    "mic/geos.py": 1,
-    "mic/thesis.py": 2,
+    "batch.py": 1,
+    "forces/hand_torques.py": 1, "geometry/mesh_repair.py": 1, "hand/protocol.py": 1,
+    "mic/exact.py": 2, "mic/geos.py": 1, "mic/thesis.py": 2,
     "sim/mesh3d.py": 1, "sim/model.py": 2, "sim/simulate.py": 1, "sim/slip.py": 1,
     "withstand/robust.py": 1, "withstand/sensitivity.py": 1, "withstand/set6d.py": 1,
     "withstand/touching.py": 1,
 }
 #: Modules moved to the normaliser: none may come back.
-CLEAN = ("solvers/", "pipeline/", "planning/", "hand/ik.py", "geometry/objects.py",
-         "geometry/io.py",
-         "geometry/mesh.py", "forces/task.py")
+CLEAN = ("solvers/", "pipeline/", "planning/", "bench/", "cli/", "contacts/", "hand/ik.py",
+         "hand/angles.py", "hand/mdh.py", "geometry/objects.py", "geometry/io.py",
+         "geometry/mesh.py", "geometry/slicing.py", "geometry/closest3d.py", "forces/task.py",
+         "forces/frames.py", "forces/thesis.py", "forces/torques.py")
 
 
 def _names(node: ast.AST):

@@ -21,6 +21,7 @@ import threading
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
+from .._validate import as_count
 from ..errors import InvalidInputError
 from .sets import Problem
 from .stages import FIELDS, run_problem, solvers_by_kind
@@ -148,9 +149,8 @@ def _check_stages(stages) -> tuple:
 
 
 def _check_problems(problems, workers) -> list:
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
-        raise InvalidInputError(f"workers must be a positive integer, got {workers!r}")
+    if workers is not None:
+        workers = as_count("workers", workers, low=1)
     problems = list(problems)
     names = [p.name for p in problems]
     if len(set(names)) != len(names):

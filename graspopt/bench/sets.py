@@ -6,6 +6,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from .._validate import as_count
 from ..data import data_root
 from ..errors import InvalidInputError
 
@@ -127,9 +128,8 @@ def load_set(name: str, root: Path | None = None, limit: int | None = None) -> l
     limit : int, optional
         The first ``limit`` problems only (>= 1).
     """
-    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int)
-                              or limit < 1):
-        raise InvalidInputError(f"limit must be a positive integer, got {limit!r}")
+    if limit is not None:
+        limit = as_count("limit", limit, low=1)
     if name in SETS:
         probs = SETS[name](data_root() if root is None else Path(root))
     else:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._validate import as_array
 from ..errors import GraspOptError, InvalidInputError
 
 __all__ = ["positive_float", "nonneg_float", "positive_int", "solver_name", "check_solver",
@@ -115,13 +116,10 @@ def solver_list(text: str) -> list[str]:
 
 def numbers(text: str, n: int, what: str) -> np.ndarray:
     """``n`` comma-separated finite numbers, or InvalidInputError naming ``what``."""
-    try:
-        v = np.array([float(x) for x in text.split(",")])
-    except ValueError:
-        v = np.zeros(0)
-    if v.shape != (n,) or not np.all(np.isfinite(v)):
-        raise InvalidInputError(f"{what}, got {text!r}")
-    return v
+    try:  # the text's numbers, then the normaliser's checks (shape, finite)
+        return as_array(what, [float(x) for x in text.split(",")], (n,))
+    except (ValueError, InvalidInputError):  # the message quotes the flag as typed
+        raise InvalidInputError(f"{what}, got {text!r}") from None
 
 
 # -- files --
@@ -180,11 +178,11 @@ def _array(value, shape, where: str, what: str) -> np.ndarray:
         return np.zeros((0,) + tuple(shape[1:]))
     a = None
     if not isinstance(value, (str, bytes, bool)) and value is not None:
-        try:
-            a = np.array(value, dtype=float)
-        except (TypeError, ValueError, OverflowError):
+        try:  # the normaliser's checks (numbers, finite); the message names the field
+            a = as_array(where, value)
+        except InvalidInputError:
             a = None
-    if a is None or not _shape_ok(a, shape) or not np.all(np.isfinite(a)):
+    if a is None or not _shape_ok(a, shape):
         form = "a finite number" if shape == () else "an array of shape (" + ", ".join(
             "n" if s is None else str(s) for s in shape) + (",)" if len(shape) == 1 else ")") \
             + " of finite numbers"

@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 
 __all__ = ["Grasp3D", "fingertip_contacts", "patch_normals", "seat_fingertips", "tilt_angles"]
@@ -74,18 +75,16 @@ class Grasp3D:
     info: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        P = np.asarray(self.points, dtype=float)
-        N = np.asarray(self.normals, dtype=float)
+        P = as_array("points (contact points, m)", self.points)  # finite numbers
+        N = as_array("normals (contact normals)", self.normals)
         if P.ndim != 2 or P.shape[1] != 3 or N.shape != P.shape:
             raise InvalidInputError(f"points and normals must both be (k, 3), got {P.shape} "
                                     f"and {N.shape}")
-        if not (np.all(np.isfinite(P)) and np.all(np.isfinite(N))):
-            raise InvalidInputError("contact points and normals must be finite")
         nn = np.linalg.norm(N, axis=1)
         if np.any(nn < 1e-12):
             raise InvalidInputError("every contact needs a nonzero normal")
-        mu = np.broadcast_to(np.asarray(self.mu, dtype=float), (len(P),)).copy()
-        if np.any(mu < 0) or not np.all(np.isfinite(mu)):
+        mu = np.broadcast_to(as_array("mu (friction coefficient)", self.mu), (len(P),)).copy()
+        if np.any(mu < 0):
             raise InvalidInputError(f"mu must be finite and >= 0, got {mu}")
         if self.model not in ("point_friction", "soft_finger", "frictionless"):
             raise InvalidInputError(f"model must be 'point_friction', 'soft_finger' or "
@@ -186,12 +185,11 @@ def patch_normals(mesh, centers: object, tip_radius: float, depth: float = 1e-3,
     """
     from ..geometry.closest3d import closest_on_triangles
 
-    C = np.atleast_2d(np.asarray(centers, dtype=float))
-    r, dl = float(tip_radius), float(depth)
-    if C.shape[1:] != (3,) or not np.all(np.isfinite(C)):
+    C = np.atleast_2d(as_array("centers (fingertip centres, m)", centers))  # finite numbers
+    r = as_scalar("tip_radius", tip_radius, low=0.0, strict_low=True, unit="m")
+    dl = as_scalar("depth", depth, low=0.0, strict_low=True, unit="m")
+    if C.shape[1:] != (3,):
         raise InvalidInputError(f"centers must be finite with shape (k, 3), got {C.shape}")
-    if not (r > 0 and dl > 0):
-        raise InvalidInputError(f"tip_radius and depth must be positive (m), got {r}, {dl}")
     if fallback is None:
         p, d, _ = mesh.closest_points(C)
         fallback = (p - C) / np.maximum(d, 1e-300)[:, None]

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import as_array, as_per_contact
+from .._validate import as_array, as_count, as_per_contact
 from ..errors import InvalidInputError
 
 __all__ = ["contact_frames", "pyramid_edges", "grasp_matrix_3d", "wrench_generators_3d",
@@ -44,8 +44,7 @@ def contact_frames(normals: object) -> np.ndarray:
 
 def pyramid_edges(normals: object, mu: object, k: int) -> np.ndarray:
     """Edges of the inscribed k-edge friction pyramids, shape (c, k, 3), normal part 1."""
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 3:
-        raise InvalidInputError(f"a friction pyramid needs an integer k >= 3 edges, got {k!r}")
+    k = as_count("k (a friction pyramid's edges)", k, low=3)
     F = contact_frames(normals)
     mu = as_per_contact("mu (friction coefficient)", mu, F.shape[0], low=0.0)
     a = 2 * np.pi * np.arange(k) / k

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .._validate import as_count
 from ..contacts import grasp_matrix_3d, pyramid_edges
 from ..contacts.spatial import MODELS_3D
 from ..errors import InvalidInputError
@@ -223,10 +224,11 @@ def _check(c: ContactFrames, objective: str, cone: str, edges: int) -> None:
     if cone not in (("edges", "soc") if c.dim == 3 else ("soc", "pyramid")):
         raise InvalidInputError(f"cone must be 'edges' or 'soc' (3-D: 'soc' or 'pyramid'), got "
                                 f"{cone!r}")
-    if cone == "pyramid" and (c.contact != "point_friction" or isinstance(edges, bool)
-                              or not isinstance(edges, int) or edges < 3):
-        raise InvalidInputError(f"a friction pyramid needs point contacts and an integer "
-                                f"edges >= 3, got contact={c.contact!r}, edges={edges!r}")
+    if cone == "pyramid":
+        if c.contact != "point_friction":
+            raise InvalidInputError(f"a friction pyramid needs point contacts and an integer "
+                                    f"edges >= 3, got contact={c.contact!r}, edges={edges!r}")
+        as_count("edges (a friction pyramid's)", edges, low=3)
 
 
 def build_conic(c: ContactFrames, wrench_local: np.ndarray, objective: str = "squeeze",

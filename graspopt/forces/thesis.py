@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import as_scalar
+from .._validate import as_count, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..hand import MDH, IKSolution
@@ -93,8 +93,7 @@ def thesis_forces(grasp: Grasp, wrench: object, hand: MDH | None = None,
     w = check_wrench(wrench, 3)
     M0 = None if M0 is None else as_scalar("M0", M0, low=0.0, strict_low=True, unit="N")
     step = as_scalar("step", step, low=1.0, strict_low=True)
-    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
-        raise InvalidInputError(f"max_iter must be a positive integer, got {max_iter!r}")
+    max_iter = as_count("max_iter", max_iter, low=1)
     model = force_model(grasp, hand, ik, mu=mu, f_min=f_min, f_max=f_max, tau_max=tau_max)
     lim = model.limits
     mu_min = float(lim.mu.min())

@@ -110,10 +110,7 @@ class TaskTorques:
 def check_safety(safety: object) -> float:
     """A safety factor on the task wrenches: a number >= 1 (finite), or the message
     saying what it must be (:class:`~graspopt.errors.InvalidInputError`)."""
-    s = as_scalar("safety (factor on the task wrenches)", safety, low=1.0)
-    if not np.isfinite(s):
-        raise InvalidInputError(f"safety must be a finite factor >= 1, got {safety!r}")
-    return float(s)
+    return as_scalar("safety (factor on the task wrenches)", safety, low=1.0)  # finite
 
 
 def _template(model: ForceModel, dim: int) -> dict:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_array
 from ..errors import InvalidInputError
 
 __all__ = ["closest_points", "closest_on_triangles"]
@@ -85,8 +86,8 @@ def closest_points(mesh, points: object, chunk: int = 50_000
     face : ndarray of int, shape (...)
         Index of the face the closest point lies on.
     """
-    p = np.asarray(points, dtype=float)
-    if p.shape[-1:] != (3,) or not np.all(np.isfinite(p)):
+    p = as_array("points (m)", points)  # finite numbers
+    if p.shape[-1:] != (3,):
         raise InvalidInputError(f"points must be finite with shape (..., 3), got {p.shape}")
     flat = p.reshape(-1, 3)
     T = mesh.triangles

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validate import as_array
 from ..errors import InvalidInputError, InvalidObjectError
 from .io import as_object
 from .mesh import Object3D
@@ -71,8 +72,8 @@ def plane_frame(normal: object, origin: object = (0.0, 0.0, 0.0),
                 x_axis: object = None) -> PlaneFrame:
     """A right-handed :class:`PlaneFrame` with normal ``n``; ``u`` along ``x_axis``
     projected into the plane (default: the mesh axis least aligned with ``n``)."""
-    n = np.asarray(normal, dtype=float)
-    if n.shape != (3,) or not np.all(np.isfinite(n)) or np.linalg.norm(n) < 1e-12:
+    n = as_array("normal (a plane normal)", normal, (3,))
+    if np.linalg.norm(n) < 1e-12:
         raise InvalidInputError(f"a plane normal must be 3 finite numbers, not zero: {normal!r}")
     n = n / np.linalg.norm(n)
     if x_axis is None:
@@ -83,9 +84,7 @@ def plane_frame(normal: object, origin: object = (0.0, 0.0, 0.0),
     if np.linalg.norm(u) < 1e-9:
         raise InvalidInputError("x_axis is parallel to the plane normal")
     u /= np.linalg.norm(u)
-    o = np.asarray(origin, dtype=float)
-    if o.shape != (3,) or not np.all(np.isfinite(o)):
-        raise InvalidInputError(f"a plane origin must be 3 finite numbers (m): {origin!r}")
+    o = as_array("origin (a plane origin, m)", origin, (3,))
     return PlaneFrame(o, np.array([u, np.cross(n, u), n]))
 
 
@@ -218,8 +217,8 @@ def slice_mesh(mesh: Object3D, normal: object, heights: object, origin: object =
     """
     if not isinstance(mesh, Object3D):
         raise InvalidInputError("slice_mesh needs an Object3D (graspopt.as_mesh)")
-    hs = np.atleast_1d(np.asarray(heights, dtype=float))
-    if hs.ndim != 1 or not np.all(np.isfinite(hs)):
+    hs = np.atleast_1d(as_array("heights (offsets, m)", heights))
+    if hs.ndim != 1:
         raise InvalidInputError("heights must be a 1-D array of finite offsets (m)")
     o = mesh.bounds.mean(0) if origin is None else np.asarray(origin, dtype=float)
     base = plane_frame(normal, o, x_axis)

@@ -18,17 +18,15 @@ __all__ = ["as_angles"]
 def as_angles(theta: object, name: str = "theta") -> np.ndarray:
     """``theta`` as a float array of shape ``(..., 3)`` (rad), finite.
 
-    The common case (a float64 ndarray of the right shape) costs one finiteness
-    test; anything else goes through :func:`graspopt._validate.as_array`.
+    The common case (a finite float64 ndarray of the right shape) costs one finiteness
+    test; anything else (NaN and inf too) goes through :func:`graspopt._validate.as_array`.
     :class:`~graspopt.errors.InvalidInputError` names ``name`` otherwise.
     """
-    if type(theta) is np.ndarray and theta.dtype == np.float64:
+    if type(theta) is np.ndarray and theta.dtype == np.float64 and np.isfinite(theta).all():
         t = theta
-    else:
-        t = as_array(f"{name} (rad)", theta, finite=False)
+    else:  # the normaliser's checks (and message) for all else, NaN and inf included
+        t = as_array(f"{name} (rad)", theta)
     if t.ndim == 0 or t.shape[-1] != 3:
         raise InvalidInputError(f"{name} must have shape (..., 3) (one angle per finger, rad), "
                                 f"got {t.shape}")
-    if not np.isfinite(t).all():
-        raise InvalidInputError(f"{name} contains NaN or inf")
     return t

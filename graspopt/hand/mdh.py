@@ -59,14 +59,12 @@ def _pair(theta: object, alpha: object) -> tuple[np.ndarray, np.ndarray]:
 
 def _forces(forces: object, shape: tuple) -> np.ndarray:
     """Validated ``forces (..., 3, 2)`` (N) broadcastable with the contacts' ``shape``."""
-    if type(forces) is np.ndarray and forces.dtype == np.float64:
+    if type(forces) is np.ndarray and forces.dtype == np.float64 and np.isfinite(forces).all():
         f = forces
-    else:
-        f = as_array("forces (N)", forces, finite=False)
+    else:  # the normaliser's checks (and message) for all else, NaN and inf included
+        f = as_array("forces (N)", forces)
     if f.shape[-2:] != (3, 2):
         raise InvalidInputError(f"forces must have shape (..., 3, 2), got {f.shape}")
-    if not np.isfinite(f).all():
-        raise InvalidInputError("forces contains NaN or inf: pass finite forces (N)")
     if f.shape != shape:
         try:
             np.broadcast_shapes(f.shape, shape)
