@@ -11,7 +11,7 @@ import scipy.sparse as sp
 
 from graspopt._normalise import as_array, as_count, as_scalar
 from graspopt.errors import InvalidInputError, InvalidProblemError
-from graspopt.solvers import Cones, ConicProblem, prepare
+from graspopt.solvers import Cones, ConicProblem, Status, prepare
 
 LP = ConicProblem.from_blocks([1.0, 1.0], ineq=(-np.eye(2), np.zeros(2)))
 
@@ -25,6 +25,19 @@ def test_a_bad_tol_names_tol(tol):
 @pytest.mark.parametrize("tol", [1e-12, 1e-6, np.float32(1e-3), np.array(0.5), 1 - 1e-12])
 def test_a_good_tol_is_taken(tol):
     assert prepare(LP, "clarabel", tol=tol).tol == pytest.approx(float(tol))
+
+
+@pytest.mark.parametrize("max_iter", [-5, 0, 2.5, "100", True, None])
+def test_osqp_max_iter_that_graspopt_shares_out_is_checked(max_iter):
+    with pytest.raises(InvalidProblemError, match="max_iter"):
+        prepare(LP, "osqp", max_iter=max_iter)
+
+
+@pytest.mark.parametrize("max_iter", [4000, 4000.0, np.int64(200000)])
+def test_osqp_max_iter_is_taken_as_a_whole_number(max_iter):
+    r = prepare(LP, "osqp", max_iter=max_iter).solve()
+    assert r.status is Status.OPTIMAL
+    np.testing.assert_allclose(r.x, [0.0, 0.0], atol=1e-6)
 
 
 @pytest.mark.parametrize(("kwargs", "name"), [

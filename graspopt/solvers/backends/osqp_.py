@@ -31,6 +31,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
+from ..._normalise import as_count
 from ...errors import InvalidProblemError
 from ..result import SolverResult, Status
 from .base import PreparedProblem
@@ -79,6 +80,9 @@ class Prepared(PreparedProblem):
         self._lower[: p.cones.zero] = self.b[: p.cones.zero]
         self._pad = p.m == 0  # osqp needs a row: add the vacuous -inf <= 0 <= inf
         settings = {**DEFAULTS, **self.settings}
+        # graspopt shares max_iter out among its stages itself: a whole number >= 1
+        settings["max_iter"] = as_count("max_iter (an osqp setting)", settings["max_iter"],
+                                        low=1, error=InvalidProblemError)
         self._staged = bool(settings["polishing"]) and not (
             {"eps_abs", "eps_rel"} & self.settings.keys())
         # the fixed-rho pass only where graspopt chose adaptive rho (osqp's default)
