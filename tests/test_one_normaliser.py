@@ -1,6 +1,7 @@
 """One input normaliser (#26): numbers and arrays from a caller are checked by
-:mod:`graspopt._validate` (``as_scalar``, ``as_count``, ``as_array``, ``as_flag``, ...),
-not by hand, and the task file has one table of fields (``forces/task.py``).
+:mod:`graspopt._validate` (``as_scalar``, ``as_count``, ``as_array``, ``as_flag``, ...;
+in the solver layer, below it, by the same checks of :mod:`graspopt._normalise`), not by
+hand, and the task file has one table of fields (``forces/task.py``).
 
 A *hand-made check* is an ``if`` whose test asks a value's numeric type (``isinstance``
 with ``int``/``float``/``bool``/``numbers.*``/``np.integer``/``np.floating``/``np.bool_``)
@@ -26,29 +27,34 @@ NUMERIC = {"isfinite", "isnan", "isinf", "integer", "floating", "Real", "Integra
            "bool_", "int", "float", "bool"}
 FINITE = {"isfinite", "isnan", "isinf"}
 
-#: The solver layer sits below ``_validate`` (it imports nothing else of graspopt, so other
-#: planners can use it alone; ``_validate.as_solver`` asks its registry): it keeps its own
-#: checks of problem data and options.
-BELOW_THE_NORMALISER = ("solvers/",)
+#: The normaliser itself: ``_normalise.py`` (registry-free, below the solver layer, which
+#: checks its data and options through it) and ``_validate.py`` (its face for the layers
+#: above the solver layer, adding ``as_solver``). Every other module, ``solvers/``
+#: included, is scanned.
+THE_NORMALISER = ("_normalise.py", "_validate.py")
 
-#: Hand-made checks that remain, per module (files other engineers own this wave; the
-#: kernels' and references' data checks). Lower a count when a module moves over.
+#: Hand-made checks that remain, per module, each with its reason. Lower a count when a
+#: module moves over. Every one left is a caller's option in a module another engineer
+#: owns this wave (moved when it is free):
+#: - ``batch.py`` (``directions``: its option checks are being reworked by another engineer);
+#: - ``geometry/mesh_repair.py`` (a mesh file's vertices),
+#:   ``mic/exact.py``, ``mic/geos.py``, ``mic/thesis.py``, ``sim/*``, ``withstand/*``: owned
+#:   by other engineers this wave;
+#: - ``hand/protocol.py`` (``as_contact_points``' ``finger_of_point``): outside this wave's
+#:   edits.
 KNOWN = {
-    "batch.py": 1, "bench/runner.py": 1, "bench/sets.py": 1, "cli/inputs.py": 2,
-    "contacts/contacts3d.py": 3, "contacts/spatial.py": 1, "forces/frames.py": 1,
-    "forces/thesis.py": 1, "forces/torques.py": 1,
-    "geometry/closest3d.py": 1,
-    "geometry/mesh_repair.py": 1, "geometry/slicing.py": 3, "hand/angles.py": 1,
-    "hand/mdh.py": 1, "hand/protocol.py": 1, "mic/exact.py": 2,
-    "mic/geos.py": 1,
-    "mic/thesis.py": 2,
+    "batch.py": 1,
+    "geometry/mesh_repair.py": 1, "hand/protocol.py": 1,
+    "mic/exact.py": 2, "mic/geos.py": 1, "mic/thesis.py": 2,
     "sim/mesh3d.py": 1, "sim/model.py": 2, "sim/simulate.py": 1, "sim/slip.py": 1,
     "withstand/robust.py": 1, "withstand/sensitivity.py": 1, "withstand/set6d.py": 1,
     "withstand/touching.py": 1,
 }
 #: Modules moved to the normaliser: none may come back.
-CLEAN = ("pipeline/", "planning/", "hand/ik.py", "geometry/objects.py", "geometry/io.py",
-         "geometry/mesh.py", "forces/task.py")
+CLEAN = ("solvers/", "pipeline/", "planning/", "bench/", "cli/", "contacts/", "hand/ik.py",
+         "hand/angles.py", "hand/mdh.py", "geometry/objects.py", "geometry/io.py",
+         "geometry/mesh.py", "geometry/slicing.py", "geometry/closest3d.py", "forces/task.py",
+         "forces/frames.py", "forces/thesis.py", "forces/torques.py")
 
 
 def _names(node: ast.AST):
@@ -80,7 +86,7 @@ def hand_made_checks(source: str, tree: ast.AST | None = None) -> list[int]:
 def _counts() -> Counter:
     c: Counter = Counter()
     for rel, (text, tree) in package_sources().items():
-        if rel == "_validate.py" or rel.startswith(BELOW_THE_NORMALISER):
+        if rel in THE_NORMALISER:
             continue
         c[rel] = len(hand_made_checks(text, tree))
     return +c
@@ -110,29 +116,67 @@ def test_the_scan_finds_a_hand_made_check(src, n):
     assert len(hand_made_checks(src)) == n
 
 
-#: Copies of the limits' names that remain (files other engineers own this wave; each
-#: should read :data:`graspopt.forces.task.LIMIT_NAMES`): ``batch.LIMITS`` and
-#: ``forces.model.Limits.keywords``'s tuple.
-KNOWN_TABLES = {"batch.py", "forces/model.py"}
+#: The limits' names, written out here (the reference the package's table is checked by).
+NAMES = ("mu", "f_min", "f_max", "tau_max")
+
+
+def limit_literals(tree: ast.AST) -> list[int]:
+    """Lines of the dict, tuple, list or set literals of ``tree`` that hold three or more
+    of the limits' names."""
+    out = []
+    for n in ast.walk(tree):
+        if isinstance(n, (ast.Dict, ast.Tuple, ast.List, ast.Set)):
+            keys = n.keys if isinstance(n, ast.Dict) else n.elts
+            if len(set(NAMES) & {k.value for k in keys if isinstance(k, ast.Constant)}) >= 3:
+                out.append(n.lineno)
+    return out
+
+
+def _limit_tables() -> list[str]:
+    """Every literal of the package holding three or more of the limits' names, as
+    ``module:line``."""
+    return [f"{rel}:{line}" for rel, (_, tree) in package_sources().items()
+            for line in limit_literals(tree)]
 
 
 def test_one_table_of_task_file_fields():
     """Only forces/task.py spells the task file's limits out (``LIMIT_FIELDS``, and
-    ``LIMIT_NAMES`` its names); every other module reads that table (but the known
-    copies of :data:`KNOWN_TABLES`)."""
+    ``LIMIT_NAMES`` its names); every other module (``batch.LIMITS``,
+    ``forces.model.Limits.keywords``, the command's task-file check) reads that table: a
+    literal copy of three or more of the names anywhere else fails."""
     from graspopt.forces.task import LIMIT_FIELDS, LIMIT_NAMES
 
     assert LIMIT_NAMES == tuple(LIMIT_FIELDS)
-    want = set(LIMIT_NAMES)
-    tables = []
-    for rel, (_, tree) in package_sources().items():
-        for n in ast.walk(tree):
-            if isinstance(n, (ast.Dict, ast.Tuple, ast.List, ast.Set)):
-                keys = n.keys if isinstance(n, ast.Dict) else n.elts
-                strs = {k.value for k in keys if isinstance(k, ast.Constant)}
-                if len(want & strs) >= 3:
-                    tables.append(f"{rel}:{n.lineno}")
+    tables = _limit_tables()
     task = [t for t in tables if t.startswith("forces/task.py:")]
-    others = {t.split(":")[0] for t in tables} - {"forces/task.py"}
+    others = [t for t in tables if not t.startswith("forces/task.py:")]
     assert len(task) == 1, tables
-    assert others <= KNOWN_TABLES, f"a new copy of the task file's limits: {tables}"
+    assert not others, f"a copy of the task file's limits (read forces.task.LIMIT_NAMES): {others}"
+
+
+def test_the_limits_read_the_one_table():
+    """``Limits``' fields, ``batch.LIMITS`` and ``Limits.keywords`` are the table's names, in
+    its order (a reference written out here, not read from the package)."""
+    import dataclasses
+
+    from graspopt import batch
+    from graspopt.forces.model import Limits
+    from graspopt.forces.task import LIMIT_NAMES
+
+    names = ("mu", "f_min", "f_max", "tau_max")
+    assert LIMIT_NAMES == names
+    assert tuple(f.name for f in dataclasses.fields(Limits)) == names
+    assert batch.LIMITS is LIMIT_NAMES
+    lim = Limits(mu=0.5, f_min=None, f_max=3.0, tau_max=0.2)
+    assert list(lim.keywords()) == ["mu", "f_max", "tau_max"]
+
+
+@pytest.mark.parametrize(("src", "lines"), [
+    ('X = ("mu", "f_min", "f_max")\nY = ("mu", "f_min")\n', [1]),
+    ('def f():\n    return {"f_max": 1, "tau_max": 2, "f_min": 0}\n', [2]),
+    ('for k in ["tau_max", "mu", "f_max", "f_min"]:\n    pass\n', [1]),
+    ('X = LIMIT_NAMES\n', []),
+])
+def test_the_table_scan_finds_a_copy(src, lines):
+    """The scan finds a literal copy of the names, wherever it stands (it can fail)."""
+    assert limit_literals(ast.parse(src)) == lines
