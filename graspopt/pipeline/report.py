@@ -26,6 +26,7 @@ from ..forces import ForceDistribution, planar
 from ..forces.torques import TaskTorques
 from ..mic import InscribedCircle
 from .encode import encode
+from .hand_report import hand_parts, is_hand_run
 from .stages import Context, State
 
 __all__ = ["Attempt", "GraspReport", "RunResults", "ReportNotLiveError", "REPORT_FIELDS",
@@ -43,6 +44,11 @@ PARTS = ("task", "mic", "grasp", "closure", "ik", "forces", "stability", "path",
 REPORT_FIELDS = ("object_name", "success", "failed_stage", "message", "task", "mic",
                  "grasp", "closure", "ik", "forces", "stability", "path", "attempts",
                  "physics")
+#: A run with a hand other than the MDH (:mod:`.hand_run`) adds the part ``hand`` after
+#: :data:`REPORT_FIELDS` (:func:`~graspopt.pipeline.hand_report.hand_parts`: its ``ik``
+#: is the chosen placement, its ``forces`` the joint torques per task wrench, its
+#: ``path`` ``{"status": "skipped", ...}``); an MDH run's record has no ``hand``.
+HAND_FIELD = "hand"
 
 
 @dataclass(frozen=True)
@@ -208,6 +214,12 @@ class GraspReport:
         return self._parts["physics"]
 
     @property
+    def hand(self) -> dict:
+        """The hand of a run with another hand than the MDH (JSON: name, fingers, joints,
+        limits, tip radii); empty for the MDH."""
+        return self._parts.get(HAND_FIELD, {})
+
+    @property
     def objects(self) -> dict:
         """Deprecated: the typed results by the string keys of earlier releases
         (``"object"``, ``"hand"``, ``"mic_obj"``, ``"grasp_obj"``, ``"ik_obj"``,
@@ -229,6 +241,8 @@ class GraspReport:
         d = {**head, **{k: parts[k] for k in PARTS if k != "physics"},
              "attempts": [asdict(a) if not isinstance(a, dict) else a for a in self.attempts],
              "physics": parts["physics"]}
+        if parts.get(HAND_FIELD):  # a run with another hand than the MDH
+            d[HAND_FIELD] = parts[HAND_FIELD]
         return encode(d)
 
     def to_json(self, **kw) -> str:
@@ -242,11 +256,13 @@ class GraspReport:
         if not isinstance(d, dict):
             raise InvalidInputError(f"a report record is a dict, got {type(d).__name__}")
         missing = [k for k in REPORT_FIELDS if k not in d and k != "physics"]
-        unknown = sorted(set(d) - set(REPORT_FIELDS))
+        unknown = sorted(set(d) - set(REPORT_FIELDS) - {HAND_FIELD})
         if missing or unknown:
             raise InvalidInputError(f"not a report record: missing {missing}, unknown "
                                     f"{unknown} (the fields are {list(REPORT_FIELDS)})")
         record = {k: d.get(k, {}) for k in PARTS}
+        if d.get(HAND_FIELD):
+            record[HAND_FIELD] = d[HAND_FIELD]
         return cls(d["object_name"], d["success"], d["failed_stage"], d["message"],
                    tuple(Attempt(**a) for a in d["attempts"]), record=record)
 
@@ -261,16 +277,21 @@ class GraspReport:
             lines.append(f"  grasp: {self.grasp['construction']}, mu {self.grasp['mu']}, "
                          f"closed {self.closure.get('closed')} (margin "
                          f"{_num(self.closure.get('margin'), '.3g')})")
-        if self.ik:
+        if self.hand:
+            lines += _hand_lines(self.hand, self.ik, self.forces)
+        elif self.ik:
             lines.append(f"  IK: {self.ik['n_solutions']} solutions; chosen theta "
                          f"{np.round(self.ik['theta'], 3).tolist()} rad, labeling "
                          f"{self.ik['labeling']}")
-        lines += _forces_lines(self.forces)
+        if not self.hand:
+            lines += _forces_lines(self.forces)
         if self.stability:
             lines.append(f"  task: {self.stability['message']}")
         for f in self.physics.get("flags", ()):  # only what physics may not follow
             lines.append(f"  WARNING: {f}")
-        if self.path:
+        if self.path.get("status") == "skipped":
+            lines.append(f"  path: {self.path['reason']}")
+        elif self.path:
             lines.append(f"  path: {self.path['n_waypoints']} waypoints, "
                          f"{_num(self.path['length'], '.3f')} rad, time length "
                          f"{_num(self.path['linf_length'], '.3f')} rad")
@@ -301,6 +322,23 @@ def _forces_lines(forces: dict) -> list[str]:
                      f"{_num(forces['achieved_safety'], '.3g')} (asked "
                      f"{_num(forces['safety'], 'g')}); baseline peak torque "
                      f"{_num(forces['baseline']['peak_torque'], '.3f')} N m")
+    return lines
+
+
+def _hand_lines(hand: dict, ik: dict, forces: dict) -> list[str]:
+    """The summary's lines of a run with another hand than the MDH."""
+    lines = [f"  hand: {hand['name']}, {hand['n_fingers']} fingers x {hand['n_joints']} "
+             "joints"]
+    if ik:
+        lines.append(f"  placement: {ik['n_solutions']} usable of {len(ik['placements'])}; "
+                     f"fingers {ik['fingers']}, q {np.round(ik['q'], 3).tolist()}")
+    if forces:
+        lines.append(f"  torques: {forces['torque_status']}, safety factor "
+                     f"{_num(forces['achieved_safety'], '.3g')} (asked "
+                     f"{_num(forces['safety'], 'g')}), peak torque "
+                     f"{_num(forces['peak_torque'], '.3f')} N m, capacity "
+                     f"{_num(min(c for c in forces['capacity'] if c is not None), '.3g')} "
+                     "x the task")
     return lines
 
 
@@ -339,6 +377,10 @@ def _parts(res: RunResults) -> dict:
     parts = {"task": encode(ctx.task), "mic": encode(res.circle), "grasp": encode(res.selected),
              "closure": encode(res.selected_closure),
              **{k: {} for k in ("ik", "forces", "stability", "path", "physics")}}
+    if is_hand_run(ctx):  # another hand than the MDH: its own parts
+        if state is not None:
+            parts.update(grasp=encode(state.grasp), closure=encode(state.closure))
+        return {**parts, **hand_parts(ctx, state)}
     if state is None:
         return parts
     parts.update(grasp=encode(state.grasp), closure=encode(state.closure),

@@ -27,6 +27,7 @@ from ..geometry import as_object
 from ..hand import MDH
 from ..mic import maximal_inscribed_circle
 from .candidates import DEFAULT_GENERATORS, Candidate, Setting
+from .hand_run import as_hand, run_hand_pipeline
 from .report import Attempt, GraspReport, build_report
 from .search import (  # noqa: F401  (the constants' earlier home: still importable here)
     CLEAN_SEARCH,
@@ -71,7 +72,7 @@ def _check_components(hand: object, selector: object, force_method: object, stag
                         what="a sequence of candidate generators Setting -> Iterator")
 
 
-def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float | None = None,
+def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | None = None,
                  start: object = None, selector: Callable | None = None,
                  force_method: str = "qp", planner: str | None = None,
                  path_metric: str = "time", solver: str | None = None,
@@ -81,7 +82,8 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
                  robust: bool = False, safety: float | None = DEFAULT_SAFETY,
                  robust_candidates: int = ROBUST_CANDIDATES,
                  clean_search: int = CLEAN_SEARCH,
-                 search_policy: SearchPolicy | None = None) -> GraspReport:
+                 search_policy: SearchPolicy | None = None,
+                 fingertips: object = None) -> GraspReport:
     """Select, analyse, modify and reach a grasp (the thesis's Fig 4.1).
 
     Parameters
@@ -89,8 +91,12 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
     obj : anything :func:`graspopt.as_object` takes
     task : Task, dict or path to a task JSON, optional
         Default :data:`graspopt.forces.DEFAULT_TASK`; a task file may carry ``limits``.
-    hand : MDH, optional
-        Default the thesis's hand.
+    hand : MDH, Hand, str or path, optional
+        Default the thesis's MDH. Any other :class:`~graspopt.hand.Hand` (or a bundled
+        hand's name, or an MJCF/URDF file: :func:`~graspopt.load_hand`) runs the same
+        loop with the stages of :mod:`graspopt.pipeline.hand_stages` (contacts for its
+        fingers, its placement, per-joint torques within its limits, the path skipped):
+        :func:`~graspopt.pipeline.hand_run.run_hand_pipeline`.
     mu : float, optional
         Friction coefficient (default 0.5, or the task file's ``limits.mu``).
     start : array_like (3,), optional
@@ -155,7 +161,19 @@ def run_pipeline(obj: Any, task: Any = None, hand: MDH | None = None, mu: float 
         object (:class:`~graspopt.pipeline.search.SearchPolicy`); those keywords build it
         when it is not given, and must keep their defaults when it is (its ``robust``
         then also sets the default stages').
+    fingertips : str or sequence of str, optional
+        With ``hand`` an MJCF file: the fingertip geoms' names (:func:`~graspopt.load_hand`).
     """
+    hand = as_hand(hand, fingertips)
+    if hand is not None and not isinstance(hand, MDH):
+        mdh_only = {"start": start is not None, "planner": planner is not None,
+                    "path_metric": path_metric != "time", "opening": opening != 0.005,
+                    "robust": bool(robust), "force_method": force_method not in (None, "qp"),
+                    "robust_candidates": robust_candidates != ROBUST_CANDIDATES,
+                    "clean_search": clean_search != CLEAN_SEARCH,
+                    "search_policy": search_policy is not None}
+        return run_hand_pipeline(obj, hand, task, mu, selector, solver, max_attempts, safety,
+                                 stages, generators, mdh_only)
     force_method = "qp" if force_method is None else force_method  # None: the default
     generators = _check_components(hand, selector, force_method, stages, generators, solver)
     ctx, mu_ = _context(obj, task, hand, mu, start, solver)

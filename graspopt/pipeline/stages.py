@@ -49,7 +49,8 @@ from ..planning.settings import METRICS
 from ..withstand.conditioning import Conditioning, conditioning
 from ..withstand.robust import RobustCapacity, robust_capacity
 
-if TYPE_CHECKING:  # annotations only: the mesh stages' results (pipeline/mesh_stages.py)
+if TYPE_CHECKING:  # annotations only: the mesh and hand stages' results
+    from .hand_stages import HandState
     from .mesh_stages import MeshState
 
 __all__ = ["Context", "State", "Stage", "Stages", "CheckClosure", "SolveIK", "RankByForces",
@@ -136,6 +137,9 @@ class State:
     #: What the mesh stages found (:mod:`.mesh_stages`: seated contacts, the 6-D check,
     #: the torques for the true contacts); None on the 2-D route.
     mesh: MeshState | None = None
+    #: What the stages of any hand other than the MDH found (:mod:`.hand_stages`: the
+    #: placements, the chosen one, its forces and joint torques); None for the MDH.
+    hand: HandState | None = None
 
     @property
     def flags(self) -> tuple[str, ...]:

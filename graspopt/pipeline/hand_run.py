@@ -1,0 +1,220 @@
+"""The Fig 4.1 loop for any hand: ``run_pipeline(obj, hand=NAME | FILE | Hand)``.
+
+The same loop as the MDH's (:func:`~graspopt.run_pipeline`): the MIC selector, the
+candidate generators, closure, then the stages of :mod:`.hand_stages` (placement, joint
+torques, the skipped path), the typed :class:`~graspopt.pipeline.GraspReport`.
+
+**Which contacts a hand gets** (``n`` its fingers):
+
+- ``n = 3``: the candidates of the MDH's run (:data:`~.candidates.DEFAULT_GENERATORS`:
+  the MIC selector's three contacts, then the same modifications), each fingertip
+  touching once with the hand's largest fingertip radius.
+- ``n = 2``: an antipodal pair. First the MIC's own two most opposed contacts (the pair
+  whose inward normals have the most negative dot product; the MIC touches the object at
+  two or more points, and a parallel jaw's two contacts close the grasp when the line
+  between them lies in both friction cones); then every three-contact candidate
+  reduced to its two most opposed contacts (each pair once).
+- ``n >= 4``: the three-contact candidates; the fingers beyond the three on contacts
+  are kept clear: the placement stage assigns three of the fingers to the contacts
+  (:func:`~.hand_stages.finger_assignments`) and a placement whose other fingertips
+  meet the object is not usable (:func:`~.hand_stages.object_clearance`).
+
+The options of the MDH's run that have no meaning for another hand (``start``,
+``planner``, ``path_metric``, ``opening``, ``robust``, ``force_method``, the search policy's
+``robust_candidates`` and ``clean_search``) must keep their defaults: a value given is
+refused, naming it.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_callable, as_callables, as_count, as_instance, as_scalar, as_solver
+from ..closure import force_closure, select_grasp
+from ..contacts import Grasp
+from ..errors import InvalidInputError
+from ..forces import Limits, load_task
+from ..forces.torques import DEFAULT_SAFETY
+from ..geometry import as_object
+from ..hand import MDH, Hand, load_hand
+from ..mic import maximal_inscribed_circle
+from .candidates import DEFAULT_GENERATORS, Candidate, Setting
+from .hand_stages import hand_stages
+from .placement import CLEARANCE, END_MARGIN, contact_fault
+from .report import Attempt, GraspReport, build_report
+from .stages import Context, Stages, State
+
+__all__ = ["run_hand_pipeline", "as_hand", "hand_candidates", "opposed_pair", "TipSize"]
+
+
+@dataclass(frozen=True)
+class TipSize:
+    """What the candidate generators read of a hand: its fingertip radius (m; for a hand
+    with several, the largest, so every fingertip touches once)."""
+
+    tip_radius: float
+
+
+def as_hand(hand: object, fingertips: object = None) -> object:
+    """A hand from ``run_pipeline(hand=...)``: an MDH or any :class:`~graspopt.hand.Hand`
+    itself, or a bundled hand's name or an MJCF/URDF path (:func:`~graspopt.load_hand`,
+    with ``fingertips``); None stays None (the thesis's MDH)."""
+    if isinstance(hand, str | Path):
+        return load_hand(hand, fingertips=fingertips)
+    if fingertips is not None:
+        raise InvalidInputError("fingertips= applies to a hand given by name or file")
+    if hand is None or isinstance(hand, MDH | Hand):
+        return hand
+    raise InvalidInputError(f"hand must be an MDH, a graspopt Hand, a bundled hand's name or "
+                            f"an MJCF file, got {type(hand).__name__}")
+
+
+def opposed_pair(normals: np.ndarray) -> tuple[int, int]:
+    """The two contacts whose inward normals ``(k, 2)`` are most opposed (the most negative
+    dot product; ties to the first pair in order)."""
+    n = np.asarray(normals, dtype=float)
+    pairs = list(itertools.combinations(range(len(n)), 2))
+    return min(pairs, key=lambda ij: (round(float(n[ij[0]] @ n[ij[1]]), 12), ij))
+
+
+def _pair_of(g: Grasp, what: str) -> Grasp:
+    i, j = opposed_pair(g.normals)
+    mu = np.asarray(g.mu, dtype=float)
+    return Grasp(g.points[[i, j]], g.normals[[i, j]], mu=mu if mu.ndim == 0 else mu[[i, j]],
+                 model=g.model, origin=g.origin, torque_scale=g.torque_scale,
+                 info={**g.info, "construction": what})
+
+
+def _pairs(s: Setting, gens: tuple) -> Iterator[Candidate]:
+    """The two-finger candidates (module docstring), each pair once."""
+    seen = set()
+    m = s.mic
+    if len(m.normals) >= 2:
+        i, j = opposed_pair(m.normals)
+        g = Grasp(m.points[[i, j]], m.normals[[i, j]], mu=s.mu, origin=m.center,
+                  torque_scale=m.radius, info={"construction": "MIC's two most opposed "
+                                               "contacts"})
+        why = next((f"contact {c}: {w}" for c in range(2) if (w := contact_fault(
+            s.obj, g.points[c], g.normals[c], s.hand.tip_radius, CLEARANCE, END_MARGIN))), "")
+        seen.add(np.round(g.points, 9).tobytes())
+        yield Candidate(None if why else g, g.info["construction"], error=why)
+    for c in itertools.chain.from_iterable(gen(s) for gen in gens):
+        if c.grasp is None or c.grasp.k < 2:
+            yield c
+            continue
+        desc = f"{c.provenance}, its two most opposed contacts"
+        g = _pair_of(c.grasp, desc) if c.grasp.k > 2 else c.grasp
+        key = np.round(np.sort(g.points, axis=0), 9).tobytes()
+        if key not in seen:
+            seen.add(key)
+            yield Candidate(g, desc)
+
+
+def hand_candidates(s: Setting, n_fingers: int,
+                    generators: Iterable[Callable] | None = None) -> Iterator[Candidate]:
+    """The candidate grasps for a hand of ``n_fingers`` (module docstring)."""
+    gens = tuple(generators or DEFAULT_GENERATORS)
+    if n_fingers == 2:
+        return _pairs(s, gens)
+    return itertools.chain.from_iterable(gen(s) for gen in gens)
+
+
+def _refuse_mdh_options(given: dict) -> None:
+    changed = sorted(k for k, v in given.items() if v)
+    if changed:
+        raise InvalidInputError(f"{', '.join(changed)} applies to the MDH only; with another "
+                                "hand leave it at its default")
+
+
+def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate],
+            attempts: list[Attempt]) -> tuple[State | None, str]:
+    """The first candidate that passes closure and every analysis stage, or None and the
+    last reason."""
+    reason = ""
+    for cand in cands:
+        if cand.grasp is None:
+            attempts.append(Attempt("modify", cand.provenance, False, cand.error))
+            continue
+        st, why = stages.closure(ctx, State(cand.grasp))
+        if why:
+            attempts.append(Attempt("closure", cand.provenance, False, why))
+            continue
+        for stage in stages.analysis:
+            st, why = stage(ctx, st)
+            if why:
+                break
+        attempts.append(Attempt("analyse", cand.provenance, not why, why))
+        if not why:
+            return st, ""
+        reason = why
+    return None, reason
+
+
+# size: one run top to bottom (inputs, selection, search, path, report), as run_pipeline's
+def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None = None,
+                      selector: Callable | None = None, solver: str | None = None,
+                      max_attempts: int = 60, safety: float | None = DEFAULT_SAFETY,
+                      stages: Stages | None = None,
+                      generators: Iterable[Callable] | None = None,
+                      mdh_options: dict | None = None) -> GraspReport:
+    """:func:`~graspopt.run_pipeline` with any hand other than the MDH (module docstring).
+
+    Parameters
+    ----------
+    obj : anything :func:`graspopt.as_object` takes
+    hand : Hand
+        The hand (:func:`~graspopt.load_hand`).
+    task, mu, selector, solver, max_attempts, safety, generators
+        As :func:`~graspopt.run_pipeline` (``safety``: unitless >= 1 on every task wrench,
+        None: 1).
+    stages : Stages, optional
+        Default :func:`~graspopt.pipeline.hand_stages.hand_stages` ``(safety)``.
+    mdh_options : dict, optional
+        The MDH-only options as given, name -> whether it differs from its default
+        (each that does is refused).
+    """
+    as_instance("hand", hand, Hand, allow_none=False, what="a graspopt Hand")
+    _refuse_mdh_options(mdh_options or {})
+    if hand.n_fingers < 2:
+        raise InvalidInputError(f"hand {hand.name!r} has {hand.n_fingers} finger: a grasp "
+                                "needs at least two")
+    as_callable("selector", selector, what="a callable (obj, mu) -> Grasp")
+    as_instance("stages", stages, Stages, what="a Stages (e.g. hand_stages())")
+    as_solver("solver", solver)
+    gens = as_callables("generators", generators,
+                        what="a sequence of candidate generators Setting -> Iterator")
+    budget = as_count("max_attempts", max_attempts, 1)
+    stages = stages or hand_stages(safety)
+    task_, limits = load_task(task)
+    mu_ = as_scalar("mu", limits.get("mu", 0.5) if mu is None else mu, low=0.0)
+    o = as_object(obj)
+    lim = Limits(limits.get("mu") if mu is not None else None, limits.get("f_min"),
+                 limits.get("f_max"), limits.get("tau_max"))
+    ctx = Context(o, hand, task_.at(o), lim, solver, None)
+    m = maximal_inscribed_circle(o)
+    g0 = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=m, solver=solver)))(o, mu_)
+    cl0 = g0.info.get("closure")
+    cl0 = cl0 if cl0 is not None else force_closure(g0, solver=solver)
+    attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
+                        "" if cl0.closed else "not force-closed")]
+    setting = Setting(o, TipSize(float(np.max(hand.tip_radii))), m, g0, mu_, solver)
+    cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens), budget)
+    chosen, reason = _search(ctx, stages, cands, attempts)
+    if chosen is None:
+        stage = "closure" if all(a.stage in ("closure", "modify") for a in attempts[1:]) \
+            else "analysis"
+        return build_report(ctx, m, g0, cl0, attempts, None, stage,
+                            reason or "no candidate grasp closed")
+    chosen, why = stages.plan(ctx, chosen)
+    skipped = why.startswith("skipped")
+    if skipped:
+        chosen = chosen.with_(info={**chosen.info, "path_skipped": why})
+    attempts.append(Attempt("plan", "path to the pre-grasp configuration", not why, why))
+    failed = "planning" if why and not skipped else ""
+    return build_report(ctx, m, g0, cl0, attempts, chosen, failed, "" if skipped else why)
