@@ -60,14 +60,69 @@ def _check_method(args, task: dict | None) -> None:
             "by the SOCP: drop --method, or give a task with gravity in the plane")
 
 
+def _fingertips(args) -> list[str] | None:
+    """``--fingertips A,B,C`` as names (None when not given)."""
+    given = getattr(args, "fingertips", None)
+    if given is None:
+        return None
+    if not getattr(args, "hand", None):
+        raise InvalidInputError("--fingertips names the fingertip geoms of a --hand MJCF file")
+    names_ = [n.strip() for n in given.split(",") if n.strip()]
+    if not names_:
+        raise InvalidInputError("--fingertips must name at least one geom (A,B,...)")
+    return names_
+
+
+def _hand(args):
+    """The ``--hand`` (None: the MDH), its MDH-only options refused by their flags."""
+    from ..pipeline.hand_run import as_hand
+
+    if not getattr(args, "hand", None):
+        _fingertips(args)
+        return None
+    for flag, given in (("--method", args.method is not None),
+                        ("--planner", args.planner != "best"),
+                        ("--metric", args.metric != names.DEFAULT_METRIC),
+                        ("--robust", args.robust), ("--plot", args.plot)):
+        if given:
+            raise InvalidInputError(f"{flag} applies to the MDH only, not to --hand "
+                                    f"{args.hand}")
+    return as_hand(args.hand, _fingertips(args))
+
+
+def _run_hand(args, hand) -> int:
+    """``graspopt grasp POLYGON --hand NAME|FILE``: the loop with that hand."""
+    from ..hand import MDH
+    from ..pipeline import run_pipeline
+
+    if isinstance(hand, MDH):  # --hand mdh: the default route
+        return -1
+    obj = load_object(args.object)
+    task = load_task_file(args.task) if args.task else None
+    check_solver(args.solver, ["lp", "qp" if _planar(task) else "socp"],
+                 f"grasp --hand {args.hand}")
+    r = run_pipeline(obj, task=task, hand=hand, mu=args.mu, solver=args.solver,
+                     safety=args.safety)
+    emit(args, r.summary(), r.to_dict())
+    return 0 if r.success else 1
+
+
 def run_grasp(args) -> int:
     from ..hand import MDH
     from ..pipeline import run_pipeline
     from ..plot import report_figure
     from .mesh import is_mesh_argument, run_grasp_mesh
 
+    hand = _hand(args)
     if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
+        if hand is not None and not isinstance(hand, MDH):
+            raise InvalidInputError("--hand applies to polygons for now: the mesh route "
+                                    "with another hand than the MDH is not built yet")
         return run_grasp_mesh(args)
+    if hand is not None:
+        code = _run_hand(args, hand)
+        if code >= 0:
+            return code
 
     for flag, given in (("--units", args.units), ("--require-stable", args.require_stable)):
         if given:  # a polygon gives its units in its file; stability is the mesh route's
@@ -130,4 +185,10 @@ def fill_grasp(p, common) -> None:
                         "direction with the true contacts (default: reported, flagged)")
     p.add_argument("--plot", default=None, metavar="OUT.png",
                    help="write the report figure (.png, .pdf or .svg)")
+    p.add_argument("--hand", default=None, metavar="NAME|FILE",
+                   help="another hand than the MDH: a bundled one (parallel_jaw, barrett, "
+                        "robotiq3f, allegro) or an MJCF/URDF file (needs mujoco: the sim "
+                        "extra); its path stage is skipped")
+    p.add_argument("--fingertips", default=None, metavar="A,B,...",
+                   help="with --hand FILE: the fingertip geoms' names, in finger order")
     p.set_defaults(fn=run_grasp)

@@ -50,7 +50,10 @@ def is_hand_run(ctx: Context) -> bool:
 
 def hand_part(hand: object) -> dict:
     """The ``hand`` part: what the report says of the hand (SI units)."""
-    return encode({"name": hand.name, "n_fingers": hand.n_fingers, "n_joints": hand.n_joints,
+    return encode({"name": hand.name, "path": getattr(hand, "path", None),
+                   "n_fingers": hand.n_fingers, "n_joints": hand.n_joints,
+                   "joint_names": list(getattr(hand, "joint_names", ())),
+                   "tip_names": list(getattr(hand, "tip_names", ())),
                    "finger_joints": [list(f) for f in hand.finger_joints],
                    "joint_range": hand.joint_range, "torque_limits": hand.torque_limits,
                    "tip_radii": hand.tip_radii})

@@ -335,8 +335,8 @@ def _hand_lines(hand: dict, ik: dict, forces: dict) -> list[str]:
     if forces:
         lines.append(f"  torques: {forces['torque_status']}, safety factor "
                      f"{_num(forces['achieved_safety'], '.3g')} (asked "
-                     f"{_num(forces['safety'], 'g')}), peak torque "
-                     f"{_num(forces['peak_torque'], '.3f')} N m, capacity "
+                     f"{_num(forces['safety'], 'g')}), peak joint torque "
+                     f"{_num(forces['peak_torque'], '.3f')} (N m; N for slides), capacity "
                      f"{_num(min(c for c in forces['capacity'] if c is not None), '.3g')} "
                      "x the task")
     return lines

@@ -1,0 +1,226 @@
+"""run_pipeline with hands other than the MDH (issue 29 items 4-5): the parallel jaw and the
+Barrett-like hand on the triangle and the square.
+
+Every check is independent of graspopt's hand code: the fingertips by MuJoCo's own
+``mj_forward`` on the MJCF file, the joint torques by finite differences of it, the
+contacts on the boundary by shapely on the object file's vertices, the capacity by a
+scipy ``linprog`` written here with friction pyramids inscribed in and circumscribed about
+the Coulomb cones (so the SOCP's answer must lie between them).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+mujoco = pytest.importorskip("mujoco")
+shapely = pytest.importorskip("shapely")
+
+import graspopt as go  # noqa: E402
+from graspopt.cli.command import main  # noqa: E402
+from graspopt.data import resolve  # noqa: E402
+from graspopt.pipeline import GraspReport  # noqa: E402
+
+HANDS = ("parallel_jaw", "barrett")
+OBJECTS = ("triangle_345", "square")
+MU = 0.5
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict:
+    """Each hand on each object once: (report, its JSON record)."""
+    out = {}
+    for h in HANDS:
+        for o in OBJECTS:
+            r = go.run_pipeline(o, hand=h, mu=MU)
+            out[h, o] = (r, json.loads(r.to_json()))
+    return out
+
+
+def _polygon(name: str):
+    with open(resolve(name, "objects")) as f:
+        d = json.load(f)
+    return shapely.Polygon(d["exterior"], d.get("holes") or [])
+
+
+class _FK:
+    """The hand's fingertip geoms by MuJoCo's mj_forward on its MJCF, at the record's q."""
+
+    def __init__(self, rec: dict) -> None:
+        hand = rec["hand"]
+        self.m = mujoco.MjModel.from_xml_path(hand["path"])
+        self.d = mujoco.MjData(self.m)
+        self.adr = [self.m.jnt_qposadr[mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_JOINT, n)]
+                    for n in hand["joint_names"]]
+
+    def at(self, q: np.ndarray) -> None:
+        self.d.qpos[:] = self.m.qpos0
+        self.d.qpos[self.adr] = q
+        mujoco.mj_forward(self.m, self.d)
+
+    def point_jacobian(self, q: np.ndarray, geom: int, p_hand: np.ndarray, h=1e-6):
+        """d p / d q (3, n) of the material point of ``geom``'s body at ``p_hand``, by central
+        differences of mj_forward."""
+        self.at(q)
+        local = self.d.geom_xmat[geom].reshape(3, 3).T @ (p_hand - self.d.geom_xpos[geom])
+        J = np.zeros((3, len(q)))
+        for i in range(len(q)):
+            pts = []
+            for s in (1, -1):
+                dq = np.array(q, float)
+                dq[i] += s * h
+                self.at(dq)
+                pts.append(self.d.geom_xpos[geom] + self.d.geom_xmat[geom].reshape(3, 3) @ local)
+            J[:, i] = (pts[0] - pts[1]) / (2 * h)
+        return J
+
+
+def _tip_geom(fk: _FK, rec: dict, finger: int) -> int:
+    """The fingertip geom of ``finger``, by the name the record gives (MuJoCo's id)."""
+    return mujoco.mj_name2id(fk.m, mujoco.mjtObj.mjOBJ_GEOM, rec["hand"]["tip_names"][finger])
+
+
+@pytest.mark.parametrize("hand", HANDS)
+@pytest.mark.parametrize("obj", OBJECTS)
+def test_contacts_on_boundary_and_fingertips_there(runs, hand, obj):
+    r, rec = runs[hand, obj]
+    assert r.success, r.message
+    assert rec["hand"]["name"] == hand and rec["path"]["status"] == "skipped"
+    poly = _polygon(obj)
+    P = np.array(rec["grasp"]["points"])
+    N = np.array(rec["grasp"]["normals"])
+    assert len(P) == min(3, rec["hand"]["n_fingers"])
+    for p, n in zip(P, N, strict=True):
+        assert poly.exterior.distance(shapely.Point(p)) < 1e-9
+        assert poly.covers(shapely.Point(p + 1e-4 * n))  # the normal points into the object
+    fk = _FK(rec)
+    ik = rec["ik"]
+    R, t = np.array(ik["rotation"]), np.array(ik["translation"])
+    assert np.allclose(R.T @ R, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0
+    fk.at(np.array(ik["q"]))
+    for j, f in enumerate(ik["fingers"]):
+        geom = _tip_geom(fk, rec, f)
+        fk.at(np.array(ik["q"]))
+        centre = R @ fk.d.geom_xpos[geom] + t
+        radius = fk.m.geom_size[geom, 0]
+        assert np.isclose(radius, rec["hand"]["tip_radii"][f])
+        # the sphere touches the contact from outside: centre = p - r n
+        assert np.linalg.norm(centre - np.r_[P[j] - radius * N[j], 0.0]) < 1e-5
+    lo, hi = np.array(rec["hand"]["joint_range"]).T
+    assert np.all(np.array(ik["q"]) >= lo - 1e-9) and np.all(np.array(ik["q"]) <= hi + 1e-9)
+
+
+def _capacity_lp(rec: dict, fk: _FK, w: np.ndarray, circumscribed: bool, edges: int = 16):
+    """max s with s w balanced by pyramid-edge forces, f_n >= 0.5 N, |J^T R^T f| <= limits."""
+    ik, g = rec["ik"], rec["grasp"]
+    q, R, t = np.array(ik["q"]), np.array(ik["rotation"]), np.array(ik["translation"])
+    P = np.c_[np.array(g["points"]), np.zeros(len(g["points"]))]
+    N = np.c_[np.array(g["normals"]), np.zeros(len(P))]
+    k, n = len(P), len(q)
+    mu = MU / np.cos(np.pi / edges) if circumscribed else MU
+    nv = k * edges + 1
+    Aeq = np.zeros((6, nv))
+    Tau = np.zeros((n, nv))
+    Fn = np.zeros((k, nv))
+    for j in range(k):
+        tang = np.array([-N[j, 1], N[j, 0], 0.0])
+        geom = _tip_geom(fk, rec, ik["fingers"][j])
+        J = fk.point_jacobian(q, geom, R.T @ (P[j] - t))
+        for e in range(edges):
+            a = 2 * np.pi * e / edges
+            f = N[j] + mu * (np.cos(a) * tang + np.sin(a) * np.array([0, 0, 1.0]))
+            c = j * edges + e
+            Aeq[:3, c], Aeq[3:, c] = f, np.cross(P[j], f)
+            Tau[:, c] = J.T @ (R.T @ f)
+            Fn[j, c] = 1.0
+    Aeq[:, -1] = w
+    lim = np.array(rec["hand"]["torque_limits"], float)
+    keep = np.isfinite(lim)
+    Aub = np.vstack([Tau[keep], -Tau[keep], -Fn])
+    bub = np.r_[lim[keep], lim[keep], np.full(k, -0.5)]
+    c = np.zeros(nv)
+    c[-1] = -1.0
+    res = linprog(c, A_ub=Aub, b_ub=bub, A_eq=Aeq, b_eq=np.zeros(6),
+                  bounds=[(0, None)] * (nv - 1) + [(0, 1e3)], method="highs")
+    return res.x[-1] if res.status == 0 else 0.0
+
+
+@pytest.mark.parametrize("hand", HANDS)
+@pytest.mark.parametrize("obj", OBJECTS)
+def test_torques_within_limits_and_balance_the_task(runs, hand, obj):
+    r, rec = runs[hand, obj]
+    fo = rec["forces"]
+    fk = _FK(rec)
+    ik, g = rec["ik"], rec["grasp"]
+    q, R, t = np.array(ik["q"]), np.array(ik["rotation"]), np.array(ik["translation"])
+    P = np.c_[np.array(g["points"]), np.zeros(len(g["points"]))]
+    N = np.c_[np.array(g["normals"]), np.zeros(len(P))]
+    W = np.array(fo["wrenches"])
+    lim = np.array(rec["hand"]["torque_limits"], float)
+    s = fo["achieved_safety"]
+    assert fo["torque_status"] == "achieved" and s == 2.0
+    for wi, (F, tau) in enumerate(zip(fo["forces"], fo["torques_per_wrench"], strict=True)):
+        F, tau = np.array(F), np.array(tau)
+        # equilibrium with s times the wrench: sum f = -s f_w, sum p x f = -s m_w
+        assert np.allclose(F.sum(axis=0), -s * W[wi, :3], atol=1e-5)
+        assert np.allclose(np.cross(P, F).sum(axis=0), -s * W[wi, 3:], atol=1e-6)
+        fn = np.einsum("kc,kc->k", F, N)
+        tangential = np.linalg.norm(F - fn[:, None] * N, axis=1)
+        assert np.all(fn >= 0.5 - 1e-6) and np.all(tangential <= MU * fn * (1 + 1e-5) + 1e-7)
+        # tau = J^T R^T f with J by finite differences of mj_forward at the contact points
+        ref = np.zeros(len(q))
+        for j in range(len(P)):
+            geom = _tip_geom(fk, rec, ik["fingers"][j])
+            J = fk.point_jacobian(q, geom, R.T @ (P[j] - t))
+            ref += J.T @ (R.T @ F[j])
+        assert np.allclose(tau, ref, atol=1e-4 * max(1.0, np.abs(ref).max()))
+        assert np.all(np.abs(tau) <= lim * (1 + 1e-6) + 1e-9)
+        # the capacity between the inscribed and the circumscribed pyramids' LPs
+        lo = _capacity_lp(rec, fk, W[wi], circumscribed=False)
+        hi = _capacity_lp(rec, fk, W[wi], circumscribed=True)
+        cap = fo["capacity"][wi]
+        assert lo * (1 - 1e-5) - 1e-6 <= cap <= hi * (1 + 1e-5) + 1e-6, (lo, cap, hi)
+        assert lo >= s  # the safety factor is genuinely held
+
+
+def test_json_round_trip(runs):
+    for (_h, _o), (r, rec) in runs.items():
+        back = GraspReport.from_dict(json.loads(json.dumps(rec)))
+        assert back.to_dict() == rec == json.loads(json.dumps(r.to_dict()))
+        assert back.hand["name"] == rec["hand"]["name"]
+        assert len(back.ik["placements"]) >= 1 and back.ik["n_solutions"] >= 1
+        assert len(back.forces["torques"]) == rec["hand"]["n_joints"]
+        assert "path: skipped" in back.summary()
+
+
+def test_unreachable_placements_say_why(runs):
+    """Every placement not usable carries its reason (the Barrett on the triangle has some
+    finger assignments that cannot reach)."""
+    for (_h, _o), (_r, rec) in runs.items():
+        for p in rec["ik"]["placements"]:
+            assert p["usable"] == (p["why_not"] == "")
+            if not p["reachable"]:
+                assert "unreachable" in p["why_not"] or "self-collision" in p["why_not"]
+
+
+def test_cli(runs, tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["grasp", "square", "--hand", "parallel_jaw", "--mu", str(MU),
+                 "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["hand"]["name"] == "parallel_jaw"
+    capsys.readouterr()
+    assert main(["grasp", "square", "--hand", "no_such_hand"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "barrett" in err and "parallel_jaw" in err
+    assert main(["grasp", "square", "--hand", str(tmp_path / "missing.xml")]) == 2
+    assert "missing.xml" in capsys.readouterr().err
+    assert main(["grasp", "square", "--hand", "barrett", "--planner", "roadmap"]) == 2
+    assert "--planner" in capsys.readouterr().err
+
+
+def test_mdh_only_options_refused():
+    with pytest.raises(go.InvalidInputError, match="start"):
+        go.run_pipeline("square", hand="parallel_jaw", start=[1.0, 1.0, 1.0])
