@@ -5,7 +5,8 @@ hand's results in :class:`HandState` (``state.hand``):
 
 - :class:`PlaceHand` (in place of the MDH's exact IK): every placement
   :func:`~graspopt.hand.place_contacts` finds for the candidate's contacts, over the
-  finger assignments most likely to fit (:func:`finger_assignments`), each end state with
+  finger assignments most likely to fit (:func:`finger_assignments`: the best
+  :data:`MAX_ASSIGNMENTS` and every one tied with the last of them), each end state with
   its reason; a placement is *usable* when it is reachable, free of self-collision and
   its unused fingers clear the object (:func:`object_clearance`).
 - :class:`HandTorques` (in place of the force ranking, the task check and the torque
@@ -43,7 +44,8 @@ __all__ = ["HandState", "PlaceHand", "HandTorques", "SkipPath", "hand_stages",
 
 #: Starts of :func:`~graspopt.hand.place_contacts` per finger assignment.
 PLACE_SEEDS = 4
-#: How many finger assignments (best fitting first) the placement stage tries.
+#: How many finger assignments (best fitting first) the placement stage tries, with
+#: every one whose fit ties with the last.
 MAX_ASSIGNMENTS = 3
 #: How many usable placements (best first) the torque stage analyses.
 MAX_RANKED_PLACEMENTS = 8
@@ -87,11 +89,13 @@ class HandState:
         return "; ".join(why)
 
 
-def finger_assignments(hand: Hand, grasp: Grasp) -> list[tuple[int, ...]]:
-    """Every assignment of distinct fingers to the grasp's contacts, best fitting first:
-    by the residual (m) of the palm pose that best maps the fingertip centres at the
-    joints' mid-range onto the contacts' fingertip-centre targets (Kabsch), ties in
-    lexicographic order."""
+def finger_assignments(hand: Hand, grasp: Grasp) -> list[tuple[float, tuple[int, ...]]]:
+    """Every assignment of distinct fingers to the grasp's contacts with its fit, best
+    fitting first: the residual (m, RMS, rounded to 1 um) of the palm pose that best maps
+    the fingertip centres at the joints' mid-range onto the contacts' fingertip-centre
+    targets (Kabsch); ties in lexicographic order. A symmetric hand's mirror assignments
+    tie: :class:`PlaceHand` tries every assignment tied with the last it tries, so which
+    of them it tries does not hang on the contacts' order."""
     lo, hi = np.asarray(hand.joint_range, dtype=float).T
     lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
     tips = hand.fingertips((lo + hi) / 2)
@@ -104,10 +108,11 @@ def finger_assignments(hand: Hand, grasp: Grasp) -> list[tuple[int, ...]]:
         a, b = src - src.mean(axis=0), dst - dst.mean(axis=0)
         U, _, Vt = np.linalg.svd(a.T @ b)
         D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0])
-        return float(np.sqrt(np.mean(np.sum((a @ (Vt.T @ D @ U.T).T - b) ** 2, axis=1))))
+        res = np.sqrt(np.mean(np.sum((a @ (Vt.T @ D @ U.T).T - b) ** 2, axis=1)))
+        return round(float(res), 6)
 
-    perms = list(itertools.permutations(range(hand.n_fingers), grasp.k))
-    return sorted(perms, key=lambda f: (round(fit(f), 9), f))
+    perms = itertools.permutations(range(hand.n_fingers), grasp.k)
+    return sorted(((fit(f), f) for f in perms), key=lambda x: (x[0], x[1]))
 
 
 def object_clearance(hand: Hand, obj: Object2D, p: Placement) -> float:
@@ -146,7 +151,9 @@ class PlaceHand:
         hand, g = ctx.hand, state.grasp
         if g.k > hand.n_fingers:
             return state, f"{g.k} contacts for a hand of {hand.n_fingers} fingers"
-        tried = tuple(finger_assignments(hand, g)[: self.assignments])
+        ranked = finger_assignments(hand, g)
+        cut = ranked[min(self.assignments, len(ranked)) - 1][0]  # and every tie with it
+        tried = tuple(f for fit, f in ranked if fit <= cut)
         found = [p for f in tried for p in place_contacts(hand, g, fingers=f, seeds=self.seeds)]
         clear = [object_clearance(hand, ctx.obj, p) for p in found]
         ok = [p.reachable and c > 0 for p, c in zip(found, clear, strict=True)]

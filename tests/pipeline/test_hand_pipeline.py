@@ -14,6 +14,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 mujoco = pytest.importorskip("mujoco")
@@ -224,3 +226,30 @@ def test_cli(runs, tmp_path, capsys):
 def test_mdh_only_options_refused():
     with pytest.raises(go.InvalidInputError, match="start"):
         go.run_pipeline("square", hand="parallel_jaw", start=[1.0, 1.0, 1.0])
+
+
+@pytest.mark.property
+@settings(max_examples=3, deadline=None, phases=(Phase.explicit, Phase.generate),
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(hand=st.sampled_from(HANDS), angle=st.floats(0.0, 2 * np.pi),
+       tx=st.floats(-1.0, 1.0), ty=st.floats(-1.0, 1.0))
+def test_a_rigid_motion_of_the_object_moves_the_grasp_with_it(runs, hand, angle, tx, ty):
+    """The triangle turned and moved in its plane: the same capacity and peak torque, the
+    contacts moved with it (the default task's weight is normal to the plane). The
+    triangle: a square's MIC contacts tie, and which of them the selector keeps turns with
+    it (the same capacity, other contacts)."""
+    obj = "triangle_345"
+    _r, rec = runs[hand, obj]
+    with open(resolve(obj, "objects")) as f:
+        d = json.load(f)
+    c, s = np.cos(angle), np.sin(angle)
+    Rz = np.array([[c, -s], [s, c]])
+    moved = {**d, "exterior": (np.array(d["exterior"]) @ Rz.T + [tx, ty]).tolist()}
+    r2 = go.run_pipeline(moved, hand=hand, mu=MU)
+    assert r2.success
+    f1, f2 = rec["forces"], r2.forces
+    assert f2["capacity"][0] == pytest.approx(f1["capacity"][0], rel=1e-3)
+    assert f2["peak_torque"] == pytest.approx(f1["peak_torque"], rel=1e-3, abs=1e-6)
+    P1 = np.array(rec["grasp"]["points"]) @ Rz.T + [tx, ty]
+    P2 = np.array(r2.grasp["points"])
+    assert np.allclose(np.sort(P1, axis=0), np.sort(P2, axis=0), atol=1e-7)
