@@ -107,6 +107,23 @@ def _run_hand(args, hand) -> int:
     return 0 if r.success else 1
 
 
+def _run_hand_mesh(args, hand) -> int:
+    """``graspopt grasp MESH --hand NAME|FILE``: the mesh route with that hand."""
+    from ..geometry.mesh import as_mesh
+    from ..pipeline.hand_mesh import grasp_mesh_hand
+    from .mesh import mesh_task
+
+    if args.require_stable:
+        raise InvalidInputError(f"--require-stable applies to the MDH only, not to --hand "
+                                f"{args.hand}")
+    check_solver(args.solver, ["lp", "socp"], f"grasp MESH --hand {args.hand} (6-D forces)")
+    m = as_mesh(args.object, units=args.units or "m")
+    r = grasp_mesh_hand(m, hand, task=mesh_task(args.task, m), mu=args.mu, solver=args.solver,
+                        safety=args.safety)
+    emit(args, r.summary(), r.to_dict())
+    return 0 if r.success else 1
+
+
 def run_grasp(args) -> int:
     from ..hand import MDH
     from ..pipeline import run_pipeline
@@ -116,8 +133,7 @@ def run_grasp(args) -> int:
     hand = _hand(args)
     if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
         if hand is not None and not isinstance(hand, MDH):
-            raise InvalidInputError("--hand applies to polygons for now: the mesh route "
-                                    "with another hand than the MDH is not built yet")
+            return _run_hand_mesh(args, hand)
         return run_grasp_mesh(args)
     if hand is not None:
         code = _run_hand(args, hand)

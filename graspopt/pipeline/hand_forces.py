@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..contacts import Grasp
+from ..contacts import Grasp, contact_frames
 from ..errors import SolverError
 from ..forces.frames import ContactFrames, limit_blocks, moment_length, stack
 from ..forces.hand_torques import contact_torque_map, hand_load_factor, torque_rows
@@ -43,7 +43,7 @@ from ..forces.torques import FACTOR_CAP, FALLBACK_SHRINK
 from ..hand import Hand, Placement
 from ..solvers import Status, prepare
 
-__all__ = ["HandForces", "hand_forces", "hand_frames", "HAND_STATUSES"]
+__all__ = ["HandForces", "hand_forces", "contact_forces", "hand_frames", "HAND_STATUSES"]
 
 #: The statuses of :class:`HandForces` (those of the 2-D route's torques).
 HAND_STATUSES = ("achieved", "reduced", "insufficient", "infeasible")
@@ -140,11 +140,12 @@ def hand_frames(grasp: Grasp, spatial: bool, mu: object = None, f_min: float = 0
                          moment_length(p), f_min=float(f_min), f_max=float(f_max))
 
 
-def _torque_map(hand: Hand, grasp: Grasp, c: ContactFrames, placement: Placement) -> np.ndarray:
-    """``T`` (n_joints, d k): the components of ``c`` to joint torques (``tau = J^T f``)."""
-    pts = np.c_[grasp.points, np.zeros(grasp.k)]
-    basis = np.zeros((grasp.k, 3, c.d))
-    basis[:, : c.frames.shape[2], :] = c.frames.transpose(0, 2, 1)  # columns n, t[, e_z]
+def _torque_map(hand: Hand, pts: np.ndarray, c: ContactFrames, placement: Placement
+                ) -> np.ndarray:
+    """``T`` (n_joints, d k): the components of ``c`` at the contact points ``pts`` (k, 3)
+    (m, object frame) to joint torques (``tau = J^T f``)."""
+    basis = np.zeros((c.k, 3, c.d))
+    basis[:, : c.frames.shape[2], :] = c.frames.transpose(0, 2, 1)  # columns n, t[, t2]
     return contact_torque_map(hand, pts, basis, placement)
 
 
@@ -198,11 +199,11 @@ def _binding(tau: np.ndarray, lim: np.ndarray) -> tuple[int, ...]:
                                                 & (np.abs(tau) >= lim * (1 - 1e-6) - 1e-9)))
 
 
-def _capacity(hand, grasp, placement, c, T, lim, w, solver) -> tuple[float, tuple, object]:
-    """``s*`` for one wrench (the planar hand_load_factor LP, else the 3-D SOCP)."""
-    if c.dim == 3:
-        hl = hand_load_factor(grasp, w[[0, 1, 5]], hand, placement, mu=c.mu, f_min=c.f_min,
-                              f_max=c.f_max, tau_max=lim, solver=solver)
+def _capacity(planar, c, T, lim, w, solver) -> tuple[float, tuple, object]:
+    """``s*`` for one wrench: ``planar(w, lim)`` (the hand_load_factor LP), else the 3-D
+    SOCP."""
+    if planar is not None:
+        hl = planar(w[[0, 1, 5]], lim)
         return hl.factor, hl.binding, hl.result
     r = _solved(_problem(c, T, lim, c.local(w), scale=True), solver)  # w (6,)
     if r.status is Status.INFEASIBLE:
@@ -223,7 +224,6 @@ def _status(safety: float, achieved: float, cap: np.ndarray) -> tuple[str, str]:
                   f"(asked {safety:g})")
 
 
-# One analysis read top to bottom: capacity per wrench, status, then the torques per wrench.
 def hand_forces(grasp: Grasp, wrenches: object, hand: Hand, placement: Placement,
                 safety: float = 2.0, mu: object = None, f_min: float = 0.0,
                 f_max: float = np.inf, tau_max: float | None = None,
@@ -256,13 +256,60 @@ def hand_forces(grasp: Grasp, wrenches: object, hand: Hand, placement: Placement
     W = np.atleast_2d(np.asarray(wrenches, dtype=float))
     spatial = bool(any(is_spatial(w) for w in W))
     c = hand_frames(grasp, spatial, mu, f_min, f_max)
-    T = _torque_map(hand, grasp, c, placement)
+    T = _torque_map(hand, np.c_[grasp.points, np.zeros(grasp.k)], c, placement)
+
+    def planar(w3: np.ndarray, lim: np.ndarray):
+        return hand_load_factor(grasp, w3, hand, placement, mu=c.mu, f_min=c.f_min,
+                                f_max=c.f_max, tau_max=lim, solver=solver)
+
+    return _analyse(c, T, _limits(hand, tau_max), W, spatial, safety, solver,
+                    None if spatial else planar)
+
+
+def contact_forces(points: object, normals: object, mu: object, wrenches: object,
+                   hand: Hand, placement: Placement, safety: float = 2.0,
+                   f_min: float = 0.0, f_max: float = np.inf, tau_max: float | None = None,
+                   solver: str | None = None) -> HandForces:
+    """:func:`hand_forces` for contacts anywhere in space (a mesh's true contacts).
+
+    Parameters
+    ----------
+    points : array_like (k, 3)
+        Contact points (m, object frame), on the fingertips' surfaces.
+    normals : array_like (k, 3)
+        Inward normals (unit).
+    mu : float or array_like (k,)
+        Friction coefficients.
+    wrenches, hand, placement, safety, f_min, f_max, tau_max, solver
+        As :func:`hand_forces` (the placement in the same frame as ``points``).
+
+    Returns
+    -------
+    HandForces
+        Always ``spatial``; ``forces`` ``(m, k, 3)`` in the object frame.
+    """
+    p = np.asarray(points, dtype=float)
+    F = contact_frames(normals)
+    center = p.mean(axis=0)
+    mu_v = np.broadcast_to(np.asarray(mu, dtype=float), (len(p),))
+    c = ContactFrames(p - center, F, np.array(mu_v), "point_friction", center,
+                      moment_length(p), f_min=float(f_min), f_max=float(f_max))
+    T = _torque_map(hand, p, c, placement)
+    W = np.atleast_2d(np.asarray(wrenches, dtype=float))
+    return _analyse(c, T, _limits(hand, tau_max), W, True, safety, solver, None)
+
+
+def _limits(hand: Hand, tau_max: float | None) -> np.ndarray:
     lim = np.asarray(hand.torque_limits, dtype=float)
-    if tau_max is not None:
-        lim = np.minimum(lim, float(tau_max))
+    return lim if tau_max is None else np.minimum(lim, float(tau_max))
+
+
+# One analysis read top to bottom: capacity per wrench, status, then the torques per wrench.
+def _analyse(c: ContactFrames, T: np.ndarray, lim: np.ndarray, W: np.ndarray,
+             spatial: bool, safety: float, solver: str | None, planar) -> HandForces:
     caps, binding, results = [], [], []
     for w in W:
-        s, b, r = _capacity(hand, grasp, placement, c, T, lim, w, solver)
+        s, b, r = _capacity(planar, c, T, lim, w, solver)
         caps.append(s)
         binding.append(b)
         results.append(r)
@@ -282,7 +329,7 @@ def hand_forces(grasp: Grasp, wrenches: object, hand: Hand, placement: Placement
             raise SolverError(f"{r.solver} found the torque problem infeasible at "
                               f"{s:.6g} x the wrench, inside the capacity {cap.min():.6g}",
                               result=r)
-        x = np.asarray(r.x, float).reshape(grasp.k, c.d)
+        x = np.asarray(r.x, float).reshape(c.k, c.d)
         forces.append(np.einsum("kcp,kc->kp", _cartesian(c), x))
         torques.append(T @ x.ravel())
     return HandForces(W, spatial, cap, tuple(binding), safety, achieved, status, msg,

@@ -41,6 +41,8 @@ from ..forces import MeshForceDistribution, Task, load_task
 from ..forces.torques import DEFAULT_SAFETY, check_safety
 from ..geometry.mesh import MESH_UNITS, Object3D, as_mesh
 from ..hand import MDH
+from .hand_mesh import grasp_mesh_hand
+from .hand_run import as_hand
 from .mesh_contacts import Contacts3DResult, lift_task, task_dict
 from .mesh_report import MeshAttempt, MeshGraspReport, Timings
 from .mesh_stages import MeshSetting, mesh_stages
@@ -83,7 +85,9 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
         In the mesh frame; default :func:`~graspopt.pipeline.mesh_contacts.lift_task`. A
         task file's ``limits`` (``mu``, ``f_min``, ``f_max``, ``tau_max``) apply to both
         analyses; a ``com`` of None is the mesh's centre of mass.
-    hand : MDH, optional
+    hand : MDH, Hand, str or path, optional
+        Another hand than the MDH (a bundled name, an MJCF file, a ``Hand``) takes the
+        route of :mod:`graspopt.pipeline.hand_mesh` and returns its ``HandMeshReport``.
     mu : float, optional
         Friction coefficient (default 0.5 or the task file's).
     directions : see :func:`graspopt.closure.plane.select_grasp_plane`
@@ -128,6 +132,14 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
         the plane selection; the others to :func:`graspopt.run_pipeline` (``planner``,
         ``force_method``, ...). Unknown names are refused before any work.
     """
+    hand = as_hand(hand)
+    if hand is not None and not isinstance(hand, MDH):  # any other hand: .hand_mesh
+        return grasp_mesh_hand(mesh, hand, task, mu, max_planes, solver, safety, units, planes,
+                               directions, {"verify_3d": not verify_3d, "max_ik": max_ik != 4,
+                                            "soft_finger": soft_finger, "robust": robust,
+                                            "patch_depth": patch_depth != 1e-3,
+                                            "require_stable": require_stable,
+                                            **dict.fromkeys(pipeline_options, True)})
     t0 = time.perf_counter()
     widen = max_planes is None and planes is None and "n_evaluate" not in pipeline_options
     max_planes = FIRST_PLANES if max_planes is None else max_planes
