@@ -9,11 +9,15 @@ torques, the skipped path), the typed :class:`~graspopt.pipeline.GraspReport`.
 - ``n = 3``: the candidates of the MDH's run (:data:`~.candidates.DEFAULT_GENERATORS`:
   the MIC selector's three contacts, then the same modifications), each fingertip
   touching once with the hand's largest fingertip radius.
-- ``n = 2``: an antipodal pair. First the MIC's own two most opposed contacts (the pair
-  whose inward normals have the most negative dot product; the MIC touches the object at
-  two or more points, and a parallel jaw's two contacts close the grasp when the line
-  between them lies in both friction cones); then every three-contact candidate
-  reduced to its two most opposed contacts (each pair once).
+- ``n = 2``: an antipodal pair. Two point contacts hold no moment about the line
+  through them, so a load whose line misses it (the lift's weight at the centre of mass)
+  is not held: first the chord through the task's centre of mass (its projection on the
+  plane) along the direction of the MIC's two most opposed contacts (the pair whose
+  inward normals have the most negative dot product), its two ends on the boundary with
+  the boundary's normals there (:func:`chord_pair`); then the MIC's two most opposed
+  contacts themselves (a parallel jaw's two contacts close the grasp when the line
+  between them lies in both friction cones); then every three-contact candidate reduced
+  to its two most opposed contacts (each pair once).
 - ``n >= 4``: the three-contact candidates; the fingers beyond the three on contacts
   are kept clear: the placement stage assigns three of the fingers to the contacts
   (:func:`~.hand_stages.finger_assignments`) and a placement whose other fingertips
@@ -34,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import shapely
 
 from .._validate import as_callable, as_callables, as_count, as_instance, as_scalar, as_solver
 from ..closure import force_closure, select_grasp
@@ -41,7 +46,7 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..forces import Limits, load_task
 from ..forces.torques import DEFAULT_SAFETY
-from ..geometry import as_object
+from ..geometry import Object2D, as_object
 from ..hand import MDH, Hand, load_hand
 from ..mic import maximal_inscribed_circle
 from .candidates import DEFAULT_GENERATORS, Candidate, Setting
@@ -50,7 +55,8 @@ from .placement import CLEARANCE, END_MARGIN, contact_fault
 from .report import Attempt, GraspReport, build_report
 from .stages import Context, Stages, State
 
-__all__ = ["run_hand_pipeline", "as_hand", "hand_candidates", "opposed_pair", "TipSize"]
+__all__ = ["run_hand_pipeline", "as_hand", "hand_candidates", "opposed_pair", "chord_pair",
+           "TipSize"]
 
 
 @dataclass(frozen=True)
@@ -91,19 +97,56 @@ def _pair_of(g: Grasp, what: str) -> Grasp:
                  info={**g.info, "construction": what})
 
 
-def _pairs(s: Setting, gens: tuple) -> Iterator[Candidate]:
+def chord_pair(obj: Object2D, through: np.ndarray, direction: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The ends of the chord of ``obj`` through the point ``through`` (2,) (m) along
+    ``direction`` (2,): points (2, 2) (m) and the boundary's inward normals there, the
+    first end the one along ``+direction``; None when the point is outside the object."""
+    c = np.asarray(through, dtype=float)
+    if not obj.contains(c):
+        return None
+    d = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
+    L = 4.0 * obj.size
+    hits = shapely.get_coordinates(obj.polygon.boundary.intersection(
+        shapely.LineString([c - L * d, c + L * d])))
+    if len(hits) < 2:
+        return None
+    u = (hits - c) @ d
+    if not (np.any(u > 0) and np.any(u < 0)):
+        return None
+    ends = [hits[u > 0][np.argmin(u[u > 0])], hits[u < 0][np.argmax(u[u < 0])]]
+    normals = [obj.boundary_point(*obj.locate(p))[1] for p in ends]
+    return np.array(ends), np.array(normals)
+
+
+def _checked(s: Setting, g: Grasp) -> Candidate:
+    """``g`` as a candidate, or the reason a fingertip would not touch it once."""
+    why = next((f"contact {c}: {w}" for c in range(g.k) if (w := contact_fault(
+        s.obj, g.points[c], g.normals[c], s.hand.tip_radius, CLEARANCE, END_MARGIN))), "")
+    return Candidate(None if why else g, g.info["construction"], error=why)
+
+
+def _pairs(s: Setting, gens: tuple, through: np.ndarray | None) -> Iterator[Candidate]:
     """The two-finger candidates (module docstring), each pair once."""
     seen = set()
     m = s.mic
+    if len(m.normals) >= 2 and through is not None:
+        i, j = opposed_pair(m.normals)
+        ch = chord_pair(s.obj, through, m.normals[j] - m.normals[i])
+        if ch is not None:
+            g = Grasp(ch[0], ch[1], mu=s.mu, origin=m.center, torque_scale=m.radius,
+                      info={"construction": "antipodal chord through the centre of mass"})
+            seen.add(np.round(np.sort(g.points, axis=0), 9).tobytes())
+            yield _checked(s, g)
     if len(m.normals) >= 2:
         i, j = opposed_pair(m.normals)
         g = Grasp(m.points[[i, j]], m.normals[[i, j]], mu=s.mu, origin=m.center,
                   torque_scale=m.radius, info={"construction": "MIC's two most opposed "
                                                "contacts"})
-        why = next((f"contact {c}: {w}" for c in range(2) if (w := contact_fault(
-            s.obj, g.points[c], g.normals[c], s.hand.tip_radius, CLEARANCE, END_MARGIN))), "")
-        seen.add(np.round(g.points, 9).tobytes())
-        yield Candidate(None if why else g, g.info["construction"], error=why)
+        key = np.round(np.sort(g.points, axis=0), 9).tobytes()
+        if key not in seen:
+            seen.add(key)
+            yield _checked(s, g)
     for c in itertools.chain.from_iterable(gen(s) for gen in gens):
         if c.grasp is None or c.grasp.k < 2:
             yield c
@@ -117,11 +160,13 @@ def _pairs(s: Setting, gens: tuple) -> Iterator[Candidate]:
 
 
 def hand_candidates(s: Setting, n_fingers: int,
-                    generators: Iterable[Callable] | None = None) -> Iterator[Candidate]:
-    """The candidate grasps for a hand of ``n_fingers`` (module docstring)."""
+                    generators: Iterable[Callable] | None = None,
+                    through: object = None) -> Iterator[Candidate]:
+    """The candidate grasps for a hand of ``n_fingers`` (module docstring); ``through``
+    (2,) (m): the task's centre of mass in the plane, for two fingers."""
     gens = tuple(generators or DEFAULT_GENERATORS)
     if n_fingers == 2:
-        return _pairs(s, gens)
+        return _pairs(s, gens, None if through is None else np.asarray(through, float)[:2])
     return itertools.chain.from_iterable(gen(s) for gen in gens)
 
 
@@ -204,7 +249,8 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
                         "" if cl0.closed else "not force-closed")]
     setting = Setting(o, TipSize(float(np.max(hand.tip_radii))), m, g0, mu_, solver)
-    cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens), budget)
+    cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens,
+                                             ctx.task.com), budget)
     chosen, reason = _search(ctx, stages, cands, attempts)
     if chosen is None:
         stage = "closure" if all(a.stage in ("closure", "modify") for a in attempts[1:]) \
