@@ -26,6 +26,8 @@ from graspopt.cli.command import main  # noqa: E402
 from graspopt.data import resolve  # noqa: E402
 from graspopt.pipeline import GraspReport  # noqa: E402
 
+from ..references.mjcf_fk import MjcfFK  # noqa: E402
+
 HANDS = ("parallel_jaw", "barrett")
 OBJECTS = ("triangle_345", "square")
 MU = 0.5
@@ -48,43 +50,6 @@ def _polygon(name: str):
     return shapely.Polygon(d["exterior"], d.get("holes") or [])
 
 
-class _FK:
-    """The hand's fingertip geoms by MuJoCo's mj_forward on its MJCF, at the record's q."""
-
-    def __init__(self, rec: dict) -> None:
-        hand = rec["hand"]
-        self.m = mujoco.MjModel.from_xml_path(hand["path"])
-        self.d = mujoco.MjData(self.m)
-        self.adr = [self.m.jnt_qposadr[mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_JOINT, n)]
-                    for n in hand["joint_names"]]
-
-    def at(self, q: np.ndarray) -> None:
-        self.d.qpos[:] = self.m.qpos0
-        self.d.qpos[self.adr] = q
-        mujoco.mj_forward(self.m, self.d)
-
-    def point_jacobian(self, q: np.ndarray, geom: int, p_hand: np.ndarray, h=1e-6):
-        """d p / d q (3, n) of the material point of ``geom``'s body at ``p_hand``, by central
-        differences of mj_forward."""
-        self.at(q)
-        local = self.d.geom_xmat[geom].reshape(3, 3).T @ (p_hand - self.d.geom_xpos[geom])
-        J = np.zeros((3, len(q)))
-        for i in range(len(q)):
-            pts = []
-            for s in (1, -1):
-                dq = np.array(q, float)
-                dq[i] += s * h
-                self.at(dq)
-                pts.append(self.d.geom_xpos[geom] + self.d.geom_xmat[geom].reshape(3, 3) @ local)
-            J[:, i] = (pts[0] - pts[1]) / (2 * h)
-        return J
-
-
-def _tip_geom(fk: _FK, rec: dict, finger: int) -> int:
-    """The fingertip geom of ``finger``, by the name the record gives (MuJoCo's id)."""
-    return mujoco.mj_name2id(fk.m, mujoco.mjtObj.mjOBJ_GEOM, rec["hand"]["tip_names"][finger])
-
-
 @pytest.mark.parametrize("hand", HANDS)
 @pytest.mark.parametrize("obj", OBJECTS)
 def test_contacts_on_boundary_and_fingertips_there(runs, hand, obj):
@@ -98,16 +63,13 @@ def test_contacts_on_boundary_and_fingertips_there(runs, hand, obj):
     for p, n in zip(P, N, strict=True):
         assert poly.exterior.distance(shapely.Point(p)) < 1e-9
         assert poly.covers(shapely.Point(p + 1e-4 * n))  # the normal points into the object
-    fk = _FK(rec)
+    fk = MjcfFK(rec["hand"])
     ik = rec["ik"]
     R, t = np.array(ik["rotation"]), np.array(ik["translation"])
     assert np.allclose(R.T @ R, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0
-    fk.at(np.array(ik["q"]))
     for j, f in enumerate(ik["fingers"]):
-        geom = _tip_geom(fk, rec, f)
-        fk.at(np.array(ik["q"]))
-        centre = R @ fk.d.geom_xpos[geom] + t
-        radius = fk.m.geom_size[geom, 0]
+        centre = R @ fk.tip_centre(np.array(ik["q"]), f) + t
+        radius = fk.tip_radius(f)
         assert np.isclose(radius, rec["hand"]["tip_radii"][f])
         # the sphere touches the contact from outside: centre = p - r n
         assert np.linalg.norm(centre - np.r_[P[j] - radius * N[j], 0.0]) < 1e-5
@@ -115,7 +77,7 @@ def test_contacts_on_boundary_and_fingertips_there(runs, hand, obj):
     assert np.all(np.array(ik["q"]) >= lo - 1e-9) and np.all(np.array(ik["q"]) <= hi + 1e-9)
 
 
-def _capacity_lp(rec: dict, fk: _FK, w: np.ndarray, circumscribed: bool, edges: int = 16):
+def _capacity_lp(rec: dict, fk: MjcfFK, w: np.ndarray, circumscribed: bool, edges: int = 16):
     """max s with s w balanced by pyramid-edge forces, f_n >= 0.5 N, |J^T R^T f| <= limits."""
     ik, g = rec["ik"], rec["grasp"]
     q, R, t = np.array(ik["q"]), np.array(ik["rotation"]), np.array(ik["translation"])
@@ -129,8 +91,7 @@ def _capacity_lp(rec: dict, fk: _FK, w: np.ndarray, circumscribed: bool, edges: 
     Fn = np.zeros((k, nv))
     for j in range(k):
         tang = np.array([-N[j, 1], N[j, 0], 0.0])
-        geom = _tip_geom(fk, rec, ik["fingers"][j])
-        J = fk.point_jacobian(q, geom, R.T @ (P[j] - t))
+        J = fk.point_jacobian(q, ik["fingers"][j], R.T @ (P[j] - t))
         for e in range(edges):
             a = 2 * np.pi * e / edges
             f = N[j] + mu * (np.cos(a) * tang + np.sin(a) * np.array([0, 0, 1.0]))
@@ -155,7 +116,7 @@ def _capacity_lp(rec: dict, fk: _FK, w: np.ndarray, circumscribed: bool, edges: 
 def test_torques_within_limits_and_balance_the_task(runs, hand, obj):
     r, rec = runs[hand, obj]
     fo = rec["forces"]
-    fk = _FK(rec)
+    fk = MjcfFK(rec["hand"])
     ik, g = rec["ik"], rec["grasp"]
     q, R, t = np.array(ik["q"]), np.array(ik["rotation"]), np.array(ik["translation"])
     P = np.c_[np.array(g["points"]), np.zeros(len(g["points"]))]
@@ -175,8 +136,7 @@ def test_torques_within_limits_and_balance_the_task(runs, hand, obj):
         # tau = J^T R^T f with J by finite differences of mj_forward at the contact points
         ref = np.zeros(len(q))
         for j in range(len(P)):
-            geom = _tip_geom(fk, rec, ik["fingers"][j])
-            J = fk.point_jacobian(q, geom, R.T @ (P[j] - t))
+            J = fk.point_jacobian(q, ik["fingers"][j], R.T @ (P[j] - t))
             ref += J.T @ (R.T @ F[j])
         assert np.allclose(tau, ref, atol=1e-4 * max(1.0, np.abs(ref).max()))
         assert np.all(np.abs(tau) <= lim * (1 + 1e-6) + 1e-9)
