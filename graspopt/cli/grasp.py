@@ -75,11 +75,15 @@ def _fingertips(args) -> list[str] | None:
 
 def _hand(args):
     """The ``--hand`` (None: the MDH), its MDH-only options refused by their flags."""
+    from ..hand import MDH
     from ..pipeline.hand_run import as_hand
 
     if not getattr(args, "hand", None):
         _fingertips(args)
         return None
+    hand = as_hand(args.hand, _fingertips(args))
+    if isinstance(hand, MDH):  # --hand mdh: the MDH's own route and options
+        return hand
     for flag, given in (("--method", args.method is not None),
                         ("--planner", args.planner != "best"),
                         ("--metric", args.metric != names.DEFAULT_METRIC),
@@ -87,16 +91,13 @@ def _hand(args):
         if given:
             raise InvalidInputError(f"{flag} applies to the MDH only, not to --hand "
                                     f"{args.hand}")
-    return as_hand(args.hand, _fingertips(args))
+    return hand
 
 
 def _run_hand(args, hand) -> int:
-    """``graspopt grasp POLYGON --hand NAME|FILE``: the loop with that hand."""
-    from ..hand import MDH
+    """``graspopt grasp POLYGON --hand NAME|FILE``: the loop with that hand; exit code."""
     from ..pipeline import run_pipeline
 
-    if isinstance(hand, MDH):  # --hand mdh: the default route
-        return -1
     obj = load_object(args.object)
     task = load_task_file(args.task) if args.task else None
     check_solver(args.solver, ["lp", "qp" if _planar(task) else "socp"],
@@ -124,21 +125,29 @@ def _run_hand_mesh(args, hand) -> int:
     return 0 if r.success else 1
 
 
+def _by_hand(args) -> int | None:
+    """The exit code of a run with ``--hand`` another hand than the MDH (a polygon or a
+    mesh); None for the MDH's route (no ``--hand``, or ``--hand mdh``)."""
+    from ..hand import MDH
+    from .mesh import is_mesh_argument
+
+    hand = _hand(args)
+    if hand is None or isinstance(hand, MDH):
+        return None
+    return _run_hand_mesh(args, hand) if is_mesh_argument(args.object) else _run_hand(args, hand)
+
+
 def run_grasp(args) -> int:
     from ..hand import MDH
     from ..pipeline import run_pipeline
     from ..plot import report_figure
     from .mesh import is_mesh_argument, run_grasp_mesh
 
-    hand = _hand(args)
+    code = _by_hand(args)
+    if code is not None:  # --hand NAME|FILE: another hand than the MDH
+        return code
     if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
-        if hand is not None and not isinstance(hand, MDH):
-            return _run_hand_mesh(args, hand)
         return run_grasp_mesh(args)
-    if hand is not None:
-        code = _run_hand(args, hand)
-        if code >= 0:
-            return code
 
     for flag, given in (("--units", args.units), ("--require-stable", args.require_stable)):
         if given:  # a polygon gives its units in its file; stability is the mesh route's
