@@ -14,6 +14,12 @@ run of each hand on a throwaway object first, so no row pays for first-use compi
 ``--max-attempts`` bounds the candidates per object for the MJCF hands (the MDH keeps
 its default of 60).
 
+A second table gives each object's outcome per hand (``ok`` or the stage that failed), a
+third the mesh route (``grasp_mesh(mesh, hand=...)``) on three generated solids (a box
+50 x 60 x 100 mm, a cylinder of radius 30 mm and height 120 mm, a cone of radius 40 mm
+and height 100 mm: slanted sides, so seated contacts tilt out of the plane), at most 3
+planes each: grasped, and the capacity with the true contacts.
+
 Run: ``python benchmarks/hand_pipeline.py [--objects a,b,...] [--max-attempts 8] [--out FILE]``.
 """
 
@@ -67,6 +73,36 @@ def _row(name: str, runs: list) -> str:
             f"| {med(caps, '.3g')} | {med(peaks, '.3g')} | {why} |")
 
 
+def _meshes() -> list[str]:
+    """The mesh route per hand on three generated solids (module docstring)."""
+    import trimesh
+
+    solids = {"box": trimesh.creation.box((0.05, 0.06, 0.10)),
+              "cylinder": trimesh.creation.cylinder(radius=0.03, height=0.12),
+              "cone": trimesh.creation.cone(radius=0.04, height=0.10, sections=48)}
+    lines = ["| mesh route | " + " | ".join(solids) + " | median time (s) |",
+             "|---|" + "---|" * (len(solids) + 1)]
+    for name in (*BUNDLED, "mdh"):
+        cells, times = [], []
+        for tm in solids.values():
+            t0 = time.perf_counter()
+            if name == "mdh":
+                r = go.grasp_mesh(tm, max_planes=3)
+                cap = r.torques.max_factor if r.success and r.torques is not None else None
+                cells.append("ok" if r.success else "failed")
+            else:
+                r = go.grasp_mesh(tm, hand=name, max_planes=3)
+                cap = float(np.min(r.forces.capacity)) if r.success else None
+                cells.append(f"ok, {cap:.3g} x" if r.success else "failed")
+            times.append(time.perf_counter() - t0)
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {statistics.median(times):.1f} |")
+    lines += ["", "mesh route: ok with the capacity (x the task: the largest multiple of the "
+              "lift held with the seated, true contacts within the joint limits) for an MJCF "
+              "hand; ok or failed for the MDH's own mesh route (its torques are fixed "
+              "torques for the safety factor)."]
+    return lines
+
+
 def run(objects: str, max_attempts: int) -> str:
     objs = [o for o in objects.split(",") if o]
     out = ["# The whole process with any hand", "",
@@ -79,6 +115,7 @@ def run(objects: str, max_attempts: int) -> str:
            "| median peak joint torque | most common failures |",
            "|---|---|---|---|---|---|"]
     warnings.simplefilter("ignore")  # physics flags are the report's, not this table's
+    outcomes = {}
     for name in (*BUNDLED, "mdh"):
         go.run_pipeline("rectangle_4x1", hand=None if name == "mdh" else name, max_attempts=1)
         runs = []
@@ -90,6 +127,12 @@ def run(objects: str, max_attempts: int) -> str:
                 r = go.run_pipeline(o, hand=name, max_attempts=max_attempts)
             runs.append((r, time.perf_counter() - t0))
         out.append(_row(name, runs))
+        outcomes[name] = ["ok" if r.success else r.failed_stage for r, _ in runs]
+    out += ["", "| object | " + " | ".join(outcomes) + " |",
+            "|---|" + "---|" * len(outcomes)]
+    out += [f"| {o} | " + " | ".join(outcomes[h][i] for h in outcomes) + " |"
+            for i, o in enumerate(objs)]
+    out += ["", *_meshes()]
     out += ["", "capacity: the smallest over the task's wrenches of the largest multiple "
             "held within the joint limits with every fingertip pressing at least 0.5 N "
             "(report.forces['capacity'] for an MJCF hand; the same problem at the MDH's "

@@ -8,7 +8,10 @@ torques, the skipped path), the typed :class:`~graspopt.pipeline.GraspReport`.
 
 - ``n = 3``: the candidates of the MDH's run (:data:`~.candidates.DEFAULT_GENERATORS`:
   the MIC selector's three contacts, then the same modifications), each fingertip
-  touching once with the hand's largest fingertip radius.
+  touching once with the hand's largest fingertip radius; after the MIC grasp and its
+  fingertip-reachable version, closure by couples at the hand's own finger spacing
+  (:func:`hand_couples`: a hand whose two closest fingertips are a fixed distance apart,
+  the Barrett's F1 and F2, the Robotiq's B and C, presses them side by side on one side).
 - ``n = 2``: an antipodal pair. Two point contacts hold no moment about the line
   through them, so a load whose line misses it (the lift's weight at the centre of mass)
   is not held: first the chord through the task's centre of mass (its projection on the
@@ -42,8 +45,9 @@ import shapely
 
 from .._validate import as_callable, as_callables, as_count, as_instance, as_scalar, as_solver
 from ..closure import force_closure, select_grasp
+from ..closure.select import couple_contacts
 from ..contacts import Grasp
-from ..errors import InvalidInputError
+from ..errors import GraspOptError, InvalidInputError
 from ..forces import Limits, load_task
 from ..forces.torques import DEFAULT_SAFETY
 from ..geometry import Object2D, as_object
@@ -56,7 +60,7 @@ from .report import Attempt, GraspReport, build_report
 from .stages import Context, Stages, State
 
 __all__ = ["run_hand_pipeline", "as_hand", "hand_candidates", "opposed_pair", "chord_pair",
-           "TipSize"]
+           "hand_couples", "finger_spacing", "TipSize"]
 
 
 @dataclass(frozen=True)
@@ -159,14 +163,47 @@ def _pairs(s: Setting, gens: tuple, through: np.ndarray | None) -> Iterator[Cand
             yield Candidate(g, desc)
 
 
+def finger_spacing(hand: Hand) -> float:
+    """The distance (m) between the hand's two closest fingertip centres with its joints at
+    mid-range (the width of a couple its fingers make side by side)."""
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+    t = hand.fingertips((lo + hi) / 2)
+    d = np.linalg.norm(t[:, None] - t[None], axis=2)
+    return float(np.min(d[np.triu_indices(len(t), 1)]))
+
+
+def hand_couples(s: Setting, spacing: float) -> Iterator[Candidate]:
+    """Closure by couples at the hand's finger spacing (m): each contact of the MIC's two
+    most opposed ones kept in turn, two contacts ``spacing / 2`` either side of the other
+    along the boundary (:func:`~graspopt.closure.select.couple_contacts`)."""
+    m = s.mic
+    if len(m.normals) < 2 or not spacing > 0:
+        return
+    i, j = opposed_pair(m.normals)
+    for a, b in ((i, j), (j, i)):
+        desc = f"closure by couples {spacing * 1e3:.1f} mm apart (the hand's finger spacing)"
+        try:
+            P, N = couple_contacts(s.obj, m, a, b, spacing / 2)
+        except GraspOptError as e:
+            yield Candidate(None, desc, error=str(e))
+            continue
+        yield _checked(s, Grasp(P, N, mu=s.mu, origin=m.center, torque_scale=m.radius,
+                                info={"construction": desc}))
+
+
 def hand_candidates(s: Setting, n_fingers: int,
                     generators: Iterable[Callable] | None = None,
-                    through: object = None) -> Iterator[Candidate]:
+                    through: object = None, spacing: float = 0.0) -> Iterator[Candidate]:
     """The candidate grasps for a hand of ``n_fingers`` (module docstring); ``through``
-    (2,) (m): the task's centre of mass in the plane, for two fingers."""
+    (2,) (m): the task's centre of mass in the plane, for two fingers; ``spacing`` (m): the
+    hand's finger spacing (:func:`finger_spacing`), for three or more with the default
+    generators."""
     gens = tuple(generators or DEFAULT_GENERATORS)
     if n_fingers == 2:
         return _pairs(s, gens, None if through is None else np.asarray(through, float)[:2])
+    if generators is None:  # the MIC grasp, its reachable version, then the hand's couples
+        gens = (*gens[:2], lambda s_: hand_couples(s_, spacing), *gens[2:])
     return itertools.chain.from_iterable(gen(s) for gen in gens)
 
 
@@ -249,8 +286,8 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
                         "" if cl0.closed else "not force-closed")]
     setting = Setting(o, TipSize(float(np.max(hand.tip_radii))), m, g0, mu_, solver)
-    cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens,
-                                             ctx.task.com), budget)
+    cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens, ctx.task.com,
+                                             finger_spacing(hand)), budget)
     chosen, reason = _search(ctx, stages, cands, attempts)
     if chosen is None:
         stage = "closure" if all(a.stage in ("closure", "modify") for a in attempts[1:]) \
