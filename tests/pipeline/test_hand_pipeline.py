@@ -213,3 +213,22 @@ def test_a_rigid_motion_of_the_object_moves_the_grasp_with_it(runs, hand, angle,
     P1 = np.array(rec["grasp"]["points"]) @ Rz.T + [tx, ty]
     P2 = np.array(r2.grasp["points"])
     assert np.allclose(np.sort(P1, axis=0), np.sort(P2, axis=0), atol=1e-7)
+
+
+def test_a_users_own_mjcf_file_with_named_fingertips(runs, tmp_path):
+    """The same calls with an MJCF file of one's own (here a copy of the bundled jaw, its
+    fingertip geoms named), from Python and from the command line."""
+    _r, rec = runs["parallel_jaw", "square"]
+    src = rec["hand"]["path"]
+    mine = tmp_path / "my_gripper.xml"
+    mine.write_text(open(src).read())
+    tips = rec["hand"]["tip_names"]
+    r = go.run_pipeline("square", hand=str(mine), fingertips=tips, mu=MU)
+    assert r.success and r.hand["path"] == str(mine)
+    assert r.forces["capacity"] == pytest.approx(rec["forces"]["capacity"], rel=1e-6)
+    out = tmp_path / "r.json"
+    assert main(["grasp", "square", "--hand", str(mine), "--fingertips", ",".join(tips),
+                 "--mu", str(MU), "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["success"]
+    with pytest.raises(go.InvalidInputError):
+        go.run_pipeline("square", hand=str(mine), fingertips=["no_such_geom", "x"])
