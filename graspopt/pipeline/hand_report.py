@@ -62,7 +62,8 @@ def hand_part(hand: object) -> dict:
 def _ik_part(hs: HandState) -> dict:
     out = encode(hs.placement) if hs.placement is not None else {}
     i = next((i for i, p in enumerate(hs.placements) if p is hs.placement), None)
-    return {**out, "object_clearance": encode(hs.clearance[i]) if i is not None else None,
+    head = {"object_clearance": encode(hs.clearance[i])} if i is not None else {}
+    return {**out, **head,
             "n_solutions": int(sum(hs.usable)),
             "placements": [{**encode(p), "object_clearance": encode(c), "usable": bool(u),
                             "why_not": "" if u else hs.reason(k)}
@@ -71,11 +72,14 @@ def _ik_part(hs: HandState) -> dict:
             "assignments": [list(a) for a in hs.assignments]}
 
 
-def hand_parts(ctx: Context, state: State | None) -> dict:
-    """The parts of a hand run that differ from the MDH's (module docstring); only
-    ``hand`` when no candidate passed."""
+def hand_parts(ctx: Context, state: State | None, last: State | None = None) -> dict:
+    """The parts of a hand run that differ from the MDH's (module docstring). When no
+    candidate passed: ``hand``, and as ``ik`` the last analysed candidate's placements
+    (each with why it is not usable; no ``q``: none was chosen) when it had any."""
     parts = {"hand": hand_part(ctx.hand)}
     if state is None or state.hand is None:
+        if last is not None and last.hand is not None and last.hand.placements:
+            parts["ik"] = {**_ik_part(last.hand), "contacts": encode(last.grasp)}
         return parts
     hs, f = state.hand, state.hand.forces
     parts["ik"] = _ik_part(hs)

@@ -215,10 +215,10 @@ def _refuse_mdh_options(given: dict) -> None:
 
 
 def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate],
-            attempts: list[Attempt]) -> tuple[State | None, str]:
-    """The first candidate that passes closure and every analysis stage, or None and the
-    last reason."""
-    reason = ""
+            attempts: list[Attempt]) -> tuple[State | None, str, State | None]:
+    """The first candidate that passes closure and every analysis stage (or None), the
+    last reason, and the last candidate analysed."""
+    reason, last = "", None
     for cand in cands:
         if cand.grasp is None:
             attempts.append(Attempt("modify", cand.provenance, False, cand.error))
@@ -233,9 +233,9 @@ def _search(ctx: Context, stages: Stages, cands: Iterable[Candidate],
                 break
         attempts.append(Attempt("analyse", cand.provenance, not why, why))
         if not why:
-            return st, ""
-        reason = why
-    return None, reason
+            return st, "", st
+        reason, last = why, st
+    return None, reason, last
 
 
 # size: one run top to bottom (inputs, selection, search, path, report), as run_pipeline's
@@ -288,12 +288,12 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     setting = Setting(o, TipSize(float(np.max(hand.tip_radii))), m, g0, mu_, solver)
     cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens, ctx.task.com,
                                              finger_spacing(hand)), budget)
-    chosen, reason = _search(ctx, stages, cands, attempts)
+    chosen, reason, last = _search(ctx, stages, cands, attempts)
     if chosen is None:
         stage = "closure" if all(a.stage in ("closure", "modify") for a in attempts[1:]) \
             else "analysis"
         return build_report(ctx, m, g0, cl0, attempts, None, stage,
-                            reason or "no candidate grasp closed")
+                            reason or "no candidate grasp closed", last)
     chosen, why = stages.plan(ctx, chosen)
     skipped = why.startswith("skipped")
     if skipped:

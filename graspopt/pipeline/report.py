@@ -80,6 +80,9 @@ class RunResults:
         Its force closure.
     state : State or None
         The chosen candidate's state (None when no candidate passed the analysis).
+    last : State or None
+        When none passed, the last candidate analysed (a run with another hand than the
+        MDH reports its placements and why each is not usable); else None.
     """
 
     context: Context
@@ -87,6 +90,7 @@ class RunResults:
     selected: Grasp
     selected_closure: ClosureResult
     state: State | None = None
+    last: State | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -329,9 +333,12 @@ def _hand_lines(hand: dict, ik: dict, forces: dict) -> list[str]:
     """The summary's lines of a run with another hand than the MDH."""
     lines = [f"  hand: {hand['name']}, {hand['n_fingers']} fingers x {hand['n_joints']} "
              "joints"]
-    if ik:
+    if ik and "q" in ik:
         lines.append(f"  placement: {ik['n_solutions']} usable of {len(ik['placements'])}; "
                      f"fingers {ik['fingers']}, q {np.round(ik['q'], 3).tolist()}")
+    elif ik:  # no candidate passed: the last one's placements, none chosen
+        lines.append(f"  placement: none chosen; the last candidate's {len(ik['placements'])} "
+                     f"placements, {ik['n_solutions']} usable")
     if forces:
         lines.append(f"  torques: {forces['torque_status']}, safety factor "
                      f"{_num(forces['achieved_safety'], '.3g')} (asked "
@@ -380,7 +387,7 @@ def _parts(res: RunResults) -> dict:
     if is_hand_run(ctx):  # another hand than the MDH: its own parts
         if state is not None:
             parts.update(grasp=encode(state.grasp), closure=encode(state.closure))
-        return {**parts, **hand_parts(ctx, state)}
+        return {**parts, **hand_parts(ctx, state, res.last)}
     if state is None:
         return parts
     parts.update(grasp=encode(state.grasp), closure=encode(state.closure),
@@ -409,7 +416,9 @@ def _objects(res: RunResults) -> dict:
 
 def build_report(ctx: Context, mic: InscribedCircle, selected: Grasp,
                  selected_closure: ClosureResult, attempts: list[Attempt],
-                 state: State | None, failed_stage: str = "", message: str = "") -> GraspReport:
-    """The report of one run: ``state`` is the chosen candidate's (None if none was)."""
+                 state: State | None, failed_stage: str = "", message: str = "",
+                 last: State | None = None) -> GraspReport:
+    """The report of one run: ``state`` is the chosen candidate's (None if none was),
+    ``last`` the last candidate analysed when none passed."""
     return GraspReport(ctx.obj.name, not failed_stage, failed_stage, message, tuple(attempts),
-                       results=RunResults(ctx, mic, selected, selected_closure, state))
+                       results=RunResults(ctx, mic, selected, selected_closure, state, last))

@@ -232,3 +232,26 @@ def test_a_users_own_mjcf_file_with_named_fingertips(runs, tmp_path):
     assert json.loads(out.read_text())["success"]
     with pytest.raises(go.InvalidInputError):
         go.run_pipeline("square", hand=str(mine), fingertips=["no_such_geom", "x"])
+
+
+def test_a_failed_run_says_why_each_placement_is_unusable():
+    """Out of reach (a 0.6 m square for the Barrett-like hand): the run fails at the
+    analysis, and its record keeps the last candidate's placements, each with its reason
+    and a residual (mm) no smaller than the one an exact check gives."""
+    big = {"name": "big_square", "exterior": [[0, 0], [0.6, 0], [0.6, 0.6], [0, 0.6]]}
+    r = go.run_pipeline(big, hand="barrett", max_attempts=1, mu=MU)
+    assert not r.success and r.failed_stage == "analysis"
+    rec = json.loads(r.to_json())
+    assert GraspReport.from_dict(rec).to_dict() == rec
+    ik = rec["ik"]
+    assert ik["n_solutions"] == 0 and "q" not in ik and ik["placements"]
+    fk = MjcfFK(rec["hand"])
+    P, N = np.array(ik["contacts"]["points"]), np.array(ik["contacts"]["normals"])
+    for p in ik["placements"]:
+        assert not p["usable"] and p["why_not"].startswith("unreachable")
+        R, t = np.array(p["rotation"]), np.array(p["translation"])
+        gap = max(np.linalg.norm(R @ fk.tip_centre(np.array(p["q"]), f) + t
+                                 - np.r_[P[j] - fk.tip_radius(f) * N[j], 0.0])
+                  for j, f in enumerate(p["fingers"]))
+        assert gap == pytest.approx(p["residual"], rel=1e-6, abs=1e-9) and gap > 0.05
+    assert "none chosen" in r.summary()
