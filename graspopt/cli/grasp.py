@@ -60,12 +60,92 @@ def _check_method(args, task: dict | None) -> None:
             "by the SOCP: drop --method, or give a task with gravity in the plane")
 
 
+def _fingertips(args) -> list[str] | None:
+    """``--fingertips A,B,C`` as names (None when not given)."""
+    given = getattr(args, "fingertips", None)
+    if given is None:
+        return None
+    if not getattr(args, "hand", None):
+        raise InvalidInputError("--fingertips names the fingertip geoms of a --hand MJCF file")
+    names_ = [n.strip() for n in given.split(",") if n.strip()]
+    if not names_:
+        raise InvalidInputError("--fingertips must name at least one geom (A,B,...)")
+    return names_
+
+
+def _hand(args):
+    """The ``--hand`` (None: the MDH), its MDH-only options refused by their flags."""
+    from ..hand import MDH
+    from ..pipeline.hand_run import as_hand
+
+    if not getattr(args, "hand", None):
+        _fingertips(args)
+        return None
+    hand = as_hand(args.hand, _fingertips(args))
+    if isinstance(hand, MDH):  # --hand mdh: the MDH's own route and options
+        return hand
+    for flag, given in (("--method", args.method is not None),
+                        ("--planner", args.planner != "best"),
+                        ("--metric", args.metric != names.DEFAULT_METRIC),
+                        ("--robust", args.robust), ("--plot", args.plot)):
+        if given:
+            raise InvalidInputError(f"{flag} applies to the MDH only, not to --hand "
+                                    f"{args.hand}")
+    return hand
+
+
+def _run_hand(args, hand) -> int:
+    """``graspopt grasp POLYGON --hand NAME|FILE``: the loop with that hand; exit code."""
+    from ..pipeline import run_pipeline
+
+    obj = load_object(args.object)
+    task = load_task_file(args.task) if args.task else None
+    check_solver(args.solver, ["lp", "qp" if _planar(task) else "socp"],
+                 f"grasp --hand {args.hand}")
+    r = run_pipeline(obj, task=task, hand=hand, mu=args.mu, solver=args.solver,
+                     safety=args.safety)
+    emit(args, r.summary(), r.to_dict())
+    return 0 if r.success else 1
+
+
+def _run_hand_mesh(args, hand) -> int:
+    """``graspopt grasp MESH --hand NAME|FILE``: the mesh route with that hand."""
+    from ..geometry.mesh import as_mesh
+    from ..pipeline.hand_mesh import grasp_mesh_hand
+    from .mesh import mesh_task
+
+    if args.require_stable:
+        raise InvalidInputError(f"--require-stable applies to the MDH only, not to --hand "
+                                f"{args.hand}")
+    check_solver(args.solver, ["lp", "socp"], f"grasp MESH --hand {args.hand} (6-D forces)")
+    m = as_mesh(args.object, units=args.units or "m")
+    r = grasp_mesh_hand(m, hand, task=mesh_task(args.task, m), mu=args.mu, solver=args.solver,
+                        safety=args.safety)
+    emit(args, r.summary(), r.to_dict())
+    return 0 if r.success else 1
+
+
+def _by_hand(args) -> int | None:
+    """The exit code of a run with ``--hand`` another hand than the MDH (a polygon or a
+    mesh); None for the MDH's route (no ``--hand``, or ``--hand mdh``)."""
+    from ..hand import MDH
+    from .mesh import is_mesh_argument
+
+    hand = _hand(args)
+    if hand is None or isinstance(hand, MDH):
+        return None
+    return _run_hand_mesh(args, hand) if is_mesh_argument(args.object) else _run_hand(args, hand)
+
+
 def run_grasp(args) -> int:
     from ..hand import MDH
     from ..pipeline import run_pipeline
     from ..plot import report_figure
     from .mesh import is_mesh_argument, run_grasp_mesh
 
+    code = _by_hand(args)
+    if code is not None:  # --hand NAME|FILE: another hand than the MDH
+        return code
     if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
         return run_grasp_mesh(args)
 
@@ -130,4 +210,10 @@ def fill_grasp(p, common) -> None:
                         "direction with the true contacts (default: reported, flagged)")
     p.add_argument("--plot", default=None, metavar="OUT.png",
                    help="write the report figure (.png, .pdf or .svg)")
+    p.add_argument("--hand", default=None, metavar="NAME|FILE",
+                   help="another hand than the MDH: a bundled one (parallel_jaw, barrett, "
+                        "robotiq3f, allegro) or an MJCF/URDF file (needs mujoco: the sim "
+                        "extra); its path stage is skipped")
+    p.add_argument("--fingertips", default=None, metavar="A,B,...",
+                   help="with --hand FILE: the fingertip geoms' names, in finger order")
     p.set_defaults(fn=run_grasp)
