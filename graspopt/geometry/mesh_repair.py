@@ -13,9 +13,11 @@
   opposite orientation in the input is a cavity (kept); nested with the same
   orientation is a solid inside a solid (dropped: their union is the outer one); two
   bodies whose surfaces cross (a vertex of one inside the other and one outside, or an
-  edge of one through a face of the other) are refused (meshes of up to 32 bodies; the
-  vertex test samples at most 200 vertices of a body) (no boolean engine here to union them,
-  and the even-odd rule of slicing would cut their overlap out);
+  edge of one through a face of the other) are refused, however many bodies: the pairs
+  come from a broad phase of bounding boxes and every edge-triangle pair whose boxes
+  meet is tested exactly (:mod:`graspopt.geometry.overlap`); the vertex test, which
+  tells nested from apart, samples at most 200 vertices of a body (no boolean engine
+  here to union them, and the even-odd rule of slicing would cut their overlap out);
 - :func:`orient`: the winding made consistent in each body (trimesh's
   ``fix_winding``) and each closed body turned outward (positive signed volume), or
   inward when nested in an odd number of others (a cavity), so a reversed triangle
@@ -29,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidObjectError
+from .overlap import box_pairs, edges_cross
 
 __all__ = ["MAX_COORDINATE", "MAX_BAD_FACE_SHARE", "vertex_array", "face_array", "winding_numbers",
            "drop_bad_faces", "orient", "resolve_bodies"]
@@ -130,6 +133,23 @@ def _body_faces(m) -> list[np.ndarray]:
         m.face_adjacency, nodes=np.arange(len(m.faces)), min_len=1)]
 
 
+def _body_stats(V: np.ndarray, F: np.ndarray, bodies: list[np.ndarray]
+                ) -> tuple[list[bool], list[float]]:
+    """Whether each body is closed (every edge shared by exactly two of its faces, as
+    trimesh's ``is_watertight``) and its signed volume (m^3), all bodies at once."""
+    label = np.empty(len(F), np.int64)
+    for k, b in enumerate(bodies):
+        label[b] = k
+    T = V[F]
+    vol = np.bincount(label, np.einsum("ij,ij->i", T[:, 0], np.cross(T[:, 1], T[:, 2])),
+                      minlength=len(bodies)) / 6.0
+    E = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    key = np.column_stack([np.repeat(label, 3), E])
+    u, cnt = np.unique(key, axis=0, return_counts=True)
+    bad = np.bincount(u[cnt != 2, 0], minlength=len(bodies)) > 0
+    return (~bad).tolist(), vol.tolist()
+
+
 def _signed_volume(V: np.ndarray, F: np.ndarray) -> float:
     T = V[F]
     return float(np.einsum("ij,ij->i", T[:, 0], np.cross(T[:, 1], T[:, 2])).sum() / 6.0)
@@ -172,78 +192,72 @@ def _inside_share(V, Fi, Fj, max_points: int = 200) -> float:
     return n_in / (n_in + n_out) if n_in + n_out else 0.0
 
 
-def _edges_cross(V: np.ndarray, Fa: np.ndarray, Fb: np.ndarray, lo: np.ndarray,
-                 hi: np.ndarray, max_pairs: float = 4e6) -> bool | None:
-    """Whether an edge of surface ``Fa`` crosses a triangle of ``Fb`` strictly inside both
-    (Moller-Trumbore; touching and coplanar contact are not crossings), among those in the
-    box ``[lo, hi]`` (m); None when there are more than ``max_pairs`` pairs to test."""
-    T = V[Fb]
-    T = T[np.all(T.max(axis=1) >= lo, axis=1) & np.all(T.min(axis=1) <= hi, axis=1)]
-    E = np.unique(np.sort(Fa[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
-    P0, P1 = V[E[:, 0]], V[E[:, 1]]
-    inbox = np.all(np.maximum(P0, P1) >= lo, axis=1) & np.all(np.minimum(P0, P1) <= hi,
-                                                              axis=1)
-    P0, P1 = P0[inbox], P1[inbox]
-    if len(T) == 0 or len(P0) == 0:
+def _crosses(V: np.ndarray, Fi: np.ndarray, Fj: np.ndarray, lo: np.ndarray,
+             hi: np.ndarray) -> bool:
+    """Whether the surfaces ``Fi`` and ``Fj`` cross (an edge of either strictly through
+    a triangle of the other), among their faces that meet the box ``[lo, hi]`` (m)."""
+    def near(Fx: np.ndarray) -> np.ndarray:
+        T = V[Fx]
+        return Fx[np.all(T.max(axis=1) >= lo, axis=1) & np.all(T.min(axis=1) <= hi, axis=1)]
+
+    Fi, Fj = near(Fi), near(Fj)
+    if len(Fi) == 0 or len(Fj) == 0:
         return False
-    if len(T) * len(P0) > max_pairs:
-        return None
-    A, e1, e2 = T[:, 0], T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
-    eps = 1e-9
-    step = max(1, int(2e5 // len(T)))
-    for k in range(0, len(P0), step):
-        d = (P1[k:k + step] - P0[k:k + step])[:, None, :]
-        h = np.cross(d, e2[None])
-        a = np.einsum("ijk,jk->ij", h, e1)
-        ok = np.abs(a) > eps * np.linalg.norm(d, axis=2) * np.linalg.norm(e1, axis=1) * \
-            np.linalg.norm(e2, axis=1)
-        f = np.where(ok, 1.0 / np.where(ok, a, 1.0), 0.0)
-        sv = P0[k:k + step][:, None, :] - A[None]
-        u = f * np.einsum("ijk,ijk->ij", sv, h)
-        q = np.cross(sv, e1[None])
-        v = f * np.einsum("ijk,ijk->ij", d, q)
-        t = f * np.einsum("jk,ijk->ij", e2, q)
-        hit = ok & (u > eps) & (v > eps) & (u + v < 1 - eps) & (t > eps) & (t < 1 - eps)
-        if hit.any():
-            return True
-    return False
+    return edges_cross(V, Fj, Fi) or edges_cross(V, Fi, Fj)
 
 
-# size: every nesting case of the bodies, one branch each
-def resolve_bodies(m, lab: str, max_bodies: int = 32) -> None:
+def _relation(V: np.ndarray, Fi: np.ndarray, Fj: np.ndarray, box_i: tuple,
+              box_j: tuple) -> str:
+    """How closed body j (not the larger) lies against closed body i: ``"inside"``,
+    ``"apart"`` or ``"overlap"`` (their surfaces cross)."""
+    share = _inside_share(V, Fi, Fj)
+    if 0.0 < share < 1.0:
+        return "overlap"
+    lo, hi = np.maximum(box_i[0], box_j[0]), np.minimum(box_i[1], box_j[1])
+    if _crosses(V, Fi, Fj, lo, hi):
+        return "overlap"
+    return "inside" if share == 1.0 else "apart"
+
+
+def _boxes(V: np.ndarray, F: np.ndarray, bodies: list[np.ndarray]
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners (B, 3) of each body's bounding box (m)."""
+    T = [V[F[b]].reshape(-1, 3) for b in bodies]
+    return np.array([t.min(axis=0) for t in T]), np.array([t.max(axis=0) for t in T])
+
+
+def resolve_bodies(m, lab: str, max_bodies: int | None = None) -> None:
     """Several closed bodies of ``m`` (winding made consistent per body): drop solids
     nested in a solid, keep cavities, refuse bodies that overlap; see the module
-    docstring. Meshes of more than ``max_bodies`` bodies are left as they are."""
+    docstring. Every pair of bodies whose boxes meet is tested, however many bodies
+    (``max_bodies`` is ignored: it was the old bound, kept so calls keep working)."""
     import trimesh
 
     trimesh.repair.fix_winding(m)
     bodies = _body_faces(m)
-    if len(bodies) < 2 or len(bodies) > max_bodies:
+    if len(bodies) < 2:
         return
     V, F = np.asarray(m.vertices), np.asarray(m.faces)
-    closed = [trimesh.Trimesh(V, F[b], process=False).is_watertight for b in bodies]
-    vol = [_signed_volume(V, F[b]) for b in bodies]
-    box = [(V[np.unique(F[b])].min(0), V[np.unique(F[b])].max(0)) for b in bodies]
+    closed, vol = _body_stats(V, F, bodies)
+    lo, hi = _boxes(V, F, bodies)
     drop: set[int] = set()
-    for i in range(len(bodies)):
-        for j in range(len(bodies)):
-            if i == j or not (closed[i] and closed[j]) or abs(vol[j]) > abs(vol[i]):
+    for ia, ib in box_pairs(lo, hi):
+        for a, b in zip(ia.tolist(), ib.tolist(), strict=True):
+            if not (closed[a] and closed[b]):
                 continue
-            if np.any(box[j][0] > box[i][1]) or np.any(box[j][1] < box[i][0]):
-                continue
-            share = _inside_share(V, F[bodies[i]], F[bodies[j]])
-            if share in (0.0, 1.0):  # no vertex (or every one) inside: do surfaces cross?
-                lo, hi = np.maximum(box[i][0], box[j][0]), np.minimum(box[i][1], box[j][1])
-                if _edges_cross(V, F[bodies[j]], F[bodies[i]], lo, hi) or \
-                        _edges_cross(V, F[bodies[i]], F[bodies[j]], lo, hi):
-                    share = 0.5 if share == 0.0 else 0.999
-            if 0.0 < share < 1.0:
-                raise InvalidObjectError(
-                    f"{lab}: two of its {len(bodies)} bodies overlap (their surfaces "
-                    "cross): slicing would cut the overlap out; union them first (e.g. "
-                    "trimesh.boolean.union with manifold3d, or MeshLab)")
-            if share == 1.0 and vol[i] * vol[j] > 0:  # a solid in a solid; else a cavity
-                drop.add(j)
+            # the smaller in the larger (both ways when equal, as a cavity may be)
+            for i, j in ((a, b), (b, a)):
+                if abs(vol[j]) > abs(vol[i]):
+                    continue
+                rel = _relation(V, F[bodies[i]], F[bodies[j]], (lo[i], hi[i]),
+                                (lo[j], hi[j]))
+                if rel == "overlap":
+                    raise InvalidObjectError(
+                        f"{lab}: two of its {len(bodies)} bodies overlap (their surfaces "
+                        "cross): slicing would cut the overlap out; union them first (e.g. "
+                        "trimesh.boolean.union with manifold3d, or MeshLab)")
+                if rel == "inside" and vol[i] * vol[j] > 0:  # a solid in a solid
+                    drop.add(j)
     if drop:
         keep = np.ones(len(F), bool)
         for j in drop:
@@ -252,26 +266,39 @@ def resolve_bodies(m, lab: str, max_bodies: int = 32) -> None:
         m.remove_unreferenced_vertices()
 
 
-def orient(m, max_bodies: int = 32) -> None:
+def _depths(V: np.ndarray, F: np.ndarray, bodies: list[np.ndarray], closed: list[bool],
+            P: np.ndarray) -> np.ndarray:
+    """How many other closed bodies hold each closed body's point ``P[k]`` (m), only
+    those whose boxes hold it tested."""
+    depth = np.zeros(len(bodies), int)
+    lo, hi = _boxes(V, F, bodies)
+    for ik, ib in box_pairs(P, P, lo, hi):
+        for k, i in zip(ik.tolist(), ib.tolist(), strict=True):
+            if k != i and closed[k] and closed[i]:
+                depth[k] += abs(_winding(V, F[bodies[i]], P[k:k + 1])[0]) > 0.5
+    return depth
+
+
+def orient(m, max_bodies: int | None = None) -> None:
     """Consistent winding in each body, and each closed body oriented by its nesting
-    depth: outward (positive signed volume) at even depth, inward (a cavity) at odd."""
+    depth: outward (positive signed volume) at even depth, inward (a cavity) at odd
+    (``max_bodies`` is ignored: every body's depth is found)."""
     import trimesh
 
     trimesh.repair.fix_winding(m)
     bodies = _body_faces(m)
     V, F = np.asarray(m.vertices), np.asarray(m.faces).copy()
-    many = len(bodies) > max_bodies
-    closed = [trimesh.Trimesh(V, F[b], process=False).is_watertight for b in bodies]
+    closed, vol = _body_stats(V, F, bodies)
+    # a vertex of each body nudged off its surface (another body may touch it there)
+    P = np.array([V[F[b[0], 0]] + 1e-6 * (V[np.unique(F[b])].mean(axis=0) - V[F[b[0], 0]])
+                  for b in bodies])
+    depth = _depths(V, F, bodies, closed, P)
     changed = False
     for k, b in enumerate(bodies):
         if not closed[k]:
             continue
-        p = V[F[b[0], 0]] + 1e-6 * (V[np.unique(F[b])].mean(axis=0) - V[F[b[0], 0]])
-        p = p[None]  # a vertex nudged off the surface (another body may touch it there)
-        depth = 0 if many else sum(abs(_winding(V, F[c], p)[0]) > 0.5
-                                   for i, c in enumerate(bodies) if i != k and closed[i])
-        want = -1.0 if depth % 2 else 1.0
-        if _signed_volume(V, F[b]) * want < 0:
+        want = -1.0 if depth[k] % 2 else 1.0
+        if vol[k] * want < 0:
             F[b] = F[b][:, ::-1]
             changed = True
     if changed:
