@@ -114,7 +114,8 @@ class Task:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", as_scalar("mass", self.mass, low=0.0, unit="kg"))
-        object.__setattr__(self, "g", as_scalar("g", self.g, low=0.0, unit="m/s^2"))
+        object.__setattr__(self, "g", as_scalar("g", self.g, low=0.0, strict_low=True,
+                                                unit="m/s^2"))
         if self.com is not None:
             com = as_array("com (m)", self.com)
             if com.shape == (2,):
@@ -129,8 +130,10 @@ class Task:
         if self.inertia is not None:
             I = as_array("inertia (kg m^2)", self.inertia, (3, 3))
             object.__setattr__(self, "inertia", I)
-        dist = as_array("disturbances", self.disturbances if len(self.disturbances) else
-                        np.zeros((0, 6)), (None, 6))
+        dist = self.disturbances
+        if isinstance(dist, (tuple, list)) and len(dist) == 0:
+            dist = np.zeros((0, 6))
+        dist = as_array("disturbances", dist, (None, 6))
         object.__setattr__(self, "disturbances", tuple(dist))
         if self.box is not None:
             box = as_array("box (two 6-D corners)", self.box, (2, 6))
@@ -161,7 +164,7 @@ class Task:
         if bad:
             raise InvalidInputError(f"unknown task fields {sorted(bad)}; known: {sorted(known)}")
         kw = dict(d)
-        if "disturbances" in kw:
+        if isinstance(kw.get("disturbances"), list):
             kw["disturbances"] = tuple(kw["disturbances"])
         return cls(**kw)
 
@@ -230,8 +233,9 @@ def _check_limits(limits: dict) -> dict:
     out = dict(limits)
     for key, (_, _, unit) in LIMIT_FIELDS.items():
         if key != "mu" and out.get(key) is not None:
-            out[key] = as_scalar(f"limits.{key}", out[key], low=0.0, allow_inf=key != "f_min",
-                                 strict_low=key == "f_max", unit=unit)
+            low, strict, _ = LIMIT_FIELDS[key]
+            out[key] = as_scalar(f"limits.{key}", out[key], low=low, allow_inf=key != "f_min",
+                                 strict_low=strict, unit=unit)
     if out.get("f_min") is not None and out.get("f_max") is not None and \
             not out["f_min"] < out["f_max"]:
         raise InvalidInputError(f"limits: need f_min < f_max (N), got f_min={out['f_min']:g}, "
@@ -240,12 +244,32 @@ def _check_limits(limits: dict) -> dict:
         if isinstance(out["mu"], (list, tuple)):
             mu = as_array("limits.mu (one friction coefficient per contact)", out["mu"],
                           (None,))
-            if np.any(mu < 0):
-                raise InvalidInputError(f"limits.mu must be >= 0, got {mu.tolist()}")
+            if mu.size == 0 or np.any(mu < 0):
+                raise InvalidInputError(f"limits.mu must be >= 0 (one number, or one per "
+                                        f"contact), got {mu.tolist()}")
             out["mu"] = mu.tolist()
         else:
             out["mu"] = as_scalar("limits.mu", out["mu"], low=0.0)
     return out
+
+
+#: The deepest nesting of lists and dicts a task may have (its deepest field, ``box``
+#: in a dict, is 4 levels); deeper is refused before any field is read (a 1e5-deep
+#: list overflowed the recursion of numpy and of the messages' repr).
+MAX_DEPTH = 16
+
+
+def _check_depth(x: Any) -> None:
+    """Refuse a task nested deeper than :data:`MAX_DEPTH` (walked without recursion)."""
+    stack = [(x, 1)]
+    while stack:
+        v, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise InvalidInputError(f"a task nested more than {MAX_DEPTH} levels deep (lists "
+                                    "in lists): no task field is")
+        items = v.values() if isinstance(v, dict) else v if isinstance(v, (list, tuple)) \
+            else ()
+        stack.extend((c, depth + 1) for c in items if isinstance(c, (list, tuple, dict)))
 
 
 def load_task(x: Any) -> tuple[Task, dict]:
@@ -277,6 +301,7 @@ def load_task(x: Any) -> tuple[Task, dict]:
     if not isinstance(x, dict):
         raise InvalidInputError(f"a task is a JSON object (dict) of Task fields and 'limits', "
                                 f"got {type(x).__name__}")
+    _check_depth(x)
     d = dict(x)
     limits = d.pop("limits", {}) or {}
     if not isinstance(limits, dict):

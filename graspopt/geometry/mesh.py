@@ -256,7 +256,8 @@ def _validated(V: object, F: object, name: str, units: str) -> tuple[np.ndarray,
     from .mesh_repair import face_array, vertex_array
 
     lab = f"mesh {name!r}" if name else "mesh"
-    V = vertex_array(vertex_array(V, lab) * MESH_UNITS[units], lab)  # the bound in m
+    # the numbers checked, then the bound in m (a mesh 1e10 m out given in mm is valid)
+    V = vertex_array(vertex_array(V, lab, bound=np.inf) * MESH_UNITS[units], lab)
     Fa = face_array(F, len(V), lab)
     ext = np.ptp(V, axis=0)
     scale = float(ext.max())

@@ -61,8 +61,10 @@ def _kind(lab: str, what: str, x: object) -> np.ndarray:
     return a
 
 
-def vertex_array(V: object, lab: str) -> np.ndarray:
-    """Vertices as a float (V, 3) array: real, finite, within :data:`MAX_COORDINATE` (m)."""
+def vertex_array(V: object, lab: str, bound: float = MAX_COORDINATE) -> np.ndarray:
+    """Vertices as a float (V, 3) array: real, finite, within ``bound`` (m; default
+    :data:`MAX_COORDINATE`; ``np.inf`` for numbers in another unit, checked again once
+    in metres)."""
     a = _kind(lab, "vertices", V)
     if a.size == 0:
         raise InvalidObjectError(f"{lab} is empty (no vertices)")
@@ -76,10 +78,9 @@ def vertex_array(V: object, lab: str) -> np.ndarray:
         raise InvalidObjectError(f"{lab}: {int(bad.any(axis=1).sum())} vertices are not "
                                  f"finite ({what}), the first vertex {i}: {a[i].tolist()}")
     big = float(np.abs(a).max()) if a.size else 0.0
-    if big > MAX_COORDINATE:
+    if big > bound:
         raise InvalidObjectError(f"{lab}: coordinates up to {big:.3g} m; at most "
-                                 f"{MAX_COORDINATE:g} m in magnitude are accepted (wrong "
-                                 "units?)")
+                                 f"{bound:g} m in magnitude are accepted (wrong units?)")
     return a
 
 
