@@ -8,6 +8,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from graspopt.errors import InvalidInputError
 from graspopt.forces import Task, load_task
@@ -76,3 +78,28 @@ def test_the_deepest_valid_task_loads():
     """The box (a list of two lists) inside a task: 3 levels, well within the bound."""
     t, _ = load_task({**GOOD, "box": [[-1, -1, 0, 0, 0, 0], [1, 1, 0, 0, 0, 0]]})
     assert t.box is not None
+
+
+_ATOM = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-3, 3),
+                  st.booleans(), st.none(), st.just("x"), st.just([]),
+                  st.lists(st.floats(-2, 2), max_size=7),
+                  st.lists(st.lists(st.floats(-2, 2), min_size=6, max_size=6), max_size=3))
+_FIELDS = ("mass", "com", "gravity", "accel", "ang_accel", "inertia", "disturbances", "box",
+           "g")
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.dictionaries(st.sampled_from(_FIELDS), _ATOM, max_size=4),
+       st.dictionaries(st.sampled_from(["mu", "f_min", "f_max", "tau_max"]), _ATOM,
+                       max_size=3))
+def test_any_task_is_a_task_or_an_invalid_input_error(fields, limits):
+    """Any field or limit given any atom: a checked task (its numbers finite where they
+    must be) or an InvalidInputError; never a raw TypeError/ValueError."""
+    try:
+        t, lim = load_task({**GOOD, **fields, "limits": limits})
+    except InvalidInputError:
+        return
+    assert np.isfinite(t.mass) and t.mass >= 0 and np.isfinite(t.g) and t.g > 0
+    assert np.all(np.isfinite(np.asarray(t.disturbances, float)))
+    for key in ("f_max", "tau_max"):
+        assert lim.get(key) is None or lim[key] > 0
