@@ -36,6 +36,25 @@ G0 = 9.81
 PLANE_TOL = 1e-12
 
 
+#: The deepest nesting of lists and dicts a task may have (its deepest field, ``box``
+#: in a dict, is 4 levels); deeper is refused before any field is read (a 1e5-deep
+#: list overflowed the recursion of numpy and of the messages' repr).
+MAX_DEPTH = 16
+
+
+def _check_depth(x: Any) -> None:
+    """Refuse a task nested deeper than :data:`MAX_DEPTH` (walked without recursion)."""
+    stack = [(x, 1)]
+    while stack:
+        v, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise InvalidInputError(f"a task nested more than {MAX_DEPTH} levels deep (lists "
+                                    "in lists): no task field is")
+        items = v.values() if isinstance(v, dict) else v if isinstance(v, (list, tuple)) \
+            else ()
+        stack.extend((c, depth + 1) for c in items if isinstance(c, (list, tuple, dict)))
+
+
 def is_spatial(wrenches: np.ndarray) -> bool:
     """Whether any 6-D wrench (..., 6) leaves the grasp plane (f_z, m_x or m_y nonzero)."""
     return bool(np.any(np.abs(np.asarray(wrenches)[..., [2, 3, 4]]) > PLANE_TOL))
@@ -113,6 +132,9 @@ class Task:
     info: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        for v in (self.mass, self.com, self.gravity, self.accel, self.ang_accel, self.inertia,
+                  self.disturbances, self.box, self.g):
+            _check_depth(v)  # before any field is read (a 1e5-deep list overflows repr)
         object.__setattr__(self, "mass", as_scalar("mass", self.mass, low=0.0, unit="kg"))
         object.__setattr__(self, "g", as_scalar("g", self.g, low=0.0, strict_low=True,
                                                 unit="m/s^2"))
@@ -251,25 +273,6 @@ def _check_limits(limits: dict) -> dict:
         else:
             out["mu"] = as_scalar("limits.mu", out["mu"], low=0.0)
     return out
-
-
-#: The deepest nesting of lists and dicts a task may have (its deepest field, ``box``
-#: in a dict, is 4 levels); deeper is refused before any field is read (a 1e5-deep
-#: list overflowed the recursion of numpy and of the messages' repr).
-MAX_DEPTH = 16
-
-
-def _check_depth(x: Any) -> None:
-    """Refuse a task nested deeper than :data:`MAX_DEPTH` (walked without recursion)."""
-    stack = [(x, 1)]
-    while stack:
-        v, depth = stack.pop()
-        if depth > MAX_DEPTH:
-            raise InvalidInputError(f"a task nested more than {MAX_DEPTH} levels deep (lists "
-                                    "in lists): no task field is")
-        items = v.values() if isinstance(v, dict) else v if isinstance(v, (list, tuple)) \
-            else ()
-        stack.extend((c, depth + 1) for c in items if isinstance(c, (list, tuple, dict)))
 
 
 def load_task(x: Any) -> tuple[Task, dict]:

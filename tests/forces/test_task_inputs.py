@@ -67,6 +67,8 @@ def test_deeply_nested_task_is_refused(depth, tmp_path):
         deep = [deep]
     with pytest.raises(InvalidInputError, match="nested"):
         load_task({**GOOD, "mass": deep})
+    with pytest.raises(InvalidInputError, match="nested"):
+        Task(mass=deep)
     p = tmp_path / "deep.json"
     p.write_text(json.dumps({**GOOD, "box": [[deep]]}) if depth < 500 else
                  '{"mass": ' + "[" * depth + "0.3" + "]" * depth + "}")
