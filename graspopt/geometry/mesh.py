@@ -162,12 +162,13 @@ class Object3D:
         return closest_points(self, points)
 
     def winding_number(self, points: object) -> np.ndarray:
-        """Generalised winding number of the surface about each point, shape (...): 1
-        inside a closed outward-oriented surface, 0 outside (the solid angles of the
-        triangles, Van Oosterom and Strackee, summed over 4 pi)."""
+        """Generalised winding number of the surface about each point (m, (..., 3),
+        finite), shape (...): 1 inside a closed outward-oriented surface, 0 outside (the
+        solid angles of the triangles, Van Oosterom and Strackee, summed over 4 pi)."""
         from .mesh_repair import winding_numbers
+        from .objects import as_points
 
-        p = np.asarray(points, dtype=float)
+        p = as_points("points", points, 3)
         return winding_numbers(self.triangles, p.reshape(-1, 3)).reshape(p.shape[:-1])
 
     def contains(self, points: object) -> np.ndarray:

@@ -18,7 +18,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
-from .._validate import as_count, as_scalar
+from .._validate import as_array, as_count, as_scalar
 from ..errors import InvalidInputError, InvalidObjectError
 from ._simple import (
     convex_once,
@@ -28,7 +28,23 @@ from ._simple import (
     segment_arrays,
 )
 
-__all__ = ["Object2D", "Segments", "normalize_ring"]
+__all__ = ["Object2D", "Segments", "normalize_ring", "as_points"]
+
+
+def as_points(name: str, x: object, dim: int, finite: bool = True) -> np.ndarray:
+    """Points ``(..., dim)`` (m) as a float array: real numbers (no strings, complex or
+    ragged rows), the last axis of length ``dim``, finite unless ``finite=False`` (then a
+    NaN point gives a NaN answer, as before).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming ``name`` and the shape it got.
+    """
+    p = as_array(name, x, finite=finite)
+    if p.ndim == 0 or p.shape[-1] != dim:
+        raise InvalidInputError(f"{name} must have shape (..., {dim}) (m), got {p.shape}")
+    return p
 
 #: Relative tolerance (to the object's size) for merging vertices and
 #: dropping collinear ones.
@@ -397,37 +413,44 @@ class Object2D:
     # ----------------------------------------------------------------- queries
     def contains(self, pts: object) -> np.ndarray:
         """Whether points ``(..., 2)`` lie in the closed object, shape ``(...)``."""
-        p = np.asarray(pts, dtype=float)
-        flat = p.reshape(-1, 2)
-        inside = shapely.covers(self.polygon, shapely.points(flat))
+        return self._covers(as_points("pts", pts, 2, finite=False))
+
+    def _covers(self, p: np.ndarray) -> np.ndarray:
+        inside = shapely.covers(self.polygon, shapely.points(p.reshape(-1, 2)))
         return np.asarray(inside).reshape(p.shape[:-1])
 
     def clearance(self, pts: object) -> np.ndarray:
         """Signed distance to the boundary (m): positive inside, negative outside."""
-        p = np.asarray(pts, dtype=float)
+        p = as_points("pts", pts, 2, finite=False)
         d = self.segments.distance(p)
-        return np.where(self.contains(p), d, -d)
+        return np.where(self._covers(p), d, -d)
 
     def transformed(self, rotation: float = 0.0, translation: object = (0.0, 0.0),
                     scale: float = 1.0) -> Object2D:
         """The object rotated by ``rotation`` (rad) about the origin, scaled, then
         translated by ``translation`` (m)."""
+        rotation = as_scalar("rotation", rotation, unit="rad")
+        scale = as_scalar("scale", scale, low=0.0, strict_low=True)
+        t = as_array("translation (m)", translation, (2,))
         c, s = np.cos(rotation), np.sin(rotation)
         R = scale * np.array([[c, -s], [s, c]])
-        t = np.asarray(translation, dtype=float)
         return Object2D(self.exterior @ R.T + t, tuple(h @ R.T + t for h in self.holes),
                         self.name)
 
     def locate(self, p: object) -> tuple[int, float]:
         """The boundary segment nearest to point ``p`` (m) and the parameter in [0, 1]
         of the nearest point on it."""
-        d, _, t = self.segments.closest(np.asarray(p, dtype=float))
+        d, _, t = self.segments.closest(as_array("p (m)", p, (2,)))
         j = int(np.argmin(d))
         return j, float(t[j])
 
     def boundary_point(self, segment: int, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Point at parameter ``t`` of a boundary segment (m) and its inward unit normal."""
         s = self.segments
+        if not (type(segment) is int and type(t) is float and 0 <= segment < len(s.a) and
+                0.0 <= t <= 1.0):  # the fast path: a valid int and float as the callers pass
+            segment = as_count("segment (an index)", segment, 0, len(s.a) - 1)
+            t = as_scalar("t", t, 0.0, 1.0)
         return s.a[segment] + t * s.d[segment], s.normal[segment].copy()
 
     def walk(self, segment: int, t: float, ds: float) -> tuple[np.ndarray, np.ndarray]:
@@ -454,6 +477,8 @@ class Object2D:
         index range ``[lo, hi)``, their lengths ``L`` (m) and the arc length ``cum`` (m,
         ``hi - lo + 1`` values from 0 to the ring's perimeter) at each one's start."""
         s = self.segments
+        if not (type(segment) is int and 0 <= segment < len(s.ring)):
+            segment = as_count("segment (an index)", segment, 0, len(s.ring) - 1)
         ring = s.ring[segment]
         lo = int(np.searchsorted(s.ring, ring, side="left"))
         hi = int(np.searchsorted(s.ring, ring, side="right"))
@@ -470,8 +495,10 @@ class Object2D:
             Inward unit normals of the edge each point lies on (at a vertex,
             the normal of the edge that starts there).
         """
-        if not spacing > 0:
-            raise InvalidObjectError(f"spacing must be positive, got {spacing}")
+        try:  # the one normaliser's check, raised as the object's error (as before)
+            spacing = as_scalar("spacing", spacing, low=0.0, strict_low=True, unit="m")
+        except InvalidInputError as e:
+            raise InvalidObjectError(str(e)) from None
         seg = self.segments
         L = np.sqrt(seg.length2)
         k = np.maximum(1, np.ceil(L / spacing).astype(int))
@@ -482,6 +509,7 @@ class Object2D:
 
     def offset(self, distance: float) -> Object2D:
         """The object grown (``distance > 0``) or shrunk (< 0) by ``distance`` (m), mitred."""
+        distance = as_scalar("distance", distance, unit="m")
         g = self.polygon.buffer(distance, join_style="mitre")
         if g.is_empty or g.geom_type != "Polygon":
             raise InvalidObjectError(f"offsetting by {distance} m does not leave one polygon")
