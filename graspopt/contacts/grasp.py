@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_array, as_per_contact, as_scalar
+from .._validate import as_array, as_flag, as_per_contact, as_scalar
 from ..errors import InvalidInputError
 
 __all__ = ["Grasp", "MODELS"]
@@ -128,7 +128,10 @@ class Grasp:
     def moments(self, forces: np.ndarray) -> np.ndarray:
         """Moments ``(p - o) x f`` of forces ``(..., k, 2)`` about the origin, ``(..., k)``."""
         r = self.points - self.origin
-        f = np.asarray(forces, dtype=float)
+        f = as_array("forces (N)", forces, finite=False)
+        if f.shape[-2:] != (self.k, 2):
+            raise InvalidInputError(f"forces must have shape (..., {self.k}, 2) (N, one per "
+                                    f"contact), got {f.shape}")
         return r[..., 0] * f[..., 1] - r[..., 1] * f[..., 0]
 
     def grasp_matrix(self, scaled: bool = False) -> np.ndarray:
@@ -144,7 +147,7 @@ class Grasp:
         F = np.stack(cols, axis=1).reshape(-1, 2)  # (k d, 2) in contact order
         pts = np.repeat(self.points - self.origin, self.d, axis=0)
         m = pts[:, 0] * F[:, 1] - pts[:, 1] * F[:, 0]
-        if scaled:
+        if scaled is not False and (scaled is True or as_flag("scaled", scaled)):
             m = m / self.torque_scale
         return np.vstack([F.T, m])
 
@@ -167,6 +170,6 @@ class Grasp:
             F = np.stack([self.normals + mu * t, self.normals - mu * t], axis=1).reshape(-1, 2)
         pts = np.repeat(self.points - self.origin, len(F) // self.k, axis=0)
         m = pts[:, 0] * F[:, 1] - pts[:, 1] * F[:, 0]
-        if scaled:
+        if scaled is not False and (scaled is True or as_flag("scaled", scaled)):
             m = m / self.torque_scale
         return np.vstack([F.T, m])
