@@ -44,6 +44,16 @@ YCB_SOURCE = ("YCB Object and Model Set (B. Calli, A. Walsman, A. Singh, S. Srin
 _WATERTIGHT = ("repair", "require", "ignore")
 
 
+def _flag(name: str, x: object) -> bool:
+    """A flag option: a bool as it is (the fast path), anything else through the
+    normaliser (``hull="x"`` was taken as true)."""
+    if x is True or x is False:
+        return x
+    from .._validate import as_flag
+
+    return as_flag(name, x)
+
+
 def _trimesh():
     try:
         import networkx  # noqa: F401  (trimesh's sections and stable poses need it)
@@ -122,7 +132,7 @@ class Object3D:
     def volume(self, hull: bool = False) -> float:
         """Enclosed volume (m^3); ``hull=True``: of the convex hull (works for open meshes)."""
         tm, _ = self._local
-        if hull:
+        if _flag("hull", hull):
             return float(tm.convex_hull.volume)
         self.require_watertight("the volume")
         return float(abs(tm.volume))
@@ -130,7 +140,7 @@ class Object3D:
     def center_mass(self, hull: bool = False) -> np.ndarray:
         """Centre of mass of the uniform solid (m), shape (3,)."""
         tm, c = self._local
-        if hull:
+        if _flag("hull", hull):
             return np.asarray(tm.convex_hull.center_mass, dtype=float) + c
         self.require_watertight("the centre of mass")
         return np.asarray(tm.center_mass, dtype=float) + c
@@ -144,8 +154,9 @@ class Object3D:
     def transformed(self, rotation: object = None, translation: object = (0.0, 0.0, 0.0),
                     name: str | None = None) -> Object3D:
         """The mesh moved rigidly: ``R v + t`` (``rotation`` a 3x3 rotation matrix)."""
-        from .._validate import as_array
+        from .._validate import as_array, as_instance
 
+        as_instance("name", name, str, allow_none=True, what="a string")
         R = np.eye(3) if rotation is None else as_array("rotation", rotation, (3, 3))
         if not np.allclose(R @ R.T, np.eye(3), atol=1e-9):
             raise InvalidInputError("rotation must be a 3x3 orthogonal matrix")

@@ -67,3 +67,16 @@ def test_valid_queries_answer_as_before():
     assert np.linalg.norm(p - [0.01, 0.0]) < 1e-3 + 1e-9
     assert OBJ.boundary_point(np.int64(j), np.float64(s))[0] == pytest.approx(p)
     assert MESH.contains([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]).tolist() == [True, False]
+
+
+@pytest.mark.parametrize("bad", [np.nan, -1, "x", [], None])
+def test_object3d_hull_is_a_flag_and_name_a_string(bad):
+    """``hull="x"`` (or NaN, -1, [], None) was taken as a flag's truth value."""
+    with pytest.raises(go.InvalidInputError, match="hull"):
+        MESH.volume(hull=bad)
+    with pytest.raises(go.InvalidInputError, match="hull"):
+        MESH.center_mass(hull=bad)
+    if bad is not None and not isinstance(bad, str):
+        with pytest.raises(go.InvalidInputError, match="name"):
+            MESH.transformed(name=bad)
+    assert MESH.volume(hull=np.bool_(True)) == pytest.approx(0.04 * 0.06 * 0.1)
