@@ -45,6 +45,36 @@ CAMPAIGNS = {"motions": motion_cases, "options": option_cases, "files": file_cas
 
 KINDS = ("ok", "silent wrong", "raw error", "accepted invalid", "refused valid")
 
+#: findings in modules this branch does not own: case prefix -> the module and the cause
+#: (reported to their owners; the campaign still counts them)
+ELSEWHERE = {
+    "force_closure (origin (0, 0))": "closure/closure.py: the margin is taken about the "
+    "grasp's origin; a grasp built 1e9 m out with the default origin (0, 0) has its scaled "
+    "moment row flattened (torque_scale = |p - o|), margin 0, closed=False",
+    "score_grasps": "batch.py: its closure is force_closure's (the same cause)",
+    "select_grasp_plane": "closure/plane.py: the candidate planes change with a translation "
+    "of the mesh (a plane of the untouched box is missing)",
+    "plan_path(tol=0)": "planning/: tol=0 accepted",
+    "self_collision_clearance(hand=": "planning/: the hand is not checked (AttributeError)",
+    "maximal_inscribed_circle(method=[])": "mic/: the method name is looked up unchecked",
+    "load_hand(fingertips=": "hand/mjcf.py: fingertips iterated unchecked",
+    "simulate(image=": "sim/: the image path's extension reaches the image writer",
+    "distribute_forces(fmax": "forces/model.py: force_model(**limits) takes unknown names as "
+    "Python's TypeError",
+    "withstands(fmax": "forces/model.py (the same)",
+    "max_wrench_scale(fmax": "forces/model.py (the same)",
+    "wrench_set(fmax": "forces/model.py (the same)",
+}
+
+
+def _where(case: str) -> str:
+    if "(mu=True)" in case:
+        return " [_validate.as_per_contact takes booleans: mu=True is friction 1]"
+    for prefix, note in ELSEWHERE.items():
+        if case.startswith(prefix):
+            return f" [{note}]"
+    return ""
+
 
 def _table(results: dict[str, list[Outcome]], times: dict[str, float]) -> list[str]:
     lines = ["| campaign | cases | silent wrong | raw errors | accepted invalid | "
@@ -82,12 +112,14 @@ def run(mode: str = "quick", only: str = "") -> str:
            f"Python {platform.python_version()}, numpy {np.__version__}, graspopt "
            f"{graspopt.__version__}; `benchmarks/campaigns.py --mode {mode}`. Cases per "
            "campaign and what went wrong (see the script's docstring for the judging).",
-           "", *_table(results, times), "", "## Findings", ""]
+           "", *_table(results, times), "", "## Findings", "",
+           "Each finding with, in brackets, the module it lies in when this branch does not "
+           "own it (reported, not fixed here).", ""]
     bad = [(n, o) for n, cases in results.items() for o in cases if o.kind != "ok"]
     if not bad:
         out.append("None: every case gave what it should.")
     for n, o in bad:
-        out.append(f"- {n}: **{o.kind}**: `{o.case}`: {o.detail}")
+        out.append(f"- {n}: **{o.kind}**: `{o.case}`: {o.detail}{_where(o.case)}")
     return "\n".join(out)
 
 

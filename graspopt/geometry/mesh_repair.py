@@ -145,9 +145,15 @@ def _body_stats(V: np.ndarray, F: np.ndarray, bodies: list[np.ndarray]
     vol = np.bincount(label, np.einsum("ij,ij->i", T[:, 0], np.cross(T[:, 1], T[:, 2])),
                       minlength=len(bodies)) / 6.0
     E = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    key = np.column_stack([np.repeat(label, 3), E])
-    u, cnt = np.unique(key, axis=0, return_counts=True)
-    bad = np.bincount(u[cnt != 2, 0], minlength=len(bodies)) > 0
+    lab3, nv = np.repeat(label, 3), int(F.max()) + 1
+    if len(bodies) * nv * nv < 2**62:  # (body, edge) as one integer: a fast 1-D unique
+        key = (lab3 * nv + E[:, 0]) * nv + E[:, 1]
+        u, cnt = np.unique(key, return_counts=True)
+        body_of = u // (nv * nv)
+    else:
+        u, cnt = np.unique(np.column_stack([lab3, E]), axis=0, return_counts=True)
+        body_of = u[:, 0]
+    bad = np.bincount(body_of[cnt != 2], minlength=len(bodies)) > 0
     return (~bad).tolist(), vol.tolist()
 
 
