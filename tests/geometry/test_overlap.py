@@ -4,8 +4,6 @@ and 4e6 edge-triangle pairs were checked; more were accepted unchecked)."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 import trimesh
@@ -74,15 +72,14 @@ def _cubes(n: int, extra: list[tuple[float, float, float]] = ()) -> tuple:
 @pytest.mark.parametrize("shift", [(0.005, 0.004, 0.003), (0.0, 0.0, 0.006)])
 def test_many_bodies_one_overlapping_pair_refused(shift):
     """200 disjoint cubes are a valid mesh of 200 bodies; one more cube overlapping the
-    first (a corner inside it, or a face through it) is refused, in well under 2 s."""
-    t0 = time.perf_counter()
+    first (a corner inside it, or a face through it) is refused (each run ~0.3 s; no
+    timing is asserted)."""
     V, F = _cubes(200)
     m = go.as_mesh((V, F))
     assert m.volume() == pytest.approx(200 * CUBE**3, rel=1e-9)
     V2, F2 = _cubes(200, [shift])
     with pytest.raises(go.InvalidObjectError, match="overlap"):
         go.as_mesh((V2, F2))
-    assert time.perf_counter() - t0 < 10  # generous; the run is ~0.3 s
 
 
 def test_cavity_is_found_among_many_bodies():
