@@ -105,7 +105,7 @@ def test_cavity_is_found_among_many_bodies():
 def test_fine_crossing_cylinders_refused():
     """Two fine cylinders crossing as a plus sign: no vertex of either inside the other,
     and more than 4e6 edge-triangle pairs in their common box (accepted unchecked)."""
-    a = trimesh.creation.cylinder(0.01, 0.1, sections=2000)
+    a = trimesh.creation.cylinder(0.01, 0.1, sections=1200)
     b = a.copy()
     b.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))
     u = trimesh.util.concatenate([a, b])
