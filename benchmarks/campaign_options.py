@@ -302,6 +302,36 @@ def _special_cases(bases: dict) -> Iterator[Outcome]:
                 functools.partial(go.grasp_mesh, f["mesh"], planes=[], max_planes=1), None)
 
 
+def _command(argv: list[str]) -> int:
+    """``graspopt`` with ``argv``, its output swallowed: its exit code (argparse's
+    refusals exit 2); a refusal (exit 2) raised as a GraspOptError so that it counts."""
+    import contextlib
+    import io
+
+    from graspopt.cli import main
+
+    try:
+        with contextlib.redirect_stderr(io.StringIO()), \
+                contextlib.redirect_stdout(io.StringIO()):
+            rc = main(argv)
+    except SystemExit as e:
+        rc = e.code
+    if rc == 2:
+        raise go.InvalidInputError("the command refused it (exit 2)")
+    return rc
+
+
+def _cli_cases() -> Iterator[Outcome]:
+    """The command's options (``graspopt grasp OBJECT --flag VALUE``): every atom a
+    refusal (exit 2), before any work."""
+    obj = "problems/objects/triangle_345.json"
+    for flag in ("--mu", "--safety", "--f-max", "--solver", "--fingers", "--task"):
+        for v in ("nan", "inf", "-1", "0", "x", "True", "", "1e400"):
+            ok = None if (flag, v) in (("--mu", "0"), ("--safety", "0")) else False
+            yield judge(f"graspopt grasp OBJECT {flag} {v!r}",
+                        functools.partial(_command, ["grasp", obj, flag, v]), ok)
+
+
 def option_cases(mode: str) -> Iterator[Outcome]:
     """Every public function's options, the limits and the task's fields."""
     quick = mode == "quick"
@@ -314,3 +344,4 @@ def option_cases(mode: str) -> Iterator[Outcome]:
     yield from _task_cases()
     yield from _method_cases()
     yield from _special_cases(bases)
+    yield from _cli_cases()

@@ -64,6 +64,8 @@ ELSEWHERE = {
     "withstands(fmax": "forces/model.py (the same)",
     "max_wrench_scale(fmax": "forces/model.py (the same)",
     "wrench_set(fmax": "forces/model.py (the same)",
+    "graspopt grasp OBJECT --task ''": "cli/grasp.py: an empty --task is taken as no task "
+    "(`if args.task`) and the run goes on with the default",
 }
 
 
