@@ -43,6 +43,9 @@ EITHER_CASES = {
     ("wrench_set", "f_max", "inf"): "no hand: the set is unbounded, refused as such",
     ("wrench_set", "f_max", "None"): "no hand: the set is unbounded, refused as such",
     ("select_grasp", "mu", "0"): "3 frictional contacts need mu > 0 (documented)",
+    ("run_pipeline", "mu", "0"): "3 frictional contacts need mu > 0 (documented)",
+    ("simulate", "mu", "0"): "3 frictional contacts need mu > 0 (documented)",
+    ("simulate", "directions", "0"): "no slip directions: no slip test",
 }
 
 #: the limits of a call without a hand (``tau_max`` needs one: refused alone)
@@ -59,7 +62,7 @@ KINDS: dict[str, dict[str, str]] = {
                    "solver": "choice", "patch_depth": "nonneg", "safety": "pos",
                    "robust": "flag", "require_stable": "flag", "units": "choice"},
     "select_grasp_plane": {"directions": "array", "mu": "nonneg", "step": "pos",
-                           "max_heights": "count", "tol": "nonneg", "n_evaluate": "count",
+                           "max_heights": "count", "tol": "nonneg", "n_evaluate": "count0",
                            "n_capacity": "count0", "distinct": "flag", "tolerance": "nonneg",
                            "solver": "choice"},
     "run_pipeline": {"mu": "nonneg", "start": "array", "force_method": "choice",
@@ -168,23 +171,25 @@ def _second(kind: str, default: Any) -> Any:
     return inspect.Parameter.empty
 
 
-def _options(name: str, fn: Any) -> list[tuple[str, Any]]:
-    """(option, default) of a function's signature, and its limits when it takes them."""
+def _options(name: str, fn: Any) -> list[tuple[str, Any, bool]]:
+    """(option, default, whether None is allowed: the default or an ``X | None``
+    annotation) of a function's signature, and its limits when it takes them."""
     sig = inspect.signature(fn)
-    out = [(p.name, p.default) for p in sig.parameters.values()
+    out = [(p.name, p.default, p.default is None or "None" in str(p.annotation))
+           for p in sig.parameters.values()
            if p.kind is not p.VAR_POSITIONAL and p.name not in SKIP and
            p.kind is not p.VAR_KEYWORD]
     if any(p.kind is p.VAR_KEYWORD and p.name == "limits" for p in sig.parameters.values()):
-        out += [(k, _LIMIT) for k in _LIMITS]
+        out += [(k, _LIMIT, False) for k in _LIMITS]
     return out
 
 
 def _function_cases(name: str, fn: Any, base: dict, quick: bool) -> Iterator[Outcome]:
     kinds = KINDS.get(name, {})
     atoms = QUICK_ATOMS if quick and name in EXPENSIVE else tuple(ATOMS)
-    for opt, default in _options(name, fn):
+    for opt, default, none_ok in _options(name, fn):
         kind = kinds.get(opt, "object")
-        allowed = set(ALLOWED[kind]) | ({"None"} if default is None else set())
+        allowed = set(ALLOWED[kind]) | ({"None"} if none_ok else set())
         either = EITHER.get(kind, set()) | ({"None"} if default is _LIMIT else set())
         for label in atoms:
             kw = {**base, opt: ATOMS[label]}
