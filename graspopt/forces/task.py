@@ -42,17 +42,20 @@ PLANE_TOL = 1e-12
 MAX_DEPTH = 16
 
 
-def _check_depth(x: Any) -> None:
-    """Refuse a task nested deeper than :data:`MAX_DEPTH` (walked without recursion)."""
-    stack = [(x, 1)]
+def _check_depth(x: Any, name: str = "the task") -> None:
+    """Refuse ``x`` (a task, or one field ``name``) nested deeper than :data:`MAX_DEPTH`,
+    naming the field (walked without recursion)."""
+    stack = [(x, 1, name)]
     while stack:
-        v, depth = stack.pop()
+        v, depth, where = stack.pop()
         if depth > MAX_DEPTH:
-            raise InvalidInputError(f"a task nested more than {MAX_DEPTH} levels deep (lists "
-                                    "in lists): no task field is")
-        items = v.values() if isinstance(v, dict) else v if isinstance(v, (list, tuple)) \
-            else ()
-        stack.extend((c, depth + 1) for c in items if isinstance(c, (list, tuple, dict)))
+            raise InvalidInputError(f"{where} is nested more than {MAX_DEPTH} levels deep "
+                                    "(lists in lists): no task field is")
+        if isinstance(v, dict):
+            stack.extend((c, depth + 1, str(k) if depth == 1 else where)
+                         for k, c in v.items() if isinstance(c, (list, tuple, dict)))
+        elif isinstance(v, (list, tuple)):
+            stack.extend((c, depth + 1, where) for c in v if isinstance(c, (list, tuple, dict)))
 
 
 def is_spatial(wrenches: np.ndarray) -> bool:
@@ -132,9 +135,9 @@ class Task:
     info: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for v in (self.mass, self.com, self.gravity, self.accel, self.ang_accel, self.inertia,
-                  self.disturbances, self.box, self.g):
-            _check_depth(v)  # before any field is read (a 1e5-deep list overflows repr)
+        for key in ("mass", "com", "gravity", "accel", "ang_accel", "inertia", "disturbances",
+                    "box", "g"):
+            _check_depth(getattr(self, key), key)  # before it is read (1e5 deep: repr fails)
         object.__setattr__(self, "mass", as_scalar("mass", self.mass, low=0.0, unit="kg"))
         object.__setattr__(self, "g", as_scalar("g", self.g, low=0.0, strict_low=True,
                                                 unit="m/s^2"))

@@ -67,7 +67,7 @@ def test_deeply_nested_task_is_refused(depth, tmp_path):
         deep = [deep]
     with pytest.raises(InvalidInputError, match="nested"):
         load_task({**GOOD, "mass": deep})
-    with pytest.raises(InvalidInputError, match="nested"):
+    with pytest.raises(InvalidInputError, match="mass is nested"):
         Task(mass=deep)
     p = tmp_path / "deep.json"
     p.write_text(json.dumps({**GOOD, "box": [[deep]]}) if depth < 500 else
