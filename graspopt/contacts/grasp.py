@@ -85,6 +85,8 @@ class Grasp:
         if self.model not in MODELS:
             raise InvalidInputError(f"unknown contact model {self.model!r}; choose one of "
                                     f"{MODELS}")
+        if not isinstance(self.mu, (list, tuple, np.ndarray)):  # one number: a real one
+            as_scalar("mu (friction coefficient)", self.mu, low=0.0)  # (True is not 1)
         mu = as_per_contact("mu (friction coefficient)", self.mu, p.shape[0], low=0.0)
         o = as_array("origin", self.origin, (2,))
         for a in (p, n, mu, o):

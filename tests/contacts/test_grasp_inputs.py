@@ -37,3 +37,16 @@ def test_moments_are_the_cross_products():
     for flag in (True, np.bool_(True)):
         W = G.grasp_matrix(scaled=flag)
         assert np.allclose(W[2] * G.torque_scale, G.grasp_matrix()[2])
+
+
+@pytest.mark.parametrize("bad", [True, False, np.bool_(True), "x", None, np.nan, -0.1])
+def test_a_single_friction_coefficient_is_a_real_number(bad):
+    """``mu=True`` was taken as friction 1 (the campaigns' accepted invalid input)."""
+    with pytest.raises(go.InvalidInputError, match="mu"):
+        go.Grasp(G.points, G.normals, mu=bad)
+
+
+def test_friction_as_numbers_is_kept():
+    for mu in (0.4, np.float64(0.4), 0, np.array(0.4), [0.3, 0.4, 0.5]):
+        g = go.Grasp(G.points, G.normals, mu=mu)
+        assert np.allclose(g.mu, np.broadcast_to(np.asarray(mu, float), (3,)))
