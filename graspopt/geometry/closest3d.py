@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InvalidInputError
+
 __all__ = ["closest_points", "closest_on_triangles"]
 
 
@@ -83,9 +85,9 @@ def closest_points(mesh, points: object, chunk: int = 50_000
     face : ndarray of int, shape (...)
         Index of the face the closest point lies on.
     """
-    from .objects import as_points
-
-    p = as_points("points", points, 3)
+    p = np.asarray(points, dtype=float)
+    if p.shape[-1:] != (3,) or not np.all(np.isfinite(p)):
+        raise InvalidInputError(f"points must be finite with shape (..., 3), got {p.shape}")
     flat = p.reshape(-1, 3)
     T = mesh.triangles
     lo, hi = T.min(axis=1), T.max(axis=1)  # face bounding boxes

@@ -169,8 +169,9 @@ class Object3D:
         """Closest surface points, distances and face indices; see
         :func:`graspopt.geometry.closest3d.closest_points`."""
         from .closest3d import closest_points
+        from .objects import as_points
 
-        return closest_points(self, points)
+        return closest_points(self, as_points("points", points, 3))
 
     def winding_number(self, points: object) -> np.ndarray:
         """Generalised winding number of the surface about each point (m, (..., 3),
