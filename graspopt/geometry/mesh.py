@@ -44,6 +44,16 @@ YCB_SOURCE = ("YCB Object and Model Set (B. Calli, A. Walsman, A. Singh, S. Srin
 _WATERTIGHT = ("repair", "require", "ignore")
 
 
+def _flag(name: str, x: object) -> bool:
+    """A flag option: a bool as it is (the fast path), anything else through the
+    normaliser (``hull="x"`` was taken as true)."""
+    if x is True or x is False:
+        return x
+    from .._validate import as_flag
+
+    return as_flag(name, x)
+
+
 def _trimesh():
     try:
         import networkx  # noqa: F401  (trimesh's sections and stable poses need it)
@@ -122,7 +132,7 @@ class Object3D:
     def volume(self, hull: bool = False) -> float:
         """Enclosed volume (m^3); ``hull=True``: of the convex hull (works for open meshes)."""
         tm, _ = self._local
-        if hull:
+        if _flag("hull", hull):
             return float(tm.convex_hull.volume)
         self.require_watertight("the volume")
         return float(abs(tm.volume))
@@ -130,7 +140,7 @@ class Object3D:
     def center_mass(self, hull: bool = False) -> np.ndarray:
         """Centre of mass of the uniform solid (m), shape (3,)."""
         tm, c = self._local
-        if hull:
+        if _flag("hull", hull):
             return np.asarray(tm.convex_hull.center_mass, dtype=float) + c
         self.require_watertight("the centre of mass")
         return np.asarray(tm.center_mass, dtype=float) + c
@@ -144,8 +154,9 @@ class Object3D:
     def transformed(self, rotation: object = None, translation: object = (0.0, 0.0, 0.0),
                     name: str | None = None) -> Object3D:
         """The mesh moved rigidly: ``R v + t`` (``rotation`` a 3x3 rotation matrix)."""
-        from .._validate import as_array
+        from .._validate import as_array, as_instance
 
+        as_instance("name", name, str, allow_none=True, what="a string")
         R = np.eye(3) if rotation is None else as_array("rotation", rotation, (3, 3))
         if not np.allclose(R @ R.T, np.eye(3), atol=1e-9):
             raise InvalidInputError("rotation must be a 3x3 orthogonal matrix")
@@ -158,16 +169,18 @@ class Object3D:
         """Closest surface points, distances and face indices; see
         :func:`graspopt.geometry.closest3d.closest_points`."""
         from .closest3d import closest_points
+        from .objects import as_points
 
-        return closest_points(self, points)
+        return closest_points(self, as_points("points", points, 3))
 
     def winding_number(self, points: object) -> np.ndarray:
-        """Generalised winding number of the surface about each point, shape (...): 1
-        inside a closed outward-oriented surface, 0 outside (the solid angles of the
-        triangles, Van Oosterom and Strackee, summed over 4 pi)."""
+        """Generalised winding number of the surface about each point (m, (..., 3),
+        finite), shape (...): 1 inside a closed outward-oriented surface, 0 outside (the
+        solid angles of the triangles, Van Oosterom and Strackee, summed over 4 pi)."""
         from .mesh_repair import winding_numbers
+        from .objects import as_points
 
-        p = np.asarray(points, dtype=float)
+        p = as_points("points", points, 3)
         return winding_numbers(self.triangles, p.reshape(-1, 3)).reshape(p.shape[:-1])
 
     def contains(self, points: object) -> np.ndarray:
@@ -256,7 +269,8 @@ def _validated(V: object, F: object, name: str, units: str) -> tuple[np.ndarray,
     from .mesh_repair import face_array, vertex_array
 
     lab = f"mesh {name!r}" if name else "mesh"
-    V = vertex_array(vertex_array(V, lab) * MESH_UNITS[units], lab)  # the bound in m
+    # the numbers checked, then the bound in m (a mesh 1e10 m out given in mm is valid)
+    V = vertex_array(vertex_array(V, lab, bound=np.inf) * MESH_UNITS[units], lab)
     Fa = face_array(F, len(V), lab)
     ext = np.ptp(V, axis=0)
     scale = float(ext.max())
