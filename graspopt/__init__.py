@@ -70,6 +70,8 @@ _LAZY = {
     "wrench_set": ".withstand",
     "simulate": ".sim.simulate",
     "SimReport": ".sim.simulate",
+    "simulate_hand": ".sim.hand_run",
+    "HandSimReport": ".sim.hand_run",
 }
 
 

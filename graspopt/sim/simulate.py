@@ -12,7 +12,7 @@ from ..errors import InvalidInputError, SolverNotFoundError
 from ..hand.touch import secondary_touches
 from ..withstand.conditioning import conditioning, default_normal_force_limit
 
-__all__ = ["SimReport", "simulate", "require_mujoco"]
+__all__ = ["SimReport", "simulate", "require_mujoco", "hand_report_fields"]
 
 
 def require_mujoco():
@@ -103,6 +103,13 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
         Write a picture of the held grasp there (PNG; needs an offscreen GL backend);
         its folder must exist (checked before the simulation).
 
+    With a hand that is not the MDH (``hand=go.load_hand(...)``, or a ``report`` of such
+    a hand), the grasp runs in the hand's own MJCF (:func:`graspopt.sim.hand_run.simulate_hand`:
+    scheduled slip ramps against ``hand_load_factor``, the shake) and the answer is a
+    :class:`~graspopt.sim.hand_run.HandSimReport`; ``laws`` and ``image`` do not apply,
+    ``shake=False`` skips the shake.
+    The report's fields read are :func:`hand_report_fields`'.
+
     Every option is checked before the pipeline or the simulation runs; a ``report``
     must be a live :class:`~graspopt.GraspReport` of ``obj`` (when both are given).
     """
@@ -110,6 +117,8 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     from ..pipeline import load_task, run_pipeline
     from .experiments import execute, geometry_check, planar_directions, slip_tests
 
+    if _any_hand(hand, report):
+        return _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw)
     _check_options(obj, report, directions, laws, hand, image)
     r = report if report is not None else run_pipeline(obj, task=task, mu=mu, hand=hand,
                                                        **pipeline_kw)
@@ -215,3 +224,71 @@ def _picture(hand, o, g, ik, torques, path: str) -> None:
     d.ctrl[:] = torques
     settle(sm, d, 0.2)
     plt.imsave(path, render(sm, d))
+
+
+def _any_hand(hand: Any, report: Any) -> bool:
+    """Whether the grasp is of a hand other than the MDH (given, or the report's)."""
+    from ..hand import MDH, Hand
+
+    if hand is not None:
+        return isinstance(hand, Hand) and not isinstance(hand, MDH)
+    h = _first(report, ("hand", "context.hand", "objects.hand"))
+    return h is not None and isinstance(h, Hand) and not isinstance(h, MDH)
+
+
+def _first(obj: Any, paths: tuple) -> Any:
+    """The first of dotted attribute (or key) paths that ``obj`` has, else None."""
+    for path in paths:
+        v = obj
+        for part in path.split("."):
+            v = v.get(part) if isinstance(v, dict) else getattr(v, part, None)
+            if v is None:
+                break
+        if v is not None:
+            return v
+    return None
+
+
+def hand_report_fields(report: Any) -> dict:
+    """What :func:`simulate` reads of a pipeline report of any hand: ``hand``
+    (``report.hand`` or ``report.context.hand``), ``placement`` (``report.placement`` or
+    ``report.state.placement``), ``torques`` (``report.torques`` or
+    ``report.forces["torques"]``, N m per joint), ``grasp`` (``report.grasp`` or
+    ``report.state.grasp``) and ``obj`` (``report.context.obj`` or ``report.obj``).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the fields the report lacks.
+    """
+    f = {"hand": _first(report, ("hand", "context.hand", "objects.hand")),
+         "placement": _first(report, ("placement", "state.placement")),
+         "torques": _first(report, ("torques", "forces.torques")),
+         "grasp": _first(report, ("grasp", "state.grasp")),
+         "obj": _first(report, ("context.obj", "obj", "objects.object"))}
+    missing = [k for k, v in f.items() if v is None]
+    if missing:
+        raise InvalidInputError(f"report has no {missing}: simulate needs a live pipeline "
+                                "report of the hand (hand, placement, torques, grasp, obj)")
+    return f
+
+
+def _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw):
+    """:func:`simulate` for a hand other than the MDH (a report's fields, or the pipeline
+    run with ``hand=``)."""
+    from .hand_run import simulate_hand
+
+    shake = pipeline_kw.pop("shake", True)
+    if report is None:
+        from ..pipeline import run_pipeline
+
+        report = run_pipeline(obj, task=task, mu=mu, hand=hand, **pipeline_kw)
+    if not getattr(report, "success", True):
+        raise InvalidInputError(f"the pipeline found no grasp of {obj!r} for this hand: "
+                                f"{getattr(report, 'message', '')}")
+    f = hand_report_fields(report)
+    if hand is not None and f["hand"] is not hand:
+        raise InvalidInputError("hand differs from the report's hand: the report's grasp "
+                                "and torques are for its own hand; pass hand=None")
+    return simulate_hand(f["hand"], f["placement"], f["obj"], f["grasp"],
+                         torques=f["torques"], directions=directions, mu=mu, shake=shake)

@@ -111,14 +111,17 @@ def _close(sm, d, tau_sq: np.ndarray, seconds: float, ramp: float) -> None:
 # size: the slip test's phases and outcomes in one loop
 def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
               tau_sq: np.ndarray, tau_star: np.ndarray | None = None, law: str = "fixed",
-              scale_hint: float | None = None, pose=None, load=None, **opts) -> SlipResult:
+              scale_hint: float | None = None, pose=None, load=None, settled=None,
+              **opts) -> SlipResult:
     """Ramp the load ``s * direction`` (planar wrench about the object origin, world axes).
 
     ``pose(sm, d)`` and ``load(sm, d, wrench)`` replace the planar
     :func:`~graspopt.sim.run.object_pose` (the centre of mass and a rotation vector) and
     :func:`~graspopt.sim.run.apply_wrench`: a pose ``(position (3,), rotation
     vector (3,))`` (6,) is measured as the translation plus the arc at the half-size
-    (:mod:`graspopt.sim.mesh3d`'s 6-D loads).
+    (:mod:`graspopt.sim.mesh3d`'s 6-D loads). ``settled(sm, d)`` is called once the
+    squeeze has settled, before the load (:mod:`graspopt.sim.hand_run`: the servo takes
+    the settled pose as its reference).
     """
     bad = set(opts) - set(SLIP_DEFAULTS)
     if bad:
@@ -132,9 +135,13 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     apply_wrench_ = apply_wrench if load is None else load
     d = sm.data(theta)
     dvec = np.asarray(direction, dtype=float)
-    tmax = sm.hand.torque_limit
+    # the MDH's one limit, or a hand scene's per joint (graspopt.sim.hand_scene)
+    tmax = getattr(sm, "torque_limits", None)
+    tmax = sm.hand.torque_limit if tmax is None else tmax
     start = object_pose_(sm, d)
     _close(sm, d, tau_sq, o["settle"], o["close"])
+    if settled is not None:
+        settled(sm, d)
     p0 = object_pose_(sm, d)
     half = 0.5 * sm.obj.size
     drift = _moved(p0, start, half)
