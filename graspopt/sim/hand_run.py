@@ -42,7 +42,7 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..forces.hand_torques import hand_load_factor
 from ..geometry import Object2D
-from .hand_scene import build_hand_scene, check_placement
+from .hand_scene import build_hand_scene, check_placement, contact_points
 from .shake import LABELS, SHAKE_DEFAULTS, G, ShakeResult, shake_directions, shake_motion
 from .slip import SLIP_DEFAULTS, SlipResult, slip_test
 
@@ -109,9 +109,11 @@ def _close(scene, d, tau: np.ndarray, close: float, settle: float, weld: bool) -
     d.ctrl[:] = tau
 
 
-def settle_grasp(scene, grasp: Grasp, torques: object, weld: bool = False, **opts) -> tuple:
+def settle_grasp(scene, grasp, torques: object, weld: bool = False, weight: object = None,
+                 **opts) -> tuple:
     """Close with ``torques`` and settle (:data:`SETTLE`); the servo then holds the settled
-    pose.
+    pose. ``weld``: the weld ``support`` holds the object while the torques ramp in;
+    ``weight`` (N, (3,), object frame): a force on the object at its centre of mass.
 
     Returns
     -------
@@ -130,13 +132,15 @@ def settle_grasp(scene, grasp: Grasp, torques: object, weld: bool = False, **opt
     tau = as_array("torques (N m)", torques, (scene.hand.n_joints,))
     d = scene.data()
     p0 = object_pose(scene, d)
+    if weight is not None:
+        b = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, "object")
+        d.xfrc_applied[b] = np.r_[as_array("weight (N)", weight, (3,)), 0.0, 0.0, 0.0]
     _close(scene, d, tau, o["close"], o["settle"], weld)
     scene.hold(scene.hand_q(d))
     p1 = object_pose(scene, d)
     origin = scene.info["origin"]
     fi = list(scene.placement.fingers)
-    pts = np.c_[grasp.points, np.zeros(grasp.k)]
-    nrm = np.c_[grasp.normals, np.zeros(grasp.k)]
+    pts, nrm = contact_points(grasp)
     centres = d.geom_xpos[scene.tip_geoms[fi]] + origin
     tip_err = np.linalg.norm(centres - (pts - scene.hand.tip_radii[fi, None] * nrm), axis=1)
     cons = contacts(scene, d)
@@ -178,12 +182,13 @@ def hand_slip_tests(scene, grasp: Grasp, torques: object, directions: object,
 
 
 # size: the protocol's steps in order (close, settle, the pushes with their early stop)
-def hand_shake(scene, grasp: Grasp, torques: object, gravity: bool = False,
+def hand_shake(scene, grasp, torques: object, gravity: bool = False,
                check_every: int = 10, solver: str | None = None, **opts) -> ShakeResult:
     """DexGraspBench's shake on a hand scene (module docstring); ``opts`` are
     :data:`~graspopt.sim.shake.SHAKE_DEFAULTS`. ``gravity`` adds the weight along the
     object frame's ``-z`` (the prism's axis; off by default: a planar grasp's torques
-    carry no weight along it)."""
+    carry no weight along it). ``grasp``: a planar ``Grasp`` (its in-plane pushes are
+    predicted) or a ``Grasp3D`` (none is predicted)."""
     import mujoco
 
     bad = set(opts) - set(SHAKE_DEFAULTS)
@@ -210,7 +215,7 @@ def hand_shake(scene, grasp: Grasp, torques: object, gravity: bool = False,
     held, pred, use = np.zeros(n, bool), np.zeros(n, bool), np.full(n, np.nan)
     for i, e in enumerate(D):
         f = weight + push * e
-        if abs(e[2]) < 0.5:  # in the grasp plane: the planar capacity
+        if isinstance(grasp, Grasp) and abs(e[2]) < 0.5:  # in the plane: its capacity
             w = np.array([f[0], f[1], com[0] * f[1] - com[1] * f[0]])
             s = hand_load_factor(grasp, w, scene.hand, scene.placement, solver=solver).factor
             use[i] = 1.0 / s if s > 0 else np.inf

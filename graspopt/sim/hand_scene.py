@@ -55,14 +55,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_scalar
+from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 from ..geometry import Object2D
 from ..hand import Placement
 from .model import CONTACT, object_mjcf, xml_numbers
 
-__all__ = ["HandScene", "build_hand_scene", "check_placement", "SERVO", "HAND_CONTACT",
-           "PLACEMENT_TOL"]
+__all__ = ["HandScene", "build_hand_scene", "check_placement", "contact_points", "SERVO",
+           "HAND_CONTACT", "PLACEMENT_TOL"]
 
 #: The servo's gains (module docstring): full-torque deflection of a hinge (rad) and of
 #: a slide (m), and the damping ratio.
@@ -155,6 +155,16 @@ class HandScene:
         return np.asarray(d.qpos[self.joint_qpos], dtype=float).copy()
 
 
+def contact_points(grasp) -> tuple[np.ndarray, np.ndarray]:
+    """A planar ``Grasp``'s or a ``Grasp3D``'s contact points and inward normals, both
+    ``(k, 3)`` (m, object frame; the planar grasp in ``z = 0``)."""
+    p = np.asarray(grasp.points, dtype=float)
+    n = np.asarray(grasp.normals, dtype=float)
+    if p.shape[1] == 2:
+        p, n = np.c_[p, np.zeros(len(p))], np.c_[n, np.zeros(len(n))]
+    return p, n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
 def check_placement(hand, placement: object, grasp: object = None) -> Placement:
     """The placement, checked against the hand (and the grasp's contacts, when given).
 
@@ -175,8 +185,7 @@ def check_placement(hand, placement: object, grasp: object = None) -> Placement:
             f"joints and {hand.n_fingers} fingers")
     if grasp is None:
         return placement
-    pts = np.c_[grasp.points, np.zeros(grasp.k)]
-    nrm = np.c_[grasp.normals, np.zeros(grasp.k)]
+    pts, nrm = contact_points(grasp)
     if len(placement.fingers) != grasp.k:
         raise InvalidInputError(f"placement puts {len(placement.fingers)} fingers on "
                                 f"contacts, the grasp has {grasp.k}")
@@ -275,7 +284,7 @@ def _gains(m, d, hand, dof: np.ndarray, mujoco) -> tuple[np.ndarray, np.ndarray]
 def build_hand_scene(hand, placement: Placement, obj, mu: float = 0.5, mass: float = 0.2,
                      thickness: float | None = None, gravity: object = (0.0, 0.0, 0.0),
                      settings: dict | None = None, com: object = None,
-                     object_xml: tuple | None = None) -> HandScene:
+                     object_xml: tuple | None = None, origin: object = None) -> HandScene:
     """The scene of ``hand``'s own MJCF at ``placement``'s palm pose and the object.
 
     Parameters
@@ -302,6 +311,9 @@ def build_hand_scene(hand, placement: Placement, obj, mu: float = 0.5, mass: flo
     object_xml : (str, str), optional
         MJCF ``(asset, body)`` of another object model about ``obj``'s centroid (a body
         ``object`` with a free joint ``object_free``).
+    origin : array_like (3,), optional
+        The model's local origin (m, object frame; ``object_xml`` is about it); default
+        the section's centroid.
 
     Returns
     -------
@@ -324,8 +336,9 @@ def build_hand_scene(hand, placement: Placement, obj, mu: float = 0.5, mass: flo
     bad = set(s) - set(CONTACT)
     if bad:
         raise InvalidInputError(f"unknown settings {sorted(bad)}; known: {sorted(CONTACT)}")
-    c2 = obj.centroid
-    origin = np.r_[c2, 0.0] if np.shape(c2) == (2,) else np.asarray(c2, dtype=float)
+    if origin is None:
+        origin = np.r_[obj.centroid, 0.0]
+    origin = as_array("origin (m)", origin, (3,))
     th = float("nan")
     if object_xml is None:
         if not isinstance(obj, Object2D):

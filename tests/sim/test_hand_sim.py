@@ -112,3 +112,25 @@ def test_clear_errors(jaw, base, tmp_path):
         build_hand_scene(go.MDH(), p, obj)
     with pytest.raises(InvalidInputError, match="MDH"):
         simulate_hand(go.MDH(), p, obj, g)
+
+
+def test_mesh_torques_and_settle_on_a_box(jaw):
+    """The jaw holding a box mesh against twice its weight: the minimum squeeze presses each
+    face with the weight's share over mu (reference by hand), and the settled tips sit on
+    the contacts."""
+    import trimesh
+
+    from graspopt.contacts.contacts3d import Grasp3D
+    from graspopt.sim.hand_mesh import mesh_hand_torques, simulate_hand_mesh
+
+    box = go.as_mesh(trimesh.creation.box((0.04, W, 0.06)), name="box")
+    g = Grasp3D(points=[[0.0, W / 2, 0.0], [0.0, -W / 2, 0.0]],
+                normals=[[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]], mu=MU)
+    p = place_contacts(jaw, (g.points, g.normals), seeds=2)[0]
+    weight = np.array([0.0, 0.0, -0.2 * 9.81])
+    tq = mesh_hand_torques(jaw, p, g, np.r_[weight, 0.0, 0.0, 0.0], safety=2.0, f_min=0.0)
+    fn = 2.0 * 0.2 * 9.81 / 2 / MU  # N per face: twice the weight shared by two faces
+    assert tq.feasible and np.allclose(tq.torques, [-fn, -fn], rtol=1e-4, atol=1e-4)
+    r = simulate_hand_mesh(jaw, p, box, g, tq.torques, pieces="hull", shake=False)
+    assert r.success and np.max(r.geometry["tip_error"]) < TIP_TOL
+    assert r.geometry["motion"] < 1e-3  # held under its weight (m)

@@ -1,0 +1,401 @@
+"""Every bundled hand executed in MuJoCo from its own MJCF, side by side with the MDH.
+
+Per hand (``parallel_jaw``, ``barrett``, ``robotiq3f``, ``allegro``) and bundled 2-D object
+(simulated as a prism, :func:`graspopt.sim.hand_run.simulate_hand`):
+
+- **contacts**: two fingers: the most nearly antipodal pair of boundary points (rays cast
+  along the inward normals of points sampled on every edge, the pair whose two cone angles'
+  larger is smallest, within the friction cone); three or more fingers: the MIC selector's
+  three contacts (:func:`graspopt.select_grasp`) on fingers ``0, 1, 2`` or, for the
+  four-finger hand, on the finger sets of ``FINGER_SETS`` in turn (the thumb and two
+  fingers first); where no placement of those works, two against one
+  (:func:`two_against_one`: the antipodal pair with one contact split in two along its
+  edge, as far apart as the hand's side-by-side fingertips at mid-range joints, on
+  fingers ``0, 1`` against ``2``, the four-finger hand's thumb ``3``);
+- **placement**: :func:`graspopt.hand.place_contacts` (4 seeds); the first reachable
+  placement at which only the fingertips meet the object (the prism's MuJoCo contacts at
+  the placement) is simulated;
+- **torques**: the squeeze of :func:`graspopt.sim.hand_run.squeeze_torques` (half of the
+  limit on the most loaded joint), from :func:`graspopt.forces.hand_torques.hand_load_factor`;
+- **slip ramps** along +-x, +-y (unit forces at the centroid), the scheduled law, each
+  against ``hand_load_factor``'s prediction; **shake**: DexGraspBench's six pushes, each
+  in-plane push predicted by ``hand_load_factor >= 1``.
+
+The MDH row is the baseline: :func:`graspopt.simulate` (its pipeline's grasp and IK, the
+scheduled law against ``max_wrench_scale``, same four directions; no shake, which the MDH
+runs on meshes only). Time per object: placement (or the pipeline) plus simulation, wall
+clock on this machine. A documented subset: five convex bundled objects (the run stays
+within the session's 15 minutes on 2 shared cores).
+
+YCB meshes (a subset of four of ``benchmarks/ycb3d_shake.py``'s, two that pass its shake
+and two that do not, for time): the mesh route's MDH contacts, each hand placed on them,
+its torques from :func:`graspopt.sim.hand_mesh.mesh_hand_torques`, the shake with gravity
+on (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`); the MDH's own shake beside it.
+
+Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
+[--out FILE]``
+(committed: ``results/hands.md``).
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+import time
+
+import numpy as np
+import shapely
+from common import script_main
+
+import graspopt as go
+from graspopt.hand import place_contacts
+from graspopt.sim.hand_run import simulate_hand
+from graspopt.sim.hand_scene import build_hand_scene
+from graspopt.sim.run import contacts
+
+OBJECTS = ("square", "rectangle_2x1", "rectangle_4x1", "regular_6gon", "triangle_equilateral")
+HANDS = ("parallel_jaw", "barrett", "robotiq3f", "allegro")
+MU = 0.5
+DIRS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+
+
+def antipodal_pair(obj, mu: float = MU, per_edge: int = 5) -> go.Grasp | None:
+    """The most nearly antipodal pair of boundary points (module docstring)."""
+    ring = np.asarray(obj.exterior, dtype=float)
+    poly = obj.polygon
+    best, cands = None, []
+    n = len(ring)
+    for i in range(n):
+        a, b = ring[i], ring[(i + 1) % n]
+        e = b - a
+        nin = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        if not poly.contains(shapely.Point(*(0.5 * (a + b) + 1e-6 * nin))):
+            nin = -nin
+        for f in (np.arange(per_edge) + 0.5) / per_edge:
+            cands.append((a + f * e, nin))
+    for p, nrm in cands:
+        ray = shapely.LineString([p + 1e-7 * nrm, p + nrm * 10 * obj.size])
+        hit = ray.intersection(poly.exterior)
+        pts = [np.array(g.coords[0]) for g in getattr(hit, "geoms", [hit]) if not g.is_empty]
+        if not pts:
+            continue
+        q = max(pts, key=lambda x: np.linalg.norm(x - p))
+        qn = None
+        # the far point's inward normal: the edge it lies on
+        for j in range(n):
+            a, b = ring[j], ring[(j + 1) % n]
+            if shapely.LineString([a, b]).distance(shapely.Point(*q)) < 1e-9:
+                e = b - a
+                qn = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+                if not poly.contains(shapely.Point(*(q + 1e-6 * qn))):
+                    qn = -qn
+                break
+        if qn is None:
+            continue
+        u = (q - p) / np.linalg.norm(q - p)
+        ang = max(np.arccos(np.clip(u @ nrm, -1, 1)), np.arccos(np.clip(-u @ qn, -1, 1)))
+        key = (round(ang, 9), np.linalg.norm(0.5 * (p + q) - obj.centroid))
+        if ang < np.arctan(mu) and (best is None or key < best[0]):
+            best = (key, p, q, nrm, qn)
+    if best is None:
+        return None
+    _, p, q, n1, n2 = best
+    return go.Grasp(points=[p, q], normals=[n1, n2], mu=mu)
+
+
+#: Finger assignments tried in turn (contacts 0, 1, 2 on these fingers).
+FINGER_SETS = {3: [(0, 1, 2)], 4: [(3, 0, 1), (0, 1, 2), (3, 1, 2), (3, 0, 2)]}
+SEEDS = 8
+
+
+#: Two fingers side by side against one (the two-against-one rule): those fingers.
+SIDE_BY_SIDE = {3: (0, 1, 2), 4: (0, 1, 3)}
+
+
+def two_against_one(obj, spread: float, mu: float = MU) -> go.Grasp | None:
+    """The antipodal pair ``(p, q)`` with ``p`` split into two contacts ``spread`` apart
+    along its edge (clipped to the edge less 5 mm at each end): two fingers side by side
+    on one face, one opposite."""
+    g = antipodal_pair(obj, mu)
+    if g is None:
+        return None
+    p, q = g.points
+    ring = np.asarray(obj.exterior, dtype=float)
+    n = len(ring)
+    for j in range(n):
+        a, b = ring[j], ring[(j + 1) % n]
+        if shapely.LineString([a, b]).distance(shapely.Point(*p)) < 1e-9:
+            L = float(np.linalg.norm(b - a))
+            t = (b - a) / L
+            f = float((p - a) @ t)
+            h = min(spread / 2, f - 5e-3, L - f - 5e-3)
+            if h < 5e-3:
+                return None
+            pts = [p - h * t, p + h * t, q]
+            return go.Grasp(points=pts, normals=[g.normals[0], g.normals[0], g.normals[1]],
+                            mu=mu)
+    return None
+
+
+def _spread(hand) -> float:
+    """The distance between the side-by-side fingertips at mid-range joints (m)."""
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    mid = (np.where(np.isfinite(lo), lo, 0.0) + np.where(np.isfinite(hi), hi, 0.0)) / 2
+    tips = hand.fingertips(mid)
+    a, b, _ = SIDE_BY_SIDE[hand.n_fingers]
+    return float(np.linalg.norm(tips[a] - tips[b]))
+
+
+def _contacts_for(hand, obj):
+    """Candidate (grasp, finger sets) pairs, tried in turn."""
+    if hand.n_fingers == 2:
+        g = antipodal_pair(obj)
+        return [(g, [(0, 1)])] if g is not None else []
+    out = [(go.select_grasp(obj, mu=MU), FINGER_SETS[hand.n_fingers])]
+    g2 = two_against_one(obj, _spread(hand))
+    return out + ([(g2, [SIDE_BY_SIDE[hand.n_fingers]])] if g2 is not None else [])
+
+
+def _placed(hand, obj, g, fingers, scene=None):
+    """The first reachable placement at which only the fingertips meet the object."""
+    why = "no reachable placement"
+    contacts_ = g if isinstance(g, go.Grasp) else (g.points, g.normals)
+    for fi in fingers:
+        for p in place_contacts(hand, contacts_, fingers=fi, seeds=SEEDS):
+            if not p.reachable:
+                continue
+            sc = build_hand_scene(hand, p, obj, mu=MU) if scene is None else scene(p)
+            bad = [c for c in contacts(sc, sc.data()) if c["dist"] < 1e-4
+                   and c["kind"] != "tip-object"]
+            if not bad:
+                return p, ""
+            why = "every reachable placement puts a link or the palm on the object"
+    return None, why
+
+
+def _hand_row(name: str, objects) -> dict:
+    hand = go.load_hand(name)
+    row = {"hand": name, "tried": 0, "placed": 0, "sim": 0, "times": [], "err": [],
+           "shake": 0, "shaken": 0, "agree": 0, "pushes": 0, "notes": []}
+    for oname in objects:
+        obj = go.as_object(f"problems/objects/{oname}.json")
+        row["tried"] += 1
+        t0 = time.perf_counter()
+        p, why = None, "no contacts"
+        for g, fingers in _contacts_for(hand, obj):
+            p, why = _placed(hand, obj, g, fingers)
+            if p is not None:
+                break
+        if p is None:
+            row["notes"].append(f"{oname}: {why}")
+            continue
+        row["placed"] += 1
+        D = np.c_[DIRS, obj.centroid[0] * DIRS[:, 1] - obj.centroid[1] * DIRS[:, 0]]
+        r = simulate_hand(hand, p, obj, g, directions=D, shake=True, mu=MU)
+        row["times"].append(time.perf_counter() - t0)
+        if not r.success:
+            row["notes"].append(f"{oname}: {r.message}")
+            continue
+        row["sim"] += 1
+        row["err"] += [s.error for s in r.slip]
+        row["notes"].append(f"{oname}: slip errors "
+                            + ", ".join(f"{s.error:+.2%}" for s in r.slip)
+                            + "; tips settled within "
+                            + f"{np.max(r.geometry['tip_error']) * 1e3:.3f} mm")
+        sh = r.shake
+        row["shaken"] += 1
+        row["shake"] += int(sh.passed)
+        plane = np.abs(sh.directions[:, 2]) < 0.5
+        row["pushes"] += int(plane.sum())
+        row["agree"] += int(np.sum(sh.predicted[plane] == sh.held[plane]))
+    return row
+
+
+def _mdh_row(objects) -> dict:
+    row = {"hand": "mdh (baseline)", "tried": 0, "placed": 0, "sim": 0, "times": [], "err": [],
+           "shake": 0, "shaken": 0, "agree": 0, "pushes": 0, "notes": []}
+    for oname in objects:
+        obj = go.as_object(f"problems/objects/{oname}.json")
+        row["tried"] += 1
+        t0 = time.perf_counter()
+        D = np.c_[DIRS, obj.centroid[0] * DIRS[:, 1] - obj.centroid[1] * DIRS[:, 0]]
+        r = go.simulate(obj, directions=D, laws=("scheduled",), mu=MU)
+        row["times"].append(time.perf_counter() - t0)
+        if not r.success:
+            row["notes"].append(f"{oname}: {r.message}")
+            continue
+        row["placed"] += 1
+        row["sim"] += 1
+        errs = [s["scheduled"]["error"] for s in r.slip]
+        row["err"] += errs
+        row["notes"].append(f"{oname}: slip errors " + ", ".join(f"{e:+.2%}" for e in errs))
+    return row
+
+
+YCB = ("003_cracker_box", "005_tomato_soup_can", "009_gelatin_box", "010_potted_meat_can")
+MASS = 0.2  # kg: the lift task's
+
+
+def _mesh_pair(g):
+    """The two of the MDH's three 3-D contacts that are most nearly antipodal (within the
+    cone both ways), for a two-finger hand; None when no pair is."""
+    from itertools import combinations
+
+    best = None
+    for i, j in combinations(range(len(g.points)), 2):
+        u = g.points[j] - g.points[i]
+        u = u / np.linalg.norm(u)
+        ang = max(np.arccos(np.clip(u @ g.normals[i], -1, 1)),
+                  np.arccos(np.clip(-u @ g.normals[j], -1, 1)))
+        if ang < np.arctan(MU) and (best is None or ang < best[0]):
+            best = (ang, [i, j])
+    if best is None:
+        return None
+    from graspopt.contacts.contacts3d import Grasp3D
+
+    k = best[1]
+    return Grasp3D(points=g.points[k], normals=g.normals[k], mu=MU)
+
+
+def _mesh_rows(names, hands) -> tuple[list, list]:
+    """Per hand: YCB meshes grasped (the MDH's contacts of the mesh route), time, shake."""
+    from graspopt.pipeline import run_pipeline_3d
+    from graspopt.pipeline.mesh_contacts import lift_task
+    from graspopt.sim.hand_mesh import mesh_hand_torques, mesh_object_xml, simulate_hand_mesh
+    from graspopt.sim.shake import shake_test
+
+    rows = {h: {"hand": h, "tried": 0, "placed": 0, "sim": 0, "times": [], "shake": 0,
+                "held": 0, "notes": []} for h in ("mdh (baseline)", *hands)}
+    loaded = {h: go.load_hand(h) for h in hands}
+    for name in names:
+        m = go.as_mesh(f"ycb:{name}")
+        t0 = time.perf_counter()
+        r = run_pipeline_3d(m, task=lift_task(m), max_planes=4)
+        t_pipe = time.perf_counter() - t0
+        row = rows["mdh (baseline)"]
+        row["tried"] += 1
+        if not r.success:
+            row["notes"].append(f"{name}: the mesh route found no grasp")
+            continue
+        sh = shake_test(r)
+        row["times"].append(time.perf_counter() - t0)
+        row["placed"] += 1
+        row["sim"] += 1
+        row["shake"] += int(sh.passed)
+        row["held"] += int(np.sum(sh.held))
+        row["notes"].append(f"{name}: shake {'passed' if sh.passed else 'failed'} "
+                            f"({int(np.sum(sh.held))} / 6)")
+        g = r.contacts.grasp
+        com = m.center_mass(hull=not m.watertight)
+        weight = np.r_[0.0, 0.0, -MASS * 9.81]
+        w = np.r_[weight, np.cross(com, weight)]
+        lo, hi = m.vertices.min(axis=0), m.vertices.max(axis=0)
+        origin = 0.5 * (lo + hi)
+        xml = mesh_object_xml(m, origin, MASS, MU)
+        for h in hands:
+            hand, row = loaded[h], rows[h]
+            row["tried"] += 1
+            t1 = time.perf_counter()
+            gh = _mesh_pair(g) if hand.n_fingers == 2 else g
+            if gh is None:
+                row["notes"].append(f"{name}: no antipodal pair among the MDH's contacts")
+                continue
+            sets = [(0, 1)] if hand.n_fingers == 2 else FINGER_SETS[hand.n_fingers]
+            scene = lambda p, hand=hand, m=m, xml=xml, origin=origin: build_hand_scene(  # noqa: E731
+                hand, p, m, mu=MU, mass=MASS, object_xml=xml, origin=origin)
+            p, why = _placed(hand, m, gh, sets, scene)
+            if p is None:
+                row["notes"].append(f"{name}: {why}")
+                continue
+            tq = mesh_hand_torques(hand, p, gh, w)
+            if not tq.feasible:
+                row["notes"].append(f"{name}: torques: {tq.reason}")
+                continue
+            row["placed"] += 1
+            out = simulate_hand_mesh(hand, p, m, gh, tq.torques, mass=MASS)
+            row["times"].append(t_pipe + time.perf_counter() - t1)
+            if not out.success:
+                row["notes"].append(f"{name}: {out.message}")
+                continue
+            row["sim"] += 1
+            row["shake"] += int(out.shake.passed)
+            row["held"] += int(np.sum(out.shake.held))
+            row["notes"].append(f"{name}: shake {'passed' if out.shake.passed else 'failed'} "
+                                f"({int(np.sum(out.shake.held))} / 6; joint torque use at "
+                                f"most {np.max(tq.use):.2f} of the limits)")
+    return list(rows.values()), names
+
+
+def _fmt_mesh(rows) -> list[str]:
+    out = ["| hand | meshes | placed, torques within limits | simulated | median time per "
+           "mesh (s) | shake passed | pushes held |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        tm = f"{np.median(r['times']):.1f}" if r["times"] else "-"
+        out.append(f"| {r['hand']} | {r['tried']} | {r['placed']} | {r['sim']} | {tm} | "
+                   f"{r['shake']} / {r['sim']} | {r['held']} / {6 * r['sim']} |")
+    return out
+
+
+def _fmt(rows) -> list[str]:
+    out = ["| hand | objects | placed | simulated | median time per object (s) | ramps | "
+           "median abs slip error | ramps within 2 % | within 5 % | shake passed | "
+           "in-plane pushes predicted right |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        e = np.abs(np.asarray(r["err"], dtype=float))
+        fin = e[np.isfinite(e)]
+        med = f"{np.median(fin):.2%}" if len(fin) else "-"
+        sh = f"{r['shake']} / {r['shaken']}" if r["shaken"] else "-"
+        ag = f"{r['agree']} / {r['pushes']}" if r["pushes"] else "-"
+        tm = f"{np.median(r['times']):.1f}" if r["times"] else "-"
+        out.append(f"| {r['hand']} | {r['tried']} | {r['placed']} | {r['sim']} | {tm} | "
+                   f"{len(e)} | {med} | {int(np.sum(e <= 0.02))} / {len(e)} | "
+                   f"{int(np.sum(e <= 0.05))} / {len(e)} | {sh} | {ag} |")
+    return out
+
+
+def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
+        ycb: str = ",".join(YCB)) -> str:
+    t0 = time.perf_counter()
+    objs = [o for o in objects.split(",") if o]
+    hs = [h for h in hands.split(",") if h]
+    rows = [_mdh_row(objs)] + [_hand_row(h, objs) for h in hs]
+    mrows, names = _mesh_rows([n for n in ycb.split(",") if n], hs)
+    import mujoco
+
+    lines = ["# Every bundled hand in MuJoCo from its own MJCF (benchmarks/hands.py)", "",
+             f"Objects: {', '.join(objs)} (bundled, simulated as prisms; a documented subset). "
+             f"mu {MU}; slip ramps along +-x, +-y (unit forces at the centroid), scheduled "
+             "law, against hand_load_factor (the MDH: max_wrench_scale through go.simulate); "
+             "shake: DexGraspBench's six pushes (1 g, 2 s, 5 cm / 15 deg), gravity off, the "
+             "squeeze torques held under the servo.", "",
+             f"python {sys.version.split()[0]}, mujoco {mujoco.__version__}, "
+             f"{platform.machine()}, run with nice on 2 shared cores.", ""]
+    lines += _fmt(rows)
+    lines += ["", "Per object:", ""]
+    for r in rows:
+        for n in r["notes"]:
+            lines.append(f"- {r['hand']}: {n}")
+    lines += ["", f"## YCB meshes: {', '.join(names)}", "",
+              "The mesh route's grasp (`run_pipeline_3d`, the lift task, mu 0.5, the thesis "
+              "MDH, at most 4 planes) gives the 3-D contacts; the MDH's row is its own shake "
+              "(`shake_test`, the report's torques). Each other hand is placed on those "
+              "contacts (the parallel jaw on the most nearly antipodal two, if any), its "
+              "torques are the minimum-squeeze forces for twice the weight (every fingertip "
+              "at least 0.5 N) through its contact Jacobians (`mesh_hand_torques`), the mesh "
+              "is CoACD's pieces, and the shake (gravity on) runs with those torques under "
+              "the servo. No slip ramps: a 6-D capacity for any hand is not built. Time per "
+              "mesh: the mesh route plus placement, torques and simulation.", ""]
+    lines += _fmt_mesh(mrows)
+    lines += ["", "Per mesh:", ""]
+    for r in mrows:
+        for n in r["notes"]:
+            lines.append(f"- {r['hand']}: {n}")
+    lines += ["", f"Whole run {time.perf_counter() - t0:.0f} s."]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(script_main(__doc__, run, [("--objects", {"default": ",".join(OBJECTS)}),
+                                        ("--hands", {"default": ",".join(HANDS)}),
+                                        ("--ycb", {"default": ",".join(YCB)})]))

@@ -1,0 +1,149 @@
+"""Any hand on a mesh in MuJoCo: the mesh as convex pieces, torques for 3-D contacts, the
+shake (:func:`simulate_hand_mesh`).
+
+The scene is :func:`graspopt.sim.hand_scene.build_hand_scene`'s (the hand's own MJCF, the
+servo law) with the mesh as its convex pieces (:func:`mesh_object_xml`: CoACD's pieces of
+the whole mesh, :func:`graspopt.sim.decompose.coacd_pieces`, or its convex hull), about
+the centre of its bounding box. The commanded torques (:func:`mesh_hand_torques`) are the
+minimum-squeeze contact forces that hold ``safety`` times the task wrench at the 3-D
+contacts (:func:`graspopt.forces.distribute_forces_mesh`, every fingertip pressing at
+least ``f_min``) mapped to joint torques at the physical contact points
+(:func:`graspopt.forces.hand_torques.contact_torque_map`); a joint beyond its limit is a
+result, not an exception. The run settles the grasp with the object welded while the
+torques ramp in and its weight on (the mesh frame's ``-z``), then shakes it
+(:func:`graspopt.sim.hand_run.hand_shake`, gravity on); pushes are not predicted (the
+capacity of any hand at 3-D contacts is not built yet).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_choice, as_scalar
+from ..errors import InvalidInputError
+from ..forces.hand_torques import contact_torque_map
+from ..forces.mesh import distribute_forces_mesh
+from .hand_run import HandSimReport, hand_shake, settle_grasp
+from .hand_scene import build_hand_scene, check_placement
+from .model import xml_numbers
+from .shake import G
+
+__all__ = ["mesh_object_xml", "mesh_hand_torques", "MeshHandTorques", "simulate_hand_mesh"]
+
+
+def mesh_object_xml(mesh, origin: np.ndarray, mass: float, mu: float,
+                    pieces: str = "coacd") -> tuple[str, str]:
+    """MJCF ``(asset, body)`` of the mesh about ``origin`` (m, (3,), mesh frame): its convex
+    pieces (``"coacd"``) or its convex hull (``"hull"``), the mass ``mass`` (kg) at the
+    centre of mass with the solid's inertia (the hull's where the mesh is open)."""
+    kind = as_choice("pieces", pieces, ("coacd", "hull"))
+    V = np.asarray(mesh.vertices, dtype=float) - origin
+    tm = mesh.trimesh if mesh.watertight else mesh.trimesh.convex_hull
+    if kind == "coacd":
+        from .decompose import coacd_pieces
+
+        P = coacd_pieces(V, np.asarray(mesh.faces))
+    else:
+        P = [np.asarray(tm.convex_hull.vertices, dtype=float) - origin]
+    com = mesh.center_mass(hull=not mesh.watertight) - origin
+    I = np.asarray(tm.moment_inertia) * (mass / max(tm.mass, 1e-12))
+    assets = [f'<mesh name="piece{k}" vertex="{xml_numbers(p.ravel())}"/>'
+              for k, p in enumerate(P)]
+    geoms = [f'<geom name="obj{k}" type="mesh" mesh="piece{k}" friction="{mu:.6g} 0.005 '
+             f'0.0001" rgba="0.2 0.5 0.8 1"/>' for k in range(len(P))]
+    full = xml_numbers([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
+    body = ('<body name="object" pos="0 0 0"><freejoint name="object_free"/>'
+            f'<inertial pos="{xml_numbers(com)}" mass="{mass:.9g}" fullinertia="{full}"/>'
+            + "".join(geoms) + "</body>")
+    return "\n".join(assets), body
+
+
+@dataclass(frozen=True, eq=False)
+class MeshHandTorques:
+    """Commanded torques of a hand at 3-D contacts (:func:`mesh_hand_torques`).
+
+    ``feasible``: forces found and every joint within its limit; ``torques``
+    ``(n_joints,)`` (N m; N for slides); ``forces`` ``(k, 3)`` (N, mesh frame);
+    ``use`` ``(n_joints,)``: ``|tau| / tau_max``; ``reason`` when not feasible."""
+
+    feasible: bool
+    torques: np.ndarray | None
+    forces: np.ndarray | None
+    use: np.ndarray | None
+    reason: str = ""
+
+
+def mesh_hand_torques(hand, placement, grasp, wrench: object, safety: float = 2.0,
+                      f_min: float = 0.5, solver: str | None = None) -> MeshHandTorques:
+    """Joint torques for ``safety`` times the task ``wrench`` (6,) (N, N m about the mesh
+    origin) at the 3-D contacts of ``grasp`` (``Grasp3D``), module docstring."""
+    sf = as_scalar("safety", safety, 0.0, strict_low=True)
+    fm = as_scalar("f_min", f_min, 0.0, unit="N")
+    r = distribute_forces_mesh(grasp, sf * np.asarray(wrench, dtype=float), f_min=fm,
+                               solver=solver)
+    if not r.feasible:
+        return MeshHandTorques(False, None, None, None, f"no contact forces hold {sf} times "
+                               f"the task ({r.status})")
+    k = len(grasp.points)
+    T = contact_torque_map(hand, grasp.points, np.repeat(np.eye(3)[None], k, axis=0),
+                           placement)
+    tau = T @ np.asarray(r.forces, dtype=float).ravel()
+    use = np.abs(tau) / np.asarray(hand.torque_limits, dtype=float)
+    over = np.flatnonzero(use > 1.0)
+    why = (f"joints {[hand.joint_names[j] for j in over]} beyond their limits "
+           f"({np.round(use[over], 2).tolist()} of them)" if len(over) else "")
+    return MeshHandTorques(not len(over), tau, r.forces, use, why)
+
+
+def simulate_hand_mesh(hand, placement, mesh, grasp, torques: object, mass: float = 0.2,
+                       mu: float | None = None, shake: bool = True, pieces: str = "coacd",
+                       **scene_kw) -> HandSimReport:
+    """Any hand's grasp of a mesh in MuJoCo: settle under the weight, then the shake.
+
+    Parameters
+    ----------
+    hand : MJCFHand
+    placement : Placement
+        This hand on the ``grasp``'s contacts (mesh frame).
+    mesh : Object3D
+    grasp : Grasp3D
+        The 3-D contacts (m, mesh frame) with inward normals and friction.
+    torques : array_like (n_joints,)
+        Commanded torques (N m; N for slides), e.g. :func:`mesh_hand_torques`'.
+    mass : float
+        Object mass (kg; the weight along the mesh frame's ``-z``).
+    mu : float, optional
+        Friction (default the grasp's first contact's).
+    shake : bool
+    pieces : str
+        ``"coacd"`` or ``"hull"`` (:func:`mesh_object_xml`).
+    **scene_kw
+        :func:`~graspopt.sim.hand_scene.build_hand_scene`'s ``settings``.
+
+    Returns
+    -------
+    HandSimReport
+        ``slip`` empty; ``shake`` with gravity on.
+    """
+    if not hasattr(hand, "tip_names"):
+        raise InvalidInputError(f"hand must be a hand loaded from an MJCF file "
+                                f"(go.load_hand), got {type(hand).__name__}")
+    check_placement(hand, placement, grasp)
+    m_ = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg")
+    mu_ = float(np.atleast_1d(grasp.mu)[0]) if mu is None else as_scalar("mu", mu, 0.0)
+    lo, hi = np.asarray(mesh.vertices).min(axis=0), np.asarray(mesh.vertices).max(axis=0)
+    origin = 0.5 * (lo + hi)
+    xml = mesh_object_xml(mesh, origin, m_, mu_, pieces)
+    scene = build_hand_scene(hand, placement, mesh, mu=mu_, mass=m_, object_xml=xml,
+                             origin=origin, **scene_kw)
+    tau = np.asarray(torques, dtype=float)
+    _, geom = settle_grasp(scene, grasp, tau, weld=True, weight=[0.0, 0.0, -m_ * G])
+    name = mesh.name or "mesh"
+    if not np.all(geom["touching"]):
+        return HandSimReport(hand.name, name, False, f"fingers "
+                             f"{np.flatnonzero(~geom['touching']).tolist()} off the object "
+                             "after settling", geom, [], None, tau, {"scene": scene})
+    sh = hand_shake(scene, grasp, tau, gravity=True) if shake else None
+    return HandSimReport(hand.name, name, True, "", geom, [], sh, tau, {"scene": scene})
