@@ -33,7 +33,8 @@ its torques from :func:`graspopt.sim.hand_mesh.mesh_hand_torques`, the shake wit
 on (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`); the MDH's own shake beside it.
 
 Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
-[--out FILE]``
+[--out FILE]``; ``--servo 0.01,0.02,0.05`` instead runs the prisms once per hinge deflection
+of the servo (rad), side by side (committed: ``results/hands_servo.md``, the multi-joint hands).
 (committed: ``results/hands.md``).
 """
 
@@ -354,11 +355,35 @@ def _fmt(rows) -> list[str]:
     return out
 
 
+def _servo_rows(hs, objs, servo: str) -> list:
+    """The prism rows again per hinge deflection of the servo (rad), the default restored."""
+    from graspopt.sim.hand_scene import SERVO
+
+    rows, default = [], SERVO["deflection_hinge"]
+    try:
+        for v in [float(x) for x in servo.split(",") if x]:
+            SERVO["deflection_hinge"] = v
+            for h in hs:
+                r = _hand_row(h, objs)
+                r["hand"] = f"{h}, servo {v:g} rad"
+                rows.append(r)
+    finally:
+        SERVO["deflection_hinge"] = default
+    return rows
+
+
 def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
-        ycb: str = ",".join(YCB)) -> str:
+        ycb: str = ",".join(YCB), servo: str = "") -> str:
     t0 = time.perf_counter()
     objs = [o for o in objects.split(",") if o]
     hs = [h for h in hands.split(",") if h]
+    if servo:  # the servo's gain side by side, prisms only
+        rows = _servo_rows(hs, objs, servo)
+        return "\n".join(["# The servo's hinge gain on bundled prisms (benchmarks/hands.py "
+                          "--servo)", "", f"Objects: {', '.join(objs)}; k_p = tau_max / "
+                          "deflection per hinge (slides unchanged, 20 mm); otherwise as "
+                          "hands.md.", ""] + _fmt(rows)
+                         + ["", f"Whole run {time.perf_counter() - t0:.0f} s."])
     rows = [_mdh_row(objs)] + [_hand_row(h, objs) for h in hs]
     mrows, names = _mesh_rows([n for n in ycb.split(",") if n], hs)
     import mujoco
@@ -398,4 +423,7 @@ def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
 if __name__ == "__main__":
     sys.exit(script_main(__doc__, run, [("--objects", {"default": ",".join(OBJECTS)}),
                                         ("--hands", {"default": ",".join(HANDS)}),
-                                        ("--ycb", {"default": ",".join(YCB)})]))
+                                        ("--ycb", {"default": ",".join(YCB)}),
+                                        ("--servo", {"default": "",
+                                                     "help": "hinge deflections (rad) to "
+                                                     "compare on the prisms"})]))

@@ -232,7 +232,7 @@ def _any_hand(hand: Any, report: Any) -> bool:
 
     if hand is not None:
         return isinstance(hand, Hand) and not isinstance(hand, MDH)
-    h = _first(report, ("hand", "context.hand", "objects.hand"))
+    h = _first(report, ("hand", "context.hand"))
     return h is not None and isinstance(h, Hand) and not isinstance(h, MDH)
 
 
@@ -261,11 +261,11 @@ def hand_report_fields(report: Any) -> dict:
     InvalidInputError
         Naming the fields the report lacks.
     """
-    f = {"hand": _first(report, ("hand", "context.hand", "objects.hand")),
+    f = {"hand": _first(report, ("hand", "context.hand")),
          "placement": _first(report, ("placement", "state.placement")),
          "torques": _first(report, ("torques", "forces.torques")),
          "grasp": _first(report, ("grasp", "state.grasp")),
-         "obj": _first(report, ("context.obj", "obj", "objects.object"))}
+         "obj": _first(report, ("context.obj", "obj"))}
     missing = [k for k, v in f.items() if v is None]
     if missing:
         raise InvalidInputError(f"report has no {missing}: simulate needs a live pipeline "
