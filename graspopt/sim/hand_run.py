@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_array, as_scalar
+from .._validate import as_array, as_flag, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from ..forces.hand_torques import hand_load_factor
@@ -363,6 +363,7 @@ def simulate_hand(hand, placement, obj, grasp: Grasp, torques: object = None,
     else:
         D = as_array("directions (fx, fy, mz)", directions, (None, 3), allow_vector=True)
     mu_ = float(grasp.mu[0]) if mu is None else as_scalar("mu", mu, 0.0)
+    run_shake = as_flag("shake", shake)
     scene = build_hand_scene(hand, placement, obj, mu=mu_, mass=mass, **scene_kw)
     tau = (squeeze_torques(hand, placement, grasp, solver=solver) if torques is None
            else as_array("torques (N m)", torques, (hand.n_joints,)))
@@ -375,5 +376,5 @@ def simulate_hand(hand, placement, obj, grasp: Grasp, torques: object = None,
                              f"analysed one ({why})", geom, [], None, tau, {"scene": scene})
     slip = (hand_slip_tests(scene, grasp, tau, D, solver=solver, **(slip_opts or {}))
             if len(D) else [])
-    sh = hand_shake(scene, grasp, tau, solver=solver) if shake else None
+    sh = hand_shake(scene, grasp, tau, solver=solver) if run_shake else None
     return HandSimReport(hand.name, name, True, "", geom, slip, sh, tau, {"scene": scene})
