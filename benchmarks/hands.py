@@ -33,7 +33,7 @@ its torques from :func:`graspopt.sim.hand_mesh.mesh_hand_torques`, the shake wit
 on (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`); the MDH's own shake beside it.
 
 Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
-[--out FILE]``; ``--servo 0.01,0.02,0.05`` instead runs the prisms once per hinge deflection
+[--out FILE]``; ``--servo 0.01,0.02,0.05,0.1`` instead runs the prisms once per hinge deflection
 of the servo (rad), side by side (committed: ``results/hands_servo.md``, the multi-joint hands).
 (committed: ``results/hands.md``).
 """
