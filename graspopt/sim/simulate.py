@@ -232,8 +232,19 @@ def _any_hand(hand: Any, report: Any) -> bool:
 
     if hand is not None:
         return isinstance(hand, Hand) and not isinstance(hand, MDH)
-    h = _first(report, ("hand", "context.hand"))
-    return h is not None and isinstance(h, Hand) and not isinstance(h, MDH)
+    h = _report_hand(report)
+    return h is not None and not isinstance(h, MDH)
+
+
+def _report_hand(report: Any) -> Any:
+    """The live hand of a report (``report.context.hand``, else ``report.hand`` where it is
+    a hand: a pipeline report's ``hand`` is its JSON part), else None."""
+    from ..hand import Hand
+
+    for h in (_first(report, ("context.hand",)), getattr(report, "hand", None)):
+        if isinstance(h, Hand):
+            return h
+    return None
 
 
 def _first(obj: Any, paths: tuple) -> Any:
@@ -251,20 +262,29 @@ def _first(obj: Any, paths: tuple) -> Any:
 
 def hand_report_fields(report: Any) -> dict:
     """What :func:`simulate` reads of a pipeline report of any hand: ``hand``
-    (``report.hand`` or ``report.context.hand``), ``placement`` (``report.placement`` or
-    ``report.state.placement``), ``torques`` (``report.torques`` or
-    ``report.forces["torques"]``, N m per joint), ``grasp`` (``report.grasp`` or
-    ``report.state.grasp``) and ``obj`` (``report.context.obj`` or ``report.obj``).
+    (``report.context.hand``, or ``report.hand`` where it is a hand), ``placement``
+    (``report.state.hand.placement``, the chosen one of
+    :func:`~graspopt.run_pipeline`'s hand stages, else ``report.placement`` or
+    ``report.state.placement``), ``torques`` (row 0 of
+    ``report.state.hand.forces.torques``, the task load's, else ``report.torques`` or
+    ``report.forces["torques"]``; N m per joint), ``grasp`` (``report.state.grasp``, else
+    ``report.grasp``) and ``obj`` (``report.context.obj`` or ``report.obj``).
 
     Raises
     ------
     InvalidInputError
         Naming the fields the report lacks.
     """
-    f = {"hand": _first(report, ("hand", "context.hand")),
-         "placement": _first(report, ("placement", "state.placement")),
-         "torques": _first(report, ("torques", "forces.torques")),
-         "grasp": _first(report, ("grasp", "state.grasp")),
+    hs = _first(report, ("state.hand",))  # a pipeline report's hand stages (HandState)
+    placement = getattr(hs, "placement", None)
+    torques = getattr(getattr(hs, "forces", None), "torques", None)
+    f = {"hand": _report_hand(report),
+         "placement": placement if placement is not None
+         else _first(report, ("placement", "state.placement")),
+         # the pipeline's torques are per task wrench: row 0 is the one to command
+         "torques": torques[0] if torques is not None
+         else _first(report, ("torques", "forces.torques")),
+         "grasp": _first(report, ("state.grasp", "grasp")),
          "obj": _first(report, ("context.obj", "obj"))}
     missing = [k for k, v in f.items() if v is None]
     if missing:

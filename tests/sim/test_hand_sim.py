@@ -95,6 +95,18 @@ def test_go_simulate_dispatches_a_hand_report(jaw, base):
     assert "parallel_jaw" in out.summary()
 
 
+def test_go_simulate_takes_a_pipeline_report_of_the_hand():
+    """A real run_pipeline report (its ``hand`` is the JSON part, its grasp a dict): the
+    live hand, the chosen placement and the task load's torques are read from its typed
+    parts, and the settled fingertips sit at that placement's contacts."""
+    r = go.run_pipeline("problems/objects/rectangle_4x1.json", hand="parallel_jaw")
+    assert r.success, r.summary()
+    out = go.simulate(None, report=r, directions=0, shake=False)
+    assert isinstance(out, go.HandSimReport) and out.success, out.summary()
+    assert out.hand_name == "parallel_jaw"
+    assert np.max(out.geometry["tip_error"]) < 1e-3, out.summary()
+
+
 def test_clear_errors(jaw, base, tmp_path):
     obj, g, p = base
     bare = tmp_path / "jaw_no_motors.xml"
