@@ -63,7 +63,7 @@ from ..contacts import Grasp
 from ..errors import GraspOptError, InvalidInputError
 from ..forces.mesh_queries import max_wrench_scale_mesh
 from ..forces.task import Task, task_wrenches
-from ..geometry.canonical import canonical_frame
+from ..geometry.canonical import canonical_direction, canonical_frame, canonical_mesh
 from ..geometry.mesh import Object3D, as_mesh
 from ..geometry.slicing import PlaneFrame, Section, flip_section, slice_mesh
 from ..hand import MDH
@@ -176,7 +176,7 @@ def candidate_directions(mesh: Object3D, directions: Any = None, stable: int = 4
     """
     cf = canonical_frame(mesh, _up_vector(up))
     R = cf.axes
-    up_c = R @ _up_vector(up)
+    up_c = canonical_direction(cf, _up_vector(up))
     out = _candidates(_canonical_mesh(mesh, cf), directions, R, up_c, stable,
                       min_probability, principal, angle_tol)
     return [(n @ R, src, side, None if pose is None else pose @ R)
@@ -195,8 +195,9 @@ def _up_vector(up: Any) -> np.ndarray:
 
 
 def _canonical_mesh(mesh: Object3D, cf: PlaneFrame) -> Object3D:
-    """``mesh`` in its canonical frame (coordinates ``cf.to_plane``)."""
-    return mesh.transformed(cf.axes, -cf.axes @ cf.origin)
+    """``mesh`` in its canonical frame (coordinates ``cf.to_plane``, rounded to 1 nm:
+    :func:`~graspopt.geometry.canonical.canonical_mesh`)."""
+    return canonical_mesh(mesh, cf)
 
 
 def _candidates(mesh: Object3D, directions: Any, rot: np.ndarray, up: np.ndarray,
@@ -212,7 +213,7 @@ def _candidates(mesh: Object3D, directions: Any, rot: np.ndarray, up: np.ndarray
         if np.any(
                 np.linalg.norm(D, axis=1) < 1e-12):
             raise InvalidInputError("directions must be nonzero finite 3-vectors, shape (d, 3)")
-        D = D @ rot.T
+        D = np.array([canonical_direction(PlaneFrame(np.zeros(3), rot), d) for d in D])
         out = [(d / np.linalg.norm(d), f"given {i}", "both", None) for i, d in enumerate(D)]
         return _lines_dedup(out, np.cos(np.radians(angle_tol)))
     if directions not in (None, "stable", "principal"):
@@ -573,8 +574,8 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     cm = _canonical_mesh(mesh, cf)
     task = None if task is None else task_in_plane(task, cf)
     planes: list[GraspPlane] = []
-    for n, src, side, pose in _candidates(cm, directions, cf.axes, cf.axes @ up, 4, 0.05,
-                                          True, 10.0):
+    for n, src, side, pose in _candidates(cm, directions, cf.axes,
+                                          canonical_direction(cf, up), 4, 0.05, True, 10.0):
         planes += _direction_planes(cm, n, src, side, pose, hand, stp, max_heights, tol,
                                     tolerance, key)
     # closure (the MIC grasp) for the geometrically best n_evaluate, then the task capacity

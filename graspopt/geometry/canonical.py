@@ -23,6 +23,13 @@ nor the face order matters):
 On an exactly symmetric solid the choice among equivalent frames the task's up cannot
 make either is left to rounding: the answer is then the same up to a symmetry of the
 solid and its task together (a mirror image that keeps gravity).
+
+The mesh's coordinates in that frame (:func:`canonical_mesh`) are rounded to
+:data:`QUANTUM` (1 nm): a rigid motion changes them only by rounding (about 1e-17 m),
+which the rounding removes (directions too, to 1e-12: :func:`canonical_direction`),
+so that a near-tie later on (a slice through a ring of vertices; which three of four
+nearly equidistant points a degenerate inscribed circle touches, as on an ellipsoid's
+section) is broken the same way however the mesh is placed.
 """
 
 from __future__ import annotations
@@ -31,12 +38,17 @@ import numpy as np
 
 from .slicing import PlaneFrame
 
-__all__ = ["canonical_frame"]
+__all__ = ["canonical_frame", "canonical_mesh", "canonical_direction", "QUANTUM"]
 
 #: Principal moments closer than this (relative to the largest) count as equal.
 DEGENERATE = 1e-6
 #: Third moments below this (relative to size^3) count as zero.
 FLAT_SKEW = 1e-9
+#: The grid (m) the canonical coordinates are rounded to (:func:`canonical_mesh`).
+QUANTUM = 1e-9
+#: The grid the canonical components of unit directions are rounded to
+#: (:func:`canonical_direction`).
+DIRECTION_QUANTUM = 1e-12
 
 
 def _surface_samples(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -139,3 +151,36 @@ def canonical_frame(mesh, up: object = None) -> PlaneFrame:
     a1 /= np.linalg.norm(a1)
     A = np.array([a0, a1])
     return PlaneFrame(c, np.array([A[0], A[1], np.cross(A[0], A[1])]))
+
+
+def canonical_mesh(mesh, frame: PlaneFrame | None = None):
+    """``mesh`` in its canonical frame: vertices ``frame.to_plane(v)`` rounded to
+    :data:`QUANTUM` (m), the faces as they are.
+
+    Parameters
+    ----------
+    mesh : Object3D
+    frame : PlaneFrame, optional
+        Its :func:`canonical_frame` (computed when not given).
+
+    Returns
+    -------
+    Object3D
+        The same name, watertightness, source and info; vertices (n, 3) in m.
+    """
+    from .mesh import Object3D
+
+    fr = canonical_frame(mesh) if frame is None else frame
+    V = (np.asarray(mesh.vertices, dtype=float) - fr.origin) @ np.asarray(fr.axes).T
+    V = np.round(V / QUANTUM) * QUANTUM
+    return Object3D(V, np.asarray(mesh.faces).copy(), mesh.name, mesh.watertight,
+                    mesh.source, mesh.licence, dict(mesh.info))
+
+
+def canonical_direction(frame: PlaneFrame, v: object) -> np.ndarray:
+    """The direction ``v`` (3,) (mesh frame, any length > 0) in the canonical ``frame``:
+    a unit vector (3,) whose components are rounded to :data:`DIRECTION_QUANTUM` and
+    normalised again (the same for a direction turned with the mesh, to rounding)."""
+    d = np.asarray(frame.axes, dtype=float) @ np.asarray(v, dtype=float)
+    d = np.round(d / np.linalg.norm(d) / DIRECTION_QUANTUM) * DIRECTION_QUANTUM
+    return d / np.linalg.norm(d)
