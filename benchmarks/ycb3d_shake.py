@@ -118,6 +118,11 @@ def one(name: str, coacd: list) -> dict:
         row.update(ok=False, why="the report commands no torques")
         return row
     row["stable"] = bool(r.stability.stable)
+    if r.pushes is not None:  # the report's prediction of the shake
+        row.update(rp_pass=bool(r.shake_predicted), rp_held=r.pushes.held.tolist(),
+                   rp_mult=[float(x) for x in r.pushes.multiples],
+                   rp_weight=float(r.pushes.weight_multiple),
+                   weight_flag=any("x the weight alone" in f for f in r.flags))
     row["tau"] = np.asarray(r.forces.torques, dtype=float).tolist()
     row["nonconvex"] = nonconvex(r)
     t = time.perf_counter()
@@ -205,7 +210,22 @@ def report(rows: list[dict], wall: float) -> str:
         out += [f"- shake passed (all 6 pushes held): {sum(r['passed'] for r in ok)} / "
                 f"{len(ok)}; pushes held: {sum(h for _, h in dirs)} / {len(dirs)}",
                 "- the report's 6-D check (task held) against the shake: "
-                + _confusion(pairs),
+                + _confusion(pairs)]
+        rp = [r for r in ok if "rp_pass" in r]
+        if rp:
+            out += [f"- the report's shake prediction (`report.shake_predicted`: every push "
+                    f"held by the commanded torques, rigid contacts, the weight on; "
+                    f"{len(rp)} reports) against the shake: "
+                    + _confusion([(r["rp_pass"], r["passed"]) for r in rp]),
+                    "  - per push (`report.pushes.held`) against held: " + _confusion(
+                        [(p, h) for r in rp for p, h in zip(r["rp_held"], r["held"],
+                                                            strict=True)]),
+                    f"  - the report's weight flag (the commanded torques hold under "
+                    f"1 x the weight alone): set on {sum(r['weight_flag'] for r in rp)} / "
+                    f"{len(rp)}; weight ramp's prediction below 1 on "
+                    f"{sum(r['pred_x'] < 1 for r in rp if 'pred_x' in r)}, flagged among "
+                    f"those {sum(r['weight_flag'] for r in rp if r.get('pred_x', 1) < 1)}"]
+        out += [
                 "- per push, the rigid fixed-torque prediction (the commanded torques' "
                 "contact forces inside every cone) against held: " + _confusion(dirs)]
         for k, lab in enumerate(LABELS):
@@ -224,23 +244,25 @@ def report(rows: list[dict], wall: float) -> str:
                        f"{np.median([r['pred_x'] for r in ok if np.isfinite(r['pred_x'])]):.2f}"
                        f", below 1 (the commanded torques alone do not hold the weight): "
                        f"{sum(r['pred_x'] < 1 for r in ok)} / {len(ok)}")
-    out += ["", "| mesh | 6-D check | shake | " + " | ".join(LABELS) + " | settle mm / deg | "
-            "weight x pred | x sim | s |", "|---|---|---|" + "---|" * len(LABELS)
-            + "---|---|---|---|"]
+    out += ["", "| mesh | 6-D check | predicted | shake | " + " | ".join(LABELS)
+            + " | settle mm / deg | weight x pred | x sim | s |",
+            "|---|---|---|---|" + "---|" * len(LABELS) + "---|---|---|---|"]
     for r in ok:
         cells = [("held" if h else "lost") + ("" if p else "*") + f" {t * 1e3:.0f} mm "
                  f"{a:.0f} deg" for h, p, t, a in zip(r["held"], r["pred"], r["tr"], r["rot"],
                                                       strict=True)]
-        out.append(f"| {r['name']} | {'holds' if r['stable'] else 'no'} | "
+        rp = "-" if "rp_pass" not in r else "pass" if r["rp_pass"] else "fail"
+        out.append(f"| {r['name']} | {'holds' if r['stable'] else 'no'} | {rp} | "
                    f"{'PASS' if r['passed'] else 'fail'} | " + " | ".join(cells)
                    + f" | {r['settle_mm']:.1f} / {r['settle_deg']:.1f} | "
                    f"{_fmt(r['pred_x'])} | {_fmt(r['sim_x'])} | {r['s']:.0f} |")
-    out += ["", "A push's cell: held or lost, `*` where the rigid fixed-torque prediction "
-            "says it slips, the largest motion of the centre of mass and rotation during the "
-            "push (measured from the placement before the fingers closed; a lost push stops "
-            "at the threshold). Weight x: the load along the weight, as a multiple of the "
-            "weight, that the commanded torques hold, predicted (rigid, fixed torques) and "
-            "simulated (fixed-torque ramp, slip at 1 mm)."]
+    out += ["", "Predicted: the report's `shake_predicted` (every push held by the commanded "
+            "torques, rigid contacts). A push's cell: held or lost, `*` where the rigid "
+            "fixed-torque prediction says it slips, the largest motion of the centre of mass "
+            "and rotation during the push (measured from the placement before the fingers "
+            "closed; a lost push stops at the threshold). Weight x: the load along the "
+            "weight, as a multiple of the weight, that the commanded torques hold, predicted "
+            "(rigid, fixed torques) and simulated (fixed-torque ramp, slip at 1 mm)."]
     cmp = [r for r in ok if "pieces" in r]
     if cmp:
         out += ["", f"Convex pieces, slabs against CoACD {_coacd_version()} "

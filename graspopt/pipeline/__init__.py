@@ -20,7 +20,8 @@ The pieces, each replaceable by the caller:
 - :mod:`.run`: the loop;
 - the mesh wing: :mod:`.mesh_run` (the loop over grasp planes, each a 2-D run with
   the stages of :mod:`.mesh_stages`), :mod:`.mesh_contacts` (seated fingertips),
-  :mod:`.mesh_torques` (the torques for the true contacts), :mod:`.mesh_report`;
+  :mod:`.mesh_torques` (the torques for the true contacts), :mod:`.mesh_pushes` (the
+  shake's pushes predicted for them), :mod:`.mesh_report`;
 - :mod:`.report` and :mod:`.encode`: the report, built from the typed results
   with one JSON encoder per result type (:func:`encode`, also the command
   line's).

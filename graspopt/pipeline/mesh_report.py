@@ -15,19 +15,24 @@ from ..geometry.mesh import Object3D
 from ..hand import MDH, IKSolution
 from .encode import encode
 from .mesh_contacts import Contacts3DResult
+from .mesh_pushes import PushPrediction
 from .mesh_torques import MeshTorques
 from .report import Attempt, GraspReport
 
 __all__ = ["MeshAttempt", "Timings", "MeshGraspReport", "MESH_REPORT_FIELDS",
-           "MESH_REPORT_VERSION"]
+           "MESH_REPORT_VERSION", "WEIGHT_FLAG"]
 
 #: The version of :meth:`MeshGraspReport.to_dict`'s record.
-MESH_REPORT_VERSION = 2
-#: The fields of the record, in order.
+MESH_REPORT_VERSION = 3
+#: The fields of the record, in order (version 3 added ``shake_predicted`` and ``pushes``).
 MESH_REPORT_FIELDS = ("version", "mesh", "success", "message", "plane_index", "n_planes",
-                      "stable",
-                      "require_stable", "flags", "seconds", "attempts", "plane", "contacts",
-                      "stability", "torques", "report")
+                      "stable", "require_stable", "shake_predicted", "flags", "seconds",
+                      "attempts", "plane", "contacts", "stability", "torques", "pushes",
+                      "report")
+#: The commanded torques are flagged where they hold less than this multiple of the
+#: object's weight alone (rigid contacts, :mod:`~graspopt.pipeline.mesh_pushes`): below 1
+#: the weight alone makes the grasp slip, whatever the task's factor says.
+WEIGHT_FLAG = 1.0
 
 
 @dataclass(frozen=True)
@@ -86,7 +91,11 @@ class MeshGraspReport:
     configuration and those contacts), ``forces`` (the contact forces they give under the
     first task wrench); ``stable`` (whether the grasp holds its disturbance box,
     :func:`~graspopt.pipeline.mesh_stages.stability_wrenches`; required when
-    ``require_stable``); ``attempts`` every plane tried; ``planes`` the ranking.
+    ``require_stable``); ``pushes`` the shake's pushes (1 g along ``+-x, +-y, +-z`` with the
+    weight on) predicted for the commanded torques
+    (:func:`~graspopt.pipeline.mesh_pushes.push_prediction`) and ``shake_predicted``
+    whether every push is held (None where not computed); ``attempts`` every plane tried;
+    ``planes`` the ranking.
     """
 
     mesh_name: str
@@ -106,6 +115,7 @@ class MeshGraspReport:
     torques: MeshTorques | None = None
     stable: bool | None = None
     require_stable: bool = False
+    pushes: PushPrediction | None = None
     #: The record of a report read back from JSON (None: derived from the results).
     record: dict | None = field(default=None, repr=False)
 
@@ -115,9 +125,18 @@ class MeshGraspReport:
         return None if self.contacts is None else self.contacts.ik
 
     @property
+    def shake_predicted(self) -> bool | None:
+        """Whether the commanded torques are predicted to hold every push of the shake
+        test (:attr:`pushes`; None where not computed)."""
+        if self.record is not None:
+            return self.record["shake_predicted"]
+        return None if self.pushes is None else self.pushes.passes
+
+    @property
     def flags(self) -> tuple[str, ...]:
         """Why physics may not follow the prediction: the 2-D state's model flags, torques
-        short of the safety factor, a grasp not stable under its disturbance box."""
+        short of the safety factor, torques that hold less than :data:`WEIGHT_FLAG` times
+        the weight alone, a grasp not stable under its disturbance box."""
         if self.record is not None:
             return tuple(self.record["flags"])
         out = []
@@ -126,6 +145,11 @@ class MeshGraspReport:
             out += self.report.state.model_flags
         if self.torques is not None and self.torques.status != "achieved":
             out.append(f"joint torques: {self.torques.message}")
+        pw = self.pushes
+        if pw is not None and pw.weight > 0 and not pw.weight_multiple >= WEIGHT_FLAG:
+            out.append(f"joint torques: the commanded torques hold {pw.weight_multiple:.3g} "
+                       f"x the weight alone (rigid contacts; below {WEIGHT_FLAG:g}: the weight "
+                       "makes the grasp slip)")
         if self.success and self.stable is False:
             out.append("not stable under the disturbance box with the true contacts "
                        "(require_stable=True asks for it)")
@@ -140,10 +164,12 @@ class MeshGraspReport:
         d = {"version": MESH_REPORT_VERSION, "mesh": self.mesh_name, "success": self.success,
              "message": self.message, "plane_index": self.plane_index,
              "n_planes": len(self.planes), "stable": self.stable,
-             "require_stable": self.require_stable, "flags": list(self.flags),
+             "require_stable": self.require_stable,
+             "shake_predicted": self.shake_predicted, "flags": list(self.flags),
              "seconds": asdict(self.seconds), "attempts": [asdict(a) for a in self.attempts],
              "plane": {} if self.plane is None else _plane_part(self.plane),
              "contacts": {}, "stability": {}, "torques": _torques_part(self.torques),
+             "pushes": {} if self.pushes is None else self.pushes.to_dict(),
              "report": {} if self.report is None else self.report.to_dict()}
         if c is not None and c.grasp is not None:
             d["contacts"] = {"points": c.grasp.points, "normals": c.grasp.normals,
@@ -197,6 +223,18 @@ class MeshGraspReport:
             if d["stable"] is not None:
                 lines.append(f"  disturbance box: {'stable' if d['stable'] else 'NOT stable'}"
                              + (" (required)" if d["require_stable"] else ""))
+            pw = d["pushes"]
+            if pw:
+                lost = [lab for lab, h in zip(pw["labels"], pw["held"], strict=True)
+                        if not h]
+                lines.append("  shake (1 g pushes, weight on; fixed torques, rigid contacts): "
+                             + ("predicted to pass" if pw["passes"] else
+                                "predicted to fail: " + ", ".join(lost) + " slip")
+                             + "; push multiples held " + ", ".join(
+                                 f"{lab} {x:.2g}" for lab, x in zip(pw["labels"],
+                                                                    pw["multiples"],
+                                                                    strict=True))
+                             + f"; weight alone {pw['weight_multiple']:.3g} x")
             if t and t["torques"] is not None:
                 lines.append(f"  torques (true contacts, executed configuration): "
                              f"{np.round(t['torques'], 3).tolist()} N m, {t['status']}, "

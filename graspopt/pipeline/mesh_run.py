@@ -42,6 +42,7 @@ from ..forces.torques import DEFAULT_SAFETY, check_safety
 from ..geometry.mesh import MESH_UNITS, Object3D, as_mesh
 from ..hand import MDH
 from .mesh_contacts import Contacts3DResult, lift_task, task_dict
+from .mesh_pushes import G, PushPrediction, push_prediction
 from .mesh_report import MeshAttempt, MeshGraspReport, Timings
 from .mesh_stages import MeshSetting, mesh_stages
 from .report import GraspReport
@@ -227,7 +228,7 @@ def _try_planes(ranked: list[GraspPlane], n_try: int, tried: set, attempts: list
                                     p.describe(), rep.success, rep.message, None, i,
                                     time.perf_counter() - ta))
         if rep.success:
-            return _success(out, p, i, rep, attempts, t0, t_sel, verify_3d)
+            return _success(out, p, i, rep, attempts, t0, t_sel, verify_3d, task_)
     return None
 
 
@@ -236,8 +237,9 @@ grasp_mesh = run_pipeline_3d
 
 
 def _success(out: dict, p: GraspPlane, i: int, rep: GraspReport, attempts: list,
-             t0: float, t_sel: float, verify_3d: bool) -> MeshGraspReport:
-    """The report of the plane whose run succeeded: its chosen state's mesh results."""
+             t0: float, t_sel: float, verify_3d: bool, task: Task) -> MeshGraspReport:
+    """The report of the plane whose run succeeded: its chosen state's mesh results, and
+    the shake's pushes predicted for its torques (:func:`_pushes`)."""
     ms = rep.state.mesh if verify_3d else None
     if ms is None:
         return MeshGraspReport(**out, success=True, message="", plane=p, plane_index=i,
@@ -252,7 +254,18 @@ def _success(out: dict, p: GraspPlane, i: int, rep: GraspReport, attempts: list,
     return MeshGraspReport(**out, success=True, message="", plane=p, plane_index=i,
                            report=rep, contacts=c3, stability=ms.check, forces=fd,
                            attempts=tuple(attempts), seconds=_secs(t0, t_sel), torques=tt,
-                           stable=ms.stable)
+                           stable=ms.stable, pushes=_pushes(st.grasp, ms.axes, tt, task))
+
+
+def _pushes(grasp, axes, tt, task: Task) -> PushPrediction | None:
+    """The shake's pushes (1 g along the mesh axes, the task's mass (0.2 kg where it has
+    none) and gravity, at its centre of mass) under the commanded torques; None without
+    torques, or where the fixed-torque model does not apply (not three point contacts
+    with friction)."""
+    if tt is None or tt.torques is None or grasp.model != "point_friction" or grasp.k != 3:
+        return None
+    return push_prediction(grasp, axes, tt.torques, task.mass if task.mass > 0 else 0.2,
+                           task.com, task.g * np.asarray(task.gravity, dtype=float), G)
 
 
 def _task_of(task: Any, m: Object3D, mu: float | None) -> tuple[Task, dict, float]:

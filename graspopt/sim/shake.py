@@ -34,13 +34,14 @@ centre of mass): the hand's links are weightless, as in the analysis. ``gravity=
 is DexGraspBench's setting (for torques that squeeze without a load). The mesh's ``z``
 is up (the lift task's), and the pushes are along the mesh frame's axes.
 
-The prediction beside it (:func:`fixed_torque_forces_6d`): with the torques fixed and
-rigid point contacts, the three fingers' nine contact force components are fixed by the
-six equilibrium equations and the three joint torques; the grasp is predicted to hold a
-push when those forces lie inside every friction cone (``friction_use`` < 1: the largest
-``|f_t| / (mu f_n)`` over the contacts). A grasp outside a cone slips, but may catch again
-within 5 cm, so the two can disagree (``benchmarks/results/ycb3d_shake.md`` counts how
-often).
+The prediction beside it (:func:`fixed_torque_forces_6d`, from
+:mod:`graspopt.pipeline.mesh_pushes`, which the report's ``pushes`` also use): with the
+torques fixed and rigid point contacts, the three fingers' nine contact force components
+are fixed by the six equilibrium equations and the three joint torques; the grasp is
+predicted to hold a push when those forces lie inside every friction cone
+(``friction_use`` < 1: the largest ``|f_t| / (mu f_n)`` over the contacts). A grasp
+outside a cone slips, but may catch again within 5 cm, so the two can disagree
+(``benchmarks/results/ycb3d_shake.md`` counts how often).
 """
 
 from __future__ import annotations
@@ -50,25 +51,28 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import as_array, as_flag, as_scalar
-from ..contacts import grasp_matrix_3d
 from ..errors import GraspOptError, InvalidInputError
-from ..forces.mesh_axes import local_point, torque_rows
+from ..pipeline.mesh_pushes import (
+    PUSH_LABELS,
+    G,
+    fixed_torque_forces_6d,
+    fixed_torque_scale_6d,
+    friction_use,
+    push_directions,
+)
 
 __all__ = ["ShakeResult", "shake_test", "shake_directions", "shake_motion",
            "fixed_torque_forces_6d", "fixed_torque_scale_6d",
            "SHAKE_DEFAULTS", "G"]
 
-#: Standard gravity (m/s^2).
-G = 9.81
 #: The protocol's settings (SI: m/s^2, s, m, rad).
 SHAKE_DEFAULTS = {"accel": G, "seconds": 2.0, "close": 0.1, "settle": 0.3,
                   "max_translation": 0.05, "max_rotation": float(np.radians(15.0))}
-LABELS = ("+x", "-x", "+y", "-y", "+z", "-z")
+LABELS = PUSH_LABELS
 
 
-def shake_directions() -> np.ndarray:
-    """The pushes' unit directions, mesh frame, rows ``+x, -x, +y, -y, +z, -z``, (6, 3)."""
-    return np.repeat(np.eye(3), 2, axis=0) * np.tile([1.0, -1.0], 3)[:, None]
+#: The pushes' unit directions, mesh frame, rows ``+x, -x, +y, -y, +z, -z``, (6, 3).
+shake_directions = push_directions
 
 
 @dataclass(frozen=True)
@@ -154,68 +158,6 @@ class ShakeResult:
                          f"{'to hold' if self.predicted[k] else 'to slip'}, friction use "
                          f"{self.friction_use[k]:.3g})")
         return "\n".join(lines)
-
-
-def fixed_torque_forces_6d(grasp, axes, torques: object, wrench: object,
-                           origin: object = (0.0, 0.0, 0.0)) -> np.ndarray | None:
-    """Contact force components (N, ``(k, 3)``: normal, two tangential, contact frames of
-    :func:`~graspopt.contacts.contact_frames`) of three point contacts with friction when
-    the joint torques are fixed at ``torques`` (N m, (3,)) and the object carries the
-    external ``wrench`` (6,; N, N m about ``origin``, mesh frame): the nine components
-    solve equilibrium and the three torque equations. None where that system is singular
-    (the torques do not fix the forces)."""
-    if grasp.model != "point_friction" or grasp.k != 3:
-        return None
-    c = local_point(grasp)
-    w = as_array("wrench", wrench, (6,))
-    w = np.r_[w[:3], w[3:] + np.cross(np.asarray(origin, dtype=float) - c, w[:3])]
-    A = np.r_[grasp_matrix_3d(grasp.points, grasp.normals, "point_friction", c),
-              torque_rows(grasp, axes)]
-    if np.linalg.cond(A) > 1e12:
-        return None
-    x = np.linalg.solve(A, np.r_[-w, np.asarray(torques, dtype=float)])
-    return x.reshape(3, 3)
-
-
-def fixed_torque_scale_6d(grasp, axes, torques: object, direction: object,
-                          base: object = (0.0,) * 6, s_max: float = 1e4) -> float:
-    """Largest load scale ``s`` (N per unit of ``direction``) that the rigid fixed-torque
-    grasp holds: the forces of :func:`fixed_torque_forces_6d` under ``base + s *
-    direction`` (6-D wrenches, mesh frame, about its origin) inside every friction cone
-    for every load up to ``s``. Each cone's ``mu f_n - |f_t|`` is concave in ``s`` (linear
-    less a norm of a linear map), so the loads held are an interval from 0, found by
-    bisection to 1e-9 relative. 0 where the unloaded forces already leave a cone, nan
-    where the torques do not fix the forces, ``inf`` beyond ``s_max``."""
-    mu = np.asarray(grasp.mu, dtype=float)
-    b, dv = np.asarray(base, dtype=float), np.asarray(direction, dtype=float)
-
-    def slack(s: float) -> float:
-        x = fixed_torque_forces_6d(grasp, axes, torques, b + s * dv)
-        return float(np.min(mu * x[:, 0] - np.hypot(x[:, 1], x[:, 2])))
-
-    if fixed_torque_forces_6d(grasp, axes, torques, b) is None:
-        return float("nan")
-    if slack(0.0) < 0:
-        return 0.0
-    hi = 1.0
-    while slack(hi) >= 0:
-        hi *= 2.0
-        if hi > s_max:
-            return float("inf")
-    lo = 0.0 if hi == 1.0 else hi / 2.0
-    while hi - lo > 1e-9 * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if slack(mid) >= 0 else (lo, mid)
-    return lo
-
-
-def _friction_use(x: np.ndarray | None, mu: np.ndarray) -> float:
-    if x is None:
-        return float("nan")
-    fn, ft = x[:, 0], np.hypot(x[:, 1], x[:, 2])
-    if np.any(fn <= 0):
-        return float("inf")
-    return float(np.max(ft / (mu * fn)))
 
 
 def _pose(sm, d, body: int) -> tuple[np.ndarray, np.ndarray]:
@@ -337,7 +279,7 @@ def shake_test(report, mass: float | None = None, torques: object = None,
     for i, e in enumerate(D):
         f = weight + push * e  # mesh frame, at the centre of mass
         x = fixed_torque_forces_6d(c3.grasp, c3.axes, tau, np.r_[f, np.cross(com, f)])
-        use[i] = _friction_use(x, np.asarray(c3.grasp.mu, dtype=float))
+        use[i] = friction_use(x, np.asarray(c3.grasp.mu, dtype=float))
         pred[i] = bool(use[i] < 1.0)
         mujoco.mj_copyData(d, sm.model, snap)
         d.xfrc_applied[b] = np.r_[fr.vectors_to_plane(f), 0.0, 0.0, 0.0]

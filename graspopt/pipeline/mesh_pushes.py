@@ -1,0 +1,207 @@
+"""The shake's pushes predicted: what the commanded torques hold, rigid contacts.
+
+A torque-controlled hand holds its joint torques ``tau`` (N m) fixed. With three point
+contacts with friction, the nine contact force components are then fixed by the six
+equilibrium equations and the three joint torque equations (:func:`fixed_torque_forces_6d`);
+the grasp holds a load when those forces lie inside every Coulomb cone. The loads held
+along a direction from a base load are an interval from 0 (each cone's slack
+``mu f_n - |f_t|`` is concave in the load's scale), found by bisection
+(:func:`fixed_torque_scale_6d`).
+
+:func:`push_prediction` applies this to the field's shake test
+(:func:`graspopt.sim.shake.shake_test`, DexGraspBench's protocol): the object's weight on
+it, plus a push of ``accel`` (default 1 g) times its mass at its centre of mass along
+``+-x, +-y, +-z`` of the mesh frame. Per push it gives the largest multiple of the push
+the commanded torques hold on top of the weight (``multiples``; >= 1: predicted to hold)
+and the friction use at the full push; the grasp is predicted to pass when every push is
+held (:attr:`PushPrediction.passes`). The simulation's soft contacts can catch a grasp
+that slips a little, so the prediction is conservative: its agreement with the simulated
+shake is measured in ``benchmarks/results/ycb3d_shake.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_array, as_scalar
+from ..contacts import grasp_matrix_3d
+from ..forces.mesh_axes import local_point, torque_rows
+from .encode import encode
+
+__all__ = ["PushPrediction", "push_prediction", "fixed_torque_forces_6d",
+           "fixed_torque_scale_6d", "PUSH_LABELS", "push_directions", "G"]
+
+#: Standard gravity (m/s^2).
+G = 9.81
+#: The pushes, in the order of :func:`push_directions`.
+PUSH_LABELS = ("+x", "-x", "+y", "-y", "+z", "-z")
+
+
+def push_directions() -> np.ndarray:
+    """The pushes' unit directions, mesh frame, rows ``+x, -x, +y, -y, +z, -z``, (6, 3)."""
+    return np.repeat(np.eye(3), 2, axis=0) * np.tile([1.0, -1.0], 3)[:, None]
+
+
+def fixed_torque_forces_6d(grasp, axes, torques: object, wrench: object,
+                           origin: object = (0.0, 0.0, 0.0)) -> np.ndarray | None:
+    """Contact force components (N, ``(k, 3)``: normal, two tangential, contact frames of
+    :func:`~graspopt.contacts.contact_frames`) of three point contacts with friction when
+    the joint torques are fixed at ``torques`` (N m, (3,)) and the object carries the
+    external ``wrench`` (6,; N, N m about ``origin``, mesh frame): the nine components
+    solve equilibrium and the three torque equations. None where that system is singular
+    (the torques do not fix the forces)."""
+    if grasp.model != "point_friction" or grasp.k != 3:
+        return None
+    c = local_point(grasp)
+    w = as_array("wrench", wrench, (6,))
+    w = np.r_[w[:3], w[3:] + np.cross(np.asarray(origin, dtype=float) - c, w[:3])]
+    A = np.r_[grasp_matrix_3d(grasp.points, grasp.normals, "point_friction", c),
+              torque_rows(grasp, axes)]
+    if np.linalg.cond(A) > 1e12:
+        return None
+    x = np.linalg.solve(A, np.r_[-w, np.asarray(torques, dtype=float)])
+    return x.reshape(3, 3)
+
+
+def fixed_torque_scale_6d(grasp, axes, torques: object, direction: object,
+                          base: object = (0.0,) * 6, s_max: float = 1e4) -> float:
+    """Largest load scale ``s`` (N per unit of ``direction``) that the rigid fixed-torque
+    grasp holds: the forces of :func:`fixed_torque_forces_6d` under ``base + s *
+    direction`` (6-D wrenches, mesh frame, about its origin) inside every friction cone
+    for every load up to ``s``. Each cone's ``mu f_n - |f_t|`` is concave in ``s`` (linear
+    less a norm of a linear map), so the loads held are an interval from 0, found by
+    bisection to 1e-9 relative. 0 where the base load's forces already leave a cone, nan
+    where the torques do not fix the forces, ``inf`` beyond ``s_max``."""
+    mu = np.asarray(grasp.mu, dtype=float)
+    b, dv = np.asarray(base, dtype=float), np.asarray(direction, dtype=float)
+
+    def slack(s: float) -> float:
+        x = fixed_torque_forces_6d(grasp, axes, torques, b + s * dv)
+        return float(np.min(mu * x[:, 0] - np.hypot(x[:, 1], x[:, 2])))
+
+    if fixed_torque_forces_6d(grasp, axes, torques, b) is None:
+        return float("nan")
+    if slack(0.0) < 0:
+        return 0.0
+    hi = 1.0
+    while slack(hi) >= 0:
+        hi *= 2.0
+        if hi > s_max:
+            return float("inf")
+    lo = 0.0 if hi == 1.0 else hi / 2.0
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if slack(mid) >= 0 else (lo, mid)
+    return lo
+
+
+def friction_use(x: np.ndarray | None, mu: object) -> float:
+    """Largest ``|f_t| / (mu f_n)`` over the contacts of force components ``x`` (k, 3)
+    (unitless; ``inf`` where a finger would pull, ``nan`` where ``x`` is None)."""
+    if x is None:
+        return float("nan")
+    fn, ft = x[:, 0], np.hypot(x[:, 1], x[:, 2])
+    if np.any(fn <= 0):
+        return float("inf")
+    return float(np.max(ft / (np.asarray(mu, dtype=float) * fn)))
+
+
+@dataclass(frozen=True)
+class PushPrediction:
+    """The shake's pushes under the commanded torques (:func:`push_prediction`).
+
+    Attributes
+    ----------
+    labels : tuple of str
+        ``"+x", "-x", ...`` (mesh frame), :data:`PUSH_LABELS`.
+    force : float
+        The push (N): ``mass * accel``.
+    weight : float
+        The object's weight (N) on it throughout (0 without gravity).
+    multiples : ndarray (6,)
+        Largest multiple of each push the torques hold with the weight on (unitless;
+        ``nan`` where the torques do not fix the forces, ``inf`` unbounded).
+    friction_use : ndarray (6,)
+        Largest ``|f_t| / (mu f_n)`` at the full push (unitless).
+    weight_multiple : float
+        Largest multiple of the weight alone the torques hold (unitless).
+    """
+
+    labels: tuple
+    force: float
+    weight: float
+    multiples: np.ndarray
+    friction_use: np.ndarray
+    weight_multiple: float
+
+    @property
+    def held(self) -> np.ndarray:
+        """Each push predicted to hold (``multiples >= 1``), (6,) bool."""
+        return np.asarray(self.multiples) >= 1.0
+
+    @property
+    def passes(self) -> bool:
+        """Every push predicted to hold: the shake test predicted to pass."""
+        return bool(np.all(self.held))
+
+    def lost(self) -> tuple[str, ...]:
+        """The labels of the pushes predicted to slip."""
+        return tuple(lab for lab, h in zip(self.labels, self.held, strict=True) if not h)
+
+    def to_dict(self) -> dict:
+        """Plain data (SI), with ``held`` and ``passes``."""
+        return encode({"labels": list(self.labels), "force": self.force,
+                       "weight": self.weight, "multiples": self.multiples,
+                       "friction_use": self.friction_use,
+                       "weight_multiple": self.weight_multiple,
+                       "held": self.held, "passes": self.passes})
+
+
+def push_prediction(grasp, axes, torques: object, mass: float, com: object,
+                    gravity: object = (0.0, 0.0, -G), accel: float = G) -> PushPrediction:
+    """The shake's six pushes predicted for fixed ``torques`` (see the module docstring).
+
+    Parameters
+    ----------
+    grasp : Grasp3D
+        The true contacts (m, mesh frame; three point contacts with friction).
+    axes : HandAxes
+        The executed configuration's joint axes (:func:`~graspopt.forces.mesh_axes.hand_axes`).
+    torques : array_like (3,)
+        The joint torques held (N m).
+    mass : float
+        Object mass (kg).
+    com : array_like (3,)
+        Centre of mass (m, mesh frame): where the weight and the pushes act.
+    gravity : array_like (3,)
+        Gravity (m/s^2, mesh frame); zeros: no weight.
+    accel : float
+        The push's acceleration (m/s^2): the push is ``mass * accel`` N.
+
+    Returns
+    -------
+    PushPrediction
+    """
+    m = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg")
+    a = as_scalar("accel", accel, 0.0, unit="m/s^2")
+    c = as_array("com (m)", com, (3,))
+    g = as_array("gravity (m/s^2)", gravity, (3,))
+
+    def at_com(f: np.ndarray) -> np.ndarray:
+        return np.r_[f, np.cross(c, f)]
+
+    weight = at_com(m * g)
+    push = m * a
+    mults, use = np.zeros(6), np.zeros(6)
+    mu = np.asarray(grasp.mu, dtype=float)
+    for i, e in enumerate(push_directions()):
+        d = at_com(push * e)
+        mults[i] = fixed_torque_scale_6d(grasp, axes, torques, d, base=weight) \
+            if push > 0 else float("inf")
+        use[i] = friction_use(fixed_torque_forces_6d(grasp, axes, torques, weight + d), mu)
+    wn = float(np.linalg.norm(m * g))
+    wm = fixed_torque_scale_6d(grasp, axes, torques, weight / wn) / wn if wn > 0 else \
+        float("inf")
+    return PushPrediction(PUSH_LABELS, float(push), wn, mults, use, float(wm))
