@@ -2,7 +2,9 @@
 
 Stated tolerance (graspopt/closure/plane.py's docstring): under any rigid motion of the
 mesh (the task moved with it) and a change of units, the chosen plane's normal within
-0.01 deg, its contacts within 0.01 mm and its capacity within 0.01 %.
+0.01 deg, its contacts within 0.01 mm and its capacity within 0.01 %; on an exactly
+symmetric solid (docs/mesh.md) its capacity within 2 % and its MIC centre within 1 mm,
+up to the solid's symmetry.
 The references here are written out in the test: the motions act on the inputs, and the
 answers are turned back by hand.
 """
@@ -170,3 +172,42 @@ def test_tied_configurations_are_chosen_by_geometry_not_by_order():
         order = ranked[k:] + ranked[:k]
         assert _first_best(order)[1].name == "c"  # the larger clearance, then the angles
         assert _first_best(order[::-1])[1].name == "c"
+
+
+# -- an exactly symmetric solid: the same answer up to its symmetry -----------------------
+#: The stated tolerance there (docs/mesh.md): the plane's capacity within 2 %, its MIC
+#: centre within 1 mm of the turned one up to the solid's symmetry.
+SYM_REL, SYM_M = 0.02, 1e-3
+
+
+@pytest.fixture(scope="module")
+def ellipsoid():
+    """An icosphere scaled to 35 x 25 x 50 mm: symmetric under each axis's mirror, its
+    equator's inscribed circle touching two points (the minor axis's ends) and the third
+    contact a near-tie."""
+    ico = trimesh.creation.icosphere(3, 1.0)
+    return go.as_mesh((np.asarray(ico.vertices) * [0.035, 0.025, 0.05],
+                       np.asarray(ico.faces)), name="ellipsoid")
+
+
+def _ellipsoid_planes(mesh, R, t):
+    return select_grasp_plane(mesh.transformed(R, t), task=_lift(np.zeros(3), R, t),
+                              directions=[R @ [0.0, 0.0, 1.0]], n_evaluate=4, n_capacity=2)
+
+
+@pytest.fixture(scope="module")
+def ellipsoid_planes(ellipsoid):
+    return _ellipsoid_planes(ellipsoid, np.eye(3), np.zeros(3))
+
+
+@pytest.mark.parametrize("q, t", [((0.3, -0.5, 0.8, 0.1), (0.21, -0.37, 0.05)),
+                                  ((-0.7, 0.2, 0.1, 0.6), (-0.44, 0.12, 0.31))])
+def test_an_ellipsoid_turned_gives_the_same_plane_up_to_its_symmetry(ellipsoid,
+                                                                      ellipsoid_planes, q, t):
+    R, t = _rotation(q), np.asarray(t)
+    a, b = ellipsoid_planes[0], _ellipsoid_planes(ellipsoid, R, t)[0]
+    assert abs(a.capacity - b.capacity) <= SYM_REL * a.capacity
+    centre = R.T @ (b.mic_center - t)  # back in the ellipsoid's frame
+    mirrors = [np.diag([x, y, z]) for x in (1, -1) for y in (1, -1) for z in (1, -1)]
+    assert min(np.linalg.norm(S @ a.mic_center - centre) for S in mirrors) < SYM_M
+    assert abs(abs((R @ a.normal) @ b.normal) - 1.0) < 1e-9

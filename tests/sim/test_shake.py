@@ -212,3 +212,70 @@ def test_simulate_a_mesh_refuses_the_polygon_options(tmp_path, capsys):
         assert main(["simulate", str(path), *extra]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and extra[0] in err[0] and "polygons only" in err[0]
+
+
+def _cartesian_forces(g, ax, tau, f_ext, m_ext):
+    """Reference: the contact forces (3, 3) (N, mesh frame, on the object) that balance
+    the external force and moment about the origin and give the joint torques ``tau``,
+    solved as nine Cartesian unknowns (no contact frames)."""
+    P, lab = np.asarray(g.points), list(ax.labeling)
+    A, b = np.zeros((9, 9)), np.zeros(9)
+    for j in range(3):
+        A[0:3, 3 * j:3 * j + 3] = np.eye(3)
+        x, y, z = P[j]
+        A[3:6, 3 * j:3 * j + 3] = [[0, -z, y], [z, 0, -x], [-y, x, 0]]  # p x f
+    b[0:3], b[3:6] = -np.asarray(f_ext), -np.asarray(m_ext)
+    for i in range(3):
+        j = lab[i]
+        r = P[j] - ax.points[i]
+        A[6 + i, 3 * j:3 * j + 3] = np.cross(ax.direction, r)  # a . (r x f)
+        b[6 + i] = tau[i]
+    return np.linalg.solve(A, b).reshape(3, 3)
+
+
+def _in_cones(g, F) -> bool:
+    n = np.asarray(g.normals)
+    fn = np.einsum("ij,ij->i", F, n)
+    ft = np.linalg.norm(F - fn[:, None] * n, axis=1)
+    return bool(np.all(fn > 0) and np.all(ft <= np.asarray(g.mu) * fn))
+
+
+def test_the_reports_push_prediction_is_the_fixed_torque_limit(box):
+    """report.pushes against a Cartesian solve written here: each push's multiple is the
+    edge of the cones (held just below it, not just above), the weight on throughout;
+    shake_predicted is every push held, read back the same from the JSON record."""
+    g, ax, tau = box.contacts.grasp, box.contacts.axes, box.forces.torques
+    pw, com, m = box.pushes, np.zeros(3), 0.2
+    weight = m * 9.81 * np.array([0.0, 0.0, -1.0])
+    dirs = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1.0]])
+    for k, e in enumerate(dirs):
+        s = pw.multiples[k]
+        assert np.isfinite(s) and s > 0
+        for scale, inside in ((0.999, True), (1.001, False)):
+            f = weight + scale * s * m * 9.81 * e
+            assert _in_cones(g, _cartesian_forces(g, ax, tau, f, np.cross(com, f))) == inside
+    assert box.shake_predicted == bool(np.all(pw.multiples >= 1.0))
+    back = type(box).from_dict(box.to_dict())
+    assert back.shake_predicted == box.shake_predicted
+    assert ("shake (1 g pushes" in box.summary()) and ("shake (1 g pushes" in back.summary())
+
+
+def test_torques_short_of_the_weight_are_flagged(box):
+    """Torques scaled down until the weight alone slips: the report's flag names it;
+    the commanded torques themselves hold the weight and carry no such flag."""
+    import dataclasses
+
+    from graspopt.pipeline.mesh_pushes import push_prediction
+
+    g, ax, tau = box.contacts.grasp, box.contacts.axes, box.forces.torques
+    assert not any("x the weight alone" in f for f in box.flags)
+    assert box.pushes.weight_multiple >= 1.0
+    weight = 0.2 * 9.81 * np.array([0.0, 0.0, -1.0])
+    for scale in (0.3, 0.1):  # the squeeze scales with the torques; the weight does not
+        low = push_prediction(g, ax, scale * np.asarray(tau), 0.2, (0, 0, 0))
+        weak = dataclasses.replace(box, pushes=low)
+        held = _in_cones(g, _cartesian_forces(g, ax, scale * np.asarray(tau), weight,
+                                              np.zeros(3)))
+        assert (low.weight_multiple >= 1.0) == held
+        assert any("x the weight alone" in f for f in weak.flags) == (not held)
+        assert scale > 0.2 or not held  # a tenth of the squeeze cannot carry the weight
