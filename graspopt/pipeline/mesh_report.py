@@ -92,7 +92,9 @@ class MeshGraspReport:
     first task wrench); ``stable`` (whether the grasp holds its disturbance box,
     :func:`~graspopt.pipeline.mesh_stages.stability_wrenches`; required when
     ``require_stable``); ``pushes`` the shake's pushes (1 g along ``+-x, +-y, +-z`` with the
-    weight on) predicted for the commanded torques
+    weight on, mesh frame, the task's gravity as given: the object as placed, as the
+    shake test executes it, also for a stable-pose plane whose torques are for the object
+    in its resting pose) predicted for the commanded torques
     (:func:`~graspopt.pipeline.mesh_pushes.push_prediction`) and ``shake_predicted``
     whether every push is held (None where not computed); ``attempts`` every plane tried;
     ``planes`` the ranking.
@@ -147,9 +149,14 @@ class MeshGraspReport:
             out.append(f"joint torques: {self.torques.message}")
         pw = self.pushes
         if pw is not None and pw.weight > 0 and not pw.weight_multiple >= WEIGHT_FLAG:
+            pose = None if self.plane is None else self.plane.info.get("pose")
+            why = "" if pose is None else (
+                "; they are computed for the object in its resting pose, the plane's "
+                "task with gravity turned from the mesh's -z: executed as placed, gravity "
+                "along the mesh's -z, they do not hold")
             out.append(f"joint torques: the commanded torques hold {pw.weight_multiple:.3g} "
                        f"x the weight alone (rigid contacts; below {WEIGHT_FLAG:g}: the weight "
-                       "makes the grasp slip)")
+                       f"makes the grasp slip){why}")
         if self.success and self.stable is False:
             out.append("not stable under the disturbance box with the true contacts "
                        "(require_stable=True asks for it)")
