@@ -243,7 +243,10 @@ def report(rows: list[dict], wall: float) -> str:
                        f"multiple of the weight: median "
                        f"{np.median([r['pred_x'] for r in ok if np.isfinite(r['pred_x'])]):.2f}"
                        f", below 1 (the commanded torques alone do not hold the weight): "
-                       f"{sum(r['pred_x'] < 1 for r in ok)} / {len(ok)}")
+                       f"{sum(r['pred_x'] < 1 for r in ok)} / {len(ok)}; simulated below 1: "
+                       f"{sum(r['sim_x'] < 1 for r in ramps)} / {len(ramps)} ("
+                       + ", ".join(f"{r['name']} {r['sim_x']:.2f}, predicted {r['pred_x']:.2f}"
+                                   for r in ramps if r["sim_x"] < 1) + ")")
     out += ["", "| mesh | 6-D check | predicted | shake | " + " | ".join(LABELS)
             + " | settle mm / deg | weight x pred | x sim | s |",
             "|---|---|---|---|" + "---|" * len(LABELS) + "---|---|---|---|"]
