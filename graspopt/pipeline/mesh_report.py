@@ -219,35 +219,7 @@ class MeshGraspReport:
                  + ("" if d["success"] else f": {d['message']}"),
                  f"  planes ranked: {d['n_planes']}, tried: {len(d['attempts'])}"]
         if d["success"]:
-            c, t = d["contacts"], d["torques"]
-            lines.append(f"  plane #{d['plane_index']}: {d['plane']['description']}")
-            if c:
-                lines.append(f"  3-D contacts: tilt {np.round(c['tilt'], 4).tolist()} rad, tip"
-                             f" offsets {np.round(np.array(c['offsets']) * 1e3, 3).tolist()} "
-                             f"mm, clearance {c['clearance'] * 1e3:.1f} mm")
-            if d["stability"]:
-                lines.append(f"  task (6-D): {d['stability']['message']}")
-            if d["stable"] is not None:
-                lines.append(f"  disturbance box: {'stable' if d['stable'] else 'NOT stable'}"
-                             + (" (required)" if d["require_stable"] else ""))
-            pw = d["pushes"]
-            if pw:
-                lost = [lab for lab, h in zip(pw["labels"], pw["held"], strict=True)
-                        if not h]
-                lines.append("  shake (1 g pushes, weight on; fixed torques, rigid contacts): "
-                             + ("predicted to pass" if pw["passes"] else
-                                "predicted to fail: " + ", ".join(lost) + " slip")
-                             + "; push multiples held " + ", ".join(
-                                 f"{lab} {x:.2g}" for lab, x in zip(pw["labels"],
-                                                                    pw["multiples"],
-                                                                    strict=True))
-                             + f"; weight alone {pw['weight_multiple']:.3g} x")
-            if t and t["torques"] is not None:
-                lines.append(f"  torques (true contacts, executed configuration): "
-                             f"{np.round(t['torques'], 3).tolist()} N m, {t['status']}, "
-                             f"safety {t['achieved']:.3g} (asked {t['safety']:g}); unloaded "
-                             f"squeeze {t['squeeze']:.2f} N, friction use <= "
-                             f"{max(t['friction_use']):.3f} of mu")
+            lines += _success_lines(d)
         for f in d["flags"]:
             lines.append(f"  WARNING: {f}")
         for a in d["attempts"]:
@@ -260,3 +232,39 @@ class MeshGraspReport:
     def __repr__(self) -> str:
         """The summary (a report at a prompt prints its lines, not its planes)."""
         return f"<MeshGraspReport\n{self.summary()}\n>"
+
+
+def _success_lines(d: dict) -> list[str]:
+    """The summary's lines of a successful run (the record ``d``)."""
+    out = []
+    c, t = d["contacts"], d["torques"]
+    out.append(f"  plane #{d['plane_index']}: {d['plane']['description']}")
+    if c:
+        out.append(f"  3-D contacts: tilt {np.round(c['tilt'], 4).tolist()} rad, tip"
+                   f" offsets {np.round(np.array(c['offsets']) * 1e3, 3).tolist()} "
+                   f"mm, clearance {c['clearance'] * 1e3:.1f} mm")
+    if d["stability"]:
+        out.append(f"  task (6-D): {d['stability']['message']}")
+    if d["stable"] is not None:
+        out.append(f"  disturbance box: {'stable' if d['stable'] else 'NOT stable'}"
+                   + (" (required)" if d["require_stable"] else ""))
+    if d["pushes"]:
+        out.append(_pushes_line(d["pushes"]))
+    if t and t["torques"] is not None:
+        out.append(f"  torques (true contacts, executed configuration): "
+                   f"{np.round(t['torques'], 3).tolist()} N m, {t['status']}, "
+                   f"safety {t['achieved']:.3g} (asked {t['safety']:g}); unloaded "
+                   f"squeeze {t['squeeze']:.2f} N, friction use <= "
+                   f"{max(t['friction_use']):.3f} of mu")
+    return out
+
+
+def _pushes_line(pw: dict) -> str:
+    """The summary's line of the shake's predicted pushes (the record's ``pushes``)."""
+    lost = [lab for lab, h in zip(pw["labels"], pw["held"], strict=True) if not h]
+    multiples = ", ".join(f"{lab} {x:.2g}" for lab, x in zip(pw["labels"], pw["multiples"],
+                                                             strict=True))
+    return ("  shake (1 g pushes, weight on; fixed torques, rigid contacts): "
+            + ("predicted to pass" if pw["passes"] else
+               "predicted to fail: " + ", ".join(lost) + " slip")
+            + f"; push multiples held {multiples}; weight alone {pw['weight_multiple']:.3g} x")
