@@ -26,7 +26,7 @@ from .exact import exact_mic
 from .geos import geos_mic
 from .many import maximal_inscribed_circles
 from .result import Contact, InscribedCircle, angular_gaps, classify, contacts_at
-from .ring import SEPARATIONS
+from .ring import SEPARATIONS, slide_circle
 from .thesis import thesis_mic
 
 __all__ = [
@@ -77,6 +77,10 @@ def maximal_inscribed_circle(obj: Any, method: str = "exact", **options: Any) ->
                 d["radius"], d["separation"], d["max_gap"] = r, SEPARATIONS[code], g
                 d["method"], d["_ring"] = "exact", (buf, k)
                 return m
+            if k < 0:  # a slide between parallel edges: one more compiled call
+                m = slide_circle(obj, buf, k)
+                if m is not None:
+                    return m
         return exact_mic(as_object(obj))
     if method not in METHODS:
         raise InvalidInputError(f"unknown MIC method {method!r}; choose one of {sorted(METHODS)}")

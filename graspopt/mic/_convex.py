@@ -238,6 +238,37 @@ def _ring_contacts(x, y, lim, V, S, out):
     return k
 
 
+@njit(cache=True)
+def _edge_table(V, S):
+    """Fill ``S (n, 6)`` with each edge's direction, squared length and inward unit
+    normal (columns 0-4) of the ring ``V (n, 2)``; returns its bounding box."""
+    n = V.shape[0]
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        x0, y0 = min(x0, V[i, 0]), min(y0, V[i, 1])
+        x1, y1 = max(x1, V[i, 0]), max(y1, V[i, 1])
+        dx, dy = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
+        S[i, 0], S[i, 1] = dx, dy
+        S[i, 2] = dx * dx + dy * dy
+        ln = np.sqrt(S[i, 2])
+        S[i, 3], S[i, 4] = -dy / ln, dx / ln
+    return x0, y0, x1, y1
+
+
+@njit(cache=True)
+def _offsets(V, S, x0, y0, x1, y1):
+    """The edges' offsets ``h_j`` about the local origin (the bounding box's centre)
+    into ``S[:, 5]``; returns the origin, the size (the box's diagonal) and the largest
+    magnitude among the coordinates and the size (m)."""
+    ox, oy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    L = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+    big = max(-x0, -y0, x1, y1, L)
+    for j in range(V.shape[0]):
+        S[j, 5] = S[j, 3] * (V[j, 0] - ox) + S[j, 4] * (V[j, 1] - oy)
+    return ox, oy, L, big
+
+
 #: The largest gap (rad) from which the general route resolves a possible slide
 #: (``pi - 1e3 GAP_TOL``, :data:`graspopt.mic.result.GAP_TOL`).
 SLIDE_GAP = np.pi - 1e3 * 1e-9
@@ -256,41 +287,43 @@ def ring_circle_into(V, out):
     sorted by angle, except that ``out[1, 6]`` holds the number of vertex contacts.
 
     Returns ``(k, r, max_gap, code)``: ``k`` the number of contacts, 0 when the
-    general route must decide (a reflex vertex, a failed LP) and -1 when a slide is
-    possible (a gap of at least :data:`SLIDE_GAP`); ``r`` the radius (m); ``max_gap``
+    general route must decide (a reflex vertex, a failed LP) and ``-k`` when a slide
+    is possible (a gap of at least :data:`SLIDE_GAP`: :func:`ring_slide_into` resolves
+    it from ``out``); ``r`` the radius (m); ``max_gap``
     the largest gap (rad); ``code`` the separation class (0 inseparable, 1 improper,
     2 separable: :func:`graspopt.mic.result.classify`'s rule at ``out[0, 6]``).
     """
     n = V.shape[0]
     S = np.empty((n, 6))  # per edge: direction (2), squared length, normal (2), offset
-    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
-    for i in range(n):
-        j = i + 1 if i + 1 < n else 0
-        x0, y0 = min(x0, V[i, 0]), min(y0, V[i, 1])
-        x1, y1 = max(x1, V[i, 0]), max(y1, V[i, 1])
-        dx, dy = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
-        S[i, 0], S[i, 1] = dx, dy
-        S[i, 2] = dx * dx + dy * dy
-        ln = np.sqrt(S[i, 2])
-        S[i, 3], S[i, 4] = -dy / ln, dx / ln
+    x0, y0, x1, y1 = _edge_table(V, S)
     for i in range(n):
         p = i - 1 if i > 0 else n - 1
         if S[p, 0] * S[i, 1] < S[p, 1] * S[i, 0]:  # a reflex vertex: not convex
             return 0, 0.0, 0.0, 0
-    ox, oy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
-    L = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+    ox, oy, L, big = _offsets(V, S, x0, y0, x1, y1)
     eps = 2.220446049250313e-16
-    big = max(-x0, -y0, x1, y1, L)
-    for j in range(n):
-        S[j, 5] = S[j, 3] * (V[j, 0] - ox) + S[j, 4] * (V[j, 1] - oy)
     x, y, r, steps, ok = convex_mic(S, x0 - ox, y0 - oy, x1 - ox, y1 - oy, 64.0 * eps * L)
     if not (ok and r > 0):
         return 0, 0.0, 0.0, 0
-    x, y = x + ox, y + oy
-    lim = r + min(1e-9 * L, max(1e-6 * r, 1e-12 * L)) + 128.0 * eps * big
-    k = _ring_contacts(x, y, lim, V, S, out)
+    k, max_gap, code = _circle_into(x + ox, y + oy, r, steps, V, S, L, big, out)
     if k < 0:  # cannot happen for a convex ring with its centre inside
         return 0, 0.0, 0.0, 0
+    if max_gap >= SLIDE_GAP:
+        return -k, r, max_gap, 0
+    return k, r, max_gap, code
+
+
+@njit(cache=True)
+def _circle_into(x, y, r, steps, V, S, L, big, out):
+    """The circle ``(x, y, r)`` (m) of a convex ring ``V`` (its edge table ``S``, size
+    ``L`` and largest magnitude ``big``, m) into ``out`` (:func:`ring_circle_into`'s
+    layout): its contacts, largest gap and class. Returns ``(k, max_gap, code)``, ``k
+    = -1`` when the contacts are not in angular order (not a convex ring's)."""
+    eps = 2.220446049250313e-16
+    lim = r + min(1e-9 * L, max(1e-6 * r, 1e-12 * L)) + 128.0 * eps * big
+    k = _ring_contacts(x, y, lim, V, S, out)
+    if k < 0:
+        return -1, 0.0, 0
     max_gap = 2.0 * np.pi
     if k > 1:
         max_gap = 0.0
@@ -300,10 +333,8 @@ def ring_circle_into(V, out):
     tol = max(1e-9, 64.0 * eps * big / r)
     out[0, 0], out[0, 1], out[0, 2], out[0, 3] = x, y, r, steps
     out[0, 4], out[0, 5], out[0, 6] = 1.0, max_gap, tol
-    if max_gap >= SLIDE_GAP:
-        return -1, r, max_gap, 0
     code = 0 if max_gap < np.pi - tol else (1 if max_gap <= np.pi + tol else 2)
-    return k, r, max_gap, code
+    return k, max_gap, code
 
 
 @njit(cache=True)
@@ -325,3 +356,124 @@ def rings_circles_into(X, starts, ring, C, R, K):
         K[i] = k
         if k > 0:
             C[i, 0], C[i, 1], R[i] = out[0, 0], out[0, 1], r
+
+
+#: ``|gap - pi|`` (rad) within which two antiparallel edge contacts may slide
+#: (``1e3 GAP_TOL``, as :func:`graspopt.mic.exact._resolve_slide` tests it).
+SLIDE_TOL = 1e3 * 1e-9
+
+
+@njit(cache=True)
+def _edge_of(S, nx, ny):
+    """The edge whose inward normal is ``(nx, ny)`` bit for bit (an edge contact's), or
+    -1."""
+    for q in range(S.shape[0]):
+        if S[q, 3] == nx and S[q, 4] == ny:
+            return q
+    return -1
+
+
+@njit(cache=True)
+def _slide_end(S, qa, qb, lx, ly, r, ex, ey, L, big):
+    """The far end of the slide of the circle ``(lx, ly, r)`` (local coordinates, m)
+    along the unit direction ``(ex, ey)`` between the antiparallel edges ``qa`` and
+    ``qb``: the vertex (Cramer) of their lines and of the edge line that stops it
+    first (the least ``t`` at which its slack, falling as ``t n . e``, reaches ``r``).
+    Returns the vertex's local ``x, y`` and ok (False when no edge stops it beyond
+    ``1e-12 L``, or when the vertex's radius is below ``r (1 - 1e-10)`` by more than 16
+    ulps of ``big``, the largest coordinate: the two edges converge, the circle cannot
+    slide)."""
+    jb, tb = -1, np.inf
+    rr = r * (1 - 1e-10)  # the tangent edges' slack stays at r along the slide
+    for j in range(S.shape[0]):
+        ne = S[j, 3] * ex + S[j, 4] * ey
+        if j == qa or j == qb or ne >= 0.0:
+            continue
+        t = (S[j, 3] * lx + S[j, 4] * ly - S[j, 5] - rr) / -ne
+        if t < tb:
+            jb, tb = j, t
+    if jb < 0 or not tb > 1e-12 * L:
+        return 0.0, 0.0, False
+    G = np.empty((3, 3))
+    b = np.empty(3)
+    for i in range(3):
+        q = qa if i == 0 else (qb if i == 1 else jb)
+        G[i, 0], G[i, 1], G[i, 2], b[i] = -S[q, 3], -S[q, 4], 1.0, -S[q, 5]
+    x, y, z, ok = _solve3(G, b, 0, 1, 2)
+    # edges that converge (not antiparallel to rounding) shrink the circle: no slide
+    return x, y, ok and z >= rr - 16.0 * 2.220446049250313e-16 * big
+
+
+@njit(cache=True)
+def _close(a, b):
+    """``numpy.isclose(a, b)``'s default rule."""
+    return abs(a - b) <= 1e-8 + 1e-5 * abs(b)
+
+
+# size: exact.py's slide resolution compiled, each candidate rule one branch
+@njit(cache=True)
+def ring_slide_into(V, out, k, rx, ry):
+    """Resolve the slide :func:`ring_circle_into` left in ``out`` (its return ``-k``):
+    both ends of the slide between antiparallel edges, and the tie rule of
+    :func:`graspopt.mic.exact._resolve_slide` (the candidates: the centre when it has
+    three contacts, then the far end of every gap of pi; the one nearest the point
+    ``(rx, ry)`` wins (m, the area centroid or the caller's), the first of equals; a
+    symmetric strip's ends are equally near its centroid but for rounding).
+
+    An end is the vertex of the two edge lines and the line that stops the slide (the
+    LP's other optimal vertex, Cramer's rule in local coordinates). The winner's
+    circle is written into ``out`` as :func:`ring_circle_into` writes it (its radius
+    its clearance).
+
+    Returns ``(k, r, max_gap, code)`` as :func:`ring_circle_into` (``k = 0``: the
+    general route must decide), then the number of ties (0 to 2) and their centres
+    ``x0, y0, x1, y1`` (m; scalars: a returned array costs more than the solve).
+    """
+    n = V.shape[0]
+    S = np.empty((n, 6))
+    x0, y0, x1, y1 = _edge_table(V, S)
+    ox, oy, L, big = _offsets(V, S, x0, y0, x1, y1)
+    x, y, r, max_gap, tol = out[0, 0], out[0, 1], out[0, 2], out[0, 5], out[0, 6]
+    code = 0 if max_gap < np.pi - tol else (1 if max_gap <= np.pi + tol else 2)
+    C = np.empty((3, 2))  # the candidates
+    nc = 0
+    if k >= 3:
+        C[0, 0], C[0, 1], nc = x, y, 1
+    for i in range(k):
+        ia, ib = i + 1, (i + 1) % k + 1
+        if abs(out[ia, 5] - np.pi) > SLIDE_TOL or out[ia, 4] > 0.5 or out[ib, 4] > 0.5 \
+                or out[ia, 2] * out[ib, 2] + out[ia, 3] * out[ib, 3] > -1 + 1e-12:
+            continue
+        ux, uy = out[ia, 0] - x, out[ia, 1] - y
+        h = math.hypot(ux, uy)  # into the empty half: a's outward direction turned +90 deg
+        qa, qb = _edge_of(S, out[ia, 2], out[ia, 3]), _edge_of(S, out[ib, 2], out[ib, 3])
+        if qa < 0 or qb < 0 or nc == 3:
+            return 0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0
+        ex, ey, ok = _slide_end(S, qa, qb, x - ox, y - oy, r, -uy / h, ux / h, L, big)
+        if ok:
+            C[nc, 0], C[nc, 1], nc = ex + ox, ey + oy, nc + 1
+    if nc == (1 if k >= 3 else 0):  # no slide: the circle stays
+        return k, r, max_gap, code, 0, 0.0, 0.0, 0.0, 0.0
+    best, bd = 0, np.inf
+    for i in range(nc):
+        d = math.hypot(C[i, 0] - rx, C[i, 1] - ry)
+        if d < bd:
+            best, bd = i, d
+    bx, by = C[best, 0], C[best, 1]
+    moved = not (_close(bx, x) and _close(by, y))
+    nt = 0
+    for i in range(nc):  # the ties, in place in C
+        if i != best and not (k < 3 and moved and _close(C[i, 0], x) and _close(C[i, 1], y)):
+            C[nt, 0], C[nt, 1], nt = C[i, 0], C[i, 1], nt + 1
+    if not moved:
+        return k, r, max_gap, code, nt, C[0, 0], C[0, 1], C[1, 0], C[1, 1]
+    r = np.inf  # the new centre's clearance (Segments.closest's arithmetic)
+    for q in range(n):
+        t = ((bx - V[q, 0]) * S[q, 0] + (by - V[q, 1]) * S[q, 1]) / S[q, 2]
+        t = min(1.0, max(0.0, t))
+        dx, dy = bx - (V[q, 0] + t * S[q, 0]), by - (V[q, 1] + t * S[q, 1])
+        r = min(r, np.sqrt(dx ** 2 + dy ** 2))
+    k, max_gap, code = _circle_into(bx, by, r, out[0, 3], V, S, L, big, out)
+    if k < 0:
+        return 0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0
+    return k, r, max_gap, code, nt, C[0, 0], C[0, 1], C[1, 0], C[1, 1]

@@ -36,6 +36,8 @@
    a long rectangle), both ends of the slide are computed exactly and the
    documented rule picks one: prefer three contacts (the ends have them), then
    the centre nearest the area centroid. The other end is kept in ``ties``.
+   A convex hole-free ring resolves its slide in one compiled call
+   (:func:`.ring.slide_circle`); :func:`_resolve_slide` is the general route's.
 
 Tolerances are tied to the coordinates' rounding (a few ulps of the largest
 coordinate), never to the radius alone: far from the origin and on thin
@@ -64,7 +66,7 @@ from .result import (
     make_circle,
     ring_result,
 )
-from .ring import SEPARATIONS, ring_solve
+from .ring import SEPARATIONS, ring_solve, slide_circle
 from .search import BNB_EPS, Route, Search, global_search
 
 __all__ = ["exact_mic"]
@@ -290,7 +292,10 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
         buf, k, r, max_gap, code = ring_solve(obj)
         if k > 0:
             return ring_result(buf, k, r, max_gap, SEPARATIONS[code])
-        if k < 0:  # the convex LP's circle, to slide along its gap of pi
+        if k < 0:  # a slide along a gap of pi, resolved in one more compiled call
+            m = slide_circle(obj, buf, k, None if prefer is None else np.asarray(prefer, float))
+            if m is not None:
+                return m
             slide = (buf[0, 0:2].copy(), r, None, {"global": "convex-lp",
                      "steps": int(buf[0, 3]), "iterations": 0, "global_tol": 0.0})
     if slide is not None:  # the convex LP's circle, to slide along its gap of pi
