@@ -153,10 +153,20 @@ def grid_clearance(x, y, A, D, L2, RS, NX, lox, loy, cs, gx, gy, start, segs, lb
     return (d if ins else -d), eb
 
 
-# size: a compiled (numba) kernel: the branch-and-bound loop in one body
 @njit(cache=True)
 def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
                           max_cells, list_frac, list_max, max_spread):
+    """:func:`build_grid` then :func:`grid_search` (the grid built for this call)."""
+    gx, gy, cs, start, segs = build_grid(A, D, lo_x, lo_y, hi_x - lo_x, hi_y - lo_y,
+                                         max_spread)
+    return grid_search(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
+                       max_cells, list_frac, list_max, gx, gy, cs, start, segs)
+
+
+# size: a compiled (numba) kernel: the branch-and-bound loop in one body
+@njit(cache=True)
+def grid_search(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
+                max_cells, list_frac, list_max, gx, gy, cs, start, segs):
     """:func:`._kernels.branch_and_bound` with the clearance from the grid index (same
     cells, bounds and answer). Coarse cells query the grid; a cell small beside its
     clearance (half-diagonal ``<= list_frac`` times it) collects from the grid the
@@ -165,9 +175,8 @@ def grid_branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed
     parent's list, as the list search does: the deep cells about the optimum cost a few
     segments each, not a scan of the grid out to the radius. When the grid is not
     selective (more than ``max_spread`` cells per segment on average) it returns at
-    once with ``evaluated = -1`` and the caller uses the lists."""
-    gx, gy, cs, start, segs = build_grid(A, D, lo_x, lo_y, hi_x - lo_x, hi_y - lo_y,
-                                         max_spread)
+    once with ``evaluated = -1`` and the caller uses the lists. The grid ``(gx, gy, cs,
+    start, segs)`` is :func:`build_grid`'s (a caller may keep it per polygon)."""
     E = A.shape[0]
     if segs.shape[0] == 0:
         return seed_x, seed_y, -np.inf, np.inf, np.int64(-1)

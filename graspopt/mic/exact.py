@@ -337,7 +337,7 @@ def _resolve_slide(obj, c, r, arrays, prefer):
     L = obj.size
     P, Nrm, isv, gaps = arrays
     ties: list[np.ndarray] = []
-    if len(P) < 2:
+    if len(P) < 2 or gaps.max() < np.pi - 1e3 * GAP_TOL:  # no gap of pi: no slide
         return c, r, arrays, ties, None
     k = len(P)
     order = np.arange(k)

@@ -4,7 +4,7 @@
   every point equidistant from three features is computed in closed form and
   scored by its true clearance; the best is the MIC, with no tolerance.
 - Non-convex polygons: a branch and bound over squares of the bounding box
-  (:func:`._grid.grid_branch_and_bound`, clearances from a grid index and
+  (:func:`._grid.grid_search`, clearances from a grid index (kept per polygon) and
   per-cell segment lists; :func:`._kernels.branch_and_bound`, lists only, when the
   grid is not selective) to ``BNB_EPS`` of the size, which also proves an upper bound on the
   radius (cells bounded by :func:`._kernels.cell_bound`; a cell decided by three
@@ -24,13 +24,14 @@ from __future__ import annotations
 
 import enum
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..geometry import Object2D
 from . import _kernels as K
-from ._grid import grid_branch_and_bound
+from ._grid import build_grid, grid_search
 
 __all__ = ["global_search", "MAX_ENUMERATED", "Route", "Search"]
 
@@ -66,6 +67,42 @@ def _arrays(obj: Object2D):
         int(np.count_nonzero(seg.reflex_start))
 
 
+class _Prepared:
+    """What :func:`global_search` derives from a polygon before searching, kept per
+    object (an ``Object2D`` is immutable): the kernels' arrays (:func:`_arrays`), the
+    local box, the rounding tolerance and, once built, the grid index."""
+
+    __slots__ = ("o", "arrays", "n_reflex", "L", "bl", "b", "ctol", "grid")
+
+    def __init__(self, obj: Object2D) -> None:
+        o, A, D, L2, RS, NX, self.n_reflex = _arrays(obj)
+        self.o, self.arrays, self.L = o, (A, D, L2, RS, NX), obj.size
+        x0, y0, x1, y1 = obj.bounds.tolist()
+        ox, oy = o.tolist()
+        self.bl = (x0 - ox, y0 - oy, x1 - ox, y1 - oy)
+        self.b = np.array(self.bl)
+        # the rounding of coordinates and distances: a few ulps of the largest coordinate
+        self.ctol = 16.0 * math.ulp(max(abs(x0), abs(y0), abs(x1), abs(y1), self.L))
+        self.grid: tuple | None = None
+
+    def grid_index(self) -> tuple:
+        """:func:`._grid.build_grid`'s grid, built on first use."""
+        if self.grid is None:
+            (A, D, *_), (lx, ly, hx, hy) = self.arrays, self.bl
+            self.grid = build_grid(A, D, lx, ly, hx - lx, hy - ly, MAX_SPREAD)
+        return self.grid
+
+
+_PREPARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _prepared(obj: Object2D) -> _Prepared:
+    p = _PREPARED.get(obj)
+    if p is None:
+        p = _PREPARED[obj] = _Prepared(obj)
+    return p
+
+
 class Route(enum.Enum):
     """What the caller of :func:`global_search` does with its answer."""
 
@@ -98,15 +135,10 @@ def global_search(obj: Object2D) -> Search:
     search's point to polish; ``GEOS`` when the caller's own route should run (convex
     polygons beyond enumeration, a branch and bound out of budget).
     """
-    o, A, D, L2, RS, NX, n_reflex = _arrays(obj)
-    nf = len(A) + n_reflex
-    L = obj.size
-    x0, y0, x1, y1 = obj.bounds.tolist()
-    ox, oy = o.tolist()
-    bl = (x0 - ox, y0 - oy, x1 - ox, y1 - oy)
-    b = np.array(bl)
-    # the rounding of coordinates and distances: a few ulps of the largest coordinate
-    ctol = 16.0 * math.ulp(max(abs(x0), abs(y0), abs(x1), abs(y1), L))
+    pre = _prepared(obj)
+    (A, D, L2, RS, NX), o, L, bl, b, ctol = pre.arrays, pre.o, pre.L, pre.bl, pre.b, pre.ctol
+    ox, oy = float(o[0]), float(o[1])
+    nf = len(A) + pre.n_reflex
     if nf <= MAX_ENUMERATED:
         x, y, r, _ = K.local_solve(A, D, L2, RS, NX, 0.0, 0.0, 0.0, np.inf, nf, b, ctol)
         if np.isfinite(r) and r > 0:
@@ -117,7 +149,7 @@ def global_search(obj: Object2D) -> Search:
     args = (A, D, L2, RS, NX, *bl, 0.0, 0.0, BNB_EPS * L, MAX_CELLS)
     cells = -1
     if len(A) >= GRID_MIN:
-        x0, y0, d0, bound, cells = grid_branch_and_bound(*args, LIST_FRAC, LIST_MAX, MAX_SPREAD)
+        x0, y0, d0, bound, cells = grid_search(*args, LIST_FRAC, LIST_MAX, *pre.grid_index())
     if cells < 0:  # small, or the grid is not selective (long edges)
         x0, y0, d0, bound, cells = K.branch_and_bound(*args)
     info = {"global": "branch-and-bound", "cells": int(cells), "radius_bound": float(bound)}
