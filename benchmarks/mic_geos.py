@@ -14,7 +14,7 @@ the median of the per-batch ratios; the worst ratio per family; then the batched
 (:func:`graspopt.mic.maximal_inscribed_circles`) on 10^5 random convex polygons of 3
 to 20 vertices and on 20-gons only, checked against the one-at-a-time calls bit for bit.
 Also ``benchmarks/latency.md``'s MIC rows timed the same way, and a profile of the cases
-GEOS wins.
+that miss their target (GEOS's time; half of it for holed polygons and lakes).
 
 Run: ``python benchmarks/mic_geos.py [--reps 15] [--out FILE]``.
 """
@@ -188,35 +188,52 @@ def batch_rows(go) -> list[str]:
     return out
 
 
+#: The holed polygons and lakes (their target: at most half of GEOS's time).
+HOLED = {"kite with hole", "rectangle with a hole", "water1", "water2", "holed",
+         "real (polylabel)"}
+
+
 def profile_rows(go, cases: list[tuple[str, object]], top: int = 8) -> list[str]:
-    """Where the time goes on the cases that miss GEOS's time: the functions with the
-    most own time over 200 calls (cProfile; its overhead inflates Python's share)."""
+    """Where the time goes on the cases that miss their target: the functions with the
+    most own time over up to 200 calls (about half a second of them; cProfile, whose
+    overhead inflates Python's share)."""
     import cProfile
     import pstats
 
-    out = ["## Where the time goes where GEOS is faster (cProfile, 200 calls each)", "",
-           "The slide route (a circle between parallel edges: both ends are computed and "
-           "the tie rule picks one, `ties` holds the other) runs in Python and numpy: the "
-           "slide's ends (`_slide_ends`), the exact polish of the far end (`_slp`, "
-           "LAPACK's 3x3 solves) and the contacts again; GEOS computes one centre.", ""]
+    from graspopt.mic import search
+
+    out = ["## Where the time goes on the cases that miss their target (cProfile)", ""]
+    if not cases:
+        return out + ["Every case meets its target.", ""]
     for label, x in cases:
         obj = go.as_object(x)
+        t0 = time.perf_counter()
         go.maximal_inscribed_circle(obj)
+        calls = int(min(200, max(3, 0.5 / max(time.perf_counter() - t0, 1e-9))))
         pr = cProfile.Profile()
         pr.enable()
-        for _ in range(200):
+        for _ in range(calls):
             go.maximal_inscribed_circle(obj)
         pr.disable()
         st = pstats.Stats(pr)
         total = sum(v[2] for v in st.stats.values()) or 1.0
         rows = sorted(st.stats.items(), key=lambda kv: -kv[1][2])[:top]
-        out += [f"**{label}** (route `{go.maximal_inscribed_circle(obj).info['global']}`, "
-                f"{total / 200 * 1e6:.0f} us per call under the profiler)", "",
-                "| own time | calls per call | function |", "|---|---|---|"]
+        m = go.maximal_inscribed_circle(obj)
+        out += [f"**{label}** (route `{m.info['global']}`, "
+                f"{total / calls * 1e6:.0f} us per call under the profiler, {calls} calls)", ""]
+        if "cells" in m.info:
+            out += [f"The branch and bound evaluated {m.info['cells']:,} cells (its budget "
+                    f"{search.MAX_CELLS:,})" + (
+                        f"; the circle slides (radius {m.radius:g}, {len(m.ties)} other end "
+                        "in `ties`): on a plateau of the clearance no cell can be pruned "
+                        "until it is as small as the search's tolerance, 1e-7 of the size, "
+                        "so the cells along the slide are split down to it" if m.ties
+                        else "") + ".", ""]
+        out += ["| own time | calls per call | function |", "|---|---|---|"]
         for (file, line, name), (_cc, nc, tt, _ct, _) in rows:
             where = file.split("/graspopt/")[-1] if "/graspopt/" in file else \
                 os.path.basename(file)
-            out.append(f"| {100 * tt / total:.0f}% | {nc // 200} | `{where}:{line}({name})` |")
+            out.append(f"| {100 * tt / total:.0f}% | {nc // calls} | `{where}:{line}({name})` |")
         out.append("")
     return out
 
@@ -269,10 +286,17 @@ def run(reps: int) -> str:
            "|---|---|---|---|---|---|---|"]
     worst: dict[str, tuple[float, str]] = {}
     ratios = []
+    misses: list[tuple[str, str, float, float, object]] = []  # group, case, ratio, target, x
+
+    def target(group: str, label: str) -> float:
+        return 0.5 if group in HOLED or label in HOLED else 1.0
+
     for suite, label, x in peer_cases():
         row, ratio = _row(go, suite, label, x, reps)
         out.append(row)
         ratios.append(ratio)
+        if ratio > target(suite, label):
+            misses.append((suite, label, ratio, target(suite, label), x))
         if ratio > worst.get(suite, (0.0, ""))[0]:
             worst[suite] = (ratio, label)
     out += ["", f"Median ratio over the {len(ratios)} peer cases: "
@@ -285,15 +309,21 @@ def run(reps: int) -> str:
         for label, x in cases:
             row, ratio = _row(go, fam, label, x, reps)
             out.append(row)
+            if ratio > target(fam, label):
+                misses.append((fam, label, ratio, target(fam, label), x))
             if ratio > worst.get(fam, (0.0, ""))[0]:
                 worst[fam] = (ratio, label)
     out += ["", "## Worst ratio per suite and family", "", "| suite or family | worst ratio | at |",
             "|---|---|---|"]
     out += [f"| {k} | {r:.2f} | {label} |" for k, (r, label) in worst.items()]
+    out += ["", "## Targets", "",
+            "At most GEOS's time on every case; holed polygons and lakes (`kite with hole`, "
+            "`rectangle with a hole`, the lakes `water1` and `water2`, the `holed` and "
+            "`real (polylabel)` families) at most half of it.", "",
+            f"Cases that miss their target: {len(misses)}."]
+    out += [f"- {g}, {label}: ratio {r:.2f} (target {t:.1f})" for g, label, r, t, _ in misses]
     out += [""] + latency_rows(go, reps) + [""] + batch_rows(go) + [""]
-    slow = {label: x for _, label, x in peer_cases()}
-    out += profile_rows(go, [(k, slow[k]) for k in ("thin rectangle 0", "far thin quad",
-                                                   "water2")])
+    out += profile_rows(go, [(f"{g}: {label}", x) for g, label, _, _, x in misses])
     return "\n".join(out)
 
 
