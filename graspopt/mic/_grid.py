@@ -23,6 +23,7 @@ from ._kernels import (
     heap_push,
     in_disc,
     nearest_features,
+    pair_bound,
 )
 
 
@@ -238,6 +239,8 @@ def grid_search(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, eps,
             if ds > best:
                 best, best_x, best_y = ds, mx, my
             ub = cell_bound(ds, e1, hs)
+            if ln >= 0 and ub > best + eps:  # a listed cell: the two nearest segments
+                ub = min(ub, pair_bound(mx, my, hs, buf, off, ln, tmp, A, D, L2))
             if in_disc(mx, my, hs, cert):
                 ub = min(ub, cert[2])
             if ub <= best + eps:

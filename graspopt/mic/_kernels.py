@@ -75,6 +75,35 @@ def nearest_features(mx, my, A, D, L2, RS, NX, buf, off, ln, tmp):
 
 
 @njit(cache=True)
+def pair_bound(mx, my, hs, buf, off, ln, tmp, A, D, L2):
+    """An upper bound on the clearance over the square cell of half side ``hs`` (m)
+    about ``(mx, my)`` from the two listed segments nearest its centre (``tmp[:ln]``:
+    :func:`nearest_features`'s squared distances): the clearance is at most ``min(d1,
+    d2) <= (d1 + d2) / 2``, a convex function, largest at a corner. Between parallel
+    edges the mean is constant: the cells along a slide are bounded by its radius, not
+    split down to the tolerance. ``inf`` with fewer than two segments."""
+    i1, i2 = -1, -1
+    v1, v2 = np.inf, np.inf
+    for t in range(ln):
+        v = tmp[t]
+        if v < v1:
+            i2, v2, i1, v1 = i1, v1, t, v
+        elif v < v2:
+            i2, v2 = t, v
+    if i2 < 0:
+        return np.inf
+    q1, q2 = buf[off + i1], buf[off + i2]
+    ub = -np.inf
+    for k in range(4):
+        cx = mx + (hs if k & 1 else -hs)
+        cy = my + (hs if k & 2 else -hs)
+        _, ex, ey = _closest(cx, cy, q1, A, D, L2)
+        _, fx, fy = _closest(cx, cy, q2, A, D, L2)
+        ub = max(ub, 0.5 * (np.sqrt(ex * ex + ey * ey) + np.sqrt(fx * fx + fy * fy)))
+    return ub
+
+
+@njit(cache=True)
 def cell_bound(ds, e1, hs):
     """An upper bound on the signed clearance over a square cell of half side ``hs``
     (m) whose centre has clearance ``ds`` with ``e1 = |ex| + |ey|`` of the offset from
@@ -161,6 +190,8 @@ def branch_and_bound(A, D, L2, RS, NX, lo_x, lo_y, hi_x, hi_y, seed_x, seed_y, e
             if ds > best:
                 best, best_x, best_y = ds, mx, my
             ub = cell_bound(ds, e1, hs)
+            if ub > best + eps:
+                ub = min(ub, pair_bound(mx, my, hs, buf, off, ln, tmp, A, D, L2))
             if in_disc(mx, my, hs, cert):
                 ub = min(ub, cert[2])
             if ub <= best + eps:

@@ -17,7 +17,8 @@
      radius; a cell's bound is the distance from its corners to its centre's
      nearest boundary point; clearances from a grid index of the segments from
      64 of them, :mod:`._grid`, and from per-cell segment lists in small cells;
-     a cell decided by three features is solved in closed form, and the
+     a cell decided by three features is solved in closed form, a listed cell
+     also bounded by the mean distance to its two nearest segments, and the
      optimum found certifies a disc about it where no cell needs splitting),
      then the same closed-form solve on the features within a band of its
      answer (``"branch-and-bound"``). GEOS at 1e-6 of the size (or

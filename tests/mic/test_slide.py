@@ -90,3 +90,26 @@ def test_converging_edges_do_not_slide():
         assert m.radius == pytest.approx(r * s, rel=1e-12)
         want = _moved(rng, [[r, r]], th, s, o)[0]
         assert np.abs(m.center - want).max() <= 1e-12 * (100 + 20 * s)
+
+
+def test_a_slide_in_a_holed_polygon_is_bounded_not_split():
+    """polylabel's rectangle with a hole: its circle slides along two plateaus (x from
+    0.5 to 48.5 and from 51.5 to 99.5 at y = 0.5, radius 0.5). The branch and bound
+    bounds the cells along them by the mean distance to the two parallel edges (the
+    radius) instead of splitting them to its tolerance (195,789 cells before); the
+    answer is a plateau's end, the tie its other end."""
+    rng = np.random.default_rng(8)
+    ext = [[0, 0], [100, 0], [100, 1], [0, 1]]
+    hole = [[49, 0.25], [51, 0.25], [51, 0.75], [49, 0.75]]
+    ends = np.array([[0.5, 0.5], [48.5, 0.5], [51.5, 0.5], [99.5, 0.5]])
+    for i in range(3):
+        th, s, o = (0.0, 1.0, np.zeros(2)) if i == 0 else \
+            (rng.uniform(0, 2 * np.pi), 10 ** rng.uniform(-1, 1), rng.uniform(-1e3, 1e3, 2))
+        E, H, W = (_moved(rng, x, th, s, o) for x in (ext, hole, ends))
+        m = go.maximal_inscribed_circle(go.as_object({"exterior": E, "holes": [H]}))
+        assert m.info["global"] == "branch-and-bound" and m.info["cells"] < 50_000
+        assert m.radius == pytest.approx(0.5 * s, rel=1e-9)
+        tol = 1e-9 * (np.abs(E).max() + 100 * s)
+        j = int(np.argmin(np.hypot(*(W - m.center).T)))
+        assert np.abs(W[j] - m.center).max() <= tol
+        assert len(m.ties) == 1 and np.abs(W[j ^ 1] - m.ties[0]).max() <= tol
