@@ -12,6 +12,11 @@ incremental LP (Seidel's), the new optimum lies on its plane: only the vertices 
 new plane makes with pairs of the set are enumerated. Each step is one O(E) pass
 over the edges; the radius decreases monotonically and the answer is the vertex of
 three edge lines, equidistant to machine precision.
+
+A circle that can slide between antiparallel edges (the LP's optimal face a segment:
+a strip, a long rectangle) is resolved by :func:`ring_slide_into`: the face's other
+end is the vertex of the two edge lines and the line that stops the slide, and the
+tie rule of :func:`graspopt.mic.exact._resolve_slide` picks one.
 """
 
 from __future__ import annotations
