@@ -142,3 +142,11 @@ def test_load_task_refuses(task):
 def test_as_object_name_is_a_string(name):
     with pytest.raises(InvalidInputError, match="name"):
         go.as_object(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), name=name)
+
+
+@pytest.mark.parametrize("method", NAME_BAD + [[], {}, None])
+def test_mic_method_is_one_of_the_methods(method):
+    """``maximal_inscribed_circle(method=[])`` was a raw TypeError (unhashable list)."""
+    tri = go.as_object([[0.0, 0.0], [0.08, 0.0], [0.0, 0.06]])
+    with pytest.raises(InvalidInputError, match="MIC method"):
+        go.maximal_inscribed_circle(tri, method=method)

@@ -82,7 +82,7 @@ def maximal_inscribed_circle(obj: Any, method: str = "exact", **options: Any) ->
                 if m is not None:
                     return m
         return exact_mic(as_object(obj))
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise InvalidInputError(f"unknown MIC method {method!r}; choose one of {sorted(METHODS)}")
     o = as_object(obj)
     try:
