@@ -27,6 +27,7 @@ the same rows into the force problem's ``torque`` block (:func:`graspopt.forces.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,12 +37,15 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..hand import Hand, Placement
 from ..solvers import ConicProblem, Status, prepare
-from .joint_map import contact_torque_map, torque_rows
+from .frames import ContactFrames, build_conic
+from .joint_map import as_joint_limits, contact_torque_map, torque_rows
 from .model import force_model
+from .problem import contact_frames_of
 from .torques import FACTOR_CAP
 
 __all__ = ["hand_torque_map", "contact_torque_map", "torque_rows", "hand_load_factor", "HandLoad",
-           "BINDING_TOL"]
+           "BINDING_TOL", "hand_capacity", "hand_contact_frames", "frames_capacity",
+           "frames_min_norm", "binding_joints"]
 
 #: A joint whose |torque| is within this fraction of its limit is binding.
 BINDING_TOL = 1e-6
@@ -107,13 +111,17 @@ class HandLoad:
     result: object
 
 
-# One LP written top to bottom: its blocks are the force problem's names.
 def hand_load_factor(grasp: Grasp, wrench: object, hand: Hand,
                      placement: Placement | None = None, *, q: object = None,
                      fingers: object = None, palm: object = None, mu: object = None,
                      f_min: float = 0.0, f_max: float = np.inf, tau_max: object = None,
                      solver: str | None = None) -> HandLoad:
-    """The largest ``s`` such that the hand's contact forces balance ``s w``.
+    """The largest ``s`` such that the hand's contact forces balance ``s w``: a thin
+    wrapper of :func:`frames_capacity` over the planar contacts with this configuration's
+    torque rows (the LP of :func:`graspopt.max_wrench_scale` with ``hand=``, capped at
+    :data:`~graspopt.forces.torques.FACTOR_CAP`). Unlike the force calls it also takes a
+    configuration by ``q``/``fingers``/``palm`` and does not check that the fingertips
+    touch the contacts (what it was built for: any configuration's load factor).
 
     Parameters
     ----------
@@ -138,42 +146,110 @@ def hand_load_factor(grasp: Grasp, wrench: object, hand: Hand,
     """
     w = as_array("wrench (N, N m)", wrench, (3,))
     T = hand_torque_map(hand, grasp, placement, q=q, fingers=fingers, palm=palm)
-    lim = hand.torque_limits if tau_max is None else tau_max
+    lim = as_joint_limits(hand.torque_limits if tau_max is None else tau_max, len(T))
     fm = as_scalar("f_max", f_max, low=0.0, allow_inf=True, unit="N")
     model = force_model(grasp, mu=mu, f_min=f_min, f_max=fm)
-    k, L = grasp.k, model.length
-    nx = 2 * k + 1  # components, then s
-    G = model.G_local.copy()
-    wl = model.to_local(w)
-    G[2] /= L
-    wl[2] /= L
-    ext = lambda M: np.hstack([M, np.zeros((M.shape[0], 1))])  # noqa: E731
-    eq = np.hstack([G, wl[:, None]])  # G x + s w = 0
-    fn, ft = np.eye(2 * k)[0::2], np.eye(2 * k)[1::2]
-    mu_v = model.limits.mu[:, None]
-    ineq = {"friction": (ext(np.vstack([ft - mu_v * fn, -ft - mu_v * fn])), np.zeros(2 * k)),
-            "fmin": (ext(-fn), np.full(k, -model.limits.f_min))}
-    if np.isfinite(model.limits.f_max):
-        ineq["fmax"] = (ext(fn), np.full(k, model.limits.f_max))
-    M, b = torque_rows(T, lim)
-    if len(M):
-        ineq["torque"] = (ext(M), b)
-    cap = np.zeros((2, nx))
-    cap[0, -1], cap[1, -1] = -1.0, 1.0
-    ineq["factor_range"] = (cap, np.array([0.0, FACTOR_CAP]))
-    cost = np.zeros(nx)
-    cost[-1] = -1.0
-    prob = ConicProblem.from_blocks(cost, eq={"equilibrium": (eq, np.zeros(3))}, ineq=ineq,
-                                    name="hand_load_factor")
+    c = dataclasses.replace(contact_frames_of(model), torques=T, tau_max=lim)
+    return frames_capacity(c, c.local(w), solver)
+
+
+def _solved(prob: ConicProblem, solver: str | None):
     r = prepare(prob, solver=solver).solve()
+    if r.status not in (Status.INFEASIBLE, Status.UNBOUNDED) and not r.found:
+        raise SolverError(f"{r.solver} returned {r.status.value} ({r.native_status}) on "
+                          f"{prob.name}; try another solver", problem=prob, result=r)
+    return r
+
+
+def binding_joints(tau: np.ndarray, tau_max: np.ndarray) -> tuple[int, ...]:
+    """The joints whose ``|tau|`` (N m) is within :data:`BINDING_TOL` of a finite limit."""
+    lim = np.broadcast_to(np.asarray(tau_max, dtype=float), np.shape(tau))
+    return tuple(int(i) for i in np.flatnonzero(
+        np.isfinite(lim) & (np.abs(tau) >= lim * (1 - BINDING_TOL) - 1e-9)))
+
+
+def frames_capacity(c: ContactFrames, wrench_local: np.ndarray, solver: str | None = None
+                    ) -> HandLoad:
+    """``max s`` with ``s w`` held at the contacts ``c`` within their limits and any hand's
+    torque rows (:func:`~graspopt.forces.frames.build_conic`, ``objective="scale"``;
+    planar: exact friction edges, an LP; 3-D: Coulomb cones, an SOCP), ``s`` capped at
+    :data:`~graspopt.forces.torques.FACTOR_CAP` (``UNBOUNDED``: the cap, no forces).
+
+    Parameters
+    ----------
+    c : ContactFrames
+        Planar (``dim`` 3) or 3-D (``dim`` 6) contacts with ``torques`` ``(n, d k)`` and
+        ``tau_max`` ``(n,)`` (N m) of any hand, or none.
+    wrench_local : ndarray (dim,)
+        The wrench as ``c``'s rows hold it (:meth:`ContactFrames.local`; N).
+    solver : str, optional
+
+    Returns
+    -------
+    HandLoad
+        ``x`` the components ``(d k,)`` at ``s*`` (N), ``binding`` the joints at their limit.
+    """
+    T = c.torques if c.torques is not None else np.zeros((0, c.d * c.k))
+    prob = build_conic(c, wrench_local, "scale", "edges" if c.dim == 3 else "soc",
+                       name="hand_capacity")
+    r = _solved(prob, solver)
     if r.status is Status.INFEASIBLE:
         return HandLoad(0.0, None, None, (), r.status, T, r)
-    if not r.found:
-        raise SolverError(f"{r.solver} returned {r.status.value} ({r.native_status}) on the "
-                          "hand load-factor LP; try another solver", problem=prob, result=r)
+    if r.status is Status.UNBOUNDED:
+        return HandLoad(FACTOR_CAP, None, None, (), r.status, T, r)
     x = np.asarray(r.x[:-1], dtype=float)
     tau = T @ x
-    limv = np.broadcast_to(np.asarray(lim, dtype=float), tau.shape)
-    binding = tuple(int(i) for i in np.flatnonzero(
-        np.isfinite(limv) & (np.abs(tau) >= limv * (1 - BINDING_TOL) - 1e-9)))
-    return HandLoad(float(r.x[-1]), x, tau, binding, r.status, T, r)
+    return HandLoad(min(max(0.0, float(r.x[-1])), FACTOR_CAP), x, tau,
+                    binding_joints(tau, c.tau_max), r.status, T, r)
+
+
+def frames_min_norm(c: ContactFrames, wrench_local: np.ndarray, solver: str | None = None
+                    ) -> tuple[np.ndarray | None, object]:
+    """The minimum-norm components ``x`` (``min |x|^2``, N) holding ``w`` at the contacts
+    ``c`` within their limits and torque rows (the ``"qp"`` force problem; 3-D: Coulomb
+    cones), and the solver's result; ``x`` None when infeasible.
+
+    Parameters
+    ----------
+    c : ContactFrames
+    wrench_local : ndarray (dim,)
+        As :func:`frames_capacity`.
+    solver : str, optional
+    """
+    prob = build_conic(c, wrench_local, "norm", "edges" if c.dim == 3 else "soc",
+                       name="hand_torques")
+    r = _solved(prob, solver)
+    return (None if r.status is Status.INFEASIBLE else np.asarray(r.x, dtype=float)), r
+
+
+def hand_capacity(grasp: Grasp, wrench: object, hand: Hand, ik: Placement,
+                  solver: str | None = None, **limits) -> HandLoad:
+    """:func:`frames_capacity` of a planar grasp held by any hand at a placement, for a
+    planar ``(f_x, f_y, m_z)`` or, leaving the plane, a 6-D ``(f, m)`` wrench (N, N m,
+    about the object origin; the locally prismatic contacts of
+    :func:`~graspopt.forces.distribute_forces_prismatic`, every component loading the
+    joints): what :func:`graspopt.max_wrench_scale` answers in the plane, with the forces
+    and the binding joints.
+
+    Parameters
+    ----------
+    grasp : Grasp
+    wrench : array_like (3,) or (6,)
+    hand : Hand
+    ik : Placement
+        Checked against the contacts (:func:`~graspopt.forces.force_model`).
+    solver : str, optional
+    **limits
+        ``mu``, ``f_min``, ``f_max`` (N), ``tau_max`` (N m, a number or one per joint).
+    """
+    c = hand_contact_frames(grasp, wrench, hand, ik, **limits)
+    w = as_array("wrench (N, N m)", wrench, (c.dim,))
+    return frames_capacity(c, c.local(w), solver)
+
+
+def hand_contact_frames(grasp: Grasp, wrench: object, hand: Hand, ik: Placement,
+                        **limits) -> ContactFrames:
+    """The contacts of :func:`force_model` ``(grasp, hand, ik, **limits)`` as the builder
+    takes them: planar for a wrench ``(3,)``, locally prismatic 3-D for ``(6,)``."""
+    dim = 6 if np.size(wrench) == 6 else 3
+    return contact_frames_of(force_model(grasp, hand, ik, **limits), dim)

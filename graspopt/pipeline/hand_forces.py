@@ -3,14 +3,14 @@
 For a :class:`~graspopt.hand.Hand` placed by :func:`~graspopt.hand.place_contacts` on the
 contacts of a planar :class:`~graspopt.contacts.Grasp` (the object frame's ``z = 0``), the
 joint torques of contact forces ``x`` are ``tau = T x`` with ``T`` the hand's contact
-Jacobians at the physical contact points (:mod:`graspopt.forces.hand_torques`; one limit
+Jacobians at the physical contact points (:mod:`graspopt.forces.joint_map`; one limit
 per joint, the hand's ``torque_limits`` and the task's ``tau_max`` if lower). Two problems
 over the same rows, through the solver layer:
 
 - **capacity** (``max s``): the largest multiple ``s*_j`` of each task wrench ``w_j`` that
   forces in the friction cones, with every normal force in ``[f_min, f_max]`` and every
   joint within its limit, balance. In the plane (a task whose wrenches are all
-  ``(f_x, f_y, m_z)``) this is :func:`~graspopt.forces.hand_torques.hand_load_factor`;
+  ``(f_x, f_y, m_z)``) this is :func:`graspopt.max_wrench_scale` with ``hand=``;
   a wrench leaving the plane (the default lift) is the same LP in 3-D, each contact's
   force ``f_n n + f_t t + f_z e_z`` in its Coulomb cone (an SOCP).
 - **torques** (``min |x|^2``): the minimum-norm forces holding ``safety`` times each task
@@ -23,27 +23,35 @@ with more joints than the contacts' components has forces its torques do not fix
 with as many has no torques that hold two different loads: the torques here are per task
 wrench, ``torques[j]`` the ones to command for ``w_j`` (row 0: the task's load).
 
-:func:`hand_forces` is the one entry: the pipeline's stage calls only it (when
-``distribute_forces(..., hand=AnyHand, ik=Placement)`` lands in :mod:`graspopt.forces`,
-the switch is one line there).
+:func:`hand_forces` is the one entry: the pipeline's stage calls only it. Every problem is
+the forces layer's: the contacts (and the placement's check) of
+:func:`~graspopt.forces.hand_torques.hand_contact_frames` (``force_model(grasp, hand, ik)``,
+planar or locally prismatic), the capacity by
+:func:`~graspopt.forces.hand_torques.frames_capacity` (in the plane the LP of
+``max_wrench_scale(..., hand=, ik=)``) and the torques by
+:func:`~graspopt.forces.hand_torques.frames_min_norm` (the ``"qp"`` force problem);
+:func:`contact_forces` the same over :func:`~graspopt.forces.mesh.mesh_contact_frames`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..contacts import Grasp, contact_frames
+from ..contacts import Grasp
+from ..contacts.contacts3d import Grasp3D
 from ..errors import SolverError
-from ..forces.frames import ContactFrames, limit_blocks, moment_length, stack
-from ..forces.hand_torques import contact_torque_map, hand_load_factor, torque_rows
+from ..forces.frames import ContactFrames
+from ..forces.hand_torques import frames_capacity, frames_min_norm, hand_contact_frames
+from ..forces.joint_map import hand_joints
+from ..forces.mesh import mesh_contact_frames
 from ..forces.task import is_spatial
-from ..forces.torques import FACTOR_CAP, FALLBACK_SHRINK
+from ..forces.torques import FALLBACK_SHRINK
 from ..hand import Hand, Placement
-from ..solvers import Status, prepare
 
-__all__ = ["HandForces", "hand_forces", "contact_forces", "hand_frames", "HAND_STATUSES"]
+__all__ = ["HandForces", "hand_forces", "contact_forces", "HAND_STATUSES"]
 
 #: The statuses of :class:`HandForces` (those of the 2-D route's torques).
 HAND_STATUSES = ("achieved", "reduced", "insufficient", "infeasible")
@@ -110,108 +118,6 @@ class HandForces:
         return float(np.max(np.abs(self.torques))) if self.torques is not None else np.nan
 
 
-def hand_frames(grasp: Grasp, spatial: bool, mu: object = None, f_min: float = 0.0,
-                f_max: float = np.inf) -> ContactFrames:
-    """The grasp's contacts as the force builder takes them: planar ``(n, t)`` frames, or
-    in 3-D ``(n, t, e_z)`` (the plane's normal as the second tangent).
-
-    Parameters
-    ----------
-    grasp : Grasp
-        Planar contacts (m), inward normals.
-    spatial : bool
-        3-D frames (a wrench leaves the plane).
-    mu : float or array_like (k,), optional
-        Friction (default the grasp's).
-    f_min, f_max : float
-        Normal-force bounds (N).
-    """
-    k = grasp.k
-    n, t = grasp.normals, grasp.tangents
-    if spatial:
-        p = np.c_[grasp.points, np.zeros(k)]
-        F = np.stack([np.c_[n, np.zeros(k)], np.c_[t, np.zeros(k)],
-                      np.tile([0.0, 0.0, 1.0], (k, 1))], axis=1)
-    else:
-        p, F = np.asarray(grasp.points, float), np.stack([n, t], axis=1)
-    center = p.mean(axis=0)
-    mu_v = np.broadcast_to(np.asarray(grasp.mu if mu is None else mu, dtype=float), (k,))
-    return ContactFrames(p - center, F, np.array(mu_v), "point_friction", center,
-                         moment_length(p), f_min=float(f_min), f_max=float(f_max))
-
-
-def _torque_map(hand: Hand, pts: np.ndarray, c: ContactFrames, placement: Placement
-                ) -> np.ndarray:
-    """``T`` (n_joints, d k): the components of ``c`` at the contact points ``pts`` (k, 3)
-    (m, object frame) to joint torques (``tau = J^T f``)."""
-    basis = np.zeros((c.k, 3, c.d))
-    basis[:, : c.frames.shape[2], :] = c.frames.transpose(0, 2, 1)  # columns n, t[, t2]
-    return contact_torque_map(hand, pts, basis, placement)
-
-
-def _problem(c: ContactFrames, T: np.ndarray, lim: np.ndarray, w_local: np.ndarray,
-             scale: bool):
-    """``max s`` holding ``s w`` (``scale``), or ``min |x|^2`` holding ``w``."""
-    d, k = c.d, c.k
-    nx = d * k + int(scale)
-    G = np.zeros((c.dim, nx))
-    G[:, : d * k] = c.grasp_matrix()
-    if scale:
-        G[:, -1] = w_local
-    eq = {"equilibrium": (G, np.zeros(c.dim) if scale else -w_local)}
-    cone = "edges" if c.dim == 3 else "none"
-    ineq = limit_blocks(c, nx, "scale" if scale else "norm", cone=cone)
-    Tx = np.zeros((T.shape[0], nx))
-    Tx[:, : d * k] = T
-    M, b = torque_rows(Tx, lim)
-    if len(M):
-        ineq["torque"] = (M, b)
-    if scale:
-        cap = np.zeros((1, nx))
-        cap[0, -1] = 1.0
-        ineq["factor_cap"] = (cap, [FACTOR_CAP])
-    soc = {}
-    if c.dim == 6:  # (mu f_n, f_1, f_2) in the second-order cone, contact by contact
-        cones = []
-        for j in range(k):
-            A = np.zeros((3, nx))
-            A[0, 3 * j] = -c.mu[j]
-            A[1, 3 * j + 1] = A[2, 3 * j + 2] = -1.0
-            cones.append((A, np.zeros(3)))
-        soc["friction"] = cones
-    q = np.zeros(nx)
-    if scale:
-        q[-1] = -1.0
-    return stack(q, None if scale else 2.0 * np.eye(nx), eq, ineq, soc,
-                 "hand_capacity" if scale else "hand_torques")
-
-
-def _solved(prob, solver: str | None):
-    r = prepare(prob, solver=solver).solve()
-    if r.status is not Status.INFEASIBLE and not r.found:
-        raise SolverError(f"{r.solver} returned {r.status.value} ({r.native_status}) on "
-                          f"{prob.name}; try another solver", problem=prob, result=r)
-    return r
-
-
-def _binding(tau: np.ndarray, lim: np.ndarray) -> tuple[int, ...]:
-    return tuple(int(i) for i in np.flatnonzero(np.isfinite(lim)
-                                                & (np.abs(tau) >= lim * (1 - 1e-6) - 1e-9)))
-
-
-def _capacity(planar, c, T, lim, w, solver) -> tuple[float, tuple, object]:
-    """``s*`` for one wrench: ``planar(w, lim)`` (the hand_load_factor LP), else the 3-D
-    SOCP."""
-    if planar is not None:
-        hl = planar(w[[0, 1, 5]], lim)
-        return hl.factor, hl.binding, hl.result
-    r = _solved(_problem(c, T, lim, c.local(w), scale=True), solver)  # w (6,)
-    if r.status is Status.INFEASIBLE:
-        return 0.0, (), r
-    x = np.asarray(r.x[:-1], float)
-    return float(r.x[-1]), _binding(T @ x, lim), r
-
-
 def _status(safety: float, achieved: float, cap: np.ndarray) -> tuple[str, str]:
     worst = int(np.argmin(cap))
     if not np.all(cap > 0):
@@ -255,15 +161,10 @@ def hand_forces(grasp: Grasp, wrenches: object, hand: Hand, placement: Placement
     """
     W = np.atleast_2d(np.asarray(wrenches, dtype=float))
     spatial = bool(any(is_spatial(w) for w in W))
-    c = hand_frames(grasp, spatial, mu, f_min, f_max)
-    T = _torque_map(hand, np.c_[grasp.points, np.zeros(grasp.k)], c, placement)
-
-    def planar(w3: np.ndarray, lim: np.ndarray):
-        return hand_load_factor(grasp, w3, hand, placement, mu=c.mu, f_min=c.f_min,
-                                f_max=c.f_max, tau_max=lim, solver=solver)
-
-    return _analyse(c, T, _limits(hand, tau_max), W, spatial, safety, solver,
-                    None if spatial else planar)
+    lim = _limits(hand, tau_max)
+    c = hand_contact_frames(grasp, W[0] if spatial else W[0, [0, 1, 5]], hand, placement,
+                            mu=mu, f_min=f_min, f_max=f_max, tau_max=lim)
+    return _analyse(c, lim, W if spatial else W[:, [0, 1, 5]], W, spatial, safety, solver)
 
 
 def contact_forces(points: object, normals: object, mu: object, wrenches: object,
@@ -288,15 +189,15 @@ def contact_forces(points: object, normals: object, mu: object, wrenches: object
     HandForces
         Always ``spatial``; ``forces`` ``(m, k, 3)`` in the object frame.
     """
-    p = np.asarray(points, dtype=float)
-    F = contact_frames(normals)
-    center = p.mean(axis=0)
-    mu_v = np.broadcast_to(np.asarray(mu, dtype=float), (len(p),))
-    c = ContactFrames(p - center, F, np.array(mu_v), "point_friction", center,
-                      moment_length(p), f_min=float(f_min), f_max=float(f_max))
-    T = _torque_map(hand, p, c, placement)
+    lim = _limits(hand, tau_max)
+    g = Grasp3D(np.asarray(points, dtype=float), np.asarray(normals, dtype=float), mu)
+    # the seated fingertips touch within the seat's residual, not the forces layer's
+    # PLACEMENT_TOL: the hand's rows are added to the contacts' frames unchecked
+    c = mesh_contact_frames(g, None, f_min, f_max)
+    T = hand_joints(hand, placement, lim).torque_map(g.points, c.frames, c.d)
+    c = dataclasses.replace(c, torques=T, tau_max=lim)
     W = np.atleast_2d(np.asarray(wrenches, dtype=float))
-    return _analyse(c, T, _limits(hand, tau_max), W, True, safety, solver, None)
+    return _analyse(c, lim, W, W, True, safety, solver)
 
 
 def _limits(hand: Hand, tau_max: float | None) -> np.ndarray:
@@ -304,35 +205,33 @@ def _limits(hand: Hand, tau_max: float | None) -> np.ndarray:
     return lim if tau_max is None else np.minimum(lim, float(tau_max))
 
 
-# One analysis read top to bottom: capacity per wrench, status, then the torques per wrench.
-def _analyse(c: ContactFrames, T: np.ndarray, lim: np.ndarray, W: np.ndarray,
-             spatial: bool, safety: float, solver: str | None, planar) -> HandForces:
-    caps, binding, results = [], [], []
-    for w in W:
-        s, b, r = _capacity(planar, c, T, lim, w, solver)
-        caps.append(s)
-        binding.append(b)
-        results.append(r)
-    cap = np.array(caps)
+# One analysis read top to bottom: capacity per wrench, status, then the torques per wrench,
+# every problem the forces layer's (frames_capacity, frames_min_norm over its contacts).
+def _analyse(c: ContactFrames, lim: np.ndarray, Wc: np.ndarray, W: np.ndarray,
+             spatial: bool, safety: float, solver: str | None) -> HandForces:
+    """``Wc`` the wrenches as ``c`` takes them ((m, 3) planar or (m, 6)); ``W`` (m, 6)."""
+    caps = [frames_capacity(c, c.local(w), solver) for w in Wc]
+    cap = np.array([h.factor for h in caps])
+    binding = tuple(h.binding for h in caps)
+    results = [h.result for h in caps]
+    T = caps[0].T
     achieved = float(min(safety, cap.min()))
     status, msg = _status(safety, achieved, cap)
     if status == "infeasible":
-        return HandForces(W, spatial, cap, tuple(binding), safety, 0.0, status, msg, None,
+        return HandForces(W, spatial, cap, binding, safety, 0.0, status, msg, None,
                           None, lim, T, tuple(results))
     forces, torques = [], []
-    for w in W:
+    for w in Wc:
         s = achieved if achieved < cap.min() else achieved * FALLBACK_SHRINK
-        wl = c.local(w if spatial else w[[0, 1, 5]])
-        r = _solved(_problem(c, T, lim, s * wl, scale=False), solver)
+        x, r = frames_min_norm(c, s * c.local(w), solver)
         results.append(r)
-        if r.status is Status.INFEASIBLE:  # a hair inside s*: only the solver's rounding
+        if x is None:  # a hair inside s*: only the solver's rounding
             raise SolverError(f"{r.solver} found the torque problem infeasible at "
                               f"{s:.6g} x the wrench, inside the capacity {cap.min():.6g}",
                               result=r)
-        x = np.asarray(r.x, float).reshape(c.k, c.d)
-        forces.append(np.einsum("kcp,kc->kp", _cartesian(c), x))
-        torques.append(T @ x.ravel())
-    return HandForces(W, spatial, cap, tuple(binding), safety, achieved, status, msg,
+        forces.append(np.einsum("kcp,kc->kp", _cartesian(c), x.reshape(c.k, c.d)))
+        torques.append(T @ x)
+    return HandForces(W, spatial, cap, binding, safety, achieved, status, msg,
                       np.array(forces), np.array(torques), lim, T, tuple(results))
 
 
