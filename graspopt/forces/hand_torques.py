@@ -37,7 +37,7 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..hand import Hand, Placement
 from ..solvers import ConicProblem, Status, prepare
-from .frames import ContactFrames, build_conic
+from .frames import ContactFrames, build_conic, stack
 from .joint_map import as_joint_limits, contact_torque_map, torque_rows
 from .model import force_model
 from .problem import contact_frames_of
@@ -45,7 +45,7 @@ from .torques import FACTOR_CAP
 
 __all__ = ["hand_torque_map", "contact_torque_map", "torque_rows", "hand_load_factor", "HandLoad",
            "BINDING_TOL", "hand_capacity", "hand_contact_frames", "frames_capacity",
-           "frames_min_norm", "binding_joints"]
+           "frames_min_norm", "binding_joints", "capped"]
 
 #: A joint whose |torque| is within this fraction of its limit is binding.
 BINDING_TOL = 1e-6
@@ -173,7 +173,7 @@ def frames_capacity(c: ContactFrames, wrench_local: np.ndarray, solver: str | No
     """``max s`` with ``s w`` held at the contacts ``c`` within their limits and any hand's
     torque rows (:func:`~graspopt.forces.frames.build_conic`, ``objective="scale"``;
     planar: exact friction edges, an LP; 3-D: Coulomb cones, an SOCP), ``s`` capped at
-    :data:`~graspopt.forces.torques.FACTOR_CAP` (``UNBOUNDED``: the cap, no forces).
+    :data:`~graspopt.forces.torques.FACTOR_CAP` (the block ``"factor_cap"``, :func:`capped`).
 
     Parameters
     ----------
@@ -190,8 +190,8 @@ def frames_capacity(c: ContactFrames, wrench_local: np.ndarray, solver: str | No
         ``x`` the components ``(d k,)`` at ``s*`` (N), ``binding`` the joints at their limit.
     """
     T = c.torques if c.torques is not None else np.zeros((0, c.d * c.k))
-    prob = build_conic(c, wrench_local, "scale", "edges" if c.dim == 3 else "soc",
-                       name="hand_capacity")
+    prob = capped(build_conic(c, wrench_local, "scale", "edges" if c.dim == 3 else "soc",
+                              name="hand_capacity"))
     r = _solved(prob, solver)
     if r.status is Status.INFEASIBLE:
         return HandLoad(0.0, None, None, (), r.status, T, r)
@@ -201,6 +201,26 @@ def frames_capacity(c: ContactFrames, wrench_local: np.ndarray, solver: str | No
     tau = T @ x
     return HandLoad(min(max(0.0, float(r.x[-1])), FACTOR_CAP), x, tau,
                     binding_joints(tau, c.tau_max), r.status, T, r)
+
+
+def capped(prob: ConicProblem, cap: float = FACTOR_CAP) -> ConicProblem:
+    """A scale problem (its last variable ``s``) with the block ``"factor_cap"``
+    (``s <= cap``) after its linear blocks: bounded wherever nothing else bounds ``s``
+    (the answer ``cap``, with forces), and the form the interior point solves to its
+    full accuracy here (without it clarabel stops a few 1e-9 short on the 3-D lift)."""
+    A, b = prob.A.toarray(), prob.b
+    groups: dict = {"eq": {}, "ineq": {}, "soc": {}}
+    for blk in prob.blocks:
+        if blk.kind == "soc":
+            starts = blk.start + np.r_[0, np.cumsum(blk.soc)[:-1]].astype(int)
+            groups["soc"][blk.name] = [(A[r:r + d], b[r:r + d]) for r, d in
+                                       zip(starts, blk.soc, strict=True)]
+        else:
+            groups[blk.kind][blk.name] = (A[blk.start:blk.stop], b[blk.start:blk.stop])
+    row = np.zeros((1, prob.n))
+    row[0, -1] = 1.0
+    groups["ineq"]["factor_cap"] = (row, [cap])
+    return stack(prob.q, prob.P, groups["eq"], groups["ineq"], groups["soc"], prob.name)
 
 
 def frames_min_norm(c: ContactFrames, wrench_local: np.ndarray, solver: str | None = None
