@@ -49,7 +49,7 @@ from ..forces.joint_map import hand_joints
 from ..forces.mesh import mesh_contact_frames
 from ..forces.task import is_spatial
 from ..forces.torques import FALLBACK_SHRINK
-from ..hand import Hand, Placement
+from ..hand import MDH, Hand, Placement
 
 __all__ = ["HandForces", "hand_forces", "contact_forces", "HAND_STATUSES"]
 
@@ -162,8 +162,10 @@ def hand_forces(grasp: Grasp, wrenches: object, hand: Hand, placement: Placement
     W = np.atleast_2d(np.asarray(wrenches, dtype=float))
     spatial = bool(any(is_spatial(w) for w in W))
     lim = _limits(hand, tau_max)
+    # the MDH's three joints share one limit (the forces layer's MDH model takes a number)
     c = hand_contact_frames(grasp, W[0] if spatial else W[0, [0, 1, 5]], hand, placement,
-                            mu=mu, f_min=f_min, f_max=f_max, tau_max=lim)
+                            mu=mu, f_min=f_min, f_max=f_max,
+                            tau_max=float(lim.min()) if isinstance(hand, MDH) else lim)
     return _analyse(c, lim, W if spatial else W[:, [0, 1, 5]], W, spatial, safety, solver)
 
 
