@@ -62,3 +62,22 @@ def test_spatial_capacity_forces_hold_the_wrench(setups, case):
     tau = np.einsum("kin,ki->n", J, f @ R)  # J_j^T R^T f_j
     assert np.allclose(tau, got.torques, atol=1e-5 * (1 + np.abs(tau).max()))
     assert np.all(np.abs(tau) <= hand.torque_limits * (1 + 1e-5) + 1e-7)
+
+
+def test_an_unbounded_scale_is_the_cap_with_forces(setups):
+    """No torque or force limit bounds a wrench the friction cones hold: the capacity is
+    FACTOR_CAP (the block factor_cap) with forces balancing the cap times the wrench."""
+    hand, grasp, pl, _, _ = setups[CASES[2]]
+    w = -grasp.normals.sum(axis=0)  # pushing along the squeeze: in the cones at any size
+    w = np.r_[w, 0.0] if np.linalg.norm(w) > 1e-6 else np.r_[1e-3, 0.0, 0.0]
+    got = hand_capacity(grasp, w, hand, pl, tau_max=np.inf)
+    with pytest.warns(go.errors.UnboundedForcesWarning):
+        ref = go.max_wrench_scale(grasp, w, hand=hand, ik=pl, tau_max=np.inf)[0]
+    assert got.factor == pytest.approx(min(ref, 1e3), rel=1e-6)
+    assert ref == np.inf and got.factor == pytest.approx(1e3, rel=1e-6)  # the cap binds
+    X = got.x.reshape(grasp.k, 2)  # (f_n, f_t): the test's own planar grasp map
+    tang = np.c_[-grasp.normals[:, 1], grasp.normals[:, 0]]
+    f = X[:, :1] * grasp.normals + X[:, 1:] * tang
+    total = np.r_[f.sum(axis=0), np.sum(grasp.points[:, 0] * f[:, 1]
+                                        - grasp.points[:, 1] * f[:, 0])]
+    assert np.allclose(total + got.factor * w, 0.0, atol=1e-6 * np.abs(got.x).max())
