@@ -16,13 +16,20 @@ the same map for contacts anywhere in space with any force basis per contact (3-
 contacts' ``(f_n, f_t1, f_t2)`` frames, a soft finger's components); both live in
 :mod:`graspopt.forces.joint_map` and are exported here too.
 
-:func:`hand_load_factor` is the analysis these rows make for any hand: the largest factor
-``s`` such that forces within the friction cones, the normal-force bounds and every joint's
-torque limit balance ``s w`` (an LP through the solver layer, the moments about the
-contacts' centroid over :attr:`~graspopt.forces.ForceModel.length` as the force problems
-write them). The force calls themselves (``distribute_forces(grasp, w, hand, ik)``,
-``check_task``, ``withstands``, ...) take any hand with a Placement as ``ik`` and write
-the same rows into the force problem's ``torque`` block (:func:`graspopt.forces.force_model`).
+:func:`hand_capacity` is the analysis these rows make for any hand at a placement: the
+largest factor ``s`` such that forces within the friction cones, the normal-force bounds
+and every joint's torque limit balance ``s w``, for a planar wrench (the LP of
+:func:`graspopt.max_wrench_scale` with ``hand=``) or one leaving the plane (the locally
+prismatic contacts, Coulomb cones: an SOCP), with the forces at ``s*`` and the joints at
+their limit. It and :func:`frames_min_norm` (the minimum-norm forces holding a wrench)
+pose the force builder's problems (:func:`~graspopt.forces.frames.build_conic`) over any
+:class:`~graspopt.forces.frames.ContactFrames` (:func:`frames_capacity`): the hand
+pipeline's capacity and torques, planar and at mesh contacts, are these.
+:func:`hand_load_factor` is the older planar name, a thin wrapper of
+:func:`frames_capacity` that also takes a configuration by ``q``/``palm`` unchecked. The
+force calls themselves (``distribute_forces(grasp, w, hand, ik)``, ``check_task``,
+``withstands``, ...) take any hand with a Placement as ``ik`` and write the same rows into
+the force problem's ``torque`` block (:func:`graspopt.forces.force_model`).
 """
 
 from __future__ import annotations
@@ -262,14 +269,17 @@ def hand_capacity(grasp: Grasp, wrench: object, hand: Hand, ik: Placement,
     **limits
         ``mu``, ``f_min``, ``f_max`` (N), ``tau_max`` (N m, a number or one per joint).
     """
-    c = hand_contact_frames(grasp, wrench, hand, ik, **limits)
-    w = as_array("wrench (N, N m)", wrench, (c.dim,))
+    w = as_array("wrench (N, N m)", wrench)
+    if w.shape not in ((3,), (6,)):
+        raise InvalidInputError(f"wrench must be (f_x, f_y, m_z) or 6-D (f, m) (N, N m), got "
+                                f"shape {w.shape}")
+    c = hand_contact_frames(grasp, hand, ik, len(w) == 6, **limits)
     return frames_capacity(c, c.local(w), solver)
 
 
-def hand_contact_frames(grasp: Grasp, wrench: object, hand: Hand, ik: Placement,
+def hand_contact_frames(grasp: Grasp, hand: Hand, ik: Placement, spatial: bool = False,
                         **limits) -> ContactFrames:
     """The contacts of :func:`force_model` ``(grasp, hand, ik, **limits)`` as the builder
-    takes them: planar for a wrench ``(3,)``, locally prismatic 3-D for ``(6,)``."""
-    dim = 6 if np.size(wrench) == 6 else 3
-    return contact_frames_of(force_model(grasp, hand, ik, **limits), dim)
+    takes them, with the hand's torque rows: planar, or (``spatial``) locally prismatic
+    3-D, ``(f_n, f_t, f_z)`` per contact, every component loading the joints."""
+    return contact_frames_of(force_model(grasp, hand, ik, **limits), 6 if spatial else 3)

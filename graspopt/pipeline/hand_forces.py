@@ -163,8 +163,7 @@ def hand_forces(grasp: Grasp, wrenches: object, hand: Hand, placement: Placement
     spatial = bool(any(is_spatial(w) for w in W))
     lim = _limits(hand, tau_max)
     # the MDH's three joints share one limit (the forces layer's MDH model takes a number)
-    c = hand_contact_frames(grasp, W[0] if spatial else W[0, [0, 1, 5]], hand, placement,
-                            mu=mu, f_min=f_min, f_max=f_max,
+    c = hand_contact_frames(grasp, hand, placement, spatial, mu=mu, f_min=f_min, f_max=f_max,
                             tau_max=float(lim.min()) if isinstance(hand, MDH) else lim)
     return _analyse(c, lim, W if spatial else W[:, [0, 1, 5]], W, spatial, safety, solver)
 

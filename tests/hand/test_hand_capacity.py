@@ -50,7 +50,7 @@ def test_spatial_capacity_forces_hold_the_wrench(setups, case):
     w = np.r_[rng.normal(size=3), rng.normal(size=3) * 0.02]
     got = hand_capacity(grasp, w, hand, pl, f_max=40.0)
     assert 0 < got.factor < 1e3
-    c = hand_contact_frames(grasp, w, hand, pl, f_max=40.0)
+    c = hand_contact_frames(grasp, hand, pl, True, f_max=40.0)
     X = got.x.reshape(grasp.k, 3)
     f = np.einsum("kc,kci->ki", X, c.frames)  # Cartesian forces on the object
     p = np.c_[grasp.points, np.zeros(grasp.k)]
