@@ -81,3 +81,9 @@ def test_an_unbounded_scale_is_the_cap_with_forces(setups):
     total = np.r_[f.sum(axis=0), np.sum(grasp.points[:, 0] * f[:, 1]
                                         - grasp.points[:, 1] * f[:, 0])]
     assert np.allclose(total + got.factor * w, 0.0, atol=1e-6 * np.abs(got.x).max())
+
+
+def test_a_wrench_of_another_size_is_refused(setups):
+    hand, grasp, pl, _, _ = setups[CASES[0]]
+    with pytest.raises(go.errors.InvalidInputError, match="wrench"):
+        hand_capacity(grasp, np.ones(4), hand, pl)
