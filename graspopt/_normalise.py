@@ -22,6 +22,7 @@ array([[0., 1., 2.]])
 from __future__ import annotations
 
 import numbers
+import reprlib
 from collections.abc import Sequence
 
 import numpy as np
@@ -34,10 +35,22 @@ __all__ = ["as_array", "as_scalar", "as_per_contact", "as_count", "as_choice", "
 #: The exception the checks raise unless a caller names a subclass (``error=``).
 Error = type[InvalidInputError]
 
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxstring, _REPR.maxother = 3, 6, 6, 60, 60
+
+
+def _short(x: object) -> str:
+    """A bounded repr of ``x`` for a message: depth- and length-limited (a list nested 1e5 deep
+    neither recurses nor floods the message), at most 200 characters."""
+    try:
+        return _REPR.repr(x)[:200]
+    except Exception:  # a broken __repr__ must not replace the message  # noqa: BLE001
+        return f"<{type(x).__name__}>"
+
 
 def _numeric(name: str, x: object, error: Error = InvalidInputError) -> np.ndarray:
     if isinstance(x, (str, bytes)):
-        raise error(f"{name} must be numbers, got the string {x!r}")
+        raise error(f"{name} must be numbers, got the string {_short(x)}")
     try:
         a = np.asarray(x)
     except (ValueError, TypeError) as e:  # ragged nesting
@@ -45,11 +58,11 @@ def _numeric(name: str, x: object, error: Error = InvalidInputError) -> np.ndarr
     except RecursionError:
         raise error(f"{name} is nested too deeply to be an array of numbers") from None
     if a.dtype == object:
-        raise error(f"{name} must be a rectangular array of numbers, got {x!r}"[:200])
+        raise error(f"{name} must be a rectangular array of numbers, got {_short(x)}"[:200])
     if a.dtype.kind == "c":
         raise error(f"{name} must be real numbers, got complex values")
     if a.dtype.kind not in "biuf":
-        raise error(f"{name} must be numbers, got dtype {a.dtype} ({x!r})"[:200])
+        raise error(f"{name} must be numbers, got dtype {a.dtype} ({_short(x)})"[:200])
     return a.astype(float, copy=True)
 
 
@@ -99,7 +112,7 @@ def as_scalar(name: str, x: object, low: float | None = None, high: float | None
             x = float(x)
         else:
             raise error(f"{name} must be a number{' (' + unit + ')' if unit else ''}, "
-                        f"got {x!r}"[:200])
+                        f"got {_short(x)}"[:200])
     v = float(x)
     u = f" {unit}" if unit else ""
     if np.isnan(v) or (np.isinf(v) and not allow_inf):
@@ -116,6 +129,8 @@ def as_scalar(name: str, x: object, low: float | None = None, high: float | None
 def as_per_contact(name: str, x: object, k: int, low: float | None = None) -> np.ndarray:
     """A scalar or one value per contact, as a (k,) float array, finite and >= ``low``."""
     a = _numeric(name, x)
+    if isinstance(x, (bool, np.bool_)) or np.asarray(x).dtype.kind == "b":
+        raise InvalidInputError(f"{name} must be numbers, not booleans, got {_short(x)}")
     if a.ndim == 0:
         a = np.full(k, float(a))
     elif a.shape != (k,):
@@ -136,7 +151,7 @@ def as_count(name: str, x: object, low: int = 0, high: int | None = None, *,
         if isinstance(x, (float, np.floating)) and np.isfinite(x) and float(x).is_integer():
             x = int(x)
         else:
-            raise error(f"{name} must be a whole number, got {x!r}"[:200])
+            raise error(f"{name} must be a whole number, got {_short(x)}"[:200])
     v = int(x)
     if v < low or (high is not None and v > high):
         rng = f">= {low}" if high is None else f"in {low}..{high}"
@@ -148,14 +163,14 @@ def as_choice(name: str, x: object, choices: Sequence[str]) -> str:
     """``x`` as one of the strings ``choices``."""
     if not isinstance(x, str) or x not in choices:
         raise InvalidInputError(f"{name} must be one of {', '.join(map(repr, choices))}, "
-                                f"got {x!r}"[:200])
+                                f"got {_short(x)}"[:200])
     return x
 
 
 def as_flag(name: str, x: object) -> bool:
     """``x`` as a bool (True/False, numpy's too; not 0, 1 or a string)."""
     if not isinstance(x, (bool, np.bool_)):
-        raise InvalidInputError(f"{name} must be True or False, got {x!r}"[:200])
+        raise InvalidInputError(f"{name} must be True or False, got {_short(x)}"[:200])
     return bool(x)
 
 
@@ -168,7 +183,7 @@ def as_instance(name: str, x: object, cls: type | tuple, allow_none: bool = True
     want = what or (cls.__name__ if isinstance(cls, type) else " or ".join(
         c.__name__ for c in cls))
     raise error(f"{name} must be {want}{' or None' if allow_none else ''}, got "
-                            f"{type(x).__name__} {x!r}"[:200])
+                            f"{type(x).__name__} {_short(x)}"[:200])
 
 
 def as_callable(name: str, x: object, allow_none: bool = True, what: str = "") -> object:
@@ -177,7 +192,7 @@ def as_callable(name: str, x: object, allow_none: bool = True, what: str = "") -
         return x
     raise InvalidInputError(f"{name} must be {what or 'a callable'}"
                             f"{' or None' if allow_none else ''}, got {type(x).__name__} "
-                            f"{x!r}"[:200])
+                            f"{_short(x)}"[:200])
 
 
 def as_callables(name: str, x: object, allow_none: bool = True, what: str = "") -> object:
@@ -187,12 +202,12 @@ def as_callables(name: str, x: object, allow_none: bool = True, what: str = "") 
         return None
     want = what or "a sequence of callables"
     if isinstance(x, (str, bytes)) or callable(x):
-        raise InvalidInputError(f"{name} must be {want}, got {type(x).__name__} {x!r}"[:200])
+        raise InvalidInputError(f"{name} must be {want}, got {type(x).__name__} {_short(x)}"[:200])
     try:
         items = tuple(x)  # type: ignore[arg-type]
     except TypeError:
         raise InvalidInputError(f"{name} must be {want}, got {type(x).__name__} "
-                                f"{x!r}"[:200]) from None
+                                f"{_short(x)}"[:200]) from None
     for i, f in enumerate(items):
         as_callable(f"{name}[{i}]", f, allow_none=False)
     return items

@@ -143,6 +143,9 @@ def run_grasp(args) -> int:
     from ..plot import report_figure
     from .mesh import is_mesh_argument, run_grasp_mesh
 
+    if args.task is not None and not args.task.strip():  # '' is no file, not "no task"
+        raise InvalidInputError("--task: empty; give a task file or a bundled task's name, "
+                                "or leave --task out for the default task")
     code = _by_hand(args)
     if code is not None:  # --hand NAME|FILE: another hand than the MDH
         return code

@@ -38,6 +38,7 @@ MJCF is what :func:`graspopt.sim.model.hand_mjcf` writes).
 from __future__ import annotations
 
 import functools
+import reprlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -293,10 +294,22 @@ def _tip_geom_of(m, chain: list[int], round_types: tuple) -> int | None:
     return None
 
 
+def _tip_names(fingertips: object) -> list[str]:
+    """``fingertips=`` as a non-empty list of geom names, or InvalidInputError naming it."""
+    if isinstance(fingertips, str):
+        return [fingertips]
+    names = list(fingertips) if isinstance(fingertips, (list, tuple)) else None
+    if not names or not all(isinstance(n, str) for n in names):
+        got = f"{type(fingertips).__name__} {reprlib.repr(fingertips)}"
+        raise InvalidInputError("fingertips must be a geom name or a non-empty sequence of "
+                                f"geom names, got {got}")
+    return names
+
+
 def _find_tips(m, mujoco, fingertips: object, hand_joint_bodies: set) -> list[int]:
     round_types = (int(mujoco.mjtGeom.mjGEOM_SPHERE), int(mujoco.mjtGeom.mjGEOM_CAPSULE))
     if fingertips is not None:
-        names = [fingertips] if isinstance(fingertips, str) else list(fingertips)
+        names = _tip_names(fingertips)
         out = []
         for n in names:
             g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, str(n))

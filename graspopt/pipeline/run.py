@@ -14,6 +14,7 @@ from .._validate import (
     as_callable,
     as_callables,
     as_choice,
+    as_count,
     as_instance,
     as_scalar,
     as_solver,
@@ -104,9 +105,10 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
     selector : callable, optional
         ``(obj, mu) -> Grasp``; default :func:`graspopt.select_grasp` on the exact MIC.
     force_method, planner, path_metric, solver : str
-        Components by name (the default stages' settings; ``force_method=None`` is
-        ``"qp"``, ``planner=None`` the best planner, ``solver=None`` the registry's
-        choice). Unknown names are refused before any work, even beside ``stages``.
+        Components by name (the default stages' settings; ``force_method`` one of
+        :data:`graspopt.forces.optimal.METHODS`, not None; ``planner=None`` the best
+        planner, ``solver=None`` the registry's choice). Unknown names are refused
+        before any work, even beside ``stages``.
     max_attempts : int
         Budget of candidate grasps.
     opening : float
@@ -146,7 +148,7 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
         just balances the load. ``None``: report the baseline's torques (no margin).
     robust_candidates : int
         With ``robust=True``, how many passing candidates are compared (default
-        :data:`ROBUST_CANDIDATES`).
+        :data:`ROBUST_CANDIDATES`); >= 1 (checked without ``robust`` too).
     clean_search : int
         When the first candidate to pass is flagged as one the rigid
         one-contact-per-finger model may not predict (ill-conditioned under torque
@@ -164,17 +166,17 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
     fingertips : str or sequence of str, optional
         With ``hand`` an MJCF file: the fingertip geoms' names (:func:`~graspopt.load_hand`).
     """
+    as_choice("force_method", force_method, METHODS)  # None too: the default is "qp"
     hand = as_hand(hand, fingertips)
     if hand is not None and not isinstance(hand, MDH):
         mdh_only = {"start": start is not None, "planner": planner is not None,
                     "path_metric": path_metric != "time", "opening": opening != 0.005,
-                    "robust": bool(robust), "force_method": force_method not in (None, "qp"),
+                    "robust": bool(robust), "force_method": force_method != "qp",
                     "robust_candidates": robust_candidates != ROBUST_CANDIDATES,
                     "clean_search": clean_search != CLEAN_SEARCH,
                     "search_policy": search_policy is not None}
         return run_hand_pipeline(obj, hand, task, mu, selector, solver, max_attempts, safety,
                                  stages, generators, mdh_only)
-    force_method = "qp" if force_method is None else force_method  # None: the default
     generators = _check_components(hand, selector, force_method, stages, generators, solver)
     ctx, mu_ = _context(obj, task, hand, mu, start, solver)
     policy = _policy(search_policy, max_attempts, robust, robust_candidates, clean_search)
@@ -211,6 +213,8 @@ def _policy(given: SearchPolicy | None, max_attempts: object, robust: object,
     keywords = {"max_attempts": max_attempts, "robust": robust,
                 "robust_candidates": robust_candidates, "clean_search": clean_search}
     if given is None:
+        # >= 1 even without robust (then unread): 0 candidates to compare is no setting
+        as_count("robust_candidates", robust_candidates, 1)
         return SearchPolicy(**keywords)
     if not isinstance(given, SearchPolicy):
         raise InvalidInputError(f"search_policy must be a SearchPolicy, got "

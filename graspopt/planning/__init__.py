@@ -151,7 +151,7 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     Raises
     ------
     InvalidInputError
-        Malformed arguments (shapes, NaN, unknown names, negative tolerances).
+        Malformed arguments (shapes, NaN, unknown names, tolerances <= 0).
     PlanningError
         Start or goal behind the index pin or in collision, or no certified path.
     """

@@ -27,16 +27,32 @@ from functools import cached_property
 
 import numpy as np
 
-from .._validate import as_array
+from .._validate import as_array, as_instance
 from ..errors import InvalidInputError, PlanningError
 from ..hand import MDH
-from ..hand.clearance import PAIRS, TipKernel, self_collision_clearance
+from ..hand.clearance import PAIRS, TipKernel
+from ..hand.clearance import self_collision_clearance as _tip_clearance
 from ._kernels import in_range
 
 __all__ = ["self_collision_clearance", "CSpace", "PAIRS", "RANGE_EPS"]
 
 RANGE_EPS = 1e-12  # joint-range slack (rad), as :meth:`MDH.in_range`
 _TWO_PI = 2 * np.pi
+
+
+def self_collision_clearance(hand: MDH, theta: object) -> np.ndarray:
+    """Smallest fingertip-to-fingertip distance minus ``2 r_t`` (m), shape ``(...)``;
+    negative in collision.
+
+    Parameters
+    ----------
+    hand : MDH
+        Anything else is refused (``InvalidInputError`` naming ``hand``).
+    theta : array_like, shape (..., 3)
+        Joint angles (rad).
+    """
+    as_instance("hand", hand, MDH, allow_none=False, what="an MDH hand")
+    return _tip_clearance(hand, theta)
 
 
 @dataclass(frozen=True, eq=False)

@@ -162,6 +162,20 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     return out
 
 
+def _check_suffix(image: object) -> None:
+    """``image``'s suffix is one matplotlib writes (png, jpg, pdf, svg ...), or
+    InvalidInputError naming ``image``."""
+    from pathlib import Path
+
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    kinds = FigureCanvasBase.get_supported_filetypes()
+    suffix = Path(image).suffix.lower().lstrip(".")
+    if suffix not in kinds:
+        raise InvalidInputError(f"image must end in one of {', '.join('.' + k for k in kinds)} "
+                                f"(the picture's format), got {str(image)!r:.80}")
+
+
 # size: every simulation option checked once, a message each
 def _check_options(obj, report, directions, laws, hand, image) -> None:
     """simulate's options checked once, before the pipeline and the simulation."""
@@ -191,6 +205,7 @@ def _check_options(obj, report, directions, laws, hand, image) -> None:
         folder = Path(image).expanduser().resolve().parent
         if not folder.is_dir():
             raise InvalidInputError(f"image: no folder {folder} to write {image} in")
+        _check_suffix(image)
     if report is None:
         return
     if isinstance(report, dict) or not hasattr(report, "objects"):
