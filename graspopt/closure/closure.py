@@ -43,12 +43,17 @@ from ._exact import (
 )
 
 __all__ = ["ClosureResult", "build_closure_lp", "closure_result", "force_closure", "form_closure",
-           "CLOSURE_TOL", "MAX_GENERATORS", "closure_lp_vertices_batch"]
+           "closure_frame", "FAR_FRAME", "CLOSURE_TOL", "MAX_GENERATORS",
+           "closure_lp_vertices_batch"]
 # MAX_GENERATORS and closure_lp_vertices_batch (the compiled vertex enumeration of
 # :mod:`._exact`, for a batch of grasps) are the exact route's public face
 
 #: Margin below which a grasp counts as not closed.
 CLOSURE_TOL = 1e-7
+
+#: Contacts farther than this many times their spread from the grasp's origin are judged
+#: about their centroid (:func:`closure_frame`): beyond it the moment row loses digits.
+FAR_FRAME = 1e3
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,6 +165,12 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
         docstring), else the solver layer's default LP backend.
     tol : float
         Margin below which the grasp is reported not closed.
+
+    Notes
+    -----
+    Decided about the contacts' centroid when they lie far from the grasp's ``origin``
+    (:func:`closure_frame`): the answer is the same about any point, and rigid motions
+    of the contacts (any distance) leave it unchanged.
     """
     if not isinstance(grasp, Grasp):
         raise InvalidInputError(f"grasp must be a Grasp (e.g. go.select_grasp(obj)), got "
@@ -167,12 +178,41 @@ def force_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_
     if not (type(tol) is float and 0.0 <= tol < np.inf):  # fast path: a plain float
         tol = as_scalar("tol (the closure margin)", tol, low=0.0)
     per = 1 if grasp.d == 1 else 2
+    c, scale = closure_frame(grasp)
     if solver is None and 2 <= grasp.k * per <= MAX_GENERATORS:
         status, d, rank, W = closure_of_contacts(grasp.points, grasp.normals, grasp.mu,
-                                                 grasp.origin, grasp.torque_scale, per == 1)
+                                                 c, scale, per == 1)
         if status == 1:
             return closure_result(float(d), int(rank), 3, tol, None, W)
-    return closure_from_wrenches(grasp.primitive_wrenches(scaled=True), solver, tol)
+    local = grasp.with_(origin=c, torque_scale=scale)
+    return closure_from_wrenches(local.primitive_wrenches(scaled=True), solver, tol)
+
+
+def closure_frame(grasp: Grasp) -> tuple[np.ndarray, float]:
+    """The point (m, shape (2,)) and moment scale (m) closure is decided about.
+
+    The grasp's own ``origin`` and ``torque_scale`` unless the contacts lie farther than
+    :data:`FAR_FRAME` times their spread from that origin; then the contacts' centroid
+    and their largest distance from it (1 when they coincide).
+
+    ``d*`` (the margin) is the same about any point and for any positive moment scale
+    (both map the generators by an invertible linear map, which keeps ``W lambda = 0``),
+    so the choice changes no answer in exact arithmetic: it keeps the moment row well
+    conditioned wherever the grasp lies. About the frame origin a grasp built 1e9 m away
+    has its scaled moment row ``(p - o) x f / |p - o|`` flattened to a combination of the
+    force rows (to rounding): margin 0, not closed. Near grasps keep their own frame so
+    that every other route (:func:`graspopt.score_grasps`) agrees bit for bit.
+
+    Parameters
+    ----------
+    grasp : Grasp
+    """
+    p = grasp.points
+    c = p.mean(axis=0)
+    spread = float(np.max(np.linalg.norm(p - c, axis=1)))
+    if float(np.linalg.norm(c - grasp.origin)) <= FAR_FRAME * spread:
+        return grasp.origin, grasp.torque_scale
+    return c, spread or 1.0
 
 
 def form_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_TOL

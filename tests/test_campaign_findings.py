@@ -1,0 +1,78 @@
+"""Regressions of the hardening campaigns' findings (#31, ``benchmarks/campaigns.py``):
+each reproducer as the campaign found it, checked against an independent reference
+(the untouched input's answer, or a refusal naming the option)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.errors import InvalidInputError
+
+TRIANGLE = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]])  # the 3-4-5 triangle (m)
+
+
+def _rot(t: float) -> np.ndarray:
+    return np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+
+
+@pytest.fixture(scope="module")
+def triangle_grasp():
+    return go.select_grasp(go.as_object(TRIANGLE), mu=0.5)
+
+
+@pytest.mark.parametrize("angle, shift", [(0.7, (1e9, 3e8)), (-2.1, (-4e10, 7e9)),
+                                          (3.0, (2e6, -5e5)), (0.0, (0.0, 0.0))])
+@pytest.mark.parametrize("solver", [None, "highs"])
+def test_closure_is_invariant_under_far_rigid_motions(triangle_grasp, angle, shift, solver):
+    """Finding 1: 1e9 m out, the default origin (0, 0) flattened the moment row
+    (closed=False, margin 0); the margin of a grasp moved rigidly is the untouched one's."""
+    g = triangle_grasp
+    ref = go.force_closure(go.Grasp(g.points, g.normals, mu=0.5), solver=solver)
+    assert ref.closed and ref.margin == pytest.approx(0.138888888, rel=1e-6)
+    R = _rot(angle)
+    moved = go.Grasp(g.points @ R.T + np.array(shift), g.normals @ R.T, mu=0.5)
+    got = go.force_closure(moved, solver=solver)
+    assert got.closed and got.rank == 3
+    # rounding of the moved points alone: |t| * 2**-52 / the triangle's size
+    assert got.margin == pytest.approx(ref.margin, rel=1e-6)
+
+
+def test_an_open_grasp_stays_open_far_away():
+    """The frame change must not close a grasp: two antipodal frictionless contacts."""
+    pts, nrm = np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([[1.0, 0.0], [-1.0, 0.0]])
+    for shift in ((0.0, 0.0), (1e9, -3e9)):
+        r = go.force_closure(go.Grasp(pts + shift, nrm, mu=0.0, model="frictionless"))
+        assert not r.closed and r.margin <= 0
+
+
+@pytest.mark.parametrize("call", ["distribute_forces", "withstands", "max_wrench_scale",
+                                  "wrench_set"])
+@pytest.mark.parametrize("mu", [True, False, np.bool_(True), [True, False, True]])
+def test_boolean_friction_is_refused(triangle_grasp, call, mu):
+    """Finding 4: ``mu=True`` was taken as friction 1."""
+    from graspopt._normalise import as_per_contact
+
+    with pytest.raises(InvalidInputError, match="mu"):
+        as_per_contact("mu", mu, 3)
+    fn = getattr(go, call)
+    with pytest.raises(InvalidInputError, match="mu"):
+        if call == "wrench_set":
+            fn(triangle_grasp, mu=mu)
+        else:
+            fn(triangle_grasp, np.array([[0.0, -1.0, 0.0]]), mu=mu)
+
+
+def test_a_deeply_nested_value_gives_a_short_message():
+    """Finding 4: the message printed the whole repr (RecursionError 1e5 deep)."""
+    x: list = []
+    for _ in range(100_000):
+        x = [x]
+    for check in (lambda: go._validate.as_scalar("alpha", x),
+                  lambda: go._validate.as_count("count", x),
+                  lambda: go._validate.as_choice("kind", x, ("a", "b"))):
+        with pytest.raises(InvalidInputError) as e:
+            check()
+        assert len(str(e.value)) < 300 and str(e.value).split()[0] in ("alpha", "count",
+                                                                         "kind")
