@@ -76,3 +76,22 @@ def test_a_deeply_nested_value_gives_a_short_message():
             check()
         assert len(str(e.value)) < 300 and str(e.value).split()[0] in ("alpha", "count",
                                                                          "kind")
+
+
+def test_the_moved_box_has_the_same_planes_moved():
+    """Finding 2: the 4x6x10 cm box moved by (0.2, -0.1, 0.1) m lost its "principal axis 2"
+    plane (the box is symmetric: its principal axes' signs are the rounding's, and a plane
+    with the palm either side was dropped behind a stable pose's only with one sign)."""
+    import trimesh
+
+    box = trimesh.creation.box((0.04, 0.06, 0.1))
+    V, F = np.asarray(box.vertices), np.asarray(box.faces)
+    t = np.array([0.2, -0.1, 0.1])
+    p0 = go.select_grasp_plane(go.as_mesh((V, F)), n_evaluate=4)
+    p1 = go.select_grasp_plane(go.as_mesh((V + t, F)), n_evaluate=4)
+    assert sorted(p.source for p in p1) == sorted(p.source for p in p0)
+    assert "principal axis 2" in {p.source for p in p1}
+    # the same planes, moved: each plane's point set {x : n.x = h} shifted by t
+    key = lambda p, s: (round(abs(float(p.normal @ (p.frame.origin - s))), 6),  # noqa: E731
+                        tuple(np.round(np.abs(p.normal), 6)), round(p.mic_radius, 6))
+    assert sorted(key(p, t) for p in p1) == sorted(key(p, 0 * t) for p in p0)

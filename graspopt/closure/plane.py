@@ -589,11 +589,30 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     if distinct:
         kept: list[GraspPlane] = []
         for p in planes:
-            if all(p.normal @ q.normal < 0.999 or  # another line, or the palm opposite
-                   abs(p.section.height - q.section.height) >= hand.tip_radius for q in kept):
+            if not any(_repeats(p, q, hand.tip_radius) for q in kept):
                 kept.append(p)
         planes = kept
     return [_to_mesh_frame(p, cf) for p in planes]
+
+
+_FLIP = {"minus": "plus", "plus": "minus", "both": "both"}
+
+
+def _repeats(p: GraspPlane, q: GraspPlane, tip_radius: float) -> bool:
+    """Whether ``p`` repeats the better plane ``q``: the same plane (normals along one
+    line, heights within a fingertip radius (m)) with the same palm sides (``q``'s read
+    along ``p``'s normal). Decided by the line, not the normal's sign, and by equal sides,
+    not covered ones (an equivalence: which planes are kept does not depend on their
+    order): on a symmetric solid the principal axes' signs and the ties' order are the
+    rounding's, and the planes kept must not depend on them."""
+    c = float(p.normal @ q.normal)
+    if abs(c) < 0.999:
+        return False
+    sign = 1.0 if c > 0 else -1.0
+    if abs(p.section.height - sign * q.section.height) >= tip_radius:
+        return False
+    q_side = q.palm_side if sign > 0 else _FLIP.get(q.palm_side, q.palm_side)
+    return q_side == p.palm_side
 
 
 def _to_mesh_frame(p: GraspPlane, cf: PlaneFrame) -> GraspPlane:
