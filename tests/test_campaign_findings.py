@@ -95,3 +95,69 @@ def test_the_moved_box_has_the_same_planes_moved():
     key = lambda p, s: (round(abs(float(p.normal @ (p.frame.origin - s))), 6),  # noqa: E731
                         tuple(np.round(np.abs(p.normal), 6)), round(p.mic_radius, 6))
     assert sorted(key(p, t) for p in p1) == sorted(key(p, 0 * t) for p in p0)
+
+
+@pytest.mark.parametrize("hand", [float("nan"), 0, -1, True, "x", [], None, (1, 2)])
+def test_self_collision_clearance_checks_its_hand(hand):
+    """Finding 6: anything but a hand was a raw AttributeError / TypeError."""
+    with pytest.raises(InvalidInputError, match="hand"):
+        go.self_collision_clearance(hand, [1.0, 2.0, 3.0])
+
+
+def test_self_collision_clearance_still_answers():
+    H = go.MDH()
+    # one configuration, the reference by hand: the fingertip centres' distances
+    theta = np.array([1.2, 1.2, 1.2])
+    c = H.fingertip_centers(theta[None])[0]
+    d = min(np.linalg.norm(c[i] - c[j]) for i, j in ((0, 1), (1, 2), (0, 2)))
+    assert float(go.self_collision_clearance(H, theta)) == pytest.approx(d - 2 * H.tip_radius,
+                                                                        abs=1e-12)
+
+
+@pytest.mark.parametrize("tol", [0, 0.0, -1e-3])
+def test_plan_path_refuses_a_tolerance_that_cannot_be_proven(tol):
+    """Finding 6: ``tol=0`` was accepted (the length is never proven within 1 + 0)."""
+    with pytest.raises(InvalidInputError, match="tol"):
+        go.plan_path(go.MDH(), [1.0, 2.0, 3.0], [2.0, 3.0, 4.0], tol=tol)
+
+
+@pytest.mark.parametrize("tips", [float("nan"), 0, -1, True, [], [1, 2], {"a": 1}])
+def test_load_hand_refuses_fingertips_that_are_not_names(tips):
+    """Finding 8: ``fingertips=<number>`` was a raw TypeError."""
+    pytest.importorskip("mujoco")
+    with pytest.raises(InvalidInputError, match="fingertips"):
+        go.load_hand("parallel_jaw", fingertips=tips)
+
+
+@pytest.mark.parametrize("image", ["x", "", "picture.nope", "dir/"])
+def test_simulate_checks_the_image_suffix_before_running(image, monkeypatch):
+    """Finding 9: ``image="x"`` reached the image writer after the whole simulation."""
+    import graspopt.pipeline as pipeline
+
+    def no_work(*a, **k):  # the options must be refused before any work
+        raise AssertionError("the pipeline ran")
+
+    monkeypatch.setattr(pipeline, "run_pipeline", no_work)
+    with pytest.raises(InvalidInputError, match="image"):
+        go.simulate("square", image=image)
+
+
+@pytest.mark.parametrize("task", ["", "   "])
+def test_grasp_refuses_an_empty_task(task, capsys):
+    """Finding 10: ``graspopt grasp OBJ --task ''`` ran with the default task."""
+    from graspopt.cli import main
+
+    assert main(["grasp", "square", "--task", task]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--task" in err[0]
+
+
+@pytest.mark.parametrize("kw", [{"force_method": None}, {"robust_candidates": 0},
+                                {"robust_candidates": True}])
+def test_run_pipeline_refuses_unset_options(kw, monkeypatch):
+    """Finding 11: ``force_method=None`` and ``robust_candidates=0`` were accepted."""
+    import graspopt.pipeline.run as run
+
+    monkeypatch.setattr(run, "maximal_inscribed_circle", lambda *a: 1 / 0)  # no work
+    with pytest.raises(InvalidInputError, match=next(iter(kw))):
+        go.run_pipeline("square", **kw)
