@@ -33,6 +33,7 @@ ALLOWED = {
     "pos": set(), "nonneg": {"0"}, "real": {"-1", "0"}, "count": set(), "count0": {"0"},
     "flag": {"True"}, "choice": set(), "str": {"'x'"}, "posinf": {"inf"},
     "object": set(), "array": set(), "needs_hand": set(), "label": set(),
+    "picture": set(),  # a file path with an image suffix: 'x' has none
 }
 #: kind -> the atoms either answer is right for (an empty array: no rows, or refused;
 #: a flag's 0: False, or refused as not a bool)
@@ -71,7 +72,7 @@ KINDS: dict[str, dict[str, str]] = {
                      "safety": "pos", "robust_candidates": "count", "clean_search": "count0"},
     "plan_path": {"start": "array", "goal": "array", "method": "choice", "metric": "choice",
                   "objects": "array", "tau0": "pos", "tau1": "pos", "margin": "nonneg",
-                  "optimize": "flag", "tol": "pos"},
+                  "optimize": "flag", "tol": "nonneg"},  # 0: every round, no early stop
     "self_collision_clearance": {"theta": "array"},
     "max_wrench_scale": {"directions": "array", "solver": "choice", **_LIMITS},
     "withstands": {"wrenches": "array", "solver": "choice", "method": "choice", **_LIMITS},
@@ -93,7 +94,7 @@ KINDS: dict[str, dict[str, str]] = {
     "maximal_inscribed_circle": {"method": "choice"},
     "maximal_inscribed_circles": {"polygons": "array", "counts": "array"},
     "load_hand": {"path_or_name": "object", "fingertips": "object"},
-    "simulate": {"directions": "count", "mu": "nonneg", "laws": "choice", "image": "str"},
+    "simulate": {"directions": "count", "mu": "nonneg", "laws": "choice", "image": "picture"},
 }
 #: options not fuzzed: a caller's objects of their own protocol (or a free dict)
 SKIP = {"info", "pipeline_options", "stages", "generators", "selector", "search_policy",

@@ -51,15 +51,19 @@ ELSEWHERE = {
     "force_closure (origin (0, 0))": "closure/closure.py: the margin is taken about the "
     "grasp's origin; a grasp built 1e9 m out with the default origin (0, 0) has its scaled "
     "moment row flattened (torque_scale = |p - o|), margin 0, closed=False",
-    "score_grasps": "batch.py: its closure is force_closure's (the same cause)",
+    "score_grasps": "batch.py: _primitive_wrenches/_closures take the moments about "
+    "g.origin; force_closure now decides about closure.closure.closure_frame(g) (the "
+    "contacts' centroid when they lie > FAR_FRAME spreads away): batch.py should build its "
+    "generators about that frame too",
     "select_grasp_plane |t|": "closure/plane.py: the candidate planes change with a "
     "translation of the mesh (a plane of the untouched box is missing)",
-    "run_pipeline L_shape |t|": "pipeline/ or hand/: far out the hand's placement finds "
-    "no collision-free IK solution where the untouched object's run succeeds",
+    "run_pipeline L_shape |t|": "mic/exact.py: local_circles solves its SLP about the frame "
+    "origin; ~6e6 m out it returns other (2-contact) plateau points of the L's arms than "
+    "the untouched object's 3-contact circles, and the candidate that succeeds untouched is "
+    "never tried (solve_ik itself agrees there: it works about a local origin)",
     "run_pipeline(force_method=None)": "pipeline/: None taken as the default method",
     "run_pipeline(robust_candidates=0)": "pipeline/: 0 robust candidates accepted",
     "grasp_mesh(max_ik=0)": "pipeline/mesh_run.py: 0 IK solutions per plane accepted",
-    "plan_path(tol=0)": "planning/: tol=0 accepted",
     "self_collision_clearance(hand=": "planning/: the hand is not checked (AttributeError)",
     "maximal_inscribed_circle(method=[])": "mic/: the method name is looked up unchecked",
     "load_hand(fingertips=": "hand/mjcf.py: fingertips iterated unchecked",

@@ -114,9 +114,9 @@ def test_self_collision_clearance_still_answers():
                                                                         abs=1e-12)
 
 
-@pytest.mark.parametrize("tol", [0, 0.0, -1e-3])
-def test_plan_path_refuses_a_tolerance_that_cannot_be_proven(tol):
-    """Finding 6: ``tol=0`` was accepted (the length is never proven within 1 + 0)."""
+@pytest.mark.parametrize("tol", [-1e-3, float("nan"), True, "0"])
+def test_plan_path_refuses_a_bad_tolerance(tol):
+    """``tol=0`` is valid (every round, no early stop: tests/planning/test_polish.py)."""
     with pytest.raises(InvalidInputError, match="tol"):
         go.plan_path(go.MDH(), [1.0, 2.0, 3.0], [2.0, 3.0, 4.0], tol=tol)
 
@@ -161,3 +161,21 @@ def test_run_pipeline_refuses_unset_options(kw, monkeypatch):
     monkeypatch.setattr(run, "maximal_inscribed_circle", lambda *a: 1 / 0)  # no work
     with pytest.raises(InvalidInputError, match=next(iter(kw))):
         go.run_pipeline("square", **kw)
+
+
+def test_the_turned_box_keeps_its_planes():
+    """Finding 2 (the rest): turned about z and moved 3 m, the box's sliding MICs
+    (rectangles) put their centres at either end of the slide by rounding, which cut the
+    prismatic bands and reordered (and so thinned) the planes; 14 planes either way."""
+    import trimesh
+
+    box = trimesh.creation.box((0.04, 0.06, 0.1))
+    V, F = np.asarray(box.vertices), np.asarray(box.faces)
+    c, s = np.cos(4.734462493192759), np.sin(4.734462493192759)
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    p0 = go.select_grasp_plane(go.as_mesh((V, F)), n_evaluate=4)
+    t = np.array([-2.48649873, -0.5500348, -1.62778519])  # one the campaign drew
+    p1 = go.select_grasp_plane(go.as_mesh((V @ R.T + t, F)), n_evaluate=4)
+    assert sorted(p.source for p in p1) == sorted(p.source for p in p0)
+    np.testing.assert_allclose(sorted(p.mic_radius for p in p1),
+                               sorted(p.mic_radius for p in p0), rtol=1e-6)

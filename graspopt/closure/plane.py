@@ -419,8 +419,9 @@ def _section_planes(secs, mics, hs, ok, minus, plus, n, src, side, pose, hand, t
     radii = np.array([np.nan if m is None else m.radius for m in mics])
     cents = np.zeros((len(hs), 3))
     for i, (s, m) in enumerate(zip(secs, mics, strict=True)):
-        if m is not None:
-            c3 = s.frame.to_mesh(m.center)
+        if m is not None:  # a sliding MIC (a rectangle's): its slide's midpoint, which
+            # rounding does not move from one end to the other between slices
+            c3 = s.frame.to_mesh(np.mean([m.center, *m.ties], axis=0))
             cents[i] = c3 - (c3 @ n) * n
     below, above = prismatic_bands(hs, radii, cents, tol)
     out = []

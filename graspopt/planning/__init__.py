@@ -138,8 +138,8 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     tol : float, optional
         The default planner stops shortening once the length is proven within
         ``1 + tol`` of the optimum (by the straight-line lower bound); default
-        0.05 for the Euclidean metric, 0.02 for time. ``info["bound"]`` reports
-        the proven ratio.
+        0.05 for the Euclidean metric, 0.02 for time; 0 runs every round of the
+        schedule (no early stop). ``info["bound"]`` reports the proven ratio.
     roadmap : Roadmap, optional
         The roadmap to query (built for ``hand``); default: the hand's roadmap in
         :data:`graspopt.planning.roadmap.DEFAULT_ROADMAPS`. Answers do not depend on
@@ -151,7 +151,7 @@ def plan_path(hand: MDH, start: object, goal: object, method: str | None = None,
     Raises
     ------
     InvalidInputError
-        Malformed arguments (shapes, NaN, unknown names, tolerances <= 0).
+        Malformed arguments (shapes, NaN, unknown names, negative tolerances).
     PlanningError
         Start or goal behind the index pin or in collision, or no certified path.
     """

@@ -53,8 +53,8 @@ class PlannerSettings:
         Clearance (m) every returned segment is proven to keep, ``>= 0``.
     tol : float or None
         The default planner stops once the length is proven within ``1 + tol`` of the
-        optimum, ``> 0`` (0 can never be proven); None is :data:`DEFAULT_TOL` of
-        the metric.
+        optimum, ``>= 0`` (0: never stop early, every round of the schedule is run);
+        None is :data:`DEFAULT_TOL` of the metric.
     optimize : bool
         ``"shortcut"`` planner: polish by sequential convex programming.
     polish_rounds : int
@@ -93,7 +93,7 @@ class PlannerSettings:
             raise InvalidInputError(f"need 0 <= margin < tau0 < tau1 (m), got margin="
                                     f"{self.margin!r}, tau0={self.tau0!r}, tau1={self.tau1!r}")
         tol = DEFAULT_TOL[self.metric] if self.tol is None else as_scalar("tol", self.tol,
-                                                                           low=0.0, strict_low=True)
+                                                                           low=0.0)
         object.__setattr__(self, "tol", tol)
         object.__setattr__(self, "optimize", as_flag("optimize", self.optimize))
         for name in ("polish_rounds", "seed_lattice", "neighbours"):
