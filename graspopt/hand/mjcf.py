@@ -298,7 +298,7 @@ def _tip_names(fingertips: object) -> list[str]:
     """``fingertips=`` as a non-empty list of geom names, or InvalidInputError naming it."""
     if isinstance(fingertips, str):
         return [fingertips]
-    names = list(fingertips) if isinstance(fingertips, (list, tuple)) else None
+    names = list(fingertips) if isinstance(fingertips, (list, tuple, np.ndarray)) else None
     if not names or not all(isinstance(n, str) for n in names):
         got = f"{type(fingertips).__name__} {reprlib.repr(fingertips)}"
         raise InvalidInputError("fingertips must be a geom name or a non-empty sequence of "
