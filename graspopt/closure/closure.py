@@ -26,6 +26,7 @@ and any ``solver=`` named, goes through the solver layer.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -207,12 +208,14 @@ def closure_frame(grasp: Grasp) -> tuple[np.ndarray, float]:
     ----------
     grasp : Grasp
     """
-    p = grasp.points
-    c = p.mean(axis=0)
-    spread = float(np.max(np.linalg.norm(p - c, axis=1)))
-    if float(np.linalg.norm(c - grasp.origin)) <= FAR_FRAME * spread:
+    pts = grasp.points.tolist()  # a few contacts: plain floats beat numpy's call overhead
+    k = len(pts)
+    cx, cy = sum(p[0] for p in pts) / k, sum(p[1] for p in pts) / k
+    spread = max(math.hypot(p[0] - cx, p[1] - cy) for p in pts)
+    ox, oy = grasp.origin.tolist()
+    if math.hypot(cx - ox, cy - oy) <= FAR_FRAME * spread:
         return grasp.origin, grasp.torque_scale
-    return c, spread or 1.0
+    return np.array([cx, cy]), spread or 1.0
 
 
 def form_closure(grasp: Grasp, solver: str | None = None, tol: float = CLOSURE_TOL
