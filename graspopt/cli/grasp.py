@@ -137,15 +137,21 @@ def _by_hand(args) -> int | None:
     return _run_hand_mesh(args, hand) if is_mesh_argument(args.object) else _run_hand(args, hand)
 
 
+def _check_task_given(task: str | None) -> None:
+    """``--task ''`` (or blanks) is no file, not "no task": refused (exit 2), not run with
+    the default task."""
+    if task is not None and not task.strip():
+        raise InvalidInputError("--task: empty; give a task file or a bundled task's name, "
+                                "or leave --task out for the default task")
+
+
 def run_grasp(args) -> int:
     from ..hand import MDH
     from ..pipeline import run_pipeline
     from ..plot import report_figure
     from .mesh import is_mesh_argument, run_grasp_mesh
 
-    if args.task is not None and not args.task.strip():  # '' is no file, not "no task"
-        raise InvalidInputError("--task: empty; give a task file or a bundled task's name, "
-                                "or leave --task out for the default task")
+    _check_task_given(args.task)
     code = _by_hand(args)
     if code is not None:  # --hand NAME|FILE: another hand than the MDH
         return code
