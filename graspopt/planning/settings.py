@@ -53,7 +53,8 @@ class PlannerSettings:
         Clearance (m) every returned segment is proven to keep, ``>= 0``.
     tol : float or None
         The default planner stops once the length is proven within ``1 + tol`` of the
-        optimum; None is :data:`DEFAULT_TOL` of the metric.
+        optimum, ``>= 0`` (0: never stop early, every round of the schedule is run);
+        None is :data:`DEFAULT_TOL` of the metric.
     optimize : bool
         ``"shortcut"`` planner: polish by sequential convex programming.
     polish_rounds : int
