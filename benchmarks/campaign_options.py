@@ -59,7 +59,8 @@ KINDS: dict[str, dict[str, str]] = {
                      **_LIMITS},
     "as_mesh": {"units": "choice", "name": "str", "watertight": "choice"},
     "grasp_mesh": {"mu": "nonneg", "directions": "array", "max_planes": "count",
-                   "verify_3d": "flag", "max_ik": "count", "soft_finger": "flag",
+                   # max_ik counts the solutions beyond the first: 0 ranks the first only
+                   "verify_3d": "flag", "max_ik": "count0", "soft_finger": "flag",
                    "solver": "choice", "patch_depth": "nonneg", "safety": "pos",
                    "robust": "flag", "require_stable": "flag", "units": "choice"},
     "select_grasp_plane": {"directions": "array", "mu": "nonneg", "step": "pos",

@@ -32,6 +32,7 @@ from .closure.closure import (
     CLOSURE_TOL,
     MAX_GENERATORS,
     ClosureResult,
+    closure_frame,
     closure_lp_vertices_batch,
     closure_result,
 )
@@ -185,8 +186,11 @@ def _check_options(directions, task, labelings, object_height, tol, limits, hand
 
 
 def _primitive_wrenches(grasps: list[Grasp]) -> list[np.ndarray]:
-    """``g.primitive_wrenches(scaled=True)`` of every grasp, the same operations on the
-    stacked arrays of the frictional grasps of 3 contacts (bit for bit the same)."""
+    """``g.primitive_wrenches(scaled=True)`` of every grasp about the frame
+    :func:`~graspopt.closure.closure.closure_frame` chooses (as :func:`force_closure`
+    decides it: the contacts' centroid for a grasp far from its origin), the same
+    operations on the stacked arrays of the frictional grasps of 3 contacts (bit for bit
+    the same)."""
     Ws: list[Any] = [None] * len(grasps)
     three = [i for i, g in enumerate(grasps) if g.k == 3 and g.d == 2]
     if three:
@@ -195,15 +199,18 @@ def _primitive_wrenches(grasps: list[Grasp]) -> list[np.ndarray]:
         t = np.stack([-n[..., 1], n[..., 0]], axis=-1)  # Grasp.tangents: rot90(n)
         mu = np.stack([g.mu for g in sel])[..., None]
         F = np.stack([n + mu * t, n - mu * t], axis=2).reshape(len(sel), -1, 2)
-        pts = np.repeat(np.stack([g.points - g.origin for g in sel]), 2, axis=1)
+        frames = [closure_frame(g) for g in sel]  # force_closure's point and moment scale
+        pts = np.repeat(np.stack([g.points - c for g, (c, _) in zip(sel, frames,
+                                                                    strict=True)]), 2, axis=1)
         m = pts[..., 0] * F[..., 1] - pts[..., 1] * F[..., 0]
-        m = m / np.array([g.torque_scale for g in sel])[:, None]
+        m = m / np.array([s for _, s in frames])[:, None]
         W = np.concatenate([np.transpose(F, (0, 2, 1)), m[:, None]], axis=1)
         for j, i in enumerate(three):
             Ws[i] = W[j]
     for i, g in enumerate(grasps):
         if Ws[i] is None:
-            Ws[i] = g.primitive_wrenches(scaled=True)
+            c, s = closure_frame(g)
+            Ws[i] = g.with_(origin=c, torque_scale=s).primitive_wrenches(scaled=True)
     return Ws
 
 

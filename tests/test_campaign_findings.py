@@ -179,3 +179,19 @@ def test_the_turned_box_keeps_its_planes():
     assert sorted(p.source for p in p1) == sorted(p.source for p in p0)
     np.testing.assert_allclose(sorted(p.mic_radius for p in p1),
                                sorted(p.mic_radius for p in p0), rtol=1e-6)
+
+
+@pytest.mark.parametrize("offset", [(1e9, 3e8), (-4e7, 2e6)])
+def test_score_grasps_decides_closure_where_force_closure_does(offset):
+    """``score_grasps`` built its generators about each grasp's origin; far out (the
+    contacts 1e9 m from it) it said not closed where ``force_closure`` (about the contacts'
+    centroid) says closed: both now agree bit for bit, and with the untouched grasp."""
+    obj = go.as_object("triangle_345")
+    g = go.select_grasp(obj)
+    R = np.array([[np.cos(0.7), -np.sin(0.7)], [np.sin(0.7), np.cos(0.7)]])
+    far = go.Grasp(g.points @ R.T + np.array(offset), g.normals @ R.T, mu=0.5)
+    ref = go.force_closure(go.Grasp(g.points, g.normals, mu=0.5))
+    c = go.force_closure(far)
+    s = go.score_grasps(obj, [far], hand=go.MDH.thesis())
+    assert (s.closed[0], s.margin[0]) == (c.closed, c.margin)
+    assert c.closed and c.margin == pytest.approx(ref.margin, rel=1e-5)

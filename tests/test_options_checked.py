@@ -150,3 +150,14 @@ def test_mic_method_is_one_of_the_methods(method):
     tri = go.as_object([[0.0, 0.0], [0.08, 0.0], [0.0, 0.06]])
     with pytest.raises(InvalidInputError, match="MIC method"):
         go.maximal_inscribed_circle(tri, method=method)
+
+
+@pytest.mark.parametrize("call", ["distribute_forces", "withstands", "max_wrench_scale",
+                                  "wrench_set"])
+def test_a_misspelt_limit_is_named(call):
+    """``fmax=10`` (for ``f_max``) was Python's raw TypeError from ``force_model``."""
+    g = go.select_grasp("triangle_345")
+    args = {"distribute_forces": (g, [0.0, -1.0, 0.0]), "withstands": (g, [[0.0, -1.0, 0.0]]),
+            "max_wrench_scale": (g, [[0.0, -1.0, 0.0]]), "wrench_set": (g,)}[call]
+    with pytest.raises(InvalidInputError, match="fmax.*f_min, f_max"):
+        getattr(go, call)(*args, fmax=10.0)

@@ -252,7 +252,7 @@ def default_f_max(hand: MDH, tau_max: float | None = None) -> float:
 def force_model(grasp: Grasp, hand: MDH | Hand | None = None,
                 ik: IKSolution | Placement | None = None, mu: object = None,
                 f_min: float = 0.0, f_max: float | None = None,
-                tau_max: object = None) -> ForceModel:
+                tau_max: object = None, **unknown: object) -> ForceModel:
     """Build the :class:`ForceModel` of a planar grasp.
 
     Parameters
@@ -277,7 +277,14 @@ def force_model(grasp: Grasp, hand: MDH | Hand | None = None,
         ``hand.torque_limits`` (any other hand, one per joint; N for a slide joint). For
         any other hand a number is every joint's limit and an array one per joint
         (``inf``: that joint unlimited); the MDH takes a number only.
+    **unknown
+        Refused (``InvalidInputError`` naming the limits): the force and withstand calls
+        pass their ``**limits`` here, so a misspelt limit (``fmax=``) is named, not a raw
+        ``TypeError``.
     """
+    if unknown:
+        raise InvalidInputError(f"unknown limit(s) {sorted(unknown)}: the limits are "
+                                f"{', '.join(LIMIT_NAMES)}")
     if not isinstance(grasp, Grasp):
         raise InvalidInputError(f"grasp must be a graspopt Grasp, got {type(grasp).__name__}")
     if (hand is None) != (ik is None):

@@ -104,7 +104,8 @@ def run_pipeline_3d(mesh: Any, task: Any = None, hand: MDH | None = None,
         2-D-section route, trusting the locally prismatic analysis).
     max_ik : int
         How many of a grasp's IK solutions beyond the first clear of the mesh the
-        analysis ranks (the others of the candidate come through the 2-D search).
+        analysis ranks (the others of the candidate come through the 2-D search; 0:
+        the first only).
     soft_finger : bool
         The 6-D checks with soft-finger contacts (torsion length 5 mm).
     solver : str, optional
