@@ -27,10 +27,14 @@ runs on meshes only). Time per object: placement (or the pipeline) plus simulati
 clock on this machine. A documented subset: five convex bundled objects (the run stays
 within the session's 15 minutes on 2 shared cores).
 
-YCB meshes (a subset of four of ``benchmarks/ycb3d_shake.py``'s, two that pass its shake
-and two that do not, for time): the mesh route's MDH contacts, each hand placed on them,
-its torques from :func:`graspopt.sim.hand_mesh.mesh_hand_torques`, the shake with gravity
-on (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`); the MDH's own shake beside it.
+YCB meshes (a subset of two of ``benchmarks/ycb3d_shake.py``'s, one that passes its shake
+and one that does not, for time: each hand's mesh route takes about a minute per mesh on
+the shared machine; ``--ycb`` takes more): each hand's own mesh route (``go.grasp_mesh(mesh,
+hand=h)``), then ``go.simulate(mesh, report=r)``
+(:func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight, the
+shake with gravity on, each push predicted by the hand's torque-limited capacity,
+:func:`graspopt.sim.hand_mesh.predict_pushes`); the MDH's mesh route and its own shake
+(``shake_test``) as the baseline row.
 
 Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
 [--out FILE]``; ``--servo 0.01,0.02,0.05,0.1`` instead runs the prisms once per hinge deflection
@@ -233,107 +237,93 @@ def _mdh_row(objects) -> dict:
     return row
 
 
-YCB = ("003_cracker_box", "005_tomato_soup_can", "009_gelatin_box", "010_potted_meat_can")
-MASS = 0.2  # kg: the lift task's
+YCB = ("005_tomato_soup_can", "009_gelatin_box")
 
 
-def _mesh_pair(g):
-    """The two of the MDH's three 3-D contacts that are most nearly antipodal (within the
-    cone both ways), for a two-finger hand; None when no pair is."""
-    from itertools import combinations
+def _mesh_row(hand: str) -> dict:
+    return {"hand": hand, "tried": 0, "grasped": 0, "sim": 0, "times": [], "shake": 0,
+            "held": 0, "agree": 0, "pred_hold": 0, "notes": []}
 
-    best = None
-    for i, j in combinations(range(len(g.points)), 2):
-        u = g.points[j] - g.points[i]
-        u = u / np.linalg.norm(u)
-        ang = max(np.arccos(np.clip(u @ g.normals[i], -1, 1)),
-                  np.arccos(np.clip(-u @ g.normals[j], -1, 1)))
-        if ang < np.arctan(MU) and (best is None or ang < best[0]):
-            best = (ang, [i, j])
-    if best is None:
-        return None
-    from graspopt.contacts.contacts3d import Grasp3D
 
-    k = best[1]
-    return Grasp3D(points=g.points[k], normals=g.normals[k], mu=MU)
+def _count_shake(row: dict, sh, name: str, extra: str = "") -> None:
+    """A shake into ``row``: passed, pushes held, pushes predicted right, a note."""
+    held, pred = np.asarray(sh.held, bool), np.asarray(sh.predicted, bool)
+    row["sim"] += 1
+    row["shake"] += int(sh.passed)
+    row["held"] += int(held.sum())
+    row["agree"] += int(np.sum(held == pred))
+    row["pred_hold"] += int(pred.sum())
+    row["notes"].append(f"{name}: shake {'passed' if sh.passed else 'failed'} "
+                        f"(held {''.join('1' if h else '0' for h in held)}, predicted "
+                        f"{''.join('1' if q else '0' for q in pred)} along +x-x+y-y+z-z"
+                        f"{extra})")
+
+
+def _mdh_mesh(row: dict, m, name: str) -> None:
+    """The MDH baseline on one mesh: its mesh route and its own shake (``shake_test``)."""
+    from graspopt.pipeline import run_pipeline_3d
+    from graspopt.pipeline.mesh_contacts import lift_task
+    from graspopt.sim.shake import shake_test
+
+    row["tried"] += 1
+    t0 = time.perf_counter()
+    r = run_pipeline_3d(m, task=lift_task(m), max_planes=4)
+    if not r.success:
+        row["notes"].append(f"{name}: the mesh route found no grasp")
+        return
+    row["grasped"] += 1
+    sh = shake_test(r)
+    row["times"].append(time.perf_counter() - t0)
+    _count_shake(row, sh, name)
+
+
+def _hand_mesh(row: dict, hand, m, name: str) -> None:
+    """One hand on one mesh: its own mesh route, then ``go.simulate`` of the report."""
+    row["tried"] += 1
+    t0 = time.perf_counter()
+    try:
+        r = go.grasp_mesh(m, hand=hand)
+    except go.GraspOptError as e:  # recorded, the run goes on
+        row["notes"].append(f"{name}: grasp_mesh raised {type(e).__name__}: {e}")
+        return
+    if not r.success:
+        why = "; ".join(f"plane {a.plane}: {a.reason}" for a in r.attempts[:2])
+        row["notes"].append(f"{name}: {r.message} ({why})")
+        return
+    row["grasped"] += 1
+    out = go.simulate(m, report=r)
+    row["times"].append(time.perf_counter() - t0)
+    if not out.success:
+        row["notes"].append(f"{name}: {out.message}")
+        return
+    f = r.forces
+    _count_shake(row, out.shake, name, f"; plane {r.plane_index}, fingers "
+                 f"{list(r.placement.fingers)}, safety {f.achieved:.2g}, peak joint torque "
+                 f"{f.peak_torque:.2g}")
 
 
 def _mesh_rows(names, hands) -> tuple[list, list]:
-    """Per hand: YCB meshes grasped (the MDH's contacts of the mesh route), time, shake."""
-    from graspopt.pipeline import run_pipeline_3d
-    from graspopt.pipeline.mesh_contacts import lift_task
-    from graspopt.sim.hand_mesh import mesh_hand_torques, mesh_object_xml, simulate_hand_mesh
-    from graspopt.sim.shake import shake_test
-
-    rows = {h: {"hand": h, "tried": 0, "placed": 0, "sim": 0, "times": [], "shake": 0,
-                "held": 0, "notes": []} for h in ("mdh (baseline)", *hands)}
+    """Per hand: YCB meshes grasped by its own mesh route, time, shake (module docstring)."""
+    rows = {h: _mesh_row(h) for h in ("mdh (baseline)", *hands)}
     loaded = {h: go.load_hand(h) for h in hands}
     for name in names:
         m = go.as_mesh(f"ycb:{name}")
-        t0 = time.perf_counter()
-        r = run_pipeline_3d(m, task=lift_task(m), max_planes=4)
-        t_pipe = time.perf_counter() - t0
-        row = rows["mdh (baseline)"]
-        row["tried"] += 1
-        if not r.success:
-            row["notes"].append(f"{name}: the mesh route found no grasp")
-            continue
-        sh = shake_test(r)
-        row["times"].append(time.perf_counter() - t0)
-        row["placed"] += 1
-        row["sim"] += 1
-        row["shake"] += int(sh.passed)
-        row["held"] += int(np.sum(sh.held))
-        row["notes"].append(f"{name}: shake {'passed' if sh.passed else 'failed'} "
-                            f"({int(np.sum(sh.held))} / 6)")
-        g = r.contacts.grasp
-        com = m.center_mass(hull=not m.watertight)
-        weight = np.r_[0.0, 0.0, -MASS * 9.81]
-        w = np.r_[weight, np.cross(com, weight)]
-        lo, hi = m.vertices.min(axis=0), m.vertices.max(axis=0)
-        origin = 0.5 * (lo + hi)
-        xml = mesh_object_xml(m, origin, MASS, MU)
+        _mdh_mesh(rows["mdh (baseline)"], m, name)
         for h in hands:
-            hand, row = loaded[h], rows[h]
-            row["tried"] += 1
-            t1 = time.perf_counter()
-            gh = _mesh_pair(g) if hand.n_fingers == 2 else g
-            if gh is None:
-                row["notes"].append(f"{name}: no antipodal pair among the MDH's contacts")
-                continue
-            sets = [(0, 1)] if hand.n_fingers == 2 else FINGER_SETS[hand.n_fingers]
-            scene = lambda p, hand=hand, m=m, xml=xml, origin=origin: build_hand_scene(  # noqa: E731
-                hand, p, m, mu=MU, mass=MASS, object_xml=xml, origin=origin)
-            p, why = _placed(hand, m, gh, sets, scene)
-            if p is None:
-                row["notes"].append(f"{name}: {why}")
-                continue
-            tq = mesh_hand_torques(hand, p, gh, w)
-            if not tq.feasible:
-                row["notes"].append(f"{name}: torques: {tq.reason}")
-                continue
-            row["placed"] += 1
-            out = simulate_hand_mesh(hand, p, m, gh, tq.torques, mass=MASS)
-            row["times"].append(t_pipe + time.perf_counter() - t1)
-            if not out.success:
-                row["notes"].append(f"{name}: {out.message}")
-                continue
-            row["sim"] += 1
-            row["shake"] += int(out.shake.passed)
-            row["held"] += int(np.sum(out.shake.held))
-            row["notes"].append(f"{name}: shake {'passed' if out.shake.passed else 'failed'} "
-                                f"({int(np.sum(out.shake.held))} / 6; joint torque use at "
-                                f"most {np.max(tq.use):.2f} of the limits)")
+            _hand_mesh(rows[h], loaded[h], m, name)
     return list(rows.values()), names
 
 
 def _fmt_mesh(rows) -> list[str]:
-    out = ["| hand | meshes | placed, torques within limits | simulated | median time per "
-           "mesh (s) | shake passed | pushes held |", "|---|---|---|---|---|---|---|"]
+    out = ["| hand | meshes | grasped (certified) | simulated | median time per mesh (s) | "
+           "shake passed | pushes held | pushes predicted to hold | pushes predicted right |",
+           "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         tm = f"{np.median(r['times']):.1f}" if r["times"] else "-"
-        out.append(f"| {r['hand']} | {r['tried']} | {r['placed']} | {r['sim']} | {tm} | "
-                   f"{r['shake']} / {r['sim']} | {r['held']} / {6 * r['sim']} |")
+        n = 6 * r["sim"]
+        out.append(f"| {r['hand']} | {r['tried']} | {r['grasped']} | {r['sim']} | {tm} | "
+                   f"{r['shake']} / {r['sim']} | {r['held']} / {n} | {r['pred_hold']} / {n} | "
+                   f"{r['agree']} / {n} |")
     return out
 
 
@@ -402,15 +392,18 @@ def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
         for n in r["notes"]:
             lines.append(f"- {r['hand']}: {n}")
     lines += ["", f"## YCB meshes: {', '.join(names)}", "",
-              "The mesh route's grasp (`run_pipeline_3d`, the lift task, mu 0.5, the thesis "
-              "MDH, at most 4 planes) gives the 3-D contacts; the MDH's row is its own shake "
-              "(`shake_test`, the report's torques). Each other hand is placed on those "
-              "contacts (the parallel jaw on the most nearly antipodal two, if any), its "
-              "torques are the minimum-squeeze forces for twice the weight (every fingertip "
-              "at least 0.5 N) through its contact Jacobians (`mesh_hand_torques`), the mesh "
-              "is CoACD's pieces, and the shake (gravity on) runs with those torques under "
-              "the servo. No slip ramps: a 6-D capacity for any hand is not built. Time per "
-              "mesh: the mesh route plus placement, torques and simulation.", ""]
+              "Each hand runs its own mesh route, certified and torque-limited "
+              "(`go.grasp_mesh(mesh, hand=h)`: the lift task, mu 0.5, its default planes, "
+              "safety factor and limits), then `go.simulate(mesh, report=r)` "
+              "(`simulate_hand_mesh_report`: the report's placement, contacts and task-load "
+              "torques, the mesh as CoACD's pieces, settled under the weight, then the shake "
+              "with gravity on under the servo). Each push (the weight plus 1 g along an "
+              "axis) is predicted to hold when the hand's torque-limited capacity at the "
+              "report's contacts is at least 1 (`predict_pushes`). The MDH row is the "
+              "baseline: `run_pipeline_3d` (at most 4 planes) and its own `shake_test` (the "
+              "report's torques, its rigid fixed-torque prediction per push). No slip ramps: "
+              "the sim layer has none for a hand on a mesh. Time per mesh: the mesh route "
+              "plus the simulation.", ""]
     lines += _fmt_mesh(mrows)
     lines += ["", "Per mesh:", ""]
     for r in mrows:

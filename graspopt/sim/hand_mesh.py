@@ -17,7 +17,7 @@ capacity of any hand at 3-D contacts is not built yet).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -30,7 +30,8 @@ from .hand_scene import build_hand_scene, check_placement
 from .model import xml_numbers
 from .shake import G
 
-__all__ = ["mesh_object_xml", "mesh_hand_torques", "MeshHandTorques", "simulate_hand_mesh"]
+__all__ = ["mesh_object_xml", "mesh_hand_torques", "MeshHandTorques", "simulate_hand_mesh",
+           "hand_mesh_report_fields", "predict_pushes", "simulate_hand_mesh_report"]
 
 
 def mesh_object_xml(mesh, origin: np.ndarray, mass: float, mu: float,
@@ -147,3 +148,79 @@ def simulate_hand_mesh(hand, placement, mesh, grasp, torques: object, mass: floa
                              "after settling", geom, [], None, tau, {"scene": scene})
     sh = hand_shake(scene, grasp, tau, gravity=True) if shake else None
     return HandSimReport(hand.name, name, True, "", geom, [], sh, tau, {"scene": scene})
+
+
+def hand_mesh_report_fields(report, mesh=None) -> dict:
+    """What :func:`simulate_hand_mesh_report` reads of a
+    :class:`~graspopt.pipeline.hand_mesh.HandMeshReport` (``grasp_mesh(mesh, hand=...)``):
+    ``hand`` (the live hand of its 2-D run, ``report.report.context.hand``), ``placement``
+    (``report.placement``, mesh frame), ``torques`` (row 0 of ``report.forces.torques``,
+    the task load's; N m per joint, N for slides), ``grasp`` (a ``Grasp3D`` of
+    ``report.points`` / ``report.normals`` (m, (k, 3)) with the 2-D run's friction),
+    ``mass`` (the task's, kg) and ``mesh`` (``mesh``, else ``report.mesh``).
+
+    Raises
+    ------
+    InvalidInputError
+        A failed report, one read back from JSON (no live parts), no mesh, or a mesh the
+        report's contacts are not on (farther than 1 mm).
+    """
+    from ..contacts.contacts3d import Grasp3D
+    from ..geometry.mesh import as_mesh
+
+    if not getattr(report, "success", False):
+        raise InvalidInputError(f"report found no grasp of the mesh "
+                                f"({getattr(report, 'message', '')}): nothing to simulate")
+    rep, f = getattr(report, "report", None), getattr(report, "forces", None)
+    if rep is None or f is None or getattr(rep, "context", None) is None:
+        raise InvalidInputError("report must be a live HandMeshReport from grasp_mesh(mesh, "
+                                "hand=...) in this session (one read back from JSON has no "
+                                "hand, placement or torques)")
+    m = mesh if mesh is not None else getattr(report, "mesh", None)
+    if m is None:
+        raise InvalidInputError("a HandMeshReport holds no mesh: pass it, "
+                                "go.simulate(mesh, report=r)")
+    m = as_mesh(m)
+    pts = np.asarray(report.points, dtype=float)
+    _, d, _ = m.closest_points(pts)
+    if float(np.max(d)) > 1e-3:
+        raise InvalidInputError(f"report is of another mesh than {m.name!r}: its contacts "
+                                f"are up to {float(np.max(d)) * 1e3:.3g} mm off it")
+    mu = float(np.atleast_1d(rep.state.grasp.mu)[0])
+    return {"hand": rep.context.hand, "placement": report.placement,
+            "torques": np.asarray(f.torques, dtype=float)[0],
+            "grasp": Grasp3D(points=pts, normals=np.asarray(report.normals, dtype=float),
+                             mu=mu),
+            "mass": float(rep.context.task.mass), "mesh": m}
+
+
+def predict_pushes(fields: dict, solver: str | None = None) -> np.ndarray:
+    """Whether each of the shake's pushes (:func:`graspopt.sim.shake.shake_directions`:
+    the weight plus ``mass`` times 1 g along each direction, at the mesh's centre of
+    mass) is held within the hand's joint limits at the report's contacts
+    (:func:`graspopt.pipeline.hand_forces.contact_forces`, capacity >= 1, no safety);
+    (6,) bool. ``fields``: :func:`hand_mesh_report_fields`'."""
+    from ..pipeline.hand_forces import contact_forces
+    from .shake import SHAKE_DEFAULTS, shake_directions
+
+    m_, g, msh = fields["mass"], fields["grasp"], fields["mesh"]
+    com = msh.center_mass(hull=not msh.watertight)
+    F = np.array([0.0, 0.0, -m_ * G]) + m_ * SHAKE_DEFAULTS["accel"] * shake_directions()
+    W = np.c_[F, np.cross(com, F)]
+    hf = contact_forces(g.points, g.normals, g.mu, W, fields["hand"], fields["placement"],
+                        safety=1.0, solver=solver)
+    return np.asarray(hf.capacity, dtype=float) >= 1.0
+
+
+def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str = "coacd",
+                              predict: bool = True, **scene_kw) -> HandSimReport:
+    """:func:`simulate_hand_mesh` of a ``grasp_mesh(mesh, hand=...)`` report: its hand,
+    placement, the task load's torques, contacts and mass (:func:`hand_mesh_report_fields`);
+    with ``predict`` the shake's ``predicted`` are :func:`predict_pushes`' (else none).
+    ``go.simulate(mesh, report=r)`` calls this."""
+    f = hand_mesh_report_fields(report, mesh)
+    out = simulate_hand_mesh(f["hand"], f["placement"], f["mesh"], f["grasp"], f["torques"],
+                             mass=f["mass"], shake=shake, pieces=pieces, **scene_kw)
+    if predict and out.shake is not None:
+        out = replace(out, shake=replace(out.shake, predicted=predict_pushes(f)))
+    return out

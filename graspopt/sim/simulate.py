@@ -107,7 +107,11 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     a hand), the grasp runs in the hand's own MJCF (:func:`graspopt.sim.hand_run.simulate_hand`:
     scheduled slip ramps against ``hand_load_factor``, the shake) and the answer is a
     :class:`~graspopt.sim.hand_run.HandSimReport`; ``laws`` and ``image`` do not apply,
-    ``shake=False`` skips the shake.
+    ``shake=False`` skips the shake. A ``report`` of ``grasp_mesh(mesh, hand=...)`` (a
+    :class:`~graspopt.pipeline.hand_mesh.HandMeshReport`, with ``obj`` its mesh) runs
+    :func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight,
+    the shake, each push predicted by the hand's torque-limited capacity; no slip ramps;
+    ``shake`` and ``pieces`` (``"coacd"`` or ``"hull"``) pass through.
     The report's fields read are :func:`hand_report_fields`'.
 
     Every option is checked before the pipeline or the simulation runs; a ``report``
@@ -117,6 +121,10 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     from ..pipeline import load_task, run_pipeline
     from .experiments import execute, geometry_check, planar_directions, slip_tests
 
+    if _is_hand_mesh_report(report):  # grasp_mesh(mesh, hand=...): the mesh in MuJoCo
+        from .hand_mesh import simulate_hand_mesh_report
+
+        return simulate_hand_mesh_report(report, mesh=obj, **pipeline_kw)
     if _any_hand(hand, report):
         return _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw)
     _check_options(obj, report, directions, laws, hand, image)
@@ -224,6 +232,14 @@ def _picture(hand, o, g, ik, torques, path: str) -> None:
     d.ctrl[:] = torques
     settle(sm, d, 0.2)
     plt.imsave(path, render(sm, d))
+
+
+def _is_hand_mesh_report(report: Any) -> bool:
+    """Whether ``report`` is a mesh route report of any hand (``grasp_mesh(mesh,
+    hand=...)``'s ``HandMeshReport``)."""
+    from ..pipeline.hand_mesh import HandMeshReport
+
+    return isinstance(report, HandMeshReport)
 
 
 def _any_hand(hand: Any, report: Any) -> bool:
