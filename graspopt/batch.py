@@ -177,11 +177,7 @@ def _check_options(directions, task, labelings, object_height, tol, limits, hand
                                     f"{type(task).__name__}")
     D = None
     if directions is not None:
-        D = as_array("directions (fx, fy, mz)", directions, finite=False)
-        D = D[None] if D.ndim == 1 else D
-        if D.ndim != 2 or D.shape[1] != 3 or not np.all(np.isfinite(D)):
-            raise InvalidInputError(f"directions must be a finite (m, 3) array (fx, fy, mz), "
-                                    f"got shape {D.shape}")
+        D = as_array("directions (fx, fy, mz)", directions, (None, 3), allow_vector=True)
     return tol, D
 
 

@@ -34,27 +34,24 @@ FINITE = {"isfinite", "isnan", "isinf"}
 THE_NORMALISER = ("_normalise.py", "_validate.py")
 
 #: Hand-made checks that remain, per module, each with its reason. Lower a count when a
-#: module moves over. Every one left is a caller's option in a module another engineer
-#: owns this wave (moved when it is free):
-#: - ``batch.py`` (``directions``: its option checks are being reworked by another engineer);
-#: - ``geometry/mesh_repair.py`` (a mesh file's vertices),
-#:   ``mic/exact.py``, ``mic/geos.py``, ``mic/thesis.py``, ``sim/*``, ``withstand/*``: owned
-#:   by other engineers this wave;
-#: - ``hand/protocol.py`` (``as_contact_points``' ``finger_of_point``): outside this wave's
-#:   edits.
+#: module moves over:
+#: - ``geometry/mesh_repair.py``: a mesh file's face indices must be whole numbers (the
+#:   file's content, read by trimesh, not a caller's option);
+#: - ``hand/protocol.py``: ``as_contact_points``' ``finger_of_point`` must be whole finger
+#:   indices below ``n_fingers`` (a float array of whole numbers is taken, which
+#:   ``as_count`` does not do for arrays);
+#: - ``sim/simulate.py``: ``directions`` is a count or an (m, 3) array, and a boolean is
+#:   neither (refused before either branch; the branches use the normaliser).
 KNOWN = {
-    "batch.py": 1,
-    "geometry/mesh_repair.py": 1, "hand/protocol.py": 1,
-    "mic/exact.py": 2, "mic/geos.py": 1, "mic/thesis.py": 2,
-    "sim/mesh3d.py": 1, "sim/model.py": 2, "sim/simulate.py": 1, "sim/slip.py": 1,
-    "withstand/robust.py": 1, "withstand/sensitivity.py": 1, "withstand/set6d.py": 1,
-    "withstand/touching.py": 1,
+    "geometry/mesh_repair.py": 1, "hand/protocol.py": 1, "sim/simulate.py": 1,
 }
 #: Modules moved to the normaliser: none may come back.
 CLEAN = ("solvers/", "pipeline/", "planning/", "bench/", "cli/", "contacts/", "hand/ik.py",
          "hand/angles.py", "hand/mdh.py", "geometry/objects.py", "geometry/io.py",
          "geometry/mesh.py", "geometry/slicing.py", "geometry/closest3d.py", "forces/task.py",
-         "forces/frames.py", "forces/thesis.py", "forces/torques.py")
+         "forces/frames.py", "forces/thesis.py", "forces/torques.py", "batch.py",
+         "sim/mesh3d.py", "sim/model.py", "sim/slip.py", "withstand/robust.py",
+         "withstand/sensitivity.py", "withstand/touching.py", "mic/", "withstand/set6d.py")
 
 
 def _names(node: ast.AST):

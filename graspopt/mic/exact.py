@@ -57,7 +57,7 @@ import itertools
 import numpy as np
 import shapely
 
-from ..errors import InvalidInputError
+from .._validate import as_array, as_scalar
 from ..geometry import Object2D
 from .result import (
     GAP_TOL,
@@ -250,21 +250,9 @@ def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
 
 def _check_options(global_tol: object, prefer: object) -> None:
     if global_tol is not None:
-        try:
-            g = float(global_tol)  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            g = float("nan")
-        if not (np.isfinite(g) and g > 0):
-            raise InvalidInputError(f"exact MIC: global_tol must be a positive, finite "
-                                    f"distance in metres, got {global_tol!r:.40}")
+        as_scalar("exact MIC: global_tol", global_tol, low=0.0, strict_low=True, unit="m")
     if prefer is not None:
-        try:
-            p = np.asarray(prefer, dtype=float)
-        except (TypeError, ValueError):
-            p = np.full(1, np.nan)
-        if p.shape != (2,) or not np.isfinite(p).all():
-            raise InvalidInputError(f"exact MIC: prefer must be a point (x, y) in metres, "
-                                    f"got {prefer!r:.40}")
+        as_array("exact MIC: prefer (a point x, y in metres)", prefer, (2,))
 
 
 def exact_mic(obj: Object2D, global_tol: float | None = None,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from ..errors import InvalidInputError
+from .._validate import as_scalar
 from ..geometry import Object2D
 from .result import InscribedCircle, contact_arrays, gap_tolerance, make_circle
 
@@ -23,16 +23,9 @@ def geos_mic(obj: Object2D, tolerance: float | None = None) -> InscribedCircle:
     finite: GEOS's search stops when its cells are smaller than it)."""
     if tolerance is None:
         tol = 1e-6 * obj.size
-    else:
-        try:
-            tol = float(tolerance)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"tolerance must be a distance in metres, got "
-                                    f"{tolerance!r:.40}") from None
-        if not (np.isfinite(tol) and tol > 0):
-            raise InvalidInputError(
-                f"tolerance must be a positive, finite distance in metres (e.g. "
-                f"{1e-6 * obj.size:.2g}, 1e-6 of the size), got {tolerance!r}")
+    else:  # GEOS's search stops when its cells are smaller than it (e.g. 1e-6 of the size)
+        tol = as_scalar("tolerance (GEOS's cell size)", tolerance, low=0.0, strict_low=True,
+                        unit="m")
     line = shapely.maximum_inscribed_circle(obj.polygon, tol)
     c = np.asarray(line.coords[0], dtype=float)
     r = float(line.length)

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_count, as_scalar
 from ..errors import InvalidInputError, MethodError
 from ..geometry import Object2D
 from .result import Contact, InscribedCircle, gap_tolerance, make_circle
@@ -63,15 +64,9 @@ def _check_options(obj: Object2D, delta_factor: object, rel_tol: object,
                    max_iter: object) -> None:
     """Refuse options that are not numbers in range (InvalidInputError naming them)."""
     for name, v in (("delta_factor", delta_factor), ("rel_tol", rel_tol)):
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
-                or not (np.isfinite(v) and v > 0):
-            raise InvalidInputError(
-                f"thesis MIC: {name} must be a positive finite number (thesis: delta_factor "
-                f"0.05), got {v!r:.40}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) \
-            or max_iter < 1:
-        raise InvalidInputError(f"thesis MIC: max_iter must be a positive integer, got "
-                                f"{max_iter!r:.40}")
+        as_scalar(f"thesis MIC: {name} (thesis: delta_factor 0.05)", v, low=0.0,
+                  strict_low=True)
+    as_count("thesis MIC: max_iter", max_iter, low=1)
     x0, y0, x1, y1 = obj.bounds
     delta = float(delta_factor) * min(x1 - x0, y1 - y0)
     n = float(np.sqrt(obj.segments.length2).sum() / delta) + len(obj.segments.a)

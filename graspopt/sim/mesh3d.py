@@ -62,6 +62,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_array
 from ..errors import InvalidInputError
 from ..forces import max_margin_torques_mesh, max_wrench_scale_mesh, wrench_scale_optimum_mesh
 from ..geometry import Object2D
@@ -480,10 +481,8 @@ def slip_tests_6d(report, directions: object = None, mass: float = 0.2,
     held by friction alone) would be exceeded (measured: +16 % on a cylinder's weight).
     """
     D = task_directions_6d(report) if directions is None else \
-        np.atleast_2d(np.asarray(directions, dtype=float))
-    if D.ndim != 2 or D.shape[1] != 6 or not np.all(np.isfinite(D)):
-        raise InvalidInputError("directions must be an (m, 6) array of finite wrenches "
-                                "(fx, fy, fz, mx, my, mz) in the mesh frame")
+        as_array("directions (fx, fy, fz, mx, my, mz; mesh frame)", directions, (None, 6),
+                 allow_vector=True)
     c3, fr = report.contacts, report.plane.frame
     fmax = f_max
     tau_sq = max_margin_torques_mesh(c3.grasp, c3.axes, solver=solver, f_max=fmax)

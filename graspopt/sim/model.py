@@ -52,6 +52,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..errors import InvalidInputError
 from ..forces import prism_inertia
 from ..geometry import Object2D
@@ -268,10 +269,8 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     """
     import mujoco
 
-    if not (np.isfinite(mu) and mu >= 0):
-        raise InvalidInputError(f"mu must be finite and >= 0, got {mu!r}")
-    if not (np.isfinite(mass) and mass > 0):
-        raise InvalidInputError(f"mass must be positive (kg), got {mass!r}")
+    mu = as_scalar("mu", mu, low=0.0)
+    mass = as_scalar("mass", mass, low=0.0, strict_low=True, unit="kg")
     th = hand.tube_height if thickness is None else float(thickness)
     if not (0 < th < 2 * (hand.tube_height - hand.tube_radius)):
         raise InvalidInputError(f"thickness must be in (0, {2 * hand.tube_height:.3g}) m so "

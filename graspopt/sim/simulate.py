@@ -216,15 +216,16 @@ def _check_options(obj, report, directions, laws, hand, image) -> None:
         _check_suffix(image)
     if report is None:
         return
-    if isinstance(report, dict) or not hasattr(report, "objects"):
+    ctx = getattr(report, "context", None)
+    if isinstance(report, dict) or ctx is None:
         raise InvalidInputError("report must be a GraspReport from run_pipeline in this "
                                 "session (one read back from JSON has no live objects); or "
                                 "pass the object and let simulate run the pipeline")
-    rh = report.objects.get("hand")
+    rh = ctx.hand
     if hand is not None and rh is not None and hand != rh:
         raise InvalidInputError("hand differs from the report's hand: the report's grasp "
                                 "and torques are for its own hand; pass hand=None")
-    ro = report.objects.get("object")
+    ro = ctx.obj
     if obj is not None and ro is not None:
         o = as_object(obj)
         diff = o.polygon.symmetric_difference(ro.polygon).area

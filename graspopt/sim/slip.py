@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_scalar
 from ..errors import InvalidInputError
 from .run import apply_wrench, contacts, object_pose, settle, tip_sliding_speed
 
@@ -129,8 +130,7 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
                                 f"{sorted(SLIP_DEFAULTS)}")
     o = {**SLIP_DEFAULTS, **opts}
     for key in ("slip_distance", "slip_slide", "slip_elastic", "slow_rate", "stop"):
-        if not (np.isfinite(o[key]) and o[key] > 0):
-            raise InvalidInputError(f"{key} must be finite and > 0, got {o[key]!r}")
+        o[key] = as_scalar(key, o[key], low=0.0, strict_low=True)
     object_pose_ = object_pose if pose is None else pose
     apply_wrench_ = apply_wrench if load is None else load
     d = sm.data(theta)

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_array
 from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..forces import force_model
@@ -260,9 +261,7 @@ def robust_capacity(obj: Object2D, grasp: Grasp, hand: MDH | Hand,
     placement nearest ``ik`` (:func:`~graspopt.hand.place_contacts` with the same fingers,
     :data:`PLACE_SEEDS` seeds; capacity 0 where none is reachable).
     """
-    D = np.atleast_2d(np.asarray(directions, dtype=float))
-    if D.shape[1] != 3 or not np.all(np.isfinite(D)):
-        raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
+    D = as_array("directions (fx, fy, mz)", directions, (None, 3), allow_vector=True)
     fmax = (float(f_max) if f_max is not None else default_normal_force_limit(hand)
             if isinstance(hand, MDH) else np.inf)
     pairs = perturbed_grasps(obj, grasp, shift, mu_rel, pose_error)

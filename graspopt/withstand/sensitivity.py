@@ -34,9 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_scalar
+from .._validate import as_array, as_scalar
 from ..contacts import Grasp
-from ..errors import InvalidInputError
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution
 from .conditioning import default_normal_force_limit
@@ -144,9 +143,7 @@ def contact_sensitivity(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolution,
     solver : str, optional
         Backend for the capacity LPs (default :data:`SENSITIVITY_SOLVER`).
     """
-    D = np.atleast_2d(np.asarray(directions, dtype=float))
-    if D.ndim != 2 or D.shape[1] != 3 or not np.all(np.isfinite(D)):
-        raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
+    D = as_array("directions (fx, fy, mz)", directions, (None, 3), allow_vector=True)
     shift = as_scalar("shift", shift, low=0.0, strict_low=True, unit="m")
     threshold = as_scalar("threshold", threshold, low=0.0, strict_low=True)
     fmax = default_normal_force_limit(hand) if f_max is None else \

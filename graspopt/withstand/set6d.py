@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
+from .._validate import as_scalar
 from ..contacts import grasp_matrix_3d
 from ..contacts.contacts3d import Grasp3D
 from ..errors import InvalidInputError
@@ -204,9 +205,11 @@ def wrench_set_mesh(g: Grasp3D, axes: HandAxes | None = None, f_max: float | Non
         axis ones and the tightest others): any subset still contains S, and
         6-D half-space intersection grows fast with their number.
     """
-    if f_max is None or not np.isfinite(f_max):
+    if f_max is None:
         raise InvalidInputError("wrench_set_mesh needs a finite f_max (N): with exact cones "
                                 "the set is bounded only when every normal force is")
+    f_max = as_scalar("f_max (wrench_set_mesh: the set is bounded only when every normal "
+                      "force is)", f_max, low=0.0, unit="N")
     axes = with_hand(axes, hand, ik, {} if tau_max is None else {"tau_max": tau_max})
     # the limits alone (cones, force bounds, torques), without equilibrium: w = -G x is free
     fp = build_mesh_problem(g, np.zeros(6), axes, "squeeze", f_min, f_max)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import as_array
 from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..forces.model import about
@@ -109,9 +110,7 @@ def max_wrench_scale_touching(obj: Object2D, grasp: Grasp, hand: MDH, ik: IKSolu
     also the optimal components (m, 2c) (nan rows where unbounded or infeasible) and
     the :class:`TouchModel`.
     """
-    D = np.atleast_2d(np.asarray(directions, dtype=float))
-    if D.shape[1] != 3 or not np.all(np.isfinite(D)):
-        raise InvalidInputError("directions must have shape (m, 3) = (fx, fy, mz), finite")
+    D = as_array("directions (fx, fy, mz)", directions, (None, 3), allow_vector=True)
     fmax = default_normal_force_limit(hand) if f_max is None else float(f_max)
     tm = touch_model(obj, grasp, hand, ik, tol)
     n = 2 * tm.n_contacts
