@@ -147,7 +147,9 @@ def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> Non
     where.mkdir()
 
 
-BENCH1 = [["bench", "builtin", "--limit", "2", "--stages", "mic,closure", "--workers", "1",
+# the bench compiles (the check that numba's cache goes to NUMBA_CACHE_DIR): one object and
+# the MIC stage compile enough for that (the stages themselves are tests/bench's job)
+BENCH1 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "1",
            "--out", "b1"],
           ["bench", "ycb", "--limit", "1", "--stages", "mic", "--workers", "1", "--out", "b2"]]
 BENCH2 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "1", "--out",
