@@ -94,6 +94,9 @@ class HandMeshReport:
         Largest ``|distance - radius|`` of a contact fingertip from the mesh (m).
     attempts : tuple of HandMeshAttempt
     seconds : float
+    mesh : Object3D or None
+        The mesh grasped (a live object: not in the record), so that
+        ``go.simulate(None, report=r)`` needs no mesh passed again.
     """
 
     mesh_name: str
@@ -111,6 +114,7 @@ class HandMeshReport:
     attempts: tuple = ()
     seconds: float = 0.0
     record: dict | None = field(default=None, repr=False)
+    mesh: Any = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         """The JSON record (plain data, SI units, the mesh frame)."""
@@ -258,7 +262,7 @@ def grasp_mesh_hand(mesh: Any, hand: Hand, task: Any = None, mu: float | None = 
     s = 1.0 if safety is None else safety
     ranked = planes if planes is not None else select_grasp_plane(m, None, task_, directions,
                                                                   mu=mu_, solver=solver)
-    head = {"mesh_name": m.name or "mesh", "hand": hand_part(hand)}
+    head = {"mesh_name": m.name or "mesh", "hand": hand_part(hand), "mesh": m}
     attempts: list[HandMeshAttempt] = []
     for i, p in [(i, p) for i, p in enumerate(ranked) if p.usable][:n_try]:
         ta = time.perf_counter()

@@ -108,7 +108,8 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     scheduled slip ramps against ``hand_load_factor``, the shake) and the answer is a
     :class:`~graspopt.sim.hand_run.HandSimReport`; ``laws`` and ``image`` do not apply,
     ``shake=False`` skips the shake. A ``report`` of ``grasp_mesh(mesh, hand=...)`` (a
-    :class:`~graspopt.pipeline.hand_mesh.HandMeshReport`, with ``obj`` its mesh) runs
+    :class:`~graspopt.pipeline.hand_mesh.HandMeshReport`; ``obj`` its mesh, or None for the
+    mesh the live report keeps) runs
     :func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight,
     the shake, each push predicted by the hand's torque-limited capacity; no slip ramps;
     ``shake`` and ``pieces`` (``"coacd"`` or ``"hull"``) pass through.

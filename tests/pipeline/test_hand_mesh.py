@@ -62,6 +62,8 @@ def test_the_mesh_route_dispatches_and_succeeds(cone):
     assert rec["hand"]["name"] == "barrett" and rec["section"]["path"]["status"] == "skipped"
     back = HandMeshReport.from_dict(json.loads(json.dumps(rec)))
     assert back.to_dict() == rec and "SUCCESS" in back.summary()
+    # the live report keeps its mesh (for go.simulate(None, report=r)); the record does not
+    assert r.mesh is not None and "mesh" not in rec and back.mesh is None
 
 
 def test_fingertips_seated_on_the_mesh(cone):

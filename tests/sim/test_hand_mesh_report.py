@@ -70,6 +70,15 @@ def test_go_simulate_runs_a_hand_mesh_report(case):
     assert out.shake.held[4]  # no net load, held
 
 
+def test_the_report_s_own_mesh_is_read(case):
+    """A report that keeps its mesh (grasp_mesh(mesh, hand=...) sets it) needs none passed:
+    the fields read are the report's mesh."""
+    from graspopt.sim.hand_mesh import hand_mesh_report_fields
+
+    box, _, rep = case
+    assert hand_mesh_report_fields(replace(rep, mesh=box))["mesh"] is box
+
+
 def test_hand_mesh_report_errors(case):
     box, _, rep = case
     with pytest.raises(InvalidInputError, match="holds no mesh"):
