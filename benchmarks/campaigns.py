@@ -57,10 +57,6 @@ ELSEWHERE = {
     "generators about that frame too",
     "select_grasp_plane |t|": "closure/plane.py: the candidate planes change with a "
     "translation of the mesh (a plane of the untouched box is missing)",
-    "run_pipeline L_shape |t|": "mic/exact.py: local_circles solves its SLP about the frame "
-    "origin; ~6e6 m out it returns other (2-contact) plateau points of the L's arms than "
-    "the untouched object's 3-contact circles, and the candidate that succeeds untouched is "
-    "never tried (solve_ik itself agrees there: it works about a local origin)",
     "run_pipeline(force_method=None)": "pipeline/: None taken as the default method",
     "run_pipeline(robust_candidates=0)": "pipeline/: 0 robust candidates accepted",
     "grasp_mesh(max_ik=0)": "pipeline/mesh_run.py: 0 IK solutions per plane accepted",

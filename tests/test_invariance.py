@@ -450,6 +450,54 @@ def test_pipeline_L_far_reproducer():
     np.testing.assert_allclose(_sorted_torques(r), _sorted_torques(ref), atol=1e-6)
 
 
+def test_pipeline_L_plateau_reproducer():
+    """The bundled L turned 1.4777 rad and moved (3191793.17, -5901706.07) m: the SLP of
+    local_circles (then in mic/exact.py) stopped part-way along an arm's plateau (its
+    rounded edges are not exactly parallel there), the arm's end circle was never
+    tried, and run_pipeline failed where the untouched L succeeds."""
+    from graspopt.mic.local import local_circles
+
+    P = Placed(1.4777, 0.0, 0.0)
+    P.t = np.array([3191793.17, -5901706.07])
+    moved = P.object(L_SHAPE)
+    back = sorted(np.round((c.center - P.t) @ P.R, 6).tolist() for c in local_circles(moved))
+    assert back == [[0.015, 0.045], [0.017574, 0.017574], [0.045, 0.015]]
+    assert go.run_pipeline(moved).success  # as the untouched L (pipeline_outcomes.md)
+
+
+_PLATEAU_OBJECTS = {n: go.as_object(f"problems/objects/{n}.json")
+                    for n in ("L_shape", "C_shape", "cross")}
+
+
+@functools.cache
+def _local_circles_ref(name: str):
+    from graspopt.mic.local import local_circles
+
+    return [(c.radius, c.center) for c in local_circles(_PLATEAU_OBJECTS[name])]
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(sorted(_PLATEAU_OBJECTS)), theta=angles, angle=angles,
+       log_t=reach)
+def test_local_circles_any_placement(name, theta, angle, log_t):
+    """The pipeline's candidate circles are geometric points: the same circles (radius
+    and centre, moved back) wherever the object is and however it is turned, plateau
+    ends (arms of width 3 cm) included."""
+    from graspopt.mic.local import local_circles
+
+    o, P = _PLATEAU_OBJECTS[name], Placed(theta, angle, log_t)
+    L = float(np.ptp(o.exterior, axis=0).max())
+    tol = max(rel_tol(P.offset, L), 1e-7) * L
+    got = local_circles(P.object(o))
+    ref = _local_circles_ref(name)
+    assert len(got) == len(ref)
+    for c in got:  # each moved circle is one of the untouched ones, radius and centre
+        back = (c.center - P.t) @ P.R
+        d = [np.hypot(*(back - q)) for _, q in ref]
+        j = int(np.argmin(d))
+        assert d[j] <= tol and abs(c.radius - ref[j][0]) <= tol
+
+
 @settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(theta=angles, angle=angles, log_t=st.floats(-3.0, 7.0))
 def test_pipeline_any_placement(theta, angle, log_t):

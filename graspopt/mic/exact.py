@@ -217,10 +217,13 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     return c, r, it
 
 
-def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray) -> float:
-    """Largest t >= 0 with the disc (c + t e, r) still inside (analytic, all segments)."""
+def _slide_ends(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray,
+                slack: float | None = None) -> float:
+    """Largest t >= 0 with the disc (c + t e, r - slack) still inside (analytic, all
+    segments); ``slack`` (m) defaults to ``1e-10 r``."""
     seg = obj.segments
-    rr = r * (1 - 1e-10)  # tangent edges stay at exactly r along the slide
+    # tangent edges stay at exactly r along the slide
+    rr = r * (1 - 1e-10) if slack is None else r - slack
     t_hit = np.full(len(seg.a), np.inf)
     for end in (seg.a, seg.a + seg.d):  # discs at the endpoints
         w = c - end
@@ -319,20 +322,17 @@ def exact_mic(obj: Object2D, global_tol: float | None = None,
                        gap_tol=gap_tolerance(obj, r))
 
 
-# size: every sliding contact case, one branch each
-def _resolve_slide(obj, c, r, arrays, prefer):
-    """A circle that can slide (two edge contacts with antiparallel normals bound a gap
-    of pi): both ends are computed and the tie rule picks one (module docstring)."""
+def _slide_end_points(obj: Object2D, c: np.ndarray, r: float, arrays) -> list[np.ndarray]:
+    """The polished ends of every slide of the circle (c, r): one per gap of pi
+    bounded by two edge contacts with antiparallel normals (shape (2,) each, m)."""
     L = obj.size
     P, Nrm, isv, gaps = arrays
-    ties: list[np.ndarray] = []
-    if len(P) < 2 or gaps.max() < np.pi - 1e3 * GAP_TOL:  # no gap of pi: no slide
-        return c, r, arrays, ties, None
+    ends: list[np.ndarray] = []
+    if len(P) < 2 or gaps.max() < np.pi - 1e3 * GAP_TOL:
+        return ends
     k = len(P)
-    order = np.arange(k)
-    sorted_ = None
     for i in np.flatnonzero(np.abs(gaps - np.pi) <= 1e3 * GAP_TOL):
-        ia, ib = order[i], order[(i + 1) % k]
+        ia, ib = i, (i + 1) % k
         if isv[ia] or isv[ib] or Nrm[ia] @ Nrm[ib] > -1 + 1e-12:
             continue
         # direction into the empty half: rotate a's outward direction by +90 deg
@@ -342,9 +342,19 @@ def _resolve_slide(obj, c, r, arrays, prefer):
         if np.isfinite(t) and t > 1e-12 * L:
             # polish the end exactly: the LP's vertex there has the third contact
             end, _, _ = _slp(obj, c + t * e, rho0=1e-9 * L, max_iter=20)
-            ties.append(end)
-    if not ties:
-        return c, r, arrays, ties, sorted_
+            ends.append(end)
+    return ends
+
+
+# size: every sliding contact case, one branch each
+def _resolve_slide(obj, c, r, arrays, prefer):
+    """A circle that can slide (two edge contacts with antiparallel normals bound a gap
+    of pi): both ends are computed and the tie rule picks one (module docstring)."""
+    k = len(arrays[0])
+    sorted_ = None
+    ties = _slide_end_points(obj, c, r, arrays)
+    if not ties:  # no gap of pi: no slide
+        return c, r, arrays, ties, None
     cands = [c] + ties if k >= 3 else ties
     if k < 3 and len(ties) == 1:
         cands = ties
@@ -360,48 +370,3 @@ def _resolve_slide(obj, c, r, arrays, prefer):
         arrays = contact_arrays(obj, c, r)
         sorted_ = None
     return c, r, arrays, others, sorted_
-
-
-def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
-                  max_starts: int = 24) -> list[InscribedCircle]:
-    """Locally maximal inscribed circles other than the MIC, largest first.
-
-    The thesis's proposal for general polygons (section 3.3.1): one growth per
-    piece of a decomposition. Here the pieces are the triangles of a
-    constrained Delaunay triangulation; the exact local solve starts at the
-    incentres of the ``max_starts`` triangles with the largest incircles, and
-    distinct local maxima with a radius of at least ``min_ratio`` times the
-    largest are returned (each exact in its basin).
-    """
-    L = obj.size
-    tris = shapely.constrained_delaunay_triangles(obj.polygon)
-    T = np.array([np.asarray(t.exterior.coords)[:3] for t in getattr(tris, "geoms", [])])
-    if not len(T):
-        return []
-    a = np.linalg.norm(T[:, 1] - T[:, 2], axis=1)
-    b = np.linalg.norm(T[:, 0] - T[:, 2], axis=1)
-    c = np.linalg.norm(T[:, 0] - T[:, 1], axis=1)
-    per = np.maximum(a + b + c, 1e-300)
-    inc = (a[:, None] * T[:, 0] + b[:, None] * T[:, 1] + c[:, None] * T[:, 2]) / per[:, None]
-    # the triangles with the largest incircles (2 area / perimeter) start the growths
-    u, v = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
-    area = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-    starts = inc[np.argsort(-2 * area / per, kind="stable")[:max_starts]]
-    found: list[tuple[float, np.ndarray]] = []
-    for s in starts:
-        c, r, _ = _slp(obj, s, rho0=0.05 * L, max_iter=60)
-        if all(np.hypot(*(c - q)) > 1e-6 * L for _, q in found):
-            found.append((r, c))
-    # largest first; equal radii (the two legs of an L) lowest centre first, then leftmost:
-    # the order of the starts among equal incircles is numpy's argsort's and changed with
-    # numpy 2.0, so ties are broken here, not by it
-    found.sort(key=lambda x: (-round(x[0] / L, 9), round(x[1][1] / L, 9), round(x[1][0] / L, 9)))
-    if not found:
-        return []
-    rmax = found[0][0]
-    out = []
-    for r, c in found[:max_circles]:
-        if r < min_ratio * rmax:
-            break
-        out.append(make_circle(c, r, contact_arrays(obj, c, r), "local"))
-    return out

@@ -42,7 +42,7 @@ from ..errors import GraspOptError
 from ..geometry import Object2D
 from ..hand import MDH
 from ..mic import InscribedCircle, contacts_at
-from ..mic.exact import local_circles
+from ..mic.local import local_circles
 from .placement import (
     CLEARANCE,
     END_MARGIN,

@@ -148,7 +148,7 @@ def test_invalid_object_never_gets_an_answer():
 
 
 def test_local_circles_are_exact_local_maxima(objects_dir):
-    from graspopt.mic.exact import local_circles
+    from graspopt.mic.local import local_circles
 
     obj = go.as_object(objects_dir / "L_shape.json")
     cs = local_circles(obj)
