@@ -39,6 +39,7 @@ import graspopt as go
 from graspopt.geometry.mesh import ycb_names
 from graspopt.pipeline import run_pipeline_3d
 from graspopt.pipeline.mesh_contacts import lift_task
+from graspopt.pipeline.mesh_pushes import displaced_held, rest_axes, tip_gaps
 from graspopt.sim.decompose import COACD_DEFAULTS, piece_fidelity
 from graspopt.sim.mesh3d import (
     apply_wrench_6d,
@@ -54,7 +55,8 @@ SAMPLES = 2000  # Monte Carlo samples of the pieces' fidelity
 
 
 def _shake_row(s) -> dict:
-    return {"held": s.held.tolist(), "pred": s.predicted.tolist(),
+    return {"held": s.held.tolist(), "pred": s.predicted.tolist(), "rest": bool(s.rest),
+            "extra": [int(x) for x in s.extra_contacts], "settle_extra": int(s.settled_extra),
             "use": [float(x) for x in s.friction_use],
             "tr": s.translation.tolist(), "rot": np.degrees(s.rotation).tolist(),
             "settle_mm": 1e3 * s.settled_translation,
@@ -66,7 +68,9 @@ def weight_ramp(r, mass: float) -> dict:
     c3, fr, m = r.contacts, r.plane.frame, r.mesh
     tau = np.asarray(r.forces.torques, dtype=float)
     com = m.center_mass(hull=not m.watertight)
-    dvec = np.r_[0.0, 0.0, -1.0, np.cross(com, [0.0, 0.0, -1.0])]  # 1 N down at the com
+    turn = rest_axes(r.plane)  # a stable-pose plane: its resting pose's down
+    down = np.array([0.0, 0.0, -1.0]) if turn is None else turn @ [0.0, 0.0, -1.0]
+    dvec = np.r_[down, np.cross(com, down)]  # 1 N down at the com
     s_p = fixed_torque_scale_6d(c3.grasp, c3.axes, tau, dvec)
     out = {"pred_x": s_p / (mass * G)}
     if not (np.isfinite(s_p) and s_p > 0):
@@ -77,6 +81,25 @@ def weight_ramp(r, mass: float) -> dict:
     res = slip_test(sm, c3.ik.theta, np.r_[f, fr.vectors_to_plane(mo)], s_p, tau,
                     law="fixed", pose=pose_6d, load=apply_wrench_6d)
     out.update(sim_x=res.simulated / (mass * G), trig=res.trigger)
+    return out
+
+
+def sensitivity(r) -> dict:
+    """The pushes (and the weight, the last) whose prediction a displacement of the grasp
+    turns (:func:`~graspopt.pipeline.mesh_pushes.displaced_held`), for 1, 2 and 4 mm (and
+    as many degrees): ``{mm: [held here but not displaced, the reverse]}`` (bool lists)."""
+    pw, c3, m = r.shake_pushes, r.contacts, r.mesh
+    mass = pw.force / G
+    turn = rest_axes(r.plane)
+    grav = (np.eye(3) if turn is None else turn) @ [0.0, 0.0, -pw.weight / mass]
+    here = np.r_[pw.held, pw.weight_multiple >= 1.0]
+    out = {}
+    for mm in (1, 2, 4):
+        moved = displaced_held(c3.grasp, c3.axes, r.forces.torques, mass,
+                               m.center_mass(hull=not m.watertight), grav, G, turn,
+                               shift=mm * 1e-3, angle=np.radians(mm))
+        out[str(mm)] = [(here & ~moved.all(axis=0)).tolist(),
+                        (~here & moved.any(axis=0)).tolist()]
     return out
 
 
@@ -118,11 +141,15 @@ def one(name: str, coacd: list) -> dict:
         row.update(ok=False, why="the report commands no torques")
         return row
     row["stable"] = bool(r.stability.stable)
-    if r.pushes is not None:  # the report's prediction of the shake
-        row.update(rp_pass=bool(r.shake_predicted), rp_held=r.pushes.held.tolist(),
-                   rp_mult=[float(x) for x in r.pushes.multiples],
-                   rp_weight=float(r.pushes.weight_multiple),
-                   weight_flag=any("x the weight alone" in f for f in r.flags))
+    pw = r.shake_pushes
+    if pw is not None:  # the report's prediction of the shake
+        row.update(rp_pass=bool(r.shake_predicted), rp_held=pw.held.tolist(),
+                   rp_mult=[float(x) for x in pw.multiples],
+                   rp_weight=float(pw.weight_multiple),
+                   weight_flag=any("x the weight alone" in f for f in r.flags),
+                   flags=list(r.flags), sensitive=[list(x) for x in r.settle_sensitive],
+                   tip_gap=float(tip_gaps(r.contacts.centers, r.hand.tip_radius).min()),
+                   pose=rest_axes(r.plane) is not None, sens=sensitivity(r))
     row["tau"] = np.asarray(r.forces.torques, dtype=float).tolist()
     row["nonconvex"] = nonconvex(r)
     t = time.perf_counter()
@@ -177,6 +204,66 @@ def _confusion(pairs: list[tuple[bool, bool]]) -> str:
             f"{fn}, neither {tn}: agreement {tp + tn} / {len(pairs)} ({100 * agree:.0f} %)")
 
 
+#: The report's flags, by the words that name them (the flags of MeshGraspReport.flags).
+FLAG_KINDS = (("settle-sensitive", "settle-sensitive"), ("crowded", "crowded fingertips"),
+              ("mechanism", "near a mechanism"), ("touches", "also touch the object"),
+              ("weight", "x the weight alone"), ("safety", "is not achievable"))
+
+
+def flag_kinds(r: dict) -> list[str]:
+    """The kinds of the report's flags on a row."""
+    return [k for k, words in FLAG_KINDS if any(words in f for f in r.get("flags", []))]
+
+
+def push_cause(r: dict, k: int) -> str:
+    """Why push ``k`` of a row's report prediction and its shake disagree, from what the
+    simulation saw: a contact the three-contact model lacks, the grasp moved while it
+    settled, a slip that caught (the object moved, then held), no slip at all, a slip the
+    model does not predict."""
+    if r["extra"][k] > 0 or r["settle_extra"] > 0:
+        return "extra contact"
+    if r["settle_mm"] > 1.0 or r["settle_deg"] > 1.0:
+        return "settling moved the grasp"
+    if r["rp_held"][k]:
+        return "slip not predicted"
+    return "slip and catch" if r["tr"][k] > 5e-4 or r["rot"][k] > 0.5 else "no slip"
+
+
+def disagreements(rp: list[dict]) -> list[str]:
+    """The per-mesh lines of the meshes whose report prediction the shake contradicts,
+    each push's cause (:func:`push_cause`) and the report's flags; with the counts of
+    flagged meshes among those and among the others."""
+    bad = [r for r in rp if r["rp_pass"] != r["passed"]]
+    good = [r for r in rp if r["rp_pass"] == r["passed"]]
+    flagged = [r for r in bad if flag_kinds(r)]
+    causes: dict = {}
+    lines = []
+    for r in bad:
+        cells = []
+        for k, lab in enumerate(LABELS):
+            if r["rp_held"][k] != r["held"][k]:
+                c = push_cause(r, k)
+                causes[c] = causes.get(c, 0) + 1
+                cells.append(f"{lab} {c} (x {r['rp_mult'][k]:.2f}, {1e3 * r['tr'][k]:.0f} mm "
+                             f"{r['rot'][k]:.0f} deg)")
+        lines.append(f"  - {r['name']}: predicted {'pass' if r['rp_pass'] else 'fail'}, "
+                     f"shake {'PASS' if r['passed'] else 'fail'}; " + "; ".join(cells)
+                     + "; flags: " + (", ".join(flag_kinds(r)) or "none"))
+    kinds = {k: sum(k in flag_kinds(r) for r in bad) for k, _ in FLAG_KINDS}
+    kinds_ok = {k: sum(k in flag_kinds(r) for r in good) for k, _ in FLAG_KINDS}
+    head = [f"- the report's prediction contradicted by the shake: {len(bad)} / {len(rp)} "
+            f"meshes, flagged {len(flagged)} / {len(bad)} (by kind: "
+            + ", ".join(f"{k} {v}" for k, v in kinds.items() if v) + "); the meshes where "
+            f"they agree, flagged {sum(bool(flag_kinds(r)) for r in good)} / {len(good)} ("
+            + ", ".join(f"{k} {v}" for k, v in kinds_ok.items() if v) + "); the "
+            "disagreeing pushes by cause: "
+            + ", ".join(f"{c} {n}" for c, n in sorted(causes.items())),
+            f"  - unflagged disagreements: {len(bad) - len(flagged)}"
+            + (" (" + ", ".join(r["name"] for r in bad if not flag_kinds(r)) + ")"
+               if len(bad) > len(flagged) else "")]
+    return head + lines
+
+
 def _fmt(x: float, spec: str = ".2f") -> str:
     return format(x, spec) if np.isfinite(x) else str(x)
 
@@ -225,6 +312,8 @@ def report(rows: list[dict], wall: float) -> str:
                     f"{len(rp)}; weight ramp's prediction below 1 on "
                     f"{sum(r['pred_x'] < 1 for r in rp if 'pred_x' in r)}, flagged among "
                     f"those {sum(r['weight_flag'] for r in rp if r.get('pred_x', 1) < 1)}"]
+            if all("extra" in r and "flags" in r for r in rp):
+                out += disagreements(rp)
         out += [
                 "- per push, the rigid fixed-torque prediction (the commanded torques' "
                 "contact forces inside every cone) against held: " + _confusion(dirs)]
@@ -246,6 +335,8 @@ def report(rows: list[dict], wall: float) -> str:
                        f"{sum(r['pred_x'] < 1 for r in ok)} / {len(ok)}; simulated below 1: "
                        f"{sum(r['sim_x'] < 1 for r in ramps)} / {len(ramps)} ("
                        + ", ".join(f"{r['name']} {r['sim_x']:.2f}, predicted {r['pred_x']:.2f}"
+                                   + (f" (flags: {', '.join(flag_kinds(r)) or 'none'})"
+                                      if "flags" in r else "")
                                    for r in ramps if r["sim_x"] < 1) + ")")
     out += ["", "| mesh | 6-D check | predicted | shake | " + " | ".join(LABELS)
             + " | settle mm / deg | weight x pred | x sim | s |",

@@ -17,6 +17,21 @@ and the friction use at the full push; the grasp is predicted to pass when every
 held (:attr:`PushPrediction.passes`). The simulation's soft contacts can catch a grasp
 that slips a little, so the prediction is conservative: its agreement with the simulated
 shake is measured in ``benchmarks/results/ycb3d_shake.md``.
+
+A stable-pose plane's torques are computed for the object resting in that pose
+(:func:`graspopt.closure.plane.task_for_plane`): its shake is predicted (and simulated,
+:func:`graspopt.sim.shake.shake_test`) with gravity and the pushes along the resting pose's
+axes (:func:`rest_axes`), ``turn`` of :func:`push_prediction`.
+
+Where the rigid model's answer is fragile (:func:`displaced_held`): the simulation's grasp
+settles, and a fingertip that slides a little re-seats (the forces change with the
+geometry, so a slip can catch within the protocol's 5 cm); the prediction is recomputed
+with the object displaced rigidly by :data:`SETTLE_SHIFT` along and turned by
+:data:`SETTLE_TURN` about each axis (the hand's axes fixed, the contacts moving with the
+object), and a push whose held / slips answer turns under one of them is
+settle-sensitive (the report's flag). :func:`tip_gaps`: the clearance between the
+fingertip spheres, where a fingertip can touch another (a contact the three-contact model
+does not have).
 """
 
 from __future__ import annotations
@@ -27,16 +42,31 @@ import numpy as np
 
 from .._validate import as_array, as_scalar
 from ..contacts import grasp_matrix_3d
+from ..contacts.contacts3d import Grasp3D
 from ..forces.mesh_axes import local_point, torque_rows
 from .encode import encode
 
 __all__ = ["PushPrediction", "push_prediction", "fixed_torque_forces_6d",
-           "fixed_torque_scale_6d", "PUSH_LABELS", "push_directions", "G"]
+           "fixed_torque_scale_6d", "PUSH_LABELS", "push_directions", "G", "rest_axes",
+           "displaced_held", "tip_gaps", "SETTLE_SHIFT", "SETTLE_TURN"]
 
 #: Standard gravity (m/s^2).
 G = 9.81
 #: The pushes, in the order of :func:`push_directions`.
 PUSH_LABELS = ("+x", "-x", "+y", "-y", "+z", "-z")
+#: The displacement (m) and the turn (rad) of :func:`displaced_held`: of the order of the
+#: simulated grasps' settling and of the slides that catch (a few mm and degrees,
+#: ``benchmarks/results/ycb3d_shake.md``).
+SETTLE_SHIFT = 2e-3
+SETTLE_TURN = float(np.radians(2.0))
+
+
+def rest_axes(plane) -> np.ndarray | None:
+    """The resting pose's axes in the mesh frame, columns the table's ``x, y, z`` (``z``
+    up), (3, 3), for a stable-pose plane (its ``info["pose"]``, the rotation taking the
+    mesh frame to the table's); None for any other plane (the mesh as placed, ``z`` up)."""
+    R = None if plane is None else getattr(plane, "info", {}).get("pose")
+    return None if R is None else np.asarray(R, dtype=float).T
 
 
 def push_directions() -> np.ndarray:
@@ -127,6 +157,9 @@ class PushPrediction:
         Largest ``|f_t| / (mu f_n)`` at the full push (unitless).
     weight_multiple : float
         Largest multiple of the weight alone the torques hold (unitless).
+    rest : bool
+        Gravity and the pushes along a stable-pose plane's resting pose
+        (:func:`rest_axes`; the labels name its axes), not the mesh's as placed.
     """
 
     labels: tuple
@@ -135,6 +168,7 @@ class PushPrediction:
     multiples: np.ndarray
     friction_use: np.ndarray
     weight_multiple: float
+    rest: bool = False
 
     @property
     def held(self) -> np.ndarray:
@@ -156,11 +190,13 @@ class PushPrediction:
                        "weight": self.weight, "multiples": self.multiples,
                        "friction_use": self.friction_use,
                        "weight_multiple": self.weight_multiple,
+                       "frame": "rest" if self.rest else "placed",
                        "held": self.held, "passes": self.passes})
 
 
 def push_prediction(grasp, axes, torques: object, mass: float, com: object,
-                    gravity: object = (0.0, 0.0, -G), accel: float = G) -> PushPrediction:
+                    gravity: object = (0.0, 0.0, -G), accel: float = G,
+                    turn: object = None) -> PushPrediction:
     """The shake's six pushes predicted for fixed ``torques`` (see the module docstring).
 
     Parameters
@@ -179,6 +215,9 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
         Gravity (m/s^2, mesh frame); zeros: no weight.
     accel : float
         The push's acceleration (m/s^2): the push is ``mass * accel`` N.
+    turn : array_like (3, 3), optional
+        The pushes' axes in the mesh frame (columns; :func:`rest_axes` for a stable-pose
+        plane, with ``gravity`` along its ``-z``); default the mesh's own.
 
     Returns
     -------
@@ -196,7 +235,8 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
     push = m * a
     mults, use = np.zeros(6), np.zeros(6)
     mu = np.asarray(grasp.mu, dtype=float)
-    for i, e in enumerate(push_directions()):
+    rot = np.eye(3) if turn is None else as_array("turn (push axes)", turn, (3, 3))
+    for i, e in enumerate(push_directions() @ rot.T):
         d = at_com(push * e)
         mults[i] = fixed_torque_scale_6d(grasp, axes, torques, d, base=weight) \
             if push > 0 else float("inf")
@@ -204,4 +244,65 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
     wn = float(np.linalg.norm(m * g))
     wm = fixed_torque_scale_6d(grasp, axes, torques, weight / wn) / wn if wn > 0 else \
         float("inf")
-    return PushPrediction(PUSH_LABELS, float(push), wn, mults, use, float(wm))
+    return PushPrediction(PUSH_LABELS, float(push), wn, mults, use, float(wm),
+                          turn is not None)
+
+
+def _held_at(grasp, axes, torques, base: np.ndarray, loads: np.ndarray) -> np.ndarray:
+    """Whether the fixed-torque forces stay in every cone from ``base`` to ``base + load``
+    for each row of ``loads`` (6-D, about the origin), and from no load to ``base`` (the
+    last entry): the slack is concave along a segment, so its two ends decide."""
+    mu = np.asarray(grasp.mu, dtype=float)
+
+    def inside(w: np.ndarray) -> bool:
+        x = fixed_torque_forces_6d(grasp, axes, torques, w)
+        return x is not None and bool(np.all(mu * x[:, 0] >= np.hypot(x[:, 1], x[:, 2])))
+
+    ok0 = inside(np.zeros(6))
+    okb = ok0 and inside(base)
+    return np.r_[[okb and inside(base + w) for w in loads], okb]
+
+
+def displaced_held(grasp, axes, torques: object, mass: float, com: object,
+                   gravity: object = (0.0, 0.0, -G), accel: float = G, turn: object = None,
+                   shift: float = SETTLE_SHIFT, angle: float = SETTLE_TURN) -> np.ndarray:
+    """The pushes held (and the weight alone) with the grasp displaced, (12, 7) bool.
+
+    Rows: the object moved rigidly by ``+-shift`` (m) along the mesh's ``x, y, z``, then
+    turned by ``+-angle`` (rad) about them through ``com`` (m, (3,)); the contacts (points
+    and normals) move with it, the hand's joint axes stay, the torques (N m, (3,)) are
+    held and the loads (``gravity``, m/s^2; ``accel``, m/s^2; ``turn``, as
+    :func:`push_prediction`) act at the moved centre of mass. Columns: the six pushes of
+    :data:`PUSH_LABELS` (held: in every cone for every multiple up to 1 on top of the
+    weight), then the weight alone (held up to 1 x). A column that differs from the
+    undisplaced answer is settle-sensitive (the module docstring)."""
+    from scipy.spatial.transform import Rotation
+
+    m = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg")
+    c = as_array("com (m)", com, (3,))
+    g = as_array("gravity (m/s^2)", gravity, (3,))
+    rot = np.eye(3) if turn is None else as_array("turn (push axes)", turn, (3, 3))
+    D = m * as_scalar("accel", accel, 0.0, unit="m/s^2") * (push_directions() @ rot.T)
+    E = np.eye(3)
+    moves = [(s * e, np.eye(3)) for e in E for s in (shift, -shift)] + \
+        [(np.zeros(3), Rotation.from_rotvec(s * e).as_matrix()) for e in E
+         for s in (angle, -angle)]
+    out = np.zeros((len(moves), 7), bool)
+    for k, (t, R) in enumerate(moves):
+        gk = Grasp3D((grasp.points - c) @ R.T + c + t, grasp.normals @ R.T, grasp.mu,
+                     grasp.model)
+        ck = c + t
+        base = np.r_[m * g, np.cross(ck, m * g)]
+        loads = np.c_[D, np.cross(ck, D)]
+        out[k] = _held_at(gk, axes, torques, base, loads)
+    return out
+
+
+def tip_gaps(centers: object, radius: float) -> np.ndarray:
+    """Clearance (m) between the fingertip spheres of ``radius`` (m) at ``centers`` (m,
+    (k, 3)), pairs ``(0, 1), (0, 2), (1, 2), ...`` in order, (k (k - 1) / 2,); negative
+    where they overlap."""
+    C = as_array("centers (m)", centers, (None, 3))
+    r = as_scalar("radius", radius, 0.0, unit="m")
+    i, j = np.triu_indices(len(C), 1)
+    return np.linalg.norm(C[i] - C[j], axis=1) - 2.0 * r

@@ -15,12 +15,22 @@ from ..geometry.mesh import Object3D
 from ..hand import MDH, IKSolution
 from .encode import encode
 from .mesh_contacts import Contacts3DResult
-from .mesh_pushes import PushPrediction
+from .mesh_pushes import (
+    PUSH_LABELS,
+    SETTLE_SHIFT,
+    SETTLE_TURN,
+    G,
+    PushPrediction,
+    displaced_held,
+    push_prediction,
+    rest_axes,
+    tip_gaps,
+)
 from .mesh_torques import MeshTorques
 from .report import Attempt, GraspReport
 
 __all__ = ["MeshAttempt", "Timings", "MeshGraspReport", "MESH_REPORT_FIELDS",
-           "MESH_REPORT_VERSION", "WEIGHT_FLAG"]
+           "MESH_REPORT_VERSION", "WEIGHT_FLAG", "TIP_GAP"]
 
 #: The version of :meth:`MeshGraspReport.to_dict`'s record.
 MESH_REPORT_VERSION = 3
@@ -33,6 +43,9 @@ MESH_REPORT_FIELDS = ("version", "mesh", "success", "message", "plane_index", "n
 #: object's weight alone (rigid contacts, :mod:`~graspopt.pipeline.mesh_pushes`): below 1
 #: the weight alone makes the grasp slip, whatever the task's factor says.
 WEIGHT_FLAG = 1.0
+#: Fingertip spheres closer than this (m) are flagged: a slide of a few mm brings them into
+#: contact (or they touch already), a contact the three-contact model does not have.
+TIP_GAP = 2e-3
 
 
 @dataclass(frozen=True)
@@ -92,11 +105,14 @@ class MeshGraspReport:
     first task wrench); ``stable`` (whether the grasp holds its disturbance box,
     :func:`~graspopt.pipeline.mesh_stages.stability_wrenches`; required when
     ``require_stable``); ``pushes`` the shake's pushes (1 g along ``+-x, +-y, +-z`` with the
-    weight on, mesh frame, the task's gravity as given: the object as placed, as the
-    shake test executes it, also for a stable-pose plane whose torques are for the object
-    in its resting pose) predicted for the commanded torques
-    (:func:`~graspopt.pipeline.mesh_pushes.push_prediction`) and ``shake_predicted``
-    whether every push is held (None where not computed); ``attempts`` every plane tried;
+    weight on, mesh frame, the task's gravity as given: the object as placed) predicted
+    for the commanded torques (:func:`~graspopt.pipeline.mesh_pushes.push_prediction`);
+    ``rest_pushes`` the same for a stable-pose plane with gravity and the pushes along its
+    resting pose (its torques are for the object resting so), and ``shake_pushes`` the one
+    the shake test executes (``rest_pushes`` where there is one, else ``pushes``; the
+    record's ``pushes``), ``shake_predicted`` whether it holds every push (None where not
+    computed), ``settle_sensitive`` the pushes whose prediction a 2 mm / 2 deg
+    displacement of the grasp turns (flagged); ``attempts`` every plane tried;
     ``planes`` the ranking.
     """
 
@@ -129,16 +145,71 @@ class MeshGraspReport:
     @property
     def shake_predicted(self) -> bool | None:
         """Whether the commanded torques are predicted to hold every push of the shake
-        test (:attr:`pushes`; None where not computed)."""
+        test (:attr:`shake_pushes`; None where not computed)."""
         if self.record is not None:
             return self.record["shake_predicted"]
-        return None if self.pushes is None else self.pushes.passes
+        pw = self.shake_pushes
+        return None if pw is None else pw.passes
+
+    @cached_property
+    def rest_pushes(self) -> PushPrediction | None:
+        """For a stable-pose plane (whose torques are computed for the object resting in
+        that pose): the shake's pushes predicted with gravity and the pushes along the
+        resting pose's axes (:func:`~graspopt.pipeline.mesh_pushes.rest_axes`), as
+        :func:`~graspopt.sim.shake.shake_test` executes such a plane; None for any other
+        plane, or without live results."""
+        turn = rest_axes(self.plane)
+        pw, c = self.pushes, self.contacts
+        if turn is None or pw is None or c is None or self.forces is None:
+            return None
+        mass, com, g = self._push_load()
+        return push_prediction(c.grasp, c.axes, self.forces.torques, mass, com,
+                               turn @ [0.0, 0.0, -g], G, turn=turn)
+
+    @property
+    def shake_pushes(self) -> PushPrediction | None:
+        """The pushes the shake test executes: :attr:`rest_pushes` for a stable-pose plane,
+        :attr:`pushes` (the mesh as placed) otherwise."""
+        return self.rest_pushes if self.rest_pushes is not None else self.pushes
+
+    def _push_load(self) -> tuple[float, np.ndarray, float]:
+        """The pushes' mass (kg), centre of mass (m, mesh frame) and gravity (m/s^2)."""
+        pw, m = self.pushes, self.mesh
+        mass = pw.force / G if pw.force > 0 else 0.2
+        com = np.zeros(3) if m is None else m.center_mass(hull=not m.watertight)
+        return mass, com, pw.weight / mass
+
+    @cached_property
+    def settle_sensitive(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The pushes (labels of :data:`PUSH_LABELS`, and ``"weight"`` for the weight
+        alone) whose prediction turns when the grasp is displaced by
+        :data:`~graspopt.pipeline.mesh_pushes.SETTLE_SHIFT` or turned by
+        :data:`~graspopt.pipeline.mesh_pushes.SETTLE_TURN`
+        (:func:`~graspopt.pipeline.mesh_pushes.displaced_held`): ``(held here but may
+        slip, slip here but may hold)``; empty without live results."""
+        pw, c = self.shake_pushes, self.contacts
+        if pw is None or c is None or self.forces is None:
+            return (), ()
+        mass, com, g = self._push_load()
+        turn = rest_axes(self.plane)
+        grav = (np.eye(3) if turn is None else turn) @ [0.0, 0.0, -g]
+        moved = displaced_held(c.grasp, c.axes, self.forces.torques, mass, com, grav, G,
+                               turn)
+        here = np.r_[pw.held, pw.weight_multiple >= 1.0]
+        labels = (*PUSH_LABELS, "weight")
+        may_slip = tuple(lab for lab, h, mv in zip(labels, here, moved.T, strict=True)
+                         if h and not mv.all())
+        may_hold = tuple(lab for lab, h, mv in zip(labels, here, moved.T, strict=True)
+                         if not h and mv.any())
+        return may_slip, may_hold
 
     @property
     def flags(self) -> tuple[str, ...]:
         """Why physics may not follow the prediction: the 2-D state's model flags, torques
         short of the safety factor, torques that hold less than :data:`WEIGHT_FLAG` times
-        the weight alone, a grasp not stable under its disturbance box."""
+        the weight alone, fingertips within :data:`TIP_GAP` of each other, a shake
+        prediction that a small displacement of the grasp turns
+        (:attr:`settle_sensitive`), a grasp not stable under its disturbance box."""
         if self.record is not None:
             return tuple(self.record["flags"])
         out = []
@@ -147,20 +218,38 @@ class MeshGraspReport:
             out += self.report.state.model_flags
         if self.torques is not None and self.torques.status != "achieved":
             out.append(f"joint torques: {self.torques.message}")
-        pw = self.pushes
+        pw = self.shake_pushes
         if pw is not None and pw.weight > 0 and not pw.weight_multiple >= WEIGHT_FLAG:
-            pose = None if self.plane is None else self.plane.info.get("pose")
-            why = "" if pose is None else (
-                "; they are computed for the object in its resting pose, the plane's "
-                "task with gravity turned from the mesh's -z: executed as placed, gravity "
-                "along the mesh's -z, they do not hold")
             out.append(f"joint torques: the commanded torques hold {pw.weight_multiple:.3g} "
                        f"x the weight alone (rigid contacts; below {WEIGHT_FLAG:g}: the weight "
-                       f"makes the grasp slip){why}")
+                       f"makes the grasp slip)" + (" in the resting pose" if pw.rest else ""))
+        out += self._contact_flags()
         if self.success and self.stable is False:
             out.append("not stable under the disturbance box with the true contacts "
                        "(require_stable=True asks for it)")
         return tuple(out)
+
+    def _contact_flags(self) -> list[str]:
+        """The flags of crowded fingertips and of a settle-sensitive shake prediction."""
+        out, c = [], self.contacts
+        if c is not None and c.centers is not None and self.hand is not None:
+            gaps = tip_gaps(c.centers, self.hand.tip_radius)
+            if gaps.min() < TIP_GAP:
+                i, j = np.triu_indices(len(c.centers), 1)
+                k = int(np.argmin(gaps))
+                out.append(f"crowded fingertips: the fingertips at contacts {i[k]} and "
+                           f"{j[k]} are {gaps[k] * 1e3:.1f} mm apart (under "
+                           f"{TIP_GAP * 1e3:g} mm: they touch, or a slide makes them touch; "
+                           f"the three-contact model does not see it)")
+        slip, hold = self.settle_sensitive
+        if slip or hold:
+            why = "; ".join(p for p in (
+                slip and f"held here, slips displaced: {', '.join(slip)}",
+                hold and f"slips here, held displaced: {', '.join(hold)}") if p)
+            out.append(f"settle-sensitive: the shake prediction turns when the grasp moves "
+                       f"{SETTLE_SHIFT * 1e3:g} mm or {np.degrees(SETTLE_TURN):g} deg (as "
+                       f"settling or a slide that catches moves it): {why}")
+        return out
 
     # -- JSON -------------------------------------------------------------------------
     @cached_property
@@ -176,7 +265,7 @@ class MeshGraspReport:
              "seconds": asdict(self.seconds), "attempts": [asdict(a) for a in self.attempts],
              "plane": {} if self.plane is None else _plane_part(self.plane),
              "contacts": {}, "stability": {}, "torques": _torques_part(self.torques),
-             "pushes": {} if self.pushes is None else self.pushes.to_dict(),
+             "pushes": {} if self.shake_pushes is None else self.shake_pushes.to_dict(),
              "report": {} if self.report is None else self.report.to_dict()}
         if c is not None and c.grasp is not None:
             d["contacts"] = {"points": c.grasp.points, "normals": c.grasp.normals,

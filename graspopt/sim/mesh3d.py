@@ -66,6 +66,7 @@ from .._validate import as_array
 from ..errors import InvalidInputError
 from ..forces import max_margin_torques_mesh, max_wrench_scale_mesh, wrench_scale_optimum_mesh
 from ..geometry import Object2D
+from ..pipeline.mesh_pushes import rest_axes
 from .model import build_model, convex_pieces, xml_numbers
 from .run import contacts, object_pose
 from .slip import slip_test
@@ -454,12 +455,15 @@ def geometry_check_3d(report, margin: float = 2e-4, **model_kw) -> GeometryCheck
 
 def task_directions_6d(report, lateral: int = 4) -> np.ndarray:
     """Unit wrench directions (about the mesh origin, mesh frame), forces at the centre of
-    mass: the weight direction (the mesh's -z), its opposite, and ``lateral`` pushes in
-    the grasp plane, (2 + lateral, 6)."""
+    mass: the weight direction (the mesh's -z; for a stable-pose plane the resting pose's
+    down, :func:`~graspopt.pipeline.mesh_pushes.rest_axes`, the load its torques are
+    for), its opposite, and ``lateral`` pushes in the grasp plane, (2 + lateral, 6)."""
     m, fr = report.mesh, report.plane.frame
     c = m.center_mass(hull=not m.watertight)
     a = 2 * np.pi * np.arange(lateral) / max(lateral, 1)
-    F = np.r_[[[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]],
+    turn = rest_axes(report.plane)
+    down = np.array([0.0, 0.0, -1.0]) if turn is None else turn @ [0.0, 0.0, -1.0]
+    F = np.r_[[down, -down],
               fr.vectors_to_mesh(np.c_[np.cos(a), np.sin(a), np.zeros(lateral)])]
     return np.c_[F, np.cross(c, F)]
 

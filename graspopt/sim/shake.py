@@ -29,6 +29,11 @@ Gravity is on by default, unlike DexGraspBench (which disables it: its hands are
 position-controlled and squeeze towards a target pose, with no task load). graspopt's
 commanded torques are the lift task's, computed so that the contact forces carry the
 object's weight: with gravity off they would push the object by its weight's opposite.
+For a stable-pose plane (``rest``, default: whenever the report's plane is one) the torques
+are computed for the object resting in that pose, so the weight and the six pushes are
+along the resting pose's axes (:func:`~graspopt.pipeline.mesh_pushes.rest_axes`: the table's
+``z`` up, turned into the mesh frame), the load the torques were computed for; the report's
+``shake_pushes`` predicts the same.
 The weight acts on the object only (a force ``mass g`` along the mesh's ``-z`` at the
 centre of mass): the hand's links are weightless, as in the analysis. ``gravity=False``
 is DexGraspBench's setting (for torques that squeeze without a load). The mesh's ``z``
@@ -41,7 +46,11 @@ are fixed by the six equilibrium equations and the three joint torques; the gras
 predicted to hold a push when those forces lie inside every friction cone
 (``friction_use`` < 1: the largest ``|f_t| / (mu f_n)`` over the contacts). A grasp
 outside a cone slips, but may catch again within 5 cm, so the two can disagree
-(``benchmarks/results/ycb3d_shake.md`` counts how often).
+(``benchmarks/results/ycb3d_shake.md`` counts how often and classifies why).
+``extra_contacts`` counts, per push, the most contacts the three-contact model does not
+have (fingertip on fingertip or link, a link on the object, a fingertip touching the object
+in two places) seen during the push: where one appears the model's forces are not the
+simulation's.
 """
 
 from __future__ import annotations
@@ -59,6 +68,7 @@ from ..pipeline.mesh_pushes import (
     fixed_torque_scale_6d,
     friction_use,
     push_directions,
+    rest_axes,
 )
 
 __all__ = ["ShakeResult", "shake_test", "shake_directions", "shake_motion",
@@ -108,6 +118,14 @@ class ShakeResult:
         The thresholds (m, rad).
     torques : ndarray (3,)
         The joint torques held (N m).
+    rest : bool
+        Gravity and the pushes along the plane's resting pose (a stable-pose plane),
+        ``directions`` in the mesh frame; False: the mesh's axes as placed.
+    extra_contacts : ndarray (m,) of int
+        Most contacts during each push that the three-contact model does not have (module
+        docstring).
+    settled_extra : int
+        The same at the end of settling.
     """
 
     labels: tuple
@@ -126,6 +144,9 @@ class ShakeResult:
     max_translation: float
     max_rotation: float
     torques: np.ndarray
+    rest: bool = False
+    extra_contacts: np.ndarray | None = None
+    settled_extra: int = 0
 
     @property
     def passed(self) -> bool:
@@ -176,6 +197,22 @@ def shake_motion(p0: object, R0: object, p: object, R: object) -> tuple[float, f
     return float(np.linalg.norm(p - p0)), float(np.arccos(np.clip(c, -1.0, 1.0)))
 
 
+def _extra(sm, d) -> int:
+    """Contacts the three-contact model does not have: every active contact but one
+    fingertip-object contact per fingertip (a second one of a fingertip counts)."""
+    tips = {int(g) for g in sm.tip_geoms}
+    obj = {int(g) for g in sm.object_geoms}
+    seen, extra = set(), 0
+    for c in range(d.ncon):
+        g1, g2 = int(d.contact[c].geom1), int(d.contact[c].geom2)
+        tip = g1 if g1 in tips else g2 if g2 in tips else -1
+        if tip >= 0 and ({g1, g2} - {tip}) <= obj and tip not in seen:
+            seen.add(tip)
+        else:
+            extra += 1
+    return extra
+
+
 def _angle(R: np.ndarray, R0: np.ndarray) -> float:
     return shake_motion(np.zeros(3), R0, np.zeros(3), R)[1]
 
@@ -215,7 +252,7 @@ def _options(report, mass, torques, gravity, opts) -> tuple[dict, float, np.ndar
 # each a few lines of MuJoCo stepping (about 70 lines).
 def shake_test(report, mass: float | None = None, torques: object = None,
                gravity: bool = True, model: dict | None = None,
-               check_every: int = 10, **opts) -> ShakeResult:
+               check_every: int = 10, rest: bool | None = None, **opts) -> ShakeResult:
     """DexGraspBench's shake protocol on a mesh grasp (see the module docstring).
 
     Parameters
@@ -233,6 +270,10 @@ def shake_test(report, mass: float | None = None, torques: object = None,
         ``patches``, ...).
     check_every : int
         Steps between pose checks (1 ms steps).
+    rest : bool, optional
+        Gravity and the pushes along the plane's resting pose (module docstring); default
+        True for a stable-pose plane (``report.plane.info["pose"]``), False otherwise
+        (the mesh as placed, ``z`` up); True for another plane is refused.
     **opts
         :data:`SHAKE_DEFAULTS`: ``accel`` (m/s^2), ``seconds``, ``close``, ``settle``
         (s), ``max_translation`` (m), ``max_rotation`` (rad).
@@ -248,11 +289,17 @@ def shake_test(report, mass: float | None = None, torques: object = None,
     o, m, tau, grav = _options(report, mass, torques, gravity, opts)
     every = max(1, int(check_every))
     c3, fr = report.contacts, report.plane.frame
+    turn = rest_axes(report.plane)
+    use_rest = turn is not None if rest is None else as_flag("rest", rest)
+    if use_rest and turn is None:
+        raise InvalidInputError("rest=True: the report's plane is not a stable-pose plane "
+                                "(it has no resting pose); pass rest=None or False")
+    axes3 = turn if use_rest else np.eye(3)  # the world's axes in the mesh frame (columns)
     sm = build_mesh_model(report, mass=m, **(model or {}))
     b = mujoco.mj_name2id(sm.model, mujoco.mjtObj.mjOBJ_BODY, "object")
     dt = sm.model.opt.timestep
-    D = shake_directions()
-    weight = np.array([0.0, 0.0, -m * G]) if grav else np.zeros(3)  # mesh frame
+    D = shake_directions() @ axes3.T  # mesh frame
+    weight = axes3 @ [0.0, 0.0, -m * G] if grav else np.zeros(3)  # mesh frame
     w_plane = fr.vectors_to_plane(weight)
     d = sm.data(c3.ik.theta)
     p_start, R_start = _pose(sm, d, b)
@@ -268,12 +315,14 @@ def shake_test(report, mass: float | None = None, torques: object = None,
         mujoco.mj_step(sm.model, d)
     p, R = _pose(sm, d, b)
     settled = (float(np.linalg.norm(p - p_start)), _angle(R, R_start))
+    settled_extra = _extra(sm, d)
     snap = mujoco.MjData(sm.model)
     mujoco.mj_copyData(snap, sm.model, d)
     com = report.mesh.center_mass(hull=not report.mesh.watertight)  # mesh frame
     n = len(D)
     tr, rot, dur = np.zeros(n), np.zeros(n), np.zeros(n)
     held, pred, use = np.zeros(n, bool), np.zeros(n, bool), np.zeros(n)
+    extra = np.zeros(n, int)
     push = m * o["accel"]
     n_push = int(round(o["seconds"] / dt))
     for i, e in enumerate(D):
@@ -291,6 +340,7 @@ def shake_test(report, mass: float | None = None, torques: object = None,
             p, R = _pose(sm, d, b)
             t_i, a_i = shake_motion(p_start, R_start, p, R)
             tr[i], rot[i] = max(tr[i], t_i), max(rot[i], a_i)
+            extra[i] = max(extra[i], _extra(sm, d))
             ok = tr[i] < o["max_translation"] and rot[i] < o["max_rotation"]
         held[i], dur[i] = ok, k * dt
     return ShakeResult(labels=LABELS, directions=D, force=float(push), translation=tr,
@@ -298,4 +348,5 @@ def shake_test(report, mass: float | None = None, torques: object = None,
                        settled_translation=settled[0], settled_rotation=settled[1],
                        predicted=pred, friction_use=use, mass=m, gravity=grav,
                        max_translation=o["max_translation"],
-                       max_rotation=o["max_rotation"], torques=tau)
+                       max_rotation=o["max_rotation"], torques=tau, rest=use_rest,
+                       extra_contacts=extra, settled_extra=settled_extra)
