@@ -39,7 +39,7 @@ import graspopt as go
 from graspopt.geometry.mesh import ycb_names
 from graspopt.pipeline import run_pipeline_3d
 from graspopt.pipeline.mesh_contacts import lift_task
-from graspopt.pipeline.mesh_pushes import displaced_held, rest_axes, tip_gaps
+from graspopt.pipeline.mesh_pushes import LOW_MARGIN, rest_axes, tip_gaps
 from graspopt.sim.decompose import COACD_DEFAULTS, piece_fidelity
 from graspopt.sim.mesh3d import (
     apply_wrench_6d,
@@ -81,25 +81,6 @@ def weight_ramp(r, mass: float) -> dict:
     res = slip_test(sm, c3.ik.theta, np.r_[f, fr.vectors_to_plane(mo)], s_p, tau,
                     law="fixed", pose=pose_6d, load=apply_wrench_6d)
     out.update(sim_x=res.simulated / (mass * G), trig=res.trigger)
-    return out
-
-
-def sensitivity(r) -> dict:
-    """The pushes (and the weight, the last) whose prediction a displacement of the grasp
-    turns (:func:`~graspopt.pipeline.mesh_pushes.displaced_held`), for 1, 2 and 4 mm (and
-    as many degrees): ``{mm: [held here but not displaced, the reverse]}`` (bool lists)."""
-    pw, c3, m = r.shake_pushes, r.contacts, r.mesh
-    mass = pw.force / G
-    turn = rest_axes(r.plane)
-    grav = (np.eye(3) if turn is None else turn) @ [0.0, 0.0, -pw.weight / mass]
-    here = np.r_[pw.held, pw.weight_multiple >= 1.0]
-    out = {}
-    for mm in (1, 2, 4):
-        moved = displaced_held(c3.grasp, c3.axes, r.forces.torques, mass,
-                               m.center_mass(hull=not m.watertight), grav, G, turn,
-                               shift=mm * 1e-3, angle=np.radians(mm))
-        out[str(mm)] = [(here & ~moved.all(axis=0)).tolist(),
-                        (~here & moved.any(axis=0)).tolist()]
     return out
 
 
@@ -147,9 +128,9 @@ def one(name: str, coacd: list) -> dict:
                    rp_mult=[float(x) for x in pw.multiples],
                    rp_weight=float(pw.weight_multiple),
                    weight_flag=any("x the weight alone" in f for f in r.flags),
-                   flags=list(r.flags), sensitive=[list(x) for x in r.settle_sensitive],
+                   flags=list(r.flags),
                    tip_gap=float(tip_gaps(r.contacts.centers, r.hand.tip_radius).min()),
-                   pose=rest_axes(r.plane) is not None, sens=sensitivity(r))
+                   pose=rest_axes(r.plane) is not None)
     row["tau"] = np.asarray(r.forces.torques, dtype=float).tolist()
     row["nonconvex"] = nonconvex(r)
     t = time.perf_counter()
@@ -205,14 +186,18 @@ def _confusion(pairs: list[tuple[bool, bool]]) -> str:
 
 
 #: The report's flags, by the words that name them (the flags of MeshGraspReport.flags).
-FLAG_KINDS = (("settle-sensitive", "settle-sensitive"), ("crowded", "crowded fingertips"),
+FLAG_KINDS = (("low margin", "low margin"), ("crowded", "crowded fingertips"),
               ("mechanism", "near a mechanism"), ("touches", "also touch the object"),
               ("weight", "x the weight alone"), ("safety", "is not achievable"))
 
 
 def flag_kinds(r: dict) -> list[str]:
-    """The kinds of the report's flags on a row."""
-    return [k for k, words in FLAG_KINDS if any(words in f for f in r.get("flags", []))]
+    """The kinds of the report's flags on a row (the low-margin flag also from the row's
+    push multiples, for rows logged before the report set it: the same test)."""
+    fl = list(r.get("flags", []))
+    if any(LOW_MARGIN <= x < 1.0 for x in r.get("rp_mult", [])):
+        fl.append("low margin")
+    return [k for k, words in FLAG_KINDS if any(words in f for f in fl)]
 
 
 def push_cause(r: dict, k: int) -> str:

@@ -1,5 +1,5 @@
 """The mesh route's shake prediction where MuJoCo may disagree (#27): the resting pose's
-loads, the settle-sensitive and crowded-fingertip flags, against references written here
+loads, the low-margin and crowded-fingertip flags, against references written here
 (Cartesian forces, no grasp matrix or contact frames of the package).
 
 Cheap: synthetic three-finger grasps, no mesh route and no MuJoCo; the one simulated
@@ -18,14 +18,7 @@ from scipy.spatial.transform import Rotation
 from graspopt.contacts.contacts3d import Grasp3D
 from graspopt.forces.mesh_axes import HandAxes
 from graspopt.pipeline.mesh_contacts import Contacts3DResult
-from graspopt.pipeline.mesh_pushes import (
-    SETTLE_SHIFT,
-    SETTLE_TURN,
-    displaced_held,
-    push_prediction,
-    rest_axes,
-    tip_gaps,
-)
+from graspopt.pipeline.mesh_pushes import LOW_MARGIN, push_prediction, rest_axes, tip_gaps
 from graspopt.pipeline.mesh_report import TIP_GAP, MeshGraspReport
 
 G, MU, MASS, TIP = 9.81, 0.5, 0.2, 0.0127
@@ -109,31 +102,6 @@ def test_the_resting_poses_pushes_are_the_cone_edges_along_its_axes(seed):
     assert checked >= 3
 
 
-@pytest.mark.parametrize("seed", [6, 7])
-def test_displaced_held_is_the_displaced_grasps_answer(seed):
-    """Each of the 12 displacements (+-shift along x, y, z; +-angle about them through the
-    centre of mass): the pushes held up to 1 x (the cones at the weight and at the weight
-    plus the push, concave in between) and the weight alone, by the reference forces."""
-    P, N, B, a, tau, R, t = setup(seed, squeeze=2.5)
-    g, ax = objects(P, N, B, a)
-    com = P.mean(axis=0)
-    grav = np.array([0.0, 0.0, -G])
-    got = displaced_held(g, ax, tau, MASS, com, grav, G, shift=3e-3, angle=0.05)
-    moves = [(s * e, np.eye(3)) for e in np.eye(3) for s in (3e-3, -3e-3)] + \
-        [(np.zeros(3), Rotation.from_rotvec(s * e).as_matrix()) for e in np.eye(3)
-         for s in (0.05, -0.05)]
-    assert got.shape == (12, 7)
-    for k, (dt, Rm) in enumerate(moves):
-        Pk, Nk, ck = (P - com) @ Rm.T + com + dt, N @ Rm.T, com + dt
-        zero = inside(Pk, Nk, reference_forces(Pk, Nk, B, a, tau, np.zeros(3), ck))
-        w = MASS * grav
-        wt = zero and inside(Pk, Nk, reference_forces(Pk, Nk, B, a, tau, w, ck))
-        ref = [wt and inside(Pk, Nk, reference_forces(Pk, Nk, B, a, tau,
-                                                      w + MASS * G * e, ck)) for e in PUSHES]
-        assert list(got[k]) == ref + [wt], k
-    assert not got.all() and got.any()  # the family is on the edge: both answers occur
-
-
 def report_of(P, N, B, a, tau, centers, com, plane=None) -> MeshGraspReport:
     """A live mesh report of the synthetic grasp (the fields the flags read; the mesh
     only its centre of mass ``com``)."""
@@ -163,33 +131,31 @@ def test_crowded_fingertips_are_flagged_under_the_gap(gap):
     assert crowded == (d - 2 * TIP < TIP_GAP)
 
 
-@pytest.mark.parametrize("seed", [6, 8, 12])
-def test_the_settle_flag_names_the_pushes_that_turn(seed):
-    """report.settle_sensitive: the pushes whose held answer differs at some displacement
-    (by the reference of the displaced grasp, the default 2 mm / 2 deg), split into held
-    here and slips here; the flag is set exactly where one is named (seeds with both,
-    neither, one)."""
+@pytest.mark.parametrize("seed", [6, 7, 12])
+def test_the_low_margin_flag_names_the_pushes_held_to_just_under_one(seed):
+    """A push held to a multiple in [LOW_MARGIN, 1) is marginal and named in the flag, with
+    whether every slipping push is; the multiples themselves at the reference's cone edge
+    (just below held, just above not); no flag where none is in the band."""
     P, N, B, a, tau, R, t = setup(seed, squeeze=3.0)
     com, w = P.mean(axis=0), MASS * np.array([0.0, 0.0, -G])
     rep = report_of(P, N, B, a, tau, P - 0.03 * N, com)
-    moves = [(s * e, np.eye(3)) for e in np.eye(3) for s in (SETTLE_SHIFT, -SETTLE_SHIFT)] + \
-        [(np.zeros(3), Rotation.from_rotvec(s * e).as_matrix()) for e in np.eye(3)
-         for s in (SETTLE_TURN, -SETTLE_TURN)]
-
-    def held(Pk, Nk, ck):
-        ok = inside(Pk, Nk, reference_forces(Pk, Nk, B, a, tau, np.zeros(3), ck)) and \
-            inside(Pk, Nk, reference_forces(Pk, Nk, B, a, tau, w, ck))
-        return [ok and inside(Pk, Nk, reference_forces(Pk, Nk, B, a, tau, w + MASS * G * e,
-                                                       ck)) for e in PUSHES] + [ok]
-
-    here = held(P, N, com)
-    moved = np.array([held((P - com) @ Rm.T + com + dt, N @ Rm.T, com + dt)
-                      for dt, Rm in moves])
-    labels = ("+x", "-x", "+y", "-y", "+z", "-z", "weight")
-    slip = tuple(lab for k, lab in enumerate(labels) if here[k] and not moved[:, k].all())
-    hold = tuple(lab for k, lab in enumerate(labels) if not here[k] and moved[:, k].any())
-    assert rep.settle_sensitive == (slip, hold)
-    assert any(f.startswith("settle-sensitive") for f in rep.flags) == bool(slip or hold)
+    pw = rep.pushes
+    labels = ("+x", "-x", "+y", "-y", "+z", "-z")
+    for k, e in enumerate(PUSHES):
+        s = pw.multiples[k]
+        if 0.01 < s < 1e3:
+            for scale, want in ((0.999, True), (1.001, False)):
+                f = w + scale * s * MASS * G * e
+                assert inside(P, N, reference_forces(P, N, B, a, tau, f, com)) == want
+    band = [lab for lab, x in zip(labels, pw.multiples, strict=True) if LOW_MARGIN <= x < 1]
+    flag = [f for f in rep.flags if f.startswith("low margin")]
+    assert bool(flag) == bool(band)
+    if flag:
+        named = flag[0].split("push(es) ")[1].split(" held to")[0]
+        assert [c.split()[0] for c in named.split(", ")] == band
+        every = all(LOW_MARGIN <= x for x in pw.multiples if x < 1)
+        assert ("; every push predicted to slip is marginal" in flag[0]) == every
+    np.testing.assert_array_equal(pw.marginal, [lab in band for lab in labels])
 
 
 def test_a_stable_pose_planes_shake_is_predicted_in_its_resting_pose():
@@ -212,14 +178,73 @@ def test_a_stable_pose_planes_shake_is_predicted_in_its_resting_pose():
     assert flat.rest_pushes is None and flat.shake_pushes is flat.pushes
 
 
+@pytest.mark.parametrize("seed", [13, 14])
+def test_the_shake_turns_gravity_and_the_pushes_to_the_resting_pose(seed):
+    """shake_loads (what shake_test applies): for a stable-pose plane the weight along the
+    pose's down turned into the mesh frame (pose^T (0, 0, -m g)) and the pushes along the
+    pose's axes (pose^T e); as placed for another plane or rest=False; rest=True refused
+    without a pose."""
+    from graspopt.errors import InvalidInputError
+    from graspopt.sim.shake import shake_loads
+
+    pose = Rotation.random(random_state=seed).as_matrix()
+    plane = types.SimpleNamespace(info={"pose": pose})
+    w, D, rest = shake_loads(plane, MASS)
+    assert rest
+    np.testing.assert_allclose(w, pose.T @ [0.0, 0.0, -MASS * G], atol=1e-15)
+    np.testing.assert_allclose(pose @ D.T, PUSHES.T, atol=1e-12)  # the table's axes
+    w0, D0, rest0 = shake_loads(plane, MASS, rest=False)
+    assert not rest0
+    np.testing.assert_array_equal(D0, PUSHES)
+    np.testing.assert_allclose(w0, [0.0, 0.0, -MASS * G])
+    assert np.all(shake_loads(plane, MASS, gravity=False)[0] == 0)
+    flat = types.SimpleNamespace(info={})
+    assert not shake_loads(flat, MASS)[2]
+    with pytest.raises(InvalidInputError, match="rest"):
+        shake_loads(flat, MASS, rest=True)
+
+
+SIM = pytest.mark.skipif(os.environ.get("GRASPOPT_MESH_SIM") != "1",
+                         reason="MuJoCo, a minute or more: GRASPOPT_MESH_SIM=1 runs it")
+
+
 @pytest.mark.slow
-@pytest.mark.skipif(os.environ.get("GRASPOPT_MESH_SIM") != "1",
-                    reason="a minute of MuJoCo: GRASPOPT_MESH_SIM=1 runs it")
+@SIM
+def test_a_resting_pose_turned_about_z_pushes_along_the_turned_axes():
+    """A box's grasp given a resting pose a quarter turn about z (its down still the
+    mesh's -z): the shake in the pose pushes along the mesh's +y where it says +x, so its
+    "+x" is the placed shake's "+y" (the same simulation), and its prediction is the
+    report's rest_pushes."""
+    import dataclasses
+
+    import trimesh
+
+    import graspopt as go
+    from graspopt.forces import Task
+    from graspopt.sim.shake import shake_test
+
+    m = go.as_mesh(trimesh.creation.box((0.07, 0.06, 0.15)), name="box")
+    task = Task(mass=0.2, com=(0, 0, 0), gravity=(0, 0, -1), accel=(0, 0, 1))
+    r = go.grasp_mesh(m, task=task, directions=[[0, 0, 1]], max_planes=1)
+    pose = Rotation.from_rotvec([0.0, 0.0, -np.pi / 2]).as_matrix()  # mesh +y -> table +x
+    plane = dataclasses.replace(r.plane, info={**r.plane.info, "pose": pose})
+    rp = dataclasses.replace(r, plane=plane)
+    s_rest = shake_test(rp, seconds=0.3, check_every=20)
+    s_flat = shake_test(r, seconds=0.3, check_every=20)
+    assert s_rest.rest and not s_flat.rest
+    np.testing.assert_allclose(s_rest.directions[0], [0.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(s_rest.translation[0], s_flat.translation[2], rtol=1e-6,
+                               atol=1e-9)
+    np.testing.assert_array_equal(s_rest.predicted, rp.shake_pushes.held)
+
+
+@pytest.mark.slow
+@SIM
 def test_the_toy_airplane_is_flagged_where_the_shake_contradicts_it():
     """ycb3d_shake.md's toy airplane (072-a): its fingertips touch each other in MuJoCo
-    (contacts the three-contact model lacks, seen by the shake), the report flags crowded
-    fingertips and a settle-sensitive prediction, and the weight the simulation holds
-    (below the 2.16 x predicted) is no silent "holds"."""
+    (contacts the three-contact model lacks, seen by the shake), and the report flags
+    crowded fingertips: the weight the simulation holds (below the 2.16 x predicted) is no
+    silent "holds"."""
     import graspopt as go
     from graspopt.pipeline.mesh_contacts import lift_task
     from graspopt.sim.shake import shake_test
@@ -228,7 +253,6 @@ def test_the_toy_airplane_is_flagged_where_the_shake_contradicts_it():
     task = lift_task(m)
     r = go.grasp_mesh(m, task=task, max_planes=4)
     assert r.success
-    kinds = " ".join(r.flags)
-    assert "crowded fingertips" in kinds and "settle-sensitive" in kinds
+    assert any("crowded fingertips" in f for f in r.flags)
     s = shake_test(r, mass=task.mass, seconds=0.5)
     assert s.settled_extra > 0 and np.all(s.extra_contacts > 0)

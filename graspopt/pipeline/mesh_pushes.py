@@ -23,15 +23,15 @@ A stable-pose plane's torques are computed for the object resting in that pose
 :func:`graspopt.sim.shake.shake_test`) with gravity and the pushes along the resting pose's
 axes (:func:`rest_axes`), ``turn`` of :func:`push_prediction`.
 
-Where the rigid model's answer is fragile (:func:`displaced_held`): the simulation's grasp
-settles, and a fingertip that slides a little re-seats (the forces change with the
-geometry, so a slip can catch within the protocol's 5 cm); the prediction is recomputed
-with the object displaced rigidly by :data:`SETTLE_SHIFT` along and turned by
-:data:`SETTLE_TURN` about each axis (the hand's axes fixed, the contacts moving with the
-object), and a push whose held / slips answer turns under one of them is
-settle-sensitive (the report's flag). :func:`tip_gaps`: the clearance between the
-fingertip spheres, where a fingertip can touch another (a contact the three-contact model
-does not have).
+Where the rigid model's answer is fragile: it is exact for the grasp as analysed, but a
+fingertip that starts to slide moves the contact and turns the finger, and the forces the
+fixed torques give change with that geometry, so a slip can catch within the protocol's
+5 cm. A push the torques hold to a multiple in ``[LOW_MARGIN, 1)`` of it is
+:attr:`PushPrediction.marginal`: predicted to slip by little, and in the simulated shake
+most such pushes slid a few mm and held (``benchmarks/results/ycb3d_shake.md``, where
+:data:`LOW_MARGIN` was chosen); the report flags them. :func:`tip_gaps`: the clearance
+between the fingertip spheres, where a fingertip can touch another (a contact the
+three-contact model does not have).
 """
 
 from __future__ import annotations
@@ -42,23 +42,21 @@ import numpy as np
 
 from .._validate import as_array, as_scalar
 from ..contacts import grasp_matrix_3d
-from ..contacts.contacts3d import Grasp3D
 from ..forces.mesh_axes import local_point, torque_rows
 from .encode import encode
 
 __all__ = ["PushPrediction", "push_prediction", "fixed_torque_forces_6d",
            "fixed_torque_scale_6d", "PUSH_LABELS", "push_directions", "G", "rest_axes",
-           "displaced_held", "tip_gaps", "SETTLE_SHIFT", "SETTLE_TURN"]
+           "tip_gaps", "LOW_MARGIN"]
 
 #: Standard gravity (m/s^2).
 G = 9.81
 #: The pushes, in the order of :func:`push_directions`.
 PUSH_LABELS = ("+x", "-x", "+y", "-y", "+z", "-z")
-#: The displacement (m) and the turn (rad) of :func:`displaced_held`: of the order of the
-#: simulated grasps' settling and of the slides that catch (a few mm and degrees,
-#: ``benchmarks/results/ycb3d_shake.md``).
-SETTLE_SHIFT = 2e-3
-SETTLE_TURN = float(np.radians(2.0))
+#: A push held to a multiple in ``[LOW_MARGIN, 1)`` is marginal (the module docstring):
+#: chosen on the first 17 meshes of ``benchmarks/results/ycb3d_shake.md``'s run (every
+#: push predicted to slip below 0.6 x but two lost, 21 of 28 from 0.6 x to 1 x held).
+LOW_MARGIN = 0.6
 
 
 def rest_axes(plane) -> np.ndarray | None:
@@ -176,6 +174,13 @@ class PushPrediction:
         return np.asarray(self.multiples) >= 1.0
 
     @property
+    def marginal(self) -> np.ndarray:
+        """Each push predicted to slip by little: a multiple in ``[LOW_MARGIN, 1)``, (6,)
+        bool (the module docstring)."""
+        x = np.asarray(self.multiples)
+        return (x >= LOW_MARGIN) & (x < 1.0)
+
+    @property
     def passes(self) -> bool:
         """Every push predicted to hold: the shake test predicted to pass."""
         return bool(np.all(self.held))
@@ -191,7 +196,7 @@ class PushPrediction:
                        "friction_use": self.friction_use,
                        "weight_multiple": self.weight_multiple,
                        "frame": "rest" if self.rest else "placed",
-                       "held": self.held, "passes": self.passes})
+                       "held": self.held, "marginal": self.marginal, "passes": self.passes})
 
 
 def push_prediction(grasp, axes, torques: object, mass: float, com: object,
@@ -246,56 +251,6 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
         float("inf")
     return PushPrediction(PUSH_LABELS, float(push), wn, mults, use, float(wm),
                           turn is not None)
-
-
-def _held_at(grasp, axes, torques, base: np.ndarray, loads: np.ndarray) -> np.ndarray:
-    """Whether the fixed-torque forces stay in every cone from ``base`` to ``base + load``
-    for each row of ``loads`` (6-D, about the origin), and from no load to ``base`` (the
-    last entry): the slack is concave along a segment, so its two ends decide."""
-    mu = np.asarray(grasp.mu, dtype=float)
-
-    def inside(w: np.ndarray) -> bool:
-        x = fixed_torque_forces_6d(grasp, axes, torques, w)
-        return x is not None and bool(np.all(mu * x[:, 0] >= np.hypot(x[:, 1], x[:, 2])))
-
-    ok0 = inside(np.zeros(6))
-    okb = ok0 and inside(base)
-    return np.r_[[okb and inside(base + w) for w in loads], okb]
-
-
-def displaced_held(grasp, axes, torques: object, mass: float, com: object,
-                   gravity: object = (0.0, 0.0, -G), accel: float = G, turn: object = None,
-                   shift: float = SETTLE_SHIFT, angle: float = SETTLE_TURN) -> np.ndarray:
-    """The pushes held (and the weight alone) with the grasp displaced, (12, 7) bool.
-
-    Rows: the object moved rigidly by ``+-shift`` (m) along the mesh's ``x, y, z``, then
-    turned by ``+-angle`` (rad) about them through ``com`` (m, (3,)); the contacts (points
-    and normals) move with it, the hand's joint axes stay, the torques (N m, (3,)) are
-    held and the loads (``gravity``, m/s^2; ``accel``, m/s^2; ``turn``, as
-    :func:`push_prediction`) act at the moved centre of mass. Columns: the six pushes of
-    :data:`PUSH_LABELS` (held: in every cone for every multiple up to 1 on top of the
-    weight), then the weight alone (held up to 1 x). A column that differs from the
-    undisplaced answer is settle-sensitive (the module docstring)."""
-    from scipy.spatial.transform import Rotation
-
-    m = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg")
-    c = as_array("com (m)", com, (3,))
-    g = as_array("gravity (m/s^2)", gravity, (3,))
-    rot = np.eye(3) if turn is None else as_array("turn (push axes)", turn, (3, 3))
-    D = m * as_scalar("accel", accel, 0.0, unit="m/s^2") * (push_directions() @ rot.T)
-    E = np.eye(3)
-    moves = [(s * e, np.eye(3)) for e in E for s in (shift, -shift)] + \
-        [(np.zeros(3), Rotation.from_rotvec(s * e).as_matrix()) for e in E
-         for s in (angle, -angle)]
-    out = np.zeros((len(moves), 7), bool)
-    for k, (t, R) in enumerate(moves):
-        gk = Grasp3D((grasp.points - c) @ R.T + c + t, grasp.normals @ R.T, grasp.mu,
-                     grasp.model)
-        ck = c + t
-        base = np.r_[m * g, np.cross(ck, m * g)]
-        loads = np.c_[D, np.cross(ck, D)]
-        out[k] = _held_at(gk, axes, torques, base, loads)
-    return out
 
 
 def tip_gaps(centers: object, radius: float) -> np.ndarray:

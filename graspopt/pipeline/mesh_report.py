@@ -15,17 +15,7 @@ from ..geometry.mesh import Object3D
 from ..hand import MDH, IKSolution
 from .encode import encode
 from .mesh_contacts import Contacts3DResult
-from .mesh_pushes import (
-    PUSH_LABELS,
-    SETTLE_SHIFT,
-    SETTLE_TURN,
-    G,
-    PushPrediction,
-    displaced_held,
-    push_prediction,
-    rest_axes,
-    tip_gaps,
-)
+from .mesh_pushes import LOW_MARGIN, G, PushPrediction, push_prediction, rest_axes, tip_gaps
 from .mesh_torques import MeshTorques
 from .report import Attempt, GraspReport
 
@@ -111,8 +101,7 @@ class MeshGraspReport:
     resting pose (its torques are for the object resting so), and ``shake_pushes`` the one
     the shake test executes (``rest_pushes`` where there is one, else ``pushes``; the
     record's ``pushes``), ``shake_predicted`` whether it holds every push (None where not
-    computed), ``settle_sensitive`` the pushes whose prediction a 2 mm / 2 deg
-    displacement of the grasp turns (flagged); ``attempts`` every plane tried;
+    computed); ``attempts`` every plane tried;
     ``planes`` the ranking.
     """
 
@@ -179,37 +168,13 @@ class MeshGraspReport:
         com = np.zeros(3) if m is None else m.center_mass(hull=not m.watertight)
         return mass, com, pw.weight / mass
 
-    @cached_property
-    def settle_sensitive(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
-        """The pushes (labels of :data:`PUSH_LABELS`, and ``"weight"`` for the weight
-        alone) whose prediction turns when the grasp is displaced by
-        :data:`~graspopt.pipeline.mesh_pushes.SETTLE_SHIFT` or turned by
-        :data:`~graspopt.pipeline.mesh_pushes.SETTLE_TURN`
-        (:func:`~graspopt.pipeline.mesh_pushes.displaced_held`): ``(held here but may
-        slip, slip here but may hold)``; empty without live results."""
-        pw, c = self.shake_pushes, self.contacts
-        if pw is None or c is None or self.forces is None:
-            return (), ()
-        mass, com, g = self._push_load()
-        turn = rest_axes(self.plane)
-        grav = (np.eye(3) if turn is None else turn) @ [0.0, 0.0, -g]
-        moved = displaced_held(c.grasp, c.axes, self.forces.torques, mass, com, grav, G,
-                               turn)
-        here = np.r_[pw.held, pw.weight_multiple >= 1.0]
-        labels = (*PUSH_LABELS, "weight")
-        may_slip = tuple(lab for lab, h, mv in zip(labels, here, moved.T, strict=True)
-                         if h and not mv.all())
-        may_hold = tuple(lab for lab, h, mv in zip(labels, here, moved.T, strict=True)
-                         if not h and mv.any())
-        return may_slip, may_hold
-
     @property
     def flags(self) -> tuple[str, ...]:
         """Why physics may not follow the prediction: the 2-D state's model flags, torques
         short of the safety factor, torques that hold less than :data:`WEIGHT_FLAG` times
-        the weight alone, fingertips within :data:`TIP_GAP` of each other, a shake
-        prediction that a small displacement of the grasp turns
-        (:attr:`settle_sensitive`), a grasp not stable under its disturbance box."""
+        the weight alone, fingertips within :data:`TIP_GAP` of each other, pushes predicted
+        to slip by little (:attr:`~graspopt.pipeline.mesh_pushes.PushPrediction.marginal`),
+        a grasp not stable under its disturbance box."""
         if self.record is not None:
             return tuple(self.record["flags"])
         out = []
@@ -230,7 +195,7 @@ class MeshGraspReport:
         return tuple(out)
 
     def _contact_flags(self) -> list[str]:
-        """The flags of crowded fingertips and of a settle-sensitive shake prediction."""
+        """The flags of crowded fingertips and of marginal pushes."""
         out, c = [], self.contacts
         if c is not None and c.centers is not None and self.hand is not None:
             gaps = tip_gaps(c.centers, self.hand.tip_radius)
@@ -241,14 +206,16 @@ class MeshGraspReport:
                            f"{j[k]} are {gaps[k] * 1e3:.1f} mm apart (under "
                            f"{TIP_GAP * 1e3:g} mm: they touch, or a slide makes them touch; "
                            f"the three-contact model does not see it)")
-        slip, hold = self.settle_sensitive
-        if slip or hold:
-            why = "; ".join(p for p in (
-                slip and f"held here, slips displaced: {', '.join(slip)}",
-                hold and f"slips here, held displaced: {', '.join(hold)}") if p)
-            out.append(f"settle-sensitive: the shake prediction turns when the grasp moves "
-                       f"{SETTLE_SHIFT * 1e3:g} mm or {np.degrees(SETTLE_TURN):g} deg (as "
-                       f"settling or a slide that catches moves it): {why}")
+        pw = self.shake_pushes
+        if pw is not None and pw.marginal.any():
+            few = ", ".join(f"{lab} {x:.2f} x" for lab, x, m in
+                            zip(pw.labels, pw.multiples, pw.marginal, strict=True) if m)
+            rest = "every push predicted to slip is" if pw.marginal.sum() == len(pw.lost()) \
+                else "not every push predicted to slip is"
+            out.append(f"low margin: push(es) {few} held to under 1 x (at least "
+                       f"{LOW_MARGIN:g} x): a slip the rigid model predicts there may catch (a "
+                       f"fingertip slides a few mm and re-seats), so the shake may hold it; "
+                       f"{rest} marginal")
         return out
 
     # -- JSON -------------------------------------------------------------------------

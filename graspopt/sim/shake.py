@@ -71,7 +71,7 @@ from ..pipeline.mesh_pushes import (
     rest_axes,
 )
 
-__all__ = ["ShakeResult", "shake_test", "shake_directions", "shake_motion",
+__all__ = ["ShakeResult", "shake_test", "shake_directions", "shake_motion", "shake_loads",
            "fixed_torque_forces_6d", "fixed_torque_scale_6d",
            "SHAKE_DEFAULTS", "G"]
 
@@ -213,6 +213,25 @@ def _extra(sm, d) -> int:
     return extra
 
 
+def shake_loads(plane, mass: float, gravity: bool = True, rest: bool | None = None
+                ) -> tuple[np.ndarray, np.ndarray, bool]:
+    """The shake's loads in the mesh frame: the weight (N, (3,); zeros without
+    ``gravity``), the pushes' unit directions ((6, 3), rows :data:`LABELS`) and whether
+    they are the resting pose's (``rest``: default, whenever ``plane`` is a stable-pose
+    plane; the world's ``z`` up is then the table's, :func:`rest_axes`; otherwise the
+    mesh's own axes, ``z`` up). ``mass`` in kg. ``rest=True`` for a plane without a
+    resting pose is refused."""
+    turn = rest_axes(plane)
+    use_rest = turn is not None if rest is None else as_flag("rest", rest)
+    if use_rest and turn is None:
+        raise InvalidInputError("rest=True: the report's plane is not a stable-pose plane "
+                                "(it has no resting pose); pass rest=None or False")
+    axes3 = turn if use_rest else np.eye(3)  # the world's axes in the mesh frame (columns)
+    m = as_scalar("mass", mass, 0.0, unit="kg")
+    weight = axes3 @ [0.0, 0.0, -m * G] if gravity else np.zeros(3)
+    return weight, shake_directions() @ axes3.T, bool(use_rest)
+
+
 def _angle(R: np.ndarray, R0: np.ndarray) -> float:
     return shake_motion(np.zeros(3), R0, np.zeros(3), R)[1]
 
@@ -289,17 +308,10 @@ def shake_test(report, mass: float | None = None, torques: object = None,
     o, m, tau, grav = _options(report, mass, torques, gravity, opts)
     every = max(1, int(check_every))
     c3, fr = report.contacts, report.plane.frame
-    turn = rest_axes(report.plane)
-    use_rest = turn is not None if rest is None else as_flag("rest", rest)
-    if use_rest and turn is None:
-        raise InvalidInputError("rest=True: the report's plane is not a stable-pose plane "
-                                "(it has no resting pose); pass rest=None or False")
-    axes3 = turn if use_rest else np.eye(3)  # the world's axes in the mesh frame (columns)
+    weight, D, use_rest = shake_loads(report.plane, m, grav, rest)
     sm = build_mesh_model(report, mass=m, **(model or {}))
     b = mujoco.mj_name2id(sm.model, mujoco.mjtObj.mjOBJ_BODY, "object")
     dt = sm.model.opt.timestep
-    D = shake_directions() @ axes3.T  # mesh frame
-    weight = axes3 @ [0.0, 0.0, -m * G] if grav else np.zeros(3)  # mesh frame
     w_plane = fr.vectors_to_plane(weight)
     d = sm.data(c3.ik.theta)
     p_start, R_start = _pose(sm, d, b)
