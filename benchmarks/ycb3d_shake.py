@@ -202,9 +202,12 @@ def flag_kinds(r: dict) -> list[str]:
 
 def push_cause(r: dict, k: int) -> str:
     """Why push ``k`` of a row's report prediction and its shake disagree, from what the
-    simulation saw: a contact the three-contact model lacks, the grasp moved while it
-    settled, a slip that caught (the object moved, then held), no slip at all, a slip the
-    model does not predict."""
+    simulation saw: a slip of 1 cm or more that the protocol still passes (under its 5 cm:
+    the rigid model's slip is real), a contact the three-contact model lacks, the grasp
+    moved while it settled, a slip that caught (the object moved, then held), no slip at
+    all, a slip the model does not predict."""
+    if not r["rp_held"][k] and r["held"][k] and r["tr"][k] >= 0.01:
+        return "slid 1 cm or more, within 5 cm"
     if r["extra"][k] > 0 or r["settle_extra"] > 0:
         return "extra contact"
     if r["settle_mm"] > 1.0 or r["settle_deg"] > 1.0:
