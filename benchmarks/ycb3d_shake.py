@@ -217,6 +217,11 @@ def push_cause(r: dict, k: int) -> str:
     return "slip and catch" if r["tr"][k] > 5e-4 or r["rot"][k] > 0.5 else "no slip"
 
 
+def _lenient(r: dict) -> bool:
+    """Every push of a row held or marginal (a multiple of at least LOW_MARGIN)."""
+    return all(x >= LOW_MARGIN for x in r["rp_mult"])
+
+
 def disagreements(rp: list[dict]) -> list[str]:
     """The per-mesh lines of the meshes whose report prediction the shake contradicts,
     each push's cause (:func:`push_cause`) and the report's flags; with the counts of
@@ -246,6 +251,11 @@ def disagreements(rp: list[dict]) -> list[str]:
             + ", ".join(f"{k} {v}" for k, v in kinds_ok.items() if v) + "); the "
             "disagreeing pushes by cause: "
             + ", ".join(f"{c} {n}" for c, n in sorted(causes.items())),
+            "  - were a mesh whose every push is held or marginal (at least "
+            f"{LOW_MARGIN:g} x) counted a pass: agreement "
+            f"{sum(_lenient(r) == r['passed'] for r in rp)} / {len(rp)}, but predicted "
+            f"to pass and lost {sum(_lenient(r) and not r['passed'] for r in rp)} (silent "
+            "holds: the report keeps the strict prediction and flags the margin)",
             f"  - unflagged disagreements: {len(bad) - len(flagged)}"
             + (" (" + ", ".join(r["name"] for r in bad if not flag_kinds(r)) + ")"
                if len(bad) > len(flagged) else "")]
