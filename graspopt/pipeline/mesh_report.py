@@ -320,7 +320,8 @@ def _pushes_line(pw: dict) -> str:
     lost = [lab for lab, h in zip(pw["labels"], pw["held"], strict=True) if not h]
     multiples = ", ".join(f"{lab} {x:.2g}" for lab, x in zip(pw["labels"], pw["multiples"],
                                                              strict=True))
-    return ("  shake (1 g pushes, weight on; fixed torques, rigid contacts): "
+    pose = ", the resting pose's axes" if pw.get("frame") == "rest" else ""
+    return (f"  shake (1 g pushes, weight on{pose}; fixed torques, rigid contacts): "
             + ("predicted to pass" if pw["passes"] else
                "predicted to fail: " + ", ".join(lost) + " slip")
             + f"; push multiples held {multiples}; weight alone {pw['weight_multiple']:.3g} x")
