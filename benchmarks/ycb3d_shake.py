@@ -6,14 +6,19 @@ For each mesh (default every YCB mesh; ``--limit N`` the first N): the mesh pipe
 each grasp executed with the report's commanded torques (``report.forces.torques``) and
 shake-tested (:func:`graspopt.sim.shake.shake_test`: DexGraspBench's protocol, a push of
 1 g times the mass along +-x, +-y, +-z of the mesh frame for 2 s each, passed when the
-centre of mass moves less than 5 cm and the object turns less than 15 deg; gravity on).
+centre of mass moves less than 5 cm and the object turns less than 15 deg; gravity on;
+a stable-pose plane shaken in its resting pose, the load its torques are for).
 
 Per mesh: predicted to hold (the report's 6-D check of the task, ``report.stability``;
 and the rigid fixed-torque prediction of each push, ``ShakeResult.predicted``) against
 held under the shake, with the confusion counts; the slip ramp along the weight with
 the commanded torques fixed (:func:`graspopt.sim.slip.slip_test`, ``law="fixed"``): the
 predicted multiple of the weight (:func:`graspopt.sim.shake.fixed_torque_scale_6d`)
-against the simulated one. For ``--coacd K`` grasped meshes with a non-convex grasp
+against the simulated one. Where the report's ``shake_predicted`` and the shake disagree:
+each disagreeing push's cause from what the simulation saw (:func:`push_cause`: a slide
+within the 5 cm, a contact the three-contact model lacks, settling, a slip that caught, no
+slip) and the report's flags (:func:`flag_kinds`), with how many agreeing meshes are
+flagged too. For ``--coacd K`` grasped meshes with a non-convex grasp
 section (hull area more than 1 % above the section's): the band's convex pieces by
 the slabs (default) and by CoACD, their fidelity (:func:`graspopt.sim.decompose.piece_fidelity`:
 the share of the mesh's band volume they miss and add), their time, and the shake with
