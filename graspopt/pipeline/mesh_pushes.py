@@ -17,6 +17,21 @@ and the friction use at the full push; the grasp is predicted to pass when every
 held (:attr:`PushPrediction.passes`). The simulation's soft contacts can catch a grasp
 that slips a little, so the prediction is conservative: its agreement with the simulated
 shake is measured in ``benchmarks/results/ycb3d_shake.md``.
+
+A stable-pose plane's torques are computed for the object resting in that pose
+(:func:`graspopt.closure.plane.task_for_plane`): its shake is predicted (and simulated,
+:func:`graspopt.sim.shake.shake_test`) with gravity and the pushes along the resting pose's
+axes (:func:`rest_axes`), ``turn`` of :func:`push_prediction`.
+
+Where the rigid model's answer is fragile: it is exact for the grasp as analysed, but a
+fingertip that starts to slide moves the contact and turns the finger, and the forces the
+fixed torques give change with that geometry, so a slip can catch within the protocol's
+5 cm. A push the torques hold to a multiple in ``[LOW_MARGIN, 1)`` of it is
+:attr:`PushPrediction.marginal`: predicted to slip by little, and in the simulated shake
+most such pushes slid a few mm and held (``benchmarks/results/ycb3d_shake.md``, where
+:data:`LOW_MARGIN` was chosen); the report flags them. :func:`tip_gaps`: the clearance
+between the fingertip spheres, where a fingertip can touch another (a contact the
+three-contact model does not have).
 """
 
 from __future__ import annotations
@@ -31,12 +46,25 @@ from ..forces.mesh_axes import local_point, torque_rows
 from .encode import encode
 
 __all__ = ["PushPrediction", "push_prediction", "fixed_torque_forces_6d",
-           "fixed_torque_scale_6d", "PUSH_LABELS", "push_directions", "G"]
+           "fixed_torque_scale_6d", "PUSH_LABELS", "push_directions", "G", "rest_axes",
+           "tip_gaps", "LOW_MARGIN"]
 
 #: Standard gravity (m/s^2).
 G = 9.81
 #: The pushes, in the order of :func:`push_directions`.
 PUSH_LABELS = ("+x", "-x", "+y", "-y", "+z", "-z")
+#: A push held to a multiple in ``[LOW_MARGIN, 1)`` is marginal (the module docstring):
+#: chosen on the first 17 meshes of ``benchmarks/results/ycb3d_shake.md``'s run (every
+#: push predicted to slip below 0.6 x but two lost, 21 of 28 from 0.6 x to 1 x held).
+LOW_MARGIN = 0.6
+
+
+def rest_axes(plane) -> np.ndarray | None:
+    """The resting pose's axes in the mesh frame, columns the table's ``x, y, z`` (``z``
+    up), (3, 3), for a stable-pose plane (its ``info["pose"]``, the rotation taking the
+    mesh frame to the table's); None for any other plane (the mesh as placed, ``z`` up)."""
+    R = None if plane is None else getattr(plane, "info", {}).get("pose")
+    return None if R is None else np.asarray(R, dtype=float).T
 
 
 def push_directions() -> np.ndarray:
@@ -127,6 +155,9 @@ class PushPrediction:
         Largest ``|f_t| / (mu f_n)`` at the full push (unitless).
     weight_multiple : float
         Largest multiple of the weight alone the torques hold (unitless).
+    rest : bool
+        Gravity and the pushes along a stable-pose plane's resting pose
+        (:func:`rest_axes`; the labels name its axes), not the mesh's as placed.
     """
 
     labels: tuple
@@ -135,11 +166,19 @@ class PushPrediction:
     multiples: np.ndarray
     friction_use: np.ndarray
     weight_multiple: float
+    rest: bool = False
 
     @property
     def held(self) -> np.ndarray:
         """Each push predicted to hold (``multiples >= 1``), (6,) bool."""
         return np.asarray(self.multiples) >= 1.0
+
+    @property
+    def marginal(self) -> np.ndarray:
+        """Each push predicted to slip by little: a multiple in ``[LOW_MARGIN, 1)``, (6,)
+        bool (the module docstring)."""
+        x = np.asarray(self.multiples)
+        return (x >= LOW_MARGIN) & (x < 1.0)
 
     @property
     def passes(self) -> bool:
@@ -156,11 +195,13 @@ class PushPrediction:
                        "weight": self.weight, "multiples": self.multiples,
                        "friction_use": self.friction_use,
                        "weight_multiple": self.weight_multiple,
-                       "held": self.held, "passes": self.passes})
+                       "frame": "rest" if self.rest else "placed",
+                       "held": self.held, "marginal": self.marginal, "passes": self.passes})
 
 
 def push_prediction(grasp, axes, torques: object, mass: float, com: object,
-                    gravity: object = (0.0, 0.0, -G), accel: float = G) -> PushPrediction:
+                    gravity: object = (0.0, 0.0, -G), accel: float = G,
+                    turn: object = None) -> PushPrediction:
     """The shake's six pushes predicted for fixed ``torques`` (see the module docstring).
 
     Parameters
@@ -179,6 +220,9 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
         Gravity (m/s^2, mesh frame); zeros: no weight.
     accel : float
         The push's acceleration (m/s^2): the push is ``mass * accel`` N.
+    turn : array_like (3, 3), optional
+        The pushes' axes in the mesh frame (columns; :func:`rest_axes` for a stable-pose
+        plane, with ``gravity`` along its ``-z``); default the mesh's own.
 
     Returns
     -------
@@ -196,7 +240,8 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
     push = m * a
     mults, use = np.zeros(6), np.zeros(6)
     mu = np.asarray(grasp.mu, dtype=float)
-    for i, e in enumerate(push_directions()):
+    rot = np.eye(3) if turn is None else as_array("turn (push axes)", turn, (3, 3))
+    for i, e in enumerate(push_directions() @ rot.T):
         d = at_com(push * e)
         mults[i] = fixed_torque_scale_6d(grasp, axes, torques, d, base=weight) \
             if push > 0 else float("inf")
@@ -204,4 +249,15 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
     wn = float(np.linalg.norm(m * g))
     wm = fixed_torque_scale_6d(grasp, axes, torques, weight / wn) / wn if wn > 0 else \
         float("inf")
-    return PushPrediction(PUSH_LABELS, float(push), wn, mults, use, float(wm))
+    return PushPrediction(PUSH_LABELS, float(push), wn, mults, use, float(wm),
+                          turn is not None)
+
+
+def tip_gaps(centers: object, radius: float) -> np.ndarray:
+    """Clearance (m) between the fingertip spheres of ``radius`` (m) at ``centers`` (m,
+    (k, 3)), pairs ``(0, 1), (0, 2), (1, 2), ...`` in order, (k (k - 1) / 2,); negative
+    where they overlap."""
+    C = as_array("centers (m)", centers, (None, 3))
+    r = as_scalar("radius", radius, 0.0, unit="m")
+    i, j = np.triu_indices(len(C), 1)
+    return np.linalg.norm(C[i] - C[j], axis=1) - 2.0 * r
