@@ -14,19 +14,23 @@ fingers' tubes and the palm against the mesh.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from ..contacts import Grasp
-from ..contacts.contacts3d import Grasp3D, fingertip_contacts, seat_fingertips, tilt_angles
+from ..contacts.contacts3d import Grasp3D, patch_normals, seat_fingertips, tilt_angles
+from ..errors import InvalidInputError
 from ..forces import Task
 from ..forces.mesh_axes import HandAxes
+from ..geometry.closest3d import closest_on_triangles
 from ..geometry.mesh import Object3D
 from ..hand import MDH, IKSolution
 
-__all__ = ["Seated", "Contacts3DResult", "seat_grasp", "mesh_clearance", "lift_task",
-           "task_dict", "GAP_TOL", "CLEAR_TOL"]
+__all__ = ["Seated", "Contacts3DResult", "seat_grasp", "mesh_clearance", "min_distance",
+           "IndexedMesh", "lift_task", "task_dict", "GAP_TOL", "CLEAR_TOL"]
 
 #: Largest gap (m) between a seated fingertip and the mesh.
 GAP_TOL = 1e-6
@@ -57,6 +61,11 @@ def task_dict(t: Task) -> dict:
 class Seated:
     """A section grasp's fingertips seated on the mesh.
 
+    The true contacts (``grasp``, ``tilt``: the normals averaged over each fingertip's
+    patch, the costly part) are computed when first read, so a candidate that fails a
+    2-D stage after its seating never pays for them; they are the same numbers
+    :func:`~graspopt.contacts.contacts3d.fingertip_contacts` gives.
+
     Attributes
     ----------
     ok : bool
@@ -67,26 +76,52 @@ class Seated:
     grasp2d : Grasp or None
         The planar grasp the seated fingertips realise (plane coordinates, m): each
         contact moved out along its normal by its tip's offset.
-    grasp : Grasp3D or None
-        The true contacts (m, mesh frame), in the planar grasp's contact order.
     centers : ndarray (3, 3) or None
         Seated fingertip centres (m, mesh frame), rows by contact.
     offsets : ndarray (3,)
         How far each tip moved out along the section normal (m).
-    tilt : ndarray (3,) or None
-        Each true normal's angle out of the plane (rad).
     gap_residual : float
         Largest ``|gap|`` of the seated tips (m).
+    contact_spec : tuple or None
+        What the true contacts are computed from (the indexed mesh, the tip radius (m),
+        the patch depth (m), the closest points (m), their normals and gaps (m), ``mu``, the contact
+        model, the torsion radius (m) and the plane's normal); None where the tips were
+        not seated.
+    grasp : Grasp3D or None
+        The true contacts (m, mesh frame), in the planar grasp's contact order.
+    tilt : ndarray (3,) or None
+        Each true normal's angle out of the plane (rad).
     """
 
     ok: bool
     reason: str
     grasp2d: Grasp | None
-    grasp: Grasp3D | None
     centers: np.ndarray | None
     offsets: np.ndarray
-    tilt: np.ndarray | None = None
     gap_residual: float = float("nan")
+    contact_spec: tuple | None = None
+
+    @cached_property
+    def _contacts(self) -> tuple[Grasp3D, np.ndarray] | None:
+        if self.contact_spec is None:
+            return None
+        mesh, r, depth, P, n, gap, mu, model, torsion, normal = self.contact_spec
+        C = self.centers
+        if depth > 0:  # fingertip_contacts' patch route, on the same closest points
+            n = patch_normals(mesh, C, r, depth, fallback=n)
+            P = C + r * n
+        g3 = Grasp3D(P, n, mu=mu, model=model, torsion_radius=torsion, info={"gap": gap})
+        return g3, tilt_angles(n, normal)
+
+    @cached_property
+    def grasp(self) -> Grasp3D | None:
+        c = self._contacts
+        return None if c is None else c[0]
+
+    @cached_property
+    def tilt(self) -> np.ndarray | None:
+        c = self._contacts
+        return None if c is None else c[1]
 
 
 def seat_grasp(mesh: Object3D, hand: MDH, grasp: Grasp, frame, mu: float,
@@ -102,25 +137,31 @@ def seat_grasp(mesh: Object3D, hand: MDH, grasp: Grasp, frame, mu: float,
     the :class:`~graspopt.contacts.contacts3d.Grasp3D`'s; ``patch_depth`` (m) the
     indentation the normals are averaged over (0: the closest facet's normal).
     """
+    if not patch_depth >= 0:
+        raise InvalidInputError(f"patch_depth must be >= 0 (m), got {patch_depth}")
+    im = IndexedMesh(mesh)
     r = hand.tip_radius
     c2 = grasp.points - r * grasp.normals  # fingertip centres, plane coordinates
     C0 = frame.to_mesh(c2)
     D = frame.vectors_to_mesh(np.c_[grasp.normals, np.zeros(len(c2))])
-    C, t = seat_fingertips(mesh, C0, D, r, tol=tol / 10)
+    C, t = seat_fingertips(im, C0, D, r, tol=tol / 10)
     lim = r if max_offset is None else float(max_offset)
     if np.max(np.abs(t)) > lim:
         return Seated(False, f"a fingertip meets the mesh {np.max(np.abs(t)) * 1e3:.1f} mm "
-                      "from its section contact", None, None, None, t)
+                      "from its section contact", None, None, t)
     g2 = grasp
     if np.max(np.abs(t)) > tol:
         g2 = Grasp(frame.to_plane(C)[:, :2] + r * grasp.normals, grasp.normals, mu=grasp.mu,
                    info=dict(grasp.info))
-    P, N, gap = fingertip_contacts(mesh, C, r, patch_depth)
-    g3 = Grasp3D(P, N, mu=mu, model=model, torsion_radius=torsion_radius, info={"gap": gap})
+    p, d, _ = im.closest_points(C)  # fingertip_contacts' first step
+    if np.any(d < 1e-12):
+        raise InvalidInputError("a fingertip centre lies on the mesh surface: no normal")
+    gap = d - r
     res = float(np.abs(gap).max())
     ok = res <= GAP_TOL
-    return Seated(ok, "" if ok else f"fingertips not seated (gap {res:.2e} m)", g2, g3, C, t,
-                  tilt_angles(N, frame.normal), res)
+    return Seated(ok, "" if ok else f"fingertips not seated (gap {res:.2e} m)", g2, C, t, res,
+                  (im, r, float(patch_depth), p, (p - C) / d[:, None], gap, mu, model,
+                   torsion_radius, frame.normal))
 
 
 def mesh_clearance(mesh: Object3D, hand: MDH, centers: np.ndarray, ik: IKSolution,
@@ -131,8 +172,7 @@ def mesh_clearance(mesh: Object3D, hand: MDH, centers: np.ndarray, ik: IKSolutio
     a = frame.normal * (-1.0 if ik.mirrored else 1.0)  # palm -> object
     s = np.linspace(hand.tip_radius, hand.tube_height, 12)
     tube = (centers[:, None, :] - s[None, :, None] * a).reshape(-1, 3)
-    _, d, _ = mesh.closest_points(tube)
-    clear = float(d.min() - hand.tube_radius)
+    clear = min_distance(mesh, tube) - hand.tube_radius
     loc = frame.to_plane(mesh.vertices)
     z = loc[:, 2] * (-1.0 if ik.mirrored else 1.0)  # + towards the object
     palm = ik.palm_to_object(np.zeros((1, 2)))[0]
@@ -140,6 +180,88 @@ def mesh_clearance(mesh: Object3D, hand: MDH, centers: np.ndarray, ik: IKSolutio
     if near.any():
         clear = min(clear, float((z[near] + hand.tube_height).min()))
     return clear
+
+
+#: Each mesh's triangles, face boxes and k-d tree of face corners (:func:`_broad_phase`),
+#: kept while the mesh lives.
+_BROAD: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _broad_phase(mesh: Object3D) -> tuple:
+    """``mesh``'s triangles (F, 3, 3), their bounding boxes' corners (F, 3) twice and a
+    k-d tree of one corner of every face (on the surface), computed once per mesh."""
+    got = _BROAD.get(mesh)
+    if got is None:
+        from scipy.spatial import cKDTree
+
+        T = mesh.triangles
+        lo = np.minimum(np.minimum(T[:, 0], T[:, 1]), T[:, 2])
+        hi = np.maximum(np.maximum(T[:, 0], T[:, 1]), T[:, 2])
+        got = _BROAD[mesh] = (T, lo, hi, cKDTree(T[:, 0]))
+    return got
+
+
+class IndexedMesh:
+    """``mesh`` with its closest-point queries on a broad phase built once per mesh
+    (:func:`_broad_phase`): what :func:`~graspopt.contacts.contacts3d.seat_fingertips` and
+    :func:`~graspopt.contacts.contacts3d.patch_normals` read of a mesh (``triangles``,
+    ``closest_points``), the same answers as
+    :func:`graspopt.geometry.closest3d.closest_points` (every other attribute is the
+    mesh's)."""
+
+    def __init__(self, mesh: Object3D):
+        self.mesh = mesh
+        self.triangles, self._lo, self._hi, self._tree = _broad_phase(mesh)
+
+    def __getattr__(self, name: str):
+        return getattr(self.mesh, name)
+
+    def closest_points(self, points: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Closest surface points (m, (n, 3)), distances (m, (n,)) and faces (n,) of the
+        points (m, (n, 3)): per point, the faces whose box is within its nearest face
+        corner, each solved exactly (the pruning and arithmetic of ``closest_points``,
+        the nearest corner from the k-d tree)."""
+        T = self.triangles
+        Q = np.asarray(points, dtype=float).reshape(-1, 3)
+        ub = self._tree.query(Q)[0]
+        best = np.full(len(Q), np.inf)
+        arg = np.zeros(len(Q), dtype=np.int64)
+        pts = np.zeros_like(Q)
+        for i, q in enumerate(Q):
+            gap = np.maximum(0.0, np.maximum(self._lo - q, q - self._hi))
+            c = np.flatnonzero(np.sqrt((gap**2).sum(-1)) <= ub[i] * (1 + 1e-12) + 1e-15)
+            C = closest_on_triangles(q[None], T[c])[0]
+            d2 = ((C - q) ** 2).sum(-1)
+            j = int(np.argmin(d2))
+            best[i], arg[i], pts[i] = d2[j], c[j], C[j]
+        return pts, np.sqrt(best), arg
+
+
+def min_distance(mesh: Object3D, points: np.ndarray) -> float:
+    """The smallest distance (m) from any of ``points`` (n, 3), m, to the surface of
+    ``mesh``: ``mesh.closest_points(points)[1].min()``, the same number, with one bound
+    for all the points instead of one per point.
+
+    The nearest face corner of all the points bounds the answer from above, each
+    (point, face) pair's bounding-box gap from below; only the pairs whose gap is within
+    that bound are solved exactly (:func:`~graspopt.geometry.closest3d.closest_on_triangles`,
+    the same arithmetic per pair as ``closest_points``), so a tube far from most of the
+    mesh costs a few triangles instead of every face near each of its points.
+    """
+    T, lo, hi, tree = _broad_phase(mesh)
+    Q = np.asarray(points, dtype=float).reshape(-1, 3)
+    ub = float(tree.query(Q)[0].min())  # >= the answer: a corner is on its face
+    bound = ub * (1 + 1e-12) + 1e-15
+    box = np.maximum(0.0, np.maximum(lo - Q.max(axis=0), Q.min(axis=0) - hi))
+    near = np.flatnonzero(np.sqrt((box**2).sum(-1)) <= bound)  # faces near the points' box
+    gap = np.maximum(0.0, np.maximum(lo[near][None] - Q[:, None], Q[:, None] - hi[near][None]))
+    keep = np.sqrt((gap**2).sum(-1)) <= bound
+    best = np.inf
+    for r in np.flatnonzero(keep.any(axis=1)):
+        c = near[keep[r]]
+        C = closest_on_triangles(Q[r][None], T[c])[0]
+        best = min(best, float(((C - Q[r]) ** 2).sum(-1).min()))
+    return float(np.sqrt(best))
 
 
 @dataclass(frozen=True, eq=False)
