@@ -26,7 +26,7 @@ from ..errors import InvalidInputError
 from .sets import Problem
 from .stages import FIELDS, run_problem, solvers_by_kind
 
-__all__ = ["run_benchmark", "read_rows", "repair"]
+__all__ = ["run_benchmark", "read_rows", "repair", "chunk_size", "CHUNKS_PER_WORKER"]
 
 
 def _parse(r: dict) -> dict:
@@ -113,6 +113,44 @@ def _task(args):
     return rows
 
 
+def _chunk_task(chunk: list) -> list[list[dict]]:
+    """One Dask task: several problems in turn, each problem's rows apart."""
+    return [_task(a) for a in chunk]
+
+
+#: Dask's own guidance: a task costs the scheduler about a millisecond, so tasks should
+#: take well over 100 ms; a problem of the libraries takes 0.1 to 2 s, so a chunk of a few
+#: problems keeps the per-task overhead far below 1 % while leaving every worker several
+#: chunks to balance with.
+CHUNKS_PER_WORKER = 4
+
+
+def chunk_size(n_problems: int, n_workers: int) -> int:
+    """Problems per Dask task: ``n_problems`` split into :data:`CHUNKS_PER_WORKER` tasks per
+    worker (at least 1 problem, at most 64, so a lost task reruns little)."""
+    n = as_count("n_problems", n_problems)
+    w = as_count("n_workers", n_workers, low=1)
+    return int(min(64, max(1, -(-n // (CHUNKS_PER_WORKER * w)))))
+
+
+def _run_dask(args, scheduler, chunk: int | None, record) -> None:
+    """The problems on a Dask cluster, ``chunk`` problems per task (None: :func:`chunk_size`
+    for the cluster's workers), each problem recorded as its task returns."""
+    from dask.distributed import Client, as_completed
+
+    client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+    try:
+        if chunk is None:
+            chunk = chunk_size(len(args), max(1, len(client.scheduler_info()["workers"])))
+        parts = [args[i:i + chunk] for i in range(0, len(args), chunk)]
+        for fut in as_completed(client.map(_chunk_task, parts, pure=False)):
+            for rows in fut.result():
+                record(rows)
+    finally:
+        if not isinstance(scheduler, Client):
+            client.close()
+
+
 def _worker_init(parent: int) -> None:
     """In each worker process: die with the parent, leave Ctrl-C to the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -179,7 +217,8 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
                   stages: tuple = ("mic", "closure", "forces", "withstand"),
                   workers: int | None = None, scheduler=None, fail_solver: str | None = None,
                   progress: Callable[[int, int], None] | None = None,
-                  stop_after: int | None = None, solvers=None) -> Path:
+                  stop_after: int | None = None, solvers=None,
+                  chunk: int | None = None) -> Path:
     """Run (or resume) a benchmark; returns the CSV path.
 
     Parameters
@@ -205,8 +244,14 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
         reference, clarabel, runs as well); default every installed backend
         (:func:`graspopt.bench.stages.solvers_by_kind`). A run resumed with other
         solvers keeps the rows already written.
+    chunk : int, optional
+        With ``scheduler``: problems per Dask task (>= 1); default :func:`chunk_size`
+        (about :data:`CHUNKS_PER_WORKER` tasks per worker). The rows are the same
+        whatever the chunking; each problem is still written as its task returns.
     """
     stages = _check_stages(stages)
+    if chunk is not None:
+        chunk = as_count("chunk", chunk, low=1)
     by_kind = solvers_by_kind(solvers)
     problems = _check_problems(problems, workers)
     path = Path(out)
@@ -228,15 +273,7 @@ def run_benchmark(problems: Iterable[Problem], out: str | os.PathLike,
             progress(finished, total)
 
     if scheduler is not None:
-        from dask.distributed import Client, as_completed
-
-        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
-        try:
-            for fut in as_completed(client.map(_task, args, pure=False)):
-                record(fut.result())
-        finally:
-            if not isinstance(scheduler, Client):
-                client.close()
+        _run_dask(args, scheduler, chunk, record)
         return path
     n = workers if workers is not None else (os.cpu_count() or 1)
     if n <= 1 or len(args) <= 1:

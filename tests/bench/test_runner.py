@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspopt.bench import load_set, read_rows, run_benchmark, write_report
-from graspopt.bench.runner import repair
+from graspopt.bench.runner import CHUNKS_PER_WORKER, chunk_size, repair
 from graspopt.bench.stages import FIELDS, row_key
 from graspopt.errors import InvalidInputError
 
@@ -77,6 +77,34 @@ def test_dask_local_cluster(tmp_path):
                                        scheduler=client))
     assert {r["problem"] for r in rows} == {p.name for p in TINY[:2]}
     assert not [r for r in rows if r["error"] and not r["solver"].startswith("qpsolvers:")]
+
+
+def test_dask_chunks_give_the_rows_of_one_problem_per_task(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    serial = read_rows(run_benchmark(TINY, tmp_path / "s.csv", stages=("mic",), workers=1))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        chunked = read_rows(run_benchmark(TINY, tmp_path / "c.csv", stages=("mic",),
+                                          scheduler=client, chunk=2))
+    assert sorted(_keys(chunked)) == sorted(_keys(serial))
+    st_ = {row_key(r): (r["status"], str(r["objective"])) for r in serial}
+    assert all(st_[row_key(r)] == (r["status"], str(r["objective"])) for r in chunked)
+    with pytest.raises(InvalidInputError, match="chunk"):
+        run_benchmark(TINY, tmp_path / "x.csv", stages=("mic",), scheduler="tcp://x:1",
+                      chunk=0)
+
+
+@given(st.integers(0, 100_000), st.integers(1, 64))
+@settings(max_examples=30, deadline=None)
+def test_chunk_size_splits_into_tasks_per_worker(n, w):
+    c = chunk_size(n, w)
+    assert 1 <= c <= 64
+    tasks = -(-n // c)
+    # at most CHUNKS_PER_WORKER tasks per worker (unless the cap of 64 binds) ...
+    assert tasks <= CHUNKS_PER_WORKER * w or c == 64
+    # ... and the smallest chunk that does it: one problem fewer would exceed that count
+    assert c == 1 or -(-n // (c - 1)) > CHUNKS_PER_WORKER * w
 
 
 def test_failing_solver_gives_failure_rows_and_the_rest_continue(tmp_path):
