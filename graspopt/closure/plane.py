@@ -54,6 +54,7 @@ height, single-region sections, neighbours flagging near-prismatic ones).
 from __future__ import annotations
 
 import dataclasses
+import weakref
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -567,22 +568,16 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
     mesh = as_mesh(mesh)
     if task is not None and task.com is None:  # the mesh's centre of mass (DEFAULT_TASK's)
         task = replace(task, com=tuple(mesh.center_mass(hull=not mesh.watertight)))
-    key = mesh_key(mesh)
-    # everything in the mesh's canonical frame: the same slices however it is turned
     up = _up_vector(None) if task is None or not np.any(task.gravity) else \
         -np.asarray(task.gravity, dtype=float) / np.linalg.norm(task.gravity)
-    cf = canonical_frame(mesh, up)
-    cm = _canonical_mesh(mesh, cf)
+    memo = _geometry(mesh, up, directions, hand, stp, max_heights, tol, tolerance)
+    cf = memo["frame"]
     task = None if task is None else task_in_plane(task, cf)
-    planes: list[GraspPlane] = []
-    for n, src, side, pose in _candidates(cm, directions, cf.axes,
-                                          canonical_direction(cf, up), 4, 0.05, True, 10.0):
-        planes += _direction_planes(cm, n, src, side, pose, hand, stp, max_heights, tol,
-                                    tolerance, key)
     # closure (the MIC grasp) for the geometrically best n_evaluate, then the task capacity
-    planes.sort(key=_geometric_key, reverse=True)
-    planes = [_with_closure(p, mu, solver) if i < n_evaluate and p.reach <= 1.0 else p
-              for i, p in enumerate(planes)]
+    closed = memo.setdefault(("closure", mu, solver), {})
+    planes = [p if not (i < n_evaluate and p.reach <= 1.0) else closed[i] if i in closed
+              else closed.setdefault(i, _with_closure(p, mu, solver))
+              for i, p in enumerate(memo["planes"])]
     planes.sort(key=lambda p: p.key(), reverse=True)
     if task is not None:
         best = [_with_capacity(p, task, hand, solver) if p.usable and i < n_capacity else p
@@ -595,6 +590,42 @@ def select_grasp_plane(mesh: Any, hand: MDH | None = None, task: Task | None = N
                 kept.append(p)
         planes = kept
     return [_to_mesh_frame(p, cf) for p in planes]
+
+
+#: Each mesh's candidate planes by the options that make them (:func:`_geometry`), kept
+#: while the mesh lives: a second selection on the same mesh (the mesh route's wider
+#: pass) slices, cuts and evaluates nothing twice.
+_GEOMETRY: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _geometry(mesh: Object3D, up: np.ndarray, directions: Any, hand: MDH, stp: float,
+              max_heights: int, tol: float, tolerance: float) -> dict:
+    """The canonical frame (``"frame"``) and the candidate planes of every candidate
+    direction in it, in their geometric order (``"planes"``), of ``mesh`` (checked
+    options; ``up`` the unit vertical, m); computed once per mesh and options, the
+    closure evaluations of later calls kept beside them (``("closure", mu, solver)``:
+    by the plane's place in that order)."""
+    if directions is None or isinstance(directions, str):
+        dkey: Any = directions
+    else:
+        d = np.asarray(directions, dtype=float)
+        dkey = (d.shape, d.tobytes())
+    k = (tuple(np.asarray(up, dtype=float)), dkey, hand, stp, max_heights, tol, tolerance)
+    per_mesh = _GEOMETRY.setdefault(mesh, {})
+    if k in per_mesh:
+        return per_mesh[k]
+    key = mesh_key(mesh)
+    # everything in the mesh's canonical frame: the same slices however it is turned
+    cf = canonical_frame(mesh, up)
+    cm = _canonical_mesh(mesh, cf)
+    planes: list[GraspPlane] = []
+    for n, src, side, pose in _candidates(cm, directions, cf.axes,
+                                          canonical_direction(cf, up), 4, 0.05, True, 10.0):
+        planes += _direction_planes(cm, n, src, side, pose, hand, stp, max_heights, tol,
+                                    tolerance, key)
+    planes.sort(key=_geometric_key, reverse=True)
+    per_mesh[k] = {"frame": cf, "planes": tuple(planes)}
+    return per_mesh[k]
 
 
 _FLIP = {"minus": "plus", "plus": "minus", "both": "both"}
