@@ -10,8 +10,10 @@ of each report (``to_dict()``, timings dropped) hashed on both sides; a case who
 hashes differ is marked.
 
 - ``mesh``: :func:`graspopt.grasp_mesh` with its defaults (the lift task, the thesis's
-  MDH) on each YCB mesh given (the mesh loaded before the clock starts); the plane
-  selection's share and the whole call. Target: 0.1 s per mesh at the median.
+  MDH) on each YCB mesh given (the mesh loaded before the clock starts, a new object
+  each call, so that no value kept for a mesh (this tree's broad phase and plane memo)
+  is reused from an earlier call); the plane selection's share and the whole call.
+  Target: 0.1 s per mesh at the median.
 - ``pipeline``: :func:`graspopt.run_pipeline` on every bundled object with
   ``lift_300g``, the path stage replaced by a pass (as
   ``benchmarks/pipeline_latency.py``). Targets: 5 ms at the median, 100 ms on any.
@@ -57,12 +59,12 @@ def _no_path(ctx, state):
     return state, ""
 
 
-def _case(mode: str, name: str, cache: dict) -> dict:
+def _case(mode: str, name: str) -> dict:
     """One timed case in this worker (the graspopt its current directory holds)."""
     import graspopt as go
 
     if mode == "mesh":
-        m = cache.setdefault(name, go.as_mesh(name))
+        m = go.as_mesh(name)  # a fresh object every time: nothing kept for it from before
         t0 = time.perf_counter()
         r = go.grasp_mesh(m)
         dt = time.perf_counter() - t0
@@ -80,13 +82,12 @@ def _case(mode: str, name: str, cache: dict) -> dict:
 def worker() -> None:
     """Answer one JSON request per line on stdin: ``[mode, name]`` -> the case's dict."""
     warnings.simplefilter("ignore")
-    cache: dict = {}
     import graspopt
 
     print(json.dumps({"file": graspopt.__file__}), flush=True)
     for line in sys.stdin:
         mode, name = json.loads(line)
-        print(json.dumps(_case(mode, name, cache)), flush=True)
+        print(json.dumps(_case(mode, name)), flush=True)
 
 
 class _Side:
@@ -122,11 +123,10 @@ def run(old: str, mode: str = "mesh", names: str | None = None, rounds: int = 3)
     cases = _names(mode, names)
     res: dict = {c: {"main": [], "this": []} for c in cases}
     try:
-        for c in cases:  # warm-up: kernels compiled or loaded, caches filled
+        # warm-up: kernels compiled or loaded, solvers imported (a mesh not timed)
+        for c in (["013_apple"] if mode == "mesh" else cases):
             for s in sides.values():
                 s.ask(mode, c)
-            if mode == "mesh":
-                break
         for k in range(rounds):
             for c in cases:
                 order = ("main", "this") if k % 2 == 0 else ("this", "main")
