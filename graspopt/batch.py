@@ -26,10 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import as_array, as_scalar
+from ._validate import as_array, as_choice, as_scalar
 from .closure import force_closure
 from .closure.closure import (
     CLOSURE_TOL,
+    FAR_FRAME,
     MAX_GENERATORS,
     ClosureResult,
     closure_frame,
@@ -66,7 +67,8 @@ class GraspScores:
         Its ``margin`` (``> 0`` iff closed).
     n_ik : ndarray of int, shape (N,)
         Number of IK solutions :func:`graspopt.solve_ik` returns (0 without a
-        hand, or for candidates of other than 3 contacts).
+        hand, or for candidates of other than 3 contacts); -1 where not solved
+        (``ik_for="closed"`` and the candidate is not closed).
     advantage : ndarray, shape (N,)
         The best solution's largest joint torque per newton of squeeze
         (N m / N; lower is better); ``inf`` without a solution.
@@ -157,6 +159,11 @@ def _check_limits(limits: dict, with_hand: bool) -> None:
             raise InvalidInputError("tau_max (N m) limits joint torques: it needs hand=")
 
 
+#: What ``score_grasps(ik_for=...)`` solves the IK (or the placement) of: every candidate,
+#: or the closed ones only (the others get ``n_ik = -1``).
+IK_FOR = ("all", "closed")
+
+
 def _check_options(directions, task, labelings, object_height, tol, limits, hand=None,
                    solver=None):
     """score_grasps' options checked once, before any candidate is scored:
@@ -181,6 +188,24 @@ def _check_options(directions, task, labelings, object_height, tol, limits, hand
     return tol, D
 
 
+def _frames(grasps: list[Grasp]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`~graspopt.closure.closure.closure_frame` of every three-contact grasp:
+    points (B, 2) (m) and moment scales (B,) (m). A grasp whose contacts are clearly
+    near its origin (within ``FAR_FRAME`` times their spread, by a margin far above
+    rounding) keeps its own frame, decided on the stacked arrays; any other is
+    ``closure_frame``'s own answer."""
+    P = np.stack([g.points for g in grasps])  # (B, 3, 2)
+    O = np.stack([g.origin for g in grasps])
+    ctr = P.sum(axis=1) / 3
+    spread = np.max(np.hypot(P[..., 0] - ctr[:, None, 0], P[..., 1] - ctr[:, None, 1]),
+                    axis=1)
+    near = np.hypot(*(ctr - O).T) <= FAR_FRAME * spread * (1.0 - 1e-9)
+    scale = np.array([g.torque_scale for g in grasps], dtype=float)
+    for i in np.flatnonzero(~near):
+        O[i], scale[i] = closure_frame(grasps[i])
+    return O, scale
+
+
 def _primitive_wrenches(grasps: list[Grasp]) -> list[np.ndarray]:
     """``g.primitive_wrenches(scaled=True)`` of every grasp about the frame
     :func:`~graspopt.closure.closure.closure_frame` chooses (as :func:`force_closure`
@@ -195,11 +220,10 @@ def _primitive_wrenches(grasps: list[Grasp]) -> list[np.ndarray]:
         t = np.stack([-n[..., 1], n[..., 0]], axis=-1)  # Grasp.tangents: rot90(n)
         mu = np.stack([g.mu for g in sel])[..., None]
         F = np.stack([n + mu * t, n - mu * t], axis=2).reshape(len(sel), -1, 2)
-        frames = [closure_frame(g) for g in sel]  # force_closure's point and moment scale
-        pts = np.repeat(np.stack([g.points - c for g, (c, _) in zip(sel, frames,
-                                                                    strict=True)]), 2, axis=1)
+        c, scale = _frames(sel)  # force_closure's point and moment scale
+        pts = np.repeat(np.stack([g.points for g in sel]) - c[:, None], 2, axis=1)
         m = pts[..., 0] * F[..., 1] - pts[..., 1] * F[..., 0]
-        m = m / np.array([s for _, s in frames])[:, None]
+        m = m / scale[:, None]
         W = np.concatenate([np.transpose(F, (0, 2, 1)), m[:, None]], axis=1)
         for j, i in enumerate(three):
             Ws[i] = W[j]
@@ -240,8 +264,7 @@ def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
     if not three:
         return n_ik, adv, best
     perms, allow_mirror = parse_labelings(labelings)
-    for i in three:
-        check_ik_inputs(hand, grasps[i], object_height)
+    check_ik_inputs(hand, grasps[three[0]], object_height)  # the others: Grasps of 3 too
     pts = np.stack([grasps[i].points for i in three])
     nrm = np.stack([grasps[i].normals for i in three])
     P = pts - hand.tip_radius * nrm
@@ -317,12 +340,38 @@ def _scales(grasps: list[Grasp], idx: np.ndarray, D: np.ndarray, hand: MDH | Non
     return scale
 
 
+def _reach(hand: MDH | Hand | None, grasps: list[Grasp], sel: np.ndarray, labelings,
+           obj, object_height: float, placements: object) -> tuple:
+    """IK counts, advantages and best configurations of the candidates ``sel`` (the MDH's
+    exact IK, or any hand's placements); -1, inf and None for the others."""
+    N = len(grasps)
+    n_ik, adv, best = np.full(N, -1, dtype=np.intp), np.full(N, np.inf), [None] * N
+    if hand is None:
+        n_ik[:] = 0
+        return n_ik, adv, best
+    sub = [grasps[i] for i in sel]
+    if isinstance(hand, MDH):
+        got = _ik(hand, sub, labelings, obj, object_height)
+    else:
+        if placements is not None and (isinstance(placements, str)
+                                       or not isinstance(placements, Sequence)
+                                       or len(placements) != N):
+            _placed(hand, grasps, placements)  # refused there, naming placements
+        got = _placed(hand, sub, None if placements is None else
+                      [placements[i] for i in sel])
+    n_ik[sel], adv[sel] = got[0], got[1]
+    for j, i in enumerate(sel.tolist()):
+        best[i] = got[2][j]
+    return n_ik, adv, best
+
+
 # size: the options, then closure, IK (or placement), scales and task, each a branch
 def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None,
                  directions: object = None, task: object = None,
                  labelings: str | tuple = "cyclic", object_height: float = 0.0,
                  tol: float = CLOSURE_TOL, solver: str | None = None,
-                 placements: object = None, **limits: Any) -> GraspScores:
+                 placements: object = None, ik_for: str = "all",
+                 **limits: Any) -> GraspScores:
     """Score ``N`` candidate grasps of one object in one call.
 
     Parameters
@@ -358,6 +407,11 @@ def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None
         Any hand but the MDH: precomputed placements instead of ``place_contacts``, one
         entry per candidate (a Placement, a list of them, or None), each checked against
         its candidate's contacts.
+    ik_for : {"all", "closed"}
+        Whose IK (or placement) is solved: every candidate's (the default), or only the
+        closed candidates' (a planner's call: the IK of a candidate that is not closed
+        is never used); the others then get ``n_ik = -1``, ``advantage = inf`` and
+        ``best_ik = None``. Every entry that is solved equals the default's.
     **limits
         ``mu``, ``f_min``, ``f_max``, ``tau_max`` of the withstand and task queries
         (with any hand but the MDH ``tau_max`` may be one limit per joint).
@@ -377,20 +431,15 @@ def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None
                                 "candidates score_grasps solves exactly)")
     tol, D = _check_options(directions, task, labelings, object_height, tol, limits, hand,
                             solver)
+    ik_for = as_choice("ik_for", ik_for, IK_FOR)
     if task is not None:
         task = task.at(o)  # com=None (the default task's): the centroid of obj's section
     cl = _closures(grasps, tol)
     closed = np.array([c.closed for c in cl], dtype=bool)
     N = len(grasps)
-    if isinstance(hand, MDH):
-        n_ik, adv, best = _ik(hand, grasps, labelings, o, object_height)
-        go_on = closed & (n_ik > 0)
-    elif hand is not None:
-        n_ik, adv, best = _placed(hand, grasps, placements)
-        go_on = closed & (n_ik > 0)
-    else:
-        n_ik, adv, best = np.zeros(N, np.intp), np.full(N, np.inf), [None] * N
-        go_on = closed
+    sel = np.flatnonzero(closed) if ik_for == "closed" else np.arange(N)
+    n_ik, adv, best = _reach(hand, grasps, sel, labelings, o, object_height, placements)
+    go_on = closed & (n_ik > 0) if hand is not None else closed
     scale = task_stable = task_margin = None
     if D is not None:
         scale = _scales(grasps, np.flatnonzero(go_on), D, hand, best, solver, limits)
