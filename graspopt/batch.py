@@ -21,7 +21,7 @@ not certify by :func:`graspopt.max_wrench_scale` itself; with a named
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,6 +46,7 @@ from .hand.assemble import place_solutions
 from .hand.ik import (
     check_ik_inputs,
     labelled_sides,
+    local_origin,
     parse_labelings,
     rank_placed,
     solutions_of,
@@ -254,8 +255,21 @@ def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
     return out
 
 
+def _origins(hand: MDH, pts: np.ndarray) -> np.ndarray:
+    """:func:`~graspopt.hand.ik.local_origin` of every grasp's contacts ``pts`` (G, 3, 2)
+    (m), shape (G, 2): zero where every coordinate is below ``512 l_f`` (never more than
+    half its rounding step), else the function's own answer."""
+    o = np.zeros((len(pts), 2))
+    far = np.flatnonzero(np.abs(pts).max(axis=(1, 2)) >= 512.0 * hand.crank_length)
+    for i in far:
+        o[i] = local_origin(hand, pts[i])
+    return o
+
+
 def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
-    """solve_ik of every 3-contact candidate at once: counts and best solutions."""
+    """solve_ik of every 3-contact candidate at once: counts and best solutions; the
+    grasps grouped by the local origin :func:`~graspopt.hand.solve_ik` solves them about
+    (the object moved by it, the palm poses moved back), as the single call does."""
     N = len(grasps)
     n_ik = np.zeros(N, dtype=np.intp)
     adv = np.full(N, np.inf)
@@ -263,24 +277,45 @@ def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
     three = [i for i, g in enumerate(grasps) if g.k == 3]
     if not three:
         return n_ik, adv, best
-    perms, allow_mirror = parse_labelings(labelings)
     check_ik_inputs(hand, grasps[three[0]], object_height)  # the others: Grasps of 3 too
     pts = np.stack([grasps[i].points for i in three])
     nrm = np.stack([grasps[i].normals for i in three])
+    o = _origins(hand, pts)
+    keys, group = np.unique(o, axis=0, return_inverse=True)
+    for gk, ok in enumerate(keys):
+        rows = np.flatnonzero(group.reshape(-1) == gk)
+        moved = obj if not ok.any() or obj is None else obj.transformed(translation=-ok)
+        counts, first_adv, sols = _ik_about(hand, pts[rows] - ok if ok.any() else pts[rows],
+                                            nrm[rows], labelings, moved, object_height, ok)
+        at = np.asarray(three)[rows]
+        n_ik[at] = counts
+        adv[at] = first_adv
+        for i, sol in zip(at.tolist(), sols, strict=True):
+            best[i] = sol
+    return n_ik, adv, best
+
+
+def _ik_about(hand: MDH, pts: np.ndarray, nrm: np.ndarray, labelings, obj,
+              object_height: float, origin: np.ndarray) -> tuple:
+    """One origin group's IK (contacts ``pts`` (G, 3, 2) about ``origin`` (m)): counts
+    (G,), the best solution's advantage (G,; inf where none), the best solutions."""
+    perms, allow_mirror = parse_labelings(labelings)
     P = pts - hand.tip_radius * nrm
     L = labelled_sides(P, perms).reshape(-1, 3) / hand.crank_length
     S = solve_triangles(L, rho=hand.axis_radius / hand.crank_length, compiled=True)
     X = place_solutions(hand, P, nrm, perms, S, allow_mirror, obj, object_height)
+    if origin.any():
+        X = replace(X, pose=X.pose + np.r_[origin, 0.0])
     X = rank_placed(X, perms)  # solve_ik's canonical order of tied solutions
-    counts = np.bincount(X.grasp, minlength=len(three))
+    counts = np.bincount(X.grasp, minlength=len(pts))
     first = np.r_[0, np.cumsum(counts)[:-1]]
     has = np.flatnonzero(counts)
-    sols = solutions_of(X, first[has])
-    for j, s in zip(has, sols, strict=True):
-        best[three[j]] = s
-    n_ik[three] = counts
-    adv[np.asarray(three)[has]] = X.advantage[first[has]]
-    return n_ik, adv, best
+    adv = np.full(len(pts), np.inf)
+    adv[has] = X.advantage[first[has]]
+    best: list[IKSolution | None] = [None] * len(pts)
+    for j, sol in zip(has.tolist(), solutions_of(X, first[has]), strict=True):
+        best[j] = sol
+    return counts, adv, best
 
 
 #: Seeds of :func:`~graspopt.hand.place_contacts` per candidate with any hand but the MDH.
