@@ -434,3 +434,34 @@ def prepare_ring(V, scale, max_coord, rel_coincident, rel_straight, orient=0.0):
             W[i, 0], W[i, 1] = W[j, 0], W[j, 1]
             W[j, 0], W[j, 1] = ax, ay
     return finite, x0, y0, x1, y1, area, W, distinct
+
+
+@njit(cache=True)
+def inside_far(P: np.ndarray, A: np.ndarray, nxt: np.ndarray, dist: np.ndarray,
+               rel: float) -> np.ndarray:
+    """Whether points ``P`` (n, 2) lie inside the rings of segment starts ``A`` (E, 2)
+    (segment ``e`` runs to ``A[nxt[e]]``): the parity of a rightward ray's crossings
+    (half-open in y, the vertices exact), for points whose boundary distance ``dist``
+    (n,) (m) exceeds ``rel`` times the largest coordinate of the point and rings (there
+    the ray's crossing abscissae are far beyond their rounding, so the parity is the
+    closed polygon's covers); 2 for the others (the caller asks GEOS). Returns int8 (n,):
+    1 inside, 0 outside, 2 undecided."""
+    n, E = P.shape[0], A.shape[0]
+    vmax = 0.0
+    for e in range(E):
+        vmax = max(vmax, abs(A[e, 0]), abs(A[e, 1]))
+    out = np.empty(n, dtype=np.int8)
+    for i in range(n):
+        px, py = P[i, 0], P[i, 1]
+        if not dist[i] > rel * max(vmax, abs(px), abs(py)):
+            out[i] = 2
+            continue
+        c = 0
+        for e in range(E):
+            x0, y0 = A[e, 0], A[e, 1]
+            x1, y1 = A[nxt[e], 0], A[nxt[e], 1]
+            if (y0 > py) != (y1 > py):
+                if px < x0 + (py - y0) / (y1 - y0) * (x1 - x0):
+                    c += 1
+        out[i] = c & 1
+    return out

@@ -22,6 +22,7 @@ from .._validate import as_array, as_count, as_scalar
 from ..errors import InvalidInputError, InvalidObjectError
 from ._simple import (
     convex_once,
+    inside_far,
     prepare_ring,
     ring_stats,
     rings_are_valid,
@@ -59,6 +60,10 @@ EPS = 2.220446049250313e-16
 #: Largest coordinate magnitude accepted (m): beyond it squared lengths in the
 #: geometric predicates approach overflow, and no graspable object is that far away.
 MAX_COORD = 1e12
+#: :meth:`Object2D.clearance` locates points farther than this times their largest
+#: coordinate (and the rings') from the boundary by a compiled ray parity (its crossing
+#: abscissae err by ~1e-15 of it), the others by GEOS's covers: the same answers.
+FAR_REL = 1e-12
 #: Smallest object size accepted (m): below it relative tolerances reach denormals.
 MIN_SIZE = 1e-9
 #: The object must span at least this many units in the last place of its largest
@@ -423,7 +428,22 @@ class Object2D:
         """Signed distance to the boundary (m): positive inside, negative outside."""
         p = as_points("pts", pts, 2, finite=False)
         d = self.segments.distance(p)
-        return np.where(self._covers(p), d, -d)
+        return np.where(self._covers_far(p, d), d, -d)
+
+    def _covers_far(self, p: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """:meth:`_covers` of points ``p`` (..., 2) at boundary distances ``d`` (...)
+        (m): the compiled ray parity where it is decided, GEOS for the rest."""
+        flat = np.ascontiguousarray(p.reshape(-1, 2), dtype=float)
+        dist = np.ascontiguousarray(d.reshape(-1), dtype=float)
+        if not (np.isfinite(flat).all() and np.isfinite(dist).all()):
+            return self._covers(p)
+        s = self.segments
+        code = inside_far(flat, s.a, s.next, dist, FAR_REL)
+        out = code == 1
+        near = np.flatnonzero(code == 2)
+        if near.size:
+            out[near] = self._covers(flat[near])
+        return out.reshape(p.shape[:-1])
 
     def transformed(self, rotation: float = 0.0, translation: object = (0.0, 0.0),
                     scale: float = 1.0) -> Object2D:

@@ -107,11 +107,12 @@ def place_solutions(hand: MDH, targets: np.ndarray, normals: np.ndarray, perms: 
     mirrored = fits == 1
     ok = (fits == 0) | (mirrored & allow_mirror)
     in_range = hand.in_range(th) if len(th) else np.zeros(0, bool)
-    if obj is not None and len(th):
-        clear = np.minimum(_object_clearance(hand, c, Rm, pose[:, :2], obj, object_height),
-                           clear)
     if not keep_out_of_range:
         ok &= in_range
+    if obj is not None and len(th):  # the object clearance of the rows still kept only
+        r = np.flatnonzero(ok)
+        clear[r] = np.minimum(_object_clearance(hand, c[r], Rm[r], pose[r, :2], obj,
+                                                object_height), clear[r])
     if not keep_colliding:
         ok &= ~(clear < -1e-7 * lf)
     k = np.flatnonzero(ok)
