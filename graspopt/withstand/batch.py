@@ -124,6 +124,15 @@ def mdh_inputs(grasps: list[Grasp], iks: list[IKSolution], hand: MDH, D: np.ndar
     return G, Dl, mu, full * lim.f_min, full * lim.f_max, Tm, full * lim.tau_max
 
 
+def _mdh_rows(grasps: list[Grasp], kws: list[dict]) -> list[int]:
+    """The grasps configured by one MDH with its IK solutions on three contacts (the
+    stacked models' rows); none when several hands are given."""
+    rows = [i for i, (g, kw) in enumerate(zip(grasps, kws, strict=True))
+            if isinstance(kw.get("hand"), MDH) and isinstance(kw.get("ik"), IKSolution)
+            and g.k == 3 and len(kw["ik"].labeling) == 3]
+    return rows if len({id(kws[i]["hand"]) for i in rows}) == 1 else []
+
+
 def scales_of(grasps: list[Grasp], directions: object, kws: list[dict],
               limits: dict) -> np.ndarray:
     """``max_wrench_scale(grasps[i], directions, **kws[i], **limits)`` for every ``i``,
@@ -143,20 +152,16 @@ def scales_of(grasps: list[Grasp], directions: object, kws: list[dict],
     """
     D = _directions(directions)
     out = np.full((len(grasps), len(D)), np.nan)
-    mdh = [i for i, (g, kw) in enumerate(zip(grasps, kws, strict=True))
-           if isinstance(kw.get("hand"), MDH) and isinstance(kw.get("ik"), IKSolution)
-           and g.k == 3 and len(kw["ik"].labeling) == 3]
-    if mdh and len({id(kws[i]["hand"]) for i in mdh}) == 1:
-        got = mdh_inputs([grasps[i] for i in mdh], [kws[i]["ik"] for i in mdh],
-                         kws[mdh[0]]["hand"], D, limits)
-        if got is not None:  # bounded forces: the stacked models
-            _solve(got, mdh, grasps, D, kws, limits, out)
-            done = set(mdh)
-            rest = [i for i in range(len(grasps)) if i not in done]
-            if rest:
-                out[rest] = scales_of([grasps[i] for i in rest], D, [kws[i] for i in rest],
-                                      limits)
-            return out
+    mdh = _mdh_rows(grasps, kws)
+    got = mdh_inputs([grasps[i] for i in mdh], [kws[i]["ik"] for i in mdh],
+                     kws[mdh[0]]["hand"], D, limits) if mdh else None
+    if got is not None:  # bounded forces: the MDH's stacked models, the rest as below
+        _solve(got, mdh, grasps, D, kws, limits, out)
+        rest = sorted(set(range(len(grasps))) - set(mdh))
+        if rest:
+            out[rest] = scales_of([grasps[i] for i in rest], D, [kws[i] for i in rest],
+                                  limits)
+        return out
     models = []
     for g, kw in zip(grasps, kws, strict=True):
         m = force_model(g, kw.get("hand"), kw.get("ik"), **limits)
