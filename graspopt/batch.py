@@ -189,14 +189,13 @@ def _check_options(directions, task, labelings, object_height, tol, limits, hand
     return tol, D
 
 
-def _frames(grasps: list[Grasp]) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`~graspopt.closure.closure.closure_frame` of every three-contact grasp:
-    points (B, 2) (m) and moment scales (B,) (m). A grasp whose contacts are clearly
-    near its origin (within ``FAR_FRAME`` times their spread, by a margin far above
-    rounding) keeps its own frame, decided on the stacked arrays; any other is
-    ``closure_frame``'s own answer."""
-    P = np.stack([g.points for g in grasps])  # (B, 3, 2)
-    O = np.stack([g.origin for g in grasps])
+def _frames(grasps: list[Grasp], P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`~graspopt.closure.closure.closure_frame` of every three-contact grasp (its
+    contacts ``P`` (B, 3, 2), m): points (B, 2) (m) and moment scales (B,) (m). A grasp
+    whose contacts are clearly near its origin (within ``FAR_FRAME`` times their spread,
+    by a margin far above rounding) keeps its own frame, decided on the stacked arrays;
+    any other is ``closure_frame``'s own answer."""
+    O = np.array([g.origin for g in grasps], dtype=float).reshape(-1, 2)
     ctr = P.sum(axis=1) / 3
     spread = np.max(np.hypot(P[..., 0] - ctr[:, None, 0], P[..., 1] - ctr[:, None, 1]),
                     axis=1)
@@ -207,48 +206,50 @@ def _frames(grasps: list[Grasp]) -> tuple[np.ndarray, np.ndarray]:
     return O, scale
 
 
-def _primitive_wrenches(grasps: list[Grasp]) -> list[np.ndarray]:
+def _primitive_wrenches(grasps: list[Grasp]) -> tuple[list[int], np.ndarray, dict]:
     """``g.primitive_wrenches(scaled=True)`` of every grasp about the frame
     :func:`~graspopt.closure.closure.closure_frame` chooses (as :func:`force_closure`
-    decides it: the contacts' centroid for a grasp far from its origin), the same
-    operations on the stacked arrays of the frictional grasps of 3 contacts (bit for bit
-    the same)."""
-    Ws: list[Any] = [None] * len(grasps)
+    decides it: the contacts' centroid for a grasp far from its origin): the frictional
+    grasps of 3 contacts (their indices, and their generators (B, 3, 6) by the same
+    operations on stacked arrays, bit for bit the same), the others' one by one (a dict
+    by index)."""
     three = [i for i, g in enumerate(grasps) if g.k == 3 and g.d == 2]
+    W = np.zeros((0, 3, 6))
     if three:
         sel = [grasps[i] for i in three]
-        n = np.stack([g.normals for g in sel])
+        n = np.array([g.normals for g in sel], dtype=float)
         t = np.stack([-n[..., 1], n[..., 0]], axis=-1)  # Grasp.tangents: rot90(n)
-        mu = np.stack([g.mu for g in sel])[..., None]
+        mu = np.array([g.mu for g in sel], dtype=float)[..., None]
         F = np.stack([n + mu * t, n - mu * t], axis=2).reshape(len(sel), -1, 2)
-        c, scale = _frames(sel)  # force_closure's point and moment scale
-        pts = np.repeat(np.stack([g.points for g in sel]) - c[:, None], 2, axis=1)
+        P = np.array([g.points for g in sel], dtype=float)
+        c, scale = _frames(sel, P)  # force_closure's point and moment scale
+        pts = np.repeat(P - c[:, None], 2, axis=1)
         m = pts[..., 0] * F[..., 1] - pts[..., 1] * F[..., 0]
         m = m / scale[:, None]
-        W = np.concatenate([np.transpose(F, (0, 2, 1)), m[:, None]], axis=1)
-        for j, i in enumerate(three):
-            Ws[i] = W[j]
-    for i, g in enumerate(grasps):
-        if Ws[i] is None:
-            c, s = closure_frame(g)
-            Ws[i] = g.with_(origin=c, torque_scale=s).primitive_wrenches(scaled=True)
-    return Ws
+        W = np.ascontiguousarray(np.concatenate([np.transpose(F, (0, 2, 1)), m[:, None]],
+                                                axis=1))
+    rest = {}
+    for i in sorted(set(range(len(grasps))) - set(three)):
+        c, s = closure_frame(grasps[i])
+        rest[i] = grasps[i].with_(origin=c, torque_scale=s).primitive_wrenches(scaled=True)
+    return three, W, rest
 
 
 def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
     """force_closure of every candidate: one compiled loop where the exact path applies."""
     out: list[Any] = [None] * len(grasps)
-    Ws = _primitive_wrenches(grasps)
+    three, W3, rest = _primitive_wrenches(grasps)
+    groups = [(three, W3)] if three else []
     by_g: dict[int, list[int]] = {}
-    for i, W in enumerate(Ws):
+    for i, W in rest.items():
         if W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
             by_g.setdefault(W.shape[1], []).append(i)
-    for idx in by_g.values():
-        W = np.stack([Ws[i] for i in idx])
-        status, d, rank = closure_lp_vertices_batch(np.array(W, order="C"))
-        for j, i in enumerate(idx):
-            if status[j] == 1:
-                out[i] = closure_result(float(d[j]), int(rank[j]), 3, tol, None, W[j])
+    groups += [(idx, np.array([rest[i] for i in idx], order="C")) for idx in by_g.values()]
+    for idx, W in groups:
+        status, d, rank = closure_lp_vertices_batch(W)
+        dl, rl = d.tolist(), rank.tolist()
+        for j in np.flatnonzero(status == 1).tolist():
+            out[idx[j]] = closure_result(dl[j], rl[j], 3, tol, None, W[j])
     for i, g in enumerate(grasps):
         if out[i] is None:  # rank-deficient or large: the LP, as force_closure does
             out[i] = force_closure(g, tol=tol)
