@@ -7,9 +7,11 @@ clean export of a git revision (default: the merge-base of HEAD and ``main``), "
 this checkout. Cases:
 
 - ``score_grasps`` on 1,000 random candidates of ``triangle_345`` and of a random
-  20-gon: closure and IK; closure, IK and the largest scale along 6 directions. The
-  answers of both trees are compared (closure, margins, IK counts exactly; scales within
-  the stated LP tolerance);
+  20-gon: closure and IK; closure, IK and the largest scale along 6 directions; and the
+  planner's call ``ik_for="closed"`` (the IK and scales of the closed candidates only)
+  after, beside the before tree's full call. The answers of both trees are compared
+  (closure, margins, IK counts exactly, where solved; scales within the stated LP
+  tolerance);
 - ``withstands`` of 10^6 wrenches uniform in a box around the set (as
   ``benchmarks/withstand.py``) and of 10^6 inside it, answers compared;
 - one-shot ``distribute_forces`` per method and ``check_task`` (a planar and a 3-D
@@ -17,7 +19,8 @@ this checkout. Cases:
   wrench's right-hand side, the solve and the read).
 
 Where the 20,000 candidates per second are not reached, the profile of the after tree's
-``score_grasps`` says where the time goes.
+``score_grasps`` says where the time goes (a table in the report; the whole cProfile
+listing of both calls with ``--profile-out FILE``).
 
 Run: ``python benchmarks/candidates.py [--rounds 3] [--base-rev REV] [--out FILE]`` from
 the repository root.
@@ -46,8 +49,8 @@ from common import script_main  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 N_CAND = 1000
 DIRS = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 0.02], [0, 0, -0.02]]
-CASES = ("score_tri", "score_tri_dirs", "score_20gon", "score_20gon_dirs", "withstand_box",
-         "withstand_inside", "oneshot")
+CASES = ("score_tri", "score_tri_dirs", "score_tri_closed", "score_20gon", "score_20gon_dirs",
+         "score_20gon_closed", "withstand_box", "withstand_inside", "oneshot")
 
 
 # ------------------------------------------------------------------ the worker side
@@ -76,13 +79,20 @@ def _timed(fn, reps):
     return ts, out
 
 
-def _score_case(go, name, dirs, reps):
+def _score_case(go, name, dirs, reps, closed=False):
+    import inspect
+
     obj = _objects(go)[name]
     cands = _cands(go, obj, N_CAND)
     H = go.MDH.thesis()
     D = np.array(DIRS, float) if dirs else None
-    ts, s = _timed(lambda: go.score_grasps(obj, cands, hand=H, directions=D), reps)
-    ans = {"closed": s.closed.tolist(), "margin": s.margin.tolist(), "n_ik": s.n_ik.tolist(),
+    # the planner's call where the tree has it (before it, the full call is the one)
+    kw = ({"ik_for": "closed"} if closed and "ik_for" in
+          inspect.signature(go.score_grasps).parameters else {})
+    ts, s = _timed(lambda: go.score_grasps(obj, cands, hand=H, directions=D, **kw), reps)
+    solved = s.closed if closed else np.ones(len(cands), bool)  # where both trees solve IK
+    ans = {"closed": s.closed.tolist(), "margin": s.margin.tolist(),
+           "n_ik": np.where(solved, s.n_ik, -1).tolist(),
            "scale": None if D is None else np.where(np.isnan(s.scale), -1.0, np.where(
                np.isinf(s.scale), -2.0, s.scale)).tolist()}
     return {"times": ts, "answers": ans, "feasible": int(s.feasible.sum())}
@@ -160,33 +170,82 @@ def worker(case: str, reps: int) -> dict:
 
     if case.startswith("score_"):
         name = case.split("_")[1]
-        return _score_case(go, name, case.endswith("_dirs"), reps)
+        closed = case.endswith("_closed")
+        return _score_case(go, name, case.endswith("_dirs") or closed, reps, closed)
     if case.startswith("withstand_"):
         return _withstand_case(go, case.endswith("inside"), reps)
     return _oneshot_case(go, reps)
 
 
-def profile_score(top: int = 12) -> list[str]:
-    """Own-time shares of the after tree's score_grasps with 6 directions (triangle)."""
+def _profiled(closed: bool):
+    """cProfile stats of the after tree's score_grasps with 6 directions (triangle), the
+    full call or ``ik_for="closed"``, and its wall time (s) unprofiled."""
     import graspopt as go
 
     obj = _objects(go)["tri"]
     cands = _cands(go, obj, N_CAND)
     H, D = go.MDH.thesis(), np.array(DIRS, float)
-    go.score_grasps(obj, cands, hand=H, directions=D)
+    kw = {"ik_for": "closed"} if closed else {}
+    ts, _ = _timed(lambda: go.score_grasps(obj, cands, hand=H, directions=D, **kw), 3)
     pr = cProfile.Profile()
     pr.enable()
-    go.score_grasps(obj, cands, hand=H, directions=D)
+    go.score_grasps(obj, cands, hand=H, directions=D, **kw)
     pr.disable()
-    st = pstats.Stats(pr)
+    return pstats.Stats(pr), min(ts)
+
+
+def _where(file: str, line: int, fname: str) -> str:
+    where = file.split("/graspopt/")[-1] if "/graspopt/" in file else os.path.basename(file)
+    return f"`{where}:{line}({fname})`"
+
+
+def profile_score(top: int = 12, closed: bool = False) -> list[str]:
+    """Own-time shares of the after tree's score_grasps with 6 directions (triangle)."""
+    st, _ = _profiled(closed)
     total = sum(v[2] for v in st.stats.values()) or 1.0
     rows = sorted(st.stats.items(), key=lambda kv: -kv[1][2])[:top]
     out = ["| own | own ms | calls | function |", "|---|---|---|---|"]
     for (file, line, fname), (_cc, nc, tt, _ct, _) in rows:
-        where = file.split("/graspopt/")[-1] if "/graspopt/" in file else os.path.basename(file)
         out.append(f"| {100 * tt / total:.0f}% | {tt * 1e3:.1f} | {nc} | "
-                   f"`{where}:{line}({fname})` |")
+                   f"{_where(file, line, fname)} |")
     return out
+
+
+#: The stages of score_grasps as the profile names them (cumulative time of each).
+STAGES = (("closure (all candidates)", "batch.py", "_closures"),
+          ("IK: the triangle roots (compiled)", "hand/_triangle_jit.py", "roots_small"),
+          ("IK: the roots' polish (compiled)", "hand/_triangle_jit.py", "polish_small"),
+          ("IK: placement, clearance, ranking", "hand/assemble.py", "place_solutions"),
+          ("IK: the IKSolution objects", "hand/ik.py", "solutions_of"),
+          ("scales: the stacked models", "withstand/batch.py", "mdh_inputs"),
+          ("scales: the compiled simplex", "withstand/scale_kernel.py", "scale_lps"))
+
+
+def profile_listing(top: int = 40) -> str:
+    """The whole profile of both calls: the stages, then cProfile's listing."""
+    import io
+
+    out = ["# Where score_grasps' time goes: cProfile of the after tree", "",
+           "triangle_345, 1,000 candidates, closure + IK + scale along 6 directions; one "
+           "profiled call each after a warm one (`benchmarks/candidates.py "
+           "--profile-out`).", ""]
+    for closed in (False, True):
+        st, wall = _profiled(closed)
+        total = sum(v[2] for v in st.stats.values()) or 1.0
+        label = 'ik_for="closed"' if closed else "the full call (IK of every candidate)"
+        out += [f"## {label}: {wall:.3f} s unprofiled ({N_CAND / wall:,.0f} candidates "
+                f"per second), {total:.3f} s profiled", "", "| stage | cumulative ms | "
+                "share |", "|---|---|---|"]
+        for name, file, fn in STAGES:
+            ct = sum(v[3] for (f, _, n), v in st.stats.items() if f.endswith(file)
+                     and n == fn)
+            out.append(f"| {name} | {ct * 1e3:.1f} | {100 * ct / total:.0f}% |")
+        buf = io.StringIO()
+        st.stream = buf
+        st.sort_stats("tottime").print_stats(top)
+        text = buf.getvalue().replace(str(ROOT) + "/", "")
+        out += ["", "```", text[text.index("ncalls"):].rstrip(), "```", ""]
+    return "\n".join(out)
 
 
 # ------------------------------------------------------------------ the driver side
@@ -225,7 +284,7 @@ def _compare(a: dict, b: dict) -> str:
     return txt
 
 
-def run(rounds: int, base_rev: str | None) -> str:
+def run(rounds: int, base_rev: str | None, profile_out: str | None = None) -> str:
     rev = base_rev or subprocess.run(["git", "-C", str(ROOT), "merge-base", "HEAD", "main"],
                                      check=True, capture_output=True,
                                      text=True).stdout.strip()
@@ -238,6 +297,8 @@ def run(rounds: int, base_rev: str | None) -> str:
                 reps = 2 if case.startswith("score_") else 3
                 for side, tree in (("before", base), ("after", ROOT)):
                     res[case][side].append(_run_worker(tree, case, reps))
+    if profile_out:
+        Path(profile_out).write_text(profile_listing() + "\n")
     return _report(res, rev, rounds)
 
 
@@ -254,9 +315,15 @@ def _report(res: dict, rev: str, rounds: int) -> str:
     labels = {"score_tri": "score_grasps, 1,000 candidates (triangle_345): closure + IK",
               "score_tri_dirs": "score_grasps, 1,000 candidates (triangle_345): closure + "
                                 "IK + scale along 6 directions",
+              "score_tri_closed": "score_grasps, 1,000 candidates (triangle_345): closure + "
+                                  "6 scales, IK of the closed ones (after: `ik_for="
+                                  "\"closed\"`; before: the full call)",
               "score_20gon": "score_grasps, 1,000 candidates (random 20-gon): closure + IK",
               "score_20gon_dirs": "score_grasps, 1,000 candidates (random 20-gon): closure "
                                   "+ IK + scale along 6 directions",
+              "score_20gon_closed": "score_grasps, 1,000 candidates (random 20-gon): closure "
+                                    "+ 6 scales, IK of the closed ones (after: `ik_for="
+                                    "\"closed\"`; before: the full call)",
               "withstand_box": "withstands, 10^6 wrenches uniform in a box around the set",
               "withstand_inside": "withstands, 10^6 wrenches inside the set"}
     for case, label in labels.items():
@@ -266,14 +333,19 @@ def _report(res: dict, rev: str, rounds: int) -> str:
         extra = res[case]["after"][0]
         what = (f"{extra['feasible']} closed and reachable" if "feasible" in extra
                 else f"{extra['held']} held")
+        same = _compare(extra["answers"], res[case]["before"][0]["answers"])
+        if case.endswith("_closed"):
+            same = same.replace("IK counts", "IK counts (of the closed)")
         lines.append(f"| {label} ({what}) | {b:.3f} | {a:.3f} | {b / a:.1f}x | {n / a:,.0f} | "
-                     f"{_compare(extra['answers'], res[case]['before'][0]['answers'])} |")
+                     f"{same} |")
     lines += _oneshot_table(res["oneshot"])
     lines += ["", "Targets (issue 30): 20,000 candidates per second with closure, IK and 6 "
               "scales; 10^6 wrenches in 0.1 s; one-shot calls within 5x their prepared "
               "re-solve.", "", "## Where score_grasps' time goes (after, triangle_345, "
               "closure + IK + 6 directions, one call)", ""]
     lines += profile_score()
+    lines += ["", '## The same with `ik_for="closed"`', ""]
+    lines += profile_score(closed=True)
     return "\n".join(lines)
 
 
@@ -295,7 +367,9 @@ def _oneshot_table(rows: dict) -> list[str]:
 def main(argv=None) -> int:
     options = [("--rounds", {"type": int, "default": 3, "help": "interleaved rounds"}),
                ("--base-rev", {"default": None, "help": "the before revision (default: the "
-                               "merge-base of HEAD and main)"})]
+                               "merge-base of HEAD and main)"}),
+               ("--profile-out", {"default": None, "help": "write the whole profile of "
+                                  "score_grasps (both calls) to this file"})]
     return script_main(__doc__, run, options, argv)
 
 
