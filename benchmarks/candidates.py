@@ -294,7 +294,7 @@ def run(rounds: int, base_rev: str | None, profile_out: str | None = None) -> st
         _export(rev, base)
         for _ in range(rounds):  # interleaved: before, after, before, after, ...
             for case in CASES:
-                reps = 2 if case.startswith("score_") else 3
+                reps = 3
                 for side, tree in (("before", base), ("after", ROOT)):
                     res[case][side].append(_run_worker(tree, case, reps))
     if profile_out:
