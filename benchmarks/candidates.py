@@ -341,12 +341,34 @@ def _report(res: dict, rev: str, rounds: int) -> str:
     lines += _oneshot_table(res["oneshot"])
     lines += ["", "Targets (issue 30): 20,000 candidates per second with closure, IK and 6 "
               "scales; 10^6 wrenches in 0.1 s; one-shot calls within 5x their prepared "
-              "re-solve.", "", "## Where score_grasps' time goes (after, triangle_345, "
-              "closure + IK + 6 directions, one call)", ""]
-    lines += profile_score()
+              "re-solve.", ""]
+    full, roots_full = profile_score(), _roots_share(False)
+    closed, roots_closed = profile_score(closed=True), _roots_share(True)
+    rate = {c: N_CAND / statistics.median([t for r in res[c]["after"] for t in r["times"]])
+            for c in ("score_tri_dirs", "score_tri_closed")}
+    lines += [f"Not reached: with 6 scales the full call scores {rate['score_tri_dirs']:,.0f} "
+              f"candidates per second and `ik_for=\"closed\"` {rate['score_tri_closed']:,.0f} "
+              f"(triangle_345, this run). The IK's compiled triangle root finder "
+              f"(`roots_small`: 32 samples of each theta_0 arc, 26 bisections per root, 40 "
+              f"golden-section steps per near-zero extremum, three triangles per candidate) "
+              f"is {roots_full:.0f}% of the full call's time and {roots_closed:.0f}% of the "
+              f"closed-only call's; a faster root finder would change the IK's answers (the "
+              f"batch must give solve_ik's bit for bit). The whole profile with the time per "
+              f"stage: `candidates_profile.md`.", "",
+              "## Where score_grasps' time goes (after, triangle_345, closure + IK + 6 "
+              "directions, one call)", ""]
+    lines += full
     lines += ["", '## The same with `ik_for="closed"`', ""]
-    lines += profile_score(closed=True)
+    lines += closed
     return "\n".join(lines)
+
+
+def _roots_share(closed: bool) -> float:
+    """The triangle root finder's share (%) of a profiled score_grasps call's time."""
+    st, _ = _profiled(closed)
+    total = sum(v[2] for v in st.stats.values()) or 1.0
+    return 100 * sum(v[3] for (f, _, n), v in st.stats.items()
+                     if f.endswith("hand/_triangle_jit.py") and n == "roots_small") / total
 
 
 def _oneshot_table(rows: dict) -> list[str]:
