@@ -21,15 +21,16 @@ not certify by :func:`graspopt.max_wrench_scale` itself; with a named
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from ._validate import as_array, as_scalar
+from ._validate import as_array, as_choice, as_scalar
 from .closure import force_closure
 from .closure.closure import (
     CLOSURE_TOL,
+    FAR_FRAME,
     MAX_GENERATORS,
     ClosureResult,
     closure_frame,
@@ -45,6 +46,7 @@ from .hand.assemble import place_solutions
 from .hand.ik import (
     check_ik_inputs,
     labelled_sides,
+    local_origin,
     parse_labelings,
     rank_placed,
     solutions_of,
@@ -66,7 +68,8 @@ class GraspScores:
         Its ``margin`` (``> 0`` iff closed).
     n_ik : ndarray of int, shape (N,)
         Number of IK solutions :func:`graspopt.solve_ik` returns (0 without a
-        hand, or for candidates of other than 3 contacts).
+        hand, or for candidates of other than 3 contacts); -1 where not solved
+        (``ik_for="closed"`` and the candidate is not closed).
     advantage : ndarray, shape (N,)
         The best solution's largest joint torque per newton of squeeze
         (N m / N; lower is better); ``inf`` without a solution.
@@ -157,6 +160,11 @@ def _check_limits(limits: dict, with_hand: bool) -> None:
             raise InvalidInputError("tau_max (N m) limits joint torques: it needs hand=")
 
 
+#: What ``score_grasps(ik_for=...)`` solves the IK (or the placement) of: every candidate,
+#: or the closed ones only (the others get ``n_ik = -1``).
+IK_FOR = ("all", "closed")
+
+
 def _check_options(directions, task, labelings, object_height, tol, limits, hand=None,
                    solver=None):
     """score_grasps' options checked once, before any candidate is scored:
@@ -181,57 +189,88 @@ def _check_options(directions, task, labelings, object_height, tol, limits, hand
     return tol, D
 
 
-def _primitive_wrenches(grasps: list[Grasp]) -> list[np.ndarray]:
+def _frames(grasps: list[Grasp], P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`~graspopt.closure.closure.closure_frame` of every three-contact grasp (its
+    contacts ``P`` (B, 3, 2), m): points (B, 2) (m) and moment scales (B,) (m). A grasp
+    whose contacts are clearly near its origin (within ``FAR_FRAME`` times their spread,
+    by a margin far above rounding) keeps its own frame, decided on the stacked arrays;
+    any other is ``closure_frame``'s own answer."""
+    O = np.array([g.origin for g in grasps], dtype=float).reshape(-1, 2)
+    ctr = P.sum(axis=1) / 3
+    spread = np.max(np.hypot(P[..., 0] - ctr[:, None, 0], P[..., 1] - ctr[:, None, 1]),
+                    axis=1)
+    near = np.hypot(*(ctr - O).T) <= FAR_FRAME * spread * (1.0 - 1e-9)
+    scale = np.array([g.torque_scale for g in grasps], dtype=float)
+    for i in np.flatnonzero(~near):
+        O[i], scale[i] = closure_frame(grasps[i])
+    return O, scale
+
+
+def _primitive_wrenches(grasps: list[Grasp]) -> tuple[list[int], np.ndarray, dict]:
     """``g.primitive_wrenches(scaled=True)`` of every grasp about the frame
     :func:`~graspopt.closure.closure.closure_frame` chooses (as :func:`force_closure`
-    decides it: the contacts' centroid for a grasp far from its origin), the same
-    operations on the stacked arrays of the frictional grasps of 3 contacts (bit for bit
-    the same)."""
-    Ws: list[Any] = [None] * len(grasps)
+    decides it: the contacts' centroid for a grasp far from its origin): the frictional
+    grasps of 3 contacts (their indices, and their generators (B, 3, 6) by the same
+    operations on stacked arrays, bit for bit the same), the others' one by one (a dict
+    by index)."""
     three = [i for i, g in enumerate(grasps) if g.k == 3 and g.d == 2]
+    W = np.zeros((0, 3, 6))
     if three:
         sel = [grasps[i] for i in three]
-        n = np.stack([g.normals for g in sel])
+        n = np.array([g.normals for g in sel], dtype=float)
         t = np.stack([-n[..., 1], n[..., 0]], axis=-1)  # Grasp.tangents: rot90(n)
-        mu = np.stack([g.mu for g in sel])[..., None]
+        mu = np.array([g.mu for g in sel], dtype=float)[..., None]
         F = np.stack([n + mu * t, n - mu * t], axis=2).reshape(len(sel), -1, 2)
-        frames = [closure_frame(g) for g in sel]  # force_closure's point and moment scale
-        pts = np.repeat(np.stack([g.points - c for g, (c, _) in zip(sel, frames,
-                                                                    strict=True)]), 2, axis=1)
+        P = np.array([g.points for g in sel], dtype=float)
+        c, scale = _frames(sel, P)  # force_closure's point and moment scale
+        pts = np.repeat(P - c[:, None], 2, axis=1)
         m = pts[..., 0] * F[..., 1] - pts[..., 1] * F[..., 0]
-        m = m / np.array([s for _, s in frames])[:, None]
-        W = np.concatenate([np.transpose(F, (0, 2, 1)), m[:, None]], axis=1)
-        for j, i in enumerate(three):
-            Ws[i] = W[j]
-    for i, g in enumerate(grasps):
-        if Ws[i] is None:
-            c, s = closure_frame(g)
-            Ws[i] = g.with_(origin=c, torque_scale=s).primitive_wrenches(scaled=True)
-    return Ws
+        m = m / scale[:, None]
+        W = np.ascontiguousarray(np.concatenate([np.transpose(F, (0, 2, 1)), m[:, None]],
+                                                axis=1))
+    rest = {}
+    for i in sorted(set(range(len(grasps))) - set(three)):
+        c, s = closure_frame(grasps[i])
+        rest[i] = grasps[i].with_(origin=c, torque_scale=s).primitive_wrenches(scaled=True)
+    return three, W, rest
 
 
 def _closures(grasps: list[Grasp], tol: float) -> list[ClosureResult]:
     """force_closure of every candidate: one compiled loop where the exact path applies."""
     out: list[Any] = [None] * len(grasps)
-    Ws = _primitive_wrenches(grasps)
+    three, W3, rest = _primitive_wrenches(grasps)
+    groups = [(three, W3)] if three else []
     by_g: dict[int, list[int]] = {}
-    for i, W in enumerate(Ws):
+    for i, W in rest.items():
         if W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
             by_g.setdefault(W.shape[1], []).append(i)
-    for idx in by_g.values():
-        W = np.stack([Ws[i] for i in idx])
-        status, d, rank = closure_lp_vertices_batch(np.array(W, order="C"))
-        for j, i in enumerate(idx):
-            if status[j] == 1:
-                out[i] = closure_result(float(d[j]), int(rank[j]), 3, tol, None, W[j])
+    groups += [(idx, np.array([rest[i] for i in idx], order="C")) for idx in by_g.values()]
+    for idx, W in groups:
+        status, d, rank = closure_lp_vertices_batch(W)
+        dl, rl = d.tolist(), rank.tolist()
+        for j in np.flatnonzero(status == 1).tolist():
+            out[idx[j]] = closure_result(dl[j], rl[j], 3, tol, None, W[j])
     for i, g in enumerate(grasps):
         if out[i] is None:  # rank-deficient or large: the LP, as force_closure does
             out[i] = force_closure(g, tol=tol)
     return out
 
 
+def _origins(hand: MDH, pts: np.ndarray) -> np.ndarray:
+    """:func:`~graspopt.hand.ik.local_origin` of every grasp's contacts ``pts`` (G, 3, 2)
+    (m), shape (G, 2): zero where every coordinate is below ``512 l_f`` (never more than
+    half its rounding step), else the function's own answer."""
+    o = np.zeros((len(pts), 2))
+    far = np.flatnonzero(np.abs(pts).max(axis=(1, 2)) >= 512.0 * hand.crank_length)
+    for i in far:
+        o[i] = local_origin(hand, pts[i])
+    return o
+
+
 def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
-    """solve_ik of every 3-contact candidate at once: counts and best solutions."""
+    """solve_ik of every 3-contact candidate at once: counts and best solutions; the
+    grasps grouped by the local origin :func:`~graspopt.hand.solve_ik` solves them about
+    (the object moved by it, the palm poses moved back), as the single call does."""
     N = len(grasps)
     n_ik = np.zeros(N, dtype=np.intp)
     adv = np.full(N, np.inf)
@@ -239,25 +278,45 @@ def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
     three = [i for i, g in enumerate(grasps) if g.k == 3]
     if not three:
         return n_ik, adv, best
-    perms, allow_mirror = parse_labelings(labelings)
-    for i in three:
-        check_ik_inputs(hand, grasps[i], object_height)
+    check_ik_inputs(hand, grasps[three[0]], object_height)  # the others: Grasps of 3 too
     pts = np.stack([grasps[i].points for i in three])
     nrm = np.stack([grasps[i].normals for i in three])
+    o = _origins(hand, pts)
+    keys, group = np.unique(o, axis=0, return_inverse=True)
+    for gk, ok in enumerate(keys):
+        rows = np.flatnonzero(group.reshape(-1) == gk)
+        moved = obj if not ok.any() or obj is None else obj.transformed(translation=-ok)
+        counts, first_adv, sols = _ik_about(hand, pts[rows] - ok if ok.any() else pts[rows],
+                                            nrm[rows], labelings, moved, object_height, ok)
+        at = np.asarray(three)[rows]
+        n_ik[at] = counts
+        adv[at] = first_adv
+        for i, sol in zip(at.tolist(), sols, strict=True):
+            best[i] = sol
+    return n_ik, adv, best
+
+
+def _ik_about(hand: MDH, pts: np.ndarray, nrm: np.ndarray, labelings, obj,
+              object_height: float, origin: np.ndarray) -> tuple:
+    """One origin group's IK (contacts ``pts`` (G, 3, 2) about ``origin`` (m)): counts
+    (G,), the best solution's advantage (G,; inf where none), the best solutions."""
+    perms, allow_mirror = parse_labelings(labelings)
     P = pts - hand.tip_radius * nrm
     L = labelled_sides(P, perms).reshape(-1, 3) / hand.crank_length
     S = solve_triangles(L, rho=hand.axis_radius / hand.crank_length, compiled=True)
     X = place_solutions(hand, P, nrm, perms, S, allow_mirror, obj, object_height)
+    if origin.any():
+        X = replace(X, pose=X.pose + np.r_[origin, 0.0])
     X = rank_placed(X, perms)  # solve_ik's canonical order of tied solutions
-    counts = np.bincount(X.grasp, minlength=len(three))
+    counts = np.bincount(X.grasp, minlength=len(pts))
     first = np.r_[0, np.cumsum(counts)[:-1]]
     has = np.flatnonzero(counts)
-    sols = solutions_of(X, first[has])
-    for j, s in zip(has, sols, strict=True):
-        best[three[j]] = s
-    n_ik[three] = counts
-    adv[np.asarray(three)[has]] = X.advantage[first[has]]
-    return n_ik, adv, best
+    adv = np.full(len(pts), np.inf)
+    adv[has] = X.advantage[first[has]]
+    best: list[IKSolution | None] = [None] * len(pts)
+    for j, sol in zip(has.tolist(), solutions_of(X, first[has]), strict=True):
+        best[j] = sol
+    return counts, adv, best
 
 
 #: Seeds of :func:`~graspopt.hand.place_contacts` per candidate with any hand but the MDH.
@@ -317,12 +376,38 @@ def _scales(grasps: list[Grasp], idx: np.ndarray, D: np.ndarray, hand: MDH | Non
     return scale
 
 
+def _reach(hand: MDH | Hand | None, grasps: list[Grasp], sel: np.ndarray, labelings,
+           obj, object_height: float, placements: object) -> tuple:
+    """IK counts, advantages and best configurations of the candidates ``sel`` (the MDH's
+    exact IK, or any hand's placements); -1, inf and None for the others."""
+    N = len(grasps)
+    n_ik, adv, best = np.full(N, -1, dtype=np.intp), np.full(N, np.inf), [None] * N
+    if hand is None:
+        n_ik[:] = 0
+        return n_ik, adv, best
+    sub = [grasps[i] for i in sel]
+    if isinstance(hand, MDH):
+        got = _ik(hand, sub, labelings, obj, object_height)
+    else:
+        if placements is not None and (isinstance(placements, str)
+                                       or not isinstance(placements, Sequence)
+                                       or len(placements) != N):
+            _placed(hand, grasps, placements)  # refused there, naming placements
+        got = _placed(hand, sub, None if placements is None else
+                      [placements[i] for i in sel])
+    n_ik[sel], adv[sel] = got[0], got[1]
+    for j, i in enumerate(sel.tolist()):
+        best[i] = got[2][j]
+    return n_ik, adv, best
+
+
 # size: the options, then closure, IK (or placement), scales and task, each a branch
 def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None,
                  directions: object = None, task: object = None,
                  labelings: str | tuple = "cyclic", object_height: float = 0.0,
                  tol: float = CLOSURE_TOL, solver: str | None = None,
-                 placements: object = None, **limits: Any) -> GraspScores:
+                 placements: object = None, ik_for: str = "all",
+                 **limits: Any) -> GraspScores:
     """Score ``N`` candidate grasps of one object in one call.
 
     Parameters
@@ -358,6 +443,11 @@ def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None
         Any hand but the MDH: precomputed placements instead of ``place_contacts``, one
         entry per candidate (a Placement, a list of them, or None), each checked against
         its candidate's contacts.
+    ik_for : {"all", "closed"}
+        Whose IK (or placement) is solved: every candidate's (the default), or only the
+        closed candidates' (a planner's call: the IK of a candidate that is not closed
+        is never used); the others then get ``n_ik = -1``, ``advantage = inf`` and
+        ``best_ik = None``. Every entry that is solved equals the default's.
     **limits
         ``mu``, ``f_min``, ``f_max``, ``tau_max`` of the withstand and task queries
         (with any hand but the MDH ``tau_max`` may be one limit per joint).
@@ -377,20 +467,15 @@ def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None
                                 "candidates score_grasps solves exactly)")
     tol, D = _check_options(directions, task, labelings, object_height, tol, limits, hand,
                             solver)
+    ik_for = as_choice("ik_for", ik_for, IK_FOR)
     if task is not None:
         task = task.at(o)  # com=None (the default task's): the centroid of obj's section
     cl = _closures(grasps, tol)
     closed = np.array([c.closed for c in cl], dtype=bool)
     N = len(grasps)
-    if isinstance(hand, MDH):
-        n_ik, adv, best = _ik(hand, grasps, labelings, o, object_height)
-        go_on = closed & (n_ik > 0)
-    elif hand is not None:
-        n_ik, adv, best = _placed(hand, grasps, placements)
-        go_on = closed & (n_ik > 0)
-    else:
-        n_ik, adv, best = np.zeros(N, np.intp), np.full(N, np.inf), [None] * N
-        go_on = closed
+    sel = np.flatnonzero(closed) if ik_for == "closed" else np.arange(N)
+    n_ik, adv, best = _reach(hand, grasps, sel, labelings, o, object_height, placements)
+    go_on = closed & (n_ik > 0) if hand is not None else closed
     scale = task_stable = task_margin = None
     if D is not None:
         scale = _scales(grasps, np.flatnonzero(go_on), D, hand, best, solver, limits)
