@@ -27,18 +27,22 @@ runs on meshes only). Time per object: placement (or the pipeline) plus simulati
 clock on this machine. A documented subset: five convex bundled objects (the run stays
 within the session's 15 minutes on 2 shared cores).
 
-YCB meshes (a subset of two of ``benchmarks/ycb3d_shake.py``'s, one that passes its shake
-and one that does not, for time: each hand's mesh route takes about a minute per mesh on
-the shared machine; ``--ycb`` takes more): each hand's own mesh route (``go.grasp_mesh(mesh,
-hand=h)``), then ``go.simulate(mesh, report=r)``
+YCB meshes (:data:`YCB`, six of ``benchmarks/ycb3d_shake.py``'s): each hand's own mesh
+route (``go.grasp_mesh(mesh, hand=h, max_planes=MESH_PLANES)``), then
+``go.simulate(mesh, report=r)``
 (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight, the
 shake with gravity on, each push predicted by the hand's torque-limited capacity,
 :func:`graspopt.sim.hand_mesh.predict_pushes`); the MDH's mesh route and its own shake
-(``shake_test``) as the baseline row.
+(``shake_test``) as the baseline row. Every mesh a hand does not hold says why (not
+grasped and the planes' reasons, not simulated because a link starts inside the mesh's
+pieces, the settled grasp not the analysed one, or the pushes that fell out against
+their prediction).
 
 Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
-[--out FILE]``; ``--servo 0.01,0.02,0.05,0.1`` instead runs the prisms once per hinge deflection
-of the servo (rad), side by side (committed: ``results/hands_servo.md``, the multi-joint hands).
+[--jobs N] [--out FILE]`` (``--objects ""``: the YCB part alone, committed as
+``results/hands_ycb.md``; ``--ycb ""``: the prisms alone); ``--servo 0.01,0.02,0.05,0.1``
+instead runs the prisms once per hinge deflection of the servo (rad), side by side
+(committed: ``results/hands_servo.md``, the multi-joint hands).
 (committed: ``results/hands.md``).
 """
 
@@ -237,7 +241,12 @@ def _mdh_row(objects) -> dict:
     return row
 
 
-YCB = ("005_tomato_soup_can", "009_gelatin_box")
+#: YCB meshes of ``benchmarks/ycb3d_shake.py``'s (boxes, cans and a bottle the hands'
+#: openings span).
+YCB = ("005_tomato_soup_can", "009_gelatin_box", "003_cracker_box", "004_sugar_box",
+       "010_potted_meat_can", "006_mustard_bottle")
+#: Grasp planes each hand's mesh route tries (the MDH baseline's ``max_planes`` too).
+MESH_PLANES = 3
 
 
 def _mesh_row(hand: str) -> dict:
@@ -245,72 +254,96 @@ def _mesh_row(hand: str) -> dict:
             "held": 0, "agree": 0, "pred_hold": 0, "notes": []}
 
 
-def _count_shake(row: dict, sh, name: str, extra: str = "") -> None:
-    """A shake into ``row``: passed, pushes held, pushes predicted right, a note."""
+def _shake_note(sh, name: str, extra: str = "") -> dict:
+    """One shake's counts and note (held, predicted per push along +x-x+y-y+z-z)."""
     held, pred = np.asarray(sh.held, bool), np.asarray(sh.predicted, bool)
-    row["sim"] += 1
-    row["shake"] += int(sh.passed)
-    row["held"] += int(held.sum())
-    row["agree"] += int(np.sum(held == pred))
-    row["pred_hold"] += int(pred.sum())
-    row["notes"].append(f"{name}: shake {'passed' if sh.passed else 'failed'} "
-                        f"(held {''.join('1' if h else '0' for h in held)}, predicted "
-                        f"{''.join('1' if q else '0' for q in pred)} along +x-x+y-y+z-z"
-                        f"{extra})")
+    wrong = [lab for lab, h, q in zip(sh.labels, held, pred, strict=True) if h != q]
+    return {"sim": 1, "shake": int(sh.passed), "held": int(held.sum()),
+            "agree": int(np.sum(held == pred)), "pred_hold": int(pred.sum()),
+            "note": f"{name}: shake {'passed' if sh.passed else 'failed'} (held "
+                    f"{''.join('1' if h else '0' for h in held)}, predicted "
+                    f"{''.join('1' if q else '0' for q in pred)} along +x-x+y-y+z-z"
+                    + (f"; predicted wrong: {', '.join(wrong)}" if wrong else "")
+                    + f"{extra})"}
 
 
-def _mdh_mesh(row: dict, m, name: str) -> None:
+def _mdh_mesh(name: str) -> dict:
     """The MDH baseline on one mesh: its mesh route and its own shake (``shake_test``)."""
     from graspopt.pipeline import run_pipeline_3d
     from graspopt.pipeline.mesh_contacts import lift_task
     from graspopt.sim.shake import shake_test
 
-    row["tried"] += 1
+    m = go.as_mesh(f"ycb:{name}")
     t0 = time.perf_counter()
-    r = run_pipeline_3d(m, task=lift_task(m), max_planes=4)
+    r = run_pipeline_3d(m, task=lift_task(m), max_planes=MESH_PLANES)
     if not r.success:
-        row["notes"].append(f"{name}: the mesh route found no grasp")
-        return
-    row["grasped"] += 1
+        return {"note": f"{name}: the mesh route found no grasp"}
     sh = shake_test(r)
-    row["times"].append(time.perf_counter() - t0)
-    _count_shake(row, sh, name)
+    return {"grasped": 1, "time": time.perf_counter() - t0, **_shake_note(sh, name)}
 
 
-def _hand_mesh(row: dict, hand, m, name: str) -> None:
-    """One hand on one mesh: its own mesh route, then ``go.simulate`` of the report."""
-    row["tried"] += 1
+def _hand_mesh(hand_name: str, name: str) -> dict:
+    """One hand on one mesh: its own mesh route, then ``go.simulate`` of the report; why
+    not, when it does not get to a shake."""
+    hand, m = go.load_hand(hand_name), go.as_mesh(f"ycb:{name}")
     t0 = time.perf_counter()
     try:
-        r = go.grasp_mesh(m, hand=hand)
+        r = go.grasp_mesh(m, hand=hand, max_planes=MESH_PLANES)
     except go.GraspOptError as e:  # recorded, the run goes on
-        row["notes"].append(f"{name}: grasp_mesh raised {type(e).__name__}: {e}")
-        return
+        return {"note": f"{name}: grasp_mesh raised {type(e).__name__}: {e}"}
     if not r.success:
         why = "; ".join(f"plane {a.plane}: {a.reason}" for a in r.attempts[:2])
-        row["notes"].append(f"{name}: {r.message} ({why})")
-        return
-    row["grasped"] += 1
+        return {"note": f"{name}: not grasped: {r.message} ({why})"}
     out = go.simulate(m, report=r)
-    row["times"].append(time.perf_counter() - t0)
-    if not out.success:
-        row["notes"].append(f"{name}: {out.message}")
-        return
+    dt = time.perf_counter() - t0
     f = r.forces
-    _count_shake(row, out.shake, name, f"; plane {r.plane_index}, fingers "
-                 f"{list(r.placement.fingers)}, safety {f.achieved:.2g}, peak joint torque "
-                 f"{f.peak_torque:.2g}")
+    where = (f"plane {r.plane_index}, fingers {list(r.placement.fingers)}, capacity "
+             f"{float(np.min(f.capacity)):.3g} x the lift, safety {f.achieved:.2g}, peak "
+             f"joint torque {f.peak_torque:.2g}")
+    if not out.success:
+        return {"grasped": 1, "time": dt, "note": f"{name}: not simulated: {out.message} "
+                f"({where})"}
+    depth = out.geometry.get("tip_depth")
+    extra = f"; {where}" + ("" if depth is None else
+                            f"; tips start up to {float(np.max(depth)) * 1e3:.2g} mm in the "
+                            "pieces")
+    return {"grasped": 1, "time": dt, **_shake_note(out.shake, name, extra)}
 
 
-def _mesh_rows(names, hands) -> tuple[list, list]:
-    """Per hand: YCB meshes grasped by its own mesh route, time, shake (module docstring)."""
+def _one(job: tuple) -> tuple:
+    hand, name = job
+    return job, (_mdh_mesh(name) if hand == "mdh (baseline)" else _hand_mesh(hand, name))
+
+
+def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0) -> tuple[list, list]:
+    """Per hand: YCB meshes grasped by its own mesh route, time, shake (module docstring);
+    ``jobs`` processes over the (hand, mesh) pairs, those not done within ``budget`` (s)
+    noted as such."""
     rows = {h: _mesh_row(h) for h in ("mdh (baseline)", *hands)}
-    loaded = {h: go.load_hand(h) for h in hands}
-    for name in names:
-        m = go.as_mesh(f"ycb:{name}")
-        _mdh_mesh(rows["mdh (baseline)"], m, name)
-        for h in hands:
-            _hand_mesh(rows[h], loaded[h], m, name)
+    todo = [(h, n) for n in names for h in rows]
+    done, t0 = {}, time.perf_counter()
+    import multiprocessing as mp
+
+    with mp.get_context("fork").Pool(max(jobs, 1)) as pool:
+        it = pool.imap_unordered(_one, todo)
+        for _ in todo:
+            left = budget - (time.perf_counter() - t0)
+            try:
+                job, res = it.next(timeout=max(left, 1e-3))
+            except mp.TimeoutError:
+                break
+            done[job] = res
+        pool.terminate()
+    for job in todo:  # in order: per mesh, per hand
+        row = rows[job[0]]
+        res = done.get(job, {"note": f"{job[1]}: not finished within the run's budget of "
+                                     f"{budget:.0f} s"})
+        row["tried"] += 1
+        for k in ("grasped", "sim", "shake", "held", "agree", "pred_hold"):
+            row[k] += res.get(k, 0)
+        if "time" in res:
+            row["times"].append(res["time"])
+        row["notes"].append(res["note"])
     return list(rows.values()), names
 
 
@@ -362,8 +395,39 @@ def _servo_rows(hs, objs, servo: str) -> list:
     return rows
 
 
+def _prism_lines(objs, rows) -> list[str]:
+    lines = [f"Objects: {', '.join(objs)} (bundled, simulated as prisms; a documented "
+             f"subset). mu {MU}; slip ramps along +-x, +-y (unit forces at the centroid), "
+             "scheduled law, against hand_load_factor (the MDH: max_wrench_scale through "
+             "go.simulate); shake: DexGraspBench's six pushes (1 g, 2 s, 5 cm / 15 deg), "
+             "gravity off, the squeeze torques held under the servo.", ""]
+    lines += _fmt(rows) + ["", "Per object:", ""]
+    return lines + [f"- {r['hand']}: {n}" for r in rows for n in r["notes"]]
+
+
+def _mesh_lines(names, mrows) -> list[str]:
+    lines = [f"## YCB meshes: {', '.join(names)}", "",
+             "Each hand runs its own mesh route, certified and torque-limited "
+             f"(`go.grasp_mesh(mesh, hand=h, max_planes={MESH_PLANES})`: the lift task, mu "
+             "0.5, its safety factor and limits; the links and palm clear of the mesh), then "
+             "`go.simulate(mesh, report=r)` (`simulate_hand_mesh_report`: the report's "
+             "placement, contacts and task-load torques, the mesh as CoACD's pieces, not "
+             "simulated when a link starts inside them, settled under the weight, then the "
+             "shake with gravity on under the servo). Each push (the weight plus 1 g along "
+             "an axis) is predicted to hold when the hand's torque-limited capacity at the "
+             "report's contacts is at least 1 (`predict_pushes`); `pushes predicted right` "
+             "is the predicted-vs-held agreement. The MDH row is the baseline: "
+             f"`run_pipeline_3d` (at most {MESH_PLANES} planes) and its own `shake_test` "
+             "(the report's torques, its rigid fixed-torque prediction per push). No slip "
+             "ramps: the sim layer has none for a hand on a mesh. Time per mesh: the mesh "
+             "route plus the simulation.", ""]
+    lines += _fmt_mesh(mrows) + ["", "Per mesh:", ""]
+    return lines + [f"- {r['hand']}: {n}" for r in mrows for n in r["notes"]]
+
+
 def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
-        ycb: str = ",".join(YCB), servo: str = "") -> str:
+        ycb: str = ",".join(YCB), servo: str = "", jobs: int = 1,
+        budget: float = 1500.0) -> str:
     t0 = time.perf_counter()
     objs = [o for o in objects.split(",") if o]
     hs = [h for h in hands.split(",") if h]
@@ -374,42 +438,20 @@ def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
                           "deflection per hinge (slides unchanged, 20 mm); otherwise as "
                           "hands.md.", ""] + _fmt(rows)
                          + ["", f"Whole run {time.perf_counter() - t0:.0f} s."])
-    rows = [_mdh_row(objs)] + [_hand_row(h, objs) for h in hs]
-    mrows, names = _mesh_rows([n for n in ycb.split(",") if n], hs)
     import mujoco
 
-    lines = ["# Every bundled hand in MuJoCo from its own MJCF (benchmarks/hands.py)", "",
-             f"Objects: {', '.join(objs)} (bundled, simulated as prisms; a documented subset). "
-             f"mu {MU}; slip ramps along +-x, +-y (unit forces at the centroid), scheduled "
-             "law, against hand_load_factor (the MDH: max_wrench_scale through go.simulate); "
-             "shake: DexGraspBench's six pushes (1 g, 2 s, 5 cm / 15 deg), gravity off, the "
-             "squeeze torques held under the servo.", "",
+    names = [n for n in ycb.split(",") if n]
+    title = ("Every bundled hand in MuJoCo from its own MJCF" if objs else
+             "Every bundled hand on YCB meshes in MuJoCo from its own MJCF")
+    lines = [f"# {title} (benchmarks/hands.py)", "",
              f"python {sys.version.split()[0]}, mujoco {mujoco.__version__}, "
-             f"{platform.machine()}, run with nice on 2 shared cores.", ""]
-    lines += _fmt(rows)
-    lines += ["", "Per object:", ""]
-    for r in rows:
-        for n in r["notes"]:
-            lines.append(f"- {r['hand']}: {n}")
-    lines += ["", f"## YCB meshes: {', '.join(names)}", "",
-              "Each hand runs its own mesh route, certified and torque-limited "
-              "(`go.grasp_mesh(mesh, hand=h)`: the lift task, mu 0.5, its default planes, "
-              "safety factor and limits), then `go.simulate(mesh, report=r)` "
-              "(`simulate_hand_mesh_report`: the report's placement, contacts and task-load "
-              "torques, the mesh as CoACD's pieces, settled under the weight, then the shake "
-              "with gravity on under the servo). Each push (the weight plus 1 g along an "
-              "axis) is predicted to hold when the hand's torque-limited capacity at the "
-              "report's contacts is at least 1 (`predict_pushes`). The MDH row is the "
-              "baseline: `run_pipeline_3d` (at most 4 planes) and its own `shake_test` (the "
-              "report's torques, its rigid fixed-torque prediction per push). No slip ramps: "
-              "the sim layer has none for a hand on a mesh. Time per mesh: the mesh route "
-              "plus the simulation.", ""]
-    lines += _fmt_mesh(mrows)
-    lines += ["", "Per mesh:", ""]
-    for r in mrows:
-        for n in r["notes"]:
-            lines.append(f"- {r['hand']}: {n}")
-    lines += ["", f"Whole run {time.perf_counter() - t0:.0f} s."]
+             f"{platform.machine()}, run with nice on 2 shared cores"
+             + (f", {jobs} processes over the (hand, mesh) pairs" if jobs > 1 else "") + ".", ""]
+    if objs:
+        lines += _prism_lines(objs, [_mdh_row(objs)] + [_hand_row(h, objs) for h in hs]) + [""]
+    if names:
+        lines += _mesh_lines(*_mesh_rows(names, hs, jobs, budget)[::-1]) + [""]
+    lines += [f"Whole run {time.perf_counter() - t0:.0f} s."]
     return "\n".join(lines)
 
 
@@ -417,6 +459,12 @@ if __name__ == "__main__":
     sys.exit(script_main(__doc__, run, [("--objects", {"default": ",".join(OBJECTS)}),
                                         ("--hands", {"default": ",".join(HANDS)}),
                                         ("--ycb", {"default": ",".join(YCB)}),
+                                        ("--jobs", {"type": int, "default": 1,
+                                                    "help": "processes over the YCB part's "
+                                                    "(hand, mesh) pairs"}),
+                                        ("--budget", {"type": float, "default": 1500.0,
+                                                      "help": "seconds for the YCB part; "
+                                                      "pairs not done are noted"}),
                                         ("--servo", {"default": "",
                                                      "help": "hinge deflections (rad) to "
                                                      "compare on the prisms"})]))

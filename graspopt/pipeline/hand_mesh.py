@@ -14,13 +14,17 @@ The MDH's mesh route (:mod:`.mesh_run`) with the hand stages of :mod:`.hand_stag
    the hand is placed again on those contacts (:func:`~graspopt.hand.place_contacts`, the
    reachable placement nearest the last), until every sphere touches the mesh within
    :data:`SEAT_TOL` (at most :data:`SEAT_ROUNDS` rounds);
-4. the fingertips not on a contact must clear the mesh, and the task (in the mesh frame)
-   must be held with the true contacts: the capacity and per-joint torques of
+4. the fingertips not on a contact must clear the mesh, so must the hand's links and palm
+   (:func:`~graspopt.pipeline.hand_links.link_clearance`: the 2-D run checks the section
+   only, and a link through the mesh away from the plane throws the object out in
+   MuJoCo), and the task (in the mesh frame) must be held with the true contacts: the
+   capacity and per-joint torques of
    :func:`~graspopt.pipeline.hand_forces.contact_forces` (6-D, Coulomb cones, the hand's
-   joint limits, the safety factor).
+   joint limits, the safety factor). The 2-D run's chosen placement is tried first, then
+   its other usable placements (at most :data:`MAX_PLACEMENTS` in all).
 
 The first plane that passes is the answer, every plane tried recorded with its reason.
-The palm against the mesh is not checked (as on the 2-D route); there is no path.
+There is no path.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from ..geometry.mesh import MESH_UNITS, Object3D, as_mesh
 from ..hand import Hand, Placement, place_contacts
 from .encode import encode
 from .hand_forces import HandForces, contact_forces
+from .hand_links import link_clearance
 from .hand_report import hand_part
 from .hand_run import run_hand_pipeline
 from .hand_stages import PLACE_SEEDS
@@ -48,7 +53,7 @@ from .report import GraspReport
 from .stages import PRESS_MIN
 
 __all__ = ["grasp_mesh_hand", "HandMeshReport", "HandMeshAttempt", "SEAT_TOL", "SEAT_ROUNDS",
-           "MAX_PLANES"]
+           "MAX_PLANES", "MAX_PLACEMENTS"]
 
 #: A fingertip sphere is seated when its centre is its radius from the mesh within this (m).
 SEAT_TOL = 1e-4
@@ -56,6 +61,8 @@ SEAT_TOL = 1e-4
 SEAT_ROUNDS = 4
 #: Planes tried by default.
 MAX_PLANES = 6
+#: Placements of a plane's 2-D run tried in 3-D at most (its chosen one first).
+MAX_PLACEMENTS = 4
 
 
 @dataclass(frozen=True)
@@ -199,19 +206,43 @@ def _free_clearance(m: Object3D, hand: Hand, p: Placement) -> float:
     return float(np.min(d - np.asarray(hand.tip_radii, dtype=float)[free]))
 
 
-def _verify(m: Object3D, hand: Hand, rep: GraspReport, plane: GraspPlane, W: np.ndarray,
-            mu: float, safety: float, solver: str | None) -> tuple[dict, str]:
-    """The plane's 2-D grasp in 3-D: seated, clear, holding the task (module docstring)."""
-    p, q, n, res, why = _seat(m, hand, _to_mesh(rep.state.hand.placement, plane))
+def _verify_one(m: Object3D, hand: Hand, p0: Placement, W: np.ndarray, mu: float,
+                safety: float, solver: str | None) -> tuple[dict, str]:
+    """One placement (mesh frame) in 3-D: seated, its free fingertips and its links clear of
+    the mesh, holding the task (module docstring)."""
+    p, q, n, res, why = _seat(m, hand, p0)
     out = {"placement": p, "points": q, "normals": n, "seat_residual": res}
     if why:
         return out, why
     clear = _free_clearance(m, hand, p)
     if not clear > 0:
         return out, f"an unused fingertip meets the mesh ({clear * 1e3:.3g} mm)"
+    link, geom = link_clearance(m, hand, p)
+    if not link > 0:
+        return out, f"a link or the palm meets the mesh ({geom}: {link * 1e3:.3g} mm)"
     f = contact_forces(q, n, mu, W, hand, p, safety=safety, f_min=PRESS_MIN, solver=solver)
     out["forces"] = f
     return out, "" if f.holds else f"not stable for the task with the true contacts: {f.message}"
+
+
+def _verify(m: Object3D, hand: Hand, rep: GraspReport, plane: GraspPlane, W: np.ndarray,
+            mu: float, safety: float, solver: str | None) -> tuple[dict, str]:
+    """The plane's 2-D grasp in 3-D (:func:`_verify_one`): the 2-D run's chosen placement,
+    then its other usable ones in their order (at most :data:`MAX_PLACEMENTS` in all),
+    the first that passes; else the chosen one's outcome, with how many were tried."""
+    hs = rep.state.hand
+    others = [x for x, ok in zip(hs.placements, hs.usable, strict=True)
+              if ok and x is not hs.placement]
+    tried = [hs.placement, *others][:MAX_PLACEMENTS]
+    first = None
+    for p in tried:
+        out, why = _verify_one(m, hand, _to_mesh(p, plane), W, mu, safety, solver)
+        if not why:
+            return out, ""
+        first = first or (out, why)
+    out, why = first
+    n = len(tried) - 1
+    return out, why + (f" (and {n} other placements of the 2-D run failed)" if n else "")
 
 
 # size: the options checked, then the loop over planes, each attempt recorded in order

@@ -15,7 +15,10 @@ torques, the skipped path), the typed :class:`~graspopt.pipeline.GraspReport`.
 - ``n = 2``: an antipodal pair. Two point contacts hold no moment about the line
   through them, so a load whose line misses it (the lift's weight at the centre of mass)
   is not held: first the chord through the task's centre of mass (its projection on the
-  plane) along the direction of the MIC's two most opposed contacts (the pair whose
+  plane) along the load's in-plane force (the line then meets the load's force and the
+  centre of mass's offset from the plane, so the load has no moment about it: the lift's
+  weight on a vertical section, however far the centre of mass is off the plane); then
+  the chord through it along the direction of the MIC's two most opposed contacts (the pair whose
   inward normals have the most negative dot product), its two ends on the boundary with
   the boundary's normals there (:func:`chord_pair`); then the MIC's two most opposed
   contacts themselves (a parallel jaw's two contacts close the grasp when the line
@@ -130,18 +133,30 @@ def _checked(s: Setting, g: Grasp) -> Candidate:
     return Candidate(None if why else g, g.info["construction"], error=why)
 
 
-def _pairs(s: Setting, gens: tuple, through: np.ndarray | None) -> Iterator[Candidate]:
+# size: the two-finger candidates in their order (module docstring), each pair once
+def _pairs(s: Setting, gens: tuple, through: np.ndarray | None,
+           along: np.ndarray | None = None) -> Iterator[Candidate]:
     """The two-finger candidates (module docstring), each pair once."""
     seen = set()
     m = s.mic
+    if through is not None and along is not None and np.linalg.norm(along) > 1e-9:
+        ch = chord_pair(s.obj, through, along)
+        if ch is not None:
+            g = Grasp(ch[0], ch[1], mu=s.mu, origin=m.center, torque_scale=m.radius,
+                      info={"construction": "chord through the centre of mass along the "
+                            "load"})
+            seen.add(np.round(np.sort(g.points, axis=0), 9).tobytes())
+            yield _checked(s, g)
     if len(m.normals) >= 2 and through is not None:
         i, j = opposed_pair(m.normals)
         ch = chord_pair(s.obj, through, m.normals[j] - m.normals[i])
         if ch is not None:
             g = Grasp(ch[0], ch[1], mu=s.mu, origin=m.center, torque_scale=m.radius,
                       info={"construction": "antipodal chord through the centre of mass"})
-            seen.add(np.round(np.sort(g.points, axis=0), 9).tobytes())
-            yield _checked(s, g)
+            key = np.round(np.sort(g.points, axis=0), 9).tobytes()
+            if key not in seen:
+                seen.add(key)
+                yield _checked(s, g)
     if len(m.normals) >= 2:
         i, j = opposed_pair(m.normals)
         g = Grasp(m.points[[i, j]], m.normals[[i, j]], mu=s.mu, origin=m.center,
@@ -194,14 +209,16 @@ def hand_couples(s: Setting, spacing: float) -> Iterator[Candidate]:
 
 def hand_candidates(s: Setting, n_fingers: int,
                     generators: Iterable[Callable] | None = None,
-                    through: object = None, spacing: float = 0.0) -> Iterator[Candidate]:
+                    through: object = None, spacing: float = 0.0,
+                    along: object = None) -> Iterator[Candidate]:
     """The candidate grasps for a hand of ``n_fingers`` (module docstring); ``through``
-    (2,) (m): the task's centre of mass in the plane, for two fingers; ``spacing`` (m): the
-    hand's finger spacing (:func:`finger_spacing`), for three or more with the default
-    generators."""
+    (2,) (m): the task's centre of mass in the plane, and ``along`` (2,) (N): the in-plane
+    force of its load, for two fingers; ``spacing`` (m): the hand's finger spacing
+    (:func:`finger_spacing`), for three or more with the default generators."""
     gens = tuple(generators or DEFAULT_GENERATORS)
     if n_fingers == 2:
-        return _pairs(s, gens, None if through is None else np.asarray(through, float)[:2])
+        return _pairs(s, gens, None if through is None else np.asarray(through, float)[:2],
+                      None if along is None else np.asarray(along, float)[:2])
     if generators is None:  # the MIC grasp, its reachable version, then the hand's couples
         gens = (*gens[:2], lambda s_: hand_couples(s_, spacing), *gens[2:])
     return itertools.chain.from_iterable(gen(s) for gen in gens)
@@ -286,8 +303,11 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
                         "" if cl0.closed else "not force-closed")]
     setting = Setting(o, TipSize(float(np.max(hand.tip_radii))), m, g0, mu_, solver)
+    W0 = np.asarray(ctx.wrenches, dtype=float)[0] if len(ctx.wrenches) else np.zeros(6)
+    # the load's in-plane force, when it is not along the plane's normal (N)
+    load = W0[:2] if np.linalg.norm(W0[:2]) > 1e-6 * np.linalg.norm(W0[:3]) else None
     cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens, ctx.task.com,
-                                             finger_spacing(hand)), budget)
+                                             finger_spacing(hand), load), budget)
     chosen, reason, last = _search(ctx, stages, cands, attempts)
     if chosen is None:
         stage = "closure" if all(a.stage in ("closure", "modify") for a in attempts[1:]) \

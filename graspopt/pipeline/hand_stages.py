@@ -201,8 +201,23 @@ class HandTorques:
         _, i, hf = best
         state = state.with_(hand=dataclasses.replace(hs, placement=hs.placements[i], forces=hf))
         if not hf.holds:
-            return state, f"not stable for the task: {hf.message}"
+            return state, f"not stable for the task: {hf.message}{_line_moment(state.grasp, hf)}"
         return state, ""
+
+
+def _line_moment(g: Grasp, hf: HandForces) -> str:
+    """For two contacts: the load's moment about the line through them (N m), which two
+    point contacts cannot hold ("" when it is nil or there are more contacts)."""
+    if g.k != 2:
+        return ""
+    P = np.c_[np.asarray(g.points, dtype=float), np.zeros(2)]
+    u = (P[1] - P[0]) / np.linalg.norm(P[1] - P[0])
+    w = np.asarray(hf.wrenches, dtype=float)[0]
+    m = float((w[3:] - np.cross(P[0], w[:3])) @ u)
+    if abs(m) <= 1e-9 * max(1.0, float(np.linalg.norm(w))):
+        return ""
+    return (f"; two point contacts hold no moment about the line through them, and the "
+            f"load has {abs(m):.3g} N m about it")
 
 
 @dataclass(frozen=True)

@@ -9,10 +9,14 @@ minimum-squeeze contact forces that hold ``safety`` times the task wrench at the
 contacts (:func:`graspopt.forces.distribute_forces_mesh`, every fingertip pressing at
 least ``f_min``) mapped to joint torques at the physical contact points
 (:func:`graspopt.forces.hand_torques.contact_torque_map`); a joint beyond its limit is a
-result, not an exception. The run settles the grasp with the object welded while the
-torques ramp in and its weight on (the mesh frame's ``-z``), then shakes it
-(:func:`graspopt.sim.hand_run.hand_shake`, gravity on); pushes are not predicted (the
-capacity of any hand at 3-D contacts is not built yet).
+result, not an exception. A placement that puts a link or the palm inside the pieces
+(:func:`placement_contacts`) is not simulated: the grasp MuJoCo would run is not the
+analysed one, and the report says so. The run settles the grasp with the object welded
+while the torques ramp in and its weight on (the mesh frame's ``-z``); a finger off the
+object or a link on it after settling is reported the same way; then it shakes it
+(:func:`graspopt.sim.hand_run.hand_shake`, gravity on); each push is predicted by the
+hand's torque-limited capacity at the contacts (:func:`predict_pushes`, through
+:func:`simulate_hand_mesh_report`).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from .model import xml_numbers
 from .shake import G
 
 __all__ = ["mesh_object_xml", "mesh_hand_torques", "MeshHandTorques", "simulate_hand_mesh",
+           "placement_contacts",
            "hand_mesh_report_fields", "predict_pushes", "simulate_hand_mesh_report"]
 
 
@@ -98,6 +103,30 @@ def mesh_hand_torques(hand, placement, grasp, wrench: object, safety: float = 2.
     return MeshHandTorques(not len(over), tau, r.forces, use, why)
 
 
+def placement_contacts(scene) -> dict:
+    """What meets the object in ``scene`` at its placement, before any step:
+    ``links`` (geom names of hand links or the palm inside or on the object's pieces),
+    ``link_depth`` (m, the deepest of them; 0 when none) and ``tip_depth`` ``(n_fingers,)``
+    (m, each fingertip's depth into the pieces, 0 when not touching: the pieces' excess
+    over the mesh where the fingertips are seated)."""
+    import mujoco
+
+    from .run import contacts
+
+    d = scene.data()
+    cons = contacts(scene, d)
+    link_set = set(scene.link_geoms.tolist())
+    nm = lambda g: mujoco.mj_id2name(scene.model, mujoco.mjtObj.mjOBJ_GEOM, int(g))  # noqa: E731
+    bad = [c for c in cons if c["kind"] != "tip-object" and set(c["geoms"]) & link_set
+           and c["dist"] < 0]
+    tip = np.zeros(scene.hand.n_fingers)
+    for c in cons:
+        if c["kind"] == "tip-object":
+            tip[c["finger"]] = max(tip[c["finger"]], -c["dist"])
+    return {"links": sorted({nm(g) for c in bad for g in c["geoms"] if g in link_set}),
+            "link_depth": max([-c["dist"] for c in bad], default=0.0), "tip_depth": tip}
+
+
 def simulate_hand_mesh(hand, placement, mesh, grasp, torques: object, mass: float = 0.2,
                        mu: float | None = None, shake: bool = True, pieces: str = "coacd",
                        **scene_kw) -> HandSimReport:
@@ -140,12 +169,21 @@ def simulate_hand_mesh(hand, placement, mesh, grasp, torques: object, mass: floa
     scene = build_hand_scene(hand, placement, mesh, mu=mu_, mass=m_, object_xml=xml,
                              origin=origin, **scene_kw)
     tau = np.asarray(torques, dtype=float)
-    _, geom = settle_grasp(scene, grasp, tau, weld=True, weight=[0.0, 0.0, -m_ * G])
     name = mesh.name or "mesh"
-    if not np.all(geom["touching"]):
-        return HandSimReport(hand.name, name, False, f"fingers "
-                             f"{np.flatnonzero(~geom['touching']).tolist()} off the object "
-                             "after settling", geom, [], None, tau, {"scene": scene})
+    start = placement_contacts(scene)
+    if start["links"]:
+        return HandSimReport(hand.name, name, False, "the simulated grasp is not the analysed "
+                             f"one: at the placement links {start['links']} are inside the "
+                             f"mesh's pieces (up to {start['link_depth'] * 1e3:.3g} mm)",
+                             start, [], None, tau, {"scene": scene})
+    _, geom = settle_grasp(scene, grasp, tau, weld=True, weight=[0.0, 0.0, -m_ * G])
+    geom = {**geom, "tip_depth": start["tip_depth"]}
+    if geom["link_contacts"] or not np.all(geom["touching"]):
+        why = (f"links {geom['link_contacts']} on the object" if geom["link_contacts"] else
+               f"fingers {np.flatnonzero(~geom['touching']).tolist()} off the object")
+        return HandSimReport(hand.name, name, False, f"the settled grasp is not the analysed "
+                             f"one ({why} after settling)", geom, [], None, tau,
+                             {"scene": scene})
     sh = hand_shake(scene, grasp, tau, gravity=True) if shake else None
     return HandSimReport(hand.name, name, True, "", geom, [], sh, tau, {"scene": scene})
 

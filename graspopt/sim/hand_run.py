@@ -150,8 +150,10 @@ def settle_grasp(scene, grasp, torques: object, weld: bool = False, weight: obje
             j = fi.index(c["finger"])
             cerr[j] = min(cerr[j], float(np.linalg.norm(c["pos"] - pts[j])))
     nm = lambda g: mujoco.mj_id2name(scene.model, mujoco.mjtObj.mjOBJ_GEOM, int(g))  # noqa: E731
-    links = sorted({nm(g) for c in cons if c["kind"] == "other" for g in c["geoms"]
-                    if g in set(scene.link_geoms.tolist())})
+    # a hand scene's link geoms are sim.run.contacts' "link-object" (any other hand geom
+    # "other"): both are links on the object
+    links = sorted({nm(g) for c in cons if c["kind"] in ("link-object", "other")
+                    for g in c["geoms"] if g in set(scene.link_geoms.tolist())})
     _, rot = shake_motion(np.zeros(3), _rot(p0), np.zeros(3), _rot(p1))
     return d, {"tip_error": tip_err, "contact_error": cerr, "touching": np.isfinite(cerr),
                "link_contacts": links, "motion": float(np.linalg.norm(p1[:3] - p0[:3])),

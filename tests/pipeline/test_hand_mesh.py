@@ -1,5 +1,8 @@
-"""grasp_mesh(mesh, hand=...) with a hand other than the MDH: the Barrett-like hand on a
-cone (its slanted side tilts the true normals out of the grasp plane).
+"""grasp_mesh(mesh, hand=...) with a hand other than the MDH: the parallel jaw on a box
+tilted 25 deg about x (its faces tilt the true normals out of the horizontal). (The
+Barrett-like hand on a cone, this test's case before, is refused since the route checks
+the links: its proximal links were 28 mm inside the cone; tests/pipeline/
+test_hand_mesh_links.py checks that check against MuJoCo.)
 
 Independent checks: the contacts on the surface and the fingertip spheres not cutting
 into it by trimesh's own proximity queries, the fingertips by MuJoCo's mj_forward on the
@@ -51,15 +54,17 @@ def _closest(tm, points: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def cone():
-    tm = trimesh.creation.cone(radius=0.04, height=0.10, sections=48)
-    r = go.grasp_mesh(tm, hand="barrett", mu=MU, max_planes=2)
+    """The tilted box (the fixture's name kept from the cone it replaced)."""
+    tm = trimesh.creation.box((0.04, 0.05, 0.06))
+    tm.apply_transform(trimesh.transformations.rotation_matrix(np.radians(25), [1, 0, 0]))
+    r = go.grasp_mesh(tm, hand="parallel_jaw", mu=MU, max_planes=2)
     return tm, r, json.loads(json.dumps(r.to_dict()))
 
 
 def test_the_mesh_route_dispatches_and_succeeds(cone):
     _tm, r, rec = cone
     assert isinstance(r, HandMeshReport) and r.success, r.message
-    assert rec["hand"]["name"] == "barrett" and rec["section"]["path"]["status"] == "skipped"
+    assert rec["hand"]["name"] == "parallel_jaw" and rec["section"]["path"]["status"] == "skipped"
     back = HandMeshReport.from_dict(json.loads(json.dumps(rec)))
     assert back.to_dict() == rec and "SUCCESS" in back.summary()
     # the live report keeps its mesh (for go.simulate(None, report=r)); the record does not
@@ -80,12 +85,12 @@ def test_fingertips_seated_on_the_mesh(cone):
         r = fk.tip_radius(f)
         assert np.linalg.norm(c - (P[j] - r * N[j])) < 2e-4  # seated within SEAT_TOL (1e-4)
         centres.append((c, r))
-    # every sphere touches the cone without cutting into it (0.1 mm)
+    # every sphere touches the box without cutting into it (0.1 mm)
     d = _closest(tm, np.array([c for c, _ in centres]))
     radii = np.array([r for _, r in centres])
     assert np.all(d >= radii - 1.5e-4) and np.all(np.abs(d - radii) <= 1.5e-4)
-    # the cone's slanted side tilts the true normals out of any plane of its axis and
-    # off the horizontal: the seated contacts are the true ones
+    # the tilted faces tilt the true normals off the horizontal: the seated contacts are
+    # the true ones
     assert np.max(np.abs(N[:, 2])) > 0.2
 
 

@@ -1,0 +1,137 @@
+"""Whether a hand's links and palm clear a mesh at a placement (:func:`link_clearance`).
+
+The mesh route with any hand (:mod:`.hand_mesh`) seats the fingertips on the mesh; the
+2-D run it starts from checks the fingertips against the section only, so a link or the
+palm can pass through the mesh away from the section plane (issue 29: the barrett and
+allegro grasps of YCB meshes that fell out in MuJoCo had links 5 to 25 mm inside the
+object at the placement). This is the check, on the hand's own collision geoms.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry.mesh import Object3D
+from ..hand import Hand, Placement
+
+__all__ = ["link_clearance", "LINK_SAMPLE"]
+
+#: Spacing (m) of the points sampled along a capsule's axis and on a box's or a cylinder's
+#: surface for :func:`link_clearance`.
+LINK_SAMPLE = 2e-3
+
+
+def _geom_samples(kind: str, size: np.ndarray, pos: np.ndarray, R: np.ndarray,
+                  step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points ``(n, 3)`` (m) and radii ``(n,)`` (m) whose spheres cover a geom: a sphere's
+    centre, a capsule's axis, a box's or a cylinder's surface (radius 0)."""
+    if kind == "sphere":
+        return pos[None], np.array([size[0]])
+    if kind == "capsule":
+        n = max(2, int(np.ceil(2 * size[1] / step)) + 1)
+        z = np.linspace(-size[1], size[1], n)
+        return pos + np.outer(z, R[:, 2]), np.full(n, size[0])
+    if kind == "box":
+        h = size[:3]
+        axes = [np.linspace(-a, a, max(2, int(np.ceil(2 * a / step)) + 1)) for a in h]
+        pts = []
+        for i in range(3):
+            j, k = [x for x in range(3) if x != i]
+            A, B = np.meshgrid(axes[j], axes[k], indexing="ij")
+            for s in (-h[i], h[i]):
+                P = np.zeros((A.size, 3))
+                P[:, i], P[:, j], P[:, k] = s, A.ravel(), B.ravel()
+                pts.append(P)
+        P = np.concatenate(pts)
+    else:  # cylinder: its side and its two discs
+        r, hz = size[0], size[1]
+        na = max(8, int(np.ceil(2 * np.pi * r / step)))
+        t = np.linspace(0.0, 2 * np.pi, na, endpoint=False)
+        z = np.linspace(-hz, hz, max(2, int(np.ceil(2 * hz / step)) + 1))
+        rr = np.linspace(0.0, r, max(2, int(np.ceil(r / step)) + 1))
+        side = np.c_[np.repeat(r * np.cos(t)[None], len(z), 0).ravel(),
+                     np.repeat(r * np.sin(t)[None], len(z), 0).ravel(),
+                     np.repeat(z, na)]
+        disc = np.c_[np.outer(rr, np.cos(t)).ravel(), np.outer(rr, np.sin(t)).ravel()]
+        P = np.r_[side, np.c_[disc, np.full(len(disc), hz)], np.c_[disc, np.full(len(disc), -hz)]]
+    return pos + P @ R.T, np.zeros(len(P))
+
+
+def _signed(m: Object3D, P: np.ndarray, rad: np.ndarray, step: float, tree, edge: float,
+            lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Clearance ``(n,)`` (m) of spheres ``(P, rad)`` from the mesh: exact (the closest
+    point, inside by the closest face's outward normal) for those within ``step`` of it,
+    a lower bound for the others (the distance from the nearest mesh vertex, or from the
+    mesh's bounding box, less the longest edge ``edge``); inside the mesh, minus the
+    distance plus the radius."""
+    out = np.linalg.norm(np.maximum(np.maximum(lo - P, P - hi), 0.0), axis=1) - rad
+    box = np.flatnonzero(out <= step)
+    if len(box):
+        dv, _ = tree.query(P[box])
+        out[box] = dv - edge - rad[box]
+        near = box[out[box] <= step]
+        if len(near):
+            q, d, face = m.closest_points(P[near])
+            nrm = np.asarray(m.trimesh.face_normals, dtype=float)[face]
+            inside = np.einsum("ij,ij->i", P[near] - q, nrm) < 0
+            out[near] = np.where(inside, -d - rad[near], d - rad[near])
+    return out
+
+
+# size: one loop over the hand's geoms, each filtered, covered by spheres and measured
+def link_clearance(m: Object3D, hand: Hand, p: Placement,
+                   step: float = LINK_SAMPLE) -> tuple[float, str]:
+    """The smallest clearance (m; negative: inside) between the mesh and the hand's links
+    and palm at placement ``p`` (mesh frame), and the geom that has it.
+
+    The geoms are those the simulation lets meet the object
+    (:func:`graspopt.sim.hand_scene.build_hand_scene`): every collidable sphere, capsule,
+    box and cylinder of an :class:`~graspopt.hand.MJCFHand` but those on the fingertips'
+    bodies (a fingertip's clearance is the seat's and the unused fingertips' check of
+    :mod:`.hand_mesh`). Each geom is covered by spheres (:func:`_geom_samples`, ``step``
+    apart), each sphere's clearance :func:`_signed`'s (exact within ``step`` of the mesh,
+    else a lower bound); a geom none of whose spheres nears the surface is inside when its
+    first sphere's centre is (the mesh's winding number); a box or a cylinder also meets
+    the mesh where a mesh vertex is inside it. ``(inf, "")`` for a hand with no such
+    geoms (one not from an MJCF file)."""
+    from scipy.spatial import cKDTree
+
+    from ..hand.mjcf import require_mujoco
+
+    model = getattr(hand, "model", None)
+    if model is None or not hasattr(hand, "tip_bodies"):
+        return float("inf"), ""
+    mujoco = require_mujoco()
+    d = mujoco.MjData(model)
+    d.qpos[hand.qpos_adr] = p.q
+    mujoco.mj_kinematics(model, d)
+    tips = set(np.asarray(hand.tip_bodies).tolist())
+    G = mujoco.mjtGeom
+    kinds = {int(G.mjGEOM_SPHERE): "sphere", int(G.mjGEOM_CAPSULE): "capsule",
+             int(G.mjGEOM_BOX): "box", int(G.mjGEOM_CYLINDER): "cylinder"}
+    V = np.asarray(m.vertices, dtype=float)
+    T = m.triangles
+    edge = float(np.max(np.linalg.norm(T - T[:, [1, 2, 0]], axis=2)))
+    tree, lo, hi = cKDTree(V), V.min(axis=0), V.max(axis=0)
+    best, name = float("inf"), ""
+    for g in range(model.ngeom):
+        if not (model.geom_contype[g] or model.geom_conaffinity[g]) or \
+                int(model.geom_bodyid[g]) in tips or int(model.geom_type[g]) not in kinds:
+            continue
+        kind, size = kinds[int(model.geom_type[g])], model.geom_size[g]
+        pos = p.to_object(d.geom_xpos[g][None])[0]
+        R = p.rotation @ d.geom_xmat[g].reshape(3, 3)
+        P, rad = _geom_samples(kind, size, pos, R, step)
+        c = _signed(m, P, rad, step, tree, edge, lo, hi)
+        cl = float(np.min(c))
+        if cl > step and np.all(P[0] >= lo) and np.all(P[0] <= hi) and \
+                m.winding_number(P[:1])[0] > 0.5:  # wholly inside
+            cl = -cl
+        if kind in ("box", "cylinder"):
+            loc = (V - pos) @ R  # mesh vertices in the geom's frame
+            hit = (np.all(np.abs(loc) <= size[:3], axis=1) if kind == "box" else
+                   (np.hypot(loc[:, 0], loc[:, 1]) <= size[0]) & (np.abs(loc[:, 2]) <= size[1]))
+            cl = min(cl, -1e-9) if np.any(hit) else cl
+        if cl < best:
+            best, name = cl, mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
+    return best, name
