@@ -315,11 +315,12 @@ def _one(job: tuple) -> tuple:
     return job, (_mdh_mesh(name) if hand == "mdh (baseline)" else _hand_mesh(hand, name))
 
 
-def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0) -> tuple[list, list]:
+def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0,
+               baseline: bool = True) -> tuple[list, list]:
     """Per hand: YCB meshes grasped by its own mesh route, time, shake (module docstring);
     ``jobs`` processes over the (hand, mesh) pairs, those not done within ``budget`` (s)
-    noted as such."""
-    rows = {h: _mesh_row(h) for h in ("mdh (baseline)", *hands)}
+    noted as such; ``baseline``: the MDH's row too."""
+    rows = {h: _mesh_row(h) for h in (*(("mdh (baseline)",) if baseline else ()), *hands)}
     todo = [(h, n) for n in names for h in rows]
     done, t0 = {}, time.perf_counter()
     import multiprocessing as mp
@@ -427,7 +428,7 @@ def _mesh_lines(names, mrows) -> list[str]:
 
 def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
         ycb: str = ",".join(YCB), servo: str = "", jobs: int = 1,
-        budget: float = 1500.0) -> str:
+        budget: float = 1500.0, baseline: int = 1) -> str:
     t0 = time.perf_counter()
     objs = [o for o in objects.split(",") if o]
     hs = [h for h in hands.split(",") if h]
@@ -450,7 +451,7 @@ def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
     if objs:
         lines += _prism_lines(objs, [_mdh_row(objs)] + [_hand_row(h, objs) for h in hs]) + [""]
     if names:
-        lines += _mesh_lines(*_mesh_rows(names, hs, jobs, budget)[::-1]) + [""]
+        lines += _mesh_lines(*_mesh_rows(names, hs, jobs, budget, bool(baseline))[::-1]) + [""]
     lines += [f"Whole run {time.perf_counter() - t0:.0f} s."]
     return "\n".join(lines)
 
@@ -465,6 +466,8 @@ if __name__ == "__main__":
                                         ("--budget", {"type": float, "default": 1500.0,
                                                       "help": "seconds for the YCB part; "
                                                       "pairs not done are noted"}),
+                                        ("--baseline", {"type": int, "default": 1,
+                                                        "help": "0: no MDH row"}),
                                         ("--servo", {"default": "",
                                                      "help": "hinge deflections (rad) to "
                                                      "compare on the prisms"})]))
