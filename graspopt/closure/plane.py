@@ -607,8 +607,10 @@ def _geometry(mesh: Object3D, up: np.ndarray, directions: Any, hand: MDH, stp: f
     by the plane's place in that order)."""
     if directions is None or isinstance(directions, str):
         dkey: Any = directions
-    else:
-        d = np.asarray(directions, dtype=float)
+    else:  # checked before it keys anything (the message names ``directions``)
+        from .._validate import as_array
+
+        d = as_array("directions", directions, (None, 3), finite=True, allow_vector=True)
         dkey = (d.shape, d.tobytes())
     k = (tuple(np.asarray(up, dtype=float)), dkey, hand, stp, max_heights, tol, tolerance)
     per_mesh = _GEOMETRY.setdefault(mesh, {})
