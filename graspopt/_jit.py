@@ -15,6 +15,10 @@ and caches the machine code in
 and never in the install folder; within it, in a subfolder ``k-<digest>`` named by
 a digest of every kernel module's source (:func:`sources_digest`), since numba
 notices an edit of a kernel's own file but not of a callee's in another file.
+Below that folder a kernel file's cache is named by its package-relative folder
+and keyed by its content, not by where the file is: two copies of the same
+sources (a clone, its wheel's install, an editable install) share the kernels
+one of them compiled.
 The warm-up (:mod:`graspopt.cli.warm`) removes the subfolders of other digests.
 Only graspopt's own functions get this
 cache (a locator of their own is attached to each dispatcher); numba's
@@ -168,6 +172,32 @@ def _notice(where: Path) -> None:
               "a first run compiles for up to half a minute, once", file=sys.stderr, flush=True)
 
 
+def _cache_subpath(py_file: str, numba_subpath) -> str:
+    """The subfolder of ``k-<digest>`` a kernel file's cache goes to.
+
+    A file of the package: its folder's package-relative path (``mic``, ``planning``),
+    the same in every copy of the same sources (a clone, a wheel's install, an editable
+    install): the ``k-<digest>`` folder above names every kernel module's content, and
+    numba's index keys each entry by the function's bytecode and the file's content
+    (:func:`_content_stamp`), so copies share their compiled kernels. Any other file
+    (the user's code decorated with :func:`njit`): numba's own subfolder, named by the
+    file's absolute folder.
+    """
+    package = Path(__file__).resolve().parent
+    try:
+        rel = Path(py_file).resolve().parent.relative_to(package)
+    except ValueError:
+        return numba_subpath(py_file)
+    return "pkg-" + ("-".join(rel.parts) or "root")
+
+
+def _content_stamp(py_file: str) -> str:
+    """A digest of the file's content (numba's index is fresh while it is unchanged)."""
+    import hashlib
+
+    return hashlib.sha256(Path(py_file).read_bytes()).hexdigest()
+
+
 def _cache_classes():
     """The locator and cache classes (built on first use: numba is imported lazily)."""
     from numba.core.caching import (
@@ -184,10 +214,15 @@ def _cache_classes():
             self._py_file = py_file
             self._lineno = py_func.__code__.co_firstlineno
             self._cache_path = str(cache_dir() / f"k-{sources_digest()}"
-                                   / self.get_suitable_cache_subpath(py_file))
+                                   / _cache_subpath(py_file, self.get_suitable_cache_subpath))
 
         def get_cache_path(self):
             return self._cache_path
+
+        def get_source_stamp(self):
+            # the file's content (numba >= 0.61 does the same; 0.60 stamps its time
+            # and size, which differ between two copies of the same source)
+            return _content_stamp(self._py_file)
 
     class Impl(CompileResultCacheImpl):
         # numba's own __init__ walks its list of locators (the first is the install

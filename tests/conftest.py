@@ -16,6 +16,10 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -52,6 +56,94 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda item: item.get_closest_marker("slow") is None)
 
 
+# -- numba's kernels compiled once, before pytest-xdist's workers start ---------------------
+#
+# Every worker compiled each kernel it used for itself (both at once, on an empty cache:
+# the same machine code twice, some 100 s of CPU each on the 2-core CI machine). Under
+# xdist the controller runs no test: it compiles the kernels into numba's cache
+# (NUMBA_CACHE_DIR) first, in two processes at once, and the workers then load them. A
+# kernel or signature the warm-up does not reach is compiled by the worker that needs it,
+# as before; with the cache already warm (graspopt.cli.warm's marker) nothing runs.
+
+#: the warm-up's workload (graspopt.cli.warm.WORKLOAD) in two halves of similar compile
+#: time, one per process: the planner, closure and forces kernels; the MIC and hand ones
+_HALF_A = (["plan", "1,2,3", "2,3,4"], ["closure", "cross"], ["forces", "square"],
+           ["withstand", "triangle_345", "--f-max", "10"])
+
+_RUN_HALF = """
+import contextlib, io, json, sys
+from graspopt.cli import main
+for argv in json.loads(sys.argv[1]):
+    with contextlib.redirect_stdout(io.StringIO()):
+        main(list(argv))
+"""
+
+_warmed: list[str] = []  # what the warm-up said (the report header prints it)
+_t0 = time.perf_counter()
+
+
+def _is_xdist_controller(config) -> bool:
+    return (not hasattr(config, "workerinput") and bool(getattr(config.option, "numprocesses",
+                                                                 0))
+            and getattr(config.option, "dist", "no") != "no"
+            and not config.option.collectonly)
+
+
+def _warm_kernels() -> str | None:
+    """Compile the kernels into numba's cache in two processes; what happened, in words
+    (None: nothing to do: the suite runs uncompiled or the cache is warm already)."""
+    if os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0") or \
+            os.environ.get("GRASPOPT_JIT", "auto").strip().lower() == "interpret":
+        return None
+    from graspopt import _jit
+    from graspopt.cli import warm
+
+    if warm.is_warm():
+        return None
+    env = {**os.environ, "GRASPOPT_JIT": "compile",
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT),
+                                                       os.environ.get("PYTHONPATH")]))}
+    half_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in map(tuple, _HALF_A)]
+    half_a = [list(a) for a in warm.WORKLOAD if tuple(a) in map(tuple, _HALF_A)]
+    t = time.perf_counter()
+    # the second process is the warm-up itself (it writes the marker once the whole
+    # workload ran): its half first, then the other's, loaded from the cache by then
+    procs = [subprocess.Popen([sys.executable, "-c", _RUN_HALF, json.dumps(half_a)], cwd=ROOT,
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                              text=True),
+             subprocess.Popen([sys.executable, "-m", "graspopt.cli.warmup"], cwd=ROOT,
+                              env={**env, "GRASPOPT_WARM_WORKLOAD": json.dumps(half_b + half_a)},
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)]
+    errs = [p.communicate()[1] for p in procs]
+    codes = [p.returncode for p in procs]
+    said = (f"graspopt kernels: compiled into {_jit.cache_dir()} before the workers started, "
+            f"in {time.perf_counter() - t:.1f} s (two processes; exit codes {codes})")
+    if any(codes):  # the workers compile what is missing; the tests say what fails
+        said += "\n" + "\n".join(e.strip()[-2000:] for e in errs if e.strip())
+    return said
+
+
+def pytest_sessionstart(session):
+    """Under pytest-xdist, the controller compiles the kernels before the workers start
+    (xdist starts them in its own, later, ``pytest_sessionstart``)."""
+    if _is_xdist_controller(session.config):
+        said = _warm_kernels()
+        if said:
+            _warmed.append(said)
+
+
+def pytest_report_header(config):
+    return list(_warmed)
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _warmed:
+        terminalreporter.write_line(
+            f"the session took {time.perf_counter() - _t0:.1f} s in all, the kernels' "
+            "warm-up before the workers started included (pytest's own time below leaves "
+            "it out)")
+
+
 def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:
     """(name, data, path) of every library object, optionally only small ones."""
     out = []
@@ -65,3 +157,41 @@ def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:
 @pytest.fixture(scope="session")
 def objects_dir() -> Path:
     return ROOT / "problems" / "objects"
+
+
+def _seed_kernels(dst: Path, drop: tuple[str, ...]) -> list[str]:
+    """Copy the compiled kernels of this process's numba cache (graspopt's ``k-<digest>``
+    folder: every copy of the same sources shares it) into the cache folder ``dst`` (a
+    ``NUMBA_CACHE_DIR``), less the kernel files whose names start with one of ``drop``
+    (``"_grid."``: mic/_grid.py's), so a test's subprocess compiles those (and saves
+    them) and loads the rest instead of compiling everything again.
+
+    Returns
+    -------
+    list of str
+        The names of the files copied (none when this process's cache is empty: the test
+        then compiles everything, as on a fresh machine).
+    """
+    from graspopt import _jit
+
+    name = f"k-{_jit.sources_digest()}"
+    src = _jit.cache_dir() / name
+    copied = []
+    for f in sorted(src.rglob("*.nb[ic]")) if src.is_dir() else []:
+        if f.name.startswith(drop):
+            continue
+        target = dst / "graspopt" / name / f.relative_to(src)
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(f, target)  # numba replaces its files atomically: whole or absent
+        except OSError:
+            continue  # removed meanwhile (a newer one replaced it): compiled again instead
+        copied.append(f.name)
+    return copied
+
+
+@pytest.fixture(scope="session")
+def seed_kernels():
+    """:func:`_seed_kernels`: ``seed_kernels(dst, drop)`` fills a fresh numba cache folder
+    with what the suite compiled already, less the kernels named by ``drop``."""
+    return _seed_kernels

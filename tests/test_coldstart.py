@@ -96,17 +96,21 @@ def test_a_cold_one_shot_command_is_uncompiled_quiet_and_leaves_nothing(tmp_path
     assert second.returncode == 0 and second.stdout == first.stdout and second.stderr == ""
 
 
-def test_a_large_object_compiles_and_finds_what_library_use_compiled(tmp_path):
+def test_a_large_object_compiles_and_finds_what_library_use_compiled(tmp_path, seed_kernels):
     """``mic noisy_star_10000`` (462 kB) runs compiled by default once numba's cache holds
     kernels: after library use compiled them, it loads them (numba's compile notice only
-    appears on a cache miss)."""
+    appears on a cache miss). The cache starts with the kernels the suite compiled less
+    mic/_grid.py's (the MIC search's, which both runs need): library use compiles those,
+    the command must find them."""
     cache = tmp_path / "cache"
+    seed_kernels(cache, ("_grid.",))
     env = _env(cache)
     lib = _py("import graspopt as go; from graspopt._jit import jit_mode; "
               "m = go.maximal_inscribed_circle('problems/objects/noisy_star_10000.json'); "
               "print(jit_mode())", env=env)
     assert lib.returncode == 0 and lib.stdout.split() == ["compile"], lib.stderr
     assert COMPILING in lib.stderr
+    assert list(cache.rglob("_grid.*.nbi"))  # what the command needs and library use saved
     probe = "from graspopt.cli import warm; print(warm.compiled_kernels())"
     assert int(_py(probe, env=env).stdout) > 0
     r = _cli("mic", "noisy_star_10000", env=env)

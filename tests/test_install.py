@@ -17,8 +17,11 @@ A one-shot command runs its kernels uncompiled and starts no background
 process (graspopt.cli.warm): nothing is left running when the test replaces or
 deletes the install it imports from; ``bench`` compiles into ``NUMBA_CACHE_DIR``.
 
-The virtual environment lives at a fixed path so that numba's cache (keyed
-by the source's path and content) is reused from one run to the next.
+The virtual environment lives at a fixed path. numba's cache starts with the kernels
+the suite compiled already (the same sources, so the same entries, wherever they are
+installed: graspopt._jit), less mic/_grid.py's, which the installed copy compiles into
+``NUMBA_CACHE_DIR``; the editable install then loads every kernel it runs, compiling
+none.
 """
 
 from __future__ import annotations
@@ -131,9 +134,11 @@ assert main(["mic", "no_such_object"]) == 2
 """
 
 
-def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> None:
+def _outside_checks(env: dict, where: Path, expect_in: Path,
+                    bench: list) -> subprocess.CompletedProcess:
     """import graspopt and run subcommands from a folder outside the repository (the
-    console script once, the rest in one interpreter through ``main``)."""
+    console script once, the rest in one interpreter through ``main``, whose run this
+    returns)."""
     r = _sh("graspopt --version && graspopt grasp triangle_345 --task lift_300g --plot fig.png",
             where, env)
     assert "SUCCESS" in r.stdout and (where / "fig.png").exists()
@@ -145,6 +150,7 @@ def _outside_checks(env: dict, where: Path, expect_in: Path, bench: list) -> Non
         assert list((where / out).glob("*.md")), (argv, r.stdout)
     shutil.rmtree(where)
     where.mkdir()
+    return r
 
 
 # the bench compiles (the check that numba's cache goes to NUMBA_CACHE_DIR): one object and
@@ -154,17 +160,27 @@ BENCH1 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "
           ["bench", "ycb", "--limit", "1", "--stages", "mic", "--workers", "1", "--out", "b2"]]
 BENCH2 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "1", "--out",
            "b1"]]
+#: the kernel files left out of the cache the test starts with (the suite's compiled
+#: kernels, :func:`conftest._seed_kernels`): mic/_grid.py's, which the MIC of the library
+#: call and of the bench compile, so that compiling and saving in the installed copy is
+#: checked (their index files must appear in NUMBA_CACHE_DIR) without compiling the rest
+#: again
+UNSEEDED = ("_grid.",)
+COMPILING = "graspopt: compiling numba kernels"  # graspopt._jit's notice, on a cache miss
 
 
 @pytest.mark.slow
-def test_readme_setup_commands_leave_a_working_tool():
+def test_readme_setup_commands_leave_a_working_tool(seed_kernels):
     cmd1, cmd2 = readme_setup_commands()
     assert cmd2.endswith("python3 -m pytest"), cmd2
     BASE.mkdir(exist_ok=True)
     with open(BASE / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        for d in ("venv", "repo", "elsewhere", "parent"):
+        for d in ("venv", "repo", "elsewhere", "parent", "numba"):
             shutil.rmtree(BASE / d, ignore_errors=True)
+        # the copies (installed, editable) share the suite's compiled kernels: the same
+        # sources, so the same cache entries (graspopt._jit), mic/_grid.py's left out
+        seed_kernels(BASE / "numba", UNSEEDED)
         venv, repo, elsewhere = BASE / "venv", BASE / "repo", BASE / "elsewhere"
         _make_venv(venv)
         _copy_repo(repo)
@@ -181,7 +197,8 @@ def test_readme_setup_commands_leave_a_working_tool():
         assert (repo / "grasp_report.png").exists()
         assert not _stray_files(sp), _stray_files(sp)
         _outside_checks(env, elsewhere, sp, BENCH1)  # bench compiles
-        assert list((BASE / "numba").rglob("*.nbi")), "numba's cache is not in NUMBA_CACHE_DIR"
+        assert [f for f in (BASE / "numba").rglob("*.nbi") if f.name.startswith(UNSEEDED)], \
+            "numba's cache is not in NUMBA_CACHE_DIR"
         assert not _stray_files(sp), _stray_files(sp)
 
         # 2. the editable install; pytest collects a test file of the suite from it (running
@@ -191,10 +208,10 @@ def test_readme_setup_commands_leave_a_working_tool():
         assert not (sp / "graspopt").exists(), "pip left site-packages/graspopt behind"
         r = _sh("python3 -m pytest --collect-only -q tests/test_cli.py", repo, env)
         assert re.search(r"\d+ tests? collected", r.stdout), r.stdout[-500:]
-        # the editable install's kernels sit at another path, so numba's cache (keyed by
-        # the source's path) would compile them all again: command 1 already checked that
-        # bench compiles into NUMBA_CACHE_DIR, so this bench runs them uncompiled
-        _outside_checks({**env, "GRASPOPT_JIT": "interpret"}, elsewhere, repo, BENCH2)
+        # the editable install's kernels sit at another path with the same sources: the
+        # library call and the bench load what command 1's install compiled, none compiles
+        r = _outside_checks(env, elsewhere, repo, BENCH2)
+        assert COMPILING not in r.stderr, r.stderr[-2000:]
         # a clone named graspopt in the folder Python starts in must not shadow the editable
         # install as an empty namespace package (pypa/setuptools#3537; pyproject's
         # package-dir makes the editable install a path entry, which a regular package wins)

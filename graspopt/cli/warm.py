@@ -92,9 +92,11 @@ def marker_path(k: dict | None = None) -> Path:
 
 
 def key() -> dict:
-    """What the compiled cache depends on: numba's cache is keyed by each kernel file's
-    path, size and modification time, graspopt's folder by the sources' digest
-    (:func:`graspopt._jit.sources_digest`); a new graspopt, numba or Python invalidates it."""
+    """What the warm-up's marker is for: graspopt's cache folder is named by the sources'
+    digest (:func:`graspopt._jit.sources_digest`) and its entries are keyed by content, so
+    copies of the same sources share them; each kernel file's path, size and modification
+    time make the marker one per installation; a new graspopt, numba or Python invalidates
+    it."""
     h = hashlib.sha256(_jit.sources_digest().encode())
     for rel in KERNEL_MODULES:
         f = PACKAGE / rel
