@@ -19,7 +19,7 @@ deletes the install it imports from; ``bench`` compiles into ``NUMBA_CACHE_DIR``
 
 The virtual environment lives at a fixed path. numba's cache starts with the kernels
 the suite compiled already (the same sources, so the same entries, wherever they are
-installed: graspopt._jit), less mic/_grid.py's, which the installed copy compiles into
+installed: graspopt._jit), less the convex MIC's, which the installed copy compiles into
 ``NUMBA_CACHE_DIR``; the editable install then loads every kernel it runs, compiling
 none.
 """
@@ -161,11 +161,11 @@ BENCH1 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "
 BENCH2 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "1", "--out",
            "b1"]]
 #: the kernel files left out of the cache the test starts with (the suite's compiled
-#: kernels, :func:`conftest._seed_kernels`): mic/_grid.py's, which the MIC of the library
-#: call and of the bench compile, so that compiling and saving in the installed copy is
-#: checked (their index files must appear in NUMBA_CACHE_DIR) without compiling the rest
-#: again
-UNSEEDED = ("_grid.",)
+#: kernels, :func:`conftest._seed_kernels`): the convex MIC's (mic/_convex.py's
+#: convex_mic), which the library call on a triangle compiles, so that compiling and
+#: saving in the installed copy is checked (its index must appear in NUMBA_CACHE_DIR)
+#: without compiling the rest again
+UNSEEDED = ("_convex.convex_mic-",)
 COMPILING = "graspopt: compiling numba kernels"  # graspopt._jit's notice, on a cache miss
 
 
@@ -179,7 +179,7 @@ def test_readme_setup_commands_leave_a_working_tool(seed_kernels):
         for d in ("venv", "repo", "elsewhere", "parent", "numba"):
             shutil.rmtree(BASE / d, ignore_errors=True)
         # the copies (installed, editable) share the suite's compiled kernels: the same
-        # sources, so the same cache entries (graspopt._jit), mic/_grid.py's left out
+        # sources, so the same cache entries (graspopt._jit), the convex MIC's left out
         seed_kernels(BASE / "numba", UNSEEDED)
         venv, repo, elsewhere = BASE / "venv", BASE / "repo", BASE / "elsewhere"
         _make_venv(venv)
