@@ -65,12 +65,12 @@ def pytest_collection_modifyitems(config, items):
 # kernel or signature the warm-up does not reach is compiled by the worker that needs it,
 # as before; with the cache already warm (graspopt.cli.warm's marker) nothing runs.
 
-#: the warm-up's workload (graspopt.cli.warm.WORKLOAD) in two halves of similar compile
-#: time, one per process: the planner, closure and forces kernels; the MIC and hand ones
-_HALF_A = (["plan", "1,2,3", "2,3,4"], ["closure", "cross"], ["forces", "square"],
-           ["withstand", "triangle_345", "--f-max", "10"])
+#: the warm-up's workload (graspopt.cli.warm.WORKLOAD) in two parts of similar compile
+#: time, one per process: the planner's kernels (59 s of CPU alone, measured) and all the
+#: rest (MIC 29 s, then hand, closure, forces and withstand)
+_PART_A = (["plan", "1,2,3", "2,3,4"],)
 
-_RUN_HALF = """
+_RUN_PART = """
 import contextlib, io, json, sys
 from graspopt.cli import main
 for argv in json.loads(sys.argv[1]):
@@ -103,21 +103,23 @@ def _warm_kernels() -> str | None:
     env = {**os.environ, "GRASPOPT_JIT": "compile",
            "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT),
                                                        os.environ.get("PYTHONPATH")]))}
-    half_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in map(tuple, _HALF_A)]
-    half_a = [list(a) for a in warm.WORKLOAD if tuple(a) in map(tuple, _HALF_A)]
+    part_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in map(tuple, _PART_A)]
+    part_a = [list(a) for a in warm.WORKLOAD if tuple(a) in map(tuple, _PART_A)]
     t = time.perf_counter()
-    # the second process is the warm-up itself (it writes the marker once the whole
-    # workload ran): its half first, then the other's, loaded from the cache by then
-    procs = [subprocess.Popen([sys.executable, "-c", _RUN_HALF, json.dumps(half_a)], cwd=ROOT,
+    procs = [subprocess.Popen([sys.executable, "-c", _RUN_PART, json.dumps(part)], cwd=ROOT,
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                              text=True),
-             subprocess.Popen([sys.executable, "-m", "graspopt.cli.warmup"], cwd=ROOT,
-                              env={**env, "GRASPOPT_WARM_WORKLOAD": json.dumps(half_b + half_a)},
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)]
+                              text=True) for part in (part_a, part_b)]
     errs = [p.communicate()[1] for p in procs]
+    # then the warm-up itself, which loads them all and writes its marker (so the next
+    # session skips all this)
+    procs.append(subprocess.run([sys.executable, "-m", "graspopt.cli.warmup"], cwd=ROOT,
+                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                text=True))
+    errs.append(procs[-1].stderr)
     codes = [p.returncode for p in procs]
     said = (f"graspopt kernels: compiled into {_jit.cache_dir()} before the workers started, "
-            f"in {time.perf_counter() - t:.1f} s (two processes; exit codes {codes})")
+            f"in {time.perf_counter() - t:.1f} s (two processes, then the warm-up's marker; "
+            f"exit codes {codes})")
     if any(codes):  # the workers compile what is missing; the tests say what fails
         said += "\n" + "\n".join(e.strip()[-2000:] for e in errs if e.strip())
     return said
