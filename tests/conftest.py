@@ -65,10 +65,13 @@ def pytest_collection_modifyitems(config, items):
 # kernel or signature the warm-up does not reach is compiled by the worker that needs it,
 # as before; with the cache already warm (graspopt.cli.warm's marker) nothing runs.
 
-#: the warm-up's workload (graspopt.cli.warm.WORKLOAD) in two parts of similar compile
-#: time, one per process: the planner's kernels (59 s of CPU alone, measured) and all the
-#: rest (MIC 29 s, then hand, closure, forces and withstand)
-_PART_A = (["plan", "1,2,3", "2,3,4"],)
+#: the warm-up's workload (graspopt.cli.warm.WORKLOAD) in two parts, one per process:
+#: the planner (59 s of CPU alone, measured on a busy machine), then closure, forces and
+#: withstand (loaded if the other process compiled them first: numba looks in the cache
+#: when it is about to compile); and the MIC and grasp lines (29 s for the MIC's kernels,
+#: then 82 s for the first grasp's hand, closure and geometry ones)
+_PART_A = (["plan", "1,2,3", "2,3,4"], ["closure", "cross"], ["forces", "square"],
+           ["withstand", "triangle_345", "--f-max", "10"])
 
 _RUN_PART = """
 import contextlib, io, json, sys
@@ -89,6 +92,16 @@ def _is_xdist_controller(config) -> bool:
             and not config.option.collectonly)
 
 
+def _wait(p: subprocess.Popen, timeout: float = 900.0) -> str:
+    """Wait for a warm-up process (killed after ``timeout`` s: the workers then compile
+    what it did not); its standard error."""
+    try:
+        return p.communicate(timeout=timeout)[1]
+    except subprocess.TimeoutExpired:
+        p.kill()
+        return p.communicate()[1] + f"\n(killed after {timeout:.0f} s)"
+
+
 def _warm_kernels() -> str | None:
     """Compile the kernels into numba's cache in two processes; what happened, in words
     (None: nothing to do: the suite runs uncompiled or the cache is warm already)."""
@@ -103,19 +116,20 @@ def _warm_kernels() -> str | None:
     env = {**os.environ, "GRASPOPT_JIT": "compile",
            "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT),
                                                        os.environ.get("PYTHONPATH")]))}
-    part_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in map(tuple, _PART_A)]
-    part_a = [list(a) for a in warm.WORKLOAD if tuple(a) in map(tuple, _PART_A)]
+    work = {tuple(a) for a in warm.WORKLOAD}
+    part_a = [list(a) for a in _PART_A if tuple(a) in work]  # in this order: the planner first
+    part_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in set(map(tuple, _PART_A))]
     t = time.perf_counter()
     procs = [subprocess.Popen([sys.executable, "-c", _RUN_PART, json.dumps(part)], cwd=ROOT,
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                               text=True) for part in (part_a, part_b)]
-    errs = [p.communicate()[1] for p in procs]
+    errs = [_wait(p) for p in procs]
     # then the warm-up itself, which loads them all and writes its marker (so the next
     # session skips all this)
-    procs.append(subprocess.run([sys.executable, "-m", "graspopt.cli.warmup"], cwd=ROOT,
-                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                text=True))
-    errs.append(procs[-1].stderr)
+    procs.append(subprocess.Popen([sys.executable, "-m", "graspopt.cli.warmup"], cwd=ROOT,
+                                  env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                  text=True))
+    errs.append(_wait(procs[-1]))
     codes = [p.returncode for p in procs]
     said = (f"graspopt kernels: compiled into {_jit.cache_dir()} before the workers started, "
             f"in {time.perf_counter() - t:.1f} s (two processes, then the warm-up's marker; "

@@ -161,11 +161,13 @@ BENCH1 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "
 BENCH2 = [["bench", "builtin", "--limit", "1", "--stages", "mic", "--workers", "1", "--out",
            "b1"]]
 #: the kernel files left out of the cache the test starts with (the suite's compiled
-#: kernels, :func:`conftest._seed_kernels`): the convex MIC's (mic/_convex.py's
-#: convex_mic), which the library call on a triangle compiles, so that compiling and
-#: saving in the installed copy is checked (its index must appear in NUMBA_CACHE_DIR)
-#: without compiling the rest again
-UNSEEDED = ("_convex.convex_mic-",)
+#: kernels, :func:`conftest._seed_kernels`): mic/_convex.py's, the convex MIC's, which
+#: the library call on a triangle runs (measured: these and geometry/_simple.py's, no
+#: other), so that compiling and saving in the installed copy is checked (their index
+#: files must appear in NUMBA_CACHE_DIR) without compiling the rest again. A whole file's
+#: kernels: a caller loaded from the cache carries its callees' code, so leaving out one
+#: callee (convex_mic, then _grid's) compiled nothing
+UNSEEDED = ("_convex.",)
 COMPILING = "graspopt: compiling numba kernels"  # graspopt._jit's notice, on a cache miss
 
 
