@@ -16,6 +16,10 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -52,6 +56,110 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda item: item.get_closest_marker("slow") is None)
 
 
+# -- numba's kernels compiled once, before pytest-xdist's workers start ---------------------
+#
+# Every worker compiled each kernel it used for itself (both at once, on an empty cache:
+# the same machine code twice, some 100 s of CPU each on the 2-core CI machine). Under
+# xdist the controller runs no test: it compiles the kernels into numba's cache
+# (NUMBA_CACHE_DIR) first, in two processes at once, and the workers then load them. A
+# kernel or signature the warm-up does not reach is compiled by the worker that needs it,
+# as before; with the cache already warm (graspopt.cli.warm's marker) nothing runs.
+
+#: the warm-up's workload (graspopt.cli.warm.WORKLOAD) in two parts, one per process:
+#: the planner (59 s of CPU alone, measured on a busy machine), then closure, forces and
+#: withstand (loaded if the other process compiled them first: numba looks in the cache
+#: when it is about to compile); and the MIC and grasp lines (29 s for the MIC's kernels,
+#: then 82 s for the first grasp's hand, closure and geometry ones)
+_PART_A = (["plan", "1,2,3", "2,3,4"], ["closure", "cross"], ["forces", "square"],
+           ["withstand", "triangle_345", "--f-max", "10"])
+
+_RUN_PART = """
+import contextlib, io, json, sys
+from graspopt.cli import main
+for argv in json.loads(sys.argv[1]):
+    with contextlib.redirect_stdout(io.StringIO()):
+        main(list(argv))
+"""
+
+_warmed: list[str] = []  # what the warm-up said (the report header prints it)
+_t0 = time.perf_counter()
+
+
+def _is_xdist_controller(config) -> bool:
+    return (not hasattr(config, "workerinput") and bool(getattr(config.option, "numprocesses",
+                                                                 0))
+            and getattr(config.option, "dist", "no") != "no"
+            and not config.option.collectonly)
+
+
+def _wait(p: subprocess.Popen, timeout: float = 900.0) -> str:
+    """Wait for a warm-up process (killed after ``timeout`` s: the workers then compile
+    what it did not); its standard error."""
+    try:
+        return p.communicate(timeout=timeout)[1]
+    except subprocess.TimeoutExpired:
+        p.kill()
+        return p.communicate()[1] + f"\n(killed after {timeout:.0f} s)"
+
+
+def _warm_kernels() -> str | None:
+    """Compile the kernels into numba's cache in two processes; what happened, in words
+    (None: nothing to do: the suite runs uncompiled or the cache is warm already)."""
+    if os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0") or \
+            os.environ.get("GRASPOPT_JIT", "auto").strip().lower() == "interpret":
+        return None
+    from graspopt import _jit
+    from graspopt.cli import warm
+
+    if warm.is_warm():
+        return None
+    env = {**os.environ, "GRASPOPT_JIT": "compile",
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT),
+                                                       os.environ.get("PYTHONPATH")]))}
+    work = {tuple(a) for a in warm.WORKLOAD}
+    part_a = [list(a) for a in _PART_A if tuple(a) in work]  # in this order: the planner first
+    part_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in set(map(tuple, _PART_A))]
+    t = time.perf_counter()
+    procs = [subprocess.Popen([sys.executable, "-c", _RUN_PART, json.dumps(part)], cwd=ROOT,
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                              text=True) for part in (part_a, part_b)]
+    errs = [_wait(p) for p in procs]
+    # then the warm-up itself, which loads them all and writes its marker (so the next
+    # session skips all this)
+    procs.append(subprocess.Popen([sys.executable, "-m", "graspopt.cli.warmup"], cwd=ROOT,
+                                  env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                  text=True))
+    errs.append(_wait(procs[-1]))
+    codes = [p.returncode for p in procs]
+    said = (f"graspopt kernels: compiled into {_jit.cache_dir()} before the workers started, "
+            f"in {time.perf_counter() - t:.1f} s (two processes, then the warm-up's marker; "
+            f"exit codes {codes})")
+    if any(codes):  # the workers compile what is missing; the tests say what fails
+        said += "\n" + "\n".join(e.strip()[-2000:] for e in errs if e.strip())
+    return said
+
+
+def pytest_sessionstart(session):
+    """Under pytest-xdist, the controller compiles the kernels before the workers start
+    (xdist starts them in its own, later, ``pytest_sessionstart``)."""
+    if _is_xdist_controller(session.config):
+        said = _warm_kernels()
+        if said:
+            _warmed.append(said)
+
+
+def pytest_report_header(config):
+    return list(_warmed)
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _warmed:
+        terminalreporter.write_line(
+            f"the session took {time.perf_counter() - _t0:.1f} s in all, the kernels' "
+            "warm-up before the workers started included (pytest's own time below leaves "
+            "it out)")
+
+
 def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:
     """(name, data, path) of every library object, optionally only small ones."""
     out = []
@@ -65,3 +173,41 @@ def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:
 @pytest.fixture(scope="session")
 def objects_dir() -> Path:
     return ROOT / "problems" / "objects"
+
+
+def _seed_kernels(dst: Path, drop: tuple[str, ...]) -> list[str]:
+    """Copy the compiled kernels of this process's numba cache (graspopt's ``k-<digest>``
+    folder: every copy of the same sources shares it) into the cache folder ``dst`` (a
+    ``NUMBA_CACHE_DIR``), less the kernel files whose names start with one of ``drop``
+    (``"_grid."``: mic/_grid.py's), so a test's subprocess compiles those (and saves
+    them) and loads the rest instead of compiling everything again.
+
+    Returns
+    -------
+    list of str
+        The names of the files copied (none when this process's cache is empty: the test
+        then compiles everything, as on a fresh machine).
+    """
+    from graspopt import _jit
+
+    name = f"k-{_jit.sources_digest()}"
+    src = _jit.cache_dir() / name
+    copied = []
+    for f in sorted(src.rglob("*.nb[ic]")) if src.is_dir() else []:
+        if f.name.startswith(drop):
+            continue
+        target = dst / "graspopt" / name / f.relative_to(src)
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(f, target)  # numba replaces its files atomically: whole or absent
+        except OSError:
+            continue  # removed meanwhile (a newer one replaced it): compiled again instead
+        copied.append(f.name)
+    return copied
+
+
+@pytest.fixture(scope="session")
+def seed_kernels():
+    """:func:`_seed_kernels`: ``seed_kernels(dst, drop)`` fills a fresh numba cache folder
+    with what the suite compiled already, less the kernels named by ``drop``."""
+    return _seed_kernels
