@@ -209,7 +209,7 @@ def limit_blocks(c: ContactFrames, nx: int, objective: str = "squeeze", cone: st
     if np.isfinite(c.f_max):
         blocks["fmax"] = (fn, np.full(k, c.f_max))
     if c.torques is not None:
-        M, b = (_mdh_torques if np.ndim(c.tau_max) == 0 else _joint_torques)(c, nx, margin)
+        M, b = (mdh_torque_rows if np.ndim(c.tau_max) == 0 else _joint_torques)(c, nx, margin)
         if len(b):
             blocks["torque"] = (M, b)
     if margin and c.dim == 6:  # keep the margin bounded: at most the largest normal force
@@ -223,7 +223,7 @@ def limit_blocks(c: ContactFrames, nx: int, objective: str = "squeeze", cone: st
     return blocks
 
 
-def _mdh_torques(c: ContactFrames, nx: int, margin: bool) -> tuple[np.ndarray, np.ndarray]:
+def mdh_torque_rows(c: ContactFrames, nx: int, margin: bool) -> tuple[np.ndarray, np.ndarray]:
     """The MDH's ``torque`` rows ``+-T x [+ s l_f] <= tau_max``: three single-joint
     fingers, one limit (a scalar ``tau_max`` chooses it)."""
     T = np.zeros((3, nx))

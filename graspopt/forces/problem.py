@@ -27,23 +27,26 @@ by offsets.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import scipy.sparse as sp
 
 from .._validate import as_array
 from ..errors import InvalidInputError
+from ..hand import MDH
 from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepare
 from ..solvers.certify import FEAS_TOL, decides_feasible, primal_violation
-from .frames import MARGIN_CAP, ContactFrames, build_conic, limit_blocks
+from .frames import MARGIN_CAP, ContactFrames, build_conic, limit_blocks, mdh_torque_rows
 from .model import ForceModel
 from .result import ForceDistribution, describe
 
 __all__ = ["ForceProblem", "build", "check_wrench", "read_components", "planar_limits",
-           "contact_frames_of", "FORMULATIONS", "DUAL_TOL", "MARGIN_TOL", "MARGIN_CAP"]
+           "contact_frames_of", "refill", "FORMULATIONS", "DUAL_TOL", "MARGIN_TOL", "MARGIN_CAP"]
 
 #: The planar methods as (objective, cone form).
 FORMULATIONS = {"qp": ("norm", "edges"), "lp": ("squeeze", "edges"),
@@ -285,6 +288,48 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
                        f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
     return ForceProblem(prob, model, method or objective, dim, contact, objective, cone,
                         frames.d, torsion_radius, edges)
+
+
+def _same_limits(a: ForceModel, b: ForceModel) -> bool:
+    """``a`` and ``b`` the same grasp, MDH, limits and moment frame (only ``T`` may differ)."""
+    la, lb = a.limits, b.limits
+    return (a.grasp is b.grasp and a.hand is b.hand and isinstance(a.hand, MDH)
+            and a.levers is None and b.levers is None and a.T is not None and b.T is not None
+            and np.array_equal(la.mu, lb.mu) and la.f_min == lb.f_min and la.f_max == lb.f_max
+            and np.ndim(la.tau_max) == 0 and la.tau_max == lb.tau_max
+            and np.array_equal(a.center, b.center) and a.length == b.length)
+
+
+def refill(fp: ForceProblem, model: ForceModel) -> ForceProblem:
+    """``fp`` for another MDH configuration of the same grasp: the problem
+    :func:`build` gives for ``model`` and ``fp``'s wrench, with only the ``torque``
+    rows re-filled from ``model.T`` (the equilibrium, friction and force-limit blocks
+    and the right-hand side are the configuration's own too: they depend on the grasp
+    and the limits only). The same matrix, entry for entry, as a fresh build; any
+    other change (grasp, hand, limits, no torque block) is built afresh.
+
+    Parameters
+    ----------
+    fp : ForceProblem
+        Built by :func:`build` for one configuration.
+    model : ForceModel
+        The same grasp, MDH and limits at another configuration
+        (:func:`~graspopt.forces.model.force_model`).
+
+    Returns
+    -------
+    ForceProblem
+    """
+    p = fp.problem
+    if not (_same_limits(fp.model, model) and "torque" in p.block_names):
+        raise InvalidInputError("refill needs the same grasp, MDH and limits with a torque block")
+    frames = contact_frames_of(model, fp.dim, fp.contact, fp.torsion_radius)
+    M, _ = mdh_torque_rows(frames, len(p.q), fp.objective == "margin")
+    A = p.A.toarray()
+    A[p.rows("torque")] = M
+    prob = ConicProblem(q=p.q, A=sp.csc_matrix(A), b=p.b, cones=p.cones, P=p.P, name=p.name,
+                        blocks=p.blocks)
+    return dataclasses.replace(fp, problem=prob, model=model)
 
 
 def read_components(fp: ForceProblem, x: np.ndarray) -> dict:

@@ -33,11 +33,12 @@ from ..forces import (
     TaskCheck,
     check_task,
     distribute_forces,
-    distribute_forces_prismatic,
     task_wrenches,
 )
-from ..forces.model import Limits
+from ..forces.model import Limits, force_model
 from ..forces.optimal import METHODS as FORCE_METHODS
+from ..forces.problem import ForceProblem, refill
+from ..forces.spatial import build_prismatic_problem
 from ..forces.task import is_spatial
 from ..forces.torques import DEFAULT_SAFETY, TaskTorques, check_safety, task_torques
 from ..geometry import Object2D
@@ -257,10 +258,10 @@ class RankByForces:
         spatial = is_spatial(w)
         limits = ctx.limits.keywords()
         items = []  # (solution, forces, peak torque) of the configurations holding the load
+        first = None  # the first configuration's prismatic problem, re-filled for the others
         for s in state.ik_solutions[:MAX_RANKED]:
             if spatial:  # the load leaves the grasp plane: the locally prismatic analysis
-                d = distribute_forces_prismatic(state.grasp, w, hand=ctx.hand, ik=s,
-                                         solver=ctx.solver, **limits)
+                d, first = _prismatic(ctx, state.grasp, w, s, first, limits)
             else:
                 d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
                                       method=self.method, solver=ctx.solver, **limits)
@@ -298,6 +299,21 @@ class RankByForces:
         ranked = [(key(i), *items[i], measures.get(i, {})) for i in range(len(items))]
         _, s, d, _, m = _first_best(ranked)
         return state.with_(ik=s, forces=d, **m), ""
+
+
+def _prismatic(ctx: Context, g: Grasp, w: np.ndarray, s: IKSolution,
+               first: ForceProblem | None, limits: dict) -> tuple[ForceDistribution,
+                                                                  ForceProblem]:
+    """:func:`~graspopt.forces.distribute_forces_prismatic` of ``g`` under the load ``w``
+    (6,) (N, N m) at the configuration ``s``; after the ``first`` configuration's problem
+    (returned) only its torque rows are re-filled (:func:`~graspopt.forces.problem.refill`:
+    the same problem as a fresh build, a third of its time)."""
+    if first is None or not isinstance(ctx.hand, MDH):
+        fp = build_prismatic_problem(g, w, ctx.hand, s, **limits)
+        first = fp
+    else:
+        fp = refill(first, force_model(g, ctx.hand, s, **limits))
+    return fp.read(fp.prepare(ctx.solver).solve()), first
 
 
 def _first_best(ranked: list) -> tuple:
