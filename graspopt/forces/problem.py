@@ -306,7 +306,14 @@ def refill(fp: ForceProblem, model: ForceModel) -> ForceProblem:
     rows re-filled from ``model.T`` (the equilibrium, friction and force-limit blocks
     and the right-hand side are the configuration's own too: they depend on the grasp
     and the limits only). The same matrix, entry for entry, as a fresh build; any
-    other change (grasp, hand, limits, no torque block) is built afresh.
+    other change (grasp, hand, limits, no torque block) is refused.
+
+    The new rows are written into a copy of ``fp``'s sparse matrix when their non-zero
+    entries sit where the old rows' did (the case for every generic configuration), else
+    the matrix is converted afresh: either way the very matrix (pattern and values) that
+    ``scipy.sparse.csc_matrix`` of the dense stack gives, as :func:`build` makes it. The
+    problem is copied as :meth:`~graspopt.solvers.ConicProblem.with_data` copies one (its
+    other data validated already).
 
     Parameters
     ----------
@@ -319,17 +326,39 @@ def refill(fp: ForceProblem, model: ForceModel) -> ForceProblem:
     Returns
     -------
     ForceProblem
+
+    Raises
+    ------
+    InvalidInputError
+        ``model`` another grasp, hand or limits, or ``fp`` without a torque block.
     """
     p = fp.problem
     if not (_same_limits(fp.model, model) and "torque" in p.block_names):
         raise InvalidInputError("refill needs the same grasp, MDH and limits with a torque block")
     frames = contact_frames_of(model, fp.dim, fp.contact, fp.torsion_radius)
     M, _ = mdh_torque_rows(frames, len(p.q), fp.objective == "margin")
-    A = p.A.toarray()
-    A[p.rows("torque")] = M
-    prob = ConicProblem(q=p.q, A=sp.csc_matrix(A), b=p.b, cones=p.cones, P=p.P, name=p.name,
-                        blocks=p.blocks)
+    rows = p.rows("torque")
+    dense = p.dense_A().copy()
+    dense[rows] = M
+    A = _csc_refilled(p.A, M, rows)
+    prob = object.__new__(ConicProblem)
+    prob.__dict__.update({k: v for k, v in p.__dict__.items() if not k.startswith("_")})
+    object.__setattr__(prob, "A", A if A is not None else sp.csc_matrix(dense))
+    object.__setattr__(prob, "A_dense", dense if p.A_dense is not None else None)
     return dataclasses.replace(fp, problem=prob, model=model)
+
+
+def _csc_refilled(A: sp.csc_matrix, M: np.ndarray, rows: slice) -> sp.csc_matrix | None:
+    """``A`` (CSC, sorted indices) with the rows ``rows`` replaced by the dense ``M``, or
+    None when ``M``'s non-zeros sit elsewhere than the old rows' (then convert afresh)."""
+    inside = (A.indices >= rows.start) & (A.indices < rows.stop)
+    cols = np.repeat(np.arange(A.shape[1]), np.diff(A.indptr))[inside]
+    vals = M[A.indices[inside] - rows.start, cols]
+    if np.count_nonzero(M) != len(vals) or not np.all(vals != 0.0):
+        return None
+    out = A.copy()
+    out.data[inside] = vals
+    return out
 
 
 def read_components(fp: ForceProblem, x: np.ndarray) -> dict:
