@@ -37,7 +37,7 @@ from ..forces import (
 )
 from ..forces.model import Limits, force_model
 from ..forces.optimal import METHODS as FORCE_METHODS
-from ..forces.problem import ForceProblem, refill
+from ..forces.problem import refill
 from ..forces.spatial import build_prismatic_problem
 from ..forces.task import is_spatial
 from ..forces.torques import DEFAULT_SAFETY, TaskTorques, check_safety, task_torques
@@ -258,10 +258,10 @@ class RankByForces:
         spatial = is_spatial(w)
         limits = ctx.limits.keywords()
         items = []  # (solution, forces, peak torque) of the configurations holding the load
-        first = None  # the first configuration's prismatic problem, re-filled for the others
+        built: dict = {}  # prismatic problems by labelling, re-filled for the others
         for s in state.ik_solutions[:MAX_RANKED]:
             if spatial:  # the load leaves the grasp plane: the locally prismatic analysis
-                d, first = _prismatic(ctx, state.grasp, w, s, first, limits)
+                d = _prismatic(ctx, state.grasp, w, s, built, limits)
             else:
                 d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
                                       method=self.method, solver=ctx.solver, **limits)
@@ -302,18 +302,20 @@ class RankByForces:
 
 
 def _prismatic(ctx: Context, g: Grasp, w: np.ndarray, s: IKSolution,
-               first: ForceProblem | None, limits: dict) -> tuple[ForceDistribution,
-                                                                  ForceProblem]:
+               built: dict, limits: dict) -> ForceDistribution:
     """:func:`~graspopt.forces.distribute_forces_prismatic` of ``g`` under the load ``w``
-    (6,) (N, N m) at the configuration ``s``; after the ``first`` configuration's problem
-    (returned) only its torque rows are re-filled (:func:`~graspopt.forces.problem.refill`:
-    the same problem as a fresh build, a third of its time)."""
-    if first is None or not isinstance(ctx.hand, MDH):
+    (6,) (N, N m) at the configuration ``s``. The first configuration's problem is built;
+    every other one re-fills the torque rows of one already built
+    (:func:`~graspopt.forces.problem.refill`: the same problem as a fresh build), of its
+    own labelling when there is one (``built``, by labelling, updated: the same sparse
+    pattern, so the rows are written in place)."""
+    if not built or not isinstance(ctx.hand, MDH):
         fp = build_prismatic_problem(g, w, ctx.hand, s, **limits)
-        first = fp
     else:
-        fp = refill(first, force_model(g, ctx.hand, s, **limits))
-    return fp.read(fp.prepare(ctx.solver).solve()), first
+        fp = refill(built.get(s.labeling, next(iter(built.values()))),
+                    force_model(g, ctx.hand, s, **limits))
+    built.setdefault(s.labeling, fp)
+    return fp.read(fp.prepare(ctx.solver).solve())
 
 
 def _first_best(ranked: list) -> tuple:

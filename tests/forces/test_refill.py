@@ -94,3 +94,24 @@ def test_refill_refuses_another_grasp_or_limits(grasps):
         refill(first, force_model(g, H, sols[1], f_max=3.0))
     with pytest.raises(InvalidInputError, match="refill"):
         refill(build_prismatic_problem(g, W), force_model(g))
+
+
+def test_refill_with_a_zero_torque_entry_converts_afresh(grasps):
+    """A configuration whose torque map has a zero where the first had none (the sparse
+    pattern changes): the matrix a fresh build of that model gives, all the same."""
+    import dataclasses
+
+    from graspopt.forces.problem import build
+
+    H = go.MDH()
+    g, sols = grasps[0]
+    first = build_prismatic_problem(g, W, H, sols[0])
+    for j in range(3):
+        m = force_model(g, H, sols[1])
+        T = m.T.copy()
+        T[j, 2 * j] = 0.0
+        m0 = dataclasses.replace(m, T=T)
+        fresh = build(m0, W, dim=6, objective="squeeze", cone="soc", method=first.method)
+        fp = refill(first, m0)
+        _same(fp.problem, fresh.problem)
+        np.testing.assert_array_equal(fp.problem.dense_A(), fresh.problem.dense_A())
