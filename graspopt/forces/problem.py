@@ -27,23 +27,26 @@ by offsets.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import scipy.sparse as sp
 
 from .._validate import as_array
 from ..errors import InvalidInputError
+from ..hand import MDH
 from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepare
 from ..solvers.certify import FEAS_TOL, decides_feasible, primal_violation
-from .frames import MARGIN_CAP, ContactFrames, build_conic, limit_blocks
+from .frames import MARGIN_CAP, ContactFrames, build_conic, limit_blocks, mdh_torque_rows
 from .model import ForceModel
 from .result import ForceDistribution, describe
 
 __all__ = ["ForceProblem", "build", "check_wrench", "read_components", "planar_limits",
-           "contact_frames_of", "FORMULATIONS", "DUAL_TOL", "MARGIN_TOL", "MARGIN_CAP"]
+           "contact_frames_of", "refill", "FORMULATIONS", "DUAL_TOL", "MARGIN_TOL", "MARGIN_CAP"]
 
 #: The planar methods as (objective, cone form).
 FORMULATIONS = {"qp": ("norm", "edges"), "lp": ("squeeze", "edges"),
@@ -285,6 +288,77 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
                        f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
     return ForceProblem(prob, model, method or objective, dim, contact, objective, cone,
                         frames.d, torsion_radius, edges)
+
+
+def _same_limits(a: ForceModel, b: ForceModel) -> bool:
+    """``a`` and ``b`` the same grasp, MDH, limits and moment frame (only ``T`` may differ)."""
+    la, lb = a.limits, b.limits
+    return (a.grasp is b.grasp and a.hand is b.hand and isinstance(a.hand, MDH)
+            and a.levers is None and b.levers is None and a.T is not None and b.T is not None
+            and np.array_equal(la.mu, lb.mu) and la.f_min == lb.f_min and la.f_max == lb.f_max
+            and np.ndim(la.tau_max) == 0 and la.tau_max == lb.tau_max
+            and np.array_equal(a.center, b.center) and a.length == b.length)
+
+
+def refill(fp: ForceProblem, model: ForceModel) -> ForceProblem:
+    """``fp`` for another MDH configuration of the same grasp: the problem
+    :func:`build` gives for ``model`` and ``fp``'s wrench, with only the ``torque``
+    rows re-filled from ``model.T`` (the equilibrium, friction and force-limit blocks
+    and the right-hand side are the configuration's own too: they depend on the grasp
+    and the limits only). The same matrix, entry for entry, as a fresh build; any
+    other change (grasp, hand, limits, no torque block) is refused.
+
+    The new rows are written into a copy of ``fp``'s sparse matrix when their non-zero
+    entries sit where the old rows' did (the case for every generic configuration), else
+    the matrix is converted afresh: either way the very matrix (pattern and values) that
+    ``scipy.sparse.csc_matrix`` of the dense stack gives, as :func:`build` makes it. The
+    problem is copied as :meth:`~graspopt.solvers.ConicProblem.with_data` copies one (its
+    other data validated already).
+
+    Parameters
+    ----------
+    fp : ForceProblem
+        Built by :func:`build` for one configuration.
+    model : ForceModel
+        The same grasp, MDH and limits at another configuration
+        (:func:`~graspopt.forces.model.force_model`).
+
+    Returns
+    -------
+    ForceProblem
+
+    Raises
+    ------
+    InvalidInputError
+        ``model`` another grasp, hand or limits, or ``fp`` without a torque block.
+    """
+    p = fp.problem
+    if not (_same_limits(fp.model, model) and "torque" in p.block_names):
+        raise InvalidInputError("refill needs the same grasp, MDH and limits with a torque block")
+    frames = contact_frames_of(model, fp.dim, fp.contact, fp.torsion_radius)
+    M, _ = mdh_torque_rows(frames, len(p.q), fp.objective == "margin")
+    rows = p.rows("torque")
+    dense = p.dense_A().copy()
+    dense[rows] = M
+    A = _csc_refilled(p.A, M, rows)
+    prob = object.__new__(ConicProblem)
+    prob.__dict__.update({k: v for k, v in p.__dict__.items() if not k.startswith("_")})
+    object.__setattr__(prob, "A", A if A is not None else sp.csc_matrix(dense))
+    object.__setattr__(prob, "A_dense", dense if p.A_dense is not None else None)
+    return dataclasses.replace(fp, problem=prob, model=model)
+
+
+def _csc_refilled(A: sp.csc_matrix, M: np.ndarray, rows: slice) -> sp.csc_matrix | None:
+    """``A`` (CSC, sorted indices) with the rows ``rows`` replaced by the dense ``M``, or
+    None when ``M``'s non-zeros sit elsewhere than the old rows' (then convert afresh)."""
+    inside = (A.indices >= rows.start) & (A.indices < rows.stop)
+    cols = np.repeat(np.arange(A.shape[1]), np.diff(A.indptr))[inside]
+    vals = M[A.indices[inside] - rows.start, cols]
+    if np.count_nonzero(M) != len(vals) or not np.all(vals != 0.0):
+        return None
+    out = A.copy()
+    out.data[inside] = vals
+    return out
 
 
 def read_components(fp: ForceProblem, x: np.ndarray) -> dict:
