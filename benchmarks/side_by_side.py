@@ -100,7 +100,15 @@ def run(old: str | None, new: str | None, scripts: list[str], rounds: int,
                 subprocess.run([sys.executable, str(Path(tree) / "benchmarks" / name),
                                 "--out", str(outp)], cwd=tree, env=env, check=True,
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return _head(scripts, rounds, f"old = {old}, new = {new}") + _tables(dest, scripts, rounds)
+    return _head(scripts, rounds, f"old = {_rev(old)}, new = {_rev(new)}") + _tables(
+        dest, scripts, rounds)
+
+
+def _rev(tree: str) -> str:
+    """The tree's commit (short), or its folder's name when it is not a git checkout."""
+    r = subprocess.run(["git", "-C", tree, "rev-parse", "--short", "HEAD"],
+                       capture_output=True, text=True)
+    return r.stdout.strip() or Path(tree).name
 
 
 def _head(names, rounds, what) -> str:
