@@ -34,9 +34,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "graspopt"
 #: ``with_data`` and ``_scaled`` fill a fresh copy of a problem, ``Path._made`` a fresh
 #: ``object.__new__`` path (the compiled planner's constructor), ``from_arrays`` a fresh
 #: ``object.__new__`` circle (the MIC kernels' constructor), ``forces.optimal._with_b`` a
-#: fresh ``object.__new__`` copy of a kept force problem with a new right-hand side.
+#: fresh ``object.__new__`` copy of a kept force problem with a new right-hand side,
+#: ``with_A`` a fresh copy of a problem with a re-filled matrix (``forces.problem.refill``).
 BUILDERS = {"__init__", "__post_init__", "with_data", "_scaled", "_made", "from_arrays",
-            "_with_b"}
+            "_with_b", "with_A"}
 #: Modules not under this rule (none: the test references left the package).
 ELSEWHERE: set[str] = set()
 

@@ -341,10 +341,8 @@ def refill(fp: ForceProblem, model: ForceModel) -> ForceProblem:
     dense = p.dense_A().copy()
     dense[rows] = M
     A = _csc_refilled(p.A, M, rows)
-    prob = object.__new__(ConicProblem)
-    prob.__dict__.update({k: v for k, v in p.__dict__.items() if not k.startswith("_")})
-    object.__setattr__(prob, "A", A if A is not None else sp.csc_matrix(dense))
-    object.__setattr__(prob, "A_dense", dense if p.A_dense is not None else None)
+    prob = p.with_A(A if A is not None else sp.csc_matrix(dense),
+                    dense if p.A_dense is not None else None)
     return dataclasses.replace(fp, problem=prob, model=model)
 
 

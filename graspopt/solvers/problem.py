@@ -328,6 +328,18 @@ class ConicProblem:
             object.__setattr__(new, "b", as_vector("b", b, self.m))
         return new
 
+    def with_A(self, A: sp.csc_matrix, A_dense: np.ndarray | None = None) -> ConicProblem:
+        """A copy with a new constraint matrix ``A`` (sparse, shape ``(m, n)``, the same
+        row map and cones; its dense copy ``A_dense`` kept when given). The caller
+        vouches for the structure (``forces.problem.refill``: the same rows re-filled)."""
+        if A.shape != self.A.shape:
+            raise InvalidProblemError(f"with_A: A must have shape {self.A.shape}, got {A.shape}")
+        new = object.__new__(ConicProblem)
+        new.__dict__.update({k: v for k, v in self.__dict__.items() if not k.startswith("_")})
+        object.__setattr__(new, "A", A)
+        object.__setattr__(new, "A_dense", A_dense)
+        return new
+
     def dense_A(self) -> np.ndarray:
         """``A`` as a dense array (cached for small problems)."""
         return self.A_dense if self.A_dense is not None else self.A.toarray()
