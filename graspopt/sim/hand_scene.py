@@ -59,7 +59,7 @@ from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 from ..geometry import Object2D
 from ..hand import Placement
-from .model import CONTACT, object_mjcf, xml_numbers
+from .model import CONTACT, local_object_mjcf, xml_numbers
 
 __all__ = ["HandScene", "build_hand_scene", "check_placement", "contact_points", "SERVO",
            "HAND_CONTACT", "PLACEMENT_TOL"]
@@ -346,10 +346,7 @@ def build_hand_scene(hand, placement: Placement, obj, mu: float = 0.5, mass: flo
                                     "object_xml (its MJCF pieces)")
         th = (float(np.min(hand.tip_radii)) if thickness is None
               else as_scalar("thickness", thickness, low=0.0, strict_low=True, unit="m"))
-        c = None if com is None else np.asarray(com, dtype=float)
-        c = None if c is None else c - origin[:len(c)]
-        asset, body = object_mjcf(obj.transformed(translation=-origin[:2]), mass_, th, mu_,
-                                  True, c)
+        asset, body = local_object_mjcf(obj, origin, mass_, th, mu_, True, com)
     else:
         asset, body = object_xml
     scene = mujoco.MjSpec.from_string(_root_xml(s, np.asarray(gravity, dtype=float), asset,

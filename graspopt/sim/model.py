@@ -59,7 +59,7 @@ from ..geometry import Object2D
 from ..hand import MDH, IKSolution
 
 __all__ = ["xml_numbers", "CONTACT", "DEFAULT_CONTACT", "SimModel", "build_model", "convex_pieces",
-           "hand_mjcf", "object_mjcf"]
+           "hand_mjcf", "object_mjcf", "local_object_mjcf"]
 
 #: The contact and solver settings graspopt uses (see the module docstring).
 CONTACT = {"timestep": 0.001, "cone": "elliptic", "impratio": 100.0, "noslip_iterations": 10,
@@ -228,6 +228,16 @@ class SimModel:
 # Long by design: one MJCF document written top to bottom (options, hand, object,
 # actuators, sensors), each part a few lines of XML.
 # size: the MuJoCo model written element by element, a branch per optional part
+def local_object_mjcf(obj: Object2D, origin: np.ndarray, mass: float, thickness: float,
+                      mu: float, free: bool, com: object = None) -> tuple[str, str]:
+    """:func:`object_mjcf` of ``obj`` built about the local ``origin`` (shape (2,) or
+    (3,), m; its centre of mass ``com`` (m, object frame) moved with it), so a scene
+    far from the object frame's origin keeps its digits."""
+    c = None if com is None else np.asarray(com, dtype=float)
+    c = None if c is None else c - origin[:len(c)]
+    return object_mjcf(obj.transformed(translation=-origin[:2]), mass, thickness, mu, free, c)
+
+
 def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: float = 0.5,
                 mass: float = 0.2, thickness: float | None = None,
                 gravity: object = (0.0, 0.0, 0.0), settings: dict | None = None,
@@ -287,13 +297,8 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     pose = np.zeros(3) if ik is None else np.asarray(ik.palm_pose, dtype=float)
     pose = pose - np.r_[origin[:2], 0.0]
     mirrored = False if ik is None else bool(ik.mirrored)
-    if object_xml is None:
-        c = None if com is None else np.asarray(com, dtype=float)
-        c = None if c is None else c - origin[:len(c)]
-        asset, body = object_mjcf(obj.transformed(translation=-origin[:2]), mass, th, mu,
-                                  free, c)
-    else:
-        asset, body = object_xml
+    asset, body = (object_xml if object_xml is not None
+                   else local_object_mjcf(obj, origin, mass, th, mu, free, com))
     xml = f"""<mujoco model="mdh_{obj.name or 'object'}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
