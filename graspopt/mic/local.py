@@ -106,7 +106,7 @@ def _plateau_maxima(obj: Object2D, c: np.ndarray, r: float):
     if len(P) < 2 or not len(pair):
         # no plateau: a maximum when held on every side, else the SLP stopped short
         # (a gap wider than pi, or two contacts all but antipodal): grow on from it
-        return ([(c, r)], []) if _plateau_end(obj, arrays) else ([], [c])
+        return ([(c, r)], []) if _plateau_end(obj, c, r, arrays) else ([], [c])
     # two antipodal contacts (edges or vertices): the circle may move across the line
     # through them without shrinking to first order
     n = (P[pair[0]] - c) / np.hypot(*(P[pair[0]] - c))
@@ -151,24 +151,24 @@ def _end_of_slide(obj: Object2D, c: np.ndarray, r: float, e: np.ndarray, t: floa
         tries.append(c + lo * e)
     for end in tries:
         rq = clear(end)
-        if _plateau_end(obj, contact_arrays(obj, end, rq)):
+        if _plateau_end(obj, end, rq, contact_arrays(obj, end, rq)):
             return end, rq, True
     return tries[0], clear(tries[0]), False
 
 
-def _plateau_end(obj: Object2D, arrays) -> bool:
-    """Whether contacts (``contact_arrays``) hold a circle at a local maximum: three
-    or more, no gap wider than pi, and a gap of pi only between two antiparallel
-    edges touched inside, once (a vertex across a gap of pi, whether the contact is
-    listed as the vertex or as an edge's end, lets the circle grow to second order;
-    two gaps of about pi leave it free to slide both ways)."""
+def _plateau_end(obj: Object2D, c: np.ndarray, r: float, arrays) -> bool:
+    """Whether contacts (``contact_arrays`` of the circle (c, r), m) hold it at a local
+    maximum: three or more, no gap wider than pi, and a gap of pi only between two
+    antiparallel edges touched inside, once (a vertex across a gap of pi, whether the
+    contact is listed as the vertex or as an edge's end, lets the circle grow to
+    second order; two gaps of about pi leave it free to slide both ways)."""
     P, Nrm, isv, gaps = arrays
     k = len(P)
     if k < 3:
         return False
     near = 1e-9 * obj.size + 16 * np.finfo(float).eps * float(np.abs(P).max())
     distinct = np.linalg.norm(P[:, None] - P[None], axis=2) > near
-    tol = _far_gap_tol(obj, P[0], 0.5 * float(np.linalg.norm(P - P[0], axis=1).max()))
+    tol = _far_gap_tol(obj, c, r)
     # two points, one of them listed twice (a vertex and the edge ending there): it
     # can still slide
     if np.triu(distinct).any(axis=0).sum() < 2 or gaps.max() > np.pi + tol:
