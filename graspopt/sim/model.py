@@ -227,7 +227,6 @@ class SimModel:
 
 # Long by design: one MJCF document written top to bottom (options, hand, object,
 # actuators, sensors), each part a few lines of XML.
-# size: the MuJoCo model written element by element, a branch per optional part
 def local_object_mjcf(obj: Object2D, origin: np.ndarray, mass: float, thickness: float,
                       mu: float, free: bool, com: object = None) -> tuple[str, str]:
     """:func:`object_mjcf` of ``obj`` built about the local ``origin`` (shape (2,) or
@@ -238,6 +237,7 @@ def local_object_mjcf(obj: Object2D, origin: np.ndarray, mass: float, thickness:
     return object_mjcf(obj.transformed(translation=-origin[:2]), mass, thickness, mu, free, c)
 
 
+# size: the MuJoCo model written element by element, a branch per optional part
 def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: float = 0.5,
                 mass: float = 0.2, thickness: float | None = None,
                 gravity: object = (0.0, 0.0, 0.0), settings: dict | None = None,
@@ -297,8 +297,9 @@ def build_model(hand: MDH, obj: Object2D, ik: IKSolution | None = None, mu: floa
     pose = np.zeros(3) if ik is None else np.asarray(ik.palm_pose, dtype=float)
     pose = pose - np.r_[origin[:2], 0.0]
     mirrored = False if ik is None else bool(ik.mirrored)
-    asset, body = (object_xml if object_xml is not None
-                   else local_object_mjcf(obj, origin, mass, th, mu, free, com))
+    if object_xml is None:
+        object_xml = local_object_mjcf(obj, origin, mass, th, mu, free, com)
+    asset, body = object_xml
     xml = f"""<mujoco model="mdh_{obj.name or 'object'}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{s['timestep']}" cone="{s['cone']}" impratio="{s['impratio']}"
