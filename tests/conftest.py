@@ -79,6 +79,34 @@ from graspopt.cli import main
 for argv in json.loads(sys.argv[1]):
     with contextlib.redirect_stdout(io.StringIO()):
         main(list(argv))
+exec(sys.argv[2])
+"""
+
+# then the library calls no command reaches, whose kernels (the batched closure and
+# scale LPs, the batched path queries, the many-polygon MIC, the bulk membership test)
+# the workers compiled each for itself before (measured on a loaded machine: 47 s, 32 s
+# and 16 s of compiling for score_grasps, plan_paths and maximal_inscribed_circles),
+# after each part's command lines, whose kernels they reuse
+_LIBRARY_A = """
+import numpy as np, graspopt as go
+H = go.MDH.thesis()
+A = np.array([[0.9, 1.2, 1.4], [1.0, 1.1, 1.3]])
+for metric in ("euclidean", "time"):
+    go.plan_paths(H, A, A[::-1].copy(), metric=metric)
+obj = go.as_object("problems/objects/triangle_345.json")
+rng = np.random.default_rng(0)
+P, N = obj.sample_boundary(obj.size / 60)
+cands = [go.Grasp(P[i], N[i], mu=0.5) for i in (rng.choice(len(P), 3, replace=False)
+                                                for _ in range(6))]
+go.score_grasps(obj, cands + [go.select_grasp(obj)], hand=H, directions=rng.normal(size=(2, 3)))
+"""
+_LIBRARY_B = """
+import numpy as np, graspopt as go
+ang = np.linspace(0, 2 * np.pi, 7)[:-1]
+go.maximal_inscribed_circles([np.c_[np.cos(ang), np.sin(ang)] * 0.05,
+                              np.array([[0, 0], [0.1, 0], [0.1, 0.02], [0, 0.03]])])
+g = go.select_grasp(go.as_object("problems/objects/triangle_345.json"))
+go.withstands(g, np.random.default_rng(0).normal(size=(2000, 3)), f_max=10.0)
 """
 
 _warmed: list[str] = []  # what the warm-up said (the report header prints it)
@@ -120,9 +148,10 @@ def _warm_kernels() -> str | None:
     part_a = [list(a) for a in _PART_A if tuple(a) in work]  # in this order: the planner first
     part_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in set(map(tuple, _PART_A))]
     t = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-c", _RUN_PART, json.dumps(part)], cwd=ROOT,
-                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                              text=True) for part in (part_a, part_b)]
+    procs = [subprocess.Popen([sys.executable, "-c", _RUN_PART, json.dumps(part), lib],
+                              cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, text=True)
+             for part, lib in ((part_a, _LIBRARY_A), (part_b, _LIBRARY_B))]
     errs = [_wait(p) for p in procs]
     # then the warm-up itself, which loads them all and writes its marker (so the next
     # session skips all this)

@@ -208,7 +208,8 @@ def test_readme_setup_commands_leave_a_working_tool(seed_kernels):
         install2 = cmd2.removesuffix("python3 -m pytest").rstrip().removesuffix("&&").strip()
         _sh(install2, repo, env)
         assert not (sp / "graspopt").exists(), "pip left site-packages/graspopt behind"
-        r = _sh("python3 -m pytest --collect-only -q tests/test_cli.py", repo, env)
+        # in this process (-n 0): the suite's two workers would each start and collect it
+        r = _sh("python3 -m pytest --collect-only -q -n 0 tests/test_cli.py", repo, env)
         assert re.search(r"\d+ tests? collected", r.stdout), r.stdout[-500:]
         # the editable install's kernels sit at another path with the same sources: the
         # library call and the bench load what command 1's install compiled, none compiles
