@@ -6,8 +6,9 @@ section of one grasp plane; what they find is in ``state.mesh``
 (:class:`MeshState`). :func:`mesh_stages` puts them into the default stages:
 
 - closure: :class:`SeatFingertips` (the candidate's fingertips seated on the mesh,
-  the planar grasp replaced by the one the seated tips realise), then the 2-D
-  closure check of that grasp;
+  the planar grasp replaced by the one the seated tips realise; refused where two
+  fingertip spheres end under :data:`TIP_CLEARANCE` apart, :func:`crowded_tips`),
+  then the 2-D closure check of that grasp;
 - analysis: the 2-D IK (once, for the seated fingertips), :class:`ClearMesh`
   (the configurations whose tubes and palm clear the mesh, the palm on the
   plane's allowed side), the 2-D ranking and task check, :class:`CheckTask6D`
@@ -31,17 +32,35 @@ from ..forces.mesh_axes import HandAxes, hand_axes
 from ..forces.torques import DEFAULT_SAFETY
 from ..geometry.mesh import Object3D
 from .mesh_contacts import CLEAR_TOL, Seated, mesh_clearance, seat_grasp
+from .mesh_pushes import tip_gaps
 from .mesh_torques import CONE_MARGIN, MeshTorques, mesh_task_torques
 from .stages import PRESS_MIN, CheckClosure, Context, Stage, Stages, State
 
 __all__ = ["MeshSetting", "MeshState", "Chain", "SeatFingertips", "ClearMesh", "CheckTask6D",
            "CheckStable", "ChooseTorques6D", "mesh_stages", "stability_wrenches",
-           "STABILITY_FRACTION"]
+           "STABILITY_FRACTION", "TIP_CLEARANCE", "crowded_tips"]
 
 #: The disturbance box of a task that gives none (:func:`stability_wrenches`): forces up to
 #: this fraction of the task's weight along every axis, moments up to that force times
 #: the grasp's radius about every axis.
 STABILITY_FRACTION = 0.1
+#: The smallest gap (m) between two seated fingertip spheres the route returns: closer
+#: tips touch, or touch after a slide of a fraction of a millimetre, a contact (and a
+#: force between the fingers) the three-contact model does not have. Between this and
+#: :data:`~graspopt.pipeline.mesh_report.TIP_GAP` the report flags them instead.
+TIP_CLEARANCE = 1e-3
+
+
+def crowded_tips(centers: np.ndarray, radius: float, gap: float = TIP_CLEARANCE) -> str:
+    """Why fingertip spheres of ``radius`` (m) at ``centers`` (m, (k, 3)) are too close:
+    the closest pair and their gap where it is under ``gap`` (m), else ``""``."""
+    gaps = tip_gaps(centers, radius)
+    k = int(np.argmin(gaps))
+    if gaps[k] >= gap:
+        return ""
+    i, j = np.triu_indices(len(centers), 1)
+    return (f"fingertips {i[k]} and {j[k]} seated {gaps[k] * 1e3:.2f} mm apart (under "
+            f"{gap * 1e3:g} mm: the tips would touch)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,9 +159,11 @@ class Chain:
 @dataclass(frozen=True)
 class SeatFingertips:
     """The candidate's fingertips seated on the mesh (:func:`seat_grasp`): ``state.grasp``
-    becomes the planar grasp the seated tips realise, ``state.mesh`` holds them."""
+    becomes the planar grasp the seated tips realise, ``state.mesh`` holds them; refused
+    where two seated tip spheres are under ``min_gap`` (m, :func:`crowded_tips`) apart."""
 
     setting: MeshSetting
+    min_gap: float = TIP_CLEARANCE
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
         s = self.setting
@@ -150,6 +171,9 @@ class SeatFingertips:
                         patch_depth=s.patch_depth)
         if not st.ok:
             return state, f"3-D contacts: {st.reason}"
+        crowded = crowded_tips(st.centers, ctx.hand.tip_radius, self.min_gap)
+        if crowded:
+            return state, f"3-D contacts: {crowded}"
         return state.with_(grasp=st.grasp2d, mesh=MeshState(st)), ""
 
 
