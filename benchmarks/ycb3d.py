@@ -51,6 +51,8 @@ from graspopt.geometry.mesh import ycb_names
 from graspopt.pipeline import run_pipeline_3d
 from graspopt.pipeline.mesh_contacts import lift_task
 from graspopt.pipeline.mesh_pushes import tip_gaps
+from graspopt.pipeline.mesh_report import TIP_GAP
+from graspopt.pipeline.mesh_stages import TIP_CLEARANCE
 from graspopt.pipeline3d import contacts_3d  # the 2-D-section route's 3-D check (only here)
 
 
@@ -197,6 +199,12 @@ def report(rows: list[dict], wall: float, max_planes: int, n_evaluate: int,
               f"{med([r['tilt'] for r in ok3]):.2f} deg, max {max(r['tilt'] for r in ok3):.1f}"
               f" deg; fingertip seating offsets: max {max(r['offset'] for r in ok3) * 1e3:.2f}"
               " mm"]
+        gaps = [r["tip_gap"] for r in ok3 if "tip_gap" in r]
+        if gaps:
+            L.append(f"- closest two fingertip spheres of a grasp: min {min(gaps) * 1e3:.2f} mm "
+                     f"(seatings under {TIP_CLEARANCE * 1e3:g} mm refused, TIP_CLEARANCE); "
+                     f"under {TIP_GAP * 1e3:g} mm (flagged crowded): "
+                     f"{sum(g < TIP_GAP for g in gaps)} / {len(gaps)}")
     why = collections.Counter(r["why3"][0][0] if r.get("why3") else "no usable plane"
                               for r in rows if not r["ok3"])
     L += ["- 3-D route failures by last stage: " + ", ".join(f"{k} {v}" for k, v in

@@ -2,7 +2,13 @@
 
 For each mesh (default every YCB mesh; ``--limit N`` the first N): the mesh pipeline as
 ``benchmarks/ycb3d.py`` runs it (:func:`graspopt.run_pipeline_3d`, the lift task of
-:func:`graspopt.pipeline.mesh_contacts.lift_task`, mu 0.5, the thesis's MDH, at most 4 planes);
+:func:`graspopt.pipeline.mesh_contacts.lift_task`, mu 0.5, the thesis's MDH, at most
+:data:`MAX_PLANES` planes of the :data:`N_EVALUATE` candidates evaluated). With
+``--from-ycb3d LOG`` (``ycb3d.py --log``'s rows, comma-separated files) only the meshes
+that run grasped are shaken, each from its logged plane: the same selection is made
+again and the logged plane (its ``describe()``) run alone (``planes=[plane]``), the grasp
+checked against the logged fingertip centres (within :data:`SAME_TIPS`); a plane not found
+again, or another grasp, falls back to the whole search (counted in the header);
 each grasp executed with the report's commanded torques (``report.forces.torques``) and
 shake-tested (:func:`graspopt.sim.shake.shake_test`: DexGraspBench's protocol, a push of
 1 g times the mass along +-x, +-y, +-z of the mesh frame for 2 s each, passed when the
@@ -25,8 +31,9 @@ the share of the mesh's band volume they miss and add), their time, and the shak
 CoACD's pieces.
 
 Run: ``nice python benchmarks/ycb3d_shake.py [--names all|a,b] [--limit N] [--coacd K]
-[--log FILE.jsonl] [--from-log FILE.jsonl] [--out FILE]`` (committed:
-``results/ycb3d_shake.md``).
+[--from-ycb3d LOG] [--shard k/n] [--log FILE.jsonl] [--from-log FILES] [--out FILE]``
+(committed: ``results/ycb3d_shake.md``; ``--from-log`` with the shards' logs,
+comma-separated, writes their merged report).
 """
 
 from __future__ import annotations
@@ -39,6 +46,7 @@ import time
 
 import numpy as np
 from common import script_main
+from ycb3d import read_logs, shard
 
 import graspopt as go
 from graspopt.geometry.mesh import ycb_names
@@ -57,6 +65,8 @@ from graspopt.sim.shake import LABELS, G, fixed_torque_scale_6d, shake_test
 from graspopt.sim.slip import slip_test
 
 SAMPLES = 2000  # Monte Carlo samples of the pieces' fidelity
+MAX_PLANES, N_EVALUATE = 16, 48  # as benchmarks/ycb3d.py
+SAME_TIPS = 1e-6  # m: the logged grasp found again when every tip is within this
 
 
 def _shake_row(s) -> dict:
@@ -112,14 +122,39 @@ def compare_pieces(r, mass: float) -> dict:
     return out
 
 
-def one(name: str, coacd: list) -> dict:
+def grasp(m, task, logged: dict | None) -> tuple:
+    """The mesh's report as ``benchmarks/ycb3d.py`` found it, and how: ``"logged plane"``
+    (the logged row's plane found again in the same selection and run alone, its grasp
+    the logged one), else ``"searched"`` (the whole search; with a reason where a logged
+    plane was not reproduced)."""
+    hand = go.MDH.thesis()
+    if logged is not None:
+        ranked = go.select_grasp_plane(m, hand, task, mu=0.5, n_evaluate=N_EVALUATE)
+        same = [p for p in ranked if p.describe() == logged["plane"]]
+        if same:
+            r = run_pipeline_3d(m, task=task, hand=hand, planes=same[:1], max_planes=1)
+            if r.success and np.abs(r.contacts.centers - np.asarray(logged["centers"])
+                                    ).max() <= SAME_TIPS:
+                return r, "logged plane"
+            why = "searched (the logged plane gave another grasp)"
+        else:
+            why = "searched (the logged plane not found again)"
+    else:
+        why = "searched"
+    return run_pipeline_3d(m, task=task, hand=hand, max_planes=MAX_PLANES,
+                           n_evaluate=N_EVALUATE), why
+
+
+def one(name: str, coacd: list, logged: dict | None = None) -> dict:
     """One mesh's row; ``coacd``: a one-element list, how many piece comparisons remain
-    (one is spent here when the grasp section is non-convex)."""
+    (one is spent here when the grasp section is non-convex); ``logged``: its row of
+    ``ycb3d.py --log`` (:func:`grasp`)."""
     t0 = time.perf_counter()
     m = go.as_mesh(f"ycb:{name}")
     task = lift_task(m)
-    r = run_pipeline_3d(m, task=task, max_planes=4)
-    row = {"name": name, "ok": bool(r.success), "pipeline_s": time.perf_counter() - t0}
+    r, how = grasp(m, task, logged)
+    row = {"name": name, "ok": bool(r.success), "pipeline_s": time.perf_counter() - t0,
+           "how": how}
     if not r.success:
         row["why"] = r.message
         return row
@@ -156,19 +191,23 @@ def one(name: str, coacd: list) -> dict:
 
 
 def run(names: str = "all", limit: int = 0, coacd: int = 6, log: str | None = None,
-        from_log: str | None = None) -> str:
+        from_log: str | None = None, from_ycb3d: str | None = None,
+        shard_: str | None = None) -> str:
     t0 = time.perf_counter()
     todo = ycb_names() if names == "all" else names.split(",")
-    todo = todo[:limit] if limit > 0 else todo
+    logged: dict[str, dict] = {}
+    if from_ycb3d:  # only the meshes that run grasped, each from its plane
+        logged = {r["name"]: r for r in read_logs(from_ycb3d) if r["ok3"]}
+        todo = [n for n in todo if n in logged]
+    todo = shard(todo[:limit] if limit > 0 else todo, shard_)
     rows: list[dict] = []
     if from_log:
-        with open(from_log) as f:
-            rows = [json.loads(line) for line in f if line.strip()]
+        rows = read_logs(from_log)
         done = {r["name"] for r in rows}
         todo = [n for n in todo if n not in done]
     budget = [coacd - sum(1 for r in rows if "pieces" in r)]
     for n in todo:
-        rows.append(one(n, budget))
+        rows.append(one(n, budget, logged.get(n)))
         line = json.dumps(rows[-1], default=float)
         print(line, file=sys.stderr, flush=True)
         if log:
@@ -287,7 +326,10 @@ def report(rows: list[dict], wall: float) -> str:
            f"{med('pipeline_s'):.1f} s, model and shake {med('shake_s'):.1f} s, weight ramp "
            f"{med('ramp_s'):.1f} s, all {med('s'):.1f} s.", "",
            f"{len(ok)} of {len(rows)} meshes grasped by the 3-D route (lift task 0.2 kg, "
-           "1 m/s^2 up, mu 0.5, thesis MDH, at most 4 planes), executed with the report's "
+           f"1 m/s^2 up, mu 0.5, thesis MDH, at most {MAX_PLANES} planes of {N_EVALUATE} "
+           "candidates as `ycb3d.py`; the grasp found: " + ", ".join(
+               f"{k} {v}" for k, v in sorted(_counts(r.get("how", "-") for r in rows).items()))
+           + "), executed with the report's "
            "commanded torques (`report.forces.torques`), the object as slab convex pieces "
            "of the mesh in the tube-height band, the analysis's tangent plane where the "
            "fingertips touch; shake: 1 g x 0.2 kg = 1.96 N at the centre of mass along "
@@ -386,6 +428,13 @@ def report(rows: list[dict], wall: float) -> str:
     return "\n".join(out)
 
 
+def _counts(items) -> dict:
+    out: dict = {}
+    for x in items:
+        out[x] = out.get(x, 0) + 1
+    return out
+
+
 def _coacd_version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -403,4 +452,10 @@ if __name__ == "__main__":
                      "many grasped meshes with a non-convex section"}),
         ("--log", {"default": None, "help": "append each mesh's row (JSON) here"}),
         ("--from-log", {"default": None, "dest": "from_log",
-                        "help": "resume from an earlier run's --log (its rows kept)"})]))
+                        "help": "resume from earlier runs' --log files, comma-separated "
+                        "(their rows kept)"}),
+        ("--from-ycb3d", {"default": None, "dest": "from_ycb3d",
+                          "help": "ycb3d.py --log files (comma-separated): shake the meshes "
+                          "they grasped, each from its logged plane"}),
+        ("--shard", {"default": None, "dest": "shard_",
+                     "help": "k/n: every n-th name from the k-th (1-based)"})]))
