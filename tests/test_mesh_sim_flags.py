@@ -240,19 +240,24 @@ def test_a_resting_pose_turned_about_z_pushes_along_the_turned_axes():
 
 @pytest.mark.slow
 @SIM
-def test_the_toy_airplane_is_flagged_where_the_shake_contradicts_it():
-    """ycb3d_shake.md's toy airplane (072-a): its fingertips touch each other in MuJoCo
-    (contacts the three-contact model lacks, seen by the shake), and the report flags
-    crowded fingertips: the weight the simulation holds (below the 2.16 x predicted) is no
-    silent "holds"."""
+def test_the_toy_airplanes_fingertips_no_longer_touch():
+    """ycb3d_shake.md's toy airplane (072-a): its fingertips used to end 0.1 mm apart and
+    touch each other in MuJoCo (contacts the three-contact model lacks); the route now
+    refuses seatings under TIP_CLEARANCE, so its grasp's tip spheres are at least that far
+    apart, not flagged crowded, and the settled shake sees no extra contact."""
     import graspopt as go
     from graspopt.pipeline.mesh_contacts import lift_task
+    from graspopt.pipeline.mesh_stages import TIP_CLEARANCE
     from graspopt.sim.shake import shake_test
 
     m = go.as_mesh("ycb:072-a_toy_airplane")
     task = lift_task(m)
-    r = go.grasp_mesh(m, task=task, max_planes=4)
+    r = go.grasp_mesh(m, task=task, max_planes=16, n_evaluate=48)
     assert r.success
-    assert any("crowded fingertips" in f for f in r.flags)
+    C = r.contacts.centers
+    gaps = [np.linalg.norm(C[i] - C[j]) - 2 * r.hand.tip_radius
+            for i in range(3) for j in range(i)]
+    assert min(gaps) >= TIP_CLEARANCE
+    assert not any("crowded fingertips" in f for f in r.flags)
     s = shake_test(r, mass=task.mass, seconds=0.5)
-    assert s.settled_extra > 0 and np.all(s.extra_contacts > 0)
+    assert s.settled_extra == 0
