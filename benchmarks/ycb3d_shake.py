@@ -33,7 +33,8 @@ CoACD's pieces.
 Run: ``nice python benchmarks/ycb3d_shake.py [--names all|a,b] [--limit N] [--coacd K]
 [--from-ycb3d LOG] [--shard k/n] [--log FILE.jsonl] [--from-log FILES] [--out FILE]``
 (committed: ``results/ycb3d_shake.md``; ``--from-log`` with the shards' logs,
-comma-separated, writes their merged report).
+comma-separated, and the same ``--from-ycb3d`` writes their merged report: the names
+not logged yet are run first).
 """
 
 from __future__ import annotations
