@@ -5,7 +5,8 @@ wrench to the set's facet planes; ``withstands`` and ``contains`` only ask on
 which side of two thresholds it lies. :func:`classify` answers that for each
 wrench in one compiled loop over the wrenches: the wrench moved to the set's
 centre and scaled as :meth:`~graspopt.withstand.WrenchSet.margin` does (the
-same operations), then its distances to the facet planes, their minimum
+same operations), then its distances to the facet planes (each facet's factor
+folded into its normal and offset once: ``off_j fac_j - (fac_j N_j) . w``), their minimum
 taken in a branch-free loop that the compiler runs in SIMD lanes (``fastmath``:
 a product and a sum may be fused, which moves a margin by a rounding error and
 so matters only for a wrench at a threshold itself; ``withstands`` asks the LP
@@ -28,8 +29,8 @@ BELOW, ABOVE, BETWEEN = 0, 1, 2
 
 
 @njit(cache=True, fastmath=True)
-def _classify(W, c0, c1, inv_l, N0, N1, N2, off, fac, lo, hi, ball, out):
-    F = off.shape[0]
+def _classify(W, c0, c1, inv_l, K, P, Q, R, lo, hi, ball, out):
+    F = K.shape[0]
     b0, b1, b2, r2 = ball[0], ball[1], ball[2], ball[3]
     for i in range(W.shape[0]):
         fx = W[i, 0]
@@ -41,7 +42,7 @@ def _classify(W, c0, c1, inv_l, N0, N1, N2, off, fac, lo, hi, ball, out):
             continue
         m = np.inf
         for j in range(F):  # branch-free: the facets' loop runs in SIMD lanes
-            m = min(m, (off[j] - (N0[j] * fx + N1[j] * fy + N2[j] * mz)) * fac[j])
+            m = min(m, K[j] - (P[j] * fx + Q[j] * fy + R[j] * mz))
         out[i] = BELOW if m < lo else (ABOVE if m > hi else BETWEEN)
 
 
@@ -68,13 +69,15 @@ def classify(S, W: np.ndarray, lo: float, hi: float) -> np.ndarray:
         out[:] = BELOW
         return out
     N, off, fac = S._facets()
-    N = np.ascontiguousarray(N, dtype=float)
-    off = np.ascontiguousarray(off, dtype=float)
-    fac = np.ascontiguousarray(fac, dtype=float)
-    _classify(W, float(S.center[0]), float(S.center[1]), 1.0 / S.length,
-              np.ascontiguousarray(N[:, 0]), np.ascontiguousarray(N[:, 1]),
-              np.ascontiguousarray(N[:, 2]), off, fac, float(lo), float(hi),
-              _ball(S, N, off, fac, hi), out)
+    N = np.asarray(N, dtype=float)
+    off = np.asarray(off, dtype=float)
+    fac = np.asarray(fac, dtype=float)
+    # each facet's margin (off_j - N_j . w) fac_j as K_j - (fac_j N_j) . w: one product
+    # fewer per facet, the same margin up to rounding
+    K = np.ascontiguousarray(off * fac)
+    P, Q, R = (np.ascontiguousarray(N[:, i] * fac) for i in range(3))
+    _classify(W, float(S.center[0]), float(S.center[1]), 1.0 / S.length, K, P, Q, R,
+              float(lo), float(hi), _ball(S, N, off, fac, hi), out)
     return out
 
 

@@ -18,6 +18,7 @@ wrenches on its boundary.
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -43,6 +44,19 @@ BOUNDARY_BAND = 1e-6
 
 def _wrenches(w: object, name: str = "wrenches") -> np.ndarray:
     return as_array(f"{name} (fx, fy, mz)", w, (None, 3), allow_vector=True)
+
+
+def _bulk_wrenches(w: object) -> np.ndarray:
+    """``w`` as :func:`_wrenches` takes it, without its copy when ``w`` already is a float
+    array (m, 3) whose sum is finite (so is every entry): the answers are read from it, never
+    kept, and a copy and a finiteness mask of 10^6 wrenches cost a tenth of ``withstands``.
+    Anything else goes through the normaliser (its message when it is refused)."""
+    if type(w) is np.ndarray and w.dtype == np.float64 and w.ndim == 2 and w.shape[1] == 3:
+        with np.errstate(over="ignore", invalid="ignore"):  # a sum beyond 1e308: the normaliser
+            total = float(np.sum(w))
+        if math.isfinite(total):
+            return w
+    return _wrenches(w)
 
 
 def _directions(d: object) -> np.ndarray:
@@ -152,7 +166,7 @@ def withstands(grasp: Grasp, wrenches: object, hand: MDH | Hand | None = None,
     """
     if method not in ("auto", "lp", "set"):
         raise InvalidInputError(f"method must be 'auto', 'lp' or 'set', got {method!r}")
-    W = _wrenches(wrenches)
+    W = _bulk_wrenches(wrenches)
     model = force_model(grasp, hand, ik, **limits)
     _warn_unbounded(model, "withstands")
     if method == "set" or (method == "auto" and len(W) >= SET_ROUTE_MIN):
