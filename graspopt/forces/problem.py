@@ -80,6 +80,9 @@ class ForceProblem:
         Soft finger torsion length (m).
     edges : int
         Edges of the friction pyramids (``cone="pyramid"``), else 0.
+    frames : ContactFrames or None
+        The contacts the problem was written from (:func:`contact_frames_of`), which
+        :func:`refill` re-fills the torque rows from; None where not kept.
     """
 
     problem: ConicProblem
@@ -92,6 +95,7 @@ class ForceProblem:
     d: int = 2
     torsion_radius: float = 0.005
     edges: int = 0
+    frames: ContactFrames | None = None
 
     @property
     def rows(self) -> dict[str, tuple[int, int]]:
@@ -112,6 +116,12 @@ class ForceProblem:
     @cached_property
     def _eq_rows(self) -> slice:
         return self.problem.rows("equilibrium")
+
+    @cached_property
+    def torque_slots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where the ``torque`` block's rows keep their non-zeros in ``problem.A`` (computed
+        once: :func:`refill` writes every other configuration's rows there)."""
+        return _torque_slots(self.problem.A, self.problem.rows("torque"))
 
     @cached_property
     def edge_rows(self) -> tuple[np.ndarray, list[str]]:
@@ -232,15 +242,7 @@ def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_fri
     (``model.T_spatial``: ``f_z`` and a soft finger's torsion too)."""
     g, lim, k = model.grasp, model.limits, model.k
     d = 2 if dim == 3 else (4 if contact == "soft_finger" else 3)
-    T = None
-    if model.T is not None:
-        T = np.zeros((len(model.T), d * k))
-        T[:, 0::d] = model.T[:, 0::2]
-        T[:, 1::d] = model.T[:, 1::2]
-        if d >= 3 and model.T_spatial is not None:  # any hand: f_z (and m_n) load joints
-            T[:, 2::d] = model.T_spatial[:, 2::4]
-            if d == 4:
-                T[:, 3::d] = model.T_spatial[:, 3::4]
+    T = _torque_map(model, d)
     if dim == 3:
         frames = np.stack([g.normals, g.tangents], axis=1)
         points, center = g.points - model.center, model.center
@@ -252,6 +254,21 @@ def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_fri
              if model.hand is not None else 0.0)
     return ContactFrames(points, frames, lim.mu, contact, center, model.length,
                          torsion_radius, T, crank, lim.f_min, lim.f_max, lim.tau_max)
+
+
+def _torque_map(model: ForceModel, d: int) -> np.ndarray | None:
+    """``model``'s components-to-joint-torques map laid out for ``d`` components per contact
+    (n_joints, d k) (N m per N), or None without a hand (see :func:`contact_frames_of`)."""
+    if model.T is None:
+        return None
+    T = np.zeros((len(model.T), d * model.k))
+    T[:, 0::d] = model.T[:, 0::2]
+    T[:, 1::d] = model.T[:, 1::2]
+    if d >= 3 and model.T_spatial is not None:  # any hand: f_z (and m_n) load joints
+        T[:, 2::d] = model.T_spatial[:, 2::4]
+        if d == 4:
+            T[:, 3::d] = model.T_spatial[:, 3::4]
+    return T
 
 
 def planar_limits(model: ForceModel) -> tuple[np.ndarray, np.ndarray]:
@@ -287,7 +304,7 @@ def build(model: ForceModel, wrench: object, dim: int = 3, contact: str = "point
     prob = build_conic(frames, w, objective, cone, edges,
                        f"forces_{'3d_' if dim == 6 else ''}{method or objective}")
     return ForceProblem(prob, model, method or objective, dim, contact, objective, cone,
-                        frames.d, torsion_radius, edges)
+                        frames.d, torsion_radius, edges, frames)
 
 
 def _same_limits(a: ForceModel, b: ForceModel) -> bool:
@@ -335,23 +352,35 @@ def refill(fp: ForceProblem, model: ForceModel) -> ForceProblem:
     p = fp.problem
     if not (_same_limits(fp.model, model) and "torque" in p.block_names):
         raise InvalidInputError("refill needs the same grasp, MDH and limits with a torque block")
-    frames = contact_frames_of(model, fp.dim, fp.contact, fp.torsion_radius)
+    base = fp.frames if fp.frames is not None else contact_frames_of(
+        fp.model, fp.dim, fp.contact, fp.torsion_radius)
+    # the same frames but the torque map: grasp, limits and hand are the same (checked)
+    frames = dataclasses.replace(base, torques=_torque_map(model, base.d))
     M, _ = mdh_torque_rows(frames, len(p.q), fp.objective == "margin")
     rows = p.rows("torque")
     dense = p.dense_A().copy()
     dense[rows] = M
-    A = _csc_refilled(p.A, M, rows)
+    A = _csc_refilled(p.A, M, fp.torque_slots)
     prob = p.with_A(A if A is not None else sp.csc_matrix(dense),
                     dense if p.A_dense is not None else None)
-    return dataclasses.replace(fp, problem=prob, model=model)
+    return dataclasses.replace(fp, problem=prob, model=model, frames=frames)
 
 
-def _csc_refilled(A: sp.csc_matrix, M: np.ndarray, rows: slice) -> sp.csc_matrix | None:
-    """``A`` (CSC, sorted indices) with the rows ``rows`` replaced by the dense ``M``, or
-    None when ``M``'s non-zeros sit elsewhere than the old rows' (then convert afresh)."""
+def _torque_slots(A: sp.csc_matrix, rows: slice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the rows ``rows`` of ``A`` (CSC, sorted indices) keep their non-zeros: the mask
+    of those entries in ``A.data``, and each one's row (counted from ``rows.start``) and
+    column."""
     inside = (A.indices >= rows.start) & (A.indices < rows.stop)
     cols = np.repeat(np.arange(A.shape[1]), np.diff(A.indptr))[inside]
-    vals = M[A.indices[inside] - rows.start, cols]
+    return inside, A.indices[inside] - rows.start, cols
+
+
+def _csc_refilled(A: sp.csc_matrix, M: np.ndarray, slots: tuple) -> sp.csc_matrix | None:
+    """``A`` (CSC, sorted indices) with its rows at ``slots`` (:func:`_torque_slots`)
+    replaced by the dense ``M``, or None when ``M``'s non-zeros sit elsewhere than the old
+    rows' (then convert afresh)."""
+    inside, r, cols = slots
+    vals = M[r, cols]
     if np.count_nonzero(M) != len(vals) or not np.all(vals != 0.0):
         return None
     out = A.copy()

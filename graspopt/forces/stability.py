@@ -17,9 +17,10 @@ import numpy as np
 from ..contacts import Grasp
 from ..hand import MDH, Hand, IKSolution, Placement
 from ..solvers import Status
+from .model_memo import cached_model
 from .optimal import cached_problem, force_problem_for, problem_key
-from .problem import MARGIN_TOL
-from .spatial import build_prismatic_problem
+from .problem import MARGIN_TOL, ForceProblem, build
+from .spatial import METHODS_3D
 from .task import Task, is_spatial, planar, task_wrenches
 
 __all__ = ["TaskCheck", "check_task"]
@@ -66,6 +67,17 @@ class TaskCheck:
                 f"{self.limiting[w] or 'nothing binding'}")
 
 
+def _margin_problem(grasp: Grasp, hand: object, ik: object, soft_finger: bool,
+                    limits: dict) -> ForceProblem:
+    """``build_prismatic_problem(grasp, 0, hand, ik, soft_finger, objective="margin",
+    **limits)``, the same problem, on the force model :func:`.model_memo.cached_model`
+    keeps (the rank stage's, for the configuration it chose); an unknown limit is refused
+    by :func:`~graspopt.forces.force_model`, naming the limits."""
+    return build(cached_model(grasp, hand, ik, **limits), np.zeros(6), dim=6,
+                 contact="soft_finger" if soft_finger else "point_friction",
+                 objective="margin", cone="soc", method=METHODS_3D["margin"])
+
+
 def check_task(grasp: Grasp, task: Task, hand: MDH | Hand | None = None,
                ik: IKSolution | Placement | None = None, solver: str | None = None,
                soft_finger: bool = False, **limits) -> TaskCheck:
@@ -87,10 +99,8 @@ def check_task(grasp: Grasp, task: Task, hand: MDH | Hand | None = None,
         if fp is None:  # one problem for the task: built and prepared once, re-solved per wrench
             fp = (cached_problem(grasp, w, problem_key(hand, ik, ("3-D margin", soft_finger),
                                                        limits),
-                                 lambda: build_prismatic_problem(grasp, np.zeros(6), hand, ik,
-                                                               soft_finger, objective="margin",
-                                                               **limits)) if spatial
-                  else force_problem_for(grasp, wv, hand, ik, "margin", limits))
+                                 lambda: _margin_problem(grasp, hand, ik, soft_finger, limits))
+                  if spatial else force_problem_for(grasp, wv, hand, ik, "margin", limits))
             prep = fp.prepare(solver)
             res = prep.solve()
         else:

@@ -35,10 +35,11 @@ from ..forces import (
     distribute_forces,
     task_wrenches,
 )
-from ..forces.model import Limits, force_model
+from ..forces.model import Limits
+from ..forces.model_memo import cached_model
 from ..forces.optimal import METHODS as FORCE_METHODS
-from ..forces.problem import refill
-from ..forces.spatial import build_prismatic_problem
+from ..forces.problem import build, refill
+from ..forces.spatial import METHODS_3D, build_prismatic_problem
 from ..forces.task import is_spatial
 from ..forces.torques import DEFAULT_SAFETY, TaskTorques, check_safety, task_torques
 from ..geometry import Object2D
@@ -245,7 +246,7 @@ class RankByForces:
 
     def _measure(self, ctx: Context, g: Grasp, s: IKSolution) -> dict:
         out: dict = {}
-        if self.physics:
+        if self.physics:  # (the force model the ranking built is kept: cached_model)
             out["conditioning"] = conditioning(g, ctx.hand, s)
             out["touches"] = tuple(fingertip_touches(ctx.hand, ctx.obj, g, s))
         if self.robust:
@@ -308,12 +309,16 @@ def _prismatic(ctx: Context, g: Grasp, w: np.ndarray, s: IKSolution,
     every other one re-fills the torque rows of one already built
     (:func:`~graspopt.forces.problem.refill`: the same problem as a fresh build), of its
     own labelling when there is one (``built``, by labelling, updated: the same sparse
-    pattern, so the rows are written in place)."""
-    if not built or not isinstance(ctx.hand, MDH):
+    pattern, so the rows are written in place). The configuration's force model is
+    :func:`~graspopt.forces.model_memo.cached_model`'s: kept for its conditioning and
+    task check."""
+    if not isinstance(ctx.hand, MDH):
         fp = build_prismatic_problem(g, w, ctx.hand, s, **limits)
     else:
-        fp = refill(built.get(s.labeling, next(iter(built.values()))),
-                    force_model(g, ctx.hand, s, **limits))
+        model = cached_model(g, ctx.hand, s, **limits)
+        fp = (refill(built.get(s.labeling, next(iter(built.values()))), model) if built else
+              build(model, w, dim=6, objective="squeeze", cone="soc",
+                    method=METHODS_3D["squeeze"]))  # build_prismatic_problem's problem
     built.setdefault(s.labeling, fp)
     return fp.read(fp.prepare(ctx.solver).solve())
 

@@ -31,7 +31,8 @@ import numpy as np
 
 from ..contacts import Grasp
 from ..errors import GraspOptWarning, InvalidInputError
-from ..forces import force_model
+from ..forces.model import ForceModel
+from ..forces.model_memo import cached_model
 from ..hand import MDH, IKSolution
 
 __all__ = ["Conditioning", "conditioning", "default_normal_force_limit", "WELL_CONDITIONED",
@@ -93,12 +94,20 @@ class Conditioning:
 
 def conditioning(grasp: Grasp, hand: MDH, ik: IKSolution,
                  threshold: float = WELL_CONDITIONED,
-                 through_axis: float = THROUGH_AXIS, warn: bool = False) -> Conditioning:
+                 through_axis: float = THROUGH_AXIS, warn: bool = False,
+                 model: ForceModel | None = None) -> Conditioning:
     """The :class:`Conditioning` of ``grasp`` held by ``hand`` at ``ik``; with ``warn``, a
-    :class:`~graspopt.errors.GraspOptWarning` carrying the message when ill-conditioned."""
+    :class:`~graspopt.errors.GraspOptWarning` carrying the message when ill-conditioned.
+
+    ``model``: a :func:`~graspopt.forces.force_model` of this very grasp, hand and
+    configuration (any limits: its grasp and torque maps do not depend on them), used
+    instead of building one; another grasp's, hand's or configuration's is not used.
+    Without it the model is :func:`~graspopt.forces.model_memo.cached_model`'s (the one
+    the rank stage built for this configuration, when it is kept)."""
     if grasp.k != 3:
         raise InvalidInputError(f"conditioning needs a three-contact grasp, got {grasp.k}")
-    fm = force_model(grasp, hand, ik)
+    fm = model if (model is not None and model.grasp is grasp and model.hand is hand
+                   and model.ik is ik and model.T is not None) else cached_model(grasp, hand, ik)
     # moments about the contacts' centroid, over their mean distance from it: the measure
     # does not depend on where the object frame is
     c = grasp.points.mean(0)

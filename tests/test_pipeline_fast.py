@@ -1,0 +1,104 @@
+"""The pipeline's fast paths give the general paths' answers, bit for bit.
+
+- ``conditioning(..., model=)``: the measure from a force model the ranking already built
+  (any limits) equals the one conditioning builds itself; a model of another grasp or
+  configuration is not used.
+- ``cached_model``: the model ``force_model`` builds, the same object for the same grasp,
+  configuration and limits, another for any other.
+- ``refill`` (the rank stage's torque rows written into a kept problem): covered by
+  ``tests/forces/test_refill.py``.
+
+Families: bundled objects under random rigid motions and scales, every collision-free IK
+configuration, two sets of limits.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.forces.model import force_model
+from graspopt.withstand.conditioning import conditioning
+
+ROOT = Path(__file__).resolve().parents[1]
+H = go.MDH.thesis()
+LIMITS = ({}, {"f_max": 9.0, "tau_max": 0.4, "mu": 0.6})
+
+
+@pytest.fixture(scope="module")
+def family():
+    """(grasp, IK solutions) of a few objects, each turned, moved and scaled at random."""
+    rng = np.random.default_rng(30)
+    out = []
+    for name in ("square", "regular_6gon", "triangle_345", "star_5"):
+        obj = go.as_object(ROOT / f"problems/objects/{name}.json").transformed(
+            float(rng.uniform(-np.pi, np.pi)), tuple(rng.uniform(-0.05, 0.05, 2)),
+            float(rng.uniform(0.8, 1.3)))
+        g = go.select_grasp(obj)
+        sols = go.solve_ik(H, g, obj=obj)
+        if len(sols) > 1:
+            out.append((g, sols))
+    assert len(out) >= 3
+    return out
+
+
+def _same_conditioning(a, b):
+    assert a.rcond == b.rcond and a.well_conditioned == b.well_conditioned
+    assert a.through_axis == b.through_axis
+    np.testing.assert_array_equal(a.singular_direction, b.singular_direction)
+    np.testing.assert_array_equal(a.torque_per_newton, b.torque_per_newton)
+
+
+@pytest.mark.parametrize("lim", LIMITS)
+def test_conditioning_from_a_given_model(family, lim):
+    for g, sols in family:
+        for s in sols:
+            _same_conditioning(conditioning(g, H, s, model=force_model(g, H, s, **lim)),
+                               conditioning(g, H, s))
+
+
+def test_conditioning_ignores_another_configurations_model(family):
+    (g, sols), (g2, sols2) = family[0], family[1]
+    ref = conditioning(g, H, sols[0])
+    for other in (force_model(g, H, sols[1]), force_model(g2, H, sols2[0]), force_model(g)):
+        _same_conditioning(conditioning(g, H, sols[0], model=other), ref)
+    # the reference itself: the dimensionless [G; T] built here, independently
+    c = g.points.mean(0)
+    scale = float(np.mean(np.linalg.norm(g.points - c, axis=1)))
+    s = sols[0]
+    rows = np.zeros((6, 6))
+    for j in range(3):
+        for col, u in enumerate((g.normals[j], g.tangents[j])):
+            p = g.points[j] - c
+            rows[:3, 2 * j + col] = [u[0], u[1], (p[0] * u[1] - p[1] * u[0]) / scale]
+            i = list(s.labeling).index(j)  # the finger on contact j
+            f_palm = np.zeros((3, 2))
+            f_palm[i] = s.rotation.T @ u
+            rows[3 + i, 2 * j + col] = H.joint_torques(s.theta, s.alpha, f_palm)[i] \
+                / H.crank_length
+    sv = np.linalg.svd(rows, compute_uv=False)
+    assert ref.rcond == pytest.approx(sv[-1] / sv[0], rel=1e-9)
+
+
+def test_cached_model_is_force_model(family):
+    from graspopt.forces.model_memo import cached_model
+
+    for g, sols in family:
+        for s in sols[:3]:
+            for lim in LIMITS:
+                m, ref = cached_model(g, H, s, **lim), force_model(g, H, s, **lim)
+                assert cached_model(g, H, s, **lim) is m and m.ik is s and m.grasp is g
+                for name in ("G", "T", "F", "G_local", "center"):
+                    np.testing.assert_array_equal(getattr(m, name), getattr(ref, name))
+                assert m.limits.f_max == ref.limits.f_max and m.length == ref.length
+                np.testing.assert_array_equal(m.limits.mu, ref.limits.mu)
+            assert cached_model(g, H, s) is not cached_model(g, H, s, f_max=9.0)
+        assert cached_model(g, H, sols[0]) is not cached_model(g, H, sols[1])
+        # the same angles in another IKSolution object: the same numbers, kept by value
+        import dataclasses
+
+        twin = dataclasses.replace(sols[0])
+        np.testing.assert_array_equal(cached_model(g, H, twin).T, force_model(g, H, sols[0]).T)
