@@ -102,3 +102,75 @@ def test_cached_model_is_force_model(family):
 
         twin = dataclasses.replace(sols[0])
         np.testing.assert_array_equal(cached_model(g, H, twin).T, force_model(g, H, sols[0]).T)
+
+
+def _same_matrix(a, b):
+    for name in ("indptr", "indices", "data"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+@pytest.mark.parametrize("planar", [False, True])
+def test_torque_problem_is_from_blocks(family, planar, monkeypatch):
+    """``task_torques``' problem stacked in one step is the problem ``from_blocks`` builds
+    of the same blocks: matrix (pattern and values), right-hand side, cost, cones, rows and
+    the dense copy (its zeros' signs too)."""
+    from graspopt.forces import torques as tq
+    from graspopt.solvers import ConicProblem
+
+    seen = {}
+    real = tq.stack
+
+    def spy(q, P, eq, ineq, soc, name, sparse=True):
+        seen["blocks"] = (q, P, eq, ineq, soc, name)
+        return real(q, P, eq, ineq, soc, name, sparse=sparse)
+
+    monkeypatch.setattr(tq, "stack", spy)
+    rng = np.random.default_rng(7)
+    for g, sols in family[:2]:
+        m = force_model(g, H, sols[0], f_min=0.5)
+        W = rng.normal(size=(int(rng.integers(1, 4)), 3 if planar else 6))
+        tpl = tq._template(m, 3 if planar else 6)
+        for factor in (2.0, None):
+            new = tq._problem(tpl, tpl["fp"].local(W), factor)
+            q, P, eq, ineq, soc, name = seen["blocks"]
+            old = ConicProblem.from_blocks(q, P=P, eq=eq, ineq=ineq, soc=soc, name=name)
+            _same_matrix(new.A, old.A)
+            np.testing.assert_array_equal(new.b, old.b)
+            np.testing.assert_array_equal(new.q, old.q)
+            assert new.cones == old.cones and new.blocks == old.blocks
+            assert (new.P is None) == (old.P is None) and (factor is None) == (new.P is None)
+            if new.P is not None:
+                _same_matrix(new.P, old.P)
+            assert (new.A_dense is None) == (old.A_dense is None)
+            if new.A_dense is not None:
+                np.testing.assert_array_equal(np.signbit(new.A_dense), np.signbit(old.A_dense))
+                np.testing.assert_array_equal(new.A_dense, old.A_dense)
+
+
+def test_dense_P_checks_decide_as_before():
+    """``P`` checked on its dense copy: symmetric and semidefinite ones taken, the others
+    refused with their messages (reference: numpy's eigenvalues, built here)."""
+    from graspopt.errors import InvalidProblemError
+    from graspopt.solvers import Cones, ConicProblem
+
+    rng = np.random.default_rng(3)
+    for n in (1, 4, 9):
+        B = rng.normal(size=(n, n))
+        for P, ok in ((B @ B.T, True), (np.diag(rng.uniform(0, 2, n)), True),
+                      (np.zeros((n, n)), True), (-(B @ B.T) - np.eye(n), False),
+                      (B @ B.T + np.triu(np.ones((n, n)), 1), n == 1)):
+            def make(P=P, n=n):
+                return ConicProblem(q=np.zeros(n), A=np.eye(n), b=np.ones(n),
+                                    cones=Cones(0, n), P=P)
+
+            if ok:
+                p = make()
+                assert (p.P is None) == (not np.any(P))
+                if p.P is not None:
+                    np.testing.assert_array_equal(p.P.toarray(), P)
+            else:
+                sym = np.allclose(P, P.T)
+                assert not sym or np.linalg.eigvalsh(P)[0] < 0
+                with pytest.raises(InvalidProblemError,
+                                   match="positive semidefinite" if sym else "symmetric"):
+                    make()

@@ -305,11 +305,14 @@ def build_conic(c: ContactFrames, wrench_local: np.ndarray, objective: str = "sq
                  soc, name)
 
 
-def stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str) -> ConicProblem:
+def stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str,
+          sparse: bool = True) -> ConicProblem:
     """The problem ``ConicProblem.from_blocks`` would build from these dense, finite blocks
     (the same matrix, right-hand side, cones and row map), stacked in one step: the
     general parser converts every block to a sparse matrix of its own, which was most of
-    the time of a force problem's build."""
+    the time of a force problem's build. ``sparse=False`` hands the stacked dense matrix
+    to :class:`~graspopt.solvers.ConicProblem` as ``from_blocks`` does (which then also
+    keeps that very array as a small problem's dense copy); ``True`` converts it first."""
     mats, rhs, blocks, row = [], [], [], 0
     soc_dims: list[int] = []
     for kind, group in (("eq", eq), ("ineq", ineq), ("soc", soc)):
@@ -327,6 +330,7 @@ def stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str) -> Conic
             soc_dims += dims if kind == "soc" else []
     n_eq = sum(b.size for b in blocks if b.kind == "eq")
     n_in = sum(b.size for b in blocks if b.kind == "ineq")
-    return ConicProblem(q=q, A=sp.csc_matrix(np.vstack(mats)), b=np.concatenate(rhs),
+    A = np.vstack(mats)
+    return ConicProblem(q=q, A=sp.csc_matrix(A) if sparse else A, b=np.concatenate(rhs),
                         cones=Cones(n_eq, n_in, tuple(soc_dims)), P=P, name=name,
                         blocks=tuple(blocks))

@@ -37,6 +37,7 @@ from ..contacts import Grasp
 from ..errors import InvalidInputError, PhysicsWarning, SolverError
 from ..hand import MDH, IKSolution
 from ..solvers import ConicProblem, Status, default_solver, prepare
+from .frames import stack
 from .model import ForceModel, force_model
 from .problem import build, read_components
 from .result import ForceDistribution, describe
@@ -189,8 +190,9 @@ def _problem(tpl: dict, W: np.ndarray, factor: float | None) -> ConicProblem:
         # a ridge far below the torques' scale keeps the QP strictly convex for every
         # backend; it does not move the torques beyond the solver's tolerance
         P += 2e-9 * np.max(np.diag(P), initial=1.0) * np.eye(N)
-    return ConicProblem.from_blocks(q, P=P, eq=eq, ineq=ineq, soc=soc,
-                                    name="task_torques_" + ("max" if factor is None else "norm"))
+    # the problem ConicProblem.from_blocks builds from these blocks, stacked in one step
+    return stack(q, P, eq, ineq, soc, "task_torques_" + ("max" if factor is None else "norm"),
+                 sparse=False)
 
 
 #: Clarabel's tolerances for the torque problems: the minimum-norm torques are an

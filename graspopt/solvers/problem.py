@@ -96,20 +96,53 @@ class Cones:
         return self.zero + self.nonneg + sum(self.soc)
 
 
-def _check_psd(P: sp.csc_matrix) -> None:
-    """Refuse a ``P`` that is not positive semidefinite (beyond rounding)."""
-    d = P.diagonal()
-    scale = max(1.0, float(abs(P).max()))
+#: Up to this many variables ``P`` is checked on its dense copy (the same tests and
+#: decisions as on the sparse matrix, without its sparse temporaries: the force problems'
+#: few hundred variables at most).
+DENSE_P_CHECK = 300
+
+
+def _checked_P(P: sp.csc_matrix) -> sp.csc_matrix | None:
+    """``P`` refused unless symmetric and positive semidefinite (beyond rounding), None
+    when it is all zeros."""
+    if P.shape[0] <= DENSE_P_CHECK:
+        Pd = P.toarray()
+        scale = max(1.0, float(np.abs(Pd).max(initial=0.0)))
+        if np.abs(Pd - Pd.T).max(initial=0.0) > 1e-9 * scale:
+            raise InvalidProblemError("P must be symmetric (pass the full matrix, not a triangle)")
+        if not np.any(Pd):
+            return None
+        _check_psd(P, Pd, scale)
+        return P
+    asym = abs(P - P.T)
+    if asym.nnz and asym.max() > 1e-9 * max(1.0, abs(P).max()):
+        raise InvalidProblemError("P must be symmetric (pass the full matrix, not a triangle)")
+    if P.nnz == 0 or not np.any(P.data):
+        return None
+    _check_psd(P)
+    return P
+
+
+def _check_psd(P: sp.csc_matrix, Pd: np.ndarray | None = None, scale: float | None = None
+               ) -> None:
+    """Refuse a ``P`` that is not positive semidefinite (beyond rounding); ``Pd`` its dense
+    copy and ``scale`` ``max(1, max |P|)`` when the caller has them."""
+    d = P.diagonal() if Pd is None else np.diag(Pd).copy()
+    scale = max(1.0, float(abs(P).max())) if scale is None else scale
     if (d < -1e-9 * scale).any():
         i = int(np.argmin(d))
         raise InvalidProblemError(f"P must be positive semidefinite (a convex cost); P[{i},{i}]"
                                   f" = {d[i]:.3g} < 0")
-    off = P - sp.diags(d)
-    if off.nnz == 0 or not np.any(off.data):
-        return
     n = P.shape[0]
+    if Pd is not None:
+        if not np.any(Pd - np.diag(d)):  # diagonal: its entries checked above
+            return
+    else:
+        off = P - sp.diags(d)
+        if off.nnz == 0 or not np.any(off.data):
+            return
     if n <= 3000:
-        Pd = P.toarray()
+        Pd = P.toarray() if Pd is None else Pd
         try:
             np.linalg.cholesky(Pd + 1e-10 * scale * np.eye(n))
             return
@@ -185,16 +218,7 @@ class ConicProblem:
             )
         P = None
         if self.P is not None:
-            P = as_matrix("P", self.P, (n, n))
-            asym = abs(P - P.T)
-            if asym.nnz and asym.max() > 1e-9 * max(1.0, abs(P).max()):
-                raise InvalidProblemError(
-                    "P must be symmetric (pass the full matrix, not a triangle)"
-                )
-            if P.nnz == 0 or not np.any(P.data):
-                P = None
-            else:
-                _check_psd(P)
+            P = _checked_P(as_matrix("P", self.P, (n, n)))
         c = self.cones
         if self.blocks:
             check_blocks(tuple(self.blocks), c.zero, c.nonneg, c.soc)
