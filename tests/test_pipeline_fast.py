@@ -174,3 +174,42 @@ def test_dense_P_checks_decide_as_before():
                 with pytest.raises(InvalidProblemError,
                                    match="positive semidefinite" if sym else "symmetric"):
                     make()
+
+
+def test_clarabel_upper_triangle_is_scipys():
+    import scipy.sparse as sp
+
+    from graspopt.solvers.backends.clarabel_ import _upper
+
+    rng = np.random.default_rng(11)
+    for n in (1, 2, 7, 40):
+        for density in (0.0, 0.2, 1.0):
+            B = rng.normal(size=(n, n)) * (rng.random((n, n)) < density)
+            P = sp.csc_matrix(B + B.T)
+            a, b = _upper(P), sp.triu(P, format="csc")
+            _same_matrix(a, b)
+            assert a.indices.dtype == b.indices.dtype and a.shape == b.shape
+    # not canonical (unsorted, duplicates): scipy's own triu
+    P = sp.csc_matrix((np.array([1.0, 2.0, 3.0]), np.array([1, 0, 0]), np.array([0, 0, 3])),
+                      shape=(2, 2))
+    assert not P.has_canonical_format
+    np.testing.assert_array_equal(_upper(P).toarray(), sp.triu(P).toarray())
+
+
+def test_local_wrench_fast_path_is_to_local_6d(family):
+    """A 6-D wrench about the contacts' centroid, moments over the length: the re-solve's
+    float arithmetic gives ``ForceModel.to_local_6d``'s numbers, zeros' signs included."""
+    from graspopt.forces.problem import _local
+
+    rng = np.random.default_rng(5)
+    for g, _ in family:
+        m = force_model(g)
+        for _ in range(40):
+            w = rng.normal(size=6) * rng.choice([0.0, 1.0, 1e-3, 1e3], 6)
+            if rng.random() < 0.2:
+                w = -0.0 * np.abs(w)
+            ref = m.to_local_6d(w)
+            ref[3:] /= m.length
+            got = _local(m, w, 6)
+            np.testing.assert_array_equal(got, ref)
+            np.testing.assert_array_equal(np.signbit(got), np.signbit(ref))

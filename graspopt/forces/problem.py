@@ -178,6 +178,14 @@ def _local(model: ForceModel, wrench: object, dim: int) -> np.ndarray:
         cx, cy = model.center
         fx, fy, m = wrench
         return np.array([fx, fy, (m - (cx * fy - cy * fx)) / model.length])
+    if dim == 6 and type(wrench) is np.ndarray and wrench.shape == (6,) \
+            and wrench.dtype == np.float64:  # a re-solve: to_local_6d's numbers, in floats
+        a0, a1 = (float(v) for v in model.center)
+        a2 = 0.0  # the grasp plane z = 0: the products np.cross forms, each rounded alike
+        fx, fy, fz, mx, my, mz = wrench.tolist()
+        L = model.length
+        return np.array([fx, fy, fz, (mx - (a1 * fz - a2 * fy)) / L,
+                         (my - (a2 * fx - a0 * fz)) / L, (mz - (a0 * fy - a1 * fx)) / L])
     w = model.to_local(wrench) if dim == 3 else model.to_local_6d(wrench)
     w[..., dim // 2 if dim == 6 else 2:] /= model.length
     return w
@@ -396,7 +404,7 @@ def read_components(fp: ForceProblem, x: np.ndarray) -> dict:
     forces = fp.model.forces(planar_x)
     torsion = None
     if d >= 3:
-        forces = np.c_[forces, c[:, 2]]
+        forces = np.column_stack((forces, c[:, 2]))
     tang = np.abs(c[:, 1])
     if d == 3:
         tang = np.linalg.norm(c[:, 1:], axis=1)

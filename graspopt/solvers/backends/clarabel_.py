@@ -27,6 +27,19 @@ _STATUS = {
 DEFAULTS = {"verbose": False, "presolve_enable": False, "input_sparse_dropzeros": False}
 
 
+def _upper(P: sp.csc_matrix) -> sp.csc_matrix:
+    """The upper triangle of ``P`` (CSC): ``scipy.sparse.triu(P, format="csc")``'s matrix
+    (the same pattern, order and values), cut from ``P``'s arrays directly when ``P`` is in
+    canonical form (sorted indices, no duplicates), which a problem's ``P`` is."""
+    if not P.has_canonical_format:
+        return sp.triu(P, format="csc")
+    cols = np.repeat(np.arange(P.shape[1]), np.diff(P.indptr))
+    keep = P.indices <= cols
+    indptr = np.zeros(P.shape[1] + 1, dtype=P.indptr.dtype)
+    np.cumsum(np.bincount(cols[keep], minlength=P.shape[1]), out=indptr[1:])
+    return sp.csc_matrix((P.data[keep], P.indices[keep], indptr), shape=P.shape)
+
+
 class Prepared(PreparedProblem):
     """A clarabel ``DefaultSolver`` kept alive between solves."""
 
@@ -34,7 +47,7 @@ class Prepared(PreparedProblem):
 
     def _setup(self) -> None:
         p = self.problem
-        P = sp.triu(p.P, format="csc") if p.P is not None else sp.csc_matrix((p.n, p.n))
+        P = _upper(p.P) if p.P is not None else sp.csc_matrix((p.n, p.n))
         cones = []
         c = p.cones
         if c.zero:
