@@ -16,9 +16,15 @@ hashes differ is marked.
   Target: 0.1 s per mesh at the median.
 - ``pipeline``: :func:`graspopt.run_pipeline` on every bundled object with
   ``lift_300g``, the path stage replaced by a pass (as
-  ``benchmarks/pipeline_latency.py``). Targets: 5 ms at the median, 100 ms on any.
+  ``benchmarks/pipeline_latency.py``). Targets: 5 ms at the median, 100 ms on any. Each
+  case's CPU time (the worker's ``process_time``) is reported beside its wall time: on a
+  machine whose cores are shared, the wall time also counts the waits for a core.
+- ``withstands``: :func:`graspopt.withstands` of 10^6 planar wrenches on the grasp of
+  ``candidates.py`` (triangle_345, its first IK configuration): uniform in a box around
+  the set (``box``) and convex combinations of its vertices inside it (``inside``), the
+  wrenches drawn before the clock starts; the answers hashed. Target: 0.1 s.
 
-Run: ``python benchmarks/perf_ab.py --old /tmp/old-main [--mode mesh|pipeline]
+Run: ``python benchmarks/perf_ab.py --old /tmp/old-main [--mode mesh|pipeline|withstands]
 [--names a,b,...] [--rounds 3] [--out FILE]``.
 """
 
@@ -59,10 +65,40 @@ def _no_path(ctx, state):
     return state, ""
 
 
+#: The withstands cases' inputs, drawn once per worker (not timed).
+_SCENE: dict = {}
+
+
+def _withstands(name: str) -> dict:
+    """One timed ``withstands`` of 10^6 wrenches (``name``: ``box`` or ``inside``)."""
+    import numpy as np
+
+    import graspopt as go
+
+    if not _SCENE:
+        obj = go.as_object("problems/objects/triangle_345.json")
+        H = go.MDH.thesis()
+        g = go.select_grasp(obj)
+        ik = go.solve_ik(H, g, obj=obj)[0]
+        V = go.wrench_set(g, hand=H, ik=ik).vertices
+        rng = np.random.default_rng(0)
+        _SCENE.update(g=g, H=H, ik=ik, box=rng.uniform(-1, 1, (10**6, 3)) * [80, 80, 2.0],
+                      inside=V[rng.integers(len(V), size=(10**6, 4))].mean(axis=1) * 0.9
+                      + 0.1 * V.mean(0))
+    sc = _SCENE
+    c0, t0 = time.process_time(), time.perf_counter()
+    out = go.withstands(sc["g"], sc[name], hand=sc["H"], ik=sc["ik"])
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"t": dt, "cpu": cpu, "ok": True, "tried": int(out.sum()),
+            "digest": hashlib.sha256(np.packbits(out).tobytes()).hexdigest()[:16]}
+
+
 def _case(mode: str, name: str) -> dict:
     """One timed case in this worker (the graspopt its current directory holds)."""
     import graspopt as go
 
+    if mode == "withstands":
+        return _withstands(name)
     if mode == "mesh":
         m = go.as_mesh(name)  # a fresh object every time: nothing kept for it from before
         t0 = time.perf_counter()
@@ -72,10 +108,10 @@ def _case(mode: str, name: str) -> dict:
                 "tried": len(r.attempts), "digest": _digest(r.to_dict())}
     from graspopt.pipeline import Stages
 
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     r = go.run_pipeline(name, task=TASK, stages=Stages(plan=_no_path))
-    dt = time.perf_counter() - t0
-    return {"t": dt, "ok": bool(r.success), "tried": len(r.attempts),
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"t": dt, "cpu": cpu, "ok": bool(r.success), "tried": len(r.attempts),
             "digest": _digest(r.to_dict())}
 
 
@@ -113,6 +149,8 @@ def _names(mode: str, names: str | None) -> list[str]:
         return [n.strip() for n in names.split(",") if n.strip()]
     if mode == "mesh":
         return list(MESHES)
+    if mode == "withstands":
+        return ["box", "inside"]
     return [str(p) for p in sorted(Path("problems/objects").glob("*.json"))]
 
 
@@ -124,7 +162,7 @@ def run(old: str, mode: str = "mesh", names: str | None = None, rounds: int = 3)
     res: dict = {c: {"main": [], "this": []} for c in cases}
     try:
         # warm-up: kernels compiled or loaded, solvers imported (a mesh not timed)
-        for c in (["013_apple"] if mode == "mesh" else cases):
+        for c in (["013_apple"] if mode == "mesh" else cases):  # withstands: compiled too
             for s in sides.values():
                 s.ask(mode, c)
         for k in range(rounds):
@@ -143,17 +181,19 @@ def run(old: str, mode: str = "mesh", names: str | None = None, rounds: int = 3)
 def _table(mode: str, cases: list, res: dict, rounds: int, sides: dict) -> str:
     med = statistics.median
     unit, scale = ("s", 1.0) if mode == "mesh" else ("ms", 1e3)
-    what = "grasp_mesh per YCB mesh" if mode == "mesh" else \
-        "run_pipeline without its path per bundled object"
+    what = {"mesh": "grasp_mesh per YCB mesh",
+            "withstands": "withstands of 10^6 planar wrenches (column tried: how many held)"
+            }.get(mode, "run_pipeline without its path per bundled object")
     L = [f"# Main's code beside this tree's: {what}", "",
          f"python {platform.python_version()}, {platform.machine()}, 2 cores shared with "
          f"other jobs; each case's median of {rounds} interleaved rounds (main: "
          f"`{sides['main'].file}`, this: `{sides['this'].file}`).", "",
          f"| case | main {unit} | this {unit} | main / this | "
-         + ("select main | select this | " if mode == "mesh" else "")
+         + ("select main | select this | " if mode == "mesh" else
+            "main CPU ms | this CPU ms | CPU main / this | ")
          + "grasped | tried | same answer |",
-         "|---|---|---|---|" + ("---|---|" if mode == "mesh" else "") + "---|---|---|"]
-    tm, tt, same_all = [], [], True
+         "|---|---|---|---|---|---|" + ("" if mode == "mesh" else "---|") + "---|---|---|"]
+    tm, tt, cm, ct, same_all = [], [], [], [], True
     for c in cases:
         a, b = res[c]["main"], res[c]["this"]
         ma, mb = med(x["t"] for x in a), med(x["t"] for x in b)
@@ -162,8 +202,13 @@ def _table(mode: str, cases: list, res: dict, rounds: int, sides: dict) -> str:
         same = {x["digest"] for x in a} == {x["digest"] for x in b} and \
             len({x["digest"] for x in a}) == 1
         same_all &= same
-        sel = (f"{med(x['select'] for x in a):.3f} | {med(x['select'] for x in b):.3f} | "
-               if mode == "mesh" else "")
+        if mode == "mesh":
+            sel = f"{med(x['select'] for x in a):.3f} | {med(x['select'] for x in b):.3f} | "
+        else:  # the CPU time of the worker: what the run itself costs, waits for a core left out
+            ca, cb = med(x["cpu"] for x in a), med(x["cpu"] for x in b)
+            cm.append(ca)
+            ct.append(cb)
+            sel = f"{ca * 1e3:.1f} | {cb * 1e3:.1f} | {ca / cb:.2f} | "
         L.append(f"| {Path(c).stem} | {ma * scale:.{3 if mode == 'mesh' else 1}f} | "
                  f"{mb * scale:.{3 if mode == 'mesh' else 1}f} | {ma / mb:.2f} | {sel}"
                  f"{b[0]['ok']} | {b[0]['tried']} | {'yes' if same else 'NO'} |")
@@ -171,7 +216,11 @@ def _table(mode: str, cases: list, res: dict, rounds: int, sides: dict) -> str:
           f"{med(tt) * scale:.2f} {unit} (ratio of the medians {med(tm) / med(tt):.2f}; "
           f"median of the per-case ratios "
           f"{med(a / b for a, b in zip(tm, tt, strict=True)):.2f}); largest: main "
-          f"{max(tm) * scale:.2f} {unit}, this {max(tt) * scale:.2f} {unit}.",
+          f"{max(tm) * scale:.2f} {unit}, this {max(tt) * scale:.2f} {unit}."
+          + (f" CPU time: median main {med(cm) * 1e3:.2f} ms, this {med(ct) * 1e3:.2f} ms "
+             f"(ratio of the medians {med(cm) / med(ct):.2f}; median of the per-case ratios "
+             f"{med(a / b for a, b in zip(cm, ct, strict=True)):.2f}); largest: main "
+             f"{max(cm) * 1e3:.2f} ms, this {max(ct) * 1e3:.2f} ms." if cm else ""),
           f"Every answer identical (the report's record, timings dropped): "
           f"{'yes' if same_all else 'NO'}."]
     return "\n".join(L)
@@ -183,6 +232,6 @@ if __name__ == "__main__":
         raise SystemExit(0)
     raise SystemExit(script_main(__doc__, run, [
         ("--old", {"required": True, "help": "a checkout of main to time beside this tree"}),
-        ("--mode", {"choices": ("mesh", "pipeline"), "default": "mesh"}),
+        ("--mode", {"choices": ("mesh", "pipeline", "withstands"), "default": "mesh"}),
         ("--names", {"default": None, "help": "comma-separated YCB names or object files"}),
         ("--rounds", {"type": int, "default": 3})]))
