@@ -104,6 +104,39 @@ def test_cached_model_is_force_model(family):
         np.testing.assert_array_equal(cached_model(g, H, twin).T, force_model(g, H, sols[0]).T)
 
 
+def test_cached_model_derived_for_another_configuration(family):
+    """Another configuration of a kept grasp (derived, not built): force_model's model
+    field for field, another grasp's IK solution refused as force_model refuses it, and
+    the torque map against the hand's own joint torques (an independent reference)."""
+    from graspopt.errors import InvalidInputError
+    from graspopt.forces.model_memo import cached_model
+
+    for lim in LIMITS:
+        for g, sols in family:
+            g = go.Grasp(g.points, g.normals, mu=g.mu)  # a new grasp: nothing kept for it
+            cached_model(g, H, sols[0], **lim)
+            for s in sols[1:]:
+                m, ref = cached_model(g, H, s, **lim), force_model(g, H, s, **lim)
+                assert m.ik is s and m.hand is H and m.grasp is g
+                for name in ("G", "T", "F", "G_local", "center"):
+                    np.testing.assert_array_equal(getattr(m, name), getattr(ref, name))
+                assert (m.length, m.levers, m.T_spatial) == (ref.length, None, None)
+                assert (m.limits.f_min, m.limits.f_max, m.limits.tau_max) == (
+                    ref.limits.f_min, ref.limits.f_max, ref.limits.tau_max)
+                np.testing.assert_array_equal(m.limits.mu, ref.limits.mu)
+                for i, j in enumerate(s.labeling):  # T x: the joint torques J_i . f
+                    for c, u in enumerate((g.normals[j], g.tangents[j])):
+                        f_palm = np.zeros((3, 2))
+                        f_palm[i] = s.rotation.T @ u
+                        want = H.joint_torques(s.theta, s.alpha, f_palm)[i]
+                        assert abs(abs(m.T[i, 2 * j + c]) - abs(want)) <= 1e-12 * (
+                            1 + abs(want))
+    (g, sols), (_, sols2) = family[0], family[1]
+    cached_model(g, H, sols[0])
+    with pytest.raises(InvalidInputError, match="not a solution of this grasp"):
+        cached_model(g, H, sols2[0])
+
+
 def _same_matrix(a, b):
     for name in ("indptr", "indices", "data"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
