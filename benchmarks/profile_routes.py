@@ -3,8 +3,9 @@ and of the YCB library benchmark (issue 30, items 4 and 5), as text.
 
 - ``mesh``: :func:`graspopt.grasp_mesh` with its defaults on the YCB meshes given (after
   one warm-up call on another mesh);
-- ``pipeline``: :func:`graspopt.run_pipeline` on every bundled object with
-  ``lift_300g``, the path stage a pass, twice (after a warm-up round);
+- ``pipeline``: :func:`graspopt.run_pipeline` on every bundled object (or those
+  ``--names`` gives) with ``lift_300g``, the path stage a pass, twice (after a warm-up
+  round);
 - ``bench``: :func:`graspopt.bench.stages.run_problem` (every stage, every installed
   solver) on every ``--every``-th section of the ``ycb`` set.
 
@@ -46,6 +47,8 @@ def _work(what: str, names: str, every: int):
         from graspopt.pipeline import Stages
 
         objs = sorted(Path("problems/objects").glob("*.json"))
+        if names != MESHES:  # bundled objects by name (the default: every one)
+            objs = [Path("problems/objects") / f"{n.strip()}.json" for n in names.split(",")]
 
         def rnd():
             for p in objs:
@@ -53,7 +56,8 @@ def _work(what: str, names: str, every: int):
                                 stages=Stages(plan=_no_path))
         rnd()
         return (lambda: [rnd() for _ in range(2)]), \
-            f"run_pipeline without its path on the {len(objs)} bundled objects, twice"
+            f"run_pipeline without its path on {len(objs)} bundled objects " \
+            f"({', '.join(p.stem for p in objs)}), twice"
     from graspopt.bench.sets import load_set
     from graspopt.bench.stages import run_problem, solvers_by_kind
 
@@ -89,6 +93,7 @@ def run(what: str = "mesh", names: str = MESHES, every: int = 100, top: int = 40
 if __name__ == "__main__":
     raise SystemExit(script_main(__doc__, run, [
         ("--what", {"choices": ("mesh", "pipeline", "bench"), "default": "mesh"}),
-        ("--names", {"default": MESHES, "help": "YCB meshes (mesh)"}),
+        ("--names", {"default": MESHES, "help": "YCB meshes (mesh) or bundled objects "
+                     "(pipeline; default every one)"}),
         ("--every", {"type": int, "default": 100, "help": "every N-th ycb section (bench)"}),
         ("--top", {"type": int, "default": 40})]))
