@@ -246,3 +246,29 @@ def test_local_wrench_fast_path_is_to_local_6d(family):
             got = _local(m, w, 6)
             np.testing.assert_array_equal(got, ref)
             np.testing.assert_array_equal(np.signbit(got), np.signbit(ref))
+
+
+@pytest.mark.parametrize(("dim", "objective", "cone"), [
+    (6, "squeeze", "soc"), (6, "margin", "soc"), (6, "squeeze", "pyramid"),
+    (3, "norm", "edges"), (3, "margin", "edges"), (3, "squeeze", "soc")])
+def test_small_force_problems_are_the_sparse_conversions(family, dim, objective, cone):
+    """A small force problem handed over dense (its zeros made positive) is the problem of
+    its matrix converted to sparse: the same CSC arrays and a dense copy equal to the
+    conversion's ``toarray()``, zeros' signs included."""
+    import scipy.sparse as sp
+
+    from graspopt.forces.problem import build
+    from graspopt.solvers import ConicProblem
+
+    for g, sols in family:
+        for lim in LIMITS:
+            m = force_model(g, H, sols[0], **lim)
+            w = np.zeros(dim)
+            w[-1 if dim == 3 else 2] = -1.5
+            p = build(m, w, dim=dim, objective=objective, cone=cone).problem
+            ref = ConicProblem(q=p.q, A=sp.csc_matrix(p.dense_A()), b=p.b, cones=p.cones,
+                               P=p.P, name=p.name, blocks=p.blocks)
+            _same_matrix(p.A, ref.A)
+            assert p.A_dense is not None and ref.A_dense is not None
+            np.testing.assert_array_equal(np.signbit(p.A_dense), np.signbit(ref.A_dense))
+            np.testing.assert_array_equal(p.A_dense, ref.A_dense)

@@ -40,6 +40,7 @@ from ..contacts import grasp_matrix_3d, pyramid_edges
 from ..contacts.spatial import MODELS_3D
 from ..errors import InvalidInputError
 from ..solvers import Block, Cones, ConicProblem
+from ..solvers.problem import DENSE_LIMIT
 from .joint_map import torque_rows
 from .model import about, about_6d
 
@@ -312,7 +313,10 @@ def stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str,
     general parser converts every block to a sparse matrix of its own, which was most of
     the time of a force problem's build. ``sparse=False`` hands the stacked dense matrix
     to :class:`~graspopt.solvers.ConicProblem` as ``from_blocks`` does (which then also
-    keeps that very array as a small problem's dense copy); ``True`` converts it first."""
+    keeps that very array as a small problem's dense copy); ``True`` gives the problem of
+    the matrix converted to sparse first: a small one (``DENSE_LIMIT`` entries) is handed
+    over dense with its zeros made positive, which is the conversion's matrix and its
+    dense copy bit for bit, without converting twice."""
     mats, rhs, blocks, row = [], [], [], 0
     soc_dims: list[int] = []
     for kind, group in (("eq", eq), ("ineq", ineq), ("soc", soc)):
@@ -331,6 +335,8 @@ def stack(q: np.ndarray, P, eq: dict, ineq: dict, soc: dict, name: str,
     n_eq = sum(b.size for b in blocks if b.kind == "eq")
     n_in = sum(b.size for b in blocks if b.kind == "ineq")
     A = np.vstack(mats)
-    return ConicProblem(q=q, A=sp.csc_matrix(A) if sparse else A, b=np.concatenate(rhs),
+    if sparse:  # -0.0 + 0.0 is +0.0: the zeros a sparse matrix's toarray() gives
+        A = A + 0.0 if A.size <= DENSE_LIMIT else sp.csc_matrix(A)
+    return ConicProblem(q=q, A=A, b=np.concatenate(rhs),
                         cones=Cones(n_eq, n_in, tuple(soc_dims)), P=P, name=name,
                         blocks=tuple(blocks))

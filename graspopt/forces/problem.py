@@ -234,9 +234,11 @@ def _limiter_cones(fp: ForceProblem, res: SolverResult) -> str:
 
 def _exact_frames(g) -> np.ndarray:
     """Rows ``(n, rot90(n), z)`` per contact: the 3-D frames of in-plane normals (k, 3, 3)."""
-    z = np.zeros(g.k)
-    return np.stack([np.c_[g.normals, z], np.c_[g.tangents, z],
-                     np.tile([0.0, 0.0, 1.0], (g.k, 1))], axis=1)
+    out = np.zeros((g.k, 3, 3))  # the rows' numbers copied in (no arithmetic)
+    out[:, 0, :2] = g.normals
+    out[:, 1, :2] = g.tangents
+    out[:, 2, 2] = 1.0
+    return out
 
 
 def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_friction",
@@ -256,8 +258,9 @@ def contact_frames_of(model: ForceModel, dim: int = 3, contact: str = "point_fri
         points, center = g.points - model.center, model.center
     else:
         frames = _exact_frames(g)
-        points = np.c_[g.points - model.center, np.zeros(k)]
-        center = np.r_[model.center, 0.0]
+        points = np.zeros((k, 3))
+        points[:, :2] = g.points - model.center
+        center = np.array([model.center[0], model.center[1], 0.0])
     crank = (model.levers if model.levers is not None else model.hand.crank_length
              if model.hand is not None else 0.0)
     return ContactFrames(points, frames, lim.mu, contact, center, model.length,

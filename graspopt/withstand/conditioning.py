@@ -120,7 +120,7 @@ def conditioning(grasp: Grasp, hand: MDH, ik: IKSolution,
             G[2, 2 * j + col] = (grasp.points[j, 0] - c[0]) * f[1] - \
                 (grasp.points[j, 1] - c[1]) * f[0]
     G[2] /= scale
-    A = np.r_[G, fm.T / hand.crank_length]
+    A = np.vstack((G, fm.T / hand.crank_length))
     _, s, Vt = np.linalg.svd(A)
     rc = float(s[-1] / s[0]) if s[0] > 0 else 0.0
     tpn = np.abs(hand.torque_per_newton(ik.theta, ik.alpha)) / hand.crank_length
