@@ -119,7 +119,7 @@ def _template(model: ForceModel, dim: int) -> dict:
     fp = build(model, np.zeros(dim), dim=dim, objective="squeeze",
                cone="edges" if dim == 3 else "soc")
     p = fp.problem
-    A = p.A.toarray()
+    A = p.dense_A().copy()  # (small: its dense copy, the toarray() values, zeros positive)
     out: dict = {"fp": fp, "nx": p.n}
     for b in p.blocks:
         rows = slice(b.start, b.stop)
