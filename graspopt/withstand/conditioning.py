@@ -114,11 +114,9 @@ def conditioning(grasp: Grasp, hand: MDH, ik: IKSolution,
     scale = float(np.mean(np.hypot(*(grasp.points - c).T)))
     G = fm.G.copy()
     F = fm.F  # (k, 2, 2): Cartesian force per component
-    for j in range(grasp.k):
-        for col in range(2):
-            f = F[j, :, col]
-            G[2, 2 * j + col] = (grasp.points[j, 0] - c[0]) * f[1] - \
-                (grasp.points[j, 1] - c[1]) * f[0]
+    dx = (grasp.points[:, 0] - c[0])[:, None]  # each component's moment about the centroid
+    dy = (grasp.points[:, 1] - c[1])[:, None]
+    G[2] = (dx * F[:, 1, :] - dy * F[:, 0, :]).reshape(-1)
     G[2] /= scale
     A = np.vstack((G, fm.T / hand.crank_length))
     _, s, Vt = np.linalg.svd(A)
