@@ -272,3 +272,19 @@ def test_small_force_problems_are_the_sparse_conversions(family, dim, objective,
             assert p.A_dense is not None and ref.A_dense is not None
             np.testing.assert_array_equal(np.signbit(p.A_dense), np.signbit(ref.A_dense))
             np.testing.assert_array_equal(p.A_dense, ref.A_dense)
+
+
+def test_csc_of_dense_is_scipys():
+    import scipy.sparse as sp
+
+    from graspopt.solvers.problem import csc_of_dense
+
+    rng = np.random.default_rng(13)
+    for m, n in ((1, 1), (4, 1), (1, 6), (27, 9), (60, 31), (0, 3), (3, 0)):
+        for density in (0.0, 0.1, 0.6, 1.0):
+            M = rng.normal(size=(m, n)) * (rng.random((m, n)) < density)
+            M[rng.random((m, n)) < 0.1] = -0.0  # a negative zero is a zero
+            a, b = csc_of_dense(M), sp.csc_matrix(M)
+            _same_matrix(a, b)
+            assert a.shape == b.shape and a.indices.dtype == b.indices.dtype
+            assert a.indptr.dtype == b.indptr.dtype and a.has_canonical_format

@@ -96,6 +96,18 @@ class Cones:
         return self.zero + self.nonneg + sum(self.soc)
 
 
+def csc_of_dense(M: np.ndarray) -> sp.csc_matrix:
+    """``scipy.sparse.csc_matrix(M)`` of a finite 2-D float array: the same arrays (the
+    non-zeros column by column, rows ascending, ``-0.0`` dropped as a zero; scipy picks
+    the index type from the contents, as it does for ``M``), found with one ``nonzero`` of
+    the transpose instead of scipy's detour through a coordinate matrix."""
+    m, n = M.shape
+    cols, rows = np.nonzero(M.T)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cols, minlength=n), out=indptr[1:])
+    return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
+
+
 #: Up to this many variables ``P`` is checked on its dense copy (the same tests and
 #: decisions as on the sparse matrix, without its sparse temporaries: the force problems'
 #: few hundred variables at most).
@@ -210,7 +222,7 @@ class ConicProblem:
                                (m, n))
         dense = None
         if not sp.issparse(A):
-            dense, A = A, sp.csc_matrix(A)
+            dense, A = A, csc_of_dense(A)
         if self.cones.dim != m:
             raise InvalidProblemError(
                 f"the cones cover {self.cones.dim} rows (zero={self.cones.zero}, "
