@@ -82,8 +82,9 @@ class Cones:
         except TypeError:
             raise InvalidProblemError(f"Cones.soc must be a sequence of integers, got "
                                       f"{self.soc!r}") from None
-        soc = tuple(as_count(f"Cones.soc[{i}] (a second-order cone's integer dimension)", k,
-                             low=1, error=InvalidProblemError) for i, k in enumerate(soc))
+        if not all(type(k) is int and k >= 1 for k in soc):  # else as they are: the same
+            soc = tuple(as_count(f"Cones.soc[{i}] (a second-order cone's integer dimension)",
+                                 k, low=1, error=InvalidProblemError) for i, k in enumerate(soc))
         object.__setattr__(self, "soc", soc)
         for key in ("zero", "nonneg"):
             object.__setattr__(self, key, as_count(
