@@ -82,8 +82,9 @@ class Cones:
         except TypeError:
             raise InvalidProblemError(f"Cones.soc must be a sequence of integers, got "
                                       f"{self.soc!r}") from None
-        soc = tuple(as_count(f"Cones.soc[{i}] (a second-order cone's integer dimension)", k,
-                             low=1, error=InvalidProblemError) for i, k in enumerate(soc))
+        if not all(type(k) is int and k >= 1 for k in soc):  # else as they are: the same
+            soc = tuple(as_count(f"Cones.soc[{i}] (a second-order cone's integer dimension)",
+                                 k, low=1, error=InvalidProblemError) for i, k in enumerate(soc))
         object.__setattr__(self, "soc", soc)
         for key in ("zero", "nonneg"):
             object.__setattr__(self, key, as_count(
@@ -96,20 +97,65 @@ class Cones:
         return self.zero + self.nonneg + sum(self.soc)
 
 
-def _check_psd(P: sp.csc_matrix) -> None:
-    """Refuse a ``P`` that is not positive semidefinite (beyond rounding)."""
-    d = P.diagonal()
-    scale = max(1.0, float(abs(P).max()))
+def csc_of_dense(M: np.ndarray) -> sp.csc_matrix:
+    """``scipy.sparse.csc_matrix(M)`` of a finite 2-D float array: the same arrays (the
+    non-zeros column by column, rows ascending, ``-0.0`` dropped as a zero; scipy picks
+    the index type from the contents, as it does for ``M``), found with one ``nonzero`` of
+    the transpose instead of scipy's detour through a coordinate matrix."""
+    m, n = M.shape
+    cols, rows = np.nonzero(M.T)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cols, minlength=n), out=indptr[1:])
+    return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
+
+
+#: Up to this many variables ``P`` is checked on its dense copy (the same tests and
+#: decisions as on the sparse matrix, without its sparse temporaries: the force problems'
+#: few hundred variables at most).
+DENSE_P_CHECK = 300
+
+
+def _checked_P(P: sp.csc_matrix) -> sp.csc_matrix | None:
+    """``P`` refused unless symmetric and positive semidefinite (beyond rounding), None
+    when it is all zeros."""
+    if P.shape[0] <= DENSE_P_CHECK:
+        Pd = P.toarray()
+        scale = max(1.0, float(np.abs(Pd).max(initial=0.0)))
+        if np.abs(Pd - Pd.T).max(initial=0.0) > 1e-9 * scale:
+            raise InvalidProblemError("P must be symmetric (pass the full matrix, not a triangle)")
+        if not np.any(Pd):
+            return None
+        _check_psd(P, Pd, scale)
+        return P
+    asym = abs(P - P.T)
+    if asym.nnz and asym.max() > 1e-9 * max(1.0, abs(P).max()):
+        raise InvalidProblemError("P must be symmetric (pass the full matrix, not a triangle)")
+    if P.nnz == 0 or not np.any(P.data):
+        return None
+    _check_psd(P)
+    return P
+
+
+def _check_psd(P: sp.csc_matrix, Pd: np.ndarray | None = None, scale: float | None = None
+               ) -> None:
+    """Refuse a ``P`` that is not positive semidefinite (beyond rounding); ``Pd`` its dense
+    copy and ``scale`` ``max(1, max |P|)`` when the caller has them."""
+    d = P.diagonal() if Pd is None else np.diag(Pd).copy()
+    scale = max(1.0, float(abs(P).max())) if scale is None else scale
     if (d < -1e-9 * scale).any():
         i = int(np.argmin(d))
         raise InvalidProblemError(f"P must be positive semidefinite (a convex cost); P[{i},{i}]"
                                   f" = {d[i]:.3g} < 0")
-    off = P - sp.diags(d)
-    if off.nnz == 0 or not np.any(off.data):
-        return
     n = P.shape[0]
+    if Pd is not None:
+        if not np.any(Pd - np.diag(d)):  # diagonal: its entries checked above
+            return
+    else:
+        off = P - sp.diags(d)
+        if off.nnz == 0 or not np.any(off.data):
+            return
     if n <= 3000:
-        Pd = P.toarray()
+        Pd = P.toarray() if Pd is None else Pd
         try:
             np.linalg.cholesky(Pd + 1e-10 * scale * np.eye(n))
             return
@@ -177,7 +223,7 @@ class ConicProblem:
                                (m, n))
         dense = None
         if not sp.issparse(A):
-            dense, A = A, sp.csc_matrix(A)
+            dense, A = A, csc_of_dense(A)
         if self.cones.dim != m:
             raise InvalidProblemError(
                 f"the cones cover {self.cones.dim} rows (zero={self.cones.zero}, "
@@ -185,16 +231,7 @@ class ConicProblem:
             )
         P = None
         if self.P is not None:
-            P = as_matrix("P", self.P, (n, n))
-            asym = abs(P - P.T)
-            if asym.nnz and asym.max() > 1e-9 * max(1.0, abs(P).max()):
-                raise InvalidProblemError(
-                    "P must be symmetric (pass the full matrix, not a triangle)"
-                )
-            if P.nnz == 0 or not np.any(P.data):
-                P = None
-            else:
-                _check_psd(P)
+            P = _checked_P(as_matrix("P", self.P, (n, n)))
         c = self.cones
         if self.blocks:
             check_blocks(tuple(self.blocks), c.zero, c.nonneg, c.soc)

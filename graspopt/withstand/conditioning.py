@@ -31,7 +31,8 @@ import numpy as np
 
 from ..contacts import Grasp
 from ..errors import GraspOptWarning, InvalidInputError
-from ..forces import force_model
+from ..forces.model import ForceModel
+from ..forces.model_memo import cached_model
 from ..hand import MDH, IKSolution
 
 __all__ = ["Conditioning", "conditioning", "default_normal_force_limit", "WELL_CONDITIONED",
@@ -93,25 +94,31 @@ class Conditioning:
 
 def conditioning(grasp: Grasp, hand: MDH, ik: IKSolution,
                  threshold: float = WELL_CONDITIONED,
-                 through_axis: float = THROUGH_AXIS, warn: bool = False) -> Conditioning:
+                 through_axis: float = THROUGH_AXIS, warn: bool = False,
+                 model: ForceModel | None = None) -> Conditioning:
     """The :class:`Conditioning` of ``grasp`` held by ``hand`` at ``ik``; with ``warn``, a
-    :class:`~graspopt.errors.GraspOptWarning` carrying the message when ill-conditioned."""
+    :class:`~graspopt.errors.GraspOptWarning` carrying the message when ill-conditioned.
+
+    ``model``: a :func:`~graspopt.forces.force_model` of this very grasp, hand and
+    configuration (any limits: its grasp and torque maps do not depend on them), used
+    instead of building one; another grasp's, hand's or configuration's is not used.
+    Without it the model is :func:`~graspopt.forces.model_memo.cached_model`'s (the one
+    the rank stage built for this configuration, when it is kept)."""
     if grasp.k != 3:
         raise InvalidInputError(f"conditioning needs a three-contact grasp, got {grasp.k}")
-    fm = force_model(grasp, hand, ik)
+    fm = model if (model is not None and model.grasp is grasp and model.hand is hand
+                   and model.ik is ik and model.T is not None) else cached_model(grasp, hand, ik)
     # moments about the contacts' centroid, over their mean distance from it: the measure
     # does not depend on where the object frame is
     c = grasp.points.mean(0)
     scale = float(np.mean(np.hypot(*(grasp.points - c).T)))
     G = fm.G.copy()
     F = fm.F  # (k, 2, 2): Cartesian force per component
-    for j in range(grasp.k):
-        for col in range(2):
-            f = F[j, :, col]
-            G[2, 2 * j + col] = (grasp.points[j, 0] - c[0]) * f[1] - \
-                (grasp.points[j, 1] - c[1]) * f[0]
+    dx = (grasp.points[:, 0] - c[0])[:, None]  # each component's moment about the centroid
+    dy = (grasp.points[:, 1] - c[1])[:, None]
+    G[2] = (dx * F[:, 1, :] - dy * F[:, 0, :]).reshape(-1)
     G[2] /= scale
-    A = np.r_[G, fm.T / hand.crank_length]
+    A = np.vstack((G, fm.T / hand.crank_length))
     _, s, Vt = np.linalg.svd(A)
     rc = float(s[-1] / s[0]) if s[0] > 0 else 0.0
     tpn = np.abs(hand.torque_per_newton(ik.theta, ik.alpha)) / hand.crank_length
