@@ -63,6 +63,22 @@ def _absA(problem: ConicProblem):
     return np.abs(problem.A_dense) if problem.A_dense is not None else abs(problem.A)
 
 
+#: Each problem's ``A'`` and ``|A|'`` as :func:`farkas_ok` multiplies them, made once per
+#: problem (the same objects ``problem.A.T`` and ``_absA(problem).T`` would be on every
+#: call: the same products, bit for bit); an entry goes with its problem. A batch of
+#: wrenches checks one problem's certificates hundreds of times.
+_TRANSPOSES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _transposes(problem: ConicProblem):
+    """``(A', |A|')`` of ``problem``, kept in :data:`_TRANSPOSES`."""
+    try:
+        return _TRANSPOSES[problem]
+    except KeyError:
+        t = _TRANSPOSES[problem] = (problem.A.T, _absA(problem).T)
+        return t
+
+
 def farkas_ok(problem: ConicProblem, y: object, b: np.ndarray | None = None,
               tol: float = CERT_TOL) -> bool:
     """Whether ``y`` proves ``Ax + s = b, s in K`` infeasible.
@@ -92,10 +108,11 @@ def farkas_ok(problem: ConicProblem, y: object, b: np.ndarray | None = None,
     by = float(b @ y)
     if not by < -tol * float(np.abs(b) @ np.abs(y)) or by >= 0.0:
         return False
-    r = np.abs(problem.A.T @ y)
+    At, absAt = _transposes(problem)
+    r = np.abs(At @ y)
     # relative to the largest column of |A|'|y|: invariant to scaling rows (y scales
     # inversely), and a product small only because the rows are small is not zero
-    scale = float((_absA(problem).T @ np.abs(y)).max())
+    scale = float((absAt @ np.abs(y)).max())
     if not float(r.max()) <= tol * scale:
         return False
     lo = c.zero

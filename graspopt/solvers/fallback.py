@@ -23,11 +23,12 @@ import scipy.sparse as sp
 from ..errors import GraspOptError
 from .problem import Cones, ConicProblem
 
-__all__ = ["improving_ray", "phase1"]
+__all__ = ["Phase1", "improving_ray", "phase1"]
 
 
-def _aux(prep, problem: ConicProblem):
-    """Solve ``problem`` on ``prep``'s backend without certifying (no recursion)."""
+def _for_backend(prep, problem: ConicProblem) -> ConicProblem | None:
+    """``problem`` as ``prep``'s backend takes it (a QP-only backend: with a tiny definite
+    ``P``), or ``None`` when it takes neither."""
     info = prep.info
     if info is not None and problem.kind not in info.kinds:
         # a QP-only backend: a tiny definite P keeps it a QP (candidates are checked anyway)
@@ -35,20 +36,42 @@ def _aux(prep, problem: ConicProblem):
                                P=1e-9 * sp.eye(problem.n, format="csc"))
         if problem.kind not in info.kinds:
             return None
+    return problem
+
+
+def _solve_on_backend(prep, problem: ConicProblem | None):
+    """Solve ``problem`` (as :func:`_for_backend` gave it) on a fresh instance of ``prep``'s
+    backend with its settings, without certifying (no recursion); ``None`` if it fails."""
+    if problem is None:
+        return None
     try:
-        inner = type(prep)(problem, prep.solver, prep.settings, prep.tol, info=info)
+        inner = type(prep)(problem, prep.solver, prep.settings, prep.tol, info=prep.info)
         inner.certify = False
         return inner.solve()
-    except (GraspOptError, ArithmeticError, ValueError, RuntimeError):
+    except _AUX_ERRORS:
         return None
 
 
-def phase1(prep) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """A feasible point ``x0`` (n,) or a Farkas ray ``y`` (m,) candidate for ``prep``'s problem.
+def _aux(prep, problem: ConicProblem):
+    """Solve ``problem`` on ``prep``'s backend without certifying (no recursion)."""
+    return _solve_on_backend(prep, _for_backend(prep, problem))
 
-    Built on the backend's (row-scaled) problem; ``y`` is returned in the
-    original rows. Either may be ``None``.
-    """
+
+#: What an auxiliary solve may raise: its answer is then "no candidate".
+_AUX_ERRORS = (GraspOptError, ArithmeticError, ValueError, RuntimeError)
+
+
+def _phase1_rhs(prep) -> np.ndarray:
+    """The phase-1 problem's right-hand side, shape (m + 1,): ``prep``'s (row-scaled)
+    ``b`` with the row ``-t <= 1`` after the inequality rows."""
+    c = prep.problem.cones
+    zl = c.zero + c.nonneg
+    return np.concatenate([prep.b[:zl], [1.0], prep.b[zl:]])
+
+
+def _phase1_problem(prep) -> ConicProblem:
+    """``min t  s.t.  A x + s = b + t e, s in K, t >= -1`` on ``prep``'s (row-scaled)
+    problem, variables ``(x, t)``; only its ``b`` depends on ``prep``'s ``b``."""
     p = prep.problem
     n, m = p.n, p.m
     c = p.cones
@@ -62,13 +85,19 @@ def phase1(prep) -> tuple[np.ndarray | None, np.ndarray | None]:
     A = sp.vstack([sp.hstack([p.A[:zl], sp.csc_matrix(-e[:zl, None])]),
                    sp.csc_matrix(([-1.0], ([0], [n])), shape=(1, n + 1)),
                    sp.hstack([p.A[zl:], sp.csc_matrix(-e[zl:, None])])], format="csc")
-    b = np.concatenate([prep.b[:zl], [1.0], prep.b[zl:]])
     q = np.zeros(n + 1)
     q[n] = 1.0
-    aux = ConicProblem(q=q, A=A, b=b, cones=Cones(c.zero, c.nonneg + 1, c.soc), name="phase1")
-    r = _aux(prep, aux)
+    return ConicProblem(q=q, A=A, b=_phase1_rhs(prep), cones=Cones(c.zero, c.nonneg + 1, c.soc),
+                        name="phase1")
+
+
+def _phase1_read(prep, r) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """``(x0, y)`` of :func:`phase1` from the phase-1 problem's result ``r``."""
     if r is None:
         return None, None
+    p = prep.problem
+    n, m = p.n, p.m
+    zl = p.cones.zero + p.cones.nonneg
     x0 = y = None
     if r.found:
         x0 = r.x[:n]
@@ -80,6 +109,70 @@ def phase1(prep) -> tuple[np.ndarray | None, np.ndarray | None]:
         if prep.row_scale is not None:
             y = y * prep.row_scale
     return x0, y
+
+
+def phase1(prep) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """A feasible point ``x0`` (n,) or a Farkas ray ``y`` (m,) candidate for ``prep``'s problem.
+
+    Built on the backend's (row-scaled) problem; ``y`` is returned in the
+    original rows. Either may be ``None``. The phase-1 problem is built and prepared
+    afresh; :class:`Phase1` keeps it for the re-solves of one prepared problem.
+    """
+    return _phase1_read(prep, _aux(prep, _phase1_problem(prep)))
+
+
+class Phase1:
+    """Phase 1 of one prepared problem, kept for its re-solves: what :func:`phase1`
+    returns, bit for bit, without rebuilding the auxiliary problem (its matrix, cost and
+    cones do not depend on ``b``; the scipy blocks and the problem's checks were most of
+    the cost of a certificate in a batch of wrenches).
+
+    The auxiliary problem is built on the first call and kept; later calls give it the
+    new right-hand side (``ConicProblem.with_data``) and solve it on a fresh instance of
+    the backend, as :func:`phase1` does. With ``reuse`` (backends whose re-solve is a
+    fresh solve, ``BackendInfo.fresh_resolve``) the backend's prepared instance is kept
+    too and re-solved with the new ``b``. One instance belongs to one prepared problem
+    (it holds a backend workspace).
+
+    Parameters
+    ----------
+    reuse : bool
+        Keep the backend's prepared instance between calls.
+    """
+
+    def __init__(self, reuse: bool) -> None:
+        self.reuse = bool(reuse)
+        self._problem: ConicProblem | None = None  # the phase-1 problem as the backend takes it
+        self._built = False
+        self._inner = None  # with reuse: its prepared instance (the backend's workspace)
+
+    def __call__(self, prep) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """``(x0, y)`` for ``prep``'s problem with its current ``b``, as :func:`phase1`."""
+        if not self._built:  # first call: phase1's own construction, kept
+            self._problem = _for_backend(prep, _phase1_problem(prep))
+            self._built = True
+            fresh = self._problem
+        elif self._problem is None:  # the backend takes no phase-1 problem
+            return None, None
+        else:
+            fresh = None
+        if not self.reuse:
+            problem = fresh if fresh is not None else self._problem.with_data(
+                b=_phase1_rhs(prep))
+            return _phase1_read(prep, _solve_on_backend(prep, problem))
+        try:
+            if self._inner is None:
+                inner = type(prep)(self._problem.with_data(b=_phase1_rhs(prep)), prep.solver,
+                                   prep.settings, prep.tol, info=prep.info)
+                inner.certify = False
+                r = inner.solve()
+                self._inner = inner
+            else:
+                r = self._inner.solve(b=_phase1_rhs(prep))
+        except _AUX_ERRORS:
+            self._inner = None  # a failed solve leaves no workspace to trust: build anew
+            return None, None
+        return _phase1_read(prep, r)
 
 
 def improving_ray(prep) -> np.ndarray | None:

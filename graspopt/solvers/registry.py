@@ -56,6 +56,13 @@ class BackendInfo:
         backends only say "not found", QOCO has no detection). For the others
         graspopt computes and checks certificates on the same backend
         (docs/solvers.md), and reports ``Status.NOT_SOLVED`` when it cannot.
+    fresh_resolve : bool
+        Whether a re-solve of a prepared problem with a new right-hand side computes
+        exactly what a fresh prepare-and-solve of that problem computes (no warm start,
+        no state carried between solves). The phase-1 problem of graspopt's
+        certificates (:mod:`graspopt.solvers.fallback`) is then prepared once per
+        prepared problem and re-solved with each new ``b`` instead of rebuilt;
+        ``tests/test_fallback_reuse.py`` checks the claim backend by backend.
     """
 
     name: str
@@ -66,6 +73,7 @@ class BackendInfo:
     warm: bool
     install: str
     certifies: bool = True
+    fresh_resolve: bool = False
 
     @property
     def installed(self) -> bool:
@@ -81,20 +89,24 @@ def _found(module: str) -> bool:
         return False
 
 
-def _b(name, kinds, requires, module, matrices, warm, install, certifies=True) -> BackendInfo:
+def _b(name, kinds, requires, module, matrices, warm, install, certifies=True,
+       fresh=False) -> BackendInfo:
     return BackendInfo(name, frozenset(kinds.split()), tuple(requires.split()), module,
-                       matrices, warm, install, certifies)
+                       matrices, warm, install, certifies, fresh)
 
 
 _LPQP = "lp qp"
 _ALL = "lp qp socp"
 
-# name, kinds, modules, adapter, matrices, warm re-solve, install hint
+# name, kinds, modules, adapter, matrices, warm re-solve, install hint; fresh: a re-solve
+# is a fresh solve (daqp keeps no state, qpsolvers rebuilds the backend's problem);
+# clarabel, osqp, HiGHS and QOCO carry state (equilibration, warm starts, bases), so their
+# re-solves differ from fresh ones (in the last bits, or in QOCO's status on infeasible rows)
 _TABLE = [
     _b("clarabel", _ALL, "clarabel", "clarabel_", "sparse", True, "pip install clarabel"),
     _b("osqp", _LPQP, "osqp", "osqp_", "sparse", True, "pip install osqp"),
     _b("highs", "lp", "highspy", "highs_", "sparse", True, "pip install highspy"),
-    _b("daqp", _LPQP, "daqp", "daqp_", "dense", False, "pip install daqp"),
+    _b("daqp", _LPQP, "daqp", "daqp_", "dense", False, "pip install daqp", fresh=True),
     _b("qoco", _ALL, "qoco", "qoco_", "sparse", True, "pip install qoco", certifies=False),
     _b("cvxpy", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
     _b("cvxpy:CLARABEL", _ALL, "cvxpy clarabel", "cvxpy_", "sparse", True, "pip install cvxpy"),
@@ -123,7 +135,7 @@ _QPSOLVERS = [
 for _name, _kinds, _mod in _QPSOLVERS:
     _TABLE.append(_b(f"qpsolvers:{_name}", _kinds, f"qpsolvers {_mod}", "qpsolvers_",
                      "dense" if _name in ("daqp", "quadprog", "cvxopt") else "sparse", False,
-                     f"pip install qpsolvers {_mod}", certifies=False))
+                     f"pip install qpsolvers {_mod}", certifies=False, fresh=True))
 
 #: Every backend graspopt knows, by name.
 BACKENDS: dict[str, BackendInfo] = {b.name: b for b in _TABLE}

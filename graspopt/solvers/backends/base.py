@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from abc import ABC, abstractmethod
@@ -196,12 +197,20 @@ class PreparedProblem(ABC):
                              certificate=cert, feasible_point=point)
         return res
 
+    @functools.cached_property
+    def _phase1(self) -> fallback.Phase1:
+        """This problem's phase 1 (:class:`..fallback.Phase1`): prepared once and re-solved
+        with each new ``b`` where the backend's re-solve is a fresh solve
+        (``info.fresh_resolve``), else built afresh on every call."""
+        return fallback.Phase1(reuse=self.info is not None
+                               and getattr(self.info, "fresh_resolve", False))
+
     def _verify(self, status: Status, native: str, cert, ray):
         """Check an infeasible/unbounded claim; compute certificates where none are given."""
         p, b, q = self.original, self.b_user, self.q
         if status is Status.INFEASIBLE and farkas_ok(p, cert, b):
             return status, native, np.asarray(cert, dtype=float), None
-        x0, y = fallback.phase1(self)
+        x0, y = self._phase1(self)
         if y is not None and farkas_ok(p, y, b):
             return Status.INFEASIBLE, _note(native, status, Status.INFEASIBLE), y, None
         if status is Status.INFEASIBLE or x0 is None \
