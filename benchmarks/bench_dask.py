@@ -25,12 +25,15 @@ One run, side by side on the same problems (every ``--every``-th section of the
    a subprocess, after its own warm-up), for the speed-up of this tree over it on the
    same problems: its rows must be this tree's rows (the same hash).
 
+5. with ``--whole default|ci``: the whole set once, on two local worker processes, in
+   that configuration (after the rounds, the clusters closed).
+
 The runs take turns, round by round (the machine's speed drifts). Every row's
 answer (status, objective, agreement) is compared with the first run of its
 configuration: the runs must give the same rows, whatever runs them.
 
 Run: ``python benchmarks/bench_dask.py [--limit 12] [--every 100] [--rounds 3]
-[--base REF] [--out FILE]``.
+[--base REF] [--whole none|default|ci] [--out FILE]``.
 """
 
 from __future__ import annotations
@@ -110,7 +113,27 @@ def _timed_run(probs, path: Path, **kw) -> tuple[float, list[dict]]:
 
 
 # size: the runs, interleaved round by round, and their table in one place
-def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = None) -> str:
+def _whole(which: str, every_: list, refs: dict) -> str:
+    """The whole set once on two local worker processes (``graspopt bench ycb --workers 2``)
+    with every installed solver (``which="default"``) or :data:`CI_SOLVERS` (``"ci"``):
+    its wall time, and whether its rows of the subset's problems are the subset runs'."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "whole.csv"
+        t0 = time.perf_counter()
+        run_benchmark(every_, path, workers=2, solvers=CI_SOLVERS if which == "ci" else None)
+        t = time.perf_counter() - t0
+        rows = read_rows(path)
+    done = sum(r["stage"] == "done" for r in rows)
+    ans, ref = _answers(rows), refs["ci" if which == "ci" else "all"]
+    same = all(ans.get(k) == v for k, v in ref.items())
+    what = "the CI-installed solvers" if which == "ci" else "every installed solver"
+    return (f"- the whole set, run once on 2 local worker processes ({what}): {t:.0f} s wall, "
+            f"{done} problems, {len(rows) - done} rows; the subset's rows the same: "
+            f"{'yes' if same else 'NO'}")
+
+
+def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = None,
+        whole: str = "none") -> str:
     from dask.distributed import Client, LocalCluster, wait
 
     every_ = load_set("ycb")
@@ -151,6 +174,7 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
                 same[tag] &= _answers(rows) == ref
                 print(f"round {r + 1} {tag}: {t:.1f} s", file=sys.stderr, flush=True)
         ser = read_rows(folder / f"serial-{rounds - 1}.csv")
+    whole_line = _whole(whole, every_, refs) if whole != "none" else None
     med = {t: statistics.median(v) for t, v in times.items()}
     t_ser = med["serial"]
     timed = collections.Counter()
@@ -192,6 +216,7 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
         L.append(f"- this tree against {base}, serial: {med['base']:.1f} s / {t_ser:.1f} s = "
                  f"{med['base'] / t_ser:.2f}x faster, the same rows "
                  f"({'yes' if same['base'] else 'NO'})")
+    L += [whole_line] if whole_line else []
     L += [
           f"- time inside the timed calls (the last serial run): {total_timed:.1f} s of its "
           f"{times['serial'][-1]:.1f} s ({100 * total_timed / times['serial'][-1]:.0f} %)",
@@ -223,4 +248,6 @@ if __name__ == "__main__":
         ("--limit", {"type": int, "default": 12, "help": "sections run"}),
         ("--every", {"type": int, "default": 100, "help": "every N-th section of the set"}),
         ("--rounds", {"type": int, "default": 3}),
-        ("--base", {"default": None, "help": "also run serially at this git ref (speed-up)"})]))
+        ("--base", {"default": None, "help": "also run serially at this git ref (speed-up)"}),
+        ("--whole", {"choices": ("none", "default", "ci"), "default": "none",
+                     "help": "also run the whole set once on 2 local workers"})]))
