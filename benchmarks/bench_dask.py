@@ -25,15 +25,15 @@ One run, side by side on the same problems (every ``--every``-th section of the
    a subprocess, after its own warm-up), for the speed-up of this tree over it on the
    same problems: its rows must be this tree's rows (the same hash).
 
-5. with ``--whole default|ci``: the whole set once, on two local worker processes, in
-   that configuration (after the rounds, the clusters closed).
+5. with ``--whole default|ci|both``: the whole set once, on two local worker processes,
+   in that configuration (or each in turn), after the rounds, the clusters closed.
 
 The runs take turns, round by round (the machine's speed drifts). Every row's
 answer (status, objective, agreement) is compared with the first run of its
 configuration: the runs must give the same rows, whatever runs them.
 
 Run: ``python benchmarks/bench_dask.py [--limit 12] [--every 100] [--rounds 3]
-[--base REF] [--whole none|default|ci] [--out FILE]``.
+[--base REF] [--whole none|default|ci|both] [--out FILE]``.
 """
 
 from __future__ import annotations
@@ -174,7 +174,7 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
                 same[tag] &= _answers(rows) == ref
                 print(f"round {r + 1} {tag}: {t:.1f} s", file=sys.stderr, flush=True)
         ser = read_rows(folder / f"serial-{rounds - 1}.csv")
-    whole_line = _whole(whole, every_, refs) if whole != "none" else None
+    whole_lines = [_whole(w, every_, refs) for w in ("default", "ci") if whole in (w, "both")]
     med = {t: statistics.median(v) for t, v in times.items()}
     t_ser = med["serial"]
     timed = collections.Counter()
@@ -216,7 +216,7 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
         L.append(f"- this tree against {base}, serial: {med['base']:.1f} s / {t_ser:.1f} s = "
                  f"{med['base'] / t_ser:.2f}x faster, the same rows "
                  f"({'yes' if same['base'] else 'NO'})")
-    L += [whole_line] if whole_line else []
+    L += whole_lines
     L += [
           f"- time inside the timed calls (the last serial run): {total_timed:.1f} s of its "
           f"{times['serial'][-1]:.1f} s ({100 * total_timed / times['serial'][-1]:.0f} %)",
@@ -249,5 +249,5 @@ if __name__ == "__main__":
         ("--every", {"type": int, "default": 100, "help": "every N-th section of the set"}),
         ("--rounds", {"type": int, "default": 3}),
         ("--base", {"default": None, "help": "also run serially at this git ref (speed-up)"}),
-        ("--whole", {"choices": ("none", "default", "ci"), "default": "none",
+        ("--whole", {"choices": ("none", "default", "ci", "both"), "default": "none",
                      "help": "also run the whole set once on 2 local workers"})]))
