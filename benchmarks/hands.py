@@ -251,7 +251,8 @@ MESH_PLANES = 3
 
 def _mesh_row(hand: str) -> dict:
     return {"hand": hand, "tried": 0, "grasped": 0, "sim": 0, "times": [], "shake": 0,
-            "held": 0, "agree": 0, "pred_hold": 0, "notes": []}
+            "held": 0, "agree": 0, "pred_hold": 0, "cap_agree": 0, "r_sim": 0, "r_held": 0,
+            "r_agree": 0, "r_cap_agree": 0, "notes": []}
 
 
 def _shake_note(sh, name: str, extra: str = "") -> dict:
@@ -294,20 +295,46 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
     if not r.success:
         why = "; ".join(f"plane {a.plane}: {a.reason}" for a in r.attempts[:2])
         return {"note": f"{name}: not grasped: {r.message} ({why})"}
-    out = go.simulate(m, report=r)
+    try:
+        out = go.simulate(m, report=r, torques="shake")
+    except go.GraspOptError as e:  # no squeeze within the limits: the report's torques
+        out = None
+        shake_err = f"; shake torques: {e}"
     dt = time.perf_counter() - t0
+    rep = go.simulate(m, report=r, torques="report")
+    if out is None:
+        out = rep
+    else:
+        shake_err = ""
     f = r.forces
     where = (f"plane {r.plane_index}, fingers {list(r.placement.fingers)}, capacity "
              f"{float(np.min(f.capacity)):.3g} x the lift, safety {f.achieved:.2g}, peak "
              f"joint torque {f.peak_torque:.2g}")
     if not out.success:
         return {"grasped": 1, "time": dt, "note": f"{name}: not simulated: {out.message} "
-                f"({where})"}
+                f"({where}{shake_err})"}
     depth = out.geometry.get("tip_depth")
     extra = f"; {where}" + ("" if depth is None else
                             f"; tips start up to {float(np.max(depth)) * 1e3:.2g} mm in the "
-                            "pieces")
-    return {"grasped": 1, "time": dt, **_shake_note(out.shake, name, extra)}
+                            "pieces") + shake_err
+    extra += f"; commanded peak joint torque {float(np.max(np.abs(out.torques))):.2g}"
+    extra += "".join(f"; flag: {f}" for f in out.flags)
+    res = {"grasped": 1, "time": dt, **_shake_note(out.shake, name, extra)}
+    cap = np.asarray(out.geometry["capacity_predicted"], bool)
+    res["cap_agree"] = int(np.sum(cap == np.asarray(out.shake.held, bool)))
+    if rep.success and rep.shake is not None:
+        rh, rp = np.asarray(rep.shake.held, bool), np.asarray(rep.shake.predicted, bool)
+        rc = np.asarray(rep.geometry["capacity_predicted"], bool)
+        res.update(r_sim=1, r_held=int(rh.sum()), r_agree=int(np.sum(rh == rp)),
+                   r_cap_agree=int(np.sum(rh == rc)))
+        bits = lambda v: "".join("1" if b else "0" for b in v)  # noqa: E731
+        res["note"] += (f"; with the report's torques: held {bits(rh)}"
+                        f", predicted {''.join('1' if q else '0' for q in rp)}, capacity "
+                        f"{''.join('1' if q else '0' for q in rc)}"
+                        + "".join(f"; flag: {f}" for f in rep.flags))
+    elif not rep.success:
+        res["note"] += f"; with the report's torques not simulated: {rep.message}"
+    return res
 
 
 def _one(job: tuple) -> tuple:
@@ -340,7 +367,8 @@ def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0,
         res = done.get(job, {"note": f"{job[1]}: not finished within the run's budget of "
                                      f"{budget:.0f} s"})
         row["tried"] += 1
-        for k in ("grasped", "sim", "shake", "held", "agree", "pred_hold"):
+        for k in ("grasped", "sim", "shake", "held", "agree", "pred_hold", "cap_agree",
+                  "r_sim", "r_held", "r_agree", "r_cap_agree"):
             row[k] += res.get(k, 0)
         if "time" in res:
             row["times"].append(res["time"])
@@ -350,14 +378,19 @@ def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0,
 
 def _fmt_mesh(rows) -> list[str]:
     out = ["| hand | meshes | grasped (certified) | simulated | median time per mesh (s) | "
-           "shake passed | pushes held | pushes predicted to hold | pushes predicted right |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "shake passed | pushes held | pushes predicted to hold | pushes predicted right | "
+           "capacity's right | report torques: pushes held | predicted right | "
+           "capacity's right |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         tm = f"{np.median(r['times']):.1f}" if r["times"] else "-"
-        n = 6 * r["sim"]
+        n, nr = 6 * r["sim"], 6 * r["r_sim"]
+        cap = f"{r['cap_agree']} / {n}" if "cap_agree" in r else "-"
+        rep = (f"{r['r_held']} / {nr} | {r['r_agree']} / {nr} | {r['r_cap_agree']} / {nr}"
+               if "r_sim" in r else "- | - | -")
         out.append(f"| {r['hand']} | {r['tried']} | {r['grasped']} | {r['sim']} | {tm} | "
                    f"{r['shake']} / {r['sim']} | {r['held']} / {n} | {r['pred_hold']} / {n} | "
-                   f"{r['agree']} / {n} |")
+                   f"{r['agree']} / {n} | {cap} | {rep} |")
     return out
 
 
@@ -411,12 +444,19 @@ def _mesh_lines(names, mrows) -> list[str]:
              "Each hand runs its own mesh route, certified and torque-limited "
              f"(`go.grasp_mesh(mesh, hand=h, max_planes={MESH_PLANES})`: the lift task, mu "
              "0.5, its safety factor and limits; the links and palm clear of the mesh), then "
-             "`go.simulate(mesh, report=r)` (`simulate_hand_mesh_report`: the report's "
-             "placement, contacts and task-load torques, the mesh as CoACD's pieces, not "
-             "simulated when a link starts inside them, settled under the weight, then the "
-             "shake with gravity on under the servo). Each push (the weight plus 1 g along "
-             "an axis) is predicted to hold when the hand's torque-limited capacity at the "
-             "report's contacts is at least 1 (`predict_pushes`); `pushes predicted right` "
+             "`go.simulate(mesh, report=r, torques=\"shake\")` (`simulate_hand_mesh_report`: "
+             "the report's placement and contacts, the commanded torques `shake_torques`'s "
+             "(the least squeeze under which the servo model holds the weight and the six "
+             "pushes; the report's task-load torques where no squeeze fits the limits), the "
+             "mesh as CoACD's pieces, not simulated when a link starts inside them, settled "
+             "under the weight, then the shake with gravity on under the servo). Each push "
+             "(the weight plus 1 g along an axis) is predicted by the servo law's "
+             "rigid-contact model (`predict_pushes`, `graspopt.sim.hand_servo`: sticking "
+             "point contacts, a contact sliding where its force leaves its cone, the joints "
+             "springs about the settled pose); `pushes predicted right` is its "
+             "predicted-vs-held agreement, `capacity's right` that of the torque-limited "
+             "capacity (`capacity_pushes`, the prediction before). The last three columns: "
+             "the same shake with the report's own torques (`torques=\"report\"`). "
              "is the predicted-vs-held agreement. The MDH row is the baseline: "
              f"`run_pipeline_3d` (at most {MESH_PLANES} planes) and its own `shake_test` "
              "(the report's torques, its rigid fixed-torque prediction per push). No slip "

@@ -15,8 +15,11 @@ analysed one, and the report says so. The run settles the grasp with the object 
 while the torques ramp in and its weight on (the mesh frame's ``-z``); a finger off the
 object or a link on it after settling is reported the same way; then it shakes it
 (:func:`graspopt.sim.hand_run.hand_shake`, gravity on); each push is predicted by the
-hand's torque-limited capacity at the contacts (:func:`predict_pushes`, through
-:func:`simulate_hand_mesh_report`).
+servo law's rigid-contact model (:mod:`graspopt.sim.hand_servo`, :func:`predict_pushes`,
+through :func:`simulate_hand_mesh_report`), not by the torque-limited capacity (which
+asks whether *some* torques within the limits hold the push, :func:`capacity_pushes`:
+on ``benchmarks/results/hands_ycb_more.md``'s barrett grasps it said 12 of 12 pushes
+held where 4 were).
 """
 
 from __future__ import annotations
@@ -36,7 +39,8 @@ from .shake import G
 
 __all__ = ["mesh_object_xml", "mesh_hand_torques", "MeshHandTorques", "simulate_hand_mesh",
            "placement_contacts",
-           "hand_mesh_report_fields", "predict_pushes", "simulate_hand_mesh_report"]
+           "hand_mesh_report_fields", "predict_pushes", "capacity_pushes",
+           "simulate_hand_mesh_report"]
 
 
 def mesh_object_xml(mesh, origin: np.ndarray, mass: float, mu: float,
@@ -232,12 +236,35 @@ def hand_mesh_report_fields(report, mesh=None) -> dict:
             "mass": float(rep.context.task.mass), "mesh": m}
 
 
-def predict_pushes(fields: dict, solver: str | None = None) -> np.ndarray:
-    """Whether each of the shake's pushes (:func:`graspopt.sim.shake.shake_directions`:
-    the weight plus ``mass`` times 1 g along each direction, at the mesh's centre of
-    mass) is held within the hand's joint limits at the report's contacts
-    (:func:`graspopt.pipeline.hand_forces.contact_forces`, capacity >= 1, no safety);
-    (6,) bool. ``fields``: :func:`hand_mesh_report_fields`'."""
+def predict_pushes(fields: dict, torques: object = None, solver: str | None = None):
+    """The servo model's prediction of the shake's pushes
+    (:func:`graspopt.sim.hand_servo.servo_pushes`: the weight, then the weight plus
+    ``mass`` times 1 g along each of :func:`graspopt.sim.shake.shake_directions`, at the
+    mesh's centre of mass) under the commanded ``torques`` (default the report's,
+    ``fields["torques"]``; N m per joint): rigid sticking contacts, a contact sliding where
+    its force leaves its cone, the servo's joint springs. ``fields``:
+    :func:`hand_mesh_report_fields`'.
+
+    Returns
+    -------
+    ServoForces
+        Row 0 the weight, rows 1..6 the pushes; ``held[1:]`` the prediction.
+    """
+    from .hand_servo import servo_pushes
+    from .shake import SHAKE_DEFAULTS
+
+    m_, g, msh = fields["mass"], fields["grasp"], fields["mesh"]
+    com = msh.center_mass(hull=not msh.watertight)
+    tau = fields["torques"] if torques is None else torques
+    return servo_pushes(fields["hand"], fields["placement"], g, tau, m_, com,
+                        SHAKE_DEFAULTS["accel"], m_ * G)
+
+
+def capacity_pushes(fields: dict, solver: str | None = None) -> np.ndarray:
+    """Whether each push is held by *some* torques within the hand's joint limits at the
+    report's contacts (:func:`graspopt.pipeline.hand_forces.contact_forces`, capacity >= 1,
+    no safety); (6,) bool. Not the executed law's prediction (the servo holds the
+    commanded torques, :func:`predict_pushes`): an upper bound, kept for comparison."""
     from ..pipeline.hand_forces import contact_forces
     from .shake import SHAKE_DEFAULTS, shake_directions
 
@@ -250,15 +277,37 @@ def predict_pushes(fields: dict, solver: str | None = None) -> np.ndarray:
     return np.asarray(hf.capacity, dtype=float) >= 1.0
 
 
+# size: the torques chosen, the run, then its prediction and flags
 def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str = "coacd",
-                              predict: bool = True, **scene_kw) -> HandSimReport:
+                              predict: bool = True, torques: str = "report",
+                              **scene_kw) -> HandSimReport:
     """:func:`simulate_hand_mesh` of a ``grasp_mesh(mesh, hand=...)`` report: its hand,
-    placement, the task load's torques, contacts and mass (:func:`hand_mesh_report_fields`);
-    with ``predict`` the shake's ``predicted`` are :func:`predict_pushes`' (else none).
-    ``go.simulate(mesh, report=r)`` calls this."""
+    placement, contacts and mass (:func:`hand_mesh_report_fields`) and the commanded
+    ``torques``: ``"report"`` (the task load's, row 0 of ``report.forces.torques``) or
+    ``"shake"`` (:func:`graspopt.sim.hand_servo.shake_torques`: the least squeeze under
+    which the servo model holds the weight and every push). With ``predict`` the shake's
+    ``predicted`` are :func:`predict_pushes`' for those torques (``friction_use`` its
+    sticking friction use), ``geometry["capacity_predicted"]`` :func:`capacity_pushes`',
+    and ``flags`` say why each wrong prediction is wrong
+    (:func:`graspopt.sim.hand_servo.push_flags`). ``go.simulate(mesh, report=r)`` calls
+    this."""
+    from .hand_servo import push_flags, shake_torques
+    from .shake import SHAKE_DEFAULTS
+
+    kind = as_choice("torques", torques, ("report", "shake"))
     f = hand_mesh_report_fields(report, mesh)
+    if kind == "shake":
+        com = f["mesh"].center_mass(hull=not f["mesh"].watertight)
+        tau, _, _ = shake_torques(f["hand"], f["placement"], f["grasp"], f["mass"], com,
+                                  SHAKE_DEFAULTS["accel"], f["mass"] * G)
+        f = {**f, "torques": tau}
     out = simulate_hand_mesh(f["hand"], f["placement"], f["mesh"], f["grasp"], f["torques"],
                              mass=f["mass"], shake=shake, pieces=pieces, **scene_kw)
     if predict and out.shake is not None:
-        out = replace(out, shake=replace(out.shake, predicted=predict_pushes(f)))
+        sv = predict_pushes(f)
+        sh = replace(out.shake, predicted=np.asarray(sv.held[1:], bool),
+                     friction_use=np.asarray(sv.friction_use[1:], float))
+        geom = {**out.geometry, "capacity_predicted": capacity_pushes(f),
+                "servo_sliding": sv.sliding[1:], "servo_condition": sv.condition}
+        out = replace(out, shake=sh, geometry=geom, flags=push_flags(sv, sh))
     return out

@@ -259,6 +259,9 @@ class HandSimReport:
         The commanded torques (N m; N for slides).
     objects : dict
         ``scene``: the :class:`~graspopt.sim.hand_scene.HandScene`.
+    flags : tuple of str
+        Why a push's prediction is wrong or untrusted (one line each; empty: every
+        prediction right, or none made).
     """
 
     hand_name: str
@@ -270,6 +273,7 @@ class HandSimReport:
     shake: ShakeResult | None
     torques: np.ndarray
     objects: dict = field(default_factory=dict, repr=False)
+    flags: tuple = ()
 
     def to_dict(self) -> dict:
         """JSON-ready (the shared encoder)."""
@@ -281,7 +285,8 @@ class HandSimReport:
         return encode({"hand": self.hand_name, "object_name": self.object_name,
                        "success": self.success, "message": self.message,
                        "geometry": self.geometry, "slip": slip, "torques": self.torques,
-                       "shake": None if self.shake is None else self.shake.to_dict()})
+                       "shake": None if self.shake is None else self.shake.to_dict(),
+                       "flags": list(self.flags)})
 
     def summary(self) -> str:
         """A few lines: settling, each ramp, the shake."""
@@ -299,6 +304,7 @@ class HandSimReport:
         if self.shake is not None:
             lines.append(f"  shake: {'PASSED' if self.shake.passed else 'failed'} "
                          f"({int(np.sum(self.shake.held))} / 6 pushes held)")
+        lines += [f"  flag: {f}" for f in self.flags]
         return "\n".join(lines)
 
 

@@ -1,0 +1,320 @@
+"""The servo law's rigid-contact prediction: contact forces of a hand under commanded
+torques plus a joint impedance (:func:`servo_forces`), the pushes it holds
+(:func:`servo_pushes`), and commanded torques that hold them (:func:`shake_torques`).
+
+The scene's law (:mod:`graspopt.sim.hand_scene`) is ``tau = u + K_p (q_ref - q)`` about the
+settled pose. A hand with more joints than its contacts' force components leave free
+(every multi-joint hand here) has no rigid prediction under fixed torques: the twelve
+equations of a three-finger, six-joint hand (six of equilibrium, six of torque) overdetermine
+its nine force components, so the servo's deflection decides them. The torque-limited
+capacity (:func:`graspopt.pipeline.hand_forces.contact_forces`) answers another question,
+whether *some* torques within the limits hold a load; the executed torques are ``u`` plus
+what the servo adds when the object moves, and a load along the contacts' tangents (a
+push that the squeeze's friction must carry) moves nothing the servo answers.
+
+The model (quasi-static, small motions about the placement, rigid sticking point contacts,
+the servo a joint spring ``K_p``; the unknowns the object's small motion ``dx = (dp, dth)``
+(m, rad, about the object frame's origin), the joints' ``dq`` and the contact forces on
+the object ``f`` (N, object frame)):
+
+    T^T dq = dp + dth x p_j          (each contact point moves with the object)
+    T f + K_p dq = u                 (each joint balances its command and the servo)
+    sum f_j = -F,  sum p_j x f_j = -M (the object balances the load (F, M))
+
+with ``T`` the contact torque map at the physical contact points
+(:func:`graspopt.forces.joint_map.contact_torque_map`, ``tau = T f``): a square linear
+system, solved once per load. A load is predicted held when every contact presses
+(``f_n > 0``), its force is inside its friction cone (``|f_t| <= mu f_n``) and every joint's
+``u - K_p dq`` is within its limit; ``friction_use`` is the largest ``|f_t| / (mu f_n)``.
+MuJoCo's contacts are soft (``solref`` 0.002 s: stiffer than the servo at the fingertip by
+about ten times), so the model is the stiff-contact limit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..forces.joint_map import contact_torque_map
+from .hand_scene import SERVO
+
+__all__ = ["ServoForces", "servo_gains", "servo_forces", "servo_pushes", "shake_torques",
+           "push_flags", "SQUEEZES", "SHAKE_MARGIN", "SINGULAR"]
+
+
+def servo_gains(hand) -> np.ndarray:
+    """The servo's stiffness ``K_p`` ``(n_joints,)`` (N m/rad; N/m for slides): the hand's
+    torque limit over :data:`~graspopt.sim.hand_scene.SERVO`'s full-torque deflection (the
+    scene's ``kp``)."""
+    defl = np.where(hand.joint_slides(), SERVO["deflection_slide"], SERVO["deflection_hinge"])
+    return np.asarray(hand.torque_limits, dtype=float) / defl
+
+
+@dataclass(frozen=True, eq=False)
+class ServoForces:
+    """The servo model's answer per load (:func:`servo_forces`); rows are loads.
+
+    Attributes
+    ----------
+    forces : ndarray (m, k, 3)
+        Contact forces on the object (N, object frame).
+    normal : ndarray (m, k)
+        Their normal components (N; > 0 presses).
+    friction_use : ndarray (m,)
+        Largest ``|f_t| / (mu f_n)`` over the contacts (``inf`` where one pulls).
+    torques : ndarray (m, n_joints)
+        The joints' torques ``u - K_p dq`` (N m; N for slides).
+    torque_use : ndarray (m,)
+        Largest ``|tau_i| / tau_max,i``.
+    motion : ndarray (m, 6)
+        The object's small motion ``(dp, dth)`` (m, rad).
+    held : ndarray (m,) of bool
+        Every contact pressing, at least one sticking and inside its cone (the sliding
+        ones on theirs), every joint within its limit.
+    condition : float
+        The system's condition number (large: a motion no contact and no joint resists).
+    sliding : tuple of tuple of int
+        Per load, the contacts that slide (their sticking force outside the cone).
+    """
+
+    forces: np.ndarray
+    normal: np.ndarray
+    friction_use: np.ndarray
+    torques: np.ndarray
+    torque_use: np.ndarray
+    motion: np.ndarray
+    held: np.ndarray
+    condition: float
+    sliding: tuple = ()
+
+
+def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray) -> np.ndarray:
+    """The model's matrix over ``z = (dx (6), dq (n), f (3k))`` (module docstring)."""
+    n, k = T.shape[0], len(P)
+    N = 6 + n + 3 * k
+    A = np.zeros((N, N))
+    for j, p in enumerate(P):
+        r = slice(3 * j, 3 * j + 3)
+        A[r, 0:3] = -np.eye(3)
+        A[r, 3:6] = np.array([[0, p[2], -p[1]], [-p[2], 0, p[0]], [p[1], -p[0], 0]])
+        A[r, 6:6 + n] = T[:, r].T
+        c = 6 + n + 3 * j
+        A[3 * k + n:3 * k + n + 3, c:c + 3] = np.eye(3)
+        A[3 * k + n + 3:, c:c + 3] = -A[r, 3:6]  # [p]_x f
+    A[3 * k:3 * k + n, 6:6 + n] = np.diag(kp)
+    A[3 * k:3 * k + n, 6 + n:] = T
+    return A
+
+
+def _tangents(n: np.ndarray) -> np.ndarray:
+    """Two unit tangents ``(2, 3)`` orthogonal to the unit normal ``n``."""
+    a = np.eye(3)[int(np.argmin(np.abs(n)))]
+    t1 = np.cross(n, a)
+    t1 /= np.linalg.norm(t1)
+    return np.array([t1, np.cross(n, t1)])
+
+
+def _solve(A: np.ndarray, rhs: np.ndarray, k: int, n: int, Nn: np.ndarray, mu: np.ndarray,
+           sliding: dict) -> np.ndarray:
+    """One load's solution with the contacts of ``sliding`` (``{j: unit tangent}``) sliding:
+    their two tangential compatibility rows replaced by ``f_t = mu f_n t``."""
+    A = A.copy()
+    for j, t in sliding.items():
+        c = 6 + n + 3 * j
+        tb = _tangents(Nn[j])
+        rows = A[3 * j:3 * j + 3].copy()
+        A[3 * j] = Nn[j] @ rows
+        for a in (1, 2):
+            A[3 * j + a] = 0.0
+            A[3 * j + a, c:c + 3] = tb[a - 1] - mu[j] * (tb[a - 1] @ t) * Nn[j]
+    return np.linalg.lstsq(A, rhs, rcond=None)[0]
+
+
+def _use(f: np.ndarray, Nn: np.ndarray, mu: np.ndarray) -> tuple:
+    fn = np.einsum("kc,kc->k", f, Nn)
+    ftv = f - fn[:, None] * Nn
+    with np.errstate(divide="ignore", invalid="ignore"):
+        use = np.where(fn > 0, np.linalg.norm(ftv, axis=1) / (mu * fn), np.inf)
+    return fn, ftv, use
+
+
+# size: the sticking solve, then the slipping contacts released one round at a time
+def servo_forces(hand, placement, points: object, normals: object, mu: object,
+                 torques: object, loads: object, kp: object = None) -> ServoForces:
+    """The servo model's contact forces for each load (module docstring).
+
+    A contact whose sticking force leaves its cone slides (its tangential force ``mu f_n``
+    against its sticking direction, its tangential motion free) and the load is solved
+    again, until no further contact leaves its cone (at most ``k`` rounds).
+
+    Parameters
+    ----------
+    hand : Hand
+    placement : Placement
+        The hand on the contacts (object frame).
+    points, normals : array_like (k, 3)
+        Contact points (m) and inward unit normals, object frame.
+    mu : float or array_like (k,)
+        Friction coefficients.
+    torques : array_like (n_joints,)
+        The commanded torques ``u`` (N m; N for slides).
+    loads : array_like (m, 6)
+        External wrenches on the object (N, N m about the object frame's origin).
+    kp : array_like (n_joints,), optional
+        Servo stiffness (default :func:`servo_gains`).
+
+    Returns
+    -------
+    ServoForces
+        ``friction_use`` of the sticking solution; ``held`` of the final one (every
+        contact pressing, the sticking ones inside their cones, at least one sticking,
+        every joint within its limit); ``sliding`` the contacts that slide.
+    """
+    P = np.asarray(points, dtype=float)
+    Nn = np.asarray(normals, dtype=float)
+    Nn = Nn / np.linalg.norm(Nn, axis=1, keepdims=True)
+    k = len(P)
+    muv = np.broadcast_to(np.asarray(mu, dtype=float), (k,)).copy()
+    u = np.asarray(torques, dtype=float)
+    W = np.atleast_2d(np.asarray(loads, dtype=float))
+    K = servo_gains(hand) if kp is None else np.asarray(kp, dtype=float)
+    T = contact_torque_map(hand, P, np.repeat(np.eye(3)[None], k, axis=0), placement)
+    n = T.shape[0]
+    A = _system(T, P, K)
+    m = len(W)
+    F, Z = np.zeros((m, k, 3)), np.zeros((m, A.shape[0]))
+    fu, held, slide = np.zeros(m), np.zeros(m, bool), []
+    lim = np.asarray(hand.torque_limits, dtype=float)
+    for i in range(m):
+        rhs = np.zeros(A.shape[0])
+        rhs[3 * k:3 * k + n] = u
+        rhs[3 * k + n:] = -W[i]
+        sliding: dict = {}
+        z = _solve(A, rhs, k, n, Nn, muv, sliding)
+        fu[i] = float(np.max(_use(z[6 + n:].reshape(k, 3), Nn, muv)[2]))
+        for _ in range(k):
+            fn, ftv, use = _use(z[6 + n:].reshape(k, 3), Nn, muv)
+            new = [j for j in range(k) if j not in sliding and fn[j] > 0 and use[j] > 1.0]
+            if not new:
+                break
+            for j in new:
+                sliding[j] = ftv[j] / np.linalg.norm(ftv[j])
+            z = _solve(A, rhs, k, n, Nn, muv, sliding)
+        fn, _, use = _use(z[6 + n:].reshape(k, 3), Nn, muv)
+        tau_i = u - z[6:6 + n] * K
+        stick = [j for j in range(k) if j not in sliding]
+        # every contact sliding: nothing holds the object's slide through the grasp
+        held[i] = bool(stick and np.all(fn > 0) and np.all(use[stick] <= 1.0 + 1e-9)
+                       and np.all(np.abs(tau_i) <= lim))
+        F[i], Z[i] = z[6 + n:].reshape(k, 3), z
+        slide.append(tuple(sorted(sliding)))
+    fn = np.einsum("mkc,kc->mk", F, Nn)
+    tau = u - Z[:, 6:6 + n] * K
+    return ServoForces(forces=F, normal=fn, friction_use=fu, torques=tau,
+                       torque_use=np.max(np.abs(tau) / lim, axis=1), motion=Z[:, :6],
+                       held=held, condition=float(np.linalg.cond(A)), sliding=tuple(slide))
+
+
+def servo_pushes(hand, placement, grasp, torques: object, mass: float, com: object,
+                 accel: float, weight: float, kp: object = None) -> ServoForces:
+    """:func:`servo_forces` for the shake's loads: row 0 the weight alone, rows 1..6 the
+    weight plus ``mass * accel`` (N) along ``+x, -x, +y, -y, +z, -z`` (object frame), all
+    at the centre of mass ``com`` (m, (3,), object frame); ``weight`` (N) along ``-z``."""
+    from .shake import shake_directions
+
+    F = np.array([0.0, 0.0, -weight])
+    F = np.r_[[F], F + mass * accel * shake_directions()]
+    W = np.c_[F, np.cross(np.asarray(com, dtype=float), F)]
+    return servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, torques, W,
+                        kp)
+
+
+#: The squeezes :func:`shake_torques` tries: each fingertip's largest normal force, as
+#: multiples of the weight (unitless), in turn.
+SQUEEZES = tuple(float(x) for x in 0.25 * np.sqrt(2.0) ** np.arange(15))
+#: The friction use (unitless) the servo model must stay within on every shake load for
+#: :func:`shake_torques` to stop at a squeeze (MuJoCo's soft contacts creep near 1).
+SHAKE_MARGIN = 0.8
+
+
+def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float,
+                  weight: float, margin: float = SHAKE_MARGIN,
+                  solver: str | None = None) -> tuple[np.ndarray, float, ServoForces]:
+    """Commanded torques for the shake: the least squeeze under which the servo model
+    holds the weight and every push.
+
+    For each largest normal force ``s`` of :data:`SQUEEZES` (times the weight), the forces
+    ``f_s`` holding the weight with the largest margin inside every friction cone, no
+    fingertip pressing more than ``s`` (the ``"margin"`` problem of
+    :func:`graspopt.forces.mesh.build_mesh_problem`), give ``u = T f_s``; the
+    servo model then gives exactly ``f_s`` under the weight and, for each push, ``f_s``
+    plus the push's share (:func:`servo_pushes`). The first ``s`` whose seven loads all
+    stay within ``margin`` of friction and within every joint's limit is taken; when none
+    does, the one of least friction use within the limits (its ``held`` says what the
+    model expects).
+
+    Returns
+    -------
+    (ndarray (n_joints,), float, ServoForces)
+        The torques (N m; N for slides), the squeeze ``s`` (N) and the model's forces.
+    """
+    from ..forces.mesh import build_mesh_problem, read_forces
+
+    k = len(grasp.points)
+    T = contact_torque_map(hand, grasp.points, np.repeat(np.eye(3)[None], k, axis=0),
+                           placement)
+    w0 = np.r_[0.0, 0.0, -weight, np.cross(np.asarray(com, dtype=float),
+                                           [0.0, 0.0, -weight])]
+    best = None
+    for share in SQUEEZES:
+        fp = build_mesh_problem(grasp, w0, objective="margin", f_max=share * weight)
+        res = fp.prepare(solver).solve()
+        if not res.optimal:
+            continue
+        u = T @ np.asarray(read_forces(fp, res.x)[0], dtype=float).ravel()
+        sv = servo_pushes(hand, placement, grasp, u, mass, com, accel, weight)
+        if np.max(sv.torque_use) > 1.0:
+            break  # a larger squeeze needs more torque still
+        key = float(np.max(sv.friction_use))
+        if best is None or key < best[0]:
+            best = (key, u, share * weight, sv)
+        if key <= margin:
+            break
+    if best is None:
+        from ..errors import InvalidInputError
+
+        raise InvalidInputError("shake torques: no squeeze of the grasp holds the weight "
+                                "within the joint limits; pass torques='report'")
+    return best[1], best[2], best[3]
+
+
+#: The servo model's condition number beyond which its forces are not trusted (a motion of
+#: the object that no contact and no joint resists, e.g. two point contacts' common axis).
+SINGULAR = 1e10
+
+
+def push_flags(sv: ServoForces, shake) -> tuple:
+    """Why the servo model's prediction of a push is wrong (one line per such push) or
+    untrusted: ``sv`` :func:`servo_pushes`' (row 0 the weight), ``shake`` the
+    :class:`~graspopt.sim.shake.ShakeResult` it predicts."""
+    out = []
+    if sv.condition > SINGULAR:
+        out.append(f"servo model near-singular (condition {sv.condition:.2g}): a motion no "
+                   "contact and no joint resists; its predictions are not trusted")
+    for i, lab in enumerate(shake.labels):
+        pred, held, r = bool(sv.held[i + 1]), bool(shake.held[i]), i + 1
+        if pred == held:
+            continue
+        moved = f"moved {shake.translation[i] * 1e3:.3g} mm, turned " \
+                f"{np.degrees(shake.rotation[i]):.3g} deg"
+        why = (f"sticking friction use {sv.friction_use[r]:.3g}, contacts "
+               f"{list(sv.sliding[r])} sliding" if sv.sliding[r] else
+               f"friction use {sv.friction_use[r]:.3g}")
+        if np.any(sv.normal[r] <= 0):
+            why += f", contacts {np.flatnonzero(sv.normal[r] <= 0).tolist()} lifting off"
+        if sv.torque_use[r] > 1:
+            why += f", a servo saturated ({sv.torque_use[r]:.3g} of its limit)"
+        out.append(f"{lab}: predicted {'held' if pred else 'lost'} ({why}) but "
+                   f"{'held' if held else 'lost'} ({moved})")
+    return tuple(out)
