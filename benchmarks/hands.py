@@ -295,17 +295,10 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
     if not r.success:
         why = "; ".join(f"plane {a.plane}: {a.reason}" for a in r.attempts[:2])
         return {"note": f"{name}: not grasped: {r.message} ({why})"}
-    try:
-        out = go.simulate(m, report=r, torques="shake")
-    except go.GraspOptError as e:  # no squeeze within the limits: the report's torques
-        out = None
-        shake_err = f"; shake torques: {e}"
+    out = go.simulate(m, report=r, torques="shake")
     dt = time.perf_counter() - t0
     rep = go.simulate(m, report=r, torques="report")
-    if out is None:
-        out = rep
-    else:
-        shake_err = ""
+    shake_err = ""
     f = r.forces
     where = (f"plane {r.plane_index}, fingers {list(r.placement.fingers)}, capacity "
              f"{float(np.min(f.capacity)):.3g} x the lift, safety {f.achieved:.2g}, peak "

@@ -285,7 +285,8 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
     placement, contacts and mass (:func:`hand_mesh_report_fields`) and the commanded
     ``torques``: ``"report"`` (the task load's, row 0 of ``report.forces.torques``) or
     ``"shake"`` (:func:`graspopt.sim.hand_servo.shake_torques`: the least squeeze under
-    which the servo model holds the weight and every push). With ``predict`` the shake's
+    which the servo model holds the weight and every push; the report's, with a flag
+    saying so, where none holds the weight within the joint limits). With ``predict`` the shake's
     ``predicted`` are :func:`predict_pushes`' for those torques (``friction_use`` its
     sticking friction use), ``geometry["capacity_predicted"]`` :func:`capacity_pushes`',
     and ``flags`` say why each wrong prediction is wrong
@@ -296,11 +297,15 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
 
     kind = as_choice("torques", torques, ("report", "shake"))
     f = hand_mesh_report_fields(report, mesh)
+    notes: tuple = ()
     if kind == "shake":
         com = f["mesh"].center_mass(hull=not f["mesh"].watertight)
-        tau, _, _ = shake_torques(f["hand"], f["placement"], f["grasp"], f["mass"], com,
-                                  SHAKE_DEFAULTS["accel"], f["mass"] * G)
-        f = {**f, "torques": tau}
+        st = shake_torques(f["hand"], f["placement"], f["grasp"], f["mass"], com,
+                           SHAKE_DEFAULTS["accel"], f["mass"] * G)
+        if st.feasible:
+            f = {**f, "torques": st.torques}
+        else:
+            notes = (f"shake torques: {st.reason}; the report's torques commanded",)
     out = simulate_hand_mesh(f["hand"], f["placement"], f["mesh"], f["grasp"], f["torques"],
                              mass=f["mass"], shake=shake, pieces=pieces, **scene_kw)
     if predict and out.shake is not None:
@@ -309,5 +314,7 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
                      friction_use=np.asarray(sv.friction_use[1:], float))
         geom = {**out.geometry, "capacity_predicted": capacity_pushes(f),
                 "servo_sliding": sv.sliding[1:], "servo_condition": sv.condition}
-        out = replace(out, shake=sh, geometry=geom, flags=push_flags(sv, sh))
+        out = replace(out, shake=sh, geometry=geom, flags=notes + push_flags(sv, sh))
+    elif notes:
+        out = replace(out, flags=notes)
     return out

@@ -40,6 +40,7 @@ from ..forces.joint_map import contact_torque_map
 from .hand_scene import SERVO
 
 __all__ = ["ServoForces", "servo_gains", "servo_forces", "servo_pushes", "shake_torques",
+           "ShakeTorques",
            "push_flags", "SQUEEZES", "SHAKE_MARGIN", "SINGULAR"]
 
 
@@ -70,10 +71,12 @@ class ServoForces:
     motion : ndarray (m, 6)
         The object's small motion ``(dp, dth)`` (m, rad).
     held : ndarray (m,) of bool
-        Every contact pressing, at least one sticking and inside its cone (the sliding
-        ones on theirs), every joint within its limit.
+        An equilibrium found (the system solved), every contact pressing, at least one
+        sticking and inside its cone (the sliding ones on theirs), every joint within its
+        limit.
     condition : float
-        The system's condition number (large: a motion no contact and no joint resists).
+        The equilibrated system's condition number (large: a motion no contact and no
+        joint resists).
     sliding : tuple of tuple of int
         Per load, the contacts that slide (their sticking force outside the cone).
     """
@@ -120,6 +123,21 @@ def _solve(A: np.ndarray, rhs: np.ndarray, k: int, n: int, Nn: np.ndarray, mu: n
     """One load's solution with the contacts of ``sliding`` (``{j: unit tangent}``) sliding:
     their two tangential compatibility rows replaced by ``f_t = mu f_n t``."""
     A = A.copy()
+    _solve_rows(A, k, n, Nn, mu, sliding)
+    r, c = _scales(A)
+    return c * np.linalg.lstsq(A * r[:, None] * c, r * rhs, rcond=None)[0]
+
+
+def _scales(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column scales equilibrating ``A`` (metres, radians and newtons mixed)."""
+    r = 1.0 / np.maximum(np.max(np.abs(A), axis=1), 1e-300)
+    c = 1.0 / np.maximum(np.max(np.abs(A * r[:, None]), axis=0), 1e-300)
+    return r, c
+
+
+def _solve_rows(A: np.ndarray, k: int, n: int, Nn: np.ndarray, mu: np.ndarray,
+                sliding: dict) -> None:
+    """Write the sliding contacts' rows into ``A`` in place (:func:`_solve`)."""
     for j, t in sliding.items():
         c = 6 + n + 3 * j
         tb = _tangents(Nn[j])
@@ -128,7 +146,15 @@ def _solve(A: np.ndarray, rhs: np.ndarray, k: int, n: int, Nn: np.ndarray, mu: n
         for a in (1, 2):
             A[3 * j + a] = 0.0
             A[3 * j + a, c:c + 3] = tb[a - 1] - mu[j] * (tb[a - 1] @ t) * Nn[j]
-    return np.linalg.lstsq(A, rhs, rcond=None)[0]
+
+
+def _residual(A, z, rhs, k, n, Nn, mu, sliding) -> float:
+    """How far ``z`` is from solving the system with ``sliding`` (a singular one: no
+    equilibrium, the object moves freely)."""
+    B = A.copy()
+    _solve_rows(B, k, n, Nn, mu, sliding)
+    r, _ = _scales(B)
+    return float(np.max(np.abs(r * (B @ z - rhs))) / (1.0 + np.max(np.abs(r * rhs))))
 
 
 def _use(f: np.ndarray, Nn: np.ndarray, mu: np.ndarray) -> tuple:
@@ -144,9 +170,9 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
                  torques: object, loads: object, kp: object = None) -> ServoForces:
     """The servo model's contact forces for each load (module docstring).
 
-    A contact whose sticking force leaves its cone slides (its tangential force ``mu f_n``
-    against its sticking direction, its tangential motion free) and the load is solved
-    again, until no further contact leaves its cone (at most ``k`` rounds).
+    The contact whose sticking force is farthest outside its cone slides (its tangential
+    force ``mu f_n`` along its sticking direction, its tangential motion free) and the load
+    is solved again, one contact a round, until none is outside (at most ``k`` rounds).
 
     Parameters
     ----------
@@ -195,17 +221,18 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
         fu[i] = float(np.max(_use(z[6 + n:].reshape(k, 3), Nn, muv)[2]))
         for _ in range(k):
             fn, ftv, use = _use(z[6 + n:].reshape(k, 3), Nn, muv)
-            new = [j for j in range(k) if j not in sliding and fn[j] > 0 and use[j] > 1.0]
-            if not new:
+            over = np.where([j not in sliding and fn[j] > 0 for j in range(k)], use, 0.0)
+            if not np.max(over) > 1.0:
                 break
-            for j in new:
-                sliding[j] = ftv[j] / np.linalg.norm(ftv[j])
+            j = int(np.argmax(over))  # the most loaded contact slides first
+            sliding[j] = ftv[j] / np.linalg.norm(ftv[j])
             z = _solve(A, rhs, k, n, Nn, muv, sliding)
         fn, _, use = _use(z[6 + n:].reshape(k, 3), Nn, muv)
         tau_i = u - z[6:6 + n] * K
+        solved = _residual(A, z, rhs, k, n, Nn, muv, sliding) <= 1e-8
         stick = [j for j in range(k) if j not in sliding]
         # every contact sliding: nothing holds the object's slide through the grasp
-        held[i] = bool(stick and np.all(fn > 0) and np.all(use[stick] <= 1.0 + 1e-9)
+        held[i] = bool(solved and stick and np.all(fn > 0) and np.all(use[stick] <= 1.0 + 1e-9)
                        and np.all(np.abs(tau_i) <= lim))
         F[i], Z[i] = z[6 + n:].reshape(k, 3), z
         slide.append(tuple(sorted(sliding)))
@@ -213,7 +240,9 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     tau = u - Z[:, 6:6 + n] * K
     return ServoForces(forces=F, normal=fn, friction_use=fu, torques=tau,
                        torque_use=np.max(np.abs(tau) / lim, axis=1), motion=Z[:, :6],
-                       held=held, condition=float(np.linalg.cond(A)), sliding=tuple(slide))
+                       held=held, condition=float(np.linalg.cond(A * _scales(A)[0][:, None]
+                                                                 * _scales(A)[1])),
+                       sliding=tuple(slide))
 
 
 def servo_pushes(hand, placement, grasp, torques: object, mass: float, com: object,
@@ -238,26 +267,47 @@ SQUEEZES = tuple(float(x) for x in 0.25 * np.sqrt(2.0) ** np.arange(15))
 SHAKE_MARGIN = 0.8
 
 
+@dataclass(frozen=True, eq=False)
+class ShakeTorques:
+    """Commanded torques for the shake (:func:`shake_torques`).
+
+    Attributes
+    ----------
+    feasible : bool
+        A squeeze within the joint limits under which the model holds the weight.
+    torques : ndarray (n_joints,) or None
+        The torques (N m; N for slides).
+    squeeze : float
+        Its largest normal force per fingertip (N).
+    model : ServoForces or None
+        The servo model's answer for them (row 0 the weight, rows 1..6 the pushes).
+    reason : str
+        Why not feasible.
+    """
+
+    feasible: bool
+    torques: np.ndarray | None
+    squeeze: float
+    model: ServoForces | None
+    reason: str = ""
+
+
+# size: the squeezes in turn, each solved, mapped, predicted and compared with the best
 def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float,
                   weight: float, margin: float = SHAKE_MARGIN,
-                  solver: str | None = None) -> tuple[np.ndarray, float, ServoForces]:
+                  solver: str | None = None) -> ShakeTorques:
     """Commanded torques for the shake: the least squeeze under which the servo model
     holds the weight and every push.
 
     For each largest normal force ``s`` of :data:`SQUEEZES` (times the weight), the forces
     ``f_s`` holding the weight with the largest margin inside every friction cone, no
     fingertip pressing more than ``s`` (the ``"margin"`` problem of
-    :func:`graspopt.forces.mesh.build_mesh_problem`), give ``u = T f_s``; the
-    servo model then gives exactly ``f_s`` under the weight and, for each push, ``f_s``
-    plus the push's share (:func:`servo_pushes`). The first ``s`` whose seven loads all
-    stay within ``margin`` of friction and within every joint's limit is taken; when none
-    does, the one of least friction use within the limits (its ``held`` says what the
-    model expects).
-
-    Returns
-    -------
-    (ndarray (n_joints,), float, ServoForces)
-        The torques (N m; N for slides), the squeeze ``s`` (N) and the model's forces.
+    :func:`graspopt.forces.mesh.build_mesh_problem`), give ``u = T f_s``; the servo model
+    then gives exactly ``f_s`` under the weight and, for each push, ``f_s`` plus the
+    push's share (:func:`servo_pushes`). The first ``s`` under which the model holds all
+    seven loads with every sticking friction use within ``margin`` is taken; else the one
+    holding the most loads (then the least friction use) within every joint's limit.
+    Infeasible (a result) when none holds the weight within the limits.
     """
     from ..forces.mesh import build_mesh_problem, read_forces
 
@@ -266,7 +316,7 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
                            placement)
     w0 = np.r_[0.0, 0.0, -weight, np.cross(np.asarray(com, dtype=float),
                                            [0.0, 0.0, -weight])]
-    best = None
+    best, key_best = None, None
     for share in SQUEEZES:
         fp = build_mesh_problem(grasp, w0, objective="margin", f_max=share * weight)
         res = fp.prepare(solver).solve()
@@ -276,17 +326,16 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
         sv = servo_pushes(hand, placement, grasp, u, mass, com, accel, weight)
         if np.max(sv.torque_use) > 1.0:
             break  # a larger squeeze needs more torque still
-        key = float(np.max(sv.friction_use))
-        if best is None or key < best[0]:
-            best = (key, u, share * weight, sv)
-        if key <= margin:
+        key = (-int(np.sum(sv.held)), float(np.max(sv.friction_use)))
+        if sv.held[0] and (key_best is None or key < key_best):
+            best, key_best = ShakeTorques(True, u, share * weight, sv), key
+        if np.all(sv.held) and key[1] <= margin:
             break
     if best is None:
-        from ..errors import InvalidInputError
-
-        raise InvalidInputError("shake torques: no squeeze of the grasp holds the weight "
-                                "within the joint limits; pass torques='report'")
-    return best[1], best[2], best[3]
+        return ShakeTorques(False, None, float("nan"), None,
+                            "no squeeze within the joint limits under which the servo model "
+                            "holds the weight")
+    return best
 
 
 #: The servo model's condition number beyond which its forces are not trusted (a motion of

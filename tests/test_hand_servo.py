@@ -1,0 +1,132 @@
+"""The servo law's rigid-contact model (graspopt.sim.hand_servo) against references written
+here: the object's equilibrium summed by hand, the sticking forces' minimum of the joint
+springs' complementary energy over every other equilibrium (Menabrea's principle, by
+random internal forces from this test's own null space of the grasp map), a sliding
+contact on its cone and the others inside, and the same answer under random rigid motions
+of the whole grasp. The barrett hand placed at a closing pose, no MuJoCo run."""
+
+import numpy as np
+import pytest
+
+import graspopt as go
+from graspopt.forces.joint_map import contact_torque_map
+from graspopt.hand import Placement
+from graspopt.sim.hand_servo import push_flags, servo_forces, servo_gains
+
+MU = 0.5
+
+
+def _rot(rng):
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def _grasp(hand, R, t):
+    """Three fingertips at a closing pose, each pressing towards a point 30 mm above their
+    centroid (palm frame): normals off the tips' plane, so one sliding contact leaves
+    the object determinate."""
+    q = np.array([1.0, 0.5, 0.8, 0.3, 1.2, 0.6])  # not symmetric: a determinate model
+    p = Placement(q=q, rotation=R, translation=t, fingers=(0, 1, 2), residual=0.0,
+                  at_limit=(), self_clearance=np.nan, reachable=True, reason="")
+    tips = hand.fingertips(q) @ R.T + t
+    n = tips.mean(axis=0) + R @ [0.0, 0.0, 0.03] - tips  # off the tips' plane
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return p, tips + hand.tip_radii[:, None] * n, n
+
+
+@pytest.fixture(scope="module")
+def barrett():
+    return go.load_hand("barrett")
+
+
+def _G(P):
+    """Forces on the object (k, 3) -> their wrench (6,), as a (6, 3k) matrix."""
+    cols = []
+    for p in P:
+        S = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
+        cols.append(np.r_[np.eye(3), S])
+    return np.hstack(cols)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sticking_forces_balance_and_minimise_the_springs_energy(barrett, seed):
+    rng = np.random.default_rng(seed)
+    R, t = _rot(rng), rng.uniform(-0.3, 0.3, 3)
+    p, P, N = _grasp(barrett, R, t)
+    u = rng.uniform(-0.3, 0.3, 6)
+    W = rng.normal(scale=[1, 1, 1, 0.05, 0.05, 0.05], size=(4, 6))
+    sv = servo_forces(barrett, p, P, N, 1e6, u, W)  # friction too high to slide
+    G = _G(P)
+    T = contact_torque_map(barrett, P, np.repeat(np.eye(3)[None], 3, axis=0), p)
+    Kinv = 1.0 / servo_gains(barrett)
+    null = np.linalg.svd(G)[2][6:].T  # internal forces: G x = 0
+    E = lambda f: 0.5 * np.sum(Kinv * (T @ f - u) ** 2)  # noqa: E731
+    for i, w in enumerate(W):
+        f = sv.forces[i].ravel()
+        assert np.allclose(G @ f, -w, atol=1e-8)
+        assert np.allclose(sv.torques[i], T @ f, atol=1e-8)
+        for d in rng.normal(size=(20, null.shape[1])):
+            assert E(f + 1e-3 * null @ d) >= E(f) - 1e-12
+
+
+def test_a_rigid_motion_moves_the_answer_with_it(barrett):
+    rng = np.random.default_rng(5)
+    p, P, N = _grasp(barrett, np.eye(3), np.zeros(3))
+    u = np.array([0.8, 0.3, 0.8, 0.3, 0.8, 0.3])
+    W = np.array([[0.0, 0.0, -2.0, 0.0, 0.0, 0.0], [2.0, 0.0, -2.0, 0.0, 0.0, 0.0]])
+    a = servo_forces(barrett, p, P, N, 1e6, u, W)  # sticking: a determinate answer
+    for _ in range(3):
+        R, t = _rot(rng), rng.uniform(-0.3, 0.3, 3)
+        pm = Placement(q=p.q, rotation=R, translation=t, fingers=p.fingers, residual=0.0,
+                       at_limit=(), self_clearance=np.nan, reachable=True, reason="")
+        F = W[:, :3] @ R.T
+        Wm = np.c_[F, W[:, 3:] @ R.T + np.cross(t, F)]
+        b = servo_forces(barrett, pm, P @ R.T + t, N @ R.T, 1e6, u, Wm)
+        assert np.allclose(b.forces, a.forces @ R.T, atol=1e-6)
+        assert np.allclose(b.torques, a.torques, atol=1e-8)
+        assert np.allclose(b.friction_use, a.friction_use, rtol=1e-6)
+        c = servo_forces(barrett, pm, P @ R.T + t, N @ R.T, MU, u, Wm)
+        assert c.sliding[0][:1] == servo_forces(barrett, p, P, N, MU, u, W).sliding[0][:1]
+
+
+def test_a_sliding_contact_ends_on_its_cone(barrett):
+    """Less friction: the contacts whose sticking force leaves the cone slide, their force
+    on the cone's surface, the others inside; the object still balances."""
+    p, P, N = _grasp(barrett, np.eye(3), np.zeros(3))
+    u = np.array([0.8, 0.3, 0.8, 0.3, 0.8, 0.3])
+    w = np.array([0.0, 0.0, -6.0, 0.0, 0.0, 0.0])
+    stick = servo_forces(barrett, p, P, N, 1e6, u, w[None])
+    f = stick.forces[0]
+    fn = np.einsum("kc,kc->k", f, N)
+    ratio = np.linalg.norm(f - fn[:, None] * N, axis=1) / fn
+    mu = 0.5 * (np.min(ratio) + np.max(ratio))  # between the contacts' own ratios
+    sv = servo_forces(barrett, p, P, N, mu, u, w[None])
+    assert sv.condition < 1e10
+    sl = set(sv.sliding[0])
+    assert sl and sl <= set(np.flatnonzero(ratio > mu).tolist()) and sv.held[0]
+    g = sv.forces[0]
+    gn = np.einsum("kc,kc->k", g, N)
+    gt = np.linalg.norm(g - gn[:, None] * N, axis=1)
+    for j in range(3):
+        if j in sl:
+            assert gt[j] == pytest.approx(mu * gn[j], rel=1e-6)
+    assert np.allclose(_G(P) @ g.ravel(), -w, atol=1e-8)
+
+
+def test_flags_name_only_the_wrong_pushes(barrett):
+    from types import SimpleNamespace
+
+    p, P, N = _grasp(barrett, np.eye(3), np.zeros(3))
+    W = np.zeros((7, 6))
+    W[:, 2] = -2.0
+    sv = servo_forces(barrett, p, P, N, MU, np.full(6, 0.5), W)
+    held = sv.held[1:].copy()
+    held[2] = not held[2]
+    sh = SimpleNamespace(labels=("+x", "-x", "+y", "-y", "+z", "-z"), held=held,
+                         translation=np.full(6, 0.01), rotation=np.zeros(6))
+    flags = [f for f in push_flags(sv, sh) if not f.startswith("servo model")]
+    assert len(flags) == 1 and flags[0].startswith("+y: predicted")
