@@ -19,7 +19,12 @@ import argparse
 import numpy as np
 
 import graspopt as go
-from graspopt.sim.hand_mesh import hand_mesh_report_fields, mesh_object_xml, predict_pushes
+from graspopt.sim.hand_mesh import (
+    capacity_pushes,
+    hand_mesh_report_fields,
+    mesh_object_xml,
+    predict_pushes,
+)
 from graspopt.sim.hand_run import _close
 from graspopt.sim.hand_scene import build_hand_scene
 from graspopt.sim.run import contacts
@@ -67,7 +72,8 @@ def main(argv=None) -> None:
         fn = float(F[j] @ g.normals[j])
         ft = float(np.linalg.norm(F[j] - fn * g.normals[j]))
         print(f"  contact {j}: fn {fn:.3f} ft {ft:.3f} ratio {ft / fn:.3f}")
-    print("capacity", r.forces.capacity, "predicted pushes", predict_pushes(f).astype(int))
+    print("capacity", r.forces.capacity, "capacity-predicted pushes",
+          capacity_pushes(f).astype(int), "servo-predicted", predict_pushes(f).held[1:].astype(int))
     from graspopt.sim.hand_servo import servo_forces
 
     com = m.center_mass(hull=not m.watertight)

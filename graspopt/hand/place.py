@@ -47,8 +47,8 @@ from .ik import solve_ik
 from .mdh import MDH
 from .protocol import Hand
 
-__all__ = ["Placement", "place_contacts", "PLACE_TOL", "LIMIT_TOL", "DISTINCT_TOL", "TOUCH_TOL",
-           "CLEAR_MARGIN", "CLEAR_ROUNDS"]
+__all__ = ["Placement", "place_contacts", "clear_placement", "PLACE_TOL", "LIMIT_TOL",
+           "DISTINCT_TOL", "TOUCH_TOL", "CLEAR_MARGIN", "CLEAR_ROUNDS"]
 
 #: Largest distance (m) between a fingertip centre and its target for a reachable placement.
 PLACE_TOL = 1e-6
@@ -181,6 +181,14 @@ def _task_jacobian(hand: Hand, fi: tuple, q: np.ndarray, R: np.ndarray, c: np.nd
     return A
 
 
+def _perturbed(q, R, t, dx, n, free_palm, lo, hi):
+    """The placement ``(q, R, t)`` moved by ``dx`` over ``(q, w, t)`` (joints clipped)."""
+    q2 = np.clip(q + dx[:n], lo, hi)
+    if free_palm:
+        return q2, _rodrigues(dx[n:n + 3]) @ R, t + dx[n + 3:]
+    return q2, R, t
+
+
 def _unclash(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.ndarray,
              t: np.ndarray, free_palm: bool, max_iter: int) -> tuple:
     """Raise a placed hand's self-clearance along the null space of its fingertip task
@@ -210,6 +218,64 @@ def _unclash(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.nda
             R, t = _rodrigues(a * d[n:n + 3]) @ R, t + a * d[n + 3:]
         q, R, t, _ = _solve(hand, target, fi, q, R, t, free_palm, max_iter)
     return q, R, t, rounds
+
+
+def _clear(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.ndarray,
+           t: np.ndarray, free_palm: bool, max_iter: int, clearance,
+           margin: float = CLEAR_MARGIN, rounds: int = CLEAR_ROUNDS) -> tuple:
+    """Raise a placed hand's clearance along the null space of its fingertip task (the
+    clearance's gradient in that null space, over the joints and, with a free palm, its
+    pose, by forward differences along the space's basis), restoring the fingertips
+    after each step;
+    at most ``rounds`` rounds: :func:`_unclash` for any ``clearance(q, R, t)`` (m), raised
+    to ``margin``."""
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    n, done = hand.n_joints, 0
+    while done < rounds:
+        done += 1
+        c0 = float(clearance(q, R, t))
+        if not c0 <= margin:  # clear (or not modelled)
+            break
+        A = _task_jacobian(hand, fi, q, R, hand.fingertips(q)[list(fi)], free_palm)
+        _, sv, Vt = np.linalg.svd(A)
+        N = Vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # the task's null space, (nx, r)
+        g = np.array([(clearance(*_perturbed(q, R, t, 1e-5 * b, n, free_palm, lo, hi)) - c0)
+                      / 1e-5 for b in N.T])  # forward differences along it
+        d = N @ g
+        gain = float(g @ g)
+        if not gain > 1e-12:
+            break  # no motion that keeps the fingertips raises the clearance
+        a = min((2 * margin - c0) / gain, 0.1 / float(np.max(np.abs(d))))
+        q, R, t = _perturbed(q, R, t, a * d, n, free_palm, lo, hi)
+        q, R, t, _ = _solve(hand, target, fi, q, R, t, free_palm, max_iter)
+    return q, R, t, done
+
+
+def clear_placement(hand: Hand, placement: Placement, contacts: object, clearance,
+                    margin: float = CLEAR_MARGIN, rounds: int = CLEAR_ROUNDS,
+                    max_iter: int = 200) -> Placement:
+    """``placement`` moved along the null space of its fingertip task (the joints and the
+    palm pose; the fingertips kept on ``contacts``, :func:`place_contacts`' targets) until
+    ``clearance(placement)`` (m, e.g. the links' from an object) is ``margin``, for at
+    most ``rounds`` rounds (the method of the self-collision push, module docstring).
+
+    Returns
+    -------
+    Placement
+        The end state (``info["clear_rounds"]``; its ``reachable`` and ``reason`` anew:
+        the fingertips on the targets, no self-collision); ``placement`` unchanged when
+        no motion raises the clearance.
+    """
+    target, fi = _targets(hand, contacts, placement.fingers)
+
+    def c(q, R, t):
+        return float(clearance(Placement(q, R, t, fi, 0.0, (), float("nan"), True, "")))
+
+    q, R, t, done = _clear(hand, target, fi, np.asarray(placement.q, dtype=float),
+                            placement.rotation, placement.translation, True,
+                            as_count("max_iter", max_iter, 1), c,
+                            float(margin), as_count("rounds", rounds, 1))
+    return _placement(hand, target, fi, q, R, t, {**placement.info, "clear_rounds": done})
 
 
 # One LM loop: each branch is one of the method's cases (free or fixed palm, accepted or

@@ -17,7 +17,9 @@ The MDH's mesh route (:mod:`.mesh_run`) with the hand stages of :mod:`.hand_stag
 4. the fingertips not on a contact must clear the mesh, so must the hand's links and palm
    (:func:`~graspopt.pipeline.hand_links.link_clearance`: the 2-D run checks the section
    only, and a link through the mesh away from the plane throws the object out in
-   MuJoCo), and the task (in the mesh frame) must be held with the true contacts: the
+   MuJoCo; a placement that fails this is first steered clear along its fingertips' null
+   space, :func:`~graspopt.hand.place.clear_placement`, the fingertips kept on the
+   contacts), and the task (in the mesh frame) must be held with the true contacts: the
    capacity and per-joint torques of
    :func:`~graspopt.pipeline.hand_forces.contact_forces` (6-D, Coulomb cones, the hand's
    joint limits, the safety factor). The 2-D run's chosen placement is tried first, then
@@ -42,6 +44,7 @@ from ..forces import load_task, task_wrenches
 from ..forces.torques import DEFAULT_SAFETY
 from ..geometry.mesh import MESH_UNITS, Object3D, as_mesh
 from ..hand import Hand, Placement, place_contacts
+from ..hand.place import clear_placement
 from .encode import encode
 from .hand_forces import HandForces, contact_forces
 from .hand_links import link_clearance
@@ -53,7 +56,7 @@ from .report import GraspReport
 from .stages import PRESS_MIN
 
 __all__ = ["grasp_mesh_hand", "HandMeshReport", "HandMeshAttempt", "SEAT_TOL", "SEAT_ROUNDS",
-           "MAX_PLANES", "MAX_PLACEMENTS"]
+           "MAX_PLANES", "MAX_PLACEMENTS", "LINK_MARGIN", "LINK_ROUNDS", "LINK_STEER_DEPTH"]
 
 #: A fingertip sphere is seated when its centre is its radius from the mesh within this (m).
 SEAT_TOL = 1e-4
@@ -63,6 +66,15 @@ SEAT_ROUNDS = 4
 MAX_PLANES = 6
 #: Placements of a plane's 2-D run tried in 3-D at most (its chosen one first).
 MAX_PLACEMENTS = 4
+#: A placement whose links, palm or unused fingertips meet the mesh, none deeper than
+#: ``LINK_STEER_DEPTH`` (m), is steered along its fingertips' null space
+#: (:func:`~graspopt.hand.place.clear_placement`, the fingers kept clear of each other)
+#: towards ``LINK_MARGIN`` (m) of clearance, for at most ``LINK_ROUNDS`` rounds, before it
+#: is refused (deeper ones are refused at once: on the YCB boxes barrett's 12-30 mm deep
+#: proximal links came out only half way in 8 rounds, at 100 s a placement).
+LINK_MARGIN = 2e-3
+LINK_ROUNDS = 8
+LINK_STEER_DEPTH = 1e-2
 
 
 @dataclass(frozen=True)
@@ -215,9 +227,19 @@ def _verify_one(m: Object3D, hand: Hand, p0: Placement, W: np.ndarray, mu: float
     if why:
         return out, why
     clear = _free_clearance(m, hand, p)
+    link, geom = link_clearance(m, hand, p)
+    if not (clear > 0 and link > 0) and min(clear, link) >= -LINK_STEER_DEPTH:
+        # steered clear along the fingertips' null space, the fingers clear of each other
+        p2 = clear_placement(hand, p, (q, n), lambda x: min(
+            _free_clearance(m, hand, x), link_clearance(m, hand, x)[0],
+            float(hand.self_clearance(x.q))), margin=LINK_MARGIN, rounds=LINK_ROUNDS)
+        if p2.reachable:
+            c2, (l2, g2) = _free_clearance(m, hand, p2), link_clearance(m, hand, p2)
+            if c2 > 0 and l2 > 0:
+                p, clear, link, geom = p2, c2, l2, g2
+                out["placement"] = p
     if not clear > 0:
         return out, f"an unused fingertip meets the mesh ({clear * 1e3:.3g} mm)"
-    link, geom = link_clearance(m, hand, p)
     if not link > 0:
         return out, f"a link or the palm meets the mesh ({geom}: {link * 1e3:.3g} mm)"
     f = contact_forces(q, n, mu, W, hand, p, safety=safety, f_min=PRESS_MIN, solver=solver)
