@@ -9,7 +9,7 @@ from the settled pose, the object's motion; before the pushes the report's certi
 forces at its contacts beside MuJoCo's settled ones.
 
 Run: ``PYTHONPATH=. nice python benchmarks/hand_shake_diag.py --hand barrett
---mesh 003_cracker_box``.
+--mesh 003_cracker_box --every 0.5 > benchmarks/results/hand_shake_diag.md`` (committed).
 """
 
 from __future__ import annotations
@@ -45,6 +45,11 @@ def tip_forces(scene, d, k: int) -> np.ndarray:
     return out
 
 
+def _v(a) -> str:
+    """A vector as ``(a, b, c)`` to 3 significant digits."""
+    return "(" + ", ".join(f"{float(x):.3g}" for x in np.ravel(a)) + ")"
+
+
 def others(scene, d) -> list:
     return [(c["kind"], round(c["force"], 3)) for c in contacts(scene, d)
             if c["kind"] != "tip-object"]
@@ -61,7 +66,14 @@ def main(argv=None) -> None:
 
     m = go.as_mesh(a.mesh)
     r = go.grasp_mesh(m, hand=a.hand, max_planes=a.planes)
-    print(r.message if not r.success else f"grasped: plane {getattr(r, 'plane', '?')}")
+    print(f"# {a.hand} on {a.mesh}: the shake step by step (benchmarks/hand_shake_diag.py)")
+    print()
+    print("```")
+    if not r.success:
+        print(f"not grasped: {r.message}")
+        print("```")
+        return
+    print(f"grasped: plane {r.plane_index}, the report's (task-load) torques commanded")
     f = hand_mesh_report_fields(r, m)
     hand, pl, g, tau = f["hand"], f["placement"], f["grasp"], f["torques"]
     print("mass", f["mass"], "mu", g.mu, "fingers", pl.fingers)
@@ -85,7 +97,7 @@ def main(argv=None) -> None:
     for i in range(len(Wl)):
         lab = "weight" if i == 0 else LABELS[i - 1]
         ft = np.linalg.norm(sv.forces[i] - sv.normal[i][:, None] * g.normals, axis=1)
-        print(f"  {lab}: fn {sv.normal[i].round(2)} ft/fn {(ft / sv.normal[i]).round(2)} "
+        print(f"  {lab}: fn {_v(sv.normal[i])} N, ft/fn {_v(ft / sv.normal[i])} "
               f"use {sv.friction_use[i]:.3g} torque use {sv.torque_use[i]:.3g} "
               f"held {bool(sv.held[i])} dx(mm) {(sv.motion[i, :3] * 1e3).round(3)}")
     lo, hi = np.asarray(m.vertices).min(axis=0), np.asarray(m.vertices).max(axis=0)
@@ -128,11 +140,12 @@ def main(argv=None) -> None:
                 use = np.abs(d.actuator_force) / lim
                 dq = scene.hand_q(d) - q_set
                 print(f"  t {(k + 1) * dt:.3f} tr {tr * 1e3:.2f} mm rot {np.degrees(rot):.2f}"
-                      f" deg | fn {tf[:, 0].round(2)} ft/fn {tf[:, 2].round(2)} n "
+                      f" deg | fn {_v(tf[:, 0])} N, ft/fn {_v(tf[:, 2])} n "
                       f"{tf[:, 3].astype(int)} | servo use {use.round(2)} | dq "
                       f"{np.degrees(dq).round(2)} | others {others(scene, d)[:4]}")
                 if tr > o["max_translation"] or rot > o["max_rotation"]:
                     break
+    print("```")
 
 
 if __name__ == "__main__":

@@ -29,21 +29,24 @@ within the session's 15 minutes on 2 shared cores).
 
 YCB meshes (:data:`YCB`, six of ``benchmarks/ycb3d_shake.py``'s): each hand's own mesh
 route (``go.grasp_mesh(mesh, hand=h, max_planes=MESH_PLANES)``), then
-``go.simulate(mesh, report=r)``
+``go.simulate(mesh, report=r, torques="shake")`` and ``torques="report"``
 (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight, the
-shake with gravity on, each push predicted by the hand's torque-limited capacity,
-:func:`graspopt.sim.hand_mesh.predict_pushes`); the MDH's mesh route and its own shake
-(``shake_test``) as the baseline row. Every mesh a hand does not hold says why (not
-grasped and the planes' reasons, not simulated because a link starts inside the mesh's
-pieces, the settled grasp not the analysed one, or the pushes that fell out against
-their prediction).
+shake with gravity on, under the shake's torques of
+:func:`graspopt.sim.hand_servo.shake_torques` and under the report's own; each push
+predicted by the servo model, :func:`graspopt.sim.hand_mesh.predict_pushes`, and by the
+torque-limited capacity, :func:`graspopt.sim.hand_mesh.capacity_pushes`, side by side);
+the MDH's mesh route and its own shake (``shake_test``) as the baseline row
+(``--baseline 0``: none; its route takes about 12 minutes a mesh here). Every mesh a
+hand does not hold says why (not grasped and the planes' reasons, not simulated because
+a link starts inside the mesh's pieces, the settled grasp not the analysed one, or the
+pushes that fell out against their prediction, with the flags of each wrong one).
 
 Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
 [--jobs N] [--out FILE]`` (``--objects ""``: the YCB part alone, committed as
 ``results/hands_ycb.md``; ``--ycb ""``: the prisms alone); ``--servo 0.01,0.02,0.05,0.1``
 instead runs the prisms once per hinge deflection of the servo (rad), side by side
-(committed: ``results/hands_servo.md``, the multi-joint hands).
-(committed: ``results/hands.md``).
+(committed: ``results/hands_servo.md``, the multi-joint hands); the prisms' run is
+committed as ``results/hands.md``.
 """
 
 from __future__ import annotations
@@ -450,7 +453,7 @@ def _mesh_lines(names, mrows) -> list[str]:
              "predicted-vs-held agreement, `capacity's right` that of the torque-limited "
              "capacity (`capacity_pushes`, the prediction before). The last three columns: "
              "the same shake with the report's own torques (`torques=\"report\"`). "
-             "is the predicted-vs-held agreement. The MDH row is the baseline: "
+             "The MDH row is the baseline: "
              f"`run_pipeline_3d` (at most {MESH_PLANES} planes) and its own `shake_test` "
              "(the report's torques, its rigid fixed-torque prediction per push). No slip "
              "ramps: the sim layer has none for a hand on a mesh. Time per mesh: the mesh "

@@ -18,8 +18,8 @@ object or a link on it after settling is reported the same way; then it shakes i
 servo law's rigid-contact model (:mod:`graspopt.sim.hand_servo`, :func:`predict_pushes`,
 through :func:`simulate_hand_mesh_report`), not by the torque-limited capacity (which
 asks whether *some* torques within the limits hold the push, :func:`capacity_pushes`:
-on ``benchmarks/results/hands_ycb_more.md``'s barrett grasps it said 12 of 12 pushes
-held where 4 were).
+on ``benchmarks/results/hands_ycb.md``'s barrett grasps under the report's torques it
+called 18 of 18 pushes held where 10 were, the servo model 14 of 18 right).
 """
 
 from __future__ import annotations
