@@ -52,10 +52,12 @@ from .hand_report import hand_part
 from .hand_run import run_hand_pipeline
 from .hand_stages import PLACE_SEEDS
 from .mesh_contacts import lift_task, task_dict
+from .mesh_report import MeshAttempt
 from .report import GraspReport
 from .stages import PRESS_MIN
 
-__all__ = ["grasp_mesh_hand", "HandMeshReport", "HandMeshAttempt", "SEAT_TOL", "SEAT_ROUNDS",
+__all__ = ["grasp_mesh_hand", "HandMeshReport", "HandMeshAttempt", "HAND_MESH_REPORT_VERSION",
+           "SEAT_TOL", "SEAT_ROUNDS",
            "MAX_PLANES", "MAX_PLACEMENTS", "LINK_MARGIN", "LINK_ROUNDS", "LINK_STEER_DEPTH"]
 
 #: A fingertip sphere is seated when its centre is its radius from the mesh within this (m).
@@ -77,15 +79,18 @@ LINK_ROUNDS = 8
 LINK_STEER_DEPTH = 1e-2
 
 
-@dataclass(frozen=True)
-class HandMeshAttempt:
-    """One plane tried: its rank, description, outcome, reason and time (s)."""
+#: The version of :meth:`HandMeshReport.to_dict`'s record: 2 adds ``version`` and each
+#: attempt's :class:`~graspopt.pipeline.mesh_report.MeshAttempt` keys (``stage``,
+#: ``quality``); version 1 (no ``version`` key) records read back the same.
+HAND_MESH_REPORT_VERSION = 2
 
-    plane: int
-    description: str
-    success: bool
-    reason: str = ""
-    seconds: float = 0.0
+
+@dataclass(frozen=True)
+class HandMeshAttempt(MeshAttempt):
+    """One plane tried: a :class:`~graspopt.pipeline.mesh_report.MeshAttempt` (the MDH
+    mesh route's: ``stage`` the 2-D run's failed stage, or ``"verify"`` for the 3-D checks,
+    ``""`` where the 2-D run raised; ``description`` the plane; ``success``; ``reason``;
+    ``plane`` its rank; ``seconds``), so the two routes' attempts are one type."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,14 +154,16 @@ class HandMeshReport:
             "placement": self.placement if self.placement is not None else {},
             "forces": self.forces if self.forces is not None else {},
             "section": self.report.to_dict() if self.report is not None else {},
-            "attempts": [asdict(a) for a in self.attempts], "seconds": self.seconds})
+            "attempts": [asdict(a) for a in self.attempts], "seconds": self.seconds,
+            "version": HAND_MESH_REPORT_VERSION})
 
     @classmethod
     def from_dict(cls, d: dict) -> HandMeshReport:
         """A report from its record (the record's parts only; no live objects)."""
         return cls(d["mesh_name"], d["hand"], d["success"], d["message"],
                    plane_index=d["plane_index"],
-                   attempts=tuple(HandMeshAttempt(**a) for a in d["attempts"]),
+                   attempts=tuple(HandMeshAttempt(**{"stage": "", **a})
+                                  for a in d["attempts"]),
                    seconds=d["seconds"], record=d)
 
     def summary(self) -> str:
@@ -325,16 +332,17 @@ def grasp_mesh_hand(mesh: Any, hand: Hand, task: Any = None, mu: float | None = 
             rep = run_hand_pipeline(p.section.obj, hand, task={**task_dict(task_in_plane(
                 tp, p.frame)), "limits": lim}, mu=mu_, solver=solver, safety=safety)
         except GraspOptError as e:
-            attempts.append(HandMeshAttempt(i, p.describe(), False, str(e),
-                                            time.perf_counter() - ta))
+            attempts.append(HandMeshAttempt("", p.describe(), False, str(e), plane=i,
+                                            seconds=time.perf_counter() - ta))
             continue
         if not rep.success:
-            attempts.append(HandMeshAttempt(i, p.describe(), False, f"2-D: {rep.message}",
-                                            time.perf_counter() - ta))
+            stage = rep.attempts[-1].stage if rep.attempts else ""
+            attempts.append(HandMeshAttempt(stage, p.describe(), False, f"2-D: {rep.message}",
+                                            plane=i, seconds=time.perf_counter() - ta))
             continue
         out, why = _verify(m, hand, rep, p, task_wrenches(tp), mu_, s, solver)
-        attempts.append(HandMeshAttempt(i, p.describe(), not why, why,
-                                        time.perf_counter() - ta))
+        attempts.append(HandMeshAttempt("verify", p.describe(), not why, why, plane=i,
+                                        seconds=time.perf_counter() - ta))
         if not why:
             return HandMeshReport(**head, success=True, message="", plane=p, plane_index=i,
                                   report=rep, **out, attempts=tuple(attempts),
