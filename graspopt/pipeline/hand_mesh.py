@@ -17,7 +17,9 @@ The MDH's mesh route (:mod:`.mesh_run`) with the hand stages of :mod:`.hand_stag
 4. the fingertips not on a contact must clear the mesh, so must the hand's links and palm
    (:func:`~graspopt.pipeline.hand_links.link_clearance`: the 2-D run checks the section
    only, and a link through the mesh away from the plane throws the object out in
-   MuJoCo), and the task (in the mesh frame) must be held with the true contacts: the
+   MuJoCo; a placement that fails this is first steered clear along its fingertips' null
+   space, :func:`~graspopt.hand.place.clear_placement`, the fingertips kept on the
+   contacts), and the task (in the mesh frame) must be held with the true contacts: the
    capacity and per-joint torques of
    :func:`~graspopt.pipeline.hand_forces.contact_forces` (6-D, Coulomb cones, the hand's
    joint limits, the safety factor). The 2-D run's chosen placement is tried first, then
@@ -42,6 +44,7 @@ from ..forces import load_task, task_wrenches
 from ..forces.torques import DEFAULT_SAFETY
 from ..geometry.mesh import MESH_UNITS, Object3D, as_mesh
 from ..hand import Hand, Placement, place_contacts
+from ..hand.place import clear_placement
 from .encode import encode
 from .hand_forces import HandForces, contact_forces
 from .hand_links import link_clearance
@@ -49,11 +52,13 @@ from .hand_report import hand_part
 from .hand_run import run_hand_pipeline
 from .hand_stages import PLACE_SEEDS
 from .mesh_contacts import lift_task, task_dict
+from .mesh_report import MeshAttempt
 from .report import GraspReport
 from .stages import PRESS_MIN
 
-__all__ = ["grasp_mesh_hand", "HandMeshReport", "HandMeshAttempt", "SEAT_TOL", "SEAT_ROUNDS",
-           "MAX_PLANES", "MAX_PLACEMENTS"]
+__all__ = ["grasp_mesh_hand", "HandMeshReport", "HandMeshAttempt", "HAND_MESH_REPORT_VERSION",
+           "SEAT_TOL", "SEAT_ROUNDS",
+           "MAX_PLANES", "MAX_PLACEMENTS", "LINK_MARGIN", "LINK_ROUNDS", "LINK_STEER_DEPTH"]
 
 #: A fingertip sphere is seated when its centre is its radius from the mesh within this (m).
 SEAT_TOL = 1e-4
@@ -63,17 +68,29 @@ SEAT_ROUNDS = 4
 MAX_PLANES = 6
 #: Placements of a plane's 2-D run tried in 3-D at most (its chosen one first).
 MAX_PLACEMENTS = 4
+#: A placement whose links, palm or unused fingertips meet the mesh, none deeper than
+#: ``LINK_STEER_DEPTH`` (m), is steered along its fingertips' null space
+#: (:func:`~graspopt.hand.place.clear_placement`, the fingers kept clear of each other)
+#: towards ``LINK_MARGIN`` (m) of clearance, for at most ``LINK_ROUNDS`` rounds, before it
+#: is refused (deeper ones are refused at once: on the YCB boxes barrett's 12-30 mm deep
+#: proximal links came out only half way in 8 rounds, at 100 s a placement).
+LINK_MARGIN = 2e-3
+LINK_ROUNDS = 8
+LINK_STEER_DEPTH = 1e-2
+
+
+#: The version of :meth:`HandMeshReport.to_dict`'s record: 2 adds ``version`` and each
+#: attempt's :class:`~graspopt.pipeline.mesh_report.MeshAttempt` keys (``stage``,
+#: ``quality``); version 1 (no ``version`` key) records read back the same.
+HAND_MESH_REPORT_VERSION = 2
 
 
 @dataclass(frozen=True)
-class HandMeshAttempt:
-    """One plane tried: its rank, description, outcome, reason and time (s)."""
-
-    plane: int
-    description: str
-    success: bool
-    reason: str = ""
-    seconds: float = 0.0
+class HandMeshAttempt(MeshAttempt):
+    """One plane tried: a :class:`~graspopt.pipeline.mesh_report.MeshAttempt` (the MDH
+    mesh route's: ``stage`` the 2-D run's failed stage, or ``"verify"`` for the 3-D checks,
+    ``""`` where the 2-D run raised; ``description`` the plane; ``success``; ``reason``;
+    ``plane`` its rank; ``seconds``), so the two routes' attempts are one type."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,14 +154,16 @@ class HandMeshReport:
             "placement": self.placement if self.placement is not None else {},
             "forces": self.forces if self.forces is not None else {},
             "section": self.report.to_dict() if self.report is not None else {},
-            "attempts": [asdict(a) for a in self.attempts], "seconds": self.seconds})
+            "attempts": [asdict(a) for a in self.attempts], "seconds": self.seconds,
+            "version": HAND_MESH_REPORT_VERSION})
 
     @classmethod
     def from_dict(cls, d: dict) -> HandMeshReport:
         """A report from its record (the record's parts only; no live objects)."""
         return cls(d["mesh_name"], d["hand"], d["success"], d["message"],
                    plane_index=d["plane_index"],
-                   attempts=tuple(HandMeshAttempt(**a) for a in d["attempts"]),
+                   attempts=tuple(HandMeshAttempt(**{"stage": "", **a})
+                                  for a in d["attempts"]),
                    seconds=d["seconds"], record=d)
 
     def summary(self) -> str:
@@ -215,9 +234,19 @@ def _verify_one(m: Object3D, hand: Hand, p0: Placement, W: np.ndarray, mu: float
     if why:
         return out, why
     clear = _free_clearance(m, hand, p)
+    link, geom = link_clearance(m, hand, p)
+    if not (clear > 0 and link > 0) and min(clear, link) >= -LINK_STEER_DEPTH:
+        # steered clear along the fingertips' null space, the fingers clear of each other
+        p2 = clear_placement(hand, p, (q, n), lambda x: min(
+            _free_clearance(m, hand, x), link_clearance(m, hand, x)[0],
+            float(hand.self_clearance(x.q))), margin=LINK_MARGIN, rounds=LINK_ROUNDS)
+        if p2.reachable:
+            c2, (l2, g2) = _free_clearance(m, hand, p2), link_clearance(m, hand, p2)
+            if c2 > 0 and l2 > 0:
+                p, clear, link, geom = p2, c2, l2, g2
+                out["placement"] = p
     if not clear > 0:
         return out, f"an unused fingertip meets the mesh ({clear * 1e3:.3g} mm)"
-    link, geom = link_clearance(m, hand, p)
     if not link > 0:
         return out, f"a link or the palm meets the mesh ({geom}: {link * 1e3:.3g} mm)"
     f = contact_forces(q, n, mu, W, hand, p, safety=safety, f_min=PRESS_MIN, solver=solver)
@@ -303,16 +332,17 @@ def grasp_mesh_hand(mesh: Any, hand: Hand, task: Any = None, mu: float | None = 
             rep = run_hand_pipeline(p.section.obj, hand, task={**task_dict(task_in_plane(
                 tp, p.frame)), "limits": lim}, mu=mu_, solver=solver, safety=safety)
         except GraspOptError as e:
-            attempts.append(HandMeshAttempt(i, p.describe(), False, str(e),
-                                            time.perf_counter() - ta))
+            attempts.append(HandMeshAttempt("", p.describe(), False, str(e), plane=i,
+                                            seconds=time.perf_counter() - ta))
             continue
         if not rep.success:
-            attempts.append(HandMeshAttempt(i, p.describe(), False, f"2-D: {rep.message}",
-                                            time.perf_counter() - ta))
+            stage = rep.attempts[-1].stage if rep.attempts else ""
+            attempts.append(HandMeshAttempt(stage, p.describe(), False, f"2-D: {rep.message}",
+                                            plane=i, seconds=time.perf_counter() - ta))
             continue
         out, why = _verify(m, hand, rep, p, task_wrenches(tp), mu_, s, solver)
-        attempts.append(HandMeshAttempt(i, p.describe(), not why, why,
-                                        time.perf_counter() - ta))
+        attempts.append(HandMeshAttempt("verify", p.describe(), not why, why, plane=i,
+                                        seconds=time.perf_counter() - ta))
         if not why:
             return HandMeshReport(**head, success=True, message="", plane=p, plane_index=i,
                                   report=rep, **out, attempts=tuple(attempts),
