@@ -1,15 +1,28 @@
-"""The triangle solver of :mod:`.triangle` for a few triangles, compiled (numba, cached).
+"""The triangle solver of :mod:`.triangle`, compiled (numba, cached).
 
-The same algorithm, step for step, as the vectorised ``_solve_chunk``:
-arcs of ``theta_0`` from the two four-bar problems, Chebyshev-Lobatto
-samples of the four branches of ``g``, sign changes refined by 26
-bisections, extrema towards zero by 40 golden-section steps (double roots,
-or a pair of close simple roots bisected apart), one representative per
-continuum stretch, Newton polish of the simple roots. numpy's version pays
-about 100 array operations of interpreter overhead per call however few the
-triangles; this one runs the loops compiled, so one grasp's three (or six)
-triangles take microseconds. Both return the roots before polishing and
-deduplication, which :func:`.triangle.solve_triangles` does for both.
+The algorithm of the vectorised ``_solve_chunk``: arcs of ``theta_0`` from the two
+four-bar problems, Chebyshev-Lobatto samples of the four branches of ``g``, sign
+changes refined, extrema towards zero searched by 40 golden-section steps (double
+roots, or a pair of close simple roots refined apart), one representative per
+continuum stretch, Newton polish of the simple roots. numpy's version pays about 100
+array operations of interpreter overhead per call however few the triangles; this one
+runs the loops compiled (one grasp's three triangles in microseconds, 1,000 grasps'
+in one call). Both return the roots before polishing and deduplication, which
+:func:`.triangle.solve_triangles` does for both.
+
+Three steps are faster here than in numpy's version, with the same roots (every
+root of numpy's found, none other; every angle within 1e-12 rad after the polish:
+``benchmarks/ik_roots.py``):
+
+- the samples and the refinement evaluate ``g`` by the angle-sum formulas
+  (:func:`_tip`: one sine and cosine of ``theta_0``, no arccos or arctan2);
+- a sign change is refined by the Illinois regula falsi (about 6 evaluations)
+  instead of 26 bisections: the Newton polish starts 1e-11 rad or closer;
+- a sampled dip of ``|g|`` is searched only where :func:`above` cannot prove (a
+  branch and bound on the Lipschitz bound :func:`lipschitz`) that ``g`` keeps its
+  sign and ``|g| > 2e-10 (1 + max l)`` on the dip's bracket: there the search finds
+  nothing. Where it runs, it runs as before, on the trigonometric ``g`` (:func:`_g`),
+  so a double root's angles are unchanged to the bit.
 """
 
 from __future__ import annotations
@@ -18,7 +31,7 @@ import numpy as np
 
 from .._jit import njit
 
-__all__ = ["roots_small"]
+__all__ = ["roots_small", "polish_small", "lipschitz", "above"]
 
 _BETA = np.pi / 2 + 2 * np.pi * np.arange(3) / 3
 _TWO_PI = 2 * np.pi
@@ -26,6 +39,12 @@ _TWO_PI = 2 * np.pi
 _C0, _C1, _C2 = (float(v) for v in np.cos(_BETA))
 _S0, _S1, _S2 = (float(v) for v in np.sin(_BETA))
 _B0, _B1, _B2 = (float(v) for v in _BETA)
+# rho = 1's |b_0 - b_j| and arg(b_0 - b_j) of the Lipschitz bound
+_W = [(float(np.hypot(np.cos(_BETA[0]) - np.cos(_BETA[j]), np.sin(_BETA[0]) - np.sin(_BETA[j]))),
+       float(np.arctan2(np.sin(_BETA[0]) - np.sin(_BETA[j]), np.cos(_BETA[0]) - np.cos(_BETA[j]))))
+      for j in (1, 2)]
+_W1, _P1 = _W[0]
+_W2, _P2 = _W[1]
 _B12X = float(np.cos(_BETA[1]) - np.cos(_BETA[2]))
 _B12Y = float(np.sin(_BETA[1]) - np.sin(_BETA[2]))
 
@@ -103,17 +122,34 @@ def _g(theta0, l0, l1, l2, rho, br):
     return np.hypot(dx, dy) - l1, t1, t2
 
 
+@njit(cache=True, inline="always")
+def _tip(ca0, sa0, l, cj, sj, rho, sign):
+    """``cos, sin`` of ``beta_j + theta_j`` on one four-bar branch, without trigonometry.
+
+    ``beta_j + theta_j = arg(v) + sign arccos(ca)`` (:func:`_branch`), ``v = c0 - rho b_j``:
+    the angle-sum formulas on ``v / |v|`` and ``(ca, sqrt(1 - ca^2))``.
+    """
+    cx = rho * _C0 + ca0 - rho * cj
+    cy = rho * _S0 + sa0 - rho * sj
+    d2 = cx * cx + cy * cy
+    d = np.sqrt(d2)
+    ca = min(max((d2 + 1 - l * l) / (2 * d + 1e-300), -1.0), 1.0)
+    sa = sign * np.sqrt((1.0 - ca) * (1.0 + ca))
+    if d == 0.0:  # arctan2(0, 0) = 0
+        return ca, sa
+    ux, uy = cx / d, cy / d
+    return ux * ca - uy * sa, uy * ca + ux * sa
+
+
 @njit(cache=True)
 def _g_all(theta0, l0, l1, l2, rho, out):
-    """g on the four branches into ``out`` (4,), sharing the partners' trigonometry."""
+    """g on the four branches into ``out`` (4,) (the samples; :func:`_tip`'s algebra)."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
-    a1p = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, 1.0)
-    a1m = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, -1.0)
-    a2p = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, 1.0)
-    a2m = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, -1.0)
-    c1p, s1p, c1m, s1m = np.cos(a1p), np.sin(a1p), np.cos(a1m), np.sin(a1m)
-    c2p, s2p, c2m, s2m = np.cos(a2p), np.sin(a2p), np.cos(a2m), np.sin(a2m)
+    c1p, s1p = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
+    c1m, s1m = _tip(ca0, sa0, l0, _C1, _S1, rho, -1.0)
+    c2p, s2p = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
+    c2m, s2m = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
     bx, by = rho * _B12X, rho * _B12Y
     out[0] = np.hypot(bx + c1p - c2p, by + s1p - s2p) - l1
     out[1] = np.hypot(bx + c1p - c2m, by + s1p - s2m) - l1
@@ -122,15 +158,130 @@ def _g_all(theta0, l0, l1, l2, rho, out):
 
 
 @njit(cache=True)
-def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
-    for _ in range(26):
-        mid = 0.5 * (lo + hi)
-        gm = _g(mid, l0, l1, l2, rho, br)[0]
-        if np.sign(gm) == np.sign(glo):
-            lo, glo = mid, gm
+def _gf(theta0, l0, l1, l2, rho, br):
+    """g on branch ``br`` as :func:`_g_all` computes it (the root refinement's g)."""
+    a0 = _B0 + theta0
+    ca0, sa0 = np.cos(a0), np.sin(a0)
+    c1, s1 = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0 - 2.0 * (br // 2))
+    c2, s2 = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0 - 2.0 * (br % 2))
+    return np.hypot(rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2) - l1
+
+
+@njit(cache=True)
+def _refine(lo, hi, glo, ghi, l0, l1, l2, rho, br):
+    """A root of g in the bracket ``[lo, hi]`` (``glo, ghi``: g at its ends, of opposite
+    signs, or ``ghi = 0``): the Illinois variant of regula falsi (the end kept twice has
+    its g halved), until two iterates agree to 1e-13 rad or the bracket is 1e-11 wide
+    (the Newton polish that follows converges from far closer than that)."""
+    if ghi == 0.0:
+        return hi
+    side = 0
+    prev = hi
+    m = hi
+    for _ in range(64):
+        m = hi - ghi * (hi - lo) / (ghi - glo)
+        if not (min(lo, hi) <= m <= max(lo, hi)):
+            m = 0.5 * (lo + hi)
+        gm = _gf(m, l0, l1, l2, rho, br)
+        if gm == 0.0 or abs(m - prev) < 1e-13:
+            return m
+        prev = m
+        if np.sign(gm) == np.sign(ghi):
+            hi, ghi = m, gm
+            if side == 1:
+                glo *= 0.5
+            side = 1
         else:
-            hi = mid
-    return 0.5 * (lo + hi)
+            lo, glo = m, gm
+            if side == -1:
+                ghi *= 0.5
+            side = -1
+        if abs(hi - lo) <= 1e-11:
+            break
+    return m
+
+
+@njit(cache=True)
+def _cos_range(x0, x1):
+    """Bounds of ``cos`` on ``[x0, x1]`` (rad)."""
+    c0, c1 = np.cos(x0), np.cos(x1)
+    lo, hi = min(c0, c1), max(c0, c1)
+    if np.ceil(x0 / _TWO_PI) * _TWO_PI <= x1:
+        hi = 1.0
+    if np.ceil((x0 - np.pi) / _TWO_PI) * _TWO_PI + np.pi <= x1:
+        lo = -1.0
+    return lo - 1e-15, hi + 1e-15
+
+
+@njit(cache=True)
+def _rate(t0, t1, wn, psi, rho, l):
+    """Upper bound of ``|theta_j'|`` (rad/rad) for ``theta_0`` in ``[t0, t1]`` (inf if none)."""
+    w = rho * wn
+    cl, ch = _cos_range(_B0 + t0 - psi, _B0 + t1 - psi)
+    d2lo = w * w + 1 + 2 * w * cl
+    d2hi = w * w + 1 + 2 * w * ch
+    if d2lo <= 0:
+        return np.inf
+    dlo, dhi = np.sqrt(d2lo), np.sqrt(d2hi)
+    f1 = min(l * l - (dlo - 1) ** 2, l * l - (dhi - 1) ** 2)  # concave in D: ends
+    f2 = (dlo + 1) ** 2 - l * l  # increasing in D
+    q = f1 * f2
+    if not q > 0:
+        return np.inf
+    num = max(abs(d2lo - 1 + l * l), abs(d2hi - 1 + l * l))
+    return 1.0 / dlo + num / (dlo * np.sqrt(q))
+
+
+@njit(cache=True)
+def lipschitz(t0: float, t1: float, l0: float, l2: float, rho: float) -> float:
+    r"""Upper bound of ``|g'|`` (crank units per rad) on ``[t0, t1]`` (rad), with slack.
+
+    ``|g'(theta_0)| <= |theta_1'| + |theta_2'|`` (fingertips on unit circles), and for
+    four-bar ``j`` with ``v = c0 - rho b_j``, ``D = |v|``,
+    ``beta_j + theta_j = arg v +- arccos((D^2 + 1 - l^2) / (2 D))``:
+
+    .. math::
+
+        |\theta_j'| \le \frac{1}{D} + \frac{|D^2 - 1 + l^2|}
+            {D \sqrt{(l^2 - (D - 1)^2)((D + 1)^2 - l^2)}}
+
+    (``|d arg v| <= 1 / D``, ``|dD| <= 1`` per radian of ``theta_0``). ``D^2 = |w|^2 + 1
+    + 2 |w| cos(beta_0 + theta_0 - arg w)``, ``w = rho (b_0 - b_j)``, is closed-form, so
+    its range on the interval bounds every term; near an arc end the bound grows without
+    limit (inf where the interval leaves the arc).
+    """
+    b = _rate(t0, t1, _W1, _P1, rho, l0) + _rate(t0, t1, _W2, _P2, rho, l2)
+    return b * (1 + 1e-9) + 1e-12
+
+
+#: evaluations of g one proof of :func:`above` may spend (the search it skips: 81)
+BUDGET = 24
+
+
+@njit(cache=True)
+def above(a, b, sgn, thr, l0, l1, l2, rho, br):
+    """True when ``sgn g > thr`` is proved on all of ``[a, b]`` (rad) for branch ``br``
+    (a branch and bound on :func:`lipschitz`); False when not proved within
+    :data:`BUDGET` evaluations of g."""
+    stack = np.empty((BUDGET + 2, 2))
+    stack[0, 0], stack[0, 1] = a, b
+    top, used = 1, 0
+    while top > 0:
+        top -= 1
+        p, q = stack[top, 0], stack[top, 1]
+        if used >= BUDGET:
+            return False
+        m = 0.5 * (p + q)
+        v = sgn * _gf(m, l0, l1, l2, rho, br)
+        used += 1
+        if v <= thr:
+            return False
+        if v - lipschitz(p, q, l0, l2, rho) * 0.5 * (q - p) > thr:
+            continue
+        stack[top, 0], stack[top, 1] = p, m
+        stack[top + 1, 0], stack[top + 1, 1] = m, q
+        top += 2
+    return True
 
 
 # size: a compiled (numba) kernel: the arc's root cases in one body
@@ -158,7 +309,7 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
         for i in range(k - 1):
             ga, gb = g[i, br], g[i + 1, br]
             if np.sign(ga) * np.sign(gb) < 0 or (gb == 0 and ga != 0):
-                r = _bisect(th0[i], th0[i + 1], ga, l0, l1, l2, rho, br)
+                r = _refine(th0[i], th0[i + 1], ga, gb, l0, l1, l2, rho, br)
                 _, t1, t2 = _g(r, l0, l1, l2, rho, br)
                 n = _put(out, n, tri, r, t1, t2, 0.0, 0)
         for i in range(1, k - 1):
@@ -169,6 +320,8 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
                 continue
             if not ab < 0.2 * sc:
                 continue
+            if above(th0[i - 1], th0[i + 1], sg, 2e-10 * sc + 1e-12, l0, l1, l2, rho, br):
+                continue  # proved: g keeps its sign and |g| > 1e-10 sc (nothing to find)
             n = _extremum(th0[i - 1], th0[i + 1], g[i - 1, br], g[i + 1, br], sg, l0, l1,
                           l2, rho, br, sc, out, n, tri)
     return n
@@ -192,8 +345,8 @@ def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
         _, t1, t2 = _g(tm, l0, l1, l2, rho, br)
         n = _put(out, n, tri, tm, t1, t2, 1.0, 1)
     elif sgn * gm < -tol:
-        r1 = _bisect(a, tm, glo, l0, l1, l2, rho, br)
-        r2 = _bisect(b, tm, ghi, l0, l1, l2, rho, br)
+        r1 = _refine(a, tm, glo, gm, l0, l1, l2, rho, br)
+        r2 = _refine(b, tm, ghi, gm, l0, l1, l2, rho, br)
         _, t1, t2 = _g(r1, l0, l1, l2, rho, br)
         n = _put(out, n, tri, r1, t1, t2, 0.0, 2)
         _, t1, t2 = _g(r2, l0, l1, l2, rho, br)
