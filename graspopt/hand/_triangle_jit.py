@@ -10,19 +10,21 @@ runs the loops compiled (one grasp's three triangles in microseconds, 1,000 gras
 in one call). Both return the roots before polishing and deduplication, which
 :func:`.triangle.solve_triangles` does for both.
 
-Three steps are faster here than in numpy's version, with the same roots (every
-root of numpy's found, none other; every angle within 1e-12 rad after the polish:
-``benchmarks/ik_roots.py``):
+Four steps are faster here than in numpy's version, with the same roots (every
+root of the trigonometric version found, none other, every angle within 1e-12 rad
+after the polish, nearly all to the bit: ``benchmarks/ik_roots.py``):
 
 - the samples and the refinement evaluate ``g`` by the angle-sum formulas
   (:func:`_tip`: one sine and cosine of ``theta_0``, no arccos or arctan2);
-- a sign change is refined by the Illinois regula falsi (about 6 evaluations)
-  instead of 26 bisections: the Newton polish starts 1e-11 rad or closer;
+- a sign change is refined by the same 26 bisections, each side chosen by the sign of
+  the angle-sum ``g`` (:func:`_bisect`; the trigonometric ``g`` where ``|g|`` is at the
+  rounding level), so every bisection step is the trigonometric one's;
 - a sampled dip of ``|g|`` is searched only where :func:`above` cannot prove (a
   branch and bound on the Lipschitz bound :func:`lipschitz`) that ``g`` keeps its
   sign and ``|g| > 2e-10 (1 + max l)`` on the dip's bracket: there the search finds
   nothing. Where it runs, it runs as before, on the trigonometric ``g`` (:func:`_g`),
-  so a double root's angles are unchanged to the bit.
+  so a double root's angles are unchanged to the bit;
+- the polish computes each Newton step's sines and cosines once (the same numbers).
 """
 
 from __future__ import annotations
@@ -168,37 +170,21 @@ def _gf(theta0, l0, l1, l2, rho, br):
 
 
 @njit(cache=True)
-def _refine(lo, hi, glo, ghi, l0, l1, l2, rho, br):
-    """A root of g in the bracket ``[lo, hi]`` (``glo, ghi``: g at its ends, of opposite
-    signs, or ``ghi = 0``): the Illinois variant of regula falsi (the end kept twice has
-    its g halved), until two iterates agree to 1e-13 rad or the bracket is 1e-11 wide
-    (the Newton polish that follows converges from far closer than that)."""
-    if ghi == 0.0:
-        return hi
-    side = 0
-    prev = hi
-    m = hi
-    for _ in range(64):
-        m = hi - ghi * (hi - lo) / (ghi - glo)
-        if not (min(lo, hi) <= m <= max(lo, hi)):
-            m = 0.5 * (lo + hi)
-        gm = _gf(m, l0, l1, l2, rho, br)
-        if gm == 0.0 or abs(m - prev) < 1e-13:
-            return m
-        prev = m
-        if np.sign(gm) == np.sign(ghi):
-            hi, ghi = m, gm
-            if side == 1:
-                glo *= 0.5
-            side = 1
+def _bisect(lo, hi, glo, l0, l1, l2, rho, br, tiny):
+    """26 bisections of ``[lo, hi]`` (``glo``: the sign of g at ``lo``), each side chosen
+    by the sign of :func:`_gf`, or of the trigonometric :func:`_g` where ``|g| <= tiny``:
+    both agree on the sign wherever ``|g|`` exceeds their rounding (1e-14 (1 + max l)),
+    so every step is the trigonometric bisection's, to the bit, at a third of the cost."""
+    for _ in range(26):
+        mid = 0.5 * (lo + hi)
+        gm = _gf(mid, l0, l1, l2, rho, br)
+        if abs(gm) <= tiny:
+            gm = _g(mid, l0, l1, l2, rho, br)[0]
+        if np.sign(gm) == np.sign(glo):
+            lo, glo = mid, gm
         else:
-            lo, glo = m, gm
-            if side == -1:
-                ghi *= 0.5
-            side = -1
-        if abs(hi - lo) <= 1e-11:
-            break
-    return m
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 @njit(cache=True)
@@ -309,7 +295,7 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
         for i in range(k - 1):
             ga, gb = g[i, br], g[i + 1, br]
             if np.sign(ga) * np.sign(gb) < 0 or (gb == 0 and ga != 0):
-                r = _refine(th0[i], th0[i + 1], ga, gb, l0, l1, l2, rho, br)
+                r = _bisect(th0[i], th0[i + 1], ga, l0, l1, l2, rho, br, 1e-12 * sc)
                 _, t1, t2 = _g(r, l0, l1, l2, rho, br)
                 n = _put(out, n, tri, r, t1, t2, 0.0, 0)
         for i in range(1, k - 1):
@@ -345,8 +331,8 @@ def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
         _, t1, t2 = _g(tm, l0, l1, l2, rho, br)
         n = _put(out, n, tri, tm, t1, t2, 1.0, 1)
     elif sgn * gm < -tol:
-        r1 = _refine(a, tm, glo, gm, l0, l1, l2, rho, br)
-        r2 = _refine(b, tm, ghi, gm, l0, l1, l2, rho, br)
+        r1 = _bisect(a, tm, glo, l0, l1, l2, rho, br, 1e-12 * sc)
+        r2 = _bisect(b, tm, ghi, l0, l1, l2, rho, br, 1e-12 * sc)
         _, t1, t2 = _g(r1, l0, l1, l2, rho, br)
         n = _put(out, n, tri, r1, t1, t2, 0.0, 2)
         _, t1, t2 = _g(r2, l0, l1, l2, rho, br)
@@ -419,44 +405,45 @@ def _tips(th, rho, c):
 
 
 @njit(cache=True)
-def _newton(th, l, rho):
-    """Four clipped Newton steps on |c_i - c_j|^2 = l_ij^2, in place (as ``triangle``)."""
+def _newton(th, l, rho, w):
+    """Four clipped Newton steps on |c_i - c_j|^2 = l_ij^2, in place (as ``triangle``);
+    ``w`` (7, 3) scratch. Each step's sines and cosines of ``beta_i + theta_i`` once, for
+    the tips and the Jacobian alike (the same numbers as computing them twice)."""
+    cs, sn, F, x = w[0], w[1], w[2], w[3]
+    J = w[4:7]
     beta = (_B0, _B1, _B2)
-    c = np.empty((3, 2))
-    J = np.empty((3, 3))
-    F = np.empty(3)
+    base = ((_C0, _S0), (_C1, _S1), (_C2, _S2))
     for _ in range(4):
-        _tips(th, rho, c)
+        for i in range(3):
+            a = beta[i] + th[i]
+            cs[i], sn[i] = np.cos(a), np.sin(a)
         J[:] = 0.0
         for row in range(3):
             i, j = row, (row + 1) % 3
-            dx, dy = c[i, 0] - c[j, 0], c[i, 1] - c[j, 1]
+            dx = (rho * base[i][0] + cs[i]) - (rho * base[j][0] + cs[j])
+            dy = (rho * base[i][1] + sn[i]) - (rho * base[j][1] + sn[j])
             F[row] = dx * dx + dy * dy - l[row] ** 2
-            ai, aj = beta[i] + th[i], beta[j] + th[j]
-            J[row, i] = 2 * (dx * -np.sin(ai) + dy * np.cos(ai))
-            J[row, j] = -2 * (dx * -np.sin(aj) + dy * np.cos(aj))
+            J[row, i] = 2 * (dx * -sn[i] + dy * cs[i])
+            J[row, j] = -2 * (dx * -sn[j] + dy * cs[j])
         det = (J[0, 0] * (J[1, 1] * J[2, 2] - J[1, 2] * J[2, 1])
                - J[0, 1] * (J[1, 0] * J[2, 2] - J[1, 2] * J[2, 0])
                + J[0, 2] * (J[1, 0] * J[2, 1] - J[1, 1] * J[2, 0]))
-        if abs(det) > 1e-12:
-            ok, step = _solve3(J, F)
-            if ok:
-                for q in range(3):
-                    th[q] -= min(max(step[q], -1e-3), 1e-3)
+        if abs(det) > 1e-12 and _solve3(J, F, x):
+            for q in range(3):
+                th[q] -= min(max(x[q], -1e-3), 1e-3)
 
 
 @njit(cache=True)
-def _solve3(A, b):
-    """3x3 solve by partial pivoting."""
-    M = A.copy()
-    x = b.copy()
+def _solve3(M, x, out):
+    """3x3 solve by partial pivoting of ``M x = b`` (``M``, ``x`` = b overwritten; the
+    solution into ``out``); False when singular."""
     for col in range(3):
         p = col
         for r in range(col + 1, 3):
             if abs(M[r, col]) > abs(M[p, col]):
                 p = r
         if M[p, col] == 0.0:
-            return False, x
+            return False
         if p != col:
             for q in range(3):
                 M[col, q], M[p, q] = M[p, q], M[col, q]
@@ -469,9 +456,9 @@ def _solve3(A, b):
     for col in range(2, -1, -1):
         acc = x[col]
         for q in range(col + 1, 3):
-            acc -= M[col, q] * x[q]
-        x[col] = acc / M[col, col]
-    return True, x
+            acc -= M[col, q] * out[q]
+        out[col] = acc / M[col, col]
+    return True
 
 
 @njit(cache=True)
@@ -495,12 +482,14 @@ def polish_small(L: np.ndarray, rho: float, roots: np.ndarray):
     S = roots.shape[0]
     R = roots[:, :5].copy()  # tri, th0, th1, th2, double
     c = np.empty((3, 2))
+    w = np.empty((7, 3))
+    th = np.empty(3)
     resid = np.empty(S)
     for r in range(S):
         t = int(R[r, 0])
-        th = R[r, 1:4].copy()
+        th[:] = R[r, 1:4]
         if R[r, 4] < 0.5:
-            _newton(th, L[t], rho)
+            _newton(th, L[t], rho, w)
         for q in range(3):
             th[q] = np.mod(th[q], _TWO_PI)
             R[r, 1 + q] = th[q]
