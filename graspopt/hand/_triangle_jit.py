@@ -22,8 +22,10 @@ after the polish, nearly all to the bit: ``benchmarks/ik_roots.py``):
 - a sampled dip of ``|g|`` is searched only where :func:`above` cannot prove (a
   branch and bound on the Lipschitz bound :func:`lipschitz`) that ``g`` keeps its
   sign and ``|g| > 2e-10 (1 + max l)`` on the dip's bracket: there the search finds
-  nothing. Where it runs, it runs as before, on the trigonometric ``g`` (:func:`_g`),
-  so a double root's angles are unchanged to the bit;
+  nothing. Where it runs, each step compares the angle-sum ``g`` at its two points,
+  the trigonometric ``g`` (:func:`_g`) where they differ by less than 1e-12 (1 + max l):
+  every step is the trigonometric search's, so a double root's angles are unchanged to
+  the bit;
 - the polish computes each Newton step's sines and cosines once (the same numbers).
 """
 
@@ -317,10 +319,16 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
 def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
     gr = (np.sqrt(5) - 1) / 2
     lo, hi = a, b
+    tiny = 1e-12 * sc
     for _ in range(40):
         c = hi - gr * (hi - lo)
         d = lo + gr * (hi - lo)
-        if sgn * _g(c, l0, l1, l2, rho, br)[0] < sgn * _g(d, l0, l1, l2, rho, br)[0]:
+        # the angle-sum g orders c and d as the trigonometric one wherever they differ by
+        # more than both's rounding; the trigonometric g decides the rest (as before)
+        fc, fd = _gf(c, l0, l1, l2, rho, br), _gf(d, l0, l1, l2, rho, br)
+        if abs(fc - fd) <= tiny:
+            fc, fd = _g(c, l0, l1, l2, rho, br)[0], _g(d, l0, l1, l2, rho, br)[0]
+        if sgn * fc < sgn * fd:
             hi = d
         else:
             lo = c
