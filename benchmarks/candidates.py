@@ -346,21 +346,36 @@ def _report(res: dict, rev: str, rounds: int) -> str:
     closed, roots_closed = profile_score(closed=True), _roots_share(True)
     rate = {c: N_CAND / statistics.median([t for r in res[c]["after"] for t in r["times"]])
             for c in ("score_tri_dirs", "score_tri_closed")}
-    lines += [f"Not reached: with 6 scales the full call scores {rate['score_tri_dirs']:,.0f} "
-              f"candidates per second and `ik_for=\"closed\"` {rate['score_tri_closed']:,.0f} "
-              f"(triangle_345, this run). The IK's compiled triangle root finder "
-              f"(`roots_small`: 32 samples of each theta_0 arc, 26 bisections per root, 40 "
-              f"golden-section steps per near-zero extremum, three triangles per candidate) "
-              f"is {roots_full:.0f}% of the full call's time and {roots_closed:.0f}% of the "
-              f"closed-only call's; a faster root finder would change the IK's answers (the "
-              f"batch must give solve_ik's bit for bit). The whole profile with the time per "
-              f"stage: `candidates_profile.md`.", "",
+    sh_full, sh_closed = _stage_shares(False), _stage_shares(True)
+    top = ", ".join(f"{name} {sh_full[name]:.0f}%" for name, _, _ in STAGES[:4])
+    reached = min(rate.values()) >= 20000
+    lines += [f"{'Reached' if reached else 'Not reached'}: with 6 scales the full call scores "
+              f"{rate['score_tri_dirs']:,.0f} candidates per second and `ik_for=\"closed\"` "
+              f"{rate['score_tri_closed']:,.0f} (triangle_345, this run). The IK's compiled "
+              f"triangle root finder (`roots_small`: 32 samples of each theta_0 arc, 26 "
+              f"bisections per root, 40 golden-section steps per near-zero dip of |g| not "
+              f"proved empty by a Lipschitz bound; the steps decided on the angle-sum g, the "
+              f"trigonometric g at the rounding level: every root bit for bit the old "
+              f"finder's, `ik_roots.md`) is {roots_full:.0f}% of the full call's time and "
+              f"{roots_closed:.0f}% of the closed-only call's. The full call's stages "
+              f"(cumulative, profiled): {top}; with `ik_for=\"closed\"`: closure "
+              f"{sh_closed[STAGES[0][0]]:.0f}%, roots {sh_closed[STAGES[1][0]]:.0f}%. The "
+              f"whole profile with the time per stage: `candidates_profile.md`.", "",
               "## Where score_grasps' time goes (after, triangle_345, closure + IK + 6 "
               "directions, one call)", ""]
     lines += full
     lines += ["", '## The same with `ik_for="closed"`', ""]
     lines += closed
     return "\n".join(lines)
+
+
+def _stage_shares(closed: bool) -> dict:
+    """Each of :data:`STAGES`' cumulative share (%) of a profiled score_grasps call."""
+    st, _ = _profiled(closed)
+    total = sum(v[2] for v in st.stats.values()) or 1.0
+    return {name: 100 * sum(v[3] for (f, _, n), v in st.stats.items()
+                            if f.endswith(file) and n == fn) / total
+            for name, file, fn in STAGES}
 
 
 def _roots_share(closed: bool) -> float:
