@@ -8,16 +8,34 @@ its derivative by central differences, roots counted by a uniform scan.
 
 from __future__ import annotations
 
+import types
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from graspopt.hand import _triangle_jit as tj
 from graspopt.hand import solve_triangles
-from graspopt.hand._triangle_jit import above, lipschitz
 
 from ..references.ik_count import crank_bases, dense_scan_count
 
 _DEG = np.deg2rad([90.0, 210.0, 330.0])
+
+
+def _interpreted(names):
+    """The kernels ``names`` of ``_triangle_jit`` as plain Python calling each other (the
+    same source, no compile: entry points the suite's warm-up does not reach cost seconds
+    to compile on a fresh machine)."""
+    ns = dict(vars(tj))
+    for n in names:
+        f = getattr(tj, n).py_func
+        ns[n] = types.FunctionType(f.__code__, ns, n, f.__defaults__, f.__closure__)
+    return [ns[n] for n in names]
+
+
+_KERNELS = ("_tip", "_gf", "_cos_range", "_rate", "lipschitz", "above")
+_K = dict(zip(_KERNELS, _interpreted(_KERNELS), strict=True))
+above, lipschitz = _K["above"], _K["lipschitz"]
 
 
 def _g_ref(th0: np.ndarray, L, rho: float, br: int) -> np.ndarray:
