@@ -23,7 +23,8 @@ after the polish, nearly all to the bit: ``benchmarks/ik_roots.py``):
   branch and bound on the Lipschitz bound :func:`lipschitz`) that ``g`` keeps its
   sign and ``|g| > 2e-10 (1 + max l)`` on the dip's bracket: there the search finds
   nothing. Where it runs, each step compares the angle-sum ``g`` at its two points,
-  the trigonometric ``g`` (:func:`_g`) where they differ by less than 1e-12 (1 + max l):
+  the trigonometric ``g`` (:func:`_g`) where they differ by less than their rounding
+  bound (:func:`_gf`):
   every step is the trigonometric search's, so a double root's angles are unchanged to
   the bit;
 - the polish computes each Newton step's sines and cosines once (the same numbers).
@@ -131,18 +132,20 @@ def _tip(ca0, sa0, l, cj, sj, rho, sign):
     """``cos, sin`` of ``beta_j + theta_j`` on one four-bar branch, without trigonometry.
 
     ``beta_j + theta_j = arg(v) + sign arccos(ca)`` (:func:`_branch`), ``v = c0 - rho b_j``:
-    the angle-sum formulas on ``v / |v|`` and ``(ca, sqrt(1 - ca^2))``.
+    the angle-sum formulas on ``v / |v|`` and ``(ca, sqrt(1 - ca^2))``; and
+    ``sqrt(1 - ca^2)`` itself (the rounding of either form of g grows as its inverse).
     """
     cx = rho * _C0 + ca0 - rho * cj
     cy = rho * _S0 + sa0 - rho * sj
     d2 = cx * cx + cy * cy
     d = np.sqrt(d2)
     ca = min(max((d2 + 1 - l * l) / (2 * d + 1e-300), -1.0), 1.0)
-    sa = sign * np.sqrt((1.0 - ca) * (1.0 + ca))
+    s = np.sqrt((1.0 - ca) * (1.0 + ca))
+    sa = sign * s
     if d == 0.0:  # arctan2(0, 0) = 0
-        return ca, sa
+        return ca, sa, s
     ux, uy = cx / d, cy / d
-    return ux * ca - uy * sa, uy * ca + ux * sa
+    return ux * ca - uy * sa, uy * ca + ux * sa, s
 
 
 @njit(cache=True)
@@ -150,10 +153,10 @@ def _g_all(theta0, l0, l1, l2, rho, out):
     """g on the four branches into ``out`` (4,) (the samples; :func:`_tip`'s algebra)."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
-    c1p, s1p = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
-    c1m, s1m = _tip(ca0, sa0, l0, _C1, _S1, rho, -1.0)
-    c2p, s2p = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
-    c2m, s2m = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
+    c1p, s1p, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
+    c1m, s1m, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, -1.0)
+    c2p, s2p, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
+    c2m, s2m, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
     bx, by = rho * _B12X, rho * _B12Y
     out[0] = np.hypot(bx + c1p - c2p, by + s1p - s2p) - l1
     out[1] = np.hypot(bx + c1p - c2m, by + s1p - s2m) - l1
@@ -163,24 +166,29 @@ def _g_all(theta0, l0, l1, l2, rho, out):
 
 @njit(cache=True)
 def _gf(theta0, l0, l1, l2, rho, br):
-    """g on branch ``br`` as :func:`_g_all` computes it (the root refinement's g)."""
+    """g on branch ``br`` as :func:`_g_all` computes it, and a bound of how far either
+    form of g (this or :func:`_g`) may be from the exact value: ``1e-12 sc (1 + sc / s)``,
+    ``sc = 1 + max l``, ``s`` the smaller ``sqrt(1 - ca^2)`` of the two four-bars (the
+    rounding of ``ca``, about ``1e-15 sc^2``, is amplified by ``1 / s`` near an arc end)."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
-    c1, s1 = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0 - 2.0 * (br // 2))
-    c2, s2 = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0 - 2.0 * (br % 2))
-    return np.hypot(rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2) - l1
+    c1, s1, h1 = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0 - 2.0 * (br // 2))
+    c2, s2, h2 = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0 - 2.0 * (br % 2))
+    sc = 1.0 + max(l0, max(l1, l2))
+    err = 1e-12 * sc * (1.0 + sc / max(min(h1, h2), 1e-300))
+    return np.hypot(rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2) - l1, err
 
 
 @njit(cache=True)
-def _bisect(lo, hi, glo, l0, l1, l2, rho, br, tiny):
+def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
     """26 bisections of ``[lo, hi]`` (``glo``: the sign of g at ``lo``), each side chosen
-    by the sign of :func:`_gf`, or of the trigonometric :func:`_g` where ``|g| <= tiny``:
-    both agree on the sign wherever ``|g|`` exceeds their rounding (1e-14 (1 + max l)),
-    so every step is the trigonometric bisection's, to the bit, at a third of the cost."""
+    by the sign of :func:`_gf`, or of the trigonometric :func:`_g` where ``|g|`` is within
+    :func:`_gf`'s rounding bound: both agree on the sign wherever ``|g|`` exceeds it, so
+    every step is the trigonometric bisection's, to the bit, at a third of the cost."""
     for _ in range(26):
         mid = 0.5 * (lo + hi)
-        gm = _gf(mid, l0, l1, l2, rho, br)
-        if abs(gm) <= tiny:
+        gm, err = _gf(mid, l0, l1, l2, rho, br)
+        if abs(gm) <= err:
             gm = _g(mid, l0, l1, l2, rho, br)[0]
         if np.sign(gm) == np.sign(glo):
             lo, glo = mid, gm
@@ -260,7 +268,8 @@ def above(a, b, sgn, thr, l0, l1, l2, rho, br):
         if used >= BUDGET:
             return False
         m = 0.5 * (p + q)
-        v = sgn * _gf(m, l0, l1, l2, rho, br)
+        v, err = _gf(m, l0, l1, l2, rho, br)
+        v = sgn * v - err  # at most sgn g(m)
         used += 1
         if v <= thr:
             return False
@@ -297,7 +306,7 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
         for i in range(k - 1):
             ga, gb = g[i, br], g[i + 1, br]
             if np.sign(ga) * np.sign(gb) < 0 or (gb == 0 and ga != 0):
-                r = _bisect(th0[i], th0[i + 1], ga, l0, l1, l2, rho, br, 1e-12 * sc)
+                r = _bisect(th0[i], th0[i + 1], ga, l0, l1, l2, rho, br)
                 _, t1, t2 = _g(r, l0, l1, l2, rho, br)
                 n = _put(out, n, tri, r, t1, t2, 0.0, 0)
         for i in range(1, k - 1):
@@ -319,14 +328,14 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
 def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
     gr = (np.sqrt(5) - 1) / 2
     lo, hi = a, b
-    tiny = 1e-12 * sc
     for _ in range(40):
         c = hi - gr * (hi - lo)
         d = lo + gr * (hi - lo)
         # the angle-sum g orders c and d as the trigonometric one wherever they differ by
         # more than both's rounding; the trigonometric g decides the rest (as before)
-        fc, fd = _gf(c, l0, l1, l2, rho, br), _gf(d, l0, l1, l2, rho, br)
-        if abs(fc - fd) <= tiny:
+        fc, ec = _gf(c, l0, l1, l2, rho, br)
+        fd, ed = _gf(d, l0, l1, l2, rho, br)
+        if abs(fc - fd) <= ec + ed:
             fc, fd = _g(c, l0, l1, l2, rho, br)[0], _g(d, l0, l1, l2, rho, br)[0]
         if sgn * fc < sgn * fd:
             hi = d
@@ -339,8 +348,8 @@ def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
         _, t1, t2 = _g(tm, l0, l1, l2, rho, br)
         n = _put(out, n, tri, tm, t1, t2, 1.0, 1)
     elif sgn * gm < -tol:
-        r1 = _bisect(a, tm, glo, l0, l1, l2, rho, br, 1e-12 * sc)
-        r2 = _bisect(b, tm, ghi, l0, l1, l2, rho, br, 1e-12 * sc)
+        r1 = _bisect(a, tm, glo, l0, l1, l2, rho, br)
+        r2 = _bisect(b, tm, ghi, l0, l1, l2, rho, br)
         _, t1, t2 = _g(r1, l0, l1, l2, rho, br)
         n = _put(out, n, tri, r1, t1, t2, 0.0, 2)
         _, t1, t2 = _g(r2, l0, l1, l2, rho, br)
