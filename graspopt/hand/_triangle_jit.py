@@ -1,15 +1,33 @@
-"""The triangle solver of :mod:`.triangle` for a few triangles, compiled (numba, cached).
+"""The triangle solver of :mod:`.triangle`, compiled (numba, cached).
 
-The same algorithm, step for step, as the vectorised ``_solve_chunk``:
-arcs of ``theta_0`` from the two four-bar problems, Chebyshev-Lobatto
-samples of the four branches of ``g``, sign changes refined by 26
-bisections, extrema towards zero by 40 golden-section steps (double roots,
-or a pair of close simple roots bisected apart), one representative per
-continuum stretch, Newton polish of the simple roots. numpy's version pays
-about 100 array operations of interpreter overhead per call however few the
-triangles; this one runs the loops compiled, so one grasp's three (or six)
-triangles take microseconds. Both return the roots before polishing and
-deduplication, which :func:`.triangle.solve_triangles` does for both.
+The algorithm of the vectorised ``_solve_chunk``: arcs of ``theta_0`` from the two
+four-bar problems, Chebyshev-Lobatto samples of the four branches of ``g``, sign
+changes refined, extrema towards zero searched by 40 golden-section steps (double
+roots, or a pair of close simple roots refined apart), one representative per
+continuum stretch, Newton polish of the simple roots. numpy's version pays about 100
+array operations of interpreter overhead per call however few the triangles; this one
+runs the loops compiled (one grasp's three triangles in microseconds, 1,000 grasps'
+in one call). Both return the roots before polishing and deduplication, which
+:func:`.triangle.solve_triangles` does for both.
+
+Four steps are faster here than in numpy's version, with the same roots (every
+root of the trigonometric version found, none other, every angle within 1e-12 rad
+after the polish, nearly all to the bit: ``benchmarks/ik_roots.py``):
+
+- the samples and the refinement evaluate ``g`` by the angle-sum formulas
+  (:func:`_tip`: one sine and cosine of ``theta_0``, no arccos or arctan2);
+- a sign change is refined by the same 26 bisections, each side chosen by the sign of
+  the angle-sum ``g`` (:func:`_bisect`; the trigonometric ``g`` where ``|g|`` is at the
+  rounding level), so every bisection step is the trigonometric one's;
+- a sampled dip of ``|g|`` is searched only where :func:`above` cannot prove (a
+  branch and bound on the Lipschitz bound :func:`lipschitz`) that ``g`` keeps its
+  sign and ``|g| > 2e-10 (1 + max l)`` on the dip's bracket: there the search finds
+  nothing. Where it runs, each step compares the angle-sum ``g`` at its two points,
+  the trigonometric ``g`` (:func:`_g`) where they differ by less than their rounding
+  bound (:func:`_gf`):
+  every step is the trigonometric search's, so a double root's angles are unchanged to
+  the bit;
+- the polish computes each Newton step's sines and cosines once (the same numbers).
 """
 
 from __future__ import annotations
@@ -18,7 +36,7 @@ import numpy as np
 
 from .._jit import njit
 
-__all__ = ["roots_small"]
+__all__ = ["roots_small", "polish_small", "lipschitz", "above"]
 
 _BETA = np.pi / 2 + 2 * np.pi * np.arange(3) / 3
 _TWO_PI = 2 * np.pi
@@ -26,6 +44,12 @@ _TWO_PI = 2 * np.pi
 _C0, _C1, _C2 = (float(v) for v in np.cos(_BETA))
 _S0, _S1, _S2 = (float(v) for v in np.sin(_BETA))
 _B0, _B1, _B2 = (float(v) for v in _BETA)
+# rho = 1's |b_0 - b_j| and arg(b_0 - b_j) of the Lipschitz bound
+_W = [(float(np.hypot(np.cos(_BETA[0]) - np.cos(_BETA[j]), np.sin(_BETA[0]) - np.sin(_BETA[j]))),
+       float(np.arctan2(np.sin(_BETA[0]) - np.sin(_BETA[j]), np.cos(_BETA[0]) - np.cos(_BETA[j]))))
+      for j in (1, 2)]
+_W1, _P1 = _W[0]
+_W2, _P2 = _W[1]
 _B12X = float(np.cos(_BETA[1]) - np.cos(_BETA[2]))
 _B12Y = float(np.sin(_BETA[1]) - np.sin(_BETA[2]))
 
@@ -103,17 +127,36 @@ def _g(theta0, l0, l1, l2, rho, br):
     return np.hypot(dx, dy) - l1, t1, t2
 
 
+@njit(cache=True, inline="always")
+def _tip(ca0, sa0, l, cj, sj, rho, sign):
+    """``cos, sin`` of ``beta_j + theta_j`` on one four-bar branch, without trigonometry.
+
+    ``beta_j + theta_j = arg(v) + sign arccos(ca)`` (:func:`_branch`), ``v = c0 - rho b_j``:
+    the angle-sum formulas on ``v / |v|`` and ``(ca, sqrt(1 - ca^2))``; and
+    ``sqrt(1 - ca^2)`` itself (the rounding of either form of g grows as its inverse).
+    """
+    cx = rho * _C0 + ca0 - rho * cj
+    cy = rho * _S0 + sa0 - rho * sj
+    d2 = cx * cx + cy * cy
+    d = np.sqrt(d2)
+    ca = min(max((d2 + 1 - l * l) / (2 * d + 1e-300), -1.0), 1.0)
+    s = np.sqrt((1.0 - ca) * (1.0 + ca))
+    sa = sign * s
+    if d == 0.0:  # arctan2(0, 0) = 0
+        return ca, sa, s
+    ux, uy = cx / d, cy / d
+    return ux * ca - uy * sa, uy * ca + ux * sa, s
+
+
 @njit(cache=True)
 def _g_all(theta0, l0, l1, l2, rho, out):
-    """g on the four branches into ``out`` (4,), sharing the partners' trigonometry."""
+    """g on the four branches into ``out`` (4,) (the samples; :func:`_tip`'s algebra)."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
-    a1p = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, 1.0)
-    a1m = _B1 + _branch(ca0, sa0, l0, _C1, _S1, _B1, rho, -1.0)
-    a2p = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, 1.0)
-    a2m = _B2 + _branch(ca0, sa0, l2, _C2, _S2, _B2, rho, -1.0)
-    c1p, s1p, c1m, s1m = np.cos(a1p), np.sin(a1p), np.cos(a1m), np.sin(a1m)
-    c2p, s2p, c2m, s2m = np.cos(a2p), np.sin(a2p), np.cos(a2m), np.sin(a2m)
+    c1p, s1p, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
+    c1m, s1m, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, -1.0)
+    c2p, s2p, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
+    c2m, s2m, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
     bx, by = rho * _B12X, rho * _B12Y
     out[0] = np.hypot(bx + c1p - c2p, by + s1p - s2p) - l1
     out[1] = np.hypot(bx + c1p - c2m, by + s1p - s2m) - l1
@@ -122,15 +165,120 @@ def _g_all(theta0, l0, l1, l2, rho, out):
 
 
 @njit(cache=True)
+def _gf(theta0, l0, l1, l2, rho, br):
+    """g on branch ``br`` as :func:`_g_all` computes it, and a bound of how far either
+    form of g (this or :func:`_g`) may be from the exact value: ``1e-12 sc (1 + sc / s)``,
+    ``sc = 1 + max l``, ``s`` the smaller ``sqrt(1 - ca^2)`` of the two four-bars (the
+    rounding of ``ca``, about ``1e-15 sc^2``, is amplified by ``1 / s`` near an arc end)."""
+    a0 = _B0 + theta0
+    ca0, sa0 = np.cos(a0), np.sin(a0)
+    c1, s1, h1 = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0 - 2.0 * (br // 2))
+    c2, s2, h2 = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0 - 2.0 * (br % 2))
+    sc = 1.0 + max(l0, max(l1, l2))
+    err = 1e-12 * sc * (1.0 + sc / max(min(h1, h2), 1e-300))
+    return np.hypot(rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2) - l1, err
+
+
+@njit(cache=True)
 def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
+    """26 bisections of ``[lo, hi]`` (``glo``: the sign of g at ``lo``), each side chosen
+    by the sign of :func:`_gf`, or of the trigonometric :func:`_g` where ``|g|`` is within
+    :func:`_gf`'s rounding bound: both agree on the sign wherever ``|g|`` exceeds it, so
+    every step is the trigonometric bisection's, to the bit, at a third of the cost."""
     for _ in range(26):
         mid = 0.5 * (lo + hi)
-        gm = _g(mid, l0, l1, l2, rho, br)[0]
+        gm, err = _gf(mid, l0, l1, l2, rho, br)
+        if abs(gm) <= err:
+            gm = _g(mid, l0, l1, l2, rho, br)[0]
         if np.sign(gm) == np.sign(glo):
             lo, glo = mid, gm
         else:
             hi = mid
     return 0.5 * (lo + hi)
+
+
+@njit(cache=True)
+def _cos_range(x0, x1):
+    """Bounds of ``cos`` on ``[x0, x1]`` (rad)."""
+    c0, c1 = np.cos(x0), np.cos(x1)
+    lo, hi = min(c0, c1), max(c0, c1)
+    if np.ceil(x0 / _TWO_PI) * _TWO_PI <= x1:
+        hi = 1.0
+    if np.ceil((x0 - np.pi) / _TWO_PI) * _TWO_PI + np.pi <= x1:
+        lo = -1.0
+    return lo - 1e-15, hi + 1e-15
+
+
+@njit(cache=True)
+def _rate(t0, t1, wn, psi, rho, l):
+    """Upper bound of ``|theta_j'|`` (rad/rad) for ``theta_0`` in ``[t0, t1]`` (inf if none)."""
+    w = rho * wn
+    cl, ch = _cos_range(_B0 + t0 - psi, _B0 + t1 - psi)
+    d2lo = w * w + 1 + 2 * w * cl
+    d2hi = w * w + 1 + 2 * w * ch
+    if d2lo <= 0:
+        return np.inf
+    dlo, dhi = np.sqrt(d2lo), np.sqrt(d2hi)
+    f1 = min(l * l - (dlo - 1) ** 2, l * l - (dhi - 1) ** 2)  # concave in D: ends
+    f2 = (dlo + 1) ** 2 - l * l  # increasing in D
+    q = f1 * f2
+    if not q > 0:
+        return np.inf
+    num = max(abs(d2lo - 1 + l * l), abs(d2hi - 1 + l * l))
+    return 1.0 / dlo + num / (dlo * np.sqrt(q))
+
+
+@njit(cache=True)
+def lipschitz(t0: float, t1: float, l0: float, l2: float, rho: float) -> float:
+    r"""Upper bound of ``|g'|`` (crank units per rad) on ``[t0, t1]`` (rad), with slack.
+
+    ``|g'(theta_0)| <= |theta_1'| + |theta_2'|`` (fingertips on unit circles), and for
+    four-bar ``j`` with ``v = c0 - rho b_j``, ``D = |v|``,
+    ``beta_j + theta_j = arg v +- arccos((D^2 + 1 - l^2) / (2 D))``:
+
+    .. math::
+
+        |\theta_j'| \le \frac{1}{D} + \frac{|D^2 - 1 + l^2|}
+            {D \sqrt{(l^2 - (D - 1)^2)((D + 1)^2 - l^2)}}
+
+    (``|d arg v| <= 1 / D``, ``|dD| <= 1`` per radian of ``theta_0``). ``D^2 = |w|^2 + 1
+    + 2 |w| cos(beta_0 + theta_0 - arg w)``, ``w = rho (b_0 - b_j)``, is closed-form, so
+    its range on the interval bounds every term; near an arc end the bound grows without
+    limit (inf where the interval leaves the arc).
+    """
+    b = _rate(t0, t1, _W1, _P1, rho, l0) + _rate(t0, t1, _W2, _P2, rho, l2)
+    return b * (1 + 1e-9) + 1e-12
+
+
+#: evaluations of g one proof of :func:`above` may spend (the search it skips: 81)
+BUDGET = 24
+
+
+@njit(cache=True)
+def above(a, b, sgn, thr, l0, l1, l2, rho, br):
+    """True when ``sgn g > thr`` is proved on all of ``[a, b]`` (rad) for branch ``br``
+    (a branch and bound on :func:`lipschitz`); False when not proved within
+    :data:`BUDGET` evaluations of g."""
+    stack = np.empty((BUDGET + 2, 2))
+    stack[0, 0], stack[0, 1] = a, b
+    top, used = 1, 0
+    while top > 0:
+        top -= 1
+        p, q = stack[top, 0], stack[top, 1]
+        if used >= BUDGET:
+            return False
+        m = 0.5 * (p + q)
+        v, err = _gf(m, l0, l1, l2, rho, br)
+        v = sgn * v - err  # at most sgn g(m)
+        used += 1
+        if v <= thr:
+            return False
+        if v - lipschitz(p, q, l0, l2, rho) * 0.5 * (q - p) > thr:
+            continue
+        stack[top, 0], stack[top, 1] = p, m
+        stack[top + 1, 0], stack[top + 1, 1] = m, q
+        top += 2
+    return True
 
 
 # size: a compiled (numba) kernel: the arc's root cases in one body
@@ -169,6 +317,8 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
                 continue
             if not ab < 0.2 * sc:
                 continue
+            if above(th0[i - 1], th0[i + 1], sg, 2e-10 * sc + 1e-12, l0, l1, l2, rho, br):
+                continue  # proved: g keeps its sign and |g| > 1e-10 sc (nothing to find)
             n = _extremum(th0[i - 1], th0[i + 1], g[i - 1, br], g[i + 1, br], sg, l0, l1,
                           l2, rho, br, sc, out, n, tri)
     return n
@@ -181,7 +331,13 @@ def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
     for _ in range(40):
         c = hi - gr * (hi - lo)
         d = lo + gr * (hi - lo)
-        if sgn * _g(c, l0, l1, l2, rho, br)[0] < sgn * _g(d, l0, l1, l2, rho, br)[0]:
+        # the angle-sum g orders c and d as the trigonometric one wherever they differ by
+        # more than both's rounding; the trigonometric g decides the rest (as before)
+        fc, ec = _gf(c, l0, l1, l2, rho, br)
+        fd, ed = _gf(d, l0, l1, l2, rho, br)
+        if abs(fc - fd) <= ec + ed:
+            fc, fd = _g(c, l0, l1, l2, rho, br)[0], _g(d, l0, l1, l2, rho, br)[0]
+        if sgn * fc < sgn * fd:
             hi = d
         else:
             lo = c
@@ -266,44 +422,45 @@ def _tips(th, rho, c):
 
 
 @njit(cache=True)
-def _newton(th, l, rho):
-    """Four clipped Newton steps on |c_i - c_j|^2 = l_ij^2, in place (as ``triangle``)."""
+def _newton(th, l, rho, w):
+    """Four clipped Newton steps on |c_i - c_j|^2 = l_ij^2, in place (as ``triangle``);
+    ``w`` (7, 3) scratch. Each step's sines and cosines of ``beta_i + theta_i`` once, for
+    the tips and the Jacobian alike (the same numbers as computing them twice)."""
+    cs, sn, F, x = w[0], w[1], w[2], w[3]
+    J = w[4:7]
     beta = (_B0, _B1, _B2)
-    c = np.empty((3, 2))
-    J = np.empty((3, 3))
-    F = np.empty(3)
+    base = ((_C0, _S0), (_C1, _S1), (_C2, _S2))
     for _ in range(4):
-        _tips(th, rho, c)
+        for i in range(3):
+            a = beta[i] + th[i]
+            cs[i], sn[i] = np.cos(a), np.sin(a)
         J[:] = 0.0
         for row in range(3):
             i, j = row, (row + 1) % 3
-            dx, dy = c[i, 0] - c[j, 0], c[i, 1] - c[j, 1]
+            dx = (rho * base[i][0] + cs[i]) - (rho * base[j][0] + cs[j])
+            dy = (rho * base[i][1] + sn[i]) - (rho * base[j][1] + sn[j])
             F[row] = dx * dx + dy * dy - l[row] ** 2
-            ai, aj = beta[i] + th[i], beta[j] + th[j]
-            J[row, i] = 2 * (dx * -np.sin(ai) + dy * np.cos(ai))
-            J[row, j] = -2 * (dx * -np.sin(aj) + dy * np.cos(aj))
+            J[row, i] = 2 * (dx * -sn[i] + dy * cs[i])
+            J[row, j] = -2 * (dx * -sn[j] + dy * cs[j])
         det = (J[0, 0] * (J[1, 1] * J[2, 2] - J[1, 2] * J[2, 1])
                - J[0, 1] * (J[1, 0] * J[2, 2] - J[1, 2] * J[2, 0])
                + J[0, 2] * (J[1, 0] * J[2, 1] - J[1, 1] * J[2, 0]))
-        if abs(det) > 1e-12:
-            ok, step = _solve3(J, F)
-            if ok:
-                for q in range(3):
-                    th[q] -= min(max(step[q], -1e-3), 1e-3)
+        if abs(det) > 1e-12 and _solve3(J, F, x):
+            for q in range(3):
+                th[q] -= min(max(x[q], -1e-3), 1e-3)
 
 
 @njit(cache=True)
-def _solve3(A, b):
-    """3x3 solve by partial pivoting."""
-    M = A.copy()
-    x = b.copy()
+def _solve3(M, x, out):
+    """3x3 solve by partial pivoting of ``M x = b`` (``M``, ``x`` = b overwritten; the
+    solution into ``out``); False when singular."""
     for col in range(3):
         p = col
         for r in range(col + 1, 3):
             if abs(M[r, col]) > abs(M[p, col]):
                 p = r
         if M[p, col] == 0.0:
-            return False, x
+            return False
         if p != col:
             for q in range(3):
                 M[col, q], M[p, q] = M[p, q], M[col, q]
@@ -316,9 +473,9 @@ def _solve3(A, b):
     for col in range(2, -1, -1):
         acc = x[col]
         for q in range(col + 1, 3):
-            acc -= M[col, q] * x[q]
-        x[col] = acc / M[col, col]
-    return True, x
+            acc -= M[col, q] * out[q]
+        out[col] = acc / M[col, col]
+    return True
 
 
 @njit(cache=True)
@@ -342,12 +499,14 @@ def polish_small(L: np.ndarray, rho: float, roots: np.ndarray):
     S = roots.shape[0]
     R = roots[:, :5].copy()  # tri, th0, th1, th2, double
     c = np.empty((3, 2))
+    w = np.empty((7, 3))
+    th = np.empty(3)
     resid = np.empty(S)
     for r in range(S):
         t = int(R[r, 0])
-        th = R[r, 1:4].copy()
+        th[:] = R[r, 1:4]
         if R[r, 4] < 0.5:
-            _newton(th, L[t], rho)
+            _newton(th, L[t], rho, w)
         for q in range(3):
             th[q] = np.mod(th[q], _TWO_PI)
             R[r, 1 + q] = th[q]
