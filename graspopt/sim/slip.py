@@ -35,6 +35,17 @@ torques are ramped in over ``close`` (0.1 s) and held until ``settle``
 displaced and slips early. The ramp is fast to 60 % of the
 predicted load and slow (``slow_rate`` of it per second) beyond, up to
 ``stop`` (2.5) times the prediction.
+
+``cone_use`` (default 0: off) adds the model's own slip criterion read from MuJoCo:
+slip is also recorded when a fingertip contact's force reaches that share of its
+friction cone (``|f_t| / (mu f_n)`` of :func:`tip_cone_use`, e.g. 0.99) for
+``slip_steps`` consecutive steps. It is for grasps whose object creeps under a large
+squeeze before any contact reaches its cone: the torque-limited YCB grasps of issue #27
+(3.5 N m at a joint, 50 N at a fingertip) turn at 0.3 to 1.5 mm/s held at 0.6 of the
+predicted load, counted as slip by the motion checks at 0.60 to 0.65 of the prediction,
+while their contact forces matched the model's within 1 % and reached the cone at the
+predicted load (``benchmarks/results/ycb3d_ramp_limits.md``); such a ramp pairs it with
+looser motion checks (``slip_distance``, ``slip_slide``) that still catch a fall.
 """
 
 from __future__ import annotations
@@ -47,11 +58,16 @@ from .._validate import as_scalar
 from ..errors import InvalidInputError
 from .run import apply_wrench, contacts, object_pose, settle, tip_sliding_speed
 
-__all__ = ["SlipResult", "slip_test", "SLIP_DEFAULTS"]
+__all__ = ["SlipResult", "slip_test", "tip_cone_use", "SLIP_DEFAULTS", "CONE_RAMP"]
 
 SLIP_DEFAULTS = {"slip_distance": 1e-3, "slip_slide": 3e-3, "slip_elastic": 5.0,
                  "slip_steps": 20,
-                 "settle": 0.3, "close": 0.1, "fast": 0.3, "slow_rate": 0.25, "stop": 2.5}
+                 "settle": 0.3, "close": 0.1, "fast": 0.3, "slow_rate": 0.25, "stop": 2.5,
+                 "cone_use": 0.0}
+#: A ramp whose slip is MuJoCo's contact force at the friction cone (99 %), the motion
+#: checks loosened to catch a fall only (5 mm; 30 mm per predicted load): for grasps
+#: whose object creeps under a large squeeze (the module docstring, ``cone_use``).
+CONE_RAMP = {"cone_use": 0.99, "slip_distance": 5e-3, "slip_slide": 30e-3}
 
 
 @dataclass(frozen=True)
@@ -62,7 +78,8 @@ class SlipResult:
     law: str
     predicted: float
     simulated: float
-    trigger: str  # "object motion", "fingertip sliding", "none" (held), "at rest"
+    trigger: str  # "object motion", "fingertip sliding", "object sliding", "friction cone",
+    # "none" (held), "at rest"
     settled_motion: float  # object motion (m) while the squeeze settled, before the load
     max_load: float
 
@@ -79,6 +96,27 @@ def _torques(law, s, s_pred, tau_sq, tau_star, tau_max):
     if law == "fixed" or tau_star is None or not np.isfinite(s_pred) or s_pred <= 0:
         return tau_sq
     return np.clip(tau_sq + (s / s_pred) * (tau_star - tau_sq), -tau_max, tau_max)
+
+
+def tip_cone_use(sm, d) -> float:
+    """Largest ``|f_t| / (mu f_n)`` (unitless) over the fingertip-object contacts of
+    MuJoCo's state ``d`` (its contact forces and each contact's friction ``mu``); 0
+    without such a contact. 1 is the friction cone's boundary, where a contact slides."""
+    import mujoco
+
+    tips = set(int(g) for g in sm.tip_geoms)
+    objg = set(int(g) for g in sm.object_geoms)
+    f6 = np.zeros(6)
+    best = 0.0
+    for c in range(d.ncon):
+        con = d.contact[c]
+        pair = {int(con.geom1), int(con.geom2)}
+        if not (pair & tips and pair & objg):
+            continue
+        mujoco.mj_contactForce(sm.model, d, c, f6)
+        if f6[0] > 0:
+            best = max(best, float(np.hypot(f6[1], f6[2]) / (con.friction[0] * f6[0])))
+    return best
 
 
 def _moved(p: np.ndarray, p0: np.ndarray, half: float) -> float:
@@ -131,6 +169,7 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     o = {**SLIP_DEFAULTS, **opts}
     for key in ("slip_distance", "slip_slide", "slip_elastic", "slow_rate", "stop"):
         o[key] = as_scalar(key, o[key], low=0.0, strict_low=True)
+    o["cone_use"] = as_scalar("cone_use", o["cone_use"], low=0.0, high=1.0)
     object_pose_ = object_pose if pose is None else pose
     apply_wrench_ = apply_wrench if load is None else load
     d = sm.data(theta)
@@ -171,6 +210,7 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
             p = object_pose_(sm, d)
             window = (window + [(s, p)])[-(o["slip_steps"] // 5 + 1):]
             s_a, p_a = window[0]
+            cone = o["cone_use"] > 0 and tip_cone_use(sm, d) >= o["cone_use"]
             tip = v > o["slip_slide"] * rate
             # the object's motion per load over the window, against the floor and
             # slip_elastic times its motion per load so far (a compliant grasp under a
@@ -178,11 +218,12 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
             elastic = o["slip_elastic"] * moved / (s / ref) if s > 0 else 0.0
             obj = s > s_a and (_moved(p, p_a, half)
                                > max(o["slip_slide"], elastic) * (s - s_a) / ref)
-            if tip or obj:
+            if tip or obj or cone:
                 run += 5
                 first = s if first is None else first
                 if run >= o["slip_steps"]:
-                    trigger = "fingertip sliding" if tip else "object sliding"
+                    trigger = ("fingertip sliding" if tip else "object sliding" if obj
+                               else "friction cone")
                     break
             else:
                 run, first = 0, None
