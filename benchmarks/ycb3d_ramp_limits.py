@@ -143,7 +143,7 @@ def one(name: str, logged: dict) -> dict:
 
 def _commit() -> str:
     try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True,
                               text=True, cwd=os.path.dirname(__file__)).stdout.strip()
     except OSError:
         return "(unknown)"
@@ -171,7 +171,10 @@ def run(names: str = NAMES) -> str:
            "normal force; use at 0.9: the largest |f_t| / (mu f_n), model and MuJoCo. "
            "Creep: the object's motion per second held at 0.6 of the prediction (mm/s). "
            "Ramps: simulated / predicted multiple of the weight and the trigger, "
-           "`ycb3d_shake.md`'s protocol (old) and `CONE_RAMP` (cone).", "",
+           "`ycb3d_shake.md`'s protocol (old: slip at 1 mm of motion, or a slide of 3 mm per "
+           "predicted load) and `CONE_RAMP` (cone: slip where a fingertip's force reaches "
+           "99 % of its friction cone, the motion checks at 5 mm and 30 mm per predicted "
+           "load).", "",
            "| mesh | limited | predicted x W | actuator N m | joints at a limit | forces % | "
            "use at 0.9 model / sim | creep mm/s | old sim / pred | old trigger | cone sim / "
            "pred | cone trigger | s |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -18,7 +18,10 @@ a stable-pose plane shaken in its resting pose, the load its torques are for).
 Per mesh: predicted to hold (the report's 6-D check of the task, ``report.stability``;
 and the rigid fixed-torque prediction of each push, ``ShakeResult.predicted``) against
 held under the shake, with the confusion counts; the slip ramp along the weight with
-the commanded torques fixed (:func:`graspopt.sim.slip.slip_test`, ``law="fixed"``): the
+the commanded torques fixed (:func:`graspopt.sim.slip.slip_test`, ``law="fixed"``,
+:data:`graspopt.sim.slip.CONE_RAMP`: slip where a fingertip's MuJoCo force reaches 99 %
+of its friction cone; the committed runs before it slipped at 1 mm of motion, counting
+the creep of the torque-limited grasps: ``results/ycb3d_ramp_limits.md``): the
 predicted multiple of the weight (:func:`graspopt.sim.shake.fixed_torque_scale_6d`)
 against the simulated one. Where the report's ``shake_predicted`` and the shake disagree:
 each disagreeing push's cause from what the simulation saw (:func:`push_cause`: a slide
@@ -63,7 +66,7 @@ from graspopt.sim.mesh3d import (
     pose_6d,
 )
 from graspopt.sim.shake import LABELS, G, fixed_torque_scale_6d, shake_test
-from graspopt.sim.slip import slip_test
+from graspopt.sim.slip import CONE_RAMP, slip_test
 
 SAMPLES = 2000  # Monte Carlo samples of the pieces' fidelity
 MAX_PLANES, N_EVALUATE = 16, 48  # as benchmarks/ycb3d.py
@@ -95,7 +98,7 @@ def weight_ramp(r, mass: float) -> dict:
     sm = build_mesh_model(r, mass=mass)
     f, mo = fr.vectors_to_plane(dvec[:3]), dvec[3:] + np.cross(-fr.origin, dvec[:3])
     res = slip_test(sm, c3.ik.theta, np.r_[f, fr.vectors_to_plane(mo)], s_p, tau,
-                    law="fixed", pose=pose_6d, load=apply_wrench_6d)
+                    law="fixed", pose=pose_6d, load=apply_wrench_6d, **CONE_RAMP)
     out.update(sim_x=res.simulated / (mass * G), trig=res.trigger)
     return out
 
@@ -402,7 +405,8 @@ def report(rows: list[dict], wall: float) -> str:
             "and rotation during the push (measured from the placement before the fingers "
             "closed; a lost push stops at the threshold). Weight x: the load along the "
             "weight, as a multiple of the weight, that the commanded torques hold, predicted "
-            "(rigid, fixed torques) and simulated (fixed-torque ramp, slip at 1 mm)."]
+            "(rigid, fixed torques) and simulated (fixed-torque ramp, slip where a fingertip "
+            "reaches 99 % of its friction cone: `CONE_RAMP`)."]
     cmp = [r for r in ok if "pieces" in r]
     if cmp:
         out += ["", f"Convex pieces, slabs against CoACD {_coacd_version()} "

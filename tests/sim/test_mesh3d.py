@@ -104,6 +104,44 @@ def test_slip_loads_within_10_percent(cylinder):
         assert abs(s.error) < 0.10, (x["direction"], s)
 
 
+def test_the_cone_ramp_reads_the_models_friction_use_and_slips_at_its_load(cylinder):
+    """Issue #27: MuJoCo's fingertip forces at the cone (``tip_cone_use``) against the
+    rigid fixed-torque model's friction use, settled and with the weight's load held at
+    half the prediction; the ``CONE_RAMP`` weight ramp slips within 10 % of the
+    prediction, at a contact's cone. Placed after the cylinder's slip test: the same
+    model's pieces (build_mesh_model's cache)."""
+    from graspopt.pipeline.mesh_pushes import fixed_torque_forces_6d, fixed_torque_scale_6d
+    from graspopt.sim.mesh3d import apply_wrench_6d, build_mesh_model, pose_6d
+    from graspopt.sim.run import settle
+    from graspopt.sim.slip import CONE_RAMP, slip_test, tip_cone_use
+
+    r = cylinder
+    c3, fr = r.contacts, r.plane.frame
+    tau = np.asarray(r.forces.torques, dtype=float)
+    com = r.mesh.center_mass()
+    dvec = np.r_[0.0, 0.0, -1.0, np.cross(com, [0.0, 0.0, -1.0])]
+    s_p = fixed_torque_scale_6d(c3.grasp, c3.axes, tau, dvec)
+    assert np.isfinite(s_p) and s_p > 0
+    w = np.r_[fr.vectors_to_plane(dvec[:3]),
+              fr.vectors_to_plane(dvec[3:] + np.cross(-fr.origin, dvec[:3]))]
+    sm = build_mesh_model(r, mass=0.2)
+    d = sm.data(c3.ik.theta)
+    for k in range(100):  # the squeeze ramped in over 0.1 s (1 ms steps)
+        d.ctrl[:] = tau * (k + 1) / 100
+        settle(sm, d, sm.model.opt.timestep)
+    for a in (0.0, 0.5):
+        apply_wrench_6d(sm, d, a * s_p * w)
+        settle(sm, d, 0.3)
+        x = fixed_torque_forces_6d(c3.grasp, c3.axes, tau, a * s_p * dvec)
+        ref = np.max(np.hypot(x[:, 1], x[:, 2]) / (0.5 * x[:, 0]))  # independent: mu 0.5
+        assert abs(tip_cone_use(sm, d) - ref) < 0.03, (a, tip_cone_use(sm, d), ref)
+    res = slip_test(sm, c3.ik.theta, w, s_p, tau, law="fixed", pose=pose_6d,
+                    load=apply_wrench_6d, slow_rate=1.0, stop=1.3, **CONE_RAMP)
+    assert abs(res.error) < 0.10, res
+    with pytest.raises(InvalidInputError, match="cone_use"):
+        slip_test(sm, c3.ik.theta, w, s_p, tau, cone_use=1.5)
+
+
 def test_slip_on_tilted_contacts_within_10_percent(frustum):
     rows = slip_tests_6d(frustum, task_directions_6d(frustum)[[0]])
     s = rows[0]["scheduled"]
@@ -164,3 +202,4 @@ def test_prism_and_mesh_models_put_the_palm_on_the_same_side(cylinder):
     np.testing.assert_allclose(pos[0], pos[1], atol=1e-9)
     side = 1.0 if ik.mirrored else -1.0
     assert side * pos[0][0, 2] > r.hand.tube_height  # the palm plate beyond the cranks
+
