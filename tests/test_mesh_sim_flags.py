@@ -261,3 +261,35 @@ def test_the_toy_airplanes_fingertips_no_longer_touch():
     assert not any("crowded fingertips" in f for f in r.flags)
     s = shake_test(r, mass=task.mass, seconds=0.5)
     assert s.settled_extra == 0
+
+
+@pytest.mark.slow
+@SIM
+def test_the_hammers_torque_limited_weight_ramp_holds_its_prediction():
+    """Issue #27 (benchmarks/results/ycb3d_ramp_limits.md): the hammer's squeeze sits at the
+    3.5 N m motor limit and its object creeps under it, so the weight ramp's motion checks
+    (slip at 1 mm) fell 40 % short; read at the friction cone (CONE_RAMP) the ramp holds
+    the rigid fixed-torque prediction within 10 %."""
+    import graspopt as go
+    from graspopt.pipeline.mesh_contacts import lift_task
+    from graspopt.pipeline.mesh_pushes import fixed_torque_scale_6d
+    from graspopt.sim.mesh3d import apply_wrench_6d, build_mesh_model, pose_6d
+    from graspopt.sim.slip import CONE_RAMP, slip_test
+
+    m = go.as_mesh("ycb:048_hammer")
+    task = lift_task(m)
+    r = go.grasp_mesh(m, task=task, max_planes=16, n_evaluate=48)
+    assert r.success
+    c3, fr = r.contacts, r.plane.frame
+    tau = np.asarray(r.forces.torques, dtype=float)
+    assert np.max(np.abs(tau)) >= r.hand.torque_limit * (1 - 1e-6)  # at the motor limit
+    turn = rest_axes(r.plane)
+    down = np.array([0.0, 0.0, -1.0]) if turn is None else turn @ [0.0, 0.0, -1.0]
+    dvec = np.r_[down, np.cross(m.center_mass(hull=not m.watertight), down)]
+    s_p = fixed_torque_scale_6d(c3.grasp, c3.axes, tau, dvec)
+    w = np.r_[fr.vectors_to_plane(dvec[:3]),
+              fr.vectors_to_plane(dvec[3:] + np.cross(-fr.origin, dvec[:3]))]
+    sm = build_mesh_model(r, mass=task.mass)
+    res = slip_test(sm, c3.ik.theta, w, s_p, tau, law="fixed", pose=pose_6d,
+                    load=apply_wrench_6d, **CONE_RAMP)
+    assert abs(res.error) < 0.10 and res.trigger == "friction cone", res
