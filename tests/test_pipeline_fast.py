@@ -14,8 +14,6 @@ configuration, two sets of limits.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -23,7 +21,8 @@ import graspopt as go
 from graspopt.forces.model import force_model
 from graspopt.withstand.conditioning import conditioning
 
-ROOT = Path(__file__).resolve().parents[1]
+from .families import moved_objects
+
 H = go.MDH.thesis()
 LIMITS = ({}, {"f_max": 9.0, "tau_max": 0.4, "mu": 0.6})
 
@@ -31,12 +30,8 @@ LIMITS = ({}, {"f_max": 9.0, "tau_max": 0.4, "mu": 0.6})
 @pytest.fixture(scope="module")
 def family():
     """(grasp, IK solutions) of a few objects, each turned, moved and scaled at random."""
-    rng = np.random.default_rng(30)
     out = []
-    for name in ("square", "regular_6gon", "triangle_345", "star_5"):
-        obj = go.as_object(ROOT / f"problems/objects/{name}.json").transformed(
-            float(rng.uniform(-np.pi, np.pi)), tuple(rng.uniform(-0.05, 0.05, 2)),
-            float(rng.uniform(0.8, 1.3)))
+    for obj in moved_objects(30):
         g = go.select_grasp(obj)
         sols = go.solve_ik(H, g, obj=obj)
         if len(sols) > 1:

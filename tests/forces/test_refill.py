@@ -17,6 +17,8 @@ from graspopt.forces.problem import refill
 from graspopt.forces.spatial import build_prismatic_problem
 from graspopt.pipeline import Stages
 
+from ..families import moved_objects
+
 ROOT = Path(__file__).resolve().parents[2]
 TASK = ROOT / "problems/tasks/lift_300g.json"
 W = np.array([0.0, 0.0, -2.943, 0.0, 0.0, 0.0])
@@ -29,12 +31,8 @@ def _no_path(ctx, state):
 @pytest.fixture(scope="module")
 def grasps():
     """(grasp, IK solutions) of a few objects, each turned, moved and scaled at random."""
-    rng = np.random.default_rng(30)
     out = []
-    for name in ("square", "regular_6gon", "triangle_345", "star_5"):
-        obj = go.as_object(ROOT / f"problems/objects/{name}.json").transformed(
-            float(rng.uniform(-np.pi, np.pi)), tuple(rng.uniform(-0.05, 0.05, 2)),
-            float(rng.uniform(0.8, 1.3)))
+    for obj in moved_objects(30):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             r = go.run_pipeline(obj, task=TASK, stages=Stages(plan=_no_path))
