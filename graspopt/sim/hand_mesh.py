@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .._validate import as_choice, as_scalar
+from .._validate import as_array, as_choice, as_scalar
 from ..errors import InvalidInputError
 from ..forces.hand_torques import contact_torque_map
 from ..forces.mesh import distribute_forces_mesh
@@ -280,7 +280,7 @@ def capacity_pushes(fields: dict, solver: str | None = None) -> np.ndarray:
 # size: the torques chosen, the run, then its prediction and flags
 def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str = "coacd",
                               predict: bool = True, torques: str = "report",
-                              **scene_kw) -> HandSimReport:
+                              ramp: object = False, **scene_kw) -> HandSimReport:
     """:func:`simulate_hand_mesh` of a ``grasp_mesh(mesh, hand=...)`` report: its hand,
     placement, contacts and mass (:func:`hand_mesh_report_fields`) and the commanded
     ``torques``: ``"report"`` (the task load's, row 0 of ``report.forces.torques``) or
@@ -290,12 +290,16 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
     ``predicted`` are :func:`predict_pushes`' for those torques (``friction_use`` its
     sticking friction use), ``geometry["capacity_predicted"]`` :func:`capacity_pushes`',
     and ``flags`` say why each wrong prediction is wrong
-    (:func:`graspopt.sim.hand_servo.push_flags`). ``go.simulate(mesh, report=r)`` calls
-    this."""
+    (:func:`graspopt.sim.hand_servo.push_flags`). ``ramp``: ``True`` adds the weight ramp
+    (:func:`graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`: the load along the weight ramped
+    under the same torques until slip, against the servo model's multiple), an array
+    ``(m, 3)`` a ramp per force direction (mesh frame), each from a fresh settle, in
+    ``HandSimReport.ramp``; default off. ``go.simulate(mesh, report=r)`` calls this."""
     from .hand_servo import push_flags, shake_torques
     from .shake import SHAKE_DEFAULTS
 
     kind = as_choice("torques", torques, ("report", "shake"))
+    dirs = _ramp_directions(ramp)
     f = hand_mesh_report_fields(report, mesh)
     notes: tuple = ()
     if kind == "shake":
@@ -317,4 +321,22 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
         out = replace(out, shake=sh, geometry=geom, flags=notes + push_flags(sv, sh))
     elif notes:
         out = replace(out, flags=notes)
+    if out.success and len(dirs):
+        from .hand_mesh_ramp import hand_mesh_ramp
+
+        out = replace(out, ramp=tuple(hand_mesh_ramp(out.objects["scene"], f["grasp"],
+                                                     f["torques"], d) for d in dirs))
     return out
+
+
+def _ramp_directions(ramp: object) -> np.ndarray:
+    """``simulate_hand_mesh_report``'s ``ramp`` as directions ``(m, 3)``: ``False`` none,
+    ``True`` the weight's (``-z``), else the array given (each non-zero)."""
+    from .hand_mesh_ramp import WEIGHT_DOWN
+
+    if isinstance(ramp, (bool, np.bool_)):
+        return WEIGHT_DOWN[None] if ramp else np.zeros((0, 3))
+    D = as_array("ramp (force directions)", ramp, (None, 3), allow_vector=True)
+    if np.any(np.linalg.norm(D, axis=1) <= 0):
+        raise InvalidInputError("ramp: every force direction must be non-zero")
+    return D

@@ -262,6 +262,10 @@ class HandSimReport:
     flags : tuple of str
         Why a push's prediction is wrong or untrusted (one line each; empty: every
         prediction right, or none made).
+    ramp : tuple of HandRamp
+        A hand on a mesh: the load ramps along the weight or other force directions
+        (:func:`graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`; simulated and predicted
+        multiples of the weight); empty unless asked for.
     """
 
     hand_name: str
@@ -274,6 +278,7 @@ class HandSimReport:
     torques: np.ndarray
     objects: dict = field(default_factory=dict, repr=False)
     flags: tuple = ()
+    ramp: tuple = ()
 
     def to_dict(self) -> dict:
         """JSON-ready (the shared encoder)."""
@@ -286,7 +291,8 @@ class HandSimReport:
                        "success": self.success, "message": self.message,
                        "geometry": self.geometry, "slip": slip, "torques": self.torques,
                        "shake": None if self.shake is None else self.shake.to_dict(),
-                       "flags": list(self.flags)})
+                       "flags": list(self.flags),
+                       "ramp": [r.to_dict() for r in self.ramp]})
 
     def summary(self) -> str:
         """A few lines: settling, each ramp, the shake."""
@@ -301,6 +307,11 @@ class HandSimReport:
             lines.append(f"  slip along {np.round(r.direction, 3).tolist()}: simulated "
                          f"{r.simulated:.4g} / predicted {r.predicted:.4g} x "
                          f"({r.error:+.2%}, {r.trigger})")
+        for r in self.ramp:
+            lines.append(f"  ramp along {np.round(r.direction, 3).tolist()}: " + (
+                f"simulated {r.simulated:.4g} / predicted {r.predicted:.4g} weights "
+                f"({r.error:+.2%}, {r.trigger})" if r.slip is not None else
+                f"not simulated ({r.reason}; predicted {r.predicted:.4g} weights)"))
         if self.shake is not None:
             lines.append(f"  shake: {'PASSED' if self.shake.passed else 'failed'} "
                          f"({int(np.sum(self.shake.held))} / 6 pushes held)")

@@ -1,0 +1,250 @@
+"""Any hand on a mesh in MuJoCo: a load ramped along the weight (or any 3-D force direction)
+under fixed commanded torques and the servo, until slip, against the servo model.
+
+:func:`hand_mesh_ramp` runs :func:`graspopt.sim.slip.slip_test` (the simulation layer's
+slip criterion: 1 mm of motion, or a fingertip or the object sliding per unit of load) on a
+hand scene of a mesh (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`'s): the object
+welded while the commanded torques ramp in and settle (0.3 s) with its weight on, then the
+weld released, the servo's reference set to the settled pose, and the load ``W_0 + s d``
+applied at the centre of mass (``W_0`` the weight along the mesh frame's ``-z``, ``d`` a
+unit force), ``s`` ramped fast to 60 % of the prediction and slowly beyond, the torques
+held. The answer is the load along ``d`` at slip in weights, ``(W_0 . d + s) / (m g)``:
+for the weight ramp (``d = -z``) the multiple of the weight the grasp lets go at, as the
+MDH's mesh route reports it (``benchmarks/ycb3d_shake.py:weight_ramp``).
+
+The prediction (:func:`servo_ramp_scale`) is the servo model's
+(:func:`graspopt.sim.hand_servo.servo_forces`: rigid sticking contacts, a contact sliding
+where its force leaves its cone, the joints springs about the settled pose), at the same
+commanded torques: the load ``W_0 + s d`` doubled from ``s = m g / 8`` until the model
+loses it, then bisected to a relative 1e-4 between the last held and the first lost. Not
+the torque-limited fixed-torque LP (:func:`graspopt.sim.predict.fixed_torque_scale_6d`,
+the MDH's): a hand with more joints than its contacts' force components leave free has
+no rigid prediction under fixed torques (its torque equations overdetermine the forces,
+:mod:`graspopt.sim.hand_servo`), and the servo's deflection, which the model carries,
+decides them. A model loss at ``s`` is any of: a contact lifting off, a sticking force
+outside its cone with every contact sliding, a joint beyond its limit, no equilibrium;
+the first loss found along the doubling is the prediction (the held set need not be an
+interval in ``s``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_array, as_scalar
+from .shake import G
+from .slip import SlipResult, slip_test
+
+__all__ = ["HandRamp", "servo_ramp_scale", "hand_mesh_ramp", "WEIGHT_DOWN", "RAMP_TOL"]
+
+#: The weight ramp's direction: a unit force along the mesh frame's ``-z``.
+WEIGHT_DOWN = np.array([0.0, 0.0, -1.0])
+#: Relative tolerance of :func:`servo_ramp_scale`'s bisection (unitless).
+RAMP_TOL = 1e-4
+
+
+@dataclass(frozen=True, eq=False)
+class HandRamp:
+    """One ramp of a hand on a mesh (:func:`hand_mesh_ramp`).
+
+    Attributes
+    ----------
+    direction : ndarray (3,)
+        The ramped unit force ``d`` (mesh frame), at the centre of mass.
+    weight : float
+        The object's weight ``m g`` (N), on throughout along ``-z``.
+    slip : SlipResult or None
+        The simulated ramp (``predicted`` and ``simulated`` the added load ``s``, N);
+        ``None`` when not run (``reason``).
+    predicted_s : float
+        The servo model's added load at its first loss (N; 0: it loses the weight alone,
+        ``inf``: held up to ``2**20`` weights).
+    reason : str
+        Why the ramp was not simulated.
+    """
+
+    direction: np.ndarray
+    weight: float
+    slip: SlipResult | None
+    predicted_s: float
+    reason: str = ""
+
+    @property
+    def base(self) -> float:
+        """The weight's share along ``d``, in weights (1 for the weight ramp)."""
+        return float(WEIGHT_DOWN @ self.direction)
+
+    @property
+    def predicted(self) -> float:
+        """The predicted load along ``d`` at slip, in weights (unitless)."""
+        return self.base + self.predicted_s / self.weight
+
+    @property
+    def simulated(self) -> float:
+        """The simulated load along ``d`` at slip, in weights (``inf``: held to the end of
+        the ramp, nan: not run)."""
+        if self.slip is None:
+            return float("nan")
+        return self.base + self.slip.simulated / self.weight
+
+    @property
+    def error(self) -> float:
+        """``simulated / predicted - 1`` of the multiples (nan: not run or no prediction)."""
+        p = self.predicted
+        if self.slip is None or not (np.isfinite(p) and p > 0):
+            return float("nan")
+        return self.simulated / p - 1.0
+
+    @property
+    def trigger(self) -> str:
+        """The slip detector's trigger (``"not run"`` when not simulated)."""
+        return "not run" if self.slip is None else self.slip.trigger
+
+    def to_dict(self) -> dict:
+        """Plain numbers (the shared encoder's input)."""
+        return {"direction": self.direction, "weight": self.weight,
+                "predicted": self.predicted, "simulated": self.simulated,
+                "error": self.error, "trigger": self.trigger, "reason": self.reason}
+
+
+def _loads(weight: float, d: np.ndarray, com: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The wrenches ``W_0 + s d`` (m, 6) at ``com`` about the mesh frame's origin."""
+    F = weight * WEIGHT_DOWN + np.asarray(s, dtype=float)[:, None] * d
+    return np.c_[F, np.cross(com, F)]
+
+
+def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
+                     mass: float, com: object, kp: object = None,
+                     tol: float = RAMP_TOL) -> float:
+    """The servo model's added load ``s`` (N) along ``direction`` on top of the weight at
+    which it first loses the grasp (module docstring).
+
+    Parameters
+    ----------
+    hand : Hand
+    placement : Placement
+        The hand on ``grasp``'s contacts (mesh frame).
+    grasp : Grasp3D
+        The contacts (m), inward normals and friction.
+    torques : array_like (n_joints,)
+        Commanded torques (N m; N for slides).
+    direction : array_like (3,)
+        The ramped force's direction (normalised here), at ``com``.
+    mass : float
+        Object mass (kg); the weight ``m g`` along ``-z``.
+    com : array_like (3,)
+        Centre of mass (m, mesh frame).
+    kp : array_like (n_joints,), optional
+        Servo stiffness (default the scene's, :func:`~graspopt.sim.hand_servo.servo_gains`).
+    tol : float
+        Relative tolerance of the bisection.
+
+    Returns
+    -------
+    float
+        0 when the model loses the weight alone; ``inf`` when it holds up to ``2**20``
+        weights.
+    """
+    from .hand_servo import servo_forces
+
+    d = as_array("direction", direction, (3,))
+    d = d / max(float(np.linalg.norm(d)), 1e-300)
+    w = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg") * G
+    c = as_array("com (m)", com, (3,))
+    u = as_array("torques (N m)", torques, (hand.n_joints,))
+
+    def held(s: float) -> bool:
+        sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u,
+                          _loads(w, d, c, np.array([s])), kp)
+        return bool(sv.held[0])
+
+    if not held(0.0):
+        return 0.0
+    lo, hi = 0.0, w / 8.0
+    while held(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > w * 2.0 ** 20:
+            return float("inf")
+    while hi - lo > tol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if held(mid) else (lo, mid)
+    return lo
+
+
+class _Welded:
+    """The hand scene with every fresh ``MjData`` welded and the weight on (the ramp's
+    settling, module docstring); everything else the scene's."""
+
+    def __init__(self, scene, weight: np.ndarray) -> None:
+        self._scene, self._weight = scene, weight
+
+    def __getattr__(self, key: str):
+        return getattr(self._scene, key)
+
+    def data(self, q: object | None = None):
+        import mujoco
+
+        d = self._scene.data(q)
+        d.eq_active[0] = 1
+        b = mujoco.mj_name2id(self._scene.model, mujoco.mjtObj.mjOBJ_BODY, "object")
+        d.xfrc_applied[b] = np.r_[self._weight, 0.0, 0.0, 0.0]
+        return d
+
+
+def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOWN,
+                   kp: object = None, **opts) -> HandRamp:
+    """The load along ``direction`` ramped on top of the weight under the commanded
+    ``torques`` held by the servo, until slip, against :func:`servo_ramp_scale` (module
+    docstring).
+
+    Parameters
+    ----------
+    scene : HandScene
+        A hand scene of a mesh (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`'s,
+        ``report.objects["scene"]``), mesh frame about ``scene.info["origin"]``.
+    grasp : Grasp3D
+        The contacts the scene's placement is on (mesh frame).
+    torques : array_like (n_joints,)
+        Commanded torques (N m; N for slides).
+    direction : array_like (3,)
+        The ramped force's direction (default the weight's, ``-z``).
+    kp : array_like (n_joints,), optional
+        The model's servo stiffness (default the scene's).
+    **opts
+        :data:`~graspopt.sim.slip.SLIP_DEFAULTS`.
+
+    Returns
+    -------
+    HandRamp
+        Not simulated (``slip`` None) when the model loses the weight alone or holds the
+        ramp without bound.
+    """
+    from .mesh3d import apply_wrench_6d, pose_6d
+
+    d = as_array("direction", direction, (3,))
+    d = d / max(float(np.linalg.norm(d)), 1e-300)
+    u = as_array("torques (N m)", torques, (scene.hand.n_joints,))
+    w = scene.mass * G
+    msh = scene.obj
+    com = msh.center_mass(hull=not msh.watertight)
+    s_p = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com, kp)
+    if not (np.isfinite(s_p) and s_p > 0):
+        why = ("the servo model loses the weight alone" if s_p == 0 else
+               "the servo model holds the ramp without bound")
+        return HandRamp(d, w, None, s_p, why)
+    w0 = w * WEIGHT_DOWN
+    dvec = np.r_[d, np.cross(com, d)]
+    base = np.r_[w0, np.cross(com, w0)]
+
+    def load(sm, data, wrench):  # the weight stays on; wrench is s * dvec
+        apply_wrench_6d(sm, data, base + wrench)
+
+    def settled(sm, data):  # the weld released, the servo about the settled pose
+        data.eq_active[0] = 0
+        sm.hold(sm.hand_q(data))
+
+    res = slip_test(_Welded(scene, w0), scene.placement.q, dvec, s_p, u, law="fixed",
+                    pose=pose_6d, load=load, settled=settled, **opts)
+    return HandRamp(d, w, res, s_p)

@@ -1,0 +1,91 @@
+"""The weight ramp of any hand on a mesh (graspopt.sim.hand_mesh_ramp, through
+``simulate_hand_mesh_report(..., ramp=True)``): the parallel jaw on a box mesh, turned and
+moved by random rigid motions about the vertical (the weight stays along -z).
+
+Reference, written here: the jaws' two slides push along the contacts' normals only, so
+both contacts press with the mean of the commanded slide forces ``F`` (the object's
+balance across the jaws with equal servo springs) and share the load in the contact
+plane equally (the box's centre of mass on the contacts' line); the grasp slips when
+that share ``|W_0 + s d| / 2`` reaches ``mu F``. Along the weight the load at slip is
+``2 mu F`` (in weights ``2 mu F / (m g)``); along a horizontal tangent ``d`` on top of the
+weight, ``s = sqrt((2 mu F)^2 - (m g)^2)``."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+trimesh = pytest.importorskip("trimesh")
+
+import graspopt as go  # noqa: E402
+from graspopt.contacts.contacts3d import Grasp3D  # noqa: E402
+from graspopt.errors import InvalidInputError  # noqa: E402
+from graspopt.hand import place_contacts  # noqa: E402
+from graspopt.pipeline.hand_forces import contact_forces  # noqa: E402
+from graspopt.pipeline.hand_mesh import HandMeshReport  # noqa: E402
+from graspopt.sim.hand_mesh import simulate_hand_mesh_report  # noqa: E402
+from graspopt.sim.hand_mesh_ramp import servo_ramp_scale  # noqa: E402
+
+MU, W, MASS, G = 0.5, 0.05, 0.2, 9.81  # friction; box width between the jaws (m); kg; m/s^2
+SIM_TOL = 0.03  # the simulated multiple within 3 % of the predicted one
+
+
+@pytest.fixture(scope="module")
+def jaw():
+    return go.load_hand("parallel_jaw")
+
+
+def _case(jaw, seed: int):
+    """The box turned by a random angle about the vertical and moved; the jaw on it."""
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-np.pi, np.pi)
+    R = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0, 0, 1.0]])
+    t = rng.uniform(-0.2, 0.2, 3)
+    tm = trimesh.creation.box((0.04, W, 0.06))
+    tm.apply_transform(np.r_[np.c_[R, t], [[0.0, 0.0, 0.0, 1.0]]])
+    pts = np.array([[0.0, W / 2, 0.0], [0.0, -W / 2, 0.0]]) @ R.T + t
+    nrm = np.array([[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]]) @ R.T
+    p = place_contacts(jaw, (pts, nrm), seeds=2)[0]
+    return go.as_mesh(tm, name="box"), p, Grasp3D(points=pts, normals=nrm, mu=MU), R
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_servo_model_s_ramp_against_the_jaws_friction(jaw, seed):
+    box, p, g, R = _case(jaw, seed)
+    com = box.center_mass()
+    rng = np.random.default_rng(100 + seed)
+    for F in rng.uniform(2.5, 6.0, 2):  # N per slide (2 mu F > m g); unequal, the mean presses
+        u = -np.array([F * 1.2, F * 0.8])
+        s = servo_ramp_scale(jaw, p, g, u, [0.0, 0.0, -1.0], MASS, com)
+        assert (MASS * G + s) == pytest.approx(2 * MU * F, rel=1e-3)
+        tang = R @ [1.0, 0.0, 0.0]  # horizontal, in the contacts' plane
+        s = servo_ramp_scale(jaw, p, g, u, 3.0 * tang, MASS, com)
+        assert s == pytest.approx(np.sqrt((2 * MU * F) ** 2 - (MASS * G) ** 2), rel=1e-3)
+    # too little squeeze for the weight: lost at once
+    assert servo_ramp_scale(jaw, p, g, [-0.5, -0.5], [0, 0, -1.0], MASS, com) == 0.0
+
+
+def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
+    """Through the report's simulation (``ramp=True``): the report's own torques (the lift
+    task with safety 2), settled, the load along the weight ramped until slip."""
+    box, p, g, _ = _case(jaw, 7)
+    f = np.array([0.0, 0.0, -MASS * (G + 1.0)])
+    com = box.center_mass()
+    hf = contact_forces(g.points, g.normals, MU, np.r_[f, np.cross(com, f)][None], jaw, p,
+                        safety=2.0, f_min=0.5)
+    two_d = SimpleNamespace(context=SimpleNamespace(hand=jaw, task=SimpleNamespace(mass=MASS)),
+                            state=SimpleNamespace(grasp=SimpleNamespace(mu=np.full(2, MU))))
+    rep = HandMeshReport("box", {"name": "parallel_jaw"}, True, "", report=two_d,
+                         points=g.points, normals=g.normals, placement=p, forces=hf,
+                         seat_residual=0.0)
+    out = simulate_hand_mesh_report(rep, box, shake=False, pieces="hull", ramp=True)
+    assert out.success, out.message
+    (r,) = out.ramp
+    F = float(np.mean(np.abs(hf.torques[0])))  # N: the slides' commanded forces
+    assert r.predicted == pytest.approx(2 * MU * F / (MASS * G), rel=1e-3)
+    assert r.slip is not None and r.trigger != "none"
+    assert abs(r.error) <= SIM_TOL, out.summary()
+    assert "ramp along" in out.summary() and out.to_dict()["ramp"][0]["trigger"] == r.trigger
+    with pytest.raises(InvalidInputError, match="ramp"):
+        simulate_hand_mesh_report(rep, box, shake=False, ramp=[[0.0, 0.0, 0.0]])
