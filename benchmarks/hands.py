@@ -41,8 +41,14 @@ hand does not hold says why (not grasped and the planes' reasons, not simulated 
 a link starts inside the mesh's pieces, the settled grasp not the analysed one, or the
 pushes that fell out against their prediction, with the flags of each wrong one).
 
+Each simulated pair also runs the weight ramp under each torque set
+(``go.simulate(..., ramp=True)``, :func:`graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`: the
+load along the weight ramped under the held torques until slip, its multiple of the weight
+against the servo model's, :func:`graspopt.sim.hand_mesh_ramp.servo_ramp_scale`).
+
 Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
-[--jobs N] [--out FILE]`` (``--objects ""``: the YCB part alone, committed as
+[--pairs hand:mesh,...] [--jobs N] [--out FILE]`` (``--pairs``: only those YCB pairs;
+``--objects ""``: the YCB part alone, committed as
 ``results/hands_ycb.md``; ``--ycb ""``: the prisms alone); ``--servo 0.01,0.02,0.05,0.1``
 instead runs the prisms once per hinge deflection of the servo (rad), side by side
 (committed: ``results/hands_servo.md``, the multi-joint hands); the prisms' run is
@@ -255,7 +261,7 @@ MESH_PLANES = 3
 def _mesh_row(hand: str) -> dict:
     return {"hand": hand, "tried": 0, "grasped": 0, "sim": 0, "times": [], "shake": 0,
             "held": 0, "agree": 0, "pred_hold": 0, "cap_agree": 0, "r_sim": 0, "r_held": 0,
-            "r_agree": 0, "r_cap_agree": 0, "notes": []}
+            "r_agree": 0, "r_cap_agree": 0, "ramp": [], "r_ramp": [], "notes": []}
 
 
 def _shake_note(sh, name: str, extra: str = "") -> dict:
@@ -298,9 +304,9 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
     if not r.success:
         why = "; ".join(f"plane {a.plane}: {a.reason}" for a in r.attempts[:2])
         return {"note": f"{name}: not grasped: {r.message} ({why})"}
-    out = go.simulate(m, report=r, torques="shake")
+    out = go.simulate(m, report=r, torques="shake", ramp=True)
     dt = time.perf_counter() - t0
-    rep = go.simulate(m, report=r, torques="report")
+    rep = go.simulate(m, report=r, torques="report", ramp=True)
     shake_err = ""
     f = r.forces
     where = (f"plane {r.plane_index}, fingers {list(r.placement.fingers)}, capacity "
@@ -315,22 +321,38 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
                             "pieces") + shake_err
     extra += f"; commanded peak joint torque {float(np.max(np.abs(out.torques))):.2g}"
     extra += "".join(f"; flag: {f}" for f in out.flags)
-    res = {"grasped": 1, "time": dt, **_shake_note(out.shake, name, extra)}
+    res = {"grasped": 1, "time": dt, **_shake_note(out.shake, name, extra),
+           "ramp": [_ramp(x) for x in out.ramp]}
+    res["note"] += "".join(f"; weight ramp: {_ramp_note(x)}" for x in out.ramp)
     cap = np.asarray(out.geometry["capacity_predicted"], bool)
     res["cap_agree"] = int(np.sum(cap == np.asarray(out.shake.held, bool)))
     if rep.success and rep.shake is not None:
         rh, rp = np.asarray(rep.shake.held, bool), np.asarray(rep.shake.predicted, bool)
         rc = np.asarray(rep.geometry["capacity_predicted"], bool)
         res.update(r_sim=1, r_held=int(rh.sum()), r_agree=int(np.sum(rh == rp)),
-                   r_cap_agree=int(np.sum(rh == rc)))
+                   r_cap_agree=int(np.sum(rh == rc)), r_ramp=[_ramp(x) for x in rep.ramp])
         bits = lambda v: "".join("1" if b else "0" for b in v)  # noqa: E731
         res["note"] += (f"; with the report's torques: held {bits(rh)}"
                         f", predicted {''.join('1' if q else '0' for q in rp)}, capacity "
                         f"{''.join('1' if q else '0' for q in rc)}"
-                        + "".join(f"; flag: {f}" for f in rep.flags))
+                        + "".join(f"; flag: {f}" for f in rep.flags)
+                        + "".join(f"; weight ramp: {_ramp_note(x)}" for x in rep.ramp))
     elif not rep.success:
         res["note"] += f"; with the report's torques not simulated: {rep.message}"
     return res
+
+
+def _ramp(x) -> dict:
+    """A weight ramp's numbers (:class:`graspopt.sim.hand_mesh_ramp.HandRamp`)."""
+    return {"sim": x.simulated, "pred": x.predicted, "err": x.error, "trigger": x.trigger}
+
+
+def _ramp_note(x) -> str:
+    """A weight ramp in words: the multiples of the weight at slip."""
+    if x.slip is None:
+        return f"not simulated ({x.reason}; predicted {x.predicted:.3g} weights)"
+    return (f"simulated {x.simulated:.4g} / predicted {x.predicted:.4g} weights "
+            f"({x.error:+.1%}, {x.trigger})")
 
 
 def _one(job: tuple) -> tuple:
@@ -339,12 +361,17 @@ def _one(job: tuple) -> tuple:
 
 
 def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0,
-               baseline: bool = True) -> tuple[list, list]:
+               baseline: bool = True, pairs: list | None = None) -> tuple[list, list]:
     """Per hand: YCB meshes grasped by its own mesh route, time, shake (module docstring);
     ``jobs`` processes over the (hand, mesh) pairs, those not done within ``budget`` (s)
-    noted as such; ``baseline``: the MDH's row too."""
+    noted as such; ``baseline``: the MDH's row too; ``pairs`` ``[(hand, mesh), ...]``:
+    only those (then ``names`` and ``hands`` are theirs)."""
+    if pairs:
+        hands = list(dict.fromkeys(h for h, _ in pairs))
+        names = list(dict.fromkeys(n for _, n in pairs))
     rows = {h: _mesh_row(h) for h in (*(("mdh (baseline)",) if baseline else ()), *hands)}
-    todo = [(h, n) for n in names for h in rows]
+    todo = ([(h, n) for n in names for h in rows if (h, n) in pairs or h not in hands]
+            if pairs else [(h, n) for n in names for h in rows])
     done, t0 = {}, time.perf_counter()
     import multiprocessing as mp
 
@@ -368,6 +395,8 @@ def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0,
             row[k] += res.get(k, 0)
         if "time" in res:
             row["times"].append(res["time"])
+        row["ramp"] += res.get("ramp", [])
+        row["r_ramp"] += res.get("r_ramp", [])
         row["notes"].append(res["note"])
     return list(rows.values()), names
 
@@ -375,9 +404,9 @@ def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0,
 def _fmt_mesh(rows) -> list[str]:
     out = ["| hand | meshes | grasped (certified) | simulated | median time per mesh (s) | "
            "shake passed | pushes held | pushes predicted to hold | pushes predicted right | "
-           "capacity's right | report torques: pushes held | predicted right | "
-           "capacity's right |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "capacity's right | weight ramps within 10 % | report torques: pushes held | "
+           "predicted right | capacity's right | weight ramps within 10 % |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         tm = f"{np.median(r['times']):.1f}" if r["times"] else "-"
         n, nr = 6 * r["sim"], 6 * r["r_sim"]
@@ -386,8 +415,18 @@ def _fmt_mesh(rows) -> list[str]:
                if "r_sim" in r else "- | - | -")
         out.append(f"| {r['hand']} | {r['tried']} | {r['grasped']} | {r['sim']} | {tm} | "
                    f"{r['shake']} / {r['sim']} | {r['held']} / {n} | {r['pred_hold']} / {n} | "
-                   f"{r['agree']} / {n} | {cap} | {rep} |")
+                   f"{r['agree']} / {n} | {cap} | {_within(r.get('ramp', []))} | {rep} | "
+                   f"{_within(r.get('r_ramp', []))} |")
     return out
+
+
+def _within(ramps: list, tol: float = 0.10) -> str:
+    """``k / n``: the ramps whose simulated multiple is within ``tol`` of the predicted
+    (one not simulated or without a prediction counts as not within)."""
+    if not ramps:
+        return "-"
+    e = np.abs(np.asarray([x["err"] for x in ramps], dtype=float))
+    return f"{int(np.sum(np.isfinite(e) & (e <= tol)))} / {len(ramps)}"
 
 
 def _fmt(rows) -> list[str]:
@@ -455,16 +494,33 @@ def _mesh_lines(names, mrows) -> list[str]:
              "the same shake with the report's own torques (`torques=\"report\"`). "
              "The MDH row is the baseline: "
              f"`run_pipeline_3d` (at most {MESH_PLANES} planes) and its own `shake_test` "
-             "(the report's torques, its rigid fixed-torque prediction per push). No slip "
-             "ramps: the sim layer has none for a hand on a mesh. Time per mesh: the mesh "
-             "route plus the simulation.", ""]
+             "(the report's torques, its rigid fixed-torque prediction per push). Weight "
+             "ramps (`ramp=True`, `graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`), under each "
+             "torque set: settled welded under the weight, the load along the weight ramped "
+             "on top of it with the torques held under the servo until the sim layer's "
+             "`slip_test` detects slip, its multiple of the weight against the servo "
+             "model's (`servo_ramp_scale`); `within 10 %` counts those whose simulated "
+             "multiple is within 10 % of the predicted (a ramp not simulated, because the "
+             "model loses the weight alone, counts as not within; per mesh below). Time per "
+             "mesh: the mesh route plus the simulation under the shake's torques (its "
+             "ramp included).", ""]
     lines += _fmt_mesh(mrows) + ["", "Per mesh:", ""]
     return lines + [f"- {r['hand']}: {n}" for r in mrows for n in r["notes"]]
 
 
+def _pairs(pairs: str) -> list:
+    """``"hand:mesh,hand:mesh"`` as ``[(hand, mesh), ...]``."""
+    out = []
+    for p in (x for x in pairs.split(",") if x):
+        if p.count(":") != 1:
+            raise ValueError(f"--pairs: {p!r} is not HAND:MESH")
+        out.append(tuple(p.split(":")))
+    return out
+
+
 def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
         ycb: str = ",".join(YCB), servo: str = "", jobs: int = 1,
-        budget: float = 1500.0, baseline: int = 1) -> str:
+        budget: float = 1500.0, baseline: int = 1, pairs: str = "") -> str:
     t0 = time.perf_counter()
     objs = [o for o in objects.split(",") if o]
     hs = [h for h in hands.split(",") if h]
@@ -487,7 +543,9 @@ def run(objects: str = ",".join(OBJECTS), hands: str = ",".join(HANDS),
     if objs:
         lines += _prism_lines(objs, [_mdh_row(objs)] + [_hand_row(h, objs) for h in hs]) + [""]
     if names:
-        lines += _mesh_lines(*_mesh_rows(names, hs, jobs, budget, bool(baseline))[::-1]) + [""]
+        pr = _pairs(pairs)
+        lines += _mesh_lines(*_mesh_rows(names, hs, jobs, budget, bool(baseline),
+                                         pr)[::-1]) + [""]
     lines += [f"Whole run {time.perf_counter() - t0:.0f} s."]
     return "\n".join(lines)
 
@@ -504,6 +562,9 @@ if __name__ == "__main__":
                                                       "pairs not done are noted"}),
                                         ("--baseline", {"type": int, "default": 1,
                                                         "help": "0: no MDH row"}),
+                                        ("--pairs", {"default": "",
+                                                     "help": "HAND:MESH,... : only these "
+                                                     "(hand, YCB mesh) pairs"}),
                                         ("--servo", {"default": "",
                                                      "help": "hinge deflections (rad) to "
                                                      "compare on the prisms"})]))
