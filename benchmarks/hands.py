@@ -352,7 +352,8 @@ def _ramp_note(x) -> str:
     if x.slip is None:
         return f"not simulated ({x.reason}; predicted {x.predicted:.3g} weights)"
     return (f"simulated {x.simulated:.4g} / predicted {x.predicted:.4g} weights "
-            f"({x.error:+.1%}, {x.trigger})")
+            f"({x.error:+.1%}, {x.trigger}; the object moved "
+            f"{x.slip.settled_motion * 1e3:.2g} mm in the second settling under its weight)")
 
 
 def _one(job: tuple) -> tuple:

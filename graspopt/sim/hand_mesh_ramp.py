@@ -3,9 +3,11 @@ under fixed commanded torques and the servo, until slip, against the servo model
 
 :func:`hand_mesh_ramp` runs :func:`graspopt.sim.slip.slip_test` (the simulation layer's
 slip criterion: 1 mm of motion, or a fingertip or the object sliding per unit of load) on a
-hand scene of a mesh (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`'s): the object
-welded while the commanded torques ramp in and settle (0.3 s) with its weight on, then the
-weld released, the servo's reference set to the settled pose, and the load ``W_0 + s d``
+hand scene of a mesh (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`'s): the grasp
+settled as there (the object welded while the commanded torques ramp in over 0.1 s, then
+free under its weight to 0.3 s, the servo's reference set to the settled pose), settled
+again for 0.3 s (the slip test's own settling, the torques held; the servo's reference
+set again), and from there, where motion is measured, the load ``W_0 + s d``
 applied at the centre of mass (``W_0`` the weight along the mesh frame's ``-z``, ``d`` a
 unit force), ``s`` ramped fast to 60 % of the prediction and slowly beyond, the torques
 held. The answer is the load along ``d`` at slip in weights, ``(W_0 . d + s) / (m g)``:
@@ -173,23 +175,23 @@ def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
     return lo
 
 
-class _Welded:
-    """The hand scene with every fresh ``MjData`` welded and the weight on (the ramp's
-    settling, module docstring); everything else the scene's."""
+class _Settled:
+    """The hand scene whose every fresh ``MjData`` is the grasp settled under the weight
+    (:func:`graspopt.sim.hand_run.settle_grasp` with the weld while the torques ramp in,
+    as :func:`graspopt.sim.hand_mesh.simulate_hand_mesh` settles it), the weight left on;
+    everything else the scene's."""
 
-    def __init__(self, scene, weight: np.ndarray) -> None:
-        self._scene, self._weight = scene, weight
+    def __init__(self, scene, grasp, torques: np.ndarray, weight: np.ndarray) -> None:
+        self._scene, self._grasp, self._tau, self._weight = scene, grasp, torques, weight
 
     def __getattr__(self, key: str):
         return getattr(self._scene, key)
 
     def data(self, q: object | None = None):
-        import mujoco
+        from .hand_run import settle_grasp
 
-        d = self._scene.data(q)
-        d.eq_active[0] = 1
-        b = mujoco.mj_name2id(self._scene.model, mujoco.mjtObj.mjOBJ_BODY, "object")
-        d.xfrc_applied[b] = np.r_[self._weight, 0.0, 0.0, 0.0]
+        d, _ = settle_grasp(self._scene, self._grasp, self._tau, weld=True,
+                            weight=self._weight)
         return d
 
 
@@ -241,10 +243,12 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     def load(sm, data, wrench):  # the weight stays on; wrench is s * dvec
         apply_wrench_6d(sm, data, base + wrench)
 
-    def settled(sm, data):  # the weld released, the servo about the settled pose
-        data.eq_active[0] = 0
+    def settled(sm, data):  # the servo about the pose settled a second time
         sm.hold(sm.hand_q(data))
 
-    res = slip_test(_Welded(scene, w0), scene.placement.q, dvec, s_p, u, law="fixed",
-                    pose=pose_6d, load=load, settled=settled, **opts)
+    # slip_test's own settling (close 0: the torques on at once, already ramped in) runs
+    # free under the weight from the settled grasp; its motion is measured from there
+    res = slip_test(_Settled(scene, grasp, u, w0), scene.placement.q, dvec, s_p, u,
+                    law="fixed", pose=pose_6d, load=load, settled=settled,
+                    **{"close": 0.0, **opts})
     return HandRamp(d, w, res, s_p)
