@@ -19,7 +19,9 @@ servo law's rigid-contact model (:mod:`graspopt.sim.hand_servo`, :func:`predict_
 through :func:`simulate_hand_mesh_report`), not by the torque-limited capacity (which
 asks whether *some* torques within the limits hold the push, :func:`capacity_pushes`:
 on ``benchmarks/results/hands_ycb.md``'s barrett grasps under the report's torques it
-called 18 of 18 pushes held where 10 were, the servo model 14 of 18 right).
+called 18 of 18 pushes held where 10 were, the servo model 14 of 18 right). With
+``ramp=True`` it also ramps the load along the weight until slip under the same torques
+(:mod:`graspopt.sim.hand_mesh_ramp`), against the servo model's multiple.
 """
 
 from __future__ import annotations
