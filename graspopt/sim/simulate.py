@@ -111,8 +111,11 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     :class:`~graspopt.pipeline.hand_mesh.HandMeshReport`; ``obj`` its mesh, or None for the
     mesh the live report keeps) runs
     :func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight,
-    the shake, each push predicted by the hand's torque-limited capacity; no slip ramps;
-    ``shake`` and ``pieces`` (``"coacd"`` or ``"hull"``) pass through.
+    the shake, each push predicted by the servo model
+    (:func:`graspopt.sim.hand_mesh.predict_pushes`; the torque-limited capacity is kept in
+    the report's ``geometry["capacity_predicted"]``); ``torques`` (``"report"`` or
+    ``"shake"``), ``ramp`` (weight ramps), ``shake`` and ``pieces`` (``"coacd"`` or
+    ``"hull"``) pass through.
     The report's fields read are :func:`hand_report_fields`'.
 
     Every option is checked before the pipeline or the simulation runs; a ``report``
