@@ -41,6 +41,7 @@ from .joint_map import (
 from .task import LIMIT_NAMES
 
 __all__ = ["ForceModel", "force_model", "Limits", "check_ik_matches", "default_f_max",
+           "mdh_torque_map",
            "IK_MATCH_TOL", "F_MAX_FACTOR", "about", "about_6d", "MU_CAP"]
 
 #: With a hand, the default normal-force limit is this multiple of the fingertip's rated
@@ -316,13 +317,7 @@ def force_model(grasp: Grasp, hand: MDH | Hand | None = None,
         check_ik_matches(hand, grasp, ik)
         tmax = hand.torque_limit if tau_max is None else as_scalar(
             "tau_max", tau_max, low=0.0, allow_inf=True, unit="N m")
-        R = ik.rotation
-        J = hand.jacobians(ik.theta, ik.alpha)  # (3, 2) palm frame
-        T = np.zeros((3, 2 * k))
-        for i, j in enumerate(ik.labeling):
-            for c in range(2):
-                f_palm = R.T @ F[j, :, c]
-                T[i, 2 * j + c] = J[i] @ f_palm
+        T = mdh_torque_map(hand, ik, F)
         if f_max is None:  # the hand's rated fingertip force (see default_f_max)
             fmax = F_MAX_FACTOR * tmax / hand.crank_length
     elif tau_max is not None:
@@ -333,6 +328,20 @@ def force_model(grasp: Grasp, hand: MDH | Hand | None = None,
                                    else ""))
     return ForceModel(G, T, F, Limits(mu_v, float(f_min), fmax, tmax), grasp, hand, ik,
                       center, G_local, length, levers, T_spatial)
+
+
+def mdh_torque_map(hand: MDH, ik: IKSolution, F: np.ndarray) -> np.ndarray:
+    """The MDH's torque map at configuration ``ik``: ``T`` (3, 2k), joint torques (N m)
+    per contact force component, from the contact frames ``F`` (k, 2, 2) (columns normal,
+    tangent), each finger's force turned into the palm frame and mapped by its Jacobian."""
+    R = ik.rotation
+    J = hand.jacobians(ik.theta, ik.alpha)  # (3, 2) palm frame
+    T = np.zeros((3, 2 * F.shape[0]))
+    for i, j in enumerate(ik.labeling):
+        for c in range(2):
+            f_palm = R.T @ F[j, :, c]
+            T[i, 2 * j + c] = J[i] @ f_palm
+    return T
 
 
 def _any_hand(grasp: Grasp, hand: object, ik: object, tau_max: object) -> tuple:

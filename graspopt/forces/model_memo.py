@@ -12,8 +12,9 @@ Another MDH configuration of a grasp whose model is kept (the same hand and limi
 derived from it: only the torque map ``T`` and the configuration differ (the grasp maps,
 the centre, the moment length and the limits depend on the grasp and the limits alone),
 the configuration checked against the grasp as :func:`force_model` checks it
-(:func:`~graspopt.forces.model.check_ik_matches`) and ``T`` written by the very
-expression :func:`force_model` uses, so the model is the one it builds, number for number.
+(:func:`~graspopt.forces.model.check_ik_matches`) and ``T`` by the function
+:func:`force_model` uses (:func:`~graspopt.forces.model.mdh_torque_map`), so the model
+is the one it builds, number for number.
 """
 
 from __future__ import annotations
@@ -22,11 +23,9 @@ import dataclasses
 import threading
 from collections import OrderedDict
 
-import numpy as np
-
 from ..contacts import Grasp
 from ..hand import MDH, Hand, IKSolution, Placement
-from .model import ForceModel, check_ik_matches, force_model
+from .model import ForceModel, check_ik_matches, force_model, mdh_torque_map
 from .optimal import problem_key
 
 __all__ = ["cached_model", "CACHE_SIZE"]
@@ -82,12 +81,4 @@ def _other_configuration(m: ForceModel, ik: object) -> ForceModel | None:
             or m.T is None or len(ik.labeling) != 3:
         return None
     check_ik_matches(hand, grasp, ik)  # as force_model refuses another grasp's solution
-    F = m.F
-    R = ik.rotation
-    J = hand.jacobians(ik.theta, ik.alpha)  # (3, 2) palm frame
-    T = np.zeros((3, 2 * grasp.k))
-    for i, j in enumerate(ik.labeling):  # force_model's expression, term for term
-        for c in range(2):
-            f_palm = R.T @ F[j, :, c]
-            T[i, 2 * j + c] = J[i] @ f_palm
-    return dataclasses.replace(m, T=T, ik=ik)
+    return dataclasses.replace(m, T=mdh_torque_map(hand, ik, m.F), ik=ik)
