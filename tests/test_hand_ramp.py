@@ -89,3 +89,9 @@ def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
     assert "ramp along" in out.summary() and out.to_dict()["ramp"][0]["trigger"] == r.trigger
     with pytest.raises(InvalidInputError, match="ramp"):
         simulate_hand_mesh_report(rep, box, shake=False, ramp=[[0.0, 0.0, 0.0]])
+
+
+@pytest.mark.parametrize("direction", [[0.0, 0.0, 0.0], [0.0, np.nan, 1.0]])
+def test_a_zero_or_nan_ramp_direction_is_refused(direction):
+    with pytest.raises(InvalidInputError, match="direction"):
+        servo_ramp_scale(None, None, None, [0.0], direction, 0.2, [0.0, 0.0, 0.0])

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import as_array, as_scalar
+from ..errors import InvalidInputError
 from .shake import G
 from .slip import SlipResult, slip_test
 
@@ -111,6 +112,15 @@ class HandRamp:
                 "error": self.error, "trigger": self.trigger, "reason": self.reason}
 
 
+def _unit(direction: object) -> np.ndarray:
+    """``direction`` (3,) normalised; ``InvalidInputError`` naming it when it is zero."""
+    d = as_array("direction", direction, (3,))
+    n = float(np.linalg.norm(d))
+    if not n > 0:
+        raise InvalidInputError("direction: the ramped force's direction must be non-zero")
+    return d / n
+
+
 def _loads(weight: float, d: np.ndarray, com: np.ndarray, s: np.ndarray) -> np.ndarray:
     """The wrenches ``W_0 + s d`` (m, 6) at ``com`` about the mesh frame's origin."""
     F = weight * WEIGHT_DOWN + np.asarray(s, dtype=float)[:, None] * d
@@ -151,8 +161,7 @@ def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
     """
     from .hand_servo import servo_forces
 
-    d = as_array("direction", direction, (3,))
-    d = d / max(float(np.linalg.norm(d)), 1e-300)
+    d = _unit(direction)
     w = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg") * G
     c = as_array("com (m)", com, (3,))
     u = as_array("torques (N m)", torques, (hand.n_joints,))
@@ -225,8 +234,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     """
     from .mesh3d import apply_wrench_6d, pose_6d
 
-    d = as_array("direction", direction, (3,))
-    d = d / max(float(np.linalg.norm(d)), 1e-300)
+    d = _unit(direction)
     u = as_array("torques (N m)", torques, (scene.hand.n_joints,))
     w = scene.mass * G
     msh = scene.obj

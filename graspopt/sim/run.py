@@ -49,7 +49,8 @@ def apply_wrench(sm, d, wrench: np.ndarray, extra_force: np.ndarray | None = Non
 
 def contacts(sm, d) -> list[dict]:
     """Every active contact: kind, finger, position (``pos``, m, object frame; ``pos_model``
-    in the model's world), normal force (N), distance (m)."""
+    in the model's world), normal force (N), tangential force (N), its friction
+    coefficient ``mu``, distance (m)."""
     import mujoco
 
     out = []
@@ -73,7 +74,8 @@ def contacts(sm, d) -> list[dict]:
         out.append({"kind": kind, "finger": finger, "pos": np.array(con.pos) + _origin(sm),
                     "pos_model": np.array(con.pos),
                     "normal": np.array(con.frame[:3]), "force": float(f6[0]),
-                    "tangential": float(np.hypot(f6[1], f6[2])), "dist": float(con.dist),
+                    "tangential": float(np.hypot(f6[1], f6[2])), "mu": float(con.friction[0]),
+                    "dist": float(con.dist),
                     "geoms": (g1, g2)})
     return out
 

@@ -102,21 +102,8 @@ def tip_cone_use(sm, d) -> float:
     """Largest ``|f_t| / (mu f_n)`` (unitless) over the fingertip-object contacts of
     MuJoCo's state ``d`` (its contact forces and each contact's friction ``mu``); 0
     without such a contact. 1 is the friction cone's boundary, where a contact slides."""
-    import mujoco
-
-    tips = set(int(g) for g in sm.tip_geoms)
-    objg = set(int(g) for g in sm.object_geoms)
-    f6 = np.zeros(6)
-    best = 0.0
-    for c in range(d.ncon):
-        con = d.contact[c]
-        pair = {int(con.geom1), int(con.geom2)}
-        if not (pair & tips and pair & objg):
-            continue
-        mujoco.mj_contactForce(sm.model, d, c, f6)
-        if f6[0] > 0:
-            best = max(best, float(np.hypot(f6[1], f6[2]) / (con.friction[0] * f6[0])))
-    return best
+    return max((c["tangential"] / (c["mu"] * c["force"]) for c in contacts(sm, d)
+                if c["kind"] == "tip-object" and c["force"] > 0), default=0.0)
 
 
 def _moved(p: np.ndarray, p0: np.ndarray, half: float) -> float:
