@@ -25,7 +25,7 @@ G, MU, MASS, TIP = 9.81, 0.5, 0.2, 0.0127
 PUSHES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1.0]])
 
 
-def setup(seed: int, radius: float = 0.03, squeeze: float = 4.0):
+def scene(seed: int, radius: float = 0.03, squeeze: float = 4.0):
     """Three contacts on a circle (z = 0) with inward normals, joint axes along z through
     points offset out and sideways, the torques of an equal squeeze (written here:
     ``tau = (a x (p - b)) . f``): points, normals, axis points, direction, torques; the
@@ -82,7 +82,7 @@ def test_tip_gaps_are_the_sphere_clearances(seed):
 def test_the_resting_poses_pushes_are_the_cone_edges_along_its_axes(seed):
     """push_prediction(turn=R): gravity along R's -z, the pushes along R's columns; each
     multiple is where the reference forces leave a cone (inside just below, not above)."""
-    P, N, B, a, tau, R, t = setup(seed)
+    P, N, B, a, tau, R, t = scene(seed)
     g, ax = objects(P, N, B, a)
     com = P.mean(axis=0) + 0.003
     turn = Rotation.random(random_state=seed + 10).as_matrix()
@@ -119,7 +119,7 @@ def test_crowded_fingertips_are_flagged_under_the_gap(gap):
     """Fingertip centres a little off an equilateral triangle whose sides are two radii
     and ``gap`` apart: flagged exactly where the closest two are under two radii and
     TIP_GAP apart."""
-    P, N, B, a, tau, R, t = setup(8)
+    P, N, B, a, tau, R, t = scene(8)
     rng = np.random.default_rng(int(abs(gap) * 1e5) + 7)
     rc = (2 * TIP + gap) / np.sqrt(3.0)
     ang = np.radians(90.0 + 120.0 * np.arange(3))
@@ -136,7 +136,7 @@ def test_the_low_margin_flag_names_the_pushes_held_to_just_under_one(seed):
     """A push held to a multiple in [LOW_MARGIN, 1) is marginal and named in the flag, with
     whether every slipping push is; the multiples themselves at the reference's cone edge
     (just below held, just above not); no flag where none is in the band."""
-    P, N, B, a, tau, R, t = setup(seed, squeeze=3.0)
+    P, N, B, a, tau, R, t = scene(seed, squeeze=3.0)
     com, w = P.mean(axis=0), MASS * np.array([0.0, 0.0, -G])
     rep = report_of(P, N, B, a, tau, P - 0.03 * N, com)
     pw = rep.pushes
@@ -162,7 +162,7 @@ def test_a_stable_pose_planes_shake_is_predicted_in_its_resting_pose():
     """A plane with a resting pose: shake_pushes is rest_pushes (gravity and pushes along
     the pose's axes, rest_axes = pose^T), which the record's pushes hold; another plane:
     the pushes as placed."""
-    P, N, B, a, tau, R, t = setup(11)
+    P, N, B, a, tau, R, t = scene(11)
     pose = Rotation.random(random_state=12).as_matrix()
     plane = types.SimpleNamespace(info={"pose": pose})
     np.testing.assert_allclose(rest_axes(plane), pose.T)

@@ -145,6 +145,20 @@ class Object3D:
         self.require_watertight("the centre of mass")
         return np.asarray(tm.center_mass, dtype=float) + c
 
+    def inertia(self, mass: float, hull: bool = False) -> np.ndarray:
+        """Inertia tensor (kg m^2, (3, 3), mesh axes) about the centre of mass of the
+        uniform solid of ``mass`` (kg); ``hull=True``: of its convex hull. Computed about
+        the local origin, so it keeps its precision wherever the mesh is."""
+        from .._validate import as_scalar
+
+        m = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg")
+        tm, _ = self._local
+        if _flag("hull", hull):
+            tm = tm.convex_hull
+        else:
+            self.require_watertight("the inertia")
+        return np.asarray(tm.moment_inertia, dtype=float) * (m / max(float(tm.mass), 1e-300))
+
     def principal_axes(self) -> np.ndarray:
         """Principal axes of inertia of the (hull of the, when open) solid, rows (3, 3)."""
         tm, _ = self._local
@@ -211,8 +225,9 @@ def _ycb_dir() -> Path | None:
 
 
 #: Beyond this coordinate magnitude (m) meshes are processed about their bounding box's
-#: centre; nearer, as given (bit for bit the same vertices and sums as before).
-FAR = 1e4
+#: centre; nearer, as given (bit for bit the same vertices and sums as before). 1 m: a mesh
+#: 1 km out lost its inertia's precision in trimesh before 5.2.3 (the floor is 4.0.6).
+FAR = 1.0
 
 
 def _local_origin(V: np.ndarray) -> np.ndarray:

@@ -60,7 +60,7 @@ def mesh_object_xml(mesh, origin: np.ndarray, mass: float, mu: float,
     else:
         P = [np.asarray(tm.convex_hull.vertices, dtype=float) - origin]
     com = mesh.center_mass(hull=not mesh.watertight) - origin
-    I = np.asarray(tm.moment_inertia) * (mass / max(tm.mass, 1e-12))
+    I = mesh.inertia(mass, hull=not mesh.watertight)
     assets = [f'<mesh name="piece{k}" vertex="{xml_numbers(p.ravel())}"/>'
               for k, p in enumerate(P)]
     geoms = [f'<geom name="obj{k}" type="mesh" mesh="piece{k}" friction="{mu:.6g} 0.005 '

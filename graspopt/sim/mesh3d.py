@@ -381,10 +381,9 @@ def build_mesh_model(report, mu: float | None = None, mass: float = 0.2,
                                      surface=mode)
         _PIECES.clear()  # one report's pieces: the geometry check and the slip ramps
         _PIECES[key] = (report, pieces)
-    tm = m.trimesh if m.watertight else m.trimesh.convex_hull
     R = fr.axes  # mesh -> plane rotation (rows)
     com = fr.to_plane(m.center_mass(hull=not m.watertight)) - o
-    I = R @ (np.asarray(tm.moment_inertia) * (mass / max(tm.mass, 1e-12))) @ R.T
+    I = R @ m.inertia(mass, hull=not m.watertight) @ R.T
     xml = _object_xml(pieces, mass, com, I, mu_)
     # the hand of the prism model: palm on the -n side when not mirrored, axes along +n
     sm = build_model(hand, sec, c3.ik, mu=mu_, mass=mass, thickness=th, settings=settings,
