@@ -23,6 +23,21 @@ by MuJoCo's own compiler where it can) and becomes an :class:`MJCFHand`, one
   ``qpos0``; fingertip centres are the tip geoms' ``geom_xpos``, the contact Jacobian is
   ``mj_jac`` at each physical contact point on the fingertip's body (the convention of
   :mod:`graspopt.hand.protocol`).
+- **contact model** (per fingertip, from its geom's ``condim`` and ``friction``; the
+  convention of :func:`tip_contact`): ``condim`` 3 is a point contact with friction
+  (``"point_friction"``); ``condim`` 4 or 6 a **soft finger** (``"soft_finger"``: the
+  torsional moment about the contact normal bounded by ``|m_n| <= mu rho f_n``), its
+  torsion length ``rho = friction[1] / friction[0]`` (m): MuJoCo's elliptic cone of a
+  ``condim`` 4 contact is ``f_n^2 >= (f_1^2 + f_2^2) / mu_s^2 + m_n^2 / mu_t^2`` with
+  ``mu_s = friction[0]`` and ``mu_t = friction[1]`` (the torsional coefficient, a length;
+  MuJoCo's documentation, Computation, "condim" and "Friction cones"), which is
+  graspopt's soft-finger cone ``|(f_1, f_2, m_n / rho)| <= mu f_n`` with ``mu = mu_s``;
+  ``condim`` 6's rolling friction is not modelled (a soft finger, conservatively). A soft
+  fingertip with no torsional friction (``friction[1] = 0``) is a point contact; a
+  ``condim`` 1 fingertip (frictionless) or a soft one without sliding friction is refused.
+  The hand's :attr:`MJCFHand.contact_model` is ``"soft_finger"`` when every fingertip is
+  one (its :attr:`~MJCFHand.torsion_radius` the smallest of theirs), else
+  ``"point_friction"`` (a soft fingertip among point ones is taken as a point contact).
 - **self-collision**: the smallest distance between collidable geoms of the bodies that
   belong to one finger only, over pairs of different fingers (spheres and capsules as
   segments with a radius, so an overlap has its depth; other geoms by
@@ -50,7 +65,7 @@ from .mdh import MDH
 from .protocol import as_contact_points
 
 __all__ = ["MJCFHand", "load_hand", "hand_from_model", "bundled_hands", "hand_path",
-           "HANDS_DIR", "BUNDLED"]
+           "tip_contact", "HANDS_DIR", "BUNDLED", "SOFT_CONDIM"]
 
 #: The folder of the bundled hand files (package data).
 HANDS_DIR = Path(__file__).resolve().parent.parent / "data" / "hands"
@@ -58,6 +73,8 @@ HANDS_DIR = Path(__file__).resolve().parent.parent / "data" / "hands"
 BUNDLED = ("parallel_jaw", "barrett", "robotiq3f", "allegro")
 #: Largest distance (m) ``self_clearance`` looks for; pairs farther apart report it.
 CLEARANCE_DISTMAX = 1.0
+#: The fingertip ``condim`` values that make a soft-finger contact (torsional friction).
+SOFT_CONDIM = (4, 6)
 
 
 def require_mujoco():
@@ -114,6 +131,11 @@ class MJCFHand:
         Fingertip radius (m): the sphere's or capsule's.
     finger_geoms : tuple of ndarray
         Per finger, the collidable geoms of the bodies that belong to it alone.
+    tip_condim : ndarray (n_fingers,)
+        The fingertip geoms' MuJoCo ``condim`` (3: point contact; 4 or 6: soft finger).
+    tip_torsion : ndarray (n_fingers,)
+        Per fingertip, its soft-finger torsion length ``rho`` (m; ``nan`` for a point
+        contact): ``friction[1] / friction[0]`` (:func:`tip_contact`).
     """
 
     name: str
@@ -131,7 +153,23 @@ class MJCFHand:
     tip_names: tuple
     tip_radii: np.ndarray
     finger_geoms: tuple
+    tip_condim: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    tip_torsion: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _data: object = field(default=None, repr=False)
+
+    @property
+    def contact_model(self) -> str:
+        """``"soft_finger"`` when every fingertip is a soft finger, else
+        ``"point_friction"`` (the module docstring's convention)."""
+        t = np.asarray(self.tip_torsion, dtype=float)
+        return "soft_finger" if len(t) and bool(np.all(t > 0)) else "point_friction"
+
+    @property
+    def torsion_radius(self) -> float:
+        """The soft fingers' torsion length ``rho`` (m): the smallest over the fingertips;
+        ``nan`` for point contacts."""
+        return (float(np.min(self.tip_torsion)) if self.contact_model == "soft_finger"
+                else float("nan"))
 
     @property
     def n_fingers(self) -> int:
@@ -332,6 +370,37 @@ def _find_tips(m, mujoco, fingertips: object, hand_joint_bodies: set) -> list[in
     return out
 
 
+def tip_contact(condim: int, friction: object, name: str = "fingertip") -> float:
+    """A fingertip's soft-finger torsion length ``rho`` (m) from its geom's ``condim`` and
+    ``friction`` ``(slide, spin, roll)``: ``friction[1] / friction[0]`` for ``condim`` 4 or
+    6 (:data:`SOFT_CONDIM`), ``nan`` (a point contact) for ``condim`` 3 or a soft one whose
+    torsional friction is 0 (the module docstring's convention).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the geom: ``condim`` 1 (a frictionless fingertip: graspopt's grasps hold by
+        friction), a soft fingertip with no sliding friction (``rho`` undefined), a
+        negative friction or another ``condim``.
+    """
+    fr = np.asarray(friction, dtype=float)
+    c = int(condim)
+    if c == 1:
+        raise InvalidInputError(f"fingertip {name!r} has condim 1 (frictionless): graspopt's "
+                                "grasps hold by friction; give it condim 3 (a point contact) "
+                                "or 4 (a soft finger)")
+    if c not in (3, *SOFT_CONDIM) or not np.all(np.isfinite(fr)) or np.any(fr < 0):
+        raise InvalidInputError(f"fingertip {name!r}: condim must be 3, 4 or 6 and friction "
+                                f">= 0, got condim {c}, friction {fr.tolist()}")
+    if c == 3 or fr[1] == 0:
+        return float("nan")
+    if not fr[0] > 0:
+        raise InvalidInputError(f"fingertip {name!r} has condim {c} but no sliding friction "
+                                f"(friction {fr.tolist()}): its torsion length friction[1] / "
+                                "friction[0] is undefined")
+    return float(fr[1] / fr[0])
+
+
 def _torque_limit(m, mujoco, j: int) -> float:
     """Per-joint torque limit (N m; N for slides): see the module docstring."""
     total, driven = 0.0, False
@@ -387,6 +456,8 @@ def hand_from_model(model: object, fingertips: object = None, name: str | None =
     rng = np.where(m.jnt_limited[jid][:, None].astype(bool), m.jnt_range[jid],
                    np.array([-np.inf, np.inf]))
     nm = lambda kind, i: mujoco.mj_id2name(m, kind, int(i)) or f"#{int(i)}"  # noqa: E731
+    torsion = np.array([tip_contact(m.geom_condim[g], m.geom_friction[g],
+                                    nm(mujoco.mjtObj.mjOBJ_GEOM, g)) for g in tips])
     return MJCFHand(
         name=name or "mjcf_hand",
         path=path, model=m, joint_ids=jid, qpos_adr=m.jnt_qposadr[jid].copy(),
@@ -398,7 +469,9 @@ def hand_from_model(model: object, fingertips: object = None, name: str | None =
         tip_bodies=np.array([m.geom_bodyid[g] for g in tips], dtype=int),
         tip_names=tuple(nm(mujoco.mjtObj.mjOBJ_GEOM, g) for g in tips),
         tip_radii=np.array([m.geom_size[g, 0] for g in tips], dtype=float),
-        finger_geoms=finger_geoms, _data=mujoco.MjData(m))
+        finger_geoms=finger_geoms,
+        tip_condim=np.array([int(m.geom_condim[g]) for g in tips], dtype=int),
+        tip_torsion=torsion, _data=mujoco.MjData(m))
 
 
 def load_hand(path_or_name: str | Path, fingertips: object = None):

@@ -24,6 +24,12 @@ Members (:class:`Hand`):
   the contact points (see the convention below).
 - ``self_clearance(q)``: the smallest distance between the geometry of two different
   fingers (m; negative when they overlap), ``nan`` where the model has no such geometry.
+- optional, ``contact_model`` and ``torsion_radius``: the fingertips' contact,
+  ``"point_friction"`` or ``"soft_finger"`` (a torsional moment about the contact normal
+  up to ``mu * torsion_radius * f_n``, ``torsion_radius`` in m); a hand without them (the
+  MDH) has point contacts. :func:`contact_model_of` reads them; a hand from MJCF takes
+  them from its fingertip geoms' ``condim`` and ``friction``
+  (:mod:`graspopt.hand.mjcf`).
 
 **The contact Jacobian's convention.** ``points`` ``(k, 3)`` are physical contact points
 (m, hand frame), each on the surface of the fingertip of finger ``finger_of_point[j]``
@@ -45,7 +51,10 @@ import numpy as np
 from .._validate import as_array
 from ..errors import InvalidInputError
 
-__all__ = ["Hand", "as_contact_points"]
+__all__ = ["Hand", "as_contact_points", "contact_model_of", "CONTACT_MODELS"]
+
+#: The fingertip contact models a hand can report (``contact_model``).
+CONTACT_MODELS = ("point_friction", "soft_finger")
 
 
 @runtime_checkable
@@ -131,3 +140,26 @@ def as_contact_points(points: object, finger_of_point: object,
         raise InvalidInputError(f"finger_of_point must be in [0, {n_fingers}) (the hand has "
                                 f"{n_fingers} fingers), got {fi.tolist()}")
     return p, fi
+
+
+def contact_model_of(hand: object) -> tuple[str, float]:
+    """A hand's fingertip contact model and torsion length ``(model, rho)`` (``rho`` in m,
+    ``nan`` for point contacts): its ``contact_model`` and ``torsion_radius`` where it has
+    them, else ``("point_friction", nan)`` (the MDH).
+
+    Raises
+    ------
+    InvalidInputError
+        A model not in :data:`CONTACT_MODELS`, or a soft finger whose ``torsion_radius``
+        is not a positive finite length.
+    """
+    model = getattr(hand, "contact_model", "point_friction")
+    if model not in CONTACT_MODELS:
+        raise InvalidInputError(f"hand.contact_model must be one of {CONTACT_MODELS}, got "
+                                f"{model!r}")
+    if model == "point_friction":
+        return model, float("nan")
+    rho = float(getattr(hand, "torsion_radius", float("nan")))
+    if not (np.isfinite(rho) and rho > 0):
+        raise InvalidInputError(f"a soft-finger hand needs torsion_radius > 0 (m), got {rho}")
+    return model, rho

@@ -31,6 +31,16 @@ planar or locally prismatic), the capacity by
 ``max_wrench_scale(..., hand=, ik=)``) and the torques by
 :func:`~graspopt.forces.hand_torques.frames_min_norm` (the ``"qp"`` force problem);
 :func:`contact_forces` the same over :func:`~graspopt.forces.mesh.mesh_contact_frames`.
+
+**Soft fingers.** A hand whose fingertips are soft fingers (``hand.contact_model ==
+"soft_finger"``, :func:`~graspopt.hand.protocol.contact_model_of`; a hand from MJCF with
+fingertip ``condim`` 4 or 6, :mod:`graspopt.hand.mjcf`) has a fourth component per
+contact in 3-D, the torsional moment ``m_n`` (N m) about the inward normal, in the cone
+``|(f_t, f_z, m_n / rho)| <= mu f_n`` (``rho = hand.torsion_radius``), and loading the joints
+by the fingertip's angular velocity about the normal
+(:func:`~graspopt.forces.joint_map.torsion_torque_map`: ``tau = J^T f + omega . n m_n``;
+nil for a slide joint). In the plane nothing changes (a torsion about an in-plane normal
+is an out-of-plane moment). :attr:`HandForces.torsion` holds the moments.
 """
 
 from __future__ import annotations
@@ -44,12 +54,15 @@ from ..contacts import Grasp
 from ..contacts.contacts3d import Grasp3D
 from ..errors import SolverError
 from ..forces.frames import ContactFrames
-from ..forces.hand_torques import frames_capacity, frames_min_norm, hand_contact_frames
+from ..forces.hand_torques import frames_capacity, frames_min_norm
 from ..forces.joint_map import hand_joints
 from ..forces.mesh import mesh_contact_frames
+from ..forces.model import force_model
+from ..forces.problem import contact_frames_of
 from ..forces.task import is_spatial
 from ..forces.torques import FALLBACK_SHRINK
 from ..hand import MDH, Hand, Placement
+from ..hand.protocol import contact_model_of
 
 __all__ = ["HandForces", "hand_forces", "contact_forces", "HAND_STATUSES"]
 
@@ -91,6 +104,11 @@ class HandForces:
         Components to joint torques (``d`` = 2 planar, 3 spatial).
     results : tuple
         The solver results (capacity per wrench, then the torques per wrench).
+    contact : str
+        ``"point_friction"`` or ``"soft_finger"`` (the hand's, in 3-D; module docstring).
+    torsion : ndarray (m, k) or None
+        Soft fingers in 3-D: the torsional moments on the object about each contact's
+        inward normal (N m) with ``forces``; else None.
     """
 
     wrenches: np.ndarray
@@ -106,6 +124,8 @@ class HandForces:
     torque_limits: np.ndarray
     T: np.ndarray
     results: tuple = field(default=(), repr=False)
+    contact: str = "point_friction"
+    torsion: np.ndarray | None = None
 
     @property
     def holds(self) -> bool:
@@ -163,8 +183,13 @@ def hand_forces(grasp: Grasp, wrenches: object, hand: Hand, placement: Placement
     spatial = bool(any(is_spatial(w) for w in W))
     lim = _limits(hand, tau_max)
     # the MDH's three joints share one limit (the forces layer's MDH model takes a number)
-    c = hand_contact_frames(grasp, hand, placement, spatial, mu=mu, f_min=f_min, f_max=f_max,
-                            tau_max=float(lim.min()) if isinstance(hand, MDH) else lim)
+    model = force_model(grasp, hand, placement, mu=mu, f_min=f_min, f_max=f_max,
+                        tau_max=float(lim.min()) if isinstance(hand, MDH) else lim)
+    contact, rho = contact_model_of(hand)
+    if spatial and contact == "soft_finger":
+        c = contact_frames_of(model, 6, contact, rho)
+    else:
+        c = contact_frames_of(model, 6 if spatial else 3)
     return _analyse(c, lim, W if spatial else W[:, [0, 1, 5]], W, spatial, safety, solver)
 
 
@@ -188,10 +213,13 @@ def contact_forces(points: object, normals: object, mu: object, wrenches: object
     Returns
     -------
     HandForces
-        Always ``spatial``; ``forces`` ``(m, k, 3)`` in the object frame.
+        Always ``spatial``; ``forces`` ``(m, k, 3)`` in the object frame (and ``torsion``
+        for soft fingers).
     """
     lim = _limits(hand, tau_max)
-    g = Grasp3D(np.asarray(points, dtype=float), np.asarray(normals, dtype=float), mu)
+    contact, rho = contact_model_of(hand)
+    g = Grasp3D(np.asarray(points, dtype=float), np.asarray(normals, dtype=float), mu,
+                model=contact, **({"torsion_radius": rho} if contact == "soft_finger" else {}))
     # the seated fingertips touch within the seat's residual, not the forces layer's
     # PLACEMENT_TOL: the hand's rows are added to the contacts' frames unchecked
     c = mesh_contact_frames(g, None, f_min, f_max)
@@ -218,10 +246,11 @@ def _analyse(c: ContactFrames, lim: np.ndarray, Wc: np.ndarray, W: np.ndarray,
     T = caps[0].T
     achieved = float(min(safety, cap.min()))
     status, msg = _status(safety, achieved, cap)
+    soft = c.d == 4
     if status == "infeasible":
         return HandForces(W, spatial, cap, binding, safety, 0.0, status, msg, None,
-                          None, lim, T, tuple(results))
-    forces, torques = [], []
+                          None, lim, T, tuple(results), c.contact)
+    forces, torques, torsion = [], [], []
     for w in Wc:
         s = achieved if achieved < cap.min() else achieved * FALLBACK_SHRINK
         x, r = frames_min_norm(c, s * c.local(w), solver)
@@ -230,10 +259,13 @@ def _analyse(c: ContactFrames, lim: np.ndarray, Wc: np.ndarray, W: np.ndarray,
             raise SolverError(f"{r.solver} found the torque problem infeasible at "
                               f"{s:.6g} x the wrench, inside the capacity {cap.min():.6g}",
                               result=r)
-        forces.append(np.einsum("kcp,kc->kp", _cartesian(c), x.reshape(c.k, c.d)))
+        X = x.reshape(c.k, c.d)
+        forces.append(np.einsum("kcp,kc->kp", _cartesian(c), X[:, :c.frames.shape[1]]))
+        torsion.append(X[:, 3] if soft else None)
         torques.append(T @ x)
     return HandForces(W, spatial, cap, binding, safety, achieved, status, msg,
-                      np.array(forces), np.array(torques), lim, T, tuple(results))
+                      np.array(forces), np.array(torques), lim, T, tuple(results), c.contact,
+                      np.array(torsion) if soft else None)
 
 
 def _cartesian(c: ContactFrames) -> np.ndarray:

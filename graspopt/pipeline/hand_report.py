@@ -40,7 +40,8 @@ def _hand_forces(f: HandForces) -> dict:
         "peak_torque": f.peak_torque, "torque_limits": f.torque_limits,
         "capacity": f.capacity, "binding": [list(b) for b in f.binding],
         "safety": f.safety, "achieved_safety": f.achieved, "torque_status": f.status,
-        "torque_message": f.message, "wrenches": f.wrenches})
+        "torque_message": f.message, "wrenches": f.wrenches, "contact": f.contact,
+        "torsion": f.torsion})
 
 
 def is_hand_run(ctx: Context) -> bool:
@@ -56,7 +57,9 @@ def hand_part(hand: object) -> dict:
                    "tip_names": list(getattr(hand, "tip_names", ())),
                    "finger_joints": [list(f) for f in hand.finger_joints],
                    "joint_range": hand.joint_range, "torque_limits": hand.torque_limits,
-                   "tip_radii": hand.tip_radii})
+                   "tip_radii": hand.tip_radii,
+                   "contact_model": getattr(hand, "contact_model", "point_friction"),
+                   "torsion_radius": getattr(hand, "torsion_radius", None)})
 
 
 def _ik_part(hs: HandState) -> dict:

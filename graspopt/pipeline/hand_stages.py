@@ -201,13 +201,15 @@ class HandTorques:
         _, i, hf = best
         state = state.with_(hand=dataclasses.replace(hs, placement=hs.placements[i], forces=hf))
         if not hf.holds:
-            return state, f"not stable for the task: {hf.message}{_line_moment(state.grasp, hf)}"
+            line = "" if hf.contact == "soft_finger" else _line_moment(state.grasp, hf)
+            return state, f"not stable for the task: {hf.message}{line}"
         return state, ""
 
 
 def _line_moment(g: Grasp, hf: HandForces) -> str:
-    """For two contacts: the load's moment about the line through them (N m), which two
-    point contacts cannot hold ("" when it is nil or there are more contacts)."""
+    """For two point contacts: the load's moment about the line through them (N m), which
+    they cannot hold ("" when it is nil or there are more contacts; soft fingers hold it by
+    their torsion, so :class:`HandTorques` does not ask)."""
     if g.k != 2:
         return ""
     P = np.c_[np.asarray(g.points, dtype=float), np.zeros(2)]

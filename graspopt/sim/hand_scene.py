@@ -251,6 +251,13 @@ def _edit_hand(scene, hand, mujoco, s: dict, mu: float) -> None:
             g.friction = [mu, 0.005, 0.0001]
             g.condim = 3
             g.margin = s["margin"]
+    for name, rho in zip(hand.tip_names, _tip_torsion(hand), strict=True):
+        if rho > 0:  # a soft finger: the MJCF's condim, the torsion mu rho (module docstring)
+            g = scene.geom(f"hand/{name}")
+            g.condim = int(hand.model.geom_condim[hand.tip_geoms[list(hand.tip_names)
+                                                                 .index(name)]])
+            g.friction = [mu, mu * rho, 0.0001]
+            g.priority = 1
     for a in list(scene.actuators):
         scene.delete(a)
     for name, tau in zip(hand.joint_names, hand.torque_limits, strict=True):
@@ -267,6 +274,14 @@ def _edit_hand(scene, hand, mujoco, s: dict, mu: float) -> None:
     for i, gname in enumerate(hand.tip_names):
         geom = scene.geom(f"hand/{gname}")
         geom.parent.add_body(name=f"finger{i}")
+
+
+def _tip_torsion(hand) -> np.ndarray:
+    """Per fingertip, its soft-finger torsion length (m; 0 for a point contact)."""
+    t = np.asarray(getattr(hand, "tip_torsion", np.zeros(0)), dtype=float)
+    if t.shape != (len(hand.tip_names),):
+        return np.zeros(len(hand.tip_names))
+    return np.where(t > 0, t, 0.0)
 
 
 def _gains(m, d, hand, dof: np.ndarray, mujoco) -> tuple[np.ndarray, np.ndarray]:

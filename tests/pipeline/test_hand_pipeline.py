@@ -78,27 +78,42 @@ def test_contacts_on_boundary_and_fingertips_there(runs, hand, obj):
 
 
 def _capacity_lp(rec: dict, fk: MjcfFK, w: np.ndarray, circumscribed: bool, edges: int = 16):
-    """max s with s w balanced by pyramid-edge forces, f_n >= 0.5 N, |J^T R^T f| <= limits."""
+    """max s with s w balanced by pyramid-edge forces, f_n >= 0.5 N, |J^T R^T f| <= limits.
+
+    Soft fingers (the record's ``contact_model``): the inscribed bound keeps point
+    contacts (inside the soft cone), the circumscribed one each edge with a torsion
+    ``+-mu rho f_n`` about the normal (a prism around the cone's ball), the torsion
+    loading the joints by the tip's angular velocity about the normal (finite
+    differences of two points' velocities: ``omega . n = (v(p + h t) - v(p)) . z / h``)."""
     ik, g = rec["ik"], rec["grasp"]
     q, R, t = np.array(ik["q"]), np.array(ik["rotation"]), np.array(ik["translation"])
     P = np.c_[np.array(g["points"]), np.zeros(len(g["points"]))]
     N = np.c_[np.array(g["normals"]), np.zeros(len(P))]
     k, n = len(P), len(q)
     mu = MU / np.cos(np.pi / edges) if circumscribed else MU
-    nv = k * edges + 1
+    soft = circumscribed and rec["hand"].get("contact_model") == "soft_finger"
+    signs = (1.0, -1.0) if soft else (0.0,)
+    rho = rec["hand"]["torsion_radius"] if soft else 0.0
+    nv = k * edges * len(signs) + 1
     Aeq = np.zeros((6, nv))
     Tau = np.zeros((n, nv))
     Fn = np.zeros((k, nv))
+    zhat = np.array([0, 0, 1.0])
     for j in range(k):
         tang = np.array([-N[j, 1], N[j, 0], 0.0])
         J = fk.point_jacobian(q, ik["fingers"][j], R.T @ (P[j] - t))
+        h = 1e-3
+        Jh = fk.point_jacobian(q, ik["fingers"][j], R.T @ (P[j] + h * tang - t))
+        spin = (Jh - J).T @ (R.T @ zhat) / h  # omega . n per joint: (n, tang, z) right-handed
         for e in range(edges):
             a = 2 * np.pi * e / edges
-            f = N[j] + mu * (np.cos(a) * tang + np.sin(a) * np.array([0, 0, 1.0]))
-            c = j * edges + e
-            Aeq[:3, c], Aeq[3:, c] = f, np.cross(P[j], f)
-            Tau[:, c] = J.T @ (R.T @ f)
-            Fn[j, c] = 1.0
+            f = N[j] + mu * (np.cos(a) * tang + np.sin(a) * zhat)
+            for i, sg in enumerate(signs):
+                c = (j * edges + e) * len(signs) + i
+                Aeq[:3, c] = f
+                Aeq[3:, c] = np.cross(P[j], f) + sg * MU * rho * N[j]
+                Tau[:, c] = J.T @ (R.T @ f) + sg * MU * rho * spin
+                Fn[j, c] = 1.0
     Aeq[:, -1] = w
     lim = np.array(rec["hand"]["torque_limits"], float)
     keep = np.isfinite(lim)
@@ -129,7 +144,11 @@ def test_torques_within_limits_and_balance_the_task(runs, hand, obj):
         F, tau = np.array(F), np.array(tau)
         # equilibrium with s times the wrench: sum f = -s f_w, sum p x f = -s m_w
         assert np.allclose(F.sum(axis=0), -s * W[wi, :3], atol=1e-5)
-        assert np.allclose(np.cross(P, F).sum(axis=0), -s * W[wi, 3:], atol=1e-6)
+        # soft fingers (the jaw's condim 4 pads): their torsions m_n about the normals too
+        tors = fo.get("torsion")
+        M = np.cross(P, F).sum(axis=0) + (0.0 if tors is None else
+                                          np.einsum("k,kc->c", np.array(tors[wi]), N))
+        assert np.allclose(M, -s * W[wi, 3:], atol=1e-6)
         fn = np.einsum("kc,kc->k", F, N)
         tangential = np.linalg.norm(F - fn[:, None] * N, axis=1)
         assert np.all(fn >= 0.5 - 1e-6) and np.all(tangential <= MU * fn * (1 + 1e-5) + 1e-7)

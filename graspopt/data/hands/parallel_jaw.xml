@@ -12,7 +12,16 @@
   - grasping force 70 N continuous (Franka Emika, Panda datasheet): each jaw's motor is
     limited to 70 N (forcerange);
   - fingertip: a sphere of 8 mm radius standing for the finger pad (graspopt's choice: the
-    pad is a flat rubber insert about 18 mm wide, not a sphere).
+    pad is a flat rubber insert about 18 mm wide, not a sphere);
+  - the pad's contact: a soft finger (condim="4", torsional friction about the contact
+    normal), as a flat rubber pad holds: graspopt reads condim 4 as the soft finger
+    |m_n| <= mu rho f_n with rho = friction[1] / friction[0] (graspopt/hand/mjcf.py; MuJoCo's
+    condim 4 elliptic cone bounds m_n by friction[1] f_n). rho = 4.5 mm (graspopt's
+    choice): the torsion a uniformly pressed strip of the pad's 18 mm width holds, L / 4
+    (the mean distance of a strip's points from its middle), the patch a flat pad makes
+    on a cylinder or an edge; a full 18 mm disc would hold 6 mm (two thirds of its
+    radius), so 4.5 mm is the smaller of the two. friction = "0.5 0.00225 0.0001":
+    mu 0.5, 0.5 x 4.5 mm.
 
   q_i is the half-gap: fingertip sphere i's inner surface is q_i from the centre plane
   y = 0, so the jaws touch at q = (0, 0).
@@ -29,12 +38,12 @@
       <body name="left_finger" pos="0 0 0.0584">
         <joint name="left" type="slide" axis="0 1 0" range="0 0.04"/>
         <geom name="left_link" type="box" size="0.01 0.004 0.02" pos="0 0.012 0.025" mass="0.015"/>
-        <geom name="left_tip" type="sphere" size="0.008" pos="0 0.008 0.045" mass="0.005" rgba="0.9 0.5 0.1 1"/>
+        <geom name="left_tip" type="sphere" size="0.008" pos="0 0.008 0.045" mass="0.005" condim="4" friction="0.5 0.00225 0.0001" rgba="0.9 0.5 0.1 1"/>
       </body>
       <body name="right_finger" pos="0 0 0.0584">
         <joint name="right" type="slide" axis="0 -1 0" range="0 0.04"/>
         <geom name="right_link" type="box" size="0.01 0.004 0.02" pos="0 -0.012 0.025" mass="0.015"/>
-        <geom name="right_tip" type="sphere" size="0.008" pos="0 -0.008 0.045" mass="0.005" rgba="0.9 0.5 0.1 1"/>
+        <geom name="right_tip" type="sphere" size="0.008" pos="0 -0.008 0.045" mass="0.005" condim="4" friction="0.5 0.00225 0.0001" rgba="0.9 0.5 0.1 1"/>
       </body>
     </body>
   </worldbody>
