@@ -28,6 +28,16 @@ system, solved once per load. A load is predicted held when every contact presse
 ``u - K_p dq`` is within its limit; ``friction_use`` is the largest ``|f_t| / (mu f_n)``.
 MuJoCo's contacts are soft (``solref`` 0.002 s: stiffer than the servo at the fingertip by
 about ten times), so the model is the stiff-contact limit.
+
+**Soft fingers** (a hand whose ``contact_model`` is ``"soft_finger"``,
+:func:`graspopt.hand.protocol.contact_model_of`; the scene keeps their MJCF ``condim``):
+each contact also carries a torsional moment ``m_j`` about its normal ``n_j``, sticking
+like the force: ``Tt_j . dq = dth . n_j`` (the fingertip turns about the normal with the
+object; ``Tt`` the torsion's joint map, :func:`graspopt.forces.joint_map.torsion_torque_map`),
+``m_j`` in each joint's balance (``T f + Tt m + K_p dq = u``) and ``m_j n_j`` in the
+object's moment balance; the cone is ``|(f_t, m_j / rho)| <= mu f_n`` and a sliding
+contact carries no torsion (its friction spent on ``f_t``). Without the torsion two
+point contacts leave the object free to turn about the line through them.
 """
 
 from __future__ import annotations
@@ -36,7 +46,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..forces.joint_map import contact_torque_map
+from ..forces.joint_map import contact_torque_map, torsion_torque_map
+from ..hand.protocol import contact_model_of
 from .hand_scene import SERVO
 
 __all__ = ["ServoForces", "servo_gains", "servo_forces", "servo_pushes", "shake_torques",
@@ -79,6 +90,8 @@ class ServoForces:
         joint resists).
     sliding : tuple of tuple of int
         Per load, the contacts that slide (their sticking force outside the cone).
+    torsion : ndarray (m, k) or None
+        Soft fingers: the torsional moments on the object about each inward normal (N m).
     """
 
     forces: np.ndarray
@@ -90,12 +103,15 @@ class ServoForces:
     held: np.ndarray
     condition: float
     sliding: tuple = ()
+    torsion: np.ndarray | None = None
 
 
-def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray) -> np.ndarray:
-    """The model's matrix over ``z = (dx (6), dq (n), f (3k))`` (module docstring)."""
+def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray, Tt: np.ndarray | None = None,
+            Nn: np.ndarray | None = None) -> np.ndarray:
+    """The model's matrix over ``z = (dx (6), dq (n), f (3k)[, m (k)])`` (module docstring;
+    ``Tt`` ``(n, k)`` the torsion's joint map and ``Nn`` the normals, soft fingers)."""
     n, k = T.shape[0], len(P)
-    N = 6 + n + 3 * k
+    N = 6 + n + (3 if Tt is None else 4) * k
     A = np.zeros((N, N))
     for j, p in enumerate(P):
         r = slice(3 * j, 3 * j + 3)
@@ -104,9 +120,15 @@ def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray) -> np.ndarray:
         A[r, 6:6 + n] = T[:, r].T
         c = 6 + n + 3 * j
         A[3 * k + n:3 * k + n + 3, c:c + 3] = np.eye(3)
-        A[3 * k + n + 3:, c:c + 3] = -A[r, 3:6]  # [p]_x f
+        A[3 * k + n + 3:3 * k + n + 6, c:c + 3] = -A[r, 3:6]  # [p]_x f
     A[3 * k:3 * k + n, 6:6 + n] = np.diag(kp)
-    A[3 * k:3 * k + n, 6 + n:] = T
+    A[3 * k:3 * k + n, 6 + n:6 + n + 3 * k] = T
+    if Tt is not None:  # the torsions: sticking rows, the joints' and the moments' shares
+        m0, r0 = 6 + n + 3 * k, 3 * k + n + 6
+        A[3 * k:3 * k + n, m0:] = Tt
+        A[3 * k + n + 3:3 * k + n + 6, m0:] = Nn.T
+        A[r0:, 6:6 + n] = Tt.T
+        A[r0:, 3:6] = Nn  # the sign of the rows above: their dth is minus the object's turn
     return A
 
 
@@ -137,8 +159,13 @@ def _scales(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _solve_rows(A: np.ndarray, k: int, n: int, Nn: np.ndarray, mu: np.ndarray,
                 sliding: dict) -> None:
-    """Write the sliding contacts' rows into ``A`` in place (:func:`_solve`)."""
+    """Write the sliding contacts' rows into ``A`` in place (:func:`_solve`); a soft
+    finger's sliding contact carries no torsion (``m_j = 0``)."""
+    soft = A.shape[0] == 6 + n + 4 * k
     for j, t in sliding.items():
+        if soft:
+            A[3 * k + n + 6 + j] = 0.0
+            A[3 * k + n + 6 + j, 6 + n + 3 * k + j] = 1.0
         c = 6 + n + 3 * j
         tb = _tangents(Nn[j])
         rows = A[3 * j:3 * j + 3].copy()
@@ -157,11 +184,16 @@ def _residual(A, z, rhs, k, n, Nn, mu, sliding) -> float:
     return float(np.max(np.abs(r * (B @ z - rhs))) / (1.0 + np.max(np.abs(r * rhs))))
 
 
-def _use(f: np.ndarray, Nn: np.ndarray, mu: np.ndarray) -> tuple:
+def _use(f: np.ndarray, Nn: np.ndarray, mu: np.ndarray, m: np.ndarray | None = None,
+         rho: float = 1.0) -> tuple:
+    """Normal forces, tangential forces and friction use ``|(f_t[, m / rho])| / (mu f_n)``."""
     fn = np.einsum("kc,kc->k", f, Nn)
     ftv = f - fn[:, None] * Nn
+    ft = np.linalg.norm(ftv, axis=1)
+    if m is not None:
+        ft = np.hypot(ft, m / rho)
     with np.errstate(divide="ignore", invalid="ignore"):
-        use = np.where(fn > 0, np.linalg.norm(ftv, axis=1) / (mu * fn), np.inf)
+        use = np.where(fn > 0, ft / (mu * fn), np.inf)
     return fn, ftv, use
 
 
@@ -207,7 +239,17 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     K = servo_gains(hand) if kp is None else np.asarray(kp, dtype=float)
     T = contact_torque_map(hand, P, np.repeat(np.eye(3)[None], k, axis=0), placement)
     n = T.shape[0]
-    A = _system(T, P, K)
+    model, rho = contact_model_of(hand)
+    soft = model == "soft_finger"
+    Tt = (torsion_torque_map(hand, P, np.stack([np.vstack([Nn[j], _tangents(Nn[j])])
+                                                for j in range(k)]), placement)
+          if soft else None)
+    A = _system(T, P, K, Tt, Nn)
+    fs = slice(6 + n, 6 + n + 3 * k)
+
+    def use_of(z: np.ndarray) -> tuple:
+        return _use(z[fs].reshape(k, 3), Nn, muv, z[6 + n + 3 * k:] if soft else None, rho)
+
     m = len(W)
     F, Z = np.zeros((m, k, 3)), np.zeros((m, A.shape[0]))
     fu, held, slide = np.zeros(m), np.zeros(m, bool), []
@@ -215,26 +257,26 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     for i in range(m):
         rhs = np.zeros(A.shape[0])
         rhs[3 * k:3 * k + n] = u
-        rhs[3 * k + n:] = -W[i]
+        rhs[3 * k + n:3 * k + n + 6] = -W[i]
         sliding: dict = {}
         z = _solve(A, rhs, k, n, Nn, muv, sliding)
-        fu[i] = float(np.max(_use(z[6 + n:].reshape(k, 3), Nn, muv)[2]))
+        fu[i] = float(np.max(use_of(z)[2]))
         for _ in range(k):
-            fn, ftv, use = _use(z[6 + n:].reshape(k, 3), Nn, muv)
+            fn, ftv, use = use_of(z)
             over = np.where([j not in sliding and fn[j] > 0 for j in range(k)], use, 0.0)
             if not np.max(over) > 1.0:
                 break
             j = int(np.argmax(over))  # the most loaded contact slides first
-            sliding[j] = ftv[j] / np.linalg.norm(ftv[j])
+            sliding[j] = ftv[j] / max(np.linalg.norm(ftv[j]), 1e-300)
             z = _solve(A, rhs, k, n, Nn, muv, sliding)
-        fn, _, use = _use(z[6 + n:].reshape(k, 3), Nn, muv)
+        fn, _, use = use_of(z)
         tau_i = u - z[6:6 + n] * K
         solved = _residual(A, z, rhs, k, n, Nn, muv, sliding) <= 1e-8
         stick = [j for j in range(k) if j not in sliding]
         # every contact sliding: nothing holds the object's slide through the grasp
         held[i] = bool(solved and stick and np.all(fn > 0) and np.all(use[stick] <= 1.0 + 1e-9)
                        and np.all(np.abs(tau_i) <= lim))
-        F[i], Z[i] = z[6 + n:].reshape(k, 3), z
+        F[i], Z[i] = z[fs].reshape(k, 3), z
         slide.append(tuple(sorted(sliding)))
     fn = np.einsum("mkc,kc->mk", F, Nn)
     tau = u - Z[:, 6:6 + n] * K
@@ -242,7 +284,7 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
                        torque_use=np.max(np.abs(tau) / lim, axis=1), motion=Z[:, :6],
                        held=held, condition=float(np.linalg.cond(A * _scales(A)[0][:, None]
                                                                  * _scales(A)[1])),
-                       sliding=tuple(slide))
+                       sliding=tuple(slide), torsion=Z[:, 6 + n + 3 * k:] if soft else None)
 
 
 def servo_pushes(hand, placement, grasp, torques: object, mass: float, com: object,
@@ -309,11 +351,19 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
     holding the most loads (then the least friction use) within every joint's limit.
     Infeasible (a result) when none holds the weight within the limits.
     """
+    import dataclasses
+
     from ..forces.mesh import build_mesh_problem, read_forces
 
     k = len(grasp.points)
     T = contact_torque_map(hand, grasp.points, np.repeat(np.eye(3)[None], k, axis=0),
                            placement)
+    model, rho = contact_model_of(hand)
+    if model == "soft_finger":  # the margin problem with the torsions, u = T f + Tt m
+        grasp = dataclasses.replace(grasp, model=model, torsion_radius=rho)
+        nrm = np.asarray(grasp.normals, dtype=float)
+        Tt = torsion_torque_map(hand, grasp.points, np.stack(
+            [np.vstack([nrm[j], _tangents(nrm[j])]) for j in range(k)]), placement)
     w0 = np.r_[0.0, 0.0, -weight, np.cross(np.asarray(com, dtype=float),
                                            [0.0, 0.0, -weight])]
     best, key_best = None, None
@@ -322,7 +372,8 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
         res = fp.prepare(solver).solve()
         if not res.optimal:
             continue
-        u = T @ np.asarray(read_forces(fp, res.x)[0], dtype=float).ravel()
+        fx, tors = read_forces(fp, res.x)[:2]
+        u = T @ np.asarray(fx, dtype=float).ravel() + (0.0 if tors is None else Tt @ tors)
         sv = servo_pushes(hand, placement, grasp, u, mass, com, accel, weight)
         if np.max(sv.torque_use) > 1.0:
             break  # a larger squeeze needs more torque still

@@ -233,3 +233,47 @@ def test_the_2d_route_holds_a_lift_off_the_contact_line_with_soft_pads(tmp, seed
     hp = hand_forces(g, W, pt, pl, safety=1.0, f_min=0.0)
     assert pt.contact_model == "point_friction" and not hp.holds
     assert hp.capacity[0] < 1e-6
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_servo_model_with_torsion_is_consistent(fingers, seed):
+    """The servo model (graspopt.sim.hand_servo) with soft fingers: its forces and torsions
+    balance the load, its joints balance their command with the finite-difference torque
+    map and the servo spring, and the fingertips move with the object (the contact point
+    and the turn about the normal, one sign of the reported rotation for both)."""
+    from graspopt.sim.hand_servo import servo_forces, servo_gains
+
+    hand = fingers
+    rng = np.random.default_rng(seed + 5)
+    lo, hi = hand.joint_range.T
+    q = lo + (hi - lo) * rng.uniform(0.35, 0.65, hand.n_joints)
+    c = hand.fingertips(q)
+    n_h = (c.mean(axis=0) - c) / np.linalg.norm(c.mean(axis=0) - c, axis=1)[:, None]
+    p_h = c + hand.tip_radii[:, None] * n_h
+    R = Rotation.random(random_state=seed + 20).as_matrix()
+    t = rng.normal(size=3) * 0.2
+    pl = Placement(q, R, t, (0, 1), 0.0, (), float("nan"), True, "")
+    p, nrm = p_h @ R.T + t, n_h @ R.T
+    Jv, Jw = _fd_jacobians(hand, q, p_h)
+    T = np.stack([Jv[j].T @ R.T for j in range(2)], axis=1)  # (n, k, 3): f -> tau
+    Tt = np.stack([Jw[j].T @ (R.T @ nrm[j]) for j in range(2)], axis=1)  # (n, k)
+    # commanded torques of a squeeze, and a small load with a moment about the line
+    f0 = 1.0 * np.stack([nrm[0], nrm[1]])
+    u = np.einsum("nkc,kc->n", T, f0)
+    axis = (p[1] - p[0]) / np.linalg.norm(p[1] - p[0])
+    load = np.r_[rng.normal(size=3) * 1e-3, 2e-5 * axis]
+    sv = servo_forces(hand, pl, p, nrm, MU, u, load[None])
+    assert sv.torsion is not None and sv.held[0]
+    F, M = sv.forces[0], sv.torsion[0]
+    assert np.allclose(F.sum(axis=0), -load[:3], atol=1e-9)
+    assert np.allclose(np.cross(p, F).sum(axis=0) + M @ nrm, -load[3:], atol=1e-10)
+    K = servo_gains(hand)
+    dq = (u - sv.torques[0]) / K
+    assert np.allclose(np.einsum("nkc,kc->n", T, F) + Tt @ M + K * dq, u, atol=1e-6)
+    dp, dth = sv.motion[0, :3], sv.motion[0, 3:]
+    v = np.stack([R @ (Jv[j] @ dq) for j in range(2)])
+    spin = Tt.T @ dq
+    ok = [np.allclose(v, dp + np.cross(sg * dth, p), atol=1e-9)
+          and np.allclose(spin, nrm @ (sg * dth), atol=1e-7) for sg in (1.0, -1.0)]
+    assert any(ok), ok
+    assert np.abs(spin).max() > 1e-6  # the torsion's rows are exercised
