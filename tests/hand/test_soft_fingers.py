@@ -277,3 +277,33 @@ def test_servo_model_with_torsion_is_consistent(fingers, seed):
           and np.allclose(spin, nrm @ (sg * dth), atol=1e-7) for sg in (1.0, -1.0)]
     assert any(ok), ok
     assert np.abs(spin).max() > 1e-6  # the torsion's rows are exercised
+
+
+def test_the_scene_keeps_the_soft_pads():
+    """MuJoCo's own contacts in the jaw's scene (graspopt.sim.hand_scene): condim 4 with
+    the torsional coefficient mu * rho (the pad's 0.00225 / 0.5 m), not the object's; the
+    other hand geoms stay condim 3."""
+    import mujoco
+
+    from graspopt.geometry import Object2D
+    from graspopt.sim.hand_scene import build_hand_scene
+
+    jaw = go.load_hand("parallel_jaw")
+    q = np.array([0.02, 0.02])
+    c = jaw.fingertips(q)
+    R = np.array([[0.0, 1, 0], [0, 0, 1], [1, 0, 0]])  # hand y, z, x -> object x, y, z
+    pl = Placement(q, R, -R @ c.mean(axis=0), (0, 1), 0.0, (), float("nan"), True, "")
+    half = 0.02 + 1e-4  # the pads' inner surfaces at 20 mm, pressed 0.1 mm
+    box = Object2D(np.array([[-half, -0.03], [half, -0.03], [half, 0.03], [-half, 0.03]]))
+    mu = 0.7
+    sc = build_hand_scene(jaw, pl, box, mu=mu)
+    d = sc.data()
+    mujoco.mj_forward(sc.model, d)
+    con = [d.contact[i] for i in range(d.ncon)
+           if {int(d.contact[i].geom[0]), int(d.contact[i].geom[1])} & set(sc.tip_geoms)]
+    assert len(con) == 2
+    for x in con:
+        assert x.dim == 4 and np.allclose(x.friction[:3], [mu, mu, mu * 0.00225 / 0.5])
+    # the other hand geoms (links, palm) stay the scene's point contacts
+    assert len(sc.link_geoms) and np.all(sc.model.geom_condim[sc.link_geoms] == 3)
+    assert np.all(sc.model.geom_priority[sc.link_geoms] == 0)
