@@ -35,24 +35,30 @@ shake with gravity on, under the shake's torques of
 :func:`graspopt.sim.hand_servo.shake_torques` and under the report's own; each push
 predicted by the servo model, :func:`graspopt.sim.hand_mesh.predict_pushes`, and by the
 torque-limited capacity, :func:`graspopt.sim.hand_mesh.capacity_pushes`, side by side);
-the MDH's mesh route and its own shake (``shake_test``) as the baseline row
-(``--baseline 0``: none; its route takes about 12 minutes a mesh here). Every mesh a
+the MDH as the baseline row through its own mesh route as ``ycb3d_shake.py`` runs it
+(``go.grasp_mesh(mesh)``, the thesis hand and every default; ``shake_test``; the weight
+ramp ``ycb3d_shake.weight_ramp``: its rigid fixed-torque multiple against a ramp with
+``CONE_RAMP``), about half a minute a mesh (``--baseline 0``: no MDH row). Every mesh a
 hand does not hold says why (not grasped and the planes' reasons, not simulated because
 a link starts inside the mesh's pieces, the settled grasp not the analysed one, or the
 pushes that fell out against their prediction, with the flags of each wrong one).
 
 Each simulated pair also runs the weight ramp under each torque set
 (``go.simulate(..., ramp=True)``, :func:`graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`: the
-load along the weight ramped under the held torques until slip, its multiple of the weight
-against the servo model's, :func:`graspopt.sim.hand_mesh_ramp.servo_ramp_scale`).
+load along the weight ramped under the held torques until a fingertip's MuJoCo force
+reaches 99 % of its cone, the MDH's ``CONE_RAMP``, its multiple of the weight against the
+servo model's first contact at its cone, :func:`graspopt.sim.hand_mesh_ramp.servo_ramp_scale`;
+each beyond 10 % with the flags naming its causes, :func:`graspopt.sim.hand_mesh_ramp.ramp_flags`).
 
 Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b] [--ycb a,b]
 [--pairs hand:mesh,...] [--jobs N] [--out FILE]`` (``--pairs``: only those YCB pairs;
-``--objects ""``: the YCB part alone, committed as
-``results/hands_ycb.md``; ``--ycb ""``: the prisms alone); ``--servo 0.01,0.02,0.05,0.1``
-instead runs the prisms once per hinge deflection of the servo (rad), side by side
-(committed: ``results/hands_servo.md``, the multi-joint hands); the prisms' run is
-committed as ``results/hands.md``.
+``--ycb ""``: the prisms alone). The YCB part alone, every hand and the MDH row, committed
+as ``results/hands_ycb.md``: ``PYTHONPATH=. nice python benchmarks/hands.py --objects ""
+--jobs 2 --out benchmarks/results/hands_ycb.md``; barrett and allegro with the MDH row,
+``results/hands_ycb_ramp.md``: the same with ``--hands barrett,allegro``;
+``--servo 0.01,0.02,0.05,0.1`` instead runs the prisms once per hinge deflection of the
+servo (rad), side by side (committed: ``results/hands_servo.md``, the multi-joint
+hands); the prisms' run is committed as ``results/hands.md``.
 """
 
 from __future__ import annotations
@@ -278,18 +284,35 @@ def _shake_note(sh, name: str, extra: str = "") -> dict:
 
 
 def _mdh_mesh(name: str) -> dict:
-    """The MDH baseline on one mesh: its mesh route and its own shake (``shake_test``)."""
-    from graspopt.pipeline import run_pipeline_3d
+    """The MDH baseline on one mesh, by its own mesh route as ``ycb3d_shake.py`` runs it:
+    ``go.grasp_mesh(mesh)`` (the thesis hand, the lift task, every default), its shake
+    (``shake_test``, the report's torques, the rigid fixed-torque prediction per push)
+    and its weight ramp (``ycb3d_shake.weight_ramp``: the rigid fixed-torque multiple
+    against the fixed-torque ramp with ``CONE_RAMP``)."""
+    from ycb3d_shake import weight_ramp
+
     from graspopt.pipeline.mesh_contacts import lift_task
     from graspopt.sim.shake import shake_test
 
     m = go.as_mesh(f"ycb:{name}")
     t0 = time.perf_counter()
-    r = run_pipeline_3d(m, task=lift_task(m), max_planes=MESH_PLANES)
+    mass = lift_task(m).mass
+    r = go.grasp_mesh(m)
     if not r.success:
-        return {"note": f"{name}: the mesh route found no grasp"}
-    sh = shake_test(r)
-    return {"grasped": 1, "time": time.perf_counter() - t0, **_shake_note(sh, name)}
+        return {"note": f"{name}: not grasped: {r.message}"}
+    if r.forces is None or not r.forces.feasible:
+        return {"grasped": 1, "note": f"{name}: the report commands no torques"}
+    sh = shake_test(r, mass=mass)
+    wr = weight_ramp(r, mass)
+    dt = time.perf_counter() - t0
+    ramp = {"sim": wr["sim_x"], "pred": wr["pred_x"], "trigger": wr["trig"],
+            "err": (wr["sim_x"] / wr["pred_x"] - 1.0 if np.isfinite(wr["pred_x"])
+                    and wr["pred_x"] > 0 else float("nan")), "flags": []}
+    res = {"grasped": 1, "time": dt, "ramp": [ramp],
+           **_shake_note(sh, name, f"; plane {r.plane.describe()}")}
+    res["note"] += (f"; weight ramp: simulated {ramp['sim']:.4g} / predicted "
+                    f"{ramp['pred']:.4g} weights ({ramp['err']:+.1%}, {ramp['trigger']})")
+    return res
 
 
 def _hand_mesh(hand_name: str, name: str) -> dict:
@@ -344,16 +367,20 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
 
 def _ramp(x) -> dict:
     """A weight ramp's numbers (:class:`graspopt.sim.hand_mesh_ramp.HandRamp`)."""
-    return {"sim": x.simulated, "pred": x.predicted, "err": x.error, "trigger": x.trigger}
+    return {"sim": x.simulated, "pred": x.predicted, "err": x.error, "trigger": x.trigger,
+            "flags": list(x.flags)}
 
 
 def _ramp_note(x) -> str:
-    """A weight ramp in words: the multiples of the weight at slip."""
+    """A weight ramp in words: the multiples of the weight at slip, and its flags."""
     if x.slip is None:
         return f"not simulated ({x.reason}; predicted {x.predicted:.3g} weights)"
+    dg = x.diagnosis or {}
     return (f"simulated {x.simulated:.4g} / predicted {x.predicted:.4g} weights "
             f"({x.error:+.1%}, {x.trigger}; the object moved "
-            f"{x.slip.settled_motion * 1e3:.2g} mm in the second settling under its weight)")
+            f"{x.slip.settled_motion * 1e3:.2g} mm in the second settling under its weight; "
+            f"the model with sliding contacts {dg.get('held', float('nan')):.4g})"
+            + "".join(f"; ramp flag: {f}" for f in x.flags))
 
 
 def _one(job: tuple) -> tuple:
@@ -405,20 +432,33 @@ def _mesh_rows(names, hands, jobs: int = 1, budget: float = 1500.0,
 def _fmt_mesh(rows) -> list[str]:
     out = ["| hand | meshes | grasped (certified) | simulated | median time per mesh (s) | "
            "shake passed | pushes held | pushes predicted to hold | pushes predicted right | "
-           "capacity's right | weight ramps within 10 % | report torques: pushes held | "
+           "capacity's right | weight ramps within 10 % | beyond 10 %: cause flagged | "
+           "report torques: pushes held | "
            "predicted right | capacity's right | weight ramps within 10 % |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         tm = f"{np.median(r['times']):.1f}" if r["times"] else "-"
         n, nr = 6 * r["sim"], 6 * r["r_sim"]
-        cap = f"{r['cap_agree']} / {n}" if "cap_agree" in r else "-"
-        rep = (f"{r['r_held']} / {nr} | {r['r_agree']} / {nr} | {r['r_cap_agree']} / {nr}"
-               if "r_sim" in r else "- | - | -")
+        mdh = r["hand"].startswith("mdh")  # its torques are the report's; no capacity
+        cap = "-" if mdh else f"{r['cap_agree']} / {n}"
+        rep = ("- | - | -" if mdh else
+               f"{r['r_held']} / {nr} | {r['r_agree']} / {nr} | {r['r_cap_agree']} / {nr}")
         out.append(f"| {r['hand']} | {r['tried']} | {r['grasped']} | {r['sim']} | {tm} | "
                    f"{r['shake']} / {r['sim']} | {r['held']} / {n} | {r['pred_hold']} / {n} | "
-                   f"{r['agree']} / {n} | {cap} | {_within(r.get('ramp', []))} | {rep} | "
-                   f"{_within(r.get('r_ramp', []))} |")
+                   f"{r['agree']} / {n} | {cap} | {_within(r.get('ramp', []))} | "
+                   f"{_flagged(r.get('ramp', []))} | {rep} | "
+                   f"{'-' if mdh else _within(r.get('r_ramp', []))} |")
     return out
+
+
+def _flagged(ramps: list) -> str:
+    """``k / m``: of the ``m`` ramps beyond 10 %, the ``k`` carrying a flag other than
+    ``unexplained``."""
+    off = [x for x in ramps if not (np.isfinite(x["err"]) and abs(x["err"]) <= 0.10)]
+    if not off:
+        return "-"
+    named = [x for x in off if x.get("flags") and not x["flags"][0].startswith("unexplained")]
+    return f"{len(named)} / {len(off)}"
 
 
 def _within(ramps: list, tol: float = 0.10) -> str:
@@ -493,18 +533,25 @@ def _mesh_lines(names, mrows) -> list[str]:
              "predicted-vs-held agreement, `capacity's right` that of the torque-limited "
              "capacity (`capacity_pushes`, the prediction before). The last three columns: "
              "the same shake with the report's own torques (`torques=\"report\"`). "
-             "The MDH row is the baseline: "
-             f"`run_pipeline_3d` (at most {MESH_PLANES} planes) and its own `shake_test` "
-             "(the report's torques, its rigid fixed-torque prediction per push). Weight "
+             "The MDH row is the baseline, through its own mesh route as `ycb3d_shake.py` "
+             "runs it: `go.grasp_mesh(mesh)` (the thesis hand, every default), its own "
+             "`shake_test` (the report's torques, its rigid fixed-torque prediction per "
+             "push) and its weight ramp (`ycb3d_shake.weight_ramp`: the rigid fixed-torque "
+             "multiple, the ramp with `CONE_RAMP`). Weight "
              "ramps (`ramp=True`, `graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`), under each "
              "torque set: settled welded under the weight, the load along the weight ramped "
-             "on top of it with the torques held under the servo until the sim layer's "
-             "`slip_test` detects slip, its multiple of the weight against the servo "
-             "model's (`servo_ramp_scale`); `within 10 %` counts those whose simulated "
+             "on top of it with the torques held under the servo until a fingertip's MuJoCo "
+             "force reaches 99 % of its friction cone (the MDH's `CONE_RAMP`), its multiple "
+             "of the weight against the servo model's first contact at its cone "
+             "(`servo_ramp_scale`); `within 10 %` counts those whose simulated "
              "multiple is within 10 % of the predicted (a ramp not simulated, because the "
-             "model loses the weight alone, counts as not within; per mesh below). Time per "
+             "model loses the weight alone, counts as not within; per mesh below); "
+             "`cause flagged`: of those beyond 10 %, the ones whose flags name a cause "
+             "(creep, extra contacts, tips inside the pieces, a joint at its range limit, "
+             "the model outside its small-motion range: `ramp_flags`; the rest "
+             "`unexplained`; the MDH's ramps carry no flags). Time per "
              "mesh: the mesh route plus the simulation under the shake's torques (its "
-             "ramp included).", ""]
+             "ramp included; the MDH's: route, shake and ramp).", ""]
     lines += _fmt_mesh(mrows) + ["", "Per mesh:", ""]
     return lines + [f"- {r['hand']}: {n}" for r in mrows for n in r["notes"]]
 

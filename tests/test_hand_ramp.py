@@ -95,3 +95,40 @@ def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
 def test_a_zero_or_nan_ramp_direction_is_refused(direction):
     with pytest.raises(InvalidInputError, match="direction"):
         servo_ramp_scale(None, None, None, [0.0], direction, 0.2, [0.0, 0.0, 0.0])
+
+
+# --- the ramp's flags (graspopt.sim.hand_mesh_ramp.ramp_flags) on constructed records ----
+
+from graspopt.sim.hand_mesh_ramp import (  # noqa: E402
+    CREEP,
+    MODEL_MOTION,
+    TIP_DEPTH,
+    ramp_flags,
+)
+
+CLEAN = {"settled_motion": 0.05e-3, "extra": [], "tip_depth": 0.2e-3, "model_motion": 0.4e-3,
+         "limit_joints": [], "locked": float("nan")}
+
+
+@pytest.mark.parametrize("error", [0.0, 0.099, -0.1])
+def test_a_ramp_within_10_percent_carries_no_flag_whatever_its_record(error):
+    bad = {**CLEAN, "settled_motion": 5e-3, "extra": ["hand/palm/object_0"]}
+    assert ramp_flags(error, bad) == ()
+
+
+@pytest.mark.parametrize("error", [-0.53, 0.3, float("inf"), float("nan")])
+def test_each_cause_is_named_and_none_is_unexplained(error):
+    assert ramp_flags(error, CLEAN)[0].startswith("unexplained")
+    cases = {"creep": {"settled_motion": CREEP * 2}, "extra contacts": {"extra": ["hand/palm/o"]},
+             "inside the mesh": {"tip_depth": TIP_DEPTH * 2},
+             "range limit": {"limit_joints": ["f2_j2"], "locked": 104.7},
+             "small-motion": {"model_motion": MODEL_MOTION * 2}}
+    for word, change in cases.items():
+        (flag,) = ramp_flags(error, {**CLEAN, **change})
+        assert word in flag
+    both = ramp_flags(error, {**CLEAN, **cases["creep"], **cases["extra contacts"]})
+    assert len(both) == 2 and "hand/palm/o" in both[1]
+    # just under each threshold: not flagged
+    edge = {"settled_motion": CREEP * 0.99, "tip_depth": TIP_DEPTH * 0.99,
+            "model_motion": MODEL_MOTION * 0.99}
+    assert ramp_flags(error, {**CLEAN, **edge})[0].startswith("unexplained")

@@ -130,3 +130,90 @@ def test_flags_name_only_the_wrong_pushes(barrett):
                          translation=np.full(6, 0.01), rotation=np.zeros(6))
     flags = [f for f in push_flags(sv, sh) if not f.startswith("servo model")]
     assert len(flags) == 1 and flags[0].startswith("+y: predicted")
+
+
+def _locked_reference(T, P, K, u, w, lock):
+    """The model with joints ``lock`` held at their range limit, written here with the
+    unknowns in another order, ``(f (3k), dq (n), dp, dth)``: each contact point moves with
+    the object, each free joint balances ``T f + K dq = u``, a locked one ``dq = 0``, the
+    object balances ``w``."""
+    k, n = len(P), T.shape[0]
+    N = 3 * k + n + 6
+    A, b = np.zeros((N, N)), np.zeros(N)
+    fo, qo, xo = 0, 3 * k, 3 * k + n
+    for j, p in enumerate(P):
+        S = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
+        r = slice(3 * j, 3 * j + 3)
+        A[r, qo:qo + n] = T[:, r].T  # the fingertip's motion
+        A[r, xo:xo + 3] = -np.eye(3)
+        A[r, xo + 3:] = S  # -(dth x p) = p x dth
+    for i in range(n):
+        row = 3 * k + i
+        if lock[i]:
+            A[row, qo + i] = 1.0
+        else:
+            A[row, fo:fo + 3 * k] = T[i]
+            A[row, qo + i] = K[i]
+            b[row] = u[i]
+    A[3 * k + n:, fo:fo + 3 * k] = _G(P)
+    b[3 * k + n:] = -w
+    z = np.linalg.solve(A, b)
+    return z[:3 * k].reshape(k, 3), z[qo:qo + n]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_locked_joint_holds_still_and_its_limit_carries_the_rest(barrett, seed):
+    """Joints held at their range limit (``locked``): against the system written here, and
+    as the limit of an ever stiffer servo on them; under random rigid motions."""
+    rng = np.random.default_rng(10 + seed)
+    R, t = _rot(rng), rng.uniform(-0.3, 0.3, 3)
+    p, P, N = _grasp(barrett, R, t)
+    u = rng.uniform(0.2, 0.6, 6)
+    lock = np.zeros(6, bool)
+    lock[rng.choice(6, 2, replace=False)] = True
+    K = servo_gains(barrett)
+    T = contact_torque_map(barrett, P, np.repeat(np.eye(3)[None], 3, axis=0), p)
+    W = rng.normal(scale=[1, 1, 1, 0.05, 0.05, 0.05], size=(3, 6))
+    sv = servo_forces(barrett, p, P, N, 1e6, u, W, locked=lock)
+    stiff = servo_forces(barrett, p, P, N, 1e6, u, W, kp=np.where(lock, K * 1e7, K))
+    for i, w in enumerate(W):
+        f, dq = _locked_reference(T, P, K, u, w, lock)
+        assert np.allclose(sv.forces[i], f, atol=1e-7)
+        assert np.allclose(sv.torques[i][lock], u[lock])  # the servo adds nothing there
+        assert np.allclose(sv.limit_torque[i][lock], (T @ f.ravel() - u)[lock], atol=1e-7)
+        assert np.allclose(sv.limit_torque[i][~lock], 0.0)
+        assert np.allclose(stiff.forces[i], f, atol=1e-4 * np.abs(f).max())
+    free = servo_forces(barrett, p, P, N, 1e6, u, W)
+    assert not np.allclose(free.forces, sv.forces, atol=1e-3)  # locking changes the answer
+
+
+def test_limit_joints_are_those_at_a_range_end_the_load_pushes_into(barrett):
+    """Joint 1 at its upper end, joint 4 at its lower: each read as at its limit exactly
+    when the free model's deflection (from the system written here) pushes past that end."""
+    from types import SimpleNamespace
+
+    from graspopt.sim.hand_mesh_ramp import limit_joints
+
+    lo, hi = np.asarray(barrett.joint_range, dtype=float).T
+    q = np.array([1.0, hi[1], 0.8, 0.3, lo[4], 0.6])
+    p = Placement(q=q, rotation=np.eye(3), translation=np.zeros(3), fingers=(0, 1, 2),
+                  residual=0.0, at_limit=(), self_clearance=np.nan, reachable=True, reason="")
+    tips = barrett.fingertips(q)
+    n = tips.mean(axis=0) + [0.0, 0.0, 0.03] - tips
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    P = tips + barrett.tip_radii[:, None] * n
+    g = SimpleNamespace(points=P, normals=n, mu=1e6)
+    T = contact_torque_map(barrett, P, np.repeat(np.eye(3)[None], 3, axis=0), p)
+    K = servo_gains(barrett)
+    rng = np.random.default_rng(3)
+    seen = set()
+    for _ in range(12):
+        u = rng.uniform(-0.5, 0.5, 6)
+        w = rng.normal(scale=[2, 2, 2, 0.1, 0.1, 0.1])
+        _, dq = _locked_reference(T, P, K, u, w, np.zeros(6, bool))
+        want = np.zeros(6, bool)
+        want[1], want[4] = dq[1] > 0, dq[4] < 0
+        got = limit_joints(barrett, p, g, u, w)
+        assert np.array_equal(got, want)
+        seen.add((bool(want[1]), bool(want[4])))
+    assert len(seen) >= 3  # both ends read both ways

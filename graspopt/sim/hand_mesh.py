@@ -326,8 +326,9 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
     if out.success and len(dirs):
         from .hand_mesh_ramp import hand_mesh_ramp
 
-        out = replace(out, ramp=tuple(hand_mesh_ramp(out.objects["scene"], f["grasp"],
-                                                     f["torques"], d) for d in dirs))
+        out = replace(out, ramp=tuple(hand_mesh_ramp(
+            out.objects["scene"], f["grasp"], f["torques"], d,
+            tip_depth=out.geometry.get("tip_depth")) for d in dirs))
     return out
 
 

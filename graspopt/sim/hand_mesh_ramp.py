@@ -10,15 +10,25 @@ again for 0.3 s (the slip test's own settling, the torques held; the servo's ref
 set again), and from there, where motion is measured, the load ``W_0 + s d``
 applied at the centre of mass (``W_0`` the weight along the mesh frame's ``-z``, ``d`` a
 unit force), ``s`` ramped fast to 60 % of the prediction and slowly beyond, the torques
-held. The answer is the load along ``d`` at slip in weights, ``(W_0 . d + s) / (m g)``:
-for the weight ramp (``d = -z``) the multiple of the weight the grasp lets go at, as the
-MDH's mesh route reports it (``benchmarks/ycb3d_shake.py:weight_ramp``).
+held. Slip is detected by the MDH's protocol (:data:`RAMP_OPTS`, the simulation layer's
+:data:`~graspopt.sim.slip.CONE_RAMP`): where a fingertip's MuJoCo force reaches 99 % of
+its friction cone, the motion checks loosened to catch a fall (5 mm; 30 mm per predicted
+load), since a motion threshold reads creep under a large squeeze as slip
+(``benchmarks/results/ycb3d_ramp_limits.md``). The answer is the load along ``d`` at
+slip in weights, ``(W_0 . d + s) / (m g)``: for the weight ramp (``d = -z``) the
+multiple of the weight the grasp lets go at, as the MDH's mesh route reports it
+(``benchmarks/ycb3d_shake.py:weight_ramp``).
 
 The prediction (:func:`servo_ramp_scale`) is the servo model's
 (:func:`graspopt.sim.hand_servo.servo_forces`: rigid sticking contacts, a contact sliding
 where its force leaves its cone, the joints springs about the settled pose), at the same
 commanded torques: the load ``W_0 + s d`` doubled from ``s = m g / 8`` until the model
-loses it, then bisected to a relative 1e-4 between the last held and the first lost. Not
+loses it, then bisected to a relative 1e-4 between the last held and the first lost.
+Lost (``criterion="cone"``, the default, the event the detector reads) where a contact's
+sticking force first reaches its cone; ``criterion="held"`` continues past it with that
+contact sliding (:func:`~graspopt.sim.hand_servo.servo_forces`' ``held``), which the
+small-motion model answers with motions of centimetres and tens of degrees
+(``benchmarks/results/hand_ramp_diag.md``): outside its range, so not the prediction. Not
 the torque-limited fixed-torque LP (:func:`graspopt.sim.predict.fixed_torque_scale_6d`,
 the MDH's): a hand with more joints than its contacts' force components leave free has
 no rigid prediction under fixed torques (its torque equations overdetermine the forces,
@@ -27,6 +37,18 @@ decides them. A model loss at ``s`` is any of: a contact lifting off, a sticking
 outside its cone with every contact sliding, a joint beyond its limit, no equilibrium;
 the first loss found along the doubling is the prediction (the held set need not be an
 interval in ``s``).
+
+A simulated multiple more than :data:`RAMP_AGREE` from the predicted one carries flags
+naming its causes (:func:`ramp_flags`, in ``HandRamp.flags`` and the report's line):
+creep under the weight before the ramp (the second settling moved the object more than
+:data:`CREEP`), extra contacts (links or the palm on the object during the ramp), tips
+starting inside the mesh's pieces (deeper than :data:`TIP_DEPTH`), joints at a range
+limit that the load pushes into (MuJoCo's soft limit carries torque the model gives the
+servo; the model with them locked, ``servo_forces(locked=)``, is given beside), and the
+model outside its small-motion range (its predicted motion of the centre of mass at the
+limit, the translation plus the arc at the half-size, beyond :data:`MODEL_MOTION`); none
+of them: ``unexplained``. The thresholds were chosen on the four grasps of
+``hand_ramp_diag.md`` and checked on the rest of ``hands_ycb_ramp.md``.
 """
 
 from __future__ import annotations
@@ -35,17 +57,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_array, as_scalar
+from .._validate import as_array, as_choice, as_scalar
 from ..errors import InvalidInputError
 from .shake import G
-from .slip import SlipResult, slip_test
+from .slip import CONE_RAMP, SlipResult, slip_test
 
-__all__ = ["HandRamp", "servo_ramp_scale", "hand_mesh_ramp", "WEIGHT_DOWN", "RAMP_TOL"]
+__all__ = ["HandRamp", "servo_ramp_scale", "hand_mesh_ramp", "ramp_flags", "limit_joints",
+           "WEIGHT_DOWN", "RAMP_TOL", "RAMP_OPTS", "RAMP_AGREE", "CREEP", "TIP_DEPTH",
+           "MODEL_MOTION", "LIMIT_TOL"]
 
 #: The weight ramp's direction: a unit force along the mesh frame's ``-z``.
 WEIGHT_DOWN = np.array([0.0, 0.0, -1.0])
 #: Relative tolerance of :func:`servo_ramp_scale`'s bisection (unitless).
 RAMP_TOL = 1e-4
+#: The slip detector's options (:func:`~graspopt.sim.slip.slip_test`): the MDH's.
+RAMP_OPTS = dict(CONE_RAMP)
+#: The agreement a ramp is held to: ``|simulated / predicted - 1|`` (unitless), the MDH's.
+RAMP_AGREE = 0.10
+#: Creep flagged: the object's motion in the second settling under its weight (m).
+CREEP = 0.5e-3
+#: Tips flagged as starting inside the mesh's pieces beyond this depth (m).
+TIP_DEPTH = 2e-3
+#: The model's small-motion range: its centre of mass motion at the limit (m).
+MODEL_MOTION = 5e-3
+#: A joint within this of its range's end is at its limit (rad; m for slides).
+LIMIT_TOL = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,6 +102,14 @@ class HandRamp:
         ``inf``: held up to ``2**20`` weights).
     reason : str
         Why the ramp was not simulated.
+    flags : tuple of str
+        Why the simulated multiple is more than :data:`RAMP_AGREE` from the predicted
+        (:func:`ramp_flags`); empty when it is within.
+    diagnosis : dict or None
+        What the flags read: ``settled_motion``, ``tip_depth``, ``model_motion`` (m),
+        ``extra`` (geom names), ``limit_joints`` (names), ``locked`` and ``held``
+        (the model's multiples with those joints locked and with sliding contacts, in
+        weights).
     """
 
     direction: np.ndarray
@@ -73,6 +117,8 @@ class HandRamp:
     slip: SlipResult | None
     predicted_s: float
     reason: str = ""
+    flags: tuple = ()
+    diagnosis: dict | None = None
 
     @property
     def base(self) -> float:
@@ -109,7 +155,8 @@ class HandRamp:
         """Plain numbers (the shared encoder's input)."""
         return {"direction": self.direction, "weight": self.weight,
                 "predicted": self.predicted, "simulated": self.simulated,
-                "error": self.error, "trigger": self.trigger, "reason": self.reason}
+                "error": self.error, "trigger": self.trigger, "reason": self.reason,
+                "flags": list(self.flags), "diagnosis": self.diagnosis}
 
 
 def _unit(direction: object) -> np.ndarray:
@@ -129,7 +176,8 @@ def _loads(weight: float, d: np.ndarray, com: np.ndarray, s: np.ndarray) -> np.n
 
 def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
                      mass: float, com: object, kp: object = None,
-                     tol: float = RAMP_TOL) -> float:
+                     tol: float = RAMP_TOL, criterion: str = "cone",
+                     locked: object = None) -> float:
     """The servo model's added load ``s`` (N) along ``direction`` on top of the weight at
     which it first loses the grasp (module docstring).
 
@@ -152,6 +200,11 @@ def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
         Servo stiffness (default the scene's, :func:`~graspopt.sim.hand_servo.servo_gains`).
     tol : float
         Relative tolerance of the bisection.
+    criterion : {"cone", "held"}
+        Lost where a sticking force first reaches its cone, or where the model with
+        sliding contacts loses it (module docstring).
+    locked : array_like (n_joints,) of bool, optional
+        Joints held at their range limit (:func:`~graspopt.sim.hand_servo.servo_forces`).
 
     Returns
     -------
@@ -165,11 +218,12 @@ def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
     w = as_scalar("mass", mass, 0.0, strict_low=True, unit="kg") * G
     c = as_array("com (m)", com, (3,))
     u = as_array("torques (N m)", torques, (hand.n_joints,))
+    crit = as_choice("criterion", criterion, ("cone", "held"))
 
     def held(s: float) -> bool:
         sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u,
-                          _loads(w, d, c, np.array([s])), kp)
-        return bool(sv.held[0])
+                          _loads(w, d, c, np.array([s])), kp, locked)
+        return bool(sv.held[0]) and (crit == "held" or not sv.sliding[0])
 
     if not held(0.0):
         return 0.0
@@ -182,6 +236,86 @@ def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if held(mid) else (lo, mid)
     return lo
+
+
+def limit_joints(hand, placement, grasp, torques: object, load: object,
+                 kp: object = None, tol: float = LIMIT_TOL) -> np.ndarray:
+    """Joints at a range limit at the placement (within ``tol``) that the servo model's
+    deflection under ``load`` (a wrench (6,), N, N m about the mesh frame's origin)
+    pushes into it: ``(n_joints,)`` of bool (what MuJoCo's limit constraint holds)."""
+    from .hand_servo import servo_forces, servo_gains
+
+    K = servo_gains(hand) if kp is None else np.asarray(kp, dtype=float)
+    u = np.asarray(torques, dtype=float)
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    q = np.asarray(placement.q, dtype=float)
+    sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u,
+                      np.asarray(load, dtype=float)[None], K)
+    dq = (u - sv.torques[0]) / K  # tau = u - K dq
+    return ((q >= hi - tol) & (dq > 0)) | ((q <= lo + tol) & (dq < 0))
+
+
+def _diagnose(hand, placement, grasp, u: np.ndarray, d: np.ndarray, mass: float,
+              com: np.ndarray, s_p: float, half: float, kp: object) -> dict:
+    """The model's side of the flags (:func:`ramp_flags`) at the predicted load ``s_p``:
+    its motion of the centre of mass (m), the joints the load pushes into their limits,
+    the multiples (weights) with them locked and with sliding contacts."""
+    from .hand_servo import servo_forces
+
+    w = mass * G
+    W = _loads(w, d, com, np.array([s_p]))
+    sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u, W, kp)
+    dp, dth = sv.motion[0, :3], sv.motion[0, 3:]
+    base = float(WEIGHT_DOWN @ d)
+    lock = limit_joints(hand, placement, grasp, u, W[0], kp)
+    s_l = (servo_ramp_scale(hand, placement, grasp, u, d, mass, com, kp, locked=lock)
+           if lock.any() else float("nan"))
+    s_h = servo_ramp_scale(hand, placement, grasp, u, d, mass, com, kp, criterion="held")
+    return {"model_motion": float(np.linalg.norm(dp + np.cross(dth, com))
+                                  + half * np.linalg.norm(dth)),
+            "limit_joints": [hand.joint_names[j] for j in np.flatnonzero(lock)],
+            "locked": base + s_l / w, "held": base + s_h / w}
+
+
+def ramp_flags(error: float, diagnosis: dict) -> tuple:
+    """Why a ramp's simulated multiple is more than :data:`RAMP_AGREE` from the predicted
+    (module docstring): one line per cause found, ``unexplained`` when none is; empty
+    when within.
+
+    Parameters
+    ----------
+    error : float
+        ``simulated / predicted - 1`` (nan or inf: no agreement).
+    diagnosis : dict
+        ``settled_motion`` (m, the second settling), ``extra`` (geom names of contacts
+        other than the fingertips' seen during the ramp), ``tip_depth`` (m, the deepest
+        fingertip's start in the pieces), ``model_motion`` (m), ``limit_joints``
+        (names) and ``locked`` (weights, the model with them locked).
+    """
+    if np.isfinite(error) and abs(error) <= RAMP_AGREE:
+        return ()
+    g = diagnosis.get
+    out = []
+    if g("settled_motion", 0.0) > CREEP:
+        out.append(f"creep under the weight before the ramp: the object moved "
+                   f"{g('settled_motion') * 1e3:.2g} mm in the second settling (over "
+                   f"{CREEP * 1e3:g} mm)")
+    if g("extra"):
+        out.append(f"extra contacts during the ramp: {', '.join(g('extra'))} on the object "
+                   "(the model has the fingertips only)")
+    if g("tip_depth", 0.0) > TIP_DEPTH:
+        out.append(f"tips start up to {g('tip_depth') * 1e3:.2g} mm inside the mesh's pieces "
+                   f"(over {TIP_DEPTH * 1e3:g} mm): MuJoCo's contacts are not the model's")
+    if g("limit_joints"):
+        out.append(f"joints {', '.join(g('limit_joints'))} at their range limit, pushed into "
+                   "it by the load: MuJoCo's soft limit carries torque the model gives the "
+                   f"servo (the model with them locked: {g('locked'):.4g} weights)")
+    if g("model_motion", 0.0) > MODEL_MOTION:
+        out.append(f"model outside its small-motion range: its centre of mass moves "
+                   f"{g('model_motion') * 1e3:.2g} mm at the limit (over "
+                   f"{MODEL_MOTION * 1e3:g} mm)")
+    return tuple(out) or ("unexplained: no creep, extra contact, tip inside the pieces, "
+                          "joint at its limit or large model motion found",)
 
 
 class _Settled:
@@ -204,8 +338,9 @@ class _Settled:
         return d
 
 
+# size: the prediction, the ramp with its contact record, then the flags
 def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOWN,
-                   kp: object = None, **opts) -> HandRamp:
+                   kp: object = None, tip_depth: object = None, **opts) -> HandRamp:
     """The load along ``direction`` ramped on top of the weight under the commanded
     ``torques`` held by the servo, until slip, against :func:`servo_ramp_scale` (module
     docstring).
@@ -223,8 +358,11 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
         The ramped force's direction (default the weight's, ``-z``).
     kp : array_like (n_joints,), optional
         The model's servo stiffness (default the scene's).
+    tip_depth : array_like, optional
+        Each fingertip's start inside the mesh's pieces (m; ``placement_contacts``'),
+        for the flags.
     **opts
-        :data:`~graspopt.sim.slip.SLIP_DEFAULTS`.
+        :data:`~graspopt.sim.slip.SLIP_DEFAULTS` over :data:`RAMP_OPTS`.
 
     Returns
     -------
@@ -248,8 +386,17 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     dvec = np.r_[d, np.cross(com, d)]
     base = np.r_[w0, np.cross(com, w0)]
 
+    from .run import contacts
+
+    extra: set = set()
+    step = [0]
+
     def load(sm, data, wrench):  # the weight stays on; wrench is s * dvec
         apply_wrench_6d(sm, data, base + wrench)
+        step[0] += 1
+        if step[0] % 10 == 0:  # contacts other than the fingertips', every 10 ms
+            extra.update(_names(sm, c["geoms"]) for c in contacts(sm, data)
+                         if c["kind"] != "tip-object" and c["force"] > 0)
 
     def settled(sm, data):  # the servo about the pose settled a second time
         sm.hold(sm.hand_q(data))
@@ -258,5 +405,18 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     # free under the weight from the settled grasp; its motion is measured from there
     res = slip_test(_Settled(scene, grasp, u, w0), scene.placement.q, dvec, s_p, u,
                     law="fixed", pose=pose_6d, load=load, settled=settled,
-                    **{"close": 0.0, **opts})
-    return HandRamp(d, w, res, s_p)
+                    **{**RAMP_OPTS, "close": 0.0, **opts})
+    out = HandRamp(d, w, res, s_p)
+    diag = {"settled_motion": res.settled_motion, "extra": sorted(extra),
+            "tip_depth": float(np.max(tip_depth)) if tip_depth is not None else 0.0,
+            **_diagnose(scene.hand, scene.placement, grasp, u, d, scene.mass, com, s_p,
+                        0.5 * msh.size, kp)}
+    return HandRamp(d, w, res, s_p, flags=ramp_flags(out.error, diag), diagnosis=diag)
+
+
+def _names(sm, geoms: tuple) -> str:
+    """A contact's two geoms by name (``a/b``)."""
+    import mujoco
+
+    return "/".join(mujoco.mj_id2name(sm.model, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or str(g)
+                    for g in geoms)

@@ -312,6 +312,7 @@ class HandSimReport:
                 f"simulated {r.simulated:.4g} / predicted {r.predicted:.4g} weights "
                 f"({r.error:+.2%}, {r.trigger})" if r.slip is not None else
                 f"not simulated ({r.reason}; predicted {r.predicted:.4g} weights)"))
+            lines += [f"    ramp flag: {f}" for f in getattr(r, "flags", ())]
         if self.shake is not None:
             lines.append(f"  shake: {'PASSED' if self.shake.passed else 'failed'} "
                          f"({int(np.sum(self.shake.held))} / 6 pushes held)")

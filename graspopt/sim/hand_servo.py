@@ -79,6 +79,8 @@ class ServoForces:
         joint resists).
     sliding : tuple of tuple of int
         Per load, the contacts that slide (their sticking force outside the cone).
+    limit_torque : ndarray (m, n_joints) or None
+        The torque the range limit carries on each ``locked`` joint (N m; 0 elsewhere).
     """
 
     forces: np.ndarray
@@ -90,10 +92,13 @@ class ServoForces:
     held: np.ndarray
     condition: float
     sliding: tuple = ()
+    limit_torque: np.ndarray | None = None
 
 
-def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray) -> np.ndarray:
-    """The model's matrix over ``z = (dx (6), dq (n), f (3k))`` (module docstring)."""
+def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray,
+            locked: np.ndarray | None = None) -> np.ndarray:
+    """The model's matrix over ``z = (dx (6), dq (n), f (3k))`` (module docstring); a
+    ``locked`` joint's torque row is ``dq_i = 0`` instead (its range limit holds it)."""
     n, k = T.shape[0], len(P)
     N = 6 + n + 3 * k
     A = np.zeros((N, N))
@@ -107,6 +112,9 @@ def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray) -> np.ndarray:
         A[3 * k + n + 3:, c:c + 3] = -A[r, 3:6]  # [p]_x f
     A[3 * k:3 * k + n, 6:6 + n] = np.diag(kp)
     A[3 * k:3 * k + n, 6 + n:] = T
+    for i in np.flatnonzero(np.zeros(n, bool) if locked is None else locked):
+        A[3 * k + i] = 0.0
+        A[3 * k + i, 6 + i] = 1.0
     return A
 
 
@@ -167,7 +175,8 @@ def _use(f: np.ndarray, Nn: np.ndarray, mu: np.ndarray) -> tuple:
 
 # size: the sticking solve, then the slipping contacts released one round at a time
 def servo_forces(hand, placement, points: object, normals: object, mu: object,
-                 torques: object, loads: object, kp: object = None) -> ServoForces:
+                 torques: object, loads: object, kp: object = None,
+                 locked: object = None) -> ServoForces:
     """The servo model's contact forces for each load (module docstring).
 
     The contact whose sticking force is farthest outside its cone slides (its tangential
@@ -189,6 +198,9 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
         External wrenches on the object (N, N m about the object frame's origin).
     kp : array_like (n_joints,), optional
         Servo stiffness (default :func:`servo_gains`).
+    locked : array_like (n_joints,) of bool, optional
+        Joints held at their range limit (``dq_i = 0``: the limit's constraint carries
+        ``(T f)_i - u_i``, ``limit_torque``; the servo gives ``u_i``). Default none.
 
     Returns
     -------
@@ -207,14 +219,15 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     K = servo_gains(hand) if kp is None else np.asarray(kp, dtype=float)
     T = contact_torque_map(hand, P, np.repeat(np.eye(3)[None], k, axis=0), placement)
     n = T.shape[0]
-    A = _system(T, P, K)
+    lock = np.zeros(n, bool) if locked is None else np.asarray(locked, dtype=bool)
+    A = _system(T, P, K, lock)
     m = len(W)
     F, Z = np.zeros((m, k, 3)), np.zeros((m, A.shape[0]))
     fu, held, slide = np.zeros(m), np.zeros(m, bool), []
     lim = np.asarray(hand.torque_limits, dtype=float)
     for i in range(m):
         rhs = np.zeros(A.shape[0])
-        rhs[3 * k:3 * k + n] = u
+        rhs[3 * k:3 * k + n] = np.where(lock, 0.0, u)
         rhs[3 * k + n:] = -W[i]
         sliding: dict = {}
         z = _solve(A, rhs, k, n, Nn, muv, sliding)
@@ -238,11 +251,12 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
         slide.append(tuple(sorted(sliding)))
     fn = np.einsum("mkc,kc->mk", F, Nn)
     tau = u - Z[:, 6:6 + n] * K
+    limit_tau = np.where(lock, F.reshape(m, -1) @ T.T - u, 0.0)
     return ServoForces(forces=F, normal=fn, friction_use=fu, torques=tau,
                        torque_use=np.max(np.abs(tau) / lim, axis=1), motion=Z[:, :6],
                        held=held, condition=float(np.linalg.cond(A * _scales(A)[0][:, None]
                                                                  * _scales(A)[1])),
-                       sliding=tuple(slide))
+                       sliding=tuple(slide), limit_torque=limit_tau)
 
 
 def servo_pushes(hand, placement, grasp, torques: object, mass: float, com: object,
