@@ -260,8 +260,10 @@ def _mdh_row(objects) -> dict:
 #: openings span).
 YCB = ("005_tomato_soup_can", "009_gelatin_box", "003_cracker_box", "004_sugar_box",
        "010_potted_meat_can", "006_mustard_bottle")
-#: Grasp planes each hand's mesh route tries (the MDH baseline's ``max_planes`` too).
+#: Grasp planes each hand's mesh route tries.
 MESH_PLANES = 3
+#: The weight ramps' protocols, side by side (:func:`graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`).
+PROTOCOLS = ("cone", "motion")
 
 
 def _mesh_row(hand: str) -> dict:
@@ -327,9 +329,9 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
     if not r.success:
         why = "; ".join(f"plane {a.plane}: {a.reason}" for a in r.attempts[:2])
         return {"note": f"{name}: not grasped: {r.message} ({why})"}
-    out = go.simulate(m, report=r, torques="shake", ramp=True)
+    out = go.simulate(m, report=r, torques="shake", ramp=True, ramp_protocol=PROTOCOLS)
     dt = time.perf_counter() - t0
-    rep = go.simulate(m, report=r, torques="report", ramp=True)
+    rep = go.simulate(m, report=r, torques="report", ramp=True, ramp_protocol=PROTOCOLS)
     shake_err = ""
     f = r.forces
     where = (f"plane {r.plane_index}, fingers {list(r.placement.fingers)}, capacity "
@@ -368,18 +370,16 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
 def _ramp(x) -> dict:
     """A weight ramp's numbers (:class:`graspopt.sim.hand_mesh_ramp.HandRamp`)."""
     return {"sim": x.simulated, "pred": x.predicted, "err": x.error, "trigger": x.trigger,
-            "flags": list(x.flags)}
+            "flags": list(x.flags), "protocol": x.protocol}
 
 
 def _ramp_note(x) -> str:
     """A weight ramp in words: the multiples of the weight at slip, and its flags."""
     if x.slip is None:
         return f"not simulated ({x.reason}; predicted {x.predicted:.3g} weights)"
-    dg = x.diagnosis or {}
-    return (f"simulated {x.simulated:.4g} / predicted {x.predicted:.4g} weights "
-            f"({x.error:+.1%}, {x.trigger}; the object moved "
-            f"{x.slip.settled_motion * 1e3:.2g} mm in the second settling under its weight; "
-            f"the model with sliding contacts {dg.get('held', float('nan')):.4g})"
+    return (f"({x.protocol}) simulated {x.simulated:.4g} / predicted {x.predicted:.4g} "
+            f"weights ({x.error:+.1%}, {x.trigger}; the object moved "
+            f"{x.slip.settled_motion * 1e3:.2g} mm in the second settling under its weight)"
             + "".join(f"; ramp flag: {f}" for f in x.flags))
 
 
@@ -447,21 +447,35 @@ def _fmt_mesh(rows) -> list[str]:
                    f"{r['shake']} / {r['sim']} | {r['held']} / {n} | {r['pred_hold']} / {n} | "
                    f"{r['agree']} / {n} | {cap} | {_within(r.get('ramp', []))} | "
                    f"{_flagged(r.get('ramp', []))} | {rep} | "
-                   f"{'-' if mdh else _within(r.get('r_ramp', []))} |")
+                   + ("-" if mdh else f"{_within(r.get('r_ramp', []))}; beyond 10 %, cause "
+                      f"flagged: {_flagged(r.get('r_ramp', []))}") + " |")
     return out
+
+
+def _within(ramps: list, tol: float = 0.10) -> str:
+    """``k / n`` of the cone protocol's ramps (:func:`_within_of`), then the motion
+    protocol's in brackets where there are any."""
+    cone = _within_of([x for x in ramps if x.get("protocol", "cone") == "cone"], tol)
+    mot = [x for x in ramps if x.get("protocol") == "motion"]
+    return cone + (f" (motion: {_within_of(mot, tol)})" if mot else "")
 
 
 def _flagged(ramps: list) -> str:
     """``k / m``: of the ``m`` ramps beyond 10 %, the ``k`` carrying a flag other than
     ``unexplained``."""
-    off = [x for x in ramps if not (np.isfinite(x["err"]) and abs(x["err"]) <= 0.10)]
-    if not off:
-        return "-"
-    named = [x for x in off if x.get("flags") and not x["flags"][0].startswith("unexplained")]
-    return f"{len(named)} / {len(off)}"
+    out = []
+    for pr in ("cone", "motion"):
+        off = [x for x in ramps if x.get("protocol", "cone") == pr
+               and not (np.isfinite(x["err"]) and abs(x["err"]) <= 0.10)]
+        named = [x for x in off
+                 if x.get("flags") and not x["flags"][0].startswith("unexplained")]
+        if off:
+            out.append(f"{len(named)} / {len(off)}" if pr == "cone" else
+                       f"(motion: {len(named)} / {len(off)})")
+    return " ".join(out) or "-"
 
 
-def _within(ramps: list, tol: float = 0.10) -> str:
+def _within_of(ramps: list, tol: float = 0.10) -> str:
     """``k / n``: the ramps whose simulated multiple is within ``tol`` of the predicted
     (one not simulated or without a prediction counts as not within)."""
     if not ramps:
@@ -549,7 +563,10 @@ def _mesh_lines(names, mrows) -> list[str]:
              "`cause flagged`: of those beyond 10 %, the ones whose flags name a cause "
              "(creep, extra contacts, tips inside the pieces, a joint at its range limit, "
              "the model outside its small-motion range: `ramp_flags`; the rest "
-             "`unexplained`; the MDH's ramps carry no flags). Time per "
+             "`unexplained`; the MDH's ramps carry no flags). In brackets, `motion`: the "
+             "same ramp by the protocol used before (slip at 1 mm of motion or sliding per "
+             "unit of load, the sim layer's defaults) against the model continued with "
+             "its sliding contacts (`criterion=\"held\"`), side by side. Time per "
              "mesh: the mesh route plus the simulation under the shake's torques (its "
              "ramp included; the MDH's: route, shake and ramp).", ""]
     lines += _fmt_mesh(mrows) + ["", "Per mesh:", ""]

@@ -282,7 +282,8 @@ def capacity_pushes(fields: dict, solver: str | None = None) -> np.ndarray:
 # size: the torques chosen, the run, then its prediction and flags
 def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str = "coacd",
                               predict: bool = True, torques: str = "report",
-                              ramp: object = False, **scene_kw) -> HandSimReport:
+                              ramp: object = False, ramp_protocol: object = "cone",
+                              **scene_kw) -> HandSimReport:
     """:func:`simulate_hand_mesh` of a ``grasp_mesh(mesh, hand=...)`` report: its hand,
     placement, contacts and mass (:func:`hand_mesh_report_fields`) and the commanded
     ``torques``: ``"report"`` (the task load's, row 0 of ``report.forces.torques``) or
@@ -296,12 +297,18 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
     (:func:`graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`: the load along the weight ramped
     under the same torques until slip, against the servo model's multiple), an array
     ``(m, 3)`` a ramp per force direction (mesh frame), each from a fresh settle, in
-    ``HandSimReport.ramp``; default off. ``go.simulate(mesh, report=r)`` calls this."""
+    ``HandSimReport.ramp``; default off; ``ramp_protocol`` ``"cone"`` (default),
+    ``"motion"`` or both, a ramp per direction and protocol
+    (:func:`~graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`'s ``protocol``).
+    ``go.simulate(mesh, report=r)`` calls this."""
     from .hand_servo import push_flags, shake_torques
     from .shake import SHAKE_DEFAULTS
 
     kind = as_choice("torques", torques, ("report", "shake"))
     dirs = _ramp_directions(ramp)
+    protos = (ramp_protocol,) if isinstance(ramp_protocol, str) else tuple(ramp_protocol)
+    for pr in protos:
+        as_choice("ramp_protocol", pr, ("cone", "motion"))
     f = hand_mesh_report_fields(report, mesh)
     notes: tuple = ()
     if kind == "shake":
@@ -328,7 +335,8 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
 
         out = replace(out, ramp=tuple(hand_mesh_ramp(
             out.objects["scene"], f["grasp"], f["torques"], d,
-            tip_depth=out.geometry.get("tip_depth")) for d in dirs))
+            tip_depth=out.geometry.get("tip_depth"), protocol=pr)
+            for d in dirs for pr in protos))
     return out
 
 

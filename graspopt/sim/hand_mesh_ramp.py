@@ -110,6 +110,8 @@ class HandRamp:
         ``extra`` (geom names), ``limit_joints`` (names), ``locked`` and ``held``
         (the model's multiples with those joints locked and with sliding contacts, in
         weights).
+    protocol : str
+        ``"cone"`` or ``"motion"`` (:func:`hand_mesh_ramp`).
     """
 
     direction: np.ndarray
@@ -119,6 +121,7 @@ class HandRamp:
     reason: str = ""
     flags: tuple = ()
     diagnosis: dict | None = None
+    protocol: str = "cone"
 
     @property
     def base(self) -> float:
@@ -156,7 +159,8 @@ class HandRamp:
         return {"direction": self.direction, "weight": self.weight,
                 "predicted": self.predicted, "simulated": self.simulated,
                 "error": self.error, "trigger": self.trigger, "reason": self.reason,
-                "flags": list(self.flags), "diagnosis": self.diagnosis}
+                "flags": list(self.flags), "diagnosis": self.diagnosis,
+                "protocol": self.protocol}
 
 
 def _unit(direction: object) -> np.ndarray:
@@ -340,7 +344,8 @@ class _Settled:
 
 # size: the prediction, the ramp with its contact record, then the flags
 def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOWN,
-                   kp: object = None, tip_depth: object = None, **opts) -> HandRamp:
+                   kp: object = None, tip_depth: object = None, protocol: str = "cone",
+                   **opts) -> HandRamp:
     """The load along ``direction`` ramped on top of the weight under the commanded
     ``torques`` held by the servo, until slip, against :func:`servo_ramp_scale` (module
     docstring).
@@ -361,8 +366,14 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     tip_depth : array_like, optional
         Each fingertip's start inside the mesh's pieces (m; ``placement_contacts``'),
         for the flags.
+    protocol : {"cone", "motion"}
+        ``"cone"`` (default): the detector :data:`RAMP_OPTS` (a fingertip at 99 % of its
+        cone, the MDH's) against the model's first contact at its cone; ``"motion"``: the
+        simulation layer's default detector (1 mm of motion, or sliding per unit of load)
+        against the model with sliding contacts (``criterion="held"``), the pair used
+        before (``benchmarks/results/hands_ycb.md``'s run at 2263dcc).
     **opts
-        :data:`~graspopt.sim.slip.SLIP_DEFAULTS` over :data:`RAMP_OPTS`.
+        :data:`~graspopt.sim.slip.SLIP_DEFAULTS`, over the protocol's.
 
     Returns
     -------
@@ -377,11 +388,13 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     w = scene.mass * G
     msh = scene.obj
     com = msh.center_mass(hull=not msh.watertight)
-    s_p = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com, kp)
+    pr = as_choice("protocol", protocol, ("cone", "motion"))
+    s_p = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com, kp,
+                           criterion="cone" if pr == "cone" else "held")
     if not (np.isfinite(s_p) and s_p > 0):
         why = ("the servo model loses the weight alone" if s_p == 0 else
                "the servo model holds the ramp without bound")
-        return HandRamp(d, w, None, s_p, why)
+        return HandRamp(d, w, None, s_p, why, protocol=pr)
     w0 = w * WEIGHT_DOWN
     dvec = np.r_[d, np.cross(com, d)]
     base = np.r_[w0, np.cross(com, w0)]
@@ -405,13 +418,14 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     # free under the weight from the settled grasp; its motion is measured from there
     res = slip_test(_Settled(scene, grasp, u, w0), scene.placement.q, dvec, s_p, u,
                     law="fixed", pose=pose_6d, load=load, settled=settled,
-                    **{**RAMP_OPTS, "close": 0.0, **opts})
+                    **{**(RAMP_OPTS if pr == "cone" else {}), "close": 0.0, **opts})
     out = HandRamp(d, w, res, s_p)
     diag = {"settled_motion": res.settled_motion, "extra": sorted(extra),
             "tip_depth": float(np.max(tip_depth)) if tip_depth is not None else 0.0,
             **_diagnose(scene.hand, scene.placement, grasp, u, d, scene.mass, com, s_p,
                         0.5 * msh.size, kp)}
-    return HandRamp(d, w, res, s_p, flags=ramp_flags(out.error, diag), diagnosis=diag)
+    return HandRamp(d, w, res, s_p, flags=ramp_flags(out.error, diag), diagnosis=diag,
+                    protocol=pr)
 
 
 def _names(sm, geoms: tuple) -> str:

@@ -308,7 +308,8 @@ class HandSimReport:
                          f"{r.simulated:.4g} / predicted {r.predicted:.4g} x "
                          f"({r.error:+.2%}, {r.trigger})")
         for r in self.ramp:
-            lines.append(f"  ramp along {np.round(r.direction, 3).tolist()}: " + (
+            lines.append(f"  ramp along {np.round(r.direction, 3).tolist()} "
+                         f"({getattr(r, 'protocol', 'cone')}): " + (
                 f"simulated {r.simulated:.4g} / predicted {r.predicted:.4g} weights "
                 f"({r.error:+.2%}, {r.trigger})" if r.slip is not None else
                 f"not simulated ({r.reason}; predicted {r.predicted:.4g} weights)"))
