@@ -54,8 +54,8 @@ Run: ``PYTHONPATH=. nice python benchmarks/hands.py [--objects a,b] [--hands a,b
 [--pairs hand:mesh,...] [--jobs N] [--out FILE]`` (``--pairs``: only those YCB pairs;
 ``--ycb ""``: the prisms alone). The YCB part alone, every hand and the MDH row, committed
 as ``results/hands_ycb.md``: ``PYTHONPATH=. nice python benchmarks/hands.py --objects ""
---jobs 2 --out benchmarks/results/hands_ycb.md``; barrett and allegro with the MDH row,
-``results/hands_ycb_ramp.md``: the same with ``--hands barrett,allegro``;
+--jobs 2 --budget 3000 --out benchmarks/results/hands_ycb.md``; barrett and allegro with
+the MDH row, ``results/hands_ycb_ramp.md``: the same with ``--hands barrett,allegro``;
 ``--servo 0.01,0.02,0.05,0.1`` instead runs the prisms once per hinge deflection of the
 servo (rad), side by side (committed: ``results/hands_servo.md``, the multi-joint
 hands); the prisms' run is committed as ``results/hands.md``.
