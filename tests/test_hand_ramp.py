@@ -107,7 +107,8 @@ from graspopt.sim.hand_mesh_ramp import (  # noqa: E402
 )
 
 CLEAN = {"settled_motion": 0.05e-3, "extra": [], "tip_depth": 0.2e-3, "model_motion": 0.4e-3,
-         "limit_joints": [], "locked": float("nan")}
+         "limit_joints": [], "locked": float("nan"), "predicted": 2.2, "start_cone_use": 0.4,
+         "model_start_use": 0.5}
 
 
 @pytest.mark.parametrize("error", [0.0, 0.099, -0.1])
@@ -122,7 +123,8 @@ def test_each_cause_is_named_and_none_is_unexplained(error):
     cases = {"creep": {"settled_motion": CREEP * 2}, "extra contacts": {"extra": ["hand/palm/o"]},
              "inside the mesh": {"tip_depth": TIP_DEPTH * 2},
              "range limit": {"limit_joints": ["f2_j2"], "locked": 104.7},
-             "small-motion": {"model_motion": MODEL_MOTION * 2}}
+             "small-motion": {"model_motion": MODEL_MOTION * 2},
+             "under the weight alone": {"start_cone_use": 0.995}}
     for word, change in cases.items():
         (flag,) = ramp_flags(error, {**CLEAN, **change})
         assert word in flag
@@ -132,3 +134,9 @@ def test_each_cause_is_named_and_none_is_unexplained(error):
     edge = {"settled_motion": CREEP * 0.99, "tip_depth": TIP_DEPTH * 0.99,
             "model_motion": MODEL_MOTION * 0.99}
     assert ramp_flags(error, {**CLEAN, **edge})[0].startswith("unexplained")
+    # a joint at its limit whose locking leaves the prediction within 10 %: not the cause
+    same = {"limit_joints": ["f1_j2"], "locked": 2.2 * 1.05}
+    assert ramp_flags(error, {**CLEAN, **same})[0].startswith("unexplained")
+    # the model's own contacts at the cone too: the detector's start is the model's
+    at_cone = {"start_cone_use": 0.995, "model_start_use": 1.0}
+    assert ramp_flags(error, {**CLEAN, **at_cone})[0].startswith("unexplained")

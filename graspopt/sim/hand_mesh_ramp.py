@@ -44,8 +44,11 @@ creep under the weight before the ramp (the second settling moved the object mor
 :data:`CREEP`), extra contacts (links or the palm on the object during the ramp), tips
 starting inside the mesh's pieces (deeper than :data:`TIP_DEPTH`), joints at a range
 limit that the load pushes into (MuJoCo's soft limit carries torque the model gives the
-servo; the model with them locked, ``servo_forces(locked=)``, is given beside), and the
-model outside its small-motion range (its predicted motion of the centre of mass at the
+servo; the model with them locked, ``servo_forces(locked=)``, is given beside, and the
+flag raised only where that changes the prediction by more than :data:`RAMP_AGREE`), a
+fingertip at its cone in MuJoCo under the weight alone as the ramp starts (the model's
+below it: the cone detector reads slip at once), and the model outside its small-motion
+range (its predicted motion of the centre of mass at the
 limit, the translation plus the arc at the half-size, beyond :data:`MODEL_MOTION`); none
 of them: ``unexplained``. The thresholds were chosen on the four grasps of
 ``hand_ramp_diag.md`` and checked on the rest of ``hands_ycb_ramp.md``.
@@ -60,11 +63,11 @@ import numpy as np
 from .._validate import as_array, as_choice, as_scalar
 from ..errors import InvalidInputError
 from .shake import G
-from .slip import CONE_RAMP, SlipResult, slip_test
+from .slip import CONE_RAMP, SlipResult, slip_test, tip_cone_use
 
 __all__ = ["HandRamp", "servo_ramp_scale", "hand_mesh_ramp", "ramp_flags", "limit_joints",
            "WEIGHT_DOWN", "RAMP_TOL", "RAMP_OPTS", "RAMP_AGREE", "CREEP", "TIP_DEPTH",
-           "MODEL_MOTION", "LIMIT_TOL"]
+           "MODEL_MOTION", "LIMIT_TOL", "START_USE"]
 
 #: The weight ramp's direction: a unit force along the mesh frame's ``-z``.
 WEIGHT_DOWN = np.array([0.0, 0.0, -1.0])
@@ -82,6 +85,9 @@ TIP_DEPTH = 2e-3
 MODEL_MOTION = 5e-3
 #: A joint within this of its range's end is at its limit (rad; m for slides).
 LIMIT_TOL = 1e-4
+#: A fingertip at its cone as the ramp starts: MuJoCo's cone use at least this (the
+#: detector's, :data:`RAMP_OPTS`), the model's below it.
+START_USE = CONE_RAMP["cone_use"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,9 +113,10 @@ class HandRamp:
         (:func:`ramp_flags`); empty when it is within.
     diagnosis : dict or None
         What the flags read: ``settled_motion``, ``tip_depth``, ``model_motion`` (m),
-        ``extra`` (geom names), ``limit_joints`` (names), ``locked`` and ``held``
-        (the model's multiples with those joints locked and with sliding contacts, in
-        weights).
+        ``extra`` (geom names), ``limit_joints`` (names), ``locked``, ``predicted`` and
+        ``held`` (the model's multiples with those joints locked, as predicted and with
+        sliding contacts, in weights), ``start_cone_use`` and ``model_start_use``
+        (:func:`ramp_flags`).
     protocol : str
         ``"cone"`` or ``"motion"`` (:func:`hand_mesh_ramp`).
     """
@@ -263,13 +270,15 @@ def _diagnose(hand, placement, grasp, u: np.ndarray, d: np.ndarray, mass: float,
               com: np.ndarray, s_p: float, half: float, kp: object) -> dict:
     """The model's side of the flags (:func:`ramp_flags`) at the predicted load ``s_p``:
     its motion of the centre of mass (m), the joints the load pushes into their limits,
-    the multiples (weights) with them locked and with sliding contacts."""
+    the multiples (weights) with them locked and with sliding contacts; its largest
+    friction use under the weight alone."""
     from .hand_servo import servo_forces
 
     w = mass * G
     W = _loads(w, d, com, np.array([s_p]))
-    sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u, W, kp)
-    dp, dth = sv.motion[0, :3], sv.motion[0, 3:]
+    sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u,
+                      np.r_[_loads(w, d, com, np.zeros(1)), W], kp)
+    dp, dth = sv.motion[1, :3], sv.motion[1, 3:]
     base = float(WEIGHT_DOWN @ d)
     lock = limit_joints(hand, placement, grasp, u, W[0], kp)
     s_l = (servo_ramp_scale(hand, placement, grasp, u, d, mass, com, kp, locked=lock)
@@ -278,7 +287,8 @@ def _diagnose(hand, placement, grasp, u: np.ndarray, d: np.ndarray, mass: float,
     return {"model_motion": float(np.linalg.norm(dp + np.cross(dth, com))
                                   + half * np.linalg.norm(dth)),
             "limit_joints": [hand.joint_names[j] for j in np.flatnonzero(lock)],
-            "locked": base + s_l / w, "held": base + s_h / w}
+            "locked": base + s_l / w, "predicted": base + s_p / w, "held": base + s_h / w,
+            "model_start_use": float(sv.friction_use[0])}
 
 
 def ramp_flags(error: float, diagnosis: dict) -> tuple:
@@ -294,7 +304,10 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
         ``settled_motion`` (m, the second settling), ``extra`` (geom names of contacts
         other than the fingertips' seen during the ramp), ``tip_depth`` (m, the deepest
         fingertip's start in the pieces), ``model_motion`` (m), ``limit_joints``
-        (names) and ``locked`` (weights, the model with them locked).
+        (names), ``locked`` and ``predicted`` (weights: the model with them locked, and
+        not; flagged only where the two differ by more than :data:`RAMP_AGREE`),
+        ``start_cone_use`` (MuJoCo's largest fingertip cone use as the ramp starts) and
+        ``model_start_use`` (the model's under the weight alone).
     """
     if np.isfinite(error) and abs(error) <= RAMP_AGREE:
         return ()
@@ -310,10 +323,15 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
     if g("tip_depth", 0.0) > TIP_DEPTH:
         out.append(f"tips start up to {g('tip_depth') * 1e3:.2g} mm inside the mesh's pieces "
                    f"(over {TIP_DEPTH * 1e3:g} mm): MuJoCo's contacts are not the model's")
-    if g("limit_joints"):
+    if g("limit_joints") and not abs(g("locked") / g("predicted", np.nan) - 1) <= RAMP_AGREE:
         out.append(f"joints {', '.join(g('limit_joints'))} at their range limit, pushed into "
                    "it by the load: MuJoCo's soft limit carries torque the model gives the "
                    f"servo (the model with them locked: {g('locked'):.4g} weights)")
+    if g("start_cone_use", 0.0) >= START_USE > g("model_start_use", 0.0):
+        out.append(f"a fingertip at its cone in MuJoCo under the weight alone (cone use "
+                   f"{g('start_cone_use'):.3g} as the ramp starts; the model's largest "
+                   f"{g('model_start_use'):.3g}): MuJoCo's sticking forces are not the "
+                   "model's from the start, and the cone detector reads slip at once")
     if g("model_motion", 0.0) > MODEL_MOTION:
         out.append(f"model outside its small-motion range: its centre of mass moves "
                    f"{g('model_motion') * 1e3:.2g} mm at the limit (over "
@@ -402,11 +420,13 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     from .run import contacts
 
     extra: set = set()
-    step = [0]
+    step = [0, 0.0]
 
     def load(sm, data, wrench):  # the weight stays on; wrench is s * dvec
         apply_wrench_6d(sm, data, base + wrench)
         step[0] += 1
+        if step[0] == 1:  # the weight alone, as the ramp starts
+            step[1] = tip_cone_use(sm, data)
         if step[0] % 10 == 0:  # contacts other than the fingertips', every 10 ms
             extra.update(_names(sm, c["geoms"]) for c in contacts(sm, data)
                          if c["kind"] != "tip-object" and c["force"] > 0)
@@ -421,6 +441,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
                     **{**(RAMP_OPTS if pr == "cone" else {}), "close": 0.0, **opts})
     out = HandRamp(d, w, res, s_p)
     diag = {"settled_motion": res.settled_motion, "extra": sorted(extra),
+            "start_cone_use": float(step[1]),
             "tip_depth": float(np.max(tip_depth)) if tip_depth is not None else 0.0,
             **_diagnose(scene.hand, scene.placement, grasp, u, d, scene.mass, com, s_p,
                         0.5 * msh.size, kp)}
