@@ -92,6 +92,8 @@ class ServoForces:
         Per load, the contacts that slide (their sticking force outside the cone).
     torsion : ndarray (m, k) or None
         Soft fingers: the torsional moments on the object about each inward normal (N m).
+    limit_torque : ndarray (m, n_joints) or None
+        The torque the range limit carries on each ``locked`` joint (N m; 0 elsewhere).
     """
 
     forces: np.ndarray
@@ -104,12 +106,14 @@ class ServoForces:
     condition: float
     sliding: tuple = ()
     torsion: np.ndarray | None = None
+    limit_torque: np.ndarray | None = None
 
 
 def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray, Tt: np.ndarray | None = None,
-            Nn: np.ndarray | None = None) -> np.ndarray:
+            Nn: np.ndarray | None = None, locked: np.ndarray | None = None) -> np.ndarray:
     """The model's matrix over ``z = (dx (6), dq (n), f (3k)[, m (k)])`` (module docstring;
-    ``Tt`` ``(n, k)`` the torsion's joint map and ``Nn`` the normals, soft fingers)."""
+    ``Tt`` ``(n, k)`` the torsion's joint map and ``Nn`` the normals, soft fingers); a
+    ``locked`` joint's torque row is ``dq_i = 0`` instead (its range limit holds it)."""
     n, k = T.shape[0], len(P)
     N = 6 + n + (3 if Tt is None else 4) * k
     A = np.zeros((N, N))
@@ -129,6 +133,9 @@ def _system(T: np.ndarray, P: np.ndarray, kp: np.ndarray, Tt: np.ndarray | None 
         A[3 * k + n + 3:3 * k + n + 6, m0:] = Nn.T
         A[r0:, 6:6 + n] = Tt.T
         A[r0:, 3:6] = Nn  # the sign of the rows above: their dth is minus the object's turn
+    for i in np.flatnonzero(np.zeros(n, bool) if locked is None else locked):
+        A[3 * k + i] = 0.0
+        A[3 * k + i, 6 + i] = 1.0
     return A
 
 
@@ -199,7 +206,8 @@ def _use(f: np.ndarray, Nn: np.ndarray, mu: np.ndarray, m: np.ndarray | None = N
 
 # size: the sticking solve, then the slipping contacts released one round at a time
 def servo_forces(hand, placement, points: object, normals: object, mu: object,
-                 torques: object, loads: object, kp: object = None) -> ServoForces:
+                 torques: object, loads: object, kp: object = None,
+                 locked: object = None) -> ServoForces:
     """The servo model's contact forces for each load (module docstring).
 
     The contact whose sticking force is farthest outside its cone slides (its tangential
@@ -221,6 +229,9 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
         External wrenches on the object (N, N m about the object frame's origin).
     kp : array_like (n_joints,), optional
         Servo stiffness (default :func:`servo_gains`).
+    locked : array_like (n_joints,) of bool, optional
+        Joints held at their range limit (``dq_i = 0``: the limit's constraint carries
+        ``(T f)_i - u_i``, ``limit_torque``; the servo gives ``u_i``). Default none.
 
     Returns
     -------
@@ -244,7 +255,8 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     Tt = (torsion_torque_map(hand, P, np.stack([np.vstack([Nn[j], _tangents(Nn[j])])
                                                 for j in range(k)]), placement)
           if soft else None)
-    A = _system(T, P, K, Tt, Nn)
+    lock = np.zeros(n, bool) if locked is None else np.asarray(locked, dtype=bool)
+    A = _system(T, P, K, Tt, Nn, lock)
     fs = slice(6 + n, 6 + n + 3 * k)
 
     def use_of(z: np.ndarray) -> tuple:
@@ -256,7 +268,7 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     lim = np.asarray(hand.torque_limits, dtype=float)
     for i in range(m):
         rhs = np.zeros(A.shape[0])
-        rhs[3 * k:3 * k + n] = u
+        rhs[3 * k:3 * k + n] = np.where(lock, 0.0, u)
         rhs[3 * k + n:3 * k + n + 6] = -W[i]
         sliding: dict = {}
         z = _solve(A, rhs, k, n, Nn, muv, sliding)
@@ -280,11 +292,14 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
         slide.append(tuple(sorted(sliding)))
     fn = np.einsum("mkc,kc->mk", F, Nn)
     tau = u - Z[:, 6:6 + n] * K
+    joint = F.reshape(m, -1) @ T.T + (Z[:, 6 + n + 3 * k:] @ Tt.T if soft else 0.0)
+    limit_tau = np.where(lock, joint - u, 0.0)
     return ServoForces(forces=F, normal=fn, friction_use=fu, torques=tau,
                        torque_use=np.max(np.abs(tau) / lim, axis=1), motion=Z[:, :6],
                        held=held, condition=float(np.linalg.cond(A * _scales(A)[0][:, None]
                                                                  * _scales(A)[1])),
-                       sliding=tuple(slide), torsion=Z[:, 6 + n + 3 * k:] if soft else None)
+                       sliding=tuple(slide), torsion=Z[:, 6 + n + 3 * k:] if soft else None,
+                       limit_torque=limit_tau)
 
 
 def servo_pushes(hand, placement, grasp, torques: object, mass: float, com: object,
