@@ -143,3 +143,29 @@ def test_fresh_resolve_claim_holds(solver):
         one.certify = False
         f = one.solve()
         assert r.status is f.status and _same(r.x, f.x) and _same(r.z, f.z), (solver, w)
+
+
+@pytest.mark.parametrize("solver", REUSED + ["clarabel"])
+@pytest.mark.parametrize("seed", [6, 7])
+def test_kept_rays_give_the_statuses_of_phase1(solver, seed):
+    """A prepared problem keeping its Farkas rays (``keep_rays``, as ``withstands`` does)
+    reports every wrench's status as the one that keeps none does, and as linprog decides;
+    its certificates (kept rays among them) check by hand; a kept ray certifies no
+    feasible wrench (``KeptRays.find`` asked directly)."""
+    p, Aeq, G, h, W = _cases(seed, 24)
+    kept, plain = prepare(p, solver=solver), prepare(p, solver=solver)
+    kept.keep_rays()
+    used = 0
+    for w in W:
+        b = _b(Aeq, h, w)
+        r, f = kept.solve(b=b), plain.solve(b=b)
+        feas = _feasible_by_linprog(Aeq, G, h, w)
+        assert r.status is f.status is (Status.OPTIMAL if feas else Status.INFEASIBLE), w
+        if feas:
+            assert kept.kept_rays.find(p, b) is None, (solver, w)
+        else:
+            assert _farkas_by_hand(Aeq, G, h, w, r.certificate), (solver, w)
+            used += "kept ray" in r.native_status
+    # daqp claims infeasibility without a ray that checks: kept rays certify its claims
+    # (qpsolvers says "not found", clarabel's own rays mostly check)
+    assert used > 0 or solver != "daqp"

@@ -20,6 +20,7 @@ check is reported ``NOT_SOLVED`` by the caller.
 
 from __future__ import annotations
 
+import math
 import weakref
 
 import numpy as np
@@ -71,12 +72,37 @@ _TRANSPOSES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _transposes(problem: ConicProblem):
-    """``(A', |A|')`` of ``problem``, kept in :data:`_TRANSPOSES`."""
+    """``(y -> A'y, |A|')`` of ``problem``, kept in :data:`_TRANSPOSES`."""
     try:
         return _TRANSPOSES[problem]
     except KeyError:
-        t = _TRANSPOSES[problem] = (problem.A.T, _absA(problem).T)
+        t = _TRANSPOSES[problem] = (_matvec(problem.A.T), _absA(problem).T)
         return t
+
+
+def _matvec(M):
+    """``v -> M @ v`` for a CSR or CSC matrix ``M`` of floats: the kernel scipy's product
+    calls (``csr_matvec``/``csc_matvec`` into a zeroed result, the same sums in the same
+    order, bit for bit), without its dispatch, which costs ten times the product on the
+    rows of a grasp; scipy's product itself where that kernel is not there."""
+    try:
+        from scipy.sparse import _sparsetools
+        fn = getattr(_sparsetools, f"{M.format}_matvec")
+    except (ImportError, AttributeError):
+        return M.__matmul__
+    if M.dtype != np.float64:
+        return M.__matmul__
+    rows, cols = M.shape
+    indptr, indices, data = M.indptr, M.indices, M.data
+
+    def product(v: np.ndarray) -> np.ndarray:
+        if v.dtype != np.float64 or v.shape != (cols,) or not v.flags.c_contiguous:
+            return M @ v
+        out = np.zeros(rows)
+        fn(rows, cols, indptr, indices, data, v, out)
+        return out
+
+    return product
 
 
 def farkas_ok(problem: ConicProblem, y: object, b: np.ndarray | None = None,
@@ -97,22 +123,26 @@ def farkas_ok(problem: ConicProblem, y: object, b: np.ndarray | None = None,
     if y is None or problem.m == 0:
         return False
     y = np.asarray(y, dtype=float)
-    if y.shape != (problem.m,) or not np.isfinite(y).all():
+    if y.shape != (problem.m,):
         return False
-    ymax = float(np.abs(y).max())
-    if ymax == 0.0:
+    # |y| once: its maximum is NaN or inf exactly when an entry is (np.max propagates NaN),
+    # and |y / ymax| is |y| / ymax bit for bit (a division by a positive number)
+    ay = np.abs(y)
+    ymax = float(ay.max())
+    if not math.isfinite(ymax) or ymax == 0.0:
         return False
     y = y / ymax
+    ay /= ymax
     b = problem.b if b is None else b
     c = problem.cones
     by = float(b @ y)
-    if not by < -tol * float(np.abs(b) @ np.abs(y)) or by >= 0.0:
+    if not by < -tol * float(np.abs(b) @ ay) or by >= 0.0:
         return False
-    At, absAt = _transposes(problem)
-    r = np.abs(At @ y)
+    At_times, absAt = _transposes(problem)
+    r = np.abs(At_times(y))
     # relative to the largest column of |A|'|y|: invariant to scaling rows (y scales
     # inversely), and a product small only because the rows are small is not zero
-    scale = float((absAt @ np.abs(y)).max())
+    scale = float((absAt @ ay).max())
     if not float(r.max()) <= tol * scale:
         return False
     lo = c.zero

@@ -23,7 +23,7 @@ import scipy.sparse as sp
 from ..errors import GraspOptError
 from .problem import Cones, ConicProblem
 
-__all__ = ["Phase1", "improving_ray", "phase1"]
+__all__ = ["KeptRays", "Phase1", "improving_ray", "phase1"]
 
 
 def _for_backend(prep, problem: ConicProblem) -> ConicProblem | None:
@@ -191,3 +191,54 @@ def improving_ray(prep) -> np.ndarray | None:
     if r is None or not r.found or not r.objective < 0:
         return None
     return r.x
+
+
+class KeptRays:
+    """Farkas rays that certified earlier right-hand sides of one prepared problem, tried
+    on a later one before phase 1 is solved.
+
+    A ray ``y`` of ``A x + s = b, s in K`` proves infeasibility through ``A'y = 0`` and
+    ``y in K*``, which do not depend on ``b``, and ``b'y < 0``, which does: a ray kept
+    from one right-hand side certifies every other with ``b'y < 0`` (a batch of wrenches
+    beyond one face of a grasp's wrench set shares its rays). A candidate is screened for
+    the new ``b`` in one product over the kept rays and then checked by
+    :func:`.certify.farkas_ok` itself, as any certificate is.
+
+    Parameters
+    ----------
+    size : int
+        Rays kept (the most recently useful first; the oldest dropped).
+    """
+
+    def __init__(self, size: int = 8) -> None:
+        self.size = max(1, int(size))
+        self._rays: list[np.ndarray] = []  # each over its largest |entry| (farkas_ok's scaling)
+        self._Y: np.ndarray | None = None  # the rays stacked, for the screen
+
+    def add(self, y: np.ndarray) -> None:
+        """Keep ``y`` (m,), a ray :func:`.certify.farkas_ok` accepted for this problem."""
+        y = np.asarray(y, dtype=float)
+        y = y / float(np.abs(y).max())
+        self._rays = [y] + self._rays[: self.size - 1]
+        self._Y = None
+
+    def find(self, problem: ConicProblem, b: np.ndarray) -> np.ndarray | None:
+        """A kept ray that certifies ``problem`` with right-hand side ``b`` infeasible
+        (checked by :func:`.certify.farkas_ok`), moved to the front; None if none does."""
+        from .certify import CERT_TOL, farkas_ok
+
+        if not self._rays:
+            return None
+        if self._Y is None:
+            self._Y = np.stack(self._rays)
+        by = self._Y @ b
+        # the screen: b'y below the check's threshold by a margin (rounding of the product)
+        ok = by < -0.5 * CERT_TOL * (np.abs(self._Y) @ np.abs(b))
+        for i in np.flatnonzero(ok):
+            y = self._rays[int(i)]
+            if farkas_ok(problem, y, b):
+                if i:
+                    self._rays.insert(0, self._rays.pop(int(i)))
+                    self._Y = None
+                return y
+        return None

@@ -80,6 +80,9 @@ def _per_wrench(model, W: np.ndarray, solver: str | None) -> np.ndarray:
     kind = "qp" if "qp" in backend_info(solver or default_solver("qp")).kinds else "lp"
     fp = build_force_problem(model, W[0], kind)
     prep = prepare(fp.problem, solver=solver)
+    # infeasible wrenches beyond one face of the wrench set share their Farkas rays: a
+    # backend's claim without a ray of its own is certified by a kept one before phase 1
+    prep.keep_rays()
     open_ = []
     for i, w in enumerate(W):
         r = prep.solve(b=fp.rhs(w))

@@ -205,13 +205,36 @@ class PreparedProblem(ABC):
         return fallback.Phase1(reuse=self.info is not None
                                and getattr(self.info, "fresh_resolve", False))
 
+    #: Farkas rays kept across re-solves (:meth:`keep_rays`); None: each claim on its own.
+    kept_rays: fallback.KeptRays | None = None
+
+    def keep_rays(self, size: int = 8) -> None:
+        """Keep up to ``size`` Farkas rays that certified this problem's re-solves and try
+        them on a later re-solve whose backend claims infeasibility without a ray of its own
+        that checks, before graspopt's phase 1 (:class:`..fallback.KeptRays`). The status
+        is the one phase 1 certifies (a backend's ``INFEASIBLE``, checked by a Farkas ray);
+        the ray may be an earlier right-hand side's, and where phase 1 would have found no
+        ray the claim is certified instead of reported ``NOT_SOLVED``. For callers that
+        read statuses of many right-hand sides (:func:`graspopt.withstands`)."""
+        self.kept_rays = fallback.KeptRays(size)
+
     def _verify(self, status: Status, native: str, cert, ray):
         """Check an infeasible/unbounded claim; compute certificates where none are given."""
         p, b, q = self.original, self.b_user, self.q
+        rays = self.kept_rays
         if status is Status.INFEASIBLE and farkas_ok(p, cert, b):
-            return status, native, np.asarray(cert, dtype=float), None
+            cert = np.asarray(cert, dtype=float)
+            if rays is not None:
+                rays.add(cert)
+            return status, native, cert, None
+        if status is Status.INFEASIBLE and rays is not None:
+            y = rays.find(p, b)  # the backend's claim, certified by an earlier b's ray
+            if y is not None:
+                return status, f"{native} (certificate by graspopt: a kept ray)", y, None
         x0, y = self._phase1(self)
         if y is not None and farkas_ok(p, y, b):
+            if rays is not None:
+                rays.add(y)
             return Status.INFEASIBLE, _note(native, status, Status.INFEASIBLE), y, None
         if status is Status.INFEASIBLE or x0 is None \
                 or not residuals(p, x0, None, b=b, q=q).primal <= self.tol:
