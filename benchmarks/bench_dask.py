@@ -8,7 +8,8 @@ One run, side by side on the same problems (every ``--every``-th section of the
 1. serial, in this process (``run_benchmark(workers=1)``): the wall time and the time
    inside the timed calls (the rows' ``seconds``), per stage and formulation, and the
    whole set's time extrapolated from the subset's per-problem time;
-2. a Dask ``LocalCluster`` of 1 worker and one of 2 (one thread each, worker processes),
+2. a Dask ``LocalCluster`` of 1 worker and one of 2 (one thread each, worker processes,
+   :data:`graspopt.bench.runner.DASK_CONFIG`: the workers' profiler off),
    one problem per task and then chunked (:func:`graspopt.bench.runner.chunk_size`):
    the wall times, the efficiency from 1 to 2 workers ``T1 / (2 T2)``, and the per-task
    overhead: Dask's own cost of a task on that cluster (the wall time of 400 empty
@@ -32,8 +33,15 @@ The runs take turns, round by round (the machine's speed drifts). Every row's
 answer (status, objective, agreement) is compared with the first run of its
 configuration: the runs must give the same rows, whatever runs them.
 
+6. with ``--profile-out FILE``: a cProfile of the serial subset on this process's CPU
+   clock (where the time goes, whatever else the machine runs).
+
+Every run's wall time is given beside its CPU time (this process's and, on Dask, its
+workers') and the machine's load at its start: on a machine shared with other jobs the
+wall time stretches with the load, the CPU time is the work done.
+
 Run: ``python benchmarks/bench_dask.py [--limit 12] [--every 100] [--rounds 3]
-[--base REF] [--whole none|default|ci|both] [--out FILE]``.
+[--base REF] [--whole none|default|ci|both] [--profile-out FILE] [--out FILE]``.
 """
 
 from __future__ import annotations
@@ -42,6 +50,7 @@ import collections
 import math
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -52,7 +61,7 @@ from pathlib import Path
 from common import script_main
 
 from graspopt.bench import load_set, read_rows, run_benchmark
-from graspopt.bench.runner import chunk_size
+from graspopt.bench.runner import DASK_CONFIG, chunk_size
 from graspopt.bench.stages import row_key
 
 #: The backends a fresh install brings (the project's dependencies: clarabel, osqp, highspy,
@@ -77,9 +86,9 @@ from graspopt.bench import load_set, run_benchmark
 every, limit, out = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
 probs = load_set("ycb")[::every][:limit]
 run_benchmark(probs[:1], out + ".warm.csv", workers=1)
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 run_benchmark(probs, out, workers=1)
-print(time.perf_counter() - t0)
+print(time.perf_counter() - t0, time.process_time() - c0)
 """
 
 
@@ -94,22 +103,36 @@ def _base_tree(ref: str, folder: Path) -> Path:
     return dest
 
 
-def _base_run(tree: Path, every: int, limit: int, path: Path) -> float:
-    """The serial run's seconds in ``tree`` (its rows written to ``path``)."""
+def _base_run(tree: Path, every: int, limit: int, path: Path) -> tuple[float, float]:
+    """The serial run's wall and CPU seconds in ``tree`` (its rows written to ``path``)."""
     env = {**os.environ, "PYTHONPATH": str(tree)}
     out = subprocess.run([sys.executable, "-c", _BASE_RUN, str(every), str(limit), str(path)],
                          cwd=tree, env=env, check=True, capture_output=True, text=True).stdout
-    return float(out.split()[-1])
+    wall, cpu = out.split()[-2:]
+    return float(wall), float(cpu)
 
 
 def _noop(x: int) -> int:
     return x
 
 
-def _timed_run(probs, path: Path, **kw) -> tuple[float, list[dict]]:
+def _cpu(client=None) -> float:
+    """CPU seconds so far of this process, plus its Dask workers' when ``client`` is given
+    (each worker process's own clock: the work done, whatever else the machine runs)."""
+    here = time.process_time()
+    if client is None:
+        return here
+    return here + sum(client.run(time.process_time).values())
+
+
+def _timed_run(probs, path: Path, **kw) -> tuple[float, float, list[dict]]:
+    """Wall and CPU seconds of one run (CPU: this process and, on Dask, its workers)."""
+    client = kw.get("scheduler")
+    c0 = _cpu(client)
     t0 = time.perf_counter()
     run_benchmark(probs, path, **kw)
-    return time.perf_counter() - t0, read_rows(path)
+    t = time.perf_counter() - t0
+    return t, _cpu(client) - c0, read_rows(path)
 
 
 # size: the runs, interleaved round by round, and their table in one place
@@ -119,22 +142,30 @@ def _whole(which: str, every_: list, refs: dict) -> str:
     its wall time, and whether its rows of the subset's problems are the subset runs'."""
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "whole.csv"
+        load = os.getloadavg()[0]
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)  # the workers, once reaped
         t0 = time.perf_counter()
         run_benchmark(every_, path, workers=2, solvers=CI_SOLVERS if which == "ci" else None)
         t = time.perf_counter() - t0
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
         rows = read_rows(path)
     done = sum(r["stage"] == "done" for r in rows)
     ans, ref = _answers(rows), refs["ci" if which == "ci" else "all"]
     same = all(ans.get(k) == v for k, v in ref.items())
     what = "the CI-installed solvers" if which == "ci" else "every installed solver"
-    return (f"- the whole set, run once on 2 local worker processes ({what}): {t:.0f} s wall, "
-            f"{done} problems, {len(rows) - done} rows; the subset's rows the same: "
-            f"{'yes' if same else 'NO'}")
+    return (f"- the whole set, run once on 2 local worker processes ({what}): {t:.0f} s wall "
+            f"(load {load:.1f} at its start), the workers' CPU {cpu:.0f} s ({cpu / 2:.0f} s on "
+            f"two idle cores at perfect efficiency), {done} problems, {len(rows) - done} rows; "
+            f"the subset's rows the same: {'yes' if same else 'NO'}")
 
 
 def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = None,
-        whole: str = "none") -> str:
+        whole: str = "none", profile_out: str | None = None) -> str:
+    import dask
     from dask.distributed import Client, LocalCluster, wait
+
+    dask.config.set(DASK_CONFIG)  # the workers' profiler and monitors quieted
 
     every_ = load_set("ycb")
     probs = every_[::every][:limit]
@@ -143,6 +174,8 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
         (f"w{w}{m}", w, c) for w in (1, 2) for m, c in (("one", 1), ("auto", chunk_size(n, w)))]
     plan += [("base", 0, 1)] if base else []
     times: dict = {t: [] for t, _, _ in plan}
+    cpus: dict = {t: [] for t, _, _ in plan}
+    loads: dict = {t: [] for t, _, _ in plan}
     same: dict = {t: True for t, _, _ in plan}
     refs: dict = {}
     cost: dict = {}
@@ -164,18 +197,25 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
                 kw = {"workers": 1} if w == 0 else {"scheduler": clients[w], "chunk": c}
                 if tag == "serial-ci":
                     kw["solvers"] = CI_SOLVERS
+                loads[tag].append(os.getloadavg()[0])
                 if tag == "base":
                     path = folder / f"base-{r}.csv"
-                    t, rows = _base_run(tree, every, limit, path), read_rows(path)
+                    (t, cpu), rows = _base_run(tree, every, limit, path), read_rows(path)
                 else:
-                    t, rows = _timed_run(probs, folder / f"{tag}-{r}.csv", **kw)
+                    t, cpu, rows = _timed_run(probs, folder / f"{tag}-{r}.csv", **kw)
                 times[tag].append(t)
+                cpus[tag].append(cpu)
                 ref = refs.setdefault("ci" if tag == "serial-ci" else "all", _answers(rows))
                 same[tag] &= _answers(rows) == ref
-                print(f"round {r + 1} {tag}: {t:.1f} s", file=sys.stderr, flush=True)
+                print(f"round {r + 1} {tag}: {t:.1f} s, CPU {cpu:.1f} s, load "
+                      f"{loads[tag][-1]:.1f}", file=sys.stderr, flush=True)
         ser = read_rows(folder / f"serial-{rounds - 1}.csv")
+    if profile_out:
+        profile(probs, profile_out)
     whole_lines = [_whole(w, every_, refs) for w in ("default", "ci") if whole in (w, "both")]
     med = {t: statistics.median(v) for t, v in times.items()}
+    cmed = {t: statistics.median(v) for t, v in cpus.items()}
+    lmed = {t: statistics.median(v) for t, v in loads.items()}
     t_ser = med["serial"]
     timed = collections.Counter()
     for r in ser:
@@ -187,15 +227,21 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
          f"other jobs. {n} of the {len(every_)} sections of the `ycb` set (every {every}-th),"
          " every stage, every installed solver (`graspopt bench ycb`'s defaults); each run's "
          f"median of {rounds} rounds, the runs interleaved (the order rotated each round).",
-         "", "| run | tasks | wall s | s / problem | same rows in every run |",
-         "|---|---|---|---|---|"]
+         f" The machine's load (1-minute average, {os.cpu_count()} cores) at the start of "
+         f"the runs: median {statistics.median(sum(loads.values(), [])):.1f}, "
+         f"{min(sum(loads.values(), [])):.1f} to {max(sum(loads.values(), [])):.1f}: "
+         "the wall times stretch with it; the CPU times (each process's own clock, the Dask "
+         "workers' summed) are the work done, whatever else runs.",
+         "", "| run | tasks | wall s | CPU s | s / problem | CPU s / problem | load | "
+         "same rows in every run |", "|---|---|---|---|---|---|---|---|"]
     for tag, w, c in plan:
         what = {"serial": "serial, this process",
                 "serial-ci": "serial, this process, the CI-installed solvers",
                 "base": f"serial, the tree at {base} (a subprocess)"}.get(
             tag, f"Dask, {w} worker(s), {c} problem(s) per task")
         L.append(f"| {what} | {'-' if w == 0 else -(-n // c)} | {med[tag]:.1f} | "
-                 f"{med[tag] / n:.3f} | {'yes' if same[tag] else 'NO'} |")
+                 f"{cmed[tag]:.1f} | {med[tag] / n:.3f} | {cmed[tag] / n:.3f} | "
+                 f"{lmed[tag]:.1f} | {'yes' if same[tag] else 'NO'} |")
     L += [""]
     for mode in ("one", "auto"):
         c1_ = next(c for t, w, c in plan if t == f"w1{mode}")
@@ -206,16 +252,20 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
                  f"{c2_} problems per task with 1 and 2 workers): efficiency from 1 to 2 "
                  f"workers T1 / (2 T2) = {t1 / (2 * t2):.2f}; Dask's cost of a task "
                  f"{cost[1] * 1e3:.1f} ms (1 worker), {100 * cost[1] / task_s:.2f} % of a "
-                 f"task ({task_s:.2f} s at the serial rate)")
+                 f"task ({task_s:.2f} s at the serial rate); CPU on the cluster over the "
+                 f"serial run's {cmed[f'w2{mode}'] / cmed['serial']:.2f} (2 workers)")
     for tag, what in (("serial", "every installed solver"), ("serial-ci", "the CI-installed "
                                                               "solvers")):
         t = med[tag] / n * len(every_)
+        c = cmed[tag] / n * len(every_)
         L.append(f"- whole set at the serial rate, {what}: {t:.0f} s on one core, "
-                 f"{t / 2:.0f} s on two at perfect efficiency")
+                 f"{t / 2:.0f} s on two at perfect efficiency; at its CPU rate {c:.0f} s of "
+                 f"CPU, {c / 2:.0f} s on two idle cores at perfect efficiency")
     if base:
         L.append(f"- this tree against {base}, serial: {med['base']:.1f} s / {t_ser:.1f} s = "
-                 f"{med['base'] / t_ser:.2f}x faster, the same rows "
-                 f"({'yes' if same['base'] else 'NO'})")
+                 f"{med['base'] / t_ser:.2f}x faster; CPU {cmed['base']:.1f} s / "
+                 f"{cmed['serial']:.1f} s = {cmed['base'] / cmed['serial']:.2f}x; the same "
+                 f"rows ({'yes' if same['base'] else 'NO'})")
     L += whole_lines
     L += [
           f"- time inside the timed calls (the last serial run): {total_timed:.1f} s of its "
@@ -235,6 +285,48 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
     return "\n".join(L)
 
 
+def profile(probs: list, path: str, top: int = 30) -> None:
+    """cProfile of the serial run of ``probs`` (every stage, every installed solver) on this
+    process's CPU clock (``time.process_time``: the machine's other jobs do not count),
+    written to ``path``: CPU seconds per stage and solver family, then the functions by
+    cumulative and by own CPU time."""
+    import cProfile
+    import io
+    import pstats
+
+    from graspopt.bench.stages import run_problem, solvers_by_kind
+
+    sk = solvers_by_kind()
+    run_problem(probs[0], solvers=sk)  # warm: the kernels loaded, the solvers imported
+    pr = cProfile.Profile(time.process_time)
+    pr.enable()
+    for p in probs:
+        run_problem(p, solvers=sk)
+    pr.disable()
+    st = pstats.Stats(pr)
+    total = st.total_tt
+    stage = {n: ct for (f, _, n), (_, _, _, ct, _) in st.stats.items()
+             if f.endswith("bench/stages.py") and n.startswith("_stage_")}
+    per = {n: ct for (f, _, n), (_, _, _, ct, _) in st.stats.items()
+           if (f.endswith("withstand/queries.py") and n == "_per_wrench")
+           or (f.endswith("cvxpy/problems/problem.py") and n == "solve")}
+    L = [f"# Profile: the ycb benchmark's run_problem on {len(probs)} sections, CPU time", "",
+         f"python {platform.python_version()}, {platform.machine()}, 2 cores shared with other "
+         f"jobs (load {os.getloadavg()[0]:.1f}); the profiler's clock is this process's CPU "
+         f"time: {total:.2f} s under the profiler (its own cost included).", "",
+         "| part | CPU s | share |", "|---|---|---|"]
+    for n, ct in sorted({**stage, **per}.items(), key=lambda kv: -kv[1]):
+        L.append(f"| {n.removeprefix('_stage_')} | {ct:.2f} | {100 * ct / total:.1f} % |")
+    for key, title in (("cumulative", "by cumulative CPU time"), ("tottime", "by own CPU time")):
+        buf = io.StringIO()
+        pstats.Stats(pr, stream=buf).sort_stats(key).print_stats(top)
+        text = buf.getvalue().replace(str(Path.cwd()) + "/", "")
+        text = text.replace(sys.prefix + "/lib/python" + platform.python_version()[:4], "")
+        body = text[text.index("ncalls"):] if "ncalls" in text else text
+        L += ["", f"## {title}", "", "```", body.rstrip(), "```"]
+    Path(path).write_text("\n".join(L) + "\n")
+
+
 def _per_problem(rows: list[dict]) -> list[float]:
     per = collections.Counter()
     for r in rows:
@@ -250,4 +342,6 @@ if __name__ == "__main__":
         ("--rounds", {"type": int, "default": 3}),
         ("--base", {"default": None, "help": "also run serially at this git ref (speed-up)"}),
         ("--whole", {"choices": ("none", "default", "ci", "both"), "default": "none",
-                     "help": "also run the whole set once on 2 local workers"})]))
+                     "help": "also run the whole set once on 2 local workers"}),
+        ("--profile-out", {"default": None, "dest": "profile_out",
+                           "help": "also write a CPU-time profile of the serial subset here"})]))

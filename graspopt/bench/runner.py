@@ -26,7 +26,8 @@ from ..errors import InvalidInputError
 from .sets import Problem
 from .stages import FIELDS, run_problem, solvers_by_kind
 
-__all__ = ["run_benchmark", "read_rows", "repair", "chunk_size", "CHUNKS_PER_WORKER"]
+__all__ = ["run_benchmark", "read_rows", "repair", "chunk_size", "CHUNKS_PER_WORKER",
+           "DASK_CONFIG"]
 
 
 def _parse(r: dict) -> dict:
@@ -123,6 +124,17 @@ def _chunk_task(chunk: list) -> list[list[dict]]:
 #: problems keeps the per-task overhead far below 1 % while leaving every worker several
 #: chunks to balance with.
 CHUNKS_PER_WORKER = 4
+
+
+#: Dask settings for a cluster that runs benchmark problems (``dask.config.set(DASK_CONFIG)``
+#: before the cluster starts; ``benchmarks/bench_dask.py``'s clusters use them): each worker's
+#: statistical profiler off (it samples the worker's threads every 10 ms) and its system
+#: monitor and event-loop tick checked less often. Tasks of seconds need none of the three,
+#: and on two shared cores they cost a share of the workers' CPU time that the tasks
+#: could use. The answers do not depend on them.
+DASK_CONFIG = {"distributed.worker.profile.enabled": False,
+               "distributed.admin.system-monitor.interval": "5s",
+               "distributed.admin.tick.interval": "1s"}
 
 
 def chunk_size(n_problems: int, n_workers: int) -> int:
