@@ -240,5 +240,5 @@ class KeptRays:
                 if i:
                     self._rays.insert(0, self._rays.pop(int(i)))
                     self._Y = None
-                return y
+                return y.copy()  # the result's own array: the kept one stays as it is
         return None

@@ -218,24 +218,25 @@ class PreparedProblem(ABC):
         read statuses of many right-hand sides (:func:`graspopt.withstands`)."""
         self.kept_rays = fallback.KeptRays(size)
 
+    def _kept(self, y: np.ndarray) -> np.ndarray:
+        """``y``, a ray that certified this re-solve, kept when :meth:`keep_rays` asked."""
+        if self.kept_rays is not None:
+            self.kept_rays.add(y)
+        return y
+
     def _verify(self, status: Status, native: str, cert, ray):
         """Check an infeasible/unbounded claim; compute certificates where none are given."""
         p, b, q = self.original, self.b_user, self.q
-        rays = self.kept_rays
         if status is Status.INFEASIBLE and farkas_ok(p, cert, b):
-            cert = np.asarray(cert, dtype=float)
-            if rays is not None:
-                rays.add(cert)
-            return status, native, cert, None
-        if status is Status.INFEASIBLE and rays is not None:
-            y = rays.find(p, b)  # the backend's claim, certified by an earlier b's ray
-            if y is not None:
-                return status, f"{native} (certificate by graspopt: a kept ray)", y, None
+            return status, native, self._kept(np.asarray(cert, dtype=float)), None
+        y = self.kept_rays.find(p, b) if status is Status.INFEASIBLE and self.kept_rays \
+            else None  # the backend's claim, certified by an earlier right-hand side's ray
+        if y is not None:
+            return status, f"{native} (certificate by graspopt: a kept ray)", y, None
         x0, y = self._phase1(self)
         if y is not None and farkas_ok(p, y, b):
-            if rays is not None:
-                rays.add(y)
-            return Status.INFEASIBLE, _note(native, status, Status.INFEASIBLE), y, None
+            return Status.INFEASIBLE, _note(native, status, Status.INFEASIBLE), self._kept(y), \
+                None
         if status is Status.INFEASIBLE or x0 is None \
                 or not residuals(p, x0, None, b=b, q=q).primal <= self.tol:
             return Status.NOT_SOLVED, f"{native} (not verified: no certificate)", None, None
