@@ -226,7 +226,7 @@ def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = N
          f"python {platform.python_version()}, {platform.machine()}, 2 cores shared with "
          f"other jobs. {n} of the {len(every_)} sections of the `ycb` set (every {every}-th),"
          " every stage, every installed solver (`graspopt bench ycb`'s defaults); each run's "
-         f"median of {rounds} rounds, the runs interleaved (the order rotated each round).",
+         f"median of {rounds} rounds, the runs interleaved (the order rotated each round)."
          f" The machine's load (1-minute average, {os.cpu_count()} cores) at the start of "
          f"the runs: median {statistics.median(sum(loads.values(), [])):.1f}, "
          f"{min(sum(loads.values(), [])):.1f} to {max(sum(loads.values(), [])):.1f}: "
@@ -315,8 +315,11 @@ def profile(probs: list, path: str, top: int = 30) -> None:
          f"jobs (load {os.getloadavg()[0]:.1f}); the profiler's clock is this process's CPU "
          f"time: {total:.2f} s under the profiler (its own cost included).", "",
          "| part | CPU s | share |", "|---|---|---|"]
+    names = {"_per_wrench": "withstands' per-wrench solves (daqp, clarabel)",
+             "solve": "cvxpy's Problem.solve (every stage)"}
     for n, ct in sorted({**stage, **per}.items(), key=lambda kv: -kv[1]):
-        L.append(f"| {n.removeprefix('_stage_')} | {ct:.2f} | {100 * ct / total:.1f} % |")
+        what = names.get(n, f"stage {n.removeprefix('_stage_')}")
+        L.append(f"| {what} | {ct:.2f} | {100 * ct / total:.1f} % |")
     for key, title in (("cumulative", "by cumulative CPU time"), ("tottime", "by own CPU time")):
         buf = io.StringIO()
         pstats.Stats(pr, stream=buf).sort_stats(key).print_stats(top)
