@@ -36,6 +36,10 @@ configuration: the runs must give the same rows, whatever runs them.
 6. with ``--profile-out FILE``: a cProfile of the serial subset on this process's CPU
    clock (where the time goes, whatever else the machine runs).
 
+7. with ``--what withstand``: only the withstand stage's per-wrench ``withstands`` calls
+   (daqp and clarabel), this tree and ``--base`` each in a subprocess, interleaved, on the
+   CPU clock, every answer hashed (``bench_dask_withstand.md``).
+
 Every run's wall time is given beside its CPU time (this process's and, on Dask, its
 workers') and the machine's load at its start: on a machine shared with other jobs the
 wall time stretches with the load, the CPU time is the work done.
@@ -161,7 +165,9 @@ def _whole(which: str, every_: list, refs: dict) -> str:
 
 
 def run(limit: int = 12, every: int = 100, rounds: int = 3, base: str | None = None,
-        whole: str = "none", profile_out: str | None = None) -> str:
+        whole: str = "none", profile_out: str | None = None, what: str = "all") -> str:
+    if what == "withstand":
+        return withstand_ab(base or "main", every, limit, max(rounds, 2))
     import dask
     from dask.distributed import Client, LocalCluster, wait
 
@@ -330,6 +336,71 @@ def profile(probs: list, path: str, top: int = 30) -> None:
     Path(path).write_text("\n".join(L) + "\n")
 
 
+#: One tree's per-wrench ``withstands`` calls of the benchmark's withstand stage (200
+#: wrenches per section, daqp and clarabel), on this process's CPU clock, best of 3 after a
+#: warm-up; prints ``daqp_s clarabel_s answers_hash``.
+_WITHSTAND_RUN = """
+import sys, time, hashlib, warnings
+warnings.simplefilter("ignore")
+import numpy as np
+from graspopt.bench import load_set
+from graspopt.bench.stages import _grasp
+from graspopt.withstand import withstands
+every, limit = int(sys.argv[1]), int(sys.argv[2])
+cases = []
+for p in load_set("ycb")[::every][:limit]:
+    ctx = {"obj": p.obj()}
+    g = _grasp(ctx)
+    W = np.random.default_rng(0).uniform(-1, 1, (200, 3)) * [40, 40, 40 * ctx["mic"].radius]
+    cases.append((g, W))
+h, out = hashlib.sha256(), []
+for s in ("daqp", "clarabel"):
+    withstands(cases[0][0], cases[0][1], solver=s, method="lp", f_max=45.9)
+    best = float("inf")
+    for rep in range(3):
+        c0 = time.process_time()
+        for g, W in cases:
+            a = withstands(g, W, solver=s, method="lp", f_max=45.9)
+            if rep == 0:
+                h.update(a.tobytes())
+        best = min(best, time.process_time() - c0)
+    out.append(best)
+print(out[0], out[1], h.hexdigest()[:16])
+"""
+
+
+def withstand_ab(base: str, every: int = 100, limit: int = 12, rounds: int = 4) -> str:
+    """The withstand stage's per-wrench calls in this tree and at ``base``, each in a
+    subprocess, interleaved round by round: CPU seconds per solver (medians), their ratio,
+    and whether every answer (the boolean arrays, hashed) is the same."""
+    here = Path(__file__).resolve().parents[1]
+    res: dict = {"this tree": [], base: []}
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = {"this tree": here, base: _base_tree(base, Path(tmp))}
+        for r in range(rounds):
+            for tag in (list(trees) if r % 2 == 0 else list(trees)[::-1]):
+                env = {**os.environ, "PYTHONPATH": str(trees[tag])}
+                out = subprocess.run([sys.executable, "-c", _WITHSTAND_RUN, str(every),
+                                      str(limit)], cwd=trees[tag], env=env, check=True,
+                                     capture_output=True, text=True).stdout.split()
+                res[tag].append((float(out[-3]), float(out[-2]), out[-1], os.getloadavg()[0]))
+    L = [f"# The withstand stage's per-wrench calls: this tree beside {base}", "",
+         f"python {platform.python_version()}, {platform.machine()}, 2 cores shared with other "
+         f"jobs (load {statistics.median(x[3] for v in res.values() for x in v):.1f} at the "
+         f"median). `withstands(g, W, solver=s, method=\"lp\", f_max=45.9)` on the 200 wrenches "
+         f"of the benchmark's withstand stage, {limit} sections of the `ycb` set (every "
+         f"{every}-th); each tree in its own process, CPU seconds (best of 3 after a warm-up), "
+         f"the trees interleaved over {rounds} rounds, medians.", "",
+         f"| solver | {base} s | this tree s | {base} / this tree | the same answers |",
+         "|---|---|---|---|---|"]
+    same = len({x[2] for v in res.values() for x in v}) == 1
+    for k, s in enumerate(("daqp", "clarabel")):
+        a = statistics.median(x[k] for x in res[base])
+        b = statistics.median(x[k] for x in res["this tree"])
+        L.append(f"| {s} | {a:.3f} | {b:.3f} | {a / b:.2f} | {'yes' if same else 'NO'} |")
+    return "\n".join(L)
+
+
 def _per_problem(rows: list[dict]) -> list[float]:
     per = collections.Counter()
     for r in rows:
@@ -346,5 +417,7 @@ if __name__ == "__main__":
         ("--base", {"default": None, "help": "also run serially at this git ref (speed-up)"}),
         ("--whole", {"choices": ("none", "default", "ci", "both"), "default": "none",
                      "help": "also run the whole set once on 2 local workers"}),
+        ("--what", {"choices": ("all", "withstand"), "default": "all",
+                    "help": "withstand: only the per-wrench withstands calls, beside --base"}),
         ("--profile-out", {"default": None, "dest": "profile_out",
                            "help": "also write a CPU-time profile of the serial subset here"})]))
