@@ -57,11 +57,17 @@ def _equalities(W: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _solve_square(A: np.ndarray, b: np.ndarray, tiny: float) -> tuple[bool, np.ndarray]:
-    """Gaussian elimination with partial pivoting; ``False`` when a pivot is below ``tiny``."""
+def _solve_into(A: np.ndarray, b: np.ndarray, tiny: float, M: np.ndarray,
+                x: np.ndarray) -> bool:
+    """``A x = b`` by Gaussian elimination with partial pivoting in the caller's scratch
+    ``M`` (n, n) and solution ``x`` (n,) (``A`` and ``b`` copied in element by element:
+    no allocation per basis of the enumeration); ``False`` when a pivot is below
+    ``tiny``."""
     n = A.shape[0]
-    M = A.copy()
-    x = b.copy()
+    for i in range(n):
+        x[i] = b[i]
+        for j in range(n):
+            M[i, j] = A[i, j]
     for c in range(n):
         p = c
         best = abs(M[c, c])
@@ -70,7 +76,7 @@ def _solve_square(A: np.ndarray, b: np.ndarray, tiny: float) -> tuple[bool, np.n
                 best = abs(M[r, c])
                 p = r
         if best <= tiny:
-            return False, x
+            return False
         if p != c:
             for j in range(n):
                 M[c, j], M[p, j] = M[p, j], M[c, j]
@@ -86,7 +92,7 @@ def _solve_square(A: np.ndarray, b: np.ndarray, tiny: float) -> tuple[bool, np.n
         for j in range(c + 1, n):
             s -= M[c, j] * x[j]
         x[c] = s / M[c, c]
-    return True, x
+    return True
 
 
 @njit(cache=True)
@@ -151,6 +157,8 @@ def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
     feas_tol = 1e-9 * scale
     best = -np.inf
     found = False
+    M = np.empty((n, n))  # the elimination's scratch and solution, reused by every basis
+    x = np.empty(n)
     while True:
         for q in range(s):
             A[r + q, :] = 0.0
@@ -159,7 +167,7 @@ def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
                 A[r + q, k] = -1.0
             A[r + q, g] = 1.0  # k == g: d = 1
             rhs[r + q] = 1.0 if k == g else 0.0
-        ok, x = _solve_square(A, rhs, tiny)
+        ok = _solve_into(A, rhs, tiny, M, x)
         if ok:
             d = x[g]
             feasible = d <= 1.0 + feas_tol
