@@ -159,6 +159,15 @@ def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
     found = False
     M = np.empty((n, n))  # the elimination's scratch and solution, reused by every basis
     x = np.empty(n)
+    # A basis with ``d = 1`` active (index g) is never feasible when every entry is finite
+    # and below 1e8 (feas_tol < 0.1): that row (0 ... 0 1 | 1) is never a pivot before the
+    # last column (its zeros are skipped, f = 0) and never changed by the elimination, so
+    # d comes out exactly 1; then either some lambda_i < 1 - feas_tol fails the bound, or
+    # every lambda_i >= 0.9 and their sum, at least 0.9 g >= 1.8, fails the equality row
+    # 1' lambda = 1 by far more than feas_tol (entries that finite keep x finite: partial
+    # pivoting grows them at most 2^n, each pivot is above ``tiny``). Those C(g, s - 1)
+    # bases (15 of 35 for three frictional contacts) are skipped: the same best, found.
+    top = g if _abs_max(E) < 1e8 and scale < 1e8 else g + 1
     while True:
         for q in range(s):
             A[r + q, :] = 0.0
@@ -186,9 +195,9 @@ def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
                 if feasible and d > best:
                     best = d
                     found = True
-        # next combination of s out of g + 1
+        # next combination of s out of top (g + 1, or g without d = 1)
         q = s - 1
-        while q >= 0 and idx[q] == g + 1 - s + q:
+        while q >= 0 and idx[q] == top - s + q:
             q -= 1
         if q < 0:
             break
