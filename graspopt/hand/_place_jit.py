@@ -20,13 +20,17 @@ __all__ = ["place_core"]
 
 @njit(cache=True)
 def _fit(c, Q, mirror):
-    """(x, y, phi), residual and R (2x2) placing c (3, 2) (mirrored: (x, -y)) onto Q."""
-    cx = np.empty(3)
-    cy = np.empty(3)
-    for k in range(3):
-        cx[k] = c[k, 0]
-        cy[k] = -c[k, 1] if mirror else c[k, 1]
-    cmx, cmy = cx.mean(), cy.mean()
+    """(x, y, phi), residual and R (2x2) placing c (3, 2) (mirrored: (x, -y)) onto Q.
+
+    The centres in scalars, not two arrays per call; their means summed as numba's
+    ``mean`` sums (from 0.0, in order: the same numbers)."""
+    cx0, cx1, cx2 = c[0, 0], c[1, 0], c[2, 0]
+    sy = -1.0 if mirror else 1.0
+    cy0, cy1, cy2 = sy * c[0, 1], sy * c[1, 1], sy * c[2, 1]
+    cx = (cx0, cx1, cx2)
+    cy = (cy0, cy1, cy2)
+    cmx = (((0.0 + cx0) + cx1) + cx2) / 3
+    cmy = (((0.0 + cy0) + cy1) + cy2) / 3
     qmx = (Q[0, 0] + Q[1, 0] + Q[2, 0]) / 3.0
     qmy = (Q[0, 1] + Q[1, 1] + Q[2, 1]) / 3.0
     h00 = h01 = h10 = h11 = 0.0
