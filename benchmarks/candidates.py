@@ -69,13 +69,20 @@ def _cands(go, obj, n, seed=0):
                                                    for _ in range(n))]
 
 
+#: the process time (s) of each call :func:`_timed` timed last (the worker's own CPU
+#: time: less disturbed than the wall clock by the other jobs sharing the machine)
+_CPU: list = []
+
+
 def _timed(fn, reps):
     fn()
     ts = []
+    _CPU.clear()
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
         ts.append(time.perf_counter() - t0)
+        _CPU.append(time.process_time() - c0)
     return ts, out
 
 
@@ -95,7 +102,8 @@ def _score_case(go, name, dirs, reps, closed=False):
            "n_ik": np.where(solved, s.n_ik, -1).tolist(),
            "scale": None if D is None else np.where(np.isnan(s.scale), -1.0, np.where(
                np.isinf(s.scale), -2.0, s.scale)).tolist()}
-    return {"times": ts, "answers": ans, "feasible": int(s.feasible.sum())}
+    return {"times": ts, "cpu": list(_CPU), "answers": ans,
+            "feasible": int(s.feasible.sum())}
 
 
 def _set_scene(go):
@@ -310,8 +318,12 @@ def _report(res: dict, rev: str, rounds: int) -> str:
              f"{platform.machine()}, 2 cores shared with other jobs; before = `git archive "
              f"{rev[:12]}`, after = this tree ({Path(graspopt.__file__).parent.parent.name}); "
              f"{rounds} interleaved rounds of worker processes, medians of every timed call.",
-             "", "| case | before s | after s | speed-up | per second after | answers |",
-             "|---|---|---|---|---|---|"]
+             "", "Wall: the wall-clock medians; CPU: the medians of the same calls' process "
+             "time (the worker's own CPU time, less disturbed by the other jobs on the "
+             "machine).", "",
+             "| case | before s | after s | speed-up | per second after | before CPU s | "
+             "after CPU s | CPU speed-up | per CPU second after | answers |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     labels = {"score_tri": "score_grasps, 1,000 candidates (triangle_345): closure + IK",
               "score_tri_dirs": "score_grasps, 1,000 candidates (triangle_345): closure + "
                                 "IK + scale along 6 directions",
@@ -336,8 +348,13 @@ def _report(res: dict, rev: str, rounds: int) -> str:
         same = _compare(extra["answers"], res[case]["before"][0]["answers"])
         if case.endswith("_closed"):
             same = same.replace("IK counts", "IK counts (of the closed)")
+        cpu = "- | - | - | - | "
+        if "cpu" in extra:
+            cb = statistics.median([t for r in res[case]["before"] for t in r["cpu"]])
+            ca = statistics.median([t for r in res[case]["after"] for t in r["cpu"]])
+            cpu = f"{cb:.3f} | {ca:.3f} | {cb / ca:.2f}x | {n / ca:,.0f} | "
         lines.append(f"| {label} ({what}) | {b:.3f} | {a:.3f} | {b / a:.1f}x | {n / a:,.0f} | "
-                     f"{same} |")
+                     f"{cpu}{same} |")
     lines += _oneshot_table(res["oneshot"])
     lines += ["", "Targets (issue 30): 20,000 candidates per second with closure, IK and 6 "
               "scales; 10^6 wrenches in 0.1 s; one-shot calls within 5x their prepared "
@@ -346,12 +363,16 @@ def _report(res: dict, rev: str, rounds: int) -> str:
     closed, roots_closed = profile_score(closed=True), _roots_share(True)
     rate = {c: N_CAND / statistics.median([t for r in res[c]["after"] for t in r["times"]])
             for c in ("score_tri_dirs", "score_tri_closed")}
+    crate = {c: N_CAND / statistics.median([t for r in res[c]["after"] for t in r["cpu"]])
+             for c in ("score_tri_dirs", "score_tri_closed")}
     sh_full, sh_closed = _stage_shares(False), _stage_shares(True)
     top = ", ".join(f"{name} {sh_full[name]:.0f}%" for name, _, _ in STAGES[:4])
     reached = min(rate.values()) >= 20000
     lines += [f"{'Reached' if reached else 'Not reached'}: with 6 scales the full call scores "
               f"{rate['score_tri_dirs']:,.0f} candidates per second and `ik_for=\"closed\"` "
-              f"{rate['score_tri_closed']:,.0f} (triangle_345, this run). The IK's compiled "
+              f"{rate['score_tri_closed']:,.0f} (triangle_345, this run; per second of the "
+              f"worker's CPU time {crate['score_tri_dirs']:,.0f} and "
+              f"{crate['score_tri_closed']:,.0f}). The IK's compiled "
               f"triangle root finder (`roots_small`: 32 samples of each theta_0 arc, 26 "
               f"bisections per root, 40 golden-section steps per near-zero dip of |g| not "
               f"proved empty by a Lipschitz bound; the steps decided on the angle-sum g, the "
