@@ -40,15 +40,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_array, as_count
+from .._validate import as_array, as_count, as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError
 from .ik import solve_ik
 from .mdh import MDH
 from .protocol import Hand
 
-__all__ = ["Placement", "place_contacts", "clear_placement", "PLACE_TOL", "LIMIT_TOL",
-           "DISTINCT_TOL", "TOUCH_TOL", "CLEAR_MARGIN", "CLEAR_ROUNDS"]
+__all__ = ["Placement", "place_contacts", "clear_placement", "place_sliding", "PLACE_TOL",
+           "LIMIT_TOL", "DISTINCT_TOL", "TOUCH_TOL", "CLEAR_MARGIN", "CLEAR_ROUNDS",
+           "SLIDE_STEP"]
 
 #: Largest distance (m) between a fingertip centre and its target for a reachable placement.
 PLACE_TOL = 1e-6
@@ -63,6 +64,8 @@ CLEAR_ROUNDS = 10
 #: Two end states are the same solution when no joint differs by more than this (rad) and
 #: the palm by no more than this (m, rad).
 DISTINCT_TOL = 1e-4
+#: Central-difference step (m) of a sliding target's derivative (:func:`place_sliding`).
+SLIDE_STEP = 1e-5
 
 
 @dataclass(frozen=True, eq=False)
@@ -364,7 +367,8 @@ def _mdh_placements(hand: MDH, grasp: Grasp, fingers: object) -> list[Placement]
 
 # size: every input form (MDH exact IK, planar Grasp, 3-D targets, palm given or free) here
 def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: object = None,
-                   seeds: int = 8, seed: int = 0, max_iter: int = 200) -> list[Placement]:
+                   seeds: int = 8, seed: int = 0, max_iter: int = 200,
+                   palms: object = None) -> list[Placement]:
     """Joint angles (and a palm pose) that put the fingertips on target contacts.
 
     Parameters
@@ -386,6 +390,10 @@ def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: o
         Seed of the random starts.
     max_iter : int
         Iterations per start.
+    palms : sequence of (rotation (3, 3), translation (3,)), optional
+        Starting palm poses (the palm free): one start per pose, the joints at the
+        middle of their ranges, in place of ``seeds``' starts (e.g. approaches from
+        several directions).
 
     Returns
     -------
@@ -411,10 +419,17 @@ def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: o
             raise InvalidInputError("palm rotation must be a proper rotation matrix")
     lo, hi = _box(hand)
     rng = np.random.default_rng(as_count("seed", seed, 0))
+    if palms is not None and palm is not None:
+        raise InvalidInputError("give palm (a fixed pose) or palms (starting poses), not both")
+    starts = None if palms is None else [
+        (as_array("palms rotation", a, (3, 3)), as_array("palms translation (m)", b, (3,)))
+        for a, b in palms]
     found: list[Placement] = []
-    for s in range(ns):
-        q0 = (lo + hi) / 2 if s == 0 else rng.uniform(lo, hi)
-        if palm is None:
+    for s in range(ns if starts is None else len(starts)):
+        q0 = (lo + hi) / 2 if s == 0 or starts is not None else rng.uniform(lo, hi)
+        if starts is not None:
+            R, t = starts[s]
+        elif palm is None:
             c0 = hand.fingertips(q0)[list(fi)]
             R, t = _kabsch(c0, target) if len(fi) > 1 else (np.eye(3), target[0] - c0[0])
         else:
@@ -434,3 +449,118 @@ def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: o
             found.append(p)
     found.sort(key=lambda p: (not p.reachable, p.residual))
     return found
+
+
+def _slide_targets(hand: Hand, slide, fi: tuple, s: np.ndarray, bound: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sliding targets at offsets ``s`` (k,) (m): the contacts (k, 3), their inward unit
+    normals (k, 3) and the fingertip-centre targets' derivatives ``d c_j / d s_j`` (k, 3)
+    (central differences of ``slide``, :data:`SLIDE_STEP`, kept within ``bound``)."""
+    r = np.asarray(hand.tip_radii, dtype=float)[list(fi)][:, None]
+
+    def centres(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p, n = slide(x)
+        p, n = np.asarray(p, dtype=float), np.asarray(n, dtype=float)
+        n = n / np.linalg.norm(n, axis=1, keepdims=True)
+        return p - r * n, p, n
+
+    _, p, n = centres(s)
+    hp, hm = np.minimum(s + SLIDE_STEP, bound), np.maximum(s - SLIDE_STEP, -bound)
+    d = (centres(hp)[0] - centres(hm)[0]) / np.maximum(hp - hm, 1e-300)[:, None]
+    return p, n, d
+
+
+# One LM loop over the joints, the palm and the slides: the branches are _solve's cases
+# (accepted or rejected step, the active set of the joints' and the slides' bounds).
+def _solve_sliding(hand: Hand, slide, fi: tuple, q: np.ndarray, R: np.ndarray,
+                   t: np.ndarray, bound: float, max_iter: int) -> tuple:
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    n, k = hand.n_joints, len(fi)
+    s = np.zeros(k)
+    xlo = np.r_[lo, np.full(6, -np.inf), np.full(k, -bound)]
+    xhi = np.r_[hi, np.full(6, np.inf), np.full(k, bound)]
+
+    def err(q, R, t, s):
+        c = hand.fingertips(q)[list(fi)]
+        p, nn, dc = _slide_targets(hand, slide, fi, s, bound)
+        return (c @ R.T + t - (p - np.asarray(hand.tip_radii, float)[list(fi)][:, None]
+                               * nn)).ravel(), c, dc
+
+    e, c, dc = err(q, R, t, s)
+    lam, it = 1e-2, 0
+    while it < max_iter and np.max(np.abs(e)) >= 1e-12:
+        it += 1
+        Ds = np.zeros((3 * k, k))
+        for j in range(k):
+            Ds[3 * j:3 * j + 3, j] = -dc[j]
+        A = np.hstack([_task_jacobian(hand, fi, q, R, c, True), Ds])
+        H, g = A.T @ A, A.T @ e
+        x = np.r_[q, np.zeros(6), s]
+        free = ~(((x <= xlo + LIMIT_TOL) & (g > 0)) | ((x >= xhi - LIMIT_TOL) & (g < 0)))
+        dx = np.zeros(len(g))
+        Hf = H[np.ix_(free, free)]
+        dx[free] = -np.linalg.solve(Hf + lam ** 2 * np.eye(len(Hf)), g[free])
+        q2 = np.clip(q + dx[:n], lo, hi)
+        R2, t2 = _rodrigues(dx[n:n + 3]) @ R, t + dx[n + 3:n + 6]
+        s2 = np.clip(s + dx[n + 6:], -bound, bound)
+        e2, c2, dc2 = err(q2, R2, t2, s2)
+        if e2 @ e2 < e @ e:
+            q, R, t, s, e, c, dc = q2, R2, t2, s2, e2, c2, dc2
+            lam = max(lam / 2, 1e-4)
+            if np.max(np.abs(dx)) < 1e-14:
+                break
+        else:
+            lam *= 4
+            if lam > 1e6:
+                break
+    U, _, Vt = np.linalg.svd(R)
+    return q, U @ Vt, t, s, it
+
+
+def place_sliding(hand: Hand, slide, start: Placement, bound: float,
+                  max_iter: int = 200) -> tuple[Placement, np.ndarray, np.ndarray, np.ndarray]:
+    """``start`` moved so its fingertips reach targets that may slide: contact ``j`` at
+    offset ``s_j`` (m, ``|s_j| <= bound``) is ``slide(s)``'s row ``j`` (e.g. the point an
+    arc length ``s_j`` along an object's boundary from the given contact, with the
+    boundary's inward normal there).
+
+    The unknowns are the joints, the palm pose and the offsets ``s`` (from 0), solved by
+    :func:`place_contacts`' damped least squares with the targets' derivatives along the
+    slides (central differences, :data:`SLIDE_STEP`) as ``s``'s columns, the joints and
+    the offsets projected onto their bounds. The fingertips reach targets that are no
+    longer the given contacts: whether the slid contacts still close the grasp and hold
+    the task is the caller's to check.
+
+    Parameters
+    ----------
+    hand : Hand
+    slide : callable
+        ``slide(s)`` with ``s`` ``(k,)`` (m) returns ``(points (k, 3) m, inward normals
+        (k, 3))`` in the object frame; ``slide(0)`` are the given contacts.
+    start : Placement
+        Where to start (its ``fingers`` are kept), e.g. the best unreachable placement
+        of :func:`place_contacts`.
+    bound : float
+        The farthest slide of each contact (m, >= 0).
+    max_iter : int
+        Iterations (>= 1).
+
+    Returns
+    -------
+    placement : Placement
+        Its ``reachable`` and ``reason`` for the slid targets; ``info["slide"]`` the
+        offsets (m).
+    s : ndarray (k,)
+        The offsets (m).
+    points, normals : ndarray (k, 3)
+        The slid contacts (m) and inward unit normals.
+    """
+    bound = as_scalar("bound (m)", bound, low=0.0)
+    fi = tuple(start.fingers)
+    q, R, t, s, it = _solve_sliding(hand, slide, fi, np.asarray(start.q, dtype=float),
+                                    start.rotation, start.translation, bound,
+                                    as_count("max_iter", max_iter, 1))
+    p, nn, _ = _slide_targets(hand, slide, fi, s, bound)
+    target = p - np.asarray(hand.tip_radii, dtype=float)[list(fi)][:, None] * nn
+    info = {**start.info, "slide": s.copy(), "slide_iterations": it}
+    return _placement(hand, target, fi, q, R, t, info), s, p, nn

@@ -9,16 +9,24 @@ object at the placement). This is the check, on the hand's own collision geoms.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..geometry.mesh import Object3D
-from ..hand import Hand, Placement
+from ..hand import Hand, Placement, place_contacts
+from ..hand.place import clear_placement
 
-__all__ = ["link_clearance", "LINK_SAMPLE"]
+__all__ = ["link_clearance", "LINK_SAMPLE", "approach_palms", "clear_links", "APPROACH_ROLLS",
+           "MAX_STEERED"]
 
 #: Spacing (m) of the points sampled along a capsule's axis and on a box's or a cylinder's
 #: surface for :func:`link_clearance`.
 LINK_SAMPLE = 2e-3
+#: Rolls about each approach direction of :func:`approach_palms` (evenly spaced).
+APPROACH_ROLLS = 4
+#: Placements (the given one, then the other approaches' by clearance) steered at most.
+MAX_STEERED = 3
 
 
 def _geom_samples(kind: str, size: np.ndarray, pos: np.ndarray, R: np.ndarray,
@@ -135,3 +143,80 @@ def link_clearance(m: Object3D, hand: Hand, p: Placement,
         if cl < best:
             best, name = cl, mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
     return best, name
+
+
+def approach_palms(hand: Hand, targets: np.ndarray, fingers: tuple) -> list[tuple]:
+    """Starting palm poses ``(R, t)`` that approach fingertip-centre targets ``(k, 3)``
+    (m) from six directions, :data:`APPROACH_ROLLS` rolls each: the hand's approach axis
+    (its ``+z``, the fingers' direction at ``q = 0``) along plus and minus the normal of
+    the targets' best-fit plane and plus and minus its two in-plane axes, the fingertips
+    ``fingers`` at mid-range joints centred on the targets."""
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+    c0 = hand.fingertips((lo + hi) / 2)[list(fingers)].mean(axis=0)
+    T = np.asarray(targets, dtype=float)
+    _, _, Vt = np.linalg.svd(T - T.mean(axis=0))
+    Vt = np.r_[Vt, np.eye(3)][:3] if len(Vt) < 3 else Vt
+    out = []
+    for a in (Vt[2], -Vt[2], Vt[0], -Vt[0], Vt[1], -Vt[1]):
+        x0 = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        x0 /= np.linalg.norm(x0)
+        for psi in 2 * np.pi * np.arange(APPROACH_ROLLS) / APPROACH_ROLLS:
+            x = np.cos(psi) * x0 + np.sin(psi) * np.cross(a, x0)
+            R = np.column_stack([x, np.cross(a, x), a])
+            out.append((R, T.mean(axis=0) - R @ c0))
+    return out
+
+
+# size: the given placement, then the other approaches' by clearance, each steered once
+def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
+                free_clearance: Callable, margin: float, rounds: int,
+                steer_depth: float) -> tuple[Placement, float, float, str, dict]:
+    """A placement on ``contacts`` (points, inward normals ``(k, 3)``, mesh frame) whose
+    unused fingertips (``free_clearance(placement)``, m) and links and palm
+    (:func:`link_clearance`) clear the mesh ``m``: ``p`` when it does; else the hand
+    placed anew from :func:`approach_palms`' poses (every reachable end state, clearest
+    first), and the given one and then those, at most :data:`MAX_STEERED`, none deeper
+    than ``steer_depth`` (m) inside, steered along the fingertips' null space
+    (:func:`~graspopt.hand.place.clear_placement`, the fingers clear of each other)
+    towards ``margin`` (m) for at most ``rounds`` rounds.
+
+    Returns
+    -------
+    placement, free, link, geom, info
+        The placement (``p`` when none clears), its fingertips' and links' clearances
+        (m), the geom of the least link clearance, and ``info``: ``approaches`` (end
+        states tried), ``steered`` (placements steered).
+    """
+    clear = free_clearance(p)
+    link, geom = link_clearance(m, hand, p)
+    info = {"approaches": 0, "steered": 0}
+    if clear > 0 and link > 0:
+        return p, clear, link, geom, info
+
+    def both(x: Placement) -> float:
+        return min(free_clearance(x), link_clearance(m, hand, x)[0],
+                   float(hand.self_clearance(x.q)))
+
+    pts, nrm = (np.asarray(a, dtype=float) for a in contacts)
+    r = np.asarray(hand.tip_radii, dtype=float)[list(p.fingers)][:, None]
+    others = [x for x in place_contacts(hand, (pts, nrm), fingers=p.fingers, palms=
+                                        approach_palms(hand, pts - r * nrm, p.fingers))
+              if x.reachable]
+    info["approaches"] = len(others)
+    scored = sorted(((both(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
+    if scored and scored[0][0] > 0:
+        x = scored[0][2]
+        return x, free_clearance(x), *link_clearance(m, hand, x), info
+    queue = [(min(clear, link), p)] + [(c, x) for c, _, x in scored]
+    for _, x in [z for z in queue if z[0] >= -steer_depth][:MAX_STEERED]:
+        info["steered"] += 1
+        x2 = clear_placement(hand, x, (pts, nrm), both, margin=margin, rounds=rounds)
+        if x2.reachable:
+            c2, (l2, g2) = free_clearance(x2), link_clearance(m, hand, x2)
+            if c2 > 0 and l2 > 0:
+                return x2, c2, l2, g2, info
+    if scored and scored[0][0] > min(clear, link):  # the clearest end state, as it is
+        x = scored[0][2]
+        return x, free_clearance(x), *link_clearance(m, hand, x), info
+    return p, clear, link, geom, info

@@ -44,10 +44,9 @@ from ..forces import load_task, task_wrenches
 from ..forces.torques import DEFAULT_SAFETY
 from ..geometry.mesh import MESH_UNITS, Object3D, as_mesh
 from ..hand import Hand, Placement, place_contacts
-from ..hand.place import clear_placement
 from .encode import encode
 from .hand_forces import HandForces, contact_forces
-from .hand_links import link_clearance
+from .hand_links import clear_links
 from .hand_report import hand_part
 from .hand_run import run_hand_pipeline
 from .hand_stages import PLACE_SEEDS
@@ -233,18 +232,10 @@ def _verify_one(m: Object3D, hand: Hand, p0: Placement, W: np.ndarray, mu: float
     out = {"placement": p, "points": q, "normals": n, "seat_residual": res}
     if why:
         return out, why
-    clear = _free_clearance(m, hand, p)
-    link, geom = link_clearance(m, hand, p)
-    if not (clear > 0 and link > 0) and min(clear, link) >= -LINK_STEER_DEPTH:
-        # steered clear along the fingertips' null space, the fingers clear of each other
-        p2 = clear_placement(hand, p, (q, n), lambda x: min(
-            _free_clearance(m, hand, x), link_clearance(m, hand, x)[0],
-            float(hand.self_clearance(x.q))), margin=LINK_MARGIN, rounds=LINK_ROUNDS)
-        if p2.reachable:
-            c2, (l2, g2) = _free_clearance(m, hand, p2), link_clearance(m, hand, p2)
-            if c2 > 0 and l2 > 0:
-                p, clear, link, geom = p2, c2, l2, g2
-                out["placement"] = p
+    # other approaches, then steered clear along the fingertips' null space
+    p, clear, link, geom, _ = clear_links(m, hand, p, (q, n), lambda x: _free_clearance(
+        m, hand, x), LINK_MARGIN, LINK_ROUNDS, LINK_STEER_DEPTH)
+    out["placement"] = p
     if not clear > 0:
         return out, f"an unused fingertip meets the mesh ({clear * 1e3:.3g} mm)"
     if not link > 0:

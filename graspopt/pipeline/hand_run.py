@@ -57,7 +57,7 @@ from ..geometry import Object2D, as_object
 from ..hand import MDH, Hand, load_hand
 from ..mic import maximal_inscribed_circle
 from .candidates import DEFAULT_GENERATORS, Candidate, Setting
-from .hand_stages import hand_stages
+from .hand_reach import reach_stages
 from .placement import CLEARANCE, END_MARGIN, contact_fault
 from .report import Attempt, GraspReport, build_report
 from .stages import Context, Stages, State
@@ -273,7 +273,8 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
         As :func:`~graspopt.run_pipeline` (``safety``: unitless >= 1 on every task wrench,
         None: 1).
     stages : Stages, optional
-        Default :func:`~graspopt.pipeline.hand_stages.hand_stages` ``(safety)``.
+        Default :func:`~graspopt.pipeline.hand_reach.reach_stages` ``(safety)`` (the
+        placement slides the contacts towards the hand's reach where it misses them).
     mdh_options : dict, optional
         The MDH-only options as given, name -> whether it differs from its default
         (each that does is refused).
@@ -289,7 +290,7 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     gens = as_callables("generators", generators,
                         what="a sequence of candidate generators Setting -> Iterator")
     budget = as_count("max_attempts", max_attempts, 1)
-    stages = stages or hand_stages(safety)
+    stages = stages or reach_stages(safety)
     task_, limits = load_task(task)
     mu_ = as_scalar("mu", limits.get("mu", 0.5) if mu is None else mu, low=0.0)
     o = as_object(obj)
