@@ -26,7 +26,7 @@ LINK_SAMPLE = 2e-3
 #: Rolls about each approach direction of :func:`approach_palms` (evenly spaced).
 APPROACH_ROLLS = 4
 #: Placements (the given one, then the other approaches' by clearance) steered at most.
-MAX_STEERED = 3
+MAX_STEERED = 1
 
 
 def _geom_samples(kind: str, size: np.ndarray, pos: np.ndarray, R: np.ndarray,
@@ -171,7 +171,8 @@ def approach_palms(hand: Hand, targets: np.ndarray, fingers: tuple) -> list[tupl
 # size: the given placement, then the other approaches' by clearance, each steered once
 def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
                 free_clearance: Callable, margin: float, rounds: int,
-                steer_depth: float) -> tuple[Placement, float, float, str, dict]:
+                steer_depth: float, seen: set | None = None
+                ) -> tuple[Placement, float, float, str, dict]:
     """A placement on ``contacts`` (points, inward normals ``(k, 3)``, mesh frame) whose
     unused fingertips (``free_clearance(placement)``, m) and links and palm
     (:func:`link_clearance`) clear the mesh ``m``: ``p`` when it does; else the hand
@@ -179,7 +180,9 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
     first), and the given one and then those, at most :data:`MAX_STEERED`, none deeper
     than ``steer_depth`` (m) inside, steered along the fingertips' null space
     (:func:`~graspopt.hand.place.clear_placement`, the fingers clear of each other)
-    towards ``margin`` (m) for at most ``rounds`` rounds.
+    towards ``margin`` (m) for at most ``rounds`` rounds. ``seen``: the contacts (to
+    0.1 mm) and fingers whose approaches were tried before (a set this adds to; those are
+    not tried again: the same contacts give the same end states).
 
     Returns
     -------
@@ -200,9 +203,13 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
 
     pts, nrm = (np.asarray(a, dtype=float) for a in contacts)
     r = np.asarray(hand.tip_radii, dtype=float)[list(p.fingers)][:, None]
-    others = [x for x in place_contacts(hand, (pts, nrm), fingers=p.fingers, palms=
-                                        approach_palms(hand, pts - r * nrm, p.fingers))
-              if x.reachable]
+    key = (tuple(p.fingers), np.round(pts, 4).tobytes())
+    others = [] if seen is not None and key in seen else [
+        x for x in place_contacts(hand, (pts, nrm), fingers=p.fingers,
+                                  palms=approach_palms(hand, pts - r * nrm, p.fingers))
+        if x.reachable]
+    if seen is not None:
+        seen.add(key)
     info["approaches"] = len(others)
     scored = sorted(((both(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
     if scored and scored[0][0] > 0:

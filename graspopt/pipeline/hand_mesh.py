@@ -225,7 +225,8 @@ def _free_clearance(m: Object3D, hand: Hand, p: Placement) -> float:
 
 
 def _verify_one(m: Object3D, hand: Hand, p0: Placement, W: np.ndarray, mu: float,
-                safety: float, solver: str | None) -> tuple[dict, str]:
+                safety: float, solver: str | None, seen: set | None = None
+                ) -> tuple[dict, str]:
     """One placement (mesh frame) in 3-D: seated, its free fingertips and its links clear of
     the mesh, holding the task (module docstring)."""
     p, q, n, res, why = _seat(m, hand, p0)
@@ -234,7 +235,7 @@ def _verify_one(m: Object3D, hand: Hand, p0: Placement, W: np.ndarray, mu: float
         return out, why
     # other approaches, then steered clear along the fingertips' null space
     p, clear, link, geom, _ = clear_links(m, hand, p, (q, n), lambda x: _free_clearance(
-        m, hand, x), LINK_MARGIN, LINK_ROUNDS, LINK_STEER_DEPTH)
+        m, hand, x), LINK_MARGIN, LINK_ROUNDS, LINK_STEER_DEPTH, seen)
     out["placement"] = p
     if not clear > 0:
         return out, f"an unused fingertip meets the mesh ({clear * 1e3:.3g} mm)"
@@ -254,9 +255,9 @@ def _verify(m: Object3D, hand: Hand, rep: GraspReport, plane: GraspPlane, W: np.
     others = [x for x, ok in zip(hs.placements, hs.usable, strict=True)
               if ok and x is not hs.placement]
     tried = [hs.placement, *others][:MAX_PLACEMENTS]
-    first = None
+    first, seen = None, set()
     for p in tried:
-        out, why = _verify_one(m, hand, _to_mesh(p, plane), W, mu, safety, solver)
+        out, why = _verify_one(m, hand, _to_mesh(p, plane), W, mu, safety, solver, seen)
         if not why:
             return out, ""
         first = first or (out, why)
