@@ -3,12 +3,12 @@
 
 The Robotiq-like gripper's fingers B and C close in parallel planes 73 mm apart and A in
 the plane between them, so its fingertip centres cannot sit at three contacts 120 degrees
-apart on a 30 mm disc (the centres' chord is 69.3 mm, less than 73 mm). Sliding each contact along the circle
-(arc length, at most ``bound``) they can. The reference is the test's own: the fingertip
-spheres' centres from the MJCF through ``mujoco`` (``mj_kinematics``, the tip geoms'
-``geom_xpos``) placed by the palm pose, the slid contacts from the circle's own arc-length
-parametrisation, every sphere's distance from the circle sampled densely (touching, not
-cutting), over random rigid motions of the targets."""
+apart on a 30 mm disc (the centres' chord is 69.3 mm, less than 73 mm). Sliding each
+contact along the circle (arc length, at most ``bound``) they can. The reference is the
+test's own: the fingertip spheres' centres from the MJCF through ``mujoco``
+(``mj_kinematics``, the tip geoms' ``geom_xpos``) placed by the palm pose, the slid
+contacts from the circle's own arc-length parametrisation, every sphere's distance from
+the circle sampled densely (touching, not cutting), over random rigid motions."""
 
 import numpy as np
 import pytest
