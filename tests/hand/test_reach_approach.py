@@ -82,3 +82,15 @@ def test_reach_stage_slides_contacts_the_hand_then_reaches():
         assert poly.exterior.distance(shapely.Point(g.points[j])) < 1e-9
         want = np.r_[g.points[j] - hand.tip_radii[f] * g.normals[j], 0.0]
         assert np.linalg.norm(c[f] - want) < 1e-5
+
+
+def test_palms_and_a_fixed_palm_are_refused_together(barrett):
+    from graspopt.hand import place_contacts
+
+    pts = np.array([[0.03, 0.0, 0.1], [-0.03, 0.01, 0.1], [-0.03, -0.01, 0.1]])
+    nrm = -pts / np.linalg.norm(pts, axis=1, keepdims=True)
+    with pytest.raises(go.InvalidInputError, match="palm"):
+        place_contacts(barrett, (pts, nrm), palm=(np.eye(3), np.zeros(3)),
+                       palms=[(np.eye(3), np.zeros(3))])
+    with pytest.raises(go.InvalidInputError, match="palms"):
+        place_contacts(barrett, (pts, nrm), palms=[(np.eye(2), np.zeros(3))])
