@@ -383,13 +383,13 @@ def tip_contact(condim: int, friction: object, name: str = "fingertip") -> float
         friction), a soft fingertip with no sliding friction (``rho`` undefined), a
         negative friction or another ``condim``.
     """
-    fr = np.asarray(friction, dtype=float)
+    fr = as_array(f"fingertip {name!r}'s friction", friction, (3,))
     c = int(condim)
     if c == 1:
         raise InvalidInputError(f"fingertip {name!r} has condim 1 (frictionless): graspopt's "
                                 "grasps hold by friction; give it condim 3 (a point contact) "
                                 "or 4 (a soft finger)")
-    if c not in (3, *SOFT_CONDIM) or not np.all(np.isfinite(fr)) or np.any(fr < 0):
+    if c not in (3, *SOFT_CONDIM) or np.any(fr < 0):
         raise InvalidInputError(f"fingertip {name!r}: condim must be 3, 4 or 6 and friction "
                                 f">= 0, got condim {c}, friction {fr.tolist()}")
     if c == 3 or fr[1] == 0:

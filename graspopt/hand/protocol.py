@@ -48,7 +48,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .._validate import as_array
+from .._validate import as_array, as_scalar
 from ..errors import InvalidInputError
 
 __all__ = ["Hand", "as_contact_points", "contact_model_of", "CONTACT_MODELS"]
@@ -159,7 +159,7 @@ def contact_model_of(hand: object) -> tuple[str, float]:
                                 f"{model!r}")
     if model == "point_friction":
         return model, float("nan")
-    rho = float(getattr(hand, "torsion_radius", float("nan")))
-    if not (np.isfinite(rho) and rho > 0):
-        raise InvalidInputError(f"a soft-finger hand needs torsion_radius > 0 (m), got {rho}")
+    rho = as_scalar("a soft-finger hand's torsion_radius", getattr(hand, "torsion_radius",
+                                                                     float("nan")),
+                    0.0, strict_low=True, unit="m")
     return model, rho
