@@ -56,14 +56,16 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda item: item.get_closest_marker("slow") is None)
 
 
-# -- numba's kernels compiled once, before pytest-xdist's workers start ---------------------
+# -- numba's kernels compiled once, while pytest-xdist's workers start ------------------------
 #
 # Every worker compiled each kernel it used for itself (both at once, on an empty cache:
 # the same machine code twice, some 100 s of CPU each on the 2-core CI machine). Under
 # xdist the controller runs no test: it compiles the kernels into numba's cache
-# (NUMBA_CACHE_DIR) first, in two processes at once, and the workers then load them. A
-# kernel or signature the warm-up does not reach is compiled by the worker that needs it,
-# as before; with the cache already warm (graspopt.cli.warm's marker) nothing runs.
+# (NUMBA_CACHE_DIR) in two processes at once, while the workers start and collect, and
+# holds the tests back until they are done; the workers then load them. A kernel or
+# signature the warm-up does not reach is compiled by the worker that needs it, as before
+# (the summary lists them); with the cache already warm (graspopt.cli.warm's marker)
+# nothing runs.
 
 #: the warm-up's workload (graspopt.cli.warm.WORKLOAD) in two parts, one per process:
 #: the planner (59 s of CPU alone, measured on a busy machine), then closure, forces and
@@ -130,63 +132,123 @@ def _wait(p: subprocess.Popen, timeout: float = 900.0) -> str:
         return p.communicate()[1] + f"\n(killed after {timeout:.0f} s)"
 
 
-def _warm_kernels() -> str | None:
-    """Compile the kernels into numba's cache in two processes; what happened, in words
-    (None: nothing to do: the suite runs uncompiled or the cache is warm already)."""
+def _kernel_files() -> set[str]:
+    """The compiled kernel files (``.nbc``, one per kernel and signature) in numba's cache
+    for these sources."""
+    from graspopt import _jit
+
+    folder = _jit.cache_dir() / f"k-{_jit.sources_digest()}"
+    try:
+        return {f.relative_to(folder).as_posix() for f in folder.rglob("*.nbc")}
+    except OSError:
+        return set()
+
+
+class _WarmUp:
+    """The kernels compiled into numba's cache in two processes while pytest-xdist's workers
+    start and collect (importing the test modules compiles nothing: a kernel compiles on
+    its first call); the controller holds the tests back until both processes are done
+    (:meth:`wait`, from the first worker's collection report), then the warm-up itself
+    (``python -m graspopt.cli.warmup``: it loads them all and writes its marker, so the next
+    session skips all this) runs beside the tests, a few seconds of loading."""
+
+    def __init__(self) -> None:
+        from graspopt import _jit
+
+        self.env = {**os.environ, "GRASPOPT_JIT": "compile",
+                    "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT),
+                                                                os.environ.get("PYTHONPATH")]))}
+        self.cache = _jit.cache_dir()
+        from graspopt.cli import warm
+
+        work = {tuple(a) for a in warm.WORKLOAD}
+        part_a = [list(a) for a in _PART_A if tuple(a) in work]  # in this order: the planner
+        part_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in set(map(tuple, _PART_A))]
+        self.t = time.perf_counter()
+        self.procs = [self._start([sys.executable, "-c", _RUN_PART, json.dumps(part), lib])
+                      for part, lib in ((part_a, _LIBRARY_A), (part_b, _LIBRARY_B))]
+        self.errs: list[str] = []
+        self.said: str | None = None
+        self.compiled: set[str] = set()
+
+    def _start(self, argv: list[str]) -> subprocess.Popen:
+        return subprocess.Popen(argv, cwd=ROOT, env=self.env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+
+    def wait(self) -> None:
+        """Wait for the two compiling processes (once), then start the marker's warm-up."""
+        if self.said is not None:
+            return
+        self.errs = [_wait(p) for p in self.procs]
+        self.said = (f"graspopt kernels: compiled into {self.cache} while the workers "
+                     f"started, in {time.perf_counter() - self.t:.1f} s (two processes; the "
+                     f"tests waited for them)")
+        self.compiled = _kernel_files()
+        self.procs.append(self._start([sys.executable, "-m", "graspopt.cli.warmup"]))
+
+    def finish(self) -> str:
+        """Wait for the marker's warm-up; what happened, in words (exit codes, the errors
+        of a failed process, and the kernel files the workers compiled for themselves: what
+        the warm-up does not reach)."""
+        self.wait()
+        if len(self.errs) < len(self.procs):
+            self.errs.append(_wait(self.procs[-1]))
+        codes = [p.returncode for p in self.procs]
+        said = f"{self.said}; exit codes {codes} (the last: the marker's warm-up)"
+        if any(codes):  # the workers compile what is missing; the tests say what fails
+            said += "\n" + "\n".join(e.strip()[-2000:] for e in self.errs if e.strip())
+        more = sorted(_kernel_files() - self.compiled)
+        if more:
+            said += (f"\ngraspopt kernels compiled by the workers (the warm-up does not "
+                     f"reach them): {len(more)} files: " + ", ".join(more))
+        return said
+
+
+_warm_up: list[_WarmUp] = []  # the warm-up under way (started by pytest_sessionstart)
+
+
+def _start_warm_up() -> _WarmUp | None:
+    """Start compiling the kernels into numba's cache (None: nothing to do: the suite runs
+    uncompiled or the cache is warm already)."""
     if os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0") or \
             os.environ.get("GRASPOPT_JIT", "auto").strip().lower() == "interpret":
         return None
-    from graspopt import _jit
     from graspopt.cli import warm
 
     if warm.is_warm():
         return None
-    env = {**os.environ, "GRASPOPT_JIT": "compile",
-           "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT),
-                                                       os.environ.get("PYTHONPATH")]))}
-    work = {tuple(a) for a in warm.WORKLOAD}
-    part_a = [list(a) for a in _PART_A if tuple(a) in work]  # in this order: the planner first
-    part_b = [list(a) for a in warm.WORKLOAD if tuple(a) not in set(map(tuple, _PART_A))]
-    t = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-c", _RUN_PART, json.dumps(part), lib],
-                              cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.PIPE, text=True)
-             for part, lib in ((part_a, _LIBRARY_A), (part_b, _LIBRARY_B))]
-    errs = [_wait(p) for p in procs]
-    # then the warm-up itself, which loads them all and writes its marker (so the next
-    # session skips all this)
-    procs.append(subprocess.Popen([sys.executable, "-m", "graspopt.cli.warmup"], cwd=ROOT,
-                                  env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                  text=True))
-    errs.append(_wait(procs[-1]))
-    codes = [p.returncode for p in procs]
-    said = (f"graspopt kernels: compiled into {_jit.cache_dir()} before the workers started, "
-            f"in {time.perf_counter() - t:.1f} s (two processes, then the warm-up's marker; "
-            f"exit codes {codes})")
-    if any(codes):  # the workers compile what is missing; the tests say what fails
-        said += "\n" + "\n".join(e.strip()[-2000:] for e in errs if e.strip())
-    return said
+    return _WarmUp()
 
 
 def pytest_sessionstart(session):
-    """Under pytest-xdist, the controller compiles the kernels before the workers start
-    (xdist starts them in its own, later, ``pytest_sessionstart``)."""
+    """Under pytest-xdist, the controller starts compiling the kernels before the workers
+    start (xdist starts them in its own, later, ``pytest_sessionstart``)."""
     if _is_xdist_controller(session.config):
-        said = _warm_kernels()
-        if said:
-            _warmed.append(said)
+        w = _start_warm_up()
+        if w is not None:
+            _warm_up.append(w)
 
 
-def pytest_report_header(config):
-    return list(_warmed)
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_node_collection_finished(node, ids):
+    """The controller schedules the tests once every worker has collected: before that,
+    wait for the kernels (the workers then load them instead of compiling them each)."""
+    for w in _warm_up:
+        w.wait()
+
+
+def pytest_sessionfinish(session):
+    for w in _warm_up:
+        _warmed.append(w.finish())
 
 
 def pytest_terminal_summary(terminalreporter):
+    for said in _warmed:
+        terminalreporter.write_line(said)
     if _warmed:
         terminalreporter.write_line(
             f"the session took {time.perf_counter() - _t0:.1f} s in all, the kernels' "
-            "warm-up before the workers started included (pytest's own time below leaves "
-            "it out)")
+            "warm-up included")
 
 
 def library(max_vertices: int | None = None) -> list[tuple[str, dict, Path]]:
