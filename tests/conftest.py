@@ -45,15 +45,30 @@ ROOT = Path(__file__).resolve().parents[1]
 OBJECTS = sorted((ROOT / "problems" / "objects").glob("*.json"))
 
 
+#: test modules holding the longest items after the install test (measured on fresh-clone
+#: runs, ``benchmarks/results/test_suite.md``: the site build and the guides' blocks, the
+#: notebooks, the cold-start compiles, the slow ramps), run right after it: collected last
+#: (the top-level files come after the folders), one of them left for the end kept one
+#: worker busy while the other idled
+LONG_MODULES = ("tests/test_docs.py", "tests/test_notebooks.py", "tests/test_coldstart.py",
+                "tests/sim/test_contact_settings.py")
+
+
 def pytest_collection_modifyitems(config, items):
     """Mark every hypothesis test ``property`` (selected by ``-m property``), and run the
     ``slow`` ones first, so that under pytest-xdist one worker starts the install test
-    at once while the other runs the rest."""
+    at once while the other runs the rest; then the modules of :data:`LONG_MODULES`
+    (whole modules, in their own order: their module-scoped fixtures are built once)."""
     for item in items:
         fn = getattr(item, "obj", None)
         if getattr(fn, "is_hypothesis_test", False) or hasattr(fn, "hypothesis"):
             item.add_marker(pytest.mark.property)
-    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+    def rank(item) -> tuple[bool, bool]:
+        module = item.nodeid.split("::", 1)[0]
+        return item.get_closest_marker("slow") is None, module not in LONG_MODULES
+
+    items.sort(key=rank)  # stable: the order within each group is kept
 
 
 # -- numba's kernels compiled once, while pytest-xdist's workers start ------------------------

@@ -27,6 +27,7 @@ none.
 from __future__ import annotations
 
 import fcntl
+import importlib.util
 import os
 import re
 import shlex
@@ -79,10 +80,18 @@ def _sh(cmd: str, cwd: Path, env: dict, timeout: int = 600) -> subprocess.Comple
 
 
 def _make_venv(venv: Path) -> None:
-    """A new virtual environment that finds the running interpreter's packages."""
+    """A new virtual environment that finds the running interpreter's packages (pip among
+    them where the running one is a virtual environment: the new one is then made without
+    a pip of its own, whose install, ``ensurepip``, cost some 5 s of CPU)."""
     inside = sys.prefix != sys.base_prefix
+    parent = next((Path(p) for p in sys.path if p.endswith("site-packages")
+                   and Path(p).resolve().is_relative_to(Path(sys.prefix).resolve())), None)
+    pip = importlib.util.find_spec("pip")
+    linked_pip = (inside and parent is not None and pip is not None and pip.origin is not None
+                  and Path(pip.origin).resolve().is_relative_to(parent.resolve()))
     subprocess.run([sys.executable, "-m", "venv", *([] if inside else
-                                                    ["--system-site-packages"]), str(venv)],
+                                                    ["--system-site-packages"]),
+                    *(["--without-pip"] if linked_pip else []), str(venv)],
                    check=True, timeout=300)
     if not inside:
         return
@@ -90,8 +99,7 @@ def _make_venv(venv: Path) -> None:
     # whose site-packages lacks the dependencies: name the running environment's packages
     # in a path file instead, through a folder of links without graspopt's own (pip must
     # see the dependencies installed, and no graspopt but the one it installs)
-    parent = next(Path(p) for p in sys.path if p.endswith("site-packages")
-                  and Path(p).resolve().is_relative_to(Path(sys.prefix).resolve()))
+    assert parent is not None, sys.path
     links = venv / "parent-site-packages"
     links.mkdir()
     for entry in parent.iterdir():
