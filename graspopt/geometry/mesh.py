@@ -226,7 +226,7 @@ def _ycb_dir() -> Path | None:
 
 #: Beyond this coordinate magnitude (m) meshes are processed about their bounding box's
 #: centre; nearer, as given (bit for bit the same vertices and sums as before). 1 m: a mesh
-#: 1 km out lost its inertia's precision in trimesh before 5.2.3 (the floor is 4.0.6).
+#: 1 km out lost its inertia's precision in trimesh 4.0.6 (the floor) to 5.2.0; 5.2.3 keeps it.
 FAR = 1.0
 
 
