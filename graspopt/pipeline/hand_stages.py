@@ -233,7 +233,8 @@ class SkipPath:
 
 def hand_stages(safety: float | None = DEFAULT_SAFETY, seeds: int = PLACE_SEEDS,
                 assignments: int = MAX_ASSIGNMENTS) -> Stages:
-    """The default stages of a run with any hand: closure, :class:`PlaceHand`,
+    """The stages of a run with any hand without the reach stage (the default is
+    :func:`graspopt.pipeline.hand_reach.reach_stages`): closure, :class:`PlaceHand`,
     :class:`HandTorques` (``safety``, unitless >= 1 or None), :class:`SkipPath`."""
     return Stages(closure=CheckClosure(), analysis=(PlaceHand(seeds, assignments),
                                                     HandTorques(safety)), plan=SkipPath())

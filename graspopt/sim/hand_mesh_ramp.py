@@ -1,8 +1,9 @@
 """Any hand on a mesh in MuJoCo: a load ramped along the weight (or any 3-D force direction)
 under fixed commanded torques and the servo, until slip, against the servo model.
 
-:func:`hand_mesh_ramp` runs :func:`graspopt.sim.slip.slip_test` (the simulation layer's
-slip criterion: 1 mm of motion, or a fingertip or the object sliding per unit of load) on a
+:func:`hand_mesh_ramp` runs :func:`graspopt.sim.slip.slip_test` (by default with the
+MDH's cone protocol below; ``protocol="motion"``: the simulation layer's default criterion,
+1 mm of motion or a fingertip or the object sliding per unit of load) on a
 hand scene of a mesh (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`'s): the grasp
 settled as there (the object welded while the commanded torques ramp in over 0.1 s, then
 free under its weight to 0.3 s, the servo's reference set to the settled pose), settled
