@@ -14,15 +14,25 @@ the LP is infeasible: ``d* = -inf``). For the small grasps a planner scores
 (``g <= 10`` generators: up to five frictional contacts) enumerating those
 bases is cheaper than one call of an interior-point solver, and exact to
 rounding. Larger ``g`` is left to the LP.
+
+The LP's feasible set is the same for ``T W`` (``T`` invertible, 3 x 3), so ``d*`` is
+scale-free: generators whose largest entry is outside ``[NORM_LOW, NORM_HIGH)`` are
+first multiplied by a power of two (exact) bringing it into ``[1, 2)``, and every
+tolerance below (absolute for entries of order 1) holds at any unit of force or moment
+arm; generators already in the band are used as given (bit for bit the answers of the
+ordinary grasp, whose entries are within ``[0.7, 2.3]``).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from .._jit import njit
 
-__all__ = ["closure_lp_vertices", "closure_lp_vertices_batch", "MAX_GENERATORS"]
+__all__ = ["closure_lp_vertices", "closure_lp_vertices_batch", "MAX_GENERATORS",
+           "rank_tolerance"]
 
 #: Largest number of generators the vertex enumeration takes (four frictional contacts:
 #: C(9, 4) = 126 bases, still a few times faster than one interior-point solve; at 10
@@ -40,6 +50,29 @@ def _abs_max(W: np.ndarray) -> float:
             if v > m or v != v:
                 m = v
     return m
+
+
+#: The band of ``max |W|`` used as given; outside it ``W`` is scaled by a power of two
+#: into ``[1, 2)`` (before this, at ``max |W|`` about 1e6 the row-rank tolerance
+#: ``1e-10 scale sv_max`` grew as the square of the scale and judged the row of ones
+#: dependent: ``d = -inf`` for well-conditioned generators).
+NORM_LOW, NORM_HIGH = 0.5, 8.0
+
+
+@njit(cache=True)
+def _unit_factor(m: float) -> float:
+    """The power of two ``f`` with ``f m`` in ``[1, 2)`` when ``m`` (``max |W|``) is finite,
+    positive and outside ``[NORM_LOW, NORM_HIGH)``; else 1.0 (``W`` used as given)."""
+    if not (0.0 < m < np.inf) or NORM_LOW <= m < NORM_HIGH:
+        return 1.0
+    return math.ldexp(1.0, 1 - math.frexp(m)[1])
+
+
+def rank_tolerance(m: float) -> float:
+    """The singular-value threshold (units of ``W``) of ``rank W`` for ``m = max |W|``:
+    ``1e-10 max(1, m)``, and ``1e-10 m`` below ``NORM_LOW`` (relative: the rank does not
+    depend on the unit of the generators). The kernels' rule after their scaling."""
+    return 1e-10 * (m if m < NORM_LOW else max(1.0, m))
 
 
 @njit(cache=True)
@@ -215,6 +248,9 @@ def _lp_vertices_full(W: np.ndarray) -> tuple[int, float, int]:
     same returns."""
     g = W.shape[1]
     n = g + 1
+    f = _unit_factor(_abs_max(W))
+    if f != 1.0:
+        W = W * f  # exact: d* and the rank's verdict are the same for f W
     E = _equalities(W)
     scale = max(1.0, _abs_max(W))
     tw = 1e-10 * scale
@@ -262,6 +298,9 @@ def _lp_vertices_fast(W: np.ndarray) -> tuple[int, float, int]:
     does not compile numba's LAPACK bindings (seconds of cold start)."""
     g = W.shape[1]
     n = g + 1
+    f = _unit_factor(_abs_max(W))
+    if f != 1.0:
+        W = W * f  # as in _lp_vertices_full
     scale = max(1.0, _abs_max(W))
     if g < 4 or not _gram_certifies_full_rank(W, 1e-10 * scale, 0.0):
         return 2, np.nan, 0
@@ -294,7 +333,8 @@ def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
     d : float
         ``d*`` when ``status == 1``.
     rank : int
-        Rank of ``W`` (singular values above ``1e-10 max(1, max |W|)``, as
+        Rank of ``W`` (singular values above :func:`rank_tolerance` of ``max |W|``:
+        ``1e-10 max(1, max |W|)``, relative below 0.5; as
         ``numpy.linalg.matrix_rank`` with that tolerance).
     """
     status, d, rank = _lp_vertices_fast(W)

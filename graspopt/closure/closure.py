@@ -41,6 +41,7 @@ from ._exact import (
     closure_lp_vertices,
     closure_lp_vertices_batch,
     closure_of_contacts,
+    rank_tolerance,
 )
 
 __all__ = ["ClosureResult", "build_closure_lp", "closure_result", "force_closure", "form_closure",
@@ -131,7 +132,7 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
         status, d, rank = closure_lp_vertices(Wc)
         if status == 1:
             return closure_result(float(d), int(rank), W.shape[0], tol, None, Wc)
-    rank = int(np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max())))
+    rank = int(np.linalg.matrix_rank(W, tol=rank_tolerance(float(np.abs(W).max()))))
     res = solve(build_closure_lp(W), solver=solver)
     if res.status is Status.INFEASIBLE:
         return ClosureResult(False, -np.inf, rank, res)
