@@ -173,6 +173,15 @@ def _box(hand: Hand) -> tuple[np.ndarray, np.ndarray]:
     return np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
 
 
+def _damped_step(H: np.ndarray, g: np.ndarray, free: np.ndarray, lam: float) -> np.ndarray:
+    """The damped Gauss-Newton step ``-(H_ff + lam^2 I)^-1 g_f`` over the ``free``
+    unknowns (boolean mask), zero on the others (held at their bounds)."""
+    dx = np.zeros(len(g))
+    Hf = H[np.ix_(free, free)]
+    dx[free] = -np.linalg.solve(Hf + lam ** 2 * np.eye(len(Hf)), g[free])
+    return dx
+
+
 def _task_jacobian(hand: Hand, fi: tuple, q: np.ndarray, R: np.ndarray, c: np.ndarray,
                    free_palm: bool) -> np.ndarray:
     """``d e / d (q, w, t)`` ``(3 k, n [+ 6])`` of the residual at fingertip centres ``c``."""
@@ -304,9 +313,7 @@ def _solve(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.ndarr
         # projected method's active set): the step is solved for the other unknowns
         free = np.ones(len(g), dtype=bool)
         free[:n] = ~(((q <= lo + LIMIT_TOL) & (g[:n] > 0)) | ((q >= hi - LIMIT_TOL) & (g[:n] < 0)))
-        dx = np.zeros(len(g))
-        Hf = H[np.ix_(free, free)]
-        dx[free] = -np.linalg.solve(Hf + lam ** 2 * np.eye(len(Hf)), g[free])
+        dx = _damped_step(H, g, free, lam)
         q2 = np.clip(q + dx[:n], lo, hi)
         R2, t2 = (_rodrigues(dx[n:n + 3]) @ R, t + dx[n + 3:]) if free_palm else (R, t)
         e2, c2 = err(q2, R2, t2)
@@ -497,9 +504,7 @@ def _solve_sliding(hand: Hand, slide, fi: tuple, q: np.ndarray, R: np.ndarray,
         H, g = A.T @ A, A.T @ e
         x = np.r_[q, np.zeros(6), s]
         free = ~(((x <= xlo + LIMIT_TOL) & (g > 0)) | ((x >= xhi - LIMIT_TOL) & (g < 0)))
-        dx = np.zeros(len(g))
-        Hf = H[np.ix_(free, free)]
-        dx[free] = -np.linalg.solve(Hf + lam ** 2 * np.eye(len(Hf)), g[free])
+        dx = _damped_step(H, g, free, lam)
         q2 = np.clip(q + dx[:n], lo, hi)
         R2, t2 = _rodrigues(dx[n:n + 3]) @ R, t + dx[n + 3:n + 6]
         s2 = np.clip(s + dx[n + 6:], -bound, bound)
