@@ -197,9 +197,14 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
     if clear > 0 and link > 0:
         return p, clear, link, geom, info
 
+    def measure(x: Placement) -> tuple[float, float, float, str]:
+        """``(the least of the three clearances, free, link, link geom)`` (m)."""
+        f = free_clearance(x)
+        lk, g = link_clearance(m, hand, x)
+        return min(f, lk, float(hand.self_clearance(x.q))), f, lk, g
+
     def both(x: Placement) -> float:
-        return min(free_clearance(x), link_clearance(m, hand, x)[0],
-                   float(hand.self_clearance(x.q)))
+        return measure(x)[0]
 
     pts, nrm = (np.asarray(a, dtype=float) for a in contacts)
     r = np.asarray(hand.tip_radii, dtype=float)[list(p.fingers)][:, None]
@@ -211,11 +216,12 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
     if seen is not None:
         seen.add(key)
     info["approaches"] = len(others)
-    scored = sorted(((both(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
+    # each end state measured once (link_clearance is the costly part): (score, i, x, ...)
+    scored = sorted(((*measure(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
     if scored and scored[0][0] > 0:
-        x = scored[0][2]
-        return x, free_clearance(x), *link_clearance(m, hand, x), info
-    queue = [(min(clear, link), p)] + [(c, x) for c, _, x in scored]
+        _, f, lk, g, _, x = scored[0]
+        return x, f, lk, g, info
+    queue = [(min(clear, link), p)] + [(z[0], z[5]) for z in scored]
     for _, x in [z for z in queue if z[0] >= -steer_depth][:MAX_STEERED]:
         info["steered"] += 1
         x2 = clear_placement(hand, x, (pts, nrm), both, margin=margin, rounds=rounds)
@@ -224,6 +230,6 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
             if c2 > 0 and l2 > 0:
                 return x2, c2, l2, g2, info
     if scored and scored[0][0] > min(clear, link):  # the clearest end state, as it is
-        x = scored[0][2]
-        return x, free_clearance(x), *link_clearance(m, hand, x), info
+        _, f, lk, g, _, x = scored[0]
+        return x, f, lk, g, info
     return p, clear, link, geom, info
