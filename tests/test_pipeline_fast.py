@@ -283,3 +283,47 @@ def test_csc_of_dense_is_scipys():
             _same_matrix(a, b)
             assert a.shape == b.shape and a.indices.dtype == b.indices.dtype
             assert a.indptr.dtype == b.indptr.dtype and a.has_canonical_format
+
+
+def test_rank_measures_ties_lazily_and_chooses_as_measuring_all(monkeypatch):
+    """The rank stage measures the ties of the least-torque unflagged configuration in
+    the tie-break's order and stops at the first unflagged one: the choice of measuring
+    every configuration (the reference below, written here), over random families of
+    torques (many tied within 1e-6), flags, clearances and angles; never more measures."""
+    from types import SimpleNamespace
+
+    from graspopt.pipeline import stages as st
+
+    rng = np.random.default_rng(7)
+    ctx = SimpleNamespace(wrenches=np.array([[0.0, 0.0, -3.0, 0.0, 0.0, 0.0]]), hand=H,
+                          limits=go.forces.Limits(None, None, None, None), solver=None)
+    for _ in range(300):
+        n = int(rng.integers(1, 9))
+        base = rng.choice([0.05, 0.2, 0.2000001, 1.0], size=n)
+        tau = base * (1 + rng.choice([0.0, 1e-9, -1e-9, 3e-6], size=n))
+        flag = rng.random(n) < rng.choice([0.0, 0.4, 0.8])
+        clear = rng.choice([0.01, 0.02, 0.0200000001], size=n)
+        theta = rng.choice([0.3, 0.7], size=(n, 3)) if rng.random() < 0.3 \
+            else rng.uniform(-1, 1, (n, 3))
+        sols = [SimpleNamespace(i=i, clearance=clear[i], theta=theta[i], labeling=(0, 1, 2))
+                for i in range(n)]
+        forces = {id(s): SimpleNamespace(feasible=True, torques=np.array([tau[s.i], 0, 0]))
+                  for s in sols}
+        measured = []
+
+        def measure(self, ctx_, g, s, measured=measured, flag=flag):
+            measured.append(s.i)
+            return {"conditioning": SimpleNamespace(well_conditioned=not flag[s.i],
+                                                    message="ill")}
+
+        monkeypatch.setattr(st, "_prismatic", lambda c, g, w, s, b, lim, f=forces: f[id(s)])
+        monkeypatch.setattr(st.RankByForces, "_measure", measure)
+        out, why = st.RankByForces()(ctx, st.State(None, ik_solutions=tuple(sols)))
+        assert why == ""
+        # the reference: every configuration measured
+        pool = [i for i in range(n) if not flag[i]] or list(range(n))
+        low = min(tau[i] for i in pool)
+        tied = [i for i in pool if tau[i] <= low + 1e-6 * max(low, 1e-3)]
+        best = min(tied, key=lambda i: (-round(clear[i], 6), tuple(np.round(theta[i], 6)), i))
+        assert out.ik.i == best
+        assert len(measured) == len(set(measured)) <= n

@@ -225,8 +225,9 @@ class RankByForces:
     (:func:`~graspopt.hand.touch.fingertip_touches`); a configuration with a flag
     (ill-conditioned, a finger through its axis, a second touch) ranks after the
     others. The measures are taken lazily, in order of peak torque, until the first
-    unflagged configuration (and its ties) is found: the answer is the one
-    measuring every configuration would give, at the cost of one or two. With
+    unflagged configuration is found, then among its ties (torques within 1e-6) in the
+    order of the tie-break (:func:`_geometry`) until the first unflagged one: the answer
+    is the one measuring every configuration would give, at the cost of one or two. With
     ``robust`` (opt-in: it re-solves the
     IK for 14 perturbations of every configuration, tens of ms each) every
     configuration is measured and the robust quality
@@ -286,11 +287,14 @@ class RankByForces:
         else:  # least torque first: the first unflagged one, and its ties, decide
             order = sorted(range(len(items)), key=lambda i: items[i][2])
             first = next((i for i in order if not flagged(i)), None)
-            if first is not None:  # its ties within 1e-6 (then decided by geometry)
+            if first is not None:  # its ties within 1e-6, decided by geometry
                 low = items[first][2]
-                for i in range(len(items)):
-                    if items[i][2] <= low + 1e-6 * max(low, 1e-3):
-                        flagged(i)
+                tied = [i for i in range(len(items))
+                        if items[i][2] <= low + 1e-6 * max(low, 1e-3)]
+                # in _first_best's order (geometry, then index): the first unflagged one
+                # is its choice, so the ties after it need no measures
+                next((i for i in sorted(tied, key=lambda i: (_geometry(items[i][0]), i))
+                      if not flagged(i)), None)
 
         def key(i: int) -> tuple:
             m = measures.get(i)
@@ -323,6 +327,12 @@ def _prismatic(ctx: Context, g: Grasp, w: np.ndarray, s: IKSolution,
     return fp.read(fp.prepare(ctx.solver).solve())
 
 
+def _geometry(s: IKSolution) -> tuple:
+    """The tie-break of equally good configurations (smallest first): the larger clearance
+    (to 1 um), then the joint angles (to 1 urad; frame-free: the hand's own)."""
+    return (-round(float(s.clearance), 6), tuple(np.round(np.asarray(s.theta, float), 6)))
+
+
 def _first_best(ranked: list) -> tuple:
     """The best of ``ranked`` (key, solution, forces, ..., measures) by its key (flagged,
     -quality, largest torque in N m), torques within 1e-6 (relative) of the smallest
@@ -334,8 +344,7 @@ def _first_best(ranked: list) -> tuple:
     group = [r for r in ranked if r[0][:2] == head]
     low = min(r[0][2] for r in group)
     tied = [r for r in group if r[0][2] <= low + 1e-6 * max(low, 1e-3)]
-    return min(tied, key=lambda r: (-round(float(r[1].clearance), 6),
-                                    tuple(np.round(np.asarray(r[1].theta, float), 6))))
+    return min(tied, key=lambda r: _geometry(r[1]))
 
 
 @dataclass(frozen=True)
