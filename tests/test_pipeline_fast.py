@@ -285,6 +285,32 @@ def test_csc_of_dense_is_scipys():
             assert a.indptr.dtype == b.indptr.dtype and a.has_canonical_format
 
 
+def test_csc_with_data_is_a_copy_with_new_values():
+    """``csc_with_data``: scipy's ``A.copy()`` with the values replaced (pattern, dtypes,
+    flags, products), its index arrays its own; a wrong shape or dtype refused."""
+    import scipy.sparse as sp
+
+    from graspopt.errors import InvalidProblemError
+    from graspopt.solvers.problem import csc_with_data
+
+    rng = np.random.default_rng(17)
+    for m, n, density in ((27, 9, 0.3), (6, 40, 0.5), (1, 1, 1.0), (5, 3, 0.0)):
+        A = sp.csc_matrix(rng.normal(size=(m, n)) * (rng.random((m, n)) < density))
+        data = rng.normal(size=A.nnz)
+        ref = A.copy()
+        ref.data[:] = data
+        out = csc_with_data(A, data.copy())
+        _same_matrix(out, ref)
+        assert type(out) is type(ref) and out.shape == ref.shape and out.nnz == ref.nnz
+        assert out.has_canonical_format and out.has_sorted_indices
+        np.testing.assert_array_equal(out.toarray(), ref.toarray())
+        x = rng.normal(size=n)
+        np.testing.assert_array_equal(out @ x, ref @ x)
+        assert out.indices is not A.indices and out.indptr is not A.indptr
+    with pytest.raises(InvalidProblemError, match="data must have shape"):
+        csc_with_data(A, np.zeros(A.nnz + 1))
+
+
 def test_rank_measures_ties_lazily_and_chooses_as_measuring_all(monkeypatch):
     """The rank stage measures the ties of the least-torque unflagged configuration in
     the tie-break's order and stops at the first unflagged one: the choice of measuring

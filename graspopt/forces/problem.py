@@ -41,6 +41,7 @@ from ..errors import InvalidInputError
 from ..hand import MDH
 from ..solvers import ConicProblem, PreparedProblem, SolverResult, Status, prepare
 from ..solvers.certify import FEAS_TOL, decides_feasible, primal_violation
+from ..solvers.problem import csc_of_dense, csc_with_data
 from .frames import MARGIN_CAP, ContactFrames, build_conic, limit_blocks, mdh_torque_rows
 from .model import ForceModel
 from .result import ForceDistribution, describe
@@ -372,7 +373,7 @@ def refill(fp: ForceProblem, model: ForceModel) -> ForceProblem:
     dense = p.dense_A().copy()
     dense[rows] = M
     A = _csc_refilled(p.A, M, fp.torque_slots)
-    prob = p.with_A(A if A is not None else sp.csc_matrix(dense),
+    prob = p.with_A(A if A is not None else csc_of_dense(dense),  # scipy's csc_matrix(dense)
                     dense if p.A_dense is not None else None)
     return dataclasses.replace(fp, problem=prob, model=model, frames=frames)
 
@@ -394,9 +395,9 @@ def _csc_refilled(A: sp.csc_matrix, M: np.ndarray, slots: tuple) -> sp.csc_matri
     vals = M[r, cols]
     if np.count_nonzero(M) != len(vals) or not np.all(vals != 0.0):
         return None
-    out = A.copy()
-    out.data[inside] = vals
-    return out
+    data = A.data.copy()
+    data[inside] = vals
+    return csc_with_data(A, data)
 
 
 def read_components(fp: ForceProblem, x: np.ndarray) -> dict:

@@ -100,9 +100,10 @@ def describe(model, x, feasible, status, objective, method, message="", solver_r
     c = x.reshape(model.k, 2)
     fn, ft = c[:, 0], c[:, 1]
     lim = model.limits
-    forces, tang, torsion = model.forces(x), np.abs(ft), None
     if parts is not None:
         forces, tang, torsion = parts["forces"], parts["tang"], parts["torsion"]
+    else:
+        forces, tang, torsion = model.forces(x), np.abs(ft), None
     tau = model.torques(x)
     tm = None if tau is None else lim.tau_max - np.abs(tau)
     ang = np.arctan2(tang, fn)

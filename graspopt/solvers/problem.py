@@ -109,6 +109,19 @@ def csc_of_dense(M: np.ndarray) -> sp.csc_matrix:
     return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
 
 
+def csc_with_data(A: sp.csc_matrix, data: np.ndarray) -> sp.csc_matrix:
+    """``A``'s pattern (its index arrays copied) holding ``data`` (float, ``A.nnz``): the
+    matrix ``A.copy()`` with ``A.data`` replaced gives, without scipy's constructor (its
+    format checks cost tens of microseconds; the pattern is ``A``'s, already checked)."""
+    if data.shape != A.data.shape or data.dtype != A.data.dtype:
+        raise InvalidProblemError(f"csc_with_data: data must have shape {A.data.shape} and "
+                                  f"dtype {A.data.dtype}, got {data.shape} {data.dtype}")
+    out = object.__new__(type(A))
+    out.__dict__.update(A.__dict__)  # shape and the pattern's flags (sorted, canonical)
+    out.indices, out.indptr, out.data = A.indices.copy(), A.indptr.copy(), data
+    return out
+
+
 #: Up to this many variables ``P`` is checked on its dense copy (the same tests and
 #: decisions as on the sparse matrix, without its sparse temporaries: the force problems'
 #: few hundred variables at most).

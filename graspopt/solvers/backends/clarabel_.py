@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import time
 
 import clarabel
@@ -40,6 +41,13 @@ def _upper(P: sp.csc_matrix) -> sp.csc_matrix:
     return sp.csc_matrix((P.data[keep], P.indices[keep], indptr), shape=P.shape)
 
 
+@functools.lru_cache(maxsize=64)
+def _no_P(n: int) -> sp.csc_matrix:
+    """The all-zero ``P`` (n, n) of an LP or SOCP, built once per size (clarabel copies
+    what it is given, so one matrix serves every solver)."""
+    return sp.csc_matrix((n, n))
+
+
 class Prepared(PreparedProblem):
     """A clarabel ``DefaultSolver`` kept alive between solves."""
 
@@ -47,7 +55,7 @@ class Prepared(PreparedProblem):
 
     def _setup(self) -> None:
         p = self.problem
-        P = _upper(p.P) if p.P is not None else sp.csc_matrix((p.n, p.n))
+        P = _upper(p.P) if p.P is not None else _no_P(p.n)
         cones = []
         c = p.cones
         if c.zero:
