@@ -318,6 +318,7 @@ def test_rank_measures_ties_lazily_and_chooses_as_measuring_all(monkeypatch):
     torques (many tied within 1e-6), flags, clearances and angles; never more measures."""
     from types import SimpleNamespace
 
+    from graspopt.pipeline import rank_forces as rf
     from graspopt.pipeline import stages as st
 
     rng = np.random.default_rng(7)
@@ -342,8 +343,9 @@ def test_rank_measures_ties_lazily_and_chooses_as_measuring_all(monkeypatch):
             return {"conditioning": SimpleNamespace(well_conditioned=not flag[s.i],
                                                     message="ill")}
 
-        monkeypatch.setattr(st, "_prismatic", lambda c, g, w, s, b, lim, f=forces: f[id(s)])
+        monkeypatch.setattr(rf, "prismatic", lambda c, g, w, s, b, lim, f=forces: f[id(s)])
         monkeypatch.setattr(st.RankByForces, "_measure", measure)
+        monkeypatch.setattr(st, "DECIDE_WITHOUT_SOLVE", False)  # fakes: every one "solved"
         out, why = st.RankByForces()(ctx, st.State(None, ik_solutions=tuple(sols)))
         assert why == ""
         # the reference: every configuration measured

@@ -32,15 +32,10 @@ from ..forces import (
     Task,
     TaskCheck,
     check_task,
-    distribute_forces,
     task_wrenches,
 )
 from ..forces.model import Limits
-from ..forces.model_memo import cached_model
 from ..forces.optimal import METHODS as FORCE_METHODS
-from ..forces.problem import build, refill
-from ..forces.spatial import METHODS_3D, build_prismatic_problem
-from ..forces.task import is_spatial
 from ..forces.torques import DEFAULT_SAFETY, TaskTorques, check_safety, task_torques
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution, solve_ik
@@ -50,6 +45,7 @@ from ..planning.planners import PLANNERS
 from ..planning.settings import METRICS
 from ..withstand.conditioning import Conditioning, conditioning
 from ..withstand.robust import RobustCapacity, robust_capacity
+from .rank_forces import DECIDE_WITHOUT_SOLVE, configuration_forces, settle
 
 if TYPE_CHECKING:  # annotations only: the mesh and hand stages' results
     from .hand_stages import HandState
@@ -256,19 +252,20 @@ class RankByForces:
         return out
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        return self._rank(ctx, state, DECIDE_WITHOUT_SOLVE and not self.robust, {})
+
+    # size: the ranking's steps in one place (forces, lazy measures, choice, settling)
+    def _rank(self, ctx: Context, state: State, shortcut: bool,
+              kept: dict) -> tuple[State, str]:
+        """The ranking; ``shortcut``: configurations decided without a solve
+        (:mod:`.rank_forces`), all solved instead when a deferral may change the choice;
+        ``kept``: the measures taken so far, by solution (``id``)."""
         w = ctx.wrenches[0]
-        spatial = is_spatial(w)
         limits = ctx.limits.keywords()
-        items = []  # (solution, forces, peak torque) of the configurations holding the load
-        built: dict = {}  # prismatic problems by labelling, re-filled for the others
-        for s in state.ik_solutions[:MAX_RANKED]:
-            if spatial:  # the load leaves the grasp plane: the locally prismatic analysis
-                d = _prismatic(ctx, state.grasp, w, s, built, limits)
-            else:
-                d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
-                                      method=self.method, solver=ctx.solver, **limits)
-            if d.feasible:
-                items.append((s, d, float(np.max(np.abs(d.torques)))))
+        # (solution, forces, peak torque) of the configurations holding the load
+        items, built = configuration_forces(ctx, state.grasp, w,
+                                            state.ik_solutions[:MAX_RANKED], self.method,
+                                            limits, shortcut)
         if not items:
             return state, "no IK configuration holds the task's load"
         measures: dict[int, dict] = {}
@@ -276,7 +273,10 @@ class RankByForces:
         def flagged(i: int) -> bool:
             """Configuration ``i`` flagged (its measures taken once)."""
             if i not in measures:
-                measures[i] = self._measure(ctx, state.grasp, items[i][0])
+                sid = id(items[i][0])
+                if sid not in kept:
+                    kept[sid] = self._measure(ctx, state.grasp, items[i][0])
+                measures[i] = kept[sid]
             m = measures[i]
             return bool(State(state.grasp, conditioning=m.get("conditioning"),
                               touches=m.get("touches", ())).flags)
@@ -302,29 +302,11 @@ class RankByForces:
             return (True if m is None else flagged(i), -quality, items[i][2])
 
         ranked = [(key(i), *items[i], measures.get(i, {})) for i in range(len(items))]
-        _, s, d, _, m = _first_best(ranked)
-        return state.with_(ik=s, forces=d, **m), ""
-
-
-def _prismatic(ctx: Context, g: Grasp, w: np.ndarray, s: IKSolution,
-               built: dict, limits: dict) -> ForceDistribution:
-    """:func:`~graspopt.forces.distribute_forces_prismatic` of ``g`` under the load ``w``
-    (6,) (N, N m) at the configuration ``s``. The first configuration's problem is built;
-    every other one re-fills the torque rows of one already built
-    (:func:`~graspopt.forces.problem.refill`: the same problem as a fresh build), of its
-    own labelling when there is one (``built``, by labelling, updated: the same sparse
-    pattern, so the rows are written in place). The configuration's force model is
-    :func:`~graspopt.forces.model_memo.cached_model`'s: kept for its conditioning and
-    task check."""
-    if not isinstance(ctx.hand, MDH):
-        fp = build_prismatic_problem(g, w, ctx.hand, s, **limits)
-    else:
-        model = cached_model(g, ctx.hand, s, **limits)
-        fp = (refill(built.get(s.labeling, next(iter(built.values()))), model) if built else
-              build(model, w, dim=6, objective="squeeze", cone="soc",
-                    method=METHODS_3D["squeeze"]))  # build_prismatic_problem's problem
-    built.setdefault(s.labeling, fp)
-    return fp.read(fp.prepare(ctx.solver).solve())
+        best = _first_best(ranked)
+        d = settle(ctx, state.grasp, w, ranked, best, built, limits) if shortcut else best[2]
+        if d is None:  # a deferral may have changed the choice: solve every configuration
+            return self._rank(ctx, state, False, kept)
+        return state.with_(ik=best[1], forces=d, **best[4]), ""
 
 
 def _geometry(s: IKSolution) -> tuple:
