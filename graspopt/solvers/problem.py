@@ -33,6 +33,7 @@ other planners can use :mod:`graspopt.solvers` alone.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -106,7 +107,25 @@ def csc_of_dense(M: np.ndarray) -> sp.csc_matrix:
     cols, rows = np.nonzero(M.T)
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(cols, minlength=n), out=indptr[1:])
-    return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
+    if max(m, n, len(rows)) >= _INT32_MAX:  # large index arrays: scipy picks their type
+        return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
+    # scipy's constructor checks and converts; these arrays are canonical already, and
+    # their index type is the one it picks for contents below 2^31 (an empty matrix's)
+    t = _empty_csc(m, n)
+    out = object.__new__(type(t))
+    out.__dict__.update(t.__dict__)
+    out.data = M.T[cols, rows]
+    out.indices, out.indptr = rows.astype(t.indices.dtype), indptr.astype(t.indptr.dtype)
+    return out
+
+
+_INT32_MAX = 2**31 - 1
+
+
+@functools.lru_cache(maxsize=256)
+def _empty_csc(m: int, n: int) -> sp.csc_matrix:
+    """The empty ``(m, n)`` CSC matrix (a template: its attributes and index type)."""
+    return sp.csc_matrix((m, n))
 
 
 def csc_with_data(A: sp.csc_matrix, data: np.ndarray) -> sp.csc_matrix:
