@@ -19,6 +19,7 @@ and :func:`as_vector`, shared with :mod:`.problem`.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -93,10 +94,40 @@ def as_dense_or_sparse(name: str, M: object, shape: tuple[int, int] | None = Non
     return out
 
 
+def csc_of_dense(M: np.ndarray) -> sp.csc_matrix:
+    """``scipy.sparse.csc_matrix(M)`` of a finite 2-D float array: the same arrays (the
+    non-zeros column by column, rows ascending, ``-0.0`` dropped as a zero; scipy picks
+    the index type from the contents, as it does for ``M``), found with one ``nonzero`` of
+    the transpose instead of scipy's detour through a coordinate matrix."""
+    m, n = M.shape
+    cols, rows = np.nonzero(M.T)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cols, minlength=n), out=indptr[1:])
+    if max(m, n, len(rows)) >= _INT32_MAX:  # large index arrays: scipy picks their type
+        return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
+    # scipy's constructor checks and converts; these arrays are canonical already, and
+    # their index type is the one it picks for contents below 2^31 (an empty matrix's)
+    t = _empty_csc(m, n)
+    out = object.__new__(type(t))
+    out.__dict__.update(t.__dict__)
+    out.data = M.T[cols, rows]
+    out.indices, out.indptr = rows.astype(t.indices.dtype), indptr.astype(t.indptr.dtype)
+    return out
+
+
+_INT32_MAX = 2**31 - 1
+
+
+@functools.lru_cache(maxsize=256)
+def _empty_csc(m: int, n: int) -> sp.csc_matrix:
+    """The empty ``(m, n)`` CSC matrix (a template: its attributes and index type)."""
+    return sp.csc_matrix((m, n))
+
+
 def as_matrix(name: str, M: object, shape: tuple[int, int] | None = None) -> sp.csc_matrix:
     """``M`` as a new CSC float matrix of ``shape``; bad data raise :class:`InvalidProblemError`."""
     out = as_dense_or_sparse(name, M, shape)
-    return out if sp.issparse(out) else sp.csc_matrix(out)
+    return out if sp.issparse(out) else csc_of_dense(out)  # scipy's csc_matrix(out)
 
 
 def as_vector(name: str, v: object, n: int | None = None) -> np.ndarray:

@@ -33,7 +33,6 @@ other planners can use :mod:`graspopt.solvers` alone.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,6 +46,7 @@ from .blocks import (
     as_matrix,
     as_vector,
     check_blocks,
+    csc_of_dense,
     default_blocks,
     parse_blocks,
 )
@@ -96,36 +96,6 @@ class Cones:
     def dim(self) -> int:
         """Total number of rows the cones cover."""
         return self.zero + self.nonneg + sum(self.soc)
-
-
-def csc_of_dense(M: np.ndarray) -> sp.csc_matrix:
-    """``scipy.sparse.csc_matrix(M)`` of a finite 2-D float array: the same arrays (the
-    non-zeros column by column, rows ascending, ``-0.0`` dropped as a zero; scipy picks
-    the index type from the contents, as it does for ``M``), found with one ``nonzero`` of
-    the transpose instead of scipy's detour through a coordinate matrix."""
-    m, n = M.shape
-    cols, rows = np.nonzero(M.T)
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(cols, minlength=n), out=indptr[1:])
-    if max(m, n, len(rows)) >= _INT32_MAX:  # large index arrays: scipy picks their type
-        return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
-    # scipy's constructor checks and converts; these arrays are canonical already, and
-    # their index type is the one it picks for contents below 2^31 (an empty matrix's)
-    t = _empty_csc(m, n)
-    out = object.__new__(type(t))
-    out.__dict__.update(t.__dict__)
-    out.data = M.T[cols, rows]
-    out.indices, out.indptr = rows.astype(t.indices.dtype), indptr.astype(t.indptr.dtype)
-    return out
-
-
-_INT32_MAX = 2**31 - 1
-
-
-@functools.lru_cache(maxsize=256)
-def _empty_csc(m: int, n: int) -> sp.csc_matrix:
-    """The empty ``(m, n)`` CSC matrix (a template: its attributes and index type)."""
-    return sp.csc_matrix((m, n))
 
 
 def csc_with_data(A: sp.csc_matrix, data: np.ndarray) -> sp.csc_matrix:
