@@ -136,6 +136,14 @@ class ForceProblem:
         labels = [_named(b.name, j, self.model.k, joints) for b in ineq for j in range(b.size)]
         return (np.concatenate(rows) if rows else np.zeros(0, dtype=int), labels)
 
+    @cached_property
+    def cone_rows(self) -> tuple[slice | None, slice, tuple[int, ...]]:
+        """The ``torque`` block's rows (None without one), the ``friction`` block's, and
+        the torque rows' joints (computed once: a task re-reads them per wrench)."""
+        p = self.problem
+        torque = p.rows("torque") if "torque" in p.block_names else None
+        return torque, p.rows("friction"), self.model.torque_joints
+
     def rhs(self, wrench: object) -> np.ndarray:
         """The right-hand side ``b`` for another wrench."""
         b = self.problem.b.copy()
@@ -220,13 +228,14 @@ def _limiter_edges(fp: ForceProblem, res: SolverResult) -> str:
 
 def _limiter_cones(fp: ForceProblem, res: SolverResult) -> str:
     """The most loaded joint torque limit and friction cone."""
-    p, names = fp.problem, []
-    if "torque" in p.block_names:
-        zt = p.dual(res, "torque")
+    names: list[str] = []
+    torque, friction, joints = fp.cone_rows
+    z = res.z
+    if torque is not None:
+        zt = z[torque]
         if zt.max(initial=0) > DUAL_TOL:
-            names.append(_named("torque", int(np.argmax(zt)), fp.model.k,
-                                fp.model.torque_joints))
-    zf = p.dual(res, "friction")
+            names.append(_named("torque", int(np.argmax(zt)), fp.model.k, joints))
+    zf = z[friction]
     heads = zf.reshape(fp.model.k, fp.edges).sum(axis=1) if fp.cone == "pyramid" else zf[:: fp.d]
     if heads.size and heads.max() > DUAL_TOL:
         names.append(_named("friction", int(np.argmax(heads)), fp.model.k))
@@ -409,10 +418,11 @@ def read_components(fp: ForceProblem, x: np.ndarray) -> dict:
     torsion = None
     if d >= 3:
         forces = np.column_stack((forces, c[:, 2]))
-    tang = np.abs(c[:, 1])
     if d == 3:
         tang = np.linalg.norm(c[:, 1:], axis=1)
-    elif d == 4:
+    elif d != 4:
+        tang = np.abs(c[:, 1])
+    else:
         torsion = c[:, 3]
         tang = np.linalg.norm(np.c_[c[:, 1:3], c[:, 3] / fp.torsion_radius], axis=1)
     return {"x": planar_x, "forces": forces, "torsion": torsion, "tang": tang,
