@@ -23,7 +23,7 @@ point's limit moves with the inactive rows: 6e-7 relative on star_5) the probe r
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,8 +36,8 @@ from ..forces.task import is_spatial
 from ..hand import MDH, IKSolution
 from ..solvers import Status
 
-__all__ = ["Deferred", "configuration_forces", "prismatic", "settle", "DECIDE_WITHOUT_SOLVE",
-           "TORQUE_SLACK", "EDGE_MARGIN", "TIE"]
+__all__ = ["Deferred", "RankMemo", "configuration_forces", "prismatic", "settle",
+           "DECIDE_WITHOUT_SOLVE", "TORQUE_SLACK", "EDGE_MARGIN", "TIE"]
 
 #: Whether the rank stage defers the configurations whose forces the first one's decide
 #: (False: every configuration solved, as before).
@@ -66,6 +66,18 @@ class Deferred:
 
     torques: np.ndarray
     feasible: bool = True
+
+
+@dataclass
+class RankMemo:
+    """What one candidate's ranking found, kept for a second pass (every configuration
+    solved, when a deferral is refused): each configuration's measures and solved forces
+    (by the solution's ``id``) and the prismatic problems built (by labelling; any of them
+    re-fills to the same problem)."""
+
+    measures: dict = field(default_factory=dict)
+    solved: dict = field(default_factory=dict)
+    built: dict = field(default_factory=dict)
 
 
 def prismatic(ctx, g: Grasp, w: np.ndarray, s: IKSolution, built: dict,
@@ -110,14 +122,14 @@ def _free_optimum(ctx, g: Grasp, s: IKSolution, d: ForceDistribution,
 
 
 def configuration_forces(ctx, g: Grasp, w: np.ndarray, sols, method: str, limits: dict,
-                         shortcut: bool) -> tuple[list, dict]:
+                         shortcut: bool, memo: RankMemo) -> list:
     """``(solution, forces, peak torque in N m)`` of every configuration of ``sols`` that
-    holds the load ``w`` (6,), in their order, and the prismatic problems built (by
-    labelling). With ``shortcut`` a configuration the first slack one decides is a
-    :class:`Deferred` (see the module docstring)."""
+    holds the load ``w`` (6,), in their order. With ``shortcut`` a configuration the first
+    slack one decides is a :class:`Deferred` (see the module docstring); the prismatic
+    problems and the forces solved are kept in ``memo`` (a second pass solves only the
+    others)."""
     spatial = is_spatial(w)
     items: list = []
-    built: dict = {}
     x0 = None
     for s in sols:
         d = None
@@ -126,7 +138,9 @@ def configuration_forces(ctx, g: Grasp, w: np.ndarray, sols, method: str, limits
             tau = model.torques(x0)
             d = Deferred(tau) if _slack(model, tau) else None
         if d is None and spatial:  # the load leaves the grasp plane: locally prismatic
-            d = prismatic(ctx, g, w, s, built, limits)
+            d = memo.solved.get(id(s))
+            if d is None:
+                d = memo.solved[id(s)] = prismatic(ctx, g, w, s, memo.built, limits)
             if shortcut and x0 is None:
                 x0 = _free_optimum(ctx, g, s, d, limits)
         elif d is None:
@@ -134,16 +148,17 @@ def configuration_forces(ctx, g: Grasp, w: np.ndarray, sols, method: str, limits
                                   solver=ctx.solver, **limits)
         if d.feasible:
             items.append((s, d, float(np.max(np.abs(d.torques)))))
-    return items, built
+    return items
 
 
-def settle(ctx, g: Grasp, w: np.ndarray, ranked: list, best: tuple, built: dict,
+def settle(ctx, g: Grasp, w: np.ndarray, ranked: list, best: tuple, memo: RankMemo,
            limits: dict) -> ForceDistribution | None:
     """The chosen configuration's own forces (solved when deferred), or None when a
     deferral may have changed the choice (then every configuration is to be solved).
 
     ``ranked``: the rank stage's ``(key, solution, forces, peak torque, measures)`` with
-    ``key = (flagged, -quality, peak torque)``; ``best``: the one it chose. A deferred
+    ``key = (flagged, -quality, peak torque)``; ``best``: the one it chose; the probe's
+    forces are kept in ``memo`` (a second pass does not solve it again). A deferred
     torque within ``EDGE_MARGIN`` of the tie window's edge refuses the choice; so does a
     probe whose own torque differs from its deferred one by more than half that: the
     chosen configuration when deferred, else the deferred one nearest the least torque
@@ -158,7 +173,7 @@ def settle(ctx, g: Grasp, w: np.ndarray, ranked: list, best: tuple, built: dict,
         return None
     probe = best if isinstance(best[2], Deferred) else min(deferred,
                                                            key=lambda r: abs(r[3] - low))
-    d = prismatic(ctx, g, w, probe[1], built, limits)
+    d = memo.solved[id(probe[1])] = prismatic(ctx, g, w, probe[1], memo.built, limits)
     if not d.feasible or abs(float(np.max(np.abs(d.torques))) - probe[3]) > margin / 2:
         return None
     return d if probe is best else best[2]

@@ -45,7 +45,7 @@ from ..planning.planners import PLANNERS
 from ..planning.settings import METRICS
 from ..withstand.conditioning import Conditioning, conditioning
 from ..withstand.robust import RobustCapacity, robust_capacity
-from .rank_forces import DECIDE_WITHOUT_SOLVE, configuration_forces, settle
+from .rank_forces import DECIDE_WITHOUT_SOLVE, RankMemo, configuration_forces, settle
 
 if TYPE_CHECKING:  # annotations only: the mesh and hand stages' results
     from .hand_stages import HandState
@@ -252,20 +252,19 @@ class RankByForces:
         return out
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
-        return self._rank(ctx, state, DECIDE_WITHOUT_SOLVE and not self.robust, {})
+        return self._rank(ctx, state, DECIDE_WITHOUT_SOLVE and not self.robust, RankMemo())
 
     # size: the ranking's steps in one place (forces, lazy measures, choice, settling)
     def _rank(self, ctx: Context, state: State, shortcut: bool,
-              kept: dict) -> tuple[State, str]:
+              memo: RankMemo) -> tuple[State, str]:
         """The ranking; ``shortcut``: configurations decided without a solve
         (:mod:`.rank_forces`), all solved instead when a deferral may change the choice;
-        ``kept``: the measures taken so far, by solution (``id``)."""
+        ``memo``: the measures, problems and forces of this candidate found so far."""
         w = ctx.wrenches[0]
         limits = ctx.limits.keywords()
         # (solution, forces, peak torque) of the configurations holding the load
-        items, built = configuration_forces(ctx, state.grasp, w,
-                                            state.ik_solutions[:MAX_RANKED], self.method,
-                                            limits, shortcut)
+        items = configuration_forces(ctx, state.grasp, w, state.ik_solutions[:MAX_RANKED],
+                                     self.method, limits, shortcut, memo)
         if not items:
             return state, "no IK configuration holds the task's load"
         measures: dict[int, dict] = {}
@@ -274,9 +273,9 @@ class RankByForces:
             """Configuration ``i`` flagged (its measures taken once)."""
             if i not in measures:
                 sid = id(items[i][0])
-                if sid not in kept:
-                    kept[sid] = self._measure(ctx, state.grasp, items[i][0])
-                measures[i] = kept[sid]
+                if sid not in memo.measures:
+                    memo.measures[sid] = self._measure(ctx, state.grasp, items[i][0])
+                measures[i] = memo.measures[sid]
             m = measures[i]
             return bool(State(state.grasp, conditioning=m.get("conditioning"),
                               touches=m.get("touches", ())).flags)
@@ -303,9 +302,9 @@ class RankByForces:
 
         ranked = [(key(i), *items[i], measures.get(i, {})) for i in range(len(items))]
         best = _first_best(ranked)
-        d = settle(ctx, state.grasp, w, ranked, best, built, limits) if shortcut else best[2]
+        d = settle(ctx, state.grasp, w, ranked, best, memo, limits) if shortcut else best[2]
         if d is None:  # a deferral may have changed the choice: solve every configuration
-            return self._rank(ctx, state, False, kept)
+            return self._rank(ctx, state, False, memo)
         return state.with_(ik=best[1], forces=d, **best[4]), ""
 
 

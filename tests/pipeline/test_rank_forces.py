@@ -83,9 +83,11 @@ def test_deferred_configurations_choose_as_solving_all(cases, monkeypatch):
 def test_refused_shortcut_falls_back_to_solving_all(cases, monkeypatch):
     monkeypatch.setattr(rf, "EDGE_MARGIN", 1.0)  # every deferral near the window's edge
     for ctx, s in cases[:3]:
-        ref, _ = _ranked(ctx, s, monkeypatch, False, [])
-        out, _ = _ranked(ctx, s, monkeypatch, True, [])
+        full, quick = [], []
+        ref, _ = _ranked(ctx, s, monkeypatch, False, full)
+        out, _ = _ranked(ctx, s, monkeypatch, True, quick)
         _same(out, ref)
+        assert len(quick) == len(full)  # the second pass solves only the ones not solved
 
 
 def test_deferral_needs_slack_torque_rows(cases):
@@ -95,11 +97,12 @@ def test_deferral_needs_slack_torque_rows(cases):
     for ctx, s in cases[:4]:
         sols = s.ik_solutions[: st.MAX_RANKED]
         w = ctx.wrenches[0]
-        items, _ = rf.configuration_forces(ctx, s.grasp, w, sols, "qp", {}, True)
+        items = rf.configuration_forces(ctx, s.grasp, w, sols, "qp", {}, True, rf.RankMemo())
         peak0 = items[0][2]
         f_max = go.forces.model.default_f_max(ctx.hand)  # kept: it follows tau_max
         for lim in ({}, {"tau_max": peak0 / (1 - rf.TORQUE_SLACK / 2), "f_max": f_max}):
-            items, _ = rf.configuration_forces(ctx, s.grasp, w, sols, "qp", lim, True)
+            items = rf.configuration_forces(ctx, s.grasp, w, sols, "qp", lim, True,
+                                            rf.RankMemo())
             tmax = lim.get("tau_max", ctx.hand.torque_limit)
             assert not isinstance(items[0][1], rf.Deferred)
             for _, d, peak in items:
@@ -130,14 +133,15 @@ def test_settle_refuses_a_choice_a_deferral_may_have_changed(monkeypatch):
     edge = low * (1 + rf.TIE)
     for near in (edge, edge * (1 + 0.5 * rf.EDGE_MARGIN), edge * (1 - 0.9 * rf.EDGE_MARGIN)):
         ranked = [row(0, low, False), row(1, near, True)]
-        assert rf.settle(None, None, None, ranked, ranked[0], {}, {}) is None
+        assert rf.settle(None, None, None, ranked, ranked[0], rf.RankMemo(), {}) is None
     ranked = [row(0, low, False), row(1, low, True), row(2, 0.7, True)]
     for off, ok in ((0.0, True), (0.4 * rf.EDGE_MARGIN, True), (0.6 * rf.EDGE_MARGIN, False)):
         own[1] = solved(low * (1 + off))  # the probe: the deferred one nearest the least
-        got = rf.settle(None, None, None, ranked, ranked[0], {}, {})
+        got = rf.settle(None, None, None, ranked, ranked[0], rf.RankMemo(), {})
         assert (got is ranked[0][2]) if ok else got is None
         own[1] = solved(low * (1 + off))
-        got = rf.settle(None, None, None, ranked, ranked[1], {}, {})  # the chosen deferred
+        # the chosen one deferred
+        got = rf.settle(None, None, None, ranked, ranked[1], rf.RankMemo(), {})
         assert (got is own[1]) if ok else got is None
     ranked = [row(0, low, False), row(1, 0.6, False)]
-    assert rf.settle(None, None, None, ranked, ranked[1], {}, {}) is ranked[1][2]
+    assert rf.settle(None, None, None, ranked, ranked[1], rf.RankMemo(), {}) is ranked[1][2]
