@@ -212,13 +212,14 @@ def task_wrenches(task: Task, obj: Object2D | None = None) -> np.ndarray:
     if task.inertia is not None:
         M = M - task.inertia @ task.ang_accel
     base = np.r_[F, M]
-    rows = [base]
-    rows += [base + d for d in task.disturbances]
-    if task.box is not None:
+    rows = [base[None]]
+    if task.disturbances:
+        rows.append(base + np.array([np.asarray(d, dtype=float) for d in task.disturbances]))
+    if task.box is not None:  # the box's corners in itertools.product's order
         lo, hi = task.box
-        for corner in itertools.product(*zip(lo, hi, strict=True)):
-            rows.append(base + np.array(corner))
-    return np.array(rows)
+        rows.append(base + np.array(list(itertools.product(*zip(lo, hi, strict=True))),
+                                    dtype=float))
+    return np.concatenate(rows)
 
 
 def planar(wrenches: np.ndarray) -> np.ndarray:

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..contacts import Grasp
 from ..forces import ForceDistribution, distribute_forces
+from ..forces.model import mdh_torque_map
 from ..forces.model_memo import cached_model
 from ..forces.problem import build, refill
 from ..forces.spatial import METHODS_3D, build_prismatic_problem
@@ -130,19 +131,20 @@ def configuration_forces(ctx, g: Grasp, w: np.ndarray, sols, method: str, limits
     others)."""
     spatial = is_spatial(w)
     items: list = []
-    x0 = None
+    x0 = model0 = None
     for s in sols:
         d = None
-        if x0 is not None:
-            model = cached_model(g, ctx.hand, s, **limits)
-            tau = model.torques(x0)
-            d = Deferred(tau) if _slack(model, tau) else None
+        if x0 is not None:  # the torque map force_model derives (its configuration's
+            # own model is derived only where it is measured or solved)
+            tau = x0 @ mdh_torque_map(ctx.hand, s, model0.F).T  # ForceModel.torques
+            d = Deferred(tau) if _slack(model0, tau) else None
         if d is None and spatial:  # the load leaves the grasp plane: locally prismatic
             d = memo.solved.get(id(s))
             if d is None:
                 d = memo.solved[id(s)] = prismatic(ctx, g, w, s, memo.built, limits)
             if shortcut and x0 is None:
                 x0 = _free_optimum(ctx, g, s, d, limits)
+                model0 = cached_model(g, ctx.hand, s, **limits)
         elif d is None:
             d = distribute_forces(g, w[[0, 1, 5]], hand=ctx.hand, ik=s, method=method,
                                   solver=ctx.solver, **limits)

@@ -210,3 +210,27 @@ def test_library_equilibrium(name, data, path):
     d = go.distribute_forces(g, [0.1, -1.0, 0.002], method="qp")
     assert d.feasible
     np.testing.assert_allclose(d.forces.sum(0), [-0.1, 1.0], atol=1e-9)
+
+
+def test_task_wrenches_rows_as_one_wrench_at_a_time():
+    """``task_wrenches``: the base load, then base + each disturbance, then base + each box
+    corner in ``itertools.product`` order, bit for bit as adding them one at a time (the
+    reference below), over random tasks."""
+    import itertools
+
+    rng = np.random.default_rng(23)
+    for _ in range(30):
+        n_dist = int(rng.integers(0, 4))
+        lo = rng.normal(size=6) * (rng.random(6) < 0.7)
+        box = None if rng.random() < 0.3 else (lo, lo + np.abs(rng.normal(size=6)))
+        task = go.forces.Task(mass=float(rng.uniform(0.05, 2)), com=tuple(rng.normal(size=3) * 0.02),
+                       gravity=(0.0, 0.0, -1.0), accel=tuple(rng.normal(size=3)),
+                       disturbances=tuple(rng.normal(size=(n_dist, 6))), box=box)
+        W = go.forces.task_wrenches(task)
+        F = task.mass * (task.g * np.asarray(task.gravity) - np.asarray(task.accel))
+        base = np.r_[F, np.cross(task.com, F)]
+        ref = [base] + [base + np.asarray(d) for d in task.disturbances]
+        if box is not None:
+            ref += [base + np.array(c) for c in itertools.product(*zip(*task.box))]
+        np.testing.assert_array_equal(W, np.array(ref))
+        assert W.dtype == np.float64 and W.shape == (len(ref), 6)
