@@ -223,14 +223,15 @@ def test_task_wrenches_rows_as_one_wrench_at_a_time():
         n_dist = int(rng.integers(0, 4))
         lo = rng.normal(size=6) * (rng.random(6) < 0.7)
         box = None if rng.random() < 0.3 else (lo, lo + np.abs(rng.normal(size=6)))
-        task = go.forces.Task(mass=float(rng.uniform(0.05, 2)), com=tuple(rng.normal(size=3) * 0.02),
-                       gravity=(0.0, 0.0, -1.0), accel=tuple(rng.normal(size=3)),
-                       disturbances=tuple(rng.normal(size=(n_dist, 6))), box=box)
+        task = go.forces.Task(mass=float(rng.uniform(0.05, 2)),
+                              com=tuple(rng.normal(size=3) * 0.02), gravity=(0.0, 0.0, -1.0),
+                              accel=tuple(rng.normal(size=3)),
+                              disturbances=tuple(rng.normal(size=(n_dist, 6))), box=box)
         W = go.forces.task_wrenches(task)
         F = task.mass * (task.g * np.asarray(task.gravity) - np.asarray(task.accel))
         base = np.r_[F, np.cross(task.com, F)]
         ref = [base] + [base + np.asarray(d) for d in task.disturbances]
         if box is not None:
-            ref += [base + np.array(c) for c in itertools.product(*zip(*task.box))]
+            ref += [base + np.array(c) for c in itertools.product(*zip(*task.box, strict=True))]
         np.testing.assert_array_equal(W, np.array(ref))
         assert W.dtype == np.float64 and W.shape == (len(ref), 6)
