@@ -23,7 +23,9 @@ point's limit moves with the inactive rows: 6e-7 relative on star_5) the probe r
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -36,6 +38,10 @@ from ..forces.spatial import METHODS_3D, build_prismatic_problem
 from ..forces.task import is_spatial
 from ..hand import MDH, IKSolution
 from ..solvers import Status
+
+if TYPE_CHECKING:  # annotations only (stages imports this module)
+    from ..forces.model import ForceModel
+    from .stages import Context
 
 __all__ = ["Deferred", "RankMemo", "configuration_forces", "prismatic", "settle",
            "DECIDE_WITHOUT_SOLVE", "TORQUE_SLACK", "EDGE_MARGIN", "TIE"]
@@ -81,7 +87,7 @@ class RankMemo:
     built: dict = field(default_factory=dict)
 
 
-def prismatic(ctx, g: Grasp, w: np.ndarray, s: IKSolution, built: dict,
+def prismatic(ctx: Context, g: Grasp, w: np.ndarray, s: IKSolution, built: dict,
               limits: dict) -> ForceDistribution:
     """:func:`~graspopt.forces.distribute_forces_prismatic` of ``g`` under the load ``w``
     (6,) (N, N m) at the configuration ``s``. The first configuration's problem is built;
@@ -102,7 +108,7 @@ def prismatic(ctx, g: Grasp, w: np.ndarray, s: IKSolution, built: dict,
     return fp.read(fp.prepare(ctx.solver).solve())
 
 
-def _slack(model, tau: np.ndarray) -> bool:
+def _slack(model: ForceModel, tau: np.ndarray) -> bool:
     """Whether the torques ``tau`` (N m) leave every joint ``TORQUE_SLACK`` of the model's
     (finite, scalar) ``tau_max``."""
     t = model.limits.tau_max
@@ -110,7 +116,7 @@ def _slack(model, tau: np.ndarray) -> bool:
                 and t - float(np.max(np.abs(tau))) >= TORQUE_SLACK * t)
 
 
-def _free_optimum(ctx, g: Grasp, s: IKSolution, d: ForceDistribution,
+def _free_optimum(ctx: Context, g: Grasp, s: IKSolution, d: ForceDistribution,
                   limits: dict) -> np.ndarray | None:
     """The planar components (2k,) of the solved ``d`` when its torque rows are slack (it
     is then the optimum without them), else None."""
@@ -122,8 +128,8 @@ def _free_optimum(ctx, g: Grasp, s: IKSolution, d: ForceDistribution,
     return x[: 3 * g.k].reshape(g.k, 3)[:, :2].reshape(-1)  # read_components' planar x
 
 
-def configuration_forces(ctx, g: Grasp, w: np.ndarray, sols, method: str, limits: dict,
-                         shortcut: bool, memo: RankMemo) -> list:
+def configuration_forces(ctx: Context, g: Grasp, w: np.ndarray, sols: Sequence[IKSolution],
+                         method: str, limits: dict, shortcut: bool, memo: RankMemo) -> list:
     """``(solution, forces, peak torque in N m)`` of every configuration of ``sols`` that
     holds the load ``w`` (6,), in their order. With ``shortcut`` a configuration the first
     slack one decides is a :class:`Deferred` (see the module docstring); the prismatic
@@ -153,7 +159,7 @@ def configuration_forces(ctx, g: Grasp, w: np.ndarray, sols, method: str, limits
     return items
 
 
-def settle(ctx, g: Grasp, w: np.ndarray, ranked: list, best: tuple, memo: RankMemo,
+def settle(ctx: Context, g: Grasp, w: np.ndarray, ranked: list, best: tuple, memo: RankMemo,
            limits: dict) -> ForceDistribution | None:
     """The chosen configuration's own forces (solved when deferred), or None when a
     deferral may have changed the choice (then every configuration is to be solved).
