@@ -46,6 +46,7 @@ from .blocks import (
     as_matrix,
     as_vector,
     check_blocks,
+    csc_of_dense,
     default_blocks,
     parse_blocks,
 )
@@ -97,16 +98,17 @@ class Cones:
         return self.zero + self.nonneg + sum(self.soc)
 
 
-def csc_of_dense(M: np.ndarray) -> sp.csc_matrix:
-    """``scipy.sparse.csc_matrix(M)`` of a finite 2-D float array: the same arrays (the
-    non-zeros column by column, rows ascending, ``-0.0`` dropped as a zero; scipy picks
-    the index type from the contents, as it does for ``M``), found with one ``nonzero`` of
-    the transpose instead of scipy's detour through a coordinate matrix."""
-    m, n = M.shape
-    cols, rows = np.nonzero(M.T)
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(cols, minlength=n), out=indptr[1:])
-    return sp.csc_matrix((M.T[cols, rows], rows, indptr), shape=(m, n))
+def csc_with_data(A: sp.csc_matrix, data: np.ndarray) -> sp.csc_matrix:
+    """``A``'s pattern (its index arrays copied) holding ``data`` (float, ``A.nnz``): the
+    matrix ``A.copy()`` with ``A.data`` replaced gives, without scipy's constructor (its
+    format checks cost tens of microseconds; the pattern is ``A``'s, already checked)."""
+    if data.shape != A.data.shape or data.dtype != A.data.dtype:
+        raise InvalidProblemError(f"csc_with_data: data must have shape {A.data.shape} and "
+                                  f"dtype {A.data.dtype}, got {data.shape} {data.dtype}")
+    out = object.__new__(type(A))
+    out.__dict__.update(A.__dict__)  # shape and the pattern's flags (sorted, canonical)
+    out.indices, out.indptr, out.data = A.indices.copy(), A.indptr.copy(), data
+    return out
 
 
 #: Up to this many variables ``P`` is checked on its dense copy (the same tests and
