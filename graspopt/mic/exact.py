@@ -78,6 +78,10 @@ EPS = float(np.finfo(float).eps)
 ENUM_ROWS = 16
 
 
+#: The cutting-plane step LP (:func:`_cuts`) gives up after this many rounds (to HiGHS).
+CUT_ROUNDS = 60
+
+
 def _triples(k: int) -> np.ndarray:
     return np.array(list(itertools.combinations(range(k), 3)), dtype=np.intp).reshape(-1, 3)
 
@@ -101,7 +105,10 @@ def _vertex(A, b, rows):
 
 def _enumerate(A, b, c_ref):
     """max r s.t. A @ (x, y, r) <= b by vertex enumeration; ties: nearest ``c_ref``."""
-    T = _TRIPLES[A.shape[0]]
+    k = A.shape[0]
+    T = _TRIPLES.get(k)
+    if T is None:
+        T = _TRIPLES[k] = _triples(k)
     M = A[T]
     det = np.linalg.det(M)
     ok = np.abs(det) > 1e-13 * np.abs(M).max(axis=(1, 2)) ** 3
@@ -133,6 +140,62 @@ def _highs(A, b):
     return x, near[rows]
 
 
+def _cuts(A, b, c_ref):
+    """The step LP of many rows by cutting planes on a working set of at most
+    ``ENUM_ROWS`` rows: vertex enumeration on the nearest ``ENUM_ROWS - 4`` feature
+    rows and the 4 box rows, then on the vertex's three rows, the box rows and the
+    most violated rows, until the vertex meets every row to ``1e-12 (1 + max |b|)``.
+    None after ``CUT_ROUNDS`` rounds or when the optimum is not a simple vertex
+    (:func:`_simple`): HiGHS then decides.
+
+    The rows of ``A`` are the features nearest first, then the 4 box rows
+    (:func:`_slp`). Each round's vertex is optimal on its three rows (the
+    enumeration's maximum, certified by their multipliers), so the next round's
+    optimum, on those rows and rows the vertex violates, is lower: no working set
+    comes back and the rounds end. The answer is the vertex that :func:`_highs`
+    returns whenever the optimum is a simple vertex: both are the exact solve of its
+    three rows (HiGHS's most active rows contain them), and the LU of a 3 x 3 system
+    with partial pivoting does not depend on the order of its rows (short of ties
+    between pivots' magnitudes).
+    """
+    m = A.shape[0]
+    tol = 1e-12 * (1.0 + np.abs(b).max())
+    box = np.arange(m - 4, m)
+    W = np.r_[np.arange(ENUM_ROWS - 4), box]
+    for _ in range(CUT_ROUNDS):
+        x, rows = _enumerate(A[W], b[W], c_ref)
+        if x is None:
+            return None, None
+        R = W[rows]
+        viol = A @ x - b
+        bad = np.flatnonzero(viol > tol)
+        if not len(bad):
+            return (x, R) if _simple(A, b, x, R) else (None, None)
+        keep = np.unique(np.r_[R, box])
+        add = bad[np.argsort(-viol[bad], kind="stable")[: ENUM_ROWS - len(keep)]]
+        W = np.r_[keep, add]
+    return None, None
+
+
+def _simple(A, b, x, rows) -> bool:
+    """Whether the vertex ``x`` of ``rows`` is the LP's only optimum, with a margin: no
+    fourth row within ``1e-9 (1 + max |b|)`` of active, every multiplier of its three
+    rows above ``1e-9`` of the largest, and at most ``ENUM_ROWS - 4`` rows within
+    ``1e-5 (1 + max |b|)`` (so that the rows :func:`_highs` finds most active at
+    HiGHS's point, feasible to ~1e-7, contain its three). Elsewhere (a degenerate
+    vertex, an optimal edge, a crowd of nearly active rows) the optimum
+    :func:`_highs` picks is HiGHS's, so HiGHS decides."""
+    slack = b - A @ x
+    scale = 1.0 + np.abs(b).max()
+    if (slack <= 1e-9 * scale).sum() > 3 or (slack <= 1e-5 * scale).sum() > ENUM_ROWS - 4:
+        return False
+    try:
+        lam = np.linalg.solve(A[rows].T, np.array([0.0, 0.0, 1.0]))
+    except np.linalg.LinAlgError:
+        return False
+    return bool(lam.min() > 1e-9 * np.abs(lam).max())
+
+
 def _step_lp(A, b, c_ref, warm_rows):
     if warm_rows is not None and len(warm_rows) == 3:
         x = _vertex(A, b, warm_rows)
@@ -140,6 +203,9 @@ def _step_lp(A, b, c_ref, warm_rows):
             return x, warm_rows
     if A.shape[0] <= ENUM_ROWS:
         return _enumerate(A, b, c_ref)
+    x, rows = _cuts(A, b, c_ref)
+    if x is not None:
+        return x, rows
     return _highs(A, b)
 
 
