@@ -82,35 +82,65 @@ def fixed_torque_forces_6d(grasp, axes, torques: object, wrench: object,
     (the torques do not fix the forces)."""
     if grasp.model != "point_friction" or grasp.k != 3:
         return None
-    c = local_point(grasp)
-    w = as_array("wrench", wrench, (6,))
-    w = np.r_[w[:3], w[3:] + np.cross(np.asarray(origin, dtype=float) - c, w[:3])]
-    A = np.r_[grasp_matrix_3d(grasp.points, grasp.normals, "point_friction", c),
-              torque_rows(grasp, axes)]
-    if np.linalg.cond(A) > 1e12:
-        return None
-    x = np.linalg.solve(A, np.r_[-w, np.asarray(torques, dtype=float)])
-    return x.reshape(3, 3)
+    return _FixedTorque(grasp, axes, torques).forces(as_array("wrench", wrench, (6,)),
+                                                     origin)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, the same products and differences (bit for bit),
+    without its axis handling (a few microseconds a call, thousands of calls a mesh)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+class _FixedTorque:
+    """The fixed-torque system of one grasp, joint axes and torques, built once: the
+    equilibrium and torque rows ``A`` (9, 9) about the contacts' centroid, whether they are
+    singular, and the right-hand side's torques; :meth:`forces` solves it for a wrench, as
+    :func:`fixed_torque_forces_6d` (the same operations, so the same bits)."""
+
+    def __init__(self, grasp, axes, torques: object):
+        self.singular = grasp.model != "point_friction" or grasp.k != 3  # not this model
+        if self.singular:
+            return
+        self.c = local_point(grasp)
+        self.A = np.r_[grasp_matrix_3d(grasp.points, grasp.normals, "point_friction",
+                                       self.c), torque_rows(grasp, axes)]
+        self.singular = bool(np.linalg.cond(self.A) > 1e12)
+        self.tau = np.asarray(torques, dtype=float)
+
+    def forces(self, w: np.ndarray, origin: object = (0.0, 0.0, 0.0)) -> np.ndarray | None:
+        """The force components (3, 3) (N) under the wrench ``w`` (6,) (N, N m about
+        ``origin``, m); None where the system is singular."""
+        if self.singular:
+            return None
+        w = np.r_[w[:3], w[3:] + _cross(np.asarray(origin, dtype=float) - self.c, w[:3])]
+        return np.linalg.solve(self.A, np.r_[-w, self.tau]).reshape(3, 3)
 
 
 def fixed_torque_scale_6d(grasp, axes, torques: object, direction: object,
-                          base: object = (0.0,) * 6, s_max: float = 1e4) -> float:
+                          base: object = (0.0,) * 6, s_max: float = 1e4,
+                          system: _FixedTorque | None = None) -> float:
     """Largest load scale ``s`` (N per unit of ``direction``) that the rigid fixed-torque
     grasp holds: the forces of :func:`fixed_torque_forces_6d` under ``base + s *
     direction`` (6-D wrenches, mesh frame, about its origin) inside every friction cone
     for every load up to ``s``. Each cone's ``mu f_n - |f_t|`` is concave in ``s`` (linear
     less a norm of a linear map), so the loads held are an interval from 0, found by
     bisection to 1e-9 relative. 0 where the base load's forces already leave a cone, nan
-    where the torques do not fix the forces, ``inf`` beyond ``s_max``."""
+    where the torques do not fix the forces, ``inf`` beyond ``s_max``. ``system``: the
+    grasp's system built before (:class:`_FixedTorque` of the same grasp, axes and
+    torques; :func:`push_prediction` builds it once for its seven scales)."""
+    sys_ = _FixedTorque(grasp, axes, torques) if system is None else system
+    if sys_.singular:
+        return float("nan")
     mu = np.asarray(grasp.mu, dtype=float)
-    b, dv = np.asarray(base, dtype=float), np.asarray(direction, dtype=float)
+    b, dv = as_array("wrench", base, (6,)), as_array("wrench", direction, (6,))
 
     def slack(s: float) -> float:
-        x = fixed_torque_forces_6d(grasp, axes, torques, b + s * dv)
+        x = sys_.forces(b + s * dv)
         return float(np.min(mu * x[:, 0] - np.hypot(x[:, 1], x[:, 2])))
 
-    if fixed_torque_forces_6d(grasp, axes, torques, b) is None:
-        return float("nan")
     if slack(0.0) < 0:
         return 0.0
     hi = 1.0
@@ -234,21 +264,22 @@ def push_prediction(grasp, axes, torques: object, mass: float, com: object,
     g = as_array("gravity (m/s^2)", gravity, (3,))
 
     def at_com(f: np.ndarray) -> np.ndarray:
-        return np.r_[f, np.cross(c, f)]
+        return np.r_[f, _cross(c, f)]
 
     weight = at_com(m * g)
     push = m * a
     mults, use = np.zeros(6), np.zeros(6)
     mu = np.asarray(grasp.mu, dtype=float)
     rot = np.eye(3) if turn is None else as_array("turn (push axes)", turn, (3, 3))
+    sys_ = _FixedTorque(grasp, axes, torques)  # one system for the seven scales
     for i, e in enumerate(push_directions() @ rot.T):
         d = at_com(push * e)
-        mults[i] = fixed_torque_scale_6d(grasp, axes, torques, d, base=weight) \
-            if push > 0 else float("inf")
-        use[i] = friction_use(fixed_torque_forces_6d(grasp, axes, torques, weight + d), mu)
+        mults[i] = fixed_torque_scale_6d(grasp, axes, torques, d, base=weight,
+                                         system=sys_) if push > 0 else float("inf")
+        use[i] = friction_use(sys_.forces(weight + d), mu)
     wn = float(np.linalg.norm(m * g))
-    wm = fixed_torque_scale_6d(grasp, axes, torques, weight / wn) / wn if wn > 0 else \
-        float("inf")
+    wm = fixed_torque_scale_6d(grasp, axes, torques, weight / wn, system=sys_) / wn \
+        if wn > 0 else float("inf")
     return PushPrediction(PUSH_LABELS, float(push), wn, mults, use, float(wm),
                           turn is not None)
 
