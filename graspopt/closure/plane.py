@@ -66,6 +66,7 @@ from ..forces.mesh_queries import max_wrench_scale_mesh
 from ..forces.task import Task, task_wrenches
 from ..geometry.canonical import canonical_direction, canonical_frame, canonical_mesh
 from ..geometry.mesh import Object3D, as_mesh
+from ..geometry.mesh_poses import stable_poses
 from ..geometry.slicing import PlaneFrame, Section, flip_section, slice_mesh
 from ..hand import MDH
 from ..mic import maximal_inscribed_circle
@@ -242,7 +243,9 @@ def _stable_poses(mesh: Object3D, com: np.ndarray, max_points: int = 256):
     at most ``max_points`` of the hull's vertices (a seeded subsample of them sorted by
     their coordinates, so that it does not depend on their order; ``mesh`` in its canonical
     frame): the poses belong to the hull, and its topple graph grows with the hull's
-    facets (seconds for a scanned fruit).
+    facets (seconds for a scanned fruit). Computed by
+    :func:`~graspopt.geometry.mesh_poses.stable_poses` (trimesh's answer bit for bit
+    without its networkx graphs): the rotations (n, 3, 3) and the probabilities (n,).
     """
     import trimesh
 
@@ -253,7 +256,7 @@ def _stable_poses(mesh: Object3D, com: np.ndarray, max_points: int = 256):
         V = V[np.lexsort(q.T[::-1])]
         idx = np.random.default_rng(0).choice(len(V), max_points, replace=False)
         hull = trimesh.convex.convex_hull(V[np.sort(idx)])
-    return hull.compute_stable_poses(center_mass=com)
+    return stable_poses(hull, com)
 
 
 def prismatic_bands(heights: np.ndarray, radii: np.ndarray, centers: np.ndarray,
