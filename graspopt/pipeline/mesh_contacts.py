@@ -17,6 +17,7 @@ from __future__ import annotations
 import weakref
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -182,14 +183,28 @@ def mesh_clearance(mesh: Object3D, hand: MDH, centers: np.ndarray, ik: IKSolutio
     return clear
 
 
-#: Each mesh's triangles, face boxes and k-d tree of face corners (:func:`_broad_phase`),
-#: kept while the mesh lives.
+#: Each mesh's triangles, face boxes and k-d trees (:func:`_broad_phase`), kept while the
+#: mesh lives.
 _BROAD: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _broad_phase(mesh: Object3D) -> tuple:
-    """``mesh``'s triangles (F, 3, 3), their bounding boxes' corners (F, 3) twice and a
-    k-d tree of one corner of every face (on the surface), computed once per mesh."""
+class _Broad(NamedTuple):
+    """A mesh's broad phase: its triangles (F, 3, 3) (m), their bounding boxes' corners
+    ``lo``, ``hi`` (F, 3), a k-d tree of one corner of every face (on the surface: the
+    nearest one bounds a point's distance from above), a k-d tree of the boxes' centres
+    and the largest box half-diagonal ``reach`` (m): every face whose box is within ``b``
+    of a point has its box centre within ``b + reach`` of it."""
+
+    T: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    corners: object
+    centres: object
+    reach: float
+
+
+def _broad_phase(mesh: Object3D) -> _Broad:
+    """``mesh``'s :class:`_Broad`, computed once per mesh."""
     got = _BROAD.get(mesh)
     if got is None:
         from scipy.spatial import cKDTree
@@ -197,8 +212,22 @@ def _broad_phase(mesh: Object3D) -> tuple:
         T = mesh.triangles
         lo = np.minimum(np.minimum(T[:, 0], T[:, 1]), T[:, 2])
         hi = np.maximum(np.maximum(T[:, 0], T[:, 1]), T[:, 2])
-        got = _BROAD[mesh] = (T, lo, hi, cKDTree(T[:, 0]))
+        got = _BROAD[mesh] = _Broad(T, lo, hi, cKDTree(T[:, 0]), cKDTree((lo + hi) / 2),
+                                    float(np.linalg.norm((hi - lo) / 2, axis=1).max()))
     return got
+
+
+def _near_faces(b: _Broad, q: np.ndarray, bound: float) -> np.ndarray:
+    """The faces (ascending indices) whose bounding box is within ``bound`` (m) of the
+    point ``q`` (3,), the test of a scan of every face (``sqrt(sum(gap^2)) <= bound``,
+    the same arithmetic) on the faces whose box centre the k-d tree finds within
+    ``bound + reach`` (a superset, with a margin for rounding): the same faces."""
+    cand = np.asarray(b.centres.query_ball_point(q, (bound + b.reach) * (1 + 1e-9) + 1e-12,
+                                                 return_sorted=True), dtype=np.int64)
+    if len(cand) == 0:
+        return cand
+    gap = np.maximum(0.0, np.maximum(b.lo[cand] - q, q - b.hi[cand]))
+    return cand[np.sqrt((gap**2).sum(-1)) <= bound]
 
 
 class IndexedMesh:
@@ -211,7 +240,8 @@ class IndexedMesh:
 
     def __init__(self, mesh: Object3D):
         self.mesh = mesh
-        self.triangles, self._lo, self._hi, self._tree = _broad_phase(mesh)
+        self._b = _broad_phase(mesh)
+        self.triangles = self._b.T
 
     def __getattr__(self, name: str):
         return getattr(self.mesh, name)
@@ -219,18 +249,17 @@ class IndexedMesh:
     def closest_points(self, points: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points (m, (n, 3)), distances (m, (n,)) and faces (n,) of the
         points (m, (n, 3)): per point, the faces whose box is within its nearest face
-        corner, each solved exactly (the pruning and arithmetic of ``closest_points``,
-        the nearest corner from the k-d tree)."""
-        T = self.triangles
+        corner (:func:`_near_faces`), each solved exactly (the pruning and arithmetic of
+        ``closest_points``, the nearest corner from the k-d tree)."""
+        b = self._b
         Q = np.asarray(points, dtype=float).reshape(-1, 3)
-        ub = self._tree.query(Q)[0]
+        ub = b.corners.query(Q)[0]
         best = np.full(len(Q), np.inf)
         arg = np.zeros(len(Q), dtype=np.int64)
         pts = np.zeros_like(Q)
         for i, q in enumerate(Q):
-            gap = np.maximum(0.0, np.maximum(self._lo - q, q - self._hi))
-            c = np.flatnonzero(np.sqrt((gap**2).sum(-1)) <= ub[i] * (1 + 1e-12) + 1e-15)
-            C = closest_on_triangles(q[None], T[c])[0]
+            c = _near_faces(b, q, ub[i] * (1 + 1e-12) + 1e-15)
+            C = closest_on_triangles(q[None], b.T[c])[0]
             d2 = ((C - q) ** 2).sum(-1)
             j = int(np.argmin(d2))
             best[i], arg[i], pts[i] = d2[j], c[j], C[j]
@@ -246,21 +275,19 @@ def min_distance(mesh: Object3D, points: np.ndarray) -> float:
     (point, face) pair's bounding-box gap from below; only the pairs whose gap is within
     that bound are solved exactly (:func:`~graspopt.geometry.closest3d.closest_on_triangles`,
     the same arithmetic per pair as ``closest_points``), so a tube far from most of the
-    mesh costs a few triangles instead of every face near each of its points.
+    mesh costs a few triangles instead of every face near each of its points; the pairs
+    come from a k-d tree of the faces' box centres (:func:`_near_faces`), not a scan.
     """
-    T, lo, hi, tree = _broad_phase(mesh)
+    b = _broad_phase(mesh)
     Q = np.asarray(points, dtype=float).reshape(-1, 3)
-    ub = float(tree.query(Q)[0].min())  # >= the answer: a corner is on its face
+    ub = float(b.corners.query(Q)[0].min())  # >= the answer: a corner is on its face
     bound = ub * (1 + 1e-12) + 1e-15
-    box = np.maximum(0.0, np.maximum(lo - Q.max(axis=0), Q.min(axis=0) - hi))
-    near = np.flatnonzero(np.sqrt((box**2).sum(-1)) <= bound)  # faces near the points' box
-    gap = np.maximum(0.0, np.maximum(lo[near][None] - Q[:, None], Q[:, None] - hi[near][None]))
-    keep = np.sqrt((gap**2).sum(-1)) <= bound
     best = np.inf
-    for r in np.flatnonzero(keep.any(axis=1)):
-        c = near[keep[r]]
-        C = closest_on_triangles(Q[r][None], T[c])[0]
-        best = min(best, float(((C - Q[r]) ** 2).sum(-1).min()))
+    for q in Q:
+        c = _near_faces(b, q, bound)
+        if len(c):
+            C = closest_on_triangles(q[None], b.T[c])[0]
+            best = min(best, float(((C - q) ** 2).sum(-1).min()))
     return float(np.sqrt(best))
 
 
