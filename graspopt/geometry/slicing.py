@@ -25,6 +25,7 @@ from .._validate import as_array
 from ..errors import InvalidInputError, InvalidObjectError
 from .io import as_object
 from .mesh import Object3D
+from .mesh_sections import multiplane_segments, section_rings
 from .objects import Object2D
 
 __all__ = ["PlaneFrame", "Section", "canonical_rings", "flip_section", "plane_frame",
@@ -115,16 +116,23 @@ class Section:
     info: dict = field(default_factory=dict)
 
 
-def _regions(path, to3d: np.ndarray, frame: PlaneFrame, tolerance: float,
+def _path_rings(path) -> list[np.ndarray]:
+    """The closed loops of trimesh's ``Path2D`` (its ``polygons_closed``' exteriors, (k + 1,
+    2), m), the unusable ones left out."""
+    return [np.asarray(P.exterior.coords)[:, :2] for P in path.polygons_closed
+            if P is not None and not P.is_empty]
+
+
+def _regions(rings: list, to3d: np.ndarray, frame: PlaneFrame, tolerance: float,
              canonical: bool = True):
+    """The cut's regions (shapely polygons, plane coordinates of ``frame``, m), largest
+    first: the loops ``rings`` (trimesh's 2-D coordinates, mapped by ``to3d`` (4, 4)) by the
+    even-odd rule, simplified to ``tolerance`` (m)."""
     import shapely
     from shapely.geometry import Polygon
 
     loops = []
-    for P in path.polygons_closed:
-        if P is None or P.is_empty:
-            continue
-        xy = np.asarray(P.exterior.coords)[:, :2]
+    for xy in rings:
         h = np.c_[xy, np.zeros(len(xy)), np.ones(len(xy))] @ to3d.T
         loc = frame.to_plane(h[:, :3])[:, :2]
         q = Polygon(loc)
@@ -141,6 +149,41 @@ def _regions(path, to3d: np.ndarray, frame: PlaneFrame, tolerance: float,
                                   preserve_topology=True) for g in geoms]
     return sorted((g for g in geoms if g.is_valid and not g.is_empty and g.area > 0),
                   key=lambda g: -g.area)
+
+
+def _ties(regs: list) -> bool:
+    """Whether two regions, or two holes of one, have the same area: their order is then
+    the overlay's, which may follow the loops' order (:func:`_cut_regions` takes trimesh's
+    path there)."""
+    from shapely.geometry import Polygon
+
+    a = [g.area for g in regs]
+    if len(set(a)) != len(a):
+        return True
+    for g in regs:
+        h = [Polygon(r).area for r in g.interiors]
+        if len(set(h)) != len(h):
+            return True
+    return False
+
+
+def _cut_regions(segments: np.ndarray, to3d: np.ndarray, faces: np.ndarray,
+                 frame: PlaneFrame, tolerance: float, canonical: bool) -> list:
+    """:func:`_regions` of one height's cut (trimesh's segments (n, 2, 2) and ``to_3D``):
+    its loops from :func:`~graspopt.geometry.mesh_sections.section_rings` where they are
+    clean disjoint loops and the rings are canonical (``tolerance > 0`` and ``canonical``:
+    the loops' starts and directions do not matter), else from trimesh's ``Path2D``;
+    the same regions either way."""
+    from trimesh.path.exchange.load import load_path
+
+    if tolerance > 0 and canonical:
+        rings = section_rings(segments)
+        if rings is not None:
+            regs = _regions(rings, to3d, frame, tolerance, canonical)
+            if len(rings) == 1 or not _ties(regs):
+                return regs
+    p = load_path(segments, metadata={"to_3D": to3d, "face_index": faces})
+    return _regions(_path_rings(p), to3d, frame, tolerance, canonical)
 
 
 def _ring_from_far(xy: np.ndarray) -> np.ndarray:
@@ -222,15 +265,16 @@ def slice_mesh(mesh: Object3D, normal: object, heights: object, origin: object =
         raise InvalidInputError("heights must be a 1-D array of finite offsets (m)")
     o = mesh.bounds.mean(0) if origin is None else np.asarray(origin, dtype=float)
     base = plane_frame(normal, o, x_axis)
-    paths = mesh.trimesh.section_multiplane(base.origin, base.normal, hs)
+    # trimesh's section_multiplane without its Path2D per height (:func:`_cut_regions`)
+    lines, transforms, faces = multiplane_segments(mesh.trimesh, base.origin, base.normal, hs)
     out = []
-    for h, p in zip(hs, paths, strict=True):
+    for h, seg, T, f in zip(hs, lines, transforms, faces, strict=True):
         fr = base.shifted(float(h))
-        if p is None:
+        if len(seg) == 0:
             out.append(Section(fr, float(h), None))
             continue
-        to3d = np.asarray(p.metadata["to_3D"], dtype=float)
-        regs = [g for g in _regions(p, to3d, fr, tolerance, canonical_start)
+        to3d = np.asarray(T, dtype=float)
+        regs = [g for g in _cut_regions(seg, to3d, f, fr, tolerance, canonical_start)
                 if g.area >= min_area]
         if not regs:
             out.append(Section(fr, float(h), None))
