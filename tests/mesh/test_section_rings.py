@@ -86,3 +86,20 @@ def test_graphs_left_to_trimesh():
     assert section_rings(np.concatenate([seg, seg[:1]])) is None  # a repeated segment
     eight = np.concatenate([seg, seg + [1.0, 1.0]])  # two squares sharing a corner
     assert section_rings(eight) is None
+
+
+def test_multiplane_segments_are_trimesh_s():
+    from graspopt.geometry.mesh_sections import multiplane_segments
+
+    rng = np.random.default_rng(2)
+    for tm in (trimesh.creation.torus(0.04, 0.012, major_sections=24, minor_sections=12),
+               trimesh.creation.icosphere(3, 0.03)):
+        R, t = _rigid(rng)
+        m = trimesh.Trimesh(tm.vertices @ R.T + t, tm.faces, process=False)
+        n = rng.normal(size=3)
+        hs = np.linspace(-0.02, 0.02, 9)
+        a = multiplane_segments(m, t, n, hs)
+        b = mesh_multiplane(m, t, n, hs)
+        assert np.array_equal(a[1], b[1])
+        for x, y, fx, fy in zip(a[0], b[0], a[2], b[2], strict=True):
+            assert np.array_equal(x, y) and np.array_equal(fx, fy)
