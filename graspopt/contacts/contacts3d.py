@@ -40,6 +40,7 @@ other face, as a soft fingertip pressed there does.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -147,14 +148,19 @@ def fingertip_contacts(mesh, centers: object, tip_radius: float, patch_depth: fl
     return c + tip_radius * n, n, d - tip_radius
 
 
+@functools.lru_cache(maxsize=128)
 def _subdivision_points(n: int) -> np.ndarray:
-    """Barycentric centroids of the ``n^2`` equal sub-triangles of a triangle, (n^2, 3)."""
+    """Barycentric centroids of the ``n^2`` equal sub-triangles of a triangle, (n^2, 3)
+    (read-only, computed once per ``n``: the patch quadrature asks for the same few
+    hundred times per contact)."""
     i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
     up = (i + j <= n - 1)
     dn = (i + j <= n - 2)
     u = np.r_[(i[up] + 1 / 3), (i[dn] + 2 / 3)] / n
     v = np.r_[(j[up] + 1 / 3), (j[dn] + 2 / 3)] / n
-    return np.c_[1 - u - v, u, v]
+    out = np.c_[1 - u - v, u, v]
+    out.setflags(write=False)
+    return out
 
 
 def patch_normals(mesh, centers: object, tip_radius: float, depth: float = 1e-3,
