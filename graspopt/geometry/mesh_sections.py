@@ -39,7 +39,7 @@ def _cycles(E: np.ndarray, n: int) -> list[list[int]] | None:
     nb = E[:, ::-1].ravel()[np.argsort(E.ravel(), kind="stable")].reshape(-1, 2)
     if np.any(nb[:, 0] == nb[:, 1]):  # a repeated segment (every degree is two)
         return None
-    nbl = nb.tolist()
+    first, second = nb[:, 0].tolist(), nb[:, 1].tolist()
     seen = [False] * n
     out = []
     for start in range(n):  # a walk around each cycle (a few hundred vertices a cut)
@@ -49,8 +49,8 @@ def _cycles(E: np.ndarray, n: int) -> list[list[int]] | None:
         while True:
             seen[cur] = True
             ring.append(cur)
-            a, b = nbl[cur]
-            prev, cur = cur, (a if a != prev else b)
+            a = first[cur]
+            prev, cur = cur, (a if a != prev else second[cur])
             if cur == start:
                 break
         out.append(ring)
