@@ -15,7 +15,9 @@ array operations that are the same elementwise products and sums (a sign tested 
 zero is recomputed as trimesh computes it), and the per-pose hull copy that places the
 pose's translation left out: only the rotations are returned. On the YCB meshes the
 plane selection uses (a hull of at most 256 vertices, about 500 faces) it takes a tenth
-of trimesh's time (``benchmarks/results/profiles/mesh.md``).
+of trimesh's time (``benchmarks/results/profiles/mesh.md``). The operations are those of
+the trimesh releases that project the centre of mass with ``util.diagonal_dot`` (5.x;
+4.0.6, the dependency's floor, used ``np.einsum`` there: the same poses to rounding).
 """
 
 from __future__ import annotations

@@ -78,7 +78,8 @@ def section_rings(segments: np.ndarray) -> list[np.ndarray] | None:
     from trimesh.grouping import unique_rows
 
     pts = np.asarray(segments, dtype=np.float64).reshape(-1, 2)
-    unique, inverse = unique_rows(pts, digits=tol_path.merge_digits)
+    # as load_path merges: at tol_path.merge_digits (trimesh 4.0.6: unique_rows' default)
+    unique, inverse = unique_rows(pts, digits=getattr(tol_path, "merge_digits", None))
     V = pts[unique]
     cyc = _cycles(np.asarray(inverse).reshape(-1, 2), len(V))
     if cyc is None:

@@ -8,8 +8,11 @@ in ``(x, y)``. The frame is right-handed (``u x v = n``), so the 2-D
 pipeline's conventions (moments ``m_z`` about ``n``, the palm on the
 ``-n`` side for the non-mirrored hand) carry over unchanged.
 
-trimesh cuts the mesh (``section_multiplane``, all heights in one call);
-the closed loops are assembled into polygons with holes by the even-odd
+trimesh cuts the mesh (``mesh_multiplane``'s segments, all heights in one pass, each
+height on the faces that straddle it:
+:func:`~graspopt.geometry.mesh_sections.multiplane_segments`); each cut's closed loops
+come from :func:`~graspopt.geometry.mesh_sections.section_rings` where they are disjoint
+simple loops, from trimesh's ``Path2D`` otherwise (the same loops); they are assembled into polygons with holes by the even-odd
 rule (shapely), simplified (Douglas-Peucker from a canonical start vertex: see
 :func:`canonical_rings`), and the region kept is the largest one.
 """
