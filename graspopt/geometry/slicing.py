@@ -12,9 +12,10 @@ trimesh cuts the mesh (``mesh_multiplane``'s segments, all heights in one pass, 
 height on the faces that straddle it:
 :func:`~graspopt.geometry.mesh_sections.multiplane_segments`); each cut's closed loops
 come from :func:`~graspopt.geometry.mesh_sections.section_rings` where they are disjoint
-simple loops, from trimesh's ``Path2D`` otherwise (the same loops); they are assembled into polygons with holes by the even-odd
-rule (shapely), simplified (Douglas-Peucker from a canonical start vertex: see
-:func:`canonical_rings`), and the region kept is the largest one.
+simple loops, from trimesh's ``Path2D`` otherwise (the same loops); they are assembled
+into polygons with holes by the even-odd rule (shapely), simplified (Douglas-Peucker
+from a canonical start vertex: see :func:`canonical_rings`), and the region kept is the
+largest one.
 """
 
 from __future__ import annotations
