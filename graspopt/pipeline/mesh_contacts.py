@@ -174,13 +174,32 @@ def mesh_clearance(mesh: Object3D, hand: MDH, centers: np.ndarray, ik: IKSolutio
     s = np.linspace(hand.tip_radius, hand.tube_height, 12)
     tube = (centers[:, None, :] - s[None, :, None] * a).reshape(-1, 3)
     clear = min_distance(mesh, tube) - hand.tube_radius
-    loc = frame.to_plane(mesh.vertices)
+    loc = _plane_vertices(mesh, frame)
     z = loc[:, 2] * (-1.0 if ik.mirrored else 1.0)  # + towards the object
     palm = ik.palm_to_object(np.zeros((1, 2)))[0]
     near = np.hypot(*(loc[:, :2] - palm).T) <= hand.axis_radius + hand.crank_length
     if near.any():
         clear = min(clear, float((z[near] + hand.tube_height).min()))
     return clear
+
+
+#: Each mesh's vertices in the plane coordinates of the frames its clearances were measured
+#: in (:func:`_plane_vertices`), kept while the mesh lives.
+_PLANE_VERTICES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _plane_vertices(mesh: Object3D, frame) -> np.ndarray:
+    """``frame.to_plane(mesh.vertices)`` (m, (V, 3)), computed once per mesh and frame (its
+    origin and axes): every IK configuration of a plane's candidates measures its palm's
+    clearance in the same frame. Read-only."""
+    per_mesh = _PLANE_VERTICES.setdefault(mesh, {})
+    key = (np.asarray(frame.origin, dtype=float).tobytes(),
+           np.asarray(frame.axes, dtype=float).tobytes())
+    loc = per_mesh.get(key)
+    if loc is None:
+        loc = per_mesh[key] = frame.to_plane(mesh.vertices)
+        loc.setflags(write=False)
+    return loc
 
 
 #: Each mesh's triangles, face boxes and k-d trees (:func:`_broad_phase`), kept while the
@@ -217,13 +236,19 @@ def _broad_phase(mesh: Object3D) -> _Broad:
     return got
 
 
-def _near_faces(b: _Broad, q: np.ndarray, bound: float) -> np.ndarray:
+def _candidates(b: _Broad, Q: np.ndarray, bound: object) -> list:
+    """Per point of ``Q`` (n, 3) (m), the faces (ascending) whose box centre the k-d tree
+    finds within ``bound + reach`` of it (``bound`` (m), one or one per point, with a
+    margin for rounding): a superset of the faces whose box is within ``bound``."""
+    r = (np.asarray(bound, dtype=float) + b.reach) * (1 + 1e-9) + 1e-12
+    return list(b.centres.query_ball_point(Q, r, return_sorted=True))
+
+
+def _near_faces(b: _Broad, q: np.ndarray, bound: float, cand: list) -> np.ndarray:
     """The faces (ascending indices) whose bounding box is within ``bound`` (m) of the
     point ``q`` (3,), the test of a scan of every face (``sqrt(sum(gap^2)) <= bound``,
-    the same arithmetic) on the faces whose box centre the k-d tree finds within
-    ``bound + reach`` (a superset, with a margin for rounding): the same faces."""
-    cand = np.asarray(b.centres.query_ball_point(q, (bound + b.reach) * (1 + 1e-9) + 1e-12,
-                                                 return_sorted=True), dtype=np.int64)
+    the same arithmetic) on its :func:`_candidates` ``cand``: the same faces."""
+    cand = np.asarray(cand, dtype=np.int64)
     if len(cand) == 0:
         return cand
     gap = np.maximum(0.0, np.maximum(b.lo[cand] - q, q - b.hi[cand]))
@@ -253,12 +278,13 @@ class IndexedMesh:
         ``closest_points``, the nearest corner from the k-d tree)."""
         b = self._b
         Q = np.asarray(points, dtype=float).reshape(-1, 3)
-        ub = b.corners.query(Q)[0]
+        bound = b.corners.query(Q)[0] * (1 + 1e-12) + 1e-15
+        cands = _candidates(b, Q, bound)
         best = np.full(len(Q), np.inf)
         arg = np.zeros(len(Q), dtype=np.int64)
         pts = np.zeros_like(Q)
         for i, q in enumerate(Q):
-            c = _near_faces(b, q, ub[i] * (1 + 1e-12) + 1e-15)
+            c = _near_faces(b, q, bound[i], cands[i])
             C = closest_on_triangles(q[None], b.T[c])[0]
             d2 = ((C - q) ** 2).sum(-1)
             j = int(np.argmin(d2))
@@ -283,8 +309,8 @@ def min_distance(mesh: Object3D, points: np.ndarray) -> float:
     ub = float(b.corners.query(Q)[0].min())  # >= the answer: a corner is on its face
     bound = ub * (1 + 1e-12) + 1e-15
     best = np.inf
-    for q in Q:
-        c = _near_faces(b, q, bound)
+    for q, cand in zip(Q, _candidates(b, Q, bound), strict=True):
+        c = _near_faces(b, q, bound, cand)
         if len(c):
             C = closest_on_triangles(q[None], b.T[c])[0]
             best = min(best, float(((C - q) ** 2).sum(-1).min()))
