@@ -268,6 +268,13 @@ def njit(*args, cache: bool = True, **options):
     """``numba.njit`` with graspopt's per-user cache (``cache=False`` for none).
 
     Used as ``@njit`` or ``@njit(inline="always", ...)``; the options are numba's.
+    ``nogil=True`` (the kernels :func:`graspopt.score_grasps` calls: the closure's,
+    the triangle IK's, the placement's, the scale simplex's) releases the GIL while the
+    compiled code runs, so that worker threads (``score_grasps(threads=N)``) run kernels
+    side by side; numba's cache keys an entry by the signature and the file's content,
+    and the option is in the file, so a kernel cached without it is never loaded with it.
+    numba's ``parallel=True`` is not used (its workqueue layer aborts when two Python
+    threads call a parallel kernel, and OpenMP is not fork-safe).
     In the interpreted mode (:func:`jit_mode`) the function is returned as it is.
     """
     global _mode

@@ -20,13 +20,14 @@ not certify by :func:`graspopt.max_wrench_scale` itself; with a named
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from ._validate import as_array, as_choice, as_scalar
+from ._validate import as_array, as_choice, as_count, as_scalar
 from .closure import force_closure
 from .closure.closure import (
     CLOSURE_TOL,
@@ -401,13 +402,91 @@ def _reach(hand: MDH | Hand | None, grasps: list[Grasp], sel: np.ndarray, labeli
     return n_ik, adv, best
 
 
+@dataclass(frozen=True)
+class _Options:
+    """score_grasps' options, checked (what every chunk of the candidates is scored with)."""
+
+    hand: MDH | Hand | None
+    D: np.ndarray | None
+    task: Any
+    labelings: str | tuple
+    object_height: float
+    tol: float
+    solver: str | None
+    ik_for: str
+    limits: dict
+
+
+def _score(o, grasps: list[Grasp], opts: _Options, placements: object) -> GraspScores:
+    """The scores of ``grasps`` on one thread: closure, IK (or placement), scales, task."""
+    hand, D, task, solver, limits = opts.hand, opts.D, opts.task, opts.solver, opts.limits
+    cl = _closures(grasps, opts.tol)
+    closed = np.array([c.closed for c in cl], dtype=bool)
+    N = len(grasps)
+    sel = np.flatnonzero(closed) if opts.ik_for == "closed" else np.arange(N)
+    n_ik, adv, best = _reach(hand, grasps, sel, opts.labelings, o, opts.object_height,
+                             placements)
+    go_on = closed & (n_ik > 0) if hand is not None else closed
+    scale = task_stable = task_margin = None
+    if D is not None:
+        scale = _scales(grasps, np.flatnonzero(go_on), D, hand, best, solver, limits)
+    if task is not None:
+        from .forces import check_task
+
+        task_stable, task_margin = np.zeros(N, bool), np.full(N, np.nan)
+        for i in np.flatnonzero(go_on):
+            kw = {"hand": hand, "ik": best[i]} if hand is not None else {}
+            chk = check_task(grasps[i], task, solver=solver, **kw, **limits)
+            task_stable[i], task_margin[i] = chk.stable, float(np.min(chk.margins))
+    return GraspScores(closed, np.array([c.margin for c in cl], dtype=float), n_ik, adv,
+                       tuple(best), scale, task_stable, task_margin, tuple(cl),
+                       hand is not None)
+
+
+def as_threads(threads: object) -> int:
+    """``score_grasps(threads=...)`` as a number of worker threads: ``None`` or 1 the
+    serial call (1), ``N >= 2`` that many, 0 one per core (``os.cpu_count()``)."""
+    if threads is None:
+        return 1
+    n = as_count("threads (worker threads: None or 1 serial, 0 one per core)", threads,
+                 low=0)
+    return max(1, os.cpu_count() or 1) if n == 0 else n
+
+
+def _joined(parts: list[GraspScores]) -> GraspScores:
+    """The chunks' scores in candidate order: every field concatenated as it was."""
+    def cat(name: str) -> np.ndarray | None:
+        got = [getattr(p, name) for p in parts]
+        return None if got[0] is None else np.concatenate(got, axis=0)
+
+    return GraspScores(cat("closed"), cat("margin"), cat("n_ik"), cat("advantage"),
+                       sum((p.best_ik for p in parts), ()), cat("scale"),
+                       cat("task_stable"), cat("task_margin"),
+                       sum((p.closure for p in parts), ()), parts[0].with_hand)
+
+
+def _threaded(o, grasps: list[Grasp], opts: _Options, n_threads: int) -> GraspScores:
+    """The candidates in ``n_threads`` contiguous chunks, each scored by :func:`_score` on
+    a worker thread (its compiled kernels release the GIL), joined in candidate order:
+    every candidate's answer is the serial call's (the same kernels on the same inputs,
+    no candidate's answer depending on another's)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    n = min(n_threads, len(grasps))
+    cuts = np.linspace(0, len(grasps), n + 1).round().astype(int).tolist()
+    chunks = [grasps[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    with ThreadPoolExecutor(max_workers=n, thread_name_prefix="score_grasps") as pool:
+        parts = list(pool.map(lambda c: _score(o, c, opts, None), chunks))
+    return _joined(parts)
+
+
 # size: the options, then closure, IK (or placement), scales and task, each a branch
 def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None,
                  directions: object = None, task: object = None,
                  labelings: str | tuple = "cyclic", object_height: float = 0.0,
                  tol: float = CLOSURE_TOL, solver: str | None = None,
                  placements: object = None, ik_for: str = "all",
-                 **limits: Any) -> GraspScores:
+                 threads: int | None = None, **limits: Any) -> GraspScores:
     """Score ``N`` candidate grasps of one object in one call.
 
     Parameters
@@ -448,6 +527,16 @@ def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None
         closed candidates' (a planner's call: the IK of a candidate that is not closed
         is never used); the others then get ``n_ik = -1``, ``advantage = inf`` and
         ``best_ik = None``. Every entry that is solved equals the default's.
+    threads : int, optional
+        Worker threads: ``None`` or 1 (the default) scores on the calling thread;
+        ``N >= 2`` splits the candidates into ``N`` contiguous chunks scored on ``N``
+        threads of a :class:`concurrent.futures.ThreadPoolExecutor` (the compiled
+        kernels release the GIL; numba's parallel layer is not used), the results
+        joined in candidate order; 0 is one thread per core (``os.cpu_count()``).
+        Every answer is the same, to the bit, for every value (the same kernels on the
+        same inputs). With a hand other than the MDH (one MuJoCo hand object is not for
+        concurrent threads) the call runs on the calling thread whatever ``threads``
+        says.
     **limits
         ``mu``, ``f_min``, ``f_max``, ``tau_max`` of the withstand and task queries
         (with any hand but the MDH ``tau_max`` may be one limit per joint).
@@ -468,24 +557,10 @@ def score_grasps(obj: object, candidates: object, hand: MDH | Hand | None = None
     tol, D = _check_options(directions, task, labelings, object_height, tol, limits, hand,
                             solver)
     ik_for = as_choice("ik_for", ik_for, IK_FOR)
+    n_threads = as_threads(threads)
     if task is not None:
         task = task.at(o)  # com=None (the default task's): the centroid of obj's section
-    cl = _closures(grasps, tol)
-    closed = np.array([c.closed for c in cl], dtype=bool)
-    N = len(grasps)
-    sel = np.flatnonzero(closed) if ik_for == "closed" else np.arange(N)
-    n_ik, adv, best = _reach(hand, grasps, sel, labelings, o, object_height, placements)
-    go_on = closed & (n_ik > 0) if hand is not None else closed
-    scale = task_stable = task_margin = None
-    if D is not None:
-        scale = _scales(grasps, np.flatnonzero(go_on), D, hand, best, solver, limits)
-    if task is not None:
-        from .forces import check_task
-
-        task_stable, task_margin = np.zeros(N, bool), np.full(N, np.nan)
-        for i in np.flatnonzero(go_on):
-            kw = {"hand": hand, "ik": best[i]} if hand is not None else {}
-            chk = check_task(grasps[i], task, solver=solver, **kw, **limits)
-            task_stable[i], task_margin[i] = chk.stable, float(np.min(chk.margins))
-    return GraspScores(closed, np.array([c.margin for c in cl]), n_ik, adv, tuple(best),
-                       scale, task_stable, task_margin, tuple(cl), hand is not None)
+    opts = _Options(hand, D, task, labelings, object_height, tol, solver, ik_for, limits)
+    if n_threads > 1 and len(grasps) > 1 and (hand is None or isinstance(hand, MDH)):
+        return _threaded(o, grasps, opts, n_threads)
+    return _score(o, grasps, opts, placements)

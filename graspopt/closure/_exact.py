@@ -40,7 +40,7 @@ __all__ = ["closure_lp_vertices", "closure_lp_vertices_batch", "MAX_GENERATORS",
 MAX_GENERATORS = 8
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _abs_max(W: np.ndarray) -> float:
     """``np.abs(W).max()`` of a non-empty 2-D array, as a loop (cheaper to compile)."""
     m = 0.0
@@ -59,7 +59,7 @@ def _abs_max(W: np.ndarray) -> float:
 NORM_LOW, NORM_HIGH = 0.5, 8.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _unit_factor(m: float) -> float:
     """The power of two ``f`` with ``f m`` in ``[1, 2)`` when ``m`` (``max |W|``) is finite,
     positive and outside ``[NORM_LOW, NORM_HIGH)``; else 1.0 (``W`` used as given)."""
@@ -75,7 +75,7 @@ def rank_tolerance(m: float) -> float:
     return 1e-10 * (m if m < NORM_LOW else max(1.0, m))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _equalities(W: np.ndarray) -> np.ndarray:
     """``E = [W 0; 1' 0]`` (4, g + 1), element by element: numba's slice copy
     compiles a formatted error message (seconds of cold start)."""
@@ -89,7 +89,7 @@ def _equalities(W: np.ndarray) -> np.ndarray:
     return E
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _solve_into(A: np.ndarray, b: np.ndarray, tiny: float, M: np.ndarray,
                 x: np.ndarray) -> bool:
     """``A x = b`` by Gaussian elimination with partial pivoting in the caller's scratch
@@ -128,7 +128,7 @@ def _solve_into(A: np.ndarray, b: np.ndarray, tiny: float, M: np.ndarray,
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _gram_certifies_full_rank(M: np.ndarray, abs_tol: float, rel_tol: float = 0.0) -> bool:
     """Whether ``M`` (p, q), p <= 4 <= q, certainly has every singular value above
     ``abs_tol`` and above ``rel_tol`` times the largest.
@@ -178,7 +178,7 @@ def _gram_certifies_full_rank(M: np.ndarray, abs_tol: float, rel_tol: float = 0.
 # Long by design: one compiled loop over the bases of the vertex enumeration; split
 # into calls it compiles and runs slower (issue 15.3 measured every extra kernel).
 # size: a compiled (numba) kernel: one loop nest, helpers would cost calls in the hot loop
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
                  scale: float, rank: int) -> tuple[int, float, int]:
     """The best feasible basis: ``A``'s first ``r`` rows (and ``rhs``) hold the
@@ -242,7 +242,7 @@ def _best_vertex(A: np.ndarray, rhs: np.ndarray, E: np.ndarray, g: int, r: int,
     return 1, min(best, 1.0), rank
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _lp_vertices_full(W: np.ndarray) -> tuple[int, float, int]:
     """:func:`closure_lp_vertices` with the rank from singular values (any ``W``);
     same returns."""
@@ -291,7 +291,7 @@ def _lp_vertices_full(W: np.ndarray) -> tuple[int, float, int]:
     return _best_vertex(A, rhs, E, g, r, scale, rank)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _lp_vertices_fast(W: np.ndarray) -> tuple[int, float, int]:
     """:func:`closure_lp_vertices` when both Gram certificates hold (the usual grasp),
     else status 2 (the caller runs the full kernel): no SVD, so the default path
@@ -343,7 +343,7 @@ def closure_lp_vertices(W: np.ndarray) -> tuple[int, float, int]:
     return status, d, rank
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def closure_lp_vertices_batch(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`closure_lp_vertices` of each ``W[i]`` (B, 3, g): status, d, rank arrays (B,)."""
     B = W.shape[0]
@@ -355,7 +355,7 @@ def closure_lp_vertices_batch(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return status, d, rank
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def contact_wrenches(points: np.ndarray, normals: np.ndarray, mu: np.ndarray,
                      origin: np.ndarray, scale: float, frictionless: bool) -> np.ndarray:
     """:meth:`graspopt.Grasp.primitive_wrenches` ``(scaled=True)`` compiled, shape (3, g):
@@ -381,7 +381,7 @@ def contact_wrenches(points: np.ndarray, normals: np.ndarray, mu: np.ndarray,
     return W
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _closure_of_contacts_fast(points, normals, mu, origin, scale, frictionless):
     W = contact_wrenches(points, normals, mu, origin, scale, frictionless)
     status, d, rank = _lp_vertices_fast(W)

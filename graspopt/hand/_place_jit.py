@@ -18,7 +18,7 @@ from .._jit import njit
 __all__ = ["place_core"]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _fit(c, Q, mirror):
     """(x, y, phi), residual and R (2x2) placing c (3, 2) (mirrored: (x, -y)) onto Q.
 
@@ -53,7 +53,7 @@ def _fit(c, Q, mirror):
     return tx, ty, phi, res, cs, sn
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def place_core(c, Q, N, th, beta, axes, tip_radius, tol):
     """Placement of S solutions.
 

@@ -54,7 +54,7 @@ _B12X = float(np.cos(_BETA[1]) - np.cos(_BETA[2]))
 _B12Y = float(np.sin(_BETA[1]) - np.sin(_BETA[2]))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _arcs(l, j, rho, out):
     """theta_0 intervals of four-bar ``j`` into ``out`` (4, 2) (nan when empty)."""
     b0x, b0y = np.cos(_BETA[0]), np.sin(_BETA[0])
@@ -103,7 +103,7 @@ def _arcs(l, j, rho, out):
             out[p + 2, 1] = np.nan
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def _branch(ca0, sa0, l, cj, sj, bj, rho, sign):
     """One four-bar solution theta_j from ``cos, sin`` of ``beta_0 + theta_0``."""
     cx = rho * _C0 + ca0 - rho * cj
@@ -113,7 +113,7 @@ def _branch(ca0, sa0, l, cj, sj, bj, rho, sign):
     return np.arctan2(cy, cx) + sign * np.arccos(ca) - bj
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _g(theta0, l0, l1, l2, rho, br):
     """g on branch ``br`` (s1 = br // 2, s2 = br % 2; 0: +, 1: -) and the partners."""
     s1, s2 = br // 2, br % 2
@@ -127,7 +127,7 @@ def _g(theta0, l0, l1, l2, rho, br):
     return np.hypot(dx, dy) - l1, t1, t2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def _tip(ca0, sa0, l, cj, sj, rho, sign):
     """``cos, sin`` of ``beta_j + theta_j`` on one four-bar branch, without trigonometry.
 
@@ -148,7 +148,7 @@ def _tip(ca0, sa0, l, cj, sj, rho, sign):
     return ux * ca - uy * sa, uy * ca + ux * sa, s
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _g_all(theta0, l0, l1, l2, rho, out):
     """g on the four branches into ``out`` (4,) (the samples; :func:`_tip`'s algebra)."""
     a0 = _B0 + theta0
@@ -164,7 +164,7 @@ def _g_all(theta0, l0, l1, l2, rho, out):
     out[3] = np.hypot(bx + c1m - c2m, by + s1m - s2m) - l1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _gf(theta0, l0, l1, l2, rho, br):
     """g on branch ``br`` as :func:`_g_all` computes it, and a bound of how far either
     form of g (this or :func:`_g`) may be from the exact value: ``1e-12 sc (1 + sc / s)``,
@@ -179,7 +179,7 @@ def _gf(theta0, l0, l1, l2, rho, br):
     return np.hypot(rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2) - l1, err
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
     """26 bisections of ``[lo, hi]`` (``glo``: the sign of g at ``lo``), each side chosen
     by the sign of :func:`_gf`, or of the trigonometric :func:`_g` where ``|g|`` is within
@@ -197,7 +197,7 @@ def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
     return 0.5 * (lo + hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _cos_range(x0, x1):
     """Bounds of ``cos`` on ``[x0, x1]`` (rad)."""
     c0, c1 = np.cos(x0), np.cos(x1)
@@ -209,7 +209,7 @@ def _cos_range(x0, x1):
     return lo - 1e-15, hi + 1e-15
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _rate(t0, t1, wn, psi, rho, l):
     """Upper bound of ``|theta_j'|`` (rad/rad) for ``theta_0`` in ``[t0, t1]`` (inf if none)."""
     w = rho * wn
@@ -228,7 +228,7 @@ def _rate(t0, t1, wn, psi, rho, l):
     return 1.0 / dlo + num / (dlo * np.sqrt(q))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def lipschitz(t0: float, t1: float, l0: float, l2: float, rho: float) -> float:
     r"""Upper bound of ``|g'|`` (crank units per rad) on ``[t0, t1]`` (rad), with slack.
 
@@ -254,7 +254,7 @@ def lipschitz(t0: float, t1: float, l0: float, l2: float, rho: float) -> float:
 BUDGET = 24
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def above(a, b, sgn, thr, l0, l1, l2, rho, br):
     """True when ``sgn g > thr`` is proved on all of ``[a, b]`` (rad) for branch ``br``
     (a branch and bound on :func:`lipschitz`); False when not proved within
@@ -282,7 +282,7 @@ def above(a, b, sgn, thr, l0, l1, l2, rho, br):
 
 
 # size: a compiled (numba) kernel: the arc's root cases in one body
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
     """Roots of one arc [s, e] appended to ``out`` rows (tri, th0, th1, th2, double)."""
     th0 = 0.5 * (s + e) + 0.5 * (e - s) * x
@@ -324,7 +324,7 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
     gr = (np.sqrt(5) - 1) / 2
     lo, hi = a, b
@@ -357,7 +357,7 @@ def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _put(out, n, tri, r, t1, t2, dbl, kind):
     if n >= out.shape[0]:
         return n  # full: reported, the caller retries with the bound
@@ -370,7 +370,7 @@ def _put(out, n, tri, r, t1, t2, dbl, kind):
     return n + 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def roots_small(L: np.ndarray, rho: float, k: int, cap: int) -> tuple[np.ndarray, np.ndarray,
                                                                       bool]:
     """Unpolished roots of triangles ``L`` (N, 3) in crank units.
@@ -410,7 +410,7 @@ def roots_small(L: np.ndarray, rho: float, k: int, cap: int) -> tuple[np.ndarray
     return out[:n], cont, n >= out.shape[0]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _tips(th, rho, c):
     """Fingertip centres (crank units) of ``th`` (3,) into ``c`` (3, 2)."""
     c[0, 0] = rho * _C0 + np.cos(_B0 + th[0])
@@ -421,7 +421,7 @@ def _tips(th, rho, c):
     c[2, 1] = rho * _S2 + np.sin(_B2 + th[2])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _newton(th, l, rho, w):
     """Four clipped Newton steps on |c_i - c_j|^2 = l_ij^2, in place (as ``triangle``);
     ``w`` (7, 3) scratch. Each step's sines and cosines of ``beta_i + theta_i`` once, for
@@ -450,7 +450,7 @@ def _newton(th, l, rho, w):
                 th[q] -= min(max(x[q], -1e-3), 1e-3)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _solve3(M, x, out):
     """3x3 solve by partial pivoting of ``M x = b`` (``M``, ``x`` = b overwritten; the
     solution into ``out``); False when singular."""
@@ -478,7 +478,7 @@ def _solve3(M, x, out):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _before(a, b):
     """Lexicographic order on (triangle, theta_0, theta_1, theta_2)."""
     for q in range(4):
@@ -489,7 +489,7 @@ def _before(a, b):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def polish_small(L: np.ndarray, rho: float, roots: np.ndarray):
     """Newton on the simple roots, wrap to [0, 2 pi), residuals, sort, deduplicate.
 

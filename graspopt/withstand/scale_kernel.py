@@ -42,7 +42,7 @@ OK, UNBOUNDED, UNDECIDED = 0, 1, 2
 _EPS = 1e-11  # pivot and reduced-cost threshold (the data are O(1): moments over a length)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _pivot(T, p, q):
     """Pivot the tableau ``T`` on row ``p``, column ``q`` (every row, the cost row too)."""
     inv = 1.0 / T[p, q]
@@ -59,7 +59,7 @@ def _pivot(T, p, q):
                 T[i, q] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _simplex(T, basis, allowed, max_iter):
     """Bland's rule on ``T`` (last row: reduced costs, last column: right-hand side).
 
@@ -94,7 +94,7 @@ def _simplex(T, basis, allowed, max_iter):
 
 
 # size: one loop per constraint block filling one array in place (a compiled kernel)
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _standard_form(G, D, mu, fmin, fmax, T, tau):
     """The tableau (rows, then the cost row; columns: ``f_n'``, ``f_t^+``, ``f_t^-`` per
     contact, slacks, artificials, one ``s`` per direction, right-hand side) and each row's
@@ -163,7 +163,7 @@ def _standard_form(G, D, mu, fmin, fmax, T, tau):
     return A, first, ns + n_in, c_s
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _phase1(A, first, n_real, max_iter):
     """A feasible basis with every ``s`` at 0 (status 0), or 2 (none certified)."""
     m = A.shape[0] - 1
@@ -193,7 +193,7 @@ def _phase1(A, first, n_real, max_iter):
 
 
 # size: each check of the certificate is one early return (a compiled kernel)
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _certify(M, first, n_real, col, basis, R, q, st):
     """Check the answer of phase 2 against the standard form ``M`` itself; returns
     (status, scale).
@@ -247,7 +247,7 @@ def _certify(M, first, n_real, col, basis, R, q, st):
     return OK, max(0.0, u[col])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _one_grasp(G, D, mu, fmin, fmax, T, tau, out, status):
     A, first, n_real, c_s = _standard_form(G, D, mu, fmin, fmax, T, tau)
     M = A.copy()
@@ -283,7 +283,7 @@ def _one_grasp(G, D, mu, fmin, fmax, T, tau, out, status):
         status[d], out[d] = _certify(M, first, n_real, col, b, R, q, st2)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _all_grasps(G, D, mu, fmin, fmax, T, tau, out, status):
     for g in range(G.shape[0]):
         _one_grasp(G[g], D[g], mu[g], fmin[g], fmax[g], T[g], tau[g], out[g], status[g])
