@@ -12,6 +12,11 @@ this checkout. Cases:
   after, beside the before tree's full call. The answers of both trees are compared
   (closure, margins, IK counts exactly, where solved; scales within the stated LP
   tolerance);
+- the same calls with 6 scales on the after tree with ``threads=2`` (worker threads;
+  wall clock, the load average of the run noted), beside the serial calls of both
+  trees, their answers compared with the serial call's (identical) and the before
+  tree's; and what of the serial call holds the GIL (the compiled kernels that release
+  it against the rest), which bounds what threads can gain;
 - ``withstands`` of 10^6 wrenches uniform in a box around the set (as
   ``benchmarks/withstand.py``) and of 10^6 inside it, answers compared;
 - one-shot ``distribute_forces`` per method and ``check_task`` (a planar and a 3-D
@@ -50,7 +55,12 @@ ROOT = Path(__file__).resolve().parents[1]
 N_CAND = 1000
 DIRS = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 0.02], [0, 0, -0.02]]
 CASES = ("score_tri", "score_tri_dirs", "score_tri_closed", "score_20gon", "score_20gon_dirs",
-         "score_20gon_closed", "withstand_box", "withstand_inside", "oneshot")
+         "score_20gon_closed", "score_tri_dirs_t2", "score_tri_closed_t2",
+         "score_20gon_dirs_t2", "score_20gon_closed_t2", "withstand_box", "withstand_inside",
+         "oneshot")
+#: the worker threads of the ``_t2`` cases (``score_grasps(threads=2)``, the after tree
+#: only: each is compared with the before tree's serial call of the same case)
+THREADS = 2
 
 
 # ------------------------------------------------------------------ the worker side
@@ -86,7 +96,7 @@ def _timed(fn, reps):
     return ts, out
 
 
-def _score_case(go, name, dirs, reps, closed=False):
+def _score_case(go, name, dirs, reps, closed=False, threads=None):
     import inspect
 
     obj = _objects(go)[name]
@@ -94,8 +104,10 @@ def _score_case(go, name, dirs, reps, closed=False):
     H = go.MDH.thesis()
     D = np.array(DIRS, float) if dirs else None
     # the planner's call where the tree has it (before it, the full call is the one)
-    kw = ({"ik_for": "closed"} if closed and "ik_for" in
-          inspect.signature(go.score_grasps).parameters else {})
+    params = inspect.signature(go.score_grasps).parameters
+    kw = {"ik_for": "closed"} if closed and "ik_for" in params else {}
+    if threads is not None and "threads" in params:
+        kw["threads"] = threads
     ts, s = _timed(lambda: go.score_grasps(obj, cands, hand=H, directions=D, **kw), reps)
     solved = s.closed if closed else np.ones(len(cands), bool)  # where both trees solve IK
     ans = {"closed": s.closed.tolist(), "margin": s.margin.tolist(),
@@ -178,8 +190,9 @@ def worker(case: str, reps: int) -> dict:
 
     if case.startswith("score_"):
         name = case.split("_")[1]
-        closed = case.endswith("_closed")
-        return _score_case(go, name, case.endswith("_dirs") or closed, reps, closed)
+        closed = "_closed" in case
+        threads = THREADS if case.endswith("_t2") else None
+        return _score_case(go, name, "_dirs" in case or closed, reps, closed, threads)
     if case.startswith("withstand_"):
         return _withstand_case(go, case.endswith("inside"), reps)
     return _oneshot_case(go, reps)
@@ -275,6 +288,10 @@ def _run_worker(tree: Path, case: str, reps: int) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+#: the 1-minute load average after each worker of the run (the machine is shared)
+LOAD: list = []
+
+
 def _compare(a: dict, b: dict) -> str:
     """How the after tree's answers compare with the before tree's."""
     if not a:
@@ -304,7 +321,10 @@ def run(rounds: int, base_rev: str | None, profile_out: str | None = None) -> st
             for case in CASES:
                 reps = 3
                 for side, tree in (("before", base), ("after", ROOT)):
+                    if side == "before" and case.endswith("_t2"):
+                        continue  # compared with the before tree's serial call
                     res[case][side].append(_run_worker(tree, case, reps))
+                    LOAD.append(os.getloadavg()[0])
     if profile_out:
         Path(profile_out).write_text(profile_listing() + "\n")
     return _report(res, rev, rounds)
@@ -355,56 +375,124 @@ def _report(res: dict, rev: str, rounds: int) -> str:
             cpu = f"{cb:.3f} | {ca:.3f} | {cb / ca:.2f}x | {n / ca:,.0f} | "
         lines.append(f"| {label} ({what}) | {b:.3f} | {a:.3f} | {b / a:.1f}x | {n / a:,.0f} | "
                      f"{cpu}{same} |")
+    lines += _threads_table(res, labels)
     lines += _oneshot_table(res["oneshot"])
     lines += ["", "Targets (issue 30): 20,000 candidates per second with closure, IK and 6 "
               "scales; 10^6 wrenches in 0.1 s; one-shot calls within 5x their prepared "
               "re-solve.", ""]
-    full, roots_full = profile_score(), _roots_share(False)
-    closed, roots_closed = profile_score(closed=True), _roots_share(True)
-    rate = {c: N_CAND / statistics.median([t for r in res[c]["after"] for t in r["times"]])
-            for c in ("score_tri_dirs", "score_tri_closed")}
-    crate = {c: N_CAND / statistics.median([t for r in res[c]["after"] for t in r["cpu"]])
-             for c in ("score_tri_dirs", "score_tri_closed")}
-    sh_full, sh_closed = _stage_shares(False), _stage_shares(True)
-    top = ", ".join(f"{name} {sh_full[name]:.0f}%" for name, _, _ in STAGES[:4])
-    reached = min(rate.values()) >= 20000
-    lines += [f"{'Reached' if reached else 'Not reached'}: with 6 scales the full call scores "
-              f"{rate['score_tri_dirs']:,.0f} candidates per second and `ik_for=\"closed\"` "
-              f"{rate['score_tri_closed']:,.0f} (triangle_345, this run; per second of the "
-              f"worker's CPU time {crate['score_tri_dirs']:,.0f} and "
-              f"{crate['score_tri_closed']:,.0f}). The IK's compiled "
-              f"triangle root finder (`roots_small`: 32 samples of each theta_0 arc, 26 "
-              f"bisections per root, 40 golden-section steps per near-zero dip of |g| not "
-              f"proved empty by a Lipschitz bound; the steps decided on the angle-sum g, the "
-              f"trigonometric g at the rounding level: every root bit for bit the old "
-              f"finder's, `ik_roots.md`) is {roots_full:.0f}% of the full call's time and "
-              f"{roots_closed:.0f}% of the closed-only call's. The full call's stages "
-              f"(cumulative, profiled): {top}; with `ik_for=\"closed\"`: closure "
-              f"{sh_closed[STAGES[0][0]]:.0f}%, roots {sh_closed[STAGES[1][0]]:.0f}%. The "
-              f"whole profile with the time per stage: `candidates_profile.md`.", "",
-              "## Where score_grasps' time goes (after, triangle_345, closure + IK + 6 "
-              "directions, one call)", ""]
-    lines += full
+    lines += _verdict(res)
+    lines += ["", "## What holds the GIL (after, serial, triangle_345, closure + IK + 6 "
+              "directions, one call, own CPU time)", ""]
+    lines += gil_table(False)
     lines += ["", '## The same with `ik_for="closed"`', ""]
-    lines += closed
+    lines += gil_table(True)
+    lines += ["", "## Where score_grasps' time goes (after, triangle_345, closure + IK + 6 "
+              "directions, one call)", ""]
+    lines += profile_score()
+    lines += ["", '## The same with `ik_for="closed"`', ""]
+    lines += profile_score(closed=True)
     return "\n".join(lines)
 
 
-def _stage_shares(closed: bool) -> dict:
-    """Each of :data:`STAGES`' cumulative share (%) of a profiled score_grasps call."""
-    st, _ = _profiled(closed)
-    total = sum(v[2] for v in st.stats.values()) or 1.0
-    return {name: 100 * sum(v[3] for (f, _, n), v in st.stats.items()
-                            if f.endswith(file) and n == fn) / total
-            for name, file, fn in STAGES}
+def _med(res: dict, case: str, side: str, key: str = "times") -> float:
+    return statistics.median([t for r in res[case][side] for t in r[key]])
 
 
-def _roots_share(closed: bool) -> float:
-    """The triangle root finder's share (%) of a profiled score_grasps call's time."""
-    st, _ = _profiled(closed)
-    total = sum(v[2] for v in st.stats.values()) or 1.0
-    return 100 * sum(v[3] for (f, _, n), v in st.stats.items()
-                     if f.endswith("hand/_triangle_jit.py") and n == "roots_small") / total
+def _threads_table(res: dict, labels: dict) -> list[str]:
+    """The ``_t2`` cases beside the serial ones: wall clock (the threads' CPU summed)."""
+    out = ["", f"## Worker threads: `threads={THREADS}` against the serial call (wall clock)",
+           "", f"Each row: the before tree's serial call, the after tree's serial call and "
+           f"its `threads={THREADS}` call of the same case (the CPU column sums both "
+           "threads' time). The 1-minute load average during the run: "
+           f"{min(LOAD):.1f} to {max(LOAD):.1f} (median {statistics.median(LOAD):.1f}) on "
+           f"{os.cpu_count()} cores.", "",
+           f"| case | before s | after serial s | after threads={THREADS} s | threads "
+           f"speed-up | speed-up over before | per second threads={THREADS} | after serial "
+           f"CPU s | threads={THREADS} CPU s | answers (threads={THREADS} against before) |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for case in [c for c in CASES if c.endswith("_t2")]:
+        base = case[:-3]
+        b, a, t = (_med(res, base, "before"), _med(res, base, "after"),
+                   _med(res, case, "after"))
+        ca, ct = _med(res, base, "after", "cpu"), _med(res, case, "after", "cpu")
+        same = _compare(res[case]["after"][0]["answers"], res[base]["before"][0]["answers"])
+        ident = res[case]["after"][0]["answers"] == res[base]["after"][0]["answers"]
+        out.append(f"| {labels[base]} | {b:.3f} | {a:.3f} | {t:.3f} | {a / t:.2f}x | "
+                   f"{b / t:.2f}x | {N_CAND / t:,.0f} | {ca:.3f} | {ct:.3f} | {same}; "
+                   f"{'identical to' if ident else 'DIFFER from'} the serial call's |")
+    return out
+
+
+def _verdict(res: dict) -> list[str]:
+    """Whether the 20,000 per second are reached, and by which call and clock."""
+    cases = ("score_tri_dirs", "score_tri_closed")
+    wall = {c: N_CAND / _med(res, c, "after") for c in cases}
+    cpu = {c: N_CAND / _med(res, c, "after", "cpu") for c in cases}
+    thr = {c: N_CAND / _med(res, c + "_t2", "after") for c in cases}
+    best = max(max(wall.values()), max(thr.values()))
+    return [f"{'Reached' if best >= 20000 else 'Not reached'} on the wall clock: with 6 "
+            f"scales (triangle_345, this run) the full call scores "
+            f"{wall['score_tri_dirs']:,.0f} candidates per second serial and "
+            f"{thr['score_tri_dirs']:,.0f} with `threads={THREADS}`; `ik_for=\"closed\"` "
+            f"{wall['score_tri_closed']:,.0f} serial and {thr['score_tri_closed']:,.0f} with "
+            f"`threads={THREADS}`. Per second of the worker's CPU time (serial): "
+            f"{cpu['score_tri_dirs']:,.0f} (full call) and {cpu['score_tri_closed']:,.0f} "
+            f"(`ik_for=\"closed\"`). Where the serial time goes and what of it holds the "
+            f"GIL (which bounds what threads can gain): the tables below; the whole "
+            f"profile with the time per stage: `candidates_profile.md`."]
+
+
+def _nogil_kernel(file: str, fname: str) -> bool:
+    """Whether ``fname`` of ``file`` is one of graspopt's compiled kernels that release
+    the GIL (numba's ``nogil=True``)."""
+    import importlib
+
+    from graspopt._jit import KERNEL_MODULES
+
+    for rel in KERNEL_MODULES:
+        if file.endswith("graspopt/" + rel):
+            mod = importlib.import_module("graspopt." + rel[:-3].replace("/", "."))
+            fn = getattr(mod, fname, None)
+            return bool(getattr(fn, "targetoptions", {}).get("nogil"))
+    return False
+
+
+def gil_table(closed: bool, top: int = 8) -> list[str]:
+    """Own CPU time of one serial call split into the kernels that release the GIL and
+    the rest (Python, and numpy calls, counted as holding it), with the best wall time
+    ``T`` threads can reach by that split: ``max(held, total / T)``."""
+    import graspopt as go
+
+    obj = _objects(go)["tri"]
+    cands = _cands(go, obj, N_CAND)
+    H, D = go.MDH.thesis(), np.array(DIRS, float)
+    kw = {"ik_for": "closed"} if closed else {}
+    _timed(lambda: go.score_grasps(obj, cands, hand=H, directions=D, **kw), 5)
+    cpu = statistics.median(_CPU)  # unprofiled
+    pr = cProfile.Profile(time.process_time)
+    pr.enable()
+    go.score_grasps(obj, cands, hand=H, directions=D, **kw)
+    pr.disable()
+    stats = pstats.Stats(pr).stats
+    total = sum(v[2] for v in stats.values()) or 1.0
+    free = {k: v[2] for k, v in stats.items() if _nogil_kernel(k[0], k[2])}
+    held = {k: v[2] for k, v in stats.items() if k not in free}
+    npy = sum(t for k, t in held.items() if "numpy" in k[0] or k[0] == "~")
+    f = sum(free.values())
+    h = max(cpu - f, 0.0)  # the kernels' own time is not inflated by the profiler
+    out = [f"CPU time {cpu * 1e3:.1f} ms unprofiled ({total * 1e3:.1f} ms profiled: the "
+           f"Python parts inflated by the profiler); compiled kernels that release the GIL "
+           f"{f * 1e3:.1f} ms ({100 * f / cpu:.0f}%), the rest (unprofiled: the CPU time less "
+           f"the kernels') {h * 1e3:.1f} ms ({100 * h / cpu:.0f}%; numpy's and built-in calls "
+           f"{100 * npy / max(total - f, 1e-12):.0f}% of it when profiled). Two threads can at "
+           f"best take max(held, total / 2) = {max(h, cpu / 2) * 1e3:.1f} ms "
+           f"({cpu / max(h, cpu / 2):.2f}x the serial call).", "",
+           "| holds the GIL | own ms | calls | function |", "|---|---|---|---|"]
+    for k, t in sorted(held.items(), key=lambda kv: -kv[1])[:top]:
+        out.append(f"| yes | {t * 1e3:.1f} | {stats[k][1]} | {_where(k[0], k[1], k[2])} |")
+    for k, t in sorted(free.items(), key=lambda kv: -kv[1]):
+        out.append(f"| no | {t * 1e3:.1f} | {stats[k][1]} | {_where(k[0], k[1], k[2])} |")
+    return out
 
 
 def _oneshot_table(rows: dict) -> list[str]:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from operator import attrgetter
 from typing import Any
 
 import numpy as np
@@ -122,6 +123,8 @@ def _candidates(candidates: object) -> list[Grasp]:
             raise InvalidInputError("candidates must be a sequence of Grasp objects, got "
                                     f"{type(candidates).__name__}") from None
     out = list(candidates)
+    if all(issubclass(t, Grasp) for t in set(map(type, out))):  # the types, not each one
+        return out
     bad = [i for i, g in enumerate(out) if not isinstance(g, Grasp)]
     if bad:
         raise InvalidInputError(f"candidates must all be Grasp objects; candidate {bad[0]} is "
@@ -190,18 +193,22 @@ def _check_options(directions, task, labelings, object_height, tol, limits, hand
     return tol, D
 
 
+_POINTS, _NORMALS, _MU = attrgetter("points"), attrgetter("normals"), attrgetter("mu")
+_ORIGIN, _TORQUE_SCALE = attrgetter("origin"), attrgetter("torque_scale")
+
+
 def _frames(grasps: list[Grasp], P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`~graspopt.closure.closure.closure_frame` of every three-contact grasp (its
     contacts ``P`` (B, 3, 2), m): points (B, 2) (m) and moment scales (B,) (m). A grasp
     whose contacts are clearly near its origin (within ``FAR_FRAME`` times their spread,
     by a margin far above rounding) keeps its own frame, decided on the stacked arrays;
     any other is ``closure_frame``'s own answer."""
-    O = np.array([g.origin for g in grasps], dtype=float).reshape(-1, 2)
+    O = np.array(list(map(_ORIGIN, grasps)), dtype=float).reshape(-1, 2)
     ctr = P.sum(axis=1) / 3
     spread = np.max(np.hypot(P[..., 0] - ctr[:, None, 0], P[..., 1] - ctr[:, None, 1]),
                     axis=1)
     near = np.hypot(*(ctr - O).T) <= FAR_FRAME * spread * (1.0 - 1e-9)
-    scale = np.array([g.torque_scale for g in grasps], dtype=float)
+    scale = np.array(list(map(_TORQUE_SCALE, grasps)), dtype=float)
     for i in np.flatnonzero(~near):
         O[i], scale[i] = closure_frame(grasps[i])
     return O, scale
@@ -214,15 +221,16 @@ def _primitive_wrenches(grasps: list[Grasp]) -> tuple[list[int], np.ndarray, dic
     grasps of 3 contacts (their indices, and their generators (B, 3, 6) by the same
     operations on stacked arrays, bit for bit the same), the others' one by one (a dict
     by index)."""
-    three = [i for i, g in enumerate(grasps) if g.k == 3 and g.d == 2]
+    three = [i for i, g in enumerate(grasps)  # Grasp.k == 3 and Grasp.d == 2
+             if len(g.points) == 3 and g.model != "frictionless"]
     W = np.zeros((0, 3, 6))
     if three:
-        sel = [grasps[i] for i in three]
-        n = np.array([g.normals for g in sel], dtype=float)
+        sel = grasps if len(three) == len(grasps) else [grasps[i] for i in three]
+        n = np.array(list(map(_NORMALS, sel)), dtype=float)
         t = np.stack([-n[..., 1], n[..., 0]], axis=-1)  # Grasp.tangents: rot90(n)
-        mu = np.array([g.mu for g in sel], dtype=float)[..., None]
+        mu = np.array(list(map(_MU, sel)), dtype=float)[..., None]
         F = np.stack([n + mu * t, n - mu * t], axis=2).reshape(len(sel), -1, 2)
-        P = np.array([g.points for g in sel], dtype=float)
+        P = np.array(list(map(_POINTS, sel)), dtype=float)
         c, scale = _frames(sel, P)  # force_closure's point and moment scale
         pts = np.repeat(P - c[:, None], 2, axis=1)
         m = pts[..., 0] * F[..., 1] - pts[..., 1] * F[..., 0]
@@ -230,7 +238,7 @@ def _primitive_wrenches(grasps: list[Grasp]) -> tuple[list[int], np.ndarray, dic
         W = np.ascontiguousarray(np.concatenate([np.transpose(F, (0, 2, 1)), m[:, None]],
                                                 axis=1))
     rest = {}
-    for i in sorted(set(range(len(grasps))) - set(three)):
+    for i in [] if len(three) == len(grasps) else sorted(set(range(len(grasps))) - set(three)):
         c, s = closure_frame(grasps[i])
         rest[i] = grasps[i].with_(origin=c, torque_scale=s).primitive_wrenches(scaled=True)
     return three, W, rest
@@ -276,12 +284,13 @@ def _ik(hand: MDH, grasps: list[Grasp], labelings, obj, object_height: float):
     n_ik = np.zeros(N, dtype=np.intp)
     adv = np.full(N, np.inf)
     best: list[IKSolution | None] = [None] * N
-    three = [i for i, g in enumerate(grasps) if g.k == 3]
+    three = [i for i, g in enumerate(grasps) if len(g.points) == 3]  # Grasp.k == 3
     if not three:
         return n_ik, adv, best
     check_ik_inputs(hand, grasps[three[0]], object_height)  # the others: Grasps of 3 too
-    pts = np.stack([grasps[i].points for i in three])
-    nrm = np.stack([grasps[i].normals for i in three])
+    sel = grasps if len(three) == N else [grasps[i] for i in three]
+    pts = np.array(list(map(_POINTS, sel)), dtype=float)  # np.stack's, without its
+    nrm = np.array(list(map(_NORMALS, sel)), dtype=float)  # checks per array
     o = _origins(hand, pts)
     keys, group = np.unique(o, axis=0, return_inverse=True)
     for gk, ok in enumerate(keys):
@@ -417,11 +426,14 @@ class _Options:
     limits: dict
 
 
+_CLOSED, _MARGIN = attrgetter("closed"), attrgetter("margin")
+
+
 def _score(o, grasps: list[Grasp], opts: _Options, placements: object) -> GraspScores:
     """The scores of ``grasps`` on one thread: closure, IK (or placement), scales, task."""
     hand, D, task, solver, limits = opts.hand, opts.D, opts.task, opts.solver, opts.limits
     cl = _closures(grasps, opts.tol)
-    closed = np.array([c.closed for c in cl], dtype=bool)
+    closed = np.array(list(map(_CLOSED, cl)), dtype=bool)
     N = len(grasps)
     sel = np.flatnonzero(closed) if opts.ik_for == "closed" else np.arange(N)
     n_ik, adv, best = _reach(hand, grasps, sel, opts.labelings, o, opts.object_height,
@@ -438,7 +450,7 @@ def _score(o, grasps: list[Grasp], opts: _Options, placements: object) -> GraspS
             kw = {"hand": hand, "ik": best[i]} if hand is not None else {}
             chk = check_task(grasps[i], task, solver=solver, **kw, **limits)
             task_stable[i], task_margin[i] = chk.stable, float(np.min(chk.margins))
-    return GraspScores(closed, np.array([c.margin for c in cl], dtype=float), n_ik, adv,
+    return GraspScores(closed, np.array(list(map(_MARGIN, cl)), dtype=float), n_ik, adv,
                        tuple(best), scale, task_stable, task_margin, tuple(cl),
                        hand is not None)
 
