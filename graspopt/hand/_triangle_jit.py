@@ -169,14 +169,22 @@ def _gf(theta0, l0, l1, l2, rho, br):
     """g on branch ``br`` as :func:`_g_all` computes it, and a bound of how far either
     form of g (this or :func:`_g`) may be from the exact value: ``1e-12 sc (1 + sc / s)``,
     ``sc = 1 + max l``, ``s`` the smaller ``sqrt(1 - ca^2)`` of the two four-bars (the
-    rounding of ``ca``, about ``1e-15 sc^2``, is amplified by ``1 / s`` near an arc end)."""
+    rounding of ``ca``, about ``1e-15 sc^2``, is amplified by ``1 / s`` near an arc end).
+    Only the samples (:func:`_g_all`) must be bit for bit the former finder's (their signs
+    bracket the roots); this value decides a step only where it is farther than ``err``
+    from zero (or from the other point's, in :func:`_extremum`), and is a lower bound
+    less ``err`` in :func:`above`."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
     c1, s1, h1 = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0 - 2.0 * (br // 2))
     c2, s2, h2 = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0 - 2.0 * (br % 2))
     sc = 1.0 + max(l0, max(l1, l2))
     err = 1e-12 * sc * (1.0 + sc / max(min(h1, h2), 1e-300))
-    return np.hypot(rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2) - l1, err
+    # sqrt of the sum of squares, not hypot (a tenth of the root finder's time): within
+    # an ulp of it, a thousandth of ``err``; every decision on this g is one where
+    # |g| > err or one of the trigonometric g's
+    dx, dy = rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2
+    return np.sqrt(dx * dx + dy * dy) - l1, err
 
 
 @njit(cache=True, nogil=True)
