@@ -16,7 +16,8 @@ this checkout. Cases:
   wall clock, the load average of the run noted), beside the serial calls of both
   trees, their answers compared with the serial call's (identical) and the before
   tree's; and what of the serial call holds the GIL (the compiled kernels that release
-  it against the rest), which bounds what threads can gain;
+  it against the rest), which bounds what threads can gain; and a control, the triangle
+  root finder alone serial and on two threads (near 2x only where a core is free);
 - ``withstands`` of 10^6 wrenches uniform in a box around the set (as
   ``benchmarks/withstand.py``) and of 10^6 inside it, answers compared;
 - one-shot ``distribute_forces`` per method and ``check_task`` (a planar and a 3-D
@@ -56,8 +57,8 @@ N_CAND = 1000
 DIRS = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 0.02], [0, 0, -0.02]]
 CASES = ("score_tri", "score_tri_dirs", "score_tri_closed", "score_20gon", "score_20gon_dirs",
          "score_20gon_closed", "score_tri_dirs_t2", "score_tri_closed_t2",
-         "score_20gon_dirs_t2", "score_20gon_closed_t2", "withstand_box", "withstand_inside",
-         "oneshot")
+         "score_20gon_dirs_t2", "score_20gon_closed_t2", "roots_t2", "withstand_box",
+         "withstand_inside", "oneshot")
 #: the worker threads of the ``_t2`` cases (``score_grasps(threads=2)``, the after tree
 #: only: each is compared with the before tree's serial call of the same case)
 THREADS = 2
@@ -185,9 +186,41 @@ def _task_resolve(go, g, ik, H, task, med, planar, task_wrenches):
     return med(lambda: [fp.read(prep.solve(b=fp.rhs(x))) for x in ws], 30)
 
 
+def _roots_case(go, reps):
+    """The control of the threads rows: the triangle root finder alone (a compiled kernel
+    that releases the GIL, no Python between) on the 3,000 triangles of the triangle
+    case, serial and in two halves on two threads; near 2x where a second core is free."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from graspopt.hand import _triangle_jit as tj
+    from graspopt.hand.ik import labelled_sides, parse_labelings
+
+    obj = _objects(go)["tri"]
+    cands = _cands(go, obj, N_CAND)
+    H = go.MDH.thesis()
+    P = np.array([g.points for g in cands]) - H.tip_radius * np.array([g.normals
+                                                                        for g in cands])
+    L = labelled_sides(P, parse_labelings("cyclic")[0]).reshape(-1, 3) / H.crank_length
+    rho, half = H.axis_radius / H.crank_length, len(L) // 2
+    parts = [np.ascontiguousarray(L[:half]), np.ascontiguousarray(L[half:])]
+    serial, two = [], []
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(lambda X: tj.roots_small(X, rho, 32, 64), parts))
+        for _ in range(5 * reps):
+            t0 = time.perf_counter()
+            tj.roots_small(L, rho, 32, 64)
+            t1 = time.perf_counter()
+            list(pool.map(lambda X: tj.roots_small(X, rho, 32, 64), parts))
+            serial.append(t1 - t0)
+            two.append(time.perf_counter() - t1)
+    return {"times": serial, "two": two, "answers": {}}
+
+
 def worker(case: str, reps: int) -> dict:
     import graspopt as go
 
+    if case == "roots_t2":
+        return _roots_case(go, reps)
     if case.startswith("score_"):
         name = case.split("_")[1]
         closed = "_closed" in case
@@ -410,7 +443,7 @@ def _threads_table(res: dict, labels: dict) -> list[str]:
            f"speed-up | speed-up over before | per second threads={THREADS} | after serial "
            f"CPU s | threads={THREADS} CPU s | answers (threads={THREADS} against before) |",
            "|---|---|---|---|---|---|---|---|---|---|"]
-    for case in [c for c in CASES if c.endswith("_t2")]:
+    for case in [c for c in CASES if c.startswith("score_") and c.endswith("_t2")]:
         base = case[:-3]
         b, a, t = (_med(res, base, "before"), _med(res, base, "after"),
                    _med(res, case, "after"))
@@ -420,6 +453,11 @@ def _threads_table(res: dict, labels: dict) -> list[str]:
         out.append(f"| {labels[base]} | {b:.3f} | {a:.3f} | {t:.3f} | {a / t:.2f}x | "
                    f"{b / t:.2f}x | {N_CAND / t:,.0f} | {ca:.3f} | {ct:.3f} | {same}; "
                    f"{'identical to' if ident else 'DIFFER from'} the serial call's |")
+    rs, rt = _med(res, "roots_t2", "after"), _med(res, "roots_t2", "after", "two")
+    out += ["", f"Control (whether a second core was free): the triangle root finder alone "
+            f"(`roots_small`, no Python between, the GIL released) on the triangle case's "
+            f"3,000 triangles takes {rs * 1e3:.1f} ms serial and {rt * 1e3:.1f} ms in two "
+            f"halves on two threads ({rs / rt:.2f}x; 2x where a core is free)."]
     return out
 
 
