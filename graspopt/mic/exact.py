@@ -231,7 +231,9 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     d, p, t = seg.closest(c)
     r = float(d.min())
     rho = rho0
-    warm: tuple | None = None  # feature ids / box ids of the last vertex
+    # the last vertex's rows as keys: segment ids, box k as -1 - k
+    warm: np.ndarray | None = None
+    where = np.zeros(len(seg.a), dtype=np.intp)  # segment id -> its row (valid on J)
     it = stall = 0
     while it < max_iter:
         it += 1  # noqa: B007 (returned)
@@ -245,12 +247,15 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
         b[:nJ] = -(u * p[J]).sum(axis=1)
         A[nJ:, :2] = [[1, 0], [-1, 0], [0, 1], [0, -1]]
         b[nJ:] = [c[0] + rho, rho - c[0], c[1] + rho, rho - c[1]]
-        ids = [("f", int(j)) for j in J] + [("box", k) for k in range(4)]
+        keys = np.r_[J, -1 - np.arange(4)]
         rows = None
         if warm is not None:
-            pos = {k: i for i, k in enumerate(ids)}
-            if all(w in pos for w in warm):
-                rows = np.array([pos[w] for w in warm])
+            where[J] = np.arange(nJ)
+            wf = warm[warm >= 0]
+            # every segment of the last vertex still selected (J holds distinct ids; a
+            # stale entry of ``where`` points to a row holding another segment)
+            if not len(wf) or (nJ and np.array_equal(J[where[wf] % nJ], wf)):
+                rows = np.where(warm >= 0, where[np.maximum(warm, 0)], nJ - 1 - warm)
         elif nJ >= 3:
             rows = np.arange(3)  # first guess: the three nearest features
         v, vrows = _step_lp(A, b, c, rows)
@@ -259,7 +264,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
             if rho < 1e-16 * L:
                 break
             continue
-        warm = tuple(ids[i] for i in vrows) if vrows is not None else None
+        warm = keys[vrows] if vrows is not None else None
         cn = v[:2]
         dn, pn, tn = seg.closest(cn)
         rn = float(dn.min())
@@ -270,7 +275,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
             if rho < 1e-16 * L:
                 break
             continue
-        hit_box = warm is not None and any(w[0] == "box" for w in warm)
+        hit_box = warm is not None and bool((warm < 0).any())
         gain = rn - r
         c, d, p, t, r = cn, dn, pn, tn, rn
         rho = 4.0 * rho if hit_box else max(4.0 * step, 1e-15 * L)

@@ -38,7 +38,7 @@ def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
     """
     L = obj.size
     tris = shapely.constrained_delaunay_triangles(obj.polygon)
-    T = np.array([np.asarray(t.exterior.coords)[:3] for t in getattr(tris, "geoms", [])])
+    T = _corners(tris)
     if not len(T):
         return []
     a = np.linalg.norm(T[:, 1] - T[:, 2], axis=1)
@@ -68,6 +68,16 @@ def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
             break
         out.append(make_circle(c, r, contact_arrays(obj, c, r), "local"))
     return out
+
+
+def _corners(tris) -> np.ndarray:
+    """The corners of the triangles of ``tris`` (a GeometryCollection), shape (n, 3, 2)
+    (m), in GEOS's order: every triangle's closed ring of 4 coordinates read in one
+    call, the first 3 kept (one ring at a time where a part has other than 4)."""
+    parts = shapely.get_parts(tris)
+    if len(parts) and (shapely.get_num_coordinates(parts) == 4).all():
+        return shapely.get_coordinates(parts).reshape(-1, 4, 2)[:, :3]
+    return np.array([np.asarray(t.exterior.coords)[:3] for t in getattr(tris, "geoms", [])])
 
 
 def _grow(obj: Object2D, start: np.ndarray, depth: int = 3) -> list[tuple[np.ndarray, float]]:
