@@ -40,16 +40,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_array, as_count, as_scalar
+from .._validate import as_array, as_count, as_scalar, as_solver
 from ..contacts import Grasp
 from ..errors import InvalidInputError
+from ..solvers import Cones, ConicProblem, solve
 from .ik import solve_ik
 from .mdh import MDH
 from .protocol import Hand
 
 __all__ = ["Placement", "place_contacts", "clear_placement", "place_sliding", "PLACE_TOL",
            "LIMIT_TOL", "DISTINCT_TOL", "TOUCH_TOL", "CLEAR_MARGIN", "CLEAR_ROUNDS",
-           "SLIDE_STEP"]
+           "SLIDE_STEP", "STEER_STEP"]
 
 #: Largest distance (m) between a fingertip centre and its target for a reachable placement.
 PLACE_TOL = 1e-6
@@ -66,6 +67,11 @@ CLEAR_ROUNDS = 10
 DISTINCT_TOL = 1e-4
 #: Central-difference step (m) of a sliding target's derivative (:func:`place_sliding`).
 SLIDE_STEP = 1e-5
+#: The first trust region of :func:`clear_placement`'s steps (the largest move of any
+#: unknown along the null space's orthonormal basis: rad for joints and the palm's
+#: rotation, m for its translation); doubled after an accepted step, up to four times
+#: this, halved after a refused one, down to a 64th.
+STEER_STEP = 2e-2
 
 
 @dataclass(frozen=True, eq=False)
@@ -232,44 +238,81 @@ def _unclash(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.nda
     return q, R, t, rounds
 
 
+def _steer_direction(G: np.ndarray, c: np.ndarray, delta: float, cap: float,
+                     solver: str | None) -> np.ndarray | None:
+    """The trust-region step ``y`` ``(r,)`` of the max-min steering: the LP
+    ``max s  s.t.  c_i + (G y)_i >= s,  s <= cap,  |y|_inf <= delta`` over the
+    clearances ``c`` ``(m,)`` (m) and their derivatives ``G`` ``(m, r)`` along the null
+    space's basis; ``None`` when the LP has no solution."""
+    m, r = G.shape
+    A = np.zeros((m + 1 + 2 * r, r + 1))
+    A[:m, :r], A[:m, r] = -G, 1.0  # s - G_i y <= c_i
+    A[m, r] = 1.0  # s <= cap
+    A[m + 1:m + 1 + r, :r], A[m + 1 + r:, :r] = np.eye(r), -np.eye(r)
+    b = np.r_[c, cap, np.full(2 * r, delta)]
+    q = np.zeros(r + 1)
+    q[r] = -1.0
+    res = solve(ConicProblem(q, A, b, Cones(nonneg=len(b)), name="steer"), solver=solver)
+    return None if res.x is None else np.asarray(res.x[:r], dtype=float)
+
+
+# size: one trust-region loop (gradient, LP step, re-placement, accept or shrink), kept
+# together so the iteration reads as the docstring states it
 def _clear(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.ndarray,
            t: np.ndarray, free_palm: bool, max_iter: int, clearance,
-           margin: float = CLEAR_MARGIN, rounds: int = CLEAR_ROUNDS) -> tuple:
-    """Raise a placed hand's clearance along the null space of its fingertip task (the
-    clearance's gradient in that null space, over the joints and, with a free palm, its
-    pose, by forward differences along the space's basis), restoring the fingertips
-    after each step;
-    at most ``rounds`` rounds: :func:`_unclash` for any ``clearance(q, R, t)`` (m), raised
-    to ``margin``."""
+           margin: float = CLEAR_MARGIN, rounds: int = CLEAR_ROUNDS,
+           solver: str | None = None) -> tuple:
+    """Raise a placed hand's clearances along the null space of its fingertip task, the
+    fingertips restored after each step: ``clearance(q, R, t)`` (m) is one value or
+    several (e.g. one per link), and their least is raised to ``margin``, for at most
+    ``rounds`` gradients (forward differences along the space's basis, over the joints
+    and, with a free palm, its pose). Each step is the trust-region LP of
+    :func:`_steer_direction` (every clearance's linear model at least the raised least:
+    a max-min, so the step does not trade one link for another); a step whose re-placed
+    end state does not raise the least clearance, or leaves a fingertip off its target,
+    is refused and the region halved, an accepted one doubles it (from
+    :data:`STEER_STEP`). The best end state is the one returned."""
     lo, hi = np.asarray(hand.joint_range, dtype=float).T
-    n, done = hand.n_joints, 0
-    while done < rounds:
-        done += 1
-        c0 = float(clearance(q, R, t))
-        if not c0 <= margin:  # clear (or not modelled)
-            break
-        A = _task_jacobian(hand, fi, q, R, hand.fingertips(q)[list(fi)], free_palm)
-        _, sv, Vt = np.linalg.svd(A)
-        N = Vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # the task's null space, (nx, r)
-        g = np.array([(clearance(*_perturbed(q, R, t, 1e-5 * b, n, free_palm, lo, hi)) - c0)
-                      / 1e-5 for b in N.T])  # forward differences along it
-        d = N @ g
-        gain = float(g @ g)
-        if not gain > 1e-12:
+    n, done, delta = hand.n_joints, 0, STEER_STEP
+    c = np.atleast_1d(np.asarray(clearance(q, R, t), dtype=float))
+    G = None
+    while done < rounds and not np.min(c) > margin and delta >= STEER_STEP / 64:
+        if G is None:  # the gradient at the current state
+            done += 1
+            A = _task_jacobian(hand, fi, q, R, hand.fingertips(q)[list(fi)], free_palm)
+            _, sv, Vt = np.linalg.svd(A)
+            N = Vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # the task's null space, (nx, r)
+            if N.shape[1] == 0:
+                break  # no redundancy: nothing moves with the fingertips kept
+            G = np.column_stack([
+                (np.atleast_1d(np.asarray(clearance(*_perturbed(
+                    q, R, t, 1e-5 * b, n, free_palm, lo, hi)), dtype=float)) - c) / 1e-5
+                for b in N.T])
+        fin = np.isfinite(c)  # an infinite clearance (nothing to clear) never binds
+        y = _steer_direction(np.nan_to_num(G[fin]), c[fin], delta, 2 * margin, solver)
+        if y is None or not np.max(np.abs(y)) > 0:
             break  # no motion that keeps the fingertips raises the clearance
-        a = min((2 * margin - c0) / gain, 0.1 / float(np.max(np.abs(d))))
-        q, R, t = _perturbed(q, R, t, a * d, n, free_palm, lo, hi)
-        q, R, t, _ = _solve(hand, target, fi, q, R, t, free_palm, max_iter)
+        q2, R2, t2 = _perturbed(q, R, t, N @ y, n, free_palm, lo, hi)
+        q2, R2, t2, _ = _solve(hand, target, fi, q2, R2, t2, free_palm, max_iter)
+        c2 = np.atleast_1d(np.asarray(clearance(q2, R2, t2), dtype=float))
+        tips = hand.fingertips(q2)[list(fi)] @ R2.T + t2
+        if np.min(c2) > np.min(c) and \
+                np.max(np.linalg.norm(tips - target, axis=1)) <= PLACE_TOL:
+            q, R, t, c, G, delta = q2, R2, t2, c2, None, min(2 * delta, 4 * STEER_STEP)
+        else:
+            delta /= 2
     return q, R, t, done
 
 
 def clear_placement(hand: Hand, placement: Placement, contacts: object, clearance,
                     margin: float = CLEAR_MARGIN, rounds: int = CLEAR_ROUNDS,
-                    max_iter: int = 200) -> Placement:
+                    max_iter: int = 200, solver: str | None = None) -> Placement:
     """``placement`` moved along the null space of its fingertip task (the joints and the
     palm pose; the fingertips kept on ``contacts``, :func:`place_contacts`' targets) until
-    ``clearance(placement)`` (m, e.g. the links' from an object) is ``margin``, for at
-    most ``rounds`` rounds (the method of the self-collision push, module docstring).
+    ``clearance(placement)`` (m, e.g. the links' from an object: one value, or one per
+    link, shape ``(m,)``, whose least is raised) is ``margin``, for at most ``rounds``
+    gradients (a trust-region max-min ascent, :func:`_clear`; ``solver`` its LPs'). The
+    clearest end state reached is returned.
 
     Returns
     -------
@@ -281,12 +324,13 @@ def clear_placement(hand: Hand, placement: Placement, contacts: object, clearanc
     target, fi = _targets(hand, contacts, placement.fingers)
 
     def c(q, R, t):
-        return float(clearance(Placement(q, R, t, fi, 0.0, (), float("nan"), True, "")))
+        return clearance(Placement(q, R, t, fi, 0.0, (), float("nan"), True, ""))
 
     q, R, t, done = _clear(hand, target, fi, np.asarray(placement.q, dtype=float),
                             placement.rotation, placement.translation, True,
                             as_count("max_iter", max_iter, 1), c,
-                            float(margin), as_count("rounds", rounds, 1))
+                            as_scalar("margin (m)", margin), as_count("rounds", rounds, 1),
+                            as_solver("solver", solver, "lp"))
     return _placement(hand, target, fi, q, R, t, {**placement.info, "clear_rounds": done})
 
 

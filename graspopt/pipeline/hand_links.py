@@ -16,17 +16,30 @@ import numpy as np
 from ..geometry.mesh import Object3D
 from ..hand import Hand, Placement, place_contacts
 from ..hand.place import clear_placement
+from .mesh_contacts import IndexedMesh
 
-__all__ = ["link_clearance", "LINK_SAMPLE", "approach_palms", "clear_links", "APPROACH_ROLLS",
-           "MAX_STEERED"]
+__all__ = ["link_clearance", "link_clearances", "LINK_CLEAR", "LINK_SAMPLE", "approach_palms",
+           "clear_links", "APPROACH_ROLLS", "MAX_STEERED", "STEER_SAMPLE"]
 
 #: Spacing (m) of the points sampled along a capsule's axis and on a box's or a cylinder's
 #: surface for :func:`link_clearance`.
 LINK_SAMPLE = 2e-3
+#: The spacing (m) of the links' spheres while :func:`clear_links` steers (a capsule of
+#: radius 11 mm covered by spheres 6 mm apart is short of its surface by at most 0.42 mm
+#: between them); the placement it returns is measured at :data:`LINK_SAMPLE`.
+STEER_SAMPLE = 6e-3
 #: Rolls about each approach direction of :func:`approach_palms` (evenly spaced).
 APPROACH_ROLLS = 4
 #: Placements (the given one, then the other approaches' by clearance) steered at most.
 MAX_STEERED = 1
+#: The clearance (m) by which the links and palm must clear the mesh (:func:`clear_links`):
+#: MuJoCo simulates the mesh as CoACD's convex pieces (:mod:`graspopt.sim.decompose`),
+#: which stand out of the mesh, so a link that clears the mesh by less can start inside
+#: the pieces (issue 29: links 0.478 and 0.611 mm inside them on the YCB grasps of
+#: ``benchmarks/results/hands_ycb.md``, where the mesh was cleared). A fixed 1 mm (the
+#: route does not know the pieces: they are the simulation's, and CoACD is optional),
+#: above those depths.
+LINK_CLEAR = 1e-3
 
 
 def _geom_samples(kind: str, size: np.ndarray, pos: np.ndarray, R: np.ndarray,
@@ -65,8 +78,8 @@ def _geom_samples(kind: str, size: np.ndarray, pos: np.ndarray, R: np.ndarray,
     return pos + P @ R.T, np.zeros(len(P))
 
 
-def _signed(m: Object3D, P: np.ndarray, rad: np.ndarray, step: float, tree, edge: float,
-            lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+def _signed(m: Object3D | IndexedMesh, P: np.ndarray, rad: np.ndarray, step: float, tree,
+            edge: float, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Clearance ``(n,)`` (m) of spheres ``(P, rad)`` from the mesh: exact (the closest
     point, inside by the closest face's outward normal) for those within ``step`` of it,
     a lower bound for the others (the distance from the nearest mesh vertex, or from the
@@ -86,11 +99,23 @@ def _signed(m: Object3D, P: np.ndarray, rad: np.ndarray, step: float, tree, edge
     return out
 
 
-# size: one loop over the hand's geoms, each filtered, covered by spheres and measured
 def link_clearance(m: Object3D, hand: Hand, p: Placement,
                    step: float = LINK_SAMPLE) -> tuple[float, str]:
     """The smallest clearance (m; negative: inside) between the mesh and the hand's links
-    and palm at placement ``p`` (mesh frame), and the geom that has it.
+    and palm at placement ``p`` (mesh frame), and the geom that has it
+    (:func:`link_clearances`' least; ``(inf, "")`` for a hand with no such geoms)."""
+    c, names = link_clearances(m, hand, p, step)
+    if not len(c):
+        return float("inf"), ""
+    i = int(np.argmin(c))
+    return float(c[i]), names[i]
+
+
+# size: one loop over the hand's geoms, each filtered, covered by spheres and measured
+def link_clearances(m: Object3D, hand: Hand, p: Placement,
+                    step: float = LINK_SAMPLE) -> tuple[np.ndarray, list[str]]:
+    """The clearance (m; negative: inside) between the mesh and each of the hand's links
+    and palm at placement ``p`` (mesh frame) ``(g,)``, and their geoms' names.
 
     The geoms are those the simulation lets meet the object
     (:func:`graspopt.sim.hand_scene.build_hand_scene`): every collidable sphere, capsule,
@@ -108,7 +133,7 @@ def link_clearance(m: Object3D, hand: Hand, p: Placement,
 
     model = getattr(hand, "model", None)
     if model is None or not hasattr(hand, "tip_bodies"):
-        return float("inf"), ""
+        return np.zeros(0), []
     mujoco = require_mujoco()
     d = mujoco.MjData(model)
     d.qpos[hand.qpos_adr] = p.q
@@ -121,7 +146,8 @@ def link_clearance(m: Object3D, hand: Hand, p: Placement,
     T = m.triangles
     edge = float(np.max(np.linalg.norm(T - T[:, [1, 2, 0]], axis=2)))
     tree, lo, hi = cKDTree(V), V.min(axis=0), V.max(axis=0)
-    best, name = float("inf"), ""
+    mi = IndexedMesh(m)  # closest points on a broad phase built once per mesh
+    out, names = [], []
     for g in range(model.ngeom):
         if not (model.geom_contype[g] or model.geom_conaffinity[g]) or \
                 int(model.geom_bodyid[g]) in tips or int(model.geom_type[g]) not in kinds:
@@ -130,7 +156,7 @@ def link_clearance(m: Object3D, hand: Hand, p: Placement,
         pos = p.to_object(d.geom_xpos[g][None])[0]
         R = p.rotation @ d.geom_xmat[g].reshape(3, 3)
         P, rad = _geom_samples(kind, size, pos, R, step)
-        c = _signed(m, P, rad, step, tree, edge, lo, hi)
+        c = _signed(mi, P, rad, step, tree, edge, lo, hi)
         cl = float(np.min(c))
         if cl > step and np.all(P[0] >= lo) and np.all(P[0] <= hi) and \
                 m.winding_number(P[:1])[0] > 0.5:  # wholly inside
@@ -140,9 +166,9 @@ def link_clearance(m: Object3D, hand: Hand, p: Placement,
             hit = (np.all(np.abs(loc) <= size[:3], axis=1) if kind == "box" else
                    (np.hypot(loc[:, 0], loc[:, 1]) <= size[0]) & (np.abs(loc[:, 2]) <= size[1]))
             cl = min(cl, -1e-9) if np.any(hit) else cl
-        if cl < best:
-            best, name = cl, mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
-    return best, name
+        out.append(cl)
+        names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}")
+    return np.asarray(out, dtype=float), names
 
 
 def approach_palms(hand: Hand, targets: np.ndarray, fingers: tuple) -> list[tuple]:
@@ -171,40 +197,46 @@ def approach_palms(hand: Hand, targets: np.ndarray, fingers: tuple) -> list[tupl
 # size: the given placement, then the other approaches' by clearance, each steered once
 def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
                 free_clearance: Callable, margin: float, rounds: int,
-                steer_depth: float, seen: set | None = None
+                steer_depth: float, seen: set | None = None, clear_by: float = LINK_CLEAR
                 ) -> tuple[Placement, float, float, str, dict]:
     """A placement on ``contacts`` (points, inward normals ``(k, 3)``, mesh frame) whose
-    unused fingertips (``free_clearance(placement)``, m) and links and palm
-    (:func:`link_clearance`) clear the mesh ``m``: ``p`` when it does; else the hand
-    placed anew from :func:`approach_palms`' poses (every reachable end state, clearest
-    first), and the given one and then those, at most :data:`MAX_STEERED`, none deeper
-    than ``steer_depth`` (m) inside, steered along the fingertips' null space
-    (:func:`~graspopt.hand.place.clear_placement`, the fingers clear of each other)
-    towards ``margin`` (m) for at most ``rounds`` rounds. ``seen``: the contacts (to
-    0.1 mm) and fingers whose approaches were tried before (a set this adds to; those are
-    not tried again: the same contacts give the same end states).
+    unused fingertips (``free_clearance(placement)``, m) clear the mesh ``m`` and whose
+    links and palm (:func:`link_clearance`) clear it by more than ``clear_by`` (m,
+    :data:`LINK_CLEAR`): ``p`` when it does; else the hand placed anew from
+    :func:`approach_palms`' poses (every reachable end state, clearest first), and the
+    given one and then those, at most :data:`MAX_STEERED`, none deeper than
+    ``steer_depth`` (m) inside, steered along the fingertips' null space
+    (:func:`~graspopt.hand.place.clear_placement`: the least of the unused fingertips',
+    each link's beyond ``clear_by`` and the fingers' self-clearance raised together,
+    a max-min) towards ``margin`` (m) for at most ``rounds`` gradients. ``seen``: the
+    contacts (to 0.1 mm) and fingers whose approaches were tried before (a set this adds
+    to; those are not tried again: the same contacts give the same end states).
 
     Returns
     -------
     placement, free, link, geom, info
-        The placement (``p`` when none clears), its fingertips' and links' clearances
-        (m), the geom of the least link clearance, and ``info``: ``approaches`` (end
-        states tried), ``steered`` (placements steered).
+        The placement (when none clears, the clearest one found, or ``p``), its
+        fingertips' and links' clearances (m), the geom of the least link clearance, and
+        ``info``: ``approaches`` (end states tried), ``steered`` (placements steered).
     """
     clear = free_clearance(p)
     link, geom = link_clearance(m, hand, p)
     info = {"approaches": 0, "steered": 0}
-    if clear > 0 and link > 0:
+    if clear > 0 and link > clear_by:
         return p, clear, link, geom, info
 
     def measure(x: Placement) -> tuple[float, float, float, str]:
-        """``(the least of the three clearances, free, link, link geom)`` (m)."""
+        """``(the least of the three clearances, free, link, link geom)`` (m; the links'
+        beyond ``clear_by``)."""
         f = free_clearance(x)
         lk, g = link_clearance(m, hand, x)
-        return min(f, lk, float(hand.self_clearance(x.q))), f, lk, g
+        return min(f, lk - clear_by, float(hand.self_clearance(x.q))), f, lk, g
 
-    def both(x: Placement) -> float:
-        return measure(x)[0]
+    def each(x: Placement) -> np.ndarray:
+        """Every clearance the steering raises (m): the free fingertips', each link's
+        beyond ``clear_by`` (spheres :data:`STEER_SAMPLE` apart), the self-clearance."""
+        return np.r_[free_clearance(x), link_clearances(m, hand, x, STEER_SAMPLE)[0] - clear_by,
+                     float(hand.self_clearance(x.q))]
 
     pts, nrm = (np.asarray(a, dtype=float) for a in contacts)
     r = np.asarray(hand.tip_radii, dtype=float)[list(p.fingers)][:, None]
@@ -216,20 +248,21 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
     if seen is not None:
         seen.add(key)
     info["approaches"] = len(others)
-    # each end state measured once (link_clearance is the costly part): (score, i, x, ...)
+    # each end state measured once (link_clearance is the costly part): (score, ..., i, x)
     scored = sorted(((*measure(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
     if scored and scored[0][0] > 0:
         _, f, lk, g, _, x = scored[0]
         return x, f, lk, g, info
-    queue = [(min(clear, link), p)] + [(z[0], z[5]) for z in scored]
-    for _, x in [z for z in queue if z[0] >= -steer_depth][:MAX_STEERED]:
+    start = (min(clear, link - clear_by), clear, link, geom, -1, p)
+    queue = [start] + scored
+    for z in [z for z in queue if z[0] >= -steer_depth][:MAX_STEERED]:
         info["steered"] += 1
-        x2 = clear_placement(hand, x, (pts, nrm), both, margin=margin, rounds=rounds)
+        x2 = clear_placement(hand, z[5], (pts, nrm), each, margin=margin, rounds=rounds)
         if x2.reachable:
-            c2, (l2, g2) = free_clearance(x2), link_clearance(m, hand, x2)
-            if c2 > 0 and l2 > 0:
-                return x2, c2, l2, g2, info
-    if scored and scored[0][0] > min(clear, link):  # the clearest end state, as it is
-        _, f, lk, g, _, x = scored[0]
-        return x, f, lk, g, info
-    return p, clear, link, geom, info
+            scored.append((*measure(x2), len(scored), x2))
+            if scored[-1][0] > 0:
+                _, f, lk, g, _, x = scored[-1]
+                return x, f, lk, g, info
+    best = max(scored, key=lambda z: z[0], default=start)
+    _, f, lk, g, _, x = best if best[0] > start[0] else start  # the clearest, as it is
+    return x, f, lk, g, info

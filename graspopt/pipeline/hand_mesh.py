@@ -14,13 +14,14 @@ The MDH's mesh route (:mod:`.mesh_run`) with the hand stages of :mod:`.hand_stag
    the hand is placed again on those contacts (:func:`~graspopt.hand.place_contacts`, the
    reachable placement nearest the last), until every sphere touches the mesh within
    :data:`SEAT_TOL` (at most :data:`SEAT_ROUNDS` rounds);
-4. the fingertips not on a contact must clear the mesh, so must the hand's links and palm
-   (:func:`~graspopt.pipeline.hand_links.link_clearance`: the 2-D run checks the section
-   only, and a link through the mesh away from the plane throws the object out in
-   MuJoCo; a placement that fails this is first steered clear along its fingertips' null
-   space, :func:`~graspopt.hand.place.clear_placement`, the fingertips kept on the
-   contacts), and the task (in the mesh frame) must be held with the true contacts: the
-   capacity and per-joint torques of
+4. the fingertips not on a contact must clear the mesh, the hand's links and palm clear it
+   by more than :data:`~graspopt.pipeline.hand_links.LINK_CLEAR` (the simulated convex
+   pieces stand out of the mesh; :func:`~graspopt.pipeline.hand_links.link_clearance`:
+   the 2-D run checks the section only, and a link through the mesh away from the plane
+   throws the object out in MuJoCo; a placement that fails this is first steered clear
+   along its fingertips' null space, :func:`~graspopt.hand.place.clear_placement`, the
+   fingertips kept on the contacts), and the task (in the mesh frame) must be held with
+   the true contacts: the capacity and per-joint torques of
    :func:`~graspopt.pipeline.hand_forces.contact_forces` (6-D, Coulomb cones, the hand's
    joint limits, the safety factor). The 2-D run's chosen placement is tried first, then
    its other usable placements (at most :data:`MAX_PLACEMENTS` in all).
@@ -46,7 +47,7 @@ from ..geometry.mesh import MESH_UNITS, Object3D, as_mesh
 from ..hand import Hand, Placement, place_contacts
 from .encode import encode
 from .hand_forces import HandForces, contact_forces
-from .hand_links import clear_links
+from .hand_links import LINK_CLEAR, clear_links
 from .hand_report import hand_part
 from .hand_run import run_hand_pipeline
 from .hand_stages import PLACE_SEEDS
@@ -241,6 +242,9 @@ def _verify_one(m: Object3D, hand: Hand, p0: Placement, W: np.ndarray, mu: float
         return out, f"an unused fingertip meets the mesh ({clear * 1e3:.3g} mm)"
     if not link > 0:
         return out, f"a link or the palm meets the mesh ({geom}: {link * 1e3:.3g} mm)"
+    if not link > LINK_CLEAR:  # the simulated pieces stand out of the mesh (hand_links)
+        return out, (f"a link or the palm is within {LINK_CLEAR * 1e3:.3g} mm of the mesh "
+                     f"({geom}: {link * 1e3:.3g} mm)")
     f = contact_forces(q, n, mu, W, hand, p, safety=safety, f_min=PRESS_MIN, solver=solver)
     out["forces"] = f
     return out, "" if f.holds else f"not stable for the task with the true contacts: {f.message}"
