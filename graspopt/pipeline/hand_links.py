@@ -9,6 +9,7 @@ object at the placement). This is the check, on the hand's own collision geoms.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 
 import numpy as np
@@ -30,8 +31,9 @@ LINK_SAMPLE = 2e-3
 STEER_SAMPLE = 6e-3
 #: Rolls about each approach direction of :func:`approach_palms` (evenly spaced).
 APPROACH_ROLLS = 4
-#: Placements (the given one, then the other approaches' by clearance) steered at most.
-MAX_STEERED = 1
+#: Placements (the given one, then the clearest approach of each order of the fingers on
+#: the contacts, clearest first) steered at most.
+MAX_STEERED = 3
 #: The clearance (m) by which the links and palm must clear the mesh (:func:`clear_links`):
 #: MuJoCo simulates the mesh as CoACD's convex pieces (:mod:`graspopt.sim.decompose`),
 #: which stand out of the mesh, so a link that clears the mesh by less can start inside
@@ -203,13 +205,16 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
     unused fingertips (``free_clearance(placement)``, m) clear the mesh ``m`` and whose
     links and palm (:func:`link_clearance`) clear it by more than ``clear_by`` (m,
     :data:`LINK_CLEAR`): ``p`` when it does; else the hand placed anew from
-    :func:`approach_palms`' poses (every reachable end state, clearest first), and the
-    given one and then those, at most :data:`MAX_STEERED`, none deeper than
-    ``steer_depth`` (m) inside, steered along the fingertips' null space
+    :func:`approach_palms`' poses with the same fingers on the contacts in every order
+    (those whose fingertips have the same radii: the contacts stay seated), every
+    reachable end state ranked on spheres :data:`STEER_SAMPLE` apart and the clearest of
+    each order measured; then the given one and those, clearest first, at most
+    :data:`MAX_STEERED`, none deeper than ``steer_depth`` (m) inside, steered along the
+    fingertips' null space
     (:func:`~graspopt.hand.place.clear_placement`: the least of the unused fingertips',
     each link's beyond ``clear_by`` and the fingers' self-clearance raised together,
     a max-min) towards ``margin`` (m) for at most ``rounds`` gradients. ``seen``: the
-    contacts (to 0.1 mm) and fingers whose approaches were tried before (a set this adds
+    contacts (to 0.1 mm) and the set of fingers whose approaches were tried before (a set this adds
     to; those are not tried again: the same contacts give the same end states).
 
     Returns
@@ -232,6 +237,12 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
         lk, g = link_clearance(m, hand, x)
         return min(f, lk - clear_by, float(hand.self_clearance(x.q))), f, lk, g
 
+    def rank(x: Placement) -> float:
+        """:func:`measure`'s least on the spheres :data:`STEER_SAMPLE` apart (m)."""
+        lk = link_clearances(m, hand, x, STEER_SAMPLE)[0]
+        return min(free_clearance(x), float(np.min(lk, initial=np.inf)) - clear_by,
+                   float(hand.self_clearance(x.q)))
+
     def each(x: Placement) -> np.ndarray:
         """Every clearance the steering raises (m): the free fingertips', each link's
         beyond ``clear_by`` (spheres :data:`STEER_SAMPLE` apart), the self-clearance."""
@@ -239,23 +250,31 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
                      float(hand.self_clearance(x.q))]
 
     pts, nrm = (np.asarray(a, dtype=float) for a in contacts)
-    r = np.asarray(hand.tip_radii, dtype=float)[list(p.fingers)][:, None]
-    key = (tuple(p.fingers), np.round(pts, 4).tobytes())
-    others = [] if seen is not None and key in seen else [
-        x for x in place_contacts(hand, (pts, nrm), fingers=p.fingers,
-                                  palms=approach_palms(hand, pts - r * nrm, p.fingers))
-        if x.reachable]
+    radii = np.asarray(hand.tip_radii, dtype=float)
+    key = (tuple(sorted(p.fingers)), np.round(pts, 4).tobytes())
+    others = []
+    if seen is None or key not in seen:  # every order of the same fingers on the contacts
+        for fi in [tuple(p.fingers)] + [  # (fingertips of the same radius: still seated)
+                f for f in itertools.permutations(p.fingers) if f != tuple(p.fingers)
+                and np.array_equal(radii[list(f)], radii[list(p.fingers)])]:
+            palms = approach_palms(hand, pts - radii[list(fi)][:, None] * nrm, fi)
+            others += [x for x in place_contacts(hand, (pts, nrm), fingers=fi, palms=palms)
+                       if x.reachable]
     if seen is not None:
         seen.add(key)
     info["approaches"] = len(others)
-    # each end state measured once (link_clearance is the costly part): (score, ..., i, x)
-    scored = sorted(((*measure(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
+    # each end state ranked once on the coarse spheres (link_clearance is the costly part),
+    # the best of each finger order measured at LINK_SAMPLE: (score, ..., i, x)
+    rough = sorted(((rank(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
+    best_of = {}
+    for z in rough:
+        best_of.setdefault(tuple(z[2].fingers), z)
+    scored = sorted(((*measure(x), i, x) for _, i, x in best_of.values()), key=lambda z: -z[0])
     if scored and scored[0][0] > 0:
         _, f, lk, g, _, x = scored[0]
         return x, f, lk, g, info
     start = (min(clear, link - clear_by), clear, link, geom, -1, p)
-    queue = [start] + scored
-    for z in [z for z in queue if z[0] >= -steer_depth][:MAX_STEERED]:
+    for z in [z for z in [start, *scored] if z[0] >= -steer_depth][:MAX_STEERED]:
         info["steered"] += 1
         x2 = clear_placement(hand, z[5], (pts, nrm), each, margin=margin, rounds=rounds)
         if x2.reachable:
