@@ -284,10 +284,11 @@ def _clear(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.ndarr
             N = Vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # the task's null space, (nx, r)
             if N.shape[1] == 0:
                 break  # no redundancy: nothing moves with the fingertips kept
-            G = np.column_stack([
-                (np.atleast_1d(np.asarray(clearance(*_perturbed(
-                    q, R, t, 1e-5 * b, n, free_palm, lo, hi)), dtype=float)) - c) / 1e-5
-                for b in N.T])
+            with np.errstate(invalid="ignore"):  # inf - inf: a clearance that never binds
+                G = np.column_stack([
+                    (np.atleast_1d(np.asarray(clearance(*_perturbed(
+                        q, R, t, 1e-5 * b, n, free_palm, lo, hi)), dtype=float)) - c) / 1e-5
+                    for b in N.T])
         fin = np.isfinite(c)  # an infinite clearance (nothing to clear) never binds
         y = _steer_direction(np.nan_to_num(G[fin]), c[fin], delta, 2 * margin, solver)
         if y is None or not np.max(np.abs(y)) > 0:

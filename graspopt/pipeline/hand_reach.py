@@ -60,9 +60,12 @@ from .stages import CheckClosure, Context, Stages, State
 __all__ = ["ReachPlaceHand", "boundary_slide", "reach_stages", "REACH_SLIDE", "REACH_STARTS"]
 
 #: The farthest (m, arc length along the section's boundary) a contact slides towards the
-#: hand's reach: 25 mm, past the 20 mm the Robotiq-like gripper missed the gelatin box's
-#: MIC contacts by (``benchmarks/results/hands_ycb.md``).
-REACH_SLIDE = 2.5e-2
+#: hand's reach: 40 mm. The Robotiq-like gripper missed the gelatin box's MIC contacts by
+#: 20.4 mm (``benchmarks/results/hands_ycb.md``): its fingers B and C close in planes
+#: 73 mm apart, and on the box's 72 x 29.5 mm sections every pair of the MIC contacts'
+#: fingertip centres is 34 to 49 mm apart; slides of 25 mm came within 1.64 mm on the
+#: second plane, slides of 40 mm reach it.
+REACH_SLIDE = 4e-2
 #: How many of the placement stage's end states (least residual first) are slid.
 REACH_STARTS = 4
 
