@@ -57,7 +57,8 @@ from .hand_stages import (
 from .placement import CLEARANCE, END_MARGIN, contact_fault
 from .stages import CheckClosure, Context, Stages, State
 
-__all__ = ["ReachPlaceHand", "boundary_slide", "reach_stages", "REACH_SLIDE", "REACH_STARTS"]
+__all__ = ["ReachPlaceHand", "boundary_slide", "reach_stages", "tip_spans", "span_fault",
+           "REACH_SLIDE", "REACH_STARTS", "SPAN_SAMPLES", "SPAN_TOL"]
 
 #: The farthest (m, arc length along the section's boundary) a contact slides towards the
 #: hand's reach: 40 mm. The Robotiq-like gripper missed the gelatin box's MIC contacts by
@@ -68,6 +69,43 @@ __all__ = ["ReachPlaceHand", "boundary_slide", "reach_stages", "REACH_SLIDE", "R
 REACH_SLIDE = 4e-2
 #: How many of the placement stage's end states (least residual first) are slid.
 REACH_STARTS = 4
+#: Joint samples (uniform in the ranges) of :func:`tip_spans`.
+SPAN_SAMPLES = 512
+#: How far (m) a pair of targets must lie outside the sampled span of its fingers' centres
+#: for :func:`span_fault` to name it (the samples' span is inside the true one).
+SPAN_TOL = 2e-3
+
+
+def tip_spans(hand, samples: int = SPAN_SAMPLES, seed: int = 0) -> np.ndarray:
+    """The least and largest distance (m) between each pair of fingertip centres over
+    ``samples`` joint configurations drawn uniformly in the ranges (unlimited joints in
+    ``[-pi, pi]``): ``(n_fingers, n_fingers, 2)``, an inner bound of each pair's span (a
+    Robotiq-like gripper's fingers B and C: never under 73 mm, their closing planes')."""
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+    Q = np.random.default_rng(seed).uniform(lo, hi, (as_count("samples", samples, 1), len(lo)))
+    C = np.array([hand.fingertips(q) for q in Q])  # (s, f, 3)
+    D = np.linalg.norm(C[:, :, None] - C[:, None], axis=-1)
+    return np.stack([D.min(axis=0), D.max(axis=0)], axis=-1)
+
+
+def span_fault(hand, grasp: Grasp, fingers: tuple, spans: np.ndarray | None = None) -> str:
+    """Why no placement can put fingers ``fingers`` on ``grasp``'s contacts whatever the
+    palm: a pair of fingertip-centre targets (each contact less its finger's radius along
+    the inward normal) farther than :data:`SPAN_TOL` outside that pair's sampled span
+    (:func:`tip_spans`, or ``spans``); ``""`` when every pair is within."""
+    sp = tip_spans(hand) if spans is None else spans
+    r = np.asarray(hand.tip_radii, dtype=float)[list(fingers)][:, None]
+    c = np.asarray(grasp.points, dtype=float) - r * np.asarray(grasp.normals, dtype=float)
+    for j in range(len(fingers)):
+        for k in range(j + 1, len(fingers)):
+            d = float(np.linalg.norm(c[j] - c[k]))
+            lo, hi = sp[fingers[j], fingers[k]]
+            if d < lo - SPAN_TOL or d > hi + SPAN_TOL:
+                return (f"fingers {fingers[j]} and {fingers[k]}'s fingertip centres are "
+                        f"{lo * 1e3:.3g} to {hi * 1e3:.3g} mm apart, those of contacts {j} "
+                        f"and {k} {d * 1e3:.3g} mm")
+    return ""
 
 
 def boundary_slide(obj: Object2D, grasp: Grasp):
@@ -143,7 +181,7 @@ class ReachPlaceHand:
         starts = [p for p in sorted(st.hand.placements, key=lambda p: p.residual)
                   if p.residual <= reach][:self.starts]
         if not starts:  # no slide within the bound brings the fingertips near
-            return st, why
+            return st, why + self._spans(ctx, state, st)
         slide = boundary_slide(ctx.obj, state.grasp)
         fails = []
         for p in starts:
@@ -155,7 +193,22 @@ class ReachPlaceHand:
         res, no = min(fails, key=lambda x: x[0])
         return st, (f"{why}; with the contacts slid up to {self.slide * 1e3:.3g} mm along "
                     f"the boundary ({len(starts)} starts) the fingertips come within "
-                    f"{res * 1e3:.3g} mm: {no}")
+                    f"{res * 1e3:.3g} mm: {no}" + self._spans(ctx, state, st))
+
+    @staticmethod
+    def _spans(ctx: Context, state: State, st: State) -> str:
+        """Each finger assignment tried that no palm can fit (:func:`span_fault`), when
+        every one of them is such."""
+        tried = sorted({tuple(p.fingers) for p in st.hand.placements})
+        if not tried:
+            return ""
+        spans = tip_spans(ctx.hand)
+        faults = [(f, span_fault(ctx.hand, state.grasp, f, spans)) for f in tried]
+        if not all(x for _, x in faults):
+            return ""
+        return "; on the given contacts no palm fits: " + "; ".join(
+            f"fingers {list(f)}: {x}" for f, x in faults[:2]) + (
+            f" (and {len(faults) - 2} other assignments)" if len(faults) > 2 else "")
 
 
 def reach_stages(safety: float | None = DEFAULT_SAFETY, seeds: int = PLACE_SEEDS,
