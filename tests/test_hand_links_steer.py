@@ -18,49 +18,13 @@ mujoco = pytest.importorskip("mujoco")
 trimesh = pytest.importorskip("trimesh")
 
 import graspopt as go  # noqa: E402
-from graspopt.hand import Placement, place_contacts  # noqa: E402
+from graspopt.hand import Placement  # noqa: E402
 from graspopt.hand.place import PLACE_TOL, clear_placement  # noqa: E402
 from graspopt.pipeline.hand_links import link_clearance, link_clearances  # noqa: E402
 
+from .hand_refs import barrett_targets, box_distances, random_rotation  # noqa: E402
+
 BOX = np.array([0.03, 0.05, 0.02])  # full sizes (m)
-
-
-def _rotation(rng) -> np.ndarray:
-    Q, R = np.linalg.qr(rng.normal(size=(3, 3)))
-    Q = Q * np.sign(np.diag(R))
-    return Q if np.linalg.det(Q) > 0 else -Q
-
-
-def _quat(R: np.ndarray) -> list[float]:
-    """(w, x, y, z) of a rotation matrix, by the axis and angle."""
-    ang = np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))
-    if ang < 1e-9:
-        return [1.0, 0.0, 0.0, 0.0]
-    w, V = np.linalg.eig(R)
-    axis = np.real(V[:, np.argmin(np.abs(w - 1))])
-    if np.dot([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]], axis) < 0:
-        axis = -axis
-    return [float(np.cos(ang / 2)), *(np.sin(ang / 2) * axis / np.linalg.norm(axis))]
-
-
-def _reference(hand, q: np.ndarray, centre: np.ndarray, Rb: np.ndarray) -> dict:
-    """Each collidable geom off the fingertip bodies -> MuJoCo's signed distance (m) to a
-    box geom at ``centre``, ``Rb`` (hand frame)."""
-    spec = mujoco.MjSpec.from_file(str(hand.path))
-    spec.worldbody.add_body(name="ref_box", pos=list(centre)).add_geom(
-        name="ref_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(BOX / 2), quat=_quat(Rb))
-    m = spec.compile()
-    d = mujoco.MjData(m)
-    for name, v in zip(hand.joint_names, q, strict=True):
-        d.qpos[m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)]] = v
-    mujoco.mj_forward(m, d)
-    box = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ref_box")
-    tips = {int(m.geom_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)])
-            for n in hand.tip_names}
-    return {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g):
-            mujoco.mj_geomDistance(m, d, g, box, 1.0, None)
-            for g in range(m.ngeom) if g != box and int(m.geom_bodyid[g]) not in tips
-            and (m.geom_contype[g] or m.geom_conaffinity[g])}
 
 
 def test_each_link_clearance_matches_mujoco_under_rigid_motions():
@@ -71,9 +35,9 @@ def test_each_link_clearance_matches_mujoco_under_rigid_motions():
     base = hand.fingertips(q).mean(axis=0)
     seen = {"in": 0, "out": 0}
     for _ in range(4):
-        centre, Rb = base + rng.uniform(-0.05, 0.05, 3), _rotation(rng)
-        ref = _reference(hand, q, centre, Rb)
-        R, t = _rotation(rng), rng.uniform(-0.3, 0.3, 3)  # the rigid motion of both
+        centre, Rb = base + rng.uniform(-0.05, 0.05, 3), random_rotation(rng)
+        ref = box_distances(hand, q, centre, Rb, BOX)
+        R, t = random_rotation(rng), rng.uniform(-0.3, 0.3, 3)  # the rigid motion of both
         tm = trimesh.creation.box(BOX)
         tm.apply_transform(np.r_[np.c_[R @ Rb, R @ centre + t], [[0.0, 0.0, 0.0, 1.0]]])
         p = Placement(q, R, t, (), 0.0, (), float("nan"), True, "", {})
@@ -98,16 +62,7 @@ def test_the_steering_raises_the_least_of_several_clearances(seed):
     """Two clearances that pull the palm two ways (its height above two planes through the
     contacts, tilted against each other): the least of them is raised, not traded, and
     the fingertips stay on their targets, under random rigid motions of the targets."""
-    hand = go.load_hand("barrett")
-    rng = np.random.default_rng(seed)
-    R, t = _rotation(rng), rng.uniform(-0.2, 0.2, 3)
-    q = np.array([1.0, 0.5, 0.8, 0.3, 1.2, 0.6])
-    c = hand.fingertips(q)  # hand frame: a reachable set of fingertip centres
-    nrm = c.mean(axis=0) - c
-    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
-    pts = (c + hand.tip_radii[:, None] * nrm) @ R.T + t
-    nrm = nrm @ R.T
-    p = next(x for x in place_contacts(hand, (pts, nrm), seeds=2) if x.reachable)
+    hand, (pts, nrm), R, p = barrett_targets(np.random.default_rng(seed))
     back = R @ [0.0, 0.0, -1.0]  # away from the palm's side of the contacts
     side = R @ [1.0, 0.0, 0.0]
     ups = [back + 0.8 * side, back - 0.8 * side]

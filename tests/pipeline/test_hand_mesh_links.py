@@ -27,53 +27,9 @@ import graspopt as go  # noqa: E402
 from graspopt.hand import Placement  # noqa: E402
 from graspopt.pipeline.hand_links import link_clearance  # noqa: E402
 
+from ..hand_refs import box_distances, random_rotation  # noqa: E402
+
 BOX = np.array([0.03, 0.05, 0.02])  # full sizes (m)
-
-
-def _rotation(rng) -> np.ndarray:
-    Q, R = np.linalg.qr(rng.normal(size=(3, 3)))
-    Q = Q * np.sign(np.diag(R))
-    return Q if np.linalg.det(Q) > 0 else -Q
-
-
-def _reference(hand, q: np.ndarray, centre: np.ndarray, Rb: np.ndarray) -> float:
-    """Smallest signed distance (m) from MuJoCo between the hand's collidable geoms off
-    the fingertip bodies and a box geom at ``centre``, ``Rb`` (hand frame)."""
-    spec = mujoco.MjSpec.from_file(str(hand.path))
-    w, x, y, z = _quat(Rb)
-    spec.worldbody.add_body(name="ref_box", pos=list(centre)).add_geom(
-        name="ref_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(BOX / 2), quat=[w, x, y, z])
-    m = spec.compile()
-    d = mujoco.MjData(m)
-    for name, v in zip(hand.joint_names, q, strict=True):
-        d.qpos[m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)]] = v
-    mujoco.mj_forward(m, d)
-    box = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ref_box")
-    tip_bodies = {int(m.geom_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)])
-                  for n in hand.tip_names}
-    best = np.inf
-    for g in range(m.ngeom):
-        if g == box or int(m.geom_bodyid[g]) in tip_bodies or not (
-                m.geom_contype[g] or m.geom_conaffinity[g]):
-            continue
-        best = min(best, mujoco.mj_geomDistance(m, d, g, box, 1.0, None))
-    return float(best)
-
-
-def _quat(R: np.ndarray) -> tuple[float, float, float, float]:
-    """(w, x, y, z) of a rotation matrix (Shepperd's method, the largest diagonal)."""
-    t = np.trace(R)
-    if t > 0:
-        s = 2 * np.sqrt(1 + t)
-        return s / 4, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
-    i = int(np.argmax(np.diag(R)))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = 2 * np.sqrt(1 + R[i, i] - R[j, j] - R[k, k])
-    v = np.zeros(3)
-    v[i] = s / 4
-    v[j] = (R[j, i] + R[i, j]) / s
-    v[k] = (R[k, i] + R[i, k]) / s
-    return (R[k, j] - R[j, k]) / s, v[0], v[1], v[2]
 
 
 @pytest.mark.parametrize("name", ["parallel_jaw", "barrett"])
@@ -86,9 +42,9 @@ def test_link_clearance_matches_mujoco_under_rigid_motions(name):
     seen = {"in": 0, "out": 0}
     for _ in range(8):
         centre = base + rng.uniform(-0.06, 0.06, 3)
-        Rb = _rotation(rng)
-        ref = _reference(hand, q, centre, Rb)
-        R, t = _rotation(rng), rng.uniform(-0.3, 0.3, 3)  # the rigid motion of both
+        Rb = random_rotation(rng)
+        ref = min(box_distances(hand, q, centre, Rb, BOX).values())
+        R, t = random_rotation(rng), rng.uniform(-0.3, 0.3, 3)  # the rigid motion of both
         tm = trimesh.creation.box(BOX)
         tm.apply_transform(np.r_[np.c_[R @ Rb, R @ centre + t], [[0.0, 0.0, 0.0, 1.0]]])
         p = Placement(q, R, t, (), 0.0, (), float("nan"), True, "", {})
