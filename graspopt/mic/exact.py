@@ -103,12 +103,69 @@ def _vertex(A, b, rows):
     return x
 
 
+#: A triple of rows is dropped before the exact enumeration only when its determinant
+#: (by cofactors) is at least this times the cube of its largest entry, so that its
+#: condition number is at most ``18 / SURE_DET`` ...
+SURE_DET = 1e-3
+#: ... and its vertex by Cramer's rule violates a row by more than the feasibility
+#: tolerance plus this times ``3 s |x| + max |b|`` (``s`` the triple's largest entry).
+#: LU with partial pivoting and Cramer's rule on such a triple agree to about
+#: ``1e-9 (s |x| + max |b|)`` at worst (forward error bounds, growth at most 4), so a
+#: triple dropped is one the exact enumeration finds infeasible.
+SURE_MARGIN = 1e-8
+
+
+def _pair_index(k: int) -> np.ndarray:
+    """For each triple (i, j, l) of ``_TRIPLES[k]``, the flat indices in a (k, k) table
+    of the row pairs (j, l), (l, i), (i, j): the cross products of the adjugate."""
+    T = _TRIPLES[k]
+    return np.c_[T[:, 1] * k + T[:, 2], T[:, 2] * k + T[:, 0], T[:, 0] * k + T[:, 1]]
+
+
+_PAIRS: dict = {}
+
+
+def _plausible(A, b, T, tol):
+    """Which triples ``T`` (``_TRIPLES[len(A)]``) of rows of ``A`` may give a feasible
+    vertex: a superset of those :func:`_enumerate` keeps (every triple not well
+    conditioned, and those whose vertex, by Cramer's rule, is feasible within a margin;
+    see ``SURE_MARGIN``)."""
+    k = A.shape[0]
+    I = _PAIRS.get(k)
+    if I is None:
+        I = _PAIRS[k] = _pair_index(k)
+    x, y, z = A[:, 0], A[:, 1], A[:, 2]
+    # every pair's cross product A[j] x A[l], then the adjugate of each triple (its
+    # columns); written out by components (numpy's reductions over an axis of 3 are slow)
+    P = np.stack((np.multiply.outer(y, z) - np.multiply.outer(z, y),
+                  np.multiply.outer(z, x) - np.multiply.outer(x, z),
+                  np.multiply.outer(x, y) - np.multiply.outer(y, x)), axis=-1).reshape(k * k, 3)
+    C = P[I]  # (n, 3, 3): C[:, m] is the adjugate's column m
+    a = A[T[:, 0]]
+    det = a[:, 0] * C[:, 0, 0] + a[:, 1] * C[:, 0, 1] + a[:, 2] * C[:, 0, 2]
+    row = np.abs(A).max(axis=1)
+    s = np.maximum(np.maximum(row[T[:, 0]], row[T[:, 1]]), row[T[:, 2]])
+    well = np.abs(det) >= SURE_DET * s**3
+    B = b[T]
+    V = (B[:, 0, None] * C[:, 0] + B[:, 1, None] * C[:, 1] + B[:, 2, None] * C[:, 2]) \
+        / np.where(well, det, 1.0)[:, None]
+    viol = (A @ V.T - b[:, None]).max(axis=0)
+    big = np.maximum(np.maximum(np.abs(V[:, 0]), np.abs(V[:, 1])), np.abs(V[:, 2]))
+    margin = tol + SURE_MARGIN * (3.0 * s * big + np.abs(b).max())
+    return ~well | ~(viol > margin)
+
+
 def _enumerate(A, b, c_ref):
-    """max r s.t. A @ (x, y, r) <= b by vertex enumeration; ties: nearest ``c_ref``."""
+    """max r s.t. A @ (x, y, r) <= b by vertex enumeration; ties: nearest ``c_ref``.
+
+    Only the triples :func:`_plausible` keeps are solved: each triple's determinant,
+    solve and feasibility are its own (LAPACK on each matrix), so the answer is the
+    enumeration's over every triple."""
     k = A.shape[0]
     T = _TRIPLES.get(k)
     if T is None:
         T = _TRIPLES[k] = _triples(k)
+    T = T[_plausible(A, b, T, 1e-12 * (1.0 + np.abs(b).max()))]
     M = A[T]
     det = np.linalg.det(M)
     ok = np.abs(det) > 1e-13 * np.abs(M).max(axis=(1, 2)) ** 3
