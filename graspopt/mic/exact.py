@@ -275,8 +275,12 @@ def _select(d, t, nxt, r, band):
         ti = t[idx]
         # key: the segment for interior points and starts; the next one for ends
         key = np.where(ti >= 1.0, nxt[idx], idx) * 2 + ((ti > 0.0) & (ti < 1.0))
-        _, first = np.unique(key, return_index=True)
-        idx = idx[np.sort(first)]
+        # the first of each key in this order (what np.unique's first indices keep),
+        # without sorting the keys: each key's least position
+        pos = np.arange(len(idx))
+        first = np.full(2 * len(d) + 2, len(idx))
+        np.minimum.at(first, key, pos)
+        idx = idx[first[key] == pos]
     return idx
 
 

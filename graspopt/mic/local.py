@@ -73,7 +73,16 @@ def local_circles(obj: Object2D, max_circles: int = 6, min_ratio: float = 0.3,
 def _corners(tris) -> np.ndarray:
     """The corners of the triangles of ``tris`` (a GeometryCollection), shape (n, 3, 2)
     (m), in GEOS's order: every triangle's closed ring of 4 coordinates read in one
-    call, the first 3 kept (one ring at a time where a part has other than 4)."""
+    call, the first 3 kept (one ring at a time where a part has other than 4).
+
+    The collection's coordinates are read whole when there are 4 per part and every 4
+    close a ring (a part of other than 4 would shift the rings after it); else per
+    part."""
+    n = shapely.get_num_geometries(tris)
+    if n and shapely.get_num_coordinates(tris) == 4 * n:
+        X = shapely.get_coordinates(tris).reshape(-1, 4, 2)
+        if (X[:, 0] == X[:, 3]).all():
+            return X[:, :3]
     parts = shapely.get_parts(tris)
     if len(parts) and (shapely.get_num_coordinates(parts) == 4).all():
         return shapely.get_coordinates(parts).reshape(-1, 4, 2)[:, :3]
