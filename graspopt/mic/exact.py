@@ -229,9 +229,17 @@ def _cuts(A, b, c_ref):
         if not len(bad):
             return (x, R) if _simple(A, b, x, R) else (None, None)
         keep = np.unique(np.r_[R, box])
-        add = bad[np.argsort(-viol[bad], kind="stable")[: ENUM_ROWS - len(keep)]]
-        W = np.r_[keep, add]
+        W = np.r_[keep, bad[_most(-viol[bad], ENUM_ROWS - len(keep))]]
     return None, None
+
+
+def _most(v, m):
+    """``np.argsort(v, kind="stable")[:m]`` (m >= 1) without sorting all of ``v``: the
+    values up to the m-th least (ties included) sorted."""
+    if len(v) <= m:
+        return np.argsort(v, kind="stable")
+    cand = np.flatnonzero(v <= np.partition(v, m - 1)[m - 1])
+    return cand[np.argsort(v[cand], kind="stable")[:m]]
 
 
 def _simple(A, b, x, rows) -> bool:

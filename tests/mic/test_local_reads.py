@@ -76,3 +76,13 @@ def test_the_selection_keeps_the_first_of_each_closest_point(name):
             assert got.dtype == ref.dtype and got.tobytes() == ref.tobytes()
             shared += len(np.flatnonzero(d <= r + band)) - len(got)
     assert shared > 0  # some keys were shared (a vertex reached from both its edges)
+
+
+def test_the_most_violated_rows_are_a_stable_sorts_first():
+    """``_cuts`` adds the rows a vertex violates most (``_most``: a partition, then a
+    stable sort of the values up to the m-th): a stable argsort's first m, ties included."""
+    rng = np.random.default_rng(11)
+    for it in range(3000):
+        n, m = int(rng.integers(1, 400)), int(rng.integers(1, 20))
+        v = rng.integers(0, 4, n).astype(float) if it % 2 else -rng.random(n)
+        assert exact._most(v, m).tolist() == np.argsort(v, kind="stable")[:m].tolist()
