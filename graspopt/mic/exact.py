@@ -113,6 +113,9 @@ SURE_DET = 1e-3
 #: ``1e-9 (s |x| + max |b|)`` at worst (forward error bounds, growth at most 4), so a
 #: triple dropped is one the exact enumeration finds infeasible.
 SURE_MARGIN = 1e-8
+#: The prefilter runs on enumerations of at least this many rows (220 triples and more);
+#: on fewer it costs more than the solves it saves.
+PREFILTER_ROWS = 12
 
 
 def _pair_index(k: int) -> np.ndarray:
@@ -158,14 +161,15 @@ def _plausible(A, b, T, tol):
 def _enumerate(A, b, c_ref):
     """max r s.t. A @ (x, y, r) <= b by vertex enumeration; ties: nearest ``c_ref``.
 
-    Only the triples :func:`_plausible` keeps are solved: each triple's determinant,
-    solve and feasibility are its own (LAPACK on each matrix), so the answer is the
-    enumeration's over every triple."""
+    Of ``PREFILTER_ROWS`` rows or more, only the triples :func:`_plausible` keeps are
+    solved: each triple's determinant, solve and feasibility are its own (LAPACK on each
+    matrix), so the answer is the enumeration's over every triple."""
     k = A.shape[0]
     T = _TRIPLES.get(k)
     if T is None:
         T = _TRIPLES[k] = _triples(k)
-    T = T[_plausible(A, b, T, 1e-12 * (1.0 + np.abs(b).max()))]
+    if k >= PREFILTER_ROWS:
+        T = T[_plausible(A, b, T, 1e-12 * (1.0 + np.abs(b).max()))]
     M = A[T]
     det = np.linalg.det(M)
     ok = np.abs(det) > 1e-13 * np.abs(M).max(axis=(1, 2)) ** 3

@@ -47,11 +47,11 @@ def _feasible_triples(A, b):
     return out
 
 
-def _step_lp(rng: np.random.Generator):
+def _step_lp(rng: np.random.Generator, kmin: int = 5):
     """A step LP as the SLP builds it (tangent planes of points about a centre c, then
     a box of half-width rho), at scales from 1e-4 m to 10 m and centres out to 1e7 m:
     spread, bunched, nearly parallel (repeated to 1e-9 rad) or exactly regular planes."""
-    k = int(rng.integers(5, exact.ENUM_ROWS + 1))
+    k = int(rng.integers(kmin, exact.ENUM_ROWS + 1))
     m = k - 4
     c = rng.uniform(-1, 1, 2) * 10.0 ** rng.integers(-2, 8)
     scale = 10.0 ** rng.uniform(-4, 1)
@@ -105,7 +105,7 @@ def test_a_prefilter_that_drops_a_feasible_triple_is_caught(monkeypatch):
     moved = 0
     real = exact._plausible
     for _ in range(20):
-        A, b, c = _step_lp(rng)
+        A, b, c = _step_lp(rng, exact.PREFILTER_ROWS)
         f = _feasible_triples(A, b)
         if not f:
             continue
