@@ -296,6 +296,26 @@ def _select(d, t, nxt, r, band):
     return idx
 
 
+def _warm_rows(warm: list[int], J: np.ndarray, where: np.ndarray) -> np.ndarray | None:
+    """The rows of this step's LP (features ``J``, then the 4 box rows) holding the last
+    vertex's keys ``warm`` (segment ids; box k as -1 - k), or None when a segment of them
+    is no longer selected. ``where`` (segment id -> row) is set on ``J`` here; a stale
+    entry points past ``J`` or to a row holding another segment (``J`` holds distinct ids).
+    """
+    nJ = len(J)
+    where[J] = np.arange(nJ)
+    rows = []
+    for w in warm:
+        if w < 0:
+            rows.append(nJ - 1 - w)
+            continue
+        i = int(where[w])
+        if i >= nJ or J[i] != w:
+            return None
+        rows.append(i)
+    return np.array(rows, dtype=np.intp)
+
+
 # size: the sequential LP's iteration with its stopping rules in one loop
 def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     seg = obj.segments
@@ -305,7 +325,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     r = float(d.min())
     rho = rho0
     # the last vertex's rows as keys: segment ids, box k as -1 - k
-    warm: np.ndarray | None = None
+    warm: list[int] | None = None
     where = np.zeros(len(seg.a), dtype=np.intp)  # segment id -> its row (valid on J)
     it = stall = 0
     while it < max_iter:
@@ -320,15 +340,9 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
         b[:nJ] = -(u * p[J]).sum(axis=1)
         A[nJ:, :2] = [[1, 0], [-1, 0], [0, 1], [0, -1]]
         b[nJ:] = [c[0] + rho, rho - c[0], c[1] + rho, rho - c[1]]
-        keys = np.r_[J, -1 - np.arange(4)]
         rows = None
         if warm is not None:
-            where[J] = np.arange(nJ)
-            wf = warm[warm >= 0]
-            # every segment of the last vertex still selected (J holds distinct ids; a
-            # stale entry of ``where`` points to a row holding another segment)
-            if not len(wf) or (nJ and np.array_equal(J[where[wf] % nJ], wf)):
-                rows = np.where(warm >= 0, where[np.maximum(warm, 0)], nJ - 1 - warm)
+            rows = _warm_rows(warm, J, where)
         elif nJ >= 3:
             rows = np.arange(3)  # first guess: the three nearest features
         v, vrows = _step_lp(A, b, c, rows)
@@ -337,7 +351,8 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
             if rho < 1e-16 * L:
                 break
             continue
-        warm = keys[vrows] if vrows is not None else None
+        warm = None if vrows is None else \
+            [int(J[i]) if i < nJ else nJ - 1 - i for i in map(int, vrows)]
         cn = v[:2]
         dn, pn, tn = seg.closest(cn)
         rn = float(dn.min())
@@ -348,7 +363,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
             if rho < 1e-16 * L:
                 break
             continue
-        hit_box = warm is not None and bool((warm < 0).any())
+        hit_box = warm is not None and min(warm) < 0
         gain = rn - r
         c, d, p, t, r = cn, dn, pn, tn, rn
         rho = 4.0 * rho if hit_box else max(4.0 * step, 1e-15 * L)
