@@ -109,6 +109,7 @@ def select(mode: str) -> bool:
 
 #: the kernel modules (the files that define graspopt's numba kernels), package-relative
 KERNEL_MODULES = (
+    "_libm.py",
     "closure/_exact.py",
     "geometry/_simple.py",
     "hand/_place_jit.py",

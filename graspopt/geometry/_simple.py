@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
+from .._libm import atan2
 
 
 @njit(cache=True)
@@ -62,7 +63,7 @@ def convex_once(V, rel_tol):
         cr = ux * vy - uy * vx
         if not cr > rel_tol * np.sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy)):
             return False
-        total += np.arctan2(cr, ux * vx + uy * vy)
+        total += atan2(cr, ux * vx + uy * vy)
     return abs(total - 2.0 * np.pi) < 1e-6
 
 
@@ -283,10 +284,10 @@ def _touch_ok(V, a, b, PV, NX):
     """Two rings through the vertex ``V[a] == V[b]`` touch without crossing: b's two
     edges there lie in the same one of the two sectors that a's edges bound."""
     sx, sy = V[a, 0], V[a, 1]
-    al = np.arctan2(V[PV[a], 1] - sy, V[PV[a], 0] - sx)
-    t2 = (np.arctan2(V[NX[a], 1] - sy, V[NX[a], 0] - sx) - al) % (2.0 * np.pi)
-    u1 = (np.arctan2(V[PV[b], 1] - sy, V[PV[b], 0] - sx) - al) % (2.0 * np.pi)
-    u2 = (np.arctan2(V[NX[b], 1] - sy, V[NX[b], 0] - sx) - al) % (2.0 * np.pi)
+    al = atan2(V[PV[a], 1] - sy, V[PV[a], 0] - sx)
+    t2 = (atan2(V[NX[a], 1] - sy, V[NX[a], 0] - sx) - al) % (2.0 * np.pi)
+    u1 = (atan2(V[PV[b], 1] - sy, V[PV[b], 0] - sx) - al) % (2.0 * np.pi)
+    u2 = (atan2(V[NX[b], 1] - sy, V[NX[b], 0] - sx) - al) % (2.0 * np.pi)
     return (u1 < t2) == (u2 < t2) and u1 > 0.0 and u2 > 0.0
 
 

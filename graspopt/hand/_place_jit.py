@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
+from .._libm import atan2
 
 __all__ = ["place_core"]
 
@@ -41,7 +42,7 @@ def _fit(c, Q, mirror):
         h01 += ax * by
         h10 += ay * bx
         h11 += ay * by
-    phi = np.arctan2(h01 - h10, h00 + h11)
+    phi = atan2(h01 - h10, h00 + h11)
     cs, sn = np.cos(phi), np.sin(phi)
     tx = qmx - (cs * cmx - sn * cmy)
     ty = qmy - (sn * cmx + cs * cmy)
@@ -100,7 +101,7 @@ def place_core(c, Q, N, th, beta, axes, tip_radius, tol):
         for i in range(3):
             npx = N[s, i, 0] * Rm[s, 0, 0] + N[s, i, 1] * Rm[s, 1, 0]
             npy = N[s, i, 0] * Rm[s, 0, 1] + N[s, i, 1] * Rm[s, 1, 1]
-            T = np.arctan2(-npx, npy)
+            T = atan2(-npx, npy)
             a = np.mod(T - beta[i] - th[s, i] + np.pi, 2 * np.pi) - np.pi
             alpha[s, i] = a
             T2 = beta[i] + th[s, i] + a

@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
+from .._libm import acos, atan2
 
 __all__ = ["roots_small", "polish_small", "lipschitz", "above"]
 
@@ -61,11 +62,11 @@ def _arcs(l, j, rho, out):
     wx = rho * (b0x - np.cos(_BETA[j]))
     wy = rho * (b0y - np.sin(_BETA[j]))
     wn = np.hypot(wx, wy)
-    phi = np.arctan2(wy, wx) - _BETA[0]
+    phi = atan2(wy, wx) - _BETA[0]
     lo = ((l - 1) ** 2 - wn**2 - 1) / (2 * wn)
     hi = ((l + 1) ** 2 - wn**2 - 1) / (2 * wn)
-    a = np.arccos(min(max(hi, -1.0), 1.0))
-    b = np.arccos(min(max(lo, -1.0), 1.0))
+    a = acos(min(max(hi, -1.0), 1.0))
+    b = acos(min(max(lo, -1.0), 1.0))
     empty = (lo > 1) or (hi < -1)
     st0, st1 = phi + a, phi - b
     ln0, ln1 = b - a, b - a
@@ -110,7 +111,7 @@ def _branch(ca0, sa0, l, cj, sj, bj, rho, sign):
     cy = rho * _S0 + sa0 - rho * sj
     d2 = cx * cx + cy * cy
     ca = min(max((d2 + 1 - l * l) / (2 * np.sqrt(d2) + 1e-300), -1.0), 1.0)
-    return np.arctan2(cy, cx) + sign * np.arccos(ca) - bj
+    return atan2(cy, cx) + sign * acos(ca) - bj
 
 
 @njit(cache=True, nogil=True)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
+from .._libm import atan2
 
 
 @njit(cache=True)
@@ -52,7 +53,7 @@ def contact_points(x, y, lim, A, D, L2, N, NX):
         k += 1
     ang = np.empty(k)
     for i in range(k):
-        ang[i] = np.arctan2(-nrm[i, 1], -nrm[i, 0])
+        ang[i] = atan2(-nrm[i, 1], -nrm[i, 0])
     # a convex ring gives its contacts in angular order already, up to a rotation: O(k)
     descents = 0
     first = 0

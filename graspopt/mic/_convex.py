@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from .._jit import njit
+from .._libm import atan2
 
 #: Working-set capacity (rows); the cutting-plane loop stops (failure) beyond it.
 MAX_ROWS = 96
@@ -217,7 +218,7 @@ def _ring_contacts(x, y, lim, V, S, out):
                     if q == 0 and v == 0:
                         v0 = True
                 if p == 0:
-                    out[k + 1, 6] = np.arctan2(-ny, -nx)
+                    out[k + 1, 6] = atan2(-ny, -nx)
                 else:  # (row k + 1's column 6 is written by neither pass 1 nor below)
                     i = (k - first) % kk + 1
                     out[i, 0], out[i, 1], out[i, 2], out[i, 3] = px, py, nx, ny

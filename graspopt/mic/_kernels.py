@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import njit
+from .._libm import atan2
 
 SQRT2 = np.sqrt(2.0)
 
@@ -335,7 +336,7 @@ def cell_optimum(buf, off, ln, A, D, L2, RS, NX, mx, my, hs, tmp):
                 px, py = Vl[f - ns, 0], Vl[f - ns, 1]
             dd = np.sqrt((x - px) ** 2 + (y - py) ** 2)
             rmin, rmax = min(rmin, dd), max(rmax, dd)
-            ang[f] = np.arctan2(py - y, px - x)
+            ang[f] = atan2(py - y, px - x)
         if not ok:
             continue
         a0, a1, a2 = ang[0], ang[1], ang[2]  # sorted by hand: no compiled sort
