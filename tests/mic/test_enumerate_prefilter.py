@@ -18,33 +18,24 @@ from graspopt.mic.local import local_circles
 def _every_triple(A, b, c_ref):
     """max r s.t. A @ (x, y, r) <= b over every triple of rows, each solved alone; the
     enumeration's rules: |det| above 1e-13 of its largest entry cubed, feasible to
-    1e-12 (1 + max |b|), ties within 1e-15 nearest ``c_ref``, the first of the nearest."""
+    1e-12 (1 + max |b|), ties within 1e-15 nearest ``c_ref``, the first of the nearest.
+    Also the feasible triples' positions in ``itertools.combinations`` order."""
     tol = 1e-12 * (1.0 + np.abs(b).max())
-    best = []
-    for rows in itertools.combinations(range(A.shape[0]), 3):
+    best, where = [], []
+    for i, rows in enumerate(itertools.combinations(range(A.shape[0]), 3)):
         M = A[list(rows)]
         if not abs(np.linalg.det(M)) > 1e-13 * np.abs(M).max() ** 3:
             continue
         x = np.linalg.solve(M, b[list(rows)])
         if ((x @ A.T - b) <= tol).all():
             best.append((x, rows))
+            where.append(i)
     if not best:
-        return None, None
+        return (None, None), where
     rmax = max(x[2] for x, _ in best)
     near = [(x, rows) for x, rows in best if x[2] >= rmax - 1e-15 * (1.0 + abs(rmax))]
     dist = [np.hypot(*(x[:2] - c_ref)) for x, _ in near]
-    return near[int(np.argmin(dist))]
-
-
-def _feasible_triples(A, b):
-    tol = 1e-12 * (1.0 + np.abs(b).max())
-    out = []
-    for i, rows in enumerate(itertools.combinations(range(A.shape[0]), 3)):
-        M = A[list(rows)]
-        if abs(np.linalg.det(M)) > 1e-13 * np.abs(M).max() ** 3 and \
-                ((np.linalg.solve(M, b[list(rows)]) @ A.T - b) <= tol).all():
-            out.append(i)
-    return out
+    return near[int(np.argmin(dist))], where
 
 
 def _step_lp(rng: np.random.Generator, kmin: int = 5):
@@ -89,11 +80,11 @@ def test_the_enumeration_is_every_triples_to_the_bit(seed):
     kept = feasible = 0
     for _ in range(60):
         A, b, c = _step_lp(rng)
-        assert _same(exact._enumerate(A, b, c), _every_triple(A, b, c))
+        ref, f = _every_triple(A, b, c)
+        assert _same(exact._enumerate(A, b, c), ref)
         # the prefilter keeps every feasible triple, and drops most of the others
         T = exact._TRIPLES[A.shape[0]]
         keep = exact._plausible(A, b, T, 1e-12 * (1.0 + np.abs(b).max()))
-        f = _feasible_triples(A, b)
         assert keep[f].all()
         kept, feasible = kept + keep.sum(), feasible + len(f)
     assert feasible > 0 and kept < 0.5 * 60 * len(exact._TRIPLES[exact.ENUM_ROWS])
@@ -106,10 +97,9 @@ def test_a_prefilter_that_drops_a_feasible_triple_is_caught(monkeypatch):
     real = exact._plausible
     for _ in range(20):
         A, b, c = _step_lp(rng, exact.PREFILTER_ROWS)
-        f = _feasible_triples(A, b)
+        ref, f = _every_triple(A, b, c)
         if not f:
             continue
-        ref = _every_triple(A, b, c)
         best = exact._TRIPLES[A.shape[0]].tolist().index(list(ref[1]))
         monkeypatch.setattr(exact, "_plausible", lambda A, b, T, tol, i=best, f=real:
                             f(A, b, T, tol) & (np.arange(len(T)) != i))
@@ -119,14 +109,15 @@ def test_a_prefilter_that_drops_a_feasible_triple_is_caught(monkeypatch):
 
 
 def test_the_step_lps_of_local_circles(monkeypatch):
-    """Every step LP that local circles enumerate on a noisy star and an L, moved and
-    scaled: the enumeration's answer is every triple's."""
+    """The first 100 step LPs of 12 rows or more (those the prefilter runs on) that local
+    circles enumerate on two noisy stars and an L, moved and scaled: the enumeration's
+    answer is every triple's."""
     seen = []
     real = exact._enumerate
 
     def spy(A, b, c_ref):
         out = real(A, b, c_ref)
-        if len(seen) < 150:
+        if len(seen) < 100 and len(A) >= exact.PREFILTER_ROWS:
             seen.append((A.copy(), b.copy(), np.array(c_ref, float), out))
         return out
 
@@ -135,6 +126,6 @@ def test_the_step_lps_of_local_circles(monkeypatch):
                        ("noisy_star_1000", (2.1, (-1e3, 5e2), 3.0)),
                        ("L_shape", (0.7, (3.0, -2.0), 1.0))):
         local_circles(go.as_object(name).transformed(*move))
-    assert len(seen) >= 100
+    assert len(seen) == 100
     for A, b, c, out in seen:
-        assert _same(out, _every_triple(A, b, c))
+        assert _same(out, _every_triple(A, b, c)[0])
