@@ -321,7 +321,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     seg = obj.segments
     L = obj.size
     c = np.asarray(c0, dtype=float).copy()
-    d, p, t = seg.closest(c)
+    d, px, py, t = seg.closest_columns(c)
     r = float(d.min())
     rho = rho0
     # the last vertex's rows as keys: segment ids, box k as -1 - k
@@ -331,13 +331,14 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     while it < max_iter:
         it += 1  # noqa: B007 (returned)
         J = _select(d, t, seg.next, r, 3.0 * rho)
-        u = (c - p[J]) / d[J][:, None]
+        pJ = np.column_stack((px[J], py[J]))
+        u = (c - pJ) / d[J][:, None]
         nJ = len(J)
         A = np.zeros((nJ + 4, 3))
         b = np.zeros(nJ + 4)
         A[:nJ, :2] = -u
         A[:nJ, 2] = 1.0
-        b[:nJ] = -(u * p[J]).sum(axis=1)
+        b[:nJ] = -(u * pJ).sum(axis=1)
         A[nJ:, :2] = [[1, 0], [-1, 0], [0, 1], [0, -1]]
         b[nJ:] = [c[0] + rho, rho - c[0], c[1] + rho, rho - c[1]]
         rows = None
@@ -354,7 +355,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
         warm = None if vrows is None else \
             [int(J[i]) if i < nJ else nJ - 1 - i for i in map(int, vrows)]
         cn = v[:2]
-        dn, pn, tn = seg.closest(cn)
+        dn, pxn, pyn, tn = seg.closest_columns(cn)
         rn = float(dn.min())
         step = float(np.abs(cn - c).max())
         if rn < r - 1e-14 * L:  # numerical trouble: never go downhill
@@ -365,7 +366,7 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
             continue
         hit_box = warm is not None and min(warm) < 0
         gain = rn - r
-        c, d, p, t, r = cn, dn, pn, tn, rn
+        c, d, px, py, t, r = cn, dn, pxn, pyn, tn, rn
         rho = 4.0 * rho if hit_box else max(4.0 * step, 1e-15 * L)
         if step <= 1e-15 * L and not hit_box:
             break

@@ -86,3 +86,22 @@ def test_the_most_violated_rows_are_a_stable_sorts_first():
         n, m = int(rng.integers(1, 400)), int(rng.integers(1, 20))
         v = rng.integers(0, 4, n).astype(float) if it % 2 else -rng.random(n)
         assert exact._most(v, m).tolist() == np.argsort(v, kind="stable")[:m].tolist()
+
+
+@pytest.mark.parametrize("name", ("noisy_star_1000", "square_with_hole", "fig3_2a_arcs"))
+def test_the_closest_points_by_column_are_closests(name):
+    """The SLP's distances (``Segments.closest_columns``) are :meth:`Segments.closest`'s
+    to the bit, on the object and on a copy 1e6 m away, at points inside, outside, on
+    vertices and on edges."""
+    for obj in (go.as_object(name), go.as_object(name).transformed(1.0, (1e6, -3e5))):
+        seg = obj.segments
+        rng = np.random.default_rng(5)
+        lo, hi = obj.bounds[:2], obj.bounds[2:]
+        pts = np.r_[lo - 0.2 * (hi - lo) + rng.random((30, 2)) * 1.4 * (hi - lo),
+                    seg.a[:5], seg.a[:5] + 0.5 * seg.d[:5]]
+        for c in pts:
+            d, p, t = seg.closest(c)
+            dc, px, py, tc = seg.closest_columns(c)
+            assert dc.tobytes() == d.tobytes() and tc.tobytes() == t.tobytes()
+            assert px.tobytes() == p[:, 0].copy().tobytes()
+            assert py.tobytes() == p[:, 1].copy().tobytes()
