@@ -278,11 +278,27 @@ def _step_lp(A, b, c_ref, warm_rows):
     return _highs(A, b)
 
 
+def _stable_order(x: np.ndarray) -> np.ndarray:
+    """``np.argsort(x, kind="stable")`` of values ``x`` without NaN: on many values by
+    numpy's default (unstable, faster) sort, then each value's rank among the distinct
+    ones and its index as one integer key, which no two share, so that any sort of the
+    keys gives the stable order."""
+    n = len(x)
+    if n < 256:
+        return np.argsort(x, kind="stable")
+    o = np.argsort(x)
+    xs = x[o]
+    rank = np.empty(n, dtype=np.int64)
+    rank[0] = 0
+    np.cumsum(xs[1:] != xs[:-1], out=rank[1:])
+    return o[np.argsort(rank * n + o)]
+
+
 def _select(d, t, nxt, r, band):
     """Features within ``band`` of the radius, nearest first, one per closest point
     (two edges whose closest point is their shared vertex give the same plane)."""
     idx = np.flatnonzero(d <= r + band)
-    idx = idx[np.argsort(d[idx], kind="stable")]
+    idx = idx[_stable_order(d[idx])]
     if len(idx) > 1:
         ti = t[idx]
         # key: the segment for interior points and starts; the next one for ends

@@ -105,3 +105,13 @@ def test_the_closest_points_by_column_are_closests(name):
             assert dc.tobytes() == d.tobytes() and tc.tobytes() == t.tobytes()
             assert px.tobytes() == p[:, 0].copy().tobytes()
             assert py.tobytes() == p[:, 1].copy().tobytes()
+
+
+def test_the_stable_order_is_a_stable_sorts():
+    """``_stable_order``: numpy's stable argsort, on values with many ties (the band's
+    distances: a vertex is the closest point of both its edges), signed zeros, and none."""
+    rng = np.random.default_rng(13)
+    for n in (1, 2, 255, 256, 257, 1000, 5000):
+        for x in (rng.random(n), rng.integers(0, 7, n).astype(float),
+                  np.round(rng.random(n), 2), np.where(rng.random(n) < 0.5, -0.0, 0.0)):
+            assert exact._stable_order(x).tolist() == np.argsort(x, kind="stable").tolist()
