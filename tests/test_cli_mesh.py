@@ -64,6 +64,9 @@ def test_a_mesh_in_millimetres_gets_the_hint(stl_mm, captured, capsys):
 @pytest.mark.parametrize("argv", [["mic", "{mesh}"], ["closure", "{mesh}"],
                                   ["grasp", "triangle_345", "--units", "mm"],
                                   ["grasp", "triangle_345", "--require-stable"],
+                                  ["grasp", "triangle_345", "--hand", "barrett", "--units", "mm"],
+                                  ["grasp", "triangle_345", "--hand", "barrett",
+                                   "--require-stable"],
                                   ["grasp", "{mesh}", "--units", "furlong"],
                                   ["grasp", "{mesh}", "--task", "no_such_task"]])
 def test_every_refusal_is_one_line_and_exit_2(stl_mm, capsys, argv):

@@ -44,7 +44,10 @@ def test_the_main_job_prints_what_the_readme_shows(monkeypatch):
     with contextlib.redirect_stdout(buf):
         assert main(["grasp", *argv]) == 0
     got = buf.getvalue()
-    for want_line, got_line in zip(shown.splitlines(), got.splitlines(), strict=True):
+    # run without --plot: the block's last line, the figure's, is left out
+    want = [ln for ln in shown.splitlines() if not ln.startswith("figure written to ")]
+    assert len(want) == len(shown.splitlines()) - 1, "the block shows the figure's line"
+    for want_line, got_line in zip(want, got.splitlines(), strict=True):
         assert re.sub(r"-?\d+(?:\.\d+)?", "#", want_line) == \
             re.sub(r"-?\d+(?:\.\d+)?", "#", got_line), (want_line, got_line)
         # finger labels and indices (0, 1, 2) are left out, the rest compared as multisets:

@@ -55,7 +55,8 @@ def _common(p, obj=True, solver=True):
                                       "a mesh (.stl, .obj, .ply, .glb) or a YCB name")
     if solver:
         p.add_argument("--solver", default=None, type=solver_name,
-                       help="solver backend (default clarabel; 'graspopt solvers' lists them)")
+                       help="solver backend (default: clarabel for LPs and SOCPs, daqp for QPs of "
+                            "at most 100,000 entries in A; 'graspopt solvers' lists them)")
     p.add_argument("--json", default=None, metavar="OUT",
                    help="also write the results as JSON to OUT ('-': JSON only, to stdout)")
     return p

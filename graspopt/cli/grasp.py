@@ -94,10 +94,21 @@ def _hand(args):
     return hand
 
 
+def _refuse_mesh_flags(args) -> None:
+    """``--units`` and ``--require-stable`` on a polygon (any hand): refused, not ignored."""
+    for flag, given in (("--units", args.units), ("--require-stable", args.require_stable)):
+        if given:  # a polygon gives its units in its file; stability is the mesh route's
+            raise InvalidInputError(f"{flag} applies to meshes only; a polygon file gives "
+                                    'its length unit in its "units" field' if flag == "--units"
+                                    else f"{flag} applies to meshes only (the 6-D check of "
+                                    "the true contacts)")
+
+
 def _run_hand(args, hand) -> int:
     """``graspopt grasp POLYGON --hand NAME|FILE``: the loop with that hand; exit code."""
     from ..pipeline import run_pipeline
 
+    _refuse_mesh_flags(args)
     obj = load_object(args.object)
     task = load_task_file(args.task) if args.task else None
     check_solver(args.solver, ["lp", "qp" if _planar(task) else "socp"],
@@ -158,12 +169,7 @@ def run_grasp(args) -> int:
     if is_mesh_argument(args.object):  # a mesh (.stl, .obj, .ply, .glb, a YCB name): 3-D
         return run_grasp_mesh(args)
 
-    for flag, given in (("--units", args.units), ("--require-stable", args.require_stable)):
-        if given:  # a polygon gives its units in its file; stability is the mesh route's
-            raise InvalidInputError(f"{flag} applies to meshes only; a polygon file gives "
-                                    'its length unit in its "units" field' if flag == "--units"
-                                    else f"{flag} applies to meshes only (the 6-D check of "
-                                    "the true contacts)")
+    _refuse_mesh_flags(args)
     check_out(args.plot, "--plot", FIGURE_TYPES)
     obj = load_object(args.object)
     task = load_task_file(args.task) if args.task else None
