@@ -370,15 +370,14 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
 def _ramp(x) -> dict:
     """A weight ramp's numbers (:class:`graspopt.sim.hand_mesh_ramp.HandRamp`)."""
     return {"sim": x.simulated, "pred": x.predicted, "err": x.error, "trigger": x.trigger,
-            "flags": list(x.flags), "protocol": x.protocol}
+            "flags": list(x.flags), "protocol": x.protocol, "censored": x.censored}
 
 
 def _ramp_note(x) -> str:
     """A weight ramp in words: the multiples of the weight at slip, and its flags."""
     if x.slip is None:
-        return f"not simulated ({x.reason}; predicted {x.predicted:.3g} weights)"
-    return (f"({x.protocol}) simulated {x.simulated:.4g} / predicted {x.predicted:.4g} "
-            f"weights ({x.error:+.1%}, {x.trigger}; the object moved "
+        return x.describe()
+    return (f"({x.protocol}) {x.describe()[:-1]}; the object moved "
             f"{x.slip.settled_motion * 1e3:.2g} mm in the second settling under its weight)"
             + "".join(f"; ramp flag: {f}" for f in x.flags))
 

@@ -140,3 +140,32 @@ def test_each_cause_is_named_and_none_is_unexplained(error):
     # the model's own contacts at the cone too: the detector's start is the model's
     at_cone = {"start_cone_use": 0.995, "model_start_use": 1.0}
     assert ramp_flags(error, {**CLEAN, **at_cone})[0].startswith("unexplained")
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_ramp_held_to_its_end_is_reported_as_censored(seed):
+    """A ramp that reaches its upper end with no slip (trigger ``none``): its multiple is a
+    lower bound, ``held_to`` (the weight plus the last load, in weights), and its error
+    the bound's (finite), worded as held to the ramp's end; a ramp that slipped is not."""
+    from graspopt.sim.hand_mesh_ramp import WEIGHT_DOWN, HandRamp
+    from graspopt.sim.slip import SlipResult
+
+    rng = np.random.default_rng(seed)
+    w, s_p = rng.uniform(1.0, 5.0), rng.uniform(1.0, 20.0)
+    end = 2.5 * s_p * rng.uniform(1.0, 1.01)
+    held = HandRamp(WEIGHT_DOWN, w, SlipResult(WEIGHT_DOWN, "fixed", s_p, float("inf"),
+                                               "none", 1e-6, end), s_p)
+    assert held.censored and held.simulated == float("inf")
+    assert held.held_to == pytest.approx(1.0 + end / w)
+    pred = 1.0 + s_p / w
+    assert held.predicted == pytest.approx(pred)
+    assert held.error == pytest.approx((1.0 + end / w) / pred - 1.0)
+    assert np.isfinite(held.error) and held.error > 0.10
+    assert "held to the ramp's end" in held.describe() and "at least" in held.describe()
+    assert held.to_dict()["censored"] is True
+    s_sim = 0.9 * s_p
+    slip = HandRamp(WEIGHT_DOWN, w, SlipResult(WEIGHT_DOWN, "fixed", s_p, s_sim,
+                                               "friction cone", 1e-6, s_sim), s_p)
+    assert not slip.censored
+    assert slip.error == pytest.approx((1.0 + s_sim / w) / pred - 1.0)
+    assert "held to" not in slip.describe()

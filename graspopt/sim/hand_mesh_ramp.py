@@ -144,29 +144,58 @@ class HandRamp:
     @property
     def simulated(self) -> float:
         """The simulated load along ``d`` at slip, in weights (``inf``: held to the end of
-        the ramp, nan: not run)."""
+        the ramp, :attr:`censored`; nan: not run)."""
         if self.slip is None:
             return float("nan")
         return self.base + self.slip.simulated / self.weight
 
     @property
+    def censored(self) -> bool:
+        """The ramp reached its upper end (``stop`` times the predicted added load,
+        :data:`~graspopt.sim.slip.SLIP_DEFAULTS`) with no slip: the simulated multiple
+        is only known to be at least :attr:`held_to`."""
+        return self.slip is not None and self.slip.trigger == "none"
+
+    @property
+    def held_to(self) -> float:
+        """The load along ``d`` at the ramp's last step, in weights (nan: not run): the
+        simulated multiple's lower bound where the ramp is :attr:`censored`."""
+        if self.slip is None:
+            return float("nan")
+        return self.base + self.slip.max_load / self.weight
+
+    @property
     def error(self) -> float:
-        """``simulated / predicted - 1`` of the multiples (nan: not run or no prediction)."""
+        """``simulated / predicted - 1`` of the multiples (nan: not run or no prediction);
+        for a :attr:`censored` ramp the lower bound ``held_to / predicted - 1`` (the miss
+        is at least that)."""
         p = self.predicted
         if self.slip is None or not (np.isfinite(p) and p > 0):
             return float("nan")
-        return self.simulated / p - 1.0
+        return (self.held_to if self.censored else self.simulated) / p - 1.0
 
     @property
     def trigger(self) -> str:
         """The slip detector's trigger (``"not run"`` when not simulated)."""
         return "not run" if self.slip is None else self.slip.trigger
 
+    def describe(self) -> str:
+        """The ramp in words: the simulated and predicted multiples, the error and the
+        trigger; a :attr:`censored` one as held to the ramp's end, the error its bound."""
+        if self.slip is None:
+            return f"not simulated ({self.reason}; predicted {self.predicted:.4g} weights)"
+        if self.censored:
+            return (f"held to the ramp's end {self.held_to:.4g} / predicted "
+                    f"{self.predicted:.4g} weights (at least {self.error:+.1%}, no slip)")
+        return (f"simulated {self.simulated:.4g} / predicted {self.predicted:.4g} weights "
+                f"({self.error:+.1%}, {self.trigger})")
+
     def to_dict(self) -> dict:
         """Plain numbers (the shared encoder's input)."""
         return {"direction": self.direction, "weight": self.weight,
                 "predicted": self.predicted, "simulated": self.simulated,
                 "error": self.error, "trigger": self.trigger, "reason": self.reason,
+                "censored": self.censored, "held_to": self.held_to,
                 "flags": list(self.flags), "diagnosis": self.diagnosis,
                 "protocol": self.protocol}
 
@@ -189,7 +218,7 @@ def _loads(weight: float, d: np.ndarray, com: np.ndarray, s: np.ndarray) -> np.n
 def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
                      mass: float, com: object, kp: object = None,
                      tol: float = RAMP_TOL, criterion: str = "cone",
-                     locked: object = None) -> float:
+                     locked: object = None, limits: object = None) -> float:
     """The servo model's added load ``s`` (N) along ``direction`` on top of the weight at
     which it first loses the grasp (module docstring).
 
@@ -217,6 +246,10 @@ def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
         sliding contacts loses it (module docstring).
     locked : array_like (n_joints,) of bool, optional
         Joints held at their range limit (:func:`~graspopt.sim.hand_servo.servo_forces`).
+    limits : LimitSprings, optional
+        Joints resting on a range limit as one-sided springs
+        (:func:`~graspopt.sim.hand_servo.limit_springs`; MuJoCo's limit stiffness,
+        :func:`~graspopt.sim.hand_scene.limit_stiffness`).
 
     Returns
     -------
@@ -234,7 +267,7 @@ def servo_ramp_scale(hand, placement, grasp, torques: object, direction: object,
 
     def held(s: float) -> bool:
         sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u,
-                          _loads(w, d, c, np.array([s])), kp, locked)
+                          _loads(w, d, c, np.array([s])), kp, locked, limits)
         return bool(sv.held[0]) and (crit == "held" or not sv.sliding[0])
 
     if not held(0.0):
@@ -268,28 +301,34 @@ def limit_joints(hand, placement, grasp, torques: object, load: object,
 
 
 def _diagnose(hand, placement, grasp, u: np.ndarray, d: np.ndarray, mass: float,
-              com: np.ndarray, s_p: float, half: float, kp: object) -> dict:
+              com: np.ndarray, s_p: float, half: float, kp: object,
+              limits: object = None) -> dict:
     """The model's side of the flags (:func:`ramp_flags`) at the predicted load ``s_p``:
     its motion of the centre of mass (m), the joints the load pushes into their limits,
-    the multiples (weights) with them locked and with sliding contacts; its largest
-    friction use under the weight alone."""
+    the multiples (weights) with them locked, with no limit (``free``) and with sliding
+    contacts; its largest friction use under the weight alone."""
     from .hand_servo import servo_forces
 
     w = mass * G
     W = _loads(w, d, com, np.array([s_p]))
     sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u,
-                      np.r_[_loads(w, d, com, np.zeros(1)), W], kp)
+                      np.r_[_loads(w, d, com, np.zeros(1)), W], kp, limits=limits)
     dp, dth = sv.motion[1, :3], sv.motion[1, 3:]
     base = float(WEIGHT_DOWN @ d)
     lock = limit_joints(hand, placement, grasp, u, W[0], kp)
+    if limits is not None:
+        lock |= np.abs(sv.limit_torque[1]) > 0
     s_l = (servo_ramp_scale(hand, placement, grasp, u, d, mass, com, kp, locked=lock)
            if lock.any() else float("nan"))
-    s_h = servo_ramp_scale(hand, placement, grasp, u, d, mass, com, kp, criterion="held")
+    s_f = (servo_ramp_scale(hand, placement, grasp, u, d, mass, com, kp)
+           if limits is not None and np.any(limits.side) else s_p)
+    s_h = servo_ramp_scale(hand, placement, grasp, u, d, mass, com, kp, criterion="held",
+                           limits=limits)
     return {"model_motion": float(np.linalg.norm(dp + np.cross(dth, com))
                                   + half * np.linalg.norm(dth)),
             "limit_joints": [hand.joint_names[j] for j in np.flatnonzero(lock)],
             "locked": base + s_l / w, "predicted": base + s_p / w, "held": base + s_h / w,
-            "model_start_use": float(sv.friction_use[0])}
+            "free": base + s_f / w, "model_start_use": float(sv.friction_use[0])}
 
 
 def ramp_flags(error: float, diagnosis: dict) -> tuple:
@@ -400,6 +439,8 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
         Not simulated (``slip`` None) when the model loses the weight alone or holds the
         ramp without bound.
     """
+    from .hand_scene import limit_stiffness
+    from .hand_servo import limit_springs
     from .mesh3d import apply_wrench_6d, pose_6d
 
     d = _unit(direction)
@@ -408,8 +449,9 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     msh = scene.obj
     com = msh.center_mass(hull=not msh.watertight)
     pr = as_choice("protocol", protocol, ("cone", "motion"))
+    lims = limit_springs(scene.hand, scene.placement, limit_stiffness(scene), LIMIT_TOL)
     s_p = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com, kp,
-                           criterion="cone" if pr == "cone" else "held")
+                           criterion="cone" if pr == "cone" else "held", limits=lims)
     if not (np.isfinite(s_p) and s_p > 0):
         why = ("the servo model loses the weight alone" if s_p == 0 else
                "the servo model holds the ramp without bound")
@@ -445,7 +487,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
             "start_cone_use": float(step[1]),
             "tip_depth": float(np.max(tip_depth)) if tip_depth is not None else 0.0,
             **_diagnose(scene.hand, scene.placement, grasp, u, d, scene.mass, com, s_p,
-                        0.5 * msh.size, kp)}
+                        0.5 * msh.size, kp, lims)}
     return HandRamp(d, w, res, s_p, flags=ramp_flags(out.error, diag), diagnosis=diag,
                     protocol=pr)
 

@@ -309,10 +309,7 @@ class HandSimReport:
                          f"({r.error:+.2%}, {r.trigger})")
         for r in self.ramp:
             lines.append(f"  ramp along {np.round(r.direction, 3).tolist()} "
-                         f"({getattr(r, 'protocol', 'cone')}): " + (
-                f"simulated {r.simulated:.4g} / predicted {r.predicted:.4g} weights "
-                f"({r.error:+.2%}, {r.trigger})" if r.slip is not None else
-                f"not simulated ({r.reason}; predicted {r.predicted:.4g} weights)"))
+                         f"({getattr(r, 'protocol', 'cone')}): {r.describe()}")
             lines += [f"    ramp flag: {f}" for f in getattr(r, "flags", ())]
         if self.shake is not None:
             lines.append(f"  shake: {'PASSED' if self.shake.passed else 'failed'} "

@@ -62,7 +62,7 @@ from ..hand import Placement
 from .model import CONTACT, local_object_mjcf, xml_numbers
 
 __all__ = ["HandScene", "build_hand_scene", "check_placement", "contact_points", "SERVO",
-           "HAND_CONTACT", "PLACEMENT_TOL"]
+           "HAND_CONTACT", "PLACEMENT_TOL", "limit_stiffness"]
 
 #: The servo's gains (module docstring): full-torque deflection of a hinge (rad) and of
 #: a slide (m), and the damping ratio.
@@ -293,6 +293,39 @@ def _gains(m, d, hand, dof: np.ndarray, mujoco) -> tuple[np.ndarray, np.ndarray]
     kp = np.asarray(hand.torque_limits, dtype=float) / defl
     kd = 2 * SERVO["zeta"] * np.sqrt(kp * np.diag(M)[dof])
     return kp, kd
+
+
+def limit_stiffness(scene) -> np.ndarray:
+    """MuJoCo's range-limit stiffness per hand joint ``(n_joints,)`` (N m/rad; N/m for
+    slides; 0 for an unlimited joint), from the scene's own values.
+
+    A joint pushed ``r`` into its limit is a soft constraint: at rest (no velocity, no
+    acceleration) MuJoCo's constraint force is ``R^-1 a_ref = k d r / ((1 - d) A)``, with
+    ``k = d / (d_max^2 t_c^2 zeta^2)`` (``solreflimit = (t_c, zeta)``, the time constant
+    at least twice the step unless ``refsafe`` is disabled), the impedance ``d``
+    (``solimplimit``) and ``A`` the joint's ``dof_invweight0`` (the constraint's
+    approximate inverse inertia). Beyond the impedance's width (``solimplimit[2]``, 1 mm
+    or 1 mrad by default) ``d = d_max`` and the limit is the linear spring
+    ``1 / (t_c^2 zeta^2 (1 - d_max) A)``, returned here (the width's share of a deflection
+    neglected). A negative ``solreflimit`` ``(-k', -b')`` gives ``k = k' / d_max^2``
+    (``k' / ((1 - d_max) A)``). Checked against MuJoCo on a single joint pushed into
+    its limit in ``tests/test_hand_servo.py``.
+    """
+    import mujoco
+
+    m = scene.model
+    dof = np.asarray(scene.joint_dof, dtype=int)
+    jnt = m.dof_jntid[dof]
+    tc, zeta = m.jnt_solref[jnt, 0].copy(), m.jnt_solref[jnt, 1]
+    dmax = np.clip(m.jnt_solimp[jnt, 1], 1e-4, 1.0 - 1e-4)
+    iw = m.dof_invweight0[dof]
+    safe = not (m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_REFSAFE)
+    pos = tc > 0
+    tcs = np.where(pos & safe, np.maximum(tc, 2.0 * m.opt.timestep), tc)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = np.where(pos, 1.0 / (dmax ** 2 * tcs ** 2 * zeta ** 2), -tc / dmax ** 2)
+        out = k * dmax ** 2 / ((1.0 - dmax) * iw)
+    return np.where(m.jnt_limited[jnt].astype(bool), out, 0.0)
 
 
 # size: one scene assembled step by step (root, object, hand attached, edits, indices)

@@ -51,7 +51,7 @@ from ..hand.protocol import contact_model_of
 from .hand_scene import SERVO
 
 __all__ = ["ServoForces", "servo_gains", "servo_forces", "servo_pushes", "shake_torques",
-           "ShakeTorques",
+           "ShakeTorques", "LimitSprings", "limit_springs",
            "push_flags", "SQUEEZES", "SHAKE_MARGIN", "SINGULAR"]
 
 
@@ -148,13 +148,48 @@ def _tangents(n: np.ndarray) -> np.ndarray:
 
 
 def _solve(A: np.ndarray, rhs: np.ndarray, k: int, n: int, Nn: np.ndarray, mu: np.ndarray,
-           sliding: dict) -> np.ndarray:
+           sliding: dict, rho: float = 1.0) -> np.ndarray:
     """One load's solution with the contacts of ``sliding`` (``{j: unit tangent}``) sliding:
-    their two tangential compatibility rows replaced by ``f_t = mu f_n t``."""
+    their two tangential compatibility rows replaced by ``f_t = mu f_n t``; the internal
+    forces the rigid model leaves undetermined the least (:func:`_least_internal`)."""
     A = A.copy()
     _solve_rows(A, k, n, Nn, mu, sliding)
     r, c = _scales(A)
-    return c * np.linalg.lstsq(A * r[:, None] * c, r * rhs, rcond=None)[0]
+    As = A * r[:, None] * c
+    z = c * np.linalg.lstsq(As, r * rhs, rcond=None)[0]
+    return _least_internal(As, c, z, k, n, rho)
+
+
+def _least_internal(As: np.ndarray, c: np.ndarray, z: np.ndarray, k: int, n: int,
+                    rho: float) -> np.ndarray:
+    """``z`` with its undetermined internal forces the least.
+
+    Where the equilibrated matrix ``As`` (columns scaled by ``c``) is singular beyond
+    :data:`SINGULAR`, its null vectors that carry contact forces are internal forces
+    that no equation of the rigid model decides: a self-balanced pair of torsions about
+    two nearly collinear normals with the shear couple their misalignment needs (a jaw of
+    two slides with soft pads, which no joint twists), or forces no joint's deflection
+    sees. Along the null vectors that move nothing (no object motion, no joint
+    deflection) the component is chosen to make ``sum |f_j|^2 + (m_j / rho)^2`` (N^2)
+    least, the limit of a regularised (compliant) contact solve such as MuJoCo's; a null
+    vector that moves something (a mechanism, e.g. after contacts slide) is left as the
+    least-squares solve gives it. A regular matrix's solution is returned unchanged.
+    """
+    _, S, Vt = np.linalg.svd(As)
+    if S[-1] > S[0] / SINGULAR:
+        return z
+    V = Vt[S <= S[0] / SINGULAR].T  # null vectors (scaled)
+    _, Sm, Qt = np.linalg.svd(V[:6 + n], full_matrices=True)  # those moving nothing
+    rank = int(np.sum(Sm > 1e-8))
+    if rank == V.shape[1]:
+        return z
+    N = c[:, None] * (V @ Qt[rank:].T)  # pure internal forces, in the model's units
+    w = np.zeros(len(z))
+    w[6 + n:6 + n + 3 * k] = 1.0
+    w[6 + n + 3 * k:] = 1.0 / rho ** 2
+    Nw = N * w[:, None]
+    a = np.linalg.lstsq(N.T @ Nw, -(Nw.T @ z), rcond=None)[0]
+    return z + N @ a
 
 
 def _scales(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -204,10 +239,55 @@ def _use(f: np.ndarray, Nn: np.ndarray, mu: np.ndarray, m: np.ndarray | None = N
     return fn, ftv, use
 
 
-# size: the sticking solve, then the slipping contacts released one round at a time
+@dataclass(frozen=True, eq=False)
+class LimitSprings:
+    """Joints resting on a range limit, each a one-sided spring (:func:`servo_forces`).
+
+    Attributes
+    ----------
+    side : ndarray (n_joints,) of int
+        ``+1`` at the upper end of its range, ``-1`` at the lower, ``0`` not at a limit.
+    stiffness : ndarray (n_joints,)
+        The limit's stiffness once pushed into it (N m/rad; N/m for slides; MuJoCo's,
+        :func:`graspopt.sim.hand_scene.limit_stiffness`).
+    """
+
+    side: np.ndarray
+    stiffness: np.ndarray
+
+
+def limit_springs(hand, placement, stiffness: object, tol: float = 1e-4) -> LimitSprings:
+    """The joints of ``placement`` within ``tol`` (rad; m for slides) of an end of their
+    range, as one-sided springs of ``stiffness`` ``(n_joints,)`` (N m/rad; N/m)."""
+    lo, hi = np.asarray(hand.joint_range, dtype=float).T
+    q = np.asarray(placement.q, dtype=float)
+    side = np.where(q >= hi - tol, 1, np.where(q <= lo + tol, -1, 0))
+    kl = np.broadcast_to(np.asarray(stiffness, dtype=float), q.shape).copy()
+    return LimitSprings(side=np.where(kl > 0, side, 0).astype(int), stiffness=kl)
+
+
+def _sliding_solve(A: np.ndarray, rhs: np.ndarray, k: int, n: int, Nn: np.ndarray,
+                   muv: np.ndarray, use_of, rho: float = 1.0) -> tuple:
+    """One load's sticking solve, then the contact farthest outside its cone released to
+    slide, one a round (at most ``k``): ``(z, sliding, sticking friction use)``."""
+    sliding: dict = {}
+    z = _solve(A, rhs, k, n, Nn, muv, sliding, rho)
+    fu = float(np.max(use_of(z)[2]))
+    for _ in range(k):
+        fn, ftv, use = use_of(z)
+        over = np.where([j not in sliding and fn[j] > 0 for j in range(k)], use, 0.0)
+        if not np.max(over) > 1.0:
+            break
+        j = int(np.argmax(over))  # the most loaded contact slides first
+        sliding[j] = ftv[j] / max(np.linalg.norm(ftv[j]), 1e-300)
+        z = _solve(A, rhs, k, n, Nn, muv, sliding, rho)
+    return z, sliding, fu
+
+
+# size: the limit springs' active set around the sliding solve, per load
 def servo_forces(hand, placement, points: object, normals: object, mu: object,
                  torques: object, loads: object, kp: object = None,
-                 locked: object = None) -> ServoForces:
+                 locked: object = None, limits: LimitSprings | None = None) -> ServoForces:
     """The servo model's contact forces for each load (module docstring).
 
     The contact whose sticking force is farthest outside its cone slides (its tangential
@@ -232,6 +312,14 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     locked : array_like (n_joints,) of bool, optional
         Joints held at their range limit (``dq_i = 0``: the limit's constraint carries
         ``(T f)_i - u_i``, ``limit_torque``; the servo gives ``u_i``). Default none.
+    limits : LimitSprings, optional
+        Joints resting on a range limit as one-sided springs (:func:`limit_springs`): a
+        joint whose deflection goes into its limit (``side * dq > 0``) is resisted by the
+        servo and the limit's stiffness in parallel (``T f + (K_p + K_l) dq = u``), one
+        going out of it by the servo alone; the active set is found per load on the
+        sticking solve (a complementarity: at most ``n_joints + 1`` rounds), then kept
+        through the sliding rounds above. ``limit_torque`` is then ``-K_l dq`` on the
+        active joints. Default none.
 
     Returns
     -------
@@ -256,7 +344,18 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
                                                 for j in range(k)]), placement)
           if soft else None)
     lock = np.zeros(n, bool) if locked is None else np.asarray(locked, dtype=bool)
-    A = _system(T, P, K, Tt, Nn, lock)
+    side = np.zeros(n, int) if limits is None else np.asarray(limits.side, dtype=int)
+    kl = np.zeros(n) if limits is None else np.asarray(limits.stiffness, dtype=float)
+    cache: dict = {}
+
+    def system(active: np.ndarray) -> np.ndarray:
+        key = tuple(np.flatnonzero(active))
+        if key not in cache:
+            cache[key] = _system(T, P, K + np.where(active, kl, 0.0), Tt, Nn, lock)
+        return cache[key]
+
+    none = np.zeros(n, bool)
+    A = system(none)
     fs = slice(6 + n, 6 + n + 3 * k)
 
     def use_of(z: np.ndarray) -> tuple:
@@ -265,35 +364,35 @@ def servo_forces(hand, placement, points: object, normals: object, mu: object,
     m = len(W)
     F, Z = np.zeros((m, k, 3)), np.zeros((m, A.shape[0]))
     fu, held, slide = np.zeros(m), np.zeros(m, bool), []
+    act_all = np.zeros((m, n), bool)
     lim = np.asarray(hand.torque_limits, dtype=float)
     for i in range(m):
         rhs = np.zeros(A.shape[0])
         rhs[3 * k:3 * k + n] = np.where(lock, 0.0, u)
         rhs[3 * k + n:3 * k + n + 6] = -W[i]
-        sliding: dict = {}
-        z = _solve(A, rhs, k, n, Nn, muv, sliding)
-        fu[i] = float(np.max(use_of(z)[2]))
-        for _ in range(k):
-            fn, ftv, use = use_of(z)
-            over = np.where([j not in sliding and fn[j] > 0 for j in range(k)], use, 0.0)
-            if not np.max(over) > 1.0:
+        active = none
+        for _ in range(n + 1 if side.any() else 0):  # the limits the sticking solve
+            # pushes into, to a fixed set
+            z = _solve(system(active), rhs, k, n, Nn, muv, {}, rho if soft else 1.0)
+            new = (side != 0) & (side * z[6:6 + n] > 0) & ~lock
+            if np.array_equal(new, active):
                 break
-            j = int(np.argmax(over))  # the most loaded contact slides first
-            sliding[j] = ftv[j] / max(np.linalg.norm(ftv[j]), 1e-300)
-            z = _solve(A, rhs, k, n, Nn, muv, sliding)
+            active = new
+        z, sliding, fu[i] = _sliding_solve(system(active), rhs, k, n, Nn, muv, use_of,
+                                           rho if soft else 1.0)
         fn, _, use = use_of(z)
         tau_i = u - z[6:6 + n] * K
-        solved = _residual(A, z, rhs, k, n, Nn, muv, sliding) <= 1e-8
+        solved = _residual(system(active), z, rhs, k, n, Nn, muv, sliding) <= 1e-8
         stick = [j for j in range(k) if j not in sliding]
         # every contact sliding: nothing holds the object's slide through the grasp
         held[i] = bool(solved and stick and np.all(fn > 0) and np.all(use[stick] <= 1.0 + 1e-9)
                        and np.all(np.abs(tau_i) <= lim))
-        F[i], Z[i] = z[fs].reshape(k, 3), z
+        F[i], Z[i], act_all[i] = z[fs].reshape(k, 3), z, active
         slide.append(tuple(sorted(sliding)))
     fn = np.einsum("mkc,kc->mk", F, Nn)
     tau = u - Z[:, 6:6 + n] * K
     joint = F.reshape(m, -1) @ T.T + (Z[:, 6 + n + 3 * k:] @ Tt.T if soft else 0.0)
-    limit_tau = np.where(lock, joint - u, 0.0)
+    limit_tau = np.where(lock, joint - u, 0.0) - np.where(act_all, kl * Z[:, 6:6 + n], 0.0)
     return ServoForces(forces=F, normal=fn, friction_use=fu, torques=tau,
                        torque_use=np.max(np.abs(tau) / lim, axis=1), motion=Z[:, :6],
                        held=held, condition=float(np.linalg.cond(A * _scales(A)[0][:, None]
