@@ -169,3 +169,16 @@ def test_a_ramp_held_to_its_end_is_reported_as_censored(seed):
     assert not slip.censored
     assert slip.error == pytest.approx((1.0 + s_sim / w) / pred - 1.0)
     assert "held to" not in slip.describe()
+
+
+@pytest.mark.parametrize("sim", [21.0, 26.2, 100.0, 17.0, 200.0])
+def test_a_range_limit_is_the_cause_only_within_the_limit_models_span(sim):
+    """Joints at a limit, the model free of it 20.8, with the soft limit 32.6 (the
+    prediction), locked 161.6 weights: the limit named as the cause exactly where the
+    simulated multiple lies in [20.8, 161.6]."""
+    rec = {**CLEAN, "limit_joints": ["f1_j2"], "free": 20.8, "predicted": 32.6,
+           "locked": 161.6}
+    (flag,) = ramp_flags(sim / 32.6 - 1.0, rec)
+    assert ("range limit" in flag) == (20.8 <= sim <= 161.6)
+    narrow = {**rec, "free": 32.0, "locked": 33.0}  # the limit moves nothing: no cause
+    assert ramp_flags(26.2 / 32.6 - 1.0, narrow)[0].startswith("unexplained")

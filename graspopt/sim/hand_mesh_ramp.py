@@ -22,8 +22,10 @@ multiple of the weight the grasp lets go at, as the MDH's mesh route reports it
 
 The prediction (:func:`servo_ramp_scale`) is the servo model's
 (:func:`graspopt.sim.hand_servo.servo_forces`: rigid sticking contacts, a contact sliding
-where its force leaves its cone, the joints springs about the settled pose), at the same
-commanded torques: the load ``W_0 + s d`` doubled from ``s = m g / 8`` until the model
+where its force leaves its cone, the joints springs about the settled pose, a joint
+resting on a range limit a one-sided spring of MuJoCo's limit stiffness computed from
+the scene's ``solreflimit``, ``solimplimit`` and the joint's ``dof_invweight0``,
+:func:`graspopt.sim.hand_scene.limit_stiffness`), at the same commanded torques: the load ``W_0 + s d`` doubled from ``s = m g / 8`` until the model
 loses it, then bisected to a relative 1e-4 between the last held and the first lost.
 Lost (``criterion="cone"``, the default, the event the detector reads) where a contact's
 sticking force first reaches its cone; ``criterion="held"`` continues past it with that
@@ -45,8 +47,10 @@ creep under the weight before the ramp (the second settling moved the object mor
 :data:`CREEP`), extra contacts (links or the palm on the object during the ramp), tips
 starting inside the mesh's pieces (deeper than :data:`TIP_DEPTH`), joints at a range
 limit that the load pushes into (MuJoCo's soft limit carries torque the model gives the
-servo; the model with them locked, ``servo_forces(locked=)``, is given beside, and the
-flag raised only where that changes the prediction by more than :data:`RAMP_AGREE`), a
+servo; the prediction models it as MuJoCo's soft limit, the model without the limit and
+with the joints locked, ``servo_forces(locked=)``, are given beside, and the flag is
+raised only where the simulated multiple lies within their span and that span exceeds
+:data:`RAMP_AGREE`), a
 fingertip at its cone in MuJoCo under the weight alone as the ramp starts (the model's
 below it: the cone detector reads slip at once), and the model outside its small-motion
 range (its predicted motion of the centre of mass at the
@@ -344,8 +348,10 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
         ``settled_motion`` (m, the second settling), ``extra`` (geom names of contacts
         other than the fingertips' seen during the ramp), ``tip_depth`` (m, the deepest
         fingertip's start in the pieces), ``model_motion`` (m), ``limit_joints``
-        (names), ``locked`` and ``predicted`` (weights: the model with them locked, and
-        not; flagged only where the two differ by more than :data:`RAMP_AGREE`),
+        (names), ``locked``, ``free`` and ``predicted`` (weights: the model with them
+        locked, without the limits and with MuJoCo's soft limits; flagged where the
+        simulated multiple lies within their span and it exceeds :data:`RAMP_AGREE`,
+        :func:`_limit_bound`),
         ``start_cone_use`` (MuJoCo's largest fingertip cone use as the ramp starts) and
         ``model_start_use`` (the model's under the weight alone).
     """
@@ -363,10 +369,12 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
     if g("tip_depth", 0.0) > TIP_DEPTH:
         out.append(f"tips start up to {g('tip_depth') * 1e3:.2g} mm inside the mesh's pieces "
                    f"(over {TIP_DEPTH * 1e3:g} mm): MuJoCo's contacts are not the model's")
-    if g("limit_joints") and not abs(g("locked") / g("predicted", np.nan) - 1) <= RAMP_AGREE:
+    if g("limit_joints") and _limit_bound(error, g):
         out.append(f"joints {', '.join(g('limit_joints'))} at their range limit, pushed into "
-                   "it by the load: MuJoCo's soft limit carries torque the model gives the "
-                   f"servo (the model with them locked: {g('locked'):.4g} weights)")
+                   "it by the load: the simulated multiple lies between the model without "
+                   f"the limit ({g('free', g('predicted')):.4g} weights), with MuJoCo's soft "
+                   f"limit (the prediction, {g('predicted'):.4g}) and with them locked "
+                   f"({g('locked'):.4g}): the limit's stiffness decides it")
     if g("start_cone_use", 0.0) >= START_USE > g("model_start_use", 0.0):
         out.append(f"a fingertip at its cone in MuJoCo under the weight alone (cone use "
                    f"{g('start_cone_use'):.3g} as the ramp starts; the model's largest "
@@ -378,6 +386,21 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
                    f"{MODEL_MOTION * 1e3:g} mm)")
     return tuple(out) or ("unexplained: no creep, extra contact, tip inside the pieces, "
                           "joint at its limit or large model motion found",)
+
+
+def _limit_bound(error: float, g) -> bool:
+    """The range limit as a cause (:func:`ramp_flags`): the model's multiples without the
+    limit, with its soft limit and with the joints locked differ by more than
+    :data:`RAMP_AGREE` and the simulated one (``(1 + error)`` times the predicted) lies
+    within their span; without a model free of the limit (``free``), the locked one's
+    departure from the prediction alone."""
+    pred = g("predicted", np.nan)
+    ends = [x for x in (g("free", np.nan), pred, g("locked", np.nan)) if np.isfinite(x)]
+    if not np.isfinite(g("free", np.nan)):
+        return not abs(g("locked", np.nan) / pred - 1) <= RAMP_AGREE
+    lo, hi = min(ends), max(ends)
+    sim = (1.0 + error) * pred if np.isfinite(error) else np.inf
+    return hi / lo - 1 > RAMP_AGREE and lo <= sim <= hi
 
 
 class _Settled:
@@ -436,8 +459,11 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     Returns
     -------
     HandRamp
-        Not simulated (``slip`` None) when the model loses the weight alone or holds the
-        ramp without bound.
+        Not simulated (``slip`` None) when the model holds the ramp without bound. Where
+        the model loses the weight alone (a predicted multiple of the weight's share
+        alone) the ramp is simulated all the same, its pace and end set by one weight or
+        the model's multiple with sliding contacts, whichever is larger (MuJoCo slipping
+        at once agrees with it).
     """
     from .hand_scene import limit_stiffness
     from .hand_servo import limit_springs
@@ -452,10 +478,14 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     lims = limit_springs(scene.hand, scene.placement, limit_stiffness(scene), LIMIT_TOL)
     s_p = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com, kp,
                            criterion="cone" if pr == "cone" else "held", limits=lims)
-    if not (np.isfinite(s_p) and s_p > 0):
-        why = ("the servo model loses the weight alone" if s_p == 0 else
-               "the servo model holds the ramp without bound")
-        return HandRamp(d, w, None, s_p, why, protocol=pr)
+    if not np.isfinite(s_p):
+        return HandRamp(d, w, None, s_p, "the servo model holds the ramp without bound",
+                        protocol=pr)
+    hint = None
+    if s_p == 0:  # the model loses the weight alone: MuJoCo's ramp still says where
+        s_h = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com,
+                               kp, criterion="held", limits=lims)
+        hint = max(w, s_h if np.isfinite(s_h) else 0.0)
     w0 = w * WEIGHT_DOWN
     dvec = np.r_[d, np.cross(com, d)]
     base = np.r_[w0, np.cross(com, w0)]
@@ -480,7 +510,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     # slip_test's own settling (close 0: the torques on at once, already ramped in) runs
     # free under the weight from the settled grasp; its motion is measured from there
     res = slip_test(_Settled(scene, grasp, u, w0), scene.placement.q, dvec, s_p, u,
-                    law="fixed", pose=pose_6d, load=load, settled=settled,
+                    law="fixed", pose=pose_6d, load=load, settled=settled, scale_hint=hint,
                     **{**(RAMP_OPTS if pr == "cone" else {}), "close": 0.0, **opts})
     out = HandRamp(d, w, res, s_p)
     diag = {"settled_motion": res.settled_motion, "extra": sorted(extra),
