@@ -1,0 +1,173 @@
+"""Checks of the hands' weight-ramp misses (issue 29): each suspected cause switched off in
+MuJoCo or in the model, the same ramp run again, side by side.
+
+1. MuJoCo's range-limit stiffness (:func:`graspopt.sim.hand_scene.limit_stiffness`) on a
+   constructed single finger joint pushed into its limit by a motor: torque over the
+   penetration at rest against the value computed from ``solreflimit``,
+   ``solimplimit`` and ``dof_invweight0``.
+2. Per (hand, mesh, torques) pair: the mesh route (``go.grasp_mesh(mesh, hand=h,
+   max_planes=3)``), the torques (``shake``: :func:`graspopt.sim.hand_servo.shake_torques`,
+   the report's where none fits; ``report``), the servo model's multiples (free of the
+   range limits, with MuJoCo's soft limits as one-sided springs: the prediction, with the
+   limit joints locked), then the cone-protocol weight ramp
+   (:func:`graspopt.sim.hand_mesh_ramp.hand_mesh_ramp`) under MuJoCo variants: ``base``
+   (the scene as built), ``limit off`` (the joints resting on a limit unlimited in MuJoCo,
+   against the model free of the limit), ``stiff contacts`` (every geom's ``solref``
+   0.001 s, the step 0.5 ms), ``slow ramp`` (the slow phase at a fifth of the rate),
+   ``noslip 200`` (``noslip_iterations`` 200, ``noslip_tolerance`` 1e-12) and
+   ``impratio 1000``. Printed per variant: the simulated and predicted multiples, the
+   error, the trigger, the second settling's motion (creep) and the flags.
+
+Run: ``PYTHONPATH=. nice python benchmarks/hand_ramp_checks.py >
+benchmarks/results/hand_ramp_checks.md`` (committed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from types import SimpleNamespace
+
+import numpy as np
+
+import graspopt as go
+from graspopt.sim.hand_mesh import hand_mesh_report_fields, simulate_hand_mesh
+from graspopt.sim.hand_mesh_ramp import LIMIT_TOL, WEIGHT_DOWN, hand_mesh_ramp, servo_ramp_scale
+from graspopt.sim.hand_scene import limit_stiffness
+from graspopt.sim.hand_servo import limit_springs, shake_torques
+from graspopt.sim.shake import SHAKE_DEFAULTS, G
+
+#: (hand, mesh, torques, variants): the misses of ``hands_ycb.md`` and their suspects.
+CASES = (
+    ("barrett", "003_cracker_box", "shake", ("base", "limit off", "stiff contacts",
+                                              "slow ramp")),
+    ("parallel_jaw", "009_gelatin_box", "shake", ("base",)),
+    ("barrett", "004_sugar_box", "report", ("base",)),
+    ("allegro", "009_gelatin_box", "report", ("base", "noslip 200", "impratio 1000")),
+    ("allegro", "004_sugar_box", "shake", ("base", "noslip 200", "impratio 1000")),
+)
+
+
+def single_joint(kind: str, tc: float, zeta: float, dmax: float, mass: float) -> tuple:
+    """A hinge or slide with a motor pushing it 10 mrad (10 mm) into its upper limit:
+    (computed stiffness, MuJoCo's torque over penetration at rest)."""
+    import mujoco
+
+    xml = f"""<mujoco><compiler angle="radian"/>
+    <option timestep="0.001" gravity="0 0 0" integrator="implicitfast"/>
+    <worldbody><body><joint name="j" type="{kind}" axis="0 0 1" range="-0.5 0.3"
+     solreflimit="{tc} {zeta}" solimplimit="0.9 {dmax} 0.001 0.5 2" damping="0.01"/>
+    <geom type="capsule" fromto="0 0 0 0.05 0 0" size="0.008" mass="{mass}"/></body>
+    </worldbody><actuator><motor joint="j"/></actuator></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    k = float(limit_stiffness(SimpleNamespace(model=m, joint_dof=np.array([0])))[0])
+    d = mujoco.MjData(m)
+    d.qpos[0] = 0.3
+    d.ctrl[0] = 0.01 * k
+    for _ in range(4000):
+        mujoco.mj_step(m, d)
+    return k, d.ctrl[0] / (d.qpos[0] - 0.3)
+
+
+def _variant(scene, name: str, side: np.ndarray) -> dict:
+    """Switch the variant on in the scene's model; returns the slip options and an undo."""
+    M = scene.model
+    saved = {"limited": M.jnt_limited.copy(), "solref": M.geom_solref.copy(),
+             "dt": M.opt.timestep, "ns": M.opt.noslip_iterations,
+             "nt": M.opt.noslip_tolerance, "imp": M.opt.impratio}
+    opts = {}
+    if name == "limit off":
+        M.jnt_limited[M.dof_jntid[scene.joint_dof][side != 0]] = 0
+    elif name == "stiff contacts":
+        M.geom_solref[:, 0] = 0.001
+        M.opt.timestep = 0.0005
+    elif name == "slow ramp":
+        opts = {"slow_rate": 0.05}
+    elif name == "noslip 200":
+        M.opt.noslip_iterations, M.opt.noslip_tolerance = 200, 1e-12
+    elif name == "impratio 1000":
+        M.opt.impratio = 1000.0
+
+    def undo() -> None:
+        M.jnt_limited[:], M.geom_solref[:] = saved["limited"], saved["solref"]
+        M.opt.timestep, M.opt.noslip_iterations = saved["dt"], saved["ns"]
+        M.opt.noslip_tolerance, M.opt.impratio = saved["nt"], saved["imp"]
+
+    return {"opts": opts, "undo": undo}
+
+
+# size: one pair's route, torques, model multiples and its variants' ramps, printed
+def one(hand_name: str, mesh_name: str, which: str, variants: tuple) -> None:
+    t0 = time.perf_counter()
+    m = go.as_mesh(f"ycb:{mesh_name}")
+    r = go.grasp_mesh(m, hand=hand_name, max_planes=3)
+    print(f"## {hand_name} on {mesh_name}, {which} torques\n\n```")
+    if not r.success:
+        print(f"not grasped: {r.message}\n```\n")
+        return
+    f = hand_mesh_report_fields(r, m)
+    hand, pl, g, mass = f["hand"], f["placement"], f["grasp"], f["mass"]
+    com = m.center_mass(hull=not m.watertight)
+    tau = f["torques"]
+    if which == "shake":
+        st = shake_torques(hand, pl, g, mass, com, SHAKE_DEFAULTS["accel"], mass * G)
+        tau = st.torques if st.feasible else tau
+        which = which if st.feasible else "report (no shake squeeze fits)"
+    out = simulate_hand_mesh(hand, pl, m, g, tau, mass=mass, shake=False)
+    print(f"torques: {which} {np.round(tau, 3).tolist()}")
+    if not out.success:
+        print(f"not simulated: {out.message}\n```\n")
+        return
+    sc = out.objects["scene"]
+    kl = limit_stiffness(sc)
+    ls = limit_springs(hand, pl, kl, LIMIT_TOL)
+    w = mass * G
+    at = np.flatnonzero(ls.side)
+    print(f"servo k_p {np.round(sc.kp, 3).tolist()}; MuJoCo's limit stiffness "
+          f"{np.round(kl, 3).tolist()}; joints resting on a limit "
+          f"{[hand.joint_names[j] for j in at]}")
+    free = 1 + servo_ramp_scale(hand, pl, g, tau, WEIGHT_DOWN, mass, com) / w
+    soft = 1 + servo_ramp_scale(hand, pl, g, tau, WEIGHT_DOWN, mass, com, limits=ls) / w
+    lock = 1 + servo_ramp_scale(hand, pl, g, tau, WEIGHT_DOWN, mass, com,
+                                locked=ls.side != 0) / w
+    print(f"the model's multiples: free of the limits {free:.4g}, with MuJoCo's soft "
+          f"limits {soft:.4g} (the prediction), locked {lock:.4g} weights")
+    for v in variants:
+        var = _variant(sc, v, ls.side)
+        try:
+            x = hand_mesh_ramp(sc, g, tau, tip_depth=out.geometry["tip_depth"],
+                               **var["opts"])
+        finally:
+            var["undo"]()
+        ref = (f"; against the model free of the limit {free:.4g}: "
+               f"{(x.held_to if x.censored else x.simulated) / free - 1:+.1%}"
+               if v == "limit off" else "")
+        print(f"{v}: {x.describe()}; second settling {x.slip.settled_motion * 1e3:.3g} mm"
+              f"{ref}" + "".join(f"; flag: {fl}" for fl in x.flags))
+    print(f"{time.perf_counter() - t0:.0f} s\n```\n")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cases", default="", help="indices into CASES (default all)")
+    a = ap.parse_args(argv)
+    print("# Checks of the hands' weight-ramp misses (benchmarks/hand_ramp_checks.py)\n")
+    print("## MuJoCo's range-limit stiffness on a single joint pushed into its limit\n")
+    print("| joint | solreflimit | d_max | mass (kg) | computed (N m/rad; N/m) | MuJoCo "
+          "at rest | ratio |")
+    print("|---|---|---|---|---|---|---|")
+    for kind, tc, zeta, dmax, mass in (("hinge", 0.02, 1.0, 0.95, 0.05),
+                                       ("hinge", 0.005, 0.7, 0.99, 0.2),
+                                       ("slide", 0.02, 1.0, 0.95, 0.05),
+                                       ("slide", 0.01, 1.5, 0.9, 0.1)):
+        k, sim = single_joint(kind, tc, zeta, dmax, mass)
+        print(f"| {kind} | {tc} {zeta} | {dmax} | {mass} | {k:.5g} | {sim:.5g} | "
+              f"{sim / k:.5f} |")
+    print()
+    idx = [int(i) for i in a.cases.split(",") if i] or range(len(CASES))
+    for i in idx:
+        one(*CASES[i])
+
+
+if __name__ == "__main__":
+    main()
