@@ -14,8 +14,11 @@ MuJoCo or in the model, the same ramp run again, side by side.
    (the scene as built), ``limit off`` (the joints resting on a limit unlimited in MuJoCo,
    against the model free of the limit), ``stiff contacts`` (every geom's ``solref``
    0.001 s, the step 0.5 ms), ``slow ramp`` (the slow phase at a fifth of the rate),
-   ``noslip 200`` (``noslip_iterations`` 200, ``noslip_tolerance`` 1e-12) and
-   ``impratio 1000``. Printed per variant: the simulated and predicted multiples, the
+   ``noslip 200`` (``noslip_iterations`` 200, ``noslip_tolerance`` 1e-12),
+   ``impratio 1000``, and ``settled`` (the servo's reference reset to the settled pose
+   after each settling, the ramp's protocol before, ``reference="settled"``; beside it
+   the others on that protocol, where the object moved under its weight alone). Printed
+   per variant: the simulated and predicted multiples, the
    error, the trigger, the second settling's motion (creep) and the flags.
 
 Run: ``PYTHONPATH=. nice python benchmarks/hand_ramp_checks.py >
@@ -43,8 +46,10 @@ CASES = (
                                               "slow ramp")),
     ("parallel_jaw", "009_gelatin_box", "shake", ("base",)),
     ("barrett", "004_sugar_box", "report", ("base",)),
-    ("allegro", "009_gelatin_box", "report", ("base", "noslip 200", "impratio 1000")),
-    ("allegro", "004_sugar_box", "shake", ("base", "noslip 200", "impratio 1000")),
+    ("allegro", "009_gelatin_box", "report", ("base", "settled", "settled, noslip 200",
+                                              "settled, impratio 1000")),
+    ("allegro", "004_sugar_box", "report", ("base", "settled", "settled, noslip 200")),
+    ("allegro", "004_sugar_box", "shake", ("base", "settled")),
 )
 
 
@@ -75,7 +80,8 @@ def _variant(scene, name: str, side: np.ndarray) -> dict:
     saved = {"limited": M.jnt_limited.copy(), "solref": M.geom_solref.copy(),
              "dt": M.opt.timestep, "ns": M.opt.noslip_iterations,
              "nt": M.opt.noslip_tolerance, "imp": M.opt.impratio}
-    opts = {}
+    opts = {"reference": "settled"} if name.startswith("settled") else {}
+    name = name.split(", ")[-1]
     if name == "limit off":
         M.jnt_limited[M.dof_jntid[scene.joint_dof][side != 0]] = 0
     elif name == "stiff contacts":

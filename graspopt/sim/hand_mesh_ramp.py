@@ -6,9 +6,11 @@ MDH's cone protocol below; ``protocol="motion"``: the simulation layer's default
 1 mm of motion or a fingertip or the object sliding per unit of load) on a
 hand scene of a mesh (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`'s): the grasp
 settled as there (the object welded while the commanded torques ramp in over 0.1 s, then
-free under its weight to 0.3 s, the servo's reference set to the settled pose), settled
-again for 0.3 s (the slip test's own settling, the torques held; the servo's reference
-set again), and from there, where motion is measured, the load ``W_0 + s d``
+free under its weight to 0.3 s), the servo's reference put back at the placement (the
+model's reference; ``reference="settled"``: at the settled pose, as before), settled
+again for 0.3 s (the slip test's own settling, the torques held; the reference kept, or
+set to the pose settled again), and from there, where motion is measured, the load
+``W_0 + s d``
 applied at the centre of mass (``W_0`` the weight along the mesh frame's ``-z``, ``d`` a
 unit force), ``s`` ramped fast to 60 % of the prediction and slowly beyond, the torques
 held. Slip is detected by the MDH's protocol (:data:`RAMP_OPTS`, the simulation layer's
@@ -22,11 +24,12 @@ multiple of the weight the grasp lets go at, as the MDH's mesh route reports it
 
 The prediction (:func:`servo_ramp_scale`) is the servo model's
 (:func:`graspopt.sim.hand_servo.servo_forces`: rigid sticking contacts, a contact sliding
-where its force leaves its cone, the joints springs about the settled pose, a joint
+where its force leaves its cone, the joints springs about the placement, a joint
 resting on a range limit a one-sided spring of MuJoCo's limit stiffness computed from
 the scene's ``solreflimit``, ``solimplimit`` and the joint's ``dof_invweight0``,
-:func:`graspopt.sim.hand_scene.limit_stiffness`), at the same commanded torques: the load ``W_0 + s d`` doubled from ``s = m g / 8`` until the model
-loses it, then bisected to a relative 1e-4 between the last held and the first lost.
+:func:`graspopt.sim.hand_scene.limit_stiffness`), at the same commanded torques: the load
+``W_0 + s d`` doubled from ``s = m g / 8`` until the model loses it, then bisected to a
+relative 1e-4 between the last held and the first lost.
 Lost (``criterion="cone"``, the default, the event the detector reads) where a contact's
 sticking force first reaches its cone; ``criterion="held"`` continues past it with that
 contact sliding (:func:`~graspopt.sim.hand_servo.servo_forces`' ``held``), which the
@@ -406,11 +409,14 @@ def _limit_bound(error: float, g) -> bool:
 class _Settled:
     """The hand scene whose every fresh ``MjData`` is the grasp settled under the weight
     (:func:`graspopt.sim.hand_run.settle_grasp` with the weld while the torques ramp in,
-    as :func:`graspopt.sim.hand_mesh.simulate_hand_mesh` settles it), the weight left on;
-    everything else the scene's."""
+    as :func:`graspopt.sim.hand_mesh.simulate_hand_mesh` settles it), the weight left on,
+    the servo's reference then at the placement (``reference="placement"``) or at the
+    settled pose (``"settled"``); everything else the scene's."""
 
-    def __init__(self, scene, grasp, torques: np.ndarray, weight: np.ndarray) -> None:
+    def __init__(self, scene, grasp, torques: np.ndarray, weight: np.ndarray,
+                 reference: str = "placement") -> None:
         self._scene, self._grasp, self._tau, self._weight = scene, grasp, torques, weight
+        self._ref = reference
 
     def __getattr__(self, key: str):
         return getattr(self._scene, key)
@@ -420,13 +426,15 @@ class _Settled:
 
         d, _ = settle_grasp(self._scene, self._grasp, self._tau, weld=True,
                             weight=self._weight)
+        if self._ref == "placement":
+            self._scene.hold(self._scene.placement.q)
         return d
 
 
 # size: the prediction, the ramp with its contact record, then the flags
 def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOWN,
                    kp: object = None, tip_depth: object = None, protocol: str = "cone",
-                   **opts) -> HandRamp:
+                   reference: str = "placement", **opts) -> HandRamp:
     """The load along ``direction`` ramped on top of the weight under the commanded
     ``torques`` held by the servo, until slip, against :func:`servo_ramp_scale` (module
     docstring).
@@ -453,6 +461,14 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
         simulation layer's default detector (1 mm of motion, or sliding per unit of load)
         against the model with sliding contacts (``criterion="held"``), the pair used
         before (``benchmarks/results/hands_ycb.md``'s run at 2263dcc).
+    reference : {"placement", "settled"}
+        The servo's reference through the ramp: ``"placement"`` (default) the model's,
+        ``q_ref`` the placement's joints after each settling, so the executed law is the
+        modelled one; ``"settled"`` the pose settled (after the settle and again after
+        the slip test's settling), as before: where the commanded torques do not balance
+        the weight at the placement, each reset re-applies that imbalance and the
+        object moves again by the model's own motion under the weight
+        (``benchmarks/results/hand_ramp_checks.md``).
     **opts
         :data:`~graspopt.sim.slip.SLIP_DEFAULTS`, over the protocol's.
 
@@ -475,6 +491,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     msh = scene.obj
     com = msh.center_mass(hull=not msh.watertight)
     pr = as_choice("protocol", protocol, ("cone", "motion"))
+    ref = as_choice("reference", reference, ("placement", "settled"))
     lims = limit_springs(scene.hand, scene.placement, limit_stiffness(scene), LIMIT_TOL)
     s_p = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com, kp,
                            criterion="cone" if pr == "cone" else "held", limits=lims)
@@ -504,12 +521,12 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
             extra.update(_names(sm, c["geoms"]) for c in contacts(sm, data)
                          if c["kind"] != "tip-object" and c["force"] > 0)
 
-    def settled(sm, data):  # the servo about the pose settled a second time
-        sm.hold(sm.hand_q(data))
+    def settled(sm, data):  # the servo about the placement, or the pose settled again
+        sm.hold(sm.placement.q if ref == "placement" else sm.hand_q(data))
 
     # slip_test's own settling (close 0: the torques on at once, already ramped in) runs
     # free under the weight from the settled grasp; its motion is measured from there
-    res = slip_test(_Settled(scene, grasp, u, w0), scene.placement.q, dvec, s_p, u,
+    res = slip_test(_Settled(scene, grasp, u, w0, ref), scene.placement.q, dvec, s_p, u,
                     law="fixed", pose=pose_6d, load=load, settled=settled, scale_hint=hint,
                     **{**(RAMP_OPTS if pr == "cone" else {}), "close": 0.0, **opts})
     out = HandRamp(d, w, res, s_p)
