@@ -15,9 +15,8 @@ MuJoCo or in the model, the same ramp run again, side by side.
    against the model free of the limit), ``stiff contacts`` (every geom's ``solref``
    0.001 s, the step 0.5 ms), ``slow ramp`` (the slow phase at a fifth of the rate),
    ``noslip 200`` (``noslip_iterations`` 200, ``noslip_tolerance`` 1e-12),
-   ``impratio 1000``, and ``settled`` (the servo's reference reset to the settled pose
-   after each settling, the ramp's protocol before, ``reference="settled"``; beside it
-   the others on that protocol, where the object moved under its weight alone). Printed
+   ``impratio 1000``, and ``placement`` (the servo's reference put back at the placement
+   after each settling instead of the settled pose, ``reference="placement"``). Printed
    per variant: the simulated and predicted multiples, the
    error, the trigger, the second settling's motion (creep) and the flags.
 
@@ -44,12 +43,12 @@ from graspopt.sim.shake import SHAKE_DEFAULTS, G
 CASES = (
     ("barrett", "003_cracker_box", "shake", ("base", "limit off", "stiff contacts",
                                               "slow ramp")),
-    ("parallel_jaw", "009_gelatin_box", "shake", ("base",)),
-    ("barrett", "004_sugar_box", "report", ("base",)),
-    ("allegro", "009_gelatin_box", "report", ("base", "settled", "settled, noslip 200",
-                                              "settled, impratio 1000")),
-    ("allegro", "004_sugar_box", "report", ("base", "settled", "settled, noslip 200")),
-    ("allegro", "004_sugar_box", "shake", ("base", "settled")),
+    ("parallel_jaw", "009_gelatin_box", "shake", ("base", "placement")),
+    ("barrett", "004_sugar_box", "report", ("base", "placement")),
+    ("allegro", "009_gelatin_box", "report", ("base", "noslip 200", "impratio 1000",
+                                              "placement")),
+    ("allegro", "004_sugar_box", "report", ("base", "noslip 200", "placement")),
+    ("allegro", "004_sugar_box", "shake", ("base", "placement")),
 )
 
 
@@ -80,8 +79,7 @@ def _variant(scene, name: str, side: np.ndarray) -> dict:
     saved = {"limited": M.jnt_limited.copy(), "solref": M.geom_solref.copy(),
              "dt": M.opt.timestep, "ns": M.opt.noslip_iterations,
              "nt": M.opt.noslip_tolerance, "imp": M.opt.impratio}
-    opts = {"reference": "settled"} if name.startswith("settled") else {}
-    name = name.split(", ")[-1]
+    opts = {"reference": "placement"} if name == "placement" else {}
     if name == "limit off":
         M.jnt_limited[M.dof_jntid[scene.joint_dof][side != 0]] = 0
     elif name == "stiff contacts":

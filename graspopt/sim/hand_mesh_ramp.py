@@ -6,10 +6,10 @@ MDH's cone protocol below; ``protocol="motion"``: the simulation layer's default
 1 mm of motion or a fingertip or the object sliding per unit of load) on a
 hand scene of a mesh (:func:`graspopt.sim.hand_mesh.simulate_hand_mesh`'s): the grasp
 settled as there (the object welded while the commanded torques ramp in over 0.1 s, then
-free under its weight to 0.3 s), the servo's reference put back at the placement (the
-model's reference; ``reference="settled"``: at the settled pose, as before), settled
-again for 0.3 s (the slip test's own settling, the torques held; the reference kept, or
-set to the pose settled again), and from there, where motion is measured, the load
+free under its weight to 0.3 s, the servo's reference set to the settled pose;
+``reference="placement"``: put back at the placement), settled again for 0.3 s (the slip
+test's own settling, the torques held; the reference set again, or kept), and from there,
+where motion is measured, the load
 ``W_0 + s d``
 applied at the centre of mass (``W_0`` the weight along the mesh frame's ``-z``, ``d`` a
 unit force), ``s`` ramped fast to 60 % of the prediction and slowly beyond, the torques
@@ -123,8 +123,9 @@ class HandRamp:
         What the flags read: ``settled_motion``, ``tip_depth``, ``model_motion`` (m),
         ``extra`` (geom names), ``limit_joints`` (names), ``locked``, ``predicted`` and
         ``held`` (the model's multiples with those joints locked, as predicted and with
-        sliding contacts, in weights), ``start_cone_use`` and ``model_start_use``
-        (:func:`ramp_flags`).
+        sliding contacts, in weights), ``free`` (without the range limits),
+        ``start_cone_use``, ``model_start_use`` and ``model_start_motion`` (m, the
+        model's motion of the centre of mass under the weight alone) (:func:`ramp_flags`).
     protocol : str
         ``"cone"`` or ``"motion"`` (:func:`hand_mesh_ramp`).
     """
@@ -321,6 +322,7 @@ def _diagnose(hand, placement, grasp, u: np.ndarray, d: np.ndarray, mass: float,
     sv = servo_forces(hand, placement, grasp.points, grasp.normals, grasp.mu, u,
                       np.r_[_loads(w, d, com, np.zeros(1)), W], kp, limits=limits)
     dp, dth = sv.motion[1, :3], sv.motion[1, 3:]
+    d0, t0 = sv.motion[0, :3], sv.motion[0, 3:]
     base = float(WEIGHT_DOWN @ d)
     lock = limit_joints(hand, placement, grasp, u, W[0], kp)
     if limits is not None:
@@ -335,7 +337,9 @@ def _diagnose(hand, placement, grasp, u: np.ndarray, d: np.ndarray, mass: float,
                                   + half * np.linalg.norm(dth)),
             "limit_joints": [hand.joint_names[j] for j in np.flatnonzero(lock)],
             "locked": base + s_l / w, "predicted": base + s_p / w, "held": base + s_h / w,
-            "free": base + s_f / w, "model_start_use": float(sv.friction_use[0])}
+            "free": base + s_f / w, "model_start_use": float(sv.friction_use[0]),
+            "model_start_motion": float(np.linalg.norm(d0 + np.cross(t0, com))
+                                        + half * np.linalg.norm(t0))}
 
 
 def ramp_flags(error: float, diagnosis: dict) -> tuple:
@@ -363,9 +367,14 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
     g = diagnosis.get
     out = []
     if g("settled_motion", 0.0) > CREEP:
+        own = g("model_start_motion", 0.0)
         out.append(f"creep under the weight before the ramp: the object moved "
                    f"{g('settled_motion') * 1e3:.2g} mm in the second settling (over "
-                   f"{CREEP * 1e3:g} mm)")
+                   f"{CREEP * 1e3:g} mm)" + (
+                       f"; the model's own motion under the weight alone is {own * 1e3:.3g} "
+                       "mm: the torques do not balance the weight at the placement, and "
+                       "each reset of the servo's reference to a settled pose re-applies "
+                       "that" if own > CREEP else ""))
     if g("extra"):
         out.append(f"extra contacts during the ramp: {', '.join(g('extra'))} on the object "
                    "(the model has the fingertips only)")
@@ -410,11 +419,11 @@ class _Settled:
     """The hand scene whose every fresh ``MjData`` is the grasp settled under the weight
     (:func:`graspopt.sim.hand_run.settle_grasp` with the weld while the torques ramp in,
     as :func:`graspopt.sim.hand_mesh.simulate_hand_mesh` settles it), the weight left on,
-    the servo's reference then at the placement (``reference="placement"``) or at the
-    settled pose (``"settled"``); everything else the scene's."""
+    the servo's reference then at the settled pose (``reference="settled"``) or at the
+    placement (``"placement"``); everything else the scene's."""
 
     def __init__(self, scene, grasp, torques: np.ndarray, weight: np.ndarray,
-                 reference: str = "placement") -> None:
+                 reference: str = "settled") -> None:
         self._scene, self._grasp, self._tau, self._weight = scene, grasp, torques, weight
         self._ref = reference
 
@@ -434,7 +443,7 @@ class _Settled:
 # size: the prediction, the ramp with its contact record, then the flags
 def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOWN,
                    kp: object = None, tip_depth: object = None, protocol: str = "cone",
-                   reference: str = "placement", **opts) -> HandRamp:
+                   reference: str = "settled", **opts) -> HandRamp:
     """The load along ``direction`` ramped on top of the weight under the commanded
     ``torques`` held by the servo, until slip, against :func:`servo_ramp_scale` (module
     docstring).
@@ -461,14 +470,16 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
         simulation layer's default detector (1 mm of motion, or sliding per unit of load)
         against the model with sliding contacts (``criterion="held"``), the pair used
         before (``benchmarks/results/hands_ycb.md``'s run at 2263dcc).
-    reference : {"placement", "settled"}
-        The servo's reference through the ramp: ``"placement"`` (default) the model's,
-        ``q_ref`` the placement's joints after each settling, so the executed law is the
-        modelled one; ``"settled"`` the pose settled (after the settle and again after
-        the slip test's settling), as before: where the commanded torques do not balance
-        the weight at the placement, each reset re-applies that imbalance and the
-        object moves again by the model's own motion under the weight
-        (``benchmarks/results/hand_ramp_checks.md``).
+    reference : {"settled", "placement"}
+        The servo's reference through the ramp: ``"settled"`` (default) the pose settled,
+        after the settle and again after the slip test's settling; ``"placement"`` the
+        placement's joints after each settling, the model's reference. Where the
+        commanded torques do not balance the weight at the placement, each reset to a
+        settled pose re-applies that imbalance and the object moves again by the model's
+        own motion under the weight (the creep flag says so); where the tips start
+        inside the mesh's pieces, the placement's reference adds the servo's gain times
+        that depth to the squeeze (``benchmarks/results/hand_ramp_checks.md``: each
+        moves some ramps beyond 10 %).
     **opts
         :data:`~graspopt.sim.slip.SLIP_DEFAULTS`, over the protocol's.
 
