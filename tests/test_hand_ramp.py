@@ -182,3 +182,16 @@ def test_a_range_limit_is_the_cause_only_within_the_limit_models_span(sim):
     assert ("range limit" in flag) == (20.8 <= sim <= 161.6)
     narrow = {**rec, "free": 32.0, "locked": 33.0}  # the limit moves nothing: no cause
     assert ramp_flags(26.2 / 32.6 - 1.0, narrow)[0].startswith("unexplained")
+
+
+def test_creep_names_the_torques_imbalance_only_where_the_model_moves_too():
+    """The creep flag adds the model's own motion under the weight alone (the commanded
+    torques' imbalance, which each reset of the servo's reference re-applies) only where
+    that motion is over the creep threshold itself."""
+    creep = {**CLEAN, "settled_motion": 5.04e-3}
+    (plain,) = ramp_flags(-0.5, {**creep, "model_start_motion": 0.1e-3})
+    (own,) = ramp_flags(-0.5, {**creep, "model_start_motion": 5.02e-3})
+    assert plain.startswith("creep") and "own motion" not in plain
+    assert own.startswith("creep") and "5.02 mm" in own and "do not balance" in own
+    assert ramp_flags(-0.5, {**CLEAN, "model_start_motion": 5.02e-3})[0].startswith(
+        "unexplained")  # the model's motion alone, no creep in MuJoCo: not this flag
