@@ -32,15 +32,10 @@ from ..forces import (
     Task,
     TaskCheck,
     check_task,
-    distribute_forces,
     task_wrenches,
 )
 from ..forces.model import Limits
-from ..forces.model_memo import cached_model
 from ..forces.optimal import METHODS as FORCE_METHODS
-from ..forces.problem import build, refill
-from ..forces.spatial import METHODS_3D, build_prismatic_problem
-from ..forces.task import is_spatial
 from ..forces.torques import DEFAULT_SAFETY, TaskTorques, check_safety, task_torques
 from ..geometry import Object2D
 from ..hand import MDH, IKSolution, solve_ik
@@ -50,6 +45,7 @@ from ..planning.planners import PLANNERS
 from ..planning.settings import METRICS
 from ..withstand.conditioning import Conditioning, conditioning
 from ..withstand.robust import RobustCapacity, robust_capacity
+from .rank_forces import DECIDE_WITHOUT_SOLVE, RankMemo, configuration_forces, settle
 
 if TYPE_CHECKING:  # annotations only: the mesh and hand stages' results
     from .hand_stages import HandState
@@ -225,8 +221,9 @@ class RankByForces:
     (:func:`~graspopt.hand.touch.fingertip_touches`); a configuration with a flag
     (ill-conditioned, a finger through its axis, a second touch) ranks after the
     others. The measures are taken lazily, in order of peak torque, until the first
-    unflagged configuration (and its ties) is found: the answer is the one
-    measuring every configuration would give, at the cost of one or two. With
+    unflagged configuration is found, then among its ties (torques within 1e-6) in the
+    order of the tie-break (:func:`_geometry`) until the first unflagged one: the answer
+    is the one measuring every configuration would give, at the cost of one or two. With
     ``robust`` (opt-in: it re-solves the
     IK for 14 perturbations of every configuration, tens of ms each) every
     configuration is measured and the robust quality
@@ -255,19 +252,19 @@ class RankByForces:
         return out
 
     def __call__(self, ctx: Context, state: State) -> tuple[State, str]:
+        return self._rank(ctx, state, DECIDE_WITHOUT_SOLVE and not self.robust, RankMemo())
+
+    # size: the ranking's steps in one place (forces, lazy measures, choice, settling)
+    def _rank(self, ctx: Context, state: State, shortcut: bool,
+              memo: RankMemo) -> tuple[State, str]:
+        """The ranking; ``shortcut``: configurations decided without a solve
+        (:mod:`.rank_forces`), all solved instead when a deferral may change the choice;
+        ``memo``: the measures, problems and forces of this candidate found so far."""
         w = ctx.wrenches[0]
-        spatial = is_spatial(w)
         limits = ctx.limits.keywords()
-        items = []  # (solution, forces, peak torque) of the configurations holding the load
-        built: dict = {}  # prismatic problems by labelling, re-filled for the others
-        for s in state.ik_solutions[:MAX_RANKED]:
-            if spatial:  # the load leaves the grasp plane: the locally prismatic analysis
-                d = _prismatic(ctx, state.grasp, w, s, built, limits)
-            else:
-                d = distribute_forces(state.grasp, w[[0, 1, 5]], hand=ctx.hand, ik=s,
-                                      method=self.method, solver=ctx.solver, **limits)
-            if d.feasible:
-                items.append((s, d, float(np.max(np.abs(d.torques)))))
+        # (solution, forces, peak torque) of the configurations holding the load
+        items = configuration_forces(ctx, state.grasp, w, state.ik_solutions[:MAX_RANKED],
+                                     self.method, limits, shortcut, memo)
         if not items:
             return state, "no IK configuration holds the task's load"
         measures: dict[int, dict] = {}
@@ -275,7 +272,10 @@ class RankByForces:
         def flagged(i: int) -> bool:
             """Configuration ``i`` flagged (its measures taken once)."""
             if i not in measures:
-                measures[i] = self._measure(ctx, state.grasp, items[i][0])
+                sid = id(items[i][0])
+                if sid not in memo.measures:
+                    memo.measures[sid] = self._measure(ctx, state.grasp, items[i][0])
+                measures[i] = memo.measures[sid]
             m = measures[i]
             return bool(State(state.grasp, conditioning=m.get("conditioning"),
                               touches=m.get("touches", ())).flags)
@@ -286,11 +286,14 @@ class RankByForces:
         else:  # least torque first: the first unflagged one, and its ties, decide
             order = sorted(range(len(items)), key=lambda i: items[i][2])
             first = next((i for i in order if not flagged(i)), None)
-            if first is not None:  # its ties within 1e-6 (then decided by geometry)
+            if first is not None:  # its ties within 1e-6, decided by geometry
                 low = items[first][2]
-                for i in range(len(items)):
-                    if items[i][2] <= low + 1e-6 * max(low, 1e-3):
-                        flagged(i)
+                tied = [i for i in range(len(items))
+                        if items[i][2] <= low + 1e-6 * max(low, 1e-3)]
+                # in _first_best's order (geometry, then index): the first unflagged one
+                # is its choice, so the ties after it need no measures
+                next((i for i in sorted(tied, key=lambda i: (_geometry(items[i][0]), i))
+                      if not flagged(i)), None)
 
         def key(i: int) -> tuple:
             m = measures.get(i)
@@ -298,29 +301,17 @@ class RankByForces:
             return (True if m is None else flagged(i), -quality, items[i][2])
 
         ranked = [(key(i), *items[i], measures.get(i, {})) for i in range(len(items))]
-        _, s, d, _, m = _first_best(ranked)
-        return state.with_(ik=s, forces=d, **m), ""
+        best = _first_best(ranked)
+        d = settle(ctx, state.grasp, w, ranked, best, memo, limits) if shortcut else best[2]
+        if d is None:  # a deferral may have changed the choice: solve every configuration
+            return self._rank(ctx, state, False, memo)
+        return state.with_(ik=best[1], forces=d, **best[4]), ""
 
 
-def _prismatic(ctx: Context, g: Grasp, w: np.ndarray, s: IKSolution,
-               built: dict, limits: dict) -> ForceDistribution:
-    """:func:`~graspopt.forces.distribute_forces_prismatic` of ``g`` under the load ``w``
-    (6,) (N, N m) at the configuration ``s``. The first configuration's problem is built;
-    every other one re-fills the torque rows of one already built
-    (:func:`~graspopt.forces.problem.refill`: the same problem as a fresh build), of its
-    own labelling when there is one (``built``, by labelling, updated: the same sparse
-    pattern, so the rows are written in place). The configuration's force model is
-    :func:`~graspopt.forces.model_memo.cached_model`'s: kept for its conditioning and
-    task check."""
-    if not isinstance(ctx.hand, MDH):
-        fp = build_prismatic_problem(g, w, ctx.hand, s, **limits)
-    else:
-        model = cached_model(g, ctx.hand, s, **limits)
-        fp = (refill(built.get(s.labeling, next(iter(built.values()))), model) if built else
-              build(model, w, dim=6, objective="squeeze", cone="soc",
-                    method=METHODS_3D["squeeze"]))  # build_prismatic_problem's problem
-    built.setdefault(s.labeling, fp)
-    return fp.read(fp.prepare(ctx.solver).solve())
+def _geometry(s: IKSolution) -> tuple:
+    """The tie-break of equally good configurations (smallest first): the larger clearance
+    (to 1 um), then the joint angles (to 1 urad; frame-free: the hand's own)."""
+    return (-round(float(s.clearance), 6), tuple(np.round(np.asarray(s.theta, float), 6)))
 
 
 def _first_best(ranked: list) -> tuple:
@@ -334,8 +325,7 @@ def _first_best(ranked: list) -> tuple:
     group = [r for r in ranked if r[0][:2] == head]
     low = min(r[0][2] for r in group)
     tied = [r for r in group if r[0][2] <= low + 1e-6 * max(low, 1e-3)]
-    return min(tied, key=lambda r: (-round(float(r[1].clearance), 6),
-                                    tuple(np.round(np.asarray(r[1].theta, float), 6))))
+    return min(tied, key=lambda r: _geometry(r[1]))
 
 
 @dataclass(frozen=True)
