@@ -474,6 +474,34 @@ def _flagged(ramps: list) -> str:
     return " ".join(out) or "-"
 
 
+def _ramp_table(mrows) -> list[str]:
+    """Per hand and torque set, the cone protocol's weight ramps (:func:`_ramp`): how
+    many, within 10 %, the median ``|sim / pred - 1|`` over those with both numbers (a
+    censored ramp's bound), the censored ones, and the misses beyond 10 % with a cause
+    flagged or ``unexplained``."""
+    out = ["| hand | torques | weight ramps | within 10 % | median abs(sim / pred - 1) | "
+           "censored | beyond 10 % | cause flagged | unexplained |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in mrows:
+        mdh = r["hand"].startswith("mdh")
+        for tq, key in (("report", "ramp"),) if mdh else (("shake", "ramp"),
+                                                          ("report", "r_ramp")):
+            xs = [x for x in r.get(key, []) if x.get("protocol", "cone") == "cone"]
+            if not xs:
+                continue
+            e = np.abs(np.asarray([x["err"] for x in xs], dtype=float))
+            fin = e[np.isfinite(e)]
+            off = [x for x, v in zip(xs, e, strict=True) if not (np.isfinite(v) and v <= 0.10)]
+            un = sum(1 for x in off if not x.get("flags")
+                     or x["flags"][0].startswith("unexplained"))
+            med = f"{np.median(fin):.1%}" if len(fin) else "-"
+            cen = sum(1 for x in xs if x.get("censored"))
+            out.append(f"| {r['hand']} | {tq} | {len(xs)} | {len(xs) - len(off)} / "
+                       f"{len(xs)} | {med} | {cen} | {len(off)} | "
+                       + ("- | -" if mdh else f"{len(off) - un} | {un}") + " |")
+    return out
+
+
 def _within_of(ramps: list, tol: float = 0.10) -> str:
     """``k / n``: the ramps whose simulated multiple is within ``tol`` of the predicted
     (one not simulated or without a prediction counts as not within)."""
@@ -574,7 +602,11 @@ def _mesh_lines(names, mrows) -> list[str]:
              "its sliding contacts (`criterion=\"held\"`), side by side. Time per "
              "mesh: the mesh route plus the simulation under the shake's torques (its "
              "ramp included; the MDH's: route, shake and ramp).", ""]
-    lines += _fmt_mesh(mrows) + ["", "Per mesh:", ""]
+    lines += _fmt_mesh(mrows) + [
+        "", "The weight ramps by the cone protocol, per hand and torque set (the MDH's: "
+        "the report's; a censored ramp's error its lower bound; `unexplained`: beyond "
+        "10 % with no flag naming a cause):", ""] + _ramp_table(mrows)
+    lines += ["", "Per mesh:", ""]
     return lines + [f"- {r['hand']}: {n}" for r in mrows for n in r["notes"]]
 
 
