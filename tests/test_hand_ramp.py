@@ -86,6 +86,13 @@ def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
     assert r.predicted == pytest.approx(2 * MU * F / (MASS * G), rel=1e-3)
     assert r.slip is not None and r.trigger != "none"
     assert abs(r.error) <= SIM_TOL, out.summary()
+    # MuJoCo's fingertip contacts as the ramp starts, read back: on the box's faces with
+    # their normals (a flipped or swapped normal would be 180 or 90 deg off), and the
+    # model on them the jaws' friction again (the box's contacts' positions do not enter)
+    dg = r.diagnosis
+    assert dg["normal_offset"] < np.radians(1.0) and dg["contact_offset"] < 5e-3
+    assert dg["contacts_model"] == pytest.approx(2 * MU * F / (MASS * G), rel=SIM_TOL)
+    assert dg["simulated"] == pytest.approx(r.simulated)
     assert "ramp along" in out.summary() and out.to_dict()["ramp"][0]["trigger"] == r.trigger
     with pytest.raises(InvalidInputError, match="ramp"):
         simulate_hand_mesh_report(rep, box, shake=False, ramp=[[0.0, 0.0, 0.0]])
@@ -195,3 +202,21 @@ def test_creep_names_the_torques_imbalance_only_where_the_model_moves_too():
     assert own.startswith("creep") and "5.02 mm" in own and "do not balance" in own
     assert ramp_flags(-0.5, {**CLEAN, "model_start_motion": 5.02e-3})[0].startswith(
         "unexplained")  # the model's motion alone, no creep in MuJoCo: not this flag
+
+
+@pytest.mark.parametrize("sim", [1.80, 1.85, 2.0, 2.15, 2.7, float("inf")])
+def test_mujoco_s_contacts_are_the_cause_only_where_the_model_on_them_agrees(sim):
+    """The model on the route's contacts 2.423 weights, on MuJoCo's contacts as the ramp
+    starts 2.027 (the Barrett-like hand's soup can): those contacts named as the cause
+    exactly where the simulated multiple is within 10 % of 2.027; a censored ramp
+    (``simulated`` inf) and a fingertip touching nothing (nan) never."""
+    rec = {**CLEAN, "predicted": 2.423, "contacts_model": 2.027, "simulated": sim,
+           "contact_offset": 1.84e-3, "normal_offset": np.radians(4.26)}
+    err = sim / 2.423 - 1.0
+    (flag,) = ramp_flags(err, rec)
+    agrees = np.isfinite(sim) and abs(sim / 2.027 - 1.0) <= 0.10
+    assert ("fingertip contacts" in flag) == agrees, flag
+    if agrees:
+        assert "1.8 mm" in flag and "4.3 deg" in flag and "2.027" in flag
+    none = {**rec, "contacts_model": float("nan")}
+    assert ramp_flags(err, none)[0].startswith("unexplained")

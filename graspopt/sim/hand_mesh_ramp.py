@@ -55,7 +55,11 @@ with the joints locked, ``servo_forces(locked=)``, are given beside, and the fla
 raised only where the simulated multiple lies within their span and that span exceeds
 :data:`RAMP_AGREE`), a
 fingertip at its cone in MuJoCo under the weight alone as the ramp starts (the model's
-below it: the cone detector reads slip at once), and the model outside its small-motion
+below it: the cone detector reads slip at once), MuJoCo's fingertip contacts as the ramp
+starts not the model's (the same model on MuJoCo's contact points and normals then,
+force-weighted per fingertip, lands within :data:`RAMP_AGREE` of the simulated multiple
+where the model on the route's contacts does not: CoACD's pieces are not the mesh, and
+their faces turn the normals by a few degrees), and the model outside its small-motion
 range (its predicted motion of the centre of mass at the
 limit, the translation plus the arc at the half-size, beyond :data:`MODEL_MOTION`); none
 of them: ``unexplained``. The thresholds were chosen on the four grasps of
@@ -125,7 +129,11 @@ class HandRamp:
         ``held`` (the model's multiples with those joints locked, as predicted and with
         sliding contacts, in weights), ``free`` (without the range limits),
         ``start_cone_use``, ``model_start_use`` and ``model_start_motion`` (m, the
-        model's motion of the centre of mass under the weight alone) (:func:`ramp_flags`).
+        model's motion of the centre of mass under the weight alone), ``simulated``
+        (weights, ``inf`` when censored), ``contacts_model`` (weights: the model on
+        MuJoCo's fingertip contacts as the ramp starts; nan where a fingertip touches
+        nothing), ``contact_offset`` (m) and ``normal_offset`` (rad), the largest
+        distance and angle between those contacts and the model's (:func:`ramp_flags`).
     protocol : str
         ``"cone"`` or ``"motion"`` (:func:`hand_mesh_ramp`).
     """
@@ -360,7 +368,10 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
         simulated multiple lies within their span and it exceeds :data:`RAMP_AGREE`,
         :func:`_limit_bound`),
         ``start_cone_use`` (MuJoCo's largest fingertip cone use as the ramp starts) and
-        ``model_start_use`` (the model's under the weight alone).
+        ``model_start_use`` (the model's under the weight alone); ``simulated``,
+        ``contacts_model``, ``contact_offset`` and ``normal_offset`` (MuJoCo's contacts
+        named where the model on them agrees with the simulated multiple within
+        :data:`RAMP_AGREE`; a censored ramp, ``simulated`` inf, agrees with none).
     """
     if np.isfinite(error) and abs(error) <= RAMP_AGREE:
         return ()
@@ -392,12 +403,20 @@ def ramp_flags(error: float, diagnosis: dict) -> tuple:
                    f"{g('start_cone_use'):.3g} as the ramp starts; the model's largest "
                    f"{g('model_start_use'):.3g}): MuJoCo's sticking forces are not the "
                    "model's from the start, and the cone detector reads slip at once")
+    sim, cm = g("simulated", np.nan), g("contacts_model", np.nan)
+    if np.isfinite(sim) and np.isfinite(cm) and cm > 0 and abs(sim / cm - 1) <= RAMP_AGREE:
+        out.append(f"MuJoCo's fingertip contacts as the ramp starts are not the model's (up "
+                   f"to {g('contact_offset', 0.0) * 1e3:.2g} mm and "
+                   f"{np.degrees(g('normal_offset', 0.0)):.2g} deg off: the simulated pieces "
+                   f"are not the mesh): the model on them says {cm:.4g} weights, the simulated "
+                   f"{sim:.4g} within {RAMP_AGREE:.0%} of it")
     if g("model_motion", 0.0) > MODEL_MOTION:
         out.append(f"model outside its small-motion range: its centre of mass moves "
                    f"{g('model_motion') * 1e3:.2g} mm at the limit (over "
                    f"{MODEL_MOTION * 1e3:g} mm)")
     return tuple(out) or ("unexplained: no creep, extra contact, tip inside the pieces, "
-                          "joint at its limit or large model motion found",)
+                          "joint at its limit, MuJoCo contacts the model agrees on or "
+                          "large model motion found",)
 
 
 def _limit_bound(error: float, g) -> bool:
@@ -413,6 +432,46 @@ def _limit_bound(error: float, g) -> bool:
     lo, hi = min(ends), max(ends)
     sim = (1.0 + error) * pred if np.isfinite(error) else np.inf
     return hi / lo - 1 > RAMP_AGREE and lo <= sim <= hi
+
+
+def _tip_frames(sm, data, grasp) -> dict:
+    """MuJoCo's fingertip contacts on the object, per placed contact ``j`` (the finger
+    ``placement.fingers[j]``): the force-weighted mean point (m, mesh frame) and inward
+    unit normal, ``ok`` where it touches; the largest offsets from the model's."""
+    from .run import contacts
+
+    k = len(grasp.points)
+    fi = list(sm.placement.fingers)
+    P, N, F = np.zeros((k, 3)), np.zeros((k, 3)), np.zeros(k)
+    for c in contacts(sm, data):
+        if c["kind"] == "tip-object" and c["finger"] in fi and c["force"] > 0:
+            j = fi.index(c["finger"])  # MuJoCo's normal points from geom1 to geom2
+            sign = 1.0 if c["geoms"][0] == int(sm.tip_geoms[c["finger"]]) else -1.0
+            P[j] += c["force"] * c["pos"]
+            N[j] += c["force"] * sign * c["normal"]
+            F[j] += c["force"]
+    ok = F > 0
+    P[ok] /= F[ok, None]
+    N[ok] /= np.linalg.norm(N[ok], axis=1)[:, None]
+    cos = np.clip(np.sum(N * np.asarray(grasp.normals, dtype=float), axis=1), -1.0, 1.0)
+    return {"points": P, "normals": N, "ok": ok,
+            "contact_offset": float(np.max(np.linalg.norm(P - grasp.points, axis=1)[ok],
+                                           initial=0.0)),
+            "normal_offset": float(np.max(np.arccos(cos[ok]), initial=0.0))}
+
+
+def _contacts_model(hand, placement, grasp, u, d, mass, com, kp, crit, limits,
+                    tips: dict) -> float:
+    """The servo model's multiple (weights) on MuJoCo's fingertip contacts ``tips``
+    (:func:`_tip_frames`), the rest as predicted; nan where a fingertip touches nothing."""
+    import dataclasses
+
+    if not tips or not np.all(tips["ok"]):
+        return float("nan")
+    g = dataclasses.replace(grasp, points=tips["points"], normals=tips["normals"])
+    s = servo_ramp_scale(hand, placement, g, u, d, mass, com, kp, criterion=crit,
+                         limits=limits)
+    return float(WEIGHT_DOWN @ d) + s / (mass * G)
 
 
 class _Settled:
@@ -522,12 +581,14 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
 
     extra: set = set()
     step = [0, 0.0]
+    tips: dict = {}
 
     def load(sm, data, wrench):  # the weight stays on; wrench is s * dvec
         apply_wrench_6d(sm, data, base + wrench)
         step[0] += 1
         if step[0] == 1:  # the weight alone, as the ramp starts
             step[1] = tip_cone_use(sm, data)
+            tips.update(_tip_frames(sm, data, grasp))
         if step[0] % 10 == 0:  # contacts other than the fingertips', every 10 ms
             extra.update(_names(sm, c["geoms"]) for c in contacts(sm, data)
                          if c["kind"] != "tip-object" and c["force"] > 0)
@@ -541,8 +602,13 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
                     law="fixed", pose=pose_6d, load=load, settled=settled, scale_hint=hint,
                     **{**(RAMP_OPTS if pr == "cone" else {}), "close": 0.0, **opts})
     out = HandRamp(d, w, res, s_p)
+    crit = "cone" if pr == "cone" else "held"
     diag = {"settled_motion": res.settled_motion, "extra": sorted(extra),
-            "start_cone_use": float(step[1]),
+            "start_cone_use": float(step[1]), "simulated": out.simulated,
+            "contacts_model": _contacts_model(scene.hand, scene.placement, grasp, u, d,
+                                              scene.mass, com, kp, crit, lims, tips),
+            "contact_offset": tips.get("contact_offset", np.nan),
+            "normal_offset": tips.get("normal_offset", np.nan),
             "tip_depth": float(np.max(tip_depth)) if tip_depth is not None else 0.0,
             **_diagnose(scene.hand, scene.placement, grasp, u, d, scene.mass, com, s_p,
                         0.5 * msh.size, kp, lims)}
