@@ -19,6 +19,11 @@ MuJoCo or in the model, the same ramp run again, side by side.
    after each settling instead of the settled pose, ``reference="placement"``). Printed
    per variant: the simulated and predicted multiples, the
    error, the trigger, the second settling's motion (creep) and the flags.
+3. Per pair, MuJoCo's fingertip contacts as the ramp starts (the grasp settled as the
+   ramp settles it, :func:`graspopt.sim.hand_mesh_ramp._tip_frames`: force-weighted
+   per fingertip) against the route's: each tip's offset (mm) and normal's angle (deg),
+   and the servo model (with MuJoCo's soft limits) on MuJoCo's points and normals, on
+   its normals alone and on its points alone.
 
 Run: ``PYTHONPATH=. nice python benchmarks/hand_ramp_checks.py >
 benchmarks/results/hand_ramp_checks.md`` (committed).
@@ -39,7 +44,8 @@ from graspopt.sim.hand_scene import limit_stiffness
 from graspopt.sim.hand_servo import limit_springs, shake_torques
 from graspopt.sim.shake import SHAKE_DEFAULTS, G
 
-#: (hand, mesh, torques, variants): the misses of ``hands_ycb.md`` and their suspects.
+#: (hand, mesh, torques, variants): the misses of ``hands_ycb.md`` and their suspects (the last
+#: three: the two left unexplained at 570cc3d and the soup can under the report's torques).
 CASES = (
     ("barrett", "003_cracker_box", "shake", ("base", "limit off", "stiff contacts",
                                               "slow ramp")),
@@ -49,7 +55,42 @@ CASES = (
                                               "placement")),
     ("allegro", "004_sugar_box", "report", ("base", "noslip 200", "placement")),
     ("allegro", "004_sugar_box", "shake", ("base", "placement")),
+    ("barrett", "005_tomato_soup_can", "shake", ("base",)),
+    ("barrett", "005_tomato_soup_can", "report", ("base",)),
+    ("robotiq3f", "004_sugar_box", "shake", ("base",)),
 )
+
+
+def _contacts(sc, g, tau, hand, pl, mass, com, ls) -> None:
+    """MuJoCo's fingertip contacts as the ramp starts against the route's, and the
+    model's multiple on them, on their normals alone and on their points alone."""
+    import dataclasses
+
+    import mujoco
+
+    from graspopt.sim.hand_mesh_ramp import _Settled, _tip_frames
+
+    w = mass * G
+    d = _Settled(sc, g, tau, w * WEIGHT_DOWN).data()
+    for _ in range(int(round(0.3 / sc.model.opt.timestep))):  # slip_test's settling
+        mujoco.mj_step(sc.model, d)
+    t = _tip_frames(sc, d, g)
+    if not np.all(t["ok"]):
+        print(f"MuJoCo's contacts as the ramp starts: fingertips {np.flatnonzero(~t['ok'])} "
+              "touch nothing")
+        return
+    off = np.linalg.norm(t["points"] - g.points, axis=1) * 1e3
+    ang = np.degrees(np.arccos(np.clip(np.sum(t["normals"] * g.normals, axis=1), -1, 1)))
+    mult = {}
+    for lab, kw in (("points and normals", {"points": t["points"], "normals": t["normals"]}),
+                    ("normals alone", {"normals": t["normals"]}),
+                    ("points alone", {"points": t["points"]})):
+        gg = dataclasses.replace(g, **kw)
+        mult[lab] = 1 + servo_ramp_scale(hand, pl, gg, tau, WEIGHT_DOWN, mass, com,
+                                         limits=ls) / w
+    print(f"MuJoCo's contacts as the ramp starts: offsets {np.round(off, 2).tolist()} mm, "
+          f"normals {np.round(ang, 2).tolist()} deg off the route's; the model on them "
+          + ", ".join(f"({k}) {v:.4g}" for k, v in mult.items()) + " weights")
 
 
 def single_joint(kind: str, tc: float, zeta: float, dmax: float, mass: float) -> tuple:
@@ -136,6 +177,7 @@ def one(hand_name: str, mesh_name: str, which: str, variants: tuple) -> None:
                                 locked=ls.side != 0) / w
     print(f"the model's multiples: free of the limits {free:.4g}, with MuJoCo's soft "
           f"limits {soft:.4g} (the prediction), locked {lock:.4g} weights")
+    _contacts(sc, g, tau, hand, pl, mass, com, ls)
     for v in variants:
         var = _variant(sc, v, ls.side)
         try:
