@@ -220,3 +220,28 @@ def test_mujoco_s_contacts_are_the_cause_only_where_the_model_on_them_agrees(sim
         assert "1.8 mm" in flag and "4.3 deg" in flag and "2.027" in flag
     none = {**rec, "contacts_model": float("nan")}
     assert ramp_flags(err, none)[0].startswith("unexplained")
+
+
+def test_the_model_reference_gives_the_models_torques_at_the_settled_pose(jaw):
+    """``reference="model"``: the servo's reference the settled pose less the model's own
+    deflection under the weight, so MuJoCo's slide forces at the settled pose are the
+    model's under the weight. Reference, written here: the jaws press with the mean of
+    the commanded slide forces (1.2 F and 0.8 F), F each; the settled reference gives
+    the commanded forces back, unequal."""
+    import mujoco
+
+    from graspopt.sim.hand_mesh import simulate_hand_mesh
+    from graspopt.sim.hand_mesh_ramp import WEIGHT_DOWN, _own_deflection, _Settled
+
+    box, p, g, _ = _case(jaw, 3)
+    F = 4.0
+    u = -np.array([F * 1.2, F * 0.8])
+    out = simulate_hand_mesh(jaw, p, box, g, u, mass=MASS, shake=False, pieces="hull")
+    sc = out.objects["scene"]
+    w0 = MASS * G * WEIGHT_DOWN
+    for ref, want in (("model", -np.array([F, F])), ("settled", u)):
+        shift = _own_deflection(sc, g, u, box.center_mass(), None, None)
+        d = _Settled(sc, g, u, w0, ref, shift).data()
+        mujoco.mj_forward(sc.model, d)
+        got = np.asarray(d.actuator_force, dtype=float)
+        assert got == pytest.approx(want, abs=0.02 * F), (ref, got)

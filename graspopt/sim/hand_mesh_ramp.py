@@ -474,17 +474,35 @@ def _contacts_model(hand, placement, grasp, u, d, mass, com, kp, crit, limits,
     return float(WEIGHT_DOWN @ d) + s / (mass * G)
 
 
+def _own_deflection(scene, grasp, u: np.ndarray, com: np.ndarray, kp: object,
+                    limits: object) -> np.ndarray:
+    """The servo model's joint deflection ``dq`` under the weight alone (rad; m for
+    slides): ``(u - tau) / K_p`` of :func:`~graspopt.sim.hand_servo.servo_forces`' answer;
+    0 where the model does not hold the weight (no deflection of its to take off)."""
+    from .hand_servo import servo_forces, servo_gains
+
+    K = servo_gains(scene.hand) if kp is None else np.asarray(kp, dtype=float)
+    sv = servo_forces(scene.hand, scene.placement, grasp.points, grasp.normals, grasp.mu,
+                      u, _loads(scene.mass * G, WEIGHT_DOWN, com, np.zeros(1)), K,
+                      limits=limits)
+    dq = (u - sv.torques[0]) / K
+    return np.where(np.isfinite(dq), dq, 0.0) if sv.held[0] else np.zeros_like(u)
+
+
 class _Settled:
     """The hand scene whose every fresh ``MjData`` is the grasp settled under the weight
     (:func:`graspopt.sim.hand_run.settle_grasp` with the weld while the torques ramp in,
     as :func:`graspopt.sim.hand_mesh.simulate_hand_mesh` settles it), the weight left on,
-    the servo's reference then at the settled pose (``reference="settled"``) or at the
-    placement (``"placement"``); everything else the scene's."""
+    the servo's reference then at the settled pose (``reference="settled"``), at the
+    placement (``"placement"``) or at the settled pose less ``shift``, the model's own
+    joint deflection under the weight (``"model"``; kept in ``q_ref``); everything else
+    the scene's."""
 
     def __init__(self, scene, grasp, torques: np.ndarray, weight: np.ndarray,
-                 reference: str = "settled") -> None:
+                 reference: str = "settled", shift: object = None) -> None:
         self._scene, self._grasp, self._tau, self._weight = scene, grasp, torques, weight
-        self._ref = reference
+        self._ref, self._shift = reference, shift
+        self.q_ref = None
 
     def __getattr__(self, key: str):
         return getattr(self._scene, key)
@@ -496,6 +514,9 @@ class _Settled:
                             weight=self._weight)
         if self._ref == "placement":
             self._scene.hold(self._scene.placement.q)
+        elif self._ref == "model":
+            self.q_ref = self._scene.hand_q(d) - self._shift
+            self._scene.hold(self.q_ref)
         return d
 
 
@@ -529,10 +550,14 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
         simulation layer's default detector (1 mm of motion, or sliding per unit of load)
         against the model with sliding contacts (``criterion="held"``), the pair used
         before (``benchmarks/results/hands_ycb.md``'s run at 2263dcc).
-    reference : {"settled", "placement"}
+    reference : {"settled", "placement", "model"}
         The servo's reference through the ramp: ``"settled"`` (default) the pose settled,
         after the settle and again after the slip test's settling; ``"placement"`` the
-        placement's joints after each settling, the model's reference. Where the
+        placement's joints after each settling, the model's reference; ``"model"`` the
+        pose settled less the model's own joint deflection under the weight alone, set
+        once after the settle and kept (the servo's torques at the settled pose then the
+        model's under the weight: neither the imbalance re-applied nor the tips' depth in
+        the squeeze; the settled pose where the model loses the weight alone). Where the
         commanded torques do not balance the weight at the placement, each reset to a
         settled pose re-applies that imbalance and the object moves again by the model's
         own motion under the weight (the creep flag says so); where the tips start
@@ -561,7 +586,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     msh = scene.obj
     com = msh.center_mass(hull=not msh.watertight)
     pr = as_choice("protocol", protocol, ("cone", "motion"))
-    ref = as_choice("reference", reference, ("placement", "settled"))
+    ref = as_choice("reference", reference, ("placement", "settled", "model"))
     lims = limit_springs(scene.hand, scene.placement, limit_stiffness(scene), LIMIT_TOL)
     s_p = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com, kp,
                            criterion="cone" if pr == "cone" else "held", limits=lims)
@@ -593,12 +618,16 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
             extra.update(_names(sm, c["geoms"]) for c in contacts(sm, data)
                          if c["kind"] != "tip-object" and c["force"] > 0)
 
-    def settled(sm, data):  # the servo about the placement, or the pose settled again
-        sm.hold(sm.placement.q if ref == "placement" else sm.hand_q(data))
+    def settled(sm, data):  # the servo about the placement, its first reference, or the
+        # pose settled again
+        sm.hold(sm.placement.q if ref == "placement" else
+                sm.q_ref if ref == "model" else sm.hand_q(data))
 
     # slip_test's own settling (close 0: the torques on at once, already ramped in) runs
     # free under the weight from the settled grasp; its motion is measured from there
-    res = slip_test(_Settled(scene, grasp, u, w0, ref), scene.placement.q, dvec, s_p, u,
+    res = slip_test(_Settled(scene, grasp, u, w0, ref, _own_deflection(
+                        scene, grasp, u, com, kp, lims) if ref == "model" else None),
+                    scene.placement.q, dvec, s_p, u,
                     law="fixed", pose=pose_6d, load=load, settled=settled, scale_hint=hint,
                     **{**(RAMP_OPTS if pr == "cone" else {}), "close": 0.0, **opts})
     out = HandRamp(d, w, res, s_p)
