@@ -16,7 +16,9 @@ MuJoCo or in the model, the same ramp run again, side by side.
    0.001 s, the step 0.5 ms), ``slow ramp`` (the slow phase at a fifth of the rate),
    ``noslip 200`` (``noslip_iterations`` 200, ``noslip_tolerance`` 1e-12),
    ``impratio 1000``, and ``placement`` (the servo's reference put back at the placement
-   after each settling instead of the settled pose, ``reference="placement"``). Printed
+   after each settling instead of the settled pose, ``reference="placement"``), and
+   ``model`` (the settled pose less the model's own joint deflection under the weight,
+   kept, ``reference="model"``). Printed
    per variant: the simulated and predicted multiples, the
    error, the trigger, the second settling's motion (creep) and the flags.
 3. Per pair, MuJoCo's fingertip contacts as the ramp starts (the grasp settled as the
@@ -44,17 +46,19 @@ from graspopt.sim.hand_scene import limit_stiffness
 from graspopt.sim.hand_servo import limit_springs, shake_torques
 from graspopt.sim.shake import SHAKE_DEFAULTS, G
 
-#: (hand, mesh, torques, variants): the misses of ``hands_ycb.md`` and their suspects (the last
-#: three: the two left unexplained at 570cc3d and the soup can under the report's torques).
+#: (hand, mesh, torques, variants): the misses of ``hands_ycb.md`` and their suspects (with
+#: the two left unexplained at 570cc3d, barrett's soup can and robotiq3f's sugar box, the
+#: soup can under the report's torques, and the Allegro-like potted meat can's creep).
 CASES = (
     ("barrett", "003_cracker_box", "shake", ("base", "limit off", "stiff contacts",
                                               "slow ramp")),
-    ("parallel_jaw", "009_gelatin_box", "shake", ("base", "placement")),
-    ("barrett", "004_sugar_box", "report", ("base", "placement")),
+    ("parallel_jaw", "009_gelatin_box", "shake", ("base", "placement", "model")),
+    ("barrett", "004_sugar_box", "report", ("base", "placement", "model")),
     ("allegro", "009_gelatin_box", "report", ("base", "noslip 200", "impratio 1000",
                                               "placement")),
-    ("allegro", "004_sugar_box", "report", ("base", "noslip 200", "placement")),
-    ("allegro", "004_sugar_box", "shake", ("base", "placement")),
+    ("allegro", "004_sugar_box", "report", ("base", "noslip 200", "placement", "model")),
+    ("allegro", "004_sugar_box", "shake", ("base", "placement", "model")),
+    ("allegro", "010_potted_meat_can", "shake", ("base", "placement", "model")),
     ("barrett", "005_tomato_soup_can", "shake", ("base",)),
     ("barrett", "005_tomato_soup_can", "report", ("base",)),
     ("robotiq3f", "004_sugar_box", "shake", ("base",)),
@@ -120,7 +124,7 @@ def _variant(scene, name: str, side: np.ndarray) -> dict:
     saved = {"limited": M.jnt_limited.copy(), "solref": M.geom_solref.copy(),
              "dt": M.opt.timestep, "ns": M.opt.noslip_iterations,
              "nt": M.opt.noslip_tolerance, "imp": M.opt.impratio}
-    opts = {"reference": "placement"} if name == "placement" else {}
+    opts = {"reference": name} if name in ("placement", "model") else {}
     if name == "limit off":
         M.jnt_limited[M.dof_jntid[scene.joint_dof][side != 0]] = 0
     elif name == "stiff contacts":
