@@ -78,6 +78,10 @@ EPS = float(np.finfo(float).eps)
 ENUM_ROWS = 16
 
 
+#: The cutting-plane step LP (:func:`_cuts`) gives up after this many rounds (to HiGHS).
+CUT_ROUNDS = 60
+
+
 def _triples(k: int) -> np.ndarray:
     return np.array(list(itertools.combinations(range(k), 3)), dtype=np.intp).reshape(-1, 3)
 
@@ -99,9 +103,73 @@ def _vertex(A, b, rows):
     return x
 
 
+#: A triple of rows is dropped before the exact enumeration only when its determinant
+#: (by cofactors) is at least this times the cube of its largest entry, so that its
+#: condition number is at most ``18 / SURE_DET`` ...
+SURE_DET = 1e-3
+#: ... and its vertex by Cramer's rule violates a row by more than the feasibility
+#: tolerance plus this times ``3 s |x| + max |b|`` (``s`` the triple's largest entry).
+#: LU with partial pivoting and Cramer's rule on such a triple agree to about
+#: ``1e-9 (s |x| + max |b|)`` at worst (forward error bounds, growth at most 4), so a
+#: triple dropped is one the exact enumeration finds infeasible.
+SURE_MARGIN = 1e-8
+#: The prefilter runs on enumerations of at least this many rows (220 triples and more);
+#: on fewer it costs more than the solves it saves.
+PREFILTER_ROWS = 12
+
+
+def _pair_index(k: int) -> np.ndarray:
+    """For each triple (i, j, l) of ``_TRIPLES[k]``, the flat indices in a (k, k) table
+    of the row pairs (j, l), (l, i), (i, j): the cross products of the adjugate."""
+    T = _TRIPLES[k]
+    return np.c_[T[:, 1] * k + T[:, 2], T[:, 2] * k + T[:, 0], T[:, 0] * k + T[:, 1]]
+
+
+_PAIRS: dict = {}
+
+
+def _plausible(A, b, T, tol):
+    """Which triples ``T`` (``_TRIPLES[len(A)]``) of rows of ``A`` may give a feasible
+    vertex: a superset of those :func:`_enumerate` keeps (every triple not well
+    conditioned, and those whose vertex, by Cramer's rule, is feasible within a margin;
+    see ``SURE_MARGIN``)."""
+    k = A.shape[0]
+    I = _PAIRS.get(k)
+    if I is None:
+        I = _PAIRS[k] = _pair_index(k)
+    x, y, z = A[:, 0], A[:, 1], A[:, 2]
+    # every pair's cross product A[j] x A[l], then the adjugate of each triple (its
+    # columns); written out by components (numpy's reductions over an axis of 3 are slow)
+    P = np.stack((np.multiply.outer(y, z) - np.multiply.outer(z, y),
+                  np.multiply.outer(z, x) - np.multiply.outer(x, z),
+                  np.multiply.outer(x, y) - np.multiply.outer(y, x)), axis=-1).reshape(k * k, 3)
+    C = P[I]  # (n, 3, 3): C[:, m] is the adjugate's column m
+    a = A[T[:, 0]]
+    det = a[:, 0] * C[:, 0, 0] + a[:, 1] * C[:, 0, 1] + a[:, 2] * C[:, 0, 2]
+    row = np.abs(A).max(axis=1)
+    s = np.maximum(np.maximum(row[T[:, 0]], row[T[:, 1]]), row[T[:, 2]])
+    well = np.abs(det) >= SURE_DET * s**3
+    B = b[T]
+    V = (B[:, 0, None] * C[:, 0] + B[:, 1, None] * C[:, 1] + B[:, 2, None] * C[:, 2]) \
+        / np.where(well, det, 1.0)[:, None]
+    viol = (A @ V.T - b[:, None]).max(axis=0)
+    big = np.maximum(np.maximum(np.abs(V[:, 0]), np.abs(V[:, 1])), np.abs(V[:, 2]))
+    margin = tol + SURE_MARGIN * (3.0 * s * big + np.abs(b).max())
+    return ~well | ~(viol > margin)
+
+
 def _enumerate(A, b, c_ref):
-    """max r s.t. A @ (x, y, r) <= b by vertex enumeration; ties: nearest ``c_ref``."""
-    T = _TRIPLES[A.shape[0]]
+    """max r s.t. A @ (x, y, r) <= b by vertex enumeration; ties: nearest ``c_ref``.
+
+    Of ``PREFILTER_ROWS`` rows or more, only the triples :func:`_plausible` keeps are
+    solved: each triple's determinant, solve and feasibility are its own (LAPACK on each
+    matrix), so the answer is the enumeration's over every triple."""
+    k = A.shape[0]
+    T = _TRIPLES.get(k)
+    if T is None:
+        T = _TRIPLES[k] = _triples(k)
+    if k >= PREFILTER_ROWS:
+        T = T[_plausible(A, b, T, 1e-12 * (1.0 + np.abs(b).max()))]
     M = A[T]
     det = np.linalg.det(M)
     ok = np.abs(det) > 1e-13 * np.abs(M).max(axis=(1, 2)) ** 3
@@ -133,6 +201,70 @@ def _highs(A, b):
     return x, near[rows]
 
 
+def _cuts(A, b, c_ref):
+    """The step LP of many rows by cutting planes on a working set of at most
+    ``ENUM_ROWS`` rows: vertex enumeration on the nearest ``ENUM_ROWS - 4`` feature
+    rows and the 4 box rows, then on the vertex's three rows, the box rows and the
+    most violated rows, until the vertex meets every row to ``1e-12 (1 + max |b|)``.
+    None after ``CUT_ROUNDS`` rounds or when the optimum is not a simple vertex
+    (:func:`_simple`): HiGHS then decides.
+
+    The rows of ``A`` are the features nearest first, then the 4 box rows
+    (:func:`_slp`). Each round's vertex is optimal on its three rows (the
+    enumeration's maximum, certified by their multipliers), so the next round's
+    optimum, on those rows and rows the vertex violates, is lower: no working set
+    comes back and the rounds end. The answer is the vertex that :func:`_highs`
+    returns whenever the optimum is a simple vertex: both are the exact solve of its
+    three rows (HiGHS's most active rows contain them), and the LU of a 3 x 3 system
+    with partial pivoting does not depend on the order of its rows (short of ties
+    between pivots' magnitudes).
+    """
+    m = A.shape[0]
+    tol = 1e-12 * (1.0 + np.abs(b).max())
+    box = np.arange(m - 4, m)
+    W = np.r_[np.arange(ENUM_ROWS - 4), box]
+    for _ in range(CUT_ROUNDS):
+        x, rows = _enumerate(A[W], b[W], c_ref)
+        if x is None:
+            return None, None
+        R = W[rows]
+        viol = A @ x - b
+        bad = np.flatnonzero(viol > tol)
+        if not len(bad):
+            return (x, R) if _simple(A, b, x, R) else (None, None)
+        keep = np.unique(np.r_[R, box])
+        W = np.r_[keep, bad[_most(-viol[bad], ENUM_ROWS - len(keep))]]
+    return None, None
+
+
+def _most(v, m):
+    """``np.argsort(v, kind="stable")[:m]`` (m >= 1) without sorting all of ``v``: the
+    values up to the m-th least (ties included) sorted."""
+    if len(v) <= m:
+        return np.argsort(v, kind="stable")
+    cand = np.flatnonzero(v <= np.partition(v, m - 1)[m - 1])
+    return cand[np.argsort(v[cand], kind="stable")[:m]]
+
+
+def _simple(A, b, x, rows) -> bool:
+    """Whether the vertex ``x`` of ``rows`` is the LP's only optimum, with a margin: no
+    fourth row within ``1e-9 (1 + max |b|)`` of active, every multiplier of its three
+    rows above ``1e-9`` of the largest, and at most ``ENUM_ROWS - 4`` rows within
+    ``1e-5 (1 + max |b|)`` (so that the rows :func:`_highs` finds most active at
+    HiGHS's point, feasible to ~1e-7, contain its three). Elsewhere (a degenerate
+    vertex, an optimal edge, a crowd of nearly active rows) the optimum
+    :func:`_highs` picks is HiGHS's, so HiGHS decides."""
+    slack = b - A @ x
+    scale = 1.0 + np.abs(b).max()
+    if (slack <= 1e-9 * scale).sum() > 3 or (slack <= 1e-5 * scale).sum() > ENUM_ROWS - 4:
+        return False
+    try:
+        lam = np.linalg.solve(A[rows].T, np.array([0.0, 0.0, 1.0]))
+    except np.linalg.LinAlgError:
+        return False
+    return bool(lam.min() > 1e-9 * np.abs(lam).max())
+
+
 def _step_lp(A, b, c_ref, warm_rows):
     if warm_rows is not None and len(warm_rows) == 3:
         x = _vertex(A, b, warm_rows)
@@ -140,21 +272,64 @@ def _step_lp(A, b, c_ref, warm_rows):
             return x, warm_rows
     if A.shape[0] <= ENUM_ROWS:
         return _enumerate(A, b, c_ref)
+    x, rows = _cuts(A, b, c_ref)
+    if x is not None:
+        return x, rows
     return _highs(A, b)
+
+
+def _stable_order(x: np.ndarray) -> np.ndarray:
+    """``np.argsort(x, kind="stable")`` of values ``x`` without NaN: on many values by
+    numpy's default (unstable, faster) sort, then each value's rank among the distinct
+    ones and its index as one integer key, which no two share, so that any sort of the
+    keys gives the stable order."""
+    n = len(x)
+    if n < 256:
+        return np.argsort(x, kind="stable")
+    o = np.argsort(x)
+    xs = x[o]
+    rank = np.empty(n, dtype=np.int64)
+    rank[0] = 0
+    np.cumsum(xs[1:] != xs[:-1], out=rank[1:])
+    return o[np.argsort(rank * n + o)]
 
 
 def _select(d, t, nxt, r, band):
     """Features within ``band`` of the radius, nearest first, one per closest point
     (two edges whose closest point is their shared vertex give the same plane)."""
     idx = np.flatnonzero(d <= r + band)
-    idx = idx[np.argsort(d[idx], kind="stable")]
+    idx = idx[_stable_order(d[idx])]
     if len(idx) > 1:
         ti = t[idx]
         # key: the segment for interior points and starts; the next one for ends
         key = np.where(ti >= 1.0, nxt[idx], idx) * 2 + ((ti > 0.0) & (ti < 1.0))
-        _, first = np.unique(key, return_index=True)
-        idx = idx[np.sort(first)]
+        # the first of each key in this order (what np.unique's first indices keep),
+        # without sorting the keys: each key's least position
+        pos = np.arange(len(idx))
+        first = np.full(2 * len(d) + 2, len(idx))
+        np.minimum.at(first, key, pos)
+        idx = idx[first[key] == pos]
     return idx
+
+
+def _warm_rows(warm: list[int], J: np.ndarray, where: np.ndarray) -> np.ndarray | None:
+    """The rows of this step's LP (features ``J``, then the 4 box rows) holding the last
+    vertex's keys ``warm`` (segment ids; box k as -1 - k), or None when a segment of them
+    is no longer selected. ``where`` (segment id -> row) is set on ``J`` here; a stale
+    entry points past ``J`` or to a row holding another segment (``J`` holds distinct ids).
+    """
+    nJ = len(J)
+    where[J] = np.arange(nJ)
+    rows = []
+    for w in warm:
+        if w < 0:
+            rows.append(nJ - 1 - w)
+            continue
+        i = int(where[w])
+        if i >= nJ or J[i] != w:
+            return None
+        rows.append(i)
+    return np.array(rows, dtype=np.intp)
 
 
 # size: the sequential LP's iteration with its stopping rules in one loop
@@ -162,29 +337,29 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
     seg = obj.segments
     L = obj.size
     c = np.asarray(c0, dtype=float).copy()
-    d, p, t = seg.closest(c)
+    d, px, py, t = seg.closest_columns(c)
     r = float(d.min())
     rho = rho0
-    warm: tuple | None = None  # feature ids / box ids of the last vertex
+    # the last vertex's rows as keys: segment ids, box k as -1 - k
+    warm: list[int] | None = None
+    where = np.zeros(len(seg.a), dtype=np.intp)  # segment id -> its row (valid on J)
     it = stall = 0
     while it < max_iter:
         it += 1  # noqa: B007 (returned)
         J = _select(d, t, seg.next, r, 3.0 * rho)
-        u = (c - p[J]) / d[J][:, None]
+        pJ = np.column_stack((px[J], py[J]))
+        u = (c - pJ) / d[J][:, None]
         nJ = len(J)
         A = np.zeros((nJ + 4, 3))
         b = np.zeros(nJ + 4)
         A[:nJ, :2] = -u
         A[:nJ, 2] = 1.0
-        b[:nJ] = -(u * p[J]).sum(axis=1)
+        b[:nJ] = -(u * pJ).sum(axis=1)
         A[nJ:, :2] = [[1, 0], [-1, 0], [0, 1], [0, -1]]
         b[nJ:] = [c[0] + rho, rho - c[0], c[1] + rho, rho - c[1]]
-        ids = [("f", int(j)) for j in J] + [("box", k) for k in range(4)]
         rows = None
         if warm is not None:
-            pos = {k: i for i, k in enumerate(ids)}
-            if all(w in pos for w in warm):
-                rows = np.array([pos[w] for w in warm])
+            rows = _warm_rows(warm, J, where)
         elif nJ >= 3:
             rows = np.arange(3)  # first guess: the three nearest features
         v, vrows = _step_lp(A, b, c, rows)
@@ -193,9 +368,10 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
             if rho < 1e-16 * L:
                 break
             continue
-        warm = tuple(ids[i] for i in vrows) if vrows is not None else None
+        warm = None if vrows is None else \
+            [int(J[i]) if i < nJ else nJ - 1 - i for i in map(int, vrows)]
         cn = v[:2]
-        dn, pn, tn = seg.closest(cn)
+        dn, pxn, pyn, tn = seg.closest_columns(cn)
         rn = float(dn.min())
         step = float(np.abs(cn - c).max())
         if rn < r - 1e-14 * L:  # numerical trouble: never go downhill
@@ -204,9 +380,9 @@ def _slp(obj: Object2D, c0: np.ndarray, rho0: float, max_iter: int = 100):
             if rho < 1e-16 * L:
                 break
             continue
-        hit_box = warm is not None and any(w[0] == "box" for w in warm)
+        hit_box = warm is not None and min(warm) < 0
         gain = rn - r
-        c, d, p, t, r = cn, dn, pn, tn, rn
+        c, d, px, py, t, r = cn, dn, pxn, pyn, tn, rn
         rho = 4.0 * rho if hit_box else max(4.0 * step, 1e-15 * L)
         if step <= 1e-15 * L and not hit_box:
             break
