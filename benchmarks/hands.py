@@ -370,15 +370,14 @@ def _hand_mesh(hand_name: str, name: str) -> dict:
 def _ramp(x) -> dict:
     """A weight ramp's numbers (:class:`graspopt.sim.hand_mesh_ramp.HandRamp`)."""
     return {"sim": x.simulated, "pred": x.predicted, "err": x.error, "trigger": x.trigger,
-            "flags": list(x.flags), "protocol": x.protocol}
+            "flags": list(x.flags), "protocol": x.protocol, "censored": x.censored}
 
 
 def _ramp_note(x) -> str:
     """A weight ramp in words: the multiples of the weight at slip, and its flags."""
     if x.slip is None:
-        return f"not simulated ({x.reason}; predicted {x.predicted:.3g} weights)"
-    return (f"({x.protocol}) simulated {x.simulated:.4g} / predicted {x.predicted:.4g} "
-            f"weights ({x.error:+.1%}, {x.trigger}; the object moved "
+        return x.describe()
+    return (f"({x.protocol}) {x.describe()[:-1]}; the object moved "
             f"{x.slip.settled_motion * 1e3:.2g} mm in the second settling under its weight)"
             + "".join(f"; ramp flag: {f}" for f in x.flags))
 
@@ -475,6 +474,34 @@ def _flagged(ramps: list) -> str:
     return " ".join(out) or "-"
 
 
+def _ramp_table(mrows) -> list[str]:
+    """Per hand and torque set, the cone protocol's weight ramps (:func:`_ramp`): how
+    many, within 10 %, the median ``|sim / pred - 1|`` over those with both numbers (a
+    censored ramp's bound), the censored ones, and the misses beyond 10 % with a cause
+    flagged or ``unexplained``."""
+    out = ["| hand | torques | weight ramps | within 10 % | median abs(sim / pred - 1) | "
+           "censored | beyond 10 % | cause flagged | unexplained |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in mrows:
+        mdh = r["hand"].startswith("mdh")
+        for tq, key in (("report", "ramp"),) if mdh else (("shake", "ramp"),
+                                                          ("report", "r_ramp")):
+            xs = [x for x in r.get(key, []) if x.get("protocol", "cone") == "cone"]
+            if not xs:
+                continue
+            e = np.abs(np.asarray([x["err"] for x in xs], dtype=float))
+            fin = e[np.isfinite(e)]
+            off = [x for x, v in zip(xs, e, strict=True) if not (np.isfinite(v) and v <= 0.10)]
+            un = sum(1 for x in off if not x.get("flags")
+                     or x["flags"][0].startswith("unexplained"))
+            med = f"{np.median(fin):.1%}" if len(fin) else "-"
+            cen = sum(1 for x in xs if x.get("censored"))
+            out.append(f"| {r['hand']} | {tq} | {len(xs)} | {len(xs) - len(off)} / "
+                       f"{len(xs)} | {med} | {cen} | {len(off)} | "
+                       + ("- | -" if mdh else f"{len(off) - un} | {un}") + " |")
+    return out
+
+
 def _within_of(ramps: list, tol: float = 0.10) -> str:
     """``k / n``: the ramps whose simulated multiple is within ``tol`` of the predicted
     (one not simulated or without a prediction counts as not within)."""
@@ -557,11 +584,19 @@ def _mesh_lines(names, mrows) -> list[str]:
              "on top of it with the torques held under the servo until a fingertip's MuJoCo "
              "force reaches 99 % of its friction cone (the MDH's `CONE_RAMP`), its multiple "
              "of the weight against the servo model's first contact at its cone "
-             "(`servo_ramp_scale`); `within 10 %` counts those whose simulated "
-             "multiple is within 10 % of the predicted (a ramp not simulated, because the "
-             "model loses the weight alone, counts as not within; per mesh below); "
+             "(`servo_ramp_scale`; a joint resting on its range limit a one-sided spring of "
+             "MuJoCo's limit stiffness, `hand_scene.limit_stiffness`; the internal forces "
+             "the rigid model leaves undetermined the least); `within 10 %` counts those "
+             "whose simulated multiple is within 10 % of the predicted (where the model "
+             "loses the weight alone its multiple is 1 weight and MuJoCo's ramp is run all "
+             "the same; a ramp held to its end with no slip is censored, `held to the "
+             "ramp's end X`, its error a lower bound; per mesh below); "
              "`cause flagged`: of those beyond 10 %, the ones whose flags name a cause "
-             "(creep, extra contacts, tips inside the pieces, a joint at its range limit, "
+             "(creep, extra contacts, tips inside the pieces, a joint at its range limit "
+             "with the simulated multiple between the model without the limit and with it "
+             "locked, a fingertip at its cone in MuJoCo as the ramp starts, MuJoCo's "
+             "fingertip contacts as the ramp starts off the model's where the same model "
+             "on them agrees with the simulated multiple within 10 %, "
              "the model outside its small-motion range: `ramp_flags`; the rest "
              "`unexplained`; the MDH's ramps carry no flags). In brackets, `motion`: the "
              "same ramp by the protocol used before (slip at 1 mm of motion or sliding per "
@@ -569,7 +604,11 @@ def _mesh_lines(names, mrows) -> list[str]:
              "its sliding contacts (`criterion=\"held\"`), side by side. Time per "
              "mesh: the mesh route plus the simulation under the shake's torques (its "
              "ramp included; the MDH's: route, shake and ramp).", ""]
-    lines += _fmt_mesh(mrows) + ["", "Per mesh:", ""]
+    lines += _fmt_mesh(mrows) + [
+        "", "The weight ramps by the cone protocol, per hand and torque set (the MDH's: "
+        "the report's; a censored ramp's error its lower bound; `unexplained`: beyond "
+        "10 % with no flag naming a cause):", ""] + _ramp_table(mrows)
+    lines += ["", "Per mesh:", ""]
     return lines + [f"- {r['hand']}: {n}" for r in mrows for n in r["notes"]]
 
 

@@ -86,6 +86,13 @@ def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
     assert r.predicted == pytest.approx(2 * MU * F / (MASS * G), rel=1e-3)
     assert r.slip is not None and r.trigger != "none"
     assert abs(r.error) <= SIM_TOL, out.summary()
+    # MuJoCo's fingertip contacts as the ramp starts, read back: on the box's faces with
+    # their normals (a flipped or swapped normal would be 180 or 90 deg off), and the
+    # model on them the jaws' friction again (the box's contacts' positions do not enter)
+    dg = r.diagnosis
+    assert dg["normal_offset"] < np.radians(1.0) and dg["contact_offset"] < 5e-3
+    assert dg["contacts_model"] == pytest.approx(2 * MU * F / (MASS * G), rel=SIM_TOL)
+    assert dg["simulated"] == pytest.approx(r.simulated)
     assert "ramp along" in out.summary() and out.to_dict()["ramp"][0]["trigger"] == r.trigger
     with pytest.raises(InvalidInputError, match="ramp"):
         simulate_hand_mesh_report(rep, box, shake=False, ramp=[[0.0, 0.0, 0.0]])
@@ -140,3 +147,101 @@ def test_each_cause_is_named_and_none_is_unexplained(error):
     # the model's own contacts at the cone too: the detector's start is the model's
     at_cone = {"start_cone_use": 0.995, "model_start_use": 1.0}
     assert ramp_flags(error, {**CLEAN, **at_cone})[0].startswith("unexplained")
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_ramp_held_to_its_end_is_reported_as_censored(seed):
+    """A ramp that reaches its upper end with no slip (trigger ``none``): its multiple is a
+    lower bound, ``held_to`` (the weight plus the last load, in weights), and its error
+    the bound's (finite), worded as held to the ramp's end; a ramp that slipped is not."""
+    from graspopt.sim.hand_mesh_ramp import WEIGHT_DOWN, HandRamp
+    from graspopt.sim.slip import SlipResult
+
+    rng = np.random.default_rng(seed)
+    w, s_p = rng.uniform(1.0, 5.0), rng.uniform(1.0, 20.0)
+    end = 2.5 * s_p * rng.uniform(1.0, 1.01)
+    held = HandRamp(WEIGHT_DOWN, w, SlipResult(WEIGHT_DOWN, "fixed", s_p, float("inf"),
+                                               "none", 1e-6, end), s_p)
+    assert held.censored and held.simulated == float("inf")
+    assert held.held_to == pytest.approx(1.0 + end / w)
+    pred = 1.0 + s_p / w
+    assert held.predicted == pytest.approx(pred)
+    assert held.error == pytest.approx((1.0 + end / w) / pred - 1.0)
+    assert np.isfinite(held.error) and held.error > 0.10
+    assert "held to the ramp's end" in held.describe() and "at least" in held.describe()
+    assert held.to_dict()["censored"] is True
+    s_sim = 0.9 * s_p
+    slip = HandRamp(WEIGHT_DOWN, w, SlipResult(WEIGHT_DOWN, "fixed", s_p, s_sim,
+                                               "friction cone", 1e-6, s_sim), s_p)
+    assert not slip.censored
+    assert slip.error == pytest.approx((1.0 + s_sim / w) / pred - 1.0)
+    assert "held to" not in slip.describe()
+
+
+@pytest.mark.parametrize("sim", [21.0, 26.2, 100.0, 17.0, 200.0])
+def test_a_range_limit_is_the_cause_only_within_the_limit_models_span(sim):
+    """Joints at a limit, the model free of it 20.8, with the soft limit 32.6 (the
+    prediction), locked 161.6 weights: the limit named as the cause exactly where the
+    simulated multiple lies in [20.8, 161.6]."""
+    rec = {**CLEAN, "limit_joints": ["f1_j2"], "free": 20.8, "predicted": 32.6,
+           "locked": 161.6}
+    (flag,) = ramp_flags(sim / 32.6 - 1.0, rec)
+    assert ("range limit" in flag) == (20.8 <= sim <= 161.6)
+    narrow = {**rec, "free": 32.0, "locked": 33.0}  # the limit moves nothing: no cause
+    assert ramp_flags(26.2 / 32.6 - 1.0, narrow)[0].startswith("unexplained")
+
+
+def test_creep_names_the_torques_imbalance_only_where_the_model_moves_too():
+    """The creep flag adds the model's own motion under the weight alone (the commanded
+    torques' imbalance, which each reset of the servo's reference re-applies) only where
+    that motion is over the creep threshold itself."""
+    creep = {**CLEAN, "settled_motion": 5.04e-3}
+    (plain,) = ramp_flags(-0.5, {**creep, "model_start_motion": 0.1e-3})
+    (own,) = ramp_flags(-0.5, {**creep, "model_start_motion": 5.02e-3})
+    assert plain.startswith("creep") and "own motion" not in plain
+    assert own.startswith("creep") and "5.02 mm" in own and "do not balance" in own
+    assert ramp_flags(-0.5, {**CLEAN, "model_start_motion": 5.02e-3})[0].startswith(
+        "unexplained")  # the model's motion alone, no creep in MuJoCo: not this flag
+
+
+@pytest.mark.parametrize("sim", [1.80, 1.85, 2.0, 2.15, 2.7, float("inf")])
+def test_mujoco_s_contacts_are_the_cause_only_where_the_model_on_them_agrees(sim):
+    """The model on the route's contacts 2.423 weights, on MuJoCo's contacts as the ramp
+    starts 2.027 (the Barrett-like hand's soup can): those contacts named as the cause
+    exactly where the simulated multiple is within 10 % of 2.027; a censored ramp
+    (``simulated`` inf) and a fingertip touching nothing (nan) never."""
+    rec = {**CLEAN, "predicted": 2.423, "contacts_model": 2.027, "simulated": sim,
+           "contact_offset": 1.84e-3, "normal_offset": np.radians(4.26)}
+    err = sim / 2.423 - 1.0
+    (flag,) = ramp_flags(err, rec)
+    agrees = np.isfinite(sim) and abs(sim / 2.027 - 1.0) <= 0.10
+    assert ("fingertip contacts" in flag) == agrees, flag
+    if agrees:
+        assert "1.8 mm" in flag and "4.3 deg" in flag and "2.027" in flag
+    none = {**rec, "contacts_model": float("nan")}
+    assert ramp_flags(err, none)[0].startswith("unexplained")
+
+
+def test_the_model_reference_gives_the_models_torques_at_the_settled_pose(jaw):
+    """``reference="model"``: the servo's reference the settled pose less the model's own
+    deflection under the weight, so MuJoCo's slide forces at the settled pose are the
+    model's under the weight. Reference, written here: the jaws press with the mean of
+    the commanded slide forces (1.2 F and 0.8 F), F each; the settled reference gives
+    the commanded forces back, unequal."""
+    import mujoco
+
+    from graspopt.sim.hand_mesh import simulate_hand_mesh
+    from graspopt.sim.hand_mesh_ramp import WEIGHT_DOWN, _own_deflection, _Settled
+
+    box, p, g, _ = _case(jaw, 3)
+    F = 4.0
+    u = -np.array([F * 1.2, F * 0.8])
+    out = simulate_hand_mesh(jaw, p, box, g, u, mass=MASS, shake=False, pieces="hull")
+    sc = out.objects["scene"]
+    w0 = MASS * G * WEIGHT_DOWN
+    for ref, want in (("model", -np.array([F, F])), ("settled", u)):
+        shift = _own_deflection(sc, g, u, box.center_mass(), None, None)
+        d = _Settled(sc, g, u, w0, ref, shift).data()
+        mujoco.mj_forward(sc.model, d)
+        got = np.asarray(d.actuator_force, dtype=float)
+        assert got == pytest.approx(want, abs=0.02 * F), (ref, got)
