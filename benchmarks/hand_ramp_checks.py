@@ -38,13 +38,13 @@ import time
 from types import SimpleNamespace
 
 import numpy as np
+from hand_pair import route_pair
 
-import graspopt as go
-from graspopt.sim.hand_mesh import hand_mesh_report_fields, simulate_hand_mesh
+from graspopt.sim.hand_mesh import simulate_hand_mesh
 from graspopt.sim.hand_mesh_ramp import LIMIT_TOL, WEIGHT_DOWN, hand_mesh_ramp, servo_ramp_scale
 from graspopt.sim.hand_scene import limit_stiffness
-from graspopt.sim.hand_servo import limit_springs, shake_torques
-from graspopt.sim.shake import SHAKE_DEFAULTS, G
+from graspopt.sim.hand_servo import limit_springs
+from graspopt.sim.shake import G
 
 #: (hand, mesh, torques, variants): the misses of ``hands_ycb.md`` and their suspects (with
 #: the two left unexplained at 570cc3d, barrett's soup can and robotiq3f's sugar box, the
@@ -148,18 +148,13 @@ def _variant(scene, name: str, side: np.ndarray) -> dict:
 # size: one pair's route, torques, model multiples and its variants' ramps, printed
 def one(hand_name: str, mesh_name: str, which: str, variants: tuple) -> None:
     t0 = time.perf_counter()
-    m = go.as_mesh(f"ycb:{mesh_name}")
-    r = go.grasp_mesh(m, hand=hand_name, max_planes=3)
-    print(f"## {hand_name} on {mesh_name}, {which} torques\n\n```")
-    if not r.success:
-        print(f"not grasped: {r.message}\n```\n")
+    p = route_pair(hand_name, mesh_name, f"{hand_name} on {mesh_name}, {which} torques")
+    if p is None:
         return
-    f = hand_mesh_report_fields(r, m)
-    hand, pl, g, mass = f["hand"], f["placement"], f["grasp"], f["mass"]
-    com = m.center_mass(hull=not m.watertight)
-    tau = f["torques"]
+    m, hand, pl, g, mass, com = p.m, p.hand, p.placement, p.grasp, p.mass, p.com
+    tau = p.torques
     if which == "shake":
-        st = shake_torques(hand, pl, g, mass, com, SHAKE_DEFAULTS["accel"], mass * G)
+        st = p.st
         tau = st.torques if st.feasible else tau
         which = which if st.feasible else "report (no shake squeeze fits)"
     out = simulate_hand_mesh(hand, pl, m, g, tau, mass=mass, shake=False)

@@ -25,14 +25,14 @@ import argparse
 import time
 
 import numpy as np
+from hand_pair import route_pair
 
-import graspopt as go
-from graspopt.sim.hand_mesh import hand_mesh_report_fields, simulate_hand_mesh
+from graspopt.sim.hand_mesh import simulate_hand_mesh
 from graspopt.sim.hand_mesh_ramp import WEIGHT_DOWN, hand_mesh_ramp, servo_ramp_scale
 from graspopt.sim.hand_run import settle_grasp
-from graspopt.sim.hand_servo import servo_forces, shake_torques
+from graspopt.sim.hand_servo import servo_forces
 from graspopt.sim.run import contacts
-from graspopt.sim.shake import SHAKE_DEFAULTS, G
+from graspopt.sim.shake import G
 from graspopt.sim.slip import CONE_RAMP, SLIP_DEFAULTS
 
 SHARES = (0.0, 0.25, 0.5, 0.75, 0.9, 1.0, 1.1, 1.25, 1.5)
@@ -76,17 +76,11 @@ def one(hand_name: str, mesh_name: str) -> None:
     from graspopt.sim.mesh3d import apply_wrench_6d
 
     t0 = time.perf_counter()
-    m = go.as_mesh(f"ycb:{mesh_name}")
-    r = go.grasp_mesh(m, hand=hand_name, max_planes=3)
-    print(f"## {hand_name} on {mesh_name}\n\n```")
-    if not r.success:
-        print(f"not grasped: {r.message}\n```\n")
+    p = route_pair(hand_name, mesh_name, f"{hand_name} on {mesh_name}")
+    if p is None:
         return
-    f = hand_mesh_report_fields(r, m)
-    hand, pl, g, mass = f["hand"], f["placement"], f["grasp"], f["mass"]
-    com = m.center_mass(hull=not m.watertight)
-    st = shake_torques(hand, pl, g, mass, com, SHAKE_DEFAULTS["accel"], mass * G)
-    tau = st.torques if st.feasible else f["torques"]
+    m, hand, pl, g, mass, com, st = p.m, p.hand, p.placement, p.grasp, p.mass, p.com, p.st
+    tau = st.torques if st.feasible else p.torques
     print(f"torques: {'shake' if st.feasible else 'report (no shake squeeze)'} "
           f"{np.round(tau, 3).tolist()}, limits {np.round(hand.torque_limits, 3).tolist()}")
     out = simulate_hand_mesh(hand, pl, m, g, tau, mass=mass, shake=False)
