@@ -462,22 +462,29 @@ def _threads_table(res: dict, labels: dict) -> list[str]:
 
 
 def _verdict(res: dict) -> list[str]:
-    """Whether the 20,000 per second are reached, and by which call and clock."""
+    """Whether the 20,000 per second are reached by the full call (closure, the IK of
+    every candidate, 6 scales: issue 30's target) and by ``ik_for="closed"``, on which
+    clock."""
     cases = ("score_tri_dirs", "score_tri_closed")
     wall = {c: N_CAND / _med(res, c, "after") for c in cases}
     cpu = {c: N_CAND / _med(res, c, "after", "cpu") for c in cases}
     thr = {c: N_CAND / _med(res, c + "_t2", "after") for c in cases}
-    best = max(max(wall.values()), max(thr.values()))
-    return [f"{'Reached' if best >= 20000 else 'Not reached'} on the wall clock: with 6 "
-            f"scales (triangle_345, this run) the full call scores "
+
+    def said(c: str) -> str:
+        return "reached" if max(wall[c], thr[c]) >= 20000 else "not reached"
+
+    return [f"The full call (closure, the IK of every candidate, 6 scales; triangle_345, "
+            f"this run), issue 30's target: {said('score_tri_dirs')} on the wall clock: "
             f"{wall['score_tri_dirs']:,.0f} candidates per second serial and "
-            f"{thr['score_tri_dirs']:,.0f} with `threads={THREADS}`; `ik_for=\"closed\"` "
-            f"{wall['score_tri_closed']:,.0f} serial and {thr['score_tri_closed']:,.0f} with "
-            f"`threads={THREADS}`. Per second of the worker's CPU time (serial): "
-            f"{cpu['score_tri_dirs']:,.0f} (full call) and {cpu['score_tri_closed']:,.0f} "
-            f"(`ik_for=\"closed\"`). Where the serial time goes and what of it holds the "
-            f"GIL (which bounds what threads can gain): the tables below; the whole "
-            f"profile with the time per stage: `candidates_profile.md`."]
+            f"{thr['score_tri_dirs']:,.0f} with `threads={THREADS}`. The planner's call "
+            f"`ik_for=\"closed\"` (the IK of the closed candidates only): "
+            f"{said('score_tri_closed')}: {wall['score_tri_closed']:,.0f} serial and "
+            f"{thr['score_tri_closed']:,.0f} with `threads={THREADS}`. Per second of the "
+            f"worker's CPU time (serial): {cpu['score_tri_dirs']:,.0f} (full call) and "
+            f"{cpu['score_tri_closed']:,.0f} (`ik_for=\"closed\"`). Where the serial time "
+            f"goes and what of it holds the GIL (which bounds what threads can gain): the "
+            f"tables below; the whole profile with the time per stage: "
+            f"`candidates_profile.md`."]
 
 
 def _nogil_kernel(file: str, fname: str) -> bool:
