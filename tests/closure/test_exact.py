@@ -100,14 +100,17 @@ def test_frictionless_rank_deficient_margin_is_not_positive(name, solver):
 @settings(max_examples=100, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(3, 8), st.floats(-14, 1))
 def test_rank_equals_matrix_rank_near_the_threshold(seed, g, log_smin):
-    """The Gram-determinant shortcut never changes the rank numpy would report."""
+    """The Gram-determinant shortcut never changes the rank numpy would report with the
+    documented threshold: ``1e-10 max(1, m)`` for ``m = max |W|``, and ``1e-10 m`` below
+    0.5 (relative there, so the rank does not depend on the generators' unit)."""
     rng = np.random.default_rng(seed)
     U, _ = np.linalg.qr(rng.normal(size=(3, 3)))
     V, _ = np.linalg.qr(rng.normal(size=(g, 3)))
     s = np.array([rng.uniform(0.5, 3.0), rng.uniform(0.01, 1.0), 10.0**log_smin])
     W = (U * s) @ V.T
     _, _, rank = closure_lp_vertices(np.array(W, order="C"))
-    assert rank == np.linalg.matrix_rank(W, tol=1e-10 * max(1.0, np.abs(W).max()))
+    m = np.abs(W).max()
+    assert rank == np.linalg.matrix_rank(W, tol=1e-10 * (m if m < 0.5 else max(1.0, m)))
 
 
 @settings(max_examples=100, deadline=None)
