@@ -53,6 +53,10 @@ def run() -> str:
     pins = json.loads(PIN.read_text())["objects"]
     lines = ["# Pipeline outcomes per bundled object (lift_300g)", "",
              f"Python {platform.python_version()}; {_versions()}.", "",
+             "ms: the wall time of each object's one `run_pipeline` call in this run (the "
+             "path stage included, and the compile of any kernel not yet in numba's cache): "
+             "an outcome check, not a latency benchmark (`perf_pipeline.md` times the calls "
+             "warm, without the path).", "",
              "| object | success | failed stage | contacts vs pin (mm) | attempts | ms | "
              "construction / message |", "|---|---|---|---:|---:|---:|---|"]
     same = 0
