@@ -62,7 +62,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import script_main
+from common import export_tree, script_main
 
 from graspopt.bench import load_set, read_rows, run_benchmark
 from graspopt.bench.runner import DASK_CONFIG, chunk_size
@@ -98,13 +98,9 @@ print(time.perf_counter() - t0, time.process_time() - c0)
 
 def _base_tree(ref: str, folder: Path) -> Path:
     """The repository at ``ref`` extracted into ``folder / "base"`` (git archive)."""
-    here = Path(__file__).resolve().parents[1]
     dest = folder / "base"
     dest.mkdir()
-    arch = subprocess.run(["git", "-C", str(here), "archive", ref], check=True,
-                          capture_output=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(dest)], input=arch, check=True)
-    return dest
+    return export_tree(ref, dest)
 
 
 def _base_run(tree: Path, every: int, limit: int, path: Path) -> tuple[float, float]:

@@ -35,7 +35,6 @@ the repository root.
 from __future__ import annotations
 
 import cProfile
-import json
 import os
 import platform
 import pstats
@@ -50,7 +49,7 @@ import numpy as np
 
 if __package__ in (None, ""):
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import script_main  # noqa: E402
+from common import export_tree, run_in_tree, script_main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 N_CAND = 1000
@@ -303,24 +302,6 @@ def profile_listing(top: int = 40) -> str:
 
 
 # ------------------------------------------------------------------ the driver side
-def _export(rev: str, dest: Path) -> None:
-    """A clean tree of ``rev`` (git archive: no worktree, the repository untouched)."""
-    tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
-                         capture_output=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(dest)], input=tar, check=True)
-
-
-def _run_worker(tree: Path, case: str, reps: int) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(tree))
-    code = (f"import sys, json; sys.path.insert(0, {str(ROOT / 'benchmarks')!r}); "
-            f"import candidates as c; print(json.dumps(c.worker({case!r}, {reps})))")
-    r = subprocess.run([sys.executable, "-c", code], env=env, cwd=str(tree),
-                       capture_output=True, text=True)
-    if r.returncode:
-        raise RuntimeError(f"worker {case} in {tree} failed:\n{r.stderr[-2000:]}")
-    return json.loads(r.stdout.strip().splitlines()[-1])
-
-
 #: the 1-minute load average after each worker of the run (the machine is shared)
 LOAD: list = []
 
@@ -349,14 +330,15 @@ def run(rounds: int, base_rev: str | None, profile_out: str | None = None) -> st
     res: dict = {c: {"before": [], "after": []} for c in CASES}
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(tmp)
-        _export(rev, base)
+        export_tree(rev, base)
         for _ in range(rounds):  # interleaved: before, after, before, after, ...
             for case in CASES:
                 reps = 3
                 for side, tree in (("before", base), ("after", ROOT)):
                     if side == "before" and case.endswith("_t2"):
                         continue  # compared with the before tree's serial call
-                    res[case][side].append(_run_worker(tree, case, reps))
+                    call = f"worker({case!r}, {reps})"
+                    res[case][side].append(run_in_tree(tree, "candidates", call))
                     LOAD.append(os.getloadavg()[0])
     if profile_out:
         Path(profile_out).write_text(profile_listing() + "\n")

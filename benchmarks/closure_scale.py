@@ -19,7 +19,6 @@ repository root.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import platform
 import subprocess
@@ -31,7 +30,7 @@ import numpy as np
 
 if __package__ in (None, ""):
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import script_main  # noqa: E402
+from common import export_tree, run_in_tree, script_main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SCALES = (1e-6, 1e-3, 1.0, 1e3, 1e6, 1e8)
@@ -123,31 +122,14 @@ def worker() -> dict:
     return {"candidates": _candidates(go), "sweep": _sweep(go)}
 
 
-def _export(rev: str, dest: Path) -> None:
-    tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
-                         capture_output=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(dest)], input=tar, check=True)
-
-
-def _run_worker(tree: Path) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(tree))
-    code = (f"import sys, json; sys.path.insert(0, {str(ROOT / 'benchmarks')!r}); "
-            f"import closure_scale as c; print(json.dumps(c.worker()))")
-    r = subprocess.run([sys.executable, "-c", code], env=env, cwd=str(tree),
-                       capture_output=True, text=True)
-    if r.returncode:
-        raise RuntimeError(f"worker in {tree} failed:\n{r.stderr[-2000:]}")
-    return json.loads(r.stdout.strip().splitlines()[-1])
-
-
 def run(base_rev: str | None) -> str:
     rev = base_rev or subprocess.run(["git", "-C", str(ROOT), "merge-base", "HEAD", "main"],
                                      check=True, capture_output=True,
                                      text=True).stdout.strip()
     with tempfile.TemporaryDirectory() as tmp:
-        _export(rev, Path(tmp))
-        before = _run_worker(Path(tmp))
-    after = _run_worker(ROOT)
+        export_tree(rev, Path(tmp))
+        before = run_in_tree(Path(tmp), "closure_scale", "worker()")
+    after = run_in_tree(ROOT, "closure_scale", "worker()")
     cb, ca = before["candidates"], after["candidates"]
     out = ["# The exact closure test at any scale of the generators", "",
            f"{platform.python_version()}, numpy {np.__version__}, {platform.machine()}; "
