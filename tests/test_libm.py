@@ -54,3 +54,38 @@ def test_the_functions_are_libms_uncompiled():
     got = json.loads(r.stdout.splitlines()[-1])
     assert got["mode"] == "interpret"
     assert got["out"] == _want(x, y)
+
+
+FAMILY = """
+import json, sys
+import numpy as np
+sys.path.insert(0, sys.argv[2])
+from graspopt import _jit
+import graspopt as go
+from tests.families import moved_objects
+out = []
+for seed in json.loads(sys.argv[1]):
+    for obj in moved_objects(seed):
+        g = go.select_grasp(obj)
+        out.append([[s.theta.tolist(), s.alpha.tolist()] for s in go.solve_ik(go.MDH.thesis(), g)])
+print(json.dumps({"mode": _jit.jit_mode(), "out": out}))
+"""
+
+
+def test_the_ik_of_moved_objects_is_the_same_uncompiled_and_compiled():
+    """The family, not one command: the bundled objects with several IK configurations,
+    turned, moved and scaled at random; every configuration's angles (which go through
+    atan2 and acos in the kernels) to the bit in both modes, each in its own process."""
+    from pathlib import Path
+
+    root = str(Path(__file__).resolve().parents[1])
+    seeds = json.dumps([11, 12, 13])
+    got = {}
+    for mode in ("compile", "interpret"):
+        r = subprocess.run([sys.executable, "-c", FAMILY, seeds, root], capture_output=True,
+                           text=True, env={**os.environ, "GRASPOPT_JIT": mode}, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        got[mode] = json.loads(r.stdout.splitlines()[-1])
+        assert got[mode]["mode"] == mode
+    assert sum(len(x) for x in got["compile"]["out"]) >= 12  # configurations compared
+    assert got["compile"]["out"] == got["interpret"]["out"]
