@@ -239,17 +239,23 @@ def _unclash(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.nda
 
 
 def _steer_direction(G: np.ndarray, c: np.ndarray, delta: float, cap: float,
-                     solver: str | None) -> np.ndarray | None:
+                     solver: str | None, B: np.ndarray | None = None,
+                     room: np.ndarray | None = None) -> np.ndarray | None:
     """The trust-region step ``y`` ``(r,)`` of the max-min steering: the LP
-    ``max s  s.t.  c_i + (G y)_i >= s,  s <= cap,  |y|_inf <= delta`` over the
-    clearances ``c`` ``(m,)`` (m) and their derivatives ``G`` ``(m, r)`` along the null
-    space's basis; ``None`` when the LP has no solution."""
+    ``max s  s.t.  c_i + (G y)_i >= s,  s <= cap,  |y|_inf <= delta,  B y <= room`` over
+    the clearances ``c`` ``(m,)`` (m) and their derivatives ``G`` ``(m, r)`` along the null
+    space's basis (``B``, ``room``: hard limits on the step, e.g. the joints' distances to
+    their range's ends; none by default); ``None`` when the LP has no solution."""
     m, r = G.shape
-    A = np.zeros((m + 1 + 2 * r, r + 1))
+    B = np.zeros((0, r)) if B is None else np.asarray(B, dtype=float)
+    room = np.zeros(0) if room is None else np.asarray(room, dtype=float)
+    h = len(room)
+    A = np.zeros((m + 1 + 2 * r + h, r + 1))
     A[:m, :r], A[:m, r] = -G, 1.0  # s - G_i y <= c_i
     A[m, r] = 1.0  # s <= cap
-    A[m + 1:m + 1 + r, :r], A[m + 1 + r:, :r] = np.eye(r), -np.eye(r)
-    b = np.r_[c, cap, np.full(2 * r, delta)]
+    A[m + 1:m + 1 + r, :r], A[m + 1 + r:m + 1 + 2 * r, :r] = np.eye(r), -np.eye(r)
+    A[m + 1 + 2 * r:, :r] = B
+    b = np.r_[c, cap, np.full(2 * r, delta), room]
     q = np.zeros(r + 1)
     q[r] = -1.0
     res = solve(ConicProblem(q, A, b, Cones(nonneg=len(b)), name="steer"), solver=solver)
@@ -268,7 +274,8 @@ def _clear(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.ndarr
     ``rounds`` gradients (forward differences along the space's basis, over the joints
     and, with a free palm, its pose). Each step is the trust-region LP of
     :func:`_steer_direction` (every clearance's linear model at least the raised least:
-    a max-min, so the step does not trade one link for another); a step whose re-placed
+    a max-min, so the step does not trade one link for another; the joints' linear model
+    within their ranges, so no step is bent by clipping a joint); a step whose re-placed
     end state does not raise the least clearance, or leaves a fingertip off its target,
     is refused and the region halved, an accepted one doubles it (from
     :data:`STEER_STEP`). The best end state is the one returned."""
@@ -290,7 +297,14 @@ def _clear(hand: Hand, target: np.ndarray, fi: tuple, q: np.ndarray, R: np.ndarr
                         q, R, t, 1e-5 * b, n, free_palm, lo, hi)), dtype=float)) - c) / 1e-5
                     for b in N.T])
         fin = np.isfinite(c)  # an infinite clearance (nothing to clear) never binds
-        y = _steer_direction(np.nan_to_num(G[fin]), c[fin], delta, 2 * margin, solver)
+        # the joints stay in their ranges to first order (issue 29: without these rows a
+        # step pushing a joint at its limit outwards was clipped, its end state not the
+        # LP's, refused, and the region halved until the steering stopped)
+        lim = np.r_[hi - q, q - lo]
+        keep = np.isfinite(lim)
+        B = np.r_[N[:n], -N[:n]][keep]
+        y = _steer_direction(np.nan_to_num(G[fin]), c[fin], delta, 2 * margin, solver,
+                             B, np.maximum(lim[keep], 0.0))
         if y is None or not np.max(np.abs(y)) > 0:
             break  # no motion that keeps the fingertips raises the clearance
         q2, R2, t2 = _perturbed(q, R, t, N @ y, n, free_palm, lo, hi)

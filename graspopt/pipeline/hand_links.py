@@ -20,7 +20,8 @@ from ..hand.place import clear_placement
 from .mesh_contacts import IndexedMesh
 
 __all__ = ["link_clearance", "link_clearances", "LINK_CLEAR", "LINK_SAMPLE", "approach_palms",
-           "clear_links", "APPROACH_ROLLS", "MAX_STEERED", "STEER_SAMPLE"]
+           "clear_links", "APPROACH_ROLLS", "MAX_STEERED", "STEER_PER_ORDER",
+           "STEER_SAMPLE"]
 
 #: Spacing (m) of the points sampled along a capsule's axis and on a box's or a cylinder's
 #: surface for :func:`link_clearance`.
@@ -31,9 +32,15 @@ LINK_SAMPLE = 2e-3
 STEER_SAMPLE = 6e-3
 #: Rolls about each approach direction of :func:`approach_palms` (evenly spaced).
 APPROACH_ROLLS = 4
-#: Placements (the given one, then the clearest approach of each order of the fingers on
-#: the contacts, clearest first) steered at most.
-MAX_STEERED = 3
+#: Placements steered at most by :func:`clear_links` (the given one, then the approaches'
+#: end states in rounds over the orders of the fingers: each order's clearest, then each
+#: one's second clearest, ...; :data:`STEER_PER_ORDER` of an order at most). Issue 29: on
+#: the Robotiq-like gripper's refused mustard bottle the end state that steers clear was
+#: the fifth of five (``benchmarks/results/hands_ycb_reach.md``): the clearest before
+#: steering is not the clearest after, so several basins are steered.
+MAX_STEERED = 6
+#: End states of one order of the fingers steered at most (:data:`MAX_STEERED`).
+STEER_PER_ORDER = 3
 #: The clearance (m) by which the links and palm must clear the mesh (:func:`clear_links`):
 #: MuJoCo simulates the mesh as CoACD's convex pieces (:mod:`graspopt.sim.decompose`),
 #: which stand out of the mesh, so a link that clears the mesh by less can start inside
@@ -266,15 +273,23 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
     # each end state ranked once on the coarse spheres (link_clearance is the costly part),
     # the best of each finger order measured at LINK_SAMPLE: (score, ..., i, x)
     rough = sorted(((rank(x), i, x) for i, x in enumerate(others)), key=lambda z: -z[0])
-    best_of = {}
+    by_order: dict = {}
     for z in rough:
-        best_of.setdefault(tuple(z[2].fingers), z)
-    scored = sorted(((*measure(x), i, x) for _, i, x in best_of.values()), key=lambda z: -z[0])
+        by_order.setdefault(tuple(z[2].fingers), []).append(z)
+    scored = sorted(((*measure(v[0][2]), v[0][1], v[0][2]) for v in by_order.values()),
+                    key=lambda z: -z[0])
     if scored and scored[0][0] > 0:
         _, f, lk, g, _, x = scored[0]
         return x, f, lk, g, info
+    # the steered starts: the given one, each order's clearest (measured), then each
+    # order's next clearest (ranked), round by round, STEER_PER_ORDER of an order at most
     start = (min(clear, link - clear_by), clear, link, geom, -1, p)
-    for z in [z for z in [start, *scored] if z[0] >= -steer_depth][:MAX_STEERED]:
+    tiers = [sorted(((z[0], 0, 0, "", z[1], z[2]) for v in by_order.values()
+                     if len(v) > k for z in [v[k]]), key=lambda z: -z[0])
+             for k in range(1, STEER_PER_ORDER)]
+    queue = [z for z in [start, *scored, *(z for t in tiers for z in t)]
+             if z[0] >= -steer_depth][:MAX_STEERED]
+    for z in queue:
         info["steered"] += 1
         x2 = clear_placement(hand, z[5], (pts, nrm), each, margin=margin, rounds=rounds)
         if x2.reachable:
