@@ -35,9 +35,9 @@ APPROACH_ROLLS = 4
 #: Placements steered at most by :func:`clear_links` (the given one, then the approaches'
 #: end states in rounds over the orders of the fingers: each order's clearest, then each
 #: one's second clearest, ...; :data:`STEER_PER_ORDER` of an order at most). Issue 29: on
-#: the Robotiq-like gripper's refused mustard bottle the end state that steers clear was
-#: the fifth of five (``benchmarks/results/hands_ycb_reach.md``): the clearest before
-#: steering is not the clearest after, so several basins are steered.
+#: the Robotiq-like gripper's refused mustard bottle the placement that steers clear is
+#: the fifth steered (``benchmarks/results/hand_links_probe.md``: 5 steered, +2.19 mm):
+#: the clearest before steering is not the clearest after, so several basins are steered.
 MAX_STEERED = 6
 #: End states of one order of the fingers steered at most (:data:`MAX_STEERED`).
 STEER_PER_ORDER = 3
@@ -215,9 +215,10 @@ def clear_links(m: Object3D, hand: Hand, p: Placement, contacts: tuple,
     :func:`approach_palms`' poses with the same fingers on the contacts in every order
     (those whose fingertips have the same radii: the contacts stay seated), every
     reachable end state ranked on spheres :data:`STEER_SAMPLE` apart and the clearest of
-    each order measured; then the given one and those, clearest first, at most
+    each order measured; then the given one, those (clearest first), and each order's
+    next clearest in rounds (:data:`STEER_PER_ORDER` of an order), at most
     :data:`MAX_STEERED`, none deeper than ``steer_depth`` (m) inside, steered along the
-    fingertips' null space
+    fingertips' null space, the first that clears returned
     (:func:`~graspopt.hand.place.clear_placement`: the least of the unused fingertips',
     each link's beyond ``clear_by`` and the fingers' self-clearance raised together,
     a max-min) towards ``margin`` (m) for at most ``rounds`` gradients. ``seen``: the
