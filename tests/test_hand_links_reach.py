@@ -3,7 +3,7 @@
 The Robotiq-like gripper's first placement on the YCB mustard bottle (plane 0 of
 ``go.grasp_mesh(mesh, hand="robotiq3f")``, recorded by wrapping the route's call) was
 returned with its links 0.085 mm clear of the mesh, short of ``LINK_CLEAR`` (1 mm), and
-refused; a brute force over random palms found them 2.35 mm clear
+refused; a brute force over random palms finds them 2.53 mm clear
 (``benchmarks/results/hand_links_probe.md``). Under random rigid motions of the mesh, the
 contacts and the placement together, ``clear_links`` must return a placement whose links
 and palm clear the mesh by more than ``LINK_CLEAR``.
