@@ -1,6 +1,7 @@
 """References shared by the hand tests: random rotations, reachable fingertip targets of
-the Barrett-like hand, and MuJoCo's own signed distances between a hand's link geoms and
-a box written into its MJCF (independent of graspopt's sampling of the links)."""
+the Barrett-like hand, its closing grasp, and MuJoCo's own signed distances between a
+hand's link geoms and a box written into its MJCF (independent of graspopt's sampling of
+the links)."""
 
 from __future__ import annotations
 
@@ -34,6 +35,22 @@ def barrett_targets(rng: np.random.Generator):
     nrm = nrm @ R.T
     p = next(x for x in place_contacts(hand, (pts, nrm), seeds=2) if x.reachable)
     return hand, (pts, nrm), R, p
+
+
+def barrett_closing_grasp(hand, R: np.ndarray, t: np.ndarray):
+    """Three fingertips of the Barrett-like ``hand`` at a closing pose, each pressing
+    towards a point 30 mm above their centroid (palm frame): normals off the tips' plane,
+    so one sliding contact leaves the object determinate; moved by ``R`` (3, 3), ``t``
+    (3,) m. Returns ``placement, points (3, 3) m, inward normals (3, 3)``."""
+    from graspopt.hand import Placement
+
+    q = np.array([1.0, 0.5, 0.8, 0.3, 1.2, 0.6])  # not symmetric: a determinate model
+    p = Placement(q=q, rotation=R, translation=t, fingers=(0, 1, 2), residual=0.0,
+                  at_limit=(), self_clearance=np.nan, reachable=True, reason="")
+    tips = hand.fingertips(q) @ R.T + t
+    n = tips.mean(axis=0) + R @ [0.0, 0.0, 0.03] - tips  # off the tips' plane
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return p, tips + hand.tip_radii[:, None] * n, n
 
 
 def box_distances(hand, q: np.ndarray, centre: np.ndarray, Rb: np.ndarray,

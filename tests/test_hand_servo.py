@@ -13,6 +13,8 @@ from graspopt.forces.joint_map import contact_torque_map
 from graspopt.hand import Placement
 from graspopt.sim.hand_servo import push_flags, servo_forces, servo_gains
 
+from .hand_refs import barrett_closing_grasp
+
 MU = 0.5
 
 
@@ -26,16 +28,7 @@ def _rot(rng):
 
 
 def _grasp(hand, R, t):
-    """Three fingertips at a closing pose, each pressing towards a point 30 mm above their
-    centroid (palm frame): normals off the tips' plane, so one sliding contact leaves
-    the object determinate."""
-    q = np.array([1.0, 0.5, 0.8, 0.3, 1.2, 0.6])  # not symmetric: a determinate model
-    p = Placement(q=q, rotation=R, translation=t, fingers=(0, 1, 2), residual=0.0,
-                  at_limit=(), self_clearance=np.nan, reachable=True, reason="")
-    tips = hand.fingertips(q) @ R.T + t
-    n = tips.mean(axis=0) + R @ [0.0, 0.0, 0.03] - tips  # off the tips' plane
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    return p, tips + hand.tip_radii[:, None] * n, n
+    return barrett_closing_grasp(hand, R, t)
 
 
 @pytest.fixture(scope="module")

@@ -463,6 +463,9 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
     push's share (:func:`servo_pushes`). The first ``s`` under which the model holds all
     seven loads with every sticking friction use within ``margin`` is taken; else the one
     holding the most loads (then the least friction use) within every joint's limit.
+    The squeezes are tried in increasing order until the commanded torques ``u`` exceed
+    a joint's limit (a larger squeeze needs more torque still); a push under which the
+    servo's torques pass a limit is a push not held, not a squeeze refused.
     Infeasible (a result) when none holds the weight within the limits.
     """
     import dataclasses
@@ -480,6 +483,7 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
             [np.vstack([nrm[j], _tangents(nrm[j])]) for j in range(k)]), placement)
     w0 = np.r_[0.0, 0.0, -weight, np.cross(np.asarray(com, dtype=float),
                                            [0.0, 0.0, -weight])]
+    lim = np.asarray(hand.torque_limits, dtype=float) * (1.0 + 1e-9)
     best, key_best = None, None
     for share in SQUEEZES:
         fp = build_mesh_problem(grasp, w0, objective="margin", f_max=share * weight)
@@ -488,9 +492,9 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
             continue
         fx, tors = read_forces(fp, res.x)[:2]
         u = T @ np.asarray(fx, dtype=float).ravel() + (0.0 if tors is None else Tt @ tors)
+        if np.any(np.abs(u) > lim):
+            break  # the commanded torques beyond a limit: a larger squeeze needs more still
         sv = servo_pushes(hand, placement, grasp, u, mass, com, accel, weight)
-        if np.max(sv.torque_use) > 1.0:
-            break  # a larger squeeze needs more torque still
         key = (-int(np.sum(sv.held)), float(np.max(sv.friction_use)))
         if sv.held[0] and (key_best is None or key < key_best):
             best, key_best = ShakeTorques(True, u, share * weight, sv), key
