@@ -245,3 +245,33 @@ def test_the_model_reference_gives_the_models_torques_at_the_settled_pose(jaw):
         mujoco.mj_forward(sc.model, d)
         got = np.asarray(d.actuator_force, dtype=float)
         assert got == pytest.approx(want, abs=0.02 * F), (ref, got)
+
+
+def test_a_ramp_predicted_a_sliver_over_the_weight_still_runs_to_its_slip(jaw, monkeypatch):
+    """A model that predicts 2 % of the true added load (a grasp said to hold barely more
+    than its weight): the ramp is paced and ended by one weight at least
+    (``RAMP_FLOOR``), so MuJoCo's slip at the jaws' friction is found, not a ramp
+    censored at 2.5 times the sliver (it was, before the floor)."""
+    import graspopt.sim.hand_mesh_ramp as hmr
+
+    box, p, g, _ = _case(jaw, 7)
+    f = np.array([0.0, 0.0, -MASS * (G + 1.0)])
+    com = box.center_mass()
+    hf = contact_forces(g.points, g.normals, MU, np.r_[f, np.cross(com, f)][None], jaw, p,
+                        safety=2.0, f_min=0.5)
+    F = float(np.mean(np.abs(hf.torques[0])))  # N: the slides' commanded forces
+    true = 2 * MU * F - MASS * G  # N added along the weight at slip (the module docstring)
+    assert 0.5 * MASS * G < true < 2.0 * MASS * G  # within the floor's 2.5 weights
+    real = hmr.servo_ramp_scale
+    monkeypatch.setattr(hmr, "servo_ramp_scale",
+                        lambda *a, **k: 0.02 * real(*a, **k))
+    two_d = SimpleNamespace(context=SimpleNamespace(hand=jaw, task=SimpleNamespace(mass=MASS)),
+                            state=SimpleNamespace(grasp=SimpleNamespace(mu=np.full(2, MU))))
+    rep = HandMeshReport("box", {"name": "parallel_jaw"}, True, "", report=two_d,
+                         points=g.points, normals=g.normals, placement=p, forces=hf,
+                         seat_residual=0.0)
+    out = simulate_hand_mesh_report(rep, box, shake=False, pieces="hull", ramp=True)
+    (r,) = out.ramp
+    assert r.predicted == pytest.approx(1.0 + 0.02 * true / (MASS * G), rel=1e-3)
+    assert not r.censored, out.summary()
+    assert r.simulated == pytest.approx(1.0 + true / (MASS * G), rel=SIM_TOL)

@@ -87,6 +87,9 @@ WEIGHT_DOWN = np.array([0.0, 0.0, -1.0])
 RAMP_TOL = 1e-4
 #: The slip detector's options (:func:`~graspopt.sim.slip.slip_test`): the MDH's.
 RAMP_OPTS = dict(CONE_RAMP)
+#: The ramp's smallest scale, in weights (unitless): the load it ramps is paced and
+#: ended (``stop`` times the scale) by the predicted added load or this, the larger.
+RAMP_FLOOR = 1.0
 #: The agreement a ramp is held to: ``|simulated / predicted - 1|`` (unitless), the MDH's.
 RAMP_AGREE = 0.10
 #: Creep flagged: the object's motion in the second settling under its weight (m).
@@ -167,7 +170,8 @@ class HandRamp:
 
     @property
     def censored(self) -> bool:
-        """The ramp reached its upper end (``stop`` times the predicted added load,
+        """The ramp reached its upper end (``stop`` times the predicted added load or
+        :data:`RAMP_FLOOR` weights, whichever is larger,
         :data:`~graspopt.sim.slip.SLIP_DEFAULTS`) with no slip: the simulated multiple
         is only known to be at least :attr:`held_to`."""
         return self.slip is not None and self.slip.trigger == "none"
@@ -574,7 +578,10 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
         the model loses the weight alone (a predicted multiple of the weight's share
         alone) the ramp is simulated all the same, its pace and end set by one weight or
         the model's multiple with sliding contacts, whichever is larger (MuJoCo slipping
-        at once agrees with it).
+        at once agrees with it). Where the model's added load is below
+        :data:`RAMP_FLOOR` weights, the ramp's pace and end are set by that floor (a
+        grasp predicted to hold 0.1 % over its weight would otherwise be ramped to
+        0.25 % over it and reported censored there).
     """
     from .hand_scene import limit_stiffness
     from .hand_servo import limit_springs
@@ -593,7 +600,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     if not np.isfinite(s_p):
         return HandRamp(d, w, None, s_p, "the servo model holds the ramp without bound",
                         protocol=pr)
-    hint = None
+    hint = RAMP_FLOOR * w  # the ramp's scale (N): the predicted load, at least this
     if s_p == 0:  # the model loses the weight alone: MuJoCo's ramp still says where
         s_h = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com,
                                kp, criterion="held", limits=lims)

@@ -147,7 +147,10 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     vector (3,))`` (6,) is measured as the translation plus the arc at the half-size
     (:mod:`graspopt.sim.mesh3d`'s 6-D loads). ``settled(sm, d)`` is called once the
     squeeze has settled, before the load (:mod:`graspopt.sim.hand_run`: the servo takes
-    the settled pose as its reference).
+    the settled pose as its reference). The ramp's scale is ``predicted`` (N), or
+    ``scale_hint`` (N) where that is not positive, and at least ``scale_hint`` where one
+    is given: the load runs to 0.6 scales in ``fast`` s, then at ``slow_rate`` scales
+    per second, up to ``stop`` scales.
     """
     bad = set(opts) - set(SLIP_DEFAULTS)
     if bad:
@@ -172,6 +175,8 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     half = 0.5 * sm.obj.size
     drift = _moved(p0, start, half)
     ref = predicted if np.isfinite(predicted) and predicted > 0 else (scale_hint or 10.0)
+    if scale_hint is not None:  # the ramp's scale at least the hint
+        ref = max(ref, float(scale_hint))
     s_fast = 0.6 * ref
     dt = sm.model.opt.timestep
     n_fast = int(round(o["fast"] / dt))
