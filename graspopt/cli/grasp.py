@@ -10,7 +10,9 @@ import numpy as np
 from ..errors import InvalidInputError
 from . import names
 from .inputs import (
+    add_hand_arguments,
     check_solver,
+    fingertip_names,
     load_object,
     load_task_file,
     nonneg_float,
@@ -60,28 +62,15 @@ def _check_method(args, task: dict | None) -> None:
             "by the SOCP: drop --method, or give a task with gravity in the plane")
 
 
-def _fingertips(args) -> list[str] | None:
-    """``--fingertips A,B,C`` as names (None when not given)."""
-    given = getattr(args, "fingertips", None)
-    if given is None:
-        return None
-    if not getattr(args, "hand", None):
-        raise InvalidInputError("--fingertips names the fingertip geoms of a --hand MJCF file")
-    names_ = [n.strip() for n in given.split(",") if n.strip()]
-    if not names_:
-        raise InvalidInputError("--fingertips must name at least one geom (A,B,...)")
-    return names_
-
-
 def _hand(args):
     """The ``--hand`` (None: the MDH), its MDH-only options refused by their flags."""
     from ..hand import MDH
     from ..pipeline.hand_run import as_hand
 
     if not getattr(args, "hand", None):
-        _fingertips(args)
+        fingertip_names(args)
         return None
-    hand = as_hand(args.hand, _fingertips(args))
+    hand = as_hand(args.hand, fingertip_names(args))
     if isinstance(hand, MDH):  # --hand mdh: the MDH's own route and options
         return hand
     for flag, given in (("--method", args.method is not None),
@@ -225,10 +214,5 @@ def fill_grasp(p, common) -> None:
                         "direction with the true contacts (default: reported, flagged)")
     p.add_argument("--plot", default=None, metavar="OUT.png",
                    help="write the report figure (.png, .pdf or .svg)")
-    p.add_argument("--hand", default=None, metavar="NAME|FILE",
-                   help="another hand than the MDH: a bundled one (parallel_jaw, barrett, "
-                        "robotiq3f, allegro) or an MJCF/URDF file (needs mujoco: the sim "
-                        "extra); its path stage is skipped")
-    p.add_argument("--fingertips", default=None, metavar="A,B,...",
-                   help="with --hand FILE: the fingertip geoms' names, in finger order")
+    add_hand_arguments(p, "its path stage is skipped")
     p.set_defaults(fn=run_grasp)

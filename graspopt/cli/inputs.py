@@ -19,8 +19,8 @@ import numpy as np
 from .._validate import as_array
 from ..errors import GraspOptError, InvalidInputError
 
-__all__ = ["positive_float", "nonneg_float", "positive_int", "solver_name", "check_solver",
-           "solver_list", "numbers",
+__all__ = ["add_hand_arguments", "fingertip_names", "positive_float", "nonneg_float",
+           "positive_int", "solver_name", "check_solver", "solver_list", "numbers",
            "read_json", "load_object", "load_task_file", "safety_factor", "units_hint"]
 
 
@@ -278,3 +278,27 @@ def units_hint(obj, hand) -> str:
         return (f"object {obj.name} is {obj.size:.3g} m across, smaller than a fingertip "
                 f"({hand.tip_radius:.3g} m): are its coordinates in metres?")
     return ""
+
+
+def fingertip_names(args) -> list[str] | None:
+    """``--fingertips A,B,C`` as names (None when not given); refused without ``--hand``."""
+    given = getattr(args, "fingertips", None)
+    if given is None:
+        return None
+    if not getattr(args, "hand", None):
+        raise InvalidInputError("--fingertips names the fingertip geoms of a --hand MJCF file")
+    names_ = [n.strip() for n in given.split(",") if n.strip()]
+    if not names_:
+        raise InvalidInputError("--fingertips must name at least one geom (A,B,...)")
+    return names_
+
+
+def add_hand_arguments(p, note: str) -> None:
+    """``--hand NAME|FILE`` and ``--fingertips A,B,...`` on the parser ``p``; ``note`` ends
+    ``--hand``'s help (what the command does with another hand)."""
+    p.add_argument("--hand", default=None, metavar="NAME|FILE",
+                   help="another hand than the MDH: a bundled one (parallel_jaw, barrett, "
+                        "robotiq3f, allegro) or an MJCF/URDF file (needs mujoco: the sim "
+                        f"extra); {note}")
+    p.add_argument("--fingertips", default=None, metavar="A,B,...",
+                   help="with --hand FILE: the fingertip geoms' names, in finger order")

@@ -37,13 +37,16 @@ SIMULATE_DESCRIPTION = (
     "name) runs the 3-D route and shake-tests its grasp with the commanded torques "
     "(DexGraspBench's protocol: 1 g pushes along +-x, +-y, +-z for 2 s each, held when "
     "the object moves under 5 cm and turns under 15 deg; exit 0 when every push held). "
+    "With --hand another hand runs from its own MJCF under the servo law (a polygon: slip "
+    "ramps and the shake; a mesh: its mesh route, the shake with each push predicted, "
+    "--torques and --ramp); exit 0 when its grasp is simulated and every push held. "
     "Needs the optional extra: pip install "
     "'graspopt[sim]'. Units printed: lengths mm, forces N.")
 
 
 def fill_simulate(p) -> None:
     """``simulate``'s arguments."""
-    from .inputs import nonneg_float, solver_name
+    from .inputs import add_hand_arguments, nonneg_float, solver_name
 
     p.add_argument("object", help="object file (.json, .geojson, .wkt) or the name of a "
                                   "bundled object (e.g. triangle_345)")
@@ -61,6 +64,15 @@ def fill_simulate(p) -> None:
                    help="solver backend (see 'graspopt solvers')")
     p.add_argument("--json", default=None, metavar="OUT",
                    help="also write JSON to OUT ('-' for standard output instead)")
+    add_hand_arguments(p, "the grasp runs in the hand's own MJCF under the servo law "
+                          "(the shake; a polygon's slip ramps along --directions)")
+    p.add_argument("--torques", default="report", choices=("report", "shake"),
+                   help="with --hand on a mesh: the commanded torques, the report's task "
+                        "load's (default) or the least squeeze under which the servo model "
+                        "holds the weight and the shake's pushes")
+    p.add_argument("--ramp", action="store_true",
+                   help="with --hand on a mesh: also ramp the load along the weight until "
+                        "slip, against the servo model's multiple of the weight")
     p.set_defaults(fn=run)
 
 
@@ -101,7 +113,12 @@ def run_mesh(args) -> int:
 def run(args) -> int:
     """Run the subcommand; exit code 0 held and every check passed, 1 otherwise."""
     from .mesh import is_mesh_argument
+    from .simulate_hand import hand_of, run_hand, simulate_hand_options
 
+    hand = hand_of(args)
+    simulate_hand_options(args, hand)
+    if hand is not None:  # another hand: its own MJCF
+        return run_hand(args, hand)
     if is_mesh_argument(args.object):  # a mesh (a file or a YCB name): the shake test
         return run_mesh(args)
     from ..data import resolve

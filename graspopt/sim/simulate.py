@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_array, as_count, as_instance
+from .._validate import as_array, as_choice, as_count, as_instance
 from ..errors import InvalidInputError, SolverNotFoundError
 from ..hand.touch import secondary_touches
 from ..withstand.conditioning import conditioning, default_normal_force_limit
@@ -107,7 +107,12 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     a hand), the grasp runs in the hand's own MJCF (:func:`graspopt.sim.hand_run.simulate_hand`:
     scheduled slip ramps against ``hand_load_factor``, the shake) and the answer is a
     :class:`~graspopt.sim.hand_run.HandSimReport`; ``laws`` and ``image`` do not apply,
-    ``shake=False`` skips the shake. A ``report`` of ``grasp_mesh(mesh, hand=...)`` (a
+    ``shake=False`` skips the shake, and the commanded torques are ``torques``:
+    ``"squeeze"`` (default: :func:`~graspopt.sim.hand_run.squeeze_torques`, contact forces
+    with no net wrench, the start the scheduled ramps' prediction holds from) or
+    ``"report"`` (the report's own, the task load's: they hold a load the planar scene
+    does not apply, so the object moves as the ramps start and the ramps miss the
+    prediction). A ``report`` of ``grasp_mesh(mesh, hand=...)`` (a
     :class:`~graspopt.pipeline.hand_mesh.HandMeshReport`; ``obj`` its mesh, or None for the
     mesh the live report keeps) runs
     :func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight,
@@ -335,6 +340,7 @@ def _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw):
     from .hand_run import simulate_hand
 
     shake = pipeline_kw.pop("shake", True)
+    kind = as_choice("torques", pipeline_kw.pop("torques", "squeeze"), ("squeeze", "report"))
     if report is None:
         from ..pipeline import run_pipeline
 
@@ -346,5 +352,9 @@ def _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw):
     if hand is not None and f["hand"] is not hand:
         raise InvalidInputError("hand differs from the report's hand: the report's grasp "
                                 "and torques are for its own hand; pass hand=None")
+    # the ramps' prediction holds from a squeeze (no net wrench): the report's task-load
+    # torques hold a load the planar scene does not apply, so they are commanded only
+    # when asked for (torques="report")
     return simulate_hand(f["hand"], f["placement"], f["obj"], f["grasp"],
-                         torques=f["torques"], directions=directions, mu=mu, shake=shake)
+                         torques=f["torques"] if kind == "report" else None,
+                         directions=directions, mu=mu, shake=shake)

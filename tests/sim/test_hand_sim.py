@@ -90,9 +90,12 @@ def test_go_simulate_dispatches_a_hand_report(jaw, base):
     obj, g, p = base
     rep = SimpleNamespace(success=True, hand=jaw, placement=p, torques=np.array([-20.0, -20.0]),
                           grasp=g, obj=obj)
-    out = go.simulate(None, report=rep, directions=0, shake=False)
+    out = go.simulate(None, report=rep, directions=0, shake=False, torques="report")
     assert isinstance(out, go.HandSimReport) and out.success and out.slip == []
     assert "parallel_jaw" in out.summary()
+    assert np.array_equal(out.torques, [-20.0, -20.0])  # the report's, as asked
+    with pytest.raises(InvalidInputError, match="torques"):
+        go.simulate(None, report=rep, directions=0, shake=False, torques="fixed")
 
 
 def test_go_simulate_takes_a_pipeline_report_of_the_hand():
@@ -105,6 +108,29 @@ def test_go_simulate_takes_a_pipeline_report_of_the_hand():
     assert isinstance(out, go.HandSimReport) and out.success, out.summary()
     assert out.hand_name == "parallel_jaw"
     assert np.max(out.geometry["tip_error"]) < 1e-3, out.summary()
+
+
+def test_a_pipeline_reports_ramps_start_from_a_squeeze_and_meet_their_prediction():
+    """go.simulate of a run_pipeline report of the Barrett-like hand: the ramps' scheduled
+    prediction holds from a squeeze (no net wrench), so that is what it commands by
+    default (squeeze_torques of the report's placement and grasp), and each ramp slips
+    within 10 % of its prediction. The report's task-load torques (``torques="report"``)
+    hold the lift, a load the planar scene does not apply: commanded, the object moves
+    as the ramps start (they did by default before: -97.6 % on both directions)."""
+    from graspopt.sim.hand_run import squeeze_torques
+    from graspopt.sim.simulate import hand_report_fields
+
+    r = go.run_pipeline("rectangle_2x1", hand="barrett")
+    assert r.success, r.summary()
+    f = hand_report_fields(r)
+    out = go.simulate(None, report=r, directions=2, shake=False)
+    assert out.success, out.summary()
+    assert np.allclose(out.torques, squeeze_torques(f["hand"], f["placement"], f["grasp"]))
+    assert len(out.slip) == 2
+    for s in out.slip:
+        assert abs(s.error) < 0.10, out.summary()
+    rep = go.simulate(None, report=r, directions=0, shake=False, torques="report")
+    assert np.array_equal(rep.torques, f["torques"])
 
 
 def test_clear_errors(jaw, base, tmp_path):
