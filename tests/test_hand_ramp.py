@@ -66,9 +66,9 @@ def test_the_servo_model_s_ramp_against_the_jaws_friction(jaw, seed):
     assert servo_ramp_scale(jaw, p, g, [-0.5, -0.5], [0, 0, -1.0], MASS, com) == 0.0
 
 
-def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
-    """Through the report's simulation (``ramp=True``): the report's own torques (the lift
-    task with safety 2), settled, the load along the weight ramped until slip."""
+def _lift_report(jaw):
+    """The jaw on case 7's box with the report's own torques (the lift task with safety
+    2): ``box, grasp, hand forces, report`` (a HandMeshReport of those parts)."""
     box, p, g, _ = _case(jaw, 7)
     f = np.array([0.0, 0.0, -MASS * (G + 1.0)])
     com = box.center_mass()
@@ -79,6 +79,13 @@ def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
     rep = HandMeshReport("box", {"name": "parallel_jaw"}, True, "", report=two_d,
                          points=g.points, normals=g.normals, placement=p, forces=hf,
                          seat_residual=0.0)
+    return box, g, hf, rep
+
+
+def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
+    """Through the report's simulation (``ramp=True``): the report's own torques (the lift
+    task with safety 2), settled, the load along the weight ramped until slip."""
+    box, g, hf, rep = _lift_report(jaw)
     out = simulate_hand_mesh_report(rep, box, shake=False, pieces="hull", ramp=True)
     assert out.success, out.message
     (r,) = out.ramp
@@ -254,22 +261,13 @@ def test_a_ramp_predicted_a_sliver_over_the_weight_still_runs_to_its_slip(jaw, m
     censored at 2.5 times the sliver (it was, before the floor)."""
     import graspopt.sim.hand_mesh_ramp as hmr
 
-    box, p, g, _ = _case(jaw, 7)
-    f = np.array([0.0, 0.0, -MASS * (G + 1.0)])
-    com = box.center_mass()
-    hf = contact_forces(g.points, g.normals, MU, np.r_[f, np.cross(com, f)][None], jaw, p,
-                        safety=2.0, f_min=0.5)
+    box, g, hf, rep = _lift_report(jaw)
     F = float(np.mean(np.abs(hf.torques[0])))  # N: the slides' commanded forces
     true = 2 * MU * F - MASS * G  # N added along the weight at slip (the module docstring)
     assert 0.5 * MASS * G < true < 2.0 * MASS * G  # within the floor's 2.5 weights
     real = hmr.servo_ramp_scale
     monkeypatch.setattr(hmr, "servo_ramp_scale",
                         lambda *a, **k: 0.02 * real(*a, **k))
-    two_d = SimpleNamespace(context=SimpleNamespace(hand=jaw, task=SimpleNamespace(mass=MASS)),
-                            state=SimpleNamespace(grasp=SimpleNamespace(mu=np.full(2, MU))))
-    rep = HandMeshReport("box", {"name": "parallel_jaw"}, True, "", report=two_d,
-                         points=g.points, normals=g.normals, placement=p, forces=hf,
-                         seat_residual=0.0)
     out = simulate_hand_mesh_report(rep, box, shake=False, pieces="hull", ramp=True)
     (r,) = out.ramp
     assert r.predicted == pytest.approx(1.0 + 0.02 * true / (MASS * G), rel=1e-3)
