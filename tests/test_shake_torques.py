@@ -1,9 +1,10 @@
 """The shake's commanded torques (graspopt.sim.hand_servo.shake_torques) on a family of the
 Barrett-like hand's closing grasps (random rigid motions, object masses 0.5-6 kg, centres
 of mass off the contacts' centroid), against the selection rule written here: the
-squeezes in increasing order until the commanded torques pass a joint's limit; feasible
-exactly when one of them leaves the servo model holding the weight; the first holding all
-seven loads within the margin, else the most loads held, then the least friction use.
+squeezes in increasing order, those whose commanded torques pass a joint's limit skipped;
+feasible exactly when one of them leaves the servo model holding the weight; the first
+holding all seven loads within the margin, else the most loads held, then the least
+friction use (over all of them: the reference stops nowhere).
 The chosen forces are checked on their own: the weight balanced by them (summed here),
 each inside its cone, the torques within the limits. No MuJoCo run."""
 
@@ -36,11 +37,12 @@ def _case(hand, seed):
 
 
 def _rule(hand, p, g, mass, com, weight):
-    """(feasible, the chosen squeeze's multiple of the weight) by the rule of the docstring."""
+    """(feasible, the chosen squeeze's multiple of the weight) by the rule of the docstring,
+    over every squeeze (none skipped but those whose torques pass a limit)."""
     T = contact_torque_map(hand, g.points, np.repeat(np.eye(3)[None], 3, axis=0), p)
     lim = np.asarray(hand.torque_limits, dtype=float)
     w0 = np.r_[0.0, 0.0, -weight, np.cross(com, [0.0, 0.0, -weight])]
-    seen = []
+    rows = []  # (squeeze, loads held, all seven held within the margin, friction use)
     for s in SQUEEZES:
         fp = build_mesh_problem(g, w0, objective="margin", f_max=s * weight)
         res = fp.prepare(None).solve()
@@ -48,16 +50,17 @@ def _rule(hand, p, g, mass, com, weight):
             continue
         u = T @ np.asarray(read_forces(fp, res.x)[0]).ravel()
         if np.any(np.abs(u) > lim * (1 + 1e-9)):
-            break
-        sv = servo_pushes(hand, p, g, u, mass, com, G, weight)
-        if not sv.held[0]:
             continue
-        seen.append((-int(sv.held.sum()), float(sv.friction_use.max()), s))
-        if sv.held.all() and sv.friction_use.max() <= SHAKE_MARGIN:
-            return True, s
-    if not seen:
+        sv = servo_pushes(hand, p, g, u, mass, com, G, weight)
+        if sv.held[0]:
+            fu = float(sv.friction_use.max())
+            rows.append((s, int(sv.held.sum()), bool(sv.held.all() and fu <= SHAKE_MARGIN), fu))
+    if not rows:
         return False, None
-    return True, min(seen)[2]
+    first = [r for r in rows if r[2]]
+    if first:
+        return True, first[0][0]
+    return True, min(rows, key=lambda r: (-r[1], r[3]))[0]
 
 
 @pytest.mark.parametrize("seed", range(12))

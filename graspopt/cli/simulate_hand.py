@@ -50,6 +50,9 @@ def simulate_hand_options(args, hand) -> None:
     if mesh_only and not is_mesh_argument(args.object):
         raise InvalidInputError(f"{', '.join(mesh_only)}: apply to a mesh only; a polygon "
                                 "with --hand is ramped along --directions")
+    if is_mesh_argument(args.object) and args.directions != 6:
+        raise InvalidInputError("--directions: polygons only; a mesh with --hand is "
+                                "shaken (and ramped along its weight with --ramp)")
 
 
 def _exit(s) -> int:

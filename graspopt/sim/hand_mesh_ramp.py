@@ -170,8 +170,9 @@ class HandRamp:
 
     @property
     def censored(self) -> bool:
-        """The ramp reached its upper end (``stop`` times the predicted added load or
-        :data:`RAMP_FLOOR` weights, whichever is larger,
+        """The ramp reached its upper end (``stop`` times the ramp's scale: the predicted
+        added load or :data:`RAMP_FLOOR` weights, whichever is larger; where the model
+        loses the weight alone, that floor or the model's load with sliding contacts;
         :data:`~graspopt.sim.slip.SLIP_DEFAULTS`) with no slip: the simulated multiple
         is only known to be at least :attr:`held_to`."""
         return self.slip is not None and self.slip.trigger == "none"
@@ -604,7 +605,7 @@ def hand_mesh_ramp(scene, grasp, torques: object, direction: object = WEIGHT_DOW
     if s_p == 0:  # the model loses the weight alone: MuJoCo's ramp still says where
         s_h = servo_ramp_scale(scene.hand, scene.placement, grasp, u, d, scene.mass, com,
                                kp, criterion="held", limits=lims)
-        hint = max(w, s_h if np.isfinite(s_h) else 0.0)
+        hint = max(RAMP_FLOOR * w, s_h if np.isfinite(s_h) else 0.0)
     w0 = w * WEIGHT_DOWN
     dvec = np.r_[d, np.cross(com, d)]
     base = np.r_[w0, np.cross(com, w0)]

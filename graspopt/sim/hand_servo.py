@@ -463,9 +463,10 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
     push's share (:func:`servo_pushes`). The first ``s`` under which the model holds all
     seven loads with every sticking friction use within ``margin`` is taken; else the one
     holding the most loads (then the least friction use) within every joint's limit.
-    The squeezes are tried in increasing order until the commanded torques ``u`` exceed
-    a joint's limit (a larger squeeze needs more torque still); a push under which the
-    servo's torques pass a limit is a push not held, not a squeeze refused.
+    Every squeeze is tried in increasing order, those whose commanded torques ``u``
+    exceed a joint's limit skipped (the torques do not grow monotonically with the
+    squeeze); a push under which the servo's torques pass a limit is a push not held,
+    not a squeeze refused.
     Infeasible (a result) when none holds the weight within the limits.
     """
     import dataclasses
@@ -493,7 +494,7 @@ def shake_torques(hand, placement, grasp, mass: float, com: object, accel: float
         fx, tors = read_forces(fp, res.x)[:2]
         u = T @ np.asarray(fx, dtype=float).ravel() + (0.0 if tors is None else Tt @ tors)
         if np.any(np.abs(u) > lim):
-            break  # the commanded torques beyond a limit: a larger squeeze needs more still
+            continue  # commanded torques beyond a limit (a larger squeeze may need less)
         sv = servo_pushes(hand, placement, grasp, u, mass, com, accel, weight)
         key = (-int(np.sum(sv.held)), float(np.max(sv.friction_use)))
         if sv.held[0] and (key_best is None or key < key_best):

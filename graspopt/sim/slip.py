@@ -34,7 +34,8 @@ torques are ramped in over ``close`` (0.1 s) and held until ``settle``
 (0.3 s): a squeeze switched on at once strikes the object, which settles
 displaced and slips early. The ramp is fast to 60 % of the
 predicted load and slow (``slow_rate`` of it per second) beyond, up to
-``stop`` (2.5) times the prediction.
+``stop`` (2.5) times the prediction (the "predicted load" throughout is the ramp's
+scale: :func:`slip_test`'s ``predicted``, or its ``scale_hint`` where that is larger).
 
 ``cone_use`` (default 0: off) adds the model's own slip criterion read from MuJoCo:
 slip is also recorded when a fingertip contact's force reaches that share of its

@@ -42,6 +42,8 @@ def test_a_mesh_file_with_another_hand_is_shaken_and_ramped(capsys, tmp_path):
     (["simulate", "rectangle_4x1", "--ramp"], "--ramp"),
     (["simulate", "rectangle_4x1", "--fingertips", "a,b"], "--fingertips"),
     (["simulate", "rectangle_4x1", "--hand", "nohand"], "nohand"),
+    (["simulate", "ycb:004_sugar_box", "--hand", "parallel_jaw", "--directions", "3"],
+     "--directions"),
 ])
 def test_options_that_do_not_apply_are_refused(argv, needle, capsys):
     assert main(argv) == 2
