@@ -66,9 +66,9 @@ def test_the_servo_model_s_ramp_against_the_jaws_friction(jaw, seed):
     assert servo_ramp_scale(jaw, p, g, [-0.5, -0.5], [0, 0, -1.0], MASS, com) == 0.0
 
 
-def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
-    """Through the report's simulation (``ramp=True``): the report's own torques (the lift
-    task with safety 2), settled, the load along the weight ramped until slip."""
+def _lift_report(jaw):
+    """The jaw on case 7's box with the report's own torques (the lift task with safety
+    2): ``box, grasp, hand forces, report`` (a HandMeshReport of those parts)."""
     box, p, g, _ = _case(jaw, 7)
     f = np.array([0.0, 0.0, -MASS * (G + 1.0)])
     com = box.center_mass()
@@ -79,6 +79,13 @@ def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
     rep = HandMeshReport("box", {"name": "parallel_jaw"}, True, "", report=two_d,
                          points=g.points, normals=g.normals, placement=p, forces=hf,
                          seat_residual=0.0)
+    return box, g, hf, rep
+
+
+def test_the_weight_ramp_in_mujoco_meets_the_prediction(jaw):
+    """Through the report's simulation (``ramp=True``): the report's own torques (the lift
+    task with safety 2), settled, the load along the weight ramped until slip."""
+    box, g, hf, rep = _lift_report(jaw)
     out = simulate_hand_mesh_report(rep, box, shake=False, pieces="hull", ramp=True)
     assert out.success, out.message
     (r,) = out.ramp
@@ -245,3 +252,24 @@ def test_the_model_reference_gives_the_models_torques_at_the_settled_pose(jaw):
         mujoco.mj_forward(sc.model, d)
         got = np.asarray(d.actuator_force, dtype=float)
         assert got == pytest.approx(want, abs=0.02 * F), (ref, got)
+
+
+def test_a_ramp_predicted_a_sliver_over_the_weight_still_runs_to_its_slip(jaw, monkeypatch):
+    """A model that predicts 2 % of the true added load (a grasp said to hold barely more
+    than its weight): the ramp is paced and ended by one weight at least
+    (``RAMP_FLOOR``), so MuJoCo's slip at the jaws' friction is found, not a ramp
+    censored at 2.5 times the sliver (it was, before the floor)."""
+    import graspopt.sim.hand_mesh_ramp as hmr
+
+    box, g, hf, rep = _lift_report(jaw)
+    F = float(np.mean(np.abs(hf.torques[0])))  # N: the slides' commanded forces
+    true = 2 * MU * F - MASS * G  # N added along the weight at slip (the module docstring)
+    assert 0.5 * MASS * G < true < 2.0 * MASS * G  # within the floor's 2.5 weights
+    real = hmr.servo_ramp_scale
+    monkeypatch.setattr(hmr, "servo_ramp_scale",
+                        lambda *a, **k: 0.02 * real(*a, **k))
+    out = simulate_hand_mesh_report(rep, box, shake=False, pieces="hull", ramp=True)
+    (r,) = out.ramp
+    assert r.predicted == pytest.approx(1.0 + 0.02 * true / (MASS * G), rel=1e-3)
+    assert not r.censored, out.summary()
+    assert r.simulated == pytest.approx(1.0 + true / (MASS * G), rel=SIM_TOL)

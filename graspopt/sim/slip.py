@@ -34,7 +34,8 @@ torques are ramped in over ``close`` (0.1 s) and held until ``settle``
 (0.3 s): a squeeze switched on at once strikes the object, which settles
 displaced and slips early. The ramp is fast to 60 % of the
 predicted load and slow (``slow_rate`` of it per second) beyond, up to
-``stop`` (2.5) times the prediction.
+``stop`` (2.5) times the prediction (the "predicted load" throughout is the ramp's
+scale: :func:`slip_test`'s ``predicted``, or its ``scale_hint`` where that is larger).
 
 ``cone_use`` (default 0: off) adds the model's own slip criterion read from MuJoCo:
 slip is also recorded when a fingertip contact's force reaches that share of its
@@ -147,7 +148,10 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     vector (3,))`` (6,) is measured as the translation plus the arc at the half-size
     (:mod:`graspopt.sim.mesh3d`'s 6-D loads). ``settled(sm, d)`` is called once the
     squeeze has settled, before the load (:mod:`graspopt.sim.hand_run`: the servo takes
-    the settled pose as its reference).
+    the settled pose as its reference). The ramp's scale is ``predicted`` (N), or
+    ``scale_hint`` (N) where that is not positive, and at least ``scale_hint`` where one
+    is given: the load runs to 0.6 scales in ``fast`` s, then at ``slow_rate`` scales
+    per second, up to ``stop`` scales.
     """
     bad = set(opts) - set(SLIP_DEFAULTS)
     if bad:
@@ -172,6 +176,8 @@ def slip_test(sm, theta: np.ndarray, direction: object, predicted: float,
     half = 0.5 * sm.obj.size
     drift = _moved(p0, start, half)
     ref = predicted if np.isfinite(predicted) and predicted > 0 else (scale_hint or 10.0)
+    if scale_hint is not None:  # the ramp's scale at least the hint
+        ref = max(ref, float(scale_hint))
     s_fast = 0.6 * ref
     dt = sm.model.opt.timestep
     n_fast = int(round(o["fast"] / dt))
