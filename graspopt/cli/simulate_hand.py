@@ -86,7 +86,7 @@ def run_hand(args, hand) -> int:
         task = load_task_file(args.task) if args.task else None
         check_solver(args.solver, ["lp", "qp", "socp"], f"simulate --hand {args.hand}")
         r = run_pipeline(obj, task=task, hand=hand, mu=args.mu, solver=args.solver)
-        run = {"directions": args.directions}
+        run = {"directions": args.directions, "solver": args.solver}
     s = simulate(obj, report=r, **run) if r.success else None
     text = r.summary() + ("" if s is None else "\n" + s.summary())
     doc = {"grasp": r.to_dict(), "simulation": None if s is None else s.to_dict()}

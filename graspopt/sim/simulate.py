@@ -107,7 +107,8 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     a hand), the grasp runs in the hand's own MJCF (:func:`graspopt.sim.hand_run.simulate_hand`:
     scheduled slip ramps against ``hand_load_factor``, the shake) and the answer is a
     :class:`~graspopt.sim.hand_run.HandSimReport`; ``laws`` and ``image`` do not apply,
-    ``shake=False`` skips the shake, and the commanded torques are ``torques``:
+    ``shake=False`` skips the shake, the object's mass is the report's task's (0.2 kg
+    where it has none), and the commanded torques are ``torques``:
     ``"squeeze"`` (default: :func:`~graspopt.sim.hand_run.squeeze_torques`, contact forces
     with no net wrench, the start the scheduled ramps' prediction holds from) or
     ``"report"`` (the report's own, the task load's: they hold a load the planar scene
@@ -355,6 +356,9 @@ def _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw):
     # the ramps' prediction holds from a squeeze (no net wrench): the report's task-load
     # torques hold a load the planar scene does not apply, so they are commanded only
     # when asked for (torques="report")
+    task_ = getattr(getattr(report, "context", None), "task", None)
+    m = float(getattr(task_, "mass", 0.0) or 0.0)  # the task's object mass (kg)
     return simulate_hand(f["hand"], f["placement"], f["obj"], f["grasp"],
                          torques=f["torques"] if kind == "report" else None,
-                         directions=directions, mu=mu, shake=shake)
+                         directions=directions, mu=mu, shake=shake,
+                         mass=m if m > 0 else 0.2, solver=pipeline_kw.get("solver"))

@@ -116,12 +116,13 @@ def test_a_pipeline_reports_ramps_start_from_a_squeeze():
     default (squeeze_torques of the report's placement and grasp). The report's task-load
     torques (``torques="report"``, the default before) hold the lift, a load the planar
     scene does not apply: commanded, the object moves as the ramps start and they slip at
-    a small share of the prediction (-97.6 % on rectangle_2x1's both directions), the
-    squeeze's ramps far closer to it."""
+    a small share of the prediction (-97.6 % on rectangle_2x1's both directions with the
+    default lift), the squeeze's ramps far closer to it. The scene's object has the task's
+    mass."""
     from graspopt.sim.hand_run import squeeze_torques
     from graspopt.sim.simulate import hand_report_fields
 
-    r = go.run_pipeline("rectangle_2x1", hand="barrett")
+    r = go.run_pipeline("rectangle_2x1", hand="barrett", task="lift_300g")
     assert r.success, r.summary()
     f = hand_report_fields(r)
     out = go.simulate(None, report=r, directions=2, shake=False)
@@ -129,6 +130,8 @@ def test_a_pipeline_reports_ramps_start_from_a_squeeze():
     assert np.allclose(out.torques, squeeze_torques(f["hand"], f["placement"], f["grasp"]))
     rep = go.simulate(None, report=r, directions=2, shake=False, torques="report")
     assert np.array_equal(rep.torques, f["torques"])
+    scene = out.objects["scene"]  # the task's object mass (0.3 kg), not the default 0.2
+    assert scene.mass == pytest.approx(r.context.task.mass) and scene.mass != 0.2
     sq = max(abs(s.error) for s in out.slip)
     assert len(out.slip) == 2 and sq < 0.5, out.summary()
     assert sq < 0.5 * max(abs(s.error) for s in rep.slip), (out.summary(), rep.summary())
