@@ -22,7 +22,7 @@ from .inputs import (
 from .mesh import mesh_units
 from .output import FIGURE_TYPES, check_out, emit
 
-__all__ = ["GRASP_HELP", "fill_grasp", "grasp_kinds", "run_grasp"]
+__all__ = ["GRASP_HELP", "fill_grasp", "grasp_kinds", "hand_kinds", "run_grasp"]
 
 #: ``grasp``'s line in ``--help``
 GRASP_HELP = "the whole process: select, analyse, modify, reach"
@@ -51,6 +51,12 @@ def grasp_kinds(task: dict | None, method: str | None, safety: float | str | Non
     if safety is not None and planar and "qp" not in kinds:
         kinds.append("qp")
     return kinds
+
+
+def hand_kinds(task: dict | None) -> list[str]:
+    """The problem kinds another hand's run on a polygon solves: the closure's LP and its
+    forces' QP (a load in the grasp plane) or SOCP (one leaving it)."""
+    return ["lp", "qp" if _planar(task) else "socp"]
 
 
 def _check_method(args, task: dict | None) -> None:
@@ -100,8 +106,7 @@ def _run_hand(args, hand) -> int:
     _refuse_mesh_flags(args)
     obj = load_object(args.object)
     task = load_task_file(args.task) if args.task else None
-    check_solver(args.solver, ["lp", "qp" if _planar(task) else "socp"],
-                 f"grasp --hand {args.hand}")
+    check_solver(args.solver, hand_kinds(task), f"grasp --hand {args.hand}")
     r = run_pipeline(obj, task=task, hand=hand, mu=args.mu, solver=args.solver,
                      safety=args.safety)
     emit(args, r.summary(), r.to_dict())

@@ -81,10 +81,11 @@ def run_hand(args, hand) -> int:
         run = {"torques": args.torques, "ramp": bool(args.ramp)}
     else:
         from ..pipeline import run_pipeline
+        from .grasp import hand_kinds
 
         obj = load_object(args.object)
         task = load_task_file(args.task) if args.task else None
-        check_solver(args.solver, ["lp", "qp", "socp"], f"simulate --hand {args.hand}")
+        check_solver(args.solver, hand_kinds(task), f"simulate --hand {args.hand}")
         r = run_pipeline(obj, task=task, hand=hand, mu=args.mu, solver=args.solver)
         run = {"directions": args.directions, "solver": args.solver}
     s = simulate(obj, report=r, **run) if r.success else None
