@@ -13,9 +13,10 @@ benchmarks/results/hand_invariance.md``.
 
 from __future__ import annotations
 
-import argparse
+import os
 import platform
 import subprocess
+import sys
 import time
 import warnings
 
@@ -23,6 +24,10 @@ import numpy as np
 from shapely.geometry import MultiPoint
 
 import graspopt as go
+
+if __package__ in (None, ""):  # run as a script: benchmarks/ holds common.py
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import script_main  # noqa: E402
 
 #: bundled objects: asymmetric ones first, then shapes with symmetric or degenerate MICs
 OBJECTS = ("triangle_345", "noisy_star_10", "L_shape", "C_shape", "fig3_2a_arcs",
@@ -74,7 +79,7 @@ def _case(hand: str, obj) -> list[dict]:
     return out
 
 
-def run(out: str | None) -> str:
+def run() -> str:
     warnings.simplefilter("ignore")
     t0 = time.perf_counter()
     objs = [go.as_object(n) for n in OBJECTS] + [_random(s) for s in RANDOM]
@@ -102,14 +107,8 @@ def run(out: str | None) -> str:
     lines += ["", "Every moved run that gives another grasp:", ""]
     lines += [f"- {r['hand']}: {r['object']}, {r['motion']}: torques differ by "
               f"{r['diff']:.3g} ({r['note']})" for r in rows if not r["same"]]
-    text = "\n".join(lines) + "\n"
-    if out:
-        with open(out, "w") as f:
-            f.write(text)
-    return text
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--out", default=None)
-    print(run(ap.parse_args().out))
+    sys.exit(script_main(__doc__, run))
