@@ -62,12 +62,10 @@ def _exit(s) -> int:
 def run_hand(args, hand) -> int:
     """``graspopt simulate OBJECT --hand ...`` (the options checked by
     :func:`simulate_hand_options`); exit code 0 when simulated and every push held."""
-    import json
-
     from ..sim.simulate import require_mujoco, simulate
     from .inputs import check_solver, load_object, load_task_file
     from .mesh import is_mesh_argument, mesh_task
-    from .output import write_json
+    from .output import emit
 
     require_mujoco()
     if is_mesh_argument(args.object):
@@ -89,8 +87,6 @@ def run_hand(args, hand) -> int:
         r = run_pipeline(obj, task=task, hand=hand, mu=args.mu, solver=args.solver)
         run = {"directions": args.directions, "solver": args.solver}
     s = simulate(obj, report=r, **run) if r.success else None
-    text = r.summary() + ("" if s is None else "\n" + s.summary())
-    doc = {"grasp": r.to_dict(), "simulation": None if s is None else s.to_dict()}
-    if not (args.json and write_json(args, json.dumps(doc, indent=1))):
-        print(text)
+    emit(args, r.summary() + ("" if s is None else "\n" + s.summary()),
+         {"grasp": r.to_dict(), "simulation": None if s is None else s.to_dict()})
     return 1 if s is None else _exit(s)

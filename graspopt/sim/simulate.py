@@ -310,7 +310,9 @@ def hand_report_fields(report: Any) -> dict:
     ``report.state.placement``), ``torques`` (row 0 of
     ``report.state.hand.forces.torques``, the task load's, else ``report.torques`` or
     ``report.forces["torques"]``; N m per joint), ``grasp`` (``report.state.grasp``, else
-    ``report.grasp``) and ``obj`` (``report.context.obj`` or ``report.obj``).
+    ``report.grasp``), ``obj`` (``report.context.obj`` or ``report.obj``) and ``mass``
+    (kg: ``report.context.task.mass``, 0.2 where the report has no task or a massless
+    one).
 
     Raises
     ------
@@ -332,6 +334,8 @@ def hand_report_fields(report: Any) -> dict:
     if missing:
         raise InvalidInputError(f"report has no {missing}: simulate needs a live pipeline "
                                 "report of the hand (hand, placement, torques, grasp, obj)")
+    m = float(getattr(_first(report, ("context.task",)), "mass", 0.0) or 0.0)
+    f["mass"] = m if m > 0 else 0.2  # the task's object mass (kg); 0.2 where it has none
     return f
 
 
@@ -356,9 +360,7 @@ def _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw):
     # the ramps' prediction holds from a squeeze (no net wrench): the report's task-load
     # torques hold a load the planar scene does not apply, so they are commanded only
     # when asked for (torques="report")
-    task_ = getattr(getattr(report, "context", None), "task", None)
-    m = float(getattr(task_, "mass", 0.0) or 0.0)  # the task's object mass (kg)
     return simulate_hand(f["hand"], f["placement"], f["obj"], f["grasp"],
                          torques=f["torques"] if kind == "report" else None,
                          directions=directions, mu=mu, shake=shake,
-                         mass=m if m > 0 else 0.2, solver=pipeline_kw.get("solver"))
+                         mass=f["mass"], solver=pipeline_kw.get("solver"))
