@@ -280,18 +280,25 @@ def test_report_records_conditioning_and_every_fingertip_touch():
     assert json.loads(r.to_json())["physics"] == ph
 
 
+#: The L selected in its own coordinates (frame="given"): there its first passing candidate
+#: is flagged (in its canonical frame, the mirror choice across its diagonal, it is not)
+L_GIVEN = {"frame": "given"}
+
+
 def test_a_flagged_choice_warns_and_is_reported():
     with pytest.warns(go.errors.PhysicsWarning, match="mechanism|touch"):
-        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, clean_search=0)
+        r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, clean_search=0,
+                            **L_GIVEN)
     assert r.physics["flags"] and "WARNING" in r.summary()
 
 
 def test_a_flagged_first_choice_gives_way_to_the_first_clean_candidate():
-    """The L's first passing candidate pushes a finger through its axis; the search goes on
-    and returns the first candidate that passes unflagged, saying so in a rank attempt."""
+    """The L's first passing candidate (in its own frame) pushes a finger through its axis;
+    the search goes on and returns the first candidate that passes unflagged, saying so in
+    a rank attempt."""
     with warnings.catch_warnings():
         warnings.simplefilter("error", go.errors.PhysicsWarning)  # the choice is clean
-        r = go.run_pipeline("problems/objects/L_shape.json")
+        r = go.run_pipeline("problems/objects/L_shape.json", **L_GIVEN)
     assert r.success and not r.physics["flags"]
     rank = [a for a in r.attempts if a.stage == "rank"]
     assert len(rank) == 1 and "passed unflagged" in rank[0].description
@@ -299,9 +306,9 @@ def test_a_flagged_first_choice_gives_way_to_the_first_clean_candidate():
     assert len(passed) >= 2 and passed[-1].description in rank[0].description
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", go.errors.PhysicsWarning)
-        first = go.run_pipeline("problems/objects/L_shape.json", clean_search=0)
+        first = go.run_pipeline("problems/objects/L_shape.json", clean_search=0, **L_GIVEN)
         # a budget of 0 or too few more candidates keeps the flagged first one
-        short = go.run_pipeline("problems/objects/L_shape.json", clean_search=1)
+        short = go.run_pipeline("problems/objects/L_shape.json", clean_search=1, **L_GIVEN)
     assert first.physics["flags"] and not np.allclose(first.grasp["points"], r.grasp["points"])
     assert [a.description for a in first.attempts if a.stage == "analyse" and a.success] == \
         [passed[0].description]
@@ -325,7 +332,7 @@ def test_flagged_configurations_rank_after_clean_ones():
 
     with pytest.warns(go.errors.PhysicsWarning):
         r = go.run_pipeline("problems/objects/L_shape.json", task=TASK, clean_search=0,
-                            stages=go.pipeline.Stages(analysis=(
+                            **L_GIVEN, stages=go.pipeline.Stages(analysis=(
                                 go.pipeline.stages.SolveIK(), Probe(),
                                 go.pipeline.stages.CheckTask())))
     st = r.state

@@ -72,6 +72,11 @@ SLIDE_STEP = 1e-5
 #: rotation, m for its translation); doubled after an accepted step, up to four times
 #: this, halved after a refused one, down to a 64th.
 STEER_STEP = 2e-2
+#: The grid (m) the targets' coordinates in their own frame are rounded to
+#: (:func:`_local_frame`): a turned or moved copy of the targets gives the same start,
+#: the same steps and the same end states, bit for bit (1 nm, far inside
+#: :data:`PLACE_TOL`).
+LOCAL_QUANTUM = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -490,6 +495,13 @@ def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: o
     starts = None if palms is None else [
         (as_array("palms rotation", a, (3, 3)), as_array("palms translation (m)", b, (3,)))
         for a, b in palms]
+    # solved in the targets' own frame (:func:`_local_frame`), turned back at the end
+    o, F = _local_frame(target)
+    tgt = np.round(((target - o) @ F) / LOCAL_QUANTUM) * LOCAL_QUANTUM
+    if palm is not None:
+        R0, t0 = F.T @ R0, (t0 - o) @ F
+    if starts is not None:
+        starts = [(F.T @ a, (b - o) @ F) for a, b in starts]
     found: list[Placement] = []
     for s in range(ns if starts is None else len(starts)):
         q0 = (lo + hi) / 2 if s == 0 or starts is not None else rng.uniform(lo, hi)
@@ -497,24 +509,50 @@ def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: o
             R, t = starts[s]
         elif palm is None:
             c0 = hand.fingertips(q0)[list(fi)]
-            R, t = _kabsch(c0, target) if len(fi) > 1 else (np.eye(3), target[0] - c0[0])
+            R, t = _kabsch(c0, tgt) if len(fi) > 1 else (np.eye(3), tgt[0] - c0[0])
         else:
             R, t = R0, t0
-        q, R, t, it = _solve(hand, target, fi, q0, R, t, palm is None, iters)
+        q, R, t, it = _solve(hand, tgt, fi, q0, R, t, palm is None, iters)
         info = {"seed": s, "iterations": it}
         c = hand.fingertips(q)[list(fi)] @ R.T + t
-        if (np.max(np.linalg.norm(c - target, axis=1)) <= PLACE_TOL
+        if (np.max(np.linalg.norm(c - tgt, axis=1)) <= PLACE_TOL
                 and hand.self_clearance(q) <= TOUCH_TOL):
-            q, R, t, info["unclash_rounds"] = _unclash(hand, target, fi, q, R, t,
+            q, R, t, info["unclash_rounds"] = _unclash(hand, tgt, fi, q, R, t,
                                                         palm is None, iters)
-        p = _placement(hand, target, fi, q, R, t, info)
-        if not any(np.max(np.abs(p.q - o.q)) <= DISTINCT_TOL
-                   and np.max(np.abs(p.rotation - o.rotation)) <= DISTINCT_TOL
-                   and np.max(np.abs(p.translation - o.translation)) <= DISTINCT_TOL
-                   for o in found):
+        p = _placement(hand, tgt, fi, q, R, t, info)
+        if not any(np.max(np.abs(p.q - f.q)) <= DISTINCT_TOL
+                   and np.max(np.abs(p.rotation - f.rotation)) <= DISTINCT_TOL
+                   and np.max(np.abs(p.translation - f.translation)) <= DISTINCT_TOL
+                   for f in found):
             found.append(p)
-    found.sort(key=lambda p: (not p.reachable, p.residual))
-    return found
+    out = [_placement(hand, target, fi, p.q, F @ p.rotation, F @ p.translation + o, p.info)
+           for p in found]
+    # residuals below the grid are rounding, not a rank: ties keep the starts' order
+    out.sort(key=lambda p: (not p.reachable, round(p.residual / LOCAL_QUANTUM)))
+    return out
+
+
+def _local_frame(target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The targets' own frame: origin ``o`` (3,) (m) their centroid, axes ``F`` (3, 3)
+    (columns) the first target's direction from it, then the next target's (or, for
+    collinear targets, the object frame's z, then x, axis) made orthogonal to it, and
+    their cross product. Congruent targets in the same order have the same coordinates
+    ``(target - o) @ F`` to rounding, wherever they sit (the palm turns about ``o``, not
+    about an object origin 10 km away)."""
+    o = target.mean(axis=0)
+    X = target - o
+    size = float(np.max(np.linalg.norm(X, axis=1)))
+    tiny = 1e-9 * size if size > 0 else 1.0
+    axes: list[np.ndarray] = []
+    candidates = [(v, tiny) for v in X] + [(np.eye(3)[i], 1e-6) for i in (2, 0, 1)]
+    for v, floor in candidates:
+        w = v - sum(((v @ a) * a for a in axes), np.zeros(3))
+        n = float(np.linalg.norm(w))
+        if n > floor:
+            axes.append(w / n)
+        if len(axes) == 2:
+            break
+    return o, np.column_stack([axes[0], axes[1], np.cross(axes[0], axes[1])])
 
 
 def _slide_targets(hand: Hand, slide, fi: tuple, s: np.ndarray, bound: float

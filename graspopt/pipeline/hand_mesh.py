@@ -326,7 +326,8 @@ def grasp_mesh_hand(mesh: Any, hand: Hand, task: Any = None, mu: float | None = 
         lim = {k: v for k, v in limits.items() if k != "mu"} | {"mu": mu_}
         try:
             rep = run_hand_pipeline(p.section.obj, hand, task={**task_dict(task_in_plane(
-                tp, p.frame)), "limits": lim}, mu=mu_, solver=solver, safety=safety)
+                tp, p.frame)), "limits": lim}, mu=mu_, solver=solver, safety=safety,
+                frame="given")  # the section is in the mesh's canonical frame already
         except GraspOptError as e:
             attempts.append(HandMeshAttempt("", p.describe(), False, str(e), plane=i,
                                             seconds=time.perf_counter() - ta))

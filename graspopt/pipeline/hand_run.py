@@ -46,7 +46,15 @@ from typing import Any
 import numpy as np
 import shapely
 
-from .._validate import as_callable, as_callables, as_count, as_instance, as_scalar, as_solver
+from .._validate import (
+    as_callable,
+    as_callables,
+    as_choice,
+    as_count,
+    as_instance,
+    as_scalar,
+    as_solver,
+)
 from ..closure import force_closure, select_grasp
 from ..closure.select import couple_contacts
 from ..contacts import Grasp
@@ -57,6 +65,7 @@ from ..geometry import Object2D, as_object
 from ..hand import MDH, Hand, load_hand
 from ..mic import maximal_inscribed_circle
 from .candidates import DEFAULT_GENERATORS, Candidate, Setting
+from .frame import FRAMES, selection_frame
 from .hand_reach import reach_stages
 from .placement import CLEARANCE, END_MARGIN, contact_fault
 from .report import Attempt, GraspReport, build_report
@@ -261,7 +270,8 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
                       max_attempts: int = 60, safety: float | None = DEFAULT_SAFETY,
                       stages: Stages | None = None,
                       generators: Iterable[Callable] | None = None,
-                      mdh_options: dict | None = None) -> GraspReport:
+                      mdh_options: dict | None = None,
+                      frame: str = "canonical") -> GraspReport:
     """:func:`~graspopt.run_pipeline` with any hand other than the MDH (module docstring).
 
     Parameters
@@ -278,8 +288,11 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     mdh_options : dict, optional
         The MDH-only options as given, name -> whether it differs from its default
         (each that does is refused).
+    frame : str
+        As :func:`~graspopt.run_pipeline`: ``"canonical"`` or ``"given"``.
     """
     as_instance("hand", hand, Hand, allow_none=False, what="a graspopt Hand")
+    as_choice("frame", frame, FRAMES)
     _refuse_mdh_options(mdh_options or {})
     if hand.n_fingers < 2:
         raise InvalidInputError(f"hand {hand.name!r} has {hand.n_fingers} finger: a grasp "
@@ -297,18 +310,24 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     lim = Limits(limits.get("mu") if mu is not None else None, limits.get("f_min"),
                  limits.get("f_max"), limits.get("tau_max"))
     ctx = Context(o, hand, task_.at(o), lim, solver, None)
-    m = maximal_inscribed_circle(o)
-    g0 = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=m, solver=solver)))(o, mu_)
+    # the selection in the object's canonical frame, its grasps turned back (:mod:`.frame`)
+    sel = selection_frame(o, frame == "canonical" and selector is None and gens is None)
+    mc = maximal_inscribed_circle(sel.obj)
+    g0c = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=mc, solver=solver)))(
+        sel.obj, mu_)
+    g0, m = sel.grasp(g0c), sel.circle(mc)
     cl0 = g0.info.get("closure")
     cl0 = cl0 if cl0 is not None else force_closure(g0, solver=solver)
     attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
                         "" if cl0.closed else "not force-closed")]
-    setting = Setting(o, TipSize(float(np.max(hand.tip_radii))), m, g0, mu_, solver)
+    setting = Setting(sel.obj, TipSize(float(np.max(hand.tip_radii))), mc, g0c, mu_, solver)
     W0 = np.asarray(ctx.wrenches, dtype=float)[0] if len(ctx.wrenches) else np.zeros(6)
     # the load's in-plane force, when it is not along the plane's normal (N)
     load = W0[:2] if np.linalg.norm(W0[:2]) > 1e-6 * np.linalg.norm(W0[:3]) else None
-    cands = itertools.islice(hand_candidates(setting, hand.n_fingers, gens, ctx.task.com,
-                                             finger_spacing(hand), load), budget)
+    com = None if ctx.task.com is None else sel.point_in(np.asarray(ctx.task.com)[:2])
+    cands = itertools.islice(sel.candidates(hand_candidates(
+        setting, hand.n_fingers, gens, com, finger_spacing(hand),
+        None if load is None else sel.vector_in(load))), budget)
     chosen, reason, last = _search(ctx, stages, cands, attempts)
     if chosen is None:
         stage = "closure" if all(a.stage in ("closure", "modify") for a in attempts[1:]) \

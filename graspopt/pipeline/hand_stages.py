@@ -35,6 +35,7 @@ from ..contacts import Grasp
 from ..forces.torques import DEFAULT_SAFETY, check_safety
 from ..geometry import Object2D
 from ..hand import Hand, Placement, place_contacts
+from ..hand.place import LOCAL_QUANTUM
 from .hand_forces import HandForces, hand_forces
 from .stages import PRESS_MIN, CheckClosure, Context, Stages, State
 
@@ -49,6 +50,9 @@ PLACE_SEEDS = 4
 MAX_ASSIGNMENTS = 3
 #: How many usable placements (best first) the torque stage analyses.
 MAX_RANKED_PLACEMENTS = 8
+#: Significant digits the placements' torque ranking compares (:class:`HandTorques`):
+#: the solvers' tolerances move a capacity by about 1e-7 of itself, so closer values tie.
+RANK_DIGITS = 6
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,7 +161,9 @@ class PlaceHand:
         found = [p for f in tried for p in place_contacts(hand, g, fingers=f, seeds=self.seeds)]
         clear = [object_clearance(hand, ctx.obj, p) for p in found]
         ok = [p.reachable and c > 0 for p, c in zip(found, clear, strict=True)]
-        order = sorted(range(len(found)), key=lambda i: (not ok[i], found[i].residual))
+        # residuals below place_contacts' grid are rounding, not a rank (ties: found order)
+        order = sorted(range(len(found)), key=lambda i: (
+            not ok[i], round(found[i].residual / LOCAL_QUANTUM)))
         hs = HandState(tuple(found[i] for i in order), tuple(clear[i] for i in order),
                        tuple(ok[i] for i in order), tried)
         state = state.with_(hand=hs)
@@ -166,6 +172,12 @@ class PlaceHand:
                            f"{hs.reason(0)} (best of {len(found)}, finger assignments "
                            f"{[list(f) for f in tried]})")
         return state, ""
+
+
+def _rank(x: float) -> float:
+    """``x`` to :data:`RANK_DIGITS` significant digits: values that differ by the solvers'
+    rounding (a placement and its turned copy) tie, and the earlier one is kept."""
+    return float(f"{x:.{RANK_DIGITS}g}")
 
 
 @dataclass(frozen=True)
@@ -193,7 +205,8 @@ class HandTorques:
             hf = hand_forces(state.grasp, ctx.wrenches, ctx.hand, hs.placements[i],
                              safety=1.0 if self.safety is None else self.safety, mu=mu,
                              solver=ctx.solver, **lim)
-            key = (-hf.achieved, -float(np.min(hf.capacity)), hf.peak_torque)
+            key = (-_rank(hf.achieved), -_rank(float(np.min(hf.capacity))),
+                   _rank(hf.peak_torque))
             if best is None or key < best[0]:
                 best = (key, i, hf)
         if best is None:

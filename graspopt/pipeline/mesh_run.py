@@ -229,7 +229,7 @@ def _try_planes(ranked: list[GraspPlane], n_try: int, tried: set, attempts: list
             rep = run_pipeline(p.section.obj, task={**task_dict(task_in_plane(tp, p.frame)),
                                                     "limits": limits | {"mu": mu_}},
                                hand=hand, solver=solver, stages=stages, robust=robust,
-                               **pipeline_options)
+                               frame="given", **pipeline_options)
         except GraspOptError as e:
             if isinstance(e, (InvalidInputError, SolverNotFoundError)) and \
                     not isinstance(e, InvalidObjectError):
@@ -303,7 +303,8 @@ def _options_3d(hand, mu, max_planes, verify_3d, max_ik, soft_finger, solver, pa
     (default the thesis's), ``max_planes``, ``max_ik`` and ``patch_depth`` (m); the
     names of the 2-D pipeline's options."""
     known = set(inspect.signature(run_pipeline).parameters) - {
-        "obj", "task", "hand", "mu", "solver", "stages", "robust", "safety"}
+        "obj", "task", "hand", "mu", "solver", "stages", "robust", "safety",
+        "frame"}  # the sections are in the mesh's canonical frame: selected as given
     bad = sorted(set(pipeline_options) - known - set(PLANE_OPTIONS))
     if bad:
         raise InvalidInputError(f"unknown option(s) {', '.join(bad)} of run_pipeline_3d; the "

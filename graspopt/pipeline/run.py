@@ -28,6 +28,7 @@ from ..geometry import as_object
 from ..hand import MDH
 from ..mic import maximal_inscribed_circle
 from .candidates import DEFAULT_GENERATORS, Candidate, Setting
+from .frame import FRAMES, selection_frame
 from .hand_run import as_hand, run_hand_pipeline
 from .report import Attempt, GraspReport, build_report
 from .search import (  # noqa: F401  (the constants' earlier home: still importable here)
@@ -73,6 +74,7 @@ def _check_components(hand: object, selector: object, force_method: object, stag
                         what="a sequence of candidate generators Setting -> Iterator")
 
 
+# size: the loop of Fig 4.1 in one place (inputs, selection frame, search, path, report)
 def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | None = None,
                  start: object = None, selector: Callable | None = None,
                  force_method: str = "qp", planner: str | None = None,
@@ -84,7 +86,7 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
                  robust_candidates: int = ROBUST_CANDIDATES,
                  clean_search: int = CLEAN_SEARCH,
                  search_policy: SearchPolicy | None = None,
-                 fingertips: object = None) -> GraspReport:
+                 fingertips: object = None, frame: str = "canonical") -> GraspReport:
     """Select, analyse, modify and reach a grasp (the thesis's Fig 4.1).
 
     Parameters
@@ -165,8 +167,16 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
         then also sets the default stages').
     fingertips : str or sequence of str, optional
         With ``hand`` an MJCF file: the fingertip geoms' names (:func:`~graspopt.load_hand`).
+    frame : str
+        Where the grasp is selected (:data:`~graspopt.pipeline.frame.FRAMES`):
+        ``"canonical"`` (default) in the object's canonical frame, so that turning or moving
+        the object turns and moves the grasp with it (:mod:`graspopt.pipeline.frame`; with
+        the default ``selector`` and ``generators``: a caller's own are given the object as
+        it is); ``"given"`` in the object's own coordinates (the mesh route's sections,
+        already canonical).
     """
     as_choice("force_method", force_method, METHODS)  # None too: the default is "qp"
+    as_choice("frame", frame, FRAMES)
     hand = as_hand(hand, fingertips)
     if hand is not None and not isinstance(hand, MDH):
         mdh_only = {"start": start is not None, "planner": planner is not None,
@@ -176,23 +186,28 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
                     "clean_search": clean_search != CLEAN_SEARCH,
                     "search_policy": search_policy is not None}
         return run_hand_pipeline(obj, hand, task, mu, selector, solver, max_attempts, safety,
-                                 stages, generators, mdh_only)
+                                 stages, generators, mdh_only, frame)
     generators = _check_components(hand, selector, force_method, stages, generators, solver)
     ctx, mu_ = _context(obj, task, hand, mu, start, solver)
     policy = _policy(search_policy, max_attempts, robust, robust_candidates, clean_search)
     if stages is None:
         stages = Stages.default(force_method, planner, path_metric, opening, policy.robust,
                                 safety)
-    m = maximal_inscribed_circle(ctx.obj)
-    g0 = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=m, solver=solver)))(
-        ctx.obj, mu_)
+    # the selection in the object's canonical frame (its choices move with the object),
+    # its grasps turned back: :mod:`.frame`
+    sel = selection_frame(ctx.obj, frame == "canonical" and selector is None
+                          and generators is None)
+    mc = maximal_inscribed_circle(sel.obj)
+    g0c = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=mc, solver=solver)))(
+        sel.obj, mu_)
+    g0, m = sel.grasp(g0c), sel.circle(mc)
     cl0 = g0.info.get("closure")
     cl0 = cl0 if cl0 is not None else force_closure(g0, solver=solver)
     attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
                         "" if cl0.closed else "not force-closed")]
-    setting = Setting(ctx.obj, ctx.hand, m, g0, mu_, solver)
-    cands = itertools.chain.from_iterable(gen(setting) for gen in
-                                          (generators or DEFAULT_GENERATORS))
+    setting = Setting(sel.obj, ctx.hand, mc, g0c, mu_, solver)
+    cands = sel.candidates(itertools.chain.from_iterable(
+        gen(setting) for gen in (generators or DEFAULT_GENERATORS)))
     chosen, reason = search(ctx, stages, itertools.islice(cands, policy.max_attempts),
                             attempts, policy)
     if chosen is None:

@@ -38,7 +38,8 @@ def test_prism_reproduces_the_2d_pipeline_exactly(prism_run):
     z = fr.origin[2]
     xy_plane = fr.to_plane(np.c_[XY, np.full(len(XY), z)])[:, :2]
     assert np.isclose(r.plane.section.obj.area, go.as_object(XY).area, rtol=1e-12)
-    r2 = go.run_pipeline(go.as_object(xy_plane), task=task_in_plane(task, fr))
+    # selected as given: the mesh route's sections are in the mesh's canonical frame already
+    r2 = go.run_pipeline(go.as_object(xy_plane), task=task_in_plane(task, fr), frame="given")
     a, b = r.report, r2
     assert b.success
     assert np.allclose(a.grasp["points"], b.grasp["points"], atol=1e-12)
