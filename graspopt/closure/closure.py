@@ -36,6 +36,7 @@ from .._validate import as_scalar
 from ..contacts import Grasp
 from ..errors import InvalidInputError, SolverError
 from ..solvers import ConicProblem, SolverResult, Status, solve
+from ..solvers.certify import FEAS_TOL, decides_feasible, farkas_ok, primal_violation
 from ._exact import (
     MAX_GENERATORS,
     closure_lp_vertices,
@@ -45,8 +46,8 @@ from ._exact import (
 )
 
 __all__ = ["ClosureResult", "build_closure_lp", "closure_result", "force_closure", "form_closure",
-           "closure_frame", "FAR_FRAME", "CLOSURE_TOL", "MAX_GENERATORS",
-           "closure_lp_vertices_batch"]
+           "closure_frame", "equality_farkas_ray", "unique_margin", "FAR_FRAME", "CLOSURE_TOL",
+           "MAX_GENERATORS", "closure_lp_vertices_batch"]
 # MAX_GENERATORS and closure_lp_vertices_batch (the compiled vertex enumeration of
 # :mod:`._exact`, for a batch of grasps) are the exact route's public face
 
@@ -75,6 +76,12 @@ class ClosureResult:
         The LP's result. When the exact vertex enumeration answered, the LP
         (the solver layer's default backend) is solved on first access: the
         decision did not need it, a caller who inspects it gets the real one.
+    certificate : ndarray or None
+        For an infeasible LP (``margin == -inf``) answered by a solver: the Farkas ray
+        ``y`` of :func:`build_closure_lp`'s rows proving it, the backend's own or, when
+        the backend stopped without deciding (an iteration limit, a numerical error, an
+        inaccurate point that violates the LP), graspopt's from the equalities alone
+        (:func:`equality_farkas_ray`, checked by :func:`~graspopt.solvers.certify.farkas_ok`).
     """
 
     closed: bool
@@ -82,6 +89,15 @@ class ClosureResult:
     rank: int
     _solver_result: SolverResult | None = field(default=None, repr=False)
     _generators: np.ndarray | None = field(default=None, repr=False)
+    _certificate: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def certificate(self) -> np.ndarray | None:
+        """The Farkas ray proving the closure LP infeasible (see the class docstring)."""
+        if self._certificate is not None:
+            return self._certificate
+        r = self._solver_result
+        return r.certificate if r is not None and r.status is Status.INFEASIBLE else None
 
     @cached_property
     def solver_result(self) -> SolverResult | None:
@@ -123,7 +139,10 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
 
     ``solver=None`` tries the exact vertex enumeration first (planar
     generators, 2 to :data:`._exact.MAX_GENERATORS` of them); otherwise, or
-    when it does not apply, the LP through the solver layer.
+    when it does not apply, the LP through the solver layer. A backend that stops
+    without deciding is answered where graspopt can certify the answer: infeasible
+    equalities (:func:`equality_farkas_ray`, ``margin = -inf``) or equalities that fix
+    ``lambda`` (:func:`unique_margin`); else :class:`~graspopt.errors.SolverError`.
     """
     W = np.asarray(W, dtype=float)
     if solver is None and W.ndim == 2 and W.shape[0] == 3 and 2 <= W.shape[1] <= MAX_GENERATORS:
@@ -133,14 +152,67 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
         if status == 1:
             return closure_result(float(d), int(rank), W.shape[0], tol, None, Wc)
     rank = int(np.linalg.matrix_rank(W, tol=rank_tolerance(float(np.abs(W).max()))))
-    res = solve(build_closure_lp(W), solver=solver)
+    problem = build_closure_lp(W)
+    res = solve(problem, solver=solver)
     if res.status is Status.INFEASIBLE:
         return ClosureResult(False, -np.inf, rank, res)
+    if decides_feasible(res) is None:  # no answer, or a point that violates the LP
+        y = equality_farkas_ray(problem)
+        if y is not None:
+            return ClosureResult(False, -np.inf, rank, res, None, y)
+        d = None if res.found else unique_margin(problem)
+        if d is not None:
+            return closure_result(d, rank, W.shape[0], tol, res)
     if not res.found:
         raise SolverError(f"the closure LP is always feasible or infeasible, but {res.solver} "
                           f"returned {res.status.value} ({res.native_status}); try another "
                           "solver", result=res)
     return closure_result(float(res.x[-1]), rank, W.shape[0], tol, res)
+
+
+def equality_farkas_ray(problem: ConicProblem) -> np.ndarray | None:
+    """A Farkas ray of the closure LP ``problem`` (:func:`build_closure_lp`) from its
+    equalities alone, or None when they are consistent (to the check's tolerance).
+
+    The LP is infeasible exactly when ``E x = e`` (``E = [W 0; 1' 0]``, ``e = (0, 1)``)
+    has no solution: any solution with ``d = min(min_i lambda_i, 1)`` satisfies the
+    inequalities. Then the least-squares residual ``r = e - E x_ls`` is nonzero and
+    orthogonal to the columns of ``E``: ``y = -r`` on the equality rows (0 on the
+    inequalities) has ``A'y = 0``, ``b'y = -|r|^2 < 0``. The candidate is accepted only
+    if :func:`~graspopt.solvers.certify.farkas_ok` checks it against ``problem``. This is
+    what answers a backend that stops without deciding (clarabel's MaxIterations on
+    two frictionless contacts whose equalities are inconsistent): fewer generators than
+    the wrench space's dimension plus one are never closed, and most such LPs are of
+    this kind.
+    """
+    rows = problem.rows("eq")
+    A = problem.A_dense if problem.A_dense is not None else problem.A.toarray()
+    E, e = A[rows], problem.b[rows]
+    x = np.linalg.lstsq(E, e, rcond=None)[0]
+    y = np.zeros(problem.m)
+    y[rows] = E @ x - e
+    return y if farkas_ok(problem, y) else None
+
+
+def unique_margin(problem: ConicProblem) -> float | None:
+    """``d*`` of the closure LP ``problem`` when its equalities fix ``lambda``, else None.
+
+    When ``E = [W; 1']`` (g columns) has full column rank (its smallest singular value
+    above ``1e-10`` times its largest: possible only for ``g <= dim + 1``) and
+    ``E lambda = e`` is consistent, that ``lambda`` is the LP's only feasible one and
+    ``d* = min(min_i lambda_i, 1)``; the point is accepted only if it satisfies the LP
+    itself (:func:`~graspopt.solvers.certify.primal_violation` within ``FEAS_TOL``).
+    Answers a backend that stops without deciding on such an LP.
+    """
+    rows = problem.rows("eq")
+    A = problem.A_dense if problem.A_dense is not None else problem.A.toarray()
+    E, e = A[rows, :-1], problem.b[rows]
+    sv = np.linalg.svd(E, compute_uv=False)
+    if E.shape[1] > E.shape[0] or not sv[-1] > 1e-10 * sv[0]:
+        return None
+    lam = np.linalg.lstsq(E, e, rcond=None)[0]
+    d = min(float(lam.min()), 1.0)
+    return d if primal_violation(problem, np.r_[lam, d]) <= FEAS_TOL else None
 
 
 def closure_result(d: float, rank: int, dim: int, tol: float, res: SolverResult | None,
