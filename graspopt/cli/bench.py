@@ -83,6 +83,7 @@ def resume_command(args, out: Path) -> str:
 # size: the bench command's options, each checked and dispatched in order
 def bench(args) -> int:
     from ..bench import STAGES, load_set, read_rows, run_benchmark, write_report
+    from .inputs import given
 
     stages = tuple(s.strip() for s in args.stages.split(",") if s.strip())
     bad = [s for s in stages if s not in STAGES]
@@ -90,7 +91,7 @@ def bench(args) -> int:
         raise InvalidInputError(f"--stages: unknown {bad}; choose a comma-separated subset of "
                                 f"{','.join(STAGES)}" if bad else "--stages: name at least one "
                                 f"of {','.join(STAGES)}")
-    if args.scheduler and args.workers:
+    if args.scheduler and given(args, "workers"):
         raise InvalidInputError("--workers applies to local runs; with --scheduler the "
                                 "cluster's workers run the problems")
     probs = load_set(args.set, limit=args.limit)

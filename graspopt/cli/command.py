@@ -26,7 +26,7 @@ import warnings
 
 from ..errors import GraspOptError
 from . import warm
-from .inputs import nonneg_float, solver_name
+from .inputs import nonneg_float, recording, solver_name
 from .mesh import refuse_mesh
 from .output import check_out, one_line_warning
 
@@ -39,6 +39,16 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):
         self.exit(2, f"graspopt: error: {message} (see '{self.prog} --help')\n")
+
+    def add_argument(self, *args, **kwargs):
+        """argparse's, an option's action recording that it was given
+        (:func:`~graspopt.cli.inputs.given`): the refusals ask whether an option was
+        given, not whether its value differs from its default."""
+        action = super().add_argument(*args, **kwargs)
+        if action.option_strings and not isinstance(
+                action, argparse._HelpAction | argparse._VersionAction):
+            action.__class__ = recording(type(action))
+        return action
 
 
 def _version() -> str:

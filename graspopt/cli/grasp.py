@@ -13,6 +13,7 @@ from .inputs import (
     add_hand_arguments,
     check_solver,
     fingertip_names,
+    given,
     load_object,
     load_task_file,
     nonneg_float,
@@ -79,11 +80,8 @@ def _hand(args):
     hand = as_hand(args.hand, fingertip_names(args))
     if isinstance(hand, MDH):  # --hand mdh: the MDH's own route and options
         return hand
-    for flag, given in (("--method", args.method is not None),
-                        ("--planner", args.planner != "best"),
-                        ("--metric", args.metric != names.DEFAULT_METRIC),
-                        ("--robust", args.robust), ("--plot", args.plot)):
-        if given:
+    for flag in ("--method", "--planner", "--metric", "--robust", "--plot"):
+        if given(args, flag[2:]):  # given, whatever its value (its default too)
             raise InvalidInputError(f"{flag} applies to the MDH only, not to --hand "
                                     f"{args.hand}")
     return hand
@@ -91,8 +89,8 @@ def _hand(args):
 
 def _refuse_mesh_flags(args) -> None:
     """``--units`` and ``--require-stable`` on a polygon (any hand): refused, not ignored."""
-    for flag, given in (("--units", args.units), ("--require-stable", args.require_stable)):
-        if given:  # a polygon gives its units in its file; stability is the mesh route's
+    for flag, dest in (("--units", "units"), ("--require-stable", "require_stable")):
+        if given(args, dest):  # a polygon gives its units in its file; stability: the mesh's
             raise InvalidInputError(f"{flag} applies to meshes only; a polygon file gives "
                                     'its length unit in its "units" field' if flag == "--units"
                                     else f"{flag} applies to meshes only (the 6-D check of "
@@ -119,7 +117,7 @@ def _run_hand_mesh(args, hand) -> int:
     from ..pipeline.hand_mesh import grasp_mesh_hand
     from .mesh import mesh_task
 
-    if args.require_stable:
+    if given(args, "require_stable"):
         raise InvalidInputError(f"--require-stable applies to the MDH only, not to --hand "
                                 f"{args.hand}")
     check_solver(args.solver, ["lp", "socp"], f"grasp MESH --hand {args.hand} (6-D forces)")
@@ -167,7 +165,7 @@ def run_grasp(args) -> int:
     check_out(args.plot, "--plot", FIGURE_TYPES)
     obj = load_object(args.object)
     task = load_task_file(args.task) if args.task else None
-    if args.method is not None:
+    if given(args, "method"):
         _check_method(args, task)
     check_solver(args.solver, grasp_kinds(task, args.method, args.safety),
                  "grasp" + ("" if _planar(task) else " (its task leaves the grasp plane)"))

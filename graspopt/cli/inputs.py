@@ -19,9 +19,43 @@ import numpy as np
 from .._validate import as_array
 from ..errors import GraspOptError, InvalidInputError
 
-__all__ = ["add_hand_arguments", "fingertip_names", "positive_float", "nonneg_float",
-           "positive_int", "solver_name", "check_solver", "solver_list", "numbers",
+__all__ = ["GIVEN", "given", "recording", "add_hand_arguments", "fingertip_names",
+           "positive_float", "nonneg_float", "positive_int", "solver_name", "check_solver",
+           "solver_list", "numbers",
            "read_json", "load_object", "load_task_file", "safety_factor", "units_hint"]
+
+
+# -- which options the command line gave ------------------------------------------
+
+#: The parsed arguments' record of the options the command line gave (their ``dest``s):
+#: an option that does not apply is refused when it is given, whatever its value (a
+#: default typed out, ``--laws scheduled,fixed``, is refused as any other value is).
+GIVEN = "given_options"
+
+_RECORDING: dict[type, type] = {}
+
+
+def recording(cls: type) -> type:
+    """``cls`` (an argparse action class) that also records its ``dest`` in the
+    namespace's :data:`GIVEN` set when the option appears on the command line (argparse
+    calls an action only then; defaults are set without it). One subclass per class."""
+    try:
+        return _RECORDING[cls]
+    except KeyError:
+        pass
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        namespace.__dict__.setdefault(GIVEN, set()).add(self.dest)
+        cls.__call__(self, parser, namespace, values, option_string)
+
+    out = _RECORDING[cls] = type(f"Recording{cls.__name__}", (cls,), {"__call__": __call__})
+    return out
+
+
+def given(args, dest: str) -> bool:
+    """Whether the command line gave the option whose ``dest`` is ``dest`` (recorded by
+    :func:`recording`'s actions; arguments made by hand record nothing: not given)."""
+    return dest in getattr(args, GIVEN, ())
 
 
 # -- option values (argparse types: their errors become "argument --x: ...") --
@@ -282,12 +316,12 @@ def units_hint(obj, hand) -> str:
 
 def fingertip_names(args) -> list[str] | None:
     """``--fingertips A,B,C`` as names (None when not given); refused without ``--hand``."""
-    given = getattr(args, "fingertips", None)
-    if given is None:
+    text = getattr(args, "fingertips", None)
+    if text is None:  # a value-taking option: None exactly when not given
         return None
     if not getattr(args, "hand", None):
         raise InvalidInputError("--fingertips names the fingertip geoms of a --hand MJCF file")
-    names_ = [n.strip() for n in given.split(",") if n.strip()]
+    names_ = [n.strip() for n in text.split(",") if n.strip()]
     if not names_:
         raise InvalidInputError("--fingertips must name at least one geom (A,B,...)")
     return names_

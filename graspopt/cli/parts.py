@@ -14,7 +14,7 @@ import numpy as np
 from .. import solvers
 from ..errors import GraspOptError, InvalidInputError
 from . import names
-from .inputs import check_solver, load_object, numbers, positive_float, units_hint
+from .inputs import check_solver, given, load_object, numbers, positive_float, units_hint
 from .output import emit, mm, plain
 
 __all__ = ["PARTS", "SOLVER_PARTS", "run_mic", "run_closure", "run_ik",
@@ -24,7 +24,7 @@ __all__ = ["PARTS", "SOLVER_PARTS", "run_mic", "run_closure", "run_ik",
 def run_mic(args) -> int:
     from ..mic import maximal_inscribed_circle
 
-    if args.solver and args.method != "lp":
+    if given(args, "solver") and args.method != "lp":
         raise InvalidInputError("--solver applies to --method lp only (the other methods "
                                 "solve no optimisation problem)")
     check_solver(args.solver, ["lp"], "mic --method lp")
@@ -103,7 +103,7 @@ def run_forces(args) -> int:
     from ..forces import distribute_forces
 
     w = _wrench(args.wrench)
-    if args.solver and args.method == "thesis":
+    if given(args, "solver") and args.method == "thesis":
         raise InvalidInputError("--solver does not apply to --method thesis (a closed-form "
                                 "solve); choose qp, lp, socp or margin")
     check_solver(args.solver, ["lp", names.FORCE_KINDS[args.method]],

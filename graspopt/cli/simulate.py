@@ -88,15 +88,13 @@ def run_mesh(args) -> int:
     from ..pipeline import run_pipeline_3d
     from ..sim.shake import shake_test
     from ..sim.simulate import require_mujoco
-    from .inputs import check_solver
+    from .inputs import check_solver, given
     from .mesh import mesh_task
     from .output import write_json
 
-    given = [f for f, v, d in (("--directions", args.directions, 6),
-                               ("--laws", args.laws, "scheduled,fixed"),
-                               ("--image", args.image, None)) if v != d]
-    if given:
-        raise InvalidInputError(f"{', '.join(given)}: polygons only; a mesh is shake-tested "
+    polygon = [f for f in ("--directions", "--laws", "--image") if given(args, f[2:])]
+    if polygon:  # given, whatever the value (a default typed out too)
+        raise InvalidInputError(f"{', '.join(polygon)}: polygons only; a mesh is shake-tested "
                                 "(graspopt.sim.shake), give it without these options")
     require_mujoco()
     check_solver(args.solver, ["lp", "socp"], "simulate MESH (6-D forces)")

@@ -32,25 +32,25 @@ def hand_of(args):
 def simulate_hand_options(args, hand) -> None:
     """Refuse the options that do not apply: the MDH's ``--laws`` and ``--image`` with
     another hand; ``--torques`` and ``--ramp`` without one or on a polygon."""
+    from .inputs import given
     from .mesh import is_mesh_argument
 
-    mesh_only = [f for f, given in (("--torques", args.torques != "report"),
-                                    ("--ramp", args.ramp)) if given]
+    # given, whatever the value (a default typed out is refused as any other value)
+    mesh_only = [f for f in ("--torques", "--ramp") if given(args, f[2:])]
     if hand is None:
         if mesh_only:
             raise InvalidInputError(f"{', '.join(mesh_only)}: apply with --hand on a mesh "
                                     "(the MDH's mesh route is shake-tested with the "
                                     "report's torques)")
         return
-    mdh_only = [f for f, given in (("--laws", args.laws != "scheduled,fixed"),
-                                   ("--image", args.image is not None)) if given]
+    mdh_only = [f for f in ("--laws", "--image") if given(args, f[2:])]
     if mdh_only:
         raise InvalidInputError(f"{', '.join(mdh_only)}: apply to the MDH only, not to "
                                 f"--hand {args.hand}")
     if mesh_only and not is_mesh_argument(args.object):
         raise InvalidInputError(f"{', '.join(mesh_only)}: apply to a mesh only; a polygon "
                                 "with --hand is ramped along --directions")
-    if is_mesh_argument(args.object) and args.directions != 6:
+    if is_mesh_argument(args.object) and given(args, "directions"):
         raise InvalidInputError("--directions: polygons only; a mesh with --hand is "
                                 "shaken (and ramped along its weight with --ramp)")
 
