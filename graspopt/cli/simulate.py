@@ -66,10 +66,11 @@ def fill_simulate(p) -> None:
                    help="also write JSON to OUT ('-' for standard output instead)")
     add_hand_arguments(p, "the grasp runs in the hand's own MJCF under the servo law "
                           "(the shake; a polygon's slip ramps along --directions)")
-    p.add_argument("--torques", default="report", choices=("report", "shake"),
-                   help="with --hand on a mesh: the commanded torques, the report's task "
-                        "load's (default) or the least squeeze under which the servo model "
-                        "holds the weight and the shake's pushes")
+    p.add_argument("--torques", default="report", choices=("report", "squeeze", "shake"),
+                   help="with --hand on a mesh: the commanded torques, report (the task "
+                        "load's, default) or squeeze (the least squeeze under which the "
+                        "servo model holds the weight and the shake's pushes; shake: its "
+                        "older name, the same torques)")
     p.add_argument("--ramp", action="store_true",
                    help="with --hand on a mesh: also ramp the load along the weight until "
                         "slip, against the servo model's multiple of the weight")

@@ -34,7 +34,7 @@ from .._validate import as_array, as_choice, as_scalar
 from ..errors import InvalidInputError
 from ..forces.hand_torques import contact_torque_map
 from ..forces.mesh import distribute_forces_mesh
-from .hand_run import HandSimReport, hand_shake, settle_grasp
+from .hand_run import HandSimReport, hand_shake, settle_grasp, torques_choice
 from .hand_scene import build_hand_scene, check_placement
 from .model import xml_numbers
 from .shake import G
@@ -286,10 +286,12 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
                               **scene_kw) -> HandSimReport:
     """:func:`simulate_hand_mesh` of a ``grasp_mesh(mesh, hand=...)`` report: its hand,
     placement, contacts and mass (:func:`hand_mesh_report_fields`) and the commanded
-    ``torques``: ``"report"`` (the task load's, row 0 of ``report.forces.torques``) or
-    ``"shake"`` (:func:`graspopt.sim.hand_servo.shake_torques`: the least squeeze under
-    which the servo model holds the weight and every push; the report's, with a flag
-    saying so, where none holds the weight within the joint limits). With ``predict`` the shake's
+    ``torques`` (:data:`graspopt.sim.hand_run.TORQUES`, the polygon route's vocabulary):
+    ``"report"`` (the task load's, row 0 of ``report.forces.torques``) or ``"squeeze"``
+    (also ``"shake"``, its older name: :func:`graspopt.sim.hand_servo.shake_torques`, the
+    least squeeze under which the servo model holds the weight and every push; the
+    report's, with a flag saying so, where none holds the weight within the joint
+    limits). With ``predict`` the shake's
     ``predicted`` are :func:`predict_pushes`' for those torques (``friction_use`` its
     sticking friction use), ``geometry["capacity_predicted"]`` :func:`capacity_pushes`',
     and ``flags`` say why each wrong prediction is wrong
@@ -304,14 +306,14 @@ def simulate_hand_mesh_report(report, mesh=None, shake: bool = True, pieces: str
     from .hand_servo import push_flags, shake_torques
     from .shake import SHAKE_DEFAULTS
 
-    kind = as_choice("torques", torques, ("report", "shake"))
+    kind = torques_choice(torques, mesh=True)
     dirs = _ramp_directions(ramp)
     protos = (ramp_protocol,) if isinstance(ramp_protocol, str) else tuple(ramp_protocol)
     for pr in protos:
         as_choice("ramp_protocol", pr, ("cone", "motion"))
     f = hand_mesh_report_fields(report, mesh)
     notes: tuple = ()
-    if kind == "shake":
+    if kind == "squeeze":
         com = f["mesh"].center_mass(hull=not f["mesh"].watertight)
         st = shake_torques(f["hand"], f["placement"], f["grasp"], f["mass"], com,
                            SHAKE_DEFAULTS["accel"], f["mass"] * G)

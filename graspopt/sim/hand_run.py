@@ -47,12 +47,32 @@ from .shake import LABELS, SHAKE_DEFAULTS, G, ShakeResult, shake_directions, sha
 from .slip import SLIP_DEFAULTS, SlipResult, slip_test
 
 __all__ = ["HandSimReport", "simulate_hand", "settle_grasp", "hand_slip_tests", "hand_shake",
-           "squeeze_torques", "SETTLE", "SQUEEZE_SHARE"]
+           "squeeze_torques", "SETTLE", "SQUEEZE_SHARE", "TORQUES", "torques_choice"]
 
 #: The settling phase: the torques ramped in over ``close`` (s), held to ``settle`` (s).
 SETTLE = {"close": SLIP_DEFAULTS["close"], "settle": SLIP_DEFAULTS["settle"]}
 #: The default squeeze's largest joint torque, as a share of that joint's limit.
 SQUEEZE_SHARE = 0.5
+
+#: ``go.simulate``'s ``torques`` for another hand than the MDH, one vocabulary on both
+#: routes: ``"report"``, the report's own (the task load's), or ``"squeeze"``, the route's
+#: own squeeze (a polygon's :func:`squeeze_torques`, the start its scheduled ramps'
+#: prediction holds from; a mesh's :func:`graspopt.sim.hand_servo.shake_torques`, the least
+#: squeeze under which the servo model holds the weight and every push). The mesh route
+#: also takes ``"shake"``, the name its squeeze had (docs/sim.md, ``--torques shake``).
+TORQUES = ("report", "squeeze")
+
+
+def torques_choice(torques: object, mesh: bool) -> str:
+    """``torques`` as ``"report"`` or ``"squeeze"`` (:data:`TORQUES`; ``"shake"`` read as
+    ``"squeeze"`` on the mesh route, ``mesh=True``); anything else an InvalidInputError
+    naming the values the route accepts."""
+    from .._validate import as_choice
+
+    names = TORQUES + (("shake",) if mesh else ())
+    route = "a mesh report's" if mesh else "a polygon's"
+    kind = as_choice(f"torques (the commanded torques of {route} simulation)", torques, names)
+    return "squeeze" if kind == "shake" else kind
 
 
 def squeeze_torques(hand, placement, grasp: Grasp, share: float = SQUEEZE_SHARE,

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_array, as_choice, as_count, as_instance
+from .._validate import as_array, as_count, as_instance
 from ..errors import InvalidInputError, SolverNotFoundError
 from ..hand.touch import secondary_touches
 from ..withstand.conditioning import conditioning, default_normal_force_limit
@@ -108,7 +108,8 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     scheduled slip ramps against ``hand_load_factor``, the shake) and the answer is a
     :class:`~graspopt.sim.hand_run.HandSimReport`; ``laws`` and ``image`` do not apply,
     ``shake=False`` skips the shake, the object's mass is the report's task's (0.2 kg
-    where it has none), and the commanded torques are ``torques``:
+    where it has none), and the commanded torques are ``torques``
+    (:data:`graspopt.sim.hand_run.TORQUES`, the same two names on both routes):
     ``"squeeze"`` (default: :func:`~graspopt.sim.hand_run.squeeze_torques`, contact forces
     with no net wrench, the start the scheduled ramps' prediction holds from) or
     ``"report"`` (the report's own, the task load's: they hold a load the planar scene
@@ -119,9 +120,10 @@ def simulate(obj: Any, task: Any = None, report: Any = None, directions: Any = 6
     :func:`graspopt.sim.hand_mesh.simulate_hand_mesh_report`: settled under the weight,
     the shake, each push predicted by the servo model
     (:func:`graspopt.sim.hand_mesh.predict_pushes`; the torque-limited capacity is kept in
-    the report's ``geometry["capacity_predicted"]``); ``torques`` (``"report"`` or
-    ``"shake"``), ``ramp`` (weight ramps), ``shake`` and ``pieces`` (``"coacd"`` or
-    ``"hull"``) pass through.
+    the report's ``geometry["capacity_predicted"]``); ``torques`` (``"report"``, the
+    default there, or ``"squeeze"``: the least squeeze the servo model holds the weight and
+    the pushes with; ``"shake"``, its older name, still taken), ``ramp`` (weight ramps),
+    ``shake`` and ``pieces`` (``"coacd"`` or ``"hull"``) pass through.
     The report's fields read are :func:`hand_report_fields`'.
 
     Every option is checked before the pipeline or the simulation runs; a ``report``
@@ -342,10 +344,10 @@ def hand_report_fields(report: Any) -> dict:
 def _simulate_any_hand(obj, task, report, directions, mu, hand, **pipeline_kw):
     """:func:`simulate` for a hand other than the MDH (a report's fields, or the pipeline
     run with ``hand=``)."""
-    from .hand_run import simulate_hand
+    from .hand_run import simulate_hand, torques_choice
 
     shake = pipeline_kw.pop("shake", True)
-    kind = as_choice("torques", pipeline_kw.pop("torques", "squeeze"), ("squeeze", "report"))
+    kind = torques_choice(pipeline_kw.pop("torques", "squeeze"), mesh=False)
     if report is None:
         from ..pipeline import run_pipeline
 
