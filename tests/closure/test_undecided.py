@@ -34,8 +34,10 @@ def _reference(W: np.ndarray) -> float:
 
 
 def _family(seed: int) -> list[np.ndarray]:
-    """Generators (dim, g), g <= dim: generic (the LP infeasible), and with a given
-    combination lambda0 (sum 1, mixed signs or positive) in W's kernel (feasible)."""
+    """Generators (dim, g), g <= dim: generic (the LP infeasible), with a given
+    combination lambda0 (sum 1, mixed signs or positive) in W's kernel (feasible, lambda
+    fixed by the equalities), and degenerate: a repeated column (a doubled contact), a
+    zero column, a column's opposite twice (v, v, -v: feasible, lambda not fixed)."""
     rng = np.random.default_rng(seed)
     out = []
     for dim in (3, 6):
@@ -46,6 +48,12 @@ def _family(seed: int) -> list[np.ndarray]:
                     lam = lam / lam.sum()
                     W = rng.normal(size=(dim, g))
                     out.append(W - np.outer(W @ lam, lam) / (lam @ lam))
+                base = rng.normal(size=(dim, g - 1))
+                out.append(np.c_[base, 2.0 * base[:, :1]])
+                out.append(np.c_[np.zeros((dim, 1)), base])
+            if g >= 3:
+                v = rng.normal(size=(dim, 1))
+                out.append(np.c_[v, v, -v, rng.normal(size=(dim, g - 3))])
     return out
 
 
