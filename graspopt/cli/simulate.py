@@ -66,10 +66,11 @@ def fill_simulate(p) -> None:
                    help="also write JSON to OUT ('-' for standard output instead)")
     add_hand_arguments(p, "the grasp runs in the hand's own MJCF under the servo law "
                           "(the shake; a polygon's slip ramps along --directions)")
-    p.add_argument("--torques", default="report", choices=("report", "shake"),
-                   help="with --hand on a mesh: the commanded torques, the report's task "
-                        "load's (default) or the least squeeze under which the servo model "
-                        "holds the weight and the shake's pushes")
+    p.add_argument("--torques", default="report", choices=("report", "squeeze", "shake"),
+                   help="with --hand on a mesh: the commanded torques, report (the task "
+                        "load's, default) or squeeze (the least squeeze under which the "
+                        "servo model holds the weight and the shake's pushes; shake: its "
+                        "older name, the same torques)")
     p.add_argument("--ramp", action="store_true",
                    help="with --hand on a mesh: also ramp the load along the weight until "
                         "slip, against the servo model's multiple of the weight")
@@ -88,15 +89,13 @@ def run_mesh(args) -> int:
     from ..pipeline import run_pipeline_3d
     from ..sim.shake import shake_test
     from ..sim.simulate import require_mujoco
-    from .inputs import check_solver
+    from .inputs import check_solver, given
     from .mesh import mesh_task
     from .output import write_json
 
-    given = [f for f, v, d in (("--directions", args.directions, 6),
-                               ("--laws", args.laws, "scheduled,fixed"),
-                               ("--image", args.image, None)) if v != d]
-    if given:
-        raise InvalidInputError(f"{', '.join(given)}: polygons only; a mesh is shake-tested "
+    polygon = [f for f in ("--directions", "--laws", "--image") if given(args, f[2:])]
+    if polygon:  # given, whatever the value (a default typed out too)
+        raise InvalidInputError(f"{', '.join(polygon)}: polygons only; a mesh is shake-tested "
                                 "(graspopt.sim.shake), give it without these options")
     require_mujoco()
     check_solver(args.solver, ["lp", "socp"], "simulate MESH (6-D forces)")
