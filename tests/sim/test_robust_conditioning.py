@@ -68,7 +68,9 @@ def test_conditioning_ignores_the_object_frame(tri, phi, x, y):
 def test_ill_conditioned_grasp_has_a_torque_free_internal_force():
     """L_shape: one finger pushes through its own joint axis; the singular direction is
     (nearly) an internal force needing no torque, checked on graspopt's force maps."""
-    r = go.run_pipeline(OBJ + "L_shape.json", clean_search=0)
+    # in the L's own coordinates (frame="given"): its first passing candidate there is the
+    # flagged one (in the canonical frame, the mirror choice, it is not)
+    r = go.run_pipeline(OBJ + "L_shape.json", clean_search=0, frame="given")
     h, g, ik = r.context.hand, r.state.grasp, r.state.ik
     with pytest.warns(go.GraspOptWarning, match="mechanism"):
         c = conditioning(g, h, ik, warn=True)

@@ -21,10 +21,13 @@ OBJ = Path(__file__).resolve().parents[2] / "problems" / "objects"
 
 
 def _chosen(name: str, clean_search: int = 0):
-    """The pipeline's first passing candidate (``clean_search=0``: flagged or not)."""
+    """The pipeline's first passing candidate (``clean_search=0``: flagged or not), selected
+    in the object's own coordinates (``frame="given"``: the grasps physics.md reports; the
+    arcs' is a steep one there)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        r = go.run_pipeline(OBJ / f"{name}.json", planner=None, clean_search=clean_search)
+        r = go.run_pipeline(OBJ / f"{name}.json", planner=None, clean_search=clean_search,
+                            frame="given")
     return r, r.context.obj, r.state.grasp, r.state.ik, r.context.hand
 
 
