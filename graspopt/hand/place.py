@@ -534,25 +534,29 @@ def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: o
 
 def _local_frame(target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The targets' own frame: origin ``o`` (3,) (m) their centroid, axes ``F`` (3, 3)
-    (columns) the first target's direction from it, then the next target's (or, for
-    collinear targets, the object frame's z, then x, axis) made orthogonal to it, and
-    their cross product. Congruent targets in the same order have the same coordinates
-    ``(target - o) @ F`` to rounding, wherever they sit (the palm turns about ``o``, not
-    about an object origin 10 km away)."""
+    (columns): the first target's direction from it, the next target's made orthogonal to
+    it, and their cross product; for collinear targets (a pair), the first target's
+    direction, then the object frame's z (or x) axis made orthogonal to it as the *third*
+    axis, the second completing a right-handed frame (a pair's targets then lie on the
+    first axis with nothing on the other two, as a pair in the plane z = 0 does in the
+    object frame, and the start's fit keeps the palm's normal on the plane's). Congruent
+    targets in the same order have the same coordinates ``(target - o) @ F`` to rounding,
+    wherever they sit (the palm turns about ``o``, not about an object origin 10 km
+    away)."""
     o = target.mean(axis=0)
     X = target - o
     size = float(np.max(np.linalg.norm(X, axis=1)))
     tiny = 1e-9 * size if size > 0 else 1.0
-    axes: list[np.ndarray] = []
-    candidates = [(v, tiny) for v in X] + [(np.eye(3)[i], 1e-6) for i in (2, 0, 1)]
-    for v, floor in candidates:
-        w = v - sum(((v @ a) * a for a in axes), np.zeros(3))
-        n = float(np.linalg.norm(w))
-        if n > floor:
-            axes.append(w / n)
-        if len(axes) == 2:
-            break
-    return o, np.column_stack([axes[0], axes[1], np.cross(axes[0], axes[1])])
+    e1 = next((v / np.linalg.norm(v) for v in X if np.linalg.norm(v) > tiny), np.eye(3)[0])
+    for v in X:
+        w = v - (v @ e1) * e1
+        if np.linalg.norm(w) > tiny:
+            e2 = w / np.linalg.norm(w)
+            return o, np.column_stack([e1, e2, np.cross(e1, e2)])
+    # collinear: the object's z third, or its x where the targets lie along z
+    v = np.eye(3)[2] if abs(e1[2]) < 1.0 - 1e-6 else np.eye(3)[0]
+    e3 = (v - (v @ e1) * e1) / np.linalg.norm(v - (v @ e1) * e1)
+    return o, np.column_stack([e1, np.cross(e3, e1), e3])
 
 
 def _slide_targets(hand: Hand, slide, fi: tuple, s: np.ndarray, bound: float

@@ -200,3 +200,21 @@ def test_placements_move_with_their_targets(a, b, c, t):
         np.testing.assert_allclose(q.translation, R @ p.translation + t,
                                    atol=1e-9 + 1e-15 * np.max(np.abs(t)))
         assert q.reachable == p.reachable
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(a=angles, t=offsets)
+def test_a_planar_pairs_palm_stays_over_the_plane(a, t):
+    """Two opposed contacts in the plane (the jaw on a rectangle's width), turned and moved
+    in it: the palm's normal stays the plane's (its links above the section, as for the
+    pair unmoved), the joints the same bit for bit."""
+    hand = go.load_hand("parallel_jaw")
+    P = np.array([[0.06, 0.0], [0.06, 0.03]]) @ _turn(a).T + np.asarray(t)
+    N = np.array([[0.0, 1.0], [0.0, -1.0]]) @ _turn(a).T
+    ref = place_contacts(hand, go.Grasp(np.array([[0.06, 0.0], [0.06, 0.03]]),
+                                        np.array([[0.0, 1.0], [0.0, -1.0]])))
+    got = place_contacts(hand, go.Grasp(P, N))
+    assert got and len(got) == len(ref)
+    for p, q in zip(ref, got, strict=True):
+        assert abs(q.rotation[2, 2]) > 1 - 1e-9 and abs(p.rotation[2, 2]) > 1 - 1e-9
+        np.testing.assert_allclose(q.q, p.q, atol=1e-12)
