@@ -1,6 +1,6 @@
 """Does a hand's grasp move with the object? ``run_pipeline(obj, hand=...)`` on bundled
 objects and random convex polygons, each also turned and moved (37 deg; 10 km away; 123
-deg and a few metres), the chosen placement's joint torques for the task compared with
+deg and a few metres; with the default ``frame="canonical"``), the chosen placement's joint torques for the task compared with
 the unmoved run's (the largest joint's difference over the largest torque) and the
 chosen grasp's capacity (its smallest multiple of the task). Torques are frame-free: a
 grasp that moves with the object gives the same ones to rounding, so a difference above
@@ -88,7 +88,12 @@ def run() -> str:
                          text=True).stdout.strip()
     lines = ["# Does a hand's grasp move with the object? (benchmarks/hand_invariance.py)", "",
              f"python {platform.python_version()}, {platform.machine()}, commit {rev}; "
-             f"whole run {time.perf_counter() - t0:.0f} s. Each object run unmoved and "
+             f"whole run {time.perf_counter() - t0:.0f} s. {len(OBJECTS)} bundled objects "
+             f"({', '.join(OBJECTS)}) and {len(RANDOM)} random convex polygons (the hull of "
+             f"9 uniform points in an 80 mm square, seeds {', '.join(map(str, RANDOM))}), "
+             f"{len(OBJECTS) + len(RANDOM)} objects, {len(MOTIONS)} motions each: "
+             f"{(len(OBJECTS) + len(RANDOM)) * len(MOTIONS)} moved runs per hand. Each object "
+             "run unmoved and "
              f"moved ({'; '.join(f'{d:g} deg, {o} m' for d, o in MOTIONS)}); a moved run "
              f"gives the same grasp when its task-load joint torques are within {TOL:g} "
              "(relative to the largest) of the unmoved run's, compared as sorted magnitudes; "

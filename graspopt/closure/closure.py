@@ -160,9 +160,13 @@ def closure_from_wrenches(W: np.ndarray, solver: str | None = None,
         y = equality_farkas_ray(problem)
         if y is not None:
             return ClosureResult(False, -np.inf, rank, res, None, y)
-        d = None if res.found else unique_margin(problem)
+        d = unique_margin(problem)
         if d is not None:
             return closure_result(d, rank, W.shape[0], tol, res)
+        # a point the check refused is no answer either: never its margin unchecked
+        raise SolverError(f"the closure LP is always feasible or infeasible, but {res.solver} "
+                          f"returned {res.status.value} ({res.native_status}) without a point "
+                          "that satisfies it; try another solver", result=res)
     if not res.found:
         raise SolverError(f"the closure LP is always feasible or infeasible, but {res.solver} "
                           f"returned {res.status.value} ({res.native_status}); try another "

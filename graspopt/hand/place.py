@@ -528,8 +528,14 @@ def place_contacts(hand: Hand, contacts: object, palm: object = None, fingers: o
     out = [_placement(hand, target, fi, p.q, F @ p.rotation, F @ p.translation + o, p.info)
            for p in found]
     # residuals below the grid are rounding, not a rank: ties keep the starts' order
-    out.sort(key=lambda p: (not p.reachable, round(p.residual / LOCAL_QUANTUM)))
+    out.sort(key=lambda p: (not p.reachable, residual_rank(p.residual)))
     return out
+
+
+def residual_rank(residual: float) -> float:
+    """A placement's residual (m) as a sort key: in steps of :data:`LOCAL_QUANTUM` (below
+    it, rounding, not a rank: ties keep their order), NaN last."""
+    return float(round(residual / LOCAL_QUANTUM)) if np.isfinite(residual) else np.inf
 
 
 def _local_frame(target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -539,11 +545,13 @@ def _local_frame(target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     direction, then the object frame's z (or x) axis made orthogonal to it as the *third*
     axis, the second completing a right-handed frame (a pair's targets then lie on the
     first axis with nothing on the other two, as a pair in the plane z = 0 does in the
-    object frame, and the start's fit keeps the palm's normal on the plane's). Congruent
-    targets in the same order have the same coordinates ``(target - o) @ F`` to rounding,
-    wherever they sit (the palm turns about ``o``, not about an object origin 10 km
-    away)."""
+    object frame, and the start's fit keeps the palm's normal on the plane's); one
+    target: the object's axes. Congruent targets in the same order have the same
+    coordinates ``(target - o) @ F`` to rounding, wherever they sit (the palm turns about
+    ``o``, not about an object origin 10 km away)."""
     o = target.mean(axis=0)
+    if len(target) == 1:  # one target: moved to it, the object's axes kept
+        return o, np.eye(3)
     X = target - o
     size = float(np.max(np.linalg.norm(X, axis=1)))
     tiny = 1e-9 * size if size > 0 else 1.0

@@ -106,6 +106,10 @@ class Setting:
     mu: float
     solver: str | None = None
     info: dict = field(default_factory=dict)
+    #: The motion from ``obj``'s frame to the caller's (a canonical copy's
+    #: :class:`~graspopt.geometry.canonical2d.PlaneMotion`), for the coordinates the
+    #: candidates' descriptions quote; None: ``obj`` is the caller's.
+    motion: object = None
     #: The run's memo of contact checks and slides (:class:`PlacementMemo`): every generator
     #: shares it, and it lives and dies with this Setting (so with its object).
     _memo: PlacementMemo = field(init=False, repr=False, default_factory=lambda: PlacementMemo())
@@ -242,8 +246,8 @@ def _other_local_circles(s: Setting, place: Callable[[Grasp], Grasp]
     for i, c in enumerate(s._memo.circles):
         if np.hypot(*(c.center - m.center)) <= SAME_CIRCLE_TOL * o.size or len(c.contacts) < 2:
             continue
-        desc = (f"inscribed circle of radius {c.radius * 1e3:.1f} mm at "
-                f"({c.center[0]:.4f}, {c.center[1]:.4f})")
+        x, y = c.center if s.motion is None else s.motion.points(c.center)
+        desc = f"inscribed circle of radius {c.radius * 1e3:.1f} mm at ({x:.4f}, {y:.4f})"
         yield _built(desc, lambda i=i, c=c: place(_selected_at(s, i, c)))
 
 

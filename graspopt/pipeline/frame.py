@@ -99,11 +99,14 @@ class SelectionFrame:
 
     def grasp(self, g: Grasp) -> Grasp:
         """A grasp of the selection's frame in the object's (contacts, normals and moment
-        origin moved; the circle in its ``info["mic"]`` too)."""
+        origin moved; the circle in its ``info["mic"]`` too; its ``info["closure"]``
+        dropped, a certificate in the selection's frame)."""
         if self.motion is None:
             return g
         M = self.motion
-        info = dict(g.info)
+        # the closure check's certificate (a Farkas ray, duals) is a wrench of the
+        # selection's frame: left out, so the turned grasp's closure is checked again
+        info = {k: v for k, v in g.info.items() if k != "closure"}
         if isinstance(info.get("mic"), InscribedCircle):
             info["mic"] = self.circle(info["mic"])
         return Grasp(self._on_boundary(M.points(g.points)), M.vectors(g.normals), mu=g.mu,

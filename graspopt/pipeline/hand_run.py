@@ -311,7 +311,7 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
                  limits.get("f_max"), limits.get("tau_max"))
     ctx = Context(o, hand, task_.at(o), lim, solver, None)
     # the selection in the object's canonical frame, its grasps turned back (:mod:`.frame`)
-    sel = selection_frame(o, frame == "canonical" and selector is None and gens is None)
+    sel = selection_frame(o, frame == "canonical" and selector is None and not gens)
     mc = maximal_inscribed_circle(sel.obj)
     g0c = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=mc, solver=solver)))(
         sel.obj, mu_)
@@ -320,7 +320,8 @@ def run_hand_pipeline(obj: Any, hand: Hand, task: Any = None, mu: float | None =
     cl0 = cl0 if cl0 is not None else force_closure(g0, solver=solver)
     attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
                         "" if cl0.closed else "not force-closed")]
-    setting = Setting(sel.obj, TipSize(float(np.max(hand.tip_radii))), mc, g0c, mu_, solver)
+    setting = Setting(sel.obj, TipSize(float(np.max(hand.tip_radii))), mc, g0c, mu_, solver,
+                      motion=sel.motion)
     W0 = np.asarray(ctx.wrenches, dtype=float)[0] if len(ctx.wrenches) else np.zeros(6)
     # the load's in-plane force, when it is not along the plane's normal (N)
     load = W0[:2] if np.linalg.norm(W0[:2]) > 1e-6 * np.linalg.norm(W0[:3]) else None

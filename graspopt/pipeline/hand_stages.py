@@ -35,7 +35,7 @@ from ..contacts import Grasp
 from ..forces.torques import DEFAULT_SAFETY, check_safety
 from ..geometry import Object2D
 from ..hand import Hand, Placement, place_contacts
-from ..hand.place import LOCAL_QUANTUM
+from ..hand.place import residual_rank
 from .hand_forces import HandForces, hand_forces
 from .stages import PRESS_MIN, CheckClosure, Context, Stages, State
 
@@ -163,7 +163,7 @@ class PlaceHand:
         ok = [p.reachable and c > 0 for p, c in zip(found, clear, strict=True)]
         # residuals below place_contacts' grid are rounding, not a rank (ties: found order)
         order = sorted(range(len(found)), key=lambda i: (
-            not ok[i], round(found[i].residual / LOCAL_QUANTUM)))
+            not ok[i], residual_rank(found[i].residual)))
         hs = HandState(tuple(found[i] for i in order), tuple(clear[i] for i in order),
                        tuple(ok[i] for i in order), tried)
         state = state.with_(hand=hs)

@@ -143,8 +143,9 @@ def contact_fault(obj: Object2D, point: object, normal: object, tip_radius: floa
     for q, gap, _ in disc_touches(obj, c, tip_radius, clearance + _CLEARANCE_EPS,
                                   TOUCH_SEPARATION):
         if np.hypot(*(q - p)) > TOUCH_SEPARATION:
-            return (f"the fingertip would also touch the object at ({q[0]:.4f}, {q[1]:.4f}) "
-                    f"m, {gap * 1e3:.2f} mm away (clearance {clearance * 1e3:.1f} mm)")
+            return (f"the fingertip would also touch the object "
+                    f"{np.hypot(*(q - p)) * 1e3:.1f} mm from its contact, {gap * 1e3:.2f} mm "
+                    f"away (clearance {clearance * 1e3:.1f} mm)")
     j, t = obj.locate(p)
     L = float(np.sqrt(seg.length2[j]))
     prev = int(np.flatnonzero(seg.next == j)[0])

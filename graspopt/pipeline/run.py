@@ -196,7 +196,7 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
     # the selection in the object's canonical frame (its choices move with the object),
     # its grasps turned back: :mod:`.frame`
     sel = selection_frame(ctx.obj, frame == "canonical" and selector is None
-                          and generators is None)
+                          and not generators)
     mc = maximal_inscribed_circle(sel.obj)
     g0c = (selector or (lambda ob, mu_v: select_grasp(ob, mu=mu_v, mic=mc, solver=solver)))(
         sel.obj, mu_)
@@ -205,7 +205,7 @@ def run_pipeline(obj: Any, task: Any = None, hand: object = None, mu: float | No
     cl0 = cl0 if cl0 is not None else force_closure(g0, solver=solver)
     attempts = [Attempt("select", g0.info.get("construction", "selector"), cl0.closed,
                         "" if cl0.closed else "not force-closed")]
-    setting = Setting(sel.obj, ctx.hand, mc, g0c, mu_, solver)
+    setting = Setting(sel.obj, ctx.hand, mc, g0c, mu_, solver, motion=sel.motion)
     cands = sel.candidates(itertools.chain.from_iterable(
         gen(setting) for gen in (generators or DEFAULT_GENERATORS)))
     chosen, reason = search(ctx, stages, itertools.islice(cands, policy.max_attempts),

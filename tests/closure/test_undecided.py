@@ -114,3 +114,31 @@ def test_a_decided_lp_keeps_the_backends_answer():
     r = closure_from_wrenches(DRAWN, solver="highs")
     assert r.solver_result.status == "infeasible"
     assert r.certificate is r.solver_result.certificate
+
+
+def test_an_inaccurate_point_that_breaks_the_lp_is_never_its_answer(monkeypatch):
+    """A backend's OPTIMAL_INACCURATE whose point violates the LP (every entry 0.2 here:
+    its margin would read "closed, 0.2") decides nothing: the equalities fix lambda (4
+    generators in 3-D), so the answer is that lambda's margin, the reference's; with
+    lambda not fixed (5 generators) it is a SolverError, never the point's margin."""
+    import dataclasses
+
+    from graspopt.closure import closure as C
+    from graspopt.solvers import Status
+
+    real = C.solve
+
+    def inaccurate(problem, solver=None):
+        r = real(problem, solver=solver)
+        return dataclasses.replace(r, status=Status.OPTIMAL_INACCURATE,
+                                   x=np.full_like(np.asarray(r.x, dtype=float), 0.2))
+
+    monkeypatch.setattr(C, "solve", inaccurate)
+    W = np.array([[1.0, 0.0, -1.0, 0.5], [0.0, 1.0, 0.0, -1.0], [0.3, 0.0, 0.2, 0.1]])
+    got = closure_from_wrenches(W, solver="clarabel")
+    lam = np.linalg.solve(np.r_[W, np.ones((1, 4))], np.r_[np.zeros(3), 1.0])
+    assert not got.closed and got.margin == pytest.approx(min(lam.min(), 1.0), abs=1e-9)
+    assert got.margin == pytest.approx(_reference(W), abs=1e-7)
+    W5 = np.c_[W, [0.2, 0.3, -0.4]]
+    with pytest.raises(go.SolverError, match="try another solver"):
+        closure_from_wrenches(W5, solver="clarabel")

@@ -57,13 +57,58 @@ def test_canonical_object_is_the_same_bit_for_bit(name, a, t, start, seed):
     obj = go.as_object(name) if seed % 2 else _random_polygon(seed)
     ref, _ = canonical_object(obj)
     got, motion = canonical_object(_moved(obj, a, t, start % len(obj.exterior)))
-    assert np.array_equal(got.exterior, ref.exterior)
+    assert got.exterior.shape == ref.exterior.shape
+    # bit for bit, but where a coordinate sits within the motion's rounding (1e-12 m at
+    # 10 km) of a half-step of the 1 nm grid: then one step
+    assert np.max(np.abs(got.exterior - ref.exterior)) <= 1.000001e-9
     # the motion puts the canonical vertices back on the moved object's, to the 1 nm grid
     moved = _moved(obj, a, t)
     back = motion.points(got.exterior)
     d = np.min(np.linalg.norm(back[:, None] - np.asarray(moved.exterior)[None], axis=2),
                axis=1)
     assert np.all(d <= 1e-9 + 1e-15 * np.max(np.abs(t)))
+
+
+@settings(max_examples=20, deadline=None)
+@given(name=st.sampled_from(TIES + ("triangle_345", "noisy_star_10")), a=angles,
+       t=st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)), start=st.integers(0, 40))
+def test_near_the_origin_the_copy_is_the_same_bit_for_bit(name, a, t, start):
+    obj = go.as_object(name)
+    ref, _ = canonical_object(obj)
+    got, _ = canonical_object(_moved(obj, a, t, start % len(obj.exterior)))
+    assert np.array_equal(got.exterior, ref.exterior)
+
+
+@pytest.mark.parametrize(("name", "vertex", "shift"), [("square", 2, 20e-9),
+                                                       ("cross", 3, 50e-9)])
+def test_a_nearly_symmetric_shape_takes_the_same_turn(name, vertex, shift):
+    """An asymmetry below the moments' threshold but above the grid (a vertex moved
+    tens of nanometres): the same copy at every turn, not the turn rounding picks."""
+    V = np.asarray(go.as_object(name).exterior).copy()
+    V[vertex, 1] += shift
+    obj = go.as_object(V)
+    ref, _ = canonical_object(obj)
+    for a in np.linspace(0.3, 5.5, 7):
+        got, _ = canonical_object(_moved(obj, a, (0.3, -0.2)))
+        assert np.array_equal(got.exterior, ref.exterior), a
+
+
+def test_a_small_objects_grid_does_not_turn_with_it():
+    """A 0.6 x 0.42 mm plate: its grid (finer than 1 nm under 1 cm) is the same turned by
+    45 deg (it was read from the bounding box's diagonal, which a turn changes)."""
+    V = np.array([[0.0, 0.0], [0.6e-3, 0.0], [0.6e-3, 0.42e-3], [0.0, 0.42e-3]])
+    ref, _ = canonical_object(go.as_object(V))
+    for a in (np.pi / 4, 1.0, 2.0):
+        got, _ = canonical_object(_moved(go.as_object(V), a, (0.0, 0.0)))
+        assert np.array_equal(got.exterior, ref.exterior), a
+
+
+def test_a_dense_convex_curve_keeps_its_convex_route():
+    """A 20,000-vertex ellipse 1 cm across: the 1 nm grid would bend its micrometre edges
+    inwards; it has no canonical copy, and its selection stays in the given frame."""
+    u = np.linspace(0.0, 2 * np.pi, 20000, endpoint=False)
+    obj = go.as_object(np.c_[0.005 * np.cos(u), 0.003 * np.sin(u)])
+    assert obj.convex_ring and canonical_object(obj) is None
 
 
 @pytest.mark.parametrize("name", TIES)
@@ -152,18 +197,37 @@ def test_another_hands_grasp_moves_with_the_object(name, hand, a, t):
 
 
 def test_frame_given_selects_in_the_objects_coordinates():
-    """``frame="given"`` is the selection on the object as given (the old route): the cross
-    moved 10 km then chose other contacts than at the origin."""
-    far = _moved(go.as_object("cross"), 0.0, (1e4, -1e4))
+    """``frame="given"`` selects on the object as given: its first grasp is exactly
+    ``select_grasp`` of the object (the canonical route's is the same within the grid);
+    an unknown frame is refused."""
+    obj = _moved(go.as_object("triangle_345"), 0.7, (2.0, -1.0))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        here = go.run_pipeline("cross", frame="given")
-        there = go.run_pipeline(far, frame="given")
-    assert here.success and there.success
-    assert "inseparable" in here.grasp["construction"]
-    assert "three_contacts" in there.grasp["construction"]
+        given = go.run_pipeline(obj, frame="given")
+        canonical = go.run_pipeline(obj)
+    direct = go.select_grasp(obj)
+    assert np.array_equal(given.selected.points, direct.points)
+    np.testing.assert_allclose(canonical.selected.points, direct.points, atol=2e-9)
     with pytest.raises(go.InvalidInputError, match="frame"):
         go.run_pipeline("cross", frame="local")
+
+
+def test_the_attempts_quote_the_objects_coordinates():
+    """The descriptions that name a point (another local circle's centre) name it in the
+    object's frame, not the canonical copy's."""
+    obj = go.as_object("C_shape")
+    far = _moved(obj, 1.0, (5.0, -3.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = go.run_pipeline(far)
+    import re
+
+    found = [tuple(map(float, m.groups())) for a in r.attempts
+             for m in re.finditer(r"at \((-?[\d.]+), (-?[\d.]+)\)", a.description)]
+    assert found
+    for x, y in found:  # inside the moved object's bounding box
+        b = far.bounds
+        assert b[0] - 1e-3 <= x <= b[2] + 1e-3 and b[1] - 1e-3 <= y <= b[3] + 1e-3
 
 
 def _rotation3(a: float, b: float, c: float) -> np.ndarray:
