@@ -1,6 +1,7 @@
-"""Does a hand's grasp move with the object? ``run_pipeline(obj, hand=...)`` on bundled
-objects and random convex polygons, each also turned and moved (37 deg; 10 km away; 123
-deg and a few metres; with the default ``frame="canonical"``), the chosen placement's joint torques for the task compared with
+"""Does a hand's grasp move with the object? ``run_pipeline(obj, hand=...)`` (the default
+``frame="canonical"``) on bundled objects and random convex polygons, each also turned
+and moved (37 deg; 10 km away; 123 deg and a few metres), the chosen placement's joint
+torques for the task compared with
 the unmoved run's (the largest joint's difference over the largest torque) and the
 chosen grasp's capacity (its smallest multiple of the task). Torques are frame-free: a
 grasp that moves with the object gives the same ones to rounding, so a difference above
