@@ -55,6 +55,7 @@ def _old_kernel(rev: str):
     src = subprocess.run(["git", "-C", str(ROOT), "show", f"{rev}:{KERNEL}"], check=True,
                          capture_output=True, text=True).stdout
     src = src.replace("from .._jit import njit", "from numba import njit")
+    src = src.replace("from .._libm import", "from graspopt._libm import")
     path = Path(tempfile.mkdtemp()) / "old_triangle_jit.py"
     path.write_text(src)
     spec = importlib.util.spec_from_file_location("old_triangle_jit", path)

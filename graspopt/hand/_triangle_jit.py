@@ -166,6 +166,51 @@ def _g_all(theta0, l0, l1, l2, rho, out):
 
 
 @njit(cache=True, nogil=True)
+def _g_fast(theta0, l0, l1, l2, rho, out):
+    """:func:`_g_all` with the square root of the sum of squares for ``hypot`` (within
+    two ulps of ``|c1 - c2|``, where ``hypot`` is a tenth of the root finder's time)."""
+    a0 = _B0 + theta0
+    ca0, sa0 = np.cos(a0), np.sin(a0)
+    c1p, s1p, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
+    c1m, s1m, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, -1.0)
+    c2p, s2p, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
+    c2m, s2m, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
+    bx, by = rho * _B12X, rho * _B12Y
+    for br, (cx, sx) in enumerate(((c1p - c2p, s1p - s2p), (c1p - c2m, s1p - s2m),
+                                   (c1m - c2p, s1m - s2p), (c1m - c2m, s1m - s2m))):
+        dx, dy = bx + cx, by + sx
+        out[br] = np.sqrt(dx * dx + dy * dy) - l1
+
+
+@njit(cache=True, nogil=True)
+def _samples(th0, l0, l1, l2, rho, sc, g):
+    """The samples of g (k, 4) as :func:`_g_all` computes them, wherever a decision of
+    :func:`_arc_roots` reads them. :func:`_g_fast` first; :func:`_g_all` at every sample
+    one of whose values is within ``tol`` (a bound of the two's difference, with a
+    hundredfold margin) of a threshold the roots compare ``|g|`` with (0, the continuum's
+    ``1e-9 sc``, the dips' ``0.2 sc``) or within ``2 tol`` of a neighbour's ``|g|`` (the
+    dips' comparisons): every other comparison, of a value of either kind with one of
+    either, comes out as between :func:`_g_all`'s values."""
+    k = th0.shape[0]
+    for i in range(k):
+        _g_fast(th0[i], l0, l1, l2, rho, g[i])
+    tol = 1e-13 * (sc + 2.0 * rho + 2.0)
+    zeroth = 1e-9 * sc
+    redo = np.zeros(k, dtype=np.bool_)
+    for i in range(k):
+        for br in range(4):
+            a = abs(g[i, br])
+            if not (a > tol and abs(a - zeroth) > tol and abs(a - 0.2 * sc) > tol):
+                redo[i] = True  # nan included
+            if i + 1 < k and not abs(a - abs(g[i + 1, br])) > 2.0 * tol:
+                redo[i] = True
+                redo[i + 1] = True
+    for i in range(k):
+        if redo[i]:
+            _g_all(th0[i], l0, l1, l2, rho, g[i])
+
+
+@njit(cache=True, nogil=True)
 def _gf(theta0, l0, l1, l2, rho, br):
     """g on branch ``br`` as :func:`_g_all` computes it, and a bound of how far either
     form of g (this or :func:`_g`) may be from the exact value: ``1e-12 sc (1 + sc / s)``,
@@ -188,21 +233,90 @@ def _gf(theta0, l0, l1, l2, rho, br):
     return np.sqrt(dx * dx + dy * dy) - l1, err
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _tip_r(ca0, sa0, l, cj, sj, rho, sign):
+    """:func:`_tip` with one reciprocal of ``|v|`` for its three divisions (within an ulp
+    of each: :func:`_sides`' test is a thousand times coarser)."""
+    cx = rho * _C0 + ca0 - rho * cj
+    cy = rho * _S0 + sa0 - rho * sj
+    d2 = cx * cx + cy * cy
+    d = np.sqrt(d2)
+    r = 1.0 / (d + 1e-300)
+    ca = min(max((d2 + 1 - l * l) * (0.5 * r), -1.0), 1.0)
+    s = np.sqrt((1.0 - ca) * (1.0 + ca))
+    sa = sign * s
+    if d == 0.0:  # arctan2(0, 0) = 0
+        return ca, sa, s
+    ux, uy = cx * r, cy * r
+    return ux * ca - uy * sa, uy * ca + ux * sa, s
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _side(x, ca0, sa0, l0, l1, l2, rho, br):
+    """The sign of g at ``x`` as :func:`_bisect` decides it: of the angle-sum g where
+    ``|g|`` exceeds :func:`_gf`'s rounding bound ``err``, else of the trigonometric
+    :func:`_g`. Computed without the last square root: ``|c1 - c2|^2 - l12^2`` against
+    ``err (2 l12 + err)``, which holds wherever ``|g| <= err`` (and a little beyond where
+    ``g < 0``: the trigonometric g there too, whose sign is g's wherever ``|g|`` is
+    above its rounding, far below ``err``)."""
+    c1, s1, h1 = _tip_r(ca0, sa0, l0, _C1, _S1, rho, 1.0 - 2.0 * (br // 2))
+    c2, s2, h2 = _tip_r(ca0, sa0, l2, _C2, _S2, rho, 1.0 - 2.0 * (br % 2))
+    sc = 1.0 + max(l0, max(l1, l2))
+    err = 1e-12 * sc * (1.0 + sc / max(min(h1, h2), 1e-300))
+    dx, dy = rho * _B12X + c1 - c2, rho * _B12Y + s1 - s2
+    q = dx * dx + dy * dy - l1 * l1
+    if not abs(q) > err * (2.0 * l1 + err):  # nan included, as |nan| <= err is False
+        if q == q:
+            return np.sign(_g(x, l0, l1, l2, rho, br)[0])
+    return np.sign(q)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _halfway(c0, s0, c1, s1):
+    """The unit vector halfway between two unit vectors less than pi apart."""
+    x, y = c0 + c1, s0 + s1
+    r = 1.0 / np.sqrt(x * x + y * y)
+    return x * r, y * r
+
+
 @njit(cache=True, nogil=True)
 def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
     """26 bisections of ``[lo, hi]`` (``glo``: the sign of g at ``lo``), each side chosen
     by the sign of :func:`_gf`, or of the trigonometric :func:`_g` where ``|g|`` is within
     :func:`_gf`'s rounding bound: both agree on the sign wherever ``|g|`` exceeds it, so
-    every step is the trigonometric bisection's, to the bit, at a third of the cost."""
-    for _ in range(26):
+    every step is the trigonometric bisection's, to the bit, at a third of the cost.
+
+    Two steps at a time: the midpoint and both quarter points are evaluated together
+    (independent evaluations the processor overlaps, where one step's evaluation waits
+    for the previous one's), the midpoint's side then picks the quarter point that is the
+    next step's midpoint, the same number (``0.5 * (lo + mid)`` or ``0.5 * (mid + hi)``)
+    and the same decision as one step at a time."""
+    sg = np.sign(glo)  # every step's side keeps the sign of g at lo
+    for step in range(13):
         mid = 0.5 * (lo + hi)
-        gm, err = _gf(mid, l0, l1, l2, rho, br)
-        if abs(gm) <= err:
-            gm = _g(mid, l0, l1, l2, rho, br)[0]
-        if np.sign(gm) == np.sign(glo):
-            lo, glo = mid, gm
+        q0 = 0.5 * (lo + mid)
+        q1 = 0.5 * (mid + hi)
+        if step % 4 == 0:
+            clo, slo = np.cos(_B0 + lo), np.sin(_B0 + lo)
+            chi, shi = np.cos(_B0 + hi), np.sin(_B0 + hi)
+        cm, sm_ = _halfway(clo, slo, chi, shi)
+        c0, s0_ = _halfway(clo, slo, cm, sm_)
+        c1, s1_ = _halfway(cm, sm_, chi, shi)
+        sm = _side(mid, cm, sm_, l0, l1, l2, rho, br)
+        s0 = _side(q0, c0, s0_, l0, l1, l2, rho, br)
+        s1 = _side(q1, c1, s1_, l0, l1, l2, rho, br)
+        if sm == sg:
+            lo, clo, slo = mid, cm, sm_
+            if s1 == sg:
+                lo, clo, slo = q1, c1, s1_
+            else:
+                hi, chi, shi = q1, c1, s1_
         else:
-            hi = mid
+            hi, chi, shi = mid, cm, sm_
+            if s0 == sg:
+                lo, clo, slo = q0, c0, s0_
+            else:
+                hi, chi, shi = q0, c0, s0_
     return 0.5 * (lo + hi)
 
 
@@ -267,7 +381,12 @@ BUDGET = 24
 def above(a, b, sgn, thr, l0, l1, l2, rho, br):
     """True when ``sgn g > thr`` is proved on all of ``[a, b]`` (rad) for branch ``br``
     (a branch and bound on :func:`lipschitz`); False when not proved within
-    :data:`BUDGET` evaluations of g."""
+    :data:`BUDGET` evaluations of g, or at once when the first evaluation's margin
+    ``sgn g - thr`` is below 0.05 of the bound's reach over the half interval: on the
+    candidates benchmark's 3,000 triangles every proof that held had a ratio of at
+    least 0.08 there, three quarters of those that failed (after up to 24 evaluations)
+    below 0.04. A proof given up on only means the search it would skip runs (and finds
+    what it finds: nothing, where the proof would have held)."""
     stack = np.empty((BUDGET + 2, 2))
     stack[0, 0], stack[0, 1] = a, b
     top, used = 1, 0
@@ -282,8 +401,11 @@ def above(a, b, sgn, thr, l0, l1, l2, rho, br):
         used += 1
         if v <= thr:
             return False
-        if v - lipschitz(p, q, l0, l2, rho) * 0.5 * (q - p) > thr:
+        reach = lipschitz(p, q, l0, l2, rho) * 0.5 * (q - p)
+        if v - reach > thr:
             continue
+        if used == 1 and v - thr < 0.05 * reach:
+            return False  # hopeless: the proofs that hold start above 0.08 (see the doc)
         stack[top, 0], stack[top, 1] = p, m
         stack[top + 1, 0], stack[top + 1, 1] = m, q
         top += 2
@@ -296,8 +418,7 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
     """Roots of one arc [s, e] appended to ``out`` rows (tri, th0, th1, th2, double)."""
     th0 = 0.5 * (s + e) + 0.5 * (e - s) * x
     g = np.empty((k, 4))
-    for i in range(k):
-        _g_all(th0[i], l0, l1, l2, rho, g[i])
+    _samples(th0, l0, l1, l2, rho, sc, g)
     zeroth = 1e-9 * sc
     for br in range(4):
         first = -1
@@ -335,18 +456,46 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
 
 @njit(cache=True, nogil=True)
 def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
+    """40 golden-section steps towards the extremum of g on ``[a, b]``, then the double
+    root, the close pair or nothing. Each step compares g at its two points: the angle-sum
+    :func:`_gf`'s values, the trigonometric :func:`_g`'s where they differ by less than
+    both's rounding bounds. A point that is the previous step's to the bit (about a third
+    of them) reuses that step's values: the same numbers."""
     gr = (np.sqrt(5) - 1) / 2
     lo, hi = a, b
+    # the previous step's two points: angle, _gf's value and bound, _g's value (nan: not yet)
+    px0, pf0, pe0, pt0 = np.nan, 0.0, 0.0, np.nan
+    px1, pf1, pe1, pt1 = np.nan, 0.0, 0.0, np.nan
     for _ in range(40):
         c = hi - gr * (hi - lo)
         d = lo + gr * (hi - lo)
         # the angle-sum g orders c and d as the trigonometric one wherever they differ by
         # more than both's rounding; the trigonometric g decides the rest (as before)
-        fc, ec = _gf(c, l0, l1, l2, rho, br)
-        fd, ed = _gf(d, l0, l1, l2, rho, br)
+        if c == px0:
+            fc, ec, tc = pf0, pe0, pt0
+        elif c == px1:
+            fc, ec, tc = pf1, pe1, pt1
+        else:
+            fc, ec = _gf(c, l0, l1, l2, rho, br)
+            tc = np.nan
+        if d == px0:
+            fd, ed, td = pf0, pe0, pt0
+        elif d == px1:
+            fd, ed, td = pf1, pe1, pt1
+        else:
+            fd, ed = _gf(d, l0, l1, l2, rho, br)
+            td = np.nan
         if abs(fc - fd) <= ec + ed:
-            fc, fd = _g(c, l0, l1, l2, rho, br)[0], _g(d, l0, l1, l2, rho, br)[0]
-        if sgn * fc < sgn * fd:
+            if tc != tc:
+                tc = _g(c, l0, l1, l2, rho, br)[0]
+            if td != td:
+                td = _g(d, l0, l1, l2, rho, br)[0]
+            lt = sgn * tc < sgn * td
+        else:
+            lt = sgn * fc < sgn * fd
+        px0, pf0, pe0, pt0 = c, fc, ec, tc
+        px1, pf1, pe1, pt1 = d, fd, ed, td
+        if lt:
             hi = d
         else:
             lo = c
@@ -454,9 +603,15 @@ def _newton(th, l, rho, w):
         det = (J[0, 0] * (J[1, 1] * J[2, 2] - J[1, 2] * J[2, 1])
                - J[0, 1] * (J[1, 0] * J[2, 2] - J[1, 2] * J[2, 0])
                + J[0, 2] * (J[1, 0] * J[2, 1] - J[1, 1] * J[2, 0]))
-        if abs(det) > 1e-12 and _solve3(J, F, x):
-            for q in range(3):
-                th[q] -= min(max(x[q], -1e-3), 1e-3)
+        if not (abs(det) > 1e-12 and _solve3(J, F, x)):
+            continue
+        moved = False
+        for q in range(3):
+            t = th[q] - min(max(x[q], -1e-3), 1e-3)
+            moved |= t != th[q]
+            th[q] = t
+        if not moved:  # a fixed point: every further step computes the same numbers
+            break
 
 
 @njit(cache=True, nogil=True)
