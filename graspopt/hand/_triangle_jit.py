@@ -28,6 +28,22 @@ after the polish, nearly all to the bit: ``benchmarks/ik_roots.py``):
   every step is the trigonometric search's, so a double root's angles are unchanged to
   the bit;
 - the polish computes each Newton step's sines and cosines once (the same numbers).
+
+Five more (issue 30 item 3, the same answers to the bit: ``benchmarks/ik_roots.py``
+against the former kernel, ``benchmarks/results/ik_roots30.md``):
+
+- :func:`_bisect` takes two steps at a time, its midpoint and both quarter points
+  evaluated together, and each point's cosine and sine of ``beta_0 + theta_0`` is the
+  unit vector halfway between its bracket ends' (:func:`_halfway`; libm's again every
+  eight halvings): the side is decided as before wherever ``|g|`` exceeds the rounding
+  bound, which these few ulps do not approach (:func:`_side`);
+- the samples use the square root of the sum of squares, ``hypot`` only at the samples
+  a decision compares near a threshold or a neighbour (:func:`_samples`);
+- :func:`above` gives up at once where its first margin is hopeless (the search then
+  runs: nothing found where the proof would have held);
+- :func:`_extremum` reuses a golden-section point that is the previous step's to the bit;
+- :func:`_newton` stops at a fixed point (a step that moves no angle: every further step
+  would compute the same numbers).
 """
 
 from __future__ import annotations
@@ -290,7 +306,11 @@ def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
     (independent evaluations the processor overlaps, where one step's evaluation waits
     for the previous one's), the midpoint's side then picks the quarter point that is the
     next step's midpoint, the same number (``0.5 * (lo + mid)`` or ``0.5 * (mid + hi)``)
-    and the same decision as one step at a time."""
+    and the same decision as one step at a time. The cosine and sine of each point's
+    ``beta_0 + theta_0`` are the unit vector halfway between its bracket ends' (the
+    bracket is under a radian wide), libm's at the ends every fourth double step: a few
+    ulps from libm's values at the point (about ten, 2e-15, after eight halvings), a
+    hundredth of the rounding bound :func:`_side` compares ``|g|`` with."""
     sg = np.sign(glo)  # every step's side keeps the sign of g at lo
     for step in range(13):
         mid = 0.5 * (lo + hi)
@@ -500,10 +520,9 @@ def _extremum(a, b, glo, ghi, sgn, l0, l1, l2, rho, br, sc, out, n, tri):
         else:
             lo = c
     tm = 0.5 * (lo + hi)
-    gm = _g(tm, l0, l1, l2, rho, br)[0]
+    gm, t1, t2 = _g(tm, l0, l1, l2, rho, br)
     tol = 1e-10 * sc
     if abs(gm) <= tol:
-        _, t1, t2 = _g(tm, l0, l1, l2, rho, br)
         n = _put(out, n, tri, tm, t1, t2, 1.0, 1)
     elif sgn * gm < -tol:
         r1 = _bisect(a, tm, glo, l0, l1, l2, rho, br)
