@@ -304,6 +304,17 @@ def profile_listing(top: int = 40) -> str:
 # ------------------------------------------------------------------ the driver side
 #: the 1-minute load average after each worker of the run (the machine is shared)
 LOAD: list = []
+#: ``uptime``'s line when the run starts and when it ends
+UPTIME: list = []
+
+
+def _uptime() -> str:
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True,
+                              check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        a, b, c = os.getloadavg()
+        return f"load average {a:.2f}, {b:.2f}, {c:.2f}"
 
 
 def _compare(a: dict, b: dict) -> str:
@@ -328,6 +339,7 @@ def run(rounds: int, base_rev: str | None, profile_out: str | None = None) -> st
                                      check=True, capture_output=True,
                                      text=True).stdout.strip()
     res: dict = {c: {"before": [], "after": []} for c in CASES}
+    UPTIME.append(_uptime())
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(tmp)
         export_tree(rev, base)
@@ -340,6 +352,7 @@ def run(rounds: int, base_rev: str | None, profile_out: str | None = None) -> st
                     call = f"worker({case!r}, {reps})"
                     res[case][side].append(run_in_tree(tree, "candidates", call))
                     LOAD.append(os.getloadavg()[0])
+    UPTIME.append(_uptime())
     if profile_out:
         Path(profile_out).write_text(profile_listing() + "\n")
     return _report(res, rev, rounds)
@@ -355,7 +368,9 @@ def _report(res: dict, rev: str, rounds: int) -> str:
              f"{rounds} interleaved rounds of worker processes, medians of every timed call.",
              "", "Wall: the wall-clock medians; CPU: the medians of the same calls' process "
              "time (the worker's own CPU time, less disturbed by the other jobs on the "
-             "machine).", "",
+             "machine).", "", f"The machine's load (`uptime`) when the run started: "
+             f"`{UPTIME[0] if UPTIME else '-'}`; when it ended: "
+             f"`{UPTIME[-1] if UPTIME else '-'}`.", "",
              "| case | before s | after s | speed-up | per second after | before CPU s | "
              "after CPU s | CPU speed-up | per CPU second after | answers |",
              "|---|---|---|---|---|---|---|---|---|---|"]

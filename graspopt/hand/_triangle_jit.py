@@ -341,6 +341,50 @@ def _bisect(lo, hi, glo, l0, l1, l2, rho, br):
 
 
 @njit(cache=True, nogil=True)
+def _bisect2(a0, a1, ga, ba, b0, b1, gb, bb, l0, l1, l2, rho):
+    """:func:`_bisect` of two brackets in lockstep (``[a0, a1]`` on branch ``ba``, g's
+    sign ``ga`` at ``a0``; ``[b0, b1]``, ``bb``, ``gb``): one step of each at a time, two
+    independent evaluations the processor overlaps, each the one-at-a-time step (the
+    same midpoints, the same decisions, the same halved unit vectors, libm's every eight
+    halvings)."""
+    sa, sb = np.sign(ga), np.sign(gb)
+    for step in range(26):
+        if step % 8 == 0:
+            ca0, sa0 = np.cos(_B0 + a0), np.sin(_B0 + a0)
+            ca1, sa1 = np.cos(_B0 + a1), np.sin(_B0 + a1)
+            cb0, sb0 = np.cos(_B0 + b0), np.sin(_B0 + b0)
+            cb1, sb1 = np.cos(_B0 + b1), np.sin(_B0 + b1)
+        ma, mb = 0.5 * (a0 + a1), 0.5 * (b0 + b1)
+        cma, sma = _halfway(ca0, sa0, ca1, sa1)
+        cmb, smb = _halfway(cb0, sb0, cb1, sb1)
+        da = _side(ma, cma, sma, l0, l1, l2, rho, ba)
+        db = _side(mb, cmb, smb, l0, l1, l2, rho, bb)
+        if da == sa:
+            a0, ca0, sa0 = ma, cma, sma
+        else:
+            a1, ca1, sa1 = ma, cma, sma
+        if db == sb:
+            b0, cb0, sb0 = mb, cmb, smb
+        else:
+            b1, cb1, sb1 = mb, cmb, smb
+    return 0.5 * (a0 + a1), 0.5 * (b0 + b1)
+
+
+@njit(cache=True, nogil=True)
+def _bisect_all(brk, bbr, m, l0, l1, l2, rho):
+    """The roots of the first ``m`` brackets ``brk`` rows ``(lo, hi, g(lo))`` on branches
+    ``bbr``: two at a time (:func:`_bisect2`), an odd last one alone (:func:`_bisect`)."""
+    r = np.empty(m)
+    for j in range(0, m - 1, 2):
+        r[j], r[j + 1] = _bisect2(brk[j, 0], brk[j, 1], brk[j, 2], bbr[j], brk[j + 1, 0],
+                                  brk[j + 1, 1], brk[j + 1, 2], bbr[j + 1], l0, l1, l2, rho)
+    if m % 2:
+        r[m - 1] = _bisect(brk[m - 1, 0], brk[m - 1, 1], brk[m - 1, 2], l0, l1, l2, rho,
+                           bbr[m - 1])
+    return r
+
+
+@njit(cache=True, nogil=True)
 def _cos_range(x0, x1):
     """Bounds of ``cos`` on ``[x0, x1]`` (rad)."""
     c0, c1 = np.cos(x0), np.cos(x1)
@@ -440,25 +484,38 @@ def _arc_roots(s, e, l0, l1, l2, rho, k, sc, x, out, n, tri, cont):
     g = np.empty((k, 4))
     _samples(th0, l0, l1, l2, rho, sc, g)
     zeroth = 1e-9 * sc
+    first = np.full(4, -1)
     for br in range(4):
-        first = -1
         for i in range(k - 2):
             if abs(g[i, br]) < zeroth and abs(g[i + 1, br]) < zeroth \
                     and abs(g[i + 2, br]) < zeroth:
-                first = i
+                first[br] = i
                 break
-        if first >= 0:  # a continuum: one representative where the zero run starts
-            cont[tri] = True
-            r = th0[first + 1]
-            _, t1, t2 = _g(r, l0, l1, l2, rho, br)
-            n = _put(out, n, tri, r, t1, t2, 0.0, 3)
+    # every branch's sign changes (but a continuum's), bisected two at a time
+    brk = np.empty((4 * k, 3))
+    bbr = np.empty(4 * k, dtype=np.intp)
+    m = 0
+    for br in range(4):
+        if first[br] >= 0:
             continue
         for i in range(k - 1):
             ga, gb = g[i, br], g[i + 1, br]
             if np.sign(ga) * np.sign(gb) < 0 or (gb == 0 and ga != 0):
-                r = _bisect(th0[i], th0[i + 1], ga, l0, l1, l2, rho, br)
-                _, t1, t2 = _g(r, l0, l1, l2, rho, br)
-                n = _put(out, n, tri, r, t1, t2, 0.0, 0)
+                brk[m, 0], brk[m, 1], brk[m, 2], bbr[m] = th0[i], th0[i + 1], ga, br
+                m += 1
+    rts = _bisect_all(brk, bbr, m, l0, l1, l2, rho)
+    j = 0
+    for br in range(4):
+        if first[br] >= 0:  # a continuum: one representative where the zero run starts
+            cont[tri] = True
+            r = th0[first[br] + 1]
+            _, t1, t2 = _g(r, l0, l1, l2, rho, br)
+            n = _put(out, n, tri, r, t1, t2, 0.0, 3)
+            continue
+        while j < m and bbr[j] == br:
+            _, t1, t2 = _g(rts[j], l0, l1, l2, rho, br)
+            n = _put(out, n, tri, rts[j], t1, t2, 0.0, 0)
+            j += 1
         for i in range(1, k - 1):
             ab, sg = abs(g[i, br]), np.sign(g[i, br])
             if not (ab < abs(g[i - 1, br]) and ab <= abs(g[i + 1, br])):
