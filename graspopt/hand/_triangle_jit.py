@@ -183,8 +183,9 @@ def _g_all(theta0, l0, l1, l2, rho, out):
 
 @njit(cache=True, nogil=True)
 def _g_fast(theta0, l0, l1, l2, rho, out):
-    """:func:`_g_all` with the square root of the sum of squares for ``hypot`` (within
-    two ulps of ``|c1 - c2|``, where ``hypot`` is a tenth of the root finder's time)."""
+    """:func:`_g_all` with the square root of the sum of squares for ``hypot`` (the same
+    operations otherwise: within two ulps of ``|c1 - c2|`` of it; ``hypot`` was a tenth
+    of the root finder's time)."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
     c1p, s1p, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
@@ -192,10 +193,16 @@ def _g_fast(theta0, l0, l1, l2, rho, out):
     c2p, s2p, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
     c2m, s2m, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
     bx, by = rho * _B12X, rho * _B12Y
-    for br, (cx, sx) in enumerate(((c1p - c2p, s1p - s2p), (c1p - c2m, s1p - s2m),
-                                   (c1m - c2p, s1m - s2p), (c1m - c2m, s1m - s2m))):
-        dx, dy = bx + cx, by + sx
-        out[br] = np.sqrt(dx * dx + dy * dy) - l1
+    out[0] = _norm(bx + c1p - c2p, by + s1p - s2p) - l1
+    out[1] = _norm(bx + c1p - c2m, by + s1p - s2m) - l1
+    out[2] = _norm(bx + c1m - c2p, by + s1m - s2p) - l1
+    out[3] = _norm(bx + c1m - c2m, by + s1m - s2m) - l1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _norm(x, y):
+    """``sqrt(x^2 + y^2)`` (within an ulp of ``hypot``'s, here where nothing overflows)."""
+    return np.sqrt(x * x + y * y)
 
 
 @njit(cache=True, nogil=True)
