@@ -83,18 +83,13 @@ def _module(src: str, name: str):
 
 
 def _triangles():
-    import candidates as C
+    """The candidates' 3,000 triangles (``ik_roots._candidates``'s) and rho."""
+    from ik_roots import _candidates
 
     import graspopt as go
-    from graspopt.hand.ik import labelled_sides, parse_labelings
 
-    obj = C._objects(go)["tri"]
-    g = C._cands(go, obj, C.N_CAND)
     H = go.MDH.thesis()
-    perms, _ = parse_labelings("cyclic")
-    P = np.stack([x.points for x in g]) - H.tip_radius * np.stack([x.normals for x in g])
-    L = labelled_sides(P, perms).reshape(-1, 3) / H.crank_length
-    return np.ascontiguousarray(L), H.axis_radius / H.crank_length
+    return np.ascontiguousarray(_candidates()), H.axis_radius / H.crank_length
 
 
 def _counts(L, rho) -> dict:

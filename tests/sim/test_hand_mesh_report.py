@@ -28,12 +28,11 @@ def _motion(seed: int):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), rng.uniform(-0.2, 0.2, 3)
 
 
-@pytest.fixture(scope="module")
-def case():
-    """The moved box, the jaw, and a live HandMeshReport of its grasp (lift task, safety 2)."""
+def jaw_box_report(R: np.ndarray, t: np.ndarray):
+    """A box between the parallel jaw's pads turned by ``R`` (3, 3) and moved by ``t`` (m),
+    the jaw, and a live HandMeshReport of its grasp (lift task, safety 2)."""
     import trimesh
 
-    R, t = _motion(7)
     tm = trimesh.creation.box((0.04, W, 0.06))
     tm.apply_transform(np.r_[np.c_[R, t], [[0.0, 0.0, 0.0, 1.0]]])
     box = go.as_mesh(tm, name="box")
@@ -50,6 +49,12 @@ def case():
     rep = HandMeshReport("box", {"name": "parallel_jaw"}, True, "", report=two_d,
                          points=pts, normals=nrm, placement=p, forces=hf, seat_residual=0.0)
     return box, jaw, rep
+
+
+@pytest.fixture(scope="module")
+def case():
+    """The moved box, the jaw, and a live HandMeshReport of its grasp (lift task, safety 2)."""
+    return jaw_box_report(*_motion(7))
 
 
 def test_go_simulate_runs_a_hand_mesh_report(case):

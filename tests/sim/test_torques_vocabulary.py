@@ -17,8 +17,6 @@ import pytest
 import graspopt as go
 from graspopt.errors import InvalidInputError
 from graspopt.hand import place_contacts
-from graspopt.pipeline.hand_forces import contact_forces
-from graspopt.pipeline.hand_mesh import HandMeshReport
 from graspopt.sim.hand_mesh import hand_mesh_report_fields
 from graspopt.sim.hand_run import TORQUES, squeeze_torques
 from graspopt.sim.hand_servo import shake_torques
@@ -51,20 +49,10 @@ def polygon(jaw):
 @pytest.fixture(scope="module")
 def mesh(jaw):
     """A box mesh between the jaws and a live HandMeshReport of its grasp (the lift)."""
-    import trimesh
+    from tests.sim.test_hand_mesh_report import jaw_box_report
 
-    box = go.as_mesh(trimesh.creation.box((0.04, W, 0.06)), name="box")
-    pts = np.array([[0.0, W / 2, 0.0], [0.0, -W / 2, 0.0]])
-    nrm = np.array([[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
-    p = place_contacts(jaw, (pts, nrm), seeds=2)[0]
-    f = np.array([0.0, 0.0, -MASS * (G + 1.0)])
-    com = box.center_mass()
-    hf = contact_forces(pts, nrm, MU, np.r_[f, np.cross(com, f)][None], jaw, p, safety=2.0,
-                        f_min=0.5)
-    two_d = SimpleNamespace(context=SimpleNamespace(hand=jaw, task=SimpleNamespace(mass=MASS)),
-                            state=SimpleNamespace(grasp=SimpleNamespace(mu=np.full(2, MU))))
-    rep = HandMeshReport("box", {"name": "parallel_jaw"}, True, "", report=two_d,
-                         points=pts, normals=nrm, placement=p, forces=hf, seat_residual=0.0)
+    box, jaw, rep = jaw_box_report(np.eye(3), np.zeros(3))
+    p, com = rep.placement, box.center_mass()
     f = hand_mesh_report_fields(rep, box)  # the seated grasp the route reads
     st = shake_torques(jaw, p, f["grasp"], MASS, com, SHAKE_DEFAULTS["accel"], MASS * G)
     assert st.feasible  # the squeeze is the model's, not the report's fallback
