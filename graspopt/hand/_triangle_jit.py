@@ -165,9 +165,11 @@ def _tip(ca0, sa0, l, cj, sj, rho, sign):
     return ux * ca - uy * sa, uy * ca + ux * sa, s
 
 
-@njit(cache=True, nogil=True)
-def _g_all(theta0, l0, l1, l2, rho, out):
-    """g on the four branches into ``out`` (4,) (the samples; :func:`_tip`'s algebra)."""
+@njit(cache=True, nogil=True, inline="always")
+def _branch_gaps(theta0, l0, l2, rho):
+    """The vectors ``b_12 + c_1 - c_2`` on the four branches (``++, +-, -+, --``) as
+    ``x0, y0, ..., x3, y3`` (:func:`_tip`'s algebra): what :func:`_g_all` and
+    :func:`_g_fast` take the length of."""
     a0 = _B0 + theta0
     ca0, sa0 = np.cos(a0), np.sin(a0)
     c1p, s1p, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
@@ -175,28 +177,30 @@ def _g_all(theta0, l0, l1, l2, rho, out):
     c2p, s2p, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
     c2m, s2m, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
     bx, by = rho * _B12X, rho * _B12Y
-    out[0] = np.hypot(bx + c1p - c2p, by + s1p - s2p) - l1
-    out[1] = np.hypot(bx + c1p - c2m, by + s1p - s2m) - l1
-    out[2] = np.hypot(bx + c1m - c2p, by + s1m - s2p) - l1
-    out[3] = np.hypot(bx + c1m - c2m, by + s1m - s2m) - l1
+    return (bx + c1p - c2p, by + s1p - s2p, bx + c1p - c2m, by + s1p - s2m,
+            bx + c1m - c2p, by + s1m - s2p, bx + c1m - c2m, by + s1m - s2m)
+
+
+@njit(cache=True, nogil=True)
+def _g_all(theta0, l0, l1, l2, rho, out):
+    """g on the four branches into ``out`` (4,) (the samples; :func:`_branch_gaps`)."""
+    x0, y0, x1, y1, x2, y2, x3, y3 = _branch_gaps(theta0, l0, l2, rho)
+    out[0] = np.hypot(x0, y0) - l1
+    out[1] = np.hypot(x1, y1) - l1
+    out[2] = np.hypot(x2, y2) - l1
+    out[3] = np.hypot(x3, y3) - l1
 
 
 @njit(cache=True, nogil=True)
 def _g_fast(theta0, l0, l1, l2, rho, out):
     """:func:`_g_all` with the square root of the sum of squares for ``hypot`` (the same
-    operations otherwise: within two ulps of ``|c1 - c2|`` of it; ``hypot`` was a tenth
-    of the root finder's time)."""
-    a0 = _B0 + theta0
-    ca0, sa0 = np.cos(a0), np.sin(a0)
-    c1p, s1p, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, 1.0)
-    c1m, s1m, _ = _tip(ca0, sa0, l0, _C1, _S1, rho, -1.0)
-    c2p, s2p, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, 1.0)
-    c2m, s2m, _ = _tip(ca0, sa0, l2, _C2, _S2, rho, -1.0)
-    bx, by = rho * _B12X, rho * _B12Y
-    out[0] = _norm(bx + c1p - c2p, by + s1p - s2p) - l1
-    out[1] = _norm(bx + c1p - c2m, by + s1p - s2m) - l1
-    out[2] = _norm(bx + c1m - c2p, by + s1m - s2p) - l1
-    out[3] = _norm(bx + c1m - c2m, by + s1m - s2m) - l1
+    vectors: within two ulps of ``|c1 - c2|`` of it; ``hypot`` was a tenth of the root
+    finder's time)."""
+    x0, y0, x1, y1, x2, y2, x3, y3 = _branch_gaps(theta0, l0, l2, rho)
+    out[0] = _norm(x0, y0) - l1
+    out[1] = _norm(x1, y1) - l1
+    out[2] = _norm(x2, y2) - l1
+    out[3] = _norm(x3, y3) - l1
 
 
 @njit(cache=True, nogil=True, inline="always")
