@@ -47,7 +47,7 @@ from ..errors import InvalidObjectError
 from .canonical import QUANTUM
 from .objects import Object2D
 
-__all__ = ["PlaneMotion", "canonical_object", "canonical_angle", "canonical_turns", "quantum",
+__all__ = ["PlaneMotion", "canonical_object", "canonical_turns", "quantum",
            "ORDERS",
            "NEGLIGIBLE"]
 
@@ -151,14 +151,6 @@ def canonical_turns(obj: Object2D) -> tuple[np.ndarray, np.ndarray, float]:
             phis, w = phis[w.real >= w.real.max() - tol], w[w.real >= w.real.max() - tol]
             phis = phis[w.imag >= w.imag.max() - tol]  # two mirror values: the upper
     return phis, ref + c, rad
-
-
-def canonical_angle(obj: Object2D) -> tuple[float, np.ndarray]:
-    """The canonical frame's x-axis angle (rad, in the object frame) and origin (2,) (m):
-    among turns the moments leave tied, the one whose rounded copy is the smallest
-    (:func:`canonical_object`)."""
-    found = _canonical(obj)
-    return float(np.arctan2(found[1][1, 0], found[1][0, 0])), found[2]
 
 
 def _ring(q: np.ndarray) -> np.ndarray:

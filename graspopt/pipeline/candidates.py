@@ -40,6 +40,7 @@ from ..closure.select import couple_contacts
 from ..contacts import Grasp
 from ..errors import GraspOptError
 from ..geometry import Object2D
+from ..geometry.canonical2d import PlaneMotion
 from ..hand import MDH
 from ..mic import InscribedCircle, contacts_at
 from ..mic.local import local_circles
@@ -109,7 +110,7 @@ class Setting:
     #: The motion from ``obj``'s frame to the caller's (a canonical copy's
     #: :class:`~graspopt.geometry.canonical2d.PlaneMotion`), for the coordinates the
     #: candidates' descriptions quote; None: ``obj`` is the caller's.
-    motion: object = None
+    motion: PlaneMotion | None = None
     #: The run's memo of contact checks and slides (:class:`PlacementMemo`): every generator
     #: shares it, and it lives and dies with this Setting (so with its object).
     _memo: PlacementMemo = field(init=False, repr=False, default_factory=lambda: PlacementMemo())
