@@ -115,13 +115,12 @@ class SelectionFrame:
 
     def _on_boundary(self, P: np.ndarray) -> np.ndarray:
         """Points ``(k, 2)`` (m) within the grid's rounding of the given object's boundary
-        moved onto it (the closest point of the nearest segment)."""
-        seg = self.given.segments
+        moved onto it (the closest point of the nearest segment: ``Object2D.locate``)."""
+        o = self.given
         out = np.empty_like(P)
         for i, p in enumerate(P):
-            d, q, _ = seg.closest(p)
-            j = int(np.argmin(d))
-            out[i] = q[j] if d[j] <= ON_BOUNDARY * self.given.size else p
+            q, _ = o.boundary_point(*o.locate(p))
+            out[i] = q if float(np.hypot(*(q - p))) <= ON_BOUNDARY * o.size else p
         return out
 
     def candidates(self, cands: Iterable[Candidate]) -> Iterator[Candidate]:
